@@ -1,0 +1,59 @@
+# hierstl — every target depends on the virtual environment, so a fresh clone needs nothing else.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export MPLBACKEND := Agg
+export PYTHONHASHSEED := 0
+
+.PHONY: all venv test lint pytest nbval book browser-test chromium figures bench clean
+
+all: figures
+
+$(STAMP): environment/requirements.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r environment/requirements.txt
+	$(PY) -m pip install -q --no-deps --no-build-isolation -e .
+	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+## test: ruff, the unit/property tests, nbval over the book, the offline HTML build and the browser test
+test: lint pytest nbval book browser-test
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check hierstl tests benchmarks book
+
+pytest: $(STAMP)
+	$(VENV)/bin/pytest tests -m "not browser"
+
+nbval: $(STAMP)
+	@nbs=$$(find book -name '*.ipynb' -not -path '*/_build/*' -not -path '*/.ipynb_checkpoints/*' | sort); \
+	if [ -n "$$nbs" ]; then $(VENV)/bin/pytest --nbval-lax -p no:cacheprovider $$nbs; \
+	else echo "nbval: no notebooks yet"; fi
+
+## book: HTML with warnings as errors, fully offline (MathJax from a local copy)
+book: $(STAMP)
+	@if [ -f book/_toc.yml ]; then $(VENV)/bin/jupyter-book build book --warningiserror --nitpicky --keep-going; \
+	else echo "book: no book/_toc.yml yet"; fi
+
+chromium:
+	@command -v chromium >/dev/null 2>&1 || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null)
+
+browser-test: $(STAMP) chromium
+	@if [ -f book/_toc.yml ]; then $(VENV)/bin/pytest tests -m browser; \
+	else echo "browser-test: no book yet"; fi
+
+## figures: every figure of the book under figures/ and rerun recordings under logs/
+figures: $(STAMP)
+	$(PY) -m hierstl figures --figures figures --logs logs
+
+## bench: timings against peers measured in the same run; writes benchmarks/results.json
+bench: $(STAMP)
+	$(PY) benchmarks/run.py
+
+clean:
+	rm -rf book/_build figures logs .pytest_cache .ruff_cache
