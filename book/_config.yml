@@ -1,0 +1,90 @@
+# Jupyter Book 1.x configuration for hierstl (built by `make book`, fully offline).
+title: "hierstl: hierarchical control under STL, reproduced"
+author: "the hierstl team"
+copyright: "2025"
+logo: ""
+only_build_toc_files: true
+exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]
+
+# Every notebook is re-executed on each build, so the HTML always shows what the current library
+# computes (the notebooks are thin; measured cost in chapter 6 / the lead's report). Stored outputs are
+# additionally checked by nbval (`make nbval`, lax mode, `# NBVAL_CHECK_OUTPUT` cells).
+execute:
+  execute_notebooks: force
+  timeout: 300
+  allow_errors: false
+  stderr_output: show
+
+parse:
+  myst_enable_extensions:
+    - colon_fence
+    - dollarmath
+    - amsmath
+    - substitution
+  myst_dmath_double_inline: true
+
+html:
+  favicon: ""
+  use_edit_page_button: false
+  use_repository_button: false
+  use_issues_button: false
+  use_multitoc_numbering: true
+  home_page_in_navbar: true
+  baseurl: ""
+  analytics:
+    plausible_analytics_domain: ""
+    google_analytics_id: ""
+  comments:
+    hypothesis: false
+    utterances: false
+
+launch_buttons:
+  notebook_interface: classic
+  binderhub_url: ""
+  jupyterhub_url: ""
+  thebe: false
+  colab_url: ""
+  deepnote_url: ""
+
+repository:
+  url: ""
+  path_to_book: book
+  branch: main
+
+latex:
+  latex_documents:
+    targetname: hierstl.tex
+
+sphinx:
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
+    - sphinx.ext.autosummary
+    # serves MathJax 3 from _static/mathjax (a local copy) instead of a CDN
+    - sphinx-mathjax-offline
+  config:
+    mathjax_path: mathjax/tex-chtml.js
+    mathjax3_config:
+      loader:
+        load: []
+      options:
+        # the accessibility explorer would fetch the speech-rule engine from a CDN
+        enableMenu: false
+    autodoc_typehints: description
+    autodoc_member_order: bysource
+    autodoc_default_options:
+      members: true
+      undoc-members: false
+      show-inheritance: true
+    autosummary_generate: false
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    napoleon_use_rtype: false
+    html_theme_options:
+      use_download_button: true
+      use_fullscreen_button: true
+      search_bar_text: "Search the book"
+      navigation_with_keys: false
+    html_static_path: [_static]
+    html_show_sourcelink: false
+    suppress_warnings: ["mystnb.unknown_mime_type"]

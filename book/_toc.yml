@@ -1,0 +1,6 @@
+# Table of contents: list only chapters whose files exist (missing ones are Sphinx warnings,
+# and the build treats warnings as errors). The lead adds chapters as they land.
+format: jb-book
+root: intro
+chapters:
+  - file: 01_overview
