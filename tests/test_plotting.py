@@ -1,0 +1,190 @@
+"""Tests of hierstl.plotting on synthetic arrays: figures produced, data drawn, files written."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
+from scipy.spatial import ConvexHull
+
+from hierstl import plotting
+
+B, T = 7, 21
+
+
+@dataclass(frozen=True)
+class FakePolytope:
+    """Stands in for hierstl.sets.Polytope: vertices in no particular order."""
+
+    verts: np.ndarray
+
+    def vertices(self) -> np.ndarray:
+        return self.verts
+
+
+@dataclass(frozen=True)
+class FakeUnion:
+    pieces: tuple
+
+
+@dataclass(frozen=True)
+class FakeBall:
+    center: np.ndarray
+    radius: float
+
+
+def shoelace(poly: np.ndarray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+@pytest.fixture
+def data():
+    rng = np.random.default_rng(0)
+    times = 0.5 * np.arange(T)
+    q = np.cumsum(rng.normal(size=(T, 2)), axis=0)
+    y = q + 0.3 * rng.normal(size=(B, T, 2))
+    v = rng.uniform(-2.2, 2.2, size=(T - 1, 2))
+    u = v + rng.uniform(-1, 1, size=(B, T - 1, 2))
+    err = np.linalg.norm(y - q, axis=-1)
+    regions = {
+        "X": np.array([[-10, -10], [10, -10], [10, 10], [-10, 10]], float),
+        "O": FakePolytope(np.array([[1, 1], [-1, -1], [1, -1], [-1, 1]], float)),
+        "S1": FakeUnion((FakePolytope(np.array([[3, 3], [4, 4], [4, 3], [3, 4]], float)),
+                         FakePolytope(np.array([[5, 3], [6, 3], [5.5, 4]], float)))),
+        "S2": FakeBall(np.array([-5.0, 5.0]), 1.0),
+    }
+    return times, y, q, u, v, err, regions
+
+
+def _collections(ax):
+    return [c for c in ax.collections if isinstance(c, LineCollection)]
+
+
+def test_fig1_draws_every_realization_and_the_regions(data):
+    times, y, q, u, v, err, regions = data
+    fig = plotting.fig1_workspace(regions, y, q)
+    assert isinstance(fig, Figure)
+    (ax,) = fig.axes
+    assert "y_{1,k}" in ax.get_xlabel() and "y_{2,k}" in ax.get_ylabel()
+    (lines,) = _collections(ax)
+    segs = lines.get_segments()
+    assert len(segs) == B
+    np.testing.assert_allclose(np.stack(segs), y)
+    red = [line for line in ax.lines if line.get_label() == "q"]
+    np.testing.assert_allclose(red[0].get_xydata(), q)
+    patches = [p for p in ax.patches if isinstance(p, Polygon)]
+    # X, O, two pieces of S1 and the ball S2
+    assert len(patches) == 5
+    areas = sorted(abs(shoelace(p.get_xy()[:-1])) for p in patches)
+    # unordered square of O must be drawn as a square (area 4), not a bow-tie (area 0)
+    # (the 128-gon of the unit ball has area 64 sin(2 pi / 128))
+    ball = 64 * np.sin(2 * np.pi / 128)
+    assert areas == pytest.approx([0.5, 1.0, ball, 4.0, 400.0])
+
+
+def test_fig2_components_and_windows(data):
+    times, y, q, u, v, err, regions = data
+    fig = plotting.fig2_components(times, y, q, {"F[0,35] G[0,5] S1": (0.0, 4.0)})
+    assert len(fig.axes) == 2
+    for i, ax in enumerate(fig.axes):
+        (lines,) = _collections(ax)
+        segs = np.stack(lines.get_segments())
+        np.testing.assert_allclose(segs[..., 0], np.broadcast_to(times, (B, T)))
+        np.testing.assert_allclose(segs[..., 1], y[..., i])
+        assert f"y_{{{i + 1},k}}" in ax.get_ylabel()
+    assert fig.axes[1].get_xlabel() == "time (s)"
+    assert any(t.get_text() == "F[0,35] G[0,5] S1" for t in fig.axes[0].get_legend().get_texts())
+
+
+def test_fig3_error_with_precision_line(data):
+    times, y, q, u, v, err, regions = data
+    fig = plotting.fig3_error(times, err, 0.6)
+    (ax,) = fig.axes
+    (lines,) = _collections(ax)
+    np.testing.assert_allclose(np.stack(lines.get_segments())[..., 1], err)
+    dashed = [line for line in ax.lines if line.get_linestyle() == "--"]
+    assert dashed and np.allclose(dashed[0].get_ydata(), 0.6)
+    assert "y_k - q_k" in ax.get_ylabel()
+
+
+def test_fig4_inputs_steps_and_bounds(data):
+    times, y, q, u, v, err, regions = data
+    box = FakePolytope(np.array([[-3.5, -3.5], [3.5, 3.5], [3.5, -3.5], [-3.5, 3.5]]))
+    fig = plotting.fig4_inputs(times, u, v, box, ([-2.2, -2.2], [2.2, 2.2]))
+    assert len(fig.axes) == 2
+    for i, ax in enumerate(fig.axes):
+        (lines,) = _collections(ax)
+        segs = np.stack(lines.get_segments())
+        assert segs.shape == (B, 2 * (T - 1), 2)
+        # zero-order hold: the value on [t_k, t_{k+1}) is u_k
+        np.testing.assert_allclose(segs[:, ::2, 1], u[..., i])
+        np.testing.assert_allclose(segs[:, ::2, 0], np.broadcast_to(times[:-1], (B, T - 1)))
+        bounds = sorted(float(line.get_ydata()[0]) for line in ax.lines
+                        if line.get_linestyle() == "--")
+        assert bounds == pytest.approx([-3.5, -2.2, 2.2, 3.5])
+        assert f"u_{{{i + 1},k}}" in ax.get_ylabel()
+
+
+def test_save_figure_writes_png_and_svg(tmp_path, data):
+    times, y, q, u, v, err, regions = data
+    fig = plotting.fig3_error(times, err, 0.6)
+    paths = plotting.save_figure(fig, "fig3", tmp_path / "out")
+    assert [p.name for p in paths] == ["fig3.png", "fig3.svg"]
+    assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    root = ET.parse(paths[1]).getroot()
+    assert root.tag.endswith("svg")
+    # reproducible: saving again gives the same SVG bytes
+    first = paths[1].read_bytes()
+    plotting.save_figure(fig, "fig3", tmp_path / "out")
+    assert paths[1].read_bytes() == first
+
+
+@given(st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50)), min_size=3, max_size=25),
+       st.randoms(use_true_random=False))
+def test_convex_outline_of_unordered_vertices_has_hull_area(points, rnd):
+    pts = np.unique(np.round(np.array(points), 6), axis=0)
+    try:
+        hull = ConvexHull(pts)
+    except Exception:  # degenerate (collinear) point sets have no 2-D hull
+        return
+    verts = pts[hull.vertices].tolist()
+    rnd.shuffle(verts)
+    (outline,) = plotting.region_outlines(FakePolytope(np.array(verts)))
+    assert abs(shoelace(outline)) == pytest.approx(hull.volume, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda d: plotting.fig1_workspace(d[6], d[1][:, :-1], d[2]), "q: has 21 samples"),
+        (lambda d: plotting.fig1_workspace(d[6], d[1][..., :1], d[2]), "y: expected shape"),
+        (lambda d: plotting.fig2_components(d[0][::-1], d[1], d[2]), "times: not strictly"),
+        (lambda d: plotting.fig2_components(d[0], d[1], d[2], {"w": (5, 1)}), "windows['w']"),
+        (lambda d: plotting.fig3_error(d[0], d[5], -1.0), "eps: expected a positive"),
+        (lambda d: plotting.fig3_error(d[0], -d[5], 0.6), "err: a norm cannot be negative"),
+        (lambda d: plotting.fig4_inputs(d[0], d[3], d[4][:-1], (-3, 3), (-2, 2)), "v: has 19"),
+        (lambda d: plotting.fig4_inputs(d[0], d[3], d[4], (3, -3), (-2, 2)), "U_bounds: lower"),
+        (lambda d: plotting.fig4_inputs(d[0], d[3], d[4], 3.5, (-2, 2)), "U_bounds: expected"),
+        (lambda d: plotting.plot_workspace(None, {"O": object()}), "regions['O']: cannot"),
+    ],
+)
+def test_bad_input_names_the_argument(data, call, message):
+    with pytest.raises((ValueError, TypeError), match=message.replace("[", r"\[")
+                       .replace("(", r"\(")):
+        call(data)
+
+
+def test_non_finite_values_are_reported_with_their_index(data):
+    times, y, q, u, v, err, regions = data
+    y = y.copy()
+    y[3, 5, 1] = np.nan
+    with pytest.raises(ValueError, match=r"y: non-finite value at index \(3, 5, 1\)"):
+        plotting.fig1_workspace(regions, y, q)
