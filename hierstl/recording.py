@@ -1,0 +1,258 @@
+"""Rerun recordings (``.rrd``) of closed-loop runs, scrubbable along a time axis in seconds.
+
+:func:`record_run` writes one file with a dedicated :class:`rerun.RecordingStream` saved to disk:
+no viewer is spawned, nothing goes over the network, and the global recording is untouched. Open
+the result with ``rerun logs/section5.rrd``.
+
+Written for rerun-sdk 0.41: timelines ``time`` (a duration, seconds) and ``step`` (the sample
+index ``k``), columns sent in one call per entity with :meth:`rerun.RecordingStream.send_columns`
+(no Python loop over time steps).
+
+Entities
+--------
+``workspace/<name>``
+    Static :class:`rerun.LineStrips2D`: closed outlines of every region (workspace, obstacles,
+    targets), one strip per convex piece.
+``workspace/q_path``, ``workspace/y_paths``
+    Static strips of the whole abstract output and of every concrete realization.
+``workspace/q``, ``workspace/y``
+    :class:`rerun.Points2D` per step: ``q_k`` and the ``B`` points ``y_k`` of all realizations.
+``workspace/tubes``
+    Optional :class:`rerun.LineStrips2D` per step: outlines of the active tube(s) at step ``k``,
+    labelled with the tube's name (no strips at steps where none is active).
+``error/norm``, ``error/max``, ``error/eps``
+    :class:`rerun.Scalars`: ``‖y_k − q_k‖`` of every realization (one series each), their maximum,
+    and the precision ε if given.
+``inputs/u1``, ``inputs/u2``, …, ``inputs/v1``, …
+    :class:`rerun.Scalars`: each component of ``u_k`` (one series per realization) and ``v_k``,
+    at the times ``τ_k`` of the step they act on (``k = 0 … T−2``).
+"""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hierstl.plotting import region_outlines
+
+__all__ = ["RecordingInfo", "record_run"]
+
+_RED = (214, 39, 40)
+_LIGHT_BLUE = (127, 191, 234)
+_GREY = (140, 140, 140)
+_GREEN = (44, 160, 44)
+_BLACK = (20, 20, 20)
+_TUBE = (148, 103, 189)
+
+
+@dataclass(frozen=True)
+class RecordingInfo:
+    """What :func:`record_run` wrote.
+
+    Attributes
+    ----------
+    path
+        The ``.rrd`` file.
+    entities
+        Entity paths logged, in order.
+    n_steps
+        Number of samples ``T``.
+    n_realizations
+        Number of concrete realizations ``B``.
+    """
+
+    path: Path
+    entities: tuple[str, ...]
+    n_steps: int
+    n_realizations: int
+
+
+def _array(value: Any, name: str, shape: tuple[int | None, ...]) -> np.ndarray:
+    """``value`` as a finite float array of the given shape (``None`` = any size)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected a numeric array, got {type(value).__name__}") from exc
+    expected = "(" + ", ".join("·" if s is None else str(s) for s in shape) + ")"
+    if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape,
+                                                                              strict=True)):
+        raise ValueError(f"{name}: expected shape {expected}, got {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{name}: non-finite value at index {index}")
+    return arr
+
+
+def _region_color(name: str) -> tuple[int, int, int]:
+    if name.upper().startswith("X"):
+        return _BLACK
+    if name.upper().startswith("O"):
+        return _GREY
+    return _GREEN
+
+
+def _closed(outline: np.ndarray) -> np.ndarray:
+    return np.vstack([outline, outline[:1]])
+
+
+def _tube_strips(tubes: Sequence[Any], n_steps: int) -> tuple[list[np.ndarray], list[str],
+                                                                 list[int]]:
+    if len(tubes) != n_steps:
+        raise ValueError(f"tubes: expected one entry per step ({n_steps}), got {len(tubes)}")
+    strips: list[np.ndarray] = []
+    labels: list[str] = []
+    counts: list[int] = []
+    for k, entry in enumerate(tubes):
+        if entry is None:
+            counts.append(0)
+            continue
+        named = entry.items() if isinstance(entry, Mapping) else [("tube", entry)]
+        before = len(strips)
+        for tube_name, region in named:
+            if region is None:
+                continue
+            for outline in region_outlines(region, f"tubes[{k}][{tube_name!r}]"):
+                strips.append(_closed(outline))
+                labels.append(str(tube_name))
+        counts.append(len(strips) - before)
+    return strips, labels, counts
+
+
+def record_run(
+    path: str | Path,
+    times: Any,
+    regions: Mapping[str, Any],
+    q: Any,
+    y: Any,
+    u: Any,
+    v: Any,
+    errors: Any | None = None,
+    tubes: Sequence[Any] | None = None,
+    *,
+    eps: float | None = None,
+    application_id: str = "hierstl",
+    recording_id: str | None = None,
+) -> RecordingInfo:
+    """Write a closed-loop run to an ``.rrd`` file.
+
+    Parameters
+    ----------
+    path
+        Output file (parent directories are created).
+    times
+        ``(T,)`` sample times ``τ_k`` in seconds, strictly increasing.
+    regions
+        ``name -> region`` (anything :func:`hierstl.plotting.region_outlines` accepts).
+    q
+        ``(T, 2)`` abstract output.
+    y
+        ``(B, T, 2)`` concrete outputs.
+    u
+        ``(B, T-1, n_u)`` concrete inputs.
+    v
+        ``(T-1, n_v)`` abstract inputs.
+    errors
+        ``(B, T)`` output errors ``‖y_k − q_k‖``; computed from ``y`` and ``q`` if ``None``.
+    tubes
+        Optional, one entry per step: ``None``, a region, or ``name -> region`` of the tube(s)
+        active at step ``k``.
+    eps
+        Optional precision ε, logged as the series ``error/eps``.
+    application_id, recording_id
+        Rerun store identifiers (a random recording id if ``None``).
+
+    Returns
+    -------
+    RecordingInfo
+    """
+    import rerun as rr
+
+    t = _array(times, "times", (None,))
+    if t.size < 2:
+        raise ValueError(f"times: need at least 2 samples, got {t.size}")
+    steps = np.diff(t)
+    if (steps <= 0).any():
+        k = int(np.argmax(steps <= 0)) + 1
+        raise ValueError(f"times: not strictly increasing at step {k}")
+    n_steps = t.size
+    y_arr = _array(y, "y", (None, n_steps, 2))
+    n_real = y_arr.shape[0]
+    if n_real == 0:
+        raise ValueError("y: no realizations (B = 0)")
+    q_arr = _array(q, "q", (n_steps, 2))
+    u_arr = _array(u, "u", (n_real, n_steps - 1, None))
+    v_arr = _array(v, "v", (n_steps - 1, None))
+    if errors is None:
+        err = np.linalg.norm(y_arr - q_arr[None], axis=-1)
+    else:
+        err = _array(errors, "errors", (n_real, n_steps))
+    if not isinstance(regions, Mapping):
+        raise TypeError(f"regions: expected a mapping name -> region, got {type(regions).__name__}")
+    region_strips = {str(name): [_closed(o) for o in region_outlines(reg, f"regions[{name!r}]")]
+                     for name, reg in regions.items()}
+    tube_data = _tube_strips(tubes, n_steps) if tubes is not None else None
+    if eps is not None and not (np.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps: expected a positive precision, got {eps}")
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
+                             make_default=False, make_thread_default=False)
+    rec.save(out)
+    entities: list[str] = []
+
+    def static(entity: str, archetype: Any) -> None:
+        rec.log(entity, archetype, static=True)
+        entities.append(entity)
+
+    def columns(entity: str, n: int, cols: Any) -> None:
+        index = [rr.TimeColumn("time", duration=t[:n]),
+                 rr.TimeColumn("step", sequence=np.arange(n))]
+        rec.send_columns(entity, indexes=index, columns=cols)
+        if entity not in entities:
+            entities.append(entity)
+
+    try:
+        for name, strips in region_strips.items():
+            static(f"workspace/{name}", rr.LineStrips2D(strips, colors=[_region_color(name)],
+                                                        labels=[name] * len(strips)))
+        static("workspace/q_path", rr.LineStrips2D([q_arr], colors=[_RED], radii=[0.04]))
+        static("workspace/y_paths", rr.LineStrips2D(list(y_arr), colors=[_LIGHT_BLUE],
+                                                    radii=[0.01]))
+        columns("workspace/q", n_steps, rr.Points2D.columns(positions=q_arr, colors=[_RED] *
+                                                            n_steps, radii=[0.12] * n_steps))
+        y_steps = np.ascontiguousarray(y_arr.transpose(1, 0, 2)).reshape(-1, 2)
+        columns("workspace/y", n_steps,
+                rr.Points2D.columns(positions=y_steps).partition([n_real] * n_steps))
+        if tube_data is not None:
+            strips, labels, counts = tube_data
+            columns("workspace/tubes", n_steps,
+                    rr.LineStrips2D.columns(strips=strips, labels=labels).partition(counts))
+        names = [f"realization {b}" for b in range(n_real)]
+        static("error/norm", rr.SeriesLines(colors=[_LIGHT_BLUE] * n_real, names=names))
+        columns("error/norm", n_steps,
+                rr.Scalars.columns(scalars=err.T.reshape(-1)).partition([n_real] * n_steps))
+        columns("error/max", n_steps, rr.Scalars.columns(scalars=err.max(axis=0)))
+        if eps is not None:
+            static("error/eps", rr.SeriesLines(colors=[_BLACK], names=["ε"]))
+            columns("error/eps", n_steps, rr.Scalars.columns(scalars=np.full(n_steps, eps)))
+        for i in range(u_arr.shape[2]):
+            entity = f"inputs/u{i + 1}"
+            static(entity, rr.SeriesLines(colors=[_LIGHT_BLUE] * n_real, names=names))
+            values = np.ascontiguousarray(u_arr[:, :, i].T).reshape(-1)
+            columns(entity, n_steps - 1,
+                    rr.Scalars.columns(scalars=values).partition([n_real] * (n_steps - 1)))
+        for i in range(v_arr.shape[1]):
+            entity = f"inputs/v{i + 1}"
+            static(entity, rr.SeriesLines(colors=[_RED], names=[f"v{i + 1}"]))
+            columns(entity, n_steps - 1, rr.Scalars.columns(scalars=v_arr[:, i]))
+        rec.flush()
+    finally:
+        rec.disconnect()
+    return RecordingInfo(out, tuple(entities), n_steps, n_real)
