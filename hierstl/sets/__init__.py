@@ -1,0 +1,35 @@
+"""Set layer: polytopes, unions, balls, controlled predecessors and invariant sets.
+
+Bottom layer of :mod:`hierstl` (imports nothing else from the package). Every set-valued result
+carries an :class:`Approximation` flag (EXACT / INNER / OUTER / UNKNOWN, rules in
+:mod:`hierstl.sets.approximation`); one tolerance policy applies throughout
+(:mod:`hierstl.sets.tolerance`).
+"""
+
+from .approximation import Approximation, combine, flip, require
+from .ball import Ball
+from .polytope import Polytope, convex_hull
+from .reach import (
+    ConvergenceError,
+    Predecessor,
+    backward_reachable_tube,
+    controlled_predecessor,
+    maximal_controlled_invariant,
+)
+from .union import PolytopeUnion
+
+__all__ = [
+    "Approximation",
+    "Ball",
+    "ConvergenceError",
+    "Polytope",
+    "PolytopeUnion",
+    "Predecessor",
+    "backward_reachable_tube",
+    "combine",
+    "controlled_predecessor",
+    "convex_hull",
+    "flip",
+    "maximal_controlled_invariant",
+    "require",
+]

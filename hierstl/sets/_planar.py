@@ -1,0 +1,212 @@
+"""Closed-form kernels for convex polygons (dimension 2); private to :mod:`hierstl.sets`.
+
+Vertex arrays are ``(k, 2)`` float arrays in counter-clockwise (CCW) order without repeated or
+collinear points: ``k = 0`` empty, ``1`` a point, ``2`` a segment, ``k ≥ 3`` a polygon with
+nonempty interior. Rows ``A`` are unit normals. Nothing here solves an optimization problem.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .tolerance import ATOL, slack
+
+_DET_TOL = 1e-12
+
+
+def _scale(points: np.ndarray) -> float:
+    if points.size == 0:
+        return 1.0
+    return max(1.0, float(np.max(np.abs(points))))
+
+
+def hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (CCW, lowest-then-leftmost vertex first) of a ``(p, 2)`` point array.
+
+    Andrew's monotone chain; points closer than ``ATOL·scale`` are merged and (near-)collinear
+    points are dropped, so degenerate input yields a segment (2 rows) or a point (1 row).
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if pts.shape[0] == 0:
+        return np.empty((0, 2))
+    scale = _scale(pts)
+    tol = ATOL * scale
+    order = np.lexsort((pts[:, 1], pts[:, 0]))
+    pts = pts[order]
+    # merge near-duplicates (consecutive after sorting is enough for the chain below)
+    keep = np.ones(len(pts), dtype=bool)
+    if len(pts) > 1:
+        d = np.abs(np.diff(pts, axis=0)).max(axis=1)
+        keep[1:] = d > tol
+    pts = pts[keep]
+    if len(pts) == 1:
+        return pts.copy()
+    cross_tol = tol * scale
+    P = pts.tolist()
+
+    def chain(seq):
+        out: list[list[float]] = []
+        for p in seq:
+            while len(out) >= 2:
+                o, a = out[-2], out[-1]
+                cr = (a[0] - o[0]) * (p[1] - o[1]) - (a[1] - o[1]) * (p[0] - o[0])
+                if cr <= cross_tol:
+                    out.pop()
+                else:
+                    break
+            out.append(p)
+        return out
+
+    lower = chain(P)
+    upper = chain(P[::-1])
+    H = np.array(lower[:-1] + upper[:-1], dtype=float)
+    if len(H) == 0:  # all points (numerically) equal
+        H = pts[:1].copy()
+    if len(H) == 2 and np.max(np.abs(H[0] - H[1])) <= tol:
+        H = H[:1]
+    return start_lowest(H)
+
+
+def start_lowest(V: np.ndarray) -> np.ndarray:
+    """Roll a CCW vertex array so that the lowest (then leftmost) vertex comes first."""
+    if len(V) <= 1:
+        return V
+    i = int(np.lexsort((V[:, 0], V[:, 1]))[0])
+    return np.roll(V, -i, axis=0) if i else V
+
+
+def cleanup(V: np.ndarray) -> np.ndarray:
+    """Drop repeated, collinear and (numerically) reflex vertices of a CCW cycle."""
+    if len(V) <= 2:
+        return hull(V)
+    scale = _scale(V)
+    tol = ATOL * scale * scale
+    while len(V) >= 3:
+        prev = np.roll(V, 1, axis=0)
+        nxt = np.roll(V, -1, axis=0)
+        cr = (V[:, 0] - prev[:, 0]) * (nxt[:, 1] - V[:, 1]) - (V[:, 1] - prev[:, 1]) * (
+            nxt[:, 0] - V[:, 0]
+        )
+        bad = cr <= tol
+        if not bad.any():
+            return start_lowest(V)
+        # drop one bad vertex per sweep among non-adjacent ones: safe and usually one pass
+        drop = bad.copy()
+        drop[1:] &= ~bad[:-1]
+        if drop[0] and bad[-1]:
+            drop[0] = False
+        if not drop.any():
+            drop[np.argmax(bad)] = True
+        V = V[~drop]
+    return hull(V)
+
+
+def hrep_from_ccw(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Minimal H-representation (unit rows) of the hull of a clean CCW vertex array."""
+    k = len(V)
+    if k >= 3:
+        E = np.roll(V, -1, axis=0) - V
+        N = np.column_stack((E[:, 1], -E[:, 0]))
+        N /= np.linalg.norm(N, axis=1, keepdims=True)
+        return N, np.einsum("ij,ij->i", N, V)
+    if k == 2:
+        d = V[1] - V[0]
+        d = d / np.linalg.norm(d)
+        n = np.array([d[1], -d[0]])
+        A = np.array([n, -n, d, -d])
+        b = np.array([n @ V[0], -(n @ V[0]), d @ V[1], -(d @ V[0])])
+        return A, b
+    if k == 1:
+        A = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+        p = V[0]
+        return A, np.array([p[0], -p[0], p[1], -p[1]])
+    return np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([-1.0, -1.0])
+
+
+def is_bounded(A: np.ndarray) -> bool:
+    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π."""
+    if A.shape[0] < 3:
+        return False
+    ang = np.sort(np.arctan2(A[:, 1], A[:, 0]))
+    gaps = np.diff(np.concatenate((ang, [ang[0] + 2 * np.pi])))
+    return bool(gaps.max() < np.pi - 1e-12)
+
+
+def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Vertices (clean CCW) of a *bounded* ``{x : A x ≤ b}``; ``(0, 2)`` if empty.
+
+    Every feasible intersection point of two constraint lines is a vertex (possibly repeated),
+    so the vertices are the hull of the feasible pairwise intersections (vectorized).
+    """
+    m = A.shape[0]
+    ii, jj = np.triu_indices(m, 1)
+    a0, a1 = A[ii], A[jj]
+    det = a0[:, 0] * a1[:, 1] - a0[:, 1] * a1[:, 0]
+    ok = np.abs(det) > _DET_TOL
+    if not ok.any():
+        return np.empty((0, 2))
+    a0, a1, det = a0[ok], a1[ok], det[ok]
+    bi, bj = b[ii[ok]], b[jj[ok]]
+    x = (bi * a1[:, 1] - bj * a0[:, 1]) / det
+    y = (a0[:, 0] * bj - a1[:, 0] * bi) / det
+    P = np.column_stack((x, y))
+    feas = np.all(P @ A.T <= b + slack(b), axis=1)
+    if not feas.any():
+        return np.empty((0, 2))
+    return hull(P[feas])
+
+
+def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Minkowski sum of two clean CCW vertex arrays by merging edges sorted by angle."""
+    if len(P) == 0 or len(Q) == 0:
+        return np.empty((0, 2))
+    P = start_lowest(P)
+    Q = start_lowest(Q)
+    edges = []
+    for V in (P, Q):
+        if len(V) >= 2:
+            edges.append(np.roll(V, -1, axis=0) - V)
+    if not edges:
+        return (P[0] + Q[0]).reshape(1, 2)
+    E = np.concatenate(edges)
+    ang = np.mod(np.arctan2(E[:, 1], E[:, 0]), 2 * np.pi)
+    E = E[np.argsort(ang, kind="stable")]
+    pts = P[0] + Q[0] + np.concatenate((np.zeros((1, 2)), np.cumsum(E[:-1], axis=0)))
+    return cleanup(pts)
+
+
+def area(V: np.ndarray) -> float:
+    """Area of a CCW polygon (shoelace); 0 for points and segments."""
+    if len(V) < 3:
+        return 0.0
+    x, y = V[:, 0], V[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def perimeter(V: np.ndarray) -> float:
+    """Perimeter of the CCW cycle (twice the length for a segment)."""
+    if len(V) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.roll(V, -1, axis=0) - V, axis=1).sum())
+
+
+def closest_point(V: np.ndarray, A: np.ndarray, b: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Euclidean projection of ``(k, 2)`` points onto the polygon with vertices ``V``.
+
+    Inside points are returned unchanged; outside points are projected on every edge segment
+    (vectorized over points × edges) and the nearest projection is taken. Exact.
+    """
+    if len(V) == 1:
+        return np.broadcast_to(V[0], pts.shape).copy()
+    E = np.roll(V, -1, axis=0) - V  # (e, 2)
+    L2 = np.einsum("ij,ij->i", E, E)
+    L2 = np.where(L2 > 0, L2, 1.0)
+    D = pts[:, None, :] - V[None, :, :]  # (k, e, 2)
+    t = np.clip(np.einsum("kej,ej->ke", D, E) / L2, 0.0, 1.0)
+    proj = V[None, :, :] + t[..., None] * E[None, :, :]
+    dist2 = np.einsum("kej,kej->ke", pts[:, None, :] - proj, pts[:, None, :] - proj)
+    j = np.argmin(dist2, axis=1)
+    out = proj[np.arange(len(pts)), j]
+    inside = np.all(pts @ A.T <= b + slack(b), axis=1)
+    out[inside] = pts[inside]
+    return out

@@ -1,0 +1,261 @@
+"""Euclidean balls ``B(c, r) = {x : ‖x − c‖ ≤ r}`` (Example 4.1: ‖u‖ ≤ 5.2, ‖w‖ ≤ 0.2, ‖y‖ ≤ 10).
+
+Balls are exact through their support function ``h(d) = c·d + r‖d‖``, so ``P ⊖ B`` is exact for a
+polytope ``P``. Minkowski sums with polytopes are not polytopes: use :meth:`Ball.inner_polytope`
+(inscribed, flagged INNER) or :meth:`Ball.outer_polytope` (circumscribed, flagged OUTER), whose
+Hausdorff distance to the ball is reported by :meth:`Ball.inner_error` / :meth:`Ball.outer_error`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .approximation import Approximation, combine, flip
+from .polytope import Polytope, _as_float_array, _check_matrix, _check_vector, _readonly
+from .tolerance import slack
+
+
+@dataclass(frozen=True, eq=False)
+class Ball:
+    """Closed Euclidean ball.
+
+    Parameters
+    ----------
+    center
+        Center, shape ``(n,)``.
+    radius
+        Radius ``r ≥ 0`` (finite).
+    approximation
+        Soundness flag (see :mod:`.approximation`).
+    """
+
+    center: np.ndarray
+    radius: float
+    approximation: Approximation = Approximation.EXACT
+
+    def __post_init__(self) -> None:
+        c = _as_float_array(self.center, "Ball: center").reshape(-1)
+        if c.size == 0 or not np.all(np.isfinite(c)):
+            raise ValueError(f"Ball: center must be a nonempty finite vector, got {self.center!r}")
+        try:
+            r = float(self.radius)
+        except (TypeError, ValueError):
+            raise ValueError(f"Ball: radius must be a number, got {self.radius!r}") from None
+        if not np.isfinite(r) or r < 0:
+            raise ValueError(f"Ball: radius must be finite and >= 0, got {r}")
+        if not isinstance(self.approximation, Approximation):
+            raise TypeError(
+                f"Ball: approximation must be an Approximation, got {self.approximation!r}"
+            )
+        object.__setattr__(self, "center", _readonly(c))
+        object.__setattr__(self, "radius", r)
+
+    @classmethod
+    def origin(cls, dim: int, radius: float) -> Ball:
+        """``B(0, radius)`` in ``ℝ^dim``."""
+        return cls(np.zeros(int(dim)), radius)
+
+    @property
+    def dim(self) -> int:
+        """Ambient dimension."""
+        return int(self.center.size)
+
+    def __repr__(self) -> str:
+        return (
+            f"Ball(center={self.center.tolist()}, radius={self.radius:g}, "
+            f"approximation={self.approximation.name})"
+        )
+
+    def is_empty(self) -> bool:
+        """Balls are never empty."""
+        return False
+
+    def is_bounded(self) -> bool:
+        """Balls are bounded."""
+        return True
+
+    def support(self, directions: Any) -> np.ndarray | float:
+        """``h(d) = c·d + r‖d‖`` (exact), batched over rows."""
+        d = _as_float_array(directions, "support: directions")
+        if d.ndim not in (1, 2) or d.shape[-1] != self.dim:
+            raise ValueError(
+                f"support: directions must have shape ({self.dim},) or (k, {self.dim}), "
+                f"got {d.shape}"
+            )
+        out = d @ self.center + self.radius * np.linalg.norm(d, axis=-1)
+        return float(out) if d.ndim == 1 else out
+
+    def contains(self, points: Any) -> np.ndarray | bool:
+        """Membership ``‖x − c‖ ≤ r`` (to ``slack(r)``), batched over leading dimensions."""
+        p = _as_float_array(points, "contains: points")
+        if p.ndim == 0 or p.shape[-1] != self.dim:
+            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
+        out = np.linalg.norm(p - self.center, axis=-1) <= self.radius + slack(self.radius)
+        return bool(out) if p.ndim == 1 else out
+
+    def translate(self, t: Any) -> Ball:
+        """``B + t``."""
+        return Ball(
+            self.center + _check_vector(t, "translate: t", self.dim),
+            self.radius,
+            self.approximation,
+        )
+
+    def minkowski_sum(self, other: Ball) -> Ball:
+        """``B(c₁,r₁) ⊕ B(c₂,r₂) = B(c₁+c₂, r₁+r₂)`` (exact)."""
+        if not isinstance(other, Ball):
+            raise TypeError("Ball.minkowski_sum: only Ball ⊕ Ball is a ball; approximate first")
+        if other.dim != self.dim:
+            raise ValueError(f"minkowski_sum: dimension mismatch, {self.dim} vs {other.dim}")
+        return Ball(
+            self.center + other.center,
+            self.radius + other.radius,
+            combine(self.approximation, other.approximation),
+        )
+
+    def pontryagin_difference(self, other: Ball) -> Ball | Polytope:
+        """``B(c₁,r₁) ⊖ B(c₂,r₂) = B(c₁−c₂, r₁−r₂)``, empty polytope if ``r₂ > r₁`` (exact)."""
+        if not isinstance(other, Ball):
+            raise TypeError("Ball.pontryagin_difference: only Ball ⊖ Ball is supported")
+        if other.dim != self.dim:
+            raise ValueError(
+                f"pontryagin_difference: dimension mismatch, {self.dim} vs {other.dim}"
+            )
+        flag = combine(self.approximation, flip(other.approximation))
+        r = self.radius - other.radius
+        if r < -slack(self.radius):
+            return Polytope.empty(self.dim, flag)
+        return Ball(self.center - other.center, max(r, 0.0), flag)
+
+    def affine_image(self, M: Any, c: Any = None) -> Ball:
+        """Image under ``x ↦ M x + c`` when ``M = s·Q`` with ``Q`` orthogonal (exact).
+
+        Raises
+        ------
+        ValueError
+            For other maps (the image is an ellipsoid, not a ball).
+        """
+        M = _check_matrix(M, "affine_image: M", (self.dim, self.dim))
+        c = np.zeros(self.dim) if c is None else _check_vector(c, "affine_image: c", self.dim)
+        s = np.linalg.svd(M, compute_uv=False)
+        if s[0] - s[-1] > 1e-12 * max(1.0, s[0]):
+            raise ValueError(
+                "affine_image: the image of a ball under a map that is not a scaled orthogonal "
+                "matrix is an ellipsoid; approximate the ball by a polytope first"
+            )
+        return Ball(M @ self.center + c, float(s[0]) * self.radius, self.approximation)
+
+    def volume(self) -> float:
+        """Lebesgue volume ``π^{n/2} rⁿ / Γ(n/2 + 1)``."""
+        from math import gamma, pi
+
+        n = self.dim
+        return pi ** (n / 2) * self.radius**n / gamma(n / 2 + 1)
+
+    def bounding_box(self) -> Polytope:
+        """The box ``c ± r`` (exact bounding box; keeps the flag)."""
+        return Polytope.box(
+            self.center - self.radius, self.center + self.radius, self.approximation
+        )
+
+    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        """``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``)."""
+        rng = np.random.default_rng(rng)
+        g = rng.standard_normal((int(n), self.dim))
+        g /= np.linalg.norm(g, axis=1, keepdims=True)
+        rad = self.radius * rng.uniform(size=(int(n), 1)) ** (1.0 / self.dim)
+        return self.center + rad * g
+
+    def closest_point(self, points: Any) -> np.ndarray:
+        """Euclidean projection on the ball, batched."""
+        p = _as_float_array(points, "closest_point: points")
+        if p.shape[-1] != self.dim:
+            raise ValueError(f"closest_point: points must have shape (..., {self.dim})")
+        d = p - self.center
+        nrm = np.linalg.norm(d, axis=-1, keepdims=True)
+        f = np.where(nrm > self.radius, self.radius / np.where(nrm > 0, nrm, 1.0), 1.0)
+        return self.center + f * d
+
+    # -- polytopic approximations ---------------------------------------------------------------
+
+    @staticmethod
+    def inner_error(radius: float, n: int) -> float:
+        """Hausdorff distance between ``B_r`` (2-D) and its inscribed regular ``n``-gon:
+        ``r (1 − cos(π/n))``."""
+        return float(radius) * (1.0 - np.cos(np.pi / n))
+
+    @staticmethod
+    def outer_error(radius: float, n: int) -> float:
+        """Hausdorff distance between ``B_r`` (2-D) and its circumscribed regular ``n``-gon:
+        ``r (1/cos(π/n) − 1)``."""
+        return float(radius) * (1.0 / np.cos(np.pi / n) - 1.0)
+
+    def _directions(self, n: int) -> np.ndarray:
+        d = self.dim
+        base = np.vstack((np.eye(d), -np.eye(d)))
+        extra = max(0, n - 2 * d)
+        if extra:
+            g = np.random.default_rng(12345).standard_normal((extra, d))
+            base = np.vstack((base, g / np.linalg.norm(g, axis=1, keepdims=True)))
+        return base
+
+    def inner_polytope(self, n: int = 64) -> Polytope:
+        """Inscribed polytope (flag INNER): regular ``n``-gon in 2-D with a vertex at angle 0.
+
+        Its Hausdorff distance to the ball is :meth:`inner_error` (2-D). In 1-D the interval is
+        exact. In ≥ 3-D: hull of ``±eᵢ`` and ``n − 2d`` fixed pseudo-random unit directions
+        (the error is then computed by :meth:`polytope_error`).
+        """
+        n = self._check_n(n)
+        flag = combine(self.approximation, Approximation.INNER)
+        if self.dim == 1:
+            return Polytope.box(
+                self.center - self.radius, self.center + self.radius, self.approximation
+            )
+        if self.dim == 2:
+            t = 2 * np.pi * np.arange(n) / n
+            V = self.center + self.radius * np.column_stack((np.cos(t), np.sin(t)))
+            return Polytope.from_vertices(V, flag)
+        return Polytope.from_vertices(self.center + self.radius * self._directions(n), flag)
+
+    def outer_polytope(self, n: int = 64) -> Polytope:
+        """Circumscribed polytope (flag OUTER): ``n`` tangent facets with normals at angles
+        ``2πk/n`` in 2-D (error :meth:`outer_error`); in ≥ 3-D tangent facets with the directions
+        of :meth:`inner_polytope`."""
+        n = self._check_n(n)
+        flag = combine(self.approximation, Approximation.OUTER)
+        if self.dim == 1:
+            return Polytope.box(
+                self.center - self.radius, self.center + self.radius, self.approximation
+            )
+        if self.dim == 2:
+            t = 2 * np.pi * np.arange(n) / n
+            N = np.column_stack((np.cos(t), np.sin(t)))
+        else:
+            N = self._directions(n)
+        return Polytope(N, N @ self.center + self.radius, flag)
+
+    def polytope_error(self, P: Polytope) -> float:
+        """Hausdorff distance between the ball and a polytope that is inscribed in it
+        (``r − min facet distance``) or circumscribed (``max vertex distance − r``), computed."""
+        V = P.vertices()
+        dv = np.linalg.norm(V - self.center, axis=1)
+        if np.all(dv <= self.radius + slack(self.radius)):
+            Pr = P.remove_redundancy()
+            return float(self.radius - np.min(Pr.b - Pr.A @ self.center))
+        return float(dv.max() - self.radius)
+
+    def _check_n(self, n: int) -> int:
+        n = int(n)
+        if n < max(3, 2 * self.dim):
+            raise ValueError(f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}")
+        return n
+
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+        """Draw a 2-D ball as a circle patch (matplotlib imported lazily)."""
+        from .plotting import plot_ball
+
+        return plot_ball(self, ax, **kwargs)

@@ -1,0 +1,1092 @@
+"""Convex polyhedra in H-representation ``{x : A x ≤ b}`` with V-representation on demand.
+
+Rows are normalized to unit Euclidean norm on construction (see :mod:`.tolerance`), so offsets
+and slacks are distances. In dimension 2 every operation has a closed form (vertex enumeration
+by sorting, Minkowski sum by merging edge normals, projection of points on edges) and no
+optimization problem is solved; in dimensions ≥ 3 we use HiGHS linear programs and qhull.
+
+Polyhedra may be unbounded (half-spaces, cylinders from singular preimages); methods that need a
+bounded set (``vertices``, ``volume``, ``sample``, ``plot``) say so with a ``ValueError``.
+Lower-dimensional ("flat") sets are represented with pairs of opposite rows and handled by
+reducing to their affine hull.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+from . import _lp, _planar
+from .approximation import Approximation, combine, flip
+from .tolerance import ATOL, LP_TOL, ZERO_ROW, slack
+
+if TYPE_CHECKING:
+    from .ball import Ball
+    from .union import PolytopeUnion
+
+_FLAT = 1e-7  # Chebyshev radius below which a set is checked for being lower-dimensional
+
+
+# ----------------------------------------------------------------------------------------------
+# validation and normalization
+# ----------------------------------------------------------------------------------------------
+
+
+def _as_float_array(x: Any, what: str) -> np.ndarray:
+    try:
+        arr = np.array(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{what} must be an array of numbers ({exc})") from None
+    return arr
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
+def _empty_rows(n: int) -> tuple[np.ndarray, np.ndarray]:
+    A = np.zeros((2, n))
+    A[0, 0], A[1, 0] = 1.0, -1.0
+    return A, np.array([-1.0, -1.0])
+
+
+def _normalize(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Unit-normalize rows; drop trivial rows. Returns ``(A, b, known_empty)``."""
+    n = A.shape[1]
+    norms = np.linalg.norm(A, axis=1)
+    zero = norms < ZERO_ROW
+    empty = bool(np.any(zero & (b < -slack(b))) or np.any(np.isneginf(b)))
+    if empty:
+        A0, b0 = _empty_rows(n)
+        return A0, b0, True
+    keep = ~zero & np.isfinite(b)
+    A = A[keep] / norms[keep, None]
+    b = b[keep] / norms[keep]
+    return A, b, False
+
+
+def _check_matrix(M: Any, what: str, shape: tuple[int | None, int | None]) -> np.ndarray:
+    M = _as_float_array(M, what)
+    if M.ndim != 2:
+        raise ValueError(f"{what} must be a 2-D array, got shape {M.shape}")
+    for k, (want, got) in enumerate(zip(shape, M.shape, strict=True)):
+        if want is not None and want != got:
+            raise ValueError(f"{what} has shape {M.shape}; axis {k} must have length {want}")
+    if not np.all(np.isfinite(M)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(M))[0])
+        raise ValueError(f"{what} has a non-finite entry at position {bad}")
+    return M
+
+
+def _check_vector(v: Any, what: str, n: int) -> np.ndarray:
+    v = _as_float_array(v, what)
+    if v.shape != (n,):
+        raise ValueError(f"{what} must have shape ({n},), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{what} has a non-finite entry at index {int(np.argmin(np.isfinite(v)))}")
+    return v
+
+
+def _unique_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if A.shape[0] <= 1:
+        return A, b
+    scale = max(1.0, float(np.max(np.abs(b))))
+    key = np.round(np.column_stack((A, b / scale)), 10)
+    _, idx = np.unique(key, axis=0, return_index=True)
+    idx = np.sort(idx)
+    return A[idx], b[idx]
+
+
+def _dedupe_points(V: np.ndarray) -> np.ndarray:
+    if len(V) <= 1:
+        return V
+    scale = max(1.0, float(np.max(np.abs(V))))
+    tol = 1e-7 * scale
+    order = np.lexsort(V.T[::-1])
+    V = V[order]
+    kept: list[np.ndarray] = []
+    for p in V:
+        if not any(np.max(np.abs(p - q)) <= tol for q in kept[-64:]):
+            kept.append(p)
+    out = np.array(kept)
+    # second pass against all (lexsort keeps near points close, but not always adjacent)
+    D = np.max(np.abs(out[:, None, :] - out[None, :, :]), axis=2)
+    np.fill_diagonal(D, np.inf)
+    keep = np.ones(len(out), dtype=bool)
+    for i in range(len(out)):
+        if keep[i]:
+            keep[(np.arange(len(out)) > i) & (D[i] <= tol)] = False
+    return out[keep]
+
+
+# ----------------------------------------------------------------------------------------------
+# general-dimension kernels (pure functions on arrays)
+# ----------------------------------------------------------------------------------------------
+
+
+def _is_empty(A: np.ndarray, b: np.ndarray) -> bool:
+    n = A.shape[1]
+    if A.shape[0] == 0:
+        return False
+    if n == 1:
+        lo, hi = _interval(A, b)
+        return lo > hi + ATOL * max(1.0, abs(lo), abs(hi))
+    _, r = _lp.deepest_point(A, b, r_max=1.0)
+    return r < -ATOL * max(1.0, float(np.max(np.abs(b))))
+
+
+def _interval(A: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    a = A[:, 0]
+    up = a > 0
+    dn = a < 0
+    hi = float(np.min(b[up] / a[up])) if up.any() else np.inf
+    lo = float(np.max(b[dn] / a[dn])) if dn.any() else -np.inf
+    return lo, hi
+
+
+def _recession_trivial(A: np.ndarray) -> bool:
+    """``{d : A d ≤ 0} = {0}``: rank ``A = n`` and some ``λ > 0`` has ``Aᵀλ = 0`` (Stiemke)."""
+    m, n = A.shape
+    if m <= n:
+        return False
+    if n == 1:
+        return bool(np.any(A[:, 0] > 0) and np.any(A[:, 0] < 0))
+    if n == 2:
+        return _planar.is_bounded(A)
+    if np.linalg.matrix_rank(A, tol=1e-10) < n:
+        return False
+    status, _, _ = _lp.solve(np.zeros(m), A_eq=A.T, b_eq=np.zeros(n), bounds=[(1.0, None)] * m)
+    return status == 0
+
+
+def _implicit_equalities(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Boolean mask of rows that hold with equality on the whole (nonempty) set."""
+    m, n = A.shape
+    unknown = np.ones(m, dtype=bool)
+    tol = 10 * LP_TOL * max(1.0, float(np.max(np.abs(b))))
+    while unknown.any():
+        iu = np.flatnonzero(unknown)
+        k = iu.size
+        # variables (x, s_u): maximize sum s_u, 0 <= s <= 1, A_u x + s <= b_u, A_rest x <= b_rest
+        Aub = np.zeros((m, n + k))
+        Aub[:, :n] = A
+        Aub[iu, n + np.arange(k)] = 1.0
+        c = np.concatenate((np.zeros(n), -np.ones(k)))
+        bounds = [(None, None)] * n + [(0.0, 1.0)] * k
+        status, z, _ = _lp.solve(c, Aub, b, bounds=bounds)
+        if status != 0:
+            raise RuntimeError("affine-hull LP failed on a set reported nonempty")
+        strict = z[n:] > tol
+        if not strict.any():
+            break
+        unknown[iu[strict]] = False
+    return unknown
+
+
+def _affine_param(AE: np.ndarray, bE: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Solutions of ``AE x = bE`` as ``x0 + N t``, and an orthonormal basis ``M`` of the normals."""
+    x0 = np.linalg.lstsq(AE, bE, rcond=None)[0]
+    _, s, Vt = np.linalg.svd(AE)
+    r = int(np.sum(s > 1e-10 * max(1.0, s[0] if s.size else 1.0)))
+    return x0, Vt[r:].T, Vt[:r]
+
+
+def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Vertices of a bounded ``{A x ≤ b}`` (unit rows); ``(0, n)`` when empty."""
+    n = A.shape[1]
+    if n == 1:
+        lo, hi = _interval(A, b)
+        if lo > hi + ATOL * max(1.0, abs(lo), abs(hi)):
+            return np.empty((0, 1))
+        if hi - lo <= ATOL * max(1.0, abs(lo), abs(hi)):
+            return np.array([[0.5 * (lo + hi)]])
+        return np.array([[lo], [hi]])
+    if n == 2:
+        return _planar.vertices_from_hrep(A, b)
+    c, r = _lp.deepest_point(A, b)
+    if r < -ATOL * max(1.0, float(np.max(np.abs(b)))):
+        return np.empty((0, n))
+    if r > _FLAT:
+        return _qhull_vertices(A, b, c)
+    eq = _implicit_equalities(A, b)
+    if not eq.any():
+        return _qhull_vertices(A, b, c)
+    x0, N, _ = _affine_param(A[eq], b[eq])
+    if N.shape[1] == 0:
+        return x0.reshape(1, n)
+    Ar, br, empty = _normalize(A[~eq] @ N, b[~eq] - A[~eq] @ x0)
+    if empty:
+        return x0.reshape(1, n)
+    T = _vertices(Ar, br) if Ar.shape[0] else np.zeros((1, N.shape[1]))
+    return x0 + T @ N.T
+
+
+def _qhull_vertices(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    hs = HalfspaceIntersection(np.column_stack((A, -b)), c)
+    return _dedupe_points(hs.intersections)
+
+
+def _hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """H-representation (unit rows) and hull vertices of the convex hull of points ``V``."""
+    p, n = V.shape
+    if n == 1:
+        lo, hi = float(V.min()), float(V.max())
+        Vh = np.array([[lo], [hi]]) if hi - lo > ATOL * max(1.0, abs(lo)) else np.array([[lo]])
+        return np.array([[1.0], [-1.0]]), np.array([hi, -lo]), Vh
+    if n == 2:
+        Vh = _planar.hull(V)
+        A, b = _planar.hrep_from_ccw(Vh)
+        return A, b, Vh
+    x0 = V.mean(axis=0)
+    _, s, Vt = np.linalg.svd(V - x0)
+    scale = max(1.0, float(np.max(np.abs(V))))
+    r = int(np.sum(s > 1e-9 * scale))
+    if r == n:
+        try:
+            h = ConvexHull(V)
+        except QhullError:
+            h = ConvexHull(V, qhull_options="QJ")
+        A = h.equations[:, :n]
+        b = -h.equations[:, n]
+        A, b = _unique_rows(A, b)
+        return A, b, V[np.unique(h.vertices)]
+    N, M = Vt[:r].T, Vt[r:]
+    if r == 0:
+        At, bt, Th = np.zeros((0, 0)), np.zeros(0), np.zeros((1, 0))
+    else:
+        At, bt, Th = _hull_hrep((V - x0) @ N)
+    A = np.vstack((At @ N.T, M, -M))
+    b = np.concatenate((bt + At @ N.T @ x0, M @ x0, -(M @ x0)))
+    return A, b, x0 + Th @ N.T
+
+
+def _irredundant_lp(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Mask of rows kept after LP-based redundancy removal (works for unbounded sets)."""
+    m = A.shape[0]
+    keep = np.ones(m, dtype=bool)
+    for i in range(m):
+        others = keep.copy()
+        others[i] = False
+        Aub = np.vstack((A[others], A[i : i + 1]))
+        bub = np.concatenate((b[others], [b[i] + 1.0]))
+        status, _, fun = _lp.solve(-A[i], Aub, bub)
+        if status == 0 and -fun <= b[i] + LP_TOL:
+            keep[i] = False
+    return keep
+
+
+def _fourier_motzkin(A: np.ndarray, b: np.ndarray, keep: int) -> tuple[np.ndarray, np.ndarray]:
+    """Project ``{(y, x) : A (y, x) ≤ b}`` onto the first ``keep`` coordinates (exact)."""
+    A, b = A.copy(), b.copy()
+    for j in range(A.shape[1] - 1, keep - 1, -1):
+        a = A[:, j]
+        pos, neg = a > ZERO_ROW, a < -ZERO_ROW
+        zer = ~(pos | neg)
+        rows = [A[zer]]
+        offs = [b[zer]]
+        if pos.any() and neg.any():
+            P, Q = np.flatnonzero(pos), np.flatnonzero(neg)
+            pi, qi = np.repeat(P, Q.size), np.tile(Q, P.size)
+            rows.append(A[pi] * (-a[qi])[:, None] + A[qi] * a[pi][:, None])
+            offs.append(b[pi] * (-a[qi]) + b[qi] * a[pi])
+        A = np.vstack(rows)[:, :j]
+        b = np.concatenate(offs)
+        A, b, empty = _normalize(A, b)
+        if empty:
+            return _empty_rows(keep)
+        A, b = _unique_rows(A, b)
+        if A.shape[0] > 2 * A.shape[1] + 2:
+            k = _irredundant_lp(A, b)
+            A, b = A[k], b[k]
+    return A, b
+
+
+def _project_rows(A: np.ndarray, b: np.ndarray, M: np.ndarray, c: np.ndarray):
+    """H-representation of the image ``{M x + c : A x ≤ b}`` for a possibly unbounded set."""
+    k, n = M.shape
+    U, s, Vt = np.linalg.svd(M)
+    r = int(np.sum(s > 1e-12 * max(1.0, s[0] if s.size else 1.0)))
+    # coordinates z = Vt x: the image only depends on z[:r]
+    Az = A @ Vt.T
+    Ar, br = _fourier_motzkin(Az, b, r) if r < n else (Az, b)
+    # y = U_r diag(s_r) z_r + c, injective in z_r
+    Linv = np.linalg.pinv(U[:, :r] * s[:r])
+    rows = [Ar @ Linv]
+    offs = [br + Ar @ Linv @ c]
+    perp = U[:, r:].T
+    if perp.shape[0]:
+        rows += [perp, -perp]
+        offs += [perp @ c, -(perp @ c)]
+    return np.vstack(rows), np.concatenate(offs)
+
+
+# ----------------------------------------------------------------------------------------------
+# the value type
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Polytope:
+    """A convex polyhedron ``{x ∈ ℝⁿ : A x ≤ b}``, usually bounded (a polytope).
+
+    Parameters
+    ----------
+    A
+        Constraint normals, shape ``(m, n)``; ``m = 0`` is the whole space ``ℝⁿ``. Rows are
+        normalized to unit norm; zero rows ``0 ≤ b_i`` are dropped (or make the set empty).
+    b
+        Offsets, shape ``(m,)``. ``+inf`` drops the row, ``-inf`` makes the set empty.
+    approximation
+        How this set relates to the set it stands for (:class:`Approximation`).
+
+    Notes
+    -----
+    ``==`` is identity; use :meth:`equals` for set equality. Arrays are read-only. Every
+    set-valued method returns a new object whose ``approximation`` follows the rules of
+    :mod:`.approximation`; exact algorithms keep the operands' flags.
+    """
+
+    A: np.ndarray
+    b: np.ndarray
+    approximation: Approximation = Approximation.EXACT
+
+    def __post_init__(self) -> None:
+        A = _as_float_array(self.A, "Polytope: A")
+        b = _as_float_array(self.b, "Polytope: b")
+        if A.ndim != 2 or A.shape[1] == 0:
+            raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
+        if b.shape != (A.shape[0],):
+            raise ValueError(
+                f"Polytope: b must have shape ({A.shape[0]},) to match A {A.shape}, got {b.shape}"
+            )
+        if not np.all(np.isfinite(A)):
+            i = int(np.argwhere(~np.isfinite(A))[0][0])
+            raise ValueError(f"Polytope: A has a non-finite entry in row {i}")
+        if np.any(np.isnan(b)):
+            raise ValueError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
+        if not isinstance(self.approximation, Approximation):
+            raise TypeError(
+                f"Polytope: approximation must be an Approximation, got {self.approximation!r}"
+            )
+        A, b, empty = _normalize(A, b)
+        object.__setattr__(self, "A", _readonly(A))
+        object.__setattr__(self, "b", _readonly(b))
+        object.__setattr__(self, "_cache", {"empty": True} if empty else {})
+
+    # -- construction ---------------------------------------------------------------------------
+
+    @classmethod
+    def _raw(
+        cls,
+        A: np.ndarray,
+        b: np.ndarray,
+        approximation: Approximation = Approximation.EXACT,
+        vertices: np.ndarray | None = None,
+        **cache: Any,
+    ) -> Polytope:
+        """Internal constructor for rows that are already unit-normalized (no copying)."""
+        obj = object.__new__(cls)
+        object.__setattr__(obj, "A", _readonly(A))
+        object.__setattr__(obj, "b", _readonly(b))
+        object.__setattr__(obj, "approximation", approximation)
+        c: dict[str, Any] = dict(cache)
+        if vertices is not None:
+            c["vertices"] = _readonly(vertices)
+            c["empty"] = len(vertices) == 0
+            c["bounded"] = True
+        object.__setattr__(obj, "_cache", c)
+        return obj
+
+    @classmethod
+    def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
+        A, b, empty = _normalize(np.asarray(A, float), np.asarray(b, float))
+        if empty:
+            return cls.empty(A.shape[1], approximation)
+        return cls._raw(A, b, approximation, vertices)
+
+    @classmethod
+    def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
+        """The box ``{x : lo ≤ x ≤ hi}`` (infinite bounds allowed; ``lo ≤ hi`` required)."""
+        lo = _as_float_array(lo, "box: lo").reshape(-1)
+        hi = _as_float_array(hi, "box: hi").reshape(-1)
+        if lo.shape != hi.shape or lo.size == 0:
+            raise ValueError(
+                f"box: lo and hi must be equal-length vectors, got {lo.shape}, {hi.shape}"
+            )
+        if np.any(np.isnan(lo)) or np.any(np.isnan(hi)):
+            raise ValueError("box: bounds contain NaN")
+        if np.any(lo > hi):
+            i = int(np.flatnonzero(lo > hi)[0])
+            raise ValueError(f"box: lo[{i}] = {lo[i]} > hi[{i}] = {hi[i]}")
+        n = lo.size
+        A = np.vstack((np.eye(n), -np.eye(n)))
+        b = np.concatenate((hi, -lo))
+        keep = np.isfinite(b)
+        V = None
+        if keep.all() and n == 2:
+            V = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+            V = _planar.hull(V)
+            if len(V) >= 3:
+                return cls._raw(A[[2, 1, 3, 0]], b[[2, 1, 3, 0]], approximation, V)
+        return cls._raw(A[keep], b[keep], approximation, V)
+
+    @classmethod
+    def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
+        """Convex hull of points ``V`` of shape ``(p, n)`` (lower-dimensional hulls allowed)."""
+        V = _as_float_array(V, "from_vertices: V")
+        if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
+            raise ValueError(
+                f"from_vertices: V must have shape (p, n) with p, n >= 1, got {V.shape}"
+            )
+        if not np.all(np.isfinite(V)):
+            i = int(np.argwhere(~np.isfinite(V))[0][0])
+            raise ValueError(f"from_vertices: point {i} is not finite")
+        A, b, Vh = _hull_hrep(V)
+        return cls._raw(A, b, approximation, Vh)
+
+    @classmethod
+    def _from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
+        if len(V) == 0:
+            return cls.empty(2, approximation)
+        A, b = _planar.hrep_from_ccw(V)
+        return cls._raw(A, b, approximation, V)
+
+    @classmethod
+    def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
+        """The whole space ``ℝ^dim`` (no rows)."""
+        return cls._raw(
+            np.zeros((0, int(dim))), np.zeros(0), approximation, empty=False, bounded=False
+        )
+
+    @classmethod
+    def empty(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
+        """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``)."""
+        A, b = _empty_rows(int(dim))
+        return cls._raw(A, b, approximation, np.empty((0, int(dim))))
+
+    @classmethod
+    def point(cls, x: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
+        """The singleton ``{x}``."""
+        x = _as_float_array(x, "point: x").reshape(-1)
+        return cls.from_vertices(x.reshape(1, -1), approximation)
+
+    def with_approximation(self, approximation: Approximation) -> Polytope:
+        """The same set carrying another flag (shares arrays and cached data)."""
+        obj = Polytope._raw(self.A, self.b, approximation)
+        obj._cache.update(self._cache)
+        obj._cache.pop("qp", None)
+        return obj
+
+    # -- basic queries --------------------------------------------------------------------------
+
+    @property
+    def dim(self) -> int:
+        """Ambient dimension ``n``."""
+        return int(self.A.shape[1])
+
+    @property
+    def n_constraints(self) -> int:
+        """Number of rows ``m`` of the stored H-representation."""
+        return int(self.A.shape[0])
+
+    def __repr__(self) -> str:
+        return (
+            f"Polytope(dim={self.dim}, rows={self.n_constraints}, "
+            f"approximation={self.approximation.name})"
+        )
+
+    def _check_dim(self, other: Any, what: str) -> None:
+        if getattr(other, "dim", None) != self.dim:
+            raise ValueError(
+                f"{what}: dimension mismatch, {self.dim} vs {getattr(other, 'dim', other)!r}"
+            )
+
+    def is_empty(self) -> bool:
+        """Whether the set is empty (to the tolerance of :mod:`.tolerance`)."""
+        c = self._cache
+        if "empty" not in c:
+            if self.dim == 2 and _recession_trivial(self.A):
+                c["bounded"] = True
+                c["empty"] = len(self.vertices()) == 0
+            else:
+                c["empty"] = _is_empty(self.A, self.b)
+        return c["empty"]
+
+    def is_bounded(self) -> bool:
+        """Whether the set is bounded (the empty set is bounded)."""
+        c = self._cache
+        if "bounded" not in c:
+            if _recession_trivial(self.A):
+                c["bounded"] = True
+            else:
+                c["bounded"] = self.is_empty()
+        return c["bounded"]
+
+    def _require_bounded(self, what: str) -> None:
+        if not self.is_bounded():
+            raise ValueError(f"{what}: the polyhedron is unbounded ({self!r})")
+
+    def vertices(self) -> np.ndarray:
+        """Vertices, shape ``(k, n)``; counter-clockwise in 2-D; ``(0, n)`` when empty.
+
+        Raises
+        ------
+        ValueError
+            If the set is unbounded.
+        """
+        c = self._cache
+        if "vertices" not in c:
+            if c.get("empty"):
+                c["vertices"] = _readonly(np.empty((0, self.dim)))
+            else:
+                self._require_bounded("vertices")
+                c["vertices"] = _readonly(_vertices(self.A, self.b))
+                c["empty"] = len(c["vertices"]) == 0
+        return c["vertices"]
+
+    def _vertices_if_cheap(self) -> np.ndarray | None:
+        if "vertices" in self._cache:
+            return self._cache["vertices"]
+        if self.dim <= 6 and self.is_bounded():
+            return self.vertices()
+        return None
+
+    def contains(self, points: Any) -> np.ndarray | bool:
+        """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array."""
+        p = _as_float_array(points, "contains: points")
+        if p.ndim == 0 or p.shape[-1] != self.dim:
+            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
+        if np.any(np.isnan(p)):
+            raise ValueError("contains: points contain NaN")
+        if self._cache.get("empty"):
+            out = np.zeros(p.shape[:-1], dtype=bool)
+        else:
+            out = np.all(p @ self.A.T <= self.b + slack(self.b), axis=-1)
+        return bool(out) if p.ndim == 1 else out
+
+    def support(self, directions: Any) -> np.ndarray | float:
+        """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
+
+        ``-inf`` for the empty set, ``+inf`` in unbounded directions. Exact (vertices in 2-D
+        and for cached vertex sets, HiGHS otherwise).
+        """
+        d = _as_float_array(directions, "support: directions")
+        single = d.ndim == 1
+        D = d.reshape(-1, d.shape[-1]) if d.ndim else d
+        if d.ndim not in (1, 2) or D.shape[1] != self.dim:
+            raise ValueError(
+                f"support: directions must have shape ({self.dim},) or (k, {self.dim}), "
+                f"got {d.shape}"
+            )
+        if not np.all(np.isfinite(D)):
+            raise ValueError("support: directions must be finite")
+        if self.is_empty():
+            out = np.full(D.shape[0], -np.inf)
+        else:
+            V = self._vertices_if_cheap()
+            out = (D @ V.T).max(axis=1) if V is not None else _lp.support(self.A, self.b, D)
+        return float(out[0]) if single else out
+
+    # -- binary operations ----------------------------------------------------------------------
+
+    def intersect(self, other: Polytope | PolytopeUnion) -> Polytope | PolytopeUnion:
+        """``P ∩ Q`` (exact; monotone in both). With a union, returns a union."""
+        from .union import PolytopeUnion
+
+        if isinstance(other, PolytopeUnion):
+            return other.intersect(self)
+        if not isinstance(other, Polytope):
+            raise TypeError(f"intersect: expected Polytope or PolytopeUnion, got {type(other)}")
+        self._check_dim(other, "intersect")
+        flag = combine(self.approximation, other.approximation)
+        if self._cache.get("empty") or other._cache.get("empty"):
+            return Polytope.empty(self.dim, flag)
+        A = np.vstack((self.A, other.A))
+        b = np.concatenate((self.b, other.b))
+        return Polytope._raw(A, b, flag)
+
+    def minkowski_sum(self, other: Polytope) -> Polytope:
+        """``P ⊕ Q = {p + q}`` (exact; monotone in both).
+
+        2-D: merge of edge sequences. Bounded n-D: hull of vertex sums (qhull). Unbounded:
+        Fourier–Motzkin projection of the lifted set. A :class:`Ball` is not a polytope: use
+        ``ball.outer_polytope(n)`` or ``ball.inner_polytope(n)`` explicitly.
+        """
+        if not isinstance(other, Polytope):
+            raise TypeError(
+                f"minkowski_sum: expected a Polytope, got {type(other).__name__}; "
+                "approximate a Ball with inner_polytope(n)/outer_polytope(n) first"
+            )
+        self._check_dim(other, "minkowski_sum")
+        flag = combine(self.approximation, other.approximation)
+        if self.is_empty() or other.is_empty():
+            return Polytope.empty(self.dim, flag)
+        if self.is_bounded() and other.is_bounded():
+            if self.dim == 2:
+                V = _planar.minkowski(self.vertices(), other.vertices())
+                return Polytope._from_ccw(V, flag)
+            P, Q = self.vertices(), other.vertices()
+            S = (P[:, None, :] + Q[None, :, :]).reshape(-1, self.dim)
+            A, b, Vh = _hull_hrep(S)
+            return Polytope._raw(A, b, flag, Vh)
+        n = self.dim
+        # {(z, x) : A_P x ≤ b_P, A_Q (z − x) ≤ b_Q}, eliminate x
+        Al = np.vstack(
+            (np.hstack((np.zeros((self.n_constraints, n)), self.A)), np.hstack((other.A, -other.A)))
+        )
+        bl = np.concatenate((self.b, other.b))
+        A, b = _fourier_motzkin(Al, bl, n)
+        return Polytope._from_rows(A, b, flag)
+
+    def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
+        """``P ⊖ Q = {x : x + Q ⊆ P}`` with rows ``b_i − h_Q(a_i)`` (exact for any H-rep of P).
+
+        Monotone in ``P``, antitone in ``Q`` (the flag of ``Q`` is flipped). ``Q`` may be a
+        :class:`Polytope` or a :class:`Ball` (``h(d) = c·d + r‖d‖``) or anything with ``dim`` and
+        ``support``.
+        """
+        if not hasattr(other, "support") or not hasattr(other, "approximation"):
+            raise TypeError(f"pontryagin_difference: unsupported operand {type(other).__name__}")
+        self._check_dim(other, "pontryagin_difference")
+        flag = combine(self.approximation, flip(other.approximation))
+        if isinstance(other, Polytope) and other.is_empty():
+            return Polytope.full(self.dim, flag)
+        if self.is_empty():
+            return Polytope.empty(self.dim, flag)
+        if self.n_constraints == 0:
+            return Polytope.full(self.dim, flag)
+        h = np.asarray(other.support(self.A), dtype=float)
+        return Polytope._from_rows(self.A, self.b - h, flag)
+
+    def affine_image(self, M: Any, c: Any = None) -> Polytope:
+        """``{M x + c : x ∈ P}`` for ``M`` of shape ``(k, n)`` (exact, singular maps included).
+
+        Invertible square ``M``: rows ``A M⁻¹``. Bounded sets: hull of mapped vertices (a singular
+        map gives a lower-dimensional image, stored with opposite row pairs). Unbounded sets:
+        Fourier–Motzkin elimination of the kernel directions.
+        """
+        M = _check_matrix(M, "affine_image: M", (None, self.dim))
+        k = M.shape[0]
+        c = np.zeros(k) if c is None else _check_vector(c, "affine_image: c", k)
+        flag = self.approximation
+        if self.is_empty():
+            return Polytope.empty(k, flag)
+        if k == self.dim:
+            s = np.linalg.svd(M, compute_uv=False)
+            if s[-1] > 1e-10 * max(1.0, s[0]):
+                Minv = np.linalg.inv(M)
+                V = None
+                if "vertices" in self._cache:
+                    V = self._cache["vertices"] @ M.T + c
+                    if k == 2 and len(V) >= 3:
+                        V = _planar.start_lowest(V if np.linalg.det(M) > 0 else V[::-1])
+                A = self.A @ Minv
+                b = self.b + A @ c
+                nrm = np.linalg.norm(A, axis=1)
+                return Polytope._raw(A / nrm[:, None], b / nrm, flag, V)
+        if self.is_bounded():
+            A, b, Vh = _hull_hrep(self.vertices() @ M.T + c)
+            return Polytope._raw(A, b, flag, Vh)
+        A, b = _project_rows(self.A, self.b, M, c)
+        return Polytope._from_rows(A, b, flag)
+
+    def preimage(self, M: Any, c: Any = None) -> Polytope:
+        """``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
+
+        Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.
+        """
+        M = _check_matrix(M, "preimage: M", (self.dim, None))
+        c = np.zeros(self.dim) if c is None else _check_vector(c, "preimage: c", self.dim)
+        k = M.shape[1]
+        flag = self.approximation
+        if self._cache.get("empty"):
+            return Polytope.empty(k, flag)
+        A, b = self.A @ M, self.b - self.A @ c
+        V = None
+        if "vertices" in self._cache and k == self.dim:
+            s = np.linalg.svd(M, compute_uv=False)
+            if s[-1] > 1e-10 * max(1.0, s[0]):
+                V = np.linalg.solve(M, (self._cache["vertices"] - c).T).T
+                if k == 2 and len(V) >= 3:
+                    V = _planar.start_lowest(V if np.linalg.det(M) > 0 else V[::-1])
+        return Polytope._from_rows(A, b, flag, V)
+
+    def translate(self, t: Any) -> Polytope:
+        """``P + t`` (exact)."""
+        t = _check_vector(t, "translate: t", self.dim)
+        V = self._cache.get("vertices")
+        return Polytope._raw(
+            self.A, self.b + self.A @ t, self.approximation, None if V is None else V + t
+        )
+
+    def project(self, dims: Sequence[int]) -> Polytope:
+        """Projection onto the coordinates ``dims`` (in that order); exact."""
+        dims = list(dims)
+        if (
+            not dims
+            or any(not (0 <= int(d) < self.dim) for d in dims)
+            or len(set(dims)) != len(dims)
+        ):
+            raise ValueError(
+                f"project: dims must be distinct indices in [0, {self.dim}), got {dims}"
+            )
+        M = np.eye(self.dim)[dims]
+        return self.affine_image(M)
+
+    def convex_hull(self, *others: Polytope) -> Polytope:
+        """Convex hull of this and other bounded polytopes (exact, monotone)."""
+        sets = (self, *others)
+        for s in sets:
+            self._check_dim(s, "convex_hull")
+            s._require_bounded("convex_hull")
+        flag = combine(s.approximation for s in sets)
+        pts = [s.vertices() for s in sets if not s.is_empty()]
+        if not pts:
+            return Polytope.empty(self.dim, flag)
+        return Polytope.from_vertices(np.vstack(pts), flag)
+
+    def is_subset(self, other: Polytope | PolytopeUnion | Ball) -> bool:
+        """``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
+
+        Polytope: ``h_P(a_j) ≤ b_j`` for every row of ``Q``. Union: ``P`` minus the pieces is
+        empty (exact for full-dimensional ``P``; lower-dimensional ``P`` is reduced to its
+        affine hull first). Ball: every vertex of ``P`` is in the ball.
+        """
+        from .ball import Ball
+        from .union import PolytopeUnion
+
+        self._check_dim(other, "is_subset")
+        if self.is_empty():
+            return True
+        if isinstance(other, Polytope):
+            if other.is_empty():
+                return False
+            if other.n_constraints == 0:
+                return True
+            h = np.asarray(self.support(other.A))
+            return bool(np.all(h <= other.b + slack(other.b) + LP_TOL * (self.dim > 2)))
+        if isinstance(other, Ball):
+            if not self.is_bounded():
+                return False
+            return bool(np.all(other.contains(self.vertices())))
+        if isinstance(other, PolytopeUnion):
+            return _subset_of_union(self, other)
+        raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
+
+    def equals(self, other: Polytope) -> bool:
+        """Set equality to tolerance (mutual containment)."""
+        return self.is_subset(other) and other.is_subset(self)
+
+    def difference(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+        """``cl(P \\ Q)`` as a union of polytopes with pairwise disjoint interiors.
+
+        Pieces ``P ∩ {a_j x ≥ b_j} ∩ {a_i x ≤ b_i, i < j}`` over the irredundant rows of ``Q``
+        that cut ``P``; pieces without interior are dropped. For full-dimensional ``P`` the
+        result is exactly the closure of ``P \\ Q`` (flag: ``P``'s, combined with ``Q``'s
+        flipped); for lower-dimensional ``P`` it is computed in ``P``'s affine hull.
+        """
+        from .union import PolytopeUnion
+
+        if isinstance(other, PolytopeUnion):
+            self._check_dim(other, "difference")
+            pieces = [self]
+            for q in other.pieces:
+                nxt: list[Polytope] = []
+                for p in pieces:
+                    nxt.extend(p.difference(q).pieces)
+                pieces = nxt
+            flag = combine(self.approximation, flip(other.approximation))
+            return PolytopeUnion(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
+        if not isinstance(other, Polytope):
+            raise TypeError(f"difference: unsupported operand {type(other).__name__}")
+        self._check_dim(other, "difference")
+        flag = combine(self.approximation, flip(other.approximation))
+        if self.is_empty():
+            return PolytopeUnion((), self.dim, flag)
+        me = self.with_approximation(flag)
+        if other.is_empty():
+            return PolytopeUnion((me,), self.dim, flag)
+        hull = self._affine_hull()
+        if hull is not None:
+            x0, N = hull
+            if N.shape[1] == 0:
+                inside = other.contains(x0)
+                return PolytopeUnion(() if inside else (me,), self.dim, flag)
+            red = Polytope._from_rows(self.A @ N, self.b - self.A @ x0)
+            red_q = other.preimage(N, x0)
+            parts = red.difference(red_q)
+            pieces = tuple(p.affine_image(N, x0).with_approximation(flag) for p in parts.pieces)
+            return PolytopeUnion(pieces, self.dim, flag)
+        # rows of Q that actually cut P
+        h = np.asarray(self.support(other.A))
+        cut = h > other.b + slack(other.b)
+        if not cut.any():
+            return PolytopeUnion((), self.dim, flag)  # P ⊆ Q
+        Q = other.remove_redundancy() if other.n_constraints > 2 * other.dim + 4 else other
+        h = np.asarray(self.support(Q.A))
+        cut = np.flatnonzero(h > Q.b + slack(Q.b))
+        pieces: list[Polytope] = []
+        A_acc, b_acc = self.A, self.b
+        inter = self.intersect(Q)
+        if inter.is_empty() or not inter._has_interior():
+            return PolytopeUnion((me,), self.dim, flag)
+        for j in cut:
+            A = np.vstack((A_acc, -Q.A[j : j + 1]))
+            b = np.concatenate((b_acc, -Q.b[j : j + 1]))
+            piece = Polytope._raw(A, b, flag)
+            if not piece.is_empty() and piece._has_interior():
+                pieces.append(piece.remove_redundancy())
+            A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
+            b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))
+        return PolytopeUnion(tuple(pieces), self.dim, flag)
+
+    # -- derived sets ----------------------------------------------------------------------------
+
+    def _affine_hull(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``None`` if full-dimensional, else ``(x0, N)`` with the set inside ``x0 + span N``."""
+        c = self._cache
+        if "affine_hull" not in c:
+            if self.dim == 2 and self.is_bounded():
+                V = self.vertices()
+                if len(V) >= 3:
+                    c["affine_hull"] = None
+                elif len(V) == 2:
+                    d = (V[1] - V[0]) / np.linalg.norm(V[1] - V[0])
+                    c["affine_hull"] = (V[0].copy(), d.reshape(2, 1))
+                else:
+                    c["affine_hull"] = (V[0].copy(), np.zeros((2, 0)))
+            else:
+                _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
+                if r > _FLAT:
+                    c["affine_hull"] = None
+                else:
+                    eq = _implicit_equalities(self.A, self.b)
+                    if not eq.any():
+                        c["affine_hull"] = None
+                    else:
+                        x0, N, _ = _affine_param(self.A[eq], self.b[eq])
+                        c["affine_hull"] = (x0, N)
+        return c["affine_hull"]
+
+    def _has_interior(self) -> bool:
+        if self.is_empty():
+            return False
+        if self.dim == 2 and self.is_bounded():
+            V = self.vertices()
+            if len(V) < 3:
+                return False
+            return 2 * _planar.area(V) / _planar.perimeter(V) > 10 * ATOL * max(
+                1.0, float(np.max(np.abs(V)))
+            )
+        _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
+        return r > 10 * ATOL * max(1.0, float(np.max(np.abs(self.b))) if self.b.size else 1.0)
+
+    def is_full_dimensional(self) -> bool:
+        """Whether the set has nonempty interior."""
+        return self._has_interior()
+
+    def chebyshev_ball(self) -> Ball:
+        """The largest inscribed ball (Chebyshev center and radius; radius 0 for flat sets).
+
+        Raises
+        ------
+        ValueError
+            If the set is empty or unbounded (infinite radius).
+        """
+        from .ball import Ball
+
+        if self.is_empty():
+            raise ValueError("chebyshev_ball: the polytope is empty")
+        x, r = _lp.deepest_point(self.A, self.b)
+        if not np.isfinite(r):
+            raise ValueError("chebyshev_ball: unbounded polyhedron, the radius is infinite")
+        return Ball(x, max(r, 0.0), self.approximation)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets)."""
+        E = np.eye(self.dim)
+        hi = np.asarray(self.support(E), dtype=float).reshape(self.dim)
+        lo = -np.asarray(self.support(-E), dtype=float).reshape(self.dim)
+        return lo, hi
+
+    def bounding_box(self) -> Polytope:
+        """Smallest axis-aligned box containing the set (exact; keeps the flag)."""
+        if self.is_empty():
+            return Polytope.empty(self.dim, self.approximation)
+        lo, hi = self.bounds()
+        return Polytope.box(lo, hi, self.approximation)
+
+    def remove_redundancy(self) -> Polytope:
+        """The same set with an irredundant H-representation.
+
+        2-D bounded: rows from the CCW vertex cycle. n-D bounded full-dimensional: the
+        irredundant rows are the vertices of the dual hull ``{a_i / (b_i − a_i·c)}`` (qhull).
+        Otherwise one LP per row.
+        """
+        flag = self.approximation
+        if self.is_empty():
+            return Polytope.empty(self.dim, flag)
+        if self._cache.get("irredundant"):
+            return self
+        if self.is_bounded() and (self.dim <= 2):
+            V = self.vertices()
+            A, b, Vh = _hull_hrep(V)
+            return Polytope._raw(A, b, flag, Vh, irredundant=True)
+        if self.is_bounded():
+            c, r = _lp.deepest_point(self.A, self.b)
+            if r > _FLAT:
+                D = self.A / (self.b - self.A @ c)[:, None]
+                try:
+                    idx = np.sort(ConvexHull(D).vertices)
+                    A, b = _unique_rows(self.A[idx], self.b[idx])
+                    V = self._cache.get("vertices")
+                    return Polytope._raw(A, b, flag, V, irredundant=True)
+                except QhullError:
+                    pass
+        A, b = _unique_rows(self.A, self.b)
+        keep = _irredundant_lp(A, b)
+        return Polytope._raw(A[keep], b[keep], flag, self._cache.get("vertices"), irredundant=True)
+
+    def volume(self) -> float:
+        """Lebesgue volume (area in 2-D); 0 for flat or empty sets, ``inf`` if unbounded."""
+        if self.is_empty():
+            return 0.0
+        if not self.is_bounded():
+            return np.inf
+        V = self.vertices()
+        if self.dim == 1:
+            return float(V.max() - V.min())
+        if self.dim == 2:
+            return _planar.area(V)
+        if self._affine_hull() is not None:
+            return 0.0
+        return float(ConvexHull(V).volume)
+
+    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        """``n`` independent uniform samples, by rejection in the bounding box.
+
+        Parameters
+        ----------
+        n
+            Number of points.
+        rng
+            A ``numpy.random.Generator`` or a seed.
+
+        Raises
+        ------
+        ValueError
+            For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
+            acceptance rate is below 1e-6.
+        """
+        n = int(n)
+        if n < 0:
+            raise ValueError(f"sample: n must be >= 0, got {n}")
+        rng = np.random.default_rng(rng)
+        if self.is_empty():
+            raise ValueError("sample: the polytope is empty")
+        self._require_bounded("sample")
+        if not self._has_interior():
+            raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
+        lo, hi = self.bounds()
+        ratio = self.volume() / float(np.prod(hi - lo))
+        if ratio < 1e-6:
+            raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
+        out: list[np.ndarray] = []
+        got = 0
+        while got < n:
+            k = int(1.2 * (n - got) / ratio) + 16
+            X = rng.uniform(lo, hi, size=(k, self.dim))
+            X = X[np.all(X @ self.A.T <= self.b, axis=1)]
+            out.append(X)
+            got += len(X)
+        return np.vstack(out)[:n] if out else np.empty((0, self.dim))
+
+    def closest_point(self, points: Any) -> np.ndarray:
+        """Euclidean projection onto the set, batched: ``(n,)`` → ``(n,)``, ``(k, n)`` → ``(k, n)``.
+
+        2-D bounded: exact closed form (points inside are returned; otherwise the nearest of the
+        projections on the edge segments). 1-D: clipping. Otherwise a QP (Clarabel through a
+        cached parametrized cvxpy problem, built once per polytope).
+        """
+        p = _as_float_array(points, "closest_point: points")
+        if p.ndim not in (1, 2) or p.shape[-1] != self.dim:
+            raise ValueError(
+                f"closest_point: points must have shape ({self.dim},) or (k, {self.dim}), "
+                f"got {p.shape}"
+            )
+        if not np.all(np.isfinite(p)):
+            raise ValueError("closest_point: points must be finite")
+        if self.is_empty():
+            raise ValueError("closest_point: the polytope is empty")
+        P = p.reshape(-1, self.dim)
+        if self.dim == 2 and self.is_bounded():
+            out = _planar.closest_point(self.vertices(), self.A, self.b, P)
+        elif self.dim == 1:
+            lo, hi = _interval(self.A, self.b)
+            out = np.clip(P, lo, hi)
+        else:
+            out = self._closest_qp(P)
+        return out[0] if p.ndim == 1 else out
+
+    def _closest_qp(self, P: np.ndarray) -> np.ndarray:
+        import cvxpy as cp
+
+        if "qp" not in self._cache:
+            x = cp.Variable(self.dim)
+            prm = cp.Parameter(self.dim)
+            cons = [self.A @ x <= self.b] if self.n_constraints else []
+            prob = cp.Problem(cp.Minimize(cp.sum_squares(x - prm)), cons)
+            self._cache["qp"] = (prob, x, prm)
+        prob, x, prm = self._cache["qp"]
+        out = np.empty_like(P)
+        for k, q in enumerate(P):
+            if np.all(self.A @ q <= self.b + slack(self.b)):
+                out[k] = q
+                continue
+            prm.value = q
+            prob.solve(solver="CLARABEL")
+            if prob.status not in ("optimal", "optimal_inaccurate"):
+                raise RuntimeError(f"closest_point: QP status {prob.status}")
+            out[k] = x.value
+        return out
+
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+        """Draw a bounded 2-D polytope on matplotlib axes (imported lazily); returns the patch.
+
+        Keyword arguments go to :class:`matplotlib.patches.Polygon` (defaults: translucent face,
+        edge drawn). Segments and points are drawn as lines/markers.
+        """
+        from .plotting import plot_polytope
+
+        return plot_polytope(self, ax, **kwargs)
+
+
+def _subset_of_union(P: Polytope, U: PolytopeUnion) -> bool:
+    from .union import PolytopeUnion
+
+    if any(P.is_subset(q) for q in U.pieces):
+        return True
+    hull = P._affine_hull()
+    if hull is not None:
+        x0, N = hull
+        if N.shape[1] == 0:
+            return bool(U.contains(x0))
+        red = Polytope._from_rows(P.A @ N, P.b - P.A @ x0)
+        pieces = tuple(q.preimage(N, x0) for q in U.pieces)
+        pieces = tuple(q for q in pieces if not q.is_empty())
+        return _subset_of_union(red, PolytopeUnion(pieces, N.shape[1]))
+    rest = P.difference(U)
+    return rest.is_empty()
+
+
+def convex_hull(*sets: Polytope) -> Polytope:
+    """Convex hull of bounded polytopes (exact)."""
+    if not sets:
+        raise ValueError("convex_hull: need at least one set")
+    return sets[0].convex_hull(*sets[1:])

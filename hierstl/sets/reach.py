@@ -1,0 +1,479 @@
+"""Controlled predecessors, backward reachable tubes and maximal controlled invariant sets.
+
+Dynamics ``x⁺ = A x + B u + E w + c (+ p(x))`` with ``u ∈ U`` (polytope or ball), ``w ∈ W``
+(polytope or ball, ``None`` meaning ``W = {0}``) and an optional bounded nonlinearity
+``p(x) ∈ P`` for all ``x`` (Section V: ``0.1·sin(x) ∈ [−0.1, 0.1]²``).
+
+The robust controlled predecessor is
+
+    Pre(S) = {x : ∃u ∈ U, ∀w ∈ W : A x + B u + E w + c ∈ S}.
+
+Algorithm (polytope ``S``, exact): ``S' = S ⊖ (E W)`` row by row (``b_i − h_W(Eᵀ a_i)``, exact
+for polytopic and ball ``W``), then ``Pre(S) = {x : A x + c ∈ S' ⊕ (−B U)}``, the preimage of an
+H-representation, exact for every ``A`` (a singular ``A`` gives an unbounded cylinder). In 2-D
+the Minkowski sum is the closed-form edge merge and, for invertible ``A``, vertices are mapped
+along, so no optimization problem is solved. ``method="lifted"`` instead projects the lifted set
+``{(x, u) : A x + B u + c ∈ S', u ∈ U}`` onto ``x`` (same set, used as a cross-check).
+
+Soundness flags (see :mod:`.approximation`):
+
+* a ball ``U`` is replaced by its inscribed polygon (INNER, monotone in ``U``);
+* the nonlinearity is treated as an extra disturbance: ``W' = E W ⊕ P``. Since ``p(x)`` is a fixed
+  function of the state, not an adversary, the result is an INNER approximation of the true Pre;
+* unions: for ``W = {0}`` (and no nonlinearity) ``Pre(⋃Sᵢ) = ⋃ Pre(Sᵢ)`` exactly. Otherwise ``⊖``
+  does not distribute over ``∪``: a convex union is merged first (exact); a nonconvex one uses
+  :meth:`PolytopeUnion.pontryagin_difference` (INNER).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .approximation import Approximation, combine, flip
+from .ball import Ball
+from .polytope import Polytope, _check_matrix, _check_vector
+from .tolerance import ATOL
+from .union import PolytopeUnion
+
+SetLike = Polytope | PolytopeUnion
+
+
+class ConvergenceError(RuntimeError):
+    """A fixed-point iteration hit its iteration cap."""
+
+
+def _scaled_orthogonal(M: np.ndarray) -> float | None:
+    if M.shape[0] != M.shape[1]:
+        return None
+    s = np.linalg.svd(M, compute_uv=False)
+    if s[0] - s[-1] <= 1e-12 * max(1.0, s[0]):
+        return float(s[0])
+    return None
+
+
+@dataclass(frozen=True, eq=False)
+class Predecessor:
+    """The operator ``S ↦ Pre(S)`` for fixed dynamics and sets (precomputes ``−B U``, ``E W``).
+
+    Parameters
+    ----------
+    A, B
+        State matrix ``(n, n)`` and input matrix ``(n, m)``.
+    U
+        Input set (:class:`Polytope` or :class:`Ball` of dimension ``m``).
+    W
+        Disturbance set (Polytope or Ball of dimension ``q``) or ``None`` for ``W = {0}``.
+    E
+        Disturbance matrix ``(n, q)``; identity by default (then ``q = n``).
+    c
+        Constant drift ``(n,)``.
+    nonlinearity_bound
+        A polytope ``P ⊂ ℝⁿ`` with ``p(x) ∈ P`` for every ``x``, or ``None``.
+    ball_facets
+        Number of facets of the inscribed polygon replacing a ball ``U``.
+    """
+
+    A: Any
+    B: Any
+    U: Polytope | Ball
+    W: Polytope | Ball | None = None
+    E: Any = None
+    c: Any = None
+    nonlinearity_bound: Polytope | None = None
+    ball_facets: int = 64
+    _pre: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        A = _check_matrix(self.A, "Pre: A", (None, None))
+        n = A.shape[0]
+        if A.shape != (n, n):
+            raise ValueError(f"Pre: A must be square, got shape {A.shape}")
+        if not isinstance(self.U, Polytope | Ball):
+            raise TypeError(f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}")
+        m = self.U.dim
+        B = _check_matrix(self.B, "Pre: B", (n, m))
+        c = np.zeros(n) if self.c is None else _check_vector(self.c, "Pre: c", n)
+        E = None
+        if self.W is not None:
+            if not isinstance(self.W, Polytope | Ball):
+                raise TypeError(
+                    f"Pre: W must be a Polytope, Ball or None, got {type(self.W).__name__}"
+                )
+            q = self.W.dim
+            E = np.eye(n) if self.E is None else _check_matrix(self.E, "Pre: E", (n, q))
+            if self.E is None and q != n:
+                raise ValueError(f"Pre: W has dimension {q} but the state has {n}; give E")
+        elif self.E is not None:
+            E = _check_matrix(self.E, "Pre: E", (n, None))
+        P = self.nonlinearity_bound
+        if P is not None:
+            if not isinstance(P, Polytope) or P.dim != n:
+                raise ValueError(f"Pre: nonlinearity_bound must be a Polytope of dimension {n}")
+            if not P.is_bounded() or P.is_empty():
+                raise ValueError("Pre: nonlinearity_bound must be a nonempty bounded polytope")
+        for name, val in (("A", A), ("B", B), ("E", E), ("c", c)):
+            object.__setattr__(self, name, val)
+
+        # input set as a polytope, and its image −B U
+        flags: list[Approximation] = []
+        if isinstance(self.U, Ball):
+            Upoly = self.U.inner_polytope(self.ball_facets)
+        else:
+            Upoly = self.U
+        flags.append(Upoly.approximation)
+        negBU = Upoly.affine_image(-B) if not Upoly.is_empty() else None
+        # disturbance: flipped flags, plus INNER for the nonlinearity treatment
+        disturbed = False
+        if self.W is not None:
+            wz = (
+                isinstance(self.W, Polytope)
+                and self.W.is_bounded()
+                and np.allclose(self.W.vertices(), 0.0)
+            )
+            disturbed = not wz
+            flags.append(flip(self.W.approximation))
+            if isinstance(self.W, Polytope) and self.W.is_empty():
+                raise ValueError("Pre: W is empty (then ∀w is vacuous); use W=None for W = {0}")
+        if P is not None:
+            disturbed = True
+            flags.append(combine(flip(P.approximation), Approximation.INNER))
+        self._pre.update(n=n, negBU=negBU, flag=combine(flags), disturbed=disturbed)
+
+    @property
+    def dim(self) -> int:
+        """State dimension."""
+        return int(self._pre["n"])
+
+    @property
+    def approximation(self) -> Approximation:
+        """Flag contributed by the operator itself (U, W, nonlinearity), not by the target."""
+        return self._pre["flag"]
+
+    # -- disturbance handling ----------------------------------------------------------------------
+
+    def _erosion(self, rows: np.ndarray) -> np.ndarray:
+        """``h_{EW ⊕ P}(a_i)`` for each row (exact support functions)."""
+        h = np.zeros(rows.shape[0])
+        if self.W is not None and rows.shape[0]:
+            h += np.asarray(self.W.support(rows @ self.E), dtype=float)
+        if self.nonlinearity_bound is not None and rows.shape[0]:
+            h += np.asarray(self.nonlinearity_bound.support(rows), dtype=float)
+        return h
+
+    def _disturbance_polytope(self) -> Polytope:
+        """``E W ⊕ P`` as a polytope (a ball ``W`` is circumscribed: OUTER, i.e. sound here)."""
+        n = self.dim
+        D = Polytope.point(np.zeros(n))
+        if self.W is not None:
+            W = self.W
+            if isinstance(W, Ball):
+                if W.dim == n and _scaled_orthogonal(self.E) is not None:
+                    W = W.affine_image(self.E).outer_polytope(self.ball_facets)
+                    D = W
+                else:
+                    D = W.outer_polytope(max(self.ball_facets, 2 * W.dim)).affine_image(self.E)
+            else:
+                D = W.affine_image(self.E)
+        if self.nonlinearity_bound is not None:
+            D = D.minkowski_sum(self.nonlinearity_bound)
+        return D
+
+    def erode(self, S: SetLike, union_method: str = "auto") -> SetLike:
+        """``{y : y + E w + p ∈ S ∀w ∈ W, p ∈ P}`` (exact for polytopes; unions see module doc)."""
+        if not self._pre["disturbed"]:
+            return S
+        if isinstance(S, Polytope):
+            if S.is_empty():
+                return S
+            return Polytope._from_rows(S.A, S.b - self._erosion(S.A), S.approximation)
+        pieces = [p for p in S.pieces if not p.is_empty()]
+        if len(pieces) <= 1:
+            return PolytopeUnion(tuple(self.erode(p) for p in pieces), S.dim, S.approximation)
+        D = self._disturbance_polytope()
+        if isinstance(self.W, Ball):
+            D = D.with_approximation(combine(D.approximation, Approximation.OUTER))
+        res = S.pontryagin_difference(D, method=union_method)
+        return res
+
+    # -- the operator ------------------------------------------------------------------------------
+
+    def __call__(
+        self, target: SetLike | Ball, method: str = "auto", union_method: str = "auto"
+    ) -> SetLike | Ball:
+        """``Pre(target)``; see the module docstring for algorithms and flags.
+
+        Parameters
+        ----------
+        target
+            Polytope, union, or Ball (a ball target is supported in closed form when ``A``, ``B``,
+            ``E`` are square scaled orthogonal matrices and ``U``, ``W`` are balls).
+        method
+            ``"auto"`` (Minkowski sum + preimage) or ``"lifted"`` (projection of the lifted set).
+        union_method
+            Passed to :meth:`PolytopeUnion.pontryagin_difference` for nonconvex unions with
+            disturbances.
+        """
+        if method not in ("auto", "lifted"):
+            raise ValueError(f"Pre: unknown method {method!r}")
+        if target.dim != self.dim:
+            raise ValueError(f"Pre: target has dimension {target.dim}, the state has {self.dim}")
+        if isinstance(target, Ball):
+            return self._ball_pre(target)
+        if not isinstance(target, Polytope | PolytopeUnion):
+            raise TypeError(f"Pre: unsupported target {type(target).__name__}")
+        eroded = self.erode(target, union_method)
+        base = combine(eroded.approximation, self.approximation)
+        if isinstance(eroded, PolytopeUnion):
+            pieces = [self._pre_polytope(p, method) for p in eroded.pieces]
+            pieces = [p for p in pieces if not p.is_empty()]
+            return PolytopeUnion(tuple(pieces), self.dim, base)
+        return self._pre_polytope(eroded, method).with_approximation(base)
+
+    def _pre_polytope(self, S: Polytope, method: str) -> Polytope:
+        n = self.dim
+        negBU = self._pre["negBU"]
+        if negBU is None or S.is_empty():
+            return Polytope.empty(n, S.approximation)
+        if method == "lifted":
+            m = self.B.shape[1]
+            Up = self.U.inner_polytope(self.ball_facets) if isinstance(self.U, Ball) else self.U
+            Al = np.vstack(
+                (
+                    np.hstack((S.A @ self.A, S.A @ self.B)),
+                    np.hstack((np.zeros((Up.n_constraints, n)), Up.A)),
+                )
+            )
+            bl = np.concatenate((S.b - S.A @ self.c, Up.b))
+            lifted = Polytope._from_rows(Al, bl)
+            del m
+            return lifted.project(range(n))
+        T = S.minkowski_sum(negBU)
+        return T.preimage(self.A, self.c)
+
+    def _ball_pre(self, target: Ball) -> Ball | Polytope:
+        if self.nonlinearity_bound is not None or not isinstance(self.U, Ball):
+            raise TypeError(
+                "Pre: a Ball target needs a Ball U and no nonlinearity; "
+                "approximate the target by a polytope otherwise"
+            )
+        a = _scaled_orthogonal(self.A)
+        b = _scaled_orthogonal(self.B)
+        if a is None or b is None or a == 0.0:
+            raise TypeError(
+                "Pre: a Ball target needs A and B to be invertible scaled orthogonal "
+                "matrices (then Pre of a ball is a ball)"
+            )
+        r = target.radius
+        shift = self.c + self.B @ self.U.center
+        flag = combine(target.approximation, self.U.approximation)
+        if self.W is not None:
+            if not isinstance(self.W, Ball):
+                raise TypeError("Pre: a Ball target needs W to be a Ball or None")
+            e = _scaled_orthogonal(self.E)
+            if e is None:
+                raise TypeError("Pre: a Ball target needs E to be a scaled orthogonal matrix")
+            r -= e * self.W.radius
+            shift = shift + self.E @ self.W.center
+            flag = combine(flag, flip(self.W.approximation))
+        if r < -ATOL:
+            return Polytope.empty(self.dim, flag)
+        R = (max(r, 0.0) + b * self.U.radius) / a
+        center = np.linalg.solve(self.A, target.center - shift)
+        return Ball(center, R, flag)
+
+
+def controlled_predecessor(
+    target: SetLike | Ball,
+    A: Any,
+    B: Any,
+    U: Polytope | Ball,
+    W: Polytope | Ball | None = None,
+    E: Any = None,
+    c: Any = None,
+    *,
+    nonlinearity_bound: Polytope | None = None,
+    method: str = "auto",
+    union_method: str = "auto",
+    ball_facets: int = 64,
+) -> SetLike | Ball:
+    """Robust controlled predecessor ``Pre(target)`` (see the module docstring).
+
+    Parameters
+    ----------
+    target
+        A :class:`Polytope`, :class:`PolytopeUnion` or (closed form) :class:`Ball`.
+    A, B, U, W, E, c, nonlinearity_bound, ball_facets
+        See :class:`Predecessor`.
+    method, union_method
+        See :meth:`Predecessor.__call__`.
+
+    Returns
+    -------
+    Polytope, PolytopeUnion or Ball
+        The predecessor, with its :class:`Approximation` flag.
+    """
+    op = Predecessor(A, B, U, W, E, c, nonlinearity_bound, ball_facets)
+    return op(target, method=method, union_method=union_method)
+
+
+def _as_union(S: SetLike) -> PolytopeUnion:
+    return S if isinstance(S, PolytopeUnion) else PolytopeUnion((S,), S.dim)
+
+
+def _restrict(S: SetLike, constraint: SetLike | None) -> SetLike:
+    if constraint is None:
+        return S
+    return S.intersect(constraint)
+
+
+def backward_reachable_tube(
+    target: SetLike,
+    steps: int,
+    A: Any,
+    B: Any,
+    U: Polytope | Ball,
+    W: Polytope | Ball | None = None,
+    E: Any = None,
+    c: Any = None,
+    *,
+    constraint: SetLike | None = None,
+    within: bool = False,
+    nonlinearity_bound: Polytope | None = None,
+    simplify: bool = True,
+    ball_facets: int = 64,
+) -> tuple[SetLike, ...]:
+    """Backward reachable tube ``(Z₀, …, Z_steps)``.
+
+    ``Z₀ = target ∩ constraint`` and ``Z_j = constraint ∩ Pre(Z_{j−1})``: the states from which
+    the target can be reached (robustly) in exactly ``j`` steps while staying in the constraint.
+    With ``within=True``: ``Z_j = Z₀ ∪ (constraint ∩ Pre(Z_{j−1}))`` (reach within ``j`` steps, the
+    recursion of an eventually operator).
+
+    Parameters
+    ----------
+    target
+        Polytope or union.
+    steps
+        Number of backward steps (≥ 0).
+    constraint
+        State constraint (polytope or union), or ``None``.
+    within
+        Accumulate the target (see above).
+    simplify
+        Simplify unions after every step (exact; keeps piece counts down).
+    A, B, U, W, E, c, nonlinearity_bound, ball_facets
+        See :class:`Predecessor`.
+
+    Returns
+    -------
+    tuple
+        ``steps + 1`` sets; ``tube[j]`` is ``j`` steps before the target.
+    """
+    steps = int(steps)
+    if steps < 0:
+        raise ValueError(f"backward_reachable_tube: steps must be >= 0, got {steps}")
+    if not isinstance(target, Polytope | PolytopeUnion):
+        raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
+    if constraint is not None and constraint.dim != target.dim:
+        raise ValueError("backward_reachable_tube: constraint and target dimensions differ")
+    pre = Predecessor(A, B, U, W, E, c, nonlinearity_bound, ball_facets)
+    Z0 = _restrict(target, constraint)
+    if isinstance(Z0, PolytopeUnion) and simplify:
+        Z0 = Z0.simplify()
+    tube: list[SetLike] = [Z0]
+    Z = Z0
+    for _ in range(steps):
+        Z = _restrict(pre(Z), constraint)
+        if within:
+            Z = _as_union(Z0).union(Z)
+        if isinstance(Z, PolytopeUnion) and simplify:
+            Z = Z.simplify()
+        tube.append(Z)
+    return tuple(tube)
+
+
+def _relaxed(S: SetLike, tol: float) -> SetLike:
+    if isinstance(S, Polytope):
+        return Polytope._raw(S.A, S.b + tol, S.approximation)
+    return PolytopeUnion(tuple(_relaxed(p, tol) for p in S.pieces), S.dim, S.approximation)
+
+
+def _gap(Z: SetLike, Zn: SetLike) -> float:
+    """Largest amount by which ``Z`` sticks out of ``Zn``'s facets (0 if nested)."""
+    if isinstance(Z, Polytope) and isinstance(Zn, Polytope):
+        if Z.is_empty():
+            return 0.0
+        if Zn.is_empty():
+            return np.inf
+        return float(max(0.0, np.max(np.asarray(Z.support(Zn.A)) - Zn.b)))
+    return np.nan
+
+
+def maximal_controlled_invariant(
+    S: SetLike,
+    A: Any,
+    B: Any,
+    U: Polytope | Ball,
+    W: Polytope | Ball | None = None,
+    E: Any = None,
+    c: Any = None,
+    *,
+    nonlinearity_bound: Polytope | None = None,
+    max_iter: int = 500,
+    tol: float = 0.0,
+    ball_facets: int = 64,
+    return_iterations: bool = False,
+) -> SetLike | tuple[SetLike, int]:
+    """Largest (robust) controlled invariant subset of ``S`` by ``Z ← S ∩ Pre(Z)`` from ``Z = S``.
+
+    The iterates decrease. The iteration stops when ``Z_k ⊆ Z_{k+1}`` with the facets of
+    ``Z_{k+1}`` pushed out by ``tol`` (plus the layer tolerance) — together with
+    ``Z_{k+1} ⊆ Z_k`` (by construction) this is containment both ways. The result is then checked
+    for invariance, ``Z ⊆ Pre(Z)``:
+
+    * invariant and an exact Pre operator → EXACT (it is controlled invariant and contains every
+      controlled invariant subset of ``S``);
+    * invariant, inner Pre operator (ball ``U``, nonlinearity, nonconvex union with ``W``) →
+      INNER (robustly controlled invariant for the true system);
+    * not verified invariant (stopped at ``tol``) → OUTER for an exact operator, else UNKNOWN.
+
+    Raises
+    ------
+    ConvergenceError
+        After ``max_iter`` iterations without convergence (the message gives the last gap).
+    """
+    if not isinstance(S, Polytope | PolytopeUnion):
+        raise TypeError("maximal_controlled_invariant: S must be a Polytope or PolytopeUnion")
+    if tol < 0:
+        raise ValueError(f"maximal_controlled_invariant: tol must be >= 0, got {tol}")
+    pre = Predecessor(A, B, U, W, E, c, nonlinearity_bound, ball_facets)
+    Z: SetLike = S
+    gap = np.nan
+    for k in range(1, int(max_iter) + 1):
+        Zn = S.intersect(pre(Z))
+        if isinstance(Zn, PolytopeUnion):
+            Zn = Zn.simplify()
+        elif not Zn.is_empty():
+            Zn = Zn.remove_redundancy()
+        if Zn.is_empty():
+            out = Zn.with_approximation(combine(S.approximation, pre.approximation))
+            return (out, k) if return_iterations else out
+        if Z.is_subset(_relaxed(Zn, tol)):
+            invariant = Zn.is_subset(pre(Zn))
+            exact_op = pre.approximation is Approximation.EXACT
+            if invariant:
+                own = Approximation.EXACT if exact_op else Approximation.INNER
+            else:
+                own = Approximation.OUTER if exact_op else Approximation.UNKNOWN
+            flag = combine(S.approximation, own)
+            out = Zn.with_approximation(flag)
+            return (out, k) if return_iterations else out
+        gap = _gap(Z, Zn)
+        Z = Zn
+    raise ConvergenceError(
+        f"maximal_controlled_invariant: no convergence after {max_iter} iterations "
+        f"(last facet gap {gap:.3g}; raise max_iter or tol)"
+    )

@@ -1,0 +1,384 @@
+"""Finite unions of convex polytopes, ``⋃ᵢ Pᵢ`` (possibly nonconvex, possibly empty)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .approximation import Approximation, combine, flip
+from .polytope import Polytope, _as_float_array
+from .tolerance import ATOL
+
+
+@dataclass(frozen=True, eq=False)
+class PolytopeUnion:
+    """A finite union of :class:`Polytope` pieces of one dimension.
+
+    Parameters
+    ----------
+    pieces
+        The polytopes (any iterable); may be empty (then ``dim`` is required).
+    dim
+        Ambient dimension; inferred from the pieces when omitted.
+    approximation
+        Flag of the union; by default the combination of the pieces' flags. The union's flag is
+        the one that counts; piece flags are informative.
+
+    Notes
+    -----
+    Pieces may overlap. ``==`` is identity; use :meth:`equals`.
+    """
+
+    pieces: tuple[Polytope, ...]
+    dim: int | None = None
+    approximation: Approximation | None = None
+
+    def __post_init__(self) -> None:
+        pieces = tuple(self.pieces) if not isinstance(self.pieces, Polytope) else (self.pieces,)
+        for i, p in enumerate(pieces):
+            if not isinstance(p, Polytope):
+                raise TypeError(f"PolytopeUnion: piece {i} is a {type(p).__name__}, not a Polytope")
+        dims = {p.dim for p in pieces}
+        if self.dim is not None:
+            dims.add(int(self.dim))
+        if not dims:
+            raise ValueError("PolytopeUnion: an empty union needs dim")
+        if len(dims) > 1:
+            bad = next(i for i, p in enumerate(pieces) if p.dim != pieces[0].dim)
+            raise ValueError(
+                f"PolytopeUnion: piece {bad} has dimension {pieces[bad].dim}, "
+                f"piece 0 has {pieces[0].dim}"
+            )
+        flag = combine(p.approximation for p in pieces)
+        if self.approximation is not None:
+            if not isinstance(self.approximation, Approximation):
+                raise TypeError("PolytopeUnion: approximation must be an Approximation")
+            flag = combine(flag, self.approximation)
+        object.__setattr__(self, "pieces", pieces)
+        object.__setattr__(self, "dim", dims.pop())
+        object.__setattr__(self, "approximation", flag)
+
+    @classmethod
+    def of(cls, sets: Iterable[Polytope | PolytopeUnion], dim: int | None = None) -> PolytopeUnion:
+        """Flatten polytopes and unions into one union."""
+        pieces: list[Polytope] = []
+        flags: list[Approximation] = []
+        for s in sets:
+            if isinstance(s, PolytopeUnion):
+                pieces.extend(s.pieces)
+                flags.append(s.approximation)
+                dim = s.dim if dim is None else dim
+            elif isinstance(s, Polytope):
+                pieces.append(s)
+                flags.append(s.approximation)
+            else:
+                raise TypeError(f"PolytopeUnion.of: unsupported {type(s).__name__}")
+        return cls(tuple(pieces), dim, combine(flags))
+
+    def __repr__(self) -> str:
+        return (
+            f"PolytopeUnion(dim={self.dim}, pieces={len(self.pieces)}, "
+            f"approximation={self.approximation.name})"
+        )
+
+    def __len__(self) -> int:
+        return len(self.pieces)
+
+    def __iter__(self):
+        return iter(self.pieces)
+
+    def _new(self, pieces: Sequence[Polytope], flag: Approximation | None = None) -> PolytopeUnion:
+        return PolytopeUnion(tuple(pieces), self.dim, self.approximation if flag is None else flag)
+
+    def _check_dim(self, other: Any, what: str) -> None:
+        if getattr(other, "dim", None) != self.dim:
+            raise ValueError(
+                f"{what}: dimension mismatch, {self.dim} vs {getattr(other, 'dim', other)!r}"
+            )
+
+    # -- queries -----------------------------------------------------------------------------------
+
+    def is_empty(self) -> bool:
+        """Whether every piece is empty."""
+        return all(p.is_empty() for p in self.pieces)
+
+    def is_bounded(self) -> bool:
+        """Whether every piece is bounded."""
+        return all(p.is_bounded() for p in self.pieces)
+
+    def contains(self, points: Any) -> np.ndarray | bool:
+        """Membership in some piece, batched like :meth:`Polytope.contains`."""
+        p = _as_float_array(points, "contains: points")
+        if p.ndim == 0 or p.shape[-1] != self.dim:
+            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
+        out = np.zeros(p.shape[:-1], dtype=bool)
+        for q in self.pieces:
+            out |= q.contains(p)
+        return bool(out) if p.ndim == 1 else out
+
+    def support(self, directions: Any) -> np.ndarray | float:
+        """Support function (max over pieces; equals that of the convex hull)."""
+        d = _as_float_array(directions, "support: directions")
+        if not self.pieces:
+            return -np.inf if d.ndim == 1 else np.full(d.shape[0], -np.inf)
+        vals = [np.asarray(p.support(d), dtype=float) for p in self.pieces]
+        out = np.max(np.stack(vals), axis=0)
+        return float(out) if d.ndim == 1 else out
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Coordinate bounds ``(lo, hi)``."""
+        E = np.eye(self.dim)
+        return -np.asarray(self.support(-E)), np.asarray(self.support(E))
+
+    def bounding_box(self) -> Polytope:
+        """Smallest box containing the union."""
+        if self.is_empty():
+            return Polytope.empty(self.dim, self.approximation)
+        lo, hi = self.bounds()
+        return Polytope.box(lo, hi, self.approximation)
+
+    def convex_hull(self) -> Polytope:
+        """Convex hull of the union (exact)."""
+        pieces = [p for p in self.pieces if not p.is_empty()]
+        if not pieces:
+            return Polytope.empty(self.dim, self.approximation)
+        return pieces[0].convex_hull(*pieces[1:]).with_approximation(self.approximation)
+
+    def is_convex(self) -> bool:
+        """Whether the union equals its convex hull (to tolerance)."""
+        pieces = [p for p in self.pieces if not p.is_empty()]
+        if len(pieces) <= 1:
+            return True
+        return self.convex_hull().is_subset(self)
+
+    # -- set operations ----------------------------------------------------------------------------
+
+    def union(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+        """``self ∪ other`` (exact; pieces concatenated, no simplification)."""
+        self._check_dim(other, "union")
+        return PolytopeUnion.of((self, other), self.dim)
+
+    def intersect(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+        """Intersection with a polytope or a union (pairwise; empty pieces dropped; exact)."""
+        self._check_dim(other, "intersect")
+        others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
+        flag = combine(self.approximation, other.approximation)
+        out = []
+        for p in self.pieces:
+            for q in others:
+                r = p.intersect(q)
+                if not r.is_empty():
+                    out.append(r)
+        return self._new(out, flag)
+
+    def minkowski_sum(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+        """``(⋃Pᵢ) ⊕ (⋃Qⱼ) = ⋃ᵢⱼ Pᵢ ⊕ Qⱼ`` (exact)."""
+        self._check_dim(other, "minkowski_sum")
+        others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
+        flag = combine(self.approximation, other.approximation)
+        return self._new(
+            [
+                p.minkowski_sum(q)
+                for p in self.pieces
+                for q in others
+                if not p.is_empty() and not q.is_empty()
+            ],
+            flag,
+        )
+
+    def affine_image(self, M: Any, c: Any = None) -> PolytopeUnion:
+        """Piecewise affine image (exact)."""
+        out = [p.affine_image(M, c) for p in self.pieces]
+        dim = out[0].dim if out else np.asarray(M).shape[0]
+        return PolytopeUnion(tuple(out), dim, self.approximation)
+
+    def preimage(self, M: Any, c: Any = None) -> PolytopeUnion:
+        """Piecewise preimage (exact)."""
+        out = [p.preimage(M, c) for p in self.pieces]
+        dim = out[0].dim if out else np.asarray(M).shape[1]
+        return PolytopeUnion(tuple(out), dim, self.approximation)
+
+    def translate(self, t: Any) -> PolytopeUnion:
+        """Piecewise translation (exact)."""
+        return self._new([p.translate(t) for p in self.pieces])
+
+    def project(self, dims: Sequence[int]) -> PolytopeUnion:
+        """Piecewise projection (exact)."""
+        out = [p.project(dims) for p in self.pieces]
+        return PolytopeUnion(tuple(out), len(list(dims)), self.approximation)
+
+    def difference(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+        """Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`)."""
+        self._check_dim(other, "difference")
+        out: list[Polytope] = []
+        for p in self.pieces:
+            out.extend(p.difference(other).pieces)
+        return self._new(out, combine(self.approximation, flip(other.approximation)))
+
+    def pontryagin_difference(self, other: Any, method: str = "auto") -> PolytopeUnion:
+        """``(⋃Pᵢ) ⊖ Q = {x : x + Q ⊆ ⋃Pᵢ}``; note ``⊖`` does not distribute over ``∪``.
+
+        Parameters
+        ----------
+        other
+            A :class:`Polytope` or :class:`~hierstl.sets.Ball` (anything with ``support``).
+        method
+            ``"auto"``: exact when the union is a single piece or convex (merged first), else
+            ``"complement"``. ``"pieces"``: ``⋃(Pᵢ ⊖ Q)`` after :meth:`simplify` (cheap, INNER).
+            ``"complement"``: with ``H`` the convex hull and ``C = cl(H \\ ⋃Pᵢ)``,
+            ``(H ⊖ Q) \\ (C ⊕ (−Q))`` — a subset of the true set that misses at most its
+            lower-dimensional parts (flagged INNER; needs a polytope ``Q``).
+
+        Returns
+        -------
+        PolytopeUnion
+            Flag: combination of the operands' (``Q`` flipped) and INNER when not exact.
+        """
+        self._check_dim(other, "pontryagin_difference")
+        if method not in ("auto", "pieces", "complement"):
+            raise ValueError(f"pontryagin_difference: unknown method {method!r}")
+        base = combine(self.approximation, flip(other.approximation))
+        U = self.simplify()
+        pieces = [p for p in U.pieces if not p.is_empty()]
+        if not pieces:
+            return self._new([], base)
+        if len(pieces) == 1 or (method == "auto" and U.is_convex()):
+            H = pieces[0] if len(pieces) == 1 else U.convex_hull()
+            r = H.pontryagin_difference(other)
+            return self._new([] if r.is_empty() else [r], base)
+        inner = combine(base, Approximation.INNER)
+        if method == "pieces" or not isinstance(other, Polytope):
+            out = [p.pontryagin_difference(other) for p in pieces]
+            return self._new([r for r in out if not r.is_empty()], inner)
+        H = U.convex_hull()
+        HQ = H.pontryagin_difference(other)
+        if HQ.is_empty():
+            return self._new([], inner)
+        C = H.difference(U)
+        negQ = other.affine_image(-np.eye(self.dim))
+        grown = PolytopeUnion(tuple(c.minkowski_sum(negQ) for c in C.pieces), self.dim)
+        res = HQ.difference(grown).simplify()
+        return self._new(res.pieces, inner)
+
+    def is_subset(self, other: Polytope | PolytopeUnion) -> bool:
+        """Whether every piece is contained in ``other``."""
+        return all(p.is_subset(other) for p in self.pieces)
+
+    def equals(self, other: Polytope | PolytopeUnion) -> bool:
+        """Set equality (mutual containment, to tolerance)."""
+        if isinstance(other, Polytope):
+            return self.is_subset(other) and other.is_subset(self)
+        return self.is_subset(other) and other.is_subset(self)
+
+    def simplify(self) -> PolytopeUnion:
+        """Same point set with fewer pieces (exact).
+
+        Drops empty pieces and pieces contained in another piece, then repeatedly merges pairs
+        whose convex hull equals their union (checked by volume, confirmed by containment of the
+        hull in the pair).
+        """
+        ps = [p for p in self.pieces if not p.is_empty()]
+        # containment pruning: larger pieces first
+        vol = [p.volume() if p.is_bounded() else np.inf for p in ps]
+        order = np.argsort(vol)[::-1]
+        kept: list[Polytope] = []
+        for i in order:
+            p = ps[i]
+            if not any(p.is_subset(q) for q in kept):
+                kept.append(p)
+        merged = True
+        while merged and len(kept) > 1:
+            merged = False
+            boxes = [q.bounds() for q in kept]
+            vols = [q.volume() for q in kept]
+            for i in range(len(kept)):
+                for j in range(i + 1, len(kept)):
+                    (lo1, hi1), (lo2, hi2) = boxes[i], boxes[j]
+                    tol = ATOL * max(1.0, float(np.max(np.abs(np.concatenate((hi1, hi2))))))
+                    if np.any(lo1 > hi2 + tol) or np.any(lo2 > hi1 + tol):
+                        continue
+                    P, Q = kept[i], kept[j]
+                    if not (P.is_bounded() and Q.is_bounded()):
+                        continue
+                    H = P.convex_hull(Q)
+                    inter = P.intersect(Q)
+                    vi = inter.volume() if not inter.is_empty() else 0.0
+                    vh = H.volume()
+                    if vh > vols[i] + vols[j] - vi + max(1e-6 * vh, 1e-12):
+                        continue
+                    if not H.is_subset(PolytopeUnion((P, Q), self.dim)):
+                        continue
+                    H = H.remove_redundancy().with_approximation(
+                        combine(P.approximation, Q.approximation)
+                    )
+                    kept = [q for k, q in enumerate(kept) if k not in (i, j)] + [H]
+                    merged = True
+                    break
+                if merged:
+                    break
+        return self._new(kept)
+
+    def volume(self) -> float:
+        """Volume of the union (pieces made interior-disjoint first)."""
+        total = 0.0
+        done: list[Polytope] = []
+        for p in self.pieces:
+            if p.is_empty():
+                continue
+            rest = p.difference(PolytopeUnion(tuple(done), self.dim)) if done else None
+            total += p.volume() if rest is None else sum(q.volume() for q in rest.pieces)
+            done.append(p)
+        return float(total)
+
+    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        """Uniform samples on the union (rejection in the bounding box)."""
+        rng = np.random.default_rng(rng)
+        if self.is_empty():
+            raise ValueError("sample: the union is empty")
+        lo, hi = self.bounds()
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise ValueError("sample: the union is unbounded")
+        box_vol = float(np.prod(hi - lo))
+        ratio = self.volume() / box_vol if box_vol > 0 else 0.0
+        if ratio < 1e-6:
+            raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
+        out: list[np.ndarray] = []
+        got = 0
+        while got < n:
+            k = int(1.2 * (n - got) / ratio) + 16
+            X = rng.uniform(lo, hi, size=(k, self.dim))
+            X = X[self.contains(X)]
+            out.append(X)
+            got += len(X)
+        return np.vstack(out)[:n] if out else np.empty((0, self.dim))
+
+    def closest_point(self, points: Any) -> np.ndarray:
+        """Euclidean projection on the union (nearest of the pieces' projections), batched."""
+        p = _as_float_array(points, "closest_point: points")
+        pieces = [q for q in self.pieces if not q.is_empty()]
+        if not pieces:
+            raise ValueError("closest_point: the union is empty")
+        P = p.reshape(-1, self.dim)
+        cands = np.stack([q.closest_point(P) for q in pieces])  # (k, m, n)
+        d = np.linalg.norm(cands - P[None], axis=2)
+        out = cands[np.argmin(d, axis=0), np.arange(len(P))]
+        return out[0] if p.ndim == 1 else out
+
+    def remove_redundancy(self) -> PolytopeUnion:
+        """Each piece with an irredundant H-representation."""
+        return self._new([p.remove_redundancy() for p in self.pieces])
+
+    def with_approximation(self, approximation: Approximation) -> PolytopeUnion:
+        """The same union with another flag."""
+        return PolytopeUnion(
+            tuple(p.with_approximation(approximation) for p in self.pieces),
+            self.dim,
+            approximation,
+        )
+
+    def plot(self, ax: Any = None, **kwargs: Any) -> list[Any]:
+        """Draw every piece (2-D) with the same style; returns the patches."""
+        return [p.plot(ax, **kwargs) for p in self.pieces if not p.is_empty()]
