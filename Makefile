@@ -37,7 +37,7 @@ nbval: $(STAMP)
 
 ## book: HTML with warnings as errors, fully offline (MathJax from a local copy)
 book: $(STAMP)
-	@if [ -f book/_toc.yml ]; then $(VENV)/bin/jupyter-book build book --warningiserror --keep-going; \
+	@if [ -f book/_toc.yml ]; then $(VENV)/bin/jupyter-book build book --all --warningiserror --keep-going; \
 	else echo "book: no book/_toc.yml yet"; fi
 
 chromium:

@@ -24,7 +24,7 @@ parse:
   myst_dmath_double_inline: true
 
 html:
-  favicon: ""
+  favicon: _static/favicon.svg
   use_edit_page_button: false
   use_repository_button: false
   use_issues_button: false
@@ -56,13 +56,25 @@ latex:
     targetname: hierstl.tex
 
 sphinx:
-  extra_extensions:
-    - sphinx.ext.autodoc
-    - sphinx.ext.napoleon
-    - sphinx.ext.autosummary
-    # serves MathJax 3 from _static/mathjax (a local copy) instead of a CDN
-    - sphinx-mathjax-offline
+  recursive_update: true
   config:
+    # Jupyter Book's default extension list without sphinx_thebe (it writes a script URL on
+    # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for chapter 7
+    # and sphinx-mathjax-offline, which serves MathJax 3 from _static/mathjax (a local copy).
+    extensions:
+      - sphinx_togglebutton
+      - sphinx_copybutton
+      - myst_nb
+      - jupyter_book
+      - sphinx_comments
+      - sphinx_external_toc
+      - sphinx.ext.intersphinx
+      - sphinx_design
+      - sphinx_book_theme
+      - sphinx.ext.autodoc
+      - sphinx.ext.napoleon
+      - sphinx.ext.autosummary
+      - sphinx-mathjax-offline
     mathjax_path: mathjax/tex-chtml.js
     mathjax3_config:
       loader:
