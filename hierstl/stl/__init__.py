@@ -1,0 +1,64 @@
+"""Signal temporal logic: syntax (PNF grammar (2)), predicates, parser, semantics, φ^ε.
+
+Bottom layer: imports nothing from the rest of :mod:`hierstl`. See
+
+* :mod:`hierstl.stl.syntax` — formula nodes, PNF conversion (with ``Release``), tightening;
+* :mod:`hierstl.stl.predicates` — predicate functions g_μ with Lipschitz constants;
+* :mod:`hierstl.stl.parse` — the text syntax and :class:`ParseError`;
+* :mod:`hierstl.stl.semantics` — Definitions 2.1 and 2.2 on sampled finite traces.
+"""
+
+from .parse import ParseError, normalize_predicates, parse
+from .predicates import (
+    AffineFunction,
+    CallableFunction,
+    NormBallFunction,
+    PredicateFunction,
+    RegionFunction,
+)
+from .semantics import robustness, satisfied, time_tolerance, window_indices
+from .syntax import (
+    Always,
+    And,
+    Atom,
+    Eventually,
+    FalseFormula,
+    Formula,
+    Interval,
+    Not,
+    Or,
+    Release,
+    TrueFormula,
+    Until,
+    format_formula,
+    to_pnf,
+)
+
+__all__ = [
+    "AffineFunction",
+    "Always",
+    "And",
+    "Atom",
+    "CallableFunction",
+    "Eventually",
+    "FalseFormula",
+    "Formula",
+    "Interval",
+    "normalize_predicates",
+    "NormBallFunction",
+    "Not",
+    "Or",
+    "ParseError",
+    "PredicateFunction",
+    "RegionFunction",
+    "Release",
+    "TrueFormula",
+    "Until",
+    "format_formula",
+    "parse",
+    "robustness",
+    "satisfied",
+    "time_tolerance",
+    "to_pnf",
+    "window_indices",
+]
