@@ -92,6 +92,7 @@ sphinx:
     napoleon_numpy_docstring: true
     napoleon_google_docstring: false
     napoleon_use_rtype: false
+    napoleon_use_ivar: true
     html_theme_options:
       use_download_button: true
       use_fullscreen_button: true
