@@ -1,0 +1,273 @@
+"""Control interfaces ``u_v(v, x, z)`` (Eq. (4)) and the hierarchical closed loop.
+
+* :class:`ControlInterface` wraps any batched callable ``u_v(v, x, z)`` and validates the shapes of
+  what goes in and comes out.
+* :class:`AffineInterface` is the structured family ``u = R v + Q z − K (x − P z)``; the relation
+  checks of :mod:`hierstl.relation` are exact for it. :func:`paper_interface` is the paper's choice
+  ``u = v − K (x − z)`` (Example 4.1 with ``K = 2.5``, Section V with ``K = [[2, .01], [.01, 2]]``).
+* :func:`simulate_closed_loop` runs Σ′ under a given abstract input sequence and Σ under
+  ``u_k = u_v(v_k, x_k, z_k)`` for many disturbance realizations at once (Algorithm 2, lines 3–5,
+  with the abstract inputs given).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hierstl.systems import (
+    AbstractSystem,
+    AbstractTrajectory,
+    ConcreteSystem,
+    Trajectory,
+    _batch,
+    _initial_batch,
+    _matrix,
+    _positive_int,
+    _readonly,
+)
+
+__all__ = [
+    "AffineInterface",
+    "ClosedLoopTrajectory",
+    "ControlInterface",
+    "Interface",
+    "paper_interface",
+    "simulate_closed_loop",
+]
+
+
+def _check_args(n_v: int, n_x: int, n_z: int, v: Any, x: Any, z: Any) -> tuple[np.ndarray, ...]:
+    v = _batch("v", v, n_v)
+    x = _batch("x", x, n_x)
+    z = _batch("z", z, n_z)
+    try:
+        shape = np.broadcast_shapes(v.shape[:-1], x.shape[:-1], z.shape[:-1])
+    except ValueError as exc:
+        raise ValueError(
+            f"arguments v, x, z: batch shapes {v.shape[:-1]}, {x.shape[:-1]}, {z.shape[:-1]} do "
+            "not broadcast"
+        ) from exc
+    return v, x, z, shape
+
+
+@dataclass(frozen=True, eq=False)
+class ControlInterface:
+    """A control interface ``u_v : R^{n_v} × R^{n_x} × R^{n_z} → R^{n_u}`` (Eq. (4)).
+
+    Parameters
+    ----------
+    fn : callable
+        Batched ``fn(v, x, z)`` → ``u`` with shapes ``(…, n_v), (…, n_x), (…, n_z)`` →
+        ``(…, n_u)``; leading axes broadcast.
+    n_v, n_x, n_z, n_u : int
+    name : str
+    """
+
+    fn: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    n_v: int
+    n_x: int
+    n_z: int
+    n_u: int
+    name: str = "u_v"
+
+    def __post_init__(self) -> None:
+        if not callable(self.fn):
+            raise TypeError("argument fn: expected a callable u_v(v, x, z)")
+        for nm in ("n_v", "n_x", "n_z", "n_u"):
+            object.__setattr__(self, nm, _positive_int(nm, getattr(self, nm)))
+
+    def __call__(self, v: Any, x: Any, z: Any) -> np.ndarray:
+        v, x, z, shape = _check_args(self.n_v, self.n_x, self.n_z, v, x, z)
+        out = np.asarray(self.fn(v, x, z), dtype=float)
+        if out.shape != (*shape, self.n_u):
+            raise ValueError(
+                f"interface {self.name} returned shape {out.shape}, expected {(*shape, self.n_u)} "
+                f"(batch {shape}, n_u = {self.n_u})"
+            )
+        if not np.all(np.isfinite(out)):
+            raise ValueError(f"interface {self.name} returned a non-finite input")
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class AffineInterface:
+    """``u = R v + Q z − K (x − P z)`` (an affine instance of Eq. (4)).
+
+    Parameters
+    ----------
+    R : (n_u, n_v) array
+    Q : (n_u, n_z) array
+    K : (n_u, n_x) array
+        Error-feedback gain.
+    P : (n_x, n_z) array
+        Embedding of the abstract state into the concrete state space (``I`` for equal
+        dimensions); the feedback acts on ``x − P z``.
+    """
+
+    R: np.ndarray
+    Q: np.ndarray
+    K: np.ndarray
+    P: np.ndarray
+    name: str = "u_v"
+
+    def __post_init__(self) -> None:
+        K = _matrix("K", self.K)
+        n_u, n_x = K.shape
+        P = _matrix("P", self.P, rows=n_x)
+        n_z = P.shape[1]
+        R = _matrix("R", self.R, rows=n_u)
+        Q = _matrix("Q", self.Q, rows=n_u, cols=n_z)
+        for nm, val in (("R", R), ("Q", Q), ("K", K), ("P", P)):
+            object.__setattr__(self, nm, val)
+
+    @property
+    def n_u(self) -> int:
+        return self.K.shape[0]
+
+    @property
+    def n_x(self) -> int:
+        return self.K.shape[1]
+
+    @property
+    def n_z(self) -> int:
+        return self.P.shape[1]
+
+    @property
+    def n_v(self) -> int:
+        return self.R.shape[1]
+
+    def __call__(self, v: Any, x: Any, z: Any) -> np.ndarray:
+        v, x, z, _ = _check_args(self.n_v, self.n_x, self.n_z, v, x, z)
+        return v @ self.R.T + z @ self.Q.T - (x - z @ self.P.T) @ self.K.T
+
+    def stacked(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(R, L)`` with ``u = R v + L [x; z]``, ``L = [−K, Q + K P]``."""
+        return self.R, np.hstack([-self.K, self.Q + self.K @ self.P])
+
+    def as_control_interface(self) -> ControlInterface:
+        return ControlInterface(self.__call__, self.n_v, self.n_x, self.n_z, self.n_u, self.name)
+
+
+#: Either kind of interface.
+Interface = ControlInterface | AffineInterface
+
+
+def paper_interface(K: Any, dim: int | None = None) -> AffineInterface:
+    """The paper's interface ``u_v(v, x, z) = v − K (x − z)`` (``R = I``, ``Q = 0``, ``P = I``).
+
+    Parameters
+    ----------
+    K : scalar or (n, n) array
+        The gain; a scalar means ``K·I`` and then ``dim`` is required.
+    dim : int, optional
+        State dimension for a scalar gain.
+    """
+    Karr = np.asarray(K, dtype=float)
+    if Karr.ndim == 0:
+        if dim is None:
+            raise ValueError("argument dim: required when K is a scalar (K·I of which size?)")
+        Karr = float(Karr) * np.eye(_positive_int("dim", dim))
+    Km = _matrix("K", Karr)
+    n = Km.shape[1]
+    if Km.shape != (n, n):
+        raise ValueError(
+            f"argument K: u = v − K(x − z) needs a square gain (n_u = n_v = n_x = n_z), got "
+            f"shape {Km.shape}"
+        )
+    return AffineInterface(R=np.eye(n), Q=np.zeros((n, n)), K=Km, P=np.eye(n), name="v − K(x − z)")
+
+
+def check_interface_dims(
+    interface: Interface, concrete: ConcreteSystem, abstract: AbstractSystem
+) -> None:
+    """Raise a clear error when the interface does not fit the pair (Σ, Σ′)."""
+    if not isinstance(interface, ControlInterface | AffineInterface):
+        raise TypeError(
+            f"argument interface: expected a ControlInterface or AffineInterface, got "
+            f"{type(interface).__name__}"
+        )
+    want = {"n_v": abstract.n_v, "n_x": concrete.n_x, "n_z": abstract.n_z, "n_u": concrete.n_u}
+    for nm, val in want.items():
+        if getattr(interface, nm) != val:
+            raise ValueError(
+                f"argument interface: {nm} = {getattr(interface, nm)} but the system pair needs "
+                f"{nm} = {val}"
+            )
+    if concrete.n_y != abstract.n_y:
+        raise ValueError(
+            f"arguments concrete/abstract: output dimensions differ ({concrete.n_y} vs "
+            f"{abstract.n_y}); Σ and Σ′ must share the output space"
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopTrajectory:
+    """Σ′ and Σ run together: ``concrete`` and ``abstract`` trajectories and the output error
+    ``‖y_k − q_k‖`` per run and step (``(R, T+1)``)."""
+
+    concrete: Trajectory
+    abstract: AbstractTrajectory
+    output_error: np.ndarray
+
+    @property
+    def max_output_error(self) -> float:
+        return float(np.max(self.output_error))
+
+
+def simulate_closed_loop(
+    concrete: ConcreteSystem,
+    abstract: AbstractSystem,
+    interface: Interface,
+    x0: Any,
+    z0: Any,
+    v: Any,
+    disturbances: Any = "uniform",
+    *,
+    n_runs: int | None = None,
+    seed: Any = None,
+    on_input_violation: str = "raise",
+) -> ClosedLoopTrajectory:
+    """Run Σ′ with inputs ``v`` (array ``(T, n_v)`` / ``(R, T, n_v)`` or law ``v(k, z_k)``) and Σ
+    with ``u_k = u_v(v_k, x_k, z_k)``, for many disturbance realizations at once.
+
+    Inputs outside ``U`` (or ``U′``) raise an error naming run and step unless
+    ``on_input_violation="record"``.
+    """
+    check_interface_dims(interface, concrete, abstract)
+    v_arr = np.asarray(v, dtype=float) if not callable(v) else None
+    if v_arr is not None:
+        n_steps = v_arr.shape[-2] if v_arr.ndim >= 2 else 0
+    else:
+        raise TypeError(
+            "argument v: give the abstract inputs as an array; for feedback laws on z run "
+            "AbstractSystem.simulate first and pass its v"
+        )
+    n_steps = _positive_int("number of abstract input steps", n_steps)
+    runs = n_runs
+    if runs is None:
+        for a, nd in ((x0, 2), (z0, 2), (v_arr, 3)):
+            if np.ndim(a) == nd:
+                runs = int(np.shape(a)[0])
+                break
+        if runs is None and not isinstance(disturbances, str) and np.ndim(disturbances) == 3:
+            runs = int(np.shape(disturbances)[0])
+    runs = runs or 1
+    z0b = _initial_batch("z0", z0, abstract.n_z, runs)
+    abs_traj = abstract.simulate(
+        z0b, n_steps, v_arr, n_runs=runs, on_input_violation=on_input_violation
+    )
+    zs, vs = abs_traj.z, abs_traj.v
+
+    def law(k: int, x: np.ndarray) -> np.ndarray:
+        return interface(vs[:, k], x, zs[:, k])
+
+    con = concrete.simulate(
+        x0, n_steps, law, disturbances, n_runs=runs, seed=seed,
+        on_input_violation=on_input_violation,
+    )
+    err = np.linalg.norm(con.y - abs_traj.q, axis=-1)
+    return ClosedLoopTrajectory(concrete=con, abstract=abs_traj, output_error=_readonly(err))
