@@ -37,6 +37,7 @@ __all__ = [
     "fig2_components",
     "fig3_error",
     "fig4_inputs",
+    "fig_example41",
     "plot_workspace",
     "region_outlines",
     "region_style",
@@ -470,6 +471,55 @@ def fig4_inputs(
         ax.grid(True, linewidth=0.3)
         ax.legend(loc="upper right", fontsize=8, ncols=2)
     axes[-1].set_xlabel("time (s)")
+    return fig
+
+
+def fig_example41(
+    computed: Mapping[str, float],
+    paper: Mapping[str, float] | None = None,
+    *,
+    figsize: tuple[float, float] = (5.6, 5.2),
+) -> Figure:
+    """Example 4.1: satisfiable sets (centred Euclidean balls) as circles, ours beside the paper's.
+
+    Parameters
+    ----------
+    computed
+        ``label -> radius`` of the sets we computed (solid circles), e.g.
+        ``{"S^Σ_φ": 3.33…, "S^Σ′_φε": 4.48…}``.
+    paper
+        ``label -> radius`` stated in the paper (dashed circles, same colour as the computed set
+        of the same label; labels without a computed twin get their own colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(computed, Mapping) or not computed:
+        raise ValueError("computed: expected a non-empty mapping label -> radius")
+    paper = dict(paper or {})
+    radii: dict[str, dict[str, float]] = {"computed": {}, "paper": {}}
+    for kind, mapping in (("computed", computed), ("paper", paper)):
+        for label, r in mapping.items():
+            value = float(r)
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"{kind}[{label!r}]: expected a radius >= 0, got {r!r}")
+            radii[kind][str(label)] = value
+    labels = list(dict.fromkeys([*radii["computed"], *radii["paper"]]))
+    colours = dict(zip(labels, ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
+                                "#8c564b"] * (len(labels) // 6 + 1), strict=False))
+    theta = np.linspace(0.0, 2.0 * np.pi, 361)
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot()
+    for kind, style in (("computed", "-"), ("paper", "--")):
+        for label, r in radii[kind].items():
+            ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
+                    linewidth=1.6, label=f"{label} ({kind}): r = {r:.6g}")
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$x_1$")
+    ax.set_ylabel(r"$x_2$")
+    ax.grid(True, linewidth=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, ncols=1)
     return fig
 
 

@@ -133,6 +133,20 @@ def test_fig4_inputs_steps_and_bounds(data):
         assert f"u_{{{i + 1},k}}" in ax.get_ylabel()
 
 
+def test_example41_circles_have_the_given_radii():
+    fig = plotting.fig_example41({"S_phi": 10 / 3, "S'_phi_eps": 4.5}, {"S_phi": 3.3})
+    (ax,) = fig.axes
+    radii = {line.get_label(): np.hypot(*line.get_xydata().T) for line in ax.lines}
+    assert len(radii) == 3
+    for label, r in radii.items():
+        expected = float(label.rsplit("r = ", 1)[1])
+        np.testing.assert_allclose(r, expected, rtol=1e-5)
+    dashed = [line for line in ax.lines if line.get_linestyle() == "--"]
+    assert len(dashed) == 1 and "(paper)" in dashed[0].get_label()
+    with pytest.raises(ValueError, match=r"paper\['x'\]: expected a radius >= 0"):
+        plotting.fig_example41({"a": 1.0}, {"x": -1})
+
+
 def test_save_figure_writes_png_and_svg(tmp_path, data):
     times, y, q, u, v, err, regions = data
     fig = plotting.fig3_error(times, err, 0.6)
