@@ -888,6 +888,10 @@ def check_admissibility(
     R, L = interface.stacked()
     terms = [_Term("xi", L, "cyl", M=pair.out_err(), eps=eps), _Term("v", R, "set", S=Vs)]
     details: list[tuple[str, float]] = []
+    for i in range(concrete.n_u):
+        e_i = np.eye(concrete.n_u)[i]
+        sup_i = max(max_linear(terms, e_i)[0], max_linear(terms, -e_i)[0])
+        details.append((f"worst-case |u_{i + 1}|", sup_i))
     if is_polytope(U):
         A = np.asarray(U.A, dtype=float)
         b = np.asarray(U.b, dtype=float)

@@ -1,0 +1,668 @@
+"""Interface design for affine pairs, and the paper-claim reports of Example 4.1 and Section V.
+
+Setting. Σ: ``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x``; Σ′: ``z⁺ = F z + G v + c′``,
+``q = H z``; interface ``u = R v − K (x − P z)`` with the matching conditions
+``A P = P F``, ``B R = P G``, ``C P = H`` (checked; ``Q = 0`` because admissibility must hold for
+every ``z`` and ``Q z`` would be unbounded). Then ``e = x − P z`` obeys
+``e⁺ = (A − B K) e + d`` with ``d = E w + p(x) + (c − P c′)`` and ``y − q = C e``.
+
+Design (one convex problem per call, cvxpy + Clarabel; ``C`` must have full column rank so that
+the output ε-ball bounds the whole error ``e``):
+
+* robust invariance of the ε-set ``{‖C e‖ ≤ ε}``, sufficient form
+  ``ε ‖C (A − B K) C⁺‖₂ + d̄ ≤ ε`` with ``d̄ = sup ‖C d‖`` (an LMI in ``K``: spectral norm);
+* admissibility over the ε-set and ``U′ = c_v + s·(unit box or ball)``: for a polytope ``U``,
+  ``a_i·R c_v + s·h_unit(Rᵀ a_i) + ε ‖(K C⁺)ᵀ a_i‖ ≤ b_i`` (exact support functions); for a ball
+  ``U`` the triangle inequality (sound);
+* :class:`DesignProblem` maximizes ``s`` for a given ε (ε is a ``cp.Parameter``: trade-off curves
+  re-solve one compiled problem); :func:`design_min_epsilon` minimizes ε (jointly convex after
+  the substitution ``K̃ = ε K``).
+
+The simulation function is ``V(x, z) = ‖C (x − P z)‖ = ‖x − P z‖_{CᵀC}`` with ``α̲ = ᾱ = id``,
+``γ = 1 − ‖C(A − BK)C⁺‖``, ``σ`` = identity on the lumped disturbance. A weighted
+``‖x − P z‖_M`` cannot do better through inequality (7) of Theorem 3.1: with ``κ`` the condition
+number of ``M^{1/2}`` and ``ρ`` the contraction rate in that norm, ``κ ρ ≥ ‖A − BK‖``.
+The checker of :mod:`hierstl.relation` then certifies each design exactly.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import cvxpy as cp
+import numpy as np
+
+from hierstl.interface import AffineInterface, simulate_closed_loop
+from hierstl.relation import (
+    CheckReport,
+    CompositeReport,
+    NormSimulationFunction,
+    Verdict,
+    _check_eps,
+    _check_triple,
+    _disturbance_set,
+    _EuclideanBall,
+    _Term,
+    _w_bar,
+    check_relation,
+    check_simulation_function,
+    check_theorem31,
+    example41_systems,
+    literal_admissibility_witness,
+    max_linear,
+    max_norm,
+    section5_systems,
+)
+from hierstl.systems import (
+    AbstractSystem,
+    ConcreteSystem,
+    _matrix,
+    is_polytope,
+    sample_set,
+)
+
+__all__ = [
+    "DesignProblem",
+    "FixedInterfaceBound",
+    "InterfaceDesign",
+    "PaperClaim",
+    "PaperReport",
+    "design_interface",
+    "design_min_epsilon",
+    "example41_report",
+    "max_input_set",
+    "min_epsilon_for_interface",
+    "section5_report",
+]
+
+_SOLVER = cp.CLARABEL
+
+
+# ----------------------------------------------------------------------------------------------
+# matching conditions and the error dynamics
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class _ErrorModel:
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    Cp: np.ndarray
+    P: np.ndarray
+    R: np.ndarray
+    dbar: float
+    dbar_method: str
+
+
+def _error_model(
+    concrete: ConcreteSystem, abstract: AbstractSystem, R: Any, P: Any, disturbance: str,
+    w_bar: Any,
+) -> _ErrorModel:
+    if not isinstance(concrete, ConcreteSystem) or concrete.affine is None:
+        raise ValueError("argument concrete: design needs Σ built with ConcreteSystem.from_affine")
+    if not isinstance(abstract, AbstractSystem) or abstract.affine is None:
+        raise ValueError("argument abstract: design needs Σ′ built with AbstractSystem.from_affine")
+    con, ab = concrete.affine, abstract.affine
+    nx, nz = con.n_x, ab.n_x
+    if con.n_y != ab.n_y:
+        raise ValueError(f"arguments concrete/abstract: output dimensions differ ({con.n_y} vs "
+                         f"{ab.n_y})")
+    if P is None:
+        if nx != nz:
+            raise ValueError(f"argument P: required when n_x = {nx} ≠ n_z = {nz}")
+        P = np.eye(nx)
+    P = _matrix("P", P, rows=nx, cols=nz)
+    if R is None:
+        R = np.linalg.lstsq(con.B, P @ ab.B, rcond=None)[0]
+    R = _matrix("R", R, rows=con.n_u, cols=ab.n_u)
+    scale = max(1.0, float(np.linalg.norm(con.A)), float(np.linalg.norm(con.B)))
+    for label, lhs, rhs in (
+        ("A P = P F", con.A @ P, P @ ab.A),
+        ("B R = P G", con.B @ R, P @ ab.B),
+        ("C P = H", con.C @ P, ab.C),
+    ):
+        if np.linalg.norm(lhs - rhs) > 1e-9 * scale:
+            raise ValueError(
+                f"matching condition {label} fails (residual {np.linalg.norm(lhs - rhs):.3g}); "
+                "with Q = 0 the error x − Pz would depend on z or v"
+            )
+    C = con.C
+    if np.linalg.matrix_rank(C) < nx:
+        raise ValueError(
+            "argument concrete: C must have full column rank for design — the output ε-ball of "
+            "Def. 3.3 leaves x − Pz unconstrained in ker C, so no one-step ε-invariance is possible"
+        )
+    wb = _w_bar(concrete, w_bar)
+    Ws = _disturbance_set(concrete, disturbance, wb)
+    terms = [_Term("w", C @ con.E, "set", S=Ws),
+             _Term("c", C, "point", c=con.c - P @ ab.c)]
+    if con.nonlinearity_bound is not None:
+        terms.append(_Term("p", C, "set", S=con.nonlinearity_bound))
+    ns = max_norm(terms)
+    return _ErrorModel(con.A, con.B, C, np.linalg.pinv(C), P, R, ns.upper,
+                       ("exact" if ns.exact else "upper bound") + " sup ‖C(Ew + p + c − Pc′)‖")
+
+
+def _unit_shape_norm(R: np.ndarray, kind: str) -> float:
+    """``max ‖R v‖`` over the unit box / ball (exact: vertices / spectral norm)."""
+    if kind == "ball":
+        return float(np.linalg.norm(R, 2))
+    n = R.shape[1]
+    corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * n)).reshape(n, -1).T
+    return float(np.max(np.linalg.norm(corners @ R.T, axis=1)))
+
+
+def _unit_support(R: np.ndarray, a: np.ndarray, kind: str) -> float:
+    """``h_unit(Rᵀ a)``: 1-norm (box) or 2-norm (ball)."""
+    g = R.T @ a
+    return float(np.sum(np.abs(g)) if kind == "box" else np.linalg.norm(g))
+
+
+def _input_set(center: np.ndarray, s: float, kind: str) -> Any:
+    from hierstl.sets import Ball, Polytope
+
+    if kind == "ball":
+        return Ball(center, s)
+    return Polytope.box(center - s, center + s)
+
+
+def _check_kind(kind: str) -> str:
+    if kind not in ("box", "ball"):
+        raise ValueError(f"argument kind: expected 'box' or 'ball', got {kind!r}")
+    return kind
+
+
+# ----------------------------------------------------------------------------------------------
+# results
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class InterfaceDesign:
+    """A designed interface ``u = R v − K (x − P z)`` with its ε and ``U′``.
+
+    Attributes
+    ----------
+    interface : AffineInterface
+    epsilon : float
+    U_prime : Polytope or Ball
+        ``c_v + size·(unit box or ball)``.
+    size : float
+        Half-width (box) or radius (ball) of ``U′``.
+    V : NormSimulationFunction
+        ``‖C (x − P z)‖``.
+    gamma : float
+        ``1 − ‖C (A − B K) C⁺‖`` (the largest γ for which (6) holds with this V, lumped reading).
+    dbar : float
+        ``sup ‖C d‖`` used for the invariance constraint.
+    objective : str
+    status : str
+    solve_seconds : float
+    """
+
+    interface: AffineInterface
+    epsilon: float
+    U_prime: Any
+    size: float
+    V: NormSimulationFunction
+    gamma: float
+    dbar: float
+    objective: str
+    status: str
+    solve_seconds: float
+
+    @property
+    def K(self) -> np.ndarray:
+        return self.interface.K
+
+    def __str__(self) -> str:
+        return (
+            f"design ({self.objective}): ε = {self.epsilon:.6g}, U′ size = {self.size:.6g}, "
+            f"K = {np.array2string(self.K, precision=5)}, γ = {self.gamma:.6g}, "
+            f"d̄ = {self.dbar:.6g} [{self.status}, {self.solve_seconds * 1e3:.1f} ms]"
+        )
+
+
+class DesignProblem:
+    """The parametrized SDP "largest ``U′`` at precision ε" for one pair, compiled once.
+
+    Parameters
+    ----------
+    concrete, abstract : affine systems
+    kind : {"box", "ball"}
+        Shape of ``U′`` (``c_v + s·[−1, 1]^{n_v}`` or ``c_v + s·B``).
+    center : array, optional
+        ``c_v`` (default 0).
+    R, P : arrays, optional
+        Interface matrices (defaults: ``P = I``, ``R`` from ``B R = P G``).
+    disturbance : {"ball", "W"}
+    w_bar : float, optional
+
+    Notes
+    -----
+    ``solve(ε)`` only changes parameter values, so a trade-off curve over ε re-uses the compiled
+    problem (DPP).
+    """
+
+    def __init__(
+        self, concrete: ConcreteSystem, abstract: AbstractSystem, *, kind: str = "box",
+        center: Any = None, R: Any = None, P: Any = None, disturbance: str = "ball",
+        w_bar: Any = None,
+    ) -> None:
+        self.kind = _check_kind(kind)
+        self.concrete, self.abstract = concrete, abstract
+        m = _error_model(concrete, abstract, R, P, disturbance, w_bar)
+        self.model = m
+        n_v = abstract.n_v
+        self.center = np.zeros(n_v) if center is None else np.asarray(center, dtype=float)
+        if self.center.shape != (n_v,):
+            raise ValueError(f"argument center: expected shape ({n_v},), got {self.center.shape}")
+        n_u, n_x = m.B.shape[1], m.A.shape[0]
+        self.K = cp.Variable((n_u, n_x), name="K")
+        self.s = cp.Variable(name="s")
+        self.eps = cp.Parameter(nonneg=True, name="epsilon")
+        self.theta = cp.Parameter(name="1 - dbar/epsilon")
+        C, Cp = m.C, m.Cp
+        cons = [cp.sigma_max(C @ (m.A - m.B @ self.K) @ Cp) <= self.theta, self.s >= 0]
+        U = concrete.U
+        Rc = m.R @ self.center
+        if is_polytope(U):
+            A = np.asarray(U.A, dtype=float)
+            b = np.asarray(U.b, dtype=float)
+            nrm = np.linalg.norm(A, axis=1)
+            for a_raw, b_raw, n_ in zip(A, b, nrm, strict=True):
+                a = a_raw / n_
+                cons.append(a @ Rc + self.s * _unit_support(m.R, a, self.kind)
+                            + self.eps * cp.norm((self.K @ Cp).T @ a) <= b_raw / n_)
+        else:
+            cU = np.asarray(U.center, dtype=float)
+            cons.append(float(np.linalg.norm(Rc - cU)) + self.s * _unit_shape_norm(m.R, self.kind)
+                        + self.eps * cp.sigma_max(self.K @ Cp) <= float(U.radius))
+        self.problem = cp.Problem(cp.Maximize(self.s), cons)
+        assert self.problem.is_dpp()
+
+    def solve(self, epsilon: float) -> InterfaceDesign:
+        """Largest ``U′`` at precision ``epsilon``; ValueError if no interface achieves it."""
+        eps = _check_eps(epsilon)
+        m = self.model
+        theta = 1.0 - m.dbar / eps
+        if theta < 0:
+            raise ValueError(
+                f"argument epsilon: ε = {eps:.6g} < d̄ = {m.dbar:.6g}; even e = 0 is mapped to an "
+                "error of size d̄, so no interface keeps the error within ε"
+            )
+        self.eps.value, self.theta.value = eps, theta
+        t0 = time.perf_counter()
+        self.problem.solve(solver=_SOLVER)
+        dt = time.perf_counter() - t0
+        if self.problem.status not in ("optimal", "optimal_inaccurate") or self.s.value is None:
+            raise ValueError(
+                f"argument epsilon: no interface achieves ε = {eps:.6g} with a non-empty U′ "
+                f"(solver status {self.problem.status})"
+            )
+        # shrink by a relative 1e-7 so the exact checker sees a strict solution
+        s = max(0.0, float(self.s.value) * (1 - 1e-7) - 1e-9)
+        return _make_design(self.abstract, m, np.array(self.K.value), eps, self.center, s,
+                            self.kind, "max U′ at given ε", self.problem.status, dt)
+
+
+def _make_design(abstract, m: _ErrorModel, K, eps, center, s, kind, objective, status, dt):
+    itf = AffineInterface(R=m.R, Q=np.zeros((m.R.shape[0], m.P.shape[1])), K=K, P=m.P,
+                          name="designed u_v")
+    rate = float(np.linalg.norm(m.C @ (m.A - m.B @ K) @ m.Cp, 2))
+    V = NormSimulationFunction(m.C, m.P)
+    return InterfaceDesign(itf, eps, _input_set(center, s, kind), s, V, 1.0 - rate, m.dbar,
+                           objective, status, dt)
+
+
+def design_interface(
+    concrete: ConcreteSystem, abstract: AbstractSystem, epsilon: float, *, kind: str = "box",
+    center: Any = None, R: Any = None, P: Any = None, disturbance: str = "ball",
+    w_bar: Any = None,
+) -> InterfaceDesign:
+    """Gain ``K`` maximizing ``U′`` at precision ε (one SDP; see :class:`DesignProblem`)."""
+    return DesignProblem(concrete, abstract, kind=kind, center=center, R=R, P=P,
+                         disturbance=disturbance, w_bar=w_bar).solve(epsilon)
+
+
+def design_min_epsilon(
+    concrete: ConcreteSystem, abstract: AbstractSystem, *, center: Any = None, R: Any = None,
+    P: Any = None, disturbance: str = "ball", w_bar: Any = None, kind: str = "box",
+) -> InterfaceDesign:
+    """Smallest ε for which some ``K`` keeps the ε-set robustly invariant with ``u_v ∈ U`` for
+    ``U′ = {c_v}`` (one SDP in ``(K̃ = εK, ε)``). The returned ``U′`` is the single point ``c_v``
+    (size 0); call :func:`design_interface` at a larger ε for room in ``U′``."""
+    _check_kind(kind)
+    m = _error_model(concrete, abstract, R, P, disturbance, w_bar)
+    n_v = abstract.n_v
+    c = np.zeros(n_v) if center is None else np.asarray(center, dtype=float)
+    n_u, n_x = m.B.shape[1], m.A.shape[0]
+    Kt = cp.Variable((n_u, n_x))
+    eps = cp.Variable()
+    C, Cp = m.C, m.Cp
+    cons = [cp.sigma_max(C @ (eps * m.A - m.B @ Kt) @ Cp) + m.dbar <= eps]
+    U = concrete.U
+    Rc = m.R @ c
+    if is_polytope(U):
+        A = np.asarray(U.A, dtype=float)
+        b = np.asarray(U.b, dtype=float)
+        nrm = np.linalg.norm(A, axis=1)
+        for a_raw, b_raw, n_ in zip(A, b, nrm, strict=True):
+            a = a_raw / n_
+            cons.append(a @ Rc + cp.norm((Kt @ Cp).T @ a) <= b_raw / n_)
+    else:
+        cons.append(float(np.linalg.norm(Rc - np.asarray(U.center, dtype=float)))
+                    + cp.sigma_max(Kt @ Cp) <= float(U.radius))
+    prob = cp.Problem(cp.Minimize(eps), cons)
+    t0 = time.perf_counter()
+    prob.solve(solver=_SOLVER)
+    dt = time.perf_counter() - t0
+    if prob.status not in ("optimal", "optimal_inaccurate") or eps.value is None:
+        raise ValueError(f"no interface keeps any ε-set invariant with u_v ∈ U (solver status "
+                         f"{prob.status}); the pair cannot be related")
+    e = float(eps.value) * (1 + 1e-7) + 1e-12
+    K = np.array(Kt.value) / float(eps.value)
+    return _make_design(abstract, m, K, e, c, 0.0, kind, "min ε", prob.status, dt)
+
+
+# ----------------------------------------------------------------------------------------------
+# fixed interface: largest U′ and smallest ε (exact, via the checker's engine)
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FixedInterfaceBound:
+    """A number computed for a given interface, with how it was obtained."""
+
+    value: float
+    method: str
+
+    def __str__(self) -> str:
+        return f"{self.value:.9g} ({self.method})"
+
+
+def max_input_set(
+    concrete: ConcreteSystem, abstract: AbstractSystem, interface: AffineInterface,
+    epsilon: float, *, kind: str = "box", center: Any = None,
+) -> FixedInterfaceBound:
+    """Largest ``s`` such that ``u_v`` is admissible (Def. 3.1) for ``U′ = c_v + s·unit``.
+
+    Exact closed form for a polytope ``U`` (support functions); bisection on the checker's
+    bracketed norm supremum for a ball ``U`` (sound: the reported ``s`` is admissible by the
+    upper bound).
+    """
+    _check_kind(kind)
+    _check_triple(concrete, abstract, interface)
+    eps = _check_eps(epsilon)
+    if concrete.affine is None or abstract.affine is None or not isinstance(interface,
+                                                                             AffineInterface):
+        raise ValueError("max_input_set needs affine Σ, Σ′ and an AffineInterface")
+    R, L = interface.stacked()
+    O = np.hstack([concrete.affine.C, -abstract.affine.C])
+    n_v = abstract.n_v
+    c = np.zeros(n_v) if center is None else np.asarray(center, dtype=float)
+    cyl = _Term("xi", L, "cyl", M=O, eps=eps)
+    U = concrete.U
+    if is_polytope(U):
+        A = np.asarray(U.A, dtype=float)
+        b = np.asarray(U.b, dtype=float)
+        best = math.inf
+        for a_raw, b_raw in zip(A, b, strict=True):
+            n_ = float(np.linalg.norm(a_raw))
+            a = a_raw / n_
+            sup_xi, _ = max_linear([cyl], a)
+            hu = _unit_support(R, a, kind)
+            room = b_raw / n_ - a @ R @ c - sup_xi
+            if hu > 0:
+                best = min(best, room / hu)
+            elif room < 0:
+                best = -math.inf
+        return FixedInterfaceBound(max(best, -math.inf), "exact: min over facets of "
+                                   "(b_i − a_i·R c_v − sup_ε-set a_i·u)/h_unit(Rᵀa_i)")
+    cU = np.asarray(U.center, dtype=float)
+    r = float(U.radius)
+    unit = _EuclideanBall(np.zeros(n_v), 1.0) if kind == "ball" else _unit_box(n_v)
+
+    def sup_at(s: float) -> float:
+        terms = [cyl, _Term("v", R * s, "set", S=unit), _Term("c", np.eye(R.shape[0]), "point",
+                                                            c=R @ c - cU)]
+        return max_norm(terms).upper
+
+    if sup_at(0.0) > r:
+        return FixedInterfaceBound(-math.inf, "inadmissible even for U′ = {c_v}")
+    lo, hi = 0.0, 1.0
+    while sup_at(hi) <= r:
+        lo, hi = hi, 2 * hi
+        if hi > 1e9:
+            return FixedInterfaceBound(math.inf, "u_v does not depend on v")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if sup_at(mid) <= r else (lo, mid)
+    return FixedInterfaceBound(lo, "bisection on the sound upper bound of sup ‖u − c_U‖ "
+                               "(60 steps; the value is admissible)")
+
+
+def _unit_box(n: int) -> Any:
+    from hierstl.sets import Polytope
+
+    return Polytope.box(-np.ones(n), np.ones(n))
+
+
+def min_epsilon_for_interface(
+    concrete: ConcreteSystem, abstract: AbstractSystem, interface: AffineInterface, *,
+    disturbance: str = "ball", w_bar: Any = None,
+) -> tuple[FixedInterfaceBound, FixedInterfaceBound]:
+    """Smallest ε whose ε-set is robustly invariant under this interface (Def. 3.3 (ii)).
+
+    Returns ``(exact, triangle)``: bisection on ``sup‖next error‖(ε) ≤ ε`` with the checker's
+    sound upper bound (the supremum is convex in ε, so the feasible ε form an interval), and the
+    closed form ``d̄ / (1 − ‖L O⁺‖)`` of the triangle inequality. Admissibility is not part of
+    this number (see :func:`max_input_set`).
+    """
+    _check_triple(concrete, abstract, interface)
+    if concrete.affine is None or abstract.affine is None or not isinstance(interface,
+                                                                             AffineInterface):
+        raise ValueError("min_epsilon_for_interface needs affine Σ, Σ′ and an AffineInterface")
+    from hierstl.relation import _AffinePair
+
+    pair = _AffinePair(concrete.affine, abstract.affine, interface)
+    wb = _w_bar(concrete, w_bar)
+    Ws = _disturbance_set(concrete, disturbance, wb)
+    L, N, CE, c0 = pair.next_output_error()
+    O = pair.out_err()
+    fixed = [_Term("v", N, "set", S=abstract.V), _Term("w", CE, "set", S=Ws),
+             _Term("c", np.eye(L.shape[0]), "point", c=c0)]
+    if pair.p_bound() is not None:
+        fixed.append(_Term("p", concrete.affine.C, "set", S=pair.p_bound()))
+    dbar = max_norm(fixed).upper
+    cyl1 = _Term("xi", L, "cyl", M=O, eps=1.0)
+    if cyl1.unbounded_direction() is not None:
+        inf = FixedInterfaceBound(math.inf, "next error unbounded over every ε-set")
+        return inf, inf
+    rate = cyl1.max_norm()
+    tri = FixedInterfaceBound(dbar / (1 - rate) if rate < 1 else math.inf,
+                              "triangle inequality d̄/(1 − ‖L O⁺‖)")
+
+    def g(eps: float) -> float:
+        return max_norm([_Term("xi", L, "cyl", M=O, eps=eps), *fixed]).upper - eps
+
+    hi = max(dbar, 1e-12)
+    while g(hi) > 0:
+        hi *= 2
+        if hi > 1e9:
+            return FixedInterfaceBound(math.inf, "no ε-set is invariant"), tri
+    lo = 0.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if g(mid) <= 0 else (mid, hi)
+    return FixedInterfaceBound(hi, "bisection on the sound upper bound (60 steps)"), tri
+
+
+# ----------------------------------------------------------------------------------------------
+# paper reports
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PaperClaim:
+    """One claim of the paper with our verdict and numbers."""
+
+    claim: str
+    paper: str
+    ours: str
+    verdict: Verdict
+
+
+@dataclass(frozen=True, eq=False)
+class PaperReport:
+    """Claims of one example, plus the full check reports they rest on."""
+
+    title: str
+    claims: tuple[PaperClaim, ...]
+    reports: tuple[CheckReport | CompositeReport, ...]
+    numbers: tuple[tuple[str, float], ...]
+
+    def number(self, label: str) -> float:
+        for k, v in self.numbers:
+            if k == label:
+                return v
+        raise KeyError(label)
+
+    def __str__(self) -> str:
+        lines = [self.title, "=" * len(self.title)]
+        for c in self.claims:
+            lines.append(f"[{c.verdict}] {c.claim}")
+            lines.append(f"    paper: {c.paper}")
+            lines.append(f"    ours:  {c.ours}")
+        lines.append("numbers:")
+        lines.extend(f"  {k}: {v:.9g}" for k, v in self.numbers)
+        return "\n".join(lines)
+
+
+def _monte_carlo(con, ab, itf, eps, n_runs: int, n_steps: int, seed: int):
+    """Closed loop from x₀ = z₀ + (ε-boundary offset) with extreme v ∈ U′ and extreme w ∈ W."""
+    rng = np.random.default_rng(seed)
+    v = sample_set(ab.V, n_runs * n_steps, rng, "extreme").reshape(n_runs, n_steps, ab.n_v)
+    z0 = rng.standard_normal((n_runs, ab.n_z))
+    d = rng.standard_normal((n_runs, con.n_x))
+    x0 = z0 + eps * d / np.linalg.norm(d, axis=1, keepdims=True)
+    cl = simulate_closed_loop(con, ab, itf, x0, z0, v, "extreme", seed=seed,
+                              on_input_violation="record")
+    return cl
+
+
+def example41_report(seed: int = 0) -> PaperReport:
+    """Example 4.1: every claim about (Σ, Σ′, u_v, V, ε, U′) certified or refuted, with numbers."""
+    con, ab, itf = example41_systems()
+    V = NormSimulationFunction.identity(2)
+    eps = 0.5
+    rsf = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, 0.5)
+    thm = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, 0.5, eps)
+    rel = check_relation(con, ab, itf, eps)
+    adm = rel.part("admissibility")
+    nxt = rel.part("Def. 3.3 (ii)")
+    lit = literal_admissibility_witness(con, ab, itf, eps)
+    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
+    s_max = max_input_set(con, ab, itf, eps, kind="ball")
+    des = design_interface(con, ab, eps, kind="ball")
+    des_rel = check_relation(con, ab.__class__.from_affine(ab.affine, des.U_prime, 1.0),
+                             des.interface, eps)
+    des_min = design_min_epsilon(con, ab, kind="ball")
+    cl = _monte_carlo(con, ab, itf, eps, 100, 20, seed)
+    worst_u = adm.detail("worst-case ‖u − c_U‖ (attained)")
+    claims = (
+        PaperClaim("V = ‖x − x′‖ is a robust simulation function (α̲ = ᾱ = σ = id, γ = 0.5)",
+                   "holds", "(6): contraction rate ‖3 − 2.5‖ = 0.5 = 1 − γ, gain 1 (exact)",
+                   rsf.verdict),
+        PaperClaim("items (i)–(iii) of Theorem 3.1 hold for ε = 0.5, U′ = {‖v‖ ≤ 3.95}",
+                   "hold", "σ(w̄) = 0.2 < 0.5; (7): 0.4 ≤ 0.5 ≤ 1; admissible", thm.verdict),
+        PaperClaim("u_v = v − 2.5(x − z) is admissible (Def. 3.1)",
+                   "‖u‖ ≤ 5.2",
+                   f"worst-case ‖u‖ = {worst_u:.9g} = 3.95 + 2.5·0.5: tight, zero margin",
+                   adm.verdict),
+        PaperClaim("Σ′ ⪯ Σ with (ε, w̄) = (0.5, 0.2) (Def. 3.3, checked directly)", "holds",
+                   f"worst-case next error {nxt.value:.9g} = 0.5·0.5 + 0.2 ≤ 0.5", rel.verdict),
+        PaperClaim("Def. 3.1, second bullet read literally (arbitrary past u ∈ U)",
+                   "(implicitly claimed)",
+                   f"fails: {lit.quantity} = {lit.value:.6g} after one step with u₀ = (5.2, 0)",
+                   Verdict.FALSIFIED if lit.confirmed else Verdict.INCONCLUSIVE),
+    )
+    numbers = (
+        ("w̄", con.w_bar),
+        ("worst-case ‖u‖", worst_u),
+        ("worst-case next error", nxt.value),
+        ("smallest ε for K = 2.5 (exact)", e_min.value),
+        ("smallest ε for K = 2.5 (triangle)", e_tri.value),
+        ("largest U′ radius for K = 2.5 at ε = 0.5", s_max.value),
+        ("designed: largest U′ radius at ε = 0.5", des.size),
+        ("designed: K_11 at ε = 0.5", float(des.K[0, 0])),
+        ("designed: smallest ε (any K)", des_min.epsilon),
+        ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 20 steps)",
+         float(np.max(cl.output_error[:, 1:]))),
+        ("Monte Carlo: max ‖u‖", float(np.max(np.linalg.norm(cl.concrete.u, axis=-1)))),
+    )
+    return PaperReport("Example 4.1", claims, (rsf, thm, rel, des_rel), numbers)
+
+
+def section5_report(seed: int = 0) -> PaperReport:
+    """Section V: admissibility, the relation, the (6) pitfall and both readings, with numbers."""
+    con, ab, itf = section5_systems()
+    V = NormSimulationFunction.identity(2)
+    eps = 0.6
+    rel = check_relation(con, ab, itf, eps)
+    rel_W = check_relation(con, ab, itf, eps, disturbance="W")
+    adm = rel.part("admissibility")
+    nxt = rel.part("Def. 3.3 (ii)")
+    rsf_w = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, 0.995)
+    rsf_l = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, 0.995, reading="lumped")
+    thm_l = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, 0.995, eps, reading="lumped")
+    gamma_lo = thm_l.part("(iii)").value
+    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
+    s_max = max_input_set(con, ab, itf, eps, kind="box")
+    des = design_interface(con, ab, eps, kind="box")
+    ab_des = ab.__class__.from_affine(ab.affine, des.U_prime, 0.5)
+    des_rel = check_relation(con, ab_des, des.interface, eps)
+    des_min = design_min_epsilon(con, ab, kind="box")
+    cl = _monte_carlo(con, ab, itf, eps, 100, 40, seed)
+    comp = [adm.detail(f"worst-case |u_{i + 1}|") for i in range(con.n_u)]
+    wit = rsf_w.part("(6)").witness
+    claims = (
+        PaperClaim("u_v is admissible with U′ = [−2.2, 2.2]² (ε = 0.6)", "u ∈ [−3.5, 3.5]²",
+                   f"worst-case |u_i| = {max(comp):.9g} = 2.2 + 0.6·‖(2, 0.01)‖ (margin "
+                   f"{3.5 - max(comp):.6g})", adm.verdict),
+        PaperClaim("Σ′₁ ⪯ Σ₁ with ε = 0.6 (Def. 3.3, checked directly)", "holds",
+                   f"worst-case next error ≤ {nxt.value:.9g} = 0.005·0.6 + 0.3√2 "
+                   f"(w̄ = 0.2√2 = {con.w_bar:.6g}); attained with the real sin: "
+                   f"{nxt.lower:.9g}",
+                   rel.verdict),
+        PaperClaim("V = ‖x − z‖ satisfies (6) with p(x) inside f (as written)", "(implicit)",
+                   f"fails for every γ, σ: {wit.quantity} = {wit.value:.6g} > 0 at x = z = "
+                   f"{np.round(wit.x, 4).tolist()}, w = 0" if wit is not None else "fails",
+                   rsf_w.verdict),
+        PaperClaim("(6) with p(x) lumped into the disturbance (w̄′ = w̄ + sup‖p‖ = 0.3√2)",
+                   "(implicit)", "holds for σ = id and every γ ≤ 0.995", rsf_l.verdict),
+        PaperClaim("Theorem 3.1, lumped reading (σ = id, α̲ = ᾱ = id, γ = 0.995)", "(implicit)",
+                   f"(i) 0.4243 < 0.6; (7): γ ∈ [{gamma_lo:.6g}, 0.995] works", thm_l.verdict),
+    )
+    numbers = (
+        ("w̄ (Euclidean radius of W = 0.2√2)", con.w_bar),
+        ("worst-case |u_i|", max(comp)),
+        ("worst-case ‖u‖", adm.detail("worst-case ‖u‖ (attained)")),
+        ("worst-case next error (‖w‖ ≤ w̄)", nxt.value),
+        ("worst-case next error (w ∈ W)", rel_W.part("Def. 3.3 (ii)").value),
+        ("smallest γ allowed by (7), lumped", gamma_lo),
+        ("smallest ε for the paper's K (exact)", e_min.value),
+        ("smallest ε for the paper's K (triangle)", e_tri.value),
+        ("largest U′ half-width for the paper's K at ε = 0.6", s_max.value),
+        ("designed: largest U′ half-width at ε = 0.6", des.size),
+        ("designed: smallest ε (any K)", des_min.epsilon),
+        ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 40 steps)",
+         float(np.max(cl.output_error[:, 1:]))),
+        ("Monte Carlo: max |u_i|", float(np.max(np.abs(cl.concrete.u)))),
+    )
+    return PaperReport("Section V", claims, (rel, rel_W, rsf_w, rsf_l, thm_l, des_rel), numbers)
+
