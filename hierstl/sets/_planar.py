@@ -7,11 +7,30 @@ nonempty interior. Rows ``A`` are unit normals. Nothing here solves an optimizat
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from .tolerance import ATOL, slack
 
 _DET_TOL = 1e-12
+
+
+@lru_cache(maxsize=256)
+def _pairs(m: int) -> tuple[np.ndarray, np.ndarray]:
+    ii, jj = np.triu_indices(m, 1)
+    ii.flags.writeable = False
+    jj.flags.writeable = False
+    return ii, jj
+
+
+def _next(V: np.ndarray) -> np.ndarray:
+    """``V[k+1]`` (cyclic), cheaper than ``np.roll``."""
+    return np.concatenate((V[1:], V[:1]))
+
+
+def _prev(V: np.ndarray) -> np.ndarray:
+    return np.concatenate((V[-1:], V[:-1]))
 
 
 def _scale(points: np.ndarray) -> float:
@@ -20,50 +39,70 @@ def _scale(points: np.ndarray) -> float:
     return max(1.0, float(np.max(np.abs(points))))
 
 
+def _dedupe(pts: np.ndarray, tol: float) -> np.ndarray:
+    """Drop points within ``tol`` (max-norm) of an earlier point."""
+    p = len(pts)
+    if p <= 1:
+        return pts
+    if p <= 256:
+        D = np.max(np.abs(pts[:, None, :] - pts[None, :, :]), axis=2)
+        dup = np.triu(D <= tol, 1).any(axis=0)
+        return pts[~dup]
+    key = np.round(pts / max(tol, 1e-300))
+    _, idx = np.unique(key, axis=0, return_index=True)
+    return pts[np.sort(idx)]
+
+
 def hull(points: np.ndarray) -> np.ndarray:
     """Convex hull (CCW, lowest-then-leftmost vertex first) of a ``(p, 2)`` point array.
 
-    Andrew's monotone chain; points closer than ``ATOL·scale`` are merged and (near-)collinear
-    points are dropped, so degenerate input yields a segment (2 rows) or a point (1 row).
+    Points closer than ``ATOL·scale`` are merged; if all points lie within that distance of a
+    line the hull is a segment (2 rows) or a point (1 row). Otherwise Andrew's monotone chain runs
+    in principal-axis coordinates (so near-vertical point sets sort robustly), dropping a point
+    only when it lies within the tolerance of the segment joining its neighbours.
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     if pts.shape[0] == 0:
         return np.empty((0, 2))
-    scale = _scale(pts)
-    tol = ATOL * scale
-    order = np.lexsort((pts[:, 1], pts[:, 0]))
-    pts = pts[order]
-    # merge near-duplicates (consecutive after sorting is enough for the chain below)
-    keep = np.ones(len(pts), dtype=bool)
-    if len(pts) > 1:
-        d = np.abs(np.diff(pts, axis=0)).max(axis=1)
-        keep[1:] = d > tol
-    pts = pts[keep]
-    if len(pts) == 1:
-        return pts.copy()
-    cross_tol = tol * scale
-    P = pts.tolist()
+    tol = ATOL * _scale(pts)
+    if len(pts) == 2:
+        if np.max(np.abs(pts[0] - pts[1])) <= tol:
+            return pts[:1].copy()
+        return start_lowest(pts.copy())
+    c = pts.mean(axis=0)
+    X = pts - c
+    # principal axis from the 2x2 scatter matrix (closed form)
+    sxx, syy, sxy = float(X[:, 0] @ X[:, 0]), float(X[:, 1] @ X[:, 1]), float(X[:, 0] @ X[:, 1])
+    ang = 0.5 * np.arctan2(2 * sxy, sxx - syy)
+    ca, sa = np.cos(ang), np.sin(ang)
+    R = np.array([[ca, -sa], [sa, ca]])  # rotation: keeps orientation
+    Q = X @ R
+    if np.max(np.abs(Q[:, 1])) <= tol:
+        i, j = int(np.argmin(Q[:, 0])), int(np.argmax(Q[:, 0]))
+        if Q[j, 0] - Q[i, 0] <= tol:
+            return pts[i : i + 1].copy()
+        return start_lowest(pts[[i, j]])
+    order = np.lexsort((Q[:, 1], Q[:, 0]))
+    q = Q[order].tolist()
 
-    def chain(seq):
-        out: list[list[float]] = []
-        for p in seq:
+    def chain(idx):
+        out: list[int] = []
+        for k in idx:
+            p = q[k]
             while len(out) >= 2:
-                o, a = out[-2], out[-1]
+                o, a = q[out[-2]], q[out[-1]]
                 cr = (a[0] - o[0]) * (p[1] - o[1]) - (a[1] - o[1]) * (p[0] - o[0])
-                if cr <= cross_tol:
+                if cr <= tol * ((p[0] - o[0]) ** 2 + (p[1] - o[1]) ** 2) ** 0.5:
                     out.pop()
                 else:
                     break
-            out.append(p)
+            out.append(k)
         return out
 
-    lower = chain(P)
-    upper = chain(P[::-1])
-    H = np.array(lower[:-1] + upper[:-1], dtype=float)
-    if len(H) == 0:  # all points (numerically) equal
-        H = pts[:1].copy()
-    if len(H) == 2 and np.max(np.abs(H[0] - H[1])) <= tol:
-        H = H[:1]
+    ks = list(range(len(q)))
+    lower = chain(ks)
+    upper = chain(ks[::-1])
+    H = pts[order[lower[:-1] + upper[:-1]]]
     return start_lowest(H)
 
 
@@ -72,7 +111,7 @@ def start_lowest(V: np.ndarray) -> np.ndarray:
     if len(V) <= 1:
         return V
     i = int(np.lexsort((V[:, 0], V[:, 1]))[0])
-    return np.roll(V, -i, axis=0) if i else V
+    return np.concatenate((V[i:], V[:i])) if i else V
 
 
 def cleanup(V: np.ndarray) -> np.ndarray:
@@ -82,8 +121,8 @@ def cleanup(V: np.ndarray) -> np.ndarray:
     scale = _scale(V)
     tol = ATOL * scale * scale
     while len(V) >= 3:
-        prev = np.roll(V, 1, axis=0)
-        nxt = np.roll(V, -1, axis=0)
+        prev = _prev(V)
+        nxt = _next(V)
         cr = (V[:, 0] - prev[:, 0]) * (nxt[:, 1] - V[:, 1]) - (V[:, 1] - prev[:, 1]) * (
             nxt[:, 0] - V[:, 0]
         )
@@ -105,7 +144,7 @@ def hrep_from_ccw(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Minimal H-representation (unit rows) of the hull of a clean CCW vertex array."""
     k = len(V)
     if k >= 3:
-        E = np.roll(V, -1, axis=0) - V
+        E = _next(V) - V
         N = np.column_stack((E[:, 1], -E[:, 0]))
         N /= np.linalg.norm(N, axis=1, keepdims=True)
         return N, np.einsum("ij,ij->i", N, V)
@@ -139,7 +178,7 @@ def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     so the vertices are the hull of the feasible pairwise intersections (vectorized).
     """
     m = A.shape[0]
-    ii, jj = np.triu_indices(m, 1)
+    ii, jj = _pairs(m)
     a0, a1 = A[ii], A[jj]
     det = a0[:, 0] * a1[:, 1] - a0[:, 1] * a1[:, 0]
     ok = np.abs(det) > _DET_TOL
@@ -165,7 +204,7 @@ def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     edges = []
     for V in (P, Q):
         if len(V) >= 2:
-            edges.append(np.roll(V, -1, axis=0) - V)
+            edges.append(_next(V) - V)
     if not edges:
         return (P[0] + Q[0]).reshape(1, 2)
     E = np.concatenate(edges)
@@ -180,14 +219,14 @@ def area(V: np.ndarray) -> float:
     if len(V) < 3:
         return 0.0
     x, y = V[:, 0], V[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    return 0.5 * float(np.dot(x, _next(y)) - np.dot(y, _next(x)))
 
 
 def perimeter(V: np.ndarray) -> float:
     """Perimeter of the CCW cycle (twice the length for a segment)."""
     if len(V) < 2:
         return 0.0
-    return float(np.linalg.norm(np.roll(V, -1, axis=0) - V, axis=1).sum())
+    return float(np.linalg.norm(_next(V) - V, axis=1).sum())
 
 
 def closest_point(V: np.ndarray, A: np.ndarray, b: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -198,7 +237,7 @@ def closest_point(V: np.ndarray, A: np.ndarray, b: np.ndarray, pts: np.ndarray) 
     """
     if len(V) == 1:
         return np.broadcast_to(V[0], pts.shape).copy()
-    E = np.roll(V, -1, axis=0) - V  # (e, 2)
+    E = _next(V) - V  # (e, 2)
     L2 = np.einsum("ij,ij->i", E, E)
     L2 = np.where(L2 > 0, L2, 1.0)
     D = pts[:, None, :] - V[None, :, :]  # (k, e, 2)

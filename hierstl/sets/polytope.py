@@ -909,7 +909,17 @@ class Polytope:
         return Ball(x, max(r, 0.0), self.approximation)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets)."""
+        """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets; cached)."""
+        c = self._cache
+        if "bounds" not in c:
+            V = self._vertices_if_cheap()
+            if V is not None and len(V):
+                c["bounds"] = (V.min(axis=0), V.max(axis=0))
+            else:
+                c["bounds"] = self._bounds_lp()
+        return c["bounds"]
+
+    def _bounds_lp(self) -> tuple[np.ndarray, np.ndarray]:
         E = np.eye(self.dim)
         hi = np.asarray(self.support(E), dtype=float).reshape(self.dim)
         lo = -np.asarray(self.support(-E), dtype=float).reshape(self.dim)

@@ -344,6 +344,8 @@ def backward_reachable_tube(
     nonlinearity_bound: Polytope | None = None,
     simplify: bool = True,
     ball_facets: int = 64,
+    union_method: str = "auto",
+    detect_fixpoint: bool = True,
 ) -> tuple[SetLike, ...]:
     """Backward reachable tube ``(Z₀, …, Z_steps)``.
 
@@ -364,6 +366,12 @@ def backward_reachable_tube(
         Accumulate the target (see above).
     simplify
         Simplify unions after every step (exact; keeps piece counts down).
+    union_method
+        See :meth:`PolytopeUnion.pontryagin_difference` (only used with disturbances).
+    detect_fixpoint
+        If ``Z_j = Z_{j−1}`` as sets (mutual containment), every later set equals ``Z_j`` because
+        each step is a function of the set alone; the remaining entries then repeat ``Z_j``.
+        (Not used with ``union_method="pieces"``, whose result depends on the representation.)
     A, B, U, W, E, c, nonlinearity_bound, ball_facets
         See :class:`Predecessor`.
 
@@ -385,14 +393,32 @@ def backward_reachable_tube(
         Z0 = Z0.simplify()
     tube: list[SetLike] = [Z0]
     Z = Z0
+    can_stop = detect_fixpoint and not (pre._pre["disturbed"] and union_method == "pieces")
     for _ in range(steps):
-        Z = _restrict(pre(Z), constraint)
+        Zn = _restrict(pre(Z, union_method=union_method), constraint)
         if within:
-            Z = _as_union(Z0).union(Z)
-        if isinstance(Z, PolytopeUnion) and simplify:
-            Z = Z.simplify()
-        tube.append(Z)
+            Zn = _as_union(Z0).union(Zn)
+        if isinstance(Zn, PolytopeUnion) and simplify:
+            Zn = Zn.simplify()
+        if can_stop and _same_set(Zn, Z):
+            tube.extend([Zn] * (steps + 1 - len(tube)))
+            break
+        tube.append(Zn)
+        Z = Zn
     return tuple(tube)
+
+
+def _same_set(X: SetLike, Y: SetLike) -> bool:
+    """Set equality to tolerance, with cheap rejections first."""
+    if X.is_empty() or Y.is_empty():
+        return X.is_empty() and Y.is_empty()
+    if not (X.is_bounded() and Y.is_bounded()):
+        return False
+    (lx, hx), (ly, hy) = X.bounds(), Y.bounds()
+    scale = max(1.0, float(np.max(np.abs(np.concatenate((lx, hx, ly, hy))))))
+    if np.max(np.abs(lx - ly)) > 1e-9 * scale or np.max(np.abs(hx - hy)) > 1e-9 * scale:
+        return False
+    return X.is_subset(Y) and Y.is_subset(X)
 
 
 def _relaxed(S: SetLike, tol: float) -> SetLike:

@@ -169,6 +169,8 @@ class PolytopeUnion:
         out = []
         for p in self.pieces:
             for q in others:
+                if _boxes_disjoint(p, q):
+                    continue
                 r = p.intersect(q)
                 if not r.is_empty():
                     out.append(r)
@@ -292,22 +294,20 @@ class PolytopeUnion:
         merged = True
         while merged and len(kept) > 1:
             merged = False
-            boxes = [q.bounds() for q in kept]
             vols = [q.volume() for q in kept]
             for i in range(len(kept)):
                 for j in range(i + 1, len(kept)):
-                    (lo1, hi1), (lo2, hi2) = boxes[i], boxes[j]
-                    tol = ATOL * max(1.0, float(np.max(np.abs(np.concatenate((hi1, hi2))))))
-                    if np.any(lo1 > hi2 + tol) or np.any(lo2 > hi1 + tol):
-                        continue
                     P, Q = kept[i], kept[j]
-                    if not (P.is_bounded() and Q.is_bounded()):
+                    if _boxes_disjoint(P, Q) or not (P.is_bounded() and Q.is_bounded()):
                         continue
                     H = P.convex_hull(Q)
+                    vh = H.volume()
+                    slack_v = max(1e-9 * vh, 1e-12)
+                    if vh > vols[i] + vols[j] + slack_v:
+                        continue  # vol(P ∪ Q) <= vol P + vol Q < vol H
                     inter = P.intersect(Q)
                     vi = inter.volume() if not inter.is_empty() else 0.0
-                    vh = H.volume()
-                    if vh > vols[i] + vols[j] - vi + max(1e-6 * vh, 1e-12):
+                    if vh > vols[i] + vols[j] - vi + slack_v:
                         continue
                     if not H.is_subset(PolytopeUnion((P, Q), self.dim)):
                         continue
@@ -382,3 +382,11 @@ class PolytopeUnion:
     def plot(self, ax: Any = None, **kwargs: Any) -> list[Any]:
         """Draw every piece (2-D) with the same style; returns the patches."""
         return [p.plot(ax, **kwargs) for p in self.pieces if not p.is_empty()]
+
+
+def _boxes_disjoint(P: Polytope, Q: Polytope) -> bool:
+    """Cheap sufficient test for ``P ∩ Q = ∅`` (separated bounding boxes)."""
+    (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
+    tol = ATOL * max(1.0, float(np.max(np.abs(np.concatenate((hi1, hi2)))) if np.all(
+        np.isfinite(hi1)) and np.all(np.isfinite(hi2)) else 1.0))
+    return bool(np.any(lo1 > hi2 + tol) or np.any(lo2 > hi1 + tol))
