@@ -28,7 +28,7 @@ def polygons(draw, n_min: int = 3, n_max: int = 10, scale: float = 5.0, min_area
     pts = np.array(draw(_points(n_min, n_max, 2, scale)), dtype=float)
     try:
         h = ConvexHull(pts)
-    except Exception:  # noqa: BLE001 - degenerate point sets are rejected
+    except Exception:  # degenerate point sets are rejected
         assume(False)
     assume(h.volume >= min_area)
     return Polytope.from_vertices(pts)
@@ -41,7 +41,7 @@ def polytopes(draw, dim: int, n_min: int | None = None, n_max: int = 12, scale: 
     pts = np.array(draw(_points(n_min, n_max, dim, scale)), dtype=float)
     try:
         h = ConvexHull(pts)
-    except Exception:  # noqa: BLE001
+    except Exception:  # degenerate point sets are rejected
         assume(False)
     assume(h.volume >= 0.05)
     return Polytope.from_vertices(pts)
