@@ -1,0 +1,945 @@
+"""tTLT construction by backward reachability (Algorithm 1; tTLT-Construction of [27]).
+
+What is implemented (a reconstruction: the text of [27] is not available)
+---------------------------------------------------------------------------
+Discrete time, windows converted to steps with the sampling period (Ω(τ_k + a, τ_k + b)), and
+Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : A x + B u + E w + c + p(x) ∈ Ω} from :mod:`hierstl.sets`
+(W = {0}, p = 0 for the abstract system Σ′; the bounded nonlinearity of Σ is an extra
+disturbance). Node recursions, as in ``/work/shared/notes/ttlt.md``:
+
+* state formula ψ (∧/∨ of atoms): its set, every step (:mod:`hierstl.ttlt.atoms`);
+* F_[a,b] ψ:  Z_b = Y,  Z_t = Y ∪ Pre(Z_{t+1}) (a ≤ t < b),  Z_t = Pre(Z_{t+1}) (t < a);
+* G_[a,b] ψ:  Z_b = Y,  Z_t = Y ∩ Pre(Z_{t+1}) (a ≤ t < b),  Z_t = Pre(Z_{t+1}) (t < a);
+* ψ₁ U_[a,b] ψ₂: Z_b = Y₁∩Y₂, Z_t = (Y₁∩Y₂) ∪ (Y₁ ∩ Pre(Z_{t+1})) (a ≤ t < b),
+  Z_t = Y₁ ∩ Pre(Z_{t+1}) (t < a)  — ψ₁ is required on the *closed* interval [0, k′]
+  (Definition 2.1), hence Y₁ ∩ Y₂ at the satisfying step;
+* F_[a,b] G_[c,d] ψ: the inner G tube W^{(k_a)} is built for every activation step
+  k_a ∈ [a, b] and its initial set W^{(k_a)}_0 plays the role of Y in the F recursion;
+* G_[a,∞) ψ: the maximal (robust) controlled invariant subset C of the ψ-set.
+
+Conjunctions (the part that is ours). The naive tree intersects tubes built separately; that
+set can contain states from which each conjunct is satisfiable but not all together (a *leak*).
+We avoid it for the fragment
+
+    φ = ψ₀ ∧ ⋀_j G_{I_j} ψ_j ∧ T_1 ∧ … ∧ T_m,
+
+ψ state formulas, T_i reach tasks (F_I ψ, F_I G_J ψ, ψ U_I ψ′) whose *spans* (the steps at which
+they constrain the state: [a, b] for F, [a + c, b + d] for F G, [0, b] for U) are pairwise
+disjoint, by two rules:
+
+1. every state constraint (ψ₀ at k = 0, ψ_j on I_j, and C on [a, ∞)) restricts *every* backward
+   recursion at the absolute step it applies to (the recursions run in absolute time);
+2. the tasks are ordered by span and built from the last to the first; the end condition of
+   task i at the step t it is completed is the tube of task i+1 at t (for the last task the
+   safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E = C after the horizon).
+
+For this fragment the root set is exact for the deterministic abstract system (W = {0}: Pre of a
+union is the union of the Pre, Pre is exact) up to the atoms' own flags (norm balls are inner
+polygons), and an inner approximation for the robust concrete system (Pre of a nonconvex union
+under disturbance, the nonlinearity treated as disturbance, and the controller committing to the
+activation step of a task). Conjunctions of reach tasks with overlapping spans are refused
+(:class:`OverlapError` names both), unless ``overlap="intersect"``: then the tubes are built
+separately and intersected (naive tree) and the root flag becomes OUTER-or-UNKNOWN — no guarantee.
+Anything else (F/G/U of temporal formulas other than F G, ∨ of temporal formulas, Release,
+unbounded F/U) is refused with :class:`~hierstl.ttlt.atoms.UnsupportedFormulaError` naming the
+subformula.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hierstl.sets import (
+    Approximation,
+    Ball,
+    Polytope,
+    PolytopeUnion,
+    Predecessor,
+    combine,
+    maximal_controlled_invariant,
+)
+from hierstl.stl import (
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Or,
+    Release,
+    TrueFormula,
+    Until,
+    format_formula,
+    to_pnf,
+)
+
+from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
+from .tree import TTLT, Operator, OperatorKind, Tube
+
+__all__ = [
+    "BackwardModel",
+    "OverlapError",
+    "Plan",
+    "TaskPlan",
+    "UnsupportedFormulaError",
+    "construct",
+    "construct_abstract",
+    "construct_concrete",
+    "default_domain",
+]
+
+SetLike = PolytopeUnion
+
+
+class OverlapError(UnsupportedFormulaError):
+    """Two reach tasks of a conjunction constrain the state at overlapping steps."""
+
+
+# ---------------------------------------------------------------------------------------------
+# the model the construction needs
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class BackwardModel:
+    """The data of backward reachability: x⁺ = A x + B u + E w + c + p(x), y = C x.
+
+    Parameters
+    ----------
+    A, B, C, E, c
+        Matrices (E, c optional; C default identity).
+    U
+        Input set (Polytope or Ball).
+    W
+        Disturbance set or ``None`` (deterministic).
+    nonlinearity_bound
+        Polytope containing p(x) for every x, or ``None``.
+    sampling_period
+        τ_{k+1} − τ_k (windows are converted to steps with it).
+    kind
+        ``"abstract"`` or ``"concrete"`` (for display and the guarantee text).
+    """
+
+    A: Any
+    B: Any
+    U: Polytope | Ball
+    W: Polytope | Ball | None = None
+    E: Any = None
+    c: Any = None
+    C: Any = None
+    nonlinearity_bound: Polytope | None = None
+    sampling_period: float = 1.0
+    kind: str = "abstract"
+
+    def __post_init__(self) -> None:
+        A = np.asarray(self.A, float)
+        if A.ndim != 2 or A.shape[0] != A.shape[1]:
+            raise ValueError(f"BackwardModel: A must be square, got shape {A.shape}")
+        n = A.shape[0]
+        B = np.asarray(self.B, float)
+        if B.ndim != 2 or B.shape[0] != n:
+            raise ValueError(f"BackwardModel: B must have {n} rows, got shape {B.shape}")
+        C = np.eye(n) if self.C is None else np.asarray(self.C, float)
+        if C.ndim != 2 or C.shape[1] != n:
+            raise ValueError(f"BackwardModel: C must have {n} columns, got shape {C.shape}")
+        c = np.zeros(n) if self.c is None else np.asarray(self.c, float).reshape(n)
+        E = None if self.E is None else np.asarray(self.E, float)
+        period = float(self.sampling_period)
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"BackwardModel: sampling_period must be > 0, got {period}")
+        if self.kind not in ("abstract", "concrete"):
+            raise ValueError("BackwardModel: kind must be 'abstract' or 'concrete'")
+        if self.U.dim != B.shape[1]:
+            raise ValueError(f"BackwardModel: U has dimension {self.U.dim}, B has {B.shape[1]} "
+                             "columns")
+        for name, val in (("A", A), ("B", B), ("C", C), ("c", c), ("E", E)):
+            if val is not None:
+                val.setflags(write=False)
+            object.__setattr__(self, name, val)
+        object.__setattr__(self, "sampling_period", period)
+
+    @property
+    def n_x(self) -> int:
+        """State dimension."""
+        return self.A.shape[0]
+
+    @property
+    def n_u(self) -> int:
+        """Input dimension."""
+        return self.B.shape[1]
+
+    @property
+    def n_y(self) -> int:
+        """Output dimension."""
+        return self.C.shape[0]
+
+    @property
+    def robust(self) -> bool:
+        """Whether a disturbance or nonlinearity enters the predecessor."""
+        return self.W is not None or self.nonlinearity_bound is not None
+
+    @classmethod
+    def from_abstract(cls, abstract: Any) -> BackwardModel:
+        """From :class:`hierstl.systems.AbstractSystem` (needs its ``affine`` dynamics)."""
+        dyn = getattr(abstract, "affine", None)
+        if dyn is None:
+            raise TypeError(
+                "construct: the abstract system has no affine dynamics (AbstractSystem."
+                "from_affine); the set-based construction needs z⁺ = A z + B v + c"
+            )
+        if dyn.nonlinearity is not None:
+            raise TypeError("construct: an abstract system must be deterministic and affine")
+        period = _uniform_period(abstract.sampling_period)
+        return cls(dyn.A, dyn.B, abstract.V, None, None, dyn.c, dyn.C, None, period, "abstract")
+
+    @classmethod
+    def from_concrete(cls, concrete: Any) -> BackwardModel:
+        """From :class:`hierstl.systems.ConcreteSystem` (affine part; p(x) as disturbance)."""
+        dyn = getattr(concrete, "affine", None)
+        if dyn is None:
+            raise TypeError(
+                "construct: the concrete system has no affine dynamics (ConcreteSystem."
+                "from_affine); the set-based construction needs x⁺ = A x + B u + E w + c + p(x)"
+            )
+        bound = dyn.nonlinearity_bound
+        if bound is not None and not isinstance(bound, Polytope):
+            raise TypeError("construct: the nonlinearity bound must be a Polytope")
+        period = _uniform_period(concrete.sampling_period)
+        return cls(dyn.A, dyn.B, concrete.U, concrete.W, dyn.E, dyn.c, dyn.C, bound, period,
+                   "concrete")
+
+
+def _uniform_period(sampling: Any) -> float:
+    if np.ndim(sampling) == 0:
+        return float(sampling)
+    t = np.asarray(sampling, float)
+    d = np.diff(t)
+    if d.size == 0 or np.max(np.abs(d - d[0])) > 1e-9 * abs(d[0]):
+        raise ValueError("construct: the tTLT construction needs uniform sampling (τ_k = τ·k)")
+    return float(d[0])
+
+
+# ---------------------------------------------------------------------------------------------
+# plan: what the online synthesis reads
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class TaskPlan:
+    """One reach task of the sequenced conjunction (see module docstring).
+
+    ``tube.at(t)`` (absolute t ≤ ``window[1]``): states at t from which this task and all later
+    ones (with every state constraint) are satisfiable, the task not yet satisfied.
+    ``accept[t − a]``: states at t ∈ [a, b] at which the task may be satisfied (F, U) or its
+    inner G activated (F G) so that the rest stays satisfiable. ``inner``: the activated G tube
+    (relative steps, one sequence per activation step).
+    """
+
+    kind: str
+    label: str
+    window: tuple[int, int]
+    inner_window: tuple[int, int] | None
+    tube: Tube
+    accept: tuple[Any, ...]
+    inner: Tube | None
+    leaf: Any
+    leaf_output: Any
+    formula: Formula = field(repr=False)
+
+    @property
+    def span(self) -> tuple[int, int]:
+        """Steps at which the task constrains the state."""
+        return _span(self.kind, self.window, self.inner_window)
+
+    @property
+    def completion_bound(self) -> int:
+        """Last step at which the task can be completed."""
+        return self.span[1]
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """Compiled tTLT data for :mod:`hierstl.ttlt.online`.
+
+    ``tasks`` in execution order; ``safety``: the safety tube E (absolute steps 0…T) and
+    ``tail`` (the set for every step after T: C, or ``None`` for the whole space).
+    """
+
+    tasks: tuple[TaskPlan, ...]
+    safety: Tube
+    tail: Any
+    model: BackwardModel
+    domain: Polytope | None
+    naive: bool = False
+
+    def safety_at(self, t: int) -> Any:
+        """E_t (the tail after the stored range)."""
+        if t > self.safety.steps[-1]:
+            return self.tail
+        return self.safety.at(t)
+
+
+def _span(kind: str, window: tuple[int, int], inner: tuple[int, int] | None) -> tuple[int, int]:
+    a, b = window
+    if kind == "F":
+        return a, b
+    if kind == "FG":
+        assert inner is not None
+        return a + inner[0], b + inner[1]
+    return 0, b  # U
+
+
+# ---------------------------------------------------------------------------------------------
+# the builder
+# ---------------------------------------------------------------------------------------------
+
+
+def _text(f: Formula) -> str:
+    return format_formula(f)
+
+
+class _Builder:
+    """Set operations with memoization by object identity (no rebuild of equal inputs)."""
+
+    def __init__(self, model: BackwardModel, ball_facets: int) -> None:
+        self.model = model
+        self.n = model.n_x
+        self.pre_op = Predecessor(
+            model.A, model.B, model.U, model.W, model.E, model.c, model.nonlinearity_bound,
+            ball_facets,
+        )
+        self.empty = PolytopeUnion((), self.n)
+        self._pre: dict[int, tuple[Any, Any]] = {}
+        self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
+        self.flags: list[Approximation] = [self.pre_op.approximation]
+        if model.robust:
+            # Pre of a nonconvex union under disturbance is taken piecewise/inner
+            self.flags.append(Approximation.INNER)
+        self.n_pre = 0
+        self.n_equal_checks = 0
+
+    @staticmethod
+    def prune(u: PolytopeUnion) -> PolytopeUnion:
+        """Drop empty pieces and pieces contained in another piece (same point set)."""
+        ps = [p for p in u.pieces if not p.is_empty()]
+        if len(ps) <= 1:
+            return u if len(ps) == len(u.pieces) else PolytopeUnion(tuple(ps), u.dim,
+                                                                      u.approximation)
+        kept: list[Polytope] = []
+        for i, p in enumerate(ps):
+            if any(p.is_subset(q) for q in kept):
+                continue
+            if any(p.is_subset(q) for q in ps[i + 1:]):
+                continue
+            kept.append(p)
+        return PolytopeUnion(tuple(kept), u.dim, u.approximation)
+
+    @staticmethod
+    def as_union(s: Any, n: int) -> PolytopeUnion:
+        if isinstance(s, Polytope):
+            return PolytopeUnion((s,) if not s.is_empty() else (), n, s.approximation)
+        return s
+
+    def pre(self, Z: Any) -> Any:
+        if Z is None:
+            return None  # every state has an input keeping it in ℝⁿ
+        hit = self._pre.get(id(Z))
+        if hit is not None and hit[0] is Z:
+            return hit[1]
+        if Z.is_empty():
+            R = self.empty
+        else:
+            self.n_pre += 1
+            R = self.as_union(self.pre_op(Z), self.n)
+            if len(R.pieces) > 1:
+                R = R.simplify()
+        self._pre[id(Z)] = (Z, R)
+        return R
+
+    def inter(self, a: Any, b: Any) -> Any:
+        if a is None:
+            return b
+        if b is None or a is b:
+            return a
+        key = (id(a), id(b))
+        hit = self._int.get(key)
+        if hit is not None and hit[0] is a and hit[1] is b:
+            return hit[2]
+        if a.is_empty() or b.is_empty():
+            r = self.empty
+        else:
+            r = self.as_union(a.intersect(b), self.n)
+            if len(r.pieces) > 1:
+                r = r.simplify()
+        self._int[key] = (a, b, r)
+        return r
+
+    def union(self, a: Any, b: Any) -> Any:
+        if a is None or b is None:
+            return None
+        if a.is_empty():
+            return b
+        if b.is_empty():
+            return a
+        return PolytopeUnion.of((a, b), self.n).simplify()
+
+    def same(self, a: Any, b: Any) -> bool:
+        if a is b:
+            return True
+        if a is None or b is None:
+            return False
+        self.n_equal_checks += 1
+        ea, eb = a.is_empty(), b.is_empty()
+        if ea or eb:
+            return ea and eb
+        return bool(a.equals(b))
+
+
+# ---------------------------------------------------------------------------------------------
+# formula analysis
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _StateConstraint:
+    formula: Formula
+    window: tuple[int, float]  # steps, hi may be inf
+    leaf: LeafSet
+    state_set: Any  # lifted
+
+
+@dataclass(frozen=True)
+class _Task:
+    kind: str
+    formula: Formula
+    window: tuple[int, int]
+    inner_window: tuple[int, int] | None
+    leaf: LeafSet
+    left: LeafSet | None
+    leaf_formula: Formula
+    left_formula: Formula | None
+
+
+def _steps(interval: Any, period: float, who: Formula) -> tuple[int, float]:
+    lo, hi = interval.steps(period)
+    if hi < lo:
+        raise UnsupportedFormulaError(
+            f"subformula {_text(who)}: the window {interval} selects no sample at sampling "
+            f"period {period:g}"
+        )
+    return int(lo), hi
+
+
+def _conjuncts(f: Formula) -> list[Formula]:
+    if isinstance(f, And):
+        out: list[Formula] = []
+        for c in f.children:
+            out.extend(_conjuncts(c))
+        return out
+    return [f]
+
+
+def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytope | None:
+    """Bounded output-space polytope implied by the formula, for complements of regions.
+
+    The intersection of the bounded *non-negated* region/affine atoms of the top-level
+    conjuncts G_[0,∞) ψ (ψ a conjunction of atoms) — e.g. X^ε in Section V. ``None`` if there
+    is none or it is unbounded.
+    """
+    f = formula if formula.is_pnf else to_pnf(formula)
+    dom: Polytope | None = None
+    for c in _conjuncts(f):
+        if not (isinstance(c, Always) and c.interval.a == 0 and not c.interval.bounded):
+            continue
+        for atom in _conjuncts(c.child):
+            if isinstance(atom, Atom) and not atom.negated:
+                try:
+                    ls = state_formula_set(atom, n_y, None, ball_facets)
+                except UnsupportedFormulaError:
+                    continue
+                if ls.set is None or ls.approximation is not Approximation.EXACT:
+                    continue
+                if len(ls.set.pieces) != 1:
+                    continue
+                p = ls.set.pieces[0]
+                dom = p if dom is None else dom.intersect(p)
+    if dom is None or dom.is_empty() or not dom.is_bounded():
+        return None
+    return dom
+
+
+class _Analysis:
+    def __init__(self, formula: Formula, model: BackwardModel, domain: Polytope | None,
+                 ball_facets: int) -> None:
+        self.model = model
+        self.period = model.sampling_period
+        self.domain = domain
+        self.ball_facets = ball_facets
+        self.state_constraints: list[_StateConstraint] = []
+        self.tasks: list[_Task] = []
+        self.notes: list[str] = []
+        self.flags: list[Approximation] = []
+        for c in _conjuncts(formula):
+            self._classify(c)
+
+    def leaf(self, f: Formula) -> LeafSet:
+        ls = state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
+        self.notes.extend(n for n in ls.notes if n not in self.notes)
+        self.flags.append(ls.approximation)
+        return ls
+
+    def lifted(self, ls: LeafSet) -> Any:
+        return lift(ls.set, self.model.C)
+
+    def _classify(self, f: Formula) -> None:
+        if isinstance(f, TrueFormula):
+            return
+        if is_state_formula(f):
+            ls = self.leaf(f)
+            self.state_constraints.append(_StateConstraint(f, (0, 0), ls, self.lifted(ls)))
+            return
+        if isinstance(f, Release):
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: Release (from negated until) is outside the "
+                "implemented fragment"
+            )
+        if isinstance(f, Or):
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: a disjunction of temporal formulas is outside the "
+                "implemented fragment (only state-level ∨ is supported)"
+            )
+        if isinstance(f, Always):
+            if not is_state_formula(f.child):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: G over a temporal formula is outside the "
+                    "implemented fragment (G over state formulas only)"
+                )
+            lo, hi = _steps(f.interval, self.period, f)
+            ls = self.leaf(f.child)
+            self.state_constraints.append(_StateConstraint(f, (lo, hi), ls, self.lifted(ls)))
+            return
+        if isinstance(f, Eventually):
+            lo, hi = _steps(f.interval, self.period, f)
+            if not math.isfinite(hi):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: unbounded F is outside the implemented fragment"
+                )
+            ch = f.child
+            if is_state_formula(ch):
+                self.tasks.append(_Task("F", f, (lo, int(hi)), None, self.leaf(ch), None, ch,
+                                        None))
+                return
+            if isinstance(ch, Always) and is_state_formula(ch.child):
+                c, d = _steps(ch.interval, self.period, ch)
+                if not math.isfinite(d):
+                    raise UnsupportedFormulaError(
+                        f"subformula {_text(f)}: F of an unbounded G is outside the "
+                        "implemented fragment"
+                    )
+                self.tasks.append(_Task("FG", f, (lo, int(hi)), (c, int(d)),
+                                        self.leaf(ch.child), None, ch.child, None))
+                return
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: F over {type(ch).__name__} is outside the implemented "
+                "fragment (F over a state formula or over G of a state formula)"
+            )
+        if isinstance(f, Until):
+            if not (is_state_formula(f.left) and is_state_formula(f.right)):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: U with temporal operands is outside the "
+                    "implemented fragment"
+                )
+            lo, hi = _steps(f.interval, self.period, f)
+            if not math.isfinite(hi):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: unbounded U is outside the implemented fragment"
+                )
+            self.tasks.append(_Task("U", f, (lo, int(hi)), None, self.leaf(f.right),
+                                    self.leaf(f.left), f.right, f.left))
+            return
+        raise UnsupportedFormulaError(
+            f"subformula {_text(f)} ({type(f).__name__}) is outside the implemented fragment"
+        )
+
+
+# ---------------------------------------------------------------------------------------------
+# construction
+# ---------------------------------------------------------------------------------------------
+
+
+def construct(
+    model: BackwardModel,
+    formula: Formula,
+    *,
+    domain: Polytope | None = None,
+    ball_facets: int = 64,
+    overlap: str = "refuse",
+    invariant_max_iter: int = 500,
+) -> TTLT:
+    """Build the tTLT of ``formula`` for ``model`` (see the module docstring).
+
+    Parameters
+    ----------
+    model
+        Backward-reachability data (:meth:`BackwardModel.from_abstract` /
+        :meth:`BackwardModel.from_concrete`).
+    formula
+        STL formula (converted to PNF); for the hierarchical approach pass φ^ε.
+    domain
+        Bounded output-space polytope for complements (default: :func:`default_domain`).
+    ball_facets
+        Facets of the polygons replacing norm balls (inputs, disturbances, predicates).
+    overlap
+        ``"refuse"`` (default): reach tasks with overlapping spans raise :class:`OverlapError`.
+        ``"intersect"``: build them separately and intersect (no guarantee; flagged UNKNOWN).
+    invariant_max_iter
+        Iteration cap of the maximal controlled invariant set of G_[a,∞) conjuncts.
+
+    Returns
+    -------
+    TTLT
+        The tree, its guarantee and the plan for online synthesis.
+
+    Raises
+    ------
+    UnsupportedFormulaError
+        Formulas outside the fragment, naming the subformula.
+    OverlapError
+        Overlapping reach tasks (``overlap="refuse"``).
+    """
+    if not isinstance(formula, Formula):
+        raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
+    if overlap not in ("refuse", "intersect"):
+        raise ValueError(f"construct: overlap must be 'refuse' or 'intersect', got {overlap!r}")
+    f = formula if formula.is_pnf else to_pnf(formula)
+    if domain is None:
+        domain = default_domain(f, model.n_y, ball_facets)
+    elif not isinstance(domain, Polytope) or domain.dim != model.n_y:
+        raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {model.n_y}")
+    an = _Analysis(f, model, domain, ball_facets)
+    bd = _Builder(model, ball_facets)
+    n = model.n_x
+
+    # order and check the reach tasks
+    tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
+    naive = False
+    for t1, t2 in zip(tasks, tasks[1:], strict=False):
+        s1 = _span(t1.kind, t1.window, t1.inner_window)
+        s2 = _span(t2.kind, t2.window, t2.inner_window)
+        if s1[1] >= s2[0]:
+            if overlap == "refuse":
+                raise OverlapError(
+                    f"reach tasks {_text(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
+                    f"{_text(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in time; the "
+                    "sequenced (leak-free) construction needs disjoint spans. Pass "
+                    "overlap='intersect' for the naive intersection (no guarantee)."
+                )
+            naive = True
+
+    # ---- state constraints over absolute time ---------------------------------------------
+    ends = [0]
+    for t in tasks:
+        ends.append(_span(t.kind, t.window, t.inner_window)[1])
+    inf_constraints = []
+    for sc in an.state_constraints:
+        lo, hi = sc.window
+        if math.isfinite(hi):
+            ends.append(int(hi))
+        else:
+            ends.append(lo)
+            inf_constraints.append(sc)
+    T = max(ends)
+
+    tail: Any = None
+    inv_note = None
+    if inf_constraints:
+        S: Any = None
+        for sc in inf_constraints:
+            S = bd.inter(S, sc.state_set)
+        if S is None:
+            tail = None
+        else:
+            if S.is_empty():
+                tail = bd.empty
+            else:
+                C, iters = maximal_controlled_invariant(
+                    S, model.A, model.B, model.U, model.W, model.E, model.c,
+                    nonlinearity_bound=model.nonlinearity_bound, max_iter=invariant_max_iter,
+                    ball_facets=ball_facets, return_iterations=True,
+                )
+                tail = bd.as_union(C, n)
+                if len(tail.pieces) > 1:
+                    tail = tail.simplify()
+                if C.approximation not in (Approximation.EXACT, Approximation.INNER):
+                    raise UnsupportedFormulaError(
+                        "the maximal controlled invariant set of "
+                        + " ∧ ".join(_text(sc.formula) for sc in inf_constraints)
+                        + f" could not be verified invariant (flag {C.approximation.name})"
+                    )
+                bd.flags.append(C.approximation)
+                inv_note = (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
+                            f"iteration(s), {len(tail.pieces)} piece(s), {C.approximation.name}")
+
+    def constraint_key(t: int) -> tuple:
+        keys = []
+        for j, sc in enumerate(an.state_constraints):
+            lo, hi = sc.window
+            if lo <= t <= hi:
+                keys.append(j)
+        return tuple(keys)
+
+    safe_cache: dict[tuple, Any] = {}
+
+    def safe_at(t: int) -> Any:
+        key = constraint_key(t)
+        inf_all = bool(inf_constraints) and all(
+            t >= sc.window[0] for sc in inf_constraints)
+        key2 = (key, inf_all)
+        if key2 in safe_cache:
+            return safe_cache[key2]
+        s: Any = tail if inf_all else None
+        for j in key:
+            sc = an.state_constraints[j]
+            if inf_all and not math.isfinite(sc.window[1]):
+                continue  # already in C
+            s = bd.inter(s, sc.state_set)
+        safe_cache[key2] = s
+        return s
+
+    safe = [safe_at(t) for t in range(T + 1)]
+
+    def safe_t(t: int) -> Any:
+        return safe[t] if t <= T else tail
+
+    # ---- safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail ------------------------------
+    E: list[Any] = [None] * (T + 1)
+    nxt = tail
+    for t in range(T, -1, -1):
+        prev_same = t < T and safe[t] is safe[t + 1] and E[t + 1] is (E[t + 2] if t + 2 <= T
+                                                                      else tail)
+        if prev_same:
+            E[t] = E[t + 1]
+        elif safe[t] is tail and nxt is tail and tail is not None:
+            E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
+        else:
+            cand = bd.inter(safe[t], bd.pre(nxt))
+            E[t] = nxt if (nxt is not None and bd.same(cand, nxt)) else cand
+        nxt = E[t]
+
+    def safety_end(t: int) -> Any:
+        return E[t] if t <= T else tail
+
+    # ---- reach tasks, last to first ----------------------------------------------------------
+    task_plans: list[TaskPlan] = []
+    end_fn = safety_end
+    for task in reversed(tasks):
+        if naive:
+            end_fn = safety_end
+        plan = _build_task(task, an, bd, safe_t, end_fn)
+        task_plans.append(plan)
+        end_fn = plan.tube.at  # tube of this task is the end condition of the previous one
+    task_plans.reverse()
+
+    # ---- root tube ------------------------------------------------------------------------
+    if not task_plans:
+        root_sets = tuple(E)
+    elif not naive:
+        root_sets = task_plans[0].tube.sets
+    else:
+        b0 = min(p.window[1] for p in task_plans)
+        root_sets = []
+        for t in range(b0 + 1):
+            s = E[t]
+            for p in task_plans:
+                s = bd.inter(s, p.tube.at(t))
+            root_sets.append(s)
+        root_sets = tuple(root_sets)
+
+    flag = combine(combine(an.flags), combine(bd.flags))
+    if naive:
+        flag = Approximation.UNKNOWN
+    safety_tube = Tube(
+        "safety", tuple(E), flag, meaning="states satisfying every state constraint from k on "
+        "(E_k = Safe_k ∩ Pre(E_{k+1}))",
+    )
+    plan = Plan(tuple(task_plans), safety_tube, tail, model, domain, naive)
+
+    children = _conjunct_tubes(an, bd, tail, task_plans, flag)
+    if len(children) == 1 and not task_plans:
+        root_child = children[0].child
+    else:
+        root_child = Operator(OperatorKind.AND, tuple(children))
+    root = Tube(
+        _text(f), tuple(root_sets), flag, root_child,
+        meaning="states at k from which the whole formula (no task satisfied yet) is "
+        "satisfiable",
+        formula=f,
+    )
+    notes = list(an.notes)
+    if inv_note:
+        notes.append(inv_note)
+    notes.append(f"{bd.n_pre} predecessor computations, {bd.n_equal_checks} set-equality checks")
+    return TTLT(root, model.kind, _guarantee(model, flag, naive), model.sampling_period,
+                len(root_sets) - 1, plan, tuple(notes), f)
+
+
+def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
+    if naive:
+        return ("NONE: overlapping reach tasks were intersected naively (the root may contain "
+                "states from which the conjunction is not satisfiable)")
+    if model.kind == "abstract" and not model.robust:
+        what = "deterministic Σ′"
+    else:
+        what = "robust (∀w ∈ W) on Σ"
+    if flag is Approximation.EXACT:
+        return (f"{what}: exact satisfiable set for the implemented fragment (sequenced "
+                "conjunction of reach tasks with disjoint spans plus state constraints)")
+    return (f"{what}: inner approximation (sound) of the satisfiable set, flag {flag.name}; "
+            "every root state admits a satisfying input sequence/policy")
+
+
+def _build_task(task: _Task, an: _Analysis, bd: _Builder, safe_t: Any, end_fn: Any) -> TaskPlan:
+    a, b = task.window
+    Y = an.lifted(task.leaf)
+    label = _text(task.formula)
+    inner_tube = None
+    if task.kind == "U":
+        Y1 = an.lifted(task.left)
+        goal = bd.inter(Y1, Y)
+
+        def restrict(t: int) -> Any:
+            return bd.inter(Y1, safe_t(t))
+    else:
+        goal = Y
+
+        def restrict(t: int) -> Any:
+            return safe_t(t)
+
+    accept: list[Any] = []
+    if task.kind in ("F", "U"):
+        for t in range(a, b + 1):
+            accept.append(bd.inter(goal, end_fn(t)))
+    else:  # FG
+        c, d = task.inner_window
+        memo: dict[tuple, tuple[Any, ...]] = {}
+        by_act: list[tuple[int, tuple[Any, ...]]] = []
+        for ta in range(a, b + 1):
+            key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
+            seq = memo.get(key)
+            if seq is None:
+                W: list[Any] = [None] * (d + 1)
+                W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
+                for s in range(d - 1, -1, -1):
+                    r = safe_t(ta + s)
+                    if s >= c:
+                        r = bd.inter(Y, r)
+                    W[s] = bd.inter(r, bd.pre(W[s + 1]))
+                seq = tuple(W)
+                memo[key] = seq
+            by_act.append((ta, seq))
+            accept.append(seq[0])
+        inner_label = _text(task.formula.child)
+        leaf_tube = Tube(_text(task.leaf_formula), (Y,), task.leaf.approximation, None,
+                         constant=True, meaning="leaf set", formula=task.leaf_formula)
+        inner_tube = Tube(
+            inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
+            Operator(OperatorKind.ALWAYS, (leaf_tube,), task.inner_window,
+                     (task.formula.child.interval.a, task.formula.child.interval.b)),
+            time_base="relative", by_activation=tuple(by_act),
+            meaning="after activation at k_a: states at k_a + s from which the G and all later "
+            "tasks are satisfiable", formula=task.formula.child,
+        )
+
+    Z: list[Any] = [None] * (b + 1)
+    Z[b] = accept[b - a]
+    for t in range(b - 1, -1, -1):
+        acc = accept[t - a] if t >= a else "none"
+        acc_next = accept[t + 1 - a] if t + 1 >= a else "none"
+        z_after = Z[t + 2] if t + 2 <= b else "end"
+        same_inputs = (
+            t + 1 < b and Z[t + 1] is z_after and restrict(t) is restrict(t + 1)
+            and acc is acc_next
+        )
+        if same_inputs:
+            Z[t] = Z[t + 1]
+            continue
+        P = bd.inter(restrict(t), bd.pre(Z[t + 1]))
+        cand = bd.union(acc, P) if t >= a else P
+        Z[t] = Z[t + 1] if bd.same(cand, Z[t + 1]) else cand
+    flag = combine(combine(an.flags), combine(bd.flags))
+    tube = Tube(label, tuple(Z), flag, None, meaning="states at k from which this task and the "
+                "later ones are satisfiable (task not yet satisfied)", formula=task.formula)
+    leaf_out = task.leaf.set
+    return TaskPlan(task.kind, label, (a, b), task.inner_window, tube, tuple(accept), inner_tube,
+                    Y, leaf_out, task.formula)
+
+
+def _state_tube(f: Formula, an: _Analysis) -> Tube:
+    """Constant tube of a state formula, with ∧/∨ operator children down to the atoms."""
+    ls = state_formula_set(f, an.model.n_y, an.domain, an.ball_facets)
+    s = lift(ls.set, an.model.C)
+    child = None
+    if isinstance(f, And | Or) and len(f.children) > 1:
+        kind = OperatorKind.AND if isinstance(f, And) else OperatorKind.OR
+        child = Operator(kind, tuple(_state_tube(c, an) for c in f.children))
+    return Tube(_text(f), (s,), ls.approximation, child, constant=True,
+                meaning="states whose output satisfies the state formula", formula=f)
+
+
+def _conjunct_tubes(an: _Analysis, bd: _Builder, tail: Any, plans: list[TaskPlan],
+                    flag: Approximation) -> list[Tube]:
+    out: list[Tube] = []
+    for sc in an.state_constraints:
+        f = sc.formula
+        if isinstance(f, Always):
+            lo, hi = sc.window
+            leaf = _state_tube(f.child, an)
+            op = Operator(OperatorKind.ALWAYS, (leaf,), (lo, None if not math.isfinite(hi)
+                                                         else int(hi)),
+                          (f.interval.a, f.interval.b))
+            if not math.isfinite(hi) and lo == 0:
+                sets, const = (tail,), True
+                meaning = "maximal controlled invariant subset of the leaf set"
+            else:
+                # the G recursion in isolation: Z_hi = Y, Z_t = Y ∩ Pre(Z_{t+1}) on the window
+                Y = sc.state_set
+                top = int(hi) if math.isfinite(hi) else lo
+                Zs: list[Any] = [None] * (top + 1)
+                Zs[top] = tail if not math.isfinite(hi) else Y
+                for t in range(top - 1, -1, -1):
+                    r = Y if t >= lo else None
+                    Zs[t] = bd.inter(r, bd.pre(Zs[t + 1]))
+                sets, const = tuple(Zs), False
+                meaning = "states from which this G conjunct alone is satisfiable"
+            out.append(Tube(_text(f), sets, flag, op, constant=const, meaning=meaning,
+                            formula=f))
+        else:
+            out.append(_state_tube(f, an))
+    for p in plans:
+        f = p.formula
+        if p.kind == "F":
+            child = Operator(OperatorKind.EVENTUALLY, (_state_tube(f.child, an),), p.window,
+                             (f.interval.a, f.interval.b))
+        elif p.kind == "FG":
+            child = Operator(OperatorKind.EVENTUALLY, (p.inner,), p.window,
+                             (f.interval.a, f.interval.b))
+        else:
+            child = Operator(OperatorKind.UNTIL, (_state_tube(f.left, an),
+                                                  _state_tube(f.right, an)), p.window,
+                             (f.interval.a, f.interval.b))
+        out.append(Tube(p.tube.label, p.tube.sets, p.tube.approximation, child,
+                        meaning=p.tube.meaning, formula=f))
+    return out
+
+
+def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
+    """(a) Hierarchical approach: the tTLT of φ^ε on the deterministic abstract system Σ′."""
+    return construct(BackwardModel.from_abstract(abstract), formula_eps, **kw)
+
+
+def construct_concrete(concrete: Any, formula: Formula, **kw: Any) -> TTLT:
+    """(b) Direct approach: the robust tTLT of φ on the concrete system Σ (p(x) as disturbance)."""
+    return construct(BackwardModel.from_concrete(concrete), formula, **kw)
