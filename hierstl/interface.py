@@ -35,6 +35,7 @@ __all__ = [
     "ClosedLoopTrajectory",
     "ControlInterface",
     "Interface",
+    "check_interface_dims",
     "paper_interface",
     "simulate_closed_loop",
 ]
