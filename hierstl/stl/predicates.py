@@ -355,7 +355,10 @@ class RegionFunction(PredicateFunction):
 
     def __call__(self, y: np.ndarray) -> np.ndarray:
         y = _last_axis(y, self.dimension, True, self.describe())
-        return np.min(self._bn - y @ self._An.T, axis=-1)
+        flat = y.reshape(-1, y.shape[-1])
+        z = self._An @ flat.T  # (m, N): reducing over the first axis is fast
+        np.subtract(self._bn[:, None], z, out=z)
+        return z.min(axis=0).reshape(y.shape[:-1])
 
     def describe(self) -> str:
         label = f" {self.name}" if self.name else ""

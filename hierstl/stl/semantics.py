@@ -233,7 +233,11 @@ def _suffix(x: np.ndarray, op) -> np.ndarray:
 
 
 def _sliding(x: np.ndarray, w: int, op, ident) -> np.ndarray:
-    """van Herk/Gil-Werman: out[:, j] = op over x[:, j : j + w] (truncated at T), O(T)."""
+    """van Herk/Gil-Werman: out[:, j] = op over x[:, j : j + w] (truncated at T), O(T).
+
+    The trace (padded with the identity) is cut into blocks of w samples; with g the running
+    op from each block's start and h the one from its end, out[j] = op(h[j], g[j + w − 1]).
+    """
     B, T = x.shape
     if w == 1:
         return x
@@ -241,10 +245,24 @@ def _sliding(x: np.ndarray, w: int, op, ident) -> np.ndarray:
     P = nb * w
     xp = np.full((B, P), ident, dtype=x.dtype)
     xp[:, :T] = x
-    blocks = xp.reshape(B, nb, w)
-    g = op.accumulate(blocks, axis=2).reshape(B, P)
-    h = op.accumulate(blocks[:, :, ::-1], axis=2)[:, :, ::-1].reshape(B, P)
-    return op(h[:, :T], g[:, w - 1 : w - 1 + T])
+    if 100 * w > B * T:  # few samples per in-block step: numpy's accumulate is cheaper
+        blocks = xp.reshape(B, nb, w)
+        g = op.accumulate(blocks, axis=2).reshape(B, P)
+        h = op.accumulate(blocks[:, :, ::-1], axis=2)[:, :, ::-1].reshape(B, P)
+        return op(h[:, :T], g[:, w - 1 : w - 1 + T])
+    # in-block position first: each step is one vectorized op over all blocks and trajectories
+    bt = np.ascontiguousarray(xp.reshape(B, nb, w).transpose(2, 0, 1))  # (w, B, nb)
+    g = np.empty_like(bt)
+    h = np.empty_like(bt)
+    g[0] = bt[0]
+    h[w - 1] = bt[w - 1]
+    for i in range(1, w):
+        op(g[i - 1], bt[i], out=g[i])
+        op(h[w - i], bt[w - 1 - i], out=h[w - 1 - i])
+    out = np.empty((w, B, nb - 1), dtype=x.dtype)
+    out[0] = h[0, :, : nb - 1]
+    op(h[1:, :, : nb - 1], g[: w - 1, :, 1:], out=out[1:])
+    return out.transpose(1, 2, 0).reshape(B, (nb - 1) * w)[:, :T]
 
 
 def _gather(m: np.ndarray, idx: np.ndarray, ident) -> np.ndarray:
