@@ -6,8 +6,10 @@ Setting. Σ: ``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x``; Σ′: ``z⁺ =
 every ``z`` and ``Q z`` would be unbounded). Then ``e = x − P z`` obeys
 ``e⁺ = (A − B K) e + d`` with ``d = E w + p(x) + (c − P c′)`` and ``y − q = C e``.
 
-Design (one convex problem per call, cvxpy + Clarabel; ``C`` must have full column rank so that
-the output ε-ball bounds the whole error ``e``):
+Design (one convex problem per call, cvxpy + Clarabel). The output ε-ball ``{‖C e‖ ≤ ε}`` leaves
+``e`` free in ``ker C`` (an abstraction of lower state dimension always has such directions);
+design is possible only if ``C A`` vanishes on ``ker C`` (checked), and then ``K N = 0`` for a
+basis ``N`` of ``ker C`` is imposed, so that neither the next output error nor ``u`` sees them:
 
 * robust invariance of the ε-set ``{‖C e‖ ≤ ε}``, sufficient form
   ``ε ‖C (A − B K) C⁺‖₂ + d̄ ≤ ε`` with ``d̄ = sup ‖C d‖`` (an LMI in ``K``: spectral norm);
@@ -94,6 +96,7 @@ class _ErrorModel:
     Cp: np.ndarray
     P: np.ndarray
     R: np.ndarray
+    N: np.ndarray  # basis of ker C (K N = 0 is imposed so that u_v ignores the free directions)
     dbar: float
     dbar_method: str
 
@@ -131,10 +134,15 @@ def _error_model(
                 "with Q = 0 the error x − Pz would depend on z or v"
             )
     C = con.C
-    if np.linalg.matrix_rank(C) < nx:
+    _, sv, vt = np.linalg.svd(C)
+    rank = int(np.sum(sv > 1e-10 * max(1.0, sv[0] if sv.size else 1.0)))
+    N = vt[rank:].T  # basis of ker C: directions of e = x − Pz the output ε-ball leaves free
+    if N.shape[1] and np.linalg.norm(C @ con.A @ N) > 1e-9 * scale:
         raise ValueError(
-            "argument concrete: C must have full column rank for design — the output ε-ball of "
-            "Def. 3.3 leaves x − Pz unconstrained in ker C, so no one-step ε-invariance is possible"
+            "argument concrete: the output ε-ball of Def. 3.3 leaves e = x − Pz unconstrained in "
+            "ker C, and C A does not vanish on ker C, so those free directions drive the next "
+            "output error: no one-step ε-invariance is possible (an admissible u_v cannot cancel "
+            "an unbounded term)"
         )
     wb = _w_bar(concrete, w_bar)
     Ws = _disturbance_set(concrete, disturbance, wb)
@@ -143,7 +151,7 @@ def _error_model(
     if con.nonlinearity_bound is not None:
         terms.append(_Term("p", C, "set", S=con.nonlinearity_bound))
     ns = max_norm(terms)
-    return _ErrorModel(con.A, con.B, C, np.linalg.pinv(C), P, R, ns.upper,
+    return _ErrorModel(con.A, con.B, C, np.linalg.pinv(C), P, R, N, ns.upper,
                        ("exact" if ns.exact else "upper bound") + " sup ‖C(Ew + p + c − Pc′)‖")
 
 
@@ -268,6 +276,8 @@ class DesignProblem:
         self.theta = cp.Parameter(name="1 - dbar/epsilon")
         C, Cp = m.C, m.Cp
         cons = [cp.sigma_max(C @ (m.A - m.B @ self.K) @ Cp) <= self.theta, self.s >= 0]
+        if m.N.shape[1]:
+            cons.append(self.K @ m.N == 0)
         U = concrete.U
         Rc = m.R @ self.center
         if is_polytope(U):
@@ -295,7 +305,9 @@ class DesignProblem:
                 f"argument epsilon: ε = {eps:.6g} < d̄ = {m.dbar:.6g}; even e = 0 is mapped to an "
                 "error of size d̄, so no interface keeps the error within ε"
             )
-        self.eps.value, self.theta.value = eps, theta
+        # tightened by a relative 1e-6 so that the returned K keeps strict slack despite the
+        # solver's feasibility tolerance (the exact checker must certify the design)
+        self.eps.value, self.theta.value = eps, theta * (1 - 1e-6)
         t0 = time.perf_counter()
         self.problem.solve(solver=_SOLVER)
         dt = time.perf_counter() - t0
@@ -304,8 +316,8 @@ class DesignProblem:
                 f"argument epsilon: no interface achieves ε = {eps:.6g} with a non-empty U′ "
                 f"(solver status {self.problem.status})"
             )
-        # shrink by a relative 1e-7 so the exact checker sees a strict solution
-        s = max(0.0, float(self.s.value) * (1 - 1e-7) - 1e-9)
+        # shrink by a relative 1e-6 so the exact checker sees a strict solution
+        s = max(0.0, float(self.s.value) * (1 - 1e-6) - 1e-8)
         return _make_design(self.abstract, m, np.array(self.K.value), eps, self.center, s,
                             self.kind, "max U′ at given ε", self.problem.status, dt)
 
@@ -344,7 +356,9 @@ def design_min_epsilon(
     Kt = cp.Variable((n_u, n_x))
     eps = cp.Variable()
     C, Cp = m.C, m.Cp
-    cons = [cp.sigma_max(C @ (eps * m.A - m.B @ Kt) @ Cp) + m.dbar <= eps]
+    cons = [cp.sigma_max(C @ (eps * m.A - m.B @ Kt) @ Cp) + m.dbar * (1 + 1e-6) <= eps]
+    if m.N.shape[1]:
+        cons.append(Kt @ m.N == 0)
     U = concrete.U
     Rc = m.R @ c
     if is_polytope(U):
