@@ -13,6 +13,8 @@ Rows
   discrete-time monitor needs uniform sampling, so no peer).
 * ``until_10_T=…``: (y1 ≥ −1) U_[0,10] (y1 ≥ 1) (paper until, sent to rtamt as
   ``φ₁ until[0,10] (φ₂ and φ₁)``).
+* ``until_1000_T=100000``: the same with a 1001-sample window (ours O(T); rtamt's timed until
+  costs O(W²) per sample, estimated from a 10-sample probe and skipped).
 
 Every peer row also reports ``max_abs_diff`` between the two robustness arrays (finite entries;
 infinite entries must coincide), so a fast wrong answer cannot pass unnoticed. rtamt is skipped
@@ -215,6 +217,28 @@ def run() -> list[dict]:
                 ns_per_sample=1e9 * ours_s / T,
             )
         )
+    # long-window until: ours is O(T) for uniform sampling; rtamt's timed until is O(T·W²)
+    until_long = parse("y1 >= -1 U[0,1000] y1 >= 1")
+    T = 10**5
+    sig = rng.normal(size=T) * 2
+    ours_s, _ = _median_time(lambda: until_long.robustness(sig), 5)
+    spec = _rtamt_spec("(ya >= -1) until[0,1000] ((ya >= 1) and (ya >= -1))", ("ya",))
+    small = 10
+    probe_s, _ = _median_time(
+        lambda: _rtamt_eval(spec, {"time": list(range(small)), "ya": sig[:small].tolist()}), 1
+    )
+    estimate = probe_s * T / small
+    rows.append(
+        _row(
+            f"until_1000_T={T}",
+            ours_s,
+            B=1,
+            T=T,
+            ns_per_sample=1e9 * ours_s / T,
+            note=f"rtamt skipped: estimated {estimate:.0f} s > {PEER_BUDGET_S:.0f} s "
+            f"(measured {probe_s:.2f} s on {small} samples)",
+        )
+    )
     return rows
 
 

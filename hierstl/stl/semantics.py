@@ -39,7 +39,9 @@ Complexity (T samples, B trajectories, all vectorized over B and time)
   window length; unbounded windows: one reversed accumulate, O(B·T);
 * F/G with non-uniform sampling: window index ranges by ``np.searchsorted`` and a sparse table,
   O(B·T·log W) for windows of at most W samples (O(B·T) for unbounded windows);
-* U/R bounded: O(B·T·W); unbounded: an associative scan of the clamp maps
+* U/R bounded, uniform sampling: a Gil-Werman-style block decomposition of the until
+  (:func:`_until_blocks`), O(B·T) independent of the window length; non-uniform sampling:
+  O(B·T·W); unbounded: an associative (doubling) scan of the clamp maps
   x ↦ max(c, min(d, x)), O(B·T·log T).
 """
 
@@ -331,6 +333,46 @@ def _clamp_suffix(r1: np.ndarray, r2: np.ndarray, top, bottom) -> np.ndarray:
     return c
 
 
+def _until_blocks(r1: np.ndarray, r2: np.ndarray, w: int, top, bottom) -> np.ndarray:
+    """Fixed-width until core in O(T): out[:, j] = max_{k'∈[j, j+w)} min(r2(k'), min r1[j..k']).
+
+    Gil-Werman for until: cut the (identity-padded) trace into blocks of w samples. A window
+    [j, j+w) is the tail of j's block plus the head of the next one, so
+    out[j] = max(X[j], min(S[j], P[j + w − 1])) with, inside each block, X the until from j to
+    the block end (backward recursion X[j] = max(min(r2, r1)[j], min(r1[j], X[j+1]))), S the
+    suffix min of r1 and P the until from the block start (forward running max).
+    """
+    B, T = r1.shape
+    nb = -(-T // w) + 1
+    P = nb * w
+
+    def blocks(x, fill):
+        xp = np.full((B, P), fill, dtype=x.dtype)
+        xp[:, :T] = x
+        return np.ascontiguousarray(xp.reshape(B, nb, w).transpose(2, 0, 1))  # (w, B, nb)
+
+    a1, a2 = blocks(r1, top), blocks(r2, bottom)
+    both = np.minimum(a1, a2)
+    run1 = a1.copy()  # prefix min of r1 in the block
+    fwd = both.copy()  # P
+    suf1 = a1.copy()  # S
+    bwd = both.copy()  # X
+    for i in range(1, w):
+        np.minimum(run1[i - 1], a1[i], out=run1[i])
+        np.maximum(fwd[i - 1], np.minimum(a2[i], run1[i]), out=fwd[i])
+        b = w - 1 - i
+        np.minimum(a1[b], suf1[b + 1], out=suf1[b])
+        np.maximum(both[b], np.minimum(a1[b], bwd[b + 1]), out=bwd[b])
+    out = np.empty((w, B, nb - 1), dtype=r1.dtype)
+    out[0] = bwd[0, :, : nb - 1]  # window = exactly one block
+    np.maximum(
+        bwd[1:, :, : nb - 1],
+        np.minimum(suf1[1:, :, : nb - 1], fwd[: w - 1, :, 1:]),
+        out=out[1:],
+    )
+    return out.transpose(1, 2, 0).reshape(B, (nb - 1) * w)[:, :T]
+
+
 def _until(r1: np.ndarray, r2: np.ndarray, win, top, bottom) -> np.ndarray:
     """Paper until: max over k' in the window of min(r2(k'), min over [k, k'] of r1)."""
     B, T = r1.shape
@@ -343,7 +385,12 @@ def _until(r1: np.ndarray, r2: np.ndarray, win, top, bottom) -> np.ndarray:
     unbounded = (isinstance(win, _Offset) and win.hi is None) or np.all(hi == T)
     if unbounded:
         inside = _gather(_clamp_suffix(r1, r2, top, bottom), lo, bottom)
-    else:
+    elif isinstance(win, _Offset):
+        w = win.hi - win.lo
+        if w <= 0:
+            return np.full((B, T), bottom, dtype=r1.dtype)
+        inside = _shift(_until_blocks(r1, r2, w, top, bottom), win.lo, bottom)
+    else:  # non-uniform sampling: O(T·W) over the offsets inside the window
         width = hi - lo
         inside = np.full((B, T), bottom, dtype=r1.dtype)
         running = np.full((B, T), top, dtype=r1.dtype)

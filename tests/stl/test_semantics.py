@@ -271,6 +271,16 @@ def test_long_windows_and_nonuniform_sparse_table(T, a, width, closed, seed):
             np.testing.assert_array_equal(f.robustness(y, t), ref)
 
 
+@pytest.mark.parametrize("text", ["y1 >= -1 U[2,25] y2 >= 0.5", "y1 >= -1 R[0,30) y2 >= -0.5"])
+def test_long_bounded_until_block_path_matches_definition(text):
+    rng = np.random.default_rng(7)
+    y = rng.normal(size=(80, 2))
+    f = parse(text)
+    times = np.arange(80, dtype=float)
+    np.testing.assert_array_equal(f.robustness(y), [rho(f, y, times, k) for k in range(80)])
+    np.testing.assert_array_equal(f.satisfied(y), [sat(f, y, times, k) for k in range(80)])
+
+
 def test_unbounded_until_long_trace_matches_definition():
     rng = np.random.default_rng(5)
     y = rng.normal(size=(70, 2))
