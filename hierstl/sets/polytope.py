@@ -107,7 +107,7 @@ def _dedupe_points(V: np.ndarray) -> np.ndarray:
     if len(V) <= 1:
         return V
     scale = max(1.0, float(np.max(np.abs(V))))
-    tol = 1e-7 * scale
+    tol = 1e-9 * scale
     order = np.lexsort(V.T[::-1])
     V = V[order]
     kept: list[np.ndarray] = []
@@ -1055,15 +1055,16 @@ class Polytope:
             self._cache["qp"] = (prob, x, prm)
         prob, x, prm = self._cache["qp"]
         out = np.empty_like(P)
+        tol = slack(self.b)
         for k, q in enumerate(P):
-            if np.all(self.A @ q <= self.b + slack(self.b)):
+            if np.all(self.A @ q <= self.b + tol):
                 out[k] = q
                 continue
             prm.value = q
-            prob.solve(solver="CLARABEL")
+            prob.solve(solver="CLARABEL", tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
             if prob.status not in ("optimal", "optimal_inaccurate"):
                 raise RuntimeError(f"closest_point: QP status {prob.status}")
-            out[k] = x.value
+            out[k] = _polish_projection(self.A, self.b, q, np.asarray(x.value))
         return out
 
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
@@ -1075,6 +1076,20 @@ class Polytope:
         from .plotting import plot_polytope
 
         return plot_polytope(self, ax, **kwargs)
+
+
+def _polish_projection(A: np.ndarray, b: np.ndarray, y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Refine an interior-point projection of ``y``: re-solve on the (near-)active rows exactly
+    (``min ‖x − y‖ s.t. A_act x = b_act``) and keep the result if it is feasible."""
+    act = b - A @ x <= 1e-6 * max(1.0, float(np.max(np.abs(b))))
+    if not act.any():
+        return x
+    Aa, ba = A[act], b[act]
+    lam = np.linalg.lstsq(Aa @ Aa.T, Aa @ y - ba, rcond=None)[0]
+    z = y - Aa.T @ lam
+    if np.all(A @ z <= b + slack(b)) and np.all(lam >= -1e-9):
+        return z
+    return x
 
 
 def _subset_of_union(P: Polytope, U: PolytopeUnion) -> bool:
