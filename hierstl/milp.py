@@ -73,7 +73,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import highspy
@@ -100,6 +100,10 @@ from hierstl.stl import (
 
 __all__ = [
     "MilpController",
+    "MilpHierarchicalController",
+    "MilpProgress",
+    "MilpStepInfo",
+    "MilpSynthesizer",
     "MilpError",
     "MilpInfeasibleError",
     "MilpPlan",
@@ -113,6 +117,9 @@ _INF = math.inf
 #: Matrix coefficients with |a| ≤ _TINY are dropped (HiGHS would drop them below 1e-9 anyway;
 #: with states of magnitude ≤ 1e3 this changes a row by ≤ 1e-9, below the solver tolerance).
 _TINY = 1e-12
+#: HiGHS primal and MIP feasibility tolerance (the MIP default 1e-6 would let r_root exceed the
+#: robustness it bounds by 1e-6).
+_FEAS_TOL = 1e-9
 
 
 class MilpError(ValueError):
@@ -634,6 +641,8 @@ class StlMilp:
         h.setOptionValue("time_limit", self.time_limit)
         h.setOptionValue("mip_rel_gap", self.mip_rel_gap)
         h.setOptionValue("mip_abs_gap", self.mip_abs_gap)
+        h.setOptionValue("mip_feasibility_tolerance", _FEAS_TOL)
+        h.setOptionValue("primal_feasibility_tolerance", _FEAS_TOL)
         h.setOptionValue("random_seed", 0)
         h.setOptionValue("threads", 1)
         status = h.passModel(lp)
@@ -994,9 +1003,116 @@ def milp_initialize(abstract: Any, formula: Formula, eps: float, **options: Any)
     return StlMilp(abstract, formula.tighten(eps), **options)
 
 
+@dataclass(frozen=True, eq=False)
+class MilpProgress:
+    """Progress of the MILP online controller: the current plan and the realized states."""
+
+    plan: MilpPlan
+    history: tuple[np.ndarray, ...]
+    replans: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class MilpStepInfo:
+    """What one online step did (same role as :class:`hierstl.ttlt.online.StepInfo`)."""
+
+    k: int
+    v: np.ndarray
+    active: str
+    events: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class MilpSynthesizer:
+    """Drop-in for the tTLT online synthesizer in Algorithm 2 (lines 1–2), MILP backend.
+
+    Same protocol as :class:`hierstl.ttlt.online.OnlineSynthesizer`:
+    ``initial_progress(z0)``, ``step(z, k, progress) -> (v, progress, info)`` and
+    ``update(progress, z, k) -> (progress, events)``. The plan is computed once in
+    :meth:`initial_progress` (raises :class:`MilpInfeasibleError` if φ is not satisfiable from
+    z₀, the counterpart of ``NotSatisfiableError``); a state that leaves the plan by more than
+    ``tol`` triggers a re-plan from the realized past (bounds only).
+    """
+
+    program: StlMilp
+    tol: float = 1e-7
+
+    def initial_progress(self, z0: Any) -> MilpProgress:
+        z0 = np.asarray(z0, dtype=float).reshape(-1)
+        plan = self.program.solve(z0)
+        return MilpProgress(plan, (z0,))
+
+    def update(self, progress: MilpProgress, z: Any, k: int) -> tuple[MilpProgress, tuple]:
+        """Record z_k (nothing to drop: the plan covers the whole formula)."""
+        z = np.asarray(z, dtype=float).reshape(-1)
+        if k == len(progress.history):
+            return replace(progress, history=(*progress.history, z)), ()
+        if k == len(progress.history) - 1:
+            return progress, ()
+        raise MilpError(f"MilpSynthesizer: expected step {len(progress.history)} next, got {k}")
+
+    def step(
+        self, z: Any, k: int, progress: MilpProgress
+    ) -> tuple[np.ndarray, MilpProgress, MilpStepInfo]:
+        """v_k for the state z_k at step k (re-plans if z_k is off the plan)."""
+        if not (isinstance(k, (int, np.integer)) and k >= 0):
+            raise MilpError(f"MilpSynthesizer: step k must be an int >= 0, got {k!r}")
+        z = np.asarray(z, dtype=float).reshape(-1)
+        progress, _ = self.update(progress, z, k)
+        plan = progress.plan
+        ref = plan.z[min(k, plan.horizon_steps)]
+        events: tuple[str, ...] = ()
+        label = "plan" if k < plan.horizon_steps else "hold"
+        if np.max(np.abs(z - ref)) > self.tol:
+            if k > self.program.N:
+                raise MilpError(
+                    f"MilpSynthesizer: the state at step {k} left the held equilibrium of the "
+                    f"plan (|z - z_N| = {np.max(np.abs(z - ref)):.3g}); past the horizon no "
+                    "re-plan is possible"
+                )
+            plan = self.program.solve(None, history=np.asarray(progress.history))
+            progress = replace(progress, plan=plan, replans=progress.replans + 1)
+            events = (f"k={k}: re-planned (state off the plan by {np.max(np.abs(z - ref)):.3g})",)
+        v = plan.input_at(k)
+        return v, progress, MilpStepInfo(k, v, label, events)
+
+
+@dataclass(eq=False)
+class MilpHierarchicalController:
+    """Algorithm 2 with the MILP backend: duck-types ``hierstl.hierarchy.HierarchicalController``
+    (``concrete``, ``abstract``, ``u_v``, ``synthesizer``) so ``hierarchy.closed_loop`` runs it.
+
+    Parameters
+    ----------
+    program : StlMilp
+        The MILP of φ^ε on Σ′ (:func:`milp_initialize`).
+    concrete, abstract
+        Σ and Σ′.
+    interface
+        The control interface u_v (an ``AffineInterface`` or a batched callable).
+    """
+
+    program: StlMilp
+    concrete: Any
+    abstract: Any
+    interface: Any
+    synthesizer: MilpSynthesizer = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.synthesizer = MilpSynthesizer(self.program)
+
+    def u_v(self, v: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Batched interface u = u_v(v, x, z) (v, z shared by every realization x)."""
+        x = np.asarray(x, dtype=float)
+        lead = x.shape[:-1]
+        v = np.broadcast_to(np.asarray(v, dtype=float), (*lead, np.shape(v)[-1]))
+        z = np.broadcast_to(np.asarray(z, dtype=float), (*lead, np.shape(z)[-1]))
+        return np.asarray(self.interface(v, x, z), dtype=float)
+
+
 @dataclass
 class MilpController:
-    """The MILP counterpart of the tTLT online controller: ``controller(z_k, k) -> v_k``.
+    """``controller(z_k, k) -> v_k``: a stateful wrapper of :class:`MilpSynthesizer`.
 
     The open-loop plan is computed once at k = 0 (exact for the deterministic Σ′). If a state
     differs from the plan by more than ``tol``, the controller re-plans from the realized past
@@ -1005,42 +1121,25 @@ class MilpController:
 
     program: StlMilp
     tol: float = 1e-7
-    plan: MilpPlan | None = None
-    replans: int = 0
-    _history: list[np.ndarray] = field(default_factory=list, repr=False)
+    progress: MilpProgress | None = None
+
+    @property
+    def plan(self) -> MilpPlan | None:
+        return None if self.progress is None else self.progress.plan
+
+    @property
+    def replans(self) -> int:
+        return 0 if self.progress is None else self.progress.replans
 
     def reset(self) -> None:
         """Forget the plan and the history (start a new run)."""
-        self.plan = None
-        self.replans = 0
-        self._history = []
+        self.progress = None
 
     def __call__(self, z: Any, k: int) -> np.ndarray:
-        z = np.asarray(z, dtype=float).reshape(-1)
+        syn = MilpSynthesizer(self.program, self.tol)
         if not (isinstance(k, (int, np.integer)) and k >= 0):
             raise MilpError(f"MilpController: step k must be an int >= 0, got {k!r}")
-        if k == 0 or self.plan is None:
-            self.reset()
-            self._history = [z]
-            self.plan = self.program.solve(z)
-            return self.plan.input_at(0)
-        if k != len(self._history):
-            raise MilpError(
-                f"MilpController: expected step {len(self._history)} next, got {k} (call reset() "
-                "to start a new run)"
-            )
-        self._history.append(z)
-        if k <= self.plan.horizon_steps:
-            ref = self.plan.z[k]
-        else:
-            ref = self.plan.z[-1]
-        if np.max(np.abs(z - ref)) > self.tol:
-            if k > self.program.N:
-                raise MilpError(
-                    f"MilpController: state at step {k} left the held equilibrium of the plan "
-                    f"(|z - z_N| = {np.max(np.abs(z - ref)):.3g}); past the horizon no re-plan "
-                    "is possible"
-                )
-            self.replans += 1
-            self.plan = self.program.solve(None, history=np.asarray(self._history))
-        return self.plan.input_at(k)
+        if k == 0 or self.progress is None:
+            self.progress = syn.initial_progress(z)
+        v, self.progress, _ = syn.step(z, k, self.progress)
+        return v
