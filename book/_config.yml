@@ -1,7 +1,7 @@
 # Jupyter Book 1.x configuration for hierstl (built by `make book`, fully offline).
 title: "hierstl: hierarchical control under STL, reproduced"
 author: "the hierstl team"
-copyright: "2025"
+copyright: "2026"
 logo: ""
 only_build_toc_files: true
 exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]

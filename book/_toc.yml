@@ -4,4 +4,6 @@ format: jb-book
 root: intro
 chapters:
   - file: 01_overview
+  - file: 02_stl
+  - file: 03_relation
   - file: 07_api
