@@ -94,10 +94,12 @@ def _max_abs_diff(ours: np.ndarray, peer: np.ndarray) -> float:
 
 
 def _trajectories(B: int, T: int, rng: np.random.Generator) -> np.ndarray:
-    """Smooth random walks in the workspace (values only matter for correctness checks)."""
-    steps = rng.normal(scale=0.3, size=(B, T, 2))
-    y = np.array([2.0, 2.0]) + np.cumsum(steps, axis=1)
-    return np.clip(y, -0.5, 10.5)
+    """A path through S1 (20–32 s) and S2 (from 60 s) around O, plus ±0.4 uniform noise."""
+    times = 0.5 * np.arange(T)
+    way_t = [0, 20, 32, 42, 60, 80]
+    way_y = np.array([[1, 1], [2, 8], [2, 8], [7, 8.5], [9, 2], [9, 2]], dtype=float)
+    path = np.stack([np.interp(times, way_t, way_y[:, i]) for i in range(2)], axis=1)
+    return path + rng.uniform(-0.4, 0.4, size=(B, T, 2))
 
 
 def _row(name, ours_s, peer_s=None, diff=None, note="", **extra) -> dict:
