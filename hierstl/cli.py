@@ -20,15 +20,17 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
 
-__all__ = ["MissingLayerError", "build_parser", "main"]
+__all__ = ["MissingLayerError", "RunView", "build_parser", "main"]
 
 DESCRIPTION = """\
 hierstl reproduces, checks and extends P. Yu and D. V. Dimarogonas, "Hierarchical control for
@@ -94,10 +96,100 @@ def _scenario(name: str) -> Any:
     return factory()
 
 
-def _closed_loop(scenario: Any, n_realizations: int, seed: int, extreme: bool) -> Any:
-    closed_loop = _require("hierstl.hierarchy", "closed_loop", "the closed-loop simulation")
-    return closed_loop(scenario, n_realizations=n_realizations, seed=seed,
-                       extreme_disturbances=extreme)
+@dataclass(frozen=True, eq=False)
+class RunView:
+    """The arrays of one closed-loop result, in the shapes plotting and recording take.
+
+    ``times (T,)``, ``q (T, n_y)``, ``y (B, T, n_y)``, ``u (B, T-1, n_u)``, ``v (T-1, n_v)``,
+    ``errors (B, T)``, ``robustness (B,)`` (ρ^φ(y)), ``abstract_robustness`` (ρ^{φ^ε}(q)),
+    ``inputs_admissible (B,)``, ``events`` (label → per-realization times, NaN = never),
+    ``abstract_events`` (the online synthesizer's log), ``result`` (the library's object).
+    """
+
+    times: np.ndarray
+    q: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    errors: np.ndarray
+    robustness: np.ndarray
+    abstract_robustness: float
+    inputs_admissible: np.ndarray
+    events: dict[str, np.ndarray]
+    abstract_events: tuple[str, ...]
+    result: Any
+
+
+def _closed_loop(scenario: Any, n_realizations: int, seed: int, extreme: bool,
+                 controller: Any = None) -> RunView:
+    """``scenario.run`` (Algorithm 2: one abstract run, ``n_realizations`` concrete ones)."""
+    _require("hierstl.hierarchy", "closed_loop", "the closed-loop simulation")
+    result = scenario.run(n_runs=n_realizations, disturbances="extreme" if extreme else "uniform",
+                          seed=seed, controller=controller)
+    a, c = result.abstract, result.concrete
+    events: dict[str, np.ndarray] = {}
+    for name in c.enter:
+        events[f"enter {name}"] = np.asarray(c.enter[name], float)
+        events[f"leave {name}"] = np.asarray(c.leave[name], float)
+    return RunView(np.asarray(a.times, float), np.asarray(a.q, float), np.asarray(c.y, float),
+                   np.asarray(c.u, float), np.asarray(a.v, float), np.asarray(c.error, float),
+                   np.asarray(c.rho, float), float(a.rho_eps), np.asarray(c.u_in_U, bool),
+                   events, tuple(a.events), result)
+
+
+def _task_windows(formula: Any) -> dict[str, tuple[float, float]]:
+    """Time windows of the top-level ``F_[a,b] …`` tasks (``F_[a,b] G_[c,d]`` spans a+c…b+d)."""
+    stl = importlib.import_module("hierstl.stl")
+    windows: dict[str, tuple[float, float]] = {}
+    for task in getattr(formula, "children", (formula,)):
+        if isinstance(task, stl.Eventually) and np.isfinite(task.interval.b):
+            a, b = float(task.interval.a), float(task.interval.b)
+            inner = task.child
+            if isinstance(inner, stl.Always) and np.isfinite(inner.interval.b):
+                a, b = a + float(inner.interval.a), b + float(inner.interval.b)
+            windows[str(task)] = (a, b)
+    return windows
+
+
+_ACTIVATED = re.compile(r"^k=(\d+): activated '(.*)' of ")
+
+
+def _active_tubes(tree: Any, view: RunView) -> tuple[list[Any], int]:
+    """The active tube's set at each step (``None`` where it cannot be looked up).
+
+    Steps are kept only if the set contains the abstract state ``z_k`` (a self-check of the
+    lookup); returns the list and the number of steps whose lookup failed that check.
+    """
+    result = view.result
+    z, labels = np.asarray(result.abstract.z, float), list(result.abstract.active)
+    activations = {}
+    for event in view.abstract_events:
+        match = _ACTIVATED.match(event)
+        if match:
+            activations.setdefault(match.group(2), int(match.group(1)))
+    tubes: list[Any] = []
+    mismatches = 0
+    for k in range(z.shape[0]):
+        label = labels[min(k, len(labels) - 1)]
+        try:
+            tube = tree.find(label)
+            if tube.time_base == "relative":
+                act = activations[label]
+                region = tube.at(k - act, act if tube.by_activation else None)
+            else:
+                region = tube.at(k)
+        except (KeyError, ValueError):
+            tubes.append(None)
+            continue
+        if region is None or isinstance(region, str) or not hasattr(region, "contains"):
+            tubes.append(None)
+            continue
+        if not bool(np.all(region.contains(z[k][None]))):
+            mismatches += 1
+            tubes.append(None)
+            continue
+        tubes.append({label: region})
+    return tubes, mismatches
 
 
 #: The paper's precision ε per scenario (Example 4.1: ε = 0.5; Section V: ε = 0.6).
@@ -125,15 +217,13 @@ def _relation_reports(name: str) -> list[Any]:
 # --------------------------------------------------------------------------------------------
 
 
-def _print_run_report(name: str, result: Any, eps: float | None, out: TextIO) -> bool:
+def _print_run_report(name: str, view: RunView, eps: float | None, out: TextIO) -> bool:
     """Print the per-realization report; return whether every realization met the guarantees."""
-    rho = np.asarray(result.robustness, dtype=float)
-    err = np.asarray(result.errors, dtype=float)
-    admissible = np.asarray(result.inputs_admissible, dtype=bool)
+    rho, err, admissible = view.robustness, view.errors, view.inputs_admissible
     n = rho.size
-    print(f"scenario {name}: {n} realizations, {err.shape[1]} samples", file=out)
-    print(f"  abstract run: robustness of phi^eps = {float(result.abstract_robustness):.6g}",
-          file=out)
+    print(f"scenario {name}: {n} realizations, {err.shape[1]} samples "
+          f"({view.times[0]:g}–{view.times[-1]:g} s)", file=out)
+    print(f"  abstract run: robustness of phi^eps = {view.abstract_robustness:.6g}", file=out)
     print(f"  robustness of phi over realizations: min {rho.min():.6g}, "
           f"median {np.median(rho):.6g}, max {rho.max():.6g}; satisfied {int((rho >= 0).sum())}"
           f"/{n}", file=out)
@@ -141,13 +231,17 @@ def _print_run_report(name: str, result: Any, eps: float | None, out: TextIO) ->
     bound = f" (eps = {eps:g}; within: {int((max_err <= eps).sum())}/{n})" if eps else ""
     print(f"  max_k |y_k - q_k|: worst {max_err.max():.6g}{bound}", file=out)
     print(f"  u_k in U for all k: {int(admissible.sum())}/{n}", file=out)
-    events = getattr(result, "events", None)
-    if events:
-        print("  events (time in s: realizations):", file=out)
-        for label, times in events.items():
-            values, counts = np.unique(np.asarray(times, dtype=float), return_counts=True)
-            text = ", ".join(f"{v:g}: {c}" for v, c in zip(values, counts, strict=True))
-            print(f"    {label}: {text}", file=out)
+    if view.events:
+        print("  event times (s: number of realizations):", file=out)
+        for label, times in view.events.items():
+            finite = times[np.isfinite(times)]
+            values, counts = np.unique(finite, return_counts=True)
+            parts = [f"{v:g}: {c}" for v, c in zip(values, counts, strict=True)]
+            if finite.size < n:
+                parts.append(f"never: {n - finite.size}")
+            print(f"    {label}: {', '.join(parts)}", file=out)
+    for event in view.abstract_events:
+        print(f"  abstract {event}", file=out)
     ok = bool((rho >= 0).all() and admissible.all() and (eps is None or (max_err <= eps).all()))
     print(f"  verdict: {'all guarantees hold' if ok else 'VIOLATED'}", file=out)
     return ok
@@ -158,40 +252,60 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from hierstl.recording import record_run
 
     fig_dir, log_dir = Path(args.figures), Path(args.logs)
-    progress = _Progress(6, err, args.quiet)
+    progress = _Progress(7, err, args.quiet)
     scenario = progress("Section V scenario", lambda: _scenario("section5"))
-    result = progress(f"closed loop, {args.realizations} realizations",
-                      lambda: _closed_loop(scenario, args.realizations, args.seed, False))
-    t, q, y, u, v = result.times, result.q, result.y, result.u, result.v
+    tree = progress("tTLT construction (Algorithm 1)", scenario.initialize)
+    controller = scenario.controller(tree)
+    view = progress(f"closed loop (Algorithm 2), {args.realizations} realizations",
+                    lambda: _closed_loop(scenario, args.realizations, args.seed, False,
+                                         controller))
+    t, q, y, u, v = view.times, view.q, view.y, view.u, view.v
     regions = scenario.regions
-    windows = getattr(scenario, "windows", None)
     written: list[Path] = []
 
     def section5_figures() -> None:
         figs = {
             "fig1": plotting.fig1_workspace(regions, y, q),
-            "fig2": plotting.fig2_components(t, y, q, windows),
-            "fig3": plotting.fig3_error(t, result.errors, scenario.eps),
-            "fig4": plotting.fig4_inputs(t, u, v, scenario.U, scenario.V),
+            "fig2": plotting.fig2_components(t, y, q, _task_windows(scenario.formula)),
+            "fig3": plotting.fig3_error(t, view.errors, scenario.eps),
+            "fig4": plotting.fig4_inputs(t, u, v, scenario.concrete.U, scenario.abstract.V),
         }
         for stem, fig in figs.items():
             written.extend(plotting.save_figure(fig, stem, fig_dir))
 
     progress("Figs. 1-4", section5_figures)
-    progress("rerun recording", lambda: written.append(record_run(
-        log_dir / "section5.rrd", t, regions, q, y, u, v, result.errors,
-        getattr(result, "active_tubes", None), eps=scenario.eps).path))
+
+    def recording() -> None:
+        tubes, mismatches = _active_tubes(tree, view)
+        info = record_run(log_dir / "section5.rrd", t, regions, q, y, u, v, view.errors, tubes,
+                          eps=scenario.eps, recording_id="hierstl-section5")
+        written.append(info.path)
+        shown = sum(tube is not None for tube in tubes)
+        note = f"; {mismatches} lookups did not contain z_k, left out" if mismatches else ""
+        if not args.quiet:
+            print(f" (active tube at {shown}/{len(tubes)} steps{note})", end="", file=err)
+
+    progress("rerun recording", recording)
 
     def example41_figure() -> None:
-        example = _scenario("example41")
-        fig = plotting.fig_example41(example)
+        exact = _require("hierstl.examples", "example41_exact", "the Example 4.1 figure")()
+        paper = importlib.import_module("hierstl.examples.example41")
+        abstract_set = r"\mathbb{S}^{\Sigma'}_{\varphi^\varepsilon}"
+        labels = (r"$\mathbb{S}^{\Sigma}_{\varphi}$ (direct)", f"${abstract_set}$ (abstract)",
+                  rf"${abstract_set} \oplus B_\varepsilon$ (hierarchical)")
+        computed = dict(zip(labels, (exact.direct_radius, exact.abstract_radius,
+                                     exact.hierarchical_radius), strict=True))
+        # the paper states the first two radii only
+        stated = dict(zip(labels[:2], (paper.PAPER_CONCRETE, paper.PAPER_ABSTRACT), strict=True))
+        fig = plotting.fig_example41({k: float(r) for k, r in computed.items()},
+                                     {k: float(r) for k, r in stated.items()})
         written.extend(plotting.save_figure(fig, "example41", fig_dir))
 
-    progress("Example 4.1", example41_figure)
-    progress("report", lambda: _print_run_report("section5", result, scenario.eps, out))
+    progress("Example 4.1 figure", example41_figure)
+    ok = progress("report", lambda: _print_run_report("section5", view, scenario.eps, out))
     for path in written:
         print(f"wrote {path}", file=out)
-    return 0
+    return 0 if ok else 1
 
 
 def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -200,7 +314,7 @@ def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     result = progress(f"closed loop, {args.realizations} realizations",
                       lambda: _closed_loop(scenario, args.realizations, args.seed,
                                            args.extreme))
-    ok = _print_run_report(args.scenario, result, getattr(scenario, "eps", None), out)
+    ok = _print_run_report(args.scenario, result, scenario.eps, out)
     return 0 if ok else 1
 
 

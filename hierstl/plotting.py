@@ -514,11 +514,13 @@ def fig_example41(
     for kind, style in (("computed", "-"), ("paper", "--")):
         for label, r in radii[kind].items():
             ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
-                    linewidth=1.6, label=f"{label} ({kind}): r = {r:.6g}")
+                    linewidth=1.6, label=f"{label}, {'ours' if kind == 'computed' else 'paper'}:"
+                                         f" r = {r:.6g}")
     ax.set_aspect("equal")
     ax.set_xlabel(r"$x_1$")
     ax.set_ylabel(r"$x_2$")
     ax.grid(True, linewidth=0.3)
+    ax.set_title("solid: computed here, dashed: stated in the paper", fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, ncols=1)
     return fig
 

@@ -142,7 +142,7 @@ def test_example41_circles_have_the_given_radii():
         expected = float(label.rsplit("r = ", 1)[1])
         np.testing.assert_allclose(r, expected, rtol=1e-5)
     dashed = [line for line in ax.lines if line.get_linestyle() == "--"]
-    assert len(dashed) == 1 and "(paper)" in dashed[0].get_label()
+    assert len(dashed) == 1 and "paper:" in dashed[0].get_label()
     with pytest.raises(ValueError, match=r"paper\['x'\]: expected a radius >= 0"):
         plotting.fig_example41({"a": 1.0}, {"x": -1})
 
