@@ -255,7 +255,7 @@ def _hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         A = h.equations[:, :n]
         b = -h.equations[:, n]
         A, b = _unique_rows(A, b)
-        return A, b, V[np.unique(h.vertices)]
+        return A, b, _true_vertices(A, b, V[np.unique(h.vertices)])
     N, M = Vt[:r].T, Vt[r:]
     if r == 0:
         At, bt, Th = np.zeros((0, 0)), np.zeros(0), np.zeros((1, 0))
@@ -264,6 +264,16 @@ def _hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     A = np.vstack((At @ N.T, M, -M))
     b = np.concatenate((bt + At @ N.T @ x0, M @ x0, -(M @ x0)))
     return A, b, x0 + Th @ N.T
+
+
+def _true_vertices(A: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Keep the candidate points at which ``n`` linearly independent rows are active (qhull may
+    report input points lying on edges as hull vertices)."""
+    n = A.shape[1]
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(V))))
+    act = np.abs(V @ A.T - b) <= tol
+    keep = [np.linalg.matrix_rank(A[a], tol=1e-9) == n for a in act]
+    return V[np.array(keep, dtype=bool)]
 
 
 def _irredundant_lp(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -787,9 +797,10 @@ class Polytope:
         """``cl(P \\ Q)`` as a union of polytopes with pairwise disjoint interiors.
 
         Pieces ``P ∩ {a_j x ≥ b_j} ∩ {a_i x ≤ b_i, i < j}`` over the irredundant rows of ``Q``
-        that cut ``P``; pieces without interior are dropped. For full-dimensional ``P`` the
-        result is exactly the closure of ``P \\ Q`` (flag: ``P``'s, combined with ``Q``'s
-        flipped); for lower-dimensional ``P`` it is computed in ``P``'s affine hull.
+        that cut ``P``; pieces without interior (inradius-like width ``2·area/perimeter`` in 2-D,
+        Chebyshev radius otherwise, below ``10·ATOL·scale``) are dropped. For full-dimensional
+        ``P`` the result is the closure of ``P \\ Q`` up to such slivers (flag: ``P``'s, combined
+        with ``Q``'s flipped); for lower-dimensional ``P`` it is computed in ``P``'s affine hull.
         """
         from .union import PolytopeUnion
 

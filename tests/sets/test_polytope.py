@@ -231,7 +231,8 @@ def test_difference_pieces(P, Q, seed):
     # interiors disjoint and nothing of Q's interior: volumes add up
     inter = P.intersect(Q)
     v_int = 0.0 if inter.is_empty() else inter.volume()
-    assert sum(p.volume() for p in D.pieces) == pytest.approx(P.volume() - v_int, abs=1e-7)
+    # (pieces thinner than the tolerance, 10·ATOL·scale, are dropped: a loss below 1e-6 here)
+    assert sum(p.volume() for p in D.pieces) == pytest.approx(P.volume() - v_int, abs=1e-6)
 
 
 @given(polygons())
@@ -329,7 +330,12 @@ def test_3d_minkowski_and_pontryagin(P, Q):
 def test_3d_vertices_and_closest_point(P, seed):
     c = P.chebyshev_ball().center
     hs = HalfspaceIntersection(np.column_stack((P.A, -P.b)), c)
-    assert same_hull(P, hs.intersections)
+    # set equality up to 1e-7 (vertex positions at nearly parallel facets are ill-conditioned)
+    V = np.asarray(P.vertices())
+    assert np.all(V @ P.A.T <= P.b + 1e-7)
+    H = Polytope.from_vertices(V)
+    assert np.all(hs.intersections @ H.A.T <= H.b + 1e-7)
+    assert H.volume() == pytest.approx(ConvexHull(hs.intersections).volume, rel=1e-6, abs=1e-9)
     y = rng_of(seed).uniform(-8, 8, 3)
     assert_projection(P, y, P.closest_point(y))
 
