@@ -395,7 +395,16 @@ class _Builder:
         ea, eb = a.is_empty(), b.is_empty()
         if ea or eb:
             return ea and eb
-        return bool(a.equals(b))
+        return self.covers(a, b) and self.covers(b, a)
+
+    @staticmethod
+    def covers(a: PolytopeUnion, b: PolytopeUnion) -> bool:
+        """Sufficient test for b ⊆ a: every piece of b lies in one piece of a.
+
+        Used only to detect fixed points (then the earlier object is reused): a False answer
+        for equal sets costs time, never correctness.
+        """
+        return all(any(p.is_subset(q) for q in a.pieces) for p in b.pieces)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -832,11 +841,14 @@ def _build_task(task: _Task, an: _Analysis, bd: _Builder, safe_t: Any, end_fn: A
             if seq is None:
                 W: list[Any] = [None] * (d + 1)
                 W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
+                restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
+                         for s in range(d + 1)]
                 for s in range(d - 1, -1, -1):
-                    r = safe_t(ta + s)
-                    if s >= c:
-                        r = bd.inter(Y, r)
-                    W[s] = bd.inter(r, bd.pre(W[s + 1]))
+                    if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
+                        W[s] = W[s + 1]  # same inputs as the step before: fixed point
+                        continue
+                    cand = bd.inter(restr[s], bd.pre(W[s + 1]))
+                    W[s] = W[s + 1] if bd.same(cand, W[s + 1]) else cand
                 seq = tuple(W)
                 memo[key] = seq
             by_act.append((ta, seq))

@@ -1,0 +1,86 @@
+"""The scenario value type shared by the paper's examples."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hierstl.hierarchy import ClosedLoopResult, HierarchicalController, closed_loop, initialize
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """Everything needed to run the hierarchical approach on one example.
+
+    Parameters
+    ----------
+    name
+        Short identifier.
+    concrete, abstract
+        Σ (:class:`~hierstl.systems.ConcreteSystem`) and Σ′
+        (:class:`~hierstl.systems.AbstractSystem`).
+    interface
+        The control interface u_v.
+    eps
+        The precision ε.
+    formula
+        φ (untightened).
+    text
+        φ as written (parser syntax).
+    regions
+        Output-space sets by name (workspace geometry; Section V: X, O, S1, S2).
+    targets
+        The regions whose entering/leaving times are reported.
+    z0
+        Initial abstract state (x₀ = z₀ by default).
+    n_steps
+        Number of inputs of a closed-loop run (trajectories have n_steps + 1 samples).
+    rule, gain, max_step
+        Online choice rule (see :class:`hierstl.ttlt.online.OnlineSynthesizer`).
+    provenance
+        Which data is the paper's and which is ours, one line each.
+    """
+
+    name: str
+    concrete: Any
+    abstract: Any
+    interface: Any
+    eps: float
+    formula: Any
+    text: str
+    regions: dict[str, Any]
+    targets: tuple[str, ...]
+    z0: np.ndarray
+    n_steps: int
+    rule: str = "goal"
+    gain: float = 1.0
+    max_step: float | None = None
+    provenance: tuple[str, ...] = field(default=())
+
+    @property
+    def target_regions(self) -> dict[str, Any]:
+        """name → region for the reported targets."""
+        return {k: self.regions[k] for k in self.targets}
+
+    def initialize(self, **construct_kw: Any) -> Any:
+        """Algorithm 1 on this scenario: the tTLT of φ^ε on Σ′."""
+        return initialize(self.abstract, self.formula, self.eps, **construct_kw)
+
+    def controller(self, tree: Any = None, **rule_kw: Any) -> HierarchicalController:
+        """The hierarchical controller (builds the tree if not given)."""
+        tree = self.initialize() if tree is None else tree
+        kw = {"rule": self.rule, "gain": self.gain, "max_step": self.max_step}
+        kw.update(rule_kw)
+        return HierarchicalController(tree, self.concrete, self.abstract, self.interface, **kw)
+
+    def run(
+        self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
+        controller: HierarchicalController | None = None, **kw: Any,
+    ) -> ClosedLoopResult:
+        """Algorithm 2 in closed loop: one abstract run, ``n_runs`` concrete realizations."""
+        ctrl = self.controller() if controller is None else controller
+        return closed_loop(ctrl, self.z0, self.n_steps, n_runs=n_runs, disturbances=disturbances,
+                           seed=seed, eps=self.eps, formula=self.formula,
+                           regions=self.target_regions, **kw)

@@ -1,0 +1,90 @@
+"""The Section V scenario: Σ₁, Σ′₁, the interface, ε = 0.6, U′ and φ, plus our workspace.
+
+Paper data (Section V): x⁺ = [[1, 0.01], [0, 1]] x + 0.5 u + 0.1 sin(x) + w, y = x,
+U = [−3.5, 3.5]², W = [−0.2, 0.2]², τ = 0.5 s; z⁺ = [[1, 0.01], [0, 1]] z + 0.5 v, q = z,
+U′ = [−2.2, 2.2]²; u = v − [[2, 0.01], [0.01, 2]](x − z); ε = 0.6;
+φ = G_[0,∞)(X ∧ ¬O) ∧ F_[0,35] G_[0,5] S₁ ∧ F_[50,75] S₂, 80 s shown (161 samples).
+
+Ours (the paper gives no coordinates, initial state or choice rule): the workspace
+X = [0, 20] × [0, 12], obstacle O = [8, 12] × [4, 8], targets S₁ = [16.75, 18.25] × [1.25, 2.75]
+and S₂ = [6.5, 8.5] × [9, 11], z₀ = x₀ = (2, 2), and the goal-directed choice rule cruising at
+0.25 output units per step (0.5 units/s) toward the Chebyshev centre of the current target. We
+chose them once so that the timing resembles Fig. 2 (outputs reach S₁ at about 29.5–30.5 s,
+stay ≥ 5 s, reach S₂ at about 67–68 s) and keep them fixed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hierstl.interface import paper_interface
+from hierstl.sets import Polytope
+from hierstl.stl import parse
+from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+
+from .scenario import Scenario
+
+A = np.array([[1.0, 0.01], [0.0, 1.0]])
+B = 0.5 * np.eye(2)
+K = np.array([[2.0, 0.01], [0.01, 2.0]])
+PERIOD = 0.5
+EPS = 0.6
+TEXT = "G[0,inf)(X & !O) & F[0,35] G[0,5] S1 & F[50,75] S2"
+
+#: Our workspace geometry (not in the paper; see the module docstring).
+LAYOUT = {
+    "X": ((0.0, 0.0), (20.0, 12.0)),
+    "O": ((8.0, 4.0), (12.0, 8.0)),
+    "S1": ((16.75, 1.25), (18.25, 2.75)),
+    "S2": ((6.5, 9.0), (8.5, 11.0)),
+}
+Z0 = (2.0, 2.0)
+CRUISE = 0.25
+
+
+def _p(x: np.ndarray) -> np.ndarray:
+    return 0.1 * np.sin(x)
+
+
+def section5_systems() -> tuple[ConcreteSystem, AbstractSystem]:
+    """Σ₁ and Σ′₁ with the paper's data."""
+    box = Polytope.box
+    dyn = AffineDynamics(A, B, nonlinearity=_p, nonlinearity_bound=box([-0.1, -0.1], [0.1, 0.1]))
+    concrete = ConcreteSystem.from_affine(dyn, box([-3.5, -3.5], [3.5, 3.5]),
+                                          box([-0.2, -0.2], [0.2, 0.2]), PERIOD)
+    abstract = AbstractSystem.from_affine(AffineDynamics(A, B), box([-2.2, -2.2], [2.2, 2.2]),
+                                          PERIOD)
+    return concrete, abstract
+
+
+def section5_regions() -> dict[str, Polytope]:
+    """X, O, S1, S2 as polytopes (our layout)."""
+    return {k: Polytope.box(lo, hi) for k, (lo, hi) in LAYOUT.items()}
+
+
+def section5() -> Scenario:
+    """The Section V scenario (paper data + our fixed workspace, see module docstring)."""
+    concrete, abstract = section5_systems()
+    regions = section5_regions()
+    phi = parse(TEXT, predicates=regions)
+    return Scenario(
+        name="section5",
+        concrete=concrete,
+        abstract=abstract,
+        interface=paper_interface(K),
+        eps=EPS,
+        formula=phi,
+        text=TEXT,
+        regions=regions,
+        targets=("S1", "S2"),
+        z0=np.array(Z0),
+        n_steps=160,
+        rule="goal",
+        gain=1.0,
+        max_step=CRUISE,
+        provenance=(
+            "paper: Σ₁, Σ′₁, U, W, U′, τ = 0.5 s, u_v, ε = 0.6, φ, 80 s horizon, 100 runs",
+            "ours: X = [0,20]×[0,12], O = [8,12]×[4,8], S₁ = [16.75,18.25]×[1.25,2.75], "
+            "S₂ = [6.5,8.5]×[9,11], z₀ = x₀ = (2,2), goal rule at 0.25 units/step",
+        ),
+    )

@@ -1,0 +1,462 @@
+"""Algorithms 1 and 2 of the paper and the hierarchical closed loop.
+
+* :func:`initialize` — Algorithm 1: φ^ε from φ, then the tTLT of φ^ε on the abstract system Σ′.
+* :func:`hierarchical_step` — Algorithm 2, one round: U(z_k, k) from the tree, v_k ∈ U(z_k, k),
+  z_{k+1} = g(z_k, v_k), u_k = u_v(v_k, x_k, z_k), x_{k+1} = f(x_k, u_k, w_k) — batched over
+  any number of concrete realizations sharing one abstract trajectory.
+* :func:`closed_loop` — the abstract trajectory once (it does not depend on the disturbance),
+  then every concrete realization, vectorized over realizations, with the per-realization report
+  of Section V: ρ^φ(y), max_k ‖y_k − q_k‖, u_k ∈ U ∀k, entering/leaving times of target regions,
+  and for the abstract run ρ^{φ^ε}(q).
+
+Theorem 4.1/4.2 is what makes the concrete runs satisfy φ: ρ^{φ^ε}(q) ≥ 0 and
+‖y_k − q_k‖ ≤ ε ∀k imply ρ^φ(y) ≥ 0. The report checks both sides independently; it does not
+assume the theorem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hierstl.interface import AffineInterface
+from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
+from hierstl.systems import sample_disturbances, set_contains, validate_disturbances
+from hierstl.ttlt import TTLT, construct_abstract
+from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
+
+__all__ = [
+    "AbstractRun",
+    "ClosedLoopResult",
+    "ConcreteRuns",
+    "HierarchicalController",
+    "HierarchicalStep",
+    "closed_loop",
+    "event_times",
+    "hierarchical_initial_set",
+    "hierarchical_step",
+    "initialize",
+]
+
+
+def initialize(abstract: Any, formula: Any, eps: float, **construct_kw: Any) -> TTLT:
+    """Algorithm 1: obtain φ^ε from φ (``formula.tighten(eps)``), build T_{φ^ε} on Σ′.
+
+    Parameters
+    ----------
+    abstract
+        The abstract system Σ′ (:class:`hierstl.systems.AbstractSystem`, affine).
+    formula
+        φ (PNF or convertible).
+    eps
+        The precision ε > 0 of the robust approximate simulation relation.
+    **construct_kw
+        Passed to :func:`hierstl.ttlt.construct` (``domain``, ``ball_facets``, …).
+    """
+    eps = float(eps)
+    if not np.isfinite(eps) or eps <= 0:
+        raise ValueError(f"initialize: eps must be finite and > 0, got {eps}")
+    return construct_abstract(abstract, formula.tighten(eps), **construct_kw)
+
+
+def hierarchical_initial_set(tree: TTLT, eps: float, ball_facets: int = 64) -> PolytopeUnion:
+    """{x₀ : ∃z₀ ∈ S^{Σ′}_{φ^ε}, ‖h(x₀) − κ(z₀)‖ ≤ ε} for identity output maps: S ⊕ B_ε.
+
+    The ball is replaced by its inscribed ``ball_facets``-gon, so the result is flagged INNER
+    (Hausdorff error ε(1 − cos(π/n)) in 2-D); each piece of S is summed separately (exact for
+    unions: (⋃ Sᵢ) ⊕ B = ⋃ (Sᵢ ⊕ B)).
+
+    Raises
+    ------
+    ValueError
+        If the tree was not built on an abstract system with κ = identity.
+    """
+    plan = tree.plan
+    C = np.asarray(plan.model.C)
+    if tree.system != "abstract" or C.shape[0] != C.shape[1] or not np.allclose(C, np.eye(len(C))):
+        raise ValueError("hierarchical_initial_set: needs the tree of Σ′ with κ = identity "
+                         "(then h = identity is assumed for Σ as well)")
+    eps = float(eps)
+    if not np.isfinite(eps) or eps <= 0:
+        raise ValueError(f"hierarchical_initial_set: eps must be > 0, got {eps}")
+    S = tree.satisfiable_set()
+    ball = Ball(np.zeros(C.shape[0]), eps).inner_polytope(ball_facets)
+    pieces = S.pieces if isinstance(S, PolytopeUnion) else (S,)
+    out = [p.minkowski_sum(ball) for p in pieces if not p.is_empty()]
+    flag = combine(S.approximation, Approximation.INNER)
+    return PolytopeUnion(tuple(q.with_approximation(flag) for q in out), C.shape[0], flag)
+
+
+@dataclass(eq=False)
+class HierarchicalController:
+    """Everything Algorithm 2 needs: T_{φ^ε}, Σ, Σ′, u_v and the online choice rule.
+
+    Parameters
+    ----------
+    tree
+        T_{φ^ε} from :func:`initialize`.
+    concrete, abstract
+        Σ and Σ′.
+    interface
+        The admissible control interface u_v (batched callable ``u_v(v, x, z)``).
+    rule, gain, max_step
+        Choice rule of :class:`~hierstl.ttlt.online.OnlineSynthesizer`.
+    """
+
+    tree: TTLT
+    concrete: Any
+    abstract: Any
+    interface: Any
+    rule: Any = "goal"
+    gain: float = 0.25
+    max_step: float | None = None
+    synthesizer: OnlineSynthesizer = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.tree.system != "abstract":
+            raise ValueError("HierarchicalController: the tree must be built on the abstract "
+                             "system (initialize)")
+        self.synthesizer = OnlineSynthesizer(self.tree, rule=self.rule, gain=self.gain,
+                                             max_step=self.max_step)
+        if isinstance(self.interface, AffineInterface):
+            R, L = self.interface.stacked()
+            self._R, self._L = R, L
+        else:
+            self._R = self._L = None
+
+    def u_v(self, v: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Batched interface; the affine case is evaluated as u = R v + L [x; z]."""
+        if self._R is not None:
+            nx = x.shape[-1]
+            return v @ self._R.T + x @ self._L[:, :nx].T + z @ self._L[:, nx:].T
+        return np.asarray(self.interface(np.broadcast_to(v, x.shape[:-1] + v.shape[-1:]), x,
+                                         np.broadcast_to(z, x.shape[:-1] + z.shape[-1:])))
+
+
+@dataclass(frozen=True)
+class HierarchicalStep:
+    """Output of one round of Algorithm 2."""
+
+    v: np.ndarray
+    z_next: np.ndarray
+    u: np.ndarray
+    x_next: np.ndarray
+    progress: Progress
+    info: StepInfo
+
+
+def hierarchical_step(
+    ctrl: HierarchicalController, x: Any, z: Any, k: int, progress: Progress, w: Any
+) -> HierarchicalStep:
+    """Algorithm 2 (hierarchicalControlSynthesis), one round, batched over realizations.
+
+    Parameters
+    ----------
+    ctrl
+        The controller.
+    x
+        Concrete state(s) x_k, shape (n_x,) or (B, n_x).
+    z
+        Abstract state z_k, shape (n_z,).
+    k
+        Time step.
+    progress
+        Task progress before observing z_k.
+    w
+        Disturbance(s) w_k, shape (n_w,) or (B, n_w) (line 5: "implement u_k, obtain x_{k+1}").
+    """
+    z = np.asarray(z, float)
+    v, progress, info = ctrl.synthesizer.step(z, k, progress)  # lines 1–2
+    z_next = np.asarray(ctrl.abstract.step(z, v), float)  # line 3
+    x = np.asarray(x, float)
+    u = ctrl.u_v(v, x, z)  # line 4
+    x_next = np.asarray(ctrl.concrete.step(x, u, np.asarray(w, float)), float)  # line 5
+    return HierarchicalStep(v, z_next, u, x_next, progress, info)
+
+
+# ---------------------------------------------------------------------------------------------
+# closed loop
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class AbstractRun:
+    """The abstract trajectory: z (T+1, n_z), q, v (T, n_v), events, ρ^{φ^ε}(q, 0)."""
+
+    times: np.ndarray
+    z: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    active: tuple[str, ...]
+    events: tuple[str, ...]
+    progress: Progress
+    rho_eps: float
+    v_in_V: bool
+
+
+@dataclass(frozen=True, eq=False)
+class ConcreteRuns:
+    """B concrete realizations and their per-realization report.
+
+    ``enter[name]``/``leave[name]``: time (s) of the first sample with y_k in the region and of
+    the first sample after it outside (NaN if none). ``w_in_W[r]`` is False for a run whose
+    disturbance left W (then the guarantee does not apply to it; ``first_w_violation`` gives
+    the step).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    rho: np.ndarray
+    max_error: np.ndarray
+    error: np.ndarray
+    u_in_U: np.ndarray
+    first_u_violation: np.ndarray
+    w_in_W: np.ndarray
+    first_w_violation: np.ndarray
+    enter: dict[str, np.ndarray]
+    leave: dict[str, np.ndarray]
+
+    @property
+    def n_runs(self) -> int:
+        """Number of realizations."""
+        return self.x.shape[0]
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopResult:
+    """Abstract run + concrete realizations + what was checked."""
+
+    abstract: AbstractRun
+    concrete: ConcreteRuns
+    eps: float
+    formula: Any
+    formula_eps: Any
+
+    @property
+    def all_satisfied(self) -> bool:
+        """Every realization has ρ^φ(y) ≥ 0."""
+        return bool(np.all(self.concrete.rho >= 0))
+
+    @property
+    def precision_kept(self) -> bool:
+        """max_k ‖y_k − q_k‖ ≤ ε for every realization."""
+        return bool(np.all(self.concrete.max_error <= self.eps))
+
+    @property
+    def inputs_admissible(self) -> bool:
+        """u_k ∈ U for every k and realization."""
+        return bool(np.all(self.concrete.u_in_U))
+
+    def summary(self) -> str:
+        """A few lines with the numbers of the report."""
+        c = self.concrete
+        lines = [
+            f"abstract run: rho^(phi^eps)(q) = {self.abstract.rho_eps:.4g}, "
+            f"v in U' for all k: {self.abstract.v_in_V}",
+            f"{c.n_runs} concrete runs: min rho^phi(y) = {c.rho.min():.4g} "
+            f"(all >= 0: {self.all_satisfied}); max_k ||y_k - q_k|| <= {c.max_error.max():.4g} "
+            f"(eps = {self.eps:g}); u_k in U for all k: {self.inputs_admissible}",
+        ]
+        if not np.all(c.w_in_W):
+            bad = np.flatnonzero(~c.w_in_W)
+            lines.append(f"disturbance outside W in runs {bad.tolist()[:10]} (steps "
+                         f"{c.first_w_violation[bad].tolist()[:10]}): guarantee void there")
+        for name in c.enter:
+            e, lv = c.enter[name], c.leave[name]
+            lines.append(f"region {name}: enter at {_span_text(e)} s, leave at {_span_text(lv)} s")
+        lines += [f"event: {e}" for e in self.abstract.events]
+        return "\n".join(lines)
+
+
+def _span_text(t: np.ndarray) -> str:
+    t = t[np.isfinite(t)]
+    if t.size == 0:
+        return "never"
+    vals = np.unique(t)
+    if vals.size <= 4:
+        return "/".join(f"{x:g}" for x in vals)
+    return f"{vals.min():g}–{vals.max():g}"
+
+
+def event_times(
+    y: np.ndarray, times: np.ndarray, regions: dict[str, Any]
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Entering and leaving times per region and realization (NaN when they do not happen).
+
+    A *visit* is a maximal run of consecutive samples with y_k in the region. ``enter`` is the
+    time of the first sample of the first visit; ``leave`` is the time of the first sample after
+    the longest visit (the first longest one; NaN if the trace ends inside). Short visits
+    caused by the disturbance near a boundary thus do not count as "leaving".
+
+    Parameters
+    ----------
+    y
+        Outputs (B, T, n_y).
+    times
+        Sample times (T,).
+    regions
+        name → set accepted by :func:`hierstl.systems.set_contains`.
+    """
+    enter: dict[str, np.ndarray] = {}
+    leave: dict[str, np.ndarray] = {}
+    B, T, _ = y.shape
+    for name, S in regions.items():
+        inside = np.asarray(set_contains(S, y.reshape(-1, y.shape[-1]), 0.0)).reshape(B, T)
+        e = np.full(B, np.nan)
+        lv = np.full(B, np.nan)
+        for r in range(B):
+            row = inside[r]
+            if not row.any():
+                continue
+            d = np.diff(np.concatenate(([0], row.astype(np.int8), [0])))
+            starts, stops = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+            e[r] = times[starts[0]]
+            i = int(np.argmax(stops - starts))
+            if stops[i] < T:
+                lv[r] = times[stops[i]]
+        enter[name] = e
+        leave[name] = lv
+    return enter, leave
+
+
+def closed_loop(
+    ctrl: HierarchicalController,
+    z0: Any,
+    n_steps: int,
+    *,
+    x0: Any = None,
+    n_runs: int = 100,
+    disturbances: Any = "uniform",
+    seed: Any = 0,
+    eps: float,
+    formula: Any,
+    regions: dict[str, Any] | None = None,
+    check_disturbances: str = "raise",
+) -> ClosedLoopResult:
+    """Run Algorithm 2 for ``n_steps`` steps: abstract once, concrete batched.
+
+    Parameters
+    ----------
+    ctrl
+        The controller (tree, systems, interface, rule).
+    z0
+        Initial abstract state (must lie in the satisfiable set S^{Σ′}_{φ^ε}).
+    n_steps
+        Number of inputs; trajectories have ``n_steps + 1`` samples.
+    x0
+        Initial concrete state(s), (n_x,) or (B, n_x); default κ(z0) when n_x = n_z (identity
+        output maps), else required. Each must satisfy ‖h(x₀) − κ(z₀)‖ ≤ ε (X₀).
+    n_runs
+        Number of realizations when ``disturbances`` is a model name.
+    disturbances
+        ``"uniform"``, ``"extreme"`` (random vertices of W), ``"zero"``, or an array
+        (B, n_steps, n_w) / (n_steps, n_w) of user disturbances.
+    seed
+        Seed of the disturbance model.
+    eps
+        ε (for the X₀ check and the precision report).
+    formula
+        φ (untightened); ρ^φ(y) is reported for it and ρ^{φ^ε}(q) for ``formula.tighten(eps)``.
+    regions
+        name → output-space set whose entering/leaving times are reported.
+    check_disturbances
+        ``"raise"``: user disturbances outside W raise (naming run and step); ``"flag"``: they
+        are reported in ``w_in_W``/``first_w_violation``.
+
+    Raises
+    ------
+    NotSatisfiableError
+        z0 outside the satisfiable set.
+    InfeasibleStepError
+        U(z_k, k) empty at some step (names the step and subformula).
+    ValueError
+        (x0, z0) ∉ X₀, bad shapes, disturbances outside W (``check_disturbances="raise"``).
+    """
+    if check_disturbances not in ("raise", "flag"):
+        raise ValueError("closed_loop: check_disturbances must be 'raise' or 'flag'")
+    n_steps = int(n_steps)
+    if n_steps < 1:
+        raise ValueError(f"closed_loop: n_steps must be >= 1, got {n_steps}")
+    conc, abst = ctrl.concrete, ctrl.abstract
+    syn = ctrl.synthesizer
+    z0 = np.asarray(z0, float).reshape(-1)
+    if z0.shape != (abst.n_z,):
+        raise ValueError(f"closed_loop: z0 must have shape ({abst.n_z},), got {z0.shape}")
+
+    # ---- abstract run (once) ---------------------------------------------------------------
+    progress = syn.initial_progress(z0)
+    z = np.empty((n_steps + 1, abst.n_z))
+    v = np.empty((n_steps, abst.n_v))
+    z[0] = z0
+    active: list[str] = []
+    events: list[str] = []
+    for k in range(n_steps):
+        vk, progress, info = syn.step(z[k], k, progress)
+        v[k] = vk
+        z[k + 1] = abst.g(z[k], vk)
+        active.append(info.active)
+        events.extend(info.events)
+    progress, ev = syn.update(progress, z[n_steps], n_steps)
+    events.extend(ev)
+    times = np.asarray(abst.times(n_steps), float)
+    q = np.asarray(abst.kappa(z), float)
+    f_eps = formula.tighten(eps)
+    rho_eps = float(np.asarray(f_eps.robustness(q, times))[0])
+    v_in_V = bool(np.all(set_contains(abst.V, v, 1e-9)))
+
+    # ---- concrete realizations (batched) -------------------------------------------------
+    if isinstance(disturbances, str):
+        w = sample_disturbances(conc.W, n_runs, n_steps, disturbances, seed)
+        w_ok = np.ones(w.shape[:2], bool)
+    else:
+        w_raw = np.asarray(disturbances, float)
+        if w_raw.ndim == 2:
+            w_raw = np.broadcast_to(w_raw, (1, *w_raw.shape))
+        if check_disturbances == "raise":
+            w = validate_disturbances(conc.W, w_raw, w_raw.shape[0], n_steps)[:, :n_steps]
+            w_ok = np.ones(w.shape[:2], bool)
+        else:
+            if w_raw.ndim != 3 or w_raw.shape[1] < n_steps or w_raw.shape[2] != conc.n_w:
+                raise ValueError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
+                                 f"{conc.n_w}), got {w_raw.shape}")
+            w = w_raw[:, :n_steps]
+            w_ok = np.asarray(set_contains(conc.W, w, 1e-9)).reshape(w.shape[:2])
+    B = w.shape[0]
+    if x0 is None:
+        if conc.n_x != abst.n_z:
+            raise ValueError("closed_loop: x0 is required when n_x != n_z")
+        x0a = np.broadcast_to(z0, (B, conc.n_x)).copy()
+    else:
+        x0a = np.asarray(x0, float)
+        x0a = np.broadcast_to(x0a, (B, conc.n_x)).copy() if x0a.ndim == 1 else x0a
+        if x0a.shape != (B, conc.n_x):
+            raise ValueError(f"closed_loop: x0 must have shape ({conc.n_x},) or ({B}, "
+                             f"{conc.n_x}), got {x0a.shape}")
+    e0 = np.linalg.norm(conc.h(x0a) - abst.kappa(z0), axis=-1)
+    if np.any(e0 > eps + 1e-12):
+        r = int(np.argmax(e0 > eps + 1e-12))
+        raise ValueError(f"closed_loop: (x0, z0) not in X0 for run {r}: ||h(x0) - kappa(z0)|| = "
+                         f"{e0[r]:.4g} > eps = {eps:g}")
+    x = np.empty((B, n_steps + 1, conc.n_x))
+    u = np.empty((B, n_steps, conc.n_u))
+    x[:, 0] = x0a
+    f = conc.f
+    for k in range(n_steps):
+        uk = ctrl.u_v(v[k], x[:, k], z[k])
+        u[:, k] = uk
+        x[:, k + 1] = f(x[:, k], uk, w[:, k])
+    y = np.asarray(conc.h(x), float)
+    rho = np.asarray(formula.robustness(y, times), float)[:, 0]
+    err = np.linalg.norm(y - q[None], axis=-1)
+    u_ok = np.asarray(set_contains(conc.U, u.reshape(-1, conc.n_u), 1e-9)).reshape(B, n_steps)
+    first_u = np.where(u_ok.all(axis=1), -1, np.argmax(~u_ok, axis=1))
+    first_w = np.where(w_ok.all(axis=1), -1, np.argmax(~w_ok, axis=1))
+    enter, leave = event_times(y, times, regions or {})
+    runs = ConcreteRuns(x, y, u, w, rho, err.max(axis=1), err, u_ok.all(axis=1), first_u,
+                        w_ok.all(axis=1), first_w, enter, leave)
+    arun = AbstractRun(times, z, q, v, tuple(active), tuple(events), progress, rho_eps, v_in_V)
+    return ClosedLoopResult(arun, runs, float(eps), formula, f_eps)
