@@ -57,6 +57,9 @@ latex:
 
 sphinx:
   recursive_update: true
+  # book/_ext/hierstl_assets.py: MathJax on every page (math in chapter titles shows in the nav)
+  local_extensions:
+    hierstl_assets: _ext
   config:
     # Jupyter Book's default extension list without sphinx_thebe (it writes a script URL on
     # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for chapter 7
@@ -75,6 +78,7 @@ sphinx:
       - sphinx.ext.napoleon
       - sphinx.ext.autosummary
       - sphinx-mathjax-offline
+      - hierstl_assets
     mathjax_path: mathjax/tex-chtml.js
     mathjax3_config:
       loader:

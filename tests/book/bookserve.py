@@ -24,16 +24,16 @@ CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 #: DevTools events the tests look at (everything else is dropped as it arrives).
 KEPT_EVENTS = {"Network.requestWillBeSent", "Network.responseReceived", "Network.loadingFailed",
                "Runtime.exceptionThrown", "Page.loadEventFired"}
-#: Sphinx's generated pages (index.html is the redirect to the root page).
-GENERATED_PAGES = {"genindex.html", "search.html", "py-modindex.html", "index.html"}
+#: index.html only redirects to the root page.
+SKIPPED_PAGES = {"index.html"}
 
 
 def book_pages(html_dir: Path) -> list[Path]:
-    """The book's own pages (every chapter, the API pages), not Sphinx's generated ones."""
+    """Every page of the book: chapters, API pages, and Sphinx's index, module index, search."""
     pages = []
     for path in sorted(html_dir.rglob("*.html")):
         rel = path.relative_to(html_dir)
-        if rel.parts[0] in {"_static", "_sources", "_images"} or str(rel) in GENERATED_PAGES:
+        if rel.parts[0] in {"_static", "_sources", "_images"} or str(rel) in SKIPPED_PAGES:
             continue
         pages.append(path)
     return pages
