@@ -66,3 +66,38 @@ def test_check_example41_certifies_the_relation_and_theorem31():
     assert "Def. 3.3" in out and "Theorem 3.1 with ε = 0.5" in out
     assert out.strip().endswith("verdicts: CERTIFIED, CERTIFIED")
     assert "[1/1] relation checks, example41" in err
+
+
+def test_figures_writes_every_file_and_records_the_library_run(tmp_path):
+    import numpy as np
+    from rerun.chunk import RrdReader
+
+    from hierstl.examples import section5
+
+    code, out, err = run_cli("figures", "--figures", str(tmp_path / "fig"), "--logs",
+                             str(tmp_path / "logs"), "-n", "4", "--seed", "3")
+    assert code == 0, out + err
+    for stem in ("fig1", "fig2", "fig3", "fig4", "example41"):
+        for ext in ("png", "svg"):
+            path = tmp_path / "fig" / f"{stem}.{ext}"
+            assert path.is_file() and path.stat().st_size > 1000, path
+            assert f"wrote {path}" in out
+    assert "verdict: all guarantees hold" in out
+    assert "[2/7] tTLT construction (Algorithm 1)" in err
+    # the recording holds exactly the concrete outputs of the library's own run
+    expected = section5().run(n_runs=4, seed=3).concrete.y
+    rows = {}
+    for chunk in RrdReader(str(tmp_path / "logs" / "section5.rrd")).store().stream().to_chunks():
+        if chunk.entity_path == "/workspace/y" and not chunk.is_static:
+            data = chunk.to_record_batch().to_pydict()
+            rows.update(zip(data["step"], data["Points2D:positions"], strict=True))
+    y = np.array([rows[k] for k in sorted(rows)]).transpose(1, 0, 2)
+    np.testing.assert_allclose(y, expected, rtol=1e-6, atol=1e-6)
+
+
+def test_run_reports_every_realization(capsys):
+    code, out, err = run_cli("run", "--scenario", "section5", "-n", "6", "--extreme")
+    assert code == 0, out + err
+    assert "scenario section5: 6 realizations, 161 samples (0–80 s)" in out
+    assert "satisfied 6/6" in out and "u_k in U for all k: 6/6" in out
+    assert "enter S1:" in out and "verdict: all guarantees hold" in out
