@@ -1,0 +1,100 @@
+"""tTLT construction, online synthesis and batched closed loop on the Section V scenario.
+
+Printed beside the paper's Matlab figures (Dell i7-6600U, R2018b): 2.4692 s for the tTLT
+construction and 0.322 s per online step (average over 100 realizations). The paper's online
+figure is per realization and step; ours is one abstract step (the abstract run is shared by all
+realizations) — the concrete side costs one interface evaluation per step, batched.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from hierstl.examples import example41, section5
+from hierstl.hierarchy import closed_loop
+from hierstl.ttlt import construct_concrete
+from hierstl.ttlt.online import OnlineSynthesizer
+
+PAPER_CONSTRUCTION_S = 2.4692
+PAPER_ONLINE_STEP_S = 0.322
+
+
+def _median(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def _online_per_step(tree, rule: str, z0, n_steps: int, **kw) -> float:
+    syn = OnlineSynthesizer(tree, rule=rule, **kw)
+    syn.precompile()
+    A, B = tree.plan.model.A, tree.plan.model.B
+
+    def run() -> None:
+        z = np.asarray(z0, float)
+        pr = syn.initial_progress(z)
+        for k in range(n_steps):
+            v, pr, _ = syn.step(z, k, pr)
+            z = A @ z + B @ v
+
+    return _median(run, 5) / n_steps
+
+
+def run() -> list[dict]:
+    sc = section5()
+    rows: list[dict] = []
+    sc.initialize()  # warm caches of imports
+    t_abs = _median(sc.initialize, 5)
+    tree = sc.initialize()
+    rows.append({"name": "section5 tTLT construction (Σ′, φ^ε)", "ours_s": t_abs,
+                 "paper_s": PAPER_CONSTRUCTION_S, "target_s": 0.010,
+                 "pieces_root_k0": len(tree.satisfiable_set().pieces)})
+    t_conc = _median(lambda: construct_concrete(sc.concrete, sc.formula), 3)
+    rows.append({"name": "section5 tTLT construction (Σ, φ, direct)", "ours_s": t_conc,
+                 "paper_s": "", "target_s": ""})
+    syn = OnlineSynthesizer(tree, rule=sc.rule, gain=sc.gain, max_step=sc.max_step)
+    rows.append({"name": "section5 precompile online data (all tube sets)",
+                 "ours_s": _median(lambda: OnlineSynthesizer(
+                     tree, rule=sc.rule, gain=sc.gain, max_step=sc.max_step).precompile(), 3),
+                 "sets": syn.precompile()})
+    for rule in ("goal", "least_norm", "margin"):
+        kw = {"gain": sc.gain, "max_step": sc.max_step} if rule == "goal" else {}
+        rows.append({"name": f"section5 online step ({rule})",
+                     "ours_s": _online_per_step(tree, rule, sc.z0, sc.n_steps, **kw),
+                     "paper_s": PAPER_ONLINE_STEP_S, "target_s": 0.0002})
+    ctrl = sc.controller(tree)
+    ctrl.synthesizer.precompile()
+    w = np.random.default_rng(0).uniform(-0.2, 0.2, (100, sc.n_steps, 2))
+    t_loop = _median(lambda: closed_loop(ctrl, sc.z0, sc.n_steps, disturbances=w, eps=sc.eps,
+                                         formula=sc.formula, regions=sc.target_regions), 5)
+    rows.append({"name": "section5 closed loop: abstract run + 100 concrete runs + report",
+                 "ours_s": t_loop})
+    x = np.broadcast_to(sc.z0, (100, 2)).copy()
+    res = closed_loop(ctrl, sc.z0, sc.n_steps, disturbances=w, eps=sc.eps, formula=sc.formula)
+    v, z = res.abstract.v, res.abstract.z
+    f = sc.concrete.f
+
+    def concrete_only() -> None:
+        xk = x
+        for k in range(sc.n_steps):
+            xk = f(xk, ctrl.u_v(v[k], xk, z[k]), w[:, k])
+
+    rows.append({"name": "section5 100 concrete runs × 160 steps (simulation only)",
+                 "ours_s": _median(concrete_only, 5), "target_s": "a few ms"})
+    e41 = example41()
+    rows.append({"name": "example41 tTLT construction (Σ′, 64-gon balls)",
+                 "ours_s": _median(e41.initialize, 3)})
+    rows.append({"name": "example41 tTLT construction (Σ, robust, 64-gon balls)",
+                 "ours_s": _median(lambda: construct_concrete(e41.concrete, e41.formula), 3)})
+    return rows
+
+
+if __name__ == "__main__":  # pragma: no cover
+    for r in run():
+        print(r)
