@@ -183,7 +183,11 @@ def hierarchical_step(
 
 @dataclass(frozen=True, eq=False)
 class AbstractRun:
-    """The abstract trajectory: z (T+1, n_z), q, v (T, n_v), events, ρ^{φ^ε}(q, 0)."""
+    """The abstract trajectory: z (T+1, n_z), q, v (T, n_v), events, ρ^{φ^ε}(q, 0).
+
+    ``active[k]`` labels the tube that supplied X_{k+1} at step k; ``tube_sets[k]`` is the set
+    of the active tube at step k itself (z_k lies in it), for k = 0…T.
+    """
 
     times: np.ndarray
     z: np.ndarray
@@ -194,6 +198,7 @@ class AbstractRun:
     progress: Progress
     rho_eps: float
     v_in_V: bool
+    tube_sets: tuple[Any, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -394,13 +399,16 @@ def closed_loop(
     z[0] = z0
     active: list[str] = []
     events: list[str] = []
+    tube_sets: list[Any] = []
     for k in range(n_steps):
         vk, progress, info = syn.step(z[k], k, progress)
+        tube_sets.append(syn.current_set(progress, k))
         v[k] = vk
         z[k + 1] = abst.g(z[k], vk)
         active.append(info.active)
         events.extend(info.events)
     progress, ev = syn.update(progress, z[n_steps], n_steps)
+    tube_sets.append(syn.current_set(progress, n_steps))
     events.extend(ev)
     times = np.asarray(abst.times(n_steps), float)
     q = np.asarray(abst.kappa(z), float)
@@ -458,5 +466,6 @@ def closed_loop(
     enter, leave = event_times(y, times, regions or {})
     runs = ConcreteRuns(x, y, u, w, rho, err.max(axis=1), err, u_ok.all(axis=1), first_u,
                         w_ok.all(axis=1), first_w, enter, leave)
-    arun = AbstractRun(times, z, q, v, tuple(active), tuple(events), progress, rho_eps, v_in_V)
+    arun = AbstractRun(times, z, q, v, tuple(active), tuple(events), progress, rho_eps, v_in_V,
+                       tuple(tube_sets))
     return ClosedLoopResult(arun, runs, float(eps), formula, f_eps)

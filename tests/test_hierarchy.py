@@ -41,6 +41,9 @@ def test_section5_all_realizations_satisfy(scen, ctrl, kind):
     assert res.all_satisfied and res.precision_kept and res.inputs_admissible
     # the robustness really is recomputed from y: perturbing y changes it
     assert not np.allclose(c.rho, c.rho[0])
+    # the abstract state lies in the active tube at every step
+    z = res.abstract.z
+    assert all(bool(S is None or S.contains(z[k])) for k, S in enumerate(res.abstract.tube_sets))
 
 
 def test_extreme_disturbances_are_vertices_of_W(scen, ctrl):

@@ -523,6 +523,16 @@ class OnlineSynthesizer:
             return t.tube.at(k + 1), t.label
         return t.inner.at(k + 1 - progress.activation, progress.activation), t.inner.label
 
+    def current_set(self, progress: Progress, k: int) -> Any:
+        """The set of the active tube at step k itself (z_k lies in it on a correct run)."""
+        tasks = self.plan.tasks
+        if progress.task >= len(tasks):
+            return self.plan.safety_at(k)
+        t = tasks[progress.task]
+        if progress.activation is None:
+            return t.tube.at(k)
+        return t.inner.at(k - progress.activation, progress.activation)
+
     def feasible_inputs(self, z: Any, k: int, progress: Progress) -> PolytopeUnion:
         """U(z_k, k) as a union of polytopes in input space (for inspection; not the fast path)."""
         z = np.asarray(z, float)
