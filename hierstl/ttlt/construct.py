@@ -60,7 +60,6 @@ from hierstl.sets import (
     PolytopeUnion,
     Predecessor,
     combine,
-    maximal_controlled_invariant,
 )
 from hierstl.stl import (
     Always,
@@ -353,7 +352,9 @@ class _Builder:
             R = self.empty
         else:
             self.n_pre += 1
-            R = self.as_union(self.pre_op(Z), self.n)
+            # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
+            # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
+            R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)
             if len(R.pieces) > 1:
                 R = R.simplify()
         self._pre[id(Z)] = (Z, R)
@@ -630,7 +631,6 @@ def construct(
         raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {model.n_y}")
     an = _Analysis(f, model, domain, ball_facets)
     bd = _Builder(model, ball_facets)
-    n = model.n_x
 
     # order and check the reach tasks
     tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
@@ -674,23 +674,26 @@ def construct(
             if S.is_empty():
                 tail = bd.empty
             else:
-                C, iters = maximal_controlled_invariant(
-                    S, model.A, model.B, model.U, model.W, model.E, model.c,
-                    nonlinearity_bound=model.nonlinearity_bound, max_iter=invariant_max_iter,
-                    ball_facets=ball_facets, return_iterations=True,
-                )
-                tail = bd.as_union(C, n)
-                if len(tail.pieces) > 1:
-                    tail = tail.simplify()
-                if C.approximation not in (Approximation.EXACT, Approximation.INNER):
-                    raise UnsupportedFormulaError(
+                # Z ← S ∩ Pre(Z) from Z = S with the same (piecewise) Pre as every other
+                # recursion, so that the online synthesis finds inputs wherever C says so
+                Z = S
+                iters, converged = 0, False
+                while iters < invariant_max_iter and not converged:
+                    iters += 1
+                    Zn = bd.inter(S, bd.pre(Z))
+                    converged = bd.same(Zn, Z)
+                    Z = Z if converged else Zn
+                if not converged:
+                    raise RuntimeError(
                         "the maximal controlled invariant set of "
                         + " ∧ ".join(_text(sc.formula) for sc in inf_constraints)
-                        + f" could not be verified invariant (flag {C.approximation.name})"
+                        + f" did not converge in {invariant_max_iter} iterations "
+                        "(raise invariant_max_iter, or the set shrinks forever)"
                     )
-                bd.flags.append(C.approximation)
+                tail = Z  # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
+                flag_c = combine(bd.flags)
                 inv_note = (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
-                            f"iteration(s), {len(tail.pieces)} piece(s), {C.approximation.name}")
+                            f"iteration(s), {len(tail.pieces)} piece(s), {flag_c.name}")
 
     def constraint_key(t: int) -> tuple:
         keys = []

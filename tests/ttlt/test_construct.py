@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 from hierstl.sets import Approximation, Polytope
 from hierstl.stl import parse
@@ -15,7 +16,7 @@ from hierstl.ttlt import (
 )
 
 from ._oracle import feasible
-from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, box
+from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, SMALL_TEXT, box
 
 
 def test_small_tree_structure_and_flags(small_tree):
@@ -157,3 +158,66 @@ def test_domain_must_match_output_dimension(small_model):
     with pytest.raises(ValueError, match="domain"):
         construct(small_model, parse("F[0,2] S1", predicates=SMALL_REGIONS),
                   domain=Polytope.box([0], [1]))
+
+
+def test_invariant_iteration_cap_raises():
+    """A set that shrinks forever under z⁺ = 2z + v, |v| ≤ 0.5 (no finite fixed point)."""
+    model = BackwardModel(2 * np.eye(2), np.eye(2), box([-0.5, -0.5], [0.5, 0.5]))
+    phi = parse("G[0,inf) X", predicates={"X": box([-1, -1], [1, 1])})
+    with pytest.raises(RuntimeError, match="did not converge in 5 iterations"):
+        construct(model, phi, invariant_max_iter=5)
+
+
+def _robust_model():
+    from hierstl.sets import Polytope as P
+
+    return BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]),
+                         W=box([-0.1, -0.1], [0.1, 0.1]),
+                         nonlinearity_bound=P.box([-0.05, -0.05], [0.05, 0.05]),
+                         sampling_period=1.0, kind="concrete")
+
+
+def _one_step_lp(x, pieces, D_support):
+    """∃u ∈ U′ and a piece P_j with A x + B u + D ⊆ P_j (exact LP per piece)."""
+    for P in pieces:
+        H, h = np.asarray(P.A), np.asarray(P.b)
+        A_ub = np.vstack((H @ B_PAPER, np.vstack((np.eye(2), -np.eye(2)))))
+        b_ub = np.concatenate((h - H @ A_PAPER @ x - D_support(H), 2.2 * np.ones(4)))
+        res = linprog([0, 0], A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * 2)
+        if res.status == 0:
+            return True
+    return False
+
+
+def test_robust_tubes_one_step_lp_oracle():
+    """Direct (robust) tree: x ∈ Z_t ⇔ x accepted at t, or x ∈ Safe_t and one LP-certified
+    robust step into a piece of Z_{t+1} (the piecewise rule the construction states)."""
+    tree = construct(_robust_model(), parse(SMALL_TEXT, predicates=SMALL_REGIONS))
+    assert tree.approximation is Approximation.INNER
+    safe = tree.plan.tail
+
+    def D_support(H):
+        return 0.15 * np.abs(H).sum(axis=1)  # support of [-0.1,0.1]² ⊕ [-0.05,0.05]²
+
+    rng = np.random.default_rng(7)
+    task = tree.plan.tasks[1]
+    a, _ = task.window
+    checked_in = checked_out = 0
+    for t in (3, 6, 8, 9):
+        Z, Zn = task.tube.at(t), task.tube.at(t + 1)
+        acc = task.accept[t - a] if t >= a else None
+        for _ in range(40):
+            x = rng.uniform([0, 0], [6, 4])
+            if not safe.contains(x) or (acc is not None and acc.contains(x)):
+                continue
+            inside = bool(Z.contains(x))
+            lp = _one_step_lp(x, Zn.pieces, D_support)
+            if inside:
+                assert lp, (t, x)
+                checked_in += 1
+            elif not lp:
+                checked_out += 1
+            else:  # within tolerance of the boundary only
+                assert min(float(np.max(np.asarray(p.A) @ x - np.asarray(p.b)))
+                           for p in Z.pieces) < 1e-6, (t, x)
+    assert checked_in > 10 and checked_out > 10
