@@ -6,4 +6,5 @@ chapters:
   - file: 01_overview
   - file: 02_stl
   - file: 03_relation
+  - file: 06_computation
   - file: 07_api
