@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import re
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -151,36 +150,19 @@ def _task_windows(formula: Any) -> dict[str, tuple[float, float]]:
     return windows
 
 
-_ACTIVATED = re.compile(r"^k=(\d+): activated '(.*)' of ")
+def _active_tubes(view: RunView) -> tuple[list[Any], int]:
+    """The active tube's set at each step k = 0…T (``AbstractRun.tube_sets``), for the recording.
 
-
-def _active_tubes(tree: Any, view: RunView) -> tuple[list[Any], int]:
-    """The active tube's set at each step (``None`` where it cannot be looked up).
-
-    Steps are kept only if the set contains the abstract state ``z_k`` (a self-check of the
-    lookup); returns the list and the number of steps whose lookup failed that check.
+    A set is kept only if it contains the abstract state ``z_k`` (a self-check); returns the list
+    (``None`` where there is no set or the check failed) and the number of failed checks.
     """
-    result = view.result
-    z, labels = np.asarray(result.abstract.z, float), list(result.abstract.active)
-    activations = {}
-    for event in view.abstract_events:
-        match = _ACTIVATED.match(event)
-        if match:
-            activations.setdefault(match.group(2), int(match.group(1)))
+    abstract = view.result.abstract
+    z, labels = np.asarray(abstract.z, float), list(abstract.active)
+    sets = list(getattr(abstract, "tube_sets", ()))
     tubes: list[Any] = []
     mismatches = 0
     for k in range(z.shape[0]):
-        label = labels[min(k, len(labels) - 1)]
-        try:
-            tube = tree.find(label)
-            if tube.time_base == "relative":
-                act = activations[label]
-                region = tube.at(k - act, act if tube.by_activation else None)
-            else:
-                region = tube.at(k)
-        except (KeyError, ValueError):
-            tubes.append(None)
-            continue
+        region = sets[k] if k < len(sets) else None
         if region is None or isinstance(region, str) or not hasattr(region, "contains"):
             tubes.append(None)
             continue
@@ -188,7 +170,7 @@ def _active_tubes(tree: Any, view: RunView) -> tuple[list[Any], int]:
             mismatches += 1
             tubes.append(None)
             continue
-        tubes.append({label: region})
+        tubes.append({labels[min(k, len(labels) - 1)]: region})
     return tubes, mismatches
 
 
@@ -276,7 +258,7 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     progress("Figs. 1-4", section5_figures)
 
     def recording() -> None:
-        tubes, mismatches = _active_tubes(tree, view)
+        tubes, mismatches = _active_tubes(view)
         info = record_run(log_dir / "section5.rrd", t, regions, q, y, u, v, view.errors, tubes,
                           eps=scenario.eps, recording_id="hierstl-section5")
         written.append(info.path)

@@ -86,13 +86,19 @@ def test_figures_writes_every_file_and_records_the_library_run(tmp_path):
     assert "[2/7] tTLT construction (Algorithm 1)" in err
     # the recording holds exactly the concrete outputs of the library's own run
     expected = section5().run(n_runs=4, seed=3).concrete.y
-    rows = {}
+    rows, tubes = {}, {}
     for chunk in RrdReader(str(tmp_path / "logs" / "section5.rrd")).store().stream().to_chunks():
+        data = chunk.to_record_batch().to_pydict()
         if chunk.entity_path == "/workspace/y" and not chunk.is_static:
-            data = chunk.to_record_batch().to_pydict()
             rows.update(zip(data["step"], data["Points2D:positions"], strict=True))
+        if chunk.entity_path == "/workspace/tubes":
+            tubes.update(zip(data["step"], data["LineStrips2D:strips"], strict=True))
     y = np.array([rows[k] for k in sorted(rows)]).transpose(1, 0, 2)
     np.testing.assert_allclose(y, expected, rtol=1e-6, atol=1e-6)
+    # an active tube (checked to contain z_k by the CLI) is recorded at every sample
+    assert sorted(tubes) == list(range(expected.shape[1]))
+    assert all(len(strips) > 0 for strips in tubes.values())
+    assert f"active tube at {expected.shape[1]}/{expected.shape[1]} steps" in err
 
 
 def test_run_reports_every_realization(capsys):
