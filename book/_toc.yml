@@ -6,5 +6,7 @@ chapters:
   - file: 01_overview
   - file: 02_stl
   - file: 03_relation
+  - file: 04_example41
+  - file: 05_section5
   - file: 06_computation
   - file: 07_api
