@@ -229,23 +229,40 @@ def perimeter(V: np.ndarray) -> float:
     return float(np.linalg.norm(_next(V) - V, axis=1).sum())
 
 
-def closest_point(V: np.ndarray, A: np.ndarray, b: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Euclidean projection of ``(k, 2)`` points onto the polygon with vertices ``V``.
+def edge_data(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(V, E, 1/|E|²)`` for a clean CCW cycle (zero-length edges get weight 0)."""
+    V = np.ascontiguousarray(V, dtype=float)
+    E = _next(V) - V
+    L2 = (E * E).sum(axis=1)
+    inv = np.divide(1.0, L2, out=np.zeros_like(L2), where=L2 > 0)
+    return V, E, inv
+
+
+def closest_point_single(edges, At: np.ndarray, b_tol: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Projection of one point (``edge_data`` precomputed); exact. Inside points are returned."""
+    if (p @ At <= b_tol).all():
+        return p.copy()
+    V, E, inv = edges
+    D = p - V
+    t = ((D * E).sum(axis=1) * inv).clip(0.0, 1.0)
+    R = D - t[:, None] * E  # p − projection on each edge
+    j = int((R * R).sum(axis=1).argmin())
+    return V[j] + t[j] * E[j]
+
+
+def closest_point(edges, At: np.ndarray, b_tol: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Euclidean projection of ``(k, 2)`` points onto the polygon (``edge_data`` precomputed).
 
     Inside points are returned unchanged; outside points are projected on every edge segment
     (vectorized over points × edges) and the nearest projection is taken. Exact.
     """
-    if len(V) == 1:
-        return np.broadcast_to(V[0], pts.shape).copy()
-    E = _next(V) - V  # (e, 2)
-    L2 = np.einsum("ij,ij->i", E, E)
-    L2 = np.where(L2 > 0, L2, 1.0)
+    V, E, inv = edges
     D = pts[:, None, :] - V[None, :, :]  # (k, e, 2)
-    t = np.clip(np.einsum("kej,ej->ke", D, E) / L2, 0.0, 1.0)
-    proj = V[None, :, :] + t[..., None] * E[None, :, :]
-    dist2 = np.einsum("kej,kej->ke", pts[:, None, :] - proj, pts[:, None, :] - proj)
-    j = np.argmin(dist2, axis=1)
-    out = proj[np.arange(len(pts)), j]
-    inside = np.all(pts @ A.T <= b + slack(b), axis=1)
+    t = np.clip((D * E[None]).sum(axis=2) * inv, 0.0, 1.0)
+    R = D - t[..., None] * E[None]
+    j = np.argmin((R * R).sum(axis=2), axis=1)
+    k = np.arange(len(pts))
+    out = V[j] + t[k, j][:, None] * E[j]
+    inside = (pts @ At <= b_tol).all(axis=1)
     out[inside] = pts[inside]
     return out

@@ -44,6 +44,12 @@ def _as_float_array(x: Any, what: str) -> np.ndarray:
     return arr
 
 
+def _points_arg(x: Any, what: str) -> np.ndarray:
+    if isinstance(x, np.ndarray) and x.dtype == np.float64:
+        return x
+    return _as_float_array(x, what)
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.ascontiguousarray(a, dtype=float)
     a.flags.writeable = False
@@ -569,16 +575,31 @@ class Polytope:
 
     def contains(self, points: Any) -> np.ndarray | bool:
         """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array."""
-        p = _as_float_array(points, "contains: points")
+        p = _points_arg(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
-        if np.any(np.isnan(p)):
+        if np.isnan(p).any():
             raise ValueError("contains: points contain NaN")
         if self._cache.get("empty"):
             out = np.zeros(p.shape[:-1], dtype=bool)
         else:
-            out = np.all(p @ self.A.T <= self.b + slack(self.b), axis=-1)
+            out = (p @ self._At <= self._b_tol).all(axis=-1)
         return bool(out) if p.ndim == 1 else out
+
+    @property
+    def _At(self) -> np.ndarray:
+        c = self._cache
+        if "At" not in c:
+            c["At"] = np.ascontiguousarray(self.A.T)
+        return c["At"]
+
+    @property
+    def _b_tol(self) -> np.ndarray:
+        """Offsets relaxed by the layer tolerance (cached)."""
+        c = self._cache
+        if "b_tol" not in c:
+            c["b_tol"] = self.b + slack(self.b)
+        return c["b_tol"]
 
     def support(self, directions: Any) -> np.ndarray | float:
         """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
@@ -1035,19 +1056,25 @@ class Polytope:
         projections on the edge segments). 1-D: clipping. Otherwise a QP (Clarabel through a
         cached parametrized cvxpy problem, built once per polytope).
         """
-        p = _as_float_array(points, "closest_point: points")
+        p = _points_arg(points, "closest_point: points")
         if p.ndim not in (1, 2) or p.shape[-1] != self.dim:
             raise ValueError(
                 f"closest_point: points must have shape ({self.dim},) or (k, {self.dim}), "
                 f"got {p.shape}"
             )
-        if not np.all(np.isfinite(p)):
+        if not np.isfinite(p).all():
             raise ValueError("closest_point: points must be finite")
+        edges = self._cache.get("edges")
+        if edges is not None:  # hot path (2-D, bounded, nonempty; edges cached)
+            if p.ndim == 1:
+                return _planar.closest_point_single(edges, self._At, self._b_tol, p)
+            return _planar.closest_point(edges, self._At, self._b_tol, p)
         if self.is_empty():
             raise ValueError("closest_point: the polytope is empty")
         P = p.reshape(-1, self.dim)
         if self.dim == 2 and self.is_bounded():
-            out = _planar.closest_point(self.vertices(), self.A, self.b, P)
+            edges = self._cache["edges"] = _planar.edge_data(self.vertices())
+            out = _planar.closest_point(edges, self._At, self._b_tol, P)
         elif self.dim == 1:
             lo, hi = _interval(self.A, self.b)
             out = np.clip(P, lo, hi)
