@@ -151,7 +151,7 @@ def atom_set(
     if isinstance(fn, AffineFunction):
         a = _pad(np.asarray(fn.a, float), n_y, who)
         b = float(fn.b)
-        if np.allclose(a, 0.0):
+        if not np.any(a):  # constant predicate (exactly zero coefficients)
             ok = (-b - m >= 0) if atom.negated else (b - m >= 0)
             s = None if ok else PolytopeUnion((), n_y)
             return LeafSet(s, Approximation.EXACT)

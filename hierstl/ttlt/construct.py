@@ -321,6 +321,16 @@ class _Builder:
         self.n_equal_checks = 0
 
     @staticmethod
+    def wrap(s: Any) -> Any:
+        """Input conversion (identity: this builder works on set-layer objects)."""
+        return s
+
+    @staticmethod
+    def out(s: Any) -> Any:
+        """Output conversion (identity)."""
+        return s
+
+    @staticmethod
     def prune(u: PolytopeUnion) -> PolytopeUnion:
         """Drop empty pieces and pieces contained in another piece (same point set)."""
         ps = [p for p in u.pieces if not p.is_empty()]
@@ -588,6 +598,7 @@ def construct(
     ball_facets: int = 64,
     overlap: str = "refuse",
     invariant_max_iter: int = 500,
+    engine: str = "auto",
 ) -> TTLT:
     """Build the tTLT of ``formula`` for ``model`` (see the module docstring).
 
@@ -607,6 +618,11 @@ def construct(
         ``"intersect"``: build them separately and intersect (no guarantee; flagged UNKNOWN).
     invariant_max_iter
         Iteration cap of the maximal controlled invariant set of G_[a,∞) conjuncts.
+    engine
+        ``"sets"``: every operation through :mod:`hierstl.sets`. ``"planar"``: the private fast
+        engine for deterministic 2-D models with invertible A and polytopic U
+        (:mod:`hierstl.ttlt._planar_engine`; same operations on raw arrays, tested against
+        ``"sets"``). ``"auto"`` (default): planar when applicable.
 
     Returns
     -------
@@ -629,8 +645,21 @@ def construct(
         domain = default_domain(f, model.n_y, ball_facets)
     elif not isinstance(domain, Polytope) or domain.dim != model.n_y:
         raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {model.n_y}")
+    if engine not in ("auto", "sets", "planar"):
+        raise ValueError(f"construct: engine must be 'auto', 'sets' or 'planar', got {engine!r}")
+    planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
+                 and abs(float(np.linalg.det(model.A))) > 1e-12)
+    if engine == "planar" and not planar_ok:
+        raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+                         "invertible A and a polytopic input set")
     an = _Analysis(f, model, domain, ball_facets)
-    bd = _Builder(model, ball_facets)
+    bd: Any
+    if planar_ok and engine != "sets":
+        from ._planar_engine import PlanarEngine
+
+        bd = PlanarEngine(model)
+    else:
+        bd = _Builder(model, ball_facets)
 
     # order and check the reach tasks
     tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
@@ -667,7 +696,7 @@ def construct(
     if inf_constraints:
         S: Any = None
         for sc in inf_constraints:
-            S = bd.inter(S, sc.state_set)
+            S = bd.inter(S, bd.wrap(sc.state_set))
         if S is None:
             tail = None
         else:
@@ -717,7 +746,7 @@ def construct(
             sc = an.state_constraints[j]
             if inf_all and not math.isfinite(sc.window[1]):
                 continue  # already in C
-            s = bd.inter(s, sc.state_set)
+            s = bd.inter(s, bd.wrap(sc.state_set))
         safe_cache[key2] = s
         return s
 
@@ -746,38 +775,46 @@ def construct(
 
     # ---- reach tasks, last to first ----------------------------------------------------------
     task_plans: list[TaskPlan] = []
+    task_Z: list[list[Any]] = []
     end_fn = safety_end
     for task in reversed(tasks):
         if naive:
             end_fn = safety_end
-        plan = _build_task(task, an, bd, safe_t, end_fn)
+        plan, Zeng = _build_task(task, an, bd, safe_t, end_fn)
         task_plans.append(plan)
-        end_fn = plan.tube.at  # tube of this task is the end condition of the previous one
+        task_Z.append(Zeng)
+        # the tube of this task is the end condition of the previous one
+        end_fn = Zeng.__getitem__
     task_plans.reverse()
+    task_Z.reverse()
 
     # ---- root tube ------------------------------------------------------------------------
     if not task_plans:
-        root_sets = tuple(E)
+        root_sets = tuple(bd.out(e) for e in E)
     elif not naive:
         root_sets = task_plans[0].tube.sets
     else:
         b0 = min(p.window[1] for p in task_plans)
-        root_sets = []
+        rs = []
         for t in range(b0 + 1):
             s = E[t]
-            for p in task_plans:
-                s = bd.inter(s, p.tube.at(t))
-            root_sets.append(s)
-        root_sets = tuple(root_sets)
+            for Zi in task_Z:
+                s = bd.inter(s, Zi[t])
+            rs.append(bd.out(s))
+        root_sets = tuple(rs)
+    if getattr(bd, "dropped_degenerate", 0):
+        bd.flags.append(Approximation.INNER)
+        an.notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior "
+                        "dropped (measure zero; flag INNER)")
 
     flag = combine(combine(an.flags), combine(bd.flags))
     if naive:
         flag = Approximation.UNKNOWN
     safety_tube = Tube(
-        "safety", tuple(E), flag, meaning="states satisfying every state constraint from k on "
-        "(E_k = Safe_k ∩ Pre(E_{k+1}))",
+        "safety", tuple(bd.out(e) for e in E), flag,
+        meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
     )
-    plan = Plan(tuple(task_plans), safety_tube, tail, model, domain, naive)
+    plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
 
     children = _conjunct_tubes(an, bd, tail, task_plans, flag)
     if len(children) == 1 and not task_plans:
@@ -813,13 +850,14 @@ def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
             "every root state admits a satisfying input sequence/policy")
 
 
-def _build_task(task: _Task, an: _Analysis, bd: _Builder, safe_t: Any, end_fn: Any) -> TaskPlan:
+def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
+                end_fn: Any) -> tuple[TaskPlan, list[Any]]:
     a, b = task.window
-    Y = an.lifted(task.leaf)
+    Y = bd.wrap(an.lifted(task.leaf))
     label = _text(task.formula)
     inner_tube = None
     if task.kind == "U":
-        Y1 = an.lifted(task.left)
+        Y1 = bd.wrap(an.lifted(task.left))
         goal = bd.inter(Y1, Y)
 
         def restrict(t: int) -> Any:
@@ -840,8 +878,8 @@ def _build_task(task: _Task, an: _Analysis, bd: _Builder, safe_t: Any, end_fn: A
         by_act: list[tuple[int, tuple[Any, ...]]] = []
         for ta in range(a, b + 1):
             key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
-            seq = memo.get(key)
-            if seq is None:
+            hit = memo.get(key)
+            if hit is None:
                 W: list[Any] = [None] * (d + 1)
                 W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
                 restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
@@ -852,12 +890,12 @@ def _build_task(task: _Task, an: _Analysis, bd: _Builder, safe_t: Any, end_fn: A
                         continue
                     cand = bd.inter(restr[s], bd.pre(W[s + 1]))
                     W[s] = W[s + 1] if bd.same(cand, W[s + 1]) else cand
-                seq = tuple(W)
-                memo[key] = seq
+                memo[key] = (tuple(bd.out(w) for w in W), W[0])
+            seq, w0 = memo[key]
             by_act.append((ta, seq))
-            accept.append(seq[0])
+            accept.append(w0)
         inner_label = _text(task.formula.child)
-        leaf_tube = Tube(_text(task.leaf_formula), (Y,), task.leaf.approximation, None,
+        leaf_tube = Tube(_text(task.leaf_formula), (bd.out(Y),), task.leaf.approximation, None,
                          constant=True, meaning="leaf set", formula=task.leaf_formula)
         inner_tube = Tube(
             inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
@@ -885,11 +923,14 @@ def _build_task(task: _Task, an: _Analysis, bd: _Builder, safe_t: Any, end_fn: A
         cand = bd.union(acc, P) if t >= a else P
         Z[t] = Z[t + 1] if bd.same(cand, Z[t + 1]) else cand
     flag = combine(combine(an.flags), combine(bd.flags))
-    tube = Tube(label, tuple(Z), flag, None, meaning="states at k from which this task and the "
-                "later ones are satisfiable (task not yet satisfied)", formula=task.formula)
+    tube = Tube(label, tuple(bd.out(z) for z in Z), flag, None, meaning="states at k from which "
+                "this task and the later ones are satisfiable (task not yet satisfied)",
+                formula=task.formula)
     leaf_out = task.leaf.set
-    return TaskPlan(task.kind, label, (a, b), task.inner_window, tube, tuple(accept), inner_tube,
-                    Y, leaf_out, task.formula)
+    plan = TaskPlan(task.kind, label, (a, b), task.inner_window, tube,
+                    tuple(bd.out(x) for x in accept), inner_tube, bd.out(Y), leaf_out,
+                    task.formula)
+    return plan, Z
 
 
 def _state_tube(f: Formula, an: _Analysis) -> Tube:
@@ -916,18 +957,18 @@ def _conjunct_tubes(an: _Analysis, bd: _Builder, tail: Any, plans: list[TaskPlan
                                                          else int(hi)),
                           (f.interval.a, f.interval.b))
             if not math.isfinite(hi) and lo == 0:
-                sets, const = (tail,), True
+                sets, const = (bd.out(tail),), True
                 meaning = "maximal controlled invariant subset of the leaf set"
             else:
                 # the G recursion in isolation: Z_hi = Y, Z_t = Y ∩ Pre(Z_{t+1}) on the window
-                Y = sc.state_set
+                Y = bd.wrap(sc.state_set)
                 top = int(hi) if math.isfinite(hi) else lo
                 Zs: list[Any] = [None] * (top + 1)
                 Zs[top] = tail if not math.isfinite(hi) else Y
                 for t in range(top - 1, -1, -1):
                     r = Y if t >= lo else None
                     Zs[t] = bd.inter(r, bd.pre(Zs[t + 1]))
-                sets, const = tuple(Zs), False
+                sets, const = tuple(bd.out(z) for z in Zs), False
                 meaning = "states from which this G conjunct alone is satisfiable"
             out.append(Tube(_text(f), sets, flag, op, constant=const, meaning=meaning,
                             formula=f))

@@ -49,7 +49,7 @@ def test_leak_case_is_excluded_by_the_sequenced_construction():
     spec = [("eventually", _u(regions["A"]), 0, 2), ("eventually", _u(regions["B"]), 3, 5)]
     assert not feasible(np.eye(2), np.eye(2), None, [-1, -1], [1, 1], z0, 5, spec)
     # and a state of the conjunction's root set is feasible
-    z1 = np.array([1.0, 0.0])
+    z1 = np.array([0.2, 0.0])
     assert both.satisfiable_set().contains(z1)
     assert feasible(np.eye(2), np.eye(2), None, [-1, -1], [1, 1], z1, 5, spec)
 

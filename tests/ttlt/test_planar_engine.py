@@ -1,0 +1,89 @@
+"""The private planar engine gives the same tubes as the set-layer builder."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hierstl.sets import Approximation
+from hierstl.stl import parse
+from hierstl.ttlt import BackwardModel, construct
+
+from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, SMALL_TEXT, box
+
+
+def _same(a, b):
+    """a (set layer) and b (planar) agree up to lower-dimensional parts: b ⊆ a, and every
+    piece of a with interior lies in b."""
+    if a is None or b is None:
+        return a is b
+    if not b.is_subset(a):
+        return False
+    return all(p.is_subset(b) for p in a.pieces if p.volume() > 1e-9)
+
+
+def _compare(t1, t2):
+    assert t2.approximation in (Approximation.EXACT, Approximation.INNER)
+    if t2.approximation is Approximation.EXACT:
+        assert t1.approximation is Approximation.EXACT
+    for p, q in zip(t1.plan.tasks, t2.plan.tasks, strict=True):
+        for k in p.tube.steps:
+            assert _same(p.tube.at(k), q.tube.at(k)), (p.label, k)
+        for x, y in zip(p.accept, q.accept, strict=True):
+            assert _same(x, y)
+        if p.inner is not None:
+            for (ka, s1), (kb, s2) in zip(p.inner.by_activation, q.inner.by_activation,
+                                          strict=True):
+                assert ka == kb and all(_same(x, y) for x, y in zip(s1, s2, strict=True))
+    assert _same(t1.plan.tail, t2.plan.tail)
+
+
+def test_engines_agree_on_the_small_scenario(small_model):
+    phi = parse(SMALL_TEXT, predicates=SMALL_REGIONS)
+    _compare(construct(small_model, phi, engine="sets"),
+             construct(small_model, phi, engine="planar"))
+
+
+def test_engines_agree_on_section5():
+    from hierstl.examples import section5
+
+    sc = section5()
+    m = BackwardModel.from_abstract(sc.abstract)
+    fe = sc.formula.tighten(sc.eps)
+    a, b = construct(m, fe, engine="sets"), construct(m, fe, engine="planar")
+    assert a.approximation is Approximation.EXACT
+    _compare(a, b)
+
+
+@settings(max_examples=4, deadline=None)
+@given(st.floats(1.0, 3.5), st.floats(0.5, 2.5), st.integers(2, 5))
+def test_engines_agree_on_random_layouts(ox, oy, deadline):
+    regions = {"X": box([0, 0], [6, 4]), "O": box([ox, oy], [ox + 1.2, oy + 1.0]),
+               "S": box([4.8, 0.4], [5.6, 1.2])}
+    model = BackwardModel(A_PAPER, B_PAPER, box([-1, -1], [1, 1]))
+    phi = parse(f"G[0,inf)(X & !O) & F[0,{deadline}] G[0,1] S", predicates=regions)
+    _compare(construct(model, phi, engine="sets"), construct(model, phi, engine="planar"))
+
+
+def test_engine_argument_checked(small_model):
+    phi = parse("F[0,2] S1", predicates=SMALL_REGIONS)
+    with pytest.raises(ValueError, match="engine must be"):
+        construct(small_model, phi, engine="gpu")
+    robust = BackwardModel(np.eye(2), np.eye(2), box([-1, -1], [1, 1]),
+                           W=box([-0.1, -0.1], [0.1, 0.1]), kind="concrete")
+    with pytest.raises(ValueError, match="planar engine needs"):
+        construct(robust, phi, engine="planar")
+
+
+def test_planar_engine_flags_dropped_lower_dimensional_pieces(small_model):
+    """An obstacle touching the workspace boundary leaves a segment of ¬O inside X."""
+    regions = dict(SMALL_REGIONS, O=box([2.5, 0], [3.5, 2.5]))
+    phi = parse(SMALL_TEXT, predicates=regions)
+    exact = construct(small_model, phi, engine="sets")
+    fast = construct(small_model, phi, engine="planar")
+    assert exact.approximation is Approximation.EXACT
+    assert fast.approximation is Approximation.INNER
+    assert any("without interior dropped" in n for n in fast.notes)
+    assert fast.satisfiable_set().is_subset(exact.satisfiable_set())
