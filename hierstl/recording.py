@@ -2,7 +2,8 @@
 
 :func:`record_run` writes one file with a dedicated :class:`rerun.RecordingStream` saved to disk:
 no viewer is spawned, nothing goes over the network, and the global recording is untouched. Open
-the result with ``rerun logs/section5.rrd``.
+the result with ``rerun logs/section5.rrd``; the file carries a default layout (the workspace
+beside the output error and one plot per input component).
 
 Written for rerun-sdk 0.41: timelines ``time`` (a duration, seconds) and ``step`` (the sample
 index ``k``), columns sent in one call per entity with :meth:`rerun.RecordingStream.send_columns`
@@ -124,6 +125,19 @@ def _tube_strips(tubes: Sequence[Any], n_steps: int) -> tuple[list[np.ndarray], 
     return strips, labels, counts
 
 
+def _blueprint(n_u: int, n_v: int) -> Any:
+    """Default viewer layout: the workspace beside the error and one plot per input component."""
+    import rerun.blueprint as rrb
+
+    inputs = [rrb.TimeSeriesView(origin="inputs", name=f"inputs, component {i + 1}",
+                                 contents=[f"/inputs/u{i + 1}", f"/inputs/v{i + 1}"])
+              for i in range(max(n_u, n_v))]
+    return rrb.Blueprint(rrb.Horizontal(
+        rrb.Spatial2DView(origin="workspace", name="workspace: y (blue), q (red), tube"),
+        rrb.Vertical(rrb.TimeSeriesView(origin="error", name="‖y_k − q_k‖ and ε"), *inputs),
+    ))
+
+
 def record_run(
     path: str | Path,
     times: Any,
@@ -204,7 +218,7 @@ def record_run(
     out.parent.mkdir(parents=True, exist_ok=True)
     rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
                              make_default=False, make_thread_default=False)
-    rec.save(out)
+    rec.save(out, default_blueprint=_blueprint(u_arr.shape[2], v_arr.shape[1]))
     entities: list[str] = []
 
     def static(entity: str, archetype: Any) -> None:

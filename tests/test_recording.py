@@ -55,9 +55,12 @@ def run(tmp_path):
 def test_recording_is_one_store_with_our_ids(run):
     info = run[0]
     assert info.path.is_file()
-    (entry,) = RrdReader(str(info.path)).recordings()
+    reader = RrdReader(str(info.path))
+    (entry,) = reader.recordings()
     assert entry.application_id == "hierstl"
     assert entry.recording_id == "test-run"
+    (layout,) = reader.blueprints()  # the default viewer layout
+    assert layout.application_id == "hierstl"
     assert (info.n_steps, info.n_realizations) == (T, B)
 
 
