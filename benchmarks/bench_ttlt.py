@@ -15,7 +15,7 @@ import numpy as np
 
 from hierstl.examples import example41, section5
 from hierstl.hierarchy import closed_loop
-from hierstl.ttlt import construct_concrete
+from hierstl.ttlt import construct_abstract, construct_concrete
 from hierstl.ttlt.online import OnlineSynthesizer
 
 PAPER_CONSTRUCTION_S = 2.4692
@@ -52,9 +52,14 @@ def run() -> list[dict]:
     sc.initialize()  # warm caches of imports
     t_abs = _median(sc.initialize, 5)
     tree = sc.initialize()
-    rows.append({"name": "section5 tTLT construction (Σ′, φ^ε)", "ours_s": t_abs,
+    rows.append({"name": "section5 tTLT construction (Σ′, φ^ε), default engine (planar)",
+                 "ours_s": t_abs,
                  "paper_s": PAPER_CONSTRUCTION_S, "target_s": 0.010,
                  "pieces_root_k0": len(tree.satisfiable_set().pieces)})
+    fe = sc.formula.tighten(sc.eps)
+    t_sets = _median(lambda: construct_abstract(sc.abstract, fe, engine="sets"), 3)
+    rows.append({"name": "section5 tTLT construction (Σ′, φ^ε), set-layer engine",
+                 "ours_s": t_sets, "paper_s": PAPER_CONSTRUCTION_S, "target_s": 0.010})
     t_conc = _median(lambda: construct_concrete(sc.concrete, sc.formula), 3)
     rows.append({"name": "section5 tTLT construction (Σ, φ, direct)", "ours_s": t_conc,
                  "paper_s": "", "target_s": ""})
