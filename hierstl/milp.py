@@ -51,6 +51,16 @@ every window — bounded or not — is encoded exactly on the finite set of step
 then a certificate for the *infinite* trajectory (checked by the oracle on a trace padded with
 the constant tail).
 
+Implied constraints
+-------------------
+A top-level conjunct G_I ψ (or a plain top-level atom, at k = 0) whose ψ is a conjunction of
+affine atoms and non-negated region atoms holds Boolean-wise on every satisfying plan, so
+``ψ(z_k)`` (a polyhedron) is imposed as a hard constraint for k ∈ I, and its bounding box clips
+the interval bounds of the states (much smaller big-M constants; e.g. the workspace X of
+Section V). No satisfying plan is lost: the maximal robustness is unchanged when it is ≥ 0,
+and "unsatisfiable" certificates stay valid; a *negative* optimum is then the best robustness
+among plans that meet those conjuncts. ``implied_constraints=False`` switches this off.
+
 Receding horizon
 ----------------
 The model is built once per (system, formula). :meth:`StlMilp.solve` only changes column and
@@ -403,6 +413,8 @@ class StlMilp:
         HiGHS time limit per solve, seconds.
     mip_rel_gap, mip_abs_gap : float
         HiGHS optimality gaps.
+    implied_constraints : bool
+        Impose the polyhedral safety conjuncts as hard constraints (default; module docstring).
     """
 
     def __init__(
@@ -420,6 +432,7 @@ class StlMilp:
         time_limit: float = 60.0,
         mip_rel_gap: float = 1e-7,
         mip_abs_gap: float = 1e-7,
+        implied_constraints: bool = True,
     ) -> None:
         if not isinstance(formula, Formula):
             raise MilpError(f"argument formula: expected a hierstl.stl Formula, got {formula!r}")
@@ -485,6 +498,7 @@ class StlMilp:
             N = horizon_steps
         self.N = N
         self._check_atoms()
+        self._implied_rows = self._implied() if implied_constraints else []
         self.rebuilds = 0
         self._box0 = None if initial_set is None else _box_of(initial_set, self.n_z,
                                                                "argument initial_set")
@@ -522,21 +536,75 @@ class StlMilp:
         return Approximation.EXACT
 
     # -- interval bounds -------------------------------------------------------------------
+    def _implied(self) -> list[tuple[int, int, np.ndarray, np.ndarray, str]]:
+        """Polyhedral state constraints every satisfying plan meets (module docstring).
+
+        Top-level conjuncts G_I ψ (and plain atoms, at k = 0) with ψ a conjunction of affine
+        atoms and non-negated region atoms give ``H z_k ≤ h`` for the steps k of I.
+        """
+        f = self.formula
+        conj = list(f.children) if isinstance(f, And) else [f]
+        out = []
+        for c in conj:
+            if isinstance(c, Always):
+                lo, hi = c.interval.steps(self.period)
+                k0, k1 = int(lo), (self.N if not c.interval.bounded else min(int(hi), self.N))
+                body = c.child
+            else:
+                k0, k1, body = 0, 0, c
+            atoms = list(body.children) if isinstance(body, And) else [body]
+            rows, rhs = [], []
+            for a in atoms:
+                if not isinstance(a, Atom):
+                    continue
+                fn, sgn, m = a.function, (-1.0 if a.negated else 1.0), a.margin
+                if isinstance(fn, AffineFunction):
+                    vec = np.zeros(self.n_y)
+                    vec[: len(fn.a)] = fn.a
+                    rows.append(-sgn * (self.C.T @ vec))
+                    rhs.append(sgn * fn.b - m)
+                elif isinstance(fn, RegionFunction) and not a.negated:
+                    An, bn = fn.normalized
+                    rows.extend(An @ self.C)
+                    rhs.extend(bn - m)
+            if rows and k0 <= k1:
+                out.append((k0, k1, np.asarray(rows), np.asarray(rhs), _subformula_text(c)))
+        return out
+
     def _state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Boxes containing every reachable z_k, k = 0 … N (interval arithmetic)."""
+        """Boxes containing every reachable z_k, k = 0 … N, that meets the implied constraints
+        (interval arithmetic, clipped by the constraints' bounding boxes)."""
         ulo, uhi = self.U.bounds()
         umid, urad = (uhi + ulo) / 2, (uhi - ulo) / 2
         absA, absB = np.abs(self.A), np.abs(self.B)
+        clo = np.full((self.N + 1, self.n_z), -np.inf)
+        chi = np.full((self.N + 1, self.n_z), np.inf)
+        for k0, k1, H, h, _ in self._implied_rows:
+            blo, bhi = Polytope(H, h).bounds()
+            clo[k0 : k1 + 1] = np.maximum(clo[k0 : k1 + 1], blo)
+            chi[k0 : k1 + 1] = np.minimum(chi[k0 : k1 + 1], bhi)
         lo = np.full((self.N + 1, self.n_z), np.inf)
         hi = np.full((self.N + 1, self.n_z), -np.inf)
         anchors = [(0, *self._box0)] + self._anchors
         for k0, alo, ahi in anchors:
             mid, rad = (ahi + alo) / 2, (ahi - alo) / 2
             for k in range(k0, self.N + 1):
-                lo[k] = np.minimum(lo[k], mid - rad)
-                hi[k] = np.maximum(hi[k], mid + rad)
+                l_k = np.maximum(mid - rad, clo[k]) if k > k0 else mid - rad
+                u_k = np.minimum(mid + rad, chi[k]) if k > k0 else mid + rad
+                if np.any(l_k > u_k):
+                    break  # this anchor cannot meet the implied constraints at step k
+                lo[k] = np.minimum(lo[k], l_k)
+                hi[k] = np.maximum(hi[k], u_k)
+                mid, rad = (u_k + l_k) / 2, (u_k - l_k) / 2
                 mid = self.A @ mid + self.B @ umid + self.c
                 rad = absA @ rad + absB @ urad
+        empty = np.flatnonzero(np.any(lo > hi, axis=1))
+        if empty.size:
+            text = _subformula_text(self.formula)
+            raise MilpInfeasibleError(
+                f"'{text}' is unsatisfiable from the initial states considered: no trajectory "
+                f"meets the safety conjuncts at step {int(empty[0])}", text, "certified",
+                -_INF, -_INF)
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise MilpError("state bounds overflowed (unstable abstract dynamics over the horizon)")
         # guard against rounding in the big-M constants
@@ -566,6 +634,9 @@ class StlMilp:
         if not box_rows:
             for k in range(N):
                 bld.rows(HU, self.v_cols[k], -np.inf, hU)
+        for k0, k1, H, h, _ in self._implied_rows:
+            for k in range(k0, k1 + 1):
+                bld.rows(H, self.z_cols[k], -np.inf, h)
         self.hold_cols = None
         if self.terminal == "hold":
             self.hold_cols = bld.cols(nv, ulo, uhi)
@@ -775,7 +846,15 @@ class StlMilp:
             # value_i = b̂_i − Â_i q (min over i); negated: Â_i q − b̂_i (max over i)
             facets = [self._affine_var(-s * (C.T @ An[i]), s * bn[i] - m, k)
                       for i in range(len(bn))]
-            out = self._or(facets) if atom.negated else self._and(facets)
+            if atom.negated:
+                out = self._or(facets)
+            else:
+                out = self._and(facets)
+                # max_q min_i (b̂_i − Â_i q) is the Chebyshev radius of the region: a valid
+                # upper bound of the atom much smaller than the facet-wise bounds
+                cap = self._chebyshev(fn) - m
+                if isinstance(out, int) and cap < self._b.ub[out]:
+                    self._b.ub[out] = max(cap, self._b.lb[out])
         else:  # NormBallFunction, n_y ≤ 2
             c = np.zeros(self.n_y) if fn.center is None else np.asarray(fn.center, float)
             D = np.array([[1.0], [-1.0]]) if self.n_y == 1 else _directions(self.norm_sides)
@@ -792,6 +871,22 @@ class StlMilp:
                 out = self._or(facets)
         self._atom_cache[key] = out
         return out
+
+    def _chebyshev(self, fn: RegionFunction) -> float:
+        """Chebyshev radius of the region {q : A q ≤ b} (−inf if empty, inf if unbounded)."""
+        key = id(fn)
+        cache = self.__dict__.setdefault("_cheb_cache", {})
+        if key not in cache:
+            An, bn = fn.normalized
+            P = Polytope(An, bn)
+            if P.is_empty():
+                cache[key] = -_INF
+            elif not P.is_bounded():
+                cache[key] = _INF
+            else:
+                cache[key] = float(P.chebyshev_ball().radius)
+            self._keep.append(fn)
+        return cache[key]
 
     # -- solving ---------------------------------------------------------------------------
     def _inside_bounds(self, k: int, z: np.ndarray) -> bool:
@@ -836,6 +931,16 @@ class StlMilp:
         if not np.all(np.isfinite(hist)):
             bad = int(np.argwhere(~np.isfinite(hist))[0][0])
             raise MilpError(f"argument z0/history: non-finite state at step {bad}")
+        for k0, k1, H, h, text_c in self._implied_rows:
+            ks = np.arange(k0, min(k1, hist.shape[0] - 1) + 1)
+            if ks.size:
+                viol = np.max(hist[ks] @ H.T - h, axis=1)
+                if np.any(viol > 1e-9):
+                    kbad = int(ks[np.argmax(viol > 1e-9)])
+                    text = _subformula_text(self.formula)
+                    raise MilpInfeasibleError(
+                        f"'{text}' cannot be satisfied: the given state at step {kbad} violates "
+                        f"the conjunct '{text_c}'", text, "certified", -_INF, -_INF)
         if self._box0 is None:
             self._box0 = (hist[0].copy(), hist[0].copy())
             self._build()
@@ -1041,6 +1146,10 @@ class MilpSynthesizer:
         z0 = np.asarray(z0, dtype=float).reshape(-1)
         plan = self.program.solve(z0)
         return MilpProgress(plan, (z0,))
+
+    def current_set(self, progress: MilpProgress, k: int) -> None:
+        """No tube: the MILP plans a trajectory, not a set (``None`` = whole space)."""
+        return None
 
     def update(self, progress: MilpProgress, z: Any, k: int) -> tuple[MilpProgress, tuple]:
         """Record z_k (nothing to drop: the plan covers the whole formula)."""

@@ -140,7 +140,7 @@ def _formulas():
 def test_encoding_of_every_operator_matches_robustness(f, seed):
     """With the whole trajectory fixed, the optimum of r_root is exactly ρ^φ(q, 0)."""
     sys = single_integrator(period=1.0)
-    prog = StlMilp(sys, f, initial_set=Polytope.box([-3, -3], [3, 3]))
+    prog = StlMilp(sys, f, initial_set=Polytope.box([-3, -3], [3, 3]), implied_constraints=False)
     rng = np.random.default_rng(seed)
     N = prog.N
     z = np.cumsum(np.vstack([rng.uniform(-2, 2, (1, 2)), rng.uniform(-1, 1, (N, 2))]), axis=0)
