@@ -6,9 +6,11 @@ logo: ""
 only_build_toc_files: true
 exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]
 
-# Every notebook is re-executed on each build, so the HTML always shows what the current library
-# computes (the notebooks are thin; measured cost in chapter 6 / the lead's report). Stored outputs are
-# additionally checked by nbval (`make nbval`, lax mode, `# NBVAL_CHECK_OUTPUT` cells).
+# Every notebook is re-executed on each build (`force`), so the HTML always shows what the current
+# library computes, and a notebook that raises fails `make book`. Measured on the 2-core build
+# machine: the whole `make book` takes ~55 s with chapters 2, 3 and 6 (about 45 s of it executing
+# the notebooks); `off` would save that but could show outputs older than the library. Stored outputs
+# are checked separately by nbval (`make nbval`, lax mode, `# NBVAL_CHECK_OUTPUT` cells).
 execute:
   execute_notebooks: force
   timeout: 300
