@@ -262,7 +262,17 @@ class PlanarEngine:
         return r
 
     def _intersect(self, a: _Set2, b: _Set2) -> _Set2:
-        pairs = [(i, j) for i in range(len(a.V)) for j in range(len(b.V))]
+        # containment shortcuts: a_i ⊆ b_j gives a_i and makes every other a_i ∩ b_j' redundant
+        # (and symmetrically), so no polygon is rebuilt for them
+        ab = self._contains_matrix(a, b)
+        ba = self._contains_matrix(b, a)
+        whole: list[np.ndarray] = []
+        skip_a = ab.any(axis=1)
+        skip_b = ba.any(axis=1) & ~np.any(ba & skip_a[None, :], axis=1)
+        whole = [a.V[i] for i in np.flatnonzero(skip_a)]
+        whole += [b.V[j] for j in np.flatnonzero(skip_b)]
+        pairs = [(i, j) for i in range(len(a.V)) if not skip_a[i]
+                 for j in range(len(b.V)) if not skip_b[j]]
         # bounding-box rejection
         boxes_a = [(V.min(axis=0), V.max(axis=0)) for V in a.V]
         boxes_b = [(V.min(axis=0), V.max(axis=0)) for V in b.V]
@@ -270,7 +280,7 @@ class PlanarEngine:
                  if np.all(boxes_a[i][0] <= boxes_b[j][1] + TOL)
                  and np.all(boxes_b[j][0] <= boxes_a[i][1] + TOL)]
         if not pairs:
-            return self.empty
+            return self._make(whole) if whole else self.empty
         m = max(len(a.h[i]) + len(b.h[j]) for i, j in pairs)
         P = len(pairs)
         Hs = np.zeros((P, m, 2))
@@ -301,6 +311,7 @@ class PlanarEngine:
                 degenerate.append(pts[k][feas[k]])
                 continue
             Vs.append(W)
+        Vs = whole + Vs
         res = self._make(Vs) if Vs else self.empty
         for D in degenerate:  # a point/segment not covered by the kept pieces is a real loss
             if not _segment_covered(D, res):
