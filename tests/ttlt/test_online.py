@@ -125,3 +125,31 @@ def test_errors_name_step_and_subformula(small_tree):
         syn.choose(np.array([1.0, 1.0]), 10, pr)  # window of F S2 closed
     with pytest.raises(ValueError, match="unknown rule"):
         OnlineSynthesizer(small_tree, rule="fastest")
+
+
+def test_direct_robust_online_synthesis_satisfies_phi_for_extreme_disturbances():
+    """Direct approach: the robust tree on a disturbed model, online with the true state."""
+    from hierstl.sets import Polytope
+    from hierstl.stl import parse
+    from hierstl.ttlt import BackwardModel, construct
+
+    from .conftest import SMALL_REGIONS, SMALL_TEXT, box
+
+    W = box([-0.1, -0.1], [0.1, 0.1])
+    model = BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]), W=W,
+                          sampling_period=1.0, kind="concrete")
+    phi = parse(SMALL_TEXT, predicates=SMALL_REGIONS)
+    tree = construct(model, phi)
+    syn = OnlineSynthesizer(tree, rule="margin")
+    rng = np.random.default_rng(0)
+    V = np.asarray(Polytope.box([-0.1, -0.1], [0.1, 0.1]).vertices())
+    for _ in range(5):
+        x = np.array([0.5, 3.5])
+        pr = syn.initial_progress(x)
+        traj = [x]
+        for k in range(12):
+            u, pr, _ = syn.step(x, k, pr)
+            x = A_PAPER @ x + B_PAPER @ u + V[rng.integers(0, 4)]
+            traj.append(x)
+        assert pr.done
+        assert phi.robustness(np.array(traj))[0] >= -1e-9
