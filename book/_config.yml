@@ -8,7 +8,7 @@ exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]
 
 # Every notebook is re-executed on each build (`force`), so the HTML always shows what the current
 # library computes, and a notebook that raises fails `make book`. Measured on the 2-core build
-# machine: the whole `make book` takes ~55 s with chapters 2, 3 and 6 (about 45 s of it executing
+# machine: the whole `make book` takes ~65 s with chapters 2-6 (most of it executing
 # the notebooks); `off` would save that but could show outputs older than the library. Stored outputs
 # are checked separately by nbval (`make nbval`, lax mode, `# NBVAL_CHECK_OUTPUT` cells).
 execute:
