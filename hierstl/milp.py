@@ -30,7 +30,10 @@ Since PNF robustness is monotone in the atom values, every feasible point has
   MIP gap (``mip_rel_gap``, ``mip_abs_gap``) and the primal feasibility tolerance.
   A dual bound < 0 *certifies* that no plan satisfies φ from z₀ (within the horizon).
 * ``objective="feasibility"``: require ``r_root ≥ min_robustness`` and minimize the input
-  L1 norm Σ_k ‖v_k‖₁; ``milp_robustness`` is then only a lower bound of the plan's ρ.
+  L1 norm Σ_k ‖v_k‖₁ (``input_weight=0``: any such plan); ``milp_robustness`` is then only a
+  lower bound of the plan's ρ. Proving the least norm optimal is slow on Section V-sized
+  problems (the plan returned at the time limit is still a valid satisfying plan; ``status``
+  says so).
 
 Norm-ball atoms (``r − ‖q − c‖``) are replaced by a **polygonal inner approximation** (for
 n_y ≤ 2; refused above): ``‖x‖ ≤ sec(π/n) max_j d_j·x`` (n directions, regular n-gon) gives a
@@ -401,9 +404,10 @@ class StlMilp:
     initial_set : Polytope, Ball or point, optional
         Every z₀ you will pass lies in it; only used for the interval bounds behind the big-M
         constants (default: the first z₀; a z₀ outside triggers a rebuild).
-    input_weight : float
-        Weight of Σ‖v_k‖₁ subtracted from the robustness objective (default 0; the feasibility
-        objective always minimizes it).
+    input_weight : float, optional
+        Weight of the input L1 norm Σ‖v_k‖₁ in the objective: subtracted from ρ for
+        ``"robustness"`` (default 0), minimized for ``"feasibility"`` (default 1; 0 gives a
+        pure feasibility problem — any plan with ρ ≥ ``min_robustness``, usually much faster).
     min_robustness : float
         Required root robustness in the feasibility objective (default 1e-6 > 0, so the plan
         satisfies φ robustly despite the solver's feasibility tolerance).
@@ -426,7 +430,7 @@ class StlMilp:
         terminal: str = "none",
         horizon_steps: int | None = None,
         initial_set: Any = None,
-        input_weight: float = 0.0,
+        input_weight: float | None = None,
         min_robustness: float = 1e-6,
         norm_sides: int = 32,
         time_limit: float = 60.0,
@@ -448,6 +452,8 @@ class StlMilp:
             raise MilpError(f"argument terminal: expected 'none' or 'hold', got {terminal!r}")
         if not (isinstance(norm_sides, int) and norm_sides >= 4):
             raise MilpError(f"argument norm_sides: expected an int >= 4, got {norm_sides!r}")
+        if input_weight is None:
+            input_weight = 1.0 if objective == "feasibility" else 0.0
         for name, val in (("input_weight", input_weight), ("time_limit", time_limit),
                           ("mip_rel_gap", mip_rel_gap), ("mip_abs_gap", mip_abs_gap)):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 0):
@@ -645,13 +651,13 @@ class StlMilp:
             M = np.hstack([self.A - np.eye(nz), self.B])
             bld.rows(M, np.concatenate([self.z_cols[N], self.hold_cols]), -self.c, -self.c)
         # input L1 norm
-        if self.objective == "feasibility" or self.input_weight > 0:
+        if self.input_weight > 0:
             s = bld.cols(N * nv, 0.0, np.tile(np.maximum(np.abs(ulo), np.abs(uhi)), N))
             vflat = self.v_cols.reshape(-1)
             for i in range(N * nv):
                 bld.row([s[i], vflat[i]], [1.0, -1.0], 0.0, np.inf)
                 bld.row([s[i], vflat[i]], [1.0, 1.0], 0.0, np.inf)
-            w = 1.0 if self.objective == "feasibility" else self.input_weight
+            w = self.input_weight
             for i in s:
                 bld.cost[i] = w
         # robustness
