@@ -35,11 +35,19 @@ disjoint, by two rules:
 
 For this fragment the root set is exact for the deterministic abstract system (W = {0}: Pre of a
 union is the union of the Pre, Pre is exact) up to the atoms' own flags (norm balls are inner
-polygons), and an inner approximation for the robust concrete system (Pre of a nonconvex union
-under disturbance, the nonlinearity treated as disturbance, and the controller committing to the
-activation step of a task). Conjunctions of reach tasks with overlapping spans are refused
-(:class:`OverlapError` names both), unless ``overlap="intersect"``: then the tubes are built
-separately and intersected (naive tree) and the root flag becomes OUTER-or-UNKNOWN — no guarantee.
+polygons), and an inner approximation for the robust concrete system (Pre of a union under
+disturbance taken piece by piece, ⋃ Pre(P_i) — the same rule the online synthesis uses, so that
+U(x, k) is nonempty wherever the tube says so —, the nonlinearity treated as disturbance, and the
+controller committing to the activation step of a task).
+
+Engines: deterministic 2-D models with invertible A and polytopic U use a private planar engine
+(:mod:`hierstl.ttlt._planar_engine`, raw vertex arrays; tested against the set-layer path), all
+others the set layer. The planar engine drops pieces without interior that are not covered by
+other pieces (measure zero) and then flags the tree INNER.
+
+Conjunctions of reach tasks with overlapping spans are refused (:class:`OverlapError` names
+both), unless ``overlap="intersect"``: then the tubes are built separately and intersected (naive
+tree) and the root flag becomes UNKNOWN — no guarantee.
 Anything else (F/G/U of temporal formulas other than F G, ∨ of temporal formulas, Release,
 unbounded F/U) is refused with :class:`~hierstl.ttlt.atoms.UnsupportedFormulaError` naming the
 subformula.
