@@ -21,7 +21,7 @@ from hierstl.sets import Ball
 from hierstl.stl import parse
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
 
-from .ball_recursion import BallTube, always_ball_tube
+from .ball_recursion import BallTube, Number, always_ball_tube
 from .scenario import Scenario
 
 TEXT = "G[5,10] (norm(y) <= 10)"
@@ -116,3 +116,81 @@ def example41_exact() -> Example41Exact:
     conc = always_ball_tube(RADIUS, (5, 10), GAIN, U_BAR, W_BAR)
     abst = always_ball_tube(Fraction(RADIUS) - Fraction(EPS), (5, 10), GAIN, V_BAR, 0)
     return Example41Exact(conc, abst, Fraction(EPS))
+
+
+@dataclass(frozen=True)
+class EpsilonSweepRow:
+    """One precision ε of the Example 4.1 sweep (exact rational arithmetic).
+
+    For the interface ``u = v − K(x − z)`` the error obeys ``e⁺ = (3 − K)e + w``, so with
+    ``V = ‖x − z‖`` inequality (6) holds with ``γ = 1 − |3 − K|`` and ``σ = id``; the one-step
+    relation (Def. 3.3 (ii)) holds iff ``|3 − K|ε + w̄ ≤ ε``, Theorem 3.1 (i) is ``w̄ < ε`` and (7)
+    reads ``1 − (ε − w̄)/ε ≤ γ ≤ 1``. The largest admissible ``U′`` (Def. 3.1) is the ball of
+    radius ``ū − Kε``.
+    """
+
+    eps: Fraction
+    gain: Fraction
+    v_bar: Fraction
+    relation_holds: bool
+    theorem31_holds: bool
+    abstract_radius: Fraction | None
+    hierarchical_radius: Fraction | None
+    direct_radius: Fraction
+
+    @property
+    def hierarchical_larger(self) -> bool:
+        """Whether S^{Σ′}_{φ^ε} ⊕ B_ε strictly contains S^Σ_φ at this ε."""
+        return self.hierarchical_radius is not None and self.hierarchical_radius > \
+            self.direct_radius
+
+
+def _example41_row(eps: Fraction, gain: Fraction, direct: Fraction) -> EpsilonSweepRow:
+    u_bar, w_bar, a = Fraction(U_BAR), Fraction(W_BAR), Fraction(GAIN)
+    rate = abs(a - gain)
+    gamma = 1 - rate
+    v_bar = u_bar - gain * eps
+    relation = rate * eps + w_bar <= eps and v_bar >= 0
+    theorem = w_bar < eps and 1 - (eps - w_bar) / eps <= gamma <= 1 and v_bar >= 0
+    abstract = hierarchical = None
+    if relation and Fraction(RADIUS) - eps >= 0:
+        tube = always_ball_tube(Fraction(RADIUS) - eps, (5, 10), GAIN, v_bar, 0)
+        abstract = tube.satisfiable_radius
+        hierarchical = abstract + eps
+    return EpsilonSweepRow(eps, gain, v_bar, relation, theorem, abstract, hierarchical, direct)
+
+
+def example41_epsilon_sweep(
+    eps_values, gain: Number | None = Fraction(5, 2)
+) -> tuple[EpsilonSweepRow, ...]:
+    """Sweep the precision ε of Example 4.1 (exact closed forms, rational arithmetic).
+
+    Parameters
+    ----------
+    eps_values
+        Precisions ε > 0 (converted to exact fractions from their decimal text).
+    gain
+        The scalar gain K of ``u = v − K(x − z)``; the paper's is 5/2. ``None`` picks, for each ε,
+        the gain that admits the largest ``U′`` while keeping the relation:
+        ``K = 2 + w̄/ε`` (smallest K with ``|3 − K|ε + w̄ ≤ ε``), so ``ū′ = 5 − 2ε``.
+
+    Returns
+    -------
+    tuple of EpsilonSweepRow
+        One row per ε; ``abstract_radius``/``hierarchical_radius`` are ``None`` where the
+        relation fails (the hierarchy then gives no guarantee).
+    """
+    direct = example41_exact().direct_radius
+    rows = []
+    for value in eps_values:
+        eps = Fraction(str(value)) if isinstance(value, float) else Fraction(value)
+        if eps <= 0:
+            raise ValueError(f"eps_values: every ε must be > 0, got {value!r}")
+        if gain is None:
+            if eps <= Fraction(W_BAR):
+                raise ValueError(f"eps_values: no gain keeps the relation for ε = {value!r} ≤ w̄")
+            k = 2 + Fraction(W_BAR) / eps
+        else:
+            k = Fraction(str(gain)) if isinstance(gain, float) else Fraction(gain)
+        rows.append(_example41_row(eps, k, direct))
+    return tuple(rows)
