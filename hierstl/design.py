@@ -46,8 +46,8 @@ from hierstl.relation import (
     _check_eps,
     _check_triple,
     _disturbance_set,
-    _EuclideanBall,
     _Term,
+    _unit_facets,
     _w_bar,
     check_relation,
     check_simulation_function,
@@ -58,10 +58,12 @@ from hierstl.relation import (
     max_norm,
     section5_systems,
 )
+from hierstl.sets import Ball, Polytope
 from hierstl.systems import (
     AbstractSystem,
     ConcreteSystem,
     _matrix,
+    _vector,
     is_polytope,
     sample_set,
 )
@@ -171,11 +173,14 @@ def _unit_support(R: np.ndarray, a: np.ndarray, kind: str) -> float:
 
 
 def _input_set(center: np.ndarray, s: float, kind: str) -> Any:
-    from hierstl.sets import Ball, Polytope
-
     if kind == "ball":
         return Ball(center, s)
     return Polytope.box(center - s, center + s)
+
+
+def _center(center: Any, n_v: int) -> np.ndarray:
+    """The centre ``c_v`` of ``U′`` (default 0), validated: finite, shape ``(n_v,)``."""
+    return np.zeros(n_v) if center is None else _vector("center", center, n_v)
 
 
 def _check_kind(kind: str) -> str:
@@ -265,10 +270,7 @@ class DesignProblem:
         self.concrete, self.abstract = concrete, abstract
         m = _error_model(concrete, abstract, R, P, disturbance, w_bar)
         self.model = m
-        n_v = abstract.n_v
-        self.center = np.zeros(n_v) if center is None else np.asarray(center, dtype=float)
-        if self.center.shape != (n_v,):
-            raise ValueError(f"argument center: expected shape ({n_v},), got {self.center.shape}")
+        self.center = _center(center, abstract.n_v)
         n_u, n_x = m.B.shape[1], m.A.shape[0]
         self.K = cp.Variable((n_u, n_x), name="K")
         self.s = cp.Variable(name="s")
@@ -281,13 +283,9 @@ class DesignProblem:
         U = concrete.U
         Rc = m.R @ self.center
         if is_polytope(U):
-            A = np.asarray(U.A, dtype=float)
-            b = np.asarray(U.b, dtype=float)
-            nrm = np.linalg.norm(A, axis=1)
-            for a_raw, b_raw, n_ in zip(A, b, nrm, strict=True):
-                a = a_raw / n_
+            for a, b in zip(*_unit_facets(U), strict=True):
                 cons.append(a @ Rc + self.s * _unit_support(m.R, a, self.kind)
-                            + self.eps * cp.norm((self.K @ Cp).T @ a) <= b_raw / n_)
+                            + self.eps * cp.norm((self.K @ Cp).T @ a) <= b)
         else:
             cU = np.asarray(U.center, dtype=float)
             cons.append(float(np.linalg.norm(Rc - cU)) + self.s * _unit_shape_norm(m.R, self.kind)
@@ -350,8 +348,7 @@ def design_min_epsilon(
     (size 0); call :func:`design_interface` at a larger ε for room in ``U′``."""
     _check_kind(kind)
     m = _error_model(concrete, abstract, R, P, disturbance, w_bar)
-    n_v = abstract.n_v
-    c = np.zeros(n_v) if center is None else np.asarray(center, dtype=float)
+    c = _center(center, abstract.n_v)
     n_u, n_x = m.B.shape[1], m.A.shape[0]
     Kt = cp.Variable((n_u, n_x))
     eps = cp.Variable()
@@ -362,12 +359,8 @@ def design_min_epsilon(
     U = concrete.U
     Rc = m.R @ c
     if is_polytope(U):
-        A = np.asarray(U.A, dtype=float)
-        b = np.asarray(U.b, dtype=float)
-        nrm = np.linalg.norm(A, axis=1)
-        for a_raw, b_raw, n_ in zip(A, b, nrm, strict=True):
-            a = a_raw / n_
-            cons.append(a @ Rc + cp.norm((Kt @ Cp).T @ a) <= b_raw / n_)
+        for a, b in zip(*_unit_facets(U), strict=True):
+            cons.append(a @ Rc + cp.norm((Kt @ Cp).T @ a) <= b)
     else:
         cons.append(float(np.linalg.norm(Rc - np.asarray(U.center, dtype=float)))
                     + cp.sigma_max(Kt @ Cp) <= float(U.radius))
@@ -418,19 +411,15 @@ def max_input_set(
     R, L = interface.stacked()
     O = np.hstack([concrete.affine.C, -abstract.affine.C])
     n_v = abstract.n_v
-    c = np.zeros(n_v) if center is None else np.asarray(center, dtype=float)
+    c = _center(center, n_v)
     cyl = _Term("xi", L, "cyl", M=O, eps=eps)
     U = concrete.U
     if is_polytope(U):
-        A = np.asarray(U.A, dtype=float)
-        b = np.asarray(U.b, dtype=float)
         best = math.inf
-        for a_raw, b_raw in zip(A, b, strict=True):
-            n_ = float(np.linalg.norm(a_raw))
-            a = a_raw / n_
+        for a, b in zip(*_unit_facets(U), strict=True):
             sup_xi, _ = max_linear([cyl], a)
             hu = _unit_support(R, a, kind)
-            room = b_raw / n_ - a @ R @ c - sup_xi
+            room = b - a @ R @ c - sup_xi
             if hu > 0:
                 best = min(best, room / hu)
             elif room < 0:
@@ -439,7 +428,7 @@ def max_input_set(
                                    "(b_i − a_i·R c_v − sup_ε-set a_i·u)/h_unit(Rᵀa_i)")
     cU = np.asarray(U.center, dtype=float)
     r = float(U.radius)
-    unit = _EuclideanBall(np.zeros(n_v), 1.0) if kind == "ball" else _unit_box(n_v)
+    unit = Ball(np.zeros(n_v), 1.0) if kind == "ball" else _unit_box(n_v)
 
     def sup_at(s: float) -> float:
         terms = [cyl, _Term("v", R * s, "set", S=unit), _Term("c", np.eye(R.shape[0]), "point",
@@ -461,8 +450,6 @@ def max_input_set(
 
 
 def _unit_box(n: int) -> Any:
-    from hierstl.sets import Polytope
-
     return Polytope.box(-np.ones(n), np.ones(n))
 
 

@@ -24,6 +24,8 @@ from hierstl.systems import (
     ConcreteSystem,
     Trajectory,
     _batch,
+    _broadcast,
+    _call_map,
     _initial_batch,
     _matrix,
     _positive_int,
@@ -45,14 +47,7 @@ def _check_args(n_v: int, n_x: int, n_z: int, v: Any, x: Any, z: Any) -> tuple[n
     v = _batch("v", v, n_v)
     x = _batch("x", x, n_x)
     z = _batch("z", z, n_z)
-    try:
-        shape = np.broadcast_shapes(v.shape[:-1], x.shape[:-1], z.shape[:-1])
-    except ValueError as exc:
-        raise ValueError(
-            f"arguments v, x, z: batch shapes {v.shape[:-1]}, {x.shape[:-1]}, {z.shape[:-1]} do "
-            "not broadcast"
-        ) from exc
-    return v, x, z, shape
+    return v, x, z, _broadcast("v, x, z", v, x, z)
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,7 +78,13 @@ class ControlInterface:
 
     def __call__(self, v: Any, x: Any, z: Any) -> np.ndarray:
         v, x, z, shape = _check_args(self.n_v, self.n_x, self.n_z, v, x, z)
-        out = np.asarray(self.fn(v, x, z), dtype=float)
+        raw = _call_map(f"interface {self.name}", self.fn, v, x, z)
+        try:
+            out = np.asarray(raw, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(
+                f"interface {self.name} returned {type(raw).__name__}, not a numeric array"
+            ) from exc
         if out.shape != (*shape, self.n_u):
             raise ValueError(
                 f"interface {self.name} returned shape {out.shape}, expected {(*shape, self.n_u)} "
@@ -239,15 +240,18 @@ def simulate_closed_loop(
     ``on_input_violation="record"``.
     """
     check_interface_dims(interface, concrete, abstract)
-    v_arr = np.asarray(v, dtype=float) if not callable(v) else None
-    if v_arr is not None:
-        n_steps = v_arr.shape[-2] if v_arr.ndim >= 2 else 0
-    else:
+    if callable(v):
         raise TypeError(
             "argument v: give the abstract inputs as an array; for feedback laws on z run "
             "AbstractSystem.simulate first and pass its v"
         )
-    n_steps = _positive_int("number of abstract input steps", n_steps)
+    v_arr = _batch("v", v, abstract.n_v)
+    if v_arr.ndim not in (2, 3) or v_arr.shape[-2] == 0:
+        raise ValueError(
+            f"argument v: expected shape (T, {abstract.n_v}) or (runs, T, {abstract.n_v}) with "
+            f"T >= 1 steps, got {v_arr.shape}"
+        )
+    n_steps = v_arr.shape[-2]
     runs = n_runs
     if runs is None:
         for a, nd in ((x0, 2), (z0, 2), (v_arr, 3)):

@@ -59,6 +59,7 @@ from hierstl.interface import (
     check_interface_dims,
     paper_interface,
 )
+from hierstl.sets import Ball, Polytope
 from hierstl.systems import (
     AbstractSystem,
     AffineDynamics,
@@ -288,7 +289,7 @@ class LinearK:
     slope: float
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.slope) and self.slope > 0):
+        if not (math.isfinite(_real("slope", self.slope)) and self.slope > 0):
             raise ValueError(f"LinearK: slope must be finite and > 0, got {self.slope!r}")
 
     def __call__(self, s: Any) -> Any:
@@ -386,14 +387,6 @@ class NormSimulationFunction:
 # ----------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class _EuclideanBall:
-    """Internal ball {‖s − center‖ ≤ radius} (duck-types hierstl.sets.Ball)."""
-
-    center: np.ndarray
-    radius: float
-
-
 @dataclass(frozen=True, eq=False)
 class _Term:
     """``G · S`` for a set ``S`` living in the coordinates of ``slot``.
@@ -410,13 +403,6 @@ class _Term:
     eps: float = 0.0
     c: np.ndarray | None = None
     _cache: dict = field(default_factory=dict)
-
-    def _verts(self) -> np.ndarray | None:
-        if self.kind == "set" and is_polytope(self.S):
-            if "V" not in self._cache:
-                self._cache["V"] = set_extreme_points(self.S)
-            return self._cache["V"]
-        return None
 
     def _cyl(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if "Mp" not in self._cache:
@@ -446,7 +432,7 @@ class _Term:
         if self.kind == "point":
             return Dt @ self.c
         if self.kind == "set":
-            return set_support(self.S, Dt, self._verts())
+            return set_support(self.S, Dt)
         Mp, _, _ = self._cyl()
         return self.eps * np.linalg.norm(Dt @ Mp, axis=1)
 
@@ -455,7 +441,7 @@ class _Term:
         if self.kind == "point":
             return np.broadcast_to(self.c, (D.shape[0], self.c.shape[0])).copy()
         if self.kind == "set":
-            return set_support_points(self.S, Dt, self._verts())
+            return set_support_points(self.S, Dt)
         Mp, _, _ = self._cyl()
         lam = Dt @ Mp  # λ with c = Mᵀλ, λ ∈ range(M)
         nrm = np.linalg.norm(lam, axis=1, keepdims=True)
@@ -469,8 +455,8 @@ class _Term:
         if self.kind == "cyl":
             Mp, _, _ = self._cyl()
             return self.eps * float(np.linalg.norm(self.G @ Mp, 2))
-        V = self._verts()
-        if V is not None:
+        if is_polytope(self.S):
+            V = set_extreme_points(self.S)
             return float(np.max(np.linalg.norm(V @ self.G.T, axis=1)))
         c = np.asarray(self.S.center, dtype=float)
         return float(np.linalg.norm(self.G @ c) + float(self.S.radius) * np.linalg.norm(self.G, 2))
@@ -664,11 +650,18 @@ def _unconstrained_note(pair: _AffinePair) -> str | None:
 # ----------------------------------------------------------------------------------------------
 
 
-def _check_eps(epsilon: Any) -> float:
+def _real(name: str, value: Any) -> float:
+    """``float(value)`` with an error naming the argument (booleans are refused)."""
+    if isinstance(value, bool):
+        raise TypeError(f"argument {name}: expected a number, got {value!r}")
     try:
-        e = float(epsilon)
+        return float(value)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"argument epsilon: expected a number, got {epsilon!r}") from exc
+        raise TypeError(f"argument {name}: expected a number, got {value!r}") from exc
+
+
+def _check_eps(epsilon: Any) -> float:
+    e = _real("epsilon", epsilon)
     if not (math.isfinite(e) and e > 0):
         raise ValueError(f"argument epsilon: the precision must be finite and > 0, got {epsilon!r}")
     return e
@@ -686,7 +679,7 @@ def _w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
     exact = concrete.w_bar
     if w_bar is None:
         return exact
-    wb = float(w_bar)
+    wb = _real("w_bar", w_bar)
     if not (math.isfinite(wb) and wb > 0):
         raise ValueError(f"argument w_bar: must be finite and > 0, got {w_bar!r}")
     if wb < exact - _tol(exact):
@@ -698,7 +691,7 @@ def _w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
 
 def _disturbance_set(concrete: ConcreteSystem, disturbance: str, wb: float) -> Any:
     if disturbance == "ball":
-        return _EuclideanBall(np.zeros(concrete.n_w), wb)
+        return Ball(np.zeros(concrete.n_w), wb)
     if disturbance == "W":
         return concrete.W
     raise ValueError(f"argument disturbance: expected 'ball' or 'W', got {disturbance!r}")
@@ -731,15 +724,23 @@ class _Layout:
         return th[..., :a], th[..., a:b], th[..., b:c], th[..., c:]
 
 
+def _unit_facets(U: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, b)`` of a polytope with unit-norm rows, so that ``b_i − a_i·u`` is the Euclidean
+    distance of ``u`` to facet ``i`` (the set layer stores rows normalized; duck-typed
+    ``A, b`` objects are normalized here)."""
+    A = np.asarray(U.A, dtype=float)
+    b = np.asarray(U.b, dtype=float).reshape(-1)
+    nrm = np.linalg.norm(A, axis=1)
+    return A / nrm[:, None], b / nrm
+
+
 def _set_constraint(S: Any, pts: np.ndarray) -> np.ndarray:
     """Constraint values ``≥ 0`` iff inside (batched over leading axis)."""
     if is_ball(S):
         c = np.asarray(S.center, dtype=float)
         return (float(S.radius) ** 2 - np.sum((pts - c) ** 2, axis=-1))[..., None]
-    A = np.asarray(S.A, dtype=float)
-    b = np.asarray(S.b, dtype=float)
-    nrm = np.linalg.norm(A, axis=1)
-    return (b - pts @ A.T) / nrm
+    A, b = _unit_facets(S)
+    return b - pts @ A.T
 
 
 def _search(
@@ -893,16 +894,13 @@ def check_admissibility(
         sup_i = max(max_linear(terms, e_i)[0], max_linear(terms, -e_i)[0])
         details.append((f"worst-case |u_{i + 1}|", sup_i))
     if is_polytope(U):
-        A = np.asarray(U.A, dtype=float)
-        b = np.asarray(U.b, dtype=float)
-        nrm = np.linalg.norm(A, axis=1)
+        A, b = _unit_facets(U)
         worst, worst_pts, worst_i = -math.inf, None, 0
-        for i in range(A.shape[0]):
-            a = A[i] / nrm[i]
+        for i, (a, b_i) in enumerate(zip(A, b, strict=True)):
             val, pts = max_linear(terms, a)
-            details.append((f"sup a_{i}·u (a_{i} = {_fmt(a)}, b = {b[i] / nrm[i]:.6g})", val))
-            if val - b[i] / nrm[i] > worst:
-                worst, worst_pts, worst_i = val - b[i] / nrm[i], pts, i
+            details.append((f"sup a_{i}·u (a_{i} = {_fmt(a)}, b = {b_i:.6g})", val))
+            if val - b_i > worst:
+                worst, worst_pts, worst_i = val - b_i, pts, i
         ns = max_norm(terms)
         if math.isfinite(ns.upper):
             details.append(("worst-case ‖u‖ (attained)", ns.lower))
@@ -911,7 +909,7 @@ def check_admissibility(
                                             name, notes, viol)
         thr = 0.0
         val = worst
-        if val <= thr + _tol(float(np.max(np.abs(b / nrm)))):
+        if val <= thr + _tol(float(np.max(np.abs(b)))):
             return CheckReport(
                 name, Verdict.CERTIFIED, val, thr, thr - val, "exact",
                 "max over facets of (sup a_i·u − b_i) by support functions of the ε-set and U′",
@@ -1218,7 +1216,7 @@ def check_simulation_function(
     _check_triple(concrete, abstract, interface)
     al, au, sg = (as_kinf(alpha_lower, "alpha_lower"), as_kinf(alpha_upper, "alpha_upper"),
                   as_kinf(sigma, "sigma"))
-    g = float(gamma)
+    g = _real("gamma", gamma)
     if not (math.isfinite(g) and g > 0):
         raise ValueError(f"argument gamma: Def. 3.2 needs a constant γ > 0, got {gamma!r}")
     if reading not in ("as_written", "lumped"):
@@ -1567,8 +1565,6 @@ def example41_systems(
 ) -> tuple[ConcreteSystem, AbstractSystem, AffineInterface]:
     """Example 4.1: ``x⁺ = 3x + u + w`` in ``R²``, ``U = {‖u‖ ≤ 5.2}``, ``W = {‖w‖ ≤ 0.2}``,
     ``Σ′: z⁺ = 3z + v``, ``U′ = {‖v‖ ≤ 3.95}``, ``u = v − 2.5(x − z)``, ``τ_k = k``."""
-    from hierstl.sets import Ball
-
     I2 = np.eye(2)
     con = ConcreteSystem.from_affine(AffineDynamics(A=3 * I2, B=I2), Ball(np.zeros(2), 5.2),
                                      Ball(np.zeros(2), 0.2), 1.0)
@@ -1592,8 +1588,6 @@ def section5_systems(
     """Section V: ``x⁺ = [[1, .01], [0, 1]] x + 0.5 u + 0.1 sin(x) + w``, ``U = [−3.5, 3.5]²``,
     ``W = [−0.2, 0.2]²``, ``τ = 0.5 s``; ``Σ′₁: z⁺ = A z + 0.5 v``, ``U′ = [−2.2, 2.2]²``,
     ``u = v − [[2, .01], [.01, 2]](x − z)``."""
-    from hierstl.sets import Polytope
-
     B = 0.5 * np.eye(2)
     dyn = AffineDynamics(A=SECTION5_A, B=B, nonlinearity=_section5_p,
                          nonlinearity_bound=Polytope.box([-0.1, -0.1], [0.1, 0.1]))

@@ -14,9 +14,11 @@ whose leading axes are arbitrary. Simulation is vectorized over runs (many distu
 realizations at once) and loops over time only.
 
 The module also hosts small helpers on the set types of :mod:`hierstl.sets` (``Polytope``,
-``Ball``) used by this layer: they rely only on ``A``, ``b``, ``vertices()``, ``contains()`` of a
-polytope and ``center``, ``radius`` of a ball, and are exact (support functions and extreme points
-of compact convex sets).
+``Ball``, ``PolytopeUnion``) used by this layer and the ones above it (support functions,
+support points, vertices, membership, sampling). They call the set layer's public API
+(``support``, ``contains``, ``vertices``, ``bounds``, ``is_empty``, ``is_bounded``,
+``Ball.sample``); objects that merely carry ``A, b`` or ``center, radius`` are converted by
+:func:`as_set`.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linprog
+
+from hierstl.sets import Ball, Polytope, PolytopeUnion
 
 __all__ = [
     "AbstractSystem",
@@ -35,6 +38,7 @@ __all__ = [
     "ConcreteSystem",
     "DISTURBANCE_KINDS",
     "Trajectory",
+    "as_set",
     "check_compact_set",
     "is_ball",
     "is_polytope",
@@ -49,13 +53,10 @@ __all__ = [
     "validate_disturbances",
 ]
 
-#: Absolute tolerance of membership tests of this layer (inputs in U, disturbances in W).
-MEMBERSHIP_TOL = 1e-9
-
 #: Disturbance models understood by :func:`sample_disturbances`.
 DISTURBANCE_KINDS = ("uniform", "extreme", "zero")
 
-SetLike = Any  # a hierstl.sets.Polytope or hierstl.sets.Ball (duck-typed, see module docstring)
+SetLike = Any  # a hierstl.sets.Polytope or Ball (or an object with A, b / center, radius)
 BatchMap = Callable[..., np.ndarray]
 
 
@@ -128,175 +129,204 @@ def _batch(name: str, value: Any, dim: int) -> np.ndarray:
     return a
 
 
-def _check_map_output(name: str, out: Any, shape: tuple[int, ...]) -> np.ndarray:
-    out = np.asarray(out, dtype=float)
+def _check_map_output(
+    name: str, out: Any, shape: tuple[int, ...], finite: bool = True
+) -> np.ndarray:
+    try:
+        out = np.asarray(out, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} returned {type(out).__name__}, not a numeric array") from exc
     if out.shape != shape:
         raise ValueError(f"{name} returned an array of shape {out.shape}, expected {shape}")
+    if finite and not np.all(np.isfinite(out)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(out))[0])
+        raise ValueError(f"{name} returned a non-finite value at index {bad}")
     return out
 
 
+def _broadcast(names: str, *arrays: np.ndarray) -> tuple[int, ...]:
+    """Common batch shape of ``arrays`` (last axis excluded); error naming the arguments."""
+    try:
+        return np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
+    except ValueError:
+        shapes = ", ".join(str(a.shape[:-1]) for a in arrays)
+        raise ValueError(f"arguments {names}: batch shapes {shapes} do not broadcast") from None
+
+
+def _rng(seed: Any) -> np.random.Generator:
+    """``numpy.random.default_rng(seed)`` with an error naming the argument."""
+    try:
+        return np.random.default_rng(seed)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"argument seed: expected None, a non-negative integer or a numpy Generator, got "
+            f"{seed!r} ({exc})"
+        ) from exc
+
+
 # ----------------------------------------------------------------------------------------------
-# helpers on set-like objects (Polytope / Ball of hierstl.sets)
+# helpers on the set types of hierstl.sets (Polytope / Ball / PolytopeUnion)
 # ----------------------------------------------------------------------------------------------
 
 
 def is_ball(S: SetLike) -> bool:
-    """Whether ``S`` is a Euclidean ball (has ``center`` and ``radius``)."""
-    return hasattr(S, "center") and hasattr(S, "radius")
+    """Whether ``S`` is a Euclidean ball (a :class:`~hierstl.sets.Ball`, or any object with
+    ``center`` and ``radius``)."""
+    return isinstance(S, Ball) or (hasattr(S, "center") and hasattr(S, "radius"))
 
 
 def is_polytope(S: SetLike) -> bool:
-    """Whether ``S`` is an H-polytope (has ``A`` and ``b``)."""
-    return hasattr(S, "A") and hasattr(S, "b") and not is_ball(S)
+    """Whether ``S`` is an H-polytope (a :class:`~hierstl.sets.Polytope`, or any object with
+    ``A`` and ``b``)."""
+    return isinstance(S, Polytope) or (hasattr(S, "A") and hasattr(S, "b") and not is_ball(S))
+
+
+def as_set(S: SetLike, name: str = "set", unions: bool = False) -> Polytope | Ball | PolytopeUnion:
+    """``S`` as a set of :mod:`hierstl.sets` (duck-typed ``A, b`` / ``center, radius`` objects
+    are converted); a clear error naming ``name`` for anything else.
+
+    Parameters
+    ----------
+    S
+        A Polytope or Ball (or, with ``unions=True``, a PolytopeUnion).
+    name
+        The argument name used in error messages.
+    unions
+        Whether a :class:`~hierstl.sets.PolytopeUnion` is acceptable.
+    """
+    if isinstance(S, Polytope | Ball) or (unions and isinstance(S, PolytopeUnion)):
+        return S
+    try:
+        if is_ball(S):
+            return Ball(S.center, S.radius)
+        if is_polytope(S):
+            return Polytope(S.A, S.b)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"argument {name}: {exc}") from exc
+    kinds = "Polytope, Ball or PolytopeUnion" if unions else "Polytope or Ball"
+    raise TypeError(f"argument {name}: expected a hierstl.sets {kinds}, got {type(S).__name__}")
 
 
 def set_dimension(S: SetLike, name: str = "set") -> int:
     """Ambient dimension of a Polytope or Ball; clear error for anything else."""
-    if is_ball(S):
-        return int(np.asarray(S.center, dtype=float).reshape(-1).shape[0])
-    if is_polytope(S):
-        return int(np.asarray(S.A).shape[1])
-    raise TypeError(
-        f"argument {name}: expected a hierstl.sets Polytope or Ball, got {type(S).__name__}"
-    )
+    return as_set(S, name).dim
 
 
 def check_compact_set(S: SetLike, name: str, dim: int | None = None) -> None:
     """Raise a clear error unless ``S`` is a non-empty compact Polytope/Ball of dimension ``dim``.
 
-    For a polytope, boundedness and non-emptiness are decided by linear programs (HiGHS): an
-    unbounded direction ``±e_i`` is named in the error.
+    Emptiness and boundedness are decided by the set layer (``is_empty``, ``is_bounded``); an
+    unbounded coordinate direction ``±e_i`` is named in the error.
     """
-    n = set_dimension(S, name)
-    if dim is not None and n != dim:
-        raise ValueError(f"argument {name}: set has dimension {n}, expected {dim}")
-    if is_ball(S):
-        r = float(S.radius)
-        c = np.asarray(S.center, dtype=float)
-        if not np.isfinite(r) or r < 0 or not np.all(np.isfinite(c)):
-            raise ValueError(f"argument {name}: ball must have finite centre and radius >= 0")
+    S = as_set(S, name)
+    if dim is not None and S.dim != dim:
+        raise ValueError(f"argument {name}: set has dimension {S.dim}, expected {dim}")
+    if isinstance(S, Ball):  # the Ball constructor guarantees a finite centre and radius >= 0
         return
-    A = np.asarray(S.A, dtype=float)
-    b = np.asarray(S.b, dtype=float).reshape(-1)
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
-        raise ValueError(f"argument {name}: polytope has non-finite A or b")
-    for i in range(n):
-        for sign in (1.0, -1.0):
-            c = np.zeros(n)
-            c[i] = -sign
-            res = linprog(c, A_ub=A, b_ub=b, bounds=[(None, None)] * n, method="highs")
-            if res.status == 2:
-                raise ValueError(f"argument {name}: polytope is empty (not compact non-empty)")
-            if res.status == 3:
-                d = "+" if sign > 0 else "-"
-                raise ValueError(
-                    f"argument {name}: polytope is unbounded in direction {d}e_{i} "
-                    "(U and W must be compact, Eq. (1))"
-                )
-            if res.status != 0:
-                raise RuntimeError(f"argument {name}: LP failed ({res.message})")
+    if S.is_empty():
+        raise ValueError(f"argument {name}: polytope is empty (not compact non-empty)")
+    if not S.is_bounded():
+        lo, hi = S.bounds()
+        where = [f"+e_{i}" for i in np.flatnonzero(~np.isfinite(hi))]
+        where += [f"-e_{i}" for i in np.flatnonzero(~np.isfinite(lo))]
+        direction = f" in direction {where[0]}" if where else ""
+        raise ValueError(
+            f"argument {name}: polytope is unbounded{direction} (U and W must be compact, Eq. (1))"
+        )
 
 
 def set_extreme_points(S: SetLike) -> np.ndarray:
     """Vertices of a polytope (exact). For a ball there are infinitely many: raises TypeError."""
-    if is_polytope(S):
+    S = as_set(S)
+    if isinstance(S, Polytope):
         return np.asarray(S.vertices(), dtype=float)
     raise TypeError("a ball has no finite set of extreme points; use set_support_points")
 
 
-def set_support(S: SetLike, dirs: np.ndarray, _vertices: np.ndarray | None = None) -> np.ndarray:
-    """Exact support function ``h_S(d) = max_{s∈S} d·s`` for a batch of directions ``(k, n)``."""
+def _directions(S: Polytope | Ball, dirs: Any) -> np.ndarray:
     D = np.atleast_2d(np.asarray(dirs, dtype=float))
-    if is_ball(S):
-        c = np.asarray(S.center, dtype=float).reshape(-1)
-        return D @ c + float(S.radius) * np.linalg.norm(D, axis=1)
-    V = set_extreme_points(S) if _vertices is None else _vertices
-    return np.max(D @ V.T, axis=1)
+    if D.ndim != 2 or D.shape[1] != S.dim:
+        raise ValueError(
+            f"argument dirs: expected directions of shape (k, {S.dim}), got {np.shape(dirs)}"
+        )
+    return D
 
 
-def set_support_points(
-    S: SetLike, dirs: np.ndarray, _vertices: np.ndarray | None = None
-) -> np.ndarray:
-    """A maximizer ``s ∈ S`` of ``d·s`` for each direction (``(k, n)`` → ``(k, n)``)."""
-    D = np.atleast_2d(np.asarray(dirs, dtype=float))
-    if is_ball(S):
-        c = np.asarray(S.center, dtype=float).reshape(-1)
+def set_support(S: SetLike, dirs: Any) -> np.ndarray:
+    """Exact support function ``h_S(d) = max_{s∈S} d·s`` for a batch of directions ``(k, n)``
+    (the set layer's ``support``)."""
+    S = as_set(S)
+    return np.asarray(S.support(_directions(S, dirs)), dtype=float)
+
+
+def set_support_points(S: SetLike, dirs: Any) -> np.ndarray:
+    """A maximizer ``s ∈ S`` of ``d·s`` for each direction (``(k, n)`` → ``(k, n)``): a vertex of
+    a polytope, ``c + r d/‖d‖`` for a ball (``c`` for ``d = 0``)."""
+    S = as_set(S)
+    D = _directions(S, dirs)
+    if isinstance(S, Ball):
         nrm = np.linalg.norm(D, axis=1, keepdims=True)
         unit = np.divide(D, nrm, out=np.zeros_like(D), where=nrm > 0)
-        return c + float(S.radius) * unit
-    V = set_extreme_points(S) if _vertices is None else _vertices
+        return S.center + S.radius * unit
+    V = S.vertices()
     return V[np.argmax(D @ V.T, axis=1)]
 
 
 def set_max_norm(S: SetLike) -> float:
     """Exact ``max_{s∈S} ‖s‖`` (Euclidean): ``‖c‖ + r`` for a ball, max over vertices otherwise."""
-    if is_ball(S):
-        return float(np.linalg.norm(np.asarray(S.center, dtype=float)) + float(S.radius))
-    return float(np.max(np.linalg.norm(set_extreme_points(S), axis=1)))
+    S = as_set(S)
+    if isinstance(S, Ball):
+        return float(np.linalg.norm(S.center) + S.radius)
+    return float(np.max(np.linalg.norm(S.vertices(), axis=1)))
 
 
-def set_contains(S: SetLike, points: np.ndarray, tol: float = MEMBERSHIP_TOL) -> np.ndarray:
-    """Batched membership ``(…, n)`` → ``(…)`` with absolute tolerance ``tol``."""
+def set_contains(S: SetLike, points: Any, tol: float | None = None) -> np.ndarray:
+    """Batched membership ``(…, n)`` → ``(…)`` in a Polytope, Ball or PolytopeUnion.
+
+    ``tol=None`` (default): the set layer's ``contains`` with its single tolerance policy
+    (:mod:`hierstl.sets.tolerance`). A number ``tol`` instead allows an absolute violation ``tol``
+    of the Euclidean distance to each facet (rows of a polytope are unit-norm) or to the sphere.
+    """
+    S = as_set(S, "S", unions=True)
     P = np.asarray(points, dtype=float)
-    if is_ball(S):
-        c = np.asarray(S.center, dtype=float).reshape(-1)
-        return np.linalg.norm(P - c, axis=-1) <= float(S.radius) + tol
-    A = np.asarray(S.A, dtype=float)
-    b = np.asarray(S.b, dtype=float).reshape(-1)
-    return np.all(P @ A.T <= b + tol, axis=-1)
-
-
-def _box_bounds(S: SetLike) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(lo, hi)`` if the polytope is an axis-aligned box (every facet normal is ±e_i)."""
-    A = np.asarray(S.A, dtype=float)
-    b = np.asarray(S.b, dtype=float).reshape(-1)
-    n = A.shape[1]
-    nrm = np.linalg.norm(A, axis=1)
-    An = A / nrm[:, None]
-    bn = b / nrm
-    lo = np.full(n, -np.inf)
-    hi = np.full(n, np.inf)
-    for row, bi in zip(An, bn, strict=True):
-        j = int(np.argmax(np.abs(row)))
-        if not np.isclose(abs(row[j]), 1.0, atol=1e-12):
-            return None
-        if row[j] > 0:
-            hi[j] = min(hi[j], bi)
-        else:
-            lo[j] = max(lo[j], -bi)
-    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-        return None
-    return lo, hi
+    if P.ndim == 0 or P.shape[-1] != S.dim:
+        raise ValueError(f"argument points: expected shape (..., {S.dim}), got {P.shape}")
+    if tol is None:
+        return np.asarray(S.contains(P))
+    pieces = S.pieces if isinstance(S, PolytopeUnion) else (S,)
+    inside = np.zeros(P.shape[:-1], dtype=bool)
+    for piece in pieces:
+        if isinstance(piece, Ball):
+            inside |= np.linalg.norm(P - piece.center, axis=-1) <= piece.radius + tol
+        elif not piece.is_empty():
+            inside |= np.all(P @ piece.A.T <= piece.b + tol, axis=-1)
+    return inside
 
 
 def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "uniform") -> np.ndarray:
     """``n`` points of ``S`` (``(n, dim)``): uniform in ``S`` or at random extreme points.
 
-    ``kind="uniform"``: exact uniform sampling for boxes and balls, rejection sampling in the
-    bounding box for other polytopes. ``kind="extreme"``: a uniformly chosen vertex of a polytope,
-    a uniform point on the sphere of a ball.
+    ``kind="uniform"``: exact uniform sampling for boxes (uniform in the bounds) and balls
+    (``Ball.sample``), rejection sampling in the bounding box for other polytopes.
+    ``kind="extreme"``: a uniformly chosen vertex of a polytope, a uniform point on the sphere of
+    a ball.
     """
-    dim = set_dimension(S)
+    S = as_set(S)
+    dim = S.dim
     if kind == "extreme":
-        if is_ball(S):
+        if isinstance(S, Ball):
             g = rng.standard_normal((n, dim))
             g /= np.linalg.norm(g, axis=1, keepdims=True)
-            return np.asarray(S.center, dtype=float) + float(S.radius) * g
-        V = set_extreme_points(S)
+            return S.center + S.radius * g
+        V = S.vertices()
         return V[rng.integers(0, V.shape[0], size=n)]
     if kind != "uniform":
         raise ValueError(f"argument kind: expected 'uniform' or 'extreme', got {kind!r}")
-    if is_ball(S):
-        g = rng.standard_normal((n, dim))
-        g /= np.linalg.norm(g, axis=1, keepdims=True)
-        rad = float(S.radius) * rng.random(n) ** (1.0 / dim)
-        return np.asarray(S.center, dtype=float) + rad[:, None] * g
-    box = _box_bounds(S)
-    if box is not None:
-        lo, hi = box
+    if isinstance(S, Ball):
+        return S.sample(n, rng)
+    lo, hi = S.bounds()
+    if Polytope.box(lo, hi).is_subset(S):  # S is the box [lo, hi]
         return lo + (hi - lo) * rng.random((n, dim))
-    V = set_extreme_points(S)
-    lo, hi = V.min(axis=0), V.max(axis=0)
     out = np.empty((0, dim))
     for _ in range(1000):
         cand = lo + (hi - lo) * rng.random((max(2 * n, 64), dim))
@@ -337,13 +367,12 @@ def sample_disturbances(
         return np.zeros((n_runs, n_steps, dim))
     if kind not in DISTURBANCE_KINDS:
         raise ValueError(f"argument kind: expected one of {DISTURBANCE_KINDS}, got {kind!r}")
-    rng = np.random.default_rng(seed)
-    return sample_set(W, n_runs * n_steps, rng, kind).reshape(n_runs, n_steps, dim)
+    return sample_set(W, n_runs * n_steps, _rng(seed), kind).reshape(n_runs, n_steps, dim)
 
 
 def validate_disturbances(
     W: SetLike, w: Any, n_runs: int | None = None, n_steps: int | None = None,
-    tol: float = MEMBERSHIP_TOL,
+    tol: float | None = None,
 ) -> np.ndarray:
     """Check a user disturbance sequence lies in ``W``; return it as ``(runs, steps, n_w)``.
 
@@ -461,13 +490,15 @@ class AffineDynamics:
                     "argument nonlinearity_bound: required with a nonlinearity (a compact set "
                     "containing p(x) for all x)"
                 )
-            check_compact_set(self.nonlinearity_bound, "nonlinearity_bound", n)
+            bound = as_set(self.nonlinearity_bound, "nonlinearity_bound")
+            object.__setattr__(self, "nonlinearity_bound", bound)
+            check_compact_set(bound, "nonlinearity_bound", n)
             rng = np.random.default_rng(0)
             probe = rng.standard_normal((256, n)) * np.array([1.0, 10.0, 100.0, 1000.0]).repeat(
                 64
             )[:, None]
             out = _check_map_output("nonlinearity p(x)", self.nonlinearity(probe), probe.shape)
-            inside = set_contains(self.nonlinearity_bound, out, tol=1e-9)
+            inside = set_contains(self.nonlinearity_bound, out)
             if not np.all(inside):
                 i = int(np.argmin(inside))
                 raise ValueError(
@@ -575,7 +606,13 @@ def _input_provider(
     """Turn an input array or a law ``law(k, state)`` into a per-step batched provider."""
     if callable(inputs):
         def law(k: int, s: np.ndarray) -> np.ndarray:
-            out = np.asarray(inputs(k, s), dtype=float)
+            raw = _call_map(f"input law (step {k})", lambda st: inputs(k, st), s)
+            try:
+                out = np.asarray(raw, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise TypeError(
+                    f"input law returned {type(raw).__name__} at step {k}, not a numeric array"
+                ) from exc
             if out.shape == (dim,):
                 out = np.broadcast_to(out, (n_runs, dim))
             if out.shape != (n_runs, dim):
@@ -623,12 +660,26 @@ def _handle_violation(policy: str, ok: np.ndarray, what: str, set_name: str, k: 
 # ----------------------------------------------------------------------------------------------
 
 
-def _probe_map(name: str, fn: BatchMap, args: tuple[np.ndarray, ...], out_dim: int) -> None:
+def _at_step(k: int, step: Callable[..., np.ndarray], *args: np.ndarray) -> np.ndarray:
+    """One simulation step; a map failure names the time step."""
     try:
-        out = fn(*args)
+        return step(*args)
+    except ValueError as exc:
+        raise ValueError(f"simulation step {k}: {exc}") from exc
+
+
+def _call_map(name: str, fn: BatchMap, *args: np.ndarray) -> Any:
+    """``fn(*args)``; an exception inside the user's map is re-raised naming the map."""
+    try:
+        return fn(*args)
     except Exception as exc:  # re-raised with the name of the map
-        raise ValueError(f"{name} failed on a batch of shape {args[0].shape}: {exc}") from exc
-    _check_map_output(name, out, (*args[0].shape[:-1], out_dim))
+        shapes = ", ".join(str(a.shape) for a in args)
+        raise ValueError(f"{name} failed on inputs of shape {shapes}: {exc}") from exc
+
+
+def _probe_map(name: str, fn: BatchMap, args: tuple[np.ndarray, ...], out_dim: int) -> None:
+    out = _call_map(name, fn, *args)
+    _check_map_output(name, out, (*args[0].shape[:-1], out_dim), finite=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -666,8 +717,9 @@ class ConcreteSystem:
             object.__setattr__(self, nm, _positive_int(nm, getattr(self, nm)))
         if not callable(self.f) or not callable(self.h):
             raise TypeError("arguments f and h: expected batched callables")
-        check_compact_set(self.U, "U", self.n_u)
-        check_compact_set(self.W, "W", self.n_w)
+        for nm, dim in (("U", self.n_u), ("W", self.n_w)):
+            object.__setattr__(self, nm, as_set(getattr(self, nm), nm))
+            check_compact_set(getattr(self, nm), nm, dim)
         object.__setattr__(self, "sampling_period", _check_sampling(self.sampling_period))
         if self.affine is not None:
             a = self.affine
@@ -706,13 +758,13 @@ class ConcreteSystem:
         x = _batch("x", x, self.n_x)
         u = _batch("u", u, self.n_u)
         w = _batch("w", w, self.n_w)
-        shape = np.broadcast_shapes(x.shape[:-1], u.shape[:-1], w.shape[:-1])
-        return _check_map_output("f", self.f(x, u, w), (*shape, self.n_x))
+        shape = _broadcast("x, u, w", x, u, w)
+        return _check_map_output("f", _call_map("f", self.f, x, u, w), (*shape, self.n_x))
 
     def output(self, x: Any) -> np.ndarray:
         """Batched ``h(x)``."""
         x = _batch("x", x, self.n_x)
-        return _check_map_output("h", self.h(x), (*x.shape[:-1], self.n_y))
+        return _check_map_output("h", _call_map("h", self.h, x), (*x.shape[:-1], self.n_y))
 
     def simulate(
         self,
@@ -763,7 +815,7 @@ class ConcreteSystem:
             ok[:, k] = set_contains(self.U, u)
             _handle_violation(on_input_violation, ok[:, k], "input u", "U", k, u)
             us[:, k] = u
-            xs[:, k + 1] = self.step(xs[:, k], u, w[:, k])
+            xs[:, k + 1] = _at_step(k, self.step, xs[:, k], u, w[:, k])
         return Trajectory(
             times=self.times(n_steps), x=xs, y=self.output(xs), u=us,
             w=np.array(w[:, :n_steps]), input_in_U=ok,
@@ -802,6 +854,7 @@ class AbstractSystem:
             object.__setattr__(self, nm, _positive_int(nm, getattr(self, nm)))
         if not callable(self.g) or not callable(self.kappa):
             raise TypeError("arguments g and kappa: expected batched callables")
+        object.__setattr__(self, "V", as_set(self.V, "V (the abstract input set U')"))
         check_compact_set(self.V, "V (the abstract input set U')", self.n_v)
         object.__setattr__(self, "sampling_period", _check_sampling(self.sampling_period))
         if self.affine is not None:
@@ -843,12 +896,14 @@ class AbstractSystem:
     def step(self, z: Any, v: Any) -> np.ndarray:
         z = _batch("z", z, self.n_z)
         v = _batch("v", v, self.n_v)
-        shape = np.broadcast_shapes(z.shape[:-1], v.shape[:-1])
-        return _check_map_output("g", self.g(z, v), (*shape, self.n_z))
+        shape = _broadcast("z, v", z, v)
+        return _check_map_output("g", _call_map("g", self.g, z, v), (*shape, self.n_z))
 
     def output(self, z: Any) -> np.ndarray:
         z = _batch("z", z, self.n_z)
-        return _check_map_output("kappa", self.kappa(z), (*z.shape[:-1], self.n_y))
+        return _check_map_output(
+            "kappa", _call_map("kappa", self.kappa, z), (*z.shape[:-1], self.n_y)
+        )
 
     def simulate(
         self, z0: Any, n_steps: int, inputs: Any, *, n_runs: int | None = None,
@@ -870,7 +925,7 @@ class AbstractSystem:
             ok[:, k] = set_contains(self.V, v)
             _handle_violation(on_input_violation, ok[:, k], "abstract input v", "U'", k, v)
             vs[:, k] = v
-            zs[:, k + 1] = self.step(zs[:, k], v)
+            zs[:, k + 1] = _at_step(k, self.step, zs[:, k], v)
         return AbstractTrajectory(
             times=self.times(n_steps), z=zs, q=self.output(zs), v=vs, input_in_V=ok
         )

@@ -17,7 +17,6 @@ from hierstl.relation import (
     LinearK,
     NormSimulationFunction,
     Verdict,
-    _EuclideanBall,
     _Term,
     check_admissibility,
     check_relation,
@@ -219,7 +218,7 @@ def test_search_path_never_certifies_but_finds_planted_violations():
 
 def test_max_norm_oracles():
     e2 = np.eye(2)
-    b1, b2 = _EuclideanBall(np.zeros(2), 1.0), _EuclideanBall(np.zeros(2), 0.5)
+    b1, b2 = Ball(np.zeros(2), 1.0), Ball(np.zeros(2), 0.5)
     ns = max_norm([_Term("a", e2, "set", S=b1), _Term("b", e2, "set", S=b2)])
     assert ns.exact and ns.upper == pytest.approx(1.5)
     box = Polytope.box([-1, -2], [1, 2])
