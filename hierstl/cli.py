@@ -326,6 +326,25 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from exc
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def _directory(text: str) -> str:
+    """An output directory: missing (created later) or an existing directory, never a file."""
+    path = Path(text)
+    for parent in (path, *path.parents):
+        if parent.exists() and not parent.is_dir():
+            raise argparse.ArgumentTypeError(f"{str(parent)!r} exists and is not a directory")
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m hierstl``."""
     parser = argparse.ArgumentParser(
@@ -338,13 +357,13 @@ def build_parser() -> argparse.ArgumentParser:
         "figures", help="write every figure and the rerun recording (make figures)",
         description="Recompute Section V (Figs. 1-4) and Example 4.1 and write PNG + SVG files "
                     "and logs/section5.rrd.")
-    figures.add_argument("--figures", default="figures", metavar="DIR",
+    figures.add_argument("--figures", default="figures", metavar="DIR", type=_directory,
                          help="directory for fig1-fig4 and example41 .png/.svg (default: figures)")
-    figures.add_argument("--logs", default="logs", metavar="DIR",
+    figures.add_argument("--logs", default="logs", metavar="DIR", type=_directory,
                          help="directory for section5.rrd (default: logs)")
     figures.add_argument("-n", "--realizations", type=_positive_int, default=100, metavar="N",
                          help="disturbance realizations (default: 100, as in the paper)")
-    figures.add_argument("--seed", type=int, default=0, help="disturbance seed (default: 0)")
+    figures.add_argument("--seed", type=_seed, default=0, help="disturbance seed (default: 0)")
     figures.set_defaults(handler=cmd_figures)
 
     run = sub.add_parser(
@@ -353,7 +372,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "output error and input admissibility of every realization.")
     run.add_argument("--scenario", choices=SCENARIOS, default="section5")
     run.add_argument("-n", "--realizations", type=_positive_int, default=100, metavar="N")
-    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--seed", type=_seed, default=0)
     run.add_argument("--extreme", action="store_true",
                      help="draw disturbances from the vertices of W instead of uniformly")
     run.set_defaults(handler=cmd_run)

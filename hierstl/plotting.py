@@ -73,6 +73,32 @@ def _check_finite(arr: np.ndarray, name: str) -> None:
         raise ValueError(f"{name}: non-finite value at index {index}")
 
 
+def _number(value: Any, name: str) -> float:
+    """``float(value)`` with an error naming the argument."""
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected a number, got {value!r}") from exc
+
+
+def _precision(eps: Any, name: str = "eps") -> float:
+    """A finite precision ε > 0."""
+    value = _number(eps, name)
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: expected a positive precision, got {eps!r}")
+    return value
+
+
+def _output_dir(directory: str | Path, name: str = "directory") -> Path:
+    """``directory`` as a Path, created if missing; clear error if a file stands there."""
+    out = Path(directory)
+    for parent in (out, *out.parents):
+        if parent.exists() and not parent.is_dir():
+            raise NotADirectoryError(f"{name}: {str(parent)!r} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
 def _times(times: Any) -> np.ndarray:
     t = _as_float_array(times, "times")
     if t.ndim != 1 or t.size < 2:
@@ -400,9 +426,7 @@ def fig3_error(times: Any, err: Any, eps: float, *, figsize: tuple[float, float]
     if (e < 0).any():
         index = tuple(int(i) for i in np.argwhere(e < 0)[0])
         raise ValueError(f"err: a norm cannot be negative (index {index})")
-    eps = float(eps)
-    if not np.isfinite(eps) or eps <= 0:
-        raise ValueError(f"eps: expected a positive precision, got {eps}")
+    eps = _precision(eps)
     fig = Figure(figsize=figsize, layout="constrained")
     ax = fig.add_subplot()
     _lines(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.8, label=r"$\|y_k - q_k\|$")
@@ -501,7 +525,7 @@ def fig_example41(
     radii: dict[str, dict[str, float]] = {"computed": {}, "paper": {}}
     for kind, mapping in (("computed", computed), ("paper", paper)):
         for label, r in mapping.items():
-            value = float(r)
+            value = _number(r, f"{kind}[{label!r}]")
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{kind}[{label!r}]: expected a radius >= 0, got {r!r}")
             radii[kind][str(label)] = value
@@ -553,8 +577,7 @@ def save_figure(
         raise TypeError(f"fig: expected a matplotlib Figure, got {type(fig).__name__}")
     if not stem or Path(stem).name != stem:
         raise ValueError(f"stem: expected a bare file name, got {stem!r}")
-    out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output_dir(directory)
     paths = []
     for fmt in formats:
         path = out / f"{stem}.{fmt}"

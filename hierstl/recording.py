@@ -39,7 +39,14 @@ from typing import Any
 
 import numpy as np
 
-from hierstl.plotting import region_outlines
+from hierstl.plotting import (
+    _as_float_array,
+    _check_finite,
+    _output_dir,
+    _precision,
+    _times,
+    region_outlines,
+)
 
 __all__ = ["RecordingInfo", "record_run"]
 
@@ -75,18 +82,12 @@ class RecordingInfo:
 
 def _array(value: Any, name: str, shape: tuple[int | None, ...]) -> np.ndarray:
     """``value`` as a finite float array of the given shape (``None`` = any size)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a numeric array, got {type(value).__name__}") from exc
+    arr = _as_float_array(value, name)
     expected = "(" + ", ".join("·" if s is None else str(s) for s in shape) + ")"
     if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape,
                                                                               strict=True)):
         raise ValueError(f"{name}: expected shape {expected}, got {arr.shape}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(f"{name}: non-finite value at index {index}")
+    _check_finite(arr, name)
     return arr
 
 
@@ -187,13 +188,7 @@ def record_run(
     """
     import rerun as rr
 
-    t = _array(times, "times", (None,))
-    if t.size < 2:
-        raise ValueError(f"times: need at least 2 samples, got {t.size}")
-    steps = np.diff(t)
-    if (steps <= 0).any():
-        k = int(np.argmax(steps <= 0)) + 1
-        raise ValueError(f"times: not strictly increasing at step {k}")
+    t = _times(times)
     n_steps = t.size
     y_arr = _array(y, "y", (None, n_steps, 2))
     n_real = y_arr.shape[0]
@@ -211,11 +206,13 @@ def record_run(
     region_strips = {str(name): [_closed(o) for o in region_outlines(reg, f"regions[{name!r}]")]
                      for name, reg in regions.items()}
     tube_data = _tube_strips(tubes, n_steps) if tubes is not None else None
-    if eps is not None and not (np.isfinite(eps) and eps > 0):
-        raise ValueError(f"eps: expected a positive precision, got {eps}")
+    if eps is not None:
+        eps = _precision(eps)
 
     out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.is_dir():
+        raise IsADirectoryError(f"path: {str(out)!r} is a directory, expected an .rrd file name")
+    _output_dir(out.parent, "path")
     rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
                              make_default=False, make_thread_default=False)
     rec.save(out, default_blueprint=_blueprint(u_arr.shape[2], v_arr.shape[1]))

@@ -496,8 +496,14 @@ class _Parser:
             f = inner.scale(-1.0) if tok.text == "-" else inner
             return _Linear(f.coef, f.const, tok.pos)
         if tok.kind == "num":
+            value = float(tok.text)
+            if not math.isfinite(value):
+                raise ParseError(
+                    f"number {tok.text} is too large for a float", self.text, tok.pos,
+                    "a finite number (use 'inf' for an unbounded interval end)",
+                )
             self.advance()
-            return _Linear((), float(tok.text), tok.pos)
+            return _Linear((), value, tok.pos)
         if tok.kind == "id":
             m = _VAR.match(tok.text)
             if m:

@@ -199,6 +199,9 @@ def window_indices(interval: Interval, times: Any = None, T: int | None = None):
     if times is None:
         if T is None:
             raise ValueError("window_indices: give times or the trace length T")
+        if isinstance(T, bool) or not isinstance(T, int | np.integer) or T < 1:
+            raise ValueError(f"window_indices: T must be a positive integer, got {T!r}")
+        T = int(T)
         t = None
     else:
         if np.ndim(times) != 1:
