@@ -160,7 +160,7 @@ def _rng(seed: Any) -> np.random.Generator:
     except (TypeError, ValueError) as exc:
         raise ValueError(
             f"argument seed: expected None, a non-negative integer or a numpy Generator, got "
-            f"{seed!r} ({exc})"
+            f"{seed!r}"
         ) from exc
 
 
@@ -227,9 +227,9 @@ def check_compact_set(S: SetLike, name: str, dim: int | None = None) -> None:
         raise ValueError(f"argument {name}: polytope is empty (not compact non-empty)")
     if not S.is_bounded():
         lo, hi = S.bounds()
-        where = [f"+e_{i}" for i in np.flatnonzero(~np.isfinite(hi))]
-        where += [f"-e_{i}" for i in np.flatnonzero(~np.isfinite(lo))]
-        direction = f" in direction {where[0]}" if where else ""
+        where = [f"{sign}e_{i}" for i in range(S.dim)
+                 for sign, bound in (("+", hi[i]), ("-", -lo[i])) if not np.isfinite(bound)]
+        direction = f" in direction(s) {', '.join(where)}" if where else ""
         raise ValueError(
             f"argument {name}: polytope is unbounded{direction} (U and W must be compact, Eq. (1))"
         )
