@@ -345,6 +345,13 @@ def _directory(text: str) -> str:
     return text
 
 
+def _add_run_options(parser: argparse.ArgumentParser) -> None:
+    """``-n/--realizations`` and ``--seed``, shared by the commands that simulate."""
+    parser.add_argument("-n", "--realizations", type=_positive_int, default=100, metavar="N",
+                        help="disturbance realizations (default: 100, as in the paper)")
+    parser.add_argument("--seed", type=_seed, default=0, help="disturbance seed (default: 0)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m hierstl``."""
     parser = argparse.ArgumentParser(
@@ -361,9 +368,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help="directory for fig1-fig4 and example41 .png/.svg (default: figures)")
     figures.add_argument("--logs", default="logs", metavar="DIR", type=_directory,
                          help="directory for section5.rrd (default: logs)")
-    figures.add_argument("-n", "--realizations", type=_positive_int, default=100, metavar="N",
-                         help="disturbance realizations (default: 100, as in the paper)")
-    figures.add_argument("--seed", type=_seed, default=0, help="disturbance seed (default: 0)")
+    _add_run_options(figures)
     figures.set_defaults(handler=cmd_figures)
 
     run = sub.add_parser(
@@ -371,8 +376,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run the hierarchical closed loop (Algorithms 1-2) and report robustness, "
                     "output error and input admissibility of every realization.")
     run.add_argument("--scenario", choices=SCENARIOS, default="section5")
-    run.add_argument("-n", "--realizations", type=_positive_int, default=100, metavar="N")
-    run.add_argument("--seed", type=_seed, default=0)
+    _add_run_options(run)
     run.add_argument("--extreme", action="store_true",
                      help="draw disturbances from the vertices of W instead of uniformly")
     run.set_defaults(handler=cmd_run)

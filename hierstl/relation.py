@@ -949,22 +949,31 @@ def check_admissibility(
                        ns.lower, ns.upper, tuple(details), tuple(notes))
 
 
-def _unbounded_admissibility(concrete, abstract, interface, pair, pts, eps, name, notes, viol):
-    xi0 = pts["xi"]
-    v0 = set_support_points(abstract.V, np.zeros((1, abstract.n_v)))[0]
-    if is_polytope(abstract.V):
-        v0 = set_extreme_points(abstract.V).mean(axis=0)
+def _unbounded_report(name: str, pair: _AffinePair, xi0: np.ndarray,
+                      witness_at: Callable[[np.ndarray, np.ndarray], Witness], threshold: float,
+                      evidence: str, notes) -> CheckReport:
+    """The supremum is infinite along the ε-set direction ``ξ₀``: walk out (``2^k ξ₀``,
+    ``k < 80``) until ``witness_at(x, z)`` is confirmed by re-evaluation."""
     for k in range(80):
-        t = 2.0**k
-        x, z = pair.split(t * xi0)
-        wit = _witness(concrete, abstract, interface, x, z, v0, None, "a·u − b (U violation)",
-                       viol, 0.0, eps, abstract.V, None,
-                       "the ε-set is unbounded in a direction that moves u")
+        x, z = pair.split((2.0**k) * xi0)
+        wit = witness_at(x, z)
         if wit.confirmed:
             break
     return CheckReport(name, Verdict.FALSIFIED if wit.confirmed else Verdict.INCONCLUSIVE,
-                       math.inf, 0.0, -math.inf, "exact (unbounded)",
-                       "u_v is unbounded over the ε-set", wit, notes=tuple(notes))
+                       math.inf, threshold, -math.inf, "exact (unbounded)", evidence, wit,
+                       notes=tuple(notes))
+
+
+def _unbounded_admissibility(concrete, abstract, interface, pair, pts, eps, name, notes, viol):
+    v0 = _center_point(abstract.V)
+
+    def witness_at(x, z):
+        return _witness(concrete, abstract, interface, x, z, v0, None, "a·u − b (U violation)",
+                        viol, 0.0, eps, abstract.V, None,
+                        "the ε-set is unbounded in a direction that moves u")
+
+    return _unbounded_report(name, pair, pts["xi"], witness_at, 0.0,
+                             "u_v is unbounded over the ε-set", notes)
 
 
 def _admissibility_search(concrete, abstract, interface, eps, name, notes, n_starts, seed):
@@ -1104,20 +1113,14 @@ def _relation_item_ii(concrete, abstract, interface, eps, Ws, notes, n_starts, s
         extra_notes.append(un)
     ns = max_norm(terms, seed)
     if ns.unbounded is not None:
-        xi0 = ns.unbounded[1]
-        v0 = _center_point(Vs)
-        w0 = np.zeros(concrete.n_w) if bool(set_contains(Ws, np.zeros(concrete.n_w))) else \
-            _center_point(Ws)
-        for k in range(80):
-            x, z = pair.split((2.0**k) * xi0)
-            wit = _witness(concrete, abstract, interface, x, z, v0, w0, quantity, nxt, eps, eps,
-                           Vs, Ws, "the ε-set is unbounded in a direction that moves the error")
-            if wit.confirmed:
-                break
-        return CheckReport(name, Verdict.FALSIFIED if wit.confirmed else Verdict.INCONCLUSIVE,
-                           math.inf, eps, -math.inf, "exact (unbounded)",
-                           "next output error unbounded over the ε-set", wit,
-                           notes=tuple(extra_notes))
+        v0, w0 = _center_point(Vs), _zero_or_center(Ws)
+
+        def witness_at(x, z):
+            return _witness(concrete, abstract, interface, x, z, v0, w0, quantity, nxt, eps, eps,
+                            Vs, Ws, "the ε-set is unbounded in a direction that moves the error")
+
+        return _unbounded_report(name, pair, ns.unbounded[1], witness_at, eps,
+                                 "next output error unbounded over the ε-set", extra_notes)
     if nonlin:
         extra_notes.append("p(x) bounded by its set and treated as an independent disturbance "
                            "(sound upper bound; exact if p attains its bound for every error)")
@@ -1147,9 +1150,16 @@ def _relation_item_ii(concrete, abstract, interface, eps, Ws, notes, n_starts, s
 
 
 def _center_point(S: Any) -> np.ndarray:
+    """A point of ``S``: the centre of a ball, the mean of a polytope's vertices."""
     if is_ball(S):
         return np.asarray(S.center, dtype=float)
     return set_extreme_points(S).mean(axis=0)
+
+
+def _zero_or_center(S: Any) -> np.ndarray:
+    """``0`` if it lies in ``S`` (the neutral disturbance), else :func:`_center_point`."""
+    zero = np.zeros(S.dim)
+    return zero if bool(set_contains(S, zero)) else _center_point(S)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -1542,8 +1552,7 @@ def literal_admissibility_witness(
         Vt = set_extreme_points(U)
         u0 = Vt[int(np.argmax(np.linalg.norm(Vt, axis=1)))]
     v0 = _center_point(abstract.V)
-    w0 = np.zeros(concrete.n_w) if bool(set_contains(concrete.W, np.zeros(concrete.n_w))) else \
-        _center_point(concrete.W)
+    w0 = _zero_or_center(concrete.W)
     x0 = np.zeros(concrete.n_x)
     z0 = np.zeros(abstract.n_z)
     x1 = concrete.step(x0, u0, w0)

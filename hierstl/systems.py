@@ -645,14 +645,48 @@ def _runs_of(*arrays: Any, batched_ndim: tuple[int, ...]) -> int | None:
     return None
 
 
-def _handle_violation(policy: str, ok: np.ndarray, what: str, set_name: str, k: int,
-                      values: np.ndarray) -> None:
-    if policy == "raise" and not np.all(ok):
-        r = int(np.argmin(ok))
+def _check_policy(on_input_violation: str) -> None:
+    if on_input_violation not in ("raise", "record"):
         raise ValueError(
-            f"{what} at run {r}, step {k} = {values[r].tolist()} is not in {set_name} "
-            "(pass on_input_violation='record' to keep simulating and record it)"
+            f"argument on_input_violation: expected 'raise' or 'record', got {on_input_violation!r}"
         )
+
+
+def _run(
+    step: Callable[..., np.ndarray],
+    provider: Callable[[int, np.ndarray], np.ndarray],
+    s0: np.ndarray,
+    n_steps: int,
+    n_in: int,
+    input_set: SetLike,
+    violation: tuple[str, str, str],
+    w: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The time loop shared by both systems (vectorized over runs): states ``(R, T+1, n)``,
+    inputs ``(R, T, n_in)`` and ``input ∈ set`` flags ``(R, T)``.
+
+    ``violation = (what, set_name, policy)``: with policy ``"raise"`` an input outside the set
+    raises naming run and step; ``w`` (``(R, T, n_w)``) is passed to ``step`` when given.
+    """
+    what, set_name, policy = violation
+    runs = s0.shape[0]
+    states = np.empty((runs, n_steps + 1, s0.shape[1]))
+    inputs = np.empty((runs, n_steps, n_in))
+    ok = np.empty((runs, n_steps), dtype=bool)
+    states[:, 0] = s0
+    for k in range(n_steps):
+        u = provider(k, states[:, k])
+        ok[:, k] = set_contains(input_set, u)
+        if policy == "raise" and not np.all(ok[:, k]):
+            r = int(np.argmin(ok[:, k]))
+            raise ValueError(
+                f"{what} at run {r}, step {k} = {u[r].tolist()} is not in {set_name} "
+                "(pass on_input_violation='record' to keep simulating and record it)"
+            )
+        inputs[:, k] = u
+        args = (states[:, k], u) if w is None else (states[:, k], u, w[:, k])
+        states[:, k + 1] = _at_step(k, step, *args)
+    return states, inputs, ok
 
 
 # ----------------------------------------------------------------------------------------------
@@ -797,8 +831,7 @@ class ConcreteSystem:
             ``Trajectory.input_in_U``.
         """
         n_steps = _positive_int("n_steps", n_steps)
-        if on_input_violation not in ("raise", "record"):
-            raise ValueError("argument on_input_violation: expected 'raise' or 'record'")
+        _check_policy(on_input_violation)
         runs = n_runs or _runs_of(x0, inputs, disturbances, batched_ndim=(2, 3, 3)) or 1
         x = _initial_batch("x0", x0, self.n_x, runs)
         if isinstance(disturbances, str):
@@ -806,16 +839,8 @@ class ConcreteSystem:
         else:
             w = validate_disturbances(self.W, disturbances, runs, n_steps)
         provider = _input_provider("inputs", inputs, self.n_u, runs, n_steps)
-        xs = np.empty((runs, n_steps + 1, self.n_x))
-        us = np.empty((runs, n_steps, self.n_u))
-        ok = np.empty((runs, n_steps), dtype=bool)
-        xs[:, 0] = x
-        for k in range(n_steps):
-            u = provider(k, xs[:, k])
-            ok[:, k] = set_contains(self.U, u)
-            _handle_violation(on_input_violation, ok[:, k], "input u", "U", k, u)
-            us[:, k] = u
-            xs[:, k + 1] = _at_step(k, self.step, xs[:, k], u, w[:, k])
+        xs, us, ok = _run(self.step, provider, x, n_steps, self.n_u, self.U,
+                          ("input u", "U", on_input_violation), w)
         return Trajectory(
             times=self.times(n_steps), x=xs, y=self.output(xs), u=us,
             w=np.array(w[:, :n_steps]), input_in_U=ok,
@@ -911,21 +936,12 @@ class AbstractSystem:
     ) -> AbstractTrajectory:
         """Batched deterministic simulation; ``inputs`` an array or a law ``law(k, z_k)``."""
         n_steps = _positive_int("n_steps", n_steps)
-        if on_input_violation not in ("raise", "record"):
-            raise ValueError("argument on_input_violation: expected 'raise' or 'record'")
+        _check_policy(on_input_violation)
         runs = n_runs or _runs_of(z0, inputs, batched_ndim=(2, 3)) or 1
         z = _initial_batch("z0", z0, self.n_z, runs)
         provider = _input_provider("inputs", inputs, self.n_v, runs, n_steps)
-        zs = np.empty((runs, n_steps + 1, self.n_z))
-        vs = np.empty((runs, n_steps, self.n_v))
-        ok = np.empty((runs, n_steps), dtype=bool)
-        zs[:, 0] = z
-        for k in range(n_steps):
-            v = provider(k, zs[:, k])
-            ok[:, k] = set_contains(self.V, v)
-            _handle_violation(on_input_violation, ok[:, k], "abstract input v", "U'", k, v)
-            vs[:, k] = v
-            zs[:, k + 1] = _at_step(k, self.step, zs[:, k], v)
+        zs, vs, ok = _run(self.step, provider, z, n_steps, self.n_v, self.V,
+                          ("abstract input v", "U'", on_input_violation))
         return AbstractTrajectory(
             times=self.times(n_steps), z=zs, q=self.output(zs), v=vs, input_in_V=ok
         )
