@@ -189,3 +189,56 @@ def test_abstract_simulation():
     np.testing.assert_allclose(tr.times, [0, 0.5, 1.0, 1.5, 2.0])
     with pytest.raises(ValueError, match="abstract input v at run 0, step 0"):
         ab.simulate(np.zeros(2), 1, np.full((1, 2), 3.0))
+
+
+# --- set helpers (through the set layer) against independent oracles ------------------------
+
+
+@given(st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=3, max_size=8),
+       st.integers(0, 2**31 - 1))
+def test_set_helpers_match_vertex_oracles(points, seed):
+    from scipy.spatial import ConvexHull, QhullError
+
+    from hierstl.systems import as_set, set_contains, set_support, set_support_points
+
+    P = np.array(points)
+    try:
+        hull = ConvexHull(P)
+    except QhullError:  # collinear: no 2-D hull
+        return
+    if hull.volume < 1e-3:
+        return
+    S = Polytope.from_vertices(P)
+    rng = np.random.default_rng(seed)
+    D = rng.standard_normal((16, 2))
+    # support function: max over the generating points (an independent oracle)
+    np.testing.assert_allclose(set_support(S, D), np.max(D @ P.T, axis=1), atol=1e-9)
+    # support points attain it and are generating points
+    X = set_support_points(S, D)
+    np.testing.assert_allclose(np.sum(X * D, axis=1), np.max(D @ P.T, axis=1), atol=1e-9)
+    assert np.all(np.min(np.linalg.norm(X[:, None] - P[None], axis=-1), axis=1) < 1e-9)
+    # membership: the hull's own facet equations, and a duck-typed (A, b) object agrees
+    Q = rng.uniform(-6, 6, (200, 2))
+    oracle = np.all(Q @ hull.equations[:, :2].T + hull.equations[:, 2] <= 1e-9, axis=1)
+    far = np.min(np.abs(Q @ hull.equations[:, :2].T + hull.equations[:, 2]), axis=1) > 1e-6
+    assert np.array_equal(np.asarray(set_contains(S, Q))[far], oracle[far])
+    assert np.array_equal(np.asarray(set_contains(S, Q, tol=0.0))[far], oracle[far])
+
+    class Duck:
+        A, b = S.A, S.b
+
+    assert isinstance(as_set(Duck()), Polytope)
+    assert np.array_equal(np.asarray(set_contains(Duck(), Q)), np.asarray(set_contains(S, Q)))
+    # uniform samples of a non-box polytope stay inside it
+    W = sample_disturbances(S, 4, 25, "uniform", seed=seed)
+    assert np.all(S.contains(W.reshape(-1, 2)))
+
+
+def test_systems_store_set_layer_objects():
+    class DuckBox:
+        A = np.vstack([np.eye(2), -np.eye(2)])
+        b = np.array([3.5, 3.5, 3.5, 3.5])
+
+    con = ConcreteSystem.from_affine(section5_dyn(), DuckBox(), BOX_W, 0.5)
+    assert isinstance(con.U, Polytope) and con.W is BOX_W
+    assert con.simulate(np.zeros(2), 3, np.zeros((3, 2)), "zero").input_in_U.all()
