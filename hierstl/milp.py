@@ -1002,7 +1002,8 @@ class StlMilp:
             raise MilpInfeasibleError(
                 f"no input sequence in U' satisfies '{text}' from z0 = {hist[0].tolist()}"
                 + (f" (with the realized past up to step {kf})" if kf else "")
-                + " (HiGHS: infeasible)", text, "certified", -_INF, -_INF)
+                + " (HiGHS: infeasible)" + self._diagnose(hist), text, "certified", -_INF,
+                -_INF)
         if not have:
             raise MilpInfeasibleError(
                 f"HiGHS found no plan for '{text}' from z0 = {hist[0].tolist()} within "
@@ -1024,9 +1025,47 @@ class StlMilp:
                 f"'{text}' is not satisfiable from z0 = {hist[0].tolist()} within the horizon of "
                 f"{self.N} steps: best robustness {r_milp:.6g}, "
                 + (f"certified by the MIP dual bound {dual:.6g} < 0"
-                   if certified else "not certified (time limit or approximation)"),
+                   if certified else "not certified (time limit or approximation)")
+                + self._diagnose(hist),
                 text, "certified" if certified else "inconclusive", r_milp, dual)
         return plan
+
+    def _diagnose(self, hist: np.ndarray) -> str:
+        """Which top-level conjuncts are unsatisfiable on their own (error path only).
+
+        Solves one max-robustness MILP per conjunct from the same state(s); a conjunct whose
+        MIP dual bound is < 0 is named with the steps its window covers.
+        """
+        f = self.formula
+        conj = list(f.children) if isinstance(f, And) else [f]
+        if getattr(self, "_diagnosing", False):
+            return ""
+        found = []
+        for c in conj:
+            if isinstance(c, (Atom, TrueFormula, FalseFormula)) and len(conj) > 1:
+                steps = "k = 0"
+            elif isinstance(c, (Eventually, Always, Until, Release)):
+                lo, hi = c.interval.steps(self.period)
+                steps = (f"k = {int(lo)}…{int(hi)}" if c.interval.bounded
+                         else f"k >= {int(lo)}")
+            else:
+                steps = f"k = 0…{_horizon_steps(c, self.period, True)}"
+            try:
+                sub = StlMilp(self.system, c, terminal=self.terminal, horizon_steps=self.N,
+                              initial_set=hist[0], norm_sides=self.norm_sides,
+                              time_limit=self.time_limit)
+                sub._diagnosing = True
+                plan = sub.solve(None, history=hist, raise_if_unsatisfied=False)
+                if math.isfinite(plan.dual_bound) and plan.dual_bound < 0:
+                    found.append(f"'{_subformula_text(c)}' (window steps {steps}; best "
+                                 f"robustness {plan.milp_robustness:.4g})")
+            except MilpInfeasibleError:
+                found.append(f"'{_subformula_text(c)}' (window steps {steps}; infeasible)")
+        if not found:
+            return ("; every top-level conjunct is satisfiable on its own, only their "
+                    "conjunction is not" if len(conj) > 1 else "")
+        alone = "alone" if len(conj) > 1 else ""
+        return "; unsatisfiable " + alone + ": " + ", ".join(found)
 
     def _into_U(self, v: np.ndarray) -> np.ndarray:
         """Pull inputs that violate U′ by the solver tolerance (~1e-8) back inside it, by

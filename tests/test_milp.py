@@ -302,3 +302,20 @@ def test_bad_inputs_have_clear_errors():
         prog.solve([np.nan, 0.0])
     with pytest.raises(MilpError, match="horizon_steps"):
         StlMilp(sys, REACH_AVOID, horizon_steps=3)
+
+
+def test_infeasibility_names_the_culprit_conjunct_and_its_steps():
+    sys = single_integrator()
+    near = region([0.5, -0.5], [1.0, 0.5], "Near")
+    far = region([10, -1], [11, 1], "Far")
+    f = And((Eventually(Atom(near), Interval(0, 2)), Eventually(Atom(far), Interval(0, 3))))
+    with pytest.raises(MilpInfeasibleError) as err:
+        StlMilp(sys, f).solve([0.0, 0.0])
+    msg = str(err.value)
+    tail = msg.split("unsatisfiable alone:")[1]
+    assert "F[0,3] Far" in tail and "k = 0…6" in tail and "Near" not in tail
+    # two targets reachable one at a time but not both in the same window
+    left, right = region([-2.2, -1], [-1.8, 1], "L"), region([1.8, -1], [2.2, 1], "R")
+    g = And((Eventually(Atom(left), Interval(0, 2)), Eventually(Atom(right), Interval(0, 2))))
+    with pytest.raises(MilpInfeasibleError, match="only their conjunction is not"):
+        StlMilp(sys, g).solve([0.0, 0.0])
