@@ -8,24 +8,34 @@ Pre for a deterministic system), intersections, unions with containment pruning,
 sufficient equality test used for fixed-point detection. Every operation is exact up to the
 floating-point tolerance ``TOL`` (relative to the offsets); none approximates.
 
-Layout (why it is fast). A set is one *batch* of pieces in padded NumPy arrays, so that every
-operation is a fixed, small number of array operations whatever the number of pieces:
+How it is fast
+--------------
+The construction performs a few hundred operations on unions of a handful of small polygons, so
+the cost is the number of NumPy calls, not arithmetic. Hence:
 
-* ``V`` (p, K + 1, 2): the CCW vertices of piece i in ``V[i, :cnt[i]]``, the remaining columns
-  repeat ``V[i, 0]`` (the polygon is *closed*: ``V[:, 1:] − V[:, :-1]`` are its edges followed
-  by zero edges);
-* ``N`` (p, K, 2), ``h`` (p, K): unit outward normals and offsets of those edges, the padding
-  columns repeating row 0 (duplicate constraints change nothing);
-* ``ht`` = h + TOL (1 + |h|) (the tolerant offsets of containment tests), ``lo``/``hi``
-  (bounding boxes), ``ids`` (a token per piece: a piece that passes unchanged into another set
-  keeps its token, and :meth:`PlanarEngine.out` converts each token once).
+* **One batched primitive.** :func:`_polygons_from_rows` turns a batch of half-plane systems
+  (unit rows, padded by repeating a row) into polygons: for every row, the interval of its line
+  allowed by the other rows; the rows with an interval of positive length are the edges, their
+  interval starts (sorted by the angle of the normal) the CCW vertices. The H-representation
+  comes out irredundant, no vertex enumeration or hull is needed, and emptiness and
+  lower-dimensional results (a point, a segment) are recognised on the way.
+* **Pre by support functions.** The facet normals of P ⊕ Q are those of P and Q, with offsets
+  h_P(n) + h_Q(n) (maxima over vertices). Their preimage under x ↦ A x + c gives the rows of
+  Pre(P) directly, and the bounding box of Pre(P) by four more support values.
+* **Fused X ∩ Pre(Z)** (:meth:`PlanarEngine.pre_inter`, the only way the recursions use Pre):
+  the rows of every candidate pair x_i, Pre(z_j) (bounding boxes overlap) are stacked and solved
+  in one call. A pair whose irredundant rows all come from x_i (x_i ⊆ Pre(z_j)) gives back the
+  piece x_i itself.
+* **A piece store with tokens.** All pieces live in one padded array store; a set is an array of
+  tokens. Results are memoized per set (by identity, as in the set-layer builder) *and per
+  piece pair*, a piece passed on unchanged keeps its token (so it is converted to a
+  :class:`hierstl.sets.Polytope` once, and sets with the same tokens are equal without a test),
+  and containment between all pieces of two sets is one matrix product.
 
-Batched primitives: Minkowski sum of every piece with the fixed polygon −B U by merging edges
-sorted by angle (one sort for the batch), intersection of every candidate pair of pieces as the
-convex hull of (vertices of one inside the other) ∪ (edge–edge crossings), the containment matrix
-of all piece pairs by one matrix product, and cleaning (duplicate/collinear vertices, zero-area
-pieces) by masked compaction. Results are converted to :class:`hierstl.sets.PolytopeUnion` once,
-at the end, keeping object identity (equal tube entries stay the same object).
+Store layout: ``V`` (p, K + 1, 2) CCW vertices of piece i in ``V[i, :cnt[i]]``, the remaining
+columns repeating ``V[i, 0]``; ``N`` (p, K, 2), ``h`` (p, K) the edge rows (edge k from vertex k
+to k + 1), padding columns repeating row 0; ``ht`` = h + TOL (1 + |h|) the tolerant offsets of
+containment tests; ``lo``/``hi`` bounding boxes.
 
 Pieces without interior (area ≤ ``AREA_TOL``·scale²) are dropped; the builder records it and the
 construction then flags the tree INNER (the dropped points form a set of measure zero).
@@ -41,143 +51,106 @@ from hierstl.sets import Approximation, Polytope, PolytopeUnion
 
 TOL = 1e-9
 AREA_TOL = 1e-10
-_DUP = 1e-9  # relative distance below which two vertices are the same
-_COLLINEAR = 1e-12  # relative cross product below which a vertex is dropped as collinear
-_PARALLEL = 1e-12  # |sin| of the angle below which two edges are treated as parallel
-_TWO_PI = 2.0 * np.pi
+_PARALLEL = 1e-12  # |n_i × n_j| below which two unit normals are parallel
+_EDGE = 1e-9  # relative length below which an edge is dropped (its endpoints coincide)
+_TIE = 1e-12  # relative offset difference below which parallel rows are duplicates
 
 
-class _Set2:
-    """A union of convex polygons in the padded batch layout of the module docstring."""
+# ---------------------------------------------------------------------------------------------
+# the batched primitive
+# ---------------------------------------------------------------------------------------------
 
-    __slots__ = ("V", "N", "h", "ht", "cnt", "lo", "hi", "ids")
+
+def _pad_cols(X: np.ndarray, width: int) -> np.ndarray:
+    """Pad axis 1 to ``width`` by repeating column 0."""
+    extra = width - X.shape[1]
+    if extra <= 0:
+        return X
+    return np.concatenate((X, np.repeat(X[:, :1], extra, axis=1)), axis=1)
+
+
+class _Polys:
+    """Result of :func:`_polygons_from_rows` for a batch of n systems."""
+
+    __slots__ = ("V", "N", "h", "cnt", "ok", "nonempty", "src", "seg")
 
     def __init__(self, V: np.ndarray, N: np.ndarray, h: np.ndarray, cnt: np.ndarray,
-                 ids: np.ndarray) -> None:
-        self.V, self.N, self.h, self.cnt, self.ids = V, N, h, cnt, ids
-        self.ht = h + TOL * (1.0 + np.abs(h))
-        self.lo = V.min(axis=1)
-        self.hi = V.max(axis=1)
+                 ok: np.ndarray, nonempty: np.ndarray, src: np.ndarray,
+                 seg: dict[int, np.ndarray]) -> None:
+        self.V, self.N, self.h, self.cnt = V, N, h, cnt
+        self.ok, self.nonempty, self.src, self.seg = ok, nonempty, src, seg  # seg: row → points
 
-    @property
-    def n_pieces(self) -> int:
-        return self.V.shape[0]
-
-    @property
-    def pieces(self) -> list[np.ndarray]:
-        """CCW vertex arrays of the pieces."""
-        return [self.V[i, :c] for i, c in enumerate(self.cnt.tolist())]
-
-    def is_empty(self) -> bool:
-        return self.V.shape[0] == 0
-
-    def take(self, rows: np.ndarray) -> _Set2:
-        """The sub-union of the given pieces (shares nothing mutable; tokens kept)."""
-        out = object.__new__(_Set2)
-        for name in _Set2.__slots__:
-            setattr(out, name, getattr(self, name)[rows])
-        return out
+    def degenerate_points(self, r: int) -> np.ndarray:
+        """Points spanning the point/segment of a nonempty system without interior."""
+        return self.seg[r]
 
 
-# ---------------------------------------------------------------------------------------------
-# batched primitives on padded arrays
-# ---------------------------------------------------------------------------------------------
+_EARLIER: dict[int, np.ndarray] = {}
 
 
-def _close(P: np.ndarray, cnt: np.ndarray) -> np.ndarray:
-    """(n, R, 2) points valid in ``[:cnt]`` → closed layout (n, max cnt + 1, 2)."""
-    K = int(cnt.max())
-    r = np.arange(K + 1)
-    idx = np.where(r[None, :] < cnt[:, None], r[None, :], 0)
-    return np.take_along_axis(P, idx[:, :, None], axis=1)
+def _earlier(m: int) -> np.ndarray:
+    """[i, j] = j < i (cached per size)."""
+    e = _EARLIER.get(m)
+    if e is None:
+        idx = np.arange(m)
+        e = _EARLIER[m] = idx[None, :] < idx[:, None]
+    return e
 
 
-def _compact(P: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Keep the masked points of each row in order; closed layout and counts."""
-    cnt = keep.sum(axis=1)
-    order = np.argsort(~keep, axis=1, kind="stable")
-    P = np.take_along_axis(P, order[:, :, None], axis=1)
-    return _close(P, np.maximum(cnt, 1)), cnt
+def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
+    """Convex polygons {x : N[r] x ≤ h[r]} for a batch of bounded systems (unit rows).
 
-
-def _clean(P: np.ndarray, keep: np.ndarray,
-           scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cyclically CCW-ordered boundary points (masked) → convex polygons.
-
-    Drops repeated and collinear vertices; a row with fewer than three vertices left or area
-    ≤ ``AREA_TOL``·scale² is marked not ``ok``. Returns closed V, counts, ok.
+    Row i is an edge iff its line meets every other half-plane in a segment of length
+    > ``_EDGE``·scale; its vertex is the segment's start (CCW). Parallel rows of the same
+    direction: the smaller offset wins (the earlier row within ``_TIE``: duplicates and padding);
+    a parallel row of the opposite direction that excludes the line (beyond ``TOL``) empties it.
+    Returns closed CCW vertices, the edge rows in the store layout, counts, ``ok`` (a polygon with
+    interior), ``nonempty`` and ``src`` (for each edge, the index of its row in the input).
     """
-    V, cnt = _compact(P, keep)
-    K = V.shape[1] - 1
-    r = np.arange(K)[None, :]
-    valid = r < cnt[:, None]
-    d = np.abs(V[:, 1:] - V[:, :-1]).max(axis=2)
-    keep = valid & (d > _DUP * scale[:, None])
-    if not np.array_equal(keep, valid):
-        V, cnt = _compact(V[:, :-1], keep)
-        K = V.shape[1] - 1
-        r = np.arange(K)[None, :]
-        valid = r < cnt[:, None]
-    prv_idx = np.where(r == 0, np.maximum(cnt - 1, 0)[:, None], r - 1)
-    prv = np.take_along_axis(V, prv_idx[:, :, None], axis=1)
-    cur, nxt = V[:, :-1], V[:, 1:]
-    cross = ((cur[..., 0] - prv[..., 0]) * (nxt[..., 1] - prv[..., 1])
-             - (cur[..., 1] - prv[..., 1]) * (nxt[..., 0] - prv[..., 0]))
-    keep = valid & (cross > _COLLINEAR * (scale * scale)[:, None])
-    if not np.array_equal(keep, valid):
-        V, cnt = _compact(V[:, :-1], keep)
-    x, y = V[..., 0], V[..., 1]
+    n, m = h.shape
+    T = N[..., ::-1] * np.array([-1.0, 1.0])  # CCW edge directions t = (−n_y, n_x)
+    Nt = N.transpose(0, 2, 1)
+    G = N @ Nt  # n_i · n_j
+    Ta = T @ Nt  # t_i · n_j  (= n_i × n_j)
+    hj = h[:, None, :]
+    B = hj - h[:, :, None] * G  # h_j − n_j · (h_i n_i): slack of row j at the line's foot
+    ah = np.abs(h)
+    scale = np.maximum(1.0, ah.max(axis=1))[:, None]
+    par = np.abs(Ta) <= _PARALLEL
+    # a parallel row j removes row i: same direction and smaller offset (ties: the earlier
+    # row), or opposite direction excluding the line
+    D = hj - h[:, :, None]  # exactly antisymmetric
+    tie = _TIE * scale[..., None]
+    beats = np.where(G > 0, (D < -tie) | ((np.abs(D) <= tie) & _earlier(m)),
+                     B < -TOL * (1.0 + ah)[:, None, :])
+    R = B / np.where(par, 1.0, Ta)
+    hi = np.where(par, np.where(beats, -np.inf, np.inf), np.where(Ta > 0, R, np.inf)).min(axis=2)
+    lo = np.where(Ta < -_PARALLEL, R, -np.inf).max(axis=2)
+    length = hi - lo
+    feasible = length >= -TOL * scale
+    edge = length > _EDGE * scale
+    cnt = edge.sum(axis=1)
+    order = np.argsort(np.where(edge, np.arctan2(N[..., 1], N[..., 0]), np.inf), axis=1)
+    k = max(int(cnt.max()), 1)
+    r = np.arange(k + 1)
+    col = np.where(r[None, :] < cnt[:, None], r[None, :], 0)
+    rows = np.arange(n)[:, None]
+    src = order[rows, col]  # (n, k + 1) input row of each edge (closed)
+    Ns, hs = N[rows, src], h[rows, src]
+    Vc = Ns * hs[..., None] + lo[rows, src][..., None] * T[rows, src]
+    x, y = Vc[..., 0], Vc[..., 1]
     area = 0.5 * np.sum(x[:, :-1] * y[:, 1:] - y[:, :-1] * x[:, 1:], axis=1)
-    ok = (cnt >= 3) & (area > AREA_TOL * scale * scale)
-    return V, cnt, ok
-
-
-def _scale(P: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    return np.maximum(1.0, np.where(keep[:, :, None], np.abs(P), 0.0).max(axis=(1, 2)))
-
-
-def _hull_of_boundary_points(P: np.ndarray, keep: np.ndarray,
-                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Convex polygons from points that all lie on their boundary (masked, any order)."""
-    n = keep.sum(axis=1)
-    c = np.where(keep[:, :, None], P, 0.0).sum(axis=1) / np.maximum(n, 1)[:, None]
-    ang = np.arctan2(P[..., 1] - c[:, None, 1], P[..., 0] - c[:, None, 0])
-    ang = np.where(keep, ang, np.inf)
-    order = np.argsort(ang, axis=1)
-    P = np.take_along_axis(P, order[:, :, None], axis=1)
-    keep = np.take_along_axis(keep, order, axis=1)
-    return _clean(P, keep, _scale(P, keep))
-
-
-def _hrep(V: np.ndarray, cnt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit outward normals and offsets of closed CCW polygons (padding repeats row 0)."""
-    E = V[:, 1:] - V[:, :-1]
-    N = np.stack((E[..., 1], -E[..., 0]), axis=-1)
-    valid = np.arange(E.shape[1])[None, :] < cnt[:, None]
-    length = np.sqrt(N[..., 0] ** 2 + N[..., 1] ** 2)
-    N = N / np.where(valid, length, 1.0)[..., None]
-    N = np.where(valid[..., None], N, N[:, :1])
-    h = N[..., 0] * V[:, :-1, 0] + N[..., 1] * V[:, :-1, 1]
-    h = np.where(valid, h, h[:, :1])
-    return N, h
-
-
-def _minkowski_fixed(V: np.ndarray, cnt: np.ndarray, Q: np.ndarray, q_start: np.ndarray,
-                     q_edges: np.ndarray, q_ang: np.ndarray) -> np.ndarray:
-    """Boundary points (CCW, with repeats) of every piece ⊕ Q by merging edges by angle."""
-    n = V.shape[0]
-    E = V[:, 1:] - V[:, :-1]  # edges, then zero edges (angle 0: they only repeat points)
-    y = V[:, :-1, 1]
-    lowest = y <= y.min(axis=1, keepdims=True)
-    xs = np.where(lowest, V[:, :-1, 0], np.inf)
-    start = V[np.arange(n), np.argmin(xs, axis=1)] + q_start
-    ang = np.mod(np.arctan2(E[..., 1], E[..., 0]), _TWO_PI)
-    allE = np.concatenate((E, np.broadcast_to(q_edges, (n,) + q_edges.shape)), axis=1)
-    allang = np.concatenate((ang, np.broadcast_to(q_ang, (n, q_ang.size))), axis=1)
-    order = np.argsort(allang, axis=1, kind="stable")
-    allE = np.take_along_axis(allE, order[:, :, None], axis=1)
-    pts = np.cumsum(allE[:, :-1], axis=1) + start[:, None, :]
-    return np.concatenate((start[:, None, :], pts), axis=1)
+    ok = (cnt >= 3) & (area > AREA_TOL * scale[:, 0] ** 2)
+    nonempty = feasible.any(axis=1)
+    segs: dict[int, np.ndarray] = {}
+    bad = nonempty & ~ok
+    if bad.any():  # rare: keep the point/segment
+        for i in np.flatnonzero(bad).tolist():
+            f = feasible[i]
+            x0 = N[i, f] * h[i, f][:, None]
+            segs[i] = np.concatenate((x0 + lo[i, f][:, None] * T[i, f],
+                                      x0 + hi[i, f][:, None] * T[i, f]))
+    return _Polys(Vc, Ns[:, :-1], hs[:, :-1], cnt, ok, nonempty, src[:, :-1], segs)
 
 
 def _segment_covered(D: np.ndarray, s: _Set2) -> bool:
@@ -187,7 +160,9 @@ def _segment_covered(D: np.ndarray, s: _Set2) -> bool:
     p0, p1 = D[0], D[far]
     seg = p1 - p0
     intervals = []
-    for H, h in zip(s.N, s.h, strict=True):
+    st = s.store
+    for i in s.ids.tolist():
+        H, h = st.N[i, :st.cnt[i]], st.h[i, :st.cnt[i]]
         a = H @ seg
         r = h + 1e-7 * (1.0 + np.abs(h)) - H @ p0
         lo, hi = 0.0, 1.0
@@ -208,37 +183,101 @@ def _segment_covered(D: np.ndarray, s: _Set2) -> bool:
     return reach >= 1.0 - 1e-9
 
 
-def _pad_cols(X: np.ndarray, width: int) -> np.ndarray:
-    """Pad axis 1 to ``width`` by repeating column 0."""
-    extra = width - X.shape[1]
-    if extra <= 0:
-        return X
-    return np.concatenate((X, np.repeat(X[:, :1], extra, axis=1)), axis=1)
+# ---------------------------------------------------------------------------------------------
+# store and sets
+# ---------------------------------------------------------------------------------------------
 
 
-def _stack(sets: list[_Set2]) -> _Set2:
-    """One batch from several (non-empty) batches."""
-    sets = [s for s in sets if s.V.shape[0]]
-    if len(sets) == 1:
-        return sets[0]
-    K = max(s.N.shape[1] for s in sets)
-    out = object.__new__(_Set2)
-    out.V = np.concatenate([_pad_cols(s.V, K + 1) for s in sets])
-    out.N = np.concatenate([_pad_cols(s.N, K) for s in sets])
-    out.h = np.concatenate([_pad_cols(s.h, K) for s in sets])
-    out.ht = np.concatenate([_pad_cols(s.ht, K) for s in sets])
-    for name in ("cnt", "lo", "hi", "ids"):
-        setattr(out, name, np.concatenate([getattr(s, name) for s in sets]))
-    return out
+class _Store:
+    """All pieces built by one engine, in one padded batch (layout: module docstring)."""
+
+    def __init__(self) -> None:
+        self.n, self.K = 0, 4
+        self._alloc(64)
+
+    def _alloc(self, cap: int) -> None:
+        K, n = self.K, self.n
+        old = None if n == 0 else (self.V, self.N, self.h, self.ht, self.cnt, self.lo, self.hi)
+        self.V = np.zeros((cap, K + 1, 2))
+        self.N = np.zeros((cap, K, 2))
+        self.h = np.zeros((cap, K))
+        self.ht = np.zeros((cap, K))
+        self.cnt = np.zeros(cap, int)
+        self.lo = np.zeros((cap, 2))
+        self.hi = np.zeros((cap, 2))
+        if old is not None:
+            V, N, h, ht, cnt, lo, hi = old
+            self.V[:n] = _pad_cols(V[:n], K + 1)
+            self.N[:n] = _pad_cols(N[:n], K)
+            self.h[:n] = _pad_cols(h[:n], K)
+            self.ht[:n] = _pad_cols(ht[:n], K)
+            self.cnt[:n], self.lo[:n], self.hi[:n] = cnt[:n], lo[:n], hi[:n]
+
+    def add(self, p: _Polys, rows: np.ndarray) -> list[int]:
+        """Store the given polygons of a :func:`_polygons_from_rows` result; their tokens."""
+        m = rows.size
+        V, N, h, cnt = p.V[rows], p.N[rows], p.h[rows], p.cnt[rows]
+        k = N.shape[1]
+        if k > self.K or self.n + m > self.V.shape[0]:
+            self.K = max(self.K, k)
+            self._alloc(max(2 * self.V.shape[0], self.n + m))
+        K, a, b = self.K, self.n, self.n + m
+        self.V[a:b] = _pad_cols(V, K + 1)
+        self.N[a:b] = _pad_cols(N, K)
+        self.h[a:b] = _pad_cols(h, K)
+        self.ht[a:b] = self.h[a:b] + TOL * (1.0 + np.abs(self.h[a:b]))
+        self.cnt[a:b] = cnt
+        self.lo[a:b] = V.min(axis=1)
+        self.hi[a:b] = V.max(axis=1)
+        self.n = b
+        return list(range(a, b))
+
+
+class _Set2:
+    """A union of convex polygons: the tokens of its pieces in the engine's store."""
+
+    __slots__ = ("ids", "store", "_g", "_key")
+
+    def __init__(self, ids: np.ndarray, store: _Store) -> None:
+        self.ids, self.store, self._g, self._key = ids, store, None, None
+
+    def gather(self) -> tuple[np.ndarray, ...]:
+        """(V, N, ht, lo, hi) of the pieces (cached)."""
+        if self._g is None:
+            st, i = self.store, self.ids
+            k = int(st.cnt[i].max()) if i.size else 1  # drop the store's extra padding
+            self._g = (st.V[i, :k + 1], st.N[i, :k], st.ht[i, :k], st.lo[i], st.hi[i])
+        return self._g
+
+    def key(self) -> frozenset[int]:
+        if self._key is None:
+            self._key = frozenset(self.ids.tolist())
+        return self._key
+
+    @property
+    def pieces(self) -> list[np.ndarray]:
+        """CCW vertex arrays of the pieces."""
+        st = self.store
+        return [st.V[i, :st.cnt[i]] for i in self.ids.tolist()]
+
+    def is_empty(self) -> bool:
+        return self.ids.size == 0
 
 
 def _contains_matrix(a: _Set2, b: _Set2) -> np.ndarray:
     """[i, j] = piece i of a ⊆ piece j of b (every vertex of a_i satisfies b_j, tolerance TOL)."""
-    pa, ka = a.V.shape[:2]
-    pb, kb = b.N.shape[:2]
-    vals = a.V.reshape(pa * ka, 2) @ b.N.reshape(pb * kb, 2).T
-    ok = vals.reshape(pa, ka, pb, kb) <= b.ht.reshape(1, 1, pb, kb)
+    Va = a.gather()[0]
+    _, Nb, htb = b.gather()[:3]
+    pa, ka = Va.shape[:2]
+    pb, kb = Nb.shape[:2]
+    vals = Va.reshape(pa * ka, 2) @ Nb.reshape(pb * kb, 2).T
+    ok = vals.reshape(pa, ka, pb, kb) <= htb.reshape(1, 1, pb, kb)
     return ok.all(axis=(1, 3))
+
+
+# ---------------------------------------------------------------------------------------------
+# the engine
+# ---------------------------------------------------------------------------------------------
 
 
 class PlanarEngine:
@@ -246,40 +285,44 @@ class PlanarEngine:
 
     def __init__(self, model: Any) -> None:
         A = np.asarray(model.A, float)
-        self.AinvT = np.linalg.inv(A).T
-        self.flip = bool(np.linalg.det(A) < 0)
+        self.A = A
         self.c = np.asarray(model.c, float)
+        Ainv = np.linalg.inv(A)
         negBU = np.asarray(model.U.vertices(), float) @ (-np.asarray(model.B, float)).T
-        Q, qc, ok = _hull_of_boundary_points(negBU[None], np.ones((1, len(negBU)), bool))
-        if not ok[0]:
+        Q = Polytope.from_vertices(negBU)
+        if not Q.is_full_dimensional():
             raise ValueError("planar engine needs a full-dimensional image B U")
-        Q = Q[0, :qc[0]]
-        self.Q = Q
-        i = int(np.lexsort((Q[:, 0], Q[:, 1]))[0])
-        self.q_start = Q[i]
-        self.q_edges = np.roll(Q, -1, axis=0) - Q
-        self.q_ang = np.mod(np.arctan2(self.q_edges[:, 1], self.q_edges[:, 0]), _TWO_PI)
+        self.QV = np.asarray(Q.vertices(), float)
+        self.QN = np.asarray(Q.A, float)
+        # support directions giving the bounding box of Pre(P): d·x over x ∈ A⁻¹(M − c)
+        # is h_M(A⁻ᵀ d) − d·A⁻¹c for d = +e1, +e2, −e1, −e2
+        dirs = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+        self.box_dirs = dirs @ Ainv  # rows (A⁻ᵀ d)ᵀ
+        self.box_off = dirs @ (Ainv @ self.c)
         self.n = 2
-        self.empty = _Set2(np.zeros((0, 1, 2)), np.zeros((0, 1, 2)), np.zeros((0, 1)),
-                           np.zeros(0, int), np.zeros(0, int))
+        self.store = _Store()
+        self.empty = self._set([])
         self.flags: list[Approximation] = [Approximation.EXACT]
         self.dropped_degenerate = 0
         self.n_pre = 0
         self.n_equal_checks = 0
-        self._next_id = 0
-        self._pre: dict[int, tuple[Any, Any]] = {}
+        self._pre_set: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
         self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
         self._out: dict[int, tuple[Any, Any]] = {}
         self._in: dict[int, tuple[Any, Any]] = {}
         self._poly: dict[int, Polytope] = {}
+        # Pre(z) rows per token z (rows of −B U first), bounding boxes, computed flags
+        self._nq = self.QN.shape[0]
+        self._pre_N = np.zeros((0, self._nq + 1, 2))
+        self._pre_h = np.zeros((0, self._nq + 1))
+        self._pre_lo = np.zeros((0, 2))
+        self._pre_hi = np.zeros((0, 2))
+        self._pre_done = np.zeros(0, bool)
+        self._pair: dict[tuple[int, int], int] = {}  # (x token | −1, z token) → token | −1
+        self._degenerate: dict[tuple[int, int], np.ndarray] = {}
 
-    # -- construction of batches -------------------------------------------------------------
-    def _new(self, V: np.ndarray, cnt: np.ndarray) -> _Set2:
-        """Batch from closed CCW polygons (fresh tokens)."""
-        N, h = _hrep(V, cnt)
-        ids = np.arange(self._next_id, self._next_id + V.shape[0])
-        self._next_id += V.shape[0]
-        return _Set2(V, N, h, cnt, ids)
+    def _set(self, ids: list[int] | np.ndarray) -> _Set2:
+        return _Set2(np.asarray(ids, dtype=np.intp), self.store)
 
     # -- conversion --------------------------------------------------------------------------
     def wrap(self, s: Any) -> Any:
@@ -290,27 +333,22 @@ class PlanarEngine:
         if hit is not None and hit[0] is s:
             return hit[1]
         pieces = s.pieces if isinstance(s, PolytopeUnion) else (s,)
-        verts = []
+        rows = []
         for p in pieces:
             if p.is_empty():
                 continue
             if not p.is_bounded():
                 raise ValueError("planar engine needs bounded pieces")
-            W = np.asarray(p.vertices(), float)
-            if len(W) < 3:
-                self.dropped_degenerate += 1
-                continue
-            verts.append(W)
+            rows.append((np.asarray(p.A, float), np.asarray(p.b, float)))
         out = self.empty
-        if verts:
-            m = max(len(W) for W in verts)
-            P = np.stack([np.concatenate((W, np.repeat(W[:1], m - len(W), axis=0)))
-                          for W in verts])
-            keep = np.arange(m)[None, :] < np.array([len(W) for W in verts])[:, None]
-            V, cnt, ok = _hull_of_boundary_points(P, keep)
-            self.dropped_degenerate += int(np.count_nonzero(~ok))
-            if ok.any():
-                out = self._new(V[ok], cnt[ok])
+        if rows:
+            m = max(len(b) for _, b in rows)
+            N = np.stack([_pad_cols(A[None], m)[0] for A, _ in rows])
+            h = np.stack([_pad_cols(b[None], m)[0] for _, b in rows])
+            P = _polygons_from_rows(N, h)
+            self.dropped_degenerate += int(np.count_nonzero(P.nonempty & ~P.ok))
+            if P.ok.any():
+                out = self._set(self.store.add(P, np.flatnonzero(P.ok)))
         self._in[id(s)] = (s, out)
         self._out[id(out)] = (out, s if isinstance(s, PolytopeUnion) else None)
         return out
@@ -322,21 +360,24 @@ class PlanarEngine:
         hit = self._out.get(id(s))
         if hit is not None and hit[0] is s and hit[1] is not None:
             return hit[1]
+        st = self.store
         pieces = []
-        for i, (tok, c) in enumerate(zip(s.ids.tolist(), s.cnt.tolist(), strict=True)):
+        for tok in s.ids.tolist():
             p = self._poly.get(tok)
             if p is None:
-                p = self._poly[tok] = Polytope(s.N[i, :c], s.h[i, :c])
+                c = st.cnt[tok]
+                p = self._poly[tok] = Polytope(st.N[tok, :c], st.h[tok, :c])
             pieces.append(p)
         u = PolytopeUnion(tuple(pieces), 2)
         self._out[id(s)] = (s, u)
         return u
 
     # -- operations --------------------------------------------------------------------------
-    @staticmethod
-    def _prune(s: _Set2) -> _Set2:
-        """Drop pieces contained in another piece (for equal pieces keep the last)."""
-        k = s.V.shape[0]
+    def _pruned(self, ids: list[int]) -> _Set2:
+        """The union of the given pieces without pieces contained in another (equal pieces:
+        the last is kept)."""
+        s = self._set(ids)
+        k = len(ids)
         if k <= 1:
             return s
         inside = _contains_matrix(s, s)  # [i, j]: piece i ⊆ piece j
@@ -350,32 +391,168 @@ class PlanarEngine:
             # drop i if inside some later j, or inside an earlier j that was kept
             if any(rows[i][j] and (j > i or j not in dropped) for j in range(k)):
                 dropped.add(i)
-        if not dropped:
-            return s
-        return s.take(np.array([i for i in range(k) if i not in dropped], int))
+        return self._set([t for i, t in enumerate(ids) if i not in dropped])
+
+    def _ensure_pre_rows(self, toks: list[int]) -> None:
+        """Rows and bounding boxes of Pre(z) for the given tokens (batched, memoized).
+
+        Row layout of Pre(z): the rows from −B U first, then those of z (its padding last).
+        """
+        st = self.store
+        if self._pre_N.shape[0] < st.V.shape[0] or self._pre_N.shape[1] < st.K + self._nq:
+            self._grow_pre()
+        done = self._pre_done
+        todo = [t for t in toks if not done[t]]
+        if not todo:
+            return
+        z = np.asarray(todo, dtype=np.intp)
+        Vz, Nz = st.V[z], st.N[z]  # (p, K+1, 2), (p, K, 2)
+        p = z.size
+        # normals of P ⊕ Q and the box directions; support of P ⊕ Q = h_P + h_Q
+        Dirs = np.concatenate((np.broadcast_to(self.QN, (p,) + self.QN.shape), Nz,
+                               np.broadcast_to(self.box_dirs, (p, 4, 2))), axis=1)
+        supp = (np.einsum("pkd,pmd->pkm", Dirs, Vz).max(axis=2)
+                + (Dirs @ self.QV.T).max(axis=2))
+        nf = Dirs.shape[1] - 4
+        NM, hM = Dirs[:, :nf], supp[:, :nf]
+        # preimage of {y : N y ≤ h} under x ↦ A x + c
+        NP = NM @ self.A
+        nrm = np.sqrt(NP[..., 0] ** 2 + NP[..., 1] ** 2)
+        self._pre_N[z, :nf] = NP / nrm[..., None]
+        self._pre_h[z, :nf] = (hM - NM @ self.c) / nrm
+        self._pre_N[z, nf:] = self._pre_N[z, :1]
+        self._pre_h[z, nf:] = self._pre_h[z, :1]
+        box = supp[:, nf:] - self.box_off  # max x, max y, max −x, max −y of Pre(z)
+        self._pre_lo[z] = -box[:, 2:]
+        self._pre_hi[z] = box[:, :2]
+        done[z] = True
+
+    def _grow_pre(self) -> None:
+        st = self.store
+        cap, width = st.V.shape[0], st.K + self._nq
+        n_old = self._pre_N.shape[0]
+        N = np.zeros((cap, width, 2))
+        h = np.zeros((cap, width))
+        N[:n_old] = _pad_cols(self._pre_N, width)
+        h[:n_old] = _pad_cols(self._pre_h, width)
+        self._pre_N, self._pre_h = N, h
+        for name in ("_pre_lo", "_pre_hi"):
+            old = getattr(self, name)
+            new = np.zeros((cap, 2))
+            new[:n_old] = old
+            setattr(self, name, new)
+        done = np.zeros(cap, bool)
+        done[:n_old] = self._pre_done
+        self._pre_done = done
 
     def pre(self, Z: Any) -> Any:
+        """Pre(Z) (= pre_inter(None, Z))."""
+        return self.pre_inter(None, Z)
+
+    def pre_inter(self, X: Any, Z: Any) -> Any:
+        """X ∩ Pre(Z) (X = None: the whole space)."""
         if Z is None:
-            return None
-        hit = self._pre.get(id(Z))
-        if hit is not None and hit[0] is Z:
-            return hit[1]
-        if Z.is_empty():
+            return X
+        key = (id(X), id(Z))
+        hit = self._pre_set.get(key)
+        if hit is not None and hit[0] is X and hit[1] is Z:
+            return hit[2]
+        if Z.is_empty() or (X is not None and X.is_empty()):
             R = self.empty
         else:
             self.n_pre += 1
-            P = _minkowski_fixed(Z.V, Z.cnt, self.Q, self.q_start, self.q_edges, self.q_ang)
-            P = (P - self.c) @ self.AinvT
-            if self.flip:
-                P = P[:, ::-1]
-            keep = np.ones(P.shape[:2], bool)
-            V, cnt, ok = _clean(P, keep, _scale(P, keep))
-            if not ok.all():  # only for a nearly singular A (area scaled by 1/det A)
-                self.dropped_degenerate += int(np.count_nonzero(~ok))
-                V, cnt = V[ok], cnt[ok]
-            R = self._prune(self._new(V, cnt)) if cnt.size else self.empty
-        self._pre[id(Z)] = (Z, R)
+            R = self._pre_inter(X, Z)
+        self._pre_set[key] = (X, Z, R)
         return R
+
+    def _pre_inter(self, X: _Set2 | None, Z: _Set2) -> _Set2:
+        ztoks = Z.ids.tolist()
+        self._ensure_pre_rows(ztoks)
+        if X is None:
+            xt = [-1] * len(ztoks)
+            zt = ztoks
+        else:
+            # candidate pairs: bounding boxes overlap
+            lo_x, hi_x = X.gather()[3:]
+            zlo, zhi = self._pre_lo[Z.ids], self._pre_hi[Z.ids]
+            pair = (np.all(lo_x[:, None, :] <= zhi[None, :, :] + TOL, axis=2)
+                    & np.all(zlo[None, :, :] <= hi_x[:, None, :] + TOL, axis=2))
+            I, J = np.nonzero(pair)
+            xt = X.ids[I].tolist()
+            zt = Z.ids[J].tolist()
+        memo = self._pair
+        keys = list(zip(xt, zt, strict=True))
+        todo = [k for k in keys if k not in memo]
+        if todo:
+            self._solve_pairs(todo)
+        # containment shortcuts (as in inter): x ⊆ Pre(z) makes every other x ∩ Pre(z')
+        # redundant, Pre(z) ⊆ x every other x' ∩ Pre(z)
+        res_of = [memo[k] for k in keys]
+        pre_tok = [memo.get((-1, z), -2) for z in zt]
+        whole_x = {x for (x, _), t in zip(keys, res_of, strict=True) if t == x}
+        whole_z = {z for z, t, p in zip(zt, res_of, pre_tok, strict=True) if t == p}
+        out = []
+        for (x, z), t, p in zip(keys, res_of, pre_tok, strict=True):
+            if t < 0:
+                continue
+            if x in whole_x:
+                if t == x:
+                    out.append(t)
+            elif z in whole_z:
+                if t == p:
+                    out.append(t)
+            else:
+                out.append(t)
+        res = self._pruned(list(dict.fromkeys(out)))
+        for k in keys:  # a point/segment not covered by the kept pieces is a real loss
+            D = self._degenerate.get(k)
+            if D is not None and not _segment_covered(D, res):
+                self.dropped_degenerate += 1
+        return res
+
+    def _solve_pairs(self, keys: list[tuple[int, int]]) -> None:
+        """x ∩ Pre(z) for (x token, z token) pairs (x = −1: Pre(z) alone), one batched call."""
+        st = self.store
+        xa = np.array([k[0] for k in keys], dtype=np.intp)
+        za = np.array([k[1] for k in keys], dtype=np.intp)
+        alone = xa < 0
+        kz = self._nq + int(st.cnt[za].max())
+        if alone.all():
+            kx = 0
+            N, h = self._pre_N[za, :kz], self._pre_h[za, :kz]
+        else:
+            kx = int(st.cnt[xa[~alone]].max())
+            xs = np.where(alone, xa.max(), xa)
+            N = np.concatenate((st.N[xs, :kx], self._pre_N[za, :kz]), axis=1)
+            h = np.concatenate((st.h[xs, :kx], self._pre_h[za, :kz]), axis=1)
+            if alone.any():  # Pre(z) alone: its first row in the x block
+                N[alone, :kx] = self._pre_N[za[alone], :1]
+                h[alone, :kx] = self._pre_h[za[alone], :1]
+        P = _polygons_from_rows(N, h)
+        pad = np.arange(P.src.shape[1])[None, :] >= P.cnt[:, None]
+        from_x = (np.all((P.src < kx) | pad, axis=1) & ~alone).tolist()
+        from_z = (np.all((P.src >= kx) | pad, axis=1) | alone).tolist()
+        ok = P.ok.tolist()
+        memo = self._pair
+        new_rows: list[int] = []
+        for r, (x, z) in enumerate(keys):
+            if not ok[r]:
+                memo[keys[r]] = -1
+                if P.nonempty[r]:
+                    self._degenerate[keys[r]] = P.degenerate_points(r)
+            elif from_x[r]:
+                memo[keys[r]] = x  # x ⊆ Pre(z): the piece itself
+            elif from_z[r] and (-1, z) in memo:
+                memo[keys[r]] = memo[(-1, z)]  # Pre(z) ⊆ x: the Pre piece
+            else:
+                new_rows.append(r)
+        if new_rows:
+            toks = self.store.add(P, np.asarray(new_rows, dtype=np.intp))
+            for r, t in zip(new_rows, toks, strict=True):
+                memo[keys[r]] = t
+                z = keys[r][1]
+                if from_z[r] and (-1, z) not in memo:
+                    memo[(-1, z)] = t
 
     def inter(self, a: Any, b: Any) -> Any:
         if a is None:
@@ -400,49 +577,25 @@ class PlanarEngine:
         ba = _contains_matrix(b, a)
         skip_a = ab.any(axis=1)
         skip_b = ba.any(axis=1) & ~np.any(ba & skip_a[None, :], axis=1)
-        parts: list[_Set2] = []
-        if skip_a.any():
-            parts.append(a.take(np.flatnonzero(skip_a)))
-        if skip_b.any():
-            parts.append(b.take(np.flatnonzero(skip_b)))
+        out = a.ids[skip_a].tolist() + b.ids[skip_b].tolist()
+        lo_a, hi_a = a.gather()[3:]
+        lo_b, hi_b = b.gather()[3:]
         pair = ((~skip_a)[:, None] & (~skip_b)[None, :]
-                & np.all(a.lo[:, None, :] <= b.hi[None, :, :] + TOL, axis=2)
-                & np.all(b.lo[None, :, :] <= a.hi[:, None, :] + TOL, axis=2))
+                & np.all(lo_a[:, None, :] <= hi_b[None, :, :] + TOL, axis=2)
+                & np.all(lo_b[None, :, :] <= hi_a[:, None, :] + TOL, axis=2))
         I, J = np.nonzero(pair)
-        degenerate: list[np.ndarray] = []
+        degenerate = []
         if I.size:
-            Va, Vb = a.V[I], b.V[J]  # (P, Ka+1, 2), (P, Kb+1, 2)
-            ka, kb = Va.shape[1] - 1, Vb.shape[1] - 1
-            ra, rb = np.arange(ka)[None, :], np.arange(kb)[None, :]
-            in_b = np.all(np.einsum("pkd,pld->pkl", Va[:, :-1], b.N[J])
-                          <= b.ht[J][:, None, :], axis=2) & (ra < a.cnt[I][:, None])
-            in_a = np.all(np.einsum("pkd,pld->pkl", Vb[:, :-1], a.N[I])
-                          <= a.ht[I][:, None, :], axis=2) & (rb < b.cnt[J][:, None])
-            # edge-edge crossings p + t e = q + s f, 0 ≤ t, s ≤ 1
-            Ea = (Va[:, 1:] - Va[:, :-1])[:, :, None, :]  # (P, ka, 1, 2)
-            Eb = (Vb[:, 1:] - Vb[:, :-1])[:, None, :, :]  # (P, 1, kb, 2)
-            D = Vb[:, None, :-1, :] - Va[:, :-1, None, :]  # (P, ka, kb, 2)
-            den = Ea[..., 0] * Eb[..., 1] - Ea[..., 1] * Eb[..., 0]
-            la = np.sqrt(Ea[..., 0] ** 2 + Ea[..., 1] ** 2)
-            lb = np.sqrt(Eb[..., 0] ** 2 + Eb[..., 1] ** 2)
-            cross_ok = np.abs(den) > _PARALLEL * la * lb
-            dsafe = np.where(cross_ok, den, 1.0)
-            t = (D[..., 0] * Eb[..., 1] - D[..., 1] * Eb[..., 0]) / dsafe
-            s = (D[..., 0] * Ea[..., 1] - D[..., 1] * Ea[..., 0]) / dsafe
-            cross_ok &= (t >= -1e-12) & (t <= 1 + 1e-12) & (s >= -1e-12) & (s <= 1 + 1e-12)
-            X = Va[:, :-1, None, :] + t[..., None] * Ea  # (P, ka, kb, 2)
-            npair = I.size
-            pts = np.concatenate((Va[:, :-1], Vb[:, :-1], X.reshape(npair, ka * kb, 2)), axis=1)
-            keep = np.concatenate((in_b, in_a, cross_ok.reshape(npair, ka * kb)), axis=1)
-            found = keep.any(axis=1)
-            if found.any():
-                pts, keep = pts[found], keep[found]
-                V, cnt, ok = _hull_of_boundary_points(pts, keep)
-                if ok.any():
-                    parts.append(self._new(V[ok], cnt[ok]))
-                for r in np.flatnonzero(~ok):
-                    degenerate.append(pts[r][keep[r]])
-        res = self._prune(_stack(parts)) if parts else self.empty
+            st = self.store
+            ia, ib = a.ids[I], b.ids[J]
+            P = _polygons_from_rows(np.concatenate((st.N[ia], st.N[ib]), axis=1),
+                                    np.concatenate((st.h[ia], st.h[ib]), axis=1))
+            good = np.flatnonzero(P.ok)
+            if good.size:
+                out += self.store.add(P, good)
+            degenerate = [P.degenerate_points(r)
+                          for r in np.flatnonzero(P.nonempty & ~P.ok).tolist()]
+        res = self._pruned(out) if out else self.empty
         for D in degenerate:  # a point/segment not covered by the kept pieces is a real loss
             if not _segment_covered(D, res):
                 self.dropped_degenerate += 1
@@ -455,7 +608,7 @@ class PlanarEngine:
             return b
         if b.is_empty():
             return a
-        return self._prune(_stack([a, b]))
+        return self._pruned(a.ids.tolist() + b.ids.tolist())
 
     def same(self, a: Any, b: Any) -> bool:
         if a is b:
@@ -465,5 +618,7 @@ class PlanarEngine:
         self.n_equal_checks += 1
         if a.is_empty() or b.is_empty():
             return a.is_empty() and b.is_empty()
+        if a.key() == b.key():
+            return True
         return bool(_contains_matrix(a, b).any(axis=1).all()
                     and _contains_matrix(b, a).any(axis=1).all())

@@ -378,6 +378,10 @@ class _Builder:
         self._pre[id(Z)] = (Z, R)
         return R
 
+    def pre_inter(self, X: Any, Z: Any) -> Any:
+        """X ∩ Pre(Z) (``None``: the whole space) — the only form the recursions use."""
+        return self.inter(X, self.pre(Z))
+
     def inter(self, a: Any, b: Any) -> Any:
         if a is None:
             return b
@@ -510,11 +514,21 @@ class _Analysis:
         self.tasks: list[_Task] = []
         self.notes: list[str] = []
         self.flags: list[Approximation] = []
+        self._leaf_sets: dict[int, tuple[Formula, LeafSet]] = {}
         for c in _conjuncts(formula):
             self._classify(c)
 
-    def leaf(self, f: Formula) -> LeafSet:
+    def leaf_set(self, f: Formula) -> LeafSet:
+        """:func:`state_formula_set` of ``f``, computed once per subformula object."""
+        hit = self._leaf_sets.get(id(f))
+        if hit is not None and hit[0] is f:
+            return hit[1]
         ls = state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
+        self._leaf_sets[id(f)] = (f, ls)
+        return ls
+
+    def leaf(self, f: Formula) -> LeafSet:
+        ls = self.leaf_set(f)
         self.notes.extend(n for n in ls.notes if n not in self.notes)
         self.flags.append(ls.approximation)
         return ls
@@ -717,7 +731,7 @@ def construct(
                 iters, converged = 0, False
                 while iters < invariant_max_iter and not converged:
                     iters += 1
-                    Zn = bd.inter(S, bd.pre(Z))
+                    Zn = bd.pre_inter(S, Z)
                     converged = bd.same(Zn, Z)
                     Z = Z if converged else Zn
                 if not converged:
@@ -774,7 +788,7 @@ def construct(
         elif safe[t] is tail and nxt is tail and tail is not None:
             E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
         else:
-            cand = bd.inter(safe[t], bd.pre(nxt))
+            cand = bd.pre_inter(safe[t], nxt)
             E[t] = nxt if (nxt is not None and bd.same(cand, nxt)) else cand
         nxt = E[t]
 
@@ -896,7 +910,7 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
                     if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
                         W[s] = W[s + 1]  # same inputs as the step before: fixed point
                         continue
-                    cand = bd.inter(restr[s], bd.pre(W[s + 1]))
+                    cand = bd.pre_inter(restr[s], W[s + 1])
                     W[s] = W[s + 1] if bd.same(cand, W[s + 1]) else cand
                 memo[key] = (tuple(bd.out(w) for w in W), W[0])
             seq, w0 = memo[key]
@@ -927,7 +941,7 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
         if same_inputs:
             Z[t] = Z[t + 1]
             continue
-        P = bd.inter(restrict(t), bd.pre(Z[t + 1]))
+        P = bd.pre_inter(restrict(t), Z[t + 1])
         cand = bd.union(acc, P) if t >= a else P
         Z[t] = Z[t + 1] if bd.same(cand, Z[t + 1]) else cand
     flag = combine(combine(an.flags), combine(bd.flags))
@@ -943,7 +957,7 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
 
 def _state_tube(f: Formula, an: _Analysis) -> Tube:
     """Constant tube of a state formula, with ∧/∨ operator children down to the atoms."""
-    ls = state_formula_set(f, an.model.n_y, an.domain, an.ball_facets)
+    ls = an.leaf_set(f)
     s = lift(ls.set, an.model.C)
     child = None
     if isinstance(f, And | Or) and len(f.children) > 1:
@@ -975,7 +989,7 @@ def _conjunct_tubes(an: _Analysis, bd: _Builder, tail: Any, plans: list[TaskPlan
                 Zs[top] = tail if not math.isfinite(hi) else Y
                 for t in range(top - 1, -1, -1):
                     r = Y if t >= lo else None
-                    Zs[t] = bd.inter(r, bd.pre(Zs[t + 1]))
+                    Zs[t] = bd.pre_inter(r, Zs[t + 1])
                 sets, const = tuple(bd.out(z) for z in Zs), False
                 meaning = "states from which this G conjunct alone is satisfiable"
             out.append(Tube(_text(f), sets, flag, op, constant=const, meaning=meaning,
