@@ -747,8 +747,6 @@ def test_unsatisfiable_specification_names_subformula_and_step(model):
     assert _culprit_named(str(info.value), text, ("F[4,6] S", "F[0,3] T")), str(info.value)
 
 
-@xfail("milp", "an unsatisfiable specification names the whole formula and the horizon, not the "
-       "subformula and the step")
 def test_milp_unsatisfiable_specification_names_subformula_and_step():
     from hierstl.milp import MilpInfeasibleError, StlMilp
 
