@@ -23,7 +23,7 @@ import numpy as np
 
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
-from hierstl.systems import sample_disturbances, set_contains, validate_disturbances
+from hierstl.systems import as_set, sample_disturbances, validate_disturbances
 from hierstl.ttlt import TTLT, construct_abstract
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
 
@@ -287,6 +287,52 @@ def _span_text(t: np.ndarray) -> str:
     return f"{vals.min():g}–{vals.max():g}"
 
 
+def _membership(S: Any, points: np.ndarray, tol: float) -> np.ndarray:
+    """:func:`hierstl.systems.set_contains` with a numeric ``tol``, without matrix products.
+
+    The same test (Euclidean violation ``tol`` of every facet row, or of the sphere; a union
+    contains the points of any piece), written facet by facet on coordinate columns. The matrix
+    product ``(N, n) @ (n, m)`` of ``set_contains`` goes to multithreaded OpenBLAS, which on a
+    busy 2-core machine took 10–100 ms per call at N ~ 10⁵ (this takes ~1 ms) and dominated the
+    report of 1000 realizations.
+    """
+    S = as_set(S, "region", unions=True)
+    P = np.asarray(points, dtype=float)
+    if P.ndim == 0 or P.shape[-1] != S.dim:
+        raise ValueError(f"argument points: expected shape (..., {S.dim}), got {P.shape}")
+    cols = [np.ascontiguousarray(c) for c in P.reshape(-1, S.dim).T]
+    inside = np.zeros(cols[0].shape[0], dtype=bool)
+    for piece in S.pieces if isinstance(S, PolytopeUnion) else (S,):
+        if isinstance(piece, Ball):
+            d2 = sum((c - x) ** 2 for c, x in zip(cols, piece.center.tolist(), strict=True))
+            inside |= np.sqrt(d2) <= piece.radius + tol
+        elif not piece.is_empty():
+            ok = np.ones_like(inside)
+            for a, b in zip(piece.A.tolist(), (piece.b + tol).tolist(), strict=True):
+                ok &= sum(c * ai for c, ai in zip(cols, a, strict=True)) <= b
+            inside |= ok
+    return inside.reshape(P.shape[:-1])
+
+
+def _visits(inside: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """First sample of the first visit, first sample after the first longest visit (T if the
+    trace ends inside; −1 for both without a visit), per row of a (B, T) bool array."""
+    B, T = inside.shape
+    d = np.diff(inside.astype(np.int8), axis=1, prepend=0, append=0)  # (B, T + 1)
+    r_start, c_start = np.nonzero(d == 1)  # row-major: visits in order within each row
+    r_stop, c_stop = np.nonzero(d == -1)  # k-th stop of a row closes its k-th start
+    first = np.full(B, -1)
+    after = np.full(B, -1)
+    if r_start.size:
+        length = c_stop - c_start
+        order = np.lexsort((c_start, -length, r_start))  # by row, longest first, then earliest
+        rows, at = np.unique(r_start[order], return_index=True)
+        after[rows] = c_stop[order[at]]
+        rows, at = np.unique(r_start, return_index=True)
+        first[rows] = c_start[at]
+    return first, after, np.any(inside, axis=1)
+
+
 def event_times(
     y: np.ndarray, times: np.ndarray, regions: dict[str, Any]
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -295,7 +341,8 @@ def event_times(
     A *visit* is a maximal run of consecutive samples with y_k in the region. ``enter`` is the
     time of the first sample of the first visit; ``leave`` is the time of the first sample after
     the longest visit (the first longest one; NaN if the trace ends inside). Short visits
-    caused by the disturbance near a boundary thus do not count as "leaving".
+    caused by the disturbance near a boundary thus do not count as "leaving". Vectorized over
+    realizations and time (no loop over realizations).
 
     Parameters
     ----------
@@ -304,27 +351,24 @@ def event_times(
     times
         Sample times (T,).
     regions
-        name → set accepted by :func:`hierstl.systems.set_contains`.
+        name → set accepted by :func:`hierstl.systems.set_contains` (membership with
+        tolerance 0).
     """
+    y = np.asarray(y, dtype=float)
+    if y.ndim != 3:
+        raise ValueError(f"event_times: y must have shape (B, T, n_y), got {y.shape}")
+    B, T, _ = y.shape
+    times = np.asarray(times, dtype=float).reshape(-1)
+    if times.shape != (T,):
+        raise ValueError(f"event_times: times must have shape ({T},) to match y, got "
+                         f"{times.shape}")
+    padded = np.append(times, np.nan)  # index T: the trace ends inside
     enter: dict[str, np.ndarray] = {}
     leave: dict[str, np.ndarray] = {}
-    B, T, _ = y.shape
     for name, S in regions.items():
-        inside = np.asarray(set_contains(S, y.reshape(-1, y.shape[-1]), 0.0)).reshape(B, T)
-        e = np.full(B, np.nan)
-        lv = np.full(B, np.nan)
-        for r in range(B):
-            row = inside[r]
-            if not row.any():
-                continue
-            d = np.diff(np.concatenate(([0], row.astype(np.int8), [0])))
-            starts, stops = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-            e[r] = times[starts[0]]
-            i = int(np.argmax(stops - starts))
-            if stops[i] < T:
-                lv[r] = times[stops[i]]
-        enter[name] = e
-        leave[name] = lv
+        first, after, visited = _visits(_membership(S, y, 0.0))
+        enter[name] = np.where(visited, padded[first], np.nan)
+        leave[name] = np.where(visited, padded[after], np.nan)
     return enter, leave
 
 
@@ -414,7 +458,7 @@ def closed_loop(
     q = np.asarray(abst.kappa(z), float)
     f_eps = formula.tighten(eps)
     rho_eps = float(np.asarray(f_eps.robustness(q, times))[0])
-    v_in_V = bool(np.all(set_contains(abst.V, v, 1e-9)))
+    v_in_V = bool(np.all(_membership(abst.V, v, 1e-9)))
 
     # ---- concrete realizations (batched) -------------------------------------------------
     if isinstance(disturbances, str):
@@ -432,7 +476,7 @@ def closed_loop(
                 raise ValueError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
                                  f"{conc.n_w}), got {w_raw.shape}")
             w = w_raw[:, :n_steps]
-            w_ok = np.asarray(set_contains(conc.W, w, 1e-9)).reshape(w.shape[:2])
+            w_ok = _membership(conc.W, w, 1e-9)
     B = w.shape[0]
     if x0 is None:
         if conc.n_x != abst.n_z:
@@ -460,7 +504,7 @@ def closed_loop(
     y = np.asarray(conc.h(x), float)
     rho = np.asarray(formula.robustness(y, times), float)[:, 0]
     err = np.linalg.norm(y - q[None], axis=-1)
-    u_ok = np.asarray(set_contains(conc.U, u.reshape(-1, conc.n_u), 1e-9)).reshape(B, n_steps)
+    u_ok = _membership(conc.U, u, 1e-9)
     first_u = np.where(u_ok.all(axis=1), -1, np.argmax(~u_ok, axis=1))
     first_w = np.where(w_ok.all(axis=1), -1, np.argmax(~w_ok, axis=1))
     enter, leave = event_times(y, times, regions or {})
