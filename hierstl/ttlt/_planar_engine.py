@@ -85,15 +85,16 @@ class _Polys:
         return self.seg[r]
 
 
-_EARLIER: dict[int, np.ndarray] = {}
+_ROT = np.array([-1.0, 1.0])
+_SIGN: dict[int, np.ndarray] = {}
 
 
-def _earlier(m: int) -> np.ndarray:
-    """[i, j] = j < i (cached per size)."""
-    e = _EARLIER.get(m)
+def _tie_sign(m: int) -> np.ndarray:
+    """[i, j] = +1 if j < i, else −1 (the diagonal too: a row never removes itself)."""
+    e = _SIGN.get(m)
     if e is None:
         idx = np.arange(m)
-        e = _EARLIER[m] = idx[None, :] < idx[:, None]
+        e = _SIGN[m] = np.where(idx[None, :] < idx[:, None], 1.0, -1.0)
     return e
 
 
@@ -108,23 +109,20 @@ def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     interior), ``nonempty`` and ``src`` (for each edge, the index of its row in the input).
     """
     n, m = h.shape
-    T = N[..., ::-1] * np.array([-1.0, 1.0])  # CCW edge directions t = (−n_y, n_x)
+    T = N[..., ::-1] * _ROT  # CCW edge directions t = (−n_y, n_x)
     Nt = N.transpose(0, 2, 1)
     G = N @ Nt  # n_i · n_j
-    Ta = T @ Nt  # t_i · n_j  (= n_i × n_j)
-    hj = h[:, None, :]
-    B = hj - h[:, :, None] * G  # h_j − n_j · (h_i n_i): slack of row j at the line's foot
+    Ta = T @ Nt  # t_i · n_j  (= n_i × n_j, exactly antisymmetric)
+    B = h[:, None, :] - h[:, :, None] * G  # h_j − n_j · (h_i n_i): slack of row j on line i
     ah = np.abs(h)
-    scale = np.maximum(1.0, ah.max(axis=1))[:, None]
+    scale = ah.max(axis=1, initial=1.0)[:, None]
     par = np.abs(Ta) <= _PARALLEL
-    # a parallel row j removes row i: same direction and smaller offset (ties: the earlier
-    # row), or opposite direction excluding the line
-    D = hj - h[:, :, None]  # exactly antisymmetric
-    tie = _TIE * scale[..., None]
-    beats = np.where(G > 0, (D < -tie) | ((np.abs(D) <= tie) & _earlier(m)),
-                     B < -TOL * (1.0 + ah)[:, None, :])
+    # parallel row j removes row i iff key < 0: same direction and a smaller offset (B ≈
+    # h_j − h_i; ties within _TIE: the earlier row), or the opposite direction excluding line i
+    key = B + np.where(G > 0, (-_TIE * scale)[..., None] * _tie_sign(m),
+                       TOL * (1.0 + ah)[:, None, :])
     R = B / np.where(par, 1.0, Ta)
-    hi = np.where(par, np.where(beats, -np.inf, np.inf), np.where(Ta > 0, R, np.inf)).min(axis=2)
+    hi = np.where(Ta > _PARALLEL, R, np.where(par & (key < 0), -np.inf, np.inf)).min(axis=2)
     lo = np.where(Ta < -_PARALLEL, R, -np.inf).max(axis=2)
     length = hi - lo
     feasible = length >= -TOL * scale
@@ -133,14 +131,13 @@ def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     order = np.argsort(np.where(edge, np.arctan2(N[..., 1], N[..., 0]), np.inf), axis=1)
     k = max(int(cnt.max()), 1)
     r = np.arange(k + 1)
-    col = np.where(r[None, :] < cnt[:, None], r[None, :], 0)
     rows = np.arange(n)[:, None]
-    src = order[rows, col]  # (n, k + 1) input row of each edge (closed)
+    src = order[rows, np.where(r < cnt[:, None], r, 0)]  # (n, k + 1) row of each edge (closed)
     Ns, hs = N[rows, src], h[rows, src]
     Vc = Ns * hs[..., None] + lo[rows, src][..., None] * T[rows, src]
     x, y = Vc[..., 0], Vc[..., 1]
-    area = 0.5 * np.sum(x[:, :-1] * y[:, 1:] - y[:, :-1] * x[:, 1:], axis=1)
-    ok = (cnt >= 3) & (area > AREA_TOL * scale[:, 0] ** 2)
+    area2 = np.sum(x[:, :-1] * y[:, 1:] - y[:, :-1] * x[:, 1:], axis=1)
+    ok = (cnt >= 3) & (area2 > (2.0 * AREA_TOL) * scale[:, 0] ** 2)
     nonempty = feasible.any(axis=1)
     segs: dict[int, np.ndarray] = {}
     bad = nonempty & ~ok
@@ -360,17 +357,31 @@ class PlanarEngine:
         hit = self._out.get(id(s))
         if hit is not None and hit[0] is s and hit[1] is not None:
             return hit[1]
-        st = self.store
         pieces = []
         for tok in s.ids.tolist():
             p = self._poly.get(tok)
             if p is None:
-                c = st.cnt[tok]
-                p = self._poly[tok] = Polytope(st.N[tok, :c], st.h[tok, :c])
+                p = self._poly[tok] = self._polytope(tok)
             pieces.append(p)
         u = PolytopeUnion(tuple(pieces), 2)
         self._out[id(s)] = (s, u)
         return u
+
+    def _polytope(self, tok: int) -> Polytope:
+        """The stored piece as a set-layer Polytope (its unit rows and CCW vertices).
+
+        The rows are unit-normalized and irredundant by construction, so the set layer's
+        trusted constructor ``Polytope._raw`` takes them as they are, with the vertices as its
+        cached V-representation (exact: the same polygon). Without it (a set layer that
+        renamed it), the public constructor normalizes the rows again.
+        """
+        st = self.store
+        c = int(st.cnt[tok])
+        N, h, V = st.N[tok, :c].copy(), st.h[tok, :c].copy(), st.V[tok, :c].copy()
+        raw = getattr(Polytope, "_raw", None)
+        if raw is None:  # pragma: no cover - depends on the set layer's internals
+            return Polytope(N, h)
+        return raw(N, h, Approximation.EXACT, V)
 
     # -- operations --------------------------------------------------------------------------
     def _pruned(self, ids: list[int]) -> _Set2:

@@ -87,3 +87,43 @@ def test_planar_engine_flags_dropped_lower_dimensional_pieces(small_model):
     assert fast.approximation is Approximation.INNER
     assert any("without interior dropped" in n for n in fast.notes)
     assert fast.satisfiable_set().is_subset(exact.satisfiable_set())
+
+
+def test_engines_agree_on_section5_at_every_step():
+    """Every tube of the Section V tree (root, tasks, the inner G for every activation, the
+    safety tube, conjunct and leaf tubes), every stored step, and every accept set: the
+    planar-engine set and the set-layer set contain each other and have the same area."""
+    from hierstl.examples import section5
+
+    sc = section5()
+    m = BackwardModel.from_abstract(sc.abstract)
+    fe = sc.formula.tighten(sc.eps)
+    ref, fast = construct(m, fe, engine="sets"), construct(m, fe, engine="planar")
+    assert ref.approximation is fast.approximation is Approximation.EXACT
+    pairs = []
+    tubes_ref, tubes_fast = list(ref.tubes()), list(fast.tubes())
+    assert [t.label for t in tubes_ref] == [t.label for t in tubes_fast]
+    for t1, t2 in [*zip(tubes_ref, tubes_fast, strict=True), (ref.plan.safety, fast.plan.safety)]:
+        assert t1.steps == t2.steps and t1.activations == t2.activations, t1.label
+        for act in (None, *t1.activations):
+            s1, s2 = t1.sequence(act), t2.sequence(act)
+            assert len(s1) == len(s2), (t1.label, act)
+            pairs += [(x, y, (t1.label, act, k))
+                      for k, (x, y) in enumerate(zip(s1, s2, strict=True))]
+    for p1, p2 in zip(ref.plan.tasks, fast.plan.tasks, strict=True):
+        pairs += [(x, y, (p1.label, "accept", k))
+                  for k, (x, y) in enumerate(zip(p1.accept, p2.accept, strict=True))]
+    pairs.append((ref.plan.tail, fast.plan.tail, "tail"))
+    done: dict[tuple[int, int], bool] = {}
+    for x, y, where in pairs:
+        if (id(x), id(y)) in done:
+            continue
+        done[(id(x), id(y))] = True
+        if x is None or y is None:
+            assert x is y, where
+            continue
+        assert y.is_subset(x), where
+        assert x.is_subset(y), where
+        ax, ay = x.volume(), y.volume()
+        assert abs(ax - ay) <= 1e-7 * max(1.0, ax), (where, ax, ay)
+    assert len(done) >= 35  # the distinct sets of the growth phases are all compared
