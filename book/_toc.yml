@@ -9,4 +9,5 @@ chapters:
   - file: 04_example41
   - file: 05_section5
   - file: 06_computation
-  - file: 07_api
+  - file: 07_beyond
+  - file: 08_api
