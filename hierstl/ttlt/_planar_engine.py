@@ -150,34 +150,26 @@ def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     return _Polys(Vc, Ns[:, :-1], hs[:, :-1], cnt, ok, nonempty, src[:, :-1], segs)
 
 
-def _segment_covered(D: np.ndarray, s: _Set2) -> bool:
-    """Whether the point or segment spanned by the points D lies in the union of s's pieces."""
-    d = D - D[0]
-    far = int(np.argmax(np.einsum("ij,ij->i", d, d)))
-    p0, p1 = D[0], D[far]
-    seg = p1 - p0
-    intervals = []
-    st = s.store
-    for i in s.ids.tolist():
-        H, h = st.N[i, :st.cnt[i]], st.h[i, :st.cnt[i]]
-        a = H @ seg
-        r = h + 1e-7 * (1.0 + np.abs(h)) - H @ p0
-        lo, hi = 0.0, 1.0
-        if np.any((np.abs(a) <= 1e-15) & (r < 0)):
-            continue
-        pos, neg = a > 1e-15, a < -1e-15
-        if pos.any():
-            hi = min(hi, float(np.min(r[pos] / a[pos])))
-        if neg.any():
-            lo = max(lo, float(np.max(r[neg] / a[neg])))
-        if lo <= hi:
-            intervals.append((lo, hi))
-    reach = 0.0
-    for lo, hi in sorted(intervals):
-        if lo > reach + 1e-9:
-            return False
-        reach = max(reach, hi)
-    return reach >= 1.0 - 1e-9
+def _flat_piece(D: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closed vertices, rows and offsets of the segment (or point) spanned by the points D.
+
+    A segment p0p1 is {x : n·x = n·p0, t·p0 ≤ t·x ≤ t·p1} (two opposite rows and two caps), a
+    point the degenerate box around it: four unit rows either way.
+    """
+    p1 = D[int(np.argmax(np.abs(D - D[0]).sum(axis=1)))]
+    p0 = D[int(np.argmax(np.abs(D - p1).sum(axis=1)))]
+    d = p1 - p0
+    length = float(np.hypot(d[0], d[1]))
+    if length <= _EDGE * scale:
+        N = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+        V = np.array([p0, p0])
+        p1 = p0
+    else:
+        t = d / length
+        N = np.array([[-t[1], t[0]], t, [t[1], -t[0]], -t])
+        V = np.array([p0, p1, p0])
+    h = N @ np.array([p0, p1, p0, p0]).T
+    return V, N, np.diag(h).copy()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -186,48 +178,63 @@ def _segment_covered(D: np.ndarray, s: _Set2) -> bool:
 
 
 class _Store:
-    """All pieces built by one engine, in one padded batch (layout: module docstring)."""
+    """All pieces built by one engine, in one padded batch (layout: module docstring), with
+    the rows and bounding box of Pre(piece) (filled by the engine when a piece is added)."""
 
-    def __init__(self) -> None:
-        self.n, self.K = 0, 4
+    def __init__(self, nq: int) -> None:
+        self.n, self.K, self.nq = 0, 4, nq
         self._alloc(64)
 
     def _alloc(self, cap: int) -> None:
-        K, n = self.K, self.n
-        old = None if n == 0 else (self.V, self.N, self.h, self.ht, self.cnt, self.lo, self.hi)
+        K, n, w = self.K, self.n, self.K + self.nq
+        old = None if n == 0 else {k: getattr(self, k) for k in
+                                   ("V", "N", "h", "ht", "cnt", "nrow", "lo", "hi", "PN", "Ph",
+                                    "Plo", "Phi")}
         self.V = np.zeros((cap, K + 1, 2))
         self.N = np.zeros((cap, K, 2))
         self.h = np.zeros((cap, K))
         self.ht = np.zeros((cap, K))
-        self.cnt = np.zeros(cap, int)
+        self.cnt = np.zeros(cap, np.intp)  # vertices
+        self.nrow = np.zeros(cap, np.intp)  # rows (= cnt for polygons, 4 for flat pieces)
         self.lo = np.zeros((cap, 2))
         self.hi = np.zeros((cap, 2))
+        self.PN = np.zeros((cap, w, 2))  # Pre rows: −B U first, then the piece's (padded)
+        self.Ph = np.zeros((cap, w))
+        self.Plo = np.zeros((cap, 2))
+        self.Phi = np.zeros((cap, 2))
         if old is not None:
-            V, N, h, ht, cnt, lo, hi = old
-            self.V[:n] = _pad_cols(V[:n], K + 1)
-            self.N[:n] = _pad_cols(N[:n], K)
-            self.h[:n] = _pad_cols(h[:n], K)
-            self.ht[:n] = _pad_cols(ht[:n], K)
-            self.cnt[:n], self.lo[:n], self.hi[:n] = cnt[:n], lo[:n], hi[:n]
+            for k, arr in old.items():
+                new = getattr(self, k)
+                new[:n] = _pad_cols(arr[:n], new.shape[1]) if arr.ndim > 1 else arr[:n]
 
-    def add(self, p: _Polys, rows: np.ndarray) -> list[int]:
+    def add(self, p: _Polys, rows: np.ndarray) -> np.ndarray:
         """Store the given polygons of a :func:`_polygons_from_rows` result; their tokens."""
-        m = rows.size
-        V, N, h, cnt = p.V[rows], p.N[rows], p.h[rows], p.cnt[rows]
-        k = N.shape[1]
-        if k > self.K or self.n + m > self.V.shape[0]:
-            self.K = max(self.K, k)
+        cnt = p.cnt[rows]
+        return self.put(p.V[rows], p.N[rows], p.h[rows], cnt, cnt)
+
+    def put(self, V: np.ndarray, N: np.ndarray, h: np.ndarray, cnt: np.ndarray,
+            nrow: np.ndarray) -> np.ndarray:
+        """Store pieces: closed vertices (m, kv + 1, 2), rows (m, kr, 2), offsets; tokens."""
+        m = V.shape[0]
+        kv, kr = V.shape[1] - 1, N.shape[1]
+        if max(kv, kr) > self.K or self.n + m > self.V.shape[0]:
+            self.K = max(self.K, kv, kr)
             self._alloc(max(2 * self.V.shape[0], self.n + m))
-        K, a, b = self.K, self.n, self.n + m
-        self.V[a:b] = _pad_cols(V, K + 1)
-        self.N[a:b] = _pad_cols(N, K)
-        self.h[a:b] = _pad_cols(h, K)
-        self.ht[a:b] = self.h[a:b] + TOL * (1.0 + np.abs(self.h[a:b]))
+        a, b = self.n, self.n + m
+        self.V[a:b, :kv + 1] = V
+        self.V[a:b, kv + 1:] = V[:, :1]
+        self.N[a:b, :kr] = N
+        self.N[a:b, kr:] = N[:, :1]
+        self.h[a:b, :kr] = h
+        self.h[a:b, kr:] = h[:, :1]
+        hs = self.h[a:b]
+        self.ht[a:b] = hs + TOL * (1.0 + np.abs(hs))
         self.cnt[a:b] = cnt
+        self.nrow[a:b] = nrow
         self.lo[a:b] = V.min(axis=1)
         self.hi[a:b] = V.max(axis=1)
         self.n = b
-        return list(range(a, b))
+        return np.arange(a, b)
 
 
 class _Set2:
@@ -241,9 +248,7 @@ class _Set2:
     def gather(self) -> tuple[np.ndarray, ...]:
         """(V, N, ht, lo, hi) of the pieces (cached)."""
         if self._g is None:
-            st, i = self.store, self.ids
-            k = int(st.cnt[i].max()) if i.size else 1  # drop the store's extra padding
-            self._g = (st.V[i, :k + 1], st.N[i, :k], st.ht[i, :k], st.lo[i], st.hi[i])
+            self._g = _gather(self.store, self.ids)
         return self._g
 
     def key(self) -> frozenset[int]:
@@ -261,15 +266,41 @@ class _Set2:
         return self.ids.size == 0
 
 
-def _contains_matrix(a: _Set2, b: _Set2) -> np.ndarray:
-    """[i, j] = piece i of a ⊆ piece j of b (every vertex of a_i satisfies b_j, tolerance TOL)."""
-    Va = a.gather()[0]
-    _, Nb, htb = b.gather()[:3]
+def _gather(st: _Store, i: np.ndarray) -> tuple[np.ndarray, ...]:
+    kv, kr = (int(st.cnt[i].max()), int(st.nrow[i].max())) if i.size else (1, 1)
+    # (drop the store's extra padding)
+    return st.V[i, :kv + 1], st.N[i, :kr], st.ht[i, :kr], st.lo[i], st.hi[i]
+
+
+def _contains(Va: np.ndarray, Nb: np.ndarray, htb: np.ndarray) -> np.ndarray:
+    """[i, j] = piece i ⊆ piece j (every vertex of i satisfies the rows of j, tolerance TOL)."""
     pa, ka = Va.shape[:2]
     pb, kb = Nb.shape[:2]
     vals = Va.reshape(pa * ka, 2) @ Nb.reshape(pb * kb, 2).T
-    ok = vals.reshape(pa, ka, pb, kb) <= htb.reshape(1, 1, pb, kb)
-    return ok.all(axis=(1, 3))
+    return (vals.reshape(pa, ka, pb, kb) <= htb.reshape(1, 1, pb, kb)).all(axis=(1, 3))
+
+
+def _contains_matrix(a: _Set2, b: _Set2) -> np.ndarray:
+    """[i, j] = piece i of a ⊆ piece j of b."""
+    ga, gb = a.gather(), b.gather()
+    return _contains(ga[0], gb[1], gb[2])
+
+
+def _prune_rows(inside: np.ndarray) -> list[int]:
+    """Rows kept by pruning with the containment matrix ``inside`` (diagonal ignored): a piece
+    inside a later one, or inside an earlier kept one, is dropped (equal pieces: the last
+    stays)."""
+    k = inside.shape[0]
+    np.fill_diagonal(inside, False)
+    cand = np.flatnonzero(inside.any(axis=1))
+    if cand.size == 0:
+        return list(range(k))
+    rows = inside.tolist()
+    dropped: set[int] = set()
+    for i in cand.tolist():
+        if any(rows[i][j] and (j > i or j not in dropped) for j in range(k)):
+            dropped.add(i)
+    return [i for i in range(k) if i not in dropped]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -297,29 +328,74 @@ class PlanarEngine:
         self.box_dirs = dirs @ Ainv  # rows (A⁻ᵀ d)ᵀ
         self.box_off = dirs @ (Ainv @ self.c)
         self.n = 2
-        self.store = _Store()
-        self.empty = self._set([])
+        self._nq = self.QN.shape[0]
+        self.store = _Store(self._nq)
+        self.empty = self._set(np.zeros(0, np.intp))
         self.flags: list[Approximation] = [Approximation.EXACT]
         self.dropped_degenerate = 0
         self.n_pre = 0
         self.n_equal_checks = 0
-        self._pre_set: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
-        self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
+        self._memo: dict[tuple, tuple] = {}  # by identity of the operands (kept alive)
         self._out: dict[int, tuple[Any, Any]] = {}
         self._in: dict[int, tuple[Any, Any]] = {}
         self._poly: dict[int, Polytope] = {}
-        # Pre(z) rows per token z (rows of −B U first), bounding boxes, computed flags
-        self._nq = self.QN.shape[0]
-        self._pre_N = np.zeros((0, self._nq + 1, 2))
-        self._pre_h = np.zeros((0, self._nq + 1))
-        self._pre_lo = np.zeros((0, 2))
-        self._pre_hi = np.zeros((0, 2))
-        self._pre_done = np.zeros(0, bool)
-        self._pair: dict[tuple[int, int], int] = {}  # (x token | −1, z token) → token | −1
-        self._degenerate: dict[tuple[int, int], np.ndarray] = {}
+        # per piece pair: token of x ∩ Pre(z) (−1 empty, −2 unknown); token of Pre(z) alone
+        self._pm = np.full((0, 0), -2, np.intp)
+        self._pa = np.full(0, -2, np.intp)
 
-    def _set(self, ids: list[int] | np.ndarray) -> _Set2:
-        return _Set2(np.asarray(ids, dtype=np.intp), self.store)
+    def _set(self, ids: np.ndarray) -> _Set2:
+        return _Set2(ids, self.store)
+
+    def _add(self, P: _Polys, rows: np.ndarray) -> np.ndarray:
+        """Store polygons and compute their Pre rows and boxes (one batch)."""
+        toks = self.store.add(P, rows)
+        self._pre_rows_for(toks)
+        return toks
+
+    def _pre_rows_for(self, toks: np.ndarray) -> None:
+        """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for new pieces z."""
+        st = self.store
+        if self._pm.shape[0] < st.V.shape[0]:
+            self._grow_memo(st.V.shape[0])
+        Vz, Nz = st.V[toks], st.N[toks]  # (p, K+1, 2), (p, K, 2)
+        p = toks.size
+        # normals of z ⊕ Q and the box directions; support of z ⊕ Q = h_z + h_Q
+        Dirs = np.concatenate((np.broadcast_to(self.QN, (p,) + self.QN.shape), Nz,
+                               np.broadcast_to(self.box_dirs, (p, 4, 2))), axis=1)
+        supp = (np.einsum("pkd,pmd->pkm", Dirs, Vz).max(axis=2)
+                + (Dirs @ self.QV.T).max(axis=2))
+        nf = Dirs.shape[1] - 4
+        NM, hM = Dirs[:, :nf], supp[:, :nf]
+        # preimage of {y : N y ≤ h} under x ↦ A x + c
+        NP = NM @ self.A
+        nrm = np.sqrt(NP[..., 0] ** 2 + NP[..., 1] ** 2)
+        st.PN[toks] = NP / nrm[..., None]
+        st.Ph[toks] = (hM - NM @ self.c) / nrm
+        box = supp[:, nf:] - self.box_off  # max x, max y, max −x, max −y of Pre(z)
+        st.Plo[toks] = -box[:, 2:]
+        st.Phi[toks] = box[:, :2]
+
+    def _add_flat(self, P: _Polys, rows: np.ndarray, scale: np.ndarray) -> np.ndarray:
+        """Store the segments/points of lower-dimensional results (rare; one at a time)."""
+        Vs, Ns, hs = [], [], []
+        for r, sc in zip(rows.tolist(), np.maximum(scale, 1.0).tolist(), strict=True):
+            V, N, h = _flat_piece(P.degenerate_points(r), sc)
+            Vs.append(_pad_cols(V[None], 3)[0])
+            Ns.append(N)
+            hs.append(h)
+        cnt = np.array([2 if not np.array_equal(V[0], V[1]) else 1 for V in Vs], np.intp)
+        st = self.store
+        toks = st.put(np.stack(Vs), np.stack(Ns), np.stack(hs), cnt, np.full(len(Vs), 4))
+        self._pre_rows_for(toks)
+        return toks
+
+    def _grow_memo(self, cap: int) -> None:
+        n = self._pm.shape[0]
+        pm = np.full((cap, cap), -2, np.intp)
+        pm[:n, :n] = self._pm
+        pa = np.full(cap, -2, np.intp)
+        pa[:n] = self._pa
+        self._pm, self._pa = pm, pa
 
     # -- conversion --------------------------------------------------------------------------
     def wrap(self, s: Any) -> Any:
@@ -345,7 +421,7 @@ class PlanarEngine:
             P = _polygons_from_rows(N, h)
             self.dropped_degenerate += int(np.count_nonzero(P.nonempty & ~P.ok))
             if P.ok.any():
-                out = self._set(self.store.add(P, np.flatnonzero(P.ok)))
+                out = self._set(self._add(P, np.flatnonzero(P.ok)))
         self._in[id(s)] = (s, out)
         self._out[id(out)] = (out, s if isinstance(s, PolytopeUnion) else None)
         return out
@@ -376,209 +452,181 @@ class PlanarEngine:
         renamed it), the public constructor normalizes the rows again.
         """
         st = self.store
-        c = int(st.cnt[tok])
-        N, h, V = st.N[tok, :c].copy(), st.h[tok, :c].copy(), st.V[tok, :c].copy()
+        c, r = int(st.cnt[tok]), int(st.nrow[tok])
+        N, h, V = st.N[tok, :r].copy(), st.h[tok, :r].copy(), st.V[tok, :c].copy()
         raw = getattr(Polytope, "_raw", None)
         if raw is None:  # pragma: no cover - depends on the set layer's internals
             return Polytope(N, h)
         return raw(N, h, Approximation.EXACT, V)
 
-    # -- operations --------------------------------------------------------------------------
-    def _pruned(self, ids: list[int]) -> _Set2:
-        """The union of the given pieces without pieces contained in another (equal pieces:
-        the last is kept)."""
-        s = self._set(ids)
-        k = len(ids)
-        if k <= 1:
-            return s
-        inside = _contains_matrix(s, s)  # [i, j]: piece i ⊆ piece j
-        np.fill_diagonal(inside, False)
-        cand = np.flatnonzero(inside.any(axis=1))
-        if cand.size == 0:
-            return s
-        rows = inside.tolist()
-        dropped: set[int] = set()
-        for i in cand.tolist():
-            # drop i if inside some later j, or inside an earlier j that was kept
-            if any(rows[i][j] and (j > i or j not in dropped) for j in range(k)):
-                dropped.add(i)
-        return self._set([t for i, t in enumerate(ids) if i not in dropped])
+    # -- memoization by identity -------------------------------------------------------------
+    def _hit(self, key: tuple, operands: tuple) -> Any:
+        hit = self._memo.get(key)
+        if hit is not None and all(a is b for a, b in zip(hit[0], operands, strict=True)):
+            return hit
+        return None
 
-    def _ensure_pre_rows(self, toks: list[int]) -> None:
-        """Rows and bounding boxes of Pre(z) for the given tokens (batched, memoized).
-
-        Row layout of Pre(z): the rows from −B U first, then those of z (its padding last).
-        """
+    # -- the fused backward step -------------------------------------------------------------
+    def _candidates(self, X: _Set2 | None, Z: _Set2) -> np.ndarray:
+        """Tokens of the pieces x ∩ Pre(z) (X = None: Pre(z)) with the containment shortcuts,
+        solving the pairs not seen before in one batch."""
         st = self.store
-        if self._pre_N.shape[0] < st.V.shape[0] or self._pre_N.shape[1] < st.K + self._nq:
-            self._grow_pre()
-        done = self._pre_done
-        todo = [t for t in toks if not done[t]]
-        if not todo:
-            return
-        z = np.asarray(todo, dtype=np.intp)
-        Vz, Nz = st.V[z], st.N[z]  # (p, K+1, 2), (p, K, 2)
-        p = z.size
-        # normals of P ⊕ Q and the box directions; support of P ⊕ Q = h_P + h_Q
-        Dirs = np.concatenate((np.broadcast_to(self.QN, (p,) + self.QN.shape), Nz,
-                               np.broadcast_to(self.box_dirs, (p, 4, 2))), axis=1)
-        supp = (np.einsum("pkd,pmd->pkm", Dirs, Vz).max(axis=2)
-                + (Dirs @ self.QV.T).max(axis=2))
-        nf = Dirs.shape[1] - 4
-        NM, hM = Dirs[:, :nf], supp[:, :nf]
-        # preimage of {y : N y ≤ h} under x ↦ A x + c
-        NP = NM @ self.A
-        nrm = np.sqrt(NP[..., 0] ** 2 + NP[..., 1] ** 2)
-        self._pre_N[z, :nf] = NP / nrm[..., None]
-        self._pre_h[z, :nf] = (hM - NM @ self.c) / nrm
-        self._pre_N[z, nf:] = self._pre_N[z, :1]
-        self._pre_h[z, nf:] = self._pre_h[z, :1]
-        box = supp[:, nf:] - self.box_off  # max x, max y, max −x, max −y of Pre(z)
-        self._pre_lo[z] = -box[:, 2:]
-        self._pre_hi[z] = box[:, :2]
-        done[z] = True
+        if X is None:
+            zt = Z.ids
+            res = self._pa[zt]
+            unk = res == -2
+            if unk.any():
+                self._solve(np.full(int(unk.sum()), -1, np.intp), zt[unk])
+                res = self._pa[zt]
+            return res[res >= 0]
+        lo_x, hi_x = X.gather()[3:]
+        zlo, zhi = st.Plo[Z.ids], st.Phi[Z.ids]
+        pair = (np.all(lo_x[:, None, :] <= zhi[None, :, :] + TOL, axis=2)
+                & np.all(zlo[None, :, :] <= hi_x[:, None, :] + TOL, axis=2))
+        I, J = np.nonzero(pair)
+        xt, zt = X.ids[I], Z.ids[J]
+        res = self._pm[xt, zt]
+        unk = res == -2
+        if unk.any():
+            self._solve(xt[unk], zt[unk])
+            res = self._pm[xt, zt]
+        # containment shortcuts (as in inter): x ⊆ Pre(z) makes every other x ∩ Pre(z')
+        # redundant, Pre(z) ⊆ x every other x' ∩ Pre(z)
+        pa = self._pa[zt]
+        is_x = res == xt
+        is_z = (res == pa) & (pa >= 0)
+        in_wx = np.isin(xt, xt[is_x])
+        in_wz = np.isin(zt, zt[is_z])
+        keep = (res >= 0) & np.where(in_wx, is_x, np.where(in_wz, is_z, True))
+        out = res[keep]
+        _, first = np.unique(out, return_index=True)
+        return out[np.sort(first)]
 
-    def _grow_pre(self) -> None:
+    def _solve(self, xa: np.ndarray, za: np.ndarray) -> None:
+        """x ∩ Pre(z) for token pairs (x = −1: Pre(z) alone), one batched call."""
         st = self.store
-        cap, width = st.V.shape[0], st.K + self._nq
-        n_old = self._pre_N.shape[0]
-        N = np.zeros((cap, width, 2))
-        h = np.zeros((cap, width))
-        N[:n_old] = _pad_cols(self._pre_N, width)
-        h[:n_old] = _pad_cols(self._pre_h, width)
-        self._pre_N, self._pre_h = N, h
-        for name in ("_pre_lo", "_pre_hi"):
-            old = getattr(self, name)
-            new = np.zeros((cap, 2))
-            new[:n_old] = old
-            setattr(self, name, new)
-        done = np.zeros(cap, bool)
-        done[:n_old] = self._pre_done
-        self._pre_done = done
+        alone = xa < 0
+        kz = self._nq + int(st.nrow[za].max())
+        if alone.all():
+            kx = 0
+            N, h = st.PN[za, :kz], st.Ph[za, :kz]
+        else:
+            kx = int(st.nrow[xa[~alone]].max())
+            xs = np.where(alone, xa.max(), xa)
+            N = np.concatenate((st.N[xs, :kx], st.PN[za, :kz]), axis=1)
+            h = np.concatenate((st.h[xs, :kx], st.Ph[za, :kz]), axis=1)
+            if alone.any():  # Pre(z) alone: its first row in the x block
+                N[alone, :kx] = st.PN[za[alone], :1]
+                h[alone, :kx] = st.Ph[za[alone], :1]
+        P = _polygons_from_rows(N, h)
+        pad = np.arange(P.src.shape[1])[None, :] >= P.cnt[:, None]
+        from_x = np.all((P.src < kx) | pad, axis=1) & ~alone & P.ok
+        from_z = (np.all((P.src >= kx) | pad, axis=1) | alone) & P.ok
+        result = np.where(from_x, xa, -1)
+        zpre = self._pa[za]
+        use_pre = from_z & ~from_x & (zpre >= 0)
+        result[use_pre] = zpre[use_pre]
+        new = P.ok & ~from_x & ~use_pre
+        if new.any():
+            rows = np.flatnonzero(new)
+            toks = self._add(P, rows)
+            result[rows] = toks
+            # the first new piece equal to Pre(z) becomes the Pre piece of z
+            fz = from_z[rows]
+            zs, at = np.unique(za[rows][fz], return_index=True)
+            fresh = self._pa[zs] < 0
+            self._pa[zs[fresh]] = toks[fz][at][fresh]
+        flat = np.flatnonzero(P.nonempty & ~P.ok)
+        if flat.size:  # lower-dimensional intersections (segments, points) are kept
+            result[flat] = self._add_flat(P, flat, np.abs(h[flat]).max(axis=1))
+        pair = ~alone
+        self._pm[xa[pair], za[pair]] = result[pair]
+        zal = za[alone]
+        if zal.size:
+            self._pa[zal] = np.where(self._pa[zal] >= 0, self._pa[zal], result[alone])
 
+    def _prune_same(self, toks: np.ndarray, Z: _Set2 | None) -> tuple[_Set2, bool]:
+        """Prune the pieces ``toks``; whether the result equals Z (sufficient piecewise test,
+        as :meth:`same`), from one containment matrix."""
+        L = toks.size
+        st = self.store
+        if Z is None or Z.is_empty():
+            if L <= 1:
+                return self._set(toks), Z is not None and L == 0
+            V, N, ht = _gather(st, toks)[:3]
+            kept = toks[_prune_rows(_contains(V, N, ht))]
+            return self._set(kept), False
+        allt = np.concatenate((toks, Z.ids))
+        V, N, ht = _gather(st, allt)[:3]
+        C = _contains(V, N, ht)
+        keep = _prune_rows(C[:L, :L].copy()) if L > 1 else list(range(L))
+        kept = toks[keep]
+        res = self._set(kept)
+        self.n_equal_checks += 1
+        if L == 0:
+            return res, False
+        if res.key() == Z.key():
+            return res, True
+        same = bool(C[keep, L:].any(axis=1).all() and C[L:][:, keep].any(axis=1).all())
+        return res, same
+
+    def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
+        """One backward step: cand = X ∩ Pre(Z) (∪ acc if ``union``); returns (Z, True) if cand
+        equals Z (fixed point), else (cand, False). Same results as :meth:`pre_inter`,
+        :meth:`union` and :meth:`same` in sequence, with one containment matrix."""
+        key = ("step", id(X), id(Z), id(acc), union)
+        hit = self._hit(key, (X, Z, acc))
+        if hit is not None:
+            return hit[1]
+        plain = (Z is None or not isinstance(Z, _Set2) or (X is not None and X.is_empty())
+                 or (union and (acc is None or acc.is_empty())) or Z.is_empty())
+        if plain:
+            cand = self.pre_inter(X, Z)
+            if union:
+                cand = self.union(acc, cand)
+            r = (Z, True) if (Z is not None and self.same(cand, Z)) else (cand, False)
+        else:
+            self.n_pre += 1
+            toks = self._candidates(X, Z)
+            if union:
+                toks = np.concatenate((acc.ids, toks))
+            res, same = self._prune_same(toks, Z)
+            r = (Z, True) if same else (res, False)
+        self._memo[key] = ((X, Z, acc), r)
+        return r
+
+    # -- set-layer-compatible operations -----------------------------------------------------
     def pre(self, Z: Any) -> Any:
-        """Pre(Z) (= pre_inter(None, Z))."""
+        """Pre(Z)."""
         return self.pre_inter(None, Z)
 
     def pre_inter(self, X: Any, Z: Any) -> Any:
         """X ∩ Pre(Z) (X = None: the whole space)."""
         if Z is None:
             return X
-        key = (id(X), id(Z))
-        hit = self._pre_set.get(key)
-        if hit is not None and hit[0] is X and hit[1] is Z:
-            return hit[2]
+        key = ("pre", id(X), id(Z))
+        hit = self._hit(key, (X, Z))
+        if hit is not None:
+            return hit[1]
         if Z.is_empty() or (X is not None and X.is_empty()):
             R = self.empty
         else:
             self.n_pre += 1
-            R = self._pre_inter(X, Z)
-        self._pre_set[key] = (X, Z, R)
+            R = self._prune_same(self._candidates(X, Z), None)[0]
+        self._memo[key] = ((X, Z), R)
         return R
-
-    def _pre_inter(self, X: _Set2 | None, Z: _Set2) -> _Set2:
-        ztoks = Z.ids.tolist()
-        self._ensure_pre_rows(ztoks)
-        if X is None:
-            xt = [-1] * len(ztoks)
-            zt = ztoks
-        else:
-            # candidate pairs: bounding boxes overlap
-            lo_x, hi_x = X.gather()[3:]
-            zlo, zhi = self._pre_lo[Z.ids], self._pre_hi[Z.ids]
-            pair = (np.all(lo_x[:, None, :] <= zhi[None, :, :] + TOL, axis=2)
-                    & np.all(zlo[None, :, :] <= hi_x[:, None, :] + TOL, axis=2))
-            I, J = np.nonzero(pair)
-            xt = X.ids[I].tolist()
-            zt = Z.ids[J].tolist()
-        memo = self._pair
-        keys = list(zip(xt, zt, strict=True))
-        todo = [k for k in keys if k not in memo]
-        if todo:
-            self._solve_pairs(todo)
-        # containment shortcuts (as in inter): x ⊆ Pre(z) makes every other x ∩ Pre(z')
-        # redundant, Pre(z) ⊆ x every other x' ∩ Pre(z)
-        res_of = [memo[k] for k in keys]
-        pre_tok = [memo.get((-1, z), -2) for z in zt]
-        whole_x = {x for (x, _), t in zip(keys, res_of, strict=True) if t == x}
-        whole_z = {z for z, t, p in zip(zt, res_of, pre_tok, strict=True) if t == p}
-        out = []
-        for (x, z), t, p in zip(keys, res_of, pre_tok, strict=True):
-            if t < 0:
-                continue
-            if x in whole_x:
-                if t == x:
-                    out.append(t)
-            elif z in whole_z:
-                if t == p:
-                    out.append(t)
-            else:
-                out.append(t)
-        res = self._pruned(list(dict.fromkeys(out)))
-        for k in keys:  # a point/segment not covered by the kept pieces is a real loss
-            D = self._degenerate.get(k)
-            if D is not None and not _segment_covered(D, res):
-                self.dropped_degenerate += 1
-        return res
-
-    def _solve_pairs(self, keys: list[tuple[int, int]]) -> None:
-        """x ∩ Pre(z) for (x token, z token) pairs (x = −1: Pre(z) alone), one batched call."""
-        st = self.store
-        xa = np.array([k[0] for k in keys], dtype=np.intp)
-        za = np.array([k[1] for k in keys], dtype=np.intp)
-        alone = xa < 0
-        kz = self._nq + int(st.cnt[za].max())
-        if alone.all():
-            kx = 0
-            N, h = self._pre_N[za, :kz], self._pre_h[za, :kz]
-        else:
-            kx = int(st.cnt[xa[~alone]].max())
-            xs = np.where(alone, xa.max(), xa)
-            N = np.concatenate((st.N[xs, :kx], self._pre_N[za, :kz]), axis=1)
-            h = np.concatenate((st.h[xs, :kx], self._pre_h[za, :kz]), axis=1)
-            if alone.any():  # Pre(z) alone: its first row in the x block
-                N[alone, :kx] = self._pre_N[za[alone], :1]
-                h[alone, :kx] = self._pre_h[za[alone], :1]
-        P = _polygons_from_rows(N, h)
-        pad = np.arange(P.src.shape[1])[None, :] >= P.cnt[:, None]
-        from_x = (np.all((P.src < kx) | pad, axis=1) & ~alone).tolist()
-        from_z = (np.all((P.src >= kx) | pad, axis=1) | alone).tolist()
-        ok = P.ok.tolist()
-        memo = self._pair
-        new_rows: list[int] = []
-        for r, (x, z) in enumerate(keys):
-            if not ok[r]:
-                memo[keys[r]] = -1
-                if P.nonempty[r]:
-                    self._degenerate[keys[r]] = P.degenerate_points(r)
-            elif from_x[r]:
-                memo[keys[r]] = x  # x ⊆ Pre(z): the piece itself
-            elif from_z[r] and (-1, z) in memo:
-                memo[keys[r]] = memo[(-1, z)]  # Pre(z) ⊆ x: the Pre piece
-            else:
-                new_rows.append(r)
-        if new_rows:
-            toks = self.store.add(P, np.asarray(new_rows, dtype=np.intp))
-            for r, t in zip(new_rows, toks, strict=True):
-                memo[keys[r]] = t
-                z = keys[r][1]
-                if from_z[r] and (-1, z) not in memo:
-                    memo[(-1, z)] = t
 
     def inter(self, a: Any, b: Any) -> Any:
         if a is None:
             return b
         if b is None or a is b:
             return a
-        key = (id(a), id(b))
-        hit = self._int.get(key)
-        if hit is not None and hit[0] is a and hit[1] is b:
-            return hit[2]
-        if a.is_empty() or b.is_empty():
-            r = self.empty
-        else:
-            r = self._intersect(a, b)
-        self._int[key] = (a, b, r)
+        key = ("inter", id(a), id(b))
+        hit = self._hit(key, (a, b))
+        if hit is not None:
+            return hit[1]
+        r = self.empty if (a.is_empty() or b.is_empty()) else self._intersect(a, b)
+        self._memo[key] = ((a, b), r)
         return r
 
     def _intersect(self, a: _Set2, b: _Set2) -> _Set2:
@@ -588,29 +636,26 @@ class PlanarEngine:
         ba = _contains_matrix(b, a)
         skip_a = ab.any(axis=1)
         skip_b = ba.any(axis=1) & ~np.any(ba & skip_a[None, :], axis=1)
-        out = a.ids[skip_a].tolist() + b.ids[skip_b].tolist()
+        out = [a.ids[skip_a], b.ids[skip_b]]
         lo_a, hi_a = a.gather()[3:]
         lo_b, hi_b = b.gather()[3:]
         pair = ((~skip_a)[:, None] & (~skip_b)[None, :]
                 & np.all(lo_a[:, None, :] <= hi_b[None, :, :] + TOL, axis=2)
                 & np.all(lo_b[None, :, :] <= hi_a[:, None, :] + TOL, axis=2))
         I, J = np.nonzero(pair)
-        degenerate = []
         if I.size:
             st = self.store
             ia, ib = a.ids[I], b.ids[J]
-            P = _polygons_from_rows(np.concatenate((st.N[ia], st.N[ib]), axis=1),
-                                    np.concatenate((st.h[ia], st.h[ib]), axis=1))
+            h = np.concatenate((st.h[ia], st.h[ib]), axis=1)
+            P = _polygons_from_rows(np.concatenate((st.N[ia], st.N[ib]), axis=1), h)
             good = np.flatnonzero(P.ok)
             if good.size:
-                out += self.store.add(P, good)
-            degenerate = [P.degenerate_points(r)
-                          for r in np.flatnonzero(P.nonempty & ~P.ok).tolist()]
-        res = self._pruned(out) if out else self.empty
-        for D in degenerate:  # a point/segment not covered by the kept pieces is a real loss
-            if not _segment_covered(D, res):
-                self.dropped_degenerate += 1
-        return res
+                out.append(self._add(P, good))
+            flat = np.flatnonzero(P.nonempty & ~P.ok)
+            if flat.size:  # lower-dimensional intersections are kept
+                out.append(self._add_flat(P, flat, np.abs(h[flat]).max(axis=1)))
+        toks = np.concatenate(out)
+        return self._prune_same(toks, None)[0] if toks.size else self.empty
 
     def union(self, a: Any, b: Any) -> Any:
         if a is None or b is None:
@@ -619,7 +664,7 @@ class PlanarEngine:
             return b
         if b.is_empty():
             return a
-        return self._pruned(a.ids.tolist() + b.ids.tolist())
+        return self._prune_same(np.concatenate((a.ids, b.ids)), None)[0]
 
     def same(self, a: Any, b: Any) -> bool:
         if a is b:

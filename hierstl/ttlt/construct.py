@@ -379,8 +379,19 @@ class _Builder:
         return R
 
     def pre_inter(self, X: Any, Z: Any) -> Any:
-        """X ∩ Pre(Z) (``None``: the whole space) — the only form the recursions use."""
+        """X ∩ Pre(Z) (``None``: the whole space)."""
         return self.inter(X, self.pre(Z))
+
+    def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
+        """One backward step of every recursion: cand = X ∩ Pre(Z), ∪ acc if ``union``;
+        (Z, True) if cand equals Z (fixed point: the earlier object is reused), else
+        (cand, False)."""
+        cand = self.pre_inter(X, Z)
+        if union:
+            cand = self.union(acc, cand)
+        if Z is not None and self.same(cand, Z):
+            return Z, True
+        return cand, False
 
     def inter(self, a: Any, b: Any) -> Any:
         if a is None:
@@ -731,9 +742,7 @@ def construct(
                 iters, converged = 0, False
                 while iters < invariant_max_iter and not converged:
                     iters += 1
-                    Zn = bd.pre_inter(S, Z)
-                    converged = bd.same(Zn, Z)
-                    Z = Z if converged else Zn
+                    Z, converged = bd.step(S, Z)
                 if not converged:
                     raise RuntimeError(
                         "the maximal controlled invariant set of "
@@ -788,8 +797,7 @@ def construct(
         elif safe[t] is tail and nxt is tail and tail is not None:
             E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
         else:
-            cand = bd.pre_inter(safe[t], nxt)
-            E[t] = nxt if (nxt is not None and bd.same(cand, nxt)) else cand
+            E[t] = bd.step(safe[t], nxt)[0]
         nxt = E[t]
 
     def safety_end(t: int) -> Any:
@@ -910,8 +918,7 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
                     if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
                         W[s] = W[s + 1]  # same inputs as the step before: fixed point
                         continue
-                    cand = bd.pre_inter(restr[s], W[s + 1])
-                    W[s] = W[s + 1] if bd.same(cand, W[s + 1]) else cand
+                    W[s] = bd.step(restr[s], W[s + 1])[0]
                 memo[key] = (tuple(bd.out(w) for w in W), W[0])
             seq, w0 = memo[key]
             by_act.append((ta, seq))
@@ -941,9 +948,7 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
         if same_inputs:
             Z[t] = Z[t + 1]
             continue
-        P = bd.pre_inter(restrict(t), Z[t + 1])
-        cand = bd.union(acc, P) if t >= a else P
-        Z[t] = Z[t + 1] if bd.same(cand, Z[t + 1]) else cand
+        Z[t] = bd.step(restrict(t), Z[t + 1], acc, union=t >= a)[0]
     flag = combine(combine(an.flags), combine(bd.flags))
     tube = Tube(label, tuple(bd.out(z) for z in Z), flag, None, meaning="states at k from which "
                 "this task and the later ones are satisfiable (task not yet satisfied)",

@@ -127,3 +127,22 @@ def test_engines_agree_on_section5_at_every_step():
         ax, ay = x.volume(), y.volume()
         assert abs(ax - ay) <= 1e-7 * max(1.0, ax), (where, ax, ay)
     assert len(done) >= 35  # the distinct sets of the growth phases are all compared
+
+
+def test_lower_dimensional_intersections_are_kept():
+    """Pre(Z_1) touches the obstacle's top face: the segment Pre(Z_1) ∩ {y ≥ 3.2} of Z_1 has
+    no interior, but its predecessor does. Dropping it (as the first planar engine did) lost a
+    full-dimensional part of Z_0; keeping segments and points makes the engines agree exactly
+    (the example hypothesis found for test_engines_agree_on_random_layouts)."""
+    regions = {"X": box([0, 0], [6, 4]), "O": box([2.0, 2.2], [3.2, 3.2]),
+               "S": box([4.8, 0.4], [5.6, 1.2])}
+    model = BackwardModel(A_PAPER, B_PAPER, box([-1, -1], [1, 1]))
+    phi = parse("G[0,inf)(X & !O) & F[0,5] G[0,1] S", predicates=regions)
+    ref, fast = construct(model, phi, engine="sets"), construct(model, phi, engine="planar")
+    assert fast.approximation is ref.approximation is Approximation.EXACT
+    z1 = fast.plan.tasks[0].tube.at(1)
+    assert any(p.volume() == 0.0 for p in z1.pieces)  # the segment is a piece of Z_1
+    for k in ref.plan.tasks[0].tube.steps:
+        a, b = ref.plan.tasks[0].tube.at(k), fast.plan.tasks[0].tube.at(k)
+        assert a.is_subset(b) and b.is_subset(a), k
+        assert abs(a.volume() - b.volume()) <= 1e-9 * max(1.0, a.volume()), k
