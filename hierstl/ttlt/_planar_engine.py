@@ -86,16 +86,6 @@ class _Polys:
 
 
 _ROT = np.array([-1.0, 1.0])
-_SIGN: dict[int, np.ndarray] = {}
-
-
-def _tie_sign(m: int) -> np.ndarray:
-    """[i, j] = +1 if j < i, else −1 (the diagonal too: a row never removes itself)."""
-    e = _SIGN.get(m)
-    if e is None:
-        idx = np.arange(m)
-        e = _SIGN[m] = np.where(idx[None, :] < idx[:, None], 1.0, -1.0)
-    return e
 
 
 def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
@@ -114,19 +104,23 @@ def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     G = N @ Nt  # n_i · n_j
     Ta = T @ Nt  # t_i · n_j  (= n_i × n_j, exactly antisymmetric)
     B = h[:, None, :] - h[:, :, None] * G  # h_j − n_j · (h_i n_i): slack of row j on line i
-    ah = np.abs(h)
-    scale = ah.max(axis=1, initial=1.0)[:, None]
+    scale = np.abs(h).max(axis=1, initial=1.0)
     par = np.abs(Ta) <= _PARALLEL
-    # parallel row j removes row i iff key < 0: same direction and a smaller offset (B ≈
-    # h_j − h_i; ties within _TIE: the earlier row), or the opposite direction excluding line i
-    key = B + np.where(G > 0, (-_TIE * scale)[..., None] * _tie_sign(m),
-                       TOL * (1.0 + ah)[:, None, :])
     R = B / np.where(par, 1.0, Ta)
-    hi = np.where(Ta > _PARALLEL, R, np.where(par & (key < 0), -np.inf, np.inf)).min(axis=2)
+    hi = np.where(Ta > _PARALLEL, R, np.inf).min(axis=2)
     lo = np.where(Ta < -_PARALLEL, R, -np.inf).max(axis=2)
+    # parallel row j removes row i: same direction and a smaller offset (B ≈ h_j − h_i; ties
+    # within _TIE: the earlier row), or the opposite direction excluding line i (beyond TOL);
+    # parallel pairs are few (the diagonal, padding, shared directions): handled sparsely
+    p_, i_, j_ = np.nonzero(par)
+    b_ = B[p_, i_, j_]
+    same = G[p_, i_, j_] > 0
+    thr = np.where(same, np.where(j_ < i_, _TIE, -_TIE) * scale[p_],
+                   -TOL * (1.0 + np.abs(h[p_, j_])))
+    kill = (b_ < thr) & (i_ != j_)
+    hi[p_[kill], i_[kill]] = -np.inf
     length = hi - lo
-    feasible = length >= -TOL * scale
-    edge = length > _EDGE * scale
+    edge = length > _EDGE * scale[:, None]
     cnt = edge.sum(axis=1)
     order = np.argsort(np.where(edge, np.arctan2(N[..., 1], N[..., 0]), np.inf), axis=1)
     k = max(int(cnt.max()), 1)
@@ -135,14 +129,16 @@ def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     src = order[rows, np.where(r < cnt[:, None], r, 0)]  # (n, k + 1) row of each edge (closed)
     Ns, hs = N[rows, src], h[rows, src]
     Vc = Ns * hs[..., None] + lo[rows, src][..., None] * T[rows, src]
-    x, y = Vc[..., 0], Vc[..., 1]
-    area2 = np.sum(x[:, :-1] * y[:, 1:] - y[:, :-1] * x[:, 1:], axis=1)
-    ok = (cnt >= 3) & (area2 > (2.0 * AREA_TOL) * scale[:, 0] ** 2)
-    nonempty = feasible.any(axis=1)
+    # twice the area: Σ_edges h_k · length_k (any origin, convex polygon)
+    area2 = (h * np.where(edge, length, 0.0)).sum(axis=1)
+    ok = (cnt >= 3) & (area2 > (2.0 * AREA_TOL) * scale * scale)
     segs: dict[int, np.ndarray] = {}
-    bad = nonempty & ~ok
-    if bad.any():  # rare: keep the point/segment
-        for i in np.flatnonzero(bad).tolist():
+    if ok.all():
+        nonempty = ok
+    else:
+        feasible = length >= -TOL * scale[:, None]
+        nonempty = feasible.any(axis=1)
+        for i in np.flatnonzero(nonempty & ~ok).tolist():  # rare: keep the point/segment
             f = feasible[i]
             x0 = N[i, f] * h[i, f][:, None]
             segs[i] = np.concatenate((x0 + lo[i, f][:, None] * T[i, f],
@@ -217,9 +213,10 @@ class _Store:
         """Store pieces: closed vertices (m, kv + 1, 2), rows (m, kr, 2), offsets; tokens."""
         m = V.shape[0]
         kv, kr = V.shape[1] - 1, N.shape[1]
-        if max(kv, kr) > self.K or self.n + m > self.V.shape[0]:
+        cap = self.V.shape[0]
+        if max(kv, kr) > self.K or self.n + m > cap:
             self.K = max(self.K, kv, kr)
-            self._alloc(max(2 * self.V.shape[0], self.n + m))
+            self._alloc(cap if self.n + m <= cap else max(2 * cap, self.n + m))
         a, b = self.n, self.n + m
         self.V[a:b, :kv + 1] = V
         self.V[a:b, kv + 1:] = V[:, :1]
@@ -339,24 +336,26 @@ class PlanarEngine:
         self._out: dict[int, tuple[Any, Any]] = {}
         self._in: dict[int, tuple[Any, Any]] = {}
         self._poly: dict[int, Polytope] = {}
-        # per piece pair: token of x ∩ Pre(z) (−1 empty, −2 unknown); token of Pre(z) alone
-        self._pm = np.full((0, 0), -2, np.intp)
+        # per piece pair: token of x ∩ Pre(z) (−1 empty); per piece: token of Pre(z) alone
+        # (−1 empty, −2 not computed yet)
+        self._pm: dict[tuple[int, int], int] = {}
         self._pa = np.full(0, -2, np.intp)
+        self._pre_done = np.zeros(0, bool)
 
     def _set(self, ids: np.ndarray) -> _Set2:
         return _Set2(ids, self.store)
 
     def _add(self, P: _Polys, rows: np.ndarray) -> np.ndarray:
-        """Store polygons and compute their Pre rows and boxes (one batch)."""
+        """Store polygons (their Pre rows are computed when first needed)."""
         toks = self.store.add(P, rows)
-        self._pre_rows_for(toks)
+        if self._pa.shape[0] < self.store.V.shape[0]:
+            self._grow_memo(self.store.V.shape[0])
         return toks
 
     def _pre_rows_for(self, toks: np.ndarray) -> None:
-        """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for new pieces z."""
+        """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for pieces z."""
         st = self.store
-        if self._pm.shape[0] < st.V.shape[0]:
-            self._grow_memo(st.V.shape[0])
+        self._pre_done[toks] = True
         Vz, Nz = st.V[toks], st.N[toks]  # (p, K+1, 2), (p, K, 2)
         p = toks.size
         # normals of z ⊕ Q and the box directions; support of z ⊕ Q = h_z + h_Q
@@ -386,16 +385,17 @@ class PlanarEngine:
         cnt = np.array([2 if not np.array_equal(V[0], V[1]) else 1 for V in Vs], np.intp)
         st = self.store
         toks = st.put(np.stack(Vs), np.stack(Ns), np.stack(hs), cnt, np.full(len(Vs), 4))
-        self._pre_rows_for(toks)
+        if self._pa.shape[0] < st.V.shape[0]:
+            self._grow_memo(st.V.shape[0])
         return toks
 
     def _grow_memo(self, cap: int) -> None:
-        n = self._pm.shape[0]
-        pm = np.full((cap, cap), -2, np.intp)
-        pm[:n, :n] = self._pm
+        n = self._pa.shape[0]
         pa = np.full(cap, -2, np.intp)
         pa[:n] = self._pa
-        self._pm, self._pa = pm, pa
+        done = np.zeros(cap, bool)
+        done[:n] = self._pre_done
+        self._pa, self._pre_done = pa, done
 
     # -- conversion --------------------------------------------------------------------------
     def wrap(self, s: Any) -> Any:
@@ -471,6 +471,9 @@ class PlanarEngine:
         """Tokens of the pieces x ∩ Pre(z) (X = None: Pre(z)) with the containment shortcuts,
         solving the pairs not seen before in one batch."""
         st = self.store
+        todo = Z.ids[~self._pre_done[Z.ids]]
+        if todo.size:
+            self._pre_rows_for(todo)
         if X is None:
             zt = Z.ids
             res = self._pa[zt]
@@ -485,22 +488,31 @@ class PlanarEngine:
                 & np.all(zlo[None, :, :] <= hi_x[:, None, :] + TOL, axis=2))
         I, J = np.nonzero(pair)
         xt, zt = X.ids[I], Z.ids[J]
-        res = self._pm[xt, zt]
-        unk = res == -2
-        if unk.any():
+        xl, zl = xt.tolist(), zt.tolist()
+        keys = list(zip(xl, zl, strict=True))
+        memo = self._pm
+        unk = [i for i, k in enumerate(keys) if k not in memo]
+        if unk:
             self._solve(xt[unk], zt[unk])
-            res = self._pm[xt, zt]
+        res = [memo[k] for k in keys]
         # containment shortcuts (as in inter): x ⊆ Pre(z) makes every other x ∩ Pre(z')
-        # redundant, Pre(z) ⊆ x every other x' ∩ Pre(z)
-        pa = self._pa[zt]
-        is_x = res == xt
-        is_z = (res == pa) & (pa >= 0)
-        in_wx = np.isin(xt, xt[is_x])
-        in_wz = np.isin(zt, zt[is_z])
-        keep = (res >= 0) & np.where(in_wx, is_x, np.where(in_wz, is_z, True))
-        out = res[keep]
-        _, first = np.unique(out, return_index=True)
-        return out[np.sort(first)]
+        # redundant, Pre(z) ⊆ x every other x' ∩ Pre(z)  (a few dozen pairs: plain Python)
+        pa = self._pa[zt].tolist()
+        whole_x = {x for x, t in zip(xl, res, strict=True) if t == x}
+        whole_z = {z for z, t, q in zip(zl, res, pa, strict=True) if t == q >= 0}
+        out: dict[int, None] = {}
+        for x, z, t, q in zip(xl, zl, res, pa, strict=True):
+            if t < 0:
+                continue
+            if x in whole_x:
+                if t == x:
+                    out[t] = None
+            elif z in whole_z:
+                if t == q:
+                    out[t] = None
+            else:
+                out[t] = None
+        return np.fromiter(out, np.intp, len(out))
 
     def _solve(self, xa: np.ndarray, za: np.ndarray) -> None:
         """x ∩ Pre(z) for token pairs (x = −1: Pre(z) alone), one batched call."""
@@ -540,34 +552,29 @@ class PlanarEngine:
         if flat.size:  # lower-dimensional intersections (segments, points) are kept
             result[flat] = self._add_flat(P, flat, np.abs(h[flat]).max(axis=1))
         pair = ~alone
-        self._pm[xa[pair], za[pair]] = result[pair]
+        self._pm.update(zip(zip(xa[pair].tolist(), za[pair].tolist(), strict=True),
+                            result[pair].tolist(), strict=True))
         zal = za[alone]
         if zal.size:
             self._pa[zal] = np.where(self._pa[zal] >= 0, self._pa[zal], result[alone])
 
     def _prune_same(self, toks: np.ndarray, Z: _Set2 | None) -> tuple[_Set2, bool]:
-        """Prune the pieces ``toks``; whether the result equals Z (sufficient piecewise test,
-        as :meth:`same`), from one containment matrix."""
+        """Prune the pieces ``toks``; whether the result equals Z (the sufficient piecewise
+        test of :meth:`same`, with the tokens' identity first)."""
         L = toks.size
-        st = self.store
-        if Z is None or Z.is_empty():
-            if L <= 1:
-                return self._set(toks), Z is not None and L == 0
-            V, N, ht = _gather(st, toks)[:3]
-            kept = toks[_prune_rows(_contains(V, N, ht))]
-            return self._set(kept), False
-        allt = np.concatenate((toks, Z.ids))
-        V, N, ht = _gather(st, allt)[:3]
-        C = _contains(V, N, ht)
-        keep = _prune_rows(C[:L, :L].copy()) if L > 1 else list(range(L))
-        kept = toks[keep]
-        res = self._set(kept)
-        self.n_equal_checks += 1
-        if L == 0:
+        if L > 1:
+            V, N, ht = _gather(self.store, toks)[:3]
+            toks = toks[_prune_rows(_contains(V, N, ht))]
+        res = self._set(toks)
+        if Z is None:
             return res, False
+        self.n_equal_checks += 1
+        if Z.is_empty() or L == 0:
+            return res, Z.is_empty() and L == 0
         if res.key() == Z.key():
             return res, True
-        same = bool(C[keep, L:].any(axis=1).all() and C[L:][:, keep].any(axis=1).all())
+        same = bool(_contains_matrix(res, Z).any(axis=1).all()
+                    and _contains_matrix(Z, res).any(axis=1).all())
         return res, same
 
     def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
