@@ -22,23 +22,31 @@ the cost is the number of NumPy calls, not arithmetic. Hence:
 * **Pre by support functions.** The facet normals of P ⊕ Q are those of P and Q, with offsets
   h_P(n) + h_Q(n) (maxima over vertices). Their preimage under x ↦ A x + c gives the rows of
   Pre(P) directly, and the bounding box of Pre(P) by four more support values.
-* **Fused X ∩ Pre(Z)** (:meth:`PlanarEngine.pre_inter`, the only way the recursions use Pre):
-  the rows of every candidate pair x_i, Pre(z_j) (bounding boxes overlap) are stacked and solved
-  in one call. A pair whose irredundant rows all come from x_i (x_i ⊆ Pre(z_j)) gives back the
-  piece x_i itself.
+* **Fused backward step** (:meth:`PlanarEngine.step`: cand = X ∩ Pre(Z) [∪ acc], and whether
+  cand equals Z — every recursion of the construction is made of such steps): the rows of every
+  candidate pair x_i, Pre(z_j) (bounding boxes overlap) are stacked and solved in one call. A
+  pair whose irredundant rows all come from x_i (x_i ⊆ Pre(z_j)) gives back the piece x_i
+  itself, one whose rows all come from Pre(z_j) the piece Pre(z_j); the containment shortcuts
+  of the set-layer builder then discard the pairs they make redundant.
 * **A piece store with tokens.** All pieces live in one padded array store; a set is an array of
   tokens. Results are memoized per set (by identity, as in the set-layer builder) *and per
   piece pair*, a piece passed on unchanged keeps its token (so it is converted to a
   :class:`hierstl.sets.Polytope` once, and sets with the same tokens are equal without a test),
-  and containment between all pieces of two sets is one matrix product.
+  and containment between all pieces of two sets is one matrix product. Pre rows of a piece are
+  computed once, when it is first used.
 
 Store layout: ``V`` (p, K + 1, 2) CCW vertices of piece i in ``V[i, :cnt[i]]``, the remaining
-columns repeating ``V[i, 0]``; ``N`` (p, K, 2), ``h`` (p, K) the edge rows (edge k from vertex k
-to k + 1), padding columns repeating row 0; ``ht`` = h + TOL (1 + |h|) the tolerant offsets of
-containment tests; ``lo``/``hi`` bounding boxes.
+columns repeating ``V[i, 0]``; ``N`` (p, K, 2), ``h`` (p, K) its ``nrow[i]`` rows (for a polygon
+the edge rows, edge k from vertex k to k + 1), padding columns repeating row 0; ``ht`` =
+h + TOL (1 + |h|) the tolerant offsets of containment tests; ``lo``/``hi`` bounding boxes;
+``PN``/``Ph``/``Plo``/``Phi`` the rows and bounding box of Pre(piece).
 
-Pieces without interior (area ≤ ``AREA_TOL``·scale²) are dropped; the builder records it and the
-construction then flags the tree INNER (the dropped points form a set of measure zero).
+Lower-dimensional pieces. An intersection without interior (a segment or a point: area ≤
+``AREA_TOL``·scale²) is kept as a *flat* piece (two opposite rows and two caps), as the set layer
+keeps it: its predecessor is full-dimensional, and dropping it would lose a full-dimensional
+part of the next tube entry. Flat pieces of the *input* sets (``wrap``, e.g. the segment of ¬O
+left inside X by an obstacle touching the workspace boundary) are dropped; the builder records
+it and the construction then flags the tree INNER (sound: the result is a subset).
 """
 
 from __future__ import annotations
