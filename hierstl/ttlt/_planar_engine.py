@@ -525,46 +525,59 @@ class PlanarEngine:
     def _solve(self, xa: np.ndarray, za: np.ndarray) -> None:
         """x ∩ Pre(z) for token pairs (x = −1: Pre(z) alone), one batched call."""
         st = self.store
-        alone = xa < 0
+        xl, zl = xa.tolist(), za.tolist()
         kz = self._nq + int(st.nrow[za].max())
-        if alone.all():
+        if min(xl) >= 0:
+            kx = int(st.nrow[xa].max())
+            N = np.concatenate((st.N[xa, :kx], st.PN[za, :kz]), axis=1)
+            h = np.concatenate((st.h[xa, :kx], st.Ph[za, :kz]), axis=1)
+        elif max(xl) < 0:
             kx = 0
             N, h = st.PN[za, :kz], st.Ph[za, :kz]
         else:
+            alone = xa < 0
             kx = int(st.nrow[xa[~alone]].max())
             xs = np.where(alone, xa.max(), xa)
             N = np.concatenate((st.N[xs, :kx], st.PN[za, :kz]), axis=1)
             h = np.concatenate((st.h[xs, :kx], st.Ph[za, :kz]), axis=1)
-            if alone.any():  # Pre(z) alone: its first row in the x block
-                N[alone, :kx] = st.PN[za[alone], :1]
-                h[alone, :kx] = st.Ph[za[alone], :1]
+            N[alone, :kx] = st.PN[za[alone], :1]  # Pre(z) alone: its first row in the x block
+            h[alone, :kx] = st.Ph[za[alone], :1]
         P = _polygons_from_rows(N, h)
         pad = np.arange(P.src.shape[1])[None, :] >= P.cnt[:, None]
-        from_x = np.all((P.src < kx) | pad, axis=1) & ~alone & P.ok
-        from_z = (np.all((P.src >= kx) | pad, axis=1) | alone) & P.ok
-        result = np.where(from_x, xa, -1)
-        zpre = self._pa[za]
-        use_pre = from_z & ~from_x & (zpre >= 0)
-        result[use_pre] = zpre[use_pre]
-        new = P.ok & ~from_x & ~use_pre
-        if new.any():
-            rows = np.flatnonzero(new)
-            toks = self._add(P, rows)
-            result[rows] = toks
-            # the first new piece equal to Pre(z) becomes the Pre piece of z
-            fz = from_z[rows]
-            zs, at = np.unique(za[rows][fz], return_index=True)
-            fresh = self._pa[zs] < 0
-            self._pa[zs[fresh]] = toks[fz][at][fresh]
-        flat = np.flatnonzero(P.nonempty & ~P.ok)
-        if flat.size:  # lower-dimensional intersections (segments, points) are kept
-            result[flat] = self._add_flat(P, flat, np.abs(h[flat]).max(axis=1))
-        pair = ~alone
-        self._pm.update(zip(zip(xa[pair].tolist(), za[pair].tolist(), strict=True),
-                            result[pair].tolist(), strict=True))
-        zal = za[alone]
-        if zal.size:
-            self._pa[zal] = np.where(self._pa[zal] >= 0, self._pa[zal], result[alone])
+        fx = (np.where(pad, -1, P.src).max(axis=1) < kx).tolist()  # every edge from x
+        fz = (np.where(pad, kx, P.src).min(axis=1) >= kx).tolist()  # every edge from Pre(z)
+        ok = P.ok.tolist()
+        pa = self._pa
+        pal = pa[za].tolist()
+        result = [-1] * len(xl)
+        new_rows = []
+        for r, (x, q) in enumerate(zip(xl, pal, strict=True)):
+            if not ok[r]:
+                continue
+            if fx[r] and x >= 0:
+                result[r] = x  # x ⊆ Pre(z): the piece itself
+            elif fz[r] and q >= 0:
+                result[r] = q  # Pre(z) ⊆ x: the Pre piece
+            else:
+                new_rows.append(r)
+        if new_rows:
+            toks = self._add(P, np.asarray(new_rows, np.intp)).tolist()
+            for r, t in zip(new_rows, toks, strict=True):
+                result[r] = t
+                if fz[r] and pa[zl[r]] < 0:  # the first new piece equal to Pre(z)
+                    pa[zl[r]] = t
+        if not all(ok):
+            flat = np.flatnonzero(P.nonempty & ~P.ok)
+            if flat.size:  # lower-dimensional intersections (segments, points) are kept
+                toks = self._add_flat(P, flat, np.abs(h[flat]).max(axis=1)).tolist()
+                for r, t in zip(flat.tolist(), toks, strict=True):
+                    result[r] = t
+        memo = self._pm
+        for x, z, t in zip(xl, zl, result, strict=True):
+            if x >= 0:
+                memo[(x, z)] = t
+            elif pa[z] < 0:
+                pa[z] = t
 
     def _prune_same(self, toks: np.ndarray, Z: _Set2 | None) -> tuple[_Set2, bool]:
         """Prune the pieces ``toks``; whether the result equals Z (the sufficient piecewise
