@@ -814,7 +814,7 @@ class Polytope:
         """Set equality to tolerance (mutual containment)."""
         return self.is_subset(other) and other.is_subset(self)
 
-    def difference(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+    def difference(self, other: Polytope | PolytopeUnion, keep_thin: bool = False) -> PolytopeUnion:
         """``cl(P \\ Q)`` as a union of polytopes with pairwise disjoint interiors.
 
         Pieces ``P ∩ {a_j x ≥ b_j} ∩ {a_i x ≤ b_i, i < j}`` over the irredundant rows of ``Q``
@@ -822,6 +822,9 @@ class Polytope:
         Chebyshev radius otherwise, below ``10·ATOL·scale``) are dropped. For full-dimensional
         ``P`` the result is the closure of ``P \\ Q`` up to such slivers (flag: ``P``'s, combined
         with ``Q``'s flipped); for lower-dimensional ``P`` it is computed in ``P``'s affine hull.
+        With ``keep_thin=True`` every nonempty piece is kept: the result then covers
+        ``P \\ Q`` with no tolerance loss (possibly plus lower-dimensional pieces on ``∂Q``), the
+        sound side when the difference is subtracted again (union ⊖).
         """
         from .union import PolytopeUnion
 
@@ -831,7 +834,7 @@ class Polytope:
             for q in other.pieces:
                 nxt: list[Polytope] = []
                 for p in pieces:
-                    nxt.extend(p.difference(q).pieces)
+                    nxt.extend(p.difference(q, keep_thin).pieces)
                 pieces = nxt
             flag = combine(self.approximation, flip(other.approximation))
             return PolytopeUnion(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
@@ -852,7 +855,7 @@ class Polytope:
                 return PolytopeUnion(() if inside else (me,), self.dim, flag)
             red = Polytope._from_rows(self.A @ N, self.b - self.A @ x0)
             red_q = other.preimage(N, x0)
-            parts = red.difference(red_q)
+            parts = red.difference(red_q, keep_thin)
             pieces = tuple(p.affine_image(N, x0).with_approximation(flag) for p in parts.pieces)
             return PolytopeUnion(pieces, self.dim, flag)
         # rows of Q that actually cut P
@@ -866,13 +869,13 @@ class Polytope:
         pieces: list[Polytope] = []
         A_acc, b_acc = self.A, self.b
         inter = self.intersect(Q)
-        if inter.is_empty() or not inter._has_interior():
+        if inter.is_empty() or not (keep_thin or inter._has_interior()):
             return PolytopeUnion((me,), self.dim, flag)
         for j in cut:
             A = np.vstack((A_acc, -Q.A[j : j + 1]))
             b = np.concatenate((b_acc, -Q.b[j : j + 1]))
             piece = Polytope._raw(A, b, flag)
-            if not piece.is_empty() and piece._has_interior():
+            if not piece.is_empty() and (keep_thin or piece._has_interior()):
                 pieces.append(piece.remove_redundancy())
             A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
             b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))

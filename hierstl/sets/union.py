@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _planar
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope, _as_float_array
 from .tolerance import ATOL
@@ -212,12 +213,12 @@ class PolytopeUnion:
         out = [p.project(dims) for p in self.pieces]
         return PolytopeUnion(tuple(out), len(list(dims)), self.approximation)
 
-    def difference(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
+    def difference(self, other: Polytope | PolytopeUnion, keep_thin: bool = False) -> PolytopeUnion:
         """Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`)."""
         self._check_dim(other, "difference")
         out: list[Polytope] = []
         for p in self.pieces:
-            out.extend(p.difference(other).pieces)
+            out.extend(p.difference(other, keep_thin).pieces)
         return self._new(out, combine(self.approximation, flip(other.approximation)))
 
     def pontryagin_difference(self, other: Any, method: str = "auto") -> PolytopeUnion:
@@ -259,7 +260,7 @@ class PolytopeUnion:
         HQ = H.pontryagin_difference(other)
         if HQ.is_empty():
             return self._new([], inner)
-        C = H.difference(U)
+        C = H.difference(U, keep_thin=True)  # over-cover the complement: the sound side
         negQ = other.affine_image(-np.eye(self.dim))
         grown = PolytopeUnion(tuple(c.minkowski_sum(negQ) for c in C.pieces), self.dim)
         res = HQ.difference(grown).simplify()
@@ -283,43 +284,61 @@ class PolytopeUnion:
         hull in the pair).
         """
         ps = [p for p in self.pieces if not p.is_empty()]
-        # containment pruning: larger pieces first
+        # containment pruning: larger pieces first; bounding boxes reject most pairs cheaply
         vol = [p.volume() if p.is_bounded() else np.inf for p in ps]
-        order = np.argsort(vol)[::-1]
+        order = np.argsort(vol, kind="stable")[::-1]
         kept: list[Polytope] = []
         for i in order:
             p = ps[i]
-            if not any(p.is_subset(q) for q in kept):
+            if not any(_box_inside(p, q) and p.is_subset(q) for q in kept):
                 kept.append(p)
-        merged = True
-        while merged and len(kept) > 1:
-            merged = False
-            vols = [q.volume() for q in kept]
-            for i in range(len(kept)):
-                for j in range(i + 1, len(kept)):
-                    P, Q = kept[i], kept[j]
-                    if _boxes_disjoint(P, Q) or not (P.is_bounded() and Q.is_bounded()):
-                        continue
-                    H = P.convex_hull(Q)
-                    vh = H.volume()
-                    slack_v = max(1e-9 * vh, 1e-12)
-                    if vh > vols[i] + vols[j] + slack_v:
-                        continue  # vol(P ∪ Q) <= vol P + vol Q < vol H
-                    inter = P.intersect(Q)
-                    vi = inter.volume() if not inter.is_empty() else 0.0
-                    if vh > vols[i] + vols[j] - vi + slack_v:
-                        continue
-                    if not H.is_subset(PolytopeUnion((P, Q), self.dim)):
-                        continue
-                    H = H.remove_redundancy().with_approximation(
-                        combine(P.approximation, Q.approximation)
-                    )
-                    kept = [q for k, q in enumerate(kept) if k not in (i, j)] + [H]
-                    merged = True
+        planar = self.dim == 2
+        # merging: every pair inside `done` has been checked and is not mergeable
+        queue = kept[::-1]
+        done: list[Polytope] = []
+        while queue:
+            c = queue.pop()
+            vc = c.volume()
+            merged = None
+            for k, q in enumerate(done):
+                H = self._merge_pair(c, q, vc, planar)
+                if H is not None:
+                    merged = (k, H)
                     break
-                if merged:
-                    break
+            if merged is None:
+                done.append(c)
+                continue
+            k, H = merged
+            del done[k]
+            # the merged piece may contain others; it is checked against everything again
+            done = [q for q in done if not (_box_inside(q, H) and q.is_subset(H))]
+            queue = [q for q in queue if not (_box_inside(q, H) and q.is_subset(H))]
+            queue.append(H)
+        kept = done
         return self._new(kept)
+
+    def _merge_pair(self, P: Polytope, Q: Polytope, vp: float, planar: bool) -> Polytope | None:
+        """``hull(P ∪ Q)`` if it equals ``P ∪ Q`` (volume test, confirmed by containment)."""
+        if _boxes_disjoint(P, Q) or not (P.is_bounded() and Q.is_bounded()):
+            return None
+        vq = Q.volume()
+        if planar:  # hull area in closed form before building anything
+            Vh = _planar.hull(np.vstack((P.vertices(), Q.vertices())))
+            vh = _planar.area(Vh)
+        else:
+            vh = P.convex_hull(Q).volume()
+        slack_v = max(1e-9 * vh, 1e-12)
+        if vh > vp + vq + slack_v:
+            return None  # vol(P ∪ Q) <= vol P + vol Q < vol H
+        inter = P.intersect(Q)
+        vi = inter.volume() if not inter.is_empty() else 0.0
+        if vh > vp + vq - vi + slack_v:
+            return None
+        flag = combine(P.approximation, Q.approximation)
+        H = Polytope._from_ccw(Vh, flag) if planar else P.convex_hull(Q)
+        if not H.is_subset(PolytopeUnion((P, Q), self.dim)):
+            return None
+        return H.remove_redundancy().with_approximation(flag)
 
     def volume(self) -> float:
         """Volume of the union (pieces made interior-disjoint first)."""
@@ -387,6 +406,24 @@ class PolytopeUnion:
 def _boxes_disjoint(P: Polytope, Q: Polytope) -> bool:
     """Cheap sufficient test for ``P ∩ Q = ∅`` (separated bounding boxes)."""
     (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
-    tol = ATOL * max(1.0, float(np.max(np.abs(np.concatenate((hi1, hi2)))) if np.all(
-        np.isfinite(hi1)) and np.all(np.isfinite(hi2)) else 1.0))
+    tol = ATOL * max(
+        1.0,
+        float(
+            np.max(np.abs(np.concatenate((hi1, hi2))))
+            if np.all(np.isfinite(hi1)) and np.all(np.isfinite(hi2))
+            else 1.0
+        ),
+    )
     return bool(np.any(lo1 > hi2 + tol) or np.any(lo2 > hi1 + tol))
+
+
+def _box_inside(P: Polytope, Q: Polytope) -> bool:
+    """Cheap necessary condition for ``P ⊆ Q`` (bounding boxes nested, to tolerance)."""
+    (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
+    tol = 1e-7 * max(
+        1.0,
+        float(np.max(np.abs(np.concatenate((lo1, hi1)))))
+        if np.all(np.isfinite(lo1)) and np.all(np.isfinite(hi1))
+        else 1e-7,
+    )
+    return bool(np.all(lo1 >= lo2 - tol) and np.all(hi1 <= hi2 + tol))

@@ -6,8 +6,7 @@ import pytest
 
 from hierstl.sets import Approximation, combine, flip, require
 
-E, I, O, X = (Approximation.EXACT, Approximation.INNER, Approximation.OUTER,
-              Approximation.UNKNOWN)
+E, I, O, X = (Approximation.EXACT, Approximation.INNER, Approximation.OUTER, Approximation.UNKNOWN)
 
 
 def test_combine_table():

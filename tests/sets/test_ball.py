@@ -20,7 +20,10 @@ def test_validation():
 
 
 @given(
-    st.floats(-5, 5), st.floats(-5, 5), st.floats(0, 4), st.floats(-np.pi, np.pi),
+    st.floats(-5, 5),
+    st.floats(-5, 5),
+    st.floats(0, 4),
+    st.floats(-np.pi, np.pi),
     st.floats(0.1, 3),
 )
 def test_support_is_attained_on_the_sphere(cx, cy, r, theta, scale):
@@ -99,10 +102,12 @@ def test_example_4_1_polygons_bracket_the_ball(n, r):
     true_r = (r - 0.2 + 5.2) / 3
     c = np.cos(np.pi / n)
     T, U, W = Ball([0, 0], r), Ball([0, 0], 5.2), Ball([0, 0], 0.2)
-    inner = controlled_predecessor(T.inner_polytope(n), A3, I2, U.inner_polytope(n),
-                                   W.outer_polytope(n))
-    outer = controlled_predecessor(T.outer_polytope(n), A3, I2, U.outer_polytope(n),
-                                   W.inner_polytope(n))
+    inner = controlled_predecessor(
+        T.inner_polytope(n), A3, I2, U.inner_polytope(n), W.outer_polytope(n)
+    )
+    outer = controlled_predecessor(
+        T.outer_polytope(n), A3, I2, U.outer_polytope(n), W.inner_polytope(n)
+    )
     assert inner.approximation is Approximation.INNER
     assert outer.approximation is Approximation.OUTER
     # inner ⊆ B_true ⊆ outer

@@ -197,8 +197,7 @@ def assert_projection(P: Polytope, y: np.ndarray, x: np.ndarray) -> None:
     assert np.linalg.norm(x - z) < 1e-4
 
 
-@given(polygons(), st.lists(st.tuples(st.floats(-9, 9), st.floats(-9, 9)), min_size=1,
-                            max_size=6))
+@given(polygons(), st.lists(st.tuples(st.floats(-9, 9), st.floats(-9, 9)), min_size=1, max_size=6))
 def test_closest_point_matches_qp(P, pts):
     Y = np.array(pts, dtype=float)
     X = P.closest_point(Y)

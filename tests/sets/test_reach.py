@@ -37,8 +37,13 @@ def input_margin(x, S, A, B, U, Wv, E, c):
     rhs.append(U.b)
     cost = np.zeros(m + 1)
     cost[-1] = -1
-    res = linprog(cost, A_ub=np.vstack(rows), b_ub=np.concatenate(rhs),
-                  bounds=[(None, None)] * m + [(None, 1.0)], method="highs")
+    res = linprog(
+        cost,
+        A_ub=np.vstack(rows),
+        b_ub=np.concatenate(rhs),
+        bounds=[(None, None)] * m + [(None, 1.0)],
+        method="highs",
+    )
     assert res.status == 0
     return -res.fun
 
@@ -95,8 +100,9 @@ def test_integrator_boxes():
     pre = controlled_predecessor(S, np.eye(2), np.eye(2), U)
     assert pre.equals(Polytope.box([-0.3, -0.2], [2.5, 1.1]))
     # and with a box disturbance the target is shrunk first
-    pre_w = controlled_predecessor(S, np.eye(2), np.eye(2), U, Polytope.box([-0.1, -0.1],
-                                                                           [0.1, 0.1]))
+    pre_w = controlled_predecessor(
+        S, np.eye(2), np.eye(2), U, Polytope.box([-0.1, -0.1], [0.1, 0.1])
+    )
     assert pre_w.equals(Polytope.box([-0.2, -0.1], [2.4, 1.0]))
 
 
@@ -156,17 +162,24 @@ def test_nonlinearity_as_disturbance_is_sound(seed=11):
     P = Polytope.box([-0.1, -0.1], [0.1, 0.1])
     pre = controlled_predecessor(S, A5, B5, U, W, nonlinearity_bound=P)
     assert pre.approximation is Approximation.INNER
-    assert pre.equals(controlled_predecessor(S, A5, B5, U, W.minkowski_sum(P)).with_approximation(
-        Approximation.INNER))
+    assert pre.equals(
+        controlled_predecessor(S, A5, B5, U, W.minkowski_sum(P)).with_approximation(
+            Approximation.INNER
+        )
+    )
     Wv = np.asarray(W.minkowski_sum(P).vertices())
     for x in pre.sample(50, rng):
         # an input that works for all vertices of W ⊕ P, then simulate the true system
         m = 2
         rows = [np.hstack((S.A @ B5, np.ones((4, 1)))) for _ in Wv]
         rhs = [S.b - S.A @ (A5 @ x + w) for w in Wv]
-        res = linprog(np.r_[np.zeros(m), -1], A_ub=np.vstack(rows + [np.hstack((U.A,
-                      np.zeros((4, 1))))]), b_ub=np.concatenate(rhs + [U.b]),
-                      bounds=[(None, None)] * m + [(None, 1)], method="highs")
+        res = linprog(
+            np.r_[np.zeros(m), -1],
+            A_ub=np.vstack(rows + [np.hstack((U.A, np.zeros((4, 1))))]),
+            b_ub=np.concatenate(rhs + [U.b]),
+            bounds=[(None, None)] * m + [(None, 1)],
+            method="highs",
+        )
         u = res.x[:m]
         assert res.status == 0 and -res.fun >= -1e-9
         w = rng.uniform(-0.2, 0.2, (100, 2))
@@ -179,8 +192,9 @@ def test_tube_recursions_and_fixpoint_detection():
     C = X.difference(Polytope.box([4, 3], [6, 7]))
     T = Polytope.box([8, 8], [9, 9])
     fast = backward_reachable_tube(T, 40, A5, B5, U5, constraint=C, within=True)
-    slow = backward_reachable_tube(T, 40, A5, B5, U5, constraint=C, within=True,
-                                   detect_fixpoint=False)
+    slow = backward_reachable_tube(
+        T, 40, A5, B5, U5, constraint=C, within=True, detect_fixpoint=False
+    )
     assert len(fast) == len(slow) == 41
     for a, b in zip(fast, slow, strict=True):
         assert a.equals(b)
@@ -215,14 +229,16 @@ def test_invariant_asymptotic_convergence_is_outer_unless_verified():
     # x⁺ = 2x + u, |u| ≤ 1: the largest invariant subset of [-10, 10]² is [-1, 1]², reached only
     # asymptotically; stopping at a tolerance leaves a slightly larger, non-invariant set
     S = Polytope.box([-10, -10], [10, 10])
-    C = maximal_controlled_invariant(S, 2 * np.eye(2), np.eye(2), Polytope.box([-1, -1], [1, 1]),
-                                     tol=1e-6)
+    C = maximal_controlled_invariant(
+        S, 2 * np.eye(2), np.eye(2), Polytope.box([-1, -1], [1, 1]), tol=1e-6
+    )
     assert C.approximation is Approximation.OUTER
     assert Polytope.box([-1, -1], [1, 1]).is_subset(C)
     assert C.is_subset(Polytope.box([-1 - 1e-5] * 2, [1 + 1e-5] * 2))
     with pytest.raises(ConvergenceError, match="5 iterations"):
-        maximal_controlled_invariant(S, 2 * np.eye(2), np.eye(2), Polytope.box([-1, -1], [1, 1]),
-                                     max_iter=5)
+        maximal_controlled_invariant(
+            S, 2 * np.eye(2), np.eye(2), Polytope.box([-1, -1], [1, 1]), max_iter=5
+        )
 
 
 def test_robust_invariant_with_disturbance():
@@ -232,8 +248,16 @@ def test_robust_invariant_with_disturbance():
     C = maximal_controlled_invariant(S, A, np.eye(2) * 0.1, Polytope.box([-1, -1], [1, 1]), W)
     assert C.approximation is Approximation.EXACT and not C.is_empty()
     for v in np.asarray(C.vertices()):
-        t = input_margin(v, C, A, 0.1 * np.eye(2), Polytope.box([-1, -1], [1, 1]),
-                         np.asarray(W.vertices()), np.eye(2), np.zeros(2))
+        t = input_margin(
+            v,
+            C,
+            A,
+            0.1 * np.eye(2),
+            Polytope.box([-1, -1], [1, 1]),
+            np.asarray(W.vertices()),
+            np.eye(2),
+            np.zeros(2),
+        )
         assert t >= -1e-7
 
 

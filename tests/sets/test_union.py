@@ -114,8 +114,10 @@ def test_union_pontryagin_is_sound(pieces, r, seed):
     X = R.sample(30, rng_of(seed))
     Y = (X[:, None, :] + Q.sample(20, rng_of(seed + 1))[None]).reshape(-1, 2)
     assert np.all(U.contains(Y))
-    # and it contains the piecewise inner approximation
-    assert U.pontryagin_difference(Q, method="pieces").is_subset(R)
+    # and it contains the piecewise inner approximation (up to 1e-6: slivers of the complement
+    # are kept, which can shave a tolerance-thin strip)
+    lo = U.pontryagin_difference(Q, method="pieces")
+    assert lo.is_subset(PolytopeUnion(tuple(Polytope(p.A, p.b + 1e-6) for p in R.pieces), 2))
 
 
 @given(st.lists(polygons(), min_size=1, max_size=3), seeds())
