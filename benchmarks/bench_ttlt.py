@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from hierstl.examples import example41, section5
-from hierstl.hierarchy import closed_loop
+from hierstl.hierarchy import closed_loop, event_times
 from hierstl.ttlt import construct_abstract, construct_concrete
 from hierstl.ttlt.online import OnlineSynthesizer
 
@@ -79,7 +79,18 @@ def run() -> list[dict]:
     t_loop = _median(lambda: closed_loop(ctrl, sc.z0, sc.n_steps, disturbances=w, eps=sc.eps,
                                          formula=sc.formula, regions=sc.target_regions), 5)
     rows.append({"name": "section5 closed loop: abstract run + 100 concrete runs + report",
-                 "ours_s": t_loop})
+                 "ours_s": t_loop, "per_run_ms": 1e3 * t_loop / 100})
+    w1000 = np.random.default_rng(0).uniform(-0.2, 0.2, (1000, sc.n_steps, 2))
+    t_loop1000 = _median(lambda: closed_loop(ctrl, sc.z0, sc.n_steps, disturbances=w1000,
+                                             eps=sc.eps, formula=sc.formula,
+                                             regions=sc.target_regions), 5)
+    rows.append({"name": "section5 closed loop: abstract run + 1000 concrete runs + report",
+                 "ours_s": t_loop1000, "per_run_ms": 1e3 * t_loop1000 / 1000})
+    res1000 = closed_loop(ctrl, sc.z0, sc.n_steps, disturbances=w1000, eps=sc.eps,
+                          formula=sc.formula)
+    y1000, times = res1000.concrete.y, res1000.abstract.times
+    rows.append({"name": "section5 event_times, 1000 runs × 161 samples, S1 and S2",
+                 "ours_s": _median(lambda: event_times(y1000, times, sc.target_regions), 5)})
     x = np.broadcast_to(sc.z0, (100, 2)).copy()
     res = closed_loop(ctrl, sc.z0, sc.n_steps, disturbances=w, eps=sc.eps, formula=sc.formula)
     v, z = res.abstract.v, res.abstract.z
