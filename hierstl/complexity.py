@@ -198,8 +198,26 @@ def _summarize(res: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+#: Address-space cap of each measurement child (bytes): a runaway set computation then fails
+#: with a clean ``MemoryError`` (reported as "failed: MemoryError …") instead of waking the
+#: kernel's OOM killer, which may pick another process of the machine.
+CHILD_MEMORY_CAP = 8 * 2**30
+
+
+def _cap_memory(limit: int) -> None:
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on POSIX
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if hard != resource.RLIM_INFINITY:
+        limit = min(limit, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+
+
 def _child(conn: Any, dims: int, approach: str, task: str, traced: bool) -> None:
     try:
+        _cap_memory(CHILD_MEMORY_CAP)
         prep = _prepare(dims, task)
         if traced:
             tracemalloc.start()
