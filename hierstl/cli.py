@@ -49,6 +49,9 @@ class MissingLayerError(RuntimeError):
     """A library layer the command needs is not available (yet)."""
 
 
+#: |ρ| below this is reported as rounding of an exact zero (tubes are closed sets).
+ROUNDING_TOL = 1e-9
+
 def _require(module: str, name: str, purpose: str) -> Any:
     """Import ``module.name`` or raise :class:`MissingLayerError` saying what needs it."""
     try:
@@ -205,7 +208,14 @@ def _print_run_report(name: str, view: RunView, eps: float | None, out: TextIO) 
     n = rho.size
     print(f"scenario {name}: {n} realizations, {err.shape[1]} samples "
           f"({view.times[0]:g}–{view.times[-1]:g} s)", file=out)
-    print(f"  abstract run: robustness of phi^eps = {view.abstract_robustness:.6g}", file=out)
+    rho_q = view.abstract_robustness
+    note = ""
+    if 0 > rho_q >= -ROUNDING_TOL:
+        note = (" (zero up to floating-point rounding: q runs along the boundary of a tube, a "
+                "closed set; the guarantee needs rho >= 0 of the exact trajectory)")
+    elif rho_q < 0:
+        note = " (NEGATIVE: the abstract run violates phi^eps; Theorem 4.2 does not apply)"
+    print(f"  abstract run: robustness of phi^eps = {rho_q:.6g}{note}", file=out)
     print(f"  robustness of phi over realizations: min {rho.min():.6g}, "
           f"median {np.median(rho):.6g}, max {rho.max():.6g}; satisfied {int((rho >= 0).sum())}"
           f"/{n}", file=out)
