@@ -23,6 +23,7 @@ import numpy as np
 
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
+from hierstl.stl import Formula
 from hierstl.systems import as_set, sample_disturbances, validate_disturbances
 from hierstl.ttlt import TTLT, construct_abstract
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
@@ -55,9 +56,14 @@ def initialize(abstract: Any, formula: Any, eps: float, **construct_kw: Any) -> 
     **construct_kw
         Passed to :func:`hierstl.ttlt.construct` (``domain``, ``ball_facets``, …).
     """
+    if isinstance(eps, bool) or not isinstance(eps, int | float | np.integer | np.floating):
+        raise TypeError(f"initialize: argument eps must be a number, got {eps!r}")
     eps = float(eps)
     if not np.isfinite(eps) or eps <= 0:
         raise ValueError(f"initialize: eps must be finite and > 0, got {eps}")
+    if not isinstance(formula, Formula):
+        raise TypeError(f"initialize: argument formula must be an STL Formula (hierstl.stl.parse "
+                        f"a text first), got {type(formula).__name__} {formula!r}")
     return construct_abstract(abstract, formula.tighten(eps), **construct_kw)
 
 
@@ -427,6 +433,8 @@ def closed_loop(
     """
     if check_disturbances not in ("raise", "flag"):
         raise ValueError("closed_loop: check_disturbances must be 'raise' or 'flag'")
+    if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer):
+        raise TypeError(f"closed_loop: argument n_steps must be an integer, got {n_steps!r}")
     n_steps = int(n_steps)
     if n_steps < 1:
         raise ValueError(f"closed_loop: n_steps must be >= 1, got {n_steps}")
@@ -435,6 +443,9 @@ def closed_loop(
     z0 = np.asarray(z0, float).reshape(-1)
     if z0.shape != (abst.n_z,):
         raise ValueError(f"closed_loop: z0 must have shape ({abst.n_z},), got {z0.shape}")
+    if not np.all(np.isfinite(z0)):
+        raise ValueError(f"closed_loop: argument z0 = {z0.tolist()} has a non-finite entry at "
+                         f"position {int(np.argmin(np.isfinite(z0)))}")
 
     # ---- abstract run (once) ---------------------------------------------------------------
     progress = syn.initial_progress(z0)

@@ -689,7 +689,6 @@ def test_construct_bad_arguments(model):
         construct(model, parse("F[0,3] S", predicates=REGIONS), engine="x")
 
 
-@xfail("ttlt.construct", "BackwardModel accepts a NaN dynamics matrix")
 def test_backward_model_rejects_nan():
     from hierstl.ttlt import BackwardModel
 
@@ -697,8 +696,6 @@ def test_backward_model_rejects_nan():
         BackwardModel(A_PAPER * np.nan, B_PAPER, BOX)
 
 
-@xfail("ttlt.construct", "an unbounded atom set without a domain fails inside the planar engine "
-       "('needs bounded pieces') without naming the atom or the domain argument")
 def test_construct_names_an_unbounded_atom(model):
     from hierstl.ttlt import construct
 
@@ -706,7 +703,6 @@ def test_construct_names_an_unbounded_atom(model):
         construct(model, parse("F[0,2] y1 >= 1"))
 
 
-@xfail("ttlt.construct", "ball_facets=0 is reported as 'needs n >= 4', the argument not named")
 def test_construct_names_ball_facets(model):
     from hierstl.ttlt import construct
 
@@ -733,9 +729,6 @@ def _culprit_named(message: str, root: str, subformulas: tuple[str, ...]) -> boo
     return any(s in rest for s in subformulas) and re.search(r"\b(step|k)\s*=?\s*\d", rest)
 
 
-@xfail("ttlt.construct/online", "an unsatisfiable specification (empty satisfiable set) is "
-       "reported only as 'z0 outside the satisfiable set of <root>' at k = 0: the subformula "
-       "whose tube became empty and the step are not named")
 def test_unsatisfiable_specification_names_subformula_and_step(model):
     from hierstl.ttlt import construct
     from hierstl.ttlt.online import OnlineSynthesizer
@@ -798,7 +791,6 @@ def test_closed_loop_arguments(scenario, change, exc, fragments):
         closed_loop(ctrl, **args)
 
 
-@xfail("hierarchy", "a NaN z0 is reported as 'outside the satisfiable set', not as non-finite")
 def test_closed_loop_rejects_nan_initial_state(scenario):
     from hierstl.hierarchy import closed_loop
 
@@ -807,7 +799,6 @@ def test_closed_loop_rejects_nan_initial_state(scenario):
         closed_loop(ctrl, np.array([np.nan, 2.0]), 5, eps=sc.eps, formula=sc.formula, n_runs=2)
 
 
-@xfail("hierarchy", "closed_loop(n_steps=2.5) silently runs 2 steps")
 def test_closed_loop_rejects_fractional_steps(scenario):
     from hierstl.hierarchy import closed_loop
 
@@ -816,8 +807,6 @@ def test_closed_loop_rejects_fractional_steps(scenario):
         closed_loop(ctrl, np.array([2.0, 2.0]), 2.5, eps=sc.eps, formula=sc.formula, n_runs=2)
 
 
-@xfail("hierarchy", "initialize: a non-numeric eps leaks 'could not convert string to float', a "
-       "text formula an AttributeError", raises=(AssertionError, AttributeError))
 @pytest.mark.parametrize(("formula", "eps", "fragment"),
                          [(None, "a", "eps"), ("G[0,5] y1 <= 1", 0.6, "formula")])
 def test_initialize_arguments(scenario, formula, eps, fragment):

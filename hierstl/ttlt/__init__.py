@@ -17,6 +17,7 @@ from .construct import (
     construct_abstract,
     construct_concrete,
     default_domain,
+    explain_unsatisfiable,
 )
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
 
@@ -37,6 +38,7 @@ __all__ = [
     "construct_abstract",
     "construct_concrete",
     "default_domain",
+    "explain_unsatisfiable",
     "lift",
     "piece_count",
     "state_formula_set",

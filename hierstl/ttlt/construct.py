@@ -58,7 +58,7 @@ subformula.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -84,6 +84,7 @@ from hierstl.stl import (
     format_formula,
     to_pnf,
 )
+from hierstl.systems import AffineDynamics
 
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .tree import TTLT, Operator, OperatorKind, Tube
@@ -98,6 +99,7 @@ __all__ = [
     "construct_abstract",
     "construct_concrete",
     "default_domain",
+    "explain_unsatisfiable",
 ]
 
 SetLike = PolytopeUnion
@@ -144,18 +146,12 @@ class BackwardModel:
     kind: str = "abstract"
 
     def __post_init__(self) -> None:
-        A = np.asarray(self.A, float)
-        if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise ValueError(f"BackwardModel: A must be square, got shape {A.shape}")
-        n = A.shape[0]
-        B = np.asarray(self.B, float)
-        if B.ndim != 2 or B.shape[0] != n:
-            raise ValueError(f"BackwardModel: B must have {n} rows, got shape {B.shape}")
-        C = np.eye(n) if self.C is None else np.asarray(self.C, float)
-        if C.ndim != 2 or C.shape[1] != n:
-            raise ValueError(f"BackwardModel: C must have {n} columns, got shape {C.shape}")
-        c = np.zeros(n) if self.c is None else np.asarray(self.c, float).reshape(n)
-        E = None if self.E is None else np.asarray(self.E, float)
+        try:
+            dyn = AffineDynamics(self.A, self.B, self.E, self.c, self.C)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"BackwardModel: {exc}") from None
+        A, B, C, c = dyn.A, dyn.B, dyn.C, dyn.c  # validated once, in hierstl.systems
+        E = None if self.E is None else np.array(dyn.E)
         period = float(self.sampling_period)
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"BackwardModel: sampling_period must be > 0, got {period}")
@@ -625,6 +621,37 @@ class _Analysis:
 # ---------------------------------------------------------------------------------------------
 
 
+def _atoms(f: Formula) -> list[Atom]:
+    if isinstance(f, Atom):
+        return [f]
+    return [a for c in getattr(f, "children", ()) for a in _atoms(c)]
+
+
+def _check_bounded_leaves(an: _Analysis, domain: Polytope | None) -> None:
+    """The planar engine needs bounded leaf sets: name the atom whose set is unbounded."""
+    leaves = [(sc.formula if is_state_formula(sc.formula) else sc.formula.child, sc.state_set)
+              for sc in an.state_constraints]
+    for t in an.tasks:
+        leaves.append((t.leaf_formula, an.lifted(t.leaf)))
+        if t.left is not None:
+            leaves.append((t.left_formula, an.lifted(t.left)))
+    for leaf_formula, s in leaves:
+        if s is None or all(p.is_empty() or p.is_bounded() for p in s.pieces):
+            continue
+        culprits = [a for a in _atoms(leaf_formula)
+                    if not _bounded(an.leaf_set(a).set)] or [leaf_formula]
+        where = "" if domain is None else " even within the given domain"
+        raise ValueError(
+            f"construct: the set of {', '.join(f'atom {_text(a)}' for a in culprits)} (in "
+            f"{_text(leaf_formula)}) is unbounded{where}; pass a bounded output-space polytope "
+            "as the domain argument (construct(..., domain=...)), or engine='sets'"
+        )
+
+
+def _bounded(s: Any) -> bool:
+    return s is not None and all(p.is_empty() or p.is_bounded() for p in s.pieces)
+
+
 def construct(
     model: BackwardModel,
     formula: Formula,
@@ -675,6 +702,12 @@ def construct(
         raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
     if overlap not in ("refuse", "intersect"):
         raise ValueError(f"construct: overlap must be 'refuse' or 'intersect', got {overlap!r}")
+    min_facets = max(3, 2 * model.n_y, 2 * model.n_u)
+    if (isinstance(ball_facets, bool) or not isinstance(ball_facets, int | np.integer)
+            or ball_facets < min_facets):
+        raise ValueError(f"construct: argument ball_facets must be an integer >= {min_facets} "
+                         f"(facets of the polygons replacing norm balls), got {ball_facets!r}")
+    ball_facets = int(ball_facets)
     f = formula if formula.is_pnf else to_pnf(formula)
     if domain is None:
         domain = default_domain(f, model.n_y, ball_facets)
@@ -690,6 +723,7 @@ def construct(
     an = _Analysis(f, model, domain, ball_facets)
     bd: Any
     if planar_ok and engine != "sets":
+        _check_bounded_leaves(an, domain)
         from ._planar_engine import PlanarEngine
 
         bd = PlanarEngine(model)
@@ -863,8 +897,12 @@ def construct(
     if inv_note:
         notes.append(inv_note)
     notes.append(f"{bd.n_pre} predecessor computations, {bd.n_equal_checks} set-equality checks")
-    return TTLT(root, model.kind, _guarantee(model, flag, naive), model.sampling_period,
+    tree = TTLT(root, model.kind, _guarantee(model, flag, naive), model.sampling_period,
                 len(root_sets) - 1, plan, tuple(notes), f)
+    if _set_empty(root.at(0)):
+        tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
+                                    + explain_unsatisfiable(tree)))
+    return tree
 
 
 def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
@@ -1028,3 +1066,143 @@ def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
 def construct_concrete(concrete: Any, formula: Formula, **kw: Any) -> TTLT:
     """(b) Direct approach: the robust tTLT of φ on the concrete system Σ (p(x) as disturbance)."""
     return construct(BackwardModel.from_concrete(concrete), formula, **kw)
+
+
+# ---------------------------------------------------------------------------------------------
+# why is the root set empty (or why does it exclude z0)?
+# ---------------------------------------------------------------------------------------------
+
+
+def _set_empty(s: Any) -> bool:
+    """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel)."""
+    if s is None:
+        return False
+    if isinstance(s, str):
+        return True
+    return bool(s.is_empty())
+
+
+def _set_contains(s: Any, z: np.ndarray) -> bool:
+    if s is None:
+        return True
+    if isinstance(s, str):
+        return False
+    return bool(np.all(s.contains(z)))
+
+
+def _emptied_at(sets: tuple[Any, ...] | list[Any], first: int = 0) -> int | None:
+    """First backward step from which the tube stays empty down to ``first``: the largest t with
+    sets[s] empty for every s ≤ t (``None`` if sets[first] is not empty)."""
+    t = None
+    for s in range(first, len(sets)):
+        if not _set_empty(sets[s]):
+            break
+        t = s
+    return t
+
+
+def _steps_text(a: int, b: int) -> str:
+    return f"step {a}" if a == b else f"steps {a}…{b}"
+
+
+def _explain_safety(plan: Plan, z0: np.ndarray | None, contains: Any) -> str:
+    E = plan.safety.sets
+    if z0 is None:
+        t = _emptied_at(E)
+        where = f"step {t}" if t is not None else "step 0"
+        return (f"the state constraints (safety tube {plan.safety.label!r}: every G conjunct and "
+                f"state conjunct) have no common controlled-invariant path: empty from {where} "
+                f"backwards (k = {t if t is not None else 0} … 0)")
+    return ("z0 violates the state constraints: z0 is outside the safety tube (every G conjunct "
+            "and state conjunct) at step 0 (k = 0)")
+
+
+def _explain_task(plan: Plan, i: int, contains: Any) -> str:
+    """Why task i's tube is empty at step 0 (deepest culprit first)."""
+    task = plan.tasks[i]
+    a, b = task.window
+    t_empty = _emptied_at(task.tube.sets)
+    head = (f"subformula {task.label}: its tube (states from which it and the later tasks are "
+            f"satisfiable) is empty from step {t_empty if t_empty is not None else 0} backwards")
+    if _set_empty(task.leaf):
+        return f"{head}: its target set {task.label} is empty"
+    acc_empty = [_set_empty(x) for x in task.accept]
+    if all(acc_empty):
+        later = plan.tasks[i + 1].label if i + 1 < len(plan.tasks) else None
+        if later is not None:
+            nxt = plan.tasks[i + 1].tube
+            ends = [nxt.at(t) for t in range(a, b + 1)]
+            if all(_set_empty(s) for s in ends):
+                return (_explain_task(plan, i + 1, contains)
+                        + f" (so {task.label} is unsatisfiable too)")
+            what = ("the initial set of its inner G tube" if task.kind == "FG"
+                    else "its target set")
+            return (f"{head}: {what} does not meet the tube of the later task {later} at any "
+                    f"{_steps_text(a, b)} of its window — once {task.label} is satisfied, "
+                    f"{later} can no longer be satisfied (at step {b}, k = {b})")
+        ends = [plan.safety_at(t) for t in range(a, b + 1)]
+        if all(_set_empty(s) for s in ends):
+            return _explain_safety(plan, None, contains) + f" (so {task.label} is unsatisfiable)"
+        return (f"{head}: its target set does not meet the safety tube (state constraints) at "
+                f"any {_steps_text(a, b)} of its window (at step {b}, k = {b})")
+    last = max(j for j, e in enumerate(acc_empty) if not e) + a
+    return (f"{head}: it can be satisfied at step {last} but that set is not reachable under the "
+            f"state constraints; it becomes empty at step {t_empty} (k = {t_empty})")
+
+
+def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> str:
+    """Name the subformula whose tube became empty (or excludes ``z0``) first, and the step.
+
+    Walks the plan of the sequenced conjunction (module docstring) from the root: the root set
+    is the tube of the first reach task (or the safety tube E without tasks); a task's tube is
+    empty when its accept sets (target ∩ tube of the next task, or ∩ E for the last task) are
+    empty on its window — then the culprit is the pair (task, next task), or, when the next
+    task's tube is itself empty there, the next task (recursively); or when the accept sets are
+    reachable from no state at step 0. Steps are absolute (the sampling period converts them to
+    times).
+
+    Parameters
+    ----------
+    tree
+        A tree from :func:`construct`.
+    z0
+        Initial state outside the root set at k = 0, or ``None`` to explain an empty root set.
+    contains
+        ``contains(set, z) -> bool`` membership test (default: the set layer's ``contains``).
+
+    Returns
+    -------
+    str
+        One sentence naming the subformula and the step (``"step t"`` / ``"k = t"``).
+    """
+    plan = tree.plan
+    contains = contains or _set_contains
+    if plan is None:
+        return f"root {tree.root.label!r}: no plan to explain"
+    tasks = plan.tasks
+    if z0 is None or _set_empty(tree.root.at(0)):
+        if not tasks or plan.naive:
+            if _set_empty(plan.safety.at(0)):
+                return _explain_safety(plan, None, contains)
+            if plan.naive:
+                empty = [t.label for t in tasks if _set_empty(t.tube.at(0))]
+                if empty:
+                    j = next(i for i, t in enumerate(tasks) if t.label == empty[0])
+                    return _explain_task(plan, j, contains)
+                return ("the tubes of the reach tasks " + ", ".join(t.label for t in tasks)
+                        + " (built separately, overlap='intersect') do not intersect at step 0 "
+                        "(k = 0)")
+            return f"root {tree.root.label!r} is empty at step 0 (k = 0)"
+        return _explain_task(plan, 0, contains)
+    z = np.asarray(z0, float)
+    if not contains(plan.safety.at(0), z):
+        return _explain_safety(plan, z, contains)
+    for i in range(len(tasks) - 1, -1, -1):
+        if not contains(tasks[i].tube.at(0), z):
+            rest = (f" (z0 is in the tube of the later task {tasks[i + 1].label}, so "
+                    f"{tasks[i].label} cannot be satisfied first without losing it)"
+                    if i + 1 < len(tasks) else "")
+            return (f"subformula {tasks[i].label}: from z0 it cannot be satisfied together with "
+                    f"the later tasks and the state constraints (z0 outside its tube at step 0, "
+                    f"k = 0){rest}")
+    return f"z0 is outside the root tube {tree.root.label!r} at step 0 (k = 0)"

@@ -46,7 +46,8 @@ import numpy as np
 
 from hierstl.sets import Ball, Polytope, PolytopeUnion
 
-from .construct import Plan, TaskPlan
+from .construct import Plan, TaskPlan, explain_unsatisfiable
+from .construct import _set_empty as _is_empty_set
 from .tree import EMPTY, TTLT
 
 __all__ = [
@@ -463,10 +464,16 @@ class OnlineSynthesizer:
         if z0.shape != (self.A.shape[0],):
             raise ValueError(f"initial state must have shape ({self.A.shape[0]},), got "
                              f"{z0.shape}")
+        if not np.all(np.isfinite(z0)):
+            raise ValueError(f"initial state z0 = {z0.tolist()} has a non-finite entry")
         if not self.membership(self._root.at(0)).contains(z0):
+            empty = _is_empty_set(self._root.at(0))
+            why = explain_unsatisfiable(
+                self.tree, None if empty else z0,
+                lambda s, z: bool(self.membership(s).contains(z)))
             raise NotSatisfiableError(
                 f"z0 = {z0.tolist()} is outside the satisfiable set of {self._root.label!r} "
-                "(root tube at k = 0)"
+                f"(root tube at k = 0{', which is empty' if empty else ''}): {why}"
             )
         m = len(self.plan.tasks)
         return Progress(0, None, (None,) * m, (None,) * m)

@@ -221,3 +221,52 @@ def test_robust_tubes_one_step_lp_oracle():
                 assert min(float(np.max(np.asarray(p.A) @ x - np.asarray(p.b)))
                            for p in Z.pieces) < 1e-6, (t, x)
     assert checked_in > 10 and checked_out > 10
+
+
+# ---- unsatisfiable specifications: which subformula, which step -------------------------------
+
+_FAR = {"A": box([0, 0], [1, 1]), "B": box([2, 0], [3, 1]), "C": box([20, 0], [21, 1]),
+        "X": box([-5, -5], [30, 5])}
+
+
+def _tree(text):
+    return construct(_integrator(), parse(text, predicates=_FAR), engine="sets")
+
+
+def test_empty_root_names_the_task_pair_and_the_step():
+    from hierstl.ttlt import explain_unsatisfiable
+
+    tree = _tree("F[0,2] A & F[3,4] C")  # C is 19 units from A, at most 1 per step
+    assert tree.satisfiable_set().is_empty()
+    why = explain_unsatisfiable(tree)
+    assert "subformula F[0,2] A" in why and "F[3,4] C" in why and "step 2" in why, why
+    assert any("empty satisfiable set" in n and "F[0,2] A" in n for n in tree.notes)
+    # each task alone is satisfiable: the pair is the culprit
+    assert not _tree("F[0,2] A").satisfiable_set().is_empty()
+    assert not _tree("F[3,4] C").satisfiable_set().is_empty()
+
+
+def test_empty_root_names_the_deepest_empty_tube():
+    from hierstl.ttlt import explain_unsatisfiable
+
+    tree = _tree("F[0,2] A & F[3,4] B & F[5,6] C")  # A → B fine, B → C impossible
+    assert tree.satisfiable_set().is_empty()
+    why = explain_unsatisfiable(tree)
+    assert why.startswith("subformula F[3,4] B"), why
+    assert "F[5,6] C" in why and "step 4" in why and "F[0,2] A is unsatisfiable too" in why, why
+    assert not _tree("F[0,2] A & F[3,4] B").satisfiable_set().is_empty()
+
+
+def test_initial_state_outside_a_nonempty_root_names_the_task():
+    from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
+
+    tree = _tree("G[0,inf) X & F[0,2] A & F[20,24] C")
+    z0 = np.array([10.0, 0.5])  # can reach C in time, not A within 2 steps
+    assert not tree.plan.tasks[0].tube.at(0).contains(z0)
+    assert tree.plan.tasks[1].tube.at(0).contains(z0)
+    with pytest.raises(NotSatisfiableError) as info:
+        OnlineSynthesizer(tree).initial_progress(z0)
+    msg = str(info.value)
+    assert "subformula F[0,2] A" in msg and "k = 0" in msg and "F[20,24] C" in msg, msg
+    with pytest.raises(NotSatisfiableError, match="state constraints"):
+        OnlineSynthesizer(tree).initial_progress(np.array([-10.0, 0.0]))
