@@ -24,7 +24,7 @@ import numpy as np
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
 from hierstl.stl import Formula
-from hierstl.systems import as_set, sample_disturbances, validate_disturbances
+from hierstl.systems import sample_disturbances, set_contains, validate_disturbances
 from hierstl.ttlt import TTLT, construct_abstract
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
 
@@ -293,33 +293,6 @@ def _span_text(t: np.ndarray) -> str:
     return f"{vals.min():g}–{vals.max():g}"
 
 
-def _membership(S: Any, points: np.ndarray, tol: float) -> np.ndarray:
-    """:func:`hierstl.systems.set_contains` with a numeric ``tol``, without matrix products.
-
-    The same test (Euclidean violation ``tol`` of every facet row, or of the sphere; a union
-    contains the points of any piece), written facet by facet on coordinate columns. The matrix
-    product ``(N, n) @ (n, m)`` of ``set_contains`` goes to multithreaded OpenBLAS, which on a
-    busy 2-core machine took 10–100 ms per call at N ~ 10⁵ (this takes ~1 ms) and dominated the
-    report of 1000 realizations.
-    """
-    S = as_set(S, "region", unions=True)
-    P = np.asarray(points, dtype=float)
-    if P.ndim == 0 or P.shape[-1] != S.dim:
-        raise ValueError(f"argument points: expected shape (..., {S.dim}), got {P.shape}")
-    cols = [np.ascontiguousarray(c) for c in P.reshape(-1, S.dim).T]
-    inside = np.zeros(cols[0].shape[0], dtype=bool)
-    for piece in S.pieces if isinstance(S, PolytopeUnion) else (S,):
-        if isinstance(piece, Ball):
-            d2 = sum((c - x) ** 2 for c, x in zip(cols, piece.center.tolist(), strict=True))
-            inside |= np.sqrt(d2) <= piece.radius + tol
-        elif not piece.is_empty():
-            ok = np.ones_like(inside)
-            for a, b in zip(piece.A.tolist(), (piece.b + tol).tolist(), strict=True):
-                ok &= sum(c * ai for c, ai in zip(cols, a, strict=True)) <= b
-            inside |= ok
-    return inside.reshape(P.shape[:-1])
-
-
 def _visits(inside: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """First sample of the first visit, first sample after the first longest visit (T if the
     trace ends inside; −1 for both without a visit), per row of a (B, T) bool array."""
@@ -372,7 +345,7 @@ def event_times(
     enter: dict[str, np.ndarray] = {}
     leave: dict[str, np.ndarray] = {}
     for name, S in regions.items():
-        first, after, visited = _visits(_membership(S, y, 0.0))
+        first, after, visited = _visits(set_contains(S, y, 0.0))
         enter[name] = np.where(visited, padded[first], np.nan)
         leave[name] = np.where(visited, padded[after], np.nan)
     return enter, leave
@@ -469,7 +442,7 @@ def closed_loop(
     q = np.asarray(abst.kappa(z), float)
     f_eps = formula.tighten(eps)
     rho_eps = float(np.asarray(f_eps.robustness(q, times))[0])
-    v_in_V = bool(np.all(_membership(abst.V, v, 1e-9)))
+    v_in_V = bool(np.all(set_contains(abst.V, v, 1e-9)))
 
     # ---- concrete realizations (batched) -------------------------------------------------
     if isinstance(disturbances, str):
@@ -487,7 +460,7 @@ def closed_loop(
                 raise ValueError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
                                  f"{conc.n_w}), got {w_raw.shape}")
             w = w_raw[:, :n_steps]
-            w_ok = _membership(conc.W, w, 1e-9)
+            w_ok = set_contains(conc.W, w, 1e-9)
     B = w.shape[0]
     if x0 is None:
         if conc.n_x != abst.n_z:
@@ -515,7 +488,7 @@ def closed_loop(
     y = np.asarray(conc.h(x), float)
     rho = np.asarray(formula.robustness(y, times), float)[:, 0]
     err = np.linalg.norm(y - q[None], axis=-1)
-    u_ok = _membership(conc.U, u, 1e-9)
+    u_ok = set_contains(conc.U, u, 1e-9)
     first_u = np.where(u_ok.all(axis=1), -1, np.argmax(~u_ok, axis=1))
     first_w = np.where(w_ok.all(axis=1), -1, np.argmax(~w_ok, axis=1))
     enter, leave = event_times(y, times, regions or {})

@@ -294,13 +294,53 @@ def set_contains(S: SetLike, points: Any, tol: float | None = None) -> np.ndarra
     if tol is None:
         return np.asarray(S.contains(P))
     pieces = S.pieces if isinstance(S, PolytopeUnion) else (S,)
-    inside = np.zeros(P.shape[:-1], dtype=bool)
+    if S.dim > _SMALL_DIM:
+        inside = np.zeros(P.shape[:-1], dtype=bool)
+        for piece in pieces:
+            if isinstance(piece, Ball):
+                inside |= np.linalg.norm(P - piece.center, axis=-1) <= piece.radius + tol
+            elif not piece.is_empty():
+                inside |= np.all(P @ piece.A.T <= piece.b + tol, axis=-1)
+        return inside
+    # small dimension: facet by facet on contiguous coordinate columns (no BLAS matmul, see
+    # _SMALL_DIM)
+    cols = [np.ascontiguousarray(c) for c in P.reshape(-1, S.dim).T]
+    flat = np.zeros(cols[0].shape[0], dtype=bool)
     for piece in pieces:
         if isinstance(piece, Ball):
-            inside |= np.linalg.norm(P - piece.center, axis=-1) <= piece.radius + tol
+            d2 = _sum_of_columns([(c - x) ** 2 for c, x in zip(cols, piece.center.tolist(),
+                                                               strict=True)])
+            flat |= np.sqrt(d2) <= piece.radius + tol
         elif not piece.is_empty():
-            inside |= np.all(P @ piece.A.T <= piece.b + tol, axis=-1)
-    return inside
+            flat |= _inside_halfspaces(cols, piece.A, piece.b + tol)
+    return flat.reshape(P.shape[:-1])
+
+
+#: Up to this dimension, batched affine maps of points are written as multiply-adds over the
+#: coordinate columns: the ``(N, n) @ (n, m)`` product goes to multithreaded OpenBLAS, which on a
+#: busy 2-core machine is 10–100× slower for N ~ 10⁵ than the columnwise loop.
+_SMALL_DIM = 8
+
+
+def _sum_of_columns(terms: list[np.ndarray]) -> np.ndarray:
+    out = terms[0].copy() if len(terms) == 1 else terms[0] + terms[1]
+    for t in terms[2:]:
+        out += t
+    return out
+
+
+def _inside_halfspaces(cols: list[np.ndarray], A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``all_i A_i · p <= b_i`` for the points given by their coordinate columns."""
+    ok = np.ones(cols[0].shape[0], dtype=bool)
+    tmp = np.empty(cols[0].shape[0])
+    term = np.empty(cols[0].shape[0])
+    for a, bi in zip(A.tolist(), b.tolist(), strict=True):
+        np.multiply(cols[0], a[0], out=tmp)
+        for c, aj in zip(cols[1:], a[1:], strict=True):
+            np.multiply(c, aj, out=term)
+            tmp += term
+        ok &= tmp <= bi
+    return ok
 
 
 def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "uniform") -> np.ndarray:

@@ -242,3 +242,32 @@ def test_systems_store_set_layer_objects():
     con = ConcreteSystem.from_affine(section5_dyn(), DuckBox(), BOX_W, 0.5)
     assert isinstance(con.U, Polytope) and con.W is BOX_W
     assert con.simulate(np.zeros(2), 3, np.zeros((3, 2)), "zero").input_in_U.all()
+
+
+@given(st.integers(1, 10), st.integers(1, 7), st.sampled_from([0.0, 1e-9, 0.1]),
+       st.integers(0, 2**31 - 1))
+def test_set_contains_columnwise_is_the_matrix_formula(n, m, tol, seed):
+    """The columnwise membership (n ≤ 8) and the matrix branch (n > 8) agree with the
+    facet test A p ≤ b + tol written as a matrix product, off the rounding boundary."""
+    from hierstl.sets import PolytopeUnion
+    from hierstl.systems import set_contains
+
+    rng = np.random.default_rng(seed)
+    P1 = Polytope.box(-rng.uniform(0.5, 2, n), rng.uniform(0.5, 2, n))
+    A = rng.normal(size=(m, n))
+    A /= np.linalg.norm(A, axis=1, keepdims=True)
+    P2 = Polytope(A, rng.uniform(0.2, 2, m))
+    B = Ball(rng.uniform(-1, 1, n), 1.0)
+    U = PolytopeUnion((P1, P2), n)
+    X = rng.uniform(-3, 3, (7, 9, n))
+    for S, want_fn in (
+        (P2, lambda Q: np.all(Q @ P2.A.T <= P2.b + tol, axis=-1)),
+        (U, lambda Q: np.all(Q @ P1.A.T <= P1.b + tol, axis=-1)
+         | np.all(Q @ P2.A.T <= P2.b + tol, axis=-1)),
+        (B, lambda Q: np.linalg.norm(Q - B.center, axis=-1) <= 1.0 + tol),
+    ):
+        got = np.asarray(set_contains(S, X, tol))
+        assert got.shape == (7, 9)
+        near = (np.asarray(set_contains(S, X, tol + 1e-12))
+                != np.asarray(set_contains(S, X, max(tol - 1e-12, 0.0))))
+        assert np.array_equal(got[~near], want_fn(X)[~near])

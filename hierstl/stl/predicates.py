@@ -43,6 +43,11 @@ __all__ = [
     "format_number",
 ]
 
+#: Up to this output dimension predicates are evaluated by multiply-adds over the coordinate
+#: columns: the (N, n) @ (n, m) product goes to multithreaded OpenBLAS, which on a busy 2-core
+#: machine is 10–100× slower for N ~ 10⁵ points than the columnwise loop.
+_SMALL_DIM = 8
+
 
 def format_number(x: float) -> str:
     """Shortest text that parses back to exactly ``x`` (integers without a decimal point)."""
@@ -356,9 +361,26 @@ class RegionFunction(PredicateFunction):
     def __call__(self, y: np.ndarray) -> np.ndarray:
         y = _last_axis(y, self.dimension, True, self.describe())
         flat = y.reshape(-1, y.shape[-1])
-        z = self._An @ flat.T  # (m, N): reducing over the first axis is fast
-        np.subtract(self._bn[:, None], z, out=z)
-        return z.min(axis=0).reshape(y.shape[:-1])
+        if flat.shape[1] > _SMALL_DIM:
+            z = self._An @ flat.T  # (m, N): reducing over the first axis is fast
+            np.subtract(self._bn[:, None], z, out=z)
+            return z.min(axis=0).reshape(y.shape[:-1])
+        # min_i (b̂_i − Â_i·y) facet by facet on contiguous columns (no BLAS matmul)
+        cols = [np.ascontiguousarray(c) for c in flat.T]
+        out = np.empty(flat.shape[0])
+        tmp = np.empty(flat.shape[0])
+        term = np.empty(flat.shape[0])
+        for i, (a, bi) in enumerate(zip(self._An.tolist(), self._bn.tolist(), strict=True)):
+            np.multiply(cols[0], -a[0], out=tmp)
+            for c, aj in zip(cols[1:], a[1:], strict=True):
+                np.multiply(c, aj, out=term)
+                tmp -= term
+            tmp += bi
+            if i == 0:
+                out[:] = tmp
+            else:
+                np.minimum(out, tmp, out=out)
+        return out.reshape(y.shape[:-1])
 
     def describe(self) -> str:
         label = f" {self.name}" if self.name else ""

@@ -154,3 +154,20 @@ def test_dimension_checks():
         NormBallFunction((0.0, 0.0, 0.0), 1.0).check_dimension(2)
     with pytest.raises(ValueError, match="returned a non-finite value"):
         CallableFunction(lambda y: np.full(y.shape[:-1], np.nan))(np.zeros((2, 1)))
+
+
+@given(st.integers(1, 10), st.integers(1, 9), st.tuples(st.integers(1, 4), st.integers(1, 5)),
+       st.integers(0, 2**31 - 1))
+def test_region_columnwise_evaluation_is_the_matrix_formula(n_y, m, lead, seed):
+    """min_i (b̂_i − Â_i·y), written columnwise for n_y ≤ 8, equals the matrix product to 1e-12
+    (both branches, any leading shape)."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(m, n_y)) + 0.1
+    b = rng.uniform(-1, 3, m)
+    g = RegionFunction(A, b)
+    y = rng.uniform(-5, 5, (*lead, n_y))
+    An, bn = g.normalized
+    want = np.min(bn - y.reshape(-1, n_y) @ An.T, axis=1).reshape(lead)
+    got = g(y)
+    assert got.shape == lead
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
