@@ -16,10 +16,10 @@ from fractions import Fraction
 
 import numpy as np
 
+from hierstl import relation
 from hierstl.interface import paper_interface
-from hierstl.sets import Ball
 from hierstl.stl import parse
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .ball_recursion import BallTube, Number, always_ball_tube
 from .scenario import Scenario
@@ -32,12 +32,8 @@ PAPER_ABSTRACT = Fraction(269, 60)
 
 
 def example41_systems() -> tuple[ConcreteSystem, AbstractSystem]:
-    """Σ and Σ′ of Example 4.1."""
-    A = 3.0 * np.eye(2)
-    B = np.eye(2)
-    concrete = ConcreteSystem.from_affine(AffineDynamics(A, B), Ball(np.zeros(2), 5.2),
-                                          Ball(np.zeros(2), 0.2), 1.0)
-    abstract = AbstractSystem.from_affine(AffineDynamics(A, B), Ball(np.zeros(2), 3.95), 1.0)
+    """Σ and Σ′ of Example 4.1 (built by :func:`hierstl.relation.example41_systems`)."""
+    concrete, abstract, _ = relation.example41_systems()
     return concrete, abstract
 
 

@@ -17,17 +17,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from hierstl import relation
 from hierstl.interface import paper_interface
 from hierstl.sets import Polytope
 from hierstl.stl import parse
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .scenario import Scenario
 
-A = np.array([[1.0, 0.01], [0.0, 1.0]])
-B = 0.5 * np.eye(2)
-K = np.array([[2.0, 0.01], [0.01, 2.0]])
-PERIOD = 0.5
+K = relation.SECTION5_K
 EPS = 0.6
 TEXT = "G[0,inf)(X & !O) & F[0,35] G[0,5] S1 & F[50,75] S2"
 
@@ -42,18 +40,9 @@ Z0 = (2.0, 2.0)
 CRUISE = 0.25
 
 
-def _p(x: np.ndarray) -> np.ndarray:
-    return 0.1 * np.sin(x)
-
-
 def section5_systems() -> tuple[ConcreteSystem, AbstractSystem]:
-    """Σ₁ and Σ′₁ with the paper's data."""
-    box = Polytope.box
-    dyn = AffineDynamics(A, B, nonlinearity=_p, nonlinearity_bound=box([-0.1, -0.1], [0.1, 0.1]))
-    concrete = ConcreteSystem.from_affine(dyn, box([-3.5, -3.5], [3.5, 3.5]),
-                                          box([-0.2, -0.2], [0.2, 0.2]), PERIOD)
-    abstract = AbstractSystem.from_affine(AffineDynamics(A, B), box([-2.2, -2.2], [2.2, 2.2]),
-                                          PERIOD)
+    """Σ₁ and Σ′₁ with the paper's data (built by :func:`hierstl.relation.section5_systems`)."""
+    concrete, abstract, _ = relation.section5_systems()
     return concrete, abstract
 
 
