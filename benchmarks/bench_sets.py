@@ -7,8 +7,9 @@ Rows (``run() -> list[dict]``, see ``benchmarks/run.py``):
    Minkowski sum + preimage (:class:`hierstl.sets.Predecessor`). Peer: the ``polytope`` package,
    building the lifted polytope in (x, u) and calling ``polytope.projection`` onto x, per piece.
    Both results are compared (largest relative area difference over the pieces).
-2. ``tube_150_box``: 150 backward steps ``Z_j = Pre(Z_{j−1})`` from a box target, no constraint
-   (one polygon per step); peer: the same recursion with ``polytope.projection`` (run once).
+2. ``tube_30_box`` / ``tube_150_box``: backward steps ``Z_j = Pre(Z_{j−1})`` from a box target,
+   no constraint (one polygon per step, gaining two edges per step); the peer runs the same
+   recursion with ``polytope.projection`` for 30 steps (once; its cost grows with the polygon).
 3. ``tube_150_safe_within``: 150 steps of ``Z_j = Z₀ ∪ (C ∩ Pre(Z_{j−1}))`` with C = workspace
    minus an obstacle (a union), fixpoint detection off (every step computed), with piece counts;
    and the same with fixpoint detection on.
@@ -88,14 +89,16 @@ def run() -> list[dict]:
         }
     )
 
-    # 2. 150 backward steps from a box target (one polygon per step)
+    # 2. backward steps from a box target (one polygon per step; it gains two edges per step
+    #    under the shear, so the peer's cost grows with the step index: it runs 30 steps only)
     target = Polytope.box([8, 8], [9, 9])
-    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, 150, A, B, U), 5)
+    peer_steps = 30
+    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, peer_steps, A, B, U), 5)
 
     def peer_tube():
         Z = pc.Polytope(target.A, target.b)
         out = [Z]
-        for _ in range(150):
+        for _ in range(peer_steps):
             Z = _peer_pre(pc, Polytope(Z.A, Z.b))
             out.append(Z)
         return out
@@ -104,15 +107,25 @@ def run() -> list[dict]:
     last_ours, last_peer = tube[-1], Polytope(ptube[-1].A, ptube[-1].b)
     rows.append(
         {
-            "name": "tube_150_box",
+            "name": f"tube_{peer_steps}_box",
             "ours_s": ours_s,
             "peer": "polytope.projection (lifted, per step)",
             "peer_s": peer_s,
             "ratio": peer_s / ours_s,
-            "steps": 150,
+            "steps": peer_steps,
             "final_vertices": len(last_ours.vertices()),
             "final_rel_area_diff": abs(last_ours.volume() - last_peer.volume())
             / last_ours.volume(),
+        }
+    )
+    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, 150, A, B, U), 5)
+    rows.append(
+        {
+            "name": "tube_150_box",
+            "ours_s": ours_s,
+            "steps": 150,
+            "final_vertices": len(tube[-1].vertices()),
+            "per_step_ms": 1e3 * ours_s / 150,
         }
     )
 

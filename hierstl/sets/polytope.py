@@ -782,8 +782,11 @@ class Polytope:
             return Polytope.empty(self.dim, flag)
         return Polytope.from_vertices(np.vstack(pts), flag)
 
-    def is_subset(self, other: Polytope | PolytopeUnion | Ball) -> bool:
+    def is_subset(self, other: Polytope | PolytopeUnion | Ball, strict: bool = False) -> bool:
         """``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
+
+        For a union, parts of ``P`` outside ``Q`` thinner than ``10·ATOL·scale`` are ignored
+        (``strict=True``: thinner than ``ATOL·scale``), see :meth:`difference`.
 
         Polytope: ``h_P(a_j) ≤ b_j`` for every row of ``Q``. Union: ``P`` minus the pieces is
         empty (exact for full-dimensional ``P``; lower-dimensional ``P`` is reduced to its
@@ -807,14 +810,16 @@ class Polytope:
                 return False
             return bool(np.all(other.contains(self.vertices())))
         if isinstance(other, PolytopeUnion):
-            return _subset_of_union(self, other)
+            return _subset_of_union(self, other, strict)
         raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
 
     def equals(self, other: Polytope) -> bool:
         """Set equality to tolerance (mutual containment)."""
         return self.is_subset(other) and other.is_subset(self)
 
-    def difference(self, other: Polytope | PolytopeUnion, keep_thin: bool = False) -> PolytopeUnion:
+    def difference(
+        self, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _width: float = 10.0
+    ) -> PolytopeUnion:
         """``cl(P \\ Q)`` as a union of polytopes with pairwise disjoint interiors.
 
         Pieces ``P ∩ {a_j x ≥ b_j} ∩ {a_i x ≤ b_i, i < j}`` over the irredundant rows of ``Q``
@@ -834,7 +839,7 @@ class Polytope:
             for q in other.pieces:
                 nxt: list[Polytope] = []
                 for p in pieces:
-                    nxt.extend(p.difference(q, keep_thin).pieces)
+                    nxt.extend(p.difference(q, keep_thin, _width=_width).pieces)
                 pieces = nxt
             flag = combine(self.approximation, flip(other.approximation))
             return PolytopeUnion(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
@@ -855,7 +860,7 @@ class Polytope:
                 return PolytopeUnion(() if inside else (me,), self.dim, flag)
             red = Polytope._from_rows(self.A @ N, self.b - self.A @ x0)
             red_q = other.preimage(N, x0)
-            parts = red.difference(red_q, keep_thin)
+            parts = red.difference(red_q, keep_thin, _width=_width)
             pieces = tuple(p.affine_image(N, x0).with_approximation(flag) for p in parts.pieces)
             return PolytopeUnion(pieces, self.dim, flag)
         # rows of Q that actually cut P
@@ -869,13 +874,13 @@ class Polytope:
         pieces: list[Polytope] = []
         A_acc, b_acc = self.A, self.b
         inter = self.intersect(Q)
-        if inter.is_empty() or not (keep_thin or inter._has_interior()):
+        if inter.is_empty() or not (keep_thin or inter._has_interior(_width)):
             return PolytopeUnion((me,), self.dim, flag)
         for j in cut:
             A = np.vstack((A_acc, -Q.A[j : j + 1]))
             b = np.concatenate((b_acc, -Q.b[j : j + 1]))
             piece = Polytope._raw(A, b, flag)
-            if not piece.is_empty() and (keep_thin or piece._has_interior()):
+            if not piece.is_empty() and (keep_thin or piece._has_interior(_width)):
                 pieces.append(piece.remove_redundancy())
             A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
             b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))
@@ -909,18 +914,20 @@ class Polytope:
                         c["affine_hull"] = (x0, N)
         return c["affine_hull"]
 
-    def _has_interior(self) -> bool:
+    def _has_interior(self, width: float = 10.0) -> bool:
+        """Nonempty interior, i.e. a width (2·area/perimeter in 2-D, Chebyshev radius otherwise)
+        above ``width·ATOL·scale``."""
         if self.is_empty():
             return False
         if self.dim == 2 and self.is_bounded():
             V = self.vertices()
             if len(V) < 3:
                 return False
-            return 2 * _planar.area(V) / _planar.perimeter(V) > 10 * ATOL * max(
+            return 2 * _planar.area(V) / _planar.perimeter(V) > width * ATOL * max(
                 1.0, float(np.max(np.abs(V)))
             )
         _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
-        return r > 10 * ATOL * max(1.0, float(np.max(np.abs(self.b))) if self.b.size else 1.0)
+        return r > width * ATOL * max(1.0, float(np.max(np.abs(self.b))) if self.b.size else 1.0)
 
     def is_full_dimensional(self) -> bool:
         """Whether the set has nonempty interior."""
@@ -999,7 +1006,13 @@ class Polytope:
         return Polytope._raw(A[keep], b[keep], flag, self._cache.get("vertices"), irredundant=True)
 
     def volume(self) -> float:
-        """Lebesgue volume (area in 2-D); 0 for flat or empty sets, ``inf`` if unbounded."""
+        """Lebesgue volume (area in 2-D); 0 for flat/empty sets, ``inf`` if unbounded (cached)."""
+        c = self._cache
+        if "volume" not in c:
+            c["volume"] = self._volume()
+        return c["volume"]
+
+    def _volume(self) -> float:
         if self.is_empty():
             return 0.0
         if not self.is_bounded():
@@ -1133,7 +1146,7 @@ def _polish_projection(A: np.ndarray, b: np.ndarray, y: np.ndarray, x: np.ndarra
     return x
 
 
-def _subset_of_union(P: Polytope, U: PolytopeUnion) -> bool:
+def _subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> bool:
     from .union import PolytopeUnion
 
     if any(P.is_subset(q) for q in U.pieces):
@@ -1146,8 +1159,8 @@ def _subset_of_union(P: Polytope, U: PolytopeUnion) -> bool:
         red = Polytope._from_rows(P.A @ N, P.b - P.A @ x0)
         pieces = tuple(q.preimage(N, x0) for q in U.pieces)
         pieces = tuple(q for q in pieces if not q.is_empty())
-        return _subset_of_union(red, PolytopeUnion(pieces, N.shape[1]))
-    rest = P.difference(U)
+        return _subset_of_union(red, PolytopeUnion(pieces, N.shape[1]), strict)
+    rest = P.difference(U, _width=1.0 if strict else 10.0)
     return rest.is_empty()
 
 

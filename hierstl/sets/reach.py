@@ -346,6 +346,7 @@ def backward_reachable_tube(
     ball_facets: int = 64,
     union_method: str = "auto",
     detect_fixpoint: bool = True,
+    max_pieces: int | None = None,
 ) -> tuple[SetLike, ...]:
     """Backward reachable tube ``(Z₀, …, Z_steps)``.
 
@@ -372,6 +373,10 @@ def backward_reachable_tube(
         If ``Z_j = Z_{j−1}`` as sets (mutual containment), every later set equals ``Z_j`` because
         each step is a function of the set alone; the remaining entries then repeat ``Z_j``.
         (Not used with ``union_method="pieces"``, whose result depends on the representation.)
+    max_pieces
+        If given, a union with more pieces keeps only its ``max_pieces`` largest (by volume)
+        after simplification: a sound INNER approximation, flagged as such. Exact unions can need
+        a number of pieces growing with ``j`` (a drifting target sweeps a nonconvex region).
     A, B, U, W, E, c, nonlinearity_bound, ball_facets
         See :class:`Predecessor`.
 
@@ -400,12 +405,21 @@ def backward_reachable_tube(
             Zn = _as_union(Z0).union(Zn)
         if isinstance(Zn, PolytopeUnion) and simplify:
             Zn = Zn.simplify()
+        if max_pieces is not None and isinstance(Zn, PolytopeUnion) and len(Zn) > max_pieces:
+            Zn = _truncate(Zn, int(max_pieces))
         if can_stop and _same_set(Zn, Z):
             tube.extend([Zn] * (steps + 1 - len(tube)))
             break
         tube.append(Zn)
         Z = Zn
     return tuple(tube)
+
+
+def _truncate(Z: PolytopeUnion, k: int) -> PolytopeUnion:
+    """Keep the ``k`` largest pieces: a subset of ``Z``, flagged INNER."""
+    order = np.argsort([-p.volume() for p in Z.pieces], kind="stable")[:k]
+    flag = combine(Z.approximation, Approximation.INNER)
+    return PolytopeUnion(tuple(Z.pieces[i] for i in sorted(order)), Z.dim, flag)
 
 
 def _same_set(X: SetLike, Y: SetLike) -> bool:

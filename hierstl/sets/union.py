@@ -153,7 +153,7 @@ class PolytopeUnion:
         pieces = [p for p in self.pieces if not p.is_empty()]
         if len(pieces) <= 1:
             return True
-        return self.convex_hull().is_subset(self)
+        return self.convex_hull().is_subset(self, strict=True)
 
     # -- set operations ----------------------------------------------------------------------------
 
@@ -167,12 +167,20 @@ class PolytopeUnion:
         self._check_dim(other, "intersect")
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
+        mine = [p for p in self.pieces if not p.is_empty()]
+        theirs = [q for q in others if not q.is_empty()]
         out = []
-        for p in self.pieces:
-            for q in others:
-                if _boxes_disjoint(p, q):
-                    continue
-                r = p.intersect(q)
+        if mine and theirs:
+            L1, H1 = _bounds_arrays(mine)
+            L2, H2 = _bounds_arrays(theirs)
+            fin = np.concatenate((L1, H1, L2, H2)).ravel()
+            fin = fin[np.isfinite(fin)]
+            tol = 1e-7 * max(1.0, float(np.max(np.abs(fin))) if fin.size else 1.0)
+            overlap = np.all(L1[:, None, :] <= H2[None, :, :] + tol, axis=2) & np.all(
+                L2[None, :, :] <= H1[:, None, :] + tol, axis=2
+            )
+            for i, j in zip(*np.nonzero(overlap), strict=True):
+                r = mine[i].intersect(theirs[j])
                 if not r.is_empty():
                     out.append(r)
         return self._new(out, flag)
@@ -266,9 +274,9 @@ class PolytopeUnion:
         res = HQ.difference(grown).simplify()
         return self._new(res.pieces, inner)
 
-    def is_subset(self, other: Polytope | PolytopeUnion) -> bool:
-        """Whether every piece is contained in ``other``."""
-        return all(p.is_subset(other) for p in self.pieces)
+    def is_subset(self, other: Polytope | PolytopeUnion, strict: bool = False) -> bool:
+        """Whether every piece is contained in ``other`` (see :meth:`Polytope.is_subset`)."""
+        return all(p.is_subset(other, strict) for p in self.pieces)
 
     def equals(self, other: Polytope | PolytopeUnion) -> bool:
         """Set equality (mutual containment, to tolerance)."""
@@ -284,34 +292,52 @@ class PolytopeUnion:
         hull in the pair).
         """
         ps = [p for p in self.pieces if not p.is_empty()]
-        # containment pruning: larger pieces first; bounding boxes reject most pairs cheaply
-        vol = [p.volume() if p.is_bounded() else np.inf for p in ps]
+        if len(ps) <= 1:
+            return self._new(ps)
+        # containment pruning: larger pieces first; nested bounding boxes are a necessary
+        # condition, evaluated for all pairs at once
+        vol = np.array([p.volume() if p.is_bounded() else np.inf for p in ps])
+        LO, HI = _bounds_arrays(ps)
+        inside = _box_inside_matrix(LO, HI, LO, HI)  # [i, j]: box i inside box j
         order = np.argsort(vol, kind="stable")[::-1]
-        kept: list[Polytope] = []
+        kept_idx: list[int] = []
         for i in order:
-            p = ps[i]
-            if not any(_box_inside(p, q) and p.is_subset(q) for q in kept):
-                kept.append(p)
+            cand = [j for j in kept_idx if inside[i, j]]
+            if not any(ps[i].is_subset(ps[j]) for j in cand):
+                kept_idx.append(int(i))
         planar = self.dim == 2
-        # merging: every pair inside `done` has been checked and is not mergeable
-        queue = kept[::-1]
+        # merging worklist: every pair inside `done` has been checked and is not mergeable
+        queue = [ps[i] for i in kept_idx[::-1]]
         done: list[Polytope] = []
+        d_lo = np.empty((0, self.dim))
+        d_hi = np.empty((0, self.dim))
         while queue:
             c = queue.pop()
             vc = c.volume()
+            lo, hi = c.bounds()
+            tol = _box_tol(lo, hi)
+            overlap = np.flatnonzero(
+                np.all(d_lo <= hi + tol, axis=1) & np.all(lo <= d_hi + tol, axis=1)
+            )
             merged = None
-            for k, q in enumerate(done):
-                H = self._merge_pair(c, q, vc, planar)
+            for k in overlap:
+                H = self._merge_pair(c, done[k], vc, planar)
                 if H is not None:
-                    merged = (k, H)
+                    merged = (int(k), H)
                     break
             if merged is None:
                 done.append(c)
+                d_lo, d_hi = np.vstack((d_lo, lo)), np.vstack((d_hi, hi))
                 continue
             k, H = merged
-            del done[k]
+            keep = np.ones(len(done), dtype=bool)
+            keep[k] = False
             # the merged piece may contain others; it is checked against everything again
-            done = [q for q in done if not (_box_inside(q, H) and q.is_subset(H))]
+            for m in np.flatnonzero(keep):
+                if _box_inside(done[m], H) and done[m].is_subset(H):
+                    keep[m] = False
+            done = [q for q, f in zip(done, keep, strict=True) if f]
+            d_lo, d_hi = d_lo[keep], d_hi[keep]
             queue = [q for q in queue if not (_box_inside(q, H) and q.is_subset(H))]
             queue.append(H)
         kept = done
@@ -336,7 +362,7 @@ class PolytopeUnion:
             return None
         flag = combine(P.approximation, Q.approximation)
         H = Polytope._from_ccw(Vh, flag) if planar else P.convex_hull(Q)
-        if not H.is_subset(PolytopeUnion((P, Q), self.dim)):
+        if not H.is_subset(PolytopeUnion((P, Q), self.dim), strict=True):
             return None
         return H.remove_redundancy().with_approximation(flag)
 
@@ -427,3 +453,24 @@ def _box_inside(P: Polytope, Q: Polytope) -> bool:
         else 1e-7,
     )
     return bool(np.all(lo1 >= lo2 - tol) and np.all(hi1 <= hi2 + tol))
+
+
+def _box_tol(lo: np.ndarray, hi: np.ndarray) -> float:
+    vals = np.concatenate((lo, hi))
+    vals = vals[np.isfinite(vals)]
+    return 1e-7 * max(1.0, float(np.max(np.abs(vals))) if vals.size else 1.0)
+
+
+def _bounds_arrays(ps: Sequence[Polytope]) -> tuple[np.ndarray, np.ndarray]:
+    b = [p.bounds() for p in ps]
+    return np.array([x[0] for x in b]), np.array([x[1] for x in b])
+
+
+def _box_inside_matrix(LO1, HI1, LO2, HI2) -> np.ndarray:
+    """``[i, j]``: box i of the first family lies inside box j of the second (to 1e-7·scale)."""
+    finite = np.concatenate((LO1, HI1, LO2, HI2)).ravel()
+    finite = finite[np.isfinite(finite)]
+    tol = 1e-7 * max(1.0, float(np.max(np.abs(finite))) if finite.size else 1.0)
+    return np.all(LO1[:, None, :] >= LO2[None, :, :] - tol, axis=2) & np.all(
+        HI1[:, None, :] <= HI2[None, :, :] + tol, axis=2
+    )
