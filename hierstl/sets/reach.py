@@ -238,7 +238,6 @@ class Predecessor:
         if negBU is None or S.is_empty():
             return Polytope.empty(n, S.approximation)
         if method == "lifted":
-            m = self.B.shape[1]
             Up = self.U.inner_polytope(self.ball_facets) if isinstance(self.U, Ball) else self.U
             Al = np.vstack(
                 (
@@ -248,7 +247,6 @@ class Predecessor:
             )
             bl = np.concatenate((S.b - S.A @ self.c, Up.b))
             lifted = Polytope._from_rows(Al, bl)
-            del m
             return lifted.project(range(n))
         T = S.minkowski_sum(negBU)
         return T.preimage(self.A, self.c)
