@@ -294,19 +294,16 @@ def test_set_queries_with_wrong_dimensions():
         PolytopeUnion((BOX, BOX3))
 
 
-@xfail("sets.ball", "Ball silently flattens a 2-D centre array into a 4-D centre")
 def test_ball_rejects_a_matrix_centre():
     with expect(ValueError, "Ball", "center"):
         Ball(np.eye(2), 1.0)
 
 
-@xfail("sets.ball", "Ball.contains returns False for NaN points (Polytope.contains raises)")
 def test_ball_contains_rejects_nan():
     with expect(ValueError, "contains", "NaN"):
         Ball([0.0, 0.0], 1.0).contains(np.array([np.nan, 0.0]))
 
 
-@xfail("sets.polytope", "Polytope.sample(2.5) silently draws 2 points")
 def test_sample_rejects_a_fractional_count():
     with expect((ValueError, TypeError), "sample", "n"):
         BOX.sample(2.5, 0)
@@ -332,13 +329,11 @@ def test_controlled_predecessor_mismatched_dimensions(kwargs, fragments):
         controlled_predecessor(**args)
 
 
-@xfail("sets.reach", "a U of the wrong dimension is reported as a shape error of B, U not named")
 def test_controlled_predecessor_names_a_mismatched_input_set():
     with expect(ValueError, "Pre", "U", "dimension 3"):
         controlled_predecessor(BOX, np.eye(2), np.eye(2), BOX3)
 
 
-@xfail("sets.reach", "backward_reachable_tube accepts steps=1.5 (silently one step)")
 def test_backward_reachable_tube_rejects_fractional_steps():
     with expect((ValueError, TypeError), "backward_reachable_tube", "steps"):
         backward_reachable_tube(BOX, 1.5, np.eye(2), np.eye(2), BOX)

@@ -14,7 +14,14 @@ from typing import Any
 import numpy as np
 
 from .approximation import Approximation, combine, flip
-from .polytope import Polytope, _as_float_array, _check_matrix, _check_vector, _readonly
+from .polytope import (
+    Polytope,
+    _as_float_array,
+    _check_count,
+    _check_matrix,
+    _check_vector,
+    _readonly,
+)
 from .tolerance import slack
 
 
@@ -37,8 +44,10 @@ class Ball:
     approximation: Approximation = Approximation.EXACT
 
     def __post_init__(self) -> None:
-        c = _as_float_array(self.center, "Ball: center").reshape(-1)
-        if c.size == 0 or not np.all(np.isfinite(c)):
+        c = _as_float_array(self.center, "Ball: center")
+        if c.ndim != 1 or c.size == 0:
+            raise ValueError(f"Ball: center must have shape (n,) with n >= 1, got shape {c.shape}")
+        if not np.all(np.isfinite(c)):
             raise ValueError(f"Ball: center must be a nonempty finite vector, got {self.center!r}")
         try:
             r = float(self.radius)
@@ -93,6 +102,8 @@ class Ball:
         p = _as_float_array(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
+        if np.isnan(p).any():
+            raise ValueError("contains: points contain NaN")
         out = np.linalg.norm(p - self.center, axis=-1) <= self.radius + slack(self.radius)
         return bool(out) if p.ndim == 1 else out
 
@@ -163,10 +174,11 @@ class Ball:
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``)."""
+        n = _check_count(n, "sample: n")
         rng = np.random.default_rng(rng)
-        g = rng.standard_normal((int(n), self.dim))
+        g = rng.standard_normal((n, self.dim))
         g /= np.linalg.norm(g, axis=1, keepdims=True)
-        rad = self.radius * rng.uniform(size=(int(n), 1)) ** (1.0 / self.dim)
+        rad = self.radius * rng.uniform(size=(n, 1)) ** (1.0 / self.dim)
         return self.center + rad * g
 
     def closest_point(self, points: Any) -> np.ndarray:
@@ -249,7 +261,7 @@ class Ball:
         return float(dv.max() - self.radius)
 
     def _check_n(self, n: int) -> int:
-        n = int(n)
+        n = _check_count(n, "polytope approximation of a ball: n")
         if n < max(3, 2 * self.dim):
             raise ValueError(f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}")
         return n

@@ -99,6 +99,16 @@ def _check_vector(v: Any, what: str, n: int) -> np.ndarray:
     return v
 
 
+def _check_count(value: Any, what: str) -> int:
+    """A nonnegative integer count (``int`` or NumPy integer; ``bool`` and floats such as ``2.5``
+    are refused rather than silently truncated)."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{what} must be a nonnegative integer, got {value!r}")
+    if value < 0:
+        raise ValueError(f"{what} must be >= 0, got {int(value)}")
+    return int(value)
+
+
 def _unique_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if A.shape[0] <= 1:
         return A, b
@@ -1042,9 +1052,7 @@ class Polytope:
             For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
             acceptance rate is below 1e-6.
         """
-        n = int(n)
-        if n < 0:
-            raise ValueError(f"sample: n must be >= 0, got {n}")
+        n = _check_count(n, "sample: n")
         rng = np.random.default_rng(rng)
         if self.is_empty():
             raise ValueError("sample: the polytope is empty")

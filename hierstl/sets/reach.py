@@ -34,7 +34,7 @@ import numpy as np
 
 from .approximation import Approximation, combine, flip
 from .ball import Ball
-from .polytope import Polytope, _check_matrix, _check_vector
+from .polytope import Polytope, _check_count, _check_matrix, _check_vector
 from .tolerance import ATOL
 from .union import PolytopeUnion
 
@@ -94,7 +94,11 @@ class Predecessor:
         if not isinstance(self.U, Polytope | Ball):
             raise TypeError(f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}")
         m = self.U.dim
-        B = _check_matrix(self.B, "Pre: B", (n, m))
+        B = _check_matrix(self.B, "Pre: B", (n, None))
+        if B.shape[1] != m:
+            raise ValueError(
+                f"Pre: U has dimension {m} but B has shape {B.shape} ({B.shape[1]} inputs)"
+            )
         c = np.zeros(n) if self.c is None else _check_vector(self.c, "Pre: c", n)
         E = None
         if self.W is not None:
@@ -383,9 +387,7 @@ def backward_reachable_tube(
     tuple
         ``steps + 1`` sets; ``tube[j]`` is ``j`` steps before the target.
     """
-    steps = int(steps)
-    if steps < 0:
-        raise ValueError(f"backward_reachable_tube: steps must be >= 0, got {steps}")
+    steps = _check_count(steps, "backward_reachable_tube: steps")
     if not isinstance(target, Polytope | PolytopeUnion):
         raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
     if constraint is not None and constraint.dim != target.dim:
