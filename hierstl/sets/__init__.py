@@ -8,7 +8,7 @@ carries an :class:`Approximation` flag (EXACT / INNER / OUTER / UNKNOWN, rules i
 
 from .approximation import Approximation, combine, flip, require
 from .ball import Ball
-from .polytope import Polytope, convex_hull
+from .polytope import Polytope, SetTooLargeError, convex_hull
 from .reach import (
     ConvergenceError,
     Predecessor,
@@ -24,6 +24,7 @@ __all__ = [
     "ConvergenceError",
     "Polytope",
     "PolytopeUnion",
+    "SetTooLargeError",
     "Predecessor",
     "backward_reachable_tube",
     "combine",

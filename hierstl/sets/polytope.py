@@ -30,6 +30,43 @@ if TYPE_CHECKING:
 
 _FLAT = 1e-7  # Chebyshev radius below which a set is checked for being lower-dimensional
 
+#: Largest number of entries of one dense intermediate array that an n-D set operation may
+#: allocate at once (2**26 entries = 512 MiB of float64). Operations that can work in chunks
+#: (vertex checks, point deduplication) split their work to stay below it and stay exact; those
+#: that cannot (the candidate points of an n-D Minkowski sum) raise :class:`SetTooLargeError`
+#: *before* allocating. Read at call time, so it can be lowered (e.g. in tests) by assignment.
+MAX_DENSE_ENTRIES = 2**26
+
+
+class SetTooLargeError(MemoryError):
+    """A set operation would allocate an intermediate array above :data:`MAX_DENSE_ENTRIES`.
+
+    The message names the operation, the array shape, its size in GiB and the facet/vertex
+    counts of the operands, so the caller sees *why* the computation is infeasible (e.g. a 6-D
+    Minkowski sum whose hull has hundreds of thousands of facets) instead of a numpy
+    allocation failure.
+    """
+
+
+def _guard_entries(what: str, shape: tuple[int, ...], detail: str) -> None:
+    """Raise :class:`SetTooLargeError` if an array of ``shape`` would exceed the cap."""
+    entries = 1
+    for k in shape:
+        entries *= int(k)
+    if entries > MAX_DENSE_ENTRIES:
+        dims = " × ".join(str(int(k)) for k in shape)
+        raise SetTooLargeError(
+            f"{what}: would allocate a {dims} array ({entries * 8 / 2**30:.2f} GiB of float64), "
+            f"above MAX_DENSE_ENTRIES = {MAX_DENSE_ENTRIES} entries "
+            f"(hierstl.sets.polytope.MAX_DENSE_ENTRIES); {detail}"
+        )
+
+
+def _chunk_rows(row_entries: int, what: str, shape: tuple[int, ...], detail: str) -> int:
+    """Rows per chunk so that a chunk of ``row_entries``-entry rows stays below the cap."""
+    _guard_entries(what, (1, *shape[1:]), detail)  # a single row must fit
+    return max(1, MAX_DENSE_ENTRIES // max(1, int(row_entries)))
+
 
 # ----------------------------------------------------------------------------------------------
 # validation and normalization
@@ -131,13 +168,18 @@ def _dedupe_points(V: np.ndarray) -> np.ndarray:
         if not any(np.max(np.abs(p - q)) <= tol for q in kept[-64:]):
             kept.append(p)
     out = np.array(kept)
-    # second pass against all (lexsort keeps near points close, but not always adjacent)
-    D = np.max(np.abs(out[:, None, :] - out[None, :, :]), axis=2)
-    np.fill_diagonal(D, np.inf)
-    keep = np.ones(len(out), dtype=bool)
-    for i in range(len(out)):
-        if keep[i]:
-            keep[(np.arange(len(out)) > i) & (D[i] <= tol)] = False
+    # second pass against all (lexsort keeps near points close, but not always adjacent);
+    # the k × k × n distance array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
+    k, n = out.shape
+    rows = _chunk_rows(k * n, "deduplicating points", (k, k, n), f"{k} points in {n}-D")
+    idx = np.arange(k)
+    keep = np.ones(k, dtype=bool)
+    for s in range(0, k, rows):
+        D = np.max(np.abs(out[s : s + rows, None, :] - out[None, :, :]), axis=2)
+        for r in range(D.shape[0]):
+            i = s + r
+            if keep[i]:
+                keep[(idx > i) & (D[r] <= tol)] = False
     return out[keep]
 
 
@@ -285,11 +327,19 @@ def _hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def _true_vertices(A: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
     """Keep the candidate points at which ``n`` linearly independent rows are active (qhull may
     report input points lying on edges as hull vertices)."""
-    n = A.shape[1]
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(V))))
-    act = np.abs(V @ A.T - b) <= tol
-    keep = [np.linalg.matrix_rank(A[a], tol=1e-9) == n for a in act]
-    return V[np.array(keep, dtype=bool)]
+    m, n = A.shape
+    p = V.shape[0]
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(V)))) if p else 0.0
+    # the p × m activity array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
+    rows = _chunk_rows(
+        m, "vertex check of a convex hull (_true_vertices)", (p, m),
+        f"{p} candidate points against the hull's {m} facets in {n}-D",
+    )
+    keep = np.zeros(p, dtype=bool)
+    for s in range(0, p, rows):
+        act = np.abs(V[s : s + rows] @ A.T - b) <= tol
+        keep[s : s + rows] = [np.linalg.matrix_rank(A[a], tol=1e-9) == n for a in act]
+    return V[keep]
 
 
 def _irredundant_lp(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -428,6 +478,89 @@ class Polytope:
             c["bounded"] = True
         object.__setattr__(obj, "_cache", c)
         return obj
+
+    @classmethod
+    def from_normalized(
+        cls,
+        A: Any,
+        b: Any,
+        approximation: Approximation = Approximation.EXACT,
+        vertices: Any = None,
+        *,
+        check: bool = True,
+    ) -> Polytope:
+        """Trusted constructor for an H-representation whose rows are already unit-normalized.
+
+        Unlike ``Polytope(A, b)`` it neither re-normalizes nor drops rows (no zero rows, no
+        infinite offsets are expected), and it can take the set's vertices, which are then
+        cached as its V-representation (so :meth:`vertices` does not enumerate them again).
+        Use it for rows produced by an exact computation that normalizes them (e.g. a closed-form
+        planar engine); anything else should go through ``Polytope(A, b)``.
+
+        Parameters
+        ----------
+        A
+            Unit-norm rows, shape ``(m, n)`` with ``n >= 1``.
+        b
+            Finite offsets, shape ``(m,)``.
+        approximation
+            Soundness flag of the set (:class:`Approximation`); kept as given.
+        vertices
+            Optional vertices, shape ``(k, n)``; they must be exactly the vertices of
+            ``{A x ≤ b}`` (``k = 0`` declares the set empty, ``k >= 1`` declares it bounded).
+            **Not verified** (that would cost a vertex enumeration): a wrong array gives wrong
+            answers from every method that uses the V-representation.
+        check
+            When ``True`` (default), cheap ``O(m n)`` checks run: shapes, finiteness, and unit
+            row norms (``| ‖a_i‖ − 1 | ≤ 1e-9``); each failure is a ``ValueError`` naming the
+            argument and row. ``False`` skips them (for hot loops whose rows are unit by
+            construction); the shapes of ``A``, ``b`` and ``vertices`` are still checked.
+
+        Returns
+        -------
+        Polytope
+            Owning read-only copies of the arrays (the caller's arrays are not frozen).
+        """
+        A = np.array(A, dtype=float)
+        b = np.array(b, dtype=float)
+        if A.ndim != 2 or A.shape[1] == 0:
+            raise ValueError(
+                f"Polytope.from_normalized: A must have shape (m, n) with n >= 1, got {A.shape}"
+            )
+        m, n = A.shape
+        if b.shape != (m,):
+            raise ValueError(
+                f"Polytope.from_normalized: b must have shape ({m},) to match A {A.shape}, "
+                f"got {b.shape}"
+            )
+        V = None
+        if vertices is not None:
+            V = np.array(vertices, dtype=float)
+            if V.ndim != 2 or V.shape[1] != n:
+                raise ValueError(
+                    f"Polytope.from_normalized: vertices must have shape (k, {n}), got {V.shape}"
+                )
+        if not isinstance(approximation, Approximation):
+            raise TypeError(
+                "Polytope.from_normalized: approximation must be an Approximation, "
+                f"got {approximation!r}"
+            )
+        if check:
+            for name, arr in (("A", A), ("b", b), ("vertices", V)):
+                if arr is not None and not np.all(np.isfinite(arr)):
+                    pos = np.argwhere(~np.isfinite(arr))[0]
+                    where = f"row {int(pos[0])}" if arr.ndim == 2 else f"index {int(pos[0])}"
+                    raise ValueError(
+                        f"Polytope.from_normalized: {name} has a non-finite entry in {where}"
+                    )
+            dev = np.abs(np.linalg.norm(A, axis=1) - 1.0)
+            if m and dev.max() > 1e-9:
+                i = int(np.argmax(dev))
+                raise ValueError(
+                    f"Polytope.from_normalized: row {i} of A has norm "
+                    f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
+                )
+        return cls._raw(A, b, approximation, V)
 
     @classmethod
     def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
@@ -673,6 +806,11 @@ class Polytope:
                 V = _planar.minkowski(self.vertices(), other.vertices())
                 return Polytope._from_ccw(V, flag)
             P, Q = self.vertices(), other.vertices()
+            _guard_entries(
+                "minkowski_sum (candidate points p + q)", (len(P), len(Q), self.dim),
+                f"operands with {len(P)} and {len(Q)} vertices and {self.n_constraints} and "
+                f"{other.n_constraints} facets in {self.dim}-D",
+            )
             S = (P[:, None, :] + Q[None, :, :]).reshape(-1, self.dim)
             A, b, Vh = _hull_hrep(S)
             return Polytope._raw(A, b, flag, Vh)

@@ -454,18 +454,15 @@ class PlanarEngine:
     def _polytope(self, tok: int) -> Polytope:
         """The stored piece as a set-layer Polytope (its unit rows and CCW vertices).
 
-        The rows are unit-normalized and irredundant by construction, so the set layer's
-        trusted constructor ``Polytope._raw`` takes them as they are, with the vertices as its
-        cached V-representation (exact: the same polygon). Without it (a set layer that
-        renamed it), the public constructor normalizes the rows again.
+        The rows are unit-normalized and irredundant by construction, so the set layer's public
+        trusted constructor :meth:`Polytope.from_normalized` takes them as they are (it copies
+        them), with the vertices as its cached V-representation (exact: the same polygon).
         """
         st = self.store
         c, r = int(st.cnt[tok]), int(st.nrow[tok])
-        N, h, V = st.N[tok, :r].copy(), st.h[tok, :r].copy(), st.V[tok, :c].copy()
-        raw = getattr(Polytope, "_raw", None)
-        if raw is None:  # pragma: no cover - depends on the set layer's internals
-            return Polytope(N, h)
-        return raw(N, h, Approximation.EXACT, V)
+        return Polytope.from_normalized(
+            st.N[tok, :r], st.h[tok, :r], Approximation.EXACT, st.V[tok, :c]
+        )
 
     # -- memoization by identity -------------------------------------------------------------
     def _hit(self, key: tuple, operands: tuple) -> Any:

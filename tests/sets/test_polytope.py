@@ -373,3 +373,40 @@ def test_plot_draws_patches():
     with pytest.raises(ValueError, match="2-D"):
         Polytope.box([0, 0, 0], [1, 1, 1]).plot(ax)
     plt.close(fig)
+
+
+# -- trusted constructor ------------------------------------------------------------------------
+
+
+@given(polytopes(3), seeds())
+def test_from_normalized_is_the_same_set(P, seed):
+    """Rows of a normalized polytope taken as they are give the same set (same membership of
+    random points, same support), with and without the vertices handed over."""
+    A, b = np.array(P.A), np.array(P.b)
+    Q = Polytope.from_normalized(A, b, Approximation.INNER)
+    R = Polytope.from_normalized(A, b, vertices=P.vertices())
+    assert Q.approximation is Approximation.INNER and Q.equals(P) and R.equals(P)
+    X = rng_of(seed).uniform(-6, 6, (200, 3))
+    np.testing.assert_array_equal(Q.contains(X), P.contains(X))
+    np.testing.assert_array_equal(R.contains(X), P.contains(X))
+    assert R.vertices() is not P.vertices() and np.array_equal(R.vertices(), P.vertices())
+    assert A.flags.writeable and b.flags.writeable  # the caller's arrays are copied, not frozen
+    A[0] = 0.0
+    assert np.array_equal(Q.A, P.A)
+
+
+def test_from_normalized_bad_input_is_named():
+    A = np.array([[1.0, 0.0], [0.0, 2.0]])
+    with pytest.raises(ValueError, match=r"from_normalized: row 1 of A has norm 2, not 1"):
+        Polytope.from_normalized(A, np.ones(2))
+    Polytope.from_normalized(A, np.ones(2), check=False)  # documented: norms not checked
+    with pytest.raises(ValueError, match=r"from_normalized: b must have shape \(2,\)"):
+        Polytope.from_normalized(np.eye(2), np.ones(3))
+    with pytest.raises(ValueError, match=r"from_normalized: A must have shape \(m, n\)"):
+        Polytope.from_normalized(np.ones(2), np.ones(2))
+    with pytest.raises(ValueError, match=r"from_normalized: b has a non-finite entry in index 1"):
+        Polytope.from_normalized(np.eye(2), np.array([1.0, np.inf]))
+    with pytest.raises(ValueError, match=r"from_normalized: vertices must have shape \(k, 2\)"):
+        Polytope.from_normalized(np.eye(2), np.ones(2), vertices=np.zeros((3, 3)))
+    with pytest.raises(TypeError, match="from_normalized: approximation"):
+        Polytope.from_normalized(np.eye(2), np.ones(2), "EXACT")

@@ -1,0 +1,74 @@
+"""The dense-array cap of the n-D set kernels (``hierstl.sets.polytope.MAX_DENSE_ENTRIES``).
+
+Chunked kernels must give exactly the unchunked answer under a tiny cap; kernels that cannot be
+chunked must refuse with :class:`SetTooLargeError` before allocating, naming the operation, the
+array shape and the operands' facet counts.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
+
+from hierstl.sets import Polytope, SetTooLargeError
+from hierstl.sets import polytope as polytope_module
+
+from .strategies import rng_of, seeds
+
+
+def _sorted_rows(V: np.ndarray) -> np.ndarray:
+    return V[np.lexsort(np.round(V, 9).T[::-1])]
+
+
+@given(seeds(), st.integers(3, 4), st.integers(8, 30))
+def test_chunked_vertex_check_is_exact(seed, dim, k):
+    """Under a cap that forces one-row chunks, hull vertices and facets equal those of the
+    default cap, and (points in general position) the vertices are qhull's hull vertices."""
+    pts = rng_of(seed).standard_normal((k, dim))
+    ref = Polytope.from_vertices(pts)
+    m = ref.n_constraints
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(polytope_module, "MAX_DENSE_ENTRIES", max(m, k * dim))  # one row per chunk
+        small = Polytope.from_vertices(pts)
+    np.testing.assert_array_equal(small.A, ref.A)
+    np.testing.assert_array_equal(_sorted_rows(small.vertices()), _sorted_rows(ref.vertices()))
+    oracle = pts[np.unique(ConvexHull(pts).vertices)]
+    np.testing.assert_allclose(_sorted_rows(small.vertices()), _sorted_rows(oracle))
+
+
+@given(seeds())
+def test_chunked_point_deduplication_is_exact(seed):
+    """Vertex enumeration of an H-polytope with repeated qhull intersections (a 3-D cube cut by
+    redundant copies of its facets) gives the 8 corners under a one-row-chunk cap."""
+    rng = rng_of(seed)
+    cube = Polytope.box(-np.ones(3), np.ones(3))
+    A = np.vstack((cube.A, cube.A))
+    b = np.concatenate((cube.b, cube.b + rng.uniform(0, 1e-12, cube.b.size)))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(polytope_module, "MAX_DENSE_ENTRIES", 8 * 3)
+        V = Polytope(A, b).vertices()
+    corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T
+    np.testing.assert_allclose(_sorted_rows(V), _sorted_rows(corners), atol=1e-9)
+
+
+def test_minkowski_sum_refuses_before_allocating(monkeypatch):
+    P = Polytope.box(np.zeros(3), np.ones(3))
+    monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", 8 * 8 * 3 - 1)
+    with pytest.raises(SetTooLargeError) as info:
+        P.minkowski_sum(P)
+    msg = str(info.value)
+    for fragment in ("minkowski_sum", "8 × 8 × 3", "6 and 6 facets", "3-D", "MAX_DENSE_ENTRIES"):
+        assert fragment in msg, msg
+    assert isinstance(info.value, MemoryError)
+    monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", 8 * 8 * 3)
+    assert P.minkowski_sum(P).equals(Polytope.box(np.zeros(3), 2 * np.ones(3)))
+
+
+def test_vertex_check_refuses_when_one_row_exceeds_the_cap(monkeypatch):
+    """A hull with more facets than the cap cannot even be checked one point at a time."""
+    pts = rng_of(0).standard_normal((40, 3))
+    m = Polytope.from_vertices(pts).n_constraints
+    monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", m - 1)
+    with pytest.raises(SetTooLargeError, match=rf"_true_vertices.*1 × {m}.*hull's {m} facets"):
+        Polytope.from_vertices(pts)
