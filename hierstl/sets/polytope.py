@@ -31,11 +31,11 @@ if TYPE_CHECKING:
 _FLAT = 1e-7  # Chebyshev radius below which a set is checked for being lower-dimensional
 
 #: Largest number of entries of one dense intermediate array that an n-D set operation may
-#: allocate at once (2**26 entries = 512 MiB of float64). Operations that can work in chunks
+#: allocate at once (2**25 entries = 256 MiB of float64). Operations that can work in chunks
 #: (vertex checks, point deduplication) split their work to stay below it and stay exact; those
 #: that cannot (the candidate points of an n-D Minkowski sum) raise :class:`SetTooLargeError`
 #: *before* allocating. Read at call time, so it can be lowered (e.g. in tests) by assignment.
-MAX_DENSE_ENTRIES = 2**26
+MAX_DENSE_ENTRIES = 2**25
 
 
 class SetTooLargeError(MemoryError):
@@ -726,7 +726,19 @@ class Polytope:
         if self._cache.get("empty"):
             out = np.zeros(p.shape[:-1], dtype=bool)
         else:
-            out = (p @ self._At <= self._b_tol).all(axis=-1)
+            m = self.n_constraints
+            X = p.reshape(-1, self.dim)
+            rows = _chunk_rows(
+                m, "contains (points × facets)", (X.shape[0], m),
+                f"{X.shape[0]} points against {m} facets in {self.dim}-D",
+            )
+            if X.shape[0] <= rows:
+                out = (p @ self._At <= self._b_tol).all(axis=-1)
+            else:  # chunked over points below MAX_DENSE_ENTRIES (exact)
+                flat = np.empty(X.shape[0], dtype=bool)
+                for s in range(0, X.shape[0], rows):
+                    flat[s : s + rows] = (X[s : s + rows] @ self._At <= self._b_tol).all(axis=1)
+                out = flat.reshape(p.shape[:-1])
         return bool(out) if p.ndim == 1 else out
 
     @property
@@ -764,7 +776,21 @@ class Polytope:
             out = np.full(D.shape[0], -np.inf)
         else:
             V = self._vertices_if_cheap()
-            out = (D @ V.T).max(axis=1) if V is not None else _lp.support(self.A, self.b, D)
+            if V is None:
+                out = _lp.support(self.A, self.b, D)
+            else:  # chunked over directions below MAX_DENSE_ENTRIES (exact)
+                k = len(V)
+                rows = _chunk_rows(
+                    k, "support (directions × vertices)", (D.shape[0], k),
+                    f"{D.shape[0]} directions against {k} vertices and "
+                    f"{self.n_constraints} facets in {self.dim}-D",
+                )
+                if D.shape[0] <= rows:
+                    out = (D @ V.T).max(axis=1)
+                else:
+                    out = np.concatenate(
+                        [(D[s : s + rows] @ V.T).max(axis=1) for s in range(0, D.shape[0], rows)]
+                    )
         return float(out[0]) if single else out
 
     # -- binary operations ----------------------------------------------------------------------

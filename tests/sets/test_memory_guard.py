@@ -72,3 +72,23 @@ def test_vertex_check_refuses_when_one_row_exceeds_the_cap(monkeypatch):
     monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", m - 1)
     with pytest.raises(SetTooLargeError, match=rf"_true_vertices.*1 × {m}.*hull's {m} facets"):
         Polytope.from_vertices(pts)
+
+
+@given(seeds(), st.integers(3, 4))
+def test_chunked_contains_and_support_are_exact(seed, dim):
+    """Batched membership and support under a cap that forces chunks of a few rows equal the
+    default-cap answers (and membership agrees with a direct ``A x ≤ b`` evaluation)."""
+    rng = rng_of(seed)
+    P = Polytope.from_vertices(rng.standard_normal((12, dim)))
+    X = rng.uniform(-2, 2, (5, 7, dim))
+    D = rng.standard_normal((40, dim))
+    ref_in, ref_h = P.contains(X), P.support(D)
+    cap = 3 * max(P.n_constraints, len(P.vertices()))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(polytope_module, "MAX_DENSE_ENTRIES", cap)
+        got_in, got_h = P.contains(X), P.support(D)
+    np.testing.assert_array_equal(got_in, ref_in)
+    np.testing.assert_array_equal(got_h, ref_h)
+    direct = np.all(X @ P.A.T <= P.b + 1e-9, axis=-1)
+    np.testing.assert_array_equal(got_in, direct)
+    np.testing.assert_allclose(got_h, (D @ P.vertices().T).max(axis=1))
