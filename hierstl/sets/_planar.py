@@ -115,18 +115,21 @@ def start_lowest(V: np.ndarray) -> np.ndarray:
 
 
 def cleanup(V: np.ndarray) -> np.ndarray:
-    """Drop repeated, collinear and (numerically) reflex vertices of a CCW cycle."""
+    """Drop repeated, collinear and (numerically) reflex vertices of a CCW cycle.
+
+    A vertex is dropped when it is reflex or lies within ``ATOL·scale`` (a distance, as in
+    :func:`hull`) of the chord joining its neighbours: ``cross ≤ ATOL·scale·‖next − prev‖``.
+    """
     if len(V) <= 2:
         return hull(V)
-    scale = _scale(V)
-    tol = ATOL * scale * scale
+    tol = ATOL * _scale(V)
     while len(V) >= 3:
         prev = _prev(V)
         nxt = _next(V)
         cr = (V[:, 0] - prev[:, 0]) * (nxt[:, 1] - V[:, 1]) - (V[:, 1] - prev[:, 1]) * (
             nxt[:, 0] - V[:, 0]
         )
-        bad = cr <= tol
+        bad = cr <= tol * np.hypot(nxt[:, 0] - prev[:, 0], nxt[:, 1] - prev[:, 1])
         if not bad.any():
             return start_lowest(V)
         # drop one bad vertex per sweep among non-adjacent ones: safe and usually one pass

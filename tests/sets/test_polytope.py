@@ -410,3 +410,21 @@ def test_from_normalized_bad_input_is_named():
         Polytope.from_normalized(np.eye(2), np.ones(2), vertices=np.zeros((3, 3)))
     with pytest.raises(TypeError, match="from_normalized: approximation"):
         Polytope.from_normalized(np.eye(2), np.ones(2), "EXACT")
+
+
+def test_minkowski_sum_keeps_a_vertex_off_the_chord_by_more_than_atol():
+    """Regression (found by hypothesis): Q has a 1.2e-7-long edge, so P ⊕ Q has a vertex
+    8.6e-9 off the chord of its neighbours. The 2-D cleanup used to drop it (an area test, not a
+    distance test), making P ⊕ Q slightly too small while flagged EXACT; then (P ⊕ Q) ⊖ Q ≠ P."""
+    P = Polytope(
+        np.array([[0.9701425, -0.24253563], [0.89442719, 0.4472136], [-1.0, -0.0]]),
+        np.array([0.9701425, 0.89442719, 0.0]),
+    )
+    Q = Polytope(
+        np.array([[1.0, -5.96046448e-08], [8.58987551e-01, 5.11996472e-01],
+                  [-1.00000001e-07, 1.0], [-7.07106781e-01, -7.07106781e-01]]),
+        np.array([5.96046448e-08, 5.11996478e-08, 1.00000001e-07, 7.07106781e-01]),
+    )
+    S = P.minkowski_sum(Q)
+    assert len(S.vertices()) == 7  # 3 + 4 edges, no two parallel
+    assert S.pontryagin_difference(Q).equals(P)
