@@ -286,7 +286,15 @@ def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _qhull_vertices(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    hs = HalfspaceIntersection(np.column_stack((A, -b)), c)
+    try:
+        hs = HalfspaceIntersection(np.column_stack((A, -b)), c)
+    except QhullError as exc:  # no joggling: that would return inexact vertices
+        m, n = A.shape
+        first = next((ln for ln in str(exc).splitlines() if ln.strip()), "")
+        raise ValueError(
+            f"vertex enumeration: qhull failed on a {n}-D polytope with {m} facets "
+            f"(numerically degenerate; no inexact vertices are returned): {first}"
+        ) from exc
     return _dedupe_points(hs.intersections)
 
 

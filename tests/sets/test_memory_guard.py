@@ -92,3 +92,18 @@ def test_chunked_contains_and_support_are_exact(seed, dim):
     direct = np.all(X @ P.A.T <= P.b + 1e-9, axis=-1)
     np.testing.assert_array_equal(got_in, direct)
     np.testing.assert_allclose(got_h, (D @ P.vertices().T).max(axis=1))
+
+
+def test_qhull_failure_is_named(monkeypatch):
+    """A qhull failure in n-D vertex enumeration is reported with the dimension and facet count
+    (the real trigger, a 6-D polytope with ~757k facets, is too slow for a unit test)."""
+    from scipy.spatial import QhullError
+
+    def failing(*args, **kwargs):
+        raise QhullError("QH6271 qhull topology error (qh_check_dupridge): wide merge")
+
+    monkeypatch.setattr(polytope_module, "HalfspaceIntersection", failing)
+    P = Polytope(np.vstack((np.eye(3), -np.eye(3), [[1.0, 1.0, 1.0]])), np.ones(7))
+    with pytest.raises(ValueError, match=r"vertex enumeration: qhull failed on a 3-D polytope "
+                                         r"with 7 facets .*QH6271"):
+        P.vertices()
