@@ -347,7 +347,8 @@ def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "unifor
     """``n`` points of ``S`` (``(n, dim)``): uniform in ``S`` or at random extreme points.
 
     ``kind="uniform"``: exact uniform sampling for boxes (uniform in the bounds) and balls
-    (``Ball.sample``), rejection sampling in the bounding box for other polytopes.
+    (``Ball.sample``), rejection sampling in the bounding box for other polytopes
+    (``Polytope.sample``, batches sized by the acceptance ratio).
     ``kind="extreme"``: a uniformly chosen vertex of a polytope, a uniform point on the sphere of
     a ball.
     """
@@ -367,13 +368,9 @@ def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "unifor
     lo, hi = S.bounds()
     if Polytope.box(lo, hi).is_subset(S):  # S is the box [lo, hi]
         return lo + (hi - lo) * rng.random((n, dim))
-    out = np.empty((0, dim))
-    for _ in range(1000):
-        cand = lo + (hi - lo) * rng.random((max(2 * n, 64), dim))
-        out = np.vstack([out, cand[set_contains(S, cand, tol=0.0)]])
-        if out.shape[0] >= n:
-            return out[:n]
-    raise RuntimeError("rejection sampling of a polytope accepted too few points (thin set)")
+    # the set layer sizes its rejection batches by the acceptance ratio (volume / box volume),
+    # so thin polytopes are sampled too; it refuses ratios below 1e-6 with a clear error
+    return S.sample(n, rng)
 
 
 # ----------------------------------------------------------------------------------------------
