@@ -1,4 +1,9 @@
-"""Shared test configuration: hypothesis profiles (bounded for CI, no deadlines)."""
+"""Shared test configuration: hypothesis profiles.
+
+``ci`` (the default): bounded, no deadlines, derandomized so that a CI run is reproducible (the
+same examples every run). ``dev`` (``HYPOTHESIS_PROFILE=dev``): more examples, random seeds, for
+exploring; run it before landing changes to a layer.
+"""
 
 import os
 
@@ -8,6 +13,7 @@ settings.register_profile(
     "ci",
     max_examples=60,
     deadline=None,
+    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile("dev", max_examples=200, deadline=None)
