@@ -94,6 +94,16 @@ class _Polys:
 
 
 _ROT = np.array([-1.0, 1.0])
+_TIE_PATTERNS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _tie_pattern(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """(m, m) tie thresholds (+_TIE where j < i: the earlier row wins a tie) and i ≠ j."""
+    hit = _TIE_PATTERNS.get(m)
+    if hit is None:
+        i, j = np.indices((m, m))
+        hit = _TIE_PATTERNS[m] = (np.where(j < i, _TIE, -_TIE), i != j)
+    return hit
 
 
 def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
@@ -119,14 +129,10 @@ def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     lo = np.where(Ta < -_PARALLEL, R, -np.inf).max(axis=2)
     # parallel row j removes row i: same direction and a smaller offset (B ≈ h_j − h_i; ties
     # within _TIE: the earlier row), or the opposite direction excluding line i (beyond TOL);
-    # parallel pairs are few (the diagonal, padding, shared directions): handled sparsely
-    p_, i_, j_ = np.nonzero(par)
-    b_ = B[p_, i_, j_]
-    same = G[p_, i_, j_] > 0
-    thr = np.where(same, np.where(j_ < i_, _TIE, -_TIE) * scale[p_],
-                   -TOL * (1.0 + np.abs(h[p_, j_])))
-    kill = (b_ < thr) & (i_ != j_)
-    hi[p_[kill], i_[kill]] = -np.inf
+    # dense over (i, j) (a few thousand entries: fewer calls than gathering the parallel pairs)
+    tie, off_diag = _tie_pattern(m)
+    thr = np.where(G > 0, tie * scale[:, None, None], (-TOL) * (1.0 + np.abs(h))[:, None, :])
+    hi[((B < thr) & par & off_diag).any(axis=2)] = -np.inf
     length = hi - lo
     edge = length > _EDGE * scale[:, None]
     cnt = edge.sum(axis=1)
@@ -334,6 +340,12 @@ class PlanarEngine:
         self.box_off = dirs @ (Ainv @ self.c)
         self.n = 2
         self._nq = self.QN.shape[0]
+        self._qbox_dirs = np.concatenate((self.QN, self.box_dirs))  # constant directions
+        self._qbox_supp = (self._qbox_dirs @ self.QV.T).max(axis=1)  # their support in Q
+        qp = self.QN @ A  # Pre rows from the normals of Q (the same for every piece)
+        self._qpre_nrm = np.sqrt(qp[:, 0] ** 2 + qp[:, 1] ** 2)
+        self._qpre_N = qp / self._qpre_nrm[:, None]
+        self._qpre_c = self.QN @ self.c
         self.store = _Store(self._nq)
         self.empty = self._set(np.zeros(0, np.intp))
         self.flags: list[Approximation] = [Approximation.EXACT]
@@ -365,20 +377,19 @@ class PlanarEngine:
         st = self.store
         self._pre_done[toks] = True
         Vz, Nz = st.V[toks], st.N[toks]  # (p, K+1, 2), (p, K, 2)
-        p = toks.size
-        # normals of z ⊕ Q and the box directions; support of z ⊕ Q = h_z + h_Q
-        Dirs = np.concatenate((np.broadcast_to(self.QN, (p,) + self.QN.shape), Nz,
-                               np.broadcast_to(self.box_dirs, (p, 4, 2))), axis=1)
-        supp = (np.einsum("pkd,pmd->pkm", Dirs, Vz).max(axis=2)
-                + (Dirs @ self.QV.T).max(axis=2))
-        nf = Dirs.shape[1] - 4
-        NM, hM = Dirs[:, :nf], supp[:, :nf]
-        # preimage of {y : N y ≤ h} under x ↦ A x + c
-        NP = NM @ self.A
+        # normals of z ⊕ Q: those of Q (support of Q constant) and of z; support of z ⊕ Q =
+        # h_z + h_Q; the box directions likewise (constant support of Q)
+        sQ = (Vz @ self._qbox_dirs.T).max(axis=1) + self._qbox_supp  # (p, nq + 4)
+        sZ = np.einsum("pkd,pmd->pkm", Nz, Vz).max(axis=2) + (Nz @ self.QV.T).max(axis=2)
+        nq = self._nq
+        # preimage of {y : N y ≤ h} under x ↦ A x + c (the rows of Q: constant normals)
+        NP = Nz @ self.A
         nrm = np.sqrt(NP[..., 0] ** 2 + NP[..., 1] ** 2)
-        st.PN[toks] = NP / nrm[..., None]
-        st.Ph[toks] = (hM - NM @ self.c) / nrm
-        box = supp[:, nf:] - self.box_off  # max x, max y, max −x, max −y of Pre(z)
+        st.PN[toks, :nq] = self._qpre_N
+        st.PN[toks, nq:] = NP / nrm[..., None]
+        st.Ph[toks, :nq] = (sQ[:, :nq] - self._qpre_c) / self._qpre_nrm
+        st.Ph[toks, nq:] = (sZ - Nz @ self.c) / nrm
+        box = sQ[:, nq:] - self.box_off  # max x, max y, max −x, max −y of Pre(z)
         st.Plo[toks] = -box[:, 2:]
         st.Phi[toks] = box[:, :2]
 
@@ -457,11 +468,14 @@ class PlanarEngine:
         The rows are unit-normalized and irredundant by construction, so the set layer's public
         trusted constructor :meth:`Polytope.from_normalized` takes them as they are (it copies
         them), with the vertices as its cached V-representation (exact: the same polygon).
+        Its finiteness/unit-norm checks are skipped (``check=False``): every stored row is a
+        normalized input row, a row divided by its norm (Pre) or a unit segment row, and only
+        polygons with finite vertices are stored (tested in tests/ttlt/test_planar_engine.py).
         """
         st = self.store
         c, r = int(st.cnt[tok]), int(st.nrow[tok])
         return Polytope.from_normalized(
-            st.N[tok, :r], st.h[tok, :r], Approximation.EXACT, st.V[tok, :c]
+            st.N[tok, :r], st.h[tok, :r], Approximation.EXACT, st.V[tok, :c], check=False
         )
 
     # -- memoization by identity -------------------------------------------------------------

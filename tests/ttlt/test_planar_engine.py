@@ -146,3 +146,31 @@ def test_lower_dimensional_intersections_are_kept():
         a, b = ref.plan.tasks[0].tube.at(k), fast.plan.tasks[0].tube.at(k)
         assert a.is_subset(b) and b.is_subset(a), k
         assert abs(a.volume() - b.volume()) <= 1e-9 * max(1.0, a.volume()), k
+
+
+def test_planar_pieces_pass_the_checks_their_conversion_skips():
+    """The engine converts its pieces with ``Polytope.from_normalized(..., check=False)``: every
+    piece of every Section V tube must pass the skipped checks (finite, unit rows) and its cached
+    vertices must be the vertices of its rows (each on two rows, all inside)."""
+    from hierstl.examples import section5
+    from hierstl.sets import Polytope
+
+    sc = section5()
+    tree = construct(BackwardModel.from_abstract(sc.abstract), sc.formula.tighten(sc.eps),
+                     engine="planar")
+    seen: set[int] = set()
+    for t in [*tree.tubes(), tree.plan.safety]:
+        for act in (None, *t.activations):
+            for s in t.sequence(act):
+                for p in ([] if s is None else s.pieces):
+                    if id(p) in seen:
+                        continue
+                    seen.add(id(p))
+                    A, b, V = np.asarray(p.A), np.asarray(p.b), np.asarray(p.vertices())
+                    Polytope.from_normalized(A, b, p.approximation, V, check=True)  # no raise
+                    assert np.all(np.isfinite(V))
+                    slack = b[None, :] - V @ A.T
+                    assert slack.min() >= -1e-9 * max(1.0, np.abs(b).max())
+                    assert np.all((np.abs(slack) <= 1e-7 * max(1.0, np.abs(b).max()))
+                                  .sum(axis=1) >= 2)
+    assert len(seen) >= 30
