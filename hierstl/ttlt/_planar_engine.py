@@ -257,7 +257,7 @@ class _Set2:
         self.ids, self.store, self._g, self._key = ids, store, None, None
 
     def gather(self) -> tuple[np.ndarray, ...]:
-        """(V, N, ht, lo, hi) of the pieces (cached)."""
+        """(V, N, ht, lo, hi) of the pieces (cached; V without the closing vertex)."""
         if self._g is None:
             self._g = _gather(self.store, self.ids)
         return self._g
@@ -279,8 +279,9 @@ class _Set2:
 
 def _gather(st: _Store, i: np.ndarray) -> tuple[np.ndarray, ...]:
     kv, kr = (int(st.cnt[i].max()), int(st.nrow[i].max())) if i.size else (1, 1)
-    # (drop the store's extra padding)
-    return st.V[i, :kv + 1], st.N[i, :kr], st.ht[i, :kr], st.lo[i], st.hi[i]
+    # (drop the store's extra padding and the closing vertex: containment tests need each
+    # vertex once)
+    return st.V[i, :kv], st.N[i, :kr], st.ht[i, :kr], st.lo[i], st.hi[i]
 
 
 def _contains(Va: np.ndarray, Nb: np.ndarray, htb: np.ndarray) -> np.ndarray:
@@ -503,8 +504,8 @@ class PlanarEngine:
             return res[res >= 0]
         lo_x, hi_x = X.gather()[3:]
         zlo, zhi = st.Plo[Z.ids], st.Phi[Z.ids]
-        pair = (np.all(lo_x[:, None, :] <= zhi[None, :, :] + TOL, axis=2)
-                & np.all(zlo[None, :, :] <= hi_x[:, None, :] + TOL, axis=2))
+        pair = ((lo_x[:, None, :] <= zhi[None, :, :] + TOL).all(axis=2)
+                & (zlo[None, :, :] <= hi_x[:, None, :] + TOL).all(axis=2))
         I, J = np.nonzero(pair)
         xt, zt = X.ids[I], Z.ids[J]
         xl, zl = xt.tolist(), zt.tolist()
@@ -679,8 +680,8 @@ class PlanarEngine:
         lo_a, hi_a = a.gather()[3:]
         lo_b, hi_b = b.gather()[3:]
         pair = ((~skip_a)[:, None] & (~skip_b)[None, :]
-                & np.all(lo_a[:, None, :] <= hi_b[None, :, :] + TOL, axis=2)
-                & np.all(lo_b[None, :, :] <= hi_a[:, None, :] + TOL, axis=2))
+                & (lo_a[:, None, :] <= hi_b[None, :, :] + TOL).all(axis=2)
+                & (lo_b[None, :, :] <= hi_a[:, None, :] + TOL).all(axis=2))
         I, J = np.nonzero(pair)
         if I.size:
             st = self.store
