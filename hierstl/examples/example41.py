@@ -156,6 +156,11 @@ def _example41_row(eps: Fraction, gain: Fraction, direct: Fraction) -> EpsilonSw
     return EpsilonSweepRow(eps, gain, v_bar, relation, theorem, abstract, hierarchical, direct)
 
 
+def _decimal_fraction(value: Number) -> Fraction:
+    """Exact fraction of a number as written (a float by its shortest decimal text: 0.1 → 1/10)."""
+    return Fraction(str(value)) if isinstance(value, float) else Fraction(value)
+
+
 def example41_epsilon_sweep(
     eps_values, gain: Number | None = Fraction(5, 2)
 ) -> tuple[EpsilonSweepRow, ...]:
@@ -179,7 +184,7 @@ def example41_epsilon_sweep(
     direct = example41_exact().direct_radius
     rows = []
     for value in eps_values:
-        eps = Fraction(str(value)) if isinstance(value, float) else Fraction(value)
+        eps = _decimal_fraction(value)
         if eps <= 0:
             raise ValueError(f"eps_values: every ε must be > 0, got {value!r}")
         if gain is None:
@@ -187,6 +192,6 @@ def example41_epsilon_sweep(
                 raise ValueError(f"eps_values: no gain keeps the relation for ε = {value!r} ≤ w̄")
             k = 2 + Fraction(W_BAR) / eps
         else:
-            k = Fraction(str(gain)) if isinstance(gain, float) else Fraction(gain)
+            k = _decimal_fraction(gain)
         rows.append(_example41_row(eps, k, direct))
     return tuple(rows)
