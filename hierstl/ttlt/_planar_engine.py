@@ -57,11 +57,20 @@ import numpy as np
 
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
 
-TOL = 1e-9
-AREA_TOL = 1e-10
-_PARALLEL = 1e-12  # |n_i × n_j| below which two unit normals are parallel
-_EDGE = 1e-9  # relative length below which an edge is dropped (its endpoints coincide)
-_TIE = 1e-12  # relative offset difference below which parallel rows are duplicates
+from ._planar_kernels import (
+    AREA_TOL,
+    EDGE,
+    TOL,
+    contains_tokens,
+    covered_piecewise,
+    polygons_from_rows,
+    polygons_of_pairs,
+    pre_rows,
+    prune_tokens,
+    store_put,
+)
+
+__all__ = ["AREA_TOL", "TOL", "PlanarEngine"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -78,86 +87,50 @@ def _pad_cols(X: np.ndarray, width: int) -> np.ndarray:
 
 
 class _Polys:
-    """Result of :func:`_polygons_from_rows` for a batch of n systems."""
+    """Polygons of a batch of n half-plane systems (the kernels' output, trimmed to the widest
+    polygon): closed CCW vertices ``V``, edge rows ``N``/``h`` in the store layout, counts,
+    ``ok`` (a polygon with interior), ``nonempty``, ``fx``/``fz`` (every edge from the first
+    block of rows / from the second) and ``seg`` (system → points spanning the point or segment
+    of a nonempty system without interior)."""
 
-    __slots__ = ("V", "N", "h", "cnt", "ok", "nonempty", "src", "seg")
+    __slots__ = ("V", "N", "h", "cnt", "ok", "nonempty", "fx", "fz", "seg", "all_ok")
 
-    def __init__(self, V: np.ndarray, N: np.ndarray, h: np.ndarray, cnt: np.ndarray,
-                 ok: np.ndarray, nonempty: np.ndarray, src: np.ndarray,
-                 seg: dict[int, np.ndarray]) -> None:
-        self.V, self.N, self.h, self.cnt = V, N, h, cnt
-        self.ok, self.nonempty, self.src, self.seg = ok, nonempty, src, seg  # seg: row → points
+    def __init__(self, out: tuple[np.ndarray, ...], rows_of: Any) -> None:
+        V, Ns, hs, _src, lo, hi, cnt, flags = out
+        k = max(int(cnt.max()), 1) if cnt.size else 1
+        self.V, self.N, self.h, self.cnt = V[:, :k + 1], Ns[:, :k], hs[:, :k], cnt
+        # (columns from cnt on repeat the first vertex, so column k closes every polygon)
+        self.ok, self.nonempty = flags[:, 0], flags[:, 1]
+        self.fx, self.fz = flags[:, 2], flags[:, 3]
+        self.all_ok = bool(self.ok.all())
+        self.seg: dict[int, np.ndarray] = {}
+        if not self.all_ok:
+            for i in np.flatnonzero(self.nonempty & ~self.ok).tolist():  # rare
+                N, h = rows_of(i)
+                m = h.shape[0]
+                scale = max(float(np.abs(h).max(initial=0.0)), 1.0)
+                f = hi[i, :m] - lo[i, :m] >= -TOL * scale
+                x0 = N[f] * h[f][:, None]
+                T = np.stack((-N[f, 1], N[f, 0]), axis=1)
+                self.seg[i] = np.concatenate((x0 + lo[i, :m][f][:, None] * T,
+                                              x0 + hi[i, :m][f][:, None] * T))
 
     def degenerate_points(self, r: int) -> np.ndarray:
         """Points spanning the point/segment of a nonempty system without interior."""
         return self.seg[r]
 
 
-_ROT = np.array([-1.0, 1.0])
-_TIE_PATTERNS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _tie_pattern(m: int) -> tuple[np.ndarray, np.ndarray]:
-    """(m, m) tie thresholds (+_TIE where j < i: the earlier row wins a tie) and i ≠ j."""
-    hit = _TIE_PATTERNS.get(m)
-    if hit is None:
-        i, j = np.indices((m, m))
-        hit = _TIE_PATTERNS[m] = (np.where(j < i, _TIE, -_TIE), i != j)
-    return hit
-
-
 def _polygons_from_rows(N: np.ndarray, h: np.ndarray) -> _Polys:
     """Convex polygons {x : N[r] x ≤ h[r]} for a batch of bounded systems (unit rows).
 
-    Row i is an edge iff its line meets every other half-plane in a segment of length
-    > ``_EDGE``·scale; its vertex is the segment's start (CCW). Parallel rows of the same
-    direction: the smaller offset wins (the earlier row within ``_TIE``: duplicates and padding);
-    a parallel row of the opposite direction that excludes the line (beyond ``TOL``) empties it.
-    Returns closed CCW vertices, the edge rows in the store layout, counts, ``ok`` (a polygon with
-    interior), ``nonempty`` and ``src`` (for each edge, the index of its row in the input).
+    One compiled call (:func:`hierstl.ttlt._planar_kernels.polygons_from_rows`): row i is an
+    edge iff its line meets every other half-plane in a segment of positive length; its vertex
+    is the segment's start (CCW). The H-representation comes out irredundant; emptiness and
+    lower-dimensional results (a point, a segment) are recognised on the way.
     """
-    n, m = h.shape
-    T = N[..., ::-1] * _ROT  # CCW edge directions t = (−n_y, n_x)
-    Nt = N.transpose(0, 2, 1)
-    G = N @ Nt  # n_i · n_j
-    Ta = T @ Nt  # t_i · n_j  (= n_i × n_j, exactly antisymmetric)
-    B = h[:, None, :] - h[:, :, None] * G  # h_j − n_j · (h_i n_i): slack of row j on line i
-    scale = np.abs(h).max(axis=1, initial=1.0)
-    par = np.abs(Ta) <= _PARALLEL
-    R = B / np.where(par, 1.0, Ta)
-    hi = np.where(Ta > _PARALLEL, R, np.inf).min(axis=2)
-    lo = np.where(Ta < -_PARALLEL, R, -np.inf).max(axis=2)
-    # parallel row j removes row i: same direction and a smaller offset (B ≈ h_j − h_i; ties
-    # within _TIE: the earlier row), or the opposite direction excluding line i (beyond TOL);
-    # dense over (i, j) (a few thousand entries: fewer calls than gathering the parallel pairs)
-    tie, off_diag = _tie_pattern(m)
-    thr = np.where(G > 0, tie * scale[:, None, None], (-TOL) * (1.0 + np.abs(h))[:, None, :])
-    hi[((B < thr) & par & off_diag).any(axis=2)] = -np.inf
-    length = hi - lo
-    edge = length > _EDGE * scale[:, None]
-    cnt = edge.sum(axis=1)
-    order = np.argsort(np.where(edge, np.arctan2(N[..., 1], N[..., 0]), np.inf), axis=1)
-    k = max(int(cnt.max()), 1)
-    r = np.arange(k + 1)
-    rows = np.arange(n)[:, None]
-    src = order[rows, np.where(r < cnt[:, None], r, 0)]  # (n, k + 1) row of each edge (closed)
-    Ns, hs = N[rows, src], h[rows, src]
-    Vc = Ns * hs[..., None] + lo[rows, src][..., None] * T[rows, src]
-    # twice the area: Σ_edges h_k · length_k (any origin, convex polygon)
-    area2 = (h * np.where(edge, length, 0.0)).sum(axis=1)
-    ok = (cnt >= 3) & (area2 > (2.0 * AREA_TOL) * scale * scale)
-    segs: dict[int, np.ndarray] = {}
-    if ok.all():
-        nonempty = ok
-    else:
-        feasible = length >= -TOL * scale[:, None]
-        nonempty = feasible.any(axis=1)
-        for i in np.flatnonzero(nonempty & ~ok).tolist():  # rare: keep the point/segment
-            f = feasible[i]
-            x0 = N[i, f] * h[i, f][:, None]
-            segs[i] = np.concatenate((x0 + lo[i, f][:, None] * T[i, f],
-                                      x0 + hi[i, f][:, None] * T[i, f]))
-    return _Polys(Vc, Ns[:, :-1], hs[:, :-1], cnt, ok, nonempty, src[:, :-1], segs)
+    N = np.ascontiguousarray(N, float)
+    h = np.ascontiguousarray(h, float)
+    return _Polys(polygons_from_rows(N, h), lambda i: (N[i], h[i]))
 
 
 def _flat_piece(D: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -170,7 +143,7 @@ def _flat_piece(D: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np
     p0 = D[int(np.argmax(np.abs(D - p1).sum(axis=1)))]
     d = p1 - p0
     length = float(np.hypot(d[0], d[1]))
-    if length <= _EDGE * scale:
+    if length <= EDGE * scale:
         N = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
         V = np.array([p0, p0])
         p1 = p0
@@ -219,48 +192,34 @@ class _Store:
 
     def add(self, p: _Polys, rows: np.ndarray) -> np.ndarray:
         """Store the given polygons of a :func:`_polygons_from_rows` result; their tokens."""
-        cnt = p.cnt[rows]
-        return self.put(p.V[rows], p.N[rows], p.h[rows], cnt, cnt)
+        return self.put(p.V, p.N, p.h, p.cnt, p.cnt, rows)
 
     def put(self, V: np.ndarray, N: np.ndarray, h: np.ndarray, cnt: np.ndarray,
-            nrow: np.ndarray) -> np.ndarray:
-        """Store pieces: closed vertices (m, kv + 1, 2), rows (m, kr, 2), offsets; tokens."""
-        m = V.shape[0]
+            nrow: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Store pieces ``rows`` (default all) of closed vertices (m, kv + 1, 2), rows
+        (m, kr, 2), offsets (m, kr) with their vertex and row counts; their tokens."""
+        if rows is None:
+            rows = np.arange(V.shape[0])
+        m = rows.shape[0]
         kv, kr = V.shape[1] - 1, N.shape[1]
         cap = self.V.shape[0]
         if max(kv, kr) > self.K or self.n + m > cap:
             self.K = max(self.K, kv, kr)
             self._alloc(cap if self.n + m <= cap else max(2 * cap, self.n + m))
-        a, b = self.n, self.n + m
-        self.V[a:b, :kv + 1] = V
-        self.V[a:b, kv + 1:] = V[:, :1]
-        self.N[a:b, :kr] = N
-        self.N[a:b, kr:] = N[:, :1]
-        self.h[a:b, :kr] = h
-        self.h[a:b, kr:] = h[:, :1]
-        hs = self.h[a:b]
-        self.ht[a:b] = hs + TOL * (1.0 + np.abs(hs))
-        self.cnt[a:b] = cnt
-        self.nrow[a:b] = nrow
-        self.lo[a:b] = V.min(axis=1)
-        self.hi[a:b] = V.max(axis=1)
-        self.n = b
-        return np.arange(a, b)
+        a = self.n
+        store_put(self.V, self.N, self.h, self.ht, self.cnt, self.nrow, self.lo, self.hi, a,
+                  V, N, h, cnt, nrow, rows)
+        self.n = a + m
+        return np.arange(a, a + m)
 
 
 class _Set2:
     """A union of convex polygons: the tokens of its pieces in the engine's store."""
 
-    __slots__ = ("ids", "store", "_g", "_key")
+    __slots__ = ("ids", "store", "_key")
 
     def __init__(self, ids: np.ndarray, store: _Store) -> None:
-        self.ids, self.store, self._g, self._key = ids, store, None, None
-
-    def gather(self) -> tuple[np.ndarray, ...]:
-        """(V, N, ht, lo, hi) of the pieces (cached; V without the closing vertex)."""
-        if self._g is None:
-            self._g = _gather(self.store, self.ids)
-        return self._g
+        self.ids, self.store, self._key = ids, store, None
 
     def key(self) -> frozenset[int]:
         if self._key is None:
@@ -277,42 +236,25 @@ class _Set2:
         return self.ids.size == 0
 
 
-def _gather(st: _Store, i: np.ndarray) -> tuple[np.ndarray, ...]:
-    kv, kr = (int(st.cnt[i].max()), int(st.nrow[i].max())) if i.size else (1, 1)
-    # (drop the store's extra padding and the closing vertex: containment tests need each
-    # vertex once)
-    return st.V[i, :kv], st.N[i, :kr], st.ht[i, :kr], st.lo[i], st.hi[i]
-
-
-def _contains(Va: np.ndarray, Nb: np.ndarray, htb: np.ndarray) -> np.ndarray:
-    """[i, j] = piece i ⊆ piece j (every vertex of i satisfies the rows of j, tolerance TOL)."""
-    pa, ka = Va.shape[:2]
-    pb, kb = Nb.shape[:2]
-    vals = Va.reshape(pa * ka, 2) @ Nb.reshape(pb * kb, 2).T
-    return (vals.reshape(pa, ka, pb, kb) <= htb.reshape(1, 1, pb, kb)).all(axis=(1, 3))
-
-
 def _contains_matrix(a: _Set2, b: _Set2) -> np.ndarray:
-    """[i, j] = piece i of a ⊆ piece j of b."""
-    ga, gb = a.gather(), b.gather()
-    return _contains(ga[0], gb[1], gb[2])
+    """[i, j] = piece i of a ⊆ piece j of b (every vertex of i satisfies the rows of j, with
+    tolerance TOL)."""
+    st = a.store
+    return contains_tokens(st.V, st.cnt, st.N, st.ht, st.nrow, a.ids, b.ids)
 
 
-def _prune_rows(inside: np.ndarray) -> list[int]:
-    """Rows kept by pruning with the containment matrix ``inside`` (diagonal ignored): a piece
-    inside a later one, or inside an earlier kept one, is dropped (equal pieces: the last
-    stays)."""
-    k = inside.shape[0]
-    np.fill_diagonal(inside, False)
-    cand = np.flatnonzero(inside.any(axis=1))
-    if cand.size == 0:
-        return list(range(k))
-    rows = inside.tolist()
-    dropped: set[int] = set()
-    for i in cand.tolist():
-        if any(rows[i][j] and (j > i or j not in dropped) for j in range(k)):
-            dropped.add(i)
-    return [i for i in range(k) if i not in dropped]
+def _equal_piecewise(a: _Set2, b: _Set2) -> bool:
+    """Sufficient equality test: every piece of a lies in a piece of b and vice versa."""
+    st = a.store
+    args = (st.V, st.cnt, st.N, st.ht, st.nrow)
+    return bool(covered_piecewise(*args, a.ids, b.ids) and covered_piecewise(*args, b.ids, a.ids))
+
+
+def _overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray,
+                       hi_b: np.ndarray) -> np.ndarray:
+    """[i, j] = boxes a_i and b_j overlap (with tolerance TOL)."""
+    return ((lo_a[:, None, :] <= hi_b[None, :, :] + TOL).all(axis=2)
+            & (lo_b[None, :, :] <= hi_a[:, None, :] + TOL).all(axis=2))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -374,25 +316,13 @@ class PlanarEngine:
         return toks
 
     def _pre_rows_for(self, toks: np.ndarray) -> None:
-        """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for pieces z."""
+        """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for pieces z (one
+        compiled call, :func:`hierstl.ttlt._planar_kernels.pre_rows`)."""
         st = self.store
         self._pre_done[toks] = True
-        Vz, Nz = st.V[toks], st.N[toks]  # (p, K+1, 2), (p, K, 2)
-        # normals of z ⊕ Q: those of Q (support of Q constant) and of z; support of z ⊕ Q =
-        # h_z + h_Q; the box directions likewise (constant support of Q)
-        sQ = (Vz @ self._qbox_dirs.T).max(axis=1) + self._qbox_supp  # (p, nq + 4)
-        sZ = np.einsum("pkd,pmd->pkm", Nz, Vz).max(axis=2) + (Nz @ self.QV.T).max(axis=2)
-        nq = self._nq
-        # preimage of {y : N y ≤ h} under x ↦ A x + c (the rows of Q: constant normals)
-        NP = Nz @ self.A
-        nrm = np.sqrt(NP[..., 0] ** 2 + NP[..., 1] ** 2)
-        st.PN[toks, :nq] = self._qpre_N
-        st.PN[toks, nq:] = NP / nrm[..., None]
-        st.Ph[toks, :nq] = (sQ[:, :nq] - self._qpre_c) / self._qpre_nrm
-        st.Ph[toks, nq:] = (sZ - Nz @ self.c) / nrm
-        box = sQ[:, nq:] - self.box_off  # max x, max y, max −x, max −y of Pre(z)
-        st.Plo[toks] = -box[:, 2:]
-        st.Phi[toks] = box[:, :2]
+        pre_rows(toks, st.V, st.N, st.nrow, self.QV, self._qbox_dirs, self._qbox_supp,
+                 self._qpre_N, self._qpre_c, self._qpre_nrm, self.box_off, self.A, self.c,
+                 st.PN, st.Ph, st.Plo, st.Phi)
 
     def _add_flat(self, P: _Polys, rows: np.ndarray, scale: np.ndarray) -> np.ndarray:
         """Store the segments/points of lower-dimensional results (rare; one at a time)."""
@@ -502,10 +432,7 @@ class PlanarEngine:
                 self._solve(np.full(int(unk.sum()), -1, np.intp), zt[unk])
                 res = self._pa[zt]
             return res[res >= 0]
-        lo_x, hi_x = X.gather()[3:]
-        zlo, zhi = st.Plo[Z.ids], st.Phi[Z.ids]
-        pair = ((lo_x[:, None, :] <= zhi[None, :, :] + TOL).all(axis=2)
-                & (zlo[None, :, :] <= hi_x[:, None, :] + TOL).all(axis=2))
+        pair = _overlapping_boxes(st.lo[X.ids], st.hi[X.ids], st.Plo[Z.ids], st.Phi[Z.ids])
         I, J = np.nonzero(pair)
         xt, zt = X.ids[I], Z.ids[J]
         xl, zl = xt.tolist(), zt.tolist()
@@ -538,26 +465,17 @@ class PlanarEngine:
         """x ∩ Pre(z) for token pairs (x = −1: Pre(z) alone), one batched call."""
         st = self.store
         xl, zl = xa.tolist(), za.tolist()
-        kz = self._nq + int(st.nrow[za].max())
-        if min(xl) >= 0:
-            kx = int(st.nrow[xa].max())
-            N = np.concatenate((st.N[xa, :kx], st.PN[za, :kz]), axis=1)
-            h = np.concatenate((st.h[xa, :kx], st.Ph[za, :kz]), axis=1)
-        elif max(xl) < 0:
-            kx = 0
-            N, h = st.PN[za, :kz], st.Ph[za, :kz]
-        else:
-            alone = xa < 0
-            kx = int(st.nrow[xa[~alone]].max())
-            xs = np.where(alone, xa.max(), xa)
-            N = np.concatenate((st.N[xs, :kx], st.PN[za, :kz]), axis=1)
-            h = np.concatenate((st.h[xs, :kx], st.Ph[za, :kz]), axis=1)
-            N[alone, :kx] = st.PN[za[alone], :1]  # Pre(z) alone: its first row in the x block
-            h[alone, :kx] = st.Ph[za[alone], :1]
-        P = _polygons_from_rows(N, h)
-        pad = np.arange(P.src.shape[1])[None, :] >= P.cnt[:, None]
-        fx = (np.where(pad, -1, P.src).max(axis=1) < kx).tolist()  # every edge from x
-        fz = (np.where(pad, kx, P.src).min(axis=1) >= kx).tolist()  # every edge from Pre(z)
+        nq = self._nq
+
+        def rows_of(r: int) -> tuple[np.ndarray, np.ndarray]:  # the input rows of pair r
+            x, z = xl[r], zl[r]
+            kx = int(st.nrow[x]) if x >= 0 else 0
+            kz = nq + int(st.nrow[z])
+            return (np.concatenate((st.N[x, :kx], st.PN[z, :kz])),
+                    np.concatenate((st.h[x, :kx], st.Ph[z, :kz])))
+
+        P = _Polys(polygons_of_pairs(st.N, st.h, st.nrow, st.PN, st.Ph, nq, xa, za), rows_of)
+        fx, fz = P.fx.tolist(), P.fz.tolist()  # every edge from x / from Pre(z)
         ok = P.ok.tolist()
         pa = self._pa
         pal = pa[za].tolist()
@@ -578,12 +496,12 @@ class PlanarEngine:
                 result[r] = t
                 if fz[r] and pa[zl[r]] < 0:  # the first new piece equal to Pre(z)
                     pa[zl[r]] = t
-        if not all(ok):
-            flat = np.flatnonzero(P.nonempty & ~P.ok)
-            if flat.size:  # lower-dimensional intersections (segments, points) are kept
-                toks = self._add_flat(P, flat, np.abs(h[flat]).max(axis=1)).tolist()
-                for r, t in zip(flat.tolist(), toks, strict=True):
-                    result[r] = t
+        if P.seg:  # lower-dimensional intersections (segments, points) are kept
+            flat = np.fromiter(P.seg, np.intp, len(P.seg))
+            scale = np.array([np.abs(rows_of(r)[1]).max() for r in flat.tolist()])
+            toks = self._add_flat(P, flat, scale).tolist()
+            for r, t in zip(flat.tolist(), toks, strict=True):
+                result[r] = t
         memo = self._pm
         for x, z, t in zip(xl, zl, result, strict=True):
             if x >= 0:
@@ -596,8 +514,8 @@ class PlanarEngine:
         test of :meth:`same`, with the tokens' identity first)."""
         L = toks.size
         if L > 1:
-            V, N, ht = _gather(self.store, toks)[:3]
-            toks = toks[_prune_rows(_contains(V, N, ht))]
+            st = self.store
+            toks = prune_tokens(st.V, st.cnt, st.N, st.ht, st.nrow, toks)
         res = self._set(toks)
         if Z is None:
             return res, False
@@ -606,9 +524,7 @@ class PlanarEngine:
             return res, Z.is_empty() and L == 0
         if res.key() == Z.key():
             return res, True
-        same = bool(_contains_matrix(res, Z).any(axis=1).all()
-                    and _contains_matrix(Z, res).any(axis=1).all())
-        return res, same
+        return res, _equal_piecewise(res, Z)
 
     def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
         """One backward step: cand = X ∩ Pre(Z) (∪ acc if ``union``); returns (Z, True) if cand
@@ -677,11 +593,9 @@ class PlanarEngine:
         skip_a = ab.any(axis=1)
         skip_b = ba.any(axis=1) & ~np.any(ba & skip_a[None, :], axis=1)
         out = [a.ids[skip_a], b.ids[skip_b]]
-        lo_a, hi_a = a.gather()[3:]
-        lo_b, hi_b = b.gather()[3:]
+        st = self.store
         pair = ((~skip_a)[:, None] & (~skip_b)[None, :]
-                & (lo_a[:, None, :] <= hi_b[None, :, :] + TOL).all(axis=2)
-                & (lo_b[None, :, :] <= hi_a[:, None, :] + TOL).all(axis=2))
+                & _overlapping_boxes(st.lo[a.ids], st.hi[a.ids], st.lo[b.ids], st.hi[b.ids]))
         I, J = np.nonzero(pair)
         if I.size:
             st = self.store
@@ -716,5 +630,4 @@ class PlanarEngine:
             return a.is_empty() and b.is_empty()
         if a.key() == b.key():
             return True
-        return bool(_contains_matrix(a, b).any(axis=1).all()
-                    and _contains_matrix(b, a).any(axis=1).all())
+        return _equal_piecewise(a, b)
