@@ -7,21 +7,14 @@ nonempty interior. Rows ``A`` are unit normals. Nothing here solves an optimizat
 
 from __future__ import annotations
 
-from functools import lru_cache
+import math
 
 import numpy as np
+from numba import njit
 
-from .tolerance import ATOL, slack
+from .tolerance import ATOL, RTOL
 
 _DET_TOL = 1e-12
-
-
-@lru_cache(maxsize=256)
-def _pairs(m: int) -> tuple[np.ndarray, np.ndarray]:
-    ii, jj = np.triu_indices(m, 1)
-    ii.flags.writeable = False
-    jj.flags.writeable = False
-    return ii, jj
 
 
 def _next(V: np.ndarray) -> np.ndarray:
@@ -39,18 +32,61 @@ def _scale(points: np.ndarray) -> float:
     return max(1.0, float(np.max(np.abs(points))))
 
 
-def _dedupe(pts: np.ndarray, tol: float) -> np.ndarray:
-    """Drop points within ``tol`` (max-norm) of an earlier point."""
-    p = len(pts)
-    if p <= 1:
-        return pts
-    if p <= 256:
-        D = np.max(np.abs(pts[:, None, :] - pts[None, :, :]), axis=2)
-        dup = np.triu(D <= tol, 1).any(axis=0)
-        return pts[~dup]
-    key = np.round(pts / max(tol, 1e-300))
-    _, idx = np.unique(key, axis=0, return_index=True)
-    return pts[np.sort(idx)]
+@njit(cache=True)
+def _hull_indices(pts, tol):  # pragma: no cover
+    """Indices of the hull vertices of ``pts`` (p ≥ 3 rows), CCW, in the order of :func:`hull`
+    before :func:`start_lowest` (compiled with Numba)."""
+    p = pts.shape[0]
+    cx, cy = 0.0, 0.0
+    for k in range(p):
+        cx += pts[k, 0]
+        cy += pts[k, 1]
+    cx /= p
+    cy /= p
+    sxx, syy, sxy = 0.0, 0.0, 0.0
+    for k in range(p):
+        dx, dy = pts[k, 0] - cx, pts[k, 1] - cy
+        sxx += dx * dx
+        syy += dy * dy
+        sxy += dx * dy
+    ang = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
+    ca, sa = math.cos(ang), math.sin(ang)
+    Q = np.empty((p, 2))
+    flat = True
+    for k in range(p):
+        dx, dy = pts[k, 0] - cx, pts[k, 1] - cy
+        Q[k, 0] = dx * ca + dy * sa
+        Q[k, 1] = dy * ca - dx * sa
+        if abs(Q[k, 1]) > tol:
+            flat = False
+    if flat:
+        i = np.argmin(Q[:, 0])
+        j = np.argmax(Q[:, 0])
+        if Q[j, 0] - Q[i, 0] <= tol:
+            return np.array([i])
+        return np.array([i, j])
+    o1 = np.argsort(Q[:, 1], kind="mergesort")
+    order = o1[np.argsort(Q[o1, 0], kind="mergesort")]  # by Q0, ties by Q1 (lexsort)
+    q = Q[order]
+    out = np.empty(2 * p, np.int64)
+    n_out = 0
+    for sweep in range(2):
+        start = n_out
+        for kk in range(p):
+            k = kk if sweep == 0 else p - 1 - kk
+            px, py = q[k, 0], q[k, 1]
+            while n_out - start >= 2:
+                ox, oy = q[out[n_out - 2], 0], q[out[n_out - 2], 1]
+                ax, ay = q[out[n_out - 1], 0], q[out[n_out - 1], 1]
+                cr = (ax - ox) * (py - oy) - (ay - oy) * (px - ox)
+                if cr <= tol * math.sqrt((px - ox) ** 2 + (py - oy) ** 2):
+                    n_out -= 1
+                else:
+                    break
+            out[n_out] = k
+            n_out += 1
+        n_out -= 1  # each chain's last point starts the other chain
+    return order[out[:n_out]]
 
 
 def hull(points: np.ndarray) -> np.ndarray:
@@ -59,9 +95,10 @@ def hull(points: np.ndarray) -> np.ndarray:
     Points closer than ``ATOL·scale`` are merged; if all points lie within that distance of a
     line the hull is a segment (2 rows) or a point (1 row). Otherwise Andrew's monotone chain runs
     in principal-axis coordinates (so near-vertical point sets sort robustly), dropping a point
-    only when it lies within the tolerance of the segment joining its neighbours.
+    only when it lies within the tolerance of the segment joining its neighbours (compiled,
+    :func:`_hull_indices`).
     """
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    pts = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
     if pts.shape[0] == 0:
         return np.empty((0, 2))
     tol = ATOL * _scale(pts)
@@ -69,41 +106,7 @@ def hull(points: np.ndarray) -> np.ndarray:
         if np.max(np.abs(pts[0] - pts[1])) <= tol:
             return pts[:1].copy()
         return start_lowest(pts.copy())
-    c = pts.mean(axis=0)
-    X = pts - c
-    # principal axis from the 2x2 scatter matrix (closed form)
-    sxx, syy, sxy = float(X[:, 0] @ X[:, 0]), float(X[:, 1] @ X[:, 1]), float(X[:, 0] @ X[:, 1])
-    ang = 0.5 * np.arctan2(2 * sxy, sxx - syy)
-    ca, sa = np.cos(ang), np.sin(ang)
-    R = np.array([[ca, -sa], [sa, ca]])  # rotation: keeps orientation
-    Q = X @ R
-    if np.max(np.abs(Q[:, 1])) <= tol:
-        i, j = int(np.argmin(Q[:, 0])), int(np.argmax(Q[:, 0]))
-        if Q[j, 0] - Q[i, 0] <= tol:
-            return pts[i : i + 1].copy()
-        return start_lowest(pts[[i, j]])
-    order = np.lexsort((Q[:, 1], Q[:, 0]))
-    q = Q[order].tolist()
-
-    def chain(idx):
-        out: list[int] = []
-        for k in idx:
-            p = q[k]
-            while len(out) >= 2:
-                o, a = q[out[-2]], q[out[-1]]
-                cr = (a[0] - o[0]) * (p[1] - o[1]) - (a[1] - o[1]) * (p[0] - o[0])
-                if cr <= tol * ((p[0] - o[0]) ** 2 + (p[1] - o[1]) ** 2) ** 0.5:
-                    out.pop()
-                else:
-                    break
-            out.append(k)
-        return out
-
-    ks = list(range(len(q)))
-    lower = chain(ks)
-    upper = chain(ks[::-1])
-    H = pts[order[lower[:-1] + upper[:-1]]]
-    return start_lowest(H)
+    return start_lowest(pts[_hull_indices(pts, tol)])
 
 
 def start_lowest(V: np.ndarray) -> np.ndarray:
@@ -174,28 +177,46 @@ def is_bounded(A: np.ndarray) -> bool:
     return bool(gaps.max() < np.pi - 1e-12)
 
 
+@njit(cache=True)
+def _feasible_intersections(A, b, det_tol):  # pragma: no cover
+    """Intersection points of pairs of constraint lines that satisfy every row within
+    ``slack(b)`` (compiled)."""
+    m = A.shape[0]
+    sl = np.empty(m)
+    for i in range(m):
+        sl[i] = b[i] + ATOL + RTOL * max(1.0, abs(b[i]))
+    P = np.empty((m * (m - 1) // 2, 2))
+    n = 0
+    for i in range(m):
+        for j in range(i + 1, m):
+            det = A[i, 0] * A[j, 1] - A[i, 1] * A[j, 0]
+            if abs(det) <= det_tol:
+                continue
+            x = (b[i] * A[j, 1] - b[j] * A[i, 1]) / det
+            y = (A[i, 0] * b[j] - A[j, 0] * b[i]) / det
+            ok = True
+            for k in range(m):
+                if A[k, 0] * x + A[k, 1] * y > sl[k]:
+                    ok = False
+                    break
+            if ok:
+                P[n, 0] = x
+                P[n, 1] = y
+                n += 1
+    return P[:n]
+
+
 def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Vertices (clean CCW) of a *bounded* ``{x : A x ≤ b}``; ``(0, 2)`` if empty.
 
     Every feasible intersection point of two constraint lines is a vertex (possibly repeated),
-    so the vertices are the hull of the feasible pairwise intersections (vectorized).
+    so the vertices are the hull of the feasible pairwise intersections (compiled).
     """
-    m = A.shape[0]
-    ii, jj = _pairs(m)
-    a0, a1 = A[ii], A[jj]
-    det = a0[:, 0] * a1[:, 1] - a0[:, 1] * a1[:, 0]
-    ok = np.abs(det) > _DET_TOL
-    if not ok.any():
+    P = _feasible_intersections(np.ascontiguousarray(A, float), np.ascontiguousarray(b, float),
+                                _DET_TOL)
+    if P.shape[0] == 0:
         return np.empty((0, 2))
-    a0, a1, det = a0[ok], a1[ok], det[ok]
-    bi, bj = b[ii[ok]], b[jj[ok]]
-    x = (bi * a1[:, 1] - bj * a0[:, 1]) / det
-    y = (a0[:, 0] * bj - a1[:, 0] * bi) / det
-    P = np.column_stack((x, y))
-    feas = np.all(P @ A.T <= b + slack(b), axis=1)
-    if not feas.any():
-        return np.empty((0, 2))
-    return hull(P[feas])
+    return hull(P)
 
 
 def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
