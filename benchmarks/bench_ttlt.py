@@ -8,8 +8,14 @@ realizations) — the concrete side costs one interface evaluation per step, bat
 
 from __future__ import annotations
 
+import os
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -46,6 +52,30 @@ def _online_per_step(tree, rule: str, z0, n_steps: int, **kw) -> float:
     return _median(run, 5) / n_steps
 
 
+_COLD = """
+import time
+t = time.perf_counter()
+from hierstl.examples import section5
+sc = section5()
+t1 = time.perf_counter()
+sc.initialize()
+print(time.perf_counter() - t1, t1 - t)
+"""
+
+
+def _first_call_in_fresh_process(cache_dir: str | None) -> tuple[float, float]:
+    """(first construction, import + scenario) seconds in a new interpreter. With
+    ``cache_dir`` an empty directory, Numba's compile cache is redirected there, so the
+    kernels are compiled anew (the cost a new machine pays once)."""
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    out = subprocess.run([sys.executable, "-c", _COLD], capture_output=True, text=True,
+                         env=env, check=True, cwd=Path(__file__).resolve().parent.parent)
+    first, setup = (float(v) for v in out.stdout.split())
+    return first, setup
+
+
 def run() -> list[dict]:
     sc = section5()
     rows: list[dict] = []
@@ -56,6 +86,18 @@ def run() -> list[dict]:
                  "ours_s": t_abs,
                  "paper_s": PAPER_CONSTRUCTION_S, "target_s": 0.010,
                  "pieces_root_k0": len(tree.satisfiable_set().pieces)})
+    first, setup = _first_call_in_fresh_process(None)
+    rows.append({"name": "section5 tTLT construction, first call in a fresh process "
+                 "(compiled kernels loaded from the cache)", "ours_s": first,
+                 "import_s": setup})
+    tmp = tempfile.mkdtemp(prefix="hierstl-numba-")
+    try:
+        first, setup = _first_call_in_fresh_process(tmp)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    rows.append({"name": "section5 tTLT construction, first call with an empty compile cache "
+                 "(once per machine: Numba compiles the kernels)", "ours_s": first,
+                 "import_s": setup})
     fe = sc.formula.tighten(sc.eps)
     t_sets = _median(lambda: construct_abstract(sc.abstract, fe, engine="sets"), 3)
     rows.append({"name": "section5 tTLT construction (Σ′, φ^ε), set-layer engine",

@@ -10,30 +10,35 @@ floating-point tolerance ``TOL`` (relative to the offsets); none approximates.
 
 How it is fast
 --------------
-The construction performs a few hundred operations on unions of a handful of small polygons, so
-the cost is the number of NumPy calls, not arithmetic. Hence:
+The construction performs a few hundred operations on unions of a handful of small polygons (a
+few dozen half-planes each), so with NumPy the cost was the number of calls on tiny arrays, not
+arithmetic. The heavy operations are therefore compiled kernels
+(:mod:`hierstl.ttlt._planar_kernels`, Numba, one call per batched operation), and the engine
+keeps the bookkeeping:
 
-* **One batched primitive.** :func:`_polygons_from_rows` turns a batch of half-plane systems
-  (unit rows, padded by repeating a row) into polygons: for every row, the interval of its line
-  allowed by the other rows; the rows with an interval of positive length are the edges, their
-  interval starts (sorted by the angle of the normal) the CCW vertices. The H-representation
-  comes out irredundant, no vertex enumeration or hull is needed, and emptiness and
-  lower-dimensional results (a point, a segment) are recognised on the way.
+* **One polygon primitive.** :func:`~hierstl.ttlt._planar_kernels.polygons_from_rows` turns
+  half-plane systems (unit rows) into polygons: for every row, the interval of its line allowed
+  by the other rows; the rows with an interval of positive length are the edges, their interval
+  starts (sorted by the angle of the normal) the CCW vertices. The H-representation comes out
+  irredundant, no vertex enumeration or hull is needed, and emptiness and lower-dimensional
+  results (a point, a segment) are recognised on the way.
 * **Pre by support functions.** The facet normals of P ⊕ Q are those of P and Q, with offsets
   h_P(n) + h_Q(n) (maxima over vertices). Their preimage under x ↦ A x + c gives the rows of
-  Pre(P) directly, and the bounding box of Pre(P) by four more support values.
+  Pre(P) directly, and the bounding box of Pre(P) by four more support values
+  (:func:`~hierstl.ttlt._planar_kernels.pre_rows`).
 * **Fused backward step** (:meth:`PlanarEngine.step`: cand = X ∩ Pre(Z) [∪ acc], and whether
-  cand equals Z — every recursion of the construction is made of such steps): the rows of every
-  candidate pair x_i, Pre(z_j) (bounding boxes overlap) are stacked and solved in one call. A
+  cand equals Z — every recursion of the construction is made of such steps): every candidate
+  pair x_i, Pre(z_j) (bounding boxes overlap) not seen before is solved in one kernel call
+  (:func:`~hierstl.ttlt._planar_kernels.polygons_of_pairs`, reading the rows from the store). A
   pair whose irredundant rows all come from x_i (x_i ⊆ Pre(z_j)) gives back the piece x_i
   itself, one whose rows all come from Pre(z_j) the piece Pre(z_j); the containment shortcuts
   of the set-layer builder then discard the pairs they make redundant.
 * **A piece store with tokens.** All pieces live in one padded array store; a set is an array of
   tokens. Results are memoized per set (by identity, as in the set-layer builder) *and per
   piece pair*, a piece passed on unchanged keeps its token (so it is converted to a
-  :class:`hierstl.sets.Polytope` once, and sets with the same tokens are equal without a test),
-  and containment between all pieces of two sets is one matrix product. Pre rows of a piece are
-  computed once, when it is first used.
+  :class:`hierstl.sets.Polytope` once, and sets with the same tokens are equal without a test).
+  Containment, pruning and the equality test read the store directly (early exit on the first
+  violated row). Pre rows of a piece are computed once, when it is first used.
 
 Store layout: ``V`` (p, K + 1, 2) CCW vertices of piece i in ``V[i, :cnt[i]]``, the remaining
 columns repeating ``V[i, 0]``; ``N`` (p, K, 2), ``h`` (p, K) its ``nrow[i]`` rows (for a polygon
@@ -165,8 +170,8 @@ class _Store:
     the rows and bounding box of Pre(piece) (filled by the engine when a piece is added)."""
 
     def __init__(self, nq: int) -> None:
-        self.n, self.K, self.nq = 0, 4, nq
-        self._alloc(64)
+        self.n, self.K, self.nq = 0, 12, nq
+        self._alloc(256)
 
     def _alloc(self, cap: int) -> None:
         K, n, w = self.K, self.n, self.K + self.nq

@@ -41,11 +41,11 @@ U(x, k) is nonempty wherever the tube says so —, the nonlinearity treated as d
 controller committing to the activation step of a task).
 
 Engines: deterministic 2-D models with invertible A and polytopic U use a private planar engine
-(:mod:`hierstl.ttlt._planar_engine`, batched arrays; tested against the set-layer path step by
-step), all others the set layer. Both perform the same backward steps (``step``: X ∩ Pre(Z),
-∪ accept, fixed-point test). The planar engine keeps lower-dimensional intersections like the
-set layer, but drops lower-dimensional pieces of the predicate sets (measure zero) and then
-flags the tree INNER.
+(:mod:`hierstl.ttlt._planar_engine`, compiled kernels over a piece store; tested against the
+set-layer path step by step), all others the set layer. Both perform the same backward steps
+(``step``: X ∩ Pre(Z), ∪ accept, fixed-point test). The planar engine keeps lower-dimensional
+intersections like the set layer, but drops lower-dimensional pieces of the predicate sets
+(measure zero) and then flags the tree INNER.
 
 Conjunctions of reach tasks with overlapping spans are refused (:class:`OverlapError` names
 both), unless ``overlap="intersect"``: then the tubes are built separately and intersected (naive
