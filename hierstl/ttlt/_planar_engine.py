@@ -209,7 +209,8 @@ class _Store:
         kv, kr = V.shape[1] - 1, N.shape[1]
         cap = self.V.shape[0]
         if max(kv, kr) > self.K or self.n + m > cap:
-            self.K = max(self.K, kv, kr)
+            if max(kv, kr) > self.K:  # grow geometrically: tubes can add edges every step
+                self.K = max(2 * self.K, kv, kr)
             self._alloc(cap if self.n + m <= cap else max(2 * cap, self.n + m))
         a = self.n
         store_put(self.V, self.N, self.h, self.ht, self.cnt, self.nrow, self.lo, self.hi, a,
@@ -325,7 +326,7 @@ class PlanarEngine:
         compiled call, :func:`hierstl.ttlt._planar_kernels.pre_rows`)."""
         st = self.store
         self._pre_done[toks] = True
-        pre_rows(toks, st.V, st.N, st.nrow, self.QV, self._qbox_dirs, self._qbox_supp,
+        pre_rows(toks, st.V, st.cnt, st.N, st.nrow, self.QV, self._qbox_dirs, self._qbox_supp,
                  self._qpre_N, self._qpre_c, self._qpre_nrm, self.box_off, self.A, self.c,
                  st.PN, st.Ph, st.Plo, st.Phi)
 

@@ -243,7 +243,7 @@ def prune_tokens(V, cnt, N, ht, nrow, toks):  # pragma: no cover
 
 
 @njit(cache=True)
-def pre_rows(toks, V, N, nrow, QV, qdirs, qsupp, qpre_N, qpre_c, qpre_nrm, box_off, A, c,
+def pre_rows(toks, V, cnt, N, nrow, QV, qdirs, qsupp, qpre_N, qpre_c, qpre_nrm, box_off, A, c,
              PN, Ph, Plo, Phi):  # pragma: no cover
     """Rows and bounding box of Pre(z) = A⁻¹(z ⊕ Q − c) for the pieces ``toks`` (Q = −B U).
 
@@ -256,10 +256,10 @@ def pre_rows(toks, V, N, nrow, QV, qdirs, qsupp, qpre_N, qpre_c, qpre_nrm, box_o
     """
     nq = qpre_N.shape[0]
     nd = qdirs.shape[0]
-    nv = V.shape[1]
     nQ = QV.shape[0]
     for t in range(toks.shape[0]):
         p = toks[t]
+        nv = max(cnt[p], 1)
         # constant Q directions and the four box directions: support of z plus that of Q
         for d in range(nd):
             dx, dy = qdirs[d, 0], qdirs[d, 1]
