@@ -43,6 +43,13 @@ uncertain discrete-time nonlinear systems under signal temporal logic specificat
 """
 
 SCENARIOS = ("section5", "example41")
+#: Scenarios of ``run``: the paper's two and ours beyond the paper (name → factory in
+#: hierstl.examples).
+RUN_SCENARIOS = {"section5": "hierstl.examples:section5",
+                 "example41": "hierstl.examples:example41",
+                 "double_integrator": "hierstl.examples.double_integrator:"
+                                      "double_integrator_scenario",
+                 "unicycle": "hierstl.examples.unicycle:unicycle_scenario"}
 
 
 class MissingLayerError(RuntimeError):
@@ -94,7 +101,8 @@ class _Progress:
 
 
 def _scenario(name: str) -> Any:
-    factory = _require("hierstl.examples", name, f"scenario `{name}`")
+    module, attr = RUN_SCENARIOS.get(name, f"hierstl.examples:{name}").split(":")
+    factory = _require(module, attr, f"scenario `{name}`")
     return factory()
 
 
@@ -385,7 +393,9 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="simulate a scenario for N realizations and print a report",
         description="Run the hierarchical closed loop (Algorithms 1-2) and report robustness, "
                     "output error and input admissibility of every realization.")
-    run.add_argument("--scenario", choices=SCENARIOS, default="section5")
+    run.add_argument("--scenario", choices=tuple(RUN_SCENARIOS), default="section5",
+                     help="section5 and example41 (the paper), double_integrator and unicycle "
+                          "(ours: 4-D and nonlinear 3-D systems under a 2-D abstraction)")
     _add_run_options(run)
     run.add_argument("--extreme", action="store_true",
                      help="draw disturbances from the vertices of W instead of uniformly")

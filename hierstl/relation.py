@@ -1064,6 +1064,12 @@ def _relation_item_i(concrete, abstract, eps) -> CheckReport:
                       "z₀ = H⁺ C x₀ is the least-squares minimizer")
         return CheckReport(name, Verdict.FALSIFIED, err, eps, eps - err, "exact",
                            "range(C) ⊄ range(H)", wit)
+    if abstract.affine is not None:
+        H = abstract.affine.C
+        if np.linalg.matrix_rank(H) == H.shape[0]:
+            return CheckReport(name, Verdict.CERTIFIED, 0.0, eps, eps, "exact",
+                               "κ(z) = H z with H of full row rank: z₀ = H⁺ h(x₀) gives "
+                               "κ(z₀) = h(x₀) for any output map h")
     return CheckReport(name, Verdict.INCONCLUSIVE, math.nan, eps, math.nan, "not checked",
                        "non-affine output maps: item (i) needs a global search over z₀",
                        notes=("the paper assumes it without loss of generality",))

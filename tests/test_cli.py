@@ -107,3 +107,11 @@ def test_run_reports_every_realization(capsys):
     assert "scenario section5: 6 realizations, 161 samples (0–80 s)" in out
     assert "satisfied 6/6" in out and "u_k in U for all k: 6/6" in out
     assert "enter S1:" in out and "verdict: all guarantees hold" in out
+
+
+@pytest.mark.parametrize("name, eps", [("unicycle", "0.14"), ("double_integrator", "0.5")])
+def test_run_scenarios_beyond_the_paper(name, eps):
+    code, out, err = run_cli("run", "--scenario", name, "-n", "5", "--extreme")
+    assert code == 0, out + err
+    assert f"scenario {name}: 5 realizations" in out and f"(eps = {eps}; within: 5/5)" in out
+    assert "verdict: all guarantees hold" in out

@@ -11,6 +11,15 @@ from .example41 import (
 )
 from .scenario import Scenario
 from .section5 import section5, section5_regions, section5_systems
+from .unicycle import (
+    Unicycle,
+    UnicycleCertificate,
+    UnicycleScenario,
+    certify_unicycle,
+    unicycle,
+    unicycle_interface,
+    unicycle_scenario,
+)
 
 __all__ = [
     "BallTube",
@@ -26,4 +35,11 @@ __all__ = [
     "section5",
     "section5_regions",
     "section5_systems",
+    "Unicycle",
+    "UnicycleCertificate",
+    "UnicycleScenario",
+    "certify_unicycle",
+    "unicycle",
+    "unicycle_interface",
+    "unicycle_scenario",
 ]

@@ -430,6 +430,11 @@ class DoubleIntegratorScenario:
     design: TrackingDesign
     x0: np.ndarray
 
+    @property
+    def eps(self) -> float:
+        """The scenario's precision ε."""
+        return float(self.scenario.eps)
+
     def run(self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
             controller: Any = None) -> Any:
         """Algorithm 2 in closed loop (tTLT controller unless ``controller`` is given)."""
