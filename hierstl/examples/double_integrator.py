@@ -141,7 +141,7 @@ class TrackingCertificate:
         Certified bound of sup_k ‖y_k − q_k‖ (Euclidean) over every abstract input sequence in
         U′, disturbance sequence in W and initial error in S₀.
     eps_per_output : (n_y,) array
-        Certified bound of sup_k |y_{k,i} − q_{k,i}| per output component (exact up to the tail).
+        Certified bound of sup_k abs(y_{k,i} − q_{k,i}) per output component (exact up to the tail).
     worst_facet_values : (m,) array
         Worst-case a_j·u over the same runs, per facet a_j·u ≤ b_j of U.
     facet_offsets : (m,) array
@@ -155,7 +155,7 @@ class TrackingCertificate:
     tail_bound : float
         Sound bound on the neglected tail (already added to eps and to the facet values).
     initial_error : (n_x,) array
-        Half-widths of the initial error box S₀ = {|e₀| ≤ initial_error} (0: at rest on z₀).
+        Half-widths of the initial error box S₀ = {abs(e₀) ≤ initial_error} (0: at rest on z₀).
     product_exact : bool
         Whether the Euclidean eps is exact (the error set is a product over output axes).
     """

@@ -27,16 +27,16 @@ term. Nothing in the relation constrains θ, which Definition 3.3 leaves free.
 Certificate (:func:`certify_unicycle`, exact, in closed form). Over the ε-set
 {‖h(x) − z‖ ≤ ε} (θ arbitrary), v ∈ U′ and w ∈ W:
 
-* sup ‖e⁺‖ = |1 − k| ε + w̄ + 2ℓ sin(w̄_θ / 2), w̄ = max_{W} ‖w_p‖ (the three terms align: e, the
+* sup ‖e⁺‖ = abs(1 − k) ε + w̄ + 2ℓ sin(w̄_θ / 2), w̄ = max_{W} ‖w_p‖ (the three terms align: e, the
   corner of the w_p box and, through the free heading, the heading term), so the relation
   Σ′ ⪯ Σ (Def. 3.3 with u = u_v) holds iff this is ≤ ε;
 * Δ = sup ‖δ‖ = τ c√2 + k ε; the interface is defined everywhere on the ε-set iff Δ ≤ ℓ;
-* sup |s| = Δ / τ (at a = ±Δ, b = 0; on the boundary ‖δ‖ = Δ the only critical points of
-  τ s(φ) are φ = 0, π, and the endpoint value ℓ − √(ℓ² − Δ²) ≤ Δ), sup |ω| = asin(Δ / ℓ) / τ,
+* sup abs(s) = Δ / τ (at a = ±Δ, b = 0; on the boundary ‖δ‖ = Δ the only critical points of
+  τ s(φ) are φ = 0, π, and the endpoint value ℓ − √(ℓ² − Δ²) ≤ Δ), sup abs(ω) = asin(Δ / ℓ) / τ,
   so the interface is admissible (Def. 3.1, first bullet) iff Δ/τ ≤ s_max and asin(Δ/ℓ)/τ ≤ ω_max.
 
 All three suprema are attained (tests re-simulate the maximizers). Dead-beat k = 1 gives the
-smallest ε = w̄ + 2ℓ sin(w̄_θ/2); ε(k) = that / (1 − |1 − k|) otherwise.
+smallest ε = w̄ + 2ℓ sin(w̄_θ/2); ε(k) = that / (1 − abs(1 − k)) otherwise.
 
 Task: the Section V workspace, formula, z₀ and choice rule (:func:`hierstl.examples.section5`),
 with the certified ε (rounded up to 0.01) in place of the paper's 0.6; x₀ = (z₀ − ℓ r(θ₀), θ₀)
@@ -159,7 +159,7 @@ def _check_unicycle(concrete: Any, who: str) -> Unicycle:
 def unicycle_interface(concrete: ConcreteSystem, gain: float = UNI_GAIN) -> ControlInterface:
     """The look-ahead inversion u_v(v, x, z) with error gain k = ``gain`` (module docstring).
 
-    Outside the set where it is defined (|b| > ℓ: the target is out of reach in one step, which
+    Outside the set where it is defined (abs(b) > ℓ: the target is out of reach in one step, which
     the certificate excludes on the ε-set) b is clipped to ±ℓ (a quarter turn); the inputs may
     then leave U, which the simulation reports.
     """
@@ -194,7 +194,7 @@ class UnicycleCertificate:
     gain : float
         k.
     next_error : float
-        sup ‖h(x⁺) − z⁺‖ = |1 − k| ε + w̄ + 2ℓ sin(w̄_θ / 2).
+        sup ‖h(x⁺) − z⁺‖ = abs(1 − k) ε + w̄ + 2ℓ sin(w̄_θ / 2).
     heading_term : float
         2ℓ sin(w̄_θ / 2), the bounded term of the heading disturbance.
     delta : float
@@ -202,7 +202,7 @@ class UnicycleCertificate:
     defined : bool
         Δ ≤ ℓ: the interface is defined on the whole ε-set.
     speed_sup, turn_sup : float
-        sup |s| = Δ / τ and sup |ω| = asin(Δ / ℓ) / τ (nan if not defined).
+        sup abs(s) = Δ / τ and sup abs(ω) = asin(Δ / ℓ) / τ (nan if not defined).
     s_max, omega_max : float
         The bounds of U.
     relation : bool
@@ -210,7 +210,7 @@ class UnicycleCertificate:
     admissible : bool
         defined and both input suprema within U (Def. 3.1, first bullet).
     min_eps : float
-        The smallest ε with next_error ≤ ε for this gain: (w̄ + heading_term) / (1 − |1 − k|).
+        The smallest ε with next_error ≤ ε for this gain: (w̄ + heading_term) / (1 − abs(1 − k)).
     """
 
     eps: float
@@ -234,7 +234,7 @@ class UnicycleCertificate:
 
     @property
     def input_margin(self) -> float:
-        """min(s_max − sup|s|, ω_max − sup|ω|); ≥ 0 iff admissible (−inf if undefined)."""
+        """min(s_max − sup abs(s), ω_max − sup abs(ω)); ≥ 0 iff admissible (−inf if undefined)."""
         if not self.defined:
             return -math.inf
         return min(self.s_max - self.speed_sup, self.omega_max - self.turn_sup)
