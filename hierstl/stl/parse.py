@@ -9,11 +9,16 @@ Grammar (loosest binding first)::
     unary       := '!' unary | ('G' | 'F') [interval] unary | primary
     primary     := '(' formula ')' | 'true' | 'false' | NAME [cmp number] | comparison
     comparison  := linear cmp linear | 'norm' '(' 'y' [('-'|'+') vector] ')' cmp number
+    linear      := term (('+' | '-') term)*,  term := factor (('*' | '/') factor)*
+    factor      := ('+' | '-') factor | '(' linear ')' | number | 'y<digits>'
     interval    := '[' number ',' (number | 'inf') (']' | ')')   (missing: [0, inf))
     cmp         := '<=' | '<' | '>=' | '>'
 
 * ``linear`` is an affine expression in the output components ``y1, y2, …`` (1-based) with
-  ``+ - * /`` and numbers, e.g. ``2*y1 - y2/2 + 1``; parentheses group formulas only.
+  ``+ - * /``, numbers and parentheses, e.g. ``2*y1 - y2/2 + 1`` or ``(y1 + y2)/2 <= 3``;
+  a product or quotient must keep it affine (a number times an expression, an expression
+  divided by a nonzero number). A ``(`` opens arithmetic if what follows parses as a
+  comparison, and groups a formula otherwise.
   Robustness is the slack as written (as in rtamt): ``lhs <= rhs`` → rhs − lhs,
   ``lhs >= rhs`` → lhs − rhs; ``<``/``>`` have the same robustness, but a strict Boolean test.
 * ``norm(y - [1, 2]) <= 3`` is the ball predicate 3 − ‖y − (1, 2)‖; ``norm(...) >= r`` is its
@@ -321,13 +326,21 @@ class _Parser:
     def primary(self) -> Formula:
         tok = self.tok
         if self.is_op("("):
-            self.advance()
-            f = self.formula()
-            if not self.is_op(")"):
-                col = tok.pos + 1
-                raise self.fail(f"')' to close the '(' at column {col}")
-            self.advance()
-            return f
+            # '(' opens arithmetic, as in (y1 + y2)/2 <= 3, or groups a formula; try the first
+            # (it fails fast: arithmetic never contains a comparison), then the second
+            # (if both fail, the error that got further is reported)
+            save = self.i
+            try:
+                return self.comparison()
+            except ParseError as exc:
+                arithmetic_error = exc
+            self.i = save
+            try:
+                return self.group(tok)
+            except ParseError as exc:
+                if arithmetic_error.position > exc.position:
+                    raise arithmetic_error from None
+                raise
         if tok.kind == "id":
             if tok.text == "true":
                 self.advance()
@@ -345,6 +358,15 @@ class _Parser:
         if tok.kind == "num" or self.is_op("+", "-"):
             return self.comparison()
         raise self.fail("a formula")
+
+    def group(self, tok: _Tok) -> Formula:
+        """'(' formula ')' (``tok`` is the opening parenthesis)."""
+        self.advance()
+        f = self.formula()
+        if not self.is_op(")"):
+            raise self.fail(f"')' to close the '(' at column {tok.pos + 1}")
+        self.advance()
+        return f
 
     # -- predicates ----------------------------------------------------------------------------
     def lookup(self, tok: _Tok) -> Formula:
@@ -490,6 +512,13 @@ class _Parser:
 
     def factor(self) -> _Linear:
         tok = self.tok
+        if self.is_op("("):
+            self.advance()
+            inner = self.linear()
+            if not self.is_op(")"):
+                raise self.fail(f"')' to close the '(' at column {tok.pos + 1}")
+            self.advance()
+            return _Linear(inner.coef, inner.const, tok.pos)
         if self.is_op("-", "+"):
             self.advance()
             inner = self.factor()

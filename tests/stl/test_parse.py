@@ -206,3 +206,65 @@ def test_multiline_error_reports_line_and_column():
 def test_parse_type_errors():
     with pytest.raises(TypeError, match="text must be a str"):
         parse(3)
+
+
+# -- arithmetic with parentheses ------------------------------------------------------------------
+_SMALL = st.integers(-4, 4).filter(bool).map(float)
+
+
+@st.composite
+def affine_texts(draw, depth: int = 3):
+    """(text, f) for random affine expressions in y1, y2 with parentheses; f evaluates them."""
+    if depth == 0 or draw(st.booleans()):
+        leaf = draw(st.sampled_from(["y1", "y2", "num"]))
+        if leaf == "num":
+            c = draw(_SMALL)
+            return f"{c:g}", lambda y, c=c: c
+        i = int(leaf[1]) - 1
+        return leaf, lambda y, i=i: y[i]
+    op = draw(st.sampled_from(["+", "-", "*c", "/c", "c*", "neg"]))
+    text, f = draw(affine_texts(depth - 1))
+    if op in ("+", "-"):
+        t2, f2 = draw(affine_texts(depth - 1))
+        sign = 1.0 if op == "+" else -1.0
+        return f"({text} {op} {t2})", lambda y: f(y) + sign * f2(y)
+    c = draw(_SMALL)
+    if op == "*c":
+        return f"({text})*{c:g}", lambda y: f(y) * c
+    if op == "/c":
+        return f"({text})/{c:g}", lambda y: f(y) / c
+    if op == "c*":
+        return f"{c:g}*({text})", lambda y: c * f(y)
+    return f"-({text})", lambda y: -f(y)
+
+
+@given(affine_texts(), affine_texts(),
+       st.lists(st.floats(-5, 5), min_size=2, max_size=2))
+def test_parenthesized_arithmetic_is_affine_and_exact(lhs, rhs, y):
+    """``lhs <= rhs`` with parentheses parses to the affine atom rhs − lhs (evaluated directly)."""
+    (tl, fl), (tr, fr) = lhs, rhs
+    f = parse(f"{tl} <= {tr}")
+    y = np.array(y)
+    expected = fr(y) - fl(y)
+    rho = float(f.robustness(y[None, :])[0])
+    assert rho == pytest.approx(expected, abs=1e-9 * (1 + abs(expected)))
+    # the same comparison as a formula group, and inside temporal operators
+    g = parse(f"G[0,1] (({tl}) <= {tr} & y1 <= 100)")
+    assert float(g.robustness(np.tile(y, (3, 1)))[0]) == pytest.approx(
+        min(expected, 100 - y[0]), abs=1e-9 * (1 + abs(expected)))
+
+
+@pytest.mark.parametrize(
+    ("text", "column", "fragment"),
+    [
+        ("(y1 + ) <= 3", 7, "expected a number or an output component"),
+        ("(y1 * y2) <= 3", 5, "nonlinear term"),
+        ("2*(y1 <= 3)", 7, "expected ')' to close the '(' at column 3"),
+        ("(y1 + 1 <= 3", 13, "expected ')' to close the '(' at column 1"),
+        ("(y1)/(y2 - y2 + 0) <= 1", 5, "division by zero"),
+    ],
+)
+def test_parenthesized_arithmetic_errors(text, column, fragment):
+    with pytest.raises(ParseError) as info:
+        parse(text)
+    assert fragment in str(info.value) and info.value.column == column, str(info.value)
