@@ -177,6 +177,12 @@ def test_round_trip_awkward_numbers():
         ("y1 >= X", 1, "only a number can be compared with norm(...) or a predicate name"),
         ("U", 1, "'U' is a reserved word here"),
         ("G[0,inf) (X >= 0", 17, "expected ')' to close the '(' at column 10"),
+        # parentheses in arithmetic: the error of the reading that got further
+        ("(y1 + ) <= 3", 7, "expected a number or an output component"),
+        ("(y1 * y2) <= 3", 5, "nonlinear term"),
+        ("2*(y1 <= 3)", 7, "expected ')' to close the '(' at column 3"),
+        ("(y1 + 1 <= 3", 13, "expected ')' to close the '(' at column 1"),
+        ("(y1)/(y2 - y2 + 0) <= 1", 5, "division by zero"),
     ],
 )
 def test_error_positions(text, column, fragment):
@@ -252,19 +258,3 @@ def test_parenthesized_arithmetic_is_affine_and_exact(lhs, rhs, y):
     g = parse(f"G[0,1] (({tl}) <= {tr} & y1 <= 100)")
     assert float(g.robustness(np.tile(y, (3, 1)))[0]) == pytest.approx(
         min(expected, 100 - y[0]), abs=1e-9 * (1 + abs(expected)))
-
-
-@pytest.mark.parametrize(
-    ("text", "column", "fragment"),
-    [
-        ("(y1 + ) <= 3", 7, "expected a number or an output component"),
-        ("(y1 * y2) <= 3", 5, "nonlinear term"),
-        ("2*(y1 <= 3)", 7, "expected ')' to close the '(' at column 3"),
-        ("(y1 + 1 <= 3", 13, "expected ')' to close the '(' at column 1"),
-        ("(y1)/(y2 - y2 + 0) <= 1", 5, "division by zero"),
-    ],
-)
-def test_parenthesized_arithmetic_errors(text, column, fragment):
-    with pytest.raises(ParseError) as info:
-        parse(text)
-    assert fragment in str(info.value) and info.value.column == column, str(info.value)
