@@ -660,7 +660,7 @@ def scenario():
     ("text", "fragments"),
     [
         ("F S", ("subformula F[0,inf) S", "unbounded F")),
-        ("F[0,3] S | G[0,3] T", ("subformula F[0,3] S | G[0,3] T", "disjunction")),
+        ("F[0,3] (S | G[0,3] T)", ("subformula F[0,3] (S | G[0,3] T)", "F over Or")),
         ("!(T U[0,3] S)", ("subformula !T R[0,3] !S", "Release")),
     ],
 )

@@ -3,13 +3,15 @@
 * :mod:`hierstl.ttlt.tree` — tube and operator nodes, the tree, text form and plots;
 * :mod:`hierstl.ttlt.atoms` — predicates and state formulas as sets (leaves);
 * :mod:`hierstl.ttlt.construct` — construction by backward reachability (reconstruction of
-  tTLT-Construction of [27]; the leak-free sequenced conjunction is ours);
+  tTLT-Construction of [27]; the leak-free sequenced conjunction
+  and the branches of a top-level disjunction are ours);
 * :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking.
 """
 
 from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set
 from .construct import (
     BackwardModel,
+    DisjunctionPlan,
     OverlapError,
     Plan,
     TaskPlan,
@@ -25,6 +27,7 @@ __all__ = [
     "EMPTY",
     "TTLT",
     "BackwardModel",
+    "DisjunctionPlan",
     "LeafSet",
     "Operator",
     "OperatorKind",

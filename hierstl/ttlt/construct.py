@@ -50,7 +50,15 @@ intersections like the set layer, but drops lower-dimensional pieces of the pred
 Conjunctions of reach tasks with overlapping spans are refused (:class:`OverlapError` names
 both), unless ``overlap="intersect"``: then the tubes are built separately and intersected (naive
 tree) and the root flag becomes UNKNOWN — no guarantee.
-Anything else (F/G/U of temporal formulas other than F G, ∨ of temporal formulas, Release,
+
+Disjunctions. A ∨ of temporal formulas at the top level (possibly under the top-level ∧) is
+expanded into branches by distributing ∧ over it (at most ``MAX_BRANCHES``); each branch is a
+conjunction of the fragment above and gets its own tree, the root set is the union of the branch
+roots (exact for the deterministic Σ′; an inner approximation for the robust Σ, where a feedback
+policy could postpone the choice), and the online synthesis commits at k = 0 to the first branch
+whose root contains z₀ (:class:`DisjunctionPlan`).
+
+Anything else (F/G/U of temporal formulas other than F G, ∨ under a temporal operator, Release,
 unbounded F/U) is refused with :class:`~hierstl.ttlt.atoms.UnsupportedFormulaError` naming the
 subformula.
 """
@@ -87,10 +95,12 @@ from hierstl.stl import (
 from hierstl.systems import AffineDynamics
 
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
-from .tree import TTLT, Operator, OperatorKind, Tube
+from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
 
 __all__ = [
+    "MAX_BRANCHES",
     "BackwardModel",
+    "DisjunctionPlan",
     "OverlapError",
     "Plan",
     "TaskPlan",
@@ -557,10 +567,10 @@ class _Analysis:
                 f"subformula {_text(f)}: Release (from negated until) is outside the "
                 "implemented fragment"
             )
-        if isinstance(f, Or):
+        if isinstance(f, Or):  # guard: construct distributes top-level ∨ into branches first
             raise UnsupportedFormulaError(
-                f"subformula {_text(f)}: a disjunction of temporal formulas is outside the "
-                "implemented fragment (only state-level ∨ is supported)"
+                f"subformula {_text(f)}: a disjunction of temporal formulas inside a branch is "
+                "outside the implemented fragment"
             )
         if isinstance(f, Always):
             if not is_state_formula(f.child):
@@ -709,12 +719,25 @@ def construct(
                          f"(facets of the polygons replacing norm balls), got {ball_facets!r}")
     ball_facets = int(ball_facets)
     f = formula if formula.is_pnf else to_pnf(formula)
-    if domain is None:
-        domain = default_domain(f, model.n_y, ball_facets)
-    elif not isinstance(domain, Polytope) or domain.dim != model.n_y:
+    if domain is not None and (not isinstance(domain, Polytope) or domain.dim != model.n_y):
         raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {model.n_y}")
     if engine not in ("auto", "sets", "planar"):
         raise ValueError(f"construct: engine must be 'auto', 'sets' or 'planar', got {engine!r}")
+    branches = _disjunctive_branches(f)
+    if len(branches) == 1:
+        return _construct_conjunction(model, f, domain, ball_facets, overlap, invariant_max_iter,
+                                      engine)
+    trees = [_construct_conjunction(model, b, domain, ball_facets, overlap, invariant_max_iter,
+                                    engine) for b in branches]
+    return _disjunction_tree(model, f, trees)
+
+
+def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
+                           ball_facets: int, overlap: str, invariant_max_iter: int,
+                           engine: str) -> TTLT:
+    """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF."""
+    if domain is None:
+        domain = default_domain(f, model.n_y, ball_facets)
     planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
                  and abs(float(np.linalg.det(model.A))) > 1e-12)
     if engine == "planar" and not planar_ok:
@@ -899,6 +922,96 @@ def construct(
     notes.append(f"{bd.n_pre} predecessor computations, {bd.n_equal_checks} set-equality checks")
     tree = TTLT(root, model.kind, _guarantee(model, flag, naive), model.sampling_period,
                 len(root_sets) - 1, plan, tuple(notes), f)
+    if _set_empty(root.at(0)):
+        tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
+                                    + explain_unsatisfiable(tree)))
+    return tree
+
+
+#: Most branches a top-level disjunction of temporal formulas may expand to.
+MAX_BRANCHES = 16
+
+
+def _disjunctive_branches(f: Formula) -> list[Formula]:
+    """The conjunctions whose disjunction is ``f`` (PNF): ∧ distributed over every ∨ of
+    temporal formulas at the top level (the ∨ of state formulas stays a set union). One item
+    when there is no such ∨."""
+    if isinstance(f, Or) and not is_state_formula(f):
+        out = [b for c in f.children for b in _disjunctive_branches(c)]
+    elif isinstance(f, And):
+        out = [f]
+        parts = [_disjunctive_branches(c) for c in f.children]
+        if any(len(p) > 1 for p in parts):
+            combos: list[tuple[Formula, ...]] = [()]
+            for p in parts:
+                if len(combos) * len(p) > MAX_BRANCHES:
+                    raise UnsupportedFormulaError(
+                        f"subformula {_text(f)}: distributing ∧ over the ∨ of temporal formulas "
+                        f"gives more than {MAX_BRANCHES} branches; split the specification")
+                combos = [(*a, b) for a in combos for b in p]
+            out = [And(c) if len(c) > 1 else c[0] for c in combos]
+    else:
+        out = [f]
+    if len(out) > MAX_BRANCHES:
+        raise UnsupportedFormulaError(
+            f"subformula {_text(f)}: a disjunction of more than {MAX_BRANCHES} temporal "
+            "formulas; split the specification")
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class DisjunctionPlan:
+    """Compiled data of a disjunction φ₁ ∨ … ∨ φ_m of conjunctions: one tree per branch.
+
+    The online synthesis commits at k = 0 to the first branch whose root set contains z₀ and
+    follows that branch's plan (:mod:`hierstl.ttlt.online`).
+    """
+
+    branches: tuple[TTLT, ...]
+    model: BackwardModel
+
+    @property
+    def tasks(self) -> tuple[TaskPlan, ...]:
+        """The reach tasks of every branch (for inspection; each branch keeps its own order)."""
+        return tuple(t for b in self.branches for t in b.plan.tasks)
+
+
+def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT]) -> TTLT:
+    """The tree of a disjunction of branch trees: root set = union of the branch roots.
+
+    Exact for the deterministic Σ′ (a state admits an input sequence satisfying φ₁ ∨ φ₂ iff it
+    admits one satisfying φ₁ or one satisfying φ₂); for the robust Σ an inner approximation (a
+    feedback policy could postpone the choice of branch; committing at k = 0 cannot).
+    """
+    horizon = max(t.horizon for t in trees)
+    n = model.n_x
+    sets: list[Any] = []
+    for k in range(horizon + 1):
+        parts = [t.root.at(k) for t in trees]
+        parts = [p for p in parts if p is not EMPTY]  # beyond a branch's stored range
+        if any(p is None for p in parts):
+            sets.append(None)
+            continue
+        pieces = [q for p in parts for q in (p.pieces if isinstance(p, PolytopeUnion) else (p,))]
+        flag = combine([p.approximation for p in parts]) if parts else Approximation.EXACT
+        sets.append(PolytopeUnion(tuple(pieces), n, flag))
+    flag = combine([t.approximation for t in trees])
+    if model.robust:
+        flag = combine(flag, Approximation.INNER)
+    root = Tube(_text(f), tuple(sets), flag,
+                Operator(OperatorKind.OR, tuple(t.root for t in trees)),
+                meaning="states at k from which some branch of the disjunction (none of its tasks "
+                "satisfied yet) is satisfiable", formula=f)
+    what = "exact" if flag is Approximation.EXACT else f"inner approximation, flag {flag.name}"
+    guarantee = (f"disjunction of {len(trees)} branches (∧ distributed over the ∨ of temporal "
+                 f"formulas): the root set is the union of the branch roots ({what}); the online "
+                 "synthesis commits at k = 0 to the first branch whose root contains z0. "
+                 "Branches: " + " | ".join(t.guarantee for t in trees))
+    notes = [f"branch {i + 1}: {t.root.label}" for i, t in enumerate(trees)]
+    for i, t in enumerate(trees):
+        notes.extend(f"branch {i + 1}: {x}" for x in t.notes)
+    tree = TTLT(root, model.kind, guarantee, model.sampling_period, horizon,
+                DisjunctionPlan(tuple(trees), model), tuple(notes), f)
     if _set_empty(root.at(0)):
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))
@@ -1179,6 +1292,10 @@ def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> s
     contains = contains or _set_contains
     if plan is None:
         return f"root {tree.root.label!r}: no plan to explain"
+    if isinstance(plan, DisjunctionPlan):
+        return "no branch of the disjunction is satisfiable: " + "; ".join(
+            f"branch {i + 1} ({b.root.label}): {explain_unsatisfiable(b, z0, contains)}"
+            for i, b in enumerate(plan.branches))
     tasks = plan.tasks
     if z0 is None or _set_empty(tree.root.at(0)):
         if not tasks or plan.naive:

@@ -13,6 +13,10 @@ inner G tube (activated), or the safety tube E (all tasks done). X_{k+1} is a un
 so U(z_k, k) is a union of polytopes in input space, one per piece: {v : H_j B v ≤ h_j − H_j A z_k
 − H_j c − h_{EW}(H_j)} ∩ U′ (exact per piece; the robust tightening uses support functions).
 
+For the tree of a disjunction (:class:`~hierstl.ttlt.construct.DisjunctionPlan`) the progress
+also records the branch: :meth:`OnlineSynthesizer.initial_progress` commits to the first branch
+whose root set contains z₀, and every later step follows that branch's plan.
+
 Choice rules (any element of U(z_k, k) may be applied, Algorithm 2 line 2):
 
 * ``"least_norm"`` — the element of least Euclidean norm;
@@ -46,7 +50,7 @@ import numpy as np
 
 from hierstl.sets import Ball, Polytope, PolytopeUnion
 
-from .construct import Plan, TaskPlan, explain_unsatisfiable
+from .construct import DisjunctionPlan, Plan, TaskPlan, explain_unsatisfiable
 from .construct import _set_empty as _is_empty_set
 from .tree import EMPTY, TTLT
 
@@ -80,13 +84,15 @@ class Progress:
     """Which task is current, whether its inner G is activated, and what has happened.
 
     ``satisfied[i]``/``activated[i]`` are the steps at which task i was satisfied/activated
-    (``None`` if not yet).
+    (``None`` if not yet). ``branch``: for the tree of a disjunction, the index of the branch
+    committed to at k = 0 (the task indices are that branch's).
     """
 
     task: int
     activation: int | None
     satisfied: tuple[int | None, ...]
     activated: tuple[int | None, ...]
+    branch: int | None = None
 
     @property
     def done(self) -> bool:
@@ -378,7 +384,7 @@ class OnlineSynthesizer:
 
     def __post_init__(self) -> None:
         plan = getattr(self.tree, "plan", None)
-        if not isinstance(plan, Plan):
+        if not isinstance(plan, Plan | DisjunctionPlan):
             raise TypeError("OnlineSynthesizer: the tree has no plan (build it with construct)")
         if isinstance(self.rule, str) and self.rule not in ("goal", "least_norm", "margin"):
             raise ValueError(
@@ -402,8 +408,24 @@ class OnlineSynthesizer:
                              None if self.drift is not None else model.nonlinearity_bound,
                              self.ball_facets)
             self._erosion = op._erosion
-        self._goals = tuple(self._goal_of(t) for t in plan.tasks)
         self._root = self.tree.root
+        self._branches: tuple[OnlineSynthesizer, ...] | None = None
+        if isinstance(plan, DisjunctionPlan):  # one synthesizer per branch, same rule
+            self._branches = tuple(
+                OnlineSynthesizer(b, self.rule, self.gain, self.max_step, self.drift,
+                                  self.ball_facets) for b in plan.branches)
+            self._goals: tuple[np.ndarray | None, ...] = ()
+        else:
+            self._goals = tuple(self._goal_of(t) for t in plan.tasks)
+
+    def _branch_of(self, progress: Progress) -> OnlineSynthesizer | None:
+        """The branch synthesizer a disjunction's progress is committed to (else ``None``)."""
+        if self._branches is None:
+            return None
+        if progress.branch is None:
+            raise ValueError("OnlineSynthesizer: this tree is a disjunction; start from "
+                             "initial_progress(z0), which commits to a branch")
+        return self._branches[progress.branch]
 
     # -- helpers ---------------------------------------------------------------------------
     @staticmethod
@@ -441,6 +463,9 @@ class OnlineSynthesizer:
 
     def precompile(self, horizon: int | None = None) -> int:
         """Compile every set the online synthesis may read; returns the number compiled."""
+        if self._branches is not None:
+            self.membership(self._root.at(0))
+            return sum(b.precompile(horizon) for b in self._branches)
         plan = self.plan
         sets: list[Any] = list(plan.safety.sets) + [plan.tail]
         for t in plan.tasks:
@@ -475,11 +500,24 @@ class OnlineSynthesizer:
                 f"z0 = {z0.tolist()} is outside the satisfiable set of {self._root.label!r} "
                 f"(root tube at k = 0{', which is empty' if empty else ''}): {why}"
             )
+        if self._branches is not None:  # commit to the first branch whose root contains z0
+            for i, b in enumerate(self._branches):
+                if b.membership(b._root.at(0)).contains(z0):
+                    return replace(b.initial_progress(z0), branch=i)
+            raise NotSatisfiableError(  # pragma: no cover - the root is the union of the roots
+                f"z0 = {z0.tolist()} is in the union of the branch roots but in none of them")
         m = len(self.plan.tasks)
         return Progress(0, None, (None,) * m, (None,) * m)
 
     def update(self, progress: Progress, z: np.ndarray, k: int) -> tuple[Progress, tuple[str, ...]]:
         """Task progress after observing z_k (satisfy/activate/drop; see module docstring)."""
+        sub = self._branch_of(progress)
+        if sub is not None:
+            progress, events = sub.update(progress, z, k)
+            if k == 0:
+                events = (f"k=0: committed to branch {progress.branch + 1} of the disjunction, "
+                          f"{sub._root.label!r}", *events)
+            return progress, events
         events: list[str] = []
         tasks = self.plan.tasks
         while progress.task < len(tasks):
@@ -512,6 +550,9 @@ class OnlineSynthesizer:
 
     def active(self, progress: Progress) -> tuple[Any, str]:
         """(the tube object supplying X_{k+1}, its label) for this progress."""
+        sub = self._branch_of(progress)
+        if sub is not None:
+            return sub.active(progress)
         tasks = self.plan.tasks
         if progress.task >= len(tasks):
             return None, "safety"
@@ -522,6 +563,9 @@ class OnlineSynthesizer:
 
     def target_set(self, progress: Progress, k: int) -> tuple[Any, str]:
         """X_{k+1} for the given progress (after the update at k) and its label."""
+        sub = self._branch_of(progress)
+        if sub is not None:
+            return sub.target_set(progress, k)
         tasks = self.plan.tasks
         if progress.task >= len(tasks):
             return self.plan.safety_at(k + 1), "safety"
@@ -532,6 +576,9 @@ class OnlineSynthesizer:
 
     def current_set(self, progress: Progress, k: int) -> Any:
         """The set of the active tube at step k itself (z_k lies in it on a correct run)."""
+        sub = self._branch_of(progress)
+        if sub is not None:
+            return sub.current_set(progress, k)
         tasks = self.plan.tasks
         if progress.task >= len(tasks):
             return self.plan.safety_at(k)
@@ -542,6 +589,9 @@ class OnlineSynthesizer:
 
     def feasible_inputs(self, z: Any, k: int, progress: Progress) -> PolytopeUnion:
         """U(z_k, k) as a union of polytopes in input space (for inspection; not the fast path)."""
+        sub = self._branch_of(progress)
+        if sub is not None:
+            return sub.feasible_inputs(z, k, progress)
         z = np.asarray(z, float)
         s, _ = self.target_set(progress, k)
         ic = self.compiled(s)
@@ -554,6 +604,9 @@ class OnlineSynthesizer:
 
     def choose(self, z: np.ndarray, k: int, progress: Progress) -> tuple[np.ndarray, str, int, int]:
         """v_k ∈ U(z_k, k) by the rule; raises InfeasibleStepError if U(z_k, k) is empty."""
+        sub = self._branch_of(progress)
+        if sub is not None:
+            return sub.choose(z, k, progress)
         s, label = self.target_set(progress, k)
         if s is EMPTY:
             raise InfeasibleStepError(

@@ -87,7 +87,7 @@ def test_overlapping_tasks_refused_and_naive_flagged(small_model):
     [
         ("G[0,5] F[0,2] S1", "G over a temporal"),
         ("F[0,5] F[0,2] S1", "F over Eventually"),
-        ("F[0,5] S1 | F[6,8] S2", "disjunction of temporal"),
+        ("F[0,5] (S1 | F[0,2] S2)", "F over Or"),
         ("F[0,inf) S1", "unbounded F"),
         ("F[0,5] G[0,inf) S1", "unbounded G"),
         ("(F[0,2] S1) U[0,5] S2", "U with temporal"),

@@ -1,0 +1,158 @@
+"""Disjunctions of temporal formulas: ∧ distributed over ∨, one tree per branch, the root the
+union, the online synthesis committed to a branch at k = 0."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hierstl.hierarchy import HierarchicalController, closed_loop
+from hierstl.sets import Approximation, PolytopeUnion
+from hierstl.stl import parse
+from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.ttlt import (
+    BackwardModel,
+    OperatorKind,
+    UnsupportedFormulaError,
+    construct,
+    explain_unsatisfiable,
+)
+from hierstl.ttlt.construct import MAX_BRANCHES, DisjunctionPlan, _disjunctive_branches
+from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
+from hierstl.ttlt.tree import EMPTY
+
+from ._oracle import feasible
+from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, box
+
+# reach S1 (right) early, or S2 (left) later; both under the safety conjunct
+TEXT = "G[0,inf)(X & !O) & (F[0,3] S1 | F[5,7] S2)"
+BRANCHES = ("G[0,inf)(X & !O) & F[0,3] S1", "G[0,inf)(X & !O) & F[5,7] S2")
+
+
+def _u(P):
+    return PolytopeUnion((P,), P.dim)
+
+
+@pytest.fixture(scope="module")
+def trees(small_model):
+    phi = parse(TEXT, predicates=SMALL_REGIONS)
+    return construct(small_model, phi), [construct(small_model, parse(b, predicates=SMALL_REGIONS))
+                                         for b in BRANCHES]
+
+
+def test_branches_distribute_and_over_or():
+    R = SMALL_REGIONS
+    f = parse("(F[0,2] S1 | F[3,4] S2) & (F[5,6] S1 | F[7,8] S2) & G[0,inf) X", predicates=R)
+    got = [str(b) for b in _disjunctive_branches(f)]
+    assert len(got) == 4 and all("G[0,inf) X" in b for b in got)
+    # a disjunction of state formulas stays a set union (one branch)
+    assert len(_disjunctive_branches(parse("F[0,3] (S1 | S2)", predicates=R))) == 1
+
+
+def test_root_is_the_union_of_the_branch_roots(trees):
+    tree, parts = trees
+    assert isinstance(tree.plan, DisjunctionPlan)
+    assert tree.root.child.kind is OperatorKind.OR and len(tree.root.child.children) == 2
+    assert tree.approximation is Approximation.EXACT
+    for k in range(tree.horizon + 1):
+        union = [t.root.at(k) for t in parts if t.root.at(k) is not EMPTY]
+        got = tree.root.at(k)
+        for s in union:
+            assert s.is_subset(got)
+        for p in got.pieces:
+            assert any(p.is_subset(s) for s in union)
+
+
+def _sample(S, rng, n):
+    out = []
+    while len(out) < n:
+        z = np.array([6.0, 4.0]) * rng.random(2)
+        h = 2e-3
+        inside = bool(S.contains(z))
+        if all(bool(S.contains(z + h * d)) == inside
+               for d in np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])):
+            out.append((z, inside))
+    return out
+
+
+def test_root_against_milp_oracle(trees):
+    """z ∈ root ⇔ some branch admits a satisfying input sequence (independent MILP)."""
+    tree, _ = trees
+    R = SMALL_REGIONS
+    safe = tree.plan.branches[0].find("X & !O").at(0)
+    specs = ([("always", safe, 0, 9), ("eventually", _u(R["S1"]), 0, 3)],
+             [("always", safe, 0, 9), ("eventually", _u(R["S2"]), 5, 7)])
+    pts = _sample(tree.satisfiable_set(), np.random.default_rng(11), 24)
+    assert 0 < sum(i for _, i in pts) < len(pts)
+    for z, inside in pts:
+        ok = any(feasible(A_PAPER, B_PAPER, None, [-2.2, -2.2], [2.2, 2.2], z, 9, spec)
+                 for spec in specs)
+        assert ok == inside, (z, inside)
+
+
+def test_online_commits_to_a_branch_that_contains_z0(trees):
+    tree, parts = trees
+    syn = OnlineSynthesizer(tree, rule="least_norm")
+    only2 = [z for z, _ in _sample(parts[1].satisfiable_set(), np.random.default_rng(2), 400)
+             if parts[1].satisfiable_set().contains(z)
+             and not parts[0].satisfiable_set().contains(z)]
+    assert only2, "the layout must leave states from which only the second branch works"
+    z = only2[0]
+    pr = syn.initial_progress(z)
+    assert pr.branch == 1
+    v, pr2, info = syn.step(z, 0, pr)
+    assert pr2.branch == 1 and "committed to branch 2" in info.events[0]
+    with pytest.raises(ValueError, match="disjunction"):
+        syn.update(pr.__class__(0, None, (None,), (None,)), z, 0)
+
+
+def test_closed_loop_satisfies_the_disjunction(small_model):
+    """Algorithm 2 with the tree of φ^ε: from sampled initial states of either branch, every
+    realization satisfies φ and the abstract run satisfies φ^ε."""
+    from hierstl.interface import AffineInterface
+
+    eps = 0.01
+    phi = parse(TEXT, predicates=SMALL_REGIONS)
+    tree = construct(small_model, phi.tighten(eps))
+    dyn = AffineDynamics(A_PAPER, B_PAPER)
+    abstract = AbstractSystem.from_affine(dyn, box([-2.2, -2.2], [2.2, 2.2]), 1.0)
+    concrete = ConcreteSystem.from_affine(dyn, box([-3, -3], [3, 3]),
+                                          box([-1e-4, -1e-4], [1e-4, 1e-4]), 1.0)
+    itf = AffineInterface(np.eye(2), np.zeros((2, 2)), np.zeros((2, 2)), np.eye(2))  # u = v
+    ctrl = HierarchicalController(tree, concrete, abstract, itf, rule="least_norm")
+    first = tree.plan.branches[0].satisfiable_set()
+    inside = [z for z, i in _sample(tree.satisfiable_set(), np.random.default_rng(4), 400) if i]
+    starts = ([z for z in inside if first.contains(z)][:3]
+              + [z for z in inside if not first.contains(z)][:3])
+    branches = set()
+    for z0 in starts:
+        res = closed_loop(ctrl, z0, 9, n_runs=5, eps=eps, formula=phi)
+        assert res.abstract.rho_eps >= -1e-9 and res.all_satisfied and res.precision_kept
+        branches.add(res.abstract.events[0].split("branch ")[1][0])
+    assert branches == {"1", "2"}, branches
+
+
+def test_robust_disjunction_is_flagged_inner():
+    model = BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]),
+                          W=box([-0.05, -0.05], [0.05, 0.05]), sampling_period=1.0)
+    t = construct(model, parse(TEXT, predicates=SMALL_REGIONS))
+    assert t.approximation is Approximation.INNER and "inner approximation" in t.guarantee
+
+
+def test_unsatisfiable_disjunction_names_every_branch(small_model):
+    phi = parse("G[0,inf)(X & !O) & (F[0,1] S1 | F[0,1] S2)", predicates=SMALL_REGIONS)
+    tree = construct(small_model, phi)
+    z = np.array([3.0, 3.5])  # far from both targets within one step
+    assert not tree.satisfiable_set().contains(z)
+    why = explain_unsatisfiable(tree, z)
+    assert "branch 1" in why and "branch 2" in why and "F[0,1] S1" in why
+    with pytest.raises(NotSatisfiableError, match="no branch of the disjunction"):
+        OnlineSynthesizer(tree).initial_progress(z)
+
+
+def test_too_many_branches_are_refused(small_model):
+    n = 5  # 2^5 = 32 > MAX_BRANCHES
+    text = " & ".join(f"(F[{2 * i},{2 * i}] S1 | F[{2 * i},{2 * i}] S2)" for i in range(n))
+    assert 2**n > MAX_BRANCHES
+    with pytest.raises(UnsupportedFormulaError, match="more than 16 branches"):
+        construct(small_model, parse(text, predicates=SMALL_REGIONS))
