@@ -47,9 +47,17 @@ set-layer path step by step), all others the set layer. Both perform the same ba
 intersections like the set layer, but drops lower-dimensional pieces of the predicate sets
 (measure zero) and then flags the tree INNER.
 
-Conjunctions of reach tasks with overlapping spans are refused (:class:`OverlapError` names
-both), unless ``overlap="intersect"``: then the tubes are built separately and intersected (naive
-tree) and the root flag becomes UNKNOWN — no guarantee.
+Overlapping spans (``overlap="orders"``, the default). Reach tasks whose spans overlap have no
+natural order, so every order in which they can be completed becomes a branch: the sequenced
+construction above with that order (the end condition of a task past the window of the next one
+is empty), the root set the union over the orders, the online synthesis committed to one order at
+k = 0 (as for a disjunction, below). For F tasks this is exact — any satisfying run completes
+them in some order, and completion at the same step is allowed. With an F G task it is an inner
+approximation (sound): completing another task *during* the G window is an interleaving no order
+covers. A U task cannot be ordered after another (its left operand must hold from step 0), so
+that overlap, like more than ``MAX_BRANCHES`` orders, raises :class:`OverlapError` naming the
+tasks. ``overlap="refuse"`` refuses every overlap; ``overlap="intersect"`` builds the tubes
+separately and intersects them (naive tree): the root flag becomes UNKNOWN — no guarantee.
 
 Disjunctions. A ∨ of temporal formulas at the top level (possibly under the top-level ∧) is
 expanded into branches by distributing ∧ over it (at most ``MAX_BRANCHES``); each branch is a
@@ -65,6 +73,7 @@ subformula.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -668,7 +677,7 @@ def construct(
     *,
     domain: Polytope | None = None,
     ball_facets: int = 64,
-    overlap: str = "refuse",
+    overlap: str = "orders",
     invariant_max_iter: int = 500,
     engine: str = "auto",
 ) -> TTLT:
@@ -686,8 +695,12 @@ def construct(
     ball_facets
         Facets of the polygons replacing norm balls (inputs, disturbances, predicates).
     overlap
-        ``"refuse"`` (default): reach tasks with overlapping spans raise :class:`OverlapError`.
-        ``"intersect"``: build them separately and intersect (no guarantee; flagged UNKNOWN).
+        What to do with reach tasks whose spans overlap. ``"orders"`` (default): one branch per
+        order in which they can be completed (sequenced construction for each order), the root
+        the union — exact for F tasks, an inner approximation (sound) when an F G task is among
+        them; U tasks and more than ``MAX_BRANCHES`` orders raise :class:`OverlapError`.
+        ``"refuse"``: raise :class:`OverlapError`. ``"intersect"``: build them separately and
+        intersect (no guarantee; flagged UNKNOWN).
     invariant_max_iter
         Iteration cap of the maximal controlled invariant set of G_[a,∞) conjuncts.
     engine
@@ -706,12 +719,14 @@ def construct(
     UnsupportedFormulaError
         Formulas outside the fragment, naming the subformula.
     OverlapError
-        Overlapping reach tasks (``overlap="refuse"``).
+        Overlapping reach tasks that cannot be ordered (``overlap="orders"``: a U task among
+        them, or too many orders) or any overlap (``overlap="refuse"``).
     """
     if not isinstance(formula, Formula):
         raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
-    if overlap not in ("refuse", "intersect"):
-        raise ValueError(f"construct: overlap must be 'refuse' or 'intersect', got {overlap!r}")
+    if overlap not in ("orders", "refuse", "intersect"):
+        raise ValueError("construct: overlap must be 'orders', 'refuse' or 'intersect', got "
+                         f"{overlap!r}")
     min_facets = max(3, 2 * model.n_y, 2 * model.n_u)
     if (isinstance(ball_facets, bool) or not isinstance(ball_facets, int | np.integer)
             or ball_facets < min_facets):
@@ -734,8 +749,12 @@ def construct(
 
 def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
                            ball_facets: int, overlap: str, invariant_max_iter: int,
-                           engine: str) -> TTLT:
-    """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF."""
+                           engine: str, order: tuple[int, ...] | None = None) -> TTLT:
+    """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF.
+
+    ``order``: indices into the analysed reach tasks fixing the order in which they are
+    completed (a branch of ``overlap="orders"``); default: by span, which must be disjoint.
+    """
     if domain is None:
         domain = default_domain(f, model.n_y, ball_facets)
     planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
@@ -754,17 +773,29 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         bd = _Builder(model, ball_facets)
 
     # order and check the reach tasks
-    tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
     naive = False
-    for t1, t2 in zip(tasks, tasks[1:], strict=False):
+    if order is not None:
+        tasks = [an.tasks[i] for i in order]
+    else:
+        tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
+        orders = _completion_orders(an.tasks) if overlap == "orders" else None
+        if orders is not None:
+            trees = [_construct_conjunction(model, f, domain, ball_facets, overlap,
+                                            invariant_max_iter, engine, o) for o in orders]
+            labels = [" → ".join(_text(an.tasks[i].formula) for i in o) for o in orders]
+            exact = all(an.tasks[i].kind == "F" for c in _overlap_clusters(an.tasks)
+                        if len(c) > 1 for i in c)
+            return _disjunction_tree(model, f, trees, labels, "orders", exact)
+    for t1, t2 in zip(tasks if order is None else (), tasks[1:], strict=False):
         s1 = _span(t1.kind, t1.window, t1.inner_window)
         s2 = _span(t2.kind, t2.window, t2.inner_window)
         if s1[1] >= s2[0]:
-            if overlap == "refuse":
+            if overlap != "intersect":
                 raise OverlapError(
                     f"reach tasks {_text(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
                     f"{_text(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in time; the "
-                    "sequenced (leak-free) construction needs disjoint spans. Pass "
+                    "sequenced (leak-free) construction needs disjoint spans or, with "
+                    "overlap='orders' (default), tasks it can order. Pass "
                     "overlap='intersect' for the naive intersection (no guarantee)."
                 )
             naive = True
@@ -872,8 +903,9 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         plan, Zeng = _build_task(task, an, bd, safe_t, end_fn)
         task_plans.append(plan)
         task_Z.append(Zeng)
-        # the tube of this task is the end condition of the previous one
-        end_fn = Zeng.__getitem__
+        # the tube of this task is the end condition of the previous one (empty after its
+        # window: in a completion order of overlapping tasks the previous one may end later)
+        end_fn = _after_window(Zeng, bd.empty)
     task_plans.reverse()
     task_Z.reverse()
 
@@ -928,6 +960,57 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
     return tree
 
 
+def _overlap_clusters(tasks: list[_Task]) -> list[list[int]]:
+    """Indices of the tasks grouped into clusters of (transitively) overlapping spans, in span
+    order."""
+    idx = sorted(range(len(tasks)), key=lambda i: _span(tasks[i].kind, tasks[i].window,
+                                                         tasks[i].inner_window))
+    clusters: list[list[int]] = []
+    end = -1
+    for i in idx:
+        a, b = _span(tasks[i].kind, tasks[i].window, tasks[i].inner_window)
+        if clusters and a <= end:
+            clusters[-1].append(i)
+            end = max(end, b)
+        else:
+            clusters.append([i])
+            end = b
+    return clusters
+
+
+def _completion_orders(tasks: list[_Task]) -> list[tuple[int, ...]] | None:
+    """Every order in which overlapping tasks may be completed (``None``: spans disjoint).
+
+    Tasks of different clusters keep their span order; inside a cluster every permutation is a
+    branch. A U task cannot be ordered after another (its left operand must hold from step 0),
+    so a cluster with one refuses, as do more than ``MAX_BRANCHES`` orders.
+    """
+    clusters = _overlap_clusters(tasks)
+    if all(len(c) == 1 for c in clusters):
+        return None
+    count = 1
+    for c in clusters:
+        if len(c) > 1:
+            until = [tasks[i] for i in c if tasks[i].kind == "U"]
+            if until:
+                others = ", ".join(_text(tasks[i].formula) for i in c if tasks[i] is not until[0])
+                raise OverlapError(
+                    f"reach task {_text(until[0].formula)} (an until: its left operand must hold "
+                    f"from step 0) overlaps in time with {others}; the tasks cannot be ordered. "
+                    "Pass overlap='intersect' for the naive intersection (no guarantee).")
+            count *= math.factorial(len(c))
+    if count > MAX_BRANCHES:
+        names = "; ".join(", ".join(_text(tasks[i].formula) for i in c)
+                          for c in clusters if len(c) > 1)
+        raise OverlapError(
+            f"overlapping reach tasks ({names}) can be completed in {count} orders, more than "
+            f"{MAX_BRANCHES}; split the specification or pass overlap='intersect'")
+    orders: list[tuple[int, ...]] = [()]
+    for c in clusters:
+        orders = [(*o, *p) for o in orders for p in itertools.permutations(c)]
+    return orders
+
+
 #: Most branches a top-level disjunction of temporal formulas may expand to.
 MAX_BRANCHES = 16
 
@@ -969,6 +1052,8 @@ class DisjunctionPlan:
 
     branches: tuple[TTLT, ...]
     model: BackwardModel
+    kind: str = "disjunction"
+    labels: tuple[str, ...] = ()
 
     @property
     def tasks(self) -> tuple[TaskPlan, ...]:
@@ -976,13 +1061,36 @@ class DisjunctionPlan:
         return tuple(t for b in self.branches for t in b.plan.tasks)
 
 
-def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT]) -> TTLT:
+def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
+                      labels: list[str] | None = None, kind: str = "disjunction",
+                      exact: bool = True) -> TTLT:
     """The tree of a disjunction of branch trees: root set = union of the branch roots.
 
     Exact for the deterministic Σ′ (a state admits an input sequence satisfying φ₁ ∨ φ₂ iff it
     admits one satisfying φ₁ or one satisfying φ₂); for the robust Σ an inner approximation (a
     feedback policy could postpone the choice of branch; committing at k = 0 cannot).
+    ``kind="orders"``: the branches are completion orders of overlapping tasks (``exact``:
+    whether every interleaving is an order, i.e. only F tasks overlap). Branch trees that are
+    themselves disjunctions are spliced in (at most ``MAX_BRANCHES`` in all).
     """
+    flag = combine([t.approximation for t in trees])
+    if model.robust or not exact:
+        flag = combine(flag, Approximation.INNER)
+    labels = list(labels) if labels is not None else [t.root.label for t in trees]
+    flat: list[TTLT] = []
+    flat_labels: list[str] = []
+    for t, lab in zip(trees, labels, strict=True):
+        if isinstance(t.plan, DisjunctionPlan):
+            flat.extend(t.plan.branches)
+            flat_labels.extend(f"{lab}: {x}" for x in t.plan.labels)
+        else:
+            flat.append(t)
+            flat_labels.append(lab)
+    if len(flat) > MAX_BRANCHES:
+        raise UnsupportedFormulaError(
+            f"subformula {_text(f)}: {len(flat)} branches (disjuncts × orders of overlapping "
+            f"tasks), more than {MAX_BRANCHES}; split the specification")
+    trees, labels = flat, flat_labels
     horizon = max(t.horizon for t in trees)
     n = model.n_x
     sets: list[Any] = []
@@ -993,29 +1101,36 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT]) -> TT
             sets.append(None)
             continue
         pieces = [q for p in parts for q in (p.pieces if isinstance(p, PolytopeUnion) else (p,))]
-        flag = combine([p.approximation for p in parts]) if parts else Approximation.EXACT
-        sets.append(PolytopeUnion(tuple(pieces), n, flag))
-    flag = combine([t.approximation for t in trees])
-    if model.robust:
-        flag = combine(flag, Approximation.INNER)
-    root = Tube(_text(f), tuple(sets), flag,
-                Operator(OperatorKind.OR, tuple(t.root for t in trees)),
-                meaning="states at k from which some branch of the disjunction (none of its tasks "
+        k_flag = combine([p.approximation for p in parts]) if parts else Approximation.EXACT
+        sets.append(PolytopeUnion(tuple(pieces), n, combine(k_flag, flag)))
+    children = tuple(replace(t.root, label=lab) for t, lab in zip(trees, labels, strict=True))
+    what_branches = ("completion orders of overlapping reach tasks" if kind == "orders" else
+                     "branches (∧ distributed over the ∨ of temporal formulas)")
+    root = Tube(_text(f), tuple(sets), flag, Operator(OperatorKind.OR, children),
+                meaning=f"states at k from which one of the {what_branches} (none of its tasks "
                 "satisfied yet) is satisfiable", formula=f)
     what = "exact" if flag is Approximation.EXACT else f"inner approximation, flag {flag.name}"
-    guarantee = (f"disjunction of {len(trees)} branches (∧ distributed over the ∨ of temporal "
-                 f"formulas): the root set is the union of the branch roots ({what}); the online "
-                 "synthesis commits at k = 0 to the first branch whose root contains z0. "
-                 "Branches: " + " | ".join(t.guarantee for t in trees))
-    notes = [f"branch {i + 1}: {t.root.label}" for i, t in enumerate(trees)]
+    why = ""
+    if not exact:
+        why = (" — an F G task overlaps another task, and completing the other one during the "
+               "G window is an interleaving no order covers")
+    guarantee = (f"{len(trees)} {what_branches}: the root set is the union of the branch roots "
+                 f"({what}{why}); the online synthesis commits at k = 0 to the first branch whose "
+                 "root contains z0. Branches: " + " | ".join(t.guarantee for t in trees))
+    notes = [f"branch {i + 1}: {lab}" for i, lab in enumerate(labels)]
     for i, t in enumerate(trees):
         notes.extend(f"branch {i + 1}: {x}" for x in t.notes)
     tree = TTLT(root, model.kind, guarantee, model.sampling_period, horizon,
-                DisjunctionPlan(tuple(trees), model), tuple(notes), f)
+                DisjunctionPlan(tuple(trees), model, kind, tuple(labels)), tuple(notes), f)
     if _set_empty(root.at(0)):
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))
     return tree
+
+
+def _after_window(Z: list[Any], empty: Any) -> Any:
+    """t ↦ Z[t], and the empty set for t past the stored steps."""
+    return lambda t: Z[t] if t < len(Z) else empty
 
 
 def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
@@ -1293,9 +1408,12 @@ def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> s
     if plan is None:
         return f"root {tree.root.label!r}: no plan to explain"
     if isinstance(plan, DisjunctionPlan):
-        return "no branch of the disjunction is satisfiable: " + "; ".join(
-            f"branch {i + 1} ({b.root.label}): {explain_unsatisfiable(b, z0, contains)}"
-            for i, b in enumerate(plan.branches))
+        what = "order of the overlapping tasks" if plan.kind == "orders" else "branch of the "\
+            "disjunction"
+        labels = plan.labels or tuple(b.root.label for b in plan.branches)
+        return f"no {what} is satisfiable: " + "; ".join(
+            f"branch {i + 1} ({lab}): {explain_unsatisfiable(b, z0, contains)}"
+            for i, (b, lab) in enumerate(zip(plan.branches, labels, strict=True)))
     tasks = plan.tasks
     if z0 is None or _set_empty(tree.root.at(0)):
         if not tasks or plan.naive:

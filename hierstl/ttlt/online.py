@@ -515,8 +515,12 @@ class OnlineSynthesizer:
         if sub is not None:
             progress, events = sub.update(progress, z, k)
             if k == 0:
-                events = (f"k=0: committed to branch {progress.branch + 1} of the disjunction, "
-                          f"{sub._root.label!r}", *events)
+                plan = self.plan
+                what = ("order of the overlapping tasks" if plan.kind == "orders"
+                        else "of the disjunction")
+                label = (plan.labels[progress.branch] if plan.labels else sub._root.label)
+                events = (f"k=0: committed to branch {progress.branch + 1} ({what}), "
+                          f"{label!r}", *events)
             return progress, events
         events: list[str] = []
         tasks = self.plan.tasks

@@ -76,7 +76,7 @@ def test_overlapping_tasks_refused_and_naive_flagged(small_model):
     regions = SMALL_REGIONS
     phi = parse("F[0,5] S1 & F[3,8] S2", predicates=regions)
     with pytest.raises(OverlapError, match=r"F\[0,5\] S1.*F\[3,8\] S2"):
-        construct(small_model, phi)
+        construct(small_model, phi, overlap="refuse")
     t = construct(small_model, phi, overlap="intersect")
     assert t.approximation is Approximation.UNKNOWN
     assert "NONE" in t.guarantee

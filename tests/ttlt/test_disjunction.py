@@ -156,3 +156,74 @@ def test_too_many_branches_are_refused(small_model):
     assert 2**n > MAX_BRANCHES
     with pytest.raises(UnsupportedFormulaError, match="more than 16 branches"):
         construct(small_model, parse(text, predicates=SMALL_REGIONS))
+
+
+# -- overlapping reach tasks: one branch per completion order -------------------------------------
+ORDER_REGIONS = {"X": box([0, 0], [6, 4]), "A": box([0.2, 0.2], [1.2, 1.2]),
+                 "B": box([4.8, 2.8], [5.8, 3.8])}
+
+
+def test_overlapping_f_tasks_become_orders_exactly(small_model):
+    """F[0,6] A ∧ F[1,6] B: both orders, root = union, exact — checked by the MILP oracle,
+    which knows nothing of orders."""
+    phi = parse("G[0,inf) X & F[0,6] A & F[1,6] B", predicates=ORDER_REGIONS)
+    tree = construct(small_model, phi)
+    plan = tree.plan
+    assert isinstance(plan, DisjunctionPlan) and plan.kind == "orders"
+    assert set(plan.labels) == {"F[0,6] A → F[1,6] B", "F[1,6] B → F[0,6] A"}
+    assert tree.approximation is Approximation.EXACT
+    R = ORDER_REGIONS
+    spec = [("always", _u(R["X"]), 0, 6), ("eventually", _u(R["A"]), 0, 6),
+            ("eventually", _u(R["B"]), 1, 6)]
+    pts = _sample(tree.satisfiable_set(), np.random.default_rng(8), 24)
+    assert 0 < sum(i for _, i in pts) < len(pts)
+    for z, inside in pts:
+        ok = feasible(A_PAPER, B_PAPER, None, [-2.2, -2.2], [2.2, 2.2], z, 6, spec)
+        assert ok == inside, (z, inside)
+    # each order alone is a proper part: near A the order A → B, near B the order B → A
+    near_a, near_b = np.array([1.0, 1.0]), np.array([5.0, 3.0])
+    assert OnlineSynthesizer(tree).initial_progress(near_a).branch == 0
+    assert OnlineSynthesizer(tree).initial_progress(near_b).branch == 1
+
+
+def test_orders_closed_loop(small_model):
+    from hierstl.interface import AffineInterface
+
+    eps = 0.01
+    phi = parse("G[0,inf) X & F[0,6] A & F[1,6] B", predicates=ORDER_REGIONS)
+    tree = construct(small_model, phi.tighten(eps))
+    dyn = AffineDynamics(A_PAPER, B_PAPER)
+    abstract = AbstractSystem.from_affine(dyn, box([-2.2, -2.2], [2.2, 2.2]), 1.0)
+    concrete = ConcreteSystem.from_affine(dyn, box([-3, -3], [3, 3]),
+                                          box([-1e-4, -1e-4], [1e-4, 1e-4]), 1.0)
+    itf = AffineInterface(np.eye(2), np.zeros((2, 2)), np.zeros((2, 2)), np.eye(2))
+    ctrl = HierarchicalController(tree, concrete, abstract, itf, rule="least_norm")
+    for z0 in (np.array([1.0, 1.0]), np.array([5.0, 3.0])):
+        res = closed_loop(ctrl, z0, 6, n_runs=5, eps=eps, formula=phi)
+        assert res.all_satisfied and res.abstract.rho_eps >= -1e-9
+        assert "order of the overlapping tasks" in res.abstract.events[0]
+
+
+def test_overlap_with_fg_is_sound_and_flagged_inner(small_model):
+    phi = parse("F[0,3] G[0,1] A & F[1,5] B", predicates=ORDER_REGIONS)
+    tree = construct(small_model, phi)
+    assert tree.plan.kind == "orders" and tree.approximation is Approximation.INNER
+    assert "interleaving" in tree.guarantee
+    R = ORDER_REGIONS
+    spec = [("eventually_always", _u(R["A"]), 0, 3, 0, 1), ("eventually", _u(R["B"]), 1, 5)]
+    for z, inside in _sample(tree.satisfiable_set(), np.random.default_rng(9), 16):
+        if inside:  # sound: every root state admits a satisfying sequence
+            assert feasible(A_PAPER, B_PAPER, None, [-2.2, -2.2], [2.2, 2.2], z, 6, spec)
+
+
+def test_overlaps_that_cannot_be_ordered_are_refused(small_model):
+    from hierstl.ttlt import OverlapError
+
+    R = ORDER_REGIONS
+    with pytest.raises(OverlapError, match="an until"):
+        construct(small_model, parse("X U[0,4] A & F[2,5] B", predicates=R))
+    four = " & ".join(f"F[0,{3 + i}] {n}" for i, n in enumerate(["A", "B", "A", "B"]))
+    with pytest.raises(OverlapError, match="24 orders"):
+        construct(small_model, parse(four, predicates=R))
+    with pytest.raises(OverlapError, match="overlap in time"):
+        construct(small_model, parse("F[0,4] A & F[2,5] B", predicates=R), overlap="refuse")
