@@ -63,8 +63,8 @@ Disjunctions. A ∨ of temporal formulas at the top level (possibly under the to
 expanded into branches by distributing ∧ over it (at most ``MAX_BRANCHES``); each branch is a
 conjunction of the fragment above and gets its own tree, the root set is the union of the branch
 roots (exact for the deterministic Σ′; an inner approximation for the robust Σ, where a feedback
-policy could postpone the choice), and the online synthesis commits at k = 0 to the first branch
-whose root contains z₀ (:class:`DisjunctionPlan`).
+policy could postpone the choice), and the online synthesis commits at k = 0 to the branch whose
+root z₀ lies deepest in (:class:`DisjunctionPlan`).
 
 Anything else (F/G/U of temporal formulas other than F G, ∨ under a temporal operator, Release,
 unbounded F/U) is refused with :class:`~hierstl.ttlt.atoms.UnsupportedFormulaError` naming the
@@ -1046,7 +1046,7 @@ def _disjunctive_branches(f: Formula) -> list[Formula]:
 class DisjunctionPlan:
     """Compiled data of a disjunction φ₁ ∨ … ∨ φ_m of conjunctions: one tree per branch.
 
-    The online synthesis commits at k = 0 to the first branch whose root set contains z₀ and
+    The online synthesis commits at k = 0 to the branch whose root set z₀ lies deepest in and
     follows that branch's plan (:mod:`hierstl.ttlt.online`).
     """
 
@@ -1115,8 +1115,8 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
         why = (" — an F G task overlaps another task, and completing the other one during the "
                "G window is an interleaving no order covers")
     guarantee = (f"{len(trees)} {what_branches}: the root set is the union of the branch roots "
-                 f"({what}{why}); the online synthesis commits at k = 0 to the first branch whose "
-                 "root contains z0. Branches: " + " | ".join(t.guarantee for t in trees))
+                 f"({what}{why}); the online synthesis commits at k = 0 to the branch whose root "
+                 "z0 lies deepest in. Branches: " + " | ".join(t.guarantee for t in trees))
     notes = [f"branch {i + 1}: {lab}" for i, lab in enumerate(labels)]
     for i, t in enumerate(trees):
         notes.extend(f"branch {i + 1}: {x}" for x in t.notes)

@@ -13,9 +13,11 @@ inner G tube (activated), or the safety tube E (all tasks done). X_{k+1} is a un
 so U(z_k, k) is a union of polytopes in input space, one per piece: {v : H_j B v ≤ h_j − H_j A z_k
 − H_j c − h_{EW}(H_j)} ∩ U′ (exact per piece; the robust tightening uses support functions).
 
-For the tree of a disjunction (:class:`~hierstl.ttlt.construct.DisjunctionPlan`) the progress
-also records the branch: :meth:`OnlineSynthesizer.initial_progress` commits to the first branch
-whose root set contains z₀, and every later step follows that branch's plan.
+For the tree of a disjunction or of overlapping tasks (:class:`~hierstl.ttlt.construct.
+DisjunctionPlan`) the progress also records the branch: :meth:`OnlineSynthesizer.initial_progress`
+commits to the branch whose root set z₀ lies deepest in (largest distance to the boundary of a
+piece containing it: the branch with the most slack; among equally deep branches, the one whose
+first target's goal point is nearest), and every later step follows that branch's plan.
 
 Choice rules (any element of U(z_k, k) may be applied, Algorithm 2 line 2):
 
@@ -123,6 +125,23 @@ def _pieces(s: Any) -> tuple[Polytope, ...]:
     if isinstance(s, Polytope):
         return () if s.is_empty() else (s,)
     raise TypeError(f"online: unsupported set {type(s).__name__}")
+
+
+def _depth(s: Any, z: np.ndarray) -> float:
+    """How deep z lies in the set s: the largest, over the pieces, of the smallest slack of z in
+    the piece's (unit) rows — its distance to the boundary of the deepest piece containing it
+    (negative outside every piece; +inf for the whole space, −inf for no set)."""
+    if s is None:
+        return np.inf
+    if s is EMPTY:
+        return -np.inf
+    best = -np.inf
+    for p in _pieces(s):
+        if p.is_empty():
+            continue
+        A, b = np.asarray(p.A, float), np.asarray(p.b, float)
+        best = max(best, float(np.min(b - A @ z)) if b.size else np.inf)
+    return best
 
 
 def _input_polytope(U: Any, ball_facets: int) -> Polytope:
@@ -500,12 +519,19 @@ class OnlineSynthesizer:
                 f"z0 = {z0.tolist()} is outside the satisfiable set of {self._root.label!r} "
                 f"(root tube at k = 0{', which is empty' if empty else ''}): {why}"
             )
-        if self._branches is not None:  # commit to the first branch whose root contains z0
-            for i, b in enumerate(self._branches):
-                if b.membership(b._root.at(0)).contains(z0):
-                    return replace(b.initial_progress(z0), branch=i)
-            raise NotSatisfiableError(  # pragma: no cover - the root is the union of the roots
-                f"z0 = {z0.tolist()} is in the union of the branch roots but in none of them")
+        if self._branches is not None:  # commit to the branch z0 lies deepest in
+            depth = np.array([_depth(b._root.at(0), z0) for b in self._branches])
+            tie = depth >= depth.max() - TOL * (1.0 + float(np.abs(z0).max()))
+            # ties (z0 equally deep, e.g. in the same piece of the safe set): the branch whose
+            # first target is nearest (its goal point), then the first
+            dist = np.array([np.linalg.norm(b._goals[0] - z0) if b._goals and b._goals[0]
+                             is not None else np.inf for b in self._branches])
+            i = int(np.argmin(np.where(tie, dist, np.inf))) if np.isfinite(dist[tie]).any() \
+                else int(np.argmax(depth))
+            if depth[i] < -TOL * (1.0 + float(np.abs(z0).max())):
+                raise NotSatisfiableError(  # pragma: no cover - the root is the branches' union
+                    f"z0 = {z0.tolist()} is in the union of the branch roots but in none of them")
+            return replace(self._branches[i].initial_progress(z0), branch=i)
         m = len(self.plan.tasks)
         return Progress(0, None, (None,) * m, (None,) * m)
 

@@ -227,3 +227,20 @@ def test_overlaps_that_cannot_be_ordered_are_refused(small_model):
         construct(small_model, parse(four, predicates=R))
     with pytest.raises(OverlapError, match="overlap in time"):
         construct(small_model, parse("F[0,4] A & F[2,5] B", predicates=R), overlap="refuse")
+
+
+def test_commit_goes_to_the_deepest_branch(trees):
+    """From states in several branch roots a branch with the most slack is chosen (ties: the
+    nearest first target)."""
+    from hierstl.ttlt.online import _depth
+
+    tree, _ = trees
+    syn = OnlineSynthesizer(tree)
+    roots = [b.root.at(0) for b in tree.plan.branches]
+    both = [z for z, i in _sample(tree.satisfiable_set(), np.random.default_rng(6), 300)
+            if i and all(r.contains(z) for r in roots)]
+    assert len(both) >= 5
+    for z in both[:20]:
+        d = [_depth(r, z) for r in roots]
+        chosen = syn.initial_progress(z).branch
+        assert d[chosen] >= max(d) - 1e-8 and max(d) >= 0
