@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from hierstl.examples import example41, section5
-from hierstl.hierarchy import closed_loop, event_times
+from hierstl.hierarchy import closed_loop, event_times, initialize
+from hierstl.stl import parse
 from hierstl.ttlt import construct_abstract, construct_concrete
 from hierstl.ttlt.online import OnlineSynthesizer
 
@@ -98,6 +99,14 @@ def run() -> list[dict]:
     rows.append({"name": "section5 tTLT construction, first call with an empty compile cache "
                  "(once per machine: Numba compiles the kernels)", "ours_s": first,
                  "import_s": setup})
+    for label, text in (
+            ("visit S1 and S2 within 40 s in any order (2 completion orders)",
+             "G[0,inf)(X & !O) & F[0,40] S1 & F[0,40] S2"),
+            ("S1 within 5 s and stay, or S2 in [20, 40] s (2 branches)",
+             "G[0,inf)(X & !O) & (F[0,5] G[0,5] S1 | F[20,40] S2)")):
+        phi = parse(text, predicates=sc.regions)
+        rows.append({"name": f"section5 system, {label}: tTLT construction",
+                     "ours_s": _median(lambda phi=phi: initialize(sc.abstract, phi, sc.eps), 5)})
     fe = sc.formula.tighten(sc.eps)
     t_sets = _median(lambda: construct_abstract(sc.abstract, fe, engine="sets"), 3)
     rows.append({"name": "section5 tTLT construction (Σ′, φ^ε), set-layer engine",
