@@ -83,8 +83,11 @@ def run() -> list[dict]:
     sc.initialize()  # warm caches of imports
     t_abs = _median(sc.initialize, 5)
     tree = sc.initialize()
+    fe = sc.formula.tighten(sc.eps)
+    t_sets = _median(lambda: construct_abstract(sc.abstract, fe, engine="sets"), 3)
     rows.append({"name": "section5 tTLT construction (Σ′, φ^ε), default engine (planar)",
-                 "ours_s": t_abs,
+                 "ours_s": t_abs, "peer": "same construction through hierstl.sets (set layer)",
+                 "peer_s": t_sets, "ratio": t_sets / t_abs,
                  "paper_s": PAPER_CONSTRUCTION_S, "target_s": 0.010,
                  "pieces_root_k0": len(tree.satisfiable_set().pieces)})
     first, setup = _first_call_in_fresh_process(None)
@@ -107,10 +110,6 @@ def run() -> list[dict]:
         phi = parse(text, predicates=sc.regions)
         rows.append({"name": f"section5 system, {label}: tTLT construction",
                      "ours_s": _median(lambda phi=phi: initialize(sc.abstract, phi, sc.eps), 5)})
-    fe = sc.formula.tighten(sc.eps)
-    t_sets = _median(lambda: construct_abstract(sc.abstract, fe, engine="sets"), 3)
-    rows.append({"name": "section5 tTLT construction (Σ′, φ^ε), set-layer engine",
-                 "ours_s": t_sets, "paper_s": PAPER_CONSTRUCTION_S, "target_s": 0.010})
     t_conc = _median(lambda: construct_concrete(sc.concrete, sc.formula), 3)
     rows.append({"name": "section5 tTLT construction (Σ, φ, direct)", "ours_s": t_conc,
                  "paper_s": "", "target_s": ""})
