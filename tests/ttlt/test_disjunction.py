@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from hierstl.hierarchy import HierarchicalController, closed_loop
 from hierstl.sets import Approximation, PolytopeUnion
@@ -244,3 +246,31 @@ def test_commit_goes_to_the_deepest_branch(trees):
         d = [_depth(r, z) for r in roots]
         chosen = syn.initial_progress(z).branch
         assert d[chosen] >= max(d) - 1e-8 and max(d) >= 0
+
+
+_LEAVES = ["F[0,2] y1 >= 0.5", "G[1,3] y2 <= 0.2", "F[1,4] G[0,1] y1 + y2 >= 0",
+           "y1 <= 0.7", "y2 >= -0.5 U[0,3] y1 >= 0.1", "G[0,2] (y1 >= 0 | y2 >= 0.3)"]
+
+
+@st.composite
+def and_or_trees(draw, depth: int = 3):
+    if depth == 0 or draw(st.integers(0, 2)) == 0:
+        return draw(st.sampled_from(_LEAVES))
+    op = draw(st.sampled_from([" & ", " | "]))
+    parts = [draw(and_or_trees(depth - 1)) for _ in range(draw(st.integers(2, 3)))]
+    return "(" + op.join(parts) + ")"
+
+
+@given(and_or_trees(), st.integers(0, 2**32 - 1))
+def test_branches_are_an_equivalent_dnf(text, seed):
+    """ρ^φ = max over the branches of ρ^branch on random signals (∧ distributes over ∨ exactly:
+    min/max distributivity), whenever the expansion stays within MAX_BRANCHES."""
+    f = parse(text)
+    try:
+        branches = _disjunctive_branches(f)
+    except UnsupportedFormulaError:
+        return
+    y = np.random.default_rng(seed).uniform(-1, 1, (4, 8, 2))
+    rho = f.robustness(y)
+    best = np.max([b.robustness(y) for b in branches], axis=0)
+    assert np.allclose(rho, best, atol=1e-12)
