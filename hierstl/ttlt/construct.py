@@ -55,12 +55,12 @@ k = 0 (as for a disjunction, below). For F tasks this is exact — any satisfyin
 them in some order, and completion at the same step is allowed. With an F G task it is an inner
 approximation (sound): completing another task *during* the G window is an interleaving no order
 covers. A U task cannot be ordered after another (its left operand must hold from step 0), so
-that overlap, like more than ``MAX_BRANCHES`` orders, raises :class:`OverlapError` naming the
+that overlap, like more than ``max_branches`` orders, raises :class:`OverlapError` naming the
 tasks. ``overlap="refuse"`` refuses every overlap; ``overlap="intersect"`` builds the tubes
 separately and intersects them (naive tree): the root flag becomes UNKNOWN — no guarantee.
 
 Disjunctions. A ∨ of temporal formulas at the top level (possibly under the top-level ∧) is
-expanded into branches by distributing ∧ over it (at most ``MAX_BRANCHES``); each branch is a
+expanded into branches by distributing ∧ over it (at most ``max_branches``); each branch is a
 conjunction of the fragment above and gets its own tree, the root set is the union of the branch
 roots (exact for the deterministic Σ′; an inner approximation for the robust Σ, where a feedback
 policy could postpone the choice), and the online synthesis commits at k = 0 to the branch whose
@@ -122,6 +122,10 @@ __all__ = [
 ]
 
 SetLike = PolytopeUnion
+
+
+#: Default of ``construct(max_branches=...)``: most branches (disjuncts × completion orders).
+MAX_BRANCHES = 24
 
 
 class OverlapError(UnsupportedFormulaError):
@@ -680,6 +684,7 @@ def construct(
     overlap: str = "orders",
     invariant_max_iter: int = 500,
     engine: str = "auto",
+    max_branches: int = MAX_BRANCHES,
 ) -> TTLT:
     """Build the tTLT of ``formula`` for ``model`` (see the module docstring).
 
@@ -698,7 +703,7 @@ def construct(
         What to do with reach tasks whose spans overlap. ``"orders"`` (default): one branch per
         order in which they can be completed (sequenced construction for each order), the root
         the union — exact for F tasks, an inner approximation (sound) when an F G task is among
-        them; U tasks and more than ``MAX_BRANCHES`` orders raise :class:`OverlapError`.
+        them; U tasks and more than ``max_branches`` orders raise :class:`OverlapError`.
         ``"refuse"``: raise :class:`OverlapError`. ``"intersect"``: build them separately and
         intersect (no guarantee; flagged UNKNOWN).
     invariant_max_iter
@@ -708,6 +713,9 @@ def construct(
         engine for deterministic 2-D models with invertible A and polytopic U
         (:mod:`hierstl.ttlt._planar_engine`; same operations on raw arrays, tested against
         ``"sets"``). ``"auto"`` (default): planar when applicable.
+    max_branches
+        Most branches the tree may have (disjuncts of a top-level ∨ times completion orders of
+        overlapping tasks); each branch is one sequenced construction.
 
     Returns
     -------
@@ -738,18 +746,23 @@ def construct(
         raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {model.n_y}")
     if engine not in ("auto", "sets", "planar"):
         raise ValueError(f"construct: engine must be 'auto', 'sets' or 'planar', got {engine!r}")
-    branches = _disjunctive_branches(f)
+    if isinstance(max_branches, bool) or not isinstance(max_branches, int | np.integer) \
+            or max_branches < 1:
+        raise ValueError(f"construct: max_branches must be an integer >= 1, got {max_branches!r}")
+    limit = int(max_branches)
+    branches = _disjunctive_branches(f, limit)
     if len(branches) == 1:
         return _construct_conjunction(model, f, domain, ball_facets, overlap, invariant_max_iter,
-                                      engine)
+                                      engine, limit)
     trees = [_construct_conjunction(model, b, domain, ball_facets, overlap, invariant_max_iter,
-                                    engine) for b in branches]
-    return _disjunction_tree(model, f, trees)
+                                    engine, limit) for b in branches]
+    return _disjunction_tree(model, f, trees, limit=limit)
 
 
 def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
                            ball_facets: int, overlap: str, invariant_max_iter: int,
-                           engine: str, order: tuple[int, ...] | None = None) -> TTLT:
+                           engine: str, limit: int = MAX_BRANCHES,
+                           order: tuple[int, ...] | None = None) -> TTLT:
     """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF.
 
     ``order``: indices into the analysed reach tasks fixing the order in which they are
@@ -778,14 +791,15 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         tasks = [an.tasks[i] for i in order]
     else:
         tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
-        orders = _completion_orders(an.tasks) if overlap == "orders" else None
+        orders = _completion_orders(an.tasks, limit) if overlap == "orders" else None
         if orders is not None:
             trees = [_construct_conjunction(model, f, domain, ball_facets, overlap,
-                                            invariant_max_iter, engine, o) for o in orders]
+                                            invariant_max_iter, engine, limit, o)
+                     for o in orders]
             labels = [" → ".join(_text(an.tasks[i].formula) for i in o) for o in orders]
             exact = all(an.tasks[i].kind == "F" for c in _overlap_clusters(an.tasks)
                         if len(c) > 1 for i in c)
-            return _disjunction_tree(model, f, trees, labels, "orders", exact)
+            return _disjunction_tree(model, f, trees, labels, "orders", exact, limit)
     for t1, t2 in zip(tasks if order is None else (), tasks[1:], strict=False):
         s1 = _span(t1.kind, t1.window, t1.inner_window)
         s2 = _span(t2.kind, t2.window, t2.inner_window)
@@ -978,12 +992,12 @@ def _overlap_clusters(tasks: list[_Task]) -> list[list[int]]:
     return clusters
 
 
-def _completion_orders(tasks: list[_Task]) -> list[tuple[int, ...]] | None:
+def _completion_orders(tasks: list[_Task], limit: int) -> list[tuple[int, ...]] | None:
     """Every order in which overlapping tasks may be completed (``None``: spans disjoint).
 
     Tasks of different clusters keep their span order; inside a cluster every permutation is a
     branch. A U task cannot be ordered after another (its left operand must hold from step 0),
-    so a cluster with one refuses, as do more than ``MAX_BRANCHES`` orders.
+    so a cluster with one refuses, as do more than ``limit`` orders.
     """
     clusters = _overlap_clusters(tasks)
     if all(len(c) == 1 for c in clusters):
@@ -999,46 +1013,46 @@ def _completion_orders(tasks: list[_Task]) -> list[tuple[int, ...]] | None:
                     f"from step 0) overlaps in time with {others}; the tasks cannot be ordered. "
                     "Pass overlap='intersect' for the naive intersection (no guarantee).")
             count *= math.factorial(len(c))
-    if count > MAX_BRANCHES:
+    if count > limit:
         names = "; ".join(", ".join(_text(tasks[i].formula) for i in c)
                           for c in clusters if len(c) > 1)
         raise OverlapError(
             f"overlapping reach tasks ({names}) can be completed in {count} orders, more than "
-            f"{MAX_BRANCHES}; split the specification or pass overlap='intersect'")
+            f"max_branches = {limit}; raise max_branches, split the specification or pass "
+            "overlap='intersect'")
     orders: list[tuple[int, ...]] = [()]
     for c in clusters:
         orders = [(*o, *p) for o in orders for p in itertools.permutations(c)]
     return orders
 
 
-#: Most branches a top-level disjunction of temporal formulas may expand to.
-MAX_BRANCHES = 16
 
 
-def _disjunctive_branches(f: Formula) -> list[Formula]:
+def _disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula]:
     """The conjunctions whose disjunction is ``f`` (PNF): ∧ distributed over every ∨ of
     temporal formulas at the top level (the ∨ of state formulas stays a set union). One item
     when there is no such ∨."""
     if isinstance(f, Or) and not is_state_formula(f):
-        out = [b for c in f.children for b in _disjunctive_branches(c)]
+        out = [b for c in f.children for b in _disjunctive_branches(c, limit)]
     elif isinstance(f, And):
         out = [f]
-        parts = [_disjunctive_branches(c) for c in f.children]
+        parts = [_disjunctive_branches(c, limit) for c in f.children]
         if any(len(p) > 1 for p in parts):
             combos: list[tuple[Formula, ...]] = [()]
             for p in parts:
-                if len(combos) * len(p) > MAX_BRANCHES:
+                if len(combos) * len(p) > limit:
                     raise UnsupportedFormulaError(
                         f"subformula {_text(f)}: distributing ∧ over the ∨ of temporal formulas "
-                        f"gives more than {MAX_BRANCHES} branches; split the specification")
+                        f"gives more than max_branches = {limit} branches; raise max_branches "
+                        "or split the specification")
                 combos = [(*a, b) for a in combos for b in p]
             out = [And(c) if len(c) > 1 else c[0] for c in combos]
     else:
         out = [f]
-    if len(out) > MAX_BRANCHES:
+    if len(out) > limit:
         raise UnsupportedFormulaError(
-            f"subformula {_text(f)}: a disjunction of more than {MAX_BRANCHES} temporal "
-            "formulas; split the specification")
+            f"subformula {_text(f)}: a disjunction of more than max_branches = {limit} "
+            "temporal formulas; raise max_branches or split the specification")
     return out
 
 
@@ -1063,7 +1077,7 @@ class DisjunctionPlan:
 
 def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
                       labels: list[str] | None = None, kind: str = "disjunction",
-                      exact: bool = True) -> TTLT:
+                      exact: bool = True, limit: int = MAX_BRANCHES) -> TTLT:
     """The tree of a disjunction of branch trees: root set = union of the branch roots.
 
     Exact for the deterministic Σ′ (a state admits an input sequence satisfying φ₁ ∨ φ₂ iff it
@@ -1071,7 +1085,7 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     feedback policy could postpone the choice of branch; committing at k = 0 cannot).
     ``kind="orders"``: the branches are completion orders of overlapping tasks (``exact``:
     whether every interleaving is an order, i.e. only F tasks overlap). Branch trees that are
-    themselves disjunctions are spliced in (at most ``MAX_BRANCHES`` in all).
+    themselves disjunctions are spliced in (at most ``limit`` in all).
     """
     flag = combine([t.approximation for t in trees])
     if model.robust or not exact:
@@ -1086,10 +1100,11 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
         else:
             flat.append(t)
             flat_labels.append(lab)
-    if len(flat) > MAX_BRANCHES:
+    if len(flat) > limit:
         raise UnsupportedFormulaError(
             f"subformula {_text(f)}: {len(flat)} branches (disjuncts × orders of overlapping "
-            f"tasks), more than {MAX_BRANCHES}; split the specification")
+            f"tasks), more than max_branches = {limit}; raise max_branches or split the "
+            "specification")
     trees, labels = flat, flat_labels
     horizon = max(t.horizon for t in trees)
     n = model.n_x
@@ -1305,7 +1320,7 @@ def _set_empty(s: Any) -> bool:
     """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel)."""
     if s is None:
         return False
-    if isinstance(s, str):
+    if s is EMPTY or isinstance(s, str):
         return True
     return bool(s.is_empty())
 
@@ -1313,7 +1328,7 @@ def _set_empty(s: Any) -> bool:
 def _set_contains(s: Any, z: np.ndarray) -> bool:
     if s is None:
         return True
-    if isinstance(s, str):
+    if s is EMPTY or isinstance(s, str):
         return False
     return bool(np.all(s.contains(z)))
 

@@ -156,8 +156,12 @@ def test_too_many_branches_are_refused(small_model):
     n = 5  # 2^5 = 32 > MAX_BRANCHES
     text = " & ".join(f"(F[{2 * i},{2 * i}] S1 | F[{2 * i},{2 * i}] S2)" for i in range(n))
     assert 2**n > MAX_BRANCHES
-    with pytest.raises(UnsupportedFormulaError, match="more than 16 branches"):
+    with pytest.raises(UnsupportedFormulaError, match=f"max_branches = {MAX_BRANCHES}"):
         construct(small_model, parse(text, predicates=SMALL_REGIONS))
+    with pytest.raises(UnsupportedFormulaError, match="max_branches = 4 branches"):
+        construct(small_model, parse(text, predicates=SMALL_REGIONS), max_branches=4)
+    with pytest.raises(ValueError, match="max_branches must be an integer"):
+        construct(small_model, parse(text, predicates=SMALL_REGIONS), max_branches=0)
 
 
 # -- overlapping reach tasks: one branch per completion order -------------------------------------
@@ -225,8 +229,9 @@ def test_overlaps_that_cannot_be_ordered_are_refused(small_model):
     with pytest.raises(OverlapError, match="an until"):
         construct(small_model, parse("X U[0,4] A & F[2,5] B", predicates=R))
     four = " & ".join(f"F[0,{3 + i}] {n}" for i, n in enumerate(["A", "B", "A", "B"]))
-    with pytest.raises(OverlapError, match="24 orders"):
-        construct(small_model, parse(four, predicates=R))
+    with pytest.raises(OverlapError, match="24 orders, more than max_branches = 6"):
+        construct(small_model, parse(four, predicates=R), max_branches=6)
+    assert len(construct(small_model, parse(four, predicates=R)).plan.branches) == 24
     with pytest.raises(OverlapError, match="overlap in time"):
         construct(small_model, parse("F[0,4] A & F[2,5] B", predicates=R), overlap="refuse")
 
