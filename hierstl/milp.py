@@ -1076,8 +1076,8 @@ class StlMilp:
         c = self._u_centre
         slack_c = hU - HU @ c  # > 0
         d = (v - c) @ HU.T  # (n, m)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(d > 0, slack_c / d, np.inf)
+        with np.errstate(over="ignore"):  # a subnormal d > 0 gives +inf: no scaling needed
+            ratio = np.divide(slack_c, d, out=np.full(d.shape, np.inf), where=d > 0)
         theta = np.minimum(1.0, np.min(ratio, axis=-1))
         return c + theta[..., None] * (v - c)
 
