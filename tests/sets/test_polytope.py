@@ -428,3 +428,16 @@ def test_minkowski_sum_keeps_a_vertex_off_the_chord_by_more_than_atol():
     S = P.minkowski_sum(Q)
     assert len(S.vertices()) == 7  # 3 + 4 edges, no two parallel
     assert S.pontryagin_difference(Q).equals(P)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known: the 2-D cleanup of P ⊕ Q drops a vertex within ATOL·(coordinate scale) = 5e-9 of a "
+    "chord, while equals() allows only ATOL + RTOL·max(1, |b|) ≈ 2e-9 for a facet through the "
+    "origin; the two tolerances disagree on this near-parallel pair (found by the dev profile)"))
+def test_pontryagin_identity_near_parallel_edges():
+    P = Polytope(np.array([[9.7014250014533188e-01, -2.4253562503633297e-01],
+                           [9.9999999392252903e-09, 1.0], [-1.0, -0.0]]),
+                 np.array([9.701425001453319e-01, 9.999999939225290e-09, 0.0]))
+    Q = Polytope(np.array([[0.7071067811865475, -0.7071067811865475], [0.0, 1.0], [-1.0, -0.0]]),
+                 np.array([0.7071067811865475, 0.0, 0.0]))
+    assert P.minkowski_sum(Q).pontryagin_difference(Q).equals(P)
