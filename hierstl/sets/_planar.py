@@ -120,19 +120,24 @@ def start_lowest(V: np.ndarray) -> np.ndarray:
 def cleanup(V: np.ndarray) -> np.ndarray:
     """Drop repeated, collinear and (numerically) reflex vertices of a CCW cycle.
 
-    A vertex is dropped when it is reflex or lies within ``ATOL·scale`` (a distance, as in
-    :func:`hull`) of the chord joining its neighbours: ``cross ≤ ATOL·scale·‖next − prev‖``.
+    A vertex is dropped when it is reflex or lies within the containment slack of the chord
+    joining its neighbours: distance ≤ ``ATOL + RTOL·max(1, |b|)``, b the offset of the chord's
+    (unit) row — the tolerance :mod:`hierstl.sets.tolerance` allows that row everywhere else,
+    so the cleaned polygon contains every dropped vertex to within the slack ``contains`` and
+    ``equals`` use.
     """
     if len(V) <= 2:
         return hull(V)
-    tol = ATOL * _scale(V)
     while len(V) >= 3:
         prev = _prev(V)
         nxt = _next(V)
         cr = (V[:, 0] - prev[:, 0]) * (nxt[:, 1] - V[:, 1]) - (V[:, 1] - prev[:, 1]) * (
             nxt[:, 0] - V[:, 0]
         )
-        bad = cr <= tol * np.hypot(nxt[:, 0] - prev[:, 0], nxt[:, 1] - prev[:, 1])
+        dx, dy = nxt[:, 0] - prev[:, 0], nxt[:, 1] - prev[:, 1]
+        length = np.hypot(dx, dy)
+        offset = np.abs(dx * prev[:, 1] - dy * prev[:, 0])  # |b|·‖next − prev‖ of the chord
+        bad = cr <= ATOL * length + RTOL * np.maximum(length, offset)
         if not bad.any():
             return start_lowest(V)
         # drop one bad vertex per sweep among non-adjacent ones: safe and usually one pass

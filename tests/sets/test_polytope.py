@@ -430,11 +430,10 @@ def test_minkowski_sum_keeps_a_vertex_off_the_chord_by_more_than_atol():
     assert S.pontryagin_difference(Q).equals(P)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known: the 2-D cleanup of P ⊕ Q drops a vertex within ATOL·(coordinate scale) = 5e-9 of a "
-    "chord, while equals() allows only ATOL + RTOL·max(1, |b|) ≈ 2e-9 for a facet through the "
-    "origin; the two tolerances disagree on this near-parallel pair (found by the dev profile)"))
 def test_pontryagin_identity_near_parallel_edges():
+    """Found by the random profile: two nearly parallel edges (slopes −1e-8 and 0) meet near the
+    origin. The cleanup of P ⊕ Q must not drop the vertex between them by a tolerance larger than
+    the slack ``equals`` allows for a facet through the origin."""
     P = Polytope(np.array([[9.7014250014533188e-01, -2.4253562503633297e-01],
                            [9.9999999392252903e-09, 1.0], [-1.0, -0.0]]),
                  np.array([9.701425001453319e-01, 9.999999939225290e-09, 0.0]))

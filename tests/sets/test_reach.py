@@ -68,8 +68,8 @@ def test_pre_matches_lp_oracle(S, A, one_input, disturbed, seed):
     if pre.is_empty():
         probe = rng.uniform(-10, 10, (20, 2))
     else:
-        lo, hi = pre.bounds()
-        probe = rng.uniform(lo - 1, hi + 1, (40, 2))
+        lo, hi = pre.bounds()  # infinite for a singular A (Pre is a strip): probe a window
+        probe = rng.uniform(np.maximum(lo - 1, -20.0), np.minimum(hi + 1, 20.0), (40, 2))
     for x in probe:
         t = input_margin(x, S, A, B, U, Wv, Ed, c)
         if t > 1e-6:
