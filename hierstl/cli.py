@@ -9,7 +9,8 @@
     every realization, the largest output error against ε, input admissibility, event times.
 ``check``
     Print the checks of the robust approximate simulation relation (Definitions 3.1–3.3,
-    Theorem 3.1) for a scenario.
+    Theorem 3.1) for a scenario of the paper, or the exact certificate of one of ours (with the
+    general checker's report as a second opinion, not counted in the verdicts).
 
 The command line only wires the library together: every number comes from
 :mod:`hierstl.examples`, :mod:`hierstl.hierarchy` and :mod:`hierstl.relation`. When one of those
@@ -43,6 +44,9 @@ uncertain discrete-time nonlinear systems under signal temporal logic specificat
 """
 
 SCENARIOS = ("section5", "example41")
+#: Scenarios of ``check``: the paper's two (Def. 3.3 and Theorem 3.1 checked directly) and ours
+#: (their exact certificates, with the general checker as a second opinion).
+CHECK_SCENARIOS = (*SCENARIOS, "double_integrator", "unicycle")
 #: Scenarios of ``run``: the paper's two and ours beyond the paper (name → factory in
 #: hierstl.examples).
 RUN_SCENARIOS = {"section5": "hierstl.examples:section5",
@@ -189,6 +193,39 @@ def _active_tubes(view: RunView) -> tuple[list[Any], int]:
 PAPER_EPS = {"example41": 0.5, "section5": 0.6}
 
 
+@dataclass(frozen=True)
+class _Certified:
+    """An example's own certificate shown as a report (text and verdict)."""
+
+    text: str
+    verdict: Any
+
+    def __str__(self) -> str:
+        return f"{self.text}\n  verdict: {self.verdict}"
+
+
+def _certificate_reports(name: str) -> tuple[list[Any], list[Any]]:
+    """(reports, second opinions) for the scenarios beyond the paper: the exact certificate of
+    the example, and the general checker of Def. 3.3 (a counterexample search for the unicycle;
+    for the double integrator it refutes the literal definition, whose ε-set leaves the velocity
+    free — the certificate covers the reachable error set instead)."""
+    verdict = _require("hierstl.relation", "Verdict", "`check`")
+    check_relation = _require("hierstl.relation", "check_relation", "`check`")
+    scen = _scenario(name)
+    sc = scen.scenario
+    if name == "unicycle":
+        cert = scen.certificate
+        ok = cert.certified
+        second = check_relation(sc.concrete, sc.abstract, sc.interface, sc.eps, disturbance="W")
+    else:
+        cert = scen.design.certificate
+        ok = cert.admissible and cert.eps <= sc.eps
+        second = check_relation(sc.concrete, sc.abstract, sc.interface, sc.eps)
+    report = _Certified(f"{name}: {cert} (scenario eps = {sc.eps:g})",
+                        verdict.CERTIFIED if ok else verdict.FALSIFIED)
+    return [report], [second]
+
+
 def _relation_reports(name: str) -> list[Any]:
     """Def. 3.3 checked directly; for Example 4.1 also Theorem 3.1 with the paper's constants
     (V = ‖x − z‖, α̲ = ᾱ = σ = identity, γ = 0.5). Section V states no such constants."""
@@ -320,9 +357,17 @@ def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 def cmd_check(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     progress = _Progress(1, err, args.quiet)
-    reports = progress(f"relation checks, {args.scenario}",
-                       lambda: _relation_reports(args.scenario))
+    if args.scenario in SCENARIOS:
+        reports, second = progress(f"relation checks, {args.scenario}",
+                                   lambda: (_relation_reports(args.scenario), []))
+    else:
+        reports, second = progress(f"certificate and relation checks, {args.scenario}",
+                                   lambda: _certificate_reports(args.scenario))
     for report in reports:
+        print(str(report), file=out)
+    for report in second:
+        print("second opinion, the general checker of Def. 3.3 (not counted in the verdicts):",
+              file=out)
         print(str(report), file=out)
     verdicts = [str(report.verdict) for report in reports]
     print(f"verdicts: {', '.join(verdicts)}", file=out)
@@ -405,7 +450,9 @@ def build_parser() -> argparse.ArgumentParser:
         "check", help="print the simulation-relation checks (Definitions 3.1-3.3, Theorem 3.1)",
         description="Check the robust approximate simulation relation for a scenario and print "
                     "each verdict with its evidence.")
-    check.add_argument("--scenario", choices=SCENARIOS, default="section5")
+    check.add_argument("--scenario", choices=CHECK_SCENARIOS, default="section5",
+                       help="section5 and example41 (the paper: Def. 3.3, Theorem 3.1), "
+                            "double_integrator and unicycle (ours: their exact certificates)")
     check.set_defaults(handler=cmd_check)
     return parser
 

@@ -115,3 +115,15 @@ def test_run_scenarios_beyond_the_paper(name, eps):
     assert code == 0, out + err
     assert f"scenario {name}: 5 realizations" in out and f"(eps = {eps}; within: 5/5)" in out
     assert "verdict: all guarantees hold" in out
+
+
+def test_check_scenarios_beyond_the_paper_print_their_certificates():
+    code, out, err = run_cli("check", "--scenario", "unicycle")
+    assert code == 0, out + err
+    assert "unicycle certificate (exact)" in out and "sup ||e+|| = 0.130704" in out
+    assert "second opinion" in out and "worst case 0.130704" in out
+    assert out.strip().endswith("verdicts: CERTIFIED")
+    code, out, err = run_cli("check", "--scenario", "double_integrator")
+    assert code == 0, out + err
+    assert "tracking certificate" in out and "(scenario eps = 0.5)" in out
+    assert "Def. 3.3, u = u_v): FALSIFIED" in out  # the literal relation leaves velocity free
