@@ -762,28 +762,35 @@ def construct(
 def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
                            ball_facets: int, overlap: str, invariant_max_iter: int,
                            engine: str, limit: int = MAX_BRANCHES,
-                           order: tuple[int, ...] | None = None) -> TTLT:
+                           order: tuple[int, ...] | None = None,
+                           shared: tuple[Any, Any, Any] | None = None) -> TTLT:
     """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF.
 
     ``order``: indices into the analysed reach tasks fixing the order in which they are
     completed (a branch of ``overlap="orders"``); default: by span, which must be disjoint.
+    ``shared``: (domain, analysis, builder) of the caller, reused by the order branches of one
+    conjunction (same formula, so the builder's memos serve every branch: the safety tube and
+    the invariant set are computed once).
     """
-    if domain is None:
-        domain = default_domain(f, model.n_y, ball_facets)
-    planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
-                 and abs(float(np.linalg.det(model.A))) > 1e-12)
-    if engine == "planar" and not planar_ok:
-        raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
-                         "invertible A and a polytopic input set")
-    an = _Analysis(f, model, domain, ball_facets)
     bd: Any
-    if planar_ok and engine != "sets":
-        _check_bounded_leaves(an, domain)
-        from ._planar_engine import PlanarEngine
-
-        bd = PlanarEngine(model)
+    if shared is not None:
+        domain, an, bd = shared
     else:
-        bd = _Builder(model, ball_facets)
+        if domain is None:
+            domain = default_domain(f, model.n_y, ball_facets)
+        planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
+                     and abs(float(np.linalg.det(model.A))) > 1e-12)
+        if engine == "planar" and not planar_ok:
+            raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+                             "invertible A and a polytopic input set")
+        an = _Analysis(f, model, domain, ball_facets)
+        if planar_ok and engine != "sets":
+            _check_bounded_leaves(an, domain)
+            from ._planar_engine import PlanarEngine
+
+            bd = PlanarEngine(model)
+        else:
+            bd = _Builder(model, ball_facets)
 
     # order and check the reach tasks
     naive = False
@@ -794,8 +801,8 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         orders = _completion_orders(an.tasks, limit) if overlap == "orders" else None
         if orders is not None:
             trees = [_construct_conjunction(model, f, domain, ball_facets, overlap,
-                                            invariant_max_iter, engine, limit, o)
-                     for o in orders]
+                                            invariant_max_iter, engine, limit, o,
+                                            (domain, an, bd)) for o in orders]
             labels = [" → ".join(_text(an.tasks[i].formula) for i in o) for o in orders]
             exact = all(an.tasks[i].kind == "F" for c in _overlap_clusters(an.tasks)
                         if len(c) > 1 for i in c)
@@ -939,8 +946,10 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         root_sets = tuple(rs)
     if getattr(bd, "dropped_degenerate", 0):
         bd.flags.append(Approximation.INNER)
-        an.notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior "
-                        "dropped (measure zero; flag INNER)")
+        note = (f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
+                "(measure zero; flag INNER)")
+        if note not in an.notes:  # (order branches share the analysis)
+            an.notes.append(note)
 
     flag = combine(combine(an.flags), combine(bd.flags))
     if naive:
