@@ -56,6 +56,8 @@ from hierstl.interface import AffineInterface
 from hierstl.sets import Polytope
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
 
+from .scenario import ScenarioWithInitialState, positive_number
+
 __all__ = [
     "DoubleIntegratorScenario",
     "TrackingCertificate",
@@ -71,16 +73,6 @@ __all__ = [
 # ----------------------------------------------------------------------------------------------
 # systems
 # ----------------------------------------------------------------------------------------------
-def _positive(name: str, value: Any) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"argument {name}: expected a positive number, got {value!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise ValueError(f"argument {name}: expected a finite number > 0, got {value!r}")
-    return x
-
-
 def _dims(d: Any) -> int:
     if not (isinstance(d, (int, np.integer)) and 1 <= int(d) <= 6):
         raise ValueError(f"argument dims: expected an int in 1…6 (number of axes), got {d!r}")
@@ -105,9 +97,9 @@ def double_integrator(
         W = [−w_pos, w_pos]^d × [−w_vel, w_vel]^d (additive on position and velocity).
     """
     d = _dims(dims)
-    tau = _positive("tau", tau)
-    a_max = _positive("a_max", a_max)
-    w_pos, w_vel = _positive("w_pos", w_pos), _positive("w_vel", w_vel)
+    tau = positive_number("tau", tau)
+    a_max = positive_number("a_max", a_max)
+    w_pos, w_vel = positive_number("w_pos", w_pos), positive_number("w_vel", w_vel)
     I, Z = np.eye(d), np.zeros((d, d))
     A = np.block([[I, tau * I], [Z, I]])
     B = np.vstack([0.5 * tau**2 * I, tau * I])
@@ -121,8 +113,8 @@ def double_integrator(
 def single_integrator(dims: int = 2, tau: float = 0.5, speed: float = 1.0) -> AbstractSystem:
     """Σ′: z⁺ = z + τ v, q = z, v ∈ U′ = [−speed, speed]^d."""
     d = _dims(dims)
-    tau = _positive("tau", tau)
-    speed = _positive("speed", speed)
+    tau = positive_number("tau", tau)
+    speed = positive_number("speed", speed)
     dyn = AffineDynamics(np.eye(d), tau * np.eye(d))
     return AbstractSystem.from_affine(dyn, Polytope.box(-speed * np.ones(d),
                                                         speed * np.ones(d)), tau)
@@ -411,7 +403,7 @@ DI_SPEED = 1.0
 
 
 @dataclass(frozen=True, eq=False)
-class DoubleIntegratorScenario:
+class DoubleIntegratorScenario(ScenarioWithInitialState):
     """The Section V task on the 4-D double integrator (see the module docstring).
 
     Attributes
@@ -426,20 +418,7 @@ class DoubleIntegratorScenario:
         x₀ = (z₀, 0): at rest on the abstract initial state (e₀ = 0 ∈ S₀).
     """
 
-    scenario: Any
     design: TrackingDesign
-    x0: np.ndarray
-
-    @property
-    def eps(self) -> float:
-        """The scenario's precision ε."""
-        return float(self.scenario.eps)
-
-    def run(self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
-            controller: Any = None) -> Any:
-        """Algorithm 2 in closed loop (tTLT controller unless ``controller`` is given)."""
-        return self.scenario.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
-                                 controller=controller, x0=self.x0)
 
 
 def double_integrator_scenario(speed: float = DI_SPEED) -> DoubleIntegratorScenario:
@@ -480,4 +459,4 @@ def double_integrator_scenario(speed: float = DI_SPEED) -> DoubleIntegratorScena
         ),
     )
     x0 = np.concatenate([scenario.z0, np.zeros(2)])
-    return DoubleIntegratorScenario(scenario, design, x0)
+    return DoubleIntegratorScenario(scenario=scenario, x0=x0, design=design)

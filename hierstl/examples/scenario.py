@@ -1,7 +1,9 @@
-"""The scenario value type shared by the paper's examples."""
+"""The scenario value type shared by the paper's examples, and what the examples beyond the
+paper share (a scenario with its own concrete initial state, number validation)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -84,3 +86,43 @@ class Scenario:
         return closed_loop(ctrl, self.z0, self.n_steps, n_runs=n_runs, disturbances=disturbances,
                            seed=seed, eps=self.eps, formula=self.formula,
                            regions=self.target_regions, **kw)
+
+
+@dataclass(frozen=True, eq=False)
+class ScenarioWithInitialState:
+    """A :class:`Scenario` whose concrete system has its own state (n_x ≠ n_z), with the
+    concrete initial state x₀ its runs start from (the examples beyond the paper).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        Σ, Σ′, the interface, ε, formula and regions; ``scenario.run(..., x0=x0)`` runs
+        Algorithm 2.
+    x0 : (n_x,) array
+        The concrete initial state, with ‖h(x₀) − κ(z₀)‖ ≤ ε.
+    """
+
+    scenario: Scenario
+    x0: np.ndarray
+
+    @property
+    def eps(self) -> float:
+        """The scenario's precision ε."""
+        return float(self.scenario.eps)
+
+    def run(self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
+            controller: Any = None) -> Any:
+        """Algorithm 2 in closed loop (tTLT controller unless ``controller`` is given)."""
+        return self.scenario.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
+                                 controller=controller, x0=self.x0)
+
+
+def positive_number(name: str, value: Any) -> float:
+    """``value`` as a finite float > 0, or a ValueError naming the argument."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"argument {name}: expected a positive number, got {value!r}") from None
+    if not (math.isfinite(x) and x > 0):
+        raise ValueError(f"argument {name}: expected a finite number > 0, got {value!r}")
+    return x

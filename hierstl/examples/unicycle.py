@@ -56,6 +56,7 @@ from hierstl.sets import Polytope
 from hierstl.systems import ConcreteSystem
 
 from .double_integrator import single_integrator
+from .scenario import ScenarioWithInitialState, positive_number
 
 __all__ = [
     "Unicycle",
@@ -76,16 +77,6 @@ UNI_W_POS = 0.05
 UNI_W_HEADING = 0.05
 UNI_SPEED = 1.0
 UNI_GAIN = 1.0
-
-
-def _positive(name: str, value: Any) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"argument {name}: expected a positive number, got {value!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise ValueError(f"argument {name}: expected a finite number > 0, got {value!r}")
-    return x
 
 
 def _heading(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -123,10 +114,10 @@ def unicycle(
     w_pos, w_heading : float
         W = [−w_pos, w_pos]² × [−w_heading, w_heading].
     """
-    tau = _positive("tau", tau)
-    ell = _positive("lookahead", lookahead)
-    s_max, omega_max = _positive("s_max", s_max), _positive("omega_max", omega_max)
-    w_pos, w_heading = _positive("w_pos", w_pos), _positive("w_heading", w_heading)
+    tau = positive_number("tau", tau)
+    ell = positive_number("lookahead", lookahead)
+    s_max, omega_max = positive_number("s_max", s_max), positive_number("omega_max", omega_max)
+    w_pos, w_heading = positive_number("w_pos", w_pos), positive_number("w_heading", w_heading)
     if w_heading >= math.pi:
         raise ValueError(f"argument w_heading: expected < π, got {w_heading!r}")
 
@@ -164,7 +155,7 @@ def unicycle_interface(concrete: ConcreteSystem, gain: float = UNI_GAIN) -> Cont
     then leave U, which the simulation reports.
     """
     pr = _check_unicycle(concrete, "unicycle_interface")
-    k = _positive("gain", gain)
+    k = positive_number("gain", gain)
     if k >= 2:
         raise ValueError(f"argument gain: expected 0 < k < 2 (|1 − k| < 1), got {gain!r}")
     tau, ell = pr.tau, pr.lookahead
@@ -255,8 +246,8 @@ def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,
     """The exact certificate of the module docstring for Σ = :func:`unicycle`, Σ′ a single
     integrator z⁺ = z + τ v with a polytope U′, the interface :func:`unicycle_interface`."""
     pr = _check_unicycle(concrete, "certify_unicycle")
-    eps = _positive("eps", eps)
-    k = _positive("gain", gain)
+    eps = positive_number("eps", eps)
+    k = positive_number("gain", gain)
     if k >= 2:
         raise ValueError(f"argument gain: expected 0 < k < 2, got {gain!r}")
     ab = getattr(abstract, "affine", None)
@@ -291,7 +282,7 @@ def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,
 
 
 @dataclass(frozen=True, eq=False)
-class UnicycleScenario:
+class UnicycleScenario(ScenarioWithInitialState):
     """The Section V task on the unicycle.
 
     Attributes
@@ -305,20 +296,7 @@ class UnicycleScenario:
         (z₀ − ℓ r(θ₀), θ₀) with θ₀ = 0: h(x₀) = z₀.
     """
 
-    scenario: Any
     certificate: UnicycleCertificate
-    x0: np.ndarray
-
-    @property
-    def eps(self) -> float:
-        """The scenario's precision ε."""
-        return float(self.scenario.eps)
-
-    def run(self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
-            controller: Any = None) -> Any:
-        """Algorithm 2 in closed loop (tTLT controller unless ``controller`` is given)."""
-        return self.scenario.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
-                                 controller=controller, x0=self.x0)
 
 
 def unicycle_scenario(speed: float = UNI_SPEED, gain: float = UNI_GAIN) -> UnicycleScenario:
@@ -362,4 +340,4 @@ def unicycle_scenario(speed: float = UNI_SPEED, gain: float = UNI_GAIN) -> Unicy
         ),
     )
     x0 = np.array([scenario.z0[0] - UNI_LOOKAHEAD, scenario.z0[1], 0.0])
-    return UnicycleScenario(scenario, cert, x0)
+    return UnicycleScenario(scenario=scenario, x0=x0, certificate=cert)
