@@ -63,7 +63,6 @@ import numpy as np
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
 
 from ._planar_kernels import (
-    AREA_TOL,
     EDGE,
     TOL,
     contains_tokens,
@@ -75,7 +74,7 @@ from ._planar_kernels import (
     store_put,
 )
 
-__all__ = ["AREA_TOL", "TOL", "PlanarEngine"]
+__all__ = ["TOL", "PlanarEngine"]
 
 
 # ---------------------------------------------------------------------------------------------
