@@ -798,28 +798,27 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         tasks = [an.tasks[i] for i in order]
     else:
         tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
-        orders = _completion_orders(an.tasks, limit) if overlap == "orders" else None
-        if orders is not None:
+        ordered = _completion_orders(an.tasks, limit) if overlap == "orders" else None
+        if ordered is not None:
+            orders, exact = ordered
             trees = [_construct_conjunction(model, f, domain, ball_facets, overlap,
                                             invariant_max_iter, engine, limit, o,
                                             (domain, an, bd)) for o in orders]
             labels = [" → ".join(_text(an.tasks[i].formula) for i in o) for o in orders]
-            exact = all(an.tasks[i].kind == "F" for c in _overlap_clusters(an.tasks)
-                        if len(c) > 1 for i in c)
             return _disjunction_tree(model, f, trees, labels, "orders", exact, limit)
-    for t1, t2 in zip(tasks if order is None else (), tasks[1:], strict=False):
-        s1 = _span(t1.kind, t1.window, t1.inner_window)
-        s2 = _span(t2.kind, t2.window, t2.inner_window)
-        if s1[1] >= s2[0]:
-            if overlap != "intersect":
-                raise OverlapError(
-                    f"reach tasks {_text(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
-                    f"{_text(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in time; the "
-                    "sequenced (leak-free) construction needs disjoint spans or, with "
-                    "overlap='orders' (default), tasks it can order. Pass "
-                    "overlap='intersect' for the naive intersection (no guarantee)."
-                )
-            naive = True
+        for t1, t2 in zip(tasks, tasks[1:], strict=False):
+            s1 = _span(t1.kind, t1.window, t1.inner_window)
+            s2 = _span(t2.kind, t2.window, t2.inner_window)
+            if s1[1] >= s2[0]:
+                if overlap != "intersect":
+                    raise OverlapError(
+                        f"reach tasks {_text(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
+                        f"{_text(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in time; the "
+                        "sequenced (leak-free) construction needs disjoint spans or, with "
+                        "overlap='orders' (default), tasks it can order. Pass "
+                        "overlap='intersect' for the naive intersection (no guarantee)."
+                    )
+                naive = True
 
     # ---- state constraints over absolute time ---------------------------------------------
     ends = [0]
@@ -1001,8 +1000,10 @@ def _overlap_clusters(tasks: list[_Task]) -> list[list[int]]:
     return clusters
 
 
-def _completion_orders(tasks: list[_Task], limit: int) -> list[tuple[int, ...]] | None:
-    """Every order in which overlapping tasks may be completed (``None``: spans disjoint).
+def _completion_orders(tasks: list[_Task],
+                       limit: int) -> tuple[list[tuple[int, ...]], bool] | None:
+    """Every order in which overlapping tasks may be completed, and whether the union over the
+    orders is exact (only F tasks overlap); ``None`` when the spans are disjoint.
 
     Tasks of different clusters keep their span order; inside a cluster every permutation is a
     branch. A U task cannot be ordered after another (its left operand must hold from step 0),
@@ -1032,7 +1033,8 @@ def _completion_orders(tasks: list[_Task], limit: int) -> list[tuple[int, ...]] 
     orders: list[tuple[int, ...]] = [()]
     for c in clusters:
         orders = [(*o, *p) for o in orders for p in itertools.permutations(c)]
-    return orders
+    exact = all(tasks[i].kind == "F" for c in clusters if len(c) > 1 for i in c)
+    return orders, exact
 
 
 
