@@ -13,14 +13,12 @@
     general checker's report as a second opinion, not counted in the verdicts).
 
 The command line only wires the library together: every number comes from
-:mod:`hierstl.examples`, :mod:`hierstl.hierarchy` and :mod:`hierstl.relation`. When one of those
-layers is missing the command stops with a message naming it (exit status 2).
+:mod:`hierstl.examples`, :mod:`hierstl.hierarchy` and :mod:`hierstl.relation`.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -30,7 +28,22 @@ from typing import Any, TextIO
 
 import numpy as np
 
-__all__ = ["MissingLayerError", "RunView", "build_parser", "main"]
+from hierstl import plotting
+from hierstl.examples import (
+    example41,
+    example41_exact,
+    example41_systems,
+    section5,
+    section5_systems,
+)
+from hierstl.examples.double_integrator import double_integrator_scenario
+from hierstl.examples.example41 import PAPER_ABSTRACT, PAPER_CONCRETE
+from hierstl.examples.unicycle import unicycle_scenario
+from hierstl.recording import record_run
+from hierstl.relation import NormSimulationFunction, Verdict, check_relation, check_theorem31
+from hierstl.stl import Always, Eventually
+
+__all__ = ["RunView", "build_parser", "main"]
 
 DESCRIPTION = """\
 hierstl reproduces, checks and extends P. Yu and D. V. Dimarogonas, "Hierarchical control for
@@ -49,35 +62,20 @@ SCENARIOS = ("section5", "example41")
 CHECK_SCENARIOS = (*SCENARIOS, "double_integrator", "unicycle")
 #: Scenarios of ``run``: the paper's two and ours beyond the paper (name → factory in
 #: hierstl.examples).
-RUN_SCENARIOS = {"section5": "hierstl.examples:section5",
-                 "example41": "hierstl.examples:example41",
-                 "double_integrator": "hierstl.examples.double_integrator:"
-                                      "double_integrator_scenario",
-                 "unicycle": "hierstl.examples.unicycle:unicycle_scenario"}
-
-
-class MissingLayerError(RuntimeError):
-    """A library layer the command needs is not available (yet)."""
-
+RUN_SCENARIOS: dict[str, Callable[[], Any]] = {
+    "section5": section5,
+    "example41": example41,
+    "double_integrator": double_integrator_scenario,
+    "unicycle": unicycle_scenario,
+}
+#: The paper's systems (Σ, Σ′, u_v) per scenario of ``check``.
+PAPER_SYSTEMS: dict[str, Callable[[], Any]] = {
+    "section5": section5_systems,
+    "example41": example41_systems,
+}
 
 #: |ρ| below this is reported as rounding of an exact zero (tubes are closed sets).
 ROUNDING_TOL = 1e-9
-
-def _require(module: str, name: str, purpose: str) -> Any:
-    """Import ``module.name`` or raise :class:`MissingLayerError` saying what needs it."""
-    try:
-        mod = importlib.import_module(module)
-    except ImportError as exc:
-        raise MissingLayerError(
-            f"{purpose} needs `{module}.{name}`, but `{module}` cannot be imported ({exc}). "
-            "That layer of the library has not landed yet."
-        ) from exc
-    try:
-        return getattr(mod, name)
-    except AttributeError as exc:
-        raise MissingLayerError(
-            f"{purpose} needs `{module}.{name}`, which `{module}` does not define (yet)."
-        ) from exc
 
 
 class _Progress:
@@ -105,9 +103,7 @@ class _Progress:
 
 
 def _scenario(name: str) -> Any:
-    module, attr = RUN_SCENARIOS.get(name, f"hierstl.examples:{name}").split(":")
-    factory = _require(module, attr, f"scenario `{name}`")
-    return factory()
+    return RUN_SCENARIOS[name]()
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,7 +133,6 @@ class RunView:
 def _closed_loop(scenario: Any, n_realizations: int, seed: int, extreme: bool,
                  controller: Any = None) -> RunView:
     """``scenario.run`` (Algorithm 2: one abstract run, ``n_realizations`` concrete ones)."""
-    _require("hierstl.hierarchy", "closed_loop", "the closed-loop simulation")
     result = scenario.run(n_runs=n_realizations, disturbances="extreme" if extreme else "uniform",
                           seed=seed, controller=controller)
     a, c = result.abstract, result.concrete
@@ -153,13 +148,12 @@ def _closed_loop(scenario: Any, n_realizations: int, seed: int, extreme: bool,
 
 def _task_windows(formula: Any) -> dict[str, tuple[float, float]]:
     """Time windows of the top-level ``F_[a,b] …`` tasks (``F_[a,b] G_[c,d]`` spans a+c…b+d)."""
-    stl = importlib.import_module("hierstl.stl")
     windows: dict[str, tuple[float, float]] = {}
     for task in getattr(formula, "children", (formula,)):
-        if isinstance(task, stl.Eventually) and np.isfinite(task.interval.b):
+        if isinstance(task, Eventually) and np.isfinite(task.interval.b):
             a, b = float(task.interval.a), float(task.interval.b)
             inner = task.child
-            if isinstance(inner, stl.Always) and np.isfinite(inner.interval.b):
+            if isinstance(inner, Always) and np.isfinite(inner.interval.b):
                 a, b = a + float(inner.interval.a), b + float(inner.interval.b)
             windows[str(task)] = (a, b)
     return windows
@@ -209,8 +203,6 @@ def _certificate_reports(name: str) -> tuple[list[Any], list[Any]]:
     the example, and the general checker of Def. 3.3 (a counterexample search for the unicycle;
     for the double integrator it refutes the literal definition, whose ε-set leaves the velocity
     free — the certificate covers the reachable error set instead)."""
-    verdict = _require("hierstl.relation", "Verdict", "`check`")
-    check_relation = _require("hierstl.relation", "check_relation", "`check`")
     scen = _scenario(name)
     sc = scen.scenario
     if name == "unicycle":
@@ -222,22 +214,19 @@ def _certificate_reports(name: str) -> tuple[list[Any], list[Any]]:
         ok = cert.admissible and cert.eps <= sc.eps
         second = check_relation(sc.concrete, sc.abstract, sc.interface, sc.eps)
     report = _Certified(f"{name}: {cert} (scenario eps = {sc.eps:g})",
-                        verdict.CERTIFIED if ok else verdict.FALSIFIED)
+                        Verdict.CERTIFIED if ok else Verdict.FALSIFIED)
     return [report], [second]
 
 
 def _relation_reports(name: str) -> list[Any]:
     """Def. 3.3 checked directly; for Example 4.1 also Theorem 3.1 with the paper's constants
     (V = ‖x − z‖, α̲ = ᾱ = σ = identity, γ = 0.5). Section V states no such constants."""
-    systems = _require("hierstl.relation", f"{name}_systems", "`check`")
-    check_relation = _require("hierstl.relation", "check_relation", "`check`")
-    concrete, abstract, interface = systems()
+    concrete, abstract, interface = PAPER_SYSTEMS[name]()
     eps = PAPER_EPS[name]
     reports = [check_relation(concrete, abstract, interface, eps)]
     if name == "example41":
-        check_theorem31 = _require("hierstl.relation", "check_theorem31", "`check`")
-        norm_v = _require("hierstl.relation", "NormSimulationFunction", "`check`")
-        reports.append(check_theorem31(concrete, abstract, interface, norm_v.identity(2),
+        reports.append(check_theorem31(concrete, abstract, interface,
+                                       NormSimulationFunction.identity(2),
                                        1.0, 1.0, 1.0, 0.5, eps))
     return reports
 
@@ -285,9 +274,6 @@ def _print_run_report(name: str, view: RunView, eps: float | None, out: TextIO) 
 
 
 def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from hierstl import plotting
-    from hierstl.recording import record_run
-
     fig_dir, log_dir = Path(args.figures), Path(args.logs)
     progress = _Progress(7, err, args.quiet)
     scenario = progress("Section V scenario", lambda: _scenario("section5"))
@@ -325,15 +311,14 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     progress("rerun recording", recording)
 
     def example41_figure() -> None:
-        exact = _require("hierstl.examples", "example41_exact", "the Example 4.1 figure")()
-        paper = importlib.import_module("hierstl.examples.example41")
+        exact = example41_exact()
         abstract_set = r"\mathbb{S}^{\Sigma'}_{\varphi^\varepsilon}"
         labels = (r"$\mathbb{S}^{\Sigma}_{\varphi}$ (direct)", f"${abstract_set}$ (abstract)",
                   rf"${abstract_set} \oplus B_\varepsilon$ (hierarchical)")
         computed = dict(zip(labels, (exact.direct_radius, exact.abstract_radius,
                                      exact.hierarchical_radius), strict=True))
         # the paper states the first two radii only
-        stated = dict(zip(labels[:2], (paper.PAPER_CONCRETE, paper.PAPER_ABSTRACT), strict=True))
+        stated = dict(zip(labels[:2], (PAPER_CONCRETE, PAPER_ABSTRACT), strict=True))
         fig = plotting.fig_example41({k: float(r) for k, r in computed.items()},
                                      {k: float(r) for k, r in stated.items()})
         written.extend(plotting.save_figure(fig, "example41", fig_dir))
@@ -463,8 +448,4 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None,
     out = out or sys.stdout
     err = err or sys.stderr
     args = build_parser().parse_args(argv)
-    try:
-        return int(args.handler(args, out, err))
-    except MissingLayerError as exc:
-        print(f"\nerror: {exc}", file=err)
-        return 2
+    return int(args.handler(args, out, err))

@@ -1,4 +1,4 @@
-"""Interface design for affine pairs, and the paper-claim reports of Example 4.1 and Section V.
+"""Interface design for affine pairs (an SDP per call), and bounds for a fixed interface.
 
 Setting. Σ: ``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x``; Σ′: ``z⁺ = F z + G v + c′``,
 ``q = H z``; interface ``u = R v − K (x − P z)`` with the matching conditions
@@ -24,7 +24,9 @@ The simulation function is ``V(x, z) = ‖C (x − P z)‖ = ‖x − P z‖_{C�
 ``γ = 1 − ‖C(A − BK)C⁺‖``, ``σ`` = identity on the lumped disturbance. A weighted
 ``‖x − P z‖_M`` cannot do better through inequality (7) of Theorem 3.1: with ``κ`` the condition
 number of ``M^{1/2}`` and ``ρ`` the contraction rate in that norm, ``κ ρ ≥ ‖A − BK‖``.
-The checker of :mod:`hierstl.relation` then certifies each design exactly.
+The checker of :mod:`hierstl.relation` then certifies each design exactly. The paper-claim
+reports of Example 4.1 and Section V built on these designs are in
+:mod:`hierstl.examples.paper_claims`.
 """
 
 from __future__ import annotations
@@ -37,49 +39,25 @@ from typing import Any
 import cvxpy as cp
 import numpy as np
 
-from hierstl.interface import AffineInterface, simulate_closed_loop
-from hierstl.relation import (
-    CheckReport,
-    CompositeReport,
-    NormSimulationFunction,
-    Verdict,
-    _check_eps,
-    _check_triple,
-    _disturbance_set,
-    _Term,
-    _unit_facets,
-    _w_bar,
-    check_relation,
-    check_simulation_function,
-    check_theorem31,
-    example41_systems,
-    literal_admissibility_witness,
-    max_linear,
-    max_norm,
-    section5_systems,
-)
+from hierstl._validation import as_matrix, as_vector
+from hierstl.interface import AffineInterface
+from hierstl.relation.affine_pair import AffinePair
+from hierstl.relation.functions import NormSimulationFunction
+from hierstl.relation.readings import check_epsilon, check_triple, disturbance_set, resolve_w_bar
+from hierstl.relation.supremum import Term, max_linear, max_norm
+from hierstl.relation.witness import unit_facets
 from hierstl.sets import Ball, Polytope
-from hierstl.systems import (
-    AbstractSystem,
-    ConcreteSystem,
-    _matrix,
-    _vector,
-    is_polytope,
-    sample_set,
-)
+from hierstl.sets.queries import is_polytope
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 __all__ = [
     "DesignProblem",
     "FixedInterfaceBound",
     "InterfaceDesign",
-    "PaperClaim",
-    "PaperReport",
     "design_interface",
     "design_min_epsilon",
-    "example41_report",
     "max_input_set",
     "min_epsilon_for_interface",
-    "section5_report",
 ]
 
 _SOLVER = cp.CLARABEL
@@ -120,10 +98,10 @@ def _error_model(
         if nx != nz:
             raise ValueError(f"argument P: required when n_x = {nx} ≠ n_z = {nz}")
         P = np.eye(nx)
-    P = _matrix("P", P, rows=nx, cols=nz)
+    P = as_matrix("P", P, rows=nx, cols=nz)
     if R is None:
         R = np.linalg.lstsq(con.B, P @ ab.B, rcond=None)[0]
-    R = _matrix("R", R, rows=con.n_u, cols=ab.n_u)
+    R = as_matrix("R", R, rows=con.n_u, cols=ab.n_u)
     scale = max(1.0, float(np.linalg.norm(con.A)), float(np.linalg.norm(con.B)))
     for label, lhs, rhs in (
         ("A P = P F", con.A @ P, P @ ab.A),
@@ -146,12 +124,12 @@ def _error_model(
             "output error: no one-step ε-invariance is possible (an admissible u_v cannot cancel "
             "an unbounded term)"
         )
-    wb = _w_bar(concrete, w_bar)
-    Ws = _disturbance_set(concrete, disturbance, wb)
-    terms = [_Term("w", C @ con.E, "set", S=Ws),
-             _Term("c", C, "point", c=con.c - P @ ab.c)]
+    wb = resolve_w_bar(concrete, w_bar)
+    Ws = disturbance_set(concrete, disturbance, wb)
+    terms = [Term("w", C @ con.E, "set", S=Ws),
+             Term("c", C, "point", c=con.c - P @ ab.c)]
     if con.nonlinearity_bound is not None:
-        terms.append(_Term("p", C, "set", S=con.nonlinearity_bound))
+        terms.append(Term("p", C, "set", S=con.nonlinearity_bound))
     ns = max_norm(terms)
     return _ErrorModel(con.A, con.B, C, np.linalg.pinv(C), P, R, N, ns.upper,
                        ("exact" if ns.exact else "upper bound") + " sup ‖C(Ew + p + c − Pc′)‖")
@@ -180,7 +158,7 @@ def _input_set(center: np.ndarray, s: float, kind: str) -> Any:
 
 def _center(center: Any, n_v: int) -> np.ndarray:
     """The centre ``c_v`` of ``U′`` (default 0), validated: finite, shape ``(n_v,)``."""
-    return np.zeros(n_v) if center is None else _vector("center", center, n_v)
+    return np.zeros(n_v) if center is None else as_vector("center", center, n_v)
 
 
 def _check_kind(kind: str) -> str:
@@ -283,7 +261,7 @@ class DesignProblem:
         U = concrete.U
         Rc = m.R @ self.center
         if is_polytope(U):
-            for a, b in zip(*_unit_facets(U), strict=True):
+            for a, b in zip(*unit_facets(U), strict=True):
                 cons.append(a @ Rc + self.s * _unit_support(m.R, a, self.kind)
                             + self.eps * cp.norm((self.K @ Cp).T @ a) <= b)
         else:
@@ -295,7 +273,7 @@ class DesignProblem:
 
     def solve(self, epsilon: float) -> InterfaceDesign:
         """Largest ``U′`` at precision ``epsilon``; ValueError if no interface achieves it."""
-        eps = _check_eps(epsilon)
+        eps = check_epsilon(epsilon)
         m = self.model
         theta = 1.0 - m.dbar / eps
         if theta < 0:
@@ -359,7 +337,7 @@ def design_min_epsilon(
     U = concrete.U
     Rc = m.R @ c
     if is_polytope(U):
-        for a, b in zip(*_unit_facets(U), strict=True):
+        for a, b in zip(*unit_facets(U), strict=True):
             cons.append(a @ Rc + cp.norm((Kt @ Cp).T @ a) <= b)
     else:
         cons.append(float(np.linalg.norm(Rc - np.asarray(U.center, dtype=float)))
@@ -403,8 +381,8 @@ def max_input_set(
     upper bound).
     """
     _check_kind(kind)
-    _check_triple(concrete, abstract, interface)
-    eps = _check_eps(epsilon)
+    check_triple(concrete, abstract, interface)
+    eps = check_epsilon(epsilon)
     if concrete.affine is None or abstract.affine is None or not isinstance(interface,
                                                                              AffineInterface):
         raise ValueError("max_input_set needs affine Σ, Σ′ and an AffineInterface")
@@ -412,11 +390,11 @@ def max_input_set(
     O = np.hstack([concrete.affine.C, -abstract.affine.C])
     n_v = abstract.n_v
     c = _center(center, n_v)
-    cyl = _Term("xi", L, "cyl", M=O, eps=eps)
+    cyl = Term("xi", L, "cyl", M=O, eps=eps)
     U = concrete.U
     if is_polytope(U):
         best = math.inf
-        for a, b in zip(*_unit_facets(U), strict=True):
+        for a, b in zip(*unit_facets(U), strict=True):
             sup_xi, _ = max_linear([cyl], a)
             hu = _unit_support(R, a, kind)
             room = b - a @ R @ c - sup_xi
@@ -431,7 +409,7 @@ def max_input_set(
     unit = Ball(np.zeros(n_v), 1.0) if kind == "ball" else _unit_box(n_v)
 
     def sup_at(s: float) -> float:
-        terms = [cyl, _Term("v", R * s, "set", S=unit), _Term("c", np.eye(R.shape[0]), "point",
+        terms = [cyl, Term("v", R * s, "set", S=unit), Term("c", np.eye(R.shape[0]), "point",
                                                             c=R @ c - cU)]
         return max_norm(terms).upper
 
@@ -464,23 +442,21 @@ def min_epsilon_for_interface(
     closed form ``d̄ / (1 − ‖L O⁺‖)`` of the triangle inequality. Admissibility is not part of
     this number (see :func:`max_input_set`).
     """
-    _check_triple(concrete, abstract, interface)
+    check_triple(concrete, abstract, interface)
     if concrete.affine is None or abstract.affine is None or not isinstance(interface,
                                                                              AffineInterface):
         raise ValueError("min_epsilon_for_interface needs affine Σ, Σ′ and an AffineInterface")
-    from hierstl.relation import _AffinePair
-
-    pair = _AffinePair(concrete.affine, abstract.affine, interface)
-    wb = _w_bar(concrete, w_bar)
-    Ws = _disturbance_set(concrete, disturbance, wb)
+    pair = AffinePair(concrete.affine, abstract.affine, interface)
+    wb = resolve_w_bar(concrete, w_bar)
+    Ws = disturbance_set(concrete, disturbance, wb)
     L, N, CE, c0 = pair.next_output_error()
     O = pair.out_err()
-    fixed = [_Term("v", N, "set", S=abstract.V), _Term("w", CE, "set", S=Ws),
-             _Term("c", np.eye(L.shape[0]), "point", c=c0)]
+    fixed = [Term("v", N, "set", S=abstract.V), Term("w", CE, "set", S=Ws),
+             Term("c", np.eye(L.shape[0]), "point", c=c0)]
     if pair.p_bound() is not None:
-        fixed.append(_Term("p", concrete.affine.C, "set", S=pair.p_bound()))
+        fixed.append(Term("p", concrete.affine.C, "set", S=pair.p_bound()))
     dbar = max_norm(fixed).upper
-    cyl1 = _Term("xi", L, "cyl", M=O, eps=1.0)
+    cyl1 = Term("xi", L, "cyl", M=O, eps=1.0)
     if cyl1.unbounded_direction() is not None:
         inf = FixedInterfaceBound(math.inf, "next error unbounded over every ε-set")
         return inf, inf
@@ -489,7 +465,7 @@ def min_epsilon_for_interface(
                               "triangle inequality d̄/(1 − ‖L O⁺‖)")
 
     def g(eps: float) -> float:
-        return max_norm([_Term("xi", L, "cyl", M=O, eps=eps), *fixed]).upper - eps
+        return max_norm([Term("xi", L, "cyl", M=O, eps=eps), *fixed]).upper - eps
 
     hi = max(dbar, 1e-12)
     while g(hi) > 0:
@@ -501,169 +477,3 @@ def min_epsilon_for_interface(
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if g(mid) <= 0 else (mid, hi)
     return FixedInterfaceBound(hi, "bisection on the sound upper bound (60 steps)"), tri
-
-
-# ----------------------------------------------------------------------------------------------
-# paper reports
-# ----------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class PaperClaim:
-    """One claim of the paper with our verdict and numbers."""
-
-    claim: str
-    paper: str
-    ours: str
-    verdict: Verdict
-
-
-@dataclass(frozen=True, eq=False)
-class PaperReport:
-    """Claims of one example, plus the full check reports they rest on."""
-
-    title: str
-    claims: tuple[PaperClaim, ...]
-    reports: tuple[CheckReport | CompositeReport, ...]
-    numbers: tuple[tuple[str, float], ...]
-
-    def number(self, label: str) -> float:
-        for k, v in self.numbers:
-            if k == label:
-                return v
-        raise KeyError(label)
-
-    def __str__(self) -> str:
-        lines = [self.title, "=" * len(self.title)]
-        for c in self.claims:
-            lines.append(f"[{c.verdict}] {c.claim}")
-            lines.append(f"    paper: {c.paper}")
-            lines.append(f"    ours:  {c.ours}")
-        lines.append("numbers:")
-        lines.extend(f"  {k}: {v:.9g}" for k, v in self.numbers)
-        return "\n".join(lines)
-
-
-def _monte_carlo(con, ab, itf, eps, n_runs: int, n_steps: int, seed: int):
-    """Closed loop from x₀ = z₀ + (ε-boundary offset) with extreme v ∈ U′ and extreme w ∈ W."""
-    rng = np.random.default_rng(seed)
-    v = sample_set(ab.V, n_runs * n_steps, rng, "extreme").reshape(n_runs, n_steps, ab.n_v)
-    z0 = rng.standard_normal((n_runs, ab.n_z))
-    d = rng.standard_normal((n_runs, con.n_x))
-    x0 = z0 + eps * d / np.linalg.norm(d, axis=1, keepdims=True)
-    cl = simulate_closed_loop(con, ab, itf, x0, z0, v, "extreme", seed=seed,
-                              on_input_violation="record")
-    return cl
-
-
-def example41_report(seed: int = 0) -> PaperReport:
-    """Example 4.1: every claim about (Σ, Σ′, u_v, V, ε, U′) certified or refuted, with numbers."""
-    con, ab, itf = example41_systems()
-    V = NormSimulationFunction.identity(2)
-    eps = 0.5
-    rsf = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, 0.5)
-    thm = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, 0.5, eps)
-    rel = check_relation(con, ab, itf, eps)
-    adm = rel.part("admissibility")
-    nxt = rel.part("Def. 3.3 (ii)")
-    lit = literal_admissibility_witness(con, ab, itf, eps)
-    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
-    s_max = max_input_set(con, ab, itf, eps, kind="ball")
-    des = design_interface(con, ab, eps, kind="ball")
-    des_rel = check_relation(con, ab.__class__.from_affine(ab.affine, des.U_prime, 1.0),
-                             des.interface, eps)
-    des_min = design_min_epsilon(con, ab, kind="ball")
-    cl = _monte_carlo(con, ab, itf, eps, 100, 20, seed)
-    worst_u = adm.detail("worst-case ‖u − c_U‖ (attained)")
-    claims = (
-        PaperClaim("V = ‖x − x′‖ is a robust simulation function (α̲ = ᾱ = σ = id, γ = 0.5)",
-                   "holds", "(6): contraction rate ‖3 − 2.5‖ = 0.5 = 1 − γ, gain 1 (exact)",
-                   rsf.verdict),
-        PaperClaim("items (i)–(iii) of Theorem 3.1 hold for ε = 0.5, U′ = {‖v‖ ≤ 3.95}",
-                   "hold", "σ(w̄) = 0.2 < 0.5; (7): 0.4 ≤ 0.5 ≤ 1; admissible", thm.verdict),
-        PaperClaim("u_v = v − 2.5(x − z) is admissible (Def. 3.1)",
-                   "‖u‖ ≤ 5.2",
-                   f"worst-case ‖u‖ = {worst_u:.9g} = 3.95 + 2.5·0.5: tight, zero margin",
-                   adm.verdict),
-        PaperClaim("Σ′ ⪯ Σ with (ε, w̄) = (0.5, 0.2) (Def. 3.3, checked directly)", "holds",
-                   f"worst-case next error {nxt.value:.9g} = 0.5·0.5 + 0.2 ≤ 0.5", rel.verdict),
-        PaperClaim("Def. 3.1, second bullet read literally (arbitrary past u ∈ U)",
-                   "(implicitly claimed)",
-                   f"fails: {lit.quantity} = {lit.value:.6g} after one step with u₀ = (5.2, 0)",
-                   Verdict.FALSIFIED if lit.confirmed else Verdict.INCONCLUSIVE),
-    )
-    numbers = (
-        ("w̄", con.w_bar),
-        ("worst-case ‖u‖", worst_u),
-        ("worst-case next error", nxt.value),
-        ("smallest ε for K = 2.5 (exact)", e_min.value),
-        ("smallest ε for K = 2.5 (triangle)", e_tri.value),
-        ("largest U′ radius for K = 2.5 at ε = 0.5", s_max.value),
-        ("designed: largest U′ radius at ε = 0.5", des.size),
-        ("designed: K_11 at ε = 0.5", float(des.K[0, 0])),
-        ("designed: smallest ε (any K)", des_min.epsilon),
-        ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 20 steps)",
-         float(np.max(cl.output_error[:, 1:]))),
-        ("Monte Carlo: max ‖u‖", float(np.max(np.linalg.norm(cl.concrete.u, axis=-1)))),
-    )
-    return PaperReport("Example 4.1", claims, (rsf, thm, rel, des_rel), numbers)
-
-
-def section5_report(seed: int = 0) -> PaperReport:
-    """Section V: admissibility, the relation, the (6) pitfall and both readings, with numbers."""
-    con, ab, itf = section5_systems()
-    V = NormSimulationFunction.identity(2)
-    eps = 0.6
-    rel = check_relation(con, ab, itf, eps)
-    rel_W = check_relation(con, ab, itf, eps, disturbance="W")
-    adm = rel.part("admissibility")
-    nxt = rel.part("Def. 3.3 (ii)")
-    rsf_w = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, 0.995)
-    rsf_l = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, 0.995, reading="lumped")
-    thm_l = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, 0.995, eps, reading="lumped")
-    gamma_lo = thm_l.part("(iii)").value
-    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
-    s_max = max_input_set(con, ab, itf, eps, kind="box")
-    des = design_interface(con, ab, eps, kind="box")
-    ab_des = ab.__class__.from_affine(ab.affine, des.U_prime, 0.5)
-    des_rel = check_relation(con, ab_des, des.interface, eps)
-    des_min = design_min_epsilon(con, ab, kind="box")
-    cl = _monte_carlo(con, ab, itf, eps, 100, 40, seed)
-    comp = [adm.detail(f"worst-case |u_{i + 1}|") for i in range(con.n_u)]
-    wit = rsf_w.part("(6)").witness
-    claims = (
-        PaperClaim("u_v is admissible with U′ = [−2.2, 2.2]² (ε = 0.6)", "u ∈ [−3.5, 3.5]²",
-                   f"worst-case |u_i| = {max(comp):.9g} = 2.2 + 0.6·‖(2, 0.01)‖ (margin "
-                   f"{3.5 - max(comp):.6g})", adm.verdict),
-        PaperClaim("Σ′₁ ⪯ Σ₁ with ε = 0.6 (Def. 3.3, checked directly)", "holds",
-                   f"worst-case next error ≤ {nxt.value:.9g} = 0.005·0.6 + 0.3√2 "
-                   f"(w̄ = 0.2√2 = {con.w_bar:.6g}); attained with the real sin: "
-                   f"{nxt.lower:.9g}",
-                   rel.verdict),
-        PaperClaim("V = ‖x − z‖ satisfies (6) with p(x) inside f (as written)", "(implicit)",
-                   f"fails for every γ, σ: {wit.quantity} = {wit.value:.6g} > 0 at x = z = "
-                   f"{np.round(wit.x, 4).tolist()}, w = 0" if wit is not None else "fails",
-                   rsf_w.verdict),
-        PaperClaim("(6) with p(x) lumped into the disturbance (w̄′ = w̄ + sup‖p‖ = 0.3√2)",
-                   "(implicit)", "holds for σ = id and every γ ≤ 0.995", rsf_l.verdict),
-        PaperClaim("Theorem 3.1, lumped reading (σ = id, α̲ = ᾱ = id, γ = 0.995)", "(implicit)",
-                   f"(i) 0.4243 < 0.6; (7): γ ∈ [{gamma_lo:.6g}, 0.995] works", thm_l.verdict),
-    )
-    numbers = (
-        ("w̄ (Euclidean radius of W = 0.2√2)", con.w_bar),
-        ("worst-case |u_i|", max(comp)),
-        ("worst-case ‖u‖", adm.detail("worst-case ‖u‖ (attained)")),
-        ("worst-case next error (‖w‖ ≤ w̄)", nxt.value),
-        ("worst-case next error (w ∈ W)", rel_W.part("Def. 3.3 (ii)").value),
-        ("smallest γ allowed by (7), lumped", gamma_lo),
-        ("smallest ε for the paper's K (exact)", e_min.value),
-        ("smallest ε for the paper's K (triangle)", e_tri.value),
-        ("largest U′ half-width for the paper's K at ε = 0.6", s_max.value),
-        ("designed: largest U′ half-width at ε = 0.6", des.size),
-        ("designed: smallest ε (any K)", des_min.epsilon),
-        ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 40 steps)",
-         float(np.max(cl.output_error[:, 1:]))),
-        ("Monte Carlo: max |u_i|", float(np.max(np.abs(cl.concrete.u)))),
-    )
-    return PaperReport("Section V", claims, (rel, rel_W, rsf_w, rsf_l, thm_l, des_rel), numbers)
-

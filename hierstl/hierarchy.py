@@ -21,10 +21,17 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._html import html_notes, html_table, html_title
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
+from hierstl.sets.queries import set_contains
+from hierstl.simulation import (
+    input_provider,
+    sample_disturbances,
+    simulate_steps,
+    validate_disturbances,
+)
 from hierstl.stl import Formula
-from hierstl.systems import sample_disturbances, set_contains, validate_disturbances
 from hierstl.ttlt import TTLT, construct_abstract
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
 
@@ -282,6 +289,27 @@ class ClosedLoopResult:
         lines += [f"event: {e}" for e in self.abstract.events]
         return "\n".join(lines)
 
+    def _repr_html_(self) -> str:
+        c = self.concrete
+        rows: list[tuple[str, Any]] = [
+            ("ρ^(φ^ε)(q), abstract run", self.abstract.rho_eps),
+            ("v_k ∈ U′ for all k", self.abstract.v_in_V),
+            ("concrete runs", c.n_runs),
+            ("min ρ^φ(y)", float(c.rho.min())),
+            ("all runs satisfy φ", self.all_satisfied),
+            ("max_k ‖y_k − q_k‖", float(c.max_error.max())),
+            ("ε", self.eps),
+            ("precision kept", self.precision_kept),
+            ("u_k ∈ U for all k and runs", self.inputs_admissible),
+        ]
+        if not np.all(c.w_in_W):
+            rows.append(("runs with w ∉ W (guarantee void)", np.flatnonzero(~c.w_in_W).tolist()))
+        for name in c.enter:
+            rows.append((f"region {name}: enter / leave (s)",
+                         f"{_span_text(c.enter[name])} / {_span_text(c.leave[name])}"))
+        return (html_title("hierarchical closed loop (Algorithm 2)")
+                + html_table(("quantity", "value"), rows) + html_notes(self.abstract.events))
+
 
 def _span_text(t: np.ndarray) -> str:
     t = t[np.isfinite(t)]
@@ -477,14 +505,12 @@ def closed_loop(
         r = int(np.argmax(e0 > eps + 1e-12))
         raise ValueError(f"closed_loop: (x0, z0) not in X0 for run {r}: ||h(x0) - kappa(z0)|| = "
                          f"{e0[r]:.4g} > eps = {eps:g}")
-    x = np.empty((B, n_steps + 1, conc.n_x))
-    u = np.empty((B, n_steps, conc.n_u))
-    x[:, 0] = x0a
-    f = conc.f
-    for k in range(n_steps):
-        uk = ctrl.u_v(v[k], x[:, k], z[k])
-        u[:, k] = uk
-        x[:, k + 1] = f(x[:, k], uk, w[:, k])
+
+    def law(k: int, xk: np.ndarray) -> np.ndarray:  # line 4 of Algorithm 2, batched
+        return ctrl.u_v(v[k], xk, z[k])
+
+    x, u, _ = simulate_steps(conc.step, input_provider("u_v", law, conc.n_u, B, n_steps), x0a,
+                             n_steps, conc.n_u, conc.U, ("input u", "U", "record"), w)
     y = np.asarray(conc.h(x), float)
     rho = np.asarray(formula.robustness(y, times), float)[:, 0]
     err = np.linalg.norm(y - q[None], axis=-1)

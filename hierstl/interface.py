@@ -18,19 +18,16 @@ from typing import Any
 
 import numpy as np
 
-from hierstl.systems import (
-    AbstractSystem,
-    AbstractTrajectory,
-    ConcreteSystem,
-    Trajectory,
-    _batch,
-    _broadcast,
-    _call_map,
-    _initial_batch,
-    _matrix,
-    _positive_int,
-    _readonly,
+from hierstl._validation import (
+    as_batch,
+    as_matrix,
+    broadcast_batch,
+    call_map,
+    positive_int,
+    readonly,
 )
+from hierstl.simulation import AbstractTrajectory, Trajectory, initial_batch
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 __all__ = [
     "AffineInterface",
@@ -44,10 +41,10 @@ __all__ = [
 
 
 def _check_args(n_v: int, n_x: int, n_z: int, v: Any, x: Any, z: Any) -> tuple[np.ndarray, ...]:
-    v = _batch("v", v, n_v)
-    x = _batch("x", x, n_x)
-    z = _batch("z", z, n_z)
-    return v, x, z, _broadcast("v, x, z", v, x, z)
+    v = as_batch("v", v, n_v)
+    x = as_batch("x", x, n_x)
+    z = as_batch("z", z, n_z)
+    return v, x, z, broadcast_batch("v, x, z", v, x, z)
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,11 +71,11 @@ class ControlInterface:
         if not callable(self.fn):
             raise TypeError("argument fn: expected a callable u_v(v, x, z)")
         for nm in ("n_v", "n_x", "n_z", "n_u"):
-            object.__setattr__(self, nm, _positive_int(nm, getattr(self, nm)))
+            object.__setattr__(self, nm, positive_int(nm, getattr(self, nm)))
 
     def __call__(self, v: Any, x: Any, z: Any) -> np.ndarray:
         v, x, z, shape = _check_args(self.n_v, self.n_x, self.n_z, v, x, z)
-        raw = _call_map(f"interface {self.name}", self.fn, v, x, z)
+        raw = call_map(f"interface {self.name}", self.fn, v, x, z)
         try:
             out = np.asarray(raw, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -117,12 +114,12 @@ class AffineInterface:
     name: str = "u_v"
 
     def __post_init__(self) -> None:
-        K = _matrix("K", self.K)
+        K = as_matrix("K", self.K)
         n_u, n_x = K.shape
-        P = _matrix("P", self.P, rows=n_x)
+        P = as_matrix("P", self.P, rows=n_x)
         n_z = P.shape[1]
-        R = _matrix("R", self.R, rows=n_u)
-        Q = _matrix("Q", self.Q, rows=n_u, cols=n_z)
+        R = as_matrix("R", self.R, rows=n_u)
+        Q = as_matrix("Q", self.Q, rows=n_u, cols=n_z)
         for nm, val in (("R", R), ("Q", Q), ("K", K), ("P", P)):
             object.__setattr__(self, nm, val)
 
@@ -172,8 +169,8 @@ def paper_interface(K: Any, dim: int | None = None) -> AffineInterface:
     if Karr.ndim == 0:
         if dim is None:
             raise ValueError("argument dim: required when K is a scalar (K·I of which size?)")
-        Karr = float(Karr) * np.eye(_positive_int("dim", dim))
-    Km = _matrix("K", Karr)
+        Karr = float(Karr) * np.eye(positive_int("dim", dim))
+    Km = as_matrix("K", Karr)
     n = Km.shape[1]
     if Km.shape != (n, n):
         raise ValueError(
@@ -245,7 +242,7 @@ def simulate_closed_loop(
             "argument v: give the abstract inputs as an array; for feedback laws on z run "
             "AbstractSystem.simulate first and pass its v"
         )
-    v_arr = _batch("v", v, abstract.n_v)
+    v_arr = as_batch("v", v, abstract.n_v)
     if v_arr.ndim not in (2, 3) or v_arr.shape[-2] == 0:
         raise ValueError(
             f"argument v: expected shape (T, {abstract.n_v}) or (runs, T, {abstract.n_v}) with "
@@ -261,7 +258,7 @@ def simulate_closed_loop(
         if runs is None and not isinstance(disturbances, str) and np.ndim(disturbances) == 3:
             runs = int(np.shape(disturbances)[0])
     runs = runs or 1
-    z0b = _initial_batch("z0", z0, abstract.n_z, runs)
+    z0b = initial_batch("z0", z0, abstract.n_z, runs)
     abs_traj = abstract.simulate(
         z0b, n_steps, v_arr, n_runs=runs, on_input_violation=on_input_violation
     )
@@ -275,4 +272,4 @@ def simulate_closed_loop(
         on_input_violation=on_input_violation,
     )
     err = np.linalg.norm(con.y - abs_traj.q, axis=-1)
-    return ClosedLoopTrajectory(concrete=con, abstract=abs_traj, output_error=_readonly(err))
+    return ClosedLoopTrajectory(concrete=con, abstract=abs_traj, output_error=readonly(err))

@@ -5,9 +5,6 @@ problem (argument, position, subformula, time step) — never a traceback from d
 never a silent wrong answer. Each test asserts the exception type and the fragments the message
 must contain (plain substrings, not regular expressions), and :func:`expect` also checks that no
 raw numpy/cvxpy message leaks through.
-
-Tests of modules still being written are marked ``xfail(strict=True)`` with the owner module and
-what is missing; they must keep failing until the owner fixes the module (then remove the mark).
 """
 
 from __future__ import annotations
@@ -21,6 +18,7 @@ import pytest
 
 from hierstl import cli, plotting
 from hierstl.design import DesignProblem, design_interface, design_min_epsilon, max_input_set
+from hierstl.examples import section5_systems
 from hierstl.interface import (
     AffineInterface,
     ControlInterface,
@@ -37,10 +35,9 @@ from hierstl.relation import (
     check_simulation_function,
     check_theorem31,
     literal_admissibility_witness,
-    section5_systems,
 )
 from hierstl.sets import Ball, Polytope, PolytopeUnion
-from hierstl.sets.reach import backward_reachable_tube, controlled_predecessor
+from hierstl.sets.reach import Predecessor, backward_reachable_tube, controlled_predecessor
 from hierstl.stl import (
     AffineFunction,
     Atom,
@@ -93,11 +90,6 @@ def expect(exc_type, *fragments: str):
     if FAILED not in fragments:
         for leak in LEAKS:
             assert leak not in msg, f"library-internal message leaked: {msg!r}"
-
-
-def xfail(owner: str, what: str, raises=(AssertionError, pytest.fail.Exception)):
-    """Known gap of an unfinished module; only the asserted failure counts (not a crash)."""
-    return pytest.mark.xfail(strict=True, raises=raises, reason=f"{owner}: {what}")
 
 
 BOX = Polytope.box([-1.0, -1.0], [1.0, 1.0])
@@ -246,7 +238,7 @@ def test_window_indices_rejects_bad_lengths(T):
 
 
 # ================================================================================================
-# hierstl.sets (still being written: failures are xfail, owner: sets)
+# hierstl.sets
 # ================================================================================================
 
 
@@ -336,7 +328,7 @@ def test_controlled_predecessor_names_a_mismatched_input_set():
 
 def test_backward_reachable_tube_rejects_fractional_steps():
     with expect((ValueError, TypeError), "backward_reachable_tube", "steps"):
-        backward_reachable_tube(BOX, 1.5, np.eye(2), np.eye(2), BOX)
+        backward_reachable_tube(BOX, 1.5, Predecessor(np.eye(2), np.eye(2), BOX))
 
 
 # ================================================================================================
@@ -631,7 +623,7 @@ def test_design_arguments(sigma, call, exc, fragments):
 
 
 # ================================================================================================
-# hierstl.ttlt and hierstl.hierarchy (still being written: failures are xfail, owner: ttlt)
+# hierstl.ttlt and hierstl.hierarchy
 # ================================================================================================
 
 A_PAPER = np.array([[1.0, 0.01], [0.0, 1.0]])

@@ -45,21 +45,6 @@ def test_bad_arguments_are_named(capsys):
     assert "invalid choice: 'nope'" in capsys.readouterr().err
 
 
-def test_missing_layer_stops_with_a_message_naming_it(monkeypatch):
-    real = cli.importlib.import_module
-
-    def fake_import(name, *args):
-        if name == "hierstl.examples":
-            raise ModuleNotFoundError("No module named 'hierstl.examples'")
-        return real(name, *args)
-
-    monkeypatch.setattr(cli.importlib, "import_module", fake_import)
-    code, out, err = run_cli("figures", "--figures", "unused", "--logs", "unused")
-    assert code == 2
-    assert "needs `hierstl.examples.section5`" in err
-    assert "has not landed yet" in err
-
-
 def test_check_example41_certifies_the_relation_and_theorem31():
     code, out, err = run_cli("check", "--scenario", "example41")
     assert code == 0, out + err

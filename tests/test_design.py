@@ -15,18 +15,16 @@ from hierstl.design import (
     DesignProblem,
     design_interface,
     design_min_epsilon,
-    example41_report,
     max_input_set,
     min_epsilon_for_interface,
-    section5_report,
 )
+from hierstl.examples import example41_systems, section5_systems
+from hierstl.examples.paper_claims import example41_report, section5_report
 from hierstl.interface import simulate_closed_loop
 from hierstl.relation import (
     Verdict,
     check_relation,
     check_theorem31,
-    example41_systems,
-    section5_systems,
 )
 from hierstl.sets import Polytope
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
@@ -164,3 +162,15 @@ def test_paper_reports():
     assert r5.number("w̄ (Euclidean radius of W = 0.2√2)") == pytest.approx(0.2 * SQ2)
     assert r5.number("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 40 steps)") <= 0.6
     assert "Section V" in str(r5) and "FALSIFIED" in str(r5)
+
+
+def test_paper_report_prose_follows_the_numbers():
+    """The claims' text is generated from the computed numbers (none typed): every number of
+    the prose is one of the report's numbers, and the HTML table carries the same text."""
+    r41 = example41_report()
+    ours = [c.ours for c in r41.claims]
+    assert f"{r41.number('worst-case ‖u‖'):.9g}" in ours[2]
+    assert f"{r41.number('worst-case next error'):.9g}" in ours[3]
+    html = r41._repr_html_()
+    for c in r41.claims:
+        assert c.claim.replace("&", "&amp;") in html and str(c.verdict) in html

@@ -229,3 +229,13 @@ def test_report_membership_keeps_leading_shape():
     got = set_contains(BOX, pts, 0.0)
     assert got.shape == (3, 4)
     assert np.array_equal(got, np.asarray(set_contains(BOX, pts.reshape(-1, 2), 0.0)).reshape(3, 4))
+
+
+def test_closed_loop_result_renders_as_an_html_table(scen, ctrl):
+    res = scen.run(n_runs=5, disturbances="uniform", seed=2, controller=ctrl)
+    markup = res._repr_html_()
+    assert markup.count("<table") == 1 and markup.count("<tr>") == markup.count("</tr>")
+    assert f"{float(res.concrete.max_error.max()):.6g}" in markup
+    assert f"{res.abstract.rho_eps:.6g}" in markup
+    for name in res.concrete.enter:
+        assert f"region {name}: enter / leave (s)" in markup

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hierstl.examples import example41_systems, section5_systems
 from hierstl.interface import (
     AffineInterface,
     ControlInterface,
@@ -12,7 +13,6 @@ from hierstl.interface import (
     paper_interface,
     simulate_closed_loop,
 )
-from hierstl.relation import example41_systems, section5_systems
 
 
 def test_affine_interface_formula():

@@ -11,21 +11,20 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hierstl.examples import example41_systems, section5_systems
 from hierstl.interface import AffineInterface, ControlInterface, paper_interface
 from hierstl.relation import (
     KFunction,
     LinearK,
     NormSimulationFunction,
+    Term,
     Verdict,
-    _Term,
     check_admissibility,
     check_relation,
     check_simulation_function,
     check_theorem31,
-    example41_systems,
     literal_admissibility_witness,
     max_norm,
-    section5_systems,
 )
 from hierstl.sets import Ball, Polytope
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
@@ -219,18 +218,18 @@ def test_search_path_never_certifies_but_finds_planted_violations():
 def test_max_norm_oracles():
     e2 = np.eye(2)
     b1, b2 = Ball(np.zeros(2), 1.0), Ball(np.zeros(2), 0.5)
-    ns = max_norm([_Term("a", e2, "set", S=b1), _Term("b", e2, "set", S=b2)])
+    ns = max_norm([Term("a", e2, "set", S=b1), Term("b", e2, "set", S=b2)])
     assert ns.exact and ns.upper == pytest.approx(1.5)
     box = Polytope.box([-1, -2], [1, 2])
-    ns = max_norm([_Term("a", e2, "set", S=box), _Term("b", e2, "set", S=b2)])
+    ns = max_norm([Term("a", e2, "set", S=box), Term("b", e2, "set", S=b2)])
     assert ns.lower == pytest.approx(math.hypot(1, 2) + 0.5, abs=1e-9)
     assert ns.upper == pytest.approx(math.hypot(1, 2) + 0.5, abs=1e-9)
     # 1-D exact, 3-D: sound bracket around the sampled maximum
-    ns1 = max_norm([_Term("a", np.array([[2.0, 1.0]]), "set", S=box)])
+    ns1 = max_norm([Term("a", np.array([[2.0, 1.0]]), "set", S=box)])
     assert ns1.exact and ns1.upper == pytest.approx(4.0)
     rng = np.random.default_rng(0)
     G = rng.standard_normal((3, 2))
-    ns3 = max_norm([_Term("a", G, "set", S=box), _Term("b", rng.standard_normal((3, 2)), "set",
+    ns3 = max_norm([Term("a", G, "set", S=box), Term("b", rng.standard_normal((3, 2)), "set",
                                                        S=b1)])
     assert ns3.lower <= ns3.upper + 1e-12
 
@@ -321,3 +320,45 @@ def test_nonlinear_k_functions_give_sampled_verdicts():
     rep = check_simulation_function(con, ab, itf, V_ID, 1.0, sq, 1.0, 0.5)
     assert rep.part("(5)").verdict is Verdict.INCONCLUSIVE  # holds, but only on a grid of s
     assert LinearK(2.0)(3.0) == 6.0
+
+
+def _html_cells(markup):
+    """Text of every table cell, and whether every opened tag was closed (a small parser)."""
+    from html.parser import HTMLParser
+
+    class Cells(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.stack, self.cells, self.balanced = [], [], True
+
+        def handle_starttag(self, tag, attrs):
+            self.stack.append(tag)
+            if tag in ("td", "th"):
+                self.cells.append("")
+
+        def handle_endtag(self, tag):
+            self.balanced &= bool(self.stack) and self.stack.pop() == tag
+
+        def handle_data(self, data):
+            if self.stack and self.stack[-1] in ("td", "th"):
+                self.cells[-1] += data
+
+    p = Cells()
+    p.feed(markup)
+    return p.cells, p.balanced and not p.stack
+
+
+def test_reports_render_as_html_tables_with_every_number_and_the_whole_text():
+    con, ab, itf = section5_systems()
+    rel = check_relation(con, ab, itf, 0.6)
+    cells, balanced = _html_cells(rel._repr_html_())
+    assert balanced
+    for part in rel.parts:  # every part is a row with its verdict, and its evidence in full
+        assert part.name in cells and str(part.verdict) in cells
+        assert part.evidence in _html_cells(part._repr_html_())[0]
+    nxt = rel.part("Def. 3.3 (ii)")
+    assert f"{nxt.value:.6g}" in cells
+    # a witness (with '<' free text) is escaped, not interpreted as markup
+    rsf = check_simulation_function(con, ab, itf, V_ID, 1.0, 1.0, 1.0, 0.995)
+    cells6, balanced6 = _html_cells(rsf.part("(6)")._repr_html_())
+    assert balanced6 and str(rsf.part("(6)").witness) in cells6

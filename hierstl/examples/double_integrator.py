@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from hierstl._html import html_dataclass_table, html_title
 from hierstl.interface import AffineInterface
 from hierstl.sets import Polytope
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
@@ -177,6 +178,9 @@ class TrackingCertificate:
             f"{self.input_margin:.4g}), rho(A-BK) = {self.spectral_radius:.4g}, "
             f"{self.n_terms} terms + tail {self.tail_bound:.2e}"
         )
+
+    def _repr_html_(self) -> str:
+        return html_title("tracking certificate") + html_dataclass_table(self)
 
 
 def _vertices(S: Any, what: str) -> np.ndarray:

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 
-from hierstl import relation
-from hierstl.interface import paper_interface
+from hierstl.interface import AffineInterface, paper_interface
+from hierstl.sets import Ball
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import parse
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
@@ -31,20 +33,43 @@ PAPER_CONCRETE = Fraction(10, 3)
 PAPER_ABSTRACT = Fraction(269, 60)
 
 
-def example41_systems() -> tuple[ConcreteSystem, AbstractSystem]:
-    """Σ and Σ′ of Example 4.1 (built by :func:`hierstl.relation.example41_systems`)."""
-    concrete, abstract, _ = relation.example41_systems()
-    return concrete, abstract
+def example41_systems(
+    K: Any = 2.5, u_prime_radius: float = 3.95
+) -> tuple[ConcreteSystem, AbstractSystem, AffineInterface]:
+    """Σ, Σ′ and the interface of Example 4.1.
+
+    ``x⁺ = 3x + u + w`` in ``R²``, ``U = {‖u‖ ≤ 5.2}``, ``W = {‖w‖ ≤ 0.2}``, ``Σ′: z⁺ = 3z + v``,
+    ``U′ = {‖v‖ ≤ r}``, ``u = v − K(x − z)``, ``τ_k = k``.
+
+    Parameters
+    ----------
+    K : float or (2, 2) array
+        The interface gain (the paper: 2.5).
+    u_prime_radius : float
+        ``r``, the radius of ``U′`` (the paper: 3.95).
+
+    Returns
+    -------
+    concrete : ConcreteSystem
+    abstract : AbstractSystem
+    interface : AffineInterface
+    """
+    I2 = np.eye(2)
+    con = ConcreteSystem.from_affine(AffineDynamics(A=3 * I2, B=I2), Ball(np.zeros(2), 5.2),
+                                     Ball(np.zeros(2), 0.2), 1.0)
+    abs_ = AbstractSystem.from_affine(AffineDynamics(A=3 * I2, B=I2),
+                                      Ball(np.zeros(2), float(u_prime_radius)), 1.0)
+    return con, abs_, paper_interface(K, 2)
 
 
 def example41() -> Scenario:
     """The Example 4.1 scenario (all paper data; z₀ = 0 for closed-loop runs is ours)."""
-    concrete, abstract = example41_systems()
+    concrete, abstract, interface = example41_systems()
     return Scenario(
         name="example41",
         concrete=concrete,
         abstract=abstract,
-        interface=paper_interface(2.5, dim=2),
+        interface=interface,
         eps=EPS,
         formula=parse(TEXT),
         text=TEXT,

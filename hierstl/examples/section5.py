@@ -15,17 +15,23 @@ stay ≥ 5 s, reach S₂ at about 67–68 s) and keep them fixed.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from hierstl import relation
-from hierstl.interface import paper_interface
+from hierstl._validation import readonly
+from hierstl.interface import AffineInterface, paper_interface
 from hierstl.sets import Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import parse
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .scenario import Scenario
 
-K = relation.SECTION5_K
+#: Section V's drift matrix and the paper's interface gain.
+SECTION5_A = readonly(np.array([[1.0, 0.01], [0.0, 1.0]]))
+SECTION5_K = readonly(np.array([[2.0, 0.01], [0.01, 2.0]]))
+K = SECTION5_K
 EPS = 0.6
 TEXT = "G[0,inf)(X & !O) & F[0,35] G[0,5] S1 & F[50,75] S2"
 
@@ -40,27 +46,70 @@ Z0 = (2.0, 2.0)
 CRUISE = 0.25
 
 
-def section5_systems() -> tuple[ConcreteSystem, AbstractSystem]:
-    """Σ₁ and Σ′₁ with the paper's data (built by :func:`hierstl.relation.section5_systems`)."""
-    concrete, abstract, _ = relation.section5_systems()
-    return concrete, abstract
+def _section5_p(x: np.ndarray) -> np.ndarray:
+    return 0.1 * np.sin(x)
+
+
+def section5_systems(
+    K: Any = None, u_prime_half_width: float = 2.2
+) -> tuple[ConcreteSystem, AbstractSystem, AffineInterface]:
+    """Σ₁, Σ′₁ and the interface of Section V.
+
+    ``x⁺ = [[1, .01], [0, 1]] x + 0.5 u + 0.1 sin(x) + w``, ``U = [−3.5, 3.5]²``,
+    ``W = [−0.2, 0.2]²``, ``τ = 0.5 s``; ``Σ′₁: z⁺ = A z + 0.5 v``, ``U′ = [−h, h]²``,
+    ``u = v − K (x − z)``.
+
+    Parameters
+    ----------
+    K : (2, 2) array, optional
+        The interface gain; default the paper's ``[[2, .01], [.01, 2]]``.
+    u_prime_half_width : float
+        ``h``, the half-width of the box ``U′`` (the paper: 2.2).
+
+    Returns
+    -------
+    concrete : ConcreteSystem
+    abstract : AbstractSystem
+    interface : AffineInterface
+    """
+    B = 0.5 * np.eye(2)
+    dyn = AffineDynamics(A=SECTION5_A, B=B, nonlinearity=_section5_p,
+                         nonlinearity_bound=Polytope.box([-0.1, -0.1], [0.1, 0.1]))
+    con = ConcreteSystem.from_affine(dyn, Polytope.box([-3.5, -3.5], [3.5, 3.5]),
+                                     Polytope.box([-0.2, -0.2], [0.2, 0.2]), 0.5)
+    h = float(u_prime_half_width)
+    abs_ = AbstractSystem.from_affine(AffineDynamics(A=SECTION5_A, B=B),
+                                      Polytope.box([-h, -h], [h, h]), 0.5)
+    return con, abs_, paper_interface(SECTION5_K if K is None else K)
 
 
 def section5_regions() -> dict[str, Polytope]:
-    """X, O, S1, S2 as polytopes (our layout)."""
+    """X, O, S1, S2 as polytopes (our layout).
+
+    Returns
+    -------
+    dict of str to Polytope
+        The workspace, the obstacle and the two targets.
+    """
     return {k: Polytope.box(lo, hi) for k, (lo, hi) in LAYOUT.items()}
 
 
 def section5() -> Scenario:
-    """The Section V scenario (paper data + our fixed workspace, see module docstring)."""
-    concrete, abstract = section5_systems()
+    """The Section V scenario (paper data + our fixed workspace, see module docstring).
+
+    Returns
+    -------
+    Scenario
+        Σ₁, Σ′₁, u_v, ε = 0.6, φ and our workspace, z₀ and choice rule.
+    """
+    concrete, abstract, interface = section5_systems()
     regions = section5_regions()
     phi = parse(TEXT, predicates=regions)
     return Scenario(
         name="section5",
         concrete=concrete,
         abstract=abstract,
-        interface=paper_interface(K),
+        interface=interface,
         eps=EPS,
         formula=phi,
         text=TEXT,

@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._html import html_dataclass_table, html_title
 from hierstl.interface import ControlInterface
 from hierstl.sets import Polytope
 from hierstl.systems import ConcreteSystem
@@ -239,6 +240,9 @@ class UnicycleCertificate:
         return (f"unicycle certificate (exact): eps = {self.eps:.6g}, k = {self.gain:g}: "
                 f"sup ||e+|| = {self.next_error:.6g} ({rel}; smallest eps {self.min_eps:.6g}); "
                 f"inputs {adm} ({inputs})")
+
+    def _repr_html_(self) -> str:
+        return html_title("unicycle certificate (exact)") + html_dataclass_table(self)
 
 
 def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,

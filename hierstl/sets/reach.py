@@ -1,8 +1,11 @@
 """Controlled predecessors, backward reachable tubes and maximal controlled invariant sets.
 
-Dynamics ``x⁺ = A x + B u + E w + c (+ p(x))`` with ``u ∈ U`` (polytope or ball), ``w ∈ W``
+Dynamics ``x⁺ = A x + B u + E w + c (+ p(x))`` (the record
+:class:`~hierstl.sets.affine.AffineDynamics`) with ``u ∈ U`` (polytope or ball), ``w ∈ W``
 (polytope or ball, ``None`` meaning ``W = {0}``) and an optional bounded nonlinearity
-``p(x) ∈ P`` for all ``x`` (Section V: ``0.1·sin(x) ∈ [−0.1, 0.1]²``).
+``p(x) ∈ P`` for all ``x`` (Section V: ``0.1·sin(x) ∈ [−0.1, 0.1]²``). The operator
+:class:`Predecessor` holds the dynamics and the sets once (``Predecessor.from_dynamics(dyn, U,
+W)``); :func:`backward_reachable_tube` and :func:`maximal_controlled_invariant` take it.
 
 The robust controlled predecessor is
 
@@ -32,9 +35,12 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import check_count, check_matrix, check_vector
+
+from .affine import AffineDynamics
 from .approximation import Approximation, combine, flip
 from .ball import Ball
-from .polytope import Polytope, _check_count, _check_matrix, _check_vector
+from .polytope import Polytope
 from .tolerance import ATOL
 from .union import PolytopeUnion
 
@@ -74,6 +80,14 @@ class Predecessor:
         A polytope ``P ⊂ ℝⁿ`` with ``p(x) ∈ P`` for every ``x``, or ``None``.
     ball_facets
         Number of facets of the inscribed polygon replacing a ball ``U``.
+
+    Raises
+    ------
+    TypeError
+        If ``U`` or ``W`` is not a Polytope or Ball.
+    ValueError
+        If a shape disagrees, an entry is not finite, ``W`` is empty, or the nonlinearity
+        bound is not a nonempty bounded polytope of the state dimension.
     """
 
     A: Any
@@ -87,19 +101,19 @@ class Predecessor:
     _pre: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
-        A = _check_matrix(self.A, "Pre: A", (None, None))
+        A = check_matrix(self.A, "Pre: A", (None, None))
         n = A.shape[0]
         if A.shape != (n, n):
             raise ValueError(f"Pre: A must be square, got shape {A.shape}")
         if not isinstance(self.U, Polytope | Ball):
             raise TypeError(f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}")
         m = self.U.dim
-        B = _check_matrix(self.B, "Pre: B", (n, None))
+        B = check_matrix(self.B, "Pre: B", (n, None))
         if B.shape[1] != m:
             raise ValueError(
                 f"Pre: U has dimension {m} but B has shape {B.shape} ({B.shape[1]} inputs)"
             )
-        c = np.zeros(n) if self.c is None else _check_vector(self.c, "Pre: c", n)
+        c = np.zeros(n) if self.c is None else check_vector(self.c, "Pre: c", n)
         E = None
         if self.W is not None:
             if not isinstance(self.W, Polytope | Ball):
@@ -107,11 +121,11 @@ class Predecessor:
                     f"Pre: W must be a Polytope, Ball or None, got {type(self.W).__name__}"
                 )
             q = self.W.dim
-            E = np.eye(n) if self.E is None else _check_matrix(self.E, "Pre: E", (n, q))
+            E = np.eye(n) if self.E is None else check_matrix(self.E, "Pre: E", (n, q))
             if self.E is None and q != n:
                 raise ValueError(f"Pre: W has dimension {q} but the state has {n}; give E")
         elif self.E is not None:
-            E = _check_matrix(self.E, "Pre: E", (n, None))
+            E = check_matrix(self.E, "Pre: E", (n, None))
         P = self.nonlinearity_bound
         if P is not None:
             if not isinstance(P, Polytope) or P.dim != n:
@@ -145,6 +159,41 @@ class Predecessor:
             disturbed = True
             flags.append(combine(flip(P.approximation), Approximation.INNER))
         self._pre.update(n=n, negBU=negBU, flag=combine(flags), disturbed=disturbed)
+
+    @classmethod
+    def from_dynamics(
+        cls, dynamics: AffineDynamics, U: Polytope | Ball, W: Polytope | Ball | None = None, *,
+        ball_facets: int = 64,
+    ) -> Predecessor:
+        """The operator for the affine record ``x⁺ = A x + B u + E w + c + p(x)``.
+
+        Parameters
+        ----------
+        dynamics : AffineDynamics
+            ``A, B, E, c`` and the bound of ``p`` (its output map ``C`` plays no part).
+        U : Polytope or Ball
+            Input set.
+        W : Polytope, Ball or None
+            Disturbance set (``None``: ``W = {0}``).
+        ball_facets : int
+            Facets of the inscribed polygon replacing a ball ``U``.
+
+        Returns
+        -------
+        Predecessor
+
+        Raises
+        ------
+        TypeError
+            If ``dynamics`` is not an :class:`~hierstl.sets.affine.AffineDynamics`.
+        ValueError
+            As the constructor (e.g. a ball-shaped nonlinearity bound).
+        """
+        if not isinstance(dynamics, AffineDynamics):
+            raise TypeError(f"Pre: dynamics must be an AffineDynamics, got "
+                            f"{type(dynamics).__name__}")
+        return cls(dynamics.A, dynamics.B, U, W, dynamics.E if W is not None else None,
+                   dynamics.c, dynamics.nonlinearity_bound, ball_facets)
 
     @property
     def dim(self) -> int:
@@ -186,7 +235,19 @@ class Predecessor:
         return D
 
     def erode(self, S: SetLike, union_method: str = "auto") -> SetLike:
-        """``{y : y + E w + p ∈ S ∀w ∈ W, p ∈ P}`` (exact for polytopes; unions see module doc)."""
+        """``{y : y + E w + p ∈ S ∀w ∈ W, p ∈ P}`` (exact for polytopes; unions see module doc).
+
+        Parameters
+        ----------
+        S : Polytope or PolytopeUnion
+            The set to erode.
+        union_method : str
+            Passed to :meth:`PolytopeUnion.pontryagin_difference` for nonconvex unions.
+
+        Returns
+        -------
+        Polytope or PolytopeUnion
+        """
         if not self._pre["disturbed"]:
             return S
         if isinstance(S, Polytope):
@@ -219,6 +280,18 @@ class Predecessor:
         union_method
             Passed to :meth:`PolytopeUnion.pontryagin_difference` for nonconvex unions with
             disturbances.
+
+        Returns
+        -------
+        Polytope, PolytopeUnion or Ball
+            ``Pre(target)`` with its :class:`Approximation` flag.
+
+        Raises
+        ------
+        ValueError
+            If ``method`` is unknown or the target has another dimension.
+        TypeError
+            If the target is of an unsupported type (or a Ball without the closed form).
         """
         if method not in ("auto", "lifted"):
             raise ValueError(f"Pre: unknown method {method!r}")
@@ -331,21 +404,23 @@ def _restrict(S: SetLike, constraint: SetLike | None) -> SetLike:
     return S.intersect(constraint)
 
 
+def _operator(pre: Any, who: str) -> Predecessor:
+    if isinstance(pre, Predecessor):
+        return pre
+    if isinstance(pre, AffineDynamics):
+        raise TypeError(f"{who}: give the operator, Predecessor.from_dynamics(dynamics, U, W), "
+                        "not the bare dynamics (the sets U and W belong to it)")
+    raise TypeError(f"{who}: pre must be a Predecessor, got {type(pre).__name__}")
+
+
 def backward_reachable_tube(
     target: SetLike,
     steps: int,
-    A: Any,
-    B: Any,
-    U: Polytope | Ball,
-    W: Polytope | Ball | None = None,
-    E: Any = None,
-    c: Any = None,
+    pre: Predecessor,
     *,
     constraint: SetLike | None = None,
     within: bool = False,
-    nonlinearity_bound: Polytope | None = None,
     simplify: bool = True,
-    ball_facets: int = 64,
     union_method: str = "auto",
     detect_fixpoint: bool = True,
     max_pieces: int | None = None,
@@ -363,6 +438,9 @@ def backward_reachable_tube(
         Polytope or union.
     steps
         Number of backward steps (≥ 0).
+    pre
+        The operator (dynamics, ``U``, ``W``): :class:`Predecessor` or
+        :meth:`Predecessor.from_dynamics`.
     constraint
         State constraint (polytope or union), or ``None``.
     within
@@ -379,20 +457,29 @@ def backward_reachable_tube(
         If given, a union with more pieces keeps only its ``max_pieces`` largest (by volume)
         after simplification: a sound INNER approximation, flagged as such. Exact unions can need
         a number of pieces growing with ``j`` (a drifting target sweeps a nonconvex region).
-    A, B, U, W, E, c, nonlinearity_bound, ball_facets
-        See :class:`Predecessor`.
 
     Returns
     -------
     tuple
         ``steps + 1`` sets; ``tube[j]`` is ``j`` steps before the target.
+
+    Raises
+    ------
+    TypeError
+        If ``target`` is not a Polytope or union, ``pre`` not a Predecessor, or ``steps`` not
+        an integer.
+    ValueError
+        If ``steps < 0`` or dimensions differ.
     """
-    steps = _check_count(steps, "backward_reachable_tube: steps")
+    steps = check_count(steps, "backward_reachable_tube: steps")
     if not isinstance(target, Polytope | PolytopeUnion):
         raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
     if constraint is not None and constraint.dim != target.dim:
         raise ValueError("backward_reachable_tube: constraint and target dimensions differ")
-    pre = Predecessor(A, B, U, W, E, c, nonlinearity_bound, ball_facets)
+    pre = _operator(pre, "backward_reachable_tube")
+    if pre.dim != target.dim:
+        raise ValueError(f"backward_reachable_tube: target has dimension {target.dim}, the "
+                         f"state has {pre.dim}")
     Z0 = _restrict(target, constraint)
     if isinstance(Z0, PolytopeUnion) and simplify:
         Z0 = Z0.simplify()
@@ -454,17 +541,10 @@ def _gap(Z: SetLike, Zn: SetLike) -> float:
 
 def maximal_controlled_invariant(
     S: SetLike,
-    A: Any,
-    B: Any,
-    U: Polytope | Ball,
-    W: Polytope | Ball | None = None,
-    E: Any = None,
-    c: Any = None,
+    pre: Predecessor,
     *,
-    nonlinearity_bound: Polytope | None = None,
     max_iter: int = 500,
     tol: float = 0.0,
-    ball_facets: int = 64,
     return_iterations: bool = False,
 ) -> SetLike | tuple[SetLike, int]:
     """Largest (robust) controlled invariant subset of ``S`` by ``Z ← S ∩ Pre(Z)`` from ``Z = S``.
@@ -480,8 +560,31 @@ def maximal_controlled_invariant(
       INNER (robustly controlled invariant for the true system);
     * not verified invariant (stopped at ``tol``) → OUTER for an exact operator, else UNKNOWN.
 
+    Parameters
+    ----------
+    S
+        The constraint set (Polytope or union).
+    pre
+        The operator (dynamics, ``U``, ``W``): :class:`Predecessor` or
+        :meth:`Predecessor.from_dynamics`.
+    max_iter
+        Iteration cap.
+    tol
+        Facet slack of the stopping test (≥ 0).
+    return_iterations
+        Also return the number of iterations.
+
+    Returns
+    -------
+    Polytope or PolytopeUnion, or (set, int)
+        The invariant set with its flag (and the iteration count).
+
     Raises
     ------
+    TypeError
+        If ``S`` is not a Polytope or union, or ``pre`` not a Predecessor.
+    ValueError
+        If ``tol < 0``.
     ConvergenceError
         After ``max_iter`` iterations without convergence (the message gives the last gap).
     """
@@ -489,7 +592,7 @@ def maximal_controlled_invariant(
         raise TypeError("maximal_controlled_invariant: S must be a Polytope or PolytopeUnion")
     if tol < 0:
         raise ValueError(f"maximal_controlled_invariant: tol must be >= 0, got {tol}")
-    pre = Predecessor(A, B, U, W, E, c, nonlinearity_bound, ball_facets)
+    pre = _operator(pre, "maximal_controlled_invariant")
     Z: SetLike = S
     gap = np.nan
     for k in range(1, int(max_iter) + 1):

@@ -54,7 +54,7 @@ def test_no_gain_beats_the_direct_set(eps, gain):
 @pytest.mark.parametrize("eps", [0.3, 0.4, 0.5, 0.8])
 def test_closed_form_agrees_with_the_checkers(eps):
     (row,) = example41_epsilon_sweep([eps])
-    concrete, abstract = example41_systems()
+    concrete, abstract, _ = example41_systems()
     itf = paper_interface(float(row.gain), dim=2)
     bound = max_input_set(concrete, abstract, itf, eps, kind="ball")
     assert bound.value == pytest.approx(float(row.v_bar), abs=1e-6)

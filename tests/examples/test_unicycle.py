@@ -150,3 +150,12 @@ def test_bad_inputs():
         unicycle(w_heading=4.0)
     with pytest.raises(ValueError, match="eps"):
         certify_unicycle(unicycle(), ab, -1.0)
+
+
+def test_certificate_renders_every_field_as_html(scen):
+    import dataclasses
+
+    cert = scen.certificate
+    markup = cert._repr_html_()
+    assert markup.count("<tr>") == len(dataclasses.fields(cert)) + 1  # header + one per field
+    assert f"{cert.next_error:.6g}" in markup and f"{cert.min_eps:.6g}" in markup

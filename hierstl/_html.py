@@ -1,0 +1,108 @@
+"""One small HTML renderer for the rich display of reports in Jupyter (``_repr_html_``).
+
+Reports, closed-loop summaries and certificates render as HTML tables whose cells wrap long
+text (no raw text cut at the column edge of a notebook). Every value is escaped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import html
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = ["html_dataclass_table", "html_notes", "html_table", "html_title"]
+
+_TABLE = ('<table style="border-collapse: collapse; margin: 0.3em 0; table-layout: auto; '
+          'max-width: 100%;">')
+_CELL = ('style="border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: left; '
+         'vertical-align: top; white-space: pre-wrap; overflow-wrap: anywhere;"')
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def html_table(headers: Sequence[str] | None, rows: Iterable[Sequence[Any]]) -> str:
+    """An HTML table with escaped, wrapping cells.
+
+    Parameters
+    ----------
+    headers : sequence of str or None
+        Column titles (no header row if None).
+    rows : iterable of sequences
+        Cell values; floats are shown with 6 significant digits, anything else by ``str``.
+
+    Returns
+    -------
+    str
+        The ``<table>`` element.
+    """
+    out = [_TABLE]
+    if headers:
+        out.append("<tr>" + "".join(f"<th {_CELL}>{html.escape(str(h))}</th>" for h in headers)
+                   + "</tr>")
+    for row in rows:
+        out.append("<tr>" + "".join(f"<td {_CELL}>{html.escape(_text(v))}</td>" for v in row)
+                   + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
+def html_title(text: str, level: int = 4) -> str:
+    """An escaped heading.
+
+    Parameters
+    ----------
+    text : str
+        The heading.
+    level : int
+        The heading level (``<h4>`` by default).
+
+    Returns
+    -------
+    str
+    """
+    return f"<h{level}>{html.escape(text)}</h{level}>"
+
+
+def html_notes(notes: Iterable[str]) -> str:
+    """An escaped bullet list (empty string for no notes).
+
+    Parameters
+    ----------
+    notes : iterable of str
+        The items.
+
+    Returns
+    -------
+    str
+    """
+    items = "".join(f"<li>{html.escape(n)}</li>" for n in notes)
+    return f"<ul>{items}</ul>" if items else ""
+
+
+def html_dataclass_table(obj: Any) -> str:
+    """A two-column table of a dataclass's fields (arrays shown with 4 significant digits).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        E.g. a certificate.
+
+    Returns
+    -------
+    str
+        The ``<table>`` element.
+    """
+    rows = []
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if isinstance(value, np.ndarray):
+            value = np.array2string(value, precision=4)
+        rows.append((f.name, value))
+    return html_table(("field", "value"), rows)

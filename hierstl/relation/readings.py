@@ -1,0 +1,126 @@
+"""Arguments common to the checks of Definitions 3.1–3.3 and Theorem 3.1, and the readings.
+
+``disturbance="ball"`` (default, literal): ``∀w : ‖w‖ ≤ w̄`` as in (6) and Def. 3.3, with
+``w̄ = max_{w∈W} ‖w‖`` (Assumption 2.1; ``0.2√2`` for the box of Section V). ``"W"``: ``w ∈ W``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from hierstl._validation import real_number
+from hierstl.interface import check_interface_dims
+from hierstl.sets import Ball
+from hierstl.systems import AbstractSystem, ConcreteSystem
+
+from .reports import tolerance_of
+
+__all__ = [
+    "check_epsilon",
+    "disturbance_set",
+    "resolve_w_bar",
+]
+
+
+def check_epsilon(epsilon: Any) -> float:
+    """The precision ε, checked finite and positive.
+
+    Parameters
+    ----------
+    epsilon : float
+        ε.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    TypeError
+        If ``epsilon`` is not a number.
+    ValueError
+        If it is not finite and positive.
+    """
+    e = real_number("epsilon", epsilon)
+    if not (math.isfinite(e) and e > 0):
+        raise ValueError(f"argument epsilon: the precision must be finite and > 0, got {epsilon!r}")
+    return e
+
+
+def check_triple(concrete: Any, abstract: Any, interface: Any) -> None:
+    if not isinstance(concrete, ConcreteSystem):
+        raise TypeError(f"argument concrete: expected a ConcreteSystem, got {type(concrete)}")
+    if not isinstance(abstract, AbstractSystem):
+        raise TypeError(f"argument abstract: expected an AbstractSystem, got {type(abstract)}")
+    check_interface_dims(interface, concrete, abstract)
+
+
+def resolve_w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
+    """The ``w̄`` of a check: Assumption 2.1's smallest value unless a larger one is given.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ (its ``W``).
+    w_bar : float or None
+        A given ``w̄`` (None: ``max_{w∈W} ‖w‖``).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    TypeError
+        If ``w_bar`` is not a number.
+    ValueError
+        If it is not finite and positive or smaller than ``max_{w∈W} ‖w‖``.
+    """
+    exact = concrete.w_bar
+    if w_bar is None:
+        return exact
+    wb = real_number("w_bar", w_bar)
+    if not (math.isfinite(wb) and wb > 0):
+        raise ValueError(f"argument w_bar: must be finite and > 0, got {w_bar!r}")
+    if wb < exact - tolerance_of(exact):
+        raise ValueError(
+            f"argument w_bar: {wb} violates Assumption 2.1, since max_(w∈W) ‖w‖ = {exact:.6g}"
+        )
+    return wb
+
+
+def disturbance_set(concrete: ConcreteSystem, disturbance: str, wb: float) -> Any:
+    """The disturbances a check quantifies over.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ (its ``W`` and ``n_w``).
+    disturbance : {"ball", "W"}
+        The reading: ``‖w‖ ≤ w̄`` or ``w ∈ W``.
+    wb : float
+        ``w̄``.
+
+    Returns
+    -------
+    Ball or Polytope
+
+    Raises
+    ------
+    ValueError
+        If ``disturbance`` is neither reading.
+    """
+    if disturbance == "ball":
+        return Ball(np.zeros(concrete.n_w), wb)
+    if disturbance == "W":
+        return concrete.W
+    raise ValueError(f"argument disturbance: expected 'ball' or 'W', got {disturbance!r}")
+
+
+def reading_note(disturbance: str, wb: float) -> str:
+    if disturbance == "ball":
+        return f"disturbances: all w with ‖w‖ ≤ w̄ = {wb:.6g} (literal reading of (6)/Def. 3.3)"
+    return "disturbances: w ∈ W (the set the closed loop sees)"

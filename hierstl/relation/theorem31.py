@@ -1,0 +1,110 @@
+"""Theorem 3.1: sufficient conditions for Σ′ ⪯_S^{(ε, w̄)} Σ.
+
+V a robust simulation function (Def. 3.2), (i) ``w̄ < σ⁻¹(α̲(ε))``, (ii) ``u_v`` admissible
+(Def. 3.1), (iii) inequality (7): ``1 − (α̲(ε) − σ(w̄))/ᾱ(ε) ≤ γ ≤ 1``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from hierstl.interface import Interface
+from hierstl.systems import AbstractSystem, ConcreteSystem
+
+from .admissibility import check_admissibility
+from .affine_pair import affine_pair
+from .functions import KLike, NormSimulationFunction, as_kinf
+from .readings import check_epsilon, check_triple, resolve_w_bar
+from .reports import TOL, CheckReport, CompositeReport, Verdict, composite
+from .simulation_function import check_simulation_function, lumped_w_bar
+
+__all__ = ["check_theorem31"]
+
+
+def check_theorem31(
+    concrete: ConcreteSystem,
+    abstract: AbstractSystem,
+    interface: Interface,
+    V: NormSimulationFunction | Callable,
+    alpha_lower: KLike,
+    alpha_upper: KLike,
+    sigma: KLike,
+    gamma: float,
+    epsilon: float,
+    *,
+    reading: str = "as_written",
+    disturbance: str = "ball",
+    w_bar: float | None = None,
+    n_starts: int = 12,
+    seed: int = 0,
+) -> CompositeReport:
+    """Theorem 3.1: V a robust simulation function (Def. 3.2), (i) ``w̄ < σ⁻¹(α̲(ε))``,
+    (ii) ``u_v`` admissible, (iii) ``1 − (α̲(ε) − σ(w̄))/ᾱ(ε) ≤ γ ≤ 1`` (inequality (7)).
+
+    In the lumped reading, ``w̄`` is replaced by ``w̄′ = ‖E‖ w̄ + sup‖p‖``. All parts CERTIFIED
+    ⇒ ``Σ′ ⪯_S^{(ε, w̄)} Σ`` by the theorem.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ.
+    abstract : AbstractSystem
+        Σ′ (its ``V`` is ``U′``).
+    interface : ControlInterface or AffineInterface
+        u_v.
+    V : NormSimulationFunction or callable
+        The candidate ``V(x, z)`` (batched).
+    alpha_lower, alpha_upper, sigma : float, LinearK, KFunction or callable
+        ``α̲, ᾱ, σ`` of class K∞ (a number is a slope).
+    gamma : float
+        ``γ > 0``.
+    epsilon : float
+        ε > 0.
+    reading : {"as_written", "lumped"}
+        The reading of (6) (see the module docstring).
+    disturbance : {"ball", "W"}
+        ``‖w‖ ≤ w̄`` (literal) or ``w ∈ W``.
+    w_bar : float, optional
+        ``w̄`` (default ``max_{w∈W} ‖w‖``, Assumption 2.1).
+    n_starts : int
+        Local optimizations of the counterexample search.
+    seed : int
+        Seed of the search.
+
+    Returns
+    -------
+    CompositeReport
+        Def. 3.2, (i), (ii) and (iii).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad argument (the message names it).
+    """
+    check_triple(concrete, abstract, interface)
+    eps = check_epsilon(epsilon)
+    rsf = check_simulation_function(concrete, abstract, interface, V, alpha_lower, alpha_upper,
+                                    sigma, gamma, reading=reading, disturbance=disturbance,
+                                    w_bar=w_bar, n_starts=n_starts, seed=seed)
+    al, au, sg = (as_kinf(alpha_lower, "alpha_lower"), as_kinf(alpha_upper, "alpha_upper"),
+                  as_kinf(sigma, "sigma"))
+    wb = resolve_w_bar(concrete, w_bar)
+    if reading == "lumped":
+        wb = lumped_w_bar(affine_pair(concrete, abstract, interface), wb)
+    a_eps, A_eps, s_w = float(al(eps)), float(au(eps)), float(sg(wb))
+    cond_i = CheckReport(
+        "(i) w̄ < σ⁻¹(α̲(ε)), i.e. σ(w̄) < α̲(ε)",
+        Verdict.CERTIFIED if s_w < a_eps else Verdict.FALSIFIED, s_w, a_eps, a_eps - s_w,
+        "exact (scalar)", f"σ(w̄) = σ({wb:.6g}) = {s_w:.6g}, α̲(ε) = {a_eps:.6g}",
+    )
+    adm = check_admissibility(concrete, abstract, interface, eps, n_starts=n_starts, seed=seed)
+    lo = 1.0 - (a_eps - s_w) / A_eps
+    g = float(gamma)
+    ok3 = lo <= g + TOL and g <= 1.0 + TOL
+    cond_iii = CheckReport(
+        "(iii) inequality (7): 1 − (α̲(ε) − σ(w̄))/ᾱ(ε) ≤ γ ≤ 1",
+        Verdict.CERTIFIED if ok3 else Verdict.FALSIFIED, lo, g, g - lo, "exact (scalar)",
+        f"lower end {lo:.6g}, γ = {g:.6g}",
+    )
+    notes = (f"w̄ used: {wb:.6g} ({reading} reading)",)
+    return composite(f"Theorem 3.1 with ε = {eps:g}", [rsf, cond_i, adm, cond_iii], notes)

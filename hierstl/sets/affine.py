@@ -1,0 +1,175 @@
+"""The affine model ``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x`` (Eqs. (1) and (3)).
+
+One record of the structured dynamics, shared by the systems (:mod:`hierstl.systems`), the
+controlled predecessor of the set layer (:meth:`hierstl.sets.reach.Predecessor.from_dynamics`)
+and the tTLT. ``p`` is an optional nonlinearity with a compact set ``nonlinearity_bound`` that
+contains ``p(x)`` for every ``x`` (Section V: ``p(x) = 0.1 sin(x) ∈ [−0.1, 0.1]²``). It lives in
+the set layer so that the set layer stays importable on its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hierstl._validation import as_matrix, as_vector, check_map_output, readonly
+
+from .queries import as_set, check_compact_set
+
+__all__ = ["AffineDynamics"]
+
+BatchMap = Callable[..., np.ndarray]
+SetLike = Any
+
+
+@dataclass(frozen=True, eq=False)
+class AffineDynamics:
+    """``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x`` (the structured case of Eq. (1)/(3)).
+
+    Parameters
+    ----------
+    A : (n, n) array
+    B : (n, m) array
+    E : (n, l) array, optional
+        Disturbance matrix, default identity (``l = n``). Irrelevant for an abstract system.
+    c : (n,) array, optional
+        Constant drift, default 0.
+    C : (n_y, n) array, optional
+        Output matrix, default identity.
+    nonlinearity : callable, optional
+        Batched ``p(x)``: ``(…, n)`` → ``(…, n)``.
+    nonlinearity_bound : Polytope or Ball, optional
+        A compact set containing ``p(x)`` for every ``x`` (required with ``nonlinearity``). It is
+        probed on seeded random states at construction (a sanity check, not a proof).
+
+    Raises
+    ------
+    TypeError
+        If a matrix is not numeric or ``nonlinearity`` is not callable.
+    ValueError
+        If shapes disagree, an entry is not finite, or the bound is missing, not compact or
+        does not contain a probed value of ``p(x)``.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    E: np.ndarray | None = None
+    c: np.ndarray | None = None
+    C: np.ndarray | None = None
+    nonlinearity: BatchMap | None = None
+    nonlinearity_bound: SetLike | None = None
+
+    def __post_init__(self) -> None:
+        A = as_matrix("A", self.A)
+        n = A.shape[0]
+        if A.shape != (n, n):
+            raise ValueError(f"argument A: expected a square matrix, got shape {A.shape}")
+        B = as_matrix("B", self.B, rows=n)
+        E = readonly(np.eye(n)) if self.E is None else as_matrix("E", self.E, rows=n)
+        c = readonly(np.zeros(n)) if self.c is None else as_vector("c", self.c, n)
+        C = readonly(np.eye(n)) if self.C is None else as_matrix("C", self.C, cols=n)
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "B", B)
+        object.__setattr__(self, "E", E)
+        object.__setattr__(self, "c", c)
+        object.__setattr__(self, "C", C)
+        if self.nonlinearity is not None:
+            if not callable(self.nonlinearity):
+                raise TypeError("argument nonlinearity: expected a callable p(x)")
+            if self.nonlinearity_bound is None:
+                raise ValueError(
+                    "argument nonlinearity_bound: required with a nonlinearity (a compact set "
+                    "containing p(x) for all x)"
+                )
+            bound = as_set(self.nonlinearity_bound, "nonlinearity_bound")
+            object.__setattr__(self, "nonlinearity_bound", bound)
+            check_compact_set(bound, "nonlinearity_bound", n)
+            rng = np.random.default_rng(0)
+            probe = rng.standard_normal((256, n)) * np.array([1.0, 10.0, 100.0, 1000.0]).repeat(
+                64
+            )[:, None]
+            out = check_map_output("nonlinearity p(x)", self.nonlinearity(probe), probe.shape)
+            inside = np.asarray(self.nonlinearity_bound.contains(out))
+            if not np.all(inside):
+                i = int(np.argmin(inside))
+                raise ValueError(
+                    f"argument nonlinearity_bound: p(x) = {out[i].tolist()} at probe x = "
+                    f"{probe[i].tolist()} lies outside the bound"
+                )
+        elif self.nonlinearity_bound is not None:
+            raise ValueError("argument nonlinearity_bound: given without a nonlinearity")
+
+    @property
+    def n_x(self) -> int:
+        """State dimension ``n``."""
+        return self.A.shape[0]
+
+    @property
+    def n_u(self) -> int:
+        """Input dimension ``m``."""
+        return self.B.shape[1]
+
+    @property
+    def n_w(self) -> int:
+        """Disturbance dimension ``l``."""
+        return self.E.shape[1]
+
+    @property
+    def n_y(self) -> int:
+        """Output dimension."""
+        return self.C.shape[0]
+
+    def p(self, x: np.ndarray) -> np.ndarray:
+        """The nonlinearity ``p(x)`` (zeros if none), batched.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            States ``(…, n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``p(x)``, shape ``(…, n)``.
+        """
+        if self.nonlinearity is None:
+            return np.zeros_like(x)
+        return np.asarray(self.nonlinearity(x), dtype=float)
+
+    def step(self, x: np.ndarray, u: np.ndarray, w: np.ndarray | None = None) -> np.ndarray:
+        """``A x + B u + E w + c + p(x)`` (batched; ``w = None`` means 0).
+
+        Parameters
+        ----------
+        x, u : numpy.ndarray
+            States ``(…, n)`` and inputs ``(…, m)``.
+        w : numpy.ndarray, optional
+            Disturbances ``(…, l)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The successor states.
+        """
+        out = x @ self.A.T + u @ self.B.T + self.c + self.p(x)
+        if w is not None:
+            out = out + w @ self.E.T
+        return out
+
+    def output(self, x: np.ndarray) -> np.ndarray:
+        """``C x`` (batched).
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            States ``(…, n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Outputs ``(…, n_y)``.
+        """
+        return x @ self.C.T

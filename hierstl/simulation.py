@@ -1,0 +1,250 @@
+"""Batched simulation: disturbance models, trajectories and the one time loop.
+
+Every simulation of the library — Σ and Σ′ under open-loop inputs or feedback laws
+(:meth:`hierstl.systems.ConcreteSystem.simulate`), the pair under the interface
+(:func:`hierstl.interface.simulate_closed_loop`) and the hierarchical closed loop of Algorithm 2
+(:func:`hierstl.hierarchy.closed_loop`) — runs through :func:`simulate_steps`, vectorized over
+runs and looping over time only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hierstl._validation import as_batch, call_map, make_rng, positive_int
+from hierstl.sets.queries import SetLike, sample_set, set_contains, set_dimension
+
+__all__ = [
+    "DISTURBANCE_KINDS",
+    "AbstractTrajectory",
+    "Trajectory",
+    "check_input_policy",
+    "initial_batch",
+    "input_provider",
+    "runs_of",
+    "sample_disturbances",
+    "simulate_steps",
+    "validate_disturbances",
+]
+
+#: Disturbance models understood by :func:`sample_disturbances`.
+DISTURBANCE_KINDS = ("uniform", "extreme", "zero")
+
+
+def sample_disturbances(
+    W: SetLike, n_runs: int, n_steps: int, kind: str = "uniform", seed: Any = None
+) -> np.ndarray:
+    """Seeded disturbance realizations, shape ``(n_runs, n_steps, n_w)``.
+
+    Parameters
+    ----------
+    W : Polytope or Ball
+        The disturbance set of Eq. (1).
+    n_runs, n_steps : int
+        Number of realizations and their length.
+    kind : {"uniform", "extreme", "zero"}
+        Uniform in ``W``; i.i.d. random extreme points (vertices; points on the sphere of a ball);
+        or ``w = 0`` (which must lie in ``W``).
+    seed : int, numpy Generator or None
+        Passed to :func:`numpy.random.default_rng`.
+    """
+    n_runs = positive_int("n_runs", n_runs)
+    n_steps = positive_int("n_steps", n_steps)
+    dim = set_dimension(W, "W")
+    if kind == "zero":
+        if not bool(set_contains(W, np.zeros(dim))):
+            raise ValueError("disturbance model 'zero': w = 0 is not in W")
+        return np.zeros((n_runs, n_steps, dim))
+    if kind not in DISTURBANCE_KINDS:
+        raise ValueError(f"argument kind: expected one of {DISTURBANCE_KINDS}, got {kind!r}")
+    return sample_set(W, n_runs * n_steps, make_rng(seed), kind).reshape(n_runs, n_steps, dim)
+
+
+def validate_disturbances(
+    W: SetLike, w: Any, n_runs: int | None = None, n_steps: int | None = None,
+    tol: float | None = None,
+) -> np.ndarray:
+    """Check a user disturbance sequence lies in ``W``; return it as ``(runs, steps, n_w)``.
+
+    A 2-D array ``(steps, n_w)`` is broadcast to every run. The error for a point outside ``W``
+    names the run and the time step.
+    """
+    dim = set_dimension(W, "W")
+    a = as_batch("disturbances", w, dim)
+    if a.ndim == 2:
+        a = np.broadcast_to(a, (n_runs or 1, *a.shape))
+    if a.ndim != 3:
+        raise ValueError(
+            f"argument disturbances: expected shape (steps, {dim}) or (runs, steps, {dim}), "
+            f"got {a.shape}"
+        )
+    if n_steps is not None and a.shape[1] < n_steps:
+        raise ValueError(
+            f"argument disturbances: {a.shape[1]} steps supplied, {n_steps} needed"
+        )
+    if n_runs is not None and a.shape[0] != n_runs:
+        raise ValueError(f"argument disturbances: {a.shape[0]} runs supplied, {n_runs} needed")
+    inside = set_contains(W, a, tol)
+    if not np.all(inside):
+        r, k = (int(i) for i in np.argwhere(~inside)[0])
+        raise ValueError(
+            f"argument disturbances: w at run {r}, step {k} = {a[r, k].tolist()} is not in W"
+        )
+    return a
+
+
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Batched trajectories of Σ: ``x (R, T+1, n_x)``, ``y (R, T+1, n_y)``, ``u (R, T, n_u)``,
+    ``w (R, T, n_w)`` at ``times (T+1,)``; ``input_in_U (R, T)`` records ``u_k ∈ U``."""
+
+    times: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    input_in_U: np.ndarray
+
+    @property
+    def n_runs(self) -> int:
+        return self.x.shape[0]
+
+    @property
+    def n_steps(self) -> int:
+        return self.u.shape[1]
+
+
+@dataclass(frozen=True, eq=False)
+class AbstractTrajectory:
+    """Batched trajectories of Σ′: ``z (R, T+1, n_z)``, ``q (R, T+1, n_y)``, ``v (R, T, n_v)``."""
+
+    times: np.ndarray
+    z: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    input_in_V: np.ndarray
+
+    @property
+    def n_runs(self) -> int:
+        return self.z.shape[0]
+
+    @property
+    def n_steps(self) -> int:
+        return self.v.shape[1]
+
+
+def initial_batch(name: str, x0: Any, dim: int, n_runs: int | None) -> np.ndarray:
+    x0 = as_batch(name, x0, dim)
+    if x0.ndim == 1:
+        x0 = np.broadcast_to(x0, (n_runs or 1, dim))
+    if x0.ndim != 2:
+        raise ValueError(
+            f"argument {name}: expected shape ({dim},) or (runs, {dim}), got {x0.shape}"
+        )
+    if n_runs is not None and x0.shape[0] != n_runs:
+        raise ValueError(f"argument {name}: {x0.shape[0]} runs given, n_runs = {n_runs}")
+    return np.array(x0)
+
+
+def input_provider(
+    name: str, inputs: Any, dim: int, n_runs: int, n_steps: int
+) -> Callable[[int, np.ndarray], np.ndarray]:
+    """Turn an input array or a law ``law(k, state)`` into a per-step batched provider."""
+    if callable(inputs):
+        def law(k: int, s: np.ndarray) -> np.ndarray:
+            raw = call_map(f"input law (step {k})", lambda st: inputs(k, st), s)
+            try:
+                out = np.asarray(raw, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise TypeError(
+                    f"input law returned {type(raw).__name__} at step {k}, not a numeric array"
+                ) from exc
+            if out.shape == (dim,):
+                out = np.broadcast_to(out, (n_runs, dim))
+            if out.shape != (n_runs, dim):
+                raise ValueError(
+                    f"input law returned shape {out.shape} at step {k}, expected ({n_runs}, {dim})"
+                )
+            if not np.all(np.isfinite(out)):
+                raise ValueError(f"input law returned a non-finite input at step {k}")
+            return out
+
+        return law
+    a = as_batch(name, inputs, dim)
+    if a.ndim == 2:
+        a = np.broadcast_to(a, (n_runs, *a.shape))
+    if a.ndim != 3 or a.shape[0] != n_runs or a.shape[1] < n_steps:
+        raise ValueError(
+            f"argument {name}: expected shape ({n_steps}, {dim}) or ({n_runs}, {n_steps}, {dim}), "
+            f"got {np.shape(inputs)}"
+        )
+    return lambda k, s: a[:, k]
+
+
+def runs_of(*arrays: Any, batched_ndim: tuple[int, ...]) -> int | None:
+    for a, nd in zip(arrays, batched_ndim, strict=True):
+        if a is None or callable(a) or isinstance(a, str):
+            continue
+        s = np.shape(a)
+        if len(s) == nd:
+            return int(s[0])
+    return None
+
+
+def check_input_policy(on_input_violation: str) -> None:
+    if on_input_violation not in ("raise", "record"):
+        raise ValueError(
+            f"argument on_input_violation: expected 'raise' or 'record', got {on_input_violation!r}"
+        )
+
+
+def simulate_steps(
+    step: Callable[..., np.ndarray],
+    provider: Callable[[int, np.ndarray], np.ndarray],
+    s0: np.ndarray,
+    n_steps: int,
+    n_in: int,
+    input_set: SetLike,
+    violation: tuple[str, str, str],
+    w: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The time loop shared by both systems (vectorized over runs): states ``(R, T+1, n)``,
+    inputs ``(R, T, n_in)`` and ``input ∈ set`` flags ``(R, T)``.
+
+    ``violation = (what, set_name, policy)``: with policy ``"raise"`` an input outside the set
+    raises naming run and step; ``w`` (``(R, T, n_w)``) is passed to ``step`` when given.
+    """
+    what, set_name, policy = violation
+    runs = s0.shape[0]
+    states = np.empty((runs, n_steps + 1, s0.shape[1]))
+    inputs = np.empty((runs, n_steps, n_in))
+    ok = np.empty((runs, n_steps), dtype=bool)
+    states[:, 0] = s0
+    for k in range(n_steps):
+        u = provider(k, states[:, k])
+        ok[:, k] = set_contains(input_set, u)
+        if policy == "raise" and not np.all(ok[:, k]):
+            r = int(np.argmin(ok[:, k]))
+            raise ValueError(
+                f"{what} at run {r}, step {k} = {u[r].tolist()} is not in {set_name} "
+                "(pass on_input_violation='record' to keep simulating and record it)"
+            )
+        inputs[:, k] = u
+        args = (states[:, k], u) if w is None else (states[:, k], u, w[:, k])
+        states[:, k + 1] = step_at(k, step, *args)
+    return states, inputs, ok
+
+
+
+def step_at(k: int, step: Callable[..., np.ndarray], *args: np.ndarray) -> np.ndarray:
+    """One simulation step; a map failure names the time step."""
+    try:
+        return step(*args)
+    except ValueError as exc:
+        raise ValueError(f"simulation step {k}: {exc}") from exc
