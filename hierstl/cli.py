@@ -114,6 +114,21 @@ class RunView:
     ``errors (B, T)``, ``robustness (B,)`` (ρ^φ(y)), ``abstract_robustness`` (ρ^{φ^ε}(q)),
     ``inputs_admissible (B,)``, ``events`` (label → per-realization times, NaN = never),
     ``abstract_events`` (the online synthesizer's log), ``result`` (the library's object).
+
+    Parameters
+    ----------
+    times, q, y, u, v, errors, robustness : numpy.ndarray
+        As above.
+    abstract_robustness : float
+        ρ^{φ^ε}(q).
+    inputs_admissible : numpy.ndarray
+        Per realization.
+    events : dict
+        Label → per-realization times.
+    abstract_events : tuple of str
+        The online synthesizer's log.
+    result : ClosedLoopResult
+        The library's object.
     """
 
     times: np.ndarray
@@ -401,7 +416,12 @@ def _add_run_options(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``python -m hierstl``."""
+    """The argument parser of ``python -m hierstl``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     parser = argparse.ArgumentParser(
         prog="python -m hierstl", description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -444,7 +464,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None,
          err: TextIO | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+    out, err : text streams, optional
+        Where reports and progress lines go (default: stdout, stderr).
+
+    Returns
+    -------
+    int
+        0 when every guarantee holds / every verdict is CERTIFIED, 1 otherwise (2: usage error,
+        raised by argparse as SystemExit).
+    """
     out = out or sys.stdout
     err = err or sys.stderr
     args = build_parser().parse_args(argv)

@@ -61,7 +61,24 @@ APPROACHES = ("direct", "hierarchical", "milp")
 
 
 def study_task(dims: int, size: str = "full") -> tuple[Any, dict[str, Any], np.ndarray]:
-    """(φ, regions, z₀) of the study in ``dims`` output dimensions (module docstring)."""
+    """(φ, regions, z₀) of the study in ``dims`` output dimensions (module docstring).
+
+    Parameters
+    ----------
+    dims : int
+        Output dimension ``d ≥ 1``.
+    size : str
+        Task size of :data:`TASKS`.
+
+    Returns
+    -------
+    formula : Formula
+        φ.
+    regions : dict
+        Name → Polytope.
+    z0 : numpy.ndarray
+        The initial state.
+    """
     from hierstl.sets import Polytope
     from hierstl.stl import parse
 
@@ -80,7 +97,17 @@ def study_task(dims: int, size: str = "full") -> tuple[Any, dict[str, Any], np.n
 
 @dataclass(frozen=True)
 class TreeSize:
-    """Size of a tTLT: distinct stored sets, convex pieces, facets (H-rep rows)."""
+    """Size of a tTLT: distinct stored sets, convex pieces, facets (H-rep rows).
+
+    Parameters
+    ----------
+    n_sets : int
+        Distinct stored sets.
+    n_pieces : int
+        Convex pieces.
+    n_facets : int
+        Rows of their H-representations.
+    """
 
     n_sets: int
     n_pieces: int
@@ -88,7 +115,17 @@ class TreeSize:
 
 
 def tree_size(tree: Any) -> TreeSize:
-    """Count the distinct sets stored in a tree's tubes (shared sets counted once)."""
+    """Count the distinct sets stored in a tree's tubes (shared sets counted once).
+
+    Parameters
+    ----------
+    tree : TTLT
+        The tree.
+
+    Returns
+    -------
+    TreeSize
+    """
     seen: dict[int, Any] = {}
     for tube in tree.tubes():
         seqs = [tube.sets] + [seq for _, seq in tube.by_activation]
@@ -108,7 +145,33 @@ def tree_size(tree: Any) -> TreeSize:
 
 @dataclass(frozen=True)
 class StudyRow:
-    """One (dimension, approach) measurement; ``finished=False`` means killed at the cap."""
+    """One (dimension, approach) measurement; ``finished=False`` means killed at the cap.
+
+    Parameters
+    ----------
+    dims, n_x, n_z : int
+        Output, concrete-state and abstract-state dimensions.
+    approach : str
+        One of :data:`APPROACHES`.
+    task : str
+        The task size.
+    finished : bool
+        Whether the run finished within the cap.
+    cap_s : float
+        The time cap (s).
+    time_s : float
+        Wall-clock time of the run (s, on the machine that ran it).
+    peak_mib : float
+        Peak traced memory (MiB; NaN if not measured).
+    n_sets, n_pieces, n_facets : int or None
+        Size of the tree (None for the MILP or when unfinished).
+    initial_volume : float or None
+        Volume of the guaranteed initial set.
+    eps : float
+        ε of the hierarchical approach.
+    note : str
+        What happened.
+    """
 
     dims: int
     n_x: int
@@ -127,7 +190,14 @@ class StudyRow:
     note: str
 
     def as_dict(self) -> dict[str, Any]:
-        """Plain dict (for tables and JSON)."""
+        """Plain dict (for tables and JSON).
+
+        The row as a plain dict (for a DataFrame).
+
+        Returns
+        -------
+        dict
+        """
         return asdict(self)
 
 
@@ -258,7 +328,25 @@ def run_approach(
     dims: int, approach: str, task: str = "full", cap_s: float = 120.0,
     measure_memory: bool = True,
 ) -> StudyRow:
-    """One measurement in a forked process (time run, then a tracemalloc run for memory)."""
+    """One measurement in a forked process (time run, then a tracemalloc run for memory).
+
+    Parameters
+    ----------
+    dims : int
+        Output dimension.
+    approach : str
+        One of :data:`APPROACHES`.
+    task : str
+        The task size.
+    cap_s : float
+        Time cap (s); the process is killed at the cap.
+    measure_memory : bool
+        Also run under tracemalloc for the peak memory.
+
+    Returns
+    -------
+    StudyRow
+    """
     if approach not in APPROACHES:
         raise ValueError(f"run_approach: approach must be one of {APPROACHES}, got {approach!r}")
     if not (isinstance(cap_s, (int, float)) and cap_s > 0 and math.isfinite(cap_s)):
@@ -295,6 +383,23 @@ def complexity_study(
 
     A direct run that exceeded the cap at dimension d is not retried at larger d (reported as
     not finished, with the cap).
+
+    Parameters
+    ----------
+    dims : tuple of int
+        Output dimensions.
+    approaches : tuple of str
+        Approaches of :data:`APPROACHES`.
+    task : str
+        The task size.
+    cap_s : float
+        Time cap per run (s).
+    measure_memory : bool
+        Also measure peak memory.
+
+    Returns
+    -------
+    list of StudyRow
     """
     rows: list[StudyRow] = []
     skip: set[str] = set()

@@ -237,6 +237,12 @@ class DesignProblem:
     -----
     ``solve(ε)`` only changes parameter values, so a trade-off curve over ε re-uses the compiled
     problem (DPP).
+
+    Raises
+    ------
+    ValueError
+        If the pair is not affine, a matching condition fails, ``C A`` does not vanish on
+        ``ker C``, or an argument is bad (named).
     """
 
     def __init__(
@@ -272,7 +278,22 @@ class DesignProblem:
         assert self.problem.is_dpp()
 
     def solve(self, epsilon: float) -> InterfaceDesign:
-        """Largest ``U′`` at precision ``epsilon``; ValueError if no interface achieves it."""
+        """Largest ``U′`` at precision ``epsilon``; ValueError if no interface achieves it.
+
+        Parameters
+        ----------
+        epsilon : float
+            ε > 0.
+
+        Returns
+        -------
+        InterfaceDesign
+
+        Raises
+        ------
+        ValueError
+            If ε < d̄ or no interface achieves ε with a non-empty ``U′``.
+        """
         eps = check_epsilon(epsilon)
         m = self.model
         theta = 1.0 - m.dbar / eps
@@ -312,7 +333,36 @@ def design_interface(
     center: Any = None, R: Any = None, P: Any = None, disturbance: str = "ball",
     w_bar: Any = None,
 ) -> InterfaceDesign:
-    """Gain ``K`` maximizing ``U′`` at precision ε (one SDP; see :class:`DesignProblem`)."""
+    """Gain ``K`` maximizing ``U′`` at precision ε (one SDP; see :class:`DesignProblem`).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ, built ``from_affine``.
+    abstract : AbstractSystem
+        Σ′, built ``from_affine``.
+    epsilon : float
+        ε > 0.
+    kind : {"box", "ball"}
+        Shape of ``U′``.
+    center : array, optional
+        ``c_v`` (default 0).
+    R, P : arrays, optional
+        Interface matrices (defaults: ``P = I``, ``R`` from ``B R = P G``).
+    disturbance : {"ball", "W"}
+        The disturbance reading.
+    w_bar : float, optional
+        ``w̄`` (default ``max_{w∈W} ‖w‖``).
+
+    Returns
+    -------
+    InterfaceDesign
+
+    Raises
+    ------
+    ValueError
+        As :class:`DesignProblem` and :meth:`DesignProblem.solve`.
+    """
     return DesignProblem(concrete, abstract, kind=kind, center=center, R=R, P=P,
                          disturbance=disturbance, w_bar=w_bar).solve(epsilon)
 
@@ -323,7 +373,35 @@ def design_min_epsilon(
 ) -> InterfaceDesign:
     """Smallest ε for which some ``K`` keeps the ε-set robustly invariant with ``u_v ∈ U`` for
     ``U′ = {c_v}`` (one SDP in ``(K̃ = εK, ε)``). The returned ``U′`` is the single point ``c_v``
-    (size 0); call :func:`design_interface` at a larger ε for room in ``U′``."""
+    (size 0); call :func:`design_interface` at a larger ε for room in ``U′``.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ, built ``from_affine``.
+    abstract : AbstractSystem
+        Σ′, built ``from_affine``.
+    kind : {"box", "ball"}
+        Shape of ``U′``.
+    center : array, optional
+        ``c_v`` (default 0).
+    R, P : arrays, optional
+        Interface matrices (defaults: ``P = I``, ``R`` from ``B R = P G``).
+    disturbance : {"ball", "W"}
+        The disturbance reading.
+    w_bar : float, optional
+        ``w̄`` (default ``max_{w∈W} ‖w‖``).
+
+    Returns
+    -------
+    InterfaceDesign
+        With ``size = 0``.
+
+    Raises
+    ------
+    ValueError
+        As :class:`DesignProblem`, or if no interface keeps any ε-set invariant.
+    """
     _check_kind(kind)
     m = _error_model(concrete, abstract, R, P, disturbance, w_bar)
     c = _center(center, abstract.n_v)
@@ -361,7 +439,15 @@ def design_min_epsilon(
 
 @dataclass(frozen=True)
 class FixedInterfaceBound:
-    """A number computed for a given interface, with how it was obtained."""
+    """A number computed for a given interface, with how it was obtained.
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    method : str
+        How it was computed (exact, bisection, triangle inequality).
+    """
 
     value: float
     method: str
@@ -379,6 +465,31 @@ def max_input_set(
     Exact closed form for a polytope ``U`` (support functions); bisection on the checker's
     bracketed norm supremum for a ball ``U`` (sound: the reported ``s`` is admissible by the
     upper bound).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ, built ``from_affine``.
+    abstract : AbstractSystem
+        Σ′, built ``from_affine``.
+    interface : AffineInterface
+        The fixed u_v.
+    epsilon : float
+        ε > 0.
+    kind : {"box", "ball"}
+        Shape of ``U′``.
+    center : array, optional
+        ``c_v`` (default 0).
+
+    Returns
+    -------
+    FixedInterfaceBound
+        ``s`` (``-inf`` if inadmissible even for ``U′ = {c_v}``).
+
+    Raises
+    ------
+    ValueError
+        If the triple is not affine or an argument is bad.
     """
     _check_kind(kind)
     check_triple(concrete, abstract, interface)
@@ -441,6 +552,28 @@ def min_epsilon_for_interface(
     sound upper bound (the supremum is convex in ε, so the feasible ε form an interval), and the
     closed form ``d̄ / (1 − ‖L O⁺‖)`` of the triangle inequality. Admissibility is not part of
     this number (see :func:`max_input_set`).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ, built ``from_affine``.
+    abstract : AbstractSystem
+        Σ′, built ``from_affine``.
+    interface : AffineInterface
+        The fixed u_v.
+    disturbance : {"ball", "W"}
+        The disturbance reading.
+    w_bar : float, optional
+        ``w̄`` (default ``max_{w∈W} ‖w‖``).
+
+    Returns
+    -------
+    exact, triangle : FixedInterfaceBound
+
+    Raises
+    ------
+    ValueError
+        If the triple is not affine or an argument is bad.
     """
     check_triple(concrete, abstract, interface)
     if concrete.affine is None or abstract.affine is None or not isinstance(interface,

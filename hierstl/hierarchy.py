@@ -85,6 +85,20 @@ def hierarchical_initial_set(tree: TTLT, eps: float, ball_facets: int = 64) -> P
     ------
     ValueError
         If the tree was not built on an abstract system with κ = identity.
+
+    Parameters
+    ----------
+    tree : TTLT
+        T_{φ^ε} on Σ′.
+    eps : float
+        ε > 0.
+    ball_facets : int
+        Facets of the polygon replacing B_ε.
+
+    Returns
+    -------
+    PolytopeUnion
+        Flagged INNER (or worse, from the tree's flag).
     """
     plan = tree.plan
     C = np.asarray(plan.model.C)
@@ -140,7 +154,22 @@ class HierarchicalController:
             self._R = self._L = None
 
     def u_v(self, v: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Batched interface; the affine case is evaluated as u = R v + L [x; z]."""
+        """Batched interface; the affine case is evaluated as u = R v + L [x; z].
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            Abstract input ``(n_v,)``.
+        x : numpy.ndarray
+            Concrete states ``(B, n_x)``.
+        z : numpy.ndarray
+            Abstract state ``(n_z,)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(B, n_u)``.
+        """
         if self._R is not None:
             nx = x.shape[-1]
             return v @ self._R.T + x @ self._L[:, :nx].T + z @ self._L[:, nx:].T
@@ -150,7 +179,23 @@ class HierarchicalController:
 
 @dataclass(frozen=True)
 class HierarchicalStep:
-    """Output of one round of Algorithm 2."""
+    """Output of one round of Algorithm 2.
+
+    Parameters
+    ----------
+    v : numpy.ndarray
+        v_k ∈ U(z_k, k).
+    z_next : numpy.ndarray
+        z_{k+1}.
+    u : numpy.ndarray
+        u_k = u_v(v_k, x_k, z_k) per realization.
+    x_next : numpy.ndarray
+        x_{k+1} per realization.
+    progress : Progress
+        Task progress after the step.
+    info : StepInfo
+        The synthesizer's record of the step.
+    """
 
     v: np.ndarray
     z_next: np.ndarray
@@ -179,6 +224,10 @@ def hierarchical_step(
         Task progress before observing z_k.
     w
         Disturbance(s) w_k, shape (n_w,) or (B, n_w) (line 5: "implement u_k, obtain x_{k+1}").
+
+    Returns
+    -------
+    HierarchicalStep
     """
     z = np.asarray(z, float)
     v, progress, info = ctrl.synthesizer.step(z, k, progress)  # lines 1–2
@@ -200,6 +249,26 @@ class AbstractRun:
 
     ``active[k]`` labels the tube that supplied X_{k+1} at step k; ``tube_sets[k]`` is the set
     of the active tube at step k itself (z_k lies in it), for k = 0…T.
+
+    Parameters
+    ----------
+    times : (T+1,) array
+    z, q : arrays
+        States and outputs (T+1 samples).
+    v : (T, n_v) array
+        Inputs.
+    active : tuple of str
+        Label of the active tube per step.
+    events : tuple of str
+        The synthesizer's log.
+    progress : Progress
+        Final task progress.
+    rho_eps : float
+        ρ^{φ^ε}(q, 0).
+    v_in_V : bool
+        v_k ∈ U′ for all k.
+    tube_sets : tuple
+        The active tube's set per step.
     """
 
     times: np.ndarray
@@ -222,6 +291,27 @@ class ConcreteRuns:
     the first sample after it outside (NaN if none). ``w_in_W[r]`` is False for a run whose
     disturbance left W (then the guarantee does not apply to it; ``first_w_violation`` gives
     the step).
+
+    Parameters
+    ----------
+    x, y, u, w : arrays
+        States, outputs, inputs, disturbances (B realizations).
+    rho : (B,) array
+        ρ^φ(y, 0).
+    max_error : (B,) array
+        max_k ‖y_k − q_k‖.
+    error : (B, T+1) array
+        ‖y_k − q_k‖.
+    u_in_U : (B,) bool array
+        u_k ∈ U for all k.
+    first_u_violation : (B,) int array
+        First step with u_k ∉ U (−1: none).
+    w_in_W : (B,) bool array
+        The disturbance stayed in W.
+    first_w_violation : (B,) int array
+        First step with w_k ∉ W (−1: none).
+    enter, leave : dict
+        Region name → times (s).
     """
 
     x: np.ndarray
@@ -246,7 +336,19 @@ class ConcreteRuns:
 
 @dataclass(frozen=True, eq=False)
 class ClosedLoopResult:
-    """Abstract run + concrete realizations + what was checked."""
+    """Abstract run + concrete realizations + what was checked.
+
+    Parameters
+    ----------
+    abstract : AbstractRun
+    concrete : ConcreteRuns
+    eps : float
+        ε.
+    formula : Formula
+        φ.
+    formula_eps : Formula
+        φ^ε.
+    """
 
     abstract: AbstractRun
     concrete: ConcreteRuns
@@ -270,7 +372,12 @@ class ClosedLoopResult:
         return bool(np.all(self.concrete.u_in_U))
 
     def summary(self) -> str:
-        """A few lines with the numbers of the report."""
+        """A few lines with the numbers of the report.
+
+        Returns
+        -------
+        str
+        """
         c = self.concrete
         lines = [
             f"abstract run: rho^(phi^eps)(q) = {self.abstract.rho_eps:.4g}, "
@@ -360,6 +467,16 @@ def event_times(
     regions
         name → set accepted by :func:`hierstl.systems.set_contains` (membership with
         tolerance 0).
+
+    Returns
+    -------
+    enter, leave : dict of str to (B,) array
+        Times in seconds (NaN: does not happen).
+
+    Raises
+    ------
+    ValueError
+        If ``y`` or ``times`` has the wrong shape.
     """
     y = np.asarray(y, dtype=float)
     if y.ndim != 3:
@@ -431,6 +548,10 @@ def closed_loop(
         U(z_k, k) empty at some step (names the step and subformula).
     ValueError
         (x0, z0) ∉ X₀, bad shapes, disturbances outside W (``check_disturbances="raise"``).
+
+    Returns
+    -------
+    ClosedLoopResult
     """
     if check_disturbances not in ("raise", "flag"):
         raise ValueError("closed_loop: check_disturbances must be 'raise' or 'flag'")

@@ -58,6 +58,13 @@ class ControlInterface:
         ``(…, n_u)``; leading axes broadcast.
     n_v, n_x, n_z, n_u : int
     name : str
+
+    Raises
+    ------
+    TypeError
+        If ``fn`` is not callable.
+    ValueError
+        If a dimension is not a positive integer.
     """
 
     fn: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -105,6 +112,14 @@ class AffineInterface:
     P : (n_x, n_z) array
         Embedding of the abstract state into the concrete state space (``I`` for equal
         dimensions); the feedback acts on ``x − P z``.
+
+    name : str
+        Shown in error messages.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If a matrix is not numeric, not finite or of mismatched shape.
     """
 
     R: np.ndarray
@@ -144,10 +159,21 @@ class AffineInterface:
         return v @ self.R.T + z @ self.Q.T - (x - z @ self.P.T) @ self.K.T
 
     def stacked(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(R, L)`` with ``u = R v + L [x; z]``, ``L = [−K, Q + K P]``."""
+        """``(R, L)`` with ``u = R v + L [x; z]``, ``L = [−K, Q + K P]``.
+
+        Returns
+        -------
+        R, L : numpy.ndarray
+        """
         return self.R, np.hstack([-self.K, self.Q + self.K @ self.P])
 
     def as_control_interface(self) -> ControlInterface:
+        """The same map as a general :class:`ControlInterface`.
+
+        Returns
+        -------
+        ControlInterface
+        """
         return ControlInterface(self.__call__, self.n_v, self.n_x, self.n_z, self.n_u, self.name)
 
 
@@ -164,6 +190,15 @@ def paper_interface(K: Any, dim: int | None = None) -> AffineInterface:
         The gain; a scalar means ``K·I`` and then ``dim`` is required.
     dim : int, optional
         State dimension for a scalar gain.
+
+    Returns
+    -------
+    AffineInterface
+
+    Raises
+    ------
+    ValueError
+        If a scalar gain comes without ``dim`` or the gain is not square.
     """
     Karr = np.asarray(K, dtype=float)
     if Karr.ndim == 0:
@@ -183,7 +218,24 @@ def paper_interface(K: Any, dim: int | None = None) -> AffineInterface:
 def check_interface_dims(
     interface: Interface, concrete: ConcreteSystem, abstract: AbstractSystem
 ) -> None:
-    """Raise a clear error when the interface does not fit the pair (Σ, Σ′)."""
+    """Raise a clear error when the interface does not fit the pair (Σ, Σ′).
+
+    Parameters
+    ----------
+    interface : ControlInterface or AffineInterface
+        u_v.
+    concrete : ConcreteSystem
+        Σ.
+    abstract : AbstractSystem
+        Σ′.
+
+    Raises
+    ------
+    TypeError
+        If ``interface`` is no interface.
+    ValueError
+        If a dimension disagrees (named) or Σ and Σ′ have different output spaces.
+    """
     if not isinstance(interface, ControlInterface | AffineInterface):
         raise TypeError(
             f"argument interface: expected a ControlInterface or AffineInterface, got "
@@ -206,7 +258,14 @@ def check_interface_dims(
 @dataclass(frozen=True, eq=False)
 class ClosedLoopTrajectory:
     """Σ′ and Σ run together: ``concrete`` and ``abstract`` trajectories and the output error
-    ``‖y_k − q_k‖`` per run and step (``(R, T+1)``)."""
+    ``‖y_k − q_k‖`` per run and step (``(R, T+1)``).
+
+    Parameters
+    ----------
+    concrete : Trajectory
+    abstract : AbstractTrajectory
+    output_error : (R, T+1) array
+    """
 
     concrete: Trajectory
     abstract: AbstractTrajectory
@@ -235,6 +294,38 @@ def simulate_closed_loop(
 
     Inputs outside ``U`` (or ``U′``) raise an error naming run and step unless
     ``on_input_violation="record"``.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ.
+    abstract : AbstractSystem
+        Σ′.
+    interface : ControlInterface or AffineInterface
+        u_v.
+    x0, z0 : array_like
+        Initial states, ``(n,)`` or ``(R, n)``.
+    v : array_like
+        Abstract inputs, ``(T, n_v)`` or ``(R, T, n_v)``.
+    disturbances : str or array_like
+        A model of :func:`~hierstl.simulation.sample_disturbances` or a sequence in ``W``.
+    n_runs : int, optional
+        Number of runs when nothing else fixes it.
+    seed : int or Generator, optional
+        Seed of the disturbance model.
+    on_input_violation : {"raise", "record"}
+        What to do with inputs outside ``U`` / ``U′``.
+
+    Returns
+    -------
+    ClosedLoopTrajectory
+
+    Raises
+    ------
+    TypeError
+        If ``v`` is a callable.
+    ValueError
+        For bad shapes, or inputs outside ``U``/``U′`` with ``"raise"``.
     """
     check_interface_dims(interface, concrete, abstract)
     if callable(v):

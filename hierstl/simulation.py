@@ -51,6 +51,16 @@ def sample_disturbances(
         or ``w = 0`` (which must lie in ``W``).
     seed : int, numpy Generator or None
         Passed to :func:`numpy.random.default_rng`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_runs, n_steps, n_w)``.
+
+    Raises
+    ------
+    ValueError
+        For a bad count, an unknown model, ``w = 0 ∉ W`` with ``"zero"``, or a bad seed.
     """
     n_runs = positive_int("n_runs", n_runs)
     n_steps = positive_int("n_steps", n_steps)
@@ -72,6 +82,27 @@ def validate_disturbances(
 
     A 2-D array ``(steps, n_w)`` is broadcast to every run. The error for a point outside ``W``
     names the run and the time step.
+
+    Parameters
+    ----------
+    W : Polytope or Ball
+        The disturbance set.
+    w : array_like
+        ``(steps, n_w)`` or ``(runs, steps, n_w)``.
+    n_runs, n_steps : int, optional
+        Required numbers of runs and (at least) steps.
+    tol : float, optional
+        Membership tolerance (default: the set layer's policy).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(runs, steps, n_w)``.
+
+    Raises
+    ------
+    ValueError
+        For a bad shape or a point outside ``W`` (run and step named).
     """
     dim = set_dimension(W, "W")
     a = as_batch("disturbances", w, dim)
@@ -102,7 +133,17 @@ def validate_disturbances(
 @dataclass(frozen=True, eq=False)
 class Trajectory:
     """Batched trajectories of Σ: ``x (R, T+1, n_x)``, ``y (R, T+1, n_y)``, ``u (R, T, n_u)``,
-    ``w (R, T, n_w)`` at ``times (T+1,)``; ``input_in_U (R, T)`` records ``u_k ∈ U``."""
+    ``w (R, T, n_w)`` at ``times (T+1,)``; ``input_in_U (R, T)`` records ``u_k ∈ U``.
+
+    Parameters
+    ----------
+    times : (T+1,) array
+    x : (R, T+1, n_x) array
+    y : (R, T+1, n_y) array
+    u : (R, T, n_u) array
+    w : (R, T, n_w) array
+    input_in_U : (R, T) bool array
+    """
 
     times: np.ndarray
     x: np.ndarray
@@ -122,7 +163,17 @@ class Trajectory:
 
 @dataclass(frozen=True, eq=False)
 class AbstractTrajectory:
-    """Batched trajectories of Σ′: ``z (R, T+1, n_z)``, ``q (R, T+1, n_y)``, ``v (R, T, n_v)``."""
+    """Batched trajectories of Σ′: ``z (R, T+1, n_z)``, ``q (R, T+1, n_y)``, ``v (R, T, n_v)``.
+
+    Parameters
+    ----------
+    times : (T+1,) array
+    z : (R, T+1, n_z) array
+    q : (R, T+1, n_y) array
+    v : (R, T, n_v) array
+    input_in_V : (R, T) bool array
+        ``v_k ∈ U′``.
+    """
 
     times: np.ndarray
     z: np.ndarray
@@ -140,6 +191,28 @@ class AbstractTrajectory:
 
 
 def initial_batch(name: str, x0: Any, dim: int, n_runs: int | None) -> np.ndarray:
+    """Initial states as a ``(runs, dim)`` batch (a single state is repeated).
+
+    Parameters
+    ----------
+    name : str
+        The argument name used in error messages.
+    x0 : array_like
+        ``(dim,)`` or ``(runs, dim)``.
+    dim : int
+        State dimension.
+    n_runs : int or None
+        Required number of runs.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Raises
+    ------
+    ValueError
+        For a bad shape or a run count that disagrees with ``n_runs``.
+    """
     x0 = as_batch(name, x0, dim)
     if x0.ndim == 1:
         x0 = np.broadcast_to(x0, (n_runs or 1, dim))
@@ -155,7 +228,31 @@ def initial_batch(name: str, x0: Any, dim: int, n_runs: int | None) -> np.ndarra
 def input_provider(
     name: str, inputs: Any, dim: int, n_runs: int, n_steps: int
 ) -> Callable[[int, np.ndarray], np.ndarray]:
-    """Turn an input array or a law ``law(k, state)`` into a per-step batched provider."""
+    """Turn an input array or a law ``law(k, state)`` into a per-step batched provider.
+
+    Turn an input array or a law ``law(k, state)`` into a per-step batched provider.
+
+    Parameters
+    ----------
+    name : str
+        The argument name used in error messages.
+    inputs : array_like or callable
+        ``(T, dim)`` / ``(R, T, dim)`` inputs, or a law returning ``(R, dim)`` (or ``(dim,)``).
+    dim : int
+        Input dimension.
+    n_runs, n_steps : int
+        Batch size and horizon.
+
+    Returns
+    -------
+    callable
+        ``provider(k, state) -> (R, dim)``; a law's output is checked each step (shape, finite).
+
+    Raises
+    ------
+    ValueError
+        For a bad input array shape.
+    """
     if callable(inputs):
         def law(k: int, s: np.ndarray) -> np.ndarray:
             raw = call_map(f"input law (step {k})", lambda st: inputs(k, st), s)
@@ -188,6 +285,19 @@ def input_provider(
 
 
 def runs_of(*arrays: Any, batched_ndim: tuple[int, ...]) -> int | None:
+    """The number of runs fixed by the first batched argument (None if none is batched).
+
+    Parameters
+    ----------
+    *arrays : array_like, callable, str or None
+        Arguments; callables, strings and None fix nothing.
+    batched_ndim : tuple of int
+        The number of dimensions of each argument when batched.
+
+    Returns
+    -------
+    int or None
+    """
     for a, nd in zip(arrays, batched_ndim, strict=True):
         if a is None or callable(a) or isinstance(a, str):
             continue
@@ -198,6 +308,18 @@ def runs_of(*arrays: Any, batched_ndim: tuple[int, ...]) -> int | None:
 
 
 def check_input_policy(on_input_violation: str) -> None:
+    """Check the ``on_input_violation`` argument.
+
+    Parameters
+    ----------
+    on_input_violation : str
+        ``"raise"`` or ``"record"``.
+
+    Raises
+    ------
+    ValueError
+        For any other value.
+    """
     if on_input_violation not in ("raise", "record"):
         raise ValueError(
             f"argument on_input_violation: expected 'raise' or 'record', got {on_input_violation!r}"
@@ -219,6 +341,37 @@ def simulate_steps(
 
     ``violation = (what, set_name, policy)``: with policy ``"raise"`` an input outside the set
     raises naming run and step; ``w`` (``(R, T, n_w)``) is passed to ``step`` when given.
+
+    Parameters
+    ----------
+    step : callable
+        ``step(s, u)`` or ``step(s, u, w)`` → next states (batched).
+    provider : callable
+        ``provider(k, s_k) -> (R, n_in)`` (see :func:`input_provider`).
+    s0 : (R, n) array
+        Initial states.
+    n_steps : int
+        Horizon ``T``.
+    n_in : int
+        Input dimension.
+    input_set : Polytope or Ball
+        The set inputs are checked against.
+    violation : tuple of str
+        ``(what, set_name, policy)``.
+    w : (R, T, n_w) array, optional
+        Disturbances.
+
+    Returns
+    -------
+    states : (R, T+1, n) array
+    inputs : (R, T, n_in) array
+    in_set : (R, T) bool array
+
+    Raises
+    ------
+    ValueError
+        With policy ``"raise"``, for an input outside the set (run and step named); for a failing
+        map (the step named).
     """
     what, set_name, policy = violation
     runs = s0.shape[0]
@@ -243,7 +396,28 @@ def simulate_steps(
 
 
 def step_at(k: int, step: Callable[..., np.ndarray], *args: np.ndarray) -> np.ndarray:
-    """One simulation step; a map failure names the time step."""
+    """One simulation step; a map failure names the time step.
+
+    One simulation step; a map failure names the time step.
+
+    Parameters
+    ----------
+    k : int
+        The step.
+    step : callable
+        The step map.
+    *args : numpy.ndarray
+        Its arguments.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Raises
+    ------
+    ValueError
+        If the map raised ValueError (re-raised naming step ``k``).
+    """
     try:
         return step(*args)
     except ValueError as exc:

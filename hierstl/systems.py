@@ -173,7 +173,26 @@ class ConcreteSystem:
     def from_affine(
         cls, dyn: AffineDynamics, U: SetLike, W: SetLike, sampling_period: float | Any = 1.0
     ) -> ConcreteSystem:
-        """Σ from :class:`AffineDynamics` (``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x``)."""
+        """Σ from :class:`AffineDynamics` (``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x``).
+
+        Parameters
+        ----------
+        dyn : AffineDynamics
+            The structured dynamics.
+        U, W : Polytope or Ball
+            Input and disturbance sets.
+        sampling_period : float or array
+            As for the constructor.
+
+        Returns
+        -------
+        ConcreteSystem
+
+        Raises
+        ------
+        TypeError
+            If ``dyn`` is not an AffineDynamics.
+        """
         if not isinstance(dyn, AffineDynamics):
             raise TypeError("argument dyn: expected an AffineDynamics")
         return cls(
@@ -190,11 +209,43 @@ class ConcreteSystem:
         return set_max_norm(self.W)
 
     def times(self, n_steps: int) -> np.ndarray:
-        """Sampling instants ``τ_0, …, τ_{n_steps}``."""
+        """Sampling instants ``τ_0, …, τ_{n_steps}``.
+
+        Parameters
+        ----------
+        n_steps : int
+            Number of steps.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_steps + 1,)``.
+
+        Raises
+        ------
+        ValueError
+            If ``n_steps`` is not positive or exceeds an explicit times array.
+        """
         return _times(self.sampling_period, positive_int("n_steps", n_steps))
 
     def step(self, x: Any, u: Any, w: Any) -> np.ndarray:
-        """One batched step ``f(x, u, w)`` with validated shapes."""
+        """One batched step ``f(x, u, w)`` with validated shapes.
+
+        Parameters
+        ----------
+        x, u, w : array_like
+            ``(…, n_x)``, ``(…, n_u)``, ``(…, n_w)``; batch shapes broadcast.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(…, n_x)``.
+
+        Raises
+        ------
+        ValueError
+            For bad shapes or non-finite values (named), or a failing ``f``.
+        """
         x = as_batch("x", x, self.n_x)
         u = as_batch("u", u, self.n_u)
         w = as_batch("w", w, self.n_w)
@@ -202,7 +253,23 @@ class ConcreteSystem:
         return check_map_output("f", call_map("f", self.f, x, u, w), (*shape, self.n_x))
 
     def output(self, x: Any) -> np.ndarray:
-        """Batched ``h(x)``."""
+        """Batched ``h(x)``.
+
+        Parameters
+        ----------
+        x : array_like
+            ``(…, n_x)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(…, n_y)``.
+
+        Raises
+        ------
+        ValueError
+            For a bad shape or a failing ``h``.
+        """
         x = as_batch("x", x, self.n_x)
         return check_map_output("h", call_map("h", self.h, x), (*x.shape[:-1], self.n_y))
 
@@ -235,6 +302,16 @@ class ConcreteSystem:
         on_input_violation : {"raise", "record"}
             What to do when some ``u_k ∉ U``: raise an error naming run and step, or record it in
             ``Trajectory.input_in_U``.
+
+        Returns
+        -------
+        Trajectory
+
+        Raises
+        ------
+        ValueError
+            For bad shapes, a disturbance outside ``W`` or (policy ``"raise"``) an input
+            outside ``U``.
         """
         n_steps = positive_int("n_steps", n_steps)
         check_input_policy(on_input_violation)
@@ -302,7 +379,28 @@ class AbstractSystem:
     def from_affine(
         cls, dyn: AffineDynamics, V: SetLike, sampling_period: float | Any = 1.0
     ) -> AbstractSystem:
-        """Σ′ from :class:`AffineDynamics` ``z⁺ = A z + B v + c``, ``q = C z`` (``E`` ignored)."""
+        """Σ′ from :class:`AffineDynamics` ``z⁺ = A z + B v + c``, ``q = C z`` (``E`` ignored).
+
+        Parameters
+        ----------
+        dyn : AffineDynamics
+            The structured dynamics (no nonlinearity).
+        V : Polytope or Ball
+            ``U′``.
+        sampling_period : float or array
+            As for the constructor.
+
+        Returns
+        -------
+        AbstractSystem
+
+        Raises
+        ------
+        TypeError
+            If ``dyn`` is not an AffineDynamics.
+        ValueError
+            If it has a nonlinearity.
+        """
         if not isinstance(dyn, AffineDynamics):
             raise TypeError("argument dyn: expected an AffineDynamics")
         if dyn.nonlinearity is not None:
@@ -322,15 +420,56 @@ class AbstractSystem:
         return self.V
 
     def times(self, n_steps: int) -> np.ndarray:
+        """Sampling instants ``τ_0, …, τ_{n_steps}``.
+
+        Parameters
+        ----------
+        n_steps : int
+            Number of steps.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_steps + 1,)``.
+        """
         return _times(self.sampling_period, positive_int("n_steps", n_steps))
 
     def step(self, z: Any, v: Any) -> np.ndarray:
+        """One batched step ``g(z, v)`` with validated shapes.
+
+        Parameters
+        ----------
+        z, v : array_like
+            ``(…, n_z)``, ``(…, n_v)``; batch shapes broadcast.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(…, n_z)``.
+
+        Raises
+        ------
+        ValueError
+            For bad shapes or a failing ``g``.
+        """
         z = as_batch("z", z, self.n_z)
         v = as_batch("v", v, self.n_v)
         shape = broadcast_batch("z, v", z, v)
         return check_map_output("g", call_map("g", self.g, z, v), (*shape, self.n_z))
 
     def output(self, z: Any) -> np.ndarray:
+        """Batched ``κ(z)``.
+
+        Parameters
+        ----------
+        z : array_like
+            ``(…, n_z)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(…, n_y)``.
+        """
         z = as_batch("z", z, self.n_z)
         return check_map_output(
             "kappa", call_map("kappa", self.kappa, z), (*z.shape[:-1], self.n_y)
@@ -340,7 +479,30 @@ class AbstractSystem:
         self, z0: Any, n_steps: int, inputs: Any, *, n_runs: int | None = None,
         on_input_violation: str = "raise",
     ) -> AbstractTrajectory:
-        """Batched deterministic simulation; ``inputs`` an array or a law ``law(k, z_k)``."""
+        """Batched deterministic simulation; ``inputs`` an array or a law ``law(k, z_k)``.
+
+        Parameters
+        ----------
+        z0 : (n_z,) or (R, n_z) array
+            Initial state(s).
+        n_steps : int
+            Horizon.
+        inputs : array (T, n_v) / (R, T, n_v), or callable ``law(k, z_k)``
+            Abstract inputs.
+        n_runs : int, optional
+            Number of runs when nothing else fixes it.
+        on_input_violation : {"raise", "record"}
+            What to do when some ``v_k ∉ U′``.
+
+        Returns
+        -------
+        AbstractTrajectory
+
+        Raises
+        ------
+        ValueError
+            For bad shapes or (policy ``"raise"``) an input outside ``U′``.
+        """
         n_steps = positive_int("n_steps", n_steps)
         check_input_policy(on_input_violation)
         runs = n_runs or runs_of(z0, inputs, batched_ndim=(2, 3)) or 1

@@ -61,7 +61,15 @@ def ball_predecessor_radius(r: Number, gain: Number, u_bar: Number, w_bar: Numbe
 
 @dataclass(frozen=True)
 class BallTube:
-    """Exact radii r_0 … r_b of the tube of G_[a,b] (R − ‖y‖ ≥ 0) (index = relative step)."""
+    """Exact radii r_0 … r_b of the tube of G_[a,b] (R − ‖y‖ ≥ 0) (index = relative step).
+
+    Parameters
+    ----------
+    radii : tuple of Fraction
+        ``r_0 … r_b`` (exact; ``r_s < 0`` means empty).
+    window : tuple of int
+        ``(a, b)`` of the always operator.
+    """
 
     radii: tuple[Fraction, ...]
     window: tuple[int, int]
@@ -72,7 +80,17 @@ class BallTube:
         return self.radii[0]
 
     def step_matching(self, radius: Number) -> int | None:
-        """The relative step s with r_s == radius exactly, if any (to locate a paper value)."""
+        """The relative step s with r_s == radius exactly, if any (to locate a paper value).
+
+        Parameters
+        ----------
+        radius : int, str or Fraction
+            The radius to find.
+
+        Returns
+        -------
+        int or None
+        """
         target = Fraction(radius)
         for s, r in enumerate(self.radii):
             if r == target:

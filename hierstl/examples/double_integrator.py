@@ -96,6 +96,10 @@ def double_integrator(
         U = [−a_max, a_max]^d.
     w_pos, w_vel : float
         W = [−w_pos, w_pos]^d × [−w_vel, w_vel]^d (additive on position and velocity).
+
+    Returns
+    -------
+    ConcreteSystem
     """
     d = _dims(dims)
     tau = positive_number("tau", tau)
@@ -112,7 +116,26 @@ def double_integrator(
 
 
 def single_integrator(dims: int = 2, tau: float = 0.5, speed: float = 1.0) -> AbstractSystem:
-    """Σ′: z⁺ = z + τ v, q = z, v ∈ U′ = [−speed, speed]^d."""
+    """Σ′: z⁺ = z + τ v, q = z, v ∈ U′ = [−speed, speed]^d.
+
+    Parameters
+    ----------
+    dims : int
+        Number of axes d.
+    tau : float
+        Sampling period τ (s).
+    speed : float
+        Half-width of U′.
+
+    Returns
+    -------
+    AbstractSystem
+
+    Raises
+    ------
+    ValueError
+        If a parameter is not a positive number.
+    """
     d = _dims(dims)
     tau = positive_number("tau", tau)
     speed = positive_number("speed", speed)
@@ -215,6 +238,10 @@ def certify_tracking(
     ------
     ValueError
         Missing affine structure, nonzero Q, unmatched P, unstable A − B K, non-polytopic sets.
+
+    Returns
+    -------
+    TrackingCertificate
     """
     con, ab = concrete.affine, abstract.affine
     if con is None or ab is None:
@@ -330,7 +357,21 @@ def _is_product(AK: np.ndarray, G: np.ndarray, E: np.ndarray, C: np.ndarray) -> 
 # ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class TrackingDesign:
-    """The designed interface and its certificate."""
+    """The designed interface and its certificate.
+
+    Parameters
+    ----------
+    interface : AffineInterface
+        The designed u_v.
+    certificate : TrackingCertificate
+        Its certificate on the full system.
+    lqr_weights : tuple of float
+        The per-axis LQR weights of the winner.
+    feedforward : float
+        ``r`` of ``R = r·I``.
+    candidates : int
+        Number of admissible candidates compared.
+    """
 
     interface: AffineInterface
     certificate: TrackingCertificate
@@ -359,6 +400,28 @@ def design_tracking_interface(
     The search is per axis on the 2-state error system (cheap); the winner is re-certified on
     the full system with :func:`certify_tracking`. Raises ``ValueError`` if no candidate is
     admissible (then reduce U′ or the disturbance).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        The double integrator.
+    abstract : AbstractSystem
+        The single integrator.
+    weights : tuple of float
+        LQR weight candidates.
+    feedforward : tuple of float
+        Feedforward candidates ``r``.
+    initial_error : float or array
+        Half-widths of the initial error box.
+
+    Returns
+    -------
+    TrackingDesign
+
+    Raises
+    ------
+    ValueError
+        If no candidate is admissible.
     """
     con = concrete.affine
     d = concrete.n_u
@@ -426,7 +489,17 @@ class DoubleIntegratorScenario(ScenarioWithInitialState):
 
 
 def double_integrator_scenario(speed: float = DI_SPEED) -> DoubleIntegratorScenario:
-    """The double integrator with the Section V workspace and task (module docstring)."""
+    """The double integrator with the Section V workspace and task (module docstring).
+
+    Parameters
+    ----------
+    speed : float
+        Half-width of U′ (the abstract speed bound).
+
+    Returns
+    -------
+    DoubleIntegratorScenario
+    """
     from hierstl.examples.scenario import Scenario
     from hierstl.examples.section5 import TEXT, section5
     from hierstl.stl import parse

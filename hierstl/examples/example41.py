@@ -63,7 +63,12 @@ def example41_systems(
 
 
 def example41() -> Scenario:
-    """The Example 4.1 scenario (all paper data; z₀ = 0 for closed-loop runs is ours)."""
+    """The Example 4.1 scenario (all paper data; z₀ = 0 for closed-loop runs is ours).
+
+    Returns
+    -------
+    Scenario
+    """
     concrete, abstract, interface = example41_systems()
     return Scenario(
         name="example41",
@@ -85,7 +90,17 @@ def example41() -> Scenario:
 
 @dataclass(frozen=True)
 class Example41Exact:
-    """The exact (closed-form) sets of Example 4.1 and how they compare with the paper."""
+    """The exact (closed-form) sets of Example 4.1 and how they compare with the paper.
+
+    Parameters
+    ----------
+    concrete : BallTube
+        The tube of φ on Σ.
+    abstract : BallTube
+        The tube of φ^ε on Σ′.
+    eps : Fraction
+        ε.
+    """
 
     concrete: BallTube
     abstract: BallTube
@@ -112,12 +127,22 @@ class Example41Exact:
         return self.hierarchical_radius > self.direct_radius
 
     def paper_steps(self) -> tuple[int | None, int | None]:
-        """Relative steps s at which the exact tubes equal the paper's 10/3 and 269/60."""
+        """Relative steps s at which the exact tubes equal the paper's 10/3 and 269/60.
+
+        Returns
+        -------
+        tuple of (int or None)
+        """
         return self.concrete.step_matching(PAPER_CONCRETE), self.abstract.step_matching(
             PAPER_ABSTRACT)
 
     def report(self) -> str:
-        """Readable comparison (exact vs paper)."""
+        """Readable comparison (exact vs paper).
+
+        Returns
+        -------
+        str
+        """
         sc, sa = self.paper_steps()
         lines = [
             f"S^Σ_φ       exact radius {self.direct_radius} ≈ {float(self.direct_radius):.6f}; "
@@ -133,7 +158,12 @@ class Example41Exact:
 
 
 def example41_exact() -> Example41Exact:
-    """Exact tubes of Example 4.1 by the closed-form ball recursion (over s = 0…10)."""
+    """Exact tubes of Example 4.1 by the closed-form ball recursion (over s = 0…10).
+
+    Returns
+    -------
+    Example41Exact
+    """
     conc = always_ball_tube(RADIUS, (5, 10), GAIN, U_BAR, W_BAR)
     abst = always_ball_tube(Fraction(RADIUS) - Fraction(EPS), (5, 10), GAIN, V_BAR, 0)
     return Example41Exact(conc, abst, Fraction(EPS))
@@ -148,6 +178,25 @@ class EpsilonSweepRow:
     relation (Def. 3.3 (ii)) holds iff ``|3 − K|ε + w̄ ≤ ε``, Theorem 3.1 (i) is ``w̄ < ε`` and (7)
     reads ``1 − (ε − w̄)/ε ≤ γ ≤ 1``. The largest admissible ``U′`` (Def. 3.1) is the ball of
     radius ``ū − Kε``.
+
+    Parameters
+    ----------
+    eps : Fraction
+        ε.
+    gain : Fraction
+        The gain ``K`` of the row.
+    v_bar : Fraction
+        Radius of the largest admissible ``U′``.
+    relation_holds : bool
+        Def. 3.3 (ii) at this ε.
+    theorem31_holds : bool
+        Theorem 3.1's conditions at this ε.
+    abstract_radius : Fraction or None
+        Radius of S^{Σ′}_{φ^ε} (None: empty).
+    hierarchical_radius : Fraction or None
+        Radius of S^{Σ′}_{φ^ε} ⊕ B_ε (None: empty or no relation).
+    direct_radius : Fraction
+        Radius of S^Σ_φ.
     """
 
     eps: Fraction

@@ -67,11 +67,33 @@ class Scenario:
         return {k: self.regions[k] for k in self.targets}
 
     def initialize(self, **construct_kw: Any) -> Any:
-        """Algorithm 1 on this scenario: the tTLT of φ^ε on Σ′."""
+        """Algorithm 1 on this scenario: the tTLT of φ^ε on Σ′.
+
+        Parameters
+        ----------
+        **construct_kw
+            Passed to :func:`hierstl.hierarchy.initialize`.
+
+        Returns
+        -------
+        TTLT
+        """
         return initialize(self.abstract, self.formula, self.eps, **construct_kw)
 
     def controller(self, tree: Any = None, **rule_kw: Any) -> HierarchicalController:
-        """The hierarchical controller (builds the tree if not given)."""
+        """The hierarchical controller (builds the tree if not given).
+
+        Parameters
+        ----------
+        tree : TTLT, optional
+            T_{φ^ε} (built if not given).
+        **rule_kw
+            Overrides of the scenario's choice rule (``rule``, ``gain``, ``max_step``).
+
+        Returns
+        -------
+        HierarchicalController
+        """
         tree = self.initialize() if tree is None else tree
         kw = {"rule": self.rule, "gain": self.gain, "max_step": self.max_step}
         kw.update(rule_kw)
@@ -81,7 +103,25 @@ class Scenario:
         self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
         controller: HierarchicalController | None = None, **kw: Any,
     ) -> ClosedLoopResult:
-        """Algorithm 2 in closed loop: one abstract run, ``n_runs`` concrete realizations."""
+        """Algorithm 2 in closed loop: one abstract run, ``n_runs`` concrete realizations.
+
+        Parameters
+        ----------
+        n_runs : int
+            Concrete realizations.
+        disturbances : str or array
+            Disturbance model or sequences (see :func:`hierstl.hierarchy.closed_loop`).
+        seed : int
+            Seed of the disturbance model.
+        controller : HierarchicalController, optional
+            Built if not given.
+        **kw
+            Passed to :func:`hierstl.hierarchy.closed_loop` (e.g. ``x0``).
+
+        Returns
+        -------
+        ClosedLoopResult
+        """
         ctrl = self.controller() if controller is None else controller
         return closed_loop(ctrl, self.z0, self.n_steps, n_runs=n_runs, disturbances=disturbances,
                            seed=seed, eps=self.eps, formula=self.formula,

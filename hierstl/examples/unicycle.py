@@ -88,7 +88,15 @@ def _heading(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 @dataclass(frozen=True, eq=False)
 class Unicycle(ConcreteSystem):
     """Σ of :func:`unicycle`: a :class:`~hierstl.systems.ConcreteSystem` that also carries the
-    look-ahead distance ℓ (the sampling period is τ)."""
+    look-ahead distance ℓ (the sampling period is τ).
+
+    Parameters
+    ----------
+    lookahead : float
+        ℓ.
+    f, h, U, W, n_x, n_u, n_w, n_y, sampling_period, affine
+        As for :class:`~hierstl.systems.ConcreteSystem` (set by :func:`unicycle`).
+    """
 
     lookahead: float = 1.0
 
@@ -114,6 +122,15 @@ def unicycle(
         U = [−s_max, s_max] × [−omega_max, omega_max] (speed, turn rate).
     w_pos, w_heading : float
         W = [−w_pos, w_pos]² × [−w_heading, w_heading].
+
+    Returns
+    -------
+    Unicycle
+
+    Raises
+    ------
+    ValueError
+        If a parameter is not a positive number.
     """
     tau = positive_number("tau", tau)
     ell = positive_number("lookahead", lookahead)
@@ -154,6 +171,22 @@ def unicycle_interface(concrete: ConcreteSystem, gain: float = UNI_GAIN) -> Cont
     Outside the set where it is defined (abs(b) > ℓ: the target is out of reach in one step, which
     the certificate excludes on the ε-set) b is clipped to ±ℓ (a quarter turn); the inputs may
     then leave U, which the simulation reports.
+
+    Parameters
+    ----------
+    concrete : Unicycle
+        Σ (supplies τ and ℓ).
+    gain : float
+        k.
+
+    Returns
+    -------
+    ControlInterface
+
+    Raises
+    ------
+    ValueError
+        If ``concrete`` is not a unicycle or ``gain`` is not a positive number.
     """
     pr = _check_unicycle(concrete, "unicycle_interface")
     k = positive_number("gain", gain)
@@ -248,7 +281,28 @@ class UnicycleCertificate:
 def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,
                      gain: float = UNI_GAIN) -> UnicycleCertificate:
     """The exact certificate of the module docstring for Σ = :func:`unicycle`, Σ′ a single
-    integrator z⁺ = z + τ v with a polytope U′, the interface :func:`unicycle_interface`."""
+    integrator z⁺ = z + τ v with a polytope U′, the interface :func:`unicycle_interface`.
+
+    Parameters
+    ----------
+    concrete : Unicycle
+        Σ.
+    abstract : AbstractSystem
+        Σ′ (a single integrator with a polytope U′).
+    eps : float
+        ε > 0.
+    gain : float
+        k.
+
+    Returns
+    -------
+    UnicycleCertificate
+
+    Raises
+    ------
+    ValueError
+        If the pair is not of this form or an argument is bad.
+    """
     pr = _check_unicycle(concrete, "certify_unicycle")
     eps = positive_number("eps", eps)
     k = positive_number("gain", gain)
@@ -304,7 +358,19 @@ class UnicycleScenario(ScenarioWithInitialState):
 
 
 def unicycle_scenario(speed: float = UNI_SPEED, gain: float = UNI_GAIN) -> UnicycleScenario:
-    """The unicycle with the Section V workspace and task (module docstring)."""
+    """The unicycle with the Section V workspace and task (module docstring).
+
+    Parameters
+    ----------
+    speed : float
+        Cruise speed of the abstract choice rule.
+    gain : float
+        k of the interface.
+
+    Returns
+    -------
+    UnicycleScenario
+    """
     from hierstl.examples.scenario import Scenario
     from hierstl.examples.section5 import TEXT, section5
     from hierstl.stl import parse

@@ -175,7 +175,23 @@ def check_compact_set(S: SetLike, name: str, dim: int | None = None) -> None:
 
 
 def set_extreme_points(S: SetLike) -> np.ndarray:
-    """Vertices of a polytope (exact). For a ball there are infinitely many: raises TypeError."""
+    """Vertices of a polytope (exact). For a ball there are infinitely many: raises TypeError.
+
+    Parameters
+    ----------
+    S : Polytope
+        The set.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(k, n)`` vertices.
+
+    Raises
+    ------
+    TypeError
+        For a ball.
+    """
     S = as_set(S)
     if isinstance(S, Polytope):
         return np.asarray(S.vertices(), dtype=float)
@@ -193,14 +209,50 @@ def _directions(S: Polytope | Ball, dirs: Any) -> np.ndarray:
 
 def set_support(S: SetLike, dirs: Any) -> np.ndarray:
     """Exact support function ``h_S(d) = max_{s∈S} d·s`` for a batch of directions ``(k, n)``
-    (the set layer's ``support``)."""
+    (the set layer's ``support``).
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        The set.
+    dirs : array_like
+        ``(k, n)`` directions.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(k,)`` values.
+
+    Raises
+    ------
+    ValueError
+        For directions of the wrong shape.
+    """
     S = as_set(S)
     return np.asarray(S.support(_directions(S, dirs)), dtype=float)
 
 
 def set_support_points(S: SetLike, dirs: Any) -> np.ndarray:
     """A maximizer ``s ∈ S`` of ``d·s`` for each direction (``(k, n)`` → ``(k, n)``): a vertex of
-    a polytope, ``c + r d/‖d‖`` for a ball (``c`` for ``d = 0``)."""
+    a polytope, ``c + r d/‖d‖`` for a ball (``c`` for ``d = 0``).
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        The set.
+    dirs : array_like
+        ``(k, n)`` directions.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(k, n)`` maximizers.
+
+    Raises
+    ------
+    ValueError
+        For directions of the wrong shape.
+    """
     S = as_set(S)
     D = _directions(S, dirs)
     if isinstance(S, Ball):
@@ -212,7 +264,17 @@ def set_support_points(S: SetLike, dirs: Any) -> np.ndarray:
 
 
 def set_max_norm(S: SetLike) -> float:
-    """Exact ``max_{s∈S} ‖s‖`` (Euclidean): ``‖c‖ + r`` for a ball, max over vertices otherwise."""
+    """Exact ``max_{s∈S} ‖s‖`` (Euclidean): ``‖c‖ + r`` for a ball, max over vertices otherwise.
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        A bounded set.
+
+    Returns
+    -------
+    float
+    """
     S = as_set(S)
     if isinstance(S, Ball):
         return float(np.linalg.norm(S.center) + S.radius)
@@ -225,6 +287,25 @@ def set_contains(S: SetLike, points: Any, tol: float | None = None) -> np.ndarra
     ``tol=None`` (default): the set layer's ``contains`` with its single tolerance policy
     (:mod:`hierstl.sets.tolerance`). A number ``tol`` instead allows an absolute violation ``tol``
     of the Euclidean distance to each facet (rows of a polytope are unit-norm) or to the sphere.
+
+    Parameters
+    ----------
+    S : Polytope, Ball or PolytopeUnion
+        The set.
+    points : array_like
+        ``(…, n)``.
+    tol : float, optional
+        Absolute tolerance (see above).
+
+    Returns
+    -------
+    numpy.ndarray
+        Boolean, shape ``(…)``.
+
+    Raises
+    ------
+    ValueError
+        For points of the wrong dimension.
     """
     S = as_set(S, "S", unions=True)
     P = np.asarray(points, dtype=float)
@@ -290,6 +371,27 @@ def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "unifor
     (``Polytope.sample``, batches sized by the acceptance ratio).
     ``kind="extreme"``: a uniformly chosen vertex of a polytope, a uniform point on the sphere of
     a ball.
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        The set.
+    n : int
+        Number of points.
+    rng : numpy.random.Generator
+        The random source.
+    kind : {"uniform", "extreme"}
+        Uniform in ``S`` or at extreme points.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n, dim)``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``kind`` (or a polytope too thin to sample by rejection).
     """
     S = as_set(S)
     dim = S.dim
