@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from hierstl.sets import Ball, Polytope
@@ -205,9 +205,8 @@ def test_set_helpers_match_vertex_oracles(points, seed):
     try:
         hull = ConvexHull(P)
     except QhullError:  # collinear: no 2-D hull
-        return
-    if hull.volume < 1e-3:
-        return
+        hull = None
+    assume(hull is not None and hull.volume >= 1e-3)
     S = Polytope.from_vertices(P)
     rng = np.random.default_rng(seed)
     D = rng.standard_normal((16, 2))

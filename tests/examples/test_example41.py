@@ -41,10 +41,14 @@ def test_exact_radii_and_paper_values():
 
 @given(st.fractions(0, 20), st.fractions(0, 5), st.fractions(0, 1))
 def test_ball_predecessor_closed_form(r, u, w):
-    if r < w:
+    if r < w:  # the target shrinks to nothing: both branches are properties of the recursion
         with pytest.raises(ValueError, match="empty"):
             ball_predecessor_radius(r, 3, u, w)
-        return
+    else:
+        _check_predecessor_radius(r, u, w)
+
+
+def _check_predecessor_radius(r, u, w):
     rp = ball_predecessor_radius(r, 3, u, w)
     # every point of B_{rp} has an input: u* = -(3x) clipped brings 3x + u* into B_{r - w}
     x = np.array([float(rp), 0.0])
