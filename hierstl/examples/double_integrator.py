@@ -500,40 +500,19 @@ def double_integrator_scenario(speed: float = DI_SPEED) -> DoubleIntegratorScena
     -------
     DoubleIntegratorScenario
     """
-    from hierstl.examples.scenario import Scenario
-    from hierstl.examples.section5 import TEXT, section5
-    from hierstl.stl import parse
+    from hierstl.examples.section5 import on_section5_task
 
-    base = section5()
     concrete = double_integrator(2, DI_TAU, DI_A_MAX, DI_W_POS, DI_W_VEL)
     abstract = single_integrator(2, DI_TAU, speed)
     design = design_tracking_interface(concrete, abstract)
     if not design.certificate.admissible:  # pragma: no cover - design only returns admissible
         raise RuntimeError("double_integrator_scenario: design not admissible")
     eps = math.ceil(design.certificate.eps * 100.0) / 100.0
-    regions = base.regions
-    scenario = Scenario(
-        name="double_integrator",
-        concrete=concrete,
-        abstract=abstract,
-        interface=design.interface,
-        eps=eps,
-        formula=parse(TEXT, predicates=regions),
-        text=TEXT,
-        regions=regions,
-        targets=base.targets,
-        z0=np.asarray(base.z0, dtype=float),
-        n_steps=base.n_steps,
-        rule=base.rule,
-        gain=base.gain,
-        max_step=base.max_step,
-        provenance=(
-            "ours: 4-D double integrator (τ = 0.5 s, |u_i| <= 4, |w_p| <= 0.01, |w_v| <= 0.02),"
-            f" single-integrator abstraction with U' = [-{speed:g}, {speed:g}]^2, LQR + "
-            f"feed-forward interface, certified eps = {design.certificate.eps:.4f}",
-            "reused: the Section V workspace, formula, z0 and choice rule (hierstl.examples."
-            "section5)",
-        ),
+    scenario = on_section5_task(
+        "double_integrator", concrete, abstract, design.interface, eps,
+        "ours: 4-D double integrator (τ = 0.5 s, |u_i| <= 4, |w_p| <= 0.01, |w_v| <= 0.02),"
+        f" single-integrator abstraction with U' = [-{speed:g}, {speed:g}]^2, LQR + "
+        f"feed-forward interface, certified eps = {design.certificate.eps:.4f}",
     )
     x0 = np.concatenate([scenario.z0, np.zeros(2)])
     return DoubleIntegratorScenario(scenario=scenario, x0=x0, design=design)

@@ -131,6 +131,14 @@ def _monte_carlo(con, ab, itf, eps, n_runs: int, n_steps: int, seed: int):
                                 on_input_violation="record")
 
 
+def _surd(x: float) -> str:
+    """``x`` as ``c√2`` when it is a short multiple of √2 (box corners), else 6 digits."""
+    c = x / np.sqrt(2.0)
+    if abs(c - round(c, 3)) <= 1e-12 * max(1.0, abs(c)):
+        return f"{round(c, 3):g}√2"
+    return f"{x:.6g}"
+
+
 def _vec(a) -> str:
     return "(" + ", ".join(f"{float(t):.6g}" for t in np.ravel(a)) + ")"
 
@@ -267,7 +275,7 @@ def section5_report(seed: int = 0) -> PaperReport:
         PaperClaim("V = ‖x − z‖ satisfies (6) with p(x) inside f (as written)", "(implicit)",
                    pitfall, rsf_w.verdict),
         PaperClaim(f"(6) with p(x) lumped into the disturbance (w̄′ = w̄ + sup‖p‖ = "
-                   f"{w_bar + sup_p:.6g})", "(implicit)",
+                   f"{_surd(w_bar + sup_p)})", "(implicit)",
                    f"checked for σ = id and γ = {gamma:g}: {rsf_l.part('(6)').verdict} "
                    f"({rsf_l.part('(6)').bound_kind})", rsf_l.verdict),
         PaperClaim(f"Theorem 3.1, lumped reading (σ = id, α̲ = ᾱ = id, γ = {gamma:g})",
@@ -275,7 +283,7 @@ def section5_report(seed: int = 0) -> PaperReport:
                    "works", thm_l.verdict),
     )
     numbers = (
-        ("w̄ (Euclidean radius of W = 0.2√2)", w_bar),
+        (f"w̄ (Euclidean radius of W = {_surd(w_bar)})", w_bar),
         ("worst-case |u_i|", max(comp)),
         ("worst-case ‖u‖", adm.detail("worst-case ‖u‖ (attained)")),
         ("worst-case next error (‖w‖ ≤ w̄)", nxt.value),

@@ -126,3 +126,36 @@ def section5() -> Scenario:
             "S₂ = [6.5,8.5]×[9,11], z₀ = x₀ = (2,2), goal rule at 0.25 units/step",
         ),
     )
+
+
+def on_section5_task(
+    name: str, concrete: Any, abstract: Any, interface: Any, eps: float, ours: str
+) -> Scenario:
+    """Other systems on the Section V task: its workspace, formula, z₀ and choice rule.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's name.
+    concrete, abstract : systems
+        Σ and Σ′ (planar outputs).
+    interface : ControlInterface or AffineInterface
+        u_v.
+    eps : float
+        The certified precision ε.
+    ours : str
+        The provenance line of the systems (what is ours).
+
+    Returns
+    -------
+    Scenario
+    """
+    base = section5()
+    return Scenario(
+        name=name, concrete=concrete, abstract=abstract, interface=interface, eps=eps,
+        formula=parse(TEXT, predicates=base.regions), text=TEXT, regions=base.regions,
+        targets=base.targets, z0=np.asarray(base.z0, dtype=float), n_steps=base.n_steps,
+        rule=base.rule, gain=base.gain, max_step=base.max_step,
+        provenance=(ours, "reused: the Section V workspace, formula, z0 and choice rule "
+                          "(hierstl.examples.section5)"),
+    )

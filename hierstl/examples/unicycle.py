@@ -371,11 +371,8 @@ def unicycle_scenario(speed: float = UNI_SPEED, gain: float = UNI_GAIN) -> Unicy
     -------
     UnicycleScenario
     """
-    from hierstl.examples.scenario import Scenario
-    from hierstl.examples.section5 import TEXT, section5
-    from hierstl.stl import parse
+    from hierstl.examples.section5 import on_section5_task
 
-    base = section5()
     concrete = unicycle()
     abstract = single_integrator(2, UNI_TAU, speed)
     interface = unicycle_interface(concrete, gain)
@@ -384,30 +381,12 @@ def unicycle_scenario(speed: float = UNI_SPEED, gain: float = UNI_GAIN) -> Unicy
     cert = certify_unicycle(concrete, abstract, eps, gain)
     if not cert.certified:
         raise ValueError(f"unicycle_scenario: not certified with these parameters: {cert}")
-    regions = base.regions
-    scenario = Scenario(
-        name="unicycle",
-        concrete=concrete,
-        abstract=abstract,
-        interface=interface,
-        eps=eps,
-        formula=parse(TEXT, predicates=regions),
-        text=TEXT,
-        regions=regions,
-        targets=base.targets,
-        z0=np.asarray(base.z0, dtype=float),
-        n_steps=base.n_steps,
-        rule=base.rule,
-        gain=base.gain,
-        max_step=base.max_step,
-        provenance=(
-            f"ours: unicycle (τ = {UNI_TAU} s, look-ahead ℓ = {UNI_LOOKAHEAD}, |s| <= "
-            f"{UNI_S_MAX}, |ω| <= {UNI_OMEGA_MAX}, |w_p| <= {UNI_W_POS}, |w_θ| <= "
-            f"{UNI_W_HEADING}), single-integrator abstraction with U' = [-{speed:g}, "
-            f"{speed:g}]^2, look-ahead inversion with k = {gain:g}, certified eps = {eps:g}",
-            "reused: the Section V workspace, formula, z0 and choice rule (hierstl.examples."
-            "section5)",
-        ),
+    scenario = on_section5_task(
+        "unicycle", concrete, abstract, interface, eps,
+        f"ours: unicycle (τ = {UNI_TAU} s, look-ahead ℓ = {UNI_LOOKAHEAD}, |s| <= "
+        f"{UNI_S_MAX}, |ω| <= {UNI_OMEGA_MAX}, |w_p| <= {UNI_W_POS}, |w_θ| <= "
+        f"{UNI_W_HEADING}), single-integrator abstraction with U' = [-{speed:g}, "
+        f"{speed:g}]^2, look-ahead inversion with k = {gain:g}, certified eps = {eps:g}",
     )
     x0 = np.array([scenario.z0[0] - UNI_LOOKAHEAD, scenario.z0[1], 0.0])
     return UnicycleScenario(scenario=scenario, x0=x0, certificate=cert)
