@@ -289,6 +289,20 @@ def _print_run_report(name: str, view: RunView, eps: float | None, out: TextIO) 
 
 
 def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """The ``figures`` command (``make figures``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    out, err : text streams
+        Where the report and the progress lines go.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     fig_dir, log_dir = Path(args.figures), Path(args.logs)
     progress = _Progress(7, err, args.quiet)
     scenario = progress("Section V scenario", lambda: _scenario("section5"))
@@ -346,6 +360,20 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """The ``run`` command: a closed-loop report.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    out, err : text streams
+        Where the report and the progress lines go.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     progress = _Progress(2, err, args.quiet)
     scenario = progress(f"scenario {args.scenario}", lambda: _scenario(args.scenario))
     result = progress(f"closed loop, {args.realizations} realizations",
@@ -356,6 +384,20 @@ def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 def cmd_check(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """The ``check`` command: the relation checks or certificates.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    out, err : text streams
+        Where the report and the progress lines go.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     progress = _Progress(1, err, args.quiet)
     if args.scenario in SCENARIOS:
         reports, second = progress(f"relation checks, {args.scenario}",

@@ -176,7 +176,7 @@ def _check_kind(kind: str) -> str:
 class InterfaceDesign:
     """A designed interface ``u = R v − K (x − P z)`` with its ε and ``U′``.
 
-    Attributes
+    Parameters
     ----------
     interface : AffineInterface
     epsilon : float

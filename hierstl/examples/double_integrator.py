@@ -151,7 +151,7 @@ def single_integrator(dims: int = 2, tau: float = 0.5, speed: float = 1.0) -> Ab
 class TrackingCertificate:
     """Exact bounds of the tracking error and the input over all closed-loop runs.
 
-    Attributes
+    Parameters
     ----------
     eps : float
         Certified bound of sup_k ‖y_k − q_k‖ (Euclidean) over every abstract input sequence in
@@ -473,7 +473,7 @@ DI_SPEED = 1.0
 class DoubleIntegratorScenario(ScenarioWithInitialState):
     """The Section V task on the 4-D double integrator (see the module docstring).
 
-    Attributes
+    Parameters
     ----------
     scenario : hierstl.examples.Scenario
         Σ (double integrator), Σ′ (single integrator), the designed interface, ε (the certified

@@ -133,7 +133,7 @@ class ScenarioWithInitialState:
     """A :class:`Scenario` whose concrete system has its own state (n_x ≠ n_z), with the
     concrete initial state x₀ its runs start from (the examples beyond the paper).
 
-    Attributes
+    Parameters
     ----------
     scenario : Scenario
         Σ, Σ′, the interface, ε, formula and regions; ``scenario.run(..., x0=x0)`` runs
@@ -152,13 +152,46 @@ class ScenarioWithInitialState:
 
     def run(self, n_runs: int = 100, disturbances: Any = "uniform", seed: Any = 0,
             controller: Any = None) -> Any:
-        """Algorithm 2 in closed loop (tTLT controller unless ``controller`` is given)."""
+        """Algorithm 2 in closed loop (tTLT controller unless ``controller`` is given).
+
+        Parameters
+        ----------
+        n_runs : int
+            Concrete realizations.
+        disturbances : str or array
+            Disturbance model or sequences.
+        seed : int
+            Seed of the disturbance model.
+        controller : HierarchicalController or MilpHierarchicalController, optional
+            The controller (default: the tTLT controller).
+
+        Returns
+        -------
+        ClosedLoopResult
+        """
         return self.scenario.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
                                  controller=controller, x0=self.x0)
 
 
 def positive_number(name: str, value: Any) -> float:
-    """``value`` as a finite float > 0, or a ValueError naming the argument."""
+    """``value`` as a finite float > 0, or a ValueError naming the argument.
+
+    Parameters
+    ----------
+    name : str
+        The argument name used in the error message.
+    value : object
+        The number.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not a finite number > 0.
+    """
     try:
         x = float(value)
     except (TypeError, ValueError):

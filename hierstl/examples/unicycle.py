@@ -212,7 +212,7 @@ def unicycle_interface(concrete: ConcreteSystem, gain: float = UNI_GAIN) -> Cont
 class UnicycleCertificate:
     """Exact suprema over the ε-set, U′ and W (module docstring).
 
-    Attributes
+    Parameters
     ----------
     eps : float
         The precision ε certified (or refuted).
@@ -343,7 +343,7 @@ def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,
 class UnicycleScenario(ScenarioWithInitialState):
     """The Section V task on the unicycle.
 
-    Attributes
+    Parameters
     ----------
     scenario : hierstl.examples.Scenario
         Σ (unicycle), Σ′ (single integrator), the interface, ε (the smallest certified ε rounded

@@ -162,7 +162,17 @@ def affine_pair(concrete, abstract, interface) -> AffinePair | None:
 
 
 def unconstrained_note(pair: AffinePair) -> str | None:
-    """Directions of ``x − P z`` left free by the ε-set ``‖C x − H z‖ ≤ ε`` (None if none)."""
+    """Directions of ``x − P z`` left free by the ε-set ``‖C x − H z‖ ≤ ε`` (None if none).
+
+    Parameters
+    ----------
+    pair : AffinePair
+        The triple.
+
+    Returns
+    -------
+    str or None
+    """
     O = pair.out_err()
     null = np.eye(O.shape[1]) - np.linalg.pinv(O) @ O
     T = np.hstack([np.eye(pair.nx), -pair.itf.P])

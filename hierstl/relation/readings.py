@@ -51,6 +51,24 @@ def check_epsilon(epsilon: Any) -> float:
 
 
 def check_triple(concrete: Any, abstract: Any, interface: Any) -> None:
+    """Check the types and dimensions of (Σ, Σ′, u_v).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ.
+    abstract : AbstractSystem
+        Σ′.
+    interface : ControlInterface or AffineInterface
+        u_v.
+
+    Raises
+    ------
+    TypeError
+        If Σ or Σ′ has the wrong type.
+    ValueError
+        If the interface does not fit the pair.
+    """
     if not isinstance(concrete, ConcreteSystem):
         raise TypeError(f"argument concrete: expected a ConcreteSystem, got {type(concrete)}")
     if not isinstance(abstract, AbstractSystem):
@@ -121,6 +139,19 @@ def disturbance_set(concrete: ConcreteSystem, disturbance: str, wb: float) -> An
 
 
 def reading_note(disturbance: str, wb: float) -> str:
+    """The note saying which disturbances a report quantifies over.
+
+    Parameters
+    ----------
+    disturbance : {"ball", "W"}
+        The reading.
+    wb : float
+        ``w̄``.
+
+    Returns
+    -------
+    str
+    """
     if disturbance == "ball":
         return f"disturbances: all w with ‖w‖ ≤ w̄ = {wb:.6g} (literal reading of (6)/Def. 3.3)"
     return "disturbances: w ∈ W (the set the closed loop sees)"

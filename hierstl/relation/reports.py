@@ -33,14 +33,25 @@ TOL = 1e-9
 
 
 def tolerance_of(threshold: float) -> float:
+    """The slack of a verdict: ``value ≤ threshold + TOL·max(1, |threshold|)`` certifies.
+
+    Parameters
+    ----------
+    threshold : float
+        The bound.
+
+    Returns
+    -------
+    float
+    """
     return TOL * max(1.0, abs(threshold))
 
 
 class Verdict(Enum):
     """Outcome of a check.
 
-    Members
-    -------
+    Attributes
+    ----------
     CERTIFIED
         The property holds (exact bound or sound upper bound).
     FALSIFIED
@@ -77,6 +88,17 @@ def combine(verdicts: list[Verdict]) -> Verdict:
 
 
 def format_value(a: Any) -> str:
+    """A number or an array in 6 significant digits (``[a, b]`` for arrays).
+
+    Parameters
+    ----------
+    a : float or array_like
+        The value.
+
+    Returns
+    -------
+    str
+    """
     a = np.asarray(a, dtype=float)
     if a.ndim == 0:
         return f"{float(a):.6g}"
@@ -87,7 +109,7 @@ def format_value(a: Any) -> str:
 class Witness:
     """A concrete counterexample, re-evaluated through the real maps.
 
-    Attributes
+    Parameters
     ----------
     x, z, v, w : arrays
         The point (``w`` may be ``None`` where no disturbance enters).
@@ -133,7 +155,7 @@ class Witness:
 class CheckReport:
     """Result of one check.
 
-    Attributes
+    Parameters
     ----------
     name : str
         Which property (with the paper's definition number).
@@ -293,4 +315,19 @@ class CompositeReport:
 
 
 def composite(name: str, parts: list, notes: tuple[str, ...] = ()) -> CompositeReport:
+    """The conjunction of ``parts`` with the combined verdict.
+
+    Parameters
+    ----------
+    name : str
+        Which property.
+    parts : list of CheckReport or CompositeReport
+        The checks.
+    notes : tuple of str
+        Readings used, caveats.
+
+    Returns
+    -------
+    CompositeReport
+    """
     return CompositeReport(name, combine([p.verdict for p in parts]), tuple(parts), notes)

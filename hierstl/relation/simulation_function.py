@@ -346,6 +346,19 @@ def _check_ineq6(concrete, abstract, interface, V, sg, gamma, pair, disturbance,
 
 
 def lumped_w_bar(pair: AffinePair, wb: float) -> float:
+    """``w̄′ = ‖E‖ w̄ + sup‖p‖`` of the lumped reading.
+
+    Parameters
+    ----------
+    pair : AffinePair
+        The triple.
+    wb : float
+        ``w̄``.
+
+    Returns
+    -------
+    float
+    """
     pb = pair.p_bound()
     return float(np.linalg.norm(pair.con.E, 2)) * wb + (set_max_norm(pb) if pb is not None else 0)
 

@@ -73,7 +73,7 @@ class Term:
     M: np.ndarray | None = None
     eps: float = 0.0
     c: np.ndarray | None = None
-    _cache: dict = field(default_factory=dict)
+    _cache: dict = field(default_factory=dict, init=False, repr=False)
 
     def _cyl(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if "Mp" not in self._cache:

@@ -36,6 +36,11 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Layout:
+    """Parameters
+    ----------
+    n_x, n_z, n_v, n_w : int
+        Dimensions of ``x, z, v, w`` in the search variable ``θ = (x, z, v, w)``.
+    """
     n_x: int
     n_z: int
     n_v: int
@@ -46,6 +51,17 @@ class Layout:
         return self.n_x + self.n_z + self.n_v + self.n_w
 
     def split(self, th: np.ndarray):
+        """``θ ↦ (x, z, v, w)`` (batched over leading axes).
+
+        Parameters
+        ----------
+        th : numpy.ndarray
+            ``(…, size)``.
+
+        Returns
+        -------
+        x, z, v, w : numpy.ndarray
+        """
         a, b, c = self.n_x, self.n_x + self.n_z, self.n_x + self.n_z + self.n_v
         return th[..., :a], th[..., a:b], th[..., b:c], th[..., c:]
 
@@ -53,7 +69,17 @@ class Layout:
 def unit_facets(U: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(A, b)`` of a polytope with unit-norm rows, so that ``b_i − a_i·u`` is the Euclidean
     distance of ``u`` to facet ``i`` (the set layer stores rows normalized; duck-typed
-    ``A, b`` objects are normalized here)."""
+    ``A, b`` objects are normalized here).
+
+    Parameters
+    ----------
+    U : Polytope or object with ``A, b``
+        The polytope.
+
+    Returns
+    -------
+    A, b : numpy.ndarray
+    """
     A = np.asarray(U.A, dtype=float)
     b = np.asarray(U.b, dtype=float).reshape(-1)
     nrm = np.linalg.norm(A, axis=1)
@@ -61,7 +87,20 @@ def unit_facets(U: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def set_constraint(S: Any, pts: np.ndarray) -> np.ndarray:
-    """Constraint values ``≥ 0`` iff inside (batched over leading axis)."""
+    """Constraint values ``≥ 0`` iff inside (batched over leading axis).
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        The set.
+    pts : numpy.ndarray
+        ``(…, n)`` points.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(…, m)`` constraint values (one for a ball, one per facet for a polytope).
+    """
     if is_ball(S):
         c = np.asarray(S.center, dtype=float)
         return (float(S.radius) ** 2 - np.sum((pts - c) ** 2, axis=-1))[..., None]
@@ -131,7 +170,24 @@ def search_max(
 
 
 def make_sampler(lay: Layout, eps: float | None, Vset: Any, Wset: Any, scale: float = 10.0):
-    """Seeded candidates: z at several scales, x near z when dimensions agree."""
+    """Seeded candidates: z at several scales, x near z when dimensions agree.
+
+    Parameters
+    ----------
+    lay : Layout
+        The search variable's layout.
+    eps : float or None
+        Radius of the offset of ``x`` from ``z`` (1 if None).
+    Vset, Wset : set or None
+        Where ``v`` and ``w`` are sampled (half uniform, half extreme).
+    scale : float
+        Largest scale of ``z``.
+
+    Returns
+    -------
+    callable
+        ``sample(rng, n) -> (n, lay.size)``.
+    """
 
     def sample(rng: np.random.Generator, n: int) -> np.ndarray:
         sc = scale * np.array([0.01, 0.1, 1.0, 10.0])[rng.integers(0, 4, n)][:, None]
@@ -157,11 +213,39 @@ def make_sampler(lay: Layout, eps: float | None, Vset: Any, Wset: Any, scale: fl
 
 
 def output_error(concrete: ConcreteSystem, abstract: AbstractSystem, x, z) -> np.ndarray:
+    """``‖h(x) − κ(z)‖`` (batched).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        Σ.
+    abstract : AbstractSystem
+        Σ′.
+    x, z : array_like
+        States.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     return np.linalg.norm(concrete.output(x) - abstract.output(z), axis=-1)
 
 
 def input_violation(U: Any, u: np.ndarray) -> np.ndarray:
-    """Distance-like violation of ``u ∈ U`` (> 0 outside)."""
+    """Distance-like violation of ``u ∈ U`` (> 0 outside).
+
+    Parameters
+    ----------
+    U : Polytope or Ball
+        The input set.
+    u : numpy.ndarray
+        ``(…, n_u)`` inputs.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(…)`` violations.
+    """
     return -np.min(set_constraint(U, u), axis=-1) if is_polytope(U) else (
         np.linalg.norm(u - np.asarray(U.center, dtype=float), axis=-1) - float(U.radius)
     )
@@ -216,7 +300,29 @@ def unbounded_report(name: str, pair: AffinePair, xi0: np.ndarray,
                       witness_at: Callable[[np.ndarray, np.ndarray], Witness], threshold: float,
                       evidence: str, notes) -> CheckReport:
     """The supremum is infinite along the ε-set direction ``ξ₀``: walk out (``2^k ξ₀``,
-    ``k < 80``) until ``witness_at(x, z)`` is confirmed by re-evaluation."""
+    ``k < 80``) until ``witness_at(x, z)`` is confirmed by re-evaluation.
+
+    Parameters
+    ----------
+    name : str
+        The report's name.
+    pair : AffinePair
+        The triple (splits ``ξ``).
+    xi0 : numpy.ndarray
+        The unbounded direction.
+    witness_at : callable
+        ``witness_at(x, z) -> Witness``.
+    threshold : float
+        The bound of the check.
+    evidence : str
+        How the unboundedness was found.
+    notes : list of str
+        Notes of the report.
+
+    Returns
+    -------
+    CheckReport
+    """
     for k in range(80):
         x, z = pair.split((2.0**k) * xi0)
         wit = witness_at(x, z)
@@ -229,6 +335,38 @@ def unbounded_report(name: str, pair: AffinePair, xi0: np.ndarray,
 
 def search_report(concrete, abstract, interface, name, best, th, lay, thr, quantity, value_fn,
                    eps, Vs, Ws, notes):
+    """The report of a counterexample search: FALSIFIED with a confirmed witness, else
+    INCONCLUSIVE with the best value found.
+
+    Parameters
+    ----------
+    concrete, abstract, interface
+        Σ, Σ′ and u_v.
+    name : str
+        The report's name.
+    best : float
+        The best value found.
+    th : numpy.ndarray or None
+        Where it was attained.
+    lay : Layout
+        The search variable's layout.
+    thr : float
+        The bound of the check.
+    quantity : str
+        What was evaluated.
+    value_fn : callable
+        ``value_fn(x, z, v, w, u)``.
+    eps : float or None
+        The ε-set of the preconditions.
+    Vs, Ws : set or None
+        The sets of ``v`` and ``w``.
+    notes : list of str
+        Notes of the report.
+
+    Returns
+    -------
+    CheckReport
+    """
     notes = [*notes, "no exploitable affine structure: counterexample search only"]
     if th is not None and best > thr + tolerance_of(thr):
         x, z, v, w = lay.split(th)
@@ -244,13 +382,33 @@ def search_report(concrete, abstract, interface, name, best, th, lay, thr, quant
 
 
 def center_point(S: Any) -> np.ndarray:
-    """A point of ``S``: the centre of a ball, the mean of a polytope's vertices."""
+    """A point of ``S``: the centre of a ball, the mean of a polytope's vertices.
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        A bounded set.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     if is_ball(S):
         return np.asarray(S.center, dtype=float)
     return set_extreme_points(S).mean(axis=0)
 
 
 def zero_or_center(S: Any) -> np.ndarray:
-    """``0`` if it lies in ``S`` (the neutral disturbance), else :func:`center_point`."""
+    """``0`` if it lies in ``S`` (the neutral disturbance), else :func:`center_point`.
+
+    Parameters
+    ----------
+    S : Polytope or Ball
+        A bounded set.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     zero = np.zeros(S.dim)
     return zero if bool(set_contains(S, zero)) else center_point(S)

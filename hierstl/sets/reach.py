@@ -98,7 +98,7 @@ class Predecessor:
     c: Any = None
     nonlinearity_bound: Polytope | None = None
     ball_facets: int = 64
-    _pre: dict = field(default_factory=dict, repr=False)
+    _pre: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
         A = check_matrix(self.A, "Pre: A", (None, None))
