@@ -39,6 +39,7 @@ from typing import Any
 import cvxpy as cp
 import numpy as np
 
+from hierstl._html import html_table, html_title
 from hierstl._validation import as_matrix, as_vector
 from hierstl.interface import AffineInterface
 from hierstl.relation.affine_pair import AffinePair
@@ -208,7 +209,16 @@ class InterfaceDesign:
 
     @property
     def K(self) -> np.ndarray:
+        """The error-feedback gain of the designed interface."""
         return self.interface.K
+
+    def _repr_html_(self) -> str:
+        rows = [("ε", self.epsilon), ("U′ size", self.size), ("U′", type(self.U_prime).__name__),
+                ("K", np.array2string(self.K, precision=5)), ("γ", self.gamma),
+                ("d̄", self.dbar), ("status", self.status),
+                ("solve time (ms, this machine)", self.solve_seconds * 1e3)]
+        return (html_title(f"interface design ({self.objective})")
+                + html_table(("quantity", "value"), rows))
 
     def __str__(self) -> str:
         return (

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._html import html_table, html_title
 from hierstl._validation import (
     as_batch,
     as_matrix,
@@ -273,7 +274,19 @@ class ClosedLoopTrajectory:
 
     @property
     def max_output_error(self) -> float:
+        """``max ‖y_k − q_k‖`` over runs and steps."""
         return float(np.max(self.output_error))
+
+    def _repr_html_(self) -> str:
+        c, a = self.concrete, self.abstract
+        rows = [("runs", c.n_runs), ("steps", c.n_steps),
+                ("max ‖y_k − q_k‖", self.max_output_error),
+                ("runs with u_k ∈ U for all k", f"{int(np.all(c.input_in_U, axis=1).sum())}/"
+                                                f"{c.n_runs}"),
+                ("runs with v_k ∈ U′ for all k", f"{int(np.all(a.input_in_V, axis=1).sum())}/"
+                                                 f"{a.n_runs}")]
+        return (html_title("Σ′ and Σ under u_v (closed loop)")
+                + html_table(("quantity", "value"), rows))
 
 
 def simulate_closed_loop(

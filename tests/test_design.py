@@ -174,3 +174,13 @@ def test_paper_report_prose_follows_the_numbers():
     html = r41._repr_html_()
     for c in r41.claims:
         assert c.claim.replace("&", "&amp;") in html and str(c.verdict) in html
+
+
+def test_designs_and_closed_loops_render_as_html_tables():
+    con, ab, itf = example41_systems()
+    d = _PROBLEM41.solve(0.5)
+    markup = d._repr_html_()
+    assert markup.count("<table") == 1 and f"{d.size:.6g}" in markup and f"{d.gamma:.6g}" in markup
+    cl = simulate_closed_loop(con, ab, itf, np.zeros(2), np.zeros(2), np.zeros((3, 2)), "zero")
+    markup = cl._repr_html_()
+    assert f"{cl.max_output_error:.6g}" in markup and "1/1" in markup
