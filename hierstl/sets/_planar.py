@@ -1,8 +1,25 @@
-"""Closed-form kernels for convex polygons (dimension 2); private to :mod:`hierstl.sets`.
+"""The one 2-D geometry implementation of :mod:`hierstl`: closed-form kernels for convex polygons.
+
+Internal to the set layer, and shared with the planar engine of the tTLT construction
+(:mod:`hierstl.ttlt._planar_engine`, through :mod:`hierstl.sets._planar_batch`): both build
+polygons from half-planes with the same clipping kernel (:func:`clip_rows`) and the same
+tolerance policy (:mod:`hierstl.sets.tolerance`, which also says which way each tolerance
+pushes).
 
 Vertex arrays are ``(k, 2)`` float arrays in counter-clockwise (CCW) order without repeated or
 collinear points: ``k = 0`` empty, ``1`` a point, ``2`` a segment, ``k ≥ 3`` a polygon with
 nonempty interior. Rows ``A`` are unit normals. Nothing here solves an optimization problem.
+The loops over rows and points are compiled with Numba (``cache=True``: the first process on a
+machine compiles, the others load the machine code).
+
+Soundness of each operation (tolerances: :mod:`hierstl.sets.tolerance`):
+
+* :func:`clip_rows`, :func:`polygons_from_rows`, :func:`vertices_from_hrep` — EXACT (line
+  intersections), up to dropping edges shorter than ``ATOL·scale`` and accepting a
+  lower-dimensional set infeasible by at most ``ATOL·scale`` (OUTER by that much at most).
+* :func:`hull`, :func:`cleanup`, :func:`minkowski` — EXACT up to merging points within the
+  slack (a dropped point lies within the slack of the result: INNER by that much at most).
+* :func:`hrep_from_ccw`, :func:`area`, :func:`perimeter`, :func:`closest_point` — EXACT.
 """
 
 from __future__ import annotations
@@ -12,9 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .tolerance import ATOL, RTOL
-
-_DET_TOL = 1e-12
+from .tolerance import ATOL, DUPLICATE_RTOL, FLAT_AREA_RTOL, PARALLEL, RTOL
 
 
 def _next(V: np.ndarray) -> np.ndarray:
@@ -182,46 +197,224 @@ def is_bounded(A: np.ndarray) -> bool:
     return bool(gaps.max() < np.pi - 1e-12)
 
 
+# ---------------------------------------------------------------------------------------------
+# polygons from half-planes: the clipping kernel
+# ---------------------------------------------------------------------------------------------
+
+
 @njit(cache=True)
-def _feasible_intersections(A, b, det_tol):  # pragma: no cover
-    """Intersection points of pairs of constraint lines that satisfy every row within
-    ``slack(b)`` (compiled)."""
-    m = A.shape[0]
-    sl = np.empty(m)
+def clip_rows(Nr, hr, m, kx, r, V, Ns, hs, src, lo, hi, cnt, flags):  # pragma: no cover
+    """The convex polygon {x : Nr[i] x ≤ hr[i], i < m} (unit rows, bounded) into row r.
+
+    Row i is an edge iff its line meets every other half-plane in a segment of length
+    > ATOL·scale; its vertex is the segment's start (CCW, t_i = (−n_iy, n_ix)). Parallel rows of
+    the same direction (``|n_i × n_j| ≤ PARALLEL``): the smaller offset wins (the earlier row
+    within DUPLICATE_RTOL·scale: duplicates and padding); a parallel row of the opposite
+    direction that excludes the line (beyond its slack) empties it. Writes the edges sorted by
+    the angle of their normal: vertices V[r, :c + 1] (closed), rows Ns[r, :c], hs[r, :c] and
+    their input rows src[r, :c], padding columns repeating the first edge; lo/hi[r, :m] the
+    interval of each input row's line; cnt[r] = c; flags[r] = (ok: interior, nonempty, every
+    edge from rows < kx, every edge from rows ≥ kx). Compiled; EXACT up to the tolerances.
+
+    Parameters
+    ----------
+    Nr, hr : numpy.ndarray
+        Unit rows ``(≥ m, 2)`` and offsets ``(≥ m,)``; the first ``m`` are read.
+    m : int
+        Number of rows.
+    kx : int
+        Rows ``< kx`` form the first block (for the flags).
+    r : int
+        Row of the output arrays to write.
+    V, Ns, hs, src, lo, hi, cnt, flags : numpy.ndarray
+        Output arrays, as allocated by :func:`clip_outputs`.
+    """
+    scale = 1.0
     for i in range(m):
-        sl[i] = b[i] + ATOL + RTOL * max(1.0, abs(b[i]))
-    P = np.empty((m * (m - 1) // 2, 2))
-    n = 0
+        a = abs(hr[i])
+        if a > scale:
+            scale = a
+    ne = 0
+    area2 = 0.0
+    ang = np.empty(m)
     for i in range(m):
-        for j in range(i + 1, m):
-            det = A[i, 0] * A[j, 1] - A[i, 1] * A[j, 0]
-            if abs(det) <= det_tol:
+        nix, niy = Nr[i, 0], Nr[i, 1]
+        hi_i = math.inf
+        lo_i = -math.inf
+        for j in range(m):
+            if j == i:
                 continue
-            x = (b[i] * A[j, 1] - b[j] * A[i, 1]) / det
-            y = (A[i, 0] * b[j] - A[j, 0] * b[i]) / det
-            ok = True
-            for k in range(m):
-                if A[k, 0] * x + A[k, 1] * y > sl[k]:
-                    ok = False
-                    break
-            if ok:
-                P[n, 0] = x
-                P[n, 1] = y
-                n += 1
-    return P[:n]
+            njx, njy = Nr[j, 0], Nr[j, 1]
+            g = nix * njx + niy * njy
+            ta = nix * njy - niy * njx  # t_i · n_j
+            b = hr[j] - hr[i] * g  # slack of row j on the foot point of line i
+            if abs(ta) <= PARALLEL:
+                if g > 0.0:
+                    thr = (DUPLICATE_RTOL if j < i else -DUPLICATE_RTOL) * scale
+                else:
+                    thr = -(ATOL + RTOL * max(1.0, abs(hr[j])))
+                if b < thr:
+                    hi_i = -math.inf
+            elif ta > PARALLEL:
+                q = b / ta
+                if q < hi_i:
+                    hi_i = q
+            else:
+                q = b / ta
+                if q > lo_i:
+                    lo_i = q
+        lo[r, i] = lo_i
+        hi[r, i] = hi_i
+        length = hi_i - lo_i
+        if length > ATOL * scale:
+            src[r, ne] = i
+            ang[ne] = math.atan2(niy, nix)
+            ne += 1
+            area2 += hr[i] * length
+    # insertion sort of the edges by angle (a few dozen at most)
+    for a in range(1, ne):
+        key, s = ang[a], src[r, a]
+        b = a - 1
+        while b >= 0 and ang[b] > key:
+            ang[b + 1] = ang[b]
+            src[r, b + 1] = src[r, b]
+            b -= 1
+        ang[b + 1] = key
+        src[r, b + 1] = s
+    cnt[r] = ne
+    width = src.shape[1]
+    first = src[r, 0] if ne > 0 else 0
+    for a in range(ne, width):
+        src[r, a] = first
+    allx = True
+    allz = True
+    for a in range(width):
+        s = src[r, a]
+        nx, ny = Nr[s, 0], Nr[s, 1]
+        Ns[r, a, 0] = nx
+        Ns[r, a, 1] = ny
+        hs[r, a] = hr[s]
+        V[r, a, 0] = nx * hr[s] - lo[r, s] * ny
+        V[r, a, 1] = ny * hr[s] + lo[r, s] * nx
+        if a < ne:
+            if s >= kx:
+                allx = False
+            else:
+                allz = False
+    V[r, width, 0] = V[r, 0, 0]
+    V[r, width, 1] = V[r, 0, 1]
+    ok = ne >= 3 and area2 > 2.0 * FLAT_AREA_RTOL * scale * scale
+    nonempty = ok
+    if not ok:
+        for i in range(m):
+            if hi[r, i] - lo[r, i] >= -ATOL * scale:
+                nonempty = True
+                break
+    flags[r, 0] = ok
+    flags[r, 1] = nonempty
+    flags[r, 2] = allx
+    flags[r, 3] = allz
+
+
+@njit(cache=True)
+def clip_outputs(n, m):  # pragma: no cover
+    """Output arrays of :func:`clip_rows` for n systems of at most m rows.
+
+    Parameters
+    ----------
+    n, m : int
+        Number of systems and maximal number of rows.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(V (n, m + 1, 2), Ns (n, m, 2), hs (n, m), src (n, m), lo (n, m), hi (n, m),
+        cnt (n,), flags (n, 4))``, uninitialized.
+    """
+    return (np.empty((n, m + 1, 2)), np.empty((n, m, 2)), np.empty((n, m)),
+            np.empty((n, m), np.intp), np.empty((n, m)), np.empty((n, m)),
+            np.empty(n, np.intp), np.empty((n, 4), np.bool_))
+
+
+@njit(cache=True)
+def polygons_from_rows(N, h):  # pragma: no cover
+    """Polygons of a batch of half-plane systems (unit rows, bounded), one compiled call.
+
+    Parameters
+    ----------
+    N : numpy.ndarray
+        Unit rows, shape ``(n, m, 2)``.
+    h : numpy.ndarray
+        Offsets, shape ``(n, m)``.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(V, Ns, hs, src, lo, hi, cnt, flags)`` as written by :func:`clip_rows` (kx = m:
+        "every edge from the first block" is meaningless here).
+    """
+    n, m = h.shape
+    V, Ns, hs, src, lo, hi, cnt, flags = clip_outputs(n, m)
+    for r in range(n):
+        clip_rows(N[r], h[r], m, m, r, V, Ns, hs, src, lo, hi, cnt, flags)
+    return V, Ns, hs, src, lo, hi, cnt, flags
+
+
+def interval_points(N: np.ndarray, h: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Endpoints of the nonempty line intervals of one clipped system (``lo``/``hi`` of
+    :func:`clip_rows`): points spanning a set without interior (a segment or a point).
+
+    Parameters
+    ----------
+    N, h : numpy.ndarray
+        The ``m`` unit rows ``(m, 2)`` and offsets ``(m,)`` that were clipped.
+    lo, hi : numpy.ndarray
+        The interval of each row's line, ``(m,)`` each.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(2 k, 2)`` points, k the number of rows whose interval is nonempty to ``ATOL·scale``.
+    """
+    m = h.shape[0]
+    scale = max(float(np.abs(h).max(initial=0.0)), 1.0)
+    f = hi[:m] - lo[:m] >= -ATOL * scale
+    x0 = N[f] * h[f][:, None]
+    T = np.stack((-N[f, 1], N[f, 0]), axis=1)
+    return np.concatenate((x0 + lo[:m][f][:, None] * T, x0 + hi[:m][f][:, None] * T))
 
 
 def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Vertices (clean CCW) of a *bounded* ``{x : A x ≤ b}``; ``(0, 2)`` if empty.
+    """Vertices (clean CCW) of a *bounded* ``{x : A x ≤ b}`` (unit rows); ``(0, 2)`` if empty.
 
-    Every feasible intersection point of two constraint lines is a vertex (possibly repeated),
-    so the vertices are the hull of the feasible pairwise intersections (compiled).
+    One call of the clipping kernel (:func:`clip_rows`, the primitive the planar engine uses
+    too): a polygon with interior has the interval starts of its edges as vertices; a set
+    without interior (a segment or a point) is spanned by the endpoints of the nonempty line
+    intervals. Either way the result goes through :func:`hull` (lowest vertex first, points
+    within ``ATOL·scale`` merged). EXACT up to the tolerances (module docstring).
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Unit rows, ``(m, 2)``.
+    b : numpy.ndarray
+        Offsets, ``(m,)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(k, 2)`` vertices: ``k = 0`` empty, ``1`` a point, ``2`` a segment, else a polygon.
     """
-    P = _feasible_intersections(np.ascontiguousarray(A, float), np.ascontiguousarray(b, float),
-                                _DET_TOL)
-    if P.shape[0] == 0:
+    A = np.ascontiguousarray(A, float)
+    b = np.ascontiguousarray(b, float)
+    if b.shape[0] == 0:
         return np.empty((0, 2))
-    return hull(P)
+    V, _N, _h, _src, lo, hi, cnt, flags = polygons_from_rows(A[None], b[None])
+    if flags[0, 0]:
+        return hull(V[0, :cnt[0]])
+    if not flags[0, 1]:
+        return np.empty((0, 2))
+    return hull(interval_points(A, b, lo[0], hi[0]))
 
 
 def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:

@@ -6,7 +6,7 @@ system of Section V. It performs the same set operations as the set-layer builde
 against it): Pre(P) = A⁻¹(P ⊕ (−B U) − c) per piece (exact: Pre of a union is the union of the
 Pre for a deterministic system), intersections, unions with containment pruning, and the
 sufficient equality test used for fixed-point detection. Every operation is exact up to the
-floating-point tolerance ``TOL`` (relative to the offsets); none approximates.
+floating-point tolerances of :mod:`hierstl.sets.tolerance`; none approximates.
 
 How it is fast
 --------------
@@ -43,15 +43,16 @@ keeps the bookkeeping:
 Store layout: ``V`` (p, K + 1, 2) CCW vertices of piece i in ``V[i, :cnt[i]]``, the remaining
 columns repeating ``V[i, 0]``; ``N`` (p, K, 2), ``h`` (p, K) its ``nrow[i]`` rows (for a polygon
 the edge rows, edge k from vertex k to k + 1), padding columns repeating row 0; ``ht`` =
-h + TOL (1 + |h|) the tolerant offsets of containment tests; ``lo``/``hi`` bounding boxes;
+h + slack(h) the tolerant offsets of containment tests; ``lo``/``hi`` bounding boxes;
 ``PN``/``Ph``/``Plo``/``Phi`` the rows and bounding box of Pre(piece).
 
-Lower-dimensional pieces. An intersection without interior (a segment or a point: area ≤
-``AREA_TOL``·scale²) is kept as a *flat* piece (two opposite rows and two caps), as the set layer
-keeps it: its predecessor is full-dimensional, and dropping it would lose a full-dimensional
-part of the next tube entry. Flat pieces of the *input* sets (``wrap``, e.g. the segment of ¬O
-left inside X by an obstacle touching the workspace boundary) are dropped; the builder records
-it and the construction then flags the tree INNER (sound: the result is a subset).
+Lower-dimensional pieces. An intersection without interior (a segment or a point: area
+≤ ``FLAT_AREA_RTOL``·scale²) is kept as a *flat* piece (two opposite rows and two caps), as
+the set layer keeps it: its predecessor is full-dimensional, and dropping it would lose a
+full-dimensional part of the next tube entry. Flat pieces of the *input* sets (``wrap``, e.g.
+the segment of ¬O left inside X by an obstacle touching the workspace boundary) are dropped;
+the builder records it and the construction then flags the tree INNER (sound: the result is a
+subset).
 """
 
 from __future__ import annotations
@@ -61,20 +62,18 @@ from typing import Any
 import numpy as np
 
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
-
-from ._planar_kernels import (
-    EDGE,
-    TOL,
+from hierstl.sets._planar import polygons_from_rows
+from hierstl.sets._planar_batch import (
     contains_tokens,
     covered_piecewise,
-    polygons_from_rows,
     polygons_of_pairs,
     pre_rows,
     prune_tokens,
     store_put,
 )
+from hierstl.sets.tolerance import ATOL
 
-__all__ = ["TOL", "PlanarEngine"]
+__all__ = ["PlanarEngine"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -113,7 +112,7 @@ class _Polys:
                 N, h = rows_of(i)
                 m = h.shape[0]
                 scale = max(float(np.abs(h).max(initial=0.0)), 1.0)
-                f = hi[i, :m] - lo[i, :m] >= -TOL * scale
+                f = hi[i, :m] - lo[i, :m] >= -ATOL * scale
                 x0 = N[f] * h[f][:, None]
                 T = np.stack((-N[f, 1], N[f, 0]), axis=1)
                 self.seg[i] = np.concatenate((x0 + lo[i, :m][f][:, None] * T,
@@ -147,7 +146,7 @@ def _flat_piece(D: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np
     p0 = D[int(np.argmax(np.abs(D - p1).sum(axis=1)))]
     d = p1 - p0
     length = float(np.hypot(d[0], d[1]))
-    if length <= EDGE * scale:
+    if length <= ATOL * scale:
         N = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
         V = np.array([p0, p0])
         p1 = p0
@@ -243,7 +242,7 @@ class _Set2:
 
 def _contains_matrix(a: _Set2, b: _Set2) -> np.ndarray:
     """[i, j] = piece i of a ⊆ piece j of b (every vertex of i satisfies the rows of j, with
-    tolerance TOL)."""
+    tolerance ATOL)."""
     st = a.store
     return contains_tokens(st.V, st.cnt, st.N, st.ht, st.nrow, a.ids, b.ids)
 
@@ -257,9 +256,9 @@ def _equal_piecewise(a: _Set2, b: _Set2) -> bool:
 
 def _overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray,
                        hi_b: np.ndarray) -> np.ndarray:
-    """[i, j] = boxes a_i and b_j overlap (with tolerance TOL)."""
-    return ((lo_a[:, None, :] <= hi_b[None, :, :] + TOL).all(axis=2)
-            & (lo_b[None, :, :] <= hi_a[:, None, :] + TOL).all(axis=2))
+    """[i, j] = boxes a_i and b_j overlap (with tolerance ATOL)."""
+    return ((lo_a[:, None, :] <= hi_b[None, :, :] + ATOL).all(axis=2)
+            & (lo_b[None, :, :] <= hi_a[:, None, :] + ATOL).all(axis=2))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -57,7 +57,11 @@ def test_engines_agree_on_section5():
     _compare(a, b)
 
 
-@settings(max_examples=4, deadline=None)
+# about 0.1 s per example: half the profile's count (dev: 100, the default ci profile: 30)
+ENGINE_EXAMPLES = max(10, settings.default.max_examples // 2)
+
+
+@settings(max_examples=ENGINE_EXAMPLES, deadline=None)
 @given(st.floats(1.0, 3.5), st.floats(0.5, 2.5), st.integers(2, 5))
 def test_engines_agree_on_random_layouts(ox, oy, deadline):
     regions = {"X": box([0, 0], [6, 4]), "O": box([ox, oy], [ox + 1.2, oy + 1.0]),

@@ -9,13 +9,9 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from hierstl.ttlt._planar_kernels import (
-    TOL,
-    contains_tokens,
-    covered_piecewise,
-    polygons_from_rows,
-    prune_tokens,
-)
+from hierstl.sets._planar import polygons_from_rows
+from hierstl.sets._planar_batch import contains_tokens, covered_piecewise, prune_tokens
+from hierstl.sets.tolerance import slack
 
 BOX = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
 
@@ -46,13 +42,20 @@ def test_polygon_vertices_are_qhulls(sys_):
     V, Ns, hs, _src, _lo, _hi, cnt, flags = polygons_from_rows(N[None], h[None])
     c, r = _chebyshev(N, h)
     if r <= 1e-6:  # empty or thin: the kernel must not claim a polygon with real interior
-        if flags[0, 0]:
-            k = cnt[0]
-            P = V[0, :k]
-            area = 0.5 * abs(np.dot(P[:, 0], np.roll(P[:, 1], -1))
-                             - np.dot(P[:, 1], np.roll(P[:, 0], -1)))
-            assert area <= 1e-4
-        return
+        _assert_no_real_interior(V, cnt, flags)
+    else:
+        _assert_same_polygon_as_qhull(N, h, c, V, Ns, hs, cnt, flags)
+
+
+def _assert_no_real_interior(V, cnt, flags):
+    if flags[0, 0]:
+        P = V[0, :cnt[0]]
+        area = 0.5 * abs(np.dot(P[:, 0], np.roll(P[:, 1], -1))
+                         - np.dot(P[:, 1], np.roll(P[:, 0], -1)))
+        assert area <= 1e-4
+
+
+def _assert_same_polygon_as_qhull(N, h, c, V, Ns, hs, cnt, flags):
     assert flags[0, 0] and flags[0, 1]
     hs_ref = HalfspaceIntersection(np.column_stack((N, -h)), c)
     ref = ConvexHull(hs_ref.intersections)
@@ -103,7 +106,7 @@ def _store(polys):
         hh = np.einsum("kd,kd->k", n, P)
         V[i, :k], V[i, k:] = P, P[0]
         N[i, :k], N[i, k:] = n, n[0]
-        ht[i, :k] = hh + TOL * (1 + np.abs(hh))
+        ht[i, :k] = hh + slack(hh)
         ht[i, k:] = ht[i, 0]
         cnt[i] = k
     return V, cnt, N, ht, cnt.copy()
