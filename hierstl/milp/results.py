@@ -22,6 +22,13 @@ class UnboundedFormulaError(MilpError):
 class MilpInfeasibleError(RuntimeError):
     """No plan satisfies the formula from the given initial state (or none was found).
 
+    Parameters
+    ----------
+    message : str
+        The error message.
+    formula, reason, best_robustness, dual_bound
+        Stored as the attributes below.
+
     Attributes
     ----------
     formula : str
@@ -48,7 +55,19 @@ class MilpInfeasibleError(RuntimeError):
 
 @dataclass(frozen=True, eq=False)
 class MilpStats:
-    """Size of the mixed-integer program and the time it took to build it."""
+    """Size of the mixed-integer program and the time it took to build it.
+
+    Attributes
+    ----------
+    n_continuous, n_binary : int
+        Number of continuous and binary columns.
+    n_rows, n_nonzeros : int
+        Number of rows and of nonzero matrix entries.
+    horizon_steps : int
+        N, the number of planned steps.
+    build_time_s : float
+        Build time in seconds.
+    """
 
     n_continuous: int
     n_binary: int
@@ -110,7 +129,23 @@ class MilpPlan:
         return int(self.v.shape[0])
 
     def input_at(self, k: int) -> np.ndarray:
-        """v_k of the plan (v̄ for k ≥ N with ``hold``)."""
+        """v_k of the plan (v̄ for k ≥ N with ``hold``).
+
+        Parameters
+        ----------
+        k : int
+            The step (≥ 0).
+
+        Returns
+        -------
+        numpy.ndarray
+            A copy of v_k.
+
+        Raises
+        ------
+        MilpError
+            ``k < 0``, or ``k ≥ N`` without a terminal hold.
+        """
         if k < 0:
             raise MilpError(f"input_at: step k must be >= 0, got {k}")
         if k < self.v.shape[0]:

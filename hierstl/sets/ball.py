@@ -13,15 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import as_float_array, check_count, check_matrix, check_vector, readonly
 from .approximation import Approximation, combine, flip
-from .polytope import (
-    Polytope,
-    _as_float_array,
-    _check_count,
-    _check_matrix,
-    _check_vector,
-    _readonly,
-)
+from .polytope import Polytope
 from .tolerance import slack
 
 
@@ -44,7 +38,7 @@ class Ball:
     approximation: Approximation = Approximation.EXACT
 
     def __post_init__(self) -> None:
-        c = _as_float_array(self.center, "Ball: center")
+        c = as_float_array(self.center, "Ball: center")
         if c.ndim != 1 or c.size == 0:
             raise ValueError(f"Ball: center must have shape (n,) with n >= 1, got shape {c.shape}")
         if not np.all(np.isfinite(c)):
@@ -59,7 +53,7 @@ class Ball:
             raise TypeError(
                 f"Ball: approximation must be an Approximation, got {self.approximation!r}"
             )
-        object.__setattr__(self, "center", _readonly(c))
+        object.__setattr__(self, "center", readonly(c))
         object.__setattr__(self, "radius", r)
 
     @classmethod
@@ -88,7 +82,7 @@ class Ball:
 
     def support(self, directions: Any) -> np.ndarray | float:
         """``h(d) = c·d + r‖d‖`` (exact), batched over rows."""
-        d = _as_float_array(directions, "support: directions")
+        d = as_float_array(directions, "support: directions")
         if d.ndim not in (1, 2) or d.shape[-1] != self.dim:
             raise ValueError(
                 f"support: directions must have shape ({self.dim},) or (k, {self.dim}), "
@@ -99,7 +93,7 @@ class Ball:
 
     def contains(self, points: Any) -> np.ndarray | bool:
         """Membership ``‖x − c‖ ≤ r`` (to ``slack(r)``), batched over leading dimensions."""
-        p = _as_float_array(points, "contains: points")
+        p = as_float_array(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
         if np.isnan(p).any():
@@ -110,7 +104,7 @@ class Ball:
     def translate(self, t: Any) -> Ball:
         """``B + t``."""
         return Ball(
-            self.center + _check_vector(t, "translate: t", self.dim),
+            self.center + check_vector(t, "translate: t", self.dim),
             self.radius,
             self.approximation,
         )
@@ -149,8 +143,8 @@ class Ball:
         ValueError
             For other maps (the image is an ellipsoid, not a ball).
         """
-        M = _check_matrix(M, "affine_image: M", (self.dim, self.dim))
-        c = np.zeros(self.dim) if c is None else _check_vector(c, "affine_image: c", self.dim)
+        M = check_matrix(M, "affine_image: M", (self.dim, self.dim))
+        c = np.zeros(self.dim) if c is None else check_vector(c, "affine_image: c", self.dim)
         s = np.linalg.svd(M, compute_uv=False)
         if s[0] - s[-1] > 1e-12 * max(1.0, s[0]):
             raise ValueError(
@@ -174,7 +168,7 @@ class Ball:
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``)."""
-        n = _check_count(n, "sample: n")
+        n = check_count(n, "sample: n")
         rng = np.random.default_rng(rng)
         g = rng.standard_normal((n, self.dim))
         g /= np.linalg.norm(g, axis=1, keepdims=True)
@@ -183,7 +177,7 @@ class Ball:
 
     def closest_point(self, points: Any) -> np.ndarray:
         """Euclidean projection on the ball, batched."""
-        p = _as_float_array(points, "closest_point: points")
+        p = as_float_array(points, "closest_point: points")
         if p.shape[-1] != self.dim:
             raise ValueError(f"closest_point: points must have shape (..., {self.dim})")
         d = p - self.center
@@ -261,7 +255,7 @@ class Ball:
         return float(dv.max() - self.radius)
 
     def _check_n(self, n: int) -> int:
-        n = _check_count(n, "polytope approximation of a ball: n")
+        n = check_count(n, "polytope approximation of a ball: n")
         if n < max(3, 2 * self.dim):
             raise ValueError(f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}")
         return n

@@ -2,8 +2,9 @@
 
 Rows are normalized to unit Euclidean norm on construction (see :mod:`.tolerance`), so offsets
 and slacks are distances. In dimension 2 every operation has a closed form (vertex enumeration
-by sorting, Minkowski sum by merging edge normals, projection of points on edges) and no
-optimization problem is solved; in dimensions ≥ 3 we use HiGHS linear programs and qhull.
+by clipping each constraint line, Minkowski sum by merging edge normals, projection of points on
+edges) and no optimization problem is solved; in dimensions ≥ 3 we use HiGHS linear programs and
+qhull. The numeric kernels on arrays live in :mod:`hierstl.sets._representation`.
 
 Polyhedra may be unbounded (half-spaces, cylinders from singular preimages); methods that need a
 bounded set (``vertices``, ``volume``, ``sample``, ``plot``) say so with a ``ValueError``.
@@ -18,397 +19,23 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+from scipy.spatial import ConvexHull, QhullError
 
 from . import _lp, _planar
+from . import _representation as rep
+from ._checks import as_float_array, check_count, check_matrix, check_vector, points_arg, readonly
 from .approximation import Approximation, combine, flip
-from .tolerance import ATOL, LP_TOL, ZERO_ROW, slack
+from .memory import SetTooLargeError, chunk_rows, guard_entries
+from .tolerance import ATOL, LP_TOL, slack
 
 if TYPE_CHECKING:
     from .ball import Ball
     from .union import PolytopeUnion
 
-_FLAT = 1e-7  # Chebyshev radius below which a set is checked for being lower-dimensional
+__all__ = ["Polytope", "SetTooLargeError", "convex_hull"]
 
-#: Largest number of entries of one dense intermediate array that an n-D set operation may
-#: allocate at once (2**25 entries = 256 MiB of float64). Operations that can work in chunks
-#: (vertex checks, point deduplication) split their work to stay below it and stay exact; those
-#: that cannot (the candidate points of an n-D Minkowski sum) raise :class:`SetTooLargeError`
-#: *before* allocating. Read at call time, so it can be lowered (e.g. in tests) by assignment.
-MAX_DENSE_ENTRIES = 2**25
-
-
-class SetTooLargeError(MemoryError):
-    """A set operation would allocate an intermediate array above :data:`MAX_DENSE_ENTRIES`.
-
-    The message names the operation, the array shape, its size in GiB and the facet/vertex
-    counts of the operands, so the caller sees *why* the computation is infeasible (e.g. a 6-D
-    Minkowski sum whose hull has hundreds of thousands of facets) instead of a numpy
-    allocation failure.
-    """
-
-
-def _guard_entries(what: str, shape: tuple[int, ...], detail: str) -> None:
-    """Raise :class:`SetTooLargeError` if an array of ``shape`` would exceed the cap."""
-    entries = 1
-    for k in shape:
-        entries *= int(k)
-    if entries > MAX_DENSE_ENTRIES:
-        dims = " × ".join(str(int(k)) for k in shape)
-        raise SetTooLargeError(
-            f"{what}: would allocate a {dims} array ({entries * 8 / 2**30:.2f} GiB of float64), "
-            f"above MAX_DENSE_ENTRIES = {MAX_DENSE_ENTRIES} entries "
-            f"(hierstl.sets.polytope.MAX_DENSE_ENTRIES); {detail}"
-        )
-
-
-def _chunk_rows(row_entries: int, what: str, shape: tuple[int, ...], detail: str) -> int:
-    """Rows per chunk so that a chunk of ``row_entries``-entry rows stays below the cap."""
-    _guard_entries(what, (1, *shape[1:]), detail)  # a single row must fit
-    return max(1, MAX_DENSE_ENTRIES // max(1, int(row_entries)))
-
-
-# ----------------------------------------------------------------------------------------------
-# validation and normalization
-# ----------------------------------------------------------------------------------------------
-
-
-def _as_float_array(x: Any, what: str) -> np.ndarray:
-    try:
-        arr = np.array(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be an array of numbers ({exc})") from None
-    return arr
-
-
-def _points_arg(x: Any, what: str) -> np.ndarray:
-    if isinstance(x, np.ndarray) and x.dtype == np.float64:
-        return x
-    return _as_float_array(x, what)
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.flags.writeable = False
-    return a
-
-
-def _empty_rows(n: int) -> tuple[np.ndarray, np.ndarray]:
-    A = np.zeros((2, n))
-    A[0, 0], A[1, 0] = 1.0, -1.0
-    return A, np.array([-1.0, -1.0])
-
-
-def _normalize(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
-    """Unit-normalize rows; drop trivial rows. Returns ``(A, b, known_empty)``."""
-    n = A.shape[1]
-    norms = np.linalg.norm(A, axis=1)
-    zero = norms < ZERO_ROW
-    empty = bool(np.any(zero & (b < -slack(b))) or np.any(np.isneginf(b)))
-    if empty:
-        A0, b0 = _empty_rows(n)
-        return A0, b0, True
-    keep = ~zero & np.isfinite(b)
-    A = A[keep] / norms[keep, None]
-    b = b[keep] / norms[keep]
-    return A, b, False
-
-
-def _check_matrix(M: Any, what: str, shape: tuple[int | None, int | None]) -> np.ndarray:
-    M = _as_float_array(M, what)
-    if M.ndim != 2:
-        raise ValueError(f"{what} must be a 2-D array, got shape {M.shape}")
-    for k, (want, got) in enumerate(zip(shape, M.shape, strict=True)):
-        if want is not None and want != got:
-            raise ValueError(f"{what} has shape {M.shape}; axis {k} must have length {want}")
-    if not np.all(np.isfinite(M)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(M))[0])
-        raise ValueError(f"{what} has a non-finite entry at position {bad}")
-    return M
-
-
-def _check_vector(v: Any, what: str, n: int) -> np.ndarray:
-    v = _as_float_array(v, what)
-    if v.shape != (n,):
-        raise ValueError(f"{what} must have shape ({n},), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{what} has a non-finite entry at index {int(np.argmin(np.isfinite(v)))}")
-    return v
-
-
-def _check_count(value: Any, what: str) -> int:
-    """A nonnegative integer count (``int`` or NumPy integer; ``bool`` and floats such as ``2.5``
-    are refused rather than silently truncated)."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{what} must be a nonnegative integer, got {value!r}")
-    if value < 0:
-        raise ValueError(f"{what} must be >= 0, got {int(value)}")
-    return int(value)
-
-
-def _unique_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    if A.shape[0] <= 1:
-        return A, b
-    scale = max(1.0, float(np.max(np.abs(b))))
-    key = np.round(np.column_stack((A, b / scale)), 10)
-    _, idx = np.unique(key, axis=0, return_index=True)
-    idx = np.sort(idx)
-    return A[idx], b[idx]
-
-
-def _dedupe_points(V: np.ndarray) -> np.ndarray:
-    if len(V) <= 1:
-        return V
-    scale = max(1.0, float(np.max(np.abs(V))))
-    tol = 1e-9 * scale
-    order = np.lexsort(V.T[::-1])
-    V = V[order]
-    kept: list[np.ndarray] = []
-    for p in V:
-        if not any(np.max(np.abs(p - q)) <= tol for q in kept[-64:]):
-            kept.append(p)
-    out = np.array(kept)
-    # second pass against all (lexsort keeps near points close, but not always adjacent);
-    # the k × k × n distance array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
-    k, n = out.shape
-    rows = _chunk_rows(k * n, "deduplicating points", (k, k, n), f"{k} points in {n}-D")
-    idx = np.arange(k)
-    keep = np.ones(k, dtype=bool)
-    for s in range(0, k, rows):
-        D = np.max(np.abs(out[s : s + rows, None, :] - out[None, :, :]), axis=2)
-        for r in range(D.shape[0]):
-            i = s + r
-            if keep[i]:
-                keep[(idx > i) & (D[r] <= tol)] = False
-    return out[keep]
-
-
-# ----------------------------------------------------------------------------------------------
-# general-dimension kernels (pure functions on arrays)
-# ----------------------------------------------------------------------------------------------
-
-
-def _is_empty(A: np.ndarray, b: np.ndarray) -> bool:
-    n = A.shape[1]
-    if A.shape[0] == 0:
-        return False
-    if n == 1:
-        lo, hi = _interval(A, b)
-        return lo > hi + ATOL * max(1.0, abs(lo), abs(hi))
-    _, r = _lp.deepest_point(A, b, r_max=1.0)
-    return r < -ATOL * max(1.0, float(np.max(np.abs(b))))
-
-
-def _interval(A: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    a = A[:, 0]
-    up = a > 0
-    dn = a < 0
-    hi = float(np.min(b[up] / a[up])) if up.any() else np.inf
-    lo = float(np.max(b[dn] / a[dn])) if dn.any() else -np.inf
-    return lo, hi
-
-
-def _recession_trivial(A: np.ndarray) -> bool:
-    """``{d : A d ≤ 0} = {0}``: rank ``A = n`` and some ``λ > 0`` has ``Aᵀλ = 0`` (Stiemke)."""
-    m, n = A.shape
-    if m <= n:
-        return False
-    if n == 1:
-        return bool(np.any(A[:, 0] > 0) and np.any(A[:, 0] < 0))
-    if n == 2:
-        return _planar.is_bounded(A)
-    if np.linalg.matrix_rank(A, tol=1e-10) < n:
-        return False
-    status, _, _ = _lp.solve(np.zeros(m), A_eq=A.T, b_eq=np.zeros(n), bounds=[(1.0, None)] * m)
-    return status == 0
-
-
-def _implicit_equalities(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Boolean mask of rows that hold with equality on the whole (nonempty) set."""
-    m, n = A.shape
-    unknown = np.ones(m, dtype=bool)
-    tol = 10 * LP_TOL * max(1.0, float(np.max(np.abs(b))))
-    while unknown.any():
-        iu = np.flatnonzero(unknown)
-        k = iu.size
-        # variables (x, s_u): maximize sum s_u, 0 <= s <= 1, A_u x + s <= b_u, A_rest x <= b_rest
-        Aub = np.zeros((m, n + k))
-        Aub[:, :n] = A
-        Aub[iu, n + np.arange(k)] = 1.0
-        c = np.concatenate((np.zeros(n), -np.ones(k)))
-        bounds = [(None, None)] * n + [(0.0, 1.0)] * k
-        status, z, _ = _lp.solve(c, Aub, b, bounds=bounds)
-        if status != 0:
-            raise RuntimeError("affine-hull LP failed on a set reported nonempty")
-        strict = z[n:] > tol
-        if not strict.any():
-            break
-        unknown[iu[strict]] = False
-    return unknown
-
-
-def _affine_param(AE: np.ndarray, bE: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Solutions of ``AE x = bE`` as ``x0 + N t``, and an orthonormal basis ``M`` of the normals."""
-    x0 = np.linalg.lstsq(AE, bE, rcond=None)[0]
-    _, s, Vt = np.linalg.svd(AE)
-    r = int(np.sum(s > 1e-10 * max(1.0, s[0] if s.size else 1.0)))
-    return x0, Vt[r:].T, Vt[:r]
-
-
-def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Vertices of a bounded ``{A x ≤ b}`` (unit rows); ``(0, n)`` when empty."""
-    n = A.shape[1]
-    if n == 1:
-        lo, hi = _interval(A, b)
-        if lo > hi + ATOL * max(1.0, abs(lo), abs(hi)):
-            return np.empty((0, 1))
-        if hi - lo <= ATOL * max(1.0, abs(lo), abs(hi)):
-            return np.array([[0.5 * (lo + hi)]])
-        return np.array([[lo], [hi]])
-    if n == 2:
-        return _planar.vertices_from_hrep(A, b)
-    c, r = _lp.deepest_point(A, b)
-    if r < -ATOL * max(1.0, float(np.max(np.abs(b)))):
-        return np.empty((0, n))
-    if r > _FLAT:
-        return _qhull_vertices(A, b, c)
-    eq = _implicit_equalities(A, b)
-    if not eq.any():
-        return _qhull_vertices(A, b, c)
-    x0, N, _ = _affine_param(A[eq], b[eq])
-    if N.shape[1] == 0:
-        return x0.reshape(1, n)
-    Ar, br, empty = _normalize(A[~eq] @ N, b[~eq] - A[~eq] @ x0)
-    if empty:
-        return x0.reshape(1, n)
-    T = _vertices(Ar, br) if Ar.shape[0] else np.zeros((1, N.shape[1]))
-    return x0 + T @ N.T
-
-
-def _qhull_vertices(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    try:
-        hs = HalfspaceIntersection(np.column_stack((A, -b)), c)
-    except QhullError as exc:  # no joggling: that would return inexact vertices
-        m, n = A.shape
-        first = next((ln for ln in str(exc).splitlines() if ln.strip()), "")
-        raise ValueError(
-            f"vertex enumeration: qhull failed on a {n}-D polytope with {m} facets "
-            f"(numerically degenerate; no inexact vertices are returned): {first}"
-        ) from exc
-    return _dedupe_points(hs.intersections)
-
-
-def _hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """H-representation (unit rows) and hull vertices of the convex hull of points ``V``."""
-    p, n = V.shape
-    if n == 1:
-        lo, hi = float(V.min()), float(V.max())
-        Vh = np.array([[lo], [hi]]) if hi - lo > ATOL * max(1.0, abs(lo)) else np.array([[lo]])
-        return np.array([[1.0], [-1.0]]), np.array([hi, -lo]), Vh
-    if n == 2:
-        Vh = _planar.hull(V)
-        A, b = _planar.hrep_from_ccw(Vh)
-        return A, b, Vh
-    x0 = V.mean(axis=0)
-    _, s, Vt = np.linalg.svd(V - x0)
-    scale = max(1.0, float(np.max(np.abs(V))))
-    r = int(np.sum(s > 1e-9 * scale))
-    if r == n:
-        try:
-            h = ConvexHull(V)
-        except QhullError:
-            h = ConvexHull(V, qhull_options="QJ")
-        A = h.equations[:, :n]
-        b = -h.equations[:, n]
-        A, b = _unique_rows(A, b)
-        return A, b, _true_vertices(A, b, V[np.unique(h.vertices)])
-    N, M = Vt[:r].T, Vt[r:]
-    if r == 0:
-        At, bt, Th = np.zeros((0, 0)), np.zeros(0), np.zeros((1, 0))
-    else:
-        At, bt, Th = _hull_hrep((V - x0) @ N)
-    A = np.vstack((At @ N.T, M, -M))
-    b = np.concatenate((bt + At @ N.T @ x0, M @ x0, -(M @ x0)))
-    return A, b, x0 + Th @ N.T
-
-
-def _true_vertices(A: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Keep the candidate points at which ``n`` linearly independent rows are active (qhull may
-    report input points lying on edges as hull vertices)."""
-    m, n = A.shape
-    p = V.shape[0]
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(V)))) if p else 0.0
-    # the p × m activity array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
-    rows = _chunk_rows(
-        m, "vertex check of a convex hull (_true_vertices)", (p, m),
-        f"{p} candidate points against the hull's {m} facets in {n}-D",
-    )
-    keep = np.zeros(p, dtype=bool)
-    for s in range(0, p, rows):
-        act = np.abs(V[s : s + rows] @ A.T - b) <= tol
-        keep[s : s + rows] = [np.linalg.matrix_rank(A[a], tol=1e-9) == n for a in act]
-    return V[keep]
-
-
-def _irredundant_lp(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Mask of rows kept after LP-based redundancy removal (works for unbounded sets)."""
-    m = A.shape[0]
-    keep = np.ones(m, dtype=bool)
-    for i in range(m):
-        others = keep.copy()
-        others[i] = False
-        Aub = np.vstack((A[others], A[i : i + 1]))
-        bub = np.concatenate((b[others], [b[i] + 1.0]))
-        status, _, fun = _lp.solve(-A[i], Aub, bub)
-        if status == 0 and -fun <= b[i] + LP_TOL:
-            keep[i] = False
-    return keep
-
-
-def _fourier_motzkin(A: np.ndarray, b: np.ndarray, keep: int) -> tuple[np.ndarray, np.ndarray]:
-    """Project ``{(y, x) : A (y, x) ≤ b}`` onto the first ``keep`` coordinates (exact)."""
-    A, b = A.copy(), b.copy()
-    for j in range(A.shape[1] - 1, keep - 1, -1):
-        a = A[:, j]
-        pos, neg = a > ZERO_ROW, a < -ZERO_ROW
-        zer = ~(pos | neg)
-        rows = [A[zer]]
-        offs = [b[zer]]
-        if pos.any() and neg.any():
-            P, Q = np.flatnonzero(pos), np.flatnonzero(neg)
-            pi, qi = np.repeat(P, Q.size), np.tile(Q, P.size)
-            rows.append(A[pi] * (-a[qi])[:, None] + A[qi] * a[pi][:, None])
-            offs.append(b[pi] * (-a[qi]) + b[qi] * a[pi])
-        A = np.vstack(rows)[:, :j]
-        b = np.concatenate(offs)
-        A, b, empty = _normalize(A, b)
-        if empty:
-            return _empty_rows(keep)
-        A, b = _unique_rows(A, b)
-        if A.shape[0] > 2 * A.shape[1] + 2:
-            k = _irredundant_lp(A, b)
-            A, b = A[k], b[k]
-    return A, b
-
-
-def _project_rows(A: np.ndarray, b: np.ndarray, M: np.ndarray, c: np.ndarray):
-    """H-representation of the image ``{M x + c : A x ≤ b}`` for a possibly unbounded set."""
-    k, n = M.shape
-    U, s, Vt = np.linalg.svd(M)
-    r = int(np.sum(s > 1e-12 * max(1.0, s[0] if s.size else 1.0)))
-    # coordinates z = Vt x: the image only depends on z[:r]
-    Az = A @ Vt.T
-    Ar, br = _fourier_motzkin(Az, b, r) if r < n else (Az, b)
-    # y = U_r diag(s_r) z_r + c, injective in z_r
-    Linv = np.linalg.pinv(U[:, :r] * s[:r])
-    rows = [Ar @ Linv]
-    offs = [br + Ar @ Linv @ c]
-    perp = U[:, r:].T
-    if perp.shape[0]:
-        rows += [perp, -perp]
-        offs += [perp @ c, -(perp @ c)]
-    return np.vstack(rows), np.concatenate(offs)
-
+# the set layer's predecessor (sets.reach) still imports these under their old names
+_check_count, _check_matrix, _check_vector = check_count, check_matrix, check_vector
 
 # ----------------------------------------------------------------------------------------------
 # the value type
@@ -441,8 +68,8 @@ class Polytope:
     approximation: Approximation = Approximation.EXACT
 
     def __post_init__(self) -> None:
-        A = _as_float_array(self.A, "Polytope: A")
-        b = _as_float_array(self.b, "Polytope: b")
+        A = as_float_array(self.A, "Polytope: A")
+        b = as_float_array(self.b, "Polytope: b")
         if A.ndim != 2 or A.shape[1] == 0:
             raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
         if b.shape != (A.shape[0],):
@@ -458,9 +85,9 @@ class Polytope:
             raise TypeError(
                 f"Polytope: approximation must be an Approximation, got {self.approximation!r}"
             )
-        A, b, empty = _normalize(A, b)
-        object.__setattr__(self, "A", _readonly(A))
-        object.__setattr__(self, "b", _readonly(b))
+        A, b, empty = rep.normalize(A, b)
+        object.__setattr__(self, "A", readonly(A))
+        object.__setattr__(self, "b", readonly(b))
         object.__setattr__(self, "_cache", {"empty": True} if empty else {})
 
     # -- construction ---------------------------------------------------------------------------
@@ -476,12 +103,12 @@ class Polytope:
     ) -> Polytope:
         """Internal constructor for rows that are already unit-normalized (no copying)."""
         obj = object.__new__(cls)
-        object.__setattr__(obj, "A", _readonly(A))
-        object.__setattr__(obj, "b", _readonly(b))
+        object.__setattr__(obj, "A", readonly(A))
+        object.__setattr__(obj, "b", readonly(b))
         object.__setattr__(obj, "approximation", approximation)
         c: dict[str, Any] = dict(cache)
         if vertices is not None:
-            c["vertices"] = _readonly(vertices)
+            c["vertices"] = readonly(vertices)
             c["empty"] = len(vertices) == 0
             c["bounded"] = True
         object.__setattr__(obj, "_cache", c)
@@ -572,7 +199,7 @@ class Polytope:
 
     @classmethod
     def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
-        A, b, empty = _normalize(np.asarray(A, float), np.asarray(b, float))
+        A, b, empty = rep.normalize(np.asarray(A, float), np.asarray(b, float))
         if empty:
             return cls.empty(A.shape[1], approximation)
         return cls._raw(A, b, approximation, vertices)
@@ -580,8 +207,8 @@ class Polytope:
     @classmethod
     def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
         """The box ``{x : lo ≤ x ≤ hi}`` (infinite bounds allowed; ``lo ≤ hi`` required)."""
-        lo = _as_float_array(lo, "box: lo").reshape(-1)
-        hi = _as_float_array(hi, "box: hi").reshape(-1)
+        lo = as_float_array(lo, "box: lo").reshape(-1)
+        hi = as_float_array(hi, "box: hi").reshape(-1)
         if lo.shape != hi.shape or lo.size == 0:
             raise ValueError(
                 f"box: lo and hi must be equal-length vectors, got {lo.shape}, {hi.shape}"
@@ -606,7 +233,7 @@ class Polytope:
     @classmethod
     def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
         """Convex hull of points ``V`` of shape ``(p, n)`` (lower-dimensional hulls allowed)."""
-        V = _as_float_array(V, "from_vertices: V")
+        V = as_float_array(V, "from_vertices: V")
         if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
             raise ValueError(
                 f"from_vertices: V must have shape (p, n) with p, n >= 1, got {V.shape}"
@@ -614,7 +241,7 @@ class Polytope:
         if not np.all(np.isfinite(V)):
             i = int(np.argwhere(~np.isfinite(V))[0][0])
             raise ValueError(f"from_vertices: point {i} is not finite")
-        A, b, Vh = _hull_hrep(V)
+        A, b, Vh = rep.hull_hrep(V)
         return cls._raw(A, b, approximation, Vh)
 
     @classmethod
@@ -634,13 +261,13 @@ class Polytope:
     @classmethod
     def empty(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
         """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``)."""
-        A, b = _empty_rows(int(dim))
+        A, b = rep.empty_rows(int(dim))
         return cls._raw(A, b, approximation, np.empty((0, int(dim))))
 
     @classmethod
     def point(cls, x: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
         """The singleton ``{x}``."""
-        x = _as_float_array(x, "point: x").reshape(-1)
+        x = as_float_array(x, "point: x").reshape(-1)
         return cls.from_vertices(x.reshape(1, -1), approximation)
 
     def with_approximation(self, approximation: Approximation) -> Polytope:
@@ -678,18 +305,18 @@ class Polytope:
         """Whether the set is empty (to the tolerance of :mod:`.tolerance`)."""
         c = self._cache
         if "empty" not in c:
-            if self.dim == 2 and _recession_trivial(self.A):
+            if self.dim == 2 and rep.recession_trivial(self.A):
                 c["bounded"] = True
                 c["empty"] = len(self.vertices()) == 0
             else:
-                c["empty"] = _is_empty(self.A, self.b)
+                c["empty"] = rep.is_empty(self.A, self.b)
         return c["empty"]
 
     def is_bounded(self) -> bool:
         """Whether the set is bounded (the empty set is bounded)."""
         c = self._cache
         if "bounded" not in c:
-            if _recession_trivial(self.A):
+            if rep.recession_trivial(self.A):
                 c["bounded"] = True
             else:
                 c["bounded"] = self.is_empty()
@@ -710,10 +337,10 @@ class Polytope:
         c = self._cache
         if "vertices" not in c:
             if c.get("empty"):
-                c["vertices"] = _readonly(np.empty((0, self.dim)))
+                c["vertices"] = readonly(np.empty((0, self.dim)))
             else:
                 self._require_bounded("vertices")
-                c["vertices"] = _readonly(_vertices(self.A, self.b))
+                c["vertices"] = readonly(rep.vertices(self.A, self.b))
                 c["empty"] = len(c["vertices"]) == 0
         return c["vertices"]
 
@@ -726,7 +353,7 @@ class Polytope:
 
     def contains(self, points: Any) -> np.ndarray | bool:
         """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array."""
-        p = _points_arg(points, "contains: points")
+        p = points_arg(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
         if np.isnan(p).any():
@@ -736,7 +363,7 @@ class Polytope:
         else:
             m = self.n_constraints
             X = p.reshape(-1, self.dim)
-            rows = _chunk_rows(
+            rows = chunk_rows(
                 m, "contains (points × facets)", (X.shape[0], m),
                 f"{X.shape[0]} points against {m} facets in {self.dim}-D",
             )
@@ -770,7 +397,7 @@ class Polytope:
         ``-inf`` for the empty set, ``+inf`` in unbounded directions. Exact (vertices in 2-D
         and for cached vertex sets, HiGHS otherwise).
         """
-        d = _as_float_array(directions, "support: directions")
+        d = as_float_array(directions, "support: directions")
         single = d.ndim == 1
         D = d.reshape(-1, d.shape[-1]) if d.ndim else d
         if d.ndim not in (1, 2) or D.shape[1] != self.dim:
@@ -788,7 +415,7 @@ class Polytope:
                 out = _lp.support(self.A, self.b, D)
             else:  # chunked over directions below MAX_DENSE_ENTRIES (exact)
                 k = len(V)
-                rows = _chunk_rows(
+                rows = chunk_rows(
                     k, "support (directions × vertices)", (D.shape[0], k),
                     f"{D.shape[0]} directions against {k} vertices and "
                     f"{self.n_constraints} facets in {self.dim}-D",
@@ -840,13 +467,13 @@ class Polytope:
                 V = _planar.minkowski(self.vertices(), other.vertices())
                 return Polytope._from_ccw(V, flag)
             P, Q = self.vertices(), other.vertices()
-            _guard_entries(
+            guard_entries(
                 "minkowski_sum (candidate points p + q)", (len(P), len(Q), self.dim),
                 f"operands with {len(P)} and {len(Q)} vertices and {self.n_constraints} and "
                 f"{other.n_constraints} facets in {self.dim}-D",
             )
             S = (P[:, None, :] + Q[None, :, :]).reshape(-1, self.dim)
-            A, b, Vh = _hull_hrep(S)
+            A, b, Vh = rep.hull_hrep(S)
             return Polytope._raw(A, b, flag, Vh)
         n = self.dim
         # {(z, x) : A_P x ≤ b_P, A_Q (z − x) ≤ b_Q}, eliminate x
@@ -854,7 +481,7 @@ class Polytope:
             (np.hstack((np.zeros((self.n_constraints, n)), self.A)), np.hstack((other.A, -other.A)))
         )
         bl = np.concatenate((self.b, other.b))
-        A, b = _fourier_motzkin(Al, bl, n)
+        A, b = rep.fourier_motzkin(Al, bl, n)
         return Polytope._from_rows(A, b, flag)
 
     def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
@@ -884,9 +511,9 @@ class Polytope:
         map gives a lower-dimensional image, stored with opposite row pairs). Unbounded sets:
         Fourier–Motzkin elimination of the kernel directions.
         """
-        M = _check_matrix(M, "affine_image: M", (None, self.dim))
+        M = check_matrix(M, "affine_image: M", (None, self.dim))
         k = M.shape[0]
-        c = np.zeros(k) if c is None else _check_vector(c, "affine_image: c", k)
+        c = np.zeros(k) if c is None else check_vector(c, "affine_image: c", k)
         flag = self.approximation
         if self.is_empty():
             return Polytope.empty(k, flag)
@@ -904,9 +531,9 @@ class Polytope:
                 nrm = np.linalg.norm(A, axis=1)
                 return Polytope._raw(A / nrm[:, None], b / nrm, flag, V)
         if self.is_bounded():
-            A, b, Vh = _hull_hrep(self.vertices() @ M.T + c)
+            A, b, Vh = rep.hull_hrep(self.vertices() @ M.T + c)
             return Polytope._raw(A, b, flag, Vh)
-        A, b = _project_rows(self.A, self.b, M, c)
+        A, b = rep.project_rows(self.A, self.b, M, c)
         return Polytope._from_rows(A, b, flag)
 
     def preimage(self, M: Any, c: Any = None) -> Polytope:
@@ -914,8 +541,8 @@ class Polytope:
 
         Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.
         """
-        M = _check_matrix(M, "preimage: M", (self.dim, None))
-        c = np.zeros(self.dim) if c is None else _check_vector(c, "preimage: c", self.dim)
+        M = check_matrix(M, "preimage: M", (self.dim, None))
+        c = np.zeros(self.dim) if c is None else check_vector(c, "preimage: c", self.dim)
         k = M.shape[1]
         flag = self.approximation
         if self._cache.get("empty"):
@@ -932,7 +559,7 @@ class Polytope:
 
     def translate(self, t: Any) -> Polytope:
         """``P + t`` (exact)."""
-        t = _check_vector(t, "translate: t", self.dim)
+        t = check_vector(t, "translate: t", self.dim)
         V = self._cache.get("vertices")
         return Polytope._raw(
             self.A, self.b + self.A @ t, self.approximation, None if V is None else V + t
@@ -1085,14 +712,14 @@ class Polytope:
                     c["affine_hull"] = (V[0].copy(), np.zeros((2, 0)))
             else:
                 _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
-                if r > _FLAT:
+                if r > rep.FLAT:
                     c["affine_hull"] = None
                 else:
-                    eq = _implicit_equalities(self.A, self.b)
+                    eq = rep.implicit_equalities(self.A, self.b)
                     if not eq.any():
                         c["affine_hull"] = None
                     else:
-                        x0, N, _ = _affine_param(self.A[eq], self.b[eq])
+                        x0, N, _ = rep.affine_param(self.A[eq], self.b[eq])
                         c["affine_hull"] = (x0, N)
         return c["affine_hull"]
 
@@ -1170,21 +797,21 @@ class Polytope:
             return self
         if self.is_bounded() and (self.dim <= 2):
             V = self.vertices()
-            A, b, Vh = _hull_hrep(V)
+            A, b, Vh = rep.hull_hrep(V)
             return Polytope._raw(A, b, flag, Vh, irredundant=True)
         if self.is_bounded():
             c, r = _lp.deepest_point(self.A, self.b)
-            if r > _FLAT:
+            if r > rep.FLAT:
                 D = self.A / (self.b - self.A @ c)[:, None]
                 try:
                     idx = np.sort(ConvexHull(D).vertices)
-                    A, b = _unique_rows(self.A[idx], self.b[idx])
+                    A, b = rep.unique_rows(self.A[idx], self.b[idx])
                     V = self._cache.get("vertices")
                     return Polytope._raw(A, b, flag, V, irredundant=True)
                 except QhullError:
                     pass
-        A, b = _unique_rows(self.A, self.b)
-        keep = _irredundant_lp(A, b)
+        A, b = rep.unique_rows(self.A, self.b)
+        keep = rep.irredundant_lp(A, b)
         return Polytope._raw(A[keep], b[keep], flag, self._cache.get("vertices"), irredundant=True)
 
     def volume(self) -> float:
@@ -1224,7 +851,7 @@ class Polytope:
             For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
             acceptance rate is below 1e-6.
         """
-        n = _check_count(n, "sample: n")
+        n = check_count(n, "sample: n")
         rng = np.random.default_rng(rng)
         if self.is_empty():
             raise ValueError("sample: the polytope is empty")
@@ -1252,7 +879,7 @@ class Polytope:
         projections on the edge segments). 1-D: clipping. Otherwise a QP (Clarabel through a
         cached parametrized cvxpy problem, built once per polytope).
         """
-        p = _points_arg(points, "closest_point: points")
+        p = points_arg(points, "closest_point: points")
         if p.ndim not in (1, 2) or p.shape[-1] != self.dim:
             raise ValueError(
                 f"closest_point: points must have shape ({self.dim},) or (k, {self.dim}), "
@@ -1272,7 +899,7 @@ class Polytope:
             edges = self._cache["edges"] = _planar.edge_data(self.vertices())
             out = _planar.closest_point(edges, self._At, self._b_tol, P)
         elif self.dim == 1:
-            lo, hi = _interval(self.A, self.b)
+            lo, hi = rep.interval(self.A, self.b)
             out = np.clip(P, lo, hi)
         else:
             out = self._closest_qp(P)
@@ -1298,7 +925,7 @@ class Polytope:
             prob.solve(solver="CLARABEL", tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
             if prob.status not in ("optimal", "optimal_inaccurate"):
                 raise RuntimeError(f"closest_point: QP status {prob.status}")
-            out[k] = _polish_projection(self.A, self.b, q, np.asarray(x.value))
+            out[k] = rep.polish_projection(self.A, self.b, q, np.asarray(x.value))
         return out
 
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
@@ -1312,18 +939,6 @@ class Polytope:
         return plot_polytope(self, ax, **kwargs)
 
 
-def _polish_projection(A: np.ndarray, b: np.ndarray, y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Refine an interior-point projection of ``y``: re-solve on the (near-)active rows exactly
-    (``min ‖x − y‖ s.t. A_act x = b_act``) and keep the result if it is feasible."""
-    act = b - A @ x <= 1e-6 * max(1.0, float(np.max(np.abs(b))))
-    if not act.any():
-        return x
-    Aa, ba = A[act], b[act]
-    lam = np.linalg.lstsq(Aa @ Aa.T, Aa @ y - ba, rcond=None)[0]
-    z = y - Aa.T @ lam
-    if np.all(A @ z <= b + slack(b)) and np.all(lam >= -1e-9):
-        return z
-    return x
 
 
 def _subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> bool:

@@ -9,8 +9,9 @@ from typing import Any
 import numpy as np
 
 from . import _planar
+from ._checks import as_float_array
 from .approximation import Approximation, combine, flip
-from .polytope import Polytope, _as_float_array
+from .polytope import Polytope
 from .tolerance import ATOL
 
 
@@ -112,7 +113,7 @@ class PolytopeUnion:
 
     def contains(self, points: Any) -> np.ndarray | bool:
         """Membership in some piece, batched like :meth:`Polytope.contains`."""
-        p = _as_float_array(points, "contains: points")
+        p = as_float_array(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
         out = np.zeros(p.shape[:-1], dtype=bool)
@@ -122,7 +123,7 @@ class PolytopeUnion:
 
     def support(self, directions: Any) -> np.ndarray | float:
         """Support function (max over pieces; equals that of the convex hull)."""
-        d = _as_float_array(directions, "support: directions")
+        d = as_float_array(directions, "support: directions")
         if not self.pieces:
             return -np.inf if d.ndim == 1 else np.full(d.shape[0], -np.inf)
         vals = [np.asarray(p.support(d), dtype=float) for p in self.pieces]
@@ -402,7 +403,7 @@ class PolytopeUnion:
 
     def closest_point(self, points: Any) -> np.ndarray:
         """Euclidean projection on the union (nearest of the pieces' projections), batched."""
-        p = _as_float_array(points, "closest_point: points")
+        p = as_float_array(points, "closest_point: points")
         pieces = [q for q in self.pieces if not q.is_empty()]
         if not pieces:
             raise ValueError("closest_point: the union is empty")

@@ -81,6 +81,17 @@ _CMP = ("<=", "<", ">=", ">")
 class ParseError(ValueError):
     """Syntax error in an STL formula text.
 
+    Parameters
+    ----------
+    message : str
+        What is wrong (the position is appended).
+    text : str
+        The full text.
+    position : int
+        0-based offset of the offending token.
+    expected : str, optional
+        What the parser expected there.
+
     Attributes
     ----------
     text : str
@@ -170,6 +181,16 @@ def _tokenize(text: str) -> list[_Tok]:
 
 def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, Formula]:
     """Turn a ``predicates`` mapping (see :func:`parse`) into ``{name: Formula}``.
+
+    Parameters
+    ----------
+    predicates : mapping or None
+        Names to polytopes, pairs ``(A, b)``, predicate functions or formulas.
+
+    Returns
+    -------
+    dict
+        ``{name: Formula}`` (atoms for sets and functions, the formula itself otherwise).
 
     Raises
     ------

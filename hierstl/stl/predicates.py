@@ -125,7 +125,18 @@ class PredicateFunction:
         return True
 
     def check_dimension(self, n_y: int) -> None:
-        """Raise ``ValueError`` if signals with ``n_y`` components cannot be evaluated."""
+        """Raise ``ValueError`` if signals with ``n_y`` components cannot be evaluated.
+
+        Parameters
+        ----------
+        n_y : int
+            Number of signal components.
+
+        Raises
+        ------
+        ValueError
+            The function needs another number of components.
+        """
         need = self.dimension
         if need is None:
             return
@@ -139,11 +150,43 @@ class PredicateFunction:
         raise NotImplementedError
 
     def atom_key(self, negated: bool, margin: float, strict: bool) -> tuple:
-        """Canonical key of the atom robustness (±g) − margin, used for atom equality."""
+        """Canonical key of the atom robustness (±g) − margin, used for atom equality.
+
+        Parameters
+        ----------
+        negated : bool
+            Whether the atom is the negation ¬(g ≥ 0) (robustness −g).
+        margin : float
+            The margin subtracted from the robustness (the ε-tightening).
+        strict : bool
+            Whether the comparison is strict (``> 0``).
+
+        Returns
+        -------
+        tuple
+            A hashable key; equal keys mean equal atom robustness.
+        """
         return (type(self).__name__, self, negated, float(margin), strict)
 
     def format_atom(self, negated: bool, margin: float, strict: bool, name: str | None) -> str:
-        """Parseable text of the atom (±g − margin ≥ 0, or > 0 when ``strict``)."""
+        """Parseable text of the atom (±g − margin ≥ 0, or > 0 when ``strict``).
+
+        Parameters
+        ----------
+        negated : bool
+            Whether the atom is negated.
+        margin : float
+            The margin subtracted from the robustness.
+        strict : bool
+            Whether the comparison is strict (``> 0``).
+        name : str or None
+            The name the function has in ``predicates`` (required for regions and callables).
+
+        Returns
+        -------
+        str
+            Text that :func:`hierstl.stl.parse` reads back to the same atom.
+        """
         label = name or getattr(self, "name", None) or f"<{self.describe()}>"
         return _format_named(label, negated, margin, strict)
 

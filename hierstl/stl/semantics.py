@@ -135,6 +135,18 @@ def time_tolerance(times: np.ndarray | None, T: int | None = None) -> float:
 
     ``tol = min(1e-3·Δ, max(1e-9·Δ, 1e-13·max|τ|))`` with Δ the smallest sampling step
     (Δ = 1 and τ_k = k for ``times=None``, which then needs ``T``).
+
+    Parameters
+    ----------
+    times : numpy.ndarray or None
+        Sample times (``None``: τ_k = k).
+    T : int, optional
+        Trace length, needed when ``times`` is ``None``.
+
+    Returns
+    -------
+    float
+        The tolerance.
     """
     if times is None:
         dmin, scale = 1.0, float(max((T or 1) - 1, 0))
@@ -195,6 +207,20 @@ def window_indices(interval: Interval, times: Any = None, T: int | None = None):
     being ``lo[k] <= k' < hi[k]`` (empty if ``hi[k] <= lo[k]``).
 
     Give ``times`` (strictly increasing) or, for τ_k = k, the trace length ``T``.
+
+    Parameters
+    ----------
+    interval : Interval
+        The interval [a, b] of the temporal operator.
+    times : array_like, optional
+        Strictly increasing sample times.
+    T : int, optional
+        Trace length, for τ_k = k.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(lo, hi)``, each of length T.
     """
     if times is None:
         if T is None:
@@ -519,5 +545,24 @@ def satisfied(formula: Formula, signal: Any, times: Any = None) -> np.ndarray:
     """Boolean semantics (y, k) ⊨ φ of Definition 2.1 at every k, by Boolean operations.
 
     Same arguments and shapes as :func:`robustness`; returns a ``bool`` array.
+
+    Parameters
+    ----------
+    formula : Formula
+        The formula φ.
+    signal : array_like
+        The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
+    times : array_like, optional
+        Strictly increasing sample times τ_k (default τ_k = k).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``bool`` array of shape ``(..., T)``.
+
+    Raises
+    ------
+    ValueError
+        Bad signal or times (see :func:`robustness`).
     """
     return _run(formula, signal, times, boolean=True)

@@ -219,11 +219,32 @@ class Formula:
         return to_pnf(self)
 
     def map_atoms(self, fn: Callable[[Atom], Formula]) -> Formula:
-        """Copy of the formula with every atom replaced by ``fn(atom)``."""
+        """Copy of the formula with every atom replaced by ``fn(atom)``.
+
+        Parameters
+        ----------
+        fn : callable
+            ``Atom -> Formula``.
+
+        Returns
+        -------
+        Formula
+            The formula with the same operators and the replaced atoms.
+        """
         return _map_atoms(self, fn)
 
     def tighten(self, eps: float) -> Formula:
         """φ^ε of Section IV (see the module docstring): PNF, then ``margin += L·eps``.
+
+        Parameters
+        ----------
+        eps : float
+            The tightening ε ≥ 0.
+
+        Returns
+        -------
+        Formula
+            φ^ε, in PNF.
 
         Raises
         ------
@@ -247,13 +268,49 @@ class Formula:
 
     # -- semantics (implemented in hierstl.stl.semantics) ------------------------------------
     def robustness(self, signal: Any, times: Any = None) -> np.ndarray:
-        """ρ^φ(y, k) for every k (Definition 2.2); see :func:`hierstl.stl.robustness`."""
+        """ρ^φ(y, k) for every k (Definition 2.2); see :func:`hierstl.stl.robustness`.
+
+        Parameters
+        ----------
+        signal : array_like
+            The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
+        times : array_like, optional
+            Strictly increasing sample times τ_k (default τ_k = k).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(..., T)``.
+
+        Raises
+        ------
+        ValueError
+            Bad signal or times.
+        """
         from .semantics import robustness
 
         return robustness(self, signal, times)
 
     def satisfied(self, signal: Any, times: Any = None) -> np.ndarray:
-        """(y, k) ⊨ φ for every k (Definition 2.1); see :func:`hierstl.stl.satisfied`."""
+        """(y, k) ⊨ φ for every k (Definition 2.1); see :func:`hierstl.stl.satisfied`.
+
+        Parameters
+        ----------
+        signal : array_like
+            The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
+        times : array_like, optional
+            Strictly increasing sample times τ_k (default τ_k = k).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``bool``, shape ``(..., T)``.
+
+        Raises
+        ------
+        ValueError
+            Bad signal or times.
+        """
         from .semantics import satisfied
 
         return satisfied(self, signal, times)
@@ -356,7 +413,18 @@ class Atom(Formula):
         return Atom(self.function, not self.negated, -self.margin, self.name, not self.strict)
 
     def value(self, y: np.ndarray) -> np.ndarray:
-        """v(y) = ±g(y) − margin, vectorized over leading dimensions of ``y``."""
+        """v(y) = ±g(y) − margin, vectorized over leading dimensions of ``y``.
+
+        Parameters
+        ----------
+        y : numpy.ndarray
+            Outputs, ``(..., n_y)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The atom values, shape ``(...)``.
+        """
         g = self.function(y)
         v = -g if self.negated else g
         return v - self.margin if self.margin != 0.0 else v
@@ -364,7 +432,13 @@ class Atom(Formula):
 
 @dataclass(frozen=True)
 class Not(Formula):
-    """General negation ¬φ (input only; :func:`to_pnf` removes it). Robustness −ρ^φ."""
+    """General negation ¬φ (input only; :func:`to_pnf` removes it). Robustness −ρ^φ.
+
+    Parameters
+    ----------
+    child : Formula
+        φ.
+    """
 
     child: Formula
 
@@ -390,7 +464,13 @@ def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
 
 @dataclass(frozen=True)
 class And(Formula):
-    """Conjunction (robustness: minimum). Nested ``And`` children are flattened."""
+    """Conjunction (robustness: minimum). Nested ``And`` children are flattened.
+
+    Parameters
+    ----------
+    children : tuple of Formula
+        The conjuncts (at least one).
+    """
 
     children: tuple[Formula, ...]
 
@@ -400,7 +480,13 @@ class And(Formula):
 
 @dataclass(frozen=True)
 class Or(Formula):
-    """Disjunction (robustness: maximum). Nested ``Or`` children are flattened."""
+    """Disjunction (robustness: maximum). Nested ``Or`` children are flattened.
+
+    Parameters
+    ----------
+    children : tuple of Formula
+        The disjuncts (at least one).
+    """
 
     children: tuple[Formula, ...]
 
@@ -410,7 +496,15 @@ class Or(Formula):
 
 @dataclass(frozen=True)
 class Eventually(Formula):
-    """F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample)."""
+    """F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).
+
+    Parameters
+    ----------
+    child : Formula
+        φ.
+    interval : Interval
+        I = [a, b] (default [0, ∞)).
+    """
 
     child: Formula
     interval: Interval = field(default_factory=Interval)
@@ -426,7 +520,15 @@ class Eventually(Formula):
 
 @dataclass(frozen=True)
 class Always(Formula):
-    """G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample)."""
+    """G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).
+
+    Parameters
+    ----------
+    child : Formula
+        φ.
+    interval : Interval
+        I = [a, b] (default [0, ∞)).
+    """
 
     child: Formula
     interval: Interval = field(default_factory=Interval)
@@ -442,7 +544,15 @@ class Always(Formula):
 
 @dataclass(frozen=True)
 class Until(Formula):
-    """φ₁ U_I φ₂ (Definitions 2.1/2.2): φ₁ on the *closed* range Ω(τ_k, τ_k′), k′ included."""
+    """φ₁ U_I φ₂ (Definitions 2.1/2.2): φ₁ on the *closed* range Ω(τ_k, τ_k′), k′ included.
+
+    Parameters
+    ----------
+    left, right : Formula
+        φ₁ and φ₂.
+    interval : Interval
+        I = [a, b] (default [0, ∞)).
+    """
 
     left: Formula
     right: Formula
@@ -460,7 +570,15 @@ class Until(Formula):
 
 @dataclass(frozen=True)
 class Release(Formula):
-    """φ₁ R_I φ₂ = ¬(¬φ₁ U_I ¬φ₂) (introduced by :func:`to_pnf`; see the module docstring)."""
+    """φ₁ R_I φ₂ = ¬(¬φ₁ U_I ¬φ₂) (introduced by :func:`to_pnf`; see the module docstring).
+
+    Parameters
+    ----------
+    left, right : Formula
+        φ₁ and φ₂.
+    interval : Interval
+        I = [a, b] (default [0, ∞)).
+    """
 
     left: Formula
     right: Formula
@@ -488,7 +606,20 @@ def _walk(node: Formula) -> Iterable[Formula]:
 def to_pnf(formula: Formula, negate: bool = False) -> Formula:
     """Push negations to the atoms (rules in the module docstring); robustness is preserved
     exactly: ``to_pnf(φ).robustness(y) == φ.robustness(y)`` bit for bit, and likewise the
-    Boolean semantics. With ``negate=True`` returns PNF of ¬φ."""
+    Boolean semantics. With ``negate=True`` returns PNF of ¬φ.
+
+    Parameters
+    ----------
+    formula : Formula
+        Any formula.
+    negate : bool
+        Return PNF of ¬φ instead.
+
+    Returns
+    -------
+    Formula
+        A formula without ``Not`` nodes.
+    """
     _as_formula(formula, "to_pnf: formula")
     return _pnf(formula, negate)
 
@@ -551,7 +682,18 @@ _OR, _AND, _UNTIL, _UNARY, _COMPARISON, _PRIMARY = 1, 2, 3, 4, 5, 6
 
 def format_formula(f: Formula) -> str:
     """Parseable text of a formula (``parse(format_formula(φ), predicates) == φ`` for PNF φ
-    whose region/callable atoms are named in ``predicates``)."""
+    whose region/callable atoms are named in ``predicates``).
+
+    Parameters
+    ----------
+    f : Formula
+        Any formula.
+
+    Returns
+    -------
+    str
+        Its text.
+    """
     return _fmt(f, 0)
 
 

@@ -1,4 +1,4 @@
-"""The dense-array cap of the n-D set kernels (``hierstl.sets.polytope.MAX_DENSE_ENTRIES``).
+"""The dense-array cap of the n-D set kernels (``hierstl.sets.memory.MAX_DENSE_ENTRIES``).
 
 Chunked kernels must give exactly the unchunked answer under a tiny cap; kernels that cannot be
 chunked must refuse with :class:`SetTooLargeError` before allocating, naming the operation, the
@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
 from hierstl.sets import Polytope, SetTooLargeError
-from hierstl.sets import polytope as polytope_module
+from hierstl.sets import _representation as representation_module
+from hierstl.sets import memory as memory_module
 
 from .strategies import rng_of, seeds
 
@@ -29,7 +30,7 @@ def test_chunked_vertex_check_is_exact(seed, dim, k):
     ref = Polytope.from_vertices(pts)
     m = ref.n_constraints
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(polytope_module, "MAX_DENSE_ENTRIES", max(m, k * dim))  # one row per chunk
+        mp.setattr(memory_module, "MAX_DENSE_ENTRIES", max(m, k * dim))  # one row per chunk
         small = Polytope.from_vertices(pts)
     np.testing.assert_array_equal(small.A, ref.A)
     np.testing.assert_array_equal(_sorted_rows(small.vertices()), _sorted_rows(ref.vertices()))
@@ -46,7 +47,7 @@ def test_chunked_point_deduplication_is_exact(seed):
     A = np.vstack((cube.A, cube.A))
     b = np.concatenate((cube.b, cube.b + rng.uniform(0, 1e-12, cube.b.size)))
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(polytope_module, "MAX_DENSE_ENTRIES", 8 * 3)
+        mp.setattr(memory_module, "MAX_DENSE_ENTRIES", 8 * 3)
         V = Polytope(A, b).vertices()
     corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T
     np.testing.assert_allclose(_sorted_rows(V), _sorted_rows(corners), atol=1e-9)
@@ -54,14 +55,14 @@ def test_chunked_point_deduplication_is_exact(seed):
 
 def test_minkowski_sum_refuses_before_allocating(monkeypatch):
     P = Polytope.box(np.zeros(3), np.ones(3))
-    monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", 8 * 8 * 3 - 1)
+    monkeypatch.setattr(memory_module, "MAX_DENSE_ENTRIES", 8 * 8 * 3 - 1)
     with pytest.raises(SetTooLargeError) as info:
         P.minkowski_sum(P)
     msg = str(info.value)
     for fragment in ("minkowski_sum", "8 × 8 × 3", "6 and 6 facets", "3-D", "MAX_DENSE_ENTRIES"):
         assert fragment in msg, msg
     assert isinstance(info.value, MemoryError)
-    monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", 8 * 8 * 3)
+    monkeypatch.setattr(memory_module, "MAX_DENSE_ENTRIES", 8 * 8 * 3)
     assert P.minkowski_sum(P).equals(Polytope.box(np.zeros(3), 2 * np.ones(3)))
 
 
@@ -69,8 +70,8 @@ def test_vertex_check_refuses_when_one_row_exceeds_the_cap(monkeypatch):
     """A hull with more facets than the cap cannot even be checked one point at a time."""
     pts = rng_of(0).standard_normal((40, 3))
     m = Polytope.from_vertices(pts).n_constraints
-    monkeypatch.setattr(polytope_module, "MAX_DENSE_ENTRIES", m - 1)
-    with pytest.raises(SetTooLargeError, match=rf"_true_vertices.*1 × {m}.*hull's {m} facets"):
+    monkeypatch.setattr(memory_module, "MAX_DENSE_ENTRIES", m - 1)
+    with pytest.raises(SetTooLargeError, match=rf"true_vertices.*1 × {m}.*hull's {m} facets"):
         Polytope.from_vertices(pts)
 
 
@@ -85,7 +86,7 @@ def test_chunked_contains_and_support_are_exact(seed, dim):
     ref_in, ref_h = P.contains(X), P.support(D)
     cap = 3 * max(P.n_constraints, len(P.vertices()))
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(polytope_module, "MAX_DENSE_ENTRIES", cap)
+        mp.setattr(memory_module, "MAX_DENSE_ENTRIES", cap)
         got_in, got_h = P.contains(X), P.support(D)
     np.testing.assert_array_equal(got_in, ref_in)
     np.testing.assert_array_equal(got_h, ref_h)
@@ -102,7 +103,7 @@ def test_qhull_failure_is_named(monkeypatch):
     def failing(*args, **kwargs):
         raise QhullError("QH6271 qhull topology error (qh_check_dupridge): wide merge")
 
-    monkeypatch.setattr(polytope_module, "HalfspaceIntersection", failing)
+    monkeypatch.setattr(representation_module, "HalfspaceIntersection", failing)
     P = Polytope(np.vstack((np.eye(3), -np.eye(3), [[1.0, 1.0, 1.0]])), np.ones(7))
     with pytest.raises(ValueError, match=r"vertex enumeration: qhull failed on a 3-D polytope "
                                          r"with 7 facets .*QH6271"):
