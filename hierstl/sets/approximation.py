@@ -54,7 +54,18 @@ class Approximation(enum.Enum):
 
 
 def flip(flag: Approximation) -> Approximation:
-    """Swap INNER and OUTER (rule 2: antitone arguments); EXACT and UNKNOWN are unchanged."""
+    """Swap INNER and OUTER (rule 2: antitone arguments); EXACT and UNKNOWN are unchanged.
+
+    Parameters
+    ----------
+    flag : Approximation
+        A flag.
+
+    Returns
+    -------
+    Approximation
+        INNER ↔ OUTER swapped.
+    """
     if flag is Approximation.INNER:
         return Approximation.OUTER
     if flag is Approximation.OUTER:

@@ -58,7 +58,20 @@ class Ball:
 
     @classmethod
     def origin(cls, dim: int, radius: float) -> Ball:
-        """``B(0, radius)`` in ``ℝ^dim``."""
+        """``B(0, radius)`` in ``ℝ^dim``.
+
+        Parameters
+        ----------
+        dim : int
+            The dimension.
+        radius : float
+            The radius (≥ 0).
+
+        Returns
+        -------
+        Ball
+            ``B(0, radius)``.
+        """
         return cls(np.zeros(int(dim)), radius)
 
     @property
@@ -81,7 +94,18 @@ class Ball:
         return True
 
     def support(self, directions: Any) -> np.ndarray | float:
-        """``h(d) = c·d + r‖d‖`` (exact), batched over rows."""
+        """``h(d) = c·d + r‖d‖`` (exact), batched over rows.
+
+        Parameters
+        ----------
+        directions : array_like
+            One direction ``(n,)`` or a batch ``(k, n)``.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ``h(d)`` per direction.
+        """
         d = as_float_array(directions, "support: directions")
         if d.ndim not in (1, 2) or d.shape[-1] != self.dim:
             raise ValueError(
@@ -92,7 +116,23 @@ class Ball:
         return float(out) if d.ndim == 1 else out
 
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership ``‖x − c‖ ≤ r`` (to ``slack(r)``), batched over leading dimensions."""
+        """Membership ``‖x − c‖ ≤ r`` (to ``slack(r)``), batched over leading dimensions.
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        bool or numpy.ndarray
+            Membership, shape ``(...)``.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
         p = as_float_array(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
@@ -102,7 +142,18 @@ class Ball:
         return bool(out) if p.ndim == 1 else out
 
     def translate(self, t: Any) -> Ball:
-        """``B + t``."""
+        """``B + t``.
+
+        Parameters
+        ----------
+        t : array_like
+            The translation ``(n,)``.
+
+        Returns
+        -------
+        Ball
+            The translated ball.
+        """
         return Ball(
             self.center + check_vector(t, "translate: t", self.dim),
             self.radius,
@@ -110,7 +161,18 @@ class Ball:
         )
 
     def minkowski_sum(self, other: Ball) -> Ball:
-        """``B(c₁,r₁) ⊕ B(c₂,r₂) = B(c₁+c₂, r₁+r₂)`` (exact)."""
+        """``B(c₁,r₁) ⊕ B(c₂,r₂) = B(c₁+c₂, r₁+r₂)`` (exact).
+
+        Parameters
+        ----------
+        other : Ball
+            The second ball.
+
+        Returns
+        -------
+        Ball
+            The sum.
+        """
         if not isinstance(other, Ball):
             raise TypeError("Ball.minkowski_sum: only Ball ⊕ Ball is a ball; approximate first")
         if other.dim != self.dim:
@@ -122,7 +184,18 @@ class Ball:
         )
 
     def pontryagin_difference(self, other: Ball) -> Ball | Polytope:
-        """``B(c₁,r₁) ⊖ B(c₂,r₂) = B(c₁−c₂, r₁−r₂)``, empty polytope if ``r₂ > r₁`` (exact)."""
+        """``B(c₁,r₁) ⊖ B(c₂,r₂) = B(c₁−c₂, r₁−r₂)``, empty polytope if ``r₂ > r₁`` (exact).
+
+        Parameters
+        ----------
+        other : Ball
+            The ball subtracted.
+
+        Returns
+        -------
+        Ball or Polytope
+            The difference (an empty polytope if ``r₂ > r₁``).
+        """
         if not isinstance(other, Ball):
             raise TypeError("Ball.pontryagin_difference: only Ball ⊖ Ball is supported")
         if other.dim != self.dim:
@@ -137,6 +210,18 @@ class Ball:
 
     def affine_image(self, M: Any, c: Any = None) -> Ball:
         """Image under ``x ↦ M x + c`` when ``M = s·Q`` with ``Q`` orthogonal (exact).
+
+        Parameters
+        ----------
+        M : array_like
+            A scaled orthogonal ``(n, n)`` matrix ``s·Q``.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        Ball
+            The image ball.
 
         Raises
         ------
@@ -167,7 +252,20 @@ class Ball:
         )
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``)."""
+        """``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``).
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator, int or None
+            Random generator or seed (default: fresh entropy).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n, dim)`` samples.
+        """
         n = check_count(n, "sample: n")
         rng = np.random.default_rng(rng)
         g = rng.standard_normal((n, self.dim))
@@ -176,7 +274,23 @@ class Ball:
         return self.center + rad * g
 
     def closest_point(self, points: Any) -> np.ndarray:
-        """Euclidean projection on the ball, batched."""
+        """Euclidean projection on the ball, batched.
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The projections, same shape as ``points``.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
         p = as_float_array(points, "closest_point: points")
         if p.shape[-1] != self.dim:
             raise ValueError(f"closest_point: points must have shape (..., {self.dim})")
@@ -190,13 +304,39 @@ class Ball:
     @staticmethod
     def inner_error(radius: float, n: int) -> float:
         """Hausdorff distance between ``B_r`` (2-D) and its inscribed regular ``n``-gon:
-        ``r (1 − cos(π/n))``."""
+        ``r (1 − cos(π/n))``.
+
+        Parameters
+        ----------
+        radius : float
+            The radius r.
+        n : int
+            Number of sides.
+
+        Returns
+        -------
+        float
+            ``r (1 − cos(π/n))``.
+        """
         return float(radius) * (1.0 - np.cos(np.pi / n))
 
     @staticmethod
     def outer_error(radius: float, n: int) -> float:
         """Hausdorff distance between ``B_r`` (2-D) and its circumscribed regular ``n``-gon:
-        ``r (1/cos(π/n) − 1)``."""
+        ``r (1/cos(π/n) − 1)``.
+
+        Parameters
+        ----------
+        radius : float
+            The radius r.
+        n : int
+            Number of sides.
+
+        Returns
+        -------
+        float
+            ``r (1/cos(π/n) − 1)``.
+        """
         return float(radius) * (1.0 / np.cos(np.pi / n) - 1.0)
 
     def _directions(self, n: int) -> np.ndarray:
@@ -214,6 +354,16 @@ class Ball:
         Its Hausdorff distance to the ball is :meth:`inner_error` (2-D). In 1-D the interval is
         exact. In ≥ 3-D: hull of ``±eᵢ`` and ``n − 2d`` fixed pseudo-random unit directions
         (the error is then computed by :meth:`polytope_error`).
+
+        Parameters
+        ----------
+        n : int
+            Number of vertices (2-D) or directions (n-D).
+
+        Returns
+        -------
+        Polytope
+            Inscribed polytope, flag INNER.
         """
         n = self._check_n(n)
         flag = combine(self.approximation, Approximation.INNER)
@@ -230,7 +380,18 @@ class Ball:
     def outer_polytope(self, n: int = 64) -> Polytope:
         """Circumscribed polytope (flag OUTER): ``n`` tangent facets with normals at angles
         ``2πk/n`` in 2-D (error :meth:`outer_error`); in ≥ 3-D tangent facets with the directions
-        of :meth:`inner_polytope`."""
+        of :meth:`inner_polytope`.
+
+        Parameters
+        ----------
+        n : int
+            Number of facets.
+
+        Returns
+        -------
+        Polytope
+            Circumscribed polytope, flag OUTER.
+        """
         n = self._check_n(n)
         flag = combine(self.approximation, Approximation.OUTER)
         if self.dim == 1:
@@ -246,7 +407,18 @@ class Ball:
 
     def polytope_error(self, P: Polytope) -> float:
         """Hausdorff distance between the ball and a polytope that is inscribed in it
-        (``r − min facet distance``) or circumscribed (``max vertex distance − r``), computed."""
+        (``r − min facet distance``) or circumscribed (``max vertex distance − r``), computed.
+
+        Parameters
+        ----------
+        P : Polytope
+            A polytope inscribed in or circumscribing the ball.
+
+        Returns
+        -------
+        float
+            The Hausdorff distance.
+        """
         V = P.vertices()
         dv = np.linalg.norm(V - self.center, axis=1)
         if np.all(dv <= self.radius + slack(self.radius)):
@@ -261,7 +433,20 @@ class Ball:
         return n
 
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
-        """Draw a 2-D ball as a circle patch (matplotlib imported lazily)."""
+        """Draw a 2-D ball as a circle patch (matplotlib imported lazily).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: the current axes).
+        **kwargs
+            Passed to matplotlib.
+
+        Returns
+        -------
+        matplotlib.patches.Circle
+            The patch.
+        """
         from .plotting import plot_ball
 
         return plot_ball(self, ax, **kwargs)

@@ -206,7 +206,25 @@ class Polytope:
 
     @classmethod
     def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The box ``{x : lo ≤ x ≤ hi}`` (infinite bounds allowed; ``lo ≤ hi`` required)."""
+        """The box ``{x : lo ≤ x ≤ hi}`` (infinite bounds allowed; ``lo ≤ hi`` required).
+
+        Parameters
+        ----------
+        lo, hi : array_like
+            Lower and upper bounds ``(n,)`` (infinite entries allowed).
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            The box.
+
+        Raises
+        ------
+        ValueError
+            Shapes differ, a bound is NaN, or ``lo > hi`` somewhere.
+        """
         lo = as_float_array(lo, "box: lo").reshape(-1)
         hi = as_float_array(hi, "box: hi").reshape(-1)
         if lo.shape != hi.shape or lo.size == 0:
@@ -232,7 +250,25 @@ class Polytope:
 
     @classmethod
     def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """Convex hull of points ``V`` of shape ``(p, n)`` (lower-dimensional hulls allowed)."""
+        """Convex hull of points ``V`` of shape ``(p, n)`` (lower-dimensional hulls allowed).
+
+        Parameters
+        ----------
+        V : array_like
+            Points ``(p, n)``, p ≥ 1.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            Their convex hull.
+
+        Raises
+        ------
+        ValueError
+            No points, or non-finite entries.
+        """
         V = as_float_array(V, "from_vertices: V")
         if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
             raise ValueError(
@@ -253,25 +289,75 @@ class Polytope:
 
     @classmethod
     def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The whole space ``ℝ^dim`` (no rows)."""
+        """The whole space ``ℝ^dim`` (no rows).
+
+        Parameters
+        ----------
+        dim : int
+            The dimension.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            The whole space.
+        """
         return cls._raw(
             np.zeros((0, int(dim))), np.zeros(0), approximation, empty=False, bounded=False
         )
 
     @classmethod
     def empty(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``)."""
+        """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``).
+
+        Parameters
+        ----------
+        dim : int
+            The dimension.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            The empty set.
+        """
         A, b = rep.empty_rows(int(dim))
         return cls._raw(A, b, approximation, np.empty((0, int(dim))))
 
     @classmethod
     def point(cls, x: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The singleton ``{x}``."""
+        """The singleton ``{x}``.
+
+        Parameters
+        ----------
+        x : array_like
+            The point ``(n,)``.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            ``{x}``.
+        """
         x = as_float_array(x, "point: x").reshape(-1)
         return cls.from_vertices(x.reshape(1, -1), approximation)
 
     def with_approximation(self, approximation: Approximation) -> Polytope:
-        """The same set carrying another flag (shares arrays and cached data)."""
+        """The same set carrying another flag (shares arrays and cached data).
+
+        Parameters
+        ----------
+        approximation : Approximation
+            The new flag.
+
+        Returns
+        -------
+        Polytope
+            The same set with that flag.
+        """
         obj = Polytope._raw(self.A, self.b, approximation)
         obj._cache.update(self._cache)
         obj._cache.pop("qp", None)
@@ -352,7 +438,23 @@ class Polytope:
         return None
 
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array."""
+        """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array.
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        bool or numpy.ndarray
+            Membership (to the slack of the tolerance policy), shape ``(...)``.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
         p = points_arg(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
@@ -396,6 +498,16 @@ class Polytope:
 
         ``-inf`` for the empty set, ``+inf`` in unbounded directions. Exact (vertices in 2-D
         and for cached vertex sets, HiGHS otherwise).
+
+        Parameters
+        ----------
+        directions : array_like
+            One direction ``(n,)`` or a batch ``(k, n)``.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ``h(d)`` per direction.
         """
         d = as_float_array(directions, "support: directions")
         single = d.ndim == 1
@@ -431,7 +543,23 @@ class Polytope:
     # -- binary operations ----------------------------------------------------------------------
 
     def intersect(self, other: Polytope | PolytopeUnion) -> Polytope | PolytopeUnion:
-        """``P ∩ Q`` (exact; monotone in both). With a union, returns a union."""
+        """``P ∩ Q`` (exact; monotone in both). With a union, returns a union.
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+
+        Returns
+        -------
+        Polytope or PolytopeUnion
+            The intersection (a union if ``other`` is one).
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
         from .union import PolytopeUnion
 
         if isinstance(other, PolytopeUnion):
@@ -452,6 +580,23 @@ class Polytope:
         2-D: merge of edge sequences. Bounded n-D: hull of vertex sums (qhull). Unbounded:
         Fourier–Motzkin projection of the lifted set. A :class:`Ball` is not a polytope: use
         ``ball.outer_polytope(n)`` or ``ball.inner_polytope(n)`` explicitly.
+
+        Parameters
+        ----------
+        other : Polytope
+            The second summand.
+
+        Returns
+        -------
+        Polytope
+            The sum.
+
+        Raises
+        ------
+        TypeError
+            ``other`` is not a polytope.
+        SetTooLargeError
+            The n-D candidate points would exceed the dense-array cap.
         """
         if not isinstance(other, Polytope):
             raise TypeError(
@@ -490,6 +635,16 @@ class Polytope:
         Monotone in ``P``, antitone in ``Q`` (the flag of ``Q`` is flipped). ``Q`` may be a
         :class:`Polytope` or a :class:`Ball` (``h(d) = c·d + r‖d‖``) or anything with ``dim`` and
         ``support``.
+
+        Parameters
+        ----------
+        other : Polytope or Ball
+            The set eroded by (anything with ``dim`` and ``support``).
+
+        Returns
+        -------
+        Polytope
+            ``P ⊖ Q``.
         """
         if not hasattr(other, "support") or not hasattr(other, "approximation"):
             raise TypeError(f"pontryagin_difference: unsupported operand {type(other).__name__}")
@@ -510,6 +665,23 @@ class Polytope:
         Invertible square ``M``: rows ``A M⁻¹``. Bounded sets: hull of mapped vertices (a singular
         map gives a lower-dimensional image, stored with opposite row pairs). Unbounded sets:
         Fourier–Motzkin elimination of the kernel directions.
+
+        Parameters
+        ----------
+        M : array_like
+            ``(k, n)`` matrix.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        Polytope
+            The image.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
         """
         M = check_matrix(M, "affine_image: M", (None, self.dim))
         k = M.shape[0]
@@ -540,6 +712,23 @@ class Polytope:
         """``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
 
         Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.
+
+        Parameters
+        ----------
+        M : array_like
+            ``(n, k)`` matrix.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        Polytope
+            The preimage (in ``ℝᵏ``).
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
         """
         M = check_matrix(M, "preimage: M", (self.dim, None))
         c = np.zeros(self.dim) if c is None else check_vector(c, "preimage: c", self.dim)
@@ -558,7 +747,18 @@ class Polytope:
         return Polytope._from_rows(A, b, flag, V)
 
     def translate(self, t: Any) -> Polytope:
-        """``P + t`` (exact)."""
+        """``P + t`` (exact).
+
+        Parameters
+        ----------
+        t : array_like
+            The translation ``(n,)``.
+
+        Returns
+        -------
+        Polytope
+            ``P + t``.
+        """
         t = check_vector(t, "translate: t", self.dim)
         V = self._cache.get("vertices")
         return Polytope._raw(
@@ -566,7 +766,23 @@ class Polytope:
         )
 
     def project(self, dims: Sequence[int]) -> Polytope:
-        """Projection onto the coordinates ``dims`` (in that order); exact."""
+        """Projection onto the coordinates ``dims`` (in that order); exact.
+
+        Parameters
+        ----------
+        dims : sequence of int
+            The coordinates kept, in that order.
+
+        Returns
+        -------
+        Polytope
+            The projection.
+
+        Raises
+        ------
+        ValueError
+            An index out of range or repeated.
+        """
         dims = list(dims)
         if (
             not dims
@@ -580,7 +796,23 @@ class Polytope:
         return self.affine_image(M)
 
     def convex_hull(self, *others: Polytope) -> Polytope:
-        """Convex hull of this and other bounded polytopes (exact, monotone)."""
+        """Convex hull of this and other bounded polytopes (exact, monotone).
+
+        Parameters
+        ----------
+        *others : Polytope
+            More bounded polytopes of the same dimension.
+
+        Returns
+        -------
+        Polytope
+            The hull.
+
+        Raises
+        ------
+        ValueError
+            An unbounded set or another dimension.
+        """
         sets = (self, *others)
         for s in sets:
             self._check_dim(s, "convex_hull")
@@ -600,6 +832,18 @@ class Polytope:
         Polytope: ``h_P(a_j) ≤ b_j`` for every row of ``Q``. Union: ``P`` minus the pieces is
         empty (exact for full-dimensional ``P``; lower-dimensional ``P`` is reduced to its
         affine hull first). Ball: every vertex of ``P`` is in the ball.
+
+        Parameters
+        ----------
+        other : Polytope, PolytopeUnion or Ball
+            The candidate superset.
+        strict : bool
+            For a union: ignore only slivers thinner than ``ATOL·scale``.
+
+        Returns
+        -------
+        bool
+            Whether ``P ⊆ other`` to tolerance.
         """
         from .ball import Ball
         from .union import PolytopeUnion
@@ -623,7 +867,18 @@ class Polytope:
         raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
 
     def equals(self, other: Polytope) -> bool:
-        """Set equality to tolerance (mutual containment)."""
+        """Set equality to tolerance (mutual containment).
+
+        Parameters
+        ----------
+        other : Polytope
+            The second set.
+
+        Returns
+        -------
+        bool
+            Whether the sets are equal to tolerance.
+        """
         return self.is_subset(other) and other.is_subset(self)
 
     def difference(
@@ -639,6 +894,18 @@ class Polytope:
         With ``keep_thin=True`` every nonempty piece is kept: the result then covers
         ``P \\ Q`` with no tolerance loss (possibly plus lower-dimensional pieces on ``∂Q``), the
         sound side when the difference is subtracted again (union ⊖).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The set removed.
+        keep_thin : bool
+            Keep pieces without interior (default: drop them).
+
+        Returns
+        -------
+        PolytopeUnion
+            Pieces with pairwise disjoint interiors.
         """
         from .union import PolytopeUnion
 
@@ -878,6 +1145,21 @@ class Polytope:
         2-D bounded: exact closed form (points inside are returned; otherwise the nearest of the
         projections on the edge segments). 1-D: clipping. Otherwise a QP (Clarabel through a
         cached parametrized cvxpy problem, built once per polytope).
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The projections, same shape as ``points``.
+
+        Raises
+        ------
+        ValueError
+            Empty set, or wrong dimension.
         """
         p = points_arg(points, "closest_point: points")
         if p.ndim not in (1, 2) or p.shape[-1] != self.dim:
@@ -933,6 +1215,23 @@ class Polytope:
 
         Keyword arguments go to :class:`matplotlib.patches.Polygon` (defaults: translucent face,
         edge drawn). Segments and points are drawn as lines/markers.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: the current axes).
+        **kwargs
+            Passed to matplotlib.
+
+        Returns
+        -------
+        matplotlib.artist.Artist
+            The patch or line.
+
+        Raises
+        ------
+        ValueError
+            Not 2-D or unbounded.
         """
         from .plotting import plot_polytope
 
@@ -960,7 +1259,23 @@ def _subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> boo
 
 
 def convex_hull(*sets: Polytope) -> Polytope:
-    """Convex hull of bounded polytopes (exact)."""
+    """Convex hull of bounded polytopes (exact).
+
+    Parameters
+    ----------
+    *sets : Polytope
+        Bounded polytopes of one dimension (at least one).
+
+    Returns
+    -------
+    Polytope
+        Their hull.
+
+    Raises
+    ------
+    ValueError
+        No set given.
+    """
     if not sets:
         raise ValueError("convex_hull: need at least one set")
     return sets[0].convex_hull(*sets[1:])

@@ -65,7 +65,25 @@ class PolytopeUnion:
 
     @classmethod
     def of(cls, sets: Iterable[Polytope | PolytopeUnion], dim: int | None = None) -> PolytopeUnion:
-        """Flatten polytopes and unions into one union."""
+        """Flatten polytopes and unions into one union.
+
+        Parameters
+        ----------
+        sets : iterable of Polytope or PolytopeUnion
+            The sets.
+        dim : int, optional
+            The dimension (needed when ``sets`` is empty).
+
+        Returns
+        -------
+        PolytopeUnion
+            Their union.
+
+        Raises
+        ------
+        ValueError
+            Mixed dimensions, or no set and no ``dim``.
+        """
         pieces: list[Polytope] = []
         flags: list[Approximation] = []
         for s in sets:
@@ -112,7 +130,23 @@ class PolytopeUnion:
         return all(p.is_bounded() for p in self.pieces)
 
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership in some piece, batched like :meth:`Polytope.contains`."""
+        """Membership in some piece, batched like :meth:`Polytope.contains`.
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        bool or numpy.ndarray
+            Membership, shape ``(...)``.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
         p = as_float_array(points, "contains: points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
@@ -122,7 +156,18 @@ class PolytopeUnion:
         return bool(out) if p.ndim == 1 else out
 
     def support(self, directions: Any) -> np.ndarray | float:
-        """Support function (max over pieces; equals that of the convex hull)."""
+        """Support function (max over pieces; equals that of the convex hull).
+
+        Parameters
+        ----------
+        directions : array_like
+            One direction ``(n,)`` or a batch ``(k, n)``.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ``h(d)`` per direction.
+        """
         d = as_float_array(directions, "support: directions")
         if not self.pieces:
             return -np.inf if d.ndim == 1 else np.full(d.shape[0], -np.inf)
@@ -159,12 +204,34 @@ class PolytopeUnion:
     # -- set operations ----------------------------------------------------------------------------
 
     def union(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
-        """``self ∪ other`` (exact; pieces concatenated, no simplification)."""
+        """``self ∪ other`` (exact; pieces concatenated, no simplification).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+
+        Returns
+        -------
+        PolytopeUnion
+            The union.
+        """
         self._check_dim(other, "union")
         return PolytopeUnion.of((self, other), self.dim)
 
     def intersect(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
-        """Intersection with a polytope or a union (pairwise; empty pieces dropped; exact)."""
+        """Intersection with a polytope or a union (pairwise; empty pieces dropped; exact).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+
+        Returns
+        -------
+        PolytopeUnion
+            The intersection.
+        """
         self._check_dim(other, "intersect")
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
@@ -187,7 +254,18 @@ class PolytopeUnion:
         return self._new(out, flag)
 
     def minkowski_sum(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
-        """``(⋃Pᵢ) ⊕ (⋃Qⱼ) = ⋃ᵢⱼ Pᵢ ⊕ Qⱼ`` (exact)."""
+        """``(⋃Pᵢ) ⊕ (⋃Qⱼ) = ⋃ᵢⱼ Pᵢ ⊕ Qⱼ`` (exact).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+
+        Returns
+        -------
+        PolytopeUnion
+            The sum.
+        """
         self._check_dim(other, "minkowski_sum")
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
@@ -202,28 +280,89 @@ class PolytopeUnion:
         )
 
     def affine_image(self, M: Any, c: Any = None) -> PolytopeUnion:
-        """Piecewise affine image (exact)."""
+        """Piecewise affine image (exact).
+
+        Parameters
+        ----------
+        M : array_like
+            The matrix.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        PolytopeUnion
+            The image.
+        """
         out = [p.affine_image(M, c) for p in self.pieces]
         dim = out[0].dim if out else np.asarray(M).shape[0]
         return PolytopeUnion(tuple(out), dim, self.approximation)
 
     def preimage(self, M: Any, c: Any = None) -> PolytopeUnion:
-        """Piecewise preimage (exact)."""
+        """Piecewise preimage (exact).
+
+        Parameters
+        ----------
+        M : array_like
+            The matrix.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        PolytopeUnion
+            The preimage.
+        """
         out = [p.preimage(M, c) for p in self.pieces]
         dim = out[0].dim if out else np.asarray(M).shape[1]
         return PolytopeUnion(tuple(out), dim, self.approximation)
 
     def translate(self, t: Any) -> PolytopeUnion:
-        """Piecewise translation (exact)."""
+        """Piecewise translation (exact).
+
+        Parameters
+        ----------
+        t : array_like
+            The translation ``(n,)``.
+
+        Returns
+        -------
+        PolytopeUnion
+            The translated union.
+        """
         return self._new([p.translate(t) for p in self.pieces])
 
     def project(self, dims: Sequence[int]) -> PolytopeUnion:
-        """Piecewise projection (exact)."""
+        """Piecewise projection (exact).
+
+        Parameters
+        ----------
+        dims : sequence of int
+            The coordinates kept, in that order.
+
+        Returns
+        -------
+        PolytopeUnion
+            The projection.
+        """
         out = [p.project(dims) for p in self.pieces]
         return PolytopeUnion(tuple(out), len(list(dims)), self.approximation)
 
     def difference(self, other: Polytope | PolytopeUnion, keep_thin: bool = False) -> PolytopeUnion:
-        """Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`)."""
+        """Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+        keep_thin : bool
+            Keep pieces without interior (default: drop them).
+
+        Returns
+        -------
+        PolytopeUnion
+            The closure of the difference.
+        """
         self._check_dim(other, "difference")
         out: list[Polytope] = []
         for p in self.pieces:
@@ -276,11 +415,35 @@ class PolytopeUnion:
         return self._new(res.pieces, inner)
 
     def is_subset(self, other: Polytope | PolytopeUnion, strict: bool = False) -> bool:
-        """Whether every piece is contained in ``other`` (see :meth:`Polytope.is_subset`)."""
+        """Whether every piece is contained in ``other`` (see :meth:`Polytope.is_subset`).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+        strict : bool
+            Ignore only thinner slivers (see :meth:`Polytope.is_subset`).
+
+        Returns
+        -------
+        bool
+            Whether ``self ⊆ other`` to tolerance.
+        """
         return all(p.is_subset(other, strict) for p in self.pieces)
 
     def equals(self, other: Polytope | PolytopeUnion) -> bool:
-        """Set equality (mutual containment, to tolerance)."""
+        """Set equality (mutual containment, to tolerance).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+
+        Returns
+        -------
+        bool
+            Whether the sets are equal to tolerance.
+        """
         if isinstance(other, Polytope):
             return self.is_subset(other) and other.is_subset(self)
         return self.is_subset(other) and other.is_subset(self)
@@ -380,7 +543,25 @@ class PolytopeUnion:
         return float(total)
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """Uniform samples on the union (rejection in the bounding box)."""
+        """Uniform samples on the union (rejection in the bounding box).
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator, int or None
+            Random generator or seed (default: fresh entropy).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n, dim)`` samples.
+
+        Raises
+        ------
+        ValueError
+            Empty or unbounded union, or too low an acceptance rate.
+        """
         rng = np.random.default_rng(rng)
         if self.is_empty():
             raise ValueError("sample: the union is empty")
@@ -402,7 +583,23 @@ class PolytopeUnion:
         return np.vstack(out)[:n] if out else np.empty((0, self.dim))
 
     def closest_point(self, points: Any) -> np.ndarray:
-        """Euclidean projection on the union (nearest of the pieces' projections), batched."""
+        """Euclidean projection on the union (nearest of the pieces' projections), batched.
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The projections, same shape as ``points``.
+
+        Raises
+        ------
+        ValueError
+            Empty union, or wrong dimension.
+        """
         p = as_float_array(points, "closest_point: points")
         pieces = [q for q in self.pieces if not q.is_empty()]
         if not pieces:
@@ -418,7 +615,18 @@ class PolytopeUnion:
         return self._new([p.remove_redundancy() for p in self.pieces])
 
     def with_approximation(self, approximation: Approximation) -> PolytopeUnion:
-        """The same union with another flag."""
+        """The same union with another flag.
+
+        Parameters
+        ----------
+        approximation : Approximation
+            The new flag.
+
+        Returns
+        -------
+        PolytopeUnion
+            The same pieces with that flag.
+        """
         return PolytopeUnion(
             tuple(p.with_approximation(approximation) for p in self.pieces),
             self.dim,
@@ -426,7 +634,20 @@ class PolytopeUnion:
         )
 
     def plot(self, ax: Any = None, **kwargs: Any) -> list[Any]:
-        """Draw every piece (2-D) with the same style; returns the patches."""
+        """Draw every piece (2-D) with the same style; returns the patches.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: the current axes).
+        **kwargs
+            Passed to matplotlib.
+
+        Returns
+        -------
+        list
+            The patches.
+        """
         return [p.plot(ax, **kwargs) for p in self.pieces if not p.is_empty()]
 
 
