@@ -19,14 +19,16 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
-from . import _lp, _planar
+from . import _polytope_algebra as algebra
+from . import _polytope_construction as construction
+from . import _polytope_metric as metric
+from . import _polytope_queries as queries
 from . import _representation as rep
-from ._checks import as_float_array, check_count, check_matrix, check_vector, points_arg, readonly
-from .approximation import Approximation, combine, flip
-from .memory import SetTooLargeError, chunk_rows, guard_entries
-from .tolerance import ATOL, LP_TOL, slack
+from ._checks import as_float_array, check_count, check_matrix, check_vector, readonly
+from .approximation import Approximation
+from .memory import SetTooLargeError
+from .tolerance import slack
 
 if TYPE_CHECKING:
     from .ball import Ball
@@ -68,27 +70,7 @@ class Polytope:
     approximation: Approximation = Approximation.EXACT
 
     def __post_init__(self) -> None:
-        A = as_float_array(self.A, "Polytope: A")
-        b = as_float_array(self.b, "Polytope: b")
-        if A.ndim != 2 or A.shape[1] == 0:
-            raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
-        if b.shape != (A.shape[0],):
-            raise ValueError(
-                f"Polytope: b must have shape ({A.shape[0]},) to match A {A.shape}, got {b.shape}"
-            )
-        if not np.all(np.isfinite(A)):
-            i = int(np.argwhere(~np.isfinite(A))[0][0])
-            raise ValueError(f"Polytope: A has a non-finite entry in row {i}")
-        if np.any(np.isnan(b)):
-            raise ValueError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
-        if not isinstance(self.approximation, Approximation):
-            raise TypeError(
-                f"Polytope: approximation must be an Approximation, got {self.approximation!r}"
-            )
-        A, b, empty = rep.normalize(A, b)
-        object.__setattr__(self, "A", readonly(A))
-        object.__setattr__(self, "b", readonly(b))
-        object.__setattr__(self, "_cache", {"empty": True} if empty else {})
+        construction.validate(self)
 
     # -- construction ---------------------------------------------------------------------------
 
@@ -156,46 +138,7 @@ class Polytope:
         Polytope
             Owning read-only copies of the arrays (the caller's arrays are not frozen).
         """
-        A = np.array(A, dtype=float)
-        b = np.array(b, dtype=float)
-        if A.ndim != 2 or A.shape[1] == 0:
-            raise ValueError(
-                f"Polytope.from_normalized: A must have shape (m, n) with n >= 1, got {A.shape}"
-            )
-        m, n = A.shape
-        if b.shape != (m,):
-            raise ValueError(
-                f"Polytope.from_normalized: b must have shape ({m},) to match A {A.shape}, "
-                f"got {b.shape}"
-            )
-        V = None
-        if vertices is not None:
-            V = np.array(vertices, dtype=float)
-            if V.ndim != 2 or V.shape[1] != n:
-                raise ValueError(
-                    f"Polytope.from_normalized: vertices must have shape (k, {n}), got {V.shape}"
-                )
-        if not isinstance(approximation, Approximation):
-            raise TypeError(
-                "Polytope.from_normalized: approximation must be an Approximation, "
-                f"got {approximation!r}"
-            )
-        if check:
-            for name, arr in (("A", A), ("b", b), ("vertices", V)):
-                if arr is not None and not np.all(np.isfinite(arr)):
-                    pos = np.argwhere(~np.isfinite(arr))[0]
-                    where = f"row {int(pos[0])}" if arr.ndim == 2 else f"index {int(pos[0])}"
-                    raise ValueError(
-                        f"Polytope.from_normalized: {name} has a non-finite entry in {where}"
-                    )
-            dev = np.abs(np.linalg.norm(A, axis=1) - 1.0)
-            if m and dev.max() > 1e-9:
-                i = int(np.argmax(dev))
-                raise ValueError(
-                    f"Polytope.from_normalized: row {i} of A has norm "
-                    f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
-                )
-        return cls._raw(A, b, approximation, V)
+        return construction.from_normalized(cls, A, b, approximation, vertices, check=check)
 
     @classmethod
     def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
@@ -225,28 +168,7 @@ class Polytope:
         ValueError
             Shapes differ, a bound is NaN, or ``lo > hi`` somewhere.
         """
-        lo = as_float_array(lo, "box: lo").reshape(-1)
-        hi = as_float_array(hi, "box: hi").reshape(-1)
-        if lo.shape != hi.shape or lo.size == 0:
-            raise ValueError(
-                f"box: lo and hi must be equal-length vectors, got {lo.shape}, {hi.shape}"
-            )
-        if np.any(np.isnan(lo)) or np.any(np.isnan(hi)):
-            raise ValueError("box: bounds contain NaN")
-        if np.any(lo > hi):
-            i = int(np.flatnonzero(lo > hi)[0])
-            raise ValueError(f"box: lo[{i}] = {lo[i]} > hi[{i}] = {hi[i]}")
-        n = lo.size
-        A = np.vstack((np.eye(n), -np.eye(n)))
-        b = np.concatenate((hi, -lo))
-        keep = np.isfinite(b)
-        V = None
-        if keep.all() and n == 2:
-            V = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-            V = _planar.hull(V)
-            if len(V) >= 3:
-                return cls._raw(A[[2, 1, 3, 0]], b[[2, 1, 3, 0]], approximation, V)
-        return cls._raw(A[keep], b[keep], approximation, V)
+        return construction.box(cls, lo, hi, approximation)
 
     @classmethod
     def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -269,23 +191,11 @@ class Polytope:
         ValueError
             No points, or non-finite entries.
         """
-        V = as_float_array(V, "from_vertices: V")
-        if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
-            raise ValueError(
-                f"from_vertices: V must have shape (p, n) with p, n >= 1, got {V.shape}"
-            )
-        if not np.all(np.isfinite(V)):
-            i = int(np.argwhere(~np.isfinite(V))[0][0])
-            raise ValueError(f"from_vertices: point {i} is not finite")
-        A, b, Vh = rep.hull_hrep(V)
-        return cls._raw(A, b, approximation, Vh)
+        return construction.from_vertices(cls, V, approximation)
 
     @classmethod
     def _from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
-        if len(V) == 0:
-            return cls.empty(2, approximation)
-        A, b = _planar.hrep_from_ccw(V)
-        return cls._raw(A, b, approximation, V)
+        return construction.from_ccw(cls, V, approximation)
 
     @classmethod
     def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -389,24 +299,11 @@ class Polytope:
 
     def is_empty(self) -> bool:
         """Whether the set is empty (to the tolerance of :mod:`.tolerance`)."""
-        c = self._cache
-        if "empty" not in c:
-            if self.dim == 2 and rep.recession_trivial(self.A):
-                c["bounded"] = True
-                c["empty"] = len(self.vertices()) == 0
-            else:
-                c["empty"] = rep.is_empty(self.A, self.b)
-        return c["empty"]
+        return queries.is_empty(self)
 
     def is_bounded(self) -> bool:
         """Whether the set is bounded (the empty set is bounded)."""
-        c = self._cache
-        if "bounded" not in c:
-            if rep.recession_trivial(self.A):
-                c["bounded"] = True
-            else:
-                c["bounded"] = self.is_empty()
-        return c["bounded"]
+        return queries.is_bounded(self)
 
     def _require_bounded(self, what: str) -> None:
         if not self.is_bounded():
@@ -420,15 +317,7 @@ class Polytope:
         ValueError
             If the set is unbounded.
         """
-        c = self._cache
-        if "vertices" not in c:
-            if c.get("empty"):
-                c["vertices"] = readonly(np.empty((0, self.dim)))
-            else:
-                self._require_bounded("vertices")
-                c["vertices"] = readonly(rep.vertices(self.A, self.b))
-                c["empty"] = len(c["vertices"]) == 0
-        return c["vertices"]
+        return queries.vertices(self)
 
     def _vertices_if_cheap(self) -> np.ndarray | None:
         if "vertices" in self._cache:
@@ -455,28 +344,7 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        p = points_arg(points, "contains: points")
-        if p.ndim == 0 or p.shape[-1] != self.dim:
-            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
-        if np.isnan(p).any():
-            raise ValueError("contains: points contain NaN")
-        if self._cache.get("empty"):
-            out = np.zeros(p.shape[:-1], dtype=bool)
-        else:
-            m = self.n_constraints
-            X = p.reshape(-1, self.dim)
-            rows = chunk_rows(
-                m, "contains (points × facets)", (X.shape[0], m),
-                f"{X.shape[0]} points against {m} facets in {self.dim}-D",
-            )
-            if X.shape[0] <= rows:
-                out = (p @ self._At <= self._b_tol).all(axis=-1)
-            else:  # chunked over points below MAX_DENSE_ENTRIES (exact)
-                flat = np.empty(X.shape[0], dtype=bool)
-                for s in range(0, X.shape[0], rows):
-                    flat[s : s + rows] = (X[s : s + rows] @ self._At <= self._b_tol).all(axis=1)
-                out = flat.reshape(p.shape[:-1])
-        return bool(out) if p.ndim == 1 else out
+        return queries.contains(self, points)
 
     @property
     def _At(self) -> np.ndarray:
@@ -509,36 +377,7 @@ class Polytope:
         float or numpy.ndarray
             ``h(d)`` per direction.
         """
-        d = as_float_array(directions, "support: directions")
-        single = d.ndim == 1
-        D = d.reshape(-1, d.shape[-1]) if d.ndim else d
-        if d.ndim not in (1, 2) or D.shape[1] != self.dim:
-            raise ValueError(
-                f"support: directions must have shape ({self.dim},) or (k, {self.dim}), "
-                f"got {d.shape}"
-            )
-        if not np.all(np.isfinite(D)):
-            raise ValueError("support: directions must be finite")
-        if self.is_empty():
-            out = np.full(D.shape[0], -np.inf)
-        else:
-            V = self._vertices_if_cheap()
-            if V is None:
-                out = _lp.support(self.A, self.b, D)
-            else:  # chunked over directions below MAX_DENSE_ENTRIES (exact)
-                k = len(V)
-                rows = chunk_rows(
-                    k, "support (directions × vertices)", (D.shape[0], k),
-                    f"{D.shape[0]} directions against {k} vertices and "
-                    f"{self.n_constraints} facets in {self.dim}-D",
-                )
-                if D.shape[0] <= rows:
-                    out = (D @ V.T).max(axis=1)
-                else:
-                    out = np.concatenate(
-                        [(D[s : s + rows] @ V.T).max(axis=1) for s in range(0, D.shape[0], rows)]
-                    )
-        return float(out[0]) if single else out
+        return queries.support(self, directions)
 
     # -- binary operations ----------------------------------------------------------------------
 
@@ -560,19 +399,7 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        from .union import PolytopeUnion
-
-        if isinstance(other, PolytopeUnion):
-            return other.intersect(self)
-        if not isinstance(other, Polytope):
-            raise TypeError(f"intersect: expected Polytope or PolytopeUnion, got {type(other)}")
-        self._check_dim(other, "intersect")
-        flag = combine(self.approximation, other.approximation)
-        if self._cache.get("empty") or other._cache.get("empty"):
-            return Polytope.empty(self.dim, flag)
-        A = np.vstack((self.A, other.A))
-        b = np.concatenate((self.b, other.b))
-        return Polytope._raw(A, b, flag)
+        return algebra.intersect(self, other)
 
     def minkowski_sum(self, other: Polytope) -> Polytope:
         """``P ⊕ Q = {p + q}`` (exact; monotone in both).
@@ -598,36 +425,7 @@ class Polytope:
         SetTooLargeError
             The n-D candidate points would exceed the dense-array cap.
         """
-        if not isinstance(other, Polytope):
-            raise TypeError(
-                f"minkowski_sum: expected a Polytope, got {type(other).__name__}; "
-                "approximate a Ball with inner_polytope(n)/outer_polytope(n) first"
-            )
-        self._check_dim(other, "minkowski_sum")
-        flag = combine(self.approximation, other.approximation)
-        if self.is_empty() or other.is_empty():
-            return Polytope.empty(self.dim, flag)
-        if self.is_bounded() and other.is_bounded():
-            if self.dim == 2:
-                V = _planar.minkowski(self.vertices(), other.vertices())
-                return Polytope._from_ccw(V, flag)
-            P, Q = self.vertices(), other.vertices()
-            guard_entries(
-                "minkowski_sum (candidate points p + q)", (len(P), len(Q), self.dim),
-                f"operands with {len(P)} and {len(Q)} vertices and {self.n_constraints} and "
-                f"{other.n_constraints} facets in {self.dim}-D",
-            )
-            S = (P[:, None, :] + Q[None, :, :]).reshape(-1, self.dim)
-            A, b, Vh = rep.hull_hrep(S)
-            return Polytope._raw(A, b, flag, Vh)
-        n = self.dim
-        # {(z, x) : A_P x ≤ b_P, A_Q (z − x) ≤ b_Q}, eliminate x
-        Al = np.vstack(
-            (np.hstack((np.zeros((self.n_constraints, n)), self.A)), np.hstack((other.A, -other.A)))
-        )
-        bl = np.concatenate((self.b, other.b))
-        A, b = rep.fourier_motzkin(Al, bl, n)
-        return Polytope._from_rows(A, b, flag)
+        return algebra.minkowski_sum(self, other)
 
     def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
         """``P ⊖ Q = {x : x + Q ⊆ P}`` with rows ``b_i − h_Q(a_i)`` (exact for any H-rep of P).
@@ -646,18 +444,7 @@ class Polytope:
         Polytope
             ``P ⊖ Q``.
         """
-        if not hasattr(other, "support") or not hasattr(other, "approximation"):
-            raise TypeError(f"pontryagin_difference: unsupported operand {type(other).__name__}")
-        self._check_dim(other, "pontryagin_difference")
-        flag = combine(self.approximation, flip(other.approximation))
-        if isinstance(other, Polytope) and other.is_empty():
-            return Polytope.full(self.dim, flag)
-        if self.is_empty():
-            return Polytope.empty(self.dim, flag)
-        if self.n_constraints == 0:
-            return Polytope.full(self.dim, flag)
-        h = np.asarray(other.support(self.A), dtype=float)
-        return Polytope._from_rows(self.A, self.b - h, flag)
+        return algebra.pontryagin_difference(self, other)
 
     def affine_image(self, M: Any, c: Any = None) -> Polytope:
         """``{M x + c : x ∈ P}`` for ``M`` of shape ``(k, n)`` (exact, singular maps included).
@@ -683,30 +470,7 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        M = check_matrix(M, "affine_image: M", (None, self.dim))
-        k = M.shape[0]
-        c = np.zeros(k) if c is None else check_vector(c, "affine_image: c", k)
-        flag = self.approximation
-        if self.is_empty():
-            return Polytope.empty(k, flag)
-        if k == self.dim:
-            s = np.linalg.svd(M, compute_uv=False)
-            if s[-1] > 1e-10 * max(1.0, s[0]):
-                Minv = np.linalg.inv(M)
-                V = None
-                if "vertices" in self._cache:
-                    V = self._cache["vertices"] @ M.T + c
-                    if k == 2 and len(V) >= 3:
-                        V = _planar.start_lowest(V if np.linalg.det(M) > 0 else V[::-1])
-                A = self.A @ Minv
-                b = self.b + A @ c
-                nrm = np.linalg.norm(A, axis=1)
-                return Polytope._raw(A / nrm[:, None], b / nrm, flag, V)
-        if self.is_bounded():
-            A, b, Vh = rep.hull_hrep(self.vertices() @ M.T + c)
-            return Polytope._raw(A, b, flag, Vh)
-        A, b = rep.project_rows(self.A, self.b, M, c)
-        return Polytope._from_rows(A, b, flag)
+        return algebra.affine_image(self, M, c)
 
     def preimage(self, M: Any, c: Any = None) -> Polytope:
         """``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
@@ -730,21 +494,7 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        M = check_matrix(M, "preimage: M", (self.dim, None))
-        c = np.zeros(self.dim) if c is None else check_vector(c, "preimage: c", self.dim)
-        k = M.shape[1]
-        flag = self.approximation
-        if self._cache.get("empty"):
-            return Polytope.empty(k, flag)
-        A, b = self.A @ M, self.b - self.A @ c
-        V = None
-        if "vertices" in self._cache and k == self.dim:
-            s = np.linalg.svd(M, compute_uv=False)
-            if s[-1] > 1e-10 * max(1.0, s[0]):
-                V = np.linalg.solve(M, (self._cache["vertices"] - c).T).T
-                if k == 2 and len(V) >= 3:
-                    V = _planar.start_lowest(V if np.linalg.det(M) > 0 else V[::-1])
-        return Polytope._from_rows(A, b, flag, V)
+        return algebra.preimage(self, M, c)
 
     def translate(self, t: Any) -> Polytope:
         """``P + t`` (exact).
@@ -783,17 +533,7 @@ class Polytope:
         ValueError
             An index out of range or repeated.
         """
-        dims = list(dims)
-        if (
-            not dims
-            or any(not (0 <= int(d) < self.dim) for d in dims)
-            or len(set(dims)) != len(dims)
-        ):
-            raise ValueError(
-                f"project: dims must be distinct indices in [0, {self.dim}), got {dims}"
-            )
-        M = np.eye(self.dim)[dims]
-        return self.affine_image(M)
+        return algebra.project(self, dims)
 
     def convex_hull(self, *others: Polytope) -> Polytope:
         """Convex hull of this and other bounded polytopes (exact, monotone).
@@ -813,15 +553,7 @@ class Polytope:
         ValueError
             An unbounded set or another dimension.
         """
-        sets = (self, *others)
-        for s in sets:
-            self._check_dim(s, "convex_hull")
-            s._require_bounded("convex_hull")
-        flag = combine(s.approximation for s in sets)
-        pts = [s.vertices() for s in sets if not s.is_empty()]
-        if not pts:
-            return Polytope.empty(self.dim, flag)
-        return Polytope.from_vertices(np.vstack(pts), flag)
+        return algebra.convex_hull(self, *others)
 
     def is_subset(self, other: Polytope | PolytopeUnion | Ball, strict: bool = False) -> bool:
         """``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
@@ -845,26 +577,7 @@ class Polytope:
         bool
             Whether ``P ⊆ other`` to tolerance.
         """
-        from .ball import Ball
-        from .union import PolytopeUnion
-
-        self._check_dim(other, "is_subset")
-        if self.is_empty():
-            return True
-        if isinstance(other, Polytope):
-            if other.is_empty():
-                return False
-            if other.n_constraints == 0:
-                return True
-            h = np.asarray(self.support(other.A))
-            return bool(np.all(h <= other.b + slack(other.b) + LP_TOL * (self.dim > 2)))
-        if isinstance(other, Ball):
-            if not self.is_bounded():
-                return False
-            return bool(np.all(other.contains(self.vertices())))
-        if isinstance(other, PolytopeUnion):
-            return _subset_of_union(self, other, strict)
-        raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
+        return algebra.is_subset(self, other, strict)
 
     def equals(self, other: Polytope) -> bool:
         """Set equality to tolerance (mutual containment).
@@ -879,7 +592,7 @@ class Polytope:
         bool
             Whether the sets are equal to tolerance.
         """
-        return self.is_subset(other) and other.is_subset(self)
+        return queries.equals(self, other)
 
     def difference(
         self, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _width: float = 10.0
@@ -907,103 +620,18 @@ class Polytope:
         PolytopeUnion
             Pieces with pairwise disjoint interiors.
         """
-        from .union import PolytopeUnion
-
-        if isinstance(other, PolytopeUnion):
-            self._check_dim(other, "difference")
-            pieces = [self]
-            for q in other.pieces:
-                nxt: list[Polytope] = []
-                for p in pieces:
-                    nxt.extend(p.difference(q, keep_thin, _width=_width).pieces)
-                pieces = nxt
-            flag = combine(self.approximation, flip(other.approximation))
-            return PolytopeUnion(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
-        if not isinstance(other, Polytope):
-            raise TypeError(f"difference: unsupported operand {type(other).__name__}")
-        self._check_dim(other, "difference")
-        flag = combine(self.approximation, flip(other.approximation))
-        if self.is_empty():
-            return PolytopeUnion((), self.dim, flag)
-        me = self.with_approximation(flag)
-        if other.is_empty():
-            return PolytopeUnion((me,), self.dim, flag)
-        hull = self._affine_hull()
-        if hull is not None:
-            x0, N = hull
-            if N.shape[1] == 0:
-                inside = other.contains(x0)
-                return PolytopeUnion(() if inside else (me,), self.dim, flag)
-            red = Polytope._from_rows(self.A @ N, self.b - self.A @ x0)
-            red_q = other.preimage(N, x0)
-            parts = red.difference(red_q, keep_thin, _width=_width)
-            pieces = tuple(p.affine_image(N, x0).with_approximation(flag) for p in parts.pieces)
-            return PolytopeUnion(pieces, self.dim, flag)
-        # rows of Q that actually cut P
-        h = np.asarray(self.support(other.A))
-        cut = h > other.b + slack(other.b)
-        if not cut.any():
-            return PolytopeUnion((), self.dim, flag)  # P ⊆ Q
-        Q = other.remove_redundancy() if other.n_constraints > 2 * other.dim + 4 else other
-        h = np.asarray(self.support(Q.A))
-        cut = np.flatnonzero(h > Q.b + slack(Q.b))
-        pieces: list[Polytope] = []
-        A_acc, b_acc = self.A, self.b
-        inter = self.intersect(Q)
-        if inter.is_empty() or not (keep_thin or inter._has_interior(_width)):
-            return PolytopeUnion((me,), self.dim, flag)
-        for j in cut:
-            A = np.vstack((A_acc, -Q.A[j : j + 1]))
-            b = np.concatenate((b_acc, -Q.b[j : j + 1]))
-            piece = Polytope._raw(A, b, flag)
-            if not piece.is_empty() and (keep_thin or piece._has_interior(_width)):
-                pieces.append(piece.remove_redundancy())
-            A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
-            b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))
-        return PolytopeUnion(tuple(pieces), self.dim, flag)
+        return algebra.difference(self, other, keep_thin, _width=_width)
 
     # -- derived sets ----------------------------------------------------------------------------
 
     def _affine_hull(self) -> tuple[np.ndarray, np.ndarray] | None:
         """``None`` if full-dimensional, else ``(x0, N)`` with the set inside ``x0 + span N``."""
-        c = self._cache
-        if "affine_hull" not in c:
-            if self.dim == 2 and self.is_bounded():
-                V = self.vertices()
-                if len(V) >= 3:
-                    c["affine_hull"] = None
-                elif len(V) == 2:
-                    d = (V[1] - V[0]) / np.linalg.norm(V[1] - V[0])
-                    c["affine_hull"] = (V[0].copy(), d.reshape(2, 1))
-                else:
-                    c["affine_hull"] = (V[0].copy(), np.zeros((2, 0)))
-            else:
-                _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
-                if r > rep.FLAT:
-                    c["affine_hull"] = None
-                else:
-                    eq = rep.implicit_equalities(self.A, self.b)
-                    if not eq.any():
-                        c["affine_hull"] = None
-                    else:
-                        x0, N, _ = rep.affine_param(self.A[eq], self.b[eq])
-                        c["affine_hull"] = (x0, N)
-        return c["affine_hull"]
+        return queries.affine_hull(self)
 
     def _has_interior(self, width: float = 10.0) -> bool:
         """Nonempty interior, i.e. a width (2·area/perimeter in 2-D, Chebyshev radius otherwise)
         above ``width·ATOL·scale``."""
-        if self.is_empty():
-            return False
-        if self.dim == 2 and self.is_bounded():
-            V = self.vertices()
-            if len(V) < 3:
-                return False
-            return 2 * _planar.area(V) / _planar.perimeter(V) > width * ATOL * max(
-                1.0, float(np.max(np.abs(V)))
-            )
-        _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
-        return r > width * ATOL * max(1.0, float(np.max(np.abs(self.b))) if self.b.size else 1.0)
+        return queries.has_interior(self, width)
 
     def is_full_dimensional(self) -> bool:
         """Whether the set has nonempty interior."""
@@ -1017,31 +645,14 @@ class Polytope:
         ValueError
             If the set is empty or unbounded (infinite radius).
         """
-        from .ball import Ball
-
-        if self.is_empty():
-            raise ValueError("chebyshev_ball: the polytope is empty")
-        x, r = _lp.deepest_point(self.A, self.b)
-        if not np.isfinite(r):
-            raise ValueError("chebyshev_ball: unbounded polyhedron, the radius is infinite")
-        return Ball(x, max(r, 0.0), self.approximation)
+        return metric.chebyshev_ball(self)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets; cached)."""
-        c = self._cache
-        if "bounds" not in c:
-            V = self._vertices_if_cheap()
-            if V is not None and len(V):
-                c["bounds"] = (V.min(axis=0), V.max(axis=0))
-            else:
-                c["bounds"] = self._bounds_lp()
-        return c["bounds"]
+        return queries.bounds(self)
 
     def _bounds_lp(self) -> tuple[np.ndarray, np.ndarray]:
-        E = np.eye(self.dim)
-        hi = np.asarray(self.support(E), dtype=float).reshape(self.dim)
-        lo = -np.asarray(self.support(-E), dtype=float).reshape(self.dim)
-        return lo, hi
+        return queries.bounds_lp(self)
 
     def bounding_box(self) -> Polytope:
         """Smallest axis-aligned box containing the set (exact; keeps the flag)."""
@@ -1057,29 +668,7 @@ class Polytope:
         irredundant rows are the vertices of the dual hull ``{a_i / (b_i − a_i·c)}`` (qhull).
         Otherwise one LP per row.
         """
-        flag = self.approximation
-        if self.is_empty():
-            return Polytope.empty(self.dim, flag)
-        if self._cache.get("irredundant"):
-            return self
-        if self.is_bounded() and (self.dim <= 2):
-            V = self.vertices()
-            A, b, Vh = rep.hull_hrep(V)
-            return Polytope._raw(A, b, flag, Vh, irredundant=True)
-        if self.is_bounded():
-            c, r = _lp.deepest_point(self.A, self.b)
-            if r > rep.FLAT:
-                D = self.A / (self.b - self.A @ c)[:, None]
-                try:
-                    idx = np.sort(ConvexHull(D).vertices)
-                    A, b = rep.unique_rows(self.A[idx], self.b[idx])
-                    V = self._cache.get("vertices")
-                    return Polytope._raw(A, b, flag, V, irredundant=True)
-                except QhullError:
-                    pass
-        A, b = rep.unique_rows(self.A, self.b)
-        keep = rep.irredundant_lp(A, b)
-        return Polytope._raw(A[keep], b[keep], flag, self._cache.get("vertices"), irredundant=True)
+        return queries.remove_redundancy(self)
 
     def volume(self) -> float:
         """Lebesgue volume (area in 2-D); 0 for flat/empty sets, ``inf`` if unbounded (cached)."""
@@ -1089,18 +678,7 @@ class Polytope:
         return c["volume"]
 
     def _volume(self) -> float:
-        if self.is_empty():
-            return 0.0
-        if not self.is_bounded():
-            return np.inf
-        V = self.vertices()
-        if self.dim == 1:
-            return float(V.max() - V.min())
-        if self.dim == 2:
-            return _planar.area(V)
-        if self._affine_hull() is not None:
-            return 0.0
-        return float(ConvexHull(V).volume)
+        return metric.volume(self)
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` independent uniform samples, by rejection in the bounding box.
@@ -1118,26 +696,7 @@ class Polytope:
             For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
             acceptance rate is below 1e-6.
         """
-        n = check_count(n, "sample: n")
-        rng = np.random.default_rng(rng)
-        if self.is_empty():
-            raise ValueError("sample: the polytope is empty")
-        self._require_bounded("sample")
-        if not self._has_interior():
-            raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
-        lo, hi = self.bounds()
-        ratio = self.volume() / float(np.prod(hi - lo))
-        if ratio < 1e-6:
-            raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
-        out: list[np.ndarray] = []
-        got = 0
-        while got < n:
-            k = int(1.2 * (n - got) / ratio) + 16
-            X = rng.uniform(lo, hi, size=(k, self.dim))
-            X = X[np.all(X @ self.A.T <= self.b, axis=1)]
-            out.append(X)
-            got += len(X)
-        return np.vstack(out)[:n] if out else np.empty((0, self.dim))
+        return metric.sample(self, n, rng)
 
     def closest_point(self, points: Any) -> np.ndarray:
         """Euclidean projection onto the set, batched: ``(n,)`` → ``(n,)``, ``(k, n)`` → ``(k, n)``.
@@ -1161,54 +720,7 @@ class Polytope:
         ValueError
             Empty set, or wrong dimension.
         """
-        p = points_arg(points, "closest_point: points")
-        if p.ndim not in (1, 2) or p.shape[-1] != self.dim:
-            raise ValueError(
-                f"closest_point: points must have shape ({self.dim},) or (k, {self.dim}), "
-                f"got {p.shape}"
-            )
-        if not np.isfinite(p).all():
-            raise ValueError("closest_point: points must be finite")
-        edges = self._cache.get("edges")
-        if edges is not None:  # hot path (2-D, bounded, nonempty; edges cached)
-            if p.ndim == 1:
-                return _planar.closest_point_single(edges, self._At, self._b_tol, p)
-            return _planar.closest_point(edges, self._At, self._b_tol, p)
-        if self.is_empty():
-            raise ValueError("closest_point: the polytope is empty")
-        P = p.reshape(-1, self.dim)
-        if self.dim == 2 and self.is_bounded():
-            edges = self._cache["edges"] = _planar.edge_data(self.vertices())
-            out = _planar.closest_point(edges, self._At, self._b_tol, P)
-        elif self.dim == 1:
-            lo, hi = rep.interval(self.A, self.b)
-            out = np.clip(P, lo, hi)
-        else:
-            out = self._closest_qp(P)
-        return out[0] if p.ndim == 1 else out
-
-    def _closest_qp(self, P: np.ndarray) -> np.ndarray:
-        import cvxpy as cp
-
-        if "qp" not in self._cache:
-            x = cp.Variable(self.dim)
-            prm = cp.Parameter(self.dim)
-            cons = [self.A @ x <= self.b] if self.n_constraints else []
-            prob = cp.Problem(cp.Minimize(cp.sum_squares(x - prm)), cons)
-            self._cache["qp"] = (prob, x, prm)
-        prob, x, prm = self._cache["qp"]
-        out = np.empty_like(P)
-        tol = slack(self.b)
-        for k, q in enumerate(P):
-            if np.all(self.A @ q <= self.b + tol):
-                out[k] = q
-                continue
-            prm.value = q
-            prob.solve(solver="CLARABEL", tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
-            if prob.status not in ("optimal", "optimal_inaccurate"):
-                raise RuntimeError(f"closest_point: QP status {prob.status}")
-            out[k] = rep.polish_projection(self.A, self.b, q, np.asarray(x.value))
-        return out
+        return metric.closest_point(self, points)
 
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
         """Draw a bounded 2-D polytope on matplotlib axes (imported lazily); returns the patch.
@@ -1238,24 +750,6 @@ class Polytope:
         return plot_polytope(self, ax, **kwargs)
 
 
-
-
-def _subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> bool:
-    from .union import PolytopeUnion
-
-    if any(P.is_subset(q) for q in U.pieces):
-        return True
-    hull = P._affine_hull()
-    if hull is not None:
-        x0, N = hull
-        if N.shape[1] == 0:
-            return bool(U.contains(x0))
-        red = Polytope._from_rows(P.A @ N, P.b - P.A @ x0)
-        pieces = tuple(q.preimage(N, x0) for q in U.pieces)
-        pieces = tuple(q for q in pieces if not q.is_empty())
-        return _subset_of_union(red, PolytopeUnion(pieces, N.shape[1]), strict)
-    rest = P.difference(U, _width=1.0 if strict else 10.0)
-    return rest.is_empty()
 
 
 def convex_hull(*sets: Polytope) -> Polytope:

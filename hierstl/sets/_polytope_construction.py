@@ -1,0 +1,144 @@
+"""Construction of :class:`hierstl.sets.Polytope` (internal): validation of (A, b), checked
+normalized rows, boxes, hulls of points.
+
+The bodies of the corresponding constructors (documented on :class:`~hierstl.sets.Polytope`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import _planar
+from . import _representation as rep
+from ._checks import as_float_array, readonly
+from .approximation import Approximation
+
+if TYPE_CHECKING:
+    from .polytope import Polytope
+
+
+def validate(P) -> None:
+    """The body of ``Polytope.__post_init__`` (see its docstring)."""
+    A = as_float_array(P.A, "Polytope: A")
+    b = as_float_array(P.b, "Polytope: b")
+    if A.ndim != 2 or A.shape[1] == 0:
+        raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
+    if b.shape != (A.shape[0],):
+        raise ValueError(
+            f"Polytope: b must have shape ({A.shape[0]},) to match A {A.shape}, got {b.shape}"
+        )
+    if not np.all(np.isfinite(A)):
+        i = int(np.argwhere(~np.isfinite(A))[0][0])
+        raise ValueError(f"Polytope: A has a non-finite entry in row {i}")
+    if np.any(np.isnan(b)):
+        raise ValueError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
+    if not isinstance(P.approximation, Approximation):
+        raise TypeError(
+            f"Polytope: approximation must be an Approximation, got {P.approximation!r}"
+        )
+    A, b, empty = rep.normalize(A, b)
+    object.__setattr__(P, "A", readonly(A))
+    object.__setattr__(P, "b", readonly(b))
+    object.__setattr__(P, "_cache", {"empty": True} if empty else {})
+
+
+def from_normalized(
+    cls,
+    A: Any,
+    b: Any,
+    approximation: Approximation = Approximation.EXACT,
+    vertices: Any = None,
+    *,
+    check: bool = True,
+) -> Polytope:
+    """The body of :meth:`Polytope.from_normalized` (see its docstring)."""
+    A = np.array(A, dtype=float)
+    b = np.array(b, dtype=float)
+    if A.ndim != 2 or A.shape[1] == 0:
+        raise ValueError(
+            f"Polytope.from_normalized: A must have shape (m, n) with n >= 1, got {A.shape}"
+        )
+    m, n = A.shape
+    if b.shape != (m,):
+        raise ValueError(
+            f"Polytope.from_normalized: b must have shape ({m},) to match A {A.shape}, "
+            f"got {b.shape}"
+        )
+    V = None
+    if vertices is not None:
+        V = np.array(vertices, dtype=float)
+        if V.ndim != 2 or V.shape[1] != n:
+            raise ValueError(
+                f"Polytope.from_normalized: vertices must have shape (k, {n}), got {V.shape}"
+            )
+    if not isinstance(approximation, Approximation):
+        raise TypeError(
+            "Polytope.from_normalized: approximation must be an Approximation, "
+            f"got {approximation!r}"
+        )
+    if check:
+        for name, arr in (("A", A), ("b", b), ("vertices", V)):
+            if arr is not None and not np.all(np.isfinite(arr)):
+                pos = np.argwhere(~np.isfinite(arr))[0]
+                where = f"row {int(pos[0])}" if arr.ndim == 2 else f"index {int(pos[0])}"
+                raise ValueError(
+                    f"Polytope.from_normalized: {name} has a non-finite entry in {where}"
+                )
+        dev = np.abs(np.linalg.norm(A, axis=1) - 1.0)
+        if m and dev.max() > 1e-9:
+            i = int(np.argmax(dev))
+            raise ValueError(
+                f"Polytope.from_normalized: row {i} of A has norm "
+                f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
+            )
+    return cls._raw(A, b, approximation, V)
+
+
+def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
+    """The body of :meth:`Polytope.box` (see its docstring)."""
+    lo = as_float_array(lo, "box: lo").reshape(-1)
+    hi = as_float_array(hi, "box: hi").reshape(-1)
+    if lo.shape != hi.shape or lo.size == 0:
+        raise ValueError(
+            f"box: lo and hi must be equal-length vectors, got {lo.shape}, {hi.shape}"
+        )
+    if np.any(np.isnan(lo)) or np.any(np.isnan(hi)):
+        raise ValueError("box: bounds contain NaN")
+    if np.any(lo > hi):
+        i = int(np.flatnonzero(lo > hi)[0])
+        raise ValueError(f"box: lo[{i}] = {lo[i]} > hi[{i}] = {hi[i]}")
+    n = lo.size
+    A = np.vstack((np.eye(n), -np.eye(n)))
+    b = np.concatenate((hi, -lo))
+    keep = np.isfinite(b)
+    V = None
+    if keep.all() and n == 2:
+        V = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+        V = _planar.hull(V)
+        if len(V) >= 3:
+            return cls._raw(A[[2, 1, 3, 0]], b[[2, 1, 3, 0]], approximation, V)
+    return cls._raw(A[keep], b[keep], approximation, V)
+
+
+def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
+    """The body of :meth:`Polytope.from_vertices` (see its docstring)."""
+    V = as_float_array(V, "from_vertices: V")
+    if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
+        raise ValueError(
+            f"from_vertices: V must have shape (p, n) with p, n >= 1, got {V.shape}"
+        )
+    if not np.all(np.isfinite(V)):
+        i = int(np.argwhere(~np.isfinite(V))[0][0])
+        raise ValueError(f"from_vertices: point {i} is not finite")
+    A, b, Vh = rep.hull_hrep(V)
+    return cls._raw(A, b, approximation, Vh)
+
+
+def from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
+    """The body of :meth:`Polytope._from_ccw` (see its docstring)."""
+    if len(V) == 0:
+        return cls.empty(2, approximation)
+    A, b = _planar.hrep_from_ccw(V)
+    return cls._raw(A, b, approximation, V)
