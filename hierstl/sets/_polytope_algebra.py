@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import _planar, polytope
+from . import _polytope_queries as queries
 from . import _representation as rep
 from ._checks import check_matrix, check_vector
 from .approximation import combine, flip
@@ -66,7 +67,7 @@ def difference(P, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _
     me = P.with_approximation(flag)
     if other.is_empty():
         return PolytopeUnion((me,), P.dim, flag)
-    hull = P._affine_hull()
+    hull = queries.affine_hull(P)
     if hull is not None:
         x0, N = hull
         if N.shape[1] == 0:
@@ -88,13 +89,13 @@ def difference(P, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _
     pieces: list[Polytope] = []
     A_acc, b_acc = P.A, P.b
     inter = P.intersect(Q)
-    if inter.is_empty() or not (keep_thin or inter._has_interior(_width)):
+    if inter.is_empty() or not (keep_thin or queries.has_interior(inter, _width)):
         return PolytopeUnion((me,), P.dim, flag)
     for j in cut:
         A = np.vstack((A_acc, -Q.A[j : j + 1]))
         b = np.concatenate((b_acc, -Q.b[j : j + 1]))
         piece = polytope.Polytope._raw(A, b, flag)
-        if not piece.is_empty() and (keep_thin or piece._has_interior(_width)):
+        if not piece.is_empty() and (keep_thin or queries.has_interior(piece, _width)):
             pieces.append(piece.remove_redundancy())
         A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
         b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))
@@ -219,7 +220,7 @@ def convex_hull(P, *others: Polytope) -> Polytope:
     sets = (P, *others)
     for s in sets:
         P._check_dim(s, "convex_hull")
-        s._require_bounded("convex_hull")
+        queries.require_bounded(s, "convex_hull")
     flag = combine(s.approximation for s in sets)
     pts = [s.vertices() for s in sets if not s.is_empty()]
     if not pts:
@@ -256,7 +257,7 @@ def subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> bool
 
     if any(P.is_subset(q) for q in U.pieces):
         return True
-    hull = P._affine_hull()
+    hull = queries.affine_hull(P)
     if hull is not None:
         x0, N = hull
         if N.shape[1] == 0:
@@ -267,3 +268,12 @@ def subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> bool
         return subset_of_union(red, PolytopeUnion(pieces, N.shape[1]), strict)
     rest = P.difference(U, _width=1.0 if strict else 10.0)
     return rest.is_empty()
+
+
+def translate(P, t: Any) -> Polytope:
+    """The body of :meth:`Polytope.translate` (see its docstring)."""
+    t = check_vector(t, "translate: t", P.dim)
+    V = P._cache.get("vertices")
+    return polytope.Polytope._raw(
+        P.A, P.b + P.A @ t, P.approximation, None if V is None else V + t
+    )

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _planar
+from . import _planar, polytope
 from . import _representation as rep
 from ._checks import as_float_array, readonly
 from .approximation import Approximation
@@ -142,3 +142,35 @@ def from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
         return cls.empty(2, approximation)
     A, b = _planar.hrep_from_ccw(V)
     return cls._raw(A, b, approximation, V)
+
+
+def raw(cls, A: np.ndarray, b: np.ndarray, approximation: Approximation = Approximation.EXACT,
+        vertices: np.ndarray | None = None, **cache: Any) -> Polytope:
+    """The body of ``Polytope._raw``: rows already unit-normalized, no copying."""
+    obj = object.__new__(cls)
+    object.__setattr__(obj, "A", readonly(A))
+    object.__setattr__(obj, "b", readonly(b))
+    object.__setattr__(obj, "approximation", approximation)
+    c: dict[str, Any] = dict(cache)
+    if vertices is not None:
+        c["vertices"] = readonly(vertices)
+        c["empty"] = len(vertices) == 0
+        c["bounded"] = True
+    object.__setattr__(obj, "_cache", c)
+    return obj
+
+
+def with_approximation(P, approximation: Approximation) -> Polytope:
+    """The body of :meth:`Polytope.with_approximation` (see its docstring)."""
+    obj = polytope.Polytope._raw(P.A, P.b, approximation)
+    obj._cache.update(P._cache)
+    obj._cache.pop("qp", None)
+    return obj
+
+
+def from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
+    """The body of :meth:`Polytope._from_rows` (see its docstring)."""
+    A, b, empty = rep.normalize(np.asarray(A, float), np.asarray(b, float))
+    if empty:
+        return cls.empty(A.shape[1], approximation)
+    return cls._raw(A, b, approximation, vertices)

@@ -12,6 +12,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from . import _lp, _planar
+from . import _polytope_queries as queries
 from . import _representation as rep
 from ._checks import check_count, points_arg
 from .tolerance import slack
@@ -32,15 +33,17 @@ def closest_point(P, points: Any) -> np.ndarray:
         raise ValueError("closest_point: points must be finite")
     edges = P._cache.get("edges")
     if edges is not None:  # hot path (2-D, bounded, nonempty; edges cached)
+        At, b_tol = queries.rows_transposed(P), queries.tolerant_offsets(P)
         if p.ndim == 1:
-            return _planar.closest_point_single(edges, P._At, P._b_tol, p)
-        return _planar.closest_point(edges, P._At, P._b_tol, p)
+            return _planar.closest_point_single(edges, At, b_tol, p)
+        return _planar.closest_point(edges, At, b_tol, p)
     if P.is_empty():
         raise ValueError("closest_point: the polytope is empty")
     pts = p.reshape(-1, P.dim)
     if P.dim == 2 and P.is_bounded():
         edges = P._cache["edges"] = _planar.edge_data(P.vertices())
-        out = _planar.closest_point(edges, P._At, P._b_tol, pts)
+        At, b_tol = queries.rows_transposed(P), queries.tolerant_offsets(P)
+        out = _planar.closest_point(edges, At, b_tol, pts)
     elif P.dim == 1:
         lo, hi = rep.interval(P.A, P.b)
         out = np.clip(pts, lo, hi)
@@ -81,8 +84,8 @@ def sample(P, n: int, rng: np.random.Generator | int | None = None) -> np.ndarra
     rng = np.random.default_rng(rng)
     if P.is_empty():
         raise ValueError("sample: the polytope is empty")
-    P._require_bounded("sample")
-    if not P._has_interior():
+    queries.require_bounded(P, "sample")
+    if not queries.has_interior(P):
         raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
     lo, hi = P.bounds()
     ratio = P.volume() / float(np.prod(hi - lo))
@@ -112,7 +115,14 @@ def chebyshev_ball(P) -> Ball:
 
 
 def volume(P) -> float:
-    """The body of :meth:`Polytope._volume` (see its docstring)."""
+    """Lebesgue volume of ``P``, cached on it (the body of :meth:`Polytope.volume`)."""
+    c = P._cache
+    if "volume" not in c:
+        c["volume"] = _volume(P)
+    return c["volume"]
+
+
+def _volume(P) -> float:
     if P.is_empty():
         return 0.0
     if not P.is_bounded():
@@ -122,6 +132,6 @@ def volume(P) -> float:
         return float(V.max() - V.min())
     if P.dim == 2:
         return _planar.area(V)
-    if P._affine_hull() is not None:
+    if queries.affine_hull(P) is not None:
         return 0.0
     return float(ConvexHull(V).volume)

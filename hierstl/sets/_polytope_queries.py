@@ -15,7 +15,7 @@ from . import _lp, _planar, polytope
 from . import _representation as rep
 from ._checks import as_float_array, points_arg, readonly
 from .memory import chunk_rows
-from .tolerance import ATOL
+from .tolerance import ATOL, slack
 
 if TYPE_CHECKING:
     from .polytope import Polytope
@@ -38,11 +38,12 @@ def contains(P, points: Any) -> np.ndarray | bool:
             f"{X.shape[0]} points against {m} facets in {P.dim}-D",
         )
         if X.shape[0] <= rows:
-            out = (p @ P._At <= P._b_tol).all(axis=-1)
+            out = (p @ rows_transposed(P) <= tolerant_offsets(P)).all(axis=-1)
         else:  # chunked over points below MAX_DENSE_ENTRIES (exact)
             flat = np.empty(X.shape[0], dtype=bool)
             for s in range(0, X.shape[0], rows):
-                flat[s : s + rows] = (X[s : s + rows] @ P._At <= P._b_tol).all(axis=1)
+                block = X[s : s + rows] @ rows_transposed(P)
+                flat[s : s + rows] = (block <= tolerant_offsets(P)).all(axis=1)
             out = flat.reshape(p.shape[:-1])
     return bool(out) if p.ndim == 1 else out
 
@@ -62,7 +63,7 @@ def support(P, directions: Any) -> np.ndarray | float:
     if P.is_empty():
         out = np.full(D.shape[0], -np.inf)
     else:
-        V = P._vertices_if_cheap()
+        V = vertices_if_cheap(P)
         if V is None:
             out = _lp.support(P.A, P.b, D)
         else:  # chunked over directions below MAX_DENSE_ENTRIES (exact)
@@ -110,7 +111,7 @@ def remove_redundancy(P) -> Polytope:
 
 
 def affine_hull(P) -> tuple[np.ndarray, np.ndarray] | None:
-    """The body of :meth:`Polytope._affine_hull` (see its docstring)."""
+    """``None`` if full-dimensional, else ``(x0, N)`` with the set inside ``x0 + span N``."""
     c = P._cache
     if "affine_hull" not in c:
         if P.dim == 2 and P.is_bounded():
@@ -137,7 +138,8 @@ def affine_hull(P) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def has_interior(P, width: float = 10.0) -> bool:
-    """The body of :meth:`Polytope._has_interior` (see its docstring)."""
+    """Nonempty interior: a width (2·area/perimeter in 2-D, Chebyshev radius otherwise) above
+    ``width·ATOL·scale``."""
     if P.is_empty():
         return False
     if P.dim == 2 and P.is_bounded():
@@ -158,7 +160,7 @@ def vertices(P) -> np.ndarray:
         if c.get("empty"):
             c["vertices"] = readonly(np.empty((0, P.dim)))
         else:
-            P._require_bounded("vertices")
+            require_bounded(P, "vertices")
             c["vertices"] = readonly(rep.vertices(P.A, P.b))
             c["empty"] = len(c["vertices"]) == 0
     return c["vertices"]
@@ -191,16 +193,16 @@ def bounds(P) -> tuple[np.ndarray, np.ndarray]:
     """The body of :meth:`Polytope.bounds` (see its docstring)."""
     c = P._cache
     if "bounds" not in c:
-        V = P._vertices_if_cheap()
+        V = vertices_if_cheap(P)
         if V is not None and len(V):
             c["bounds"] = (V.min(axis=0), V.max(axis=0))
         else:
-            c["bounds"] = P._bounds_lp()
+            c["bounds"] = bounds_lp(P)
     return c["bounds"]
 
 
 def bounds_lp(P) -> tuple[np.ndarray, np.ndarray]:
-    """The body of :meth:`Polytope._bounds_lp` (see its docstring)."""
+    """Coordinate bounds by one LP per coordinate and sign (unbounded sets: infinite)."""
     E = np.eye(P.dim)
     hi = np.asarray(P.support(E), dtype=float).reshape(P.dim)
     lo = -np.asarray(P.support(-E), dtype=float).reshape(P.dim)
@@ -210,3 +212,42 @@ def bounds_lp(P) -> tuple[np.ndarray, np.ndarray]:
 def equals(P, other: Polytope) -> bool:
     """The body of :meth:`Polytope.equals` (see its docstring)."""
     return P.is_subset(other) and other.is_subset(P)
+
+
+def vertices_if_cheap(P) -> np.ndarray | None:
+    """The vertices if cached or cheap to enumerate (bounded, dimension ≤ 6), else ``None``."""
+    if "vertices" in P._cache:
+        return P._cache["vertices"]
+    if P.dim <= 6 and P.is_bounded():
+        return P.vertices()
+    return None
+
+
+def rows_transposed(P) -> np.ndarray:
+    """``Aᵀ``, contiguous (cached)."""
+    c = P._cache
+    if "At" not in c:
+        c["At"] = np.ascontiguousarray(P.A.T)
+    return c["At"]
+
+
+def tolerant_offsets(P) -> np.ndarray:
+    """Offsets relaxed by the layer tolerance, ``b + slack(b)`` (cached)."""
+    c = P._cache
+    if "b_tol" not in c:
+        c["b_tol"] = P.b + slack(P.b)
+    return c["b_tol"]
+
+
+def bounding_box(P) -> Polytope:
+    """The body of :meth:`Polytope.bounding_box` (see its docstring)."""
+    if P.is_empty():
+        return polytope.Polytope.empty(P.dim, P.approximation)
+    lo, hi = P.bounds()
+    return polytope.Polytope.box(lo, hi, P.approximation)
+
+
+def require_bounded(P, what: str) -> None:
+    """Raise ``ValueError`` naming ``what`` if ``P`` is unbounded."""
+    if not P.is_bounded():
+        raise ValueError(f"{what}: the polyhedron is unbounded ({P!r})")

@@ -25,10 +25,9 @@ from . import _polytope_construction as construction
 from . import _polytope_metric as metric
 from . import _polytope_queries as queries
 from . import _representation as rep
-from ._checks import as_float_array, check_count, check_matrix, check_vector, readonly
+from ._checks import as_float_array, check_count, check_matrix, check_vector
 from .approximation import Approximation
 from .memory import SetTooLargeError
-from .tolerance import slack
 
 if TYPE_CHECKING:
     from .ball import Ball
@@ -38,11 +37,6 @@ __all__ = ["Polytope", "SetTooLargeError", "convex_hull"]
 
 # the set layer's predecessor (sets.reach) still imports these under their old names
 _check_count, _check_matrix, _check_vector = check_count, check_matrix, check_vector
-
-# ----------------------------------------------------------------------------------------------
-# the value type
-# ----------------------------------------------------------------------------------------------
-
 
 @dataclass(frozen=True, eq=False)
 class Polytope:
@@ -84,17 +78,7 @@ class Polytope:
         **cache: Any,
     ) -> Polytope:
         """Internal constructor for rows that are already unit-normalized (no copying)."""
-        obj = object.__new__(cls)
-        object.__setattr__(obj, "A", readonly(A))
-        object.__setattr__(obj, "b", readonly(b))
-        object.__setattr__(obj, "approximation", approximation)
-        c: dict[str, Any] = dict(cache)
-        if vertices is not None:
-            c["vertices"] = readonly(vertices)
-            c["empty"] = len(vertices) == 0
-            c["bounded"] = True
-        object.__setattr__(obj, "_cache", c)
-        return obj
+        return construction.raw(cls, A, b, approximation, vertices, **cache)
 
     @classmethod
     def from_normalized(
@@ -142,10 +126,7 @@ class Polytope:
 
     @classmethod
     def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
-        A, b, empty = rep.normalize(np.asarray(A, float), np.asarray(b, float))
-        if empty:
-            return cls.empty(A.shape[1], approximation)
-        return cls._raw(A, b, approximation, vertices)
+        return construction.from_rows(cls, A, b, approximation, vertices)
 
     @classmethod
     def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -268,10 +249,7 @@ class Polytope:
         Polytope
             The same set with that flag.
         """
-        obj = Polytope._raw(self.A, self.b, approximation)
-        obj._cache.update(self._cache)
-        obj._cache.pop("qp", None)
-        return obj
+        return construction.with_approximation(self, approximation)
 
     # -- basic queries --------------------------------------------------------------------------
 
@@ -305,10 +283,6 @@ class Polytope:
         """Whether the set is bounded (the empty set is bounded)."""
         return queries.is_bounded(self)
 
-    def _require_bounded(self, what: str) -> None:
-        if not self.is_bounded():
-            raise ValueError(f"{what}: the polyhedron is unbounded ({self!r})")
-
     def vertices(self) -> np.ndarray:
         """Vertices, shape ``(k, n)``; counter-clockwise in 2-D; ``(0, n)`` when empty.
 
@@ -318,13 +292,6 @@ class Polytope:
             If the set is unbounded.
         """
         return queries.vertices(self)
-
-    def _vertices_if_cheap(self) -> np.ndarray | None:
-        if "vertices" in self._cache:
-            return self._cache["vertices"]
-        if self.dim <= 6 and self.is_bounded():
-            return self.vertices()
-        return None
 
     def contains(self, points: Any) -> np.ndarray | bool:
         """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array.
@@ -345,21 +312,6 @@ class Polytope:
             Wrong dimension or non-finite entries.
         """
         return queries.contains(self, points)
-
-    @property
-    def _At(self) -> np.ndarray:
-        c = self._cache
-        if "At" not in c:
-            c["At"] = np.ascontiguousarray(self.A.T)
-        return c["At"]
-
-    @property
-    def _b_tol(self) -> np.ndarray:
-        """Offsets relaxed by the layer tolerance (cached)."""
-        c = self._cache
-        if "b_tol" not in c:
-            c["b_tol"] = self.b + slack(self.b)
-        return c["b_tol"]
 
     def support(self, directions: Any) -> np.ndarray | float:
         """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
@@ -509,11 +461,7 @@ class Polytope:
         Polytope
             ``P + t``.
         """
-        t = check_vector(t, "translate: t", self.dim)
-        V = self._cache.get("vertices")
-        return Polytope._raw(
-            self.A, self.b + self.A @ t, self.approximation, None if V is None else V + t
-        )
+        return algebra.translate(self, t)
 
     def project(self, dims: Sequence[int]) -> Polytope:
         """Projection onto the coordinates ``dims`` (in that order); exact.
@@ -622,20 +570,9 @@ class Polytope:
         """
         return algebra.difference(self, other, keep_thin, _width=_width)
 
-    # -- derived sets ----------------------------------------------------------------------------
-
-    def _affine_hull(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """``None`` if full-dimensional, else ``(x0, N)`` with the set inside ``x0 + span N``."""
-        return queries.affine_hull(self)
-
-    def _has_interior(self, width: float = 10.0) -> bool:
-        """Nonempty interior, i.e. a width (2·area/perimeter in 2-D, Chebyshev radius otherwise)
-        above ``width·ATOL·scale``."""
-        return queries.has_interior(self, width)
-
     def is_full_dimensional(self) -> bool:
         """Whether the set has nonempty interior."""
-        return self._has_interior()
+        return queries.has_interior(self)
 
     def chebyshev_ball(self) -> Ball:
         """The largest inscribed ball (Chebyshev center and radius; radius 0 for flat sets).
@@ -651,15 +588,9 @@ class Polytope:
         """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets; cached)."""
         return queries.bounds(self)
 
-    def _bounds_lp(self) -> tuple[np.ndarray, np.ndarray]:
-        return queries.bounds_lp(self)
-
     def bounding_box(self) -> Polytope:
         """Smallest axis-aligned box containing the set (exact; keeps the flag)."""
-        if self.is_empty():
-            return Polytope.empty(self.dim, self.approximation)
-        lo, hi = self.bounds()
-        return Polytope.box(lo, hi, self.approximation)
+        return queries.bounding_box(self)
 
     def remove_redundancy(self) -> Polytope:
         """The same set with an irredundant H-representation.
@@ -672,12 +603,6 @@ class Polytope:
 
     def volume(self) -> float:
         """Lebesgue volume (area in 2-D); 0 for flat/empty sets, ``inf`` if unbounded (cached)."""
-        c = self._cache
-        if "volume" not in c:
-            c["volume"] = self._volume()
-        return c["volume"]
-
-    def _volume(self) -> float:
         return metric.volume(self)
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
@@ -748,8 +673,6 @@ class Polytope:
         from .plotting import plot_polytope
 
         return plot_polytope(self, ax, **kwargs)
-
-
 
 
 def convex_hull(*sets: Polytope) -> Polytope:
