@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from hierstl.sets import Approximation, Ball, Polytope, PolytopeUnion
@@ -107,8 +107,7 @@ def test_union_pontryagin_is_sound(pieces, r, seed):
     Q = Ball([0.0, 0.0], r).inner_polytope(6).with_approximation(Approximation.EXACT)
     R = U.pontryagin_difference(Q)
     assert R.approximation.is_inner
-    if R.is_empty():
-        return
+    assume(not R.is_empty())
     # (U ⊖ Q) ⊕ Q ⊆ U, checked by union containment and by sampling. Hypothesis builds
     # float32 polygons with 1e-7-wide slivers between pieces; containment holds up to such
     # tolerance-thin strips (see the tolerance policy), so U is relaxed by 1e-6 here
