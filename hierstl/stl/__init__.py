@@ -16,6 +16,7 @@ from .predicates import (
     PredicateFunction,
     RegionFunction,
 )
+from .printing import format_formula
 from .semantics import robustness, satisfied, time_tolerance, window_indices
 from .syntax import (
     Always,
@@ -30,7 +31,6 @@ from .syntax import (
     Release,
     TrueFormula,
     Until,
-    format_formula,
     to_pnf,
 )
 
