@@ -50,10 +50,12 @@ Sets themselves are never inflated or shrunk on purpose; a result flagged
   pruning it drives removes a piece that lies inside another up to the slack, so a union can
   lose a sliver of width ``≤ slack``.
 * **Vertex enumeration / clipping** (2-D: :func:`hierstl.sets._planar.vertices_from_hrep` and
-  the batched kernels): exact intersections of the constraint lines; a vertex is accepted when
-  it violates no row by more than the slack (``OUTER`` by at most the slack), rows shorter than
-  ``ATOL·scale`` are dropped as edges (the polygon is unchanged up to that length), and
-  parallel rows within ``PARALLEL`` are not intersected.
+  the batched kernels, one clipping kernel): each row's line is clipped exactly by the other
+  rows; an edge shorter than ``ATOL·scale`` is dropped (the polygon changes by at most that
+  length), parallel rows within ``PARALLEL`` are not intersected (a parallel row of the
+  opposite direction empties the line only beyond its slack), and a set whose line intervals
+  are empty by at most ``ATOL·scale`` is kept as a point or segment: ``OUTER`` by at most
+  the tolerance, never inner.
 * **Hull and cleanup** (:func:`~hierstl.sets._planar.hull`, :func:`~hierstl.sets._planar.cleanup`):
   a dropped point lies within the slack of the result (``INNER`` by at most the slack).
 * **Emptiness** (closed-form and LP): a set is empty only when it is infeasible by more than the
