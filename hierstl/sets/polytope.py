@@ -2,8 +2,9 @@
 
 Rows are normalized to unit Euclidean norm on construction (see :mod:`.tolerance`), so offsets
 and slacks are distances. In dimension 2 every operation has a closed form (vertex enumeration
-by sorting, Minkowski sum by merging edge normals, projection of points on edges) and no
-optimization problem is solved; in dimensions ≥ 3 we use HiGHS linear programs and qhull.
+by clipping each constraint line, Minkowski sum by merging edge normals, projection of points on
+edges) and no optimization problem is solved; in dimensions ≥ 3 we use HiGHS linear programs and
+qhull. The numeric kernels on arrays live in :mod:`hierstl.sets._representation`.
 
 Polyhedra may be unbounded (half-spaces, cylinders from singular preimages); methods that need a
 bounded set (``vertices``, ``volume``, ``sample``, ``plot``) say so with a ``ValueError``.
@@ -18,402 +19,24 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from . import _lp, _planar
-from .approximation import Approximation, combine, flip
-from .tolerance import ATOL, LP_TOL, ZERO_ROW, slack
+from . import _polytope_algebra as algebra
+from . import _polytope_construction as construction
+from . import _polytope_metric as metric
+from . import _polytope_queries as queries
+from . import _representation as rep
+from ._checks import as_float_array, check_count, check_matrix, check_vector
+from .approximation import Approximation
+from .memory import SetTooLargeError
 
 if TYPE_CHECKING:
     from .ball import Ball
     from .union import PolytopeUnion
 
-_FLAT = 1e-7  # Chebyshev radius below which a set is checked for being lower-dimensional
+__all__ = ["Polytope", "SetTooLargeError", "convex_hull"]
 
-#: Largest number of entries of one dense intermediate array that an n-D set operation may
-#: allocate at once (2**25 entries = 256 MiB of float64). Operations that can work in chunks
-#: (vertex checks, point deduplication) split their work to stay below it and stay exact; those
-#: that cannot (the candidate points of an n-D Minkowski sum) raise :class:`SetTooLargeError`
-#: *before* allocating. Read at call time, so it can be lowered (e.g. in tests) by assignment.
-MAX_DENSE_ENTRIES = 2**25
-
-
-class SetTooLargeError(MemoryError):
-    """A set operation would allocate an intermediate array above :data:`MAX_DENSE_ENTRIES`.
-
-    The message names the operation, the array shape, its size in GiB and the facet/vertex
-    counts of the operands, so the caller sees *why* the computation is infeasible (e.g. a 6-D
-    Minkowski sum whose hull has hundreds of thousands of facets) instead of a numpy
-    allocation failure.
-    """
-
-
-def _guard_entries(what: str, shape: tuple[int, ...], detail: str) -> None:
-    """Raise :class:`SetTooLargeError` if an array of ``shape`` would exceed the cap."""
-    entries = 1
-    for k in shape:
-        entries *= int(k)
-    if entries > MAX_DENSE_ENTRIES:
-        dims = " × ".join(str(int(k)) for k in shape)
-        raise SetTooLargeError(
-            f"{what}: would allocate a {dims} array ({entries * 8 / 2**30:.2f} GiB of float64), "
-            f"above MAX_DENSE_ENTRIES = {MAX_DENSE_ENTRIES} entries "
-            f"(hierstl.sets.polytope.MAX_DENSE_ENTRIES); {detail}"
-        )
-
-
-def _chunk_rows(row_entries: int, what: str, shape: tuple[int, ...], detail: str) -> int:
-    """Rows per chunk so that a chunk of ``row_entries``-entry rows stays below the cap."""
-    _guard_entries(what, (1, *shape[1:]), detail)  # a single row must fit
-    return max(1, MAX_DENSE_ENTRIES // max(1, int(row_entries)))
-
-
-# ----------------------------------------------------------------------------------------------
-# validation and normalization
-# ----------------------------------------------------------------------------------------------
-
-
-def _as_float_array(x: Any, what: str) -> np.ndarray:
-    try:
-        arr = np.array(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be an array of numbers ({exc})") from None
-    return arr
-
-
-def _points_arg(x: Any, what: str) -> np.ndarray:
-    if isinstance(x, np.ndarray) and x.dtype == np.float64:
-        return x
-    return _as_float_array(x, what)
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.flags.writeable = False
-    return a
-
-
-def _empty_rows(n: int) -> tuple[np.ndarray, np.ndarray]:
-    A = np.zeros((2, n))
-    A[0, 0], A[1, 0] = 1.0, -1.0
-    return A, np.array([-1.0, -1.0])
-
-
-def _normalize(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
-    """Unit-normalize rows; drop trivial rows. Returns ``(A, b, known_empty)``."""
-    n = A.shape[1]
-    norms = np.linalg.norm(A, axis=1)
-    zero = norms < ZERO_ROW
-    empty = bool(np.any(zero & (b < -slack(b))) or np.any(np.isneginf(b)))
-    if empty:
-        A0, b0 = _empty_rows(n)
-        return A0, b0, True
-    keep = ~zero & np.isfinite(b)
-    A = A[keep] / norms[keep, None]
-    b = b[keep] / norms[keep]
-    return A, b, False
-
-
-def _check_matrix(M: Any, what: str, shape: tuple[int | None, int | None]) -> np.ndarray:
-    M = _as_float_array(M, what)
-    if M.ndim != 2:
-        raise ValueError(f"{what} must be a 2-D array, got shape {M.shape}")
-    for k, (want, got) in enumerate(zip(shape, M.shape, strict=True)):
-        if want is not None and want != got:
-            raise ValueError(f"{what} has shape {M.shape}; axis {k} must have length {want}")
-    if not np.all(np.isfinite(M)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(M))[0])
-        raise ValueError(f"{what} has a non-finite entry at position {bad}")
-    return M
-
-
-def _check_vector(v: Any, what: str, n: int) -> np.ndarray:
-    v = _as_float_array(v, what)
-    if v.shape != (n,):
-        raise ValueError(f"{what} must have shape ({n},), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{what} has a non-finite entry at index {int(np.argmin(np.isfinite(v)))}")
-    return v
-
-
-def _check_count(value: Any, what: str) -> int:
-    """A nonnegative integer count (``int`` or NumPy integer; ``bool`` and floats such as ``2.5``
-    are refused rather than silently truncated)."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{what} must be a nonnegative integer, got {value!r}")
-    if value < 0:
-        raise ValueError(f"{what} must be >= 0, got {int(value)}")
-    return int(value)
-
-
-def _unique_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    if A.shape[0] <= 1:
-        return A, b
-    scale = max(1.0, float(np.max(np.abs(b))))
-    key = np.round(np.column_stack((A, b / scale)), 10)
-    _, idx = np.unique(key, axis=0, return_index=True)
-    idx = np.sort(idx)
-    return A[idx], b[idx]
-
-
-def _dedupe_points(V: np.ndarray) -> np.ndarray:
-    if len(V) <= 1:
-        return V
-    scale = max(1.0, float(np.max(np.abs(V))))
-    tol = 1e-9 * scale
-    order = np.lexsort(V.T[::-1])
-    V = V[order]
-    kept: list[np.ndarray] = []
-    for p in V:
-        if not any(np.max(np.abs(p - q)) <= tol for q in kept[-64:]):
-            kept.append(p)
-    out = np.array(kept)
-    # second pass against all (lexsort keeps near points close, but not always adjacent);
-    # the k × k × n distance array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
-    k, n = out.shape
-    rows = _chunk_rows(k * n, "deduplicating points", (k, k, n), f"{k} points in {n}-D")
-    idx = np.arange(k)
-    keep = np.ones(k, dtype=bool)
-    for s in range(0, k, rows):
-        D = np.max(np.abs(out[s : s + rows, None, :] - out[None, :, :]), axis=2)
-        for r in range(D.shape[0]):
-            i = s + r
-            if keep[i]:
-                keep[(idx > i) & (D[r] <= tol)] = False
-    return out[keep]
-
-
-# ----------------------------------------------------------------------------------------------
-# general-dimension kernels (pure functions on arrays)
-# ----------------------------------------------------------------------------------------------
-
-
-def _is_empty(A: np.ndarray, b: np.ndarray) -> bool:
-    n = A.shape[1]
-    if A.shape[0] == 0:
-        return False
-    if n == 1:
-        lo, hi = _interval(A, b)
-        return lo > hi + ATOL * max(1.0, abs(lo), abs(hi))
-    _, r = _lp.deepest_point(A, b, r_max=1.0)
-    return r < -ATOL * max(1.0, float(np.max(np.abs(b))))
-
-
-def _interval(A: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    a = A[:, 0]
-    up = a > 0
-    dn = a < 0
-    hi = float(np.min(b[up] / a[up])) if up.any() else np.inf
-    lo = float(np.max(b[dn] / a[dn])) if dn.any() else -np.inf
-    return lo, hi
-
-
-def _recession_trivial(A: np.ndarray) -> bool:
-    """``{d : A d ≤ 0} = {0}``: rank ``A = n`` and some ``λ > 0`` has ``Aᵀλ = 0`` (Stiemke)."""
-    m, n = A.shape
-    if m <= n:
-        return False
-    if n == 1:
-        return bool(np.any(A[:, 0] > 0) and np.any(A[:, 0] < 0))
-    if n == 2:
-        return _planar.is_bounded(A)
-    if np.linalg.matrix_rank(A, tol=1e-10) < n:
-        return False
-    status, _, _ = _lp.solve(np.zeros(m), A_eq=A.T, b_eq=np.zeros(n), bounds=[(1.0, None)] * m)
-    return status == 0
-
-
-def _implicit_equalities(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Boolean mask of rows that hold with equality on the whole (nonempty) set."""
-    m, n = A.shape
-    unknown = np.ones(m, dtype=bool)
-    tol = 10 * LP_TOL * max(1.0, float(np.max(np.abs(b))))
-    while unknown.any():
-        iu = np.flatnonzero(unknown)
-        k = iu.size
-        # variables (x, s_u): maximize sum s_u, 0 <= s <= 1, A_u x + s <= b_u, A_rest x <= b_rest
-        Aub = np.zeros((m, n + k))
-        Aub[:, :n] = A
-        Aub[iu, n + np.arange(k)] = 1.0
-        c = np.concatenate((np.zeros(n), -np.ones(k)))
-        bounds = [(None, None)] * n + [(0.0, 1.0)] * k
-        status, z, _ = _lp.solve(c, Aub, b, bounds=bounds)
-        if status != 0:
-            raise RuntimeError("affine-hull LP failed on a set reported nonempty")
-        strict = z[n:] > tol
-        if not strict.any():
-            break
-        unknown[iu[strict]] = False
-    return unknown
-
-
-def _affine_param(AE: np.ndarray, bE: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Solutions of ``AE x = bE`` as ``x0 + N t``, and an orthonormal basis ``M`` of the normals."""
-    x0 = np.linalg.lstsq(AE, bE, rcond=None)[0]
-    _, s, Vt = np.linalg.svd(AE)
-    r = int(np.sum(s > 1e-10 * max(1.0, s[0] if s.size else 1.0)))
-    return x0, Vt[r:].T, Vt[:r]
-
-
-def _vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Vertices of a bounded ``{A x ≤ b}`` (unit rows); ``(0, n)`` when empty."""
-    n = A.shape[1]
-    if n == 1:
-        lo, hi = _interval(A, b)
-        if lo > hi + ATOL * max(1.0, abs(lo), abs(hi)):
-            return np.empty((0, 1))
-        if hi - lo <= ATOL * max(1.0, abs(lo), abs(hi)):
-            return np.array([[0.5 * (lo + hi)]])
-        return np.array([[lo], [hi]])
-    if n == 2:
-        return _planar.vertices_from_hrep(A, b)
-    c, r = _lp.deepest_point(A, b)
-    if r < -ATOL * max(1.0, float(np.max(np.abs(b)))):
-        return np.empty((0, n))
-    if r > _FLAT:
-        return _qhull_vertices(A, b, c)
-    eq = _implicit_equalities(A, b)
-    if not eq.any():
-        return _qhull_vertices(A, b, c)
-    x0, N, _ = _affine_param(A[eq], b[eq])
-    if N.shape[1] == 0:
-        return x0.reshape(1, n)
-    Ar, br, empty = _normalize(A[~eq] @ N, b[~eq] - A[~eq] @ x0)
-    if empty:
-        return x0.reshape(1, n)
-    T = _vertices(Ar, br) if Ar.shape[0] else np.zeros((1, N.shape[1]))
-    return x0 + T @ N.T
-
-
-def _qhull_vertices(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    try:
-        hs = HalfspaceIntersection(np.column_stack((A, -b)), c)
-    except QhullError as exc:  # no joggling: that would return inexact vertices
-        m, n = A.shape
-        first = next((ln for ln in str(exc).splitlines() if ln.strip()), "")
-        raise ValueError(
-            f"vertex enumeration: qhull failed on a {n}-D polytope with {m} facets "
-            f"(numerically degenerate; no inexact vertices are returned): {first}"
-        ) from exc
-    return _dedupe_points(hs.intersections)
-
-
-def _hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """H-representation (unit rows) and hull vertices of the convex hull of points ``V``."""
-    p, n = V.shape
-    if n == 1:
-        lo, hi = float(V.min()), float(V.max())
-        Vh = np.array([[lo], [hi]]) if hi - lo > ATOL * max(1.0, abs(lo)) else np.array([[lo]])
-        return np.array([[1.0], [-1.0]]), np.array([hi, -lo]), Vh
-    if n == 2:
-        Vh = _planar.hull(V)
-        A, b = _planar.hrep_from_ccw(Vh)
-        return A, b, Vh
-    x0 = V.mean(axis=0)
-    _, s, Vt = np.linalg.svd(V - x0)
-    scale = max(1.0, float(np.max(np.abs(V))))
-    r = int(np.sum(s > 1e-9 * scale))
-    if r == n:
-        try:
-            h = ConvexHull(V)
-        except QhullError:
-            h = ConvexHull(V, qhull_options="QJ")
-        A = h.equations[:, :n]
-        b = -h.equations[:, n]
-        A, b = _unique_rows(A, b)
-        return A, b, _true_vertices(A, b, V[np.unique(h.vertices)])
-    N, M = Vt[:r].T, Vt[r:]
-    if r == 0:
-        At, bt, Th = np.zeros((0, 0)), np.zeros(0), np.zeros((1, 0))
-    else:
-        At, bt, Th = _hull_hrep((V - x0) @ N)
-    A = np.vstack((At @ N.T, M, -M))
-    b = np.concatenate((bt + At @ N.T @ x0, M @ x0, -(M @ x0)))
-    return A, b, x0 + Th @ N.T
-
-
-def _true_vertices(A: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Keep the candidate points at which ``n`` linearly independent rows are active (qhull may
-    report input points lying on edges as hull vertices)."""
-    m, n = A.shape
-    p = V.shape[0]
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(V)))) if p else 0.0
-    # the p × m activity array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
-    rows = _chunk_rows(
-        m, "vertex check of a convex hull (_true_vertices)", (p, m),
-        f"{p} candidate points against the hull's {m} facets in {n}-D",
-    )
-    keep = np.zeros(p, dtype=bool)
-    for s in range(0, p, rows):
-        act = np.abs(V[s : s + rows] @ A.T - b) <= tol
-        keep[s : s + rows] = [np.linalg.matrix_rank(A[a], tol=1e-9) == n for a in act]
-    return V[keep]
-
-
-def _irredundant_lp(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Mask of rows kept after LP-based redundancy removal (works for unbounded sets)."""
-    m = A.shape[0]
-    keep = np.ones(m, dtype=bool)
-    for i in range(m):
-        others = keep.copy()
-        others[i] = False
-        Aub = np.vstack((A[others], A[i : i + 1]))
-        bub = np.concatenate((b[others], [b[i] + 1.0]))
-        status, _, fun = _lp.solve(-A[i], Aub, bub)
-        if status == 0 and -fun <= b[i] + LP_TOL:
-            keep[i] = False
-    return keep
-
-
-def _fourier_motzkin(A: np.ndarray, b: np.ndarray, keep: int) -> tuple[np.ndarray, np.ndarray]:
-    """Project ``{(y, x) : A (y, x) ≤ b}`` onto the first ``keep`` coordinates (exact)."""
-    A, b = A.copy(), b.copy()
-    for j in range(A.shape[1] - 1, keep - 1, -1):
-        a = A[:, j]
-        pos, neg = a > ZERO_ROW, a < -ZERO_ROW
-        zer = ~(pos | neg)
-        rows = [A[zer]]
-        offs = [b[zer]]
-        if pos.any() and neg.any():
-            P, Q = np.flatnonzero(pos), np.flatnonzero(neg)
-            pi, qi = np.repeat(P, Q.size), np.tile(Q, P.size)
-            rows.append(A[pi] * (-a[qi])[:, None] + A[qi] * a[pi][:, None])
-            offs.append(b[pi] * (-a[qi]) + b[qi] * a[pi])
-        A = np.vstack(rows)[:, :j]
-        b = np.concatenate(offs)
-        A, b, empty = _normalize(A, b)
-        if empty:
-            return _empty_rows(keep)
-        A, b = _unique_rows(A, b)
-        if A.shape[0] > 2 * A.shape[1] + 2:
-            k = _irredundant_lp(A, b)
-            A, b = A[k], b[k]
-    return A, b
-
-
-def _project_rows(A: np.ndarray, b: np.ndarray, M: np.ndarray, c: np.ndarray):
-    """H-representation of the image ``{M x + c : A x ≤ b}`` for a possibly unbounded set."""
-    k, n = M.shape
-    U, s, Vt = np.linalg.svd(M)
-    r = int(np.sum(s > 1e-12 * max(1.0, s[0] if s.size else 1.0)))
-    # coordinates z = Vt x: the image only depends on z[:r]
-    Az = A @ Vt.T
-    Ar, br = _fourier_motzkin(Az, b, r) if r < n else (Az, b)
-    # y = U_r diag(s_r) z_r + c, injective in z_r
-    Linv = np.linalg.pinv(U[:, :r] * s[:r])
-    rows = [Ar @ Linv]
-    offs = [br + Ar @ Linv @ c]
-    perp = U[:, r:].T
-    if perp.shape[0]:
-        rows += [perp, -perp]
-        offs += [perp @ c, -(perp @ c)]
-    return np.vstack(rows), np.concatenate(offs)
-
-
-# ----------------------------------------------------------------------------------------------
-# the value type
-# ----------------------------------------------------------------------------------------------
-
+# the set layer's predecessor (sets.reach) still imports these under their old names
+_check_count, _check_matrix, _check_vector = check_count, check_matrix, check_vector
 
 @dataclass(frozen=True, eq=False)
 class Polytope:
@@ -441,27 +64,7 @@ class Polytope:
     approximation: Approximation = Approximation.EXACT
 
     def __post_init__(self) -> None:
-        A = _as_float_array(self.A, "Polytope: A")
-        b = _as_float_array(self.b, "Polytope: b")
-        if A.ndim != 2 or A.shape[1] == 0:
-            raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
-        if b.shape != (A.shape[0],):
-            raise ValueError(
-                f"Polytope: b must have shape ({A.shape[0]},) to match A {A.shape}, got {b.shape}"
-            )
-        if not np.all(np.isfinite(A)):
-            i = int(np.argwhere(~np.isfinite(A))[0][0])
-            raise ValueError(f"Polytope: A has a non-finite entry in row {i}")
-        if np.any(np.isnan(b)):
-            raise ValueError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
-        if not isinstance(self.approximation, Approximation):
-            raise TypeError(
-                f"Polytope: approximation must be an Approximation, got {self.approximation!r}"
-            )
-        A, b, empty = _normalize(A, b)
-        object.__setattr__(self, "A", _readonly(A))
-        object.__setattr__(self, "b", _readonly(b))
-        object.__setattr__(self, "_cache", {"empty": True} if empty else {})
+        construction.validate(self)
 
     # -- construction ---------------------------------------------------------------------------
 
@@ -475,17 +78,7 @@ class Polytope:
         **cache: Any,
     ) -> Polytope:
         """Internal constructor for rows that are already unit-normalized (no copying)."""
-        obj = object.__new__(cls)
-        object.__setattr__(obj, "A", _readonly(A))
-        object.__setattr__(obj, "b", _readonly(b))
-        object.__setattr__(obj, "approximation", approximation)
-        c: dict[str, Any] = dict(cache)
-        if vertices is not None:
-            c["vertices"] = _readonly(vertices)
-            c["empty"] = len(vertices) == 0
-            c["bounded"] = True
-        object.__setattr__(obj, "_cache", c)
-        return obj
+        return construction.raw(cls, A, b, approximation, vertices, **cache)
 
     @classmethod
     def from_normalized(
@@ -529,126 +122,134 @@ class Polytope:
         Polytope
             Owning read-only copies of the arrays (the caller's arrays are not frozen).
         """
-        A = np.array(A, dtype=float)
-        b = np.array(b, dtype=float)
-        if A.ndim != 2 or A.shape[1] == 0:
-            raise ValueError(
-                f"Polytope.from_normalized: A must have shape (m, n) with n >= 1, got {A.shape}"
-            )
-        m, n = A.shape
-        if b.shape != (m,):
-            raise ValueError(
-                f"Polytope.from_normalized: b must have shape ({m},) to match A {A.shape}, "
-                f"got {b.shape}"
-            )
-        V = None
-        if vertices is not None:
-            V = np.array(vertices, dtype=float)
-            if V.ndim != 2 or V.shape[1] != n:
-                raise ValueError(
-                    f"Polytope.from_normalized: vertices must have shape (k, {n}), got {V.shape}"
-                )
-        if not isinstance(approximation, Approximation):
-            raise TypeError(
-                "Polytope.from_normalized: approximation must be an Approximation, "
-                f"got {approximation!r}"
-            )
-        if check:
-            for name, arr in (("A", A), ("b", b), ("vertices", V)):
-                if arr is not None and not np.all(np.isfinite(arr)):
-                    pos = np.argwhere(~np.isfinite(arr))[0]
-                    where = f"row {int(pos[0])}" if arr.ndim == 2 else f"index {int(pos[0])}"
-                    raise ValueError(
-                        f"Polytope.from_normalized: {name} has a non-finite entry in {where}"
-                    )
-            dev = np.abs(np.linalg.norm(A, axis=1) - 1.0)
-            if m and dev.max() > 1e-9:
-                i = int(np.argmax(dev))
-                raise ValueError(
-                    f"Polytope.from_normalized: row {i} of A has norm "
-                    f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
-                )
-        return cls._raw(A, b, approximation, V)
+        return construction.from_normalized(cls, A, b, approximation, vertices, check=check)
 
     @classmethod
     def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
-        A, b, empty = _normalize(np.asarray(A, float), np.asarray(b, float))
-        if empty:
-            return cls.empty(A.shape[1], approximation)
-        return cls._raw(A, b, approximation, vertices)
+        return construction.from_rows(cls, A, b, approximation, vertices)
 
     @classmethod
     def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The box ``{x : lo ≤ x ≤ hi}`` (infinite bounds allowed; ``lo ≤ hi`` required)."""
-        lo = _as_float_array(lo, "box: lo").reshape(-1)
-        hi = _as_float_array(hi, "box: hi").reshape(-1)
-        if lo.shape != hi.shape or lo.size == 0:
-            raise ValueError(
-                f"box: lo and hi must be equal-length vectors, got {lo.shape}, {hi.shape}"
-            )
-        if np.any(np.isnan(lo)) or np.any(np.isnan(hi)):
-            raise ValueError("box: bounds contain NaN")
-        if np.any(lo > hi):
-            i = int(np.flatnonzero(lo > hi)[0])
-            raise ValueError(f"box: lo[{i}] = {lo[i]} > hi[{i}] = {hi[i]}")
-        n = lo.size
-        A = np.vstack((np.eye(n), -np.eye(n)))
-        b = np.concatenate((hi, -lo))
-        keep = np.isfinite(b)
-        V = None
-        if keep.all() and n == 2:
-            V = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-            V = _planar.hull(V)
-            if len(V) >= 3:
-                return cls._raw(A[[2, 1, 3, 0]], b[[2, 1, 3, 0]], approximation, V)
-        return cls._raw(A[keep], b[keep], approximation, V)
+        """The box ``{x : lo ≤ x ≤ hi}`` (infinite bounds allowed; ``lo ≤ hi`` required).
+
+        Parameters
+        ----------
+        lo, hi : array_like
+            Lower and upper bounds ``(n,)`` (infinite entries allowed).
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            The box.
+
+        Raises
+        ------
+        ValueError
+            Shapes differ, a bound is NaN, or ``lo > hi`` somewhere.
+        """
+        return construction.box(cls, lo, hi, approximation)
 
     @classmethod
     def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """Convex hull of points ``V`` of shape ``(p, n)`` (lower-dimensional hulls allowed)."""
-        V = _as_float_array(V, "from_vertices: V")
-        if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
-            raise ValueError(
-                f"from_vertices: V must have shape (p, n) with p, n >= 1, got {V.shape}"
-            )
-        if not np.all(np.isfinite(V)):
-            i = int(np.argwhere(~np.isfinite(V))[0][0])
-            raise ValueError(f"from_vertices: point {i} is not finite")
-        A, b, Vh = _hull_hrep(V)
-        return cls._raw(A, b, approximation, Vh)
+        """Convex hull of points ``V`` of shape ``(p, n)`` (lower-dimensional hulls allowed).
+
+        Parameters
+        ----------
+        V : array_like
+            Points ``(p, n)``, p ≥ 1.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            Their convex hull.
+
+        Raises
+        ------
+        ValueError
+            No points, or non-finite entries.
+        """
+        return construction.from_vertices(cls, V, approximation)
 
     @classmethod
     def _from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
-        if len(V) == 0:
-            return cls.empty(2, approximation)
-        A, b = _planar.hrep_from_ccw(V)
-        return cls._raw(A, b, approximation, V)
+        return construction.from_ccw(cls, V, approximation)
 
     @classmethod
     def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The whole space ``ℝ^dim`` (no rows)."""
+        """The whole space ``ℝ^dim`` (no rows).
+
+        Parameters
+        ----------
+        dim : int
+            The dimension.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            The whole space.
+        """
         return cls._raw(
             np.zeros((0, int(dim))), np.zeros(0), approximation, empty=False, bounded=False
         )
 
     @classmethod
     def empty(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``)."""
-        A, b = _empty_rows(int(dim))
+        """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``).
+
+        Parameters
+        ----------
+        dim : int
+            The dimension.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            The empty set.
+        """
+        A, b = rep.empty_rows(int(dim))
         return cls._raw(A, b, approximation, np.empty((0, int(dim))))
 
     @classmethod
     def point(cls, x: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The singleton ``{x}``."""
-        x = _as_float_array(x, "point: x").reshape(-1)
+        """The singleton ``{x}``.
+
+        Parameters
+        ----------
+        x : array_like
+            The point ``(n,)``.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            ``{x}``.
+        """
+        x = as_float_array(x, "point: x").reshape(-1)
         return cls.from_vertices(x.reshape(1, -1), approximation)
 
     def with_approximation(self, approximation: Approximation) -> Polytope:
-        """The same set carrying another flag (shares arrays and cached data)."""
-        obj = Polytope._raw(self.A, self.b, approximation)
-        obj._cache.update(self._cache)
-        obj._cache.pop("qp", None)
-        return obj
+        """The same set carrying another flag (shares arrays and cached data).
+
+        Parameters
+        ----------
+        approximation : Approximation
+            The new flag.
+
+        Returns
+        -------
+        Polytope
+            The same set with that flag.
+        """
+        return construction.with_approximation(self, approximation)
 
     # -- basic queries --------------------------------------------------------------------------
 
@@ -676,28 +277,11 @@ class Polytope:
 
     def is_empty(self) -> bool:
         """Whether the set is empty (to the tolerance of :mod:`.tolerance`)."""
-        c = self._cache
-        if "empty" not in c:
-            if self.dim == 2 and _recession_trivial(self.A):
-                c["bounded"] = True
-                c["empty"] = len(self.vertices()) == 0
-            else:
-                c["empty"] = _is_empty(self.A, self.b)
-        return c["empty"]
+        return queries.is_empty(self)
 
     def is_bounded(self) -> bool:
         """Whether the set is bounded (the empty set is bounded)."""
-        c = self._cache
-        if "bounded" not in c:
-            if _recession_trivial(self.A):
-                c["bounded"] = True
-            else:
-                c["bounded"] = self.is_empty()
-        return c["bounded"]
-
-    def _require_bounded(self, what: str) -> None:
-        if not self.is_bounded():
-            raise ValueError(f"{what}: the polyhedron is unbounded ({self!r})")
+        return queries.is_bounded(self)
 
     def vertices(self) -> np.ndarray:
         """Vertices, shape ``(k, n)``; counter-clockwise in 2-D; ``(0, n)`` when empty.
@@ -707,117 +291,67 @@ class Polytope:
         ValueError
             If the set is unbounded.
         """
-        c = self._cache
-        if "vertices" not in c:
-            if c.get("empty"):
-                c["vertices"] = _readonly(np.empty((0, self.dim)))
-            else:
-                self._require_bounded("vertices")
-                c["vertices"] = _readonly(_vertices(self.A, self.b))
-                c["empty"] = len(c["vertices"]) == 0
-        return c["vertices"]
-
-    def _vertices_if_cheap(self) -> np.ndarray | None:
-        if "vertices" in self._cache:
-            return self._cache["vertices"]
-        if self.dim <= 6 and self.is_bounded():
-            return self.vertices()
-        return None
+        return queries.vertices(self)
 
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array."""
-        p = _points_arg(points, "contains: points")
-        if p.ndim == 0 or p.shape[-1] != self.dim:
-            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
-        if np.isnan(p).any():
-            raise ValueError("contains: points contain NaN")
-        if self._cache.get("empty"):
-            out = np.zeros(p.shape[:-1], dtype=bool)
-        else:
-            m = self.n_constraints
-            X = p.reshape(-1, self.dim)
-            rows = _chunk_rows(
-                m, "contains (points × facets)", (X.shape[0], m),
-                f"{X.shape[0]} points against {m} facets in {self.dim}-D",
-            )
-            if X.shape[0] <= rows:
-                out = (p @ self._At <= self._b_tol).all(axis=-1)
-            else:  # chunked over points below MAX_DENSE_ENTRIES (exact)
-                flat = np.empty(X.shape[0], dtype=bool)
-                for s in range(0, X.shape[0], rows):
-                    flat[s : s + rows] = (X[s : s + rows] @ self._At <= self._b_tol).all(axis=1)
-                out = flat.reshape(p.shape[:-1])
-        return bool(out) if p.ndim == 1 else out
+        """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array.
 
-    @property
-    def _At(self) -> np.ndarray:
-        c = self._cache
-        if "At" not in c:
-            c["At"] = np.ascontiguousarray(self.A.T)
-        return c["At"]
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
 
-    @property
-    def _b_tol(self) -> np.ndarray:
-        """Offsets relaxed by the layer tolerance (cached)."""
-        c = self._cache
-        if "b_tol" not in c:
-            c["b_tol"] = self.b + slack(self.b)
-        return c["b_tol"]
+        Returns
+        -------
+        bool or numpy.ndarray
+            Membership (to the slack of the tolerance policy), shape ``(...)``.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
+        return queries.contains(self, points)
 
     def support(self, directions: Any) -> np.ndarray | float:
         """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
 
         ``-inf`` for the empty set, ``+inf`` in unbounded directions. Exact (vertices in 2-D
         and for cached vertex sets, HiGHS otherwise).
+
+        Parameters
+        ----------
+        directions : array_like
+            One direction ``(n,)`` or a batch ``(k, n)``.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ``h(d)`` per direction.
         """
-        d = _as_float_array(directions, "support: directions")
-        single = d.ndim == 1
-        D = d.reshape(-1, d.shape[-1]) if d.ndim else d
-        if d.ndim not in (1, 2) or D.shape[1] != self.dim:
-            raise ValueError(
-                f"support: directions must have shape ({self.dim},) or (k, {self.dim}), "
-                f"got {d.shape}"
-            )
-        if not np.all(np.isfinite(D)):
-            raise ValueError("support: directions must be finite")
-        if self.is_empty():
-            out = np.full(D.shape[0], -np.inf)
-        else:
-            V = self._vertices_if_cheap()
-            if V is None:
-                out = _lp.support(self.A, self.b, D)
-            else:  # chunked over directions below MAX_DENSE_ENTRIES (exact)
-                k = len(V)
-                rows = _chunk_rows(
-                    k, "support (directions × vertices)", (D.shape[0], k),
-                    f"{D.shape[0]} directions against {k} vertices and "
-                    f"{self.n_constraints} facets in {self.dim}-D",
-                )
-                if D.shape[0] <= rows:
-                    out = (D @ V.T).max(axis=1)
-                else:
-                    out = np.concatenate(
-                        [(D[s : s + rows] @ V.T).max(axis=1) for s in range(0, D.shape[0], rows)]
-                    )
-        return float(out[0]) if single else out
+        return queries.support(self, directions)
 
     # -- binary operations ----------------------------------------------------------------------
 
     def intersect(self, other: Polytope | PolytopeUnion) -> Polytope | PolytopeUnion:
-        """``P ∩ Q`` (exact; monotone in both). With a union, returns a union."""
-        from .union import PolytopeUnion
+        """``P ∩ Q`` (exact; monotone in both). With a union, returns a union.
 
-        if isinstance(other, PolytopeUnion):
-            return other.intersect(self)
-        if not isinstance(other, Polytope):
-            raise TypeError(f"intersect: expected Polytope or PolytopeUnion, got {type(other)}")
-        self._check_dim(other, "intersect")
-        flag = combine(self.approximation, other.approximation)
-        if self._cache.get("empty") or other._cache.get("empty"):
-            return Polytope.empty(self.dim, flag)
-        A = np.vstack((self.A, other.A))
-        b = np.concatenate((self.b, other.b))
-        return Polytope._raw(A, b, flag)
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The second set.
+
+        Returns
+        -------
+        Polytope or PolytopeUnion
+            The intersection (a union if ``other`` is one).
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
+        """
+        return algebra.intersect(self, other)
 
     def minkowski_sum(self, other: Polytope) -> Polytope:
         """``P ⊕ Q = {p + q}`` (exact; monotone in both).
@@ -825,37 +359,25 @@ class Polytope:
         2-D: merge of edge sequences. Bounded n-D: hull of vertex sums (qhull). Unbounded:
         Fourier–Motzkin projection of the lifted set. A :class:`Ball` is not a polytope: use
         ``ball.outer_polytope(n)`` or ``ball.inner_polytope(n)`` explicitly.
+
+        Parameters
+        ----------
+        other : Polytope
+            The second summand.
+
+        Returns
+        -------
+        Polytope
+            The sum.
+
+        Raises
+        ------
+        TypeError
+            ``other`` is not a polytope.
+        SetTooLargeError
+            The n-D candidate points would exceed the dense-array cap.
         """
-        if not isinstance(other, Polytope):
-            raise TypeError(
-                f"minkowski_sum: expected a Polytope, got {type(other).__name__}; "
-                "approximate a Ball with inner_polytope(n)/outer_polytope(n) first"
-            )
-        self._check_dim(other, "minkowski_sum")
-        flag = combine(self.approximation, other.approximation)
-        if self.is_empty() or other.is_empty():
-            return Polytope.empty(self.dim, flag)
-        if self.is_bounded() and other.is_bounded():
-            if self.dim == 2:
-                V = _planar.minkowski(self.vertices(), other.vertices())
-                return Polytope._from_ccw(V, flag)
-            P, Q = self.vertices(), other.vertices()
-            _guard_entries(
-                "minkowski_sum (candidate points p + q)", (len(P), len(Q), self.dim),
-                f"operands with {len(P)} and {len(Q)} vertices and {self.n_constraints} and "
-                f"{other.n_constraints} facets in {self.dim}-D",
-            )
-            S = (P[:, None, :] + Q[None, :, :]).reshape(-1, self.dim)
-            A, b, Vh = _hull_hrep(S)
-            return Polytope._raw(A, b, flag, Vh)
-        n = self.dim
-        # {(z, x) : A_P x ≤ b_P, A_Q (z − x) ≤ b_Q}, eliminate x
-        Al = np.vstack(
-            (np.hstack((np.zeros((self.n_constraints, n)), self.A)), np.hstack((other.A, -other.A)))
-        )
-        bl = np.concatenate((self.b, other.b))
-        A, b = _fourier_motzkin(Al, bl, n)
-        return Polytope._from_rows(A, b, flag)
+        return algebra.minkowski_sum(self, other)
 
     def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
         """``P ⊖ Q = {x : x + Q ⊆ P}`` with rows ``b_i − h_Q(a_i)`` (exact for any H-rep of P).
@@ -863,19 +385,18 @@ class Polytope:
         Monotone in ``P``, antitone in ``Q`` (the flag of ``Q`` is flipped). ``Q`` may be a
         :class:`Polytope` or a :class:`Ball` (``h(d) = c·d + r‖d‖``) or anything with ``dim`` and
         ``support``.
+
+        Parameters
+        ----------
+        other : Polytope or Ball
+            The set eroded by (anything with ``dim`` and ``support``).
+
+        Returns
+        -------
+        Polytope
+            ``P ⊖ Q``.
         """
-        if not hasattr(other, "support") or not hasattr(other, "approximation"):
-            raise TypeError(f"pontryagin_difference: unsupported operand {type(other).__name__}")
-        self._check_dim(other, "pontryagin_difference")
-        flag = combine(self.approximation, flip(other.approximation))
-        if isinstance(other, Polytope) and other.is_empty():
-            return Polytope.full(self.dim, flag)
-        if self.is_empty():
-            return Polytope.empty(self.dim, flag)
-        if self.n_constraints == 0:
-            return Polytope.full(self.dim, flag)
-        h = np.asarray(other.support(self.A), dtype=float)
-        return Polytope._from_rows(self.A, self.b - h, flag)
+        return algebra.pontryagin_difference(self, other)
 
     def affine_image(self, M: Any, c: Any = None) -> Polytope:
         """``{M x + c : x ∈ P}`` for ``M`` of shape ``(k, n)`` (exact, singular maps included).
@@ -883,86 +404,104 @@ class Polytope:
         Invertible square ``M``: rows ``A M⁻¹``. Bounded sets: hull of mapped vertices (a singular
         map gives a lower-dimensional image, stored with opposite row pairs). Unbounded sets:
         Fourier–Motzkin elimination of the kernel directions.
+
+        Parameters
+        ----------
+        M : array_like
+            ``(k, n)`` matrix.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        Polytope
+            The image.
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
         """
-        M = _check_matrix(M, "affine_image: M", (None, self.dim))
-        k = M.shape[0]
-        c = np.zeros(k) if c is None else _check_vector(c, "affine_image: c", k)
-        flag = self.approximation
-        if self.is_empty():
-            return Polytope.empty(k, flag)
-        if k == self.dim:
-            s = np.linalg.svd(M, compute_uv=False)
-            if s[-1] > 1e-10 * max(1.0, s[0]):
-                Minv = np.linalg.inv(M)
-                V = None
-                if "vertices" in self._cache:
-                    V = self._cache["vertices"] @ M.T + c
-                    if k == 2 and len(V) >= 3:
-                        V = _planar.start_lowest(V if np.linalg.det(M) > 0 else V[::-1])
-                A = self.A @ Minv
-                b = self.b + A @ c
-                nrm = np.linalg.norm(A, axis=1)
-                return Polytope._raw(A / nrm[:, None], b / nrm, flag, V)
-        if self.is_bounded():
-            A, b, Vh = _hull_hrep(self.vertices() @ M.T + c)
-            return Polytope._raw(A, b, flag, Vh)
-        A, b = _project_rows(self.A, self.b, M, c)
-        return Polytope._from_rows(A, b, flag)
+        return algebra.affine_image(self, M, c)
 
     def preimage(self, M: Any, c: Any = None) -> Polytope:
         """``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
 
         Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.
+
+        Parameters
+        ----------
+        M : array_like
+            ``(n, k)`` matrix.
+        c : array_like, optional
+            Offset (default 0).
+
+        Returns
+        -------
+        Polytope
+            The preimage (in ``ℝᵏ``).
+
+        Raises
+        ------
+        ValueError
+            Wrong dimension or non-finite entries.
         """
-        M = _check_matrix(M, "preimage: M", (self.dim, None))
-        c = np.zeros(self.dim) if c is None else _check_vector(c, "preimage: c", self.dim)
-        k = M.shape[1]
-        flag = self.approximation
-        if self._cache.get("empty"):
-            return Polytope.empty(k, flag)
-        A, b = self.A @ M, self.b - self.A @ c
-        V = None
-        if "vertices" in self._cache and k == self.dim:
-            s = np.linalg.svd(M, compute_uv=False)
-            if s[-1] > 1e-10 * max(1.0, s[0]):
-                V = np.linalg.solve(M, (self._cache["vertices"] - c).T).T
-                if k == 2 and len(V) >= 3:
-                    V = _planar.start_lowest(V if np.linalg.det(M) > 0 else V[::-1])
-        return Polytope._from_rows(A, b, flag, V)
+        return algebra.preimage(self, M, c)
 
     def translate(self, t: Any) -> Polytope:
-        """``P + t`` (exact)."""
-        t = _check_vector(t, "translate: t", self.dim)
-        V = self._cache.get("vertices")
-        return Polytope._raw(
-            self.A, self.b + self.A @ t, self.approximation, None if V is None else V + t
-        )
+        """``P + t`` (exact).
+
+        Parameters
+        ----------
+        t : array_like
+            The translation ``(n,)``.
+
+        Returns
+        -------
+        Polytope
+            ``P + t``.
+        """
+        return algebra.translate(self, t)
 
     def project(self, dims: Sequence[int]) -> Polytope:
-        """Projection onto the coordinates ``dims`` (in that order); exact."""
-        dims = list(dims)
-        if (
-            not dims
-            or any(not (0 <= int(d) < self.dim) for d in dims)
-            or len(set(dims)) != len(dims)
-        ):
-            raise ValueError(
-                f"project: dims must be distinct indices in [0, {self.dim}), got {dims}"
-            )
-        M = np.eye(self.dim)[dims]
-        return self.affine_image(M)
+        """Projection onto the coordinates ``dims`` (in that order); exact.
+
+        Parameters
+        ----------
+        dims : sequence of int
+            The coordinates kept, in that order.
+
+        Returns
+        -------
+        Polytope
+            The projection.
+
+        Raises
+        ------
+        ValueError
+            An index out of range or repeated.
+        """
+        return algebra.project(self, dims)
 
     def convex_hull(self, *others: Polytope) -> Polytope:
-        """Convex hull of this and other bounded polytopes (exact, monotone)."""
-        sets = (self, *others)
-        for s in sets:
-            self._check_dim(s, "convex_hull")
-            s._require_bounded("convex_hull")
-        flag = combine(s.approximation for s in sets)
-        pts = [s.vertices() for s in sets if not s.is_empty()]
-        if not pts:
-            return Polytope.empty(self.dim, flag)
-        return Polytope.from_vertices(np.vstack(pts), flag)
+        """Convex hull of this and other bounded polytopes (exact, monotone).
+
+        Parameters
+        ----------
+        *others : Polytope
+            More bounded polytopes of the same dimension.
+
+        Returns
+        -------
+        Polytope
+            The hull.
+
+        Raises
+        ------
+        ValueError
+            An unbounded set or another dimension.
+        """
+        return algebra.convex_hull(self, *others)
 
     def is_subset(self, other: Polytope | PolytopeUnion | Ball, strict: bool = False) -> bool:
         """``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
@@ -973,31 +512,35 @@ class Polytope:
         Polytope: ``h_P(a_j) ≤ b_j`` for every row of ``Q``. Union: ``P`` minus the pieces is
         empty (exact for full-dimensional ``P``; lower-dimensional ``P`` is reduced to its
         affine hull first). Ball: every vertex of ``P`` is in the ball.
-        """
-        from .ball import Ball
-        from .union import PolytopeUnion
 
-        self._check_dim(other, "is_subset")
-        if self.is_empty():
-            return True
-        if isinstance(other, Polytope):
-            if other.is_empty():
-                return False
-            if other.n_constraints == 0:
-                return True
-            h = np.asarray(self.support(other.A))
-            return bool(np.all(h <= other.b + slack(other.b) + LP_TOL * (self.dim > 2)))
-        if isinstance(other, Ball):
-            if not self.is_bounded():
-                return False
-            return bool(np.all(other.contains(self.vertices())))
-        if isinstance(other, PolytopeUnion):
-            return _subset_of_union(self, other, strict)
-        raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
+        Parameters
+        ----------
+        other : Polytope, PolytopeUnion or Ball
+            The candidate superset.
+        strict : bool
+            For a union: ignore only slivers thinner than ``ATOL·scale``.
+
+        Returns
+        -------
+        bool
+            Whether ``P ⊆ other`` to tolerance.
+        """
+        return algebra.is_subset(self, other, strict)
 
     def equals(self, other: Polytope) -> bool:
-        """Set equality to tolerance (mutual containment)."""
-        return self.is_subset(other) and other.is_subset(self)
+        """Set equality to tolerance (mutual containment).
+
+        Parameters
+        ----------
+        other : Polytope
+            The second set.
+
+        Returns
+        -------
+        bool
+            Whether the sets are equal to tolerance.
+        """
+        return queries.equals(self, other)
 
     def difference(
         self, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _width: float = 10.0
@@ -1012,108 +555,24 @@ class Polytope:
         With ``keep_thin=True`` every nonempty piece is kept: the result then covers
         ``P \\ Q`` with no tolerance loss (possibly plus lower-dimensional pieces on ``∂Q``), the
         sound side when the difference is subtracted again (union ⊖).
+
+        Parameters
+        ----------
+        other : Polytope or PolytopeUnion
+            The set removed.
+        keep_thin : bool
+            Keep pieces without interior (default: drop them).
+
+        Returns
+        -------
+        PolytopeUnion
+            Pieces with pairwise disjoint interiors.
         """
-        from .union import PolytopeUnion
-
-        if isinstance(other, PolytopeUnion):
-            self._check_dim(other, "difference")
-            pieces = [self]
-            for q in other.pieces:
-                nxt: list[Polytope] = []
-                for p in pieces:
-                    nxt.extend(p.difference(q, keep_thin, _width=_width).pieces)
-                pieces = nxt
-            flag = combine(self.approximation, flip(other.approximation))
-            return PolytopeUnion(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
-        if not isinstance(other, Polytope):
-            raise TypeError(f"difference: unsupported operand {type(other).__name__}")
-        self._check_dim(other, "difference")
-        flag = combine(self.approximation, flip(other.approximation))
-        if self.is_empty():
-            return PolytopeUnion((), self.dim, flag)
-        me = self.with_approximation(flag)
-        if other.is_empty():
-            return PolytopeUnion((me,), self.dim, flag)
-        hull = self._affine_hull()
-        if hull is not None:
-            x0, N = hull
-            if N.shape[1] == 0:
-                inside = other.contains(x0)
-                return PolytopeUnion(() if inside else (me,), self.dim, flag)
-            red = Polytope._from_rows(self.A @ N, self.b - self.A @ x0)
-            red_q = other.preimage(N, x0)
-            parts = red.difference(red_q, keep_thin, _width=_width)
-            pieces = tuple(p.affine_image(N, x0).with_approximation(flag) for p in parts.pieces)
-            return PolytopeUnion(pieces, self.dim, flag)
-        # rows of Q that actually cut P
-        h = np.asarray(self.support(other.A))
-        cut = h > other.b + slack(other.b)
-        if not cut.any():
-            return PolytopeUnion((), self.dim, flag)  # P ⊆ Q
-        Q = other.remove_redundancy() if other.n_constraints > 2 * other.dim + 4 else other
-        h = np.asarray(self.support(Q.A))
-        cut = np.flatnonzero(h > Q.b + slack(Q.b))
-        pieces: list[Polytope] = []
-        A_acc, b_acc = self.A, self.b
-        inter = self.intersect(Q)
-        if inter.is_empty() or not (keep_thin or inter._has_interior(_width)):
-            return PolytopeUnion((me,), self.dim, flag)
-        for j in cut:
-            A = np.vstack((A_acc, -Q.A[j : j + 1]))
-            b = np.concatenate((b_acc, -Q.b[j : j + 1]))
-            piece = Polytope._raw(A, b, flag)
-            if not piece.is_empty() and (keep_thin or piece._has_interior(_width)):
-                pieces.append(piece.remove_redundancy())
-            A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
-            b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))
-        return PolytopeUnion(tuple(pieces), self.dim, flag)
-
-    # -- derived sets ----------------------------------------------------------------------------
-
-    def _affine_hull(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """``None`` if full-dimensional, else ``(x0, N)`` with the set inside ``x0 + span N``."""
-        c = self._cache
-        if "affine_hull" not in c:
-            if self.dim == 2 and self.is_bounded():
-                V = self.vertices()
-                if len(V) >= 3:
-                    c["affine_hull"] = None
-                elif len(V) == 2:
-                    d = (V[1] - V[0]) / np.linalg.norm(V[1] - V[0])
-                    c["affine_hull"] = (V[0].copy(), d.reshape(2, 1))
-                else:
-                    c["affine_hull"] = (V[0].copy(), np.zeros((2, 0)))
-            else:
-                _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
-                if r > _FLAT:
-                    c["affine_hull"] = None
-                else:
-                    eq = _implicit_equalities(self.A, self.b)
-                    if not eq.any():
-                        c["affine_hull"] = None
-                    else:
-                        x0, N, _ = _affine_param(self.A[eq], self.b[eq])
-                        c["affine_hull"] = (x0, N)
-        return c["affine_hull"]
-
-    def _has_interior(self, width: float = 10.0) -> bool:
-        """Nonempty interior, i.e. a width (2·area/perimeter in 2-D, Chebyshev radius otherwise)
-        above ``width·ATOL·scale``."""
-        if self.is_empty():
-            return False
-        if self.dim == 2 and self.is_bounded():
-            V = self.vertices()
-            if len(V) < 3:
-                return False
-            return 2 * _planar.area(V) / _planar.perimeter(V) > width * ATOL * max(
-                1.0, float(np.max(np.abs(V)))
-            )
-        _, r = _lp.deepest_point(self.A, self.b, r_max=1.0)
-        return r > width * ATOL * max(1.0, float(np.max(np.abs(self.b))) if self.b.size else 1.0)
+        return algebra.difference(self, other, keep_thin, _width=_width)
 
     def is_full_dimensional(self) -> bool:
         """Whether the set has nonempty interior."""
-        return self._has_interior()
+        return queries.has_interior(self)
 
     def chebyshev_ball(self) -> Ball:
         """The largest inscribed ball (Chebyshev center and radius; radius 0 for flat sets).
@@ -1123,38 +582,15 @@ class Polytope:
         ValueError
             If the set is empty or unbounded (infinite radius).
         """
-        from .ball import Ball
-
-        if self.is_empty():
-            raise ValueError("chebyshev_ball: the polytope is empty")
-        x, r = _lp.deepest_point(self.A, self.b)
-        if not np.isfinite(r):
-            raise ValueError("chebyshev_ball: unbounded polyhedron, the radius is infinite")
-        return Ball(x, max(r, 0.0), self.approximation)
+        return metric.chebyshev_ball(self)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets; cached)."""
-        c = self._cache
-        if "bounds" not in c:
-            V = self._vertices_if_cheap()
-            if V is not None and len(V):
-                c["bounds"] = (V.min(axis=0), V.max(axis=0))
-            else:
-                c["bounds"] = self._bounds_lp()
-        return c["bounds"]
-
-    def _bounds_lp(self) -> tuple[np.ndarray, np.ndarray]:
-        E = np.eye(self.dim)
-        hi = np.asarray(self.support(E), dtype=float).reshape(self.dim)
-        lo = -np.asarray(self.support(-E), dtype=float).reshape(self.dim)
-        return lo, hi
+        return queries.bounds(self)
 
     def bounding_box(self) -> Polytope:
         """Smallest axis-aligned box containing the set (exact; keeps the flag)."""
-        if self.is_empty():
-            return Polytope.empty(self.dim, self.approximation)
-        lo, hi = self.bounds()
-        return Polytope.box(lo, hi, self.approximation)
+        return queries.bounding_box(self)
 
     def remove_redundancy(self) -> Polytope:
         """The same set with an irredundant H-representation.
@@ -1163,50 +599,11 @@ class Polytope:
         irredundant rows are the vertices of the dual hull ``{a_i / (b_i − a_i·c)}`` (qhull).
         Otherwise one LP per row.
         """
-        flag = self.approximation
-        if self.is_empty():
-            return Polytope.empty(self.dim, flag)
-        if self._cache.get("irredundant"):
-            return self
-        if self.is_bounded() and (self.dim <= 2):
-            V = self.vertices()
-            A, b, Vh = _hull_hrep(V)
-            return Polytope._raw(A, b, flag, Vh, irredundant=True)
-        if self.is_bounded():
-            c, r = _lp.deepest_point(self.A, self.b)
-            if r > _FLAT:
-                D = self.A / (self.b - self.A @ c)[:, None]
-                try:
-                    idx = np.sort(ConvexHull(D).vertices)
-                    A, b = _unique_rows(self.A[idx], self.b[idx])
-                    V = self._cache.get("vertices")
-                    return Polytope._raw(A, b, flag, V, irredundant=True)
-                except QhullError:
-                    pass
-        A, b = _unique_rows(self.A, self.b)
-        keep = _irredundant_lp(A, b)
-        return Polytope._raw(A[keep], b[keep], flag, self._cache.get("vertices"), irredundant=True)
+        return queries.remove_redundancy(self)
 
     def volume(self) -> float:
         """Lebesgue volume (area in 2-D); 0 for flat/empty sets, ``inf`` if unbounded (cached)."""
-        c = self._cache
-        if "volume" not in c:
-            c["volume"] = self._volume()
-        return c["volume"]
-
-    def _volume(self) -> float:
-        if self.is_empty():
-            return 0.0
-        if not self.is_bounded():
-            return np.inf
-        V = self.vertices()
-        if self.dim == 1:
-            return float(V.max() - V.min())
-        if self.dim == 2:
-            return _planar.area(V)
-        if self._affine_hull() is not None:
-            return 0.0
-        return float(ConvexHull(V).volume)
+        return metric.volume(self)
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` independent uniform samples, by rejection in the bounding box.
@@ -1224,26 +621,7 @@ class Polytope:
             For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
             acceptance rate is below 1e-6.
         """
-        n = _check_count(n, "sample: n")
-        rng = np.random.default_rng(rng)
-        if self.is_empty():
-            raise ValueError("sample: the polytope is empty")
-        self._require_bounded("sample")
-        if not self._has_interior():
-            raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
-        lo, hi = self.bounds()
-        ratio = self.volume() / float(np.prod(hi - lo))
-        if ratio < 1e-6:
-            raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
-        out: list[np.ndarray] = []
-        got = 0
-        while got < n:
-            k = int(1.2 * (n - got) / ratio) + 16
-            X = rng.uniform(lo, hi, size=(k, self.dim))
-            X = X[np.all(X @ self.A.T <= self.b, axis=1)]
-            out.append(X)
-            got += len(X)
-        return np.vstack(out)[:n] if out else np.empty((0, self.dim))
+        return metric.sample(self, n, rng)
 
     def closest_point(self, points: Any) -> np.ndarray:
         """Euclidean projection onto the set, batched: ``(n,)`` → ``(n,)``, ``(k, n)`` → ``(k, n)``.
@@ -1251,101 +629,70 @@ class Polytope:
         2-D bounded: exact closed form (points inside are returned; otherwise the nearest of the
         projections on the edge segments). 1-D: clipping. Otherwise a QP (Clarabel through a
         cached parametrized cvxpy problem, built once per polytope).
+
+        Parameters
+        ----------
+        points : array_like
+            One point ``(n,)`` or a batch ``(..., n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The projections, same shape as ``points``.
+
+        Raises
+        ------
+        ValueError
+            Empty set, or wrong dimension.
         """
-        p = _points_arg(points, "closest_point: points")
-        if p.ndim not in (1, 2) or p.shape[-1] != self.dim:
-            raise ValueError(
-                f"closest_point: points must have shape ({self.dim},) or (k, {self.dim}), "
-                f"got {p.shape}"
-            )
-        if not np.isfinite(p).all():
-            raise ValueError("closest_point: points must be finite")
-        edges = self._cache.get("edges")
-        if edges is not None:  # hot path (2-D, bounded, nonempty; edges cached)
-            if p.ndim == 1:
-                return _planar.closest_point_single(edges, self._At, self._b_tol, p)
-            return _planar.closest_point(edges, self._At, self._b_tol, p)
-        if self.is_empty():
-            raise ValueError("closest_point: the polytope is empty")
-        P = p.reshape(-1, self.dim)
-        if self.dim == 2 and self.is_bounded():
-            edges = self._cache["edges"] = _planar.edge_data(self.vertices())
-            out = _planar.closest_point(edges, self._At, self._b_tol, P)
-        elif self.dim == 1:
-            lo, hi = _interval(self.A, self.b)
-            out = np.clip(P, lo, hi)
-        else:
-            out = self._closest_qp(P)
-        return out[0] if p.ndim == 1 else out
-
-    def _closest_qp(self, P: np.ndarray) -> np.ndarray:
-        import cvxpy as cp
-
-        if "qp" not in self._cache:
-            x = cp.Variable(self.dim)
-            prm = cp.Parameter(self.dim)
-            cons = [self.A @ x <= self.b] if self.n_constraints else []
-            prob = cp.Problem(cp.Minimize(cp.sum_squares(x - prm)), cons)
-            self._cache["qp"] = (prob, x, prm)
-        prob, x, prm = self._cache["qp"]
-        out = np.empty_like(P)
-        tol = slack(self.b)
-        for k, q in enumerate(P):
-            if np.all(self.A @ q <= self.b + tol):
-                out[k] = q
-                continue
-            prm.value = q
-            prob.solve(solver="CLARABEL", tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
-            if prob.status not in ("optimal", "optimal_inaccurate"):
-                raise RuntimeError(f"closest_point: QP status {prob.status}")
-            out[k] = _polish_projection(self.A, self.b, q, np.asarray(x.value))
-        return out
+        return metric.closest_point(self, points)
 
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
         """Draw a bounded 2-D polytope on matplotlib axes (imported lazily); returns the patch.
 
         Keyword arguments go to :class:`matplotlib.patches.Polygon` (defaults: translucent face,
         edge drawn). Segments and points are drawn as lines/markers.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: the current axes).
+        **kwargs
+            Passed to matplotlib.
+
+        Returns
+        -------
+        matplotlib.artist.Artist
+            The patch or line.
+
+        Raises
+        ------
+        ValueError
+            Not 2-D or unbounded.
         """
         from .plotting import plot_polytope
 
         return plot_polytope(self, ax, **kwargs)
 
 
-def _polish_projection(A: np.ndarray, b: np.ndarray, y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Refine an interior-point projection of ``y``: re-solve on the (near-)active rows exactly
-    (``min ‖x − y‖ s.t. A_act x = b_act``) and keep the result if it is feasible."""
-    act = b - A @ x <= 1e-6 * max(1.0, float(np.max(np.abs(b))))
-    if not act.any():
-        return x
-    Aa, ba = A[act], b[act]
-    lam = np.linalg.lstsq(Aa @ Aa.T, Aa @ y - ba, rcond=None)[0]
-    z = y - Aa.T @ lam
-    if np.all(A @ z <= b + slack(b)) and np.all(lam >= -1e-9):
-        return z
-    return x
-
-
-def _subset_of_union(P: Polytope, U: PolytopeUnion, strict: bool = False) -> bool:
-    from .union import PolytopeUnion
-
-    if any(P.is_subset(q) for q in U.pieces):
-        return True
-    hull = P._affine_hull()
-    if hull is not None:
-        x0, N = hull
-        if N.shape[1] == 0:
-            return bool(U.contains(x0))
-        red = Polytope._from_rows(P.A @ N, P.b - P.A @ x0)
-        pieces = tuple(q.preimage(N, x0) for q in U.pieces)
-        pieces = tuple(q for q in pieces if not q.is_empty())
-        return _subset_of_union(red, PolytopeUnion(pieces, N.shape[1]), strict)
-    rest = P.difference(U, _width=1.0 if strict else 10.0)
-    return rest.is_empty()
-
-
 def convex_hull(*sets: Polytope) -> Polytope:
-    """Convex hull of bounded polytopes (exact)."""
+    """Convex hull of bounded polytopes (exact).
+
+    Parameters
+    ----------
+    *sets : Polytope
+        Bounded polytopes of one dimension (at least one).
+
+    Returns
+    -------
+    Polytope
+        Their hull.
+
+    Raises
+    ------
+    ValueError
+        No set given.
+    """
     if not sets:
         raise ValueError("convex_hull: need at least one set")
     return sets[0].convex_hull(*sets[1:])
