@@ -1,0 +1,30 @@
+"""Campaigns: grids of jobs run on Dask, one row per job in a Parquet table.
+
+A campaign is a TOML grid (:mod:`~hierstl.campaign.grid`: a job kind, fixed parameters and
+swept ones) expanded to jobs with stable keys, run on a ``dask.distributed`` cluster
+(:mod:`~hierstl.campaign.run`: a LocalCluster by default or any scheduler address; each job in
+its own process with a time limit, so that a crash or a hang ends only that job), written as a
+tidy table (:mod:`~hierstl.campaign.table`) and shown as success rate and time per group
+(:mod:`~hierstl.campaign.plots`). Job kinds are in :mod:`~hierstl.campaign.kinds`.
+
+From the command line::
+
+    python -m hierstl campaign benchmarks/campaigns/smoke.toml --workers 2 --out smoke.parquet
+
+pandas and Dask are imported when they are used, not with this package.
+"""
+
+from .grid import DEFAULT_TIMEOUT, Campaign, GridError, Job, load_grid, parse_grid
+from .kinds import JOB_KINDS, JobKind, job_kind
+
+__all__ = [
+    "DEFAULT_TIMEOUT",
+    "JOB_KINDS",
+    "Campaign",
+    "GridError",
+    "Job",
+    "JobKind",
+    "job_kind",
+    "load_grid",
+    "parse_grid",
+]

@@ -1,0 +1,328 @@
+"""Job kinds: a name resolved to a function that turns a job's parameters into one table row.
+
+A job is a kind name plus a plain dict of parameters (:class:`hierstl.campaign.grid.Job`). The
+kind says which function runs it, which parameters it accepts (the function's signature: a grid
+key that is not a parameter is refused by name before anything runs) and which of its result
+columns are wall-clock times (excluded when two runs of a campaign are compared).
+
+Built-in kinds
+--------------
+``closed_loop``
+    Algorithm 2 in closed loop on one of the library's scenarios (``section5``, ``example41``,
+    ``double_integrator``, ``unicycle``): one abstract run and ``n_runs`` disturbed concrete
+    realizations drawn with ``seed``.
+``stlpy``
+    ``hierstl.interop.stlpy.run_scenario(**parameters).row()``: an stlpy benchmark scenario
+    through the hierarchy or one of the peers (``backend``). Its parameters are those of
+    ``run_scenario``.
+``probe``
+    A job that returns, sleeps, raises, crashes the process or hangs on request: checks that a
+    cluster isolates failures before a long campaign is sent to it.
+
+A function outside the registry can be named directly as ``"package.module:function"``; its
+signature is its parameter list and it has no timing columns unless its name ends in
+``_seconds`` (the convention of every built-in kind).
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import os
+import time
+import typing
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+__all__ = ["JOB_KINDS", "JobKind", "closed_loop_job", "job_kind", "probe_job", "stlpy_job"]
+
+
+@dataclass(frozen=True)
+class JobKind:
+    """One kind of job.
+
+    Attributes
+    ----------
+    name : str
+        The name grids use (``[campaign] kind = ...``).
+    target : str
+        ``"module:function"`` of the function that runs a job; imported only when needed (the
+        kind's dependencies, e.g. stlpy, are not imported to read a grid of another kind).
+    signature_of : str
+        ``"module:function"`` whose signature lists the accepted parameters (default: target).
+    description : str
+        One line for listings and error messages.
+    """
+
+    name: str
+    target: str
+    signature_of: str = ""
+    description: str = ""
+
+    def function(self) -> Callable[..., Mapping[str, Any]]:
+        """The function that runs one job (imported on first use).
+
+        Raises
+        ------
+        ImportError
+            The module of the kind cannot be imported or does not define the function; the
+            message names the kind and the missing name.
+        """
+        return _import(self.target, f"job kind {self.name!r}")
+
+    def parameters(self) -> dict[str, inspect.Parameter]:
+        """Accepted parameters by name, in signature order (``**kwargs`` excluded).
+
+        Raises
+        ------
+        ImportError
+            As :meth:`function`.
+        """
+        fn = _import(self.signature_of or self.target, f"job kind {self.name!r}")
+        return {name: p for name, p in inspect.signature(fn).parameters.items()
+                if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+
+    def accepts_any_keyword(self) -> bool:
+        """Whether the signature ends in ``**kwargs`` (then unknown keys cannot be refused)."""
+        fn = _import(self.signature_of or self.target, f"job kind {self.name!r}")
+        return any(p.kind is p.VAR_KEYWORD for p in inspect.signature(fn).parameters.values())
+
+    def type_hints(self) -> dict[str, Any]:
+        """Resolved annotations of the parameters ({} where they cannot be resolved)."""
+        fn = _import(self.signature_of or self.target, f"job kind {self.name!r}")
+        try:
+            return typing.get_type_hints(fn)
+        except Exception:  # annotations that do not resolve: names are still checked
+            return {}
+
+    @staticmethod
+    def is_timing(column: str) -> bool:
+        """Whether a result column is a wall-clock time (``*_seconds``)."""
+        return column.endswith("_seconds")
+
+
+def _import(target: str, purpose: str) -> Any:
+    module, _, attr = target.partition(":")
+    if not module or not attr:
+        raise ImportError(f"{purpose}: {target!r} is not of the form 'package.module:function'")
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as exc:
+        raise ImportError(f"{purpose} needs `{module}.{attr}`, but `{module}` cannot be "
+                          f"imported ({exc})") from exc
+    try:
+        return getattr(mod, attr)
+    except AttributeError:
+        raise ImportError(f"{purpose} needs `{module}.{attr}`, which `{module}` does not "
+                          "define") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# built-in kinds
+# ---------------------------------------------------------------------------------------------
+
+#: Scenarios of the ``closed_loop`` kind: name → factory in :mod:`hierstl.examples`.
+CLOSED_LOOP_SCENARIOS = {
+    "section5": "hierstl.examples:section5",
+    "example41": "hierstl.examples:example41",
+    "double_integrator": "hierstl.examples.double_integrator:double_integrator_scenario",
+    "unicycle": "hierstl.examples:unicycle_scenario",
+}
+
+
+ClosedLoopScenario = Literal["section5", "example41", "double_integrator", "unicycle"]
+
+
+def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 100,
+                    disturbances: Literal["uniform", "extreme"] = "uniform") -> dict[str, Any]:
+    """Algorithm 2 in closed loop on a scenario of :mod:`hierstl.examples`: one row.
+
+    Parameters
+    ----------
+    scenario : {"section5", "example41", "double_integrator", "unicycle"}
+        The scenario (its own ε, formula, initial state and choice rule).
+    seed : int
+        Seed of the disturbance draws.
+    n_runs : int
+        Number of disturbed concrete realizations.
+    disturbances : {"uniform", "extreme"}
+        Draw w uniformly from W or from its vertices.
+
+    Returns
+    -------
+    dict
+        ``eps``; ``success`` (every realization satisfies φ), ``success_rate`` (fraction of
+        realizations with ρ^φ(y) ≥ 0), ``worst_robustness``, ``abstract_robustness`` (ρ^{φ^ε}(q)),
+        ``max_error`` (max_k ‖y_k − q_k‖ over realizations), ``precision_kept``,
+        ``inputs_admissible``; ``construct_seconds`` (scenario + Algorithm 1),
+        ``online_seconds`` (the closed loop), ``total_seconds``.
+
+    Raises
+    ------
+    ValueError
+        Unknown scenario or disturbance mode, or ``n_runs`` < 1.
+    """
+    if scenario not in CLOSED_LOOP_SCENARIOS:
+        raise ValueError(f"parameter scenario: expected one of {sorted(CLOSED_LOOP_SCENARIOS)}, "
+                         f"got {scenario!r}")
+    if disturbances not in ("uniform", "extreme"):
+        raise ValueError("parameter disturbances: expected 'uniform' or 'extreme', got "
+                         f"{disturbances!r}")
+    if n_runs < 1:
+        raise ValueError(f"parameter n_runs: expected an integer >= 1, got {n_runs}")
+    start = time.perf_counter()
+    factory = _import(CLOSED_LOOP_SCENARIOS[scenario], f"scenario {scenario!r}")
+    built = factory()
+    base = getattr(built, "scenario", built)  # a ScenarioWithInitialState wraps its Scenario
+    controller = base.controller()
+    constructed = time.perf_counter()
+    result = built.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
+                       controller=controller)
+    done = time.perf_counter()
+    rho = result.concrete.rho
+    return {
+        "eps": float(result.eps),
+        "success": bool(result.all_satisfied),
+        "success_rate": float((rho >= 0).mean()),
+        "worst_robustness": float(rho.min()),
+        "abstract_robustness": float(result.abstract.rho_eps),
+        "max_error": float(result.concrete.max_error.max()),
+        "precision_kept": bool(result.precision_kept),
+        "inputs_admissible": bool(result.inputs_admissible),
+        "construct_seconds": constructed - start,
+        "online_seconds": done - constructed,
+        "total_seconds": done - start,
+    }
+
+
+def stlpy_job(**parameters: Any) -> dict[str, Any]:
+    """``hierstl.interop.stlpy.run_scenario(**parameters).row()`` (the ``stlpy`` kind).
+
+    Parameters
+    ----------
+    **parameters
+        Those of ``run_scenario`` (scenario, backend, n_runs, seed, w_bar, ...).
+
+    Returns
+    -------
+    dict
+        The result's row: scenario, backend, seed, w_bar, eps, n_runs, success, success_rate,
+        worst_robustness, construct_seconds, online_seconds, total_seconds, status, message.
+
+    Raises
+    ------
+    ImportError
+        ``hierstl.interop.stlpy`` is not available.
+    """
+    run_scenario = _import("hierstl.interop.stlpy:run_scenario", "job kind 'stlpy'")
+    return dict(run_scenario(**parameters).row())
+
+
+#: What the ``probe`` kind can be asked to do.
+ProbeAction = Literal["return", "sleep", "raise", "exit", "crash", "hang"]
+PROBE_ACTIONS: tuple[str, ...] = typing.get_args(ProbeAction)
+
+
+def probe_job(action: ProbeAction = "return", value: float = 0.0,
+              seconds: float = 0.0) -> dict[str, Any]:
+    """A job that misbehaves on request, to check a cluster's isolation (the ``probe`` kind).
+
+    Parameters
+    ----------
+    action : {"return", "sleep", "raise", "exit", "crash", "hang"}
+        ``return`` the value; ``sleep`` for ``seconds`` and return it; ``raise`` a RuntimeError;
+        ``exit`` the process with status 3 (no result); ``crash`` the process with a
+        segmentation fault; ``hang`` forever (until the time limit kills it).
+    value : float
+        Echoed in the row (``value`` and ``value_squared``).
+    seconds : float
+        Sleep time of ``sleep``.
+
+    Returns
+    -------
+    dict
+        ``value``, ``value_squared``, ``slept_seconds``.
+
+    Raises
+    ------
+    RuntimeError
+        For ``action = "raise"``.
+    ValueError
+        Unknown action.
+    """
+    if action not in PROBE_ACTIONS:
+        raise ValueError(f"parameter action: expected one of {PROBE_ACTIONS}, got {action!r}")
+    slept = 0.0
+    if action == "sleep":
+        start = time.perf_counter()
+        time.sleep(seconds)
+        slept = time.perf_counter() - start
+    elif action == "raise":
+        raise RuntimeError(f"probe asked to raise (value={value:g})")
+    elif action == "exit":
+        os._exit(3)
+    elif action == "crash":
+        import ctypes
+
+        ctypes.string_at(0)  # reads address 0: SIGSEGV
+    elif action == "hang":
+        while True:
+            time.sleep(1.0)
+    return {"value": value, "value_squared": value * value, "slept_seconds": slept}
+
+
+#: The registry: kind name → :class:`JobKind`.
+JOB_KINDS: dict[str, JobKind] = {
+    kind.name: kind
+    for kind in (
+        JobKind("closed_loop", "hierstl.campaign.kinds:closed_loop_job",
+                description="Algorithm 2 on a scenario of hierstl.examples"),
+        JobKind("stlpy", "hierstl.campaign.kinds:stlpy_job",
+                signature_of="hierstl.interop.stlpy:run_scenario",
+                description="an stlpy benchmark scenario (hierstl.interop.stlpy.run_scenario)"),
+        JobKind("probe", "hierstl.campaign.kinds:probe_job",
+                description="returns, sleeps, raises, exits, crashes or hangs on request"),
+    )
+}
+
+
+def job_kind(name: str) -> JobKind:
+    """The kind called ``name``: a registered one, or ``"package.module:function"``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`JOB_KINDS` or an import path with a colon.
+
+    Returns
+    -------
+    JobKind
+
+    Raises
+    ------
+    KeyError
+        Neither a registered kind nor an import path; the message lists the registered kinds.
+    """
+    if name in JOB_KINDS:
+        return JOB_KINDS[name]
+    if ":" in name:
+        return JobKind(name, name, description=f"the function {name}")
+    raise KeyError(f"unknown job kind {name!r}: expected one of {sorted(JOB_KINDS)} or "
+                   "'package.module:function'")
+
+
+def scalar(column: str, value: Any) -> Any:
+    """``value`` as a plain Python scalar for the table (NumPy scalars unwrapped).
+
+    Raises
+    ------
+    TypeError
+        The value is not a scalar (None, bool, int, float, str); the message names the column.
+    """
+    if hasattr(value, "item") and getattr(value, "shape", None) == ():
+        value = value.item()
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(f"column {column!r}: a row holds scalars (None, bool, int, float, str), "
+                    f"got {type(value).__name__}")
