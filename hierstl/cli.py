@@ -454,6 +454,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="section5 and example41 (the paper: Def. 3.3, Theorem 3.1), "
                             "double_integrator and unicycle (ours: their exact certificates)")
     check.set_defaults(handler=cmd_check)
+
+    from hierstl.campaign.command import add_campaign_command  # campaign: grids of jobs on Dask
+
+    add_campaign_command(sub)
     return parser
 
 

@@ -55,8 +55,10 @@ from .table import FAILED, RUN_COLUMNS, read_table, to_frame, write_table
 
 __all__ = ["CampaignReport", "execute", "run_campaign", "run_isolated", "run_serial"]
 
-#: Modules the job processes' forkserver imports once (missing ones are skipped).
-PRELOAD = ("hierstl.campaign.kinds", "hierstl.examples", "hierstl.interop.stlpy")
+#: Modules the job processes' forkserver imports once (missing ones are skipped); the last one
+#: runs a tiny closed loop to load the compiled kernels before any job is forked.
+PRELOAD = ("hierstl.campaign.run", "hierstl.examples", "hierstl.interop.stlpy",
+           "hierstl.campaign._warmup")
 _RESERVED = ("key", "kind", *RUN_COLUMNS)
 
 

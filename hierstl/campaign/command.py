@@ -1,0 +1,100 @@
+"""The ``campaign`` subcommand of ``python -m hierstl``::
+
+    python -m hierstl campaign GRID.toml [--scheduler tcp://host:8786] [--workers N]
+                               [--out TABLE.parquet] [--timeout SECONDS] [--retry-failed]
+                               [--dry-run]
+
+Reads the grid (:mod:`hierstl.campaign.grid`), runs the jobs not yet in the table on a
+LocalCluster of ``N`` workers or on the scheduler given (:mod:`hierstl.campaign.run`) and
+prints one progress line per job on stderr and a summary on stdout. Exit status: 0 when every
+job of this run finished, 1 when some ended in error or timeout (their rows say why), 2 when the
+grid is refused.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any, TextIO
+
+__all__ = ["add_campaign_command", "cmd_campaign"]
+
+
+def _positive(kind: type) -> Any:
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a positive {kind.__name__}, got "
+                                             f"{text!r}") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"expected a positive {kind.__name__}, got {text!r}")
+        return value
+    return parse
+
+
+def add_campaign_command(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``campaign`` on the subparsers of ``python -m hierstl``.
+
+    Parameters
+    ----------
+    subparsers
+        What ``ArgumentParser.add_subparsers`` returned.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The subcommand's parser (its handler is :func:`cmd_campaign`).
+    """
+    parser = subparsers.add_parser(
+        "campaign", help="run a grid of jobs on Dask into a Parquet table",
+        description="Run the jobs of a TOML grid on a Dask LocalCluster (or a scheduler), one "
+                    "process per job with a time limit, one row per job in a Parquet table; "
+                    "jobs already in the table are skipped.")
+    parser.add_argument("grid", metavar="GRID.toml", help="the campaign grid")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="a running Dask scheduler, e.g. tcp://host:8786 (default: start a "
+                             "LocalCluster)")
+    parser.add_argument("--workers", type=_positive(int), default=2, metavar="N",
+                        help="worker processes of the LocalCluster (default: 2)")
+    parser.add_argument("--out", metavar="TABLE.parquet",
+                        help="the table (default: the grid's `out`, else GRID.parquet here)")
+    parser.add_argument("--timeout", type=_positive(float), metavar="SECONDS",
+                        help="time limit per job (default: the grid's, else 600)")
+    parser.add_argument("--retry-failed", action="store_true",
+                        help="rerun the jobs whose row says error or timeout")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="list the jobs and how many are done, run nothing")
+    parser.set_defaults(handler=cmd_campaign)
+    return parser
+
+
+def cmd_campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    """Run ``python -m hierstl campaign`` (module docstring); returns the exit status."""
+    from .grid import GridError, load_grid
+
+    try:
+        campaign = load_grid(args.grid)
+    except GridError as exc:
+        print(f"error: {exc}", file=err)
+        return 2
+    path = Path(args.out) if args.out else campaign.out or Path(f"{Path(args.grid).stem}.parquet")
+    if args.dry_run:
+        from .table import read_table
+
+        done = set(read_table(path)["key"]) if path.exists() else set()
+        for job in campaign.jobs:
+            print(f"{job.key}  {'done' if job.key in done else 'todo'}  {job.label()}", file=out)
+        n_done = sum(job.key in done for job in campaign.jobs)
+        print(f"{len(campaign.jobs)} jobs, {n_done} in {path}", file=out)
+        return 0
+    from .run import run_campaign
+
+    report = run_campaign(campaign, path, scheduler=args.scheduler, n_workers=args.workers,
+                          timeout=args.timeout, retry_failed=args.retry_failed,
+                          progress=None if getattr(args, "quiet", False) else err)
+    counts = ", ".join(f"{k} {v}" for k, v in sorted(report.statuses.items())) or "none"
+    print(f"campaign {campaign.name}: {report.ran} jobs run ({counts}), {report.skipped} "
+          f"skipped, {len(report.table)} rows in {path} ({report.seconds:.1f} s)", file=out)
+    failed = sum(report.statuses.get(s, 0) for s in ("error", "timeout"))
+    return 1 if failed else 0

@@ -1,0 +1,112 @@
+"""The campaign table as figures: success rate and time per group (e.g. per backend).
+
+Both functions read a campaign table (:mod:`hierstl.campaign.table`) through
+:func:`~hierstl.campaign.table.summarize` and draw on a :class:`matplotlib.figure.Figure` made
+directly (no ``pyplot``: safe under ``Agg``, nothing kept alive globally), or on the axes given.
+A failed job (status error or timeout) counts as no success and has no time; the number of
+failed jobs is written on its bar.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from .table import FAILED, summarize
+
+__all__ = ["plot_success_rate", "plot_times"]
+
+
+def _axes(ax: Axes | None, figsize: tuple[float, float]) -> Axes:
+    if ax is not None:
+        return ax
+    return Figure(figsize=figsize, layout="constrained").add_subplot()
+
+
+def _labels(index: pd.Index) -> list[str]:
+    return [" / ".join(map(str, k)) if isinstance(k, tuple) else str(k) for k in index]
+
+
+def plot_success_rate(table: pd.DataFrame, by: str | Sequence[str] = "backend", *,
+                      ax: Axes | None = None, figsize: tuple[float, float] = (6.0, 3.2)) -> Axes:
+    """Bar chart: fraction of the jobs of each group whose every run met the specification.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A campaign table with ``success`` and ``status`` columns.
+    by : str or sequence of str
+        Grouping column(s).
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure, ``ax.figure``).
+    figsize : (float, float)
+        Size of a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Raises
+    ------
+    KeyError
+        A column is missing (named).
+    """
+    summary = summarize(table, by)
+    ax = _axes(ax, figsize)
+    labels = _labels(summary.index)
+    bars = ax.bar(labels, summary["success_rate"].to_numpy(float), color="#4c8c4a")
+    for bar, jobs, failed in zip(bars, summary["jobs"], summary["failed"], strict=True):
+        note = f"{int(jobs)} jobs" + (f", {int(failed)} failed" if failed else "")
+        ax.annotate(note, (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                    ha="center", va="bottom", fontsize=8, xytext=(0, 2),
+                    textcoords="offset points")
+    ax.set_ylim(0.0, 1.1)
+    ax.set_ylabel("success rate (jobs)")
+    ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
+    return ax
+
+
+def plot_times(table: pd.DataFrame, by: str | Sequence[str] = "backend",
+               time_column: str = "total_seconds", *, ax: Axes | None = None,
+               figsize: tuple[float, float] = (6.0, 3.2)) -> Axes:
+    """Box plot (log scale) of a time column per group, over the jobs that finished.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A campaign table.
+    by : str or sequence of str
+        Grouping column(s).
+    time_column : str
+        Seconds to show (default ``total_seconds``).
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
+    figsize : (float, float)
+        Size of a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Raises
+    ------
+    KeyError
+        A column is missing (named).
+    """
+    summary = summarize(table, by, time_column)  # checks the columns
+    keys = [by] if isinstance(by, str) else list(by)
+    finished = table[~table["status"].isin(FAILED)]
+    groups = {(k if isinstance(k, tuple) else (k,)): v.dropna().to_numpy(float)
+              for k, v in finished.groupby(keys, sort=True, dropna=False)[time_column]}
+    ax = _axes(ax, figsize)
+    data = [groups.get(k if isinstance(k, tuple) else (k,), np.array([])) for k in summary.index]
+    data = [values if values.size else np.array([np.nan]) for values in data]
+    ax.boxplot(data, tick_labels=_labels(summary.index))
+    ax.set_yscale("log")
+    ax.set_ylabel(f"{time_column} (s)")
+    ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
+    return ax
