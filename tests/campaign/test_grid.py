@@ -1,0 +1,152 @@
+"""Grids: TOML → jobs with stable keys; bad grids give errors naming the key."""
+
+import importlib.util
+import typing
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from hierstl.campaign import GridError, Job, load_grid, parse_grid
+from hierstl.campaign.kinds import CLOSED_LOOP_SCENARIOS, ClosedLoopScenario
+
+CAMPAIGNS = Path(__file__).resolve().parents[2] / "benchmarks" / "campaigns"
+HAVE_STLPY_INTEROP = importlib.util.find_spec("hierstl.interop") is not None and \
+    importlib.util.find_spec("hierstl.interop.stlpy") is not None
+
+CLOSED_LOOP = """
+[campaign]
+kind = "closed_loop"
+timeout = 30
+
+[fixed]
+n_runs = 5
+
+[sweep]
+scenario = ["unicycle", "double_integrator"]
+seed = { start = 0, stop = 6, step = 2 }
+"""
+
+
+def test_product_in_grid_order_with_signature_order_of_parameters():
+    campaign = parse_grid(CLOSED_LOOP, source="g.toml", name="g")
+    assert campaign.kind == "closed_loop" and campaign.timeout == 30.0 and campaign.name == "g"
+    pairs = [(j.params["scenario"], j.params["seed"]) for j in campaign.jobs]
+    assert pairs == [("unicycle", 0), ("unicycle", 2), ("unicycle", 4),
+                     ("double_integrator", 0), ("double_integrator", 2),
+                     ("double_integrator", 4)]
+    # columns follow closed_loop_job's signature, not the file
+    assert list(campaign.jobs[0].params) == ["scenario", "seed", "n_runs"]
+    assert len({j.key for j in campaign.jobs}) == 6
+
+
+def test_keys_do_not_depend_on_the_order_of_the_file_or_int_for_float():
+    a = parse_grid('[campaign]\nkind = "probe"\n[fixed]\nvalue = 1\nseconds = 0.5\n'
+                   '[sweep]\naction = ["return", "sleep"]\n')
+    b = parse_grid('[sweep]\naction = ["sleep", "return"]\n[fixed]\nseconds = 0.5\n'
+                   'value = 1.0\n[campaign]\nkind = "probe"\n')
+    assert {j.key for j in a.jobs} == {j.key for j in b.jobs}
+    assert a.jobs[0].params["value"] == 1.0 and isinstance(a.jobs[0].params["value"], float)
+
+
+def test_sweep_blocks_are_a_union_without_duplicates():
+    campaign = parse_grid("""
+[campaign]
+kind = "probe"
+[[sweep]]
+action = ["return"]
+value = [1.0, 2.0]
+[[sweep]]
+action = ["return", "raise"]
+value = [2.0]
+""")
+    assert [(j.params["action"], j.params["value"]) for j in campaign.jobs] == [
+        ("return", 1.0), ("return", 2.0), ("raise", 2.0)]
+
+
+params = st.dictionaries(st.text("abcdefgh_", min_size=1, max_size=6),
+                         st.one_of(st.integers(), st.text(max_size=5), st.booleans(),
+                                   st.floats(allow_nan=False)), max_size=5)
+
+
+@given(params, st.randoms())
+def test_key_is_invariant_under_parameter_order(p, rnd):
+    items = list(p.items())
+    rnd.shuffle(items)
+    assert Job("probe", p).key == Job("probe", dict(items)).key
+
+
+@given(params, params)
+def test_different_jobs_have_different_keys(p, q):
+    if p != q or any(type(p[k]) is not type(q[k]) for k in p):
+        assert Job("probe", p).key != Job("probe", q).key
+    assert Job("probe", p).key != Job("closed_loop", p).key
+
+
+@pytest.mark.parametrize(("text", "names"), [
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenari = "unicycle"', ["[fixed]", "'scenari'",
+                                                                         "scenario, seed"]),
+    ('[campaign]\nkind = "closed_loop"\n[sweep]\nsede = [1]\nscenario = ["unicycle"]',
+     ["[sweep]", "'sede'"]),
+    ('[campaign]\nkind = "closed_loop"\ntimout = 3\n[fixed]\nscenario = "unicycle"',
+     ["[campaign]", "'timout'"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixd]\nscenario = "unicycle"', ["'fixd'", "top level"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nseed = 1', ["'scenario'", "needs"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "mars"', ["scenario", "'mars'",
+                                                                      "'unicycle'"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\nseed = 1.5',
+     ["seed", "expected int", "1.5"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\nn_runs = true',
+     ["n_runs", "expected int"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\n[sweep]\nseed = 3',
+     ["[sweep] seed", "list", "[fixed]"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\n[sweep]\nseed = []',
+     ["seed", "empty"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\n[sweep]\n'
+     'seed = {start = 0, end = 3}', ["seed", "range", "end"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\n[sweep]\n'
+     'scenario = ["unicycle"]', ["'scenario'", "also in [fixed]"]),
+    ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\nseed = [1, 2]',
+     ["seed", "[1, 2]"]),
+    ('[campaign]\nkind = "warp_drive"', ["'warp_drive'", "closed_loop", "probe"]),
+    ('[campaign]\nkind = "no_such_module_xyz:f"', ["no_such_module_xyz"]),
+    ("[fixed]\nvalue = 1", ["'kind'", "missing"]),
+    ('[campaign]\nkind = "probe"\ntimeout = -1', ["timeout", "-1"]),
+    ('[campaign]\nkind = "probe"\n[fixed]\nvalue = \nseconds = 1', ["invalid TOML", "line 4"]),
+])
+def test_bad_grids_name_the_key(text, names):
+    with pytest.raises(GridError) as info:
+        parse_grid(text, source="grid.toml")
+    message = str(info.value)
+    assert message.startswith("grid.toml:")
+    for name in names:
+        assert name in message
+
+
+def test_missing_file_is_a_grid_error(tmp_path):
+    with pytest.raises(GridError, match="nothere.toml: cannot read"):
+        load_grid(tmp_path / "nothere.toml")
+
+
+def test_closed_loop_choices_are_the_registered_scenarios():
+    assert set(typing.get_args(ClosedLoopScenario)) == set(CLOSED_LOOP_SCENARIOS)
+
+
+@pytest.mark.parametrize("name", ["smoke", "probe"])
+def test_example_grids_parse(name):
+    campaign = load_grid(CAMPAIGNS / f"{name}.toml")
+    assert campaign.name == name and campaign.out == Path(f"{name}.parquet")
+    assert len(campaign.jobs) == {"smoke": 12, "probe": 6}[name]
+
+
+def test_random_multitarget_grid():
+    path = CAMPAIGNS / "random_multitarget.toml"
+    if not HAVE_STLPY_INTEROP:
+        with pytest.raises(GridError, match=r"hierstl\.interop\.stlpy\.run_scenario"):
+            load_grid(path)
+        return
+    campaign = load_grid(path)  # pragma: no cover - once the stlpy interop has landed
+    assert len(campaign.jobs) == 600
+    assert {j.params["backend"] for j in campaign.jobs} == {"ttlt", "milp", "gradient"}
+    assert {j.params["seed"] for j in campaign.jobs} == set(range(200))

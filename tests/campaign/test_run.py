@@ -1,0 +1,151 @@
+"""Running campaigns: on a 2-worker LocalCluster the rows equal a serial run; a crash, an
+exit, an exception or a hang ends only its own job; a restart skips the jobs already done."""
+
+import types
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hierstl.campaign import Job, parse_grid
+from hierstl.campaign import run as run_module
+from hierstl.campaign.run import execute, run_campaign, run_serial
+from hierstl.campaign.table import deterministic_columns, read_table
+
+CLOSED_LOOP = """
+[campaign]
+kind = "closed_loop"
+timeout = 120
+[fixed]
+scenario = "unicycle"
+n_runs = 4
+[sweep]
+seed = [0, 1, 2]
+disturbances = ["uniform", "extreme"]
+"""
+
+PROBES = """
+[campaign]
+kind = "probe"
+timeout = 2
+[fixed]
+value = 3.0
+[sweep]
+action = ["return", "raise", "exit", "crash", "hang", "sleep"]
+"""
+
+
+def _sorted(table: pd.DataFrame) -> pd.DataFrame:
+    return table.sort_values("key").reset_index(drop=True)
+
+
+def test_parallel_rows_equal_a_serial_run(dask_client, tmp_path):
+    campaign = parse_grid(CLOSED_LOOP)
+    report = run_campaign(campaign, tmp_path / "t.parquet", client=dask_client, progress=None)
+    serial = run_serial(campaign)
+    assert report.ran == 6 and report.statuses == {"ok": 6}
+    parallel = _sorted(read_table(tmp_path / "t.parquet"))
+    serial = _sorted(serial)
+    columns = deterministic_columns(serial)
+    assert columns == deterministic_columns(parallel)
+    assert {"total_seconds", "job_seconds", "worker"}.isdisjoint(columns)
+    assert {"success", "worst_robustness", "max_error", "seed", "eps"} <= set(columns)
+    pd.testing.assert_frame_equal(parallel[columns], serial[columns], check_exact=True)
+    # the seeds matter: different disturbances give different robustness
+    assert parallel["worst_robustness"].nunique() > 1
+    # both workers took part, each job in its own process
+    assert parallel["worker"].nunique() == 2
+
+
+def test_failures_are_isolated_and_the_campaign_goes_on(dask_client, tmp_path):
+    workers_before = set(dask_client.scheduler_info()["workers"])
+    report = run_campaign(parse_grid(PROBES), tmp_path / "p.parquet", client=dask_client,
+                          progress=None)
+    rows = report.table.set_index("action")
+    assert report.ran == 6
+    assert rows.loc["return", "status"] == "ok" and rows.loc["return", "value_squared"] == 9.0
+    assert rows.loc["sleep", "status"] == "ok"
+    assert rows.loc["raise", "status"] == "error"
+    assert "RuntimeError: probe asked to raise (value=3)" in rows.loc["raise", "message"]
+    assert "probe_job" in rows.loc["raise", "message"]
+    assert rows.loc["exit", "status"] == "error"
+    assert "exited with status 3" in rows.loc["exit", "message"]
+    assert rows.loc["crash", "status"] == "error"
+    assert "SIGSEGV" in rows.loc["crash", "message"]
+    assert rows.loc["hang", "status"] == "timeout"
+    assert "time limit of 2 s" in rows.loc["hang", "message"]
+    assert rows.loc["hang", "job_seconds"] >= 2.0
+    for action in ("raise", "exit", "crash", "hang"):
+        assert np.isnan(rows.loc[action, "value_squared"])
+    # no worker was lost
+    assert set(dask_client.scheduler_info()["workers"]) == workers_before
+
+
+def test_restart_skips_done_jobs_and_retry_reruns_failed_ones(dask_client, tmp_path):
+    out = tmp_path / "r.parquet"
+    small = parse_grid('[campaign]\nkind = "probe"\n[sweep]\nvalue = [1.0, 2.0]\n'
+                       'action = ["return", "raise"]\n')
+    first = run_campaign(small, out, client=dask_client, progress=None)
+    assert (first.ran, first.skipped) == (4, 0)
+    before = read_table(out).set_index("key")
+
+    larger = parse_grid('[campaign]\nkind = "probe"\n[sweep]\nvalue = [1.0, 2.0, 5.0]\n'
+                        'action = ["return", "raise"]\n')
+    second = run_campaign(larger, out, client=dask_client, progress=None)
+    assert (second.ran, second.skipped) == (2, 4)
+    after = read_table(out).set_index("key")
+    assert len(after) == 6 and after.index.is_unique
+    pd.testing.assert_frame_equal(after.loc[before.index], before)  # old rows untouched
+
+    third = run_campaign(larger, out, client=dask_client, progress=None)
+    assert (third.ran, third.skipped) == (0, 6)
+
+    retried = run_campaign(larger, out, client=dask_client, progress=None, retry_failed=True)
+    assert (retried.ran, retried.skipped) == (3, 3)
+    assert retried.statuses == {"error": 3}
+    final = read_table(out)
+    assert len(final) == 6 and final["key"].is_unique
+
+
+def test_execute_checks_what_a_kind_returns():
+    result, status, message = execute(Job("probe", {"action": "return", "value": 2.0}))
+    assert status == "ok" and message == "" and result["value_squared"] == 4.0
+    _, status, message = execute(Job(f"{__name__}:_returns_array", {}))
+    assert status == "error" and "column 'x'" in message and "ndarray" in message
+    _, status, message = execute(Job(f"{__name__}:_returns_other_seed", {"seed": 1}))
+    assert status == "error" and "seed=2" in message and "seed=1" in message
+    _, status, message = execute(Job(f"{__name__}:_returns_worker", {}))
+    assert status == "error" and "'worker'" in message
+    result, status, message = execute(Job(f"{__name__}:_returns_own_status", {}))
+    assert (status, message, result) == ("infeasible", "tube empties at k=3", {"n": 1})
+
+
+def _returns_array():
+    return {"x": np.zeros(3)}
+
+
+def _returns_other_seed(seed):
+    return {"seed": seed + 1}
+
+
+def _returns_worker():
+    return {"worker": "me"}
+
+
+def _returns_own_status():
+    return {"n": np.int64(1), "status": "infeasible", "message": "tube empties at k=3"}
+
+
+def test_a_daemonic_worker_is_refused_with_the_fix(monkeypatch):
+    monkeypatch.setattr(run_module.multiprocessing, "current_process",
+                        lambda: types.SimpleNamespace(daemon=True))
+    with pytest.raises(RuntimeError, match="DASK_DISTRIBUTED__WORKER__DAEMON=False"):
+        run_module.run_isolated(Job("probe", {}), 1.0)
+
+
+def test_bad_arguments_are_refused():
+    campaign = parse_grid('[campaign]\nkind = "probe"\n[fixed]\nvalue = 1.0\n')
+    with pytest.raises(ValueError, match="n_workers"):
+        run_campaign(campaign, n_workers=0, progress=None)
+    with pytest.raises(ValueError, match="timeout"):
+        run_campaign(campaign, timeout=0, progress=None)
