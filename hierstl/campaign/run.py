@@ -53,11 +53,13 @@ from .grid import Campaign, Job
 from .kinds import job_kind, scalar
 from .table import FAILED, RUN_COLUMNS, read_table, to_frame, write_table
 
-__all__ = ["CampaignReport", "execute", "run_campaign", "run_isolated", "run_serial"]
+__all__ = ["CampaignReport", "execute", "run_campaign", "run_isolated", "run_serial",
+           "start_job_server"]
 
-#: Modules the job processes' forkserver imports once (missing ones are skipped); the last one
-#: runs a tiny closed loop to load the compiled kernels before any job is forked.
-PRELOAD = ("hierstl.campaign.run", "hierstl.examples", "hierstl.interop.stlpy",
+#: Modules the job processes' forkserver imports once (missing ones are skipped): the main
+#: module (a script's children would import it again otherwise), the library, and a warm-up
+#: that runs a tiny closed loop to load the compiled kernels before any job is forked.
+PRELOAD = ("__main__", "hierstl.campaign.run", "hierstl.examples", "hierstl.interop.stlpy",
            "hierstl.campaign._warmup")
 _RESERVED = ("key", "kind", *RUN_COLUMNS)
 
@@ -222,6 +224,22 @@ _DAEMON_TEXT = ("the Dask worker is a daemonic process, which Python does not al
 
 def _is_daemonic() -> bool:
     return bool(multiprocessing.current_process().daemon)
+
+
+def _noop() -> None:  # pragma: no cover - runs in a job process
+    pass
+
+
+def start_job_server() -> bool:
+    """Start this process's job forkserver (imports and warm-up of :data:`PRELOAD`) and wait
+    until it serves; run on every worker before the first job so that no job's time includes
+    it. Returns whether it could start (False in a daemonic process)."""
+    if _is_daemonic():
+        return False
+    process = _context().Process(target=_noop, name="hierstl-job-server-ready")
+    process.start()
+    process.join()
+    return True
 
 
 # ---------------------------------------------------------------------------------------------
@@ -425,6 +443,7 @@ class _connect:
         if any(daemonic.values()):
             self.__exit__(None, None, None)
             raise RuntimeError(f"{_DAEMON_TEXT} (daemonic: {', '.join(sorted(daemonic))})")
+        client.run(start_job_server)
         return client
 
     def __exit__(self, *exc: object) -> None:

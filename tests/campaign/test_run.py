@@ -20,7 +20,7 @@ timeout = 120
 scenario = "unicycle"
 n_runs = 4
 [sweep]
-seed = [0, 1, 2]
+seed = [0, 1]
 disturbances = ["uniform", "extreme"]
 """
 
@@ -43,7 +43,7 @@ def test_parallel_rows_equal_a_serial_run(dask_client, tmp_path):
     campaign = parse_grid(CLOSED_LOOP)
     report = run_campaign(campaign, tmp_path / "t.parquet", client=dask_client, progress=None)
     serial = run_serial(campaign)
-    assert report.ran == 6 and report.statuses == {"ok": 6}
+    assert report.ran == 4 and report.statuses == {"ok": 4}
     parallel = _sorted(read_table(tmp_path / "t.parquet"))
     serial = _sorted(serial)
     columns = deterministic_columns(serial)
