@@ -433,7 +433,7 @@ class _connect:
         else:
             with dask.config.set({"distributed.worker.daemon": False}):
                 cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None)
+                                       processes=True, dashboard_address=":0")
             client = Client(cluster)
             self.owned += [client, cluster]
         try:

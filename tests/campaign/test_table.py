@@ -1,0 +1,108 @@
+"""The campaign table: column order, Parquet round trip, summaries and their plots."""
+
+import math
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import pytest
+
+from hierstl.campaign.plots import plot_success_rate, plot_times
+from hierstl.campaign.table import (
+    deterministic_columns,
+    read_table,
+    summarize,
+    to_frame,
+    write_table,
+)
+
+matplotlib.use("Agg")
+
+
+def _row(key, backend, seed, status="ok", success=True, seconds=1.0, **extra):
+    row = {"key": key, "kind": "stlpy", "backend": backend, "seed": seed, "status": status,
+           "message": "" if status == "ok" else "why", "job_seconds": seconds + 0.1,
+           "worker": "w", "finished_at": "2026-01-01T00:00:00+00:00"}
+    if status not in ("error", "timeout"):
+        row.update(success=success, total_seconds=seconds, **extra)
+    return row
+
+
+ROWS = [
+    _row("a", "ttlt", 0, seconds=0.5),
+    _row("b", "ttlt", 1, seconds=0.7),
+    _row("c", "ttlt", 2, status="timeout"),
+    _row("d", "milp", 0, success=False, seconds=3.0),
+    _row("e", "milp", 1, seconds=5.0, status="infeasible"),
+    _row("f", "gradient", 0, status="error"),
+]
+
+
+def test_column_order_is_key_kind_parameters_status_results_run_columns():
+    table = to_frame(ROWS, ["backend", "seed"])
+    assert list(table.columns) == ["key", "kind", "backend", "seed", "status", "message",
+                                   "success", "total_seconds", "job_seconds", "worker",
+                                   "finished_at"]
+    assert deterministic_columns(table) == ["key", "kind", "backend", "seed", "status",
+                                            "message", "success"]
+
+
+def test_parquet_round_trip(tmp_path):
+    table = to_frame(ROWS, ["backend", "seed"])
+    path = write_table(table, tmp_path / "sub" / "t.parquet")
+    back = read_table(path)
+    assert list(back.columns) == list(table.columns)
+    assert back["key"].tolist() == list("abcdef")
+    assert back["total_seconds"].iloc[:2].tolist() == [0.5, 0.7]
+    assert math.isnan(back["total_seconds"].iloc[2])
+    assert not list(tmp_path.glob("sub/.*tmp"))  # the temporary file was renamed
+
+
+def test_a_column_mixing_strings_and_numbers_is_written_as_strings(tmp_path):
+    table = to_frame([_row("a", "ttlt", 0, note=1.5), _row("b", "ttlt", 1, note="n/a")])
+    back = read_table(write_table(table, tmp_path / "t.parquet"))
+    assert back["note"].tolist() == ["1.5", "n/a"]
+
+
+def test_a_parquet_file_that_is_not_a_campaign_table_is_refused(tmp_path):
+    pd.DataFrame({"x": [1]}).to_parquet(tmp_path / "x.parquet")
+    with pytest.raises(ValueError, match="not a campaign table.*key"):
+        read_table(tmp_path / "x.parquet")
+
+
+def test_summary_counts_failed_jobs_as_no_success():
+    summary = summarize(to_frame(ROWS, ["backend", "seed"]), "backend")
+    assert summary.index.tolist() == ["gradient", "milp", "ttlt"]
+    assert summary["jobs"].tolist() == [1, 2, 3]
+    assert summary["failed"].tolist() == [1, 0, 1]
+    np.testing.assert_allclose(summary["success_rate"], [0.0, 0.5, 2 / 3])
+    np.testing.assert_allclose(summary.loc["ttlt", ["median_seconds", "max_seconds"]],
+                               [0.6, 0.7])
+    assert math.isnan(summary.loc["gradient", "median_seconds"])
+
+
+def test_summary_names_a_missing_column():
+    with pytest.raises(KeyError, match="'scenario'"):
+        summarize(to_frame(ROWS), "scenario")
+
+
+def test_plots_show_the_summary():
+    table = to_frame(ROWS, ["backend", "seed"])
+    ax = plot_success_rate(table)
+    heights = [bar.get_height() for bar in ax.patches]
+    np.testing.assert_allclose(heights, [0.0, 0.5, 2 / 3])
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["gradient", "milp", "ttlt"]
+    assert [t.get_text() for t in ax.texts] == ["1 jobs, 1 failed", "2 jobs", "3 jobs, 1 failed"]
+    ax = plot_times(table)
+    assert ax.get_yscale() == "log"
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["gradient", "milp", "ttlt"]
+    # per box: 2 whiskers, 2 caps, the box, the median, the outliers
+    medians = [line.get_ydata()[0] for line in ax.lines[5::7]]
+    assert medians[1:] == [4.0, 0.6]
+
+
+def test_plots_group_by_several_columns():
+    table = to_frame(ROWS, ["backend", "seed"])
+    ax = plot_success_rate(table, by=["backend", "seed"])
+    assert len(ax.patches) == 6
+    assert ax.get_xticklabels()[0].get_text() == "gradient / 0"
