@@ -23,7 +23,8 @@ few seeds only. A job is identified by its *key*: a hash of the kind and the par
 the same key whatever the order of the file, and a restarted campaign recognises the jobs it
 has done.
 
-Every key is checked against the kind's signature before anything runs: an unknown table or
+Every key is checked against the kind's signature before anything runs (types from its
+annotations, else from the default's type; a kind may add its own check): an unknown table or
 key, a missing parameter, a value of the wrong type or an empty sweep is a :class:`GridError`
 naming the file, the table and the key.
 """
@@ -225,6 +226,11 @@ def parse_grid(text: str | Mapping[str, Any], source: str = "<grid>",
         for combo in itertools.product(*axes.values()):
             values = {**fixed, **dict(zip(axes, combo, strict=True))}
             job = Job(kind.name, {k: values[k] for k in order})
+            if job.key not in jobs:
+                try:
+                    kind.check_job(job.params)
+                except (ValueError, TypeError, ImportError) as exc:
+                    raise GridError(f"{source}: {where}: {exc}") from None
             jobs.setdefault(job.key, job)
     if not jobs:
         raise GridError(f"{source}: the grid has no jobs")
@@ -276,6 +282,9 @@ class _ParameterChecker:
                             f"{', '.join(self.signature) or 'none'})")
         _check_scalar(self.source, where, key, value)
         hint = self.hints.get(key)
+        default = self.signature[key].default if key in self.signature else None
+        if hint is None and type(default) in (bool, int, float, str):
+            hint = type(default)  # unannotated: the default's type
         if typing.get_origin(hint) is typing.Literal:
             choices = typing.get_args(hint)
             if value not in choices or isinstance(value, bool) != any(

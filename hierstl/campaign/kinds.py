@@ -53,12 +53,28 @@ class JobKind:
         ``"module:function"`` whose signature lists the accepted parameters (default: target).
     description : str
         One line for listings and error messages.
+    check : str
+        ``"module:function"`` called with each job's parameters when the grid is read; raises
+        ValueError naming the parameter for a job that cannot run (default: none). For kinds
+        whose signature ends in ``**options``, where names alone cannot be checked.
     """
 
     name: str
     target: str
     signature_of: str = ""
     description: str = ""
+    check: str = ""
+
+    def check_job(self, params: Mapping[str, Any]) -> None:
+        """Run the kind's :attr:`check` on one job's parameters (nothing without one).
+
+        Raises
+        ------
+        ValueError
+            The job cannot run; the message names the parameter.
+        """
+        if self.check:
+            _import(self.check, f"job kind {self.name!r}")(params)
 
     def function(self) -> Callable[..., Mapping[str, Any]]:
         """The function that runs one job (imported on first use).
@@ -219,6 +235,37 @@ def stlpy_job(**parameters: Any) -> dict[str, Any]:
     return dict(run_scenario(**parameters).row())
 
 
+def check_stlpy_job(params: Mapping[str, Any]) -> None:
+    """Refuse an ``stlpy`` job before it runs: unknown scenario or backend (from the public
+    ``SCENARIOS`` and ``BACKENDS`` of :mod:`hierstl.interop.stlpy`) or an unknown option (when
+    the module exports the option names as ``OPTIONS``).
+
+    Parameters
+    ----------
+    params : Mapping
+        The job's parameters.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter and the known values.
+    """
+    module = importlib.import_module("hierstl.interop.stlpy")
+    for name, known in (("scenario", getattr(module, "SCENARIOS", None)),
+                        ("backend", getattr(module, "BACKENDS", None))):
+        if known is not None and name in params and params[name] not in known:
+            raise ValueError(f"{name}: expected one of {', '.join(map(repr, known))}, got "
+                             f"{params[name]!r}")
+    options = getattr(module, "OPTIONS", None)
+    if options is not None:
+        named = set(inspect.signature(module.run_scenario).parameters)
+        unknown = sorted(set(params) - named - set(options))
+        if unknown:
+            raise ValueError(f"unknown key {unknown[0]!r}: not a parameter of run_scenario "
+                             f"(parameters and options: {', '.join(sorted(named - {'options'}))}"
+                             f", {', '.join(sorted(options))})")
+
+
 #: What the ``probe`` kind can be asked to do.
 ProbeAction = Literal["return", "sleep", "raise", "exit", "crash", "hang"]
 PROBE_ACTIONS: tuple[str, ...] = typing.get_args(ProbeAction)
@@ -280,6 +327,7 @@ JOB_KINDS: dict[str, JobKind] = {
                 description="Algorithm 2 on a scenario of hierstl.examples"),
         JobKind("stlpy", "hierstl.campaign.kinds:stlpy_job",
                 signature_of="hierstl.interop.stlpy:run_scenario",
+                check="hierstl.campaign.kinds:check_stlpy_job",
                 description="an stlpy benchmark scenario (hierstl.interop.stlpy.run_scenario)"),
         JobKind("probe", "hierstl.campaign.kinds:probe_job",
                 description="returns, sleeps, raises, exits, crashes or hangs on request"),

@@ -80,6 +80,9 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
     -------
     result : dict or None
         The kind's result columns (plain scalars), ``None`` if the job raised.
+        A returned column named like a parameter is dropped when it equals the parameter and
+        kept as ``returned_<name>`` when it differs (e.g. the number of runs a failed solve
+        actually made).
     status : str
         The kind's ``status`` if it returns one, else ``"ok"``; ``"error"`` if the job raised
         or returned something that is not a row.
@@ -96,10 +99,11 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
             if column in result:
                 raise ValueError(f"the job kind {job.kind!r} returned the column {column!r}, "
                                  "which the campaign writes itself")
-        for name, given in job.params.items():
-            if name in result and result[name] != given:
-                raise ValueError(f"the job kind {job.kind!r} returned {name}={result[name]!r} "
-                                 f"for the job's parameter {name}={given!r}")
+        for name, given in job.params.items():  # the parameter's column stays the job's
+            if name in result:
+                returned = result.pop(name)
+                if returned != given:
+                    result[f"returned_{name}"] = returned
     except Exception as exc:
         return None, "error", _describe(exc)
     status = result.pop("status", None)

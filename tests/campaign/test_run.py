@@ -112,8 +112,11 @@ def test_execute_checks_what_a_kind_returns():
     assert status == "ok" and message == "" and result["value_squared"] == 4.0
     _, status, message = execute(Job(f"{__name__}:_returns_array", {}))
     assert status == "error" and "column 'x'" in message and "ndarray" in message
-    _, status, message = execute(Job(f"{__name__}:_returns_other_seed", {"seed": 1}))
-    assert status == "error" and "seed=2" in message and "seed=1" in message
+    # a returned column named like a parameter: dropped if equal, kept aside if not
+    result, status, _ = execute(Job(f"{__name__}:_returns_other_seed", {"seed": 1}))
+    assert status == "ok" and result == {"returned_seed": 2, "echo": 1}
+    result, status, _ = execute(Job(f"{__name__}:_returns_other_seed", {"seed": 1, "same": 0}))
+    assert result == {"returned_seed": 2, "echo": 1}
     _, status, message = execute(Job(f"{__name__}:_returns_worker", {}))
     assert status == "error" and "'worker'" in message
     result, status, message = execute(Job(f"{__name__}:_returns_own_status", {}))
@@ -124,8 +127,8 @@ def _returns_array():
     return {"x": np.zeros(3)}
 
 
-def _returns_other_seed(seed):
-    return {"seed": seed + 1}
+def _returns_other_seed(seed, same=None):
+    return {"seed": seed + 1, "echo": seed, **({} if same is None else {"same": same})}
 
 
 def _returns_worker():
