@@ -67,7 +67,7 @@ class Job:
     kind : str
         Name of the job kind (:func:`hierstl.campaign.kinds.job_kind`).
     params : dict
-        Parameter name → scalar (or a table of scalars), in the kind's signature order.
+        Parameter name → number, string or boolean, in the kind's signature order.
     """
 
     kind: str
@@ -309,12 +309,9 @@ class _ParameterChecker:
 
 
 def _check_scalar(source: str, where: str, key: str, value: Any) -> None:
-    if isinstance(value, Mapping):
-        for k, v in value.items():
-            _check_scalar(source, where, f"{key}.{k}", v)
-    elif not isinstance(value, (bool, int, float, str)):
-        raise GridError(f"{source}: {where} {key}: a parameter is a number, string, boolean or "
-                        f"a table of those, got {value!r}")
+    if not isinstance(value, (bool, int, float, str)):
+        raise GridError(f"{source}: {where} {key}: a parameter is a number, string or boolean "
+                        f"(one column of the table), got {value!r}")
 
 
 def _scalar_types(annotation: Any) -> tuple[type, ...] | None:

@@ -1,9 +1,11 @@
 """Job kinds: a name resolved to a function that turns a job's parameters into one table row.
 
 A job is a kind name plus a plain dict of parameters (:class:`hierstl.campaign.grid.Job`). The
-kind says which function runs it, which parameters it accepts (the function's signature: a grid
-key that is not a parameter is refused by name before anything runs) and which of its result
-columns are wall-clock times (excluded when two runs of a campaign are compared).
+kind says which function runs it and which parameters it accepts (the function's signature: a
+grid key that is not a parameter is refused by name before anything runs). The function returns
+a dict of scalars, one table row; a ``status`` and ``message`` in it are the job's (default
+``"ok"``), and columns named ``*_seconds`` are wall-clock times (left out when two runs of a
+campaign are compared).
 
 Built-in kinds
 --------------
@@ -20,8 +22,7 @@ Built-in kinds
     cluster isolates failures before a long campaign is sent to it.
 
 A function outside the registry can be named directly as ``"package.module:function"``; its
-signature is its parameter list and it has no timing columns unless its name ends in
-``_seconds`` (the convention of every built-in kind).
+signature is its parameter list.
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-__all__ = ["JOB_KINDS", "JobKind", "closed_loop_job", "job_kind", "probe_job", "stlpy_job"]
+__all__ = ["CLOSED_LOOP_SCENARIOS", "JOB_KINDS", "PROBE_ACTIONS", "JobKind", "check_stlpy_job",
+           "closed_loop_job", "job_kind", "probe_job", "scalar", "stlpy_job"]
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ started that way.
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import signal
 import sys
@@ -128,7 +129,16 @@ def _row(job: Job, result: Mapping[str, Any] | None, status: str, message: str,
             "finished_at": datetime.now(UTC).isoformat(timespec="seconds")}
 
 
-def _child(job: Job, conn: Any) -> None:  # pragma: no cover - runs in the job's process
+#: Seconds past its time limit after which a job's process ends itself (SIGALRM, whose default
+#: action the kernel carries out even inside compiled code): no orphan outlives a lost worker.
+BACKSTOP_SECONDS = 10
+
+
+def _child(job: Job, conn: Any, lifetime: int) -> None:  # pragma: no cover - job's process
+    """The job's process: sends ``execute(job)``; ends itself after ``lifetime`` seconds."""
+    if hasattr(signal, "alarm"):
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        signal.alarm(lifetime)
     try:
         conn.send(execute(job))
     finally:
@@ -184,7 +194,8 @@ def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
     worker = worker or _worker_address()
     ctx = _context()
     receive, send = ctx.Pipe(duplex=False)
-    process = ctx.Process(target=_child, args=(job, send), name=f"hierstl-job-{job.key}")
+    process = ctx.Process(target=_child, args=(job, send, math.ceil(timeout) + BACKSTOP_SECONDS),
+                          name=f"hierstl-job-{job.key}")
     start = time.perf_counter()
     process.start()
     send.close()

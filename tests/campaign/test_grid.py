@@ -109,6 +109,7 @@ def test_different_jobs_have_different_keys(p, q):
      'scenario = ["unicycle"]', ["'scenario'", "also in [fixed]"]),
     ('[campaign]\nkind = "closed_loop"\n[fixed]\nscenario = "unicycle"\nseed = [1, 2]',
      ["seed", "[1, 2]"]),
+    ('[campaign]\nkind = "probe"\n[fixed]\nvalue = {a = 1}', ["value", "number, string or"]),
     ('[campaign]\nkind = "warp_drive"', ["'warp_drive'", "closed_loop", "probe"]),
     ('[campaign]\nkind = "no_such_module_xyz:f"', ["no_such_module_xyz"]),
     ("[fixed]\nvalue = 1", ["'kind'", "missing"]),

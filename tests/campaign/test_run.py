@@ -1,6 +1,7 @@
 """Running campaigns: on a 2-worker LocalCluster the rows equal a serial run; a crash, an
 exit, an exception or a hang ends only its own job; a restart skips the jobs already done."""
 
+import signal
 import types
 
 import numpy as np
@@ -137,6 +138,19 @@ def _returns_worker():
 
 def _returns_own_status():
     return {"n": np.int64(1), "status": "infeasible", "message": "tube empties at k=3"}
+
+
+def test_a_job_process_ends_itself_when_nobody_kills_it():
+    """The backstop for a worker lost while its job hangs: SIGALRM after the lifetime."""
+    ctx = run_module._context()
+    receive, send = ctx.Pipe(duplex=False)
+    process = ctx.Process(target=run_module._child,
+                          args=(Job("probe", {"action": "hang"}), send, 1))
+    process.start()
+    send.close()
+    process.join(timeout=30)
+    assert not process.is_alive()
+    assert process.exitcode == -signal.SIGALRM
 
 
 def test_a_daemonic_worker_is_refused_with_the_fix(monkeypatch):
