@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import io
 import statistics
+import tempfile
 import time
 from pathlib import Path
 
@@ -34,9 +35,12 @@ GRID = Path(__file__).resolve().parent / "campaigns" / "smoke.toml"
 
 def run() -> list[dict]:
     campaign = load_grid(GRID)
-    start = time.perf_counter()
-    report = run_campaign(campaign, None, n_workers=2, progress=io.StringIO())
-    ours = time.perf_counter() - start
+    with tempfile.TemporaryDirectory() as tmp:  # a fresh table: no job is skipped
+        start = time.perf_counter()
+        report = run_campaign(campaign, Path(tmp) / "smoke.parquet", n_workers=2,
+                              progress=io.StringIO())
+        ours = time.perf_counter() - start
+    assert report.ran == len(campaign.jobs)
     start = time.perf_counter()
     serial = run_serial(campaign)
     peer = time.perf_counter() - start
