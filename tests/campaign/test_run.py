@@ -166,3 +166,33 @@ def test_bad_arguments_are_refused():
         run_campaign(campaign, n_workers=0, progress=None)
     with pytest.raises(ValueError, match="timeout"):
         run_campaign(campaign, timeout=0, progress=None)
+
+
+class _InterruptAfter:
+    """A progress stream that raises KeyboardInterrupt (Ctrl-C) at the n-th finished job."""
+
+    def __init__(self, n):
+        self.n, self.seen = n, 0
+
+    def write(self, text):
+        if text.startswith("["):
+            self.seen += 1
+            if self.seen == self.n:
+                raise KeyboardInterrupt
+        return len(text)
+
+    def flush(self):
+        pass
+
+
+def test_an_interrupted_campaign_keeps_its_rows_and_resumes(dask_client, tmp_path):
+    out = tmp_path / "i.parquet"
+    campaign = parse_grid('[campaign]\nkind = "probe"\n[fixed]\naction = "sleep"\n'
+                          'seconds = 0.2\n[sweep]\nvalue = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]\n')
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(campaign, out, client=dask_client, progress=_InterruptAfter(3))
+    kept = read_table(out)
+    assert len(kept) == 3 and set(kept["status"]) == {"ok"}
+    resumed = run_campaign(campaign, out, client=dask_client, progress=None)
+    assert (resumed.ran, resumed.skipped) == (3, 3)
+    assert sorted(read_table(out)["value"]) == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
