@@ -38,7 +38,7 @@ def add_campaign_command(subparsers: Any) -> argparse.ArgumentParser:
 
     Parameters
     ----------
-    subparsers
+    subparsers : argparse._SubParsersAction
         What ``ArgumentParser.add_subparsers`` returned.
 
     Returns
@@ -70,7 +70,21 @@ def add_campaign_command(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def cmd_campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    """Run ``python -m hierstl campaign`` (module docstring); returns the exit status."""
+    """Run ``python -m hierstl campaign`` (module docstring).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`add_campaign_command`).
+    out, err : text streams
+        Summary and job list (``out``); progress lines and errors (``err``).
+
+    Returns
+    -------
+    int
+        0 when every job run finished, 1 when some ended in error or timeout, 2 for a refused
+        grid.
+    """
     from .grid import GridError, load_grid
 
     try:

@@ -365,6 +365,17 @@ def job_kind(name: str) -> JobKind:
 def scalar(column: str, value: Any) -> Any:
     """``value`` as a plain Python scalar for the table (NumPy scalars unwrapped).
 
+    Parameters
+    ----------
+    column : str
+        The column's name (for the error message).
+    value : Any
+        What a kind returned for it.
+
+    Returns
+    -------
+    None, bool, int, float or str
+
     Raises
     ------
     TypeError

@@ -76,6 +76,7 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
     Parameters
     ----------
     job : Job
+        The kind and parameters.
 
     Returns
     -------
@@ -172,6 +173,7 @@ def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
     Parameters
     ----------
     job : Job
+        The kind and parameters.
     timeout : float
         Seconds the child may run; then it is killed and the row says ``"timeout"``.
     worker : str
@@ -248,7 +250,13 @@ def _noop() -> None:  # pragma: no cover - runs in a job process
 def start_job_server() -> bool:
     """Start this process's job forkserver (imports and warm-up of :data:`PRELOAD`) and wait
     until it serves; run on every worker before the first job so that no job's time includes
-    it. Returns whether it could start (False in a daemonic process)."""
+    it.
+
+    Returns
+    -------
+    bool
+        Whether it could start (False in a daemonic process, which may not have children).
+    """
     if _is_daemonic():
         return False
     process = _context().Process(target=_noop, name="hierstl-job-server-ready")
@@ -297,6 +305,7 @@ def run_serial(jobs: Campaign | Iterable[Job]) -> pd.DataFrame:
     Parameters
     ----------
     jobs : Campaign or iterable of Job
+        What to run, in order.
 
     Returns
     -------

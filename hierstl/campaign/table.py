@@ -66,7 +66,9 @@ def write_table(table: pd.DataFrame, path: str | Path) -> Path:
     Parameters
     ----------
     table : pandas.DataFrame
+        A campaign table (:func:`to_frame`).
     path : str or pathlib.Path
+        The Parquet file (parent directories are created).
 
     Returns
     -------
@@ -98,6 +100,7 @@ def read_table(path: str | Path) -> pd.DataFrame:
     Parameters
     ----------
     path : str or pathlib.Path
+        A Parquet file written by :func:`write_table`.
 
     Returns
     -------
@@ -124,6 +127,7 @@ def deterministic_columns(table: pd.DataFrame) -> list[str]:
     Parameters
     ----------
     table : pandas.DataFrame
+        A campaign table.
 
     Returns
     -------
