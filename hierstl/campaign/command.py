@@ -8,7 +8,7 @@ Reads the grid (:mod:`hierstl.campaign.grid`), runs the jobs not yet in the tabl
 LocalCluster of ``N`` workers or on the scheduler given (:mod:`hierstl.campaign.run`) and
 prints one progress line per job on stderr and a summary on stdout. Exit status: 0 when every
 job of this run finished, 1 when some ended in error or timeout (their rows say why), 2 when the
-grid is refused.
+grid is refused, the scheduler cannot be reached or its workers cannot start job processes.
 """
 
 from __future__ import annotations
@@ -55,6 +55,9 @@ def add_campaign_command(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="a running Dask scheduler, e.g. tcp://host:8786 (default: start a "
                              "LocalCluster)")
+    parser.add_argument("--connect-timeout", type=_positive(float), default=30.0,
+                        metavar="SECONDS", help="how long to try to reach --scheduler "
+                                                "(default: 30)")
     parser.add_argument("--workers", type=_positive(int), default=2, metavar="N",
                         help="worker processes of the LocalCluster (default: 2)")
     parser.add_argument("--out", metavar="TABLE.parquet",
@@ -104,9 +107,15 @@ def cmd_campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         return 0
     from .run import run_campaign
 
-    report = run_campaign(campaign, path, scheduler=args.scheduler, n_workers=args.workers,
-                          timeout=args.timeout, retry_failed=args.retry_failed,
-                          progress=None if getattr(args, "quiet", False) else err)
+    try:
+        report = run_campaign(campaign, path, scheduler=args.scheduler,
+                              n_workers=args.workers, timeout=args.timeout,
+                              retry_failed=args.retry_failed,
+                              progress=None if getattr(args, "quiet", False) else err,
+                              connect_seconds=args.connect_timeout)
+    except (ConnectionError, RuntimeError) as exc:  # unreachable scheduler, daemonic workers
+        print(f"error: {exc}", file=err)
+        return 2
     counts = ", ".join(f"{k} {v}" for k, v in sorted(report.statuses.items())) or "none"
     print(f"campaign {campaign.name}: {report.ran} jobs run ({counts}), {report.skipped} "
           f"skipped, {len(report.table)} rows in {path} ({report.seconds:.1f} s)", file=out)

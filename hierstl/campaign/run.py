@@ -332,7 +332,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
                  scheduler: str | None = None, client: Any = None, n_workers: int = 2,
                  timeout: float | None = None, retry_failed: bool = False,
                  progress: TextIO | None = sys.stderr, flush_seconds: float = 5.0,
-                 ) -> CampaignReport:
+                 connect_seconds: float = 30.0) -> CampaignReport:
     """Run a campaign on Dask, one row per job in a Parquet table, skipping done jobs.
 
     Parameters
@@ -355,6 +355,8 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         Where the progress lines go (None: silent).
     flush_seconds : float
         The table is rewritten at most this often while rows arrive (and at the end).
+    connect_seconds : float
+        How long to try to reach ``scheduler``.
 
     Returns
     -------
@@ -366,6 +368,8 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         ``n_workers`` < 1 or a timeout ≤ 0.
     RuntimeError
         The cluster's workers are daemonic (see the module docstring).
+    ConnectionError
+        The scheduler cannot be reached (its address in the message).
     """
     started = time.perf_counter()
     if n_workers < 1:
@@ -395,7 +399,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     last_flush = time.perf_counter()
     try:
         if todo:
-            with _connect(client, scheduler, n_workers) as dask_client:
+            with _connect(client, scheduler, n_workers, connect_seconds) as dask_client:
                 say(f"  on {dask_client.scheduler.address} "
                     f"({len(dask_client.scheduler_info()['workers'])} workers)")
                 for row in _submit(dask_client, todo, limit):
@@ -408,7 +412,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
                         last_flush = time.perf_counter()
     finally:
         final = table()
-        if path is not None and (rows or previous is None):
+        if path is not None and rows:
             write_table(final, path)
     statuses: dict[str, int] = {}
     for row in rows:
@@ -441,8 +445,10 @@ def _split(jobs: tuple[Job, ...], previous: pd.DataFrame | None,
 class _connect:
     """Context manager: the given client, a client of a scheduler, or a LocalCluster."""
 
-    def __init__(self, client: Any, scheduler: str | None, n_workers: int) -> None:
+    def __init__(self, client: Any, scheduler: str | None, n_workers: int,
+                 connect_seconds: float = 30.0) -> None:
         self.given, self.scheduler, self.n_workers = client, scheduler, n_workers
+        self.connect_seconds = connect_seconds
         self.owned: list[Any] = []
 
     def __enter__(self) -> Any:
@@ -452,7 +458,11 @@ class _connect:
         if self.given is not None:
             client = self.given
         elif self.scheduler is not None:
-            client = Client(self.scheduler)
+            try:
+                client = Client(self.scheduler, timeout=self.connect_seconds)
+            except (OSError, ValueError, TypeError) as exc:
+                raise ConnectionError(f"cannot reach the Dask scheduler at {self.scheduler!r} "
+                                      f"({exc})") from None
             self.owned.append(client)
         else:
             with dask.config.set({"distributed.worker.daemon": False}):

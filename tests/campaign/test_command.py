@@ -56,3 +56,12 @@ def test_a_bad_grid_is_refused_with_status_2(tmp_path):
     grid.write_text('[campaign]\nkind = "probe"\n[fixed]\nvalu = 1.0\n')
     status, _, err = _run(["campaign", str(grid)])
     assert status == 2 and "unknown key 'valu'" in err and str(grid) in err
+
+
+def test_an_unreachable_scheduler_is_named(tmp_path):
+    grid = tmp_path / "grid.toml"
+    grid.write_text(GRID)
+    status, _, err = _run(["campaign", str(grid), "--scheduler", "tcp://127.0.0.1:1",
+                           "--connect-timeout", "1", "--out", str(tmp_path / "t.parquet")])
+    assert status == 2 and "cannot reach the Dask scheduler at 'tcp://127.0.0.1:1'" in err
+    assert not (tmp_path / "t.parquet").exists()  # no empty table left to confuse a restart
