@@ -6,9 +6,12 @@
 
 Reads the grid (:mod:`hierstl.campaign.grid`), runs the jobs not yet in the table on a
 LocalCluster of ``N`` workers or on the scheduler given (:mod:`hierstl.campaign.run`) and
-prints one progress line per job on stderr and a summary on stdout. Exit status: 0 when every
-job of this run finished, 1 when some ended in error or timeout (their rows say why), 2 when the
-grid is refused, the scheduler cannot be reached or its workers cannot start job processes.
+prints one progress line per job on stderr and a summary on stdout (per scenario and backend,
+where the table has them: jobs, failed jobs, success rate, median and largest time).
+
+Exit status: 0 when every job of this run finished, 1 when some ended in error or timeout
+(their rows say why), 2 when the grid is refused, the scheduler cannot be reached or its
+workers cannot start job processes.
 """
 
 from __future__ import annotations
@@ -119,5 +122,11 @@ def cmd_campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     counts = ", ".join(f"{k} {v}" for k, v in sorted(report.statuses.items())) or "none"
     print(f"campaign {campaign.name}: {report.ran} jobs run ({counts}), {report.skipped} "
           f"skipped, {len(report.table)} rows in {path} ({report.seconds:.1f} s)", file=out)
+    by = [c for c in ("scenario", "backend") if c in report.table.columns]
+    if by and {"success", "total_seconds"} <= set(report.table.columns):
+        from .table import summarize
+
+        print(summarize(report.table, by).to_string(float_format=lambda x: f"{x:.4g}"),
+              file=out)
     failed = sum(report.statuses.get(s, 0) for s in ("error", "timeout"))
     return 1 if failed else 0
