@@ -152,8 +152,13 @@ CLOSED_LOOP_SCENARIOS = {
 ClosedLoopScenario = Literal["section5", "example41", "double_integrator", "unicycle"]
 
 
+#: Scenarios of the ``closed_loop`` kind whose abstraction's speed (U′ = [−s, s]²) is a parameter.
+SPEED_SCENARIOS = ("double_integrator", "unicycle")
+
+
 def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 100,
-                    disturbances: Literal["uniform", "extreme"] = "uniform") -> dict[str, Any]:
+                    disturbances: Literal["uniform", "extreme"] = "uniform",
+                    speed: float | None = None) -> dict[str, Any]:
     """Algorithm 2 in closed loop on a scenario of :mod:`hierstl.examples`: one row.
 
     Parameters
@@ -166,11 +171,17 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
         Number of disturbed concrete realizations.
     disturbances : {"uniform", "extreme"}
         Draw w uniformly from W or from its vertices.
+    speed : float, optional
+        Half-width s of U′ = [−s, s]² for ``double_integrator`` and ``unicycle`` (default:
+        the scenario's): the paper's trade-off, a smaller U′ gives a smaller certified ε but a
+        slower abstract motion.
 
     Returns
     -------
     dict
-        ``eps``; ``success`` (every realization satisfies φ), ``success_rate`` (fraction of
+        ``status`` ``"infeasible"`` with the library's explanation as ``message`` when z₀ is
+        outside the satisfiable set of φ^ε (then no run is made); ``eps``; ``success`` (every
+        realization satisfies φ), ``success_rate`` (fraction of
         realizations with ρ^φ(y) ≥ 0), ``worst_robustness``, ``abstract_robustness`` (ρ^{φ^ε}(q)),
         ``max_error`` (max_k ‖y_k − q_k‖ over realizations), ``precision_kept``,
         ``inputs_admissible``; ``construct_seconds`` (scenario + Algorithm 1),
@@ -179,7 +190,8 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
     Raises
     ------
     ValueError
-        Unknown scenario or disturbance mode, or ``n_runs`` < 1.
+        Unknown scenario or disturbance mode, ``n_runs`` < 1, a speed for a scenario without
+        one, or a speed the scenario cannot certify.
     """
     if scenario not in CLOSED_LOOP_SCENARIOS:
         raise ValueError(f"parameter scenario: expected one of {sorted(CLOSED_LOOP_SCENARIOS)}, "
@@ -189,14 +201,28 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
                          f"{disturbances!r}")
     if n_runs < 1:
         raise ValueError(f"parameter n_runs: expected an integer >= 1, got {n_runs}")
+    if speed is not None and scenario not in SPEED_SCENARIOS:
+        raise ValueError(f"parameter speed: the scenario {scenario!r} has the paper's fixed U'; "
+                         f"speed is a parameter of {', '.join(SPEED_SCENARIOS)} only")
+    from hierstl.ttlt.online import NotSatisfiableError
+
     start = time.perf_counter()
     factory = _import(CLOSED_LOOP_SCENARIOS[scenario], f"scenario {scenario!r}")
-    built = factory()
+    built = factory() if speed is None else factory(speed=speed)
     base = getattr(built, "scenario", built)  # a ScenarioWithInitialState wraps its Scenario
-    controller = base.controller()
-    constructed = time.perf_counter()
-    result = built.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
-                       controller=controller)
+    try:
+        controller = base.controller()
+        constructed = time.perf_counter()
+        result = built.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
+                           controller=controller)
+    except NotSatisfiableError as exc:  # a result of the design (e.g. U' too small), not a crash
+        done = time.perf_counter()
+        nan = float("nan")
+        return {"status": "infeasible", "message": str(exc), "eps": float(base.eps),
+                "success": False, "success_rate": 0.0, "worst_robustness": nan,
+                "abstract_robustness": nan, "max_error": nan, "precision_kept": None,
+                "inputs_admissible": None, "construct_seconds": done - start,
+                "online_seconds": nan, "total_seconds": done - start}
     done = time.perf_counter()
     rho = result.concrete.rho
     return {

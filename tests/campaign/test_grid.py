@@ -134,11 +134,11 @@ def test_closed_loop_choices_are_the_registered_scenarios():
     assert set(typing.get_args(ClosedLoopScenario)) == set(CLOSED_LOOP_SCENARIOS)
 
 
-@pytest.mark.parametrize("name", ["smoke", "probe"])
+@pytest.mark.parametrize("name", ["smoke", "probe", "tradeoff"])
 def test_example_grids_parse(name):
     campaign = load_grid(CAMPAIGNS / f"{name}.toml")
     assert campaign.name == name and campaign.out == Path(f"{name}.parquet")
-    assert len(campaign.jobs) == {"smoke": 12, "probe": 6}[name]
+    assert len(campaign.jobs) == {"smoke": 12, "probe": 6, "tradeoff": 21}[name]
 
 
 def test_random_multitarget_grid():
