@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 
 from .table import FAILED, summarize
 
-__all__ = ["plot_success_rate", "plot_times"]
+__all__ = ["campaign_figure", "plot_success_rate", "plot_times"]
 
 
 def _axes(ax: Axes | None, figsize: tuple[float, float]) -> Axes:
@@ -110,3 +110,35 @@ def plot_times(table: pd.DataFrame, by: str | Sequence[str] = "backend",
     ax.set_ylabel(f"{time_column} (s)")
     ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
     return ax
+
+
+def campaign_figure(table: pd.DataFrame, by: str | Sequence[str] = "backend",
+                    time_column: str = "total_seconds", *,
+                    figsize: tuple[float, float] = (10.0, 3.4)) -> Figure:
+    """Success rate and time per group side by side (the book's campaign figure).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A campaign table.
+    by : str or sequence of str
+        Grouping column(s).
+    time_column : str
+        Seconds shown in the right panel.
+    figsize : (float, float)
+        Figure size.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    KeyError
+        A column is missing (named).
+    """
+    fig = Figure(figsize=figsize, layout="constrained")
+    left, right = fig.subplots(1, 2)
+    plot_success_rate(table, by, ax=left)
+    plot_times(table, by, time_column, ax=right)
+    return fig

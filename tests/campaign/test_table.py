@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hierstl.campaign.plots import plot_success_rate, plot_times
+from hierstl.campaign.plots import campaign_figure, plot_success_rate, plot_times
 from hierstl.campaign.table import (
     deterministic_columns,
     read_table,
@@ -106,3 +106,10 @@ def test_plots_group_by_several_columns():
     ax = plot_success_rate(table, by=["backend", "seed"])
     assert len(ax.patches) == 6
     assert ax.get_xticklabels()[0].get_text() == "gradient / 0"
+
+
+def test_campaign_figure_has_both_panels():
+    fig = campaign_figure(to_frame(ROWS, ["backend", "seed"]))
+    left, right = fig.axes
+    np.testing.assert_allclose([bar.get_height() for bar in left.patches], [0.0, 0.5, 2 / 3])
+    assert right.get_yscale() == "log"
