@@ -394,6 +394,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         if progress is not None:
             print(text, file=progress, flush=True)
 
+    labels = {job.key: job.label() for job in todo}
     say(f"campaign {campaign.name}: {len(campaign.jobs)} jobs of kind {campaign.kind}, "
         f"{skipped} already in {path} (skipped), {len(todo)} to run, time limit {limit:g} s")
     last_flush = time.perf_counter()
@@ -405,7 +406,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
                 for row in _submit(dask_client, todo, limit):
                     rows.append(row)
                     say(f"[{len(rows):>{len(str(len(todo)))}}/{len(todo)}] {row['status']:<7} "
-                        f"{row['job_seconds']:7.2f} s  {_label(row, todo)}"
+                        f"{row['job_seconds']:7.2f} s  {labels[row['key']]}"
                         + (f"  -- {row['message']}" if row["status"] in FAILED else ""))
                     if path is not None and time.perf_counter() - last_flush >= flush_seconds:
                         write_table(table(), path)
@@ -422,12 +423,6 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     say(f"campaign {campaign.name}: ran {len(rows)} ({counts}), skipped {skipped}{where}")
     return CampaignReport(final, len(rows), skipped, statuses, path,
                           time.perf_counter() - started)
-
-
-def _label(row: Mapping[str, Any], jobs: list[Job]) -> str:
-    by_key = {job.key: job for job in jobs}
-    job = by_key.get(row["key"])
-    return job.label() if job is not None else str(row["key"])
 
 
 def _split(jobs: tuple[Job, ...], previous: pd.DataFrame | None,
