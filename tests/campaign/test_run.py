@@ -1,6 +1,7 @@
 """Running campaigns: on a 2-worker LocalCluster the rows equal a serial run; a crash, an
 exit, an exception or a hang ends only its own job; a restart skips the jobs already done."""
 
+import multiprocessing
 import signal
 import types
 
@@ -151,8 +152,9 @@ def test_an_unsatisfiable_design_is_a_result_not_a_crash():
 
 
 def test_a_job_process_ends_itself_when_nobody_kills_it():
-    """The backstop for a worker lost while its job hangs: SIGALRM after the lifetime."""
-    ctx = run_module._context()
+    """The backstop for a worker lost while its job hangs: SIGALRM after the lifetime (a
+    spawned process: this test's process need not start the warmed-up job server)."""
+    ctx = multiprocessing.get_context("spawn")
     receive, send = ctx.Pipe(duplex=False)
     process = ctx.Process(target=run_module._child,
                           args=(Job("probe", {"action": "hang"}), send, 1))
