@@ -145,7 +145,7 @@ def test_an_unsatisfiable_design_is_a_result_not_a_crash():
     """U' = [-2, 2]^2: the certified eps empties the tightened targets; the row says so."""
     result, status, message = execute(Job("closed_loop", {"scenario": "double_integrator",
                                                           "n_runs": 2, "speed": 2.0}))
-    assert status == "infeasible" and "outside the satisfiable set" in message
+    assert status == "infeasible" and "S1" in message and "is empty" in message
     assert result["success"] is False and result["eps"] > 1.0
     _, status, message = execute(Job("closed_loop", {"scenario": "section5", "speed": 1.0}))
     assert status == "error" and "parameter speed" in message
