@@ -1,0 +1,415 @@
+"""Job kinds: a name resolved to a function that turns a job's parameters into one table row.
+
+A job is a kind name plus a plain dict of parameters (:class:`hierstl.campaign.grid.Job`). The
+kind says which function runs it and which parameters it accepts (the function's signature: a
+grid key that is not a parameter is refused by name before anything runs). The function returns
+a dict of scalars, one table row; a ``status`` and ``message`` in it are the job's (default
+``"ok"``), and columns named ``*_seconds`` are wall-clock times (left out when two runs of a
+campaign are compared).
+
+Built-in kinds
+--------------
+``closed_loop``
+    Algorithm 2 in closed loop on one of the library's scenarios (``section5``, ``example41``,
+    ``double_integrator``, ``unicycle``): one abstract run and ``n_runs`` disturbed concrete
+    realizations drawn with ``seed``.
+``stlpy``
+    ``hierstl.interop.stlpy.run_scenario(**parameters).row()``: an stlpy benchmark scenario
+    through the hierarchy or one of the peers (``backend``). Its parameters are those of
+    ``run_scenario``.
+``probe``
+    A job that returns, sleeps, raises, crashes the process or hangs on request: checks that a
+    cluster isolates failures before a long campaign is sent to it.
+
+A function outside the registry can be named directly as ``"package.module:function"``; its
+signature is its parameter list.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import os
+import time
+import typing
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+__all__ = ["CLOSED_LOOP_SCENARIOS", "JOB_KINDS", "PROBE_ACTIONS", "JobKind", "check_stlpy_job",
+           "closed_loop_job", "job_kind", "probe_job", "scalar", "stlpy_job"]
+
+
+@dataclass(frozen=True)
+class JobKind:
+    """One kind of job.
+
+    Attributes
+    ----------
+    name : str
+        The name grids use (``[campaign] kind = ...``).
+    target : str
+        ``"module:function"`` of the function that runs a job; imported only when needed (the
+        kind's dependencies, e.g. stlpy, are not imported to read a grid of another kind).
+    signature_of : str
+        ``"module:function"`` whose signature lists the accepted parameters (default: target).
+    description : str
+        One line for listings and error messages.
+    check : str
+        ``"module:function"`` called with each job's parameters when the grid is read; raises
+        ValueError naming the parameter for a job that cannot run (default: none). For kinds
+        whose signature ends in ``**options``, where names alone cannot be checked.
+    """
+
+    name: str
+    target: str
+    signature_of: str = ""
+    description: str = ""
+    check: str = ""
+
+    def check_job(self, params: Mapping[str, Any]) -> None:
+        """Run the kind's :attr:`check` on one job's parameters (nothing without one).
+
+        Raises
+        ------
+        ValueError
+            The job cannot run; the message names the parameter.
+        """
+        if self.check:
+            _import(self.check, f"job kind {self.name!r}")(params)
+
+    def function(self) -> Callable[..., Mapping[str, Any]]:
+        """The function that runs one job (imported on first use).
+
+        Raises
+        ------
+        ImportError
+            The module of the kind cannot be imported or does not define the function; the
+            message names the kind and the missing name.
+        """
+        return _import(self.target, f"job kind {self.name!r}")
+
+    def parameters(self) -> dict[str, inspect.Parameter]:
+        """Accepted parameters by name, in signature order (``**kwargs`` excluded).
+
+        Raises
+        ------
+        ImportError
+            As :meth:`function`.
+        """
+        fn = _import(self.signature_of or self.target, f"job kind {self.name!r}")
+        return {name: p for name, p in inspect.signature(fn).parameters.items()
+                if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+
+    def accepts_any_keyword(self) -> bool:
+        """Whether the signature ends in ``**kwargs`` (then unknown keys cannot be refused)."""
+        fn = _import(self.signature_of or self.target, f"job kind {self.name!r}")
+        return any(p.kind is p.VAR_KEYWORD for p in inspect.signature(fn).parameters.values())
+
+    def type_hints(self) -> dict[str, Any]:
+        """Resolved annotations of the parameters ({} where they cannot be resolved)."""
+        fn = _import(self.signature_of or self.target, f"job kind {self.name!r}")
+        try:
+            return typing.get_type_hints(fn)
+        except Exception:  # annotations that do not resolve: names are still checked
+            return {}
+
+    @staticmethod
+    def is_timing(column: str) -> bool:
+        """Whether a result column is a wall-clock time (``*_seconds``)."""
+        return column.endswith("_seconds")
+
+
+def _import(target: str, purpose: str) -> Any:
+    module, _, attr = target.partition(":")
+    if not module or not attr:
+        raise ImportError(f"{purpose}: {target!r} is not of the form 'package.module:function'")
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as exc:
+        raise ImportError(f"{purpose} needs `{module}.{attr}`, but `{module}` cannot be "
+                          f"imported ({exc})") from exc
+    try:
+        return getattr(mod, attr)
+    except AttributeError:
+        raise ImportError(f"{purpose} needs `{module}.{attr}`, which `{module}` does not "
+                          "define") from None
+
+
+# ---------------------------------------------------------------------------------------------
+# built-in kinds
+# ---------------------------------------------------------------------------------------------
+
+#: Scenarios of the ``closed_loop`` kind: name → factory in :mod:`hierstl.examples`.
+CLOSED_LOOP_SCENARIOS = {
+    "section5": "hierstl.examples:section5",
+    "example41": "hierstl.examples:example41",
+    "double_integrator": "hierstl.examples.double_integrator:double_integrator_scenario",
+    "unicycle": "hierstl.examples:unicycle_scenario",
+}
+
+
+ClosedLoopScenario = Literal["section5", "example41", "double_integrator", "unicycle"]
+
+
+#: Scenarios of the ``closed_loop`` kind whose abstraction's speed (U′ = [−s, s]²) is a parameter.
+SPEED_SCENARIOS = ("double_integrator", "unicycle")
+
+
+def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 100,
+                    disturbances: Literal["uniform", "extreme"] = "uniform",
+                    speed: float | None = None) -> dict[str, Any]:
+    """Algorithm 2 in closed loop on a scenario of :mod:`hierstl.examples`: one row.
+
+    Parameters
+    ----------
+    scenario : {"section5", "example41", "double_integrator", "unicycle"}
+        The scenario (its own ε, formula, initial state and choice rule).
+    seed : int
+        Seed of the disturbance draws.
+    n_runs : int
+        Number of disturbed concrete realizations.
+    disturbances : {"uniform", "extreme"}
+        Draw w uniformly from W or from its vertices.
+    speed : float, optional
+        Half-width s of U′ = [−s, s]² for ``double_integrator`` and ``unicycle`` (default:
+        the scenario's): the paper's trade-off, a smaller U′ gives a smaller certified ε but a
+        slower abstract motion.
+
+    Returns
+    -------
+    dict
+        ``status`` ``"infeasible"`` with the library's explanation as ``message`` when z₀ is
+        outside the satisfiable set of φ^ε (then no run is made); ``eps``; ``success`` (every
+        realization satisfies φ), ``success_rate`` (fraction of
+        realizations with ρ^φ(y) ≥ 0), ``worst_robustness``, ``abstract_robustness`` (ρ^{φ^ε}(q)),
+        ``max_error`` (max_k ‖y_k − q_k‖ over realizations), ``precision_kept``,
+        ``inputs_admissible``; ``construct_seconds`` (scenario + Algorithm 1),
+        ``online_seconds`` (the closed loop), ``total_seconds``.
+
+    Raises
+    ------
+    ValueError
+        Unknown scenario or disturbance mode, ``n_runs`` < 1, a speed for a scenario without
+        one, or a speed the scenario cannot certify.
+    """
+    if scenario not in CLOSED_LOOP_SCENARIOS:
+        raise ValueError(f"parameter scenario: expected one of {sorted(CLOSED_LOOP_SCENARIOS)}, "
+                         f"got {scenario!r}")
+    if disturbances not in ("uniform", "extreme"):
+        raise ValueError("parameter disturbances: expected 'uniform' or 'extreme', got "
+                         f"{disturbances!r}")
+    if n_runs < 1:
+        raise ValueError(f"parameter n_runs: expected an integer >= 1, got {n_runs}")
+    if speed is not None and scenario not in SPEED_SCENARIOS:
+        raise ValueError(f"parameter speed: the scenario {scenario!r} has the paper's fixed U'; "
+                         f"speed is a parameter of {', '.join(SPEED_SCENARIOS)} only")
+    from hierstl.ttlt.online import NotSatisfiableError
+
+    start = time.perf_counter()
+    factory = _import(CLOSED_LOOP_SCENARIOS[scenario], f"scenario {scenario!r}")
+    built = factory() if speed is None else factory(speed=speed)
+    base = getattr(built, "scenario", built)  # a ScenarioWithInitialState wraps its Scenario
+    try:
+        controller = base.controller()
+        constructed = time.perf_counter()
+        result = built.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
+                           controller=controller)
+    except NotSatisfiableError as exc:  # a result of the design (e.g. U' too small), not a crash
+        done = time.perf_counter()
+        nan = float("nan")
+        return {"status": "infeasible", "message": str(exc), "eps": float(base.eps),
+                "success": False, "success_rate": 0.0, "worst_robustness": nan,
+                "abstract_robustness": nan, "max_error": nan, "precision_kept": None,
+                "inputs_admissible": None, "construct_seconds": done - start,
+                "online_seconds": nan, "total_seconds": done - start}
+    done = time.perf_counter()
+    rho = result.concrete.rho
+    return {
+        "eps": float(result.eps),
+        "success": bool(result.all_satisfied),
+        "success_rate": float((rho >= 0).mean()),
+        "worst_robustness": float(rho.min()),
+        "abstract_robustness": float(result.abstract.rho_eps),
+        "max_error": float(result.concrete.max_error.max()),
+        "precision_kept": bool(result.precision_kept),
+        "inputs_admissible": bool(result.inputs_admissible),
+        "construct_seconds": constructed - start,
+        "online_seconds": done - constructed,
+        "total_seconds": done - start,
+    }
+
+
+def stlpy_job(**parameters: Any) -> dict[str, Any]:
+    """``hierstl.interop.stlpy.run_scenario(**parameters).row()`` (the ``stlpy`` kind).
+
+    Parameters
+    ----------
+    **parameters
+        Those of ``run_scenario`` (scenario, backend, n_runs, seed, w_bar, ...).
+
+    Returns
+    -------
+    dict
+        The result's row: scenario, backend, seed, w_bar, eps, n_runs, success, success_rate,
+        worst_robustness, construct_seconds, online_seconds, total_seconds, status, message.
+
+    Raises
+    ------
+    ImportError
+        ``hierstl.interop.stlpy`` is not available.
+    """
+    run_scenario = _import("hierstl.interop.stlpy:run_scenario", "job kind 'stlpy'")
+    return dict(run_scenario(**parameters).row())
+
+
+def check_stlpy_job(params: Mapping[str, Any]) -> None:
+    """Refuse an ``stlpy`` job before it runs: unknown scenario or backend (from the public
+    ``SCENARIOS`` and ``BACKENDS`` of :mod:`hierstl.interop.stlpy`) or an unknown option (when
+    the module exports the option names as ``OPTIONS``).
+
+    Parameters
+    ----------
+    params : Mapping
+        The job's parameters.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter and the known values.
+    """
+    module = importlib.import_module("hierstl.interop.stlpy")
+    for name, known in (("scenario", getattr(module, "SCENARIOS", None)),
+                        ("backend", getattr(module, "BACKENDS", None))):
+        if known is not None and name in params and params[name] not in known:
+            raise ValueError(f"{name}: expected one of {', '.join(map(repr, known))}, got "
+                             f"{params[name]!r}")
+    options = getattr(module, "OPTIONS", None)
+    if options is not None:
+        named = set(inspect.signature(module.run_scenario).parameters)
+        unknown = sorted(set(params) - named - set(options))
+        if unknown:
+            raise ValueError(f"unknown key {unknown[0]!r}: not a parameter of run_scenario "
+                             f"(parameters and options: {', '.join(sorted(named - {'options'}))}"
+                             f", {', '.join(sorted(options))})")
+
+
+#: What the ``probe`` kind can be asked to do.
+ProbeAction = Literal["return", "sleep", "raise", "exit", "crash", "hang"]
+PROBE_ACTIONS: tuple[str, ...] = typing.get_args(ProbeAction)
+
+
+def probe_job(action: ProbeAction = "return", value: float = 0.0,
+              seconds: float = 0.0) -> dict[str, Any]:
+    """A job that misbehaves on request, to check a cluster's isolation (the ``probe`` kind).
+
+    Parameters
+    ----------
+    action : {"return", "sleep", "raise", "exit", "crash", "hang"}
+        ``return`` the value; ``sleep`` for ``seconds`` and return it; ``raise`` a RuntimeError;
+        ``exit`` the process with status 3 (no result); ``crash`` the process with a
+        segmentation fault; ``hang`` forever (until the time limit kills it).
+    value : float
+        Echoed in the row (``value`` and ``value_squared``).
+    seconds : float
+        Sleep time of ``sleep``.
+
+    Returns
+    -------
+    dict
+        ``value``, ``value_squared``, ``slept_seconds``.
+
+    Raises
+    ------
+    RuntimeError
+        For ``action = "raise"``.
+    ValueError
+        Unknown action.
+    """
+    if action not in PROBE_ACTIONS:
+        raise ValueError(f"parameter action: expected one of {PROBE_ACTIONS}, got {action!r}")
+    slept = 0.0
+    if action == "sleep":
+        start = time.perf_counter()
+        time.sleep(seconds)
+        slept = time.perf_counter() - start
+    elif action == "raise":
+        raise RuntimeError(f"probe asked to raise (value={value:g})")
+    elif action == "exit":
+        os._exit(3)
+    elif action == "crash":
+        import ctypes
+
+        ctypes.string_at(0)  # reads address 0: SIGSEGV
+    elif action == "hang":
+        while True:
+            time.sleep(1.0)
+    return {"value": value, "value_squared": value * value, "slept_seconds": slept}
+
+
+#: The registry: kind name → :class:`JobKind`.
+JOB_KINDS: dict[str, JobKind] = {
+    kind.name: kind
+    for kind in (
+        JobKind("closed_loop", "hierstl.campaign.kinds:closed_loop_job",
+                description="Algorithm 2 on a scenario of hierstl.examples"),
+        JobKind("stlpy", "hierstl.campaign.kinds:stlpy_job",
+                signature_of="hierstl.interop.stlpy:run_scenario",
+                check="hierstl.campaign.kinds:check_stlpy_job",
+                description="an stlpy benchmark scenario (hierstl.interop.stlpy.run_scenario)"),
+        JobKind("probe", "hierstl.campaign.kinds:probe_job",
+                description="returns, sleeps, raises, exits, crashes or hangs on request"),
+    )
+}
+
+
+def job_kind(name: str) -> JobKind:
+    """The kind called ``name``: a registered one, or ``"package.module:function"``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`JOB_KINDS` or an import path with a colon.
+
+    Returns
+    -------
+    JobKind
+
+    Raises
+    ------
+    KeyError
+        Neither a registered kind nor an import path; the message lists the registered kinds.
+    """
+    if name in JOB_KINDS:
+        return JOB_KINDS[name]
+    if ":" in name:
+        return JobKind(name, name, description=f"the function {name}")
+    raise KeyError(f"unknown job kind {name!r}: expected one of {sorted(JOB_KINDS)} or "
+                   "'package.module:function'")
+
+
+def scalar(column: str, value: Any) -> Any:
+    """``value`` as a plain Python scalar for the table (NumPy scalars unwrapped).
+
+    Parameters
+    ----------
+    column : str
+        The column's name (for the error message).
+    value : Any
+        What a kind returned for it.
+
+    Returns
+    -------
+    None, bool, int, float or str
+
+    Raises
+    ------
+    TypeError
+        The value is not a scalar (None, bool, int, float, str); the message names the column.
+    """
+    if hasattr(value, "item") and getattr(value, "shape", None) == ():
+        value = value.item()
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(f"column {column!r}: a row holds scalars (None, bool, int, float, str), "
+                    f"got {type(value).__name__}")
