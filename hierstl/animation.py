@@ -7,7 +7,8 @@ frames are rendered by matplotlib and returned as its JavaScript HTML animation
 (:meth:`matplotlib.animation.Animation.to_jshtml`): every frame is embedded as a base64 PNG and
 the player is inline JavaScript, so the animation plays offline in a static page and loads no
 script from another host (the player's one remote resource, a CDN stylesheet for its button
-icons, is removed by :func:`offline_html` and the icons replaced by text glyphs). :func:`animate_closed_loop` reads these arrays from a
+icons, is removed by :func:`offline_html` and the icons replaced by text glyphs).
+:func:`animate_closed_loop` reads these arrays from a
 :class:`~hierstl.hierarchy.ClosedLoopResult`.
 
 Keep animations small: the page stores every frame; ~50 frames at 72 dpi are about 1–2 MB.
