@@ -36,7 +36,14 @@ from hierstl.plotting import (
 )
 from hierstl.treeplot import draw_set, pretty_label
 
-__all__ = ["RunAnimation", "animate_closed_loop", "animate_run", "frame_steps", "offline_html"]
+__all__ = [
+    "RunAnimation",
+    "active_tubes",
+    "animate_closed_loop",
+    "animate_run",
+    "frame_steps",
+    "offline_html",
+]
 
 #: Text glyphs for the player's Font Awesome icons (the stylesheet would come from a CDN).
 _ICONS = {
@@ -241,8 +248,8 @@ def animate_run(
     handles = [path, cloud] + ([disc] if disc is not None else [])
     if tube_sets is not None:
         handles.append(Patch(facecolor="#f7b267", label="active tube at k"))
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4,
-              fontsize=7, frameon=False)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
+              fontsize=8, frameon=False)
     drawn: list[Any] = []
 
     def label_at(k: int) -> str:
@@ -268,7 +275,7 @@ def animate_run(
             disc.center = (q_arr[k, 0], q_arr[k, 1])
         active = label_at(k)
         ax.set_title(f"t = {t[k]:g} s (k = {k})" + (f" · active: {active}" if active else ""),
-                     fontsize=8)
+                     fontsize=9)
         return [path, head, cloud]
 
     anim = FuncAnimation(fig, update, frames=len(ks), interval=interval_ms, blit=False,
@@ -276,6 +283,29 @@ def animate_run(
     html = offline_html(anim.to_jshtml(fps=max(1, round(1000 / interval_ms)),
                                        embed_frames=True, default_mode="loop"))
     return RunAnimation(html, ks, float(dpi))
+
+
+def active_tubes(result: Any) -> tuple[dict[str, Any] | None, ...]:
+    """The active tube per sample k = 0…T of a closed-loop run, as ``{label: set}``.
+
+    Read from ``AbstractRun.tube_sets`` (the set z_k lies in) and ``AbstractRun.active`` (its
+    label; the last label is repeated for the final sample). An entry is ``None`` where the run
+    stores no set, or where the set does not contain z_k (a self-check). This is the ``tubes``
+    argument of :func:`hierstl.recording.record_run`.
+    """
+    abstract = result.abstract
+    z = np.asarray(abstract.z, dtype=float)
+    sets = list(getattr(abstract, "tube_sets", ()) or ())
+    labels = list(abstract.active) or ["tube"]
+    out: list[dict[str, Any] | None] = []
+    for k in range(z.shape[0]):
+        region = sets[k] if k < len(sets) else None
+        if region is None or not hasattr(region, "contains") or not bool(
+                np.all(region.contains(z[k][None]))):
+            out.append(None)
+        else:
+            out.append({str(labels[min(k, len(labels) - 1)]): region})
+    return tuple(out)
 
 
 def animate_closed_loop(

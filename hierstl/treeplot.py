@@ -18,6 +18,7 @@ are made with :class:`matplotlib.figure.Figure` directly (no ``pyplot``), like
 
 from __future__ import annotations
 
+import io
 import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 from hierstl.plotting import plot_workspace, region_outlines
 
 __all__ = [
+    "DisplayFigure",
     "TreeLayout",
     "TreeNode",
     "draw_set",
@@ -56,6 +58,16 @@ _REPLACEMENTS = (
     ("!", "¬"),
     ("inf", "∞"),
 )
+
+
+class DisplayFigure(Figure):
+    """A :class:`~matplotlib.figure.Figure` that shows itself as a PNG in IPython under any
+    backend (also ``Agg``, where a plain figure would print as ``<Figure size …>``)."""
+
+    def _repr_png_(self) -> bytes:
+        buffer = io.BytesIO()
+        self.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
+        return buffer.getvalue()
 
 
 def pretty_label(label: str) -> str:
@@ -248,10 +260,10 @@ def draw_tree(
     tree: Any,
     ax: Axes | None = None,
     *,
-    wrap: int = 24,
-    fontsize: float = 8.0,
-    column_width: float = 2.4,
-    level_height: float = 0.9,
+    wrap: int = 20,
+    fontsize: float = 7.5,
+    column_width: float = 1.7,
+    level_height: float = 0.8,
 ) -> Figure | Axes:
     """Draw a tTLT: tube nodes as boxes, operator nodes as circles, edges parent → child.
 
@@ -280,7 +292,7 @@ def draw_tree(
     layout = tree_layout(tree, wrap=wrap)
     fig = None
     if ax is None:
-        fig = Figure(figsize=(max(4.0, column_width * layout.width),
+        fig = DisplayFigure(figsize=(max(4.0, column_width * layout.width),
                               max(2.5, level_height * layout.depth + 0.6)), layout="constrained")
         ax = fig.add_subplot()
     pos = {n.id: (n.x, n.y) for n in layout.nodes}
@@ -290,13 +302,15 @@ def draw_tree(
     for n in layout.nodes:
         if n.kind == "tube":
             face = APPROXIMATION_COLORS.get(_approximation_name(n.node), "white")
-            lines = n.text.count("\n") + 2
-            h = min(0.8, 0.11 * lines + 0.08)
+            detail = n.detail if len(n.detail) <= wrap + 4 else n.detail.replace(" · ", "\n")
+            lines = n.text.count("\n") + detail.count("\n") + 2
+            # text height in inches over the inches per level: the box fits its label
+            h = min(0.9, lines * fontsize * 1.25 / 72.0 / level_height + 0.06)
             ax.add_patch(FancyBboxPatch((n.x - 0.46, n.y - h / 2), 0.92, h,
                                         boxstyle="round,pad=0.0,rounding_size=0.06",
                                         facecolor=face, edgecolor="0.3", lw=0.8, zorder=2,
                                         gid=f"node:{n.id}"))
-            ax.text(n.x, n.y, f"{n.text}\n{n.detail}", ha="center", va="center",
+            ax.text(n.x, n.y, f"{n.text}\n{detail}", ha="center", va="center",
                     fontsize=fontsize, zorder=3, gid=f"node:{n.id}", linespacing=1.15)
         else:
             ax.add_patch(Circle((n.x, n.y), 0.2, facecolor=_OPERATOR_COLOR, edgecolor="0.3",
@@ -420,7 +434,7 @@ def plot_tubes(
     if not keep:
         raise ValueError("plot_tubes: no step selected for any tube")
     ncols = max(len(s) for _, s in keep)
-    fig = Figure(figsize=(panel_size * ncols, panel_size * 0.78 * len(keep) + 0.3),
+    fig = DisplayFigure(figsize=(panel_size * ncols, panel_size * 0.78 * len(keep) + 0.3),
                  layout="constrained")
     grid = fig.subplots(len(keep), ncols, squeeze=False, sharex=True, sharey=True)
     for r, (tube, ks) in enumerate(keep):
