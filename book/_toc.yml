@@ -10,4 +10,6 @@ chapters:
   - file: 05_section5
   - file: 06_computation
   - file: 07_beyond
+  - file: 11_ttlt_pictures
+  - file: 12_your_system
   - file: 08_api
