@@ -11,7 +11,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hierstl.animation import animate_closed_loop, animate_run, frame_steps, offline_html
+from hierstl.animation import (
+    active_tubes,
+    animate_closed_loop,
+    animate_run,
+    frame_steps,
+    offline_html,
+)
 from hierstl.sets import Polytope
 
 T = 25
@@ -98,3 +104,18 @@ def test_offline_html_removes_the_cdn_stylesheet_and_refuses_other_remote_refere
     assert "http" not in out and "▶" in out
     with pytest.raises(ValueError, match="remote reference"):
         offline_html('<script src="https://cdn.example/x.js"></script>')
+
+
+def test_active_tubes_keep_only_sets_that_contain_z_k() -> None:
+    z = Q.copy()
+    sets = list(TUBES)
+    sets[3] = Polytope.box([50.0, 50.0], [51.0, 51.0])  # does not contain z_3: dropped
+    sets[5] = None  # no set stored
+    result = SimpleNamespace(abstract=SimpleNamespace(z=z, tube_sets=tuple(sets),
+                                                      active=("a",) * 10 + ("b",) * (T - 11)))
+    tubes = active_tubes(result)
+    assert len(tubes) == T
+    assert tubes[3] is None and tubes[5] is None
+    assert tubes[0] == {"a": sets[0]} and tubes[12] == {"b": sets[12]}
+    assert tubes[T - 1] == {"b": sets[T - 1]}  # the last label repeats for the final sample
+    assert sum(t is None for t in tubes) == 2
