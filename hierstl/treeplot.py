@@ -389,6 +389,7 @@ def plot_tubes(
     regions: Mapping[str, Any] | None = None,
     activation: int | None = None,
     panel_size: float = 2.3,
+    row_height: float = 0.7,
     color: str = _TUBE_FILL,
 ) -> Figure:
     """The tubes over time as small multiples: a row per tube, a panel per step.
@@ -408,8 +409,8 @@ def plot_tubes(
         (:func:`hierstl.plotting.plot_workspace`).
     activation
         Activation step for tubes stored per activation (default: their first).
-    panel_size
-        Inches per panel.
+    panel_size, row_height
+        Inches per panel (width), and the height of a row as a fraction of it.
     color
         Fill colour of the tube sets.
 
@@ -434,8 +435,8 @@ def plot_tubes(
     if not keep:
         raise ValueError("plot_tubes: no step selected for any tube")
     ncols = max(len(s) for _, s in keep)
-    fig = DisplayFigure(figsize=(panel_size * ncols, panel_size * 0.78 * len(keep) + 0.3),
-                 layout="constrained")
+    fig = DisplayFigure(figsize=(panel_size * ncols + 1.0, panel_size * row_height * len(keep)
+                                 + 0.3), layout="constrained")
     grid = fig.subplots(len(keep), ncols, squeeze=False, sharex=True, sharey=True)
     for r, (tube, ks) in enumerate(keep):
         act = activation
@@ -463,6 +464,6 @@ def plot_tubes(
                 title = f"{n} piece{'s' if n != 1 else ''}"
             ax.set_title(f"{base} = {ks[c]}: {title}", fontsize=8)
             ax.tick_params(labelsize=7)
-        grid[r, 0].set_ylabel("\n".join(textwrap.wrap(pretty_label(tube.label), 22)),
-                              fontsize=7, rotation=0, ha="right", va="center")
+        grid[r, 0].set_ylabel("\n".join(textwrap.wrap(pretty_label(tube.label), 16)),
+                              fontsize=8, rotation=0, ha="right", va="center")
     return fig
