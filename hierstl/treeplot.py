@@ -423,13 +423,22 @@ def plot_tubes(
     Raises
     ------
     ValueError
-        No tube to draw, or a tube that is not 2-D.
+        No tube to draw, a ``steps`` label that names none of them, a tube that is not 2-D, a
+        panel size that is not positive.
     TypeError
         Malformed ``steps``.
     """
     rows = list(varying_tubes(tree) if tubes is None else tubes)
     if not rows:
         raise ValueError("plot_tubes: the tree has no time-varying tube to draw (all constant)")
+    for name, value in (("panel_size", panel_size), ("row_height", row_height)):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ValueError(f"plot_tubes: {name} must be a number > 0, got {value!r}")
+    if isinstance(steps, Mapping):
+        unknown = sorted(set(steps) - {t.label for t in rows})
+        if unknown:
+            raise ValueError(f"plot_tubes: steps names no drawable tube {unknown}; tubes: "
+                             f"{[t.label for t in rows]}")
     per_row = [_steps_for(t, steps) for t in rows]
     keep = [(t, s) for t, s in zip(rows, per_row, strict=True) if s]
     if not keep:

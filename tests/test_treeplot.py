@@ -225,6 +225,10 @@ def test_small_multiples_bad_input() -> None:
         plot_tubes(_varying_tree(), steps="all")
     with pytest.raises(ValueError, match=">= 1"):
         plot_tubes(_varying_tree(), steps=0)
+    with pytest.raises(ValueError, match=r"steps names no drawable tube \['tsak'\]"):
+        plot_tubes(_varying_tree(), steps={"tsak": [0]})
+    with pytest.raises(ValueError, match="panel_size"):
+        plot_tubes(_varying_tree(), panel_size=0)
     cube = Polytope.box([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])
     tree3 = _tree(Tube("t", (cube, cube), Approximation.EXACT))
     with pytest.raises(ValueError, match="2-D"):
