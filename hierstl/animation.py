@@ -16,6 +16,7 @@ Keep animations small: the page stores every frame; ~50 frames at 72 dpi are abo
 
 from __future__ import annotations
 
+import io
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -86,11 +87,15 @@ class RunAnimation:
         The step k shown in each frame, in order.
     dpi
         Resolution of the frames.
+    poster
+        The last frame as a PNG: what a viewer without JavaScript shows (a notebook's
+        ``image/png`` alternative to the HTML player; a static page shows the player).
     """
 
     html: str
     steps: tuple[int, ...]
     dpi: float
+    poster: bytes = b""
 
     @property
     def n_frames(self) -> int:
@@ -104,6 +109,12 @@ class RunAnimation:
 
     def _repr_html_(self) -> str:
         return self.html
+
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
+        bundle: dict[str, Any] = {"text/html": self.html, "text/plain": str(self)}
+        if self.poster:
+            bundle["image/png"] = self.poster
+        return bundle
 
     def __str__(self) -> str:
         return (f"animation: {self.n_frames} frames (k = {self.steps[0]}…{self.steps[-1]}), "
@@ -282,7 +293,10 @@ def animate_run(
                          repeat=True)
     html = offline_html(anim.to_jshtml(fps=max(1, round(1000 / interval_ms)),
                                        embed_frames=True, default_mode="loop"))
-    return RunAnimation(html, ks, float(dpi))
+    update(len(ks) - 1)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    return RunAnimation(html, ks, float(dpi), buffer.getvalue())
 
 
 def active_tubes(result: Any) -> tuple[dict[str, Any] | None, ...]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import io
 import re
 from types import SimpleNamespace
 
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from PIL import Image
 
 from hierstl.animation import (
     active_tubes,
@@ -58,7 +60,14 @@ def test_frame_count_equals_the_request_and_the_html_is_self_contained(frames: i
     assert re.search(r"https?://", anim.html) is None  # no script, stylesheet or font from a host
     assert all("src=" not in tag for tag in re.findall(r"<script[^>]*>", anim.html))
     assert anim._repr_html_() == anim.html
-    assert anim.size_bytes == len(anim.html.encode())
+    bundle = anim._repr_mimebundle_()
+    assert bundle["text/html"] == anim.html
+    assert bundle["image/png"] == anim.poster and anim.poster.startswith(b"\x89PNG")
+    # the poster is the last frame (re-rendered: compared as pictures, not bytes)
+    poster, first, last = (np.asarray(Image.open(io.BytesIO(b)).convert("L"), dtype=float)
+                           for b in (anim.poster, images[0], images[-1]))
+    assert poster.shape == last.shape
+    assert np.abs(poster - last).mean() < np.abs(poster - first).mean()
     # the cloud moves, so consecutive frames differ
     assert len(set(images)) == frames
 
