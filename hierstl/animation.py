@@ -61,6 +61,15 @@ def offline_html(html: str) -> str:
     ``to_jshtml`` links the Font Awesome stylesheet from a CDN for its button icons; offline the
     buttons would be blank. The link is dropped and every icon replaced by a text glyph.
 
+    Parameters
+    ----------
+    html : str
+        Output of :meth:`matplotlib.animation.Animation.to_jshtml`.
+
+    Returns
+    -------
+    str
+
     Raises
     ------
     ValueError
@@ -123,6 +132,18 @@ class RunAnimation:
 
 def frame_steps(n_samples: int, frames: int) -> tuple[int, ...]:
     """``frames`` distinct steps evenly spread over 0 … n_samples − 1 (both ends included).
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples of the run (T).
+    frames : int
+        Number of steps wanted (2 ≤ frames ≤ n_samples).
+
+    Returns
+    -------
+    tuple of int
+        Strictly increasing, first 0, last n_samples − 1, gaps differing by at most one.
 
     Raises
     ------
@@ -306,6 +327,16 @@ def active_tubes(result: Any) -> tuple[dict[str, Any] | None, ...]:
     label; the last label is repeated for the final sample). An entry is ``None`` where the run
     stores no set, or where the set does not contain z_k (a self-check). This is the ``tubes``
     argument of :func:`hierstl.recording.record_run`.
+
+    Parameters
+    ----------
+    result : ClosedLoopResult
+        A run of :func:`hierstl.hierarchy.closed_loop`.
+
+    Returns
+    -------
+    tuple of (dict or None)
+        One entry per sample.
     """
     abstract = result.abstract
     z = np.asarray(abstract.z, dtype=float)
@@ -327,7 +358,23 @@ def animate_closed_loop(
 ) -> RunAnimation:
     """:func:`animate_run` on a :class:`~hierstl.hierarchy.ClosedLoopResult`: its times, q,
     the y of every realization, the active tube's set per step (``AbstractRun.tube_sets``),
-    the active tube's label and ε."""
+    the active tube's label and ε.
+
+    Parameters
+    ----------
+    result : ClosedLoopResult
+        A run of :func:`hierstl.hierarchy.closed_loop`.
+    regions : mapping, optional
+        Workspace ``name -> region``.
+    frames : int or sequence of int
+        As in :func:`animate_run`.
+    **kw
+        Further arguments of :func:`animate_run` (``dpi``, ``figsize``, ``eps``, …).
+
+    Returns
+    -------
+    RunAnimation
+    """
     abstract, concrete = result.abstract, result.concrete
     sets = list(getattr(abstract, "tube_sets", ()) or ())
     tube_sets = sets if len(sets) == len(abstract.times) else None

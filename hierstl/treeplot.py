@@ -71,7 +71,22 @@ class DisplayFigure(Figure):
 
 
 def pretty_label(label: str) -> str:
-    """A subformula label with logical symbols (``&`` → ∧, ``>=`` → ≥, ``inf`` → ∞, …)."""
+    """A subformula label with logical symbols (``&`` → ∧, ``>=`` → ≥, ``inf`` → ∞, …).
+
+    Parameters
+    ----------
+    label : str
+        A label in the parser's syntax (e.g. ``Tube.label``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    TypeError
+        If ``label`` is not a string.
+    """
     if not isinstance(label, str):
         raise TypeError(f"pretty_label: expected a str, got {type(label).__name__}")
     out = label
@@ -91,6 +106,15 @@ def operator_text(op: Any) -> str:
 
     Works for any operator node with a ``kind`` enum (its value is the symbol); the window is
     taken from ``time_interval`` (time units) or else ``interval`` (steps, marked ``k``).
+
+    Parameters
+    ----------
+    op : Operator
+        An operator node.
+
+    Returns
+    -------
+    str
     """
     kind = getattr(op, "kind", None)
     symbol = str(getattr(kind, "value", kind))
@@ -110,7 +134,17 @@ def _approximation_name(tube: Any) -> str:
 
 def tube_storage_text(tube: Any) -> str:
     """How a tube's sets are stored, in a few words: constant, k = a…b, or s = a…b per
-    activation; followed by the approximation flag."""
+    activation; followed by the approximation flag.
+
+    Parameters
+    ----------
+    tube : Tube
+        A tube node.
+
+    Returns
+    -------
+    str
+    """
     flag = _approximation_name(tube)
     if getattr(tube, "constant", False):
         return f"constant · {flag}"
@@ -329,7 +363,17 @@ def draw_tree(
 
 
 def varying_tubes(tree: Any) -> tuple[Any, ...]:
-    """The tube nodes whose set changes with the step (not ``constant``), depth first."""
+    """The tube nodes whose set changes with the step (not ``constant``), depth first.
+
+    Parameters
+    ----------
+    tree : TTLT
+        The tree.
+
+    Returns
+    -------
+    tuple of Tube
+    """
     tubes = getattr(tree, "tubes", None)
     if tubes is None:
         raise TypeError(f"expected a tTLT with tubes(), got {type(tree).__name__}")
@@ -365,6 +409,21 @@ def draw_set(ax: Axes, region: Any, what: str = "set", **style: Any) -> int:
 
     Opaque by default (overlapping pieces of a union do not show darker) and at ``zorder`` 1.5:
     under the obstacles and the translucent targets of :func:`hierstl.plotting.plot_workspace`.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    region : Polytope or PolytopeUnion
+        The set (anything :func:`hierstl.plotting.region_outlines` accepts).
+    what : str
+        Name used in error messages.
+    **style
+        Keyword arguments of :class:`matplotlib.patches.Polygon`.
+
+    Returns
+    -------
+    int
 
     Raises
     ------
