@@ -93,7 +93,7 @@ def run() -> list[dict]:
     #    under the shear, so the peer's cost grows with the step index: it runs 30 steps only)
     target = Polytope.box([8, 8], [9, 9])
     peer_steps = 30
-    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, peer_steps, A, B, U), 5)
+    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, peer_steps, pre), 5)
 
     def peer_tube():
         Z = pc.Polytope(target.A, target.b)
@@ -118,7 +118,7 @@ def run() -> list[dict]:
             / last_ours.volume(),
         }
     )
-    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, 150, A, B, U), 5)
+    ours_s, tube = _median_time(lambda: backward_reachable_tube(target, 150, pre), 5)
     rows.append(
         {
             "name": "tube_150_box",
@@ -135,7 +135,7 @@ def run() -> list[dict]:
     for detect in (False, True):
         ours_s, tube = _median_time(
             lambda d=detect: backward_reachable_tube(
-                target, 150, A, B, U, constraint=C, within=True, detect_fixpoint=d
+                target, 150, pre, constraint=C, within=True, detect_fixpoint=d
             ),
             3,
         )

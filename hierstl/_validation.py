@@ -1,9 +1,10 @@
 """Argument checks shared by the layers of hierstl: arrays and user maps (NumPy only).
 
-Every check raises an error that names the argument (``argument A: expected 3 rows, got shape
-(2, 2)``), never a message from deep inside NumPy. This module imports nothing else of hierstl,
-so every layer — the set layer included — may use it. The checks of set arguments are in
-:mod:`hierstl.sets.queries`.
+Every check raises an error that names the argument (``argument A: expected 3 rows, got
+shape (2, 2)``), never a message from deep inside NumPy. This module imports nothing else of
+hierstl, so it sits in the bottom layer beside :mod:`hierstl.sets` (whose affine record uses
+it). The set layer's own array checks are in :mod:`hierstl.sets._checks`, the checks of set
+arguments in :mod:`hierstl.sets.queries`.
 """
 
 from __future__ import annotations
@@ -20,10 +21,7 @@ __all__ = [
     "as_vector",
     "broadcast_batch",
     "call_map",
-    "check_count",
     "check_map_output",
-    "check_matrix",
-    "check_vector",
     "make_rng",
     "positive_int",
     "readonly",
@@ -310,110 +308,6 @@ def make_rng(seed: Any) -> np.random.Generator:
             f"argument seed: expected None, a non-negative integer or a numpy Generator, got "
             f"{seed!r}"
         ) from exc
-
-
-# ----------------------------------------------------------------------------------------------
-# arrays, in the wording of the set layer ("Pre: A must be ...")
-# ----------------------------------------------------------------------------------------------
-
-
-def check_matrix(M: Any, what: str, shape: tuple[int | None, int | None]) -> np.ndarray:
-    """A finite 2-D float array with the given axis lengths (``None``: any length).
-
-    Parameters
-    ----------
-    M : array_like
-        The matrix.
-    what : str
-        What it is, quoted first in error messages (``"Pre: A"``).
-    shape : tuple of (int or None)
-        Required lengths of the two axes.
-
-    Returns
-    -------
-    numpy.ndarray
-        A float copy.
-
-    Raises
-    ------
-    ValueError
-        If ``M`` is not numeric, not 2-D, of the wrong shape or has a non-finite entry (its
-        position is named).
-    """
-    try:
-        M = np.array(M, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be an array of numbers ({exc})") from None
-    if M.ndim != 2:
-        raise ValueError(f"{what} must be a 2-D array, got shape {M.shape}")
-    for k, (want, got) in enumerate(zip(shape, M.shape, strict=True)):
-        if want is not None and want != got:
-            raise ValueError(f"{what} has shape {M.shape}; axis {k} must have length {want}")
-    if not np.all(np.isfinite(M)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(M))[0])
-        raise ValueError(f"{what} has a non-finite entry at position {bad}")
-    return M
-
-
-def check_vector(v: Any, what: str, n: int) -> np.ndarray:
-    """A finite float vector of shape ``(n,)``.
-
-    Parameters
-    ----------
-    v : array_like
-        The vector.
-    what : str
-        What it is, quoted first in error messages.
-    n : int
-        Required length.
-
-    Returns
-    -------
-    numpy.ndarray
-        A float copy.
-
-    Raises
-    ------
-    ValueError
-        If ``v`` is not numeric, of the wrong shape or has a non-finite entry.
-    """
-    try:
-        v = np.array(v, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be an array of numbers ({exc})") from None
-    if v.shape != (n,):
-        raise ValueError(f"{what} must have shape ({n},), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{what} has a non-finite entry at index {int(np.argmin(np.isfinite(v)))}")
-    return v
-
-
-def check_count(value: Any, what: str) -> int:
-    """A nonnegative integer count (``bool`` and floats such as ``2.5`` are refused).
-
-    Parameters
-    ----------
-    value : object
-        The count.
-    what : str
-        What it is, quoted first in error messages.
-
-    Returns
-    -------
-    int
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is not an integer.
-    ValueError
-        If ``value < 0``.
-    """
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{what} must be a nonnegative integer, got {value!r}")
-    if value < 0:
-        raise ValueError(f"{what} must be >= 0, got {int(value)}")
-    return int(value)
 
 
 # ----------------------------------------------------------------------------------------------

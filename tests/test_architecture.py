@@ -4,8 +4,7 @@
 * no private name crosses a module border: ``from x import _y`` is refused unless ``x._y`` is a
   (internal) module — what two modules share is public in a small internal module;
 * imports go only downwards through the layers (:data:`LAYERS`); within a layer modules may
-  import each other, except in the bottom layer, whose two packages (``stl`` and ``sets``) are
-  each importable on their own.
+  import each other, except ``stl`` and ``sets``, which are each importable on their own.
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
 error), and relative imports are resolved against the importing module.
@@ -21,15 +20,21 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "hierstl"
 MAX_LINES = 700
 
-#: Top-level modules and subpackages of ``hierstl``, bottom layer first.
+#: Top-level modules and subpackages of ``hierstl``, bottom layer first. The first layer holds
+#: the leaf helpers (NumPy only); ``stl`` and ``sets`` are each importable on their own.
 LAYERS: tuple[frozenset[str], ...] = (
+    frozenset({"_validation", "_html"}),
     frozenset({"stl", "sets"}),
-    frozenset({"_validation", "systems", "relation", "interface", "design"}),
+    frozenset({"systems", "simulation", "relation", "interface", "design"}),
     frozenset({"ttlt"}),
     frozenset({"hierarchy", "milp"}),
-    frozenset({"examples"}),
-    frozenset({"plotting", "recording", "cli", "complexity", "__main__"}),
+    frozenset({"examples", "complexity"}),
+    frozenset({"interop"}),
+    frozenset({"plotting", "recording", "treeplot", "animation", "report", "campaign", "cli",
+               "__main__"}),
 )
+#: The layer whose units may not import each other.
+SEPARATE_LAYER = 1
 
 
 def _modules() -> list[Path]:
@@ -116,7 +121,7 @@ def test_imports_go_downwards(path):
         if unit is None or unit == me:
             continue
         theirs = _layer(unit)
-        if theirs is None or theirs > mine or (theirs == mine == 0):
+        if theirs is None or theirs > mine or (theirs == mine == SEPARATE_LAYER):
             bad.append(f"line {line}: hierstl.{me} (layer {mine}) imports {target} "
                        f"(layer {theirs})")
     assert not bad, "imports against the layers: " + "; ".join(bad)

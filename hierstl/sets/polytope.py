@@ -25,7 +25,7 @@ from . import _polytope_construction as construction
 from . import _polytope_metric as metric
 from . import _polytope_queries as queries
 from . import _representation as rep
-from ._checks import as_float_array, check_count, check_matrix, check_vector
+from ._checks import as_float_array
 from .approximation import Approximation
 from .memory import SetTooLargeError
 
@@ -34,9 +34,6 @@ if TYPE_CHECKING:
     from .union import PolytopeUnion
 
 __all__ = ["Polytope", "SetTooLargeError", "convex_hull"]
-
-# the set layer's predecessor (sets.reach) still imports these under their old names
-_check_count, _check_matrix, _check_vector = check_count, check_matrix, check_vector
 
 @dataclass(frozen=True, eq=False)
 class Polytope:

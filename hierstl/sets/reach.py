@@ -35,8 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import check_count, check_matrix, check_vector
-
+from ._checks import check_count, check_matrix, check_vector
 from .affine import AffineDynamics
 from .approximation import Approximation, combine, flip
 from .ball import Ball

@@ -206,17 +206,17 @@ def test_closest_point_matches_qp(P, pts):
     assert np.allclose(P.closest_point(Y[0]), X[0])
 
 
-def test_closest_point_is_fast_in_2d():
-    import time
+@given(polygons(), seeds())
+def test_closest_point_in_2d_is_the_euclidean_projection(P, seed):
+    """The closed-form 2-D projection agrees with the convex program min ‖x − y‖ s.t. x ∈ P
+    (cvxpy + Clarabel as the independent oracle); its speed is measured in benchmarks/."""
 
-    P = Ball([0.0, 0.0], 1.0).inner_polytope(10)
-    y = np.array([3.0, 1.0])
-    P.closest_point(y)
-    t = time.perf_counter()
-    for _ in range(2000):
-        P.closest_point(y)
-    per_call = (time.perf_counter() - t) / 2000
-    assert per_call < 2e-4  # typically ~20 µs; generous bound for loaded CI machines
+    y = rng_of(seed).uniform(-8, 8, 2)
+    x = cp.Variable(2)
+    cp.Problem(cp.Minimize(cp.sum_squares(x - y)), [P.A @ x <= P.b]).solve(solver=cp.CLARABEL)
+    ours = P.closest_point(y)
+    assert np.linalg.norm(ours - y) == pytest.approx(np.linalg.norm(x.value - y), abs=1e-6)
+    assert np.all(P.A @ ours <= P.b + 1e-7)
 
 
 @given(polygons(), polygons(), seeds())
