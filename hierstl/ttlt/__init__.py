@@ -2,9 +2,13 @@
 
 * :mod:`hierstl.ttlt.tree` — tube and operator nodes, the tree, text form and plots;
 * :mod:`hierstl.ttlt.atoms` — predicates and state formulas as sets (leaves);
-* :mod:`hierstl.ttlt.construct` — construction by backward reachability (reconstruction of
-  tTLT-Construction of [27]; the leak-free sequenced conjunction
-  and the branches of a top-level disjunction are ours);
+* :mod:`hierstl.ttlt.construct` — the entry point (Lemma 2.1 / Algorithm 1): construction by
+  backward reachability (reconstruction of tTLT-Construction of [27]), split by concern into
+  :mod:`~hierstl.ttlt.model` (the data of Pre), :mod:`~hierstl.ttlt.analysis` (formula
+  analysis), :mod:`~hierstl.ttlt.conjunction` (the leak-free sequenced conjunction, ours),
+  :mod:`~hierstl.ttlt.branches` (orders and disjunctions as branches),
+  :mod:`~hierstl.ttlt.plan` (what the online synthesis reads), :mod:`~hierstl.ttlt.explain`
+  (why a root set is empty) and :mod:`~hierstl.ttlt.errors`;
 * :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking.
 """
 

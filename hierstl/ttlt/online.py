@@ -53,7 +53,7 @@ import numpy as np
 from hierstl.sets import Ball, Polytope, PolytopeUnion
 
 from .construct import DisjunctionPlan, Plan, TaskPlan, explain_unsatisfiable
-from .construct import _set_empty as _is_empty_set
+from .explain import _set_empty as _is_empty_set
 from .tree import EMPTY, TTLT
 
 __all__ = [

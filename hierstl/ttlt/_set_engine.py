@@ -1,0 +1,153 @@
+"""The set-layer engine of the backward recursions (every operation through :mod:`hierstl.sets`).
+
+One backward step of every recursion of :mod:`hierstl.ttlt.conjunction` is X ∩ Pre(Z) (∪ an
+accept set); this engine memoizes Pre and ∩ by object identity. The planar engine
+(:mod:`hierstl.ttlt._planar_engine`) offers the same operations on raw arrays.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from hierstl.sets import (
+    Approximation,
+    Polytope,
+    PolytopeUnion,
+    Predecessor,
+)
+
+from .model import BackwardModel
+
+
+class _Builder:
+    """Set operations with memoization by object identity (no rebuild of equal inputs)."""
+
+    def __init__(self, model: BackwardModel, ball_facets: int) -> None:
+        self.model = model
+        self.n = model.n_x
+        self.pre_op = Predecessor(
+            model.A, model.B, model.U, model.W, model.E, model.c, model.nonlinearity_bound,
+            ball_facets,
+        )
+        self.empty = PolytopeUnion((), self.n)
+        self._pre: dict[int, tuple[Any, Any]] = {}
+        self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
+        self.flags: list[Approximation] = [self.pre_op.approximation]
+        if model.robust:
+            # Pre of a nonconvex union under disturbance is taken piecewise/inner
+            self.flags.append(Approximation.INNER)
+        self.n_pre = 0
+        self.n_equal_checks = 0
+
+    @staticmethod
+    def wrap(s: Any) -> Any:
+        """Input conversion (identity: this builder works on set-layer objects)."""
+        return s
+
+    @staticmethod
+    def out(s: Any) -> Any:
+        """Output conversion (identity)."""
+        return s
+
+    @staticmethod
+    def prune(u: PolytopeUnion) -> PolytopeUnion:
+        """Drop empty pieces and pieces contained in another piece (same point set)."""
+        ps = [p for p in u.pieces if not p.is_empty()]
+        if len(ps) <= 1:
+            return u if len(ps) == len(u.pieces) else PolytopeUnion(tuple(ps), u.dim,
+                                                                      u.approximation)
+        kept: list[Polytope] = []
+        for i, p in enumerate(ps):
+            if any(p.is_subset(q) for q in kept):
+                continue
+            if any(p.is_subset(q) for q in ps[i + 1:]):
+                continue
+            kept.append(p)
+        return PolytopeUnion(tuple(kept), u.dim, u.approximation)
+
+    @staticmethod
+    def as_union(s: Any, n: int) -> PolytopeUnion:
+        if isinstance(s, Polytope):
+            return PolytopeUnion((s,) if not s.is_empty() else (), n, s.approximation)
+        return s
+
+    def pre(self, Z: Any) -> Any:
+        if Z is None:
+            return None  # every state has an input keeping it in ℝⁿ
+        hit = self._pre.get(id(Z))
+        if hit is not None and hit[0] is Z:
+            return hit[1]
+        if Z.is_empty():
+            R = self.empty
+        else:
+            self.n_pre += 1
+            # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
+            # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
+            R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)
+            if len(R.pieces) > 1:
+                R = R.simplify()
+        self._pre[id(Z)] = (Z, R)
+        return R
+
+    def pre_inter(self, X: Any, Z: Any) -> Any:
+        """X ∩ Pre(Z) (``None``: the whole space)."""
+        return self.inter(X, self.pre(Z))
+
+    def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
+        """One backward step of every recursion: cand = X ∩ Pre(Z), ∪ acc if ``union``;
+        (Z, True) if cand equals Z (fixed point: the earlier object is reused), else
+        (cand, False)."""
+        cand = self.pre_inter(X, Z)
+        if union:
+            cand = self.union(acc, cand)
+        if Z is not None and self.same(cand, Z):
+            return Z, True
+        return cand, False
+
+    def inter(self, a: Any, b: Any) -> Any:
+        if a is None:
+            return b
+        if b is None or a is b:
+            return a
+        key = (id(a), id(b))
+        hit = self._int.get(key)
+        if hit is not None and hit[0] is a and hit[1] is b:
+            return hit[2]
+        if a.is_empty() or b.is_empty():
+            r = self.empty
+        else:
+            r = self.as_union(a.intersect(b), self.n)
+            if len(r.pieces) > 1:
+                r = r.simplify()
+        self._int[key] = (a, b, r)
+        return r
+
+    def union(self, a: Any, b: Any) -> Any:
+        if a is None or b is None:
+            return None
+        if a.is_empty():
+            return b
+        if b.is_empty():
+            return a
+        return PolytopeUnion.of((a, b), self.n).simplify()
+
+    def same(self, a: Any, b: Any) -> bool:
+        if a is b:
+            return True
+        if a is None or b is None:
+            return False
+        self.n_equal_checks += 1
+        ea, eb = a.is_empty(), b.is_empty()
+        if ea or eb:
+            return ea and eb
+        return self.covers(a, b) and self.covers(b, a)
+
+    @staticmethod
+    def covers(a: PolytopeUnion, b: PolytopeUnion) -> bool:
+        """Sufficient test for b ⊆ a: every piece of b lies in one piece of a.
+
+        Used only to detect fixed points (then the earlier object is reused): a False answer
+        for equal sets costs time, never correctness.
+        """
+        return all(any(p.is_subset(q) for q in a.pieces) for p in b.pieces)
+

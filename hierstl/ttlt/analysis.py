@@ -1,0 +1,244 @@
+"""Formula analysis: the conjuncts of a PNF formula (grammar (2)) classified into state
+constraints and reach tasks, their windows in steps (Ω(τ_k + a, τ_k + b) of Definition 2.1) and
+leaf sets, and the default workspace (domain) for complements.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from hierstl.sets import (
+    Approximation,
+    Polytope,
+)
+from hierstl.stl import (
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Or,
+    Release,
+    TrueFormula,
+    Until,
+    format_formula,
+    to_pnf,
+)
+
+from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
+from .model import BackwardModel
+
+
+def _text(f: Formula) -> str:
+    return format_formula(f)
+
+
+@dataclass(frozen=True)
+class _StateConstraint:
+    formula: Formula
+    window: tuple[int, float]  # steps, hi may be inf
+    leaf: LeafSet
+    state_set: Any  # lifted
+
+
+@dataclass(frozen=True)
+class _Task:
+    kind: str
+    formula: Formula
+    window: tuple[int, int]
+    inner_window: tuple[int, int] | None
+    leaf: LeafSet
+    left: LeafSet | None
+    leaf_formula: Formula
+    left_formula: Formula | None
+
+
+def _steps(interval: Any, period: float, who: Formula) -> tuple[int, float]:
+    lo, hi = interval.steps(period)
+    if hi < lo:
+        raise UnsupportedFormulaError(
+            f"subformula {_text(who)}: the window {interval} selects no sample at sampling "
+            f"period {period:g}"
+        )
+    return int(lo), hi
+
+
+def _conjuncts(f: Formula) -> list[Formula]:
+    if isinstance(f, And):
+        out: list[Formula] = []
+        for c in f.children:
+            out.extend(_conjuncts(c))
+        return out
+    return [f]
+
+
+def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytope | None:
+    """Bounded output-space polytope implied by the formula, for complements of regions.
+
+    The intersection of the bounded *non-negated* region/affine atoms of the top-level
+    conjuncts G_[0,∞) ψ (ψ a conjunction of atoms) — e.g. X^ε in Section V. ``None`` if there
+    is none or it is unbounded.
+    """
+    f = formula if formula.is_pnf else to_pnf(formula)
+    dom: Polytope | None = None
+    for c in _conjuncts(f):
+        if not (isinstance(c, Always) and c.interval.a == 0 and not c.interval.bounded):
+            continue
+        for atom in _conjuncts(c.child):
+            if isinstance(atom, Atom) and not atom.negated:
+                try:
+                    ls = state_formula_set(atom, n_y, None, ball_facets)
+                except UnsupportedFormulaError:
+                    continue
+                if ls.set is None or ls.approximation is not Approximation.EXACT:
+                    continue
+                if len(ls.set.pieces) != 1:
+                    continue
+                p = ls.set.pieces[0]
+                dom = p if dom is None else dom.intersect(p)
+    if dom is None or dom.is_empty() or not dom.is_bounded():
+        return None
+    return dom
+
+
+class _Analysis:
+    def __init__(self, formula: Formula, model: BackwardModel, domain: Polytope | None,
+                 ball_facets: int) -> None:
+        self.model = model
+        self.period = model.sampling_period
+        self.domain = domain
+        self.ball_facets = ball_facets
+        self.state_constraints: list[_StateConstraint] = []
+        self.tasks: list[_Task] = []
+        self.notes: list[str] = []
+        self.flags: list[Approximation] = []
+        self._leaf_sets: dict[int, tuple[Formula, LeafSet]] = {}
+        for c in _conjuncts(formula):
+            self._classify(c)
+
+    def leaf_set(self, f: Formula) -> LeafSet:
+        """:func:`state_formula_set` of ``f``, computed once per subformula object."""
+        hit = self._leaf_sets.get(id(f))
+        if hit is not None and hit[0] is f:
+            return hit[1]
+        ls = state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
+        self._leaf_sets[id(f)] = (f, ls)
+        return ls
+
+    def leaf(self, f: Formula) -> LeafSet:
+        ls = self.leaf_set(f)
+        self.notes.extend(n for n in ls.notes if n not in self.notes)
+        self.flags.append(ls.approximation)
+        return ls
+
+    def lifted(self, ls: LeafSet) -> Any:
+        return lift(ls.set, self.model.C)
+
+    def _classify(self, f: Formula) -> None:
+        if isinstance(f, TrueFormula):
+            return
+        if is_state_formula(f):
+            ls = self.leaf(f)
+            self.state_constraints.append(_StateConstraint(f, (0, 0), ls, self.lifted(ls)))
+            return
+        if isinstance(f, Release):
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: Release (from negated until) is outside the "
+                "implemented fragment"
+            )
+        if isinstance(f, Or):  # guard: construct distributes top-level ∨ into branches first
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: a disjunction of temporal formulas inside a branch is "
+                "outside the implemented fragment"
+            )
+        if isinstance(f, Always):
+            if not is_state_formula(f.child):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: G over a temporal formula is outside the "
+                    "implemented fragment (G over state formulas only)"
+                )
+            lo, hi = _steps(f.interval, self.period, f)
+            ls = self.leaf(f.child)
+            self.state_constraints.append(_StateConstraint(f, (lo, hi), ls, self.lifted(ls)))
+            return
+        if isinstance(f, Eventually):
+            lo, hi = _steps(f.interval, self.period, f)
+            if not math.isfinite(hi):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: unbounded F is outside the implemented fragment"
+                )
+            ch = f.child
+            if is_state_formula(ch):
+                self.tasks.append(_Task("F", f, (lo, int(hi)), None, self.leaf(ch), None, ch,
+                                        None))
+                return
+            if isinstance(ch, Always) and is_state_formula(ch.child):
+                c, d = _steps(ch.interval, self.period, ch)
+                if not math.isfinite(d):
+                    raise UnsupportedFormulaError(
+                        f"subformula {_text(f)}: F of an unbounded G is outside the "
+                        "implemented fragment"
+                    )
+                self.tasks.append(_Task("FG", f, (lo, int(hi)), (c, int(d)),
+                                        self.leaf(ch.child), None, ch.child, None))
+                return
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: F over {type(ch).__name__} is outside the implemented "
+                "fragment (F over a state formula or over G of a state formula)"
+            )
+        if isinstance(f, Until):
+            if not (is_state_formula(f.left) and is_state_formula(f.right)):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: U with temporal operands is outside the "
+                    "implemented fragment"
+                )
+            lo, hi = _steps(f.interval, self.period, f)
+            if not math.isfinite(hi):
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: unbounded U is outside the implemented fragment"
+                )
+            self.tasks.append(_Task("U", f, (lo, int(hi)), None, self.leaf(f.right),
+                                    self.leaf(f.left), f.right, f.left))
+            return
+        raise UnsupportedFormulaError(
+            f"subformula {_text(f)} ({type(f).__name__}) is outside the implemented fragment"
+        )
+
+
+# ---------------------------------------------------------------------------------------------
+# construction
+# ---------------------------------------------------------------------------------------------
+
+
+def _atoms(f: Formula) -> list[Atom]:
+    if isinstance(f, Atom):
+        return [f]
+    return [a for c in getattr(f, "children", ()) for a in _atoms(c)]
+
+
+def _check_bounded_leaves(an: _Analysis, domain: Polytope | None) -> None:
+    """The planar engine needs bounded leaf sets: name the atom whose set is unbounded."""
+    leaves = [(sc.formula if is_state_formula(sc.formula) else sc.formula.child, sc.state_set)
+              for sc in an.state_constraints]
+    for t in an.tasks:
+        leaves.append((t.leaf_formula, an.lifted(t.leaf)))
+        if t.left is not None:
+            leaves.append((t.left_formula, an.lifted(t.left)))
+    for leaf_formula, s in leaves:
+        if s is None or all(p.is_empty() or p.is_bounded() for p in s.pieces):
+            continue
+        culprits = [a for a in _atoms(leaf_formula)
+                    if not _bounded(an.leaf_set(a).set)] or [leaf_formula]
+        where = "" if domain is None else " even within the given domain"
+        raise ValueError(
+            f"construct: the set of {', '.join(f'atom {_text(a)}' for a in culprits)} (in "
+            f"{_text(leaf_formula)}) is unbounded{where}; pass a bounded output-space polytope "
+            "as the domain argument (construct(..., domain=...)), or engine='sets'"
+        )
+
+
+def _bounded(s: Any) -> bool:
+    return s is not None and all(p.is_empty() or p.is_bounded() for p in s.pieces)
+

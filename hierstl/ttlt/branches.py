@@ -1,0 +1,187 @@
+"""Combination of branches: completion orders of overlapping reach tasks and the branches of a
+disjunction (∧ distributed over ∨), each a tree; the root set is the union of the branch roots.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import replace
+from typing import Any
+
+from hierstl.sets import (
+    Approximation,
+    PolytopeUnion,
+    combine,
+)
+from hierstl.stl import (
+    And,
+    Formula,
+    Or,
+)
+
+from .analysis import _Task, _text
+from .atoms import UnsupportedFormulaError, is_state_formula
+from .errors import OverlapError
+from .explain import _set_empty, explain_unsatisfiable
+from .model import BackwardModel
+from .plan import DisjunctionPlan, _span
+from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
+
+MAX_BRANCHES = 24
+
+
+
+def _overlap_clusters(tasks: list[_Task]) -> list[list[int]]:
+    """Indices of the tasks grouped into clusters of (transitively) overlapping spans, in span
+    order."""
+    idx = sorted(range(len(tasks)), key=lambda i: _span(tasks[i].kind, tasks[i].window,
+                                                         tasks[i].inner_window))
+    clusters: list[list[int]] = []
+    end = -1
+    for i in idx:
+        a, b = _span(tasks[i].kind, tasks[i].window, tasks[i].inner_window)
+        if clusters and a <= end:
+            clusters[-1].append(i)
+            end = max(end, b)
+        else:
+            clusters.append([i])
+            end = b
+    return clusters
+
+
+def _completion_orders(tasks: list[_Task],
+                       limit: int) -> tuple[list[tuple[int, ...]], bool] | None:
+    """Every order in which overlapping tasks may be completed, and whether the union over the
+    orders is exact (only F tasks overlap); ``None`` when the spans are disjoint.
+
+    Tasks of different clusters keep their span order; inside a cluster every permutation is a
+    branch. A U task cannot be ordered after another (its left operand must hold from step 0),
+    so a cluster with one refuses, as do more than ``limit`` orders.
+    """
+    clusters = _overlap_clusters(tasks)
+    if all(len(c) == 1 for c in clusters):
+        return None
+    count = 1
+    for c in clusters:
+        if len(c) > 1:
+            until = [tasks[i] for i in c if tasks[i].kind == "U"]
+            if until:
+                others = ", ".join(_text(tasks[i].formula) for i in c if tasks[i] is not until[0])
+                raise OverlapError(
+                    f"reach task {_text(until[0].formula)} (an until: its left operand must hold "
+                    f"from step 0) overlaps in time with {others}; the tasks cannot be ordered. "
+                    "Pass overlap='intersect' for the naive intersection (no guarantee).")
+            count *= math.factorial(len(c))
+    if count > limit:
+        names = "; ".join(", ".join(_text(tasks[i].formula) for i in c)
+                          for c in clusters if len(c) > 1)
+        raise OverlapError(
+            f"overlapping reach tasks ({names}) can be completed in {count} orders, more than "
+            f"max_branches = {limit}; raise max_branches, split the specification or pass "
+            "overlap='intersect'")
+    orders: list[tuple[int, ...]] = [()]
+    for c in clusters:
+        orders = [(*o, *p) for o in orders for p in itertools.permutations(c)]
+    exact = all(tasks[i].kind == "F" for c in clusters if len(c) > 1 for i in c)
+    return orders, exact
+
+
+
+
+def _disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula]:
+    """The conjunctions whose disjunction is ``f`` (PNF): ∧ distributed over every ∨ of
+    temporal formulas at the top level (the ∨ of state formulas stays a set union). One item
+    when there is no such ∨."""
+    if isinstance(f, Or) and not is_state_formula(f):
+        out = [b for c in f.children for b in _disjunctive_branches(c, limit)]
+    elif isinstance(f, And):
+        out = [f]
+        parts = [_disjunctive_branches(c, limit) for c in f.children]
+        if any(len(p) > 1 for p in parts):
+            combos: list[tuple[Formula, ...]] = [()]
+            for p in parts:
+                if len(combos) * len(p) > limit:
+                    raise UnsupportedFormulaError(
+                        f"subformula {_text(f)}: distributing ∧ over the ∨ of temporal formulas "
+                        f"gives more than max_branches = {limit} branches; raise max_branches "
+                        "or split the specification")
+                combos = [(*a, b) for a in combos for b in p]
+            out = [And(c) if len(c) > 1 else c[0] for c in combos]
+    else:
+        out = [f]
+    if len(out) > limit:
+        raise UnsupportedFormulaError(
+            f"subformula {_text(f)}: a disjunction of more than max_branches = {limit} "
+            "temporal formulas; raise max_branches or split the specification")
+    return out
+
+
+
+def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
+                      labels: list[str] | None = None, kind: str = "disjunction",
+                      exact: bool = True, limit: int = MAX_BRANCHES) -> TTLT:
+    """The tree of a disjunction of branch trees: root set = union of the branch roots.
+
+    Exact for the deterministic Σ′ (a state admits an input sequence satisfying φ₁ ∨ φ₂ iff it
+    admits one satisfying φ₁ or one satisfying φ₂); for the robust Σ an inner approximation (a
+    feedback policy could postpone the choice of branch; committing at k = 0 cannot).
+    ``kind="orders"``: the branches are completion orders of overlapping tasks (``exact``:
+    whether every interleaving is an order, i.e. only F tasks overlap). Branch trees that are
+    themselves disjunctions are spliced in (at most ``limit`` in all).
+    """
+    flag = combine([t.approximation for t in trees])
+    if model.robust or not exact:
+        flag = combine(flag, Approximation.INNER)
+    labels = list(labels) if labels is not None else [t.root.label for t in trees]
+    flat: list[TTLT] = []
+    flat_labels: list[str] = []
+    for t, lab in zip(trees, labels, strict=True):
+        if isinstance(t.plan, DisjunctionPlan):
+            flat.extend(t.plan.branches)
+            flat_labels.extend(f"{lab}: {x}" for x in t.plan.labels)
+        else:
+            flat.append(t)
+            flat_labels.append(lab)
+    if len(flat) > limit:
+        raise UnsupportedFormulaError(
+            f"subformula {_text(f)}: {len(flat)} branches (disjuncts × orders of overlapping "
+            f"tasks), more than max_branches = {limit}; raise max_branches or split the "
+            "specification")
+    trees, labels = flat, flat_labels
+    horizon = max(t.horizon for t in trees)
+    n = model.n_x
+    sets: list[Any] = []
+    for k in range(horizon + 1):
+        parts = [t.root.at(k) for t in trees]
+        parts = [p for p in parts if p is not EMPTY]  # beyond a branch's stored range
+        if any(p is None for p in parts):
+            sets.append(None)
+            continue
+        pieces = [q for p in parts for q in (p.pieces if isinstance(p, PolytopeUnion) else (p,))]
+        k_flag = combine([p.approximation for p in parts]) if parts else Approximation.EXACT
+        sets.append(PolytopeUnion(tuple(pieces), n, combine(k_flag, flag)))
+    children = tuple(replace(t.root, label=lab) for t, lab in zip(trees, labels, strict=True))
+    what_branches = ("completion orders of overlapping reach tasks" if kind == "orders" else
+                     "branches (∧ distributed over the ∨ of temporal formulas)")
+    root = Tube(_text(f), tuple(sets), flag, Operator(OperatorKind.OR, children),
+                meaning=f"states at k from which one of the {what_branches} (none of its tasks "
+                "satisfied yet) is satisfiable", formula=f)
+    what = "exact" if flag is Approximation.EXACT else f"inner approximation, flag {flag.name}"
+    why = ""
+    if not exact:
+        why = (" — an F G task overlaps another task, and completing the other one during the "
+               "G window is an interleaving no order covers")
+    guarantee = (f"{len(trees)} {what_branches}: the root set is the union of the branch roots "
+                 f"({what}{why}); the online synthesis commits at k = 0 to the branch whose root "
+                 "z0 lies deepest in. Branches: " + " | ".join(t.guarantee for t in trees))
+    notes = [f"branch {i + 1}: {lab}" for i, lab in enumerate(labels)]
+    for i, t in enumerate(trees):
+        notes.extend(f"branch {i + 1}: {x}" for x in t.notes)
+    tree = TTLT(root, model.kind, guarantee, model.sampling_period, horizon,
+                DisjunctionPlan(tuple(trees), model, kind, tuple(labels)), tuple(notes), f)
+    if _set_empty(root.at(0)):
+        tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
+                                    + explain_unsatisfiable(tree)))
+    return tree
+

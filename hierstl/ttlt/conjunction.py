@@ -1,0 +1,416 @@
+"""The sequenced construction of one conjunction (reconstruction of tTLT-Construction,
+Algorithm 1 of [27]).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from hierstl.sets import (
+    Approximation,
+    Polytope,
+    combine,
+)
+from hierstl.stl import (
+    Always,
+    And,
+    Formula,
+    Or,
+)
+
+from ._set_engine import _Builder
+from .analysis import _Analysis, _check_bounded_leaves, _Task, _text, default_domain
+from .atoms import lift
+from .branches import MAX_BRANCHES, _completion_orders, _disjunction_tree
+from .errors import OverlapError
+from .explain import _set_empty, explain_unsatisfiable
+from .model import BackwardModel
+from .plan import Plan, TaskPlan, _span
+from .tree import TTLT, Operator, OperatorKind, Tube
+
+
+def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
+                           ball_facets: int, overlap: str, invariant_max_iter: int,
+                           engine: str, limit: int = MAX_BRANCHES,
+                           order: tuple[int, ...] | None = None,
+                           shared: tuple[Any, Any, Any] | None = None) -> TTLT:
+    """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF.
+
+    ``order``: indices into the analysed reach tasks fixing the order in which they are
+    completed (a branch of ``overlap="orders"``); default: by span, which must be disjoint.
+    ``shared``: (domain, analysis, builder) of the caller, reused by the order branches of one
+    conjunction (same formula, so the builder's memos serve every branch: the safety tube and
+    the invariant set are computed once).
+    """
+    bd: Any
+    if shared is not None:
+        domain, an, bd = shared
+    else:
+        if domain is None:
+            domain = default_domain(f, model.n_y, ball_facets)
+        planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
+                     and abs(float(np.linalg.det(model.A))) > 1e-12)
+        if engine == "planar" and not planar_ok:
+            raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+                             "invertible A and a polytopic input set")
+        an = _Analysis(f, model, domain, ball_facets)
+        if planar_ok and engine != "sets":
+            _check_bounded_leaves(an, domain)
+            from ._planar_engine import PlanarEngine
+
+            bd = PlanarEngine(model)
+        else:
+            bd = _Builder(model, ball_facets)
+
+    # order and check the reach tasks
+    naive = False
+    if order is not None:
+        tasks = [an.tasks[i] for i in order]
+    else:
+        tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
+        ordered = _completion_orders(an.tasks, limit) if overlap == "orders" else None
+        if ordered is not None:
+            orders, exact = ordered
+            trees = [_construct_conjunction(model, f, domain, ball_facets, overlap,
+                                            invariant_max_iter, engine, limit, o,
+                                            (domain, an, bd)) for o in orders]
+            labels = [" → ".join(_text(an.tasks[i].formula) for i in o) for o in orders]
+            return _disjunction_tree(model, f, trees, labels, "orders", exact, limit)
+        for t1, t2 in zip(tasks, tasks[1:], strict=False):
+            s1 = _span(t1.kind, t1.window, t1.inner_window)
+            s2 = _span(t2.kind, t2.window, t2.inner_window)
+            if s1[1] >= s2[0]:
+                if overlap != "intersect":
+                    raise OverlapError(
+                        f"reach tasks {_text(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
+                        f"{_text(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in time; the "
+                        "sequenced (leak-free) construction needs disjoint spans or, with "
+                        "overlap='orders' (default), tasks it can order. Pass "
+                        "overlap='intersect' for the naive intersection (no guarantee)."
+                    )
+                naive = True
+
+    # ---- state constraints over absolute time ---------------------------------------------
+    ends = [0]
+    for t in tasks:
+        ends.append(_span(t.kind, t.window, t.inner_window)[1])
+    inf_constraints = []
+    for sc in an.state_constraints:
+        lo, hi = sc.window
+        if math.isfinite(hi):
+            ends.append(int(hi))
+        else:
+            ends.append(lo)
+            inf_constraints.append(sc)
+    T = max(ends)
+
+    tail: Any = None
+    inv_note = None
+    if inf_constraints:
+        S: Any = None
+        for sc in inf_constraints:
+            S = bd.inter(S, bd.wrap(sc.state_set))
+        if S is None:
+            tail = None
+        else:
+            if S.is_empty():
+                tail = bd.empty
+            else:
+                # Z ← S ∩ Pre(Z) from Z = S with the same (piecewise) Pre as every other
+                # recursion, so that the online synthesis finds inputs wherever C says so
+                Z = S
+                iters, converged = 0, False
+                while iters < invariant_max_iter and not converged:
+                    iters += 1
+                    Z, converged = bd.step(S, Z)
+                if not converged:
+                    raise RuntimeError(
+                        "the maximal controlled invariant set of "
+                        + " ∧ ".join(_text(sc.formula) for sc in inf_constraints)
+                        + f" did not converge in {invariant_max_iter} iterations "
+                        "(raise invariant_max_iter, or the set shrinks forever)"
+                    )
+                tail = Z  # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
+                flag_c = combine(bd.flags)
+                inv_note = (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
+                            f"iteration(s), {len(tail.pieces)} piece(s), {flag_c.name}")
+
+    def constraint_key(t: int) -> tuple:
+        keys = []
+        for j, sc in enumerate(an.state_constraints):
+            lo, hi = sc.window
+            if lo <= t <= hi:
+                keys.append(j)
+        return tuple(keys)
+
+    safe_cache: dict[tuple, Any] = {}
+
+    def safe_at(t: int) -> Any:
+        key = constraint_key(t)
+        inf_all = bool(inf_constraints) and all(
+            t >= sc.window[0] for sc in inf_constraints)
+        key2 = (key, inf_all)
+        if key2 in safe_cache:
+            return safe_cache[key2]
+        s: Any = tail if inf_all else None
+        for j in key:
+            sc = an.state_constraints[j]
+            if inf_all and not math.isfinite(sc.window[1]):
+                continue  # already in C
+            s = bd.inter(s, bd.wrap(sc.state_set))
+        safe_cache[key2] = s
+        return s
+
+    safe = [safe_at(t) for t in range(T + 1)]
+
+    def safe_t(t: int) -> Any:
+        return safe[t] if t <= T else tail
+
+    # ---- safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail ------------------------------
+    E: list[Any] = [None] * (T + 1)
+    nxt = tail
+    for t in range(T, -1, -1):
+        prev_same = t < T and safe[t] is safe[t + 1] and E[t + 1] is (E[t + 2] if t + 2 <= T
+                                                                      else tail)
+        if prev_same:
+            E[t] = E[t + 1]
+        elif safe[t] is tail and nxt is tail and tail is not None:
+            E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
+        else:
+            E[t] = bd.step(safe[t], nxt)[0]
+        nxt = E[t]
+
+    def safety_end(t: int) -> Any:
+        return E[t] if t <= T else tail
+
+    # ---- reach tasks, last to first ----------------------------------------------------------
+    task_plans: list[TaskPlan] = []
+    task_Z: list[list[Any]] = []
+    end_fn = safety_end
+    for task in reversed(tasks):
+        if naive:
+            end_fn = safety_end
+        plan, Zeng = _build_task(task, an, bd, safe_t, end_fn)
+        task_plans.append(plan)
+        task_Z.append(Zeng)
+        # the tube of this task is the end condition of the previous one (empty after its
+        # window: in a completion order of overlapping tasks the previous one may end later)
+        end_fn = _after_window(Zeng, bd.empty)
+    task_plans.reverse()
+    task_Z.reverse()
+
+    # ---- root tube ------------------------------------------------------------------------
+    if not task_plans:
+        root_sets = tuple(bd.out(e) for e in E)
+    elif not naive:
+        root_sets = task_plans[0].tube.sets
+    else:
+        b0 = min(p.window[1] for p in task_plans)
+        rs = []
+        for t in range(b0 + 1):
+            s = E[t]
+            for Zi in task_Z:
+                s = bd.inter(s, Zi[t])
+            rs.append(bd.out(s))
+        root_sets = tuple(rs)
+    if getattr(bd, "dropped_degenerate", 0):
+        bd.flags.append(Approximation.INNER)
+        note = (f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
+                "(measure zero; flag INNER)")
+        if note not in an.notes:  # (order branches share the analysis)
+            an.notes.append(note)
+
+    flag = combine(combine(an.flags), combine(bd.flags))
+    if naive:
+        flag = Approximation.UNKNOWN
+    safety_tube = Tube(
+        "safety", tuple(bd.out(e) for e in E), flag,
+        meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
+    )
+    plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
+
+    children = _conjunct_tubes(an, bd, tail, task_plans, flag)
+    if len(children) == 1 and not task_plans:
+        root_child = children[0].child
+    else:
+        root_child = Operator(OperatorKind.AND, tuple(children))
+    root = Tube(
+        _text(f), tuple(root_sets), flag, root_child,
+        meaning="states at k from which the whole formula (no task satisfied yet) is "
+        "satisfiable",
+        formula=f,
+    )
+    notes = list(an.notes)
+    if inv_note:
+        notes.append(inv_note)
+    notes.append(f"{bd.n_pre} predecessor computations, {bd.n_equal_checks} set-equality checks")
+    tree = TTLT(root, model.kind, _guarantee(model, flag, naive), model.sampling_period,
+                len(root_sets) - 1, plan, tuple(notes), f)
+    if _set_empty(root.at(0)):
+        tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
+                                    + explain_unsatisfiable(tree)))
+    return tree
+
+
+
+def _after_window(Z: list[Any], empty: Any) -> Any:
+    """t ↦ Z[t], and the empty set for t past the stored steps."""
+    return lambda t: Z[t] if t < len(Z) else empty
+
+
+def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
+    if naive:
+        return ("NONE: overlapping reach tasks were intersected naively (the root may contain "
+                "states from which the conjunction is not satisfiable)")
+    if model.kind == "abstract" and not model.robust:
+        what = "deterministic Σ′"
+    else:
+        what = "robust (∀w ∈ W) on Σ"
+    if flag is Approximation.EXACT:
+        return (f"{what}: exact satisfiable set for the implemented fragment (sequenced "
+                "conjunction of reach tasks with disjoint spans plus state constraints)")
+    return (f"{what}: inner approximation (sound) of the satisfiable set, flag {flag.name}; "
+            "every root state admits a satisfying input sequence/policy")
+
+
+def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
+                end_fn: Any) -> tuple[TaskPlan, list[Any]]:
+    a, b = task.window
+    Y = bd.wrap(an.lifted(task.leaf))
+    label = _text(task.formula)
+    inner_tube = None
+    if task.kind == "U":
+        Y1 = bd.wrap(an.lifted(task.left))
+        goal = bd.inter(Y1, Y)
+
+        def restrict(t: int) -> Any:
+            return bd.inter(Y1, safe_t(t))
+    else:
+        goal = Y
+
+        def restrict(t: int) -> Any:
+            return safe_t(t)
+
+    accept: list[Any] = []
+    if task.kind in ("F", "U"):
+        for t in range(a, b + 1):
+            accept.append(bd.inter(goal, end_fn(t)))
+    else:  # FG
+        c, d = task.inner_window
+        memo: dict[tuple, tuple[Any, ...]] = {}
+        by_act: list[tuple[int, tuple[Any, ...]]] = []
+        for ta in range(a, b + 1):
+            key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
+            hit = memo.get(key)
+            if hit is None:
+                W: list[Any] = [None] * (d + 1)
+                W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
+                restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
+                         for s in range(d + 1)]
+                for s in range(d - 1, -1, -1):
+                    if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
+                        W[s] = W[s + 1]  # same inputs as the step before: fixed point
+                        continue
+                    W[s] = bd.step(restr[s], W[s + 1])[0]
+                memo[key] = (tuple(bd.out(w) for w in W), W[0])
+            seq, w0 = memo[key]
+            by_act.append((ta, seq))
+            accept.append(w0)
+        inner_label = _text(task.formula.child)
+        leaf_tube = Tube(_text(task.leaf_formula), (bd.out(Y),), task.leaf.approximation, None,
+                         constant=True, meaning="leaf set", formula=task.leaf_formula)
+        inner_tube = Tube(
+            inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
+            Operator(OperatorKind.ALWAYS, (leaf_tube,), task.inner_window,
+                     (task.formula.child.interval.a, task.formula.child.interval.b)),
+            time_base="relative", by_activation=tuple(by_act),
+            meaning="after activation at k_a: states at k_a + s from which the G and all later "
+            "tasks are satisfiable", formula=task.formula.child,
+        )
+
+    Z: list[Any] = [None] * (b + 1)
+    Z[b] = accept[b - a]
+    for t in range(b - 1, -1, -1):
+        acc = accept[t - a] if t >= a else "none"
+        acc_next = accept[t + 1 - a] if t + 1 >= a else "none"
+        z_after = Z[t + 2] if t + 2 <= b else "end"
+        same_inputs = (
+            t + 1 < b and Z[t + 1] is z_after and restrict(t) is restrict(t + 1)
+            and acc is acc_next
+        )
+        if same_inputs:
+            Z[t] = Z[t + 1]
+            continue
+        Z[t] = bd.step(restrict(t), Z[t + 1], acc, union=t >= a)[0]
+    flag = combine(combine(an.flags), combine(bd.flags))
+    tube = Tube(label, tuple(bd.out(z) for z in Z), flag, None, meaning="states at k from which "
+                "this task and the later ones are satisfiable (task not yet satisfied)",
+                formula=task.formula)
+    leaf_out = task.leaf.set
+    plan = TaskPlan(task.kind, label, (a, b), task.inner_window, tube,
+                    tuple(bd.out(x) for x in accept), inner_tube, bd.out(Y), leaf_out,
+                    task.formula)
+    return plan, Z
+
+
+def _state_tube(f: Formula, an: _Analysis) -> Tube:
+    """Constant tube of a state formula, with ∧/∨ operator children down to the atoms."""
+    ls = an.leaf_set(f)
+    s = lift(ls.set, an.model.C)
+    child = None
+    if isinstance(f, And | Or) and len(f.children) > 1:
+        kind = OperatorKind.AND if isinstance(f, And) else OperatorKind.OR
+        child = Operator(kind, tuple(_state_tube(c, an) for c in f.children))
+    return Tube(_text(f), (s,), ls.approximation, child, constant=True,
+                meaning="states whose output satisfies the state formula", formula=f)
+
+
+def _conjunct_tubes(an: _Analysis, bd: _Builder, tail: Any, plans: list[TaskPlan],
+                    flag: Approximation) -> list[Tube]:
+    out: list[Tube] = []
+    for sc in an.state_constraints:
+        f = sc.formula
+        if isinstance(f, Always):
+            lo, hi = sc.window
+            leaf = _state_tube(f.child, an)
+            op = Operator(OperatorKind.ALWAYS, (leaf,), (lo, None if not math.isfinite(hi)
+                                                         else int(hi)),
+                          (f.interval.a, f.interval.b))
+            if not math.isfinite(hi) and lo == 0:
+                sets, const = (bd.out(tail),), True
+                meaning = "maximal controlled invariant subset of the leaf set"
+            else:
+                # the G recursion in isolation: Z_hi = Y, Z_t = Y ∩ Pre(Z_{t+1}) on the window
+                Y = bd.wrap(sc.state_set)
+                top = int(hi) if math.isfinite(hi) else lo
+                Zs: list[Any] = [None] * (top + 1)
+                Zs[top] = tail if not math.isfinite(hi) else Y
+                for t in range(top - 1, -1, -1):
+                    r = Y if t >= lo else None
+                    Zs[t] = bd.pre_inter(r, Zs[t + 1])
+                sets, const = tuple(bd.out(z) for z in Zs), False
+                meaning = "states from which this G conjunct alone is satisfiable"
+            out.append(Tube(_text(f), sets, flag, op, constant=const, meaning=meaning,
+                            formula=f))
+        else:
+            out.append(_state_tube(f, an))
+    for p in plans:
+        f = p.formula
+        if p.kind == "F":
+            child = Operator(OperatorKind.EVENTUALLY, (_state_tube(f.child, an),), p.window,
+                             (f.interval.a, f.interval.b))
+        elif p.kind == "FG":
+            child = Operator(OperatorKind.EVENTUALLY, (p.inner,), p.window,
+                             (f.interval.a, f.interval.b))
+        else:
+            child = Operator(OperatorKind.UNTIL, (_state_tube(f.left, an),
+                                                  _state_tube(f.right, an)), p.window,
+                             (f.interval.a, f.interval.b))
+        out.append(Tube(p.tube.label, p.tube.sets, p.tube.approximation, child,
+                        meaning=p.tube.meaning, formula=f))
+    return out
+

@@ -1,0 +1,153 @@
+"""Why the root set of a tTLT is empty, or why it excludes z₀ (Algorithm 1: "infeasible").
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .plan import DisjunctionPlan, Plan
+from .tree import EMPTY, TTLT
+
+
+def _set_empty(s: Any) -> bool:
+    """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel)."""
+    if s is None:
+        return False
+    if s is EMPTY or isinstance(s, str):
+        return True
+    return bool(s.is_empty())
+
+
+def _set_contains(s: Any, z: np.ndarray) -> bool:
+    if s is None:
+        return True
+    if s is EMPTY or isinstance(s, str):
+        return False
+    return bool(np.all(s.contains(z)))
+
+
+def _emptied_at(sets: tuple[Any, ...] | list[Any], first: int = 0) -> int | None:
+    """First backward step from which the tube stays empty down to ``first``: the largest t with
+    sets[s] empty for every s ≤ t (``None`` if sets[first] is not empty)."""
+    t = None
+    for s in range(first, len(sets)):
+        if not _set_empty(sets[s]):
+            break
+        t = s
+    return t
+
+
+def _steps_text(a: int, b: int) -> str:
+    return f"step {a}" if a == b else f"steps {a}…{b}"
+
+
+def _explain_safety(plan: Plan, z0: np.ndarray | None, contains: Any) -> str:
+    E = plan.safety.sets
+    if z0 is None:
+        t = _emptied_at(E)
+        where = f"step {t}" if t is not None else "step 0"
+        return (f"the state constraints (safety tube {plan.safety.label!r}: every G conjunct and "
+                f"state conjunct) have no common controlled-invariant path: empty from {where} "
+                f"backwards (k = {t if t is not None else 0} … 0)")
+    return ("z0 violates the state constraints: z0 is outside the safety tube (every G conjunct "
+            "and state conjunct) at step 0 (k = 0)")
+
+
+def _explain_task(plan: Plan, i: int, contains: Any) -> str:
+    """Why task i's tube is empty at step 0 (deepest culprit first)."""
+    task = plan.tasks[i]
+    a, b = task.window
+    t_empty = _emptied_at(task.tube.sets)
+    head = (f"subformula {task.label}: its tube (states from which it and the later tasks are "
+            f"satisfiable) is empty from step {t_empty if t_empty is not None else 0} backwards")
+    if _set_empty(task.leaf):
+        return f"{head}: its target set {task.label} is empty"
+    acc_empty = [_set_empty(x) for x in task.accept]
+    if all(acc_empty):
+        later = plan.tasks[i + 1].label if i + 1 < len(plan.tasks) else None
+        if later is not None:
+            nxt = plan.tasks[i + 1].tube
+            ends = [nxt.at(t) for t in range(a, b + 1)]
+            if all(_set_empty(s) for s in ends):
+                return (_explain_task(plan, i + 1, contains)
+                        + f" (so {task.label} is unsatisfiable too)")
+            what = ("the initial set of its inner G tube" if task.kind == "FG"
+                    else "its target set")
+            return (f"{head}: {what} does not meet the tube of the later task {later} at any "
+                    f"{_steps_text(a, b)} of its window — once {task.label} is satisfied, "
+                    f"{later} can no longer be satisfied (at step {b}, k = {b})")
+        ends = [plan.safety_at(t) for t in range(a, b + 1)]
+        if all(_set_empty(s) for s in ends):
+            return _explain_safety(plan, None, contains) + f" (so {task.label} is unsatisfiable)"
+        return (f"{head}: its target set does not meet the safety tube (state constraints) at "
+                f"any {_steps_text(a, b)} of its window (at step {b}, k = {b})")
+    last = max(j for j, e in enumerate(acc_empty) if not e) + a
+    return (f"{head}: it can be satisfied at step {last} but that set is not reachable under the "
+            f"state constraints; it becomes empty at step {t_empty} (k = {t_empty})")
+
+
+def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> str:
+    """Name the subformula whose tube became empty (or excludes ``z0``) first, and the step.
+
+    Walks the plan of the sequenced conjunction (module docstring) from the root: the root set
+    is the tube of the first reach task (or the safety tube E without tasks); a task's tube is
+    empty when its accept sets (target ∩ tube of the next task, or ∩ E for the last task) are
+    empty on its window — then the culprit is the pair (task, next task), or, when the next
+    task's tube is itself empty there, the next task (recursively); or when the accept sets are
+    reachable from no state at step 0. Steps are absolute (the sampling period converts them to
+    times).
+
+    Parameters
+    ----------
+    tree
+        A tree from :func:`construct`.
+    z0
+        Initial state outside the root set at k = 0, or ``None`` to explain an empty root set.
+    contains
+        ``contains(set, z) -> bool`` membership test (default: the set layer's ``contains``).
+
+    Returns
+    -------
+    str
+        One sentence naming the subformula and the step (``"step t"`` / ``"k = t"``).
+    """
+    plan = tree.plan
+    contains = contains or _set_contains
+    if plan is None:
+        return f"root {tree.root.label!r}: no plan to explain"
+    if isinstance(plan, DisjunctionPlan):
+        what = "order of the overlapping tasks" if plan.kind == "orders" else "branch of the "\
+            "disjunction"
+        labels = plan.labels or tuple(b.root.label for b in plan.branches)
+        return f"no {what} is satisfiable: " + "; ".join(
+            f"branch {i + 1} ({lab}): {explain_unsatisfiable(b, z0, contains)}"
+            for i, (b, lab) in enumerate(zip(plan.branches, labels, strict=True)))
+    tasks = plan.tasks
+    if z0 is None or _set_empty(tree.root.at(0)):
+        if not tasks or plan.naive:
+            if _set_empty(plan.safety.at(0)):
+                return _explain_safety(plan, None, contains)
+            if plan.naive:
+                empty = [t.label for t in tasks if _set_empty(t.tube.at(0))]
+                if empty:
+                    j = next(i for i, t in enumerate(tasks) if t.label == empty[0])
+                    return _explain_task(plan, j, contains)
+                return ("the tubes of the reach tasks " + ", ".join(t.label for t in tasks)
+                        + " (built separately, overlap='intersect') do not intersect at step 0 "
+                        "(k = 0)")
+            return f"root {tree.root.label!r} is empty at step 0 (k = 0)"
+        return _explain_task(plan, 0, contains)
+    z = np.asarray(z0, float)
+    if not contains(plan.safety.at(0), z):
+        return _explain_safety(plan, z, contains)
+    for i in range(len(tasks) - 1, -1, -1):
+        if not contains(tasks[i].tube.at(0), z):
+            rest = (f" (z0 is in the tube of the later task {tasks[i + 1].label}, so "
+                    f"{tasks[i].label} cannot be satisfied first without losing it)"
+                    if i + 1 < len(tasks) else "")
+            return (f"subformula {tasks[i].label}: from z0 it cannot be satisfied together with "
+                    f"the later tasks and the state constraints (z0 outside its tube at step 0, "
+                    f"k = 0){rest}")
+    return f"z0 is outside the root tube {tree.root.label!r} at step 0 (k = 0)"

@@ -1,0 +1,135 @@
+"""The model of backward reachability (data of Pre, used by every tTLT construction).
+
+x⁺ = A x + B u + E w + c + p(x), y = C x; the predecessor operator of :mod:`hierstl.sets`
+(Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : f(x, u, w) ∈ Ω}, ``/work/shared/notes/ttlt.md``) is built from it.
+For the abstract system Σ′ of (3) W = {0} and p = 0; for the concrete Σ of (1) p(x) is bounded
+and treated as an extra disturbance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hierstl.sets import (
+    Ball,
+    Polytope,
+)
+from hierstl.systems import AffineDynamics
+
+
+@dataclass(frozen=True, eq=False)
+class BackwardModel:
+    """The data of backward reachability: x⁺ = A x + B u + E w + c + p(x), y = C x.
+
+    Parameters
+    ----------
+    A, B, C, E, c
+        Matrices (E, c optional; C default identity).
+    U
+        Input set (Polytope or Ball).
+    W
+        Disturbance set or ``None`` (deterministic).
+    nonlinearity_bound
+        Polytope containing p(x) for every x, or ``None``.
+    sampling_period
+        τ_{k+1} − τ_k (windows are converted to steps with it).
+    kind
+        ``"abstract"`` or ``"concrete"`` (for display and the guarantee text).
+    """
+
+    A: Any
+    B: Any
+    U: Polytope | Ball
+    W: Polytope | Ball | None = None
+    E: Any = None
+    c: Any = None
+    C: Any = None
+    nonlinearity_bound: Polytope | None = None
+    sampling_period: float = 1.0
+    kind: str = "abstract"
+
+    def __post_init__(self) -> None:
+        try:
+            dyn = AffineDynamics(self.A, self.B, self.E, self.c, self.C)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"BackwardModel: {exc}") from None
+        A, B, C, c = dyn.A, dyn.B, dyn.C, dyn.c  # validated once, in hierstl.systems
+        E = None if self.E is None else np.array(dyn.E)
+        period = float(self.sampling_period)
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"BackwardModel: sampling_period must be > 0, got {period}")
+        if self.kind not in ("abstract", "concrete"):
+            raise ValueError("BackwardModel: kind must be 'abstract' or 'concrete'")
+        if self.U.dim != B.shape[1]:
+            raise ValueError(f"BackwardModel: U has dimension {self.U.dim}, B has {B.shape[1]} "
+                             "columns")
+        for name, val in (("A", A), ("B", B), ("C", C), ("c", c), ("E", E)):
+            if val is not None:
+                val.setflags(write=False)
+            object.__setattr__(self, name, val)
+        object.__setattr__(self, "sampling_period", period)
+
+    @property
+    def n_x(self) -> int:
+        """State dimension."""
+        return self.A.shape[0]
+
+    @property
+    def n_u(self) -> int:
+        """Input dimension."""
+        return self.B.shape[1]
+
+    @property
+    def n_y(self) -> int:
+        """Output dimension."""
+        return self.C.shape[0]
+
+    @property
+    def robust(self) -> bool:
+        """Whether a disturbance or nonlinearity enters the predecessor."""
+        return self.W is not None or self.nonlinearity_bound is not None
+
+    @classmethod
+    def from_abstract(cls, abstract: Any) -> BackwardModel:
+        """From :class:`hierstl.systems.AbstractSystem` (needs its ``affine`` dynamics)."""
+        dyn = getattr(abstract, "affine", None)
+        if dyn is None:
+            raise TypeError(
+                "construct: the abstract system has no affine dynamics (AbstractSystem."
+                "from_affine); the set-based construction needs z⁺ = A z + B v + c"
+            )
+        if dyn.nonlinearity is not None:
+            raise TypeError("construct: an abstract system must be deterministic and affine")
+        period = _uniform_period(abstract.sampling_period)
+        return cls(dyn.A, dyn.B, abstract.V, None, None, dyn.c, dyn.C, None, period, "abstract")
+
+    @classmethod
+    def from_concrete(cls, concrete: Any) -> BackwardModel:
+        """From :class:`hierstl.systems.ConcreteSystem` (affine part; p(x) as disturbance)."""
+        dyn = getattr(concrete, "affine", None)
+        if dyn is None:
+            raise TypeError(
+                "construct: the concrete system has no affine dynamics (ConcreteSystem."
+                "from_affine); the set-based construction needs x⁺ = A x + B u + E w + c + p(x)"
+            )
+        bound = dyn.nonlinearity_bound
+        if bound is not None and not isinstance(bound, Polytope):
+            raise TypeError("construct: the nonlinearity bound must be a Polytope")
+        period = _uniform_period(concrete.sampling_period)
+        return cls(dyn.A, dyn.B, concrete.U, concrete.W, dyn.E, dyn.c, dyn.C, bound, period,
+                   "concrete")
+
+
+def _uniform_period(sampling: Any) -> float:
+    if np.ndim(sampling) == 0:
+        return float(sampling)
+    t = np.asarray(sampling, float)
+    d = np.diff(t)
+    if d.size == 0 or np.max(np.abs(d - d[0])) > 1e-9 * abs(d[0]):
+        raise ValueError("construct: the tTLT construction needs uniform sampling (τ_k = τ·k)")
+    return float(d[0])
+

@@ -1,0 +1,104 @@
+"""What the online synthesis (onlineControlSynthesis, Algorithm 5 of [27]; Algorithm 2 line 1)
+reads from a constructed tTLT: the plan of a sequenced conjunction and of a disjunction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hierstl.sets import (
+    Polytope,
+)
+from hierstl.stl import (
+    Formula,
+)
+
+from .model import BackwardModel
+from .tree import TTLT, Tube
+
+
+@dataclass(frozen=True, eq=False)
+class TaskPlan:
+    """One reach task of the sequenced conjunction (see module docstring).
+
+    ``tube.at(t)`` (absolute t ≤ ``window[1]``): states at t from which this task and all later
+    ones (with every state constraint) are satisfiable, the task not yet satisfied.
+    ``accept[t − a]``: states at t ∈ [a, b] at which the task may be satisfied (F, U) or its
+    inner G activated (F G) so that the rest stays satisfiable. ``inner``: the activated G tube
+    (relative steps, one sequence per activation step).
+    """
+
+    kind: str
+    label: str
+    window: tuple[int, int]
+    inner_window: tuple[int, int] | None
+    tube: Tube
+    accept: tuple[Any, ...]
+    inner: Tube | None
+    leaf: Any
+    leaf_output: Any
+    formula: Formula = field(repr=False)
+
+    @property
+    def span(self) -> tuple[int, int]:
+        """Steps at which the task constrains the state."""
+        return _span(self.kind, self.window, self.inner_window)
+
+    @property
+    def completion_bound(self) -> int:
+        """Last step at which the task can be completed."""
+        return self.span[1]
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """Compiled tTLT data for :mod:`hierstl.ttlt.online`.
+
+    ``tasks`` in execution order; ``safety``: the safety tube E (absolute steps 0…T) and
+    ``tail`` (the set for every step after T: C, or ``None`` for the whole space).
+    """
+
+    tasks: tuple[TaskPlan, ...]
+    safety: Tube
+    tail: Any
+    model: BackwardModel
+    domain: Polytope | None
+    naive: bool = False
+
+    def safety_at(self, t: int) -> Any:
+        """E_t (the tail after the stored range)."""
+        if t > self.safety.steps[-1]:
+            return self.tail
+        return self.safety.at(t)
+
+
+def _span(kind: str, window: tuple[int, int], inner: tuple[int, int] | None) -> tuple[int, int]:
+    a, b = window
+    if kind == "F":
+        return a, b
+    if kind == "FG":
+        assert inner is not None
+        return a + inner[0], b + inner[1]
+    return 0, b  # U
+
+
+
+@dataclass(frozen=True, eq=False)
+class DisjunctionPlan:
+    """Compiled data of a disjunction φ₁ ∨ … ∨ φ_m of conjunctions: one tree per branch.
+
+    The online synthesis commits at k = 0 to the branch whose root set z₀ lies deepest in and
+    follows that branch's plan (:mod:`hierstl.ttlt.online`).
+    """
+
+    branches: tuple[TTLT, ...]
+    model: BackwardModel
+    kind: str = "disjunction"
+    labels: tuple[str, ...] = ()
+
+    @property
+    def tasks(self) -> tuple[TaskPlan, ...]:
+        """The reach tasks of every branch (for inspection; each branch keeps its own order)."""
+        return tuple(t for b in self.branches for t in b.plan.tasks)
+
