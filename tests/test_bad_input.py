@@ -660,8 +660,8 @@ def scenario():
     ("text", "fragments"),
     [
         ("F S", ("subformula F[0,inf) S", "unbounded F")),
-        ("F[0,3] (S | G[0,3] T)", ("subformula F[0,3] (S | G[0,3] T)", "F over Or")),
-        ("!(T U[0,3] S)", ("subformula !T R[0,3] !S", "Release")),
+        ("G[0,3] F S", ("subformula F[0,inf) S", "unbounded F")),
+        ("G F[0,3] S", ("subformula G[0,inf) F[0,3] S", "G_[a,∞) over a temporal formula")),
     ],
 )
 def test_construct_refuses_formulas_outside_the_fragment(model, text, fragments):

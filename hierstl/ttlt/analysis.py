@@ -14,6 +14,7 @@ from hierstl.sets import (
     Polytope,
 )
 from hierstl.stl import (
+    AffineFunction,
     Always,
     And,
     Atom,
@@ -74,17 +75,13 @@ def _conjuncts(f: Formula) -> list[Formula]:
     return [f]
 
 
-def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytope | None:
-    """Bounded output-space polytope implied by the formula, for complements of regions.
-
-    The intersection of the bounded *non-negated* region/affine atoms of the top-level
-    conjuncts G_[0,∞) ψ (ψ a conjunction of atoms) — e.g. X^ε in Section V. ``None`` if there
-    is none or it is unbounded.
-    """
-    f = formula if formula.is_pnf else to_pnf(formula)
+def _domain_of(conjuncts: list[Formula], n_y: int, ball_facets: int,
+               unbounded: bool) -> tuple[Polytope | None, list[Atom]]:
     dom: Polytope | None = None
-    for c in _conjuncts(f):
-        if not (isinstance(c, Always) and c.interval.a == 0 and not c.interval.bounded):
+    used: list[Atom] = []
+    for c in conjuncts:
+        if not (isinstance(c, Always) and c.interval.a == 0
+                and c.interval.bounded is not unbounded):
             continue
         for atom in _conjuncts(c.child):
             if isinstance(atom, Atom) and not atom.negated:
@@ -98,9 +95,83 @@ def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytop
                     continue
                 p = ls.set.pieces[0]
                 dom = p if dom is None else dom.intersect(p)
+                used.append(atom)
     if dom is None or dom.is_empty() or not dom.is_bounded():
-        return None
-    return dom
+        return None, []
+    return dom, used
+
+
+def _complemented(f: Formula) -> bool:
+    """Whether a state formula holds a negated non-affine atom (its set is a complement)."""
+    if isinstance(f, Atom):
+        return f.negated and not isinstance(f.function, AffineFunction)
+    return any(_complemented(c) for c in getattr(f, "children", ()))
+
+
+def _complements_within(f: Formula, period: float, last: int, lo: int = 0,
+                        hi: int = 0) -> bool:
+    """Whether every complemented atom of ``f`` is only evaluated at steps ≤ ``last`` (where the
+    workspace conjunct G_[0,last] holds, so cutting the complement to it changes nothing);
+    [lo, hi] are the absolute steps at which ``f`` itself may be evaluated."""
+    if is_state_formula(f):
+        return not _complemented(f) or hi <= last
+    if isinstance(f, And | Or):
+        return all(_complements_within(c, period, last, lo, hi) for c in f.children)
+    a, b = f.interval.steps(period)
+    if not math.isfinite(b):
+        return not _complemented_any(f)
+    a, b = int(a), int(b)
+    if isinstance(f, Eventually | Always):
+        return _complements_within(f.child, period, last, lo + a, hi + b)
+    return (_complements_within(f.left, period, last, lo, hi + b)
+            and _complements_within(f.right, period, last, lo + a, hi + b))
+
+
+def _complemented_any(f: Formula) -> bool:
+    if is_state_formula(f):
+        return _complemented(f)
+    return any(_complemented_any(c) for c in f.children)
+
+
+def workspace_domain(formula: Formula, n_y: int, ball_facets: int = 64,
+                     period: float = 1.0) -> tuple[Polytope | None, bool, str | None]:
+    """The default domain (bounded output-space polytope for complements), whether cutting the
+    complements to it is exact, and a note saying where it came from.
+
+    From the top-level conjuncts G_[0,∞) ψ (exact: the formula implies y ∈ domain forever);
+    without one, from the bounded G_[0,b] ψ conjuncts (the workspace of a reach-avoid task, as
+    in stlpy's benchmarks): exact when every complemented atom is evaluated only at steps
+    inside those windows (``period`` converts them to steps), else an inner approximation
+    (states outside the workspace are not used there).
+    """
+    f = formula if formula.is_pnf else to_pnf(formula)
+    conj = _conjuncts(f)
+    dom, _ = _domain_of(conj, n_y, ball_facets, True)
+    if dom is not None:
+        return dom, True, None
+    dom, atoms = _domain_of(conj, n_y, ball_facets, False)
+    if dom is None:
+        return None, True, None
+    last = min(int(c.interval.steps(period)[1]) for c in conj
+               if isinstance(c, Always) and c.interval.a == 0 and c.interval.bounded
+               and any(a in atoms for a in _conjuncts(c.child)))
+    exact = _complements_within(f, period, last)
+    names = ", ".join(_text(a) for a in atoms)
+    note = (f"domain: the workspace {names} of the bounded G conjunct(s) bounds the complements "
+            + (f"(exact: every complement is evaluated within steps 0…{last}, where it holds)"
+               if exact else f"(INNER: a complement evaluated after step {last} is cut to it)"))
+    return dom, exact, note
+
+
+def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytope | None:
+    """Bounded output-space polytope implied by the formula, for complements of regions.
+
+    The intersection of the bounded *non-negated* region/affine atoms of the top-level
+    conjuncts G_[0,∞) ψ (ψ a conjunction of atoms) — e.g. X^ε in Section V —, or without one of
+    the bounded G_[0,b] ψ conjuncts (:func:`workspace_domain`). ``None`` if there is none or it
+    is unbounded.
+    """
+    return workspace_domain(formula, n_y, ball_facets)[0]
 
 
 class _Analysis:

@@ -138,6 +138,7 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     flat_labels: list[str] = []
     for t, lab in zip(trees, labels, strict=True):
         if isinstance(t.plan, DisjunctionPlan):
+            exact = exact and t.plan.exact_orders
             flat.extend(t.plan.branches)
             flat_labels.extend(f"{lab}: {x}" for x in t.plan.labels)
         else:
@@ -179,7 +180,7 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     for i, t in enumerate(trees):
         notes.extend(f"branch {i + 1}: {x}" for x in t.notes)
     tree = TTLT(root, model.kind, guarantee, model.sampling_period, horizon,
-                DisjunctionPlan(tuple(trees), model, kind, tuple(labels)), tuple(notes), f)
+                DisjunctionPlan(tuple(trees), model, kind, tuple(labels), exact), tuple(notes), f)
     if _set_empty(root.at(0)):
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))

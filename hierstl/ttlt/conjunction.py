@@ -1,5 +1,75 @@
 """The sequenced construction of one conjunction (reconstruction of tTLT-Construction,
-Algorithm 1 of [27]).
+Algorithm 1 of [27]) — the fast, exact path of :func:`hierstl.ttlt.construct` for its fragment.
+
+What is implemented (a reconstruction: the text of [27] is not available)
+---------------------------------------------------------------------------
+Discrete time, windows converted to steps with the sampling period (Ω(τ_k + a, τ_k + b)), and
+Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : A x + B u + E w + c + p(x) ∈ Ω} from :mod:`hierstl.sets`
+(W = {0}, p = 0 for the abstract system Σ′; the bounded nonlinearity of Σ is an extra
+disturbance). Node recursions, as in ``/work/shared/notes/ttlt.md``:
+
+* state formula ψ (∧/∨ of atoms): its set, every step (:mod:`hierstl.ttlt.atoms`);
+* F_[a,b] ψ:  Z_b = Y,  Z_t = Y ∪ Pre(Z_{t+1}) (a ≤ t < b),  Z_t = Pre(Z_{t+1}) (t < a);
+* G_[a,b] ψ:  Z_b = Y,  Z_t = Y ∩ Pre(Z_{t+1}) (a ≤ t < b),  Z_t = Pre(Z_{t+1}) (t < a);
+* ψ₁ U_[a,b] ψ₂: Z_b = Y₁∩Y₂, Z_t = (Y₁∩Y₂) ∪ (Y₁ ∩ Pre(Z_{t+1})) (a ≤ t < b),
+  Z_t = Y₁ ∩ Pre(Z_{t+1}) (t < a)  — ψ₁ is required on the *closed* interval [0, k′]
+  (Definition 2.1), hence Y₁ ∩ Y₂ at the satisfying step;
+* F_[a,b] G_[c,d] ψ: the inner G tube W^{(k_a)} is built for every activation step
+  k_a ∈ [a, b] and its initial set W^{(k_a)}_0 plays the role of Y in the F recursion;
+* G_[a,∞) ψ: the maximal (robust) controlled invariant subset C of the ψ-set.
+
+Conjunctions (the part that is ours). The naive tree intersects tubes built separately; that
+set can contain states from which each conjunct is satisfiable but not all together (a *leak*).
+We avoid it for the fragment
+
+    φ = ψ₀ ∧ ⋀_j G_{I_j} ψ_j ∧ T_1 ∧ … ∧ T_m,
+
+ψ state formulas, T_i reach tasks (F_I ψ, F_I G_J ψ, ψ U_I ψ′) whose *spans* (the steps at which
+they constrain the state: [a, b] for F, [a + c, b + d] for F G, [0, b] for U) are pairwise
+disjoint, by two rules:
+
+1. every state constraint (ψ₀ at k = 0, ψ_j on I_j, and C on [a, ∞)) restricts *every* backward
+   recursion at the absolute step it applies to (the recursions run in absolute time);
+2. the tasks are ordered by span and built from the last to the first; the end condition of
+   task i at the step t it is completed is the tube of task i+1 at t (for the last task the
+   safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E = C after the horizon).
+
+For this fragment the root set is exact for the deterministic abstract system (W = {0}: Pre of a
+union is the union of the Pre, Pre is exact) up to the atoms' own flags (norm balls are inner
+polygons), and an inner approximation for the robust concrete system (Pre of a union under
+disturbance taken piece by piece, ⋃ Pre(P_i) — the same rule the online synthesis uses, so that
+U(x, k) is nonempty wherever the tube says so —, the nonlinearity treated as disturbance, and the
+controller committing to the activation step of a task).
+
+Engines: deterministic 2-D models with invertible A and polytopic U use a private planar engine
+(:mod:`hierstl.ttlt._planar_engine`, compiled kernels over a piece store; tested against the
+set-layer path step by step), all others the set layer. Both perform the same backward steps
+(``step``: X ∩ Pre(Z), ∪ accept, fixed-point test). The planar engine keeps lower-dimensional
+intersections like the set layer, but drops lower-dimensional pieces of the predicate sets
+(measure zero) and then flags the tree INNER.
+
+Overlapping spans (``overlap="orders"``, the default). Reach tasks whose spans overlap have no
+natural order, so every order in which they can be completed becomes a branch: the sequenced
+construction above with that order (the end condition of a task past the window of the next one
+is empty), the root set the union over the orders, the online synthesis committed to one order at
+k = 0 (as for a disjunction, below). For F tasks this is exact — any satisfying run completes
+them in some order, and completion at the same step is allowed. With an F G task it is an inner
+approximation (sound): completing another task *during* the G window is an interleaving no order
+covers. A U task cannot be ordered after another (its left operand must hold from step 0), so
+that overlap, like more than ``max_branches`` orders, raises :class:`OverlapError` naming the
+tasks. ``overlap="refuse"`` refuses every overlap; ``overlap="intersect"`` builds the tubes
+separately and intersects them (naive tree): the root flag becomes UNKNOWN — no guarantee.
+
+Disjunctions. A ∨ of temporal formulas at the top level (possibly under the top-level ∧) is
+expanded into branches by distributing ∧ over it (at most ``max_branches``); each branch is a
+conjunction of the fragment above and gets its own tree, the root set is the union of the branch
+roots (exact for the deterministic Σ′; an inner approximation for the robust Σ, where a feedback
+policy could postpone the choice), and the online synthesis commits at k = 0 to the branch whose
+root z₀ lies deepest in (:class:`DisjunctionPlan`).
+
+Anything else raises :class:`~hierstl.ttlt.atoms.UnsupportedFormulaError` naming the
+subformula; :func:`hierstl.ttlt.construct` then uses the general construction
+(:mod:`hierstl.ttlt.obligations`).
 """
 
 from __future__ import annotations
@@ -26,11 +96,17 @@ from ._set_engine import _Builder
 from .analysis import _Analysis, _check_bounded_leaves, _Task, _text, default_domain
 from .atoms import lift
 from .branches import MAX_BRANCHES, _completion_orders, _disjunction_tree
-from .errors import OverlapError
+from .errors import ConvergenceError, OverlapError
 from .explain import _set_empty, explain_unsatisfiable
 from .model import BackwardModel
 from .plan import Plan, TaskPlan, _span
 from .tree import TTLT, Operator, OperatorKind, Tube
+
+
+def planar_applicable(model: BackwardModel) -> bool:
+    """Whether the planar engine applies: deterministic 2-D, invertible A, polytopic U."""
+    return (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
+            and abs(float(np.linalg.det(model.A))) > 1e-12)
 
 
 def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
@@ -52,8 +128,7 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
     else:
         if domain is None:
             domain = default_domain(f, model.n_y, ball_facets)
-        planar_ok = (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
-                     and abs(float(np.linalg.det(model.A))) > 1e-12)
+        planar_ok = planar_applicable(model)
         if engine == "planar" and not planar_ok:
             raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
                              "invertible A and a polytopic input set")
@@ -128,7 +203,7 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
                     iters += 1
                     Z, converged = bd.step(S, Z)
                 if not converged:
-                    raise RuntimeError(
+                    raise ConvergenceError(
                         "the maximal controlled invariant set of "
                         + " ∧ ".join(_text(sc.formula) for sc in inf_constraints)
                         + f" did not converge in {invariant_max_iter} iterations "

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .plan import DisjunctionPlan, Plan
+from .plan import DisjunctionPlan, ModePlan, Plan
 from .tree import EMPTY, TTLT
 
 
@@ -117,6 +117,8 @@ def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> s
     contains = contains or _set_contains
     if plan is None:
         return f"root {tree.root.label!r}: no plan to explain"
+    if isinstance(plan, ModePlan):
+        return _explain_modes(tree, plan, z0, contains)
     if isinstance(plan, DisjunctionPlan):
         what = "order of the overlapping tasks" if plan.kind == "orders" else "branch of the "\
             "disjunction"
@@ -151,3 +153,47 @@ def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> s
                     f"the later tasks and the state constraints (z0 outside its tube at step 0, "
                     f"k = 0){rest}")
     return f"z0 is outside the root tube {tree.root.label!r} at step 0 (k = 0)"
+
+
+def _mode_text(plan: ModePlan, q: frozenset) -> str:
+    if not q:
+        return "nothing pending"
+    return ", ".join(f"{plan.labels[i]} (activated at step {ta})" for i, ta in sorted(q))
+
+
+def _explain_modes(tree: TTLT, plan: ModePlan, z0: Any, contains: Any) -> str:
+    """General construction: follow the alternatives from the root mode and name the pending
+    subformulas of the latest nonempty tube (nothing after it can be met), and the step."""
+    root = plan.root_mode
+    if z0 is not None and not _set_empty(plan.tube_at(0, root)):
+        z = np.asarray(z0, float)
+        ok = [(Y, q) for Y, q in plan.alternatives_at(0, root) if contains(Y, z)]
+        if not ok:
+            return (f"z0 satisfies none of the state formulas that {tree.root.label!r} asks for "
+                    "at step 0 (k = 0)")
+        return ("z0 is outside the root tube at step 0 (k = 0): from z0 no input reaches a "
+                "state at step 1 from which " + "; or ".join(
+                    _mode_text(plan, q) for _, q in ok[:3]) + " can still be satisfied")
+    frontier = {root}
+    best: tuple[int, frozenset] | None = None
+    for t in range(plan.horizon + 1):
+        nxt: set = set()
+        for q in frontier:
+            if not _set_empty(plan.tube_at(t, q)):
+                best = (t, q)
+            for Y, q2 in plan.alternatives_at(t, q):
+                if not _set_empty(Y):
+                    nxt.add(q2)
+        frontier = nxt
+        if not frontier:
+            break
+    if best is None:
+        asked = [Y for Y, _ in plan.alternatives_at(0, root)]
+        if all(_set_empty(Y) for Y in asked):
+            return (f"subformula {tree.root.label}: the state formulas it asks for at step 0 "
+                    "have an empty intersection (k = 0)")
+        return (f"subformula {tree.root.label}: no alternative at step 0 leads to a satisfiable "
+                "mode: every later tube is empty (k = 0)")
+    t, q = best
+    return (f"pending {_mode_text(plan, q)}: the last nonempty tube is at step {t} (k = {t}); "
+            f"from there these subformulas cannot all be satisfied, so the root is empty")

@@ -15,7 +15,7 @@ from hierstl.stl import (
 )
 
 from .model import BackwardModel
-from .tree import TTLT, Tube
+from .tree import EMPTY, TTLT, Tube
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,9 +96,50 @@ class DisjunctionPlan:
     model: BackwardModel
     kind: str = "disjunction"
     labels: tuple[str, ...] = ()
+    exact_orders: bool = True  # False: some branches are orders with an F G task (INNER)
 
     @property
     def tasks(self) -> tuple[TaskPlan, ...]:
         """The reach tasks of every branch (for inspection; each branch keeps its own order)."""
         return tuple(t for b in self.branches for t in b.plan.tasks)
 
+
+
+@dataclass(frozen=True, eq=False)
+class ModePlan:
+    """Compiled data of the general construction (:mod:`hierstl.ttlt.obligations`).
+
+    ``tubes[(t, q)]``: Z(t, q), the states at step t from which the pending obligations q are
+    satisfiable (t ≤ ``horizon``; after it ``tails[q]``). ``alternatives[(t, q)]``: the pairs
+    (Y, q′) of what the obligations ask at t and what stays pending; Z(t, q) = ⋃ Y ∩ Pre(Z(t+1,
+    q′)). ``labels[i]``/``goals[i]``: text and target set (output space) of formula node i.
+    """
+
+    tubes: dict
+    alternatives: dict
+    tails: dict
+    root_mode: frozenset
+    horizon: int
+    labels: tuple[str, ...]
+    kinds: tuple[str, ...]
+    goals: tuple[Any, ...]
+    model: BackwardModel
+    domain: Polytope | None
+    kind: str = "modes"
+
+    @property
+    def tasks(self) -> tuple[TaskPlan, ...]:
+        """No sequenced tasks (the obligations play their part)."""
+        return ()
+
+    def tube_at(self, t: int, q: frozenset) -> Any:
+        """Z(t, q) (the tail set of q after the horizon)."""
+        if t > self.horizon:
+            return self.tails.get(q, EMPTY)
+        return self.tubes.get((t, q), EMPTY)
+
+    def alternatives_at(self, t: int, q: frozenset) -> tuple[tuple[Any, frozenset], ...]:
+        """(Y, q′) pairs of q at t; after the horizon the tail keeps q."""
+        if t > self.horizon:
+            return ((None, q),)
+        return self.alternatives[(t, q)]

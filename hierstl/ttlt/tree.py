@@ -42,6 +42,7 @@ class OperatorKind(enum.Enum):
     UNTIL = "U"
     EVENTUALLY = "F"
     ALWAYS = "G"
+    RELEASE = "R"
 
 
 def piece_count(s: Any) -> int | None:
@@ -244,11 +245,13 @@ class Operator:
     def __post_init__(self) -> None:
         if not self.children:
             raise ValueError(f"operator {self.kind.value} needs at least one tube child")
-        if self.kind is OperatorKind.UNTIL and len(self.children) != 2:
-            raise ValueError("operator U needs exactly two tube children (left, right)")
+        if self.kind in (OperatorKind.UNTIL, OperatorKind.RELEASE) and len(self.children) != 2:
+            raise ValueError(f"operator {self.kind.value} needs exactly two tube children "
+                             "(left, right)")
         if self.kind in (OperatorKind.EVENTUALLY, OperatorKind.ALWAYS) and len(self.children) != 1:
             raise ValueError(f"operator {self.kind.value} needs exactly one tube child")
-        if self.kind in (OperatorKind.UNTIL, OperatorKind.EVENTUALLY, OperatorKind.ALWAYS):
+        if self.kind in (OperatorKind.UNTIL, OperatorKind.RELEASE, OperatorKind.EVENTUALLY,
+                         OperatorKind.ALWAYS):
             if self.interval is None:
                 raise ValueError(f"operator {self.kind.value} needs an interval")
 

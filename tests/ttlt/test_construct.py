@@ -86,17 +86,19 @@ def test_overlapping_tasks_refused_and_naive_flagged(small_model):
     "text, fragment",
     [
         ("G[0,5] F[0,2] S1", "G over a temporal"),
-        ("F[0,5] F[0,2] S1", "F over Eventually"),
-        ("F[0,5] (S1 | F[0,2] S2)", "F over Or"),
+        ("F[0,5] (S1 & F[0,2] S2)", "F over And"),
+        ("G[0,5] (S1 | F[0,2] S2)", "G over a temporal"),
         ("F[0,inf) S1", "unbounded F"),
         ("F[0,5] G[0,inf) S1", "unbounded G"),
         ("(F[0,2] S1) U[0,5] S2", "U with temporal"),
     ],
 )
 def test_outside_fragment_refused_naming_subformula(small_model, text, fragment):
+    """The sequenced construction alone (overlap="orders") names what it cannot build; the
+    default then builds it by the general construction (tests/ttlt/test_general.py)."""
     phi = parse(text, predicates=SMALL_REGIONS)
     with pytest.raises(UnsupportedFormulaError, match=fragment):
-        construct(small_model, phi)
+        construct(small_model, phi, overlap="orders")
 
 
 def test_window_without_samples_refused():

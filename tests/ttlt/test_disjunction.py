@@ -157,9 +157,13 @@ def test_too_many_branches_are_refused(small_model):
     text = " & ".join(f"(F[{2 * i},{2 * i}] S1 | F[{2 * i},{2 * i}] S2)" for i in range(n))
     assert 2**n > MAX_BRANCHES
     with pytest.raises(UnsupportedFormulaError, match=f"max_branches = {MAX_BRANCHES}"):
-        construct(small_model, parse(text, predicates=SMALL_REGIONS))
+        construct(small_model, parse(text, predicates=SMALL_REGIONS), overlap="orders")
     with pytest.raises(UnsupportedFormulaError, match="max_branches = 4 branches"):
-        construct(small_model, parse(text, predicates=SMALL_REGIONS), max_branches=4)
+        construct(small_model, parse(text, predicates=SMALL_REGIONS), max_branches=4,
+                  overlap="orders")
+    # the default falls back to the general construction, which builds it
+    tree = construct(small_model, parse(text, predicates=SMALL_REGIONS))
+    assert type(tree.plan).__name__ == "ModePlan"
     with pytest.raises(ValueError, match="max_branches must be an integer"):
         construct(small_model, parse(text, predicates=SMALL_REGIONS), max_branches=0)
 
@@ -212,7 +216,7 @@ def test_orders_closed_loop(small_model):
 
 def test_overlap_with_fg_is_sound_and_flagged_inner(small_model):
     phi = parse("F[0,3] G[0,1] A & F[1,5] B", predicates=ORDER_REGIONS)
-    tree = construct(small_model, phi)
+    tree = construct(small_model, phi, overlap="orders")
     assert tree.plan.kind == "orders" and tree.approximation is Approximation.INNER
     assert "interleaving" in tree.guarantee
     R = ORDER_REGIONS
@@ -227,10 +231,15 @@ def test_overlaps_that_cannot_be_ordered_are_refused(small_model):
 
     R = ORDER_REGIONS
     with pytest.raises(OverlapError, match="an until"):
-        construct(small_model, parse("X U[0,4] A & F[2,5] B", predicates=R))
+        construct(small_model, parse("X U[0,4] A & F[2,5] B", predicates=R), overlap="orders")
     four = " & ".join(f"F[0,{3 + i}] {n}" for i, n in enumerate(["A", "B", "A", "B"]))
     with pytest.raises(OverlapError, match="24 orders, more than max_branches = 6"):
-        construct(small_model, parse(four, predicates=R), max_branches=6)
+        construct(small_model, parse(four, predicates=R), max_branches=6, overlap="orders")
+    # the default builds both by completion subsets instead
+    assert type(construct(small_model, parse("X U[0,4] A & F[2,5] B", predicates=R)).plan
+                ).__name__ == "ModePlan"
+    assert type(construct(small_model, parse(four, predicates=R), max_branches=6).plan
+                ).__name__ == "ModePlan"
     assert len(construct(small_model, parse(four, predicates=R)).plan.branches) == 24
     with pytest.raises(OverlapError, match="overlap in time"):
         construct(small_model, parse("F[0,4] A & F[2,5] B", predicates=R), overlap="refuse")

@@ -1,0 +1,151 @@
+"""The tTLT of the general construction (Definition 2.3 shape, Lemma 2.1): tubes of
+:mod:`hierstl.ttlt.obligations` assembled into a tree with its flags and its :class:`ModePlan`.
+
+Tree: the root tube Z(0, {φ@0}) has the operator of φ as its child; every temporal subformula
+node gets a tube holding, at each step t, the union of Z(t, q) over the modes q in which one of
+its instances is pending (the states from which the rest is satisfiable while it is pending);
+state subformulas are constant leaf tubes. Every tube carries the flag of the construction:
+EXACT for the deterministic Σ′ up to the leaves' own flags (norm balls: inner polygons), INNER for
+the robust Σ (Pre of a union under disturbance taken piece by piece).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from hierstl.sets import Approximation, PolytopeUnion, combine
+from hierstl.stl import Formula
+
+from .analysis import _text
+from .explain import _set_empty
+from .model import BackwardModel
+from .obligations import MAX_TUBES, ModeTubes, build_modes
+from .plan import ModePlan
+from .tree import TTLT, Operator, OperatorKind, Tube
+
+__all__ = ["construct_general"]
+
+_KIND = {"and": OperatorKind.AND, "or": OperatorKind.OR, "F": OperatorKind.EVENTUALLY,
+         "G": OperatorKind.ALWAYS, "U": OperatorKind.UNTIL, "R": OperatorKind.RELEASE}
+
+
+def construct_general(model: BackwardModel, f: Formula, domain: Any, ball_facets: int, bd: Any,
+                      max_tubes: int = MAX_TUBES, invariant_max_iter: int = 500,
+                      extra_flag: Approximation = Approximation.EXACT,
+                      extra_notes: tuple[str, ...] = ()) -> TTLT:
+    """Build the tree of ``f`` (PNF) by the general construction (module docstring)."""
+    mt = build_modes(f, model, domain, ball_facets, bd, max_tubes, invariant_max_iter)
+    flag = combine(mt.flag, extra_flag)
+    if model.robust:
+        flag = combine(flag, Approximation.INNER)
+    out = bd.out
+    tubes = {k: out(v) for k, v in mt.tubes.items()}
+    alts = {k: tuple((out(Y), q) for Y, q in v) for k, v in mt.alternatives.items()}
+    tails = {q: out(v) for q, v in mt.tails.items()}
+    nodes = mt.nodes.nodes
+    goals = tuple(_goal_set(i, mt) for i in range(len(nodes)))
+    plan = ModePlan(tubes, alts, tails, mt.root_mode, mt.horizon,
+                    tuple(n.label for n in nodes), tuple(n.kind for n in nodes), goals, model,
+                    domain)
+    root_set = tubes[(0, mt.root_mode)]
+    node_tubes = _node_tubes(mt, tubes, flag, model)
+    root_node = node_tubes[mt.nodes.root]
+    root_child = root_node.child
+    if root_child is None:  # a state formula: the root's child is the G_[0,0] of its leaf
+        root_child = Operator(OperatorKind.AND, (root_node,))
+    root = Tube(_text(f), (root_set,), flag, root_child,
+                meaning="states at k = 0 from which the formula is satisfiable", formula=f)
+    what = ("deterministic Σ′" if model.kind == "abstract" and not model.robust
+            else "robust (∀w ∈ W) on Σ")
+    if flag is Approximation.EXACT:
+        guarantee = (f"{what}: EXACT satisfiable set (general construction over pending-"
+                     "obligation modes): z ∈ root ⇔ some input sequence satisfies the formula")
+    elif flag is Approximation.INNER:
+        guarantee = (f"{what}: INNER approximation (sound) of the satisfiable set (general "
+                     "construction); every root state admits a satisfying input sequence/policy")
+    else:
+        guarantee = (f"{what}: flag {flag.name} — NO guarantee: the root set may contain states "
+                     "from which the formula is not satisfiable")
+    notes = list(extra_notes) + mt.notes
+    tree = TTLT(root, model.kind, guarantee, model.sampling_period, 0, plan, tuple(notes), f)
+    if _set_empty(root_set):
+        from .explain import explain_unsatisfiable
+
+        tree = _with_note(tree, "empty satisfiable set: " + explain_unsatisfiable(tree))
+    return tree
+
+
+def _with_note(tree: TTLT, note: str) -> TTLT:
+    from dataclasses import replace
+
+    return replace(tree, notes=(*tree.notes, note))
+
+
+def _goal_set(i: int, mt: ModeTubes) -> Any:
+    """Output-space target of node i for the ``goal`` rule: the leaf set it waits for (F: its
+    operand's first state formula, U: the right operand, R: the left one)."""
+    nodes = mt.nodes.nodes
+    n = nodes[i]
+    order = {"F": (0,), "G": (0,), "U": (1,), "R": (0,), "and": None, "or": None,
+             "state": ()}[n.kind]
+    if n.kind == "state":
+        return mt.leaf_sets[n.leaf].set
+    kids = n.children if order is None else tuple(n.children[j] for j in order)
+    for c in kids:
+        g = _goal_set(c, mt)
+        if g is not None:
+            return g
+    return None
+
+
+def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
+                model: BackwardModel) -> list[Tube]:
+    nodes = mt.nodes.nodes
+    T = mt.horizon
+    pending_sets: dict[int, list[list[Any]]] = {}
+    for t in range(T + 2):
+        for q in mt.modes[t] if t < len(mt.modes) else ():
+            s = tubes.get((t, q))
+            for i, _ in q:
+                seq = pending_sets.setdefault(i, [[] for _ in range(T + 2)])
+                seq[t].append(s)
+    made: list[Tube | None] = [None] * len(nodes)
+    for i, n in enumerate(nodes):  # children come before parents (post-order)
+        if n.kind == "state":
+            ls = mt.leaf_sets[n.leaf]
+            made[i] = Tube(n.label, (_lift(ls.set, model),), ls.approximation, None,
+                           constant=True, meaning="leaf set", formula=n.formula)
+            continue
+        kids = tuple(made[c] for c in n.children)
+        interval = None
+        time_interval = None
+        if n.window is not None:
+            interval = n.window
+            iv = n.formula.interval
+            time_interval = (iv.a, iv.b if math.isfinite(iv.b) else math.inf)
+        op = Operator(_KIND[n.kind], kids, interval, time_interval)
+        seqs = pending_sets.get(i)
+        if seqs is None:
+            sets: tuple[Any, ...] = (tubes[(0, mt.root_mode)],)
+        else:
+            sets = tuple(_union(s, model.n_x) for s in seqs)
+        made[i] = Tube(n.label, sets, flag, op,
+                       meaning=("states at k from which the rest is satisfiable while this "
+                                "subformula is pending (union over its modes)"),
+                       formula=n.formula)
+    return made  # type: ignore[return-value]
+
+
+def _lift(s: Any, model: BackwardModel) -> Any:
+    from .atoms import lift
+
+    return lift(s, model.C)
+
+
+def _union(sets: list[Any], n: int) -> Any:
+    if any(s is None for s in sets):
+        return None
+    pieces = [p for s in sets if s is not None and not isinstance(s, str)
+              for p in getattr(s, "pieces", (s,))]
+    return PolytopeUnion(tuple(pieces), n)

@@ -1,0 +1,426 @@
+"""The general tTLT construction for every PNF formula (Lemma 2.1; Algorithm 1 of [27],
+reconstruction): backward reachability over *obligation modes*.
+
+Why a second construction
+-------------------------
+The sequenced conjunction (:mod:`hierstl.ttlt.conjunction`) is exact and fast for its fragment
+(state constraints plus reach tasks with disjoint spans, Section V). Every other PNF formula of
+grammar (2) — F over ∨ or ∧ with temporal operands, G over temporal formulas, Release,
+overlapping tasks and untils, nested to any depth — is built here.
+
+Obligations and modes (ours, a formula progression in the spirit of the TLT of Gao et al.)
+------------------------------------------------------------------------------------------
+An *obligation* is a subformula node activated at an absolute step t_a (its window Ω(τ_{t_a} + a,
+τ_{t_a} + b) of Definition 2.1 in steps). A *mode* is the set of obligations still pending when
+step t begins. At step t every pending obligation offers alternatives (what it asks of z_t, which
+subformulas it activates at t, whether it stays pending):
+
+* state formula ψ: z_t ∈ Y_ψ (its leaf set), done;
+* φ₁ ∧ φ₂: activate both at t;  φ₁ ∨ φ₂ (temporal): activate one of them at t;
+* F_[a,b] φ: before the window wait; inside it activate φ at t, or wait (not at t_a + b);
+* G_[a,b] φ: inside the window activate φ at t; pending until t_a + b;
+* φ₁ U_[a,b] φ₂: activate φ₁ at t (closed range of Definition 2.1), and inside the window also
+  φ₂ (done) or stay pending (not at t_a + b);
+* φ₁ R_[a,b] φ₂ = ¬(¬φ₁ U ¬φ₂), i.e. ∀k′ ∈ [a, b]: φ₂(k′) ∨ ∃k″ ∈ [t_a, k′]: φ₁(k″): activate φ₁
+  (done), or activate φ₂ inside the window and stay pending (done at t_a + b);
+* G_[a,∞) ψ (ψ a state formula): ψ from t_a + a on; after the horizon T the maximal controlled
+  invariant subset of the intersection of these ψ is the tail set.
+
+With Z(T + 1, q) the tail set when q holds only G_[a,∞) obligations (else ∅), the tubes are
+
+    Z(t, q) = ⋃_{alternatives (Y, q′) of q at t} Y ∩ Pre(Z(t + 1, q′)),
+
+Y the intersection of the leaf sets asked for. For the deterministic Σ′ (Pre exact, Pre of a
+union the union of the Pre) this is the exact set of states from which the obligations q are
+satisfiable at t: every satisfying run makes one alternative per step. For the robust Σ the Pre
+of a union is taken piece by piece, an inner approximation (flag INNER).
+
+Keeping it small (exact reductions)
+-----------------------------------
+* Alternatives are dominated — and dropped — when another asks for a subset of the leaf sets and
+  leaves a subset of the obligations pending (Z is antitone in both). This makes an F or U over a
+  state formula discharge as soon as it can (greedy), which is exact.
+* Two pending F (or U) instances of the same node over state formulas, both inside their window:
+  the one with the earlier deadline implies the other (the same visit satisfies both), so only it
+  is kept.
+* Alternatives whose leaf sets do not intersect are dropped (their Y is empty).
+* Completion *subsets* instead of orders: the mode of n overlapping F tasks is the subset still
+  pending, 2ⁿ modes at most instead of n! orders.
+
+More than ``max_tubes`` tubes (pairs (t, q)) are refused with :class:`TreeTooLargeError` naming
+the subformula with the most pending instances and the number of tubes needed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from hierstl.sets import Approximation, combine
+from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until
+
+from .analysis import _text
+from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
+from .errors import ConvergenceError, TreeTooLargeError
+from .model import BackwardModel
+
+__all__ = ["MAX_TUBES", "FormulaNodes", "ModeTubes", "Node", "build_modes"]
+
+#: Default of ``construct(max_tubes=...)``: most (step, mode) tubes of the general construction.
+MAX_TUBES = 20000
+
+Obligation = tuple[int, int]  # (node index, activation step)
+Mode = frozenset  # of Obligation
+
+
+@dataclass(frozen=True)
+class Node:
+    """A compiled subformula: ``kind`` ∈ state, and, or, F, G, U, R; ``window`` in steps
+    (``hi`` is ``None`` for an unbounded window); ``children`` node indices (U, R: left, right);
+    ``leaf`` the index of its leaf set (state formulas)."""
+
+    kind: str
+    formula: Formula
+    label: str
+    children: tuple[int, ...] = ()
+    window: tuple[int, int | None] | None = None
+    leaf: int | None = None
+
+
+class FormulaNodes:
+    """The nodes of a PNF formula (state subformulas become leaves) and its horizon in steps."""
+
+    def __init__(self, formula: Formula, period: float,
+                 leaf_of: Callable[[Formula], int]) -> None:
+        self.nodes: list[Node] = []
+        self._ids: dict[int, tuple[Formula, int]] = {}
+        self.period = period
+        self.leaf_of = leaf_of
+        self.root = self._node(formula)
+
+    def _window(self, f: Any) -> tuple[int, int | None]:
+        lo, hi = f.interval.steps(self.period)
+        if hi < lo:
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)}: the window {f.interval} selects no sample at sampling "
+                f"period {self.period:g}")
+        return int(lo), (None if not math.isfinite(hi) else int(hi))
+
+    def _node(self, f: Formula) -> int:
+        hit = self._ids.get(id(f))
+        if hit is not None and hit[0] is f:
+            return hit[1]
+        if is_state_formula(f):
+            node = Node("state", f, _text(f), leaf=self.leaf_of(f))
+        elif isinstance(f, And | Or):
+            kids = tuple(self._node(c) for c in f.children)
+            node = Node("and" if isinstance(f, And) else "or", f, _text(f), kids)
+        elif isinstance(f, Eventually | Always):
+            kind = "F" if isinstance(f, Eventually) else "G"
+            win = self._window(f)
+            kid = self._node(f.child)
+            if win[1] is None and kind == "F":
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: an unbounded F (F_[a,∞)) is settled only at the top "
+                    "level over a state formula (backward-reachability fixpoint); nested, it is "
+                    "outside what the construction can build")
+            if win[1] is None and self.nodes[kid].kind != "state":
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: G_[a,∞) over a temporal formula is outside what the "
+                    "construction can build (G_[a,∞) over state formulas is an invariant set)")
+            node = Node(kind, f, _text(f), (kid,), win)
+        elif isinstance(f, Until | Release):
+            kind = "U" if isinstance(f, Until) else "R"
+            win = self._window(f)
+            if win[1] is None:
+                raise UnsupportedFormulaError(
+                    f"subformula {_text(f)}: an unbounded {'until' if kind == 'U' else 'release'}"
+                    " is settled only at the top level over state formulas (backward-"
+                    "reachability fixpoint); nested, it is outside what the construction can "
+                    "build")
+            node = Node(kind, f, _text(f), (self._node(f.left), self._node(f.right)), win)
+        else:
+            raise UnsupportedFormulaError(
+                f"subformula {_text(f)} ({type(f).__name__}) is not a PNF formula of grammar (2)")
+        self.nodes.append(node)
+        i = len(self.nodes) - 1
+        self._ids[id(f)] = (f, i)
+        return i
+
+    def horizon(self, i: int | None = None) -> int:
+        """Last step (relative to activation) at which node i constrains the state (G_[a,∞):
+        a, after which its tail set takes over)."""
+        n = self.nodes[self.root if i is None else i]
+        if n.kind == "state":
+            return 0
+        sub = max(self.horizon(c) for c in n.children)
+        if n.kind in ("and", "or"):
+            return sub
+        lo, hi = n.window
+        return lo if hi is None else hi + sub
+
+
+@dataclass(frozen=True)
+class _Alt:
+    leaves: frozenset  # leaf indices asked for at t
+    residual: Mode  # obligations pending at t + 1
+
+
+def _prune(alts: list[_Alt]) -> list[_Alt]:
+    """Drop duplicates and dominated alternatives (another asks for ⊆ leaves and leaves ⊆
+    obligations pending: its set contains this one's)."""
+    uniq = list(dict.fromkeys(alts))
+    uniq.sort(key=lambda a: (len(a.leaves), len(a.residual)))
+    kept: list[_Alt] = []
+    for a in uniq:
+        if any(k.leaves <= a.leaves and k.residual <= a.residual for k in kept):
+            continue
+        kept.append(a)
+    return kept
+
+
+@dataclass
+class ModeTubes:
+    """Result of :func:`build_modes` (engine sets; converted by the caller)."""
+
+    nodes: FormulaNodes
+    horizon: int
+    root_mode: Mode
+    modes: list[list[Mode]]  # modes[t]
+    alternatives: dict[tuple[int, Mode], list[tuple[Any, Mode]]]  # (Y_t, q′) engine sets
+    tubes: dict[tuple[int, Mode], Any]
+    tails: dict[Mode, Any]
+    leaf_sets: list[LeafSet]
+    notes: list[str]
+    flag: Approximation
+
+
+class _Progression:
+    """Alternatives of a mode at a step (symbolic: no set operation except emptiness of leaf
+    intersections)."""
+
+    def __init__(self, fn: FormulaNodes, leaf_meet: Callable[[frozenset], bool]) -> None:
+        self.fn = fn
+        self.nodes = fn.nodes
+        self.leaf_meet = leaf_meet
+        self._memo: dict[tuple[int, Mode], list[_Alt]] = {}
+
+    def activate(self, i: int, t: int) -> list[_Alt]:
+        """Alternatives of node i activated at t, processed at t."""
+        n = self.nodes[i]
+        if n.kind == "state":
+            return [_Alt(frozenset((n.leaf,)), frozenset())]
+        if n.kind == "and":
+            return self._product([self.activate(c, t) for c in n.children])
+        if n.kind == "or":
+            return _prune([a for c in n.children for a in self.activate(c, t)])
+        return self.process((i, t), t)
+
+    def process(self, ob: Obligation, t: int) -> list[_Alt]:
+        """Alternatives of a pending temporal obligation at step t."""
+        i, ta = ob
+        n = self.nodes[i]
+        lo, hi = n.window
+        a, b = ta + lo, (None if hi is None else ta + hi)
+        stay = [_Alt(frozenset(), frozenset((ob,)))]
+        inside = a <= t and (b is None or t <= b)
+        last = b is not None and t >= b
+        if n.kind == "F":
+            if not inside:
+                return stay
+            out = self.activate(n.children[0], t)
+            return out if last else _prune(out + stay)
+        if n.kind == "G":
+            if not inside:
+                return stay
+            out = self.activate(n.children[0], t)
+            return out if last else self._product([out, stay])
+        left, right = n.children
+        if n.kind == "U":
+            keep = self.activate(left, t)
+            if not inside:
+                return self._product([keep, stay])
+            done = self._product([keep, self.activate(right, t)])
+            return done if last else _prune(done + self._product([keep, stay]))
+        # Release
+        done = self.activate(left, t)
+        if not inside:
+            return _prune(done + stay)
+        rest = self.activate(right, t)
+        return _prune(done + (rest if last else self._product([rest, stay])))
+
+    def _product(self, parts: list[list[_Alt]]) -> list[_Alt]:
+        acc = [_Alt(frozenset(), frozenset())]
+        for p in parts:
+            nxt = []
+            for x in acc:
+                for y in p:
+                    leaves = x.leaves | y.leaves
+                    if len(leaves) > 1 and not self.leaf_meet(leaves):
+                        continue
+                    nxt.append(_Alt(leaves, x.residual | y.residual))
+            acc = _prune(nxt)
+        return acc
+
+    def alternatives(self, t: int, q: Mode) -> list[_Alt]:
+        """Alternatives of mode q at step t (residuals canonical)."""
+        key = (t, q)
+        hit = self._memo.get(key)
+        if hit is not None:
+            return hit
+        out = self._product([self.process(ob, t) for ob in sorted(q)])
+        out = _prune([_Alt(x.leaves, self.canonical(x.residual, t + 1)) for x in out])
+        self._memo[key] = out
+        return out
+
+    def canonical(self, q: Mode, t: int) -> Mode:
+        """Drop F/U instances implied by an instance of the same node with an earlier deadline
+        (both over state formulas and inside their window at t)."""
+        groups: dict[int, list[int]] = {}
+        for i, ta in q:
+            n = self.nodes[i]
+            if n.kind in ("F", "U") and all(self.nodes[c].kind == "state" for c in n.children):
+                if ta + n.window[0] <= t:
+                    groups.setdefault(i, []).append(ta)
+        if not any(len(v) > 1 for v in groups.values()):
+            return q
+        drop = {(i, ta) for i, tas in groups.items() for ta in tas if ta != min(tas)}
+        return frozenset(o for o in q if o not in drop)
+
+
+def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets: int, bd: Any,
+                max_tubes: int = MAX_TUBES, invariant_max_iter: int = 500) -> ModeTubes:
+    """The tubes Z(t, q) of ``formula`` (PNF) for every reachable (step, mode), see module
+    docstring.
+
+    Raises
+    ------
+    UnsupportedFormulaError
+        An operator the construction cannot settle (names the subformula).
+    TreeTooLargeError
+        More than ``max_tubes`` tubes needed (names the subformula and the count).
+    ConvergenceError
+        The invariant set of the G_[a,∞) conjuncts did not converge in ``invariant_max_iter``.
+    """
+    leaf_sets: list[LeafSet] = []
+    leaf_engine: list[Any] = []
+    leaf_idx: dict[int, tuple[Formula, int]] = {}
+    notes: list[str] = []
+
+    def leaf_of(f: Formula) -> int:
+        hit = leaf_idx.get(id(f))
+        if hit is not None and hit[0] is f:
+            return hit[1]
+        ls = state_formula_set(f, model.n_y, domain, ball_facets)
+        notes.extend(x for x in ls.notes if x not in notes)
+        leaf_sets.append(ls)
+        leaf_engine.append(bd.wrap(lift(ls.set, model.C)))
+        leaf_idx[id(f)] = (f, len(leaf_sets) - 1)
+        return len(leaf_sets) - 1
+
+    fn = FormulaNodes(formula, model.sampling_period, leaf_of)
+    meet: dict[frozenset, Any] = {}
+
+    def leaf_set(leaves: frozenset) -> Any:
+        hit = meet.get(leaves)
+        if hit is not None or leaves in meet:
+            return hit
+        s: Any = None
+        for j in sorted(leaves):
+            s = bd.inter(s, leaf_engine[j])
+        meet[leaves] = s
+        return s
+
+    def leaf_meet(leaves: frozenset) -> bool:
+        s = leaf_set(leaves)
+        return s is None or not s.is_empty()
+
+    prog = _Progression(fn, leaf_meet)
+    T = fn.horizon()
+    root_mode: Mode = frozenset(((fn.root, 0),))
+    modes: list[list[Mode]] = [[root_mode]]
+    alts: dict[tuple[int, Mode], list[_Alt]] = {}
+    count = 1
+    for t in range(T + 1):
+        nxt: dict[Mode, None] = {}
+        for q in modes[t]:
+            if t == 0:  # the root, activated at 0 (also when it is a ∧/∨/state formula)
+                a_list = _prune([_Alt(x.leaves, prog.canonical(x.residual, 1))
+                                 for x in prog.activate(fn.root, 0)])
+            else:
+                a_list = prog.alternatives(t, q)
+            alts[(t, q)] = a_list
+            for x in a_list:
+                nxt.setdefault(x.residual, None)
+        modes.append(list(nxt))
+        count += len(nxt)
+        if count > max_tubes:
+            _too_large(fn, modes, max_tubes, count, T, t)
+    # tail: modes at T + 1 may only hold G_[a,∞) obligations over state formulas
+    tails: dict[Mode, Any] = {}
+    inv_memo: dict[frozenset, Any] = {}
+    for q in modes[T + 1]:
+        if any(fn.nodes[i].kind != "G" or fn.nodes[i].window[1] is not None for i, _ in q):
+            tails[q] = bd.empty  # pragma: no cover - bounded obligations end by T
+            continue
+        leaves = frozenset(fn.nodes[fn.nodes[i].children[0]].leaf for i, _ in q)
+        if not leaves:
+            tails[q] = None
+            continue
+        if leaves not in inv_memo:
+            S = leaf_set(leaves)
+            Z, it, done = S, 0, False
+            while not done and it < invariant_max_iter and S is not None:
+                it += 1
+                Z, done = bd.step(S, Z)
+            if S is not None and not done:
+                raise ConvergenceError(
+                    "the maximal controlled invariant set of "
+                    + " ∧ ".join(fn.nodes[i].label for i, _ in sorted(q))
+                    + f" did not converge in {invariant_max_iter} iterations (raise "
+                    "invariant_max_iter, or the set shrinks forever)")
+            inv_memo[leaves] = Z
+            notes.append(f"G_[a,∞) over {', '.join(fn.nodes[i].label for i, _ in sorted(q))}: "
+                         f"maximal controlled invariant set after {it} iteration(s)")
+        tails[q] = inv_memo[leaves]
+    # backward recursion
+    tubes: dict[tuple[int, Mode], Any] = {(T + 1, q): tails[q] for q in modes[T + 1]}
+    alt_sets: dict[tuple[int, Mode], list[tuple[Any, Mode]]] = {}
+    for t in range(T, -1, -1):
+        for q in modes[t]:
+            Zq: Any = bd.empty
+            pairs = []
+            for x in alts[(t, q)]:
+                Y = leaf_set(x.leaves)
+                nxt_set = tubes[(t + 1, x.residual)]
+                pairs.append((Y, x.residual))
+                Zq = bd.step(Y, nxt_set, Zq, union=True)[0]
+                if Zq is None:
+                    break
+            tubes[(t, q)] = Zq
+            alt_sets[(t, q)] = pairs
+    flag = combine([ls.approximation for ls in leaf_sets] + list(bd.flags))
+    if getattr(bd, "dropped_degenerate", 0):
+        flag = combine(flag, Approximation.INNER)
+        notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
+                     "(measure zero; flag INNER)")
+    notes.append(f"general construction: {count} tubes over {len(fn.nodes)} subformula nodes, "
+                 f"horizon {T} steps; {bd.n_pre} predecessor computations")
+    return ModeTubes(fn, T, root_mode, modes, alt_sets, tubes, tails, leaf_sets, notes, flag)
+
+
+def _too_large(fn: FormulaNodes, modes: list[list[Mode]], cap: int, count: int, T: int,
+               t: int) -> None:
+    per: dict[int, int] = {}
+    for ms in modes:
+        for q in ms:
+            for i, _ in q:
+                per[i] = per.get(i, 0) + 1
+    worst = max(per, key=per.get) if per else fn.root
+    lower = count + len(modes[-1]) * (T - t)  # the modes of later steps: at least as many
+    raise TreeTooLargeError(
+        f"subformula {fn.nodes[worst].label}: the general construction needs at least {lower} "
+        f"tubes (step, pending-obligation mode) by step {t + 1} of {T}, more than max_tubes = "
+        f"{cap}; raise max_tubes or split the specification")
