@@ -16,7 +16,7 @@ assume the theorem.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -25,7 +25,8 @@ from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
 from hierstl.stl import Formula
 from hierstl.systems import sample_disturbances, set_contains, validate_disturbances
-from hierstl.ttlt import TTLT, construct_abstract
+from hierstl.ttlt import TTLT, NotSatisfiableError, construct_abstract, explain_unsatisfiable
+from hierstl.ttlt.explain import contains_point, is_empty_set
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
 
 __all__ = [
@@ -42,8 +43,13 @@ __all__ = [
 ]
 
 
-def initialize(abstract: Any, formula: Any, eps: float, **construct_kw: Any) -> TTLT:
+def initialize(abstract: Any, formula: Any, eps: float, *, z0: Any = None,
+               **construct_kw: Any) -> TTLT:
     """Algorithm 1: obtain φ^ε from φ (``formula.tighten(eps)``), build T_{φ^ε} on Σ′.
+
+    Algorithm 1 says "infeasible" when the initial state is outside the root set: an empty root
+    set, or ``z0`` (if given) outside it, raises :class:`~hierstl.ttlt.NotSatisfiableError`
+    naming the subformula and the step.
 
     Parameters
     ----------
@@ -53,8 +59,21 @@ def initialize(abstract: Any, formula: Any, eps: float, **construct_kw: Any) -> 
         φ (PNF or convertible).
     eps
         The precision ε > 0 of the robust approximate simulation relation.
+    z0
+        Optional initial abstract state to check against the root set at k = 0.
     **construct_kw
         Passed to :func:`hierstl.ttlt.construct` (``domain``, ``ball_facets``, …).
+
+    Returns
+    -------
+    TTLT
+        T_{φ^ε}, with ``eps`` recorded (the online choice rules keep a margin of a fraction of
+        it inside the tubes).
+
+    Raises
+    ------
+    NotSatisfiableError
+        The root set is empty, or ``z0`` lies outside it.
     """
     if isinstance(eps, bool) or not isinstance(eps, int | float | np.integer | np.floating):
         raise TypeError(f"initialize: argument eps must be a number, got {eps!r}")
@@ -64,7 +83,22 @@ def initialize(abstract: Any, formula: Any, eps: float, **construct_kw: Any) -> 
     if not isinstance(formula, Formula):
         raise TypeError(f"initialize: argument formula must be an STL Formula (hierstl.stl.parse "
                         f"a text first), got {type(formula).__name__} {formula!r}")
-    return construct_abstract(abstract, formula.tighten(eps), **construct_kw)
+    tree = replace(construct_abstract(abstract, formula.tighten(eps), **construct_kw), eps=eps)
+    root = tree.root.at(0)
+    if is_empty_set(root):
+        raise NotSatisfiableError(
+            f"initialize: infeasible (Algorithm 1): the satisfiable set of {tree.root.label!r} "
+            f"is empty: {explain_unsatisfiable(tree)}")
+    if z0 is not None:
+        z = np.asarray(z0, float).reshape(-1)
+        if z.shape != (tree.plan.model.n_x,) or not np.all(np.isfinite(z)):
+            raise ValueError(f"initialize: argument z0 must be a finite vector of length "
+                             f"{tree.plan.model.n_x}, got {np.asarray(z0).tolist()}")
+        if not contains_point(root, z):
+            raise NotSatisfiableError(
+                f"initialize: infeasible (Algorithm 1): z0 = {z.tolist()} is outside the "
+                f"satisfiable set of {tree.root.label!r}: {explain_unsatisfiable(tree, z)}")
+    return tree
 
 
 def hierarchical_initial_set(tree: TTLT, eps: float, ball_facets: int = 64) -> PolytopeUnion:
@@ -406,6 +440,13 @@ def closed_loop(
     """
     if check_disturbances not in ("raise", "flag"):
         raise ValueError("closed_loop: check_disturbances must be 'raise' or 'flag'")
+    if isinstance(eps, bool) or not isinstance(eps, int | float | np.integer | np.floating):
+        raise TypeError(f"closed_loop: argument eps must be a number, got {eps!r}")
+    if not np.isfinite(float(eps)) or float(eps) <= 0:
+        raise ValueError(f"closed_loop: argument eps must be finite and > 0, got {eps}")
+    if not isinstance(formula, Formula):
+        raise TypeError(f"closed_loop: argument formula must be an STL Formula, got "
+                        f"{type(formula).__name__}")
     if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer):
         raise TypeError(f"closed_loop: argument n_steps must be an integer, got {n_steps!r}")
     n_steps = int(n_steps)

@@ -14,21 +14,32 @@
 
 from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set
 from .construct import (
+    MAX_TUBES,
     BackwardModel,
+    ConvergenceError,
     DisjunctionPlan,
+    ModePlan,
+    NotSatisfiableError,
     OverlapError,
     Plan,
     TaskPlan,
+    TreeTooLargeError,
     construct,
     construct_abstract,
     construct_concrete,
     default_domain,
     explain_unsatisfiable,
 )
+from .explain import contains_point, is_empty_set
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
 
 __all__ = [
     "EMPTY",
+    "MAX_TUBES",
+    "ConvergenceError",
+    "ModePlan",
+    "NotSatisfiableError",
+    "TreeTooLargeError",
     "TTLT",
     "BackwardModel",
     "DisjunctionPlan",
@@ -46,6 +57,8 @@ __all__ = [
     "construct_concrete",
     "default_domain",
     "explain_unsatisfiable",
+    "contains_point",
+    "is_empty_set",
     "lift",
     "piece_count",
     "state_formula_set",

@@ -197,3 +197,13 @@ def _explain_modes(tree: TTLT, plan: ModePlan, z0: Any, contains: Any) -> str:
     t, q = best
     return (f"pending {_mode_text(plan, q)}: the last nonempty tube is at step {t} (k = {t}); "
             f"from there these subformulas cannot all be satisfied, so the root is empty")
+
+
+def is_empty_set(s: Any) -> bool:
+    """Whether a stored tube set is empty (``None`` is the whole space; ``EMPTY`` is empty)."""
+    return _set_empty(s)
+
+
+def contains_point(s: Any, z: Any) -> bool:
+    """Whether a stored tube set contains the point ``z`` (``None``: the whole space)."""
+    return _set_contains(s, np.asarray(z, float))

@@ -2,8 +2,9 @@
 :mod:`hierstl.ttlt.obligations` assembled into a tree with its flags and its :class:`ModePlan`.
 
 Tree: the root tube Z(0, {φ@0}) has the operator of φ as its child; every temporal subformula
-node gets a tube holding, at each step t, the union of Z(t, q) over the modes q in which one of
-its instances is pending (the states from which the rest is satisfiable while it is pending);
+node gets a tube holding, at each step t, Z(t, q) for the mode q with the fewest obligations
+among those in which one of its instances is pending (what the online synthesis reads are the
+mode tubes of the :class:`ModePlan`; these node tubes are for inspection and plots);
 state subformulas are constant leaf tubes. Every tube carries the flag of the construction:
 EXACT for the deterministic Σ′ up to the leaves' own flags (norm balls: inner polygons), INNER for
 the robust Σ (Pre of a union under disturbance taken piece by piece).
@@ -14,7 +15,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from hierstl.sets import Approximation, PolytopeUnion, combine
+from hierstl.sets import Approximation, combine
 from hierstl.stl import Formula
 
 from .analysis import _text
@@ -22,7 +23,7 @@ from .explain import _set_empty
 from .model import BackwardModel
 from .obligations import MAX_TUBES, ModeTubes, build_modes
 from .plan import ModePlan
-from .tree import TTLT, Operator, OperatorKind, Tube
+from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
 
 __all__ = ["construct_general"]
 
@@ -44,10 +45,12 @@ def construct_general(model: BackwardModel, f: Formula, domain: Any, ball_facets
     alts = {k: tuple((out(Y), q) for Y, q in v) for k, v in mt.alternatives.items()}
     tails = {q: out(v) for q, v in mt.tails.items()}
     nodes = mt.nodes.nodes
-    goals = tuple(_goal_set(i, mt) for i in range(len(nodes)))
+    goals = tuple(_lift(_goal_set(i, mt), model) for i in range(len(nodes)))
     plan = ModePlan(tubes, alts, tails, mt.root_mode, mt.horizon,
-                    tuple(n.label for n in nodes), tuple(n.kind for n in nodes), goals, model,
-                    domain)
+                    tuple(n.label for n in nodes), tuple(n.kind for n in nodes), goals,
+                    tuple(n.window for n in nodes),
+                    tuple(bool(n.children) and all(nodes[c].kind == "state" for c in n.children)
+                          for n in nodes), model, domain)
     root_set = tubes[(0, mt.root_mode)]
     node_tubes = _node_tubes(mt, tubes, flag, model)
     root_node = node_tubes[mt.nodes.root]
@@ -103,13 +106,19 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
                 model: BackwardModel) -> list[Tube]:
     nodes = mt.nodes.nodes
     T = mt.horizon
-    pending_sets: dict[int, list[list[Any]]] = {}
+    # per node and step: the tube of the mode with the fewest obligations among those in which
+    # the node is pending (the least constrained; a union over all modes would cost more than
+    # the construction)
+    pending_sets: dict[int, list[Any]] = {}
+    best_len: dict[tuple[int, int], int] = {}
     for t in range(T + 2):
         for q in mt.modes[t] if t < len(mt.modes) else ():
             s = tubes.get((t, q))
             for i, _ in q:
-                seq = pending_sets.setdefault(i, [[] for _ in range(T + 2)])
-                seq[t].append(s)
+                seq = pending_sets.setdefault(i, [EMPTY] * (T + 2))
+                if best_len.get((i, t), 1 << 30) > len(q):
+                    best_len[(i, t)] = len(q)
+                    seq[t] = s
     made: list[Tube | None] = [None] * len(nodes)
     for i, n in enumerate(nodes):  # children come before parents (post-order)
         if n.kind == "state":
@@ -129,10 +138,11 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
         if seqs is None:
             sets: tuple[Any, ...] = (tubes[(0, mt.root_mode)],)
         else:
-            sets = tuple(_union(s, model.n_x) for s in seqs)
+            sets = tuple(seqs)
         made[i] = Tube(n.label, sets, flag, op,
                        meaning=("states at k from which the rest is satisfiable while this "
-                                "subformula is pending (union over its modes)"),
+                                "subformula is pending, in the mode with the fewest other "
+                                "pending obligations (EMPTY: never pending at k)"),
                        formula=n.formula)
     return made  # type: ignore[return-value]
 
@@ -141,11 +151,3 @@ def _lift(s: Any, model: BackwardModel) -> Any:
     from .atoms import lift
 
     return lift(s, model.C)
-
-
-def _union(sets: list[Any], n: int) -> Any:
-    if any(s is None for s in sets):
-        return None
-    pieces = [p for s in sets if s is not None and not isinstance(s, str)
-              for p in getattr(s, "pieces", (s,))]
-    return PolytopeUnion(tuple(pieces), n)

@@ -60,12 +60,13 @@ from ._compiled import (
     _Membership,
     _pieces,
 )
-from .construct import DisjunctionPlan, Plan, TaskPlan, explain_unsatisfiable
+from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
 from .errors import NotSatisfiableError
 from .explain import _set_empty as _is_empty_set
 from .tree import EMPTY, TTLT
 
 __all__ = [
+    "DEFAULT_MARGIN_FRACTION",
     "InfeasibleStepError",
     "NotSatisfiableError",
     "OnlineSynthesizer",
@@ -73,6 +74,8 @@ __all__ = [
     "StepInfo",
 ]
 
+#: Default ``margin`` of the choice rules as a fraction of the tree's ε.
+DEFAULT_MARGIN_FRACTION = 0.05
 
 
 class InfeasibleStepError(RuntimeError):
@@ -90,7 +93,9 @@ class Progress:
 
     ``satisfied[i]``/``activated[i]`` are the steps at which task i was satisfied/activated
     (``None`` if not yet). ``branch``: for the tree of a disjunction, the index of the branch
-    committed to at k = 0 (the task indices are that branch's).
+    committed to at k = 0 (the task indices are that branch's). ``mode``/``next_mode``: for the
+    tree of the general construction, the pending obligations (node, activation step) at the
+    current step and the ones the last choice committed to for the next step.
     """
 
     task: int
@@ -98,10 +103,12 @@ class Progress:
     satisfied: tuple[int | None, ...]
     activated: tuple[int | None, ...]
     branch: int | None = None
+    mode: frozenset | None = None
+    next_mode: frozenset | None = None
 
     @property
     def done(self) -> bool:
-        """All reach tasks satisfied."""
+        """All reach tasks satisfied (general construction: nothing but safety pending)."""
         return all(s is not None for s in self.satisfied)
 
 
@@ -144,6 +151,12 @@ class OnlineSynthesizer:
         disturbance, so using its actual value keeps U(z, k) nonempty.
     ball_facets
         Facets of the inscribed polygon replacing a ball input set (as in the construction).
+    margin
+        Distance the ``goal`` and ``least_norm`` rules keep inside the next tube set when they
+        can (each piece shrunk by it; if nothing is left the unshrunk set is used). Default
+        (``None``): 5 % of the tree's ε when it has one (:func:`hierstl.hierarchy.initialize`
+        records it), else 0. It makes ρ^{φ^ε}(q) > 0 strictly instead of running on the
+        tightened boundary.
     """
 
     tree: TTLT
@@ -152,12 +165,13 @@ class OnlineSynthesizer:
     max_step: float | None = None
     drift: Callable[[np.ndarray], np.ndarray] | None = None
     ball_facets: int = 64
+    margin: float | None = None
     _cache: dict = field(default_factory=dict, repr=False)
     _member: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         plan = getattr(self.tree, "plan", None)
-        if not isinstance(plan, Plan | DisjunctionPlan):
+        if not isinstance(plan, Plan | DisjunctionPlan | ModePlan):
             raise TypeError("OnlineSynthesizer: the tree has no plan (build it with construct)")
         if isinstance(self.rule, str) and self.rule not in ("goal", "least_norm", "margin"):
             raise ValueError(
@@ -166,6 +180,12 @@ class OnlineSynthesizer:
             raise ValueError(f"OnlineSynthesizer: gain must be in (0, 1], got {self.gain}")
         if self.max_step is not None and not float(self.max_step) > 0:
             raise ValueError(f"OnlineSynthesizer: max_step must be > 0, got {self.max_step}")
+        if self.margin is None:
+            eps = getattr(self.tree, "eps", None)
+            self.margin = DEFAULT_MARGIN_FRACTION * float(eps) if eps else 0.0
+        if not (np.isfinite(float(self.margin)) and float(self.margin) >= 0):
+            raise ValueError(f"OnlineSynthesizer: margin must be >= 0, got {self.margin}")
+        self.margin = float(self.margin)
         model = plan.model
         self.plan = plan
         self.A = np.asarray(model.A, float)
@@ -182,12 +202,15 @@ class OnlineSynthesizer:
                              self.ball_facets)
             self._erosion = op._erosion
         self._root = self.tree.root
+        self._modes = isinstance(plan, ModePlan)
         self._branches: tuple[OnlineSynthesizer, ...] | None = None
         if isinstance(plan, DisjunctionPlan):  # one synthesizer per branch, same rule
             self._branches = tuple(
                 OnlineSynthesizer(b, self.rule, self.gain, self.max_step, self.drift,
-                                  self.ball_facets) for b in plan.branches)
+                                  self.ball_facets, self.margin) for b in plan.branches)
             self._goals: tuple[np.ndarray | None, ...] = ()
+        elif isinstance(plan, ModePlan):
+            self._goals = tuple(_goal_point(g) for g in plan.goals)
         else:
             self._goals = tuple(self._goal_of(t) for t in plan.tasks)
 
@@ -215,14 +238,23 @@ class OnlineSynthesizer:
                 best, best_r = np.asarray(ball.center, float), ball.radius
         return best
 
-    def compiled(self, s: Any) -> _InputConstraint:
-        """The compiled input constraint of a target set (cached by identity)."""
-        hit = self._cache.get(id(s))
+    def compiled(self, s: Any, margin: float = 0.0) -> _InputConstraint:
+        """The compiled input constraint of a target set, each piece shrunk by ``margin``
+        (cached by identity)."""
+        key = (id(s), margin)
+        hit = self._cache.get(key)
         if hit is not None and hit[0] is s:
             return hit[1]
-        want_margin = self.rule == "margin"
-        ic = _compile_input(s, self.A, self.B, self.c, self.Upoly, self._erosion, want_margin)
-        self._cache[id(s)] = (s, ic)
+        want_margin = self.rule == "margin" and margin == 0.0
+        erosion = self._erosion
+        if margin > 0:
+            base = self._erosion
+
+            def erosion(H: np.ndarray) -> np.ndarray:
+                e = margin * np.linalg.norm(H, axis=1)
+                return e if base is None else e + base(H)
+        ic = _compile_input(s, self.A, self.B, self.c, self.Upoly, erosion, want_margin)
+        self._cache[key] = (s, ic)
         return ic
 
     def membership(self, s: Any) -> _Membership:
@@ -239,6 +271,15 @@ class OnlineSynthesizer:
         if self._branches is not None:
             self.membership(self._root.at(0))
             return sum(b.precompile(horizon) for b in self._branches)
+        if self._modes:
+            n0 = len(self._cache)
+            for s in self.plan.tubes.values():
+                self.compiled(s)
+            for alts in self.plan.alternatives.values():
+                for Y, _ in alts:
+                    self.membership(Y)
+            self.membership(self._root.at(0))
+            return len(self._cache) - n0
         plan = self.plan
         sets: list[Any] = list(plan.safety.sets) + [plan.tail]
         for t in plan.tasks:
@@ -286,6 +327,8 @@ class OnlineSynthesizer:
                 raise NotSatisfiableError(  # pragma: no cover - the root is the branches' union
                     f"z0 = {z0.tolist()} is in the union of the branch roots but in none of them")
             return replace(self._branches[i].initial_progress(z0), branch=i)
+        if self._modes:
+            return Progress(0, None, (), (), mode=self.plan.root_mode)
         m = len(self.plan.tasks)
         return Progress(0, None, (None,) * m, (None,) * m)
 
@@ -302,6 +345,8 @@ class OnlineSynthesizer:
                 events = (f"k=0: committed to branch {progress.branch + 1} ({what}), "
                           f"{label!r}", *events)
             return progress, events
+        if self._modes:
+            return self._mode_update(progress, k)
         events: list[str] = []
         tasks = self.plan.tasks
         while progress.task < len(tasks):
@@ -337,6 +382,8 @@ class OnlineSynthesizer:
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.active(progress)
+        if self._modes:
+            return None, self._mode_label(progress.mode)
         tasks = self.plan.tasks
         if progress.task >= len(tasks):
             return None, "safety"
@@ -350,6 +397,9 @@ class OnlineSynthesizer:
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.target_set(progress, k)
+        if self._modes:
+            q = progress.next_mode if progress.next_mode is not None else progress.mode
+            return self.plan.tube_at(k + 1, q), self._mode_label(q)
         tasks = self.plan.tasks
         if progress.task >= len(tasks):
             return self.plan.safety_at(k + 1), "safety"
@@ -363,6 +413,8 @@ class OnlineSynthesizer:
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.current_set(progress, k)
+        if self._modes:
+            return self.plan.tube_at(k, progress.mode)
         tasks = self.plan.tasks
         if progress.task >= len(tasks):
             return self.plan.safety_at(k)
@@ -377,6 +429,8 @@ class OnlineSynthesizer:
         if sub is not None:
             return sub.feasible_inputs(z, k, progress)
         z = np.asarray(z, float)
+        if self._modes and progress.next_mode is None:
+            progress = replace(progress, next_mode=self._mode_choice(z, k, progress)[1])
         s, _ = self.target_set(progress, k)
         ic = self.compiled(s)
         return ic.feasible_union(ic.rhs(z, self._drift(z)))
@@ -391,49 +445,136 @@ class OnlineSynthesizer:
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.choose(z, k, progress)
+        if self._modes:
+            v, _, label, npieces, nfeas = self._mode_choice(np.asarray(z, float), k, progress)
+            return v, label, npieces, nfeas
         s, label = self.target_set(progress, k)
         if s is EMPTY:
             raise InfeasibleStepError(
                 f"step {k}: subformula {label!r} can no longer be satisfied (its window has "
                 "closed)", k, label)
-        ic = self.compiled(s)
-        dr = self._drift(z)
-        g = ic.rhs(z, dr)
-        rule = self.rule
-        if callable(rule):
-            v = np.asarray(rule(z, k, ic.feasible_union(g)), float)
-            nfeas = -1
-        elif rule == "margin" and not ic.universe:
-            v, _, nfeas = ic.max_margin(g)
-        else:
-            if rule == "goal":
-                # after the last task: hold at its target
-                i = min(progress.task, len(self._goals) - 1)
-                goal = self._goals[i] if i >= 0 else None
-                if goal is None:
-                    c = np.zeros(self.B.shape[1])
-                else:
-                    drift = self.c if dr is None else self.c + dr
-                    step = self.gain * (goal - z)
-                    if self.max_step is not None:
-                        nrm = float(np.linalg.norm(step))
-                        if nrm > self.max_step:
-                            step = step * (self.max_step / nrm)
-                    z_des = z + step
-                    c = self.Bpinv @ (z_des - self.A @ z - drift)
-            else:
-                c = np.zeros(self.B.shape[1])
-            v, nfeas = ic.closest(c, g)
+        goal = None
+        if self.rule == "goal":
+            i = min(progress.task, len(self._goals) - 1)  # after the last task: hold there
+            goal = self._goals[i] if i >= 0 else None
+        v, ic, nfeas = self._pick(s, z, k, goal)
         if v is None:
             raise InfeasibleStepError(
                 f"step {k}: the feasible input set U(z_k, k) is empty for subformula {label!r} "
                 f"(z_k = {np.asarray(z).tolist()})", k, label)
         return v, label, ic.n_pieces, nfeas
 
+    def _desired(self, z: np.ndarray, goal: np.ndarray | None,
+                 dr: np.ndarray | None) -> np.ndarray:
+        """The input the ``goal`` rule asks for (zero: least norm)."""
+        if goal is None:
+            return np.zeros(self.B.shape[1])
+        drift = self.c if dr is None else self.c + dr
+        step = self.gain * (goal - z)
+        if self.max_step is not None:
+            nrm = float(np.linalg.norm(step))
+            if nrm > self.max_step:
+                step = step * (self.max_step / nrm)
+        return self.Bpinv @ (z + step - self.A @ z - drift)
+
+    def _pick(self, s: Any, z: np.ndarray, k: int,
+              goal: np.ndarray | None) -> tuple[np.ndarray | None, _InputConstraint, int]:
+        """v ∈ U(z, k) for target set ``s`` by the rule (``None`` if empty), keeping the margin
+        inside ``s`` when it can."""
+        dr = self._drift(z)
+        rule = self.rule
+        ic = self.compiled(s)
+        g = ic.rhs(z, dr)
+        if callable(rule):
+            return np.asarray(rule(z, k, ic.feasible_union(g)), float), ic, -1
+        if rule == "margin" and not ic.universe:
+            v, _, nfeas = ic.max_margin(g)
+            return v, ic, nfeas
+        c = self._desired(z, goal, dr)
+        if self.margin > 0 and not ic.universe:
+            icm = self.compiled(s, self.margin)
+            v, nfeas = icm.closest(c, icm.rhs(z, dr))
+            if v is not None:
+                return v, ic, nfeas
+        v, nfeas = ic.closest(c, g)
+        return v, ic, nfeas
+
     def step(self, z: Any, k: int, progress: Progress) -> tuple[np.ndarray, Progress, StepInfo]:
         """One online step: update progress with z_k, then choose v_k."""
         z = np.asarray(z, float)
         progress, events = self.update(progress, z, k)
+        if self._modes:
+            v, q2, label, npieces, nfeas = self._mode_choice(z, k, progress)
+            progress = replace(progress, next_mode=q2)
+            return v, progress, StepInfo(k, v, label, npieces, nfeas, events)
         v, label, npieces, nfeas = self.choose(z, k, progress)
         return v, progress, StepInfo(k, v, label, npieces, nfeas, events)
 
+
+    # -- the general construction's plan (modes of pending obligations) --------------------
+    def _mode_label(self, q: frozenset | None) -> str:
+        if not q:
+            return "nothing pending"
+        return " ∧ ".join(self.plan.labels[i] for i, _ in sorted(q))
+
+    def _mode_goal(self, q: frozenset) -> np.ndarray | None:
+        """Goal point: the target of the pending F/U/R obligation with the earliest deadline (else
+        of a pending G over a temporal formula: G F T keeps heading for T)."""
+        best, best_key = None, None
+        plan = self.plan
+        for i, ta in q:
+            if self._goals[i] is None or plan.kinds[i] not in ("F", "U", "R", "G"):
+                continue
+            if plan.kinds[i] == "G" and plan.child_state[i]:
+                continue  # a safety constraint: no place to go
+            # reach obligations first (earliest deadline), then recurrent G of temporal formulas
+            key = (plan.kinds[i] == "G", ta + (plan.windows[i][1] or 0), i)
+            if best_key is None or key < best_key:
+                best, best_key = self._goals[i], key
+        return best
+
+    def _mode_update(self, progress: Progress, k: int) -> tuple[Progress, tuple[str, ...]]:
+        q2 = progress.next_mode
+        if q2 is None:
+            return progress, ()
+        q = progress.mode or frozenset()
+        labels = self.plan.labels
+        events = tuple(f"k={k}: satisfied {labels[i]!r} (activated at step {ta})"
+                       for i, ta in sorted(q - q2) if self.plan.kinds[i] in ("F", "U", "R"))
+        return replace(progress, mode=q2, next_mode=None), events
+
+    def _mode_choice(self, z: np.ndarray, k: int,
+                     progress: Progress) -> tuple[np.ndarray, frozenset, str, int, int]:
+        """Pick an alternative (Y, q′) of the current mode with z ∈ Y and U(z, k) ≠ ∅ for
+        Z(k + 1, q′) — fewest obligations left pending first — and v_k in it."""
+        plan = self.plan
+        q = progress.mode if progress.mode is not None else plan.root_mode
+        alts = sorted(enumerate(plan.alternatives_at(k, q)), key=lambda x: (len(x[1][1]), x[0]))
+        for _, (Y, q2) in alts:
+            if not self.membership(Y).contains(z):
+                continue
+            s = plan.tube_at(k + 1, q2)
+            if s is EMPTY or _is_empty_set(s):
+                continue
+            goal = self._mode_goal(q2) if self.rule == "goal" else None
+            v, ic, nfeas = self._pick(s, z, k, goal)
+            if v is not None:
+                return v, q2, self._mode_label(q2), ic.n_pieces, nfeas
+        label = self._mode_label(q)
+        raise InfeasibleStepError(
+            f"step {k}: no alternative of the pending subformulas {label!r} admits an input "
+            f"(z_k = {np.asarray(z).tolist()})", k, label)
+
+
+def _goal_point(s: Any) -> np.ndarray | None:
+    """Chebyshev centre of the largest bounded piece of a set (``None`` if none)."""
+    if s is None:
+        return None
+    best, best_r = None, -np.inf
+    for p in _pieces(s):
+        if not p.is_bounded():
+            continue
+        ball = p.chebyshev_ball()
+        if ball.radius > best_r:
+            best, best_r = np.asarray(ball.center, float), ball.radius
+    return best

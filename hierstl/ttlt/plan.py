@@ -112,7 +112,8 @@ class ModePlan:
     ``tubes[(t, q)]``: Z(t, q), the states at step t from which the pending obligations q are
     satisfiable (t ≤ ``horizon``; after it ``tails[q]``). ``alternatives[(t, q)]``: the pairs
     (Y, q′) of what the obligations ask at t and what stays pending; Z(t, q) = ⋃ Y ∩ Pre(Z(t+1,
-    q′)). ``labels[i]``/``goals[i]``: text and target set (output space) of formula node i.
+    q′)). ``labels[i]``/``kinds[i]``/``goals[i]``/``windows[i]``: text, kind, target set (state
+    space) and window in steps of formula node i.
     """
 
     tubes: dict
@@ -123,6 +124,8 @@ class ModePlan:
     labels: tuple[str, ...]
     kinds: tuple[str, ...]
     goals: tuple[Any, ...]
+    windows: tuple[tuple[int, int | None] | None, ...]
+    child_state: tuple[bool, ...]
     model: BackwardModel
     domain: Polytope | None
     kind: str = "modes"

@@ -289,6 +289,9 @@ class TTLT:
         Approximation bounds and other remarks (e.g. inner polygons of norm balls).
     formula
         The formula the tree was built for.
+    eps
+        The precision ε of φ^ε when the tree was built by Algorithm 1
+        (:func:`hierstl.hierarchy.initialize`), else ``None``.
     """
 
     root: Tube
@@ -299,6 +302,7 @@ class TTLT:
     plan: Any = field(default=None, compare=False, repr=False)
     notes: tuple[str, ...] = ()
     formula: Any = field(default=None, compare=False, repr=False)
+    eps: float | None = None
 
     @property
     def approximation(self) -> Approximation:
