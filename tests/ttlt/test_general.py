@@ -1,0 +1,198 @@
+"""The general construction (every PNF formula, Lemma 2.1): the shapes of issue 12 on Σ′₁ of
+Section V with ε = 0.6, and random PNF formulas — checked against an independent MILP oracle
+(tests/ttlt/_stl_milp.py) and by closed-loop runs whose robustness the STL layer computes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from hierstl.examples.section5 import EPS, K, section5_systems
+from hierstl.hierarchy import HierarchicalController, closed_loop, initialize
+from hierstl.interface import paper_interface
+from hierstl.sets import Approximation
+from hierstl.stl import Always, And, Atom, Eventually, Interval, Or, Release, Until, parse
+from hierstl.ttlt import ModePlan, NotSatisfiableError, TreeTooLargeError, construct
+from hierstl.ttlt.online import OnlineSynthesizer, _depth
+
+from ._shapes import SHAPES, Z0, regions
+from ._stl_milp import satisfiable
+from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS
+
+V_LO, V_HI = [-2.2, -2.2], [2.2, 2.2]
+
+
+@pytest.fixture(scope="module")
+def sigma():
+    return section5_systems()
+
+
+@pytest.fixture(scope="module")
+def shape_trees(sigma):
+    _, abstract = sigma
+    R = regions()
+    out = {}
+    for name, text in SHAPES.items():
+        phi = parse(text, predicates=R)
+        out[name] = (phi, initialize(abstract, phi, EPS))
+    return out
+
+
+def _samples(tree, rng, n_in, n_out, box_lo=(0.6, 0.6), box_hi=(19.4, 11.4), slack=0.05):
+    """States at least ``slack`` inside / outside the root set (by the piece depth)."""
+    root = tree.root.at(0)
+    inside, outside = [], []
+    for _ in range(4000):
+        z = rng.uniform(box_lo, box_hi)
+        d = _depth(root, z)
+        if d > slack and len(inside) < n_in:
+            inside.append(z)
+        elif d < -slack and len(outside) < n_out:
+            outside.append(z)
+        if len(inside) == n_in and len(outside) == n_out:
+            break
+    return inside, outside
+
+
+@pytest.mark.parametrize("name", list(SHAPES))
+def test_shape_builds_exact_with_z0_inside(shape_trees, name):
+    phi, tree = shape_trees[name]
+    assert tree.approximation is Approximation.EXACT, tree.guarantee
+    assert "EXACT" in tree.guarantee or "exact" in tree.guarantee
+    assert tree.root.at(0).contains(np.array(Z0[name]))
+    assert tree.eps == EPS
+
+
+@pytest.mark.parametrize("name", list(SHAPES))
+def test_shape_root_equals_the_oracle(shape_trees, name, sigma):
+    """EXACT: z ∈ root ⇔ the MILP oracle finds an input sequence satisfying φ^ε."""
+    _, abstract = sigma
+    phi, tree = shape_trees[name]
+    phi_eps = phi.tighten(EPS)
+    inside, outside = _samples(tree, np.random.default_rng(12), 2, 2)
+    if not outside:  # no workspace conjunct: the root reaches beyond X
+        outside = _samples(tree, np.random.default_rng(12), 0, 2, (-30, -30), (50, 40))[1]
+    assert inside and outside
+    A, B = np.asarray(abstract.affine.A), np.asarray(abstract.affine.B)
+    for z in inside:
+        assert satisfiable(phi_eps, A, B, None, V_LO, V_HI, z, period=0.5), (name, z)
+    for z in outside:
+        assert not satisfiable(phi_eps, A, B, None, V_LO, V_HI, z, period=0.5), (name, z)
+
+
+@pytest.mark.parametrize("name", list(SHAPES))
+def test_shape_closed_loop_satisfies(shape_trees, name, sigma):
+    """From z0 (a root state) Algorithm 2 satisfies φ^ε on Σ′₁ and φ on Σ₁ with disturbances
+    at the vertices of W (ρ by the STL layer)."""
+    concrete, abstract = sigma
+    phi, tree = shape_trees[name]
+    ctrl = HierarchicalController(tree, concrete, abstract, paper_interface(K), rule="goal",
+                                  gain=1.0, max_step=0.25)
+    n = int(round(phi.horizon / 0.5))
+    res = closed_loop(ctrl, np.array(Z0[name]), n, eps=EPS, formula=phi, n_runs=8,
+                      disturbances="extreme", seed=3)
+    assert res.abstract.rho_eps >= -1e-9
+    assert np.all(res.concrete.rho > 0)
+
+
+def test_shape_tree_is_a_tTLT(shape_trees):
+    """Definition 2.3: tubes and operators alternate, leaves are tubes."""
+    for _, tree in shape_trees.values():
+        for tube in tree.tubes():
+            if tube.child is not None:
+                assert all(hasattr(c, "sets") for c in tube.child.children)
+
+
+def test_initialize_raises_when_infeasible(sigma):
+    _, abstract = sigma
+    R = regions()
+    far = parse("F[0,1] Goal", predicates=R)
+    with pytest.raises(NotSatisfiableError, match="z0 = \\[2.0, 10.0\\].*F\\[0,1\\]"):
+        initialize(abstract, far, EPS, z0=(2.0, 10.0))
+    tiny = parse("F[0,5] (T1 & T2)", predicates=R)  # disjoint targets: empty root
+    with pytest.raises(NotSatisfiableError, match="satisfiable set .* is empty"):
+        initialize(abstract, tiny, EPS)
+
+
+def test_closed_loop_names_itself_for_bad_eps(shape_trees, sigma):
+    concrete, abstract = sigma
+    phi, tree = shape_trees["reach_avoid"]
+    ctrl = HierarchicalController(tree, concrete, abstract, paper_interface(K))
+    with pytest.raises(ValueError, match="closed_loop: argument eps"):
+        closed_loop(ctrl, np.array(Z0["reach_avoid"]), 5, eps=-0.1, formula=phi)
+
+
+def test_blowup_is_refused_naming_the_subformula(small_model):
+    phi = parse("G[0,8] F[0,4] (S1 | G[0,3] S2)", predicates=SMALL_REGIONS)
+    with pytest.raises(TreeTooLargeError, match=r"subformula .* needs at least \d+ tubes"):
+        construct(small_model, phi, max_tubes=20)
+
+
+def test_subsets_not_orders(small_model):
+    """n overlapping F tasks: completion subsets (≤ 2ⁿ modes per step), exact."""
+    R = dict(SMALL_REGIONS)
+    text = " & ".join(f"F[0,9] {n}" for n in ("S1", "S2", "O"))
+    tree = construct(small_model, parse(text, predicates=R), overlap="subsets")
+    assert isinstance(tree.plan, ModePlan)
+    per_step: dict[int, int] = {}
+    for t, _ in tree.plan.tubes:
+        per_step[t] = per_step.get(t, 0) + 1
+    assert max(per_step.values()) <= 2**3
+
+
+# -- random PNF formulas ------------------------------------------------------------------------
+ATOMS = {n: Atom(parse(n, predicates=SMALL_REGIONS).function, name=n) for n in ("S1", "S2", "O")}
+NOT_O = parse("!O", predicates=SMALL_REGIONS)
+
+
+def _iv(draw):
+    a = draw(st.integers(0, 2))
+    return Interval(a, a + draw(st.integers(0, 2)))
+
+
+@st.composite
+def pnf(draw, depth=3):
+    if depth == 0 or draw(st.integers(0, 3)) == 0:
+        return draw(st.sampled_from([ATOMS["S1"], ATOMS["S2"], NOT_O]))
+    op = draw(st.sampled_from(["and", "or", "F", "G", "U", "R"]))
+    if op in ("and", "or"):
+        kids = (draw(pnf(depth - 1)), draw(pnf(depth - 1)))
+        return And(kids) if op == "and" else Or(kids)
+    if op in ("F", "G"):
+        return (Eventually if op == "F" else Always)(draw(pnf(depth - 1)), _iv(draw))
+    return (Until if op == "U" else Release)(draw(pnf(depth - 1)), draw(pnf(depth - 1)),
+                                             _iv(draw))
+
+
+X_ATOM = parse("X", predicates=SMALL_REGIONS)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pnf(), st.integers(0, 2**31 - 1))
+def test_random_pnf_formulas_match_the_oracle_and_run(small_model, f, seed):
+    H = max(int(f.horizon), 1)
+    phi = And((Always(X_ATOM, Interval(0, H)), f))
+    try:
+        tree = construct(small_model, phi, overlap="subsets", max_tubes=4000)
+    except TreeTooLargeError:
+        assume(False)
+    assert tree.approximation in (Approximation.EXACT, Approximation.INNER)
+    rng = np.random.default_rng(seed)
+    inside, outside = _samples(tree, rng, 2, 2, (0.0, 0.0), (6.0, 4.0), 0.05)
+    for z in inside:  # EXACT or INNER: z ∈ root ⇒ satisfiable
+        assert satisfiable(phi, A_PAPER, B_PAPER, None, V_LO, V_HI, z), (str(phi), z)
+    if tree.approximation is Approximation.EXACT:
+        for z in outside:
+            assert not satisfiable(phi, A_PAPER, B_PAPER, None, V_LO, V_HI, z), (str(phi), z)
+    if inside:  # the closed loop from a root state satisfies φ (robustness by the STL layer)
+        syn = OnlineSynthesizer(tree, rule="least_norm")
+        z = inside[0]
+        prog = syn.initial_progress(z)
+        traj = [z]
+        for k in range(H + 1):
+            v, prog, _ = syn.step(traj[-1], k, prog)
+            traj.append(A_PAPER @ traj[-1] + B_PAPER @ v)
+        rho = float(phi.robustness(np.array(traj))[0])
+        assert rho >= -1e-7, (str(phi), rho)
