@@ -75,7 +75,7 @@ __all__ = [
 ]
 
 #: Default ``margin`` of the choice rules as a fraction of the tree's ε.
-DEFAULT_MARGIN_FRACTION = 0.05
+DEFAULT_MARGIN_FRACTION = 0.01
 
 
 class InfeasibleStepError(RuntimeError):
@@ -154,7 +154,7 @@ class OnlineSynthesizer:
     margin
         Distance the ``goal`` and ``least_norm`` rules keep inside the next tube set when they
         can (each piece shrunk by it; if nothing is left the unshrunk set is used). Default
-        (``None``): 5 % of the tree's ε when it has one (:func:`hierstl.hierarchy.initialize`
+        (``None``): 1 % of the tree's ε when it has one (:func:`hierstl.hierarchy.initialize`
         records it), else 0. It makes ρ^{φ^ε}(q) > 0 strictly instead of running on the
         tightened boundary.
     """

@@ -153,3 +153,23 @@ def test_direct_robust_online_synthesis_satisfies_phi_for_extreme_disturbances()
             traj.append(x)
         assert pr.done
         assert phi.robustness(np.array(traj))[0] >= -1e-9
+
+
+def test_default_margin_keeps_q_strictly_inside_on_section5():
+    """The default margin (1 % of ε) makes ρ^{φ^ε}(q) > 0 strictly on the Section V task
+    (margin 0 runs on the tightened boundary, ρ ≈ 0)."""
+    from hierstl.examples.section5 import section5
+    from hierstl.hierarchy import closed_loop
+    from hierstl.ttlt.online import DEFAULT_MARGIN_FRACTION, OnlineSynthesizer
+
+    sc = section5()
+    ctrl = sc.controller()
+    assert ctrl.synthesizer.margin == pytest.approx(DEFAULT_MARGIN_FRACTION * sc.eps)
+    res = closed_loop(ctrl, sc.z0, sc.n_steps, eps=sc.eps, formula=sc.formula, n_runs=4)
+    assert res.abstract.rho_eps >= 0.9 * ctrl.synthesizer.margin
+    ctrl.synthesizer = OnlineSynthesizer(ctrl.tree, rule=sc.rule, gain=sc.gain,
+                                         max_step=sc.max_step, margin=0.0)
+    res0 = closed_loop(ctrl, sc.z0, sc.n_steps, eps=sc.eps, formula=sc.formula, n_runs=4)
+    assert abs(res0.abstract.rho_eps) < 1e-9
+    with pytest.raises(ValueError, match="margin must be >= 0"):
+        OnlineSynthesizer(ctrl.tree, margin=-1.0)
