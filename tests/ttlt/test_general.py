@@ -196,3 +196,23 @@ def test_random_pnf_formulas_match_the_oracle_and_run(small_model, f, seed):
             traj.append(A_PAPER @ traj[-1] + B_PAPER @ v)
         rho = float(phi.robustness(np.array(traj))[0])
         assert rho >= -1e-7, (str(phi), rho)
+
+
+def test_until_left_operand_holds_while_pending(small_model):
+    """ψ₁ U ψ₂ overlapping another task: ψ₁ must hold at every step while the until is pending
+    (a wall O across the workspace blocks the straight route to S1)."""
+    R = dict(SMALL_REGIONS)
+    R["O"] = _wall()
+    phi = parse("G[0,4] X & (!O U[0,4] S1) & F[0,4] S1", predicates=R)
+    free = parse("G[0,4] X & F[0,4] S1", predicates=R)
+    z0 = np.array([1.0, 1.0])
+    for f, expect in ((phi, False), (free, True)):
+        tree = construct(small_model, f, overlap="subsets")
+        assert bool(tree.root.at(0).contains(z0)) is expect
+        assert satisfiable(f, A_PAPER, B_PAPER, None, V_LO, V_HI, z0) is expect
+
+
+def _wall():
+    from hierstl.sets import Polytope
+
+    return Polytope.box([2.0, -1.0], [4.0, 5.0])  # thicker than one step can jump
