@@ -659,8 +659,8 @@ def scenario():
 @pytest.mark.parametrize(
     ("text", "fragments"),
     [
-        ("F S", ("subformula F[0,inf) S", "unbounded F")),
-        ("G[0,3] F S", ("subformula F[0,inf) S", "unbounded F")),
+        ("F G[0,3] S", ("subformula F[0,inf) G[0,3] S", "unbounded F")),
+        ("T U (F[0,2] S)", ("subformula T U[0,inf) (F[0,2] S)", "unbounded until")),
         ("G F[0,3] S", ("subformula G[0,inf) F[0,3] S", "G_[a,∞) over a temporal formula")),
     ],
 )

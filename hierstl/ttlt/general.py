@@ -50,7 +50,10 @@ def construct_general(model: BackwardModel, f: Formula, domain: Any, ball_facets
                     tuple(n.label for n in nodes), tuple(n.kind for n in nodes), goals,
                     tuple(n.window for n in nodes),
                     tuple(bool(n.children) and all(nodes[c].kind == "state" for c in n.children)
-                          for n in nodes), model, domain)
+                          for n in nodes), model, domain,
+                    {q: tuple((out(Y), q2) for Y, q2 in v)
+                     for q, v in mt.steady_alternatives.items()},
+                    {q: [out(x) for x in v] for q, v in mt.layers.items()})
     root_set = tubes[(0, mt.root_mode)]
     node_tubes = _node_tubes(mt, tubes, flag, model)
     root_node = node_tubes[mt.nodes.root]

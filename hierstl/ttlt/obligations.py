@@ -121,11 +121,11 @@ class FormulaNodes:
             kind = "F" if isinstance(f, Eventually) else "G"
             win = self._window(f)
             kid = self._node(f.child)
-            if win[1] is None and kind == "F":
+            if win[1] is None and kind == "F" and self.nodes[kid].kind != "state":
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: an unbounded F (F_[a,∞)) is settled only at the top "
-                    "level over a state formula (backward-reachability fixpoint); nested, it is "
-                    "outside what the construction can build")
+                    f"subformula {_text(f)}: an unbounded F (F_[a,∞)) over a temporal formula "
+                    "is outside what the construction can build (F_[a,∞) over a state formula "
+                    "is settled by a backward-reachability fixpoint)")
             if win[1] is None and self.nodes[kid].kind != "state":
                 raise UnsupportedFormulaError(
                     f"subformula {_text(f)}: G_[a,∞) over a temporal formula is outside what the "
@@ -134,13 +134,15 @@ class FormulaNodes:
         elif isinstance(f, Until | Release):
             kind = "U" if isinstance(f, Until) else "R"
             win = self._window(f)
-            if win[1] is None:
+            kids = (self._node(f.left), self._node(f.right))
+            if win[1] is None and (kind == "R" or any(self.nodes[c].kind != "state"
+                                                      for c in kids)):
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: an unbounded {'until' if kind == 'U' else 'release'}"
-                    " is settled only at the top level over state formulas (backward-"
-                    "reachability fixpoint); nested, it is outside what the construction can "
-                    "build")
-            node = Node(kind, f, _text(f), (self._node(f.left), self._node(f.right)), win)
+                    f"subformula {_text(f)}: an unbounded "
+                    f"{'until over temporal operands' if kind == 'U' else 'release'} is outside "
+                    "what the construction can build (U_[a,∞) over state formulas is settled by "
+                    "a backward-reachability fixpoint)")
+            node = Node(kind, f, _text(f), kids, win)
         else:
             raise UnsupportedFormulaError(
                 f"subformula {_text(f)} ({type(f).__name__}) is not a PNF formula of grammar (2)")
@@ -150,8 +152,8 @@ class FormulaNodes:
         return i
 
     def horizon(self, i: int | None = None) -> int:
-        """Last step (relative to activation) at which node i constrains the state (G_[a,∞):
-        a, after which its tail set takes over)."""
+        """Last step (relative to activation) at which node i constrains the state (F, G, U over
+        [a,∞): a, after which the steady state of :func:`build_modes` takes over)."""
         n = self.nodes[self.root if i is None else i]
         if n.kind == "state":
             return 0
@@ -195,6 +197,8 @@ class ModeTubes:
     leaf_sets: list[LeafSet]
     notes: list[str]
     flag: Approximation
+    steady_alternatives: dict[Mode, list[tuple[Any, Mode]]]  # after the horizon (normalized)
+    layers: dict[Mode, list[Any]]  # fixpoint layers of modes with unbounded reach obligations
 
 
 class _Progression:
@@ -263,6 +267,10 @@ class _Progression:
                     nxt.append(_Alt(leaves, x.residual | y.residual))
             acc = _prune(nxt)
         return acc
+
+    def process_all(self, q: Mode, t: int) -> list[_Alt]:
+        """Alternatives of the obligations q at t (no canonical form applied)."""
+        return self._product([self.process(ob, t) for ob in sorted(q)])
 
     def alternatives(self, t: int, q: Mode) -> list[_Alt]:
         """Alternatives of mode q at step t (residuals canonical)."""
@@ -358,33 +366,14 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
         count += len(nxt)
         if count > max_tubes:
             _too_large(fn, modes, max_tubes, count, T, t)
-    # tail: modes at T + 1 may only hold G_[a,∞) obligations over state formulas
-    tails: dict[Mode, Any] = {}
-    inv_memo: dict[frozenset, Any] = {}
+    # steady state after T: only unbounded obligations (windows open) are pending; their
+    # activation steps no longer matter, so modes are normalized and time-invariant
+    steady, steady_alts = _steady_modes(prog, modes[T + 1], T + 1)
+    layers: dict[Mode, list[Any]] = {}
+    tails = _steady_tubes(fn, bd, steady, steady_alts, leaf_set, notes, invariant_max_iter,
+                          layers)
     for q in modes[T + 1]:
-        if any(fn.nodes[i].kind != "G" or fn.nodes[i].window[1] is not None for i, _ in q):
-            tails[q] = bd.empty  # pragma: no cover - bounded obligations end by T
-            continue
-        leaves = frozenset(fn.nodes[fn.nodes[i].children[0]].leaf for i, _ in q)
-        if not leaves:
-            tails[q] = None
-            continue
-        if leaves not in inv_memo:
-            S = leaf_set(leaves)
-            Z, it, done = S, 0, False
-            while not done and it < invariant_max_iter and S is not None:
-                it += 1
-                Z, done = bd.step(S, Z)
-            if S is not None and not done:
-                raise ConvergenceError(
-                    "the maximal controlled invariant set of "
-                    + " ∧ ".join(fn.nodes[i].label for i, _ in sorted(q))
-                    + f" did not converge in {invariant_max_iter} iterations (raise "
-                    "invariant_max_iter, or the set shrinks forever)")
-            inv_memo[leaves] = Z
-            notes.append(f"G_[a,∞) over {', '.join(fn.nodes[i].label for i, _ in sorted(q))}: "
-                         f"maximal controlled invariant set after {it} iteration(s)")
-        tails[q] = inv_memo[leaves]
+        tails.setdefault(q, tails[_normal(fn, q)])
     # backward recursion
     tubes: dict[tuple[int, Mode], Any] = {(T + 1, q): tails[q] for q in modes[T + 1]}
     alt_sets: dict[tuple[int, Mode], list[tuple[Any, Mode]]] = {}
@@ -408,7 +397,10 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
                      "(measure zero; flag INNER)")
     notes.append(f"general construction: {count} tubes over {len(fn.nodes)} subformula nodes, "
                  f"horizon {T} steps; {bd.n_pre} predecessor computations")
-    return ModeTubes(fn, T, root_mode, modes, alt_sets, tubes, tails, leaf_sets, notes, flag)
+    steady_sets = {q: [(leaf_set(x.leaves), x.residual) for x in a]
+                   for q, a in steady_alts.items()}
+    return ModeTubes(fn, T, root_mode, modes, alt_sets, tubes, tails, leaf_sets, notes, flag,
+                     steady_sets, layers)
 
 
 def _too_large(fn: FormulaNodes, modes: list[list[Mode]], cap: int, count: int, T: int,
@@ -424,3 +416,96 @@ def _too_large(fn: FormulaNodes, modes: list[list[Mode]], cap: int, count: int, 
         f"subformula {fn.nodes[worst].label}: the general construction needs at least {lower} "
         f"tubes (step, pending-obligation mode) by step {t + 1} of {T}, more than max_tubes = "
         f"{cap}; raise max_tubes or split the specification")
+
+
+def _normal(fn: FormulaNodes, q: Mode) -> Mode:
+    """Activation steps of unbounded obligations set to 0 (after the horizon every window is
+    open, so they no longer matter); duplicates merge."""
+    return frozenset((i, 0) if fn.nodes[i].window[1] is None else (i, ta) for i, ta in q)
+
+
+def _steady_modes(prog: _Progression, entry: list[Mode],
+                  t: int) -> tuple[list[Mode], dict[Mode, list[_Alt]]]:
+    fn = prog.fn
+    todo = [_normal(fn, q) for q in entry]
+    seen: dict[Mode, list[_Alt]] = {}
+    while todo:
+        q = todo.pop()
+        if q in seen:
+            continue
+        if any(fn.nodes[i].window[1] is not None for i, _ in q):  # pragma: no cover
+            raise AssertionError("bounded obligation pending after the horizon")
+        a_list = _prune([_Alt(x.leaves, _normal(fn, x.residual))
+                         for x in prog.process_all(q, t)])
+        seen[q] = a_list
+        todo.extend(x.residual for x in a_list if x.residual not in seen)
+    return list(seen), seen
+
+
+def _steady_tubes(fn: FormulaNodes, bd: Any, steady: list[Mode], alts: dict[Mode, list[_Alt]],
+                  leaf_set: Callable[[frozenset], Any], notes: list[str],
+                  max_iter: int, layers: dict[Mode, list[Any]] | None = None) -> dict[Mode, Any]:
+    """Tubes after the horizon: the maximal controlled invariant set of the G_[a,∞) operands
+    for modes without a reach obligation (greatest fixpoint), and for modes with pending
+    F/U_[a,∞) the least fixpoint Z(q) = ⋃ Y ∩ Pre(Z(q′)) from Z = ∅ (backward reachability).
+    ``layers[q]`` receives Z¹(q) ⊆ Z²(q) ⊆ …: from Zʳ the online synthesis must reach Zʳ⁻¹ (or
+    discharge), which makes the reach obligation happen in finite time."""
+    out: dict[Mode, Any] = {}
+    live = [q for q in steady if any(fn.nodes[i].kind in ("F", "U") for i, _ in q)]
+    inv_memo: dict[frozenset, Any] = {}
+    for q in steady:
+        if q in live:
+            continue
+        leaves = frozenset(fn.nodes[fn.nodes[i].children[0]].leaf for i, _ in q)
+        if not leaves:
+            out[q] = None
+            continue
+        if leaves not in inv_memo:
+            S = leaf_set(leaves)
+            Z, it, done = S, 0, S is None
+            while not done and it < max_iter:
+                it += 1
+                Z, done = bd.step(S, Z)
+            names = " ∧ ".join(fn.nodes[i].label for i, _ in sorted(q))
+            if not done:
+                raise ConvergenceError(
+                    f"the maximal controlled invariant set of {names} did not converge in "
+                    f"{max_iter} iterations (raise invariant_max_iter, or the set shrinks "
+                    "forever)")
+            inv_memo[leaves] = Z
+            notes.append(f"G_[a,∞) over {names}: maximal controlled invariant set after {it} "
+                         "iteration(s)")
+        out[q] = inv_memo[leaves]
+    if not live:
+        return out
+    for q in live:
+        out[q] = bd.empty
+        if layers is not None:
+            layers[q] = []
+    for it in range(1, max_iter + 1):
+        changed = False
+        new: dict[Mode, Any] = {}
+        for q in live:
+            Zq: Any = bd.empty
+            for x in alts[q]:
+                Zq = bd.step(leaf_set(x.leaves), out[x.residual], Zq, union=True)[0]
+            new[q] = Zq
+            if not bd.same(Zq, out[q]):
+                changed = True
+        out.update(new)
+        if layers is not None and changed:
+            for q in live:
+                layers[q].append(new[q])
+        if not changed:
+            names = ", ".join(sorted({fn.nodes[i].label for q in live for i, _ in q
+                                      if fn.nodes[i].kind in ("F", "U")}))
+            notes.append(f"unbounded {names}: backward-reachability fixpoint after {it} "
+                         "iteration(s)")
+            return out
+    names = ", ".join(sorted({fn.nodes[i].label for q in live for i, _ in q
+                              if fn.nodes[i].kind in ("F", "U")}))
+    raise ConvergenceError(
+        f"subformula {names}: the backward-reachability fixpoint of the unbounded reach "
+        f"obligation did not converge in {max_iter} iterations (the reachable set keeps "
+        "growing; bound the window, add a bounded workspace G_[0,∞) X, or raise "
+        "invariant_max_iter)")

@@ -554,6 +554,8 @@ class OnlineSynthesizer:
             if not self.membership(Y).contains(z):
                 continue
             s = plan.tube_at(k + 1, q2)
+            if k > plan.horizon and plan.normal(q2) == plan.normal(q) in plan.layers:
+                s = self._lower_layer(plan.layers[plan.normal(q)], z)
             if s is EMPTY or _is_empty_set(s):
                 continue
             goal = self._mode_goal(q2) if self.rule == "goal" else None
@@ -564,6 +566,15 @@ class OnlineSynthesizer:
         raise InfeasibleStepError(
             f"step {k}: no alternative of the pending subformulas {label!r} admits an input "
             f"(z_k = {np.asarray(z).tolist()})", k, label)
+
+
+    def _lower_layer(self, layers: list[Any], z: np.ndarray) -> Any:
+        """Waiting on an unbounded reach obligation: the fixpoint layer below z's (z ∈ Zʳ must
+        go to Zʳ⁻¹), so the obligation is met in finitely many steps; EMPTY in the first."""
+        for r, L in enumerate(layers):
+            if self.membership(L).contains(z):
+                return layers[r - 1] if r >= 1 else EMPTY
+        return EMPTY
 
 
 def _goal_point(s: Any) -> np.ndarray | None:

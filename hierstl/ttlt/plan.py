@@ -112,7 +112,9 @@ class ModePlan:
     ``tubes[(t, q)]``: Z(t, q), the states at step t from which the pending obligations q are
     satisfiable (t ≤ ``horizon``; after it ``tails[q]``). ``alternatives[(t, q)]``: the pairs
     (Y, q′) of what the obligations ask at t and what stays pending; Z(t, q) = ⋃ Y ∩ Pre(Z(t+1,
-    q′)). ``labels[i]``/``kinds[i]``/``goals[i]``/``windows[i]``: text, kind, target set (state
+    q′)). After the horizon: ``steady`` alternatives of the normalized modes, and for modes with
+    an unbounded reach obligation the fixpoint ``layers`` Z¹ ⊆ Z² ⊆ … (rank of a state).
+    ``labels[i]``/``kinds[i]``/``goals[i]``/``windows[i]``: text, kind, target set (state
     space) and window in steps of formula node i.
     """
 
@@ -128,6 +130,8 @@ class ModePlan:
     child_state: tuple[bool, ...]
     model: BackwardModel
     domain: Polytope | None
+    steady: dict = field(default_factory=dict)
+    layers: dict = field(default_factory=dict)
     kind: str = "modes"
 
     @property
@@ -135,14 +139,21 @@ class ModePlan:
         """No sequenced tasks (the obligations play their part)."""
         return ()
 
+    def normal(self, q: frozenset) -> frozenset:
+        """q with the activation steps of unbounded obligations set to 0 (after the horizon
+        every window is open: they no longer matter)."""
+        return frozenset((i, 0) if self.windows[i][1] is None else (i, ta) for i, ta in q)
+
     def tube_at(self, t: int, q: frozenset) -> Any:
-        """Z(t, q) (the tail set of q after the horizon)."""
+        """Z(t, q) (the steady-state set of q after the horizon)."""
         if t > self.horizon:
-            return self.tails.get(q, EMPTY)
+            hit = self.tails.get(q)
+            return hit if hit is not None or q in self.tails else \
+                self.tails.get(self.normal(q), EMPTY)
         return self.tubes.get((t, q), EMPTY)
 
     def alternatives_at(self, t: int, q: frozenset) -> tuple[tuple[Any, frozenset], ...]:
-        """(Y, q′) pairs of q at t; after the horizon the tail keeps q."""
+        """(Y, q′) pairs of q at t (after the horizon: the steady-state alternatives)."""
         if t > self.horizon:
-            return ((None, q),)
+            return tuple(self.steady.get(self.normal(q), ((None, q),)))
         return self.alternatives[(t, q)]

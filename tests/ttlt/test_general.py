@@ -216,3 +216,42 @@ def _wall():
     from hierstl.sets import Polytope
 
     return Polytope.box([2.0, -1.0], [4.0, 5.0])  # thicker than one step can jump
+
+
+# -- unbounded F / U: backward-reachability fixpoint -------------------------------------------
+@pytest.mark.parametrize("text, bounded", [
+    ("G(X & !O) & F S1", "G[0,12](X & !O) & F[0,12] S1"),
+    ("G X & (!O U S1)", "G[0,12] X & (!O U[0,12] S1)"),
+])
+def test_unbounded_reach_is_the_fixpoint(small_model, text, bounded):
+    """The least fixpoint converges (7 iterations here), so from every state it is the same as
+    the window [0, 12] — checked by the oracle; the closed loop reaches the target (the online
+    synthesis descends the fixpoint layers instead of waiting forever)."""
+    phi = parse(text, predicates=SMALL_REGIONS)
+    tree = construct(small_model, phi)
+    assert isinstance(tree.plan, ModePlan) and tree.approximation is Approximation.EXACT
+    assert any("fixpoint after" in n for n in tree.notes)
+    psi = parse(bounded, predicates=SMALL_REGIONS)
+    inside, outside = _samples(tree, np.random.default_rng(5), 3, 3, (0, 0), (6, 4))
+    for z in inside:
+        assert satisfiable(psi, A_PAPER, B_PAPER, None, V_LO, V_HI, z)
+    for z in outside:
+        assert not satisfiable(psi, A_PAPER, B_PAPER, None, V_LO, V_HI, z)
+    syn = OnlineSynthesizer(tree, rule="least_norm")
+    z = inside[0]
+    prog = syn.initial_progress(z)
+    traj = [z]
+    for k in range(20):
+        v, prog, _ = syn.step(traj[-1], k, prog)
+        traj.append(A_PAPER @ traj[-1] + B_PAPER @ v)
+    assert float(psi.robustness(np.array(traj))[0]) >= -1e-7
+
+
+def test_unbounded_reach_that_never_settles_raises(small_model):
+    from hierstl.sets import Polytope
+    from hierstl.ttlt import BackwardModel, ConvergenceError
+
+    contracting = BackwardModel(0.5 * np.eye(2), B_PAPER, Polytope.box(V_LO, V_HI))
+    with pytest.raises(ConvergenceError, match=r"subformula F\[0,inf\) S1.*30 iterations"):
+        construct(contracting, parse("F S1", predicates=SMALL_REGIONS), invariant_max_iter=30,
+                  engine="sets")
