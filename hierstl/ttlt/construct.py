@@ -26,6 +26,7 @@ else those of the bounded G_[0,b] conjuncts (:func:`~hierstl.ttlt.analysis.works
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 from typing import Any
 
@@ -43,7 +44,13 @@ from .analysis import default_domain, workspace_domain
 from .atoms import UnsupportedFormulaError
 from .branches import MAX_BRANCHES, _disjunction_tree, _disjunctive_branches
 from .conjunction import _construct_conjunction, planar_applicable
-from .errors import ConvergenceError, NotSatisfiableError, OverlapError, TreeTooLargeError
+from .errors import (
+    ConvergenceError,
+    NoGuaranteeWarning,
+    NotSatisfiableError,
+    OverlapError,
+    TreeTooLargeError,
+)
 from .explain import explain_unsatisfiable
 from .general import construct_general
 from .model import BackwardModel
@@ -56,6 +63,7 @@ __all__ = [
     "MAX_TUBES",
     "ConvergenceError",
     "ModePlan",
+    "NoGuaranteeWarning",
     "NotSatisfiableError",
     "TreeTooLargeError",
     "BackwardModel",
@@ -134,7 +142,26 @@ def construct(
         An invariant-set iteration did not converge within ``invariant_max_iter``.
     OverlapError
         Only with ``overlap="orders"``/``"refuse"`` (see above).
+
+    Warns
+    -----
+    NoGuaranteeWarning
+        When the tree is neither EXACT nor INNER (``overlap="intersect"``, OUTER leaves):
+        ``tree.guaranteed`` is then False and the online synthesis claims nothing.
     """
+    tree = _construct(model, formula, domain, ball_facets, overlap, invariant_max_iter, engine,
+                      max_branches, max_tubes)
+    if not tree.guaranteed:
+        warnings.warn(
+            f"construct: the tree of {tree.root.label!r} is flagged {tree.approximation.name}: "
+            "its root set may contain states from which the formula is not satisfiable, so it "
+            "guarantees nothing (tree.guaranteed is False)", NoGuaranteeWarning, stacklevel=2)
+    return tree
+
+
+def _construct(model: BackwardModel, formula: Formula, domain: Polytope | None,
+               ball_facets: int, overlap: str, invariant_max_iter: int, engine: str,
+               max_branches: int, max_tubes: int) -> TTLT:
     if not isinstance(formula, Formula):
         raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
     if overlap not in ("auto", "subsets", "orders", "refuse", "intersect"):

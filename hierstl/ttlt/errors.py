@@ -9,6 +9,7 @@ from .atoms import UnsupportedFormulaError
 
 __all__ = [
     "ConvergenceError",
+    "NoGuaranteeWarning",
     "NotSatisfiableError",
     "OverlapError",
     "TreeTooLargeError",
@@ -31,3 +32,8 @@ class ConvergenceError(RuntimeError):
 class NotSatisfiableError(ValueError):
     """The initial state is outside the satisfiable set (root tube at k = 0): Algorithm 1's
     "infeasible"; the message names the subformula and the step."""
+
+
+class NoGuaranteeWarning(UserWarning):
+    """The tree is neither EXACT nor INNER: its root set may contain states from which the
+    formula cannot be satisfied, so nothing built on it is guaranteed."""

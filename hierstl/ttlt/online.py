@@ -214,6 +214,12 @@ class OnlineSynthesizer:
         else:
             self._goals = tuple(self._goal_of(t) for t in plan.tasks)
 
+    @property
+    def guaranteed(self) -> bool:
+        """Whether this synthesis guarantees φ from every root state: the tree is EXACT or
+        INNER (an OUTER/UNKNOWN tree claims nothing; U(z_k, k) may then become empty)."""
+        return self.tree.guaranteed
+
     def _branch_of(self, progress: Progress) -> OnlineSynthesizer | None:
         """The branch synthesizer a disjunction's progress is committed to (else ``None``)."""
         if self._branches is None:

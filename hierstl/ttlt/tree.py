@@ -309,6 +309,12 @@ class TTLT:
         """Flag of the root tube (EXACT or INNER for sound trees)."""
         return self.root.approximation
 
+    @property
+    def guaranteed(self) -> bool:
+        """Whether every root state can satisfy the formula (root flag EXACT or INNER); an
+        OUTER/UNKNOWN tree guarantees nothing."""
+        return self.root.approximation in (Approximation.EXACT, Approximation.INNER)
+
     def satisfiable_set(self) -> Any:
         """The root set at k = 0: initial states from which the formula is satisfiable."""
         return self.root.at(0)

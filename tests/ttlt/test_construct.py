@@ -77,8 +77,13 @@ def test_overlapping_tasks_refused_and_naive_flagged(small_model):
     phi = parse("F[0,5] S1 & F[3,8] S2", predicates=regions)
     with pytest.raises(OverlapError, match=r"F\[0,5\] S1.*F\[3,8\] S2"):
         construct(small_model, phi, overlap="refuse")
-    t = construct(small_model, phi, overlap="intersect")
-    assert t.approximation is Approximation.UNKNOWN
+    from hierstl.ttlt import NoGuaranteeWarning
+    from hierstl.ttlt.online import OnlineSynthesizer
+
+    with pytest.warns(NoGuaranteeWarning, match="guarantees nothing"):
+        t = construct(small_model, phi, overlap="intersect")
+    assert t.approximation is Approximation.UNKNOWN and not t.guaranteed
+    assert not OnlineSynthesizer(t).guaranteed
     assert "NONE" in t.guarantee
 
 
