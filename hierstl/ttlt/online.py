@@ -490,11 +490,11 @@ class OnlineSynthesizer:
         dr = self._drift(z)
         rule = self.rule
         ic = self.compiled(s)
-        g = ic.rhs(z, dr)
         if callable(rule):
+            g = ic.rhs(z, dr)
             return np.asarray(rule(z, k, ic.feasible_union(g)), float), ic, -1
         if rule == "margin" and not ic.universe:
-            v, _, nfeas = ic.max_margin(g)
+            v, _, nfeas = ic.max_margin(ic.rhs(z, dr))
             return v, ic, nfeas
         c = self._desired(z, goal, dr)
         if self.margin > 0 and not ic.universe:
@@ -502,7 +502,7 @@ class OnlineSynthesizer:
             v, nfeas = icm.closest(c, icm.rhs(z, dr))
             if v is not None:
                 return v, ic, nfeas
-        v, nfeas = ic.closest(c, g)
+        v, nfeas = ic.closest(c, ic.rhs(z, dr))
         return v, ic, nfeas
 
     def step(self, z: Any, k: int, progress: Progress) -> tuple[np.ndarray, Progress, StepInfo]:
