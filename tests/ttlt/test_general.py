@@ -255,3 +255,17 @@ def test_unbounded_reach_that_never_settles_raises(small_model):
     with pytest.raises(ConvergenceError, match=r"subformula F\[0,inf\) S1.*30 iterations"):
         construct(contracting, parse("F S1", predicates=SMALL_REGIONS), invariant_max_iter=30,
                   engine="sets")
+
+
+def test_robust_tree_on_sigma_is_inner(sigma):
+    """On the concrete Σ₁ (disturbance W, nonlinearity as disturbance) the general
+    construction is sound, flagged INNER (Pre of a union taken piece by piece)."""
+    from hierstl.ttlt import construct_concrete
+
+    concrete, _ = sigma
+    phi = parse(SHAPES["recurrence"], predicates=regions())
+    tree = construct_concrete(concrete, phi)
+    assert isinstance(tree.plan, ModePlan)
+    assert tree.approximation is Approximation.INNER and tree.guaranteed
+    assert "INNER" in tree.guarantee
+    assert tree.root.at(0).contains(np.array(Z0["recurrence"]))
