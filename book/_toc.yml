@@ -11,3 +11,4 @@ chapters:
   - file: 06_computation
   - file: 07_beyond
   - file: 08_api
+  - file: 09_every_formula

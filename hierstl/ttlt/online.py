@@ -552,13 +552,17 @@ class OnlineSynthesizer:
     def _mode_choice(self, z: np.ndarray, k: int,
                      progress: Progress) -> tuple[np.ndarray, frozenset, str, int, int]:
         """Pick an alternative (Y, q′) of the current mode with z ∈ Y and U(z, k) ≠ ∅ for
-        Z(k + 1, q′) — fewest obligations left pending first — and v_k in it."""
+        Z(k + 1, q′) — those z meets with the margin first, then fewest obligations left pending
+        (so a target is not discharged on its boundary while there is time to go deeper) — and
+        v_k in it."""
         plan = self.plan
         q = progress.mode if progress.mode is not None else plan.root_mode
         alts = sorted(enumerate(plan.alternatives_at(k, q)), key=lambda x: (len(x[1][1]), x[0]))
-        for _, (Y, q2) in alts:
-            if not self.membership(Y).contains(z):
-                continue
+        admissible = [(Y, q2) for _, (Y, q2) in alts if self.membership(Y).contains(z)]
+        if self.margin > 0:  # first the alternatives z meets with the margin (go deeper first)
+            deep = [a for a in admissible if _depth(a[0], z) >= self.margin]
+            admissible = deep + [a for a in admissible if a not in deep]
+        for _, q2 in admissible:
             s = plan.tube_at(k + 1, q2)
             if k > plan.horizon and plan.normal(q2) == plan.normal(q) in plan.layers:
                 s = self._lower_layer(plan.layers[plan.normal(q)], z)
