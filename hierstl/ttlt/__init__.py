@@ -8,8 +8,11 @@
   analysis), :mod:`~hierstl.ttlt.conjunction` (the leak-free sequenced conjunction, ours),
   :mod:`~hierstl.ttlt.branches` (orders and disjunctions as branches),
   :mod:`~hierstl.ttlt.plan` (what the online synthesis reads), :mod:`~hierstl.ttlt.explain`
-  (why a root set is empty) and :mod:`~hierstl.ttlt.errors`;
-* :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking.
+  (why a root set is empty) and :mod:`~hierstl.ttlt.errors`; the general construction for every
+  other PNF formula in :mod:`~hierstl.ttlt.obligations` (tubes over modes of pending
+  obligations) and :mod:`~hierstl.ttlt.general` (its tree and plan);
+* :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking
+  (compiled constraint sets in :mod:`hierstl.ttlt._compiled`).
 """
 
 from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set

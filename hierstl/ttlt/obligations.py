@@ -210,6 +210,8 @@ class _Progression:
         self.nodes = fn.nodes
         self.leaf_meet = leaf_meet
         self._memo: dict[tuple[int, Mode], list[_Alt]] = {}
+        self._proc: dict[tuple[Obligation, int], list[_Alt]] = {}
+        self._canon: dict[tuple[Mode, int], Mode] = {}
 
     def activate(self, i: int, t: int) -> list[_Alt]:
         """Alternatives of node i activated at t, processed at t."""
@@ -223,7 +225,14 @@ class _Progression:
         return self.process((i, t), t)
 
     def process(self, ob: Obligation, t: int) -> list[_Alt]:
-        """Alternatives of a pending temporal obligation at step t."""
+        """Alternatives of a pending temporal obligation at step t (memoized)."""
+        key = (ob, t)
+        hit = self._proc.get(key)
+        if hit is None:
+            hit = self._proc[key] = self._process(ob, t)
+        return hit
+
+    def _process(self, ob: Obligation, t: int) -> list[_Alt]:
         i, ta = ob
         n = self.nodes[i]
         lo, hi = n.window
@@ -285,7 +294,14 @@ class _Progression:
 
     def canonical(self, q: Mode, t: int) -> Mode:
         """Drop F/U instances implied by an instance of the same node with an earlier deadline
-        (both over state formulas and inside their window at t)."""
+        (both over state formulas and inside their window at t); memoized."""
+        key = (q, t)
+        hit = self._canon.get(key)
+        if hit is None:
+            hit = self._canon[key] = self._canonical(q, t)
+        return hit
+
+    def _canonical(self, q: Mode, t: int) -> Mode:
         groups: dict[int, list[int]] = {}
         for i, ta in q:
             n = self.nodes[i]
