@@ -169,7 +169,7 @@ def pnf(draw, depth=3):
 X_ATOM = parse("X", predicates=SMALL_REGIONS)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pnf(), st.integers(0, 2**31 - 1))
 def test_random_pnf_formulas_match_the_oracle_and_run(small_model, f, seed):
     H = max(int(f.horizon), 1)
@@ -269,3 +269,49 @@ def test_robust_tree_on_sigma_is_inner(sigma):
     assert tree.approximation is Approximation.INNER and tree.guaranteed
     assert "INNER" in tree.guarantee
     assert tree.root.at(0).contains(np.array(Z0["recurrence"]))
+
+
+def test_rewrites_are_applied_before_building(small_model):
+    """F F adds its windows (exact rewrite): same tree as the added window, built by the fast
+    sequenced construction; F over a ∨ of temporal formulas becomes branches."""
+    nested = construct(small_model, parse("F[0,5] F[0,2] S1", predicates=SMALL_REGIONS))
+    flat = construct(small_model, parse("F[0,7] S1", predicates=SMALL_REGIONS))
+    assert type(nested.plan).__name__ == "Plan"
+    assert nested.root.label == flat.root.label
+    rng = np.random.default_rng(0)
+    for z in rng.uniform((0, 0), (6, 4), size=(20, 2)):
+        assert bool(nested.root.at(0).contains(z)) == bool(flat.root.at(0).contains(z))
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pnf(depth=2), st.integers(0, 2**31 - 1))
+def test_random_pnf_formulas_robust_closed_loop(f, seed):
+    """Robust tree (disturbance box W): INNER; from a root state the closed loop with
+    disturbances at random vertices of W satisfies φ (the nominal oracle agrees it is
+    satisfiable)."""
+    from hierstl.sets import Polytope
+    from hierstl.ttlt import BackwardModel
+
+    W = Polytope.box([-0.05, -0.05], [0.05, 0.05])
+    model = BackwardModel(A_PAPER, B_PAPER, Polytope.box(V_LO, V_HI), W, np.eye(2),
+                          sampling_period=1.0, kind="concrete")
+    H = max(int(f.horizon), 1)
+    phi = And((Always(X_ATOM, Interval(0, H)), f))
+    try:
+        tree = construct(model, phi, max_tubes=4000)
+    except TreeTooLargeError:
+        assume(False)
+    assert tree.approximation is Approximation.INNER
+    rng = np.random.default_rng(seed)
+    inside, _ = _samples(tree, rng, 1, 0, (0.0, 0.0), (6.0, 4.0), 0.05)
+    assume(inside)
+    z = inside[0]
+    assert satisfiable(phi, A_PAPER, B_PAPER, None, V_LO, V_HI, z), (str(phi), z)
+    syn = OnlineSynthesizer(tree, rule="least_norm")
+    prog = syn.initial_progress(z)
+    traj = [z]
+    corners = np.array([[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]])
+    for k in range(H + 1):
+        v, prog, _ = syn.step(traj[-1], k, prog)
+        traj.append(A_PAPER @ traj[-1] + B_PAPER @ v + corners[rng.integers(4)])
+    assert float(phi.robustness(np.array(traj))[0]) >= -1e-7, str(phi)
