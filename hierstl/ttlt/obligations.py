@@ -381,7 +381,7 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
         modes.append(list(nxt))
         count += len(nxt)
         if count > max_tubes:
-            _too_large(fn, modes, max_tubes, count, T, t)
+            _too_large(prog, modes, max_tubes, count, T, t)
     # steady state after T: only unbounded obligations (windows open) are pending; their
     # activation steps no longer matter, so modes are normalized and time-invariant
     steady, steady_alts = _steady_modes(prog, modes[T + 1], T + 1)
@@ -419,19 +419,32 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
                      steady_sets, layers)
 
 
-def _too_large(fn: FormulaNodes, modes: list[list[Mode]], cap: int, count: int, T: int,
+def _too_large(prog: _Progression, modes: list[list[Mode]], cap: int, count: int, T: int,
                t: int) -> None:
+    """Count the tubes the construction would need (symbolically, no set operation, up to 10×
+    the cap) and refuse, naming the subformula with the most pending instances."""
+    fn = prog.fn
+    modes = [list(m) for m in modes]
+    limit = 10 * cap
+    while t < T and count <= limit:
+        t += 1
+        nxt: dict[Mode, None] = {}
+        for q in modes[t]:
+            for x in prog.alternatives(t, q):
+                nxt.setdefault(x.residual, None)
+        modes.append(list(nxt))
+        count += len(nxt)
     per: dict[int, int] = {}
     for ms in modes:
         for q in ms:
             for i, _ in q:
                 per[i] = per.get(i, 0) + 1
     worst = max(per, key=per.get) if per else fn.root
-    lower = count + len(modes[-1]) * (T - t)  # the modes of later steps: at least as many
+    need = f"{count}" if count <= limit else f"more than {limit}"
     raise TreeTooLargeError(
-        f"subformula {fn.nodes[worst].label}: the general construction needs at least {lower} "
-        f"tubes (step, pending-obligation mode) by step {t + 1} of {T}, more than max_tubes = "
-        f"{cap}; raise max_tubes or split the specification")
+        f"subformula {fn.nodes[worst].label}: the general construction needs {need} tubes "
+        f"(step, pending-obligation mode) over {T + 1} steps, more than max_tubes = {cap}; "
+        "raise max_tubes or split the specification")
 
 
 def _normal(fn: FormulaNodes, q: Mode) -> Mode:

@@ -126,8 +126,12 @@ def test_closed_loop_names_itself_for_bad_eps(shape_trees, sigma):
 
 def test_blowup_is_refused_naming_the_subformula(small_model):
     phi = parse("G[0,8] F[0,4] (S1 | G[0,3] S2)", predicates=SMALL_REGIONS)
-    with pytest.raises(TreeTooLargeError, match=r"subformula .* needs at least \d+ tubes"):
+    with pytest.raises(TreeTooLargeError,
+                       match=r"subformula .* needs (more than )?\d+ tubes .* max_tubes = 20;"):
         construct(small_model, phi, max_tubes=20)
+    n_tubes = len(construct(small_model, phi, max_tubes=5000).plan.tubes)
+    with pytest.raises(TreeTooLargeError, match=f"needs {n_tubes} tubes"):
+        construct(small_model, phi, max_tubes=n_tubes - 1)
 
 
 def test_subsets_not_orders(small_model):
