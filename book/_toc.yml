@@ -13,3 +13,4 @@ chapters:
   - file: 11_ttlt_pictures
   - file: 12_your_system
   - file: 08_api
+  - file: 09_every_formula

@@ -2,29 +2,49 @@
 
 * :mod:`hierstl.ttlt.tree` — tube and operator nodes, the tree, text form and plots;
 * :mod:`hierstl.ttlt.atoms` — predicates and state formulas as sets (leaves);
-* :mod:`hierstl.ttlt.construct` — construction by backward reachability (reconstruction of
-  tTLT-Construction of [27]; the leak-free sequenced conjunction
-  and the branches of a top-level disjunction are ours);
-* :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking.
+* :mod:`hierstl.ttlt.construct` — the entry point (Lemma 2.1 / Algorithm 1): construction by
+  backward reachability (reconstruction of tTLT-Construction of [27]), split by concern into
+  :mod:`~hierstl.ttlt.model` (the data of Pre), :mod:`~hierstl.ttlt.analysis` (formula
+  analysis), :mod:`~hierstl.ttlt.conjunction` (the leak-free sequenced conjunction, ours),
+  :mod:`~hierstl.ttlt.branches` (orders and disjunctions as branches),
+  :mod:`~hierstl.ttlt.plan` (what the online synthesis reads), :mod:`~hierstl.ttlt.explain`
+  (why a root set is empty) and :mod:`~hierstl.ttlt.errors`; the general construction for every
+  other PNF formula in :mod:`~hierstl.ttlt.obligations` (tubes over modes of pending
+  obligations) and :mod:`~hierstl.ttlt.general` (its tree and plan);
+* :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking
+  (compiled constraint sets in :mod:`hierstl.ttlt._compiled`).
 """
 
 from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set
 from .construct import (
+    MAX_TUBES,
     BackwardModel,
+    ConvergenceError,
     DisjunctionPlan,
+    ModePlan,
+    NoGuaranteeWarning,
+    NotSatisfiableError,
     OverlapError,
     Plan,
     TaskPlan,
+    TreeTooLargeError,
     construct,
     construct_abstract,
     construct_concrete,
     default_domain,
     explain_unsatisfiable,
 )
+from .explain import contains_point, is_empty_set
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
 
 __all__ = [
     "EMPTY",
+    "MAX_TUBES",
+    "ConvergenceError",
+    "ModePlan",
+    "NoGuaranteeWarning",
+    "NotSatisfiableError",
+    "TreeTooLargeError",
     "TTLT",
     "BackwardModel",
     "DisjunctionPlan",
@@ -42,6 +62,8 @@ __all__ = [
     "construct_concrete",
     "default_domain",
     "explain_unsatisfiable",
+    "contains_point",
+    "is_empty_set",
     "lift",
     "piece_count",
     "state_formula_set",

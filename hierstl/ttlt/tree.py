@@ -42,6 +42,7 @@ class OperatorKind(enum.Enum):
     UNTIL = "U"
     EVENTUALLY = "F"
     ALWAYS = "G"
+    RELEASE = "R"
 
 
 def piece_count(s: Any) -> int | None:
@@ -244,11 +245,13 @@ class Operator:
     def __post_init__(self) -> None:
         if not self.children:
             raise ValueError(f"operator {self.kind.value} needs at least one tube child")
-        if self.kind is OperatorKind.UNTIL and len(self.children) != 2:
-            raise ValueError("operator U needs exactly two tube children (left, right)")
+        if self.kind in (OperatorKind.UNTIL, OperatorKind.RELEASE) and len(self.children) != 2:
+            raise ValueError(f"operator {self.kind.value} needs exactly two tube children "
+                             "(left, right)")
         if self.kind in (OperatorKind.EVENTUALLY, OperatorKind.ALWAYS) and len(self.children) != 1:
             raise ValueError(f"operator {self.kind.value} needs exactly one tube child")
-        if self.kind in (OperatorKind.UNTIL, OperatorKind.EVENTUALLY, OperatorKind.ALWAYS):
+        if self.kind in (OperatorKind.UNTIL, OperatorKind.RELEASE, OperatorKind.EVENTUALLY,
+                         OperatorKind.ALWAYS):
             if self.interval is None:
                 raise ValueError(f"operator {self.kind.value} needs an interval")
 
@@ -286,6 +289,9 @@ class TTLT:
         Approximation bounds and other remarks (e.g. inner polygons of norm balls).
     formula
         The formula the tree was built for.
+    eps
+        The precision ε of φ^ε when the tree was built by Algorithm 1
+        (:func:`hierstl.hierarchy.initialize`), else ``None``.
     """
 
     root: Tube
@@ -296,11 +302,18 @@ class TTLT:
     plan: Any = field(default=None, compare=False, repr=False)
     notes: tuple[str, ...] = ()
     formula: Any = field(default=None, compare=False, repr=False)
+    eps: float | None = None
 
     @property
     def approximation(self) -> Approximation:
         """Flag of the root tube (EXACT or INNER for sound trees)."""
         return self.root.approximation
+
+    @property
+    def guaranteed(self) -> bool:
+        """Whether every root state can satisfy the formula (root flag EXACT or INNER); an
+        OUTER/UNKNOWN tree guarantees nothing."""
+        return self.root.approximation in (Approximation.EXACT, Approximation.INNER)
 
     def satisfiable_set(self) -> Any:
         """The root set at k = 0: initial states from which the formula is satisfiable."""
