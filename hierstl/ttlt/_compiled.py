@@ -22,7 +22,7 @@ TOL = 1e-9
 _MAX_MARGIN_SUBSETS = 20000
 
 
-def _pieces(s: Any) -> tuple[Polytope, ...]:
+def set_pieces(s: Any) -> tuple[Polytope, ...]:
     if isinstance(s, PolytopeUnion):
         return tuple(p for p in s.pieces if not p.is_empty())
     if isinstance(s, Polytope):
@@ -30,7 +30,7 @@ def _pieces(s: Any) -> tuple[Polytope, ...]:
     raise TypeError(f"online: unsupported set {type(s).__name__}")
 
 
-def _depth(s: Any, z: np.ndarray) -> float:
+def membership_depth(s: Any, z: np.ndarray) -> float:
     """How deep z lies in the set s: the largest, over the pieces, of the smallest slack of z in
     the piece's (unit) rows — its distance to the boundary of the deepest piece containing it
     (negative outside every piece; +inf for the whole space, −inf for no set)."""
@@ -39,7 +39,7 @@ def _depth(s: Any, z: np.ndarray) -> float:
     if s is EMPTY:
         return -np.inf
     best = -np.inf
-    for p in _pieces(s):
+    for p in set_pieces(s):
         if p.is_empty():
             continue
         A, b = np.asarray(p.A, float), np.asarray(p.b, float)
@@ -47,14 +47,14 @@ def _depth(s: Any, z: np.ndarray) -> float:
     return best
 
 
-def _input_polytope(U: Any, ball_facets: int) -> Polytope:
+def as_input_polytope(U: Any, ball_facets: int) -> Polytope:
     if isinstance(U, Ball):
         return U.inner_polytope(ball_facets)
     return U
 
 
 @dataclass(frozen=True, eq=False)
-class _Membership:
+class MembershipTest:
     """Stacked state-space H-representation for batched membership tests."""
 
     H: np.ndarray  # (p, m, n)
@@ -63,12 +63,12 @@ class _Membership:
     universe: bool
 
     @classmethod
-    def of(cls, s: Any) -> _Membership:
+    def of(cls, s: Any) -> MembershipTest:
         if s is None:
             return cls(np.zeros((0, 0, 0)), np.zeros((0, 0)), False, True)
         if s is EMPTY:
             return cls(np.zeros((0, 0, 0)), np.zeros((0, 0)), True, False)
-        ps = _pieces(s)
+        ps = set_pieces(s)
         if not ps:
             return cls(np.zeros((0, 0, 0)), np.zeros((0, 0)), True, False)
         n = ps[0].dim
@@ -100,7 +100,7 @@ class _Membership:
 
 
 @dataclass(frozen=True, eq=False)
-class _InputConstraint:
+class InputConstraint:
     """U(z, k) for one target set: per piece j, {v : G_j v ≤ h_j − HA_j z − Hd_j d(z)}.
 
     Rows ``0…m_t−1`` come from the target piece, the rest are the rows of U′. Padded rows are
@@ -179,10 +179,10 @@ class _InputConstraint:
         return PolytopeUnion(tuple(pieces), nv)
 
 
-def _compile_input(
+def compile_input(
     target: Any, A: np.ndarray, B: np.ndarray, c: np.ndarray, Upoly: Polytope,
     erosion: Callable[[np.ndarray], np.ndarray] | None, want_margin: bool,
-) -> _InputConstraint:
+) -> InputConstraint:
     nv = B.shape[1]
     nx = A.shape[0]
     Gu, gu = np.asarray(Upoly.A), np.asarray(Upoly.b)
@@ -192,7 +192,7 @@ def _compile_input(
     elif target is EMPTY:
         ps = ()
     else:
-        ps = tuple(p.remove_redundancy() for p in _pieces(target))
+        ps = tuple(p.remove_redundancy() for p in set_pieces(target))
     mt = max((p.A.shape[0] for p in ps), default=0)
     m = mt + Gu.shape[0]
     p_n = len(ps)
@@ -264,4 +264,4 @@ def _compile_input(
             Asafe = np.where(okT[..., None, None], AS, np.eye(k))
             margin = (subsets, np.linalg.inv(Asafe), okT)
     Gt = np.ascontiguousarray(np.swapaxes(G, 1, 2))
-    return _InputConstraint(G, Gt, HA, H, h, weight, valid, proj, margin, universe)
+    return InputConstraint(G, Gt, HA, H, h, weight, valid, proj, margin, universe)

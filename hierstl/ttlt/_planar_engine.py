@@ -12,9 +12,9 @@ How it is fast
 --------------
 The construction performs a few hundred operations on unions of a handful of small polygons (a
 few dozen half-planes each), so with NumPy the cost was the number of calls on tiny arrays, not
-arithmetic. The heavy operations are therefore compiled kernels
-(:mod:`hierstl.sets._planar` and :mod:`hierstl.sets._planar_batch`, Numba, one call per batched operation), and the engine
-keeps the bookkeeping:
+arithmetic. The heavy operations are therefore compiled kernels of the set layer
+(:mod:`hierstl.sets._planar` and :mod:`hierstl.sets._planar_batch`, Numba, one call per batched
+operation), and the engine keeps the bookkeeping:
 
 * **One polygon primitive.** :func:`~hierstl.sets._planar.polygons_from_rows` turns
   half-plane systems (unit rows) into polygons: for every row, the interval of its line allowed

@@ -19,7 +19,7 @@ from hierstl.sets import (
 from .model import BackwardModel
 
 
-class _Builder:
+class SetBuilder:
     """Set operations with memoization by object identity (no rebuild of equal inputs)."""
 
     def __init__(self, model: BackwardModel, ball_facets: int) -> None:

@@ -32,10 +32,6 @@ from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, sta
 from .model import BackwardModel
 
 
-def _text(f: Formula) -> str:
-    return format_formula(f)
-
-
 @dataclass(frozen=True)
 class _StateConstraint:
     formula: Formula
@@ -45,7 +41,7 @@ class _StateConstraint:
 
 
 @dataclass(frozen=True)
-class _Task:
+class Task:
     kind: str
     formula: Formula
     window: tuple[int, int]
@@ -60,7 +56,8 @@ def _steps(interval: Any, period: float, who: Formula) -> tuple[int, float]:
     lo, hi = interval.steps(period)
     if hi < lo:
         raise UnsupportedFormulaError(
-            f"subformula {_text(who)}: the window {interval} selects no sample at sampling "
+            f"subformula {format_formula(who)}: the window {interval} selects no sample at "
+            f"sampling "
             f"period {period:g}"
         )
     return int(lo), hi
@@ -156,7 +153,7 @@ def workspace_domain(formula: Formula, n_y: int, ball_facets: int = 64,
                if isinstance(c, Always) and c.interval.a == 0 and c.interval.bounded
                and any(a in atoms for a in _conjuncts(c.child)))
     exact = _complements_within(f, period, last)
-    names = ", ".join(_text(a) for a in atoms)
+    names = ", ".join(format_formula(a) for a in atoms)
     note = (f"domain: the workspace {names} of the bounded G conjunct(s) bounds the complements "
             + (f"(exact: every complement is evaluated within steps 0…{last}, where it holds)"
                if exact else f"(INNER: a complement evaluated after step {last} is cut to it)"))
@@ -174,7 +171,7 @@ def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytop
     return workspace_domain(formula, n_y, ball_facets)[0]
 
 
-class _Analysis:
+class Analysis:
     def __init__(self, formula: Formula, model: BackwardModel, domain: Polytope | None,
                  ball_facets: int) -> None:
         self.model = model
@@ -182,7 +179,7 @@ class _Analysis:
         self.domain = domain
         self.ball_facets = ball_facets
         self.state_constraints: list[_StateConstraint] = []
-        self.tasks: list[_Task] = []
+        self.tasks: list[Task] = []
         self.notes: list[str] = []
         self.flags: list[Approximation] = []
         self._leaf_sets: dict[int, tuple[Formula, LeafSet]] = {}
@@ -216,18 +213,19 @@ class _Analysis:
             return
         if isinstance(f, Release):
             raise UnsupportedFormulaError(
-                f"subformula {_text(f)}: Release (from negated until) is outside the "
+                f"subformula {format_formula(f)}: Release (from negated until) is outside the "
                 "implemented fragment"
             )
         if isinstance(f, Or):  # guard: construct distributes top-level ∨ into branches first
             raise UnsupportedFormulaError(
-                f"subformula {_text(f)}: a disjunction of temporal formulas inside a branch is "
+                f"subformula {format_formula(f)}: a disjunction of temporal formulas inside a "
+                f"branch is "
                 "outside the implemented fragment"
             )
         if isinstance(f, Always):
             if not is_state_formula(f.child):
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: G over a temporal formula is outside the "
+                    f"subformula {format_formula(f)}: G over a temporal formula is outside the "
                     "implemented fragment (G over state formulas only)"
                 )
             lo, hi = _steps(f.interval, self.period, f)
@@ -238,43 +236,47 @@ class _Analysis:
             lo, hi = _steps(f.interval, self.period, f)
             if not math.isfinite(hi):
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: unbounded F is outside the implemented fragment"
+                    f"subformula {format_formula(f)}: unbounded F is outside the implemented "
+                    f"fragment"
                 )
             ch = f.child
             if is_state_formula(ch):
-                self.tasks.append(_Task("F", f, (lo, int(hi)), None, self.leaf(ch), None, ch,
+                self.tasks.append(Task("F", f, (lo, int(hi)), None, self.leaf(ch), None, ch,
                                         None))
                 return
             if isinstance(ch, Always) and is_state_formula(ch.child):
                 c, d = _steps(ch.interval, self.period, ch)
                 if not math.isfinite(d):
                     raise UnsupportedFormulaError(
-                        f"subformula {_text(f)}: F of an unbounded G is outside the "
+                        f"subformula {format_formula(f)}: F of an unbounded G is outside the "
                         "implemented fragment"
                     )
-                self.tasks.append(_Task("FG", f, (lo, int(hi)), (c, int(d)),
+                self.tasks.append(Task("FG", f, (lo, int(hi)), (c, int(d)),
                                         self.leaf(ch.child), None, ch.child, None))
                 return
             raise UnsupportedFormulaError(
-                f"subformula {_text(f)}: F over {type(ch).__name__} is outside the implemented "
+                f"subformula {format_formula(f)}: F over {type(ch).__name__} is outside the "
+                f"implemented "
                 "fragment (F over a state formula or over G of a state formula)"
             )
         if isinstance(f, Until):
             if not (is_state_formula(f.left) and is_state_formula(f.right)):
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: U with temporal operands is outside the "
+                    f"subformula {format_formula(f)}: U with temporal operands is outside the "
                     "implemented fragment"
                 )
             lo, hi = _steps(f.interval, self.period, f)
             if not math.isfinite(hi):
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: unbounded U is outside the implemented fragment"
+                    f"subformula {format_formula(f)}: unbounded U is outside the implemented "
+                    f"fragment"
                 )
-            self.tasks.append(_Task("U", f, (lo, int(hi)), None, self.leaf(f.right),
+            self.tasks.append(Task("U", f, (lo, int(hi)), None, self.leaf(f.right),
                                     self.leaf(f.left), f.right, f.left))
             return
         raise UnsupportedFormulaError(
-            f"subformula {_text(f)} ({type(f).__name__}) is outside the implemented fragment"
+            f"subformula {format_formula(f)} ({type(f).__name__}) is outside the implemented "
+            f"fragment"
         )
 
 
@@ -289,7 +291,7 @@ def _atoms(f: Formula) -> list[Atom]:
     return [a for c in getattr(f, "children", ()) for a in _atoms(c)]
 
 
-def _check_bounded_leaves(an: _Analysis, domain: Polytope | None) -> None:
+def check_bounded_leaves(an: Analysis, domain: Polytope | None) -> None:
     """The planar engine needs bounded leaf sets: name the atom whose set is unbounded."""
     leaves = [(sc.formula if is_state_formula(sc.formula) else sc.formula.child, sc.state_set)
               for sc in an.state_constraints]
@@ -304,8 +306,9 @@ def _check_bounded_leaves(an: _Analysis, domain: Polytope | None) -> None:
                     if not _bounded(an.leaf_set(a).set)] or [leaf_formula]
         where = "" if domain is None else " even within the given domain"
         raise ValueError(
-            f"construct: the set of {', '.join(f'atom {_text(a)}' for a in culprits)} (in "
-            f"{_text(leaf_formula)}) is unbounded{where}; pass a bounded output-space polytope "
+            f"construct: the set of {', '.join(f'atom {format_formula(a)}' for a in culprits)} (in "
+            f"{format_formula(leaf_formula)}) is unbounded{where}; pass a bounded output-space "
+            f"polytope "
             "as the domain argument (construct(..., domain=...)), or engine='sets'"
         )
 

@@ -18,29 +18,30 @@ from hierstl.stl import (
     And,
     Formula,
     Or,
+    format_formula,
 )
 
-from .analysis import _Task, _text
+from .analysis import Task
 from .atoms import UnsupportedFormulaError, is_state_formula
 from .errors import OverlapError
-from .explain import _set_empty, explain_unsatisfiable
+from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
-from .plan import DisjunctionPlan, _span
+from .plan import DisjunctionPlan, task_span
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
 
 MAX_BRANCHES = 24
 
 
 
-def _overlap_clusters(tasks: list[_Task]) -> list[list[int]]:
+def _overlap_clusters(tasks: list[Task]) -> list[list[int]]:
     """Indices of the tasks grouped into clusters of (transitively) overlapping spans, in span
     order."""
-    idx = sorted(range(len(tasks)), key=lambda i: _span(tasks[i].kind, tasks[i].window,
+    idx = sorted(range(len(tasks)), key=lambda i: task_span(tasks[i].kind, tasks[i].window,
                                                          tasks[i].inner_window))
     clusters: list[list[int]] = []
     end = -1
     for i in idx:
-        a, b = _span(tasks[i].kind, tasks[i].window, tasks[i].inner_window)
+        a, b = task_span(tasks[i].kind, tasks[i].window, tasks[i].inner_window)
         if clusters and a <= end:
             clusters[-1].append(i)
             end = max(end, b)
@@ -50,7 +51,7 @@ def _overlap_clusters(tasks: list[_Task]) -> list[list[int]]:
     return clusters
 
 
-def _completion_orders(tasks: list[_Task],
+def completion_orders(tasks: list[Task],
                        limit: int) -> tuple[list[tuple[int, ...]], bool] | None:
     """Every order in which overlapping tasks may be completed, and whether the union over the
     orders is exact (only F tasks overlap); ``None`` when the spans are disjoint.
@@ -67,14 +68,16 @@ def _completion_orders(tasks: list[_Task],
         if len(c) > 1:
             until = [tasks[i] for i in c if tasks[i].kind == "U"]
             if until:
-                others = ", ".join(_text(tasks[i].formula) for i in c if tasks[i] is not until[0])
+                others = ", ".join(format_formula(tasks[i].formula) for i in c
+                                   if tasks[i] is not until[0])
                 raise OverlapError(
-                    f"reach task {_text(until[0].formula)} (an until: its left operand must hold "
+                    f"reach task {format_formula(until[0].formula)} (an until: its left "
+                    f"operand must hold "
                     f"from step 0) overlaps in time with {others}; the tasks cannot be ordered. "
                     "Pass overlap='intersect' for the naive intersection (no guarantee).")
             count *= math.factorial(len(c))
     if count > limit:
-        names = "; ".join(", ".join(_text(tasks[i].formula) for i in c)
+        names = "; ".join(", ".join(format_formula(tasks[i].formula) for i in c)
                           for c in clusters if len(c) > 1)
         raise OverlapError(
             f"overlapping reach tasks ({names}) can be completed in {count} orders, more than "
@@ -89,21 +92,22 @@ def _completion_orders(tasks: list[_Task],
 
 
 
-def _disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula]:
+def disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula]:
     """The conjunctions whose disjunction is ``f`` (PNF): ∧ distributed over every ∨ of
     temporal formulas at the top level (the ∨ of state formulas stays a set union). One item
     when there is no such ∨."""
     if isinstance(f, Or) and not is_state_formula(f):
-        out = [b for c in f.children for b in _disjunctive_branches(c, limit)]
+        out = [b for c in f.children for b in disjunctive_branches(c, limit)]
     elif isinstance(f, And):
         out = [f]
-        parts = [_disjunctive_branches(c, limit) for c in f.children]
+        parts = [disjunctive_branches(c, limit) for c in f.children]
         if any(len(p) > 1 for p in parts):
             combos: list[tuple[Formula, ...]] = [()]
             for p in parts:
                 if len(combos) * len(p) > limit:
                     raise UnsupportedFormulaError(
-                        f"subformula {_text(f)}: distributing ∧ over the ∨ of temporal formulas "
+                        f"subformula {format_formula(f)}: distributing ∧ over the ∨ of "
+                        f"temporal formulas "
                         f"gives more than max_branches = {limit} branches; raise max_branches "
                         "or split the specification")
                 combos = [(*a, b) for a in combos for b in p]
@@ -112,13 +116,13 @@ def _disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula
         out = [f]
     if len(out) > limit:
         raise UnsupportedFormulaError(
-            f"subformula {_text(f)}: a disjunction of more than max_branches = {limit} "
+            f"subformula {format_formula(f)}: a disjunction of more than max_branches = {limit} "
             "temporal formulas; raise max_branches or split the specification")
     return out
 
 
 
-def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
+def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
                       labels: list[str] | None = None, kind: str = "disjunction",
                       exact: bool = True, limit: int = MAX_BRANCHES) -> TTLT:
     """The tree of a disjunction of branch trees: root set = union of the branch roots.
@@ -146,7 +150,8 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
             flat_labels.append(lab)
     if len(flat) > limit:
         raise UnsupportedFormulaError(
-            f"subformula {_text(f)}: {len(flat)} branches (disjuncts × orders of overlapping "
+            f"subformula {format_formula(f)}: {len(flat)} branches (disjuncts × orders of "
+            f"overlapping "
             f"tasks), more than max_branches = {limit}; raise max_branches or split the "
             "specification")
     trees, labels = flat, flat_labels
@@ -165,7 +170,7 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     children = tuple(replace(t.root, label=lab) for t, lab in zip(trees, labels, strict=True))
     what_branches = ("completion orders of overlapping reach tasks" if kind == "orders" else
                      "branches (∧ distributed over the ∨ of temporal formulas)")
-    root = Tube(_text(f), tuple(sets), flag, Operator(OperatorKind.OR, children),
+    root = Tube(format_formula(f), tuple(sets), flag, Operator(OperatorKind.OR, children),
                 meaning=f"states at k from which one of the {what_branches} (none of its tasks "
                 "satisfied yet) is satisfiable", formula=f)
     what = "exact" if flag is Approximation.EXACT else f"inner approximation, flag {flag.name}"
@@ -181,7 +186,7 @@ def _disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
         notes.extend(f"branch {i + 1}: {x}" for x in t.notes)
     tree = TTLT(root, model.kind, guarantee, model.sampling_period, horizon,
                 DisjunctionPlan(tuple(trees), model, kind, tuple(labels), exact), tuple(notes), f)
-    if _set_empty(root.at(0)):
+    if is_empty_set(root.at(0)):
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))
     return tree

@@ -90,16 +90,17 @@ from hierstl.stl import (
     And,
     Formula,
     Or,
+    format_formula,
 )
 
-from ._set_engine import _Builder
-from .analysis import _Analysis, _check_bounded_leaves, _Task, _text, default_domain
+from ._set_engine import SetBuilder
+from .analysis import Analysis, Task, check_bounded_leaves, default_domain
 from .atoms import lift
-from .branches import MAX_BRANCHES, _completion_orders, _disjunction_tree
+from .branches import MAX_BRANCHES, completion_orders, disjunction_tree
 from .errors import ConvergenceError, OverlapError
-from .explain import _set_empty, explain_unsatisfiable
+from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
-from .plan import Plan, TaskPlan, _span
+from .plan import Plan, TaskPlan, task_span
 from .tree import TTLT, Operator, OperatorKind, Tube
 
 
@@ -109,7 +110,7 @@ def planar_applicable(model: BackwardModel) -> bool:
             and abs(float(np.linalg.det(model.A))) > 1e-12)
 
 
-def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
+def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
                            ball_facets: int, overlap: str, invariant_max_iter: int,
                            engine: str, limit: int = MAX_BRANCHES,
                            order: tuple[int, ...] | None = None,
@@ -132,37 +133,38 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
         if engine == "planar" and not planar_ok:
             raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
                              "invertible A and a polytopic input set")
-        an = _Analysis(f, model, domain, ball_facets)
+        an = Analysis(f, model, domain, ball_facets)
         if planar_ok and engine != "sets":
-            _check_bounded_leaves(an, domain)
+            check_bounded_leaves(an, domain)
             from ._planar_engine import PlanarEngine
 
             bd = PlanarEngine(model)
         else:
-            bd = _Builder(model, ball_facets)
+            bd = SetBuilder(model, ball_facets)
 
     # order and check the reach tasks
     naive = False
     if order is not None:
         tasks = [an.tasks[i] for i in order]
     else:
-        tasks = sorted(an.tasks, key=lambda t: _span(t.kind, t.window, t.inner_window))
-        ordered = _completion_orders(an.tasks, limit) if overlap == "orders" else None
+        tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))
+        ordered = completion_orders(an.tasks, limit) if overlap == "orders" else None
         if ordered is not None:
             orders, exact = ordered
-            trees = [_construct_conjunction(model, f, domain, ball_facets, overlap,
+            trees = [construct_conjunction(model, f, domain, ball_facets, overlap,
                                             invariant_max_iter, engine, limit, o,
                                             (domain, an, bd)) for o in orders]
-            labels = [" → ".join(_text(an.tasks[i].formula) for i in o) for o in orders]
-            return _disjunction_tree(model, f, trees, labels, "orders", exact, limit)
+            labels = [" → ".join(format_formula(an.tasks[i].formula) for i in o) for o in orders]
+            return disjunction_tree(model, f, trees, labels, "orders", exact, limit)
         for t1, t2 in zip(tasks, tasks[1:], strict=False):
-            s1 = _span(t1.kind, t1.window, t1.inner_window)
-            s2 = _span(t2.kind, t2.window, t2.inner_window)
+            s1 = task_span(t1.kind, t1.window, t1.inner_window)
+            s2 = task_span(t2.kind, t2.window, t2.inner_window)
             if s1[1] >= s2[0]:
                 if overlap != "intersect":
                     raise OverlapError(
-                        f"reach tasks {_text(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
-                        f"{_text(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in time; the "
+                        f"reach tasks {format_formula(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
+                        f"{format_formula(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in "
+                        f"time; the "
                         "sequenced (leak-free) construction needs disjoint spans or, with "
                         "overlap='orders' (default), tasks it can order. Pass "
                         "overlap='intersect' for the naive intersection (no guarantee)."
@@ -172,7 +174,7 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
     # ---- state constraints over absolute time ---------------------------------------------
     ends = [0]
     for t in tasks:
-        ends.append(_span(t.kind, t.window, t.inner_window)[1])
+        ends.append(task_span(t.kind, t.window, t.inner_window)[1])
     inf_constraints = []
     for sc in an.state_constraints:
         lo, hi = sc.window
@@ -205,7 +207,7 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
                 if not converged:
                     raise ConvergenceError(
                         "the maximal controlled invariant set of "
-                        + " ∧ ".join(_text(sc.formula) for sc in inf_constraints)
+                        + " ∧ ".join(format_formula(sc.formula) for sc in inf_constraints)
                         + f" did not converge in {invariant_max_iter} iterations "
                         "(raise invariant_max_iter, or the set shrinks forever)"
                     )
@@ -314,7 +316,7 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
     else:
         root_child = Operator(OperatorKind.AND, tuple(children))
     root = Tube(
-        _text(f), tuple(root_sets), flag, root_child,
+        format_formula(f), tuple(root_sets), flag, root_child,
         meaning="states at k from which the whole formula (no task satisfied yet) is "
         "satisfiable",
         formula=f,
@@ -325,7 +327,7 @@ def _construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | 
     notes.append(f"{bd.n_pre} predecessor computations, {bd.n_equal_checks} set-equality checks")
     tree = TTLT(root, model.kind, _guarantee(model, flag, naive), model.sampling_period,
                 len(root_sets) - 1, plan, tuple(notes), f)
-    if _set_empty(root.at(0)):
+    if is_empty_set(root.at(0)):
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))
     return tree
@@ -352,11 +354,11 @@ def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
             "every root state admits a satisfying input sequence/policy")
 
 
-def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
+def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
                 end_fn: Any) -> tuple[TaskPlan, list[Any]]:
     a, b = task.window
     Y = bd.wrap(an.lifted(task.leaf))
-    label = _text(task.formula)
+    label = format_formula(task.formula)
     inner_tube = None
     if task.kind == "U":
         Y1 = bd.wrap(an.lifted(task.left))
@@ -395,8 +397,9 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
             seq, w0 = memo[key]
             by_act.append((ta, seq))
             accept.append(w0)
-        inner_label = _text(task.formula.child)
-        leaf_tube = Tube(_text(task.leaf_formula), (bd.out(Y),), task.leaf.approximation, None,
+        inner_label = format_formula(task.formula.child)
+        leaf_tube = Tube(format_formula(task.leaf_formula), (bd.out(Y),), task.leaf.approximation,
+                         None,
                          constant=True, meaning="leaf set", formula=task.leaf_formula)
         inner_tube = Tube(
             inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
@@ -432,7 +435,7 @@ def _build_task(task: _Task, an: _Analysis, bd: Any, safe_t: Any,
     return plan, Z
 
 
-def _state_tube(f: Formula, an: _Analysis) -> Tube:
+def _state_tube(f: Formula, an: Analysis) -> Tube:
     """Constant tube of a state formula, with ∧/∨ operator children down to the atoms."""
     ls = an.leaf_set(f)
     s = lift(ls.set, an.model.C)
@@ -440,11 +443,11 @@ def _state_tube(f: Formula, an: _Analysis) -> Tube:
     if isinstance(f, And | Or) and len(f.children) > 1:
         kind = OperatorKind.AND if isinstance(f, And) else OperatorKind.OR
         child = Operator(kind, tuple(_state_tube(c, an) for c in f.children))
-    return Tube(_text(f), (s,), ls.approximation, child, constant=True,
+    return Tube(format_formula(f), (s,), ls.approximation, child, constant=True,
                 meaning="states whose output satisfies the state formula", formula=f)
 
 
-def _conjunct_tubes(an: _Analysis, bd: _Builder, tail: Any, plans: list[TaskPlan],
+def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPlan],
                     flag: Approximation) -> list[Tube]:
     out: list[Tube] = []
     for sc in an.state_constraints:
@@ -469,7 +472,7 @@ def _conjunct_tubes(an: _Analysis, bd: _Builder, tail: Any, plans: list[TaskPlan
                     Zs[t] = bd.pre_inter(r, Zs[t + 1])
                 sets, const = tuple(bd.out(z) for z in Zs), False
                 meaning = "states from which this G conjunct alone is satisfiable"
-            out.append(Tube(_text(f), sets, flag, op, constant=const, meaning=meaning,
+            out.append(Tube(format_formula(f), sets, flag, op, constant=const, meaning=meaning,
                             formula=f))
         else:
             out.append(_state_tube(f, an))

@@ -39,11 +39,11 @@ from hierstl.stl import (
 )
 from hierstl.stl.rewrite import simplify
 
-from ._set_engine import _Builder
+from ._set_engine import SetBuilder
 from .analysis import default_domain, workspace_domain
 from .atoms import UnsupportedFormulaError
-from .branches import MAX_BRANCHES, _disjunction_tree, _disjunctive_branches
-from .conjunction import _construct_conjunction, planar_applicable
+from .branches import MAX_BRANCHES, disjunction_tree, disjunctive_branches
+from .conjunction import construct_conjunction, planar_applicable
 from .errors import (
     ConvergenceError,
     NoGuaranteeWarning,
@@ -216,13 +216,13 @@ def _construct(model: BackwardModel, formula: Formula, domain: Polytope | None,
 
 def _sequenced(model: BackwardModel, f: Formula, domain: Polytope | None, ball_facets: int,
                overlap: str, invariant_max_iter: int, engine: str, limit: int) -> TTLT:
-    branches = _disjunctive_branches(f, limit)
+    branches = disjunctive_branches(f, limit)
     if len(branches) == 1:
-        return _construct_conjunction(model, f, domain, ball_facets, overlap, invariant_max_iter,
+        return construct_conjunction(model, f, domain, ball_facets, overlap, invariant_max_iter,
                                       engine, limit)
-    trees = [_construct_conjunction(model, b, domain, ball_facets, overlap, invariant_max_iter,
+    trees = [construct_conjunction(model, b, domain, ball_facets, overlap, invariant_max_iter,
                                     engine, limit) for b in branches]
-    return _disjunction_tree(model, f, trees, limit=limit)
+    return disjunction_tree(model, f, trees, limit=limit)
 
 
 def _has_inexact_orders(tree: TTLT) -> bool:
@@ -256,7 +256,7 @@ def _general(model: BackwardModel, f: Formula, domain: Polytope | None, ball_fac
             if engine == "planar" or "bounded" not in str(exc):
                 raise
             notes = (*notes, "an unbounded leaf set: set-layer engine used")
-    return construct_general(model, f, domain, ball_facets, _Builder(model, ball_facets),
+    return construct_general(model, f, domain, ball_facets, SetBuilder(model, ball_facets),
                              int(max_tubes), invariant_max_iter, flag, notes)
 
 

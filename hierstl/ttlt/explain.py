@@ -11,7 +11,7 @@ from .plan import DisjunctionPlan, ModePlan, Plan
 from .tree import EMPTY, TTLT
 
 
-def _set_empty(s: Any) -> bool:
+def is_empty_set(s: Any) -> bool:
     """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel)."""
     if s is None:
         return False
@@ -33,7 +33,7 @@ def _emptied_at(sets: tuple[Any, ...] | list[Any], first: int = 0) -> int | None
     sets[s] empty for every s ≤ t (``None`` if sets[first] is not empty)."""
     t = None
     for s in range(first, len(sets)):
-        if not _set_empty(sets[s]):
+        if not is_empty_set(sets[s]):
             break
         t = s
     return t
@@ -62,15 +62,15 @@ def _explain_task(plan: Plan, i: int, contains: Any) -> str:
     t_empty = _emptied_at(task.tube.sets)
     head = (f"subformula {task.label}: its tube (states from which it and the later tasks are "
             f"satisfiable) is empty from step {t_empty if t_empty is not None else 0} backwards")
-    if _set_empty(task.leaf):
+    if is_empty_set(task.leaf):
         return f"{head}: its target set {task.label} is empty"
-    acc_empty = [_set_empty(x) for x in task.accept]
+    acc_empty = [is_empty_set(x) for x in task.accept]
     if all(acc_empty):
         later = plan.tasks[i + 1].label if i + 1 < len(plan.tasks) else None
         if later is not None:
             nxt = plan.tasks[i + 1].tube
             ends = [nxt.at(t) for t in range(a, b + 1)]
-            if all(_set_empty(s) for s in ends):
+            if all(is_empty_set(s) for s in ends):
                 return (_explain_task(plan, i + 1, contains)
                         + f" (so {task.label} is unsatisfiable too)")
             what = ("the initial set of its inner G tube" if task.kind == "FG"
@@ -79,7 +79,7 @@ def _explain_task(plan: Plan, i: int, contains: Any) -> str:
                     f"{_steps_text(a, b)} of its window — once {task.label} is satisfied, "
                     f"{later} can no longer be satisfied (at step {b}, k = {b})")
         ends = [plan.safety_at(t) for t in range(a, b + 1)]
-        if all(_set_empty(s) for s in ends):
+        if all(is_empty_set(s) for s in ends):
             return _explain_safety(plan, None, contains) + f" (so {task.label} is unsatisfiable)"
         return (f"{head}: its target set does not meet the safety tube (state constraints) at "
                 f"any {_steps_text(a, b)} of its window (at step {b}, k = {b})")
@@ -127,12 +127,12 @@ def explain_unsatisfiable(tree: TTLT, z0: Any = None, contains: Any = None) -> s
             f"branch {i + 1} ({lab}): {explain_unsatisfiable(b, z0, contains)}"
             for i, (b, lab) in enumerate(zip(plan.branches, labels, strict=True)))
     tasks = plan.tasks
-    if z0 is None or _set_empty(tree.root.at(0)):
+    if z0 is None or is_empty_set(tree.root.at(0)):
         if not tasks or plan.naive:
-            if _set_empty(plan.safety.at(0)):
+            if is_empty_set(plan.safety.at(0)):
                 return _explain_safety(plan, None, contains)
             if plan.naive:
-                empty = [t.label for t in tasks if _set_empty(t.tube.at(0))]
+                empty = [t.label for t in tasks if is_empty_set(t.tube.at(0))]
                 if empty:
                     j = next(i for i, t in enumerate(tasks) if t.label == empty[0])
                     return _explain_task(plan, j, contains)
@@ -165,7 +165,7 @@ def _explain_modes(tree: TTLT, plan: ModePlan, z0: Any, contains: Any) -> str:
     """General construction: follow the alternatives from the root mode and name the pending
     subformulas of the latest nonempty tube (nothing after it can be met), and the step."""
     root = plan.root_mode
-    if z0 is not None and not _set_empty(plan.tube_at(0, root)):
+    if z0 is not None and not is_empty_set(plan.tube_at(0, root)):
         z = np.asarray(z0, float)
         ok = [(Y, q) for Y, q in plan.alternatives_at(0, root) if contains(Y, z)]
         if not ok:
@@ -179,17 +179,17 @@ def _explain_modes(tree: TTLT, plan: ModePlan, z0: Any, contains: Any) -> str:
     for t in range(plan.horizon + 1):
         nxt: set = set()
         for q in frontier:
-            if not _set_empty(plan.tube_at(t, q)):
+            if not is_empty_set(plan.tube_at(t, q)):
                 best = (t, q)
             for Y, q2 in plan.alternatives_at(t, q):
-                if not _set_empty(Y):
+                if not is_empty_set(Y):
                     nxt.add(q2)
         frontier = nxt
         if not frontier:
             break
     if best is None:
         asked = [Y for Y, _ in plan.alternatives_at(0, root)]
-        if all(_set_empty(Y) for Y in asked):
+        if all(is_empty_set(Y) for Y in asked):
             return (f"subformula {tree.root.label}: the state formulas it asks for at step 0 "
                     "have an empty intersection (k = 0)")
         return (f"subformula {tree.root.label}: no alternative at step 0 leads to a satisfiable "
@@ -197,11 +197,6 @@ def _explain_modes(tree: TTLT, plan: ModePlan, z0: Any, contains: Any) -> str:
     t, q = best
     return (f"pending {_mode_text(plan, q)}: the last nonempty tube is at step {t} (k = {t}); "
             f"from there these subformulas cannot all be satisfied, so the root is empty")
-
-
-def is_empty_set(s: Any) -> bool:
-    """Whether a stored tube set is empty (``None`` is the whole space; ``EMPTY`` is empty)."""
-    return _set_empty(s)
 
 
 def contains_point(s: Any, z: Any) -> bool:

@@ -16,10 +16,9 @@ import math
 from typing import Any
 
 from hierstl.sets import Approximation, combine
-from hierstl.stl import Formula
+from hierstl.stl import Formula, format_formula
 
-from .analysis import _text
-from .explain import _set_empty
+from .explain import is_empty_set
 from .model import BackwardModel
 from .obligations import MAX_TUBES, ModeTubes, build_modes
 from .plan import ModePlan
@@ -60,7 +59,7 @@ def construct_general(model: BackwardModel, f: Formula, domain: Any, ball_facets
     root_child = root_node.child
     if root_child is None:  # a state formula: the root's child is the G_[0,0] of its leaf
         root_child = Operator(OperatorKind.AND, (root_node,))
-    root = Tube(_text(f), (root_set,), flag, root_child,
+    root = Tube(format_formula(f), (root_set,), flag, root_child,
                 meaning="states at k = 0 from which the formula is satisfiable", formula=f)
     what = ("deterministic Σ′" if model.kind == "abstract" and not model.robust
             else "robust (∀w ∈ W) on Σ")
@@ -75,7 +74,7 @@ def construct_general(model: BackwardModel, f: Formula, domain: Any, ball_facets
                      "from which the formula is not satisfiable")
     notes = list(extra_notes) + mt.notes
     tree = TTLT(root, model.kind, guarantee, model.sampling_period, 0, plan, tuple(notes), f)
-    if _set_empty(root_set):
+    if is_empty_set(root_set):
         from .explain import explain_unsatisfiable
 
         tree = _with_note(tree, "empty satisfiable set: " + explain_unsatisfiable(tree))

@@ -59,9 +59,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from hierstl.sets import Approximation, combine
-from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until
+from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
-from .analysis import _text
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .errors import ConvergenceError, TreeTooLargeError
 from .model import BackwardModel
@@ -104,7 +103,8 @@ class FormulaNodes:
         lo, hi = f.interval.steps(self.period)
         if hi < lo:
             raise UnsupportedFormulaError(
-                f"subformula {_text(f)}: the window {f.interval} selects no sample at sampling "
+                f"subformula {format_formula(f)}: the window {f.interval} selects no sample at "
+                f"sampling "
                 f"period {self.period:g}")
         return int(lo), (None if not math.isfinite(hi) else int(hi))
 
@@ -113,24 +113,26 @@ class FormulaNodes:
         if hit is not None and hit[0] is f:
             return hit[1]
         if is_state_formula(f):
-            node = Node("state", f, _text(f), leaf=self.leaf_of(f))
+            node = Node("state", f, format_formula(f), leaf=self.leaf_of(f))
         elif isinstance(f, And | Or):
             kids = tuple(self._node(c) for c in f.children)
-            node = Node("and" if isinstance(f, And) else "or", f, _text(f), kids)
+            node = Node("and" if isinstance(f, And) else "or", f, format_formula(f), kids)
         elif isinstance(f, Eventually | Always):
             kind = "F" if isinstance(f, Eventually) else "G"
             win = self._window(f)
             kid = self._node(f.child)
             if win[1] is None and kind == "F" and self.nodes[kid].kind != "state":
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: an unbounded F (F_[a,∞)) over a temporal formula "
+                    f"subformula {format_formula(f)}: an unbounded F (F_[a,∞)) over a temporal "
+                    f"formula "
                     "is outside what the construction can build (F_[a,∞) over a state formula "
                     "is settled by a backward-reachability fixpoint)")
             if win[1] is None and self.nodes[kid].kind != "state":
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: G_[a,∞) over a temporal formula is outside what the "
+                    f"subformula {format_formula(f)}: G_[a,∞) over a temporal formula is "
+                    f"outside what the "
                     "construction can build (G_[a,∞) over state formulas is an invariant set)")
-            node = Node(kind, f, _text(f), (kid,), win)
+            node = Node(kind, f, format_formula(f), (kid,), win)
         elif isinstance(f, Until | Release):
             kind = "U" if isinstance(f, Until) else "R"
             win = self._window(f)
@@ -138,14 +140,15 @@ class FormulaNodes:
             if win[1] is None and (kind == "R" or any(self.nodes[c].kind != "state"
                                                       for c in kids)):
                 raise UnsupportedFormulaError(
-                    f"subformula {_text(f)}: an unbounded "
+                    f"subformula {format_formula(f)}: an unbounded "
                     f"{'until over temporal operands' if kind == 'U' else 'release'} is outside "
                     "what the construction can build (U_[a,∞) over state formulas is settled by "
                     "a backward-reachability fixpoint)")
-            node = Node(kind, f, _text(f), kids, win)
+            node = Node(kind, f, format_formula(f), kids, win)
         else:
             raise UnsupportedFormulaError(
-                f"subformula {_text(f)} ({type(f).__name__}) is not a PNF formula of grammar (2)")
+                f"subformula {format_formula(f)} ({type(f).__name__}) is not a PNF formula of "
+                f"grammar (2)")
         self.nodes.append(node)
         i = len(self.nodes) - 1
         self._ids[id(f)] = (f, i)

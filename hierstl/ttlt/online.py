@@ -53,16 +53,16 @@ from hierstl.sets import PolytopeUnion
 
 from ._compiled import (
     TOL,
-    _compile_input,
-    _depth,
-    _input_polytope,
-    _InputConstraint,
-    _Membership,
-    _pieces,
+    InputConstraint,
+    MembershipTest,
+    as_input_polytope,
+    compile_input,
+    membership_depth,
+    set_pieces,
 )
 from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
 from .errors import NotSatisfiableError
-from .explain import _set_empty as _is_empty_set
+from .explain import is_empty_set as _is_empty_set
 from .tree import EMPTY, TTLT
 
 __all__ = [
@@ -191,7 +191,7 @@ class OnlineSynthesizer:
         self.A = np.asarray(model.A, float)
         self.B = np.asarray(model.B, float)
         self.c = np.asarray(model.c, float)
-        self.Upoly = _input_polytope(model.U, self.ball_facets)
+        self.Upoly = as_input_polytope(model.U, self.ball_facets)
         self.Bpinv = np.linalg.pinv(self.B)
         self._erosion = None
         if model.W is not None or model.nonlinearity_bound is not None:
@@ -236,7 +236,7 @@ class OnlineSynthesizer:
         leaf = task.accept[0] if task.kind == "U" else task.leaf
         if leaf is None:
             return None
-        for p in _pieces(leaf):
+        for p in set_pieces(leaf):
             if not p.is_bounded():
                 continue
             ball = p.chebyshev_ball()
@@ -244,7 +244,7 @@ class OnlineSynthesizer:
                 best, best_r = np.asarray(ball.center, float), ball.radius
         return best
 
-    def compiled(self, s: Any, margin: float = 0.0) -> _InputConstraint:
+    def compiled(self, s: Any, margin: float = 0.0) -> InputConstraint:
         """The compiled input constraint of a target set, each piece shrunk by ``margin``
         (cached by identity)."""
         key = (id(s), margin)
@@ -259,16 +259,16 @@ class OnlineSynthesizer:
             def erosion(H: np.ndarray) -> np.ndarray:
                 e = margin * np.linalg.norm(H, axis=1)
                 return e if base is None else e + base(H)
-        ic = _compile_input(s, self.A, self.B, self.c, self.Upoly, erosion, want_margin)
+        ic = compile_input(s, self.A, self.B, self.c, self.Upoly, erosion, want_margin)
         self._cache[key] = (s, ic)
         return ic
 
-    def membership(self, s: Any) -> _Membership:
+    def membership(self, s: Any) -> MembershipTest:
         """Compiled membership test of a set (cached by identity)."""
         hit = self._member.get(id(s))
         if hit is not None and hit[0] is s:
             return hit[1]
-        mb = _Membership.of(s)
+        mb = MembershipTest.of(s)
         self._member[id(s)] = (s, mb)
         return mb
 
@@ -321,7 +321,7 @@ class OnlineSynthesizer:
                 f"(root tube at k = 0{', which is empty' if empty else ''}): {why}"
             )
         if self._branches is not None:  # commit to the branch z0 lies deepest in
-            depth = np.array([_depth(b._root.at(0), z0) for b in self._branches])
+            depth = np.array([membership_depth(b._root.at(0), z0) for b in self._branches])
             tie = depth >= depth.max() - TOL * (1.0 + float(np.abs(z0).max()))
             # ties (z0 equally deep, e.g. in the same piece of the safe set): the branch whose
             # first target is nearest (its goal point), then the first
@@ -484,7 +484,7 @@ class OnlineSynthesizer:
         return self.Bpinv @ (z + step - self.A @ z - drift)
 
     def _pick(self, s: Any, z: np.ndarray, k: int,
-              goal: np.ndarray | None) -> tuple[np.ndarray | None, _InputConstraint, int]:
+              goal: np.ndarray | None) -> tuple[np.ndarray | None, InputConstraint, int]:
         """v ∈ U(z, k) for target set ``s`` by the rule (``None`` if empty), keeping the margin
         inside ``s`` when it can."""
         dr = self._drift(z)
@@ -560,7 +560,7 @@ class OnlineSynthesizer:
         alts = sorted(enumerate(plan.alternatives_at(k, q)), key=lambda x: (len(x[1][1]), x[0]))
         admissible = [(Y, q2) for _, (Y, q2) in alts if self.membership(Y).contains(z)]
         if self.margin > 0:  # first the alternatives z meets with the margin (go deeper first)
-            deep = [a for a in admissible if _depth(a[0], z) >= self.margin]
+            deep = [a for a in admissible if membership_depth(a[0], z) >= self.margin]
             admissible = deep + [a for a in admissible if a not in deep]
         for _, q2 in admissible:
             s = plan.tube_at(k + 1, q2)
@@ -592,7 +592,7 @@ def _goal_point(s: Any) -> np.ndarray | None:
     if s is None:
         return None
     best, best_r = None, -np.inf
-    for p in _pieces(s):
+    for p in set_pieces(s):
         if not p.is_bounded():
             continue
         ball = p.chebyshev_ball()

@@ -43,7 +43,7 @@ class TaskPlan:
     @property
     def span(self) -> tuple[int, int]:
         """Steps at which the task constrains the state."""
-        return _span(self.kind, self.window, self.inner_window)
+        return task_span(self.kind, self.window, self.inner_window)
 
     @property
     def completion_bound(self) -> int:
@@ -73,7 +73,7 @@ class Plan:
         return self.safety.at(t)
 
 
-def _span(kind: str, window: tuple[int, int], inner: tuple[int, int] | None) -> tuple[int, int]:
+def task_span(kind: str, window: tuple[int, int], inner: tuple[int, int] | None) -> tuple[int, int]:
     a, b = window
     if kind == "F":
         return a, b

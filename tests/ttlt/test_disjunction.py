@@ -19,7 +19,7 @@ from hierstl.ttlt import (
     construct,
     explain_unsatisfiable,
 )
-from hierstl.ttlt.construct import MAX_BRANCHES, DisjunctionPlan, _disjunctive_branches
+from hierstl.ttlt.construct import MAX_BRANCHES, DisjunctionPlan, disjunctive_branches
 from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
 from hierstl.ttlt.tree import EMPTY
 
@@ -45,10 +45,10 @@ def trees(small_model):
 def test_branches_distribute_and_over_or():
     R = SMALL_REGIONS
     f = parse("(F[0,2] S1 | F[3,4] S2) & (F[5,6] S1 | F[7,8] S2) & G[0,inf) X", predicates=R)
-    got = [str(b) for b in _disjunctive_branches(f)]
+    got = [str(b) for b in disjunctive_branches(f)]
     assert len(got) == 4 and all("G[0,inf) X" in b for b in got)
     # a disjunction of state formulas stays a set union (one branch)
-    assert len(_disjunctive_branches(parse("F[0,3] (S1 | S2)", predicates=R))) == 1
+    assert len(disjunctive_branches(parse("F[0,3] (S1 | S2)", predicates=R))) == 1
 
 
 def test_root_is_the_union_of_the_branch_roots(trees):
@@ -248,7 +248,7 @@ def test_overlaps_that_cannot_be_ordered_are_refused(small_model):
 def test_commit_goes_to_the_deepest_branch(trees):
     """From states in several branch roots a branch with the most slack is chosen (ties: the
     nearest first target)."""
-    from hierstl.ttlt.online import _depth
+    from hierstl.ttlt.online import membership_depth
 
     tree, _ = trees
     syn = OnlineSynthesizer(tree)
@@ -257,7 +257,7 @@ def test_commit_goes_to_the_deepest_branch(trees):
             if i and all(r.contains(z) for r in roots)]
     assert len(both) >= 5
     for z in both[:20]:
-        d = [_depth(r, z) for r in roots]
+        d = [membership_depth(r, z) for r in roots]
         chosen = syn.initial_progress(z).branch
         assert d[chosen] >= max(d) - 1e-8 and max(d) >= 0
 
@@ -281,7 +281,7 @@ def test_branches_are_an_equivalent_dnf(text, seed):
     min/max distributivity), whenever the expansion stays within MAX_BRANCHES."""
     f = parse(text)
     try:
-        branches = _disjunctive_branches(f)
+        branches = disjunctive_branches(f)
     except UnsupportedFormulaError:
         return
     y = np.random.default_rng(seed).uniform(-1, 1, (4, 8, 2))

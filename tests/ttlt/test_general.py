@@ -15,7 +15,7 @@ from hierstl.interface import paper_interface
 from hierstl.sets import Approximation
 from hierstl.stl import Always, And, Atom, Eventually, Interval, Or, Release, Until, parse
 from hierstl.ttlt import ModePlan, NotSatisfiableError, TreeTooLargeError, construct
-from hierstl.ttlt.online import OnlineSynthesizer, _depth
+from hierstl.ttlt.online import OnlineSynthesizer, membership_depth
 
 from ._shapes import SHAPES, Z0, regions
 from ._stl_milp import satisfiable
@@ -46,7 +46,7 @@ def _samples(tree, rng, n_in, n_out, box_lo=(0.6, 0.6), box_hi=(19.4, 11.4), sla
     inside, outside = [], []
     for _ in range(4000):
         z = rng.uniform(box_lo, box_hi)
-        d = _depth(root, z)
+        d = membership_depth(root, z)
         if d > slack and len(inside) < n_in:
             inside.append(z)
         elif d < -slack and len(outside) < n_out:
