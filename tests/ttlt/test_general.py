@@ -31,7 +31,7 @@ def sigma():
 
 @pytest.fixture(scope="module")
 def shape_trees(sigma):
-    _, abstract = sigma
+    _, abstract, _ = sigma
     R = regions()
     out = {}
     for name, text in SHAPES.items():
@@ -68,7 +68,7 @@ def test_shape_builds_exact_with_z0_inside(shape_trees, name):
 @pytest.mark.parametrize("name", list(SHAPES))
 def test_shape_root_equals_the_oracle(shape_trees, name, sigma):
     """EXACT: z ∈ root ⇔ the MILP oracle finds an input sequence satisfying φ^ε."""
-    _, abstract = sigma
+    _, abstract, _ = sigma
     phi, tree = shape_trees[name]
     phi_eps = phi.tighten(EPS)
     inside, outside = _samples(tree, np.random.default_rng(12), 2, 2)
@@ -86,7 +86,7 @@ def test_shape_root_equals_the_oracle(shape_trees, name, sigma):
 def test_shape_closed_loop_satisfies(shape_trees, name, sigma):
     """From z0 (a root state) Algorithm 2 satisfies φ^ε on Σ′₁ and φ on Σ₁ with disturbances
     at the vertices of W (ρ by the STL layer)."""
-    concrete, abstract = sigma
+    concrete, abstract, _ = sigma
     phi, tree = shape_trees[name]
     ctrl = HierarchicalController(tree, concrete, abstract, paper_interface(K), rule="goal",
                                   gain=1.0, max_step=0.25)
@@ -106,7 +106,7 @@ def test_shape_tree_is_a_tTLT(shape_trees):
 
 
 def test_initialize_raises_when_infeasible(sigma):
-    _, abstract = sigma
+    _, abstract, _ = sigma
     R = regions()
     far = parse("F[0,1] Goal", predicates=R)
     with pytest.raises(NotSatisfiableError, match="z0 = \\[2.0, 10.0\\].*F\\[0,1\\]"):
@@ -117,7 +117,7 @@ def test_initialize_raises_when_infeasible(sigma):
 
 
 def test_closed_loop_names_itself_for_bad_eps(shape_trees, sigma):
-    concrete, abstract = sigma
+    concrete, abstract, _ = sigma
     phi, tree = shape_trees["reach_avoid"]
     ctrl = HierarchicalController(tree, concrete, abstract, paper_interface(K))
     with pytest.raises(ValueError, match="closed_loop: argument eps"):
@@ -266,7 +266,7 @@ def test_robust_tree_on_sigma_is_inner(sigma):
     construction is sound, flagged INNER (Pre of a union taken piece by piece)."""
     from hierstl.ttlt import construct_concrete
 
-    concrete, _ = sigma
+    concrete, _, _ = sigma
     phi = parse(SHAPES["recurrence"], predicates=regions())
     tree = construct_concrete(concrete, phi)
     assert isinstance(tree.plan, ModePlan)
