@@ -4,7 +4,12 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# Agg for the tests and `make figures` (no display); the kernels that execute notebooks (nbval,
+# the book) use the inline backend so that figures are captured as outputs: book/_ext sets it
+# for the book build whatever the caller's environment, and nbval gets it here.
 export MPLBACKEND := Agg
+KERNEL_MPLBACKEND := module://matplotlib_inline.backend_inline
+nbval book: export MPLBACKEND := $(KERNEL_MPLBACKEND)
 export PYTHONHASHSEED := 0
 
 .PHONY: all venv test lint pytest nbval book browser-test chromium figures bench clean

@@ -1,7 +1,12 @@
 # Table of contents: list only chapters whose files exist (missing ones are Sphinx warnings,
 # and the build treats warnings as errors). The lead adds chapters as they land.
+# Chapters are numbered, so figures are "Fig. <chapter>.<n>" and never look like the paper's
+# Figs. 1–4 (those are captioned "Paper Fig. n: …"). Text refers to chapters by {doc} link, not
+# by number.
 format: jb-book
 root: intro
+defaults:
+  numbered: true
 chapters:
   - file: 01_overview
   - file: 02_stl

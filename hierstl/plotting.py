@@ -3,9 +3,11 @@
 Every function takes plain NumPy arrays (and set-like regions), validates their shapes with an
 error naming the argument, draws with matplotlib and returns the :class:`~matplotlib.figure.Figure`
 (or the axes it was given). No library-internal state is read: the functions work on the output
-of any closed loop. Figures are created with :class:`matplotlib.figure.Figure` directly, not
-through ``pyplot``, so they are safe under the ``Agg`` backend, never open windows and are not
-kept alive by a global figure manager.
+of any closed loop. Figures are created as :class:`DisplayFigure` (a
+:class:`matplotlib.figure.Figure` made directly, not through ``pyplot``), so they are safe under
+the ``Agg`` backend, never open windows and are not kept alive by a global figure manager; and
+they render as PNG in Jupyter whatever the kernel's matplotlib backend (a bare ``Figure`` shows
+only its ``<Figure size …>`` text there unless ``pyplot``'s inline backend happens to be active).
 
 Style follows the paper: the concrete outputs **y** of all realizations as light blue lines, the
 abstract output **q** as a red line, bounds of input sets as dashed lines (``U`` blue, ``U′``
@@ -24,6 +26,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import io
+
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
@@ -33,11 +37,13 @@ from matplotlib.patches import Polygon
 __all__ = [
     "ABSTRACT_COLOR",
     "CONCRETE_COLOR",
+    "DisplayFigure",
     "fig1_workspace",
     "fig2_components",
     "fig3_error",
     "fig4_inputs",
     "fig_example41",
+    "new_figure",
     "plot_workspace",
     "region_outlines",
     "region_style",
@@ -51,6 +57,38 @@ ABSTRACT_COLOR = "#d62728"
 _U_BOUND_COLOR = "#1f5fbf"
 _V_BOUND_COLOR = "black"
 _CIRCLE_POINTS = 128
+
+
+class DisplayFigure(Figure):
+    """A matplotlib figure that Jupyter/IPython displays as a PNG under any backend.
+
+    IPython looks for ``_repr_png_`` when no formatter is registered for the type; ``pyplot``'s
+    inline backend registers one for :class:`~matplotlib.figure.Figure` (it then takes
+    precedence, and the figure is still shown exactly once).
+    """
+
+    def _repr_png_(self) -> bytes:
+        buffer = io.BytesIO()
+        self.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
+        return buffer.getvalue()
+
+
+def new_figure(figsize: tuple[float, float], **kwargs: Any) -> DisplayFigure:
+    """A :class:`DisplayFigure` with constrained layout (the figures of this module).
+
+    Parameters
+    ----------
+    figsize
+        Width and height in inches.
+    **kwargs
+        Passed to :class:`matplotlib.figure.Figure`.
+
+    Returns
+    -------
+    DisplayFigure
+    """
+    kwargs.setdefault("layout", "constrained")
+    return DisplayFigure(figsize=figsize, **kwargs)
 
 
 # --------------------------------------------------------------------------------------------
@@ -330,7 +368,7 @@ def fig1_workspace(
     """
     y_arr = _outputs(y, "y", None)
     q_arr = _path(q, "q", y_arr.shape[1])
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     ax = fig.add_subplot()
     plot_workspace(ax, regions, styles)
     _lines(ax, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
@@ -381,7 +419,7 @@ def fig2_components(
         if not t0 <= t1:
             raise ValueError(f"windows[{name!r}]: t0 = {t0} > t1 = {t1}")
         windows[name] = (t0, t1)
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     axes = fig.subplots(2, 1, sharex=True)
     shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
     for i, ax in enumerate(axes):
@@ -427,7 +465,7 @@ def fig3_error(times: Any, err: Any, eps: float, *, figsize: tuple[float, float]
         index = tuple(int(i) for i in np.argwhere(e < 0)[0])
         raise ValueError(f"err: a norm cannot be negative (index {index})")
     eps = _precision(eps)
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     ax = fig.add_subplot()
     _lines(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.8, label=r"$\|y_k - q_k\|$")
     ax.axhline(eps, color="black", linestyle="--", linewidth=1.2, label=rf"$\varepsilon = {eps:g}$")
@@ -477,7 +515,7 @@ def fig4_inputs(
     v_lo, v_hi = _box_bounds(V_bounds, "V_bounds", 2)
     # zero-order hold: each input drawn over [t_k, t_{k+1}]
     t_step = np.repeat(t, 2)[1:-1]
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     axes = fig.subplots(2, 1, sharex=True)
     for i, ax in enumerate(axes):
         u_step = np.repeat(u_arr[..., i], 2, axis=1)
@@ -533,7 +571,7 @@ def fig_example41(
     colours = dict(zip(labels, ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
                                 "#8c564b"] * (len(labels) // 6 + 1), strict=False))
     theta = np.linspace(0.0, 2.0 * np.pi, 361)
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     ax = fig.add_subplot()
     for kind, style in (("computed", "-"), ("paper", "--")):
         for label, r in radii[kind].items():
