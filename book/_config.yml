@@ -7,10 +7,10 @@ only_build_toc_files: true
 exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]
 
 # Every notebook is re-executed on each build (`force`), so the HTML always shows what the current
-# library computes, and a notebook that raises fails `make book`. Measured on the 2-core build
-# machine: the whole `make book` takes ~65 s with chapters 2-6 (most of it executing
-# the notebooks); `off` would save that but could show outputs older than the library. Stored outputs
-# are checked separately by nbval (`make nbval`, lax mode, `# NBVAL_CHECK_OUTPUT` cells).
+# library computes, and a notebook that raises fails `make book`. `off` would save the execution
+# time but could show outputs older than the library. Stored outputs are checked separately by
+# nbval (`make nbval`, lax mode, cells tagged `nbval-check-output`). The executing kernels get
+# matplotlib's inline backend from book/_ext/hierstl_assets.py, so every figure is captured.
 execute:
   execute_notebooks: force
   timeout: 300
@@ -80,7 +80,11 @@ sphinx:
       - sphinx.ext.napoleon
       - sphinx.ext.autosummary
       - sphinx-mathjax-offline
+      - sphinxcontrib.bibtex
       - hierstl_assets
+    bibtex_bibfiles: [references.bib]
+    bibtex_default_style: plain
+    bibtex_reference_style: author_year
     mathjax_path: mathjax/tex-chtml.js
     mathjax3_config:
       loader:

@@ -2,13 +2,14 @@
 # and the build treats warnings as errors). The lead adds chapters as they land.
 # Chapters are numbered, so figures are "Fig. <chapter>.<n>" and never look like the paper's
 # Figs. 1–4 (those are captioned "Paper Fig. n: …"). Text refers to chapters by {doc} link, not
-# by number.
+# by number. The API reference has one page per module (book/api/).
 format: jb-book
 root: intro
 defaults:
   numbered: true
 chapters:
   - file: 01_overview
+  - file: findings
   - file: 02_stl
   - file: 03_relation
   - file: 04_example41
@@ -16,3 +17,22 @@ chapters:
   - file: 06_computation
   - file: 07_beyond
   - file: 08_api
+    sections:
+      - file: api/hierstl
+      - file: api/stl
+      - file: api/sets
+      - file: api/systems
+      - file: api/interface
+      - file: api/relation
+      - file: api/design
+      - file: api/ttlt
+      - file: api/hierarchy
+      - file: api/milp
+      - file: api/examples
+      - file: api/examples_double_integrator
+      - file: api/complexity
+      - file: api/plotting
+      - file: api/recording
+      - file: api/report
+      - file: api/cli
+  - file: reproducibility

@@ -22,11 +22,10 @@ Shapes (``B`` realizations, ``T`` samples):
 
 from __future__ import annotations
 
+import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
-
-import io
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -43,11 +42,14 @@ __all__ = [
     "fig3_error",
     "fig4_inputs",
     "fig_example41",
+    "fig_initial_sets",
     "new_figure",
+    "plot_tube",
     "plot_workspace",
     "region_outlines",
     "region_style",
     "save_figure",
+    "tightened_regions",
 ]
 
 #: Light blue of the paper's concrete output lines **y** and inputs **u**.
@@ -343,11 +345,118 @@ def _lines(ax: Axes, x: np.ndarray, ys: np.ndarray, **kw: Any) -> LineCollection
     return collection
 
 
+def tightened_regions(regions: Mapping[str, Any], eps: float) -> dict[str, Any]:
+    """The regions of the tightened formula φ^ε, for polytope regions ``{y : A y ≤ b}``.
+
+    With unit facet normals (as :class:`hierstl.sets.Polytope` stores them) the predicate
+    ``g(y) = min_i (b_i − A_i y)`` tightened to ``g ≥ ε`` is ``A y ≤ b − ε`` (the workspace ``X…``
+    and the targets shrink), and ``¬O`` tightened to ``−g ≥ ε`` keeps ``y`` outside
+    ``A y ≤ b + ε`` (obstacles ``O…`` grow facet-wise). Names get a ``^ε`` suffix.
+
+    Parameters
+    ----------
+    regions
+        ``name -> Polytope`` (anything with ``A``, ``b`` and a constructor ``type(P)(A, b)``).
+    eps
+        The precision ε > 0.
+
+    Returns
+    -------
+    dict
+        ``name + "^ε" -> tightened polytope``; regions that are empty after tightening are left
+        out.
+
+    Raises
+    ------
+    TypeError
+        If a region has no ``A``/``b`` (only polytopes can be tightened facet-wise here).
+    """
+    eps = _precision(eps)
+    out = {}
+    for name, region in regions.items():
+        if not (hasattr(region, "A") and hasattr(region, "b")):
+            raise TypeError(f"regions[{name!r}]: expected a polytope with A and b, got "
+                            f"{type(region).__name__}")
+        A = np.asarray(region.A, dtype=float)
+        norms = np.linalg.norm(A, axis=1)
+        shift = eps * norms if str(name).upper().startswith("O") else -eps * norms
+        tightened = type(region)(A, np.asarray(region.b, dtype=float) + shift)
+        if hasattr(tightened, "is_empty") and tightened.is_empty():
+            continue
+        out[f"{name}^ε"] = tightened
+    return out
+
+
+def _distance_to_path(points: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Euclidean distance of every point ``(N, 2)`` to the polyline ``path`` ``(T, 2)``."""
+    if len(path) == 1:
+        return np.linalg.norm(points - path[0], axis=1)
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    length2 = np.maximum((ab**2).sum(axis=1), 1e-300)
+    best = np.full(len(points), np.inf)
+    for start in range(0, len(points), 4096):  # bounded memory: 4096 points × T segments
+        pts = points[start:start + 4096, None, :]
+        t = np.clip(((pts - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
+        d = np.linalg.norm(pts - (a + t[..., None] * ab), axis=2).min(axis=1)
+        best[start:start + 4096] = d
+    return best
+
+
+def plot_tube(ax: Axes, q: Any, eps: float, *, resolution: int = 400, **style: Any) -> Axes:
+    """Shade the ε-tube ``{y : min_k ‖y − q(t)‖ ≤ ε}`` around the polyline ``q`` on ``ax``.
+
+    The tube around the piecewise-linear path (it contains the balls around every sample
+    ``q_k``) is drawn as a filled contour of the distance on a ``resolution``-point grid along the
+    longer side.
+
+    Parameters
+    ----------
+    ax
+        Axes to draw on.
+    q
+        ``(T, 2)`` path.
+    eps
+        Tube radius ε > 0.
+    resolution
+        Grid points along the longer side of the tube's bounding box (at least 16).
+    **style
+        ``color``, ``alpha``, ``label``, ``zorder`` of the shading.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    path = _path(q, "q", None)
+    eps = _precision(eps)
+    if resolution < 16:
+        raise ValueError(f"resolution: expected >= 16, got {resolution!r}")
+    lo, hi = path.min(axis=0) - 1.2 * eps, path.max(axis=0) + 1.2 * eps
+    step = float((hi - lo).max()) / resolution
+    xs = np.arange(lo[0], hi[0] + step, step)
+    ys = np.arange(lo[1], hi[1] + step, step)
+    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+    dist = _distance_to_path(grid, path).reshape(len(ys), len(xs))
+    color = style.pop("color", ABSTRACT_COLOR)
+    alpha = style.pop("alpha", 0.18)
+    label = style.pop("label", None)
+    zorder = style.pop("zorder", 2.5)
+    if style:
+        raise TypeError(f"plot_tube: unexpected style keywords {sorted(style)}")
+    ax.contourf(xs, ys, dist, levels=[0.0, eps], colors=[color], alpha=alpha, zorder=zorder)
+    if label:
+        ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=color, alpha=alpha,
+                             edgecolor="none", label=label))
+    return ax
+
+
 def fig1_workspace(
     regions: Mapping[str, Any],
     y: Any,
     q: Any,
     *,
+    eps: float | None = None,
+    tightened: Mapping[str, Any] | None = None,
     styles: Mapping[str, Mapping[str, Any]] | None = None,
     figsize: tuple[float, float] = (6.4, 5.2),
 ) -> Figure:
@@ -361,6 +470,10 @@ def fig1_workspace(
         Concrete outputs, ``(B, T, 2)`` (light blue, one line per realization).
     q
         Abstract output, ``(T, 2)`` (red).
+    eps
+        If given, the ε-tube around ``q`` is shaded (Theorem 4.1: every ``y`` stays in it).
+    tightened
+        Regions of φ^ε (e.g. :func:`tightened_regions`), drawn as dashed outlines.
 
     Returns
     -------
@@ -371,6 +484,16 @@ def fig1_workspace(
     fig = new_figure(figsize)
     ax = fig.add_subplot()
     plot_workspace(ax, regions, styles)
+    if tightened:
+        first = True
+        for name, region in tightened.items():
+            for outline in region_outlines(region, f"tightened[{name!r}]"):
+                ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor="0.2",
+                                     linestyle=(0, (3, 2)), linewidth=0.9, zorder=2.2,
+                                     label="tightened regions of φ^ε" if first else None))
+                first = False
+    if eps is not None:
+        plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {_precision(eps):g})")
     _lines(ax, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
            label=f"y ({y_arr.shape[0]} realizations)")
     ax.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, linewidth=1.6, zorder=4, label="q")
@@ -387,9 +510,15 @@ def fig2_components(
     q: Any,
     windows: Mapping[str, tuple[float, float]] | None = None,
     *,
-    figsize: tuple[float, float] = (7.0, 5.0),
+    bands: Mapping[str, Any] | None = None,
+    events: Mapping[str, Sequence[float]] | None = None,
+    figsize: tuple[float, float] = (7.5, 5.6),
 ) -> Figure:
     """Fig. 2: both output components over time, with the formula's time windows shaded.
+
+    ``bands`` (e.g. the targets) are drawn as the coordinate band of each region on each axis
+    (its bounding box), and ``events`` (``label -> times``, e.g. entering and leaving times) as
+    dotted vertical lines labelled at the top.
 
     Parameters
     ----------
@@ -419,13 +548,26 @@ def fig2_components(
         if not t0 <= t1:
             raise ValueError(f"windows[{name!r}]: t0 = {t0} > t1 = {t1}")
         windows[name] = (t0, t1)
+    band_bounds = {name: _box_bounds(region, f"bands[{name!r}]", 2)
+                   for name, region in (bands or {}).items()}
+    event_times = {}
+    for label, values in (events or {}).items():
+        arr = _as_float_array(values, f"events[{label!r}]").reshape(-1)
+        event_times[label] = sorted({float(v) for v in arr[np.isfinite(arr)]})
     fig = new_figure(figsize)
     axes = fig.subplots(2, 1, sharex=True)
     shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
+    band_colors = ["#2ca02c", "#17becf", "#bcbd22", "#8c564b"]
     for i, ax in enumerate(axes):
         for j, (name, (t0, t1)) in enumerate(windows.items()):
             ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
                        label=name if i == 0 else None)
+        for j, (name, (lo, hi)) in enumerate(band_bounds.items()):
+            ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
+                       zorder=0.5, label=f"{name} band" if i == 0 else None)
+        for values in event_times.values():
+            for v in values:
+                ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
         _lines(ax, t, y_arr[..., i], colors=CONCRETE_COLOR, linewidths=0.8, zorder=2,
                label="y" if i == 0 else None)
         ax.plot(t, q_arr[:, i], color=ABSTRACT_COLOR, linewidth=1.4, zorder=3,
@@ -433,13 +575,23 @@ def fig2_components(
         ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
         ax.grid(True, linewidth=0.3)
     axes[-1].set_xlabel("time (s)")
-    axes[0].legend(loc="best", fontsize=8)
+    for values in event_times.values():
+        for v in values:
+            axes[0].annotate(f"{v:g}", (v, 1.0), xycoords=("data", "axes fraction"),
+                             xytext=(0, 2), textcoords="offset points", ha="center",
+                             va="bottom", fontsize=7, rotation=90)
+    if event_times:
+        axes[0].set_title("dotted: " + "; ".join(event_times), fontsize=8, pad=18)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
 
 
-def fig3_error(times: Any, err: Any, eps: float, *, figsize: tuple[float, float] = (7.0, 3.4)
-               ) -> Figure:
+def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
+               figsize: tuple[float, float] = (7.0, 3.6)) -> Figure:
     """Fig. 3: the output error ``‖y_k − q_k‖`` of every realization against the precision ε.
+
+    The realizations are a light cloud; their envelope (the maximum over runs at each sample) is
+    drawn above it, ε dashed and, if given, the certified worst one-step error ``bound`` dotted.
 
     Parameters
     ----------
@@ -465,16 +617,25 @@ def fig3_error(times: Any, err: Any, eps: float, *, figsize: tuple[float, float]
         index = tuple(int(i) for i in np.argwhere(e < 0)[0])
         raise ValueError(f"err: a norm cannot be negative (index {index})")
     eps = _precision(eps)
+    if bound is not None:
+        bound = _number(bound, "bound")
+        if not np.isfinite(bound) or bound < 0:
+            raise ValueError(f"bound: expected a finite number >= 0, got {bound!r}")
     fig = new_figure(figsize)
     ax = fig.add_subplot()
-    _lines(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.8, label=r"$\|y_k - q_k\|$")
+    _lines(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45,
+           label=rf"$\|y_k - q_k\|$, {e.shape[0]} runs")
+    ax.plot(t, e.max(axis=0), color="#08306b", linewidth=1.3, zorder=3, label="max over runs")
     ax.axhline(eps, color="black", linestyle="--", linewidth=1.2, label=rf"$\varepsilon = {eps:g}$")
-    ax.set_ylim(0.0, max(eps, float(e.max())) * 1.15)
+    if bound is not None:
+        ax.axhline(bound, color=ABSTRACT_COLOR, linestyle=":", linewidth=1.5,
+                   label=f"certified worst one-step error {bound:.6g}")
+    ax.set_ylim(0.0, max(eps, float(e.max()), bound or 0.0) * 1.35)
     ax.set_xlim(t[0], t[-1])
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"$\|y_k - q_k\|$")
     ax.grid(True, linewidth=0.3)
-    ax.legend(loc="upper right", fontsize=9)
+    ax.legend(loc="upper right", fontsize=8, ncols=2)
     return fig
 
 
@@ -485,7 +646,7 @@ def fig4_inputs(
     U_bounds: Any,
     V_bounds: Any,
     *,
-    figsize: tuple[float, float] = (7.0, 5.0),
+    figsize: tuple[float, float] = (8.4, 5.0),
 ) -> Figure:
     """Fig. 4: input components of all realizations (u, light blue) and the abstract input (v, red).
 
@@ -524,14 +685,17 @@ def fig4_inputs(
                label=rf"$u_{{{i + 1},k}}$")
         ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=1.3, zorder=3,
                 label=rf"$v_{{{i + 1},k}}$")
-        for bound in (u_lo[i], u_hi[i]):
-            ax.axhline(bound, color=_U_BOUND_COLOR, linestyle="--", linewidth=1.0)
-        for bound in (v_lo[i], v_hi[i]):
-            ax.axhline(bound, color=_V_BOUND_COLOR, linestyle="--", linewidth=1.0)
+        for n, bound in enumerate((u_lo[i], u_hi[i])):
+            ax.axhline(bound, color=_U_BOUND_COLOR, linestyle="--", linewidth=1.0,
+                       label=f"bounds of U: [{u_lo[i]:g}, {u_hi[i]:g}]" if n == 0 else None)
+        for n, bound in enumerate((v_lo[i], v_hi[i])):
+            ax.axhline(bound, color=_V_BOUND_COLOR, linestyle="--", linewidth=1.0,
+                       label=f"bounds of U′: [{v_lo[i]:g}, {v_hi[i]:g}]" if n == 0 else None)
         ax.set_ylabel(rf"$u_{{{i + 1},k}}$, $v_{{{i + 1},k}}$")
         ax.set_xlim(t[0], t[-1])
         ax.grid(True, linewidth=0.3)
-        ax.legend(loc="upper right", fontsize=8, ncols=2)
+        # outside the axes, so that the legend never covers the bounds it names
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     axes[-1].set_xlabel("time (s)")
     return fig
 
@@ -540,7 +704,7 @@ def fig_example41(
     computed: Mapping[str, float],
     paper: Mapping[str, float] | None = None,
     *,
-    figsize: tuple[float, float] = (5.6, 5.2),
+    figsize: tuple[float, float] = (9.0, 5.4),
 ) -> Figure:
     """Example 4.1: satisfiable sets (centred Euclidean balls) as circles, ours beside the paper's.
 
@@ -572,7 +736,7 @@ def fig_example41(
                                 "#8c564b"] * (len(labels) // 6 + 1), strict=False))
     theta = np.linspace(0.0, 2.0 * np.pi, 361)
     fig = new_figure(figsize)
-    ax = fig.add_subplot()
+    ax, zoom = fig.subplots(1, 2, width_ratios=[1.25, 1])
     for kind, style in (("computed", "-"), ("paper", "--")):
         for label, r in radii[kind].items():
             ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
@@ -584,6 +748,59 @@ def fig_example41(
     ax.grid(True, linewidth=0.3)
     ax.set_title("solid: computed here, dashed: stated in the paper", fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, ncols=1)
+    # the same circles cut along the x₁ axis, zoomed on the computed radii: close radii
+    # (Example 4.1's 2.500127 and 2.475127) are apart here
+    ours = radii["computed"]
+    lo, hi = min(ours.values()), max(ours.values())
+    pad = max(0.02, 0.15 * (hi - lo))
+    for row, (label, r) in enumerate(sorted(ours.items(), key=lambda kv: kv[1])):
+        zoom.plot([r, r], [row - 0.35, row + 0.35], color=colours[label], linewidth=2.2)
+        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=8)
+        zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=8,
+                      color=colours[label])
+    zoom.set_xlim(lo - pad, hi + pad)
+    zoom.set_ylim(-0.7, len(ours) - 0.1)
+    zoom.set_yticks([])
+    zoom.set_xlabel("radius (computed sets)")
+    zoom.grid(True, axis="x", linewidth=0.3)
+    zoom.set_title("zoom: where each circle meets the $x_1$ axis", fontsize=9)
+    return fig
+
+
+def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
+                     figsize: tuple[float, float] = (7.0, 4.6)) -> Figure:
+    """Initial sets of several approaches drawn over the workspace (outlined and tinted).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` of the workspace (see :func:`plot_workspace`).
+    sets
+        ``label -> set`` (a union with ``pieces``, a polytope, …; see :func:`region_outlines`),
+        e.g. ``{"direct S^Σ_φ": …, "hierarchical S^Σ′ ⊕ B_ε": …}``. Each gets its own colour and
+        hatch, so overlapping sets stay distinguishable.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(sets, Mapping) or not sets:
+        raise ValueError("sets: expected a non-empty mapping label -> set")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions)
+    looks = [("#1f77b4", "////"), ("#ff7f0e", "\\\\"), ("#9467bd", ".."), ("#8c564b", "xx")]
+    for n, (label, region) in enumerate(sets.items()):
+        colour, hatch = looks[n % len(looks)]
+        for m, outline in enumerate(region_outlines(region, f"sets[{label!r}]")):
+            ax.add_patch(Polygon(outline, closed=True, facecolor=colour, alpha=0.18,
+                                 edgecolor="none", zorder=3 + n))
+            ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor=colour,
+                                 hatch=hatch, linewidth=1.0, zorder=3 + n,
+                                 label=label if m == 0 else None))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_xlabel(r"$x_1$")
+    ax.set_ylabel(r"$x_2$")
     return fig
 
 

@@ -135,7 +135,7 @@ def test_fig4_inputs_steps_and_bounds(data):
 
 def test_example41_circles_have_the_given_radii():
     fig = plotting.fig_example41({"S_phi": 10 / 3, "S'_phi_eps": 4.5}, {"S_phi": 3.3})
-    (ax,) = fig.axes
+    ax, _zoom = fig.axes
     radii = {line.get_label(): np.hypot(*line.get_xydata().T) for line in ax.lines}
     assert len(radii) == 3
     for label, r in radii.items():
@@ -202,3 +202,114 @@ def test_non_finite_values_are_reported_with_their_index(data):
     y[3, 5, 1] = np.nan
     with pytest.raises(ValueError, match=r"y: non-finite value at index \(3, 5, 1\)"):
         plotting.fig1_workspace(regions, y, q)
+
+
+def test_example41_zoom_separates_close_radii():
+    """2.500127 and 2.475127 (Example 4.1) are far apart on the zoom panel."""
+    fig = plotting.fig_example41({"direct": 2.500127, "hierarchical": 2.475127})
+    _, zoom = fig.axes
+    xs = sorted(line.get_xdata()[0] for line in zoom.lines)
+    assert xs == pytest.approx([2.475127, 2.500127])
+    lo, hi = zoom.get_xlim()
+    assert (xs[1] - xs[0]) / (hi - lo) > 0.3
+    assert {t.get_text() for t in zoom.texts} >= {"2.475127", "2.500127"}
+
+
+def test_display_figure_renders_png_without_pyplot(data):
+    fig = plotting.fig3_error(data[0], data[5], 0.6)
+    assert isinstance(fig, plotting.DisplayFigure) and isinstance(fig, Figure)
+    assert fig._repr_png_()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_tightened_regions_shrink_targets_and_grow_obstacles():
+    from hierstl.sets import Polytope
+
+    box = Polytope.box([0.0, 0.0], [4.0, 2.0]) if hasattr(Polytope, "box") else None
+    regions = {"X": box, "O": box, "S1": box}
+    out = plotting.tightened_regions(regions, 0.5)
+    assert set(out) == {"X^ε", "O^ε", "S1^ε"}
+    np.testing.assert_allclose(out["X^ε"].vertices().min(axis=0), [0.5, 0.5])
+    np.testing.assert_allclose(out["S1^ε"].vertices().max(axis=0), [3.5, 1.5])
+    np.testing.assert_allclose(out["O^ε"].vertices().min(axis=0), [-0.5, -0.5])
+    assert "S1^ε" not in plotting.tightened_regions({"S1": box}, 1.5)  # empty: left out
+    with pytest.raises(TypeError, match=r"regions\['S'\]: expected a polytope"):
+        plotting.tightened_regions({"S": np.zeros((3, 2))}, 0.5)
+    with pytest.raises(ValueError, match="eps"):
+        plotting.tightened_regions(regions, -1)
+
+
+@given(st.floats(0.05, 1.0))
+def test_tube_contains_points_within_eps_of_the_path(eps):
+    path = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0]])
+    pts = np.array([[1.0, 0.0], [1.0, 0.99 * eps], [3.0 + 0.99 * eps, 1.0], [1.0, 1.01 * eps]])
+    d = plotting._distance_to_path(pts, path)
+    assert (d[:3] <= eps).all() and d[3] > eps
+
+
+def test_fig1_draws_the_tube_and_the_tightened_regions(data):
+    from hierstl.sets import Polytope
+
+    regions = {"X": Polytope.box([-10.0, -10.0], [10.0, 10.0])}
+    fig = plotting.fig1_workspace(regions, data[1], data[2], eps=0.6,
+                                  tightened=plotting.tightened_regions(regions, 0.6))
+    (ax,) = fig.axes
+    labels = [h.get_label() for h in ax.get_legend().legend_handles]
+    assert "tightened regions of φ^ε" in labels
+    assert any(lab.startswith("ε-tube around q (ε = 0.6)") for lab in labels)
+    dashed = [p for p in ax.patches if isinstance(p, Polygon) and p.get_linestyle() != "solid"]
+    np.testing.assert_allclose(dashed[0].get_xy()[:-1].min(axis=0), [-9.4, -9.4])
+    with pytest.raises(ValueError, match="eps"):
+        plotting.fig1_workspace(regions, data[1], data[2], eps=0)
+
+
+def test_fig2_draws_bands_and_event_times(data):
+    box = FakePolytope(np.array([[1, 2], [3, 2], [3, 5], [1, 5]], float))
+    fig = plotting.fig2_components(data[0], data[1], data[2], {"w": (0, 2)},
+                                   bands={"S1": box},
+                                   events={"S1 entered": [1.0, 1.5, np.nan, 1.0]})
+    ax1, ax2 = fig.axes
+    # the band of S1 on each axis is its coordinate range: y₁ ∈ [1, 3], y₂ ∈ [2, 5]
+    for ax, expected in ((ax1, [1.0, 3.0]), (ax2, [2.0, 5.0])):
+        green = pytest.approx((0.172549, 0.627451, 0.172549), abs=1e-5)  # "#2ca02c"
+        spans = [[p.get_y(), p.get_y() + p.get_height()] for p in ax.patches
+                 if p.get_facecolor()[:3] == green]
+        assert spans == [expected]
+    vlines = sorted({line.get_xdata()[0] for line in ax2.lines if line.get_linestyle() == ":"})
+    assert vlines == [1.0, 1.5]
+    assert {t.get_text() for t in ax1.texts} == {"1", "1.5"}
+
+
+def test_fig3_draws_envelope_and_certified_bound(data):
+    fig = plotting.fig3_error(data[0], data[5], 0.6, bound=0.427264)
+    (ax,) = fig.axes
+    env = [line for line in ax.lines if line.get_label() == "max over runs"]
+    np.testing.assert_allclose(env[0].get_ydata(), data[5].max(axis=0))
+    dotted = [line for line in ax.lines if line.get_linestyle() == ":"]
+    assert dotted and dotted[0].get_ydata()[0] == pytest.approx(0.427264)
+    assert "0.427264" in dotted[0].get_label()
+    with pytest.raises(ValueError, match="bound"):
+        plotting.fig3_error(data[0], data[5], 0.6, bound=-1)
+
+
+def test_fig4_names_the_bounds_in_a_legend_outside_the_axes(data):
+    fig = plotting.fig4_inputs(data[0], data[3], data[4], ([-3.5] * 2, [3.5] * 2),
+                               ([-2.2] * 2, [2.2] * 2))
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        labels = [t.get_text() for t in legend.get_texts()]
+        assert "bounds of U: [-3.5, 3.5]" in labels and "bounds of U′: [-2.2, 2.2]" in labels
+        assert legend.get_bbox_to_anchor().x0 >= ax.get_window_extent().x1 - 1
+
+
+def test_fig_initial_sets_outlines_every_set(data):
+    sq = FakePolytope(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))
+    union = FakeUnion((sq, FakePolytope(np.array([[2, 0], [3, 0], [3, 1], [2, 1]], float))))
+    fig = plotting.fig_initial_sets({"X": data[6]["X"]}, {"direct": union,
+                                                                   "hierarchical": sq})
+    (ax,) = fig.axes
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == ["direct", "hierarchical"]
+    hatched = [p for p in ax.patches if p.get_hatch()]
+    assert len(hatched) == 3
+    with pytest.raises(ValueError, match="sets: expected a non-empty mapping"):
+        plotting.fig_initial_sets({}, {})

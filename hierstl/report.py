@@ -1,0 +1,645 @@
+"""Tables, timings and build information for the book (and anyone reporting on hierstl).
+
+The notebooks of the book stay thin: what they need more than once, or what is more than a few
+lines, lives here, where it is tested.
+
+* :class:`Table` — a small immutable table that renders as an HTML table in Jupyter
+  (``_repr_html_``) and as aligned text elsewhere; cells may be :class:`Link` objects.
+* Timing helpers: :func:`median_seconds` (median of repeated wall-clock runs), and the machine:
+  :func:`cpu_model`, :func:`memory_gib`, :func:`machine_table`.
+* Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
+* Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
+  bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
+  :func:`rtamt_robustness` (the rtamt cross-check of the STL chapter), :func:`entering_leaving`
+  (the times of the paper's Fig. 2), :func:`open_loop_disturbance_spread` (Definition 4.2 read
+  literally) and :func:`findings` (every claim of the paper checked in the book, in one table).
+
+Nothing here is a typed-in result: every number is computed from the public API when called.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import importlib.metadata
+import os
+import platform
+import subprocess
+import timeit
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Link",
+    "Table",
+    "cpu_model",
+    "entering_leaving",
+    "findings",
+    "git_commit",
+    "inscribed_polygon_bounds",
+    "machine_table",
+    "median_seconds",
+    "memory_gib",
+    "open_loop_disturbance_spread",
+    "package_versions",
+    "rtamt_box_formula",
+    "rtamt_robustness",
+    "versions_table",
+]
+
+
+# --------------------------------------------------------------------------------------------
+# tables
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Link:
+    """A table cell that links to a page of the book (``href`` relative to the page)."""
+
+    text: str
+    href: str
+
+    def __str__(self) -> str:
+        return self.text
+
+
+def _cell_text(value: Any) -> str:
+    return str(value)
+
+
+def _cell_html(value: Any) -> str:
+    if isinstance(value, Link):
+        return f'<a href="{html.escape(value.href)}">{html.escape(value.text)}</a>'
+    return html.escape(str(value))
+
+
+@dataclass(frozen=True)
+class Table:
+    """An immutable table: column names and rows of cells (strings, numbers or :class:`Link`).
+
+    Parameters
+    ----------
+    columns
+        Column names.
+    rows
+        One sequence of cells per row, each of ``len(columns)``.
+    title
+        Shown above the table (HTML caption; first line of the text form).
+
+    Raises
+    ------
+    ValueError
+        If a row does not have one cell per column.
+    """
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple[Any, ...], ...]
+    title: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "columns", tuple(str(c) for c in self.columns))
+        object.__setattr__(self, "rows", tuple(tuple(r) for r in self.rows))
+        if not self.columns:
+            raise ValueError("columns: a table needs at least one column")
+        for i, row in enumerate(self.rows):
+            if len(row) != len(self.columns):
+                raise ValueError(f"rows[{i}]: has {len(row)} cells, expected {len(self.columns)}"
+                                 f" (columns {list(self.columns)})")
+
+    def column(self, name: str) -> tuple[Any, ...]:
+        """The cells of one column.
+
+        Raises
+        ------
+        KeyError
+            If there is no column ``name``.
+        """
+        if name not in self.columns:
+            raise KeyError(f"no column {name!r}; columns are {list(self.columns)}")
+        i = self.columns.index(name)
+        return tuple(r[i] for r in self.rows)
+
+    def __str__(self) -> str:
+        cells = [list(self.columns)] + [[_cell_text(c) for c in r] for r in self.rows]
+        widths = [max(len(line) for row in cells for line in row[j].split("\n"))
+                  for j in range(len(self.columns))]
+        lines = [self.title] if self.title else []
+        for n, row in enumerate(cells):
+            lines.append(" | ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip())
+            if n == 0:
+                lines.append("-+-".join("-" * w for w in widths))
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_html_(self) -> str:
+        head = "".join(f"<th>{html.escape(c)}</th>" for c in self.columns)
+        body = "".join("<tr>" + "".join(f"<td>{_cell_html(c)}</td>" for c in r) + "</tr>"
+                       for r in self.rows)
+        caption = f"<caption>{html.escape(self.title)}</caption>" if self.title else ""
+        return (f'<table class="hierstl-table">{caption}<thead><tr>{head}</tr></thead>'
+                f"<tbody>{body}</tbody></table>")
+
+
+# --------------------------------------------------------------------------------------------
+# timings and the machine
+# --------------------------------------------------------------------------------------------
+
+
+def median_seconds(fn: Callable[[], Any], *, repeat: int = 5, number: int = 1) -> float:
+    """Median wall-clock seconds of one call of ``fn``.
+
+    Parameters
+    ----------
+    fn
+        Called without arguments.
+    repeat
+        Number of timed repeats (the median is taken over them).
+    number
+        Calls per repeat (their mean is one sample).
+
+    Returns
+    -------
+    float
+        Seconds per call.
+
+    Raises
+    ------
+    ValueError
+        If ``repeat`` or ``number`` is not a positive integer.
+    TypeError
+        If ``fn`` is not callable.
+    """
+    if not callable(fn):
+        raise TypeError(f"fn: expected a callable, got {type(fn).__name__}")
+    for name, value in (("repeat", repeat), ("number", number)):
+        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+            raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    samples = timeit.repeat(fn, repeat=repeat, number=number)
+    return float(np.median(samples)) / number
+
+
+def _proc_field(path: str, key: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                if line.startswith(key):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        return None
+    return None
+
+
+def cpu_model() -> str:
+    """The processor's model name (``/proc/cpuinfo`` on Linux, else :func:`platform.processor`)."""
+    return _proc_field("/proc/cpuinfo", "model name") or platform.processor() or "unknown"
+
+
+def memory_gib() -> float:
+    """Total memory in GiB (``/proc/meminfo``); ``nan`` where it cannot be read."""
+    text = _proc_field("/proc/meminfo", "MemTotal")
+    if not text:
+        return float("nan")
+    return int(text.split()[0]) / 2**20
+
+
+#: The machine of the paper's timings (Section V of the paper).
+PAPER_MACHINE = ("paper", "Dell laptop, Windows 10", "Intel i7-6600U CPU @ 2.80 GHz", "16",
+                 "Matlab R2018b")
+
+
+def machine_table() -> Table:
+    """The paper's machine beside this one (system, processor and cores, memory, software)."""
+    import hierstl
+
+    here = ("this book", f"{platform.system()} {platform.release()} ({platform.machine()})",
+            f"{cpu_model()}, {os.cpu_count()} logical cores", f"{memory_gib():.1f}",
+            f"Python {platform.python_version()}, NumPy {np.__version__}, "
+            f"hierstl {hierstl.__version__}")
+    return Table(("", "system", "processor", "memory (GiB)", "software"), (PAPER_MACHINE, here),
+                 title="The machine of the paper's timings and the one that built this book")
+
+
+# --------------------------------------------------------------------------------------------
+# build information
+# --------------------------------------------------------------------------------------------
+
+
+def package_versions(names: Iterable[str]) -> dict[str, str]:
+    """Installed version of each distribution (``"not installed"`` if absent)."""
+    out = {}
+    for name in names:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _requirement_names(path: Path) -> list[str]:
+    names = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line or line.startswith("-"):
+            continue
+        for sep in ("[", "=", "<", ">", "!", "~", ";", " "):
+            line = line.split(sep, 1)[0]
+        names.append(line.strip())
+    return names
+
+
+def git_commit(directory: str | Path | None = None) -> str:
+    """``git describe``-style commit of ``directory`` (default: the hierstl source tree).
+
+    Returns the full hash, with ``+ local changes`` when the work tree differs from it, or
+    ``"unknown (not a git checkout)"``.
+    """
+    import hierstl
+
+    where = Path(directory) if directory is not None else Path(hierstl.__file__).parents[1]
+    try:
+        head = subprocess.run(["git", "-C", str(where), "rev-parse", "HEAD"], check=True,
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(where), "status", "--porcelain",
+                                "--untracked-files=no"], check=True, capture_output=True,
+                               text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown (not a git checkout)"
+    return head + (" + local changes" if dirty else "")
+
+
+def versions_table(requirements: str | Path | None = None,
+                   extra: Sequence[str] = ("jupyter-book", "myst-nb", "sphinx",
+                                           "sphinxcontrib-bibtex", "nbval")) -> Table:
+    """Installed versions of every pinned dependency (``environment/requirements.txt``) and tools.
+
+    Parameters
+    ----------
+    requirements
+        A pip requirements file; default the repository's ``environment/requirements.txt``.
+    extra
+        More distributions to list (the book's tools).
+    """
+    import hierstl
+
+    path = (Path(requirements) if requirements is not None
+            else Path(hierstl.__file__).parents[1] / "environment" / "requirements.txt")
+    names = list(dict.fromkeys([*(_requirement_names(path) if path.is_file() else []), *extra]))
+    versions = package_versions(names)
+    rows = [("Python", platform.python_version())] + sorted(versions.items(),
+                                                            key=lambda kv: kv[0].lower())
+    return Table(("package", "installed version"), rows, title="Versions as installed")
+
+
+def build_table(seeds: Mapping[str, str]) -> Table:
+    """Commit, build date (UTC) and the seeds the chapters use."""
+    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    rows = [("commit", git_commit()), ("built", now),
+            ("PYTHONHASHSEED", os.environ.get("PYTHONHASHSEED", "not set"))]
+    rows += [(f"seed: {k}", v) for k, v in seeds.items()]
+    return Table(("", ""), rows, title="This build")
+
+
+# --------------------------------------------------------------------------------------------
+# recomputations of the chapters
+# --------------------------------------------------------------------------------------------
+
+
+def inscribed_polygon_bounds(radius: float, input_radius: float, *, gain: float = 3.0,
+                             window: tuple[int, int] = (5, 10), vertices: int = 64
+                             ) -> np.ndarray:
+    """Hausdorff error bound of the inscribed-polygon tube of ``G_[a,b](‖y‖ ≤ radius)``.
+
+    Example 4.1's general construction replaces the balls of radius ``radius`` (the predicate)
+    and ``input_radius`` (the input set) by inscribed ``vertices``-gons, whose Hausdorff error is
+    ``e = r(1 − cos(π/vertices))``. Through ``x⁺ = gain·x + u`` the error propagates backward as
+    ``e_s = (e_{s+1} + e_U)/gain``, and inside the window it is at least ``e_Y`` again.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``e_s`` for ``s = 0 … b``: every polygon of the tube must contain the exact ball shrunk by
+        ``e_s``.
+    """
+    a, b = window
+    if not 0 <= a <= b:
+        raise ValueError(f"window: expected 0 <= a <= b, got {window!r}")
+    if gain <= 0:
+        raise ValueError(f"gain: expected > 0, got {gain!r}")
+    if radius <= 0 or input_radius <= 0:
+        raise ValueError(f"radius, input_radius: expected > 0, got {radius!r}, {input_radius!r}")
+    e_y = radius * (1 - np.cos(np.pi / vertices))
+    e_u = input_radius * (1 - np.cos(np.pi / vertices))
+    bound = np.zeros(b + 1)
+    bound[b] = e_y
+    for s in range(b - 1, -1, -1):
+        pre = (bound[s + 1] + e_u) / gain
+        bound[s] = max(e_y, pre) if s >= a else pre
+    return bound
+
+
+def rtamt_box_formula(boxes: Mapping[str, tuple[Sequence[float], Sequence[float]]],
+                      variables: tuple[str, str] = ("ya", "yb")) -> dict[str, str]:
+    """rtamt text of each box ``name -> ((lo1, lo2), (hi1, hi2))`` as four comparisons."""
+    a, b = variables
+    return {name: f"(({a} >= {lo[0]}) and ({a} <= {hi[0]}) and ({b} >= {lo[1]}) and "
+                  f"({b} <= {hi[1]}))" for name, (lo, hi) in boxes.items()}
+
+
+def rtamt_robustness(spec_text: str, signals: Any, times: Any, *,
+                     variables: tuple[str, str] = ("ya", "yb"),
+                     sampling_period: float | None = None) -> np.ndarray:
+    """Robustness of every 2-D signal from every sample by rtamt (the STL chapter's peer).
+
+    Parameters
+    ----------
+    spec_text
+        An rtamt discrete-time specification over the two ``variables``.
+    signals
+        ``(B, T, 2)`` (or ``(T, 2)``) signals.
+    times
+        ``(T,)`` sample times.
+    sampling_period
+        Declared to rtamt (in seconds) when the times are not ``0, 1, 2, …``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(B, T)`` robustness values.
+    """
+    import rtamt
+
+    y = np.asarray(signals, dtype=float)
+    if y.ndim == 2:
+        y = y[None]
+    t = np.asarray(times, dtype=float)
+    if y.ndim != 3 or y.shape[2] != 2 or y.shape[1] != t.size:
+        raise ValueError(f"signals: expected shape (B, {t.size}, 2), got {np.shape(signals)}")
+    spec = rtamt.StlDiscreteTimeSpecification()
+    for v in variables:
+        spec.declare_var(v, "float")
+    if sampling_period is not None:
+        spec.set_sampling_period(sampling_period, "s", 0.1)
+    spec.spec = spec_text
+    spec.parse()
+    return np.array([[r for _, r in spec.evaluate({"time": list(t), variables[0]: list(s[:, 0]),
+                                                  variables[1]: list(s[:, 1])})] for s in y])
+
+
+def entering_leaving(enter: Mapping[str, Any], leave: Mapping[str, Any]) -> Table:
+    """The distinct entering and leaving times of each target over all runs (Fig. 2's numbers).
+
+    ``enter[name]``/``leave[name]`` are per-run times in seconds (``nan`` or ``inf`` = never).
+    """
+    rows = []
+    for name in enter:
+        e = np.asarray(enter[name], dtype=float)
+        lv = np.asarray(leave.get(name, []), dtype=float)
+        rows.append((name, _times_text(e), _times_text(lv)))
+    return Table(("target", "entering (s)", "leaving (s)"), rows)
+
+
+def _times_text(values: np.ndarray) -> str:
+    finite = sorted({float(v) for v in values[np.isfinite(values)]})
+    text = " or ".join(f"{v:g}" for v in finite) if finite else "never"
+    if finite and not np.isfinite(values).all():
+        text += " (some runs never)"
+    return text
+
+
+def open_loop_disturbance_spread(gain: Fraction | float, w_bar: Fraction | float,
+                                 steps: int) -> Fraction | float:
+    """Radius of the disturbance's reach after ``steps`` open-loop steps of ``x⁺ = gain·x + u + w``.
+
+    Read literally, Definition 4.2 asks for one input sequence that works for every disturbance
+    sequence: then ``x_k`` lies in a ball of radius ``w̄ · Σ_{j<k} gain^j`` around the nominal
+    state, whatever the inputs are.
+    """
+    if steps < 0:
+        raise ValueError(f"steps: expected >= 0, got {steps!r}")
+    return w_bar * sum(gain**j for j in range(steps))
+
+
+# --------------------------------------------------------------------------------------------
+# the findings: every claim of the paper checked in the book
+# --------------------------------------------------------------------------------------------
+
+
+def _f(value: float, digits: int = 6) -> str:
+    return f"{float(value):.{digits}f}"
+
+
+def findings() -> Table:
+    """Every claim of the paper the book checks: paper's value, ours, verdict, chapter.
+
+    Computed from the public API when called (a few seconds: exact tubes, relation checks, the
+    Section V closed loop with 100 realizations).
+    """
+    from hierstl.design import max_input_set, min_epsilon_for_interface
+    from hierstl.examples import example41_epsilon_sweep, example41_exact, section5
+    from hierstl.examples.example41 import PAPER_ABSTRACT, PAPER_CONCRETE
+    from hierstl.relation import (
+        NormSimulationFunction,
+        check_relation,
+        check_simulation_function,
+        example41_systems,
+        literal_admissibility_witness,
+        section5_systems,
+    )
+
+    ch3, ch4 = Link("relation", "03_relation.html"), Link("Example 4.1", "04_example41.html")
+    ch5, ch6 = Link("Section V", "05_section5.html"), Link("computation", "06_computation.html")
+    ch2, fi = Link("STL", "02_stl.html"), Link("below", "#definition-4-2-two-readings")
+    rows: list[tuple[Any, ...]] = []
+
+    ex = example41_exact()
+    rows.append(("Ex. 4.1: S^Σ_φ is the ball of radius", f"10/3 ≈ {_f(PAPER_CONCRETE)}",
+                 f"{ex.direct_radius} ≈ {_f(ex.direct_radius)}",
+                 "differs: 10/3 is the tube two steps before the window's end", ch4))
+    rows.append(("Ex. 4.1: S^Σ′_φ^ε is the ball of radius", f"269/60 ≈ {_f(PAPER_ABSTRACT)}",
+                 f"{ex.abstract_radius} ≈ {_f(ex.abstract_radius)}",
+                 "differs: 269/60 is the tube one step before the window's end", ch4))
+    best = example41_epsilon_sweep([0.5], gain=None)[0]
+    rows.append(("Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set", "holds (4.98 > 3.33)",
+                 f"{_f(ex.hierarchical_radius)} vs {_f(ex.direct_radius)}; best gain "
+                 f"K = {float(best.gain):g}: {_f(best.hierarchical_radius)} = "
+                 f"{_f(best.direct_radius)}",
+                 "does not hold (smaller; a tie at best)", ch4))
+
+    con, ab, itf = example41_systems()
+    rel = check_relation(con, ab, itf, 0.5)
+    adm = rel.part("admissibility")
+    rows.append(("Ex. 4.1: U′ = B(3.95) is admissible (‖u‖ ≤ 5.2)", "yes",
+                 f"worst ‖u‖ = {_f(adm.upper)} ({adm.bound_kind}); relation {rel.verdict.name}",
+                 "holds, with zero margin", ch3))
+    lit = literal_admissibility_witness(con, ab, itf, 0.5)
+    rows.append(("Def. 3.1, second bullet read literally (any past u ∈ U)", "(implied)",
+                 f"u₁ = {np.round(lit.u, 6).tolist()} leaves U by {_f(lit.value)}",
+                 "fails for every interface of Ex. 4.1; the book certifies the first bullet",
+                 ch3))
+
+    con5, ab5, itf5 = section5_systems()
+    rel5 = check_relation(con5, ab5, itf5, 0.6)
+    adm5, nxt5 = rel5.part("admissibility"), rel5.part("Def. 3.3 (ii)")
+    worst_u = max(adm5.detail("worst-case |u_1|"), adm5.detail("worst-case |u_2|"))
+    rows.append(("Sec. V: U′ = [−2.2, 2.2]² is admissible (|u_i| ≤ 3.5)", "yes",
+                 f"worst |u_i| = {_f(worst_u)}", "holds", ch3))
+    largest = max_input_set(con5, ab5, itf5, 0.6, kind="box").value
+    largest41 = max_input_set(con, ab, itf, 0.5, kind="ball").value
+    rows.append(("largest admissible U′ for the paper's gain", "3.95 (Ex. 4.1), 2.2 (Sec. V)",
+                 f"radius {_f(largest41)} (Ex. 4.1), half-width {_f(largest)} (Sec. V)",
+                 "the paper's choices are admissible, Sec. V's not the largest", ch3))
+    e41 = min_epsilon_for_interface(con, ab, itf)[0].value
+    e5 = min_epsilon_for_interface(con5, ab5, itf5)[0].value
+    rows.append(("smallest ε for the paper's gain", "0.5 (Ex. 4.1), 0.6 (Sec. V) chosen",
+                 f"{_f(e41)} (Ex. 4.1), {_f(e5)} (Sec. V)", "the paper's ε are feasible", ch3))
+    rows.append(("Sec. V: relation at ε = 0.6 (next error ≤ ε)", "holds",
+                 f"sup next error ≤ {_f(nxt5.value)} ({nxt5.bound_kind}); attained "
+                 f"{_f(nxt5.lower)}", "holds", ch3))
+    V = NormSimulationFunction.identity(2)
+    as_written = check_simulation_function(con5, ab5, itf5, V, 1.0, 1.0, 1.0, 0.995)
+    wit = as_written.part("(6)").witness
+    rows.append(("Sec. V: V = ‖x − z‖ is a robust simulation function (ineq. (6))", "(implied)",
+                 f"at x = z, w = 0: V⁺ − (1 − γ)V − σ(0) = {_f(wit.value)} > 0 (confirmed: "
+                 f"{wit.confirmed})",
+                 "fails: (5) forces V(x, x) = 0 but the next error is 0.1·sin x ≠ 0", ch3))
+    spread = open_loop_disturbance_spread(Fraction(3), Fraction(1, 5), 5)
+    rows.append(("Def. 4.2 read literally (one input sequence for all w)", "(not discussed)",
+                 f"disturbance reach at k = 5: {float(spread):g} > 10", "direct set empty",
+                 fi))
+    rows.append(("Thm. 4.1: ρ^φ^ε(q) ≥ 0 and ‖y − q‖ ≤ ε give y ⊨ φ", "for any g_μ",
+                 "needs |g_μ(y) − g_μ(q)| ≤ ‖y − q‖", "holds for 1-Lipschitz g_μ only", ch2))
+
+    sc = section5()
+    res = sc.run(n_runs=100, disturbances="uniform", seed=0)
+    c = res.concrete
+    times = entering_leaving(c.enter, c.leave)
+    paper_times = {"S1": ("29.5 or 30", "36.5 or 37.5"), "S2": ("68 or 68.5", "—")}
+    for name, entered, left in times.rows:
+        pe, pl = paper_times.get(name, ("—", "—"))
+        rows.append((f"Fig. 2: {name} entered / left at (s)", f"{pe} / {pl}",
+                     f"{entered} / {left}", "similar (our layout and rule)", ch5))
+    rows.append(("Sec. V: all 100 runs satisfy φ, ‖y − q‖ ≤ 0.6, u ∈ U", "yes",
+                 f"{res.all_satisfied}, max ‖y − q‖ = {c.max_error.max():.3f}, "
+                 f"{res.inputs_admissible}", "holds" if res.all_satisfied and
+                 res.precision_kept and res.inputs_admissible else "FAILS", ch5))
+    rows.append(("timings: construction 2.4692 s, 0.322 s per online step", "Matlab, i7-6600U",
+                 "measured at build time (table below, not checked)", "not comparable 1:1",
+                 ch6))
+    return Table(("claim", "paper", "computed here", "verdict", "chapter"), rows)
+
+
+# --------------------------------------------------------------------------------------------
+# Definition 4.2, Theorem 4.1 and the Section V timings
+# --------------------------------------------------------------------------------------------
+
+
+def definition42_readings() -> Table:
+    """Example 4.1's direct and hierarchical initial sets under both readings of Definition 4.2.
+
+    *Open loop* (∃ an input sequence, ∀ disturbance sequences): after ``k`` steps of
+    ``x⁺ = 3x + u + w`` the disturbance alone spreads ``x_k`` over a ball of radius
+    ``w̄·Σ_{j<k} 3^j`` around the nominal state, whatever the inputs; at ``k = 5`` that radius
+    (24.2) exceeds the radius 10 of the predicate's ball, so no input sequence keeps ``x_5`` in
+    it and the direct set is empty. *Feedback* (∃ a causal policy): the exact ball recursion of
+    :func:`hierstl.examples.example41_exact`.
+    """
+    from hierstl.examples import example41_epsilon_sweep, example41_exact
+
+    ex = example41_exact()
+    spread = open_loop_disturbance_spread(Fraction(3), Fraction(1, 5), 5)
+    best = example41_epsilon_sweep([0.5], gain=None)[0]
+    open_direct = "empty" if spread > 10 else "not empty"
+    rows = [
+        ("open loop: ∃ u₀u₁…, ∀ w", f"{open_direct} (spread at k = 5: {float(spread):g} > 10)",
+         f"ball of radius {_f(ex.hierarchical_radius)}",
+         "holds trivially (a set contains the empty set)"),
+        ("feedback: ∃ policy u_k = π_k(x₀…x_k), ∀ w", f"ball of radius {_f(ex.direct_radius)}",
+         f"{_f(ex.hierarchical_radius)} (paper's gain), {_f(best.hierarchical_radius)} (best "
+         f"gain K = {float(best.gain):g})",
+         "never strict: the hierarchical controller is itself such a policy"),
+    ]
+    return Table(("reading of Def. 4.2", "direct S^Σ_φ", "hierarchical S^Σ′_φ^ε ⊕ B_ε",
+                  "hierarchical ⊇ direct"), rows)
+
+
+def lipschitz_counterexample(eps: float = 0.5, lipschitz: float = 2.0) -> Table:
+    """Theorem 4.1 with a predicate that is not 1-Lipschitz: ``g(y) = L·y₁ ≥ 0``.
+
+    The paper's tightening ``g(q) ≥ ε`` lets ``q₁ = ε/L``; an output ``y₁ = q₁ − ε`` within ε of
+    ``q`` then has ``g(y) = ε − Lε < 0`` for ``L > 1``. Tightening by ``Lε`` (what
+    :meth:`hierstl.stl.Formula.tighten` does) restores the theorem.
+    """
+    if eps <= 0 or lipschitz <= 0:
+        raise ValueError(f"eps, lipschitz: expected > 0, got {eps!r}, {lipschitz!r}")
+    rows = []
+    for name, margin in (("paper: g(q) ≥ ε", eps), ("hierstl: g(q) ≥ Lε", lipschitz * eps)):
+        q1 = margin / lipschitz
+        y1 = q1 - eps
+        rows.append((name, f"{q1:g}", f"{y1:g}", f"{lipschitz * y1:g}",
+                     "y ⊨ μ" if lipschitz * y1 >= 0 else "y ⊭ μ"))
+    return Table(("tightening", "q₁ (on the boundary)", "y₁ = q₁ − ε", "g(y)", "verdict"),
+                 rows, title=f"g(y) = {lipschitz:g}·y₁ ≥ 0, ε = {eps:g}")
+
+
+@dataclass(frozen=True)
+class Section5Timings:
+    """Wall-clock medians of the Section V computations, in seconds (see :func:`section5_timings`).
+
+    ``online_step`` is one step of Algorithm 2 on the abstract system only (lines 1–3: the
+    feasible set, the choice of ``v_k``, ``z_{k+1}``); ``closed_loop`` is a whole
+    :meth:`~hierstl.examples.scenario.Scenario.run` (the abstract run, ``n_runs`` concrete
+    realizations, their robustness and event times), so ``closed_loop / n_steps`` is *not* the
+    online step.
+    """
+
+    construction: float
+    online_step: float
+    closed_loop: float
+    n_steps: int
+    n_runs: int
+
+    def table(self) -> Table:
+        """The paper's two timings beside ours, with the ratio."""
+        rows = [("tTLT construction (Algorithm 1, offline)", "2.4692",
+                 f"{self.construction:.4f}", f"{2.4692 / self.construction:.0f}"),
+                ("online synthesis, one step (Algorithm 2)", "0.322", f"{self.online_step:.6f}",
+                 f"{0.322 / self.online_step:.0f}"),
+                (f"closed loop: abstract run + {self.n_runs} realizations ({self.n_steps} steps)",
+                 "—", f"{self.closed_loop:.4f}", "—")]
+        return Table(("quantity", "paper (s)", "here (s)", "paper / here"), rows,
+                     title="Section V timings (medians on the build machine)")
+
+
+def abstract_online_run(scenario: Any, controller: Any, n_steps: int | None = None) -> Any:
+    """Lines 1–3 of Algorithm 2 along the abstract trajectory only; returns the last ``z``."""
+    syn = controller.synthesizer
+    z = np.asarray(scenario.z0, float)
+    progress = syn.initial_progress(z)
+    for k in range(scenario.n_steps if n_steps is None else n_steps):
+        v, progress, _ = syn.step(z, k, progress)
+        z = scenario.abstract.g(z, v)
+    return z
+
+
+def section5_timings(scenario: Any = None, *, repeat: int = 5, n_runs: int = 100
+                     ) -> Section5Timings:
+    """Time Algorithm 1, one online step and the closed loop of Section V (medians)."""
+    if scenario is None:
+        from hierstl.examples import section5
+
+        scenario = section5()
+    controller = scenario.controller(scenario.initialize())
+    construction = median_seconds(scenario.initialize, repeat=repeat)
+    online = median_seconds(lambda: abstract_online_run(scenario, controller),
+                            repeat=repeat) / scenario.n_steps
+    loop = median_seconds(lambda: scenario.run(n_runs=n_runs, seed=0, controller=controller),
+                          repeat=repeat)
+    return Section5Timings(construction, online, loop, scenario.n_steps, n_runs)
