@@ -43,6 +43,9 @@ __all__ = [
     "fig4_inputs",
     "fig_example41",
     "fig_initial_sets",
+    "fig_input_set_tradeoff",
+    "fig_path_robustness",
+    "fig_tube_steps",
     "new_figure",
     "plot_tube",
     "plot_workspace",
@@ -458,7 +461,7 @@ def fig1_workspace(
     eps: float | None = None,
     tightened: Mapping[str, Any] | None = None,
     styles: Mapping[str, Mapping[str, Any]] | None = None,
-    figsize: tuple[float, float] = (6.4, 5.2),
+    figsize: tuple[float, float] = (8.6, 5.0),
 ) -> Figure:
     """Fig. 1: output trajectories in the workspace.
 
@@ -490,7 +493,8 @@ def fig1_workspace(
             for outline in region_outlines(region, f"tightened[{name!r}]"):
                 ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor="0.2",
                                      linestyle=(0, (3, 2)), linewidth=0.9, zorder=2.2,
-                                     label="tightened regions of φ^ε" if first else None))
+                                     label=r"regions of $\varphi^\varepsilon$ (tightened)"
+                                     if first else None))
                 first = False
     if eps is not None:
         plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {_precision(eps):g})")
@@ -500,7 +504,7 @@ def fig1_workspace(
     ax.plot(*q_arr[0], marker="o", color=ABSTRACT_COLOR, markersize=5, zorder=5)
     ax.set_xlabel(r"$y_{1,k}$, $q_{1,k}$")
     ax.set_ylabel(r"$y_{2,k}$, $q_{2,k}$")
-    ax.legend(loc="best", fontsize=9)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
 
 
@@ -575,13 +579,10 @@ def fig2_components(
         ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
         ax.grid(True, linewidth=0.3)
     axes[-1].set_xlabel("time (s)")
-    for values in event_times.values():
-        for v in values:
-            axes[0].annotate(f"{v:g}", (v, 1.0), xycoords=("data", "axes fraction"),
-                             xytext=(0, 2), textcoords="offset points", ha="center",
-                             va="bottom", fontsize=7, rotation=90)
-    if event_times:
-        axes[0].set_title("dotted: " + "; ".join(event_times), fontsize=8, pad=18)
+    if event_times:  # close times would overlap as labels on the lines: list them above
+        listed = "; ".join(f"{label} " + ", ".join(f"{v:g}" for v in values) + " s"
+                           for label, values in event_times.items())
+        axes[0].set_title(f"dotted lines: {listed}", fontsize=8)
     axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
 
@@ -767,6 +768,50 @@ def fig_example41(
     return fig
 
 
+def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
+                        parts: Mapping[str, Any], *,
+                        figsize: tuple[float, float] = (11.0, 4.2)) -> Figure:
+    """A path among the regions (left) and the robustness of formulas from every sample (right).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    q
+        ``(T, 2)`` path.
+    times
+        ``(T,)`` sample times.
+    parts
+        ``label -> formula``; each needs ``robustness(q, times)`` returning ``(T,)`` values
+        (``±inf`` where a window runs past the end of the trace; those samples are not drawn).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = _times(times)
+    path = _path(q, "q", t.size)
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    plot_workspace(ax0, regions)
+    ax0.plot(path[:, 0], path[:, 1], ".-", color=ABSTRACT_COLOR, markersize=3, zorder=5,
+             label="q")
+    ax0.set(xlabel="$y_1$", ylabel="$y_2$", title="path and regions")
+    ax0.legend(loc="best", fontsize=8)
+    for label, formula in parts.items():
+        if not hasattr(formula, "robustness"):
+            raise TypeError(f"parts[{label!r}]: expected a formula with robustness(), got "
+                            f"{type(formula).__name__}")
+        rho = np.asarray(formula.robustness(path, t), dtype=float)
+        ax1.plot(t, np.where(np.isfinite(rho), rho, np.nan), label=str(label))
+    ax1.axhline(0, color="k", linewidth=0.5)
+    ax1.set(xlabel=r"$\tau_k$ (s)", ylabel=r"$\rho(\mathbf{q}, k)$",
+            title="robustness from each sample $k$")
+    ax1.grid(True, linewidth=0.3)
+    ax1.legend(fontsize=8)
+    return fig
+
+
 def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
                      figsize: tuple[float, float] = (7.0, 4.6)) -> Figure:
     """Initial sets of several approaches drawn over the workspace (outlined and tinted).
@@ -846,3 +891,67 @@ def save_figure(
             fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata)
         paths.append(path)
     return paths
+
+
+def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple[float, float]],
+                           *, figsize: tuple[float, float] = (10.0, 3.6)) -> Figure:
+    """Largest admissible ``U′`` against ε, one panel per example.
+
+    Parameters
+    ----------
+    panels
+        ``title -> tradeoff`` with arrays ``eps``, ``designed``, ``fixed`` and a ``size_name``
+        (e.g. :class:`hierstl.report.InputSetTradeoff`).
+    chosen
+        ``title -> (ε, size)`` of the paper's choice, drawn as a red dot.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not panels:
+        raise ValueError("panels: expected at least one trade-off")
+    fig = new_figure(figsize)
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    for ax, (title, curve) in zip(axes, panels.items(), strict=True):
+        eps = _as_float_array(curve.eps, f"panels[{title!r}].eps")
+        ax.plot(eps, _as_float_array(curve.designed, "designed"), label="designed K (SDP)")
+        ax.plot(eps, _as_float_array(curve.fixed, "fixed"), "--", label="paper's K (exact)")
+        if title in chosen:
+            ax.plot(*chosen[title], "o", color=ABSTRACT_COLOR, label="paper's choice")
+        ax.set(xlabel="ε", ylabel=f"largest U′ {curve.size_name}", title=title)
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequence[int], str]],
+                   *, figsize: tuple[float, float] | None = None) -> Figure:
+    """Tubes of a tTLT at a few steps: one row of panels per tube, one panel per step.
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` drawn under every panel (see :func:`plot_workspace`).
+    rows
+        ``(tube, steps, colour)``: a tube with ``plot(k, ax=…, facecolor=…, alpha=…)`` (e.g.
+        :class:`hierstl.ttlt.Tube`), the steps ``k`` to draw and the fill colour.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not rows:
+        raise ValueError("rows: expected at least one (tube, steps, colour)")
+    n_cols = max(len(steps) for _, steps, _ in rows)
+    fig = new_figure(figsize or (3.25 * n_cols, 2.6 * len(rows)))
+    axes = np.atleast_2d(fig.subplots(len(rows), n_cols, squeeze=False))
+    for r, (tube, steps, colour) in enumerate(rows):
+        for c in range(n_cols):
+            ax = axes[r, c]
+            if c >= len(steps):
+                ax.set_visible(False)
+                continue
+            plot_workspace(ax, regions)
+            tube.plot(int(steps[c]), ax=ax, facecolor=colour, alpha=0.45)  # titles itself
+    return fig

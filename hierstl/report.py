@@ -35,20 +35,32 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "InputSetTradeoff",
     "Link",
+    "Section5Timings",
     "Table",
+    "abstract_online_run",
+    "build_table",
     "cpu_model",
+    "definition42_readings",
+    "design_table",
     "entering_leaving",
     "findings",
     "git_commit",
+    "input_set_tradeoff",
     "inscribed_polygon_bounds",
+    "inscribed_tube_check",
+    "lipschitz_counterexample",
     "machine_table",
     "median_seconds",
     "memory_gib",
     "open_loop_disturbance_spread",
     "package_versions",
+    "relation_monte_carlo",
     "rtamt_box_formula",
     "rtamt_robustness",
+    "section5_timings",
+    "sweep_table",
     "versions_table",
 ]
 
@@ -504,7 +516,8 @@ def findings() -> Table:
                  f"sup next error ≤ {_f(nxt5.value)} ({nxt5.bound_kind}); attained "
                  f"{_f(nxt5.lower)}", "holds", ch3))
     V = NormSimulationFunction.identity(2)
-    as_written = check_simulation_function(con5, ab5, itf5, V, 1.0, 1.0, 1.0, 0.995)
+    as_written = check_simulation_function(con5, ab5, itf5, V, alpha_lower=1.0, alpha_upper=1.0,
+                                           sigma=1.0, gamma=0.995)
     wit = as_written.part("(6)").witness
     rows.append(("Sec. V: V = ‖x − z‖ is a robust simulation function (ineq. (6))", "(implied)",
                  f"at x = z, w = 0: V⁺ − (1 − γ)V − σ(0) = {_f(wit.value)} > 0 (confirmed: "
@@ -643,3 +656,145 @@ def section5_timings(scenario: Any = None, *, repeat: int = 5, n_runs: int = 100
     loop = median_seconds(lambda: scenario.run(n_runs=n_runs, seed=0, controller=controller),
                           repeat=repeat)
     return Section5Timings(construction, online, loop, scenario.n_steps, n_runs)
+
+
+# --------------------------------------------------------------------------------------------
+# interface design: the relation chapter's table and trade-off curve
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class InputSetTradeoff:
+    """Largest admissible ``U′`` size against ε, for the designed gain and a fixed one.
+
+    ``fixed`` is ``nan`` where the fixed gain's relation fails (ε below its smallest invariant ε)
+    or no ``U′`` is admissible.
+    """
+
+    eps: np.ndarray
+    designed: np.ndarray
+    fixed: np.ndarray
+    fixed_min_eps: float
+    size_name: str
+
+
+def input_set_tradeoff(concrete: Any, abstract: Any, interface: Any, eps_grid: Sequence[float],
+                       *, kind: str) -> InputSetTradeoff:
+    """Solve the interface design at every ε of ``eps_grid`` (one compiled SDP, re-solved) and
+    the exact largest ``U′`` of the given interface's gain (:func:`hierstl.design.max_input_set`).
+
+    Parameters
+    ----------
+    concrete, abstract, interface
+        The systems and the (fixed-gain) interface.
+    eps_grid
+        Precisions ε > 0.
+    kind
+        ``"ball"`` or ``"box"`` (shape of ``U′``).
+    """
+    from hierstl.design import DesignProblem, max_input_set, min_epsilon_for_interface
+
+    grid = np.asarray(eps_grid, dtype=float)
+    if grid.ndim != 1 or grid.size == 0 or (grid <= 0).any():
+        raise ValueError(f"eps_grid: expected precisions > 0, got {eps_grid!r}")
+    problem = DesignProblem(concrete, abstract, kind=kind)
+    designed = np.array([problem.solve(e).size for e in grid])
+    e_min = min_epsilon_for_interface(concrete, abstract, interface)[0].value
+    fixed = np.array([max_input_set(concrete, abstract, interface, e, kind=kind).value
+                      if e >= e_min else np.nan for e in grid], dtype=float)
+    fixed[fixed < 0] = np.nan
+    return InputSetTradeoff(grid, designed, fixed, float(e_min),
+                            "radius" if kind == "ball" else "half-width")
+
+
+def design_table(cases: Mapping[str, tuple[Any, Any, Any, float, str]]) -> Table:
+    """For each ``name -> (concrete, abstract, interface, ε, kind)``: the paper's gain (smallest ε,
+    largest ``U′`` at ε) beside the designed gain (largest ``U′`` at ε, certified by
+    :func:`hierstl.relation.check_relation`; smallest ε over all gains)."""
+    from hierstl.design import (
+        design_interface,
+        design_min_epsilon,
+        max_input_set,
+        min_epsilon_for_interface,
+    )
+    from hierstl.relation import check_relation
+    from hierstl.systems import AbstractSystem
+
+    rows = []
+    for name, (c, a, i, eps, kind) in cases.items():
+        e_exact = min_epsilon_for_interface(c, a, i)[0].value
+        s_paper = max_input_set(c, a, i, eps, kind=kind).value
+        des = design_interface(c, a, eps, kind=kind)
+        certified = check_relation(c, AbstractSystem.from_affine(a.affine, des.U_prime),
+                                   des.interface, eps)
+        dmin = design_min_epsilon(c, a, kind=kind)
+        rows.append((name, f"{eps:g}", f"{e_exact:.6f}", f"{s_paper:.6f}", f"{des.size:.4f}",
+                     certified.verdict.name, f"{dmin.epsilon:.4f}"))
+    return Table(("", "ε", "paper's K: smallest ε", "paper's K: largest U′ at ε",
+                  "designed K: largest U′ (SDP, 4 dec.)", "designed: relation",
+                  "smallest ε over all K"), rows)
+
+
+def relation_monte_carlo(concrete: Any, abstract: Any, interface: Any, eps: float, *,
+                         v_bar: float, n_runs: int = 100, n_steps: int = 60, seed: int = 0
+                         ) -> Any:
+    """Closed loops of the interface with inputs and disturbances at extreme points (not a proof).
+
+    Abstract inputs are random vertices of the box ``[−v̄, v̄]²``, initial abstract states
+    uniform in ``[−1, 1]²`` and initial errors on the boundary of the ε-set; disturbances are
+    random vertices of ``W``. Returns the closed loop of
+    :func:`hierstl.interface.simulate_closed_loop`.
+    """
+    from hierstl.interface import simulate_closed_loop
+
+    rng = np.random.default_rng(seed)
+    v = rng.choice([-v_bar, v_bar], size=(n_runs, n_steps, 2))
+    z0 = rng.uniform(-1, 1, (n_runs, 2))
+    d = rng.standard_normal((n_runs, 2))
+    x0 = z0 + eps * d / np.linalg.norm(d, axis=1, keepdims=True)
+    return simulate_closed_loop(concrete, abstract, interface, x0, z0, v,
+                                disturbances="extreme", seed=seed)
+
+
+# --------------------------------------------------------------------------------------------
+# Example 4.1: the general construction against the closed form, the ε sweep
+# --------------------------------------------------------------------------------------------
+
+
+def inscribed_tube_check(tree: Any, exact_radii: Sequence[Any], radius: float,
+                         input_radius: float, *, vertices: int = 64, tol: float = 1e-9
+                         ) -> tuple[Table, bool]:
+    """Compare the polygon tube of a tree of ``G_[5,10](‖y‖ ≤ radius)`` with the exact balls.
+
+    Every polygon must lie inside the exact ball (soundness: circumscribed radius ≤ ``r_s``) and
+    contain the ball shrunk by the propagated bound of :func:`inscribed_polygon_bounds`
+    (inscribed radius ≥ ``r_s − e_s``).
+
+    Returns
+    -------
+    (Table, bool)
+        One row per step ``s`` and whether every step is within the bound.
+    """
+    exact = [float(r) for r in exact_radii]
+    bound = inscribed_polygon_bounds(radius, input_radius, vertices=vertices,
+                                     window=(5, len(exact) - 1))
+    rows, ok = [], True
+    for s, r in enumerate(exact):
+        piece = tree.root.at(s).pieces[0]
+        r_in = float(np.min(piece.b))
+        r_out = float(np.max(np.linalg.norm(piece.vertices(), axis=1)))
+        ok &= (r_out <= r + tol) and (r_in >= r - bound[s] - tol)
+        rows.append((s, f"{r:.6f}", f"{r_in:.6f}", f"{r_out:.6f}", f"{bound[s]:.2e}"))
+    return Table(("s", "exact r_s", "inscribed", "circumscribed", "bound e_s"), rows), bool(ok)
+
+
+def sweep_table(rows: Iterable[Any]) -> Table:
+    """The rows of :func:`hierstl.examples.example41_epsilon_sweep` as a table."""
+    out = []
+    for r in rows:
+        hier = "—" if r.hierarchical_radius is None else f"{float(r.hierarchical_radius):.6f}"
+        out.append((f"{float(r.eps):.3f}", f"{float(r.gain):.4f}", f"{float(r.v_bar):.4f}",
+                    str(r.relation_holds), str(r.theorem31_holds), hier,
+                    f"{float(r.direct_radius):.6f}", str(r.hierarchical_larger)))
+    return Table(("ε", "K", "U′ radius", "Def. 3.3", "Thm. 3.1", "r′₀ + ε", "direct r₀",
+                  "hierarchical larger?"), out)

@@ -254,7 +254,7 @@ def test_fig1_draws_the_tube_and_the_tightened_regions(data):
                                   tightened=plotting.tightened_regions(regions, 0.6))
     (ax,) = fig.axes
     labels = [h.get_label() for h in ax.get_legend().legend_handles]
-    assert "tightened regions of φ^ε" in labels
+    assert r"regions of $\varphi^\varepsilon$ (tightened)" in labels
     assert any(lab.startswith("ε-tube around q (ε = 0.6)") for lab in labels)
     dashed = [p for p in ax.patches if isinstance(p, Polygon) and p.get_linestyle() != "solid"]
     np.testing.assert_allclose(dashed[0].get_xy()[:-1].min(axis=0), [-9.4, -9.4])
@@ -276,7 +276,7 @@ def test_fig2_draws_bands_and_event_times(data):
         assert spans == [expected]
     vlines = sorted({line.get_xdata()[0] for line in ax2.lines if line.get_linestyle() == ":"})
     assert vlines == [1.0, 1.5]
-    assert {t.get_text() for t in ax1.texts} == {"1", "1.5"}
+    assert ax1.get_title() == "dotted lines: S1 entered 1, 1.5 s"
 
 
 def test_fig3_draws_envelope_and_certified_bound(data):
@@ -313,3 +313,38 @@ def test_fig_initial_sets_outlines_every_set(data):
     assert len(hatched) == 3
     with pytest.raises(ValueError, match="sets: expected a non-empty mapping"):
         plotting.fig_initial_sets({}, {})
+
+
+def test_fig_path_robustness_draws_one_curve_per_formula(data):
+    times, y, q, u, v, err, regions = data
+
+    class Distance:
+        def robustness(self, path, t):
+            out = -np.linalg.norm(path, axis=1)
+            out[-1] = -np.inf
+            return out
+
+    fig = plotting.fig_path_robustness(regions, q, times, {"near 0": Distance()})
+    ax0, ax1 = fig.axes
+    (curve,) = [line for line in ax1.lines if line.get_label() == "near 0"]
+    np.testing.assert_allclose(curve.get_ydata()[:-1], -np.linalg.norm(q, axis=1)[:-1])
+    assert np.isnan(curve.get_ydata()[-1])  # -inf is not drawn
+    with pytest.raises(TypeError, match=r"parts\['x'\]: expected a formula"):
+        plotting.fig_path_robustness(regions, q, times, {"x": 3})
+
+
+def test_fig_tube_steps_draws_one_panel_per_step(data):
+    regions = data[6]
+    drawn = []
+
+    class FakeTube:
+        def plot(self, k, ax, facecolor, alpha):
+            drawn.append((k, facecolor))
+            ax.set_title(f"k = {k}")
+
+    fig = plotting.fig_tube_steps(regions, [(FakeTube(), [0, 5, 9], "orange"),
+                                            (FakeTube(), [1], "purple")])
+    assert drawn == [(0, "orange"), (5, "orange"), (9, "orange"), (1, "purple")]
+    assert sum(ax.get_visible() for ax in fig.axes) == 4
+    with pytest.raises(ValueError, match="rows"):
+        plotting.fig_tube_steps(regions, [])

@@ -29,7 +29,7 @@ pytestmark = pytest.mark.browser
 
 BOOK = REPO / "book"
 EXECUTED = BOOK / "_build" / "jupyter_execute"
-FIGURE_REPR = re.compile(r"<Figure size [0-9.]+x[0-9.]+ with \d+ Axes>")
+FIGURE_REPR = re.compile(r"<\w*Figure size [0-9.]+x[0-9.]+ with \d+ Axes>")
 IMAGE_TYPES = ("image/png", "image/svg+xml", "image/jpeg")
 
 PAGE_FIGURES = """
