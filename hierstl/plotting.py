@@ -41,11 +41,16 @@ __all__ = [
     "fig2_components",
     "fig3_error",
     "fig4_inputs",
+    "fig_branch_roots",
+    "fig_complexity",
     "fig_example41",
     "fig_initial_sets",
     "fig_input_set_tradeoff",
     "fig_path_robustness",
+    "fig_plans",
+    "fig_timing_growth",
     "fig_tube_steps",
+    "fig_workspace_and_error",
     "new_figure",
     "plot_tube",
     "plot_workspace",
@@ -954,4 +959,155 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
                 continue
             plot_workspace(ax, regions)
             tube.plot(int(steps[c]), ax=ax, facecolor=colour, alpha=0.45)  # titles itself
+    return fig
+
+
+def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float],
+                      growth: Any, *, figsize: tuple[float, float] = (9.5, 3.6)) -> Figure:
+    """Cost against the number of realizations (left) and against the window length (right).
+
+    Parameters
+    ----------
+    counts, closed_loop_seconds
+        Numbers of realizations and the closed-loop time for each.
+    growth
+        Construction times per window end: attributes ``windows``, ``reach_seconds``,
+        ``reach_safe_seconds`` (e.g. :class:`hierstl.report.ConstructionGrowth`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    n = _as_float_array(counts, "counts")
+    t = _as_float_array(closed_loop_seconds, "closed_loop_seconds")
+    if n.shape != t.shape or n.ndim != 1 or n.size == 0:
+        raise ValueError(f"counts and closed_loop_seconds: expected equal 1-D shapes, got "
+                         f"{n.shape} and {t.shape}")
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    ax0.loglog(n, t, "o-", color="#1f77b4")
+    ax0.set(xlabel="realizations", ylabel="closed loop (s)")
+    ax0.set_title("abstract run once + batched realizations", fontsize=10)
+    ax0.grid(True, which="both", linewidth=0.3)
+    windows = _as_float_array(growth.windows, "growth.windows")
+    ax1.plot(windows, 1e3 * _as_float_array(growth.reach_seconds, "reach_seconds"), "o-",
+             label=r"$F_{[0,b]} S_1$")
+    ax1.plot(windows, 1e3 * _as_float_array(growth.reach_safe_seconds, "reach_safe_seconds"),
+             "s-", label=r"$G_{[0,\infty)}(X \wedge \neg O) \wedge F_{[0,b]} S_1$")
+    ax1.set(xlabel="window end b (s)", ylabel="construction (ms)")
+    ax1.set_title("Algorithm 1 against the window length", fontsize=10)
+    ax1.grid(True, linewidth=0.3)
+    ax1.legend(fontsize=8)
+    return fig
+
+
+def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: Any = None,
+              title: str = "", figsize: tuple[float, float] = (8.2, 4.4)) -> Figure:
+    """Abstract paths ``q`` of several planners over the workspace (one colour each).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    plans
+        ``label -> (T, 2) path``.
+    start
+        Optional start point, drawn as a black dot.
+    """
+    if not plans:
+        raise ValueError("plans: expected at least one path")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions)
+    colours = ["tab:red", "tab:blue", "tab:purple", "tab:orange", "tab:brown"]
+    for n, (label, q) in enumerate(plans.items()):
+        path = _path(q, f"plans[{label!r}]", None)
+        ax.plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label),
+                zorder=5)
+    if start is not None:
+        ax.plot(*_as_float_array(start, "start").reshape(2), "ko", zorder=6)
+    ax.set(xlabel="$q_1$", ylabel="$q_2$", title=title)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: Any, err: Any,
+                            eps: float, *, figsize: tuple[float, float] = (11.0, 3.8)) -> Figure:
+    """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3)."""
+    y_arr = _outputs(y, "y", None)
+    q_arr = _path(q, "q", y_arr.shape[1])
+    t = _times(times)
+    e = _as_float_array(err, "err")
+    if e.ndim != 2 or e.shape[1] != t.size:
+        raise ValueError(f"err: expected shape (B, {t.size}), got {e.shape}")
+    eps = _precision(eps)
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    plot_workspace(ax0, regions)
+    _lines(ax0, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR, linewidths=0.6, zorder=3,
+           label=f"y ({y_arr.shape[0]} runs)")
+    ax0.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, zorder=4, label="q (abstract)")
+    ax0.legend(loc="upper right", fontsize=8)
+    _lines(ax1, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45)
+    ax1.plot(t, e.max(axis=0), color="#08306b", linewidth=1.2, label="max over runs")
+    ax1.axhline(eps, color="k", linestyle="--", label=f"certified ε = {eps:g}")
+    ax1.set(xlabel="time (s)", ylabel=r"$\|y_k - q_k\|$", ylim=(0, 1.3 * max(eps, e.max())))
+    ax1.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def fig_complexity(rows: Sequence[Any], *, figsize: tuple[float, float] = (11.0, 3.6)) -> Figure:
+    """Construction time (left) and facets stored in the tree (right) against the dimension.
+
+    ``rows`` have ``dims``, ``approach``, ``finished``, ``time_s``, ``cap_s`` and ``n_facets``
+    (e.g. :func:`hierstl.complexity.run_approach`); the concrete dimension is ``2·dims``. A run
+    stopped at its cap is a cross at the cap, labelled ``> cap``.
+    """
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    colours = {"direct": "tab:red", "hierarchical": "tab:blue", "milp": "tab:purple"}
+    for approach in dict.fromkeys(r.approach for r in rows):
+        col = colours.get(approach, "tab:gray")
+        mine = [r for r in rows if r.approach == approach]
+        done = [r for r in mine if r.finished]
+        ax0.semilogy([2 * r.dims for r in done], [r.time_s for r in done], "o-", color=col,
+                     label=approach)
+        for r in mine:
+            if not r.finished:
+                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10)
+                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s),
+                             textcoords="offset points", xytext=(5, 5))
+        with_facets = [r for r in done if r.n_facets is not None]
+        if with_facets:
+            ax1.semilogy([2 * r.dims for r in with_facets], [r.n_facets for r in with_facets],
+                         "o-", color=col, label=approach)
+    ax0.set(xlabel="concrete dimension $n_x$", ylabel="construction time (s)")
+    ax1.set(xlabel="concrete dimension $n_x$", ylabel="facets stored in the tree")
+    for ax in (ax0, ax1):
+        ax.set_xticks(sorted({2 * r.dims for r in rows}))
+        ax.grid(True, which="both", linewidth=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    return fig
+
+
+def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
+                     runs: Mapping[str, Any] | None = None, *,
+                     figsize: tuple[float, float] = (13.0, 3.6)) -> Figure:
+    """The root set of each branch of a disjunction at ``k = 0`` (one panel each); the abstract
+    runs ``label -> (T, 2) path`` are drawn on the last panel."""
+    if not roots:
+        raise ValueError("roots: expected at least one root tube")
+    fig = new_figure(figsize)
+    axes = np.atleast_1d(fig.subplots(1, len(roots)))
+    for ax, (title, tube) in zip(axes, roots.items(), strict=True):
+        plot_workspace(ax, regions)
+        tube.plot(0, ax, facecolor="tab:orange", alpha=0.35)
+        ax.set(title=f"{title} at k = 0", aspect="equal")
+    colours = ["tab:red", "tab:blue", "tab:purple"]
+    for n, (label, q) in enumerate((runs or {}).items()):
+        path = _path(q, f"runs[{label!r}]", None)
+        axes[-1].plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label))
+    if runs:
+        axes[-1].legend(loc="lower right", fontsize=8)
     return fig

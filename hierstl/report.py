@@ -35,12 +35,14 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "ConstructionGrowth",
     "InputSetTradeoff",
     "Link",
     "Section5Timings",
     "Table",
     "abstract_online_run",
     "build_table",
+    "construction_growth",
     "cpu_model",
     "definition42_readings",
     "design_table",
@@ -798,3 +800,55 @@ def sweep_table(rows: Iterable[Any]) -> Table:
                     f"{float(r.direct_radius):.6f}", str(r.hierarchical_larger)))
     return Table(("ε", "K", "U′ radius", "Def. 3.3", "Thm. 3.1", "r′₀ + ε", "direct r₀",
                   "hierarchical larger?"), out)
+
+
+# --------------------------------------------------------------------------------------------
+# the computation chapter: growth with the window length
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ConstructionGrowth:
+    """Algorithm 1 on ``F_[0,b] S1`` alone and with ``G_[0,∞)(X ∧ ¬O)``, for growing ``b``.
+
+    ``*_facets`` count the facets of the root set at ``k = 0`` (summed over its convex pieces):
+    the cost of a backward step follows them.
+    """
+
+    windows: tuple[float, ...]
+    reach_seconds: tuple[float, ...]
+    reach_safe_seconds: tuple[float, ...]
+    reach_facets: tuple[int, ...]
+    reach_safe_facets: tuple[int, ...]
+
+    def table(self) -> Table:
+        """One row per window end ``b``."""
+        rows = [(f"{b:g}", f"{1e3 * t1:.2f}", f"{f1}", f"{1e3 * t2:.2f}", f"{f2}")
+                for b, t1, f1, t2, f2 in zip(self.windows, self.reach_seconds, self.reach_facets,
+                                             self.reach_safe_seconds, self.reach_safe_facets,
+                                             strict=True)]
+        return Table(("b (s)", "F alone (ms)", "facets at k = 0", "with G(X ∧ ¬O) (ms)",
+                      "facets at k = 0"), rows, title="Algorithm 1 against the window length")
+
+
+def _root_facets(tree: Any) -> int:
+    return int(sum(len(piece.b) for piece in tree.root.at(0).pieces))
+
+
+def construction_growth(scenario: Any, windows: Sequence[float], *, repeat: int = 5
+                        ) -> ConstructionGrowth:
+    """Time Algorithm 1 (:func:`hierstl.hierarchy.initialize`) on ``F_[0,b] S1`` with and without
+    the safety conjunct, and count the facets of each root set."""
+    from hierstl.hierarchy import initialize
+    from hierstl.stl import parse
+
+    out: dict[str, list[Any]] = {"t1": [], "t2": [], "f1": [], "f2": []}
+    for b in windows:
+        for key, text in (("1", f"F[0,{b:g}] S1"), ("2", f"G[0,inf)(X & !O) & F[0,{b:g}] S1")):
+            formula = parse(text, predicates=scenario.regions)
+            out["t" + key].append(median_seconds(
+                lambda f=formula: initialize(scenario.abstract, f, scenario.eps), repeat=repeat))
+            out["f" + key].append(_root_facets(initialize(scenario.abstract, formula,
+                                                          scenario.eps)))
+    return ConstructionGrowth(tuple(float(b) for b in windows), tuple(out["t1"]),
+                              tuple(out["t2"]), tuple(out["f1"]), tuple(out["f2"]))

@@ -348,3 +348,75 @@ def test_fig_tube_steps_draws_one_panel_per_step(data):
     assert sum(ax.get_visible() for ax in fig.axes) == 4
     with pytest.raises(ValueError, match="rows"):
         plotting.fig_tube_steps(regions, [])
+
+
+def test_fig_plans_and_branch_roots(data):
+    times, y, q, u, v, err, regions = data
+    fig = plotting.fig_plans(regions, {"a": q, "b": q[::-1]}, start=q[0])
+    (ax,) = fig.axes
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["a", "b"]
+    with pytest.raises(ValueError, match="plans"):
+        plotting.fig_plans(regions, {})
+
+    class FakeTube:
+        def plot(self, k, ax, facecolor, alpha):
+            ax.add_patch(Polygon(np.eye(3)[:, :2], closed=True, facecolor=facecolor))
+
+    fig = plotting.fig_branch_roots(regions, {"one": FakeTube(), "two": FakeTube()},
+                                    runs={"q": q})
+    assert len(fig.axes) == 2 and fig.axes[0].get_title() == "one at k = 0"
+    np.testing.assert_allclose(fig.axes[1].lines[-1].get_xydata(), q)
+
+
+def test_fig_workspace_and_error_checks_shapes(data):
+    times, y, q, u, v, err, regions = data
+    fig = plotting.fig_workspace_and_error(regions, y, q, times, err, eps=0.6)
+    ax0, ax1 = fig.axes
+    np.testing.assert_allclose(ax1.lines[0].get_ydata(), err.max(axis=0))
+    with pytest.raises(ValueError, match="err: expected shape"):
+        plotting.fig_workspace_and_error(regions, y, q, times, err[:, :-1], eps=0.6)
+
+
+def test_fig_complexity_marks_capped_runs():
+    @dataclass
+    class Row:
+        dims: int
+        approach: str
+        finished: bool
+        time_s: float
+        cap_s: float
+        n_facets: int | None
+
+    rows = [Row(1, "direct", True, 0.1, 30, 10), Row(2, "direct", False, 30, 30, None),
+            Row(1, "hierarchical", True, 0.01, 60, 4), Row(2, "hierarchical", True, 0.02, 60, 8)]
+    fig = plotting.fig_complexity(rows)
+    ax0, ax1 = fig.axes
+    assert [t.get_text() for t in ax0.texts] == ["> 30 s"]
+    assert list(ax0.get_xticks()) == [2, 4]
+
+
+def test_fig_input_set_tradeoff_and_timing_growth():
+    @dataclass
+    class Curve:
+        eps: np.ndarray
+        designed: np.ndarray
+        fixed: np.ndarray
+        size_name: str = "radius"
+
+    curve = Curve(np.array([0.5, 1.0]), np.array([4.0, 3.0]), np.array([np.nan, 2.5]))
+    fig = plotting.fig_input_set_tradeoff({"A": curve}, chosen={"A": (0.5, 3.95)})
+    (ax,) = fig.axes
+    assert ax.get_ylabel() == "largest U′ radius" and len(ax.lines) == 3
+    with pytest.raises(ValueError, match="panels"):
+        plotting.fig_input_set_tradeoff({}, chosen={})
+
+    @dataclass
+    class Growth:
+        windows: tuple = (5.0, 10.0)
+        reach_seconds: tuple = (0.01, 0.02)
+        reach_safe_seconds: tuple = (0.01, 0.015)
+
+    fig = plotting.fig_timing_growth([1, 10], [0.1, 0.2], Growth())
+    np.testing.assert_allclose(fig.axes[1].lines[0].get_ydata(), [10.0, 20.0])
+    with pytest.raises(ValueError, match="equal 1-D shapes"):
+        plotting.fig_timing_growth([1, 10], [0.1], Growth())

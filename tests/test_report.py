@@ -124,3 +124,74 @@ def test_open_loop_spread_of_example41():
     assert report.open_loop_disturbance_spread(3, 0.2, 0) == 0
     with pytest.raises(ValueError, match="steps"):
         report.open_loop_disturbance_spread(3, 0.2, -1)
+
+
+def test_lipschitz_counterexample_breaks_the_paper_tightening_only():
+    table = report.lipschitz_counterexample(eps=0.5, lipschitz=2.0)
+    paper, ours = table.rows
+    assert paper[-1] == "y ⊭ μ" and float(paper[3]) < 0
+    assert ours[-1] == "y ⊨ μ" and float(ours[3]) >= 0
+    one = report.lipschitz_counterexample(eps=0.5, lipschitz=1.0)
+    assert all(row[-1] == "y ⊨ μ" for row in one.rows)  # 1-Lipschitz: the paper's theorem holds
+    with pytest.raises(ValueError):
+        report.lipschitz_counterexample(eps=0.0)
+
+
+def test_definition42_readings_of_example41():
+    table = report.definition42_readings()
+    open_loop, feedback = table.rows
+    assert open_loop[1].startswith("empty") and "24.2" in open_loop[1]
+    assert "2.500127" in feedback[1] and "2.475127" in feedback[2]
+
+
+def test_sweep_table_rows_match_the_sweep():
+    from hierstl.examples import example41_epsilon_sweep
+
+    rows = example41_epsilon_sweep([0.3, 0.5])
+    table = report.sweep_table(rows)
+    assert table.column("ε") == ("0.300", "0.500")
+    assert table.column("r′₀ + ε")[0] == "—"  # ε = 0.3 < 0.4: no relation, no guarantee
+
+
+def test_inscribed_tube_check_flags_a_polygon_outside_the_ball():
+    from hierstl.sets import Polytope
+
+    class Root:
+        def __init__(self, r):
+            self.r = r
+
+        def at(self, s):
+            class Set:
+                pieces = (Polytope.box([-self.r, -self.r], [self.r, self.r]),)
+            return Set()
+
+    class Tree:
+        def __init__(self, r):
+            self.root = Root(r)
+
+    exact = [1.0] * 11
+    # the square inscribed in the unit ball (half-width cos(π/4)) is exactly the 4-gon error
+    # away at the window's end; a coarse input polygon (large e_U) loosens the earlier steps
+    table, ok = report.inscribed_tube_check(Tree(np.cos(np.pi / 4)), exact, radius=1.0, input_radius=10.0,
+                                            vertices=4)
+    assert ok and len(table.rows) == 11
+    _, bad = report.inscribed_tube_check(Tree(0.9), exact, radius=1.0, input_radius=10.0,
+                                         vertices=4)
+    assert not bad  # its corners (0.9·√2 > 1) leave the ball
+
+
+def test_section5_timings_table_has_the_papers_numbers():
+    t = report.Section5Timings(construction=0.02, online_step=0.0002, closed_loop=0.1,
+                               n_steps=160, n_runs=100)
+    table = t.table()
+    assert table.column("paper (s)")[:2] == ("2.4692", "0.322")
+    assert table.column("paper / here")[:2] == ("123", "1610")
+
+
+def test_findings_cover_the_claims_of_the_issue():
+    table = report.findings()
+    text = str(table)
+    for value in ("2.500127", "1.975127", "3.400015", "0.427264", "24.2", "10/3", "269/60"):
+        assert value in text, value
+    verdicts = dict(zip(table.column("claim"), table.column("verdict"), strict=True))
+    assert verdicts["Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set"].startswith("does not")
