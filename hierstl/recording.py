@@ -39,14 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from hierstl.plotting import (
-    _as_float_array,
-    _check_finite,
-    _output_dir,
-    _precision,
-    _times,
-    region_outlines,
-)
+from hierstl._checks import _as_float_array, _check_finite, _output_dir, _precision, _times
+from hierstl.plotting import region_outlines
 
 __all__ = ["RecordingInfo", "record_run"]
 

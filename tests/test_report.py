@@ -172,7 +172,8 @@ def test_inscribed_tube_check_flags_a_polygon_outside_the_ball():
     exact = [1.0] * 11
     # the square inscribed in the unit ball (half-width cos(π/4)) is exactly the 4-gon error
     # away at the window's end; a coarse input polygon (large e_U) loosens the earlier steps
-    table, ok = report.inscribed_tube_check(Tree(np.cos(np.pi / 4)), exact, radius=1.0, input_radius=10.0,
+    inscribed = Tree(np.cos(np.pi / 4))
+    table, ok = report.inscribed_tube_check(inscribed, exact, radius=1.0, input_radius=10.0,
                                             vertices=4)
     assert ok and len(table.rows) == 11
     _, bad = report.inscribed_tube_check(Tree(0.9), exact, radius=1.0, input_radius=10.0,
