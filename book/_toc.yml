@@ -5,7 +5,7 @@
 # by number. The API reference has one page per module (book/api/).
 format: jb-book
 root: intro
-defaults:
+options:
   numbered: true
 chapters:
   - file: 01_overview

@@ -58,9 +58,11 @@ __all__ = [
     "memory_gib",
     "open_loop_disturbance_spread",
     "package_versions",
+    "perturbations_within",
     "relation_monte_carlo",
     "rtamt_box_formula",
     "rtamt_robustness",
+    "runs_from_starts",
     "section5_timings",
     "sweep_table",
     "versions_table",
@@ -852,3 +854,54 @@ def construction_growth(scenario: Any, windows: Sequence[float], *, repeat: int 
                                                           scenario.eps)))
     return ConstructionGrowth(tuple(float(b) for b in windows), tuple(out["t1"]),
                               tuple(out["t2"]), tuple(out["f1"]), tuple(out["f2"]))
+
+
+# --------------------------------------------------------------------------------------------
+# small helpers of the STL and beyond-the-paper chapters
+# --------------------------------------------------------------------------------------------
+
+
+def perturbations_within(q: Any, eps: float, *, n: int = 2000, seed: int = 0) -> np.ndarray:
+    """``n`` signals within ε of ``q`` at every sample; at each sample half of them (on
+    average) lie exactly at distance ε, the others uniformly inside the ball.
+
+    Parameters
+    ----------
+    q
+        ``(T, d)`` signal.
+    eps
+        Radius ε > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n, T, d)``.
+    """
+    base = np.asarray(q, dtype=float)
+    if base.ndim != 2:
+        raise ValueError(f"q: expected shape (T, d), got {base.shape}")
+    if not eps > 0:
+        raise ValueError(f"eps: expected > 0, got {eps!r}")
+    rng = np.random.default_rng(seed)
+    direction = rng.normal(size=(n, *base.shape))
+    direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+    on_sphere = rng.random((n, base.shape[0])) < 0.5
+    radius = np.where(on_sphere, 1.0, rng.random((n, base.shape[0])) ** (1 / base.shape[1]))
+    return base + eps * radius[..., None] * direction
+
+
+def runs_from_starts(scenario: Any, tree: Any, formula: Any, starts: Sequence[Any], *,
+                     n_runs: int = 100, seed: int = 0) -> dict[tuple[float, ...], Any]:
+    """Algorithm 2 in closed loop from several abstract starts ``z₀`` (the tree's own formula).
+
+    The controller is the scenario's (interface, rule, gain, step) on ``tree``; each start gets
+    :func:`hierstl.hierarchy.closed_loop` with ``n_runs`` realizations.
+    """
+    from hierstl.hierarchy import HierarchicalController, closed_loop
+
+    ctrl = HierarchicalController(tree, concrete=scenario.concrete, abstract=scenario.abstract,
+                                  interface=scenario.interface, rule=scenario.rule,
+                                  gain=scenario.gain, max_step=scenario.max_step)
+    return {tuple(float(c) for c in z0): closed_loop(
+        ctrl, np.asarray(z0, dtype=float), scenario.n_steps, n_runs=n_runs, seed=seed,
+        eps=scenario.eps, formula=formula, regions=scenario.target_regions) for z0 in starts}

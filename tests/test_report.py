@@ -196,3 +196,15 @@ def test_findings_cover_the_claims_of_the_issue():
         assert value in text, value
     verdicts = dict(zip(table.column("claim"), table.column("verdict"), strict=True))
     assert verdicts["Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set"].startswith("does not")
+
+
+@given(st.floats(0.01, 3.0), st.integers(0, 2**16))
+def test_perturbations_stay_within_eps_and_reach_it(eps, seed):
+    q = np.linspace(0, 1, 20)[:, None] * np.array([[1.0, 2.0]])
+    y = report.perturbations_within(q, eps, n=50, seed=seed)
+    dist = np.linalg.norm(y - q, axis=-1)
+    assert y.shape == (50, 20, 2)
+    assert (dist <= eps * (1 + 1e-12)).all()
+    assert np.isclose(dist, eps).mean() > 0.3  # about half exactly on the sphere
+    with pytest.raises(ValueError, match="eps"):
+        report.perturbations_within(q, 0.0)
