@@ -472,53 +472,68 @@ def findings() -> Table:
 
     ch3, ch4 = Link("relation", "03_relation.html"), Link("Example 4.1", "04_example41.html")
     ch5, ch6 = Link("Section V", "05_section5.html"), Link("computation", "06_computation.html")
-    ch2, fi = Link("STL", "02_stl.html"), Link("below", "#definition-4-2-two-readings")
+    fi = Link("below", "#definition-4-2-two-readings")
     rows: list[tuple[Any, ...]] = []
 
     ex = example41_exact()
-    rows.append(("Ex. 4.1: S^Σ_φ is the ball of radius", f"10/3 ≈ {_f(PAPER_CONCRETE)}",
-                 f"{ex.direct_radius} ≈ {_f(ex.direct_radius)}",
-                 "differs: 10/3 is the tube two steps before the window's end", ch4))
-    rows.append(("Ex. 4.1: S^Σ′_φ^ε is the ball of radius", f"269/60 ≈ {_f(PAPER_ABSTRACT)}",
-                 f"{ex.abstract_radius} ≈ {_f(ex.abstract_radius)}",
-                 "differs: 269/60 is the tube one step before the window's end", ch4))
+    end = len(ex.concrete.radii) - 1
+    for label, paper, ours, step in (
+            ("Ex. 4.1: S^Σ_φ is the ball of radius", PAPER_CONCRETE, ex.direct_radius,
+             ex.paper_steps()[0]),
+            ("Ex. 4.1: S^Σ′_φ^ε is the ball of radius", PAPER_ABSTRACT, ex.abstract_radius,
+             ex.paper_steps()[1])):
+        where = ("" if step is None else
+                 f": the paper's value is our tube at s = {step}, {end - step} step(s) before "
+                 f"the window's end")
+        rows.append((label, f"{paper} ≈ {_f(paper)}", f"{ours} ≈ {_f(ours)}",
+                     ("agrees" if ours == paper else "differs" + where), ch4))
     best = example41_epsilon_sweep([0.5], gain=None)[0]
-    rows.append(("Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set", "holds (4.98 > 3.33)",
+    paper_hier = PAPER_ABSTRACT + ex.eps
+    tie = best.hierarchical_radius == best.direct_radius
+    rows.append(("Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set",
+                 f"holds ({_f(paper_hier, 2)} > {_f(PAPER_CONCRETE, 2)})",
                  f"{_f(ex.hierarchical_radius)} vs {_f(ex.direct_radius)}; best gain "
-                 f"K = {float(best.gain):g}: {_f(best.hierarchical_radius)} = "
+                 f"K = {float(best.gain):g}: {_f(best.hierarchical_radius)} vs "
                  f"{_f(best.direct_radius)}",
-                 "does not hold (smaller; a tie at best)", ch4))
+                 "holds" if ex.hierarchical_larger else
+                 "does not hold (smaller" + ("; a tie at best)" if tie else ")"), ch4))
 
     con, ab, itf = example41_systems()
     rel = check_relation(con, ab, itf, epsilon=0.5)
     adm = rel.part("admissibility")
+    margin = 5.2 - adm.upper
     rows.append(("Ex. 4.1: U′ = B(3.95) is admissible (‖u‖ ≤ 5.2)", "yes",
                  f"worst ‖u‖ = {_f(adm.upper)} ({adm.bound_kind}); relation {rel.verdict.name}",
-                 "holds, with zero margin", ch3))
+                 ("holds" + (", with zero margin" if abs(margin) < 1e-9 else
+                             f", margin {margin:.6f}")) if margin > -1e-9 else "fails", ch3))
     lit = literal_admissibility_witness(con, ab, itf, epsilon=0.5)
     rows.append(("Def. 3.1, second bullet read literally (any past u ∈ U)", "(implied)",
                  f"u₁ = {np.round(lit.u, 6).tolist()} leaves U by {_f(lit.value)}",
-                 "fails for every interface of Ex. 4.1; the book certifies the first bullet",
-                 ch3))
+                 ("fails (confirmed witness); the book certifies the first bullet" if
+                  lit.confirmed else "no confirmed counterexample"), ch3))
 
     con5, ab5, itf5 = section5_systems()
     rel5 = check_relation(con5, ab5, itf5, epsilon=0.6)
     adm5, nxt5 = rel5.part("admissibility"), rel5.part("Def. 3.3 (ii)")
     worst_u = max(adm5.detail("worst-case |u_1|"), adm5.detail("worst-case |u_2|"))
     rows.append(("Sec. V: U′ = [−2.2, 2.2]² is admissible (|u_i| ≤ 3.5)", "yes",
-                 f"worst |u_i| = {_f(worst_u)}", "holds", ch3))
+                 f"worst |u_i| = {_f(worst_u)}", "holds" if worst_u <= 3.5 else "fails", ch3))
     largest = max_input_set(con5, ab5, itf5, 0.6, kind="box").value
     largest41 = max_input_set(con, ab, itf, 0.5, kind="ball").value
     rows.append(("largest admissible U′ for the paper's gain", "3.95 (Ex. 4.1), 2.2 (Sec. V)",
                  f"radius {_f(largest41)} (Ex. 4.1), half-width {_f(largest)} (Sec. V)",
-                 "the paper's choices are admissible, Sec. V's not the largest", ch3))
+                 ("the paper's choices are admissible" if largest41 >= 3.95 - 1e-9 and
+                  largest >= 2.2 else "a choice of the paper is not admissible")
+                 + ("; Sec. V's is not the largest" if largest > 2.2 + 1e-6 else ""), ch3))
     e41 = min_epsilon_for_interface(con, ab, itf)[0].value
     e5 = min_epsilon_for_interface(con5, ab5, itf5)[0].value
     rows.append(("smallest ε for the paper's gain", "0.5 (Ex. 4.1), 0.6 (Sec. V) chosen",
-                 f"{_f(e41)} (Ex. 4.1), {_f(e5)} (Sec. V)", "the paper's ε are feasible", ch3))
+                 f"{_f(e41)} (Ex. 4.1), {_f(e5)} (Sec. V)",
+                 "the paper's ε are feasible" if e41 <= 0.5 and e5 <= 0.6 else
+                 "a paper ε is below the smallest", ch3))
     rows.append(("Sec. V: relation at ε = 0.6 (next error ≤ ε)", "holds",
                  f"sup next error ≤ {_f(nxt5.value)} ({nxt5.bound_kind}); attained "
-                 f"{_f(nxt5.lower)}", "holds", ch3))
+                 f"{_f(nxt5.lower)}", "holds" if nxt5.value <= 0.6 else "fails", ch3))
     V = NormSimulationFunction.identity(2)
     as_written = check_simulation_function(con5, ab5, itf5, V, alpha_lower=1.0, alpha_upper=1.0,
                                            sigma=1.0, gamma=0.995)
@@ -526,13 +541,19 @@ def findings() -> Table:
     rows.append(("Sec. V: V = ‖x − z‖ is a robust simulation function (ineq. (6))", "(implied)",
                  f"at x = z, w = 0: V⁺ − (1 − γ)V − σ(0) = {_f(wit.value)} > 0 (confirmed: "
                  f"{wit.confirmed})",
-                 "fails: (5) forces V(x, x) = 0 but the next error is 0.1·sin x ≠ 0", ch3))
+                 ("fails for every V: (5) forces V(x, x) = 0, the next error is 0.1·sin x ≠ 0"
+                  if wit.confirmed and as_written.verdict.name == "FALSIFIED" else
+                  as_written.verdict.name), ch3))
     spread = open_loop_disturbance_spread(Fraction(3), Fraction(1, 5), 5)
     rows.append(("Def. 4.2 read literally (one input sequence for all w)", "(not discussed)",
-                 f"disturbance reach at k = 5: {float(spread):g} > 10", "direct set empty",
-                 fi))
+                 f"disturbance reach at k = 5: {float(spread):g} vs radius 10",
+                 "direct set empty" if spread > 10 else "not decided here", fi))
+    paper_row = lipschitz_counterexample(eps=0.5, lipschitz=2.0).rows[0]
     rows.append(("Thm. 4.1: ρ^φ^ε(q) ≥ 0 and ‖y − q‖ ≤ ε give y ⊨ φ", "for any g_μ",
-                 "needs |g_μ(y) − g_μ(q)| ≤ ‖y − q‖", "holds for 1-Lipschitz g_μ only", ch2))
+                 f"g(y) = 2y₁, ε = 0.5: q₁ = {paper_row[1]} ⊨ μ^ε, y₁ = {paper_row[2]} gives "
+                 f"g(y) = {paper_row[3]}",
+                 "holds for 1-Lipschitz g_μ only" if paper_row[-1] == "y ⊭ μ" else "holds",
+                 Link("below", "#theorem-4-1-needs-1-lipschitz-predicate-functions")))
 
     sc = section5()
     res = sc.run(n_runs=100, disturbances="uniform", seed=0)
