@@ -42,6 +42,7 @@ __all__ = [
     "Table",
     "abstract_online_run",
     "build_table",
+    "closed_loop_table",
     "construction_growth",
     "cpu_model",
     "definition42_readings",
@@ -926,3 +927,19 @@ def runs_from_starts(scenario: Any, tree: Any, formula: Any, starts: Sequence[An
     return {tuple(float(c) for c in z0): closed_loop(
         ctrl, np.asarray(z0, dtype=float), scenario.n_steps, n_runs=n_runs, seed=seed,
         eps=scenario.eps, formula=formula, regions=scenario.target_regions) for z0 in starts}
+
+
+def closed_loop_table(results: Mapping[str, Any], *, eps: float | None = None) -> Table:
+    """One row per closed loop (``label -> result`` of ``Scenario.run`` / ``closed_loop``).
+
+    Columns: whether every run satisfies φ, the smallest robustness ``ρ^φ(y)``, the largest
+    ``‖y_k − q_k‖`` (against ``eps`` if given) and whether ``u_k ∈ U`` throughout.
+    """
+    rows = []
+    for label, r in results.items():
+        c = r.concrete
+        err = f"{c.max_error.max():.4f}" + (f" ≤ {eps:g}: {r.precision_kept}" if eps else "")
+        rows.append((str(label), f"{c.n_runs}", str(r.all_satisfied), f"{c.rho.min():.3f}", err,
+                     str(r.inputs_admissible)))
+    return Table(("closed loop", "runs", "all satisfy φ", "min ρ^φ(y)", "max ‖y − q‖",
+                  "u ∈ U"), rows)

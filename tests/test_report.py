@@ -208,3 +208,13 @@ def test_perturbations_stay_within_eps_and_reach_it(eps, seed):
     assert np.isclose(dist, eps).mean() > 0.3  # about half exactly on the sphere
     with pytest.raises(ValueError, match="eps"):
         report.perturbations_within(q, 0.0)
+
+
+def test_closed_loop_table_reads_each_result():
+    from types import SimpleNamespace as NS
+
+    concrete = NS(n_runs=3, max_error=np.array([0.1, 0.4, 0.2]), rho=np.array([0.5, 0.2, 0.3]))
+    result = NS(concrete=concrete, all_satisfied=True, precision_kept=True,
+                inputs_admissible=False)
+    table = report.closed_loop_table({"run": result}, eps=0.6)
+    assert table.rows == (("run", "3", "True", "0.200", "0.4000 ≤ 0.6: True", "False"),)
