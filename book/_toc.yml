@@ -1,16 +1,45 @@
 # Table of contents: list only chapters whose files exist (missing ones are Sphinx warnings,
 # and the build treats warnings as errors). The lead adds chapters as they land.
+# Chapters are numbered, so figures are "Fig. <chapter>.<n>" and never look like the paper's
+# Figs. 1–4 (those are captioned "Paper Fig. n: …"). Text refers to chapters by {doc} link, not
+# by number. The API reference has one page per module (book/api/).
 format: jb-book
 root: intro
+options:
+  numbered: true
 chapters:
   - file: 01_overview
+  - file: findings
   - file: 02_stl
   - file: 03_relation
   - file: 04_example41
   - file: 05_section5
   - file: 06_computation
   - file: 07_beyond
+  - file: 09_every_formula
   - file: 11_ttlt_pictures
   - file: 12_your_system
+  - file: reproducibility
   - file: 08_api
-  - file: 09_every_formula
+    sections:
+      - file: api/hierstl
+      - file: api/stl
+      - file: api/sets
+      - file: api/systems
+      - file: api/simulation
+      - file: api/interface
+      - file: api/relation
+      - file: api/design
+      - file: api/ttlt
+      - file: api/hierarchy
+      - file: api/milp
+      - file: api/examples
+      - file: api/examples_double_integrator
+      - file: api/complexity
+      - file: api/plotting
+      - file: api/treeplot
+      - file: api/animation
+      - file: api/recording
+      - file: api/report
+      - file: api/campaign
+      - file: api/cli

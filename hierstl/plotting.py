@@ -3,9 +3,11 @@
 Every function takes plain NumPy arrays (and set-like regions), validates their shapes with an
 error naming the argument, draws with matplotlib and returns the :class:`~matplotlib.figure.Figure`
 (or the axes it was given). No library-internal state is read: the functions work on the output
-of any closed loop. Figures are created with :class:`matplotlib.figure.Figure` directly, not
-through ``pyplot``, so they are safe under the ``Agg`` backend, never open windows and are not
-kept alive by a global figure manager.
+of any closed loop. Figures are created as :class:`DisplayFigure` (a
+:class:`matplotlib.figure.Figure` made directly, not through ``pyplot``), so they are safe under
+the ``Agg`` backend, never open windows and are not kept alive by a global figure manager; and
+they render as PNG in Jupyter whatever the kernel's matplotlib backend (a bare ``Figure`` shows
+only its ``<Figure size …>`` text there unless ``pyplot``'s inline backend happens to be active).
 
 Style follows the paper: the concrete outputs **y** of all realizations as light blue lines, the
 abstract output **q** as a red line, bounds of input sets as dashed lines (``U`` blue, ``U′``
@@ -20,6 +22,7 @@ Shapes (``B`` realizations, ``T`` samples):
 
 from __future__ import annotations
 
+import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,18 +33,40 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
+from hierstl._checks import (
+    _as_float_array,
+    _check_finite,
+    _number,
+    _output_dir,
+    _precision,
+    _times,
+)
+
 __all__ = [
     "ABSTRACT_COLOR",
     "CONCRETE_COLOR",
+    "DisplayFigure",
     "fig1_workspace",
     "fig2_components",
     "fig3_error",
     "fig4_inputs",
+    "fig_branch_roots",
+    "fig_complexity",
     "fig_example41",
+    "fig_initial_sets",
+    "fig_input_set_tradeoff",
+    "fig_path_robustness",
+    "fig_plans",
+    "fig_timing_growth",
+    "fig_tube_steps",
+    "fig_workspace_and_error",
+    "new_figure",
+    "plot_tube",
     "plot_workspace",
     "region_outlines",
     "region_style",
     "save_figure",
+    "tightened_regions",
 ]
 
 #: Light blue of the paper's concrete output lines **y** and inputs **u**.
@@ -53,62 +78,53 @@ _V_BOUND_COLOR = "black"
 _CIRCLE_POINTS = 128
 
 
+class DisplayFigure(Figure):
+    """A matplotlib figure that Jupyter/IPython displays as a PNG under any backend.
+
+    IPython looks for ``_repr_png_`` when no formatter is registered for the type; ``pyplot``'s
+    inline backend registers one for :class:`~matplotlib.figure.Figure` (it then takes
+    precedence, and the figure is still shown exactly once).
+    """
+
+    def _repr_png_(self) -> bytes:
+        buffer = io.BytesIO()
+        self.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
+        return buffer.getvalue()
+
+
+def new_figure(figsize: tuple[float, float], **kwargs: Any) -> DisplayFigure:
+    """A :class:`DisplayFigure` with constrained layout (the figures of this module).
+
+    Parameters
+    ----------
+    figsize
+        Width and height in inches.
+    **kwargs
+        Passed to :class:`matplotlib.figure.Figure`.
+
+    Returns
+    -------
+    DisplayFigure
+    """
+    kwargs.setdefault("layout", "constrained")
+    return DisplayFigure(figsize=figsize, **kwargs)
+
+
 # --------------------------------------------------------------------------------------------
 # validation helpers
 # --------------------------------------------------------------------------------------------
 
 
-def _as_float_array(value: Any, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a numeric array, got {type(value).__name__}") from exc
-    return arr
 
 
-def _check_finite(arr: np.ndarray, name: str) -> None:
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(f"{name}: non-finite value at index {index}")
 
 
-def _number(value: Any, name: str) -> float:
-    """``float(value)`` with an error naming the argument."""
-    try:
-        return float(value)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a number, got {value!r}") from exc
 
 
-def _precision(eps: Any, name: str = "eps") -> float:
-    """A finite precision ε > 0."""
-    value = _number(eps, name)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive precision, got {eps!r}")
-    return value
 
 
-def _output_dir(directory: str | Path, name: str = "directory") -> Path:
-    """``directory`` as a Path, created if missing; clear error if a file stands there."""
-    out = Path(directory)
-    for parent in (out, *out.parents):
-        if parent.exists() and not parent.is_dir():
-            raise NotADirectoryError(f"{name}: {str(parent)!r} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
-    return out
 
 
-def _times(times: Any) -> np.ndarray:
-    t = _as_float_array(times, "times")
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError(f"times: expected shape (T,) with T >= 2, got {t.shape}")
-    _check_finite(t, "times")
-    steps = np.diff(t)
-    if (steps <= 0).any():
-        k = int(np.argmax(steps <= 0))
-        raise ValueError(f"times: not strictly increasing at step {k + 1} ({t[k]} -> {t[k + 1]})")
-    return t
 
 
 def _outputs(y: Any, name: str, n_steps: int | None) -> np.ndarray:
@@ -305,13 +321,120 @@ def _lines(ax: Axes, x: np.ndarray, ys: np.ndarray, **kw: Any) -> LineCollection
     return collection
 
 
+def tightened_regions(regions: Mapping[str, Any], eps: float) -> dict[str, Any]:
+    """The regions of the tightened formula φ^ε, for polytope regions ``{y : A y ≤ b}``.
+
+    With unit facet normals (as :class:`hierstl.sets.Polytope` stores them) the predicate
+    ``g(y) = min_i (b_i − A_i y)`` tightened to ``g ≥ ε`` is ``A y ≤ b − ε`` (the workspace ``X…``
+    and the targets shrink), and ``¬O`` tightened to ``−g ≥ ε`` keeps ``y`` outside
+    ``A y ≤ b + ε`` (obstacles ``O…`` grow facet-wise). Names get a ``^ε`` suffix.
+
+    Parameters
+    ----------
+    regions
+        ``name -> Polytope`` (anything with ``A``, ``b`` and a constructor ``type(P)(A, b)``).
+    eps
+        The precision ε > 0.
+
+    Returns
+    -------
+    dict
+        ``name + "^ε" -> tightened polytope``; regions that are empty after tightening are left
+        out.
+
+    Raises
+    ------
+    TypeError
+        If a region has no ``A``/``b`` (only polytopes can be tightened facet-wise here).
+    """
+    eps = _precision(eps)
+    out = {}
+    for name, region in regions.items():
+        if not (hasattr(region, "A") and hasattr(region, "b")):
+            raise TypeError(f"regions[{name!r}]: expected a polytope with A and b, got "
+                            f"{type(region).__name__}")
+        A = np.asarray(region.A, dtype=float)
+        norms = np.linalg.norm(A, axis=1)
+        shift = eps * norms if str(name).upper().startswith("O") else -eps * norms
+        tightened = type(region)(A, np.asarray(region.b, dtype=float) + shift)
+        if hasattr(tightened, "is_empty") and tightened.is_empty():
+            continue
+        out[f"{name}^ε"] = tightened
+    return out
+
+
+def _distance_to_path(points: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Euclidean distance of every point ``(N, 2)`` to the polyline ``path`` ``(T, 2)``."""
+    if len(path) == 1:
+        return np.linalg.norm(points - path[0], axis=1)
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    length2 = np.maximum((ab**2).sum(axis=1), 1e-300)
+    best = np.full(len(points), np.inf)
+    for start in range(0, len(points), 4096):  # bounded memory: 4096 points × T segments
+        pts = points[start:start + 4096, None, :]
+        t = np.clip(((pts - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
+        d = np.linalg.norm(pts - (a + t[..., None] * ab), axis=2).min(axis=1)
+        best[start:start + 4096] = d
+    return best
+
+
+def plot_tube(ax: Axes, q: Any, eps: float, *, resolution: int = 400, **style: Any) -> Axes:
+    """Shade the ε-tube ``{y : min_k ‖y − q(t)‖ ≤ ε}`` around the polyline ``q`` on ``ax``.
+
+    The tube around the piecewise-linear path (it contains the balls around every sample
+    ``q_k``) is drawn as a filled contour of the distance on a ``resolution``-point grid along the
+    longer side.
+
+    Parameters
+    ----------
+    ax
+        Axes to draw on.
+    q
+        ``(T, 2)`` path.
+    eps
+        Tube radius ε > 0.
+    resolution
+        Grid points along the longer side of the tube's bounding box (at least 16).
+    **style
+        ``color``, ``alpha``, ``label``, ``zorder`` of the shading.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    path = _path(q, "q", None)
+    eps = _precision(eps)
+    if resolution < 16:
+        raise ValueError(f"resolution: expected >= 16, got {resolution!r}")
+    lo, hi = path.min(axis=0) - 1.2 * eps, path.max(axis=0) + 1.2 * eps
+    step = float((hi - lo).max()) / resolution
+    xs = np.arange(lo[0], hi[0] + step, step)
+    ys = np.arange(lo[1], hi[1] + step, step)
+    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+    dist = _distance_to_path(grid, path).reshape(len(ys), len(xs))
+    color = style.pop("color", ABSTRACT_COLOR)
+    alpha = style.pop("alpha", 0.18)
+    label = style.pop("label", None)
+    zorder = style.pop("zorder", 2.5)
+    if style:
+        raise TypeError(f"plot_tube: unexpected style keywords {sorted(style)}")
+    ax.contourf(xs, ys, dist, levels=[0.0, eps], colors=[color], alpha=alpha, zorder=zorder)
+    if label:
+        ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=color, alpha=alpha,
+                             edgecolor="none", label=label))
+    return ax
+
+
 def fig1_workspace(
     regions: Mapping[str, Any],
     y: Any,
     q: Any,
     *,
+    eps: float | None = None,
+    tightened: Mapping[str, Any] | None = None,
     styles: Mapping[str, Mapping[str, Any]] | None = None,
-    figsize: tuple[float, float] = (6.4, 5.2),
+    figsize: tuple[float, float] = (8.6, 5.0),
 ) -> Figure:
     """Fig. 1: output trajectories in the workspace.
 
@@ -323,6 +446,10 @@ def fig1_workspace(
         Concrete outputs, ``(B, T, 2)`` (light blue, one line per realization).
     q
         Abstract output, ``(T, 2)`` (red).
+    eps
+        If given, the ε-tube around ``q`` is shaded (Theorem 4.1: every ``y`` stays in it).
+    tightened
+        Regions of φ^ε (e.g. :func:`tightened_regions`), drawn as dashed outlines.
 
     Returns
     -------
@@ -330,16 +457,27 @@ def fig1_workspace(
     """
     y_arr = _outputs(y, "y", None)
     q_arr = _path(q, "q", y_arr.shape[1])
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     ax = fig.add_subplot()
     plot_workspace(ax, regions, styles)
+    if tightened:
+        first = True
+        for name, region in tightened.items():
+            for outline in region_outlines(region, f"tightened[{name!r}]"):
+                ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor="0.2",
+                                     linestyle=(0, (3, 2)), linewidth=0.9, zorder=2.2,
+                                     label=r"regions of $\varphi^\varepsilon$ (tightened)"
+                                     if first else None))
+                first = False
+    if eps is not None:
+        plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {_precision(eps):g})")
     _lines(ax, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
            label=f"y ({y_arr.shape[0]} realizations)")
     ax.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, linewidth=1.6, zorder=4, label="q")
     ax.plot(*q_arr[0], marker="o", color=ABSTRACT_COLOR, markersize=5, zorder=5)
     ax.set_xlabel(r"$y_{1,k}$, $q_{1,k}$")
     ax.set_ylabel(r"$y_{2,k}$, $q_{2,k}$")
-    ax.legend(loc="best", fontsize=9)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
 
 
@@ -349,9 +487,15 @@ def fig2_components(
     q: Any,
     windows: Mapping[str, tuple[float, float]] | None = None,
     *,
-    figsize: tuple[float, float] = (7.0, 5.0),
+    bands: Mapping[str, Any] | None = None,
+    events: Mapping[str, Sequence[float]] | None = None,
+    figsize: tuple[float, float] = (7.5, 5.6),
 ) -> Figure:
     """Fig. 2: both output components over time, with the formula's time windows shaded.
+
+    ``bands`` (e.g. the targets) are drawn as the coordinate band of each region on each axis
+    (its bounding box), and ``events`` (``label -> times``, e.g. entering and leaving times) as
+    dotted vertical lines labelled at the top.
 
     Parameters
     ----------
@@ -381,13 +525,26 @@ def fig2_components(
         if not t0 <= t1:
             raise ValueError(f"windows[{name!r}]: t0 = {t0} > t1 = {t1}")
         windows[name] = (t0, t1)
-    fig = Figure(figsize=figsize, layout="constrained")
+    band_bounds = {name: _box_bounds(region, f"bands[{name!r}]", 2)
+                   for name, region in (bands or {}).items()}
+    event_times = {}
+    for label, values in (events or {}).items():
+        arr = _as_float_array(values, f"events[{label!r}]").reshape(-1)
+        event_times[label] = sorted({float(v) for v in arr[np.isfinite(arr)]})
+    fig = new_figure(figsize)
     axes = fig.subplots(2, 1, sharex=True)
     shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
+    band_colors = ["#2ca02c", "#17becf", "#bcbd22", "#8c564b"]
     for i, ax in enumerate(axes):
         for j, (name, (t0, t1)) in enumerate(windows.items()):
             ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
                        label=name if i == 0 else None)
+        for j, (name, (lo, hi)) in enumerate(band_bounds.items()):
+            ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
+                       zorder=0.5, label=f"{name} band" if i == 0 else None)
+        for values in event_times.values():
+            for v in values:
+                ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
         _lines(ax, t, y_arr[..., i], colors=CONCRETE_COLOR, linewidths=0.8, zorder=2,
                label="y" if i == 0 else None)
         ax.plot(t, q_arr[:, i], color=ABSTRACT_COLOR, linewidth=1.4, zorder=3,
@@ -395,13 +552,20 @@ def fig2_components(
         ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
         ax.grid(True, linewidth=0.3)
     axes[-1].set_xlabel("time (s)")
-    axes[0].legend(loc="best", fontsize=8)
+    if event_times:  # close times would overlap as labels on the lines: list them above
+        listed = "; ".join(f"{label} " + ", ".join(f"{v:g}" for v in values) + " s"
+                           for label, values in event_times.items())
+        axes[0].set_title(f"dotted lines: {listed}", fontsize=8)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
 
 
-def fig3_error(times: Any, err: Any, eps: float, *, figsize: tuple[float, float] = (7.0, 3.4)
-               ) -> Figure:
+def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
+               figsize: tuple[float, float] = (7.0, 3.6)) -> Figure:
     """Fig. 3: the output error ``‖y_k − q_k‖`` of every realization against the precision ε.
+
+    The realizations are a light cloud; their envelope (the maximum over runs at each sample) is
+    drawn above it, ε dashed and, if given, the certified worst one-step error ``bound`` dotted.
 
     Parameters
     ----------
@@ -427,16 +591,25 @@ def fig3_error(times: Any, err: Any, eps: float, *, figsize: tuple[float, float]
         index = tuple(int(i) for i in np.argwhere(e < 0)[0])
         raise ValueError(f"err: a norm cannot be negative (index {index})")
     eps = _precision(eps)
-    fig = Figure(figsize=figsize, layout="constrained")
+    if bound is not None:
+        bound = _number(bound, "bound")
+        if not np.isfinite(bound) or bound < 0:
+            raise ValueError(f"bound: expected a finite number >= 0, got {bound!r}")
+    fig = new_figure(figsize)
     ax = fig.add_subplot()
-    _lines(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.8, label=r"$\|y_k - q_k\|$")
+    _lines(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45,
+           label=rf"$\|y_k - q_k\|$, {e.shape[0]} runs")
+    ax.plot(t, e.max(axis=0), color="#08306b", linewidth=1.3, zorder=3, label="max over runs")
     ax.axhline(eps, color="black", linestyle="--", linewidth=1.2, label=rf"$\varepsilon = {eps:g}$")
-    ax.set_ylim(0.0, max(eps, float(e.max())) * 1.15)
+    if bound is not None:
+        ax.axhline(bound, color=ABSTRACT_COLOR, linestyle=":", linewidth=1.5,
+                   label=f"certified worst one-step error {bound:.6g}")
+    ax.set_ylim(0.0, max(eps, float(e.max()), bound or 0.0) * 1.35)
     ax.set_xlim(t[0], t[-1])
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"$\|y_k - q_k\|$")
     ax.grid(True, linewidth=0.3)
-    ax.legend(loc="upper right", fontsize=9)
+    ax.legend(loc="upper right", fontsize=8, ncols=2)
     return fig
 
 
@@ -447,7 +620,7 @@ def fig4_inputs(
     U_bounds: Any,
     V_bounds: Any,
     *,
-    figsize: tuple[float, float] = (7.0, 5.0),
+    figsize: tuple[float, float] = (8.4, 5.0),
 ) -> Figure:
     """Fig. 4: input components of all realizations (u, light blue) and the abstract input (v, red).
 
@@ -477,7 +650,7 @@ def fig4_inputs(
     v_lo, v_hi = _box_bounds(V_bounds, "V_bounds", 2)
     # zero-order hold: each input drawn over [t_k, t_{k+1}]
     t_step = np.repeat(t, 2)[1:-1]
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     axes = fig.subplots(2, 1, sharex=True)
     for i, ax in enumerate(axes):
         u_step = np.repeat(u_arr[..., i], 2, axis=1)
@@ -486,14 +659,17 @@ def fig4_inputs(
                label=rf"$u_{{{i + 1},k}}$")
         ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=1.3, zorder=3,
                 label=rf"$v_{{{i + 1},k}}$")
-        for bound in (u_lo[i], u_hi[i]):
-            ax.axhline(bound, color=_U_BOUND_COLOR, linestyle="--", linewidth=1.0)
-        for bound in (v_lo[i], v_hi[i]):
-            ax.axhline(bound, color=_V_BOUND_COLOR, linestyle="--", linewidth=1.0)
+        for n, bound in enumerate((u_lo[i], u_hi[i])):
+            ax.axhline(bound, color=_U_BOUND_COLOR, linestyle="--", linewidth=1.0,
+                       label=f"bounds of U: [{u_lo[i]:g}, {u_hi[i]:g}]" if n == 0 else None)
+        for n, bound in enumerate((v_lo[i], v_hi[i])):
+            ax.axhline(bound, color=_V_BOUND_COLOR, linestyle="--", linewidth=1.0,
+                       label=f"bounds of U′: [{v_lo[i]:g}, {v_hi[i]:g}]" if n == 0 else None)
         ax.set_ylabel(rf"$u_{{{i + 1},k}}$, $v_{{{i + 1},k}}$")
         ax.set_xlim(t[0], t[-1])
         ax.grid(True, linewidth=0.3)
-        ax.legend(loc="upper right", fontsize=8, ncols=2)
+        # outside the axes, so that the legend never covers the bounds it names
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     axes[-1].set_xlabel("time (s)")
     return fig
 
@@ -502,7 +678,7 @@ def fig_example41(
     computed: Mapping[str, float],
     paper: Mapping[str, float] | None = None,
     *,
-    figsize: tuple[float, float] = (5.6, 5.2),
+    figsize: tuple[float, float] = (9.0, 5.4),
 ) -> Figure:
     """Example 4.1: satisfiable sets (centred Euclidean balls) as circles, ours beside the paper's.
 
@@ -533,8 +709,8 @@ def fig_example41(
     colours = dict(zip(labels, ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
                                 "#8c564b"] * (len(labels) // 6 + 1), strict=False))
     theta = np.linspace(0.0, 2.0 * np.pi, 361)
-    fig = Figure(figsize=figsize, layout="constrained")
-    ax = fig.add_subplot()
+    fig = new_figure(figsize)
+    ax, zoom = fig.subplots(1, 2, width_ratios=[1.25, 1])
     for kind, style in (("computed", "-"), ("paper", "--")):
         for label, r in radii[kind].items():
             ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
@@ -546,6 +722,103 @@ def fig_example41(
     ax.grid(True, linewidth=0.3)
     ax.set_title("solid: computed here, dashed: stated in the paper", fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, ncols=1)
+    # the same circles cut along the x₁ axis, zoomed on the computed radii: close radii
+    # (Example 4.1's 2.500127 and 2.475127) are apart here
+    ours = radii["computed"]
+    lo, hi = min(ours.values()), max(ours.values())
+    pad = max(0.02, 0.15 * (hi - lo))
+    for row, (label, r) in enumerate(sorted(ours.items(), key=lambda kv: kv[1])):
+        zoom.plot([r, r], [row - 0.35, row + 0.35], color=colours[label], linewidth=2.2)
+        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=8)
+        zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=8,
+                      color=colours[label])
+    zoom.set_xlim(lo - pad, hi + pad)
+    zoom.set_ylim(-0.7, len(ours) - 0.1)
+    zoom.set_yticks([])
+    zoom.set_xlabel("radius (computed sets)")
+    zoom.grid(True, axis="x", linewidth=0.3)
+    zoom.set_title("zoom: where each circle meets the $x_1$ axis", fontsize=9)
+    return fig
+
+
+def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
+                        parts: Mapping[str, Any], *,
+                        figsize: tuple[float, float] = (11.0, 4.2)) -> Figure:
+    """A path among the regions (left) and the robustness of formulas from every sample (right).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    q
+        ``(T, 2)`` path.
+    times
+        ``(T,)`` sample times.
+    parts
+        ``label -> formula``; each needs ``robustness(q, times)`` returning ``(T,)`` values
+        (``±inf`` where a window runs past the end of the trace; those samples are not drawn).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = _times(times)
+    path = _path(q, "q", t.size)
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    plot_workspace(ax0, regions)
+    ax0.plot(path[:, 0], path[:, 1], ".-", color=ABSTRACT_COLOR, markersize=3, zorder=5,
+             label="q")
+    ax0.set(xlabel="$y_1$", ylabel="$y_2$", title="path and regions")
+    ax0.legend(loc="best", fontsize=8)
+    for label, formula in parts.items():
+        if not hasattr(formula, "robustness"):
+            raise TypeError(f"parts[{label!r}]: expected a formula with robustness(), got "
+                            f"{type(formula).__name__}")
+        rho = np.asarray(formula.robustness(path, t), dtype=float)
+        ax1.plot(t, np.where(np.isfinite(rho), rho, np.nan), label=str(label))
+    ax1.axhline(0, color="k", linewidth=0.5)
+    ax1.set(xlabel=r"$\tau_k$ (s)", ylabel=r"$\rho(\mathbf{q}, k)$",
+            title="robustness from each sample $k$")
+    ax1.grid(True, linewidth=0.3)
+    ax1.legend(fontsize=8)
+    return fig
+
+
+def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
+                     figsize: tuple[float, float] = (7.0, 4.6)) -> Figure:
+    """Initial sets of several approaches drawn over the workspace (outlined and tinted).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` of the workspace (see :func:`plot_workspace`).
+    sets
+        ``label -> set`` (a union with ``pieces``, a polytope, …; see :func:`region_outlines`),
+        e.g. ``{"direct S^Σ_φ": …, "hierarchical S^Σ′ ⊕ B_ε": …}``. Each gets its own colour and
+        hatch, so overlapping sets stay distinguishable.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(sets, Mapping) or not sets:
+        raise ValueError("sets: expected a non-empty mapping label -> set")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions)
+    looks = [("#1f77b4", "////"), ("#ff7f0e", "\\\\"), ("#9467bd", ".."), ("#8c564b", "xx")]
+    for n, (label, region) in enumerate(sets.items()):
+        colour, hatch = looks[n % len(looks)]
+        for m, outline in enumerate(region_outlines(region, f"sets[{label!r}]")):
+            ax.add_patch(Polygon(outline, closed=True, facecolor=colour, alpha=0.18,
+                                 edgecolor="none", zorder=3 + n))
+            ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor=colour,
+                                 hatch=hatch, linewidth=1.0, zorder=3 + n,
+                                 label=label if m == 0 else None))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_xlabel(r"$x_1$")
+    ax.set_ylabel(r"$x_2$")
     return fig
 
 
@@ -591,3 +864,218 @@ def save_figure(
             fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata)
         paths.append(path)
     return paths
+
+
+def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple[float, float]],
+                           *, figsize: tuple[float, float] = (10.0, 3.6)) -> Figure:
+    """Largest admissible ``U′`` against ε, one panel per example.
+
+    Parameters
+    ----------
+    panels
+        ``title -> tradeoff`` with arrays ``eps``, ``designed``, ``fixed`` and a ``size_name``
+        (e.g. :class:`hierstl.report.InputSetTradeoff`).
+    chosen
+        ``title -> (ε, size)`` of the paper's choice, drawn as a red dot.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not panels:
+        raise ValueError("panels: expected at least one trade-off")
+    fig = new_figure(figsize)
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    for ax, (title, curve) in zip(axes, panels.items(), strict=True):
+        eps = _as_float_array(curve.eps, f"panels[{title!r}].eps")
+        ax.plot(eps, _as_float_array(curve.designed, "designed"), label="designed K (SDP)")
+        ax.plot(eps, _as_float_array(curve.fixed, "fixed"), "--", label="paper's K (exact)")
+        if title in chosen:
+            ax.plot(*chosen[title], "o", color=ABSTRACT_COLOR, label="paper's choice")
+        ax.set(xlabel="ε", ylabel=f"largest U′ {curve.size_name}", title=title)
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequence[int], str]],
+                   *, figsize: tuple[float, float] | None = None) -> Figure:
+    """Tubes of a tTLT at a few steps: one row of panels per tube, one panel per step.
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` drawn under every panel (see :func:`plot_workspace`).
+    rows
+        ``(tube, steps, colour)``: a tube with ``plot(k, ax=…, facecolor=…, alpha=…)`` (e.g.
+        :class:`hierstl.ttlt.Tube`), the steps ``k`` to draw and the fill colour.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not rows:
+        raise ValueError("rows: expected at least one (tube, steps, colour)")
+    n_cols = max(len(steps) for _, steps, _ in rows)
+    fig = new_figure(figsize or (3.25 * n_cols, 2.6 * len(rows)))
+    axes = np.atleast_2d(fig.subplots(len(rows), n_cols, squeeze=False))
+    for r, (tube, steps, colour) in enumerate(rows):
+        for c in range(n_cols):
+            ax = axes[r, c]
+            if c >= len(steps):
+                ax.set_visible(False)
+                continue
+            plot_workspace(ax, regions)
+            tube.plot(int(steps[c]), ax=ax, facecolor=colour, alpha=0.45)  # titles itself
+    return fig
+
+
+def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float],
+                      growth: Any, *, figsize: tuple[float, float] = (9.5, 3.6)) -> Figure:
+    """Cost against the number of realizations (left) and against the window length (right).
+
+    Parameters
+    ----------
+    counts, closed_loop_seconds
+        Numbers of realizations and the closed-loop time for each.
+    growth
+        Construction times per window end: attributes ``windows``, ``reach_seconds``,
+        ``reach_safe_seconds`` (e.g. :class:`hierstl.report.ConstructionGrowth`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    n = _as_float_array(counts, "counts")
+    t = _as_float_array(closed_loop_seconds, "closed_loop_seconds")
+    if n.shape != t.shape or n.ndim != 1 or n.size == 0:
+        raise ValueError(f"counts and closed_loop_seconds: expected equal 1-D shapes, got "
+                         f"{n.shape} and {t.shape}")
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    ax0.loglog(n, t, "o-", color="#1f77b4")
+    ax0.set(xlabel="realizations", ylabel="closed loop (s)")
+    ax0.set_title("abstract run once + batched realizations", fontsize=10)
+    ax0.grid(True, which="both", linewidth=0.3)
+    windows = _as_float_array(growth.windows, "growth.windows")
+    ax1.plot(windows, 1e3 * _as_float_array(growth.reach_seconds, "reach_seconds"), "o-",
+             label=r"$F_{[0,b]} S_1$")
+    ax1.plot(windows, 1e3 * _as_float_array(growth.reach_safe_seconds, "reach_safe_seconds"),
+             "s-", label=r"$G_{[0,\infty)}(X \wedge \neg O) \wedge F_{[0,b]} S_1$")
+    ax1.set(xlabel="window end b (s)", ylabel="construction (ms)")
+    ax1.set_title("Algorithm 1 against the window length", fontsize=10)
+    ax1.grid(True, linewidth=0.3)
+    ax1.legend(fontsize=8)
+    return fig
+
+
+def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: Any = None,
+              title: str = "", figsize: tuple[float, float] = (8.2, 4.4)) -> Figure:
+    """Abstract paths ``q`` of several planners over the workspace (one colour each).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    plans
+        ``label -> (T, 2) path``.
+    start
+        Optional start point, drawn as a black dot.
+    """
+    if not plans:
+        raise ValueError("plans: expected at least one path")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions)
+    colours = ["tab:red", "tab:blue", "tab:purple", "tab:orange", "tab:brown"]
+    for n, (label, q) in enumerate(plans.items()):
+        path = _path(q, f"plans[{label!r}]", None)
+        ax.plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label),
+                zorder=5)
+    if start is not None:
+        ax.plot(*_as_float_array(start, "start").reshape(2), "ko", zorder=6)
+    ax.set(xlabel="$q_1$", ylabel="$q_2$", title=title)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: Any, err: Any,
+                            eps: float, *, figsize: tuple[float, float] = (11.0, 3.8)) -> Figure:
+    """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3)."""
+    y_arr = _outputs(y, "y", None)
+    q_arr = _path(q, "q", y_arr.shape[1])
+    t = _times(times)
+    e = _as_float_array(err, "err")
+    if e.ndim != 2 or e.shape[1] != t.size:
+        raise ValueError(f"err: expected shape (B, {t.size}), got {e.shape}")
+    eps = _precision(eps)
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    plot_workspace(ax0, regions)
+    _lines(ax0, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR, linewidths=0.6, zorder=3,
+           label=f"y ({y_arr.shape[0]} runs)")
+    ax0.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, zorder=4, label="q (abstract)")
+    ax0.legend(loc="upper right", fontsize=8)
+    _lines(ax1, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45)
+    ax1.plot(t, e.max(axis=0), color="#08306b", linewidth=1.2, label="max over runs")
+    ax1.axhline(eps, color="k", linestyle="--", label=f"certified ε = {eps:g}")
+    ax1.set(xlabel="time (s)", ylabel=r"$\|y_k - q_k\|$", ylim=(0, 1.3 * max(eps, e.max())))
+    ax1.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def fig_complexity(rows: Sequence[Any], *, figsize: tuple[float, float] = (11.0, 3.6)) -> Figure:
+    """Construction time (left) and facets stored in the tree (right) against the dimension.
+
+    ``rows`` have ``dims``, ``approach``, ``finished``, ``time_s``, ``cap_s`` and ``n_facets``
+    (e.g. :func:`hierstl.complexity.run_approach`); the concrete dimension is ``2·dims``. A run
+    stopped at its cap is a cross at the cap, labelled ``> cap``.
+    """
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    colours = {"direct": "tab:red", "hierarchical": "tab:blue", "milp": "tab:purple"}
+    for approach in dict.fromkeys(r.approach for r in rows):
+        col = colours.get(approach, "tab:gray")
+        mine = [r for r in rows if r.approach == approach]
+        done = [r for r in mine if r.finished]
+        ax0.semilogy([2 * r.dims for r in done], [r.time_s for r in done], "o-", color=col,
+                     label=approach)
+        for r in mine:
+            if not r.finished:
+                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10)
+                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s),
+                             textcoords="offset points", xytext=(5, 5))
+        with_facets = [r for r in done if r.n_facets is not None]
+        if with_facets:
+            ax1.semilogy([2 * r.dims for r in with_facets], [r.n_facets for r in with_facets],
+                         "o-", color=col, label=approach)
+    ax0.set(xlabel="concrete dimension $n_x$", ylabel="construction time (s)")
+    ax1.set(xlabel="concrete dimension $n_x$", ylabel="facets stored in the tree")
+    for ax in (ax0, ax1):
+        ax.set_xticks(sorted({2 * r.dims for r in rows}))
+        ax.grid(True, which="both", linewidth=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    return fig
+
+
+def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
+                     runs: Mapping[str, Any] | None = None, *,
+                     figsize: tuple[float, float] = (13.0, 3.6)) -> Figure:
+    """The root set of each branch of a disjunction at ``k = 0`` (one panel each); the abstract
+    runs ``label -> (T, 2) path`` are drawn on the last panel."""
+    if not roots:
+        raise ValueError("roots: expected at least one root tube")
+    fig = new_figure(figsize)
+    axes = np.atleast_1d(fig.subplots(1, len(roots)))
+    for ax, (title, tube) in zip(axes, roots.items(), strict=True):
+        plot_workspace(ax, regions)
+        tube.plot(0, ax, facecolor="tab:orange", alpha=0.35)
+        ax.set(title=f"{title} at k = 0", aspect="equal")
+    colours = ["tab:red", "tab:blue", "tab:purple"]
+    for n, (label, q) in enumerate((runs or {}).items()):
+        path = _path(q, f"runs[{label!r}]", None)
+        axes[-1].plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label))
+    if runs:
+        axes[-1].legend(loc="lower right", fontsize=8)
+    return fig
