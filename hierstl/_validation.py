@@ -15,6 +15,11 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "check_finite",
+    "float_number",
+    "output_directory",
+    "positive_precision",
+    "sample_times",
     "as_batch",
     "as_float_array",
     "as_matrix",
@@ -382,3 +387,144 @@ def check_map_output(
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(out))[0])
         raise ValueError(f"{name} returned a non-finite value at index {bad}")
     return out
+
+
+# ----------------------------------------------------------------------------------------------
+# figures and recordings: finiteness, precisions, sample times, output folders
+# ----------------------------------------------------------------------------------------------
+
+
+def check_finite(arr: np.ndarray, name: str) -> None:
+    """Refuse NaN and infinity, naming the first bad index.
+
+    Parameters
+    ----------
+    arr : numpy.ndarray
+        The values.
+    name : str
+        The argument name used in the error message.
+
+    Raises
+    ------
+    ValueError
+        If an entry is not finite.
+    """
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(f"{name}: non-finite value at index {index}")
+
+
+def float_number(value: Any, name: str) -> float:
+    """``float(value)`` with an error naming the argument.
+
+    Parameters
+    ----------
+    value : object
+        The value.
+    name : str
+        The argument name used in the error message.
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a number.
+    """
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected a number, got {value!r}") from exc
+
+
+def positive_precision(eps: Any, name: str = "eps") -> float:
+    """A finite precision ε > 0.
+
+    Parameters
+    ----------
+    eps : float
+        The precision.
+    name : str, optional
+        The argument name used in the error message.
+
+    Returns
+    -------
+    float
+        ε.
+
+    Raises
+    ------
+    TypeError
+        If ``eps`` is not a number.
+    ValueError
+        If it is not finite and positive.
+    """
+    value = float_number(eps, name)
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: expected a positive precision, got {eps!r}")
+    return value
+
+
+def output_directory(directory: Any, name: str = "directory") -> Any:
+    """``directory`` as a :class:`pathlib.Path`, created if missing.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        The folder.
+    name : str, optional
+        The argument name used in the error message.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder (it exists on return).
+
+    Raises
+    ------
+    NotADirectoryError
+        If a file stands where the folder or one of its parents should be.
+    """
+    from pathlib import Path
+
+    out = Path(directory)
+    for parent in (out, *out.parents):
+        if parent.exists() and not parent.is_dir():
+            raise NotADirectoryError(f"{name}: {str(parent)!r} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def sample_times(times: Any) -> np.ndarray:
+    """Sampling times τ₀ < τ₁ < …: a finite, strictly increasing 1-D array of length ≥ 2.
+
+    Parameters
+    ----------
+    times : array_like
+        The sampling times.
+
+    Returns
+    -------
+    numpy.ndarray
+        The times as floats.
+
+    Raises
+    ------
+    TypeError
+        If they are not numeric.
+    ValueError
+        If the shape is wrong, an entry is not finite, or they do not increase strictly.
+    """
+    t = as_float_array(times, "times")
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"times: expected shape (T,) with T >= 2, got {t.shape}")
+    check_finite(t, "times")
+    steps = np.diff(t)
+    if (steps <= 0).any():
+        k = int(np.argmax(steps <= 0))
+        raise ValueError(f"times: not strictly increasing at step {k + 1} ({t[k]} -> {t[k + 1]})")
+    return t

@@ -27,12 +27,10 @@ import numpy as np
 from matplotlib.animation import FuncAnimation
 from matplotlib.figure import Figure
 
+from hierstl._validation import as_float_array, check_finite, sample_times
 from hierstl.plotting import (
     ABSTRACT_COLOR,
     CONCRETE_COLOR,
-    _as_float_array,
-    _check_finite,
-    _times,
     plot_workspace,
 )
 from hierstl.treeplot import draw_set, pretty_label
@@ -226,18 +224,18 @@ def animate_run(
     ValueError, TypeError
         Shapes that do not match, non-finite values, bad frame selections (named).
     """
-    t = _times(times)
+    t = sample_times(times)
     T = t.size
-    q_arr = _as_float_array(q, "q")
+    q_arr = as_float_array(q, "q")
     if q_arr.shape != (T, 2):
         raise ValueError(f"q: expected shape ({T}, 2) to match times, got {q_arr.shape}")
-    _check_finite(q_arr, "q")
-    y_arr = _as_float_array(y, "y")
+    check_finite(q_arr, "q")
+    y_arr = as_float_array(y, "y")
     if y_arr.ndim == 2:
         y_arr = y_arr[None]
     if y_arr.ndim != 3 or y_arr.shape[1:] != (T, 2):
         raise ValueError(f"y: expected shape (B, {T}, 2), got {y_arr.shape}")
-    _check_finite(y_arr, "y")
+    check_finite(y_arr, "y")
     if tube_sets is not None and len(tube_sets) != T:
         raise ValueError(f"tube_sets: expected one entry per sample ({T}), got {len(tube_sets)}")
     if labels is not None and len(labels) == 0:

@@ -33,13 +33,13 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from hierstl._checks import (
-    _as_float_array,
-    _check_finite,
-    _number,
-    _output_dir,
-    _precision,
-    _times,
+from hierstl._validation import (
+    as_float_array,
+    check_finite,
+    float_number,
+    output_directory,
+    positive_precision,
+    sample_times,
 )
 
 __all__ = [
@@ -129,7 +129,7 @@ def new_figure(figsize: tuple[float, float], **kwargs: Any) -> DisplayFigure:
 
 def _outputs(y: Any, name: str, n_steps: int | None) -> np.ndarray:
     """Return ``y`` as ``(B, T, 2)``; accepts ``(T, 2)`` for a single realization."""
-    arr = _as_float_array(y, name)
+    arr = as_float_array(y, name)
     if arr.ndim == 2:
         arr = arr[None]
     if arr.ndim != 3 or arr.shape[2] != 2:
@@ -138,17 +138,17 @@ def _outputs(y: Any, name: str, n_steps: int | None) -> np.ndarray:
         raise ValueError(f"{name}: has {arr.shape[1]} samples, expected {n_steps}")
     if arr.shape[0] == 0 or arr.shape[1] == 0:
         raise ValueError(f"{name}: empty array of shape {arr.shape}")
-    _check_finite(arr, name)
+    check_finite(arr, name)
     return arr
 
 
 def _path(q: Any, name: str, n_steps: int | None, width: int = 2) -> np.ndarray:
-    arr = _as_float_array(q, name)
+    arr = as_float_array(q, name)
     if arr.ndim != 2 or arr.shape[1] != width:
         raise ValueError(f"{name}: expected shape (T, {width}), got {arr.shape}")
     if n_steps is not None and arr.shape[0] != n_steps:
         raise ValueError(f"{name}: has {arr.shape[0]} samples, expected {n_steps}")
-    _check_finite(arr, name)
+    check_finite(arr, name)
     return arr
 
 
@@ -161,7 +161,7 @@ def _box_bounds(bounds: Any, name: str, dim: int) -> tuple[np.ndarray, np.ndarra
     """
     if hasattr(bounds, "vertices"):
         verts = bounds.vertices() if callable(bounds.vertices) else bounds.vertices
-        verts = _as_float_array(verts, f"{name}.vertices()")
+        verts = as_float_array(verts, f"{name}.vertices()")
         if verts.ndim != 2 or verts.shape[1] != dim or verts.shape[0] == 0:
             raise ValueError(f"{name}: vertices of shape {verts.shape}, expected (m, {dim})")
         return verts.min(axis=0), verts.max(axis=0)
@@ -169,10 +169,10 @@ def _box_bounds(bounds: Any, name: str, dim: int) -> tuple[np.ndarray, np.ndarra
         lo, hi = bounds
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name}: expected (lo, hi) or a set with vertices()") from exc
-    lo = np.broadcast_to(_as_float_array(lo, f"{name}[0]"), (dim,)).copy()
-    hi = np.broadcast_to(_as_float_array(hi, f"{name}[1]"), (dim,)).copy()
-    _check_finite(lo, f"{name}[0]")
-    _check_finite(hi, f"{name}[1]")
+    lo = np.broadcast_to(as_float_array(lo, f"{name}[0]"), (dim,)).copy()
+    hi = np.broadcast_to(as_float_array(hi, f"{name}[1]"), (dim,)).copy()
+    check_finite(lo, f"{name}[0]")
+    check_finite(hi, f"{name}[1]")
     if (lo > hi).any():
         i = int(np.argmax(lo > hi))
         raise ValueError(f"{name}: lower bound {lo[i]} > upper bound {hi[i]} in component {i}")
@@ -211,10 +211,10 @@ def region_outlines(region: Any, name: str = "region") -> list[np.ndarray]:
         One outline per convex piece (empty for an empty set).
     """
     if isinstance(region, np.ndarray | list | tuple):
-        verts = _as_float_array(region, name)
+        verts = as_float_array(region, name)
         if verts.ndim != 2 or verts.shape[1] != 2:
             raise ValueError(f"{name}: expected polygon vertices (m, 2), got {verts.shape}")
-        _check_finite(verts, name)
+        check_finite(verts, name)
         return [verts] if verts.shape[0] else []
     if hasattr(region, "pieces"):
         outlines: list[np.ndarray] = []
@@ -223,15 +223,15 @@ def region_outlines(region: Any, name: str = "region") -> list[np.ndarray]:
         return outlines
     if hasattr(region, "vertices"):
         verts = region.vertices() if callable(region.vertices) else region.vertices
-        verts = _as_float_array(verts, f"{name}.vertices()")
+        verts = as_float_array(verts, f"{name}.vertices()")
         if verts.size == 0:
             return []
         if verts.ndim != 2 or verts.shape[1] != 2:
             raise ValueError(f"{name}: only 2-D regions can be drawn, vertices have {verts.shape}")
-        _check_finite(verts, f"{name}.vertices()")
+        check_finite(verts, f"{name}.vertices()")
         return [_convex_order(verts)]
     if hasattr(region, "center") and hasattr(region, "radius"):
-        centre = _as_float_array(region.center, f"{name}.center").reshape(-1)
+        centre = as_float_array(region.center, f"{name}.center").reshape(-1)
         if centre.shape != (2,):
             raise ValueError(f"{name}: only 2-D balls can be drawn, centre shape {centre.shape}")
         theta = np.linspace(0.0, 2.0 * np.pi, _CIRCLE_POINTS, endpoint=False)
@@ -347,7 +347,7 @@ def tightened_regions(regions: Mapping[str, Any], eps: float) -> dict[str, Any]:
     TypeError
         If a region has no ``A``/``b`` (only polytopes can be tightened facet-wise here).
     """
-    eps = _precision(eps)
+    eps = positive_precision(eps)
     out = {}
     for name, region in regions.items():
         if not (hasattr(region, "A") and hasattr(region, "b")):
@@ -404,7 +404,7 @@ def plot_tube(ax: Axes, q: Any, eps: float, *, resolution: int = 400, **style: A
     matplotlib.axes.Axes
     """
     path = _path(q, "q", None)
-    eps = _precision(eps)
+    eps = positive_precision(eps)
     if resolution < 16:
         raise ValueError(f"resolution: expected >= 16, got {resolution!r}")
     lo, hi = path.min(axis=0) - 1.2 * eps, path.max(axis=0) + 1.2 * eps
@@ -470,7 +470,7 @@ def fig1_workspace(
                                      if first else None))
                 first = False
     if eps is not None:
-        plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {_precision(eps):g})")
+        plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {positive_precision(eps):g})")
     _lines(ax, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
            label=f"y ({y_arr.shape[0]} realizations)")
     ax.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, linewidth=1.6, zorder=4, label="q")
@@ -513,7 +513,7 @@ def fig2_components(
     matplotlib.figure.Figure
         Two stacked axes, ``y₁`` and ``y₂`` against time.
     """
-    t = _times(times)
+    t = sample_times(times)
     y_arr = _outputs(y, "y", t.size)
     q_arr = _path(q, "q", t.size)
     windows = dict(windows or {})
@@ -529,7 +529,7 @@ def fig2_components(
                    for name, region in (bands or {}).items()}
     event_times = {}
     for label, values in (events or {}).items():
-        arr = _as_float_array(values, f"events[{label!r}]").reshape(-1)
+        arr = as_float_array(values, f"events[{label!r}]").reshape(-1)
         event_times[label] = sorted({float(v) for v in arr[np.isfinite(arr)]})
     fig = new_figure(figsize)
     axes = fig.subplots(2, 1, sharex=True)
@@ -580,19 +580,19 @@ def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
     -------
     matplotlib.figure.Figure
     """
-    t = _times(times)
-    e = _as_float_array(err, "err")
+    t = sample_times(times)
+    e = as_float_array(err, "err")
     if e.ndim == 1:
         e = e[None]
     if e.ndim != 2 or e.shape[1] != t.size:
         raise ValueError(f"err: expected shape (B, {t.size}), got {np.shape(err)}")
-    _check_finite(e, "err")
+    check_finite(e, "err")
     if (e < 0).any():
         index = tuple(int(i) for i in np.argwhere(e < 0)[0])
         raise ValueError(f"err: a norm cannot be negative (index {index})")
-    eps = _precision(eps)
+    eps = positive_precision(eps)
     if bound is not None:
-        bound = _number(bound, "bound")
+        bound = float_number(bound, "bound")
         if not np.isfinite(bound) or bound < 0:
             raise ValueError(f"bound: expected a finite number >= 0, got {bound!r}")
     fig = new_figure(figsize)
@@ -643,7 +643,7 @@ def fig4_inputs(
     matplotlib.figure.Figure
         Two stacked axes, component 1 and 2.
     """
-    t = _times(times)
+    t = sample_times(times)
     u_arr = _outputs(u, "u", t.size - 1)
     v_arr = _path(v, "v", t.size - 1)
     u_lo, u_hi = _box_bounds(U_bounds, "U_bounds", 2)
@@ -701,7 +701,7 @@ def fig_example41(
     radii: dict[str, dict[str, float]] = {"computed": {}, "paper": {}}
     for kind, mapping in (("computed", computed), ("paper", paper)):
         for label, r in mapping.items():
-            value = _number(r, f"{kind}[{label!r}]")
+            value = float_number(r, f"{kind}[{label!r}]")
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{kind}[{label!r}]: expected a radius >= 0, got {r!r}")
             radii[kind][str(label)] = value
@@ -762,7 +762,7 @@ def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
     -------
     matplotlib.figure.Figure
     """
-    t = _times(times)
+    t = sample_times(times)
     path = _path(q, "q", t.size)
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
@@ -850,7 +850,7 @@ def save_figure(
         raise TypeError(f"fig: expected a matplotlib Figure, got {type(fig).__name__}")
     if not stem or Path(stem).name != stem:
         raise ValueError(f"stem: expected a bare file name, got {stem!r}")
-    out = _output_dir(directory)
+    out = output_directory(directory)
     paths = []
     for fmt in formats:
         path = out / f"{stem}.{fmt}"
@@ -887,9 +887,9 @@ def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple
     fig = new_figure(figsize)
     axes = np.atleast_1d(fig.subplots(1, len(panels)))
     for ax, (title, curve) in zip(axes, panels.items(), strict=True):
-        eps = _as_float_array(curve.eps, f"panels[{title!r}].eps")
-        ax.plot(eps, _as_float_array(curve.designed, "designed"), label="designed K (SDP)")
-        ax.plot(eps, _as_float_array(curve.fixed, "fixed"), "--", label="paper's K (exact)")
+        eps = as_float_array(curve.eps, f"panels[{title!r}].eps")
+        ax.plot(eps, as_float_array(curve.designed, "designed"), label="designed K (SDP)")
+        ax.plot(eps, as_float_array(curve.fixed, "fixed"), "--", label="paper's K (exact)")
         if title in chosen:
             ax.plot(*chosen[title], "o", color=ABSTRACT_COLOR, label="paper's choice")
         ax.set(xlabel="ε", ylabel=f"largest U′ {curve.size_name}", title=title)
@@ -946,8 +946,8 @@ def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float
     -------
     matplotlib.figure.Figure
     """
-    n = _as_float_array(counts, "counts")
-    t = _as_float_array(closed_loop_seconds, "closed_loop_seconds")
+    n = as_float_array(counts, "counts")
+    t = as_float_array(closed_loop_seconds, "closed_loop_seconds")
     if n.shape != t.shape or n.ndim != 1 or n.size == 0:
         raise ValueError(f"counts and closed_loop_seconds: expected equal 1-D shapes, got "
                          f"{n.shape} and {t.shape}")
@@ -957,10 +957,10 @@ def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float
     ax0.set(xlabel="realizations", ylabel="closed loop (s)")
     ax0.set_title("abstract run once + batched realizations", fontsize=10)
     ax0.grid(True, which="both", linewidth=0.3)
-    windows = _as_float_array(growth.windows, "growth.windows")
-    ax1.plot(windows, 1e3 * _as_float_array(growth.reach_seconds, "reach_seconds"), "o-",
+    windows = as_float_array(growth.windows, "growth.windows")
+    ax1.plot(windows, 1e3 * as_float_array(growth.reach_seconds, "reach_seconds"), "o-",
              label=r"$F_{[0,b]} S_1$")
-    ax1.plot(windows, 1e3 * _as_float_array(growth.reach_safe_seconds, "reach_safe_seconds"),
+    ax1.plot(windows, 1e3 * as_float_array(growth.reach_safe_seconds, "reach_safe_seconds"),
              "s-", label=r"$G_{[0,\infty)}(X \wedge \neg O) \wedge F_{[0,b]} S_1$")
     ax1.set(xlabel="window end b (s)", ylabel="construction (ms)")
     ax1.set_title("Algorithm 1 against the window length", fontsize=10)
@@ -993,7 +993,7 @@ def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: An
         ax.plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label),
                 zorder=5)
     if start is not None:
-        ax.plot(*_as_float_array(start, "start").reshape(2), "ko", zorder=6)
+        ax.plot(*as_float_array(start, "start").reshape(2), "ko", zorder=6)
     ax.set(xlabel="$q_1$", ylabel="$q_2$", title=title)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return fig
@@ -1004,11 +1004,11 @@ def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: A
     """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3)."""
     y_arr = _outputs(y, "y", None)
     q_arr = _path(q, "q", y_arr.shape[1])
-    t = _times(times)
-    e = _as_float_array(err, "err")
+    t = sample_times(times)
+    e = as_float_array(err, "err")
     if e.ndim != 2 or e.shape[1] != t.size:
         raise ValueError(f"err: expected shape (B, {t.size}), got {e.shape}")
-    eps = _precision(eps)
+    eps = positive_precision(eps)
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
     plot_workspace(ax0, regions)

@@ -39,7 +39,13 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._checks import _as_float_array, _check_finite, _output_dir, _precision, _times
+from hierstl._validation import (
+    as_float_array,
+    check_finite,
+    output_directory,
+    positive_precision,
+    sample_times,
+)
 from hierstl.plotting import region_outlines
 
 __all__ = ["RecordingInfo", "record_run"]
@@ -76,12 +82,12 @@ class RecordingInfo:
 
 def _array(value: Any, name: str, shape: tuple[int | None, ...]) -> np.ndarray:
     """``value`` as a finite float array of the given shape (``None`` = any size)."""
-    arr = _as_float_array(value, name)
+    arr = as_float_array(value, name)
     expected = "(" + ", ".join("·" if s is None else str(s) for s in shape) + ")"
     if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape,
                                                                               strict=True)):
         raise ValueError(f"{name}: expected shape {expected}, got {arr.shape}")
-    _check_finite(arr, name)
+    check_finite(arr, name)
     return arr
 
 
@@ -182,7 +188,7 @@ def record_run(
     """
     import rerun as rr
 
-    t = _times(times)
+    t = sample_times(times)
     n_steps = t.size
     y_arr = _array(y, "y", (None, n_steps, 2))
     n_real = y_arr.shape[0]
@@ -201,12 +207,12 @@ def record_run(
                      for name, reg in regions.items()}
     tube_data = _tube_strips(tubes, n_steps) if tubes is not None else None
     if eps is not None:
-        eps = _precision(eps)
+        eps = positive_precision(eps)
 
     out = Path(path)
     if out.is_dir():
         raise IsADirectoryError(f"path: {str(out)!r} is a directory, expected an .rrd file name")
-    _output_dir(out.parent, "path")
+    output_directory(out.parent, "path")
     rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
                              make_default=False, make_thread_default=False)
     rec.save(out, default_blueprint=_blueprint(u_arr.shape[2], v_arr.shape[1]))

@@ -460,15 +460,19 @@ def findings() -> Table:
     Section V closed loop with 100 realizations).
     """
     from hierstl.design import max_input_set, min_epsilon_for_interface
-    from hierstl.examples import example41_epsilon_sweep, example41_exact, section5
+    from hierstl.examples import (
+        example41_epsilon_sweep,
+        example41_exact,
+        example41_systems,
+        section5,
+        section5_systems,
+    )
     from hierstl.examples.example41 import PAPER_ABSTRACT, PAPER_CONCRETE
     from hierstl.relation import (
         NormSimulationFunction,
         check_relation,
         check_simulation_function,
-        example41_systems,
         literal_admissibility_witness,
-        section5_systems,
     )
 
     ch3, ch4 = Link("relation", "03_relation.html"), Link("Example 4.1", "04_example41.html")

@@ -18,7 +18,6 @@ are made with :class:`matplotlib.figure.Figure` directly (no ``pyplot``), like
 
 from __future__ import annotations
 
-import io
 import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -29,10 +28,9 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
-from hierstl.plotting import plot_workspace, region_outlines
+from hierstl.plotting import DisplayFigure, plot_workspace, region_outlines
 
 __all__ = [
-    "DisplayFigure",
     "TreeLayout",
     "TreeNode",
     "draw_set",
@@ -58,16 +56,6 @@ _REPLACEMENTS = (
     ("!", "¬"),
     ("inf", "∞"),
 )
-
-
-class DisplayFigure(Figure):
-    """A :class:`~matplotlib.figure.Figure` that shows itself as a PNG in IPython under any
-    backend (also ``Agg``, where a plain figure would print as ``<Figure size …>``)."""
-
-    def _repr_png_(self) -> bytes:
-        buffer = io.BytesIO()
-        self.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
-        return buffer.getvalue()
 
 
 def pretty_label(label: str) -> str:
