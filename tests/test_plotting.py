@@ -242,7 +242,7 @@ def test_tightened_regions_shrink_targets_and_grow_obstacles():
 def test_tube_contains_points_within_eps_of_the_path(eps):
     path = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0]])
     pts = np.array([[1.0, 0.0], [1.0, 0.99 * eps], [3.0 + 0.99 * eps, 1.0], [1.0, 1.01 * eps]])
-    d = plotting._distance_to_path(pts, path)
+    d = plotting.base.distance_to_path(pts, path)
     assert (d[:3] <= eps).all() and d[3] > eps
 
 

@@ -1,0 +1,326 @@
+"""Figures of the book's chapters beyond the paper's four: robustness along a path, initial sets,
+the U′/ε trade-off, tubes at chosen steps, timing growth, plans, branch roots and the complexity
+comparison.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
+
+from hierstl._validation import (
+    as_float_array,
+    positive_precision,
+    sample_times,
+)
+
+from .base import (
+    ABSTRACT_COLOR,
+    CONCRETE_COLOR,
+    as_outputs,
+    as_path,
+    line_collection,
+    new_figure,
+    plot_workspace,
+    region_outlines,
+)
+
+
+def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
+                        parts: Mapping[str, Any], *,
+                        figsize: tuple[float, float] = (11.0, 4.2)) -> Figure:
+    """A path among the regions (left) and the robustness of formulas from every sample (right).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    q
+        ``(T, 2)`` path.
+    times
+        ``(T,)`` sample times.
+    parts
+        ``label -> formula``; each needs ``robustness(q, times)`` returning ``(T,)`` values
+        (``±inf`` where a window runs past the end of the trace; those samples are not drawn).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = sample_times(times)
+    path = as_path(q, "q", t.size)
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    plot_workspace(ax0, regions)
+    ax0.plot(path[:, 0], path[:, 1], ".-", color=ABSTRACT_COLOR, markersize=3, zorder=5,
+             label="q")
+    ax0.set(xlabel="$y_1$", ylabel="$y_2$", title="path and regions")
+    ax0.legend(loc="best", fontsize=8)
+    for label, formula in parts.items():
+        if not hasattr(formula, "robustness"):
+            raise TypeError(f"parts[{label!r}]: expected a formula with robustness(), got "
+                            f"{type(formula).__name__}")
+        rho = np.asarray(formula.robustness(path, t), dtype=float)
+        ax1.plot(t, np.where(np.isfinite(rho), rho, np.nan), label=str(label))
+    ax1.axhline(0, color="k", linewidth=0.5)
+    ax1.set(xlabel=r"$\tau_k$ (s)", ylabel=r"$\rho(\mathbf{q}, k)$",
+            title="robustness from each sample $k$")
+    ax1.grid(True, linewidth=0.3)
+    ax1.legend(fontsize=8)
+    return fig
+
+
+def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
+                     figsize: tuple[float, float] = (7.0, 4.6)) -> Figure:
+    """Initial sets of several approaches drawn over the workspace (outlined and tinted).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` of the workspace (see :func:`plot_workspace`).
+    sets
+        ``label -> set`` (a union with ``pieces``, a polytope, …; see :func:`region_outlines`),
+        e.g. ``{"direct S^Σ_φ": …, "hierarchical S^Σ′ ⊕ B_ε": …}``. Each gets its own colour and
+        hatch, so overlapping sets stay distinguishable.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(sets, Mapping) or not sets:
+        raise ValueError("sets: expected a non-empty mapping label -> set")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions)
+    looks = [("#1f77b4", "////"), ("#ff7f0e", "\\\\"), ("#9467bd", ".."), ("#8c564b", "xx")]
+    for n, (label, region) in enumerate(sets.items()):
+        colour, hatch = looks[n % len(looks)]
+        for m, outline in enumerate(region_outlines(region, f"sets[{label!r}]")):
+            ax.add_patch(Polygon(outline, closed=True, facecolor=colour, alpha=0.18,
+                                 edgecolor="none", zorder=3 + n))
+            ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor=colour,
+                                 hatch=hatch, linewidth=1.0, zorder=3 + n,
+                                 label=label if m == 0 else None))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_xlabel(r"$x_1$")
+    ax.set_ylabel(r"$x_2$")
+    return fig
+
+
+def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple[float, float]],
+                           *, figsize: tuple[float, float] = (10.0, 3.6)) -> Figure:
+    """Largest admissible ``U′`` against ε, one panel per example.
+
+    Parameters
+    ----------
+    panels
+        ``title -> tradeoff`` with arrays ``eps``, ``designed``, ``fixed`` and a ``size_name``
+        (e.g. :class:`hierstl.report.InputSetTradeoff`).
+    chosen
+        ``title -> (ε, size)`` of the paper's choice, drawn as a red dot.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not panels:
+        raise ValueError("panels: expected at least one trade-off")
+    fig = new_figure(figsize)
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    for ax, (title, curve) in zip(axes, panels.items(), strict=True):
+        eps = as_float_array(curve.eps, f"panels[{title!r}].eps")
+        ax.plot(eps, as_float_array(curve.designed, "designed"), label="designed K (SDP)")
+        ax.plot(eps, as_float_array(curve.fixed, "fixed"), "--", label="paper's K (exact)")
+        if title in chosen:
+            ax.plot(*chosen[title], "o", color=ABSTRACT_COLOR, label="paper's choice")
+        ax.set(xlabel="ε", ylabel=f"largest U′ {curve.size_name}", title=title)
+        ax.grid(True, linewidth=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequence[int], str]],
+                   *, figsize: tuple[float, float] | None = None) -> Figure:
+    """Tubes of a tTLT at a few steps: one row of panels per tube, one panel per step.
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` drawn under every panel (see :func:`plot_workspace`).
+    rows
+        ``(tube, steps, colour)``: a tube with ``plot(k, ax=…, facecolor=…, alpha=…)`` (e.g.
+        :class:`hierstl.ttlt.Tube`), the steps ``k`` to draw and the fill colour.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not rows:
+        raise ValueError("rows: expected at least one (tube, steps, colour)")
+    n_cols = max(len(steps) for _, steps, _ in rows)
+    fig = new_figure(figsize or (3.25 * n_cols, 2.6 * len(rows)))
+    axes = np.atleast_2d(fig.subplots(len(rows), n_cols, squeeze=False))
+    for r, (tube, steps, colour) in enumerate(rows):
+        for c in range(n_cols):
+            ax = axes[r, c]
+            if c >= len(steps):
+                ax.set_visible(False)
+                continue
+            plot_workspace(ax, regions)
+            tube.plot(int(steps[c]), ax=ax, facecolor=colour, alpha=0.45)  # titles itself
+    return fig
+
+
+def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float],
+                      growth: Any, *, figsize: tuple[float, float] = (9.5, 3.6)) -> Figure:
+    """Cost against the number of realizations (left) and against the window length (right).
+
+    Parameters
+    ----------
+    counts, closed_loop_seconds
+        Numbers of realizations and the closed-loop time for each.
+    growth
+        Construction times per window end: attributes ``windows``, ``reach_seconds``,
+        ``reach_safe_seconds`` (e.g. :class:`hierstl.report.ConstructionGrowth`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    n = as_float_array(counts, "counts")
+    t = as_float_array(closed_loop_seconds, "closed_loop_seconds")
+    if n.shape != t.shape or n.ndim != 1 or n.size == 0:
+        raise ValueError(f"counts and closed_loop_seconds: expected equal 1-D shapes, got "
+                         f"{n.shape} and {t.shape}")
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    ax0.loglog(n, t, "o-", color="#1f77b4")
+    ax0.set(xlabel="realizations", ylabel="closed loop (s)")
+    ax0.set_title("abstract run once + batched realizations", fontsize=10)
+    ax0.grid(True, which="both", linewidth=0.3)
+    windows = as_float_array(growth.windows, "growth.windows")
+    ax1.plot(windows, 1e3 * as_float_array(growth.reach_seconds, "reach_seconds"), "o-",
+             label=r"$F_{[0,b]} S_1$")
+    ax1.plot(windows, 1e3 * as_float_array(growth.reach_safe_seconds, "reach_safe_seconds"),
+             "s-", label=r"$G_{[0,\infty)}(X \wedge \neg O) \wedge F_{[0,b]} S_1$")
+    ax1.set(xlabel="window end b (s)", ylabel="construction (ms)")
+    ax1.set_title("Algorithm 1 against the window length", fontsize=10)
+    ax1.grid(True, linewidth=0.3)
+    ax1.legend(fontsize=8)
+    return fig
+
+
+def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: Any = None,
+              title: str = "", figsize: tuple[float, float] = (8.2, 4.4)) -> Figure:
+    """Abstract paths ``q`` of several planners over the workspace (one colour each).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    plans
+        ``label -> (T, 2) path``.
+    start
+        Optional start point, drawn as a black dot.
+    """
+    if not plans:
+        raise ValueError("plans: expected at least one path")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions)
+    colours = ["tab:red", "tab:blue", "tab:purple", "tab:orange", "tab:brown"]
+    for n, (label, q) in enumerate(plans.items()):
+        path = as_path(q, f"plans[{label!r}]", None)
+        ax.plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label),
+                zorder=5)
+    if start is not None:
+        ax.plot(*as_float_array(start, "start").reshape(2), "ko", zorder=6)
+    ax.set(xlabel="$q_1$", ylabel="$q_2$", title=title)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: Any, err: Any,
+                            eps: float, *, figsize: tuple[float, float] = (11.0, 3.8)) -> Figure:
+    """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3)."""
+    y_arr = as_outputs(y, "y", None)
+    q_arr = as_path(q, "q", y_arr.shape[1])
+    t = sample_times(times)
+    e = as_float_array(err, "err")
+    if e.ndim != 2 or e.shape[1] != t.size:
+        raise ValueError(f"err: expected shape (B, {t.size}), got {e.shape}")
+    eps = positive_precision(eps)
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    plot_workspace(ax0, regions)
+    line_collection(ax0, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR,
+                    linewidths=0.6, zorder=3, label=f"y ({y_arr.shape[0]} runs)")
+    ax0.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, zorder=4, label="q (abstract)")
+    ax0.legend(loc="upper right", fontsize=8)
+    line_collection(ax1, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45)
+    ax1.plot(t, e.max(axis=0), color="#08306b", linewidth=1.2, label="max over runs")
+    ax1.axhline(eps, color="k", linestyle="--", label=f"certified ε = {eps:g}")
+    ax1.set(xlabel="time (s)", ylabel=r"$\|y_k - q_k\|$", ylim=(0, 1.3 * max(eps, e.max())))
+    ax1.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def fig_complexity(rows: Sequence[Any], *, figsize: tuple[float, float] = (11.0, 3.6)) -> Figure:
+    """Construction time (left) and facets stored in the tree (right) against the dimension.
+
+    ``rows`` have ``dims``, ``approach``, ``finished``, ``time_s``, ``cap_s`` and ``n_facets``
+    (e.g. :func:`hierstl.complexity.run_approach`); the concrete dimension is ``2·dims``. A run
+    stopped at its cap is a cross at the cap, labelled ``> cap``.
+    """
+    fig = new_figure(figsize)
+    ax0, ax1 = fig.subplots(1, 2)
+    colours = {"direct": "tab:red", "hierarchical": "tab:blue", "milp": "tab:purple"}
+    for approach in dict.fromkeys(r.approach for r in rows):
+        col = colours.get(approach, "tab:gray")
+        mine = [r for r in rows if r.approach == approach]
+        done = [r for r in mine if r.finished]
+        ax0.semilogy([2 * r.dims for r in done], [r.time_s for r in done], "o-", color=col,
+                     label=approach)
+        for r in mine:
+            if not r.finished:
+                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10)
+                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s),
+                             textcoords="offset points", xytext=(5, 5))
+        with_facets = [r for r in done if r.n_facets is not None]
+        if with_facets:
+            ax1.semilogy([2 * r.dims for r in with_facets], [r.n_facets for r in with_facets],
+                         "o-", color=col, label=approach)
+    ax0.set(xlabel="concrete dimension $n_x$", ylabel="construction time (s)")
+    ax1.set(xlabel="concrete dimension $n_x$", ylabel="facets stored in the tree")
+    for ax in (ax0, ax1):
+        ax.set_xticks(sorted({2 * r.dims for r in rows}))
+        ax.grid(True, which="both", linewidth=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    return fig
+
+
+def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
+                     runs: Mapping[str, Any] | None = None, *,
+                     figsize: tuple[float, float] = (13.0, 3.6)) -> Figure:
+    """The root set of each branch of a disjunction at ``k = 0`` (one panel each); the abstract
+    runs ``label -> (T, 2) path`` are drawn on the last panel."""
+    if not roots:
+        raise ValueError("roots: expected at least one root tube")
+    fig = new_figure(figsize)
+    axes = np.atleast_1d(fig.subplots(1, len(roots)))
+    for ax, (title, tube) in zip(axes, roots.items(), strict=True):
+        plot_workspace(ax, regions)
+        tube.plot(0, ax, facecolor="tab:orange", alpha=0.35)
+        ax.set(title=f"{title} at k = 0", aspect="equal")
+    colours = ["tab:red", "tab:blue", "tab:purple"]
+    for n, (label, q) in enumerate((runs or {}).items()):
+        path = as_path(q, f"runs[{label!r}]", None)
+        axes[-1].plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label))
+    if runs:
+        axes[-1].legend(loc="lower right", fontsize=8)
+    return fig

@@ -1,0 +1,352 @@
+"""The paper's figures: Figs. 1–4 of Section V and the balls of Example 4.1, from plain arrays.
+
+Each function validates its arrays (errors name the argument) and returns a
+:class:`~hierstl.plotting.base.DisplayFigure`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
+
+from hierstl._validation import (
+    as_float_array,
+    check_finite,
+    float_number,
+    positive_precision,
+    sample_times,
+)
+
+from .base import (
+    ABSTRACT_COLOR,
+    CONCRETE_COLOR,
+    U_BOUND_COLOR,
+    V_BOUND_COLOR,
+    as_box_bounds,
+    as_outputs,
+    as_path,
+    line_collection,
+    new_figure,
+    plot_tube,
+    plot_workspace,
+    region_outlines,
+)
+
+
+def fig1_workspace(
+    regions: Mapping[str, Any],
+    y: Any,
+    q: Any,
+    *,
+    eps: float | None = None,
+    tightened: Mapping[str, Any] | None = None,
+    styles: Mapping[str, Mapping[str, Any]] | None = None,
+    figsize: tuple[float, float] = (8.6, 5.0),
+) -> Figure:
+    """Fig. 1: output trajectories in the workspace.
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`), e.g. ``{"X": …, "O": …, "S1": …}``.
+    y
+        Concrete outputs, ``(B, T, 2)`` (light blue, one line per realization).
+    q
+        Abstract output, ``(T, 2)`` (red).
+    eps
+        If given, the ε-tube around ``q`` is shaded (Theorem 4.1: every ``y`` stays in it).
+    tightened
+        Regions of φ^ε (e.g. :func:`tightened_regions`), drawn as dashed outlines.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    y_arr = as_outputs(y, "y", None)
+    q_arr = as_path(q, "q", y_arr.shape[1])
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    plot_workspace(ax, regions, styles)
+    if tightened:
+        first = True
+        for name, region in tightened.items():
+            for outline in region_outlines(region, f"tightened[{name!r}]"):
+                ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor="0.2",
+                                     linestyle=(0, (3, 2)), linewidth=0.9, zorder=2.2,
+                                     label=r"regions of $\varphi^\varepsilon$ (tightened)"
+                                     if first else None))
+                first = False
+    if eps is not None:
+        plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {positive_precision(eps):g})")
+    line_collection(ax, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR,
+                    linewidths=0.8, zorder=3, label=f"y ({y_arr.shape[0]} realizations)")
+    ax.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, linewidth=1.6, zorder=4, label="q")
+    ax.plot(*q_arr[0], marker="o", color=ABSTRACT_COLOR, markersize=5, zorder=5)
+    ax.set_xlabel(r"$y_{1,k}$, $q_{1,k}$")
+    ax.set_ylabel(r"$y_{2,k}$, $q_{2,k}$")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def fig2_components(
+    times: Any,
+    y: Any,
+    q: Any,
+    windows: Mapping[str, tuple[float, float]] | None = None,
+    *,
+    bands: Mapping[str, Any] | None = None,
+    events: Mapping[str, Sequence[float]] | None = None,
+    figsize: tuple[float, float] = (7.5, 5.6),
+) -> Figure:
+    """Fig. 2: both output components over time, with the formula's time windows shaded.
+
+    ``bands`` (e.g. the targets) are drawn as the coordinate band of each region on each axis
+    (its bounding box), and ``events`` (``label -> times``, e.g. entering and leaving times) as
+    dotted vertical lines labelled at the top.
+
+    Parameters
+    ----------
+    times
+        ``(T,)`` sample times in seconds.
+    y
+        ``(B, T, 2)`` concrete outputs (light blue).
+    q
+        ``(T, 2)`` abstract output (red).
+    windows
+        ``name -> (t0, t1)`` time windows to shade (e.g. ``{"F[0,35] G[0,5] S1": (0, 40)}``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two stacked axes, ``y₁`` and ``y₂`` against time.
+    """
+    t = sample_times(times)
+    y_arr = as_outputs(y, "y", t.size)
+    q_arr = as_path(q, "q", t.size)
+    windows = dict(windows or {})
+    for name, window in windows.items():
+        try:
+            t0, t1 = (float(s) for s in window)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"windows[{name!r}]: expected (t0, t1), got {window!r}") from exc
+        if not t0 <= t1:
+            raise ValueError(f"windows[{name!r}]: t0 = {t0} > t1 = {t1}")
+        windows[name] = (t0, t1)
+    band_bounds = {name: as_box_bounds(region, f"bands[{name!r}]", 2)
+                   for name, region in (bands or {}).items()}
+    event_times = {}
+    for label, values in (events or {}).items():
+        arr = as_float_array(values, f"events[{label!r}]").reshape(-1)
+        event_times[label] = sorted({float(v) for v in arr[np.isfinite(arr)]})
+    fig = new_figure(figsize)
+    axes = fig.subplots(2, 1, sharex=True)
+    shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
+    band_colors = ["#2ca02c", "#17becf", "#bcbd22", "#8c564b"]
+    for i, ax in enumerate(axes):
+        for j, (name, (t0, t1)) in enumerate(windows.items()):
+            ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
+                       label=name if i == 0 else None)
+        for j, (name, (lo, hi)) in enumerate(band_bounds.items()):
+            ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
+                       zorder=0.5, label=f"{name} band" if i == 0 else None)
+        for values in event_times.values():
+            for v in values:
+                ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
+        line_collection(ax, t, y_arr[..., i], colors=CONCRETE_COLOR, linewidths=0.8, zorder=2,
+                        label="y" if i == 0 else None)
+        ax.plot(t, q_arr[:, i], color=ABSTRACT_COLOR, linewidth=1.4, zorder=3,
+                label="q" if i == 0 else None)
+        ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
+        ax.grid(True, linewidth=0.3)
+    axes[-1].set_xlabel("time (s)")
+    if event_times:  # close times would overlap as labels on the lines: list them above
+        listed = "; ".join(f"{label} " + ", ".join(f"{v:g}" for v in values) + " s"
+                           for label, values in event_times.items())
+        axes[0].set_title(f"dotted lines: {listed}", fontsize=8)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
+               figsize: tuple[float, float] = (7.0, 3.6)) -> Figure:
+    """Fig. 3: the output error ``‖y_k − q_k‖`` of every realization against the precision ε.
+
+    The realizations are a light cloud; their envelope (the maximum over runs at each sample) is
+    drawn above it, ε dashed and, if given, the certified worst one-step error ``bound`` dotted.
+
+    Parameters
+    ----------
+    times
+        ``(T,)`` sample times in seconds.
+    err
+        ``(B, T)`` errors (or ``(T,)`` for one realization).
+    eps
+        The precision ε of Definition 3.3, drawn as a dashed line.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = sample_times(times)
+    e = as_float_array(err, "err")
+    if e.ndim == 1:
+        e = e[None]
+    if e.ndim != 2 or e.shape[1] != t.size:
+        raise ValueError(f"err: expected shape (B, {t.size}), got {np.shape(err)}")
+    check_finite(e, "err")
+    if (e < 0).any():
+        index = tuple(int(i) for i in np.argwhere(e < 0)[0])
+        raise ValueError(f"err: a norm cannot be negative (index {index})")
+    eps = positive_precision(eps)
+    if bound is not None:
+        bound = float_number(bound, "bound")
+        if not np.isfinite(bound) or bound < 0:
+            raise ValueError(f"bound: expected a finite number >= 0, got {bound!r}")
+    fig = new_figure(figsize)
+    ax = fig.add_subplot()
+    line_collection(ax, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45,
+                    label=rf"$\|y_k - q_k\|$, {e.shape[0]} runs")
+    ax.plot(t, e.max(axis=0), color="#08306b", linewidth=1.3, zorder=3, label="max over runs")
+    ax.axhline(eps, color="black", linestyle="--", linewidth=1.2, label=rf"$\varepsilon = {eps:g}$")
+    if bound is not None:
+        ax.axhline(bound, color=ABSTRACT_COLOR, linestyle=":", linewidth=1.5,
+                   label=f"certified worst one-step error {bound:.6g}")
+    ax.set_ylim(0.0, max(eps, float(e.max()), bound or 0.0) * 1.35)
+    ax.set_xlim(t[0], t[-1])
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(r"$\|y_k - q_k\|$")
+    ax.grid(True, linewidth=0.3)
+    ax.legend(loc="upper right", fontsize=8, ncols=2)
+    return fig
+
+
+def fig4_inputs(
+    times: Any,
+    u: Any,
+    v: Any,
+    U_bounds: Any,
+    V_bounds: Any,
+    *,
+    figsize: tuple[float, float] = (8.4, 5.0),
+) -> Figure:
+    """Fig. 4: input components of all realizations (u, light blue) and the abstract input (v, red).
+
+    Inputs are held constant between samples (drawn as steps). The bounds of ``U`` are dashed
+    blue, those of ``U′`` dashed black.
+
+    Parameters
+    ----------
+    times
+        ``(T,)`` sample times; input ``k`` acts on ``[times[k], times[k+1])``.
+    u
+        ``(B, T-1, 2)`` concrete inputs (or ``(T-1, 2)``).
+    v
+        ``(T-1, 2)`` abstract inputs.
+    U_bounds, V_bounds
+        ``(lo, hi)`` per component, or sets with ``vertices()`` (bounding box is drawn).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two stacked axes, component 1 and 2.
+    """
+    t = sample_times(times)
+    u_arr = as_outputs(u, "u", t.size - 1)
+    v_arr = as_path(v, "v", t.size - 1)
+    u_lo, u_hi = as_box_bounds(U_bounds, "U_bounds", 2)
+    v_lo, v_hi = as_box_bounds(V_bounds, "V_bounds", 2)
+    # zero-order hold: each input drawn over [t_k, t_{k+1}]
+    t_step = np.repeat(t, 2)[1:-1]
+    fig = new_figure(figsize)
+    axes = fig.subplots(2, 1, sharex=True)
+    for i, ax in enumerate(axes):
+        u_step = np.repeat(u_arr[..., i], 2, axis=1)
+        v_step = np.repeat(v_arr[:, i], 2)
+        line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8, zorder=2,
+                        label=rf"$u_{{{i + 1},k}}$")
+        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=1.3, zorder=3,
+                label=rf"$v_{{{i + 1},k}}$")
+        for n, bound in enumerate((u_lo[i], u_hi[i])):
+            ax.axhline(bound, color=U_BOUND_COLOR, linestyle="--", linewidth=1.0,
+                       label=f"bounds of U: [{u_lo[i]:g}, {u_hi[i]:g}]" if n == 0 else None)
+        for n, bound in enumerate((v_lo[i], v_hi[i])):
+            ax.axhline(bound, color=V_BOUND_COLOR, linestyle="--", linewidth=1.0,
+                       label=f"bounds of U′: [{v_lo[i]:g}, {v_hi[i]:g}]" if n == 0 else None)
+        ax.set_ylabel(rf"$u_{{{i + 1},k}}$, $v_{{{i + 1},k}}$")
+        ax.set_xlim(t[0], t[-1])
+        ax.grid(True, linewidth=0.3)
+        # outside the axes, so that the legend never covers the bounds it names
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    return fig
+
+
+def fig_example41(
+    computed: Mapping[str, float],
+    paper: Mapping[str, float] | None = None,
+    *,
+    figsize: tuple[float, float] = (9.0, 5.4),
+) -> Figure:
+    """Example 4.1: satisfiable sets (centred Euclidean balls) as circles, ours beside the paper's.
+
+    Parameters
+    ----------
+    computed
+        ``label -> radius`` of the sets we computed (solid circles), e.g.
+        ``{"S^Σ_φ": 3.33…, "S^Σ′_φε": 4.48…}``.
+    paper
+        ``label -> radius`` stated in the paper (dashed circles, same colour as the computed set
+        of the same label; labels without a computed twin get their own colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(computed, Mapping) or not computed:
+        raise ValueError("computed: expected a non-empty mapping label -> radius")
+    paper = dict(paper or {})
+    radii: dict[str, dict[str, float]] = {"computed": {}, "paper": {}}
+    for kind, mapping in (("computed", computed), ("paper", paper)):
+        for label, r in mapping.items():
+            value = float_number(r, f"{kind}[{label!r}]")
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"{kind}[{label!r}]: expected a radius >= 0, got {r!r}")
+            radii[kind][str(label)] = value
+    labels = list(dict.fromkeys([*radii["computed"], *radii["paper"]]))
+    colours = dict(zip(labels, ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
+                                "#8c564b"] * (len(labels) // 6 + 1), strict=False))
+    theta = np.linspace(0.0, 2.0 * np.pi, 361)
+    fig = new_figure(figsize)
+    ax, zoom = fig.subplots(1, 2, width_ratios=[1.25, 1])
+    for kind, style in (("computed", "-"), ("paper", "--")):
+        for label, r in radii[kind].items():
+            ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
+                    linewidth=1.6, label=f"{label}, {'ours' if kind == 'computed' else 'paper'}:"
+                                         f" r = {r:.6g}")
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$x_1$")
+    ax.set_ylabel(r"$x_2$")
+    ax.grid(True, linewidth=0.3)
+    ax.set_title("solid: computed here, dashed: stated in the paper", fontsize=9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, ncols=1)
+    # the same circles cut along the x₁ axis, zoomed on the computed radii: close radii
+    # (Example 4.1's 2.500127 and 2.475127) are apart here
+    ours = radii["computed"]
+    lo, hi = min(ours.values()), max(ours.values())
+    pad = max(0.02, 0.15 * (hi - lo))
+    for row, (label, r) in enumerate(sorted(ours.items(), key=lambda kv: kv[1])):
+        zoom.plot([r, r], [row - 0.35, row + 0.35], color=colours[label], linewidth=2.2)
+        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=8)
+        zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=8,
+                      color=colours[label])
+    zoom.set_xlim(lo - pad, hi + pad)
+    zoom.set_ylim(-0.7, len(ours) - 0.1)
+    zoom.set_yticks([])
+    zoom.set_xlabel("radius (computed sets)")
+    zoom.grid(True, axis="x", linewidth=0.3)
+    zoom.set_title("zoom: where each circle meets the $x_1$ axis", fontsize=9)
+    return fig

@@ -1,0 +1,94 @@
+"""Tables, timings and build information for the book (and anyone reporting on hierstl).
+
+The notebooks of the book stay thin: what they need more than once, or what is more than a few
+lines, lives here, where it is tested.
+
+* :class:`Table` — a small immutable table that renders as an HTML table in Jupyter
+  (``_repr_html_``) and as aligned text elsewhere; cells may be :class:`Link` objects.
+* Timing helpers: :func:`median_seconds` (median of repeated wall-clock runs), and the machine:
+  :func:`cpu_model`, :func:`memory_gib`, :func:`machine_table`.
+* Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
+* Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
+  bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
+  :func:`rtamt_robustness` (the rtamt cross-check of the STL chapter), :func:`entering_leaving`
+  (the times of the paper's Fig. 2), :func:`open_loop_disturbance_spread` (Definition 4.2 read
+  literally) and :func:`findings` (every claim of the paper checked in the book, in one table).
+
+Nothing here is a typed-in result: every number is computed from the public API when called.
+"""
+
+from .chapters import (
+    ConstructionGrowth,
+    InputSetTradeoff,
+    Section5Timings,
+    abstract_online_run,
+    closed_loop_table,
+    construction_growth,
+    design_table,
+    entering_leaving,
+    input_set_tradeoff,
+    inscribed_polygon_bounds,
+    inscribed_tube_check,
+    open_loop_disturbance_spread,
+    perturbations_within,
+    relation_monte_carlo,
+    rtamt_box_formula,
+    rtamt_robustness,
+    runs_from_starts,
+    section5_timings,
+    sweep_table,
+)
+from .environment import (
+    build_table,
+    cpu_model,
+    git_commit,
+    machine_table,
+    median_seconds,
+    memory_gib,
+    package_versions,
+    versions_table,
+)
+from .findings import (
+    definition42_readings,
+    findings,
+    lipschitz_counterexample,
+)
+from .table import (
+    Link,
+    Table,
+)
+
+__all__ = [
+    "ConstructionGrowth",
+    "InputSetTradeoff",
+    "Link",
+    "Section5Timings",
+    "Table",
+    "abstract_online_run",
+    "build_table",
+    "closed_loop_table",
+    "construction_growth",
+    "cpu_model",
+    "definition42_readings",
+    "design_table",
+    "entering_leaving",
+    "findings",
+    "git_commit",
+    "input_set_tradeoff",
+    "inscribed_polygon_bounds",
+    "inscribed_tube_check",
+    "lipschitz_counterexample",
+    "machine_table",
+    "median_seconds",
+    "memory_gib",
+    "open_loop_disturbance_spread",
+    "package_versions",
+    "perturbations_within",
+    "relation_monte_carlo",
+    "rtamt_box_formula",
+    "rtamt_robustness",
+    "runs_from_starts",
+    "section5_timings",
+    "sweep_table",
+    "versions_table",
+]
