@@ -30,7 +30,8 @@ def _leaf(name: str) -> Tube:
 
 
 def _operator(kind: Any, kids: list[Tube]) -> Operator:
-    temporal = kind in (OperatorKind.UNTIL, OperatorKind.EVENTUALLY, OperatorKind.ALWAYS)
+    temporal = kind in (OperatorKind.UNTIL, OperatorKind.RELEASE, OperatorKind.EVENTUALLY,
+                        OperatorKind.ALWAYS)
     return Operator(kind, tuple(kids), interval=(0, 4) if temporal else None,
                     time_interval=(0.0, 2.0) if temporal else None)
 
@@ -42,7 +43,7 @@ def tubes(draw: st.DrawFn, depth: int = 0) -> Tube:
     if depth >= 3 or draw(st.booleans()):
         return _leaf(name)
     kind = draw(st.sampled_from(list(OperatorKind)))
-    if kind is OperatorKind.UNTIL:
+    if kind in (OperatorKind.UNTIL, OperatorKind.RELEASE):
         n = 2
     elif kind in (OperatorKind.EVENTUALLY, OperatorKind.ALWAYS):
         n = 1
@@ -160,19 +161,19 @@ def test_section5_like_tree_labels_operators_and_windows() -> None:
 
 
 class _NewKind(enum.Enum):
-    RELEASE = "R"
+    WEAK_UNTIL = "W"
 
 
 def test_an_operator_kind_unknown_to_treeplot_renders_by_its_symbol() -> None:
-    op = Operator(_NewKind.RELEASE, (_leaf("a"), _leaf("b")), interval=(0, 6),
+    op = Operator(_NewKind.WEAK_UNTIL, (_leaf("a"), _leaf("b")), interval=(0, 6),
                   time_interval=(0.0, 3.0))
-    assert operator_text(op) == "R[0,3]"
-    root = Tube("a R[0,3] b", (BOX,) * 2, Approximation.EXACT, child=op)
+    assert operator_text(op) == "W[0,3]"
+    root = Tube("a W[0,3] b", (BOX,) * 2, Approximation.EXACT, child=op)
     fig = draw_tree(_tree(root))
     assert isinstance(fig, Figure)
-    assert "R[0,3]" in [t.get_text() for t in fig.axes[0].texts]
-    assert operator_text(Operator(_NewKind.RELEASE, (_leaf("a"),), interval=(1, 4))) == \
-        "R[1,4] k"
+    assert "W[0,3]" in [t.get_text() for t in fig.axes[0].texts]
+    assert operator_text(Operator(_NewKind.WEAK_UNTIL, (_leaf("a"),), interval=(1, 4))) == \
+        "W[1,4] k"
 
 
 def test_pretty_label_and_bad_input() -> None:
