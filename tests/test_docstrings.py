@@ -1,7 +1,7 @@
 """Every public parameter is documented (in the style of python-control's docstring checks).
 
 For every function and class that ``hierstl`` or one of its subpackages exports (``__all__``),
-and every public method a class defines, each parameter of the signature must appear in the
+and every public method a class defines in hierstl, each parameter of the signature must appear in the
 numpydoc ``Parameters`` section of its docstring (parsed with :mod:`numpydoc.docscrape`; entries
 such as ``lo, hi : float`` document both names, ``*args``/``**kwargs`` may be written with or
 without their stars). A class documents its constructor in the class docstring; a dataclass
@@ -79,7 +79,9 @@ def _targets() -> list[tuple[str, object]]:
                         continue
                     if isinstance(member, (staticmethod, classmethod)):
                         member = member.__func__
-                    if inspect.isfunction(member):
+                    # only methods written in hierstl: matplotlib, e.g., generates a ``set``
+                    # method on every Artist subclass (``Artist.__init_subclass__``)
+                    if inspect.isfunction(member) and member.__module__.startswith("hierstl"):
                         out.append((f"{qual}.{attr}", member))
     return sorted(out, key=lambda t: t[0])
 
