@@ -27,6 +27,30 @@ class TaskPlan:
     ``accept[t − a]``: states at t ∈ [a, b] at which the task may be satisfied (F, U) or its
     inner G activated (F G) so that the rest stays satisfiable. ``inner``: the activated G tube
     (relative steps, one sequence per activation step).
+
+    Attributes
+    ----------
+    kind : str
+        ``"F"`` (eventually), ``"FG"`` (eventually always) or ``"U"`` (until).
+    label : str
+        The task's subformula as text.
+    window : tuple of int
+        The outer window ``(a, b)`` in steps.
+    inner_window : tuple of int or None
+        The window of the inner G of an F G task in steps (``None`` for F and U).
+    tube : Tube
+        The tube of states at absolute t ≤ ``window[1]`` before the task is satisfied.
+    accept : tuple
+        ``accept[t − a]``: the sets at t ∈ [a, b] at which the task may be satisfied (or its
+        inner G activated).
+    inner : Tube or None
+        The activated G tube of an F G task (relative steps), else ``None``.
+    leaf : object
+        The task's target set in the state space.
+    leaf_output : object
+        The task's target set in the output space.
+    formula : Formula
+        The task's subformula.
     """
 
     kind: str
@@ -57,6 +81,21 @@ class Plan:
 
     ``tasks`` in execution order; ``safety``: the safety tube E (absolute steps 0…T) and
     ``tail`` (the set for every step after T: C, or ``None`` for the whole space).
+
+    Attributes
+    ----------
+    tasks : tuple of TaskPlan
+        The reach tasks in execution order.
+    safety : Tube
+        The safety tube E over the absolute steps 0…T.
+    tail : object
+        The set for every step after T (C, or ``None`` for the whole space).
+    model : BackwardModel
+        The one-step backward model (Pre) the tubes were computed with.
+    domain : Polytope or None
+        The bounded domain the sets were intersected with, if any.
+    naive : bool
+        Whether the plan came from the naive (unsequenced) construction.
     """
 
     tasks: tuple[TaskPlan, ...]
@@ -67,7 +106,19 @@ class Plan:
     naive: bool = False
 
     def safety_at(self, t: int) -> Any:
-        """E_t (the tail after the stored range)."""
+        """E_t (the tail after the stored range).
+
+        Parameters
+        ----------
+        t : int
+            Absolute step.
+
+        Returns
+        -------
+        object
+            The safety set at ``t``: ``tail`` after the last stored step, ``EMPTY`` before the
+            first.
+        """
         if t > self.safety.steps[-1]:
             return self.tail
         return self.safety.at(t)
@@ -90,6 +141,19 @@ class DisjunctionPlan:
 
     The online synthesis commits at k = 0 to the branch whose root set z₀ lies deepest in and
     follows that branch's plan (:mod:`hierstl.ttlt.online`).
+
+    Attributes
+    ----------
+    branches : tuple of TTLT
+        One constructed tree per disjunct.
+    model : BackwardModel
+        The one-step backward model (Pre) shared by the branches.
+    kind : str
+        Always ``"disjunction"`` (how the online synthesis dispatches on the plan).
+    labels : tuple of str
+        The disjuncts as text.
+    exact_orders : bool
+        ``False`` when some branch is an order with an F G task (then INNER, not EXACT).
     """
 
     branches: tuple[TTLT, ...]
@@ -116,6 +180,40 @@ class ModePlan:
     an unbounded reach obligation the fixpoint ``layers`` Z¹ ⊆ Z² ⊆ … (rank of a state).
     ``labels[i]``/``kinds[i]``/``goals[i]``/``windows[i]``: text, kind, target set (state
     space) and window in steps of formula node i.
+
+    Attributes
+    ----------
+    tubes : dict
+        ``(t, q) → Z(t, q)`` for t ≤ ``horizon``.
+    alternatives : dict
+        ``(t, q) → ((Y, q′), …)``: what the obligations ask at t and what stays pending.
+    tails : dict
+        ``q → Z(q)`` for every step after the horizon.
+    root_mode : frozenset
+        The pending obligations at step 0.
+    horizon : int
+        Last step with a stored, time-dependent set.
+    labels : tuple of str
+        Text of formula node i.
+    kinds : tuple of str
+        Kind of formula node i.
+    goals : tuple
+        Target set (state space) of formula node i.
+    windows : tuple
+        Window in steps of formula node i (``(a, None)`` for an unbounded window, ``None`` for
+        a node without one).
+    child_state : tuple of bool
+        Whether formula node i's child is a state formula.
+    model : BackwardModel
+        The one-step backward model (Pre) the sets were computed with.
+    domain : Polytope or None
+        The bounded domain the sets were intersected with, if any.
+    steady : dict
+        Alternatives of the normalized modes after the horizon.
+    layers : dict
+        For modes with an unbounded reach obligation: the fixpoint layers Z¹ ⊆ Z² ⊆ ….
+    kind : str
+        Always ``"modes"`` (how the online synthesis dispatches on the plan).
     """
 
     tubes: dict
@@ -141,11 +239,35 @@ class ModePlan:
 
     def normal(self, q: frozenset) -> frozenset:
         """q with the activation steps of unbounded obligations set to 0 (after the horizon
-        every window is open: they no longer matter)."""
+        every window is open: they no longer matter).
+
+        Parameters
+        ----------
+        q : frozenset
+            Pending obligations as ``(node index, activation step)`` pairs.
+
+        Returns
+        -------
+        frozenset
+            The normalized mode.
+        """
         return frozenset((i, 0) if self.windows[i][1] is None else (i, ta) for i, ta in q)
 
     def tube_at(self, t: int, q: frozenset) -> Any:
-        """Z(t, q) (the steady-state set of q after the horizon)."""
+        """Z(t, q) (the steady-state set of q after the horizon).
+
+        Parameters
+        ----------
+        t : int
+            Absolute step.
+        q : frozenset
+            Pending obligations as ``(node index, activation step)`` pairs.
+
+        Returns
+        -------
+        object
+            The set (``EMPTY`` for a mode with no stored set).
+        """
         if t > self.horizon:
             hit = self.tails.get(q)
             return hit if hit is not None or q in self.tails else \
@@ -153,7 +275,25 @@ class ModePlan:
         return self.tubes.get((t, q), EMPTY)
 
     def alternatives_at(self, t: int, q: frozenset) -> tuple[tuple[Any, frozenset], ...]:
-        """(Y, q′) pairs of q at t (after the horizon: the steady-state alternatives)."""
+        """(Y, q′) pairs of q at t (after the horizon: the steady-state alternatives).
+
+        Parameters
+        ----------
+        t : int
+            Absolute step.
+        q : frozenset
+            Pending obligations as ``(node index, activation step)`` pairs.
+
+        Returns
+        -------
+        tuple
+            ``(Y, q′)`` pairs: the set asked for at t and the obligations left pending.
+
+        Raises
+        ------
+        KeyError
+            If no alternatives are stored for ``(t, q)`` with t ≤ ``horizon``.
+        """
         if t > self.horizon:
             return tuple(self.steady.get(self.normal(q), ((None, q),)))
         return self.alternatives[(t, q)]

@@ -46,7 +46,17 @@ class OperatorKind(enum.Enum):
 
 
 def piece_count(s: Any) -> int | None:
-    """Number of convex pieces of a tube set (``None`` for the whole space)."""
+    """Number of convex pieces of a tube set (``None`` for the whole space).
+
+    Parameters
+    ----------
+    s : object
+        A tube set: ``None`` (whole space), a union with ``pieces`` or one convex set.
+
+    Returns
+    -------
+    int or None
+    """
     if s is None:
         return None
     pieces = getattr(s, "pieces", None)
@@ -129,7 +139,23 @@ class Tube:
         return tuple(k for k, _ in self.by_activation)
 
     def sequence(self, activation: int | None = None) -> tuple[Any, ...]:
-        """The stored set sequence (for ``activation`` if the tube depends on it)."""
+        """The stored set sequence (for ``activation`` if the tube depends on it).
+
+        Parameters
+        ----------
+        activation : int, optional
+            Activation step (only for tubes with ``by_activation``).
+
+        Returns
+        -------
+        tuple
+            The sets from step ``offset`` on.
+
+        Raises
+        ------
+        KeyError
+            If the tube stores no sequence for ``activation``.
+        """
         if activation is None or not self.by_activation:
             return self.sets
         for k, seq in self.by_activation:
@@ -145,6 +171,23 @@ class Tube:
 
         Returns ``EMPTY`` (the string sentinel) for steps outside the stored range of a
         non-constant tube, ``None`` for the whole space.
+
+        Parameters
+        ----------
+        step : int
+            The step (absolute or relative, per :attr:`time_base`).
+        activation : int, optional
+            Activation step (only for tubes with ``by_activation``).
+
+        Returns
+        -------
+        object
+            The set, ``EMPTY`` or ``None``.
+
+        Raises
+        ------
+        KeyError
+            If the tube stores no sequence for ``activation``.
         """
         if self.constant:
             return self.sets[0]
@@ -155,7 +198,19 @@ class Tube:
         return seq[i]
 
     def pieces(self, step: int, activation: int | None = None) -> int | None:
-        """Number of convex pieces at ``step`` (0 outside the stored range, None: whole space)."""
+        """Number of convex pieces at ``step`` (0 outside the stored range, None: whole space).
+
+        Parameters
+        ----------
+        step : int
+            The step (absolute or relative, per :attr:`time_base`).
+        activation : int, optional
+            Activation step (only for tubes with ``by_activation``).
+
+        Returns
+        -------
+        int or None
+        """
         s = self.at(step, activation)
         if s is EMPTY:
             return 0
@@ -189,7 +244,28 @@ class Tube:
         )
 
     def plot(self, step: int, ax: Any = None, activation: int | None = None, **kw: Any) -> Any:
-        """Plot the (2-D) set at ``step`` on ``ax`` (created if ``None``); returns the axes."""
+        """Plot the (2-D) set at ``step`` on ``ax`` (created if ``None``); returns the axes.
+
+        Parameters
+        ----------
+        step : int
+            The step (absolute or relative, per :attr:`time_base`).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; new ``pyplot`` axes if ``None``.
+        activation : int, optional
+            Activation step (only for tubes with ``by_activation``).
+        **kw
+            Passed to each piece's ``plot`` (``alpha`` defaults to 0.4).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Raises
+        ------
+        ValueError
+            If no set is stored at ``step`` or the set is the whole space.
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -328,7 +404,22 @@ class TTLT:
             stack.extend(reversed(t.children()))
 
     def find(self, label: str) -> Tube:
-        """The first tube whose label equals ``label`` (KeyError naming the labels otherwise)."""
+        """The first tube whose label equals ``label`` (KeyError naming the labels otherwise).
+
+        Parameters
+        ----------
+        label : str
+            The tube label (subformula text) to look for.
+
+        Returns
+        -------
+        Tube
+
+        Raises
+        ------
+        KeyError
+            If no tube has that label; the message lists the labels.
+        """
         for t in self.tubes():
             if t.label == label:
                 return t
