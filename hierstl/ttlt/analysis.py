@@ -167,6 +167,19 @@ def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytop
     conjuncts G_[0,∞) ψ (ψ a conjunction of atoms) — e.g. X^ε in Section V —, or without one of
     the bounded G_[0,b] ψ conjuncts (:func:`workspace_domain`). ``None`` if there is none or it
     is unbounded.
+
+    Parameters
+    ----------
+    formula : Formula
+        The specification.
+    n_y : int
+        Output dimension.
+    ball_facets : int, default 64
+        Number of facets of the polygons replacing norm balls.
+
+    Returns
+    -------
+    Polytope or None
     """
     return workspace_domain(formula, n_y, ball_facets)[0]
 

@@ -71,6 +71,15 @@ class LeafSet:
 
     ``set`` is ``None`` for the whole space. ``notes`` hold one line per approximated atom
     (e.g. the Hausdorff bound of an inscribed polygon).
+
+    Attributes
+    ----------
+    set : PolytopeUnion or Polytope or None
+        The set in the output space (``None``: the whole space).
+    approximation : Approximation
+        How ``set`` relates to the exact set of the formula (EXACT, INNER or OUTER).
+    notes : tuple of str
+        One remark per approximated atom.
     """
 
     set: SetLike | None
@@ -215,6 +224,22 @@ def state_formula_set(
 ) -> LeafSet:
     """Set of a state formula (∧ → intersection, ∨ → union, exact set operations).
 
+    Parameters
+    ----------
+    f : Formula
+        A state formula: ⊤, ⊥, an atom or ∧/∨ of state formulas.
+    n_y : int
+        Output dimension.
+    domain : Polytope, optional
+        Bounded output-space polytope for complements (see :func:`atom_set`).
+    ball_facets : int, default 64
+        Number of facets of the polygons replacing norm balls.
+
+    Returns
+    -------
+    LeafSet
+        The set, its approximation flag and the notes of its approximated atoms.
+
     Raises
     ------
     UnsupportedFormulaError
@@ -249,7 +274,20 @@ def state_formula_set(
 
 
 def lift(s: SetLike | None, C: np.ndarray) -> PolytopeUnion | None:
-    """Preimage {x : C x ∈ s} of an output-space set (exact); ``None`` stays the whole space."""
+    """Preimage {x : C x ∈ s} of an output-space set (exact); ``None`` stays the whole space.
+
+    Parameters
+    ----------
+    s : Polytope or PolytopeUnion or None
+        Set in the output space (``None``: the whole space).
+    C : numpy.ndarray
+        Output matrix ``(n_y, n_x)`` of y = C x.
+
+    Returns
+    -------
+    PolytopeUnion or None
+        The set in the state space (``s`` itself when ``C`` is the identity).
+    """
     if s is None:
         return None
     C = np.asarray(C, float)

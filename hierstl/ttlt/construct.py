@@ -261,11 +261,53 @@ def _general(model: BackwardModel, f: Formula, domain: Polytope | None, ball_fac
 
 
 def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
-    """(a) Hierarchical approach: the tTLT of φ^ε on the deterministic abstract system Σ′."""
+    """(a) Hierarchical approach: the tTLT of φ^ε on the deterministic abstract system Σ′.
+
+    Parameters
+    ----------
+    abstract : AbstractSystem
+        The abstract system Σ′ (see :meth:`BackwardModel.from_abstract`).
+    formula_eps : Formula
+        The tightened formula φ^ε.
+    **kw
+        Keyword arguments of :func:`construct`.
+
+    Returns
+    -------
+    TTLT
+
+    Raises
+    ------
+    TypeError, ValueError
+        From :meth:`BackwardModel.from_abstract` for an unsuitable system.
+    UnsupportedFormulaError, TreeTooLargeError, ConvergenceError, OverlapError
+        As :func:`construct`.
+    """
     return construct(BackwardModel.from_abstract(abstract), formula_eps, **kw)
 
 
 def construct_concrete(concrete: Any, formula: Formula, **kw: Any) -> TTLT:
-    """(b) Direct approach: the robust tTLT of φ on the concrete system Σ (p(x) as disturbance)."""
+    """(b) Direct approach: the robust tTLT of φ on the concrete system Σ (p(x) as disturbance).
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        The concrete system Σ (see :meth:`BackwardModel.from_concrete`).
+    formula : Formula
+        The specification φ.
+    **kw
+        Keyword arguments of :func:`construct`.
+
+    Returns
+    -------
+    TTLT
+
+    Raises
+    ------
+    TypeError, ValueError
+        From :meth:`BackwardModel.from_concrete` for an unsuitable system.
+    UnsupportedFormulaError, TreeTooLargeError, ConvergenceError, OverlapError
+        As :func:`construct`.
+    """
     return construct(BackwardModel.from_concrete(concrete), formula, **kw)
 

@@ -12,7 +12,17 @@ from .tree import EMPTY, TTLT
 
 
 def is_empty_set(s: Any) -> bool:
-    """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel)."""
+    """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel).
+
+    Parameters
+    ----------
+    s : object
+        A tube set: ``None`` (whole space), ``EMPTY`` or a set with ``is_empty()``.
+
+    Returns
+    -------
+    bool
+    """
     if s is None:
         return False
     if s is EMPTY or isinstance(s, str):
@@ -200,5 +210,17 @@ def _explain_modes(tree: TTLT, plan: ModePlan, z0: Any, contains: Any) -> str:
 
 
 def contains_point(s: Any, z: Any) -> bool:
-    """Whether a stored tube set contains the point ``z`` (``None``: the whole space)."""
+    """Whether a stored tube set contains the point ``z`` (``None``: the whole space).
+
+    Parameters
+    ----------
+    s : object
+        A tube set: ``None`` (whole space), ``EMPTY`` or a set with ``contains``.
+    z : array_like
+        The point.
+
+    Returns
+    -------
+    bool
+    """
     return _set_contains(s, np.asarray(z, float))

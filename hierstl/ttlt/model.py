@@ -95,7 +95,24 @@ class BackwardModel:
 
     @classmethod
     def from_abstract(cls, abstract: Any) -> BackwardModel:
-        """From :class:`hierstl.systems.AbstractSystem` (needs its ``affine`` dynamics)."""
+        """From :class:`hierstl.systems.AbstractSystem` (needs its ``affine`` dynamics).
+
+        Parameters
+        ----------
+        abstract : AbstractSystem
+            The abstract system Σ′ with affine dynamics z⁺ = A z + B v + c.
+
+        Returns
+        -------
+        BackwardModel
+
+        Raises
+        ------
+        TypeError
+            If the system has no affine dynamics or has a nonlinearity.
+        ValueError
+            If its sampling is not uniform.
+        """
         dyn = getattr(abstract, "affine", None)
         if dyn is None:
             raise TypeError(
@@ -109,7 +126,24 @@ class BackwardModel:
 
     @classmethod
     def from_concrete(cls, concrete: Any) -> BackwardModel:
-        """From :class:`hierstl.systems.ConcreteSystem` (affine part; p(x) as disturbance)."""
+        """From :class:`hierstl.systems.ConcreteSystem` (affine part; p(x) as disturbance).
+
+        Parameters
+        ----------
+        concrete : ConcreteSystem
+            The concrete system Σ with affine dynamics x⁺ = A x + B u + E w + c + p(x).
+
+        Returns
+        -------
+        BackwardModel
+
+        Raises
+        ------
+        TypeError
+            If the system has no affine dynamics or its nonlinearity bound is not a Polytope.
+        ValueError
+            If its sampling is not uniform.
+        """
         dyn = getattr(concrete, "affine", None)
         if dyn is None:
             raise TypeError(
