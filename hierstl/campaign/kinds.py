@@ -70,10 +70,17 @@ class JobKind:
     def check_job(self, params: Mapping[str, Any]) -> None:
         """Run the kind's :attr:`check` on one job's parameters (nothing without one).
 
+        Parameters
+        ----------
+        params : Mapping of str to object
+            The job's parameters by name.
+
         Raises
         ------
         ValueError
             The job cannot run; the message names the parameter.
+        ImportError
+            The kind's check function cannot be imported (names the kind and the function).
         """
         if self.check:
             _import(self.check, f"job kind {self.name!r}")(params)
@@ -116,7 +123,17 @@ class JobKind:
 
     @staticmethod
     def is_timing(column: str) -> bool:
-        """Whether a result column is a wall-clock time (``*_seconds``)."""
+        """Whether a result column is a wall-clock time (``*_seconds``).
+
+        Parameters
+        ----------
+        column : str
+            Name of a result column.
+
+        Returns
+        -------
+        bool
+        """
         return column.endswith("_seconds")
 
 
