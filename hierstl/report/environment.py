@@ -102,7 +102,18 @@ def machine_table() -> Table:
 
 
 def package_versions(names: Iterable[str]) -> dict[str, str]:
-    """Installed version of each distribution (``"not installed"`` if absent)."""
+    """Installed version of each distribution (``"not installed"`` if absent).
+
+    Parameters
+    ----------
+    names : iterable of str
+        Distribution names (as on PyPI).
+
+    Returns
+    -------
+    dict of str to str
+        Version by name.
+    """
     out = {}
     for name in names:
         try:
@@ -129,6 +140,15 @@ def git_commit(directory: str | Path | None = None) -> str:
 
     Returns the full hash, with ``+ local changes`` when the work tree differs from it, or
     ``"unknown (not a git checkout)"``.
+
+    Parameters
+    ----------
+    directory : str or pathlib.Path, optional
+        A directory inside the git work tree; default the parent of the ``hierstl`` package.
+
+    Returns
+    -------
+    str
     """
     import hierstl
 
@@ -168,7 +188,17 @@ def versions_table(requirements: str | Path | None = None,
 
 
 def build_table(seeds: Mapping[str, str]) -> Table:
-    """Commit, build date (UTC) and the seeds the chapters use."""
+    """Commit, build date (UTC) and the seeds the chapters use.
+
+    Parameters
+    ----------
+    seeds : Mapping of str to str
+        Seed value by what it seeds (one row each).
+
+    Returns
+    -------
+    Table
+    """
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     rows = [("commit", git_commit()), ("built", now),
             ("PYTHONHASHSEED", os.environ.get("PYTHONHASHSEED", "not set"))]

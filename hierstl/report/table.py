@@ -13,7 +13,15 @@ from typing import Any
 
 @dataclass(frozen=True)
 class Link:
-    """A table cell that links to a page of the book (``href`` relative to the page)."""
+    """A table cell that links to a page of the book (``href`` relative to the page).
+
+    Parameters
+    ----------
+    text : str
+        The cell's text (also its plain-text form).
+    href : str
+        The link target, relative to the page the table is shown on.
+    """
 
     text: str
     href: str
@@ -67,6 +75,16 @@ class Table:
 
     def column(self, name: str) -> tuple[Any, ...]:
         """The cells of one column.
+
+        Parameters
+        ----------
+        name : str
+            The column name.
+
+        Returns
+        -------
+        tuple
+            The column's cells, one per row.
 
         Raises
         ------
