@@ -187,6 +187,23 @@ def lipschitz_counterexample(eps: float = 0.5, lipschitz: float = 2.0) -> Table:
     The paper's tightening ``g(q) ≥ ε`` lets ``q₁ = ε/L``; an output ``y₁ = q₁ − ε`` within ε of
     ``q`` then has ``g(y) = ε − Lε < 0`` for ``L > 1``. Tightening by ``Lε`` (what
     :meth:`hierstl.stl.Formula.tighten` does) restores the theorem.
+
+    Parameters
+    ----------
+    eps : float, default 0.5
+        The precision ε.
+    lipschitz : float, default 2.0
+        The Lipschitz constant L of the predicate.
+
+    Returns
+    -------
+    Table
+        One row per tightening (the paper's ``ε``, hierstl's ``Lε``): q₁, y₁, g(y), verdict.
+
+    Raises
+    ------
+    ValueError
+        If ``eps`` or ``lipschitz`` is not positive.
     """
     if eps <= 0 or lipschitz <= 0:
         raise ValueError(f"eps, lipschitz: expected > 0, got {eps!r}, {lipschitz!r}")
