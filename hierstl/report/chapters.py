@@ -29,11 +29,30 @@ def inscribed_polygon_bounds(radius: float, input_radius: float, *, gain: float 
     ``e = r(1 − cos(π/vertices))``. Through ``x⁺ = gain·x + u`` the error propagates backward as
     ``e_s = (e_{s+1} + e_U)/gain``, and inside the window it is at least ``e_Y`` again.
 
+    Parameters
+    ----------
+    radius : float
+        Radius of the predicate's ball ``‖y‖ ≤ radius`` (> 0).
+    input_radius : float
+        Radius of the input ball (> 0).
+    gain : float, default 3.0
+        The scalar gain of ``x⁺ = gain·x + u`` (> 0).
+    window : tuple of int, default (5, 10)
+        The window ``(a, b)`` of the G in steps, ``0 ≤ a ≤ b``.
+    vertices : int, default 64
+        Number of vertices of the inscribed polygons.
+
     Returns
     -------
     numpy.ndarray
         ``e_s`` for ``s = 0 … b``: every polygon of the tube must contain the exact ball shrunk by
         ``e_s``.
+
+    Raises
+    ------
+    ValueError
+        If the window is not ``0 ≤ a ≤ b`` or ``gain``, ``radius`` or ``input_radius`` is not
+        positive.
     """
     a, b = window
     if not 0 <= a <= b:
@@ -54,7 +73,20 @@ def inscribed_polygon_bounds(radius: float, input_radius: float, *, gain: float 
 
 def rtamt_box_formula(boxes: Mapping[str, tuple[Sequence[float], Sequence[float]]],
                       variables: tuple[str, str] = ("ya", "yb")) -> dict[str, str]:
-    """rtamt text of each box ``name -> ((lo1, lo2), (hi1, hi2))`` as four comparisons."""
+    """rtamt text of each box ``name -> ((lo1, lo2), (hi1, hi2))`` as four comparisons.
+
+    Parameters
+    ----------
+    boxes : Mapping of str to (lo, hi)
+        Lower and upper corners of each box by name.
+    variables : tuple of str, default ("ya", "yb")
+        The rtamt names of the two signal components.
+
+    Returns
+    -------
+    dict of str to str
+        The rtamt formula text of each box.
+    """
     a, b = variables
     return {name: f"(({a} >= {lo[0]}) and ({a} <= {hi[0]}) and ({b} >= {lo[1]}) and "
                   f"({b} <= {hi[1]}))" for name, (lo, hi) in boxes.items()}
@@ -73,6 +105,8 @@ def rtamt_robustness(spec_text: str, signals: Any, times: Any, *,
         ``(B, T, 2)`` (or ``(T, 2)``) signals.
     times
         ``(T,)`` sample times.
+    variables
+        The rtamt names of the two signal components.
     sampling_period
         Declared to rtamt (in seconds) when the times are not ``0, 1, 2, …``.
 
@@ -80,6 +114,11 @@ def rtamt_robustness(spec_text: str, signals: Any, times: Any, *,
     -------
     numpy.ndarray
         ``(B, T)`` robustness values.
+
+    Raises
+    ------
+    ValueError
+        If ``signals`` is not of shape ``(B, T, 2)`` or ``(T, 2)`` with ``T`` matching ``times``.
     """
     import rtamt
 
@@ -103,7 +142,18 @@ def rtamt_robustness(spec_text: str, signals: Any, times: Any, *,
 def entering_leaving(enter: Mapping[str, Any], leave: Mapping[str, Any]) -> Table:
     """The distinct entering and leaving times of each target over all runs (Fig. 2's numbers).
 
-    ``enter[name]``/``leave[name]`` are per-run times in seconds (``nan`` or ``inf`` = never).
+    Parameters
+    ----------
+    enter : Mapping of str to array_like
+        Per-run entering times in seconds of each target (``nan`` or ``inf``: never).
+    leave : Mapping of str to array_like
+        Per-run leaving times in seconds of each target (same convention; a missing target has
+        none).
+
+    Returns
+    -------
+    Table
+        One row per target of ``enter``.
     """
     rows = []
     for name in enter:
@@ -128,6 +178,25 @@ def open_loop_disturbance_spread(gain: Fraction | float, w_bar: Fraction | float
     Read literally, Definition 4.2 asks for one input sequence that works for every disturbance
     sequence: then ``x_k`` lies in a ball of radius ``w̄ · Σ_{j<k} gain^j`` around the nominal
     state, whatever the inputs are.
+
+    Parameters
+    ----------
+    gain : Fraction or float
+        The scalar gain of the dynamics.
+    w_bar : Fraction or float
+        The disturbance bound w̄ (``|w| ≤ w̄``).
+    steps : int
+        Number of open-loop steps k (≥ 0).
+
+    Returns
+    -------
+    Fraction or float
+        ``w̄ · Σ_{j<k} gain^j`` (exact for :class:`~fractions.Fraction` arguments).
+
+    Raises
+    ------
+    ValueError
+        If ``steps`` is negative.
     """
     if steps < 0:
         raise ValueError(f"steps: expected >= 0, got {steps!r}")
@@ -143,6 +212,19 @@ class Section5Timings:
     :meth:`~hierstl.examples.scenario.Scenario.run` (the abstract run, ``n_runs`` concrete
     realizations, their robustness and event times), so ``closed_loop / n_steps`` is *not* the
     online step.
+
+    Attributes
+    ----------
+    construction : float
+        Median seconds of Algorithm 1 (the tTLT construction, offline).
+    online_step : float
+        Median seconds of one online step of Algorithm 2 on the abstract system.
+    closed_loop : float
+        Median seconds of one whole closed-loop run of the scenario.
+    n_steps : int
+        Steps of the scenario's horizon.
+    n_runs : int
+        Concrete realizations of each closed-loop run.
     """
 
     construction: float
@@ -164,7 +246,22 @@ class Section5Timings:
 
 
 def abstract_online_run(scenario: Any, controller: Any, n_steps: int | None = None) -> Any:
-    """Lines 1–3 of Algorithm 2 along the abstract trajectory only; returns the last ``z``."""
+    """Lines 1–3 of Algorithm 2 along the abstract trajectory only; returns the last ``z``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies ``z0``, the abstract system and the default number of steps.
+    controller : HierarchicalController
+        The controller whose ``synthesizer`` chooses the abstract inputs.
+    n_steps : int, optional
+        Number of steps (default ``scenario.n_steps``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The abstract state after the last step.
+    """
     syn = controller.synthesizer
     z = np.asarray(scenario.z0, float)
     progress = syn.initial_progress(z)
@@ -176,7 +273,26 @@ def abstract_online_run(scenario: Any, controller: Any, n_steps: int | None = No
 
 def section5_timings(scenario: Any = None, *, repeat: int = 5, n_runs: int = 100
                      ) -> Section5Timings:
-    """Time Algorithm 1, one online step and the closed loop of Section V (medians)."""
+    """Time Algorithm 1, one online step and the closed loop of Section V (medians).
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The scenario to time (default :func:`hierstl.examples.section5`).
+    repeat : int, default 5
+        Timed repeats of each computation (the median is taken).
+    n_runs : int, default 100
+        Concrete realizations of the closed-loop run.
+
+    Returns
+    -------
+    Section5Timings
+
+    Raises
+    ------
+    ValueError
+        If ``repeat`` is not a positive integer.
+    """
     if scenario is None:
         from hierstl.examples import section5
 
@@ -201,6 +317,19 @@ class InputSetTradeoff:
 
     ``fixed`` is ``nan`` where the fixed gain's relation fails (ε below its smallest invariant ε)
     or no ``U′`` is admissible.
+
+    Attributes
+    ----------
+    eps : numpy.ndarray
+        The precisions ε of the grid.
+    designed : numpy.ndarray
+        Largest ``U′`` size at each ε with the designed gain (SDP).
+    fixed : numpy.ndarray
+        Largest ``U′`` size at each ε with the interface's fixed gain (``nan``: none).
+    fixed_min_eps : float
+        The smallest ε for which the fixed gain's relation holds.
+    size_name : str
+        ``"radius"`` (ball ``U′``) or ``"half-width"`` (box ``U′``).
     """
 
     eps: np.ndarray
@@ -242,7 +371,19 @@ def input_set_tradeoff(concrete: Any, abstract: Any, interface: Any, eps_grid: S
 def design_table(cases: Mapping[str, tuple[Any, Any, Any, float, str]]) -> Table:
     """For each ``name -> (concrete, abstract, interface, ε, kind)``: the paper's gain (smallest ε,
     largest ``U′`` at ε) beside the designed gain (largest ``U′`` at ε, certified by
-    :func:`hierstl.relation.check_relation`; smallest ε over all gains)."""
+    :func:`hierstl.relation.check_relation`; smallest ε over all gains).
+
+    Parameters
+    ----------
+    cases : Mapping of str to tuple
+        ``name -> (concrete, abstract, interface, ε, kind)`` with ``kind`` ``"ball"`` or
+        ``"box"`` (shape of ``U′``).
+
+    Returns
+    -------
+    Table
+        One row per case.
+    """
     from hierstl.design import (
         design_interface,
         design_min_epsilon,
@@ -276,6 +417,30 @@ def relation_monte_carlo(concrete: Any, abstract: Any, interface: Any, eps: floa
     uniform in ``[−1, 1]²`` and initial errors on the boundary of the ε-set; disturbances are
     random vertices of ``W``. Returns the closed loop of
     :func:`hierstl.interface.simulate_closed_loop`.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        The concrete system Σ.
+    abstract : AbstractSystem
+        The abstract system Σ′.
+    interface : AffineInterface
+        The interface to simulate.
+    eps : float
+        The precision ε (distance of the initial errors).
+    v_bar : float
+        Half-width of the box of abstract inputs.
+    n_runs : int, default 100
+        Number of closed loops.
+    n_steps : int, default 60
+        Steps of each closed loop.
+    seed : int, default 0
+        Seed of the random inputs, initial states and disturbances.
+
+    Returns
+    -------
+    object
+        The result of :func:`hierstl.interface.simulate_closed_loop`.
     """
     from hierstl.interface import simulate_closed_loop
 
@@ -302,10 +467,31 @@ def inscribed_tube_check(tree: Any, exact_radii: Sequence[Any], radius: float,
     contain the ball shrunk by the propagated bound of :func:`inscribed_polygon_bounds`
     (inscribed radius ≥ ``r_s − e_s``).
 
+    Parameters
+    ----------
+    tree : TTLT
+        The tree whose root tube holds one polygon per step.
+    exact_radii : sequence of float
+        The exact radii ``r_s`` for ``s = 0 … b`` (``b ≥ 5``).
+    radius : float
+        Radius of the predicate's ball.
+    input_radius : float
+        Radius of the input ball.
+    vertices : int, default 64
+        Number of vertices of the inscribed polygons.
+    tol : float, default 1e-9
+        Tolerance of both comparisons.
+
     Returns
     -------
     (Table, bool)
         One row per step ``s`` and whether every step is within the bound.
+
+    Raises
+    ------
+    ValueError
+        If fewer than six radii are given or ``radius``/``input_radius`` is not positive (see
+        :func:`inscribed_polygon_bounds`).
     """
     exact = [float(r) for r in exact_radii]
     bound = inscribed_polygon_bounds(radius, input_radius, vertices=vertices,
@@ -321,7 +507,17 @@ def inscribed_tube_check(tree: Any, exact_radii: Sequence[Any], radius: float,
 
 
 def sweep_table(rows: Iterable[Any]) -> Table:
-    """The rows of :func:`hierstl.examples.example41_epsilon_sweep` as a table."""
+    """The rows of :func:`hierstl.examples.example41_epsilon_sweep` as a table.
+
+    Parameters
+    ----------
+    rows : iterable
+        The sweep's rows (one per ε).
+
+    Returns
+    -------
+    Table
+    """
     out = []
     for r in rows:
         hier = "—" if r.hierarchical_radius is None else f"{float(r.hierarchical_radius):.6f}"
@@ -343,6 +539,19 @@ class ConstructionGrowth:
 
     ``*_facets`` count the facets of the root set at ``k = 0`` (summed over its convex pieces):
     the cost of a backward step follows them.
+
+    Attributes
+    ----------
+    windows : tuple of float
+        The window ends ``b`` in seconds.
+    reach_seconds : tuple of float
+        Median seconds of Algorithm 1 on ``F_[0,b] S1`` alone.
+    reach_safe_seconds : tuple of float
+        Median seconds with the safety conjunct ``G_[0,∞)(X ∧ ¬O)``.
+    reach_facets : tuple of int
+        Facets of the root set at ``k = 0`` of ``F_[0,b] S1`` alone.
+    reach_safe_facets : tuple of int
+        Facets of the root set at ``k = 0`` with the safety conjunct.
     """
 
     windows: tuple[float, ...]
@@ -368,7 +577,26 @@ def _root_facets(tree: Any) -> int:
 def construction_growth(scenario: Any, windows: Sequence[float], *, repeat: int = 5
                         ) -> ConstructionGrowth:
     """Time Algorithm 1 (:func:`hierstl.hierarchy.initialize`) on ``F_[0,b] S1`` with and without
-    the safety conjunct, and count the facets of each root set."""
+    the safety conjunct, and count the facets of each root set.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the abstract system, ε and the regions ``S1``, ``X`` and ``O``.
+    windows : sequence of float
+        The window ends ``b`` in seconds.
+    repeat : int, default 5
+        Timed repeats of each construction (the median is taken).
+
+    Returns
+    -------
+    ConstructionGrowth
+
+    Raises
+    ------
+    ValueError
+        If ``repeat`` is not a positive integer.
+    """
     from hierstl.hierarchy import initialize
     from hierstl.stl import parse
 
@@ -399,11 +627,20 @@ def perturbations_within(q: Any, eps: float, *, n: int = 2000, seed: int = 0) ->
         ``(T, d)`` signal.
     eps
         Radius ε > 0.
+    n
+        Number of signals.
+    seed
+        Seed of the random directions and radii.
 
     Returns
     -------
     numpy.ndarray
         ``(n, T, d)``.
+
+    Raises
+    ------
+    ValueError
+        If ``q`` is not two-dimensional or ``eps`` is not positive.
     """
     base = np.asarray(q, dtype=float)
     if base.ndim != 2:
@@ -424,6 +661,26 @@ def runs_from_starts(scenario: Any, tree: Any, formula: Any, starts: Sequence[An
 
     The controller is the scenario's (interface, rule, gain, step) on ``tree``; each start gets
     :func:`hierstl.hierarchy.closed_loop` with ``n_runs`` realizations.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the systems, interface, rule, gain, step bound, horizon, ε and target regions.
+    tree : TTLT
+        The tree the controller follows.
+    formula : Formula
+        The formula each run's robustness is computed for.
+    starts : sequence of array_like
+        The abstract initial states ``z₀``.
+    n_runs : int, default 100
+        Concrete realizations per start.
+    seed : int, default 0
+        Seed of the concrete realizations (passed to :func:`~hierstl.hierarchy.closed_loop`).
+
+    Returns
+    -------
+    dict
+        The closed-loop result of each start, keyed by the start as a tuple of floats.
     """
     from hierstl.hierarchy import HierarchicalController, closed_loop
 
@@ -440,6 +697,18 @@ def closed_loop_table(results: Mapping[str, Any], *, eps: float | None = None) -
 
     Columns: whether every run satisfies φ, the smallest robustness ``ρ^φ(y)``, the largest
     ``‖y_k − q_k‖`` (against ``eps`` if given) and whether ``u_k ∈ U`` throughout.
+
+    Parameters
+    ----------
+    results : Mapping of str to object
+        Closed-loop result by label.
+    eps : float, optional
+        The precision ε the largest error is compared with.
+
+    Returns
+    -------
+    Table
+        One row per closed loop.
     """
     rows = []
     for label, r in results.items():
