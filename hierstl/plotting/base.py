@@ -60,6 +60,13 @@ class DisplayFigure(Figure):
     IPython looks for ``_repr_png_`` when no formatter is registered for the type; ``pyplot``'s
     inline backend registers one for :class:`~matplotlib.figure.Figure` (it then takes
     precedence, and the figure is still shown exactly once).
+
+    Parameters
+    ----------
+    figsize, dpi, facecolor, edgecolor, linewidth, frameon
+        As for :class:`matplotlib.figure.Figure` (the constructor is inherited unchanged).
+    subplotpars, tight_layout, constrained_layout, layout, **kwargs
+        As for :class:`matplotlib.figure.Figure`.
     """
 
     def _repr_png_(self) -> bytes:
@@ -224,6 +231,16 @@ def region_style(name: str) -> dict[str, Any]:
 
     ``X…`` (the workspace) is an outline, ``O…`` (obstacles) grey, anything else (targets such as
     ``S1``, ``S2``) green.
+
+    Parameters
+    ----------
+    name
+        The region's name (only its first letter matters, case-insensitively).
+
+    Returns
+    -------
+    dict
+        Keyword arguments of :class:`matplotlib.patches.Polygon`.
     """
     if name.upper().startswith("X"):
         return {"facecolor": "none", "edgecolor": "black", "linewidth": 1.5, "zorder": 1}

@@ -46,10 +46,19 @@ def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
     parts
         ``label -> formula``; each needs ``robustness(q, times)`` returning ``(T,)`` values
         (``±inf`` where a window runs past the end of the trace; those samples are not drawn).
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``q`` is not ``(T, 2)`` with ``T`` matching ``times`` or has non-finite values.
+    TypeError
+        If a part has no ``robustness`` method.
     """
     t = sample_times(times)
     path = as_path(q, "q", t.size)
@@ -86,10 +95,17 @@ def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
         ``label -> set`` (a union with ``pieces``, a polytope, …; see :func:`region_outlines`),
         e.g. ``{"direct S^Σ_φ": …, "hierarchical S^Σ′ ⊕ B_ε": …}``. Each gets its own colour and
         hatch, so overlapping sets stay distinguishable.
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``sets`` is not a non-empty mapping or a set cannot be outlined.
     """
     if not isinstance(sets, Mapping) or not sets:
         raise ValueError("sets: expected a non-empty mapping label -> set")
@@ -122,10 +138,17 @@ def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple
         (e.g. :class:`hierstl.report.InputSetTradeoff`).
     chosen
         ``title -> (ε, size)`` of the paper's choice, drawn as a red dot.
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``panels`` is empty.
     """
     if not panels:
         raise ValueError("panels: expected at least one trade-off")
@@ -154,10 +177,17 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
     rows
         ``(tube, steps, colour)``: a tube with ``plot(k, ax=…, facecolor=…, alpha=…)`` (e.g.
         :class:`hierstl.ttlt.Tube`), the steps ``k`` to draw and the fill colour.
+    figsize
+        Figure size in inches; default 3.25 × 2.6 inches per panel.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``rows`` is empty, or a tube stores no set (or the whole space) at a requested step.
     """
     if not rows:
         raise ValueError("rows: expected at least one (tube, steps, colour)")
@@ -186,10 +216,17 @@ def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float
     growth
         Construction times per window end: attributes ``windows``, ``reach_seconds``,
         ``reach_safe_seconds`` (e.g. :class:`hierstl.report.ConstructionGrowth`).
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``counts`` and ``closed_loop_seconds`` are not non-empty 1-D arrays of one shape.
     """
     n = as_float_array(counts, "counts")
     t = as_float_array(closed_loop_seconds, "closed_loop_seconds")
@@ -226,6 +263,19 @@ def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: An
         ``label -> (T, 2) path``.
     start
         Optional start point, drawn as a black dot.
+    title
+        Axes title.
+    figsize
+        Figure size in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``plans`` is empty or a path is not ``(T, 2)`` with finite values.
     """
     if not plans:
         raise ValueError("plans: expected at least one path")
@@ -246,7 +296,34 @@ def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: An
 
 def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: Any, err: Any,
                             eps: float, *, figsize: tuple[float, float] = (11.0, 3.8)) -> Figure:
-    """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3)."""
+    """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3).
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` (see :func:`plot_workspace`).
+    y
+        ``(B, T, 2)`` (or ``(T, 2)``) concrete outputs.
+    q
+        ``(T, 2)`` abstract output.
+    times
+        ``(T,)`` sample times.
+    err
+        ``(B, T)`` errors ``‖y_k − q_k‖``.
+    eps
+        The certified precision ε > 0 (dashed line).
+    figsize
+        Figure size in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape or non-finite values, or ``eps`` is not positive.
+    """
     y_arr = as_outputs(y, "y", None)
     q_arr = as_path(q, "q", y_arr.shape[1])
     t = sample_times(times)
@@ -275,6 +352,17 @@ def fig_complexity(rows: Sequence[Any], *, figsize: tuple[float, float] = (11.0,
     ``rows`` have ``dims``, ``approach``, ``finished``, ``time_s``, ``cap_s`` and ``n_facets``
     (e.g. :func:`hierstl.complexity.run_approach`); the concrete dimension is ``2·dims``. A run
     stopped at its cap is a cross at the cap, labelled ``> cap``.
+
+    Parameters
+    ----------
+    rows
+        The runs, with the attributes above.
+    figsize
+        Figure size in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
@@ -308,7 +396,29 @@ def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
                      runs: Mapping[str, Any] | None = None, *,
                      figsize: tuple[float, float] = (13.0, 3.6)) -> Figure:
     """The root set of each branch of a disjunction at ``k = 0`` (one panel each); the abstract
-    runs ``label -> (T, 2) path`` are drawn on the last panel."""
+    runs ``label -> (T, 2) path`` are drawn on the last panel.
+
+    Parameters
+    ----------
+    regions
+        ``name -> region`` drawn under every panel (see :func:`plot_workspace`).
+    roots
+        ``title -> root tube`` of each branch (with ``plot(k, ax, **kw)``, e.g.
+        :class:`hierstl.ttlt.Tube`).
+    runs
+        Optional ``label -> (T, 2) path``, drawn on the last panel.
+    figsize
+        Figure size in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``roots`` is empty, a root stores no set at ``k = 0`` or a path is not ``(T, 2)``.
+    """
     if not roots:
         raise ValueError("roots: expected at least one root tube")
     fig = new_figure(figsize)
