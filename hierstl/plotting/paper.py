@@ -61,10 +61,20 @@ def fig1_workspace(
         If given, the ε-tube around ``q`` is shaded (Theorem 4.1: every ``y`` stays in it).
     tightened
         Regions of φ^ε (e.g. :func:`tightened_regions`), drawn as dashed outlines.
+    styles
+        Optional ``name -> patch keyword arguments`` overriding :func:`region_style`.
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``y`` or ``q`` has the wrong shape or non-finite values, a region cannot be outlined
+        or ``eps`` is not positive.
     """
     y_arr = as_outputs(y, "y", None)
     q_arr = as_path(q, "q", y_arr.shape[1])
@@ -118,11 +128,26 @@ def fig2_components(
         ``(T, 2)`` abstract output (red).
     windows
         ``name -> (t0, t1)`` time windows to shade (e.g. ``{"F[0,35] G[0,5] S1": (0, 40)}``).
+    bands
+        ``name -> region``: ``(lo, hi)`` bounds or a set with ``vertices()``; its coordinate
+        band is shaded on each axis.
+    events
+        ``label -> times`` in seconds (non-finite times are skipped), drawn as dotted lines.
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
         Two stacked axes, ``y₁`` and ``y₂`` against time.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape or non-finite values, or a window is not ``(t0, t1)``
+        with ``t0 ≤ t1``.
+    TypeError
+        If a band is neither ``(lo, hi)`` nor a set with ``vertices()``.
     """
     t = sample_times(times)
     y_arr = as_outputs(y, "y", t.size)
@@ -186,10 +211,22 @@ def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
         ``(B, T)`` errors (or ``(T,)`` for one realization).
     eps
         The precision ε of Definition 3.3, drawn as a dashed line.
+    bound
+        Optional certified worst one-step error (≥ 0), drawn as a dotted line.
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``err`` has the wrong shape, non-finite or negative values, ``eps`` is not positive
+        or ``bound`` is not a finite number ≥ 0.
+    TypeError
+        If ``bound`` is not a number.
     """
     t = sample_times(times)
     e = as_float_array(err, "err")
@@ -248,11 +285,21 @@ def fig4_inputs(
         ``(T-1, 2)`` abstract inputs.
     U_bounds, V_bounds
         ``(lo, hi)`` per component, or sets with ``vertices()`` (bounding box is drawn).
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
         Two stacked axes, component 1 and 2.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape or non-finite values, or a lower bound exceeds its
+        upper bound.
+    TypeError
+        If a bound is neither ``(lo, hi)`` nor a set with ``vertices()``.
     """
     t = sample_times(times)
     u_arr = as_outputs(u, "u", t.size - 1)
@@ -301,10 +348,19 @@ def fig_example41(
     paper
         ``label -> radius`` stated in the paper (dashed circles, same colour as the computed set
         of the same label; labels without a computed twin get their own colour).
+    figsize
+        Figure size in inches.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``computed`` is empty or a radius is negative or not finite.
+    TypeError
+        If a radius is not a number.
     """
     if not isinstance(computed, Mapping) or not computed:
         raise ValueError("computed: expected a non-empty mapping label -> radius")
