@@ -19,25 +19,22 @@ Nothing here is a typed-in result: every number is computed from the public API 
 
 from .chapters import (
     ConstructionGrowth,
-    InputSetTradeoff,
     Section5Timings,
     abstract_online_run,
     closed_loop_table,
     construction_growth,
-    design_table,
     entering_leaving,
-    input_set_tradeoff,
     inscribed_polygon_bounds,
     inscribed_tube_check,
     open_loop_disturbance_spread,
     perturbations_within,
-    relation_monte_carlo,
     rtamt_box_formula,
     rtamt_robustness,
     runs_from_starts,
     section5_timings,
     sweep_table,
 )
+from .design import InputSetTradeoff, design_table, input_set_tradeoff, relation_monte_carlo
 from .environment import (
     build_table,
     cpu_model,

@@ -13,7 +13,6 @@ from hierstl.sets import (
     Approximation,
     Polytope,
     PolytopeUnion,
-    Predecessor,
 )
 
 from .model import BackwardModel
@@ -25,10 +24,7 @@ class SetBuilder:
     def __init__(self, model: BackwardModel, ball_facets: int) -> None:
         self.model = model
         self.n = model.n_x
-        self.pre_op = Predecessor(
-            model.A, model.B, model.U, model.W, model.E, model.c, model.nonlinearity_bound,
-            ball_facets,
-        )
+        self.pre_op = model.predecessor(ball_facets)
         self.empty = PolytopeUnion((), self.n)
         self._pre: dict[int, tuple[Any, Any]] = {}
         self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}

@@ -9,7 +9,7 @@ and treated as an extra disturbance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -18,7 +18,7 @@ from hierstl.sets import (
     Ball,
     Polytope,
 )
-from hierstl.systems import AffineDynamics
+from hierstl.sets.affine import AffineDynamics
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,13 +51,17 @@ class BackwardModel:
     nonlinearity_bound: Polytope | None = None
     sampling_period: float = 1.0
     kind: str = "abstract"
+    #: The one record of the affine model (:class:`hierstl.sets.affine.AffineDynamics`, without
+    #: p, whose bound enters as ``nonlinearity_bound``); ``A, B, C, c`` are its arrays.
+    dynamics: AffineDynamics = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         try:
             dyn = AffineDynamics(self.A, self.B, self.E, self.c, self.C)
         except (TypeError, ValueError) as exc:
             raise type(exc)(f"BackwardModel: {exc}") from None
-        A, B, C, c = dyn.A, dyn.B, dyn.C, dyn.c  # validated once, in hierstl.systems
+        object.__setattr__(self, "dynamics", dyn)
+        A, B, C, c = dyn.A, dyn.B, dyn.C, dyn.c  # validated once, by the record
         E = None if self.E is None else np.array(dyn.E)
         period = float(self.sampling_period)
         if not (math.isfinite(period) and period > 0):
@@ -76,17 +80,39 @@ class BackwardModel:
     @property
     def n_x(self) -> int:
         """State dimension."""
-        return self.A.shape[0]
+        return self.dynamics.A.shape[0]
 
     @property
     def n_u(self) -> int:
         """Input dimension."""
-        return self.B.shape[1]
+        return self.dynamics.B.shape[1]
 
     @property
     def n_y(self) -> int:
         """Output dimension."""
-        return self.C.shape[0]
+        return self.dynamics.C.shape[0]
+
+    def predecessor(self, ball_facets: int = 64, *, with_nonlinearity: bool = True) -> Any:
+        """The set layer's Pre for this model (:class:`hierstl.sets.Predecessor`).
+
+        Parameters
+        ----------
+        ball_facets : int, optional
+            Facets of the inscribed polygon replacing a ball ``U``.
+        with_nonlinearity : bool, optional
+            Treat ``p(x) ∈ nonlinearity_bound`` as a disturbance (``False``: leave it out, for a
+            controller that compensates p itself).
+
+        Returns
+        -------
+        hierstl.sets.Predecessor
+            Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W (∀p ∈ P): A x + B u + E w + c + p ∈ Ω}.
+        """
+        from hierstl.sets import Predecessor
+
+        dyn = self.dynamics
+        return Predecessor(dyn.A, dyn.B, self.U, self.W, self.E, dyn.c,
+                           self.nonlinearity_bound if with_nonlinearity else None, ball_facets)
 
     @property
     def robust(self) -> bool:

@@ -195,11 +195,7 @@ class OnlineSynthesizer:
         self.Bpinv = np.linalg.pinv(self.B)
         self._erosion = None
         if model.W is not None or model.nonlinearity_bound is not None:
-            from hierstl.sets import Predecessor
-
-            op = Predecessor(model.A, model.B, model.U, model.W, model.E, model.c,
-                             None if self.drift is not None else model.nonlinearity_bound,
-                             self.ball_facets)
+            op = model.predecessor(self.ball_facets, with_nonlinearity=self.drift is None)
             self._erosion = op._erosion
         self._root = self.tree.root
         self._modes = isinstance(plan, ModePlan)
