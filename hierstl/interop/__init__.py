@@ -1,0 +1,9 @@
+"""Interoperability with other STL tools (top layer: may import every other layer).
+
+* :mod:`hierstl.interop.stlpy` — stlpy 0.3.0's formulas, systems and benchmark scenarios through
+  the hierarchy (:func:`~hierstl.interop.stlpy.from_stlpy`,
+  :func:`~hierstl.interop.stlpy.system_from_stlpy`, :func:`~hierstl.interop.stlpy.run_scenario`).
+
+stlpy is imported lazily (only when one of these functions is called), so ``import
+hierstl.interop`` works without it.
+"""
