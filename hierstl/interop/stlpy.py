@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from hierstl.sets import Polytope
-from hierstl.stl import Always, And, Atom, Formula, Interval, RegionFunction
+from hierstl.stl import Always, And, Atom, Eventually, Formula, Interval, Or, RegionFunction, Until
 
 from ._stlpy_formula import StlpyConversionError, from_stlpy
 from ._stlpy_setup import StlpyTrackingDesign, design_stlpy_tracking, system_from_stlpy
@@ -115,6 +115,7 @@ class ScenarioSetup:
     x_max: tuple[float, ...]
     speed: float
     example: str
+    defaults: tuple[tuple[str, Any], ...] = ()
 
 
 def _make_reach_avoid(T: int) -> Any:
@@ -176,7 +177,8 @@ SETUPS: dict[str, ScenarioSetup] = {
         "examples/narrow_passage.py"),
     "random_multitarget": ScenarioSetup(
         "random_multitarget", _make_random_multitarget, 25, (5.0, 2.0, 0.0, 0.0), *_U5, *_X10,
-        0.2, "examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)"),
+        0.2, "examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
+        (("max_branches", 120),)),
     "door_puzzle": ScenarioSetup(
         "door_puzzle", _make_door_puzzle, 25, (6.0, 1.0, 0.0, 0.0), *_U5,
         (0.0, 0.0, -2.0, -2.0), (15.0, 10.0, 2.0, 2.0), 0.2,
@@ -187,14 +189,14 @@ SETUPS: dict[str, ScenarioSetup] = {
     "nonlinear_reach_avoid": ScenarioSetup(
         "nonlinear_reach_avoid", _make_nonlinear_reach_avoid, 15, (1.0, 2.0, 0.0),
         (-10.0, -5.0), (10.0, 5.0), (-10.0, -10.0, -2 * math.pi), (10.0, 10.0, 2 * math.pi),
-        4.0, "examples/nonlinear_reach_avoid.py (Unicycle dt = 0.1; we allow reverse speed, "
+        1.0, "examples/nonlinear_reach_avoid.py (Unicycle dt = 0.1; we allow reverse speed, "
         "u_min = (-10, -5) instead of (0, -5): the look-ahead interface needs it)"),
 }
 
 #: Longer horizons at which the hierarchy can meet the default speeds (ours; see the book).
 STRETCHED_T: dict[str, int] = {
-    "reach_avoid": 40, "either_or": 60, "narrow_passage": 100, "random_multitarget": 80,
-    "door_puzzle": 100, "stepping_stones": 40, "nonlinear_reach_avoid": 40,
+    "reach_avoid": 60, "either_or": 80, "narrow_passage": 100, "random_multitarget": 80,
+    "door_puzzle": 130, "stepping_stones": 60, "nonlinear_reach_avoid": 90,
 }
 
 
@@ -314,7 +316,7 @@ def stlpy_robustness(spec: Any, sys: Any, x: Any, u: Any) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 # run_scenario
 # ----------------------------------------------------------------------------------------------
-_OPTIONS = {"T", "speed", "rule", "gain", "max_step", "lookahead", "milp_time_limit",
+_OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step", "lookahead", "milp_time_limit",
             "direct_cap", "disturbances"}
 
 
@@ -350,6 +352,27 @@ def _workspace_formula(lo: np.ndarray, hi: np.ndarray) -> Formula:
                 name="workspace")
 
 
+def _split_eventually_or(f: Formula) -> Formula:
+    """F_I (φ₁ ∨ … ∨ φ_m) → F_I φ₁ ∨ … ∨ F_I φ_m for top-level conjuncts whose disjuncts are
+    temporal (EitherOr's F (G T₁ ∨ G T₂)); exact (a max of maxima), and a shape the tTLT
+    builds (a top-level disjunction: one branch per disjunct)."""
+    def split(c: Formula) -> Formula:
+        if (isinstance(c, Eventually) and isinstance(c.child, Or)
+                and all(_is_temporal(d) for d in c.child.children)):
+            return Or(tuple(Eventually(d, c.interval) for d in c.child.children))
+        return c
+
+    if isinstance(f, And):
+        return And(tuple(split(c) for c in f.children))
+    return split(f)
+
+
+def _is_temporal(f: Formula) -> bool:
+    if isinstance(f, Always | Eventually | Until):
+        return True
+    return any(_is_temporal(c) for c in getattr(f, "children", ()))
+
+
 @dataclass
 class _Problem:
     setup: ScenarioSetup
@@ -368,6 +391,7 @@ class _Problem:
     design_seconds: float
     rule_kw: dict
     certificate: Any
+    ball_facets: int = 64
 
 
 def _problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, float]:
@@ -387,7 +411,7 @@ def _problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, f
     if name == "nonlinear_reach_avoid":
         from hierstl.examples.unicycle import certify_unicycle, unicycle_interface
 
-        ell = float(options.get("lookahead", 0.5))
+        ell = float(options.get("lookahead", 0.35))
         concrete = system_from_stlpy(sys, U, w, lookahead=ell)
         dt = float(sys.dt)
         abstract = single_integrator(2, dt, speed)
@@ -404,7 +428,11 @@ def _problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, f
         th0 = float(setup.x0[2])
         z0 = np.array(setup.x0[:2]) + ell * np.array([math.cos(th0), math.sin(th0)])
         x0 = np.array(setup.x0, float)
+        workspace = Polytope.box(np.zeros(2), 10.0 * np.ones(2))  # ours: plan in [0, 10]²
+        lo, hi = np.zeros(2), 10.0 * np.ones(2)
+        facets = 16
     else:
+        facets = 64
         concrete = system_from_stlpy(sys, U, w, outputs=(0, 1))
         abstract = single_integrator(2, 1.0, speed)
         try:
@@ -418,9 +446,9 @@ def _problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, f
         z0 = np.array(setup.x0[:2], float)
         x0 = np.array(setup.x0, float)
     ws = _workspace_formula(lo, hi)
-    phi_syn = And((phi, Always(ws, Interval(0, T))))
+    phi_syn = And((_split_eventually_or(phi), Always(ws, Interval(0, T))))
     return _Problem(setup, T, spec, sys, concrete, abstract, interface, float(eps), phi,
-                    phi_syn, workspace, z0, x0, time.perf_counter() - t0, rule_kw, cert)
+                    phi_syn, workspace, z0, x0, time.perf_counter() - t0, rule_kw, cert, facets)
 
 
 def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str = "ttlt",
@@ -455,6 +483,7 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
         Unknown scenario/backend/option names (the known ones are listed), bad numbers.
     """
     w = _check_args(scenario, backend, n_runs, w_bar, options)
+    options = {**dict(SETUPS[scenario].defaults), **options}
     n_runs, seed = int(n_runs), int(seed)
     disturbances = options.get("disturbances", "uniform")
     if backend == "gradient":
@@ -489,20 +518,19 @@ def _verdict(rho: np.ndarray, u_ok: np.ndarray) -> tuple[str, str]:
 
 def _run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, seed: int,
                       w: float, options: dict, disturbances: str) -> ScenarioResult:
-    from hierstl.hierarchy import HierarchicalController, closed_loop, initialize
+    from hierstl.hierarchy import closed_loop
     from hierstl.milp import MilpError, MilpHierarchicalController, MilpInfeasibleError
     from hierstl.milp import milp_initialize
     from hierstl.ttlt import UnsupportedFormulaError
     from hierstl.ttlt.online import InfeasibleStepError, NotSatisfiableError
 
+    note = ""
     common = dict(design_seconds=prob.design_seconds, speed=float(prob.abstract.V.bounds()[1][0]),
                   n_x=prob.concrete.n_x, n_u=prob.concrete.n_u)
     t0 = time.perf_counter()
     try:
         if backend == "ttlt":
-            tree = initialize(prob.abstract, prob.phi_syn, prob.eps, domain=prob.workspace)
-            ctrl: Any = HierarchicalController(tree, prob.concrete, prob.abstract,
-                                               prob.interface, **prob.rule_kw)
+            ctrl, note = _ttlt_controller(prob, options)
         else:
             program = milp_initialize(prob.abstract, prob.phi_syn, prob.eps,
                                       time_limit=float(options.get("milp_time_limit", 60.0)),
@@ -532,11 +560,38 @@ def _run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, 
     rho = stlpy_robustness(prob.spec, prob.sys, c.x, c.u)
     status, msg = _verdict(rho, c.u_in_U)
     msg += (f"; eps = {prob.eps:g}, max ||y - q|| = {c.max_error.max():.4g}, rho^(phi^eps)(q) = "
-            f"{res.abstract.rho_eps:.4g}")
+            f"{res.abstract.rho_eps:.4g}{note}")
     return ScenarioResult(scenario, backend, seed, w, prob.eps, prob.T, c.x, c.u, rho,
                           np.asarray(c.u_in_U, bool), construct, online, status, msg,
                           prob.design_seconds, common["speed"],
                           {"q": res.abstract.q, "max_error": float(c.max_error.max())})
+
+
+def _ttlt_controller(prob: _Problem, options: dict) -> tuple[Any, str]:
+    """Algorithm 1 + the controller. ``overlap="auto"`` lets the construction pick the general
+    (exact) construction for overlapping tasks; where the online synthesis cannot run on that
+    tree yet (no sequenced plan), the completion orders (sound, INNER) are built instead and
+    the message says so."""
+    from hierstl.hierarchy import HierarchicalController, initialize
+
+    kw: dict[str, Any] = {k: int(options[k]) for k in ("max_branches", "ball_facets")
+                          if k in options}
+    kw.setdefault("ball_facets", prob.ball_facets)
+    overlap = options.get("overlap", "auto")
+    tree = initialize(prob.abstract, prob.phi_syn, prob.eps, domain=prob.workspace,
+                      overlap=overlap, **kw)
+    try:
+        return HierarchicalController(tree, prob.concrete, prob.abstract, prob.interface,
+                                      **prob.rule_kw), ""
+    except TypeError as exc:
+        if overlap != "auto" or "plan" not in str(exc):
+            raise
+    tree = initialize(prob.abstract, prob.phi_syn, prob.eps, domain=prob.workspace,
+                      overlap="orders", **kw)
+    return (HierarchicalController(tree, prob.concrete, prob.abstract, prob.interface,
+                                   **prob.rule_kw),
+            "; built with overlap='orders' (the online synthesis does not run on the general "
+            "construction's tree yet)")
 
 
 def _one_line(exc: BaseException) -> str:
