@@ -11,9 +11,9 @@ at ``k + timesteps[i]`` (a (1,)-array; stlpy asserts that the signal is long eno
 Conversion (every rule preserves ρ(y, k) exactly, for every k whose windows lie in the trace):
 
 * ``LinearPredicate(a, b)`` → ``Atom(AffineFunction(a, −b))`` (robustness a·y − b);
-* a conjunction ("and", possibly nested) of ≥ 2 linear predicates at one step with unit normals ‖a_i‖ = 1
-  (stlpy's ``inside_rectangle_formula``) → a ``RegionFunction`` atom of the polytope
-  {a_i·y ≥ b_i}: its robustness min_i (a_i·y − b_i) is the same number; a disjunction
+* a conjunction ("and", possibly nested) of ≥ 2 linear predicates at one step with unit
+  normals ‖a_i‖ = 1 (stlpy's ``inside_rectangle_formula``) → a ``RegionFunction`` atom of
+  the polytope {a_i·y ≥ b_i}: its robustness min_i (a_i·y − b_i) is the same number; a disjunction
   ("or", ``outside_rectangle_formula``) → the negated region atom of {a_i·y ≤ b_i}
   (−min_i (b_i − a_i·y) = max_i (a_i·y − b_i));
 * ``NonlinearPredicate(g)`` → an atom with g itself as a vectorized ``CallableFunction``
@@ -75,7 +75,7 @@ class StlpyConversionError(ValueError):
 
 def _stlpy():
     try:
-        import stlpy.STL as stl_mod  # noqa: PLC0415 - optional dependency, imported lazily
+        import stlpy.STL as stl_mod
     except ImportError as exc:  # pragma: no cover - stlpy is installed in the project env
         raise ImportError("hierstl.interop.stlpy needs stlpy==0.3.0 (pip install stlpy==0.3.0)"
                           ) from exc
@@ -94,7 +94,7 @@ _CODES: dict[str, Any] = {}
 
 def _known_codes() -> dict[str, Any]:
     if not _CODES:
-        from stlpy.benchmarks.common import inside_circle_formula  # noqa: PLC0415
+        from stlpy.benchmarks.common import inside_circle_formula
 
         stl_mod = _stlpy()
         _CODES["circle"] = _code_named(inside_circle_formula, "g")

@@ -135,11 +135,11 @@ def _make_narrow_passage(T: int) -> Any:
 
 def _make_random_multitarget(T: int) -> Any:
     from stlpy.benchmarks import RandomMultitarget
-    state = np.random.get_state()  # stlpy seeds numpy's global generator; leave it as found
+    state = np.random.get_state()  # noqa: NPY002 - stlpy seeds numpy's global generator
     try:
         return RandomMultitarget(1, 5, 2, T, seed=0)
     finally:
-        np.random.set_state(state)
+        np.random.set_state(state)  # noqa: NPY002
 
 
 def _make_door_puzzle(T: int) -> Any:
@@ -149,11 +149,11 @@ def _make_door_puzzle(T: int) -> Any:
 
 def _make_stepping_stones(T: int) -> Any:
     from stlpy.benchmarks import SteppingStones
-    state = np.random.get_state()
+    state = np.random.get_state()  # noqa: NPY002 - stlpy seeds the legacy global
     try:
         return SteppingStones(15, T, seed=1)
     finally:
-        np.random.set_state(state)
+        np.random.set_state(state)  # noqa: NPY002
 
 
 def _make_nonlinear_reach_avoid(T: int) -> Any:
@@ -178,7 +178,7 @@ SETUPS: dict[str, ScenarioSetup] = {
     "random_multitarget": ScenarioSetup(
         "random_multitarget", _make_random_multitarget, 25, (5.0, 2.0, 0.0, 0.0), *_U5, *_X10,
         0.2, "examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
-        (("max_branches", 120),)),
+        (("max_branches", 120), ("overlap", "orders"))),
     "door_puzzle": ScenarioSetup(
         "door_puzzle", _make_door_puzzle, 25, (6.0, 1.0, 0.0, 0.0), *_U5,
         (0.0, 0.0, -2.0, -2.0), (15.0, 10.0, 2.0, 2.0), 0.2,
@@ -316,8 +316,8 @@ def stlpy_robustness(spec: Any, sys: Any, x: Any, u: Any) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 # run_scenario
 # ----------------------------------------------------------------------------------------------
-_OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step", "lookahead", "milp_time_limit",
-            "direct_cap", "disturbances"}
+_OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step",
+            "lookahead", "milp_time_limit", "direct_cap", "disturbances"}
 
 
 def _check_args(scenario: Any, backend: Any, n_runs: Any, w_bar: Any, options: dict) -> float:
@@ -519,8 +519,12 @@ def _verdict(rho: np.ndarray, u_ok: np.ndarray) -> tuple[str, str]:
 def _run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, seed: int,
                       w: float, options: dict, disturbances: str) -> ScenarioResult:
     from hierstl.hierarchy import closed_loop
-    from hierstl.milp import MilpError, MilpHierarchicalController, MilpInfeasibleError
-    from hierstl.milp import milp_initialize
+    from hierstl.milp import (
+        MilpError,
+        MilpHierarchicalController,
+        MilpInfeasibleError,
+        milp_initialize,
+    )
     from hierstl.ttlt import UnsupportedFormulaError
     from hierstl.ttlt.online import InfeasibleStepError, NotSatisfiableError
 
@@ -603,7 +607,8 @@ def _run_gradient(scenario: str, n_runs: int, seed: int, w: float, options: dict
     import contextlib
     import io
 
-    from stlpy.solvers import ScipyGradientSolver
+    with contextlib.redirect_stdout(io.StringIO()):  # stlpy prints warnings about Drake/Gurobi
+        from stlpy.solvers import ScipyGradientSolver
 
     setup = SETUPS[scenario]
     T = int(options.get("T") or setup.T)
@@ -636,6 +641,7 @@ def _run_gradient(scenario: str, n_runs: int, seed: int, w: float, options: dict
     u_ok = np.all(set_contains(U, uu, 1e-9), axis=1)
     rho = stlpy_robustness(spec, sys, x, uu)
     status, msg = _verdict(rho, u_ok)
+    msg += f"; worst stlpy robustness {rho.min():.4g} (ignoring U)"
     if not np.all(u_ok):
         msg += f" (max |u| = {np.abs(useq).max():.3g}; ScipyGradientSolver supports no bounds)"
     return ScenarioResult(scenario, "gradient", seed, w, math.nan, T, x, uu, rho, u_ok,
@@ -669,7 +675,7 @@ def _direct_job(prob: _Problem, n_runs: int, seed: int, disturbances: str) -> di
 def _direct_child(conn: Any, prob: _Problem, n_runs: int, seed: int, disturbances: str) -> None:
     try:
         conn.send(("ok", _direct_job(prob, n_runs, seed, disturbances)))
-    except Exception as exc:  # noqa: BLE001 - the parent reports it by type and message
+    except Exception as exc:
         conn.send(("error", f"{type(exc).__name__}: {_one_line(exc)}"))
     finally:
         conn.close()
@@ -683,7 +689,7 @@ def _run_direct(prob: _Problem, scenario: str, n_runs: int, seed: int, w: float,
     if multiprocessing.current_process().daemon:  # e.g. inside a Dask worker: no children
         try:
             out: Any = ("ok", _direct_job(prob, n_runs, seed, disturbances))
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             out = ("error", f"{type(exc).__name__}: {_one_line(exc)}")
     else:
         ctx = multiprocessing.get_context("fork")
