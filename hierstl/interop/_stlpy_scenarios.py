@@ -1,0 +1,249 @@
+"""The seven stlpy benchmark scenarios (parameters of stlpy's example scripts), the result type
+and stlpy's robustness oracle; see :mod:`hierstl.interop.stlpy`."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["BACKENDS", "SCENARIOS", "SETUPS", "STRETCHED_T", "ScenarioResult", "ScenarioSetup",
+           "stlpy_robustness"]
+
+SCENARIOS = ("reach_avoid", "either_or", "narrow_passage", "random_multitarget", "door_puzzle",
+             "stepping_stones", "nonlinear_reach_avoid")
+BACKENDS = ("ttlt", "milp", "gradient", "direct")
+
+
+@dataclass(frozen=True)
+class ScenarioSetup:
+    """One stlpy benchmark with the parameters of its example script.
+
+    Attributes
+    ----------
+    name : str
+    make : callable
+        ``make(T)`` → the stlpy benchmark object (``GetSpecification``, ``GetSystem``).
+    T : int
+        Horizon of the example script.
+    x0 : tuple
+        Initial state of the example script.
+    u_min, u_max, x_min, x_max : tuple
+        Input and state bounds of the example script.
+    speed : float
+        Our default half-width s of U′ = [−s, s]² (chosen, documented in the book).
+    example : str
+        Which stlpy example script the numbers come from, and what we changed.
+    """
+
+    name: str
+    make: Callable[[int], Any]
+    T: int
+    x0: tuple[float, ...]
+    u_min: tuple[float, ...]
+    u_max: tuple[float, ...]
+    x_min: tuple[float, ...]
+    x_max: tuple[float, ...]
+    speed: float
+    example: str
+    defaults: tuple[tuple[str, Any], ...] = ()
+
+
+def _make_reach_avoid(T: int) -> Any:
+    from stlpy.benchmarks import ReachAvoid
+    return ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), T)
+
+
+def _make_either_or(T: int) -> Any:
+    from stlpy.benchmarks import EitherOr
+    return EitherOr((7, 8, 8, 9), (1, 2, 6, 7), (7, 8, 4.5, 5.5), (3, 5, 4, 6), T, 5)
+
+
+def _make_narrow_passage(T: int) -> Any:
+    from stlpy.benchmarks import NarrowPassage
+    return NarrowPassage(T)
+
+
+def _make_random_multitarget(T: int) -> Any:
+    from stlpy.benchmarks import RandomMultitarget
+    state = np.random.get_state()  # noqa: NPY002 - stlpy seeds numpy's global generator
+    try:
+        return RandomMultitarget(1, 5, 2, T, seed=0)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
+def _make_door_puzzle(T: int) -> Any:
+    from stlpy.benchmarks import DoorPuzzle
+    return DoorPuzzle(T, 2)
+
+
+def _make_stepping_stones(T: int) -> Any:
+    from stlpy.benchmarks import SteppingStones
+    state = np.random.get_state()  # noqa: NPY002 - stlpy seeds the legacy global
+    try:
+        return SteppingStones(15, T, seed=1)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
+def _make_nonlinear_reach_avoid(T: int) -> Any:
+    from stlpy.benchmarks import NonlinearReachAvoid
+    return NonlinearReachAvoid((7.5, 8.5), 0.75, (3.5, 5), 1.5, T)
+
+
+_U5 = ((-0.5, -0.5), (0.5, 0.5))
+_X10 = ((0.0, 0.0, -1.0, -1.0), (10.0, 10.0, 1.0, 1.0))
+
+#: The seven scenarios with the parameters of stlpy's example scripts.
+SETUPS: dict[str, ScenarioSetup] = {
+    "reach_avoid": ScenarioSetup(
+        "reach_avoid", _make_reach_avoid, 10, (1.0, 2.0, 0.0, 0.0), *_U5, *_X10, 0.2,
+        "examples/reach_avoid.py (it defines u and x bounds but does not add them; we use them)"),
+    "either_or": ScenarioSetup(
+        "either_or", _make_either_or, 20, (2.0, 2.0, 0.0, 0.0), *_U5, *_X10, 0.2,
+        "examples/either_or.py (T = 20, dwell 5)"),
+    "narrow_passage": ScenarioSetup(
+        "narrow_passage", _make_narrow_passage, 25, (3.0, 3.6, 0.0, 0.0), *_U5, *_X10, 0.1,
+        "examples/narrow_passage.py"),
+    "random_multitarget": ScenarioSetup(
+        "random_multitarget", _make_random_multitarget, 25, (5.0, 2.0, 0.0, 0.0), *_U5, *_X10,
+        0.2, "examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
+        (("max_branches", 120), ("overlap", "orders"))),
+    "door_puzzle": ScenarioSetup(
+        "door_puzzle", _make_door_puzzle, 25, (6.0, 1.0, 0.0, 0.0), *_U5,
+        (0.0, 0.0, -2.0, -2.0), (15.0, 10.0, 2.0, 2.0), 0.2,
+        "examples/door_puzzle.py (N = 2 key-door pairs)"),
+    "stepping_stones": ScenarioSetup(
+        "stepping_stones", _make_stepping_stones, 15, (2.0, 1.3, 0.0, 0.0), *_U5, *_X10, 0.1,
+        "examples/stepping_stones.py (15 stones, seed 1)"),
+    "nonlinear_reach_avoid": ScenarioSetup(
+        "nonlinear_reach_avoid", _make_nonlinear_reach_avoid, 15, (1.0, 2.0, 0.0),
+        (-10.0, -5.0), (10.0, 5.0), (-10.0, -10.0, -2 * math.pi), (10.0, 10.0, 2 * math.pi),
+        1.0, "examples/nonlinear_reach_avoid.py (Unicycle dt = 0.1; we allow reverse speed, "
+        "u_min = (-10, -5) instead of (0, -5): the look-ahead interface needs it)"),
+}
+
+#: Longer horizons at which the hierarchy can meet the default speeds (ours; see the book).
+STRETCHED_T: dict[str, int] = {
+    "reach_avoid": 60, "either_or": 80, "narrow_passage": 100, "random_multitarget": 80,
+    "door_puzzle": 130, "stepping_stones": 60, "nonlinear_reach_avoid": 90,
+}
+
+
+# ----------------------------------------------------------------------------------------------
+# result
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ScenarioResult:
+    """One scenario × backend × seed × w̄: the runs, stlpy's verdict and the times.
+
+    Attributes
+    ----------
+    scenario, backend : str
+    seed : int
+    w_bar : float
+    eps : float
+        Certified precision ε (hierarchical backends; NaN otherwise).
+    T : int
+        Horizon (steps) of the stlpy specification.
+    x : (B, T+1, n_x) array
+        States in stlpy's convention (empty (0, T+1, n_x) when nothing ran).
+    u : (B, T, n_u) array
+        Inputs.
+    robustness : (B,) array
+        stlpy's ``spec.robustness(y, 0)`` per run, y the stlpy output of (x, u) with the last
+        input repeated (y_T = g(x_T, u_{T−1})).
+    inputs_in_U : (B,) bool array
+    construct_seconds, online_seconds : float
+        Algorithm 1 (tree or MILP model; gradient: its solve), and the closed loop (all runs).
+        The interface design (cached) is in ``design_seconds``, not in these.
+    design_seconds : float
+    status, message : str
+    speed : float
+        Half-width of U′ (hierarchical backends).
+    """
+
+    scenario: str
+    backend: str
+    seed: int
+    w_bar: float
+    eps: float
+    T: int
+    x: np.ndarray
+    u: np.ndarray
+    robustness: np.ndarray
+    inputs_in_U: np.ndarray
+    construct_seconds: float
+    online_seconds: float
+    status: str
+    message: str
+    design_seconds: float = 0.0
+    speed: float = math.nan
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.robustness.shape[0])
+
+    @property
+    def success(self) -> bool:
+        """Some run exists and every run has stlpy robustness ≥ 0 with u_k ∈ U."""
+        return bool(self.n_runs > 0 and np.all(self.robustness >= 0) and np.all(self.inputs_in_U))
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of runs with robustness ≥ 0 and inputs in U (0 when nothing ran)."""
+        if self.n_runs == 0:
+            return 0.0
+        return float(np.mean((self.robustness >= 0) & self.inputs_in_U))
+
+    @property
+    def worst_robustness(self) -> float:
+        return float(np.min(self.robustness)) if self.n_runs else math.nan
+
+    @property
+    def total_seconds(self) -> float:
+        return float(self.construct_seconds + self.online_seconds)
+
+    def row(self) -> dict[str, Any]:
+        """Plain scalars for a tidy table (the campaign's row)."""
+        return {
+            "scenario": self.scenario, "backend": self.backend, "seed": int(self.seed),
+            "w_bar": float(self.w_bar), "eps": float(self.eps), "n_runs": self.n_runs,
+            "success": self.success, "success_rate": self.success_rate,
+            "worst_robustness": self.worst_robustness,
+            "construct_seconds": float(self.construct_seconds),
+            "online_seconds": float(self.online_seconds), "total_seconds": self.total_seconds,
+            "status": self.status, "message": self.message,
+        }
+
+
+# ----------------------------------------------------------------------------------------------
+# stlpy's oracle
+# ----------------------------------------------------------------------------------------------
+def stlpy_robustness(spec: Any, sys: Any, x: Any, u: Any) -> np.ndarray:
+    """stlpy's ``spec.robustness(y, 0)`` for each run of x (B, T+1, n_x), u (B, T, n_u).
+
+    y_t = stlpy's ``sys.g(x_t, u_t)`` (vectorized for linear systems: C x + D u), u_T := u_{T−1}.
+    """
+    from stlpy.systems import LinearSystem
+
+    x = np.asarray(x, float)
+    u = np.asarray(u, float)
+    if x.ndim != 3 or u.ndim != 3 or u.shape[:2] != (x.shape[0], x.shape[1] - 1):
+        raise ValueError(f"stlpy_robustness: x must be (B, T+1, n_x) and u (B, T, n_u), got "
+                         f"{x.shape} and {u.shape}")
+    up = np.concatenate([u, u[:, -1:]], axis=1)
+    if isinstance(sys, LinearSystem):
+        y = x @ np.asarray(sys.C, float).T + up @ np.asarray(sys.D, float).T
+    else:
+        y = np.stack([np.stack([np.asarray(sys.g(x[b, t], up[b, t]), float)
+                                for t in range(x.shape[1])]) for b in range(x.shape[0])])
+    return np.array([float(np.asarray(spec.robustness(y[b].T, 0)).reshape(-1)[0])
+                     for b in range(x.shape[0])])
+
+
