@@ -82,8 +82,11 @@ __all__ = [
     "StlpyConversionError",
     "StlpyTrackingDesign",
     "design_stlpy_tracking",
+    "epsilon_for_speed",
     "from_stlpy",
     "run_scenario",
+    "side_by_side",
+    "speed_lower_bound",
     "stlpy_robustness",
     "system_from_stlpy",
 ]
@@ -169,3 +172,102 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
     return run_hierarchical(prob, scenario, backend, n_runs, seed, w, options, disturbances)
 
 
+
+
+# ----------------------------------------------------------------------------------------------
+# the U′ vs ε trade-off and the side-by-side table
+# ----------------------------------------------------------------------------------------------
+def _targets(name: str, bench: Any) -> list[list[tuple[float, float, float, float]]]:
+    """Groups of boxes (xmin, xmax, ymin, ymax): some box of every group must be reached."""
+    if name == "reach_avoid":
+        return [[bench.goal_bounds]]
+    if name == "either_or":
+        return [[bench.target_one, bench.target_two], [bench.goal]]
+    if name == "narrow_passage":
+        return [list(bench.goals)]
+    if name == "random_multitarget":
+        return [list(g) for g in bench.targets]
+    if name == "door_puzzle":
+        return [[bench.key1_bounds], [bench.key2_bounds], [bench.goal_bounds]]
+    if name == "stepping_stones":
+        return [[bench.target]]
+    (cx, cy), r = bench.goal_center, bench.goal_radius
+    return [[(cx - r, cx + r, cy - r, cy + r)]]  # the disk's bounding box (a lower bound)
+
+
+def speed_lower_bound(scenario: str, T: int | None = None) -> float:
+    """A lower bound on the abstract speed (output units per step, per axis) any plan needs:
+    max over the must-reach target groups of min over the group of the Chebyshev distance
+    from κ(z₀) ≈ p₀ to the target box, divided by the horizon T (steps).
+
+    Every run satisfying the spec reaches one box of each group by step T, and Σ′ moves at
+    most ``speed`` per axis and step (U′ = [−s, s]²) — shrinking targets by ε only increases
+    the distance, so the bound holds for φ^ε too.
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"speed_lower_bound: unknown scenario {scenario!r}; known: "
+                         f"{', '.join(SCENARIOS)}")
+    setup = SETUPS[scenario]
+    T = int(T or setup.T)
+    bench = setup.make(T)
+    p0 = np.array(setup.x0[:2], float)
+
+    def cheb(box: tuple[float, float, float, float]) -> float:
+        dx = max(box[0] - p0[0], 0.0, p0[0] - box[1])
+        dy = max(box[2] - p0[1], 0.0, p0[1] - box[3])
+        return max(dx, dy)
+
+    need = max(min(cheb(b) for b in group) for group in _targets(scenario, bench))
+    return need / T
+
+
+def epsilon_for_speed(speed: float, w_bar: float = 0.01) -> float:
+    """The certified ε of our interface for stlpy's DoubleIntegrator(2) tracking the single
+    integrator with U′ = [−speed, speed]² under W = [−w̄, w̄]⁴ (inf if no design)."""
+    from hierstl.examples.double_integrator import single_integrator
+    from hierstl.sets import Polytope
+
+    con = system_from_stlpy(_double_integrator(), Polytope.box([-0.5, -0.5], [0.5, 0.5]),
+                            float(w_bar), outputs=(0, 1))
+    try:
+        return float(design_stlpy_tracking(con, single_integrator(2, 1.0, speed)).certificate.eps)
+    except ValueError:
+        return math.inf
+
+
+def _double_integrator() -> Any:
+    from stlpy.systems import DoubleIntegrator
+
+    return DoubleIntegrator(2)
+
+
+def side_by_side(scenarios: Any = SCENARIOS, backends: Any = BACKENDS, *, n_runs: int = 100,
+                 seed: int = 0, w_bar: float = 0.01, horizons: Any = ("stlpy", "stretched"),
+                 skip: Any = (), **options: Any) -> list[dict]:
+    """One :meth:`ScenarioResult.row` per scenario × horizon × backend, measured in this run.
+
+    Parameters
+    ----------
+    scenarios, backends : sequences of names
+    horizons : sequence of "stlpy" (the example's T), "stretched" (:data:`STRETCHED_T`) or ints
+    skip : sequence of (scenario, horizon, backend) triples not to run (``"*"`` matches any)
+    **options
+        Passed to :func:`run_scenario`.
+
+    Each row also carries ``T``, ``horizon`` and ``speed``.
+    """
+    rows = []
+    for name in scenarios:
+        for hz in horizons:
+            T = SETUPS[name].T if hz == "stlpy" else STRETCHED_T[name] if hz == "stretched" \
+                else int(hz)
+            for be in backends:
+                if any(all(p in ("*", v) for p, v in zip(pat, (name, hz, be), strict=True))
+                       for pat in skip):
+                    continue
+                res = run_scenario(name, n_runs=n_runs, seed=seed, backend=be, w_bar=w_bar,
+                                   T=T, **options)
+                row = res.row()
+                row.update(T=res.T, horizon=str(hz), speed=float(res.speed))
+                rows.append(row)
+    return rows
