@@ -99,7 +99,7 @@ def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, fl
         if not cert.certified:
             return ("no design", f"unicycle certificate fails at speed {speed:g}, l = {ell:g}: "
                     f"{cert}", time.perf_counter() - t0)
-        phi = from_stlpy(spec, outputs=(0, 1), exact_robustness=False)
+        phi = from_stlpy(spec, outputs=(0, 1), exact_robustness=False, sampling_period=dt)
         th0 = float(setup.x0[2])
         z0 = np.array(setup.x0[:2]) + ell * np.array([math.cos(th0), math.sin(th0)])
         x0 = np.array(setup.x0, float)
@@ -121,7 +121,8 @@ def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, fl
         z0 = np.array(setup.x0[:2], float)
         x0 = np.array(setup.x0, float)
     ws = _workspace_formula(lo, hi)
-    phi_syn = And((_split_eventually_or(phi), Always(ws, Interval(0, T))))
+    phi_syn = And((_split_eventually_or(phi),
+                   Always(ws, Interval(0, T * float(concrete.sampling_period)))))
     return _Problem(setup, T, spec, sys, concrete, abstract, interface, float(eps), phi,
                     phi_syn, workspace, z0, x0, time.perf_counter() - t0, rule_kw, cert, facets)
 

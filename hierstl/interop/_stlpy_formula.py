@@ -47,6 +47,7 @@ end of the trace. The two agree at every k with k + horizon < T (checked in the 
 from __future__ import annotations
 
 import inspect
+import math
 from typing import Any
 
 import numpy as np
@@ -124,8 +125,10 @@ def _circle_of(g: Any) -> tuple[tuple[float, float], float, int, int, float] | N
 
 
 class _Converter:
-    def __init__(self, outputs: tuple[int, ...] | None, d: int, exact: bool) -> None:
+    def __init__(self, outputs: tuple[int, ...] | None, d: int, exact: bool,
+                 dt: float = 1.0) -> None:
         self.d = d
+        self.dt = dt
         self.outputs = outputs
         self.exact = exact
         self.memo: dict[int, Formula] = {}
@@ -247,8 +250,12 @@ class _Converter:
         t2 = t1 + len(kids) - 1
         f_left, f_right = self.convert(left), self.convert(right)
         u = Until(Or((f_left, f_right)) if f_left != f_right else f_left, f_right,
-                  Interval(0, t2 - t1))
-        return u if t1 == 0 else Always(u, Interval(t1, t1))
+                  self.interval(0, t2 - t1))
+        return u if t1 == 0 else Always(u, self.interval(t1, t1))
+
+    def interval(self, a: int, b: int) -> Interval:
+        """Steps [a, b] as a time interval (hierstl intervals are in time units)."""
+        return Interval(a * self.dt, b * self.dt)
 
     def tree(self, node: Any) -> Formula:
         conj = node.combination_type == "and"
@@ -267,11 +274,11 @@ class _Converter:
         for (a, b), fs in timed.items():
             inner = fs[0] if len(fs) == 1 else (And(fs) if conj else Or(fs))
             if a == b:
-                terms.append(Always(inner, Interval(a, a)))
+                terms.append(Always(inner, self.interval(a, a)))
             elif conj:
-                terms.append(Always(inner, Interval(a, b)))
+                terms.append(Always(inner, self.interval(a, b)))
             else:
-                terms.append(Eventually(inner, Interval(a, b)))
+                terms.append(Eventually(inner, self.interval(a, b)))
         if len(terms) == 1:
             return terms[0]
         return And(terms) if conj else Or(terms)
@@ -306,7 +313,8 @@ def _runs(steps: list[int]) -> list[tuple[int, int]]:
     return out
 
 
-def from_stlpy(spec: Any, outputs: Any = None, *, exact_robustness: bool = True) -> Formula:
+def from_stlpy(spec: Any, outputs: Any = None, *, exact_robustness: bool = True,
+               sampling_period: float = 1.0) -> Formula:
     """An stlpy 0.3.0 formula as a hierstl :class:`~hierstl.stl.Formula` (module docstring).
 
     Parameters
@@ -321,6 +329,10 @@ def from_stlpy(spec: Any, outputs: Any = None, *, exact_robustness: bool = True)
         True (default): ρ of the result equals stlpy's ``spec.robustness`` at every step.
         False: stlpy's circle predicates become Lipschitz-1 norm-ball atoms with the same
         Boolean semantics (for synthesis: φ^ε needs Lipschitz constants).
+    sampling_period : float
+        stlpy counts time in steps; hierstl intervals are in time units. Step t becomes time
+        t·sampling_period (the system's dt: 1 for stlpy's double integrator, 0.1 for
+        NonlinearReachAvoid's unicycle); evaluate the result with ``times = k·dt``.
 
     Returns
     -------
@@ -349,4 +361,11 @@ def from_stlpy(spec: Any, outputs: Any = None, *, exact_robustness: bool = True)
             raise StlpyConversionError(
                 f"from_stlpy: outputs must be distinct indices in 0…{d - 1} (the signal has d = "
                 f"{d} components), got {list(keep)}")
-    return _Converter(keep, d, bool(exact_robustness)).convert(spec)
+    try:
+        dt = float(sampling_period)
+    except (TypeError, ValueError):
+        dt = math.nan
+    if not (math.isfinite(dt) and dt > 0):
+        raise StlpyConversionError(
+            f"from_stlpy: sampling_period must be a finite number > 0, got {sampling_period!r}")
+    return _Converter(keep, d, bool(exact_robustness), dt).convert(spec)

@@ -160,7 +160,7 @@ def _axis_lqr(qp: float, qv: float) -> np.ndarray:
     return np.linalg.solve(1.0 + B1.T @ X @ B1, B1.T @ X @ A1)[0]
 
 
-WEIGHTS = (0.01, 0.1, 1.0, 10.0, 100.0)
+WEIGHTS = (0.01, 1.0, 100.0)
 FEEDFORWARD = tuple(np.round(np.linspace(0.0, 1.2, 13), 10))
 
 

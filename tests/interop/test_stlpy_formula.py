@@ -146,3 +146,16 @@ def test_circles_become_norm_balls_for_synthesis():
     # same Boolean semantics, sample by sample
     np.testing.assert_array_equal(exact.satisfied(y[:, None, :])[:, 0],
                                   ball.satisfied(y[:, None, :])[:, 0])
+
+
+def test_sampling_period_scales_the_intervals():
+    spec = SETUPS["nonlinear_reach_avoid"].make(15).GetSpecification()
+    f = from_stlpy(spec, outputs=(0, 1), sampling_period=0.1)
+    assert f.horizon == pytest.approx(1.5)
+    y = np.random.default_rng(3).uniform(0, 10, (3, 20))
+    times = 0.1 * np.arange(20)
+    got = np.asarray(f.robustness(y[:2].T, times))
+    ref = np.array([float(spec.robustness(y, k)[0]) for k in range(5)])
+    np.testing.assert_allclose(got[:5], ref, rtol=0, atol=1e-12)
+    with pytest.raises(StlpyConversionError, match="sampling_period must be a finite number"):
+        from_stlpy(spec, sampling_period=0)

@@ -133,6 +133,16 @@ def test_every_scenario_once_through_the_hierarchy(name):
         assert res.status == "infeasible"
 
 
+@pytest.mark.parametrize("name", [n for n in SCENARIOS if n != "random_multitarget"])
+def test_at_stlpys_horizon_never_a_violated_guarantee(name):
+    """Whatever the hierarchy cannot do, it must say so before running: a run it starts
+    satisfies the spec (Theorem 4.2), so "violated" would be a soundness bug."""
+    res = run_scenario(name, n_runs=3)
+    assert res.T == SETUPS[name].T
+    assert res.status in ("ok", "infeasible", "not supported", "no design"), res.message
+    assert res.success == (res.status == "ok")
+
+
 def test_milp_backend_on_reach_avoid():
     res = run_scenario("reach_avoid", n_runs=5, backend="milp", T=STRETCHED_T["reach_avoid"])
     assert res.success, res.message
