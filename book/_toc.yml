@@ -10,4 +10,5 @@ chapters:
   - file: 05_section5
   - file: 06_computation
   - file: 07_beyond
+  - file: 10_benchmarks
   - file: 08_api
