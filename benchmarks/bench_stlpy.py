@@ -15,11 +15,18 @@ Columns: success (every run has stlpy robustness ≥ 0 and u_k ∈ U), success r
 robustness over the runs, status, seconds (construction + online; the interface design is
 cached and excluded; stlpy's oracle is excluded), ``ratio`` = peer seconds / ours.
 A warm-up run compiles the planar kernels first.
+
+Then, per scenario (RandomMultitarget at its stretched T excepted: each probe rebuilds 120
+completion orders), the largest w̄ at which the hierarchy still succeeds
+(:func:`~hierstl.interop.stlpy.largest_w_bar`, bisection to 0.0025 on [0, 0.1]) at stlpy's T
+(``None``: even w̄ = 0 fails) and at the stretched T.
 """
 
 from __future__ import annotations
 
-from hierstl.interop.stlpy import SCENARIOS, SETUPS, STRETCHED_T, run_scenario
+import time
+
+from hierstl.interop.stlpy import SCENARIOS, SETUPS, STRETCHED_T, largest_w_bar, run_scenario
 
 N_RUNS = 100
 W_BAR = 0.01
@@ -54,6 +61,14 @@ def run() -> list[dict]:
                 peer = run_scenario(name, n_runs=N_RUNS, seed=0, backend=be, w_bar=W_BAR, T=T,
                                     **PEER_OPTIONS[be])
                 rows.append(_row(name, T, ours, peer))
+    for name in SCENARIOS:
+        for T in (SETUPS[name].T, STRETCHED_T[name]):
+            if name == "random_multitarget" and T == STRETCHED_T[name]:
+                continue
+            t0 = time.perf_counter()
+            w, why = largest_w_bar(name, T=T)
+            rows.append({"name": f"largest w_bar {name} T={T}", "largest_w_bar": w,
+                         "ours_s": time.perf_counter() - t0, "why": why[:160]})
     return rows
 
 

@@ -179,7 +179,8 @@ def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, s
         res = closed_loop(ctrl, prob.z0, prob.T, x0=prob.x0, n_runs=n_runs,
                           disturbances=disturbances, seed=seed, eps=prob.eps, formula=prob.phi)
     except (NotSatisfiableError, MilpInfeasibleError) as exc:
-        return empty_result(scenario, backend, seed, w, prob.eps, prob.T, "infeasible",
+        kind = "timeout" if getattr(exc, "reason", "") == "inconclusive" else "infeasible"
+        return empty_result(scenario, backend, seed, w, prob.eps, prob.T, kind,
                             _one_line(exc), construct_seconds=time.perf_counter() - t0, **common)
     except InfeasibleStepError as exc:
         return empty_result(scenario, backend, seed, w, prob.eps, prob.T, "infeasible step",

@@ -38,7 +38,8 @@ A result is never a silent failure: ``status`` is ``"ok"``, ``"violated"`` (some
 robustness < 0), ``"infeasible"`` (the tree's root excludes z₀: ``message`` names the tube that
 empties, from :func:`~hierstl.ttlt.explain_unsatisfiable`; or the MILP certifies it),
 ``"no design"`` (no admissible interface at this speed), ``"inputs outside U"``, ``"solver
-failed"``, ``"timeout"`` or ``"not supported"`` (the construction refuses the formula, named).
+failed"``, ``"timeout"`` (a cap, or the MILP's time limit without a certificate) or ``"not
+supported"`` (the construction refuses the formula, named).
 
 Horizon. stlpy's horizons are short for a certified abstraction: reaching D output units in T
 steps needs speed s ≳ D / T, hence ε ≳ √2 D / T, while the 1 × 1 regions need ε < 0.5.
@@ -84,6 +85,7 @@ __all__ = [
     "design_stlpy_tracking",
     "epsilon_for_speed",
     "from_stlpy",
+    "largest_w_bar",
     "run_scenario",
     "side_by_side",
     "speed_lower_bound",
@@ -271,3 +273,37 @@ def side_by_side(scenarios: Any = SCENARIOS, backends: Any = BACKENDS, *, n_runs
                 row.update(T=res.T, horizon=str(hz), speed=float(res.speed))
                 rows.append(row)
     return rows
+
+
+def largest_w_bar(scenario: str, backend: str = "ttlt", *, hi: float = 0.1, tol: float = 0.0025,
+                  **options: Any) -> tuple[float | None, str]:
+    """The largest w̄ in [0, hi] (to ``tol``) at which ``run_scenario`` succeeds, by bisection.
+
+    Success is monotone in w̄ for the hierarchical backends: a larger W gives a larger certified
+    ε, a tighter φ^ε and smaller tubes. Each probe runs 3 closed-loop runs (extreme
+    disturbances) and stlpy's verdict.
+
+    Returns
+    -------
+    (w̄, message)
+        ``None`` and the reason at w̄ = 0 when even the deterministic setting fails; ``hi`` when
+        it succeeds at ``hi``.
+    """
+    def ok(w: float) -> tuple[bool, str]:
+        res = run_scenario(scenario, n_runs=3, seed=0, backend=backend, w_bar=w,
+                           disturbances="extreme", **options)
+        return res.success, f"{res.status}: {res.message}"
+
+    good, why = ok(0.0)
+    if not good:
+        return None, why
+    if ok(hi)[0]:
+        return hi, "succeeds at the upper end of the search"
+    lo = 0.0
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if ok(mid)[0]:
+            lo = mid
+        else:
+            hi = mid
+    return lo, f"fails at w_bar = {hi:.4g}"

@@ -143,6 +143,13 @@ def test_at_stlpys_horizon_never_a_violated_guarantee(name):
     assert res.success == (res.status == "ok")
 
 
+def test_largest_w_bar_says_why_when_even_zero_fails():
+    from hierstl.interop.stlpy import largest_w_bar
+
+    w, why = largest_w_bar("reach_avoid")
+    assert w is None and why.startswith("infeasible")
+
+
 def test_milp_backend_on_reach_avoid():
     res = run_scenario("reach_avoid", n_runs=5, backend="milp", T=STRETCHED_T["reach_avoid"])
     assert res.success, res.message
