@@ -50,6 +50,9 @@ def _is_temporal(f: Formula) -> bool:
 
 @dataclass
 class _Problem:
+    """One scenario, built: stlpy's spec and system (the oracle's), Σ, Σ′, the interface and its
+    certificate, ε, φ (exact robustness, over the positions) and φ_syn (what is planned)."""
+
     setup: ScenarioSetup
     T: int
     spec: Any
@@ -70,6 +73,8 @@ class _Problem:
 
 
 def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, float]:
+    """The problem of scenario ``name`` at w̄ = ``w``, or ``(status, message, seconds)`` when no
+    certified interface exists at the requested speed."""
     from hierstl.examples.double_integrator import single_integrator
 
     setup = SETUPS[name]

@@ -100,7 +100,8 @@ _OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gai
             "lookahead", "milp_time_limit", "direct_cap", "gradient_cap", "disturbances"}
 
 
-def _check_args(scenario: Any, backend: Any, n_runs: Any, w_bar: Any, options: dict) -> float:
+def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
+                options: dict) -> float:
     if scenario not in SCENARIOS:
         raise ValueError(f"run_scenario: unknown scenario {scenario!r}; known: "
                          f"{', '.join(SCENARIOS)}")
@@ -109,6 +110,8 @@ def _check_args(scenario: Any, backend: Any, n_runs: Any, w_bar: Any, options: d
                          f"{', '.join(BACKENDS)}")
     if isinstance(n_runs, bool) or not isinstance(n_runs, int | np.integer) or n_runs < 1:
         raise ValueError(f"run_scenario: n_runs must be an int >= 1, got {n_runs!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"run_scenario: seed must be an int, got {seed!r}")
     unknown = sorted(set(options) - _OPTIONS)
     if unknown:
         raise TypeError(f"run_scenario: unknown option(s) {unknown}; known: {sorted(_OPTIONS)}")
@@ -143,7 +146,7 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
     **options
         ``T`` (horizon; default the example's), ``speed`` (half-width of U′; default
         :attr:`ScenarioSetup.speed`), ``rule``/``gain``/``max_step`` (online choice rule),
-        ``lookahead`` (unicycle ℓ, default 0.5), ``milp_time_limit`` (s, default 60),
+        ``lookahead`` (unicycle ℓ, default 0.35), ``milp_time_limit`` (s, default 60),
         ``direct_cap`` and ``gradient_cap`` (s, defaults 60 and 120: run in a child process,
         status "timeout" past it), ``max_branches``, ``ball_facets``, ``overlap`` (passed to the
         tTLT construction), ``disturbances`` ("uniform" default, "extreme").
@@ -157,7 +160,7 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
     ValueError, TypeError
         Unknown scenario/backend/option names (the known ones are listed), bad numbers.
     """
-    w = _check_args(scenario, backend, n_runs, w_bar, options)
+    w = _check_args(scenario, backend, n_runs, seed, w_bar, options)
     options = {**dict(SETUPS[scenario].defaults), **options}
     n_runs, seed = int(n_runs), int(seed)
     disturbances = options.get("disturbances", "uniform")
