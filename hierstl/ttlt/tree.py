@@ -289,6 +289,9 @@ class TTLT:
         Approximation bounds and other remarks (e.g. inner polygons of norm balls).
     formula
         The formula the tree was built for.
+    eps
+        The precision ε of φ^ε when the tree was built by Algorithm 1
+        (:func:`hierstl.hierarchy.initialize`), else ``None``.
     """
 
     root: Tube
@@ -299,11 +302,18 @@ class TTLT:
     plan: Any = field(default=None, compare=False, repr=False)
     notes: tuple[str, ...] = ()
     formula: Any = field(default=None, compare=False, repr=False)
+    eps: float | None = None
 
     @property
     def approximation(self) -> Approximation:
         """Flag of the root tube (EXACT or INNER for sound trees)."""
         return self.root.approximation
+
+    @property
+    def guaranteed(self) -> bool:
+        """Whether every root state can satisfy the formula (root flag EXACT or INNER); an
+        OUTER/UNKNOWN tree guarantees nothing."""
+        return self.root.approximation in (Approximation.EXACT, Approximation.INNER)
 
     def satisfiable_set(self) -> Any:
         """The root set at k = 0: initial states from which the formula is satisfiable."""
