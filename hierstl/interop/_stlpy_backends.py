@@ -176,6 +176,9 @@ def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, s
                                       objective="feasibility", input_weight=0.0)
             ctrl = MilpHierarchicalController(program, prob.concrete, prob.abstract,
                                               prob.interface)
+    except NotSatisfiableError as exc:  # Algorithm 1 itself finds the root set without z0
+        return empty_result(scenario, backend, seed, w, prob.eps, prob.T, "infeasible",
+                            _one_line(exc), construct_seconds=time.perf_counter() - t0, **common)
     except (UnsupportedFormulaError, MilpError) as exc:
         return empty_result(scenario, backend, seed, w, prob.eps, prob.T, "not supported",
                             _one_line(exc), construct_seconds=time.perf_counter() - t0, **common)
@@ -208,30 +211,16 @@ def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, s
 
 
 def _ttlt_controller(prob: _Problem, options: dict) -> tuple[Any, str]:
-    """Algorithm 1 + the controller. ``overlap="auto"`` lets the construction pick the general
-    (exact) construction for overlapping tasks; where the online synthesis cannot run on that
-    tree yet (no sequenced plan), the completion orders (sound, INNER) are built instead and
-    the message says so."""
+    """Algorithm 1 (the tTLT of φ_syn^ε on Σ′) and the hierarchical controller."""
     from hierstl.hierarchy import HierarchicalController, initialize
 
     kw: dict[str, Any] = {k: int(options[k]) for k in ("max_branches", "ball_facets")
                           if k in options}
     kw.setdefault("ball_facets", prob.ball_facets)
-    overlap = options.get("overlap", "auto")
     tree = initialize(prob.abstract, prob.phi_syn, prob.eps, domain=prob.workspace,
-                      overlap=overlap, **kw)
-    try:
-        return HierarchicalController(tree, prob.concrete, prob.abstract, prob.interface,
-                                      **prob.rule_kw), ""
-    except TypeError as exc:
-        if overlap != "auto" or "plan" not in str(exc):
-            raise
-    tree = initialize(prob.abstract, prob.phi_syn, prob.eps, domain=prob.workspace,
-                      overlap="orders", **kw)
-    return (HierarchicalController(tree, prob.concrete, prob.abstract, prob.interface,
-                                   **prob.rule_kw),
-            "; built with overlap='orders' (the online synthesis does not run on the general "
-            "construction's tree yet)")
+                      overlap=options.get("overlap", "auto"), **kw)
+    return HierarchicalController(tree, prob.concrete, prob.abstract, prob.interface,
+                                  **prob.rule_kw), ""
 
 
 def _one_line(exc: BaseException) -> str:

@@ -127,7 +127,7 @@ def test_every_scenario_once_through_the_hierarchy(name):
         assert (res.status == "ok") == res.success
     else:
         assert res.status in ("infeasible", "not supported", "no design") and res.message
-    if name in ("reach_avoid", "either_or", "narrow_passage", "nonlinear_reach_avoid"):
+    if name not in ("stepping_stones",):
         assert res.success, res.message
     if name == "stepping_stones":  # the gaps between stones: see the book
         assert res.status == "infeasible"
