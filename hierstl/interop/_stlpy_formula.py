@@ -221,12 +221,12 @@ class _Converter:
         if any(float(np.linalg.norm(r)) != 1.0 for r in rows):
             return None
         offs = [float(np.asarray(c.b, float).reshape(-1)[0]) for c in kids]
-        if node.combination_type == "and":
-            fn = RegionFunction(tuple(tuple(-r) for r in rows), tuple(-b for b in offs),
-                                name=node.name)
-            return Atom(fn, name=node.name)
-        fn = RegionFunction(tuple(tuple(r) for r in rows), tuple(offs), name=node.name)
-        return Atom(fn, negated=True, name=node.name)
+        inside = node.combination_type == "and"
+        A = np.array(rows) * (-1.0 if inside else 1.0)
+        b = np.array(offs) * (-1.0 if inside else 1.0)
+        name = node.name or _box_name(A, b)
+        fn = RegionFunction(tuple(map(tuple, A)), tuple(b), name=name)
+        return Atom(fn, negated=not inside, name=name)
 
     def until(self, node: Any) -> Formula | None:
         """stlpy's ``left.until(right, t1, t2)`` pattern, or None."""
@@ -282,6 +282,24 @@ class _Converter:
         if len(terms) == 1:
             return terms[0]
         return And(terms) if conj else Or(terms)
+
+
+def _box_name(A: np.ndarray, b: np.ndarray) -> str | None:
+    """``[lo,hi]x[lo,hi]`` for an axis-aligned box {A y ≤ b} (a display name), else None."""
+    lo, hi = {}, {}
+    for row, off in zip(A, b, strict=True):
+        nz = np.flatnonzero(row)
+        if nz.size != 1:
+            return None
+        i = int(nz[0])
+        if row[i] > 0:
+            hi[i] = off / row[i]
+        else:
+            lo[i] = off / row[i]
+    axes = sorted(set(lo) | set(hi))
+    if set(lo) != set(hi) or len(A) != 2 * len(axes):
+        return None
+    return "x".join(f"[{lo[i]:.4g},{hi[i]:.4g}]" for i in axes)
 
 
 def _flat_linear(node: Any, kind: str) -> list[Any] | None:
