@@ -12,3 +12,4 @@ chapters:
   - file: 07_beyond
   - file: 10_benchmarks
   - file: 08_api
+  - file: 09_every_formula

@@ -210,6 +210,8 @@ class _Progression:
         self.nodes = fn.nodes
         self.leaf_meet = leaf_meet
         self._memo: dict[tuple[int, Mode], list[_Alt]] = {}
+        self._proc: dict[tuple[Obligation, int], list[_Alt]] = {}
+        self._canon: dict[tuple[Mode, int], Mode] = {}
 
     def activate(self, i: int, t: int) -> list[_Alt]:
         """Alternatives of node i activated at t, processed at t."""
@@ -223,7 +225,14 @@ class _Progression:
         return self.process((i, t), t)
 
     def process(self, ob: Obligation, t: int) -> list[_Alt]:
-        """Alternatives of a pending temporal obligation at step t."""
+        """Alternatives of a pending temporal obligation at step t (memoized)."""
+        key = (ob, t)
+        hit = self._proc.get(key)
+        if hit is None:
+            hit = self._proc[key] = self._process(ob, t)
+        return hit
+
+    def _process(self, ob: Obligation, t: int) -> list[_Alt]:
         i, ta = ob
         n = self.nodes[i]
         lo, hi = n.window
@@ -285,7 +294,14 @@ class _Progression:
 
     def canonical(self, q: Mode, t: int) -> Mode:
         """Drop F/U instances implied by an instance of the same node with an earlier deadline
-        (both over state formulas and inside their window at t)."""
+        (both over state formulas and inside their window at t); memoized."""
+        key = (q, t)
+        hit = self._canon.get(key)
+        if hit is None:
+            hit = self._canon[key] = self._canonical(q, t)
+        return hit
+
+    def _canonical(self, q: Mode, t: int) -> Mode:
         groups: dict[int, list[int]] = {}
         for i, ta in q:
             n = self.nodes[i]
@@ -365,7 +381,7 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
         modes.append(list(nxt))
         count += len(nxt)
         if count > max_tubes:
-            _too_large(fn, modes, max_tubes, count, T, t)
+            _too_large(prog, modes, max_tubes, count, T, t)
     # steady state after T: only unbounded obligations (windows open) are pending; their
     # activation steps no longer matter, so modes are normalized and time-invariant
     steady, steady_alts = _steady_modes(prog, modes[T + 1], T + 1)
@@ -403,19 +419,32 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
                      steady_sets, layers)
 
 
-def _too_large(fn: FormulaNodes, modes: list[list[Mode]], cap: int, count: int, T: int,
+def _too_large(prog: _Progression, modes: list[list[Mode]], cap: int, count: int, T: int,
                t: int) -> None:
+    """Count the tubes the construction would need (symbolically, no set operation, up to 10×
+    the cap) and refuse, naming the subformula with the most pending instances."""
+    fn = prog.fn
+    modes = [list(m) for m in modes]
+    limit = 10 * cap
+    while t < T and count <= limit:
+        t += 1
+        nxt: dict[Mode, None] = {}
+        for q in modes[t]:
+            for x in prog.alternatives(t, q):
+                nxt.setdefault(x.residual, None)
+        modes.append(list(nxt))
+        count += len(nxt)
     per: dict[int, int] = {}
     for ms in modes:
         for q in ms:
             for i, _ in q:
                 per[i] = per.get(i, 0) + 1
     worst = max(per, key=per.get) if per else fn.root
-    lower = count + len(modes[-1]) * (T - t)  # the modes of later steps: at least as many
+    need = f"{count}" if count <= limit else f"more than {limit}"
     raise TreeTooLargeError(
-        f"subformula {fn.nodes[worst].label}: the general construction needs at least {lower} "
-        f"tubes (step, pending-obligation mode) by step {t + 1} of {T}, more than max_tubes = "
-        f"{cap}; raise max_tubes or split the specification")
+        f"subformula {fn.nodes[worst].label}: the general construction needs {need} tubes "
+        f"(step, pending-obligation mode) over {T + 1} steps, more than max_tubes = {cap}; "
+        "raise max_tubes or split the specification")
 
 
 def _normal(fn: FormulaNodes, q: Mode) -> Mode:
