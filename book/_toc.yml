@@ -10,6 +10,6 @@ chapters:
   - file: 05_section5
   - file: 06_computation
   - file: 07_beyond
-  - file: 10_benchmarks
   - file: 08_api
   - file: 09_every_formula
+  - file: 10_benchmarks
