@@ -165,6 +165,9 @@ class ScenarioResult:
     status, message : str
     speed : float
         Half-width of U′ (hierarchical backends).
+    extra : dict
+        Hierarchical backends: ``q`` (the abstract output trajectory, (T+1, 2)) and
+        ``max_error`` (max over runs and steps of ‖y_k − q_k‖, y the interface's output).
     """
 
     scenario: str
