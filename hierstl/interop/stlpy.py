@@ -34,10 +34,16 @@ Backends (``backend=``)
 * ``"direct"`` — the robust tTLT of φ_syn on the 4-D Σ (no abstraction), with the online
   synthesis on Σ itself, in a child process killed after ``direct_cap`` seconds.
 
+``gradient`` and ``direct`` run in a forked child process with a cap; inside a daemonic process
+(e.g. a Dask worker, which may not have children) they run in-process without it — the caller's
+own time limit applies. Times exclude the interface design (cached per (U, W, U′); in
+``design_seconds``) and stlpy's oracle.
+
 A result is never a silent failure: ``status`` is ``"ok"``, ``"violated"`` (some run has stlpy
 robustness < 0), ``"infeasible"`` (the tree's root excludes z₀: ``message`` names the tube that
 empties, from :func:`~hierstl.ttlt.explain_unsatisfiable`; or the MILP certifies it),
-``"no design"`` (no admissible interface at this speed), ``"inputs outside U"``, ``"solver
+``"infeasible step"`` (U(z_k, k) empty online, named), ``"no design"`` (no admissible interface
+at this speed), ``"inputs outside U"``, ``"solver
 failed"``, ``"timeout"`` (a cap, or the MILP's time limit without a certificate) or ``"not
 supported"`` (the construction refuses the formula, named).
 
