@@ -79,7 +79,7 @@ def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, fl
 
     setup = SETUPS[name]
     T = int(options.get("T") or setup.T)
-    bench = setup.make(T)
+    bench = setup.make(T, options.get("scenario_seed"))
     spec, sys = bench.GetSpecification(), bench.GetSystem()
     speed = float(options.get("speed", setup.speed))
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
@@ -258,12 +258,12 @@ def _child(conn: Any, job: Any, args: tuple) -> None:
         conn.close()
 
 
-def _gradient_job(scenario: str, T: int) -> tuple[np.ndarray | None, float]:
+def _gradient_job(scenario: str, T: int, scenario_seed: Any) -> tuple[np.ndarray | None, float]:
     import contextlib
     import io
 
     setup = SETUPS[scenario]
-    bench = setup.make(T)
+    bench = setup.make(T, scenario_seed)
     spec, sys = bench.GetSpecification(), bench.GetSystem()
     with contextlib.redirect_stdout(io.StringIO()):  # stlpy prints warnings about Drake/Gurobi
         from stlpy.solvers import ScipyGradientSolver
@@ -285,7 +285,9 @@ def run_gradient(scenario: str, n_runs: int, seed: int, w: float, options: dict,
     n_x, n_u = len(setup.x0), len(setup.u_min)
     cap = float(options.get("gradient_cap", 120.0))
     t0 = time.perf_counter()
-    out = _capped(_gradient_job, (scenario, T), cap)
+    scenario_seed = options.get("scenario_seed")
+    setup.make(T, scenario_seed)  # bad scenario seeds raise here, not in the child
+    out = _capped(_gradient_job, (scenario, T, scenario_seed), cap)
     if out is None:
         return empty_result(scenario, "gradient", seed, w, math.nan, T, "timeout",
                             f"ScipyGradientSolver not finished within the cap of {cap:g} s",
@@ -298,7 +300,7 @@ def run_gradient(scenario: str, n_runs: int, seed: int, w: float, options: dict,
         return empty_result(scenario, "gradient", seed, w, math.nan, T, "solver failed",
                             "scipy.optimize.minimize (SLSQP) did not converge",
                             construct_seconds=solve_seconds, n_x=n_x, n_u=n_u)
-    bench = setup.make(T)
+    bench = setup.make(T, scenario_seed)
     spec, sys = bench.GetSpecification(), bench.GetSystem()
     t1 = time.perf_counter()
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))

@@ -26,7 +26,9 @@ class ScenarioSetup:
     ----------
     name : str
     make : callable
-        ``make(T)`` → the stlpy benchmark object (``GetSpecification``, ``GetSystem``).
+        ``make(T, seed=None)`` → the stlpy benchmark object (``GetSpecification``,
+        ``GetSystem``); ``seed`` is the scenario seed of the randomly generated benchmarks
+        (RandomMultitarget, SteppingStones; None: the example's), refused by the others.
     T : int
         Horizon of the example script.
     x0 : tuple
@@ -40,7 +42,7 @@ class ScenarioSetup:
     """
 
     name: str
-    make: Callable[[int], Any]
+    make: Callable[..., Any]
     T: int
     x0: tuple[float, ...]
     u_min: tuple[float, ...]
@@ -52,45 +54,62 @@ class ScenarioSetup:
     defaults: tuple[tuple[str, Any], ...] = ()
 
 
-def _make_reach_avoid(T: int) -> Any:
+def _no_seed(name: str, seed: Any) -> None:
+    if seed is not None:
+        raise ValueError(f"scenario_seed: {name} is not randomly generated (only "
+                         "random_multitarget and stepping_stones take a scenario seed)")
+
+
+def _seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"scenario_seed must be an int >= 0, got {seed!r}")
+    return int(seed)
+
+
+def _make_reach_avoid(T: int, seed: Any = None) -> Any:
+    _no_seed("reach_avoid", seed)
     from stlpy.benchmarks import ReachAvoid
     return ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), T)
 
 
-def _make_either_or(T: int) -> Any:
+def _make_either_or(T: int, seed: Any = None) -> Any:
+    _no_seed("either_or", seed)
     from stlpy.benchmarks import EitherOr
     return EitherOr((7, 8, 8, 9), (1, 2, 6, 7), (7, 8, 4.5, 5.5), (3, 5, 4, 6), T, 5)
 
 
-def _make_narrow_passage(T: int) -> Any:
+def _make_narrow_passage(T: int, seed: Any = None) -> Any:
+    _no_seed("narrow_passage", seed)
     from stlpy.benchmarks import NarrowPassage
     return NarrowPassage(T)
 
 
-def _make_random_multitarget(T: int) -> Any:
+def _make_random_multitarget(T: int, seed: Any = None) -> Any:
     from stlpy.benchmarks import RandomMultitarget
     state = np.random.get_state()  # noqa: NPY002 - stlpy seeds numpy's global generator
     try:
-        return RandomMultitarget(1, 5, 2, T, seed=0)
+        return RandomMultitarget(1, 5, 2, T, seed=0 if seed is None else _seed(seed))
     finally:
         np.random.set_state(state)  # noqa: NPY002
 
 
-def _make_door_puzzle(T: int) -> Any:
+def _make_door_puzzle(T: int, seed: Any = None) -> Any:
+    _no_seed("door_puzzle", seed)
     from stlpy.benchmarks import DoorPuzzle
     return DoorPuzzle(T, 2)
 
 
-def _make_stepping_stones(T: int) -> Any:
+def _make_stepping_stones(T: int, seed: Any = None) -> Any:
     from stlpy.benchmarks import SteppingStones
     state = np.random.get_state()  # noqa: NPY002 - stlpy seeds the legacy global
     try:
-        return SteppingStones(15, T, seed=1)
+        return SteppingStones(15, T, seed=1 if seed is None else _seed(seed))
     finally:
         np.random.set_state(state)  # noqa: NPY002
 
 
-def _make_nonlinear_reach_avoid(T: int) -> Any:
+def _make_nonlinear_reach_avoid(T: int, seed: Any = None) -> Any:
+    _no_seed("nonlinear_reach_avoid", seed)
     from stlpy.benchmarks import NonlinearReachAvoid
     return NonlinearReachAvoid((7.5, 8.5), 0.75, (3.5, 5), 1.5, T)
 

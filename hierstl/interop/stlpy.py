@@ -103,7 +103,8 @@ __all__ = [
 # run_scenario
 # ----------------------------------------------------------------------------------------------
 _OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step",
-            "lookahead", "milp_time_limit", "direct_cap", "gradient_cap", "disturbances"}
+            "lookahead", "milp_time_limit", "direct_cap", "gradient_cap", "disturbances",
+            "scenario_seed"}
 
 
 def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
@@ -155,7 +156,9 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
         ``lookahead`` (unicycle ℓ, default 0.35), ``milp_time_limit`` (s, default 60),
         ``direct_cap`` and ``gradient_cap`` (s, defaults 60 and 120: run in a child process,
         status "timeout" past it), ``max_branches``, ``ball_facets``, ``overlap`` (passed to the
-        tTLT construction), ``disturbances`` ("uniform" default, "extreme").
+        tTLT construction), ``disturbances`` ("uniform" default, "extreme"),
+        ``scenario_seed`` (RandomMultitarget/SteppingStones: the seed stlpy generates the
+        regions with; default the example's 0 resp. 1 — ``seed`` is the disturbance seed).
 
     Returns
     -------

@@ -177,3 +177,18 @@ def test_every_scenario_every_backend(name, backend):
         assert (res.status == "ok") == res.success
     else:
         assert res.message
+
+
+def test_scenario_seed_regenerates_the_random_benchmarks():
+    a = SETUPS["random_multitarget"].make(25)
+    b = SETUPS["random_multitarget"].make(25, 3)
+    assert a.targets != b.targets and a.targets == SETUPS["random_multitarget"].make(25).targets
+    state = np.random.get_state()  # noqa: NPY002 - stlpy's generator must be left as found
+    SETUPS["stepping_stones"].make(15, 4)
+    assert np.array_equal(np.random.get_state()[1], state[1])  # noqa: NPY002
+    res = run_scenario("stepping_stones", n_runs=2, scenario_seed=4)
+    assert res.status in ("ok", "infeasible"), res.message
+    with pytest.raises(ValueError, match="reach_avoid is not randomly generated"):
+        run_scenario("reach_avoid", n_runs=2, scenario_seed=1)
+    with pytest.raises(ValueError, match="scenario_seed must be an int >= 0"):
+        run_scenario("random_multitarget", n_runs=2, backend="gradient", scenario_seed=-1)
