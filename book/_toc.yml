@@ -17,6 +17,7 @@ chapters:
   - file: 06_computation
   - file: 07_beyond
   - file: 09_every_formula
+  - file: 10_benchmarks
   - file: 11_ttlt_pictures
   - file: 12_your_system
   - file: reproducibility
@@ -41,5 +42,6 @@ chapters:
       - file: api/animation
       - file: api/recording
       - file: api/report
+      - file: api/interop
       - file: api/campaign
       - file: api/cli

@@ -1,0 +1,321 @@
+"""stlpy 0.3.0's benchmark scenarios through the hierarchy, side by side with stlpy's solver.
+
+Public API (the contract of issue 13)::
+
+    from hierstl.interop.stlpy import (from_stlpy, system_from_stlpy, run_scenario, SCENARIOS,
+                                       ScenarioResult)
+    res = run_scenario("reach_avoid", n_runs=100, seed=0, backend="ttlt", w_bar=0.01)
+    res.x, res.u            # (B, T+1, n_x), (B, T, n_u): stlpy's state and input conventions
+    res.robustness          # (B,) stlpy's own spec.robustness(y, 0) per run
+    res.success, res.row()  # every run has robustness >= 0 (and u_k in U); a tidy-table row
+
+Each scenario (:data:`SETUPS`) is stlpy's benchmark class with the parameters of stlpy's own
+example script (``examples/*.py`` of github.com/vincekurtz/stlpy: regions, T, x₀, u and x bounds).
+The concrete Σ is stlpy's system plus W = [−w̄, w̄]^{n_x} (:func:`system_from_stlpy`), Σ′ the
+single integrator z⁺ = z + τ v, v ∈ [−s, s]² (τ = stlpy's dt), the interface certified by
+:func:`~hierstl.examples.double_integrator.certify_tracking` (double integrator,
+:func:`design_stlpy_tracking`) or by the closed form of :mod:`hierstl.examples.unicycle`
+(NonlinearReachAvoid), φ^ε = from_stlpy(spec) tightened by the certified ε.
+
+Synthesis formula. The hierarchy plans φ_syn = φ ∧ G_[0,T] (p ∈ workspace), the workspace being
+the position bounds of the example script (x_min, x_max): it bounds the tTLT's complements
+(``domain=``) and keeps the runs in the example's state bounds; it only strengthens φ, so a run
+satisfying φ_syn satisfies φ. Circles (NonlinearReachAvoid) are planned with the sign-equivalent
+norm-ball atoms (``from_stlpy(exact_robustness=False)``); the unicycle's spec is on the axle
+position p while the certificate bounds the look-ahead point, so ε_p = ε_look-ahead + ℓ.
+
+Backends (``backend=``)
+-----------------------
+* ``"ttlt"`` — Algorithm 1 (tTLT of φ_syn^ε on Σ′) + Algorithm 2 in closed loop;
+* ``"milp"`` — the same with :mod:`hierstl.milp` (HiGHS) in place of the tTLT;
+* ``"gradient"`` — stlpy's ``ScipyGradientSolver`` on the *deterministic* Σ (no input bounds:
+  it supports none), its open-loop inputs then applied to the disturbed Σ; a run whose inputs
+  leave U counts as a failure (the example scripts bound u);
+* ``"direct"`` — the robust tTLT of φ_syn on the 4-D Σ (no abstraction), with the online
+  synthesis on Σ itself, in a child process killed after ``direct_cap`` seconds.
+
+``gradient`` and ``direct`` run in a forked child process with a cap; inside a daemonic process
+(e.g. a Dask worker, which may not have children) they run in-process without it — the caller's
+own time limit applies. Times exclude the interface design (cached per (U, W, U′); in
+``design_seconds``) and stlpy's oracle.
+
+A result is never a silent failure: ``status`` is ``"ok"``, ``"violated"`` (some run has stlpy
+robustness < 0), ``"infeasible"`` (the tree's root excludes z₀: ``message`` names the tube that
+empties, from :func:`~hierstl.ttlt.explain_unsatisfiable`; or the MILP certifies it),
+``"infeasible step"`` (U(z_k, k) empty online, named), ``"no design"`` (no admissible interface
+at this speed), ``"inputs outside U"``, ``"solver
+failed"``, ``"timeout"`` (a cap, or the MILP's time limit without a certificate) or ``"not
+supported"`` (the construction refuses the formula, named).
+
+Horizon. stlpy's horizons are short for a certified abstraction: reaching D output units in T
+steps needs speed s ≳ D / T, hence ε ≳ √2 D / T, while the 1 × 1 regions need ε < 0.5.
+``T=`` builds the same benchmark with another horizon (stlpy's classes take T as a parameter);
+:data:`STRETCHED_T` lists the horizons the book and the benchmark use next to stlpy's.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ._stlpy_backends import (
+    empty_result,
+    problem,
+    run_direct,
+    run_gradient,
+    run_hierarchical,
+)
+from ._stlpy_formula import StlpyConversionError, from_stlpy
+from ._stlpy_scenarios import (
+    BACKENDS,
+    SCENARIOS,
+    SETUPS,
+    STRETCHED_T,
+    ScenarioResult,
+    ScenarioSetup,
+    stlpy_robustness,
+)
+from ._stlpy_setup import StlpyTrackingDesign, design_stlpy_tracking, system_from_stlpy
+
+__all__ = [
+    "BACKENDS",
+    "SCENARIOS",
+    "SETUPS",
+    "STRETCHED_T",
+    "ScenarioResult",
+    "ScenarioSetup",
+    "StlpyConversionError",
+    "StlpyTrackingDesign",
+    "design_stlpy_tracking",
+    "epsilon_for_speed",
+    "from_stlpy",
+    "largest_w_bar",
+    "run_scenario",
+    "side_by_side",
+    "speed_lower_bound",
+    "stlpy_robustness",
+    "system_from_stlpy",
+]
+
+# ----------------------------------------------------------------------------------------------
+# run_scenario
+# ----------------------------------------------------------------------------------------------
+_OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step",
+            "lookahead", "milp_time_limit", "direct_cap", "gradient_cap", "disturbances",
+            "scenario_seed"}
+
+
+def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
+                options: dict) -> float:
+    if scenario not in SCENARIOS:
+        raise ValueError(f"run_scenario: unknown scenario {scenario!r}; known: "
+                         f"{', '.join(SCENARIOS)}")
+    if backend not in BACKENDS:
+        raise ValueError(f"run_scenario: unknown backend {backend!r}; known: "
+                         f"{', '.join(BACKENDS)}")
+    if isinstance(n_runs, bool) or not isinstance(n_runs, int | np.integer) or n_runs < 1:
+        raise ValueError(f"run_scenario: n_runs must be an int >= 1, got {n_runs!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"run_scenario: seed must be an int, got {seed!r}")
+    unknown = sorted(set(options) - _OPTIONS)
+    if unknown:
+        raise TypeError(f"run_scenario: unknown option(s) {unknown}; known: {sorted(_OPTIONS)}")
+    try:
+        w = float(w_bar)
+    except (TypeError, ValueError):
+        raise ValueError(f"run_scenario: w_bar must be a number >= 0, got {w_bar!r}") from None
+    if not (math.isfinite(w) and w >= 0):
+        raise ValueError(f"run_scenario: w_bar must be finite and >= 0, got {w_bar!r}")
+    T = options.get("T")
+    if T is not None and (isinstance(T, bool) or not isinstance(T, int | np.integer) or T < 1):
+        raise ValueError(f"run_scenario: T must be an int >= 1, got {T!r}")
+    return w
+
+
+def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str = "ttlt",
+                 w_bar: float = 0.01, **options: Any) -> ScenarioResult:
+    """Run one stlpy scenario with one backend (module docstring).
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    n_runs : int
+        Disturbance realizations (closed-loop runs).
+    seed : int
+        Seed of the disturbance realizations.
+    backend : str
+        One of :data:`BACKENDS`.
+    w_bar : float
+        W = [−w̄, w̄]^{n_x}; 0 reproduces stlpy's deterministic setting.
+    **options
+        ``T`` (horizon; default the example's), ``speed`` (half-width of U′; default
+        :attr:`ScenarioSetup.speed`), ``rule``/``gain``/``max_step`` (online choice rule),
+        ``lookahead`` (unicycle ℓ, default 0.35), ``milp_time_limit`` (s, default 60),
+        ``direct_cap`` and ``gradient_cap`` (s, defaults 60 and 120: run in a child process,
+        status "timeout" past it), ``max_branches``, ``ball_facets``, ``overlap`` (passed to the
+        tTLT construction), ``disturbances`` ("uniform" default, "extreme"),
+        ``scenario_seed`` (RandomMultitarget/SteppingStones: the seed stlpy generates the
+        regions with; default the example's 0 resp. 1 — ``seed`` is the disturbance seed).
+
+    Returns
+    -------
+    ScenarioResult
+
+    Raises
+    ------
+    ValueError, TypeError
+        Unknown scenario/backend/option names (the known ones are listed), bad numbers.
+    """
+    w = _check_args(scenario, backend, n_runs, seed, w_bar, options)
+    options = {**dict(SETUPS[scenario].defaults), **options}
+    n_runs, seed = int(n_runs), int(seed)
+    disturbances = options.get("disturbances", "uniform")
+    if backend == "gradient":
+        return run_gradient(scenario, n_runs, seed, w, options, disturbances)
+    prob = problem(scenario, w, options)
+    T = int(options.get("T") or SETUPS[scenario].T)
+    speed = float(options.get("speed", SETUPS[scenario].speed))
+    if isinstance(prob, tuple):
+        status, msg, dsec = prob
+        return empty_result(scenario, backend, seed, w, math.nan, T, status, msg, dsec, speed)
+    if backend == "direct":
+        return run_direct(prob, scenario, n_runs, seed, w, options, disturbances)
+    return run_hierarchical(prob, scenario, backend, n_runs, seed, w, options, disturbances)
+
+
+
+
+# ----------------------------------------------------------------------------------------------
+# the U′ vs ε trade-off and the side-by-side table
+# ----------------------------------------------------------------------------------------------
+def _targets(name: str, bench: Any) -> list[list[tuple[float, float, float, float]]]:
+    """Groups of boxes (xmin, xmax, ymin, ymax): some box of every group must be reached."""
+    if name == "reach_avoid":
+        return [[bench.goal_bounds]]
+    if name == "either_or":
+        return [[bench.target_one, bench.target_two], [bench.goal]]
+    if name == "narrow_passage":
+        return [list(bench.goals)]
+    if name == "random_multitarget":
+        return [list(g) for g in bench.targets]
+    if name == "door_puzzle":
+        return [[bench.key1_bounds], [bench.key2_bounds], [bench.goal_bounds]]
+    if name == "stepping_stones":
+        return [[bench.target]]
+    (cx, cy), r = bench.goal_center, bench.goal_radius
+    return [[(cx - r, cx + r, cy - r, cy + r)]]  # the disk's bounding box (a lower bound)
+
+
+def speed_lower_bound(scenario: str, T: int | None = None) -> float:
+    """A lower bound on the abstract speed (output units per step, per axis) any plan needs:
+    max over the must-reach target groups of min over the group of the Chebyshev distance
+    from κ(z₀) ≈ p₀ to the target box, divided by the horizon T (steps).
+
+    Every run satisfying the spec reaches one box of each group by step T, and Σ′ moves at
+    most ``speed`` per axis and step (U′ = [−s, s]²) — shrinking targets by ε only increases
+    the distance, so the bound holds for φ^ε too.
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"speed_lower_bound: unknown scenario {scenario!r}; known: "
+                         f"{', '.join(SCENARIOS)}")
+    setup = SETUPS[scenario]
+    T = int(T or setup.T)
+    bench = setup.make(T)
+    p0 = np.array(setup.x0[:2], float)
+
+    def cheb(box: tuple[float, float, float, float]) -> float:
+        dx = max(box[0] - p0[0], 0.0, p0[0] - box[1])
+        dy = max(box[2] - p0[1], 0.0, p0[1] - box[3])
+        return max(dx, dy)
+
+    need = max(min(cheb(b) for b in group) for group in _targets(scenario, bench))
+    return need / T
+
+
+def epsilon_for_speed(speed: float, w_bar: float = 0.01) -> float:
+    """The certified ε of our interface for stlpy's DoubleIntegrator(2) tracking the single
+    integrator with U′ = [−speed, speed]² under W = [−w̄, w̄]⁴ (inf if no design)."""
+    from hierstl.examples.double_integrator import single_integrator
+    from hierstl.sets import Polytope
+
+    con = system_from_stlpy(_double_integrator(), Polytope.box([-0.5, -0.5], [0.5, 0.5]),
+                            float(w_bar), outputs=(0, 1))
+    try:
+        return float(design_stlpy_tracking(con, single_integrator(2, 1.0, speed)).certificate.eps)
+    except ValueError:
+        return math.inf
+
+
+def _double_integrator() -> Any:
+    from stlpy.systems import DoubleIntegrator
+
+    return DoubleIntegrator(2)
+
+
+def side_by_side(scenarios: Any = SCENARIOS, backends: Any = BACKENDS, *, n_runs: int = 100,
+                 seed: int = 0, w_bar: float = 0.01, horizons: Any = ("stlpy", "stretched"),
+                 skip: Any = (), **options: Any) -> list[dict]:
+    """One :meth:`ScenarioResult.row` per scenario × horizon × backend, measured in this run.
+
+    Parameters
+    ----------
+    scenarios, backends : sequences of names
+    horizons : sequence of "stlpy" (the example's T), "stretched" (:data:`STRETCHED_T`) or ints
+    skip : sequence of (scenario, horizon, backend) triples not to run (``"*"`` matches any)
+    **options
+        Passed to :func:`run_scenario`.
+
+    Each row also carries ``T``, ``horizon`` and ``speed``.
+    """
+    rows = []
+    for name in scenarios:
+        for hz in horizons:
+            T = SETUPS[name].T if hz == "stlpy" else STRETCHED_T[name] if hz == "stretched" \
+                else int(hz)
+            for be in backends:
+                if any(all(p in ("*", v) for p, v in zip(pat, (name, hz, be), strict=True))
+                       for pat in skip):
+                    continue
+                res = run_scenario(name, n_runs=n_runs, seed=seed, backend=be, w_bar=w_bar,
+                                   T=T, **options)
+                row = res.row()
+                row.update(T=res.T, horizon=str(hz), speed=float(res.speed))
+                rows.append(row)
+    return rows
+
+
+def largest_w_bar(scenario: str, backend: str = "ttlt", *, hi: float = 0.1, tol: float = 0.0025,
+                  **options: Any) -> tuple[float | None, str]:
+    """The largest w̄ in [0, hi] (to ``tol``) at which ``run_scenario`` succeeds, by bisection.
+
+    Success is monotone in w̄ for the hierarchical backends: a larger W gives a larger certified
+    ε, a tighter φ^ε and smaller tubes. Each probe runs 3 closed-loop runs (extreme
+    disturbances) and stlpy's verdict.
+
+    Returns
+    -------
+    (w̄, message)
+        ``None`` and the reason at w̄ = 0 when even the deterministic setting fails; ``hi`` when
+        it succeeds at ``hi``.
+    """
+    def ok(w: float) -> tuple[bool, str]:
+        res = run_scenario(scenario, n_runs=3, seed=0, backend=backend, w_bar=w,
+                           disturbances="extreme", **options)
+        return res.success, f"{res.status}: {res.message}"
+
+    good, why = ok(0.0)
+    if not good:
+        return None, why
+    if ok(hi)[0]:
+        return hi, "succeeds at the upper end of the search"
+    lo = 0.0
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if ok(mid)[0]:
+            lo = mid
+        else:
+            hi = mid
+    return lo, f"fails at w_bar = {hi:.4g}"
