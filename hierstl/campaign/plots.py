@@ -16,6 +16,8 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from hierstl.plotting import DisplayFigure
+
 from .table import FAILED, summarize
 
 __all__ = ["campaign_figure", "plot_success_rate", "plot_times"]
@@ -24,11 +26,12 @@ __all__ = ["campaign_figure", "plot_success_rate", "plot_times"]
 def _axes(ax: Axes | None, figsize: tuple[float, float]) -> Axes:
     if ax is not None:
         return ax
-    return Figure(figsize=figsize, layout="constrained").add_subplot()
+    return DisplayFigure(figsize=figsize, layout="constrained").add_subplot()
 
 
 def _labels(index: pd.Index) -> list[str]:
-    return [" / ".join(map(str, k)) if isinstance(k, tuple) else str(k) for k in index]
+    """One tick label per group; the parts of a multi-column group on separate lines."""
+    return ["\n".join(map(str, k)) if isinstance(k, tuple) else str(k) for k in index]
 
 
 def plot_success_rate(table: pd.DataFrame, by: str | Sequence[str] = "backend", *,
@@ -67,6 +70,7 @@ def plot_success_rate(table: pd.DataFrame, by: str | Sequence[str] = "backend", 
     ax.set_ylim(0.0, 1.1)
     ax.set_ylabel("success rate (jobs)")
     ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
+    ax.tick_params(axis="x", labelsize=8)
     return ax
 
 
@@ -109,6 +113,7 @@ def plot_times(table: pd.DataFrame, by: str | Sequence[str] = "backend",
     ax.set_yscale("log")
     ax.set_ylabel(f"{time_column} (s)")
     ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
+    ax.tick_params(axis="x", labelsize=8)
     return ax
 
 
@@ -137,7 +142,7 @@ def campaign_figure(table: pd.DataFrame, by: str | Sequence[str] = "backend",
     KeyError
         A column is missing (named).
     """
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = DisplayFigure(figsize=figsize, layout="constrained")
     left, right = fig.subplots(1, 2)
     plot_success_rate(table, by, ax=left)
     plot_times(table, by, time_column, ax=right)
