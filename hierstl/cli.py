@@ -316,11 +316,23 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     written: list[Path] = []
 
     def section5_figures() -> None:
+        # the same figures as book chapter 5: tightened regions and ε-tube, target bands and
+        # entering/leaving times, the certified one-step error, the bounds of U and U′
+        eps, c = scenario.eps, view.result.concrete
+        one_step = check_relation(scenario.concrete, scenario.abstract, scenario.interface,
+                                  epsilon=eps).part("Def. 3.3 (ii)").value
+        enter = np.concatenate([np.asarray(c.enter[n], float) for n in scenario.target_regions])
+        leave = np.concatenate([np.asarray(c.leave[n], float) for n in scenario.target_regions])
+        enter, leave = enter[np.isfinite(enter)], leave[np.isfinite(leave)]  # NaN: never
         figs = {
-            "fig1": plotting.fig1_workspace(regions, y, q),
-            "fig2": plotting.fig2_components(t, y, q, _task_windows(scenario.formula)),
-            "fig3": plotting.fig3_error(t, view.errors, scenario.eps),
-            "fig4": plotting.fig4_inputs(t, u, v, scenario.concrete.U, scenario.abstract.V),
+            "fig1": plotting.fig1_workspace(
+                regions, y, q, eps=eps, tightened=plotting.tightened_regions(regions, eps=eps)),
+            "fig2": plotting.fig2_components(t, y, q, _task_windows(scenario.formula),
+                                             bands=scenario.target_regions,
+                                             events={"entering": enter, "leaving": leave}),
+            "fig3": plotting.fig3_error(t, view.errors, eps=eps, bound=one_step),
+            "fig4": plotting.fig4_inputs(t, u, v, U_bounds=scenario.concrete.U,
+                                         V_bounds=scenario.abstract.V),
         }
         for stem, fig in figs.items():
             written.extend(plotting.save_figure(fig, stem, fig_dir))
