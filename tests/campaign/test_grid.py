@@ -1,6 +1,5 @@
 """Grids: TOML → jobs with stable keys; bad grids give errors naming the key."""
 
-import importlib.util
 import typing
 from pathlib import Path
 
@@ -12,8 +11,6 @@ from hierstl.campaign import GridError, Job, load_grid, parse_grid
 from hierstl.campaign.kinds import CLOSED_LOOP_SCENARIOS, ClosedLoopScenario
 
 CAMPAIGNS = Path(__file__).resolve().parents[2] / "benchmarks" / "campaigns"
-HAVE_STLPY_INTEROP = importlib.util.find_spec("hierstl.interop") is not None and \
-    importlib.util.find_spec("hierstl.interop.stlpy") is not None
 
 CLOSED_LOOP = """
 [campaign]
@@ -143,11 +140,11 @@ def test_example_grids_parse(name):
 
 def test_random_multitarget_grid():
     path = CAMPAIGNS / "random_multitarget.toml"
-    if not HAVE_STLPY_INTEROP:
-        with pytest.raises(GridError, match=r"hierstl\.interop\.stlpy\.run_scenario"):
-            load_grid(path)
-        return
-    campaign = load_grid(path)  # pragma: no cover - once the stlpy interop has landed
+    campaign = load_grid(path)
     assert len(campaign.jobs) == 600
     assert {j.params["backend"] for j in campaign.jobs} == {"ttlt", "milp", "gradient"}
-    assert {j.params["seed"] for j in campaign.jobs} == set(range(200))
+    # one random instance per job (scenario_seed); one disturbance seed, the stretched horizon
+    assert {j.params["scenario_seed"] for j in campaign.jobs} == set(range(200))
+    assert {j.params["seed"] for j in campaign.jobs} == {0}
+    assert {j.params["T"] for j in campaign.jobs} == {80}
+    assert len({j.key for j in campaign.jobs}) == 600

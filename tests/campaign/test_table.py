@@ -105,7 +105,7 @@ def test_plots_group_by_several_columns():
     table = to_frame(ROWS, ["backend", "seed"])
     ax = plot_success_rate(table, by=["backend", "seed"])
     assert len(ax.patches) == 6
-    assert ax.get_xticklabels()[0].get_text() == "gradient / 0"
+    assert ax.get_xticklabels()[0].get_text() == "gradient\n0"  # one line per group part
 
 
 def test_campaign_figure_has_both_panels():
