@@ -16,7 +16,6 @@ import numpy as np
 
 __all__ = [
     "check_finite",
-    "float_number",
     "output_directory",
     "positive_precision",
     "sample_times",
@@ -415,32 +414,6 @@ def check_finite(arr: np.ndarray, name: str) -> None:
         raise ValueError(f"{name}: non-finite value at index {index}")
 
 
-def float_number(value: Any, name: str) -> float:
-    """``float(value)`` with an error naming the argument.
-
-    Parameters
-    ----------
-    value : object
-        The value.
-    name : str
-        The argument name used in the error message.
-
-    Returns
-    -------
-    float
-        The value.
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is not a number.
-    """
-    try:
-        return float(value)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a number, got {value!r}") from exc
-
-
 def positive_precision(eps: Any, name: str = "eps") -> float:
     """A finite precision ε > 0.
 
@@ -459,11 +432,11 @@ def positive_precision(eps: Any, name: str = "eps") -> float:
     Raises
     ------
     TypeError
-        If ``eps`` is not a number.
+        If ``eps`` is not a number (a boolean is refused too).
     ValueError
         If it is not finite and positive.
     """
-    value = float_number(eps, name)
+    value = real_number(name, eps)
     if not np.isfinite(value) or value <= 0:
         raise ValueError(f"{name}: expected a positive precision, got {eps!r}")
     return value

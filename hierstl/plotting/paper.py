@@ -16,8 +16,8 @@ from matplotlib.patches import Polygon
 from hierstl._validation import (
     as_float_array,
     check_finite,
-    float_number,
     positive_precision,
+    real_number,
     sample_times,
 )
 
@@ -240,7 +240,7 @@ def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
         raise ValueError(f"err: a norm cannot be negative (index {index})")
     eps = positive_precision(eps)
     if bound is not None:
-        bound = float_number(bound, "bound")
+        bound = real_number("bound", bound)
         if not np.isfinite(bound) or bound < 0:
             raise ValueError(f"bound: expected a finite number >= 0, got {bound!r}")
     fig = new_figure(figsize)
@@ -368,7 +368,7 @@ def fig_example41(
     radii: dict[str, dict[str, float]] = {"computed": {}, "paper": {}}
     for kind, mapping in (("computed", computed), ("paper", paper)):
         for label, r in mapping.items():
-            value = float_number(r, f"{kind}[{label!r}]")
+            value = real_number(f"{kind}[{label!r}]", r)
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{kind}[{label!r}]: expected a radius >= 0, got {r!r}")
             radii[kind][str(label)] = value

@@ -62,7 +62,7 @@ from ._compiled import (
 )
 from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
 from .errors import NotSatisfiableError
-from .explain import is_empty_set as _is_empty_set
+from .explain import is_empty_set
 from .tree import EMPTY, TTLT
 
 __all__ = [
@@ -308,7 +308,7 @@ class OnlineSynthesizer:
         if not np.all(np.isfinite(z0)):
             raise ValueError(f"initial state z0 = {z0.tolist()} has a non-finite entry")
         if not self.membership(self._root.at(0)).contains(z0):
-            empty = _is_empty_set(self._root.at(0))
+            empty = is_empty_set(self._root.at(0))
             why = explain_unsatisfiable(
                 self.tree, None if empty else z0,
                 lambda s, z: bool(self.membership(s).contains(z)))
@@ -562,7 +562,7 @@ class OnlineSynthesizer:
             s = plan.tube_at(k + 1, q2)
             if k > plan.horizon and plan.normal(q2) == plan.normal(q) in plan.layers:
                 s = self._lower_layer(plan.layers[plan.normal(q)], z)
-            if s is EMPTY or _is_empty_set(s):
+            if s is EMPTY or is_empty_set(s):
                 continue
             goal = self._mode_goal(q2) if self.rule == "goal" else None
             v, ic, nfeas = self._pick(s, z, k, goal)
