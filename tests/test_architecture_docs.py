@@ -25,7 +25,7 @@ def test_the_set_layer_imports_nothing_above_it():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=ROOT).stdout
     loaded = ast.literal_eval(out.strip())
-    outside = [m for m in loaded if m not in ("hierstl", "hierstl._validation")
+    outside = [m for m in loaded if m not in ("hierstl", "hierstl._validation", "hierstl.errors")
                and not m.startswith("hierstl.sets")]
     assert not outside, outside
 

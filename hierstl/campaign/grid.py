@@ -43,6 +43,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hierstl.errors import GridError
+
 from .kinds import JobKind, job_kind
 
 __all__ = ["DEFAULT_TIMEOUT", "Campaign", "GridError", "Job", "load_grid", "parse_grid"]
@@ -53,9 +55,6 @@ DEFAULT_TIMEOUT = 600.0
 _TOP_LEVEL = ("campaign", "fixed", "sweep")
 _CAMPAIGN_KEYS = ("kind", "timeout", "out", "name")
 
-
-class GridError(ValueError):
-    """A campaign grid that cannot be turned into jobs (names the file, table and key)."""
 
 
 @dataclass(frozen=True)

@@ -52,6 +52,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import StlpyConversionError
 from hierstl.stl import (
     AffineFunction,
     Always,
@@ -69,9 +70,6 @@ from hierstl.stl import (
 
 __all__ = ["StlpyConversionError", "from_stlpy"]
 
-
-class StlpyConversionError(ValueError):
-    """An stlpy object that cannot be converted (names the object and why)."""
 
 
 def _stlpy():

@@ -6,51 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hierstl.errors import MilpError, MilpInfeasibleError, UnboundedFormulaError
 from hierstl.sets import Approximation
 
 __all__ = ["MilpError", "MilpInfeasibleError", "MilpPlan", "MilpStats", "UnboundedFormulaError"]
-
-
-class MilpError(ValueError):
-    """Bad input to the MILP backend (the message names the argument or subformula)."""
-
-
-class UnboundedFormulaError(MilpError):
-    """The formula has an unbounded interval and ``terminal="hold"`` was not requested."""
-
-
-class MilpInfeasibleError(RuntimeError):
-    """No plan satisfies the formula from the given initial state (or none was found).
-
-    Parameters
-    ----------
-    message : str
-        The error message.
-    formula, reason, best_robustness, dual_bound
-        Stored as the attributes below.
-
-    Attributes
-    ----------
-    formula : str
-        The formula (text form).
-    reason : str
-        ``"certified"`` (the MIP dual bound, an upper bound on max ρ, is < the required
-        robustness, or the constraints of Σ′ alone are infeasible) or ``"inconclusive"``
-        (time limit reached without a certificate).
-    best_robustness : float
-        Best robustness found (−inf if none).
-    dual_bound : float
-        Upper bound on the achievable robustness (robustness objective), if known.
-    """
-
-    def __init__(
-        self, message: str, formula: str, reason: str, best_robustness: float, dual_bound: float
-    ) -> None:
-        super().__init__(message)
-        self.formula = formula
-        self.reason = reason
-        self.best_robustness = best_robustness
-        self.dual_bound = dual_bound
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,6 +6,8 @@ assignment to ``hierstl.sets.memory.MAX_DENSE_ENTRIES``.
 
 from __future__ import annotations
 
+from hierstl.errors import SetTooLargeError
+
 __all__ = ["MAX_DENSE_ENTRIES", "SetTooLargeError", "chunk_rows", "guard_entries"]
 
 #: Largest number of entries of one dense intermediate array that an n-D set operation may
@@ -15,15 +17,6 @@ __all__ = ["MAX_DENSE_ENTRIES", "SetTooLargeError", "chunk_rows", "guard_entries
 #: *before* allocating. Read at call time, so it can be lowered (e.g. in tests) by assignment.
 MAX_DENSE_ENTRIES = 2**25
 
-
-class SetTooLargeError(MemoryError):
-    """A set operation would allocate an intermediate array above :data:`MAX_DENSE_ENTRIES`.
-
-    The message names the operation, the array shape, its size in GiB and the facet/vertex
-    counts of the operands, so the caller sees *why* the computation is infeasible (e.g. a 6-D
-    Minkowski sum whose hull has hundreds of thousands of facets) instead of a numpy
-    allocation failure.
-    """
 
 
 def guard_entries(what: str, shape: tuple[int, ...], detail: str) -> None:

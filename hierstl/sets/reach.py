@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ConvergenceError
+
 from ._checks import check_count, check_matrix, check_vector
 from .affine import AffineDynamics
 from .approximation import Approximation, combine, flip
@@ -45,9 +47,6 @@ from .union import PolytopeUnion
 
 SetLike = Polytope | PolytopeUnion
 
-
-class ConvergenceError(RuntimeError):
-    """A fixed-point iteration hit its iteration cap."""
 
 
 def _scaled_orthogonal(M: np.ndarray) -> float | None:

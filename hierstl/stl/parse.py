@@ -42,6 +42,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from hierstl.errors import ParseError
+
 from .predicates import (
     AffineFunction,
     CallableFunction,
@@ -77,48 +79,6 @@ _TOKEN = re.compile(
 )
 _CMP = ("<=", "<", ">=", ">")
 
-
-class ParseError(ValueError):
-    """Syntax error in an STL formula text.
-
-    Parameters
-    ----------
-    message : str
-        What is wrong (the position is appended).
-    text : str
-        The full text.
-    position : int
-        0-based offset of the offending token.
-    expected : str, optional
-        What the parser expected there.
-
-    Attributes
-    ----------
-    text : str
-        The full text.
-    position : int
-        0-based offset of the offending token.
-    line, column : int
-        1-based line and column of the offending token.
-    expected : str or None
-        What the parser expected there.
-    """
-
-    def __init__(self, message: str, text: str, position: int, expected: str | None = None):
-        self.text = text
-        self.position = position
-        self.expected = expected
-        before = text[:position]
-        self.line = before.count("\n") + 1
-        line_start = before.rfind("\n") + 1
-        self.column = position - line_start + 1
-        line_end = text.find("\n", position)
-        line_text = text[line_start : len(text) if line_end < 0 else line_end]
-        where = (
-            f"line {self.line}, column {self.column}" if "\n" in text else f"column {self.column}"
-        )
-        self.message = message
-        super().__init__(f"{message} (at {where})\n  {line_text}\n  {' ' * (self.column - 1)}^")
 
 
 @dataclass(frozen=True)

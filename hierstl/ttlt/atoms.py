@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hierstl.errors import UnsupportedFormulaError
 from hierstl.sets import Approximation, Ball, Polytope, PolytopeUnion, combine
 from hierstl.stl import (
     AffineFunction,
@@ -60,9 +61,6 @@ __all__ = [
 
 SetLike = Polytope | PolytopeUnion
 
-
-class UnsupportedFormulaError(ValueError):
-    """A (sub)formula lies outside the fragment the construction implements; names it."""
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import InfeasibleStepError
 from hierstl.sets import PolytopeUnion
 
 from ._compiled import (
@@ -77,14 +78,6 @@ __all__ = [
 #: Default ``margin`` of the choice rules as a fraction of the tree's ε.
 DEFAULT_MARGIN_FRACTION = 0.01
 
-
-class InfeasibleStepError(RuntimeError):
-    """The feasible input set U(z_k, k) is empty (names the step and the active subformula)."""
-
-    def __init__(self, message: str, step: int, label: str) -> None:
-        super().__init__(message)
-        self.step = step
-        self.label = label
 
 
 @dataclass(frozen=True)
