@@ -8,20 +8,20 @@ root: intro
 options:
   numbered: true
 chapters:
-  - file: 01_overview
+  - file: overview
   - file: findings
-  - file: 02_stl
-  - file: 03_relation
-  - file: 04_example41
-  - file: 05_section5
-  - file: 06_computation
-  - file: 07_beyond
-  - file: 09_every_formula
-  - file: 10_benchmarks
-  - file: 11_ttlt_pictures
-  - file: 12_your_system
+  - file: stl
+  - file: relation
+  - file: example41
+  - file: section5
+  - file: computation
+  - file: beyond
+  - file: every_formula
+  - file: stlpy_benchmarks
+  - file: ttlt_pictures
+  - file: your_system
   - file: reproducibility
-  - file: 08_api
+  - file: api_reference
     sections:
       - file: api/hierstl
       - file: api/stl

@@ -33,12 +33,12 @@ def test_table_text_and_html_keep_every_cell(data):
 
 
 def test_table_escapes_html_and_renders_links():
-    table = Table(("a", "b"), [("<b>x</b>", Link("chapter", "04_example41.html"))])
+    table = Table(("a", "b"), [("<b>x</b>", Link("chapter", "example41.html"))])
     html = table._repr_html_()
     assert "&lt;b&gt;x&lt;/b&gt;" in html and "<b>x</b>" not in html
-    assert '<a href="04_example41.html">chapter</a>' in html
+    assert '<a href="example41.html">chapter</a>' in html
     assert "chapter" in str(table)
-    assert table.column("b") == (Link("chapter", "04_example41.html"),)
+    assert table.column("b") == (Link("chapter", "example41.html"),)
 
 
 def test_table_rejects_ragged_rows_and_unknown_columns():

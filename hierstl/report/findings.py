@@ -43,8 +43,8 @@ def findings() -> Table:
         literal_admissibility_witness,
     )
 
-    ch3, ch4 = Link("relation", "03_relation.html"), Link("Example 4.1", "04_example41.html")
-    ch5, ch6 = Link("Section V", "05_section5.html"), Link("computation", "06_computation.html")
+    ch3, ch4 = Link("relation", "relation.html"), Link("Example 4.1", "example41.html")
+    ch5, ch6 = Link("Section V", "section5.html"), Link("computation", "computation.html")
     fi = Link("below", "#definition-4-2-two-readings")
     rows: list[tuple[Any, ...]] = []
 
