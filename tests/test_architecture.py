@@ -1,24 +1,96 @@
-"""The architecture rules of ``docs/ARCHITECTURE.md`` (issue 14), checked on the source by ``ast``.
+"""The architecture rules of ``docs/ARCHITECTURE.md`` (issues 14 and 17), checked on the source by
+``ast``.
 
-* one idea per module: no module of ``hierstl/`` is longer than :data:`MAX_LINES` lines;
-* no private name crosses a module border: ``from x import _y`` is refused unless ``x._y`` is a
-  (internal) module — what two modules share is public in a small internal module;
+* cohesion, not size: no function or method of ``hierstl/`` is longer than
+  :data:`MAX_FUNCTION_LINES` lines (``def`` line to last line, docstring included); a module may be
+  as long as its one idea needs;
+* no private name crosses a module border: ``from x import _y`` is refused unless ``x._y`` is an
+  internal module, and an internal module ``a.b._c`` is imported only from inside ``a.b``;
+* no private *attribute* crosses a module border: ``obj._name`` where ``_name`` is defined by
+  another module of ``hierstl`` (``self._x`` / ``cls._x`` inside a class of its own are fine);
+* no module-level import cycle anywhere in ``hierstl``;
 * imports go only downwards through the layers (:data:`LAYERS`); within a layer modules may
-  import each other, except ``stl`` and ``sets``, which are each importable on their own.
+  import each other, except ``stl`` and ``sets``, which are each importable on their own; no
+  module inside the package imports the public face (``from hierstl import <not a module>``).
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
 error), and relative imports are resolved against the importing module.
+
+:data:`PENDING_SPLIT` and :data:`PENDING_PRIVATE_ATTRIBUTES` are temporary: they name what other
+changes of issue 17 are removing and are emptied when those land. Each entry must still be a
+violation (a stale entry fails), so the lists can only shrink.
 """
 
 from __future__ import annotations
 
 import ast
+from collections.abc import Iterator
+from functools import cache
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "hierstl"
-MAX_LINES = 700
+#: The longest a function or method may be, ``def`` line to last line, docstring included.
+MAX_FUNCTION_LINES = 80
+
+#: TEMPORARY (issue 17): functions still over :data:`MAX_FUNCTION_LINES`, each being split by the
+#: owner of its file (sets, ttlt, campaign, figures, bookprose). The lead empties this at merge.
+PENDING_SPLIT: frozenset[str] = frozenset({
+    # sets
+    "hierstl.sets._planar.clip_rows",
+    "hierstl.sets.reach.backward_reachable_tube",
+    "hierstl.sets.reach.maximal_controlled_invariant",
+    # ttlt
+    "hierstl.ttlt.conjunction.construct_conjunction",
+    "hierstl.ttlt.obligations.build_modes",
+    "hierstl.ttlt._compiled.compile_input",
+    # campaign
+    "hierstl.campaign.grid.parse_grid",
+    "hierstl.campaign.run.run_campaign",
+    "hierstl.campaign.kinds.closed_loop_job",
+    # figures
+    "hierstl.animation.animate_run",
+    "hierstl.recording.record_run",
+    "hierstl.treeplot.plot_tubes",
+    "hierstl.plotting.paper.fig2_components",
+    # bookprose
+    "hierstl.report.findings.findings",
+    "hierstl.cli.cmd_figures",
+})
+
+#: TEMPORARY (issue 17): private attributes still read across a module border, as
+#: ``(reading module, attribute)``; the sets helper gives them public names (or binds the
+#: ``Polytope`` method bodies in the class). The lead empties this at merge.
+PENDING_PRIVATE_ATTRIBUTES: frozenset[tuple[str, str]] = frozenset({
+    # Predecessor._erosion read by the online synthesis
+    ("hierstl.ttlt.online", "_erosion"),
+    # the Polytope helpers outside sets/polytope.py: _cache, _raw and the other private methods
+    *{(f"hierstl.sets._polytope_{part}", name)
+      for part, names in {"algebra": ("_cache", "_raw", "_check_dim", "_from_rows", "_from_ccw"),
+                          "construction": ("_cache", "_raw"),
+                          "metric": ("_cache",),
+                          "queries": ("_cache", "_raw")}.items()
+      for name in names},
+    ("hierstl.sets.reach", "_raw"),
+    ("hierstl.sets.reach", "_from_rows"),
+    ("hierstl.sets.union", "_from_ccw"),
+})
+#: TEMPORARY (issue 17): internal modules imported from outside their package, as
+#: ``(importing module, internal module)``; the sets helper makes them public.
+PENDING_PRIVATE_MODULES: frozenset[tuple[str, str]] = frozenset({
+    ("hierstl.ttlt._planar_engine", "hierstl.sets._planar_batch"),
+    ("hierstl.ttlt._planar_engine", "hierstl.sets._planar"),
+})
+
+#: TEMPORARY (issue 17): the one module-level import cycle left, ``sets/polytope.py`` ↔ its
+#: ``sets/_polytope_*.py`` helpers; the sets helper binds the method bodies in the class. A cycle
+#: is tolerated only if every module of it is in this set.
+PENDING_CYCLE: frozenset[str] = frozenset({
+    "hierstl.sets.polytope", "hierstl.sets._polytope_algebra",
+    "hierstl.sets._polytope_construction", "hierstl.sets._polytope_metric",
+    "hierstl.sets._polytope_queries",
+})
 
 #: Top-level modules and subpackages of ``hierstl``, bottom layer first. The first layer holds
 #: the leaf helpers (NumPy only); ``stl`` and ``sets`` are each importable on their own.
@@ -54,24 +126,42 @@ def _is_module(dotted: str) -> bool:
     return base.with_suffix(".py").is_file() or (base / "__init__.py").is_file()
 
 
+@cache
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+def _resolve(path: Path, node: ast.ImportFrom) -> str:
+    """The absolute module of a ``from … import`` (relative imports resolved)."""
+    if not node.level:
+        return node.module or ""
+    package = _dotted(path) if path.name == "__init__.py" else _dotted(path).rpartition(".")[0]
+    parts = package.split(".")
+    base = ".".join(parts[: len(parts) - node.level + 1])
+    return f"{base}.{node.module}" if node.module else base
+
+
 def _imports(path: Path) -> list[tuple[int, str, str | None]]:
     """``(line, module, name)`` for every import of the file (``name`` None for ``import m``),
     relative imports resolved."""
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    package = _dotted(path) if path.name == "__init__.py" else _dotted(path).rpartition(".")[0]
     out: list[tuple[int, str, str | None]] = []
-    for node in ast.walk(tree):
+    for node in ast.walk(_tree(path)):
         if isinstance(node, ast.Import):
             out += [(node.lineno, alias.name, None) for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                parts = package.split(".")
-                base = ".".join(parts[: len(parts) - node.level + 1])
-                module = f"{base}.{node.module}" if node.module else base
-            else:
-                module = node.module or ""
+            module = _resolve(path, node)
             out += [(node.lineno, module, alias.name) for alias in node.names]
     return out
+
+
+def _target(module: str, name: str | None) -> str:
+    """The module an import loads: ``from a import b`` loads ``a.b`` when that is a module."""
+    return f"{module}.{name}" if name and _is_module(f"{module}.{name}") else module
+
+
+def _is_private(name: str) -> bool:
+    """``_x`` but not ``__x__`` nor an IPython display hook such as ``_repr_html_``."""
+    return name.startswith("_") and not name.startswith("__") and not name.endswith("_")
 
 
 def _unit(dotted: str) -> str | None:
@@ -90,33 +180,375 @@ MODULES = _modules()
 IDS = [str(p.relative_to(PACKAGE.parent)) for p in MODULES]
 
 
-@pytest.mark.parametrize("path", MODULES, ids=IDS)
-def test_module_is_small(path):
-    n = len(path.read_text(encoding="utf-8").splitlines())
-    assert n <= MAX_LINES, (f"{path.relative_to(PACKAGE.parent)} has {n} lines (> {MAX_LINES}): "
-                            "split it by idea")
+# --- function length -------------------------------------------------------------------------
 
+def _functions(node: ast.AST, prefix: str) -> Iterator[tuple[str, ast.FunctionDef]]:
+    """``(qualified name, node)`` of every function and method below ``node``."""
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            name = f"{prefix}.{child.name}"
+            yield name, child
+            yield from _functions(child, f"{name}.<locals>")
+        elif isinstance(child, ast.ClassDef):
+            yield from _functions(child, f"{prefix}.{child.name}")
+        else:
+            yield from _functions(child, prefix)
+
+
+def _long_functions(path: Path) -> dict[str, int]:
+    return {name: node.end_lineno - node.lineno + 1
+            for name, node in _functions(_tree(path), _dotted(path))
+            if node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES}
+
+
+@pytest.mark.parametrize("path", MODULES, ids=IDS)
+def test_functions_are_short(path):
+    long = {name: n for name, n in _long_functions(path).items() if name not in PENDING_SPLIT}
+    assert not long, (f"{path.relative_to(PACKAGE.parent)}: functions over {MAX_FUNCTION_LINES} "
+                      "lines (split them by idea): "
+                      + "; ".join(f"{name} ({n} lines)" for name, n in long.items()))
+
+
+def test_pending_split_is_still_pending():
+    """Every :data:`PENDING_SPLIT` entry names a function that exists and is still too long."""
+    long = {name for path in MODULES for name in _long_functions(path)}
+    stale = sorted(PENDING_SPLIT - long)
+    assert not stale, f"remove from PENDING_SPLIT (split or gone): {stale}"
+
+
+def test_the_length_rule_sees_long_functions():
+    """The rule itself: a method of 81 lines is found, one of 80 is not."""
+    body = "\n".join(["        x = 0"] * 79)
+    tree = ast.parse(f"class C:\n    def f(self):\n{body}\n        return x\n")
+    lengths = {name: node.end_lineno - node.lineno + 1 for name, node in _functions(tree, "m")}
+    assert lengths == {"m.C.f": MAX_FUNCTION_LINES + 1}
+    tree = ast.parse("def g():\n" + "\n".join(["    x = 0"] * 79) + "\n")
+    lengths = {name: node.end_lineno - node.lineno + 1 for name, node in _functions(tree, "m")}
+    assert lengths == {"m.g": MAX_FUNCTION_LINES}
+
+
+# --- private names and attributes ------------------------------------------------------------
 
 @pytest.mark.parametrize("path", MODULES, ids=IDS)
 def test_no_private_name_crosses_a_module_border(path):
     bad = [f"line {line}: from {module} import {name}"
            for line, module, name in _imports(path)
-           if name is not None and name.startswith("_") and not name.startswith("__")
-           and not _is_module(f"{module}.{name}")]
+           if name is not None and _is_private(name) and not _is_module(f"{module}.{name}")]
     assert not bad, (f"{path.relative_to(PACKAGE.parent)} imports private names (make what is "
                      "shared public in a small internal module): " + "; ".join(bad))
 
 
+def _private_module_imports(path: Path) -> list[tuple[int, str]]:
+    """``(line, module)`` of every internal module ``a.b._c`` imported from outside ``a.b``."""
+    me = _dotted(path)
+    out = []
+    for line, module, name in _imports(path):
+        target = _target(module, name)
+        parts = target.split(".")
+        for i, part in enumerate(parts):
+            if _is_private(part):
+                owner = ".".join(parts[:i])
+                if me != owner and not me.startswith(owner + "."):
+                    out.append((line, target))
+                break
+    return out
+
+
+@pytest.mark.parametrize("path", MODULES, ids=IDS)
+def test_internal_modules_stay_in_their_package(path):
+    me = _dotted(path)
+    bad = [f"line {line}: imports {target}" for line, target in _private_module_imports(path)
+           if (me, target) not in PENDING_PRIVATE_MODULES]
+    assert not bad, (f"{path.relative_to(PACKAGE.parent)} imports another package's internal "
+                     "module (give what it shares a public name): " + "; ".join(bad))
+
+
+def _defined_private(tree: ast.Module) -> set[str]:
+    """The private attribute names a module defines: private names at module level and in class
+    bodies, ``self._x = …`` / ``cls._x = …``, ``object.__setattr__(self, "_x", …)``, slots."""
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            out.add(node.id)
+        elif (isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store)
+              and isinstance(node.value, ast.Name) and node.value.id in {"self", "cls"}):
+            out.add(node.attr)
+        elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+              and node.func.attr in {"__setattr__", "setattr"} or isinstance(node, ast.Call)
+              and isinstance(node.func, ast.Name) and node.func.id == "setattr"):
+            out |= {a.value for a in node.args
+                    if isinstance(a, ast.Constant) and isinstance(a.value, str)}
+        elif isinstance(node, ast.alias):
+            out.add((node.asname or node.name).split(".")[0])
+    return {name for name in out if _is_private(name)}
+
+
+@cache
+def _definers() -> dict[str, frozenset[str]]:
+    """Private attribute name → the modules of ``hierstl`` that define it."""
+    out: dict[str, set[str]] = {}
+    for path in MODULES:
+        for name in _defined_private(_tree(path)):
+            out.setdefault(name, set()).add(_dotted(path))
+    return {name: frozenset(mods) for name, mods in out.items()}
+
+
+def _foreign_names(tree: ast.Module) -> set[str]:
+    """Names bound by importing (``import m``, ``from m import C``): a private attribute of
+    one of them belongs to the imported module."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            out |= {(a.asname or a.name).split(".")[0] for a in node.names}
+    return out
+
+
+def _own_receivers(func: ast.AST, classes: set[str]) -> set[str]:
+    """Names in ``func`` that provably hold an object of a class of this module: a parameter
+    annotated with one, or a variable assigned ``C(…)``, ``C.make(…)``, ``type(self)(…)``,
+    ``cls(…)`` or annotated ``C``."""
+    def of_here(expr: ast.AST | None) -> bool:
+        if expr is None:
+            return False
+        if isinstance(expr, ast.Constant) and isinstance(expr.value, str):
+            return expr.value in classes
+        if isinstance(expr, ast.Name):
+            return expr.id in classes or expr.id == "cls"
+        if isinstance(expr, ast.Call):
+            f = expr.func
+            return (of_here(f) or (isinstance(f, ast.Attribute) and of_here(f.value))
+                    or (isinstance(f, ast.Call) and isinstance(f.func, ast.Name)
+                        and f.func.id == "type"))
+        return False
+
+    own: set[str] = set()
+    if isinstance(func, (ast.FunctionDef, ast.AsyncFunctionDef)):
+        args = func.args
+        for a in [*args.posonlyargs, *args.args, *args.kwonlyargs]:
+            if of_here(a.annotation):
+                own.add(a.arg)
+    for node in ast.walk(func):
+        if isinstance(node, ast.Assign) and of_here(node.value):
+            own |= {t.id for t in node.targets if isinstance(t, ast.Name)}
+        elif (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
+              and (of_here(node.annotation) or of_here(node.value))):
+            own.add(node.target.id)
+    return own
+
+
+def _private_attribute_reads(path: Path) -> list[tuple[int, str, str]]:
+    """``(line, expression, attribute)`` of every ``obj._name`` in the file that reads another
+    module's private attribute: ``_name`` is defined by another module of ``hierstl`` and
+    ``obj`` is not provably this module's own object. Own objects: ``self`` / ``cls`` inside a
+    class, ``type(self)`` / ``super()``, and — where ``_name`` is defined by this module too —
+    any receiver that is not a name imported from elsewhere nor ``module.Class``, if ``_name``
+    is defined by no other module; else only the names :func:`_own_receivers` proves."""
+    me = _dotted(path)
+    tree = _tree(path)
+    foreign = _foreign_names(tree)
+    classes = {n.name for n in ast.walk(tree) if isinstance(n, ast.ClassDef)}
+    definers = _definers()
+    out = []
+
+    def visit(node: ast.AST, in_class: bool, own: set[str]) -> None:
+        for child in ast.iter_child_nodes(node):
+            inside = in_class or isinstance(child, ast.ClassDef)
+            mine = own
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                mine = own | _own_receivers(child, classes)
+            if isinstance(child, ast.Attribute) and _is_private(child.attr):
+                owners = definers.get(child.attr, frozenset())
+                v = child.value
+                own_object = (
+                    (in_class and isinstance(v, ast.Name) and v.id in {"self", "cls"})
+                    or (isinstance(v, ast.Call) and isinstance(v.func, ast.Name)
+                        and v.func.id in {"type", "super"}))
+                if not own_object and owners - {me}:
+                    if (me not in owners or (isinstance(v, ast.Name) and v.id in foreign)
+                            or isinstance(v, ast.Attribute)
+                            or not (isinstance(v, ast.Name) and v.id in mine)):
+                        out.append((child.lineno, ast.unparse(child), child.attr))
+            visit(child, inside, mine)
+
+    visit(tree, False, set())
+    return out
+
+
+@pytest.mark.parametrize("path", MODULES, ids=IDS)
+def test_no_private_attribute_crosses_a_module_border(path):
+    me = _dotted(path)
+    definers = _definers()
+    bad = [f"line {line}: {expr} ({attr} is defined in "
+           f"{', '.join(sorted(definers[attr] - {me}))})"
+           for line, expr, attr in _private_attribute_reads(path)
+           if (me, attr) not in PENDING_PRIVATE_ATTRIBUTES]
+    assert not bad, (f"{path.relative_to(PACKAGE.parent)} reads private attributes of other "
+                     "modules (give them a public name): " + "; ".join(bad))
+
+
+def test_pending_private_crossings_are_still_pending():
+    """Every entry of the pending allowlists is still a crossing (else remove it)."""
+    attrs = {(_dotted(p), attr) for p in MODULES for _, _, attr in _private_attribute_reads(p)}
+    modules = {(_dotted(p), t) for p in MODULES for _, t in _private_module_imports(p)}
+    stale = sorted(PENDING_PRIVATE_ATTRIBUTES - attrs) + sorted(PENDING_PRIVATE_MODULES - modules)
+    cycles = _cycles(_import_graph())
+    if not any(set(c) <= PENDING_CYCLE for c in cycles):
+        stale.append("PENDING_CYCLE (the Polytope cycle is gone)")
+    assert not stale, f"remove from the pending allowlists (no longer crossing): {stale}"
+
+
+def test_the_attribute_rule_sees_crossings(tmp_path, monkeypatch):
+    """The rule itself, on a two-module package: ``op._erosion`` read from another module is
+    found even though the reader has an ``_erosion`` of its own; ``self._x`` and a module's own
+    private helper are not."""
+    pkg = tmp_path / "hierstl"
+    (pkg / "sets").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sets" / "__init__.py").write_text("")
+    (pkg / "sets" / "reach.py").write_text(
+        "class Predecessor:\n    def __init__(self):\n        self._erosion = 1\n")
+    (pkg / "online.py").write_text(
+        "from hierstl.sets.reach import Predecessor\n"
+        "def _helper():\n    return 1\n"
+        "class Synth:\n"
+        "    def __init__(self, op):\n"
+        "        self._erosion = op._erosion\n"
+        "        self._n = _helper() + Predecessor._erosion\n"
+        "    def size(self):\n        return self._erosion + self._n\n")
+    monkeypatch.setitem(globals(), "PACKAGE", pkg)
+    monkeypatch.setitem(globals(), "MODULES", sorted(pkg.rglob("*.py")))
+    _definers.cache_clear()
+    try:
+        reads = _private_attribute_reads(pkg / "online.py")
+        assert [(line, expr) for line, expr, _ in reads] == [
+            (6, "op._erosion"), (7, "Predecessor._erosion")]
+        assert _private_attribute_reads(pkg / "sets" / "reach.py") == []
+    finally:
+        _definers.cache_clear()
+
+
+# --- import cycles ---------------------------------------------------------------------------
+
+def _module_level_imports(path: Path) -> Iterator[tuple[int, str]]:
+    """``(line, module)`` of the imports run when the module is imported: not those inside a
+    function nor under ``if TYPE_CHECKING:``."""
+    def walk(node: ast.AST) -> Iterator[ast.AST]:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                continue
+            if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+                yield from (n for s in child.orelse for n in [s, *walk(s)])
+                continue
+            yield child
+            yield from walk(child)
+
+    for node in walk(_tree(path)):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            module = _resolve(path, node)
+            for alias in node.names:
+                yield node.lineno, _target(module, alias.name)
+
+
+def _import_graph() -> dict[str, dict[str, int]]:
+    """Module → {imported module of hierstl: line} over the module-level imports."""
+    graph: dict[str, dict[str, int]] = {}
+    for path in MODULES:
+        edges = graph.setdefault(_dotted(path), {})
+        for line, target in _module_level_imports(path):
+            if target.split(".")[0] == "hierstl" and _is_module(target):
+                edges.setdefault(target, line)
+    return graph
+
+
+def _cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    """One cycle per strongly connected component with more than one module (or a self-loop),
+    found by Tarjan's algorithm; each cycle is returned as the path ``a → … → a``."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    components: list[set[str]] = []
+
+    def strongconnect(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, {}):
+            if w not in index:
+                strongconnect(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1 or v in graph.get(v, {}):
+                components.append(comp)
+
+    for v in sorted(graph):
+        if v not in index:
+            strongconnect(v)
+    cycles = []
+    for comp in components:
+        start = min(comp)
+        path, seen = [start], {start}
+        while True:  # follow edges inside the component until we come back
+            nxt = sorted(w for w in graph[path[-1]] if w in comp)
+            back = [w for w in nxt if w == start]
+            if back and len(path) > 1 or path[-1] in graph[path[-1]]:
+                path.append(start)
+                break
+            fresh = [w for w in nxt if w not in seen]
+            step = fresh[0] if fresh else next(w for w in nxt)
+            if step in seen:
+                path = path[path.index(step):] + [step]
+                break
+            path.append(step)
+            seen.add(step)
+        cycles.append(path)
+    return cycles
+
+
+def test_no_import_cycle():
+    graph = _import_graph()
+    cycles = [c for c in _cycles(graph) if not set(c) <= PENDING_CYCLE]
+    described = ["  " + c[0] + "".join(f" →(its line {graph[a][b]}) {b}"
+                                       for a, b in zip(c, c[1:], strict=False)) for c in cycles]
+    assert not cycles, "module-level import cycles in hierstl:\n" + "\n".join(described)
+
+
+def test_the_cycle_rule_finds_cycles():
+    graph = {"a": {"b": 1}, "b": {"c": 2}, "c": {"a": 3, "d": 4}, "d": {}, "e": {"e": 5}}
+    assert sorted(map(tuple, _cycles(graph))) == [("a", "b", "c", "a"), ("e", "e")]
+    assert _cycles({"a": {"b": 1}, "b": {}}) == []
+
+
+# --- layers ----------------------------------------------------------------------------------
+
 @pytest.mark.parametrize("path", MODULES, ids=IDS)
 def test_imports_go_downwards(path):
     me = _unit(_dotted(path))
-    if me is None:  # hierstl/__init__.py: the package's public face re-exports every layer
+    if me is None:  # hierstl/__init__.py: the public face; see test_the_public_face_is_lazy
         return
     mine = _layer(me)
     assert mine is not None, f"hierstl.{me} is in no layer: add it to LAYERS (and ARCHITECTURE.md)"
     bad = []
     for line, module, name in _imports(path):
-        target = f"{module}.{name}" if name and _is_module(f"{module}.{name}") else module
+        target = _target(module, name)
+        if target == "hierstl" and name is not None:
+            bad.append(f"line {line}: imports {name!r} from the public face hierstl (import it "
+                       "from the module that defines it)")
+            continue
         unit = _unit(target)
         if unit is None or unit == me:
             continue
@@ -125,6 +557,16 @@ def test_imports_go_downwards(path):
             bad.append(f"line {line}: hierstl.{me} (layer {mine}) imports {target} "
                        f"(layer {theirs})")
     assert not bad, "imports against the layers: " + "; ".join(bad)
+
+
+def test_the_public_face_is_lazy():
+    """``hierstl/__init__.py`` imports no module of hierstl when it runs (the names of the public
+    face load on first use, PEP 562), so ``import hierstl`` is cheap and the root takes part in
+    no cycle and no layer."""
+    eager = [f"line {line}: {target}" for line, target in _module_level_imports(PACKAGE /
+                                                                             "__init__.py")
+             if target.split(".")[0] == "hierstl"]
+    assert not eager, "hierstl/__init__.py imports at module level: " + "; ".join(eager)
 
 
 def test_layers_cover_the_package():
