@@ -438,7 +438,7 @@ def positive_precision(eps: Any, name: str = "eps") -> float:
     """
     value = real_number(name, eps)
     if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive precision, got {eps!r}")
+        raise ValueError(f"argument {name}: expected a positive precision, got {eps!r}")
     return value
 
 

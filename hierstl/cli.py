@@ -320,7 +320,7 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         # entering/leaving times, the certified one-step error, the bounds of U and U′
         eps, c = scenario.eps, view.result.concrete
         one_step = check_relation(scenario.concrete, scenario.abstract, scenario.interface,
-                                  epsilon=eps).part("Def. 3.3 (ii)").value
+                                  eps=eps).part("Def. 3.3 (ii)").value
         enter = np.concatenate([np.asarray(c.enter[n], float) for n in scenario.target_regions])
         leave = np.concatenate([np.asarray(c.leave[n], float) for n in scenario.target_regions])
         enter, leave = enter[np.isfinite(enter)], leave[np.isfinite(leave)]  # NaN: never

@@ -40,11 +40,11 @@ import cvxpy as cp
 import numpy as np
 
 from hierstl._html import html_table, html_title
-from hierstl._validation import as_matrix, as_vector
+from hierstl._validation import as_matrix, as_vector, positive_precision
 from hierstl.interface import AffineInterface
 from hierstl.relation.affine_pair import AffinePair
 from hierstl.relation.functions import NormSimulationFunction
-from hierstl.relation.readings import check_epsilon, check_triple, disturbance_set, resolve_w_bar
+from hierstl.relation.readings import check_triple, disturbance_set, resolve_w_bar
 from hierstl.relation.supremum import Term, max_linear, max_norm
 from hierstl.relation.witness import unit_facets
 from hierstl.sets import Ball, Polytope
@@ -287,12 +287,12 @@ class DesignProblem:
         self.problem = cp.Problem(cp.Maximize(self.s), cons)
         assert self.problem.is_dpp()
 
-    def solve(self, epsilon: float) -> InterfaceDesign:
-        """Largest ``U′`` at precision ``epsilon``; ValueError if no interface achieves it.
+    def solve(self, eps: float) -> InterfaceDesign:
+        """Largest ``U′`` at precision ``eps``; ValueError if no interface achieves it.
 
         Parameters
         ----------
-        epsilon : float
+        eps : float
             ε > 0.
 
         Returns
@@ -304,12 +304,12 @@ class DesignProblem:
         ValueError
             If ε < d̄ or no interface achieves ε with a non-empty ``U′``.
         """
-        eps = check_epsilon(epsilon)
+        eps = positive_precision(eps)
         m = self.model
         theta = 1.0 - m.dbar / eps
         if theta < 0:
             raise ValueError(
-                f"argument epsilon: ε = {eps:.6g} < d̄ = {m.dbar:.6g}; even e = 0 is mapped to an "
+                f"argument eps: ε = {eps:.6g} < d̄ = {m.dbar:.6g}; even e = 0 is mapped to an "
                 "error of size d̄, so no interface keeps the error within ε"
             )
         # tightened by a relative 1e-6 so that the returned K keeps strict slack despite the
@@ -320,7 +320,7 @@ class DesignProblem:
         dt = time.perf_counter() - t0
         if self.problem.status not in ("optimal", "optimal_inaccurate") or self.s.value is None:
             raise ValueError(
-                f"argument epsilon: no interface achieves ε = {eps:.6g} with a non-empty U′ "
+                f"argument eps: no interface achieves ε = {eps:.6g} with a non-empty U′ "
                 f"(solver status {self.problem.status})"
             )
         # shrink by a relative 1e-6 so the exact checker sees a strict solution
@@ -339,7 +339,7 @@ def _make_design(abstract, m: _ErrorModel, K, eps, center, s, kind, objective, s
 
 
 def design_interface(
-    concrete: ConcreteSystem, abstract: AbstractSystem, epsilon: float, *, kind: str = "box",
+    concrete: ConcreteSystem, abstract: AbstractSystem, eps: float, *, kind: str = "box",
     center: Any = None, R: Any = None, P: Any = None, disturbance: str = "ball",
     w_bar: Any = None,
 ) -> InterfaceDesign:
@@ -351,7 +351,7 @@ def design_interface(
         Σ, built ``from_affine``.
     abstract : AbstractSystem
         Σ′, built ``from_affine``.
-    epsilon : float
+    eps : float
         ε > 0.
     kind : {"box", "ball"}
         Shape of ``U′``.
@@ -374,7 +374,7 @@ def design_interface(
         As :class:`DesignProblem` and :meth:`DesignProblem.solve`.
     """
     return DesignProblem(concrete, abstract, kind=kind, center=center, R=R, P=P,
-                         disturbance=disturbance, w_bar=w_bar).solve(epsilon)
+                         disturbance=disturbance, w_bar=w_bar).solve(eps)
 
 
 def design_min_epsilon(
@@ -468,7 +468,7 @@ class FixedInterfaceBound:
 
 def max_input_set(
     concrete: ConcreteSystem, abstract: AbstractSystem, interface: AffineInterface,
-    epsilon: float, *, kind: str = "box", center: Any = None,
+    eps: float, *, kind: str = "box", center: Any = None,
 ) -> FixedInterfaceBound:
     """Largest ``s`` such that ``u_v`` is admissible (Def. 3.1) for ``U′ = c_v + s·unit``.
 
@@ -484,7 +484,7 @@ def max_input_set(
         Σ′, built ``from_affine``.
     interface : AffineInterface
         The fixed u_v.
-    epsilon : float
+    eps : float
         ε > 0.
     kind : {"box", "ball"}
         Shape of ``U′``.
@@ -503,7 +503,7 @@ def max_input_set(
     """
     _check_kind(kind)
     check_triple(concrete, abstract, interface)
-    eps = check_epsilon(epsilon)
+    eps = positive_precision(eps)
     if concrete.affine is None or abstract.affine is None or not isinstance(interface,
                                                                              AffineInterface):
         raise ValueError("max_input_set needs affine Σ, Σ′ and an AffineInterface")

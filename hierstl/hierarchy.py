@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._html import html_notes, html_table, html_title
+from hierstl._validation import positive_precision
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
 from hierstl.sets.queries import set_contains
@@ -82,11 +83,7 @@ def initialize(abstract: Any, formula: Any, eps: float, *, z0: Any = None,
     NotSatisfiableError
         The root set is empty, or ``z0`` lies outside it.
     """
-    if isinstance(eps, bool) or not isinstance(eps, int | float | np.integer | np.floating):
-        raise TypeError(f"initialize: argument eps must be a number, got {eps!r}")
-    eps = float(eps)
-    if not np.isfinite(eps) or eps <= 0:
-        raise ValueError(f"initialize: eps must be finite and > 0, got {eps}")
+    eps = _checked_eps(eps, "initialize")
     if not isinstance(formula, Formula):
         raise TypeError(f"initialize: argument formula must be an STL Formula (hierstl.stl.parse "
                         f"a text first), got {type(formula).__name__} {formula!r}")
@@ -139,9 +136,7 @@ def hierarchical_initial_set(tree: TTLT, eps: float, ball_facets: int = 64) -> P
     if tree.system != "abstract" or C.shape[0] != C.shape[1] or not np.allclose(C, np.eye(len(C))):
         raise ValueError("hierarchical_initial_set: needs the tree of Σ′ with κ = identity "
                          "(then h = identity is assumed for Σ as well)")
-    eps = float(eps)
-    if not np.isfinite(eps) or eps <= 0:
-        raise ValueError(f"hierarchical_initial_set: eps must be > 0, got {eps}")
+    eps = _checked_eps(eps, "hierarchical_initial_set")
     S = tree.satisfiable_set()
     ball = Ball(np.zeros(C.shape[0]), eps).inner_polytope(ball_facets)
     pieces = S.pieces if isinstance(S, PolytopeUnion) else (S,)
@@ -587,12 +582,31 @@ def closed_loop(
     -------
     ClosedLoopResult
     """
+    eps, n_steps, z0 = _closed_loop_arguments(ctrl, z0, n_steps, eps, formula,
+                                              check_disturbances)
+    conc = ctrl.concrete
+    arun, f_eps = _abstract_run(ctrl, z0, n_steps, eps, formula)
+    w, w_ok = _closed_loop_disturbances(conc, disturbances, check_disturbances, n_runs, n_steps,
+                                        seed)
+    x0a = _initial_states(ctrl, x0, z0, w.shape[0], eps)
+    runs = _concrete_runs(ctrl, arun, x0a, w, w_ok, formula, regions)
+    return ClosedLoopResult(arun, runs, eps, formula, f_eps)
+
+
+def _checked_eps(eps: Any, where: str) -> float:
+    """ε through :func:`hierstl._validation.positive_precision`, the message naming ``where``."""
+    try:
+        return positive_precision(eps)
+    except (TypeError, ValueError) as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+
+
+def _closed_loop_arguments(ctrl: HierarchicalController, z0: Any, n_steps: Any, eps: Any,
+                           formula: Any, check_disturbances: Any) -> tuple[float, int, np.ndarray]:
+    """The checked ``eps``, ``n_steps`` and ``z0`` of :func:`closed_loop`."""
     if check_disturbances not in ("raise", "flag"):
         raise ValueError("closed_loop: check_disturbances must be 'raise' or 'flag'")
-    if isinstance(eps, bool) or not isinstance(eps, int | float | np.integer | np.floating):
-        raise TypeError(f"closed_loop: argument eps must be a number, got {eps!r}")
-    if not np.isfinite(float(eps)) or float(eps) <= 0:
-        raise ValueError(f"closed_loop: argument eps must be finite and > 0, got {eps}")
+    eps = _checked_eps(eps, "closed_loop")
     if not isinstance(formula, Formula):
         raise TypeError(f"closed_loop: argument formula must be an STL Formula, got "
                         f"{type(formula).__name__}")
@@ -601,16 +615,20 @@ def closed_loop(
     n_steps = int(n_steps)
     if n_steps < 1:
         raise ValueError(f"closed_loop: n_steps must be >= 1, got {n_steps}")
-    conc, abst = ctrl.concrete, ctrl.abstract
-    syn = ctrl.synthesizer
+    n_z = ctrl.abstract.n_z
     z0 = np.asarray(z0, float).reshape(-1)
-    if z0.shape != (abst.n_z,):
-        raise ValueError(f"closed_loop: z0 must have shape ({abst.n_z},), got {z0.shape}")
+    if z0.shape != (n_z,):
+        raise ValueError(f"closed_loop: z0 must have shape ({n_z},), got {z0.shape}")
     if not np.all(np.isfinite(z0)):
         raise ValueError(f"closed_loop: argument z0 = {z0.tolist()} has a non-finite entry at "
                          f"position {int(np.argmin(np.isfinite(z0)))}")
+    return eps, n_steps, z0
 
-    # ---- abstract run (once) ---------------------------------------------------------------
+
+def _abstract_run(ctrl: HierarchicalController, z0: np.ndarray, n_steps: int, eps: float,
+                  formula: Formula) -> tuple[AbstractRun, Formula]:
+    """The abstract run of Algorithm 2 (once): online synthesis on the tree, and φ^ε."""
+    syn, abst = ctrl.synthesizer, ctrl.abstract
     progress = syn.initial_progress(z0)
     z = np.empty((n_steps + 1, abst.n_z))
     v = np.empty((n_steps, abst.n_v))
@@ -633,25 +651,33 @@ def closed_loop(
     f_eps = formula.tighten(eps)
     rho_eps = float(np.asarray(f_eps.robustness(q, times))[0])
     v_in_V = bool(np.all(set_contains(abst.V, v, 1e-9)))
+    return AbstractRun(times, z, q, v, tuple(active), tuple(events), progress, rho_eps, v_in_V,
+                       tuple(tube_sets)), f_eps
 
-    # ---- concrete realizations (batched) -------------------------------------------------
+
+def _closed_loop_disturbances(conc: Any, disturbances: Any, check_disturbances: str, n_runs: int,
+                              n_steps: int, seed: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The disturbances ``w`` (B, n_steps, n_w) of the concrete runs and which lie in W."""
     if isinstance(disturbances, str):
         w = sample_disturbances(conc.W, n_runs, n_steps, disturbances, seed)
-        w_ok = np.ones(w.shape[:2], bool)
-    else:
-        w_raw = np.asarray(disturbances, float)
-        if w_raw.ndim == 2:
-            w_raw = np.broadcast_to(w_raw, (1, *w_raw.shape))
-        if check_disturbances == "raise":
-            w = validate_disturbances(conc.W, w_raw, w_raw.shape[0], n_steps)[:, :n_steps]
-            w_ok = np.ones(w.shape[:2], bool)
-        else:
-            if w_raw.ndim != 3 or w_raw.shape[1] < n_steps or w_raw.shape[2] != conc.n_w:
-                raise ValueError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
-                                 f"{conc.n_w}), got {w_raw.shape}")
-            w = w_raw[:, :n_steps]
-            w_ok = set_contains(conc.W, w, 1e-9)
-    B = w.shape[0]
+        return w, np.ones(w.shape[:2], bool)
+    w_raw = np.asarray(disturbances, float)
+    if w_raw.ndim == 2:
+        w_raw = np.broadcast_to(w_raw, (1, *w_raw.shape))
+    if check_disturbances == "raise":
+        w = validate_disturbances(conc.W, w_raw, w_raw.shape[0], n_steps)[:, :n_steps]
+        return w, np.ones(w.shape[:2], bool)
+    if w_raw.ndim != 3 or w_raw.shape[1] < n_steps or w_raw.shape[2] != conc.n_w:
+        raise ValueError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
+                         f"{conc.n_w}), got {w_raw.shape}")
+    w = w_raw[:, :n_steps]
+    return w, set_contains(conc.W, w, 1e-9)
+
+
+def _initial_states(ctrl: HierarchicalController, x0: Any, z0: np.ndarray, B: int,
+                    eps: float) -> np.ndarray:
+    """The (B, n_x) initial concrete states, checked to lie in X₀."""
+    conc, abst = ctrl.concrete, ctrl.abstract
     if x0 is None:
         if conc.n_x != abst.n_z:
             raise ValueError("closed_loop: x0 is required when n_x != n_z")
@@ -667,6 +693,17 @@ def closed_loop(
         r = int(np.argmax(e0 > eps + 1e-12))
         raise ValueError(f"closed_loop: (x0, z0) not in X0 for run {r}: ||h(x0) - kappa(z0)|| = "
                          f"{e0[r]:.4g} > eps = {eps:g}")
+    return x0a
+
+
+def _concrete_runs(ctrl: HierarchicalController, arun: AbstractRun, x0a: np.ndarray,
+                   w: np.ndarray, w_ok: np.ndarray, formula: Formula,
+                   regions: dict[str, Any] | None) -> ConcreteRuns:
+    """Every concrete realization through ``u_k = u_v(v_k, x_k, z_k)`` (batched), and what is
+    checked of it."""
+    conc = ctrl.concrete
+    z, v, q, times = arun.z, arun.v, arun.q, arun.times
+    B, n_steps = w.shape[0], v.shape[0]
 
     def law(k: int, xk: np.ndarray) -> np.ndarray:  # line 4 of Algorithm 2, batched
         return ctrl.u_v(v[k], xk, z[k])
@@ -680,8 +717,5 @@ def closed_loop(
     first_u = np.where(u_ok.all(axis=1), -1, np.argmax(~u_ok, axis=1))
     first_w = np.where(w_ok.all(axis=1), -1, np.argmax(~w_ok, axis=1))
     enter, leave = event_times(y, times, regions or {})
-    runs = ConcreteRuns(x, y, u, w, rho, err.max(axis=1), err, u_ok.all(axis=1), first_u,
+    return ConcreteRuns(x, y, u, w, rho, err.max(axis=1), err, u_ok.all(axis=1), first_u,
                         w_ok.all(axis=1), first_w, enter, leave)
-    arun = AbstractRun(times, z, q, v, tuple(active), tuple(events), progress, rho_eps, v_in_V,
-                       tuple(tube_sets))
-    return ClosedLoopResult(arun, runs, float(eps), formula, f_eps)

@@ -547,14 +547,14 @@ def _checks(con, ab, itf, eps):
 @pytest.mark.parametrize("eps", [0, -1.0, np.nan, np.inf])
 def test_relation_checks_reject_nonpositive_epsilon(sigma, eps):
     for check in _checks(*sigma, eps):
-        with expect(ValueError, "argument epsilon", "> 0"):
+        with expect(ValueError, "argument eps:", "positive precision"):
             check()
 
 
 @pytest.mark.parametrize("eps", ["a", None, True])
 def test_relation_checks_reject_non_numeric_epsilon(sigma, eps):
     for check in _checks(*sigma, eps):
-        with expect(TypeError, "argument epsilon", "number"):
+        with expect(TypeError, "argument eps:", "number"):
             check()
 
 
@@ -601,7 +601,7 @@ def test_relation_value_types():
     ("call", "exc", "fragments"),
     [
         (lambda c, a, i: design_interface(c, a, 0.01), ValueError,
-         ("argument epsilon", "ε = 0.01 < d̄")),
+         ("argument eps:", "ε = 0.01 < d̄")),
         (lambda c, a, i: design_interface(c, a, 0.6, kind="x"), ValueError, ("argument kind",)),
         (lambda c, a, i: design_interface(c, a, 0.6, center=[0, 0, 0]), ValueError,
          ("argument center", "length 2")),
@@ -613,7 +613,7 @@ def test_relation_value_types():
          ("argument center", "NaN")),
         (lambda c, a, i: max_input_set(c, a, i, 0.6, center=[0, 0, 0]), ValueError,
          ("argument center", "length 2")),
-        (lambda c, a, i: DesignProblem(c, a).solve(0), ValueError, ("argument epsilon",)),
+        (lambda c, a, i: DesignProblem(c, a).solve(0), ValueError, ("argument eps:",)),
         (lambda c, a, i: design_interface(c, a, 0.6, P=np.eye(3)), ValueError, ("argument P",)),
     ],
 )

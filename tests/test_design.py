@@ -129,7 +129,7 @@ def test_design_bad_input():
         design_interface(con, ab, 0.1)
     with pytest.raises(ValueError, match="argument kind"):
         design_interface(con, ab, 0.5, kind="ellipse")
-    with pytest.raises(ValueError, match="argument epsilon"):
+    with pytest.raises(ValueError, match="argument eps:"):
         design_interface(con, ab, -1.0)
     other = AbstractSystem.from_affine(AffineDynamics(A=2 * np.eye(2), B=np.eye(2)), ab.V)
     with pytest.raises(ValueError, match="matching condition A P = P F"):

@@ -100,7 +100,7 @@ def test_errors(scen, ctrl):
     with pytest.raises(ValueError, match="not in X0 for run 0"):
         closed_loop(ctrl, scen.z0, 10, x0=scen.z0 + 0.7, n_runs=1, eps=scen.eps,
                     formula=scen.formula)
-    with pytest.raises(ValueError, match="eps must be"):
+    with pytest.raises(ValueError, match="initialize: argument eps: expected a positive precision"):
         initialize(scen.abstract, scen.formula, 0.0)
 
 

@@ -290,9 +290,9 @@ def test_example41_family_matches_closed_form(k, radius, eps):
 def test_bad_input_errors_name_the_argument():
     con, ab, itf = example41_systems()
     for eps in (0.0, -1.0, math.nan, math.inf):
-        with pytest.raises(ValueError, match="argument epsilon"):
+        with pytest.raises(ValueError, match="argument eps:"):
             check_relation(con, ab, itf, eps)
-    with pytest.raises(TypeError, match="argument epsilon"):
+    with pytest.raises(TypeError, match="argument eps:"):
         check_admissibility(con, ab, itf, "big")
     with pytest.raises(ValueError, match="argument interface: n_v = 3"):
         check_admissibility(con, ab, paper_interface(1.0, 3), 0.5)

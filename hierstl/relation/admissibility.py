@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from hierstl._validation import positive_precision
 from hierstl.interface import Interface
 from hierstl.sets.queries import (
     is_ball,
@@ -24,7 +25,7 @@ from hierstl.sets.queries import (
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .affine_pair import affine_pair, unconstrained_note
-from .readings import check_epsilon, check_triple
+from .readings import check_triple
 from .reports import TOL, CheckReport, Verdict, Witness, format_value, tolerance_of
 from .supremum import Term, max_linear, max_norm
 from .witness import (
@@ -52,7 +53,7 @@ def check_admissibility(
     concrete: ConcreteSystem,
     abstract: AbstractSystem,
     interface: Interface,
-    epsilon: float,
+    eps: float,
     *,
     n_starts: int = 12,
     seed: int = 0,
@@ -73,7 +74,7 @@ def check_admissibility(
         Σ′ (its ``V`` is ``U′``).
     interface : ControlInterface or AffineInterface
         u_v.
-    epsilon : float
+    eps : float
         ε > 0.
     n_starts : int
         Local optimizations of the counterexample search.
@@ -90,7 +91,7 @@ def check_admissibility(
         If the triple does not fit together or ε is not positive.
     """
     check_triple(concrete, abstract, interface)
-    eps = check_epsilon(epsilon)
+    eps = positive_precision(eps)
     U, Vs = concrete.U, abstract.V
     name = "admissibility (Def. 3.1)"
     notes = [
@@ -116,35 +117,51 @@ def check_admissibility(
         sup_i = max(max_linear(terms, e_i)[0], max_linear(terms, -e_i)[0])
         details.append((f"worst-case |u_{i + 1}|", sup_i))
     if is_polytope(U):
-        A, b = unit_facets(U)
-        worst, worst_pts, worst_i = -math.inf, None, 0
-        for i, (a, b_i) in enumerate(zip(A, b, strict=True)):
-            val, pts = max_linear(terms, a)
-            details.append((f"sup a_{i}·u (a_{i} = {format_value(a)}, b = {b_i:.6g})", val))
-            if val - b_i > worst:
-                worst, worst_pts, worst_i = val - b_i, pts, i
-        ns = max_norm(terms)
-        if math.isfinite(ns.upper):
-            details.append(("worst-case ‖u‖ (attained)", ns.lower))
-        if not math.isfinite(worst):
-            return _unbounded_admissibility(concrete, abstract, interface, pair, worst_pts, eps,
-                                            name, notes, viol)
-        thr = 0.0
-        val = worst
-        if val <= thr + tolerance_of(float(np.max(np.abs(b)))):
-            return CheckReport(
-                name, Verdict.CERTIFIED, val, thr, thr - val, "exact",
-                "max over facets of (sup a_i·u − b_i) by support functions of the ε-set and U′",
-                details=tuple(details), notes=tuple(notes),
-            )
-        x, z = pair.split(worst_pts["xi"])
-        wit = make_witness(concrete, abstract, interface, x, z, worst_pts["v"], None,
-                       f"facet {worst_i} violation a·u − b", viol, 0.0, eps, Vs, None)
+        return _admissibility_polytope(concrete, abstract, interface, pair, terms, details, eps,
+                                       name, notes, viol)
+    return _admissibility_ball(concrete, abstract, interface, pair, terms, details, eps, name,
+                               notes, viol)
+
+
+def _admissibility_polytope(concrete, abstract, interface, pair, terms, details, eps, name, notes,
+                            viol) -> CheckReport:
+    """Def. 3.1 for a polytope ``U``: the supremum of every facet functional, exactly."""
+    U, Vs = concrete.U, abstract.V
+    A, b = unit_facets(U)
+    worst, worst_pts, worst_i = -math.inf, None, 0
+    for i, (a, b_i) in enumerate(zip(A, b, strict=True)):
+        val, pts = max_linear(terms, a)
+        details.append((f"sup a_{i}·u (a_{i} = {format_value(a)}, b = {b_i:.6g})", val))
+        if val - b_i > worst:
+            worst, worst_pts, worst_i = val - b_i, pts, i
+    ns = max_norm(terms)
+    if math.isfinite(ns.upper):
+        details.append(("worst-case ‖u‖ (attained)", ns.lower))
+    if not math.isfinite(worst):
+        return _unbounded_admissibility(concrete, abstract, interface, pair, worst_pts, eps,
+                                        name, notes, viol)
+    thr = 0.0
+    val = worst
+    if val <= thr + tolerance_of(float(np.max(np.abs(b)))):
         return CheckReport(
-            name, Verdict.FALSIFIED if wit.confirmed else Verdict.INCONCLUSIVE, val, thr,
-            thr - val, "exact", "support-function maximizer of the worst facet", wit,
+            name, Verdict.CERTIFIED, val, thr, thr - val, "exact",
+            "max over facets of (sup a_i·u − b_i) by support functions of the ε-set and U′",
             details=tuple(details), notes=tuple(notes),
         )
+    x, z = pair.split(worst_pts["xi"])
+    wit = make_witness(concrete, abstract, interface, x, z, worst_pts["v"], None,
+                   f"facet {worst_i} violation a·u − b", viol, 0.0, eps, Vs, None)
+    return CheckReport(
+        name, Verdict.FALSIFIED if wit.confirmed else Verdict.INCONCLUSIVE, val, thr,
+        thr - val, "exact", "support-function maximizer of the worst facet", wit,
+        details=tuple(details), notes=tuple(notes),
+    )
+
+
+def _admissibility_ball(concrete, abstract, interface, pair, terms, details, eps, name, notes,
+                        viol) -> CheckReport:
+    """Def. 3.1 for a ball ``U``: the worst-case ``‖u − c_U‖``, bracketed."""
+    U, Vs = concrete.U, abstract.V
     c = np.asarray(U.center, dtype=float)
     r = float(U.radius)
     ns = max_norm([*terms, Term("c", np.eye(concrete.n_u), "point", c=-c)])
@@ -203,7 +220,7 @@ def _admissibility_search(concrete, abstract, interface, eps, name, notes, n_sta
 
 
 def literal_admissibility_witness(
-    concrete: ConcreteSystem, abstract: AbstractSystem, interface: Interface, epsilon: float,
+    concrete: ConcreteSystem, abstract: AbstractSystem, interface: Interface, eps: float,
 ) -> Witness:
     """A one-step counterexample to the *literal* second bullet of Def. 3.1.
 
@@ -220,7 +237,7 @@ def literal_admissibility_witness(
         Σ′ (its ``V`` is ``U′``).
     interface : ControlInterface or AffineInterface
         u_v.
-    epsilon : float
+    eps : float
         ε > 0.
 
     Returns
@@ -233,7 +250,7 @@ def literal_admissibility_witness(
         If the triple does not fit together or ε is not positive.
     """
     check_triple(concrete, abstract, interface)
-    eps = check_epsilon(epsilon)
+    eps = positive_precision(eps)
     U = concrete.U
     n_u = concrete.n_u
     if is_ball(U):

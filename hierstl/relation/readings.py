@@ -19,35 +19,9 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 from .reports import tolerance_of
 
 __all__ = [
-    "check_epsilon",
     "disturbance_set",
     "resolve_w_bar",
 ]
-
-
-def check_epsilon(epsilon: Any) -> float:
-    """The precision ε, checked finite and positive.
-
-    Parameters
-    ----------
-    epsilon : float
-        ε.
-
-    Returns
-    -------
-    float
-
-    Raises
-    ------
-    TypeError
-        If ``epsilon`` is not a number.
-    ValueError
-        If it is not finite and positive.
-    """
-    e = real_number("epsilon", epsilon)
-    if not (math.isfinite(e) and e > 0):
-        raise ValueError(f"argument epsilon: the precision must be finite and > 0, got {epsilon!r}")
-    return e
 
 
 def check_triple(concrete: Any, abstract: Any, interface: Any) -> None:

@@ -140,6 +140,26 @@ def check_simulation_function(
     check_triple(concrete, abstract, interface)
     al, au, sg = (as_kinf(alpha_lower, "alpha_lower"), as_kinf(alpha_upper, "alpha_upper"),
                   as_kinf(sigma, "sigma"))
+    g = _check_arguments(concrete, abstract, V, gamma, reading, disturbance)
+    wb = resolve_w_bar(concrete, w_bar)
+    pair, lump = affine_pair(concrete, abstract, interface), reading == "lumped"
+    if lump and pair is None:
+        raise ValueError("argument reading: 'lumped' needs affine dynamics (AffineDynamics) for "
+                         "Σ and Σ′ and an AffineInterface")
+    notes = [reading_note(disturbance, wb), f"reading of (6): {reading}",
+             *([_lumped_note(pair, wb)] if lump else [])]
+    parts = [
+        _check_ineq5(concrete, abstract, V, al, au, pair, n_starts, seed),
+        _check_ineq6(concrete, abstract, interface, V, sg, g, pair, disturbance, wb, lump,
+                     n_starts, seed),
+    ]
+    return composite("robust simulation function (Def. 3.2)", parts, tuple(notes))
+
+
+def _check_arguments(concrete: ConcreteSystem, abstract: AbstractSystem, V: Any, gamma: Any,
+                     reading: Any, disturbance: Any) -> float:
+    """The checks of :func:`check_simulation_function`'s ``V``, ``gamma``, ``reading`` and
+    ``disturbance``; returns γ."""
     g = real_number("gamma", gamma)
     if not (math.isfinite(g) and g > 0):
         raise ValueError(f"argument gamma: Def. 3.2 needs a constant γ > 0, got {gamma!r}")
@@ -154,25 +174,7 @@ def check_simulation_function(
                              f"{(concrete.n_x, abstract.n_z)}")
     elif not callable(V):
         raise TypeError("argument V: expected a NormSimulationFunction or a callable V(x, z)")
-    wb = resolve_w_bar(concrete, w_bar)
-    pair = affine_pair(concrete, abstract, interface)
-    lump = reading == "lumped"
-    if lump and pair is None:
-        raise ValueError("argument reading: 'lumped' needs affine dynamics (AffineDynamics) for "
-                         "Σ and Σ′ and an AffineInterface")
-    notes = [reading_note(disturbance, wb), f"reading of (6): {reading}"]
-    if lump:
-        pb = pair.p_bound()
-        sup_p = set_max_norm(pb) if pb is not None else 0.0
-        wbl = float(np.linalg.norm(pair.con.E, 2)) * wb + sup_p
-        notes.append(f"lumped disturbance d = Ew + p(x), w̄′ = ‖E‖·w̄ + sup‖p‖ = "
-                     f"{np.linalg.norm(pair.con.E, 2):.6g}·{wb:.6g} + {sup_p:.6g} = {wbl:.6g}")
-    parts = [
-        _check_ineq5(concrete, abstract, V, al, au, pair, n_starts, seed),
-        _check_ineq6(concrete, abstract, interface, V, sg, g, pair, disturbance, wb, lump,
-                     n_starts, seed),
-    ]
-    return composite("robust simulation function (Def. 3.2)", parts, tuple(notes))
+    return g
 
 
 def _check_ineq5(concrete, abstract, V, al, au, pair, n_starts, seed) -> CheckReport:
@@ -245,25 +247,12 @@ def _check_ineq6(concrete, abstract, interface, V, sg, gamma, pair, disturbance,
         return V(xn, zn) - rate * V(x, z) - sg(np.linalg.norm(w, axis=-1))
 
     if pair is None or not norm_v:
-        lay = Layout(concrete.n_x, abstract.n_z, abstract.n_v, concrete.n_w)
-
-        def obj(th):
-            x, z, v, w = lay.split(th)
-            return lhs_minus_rhs(x, z, v, w, interface(v, x, z))
-
-        def cons(th):
-            _, _, v, w = lay.split(th)
-            return np.concatenate([set_constraint(Vs, v), set_constraint(Ws, w)], axis=-1)
-
-        best, th = search_max(obj, cons, make_sampler(lay, None, Vs, Ws), n_starts=n_starts,
-                              seed=seed)
-        return search_report(concrete, abstract, interface, name, best, th, lay, 0.0,
-                              "V⁺ − (1−γ)V − σ(‖w‖)", lhs_minus_rhs, None, Vs, Ws, [])
+        return _ineq6_search(concrete, abstract, interface, name, lhs_minus_rhs, Ws, n_starts,
+                             seed)
     S = V.S
     T = S @ np.hstack([np.eye(V.n_x), -V.P])
     Lv, Nv, cv = pair.next_v_coords(V)
     E = pair.con.E
-    nx = pair.nx
     pb = pair.p_bound()
     details: list[tuple[str, float]] = []
     # (a) rate: ‖S Lv ξ‖ ≤ (1−γ) ‖T ξ‖
@@ -304,6 +293,37 @@ def _check_ineq6(concrete, abstract, interface, V, sg, gamma, pair, disturbance,
         return CheckReport(name, Verdict.INCONCLUSIVE, rho, rate, rate - rho, how_b,
                            "rate and gain conditions hold; p(x) offsets or a nonlinear σ only "
                            "sampled", details=tuple(details), notes=tuple(notes))
+    return _ineq6_falsified(concrete, abstract, interface, V, pair, name, lhs_minus_rhs, Ws,
+                            sg, wb, lump, (rho, rate, xi_r, gain, ok_b, off, p_off, p_x,
+                                           fail_a, fail_c), details, notes)
+
+
+def _ineq6_search(concrete, abstract, interface, name, lhs_minus_rhs, Ws, n_starts,
+                  seed) -> CheckReport:
+    """(6) by counterexample search (no affine pair or no norm-type ``V``)."""
+    Vs = abstract.V
+    lay = Layout(concrete.n_x, abstract.n_z, abstract.n_v, concrete.n_w)
+
+    def obj(th):
+        x, z, v, w = lay.split(th)
+        return lhs_minus_rhs(x, z, v, w, interface(v, x, z))
+
+    def cons(th):
+        _, _, v, w = lay.split(th)
+        return np.concatenate([set_constraint(Vs, v), set_constraint(Ws, w)], axis=-1)
+
+    best, th = search_max(obj, cons, make_sampler(lay, None, Vs, Ws), n_starts=n_starts,
+                          seed=seed)
+    return search_report(concrete, abstract, interface, name, best, th, lay, 0.0,
+                          "V⁺ − (1−γ)V − σ(‖w‖)", lhs_minus_rhs, None, Vs, Ws, [])
+
+
+def _ineq6_falsified(concrete, abstract, interface, V, pair, name, lhs_minus_rhs, Ws, sg, wb,
+                     lump, found, details, notes) -> CheckReport:
+    """(6) when a necessary condition of the exact test fails: a confirmed witness if one of
+    the candidates violates (6) through the real maps, else the report of the failed bound."""
+    rho, rate, xi_r, gain, ok_b, off, p_off, p_x, fail_a, fail_c = found
+    S, E, nx, Vs = V.S, pair.con.E, pair.nx, abstract.V
     # build a confirmed witness: (x, z, v, w, why)
     zero_w = np.zeros(concrete.n_w)
     v_mid = center_point(Vs)
@@ -343,6 +363,17 @@ def _check_ineq6(concrete, abstract, interface, V, sg, gamma, pair, disturbance,
     return CheckReport(name, Verdict.INCONCLUSIVE, rho, rate, rate - rho, "exact bound, "
                        "no confirmed witness", "a necessary condition fails but no witness was "
                        "confirmed by re-evaluation", details=tuple(details), notes=tuple(notes))
+
+
+
+
+def _lumped_note(pair: AffinePair, wb: float) -> str:
+    """The report's note on the lumped disturbance and its bound ``w̄′``."""
+    pb = pair.p_bound()
+    sup_p = set_max_norm(pb) if pb is not None else 0.0
+    return (f"lumped disturbance d = Ew + p(x), w̄′ = ‖E‖·w̄ + sup‖p‖ = "
+            f"{np.linalg.norm(pair.con.E, 2):.6g}·{wb:.6g} + {sup_p:.6g} = "
+            f"{lumped_w_bar(pair, wb):.6g}")
 
 
 def lumped_w_bar(pair: AffinePair, wb: float) -> float:

@@ -13,12 +13,13 @@ import math
 
 import numpy as np
 
+from hierstl._validation import positive_precision
 from hierstl.interface import Interface
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .admissibility import check_admissibility
 from .affine_pair import affine_pair, unconstrained_note
-from .readings import check_epsilon, check_triple, disturbance_set, reading_note, resolve_w_bar
+from .readings import check_triple, disturbance_set, reading_note, resolve_w_bar
 from .reports import CheckReport, CompositeReport, Verdict, Witness, composite, tolerance_of
 from .supremum import Term, max_norm
 from .witness import (
@@ -40,7 +41,7 @@ def check_relation(
     concrete: ConcreteSystem,
     abstract: AbstractSystem,
     interface: Interface,
-    epsilon: float,
+    eps: float,
     *,
     disturbance: str = "ball",
     w_bar: float | None = None,
@@ -62,7 +63,7 @@ def check_relation(
         Σ′ (its ``V`` is ``U′``).
     interface : ControlInterface or AffineInterface
         u_v.
-    epsilon : float
+    eps : float
         ε > 0.
     disturbance : {"ball", "W"}
         ``‖w‖ ≤ w̄`` (literal) or ``w ∈ W``.
@@ -84,7 +85,7 @@ def check_relation(
         For a bad argument (the message names it).
     """
     check_triple(concrete, abstract, interface)
-    eps = check_epsilon(epsilon)
+    eps = positive_precision(eps)
     wb = resolve_w_bar(concrete, w_bar)
     Ws = disturbance_set(concrete, disturbance, wb)
     notes = (reading_note(disturbance, wb),)
@@ -124,6 +125,21 @@ def _relation_item_i(concrete, abstract, eps) -> CheckReport:
                        notes=("the paper assumes it without loss of generality",))
 
 
+def _next_error_terms(concrete, pair, eps, Vs, Ws) -> list[Term]:
+    """The next output error ``h(x⁺) − κ(z⁺)`` over the ε-set, ``U′``, the disturbances and the
+    bound of ``p(x)``, as a sum of linear images of sets (for :func:`max_norm`)."""
+    L, N, CE, c0 = pair.next_output_error()
+    terms = [
+        Term("xi", L, "cyl", M=pair.out_err(), eps=eps),
+        Term("v", N, "set", S=Vs),
+        Term("w", CE, "set", S=Ws),
+        Term("c", np.eye(L.shape[0]), "point", c=c0),
+    ]
+    if pair.p_bound() is not None:
+        terms.append(Term("p", concrete.affine.C, "set", S=pair.p_bound()))
+    return terms
+
+
 def _relation_item_ii(concrete, abstract, interface, eps, Ws, notes, n_starts, seed):
     name = "Def. 3.3 (ii): sup ‖h(x⁺) − κ(z⁺)‖ ≤ ε"
     Vs = abstract.V
@@ -153,16 +169,8 @@ def _relation_item_ii(concrete, abstract, interface, eps, Ws, notes, n_starts, s
                               seed=seed)
         return search_report(concrete, abstract, interface, name, best, th, lay, eps, quantity,
                               nxt, eps, Vs, Ws, notes)
-    L, N, CE, c0 = pair.next_output_error()
-    terms = [
-        Term("xi", L, "cyl", M=pair.out_err(), eps=eps),
-        Term("v", N, "set", S=Vs),
-        Term("w", CE, "set", S=Ws),
-        Term("c", np.eye(L.shape[0]), "point", c=c0),
-    ]
+    terms = _next_error_terms(concrete, pair, eps, Vs, Ws)
     nonlin = pair.p_bound() is not None
-    if nonlin:
-        terms.append(Term("p", concrete.affine.C, "set", S=pair.p_bound()))
     extra_notes = list(notes)
     un = unconstrained_note(pair)
     if un:

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from hierstl._validation import positive_precision
 from hierstl.interface import Interface
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .admissibility import check_admissibility
 from .affine_pair import affine_pair
 from .functions import KLike, NormSimulationFunction, as_kinf
-from .readings import check_epsilon, check_triple, resolve_w_bar
+from .readings import check_triple, resolve_w_bar
 from .reports import TOL, CheckReport, CompositeReport, Verdict, composite
 from .simulation_function import check_simulation_function, lumped_w_bar
 
@@ -30,7 +31,7 @@ def check_theorem31(
     alpha_upper: KLike,
     sigma: KLike,
     gamma: float,
-    epsilon: float,
+    eps: float,
     *,
     reading: str = "as_written",
     disturbance: str = "ball",
@@ -58,7 +59,7 @@ def check_theorem31(
         ``α̲, ᾱ, σ`` of class K∞ (a number is a slope).
     gamma : float
         ``γ > 0``.
-    epsilon : float
+    eps : float
         ε > 0.
     reading : {"as_written", "lumped"}
         The reading of (6) (see the module docstring).
@@ -82,7 +83,7 @@ def check_theorem31(
         For a bad argument (the message names it).
     """
     check_triple(concrete, abstract, interface)
-    eps = check_epsilon(epsilon)
+    eps = positive_precision(eps)
     rsf = check_simulation_function(concrete, abstract, interface, V, alpha_lower, alpha_upper,
                                     sigma, gamma, reading=reading, disturbance=disturbance,
                                     w_bar=w_bar, n_starts=n_starts, seed=seed)
@@ -91,13 +92,21 @@ def check_theorem31(
     wb = resolve_w_bar(concrete, w_bar)
     if reading == "lumped":
         wb = lumped_w_bar(affine_pair(concrete, abstract, interface), wb)
+    cond_i, cond_iii = _scalar_conditions(al, au, sg, eps, wb, gamma)
+    adm = check_admissibility(concrete, abstract, interface, eps, n_starts=n_starts, seed=seed)
+    notes = (f"w̄ used: {wb:.6g} ({reading} reading)",)
+    return composite(f"Theorem 3.1 with ε = {eps:g}", [rsf, cond_i, adm, cond_iii], notes)
+
+
+def _scalar_conditions(al, au, sg, eps: float, wb: float, gamma: float
+                       ) -> tuple[CheckReport, CheckReport]:
+    """Theorem 3.1 (i) ``σ(w̄) < α̲(ε)`` and (iii) inequality (7), both scalar and exact."""
     a_eps, A_eps, s_w = float(al(eps)), float(au(eps)), float(sg(wb))
     cond_i = CheckReport(
         "(i) w̄ < σ⁻¹(α̲(ε)), i.e. σ(w̄) < α̲(ε)",
         Verdict.CERTIFIED if s_w < a_eps else Verdict.FALSIFIED, s_w, a_eps, a_eps - s_w,
         "exact (scalar)", f"σ(w̄) = σ({wb:.6g}) = {s_w:.6g}, α̲(ε) = {a_eps:.6g}",
     )
-    adm = check_admissibility(concrete, abstract, interface, eps, n_starts=n_starts, seed=seed)
     lo = 1.0 - (a_eps - s_w) / A_eps
     g = float(gamma)
     ok3 = lo <= g + TOL and g <= 1.0 + TOL
@@ -106,5 +115,4 @@ def check_theorem31(
         Verdict.CERTIFIED if ok3 else Verdict.FALSIFIED, lo, g, g - lo, "exact (scalar)",
         f"lower end {lo:.6g}, γ = {g:.6g}",
     )
-    notes = (f"w̄ used: {wb:.6g} ({reading} reading)",)
-    return composite(f"Theorem 3.1 with ε = {eps:g}", [rsf, cond_i, adm, cond_iii], notes)
+    return cond_i, cond_iii

@@ -72,21 +72,21 @@ def findings() -> Table:
                  "does not hold (smaller" + ("; a tie at best)" if tie else ")"), ch4))
 
     con, ab, itf = example41_systems()
-    rel = check_relation(con, ab, itf, epsilon=0.5)
+    rel = check_relation(con, ab, itf, eps=0.5)
     adm = rel.part("admissibility")
     margin = 5.2 - adm.upper
     rows.append(("Ex. 4.1: U′ = B(3.95) is admissible (‖u‖ ≤ 5.2)", "yes",
                  f"worst ‖u‖ = {_f(adm.upper)} ({adm.bound_kind}); relation {rel.verdict.name}",
                  ("holds" + (", with zero margin" if abs(margin) < 1e-9 else
                              f", margin {margin:.6f}")) if margin > -1e-9 else "fails", ch3))
-    lit = literal_admissibility_witness(con, ab, itf, epsilon=0.5)
+    lit = literal_admissibility_witness(con, ab, itf, eps=0.5)
     rows.append(("Def. 3.1, second bullet read literally (any past u ∈ U)", "(implied)",
                  f"u₁ = {np.round(lit.u, 6).tolist()} leaves U by {_f(lit.value)}",
                  ("fails (confirmed witness); the book certifies the first bullet" if
                   lit.confirmed else "no confirmed counterexample"), ch3))
 
     con5, ab5, itf5 = section5_systems()
-    rel5 = check_relation(con5, ab5, itf5, epsilon=0.6)
+    rel5 = check_relation(con5, ab5, itf5, eps=0.6)
     adm5, nxt5 = rel5.part("admissibility"), rel5.part("Def. 3.3 (ii)")
     worst_u = max(adm5.detail("worst-case |u_1|"), adm5.detail("worst-case |u_2|"))
     rows.append(("Sec. V: U′ = [−2.2, 2.2]² is admissible (|u_i| ≤ 3.5)", "yes",
