@@ -353,15 +353,7 @@ def simulate_closed_loop(
             f"T >= 1 steps, got {v_arr.shape}"
         )
     n_steps = v_arr.shape[-2]
-    runs = n_runs
-    if runs is None:
-        for a, nd in ((x0, 2), (z0, 2), (v_arr, 3)):
-            if np.ndim(a) == nd:
-                runs = int(np.shape(a)[0])
-                break
-        if runs is None and not isinstance(disturbances, str) and np.ndim(disturbances) == 3:
-            runs = int(np.shape(disturbances)[0])
-    runs = runs or 1
+    runs = _number_of_runs(n_runs, x0, z0, v_arr, disturbances)
     z0b = initial_batch("z0", z0, abstract.n_z, runs)
     abs_traj = abstract.simulate(
         z0b, n_steps, v_arr, n_runs=runs, on_input_violation=on_input_violation
@@ -377,3 +369,18 @@ def simulate_closed_loop(
     )
     err = np.linalg.norm(con.y - abs_traj.q, axis=-1)
     return ClosedLoopTrajectory(concrete=con, abstract=abs_traj, output_error=readonly(err))
+
+
+def _number_of_runs(n_runs: int | None, x0: Any, z0: Any, v: np.ndarray,
+                    disturbances: Any) -> int:
+    """The runs of :func:`simulate_closed_loop`: ``n_runs``, else the batch of the first
+    batched argument (``x0``, ``z0``, ``v``, then the disturbances), else 1."""
+    runs = n_runs
+    if runs is None:
+        for a, nd in ((x0, 2), (z0, 2), (v, 3)):
+            if np.ndim(a) == nd:
+                runs = int(np.shape(a)[0])
+                break
+        if runs is None and not isinstance(disturbances, str) and np.ndim(disturbances) == 3:
+            runs = int(np.shape(disturbances)[0])
+    return runs or 1

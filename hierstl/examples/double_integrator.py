@@ -243,53 +243,24 @@ def certify_tracking(
     -------
     TrackingCertificate
     """
+    _check_tracking_inputs(concrete, abstract, interface, n_terms)
     con, ab = concrete.affine, abstract.affine
-    if con is None or ab is None:
-        raise ValueError("certify_tracking: concrete and abstract must be affine (from_affine)")
-    if con.nonlinearity is not None:
-        raise ValueError("certify_tracking: the concrete system has a nonlinearity; this "
-                         "certificate covers linear systems only")
-    if not isinstance(interface, AffineInterface):
-        raise ValueError("certify_tracking: interface must be an AffineInterface")
     A, B, E, c, C = con.A, con.B, con.E, con.c, con.C
-    F, G, c2, H = ab.A, ab.B, ab.c, ab.C
-    R, Q, K, P = interface.R, interface.Q, interface.K, interface.P
-    if np.any(Q != 0):
-        raise ValueError("certify_tracking: interface Q must be 0 (u would grow with z)")
-    if not np.allclose(A @ P, P @ F, atol=1e-12):
-        raise ValueError("certify_tracking: A P != P F — the error e = x − P z would depend "
-                         "on z (choose P with A P = P F)")
-    if not np.allclose(C @ P, H, atol=1e-12):
-        raise ValueError("certify_tracking: C P != H — the output error is not C e")
-    if not (isinstance(n_terms, int) and n_terms >= 10):
-        raise ValueError(f"certify_tracking: n_terms must be an int >= 10, got {n_terms!r}")
+    P, R, K, G, c2 = interface.P, interface.R, interface.K, ab.B, ab.c
     n = A.shape[0]
     e0 = np.broadcast_to(np.asarray(initial_error, dtype=float), (n,)).copy()
     if np.any(~np.isfinite(e0)) or np.any(e0 < 0):
         raise ValueError("certify_tracking: initial_error must be finite half-widths >= 0")
     AK = A - B @ K
-    rho = float(np.max(np.abs(np.linalg.eigvals(AK))))
-    if rho >= 1:
-        raise ValueError(f"certify_tracking: A − B K is not Schur stable (spectral radius "
-                         f"{rho:.4g})")
+    rho = _schur_radius(AK)
     Vv = _vertices(abstract.V, "U' (abstract.V)")
     Vw = _vertices(concrete.W, "W (concrete.W)")
     Dv = Vv @ (B @ R - P @ G).T
     Dw = Vw @ E.T
     D = (Dv[:, None, :] + Dw[None, :, :]).reshape(-1, n) + (c - P @ c2)
     d_max = float(np.max(np.linalg.norm(D, axis=1)))
-    # powers A_K^i, i < 2N
     N = n_terms
-    pows = np.empty((2 * N, n, n))
-    M = np.eye(n)
-    for i in range(2 * N):
-        pows[i] = M
-        M = AK @ M
-    norms = np.linalg.norm(pows, ord=2, axis=(1, 2))
-    if norms[N] >= 1:
-        raise ValueError(f"certify_tracking: ||A_K^N|| = {norms[N]:.3g} >= 1 with N = {N}; "
-                         "increase n_terms")
-    tail_sum = float(norms[N:].sum() / (1.0 - norms[N]))  # ≥ Σ_{i≥N} ||A_K^i||
+    pows, norms, tail_sum = _error_powers(AK, N)
 
     def sup_linear(dirs: np.ndarray) -> np.ndarray:
         """max over the reachable error union of dirs·e, for each row of dirs (m, n)."""
@@ -322,6 +293,55 @@ def certify_tracking(
         admissible=bool(np.all(worst <= hU)), spectral_radius=rho, n_terms=N,
         tail_bound=d_max * tail_sum, initial_error=e0, product_exact=product,
     )
+
+
+def _check_tracking_inputs(concrete: ConcreteSystem, abstract: AbstractSystem, interface: Any,
+                           n_terms: Any) -> None:
+    """The structure :func:`certify_tracking` needs: affine Σ and Σ′ without nonlinearity, an
+    affine interface with Q = 0 and the matching conditions, enough terms."""
+    con, ab = concrete.affine, abstract.affine
+    if con is None or ab is None:
+        raise ValueError("certify_tracking: concrete and abstract must be affine (from_affine)")
+    if con.nonlinearity is not None:
+        raise ValueError("certify_tracking: the concrete system has a nonlinearity; this "
+                         "certificate covers linear systems only")
+    if not isinstance(interface, AffineInterface):
+        raise ValueError("certify_tracking: interface must be an AffineInterface")
+    A, C, P = con.A, con.C, interface.P
+    if np.any(interface.Q != 0):
+        raise ValueError("certify_tracking: interface Q must be 0 (u would grow with z)")
+    if not np.allclose(A @ P, P @ ab.A, atol=1e-12):
+        raise ValueError("certify_tracking: A P != P F — the error e = x − P z would depend "
+                         "on z (choose P with A P = P F)")
+    if not np.allclose(C @ P, ab.C, atol=1e-12):
+        raise ValueError("certify_tracking: C P != H — the output error is not C e")
+    if not (isinstance(n_terms, int) and n_terms >= 10):
+        raise ValueError(f"certify_tracking: n_terms must be an int >= 10, got {n_terms!r}")
+
+
+def _schur_radius(AK: np.ndarray) -> float:
+    """The spectral radius of ``A − B K``, refused unless < 1."""
+    rho = float(np.max(np.abs(np.linalg.eigvals(AK))))
+    if rho >= 1:
+        raise ValueError(f"certify_tracking: A − B K is not Schur stable (spectral radius "
+                         f"{rho:.4g})")
+    return rho
+
+
+def _error_powers(AK: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """``A_K^i`` for i < 2N, their spectral norms and a bound ``≥ Σ_{i≥N} ‖A_K^i‖``."""
+    n = AK.shape[0]
+    # powers A_K^i, i < 2N
+    pows = np.empty((2 * N, n, n))
+    M = np.eye(n)
+    for i in range(2 * N):
+        pows[i] = M
+        M = AK @ M
+    norms = np.linalg.norm(pows, ord=2, axis=(1, 2))
+    if norms[N] >= 1:
+        raise ValueError(f"certify_tracking: ||A_K^N|| = {norms[N]:.3g} >= 1 with N = {N}; "
+                         "increase n_terms")
+    return pows, norms, float(norms[N:].sum() / (1.0 - norms[N]))  # ≥ Σ_{i≥N} ||A_K^i||
 
 
 def _is_product(AK: np.ndarray, G: np.ndarray, E: np.ndarray, C: np.ndarray) -> bool:

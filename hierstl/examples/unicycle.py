@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._html import html_dataclass_table, html_title
+from hierstl._validation import positive_precision
 from hierstl.interface import ControlInterface
 from hierstl.sets import Polytope
 from hierstl.systems import ConcreteSystem
@@ -300,11 +301,13 @@ def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,
 
     Raises
     ------
+    TypeError
+        If ``eps`` is not a number.
     ValueError
         If the pair is not of this form or an argument is bad.
     """
     pr = _check_unicycle(concrete, "certify_unicycle")
-    eps = positive_number("eps", eps)
+    eps = positive_precision(eps)
     k = positive_number("gain", gain)
     if k >= 2:
         raise ValueError(f"argument gain: expected 0 < k < 2, got {gain!r}")

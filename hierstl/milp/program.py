@@ -139,29 +139,8 @@ class StlMilp:
         mip_abs_gap: float = 1e-7,
         implied_constraints: bool = True,
     ) -> None:
-        if not isinstance(formula, Formula):
-            raise MilpError(f"argument formula: expected a hierstl.stl Formula, got {formula!r}")
-        if not formula.is_pnf:
-            raise MilpError(
-                f"argument formula: '{subformula_text(formula)}' is not in PNF; call to_pnf()"
-            )
-        if objective not in ("robustness", "feasibility"):
-            raise MilpError(
-                f"argument objective: expected 'robustness' or 'feasibility', got {objective!r}"
-            )
-        if terminal not in ("none", "hold"):
-            raise MilpError(f"argument terminal: expected 'none' or 'hold', got {terminal!r}")
-        if not (isinstance(norm_sides, int) and norm_sides >= 4):
-            raise MilpError(f"argument norm_sides: expected an int >= 4, got {norm_sides!r}")
-        if input_weight is None:
-            input_weight = 1.0 if objective == "feasibility" else 0.0
-        for name, val in (("input_weight", input_weight), ("time_limit", time_limit),
-                          ("mip_rel_gap", mip_rel_gap), ("mip_abs_gap", mip_abs_gap)):
-            if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 0):
-                raise MilpError(f"argument {name}: expected a finite number >= 0, got {val!r}")
-        if not (isinstance(min_robustness, (int, float)) and math.isfinite(min_robustness)):
-            raise MilpError(f"argument min_robustness: expected a finite number, got "
-                            f"{min_robustness!r}")
+        input_weight = _checked_options(formula, objective, terminal, norm_sides, input_weight,
+                                        time_limit, mip_rel_gap, mip_abs_gap, min_robustness)
         dyn = getattr(system, "affine", None)
         if dyn is None:
             raise MilpError(
@@ -190,22 +169,9 @@ class StlMilp:
         self.time_limit = float(time_limit)
         self.mip_rel_gap = float(mip_rel_gap)
         self.mip_abs_gap = float(mip_abs_gap)
-        needed = encoding.horizon_steps(formula, self.period, terminal == "hold")
-        if horizon_steps is None:
-            N = max(needed, 1)
-        else:
-            if not (isinstance(horizon_steps, int) and horizon_steps >= 1):
-                raise MilpError(f"argument horizon_steps: expected an int >= 1, got "
-                                f"{horizon_steps!r}")
-            if horizon_steps < needed and terminal != "hold":
-                raise MilpError(
-                    f"argument horizon_steps: {horizon_steps} < {needed}, the number of steps "
-                    f"the semantics of '{subformula_text(formula)}' reads"
-                )
-            N = horizon_steps
-        self.N = N
+        self.N = _horizon(formula, self.period, terminal, horizon_steps)
         self._check_atoms()
-        self._implied_rows = (encoding.implied_constraints(formula, self.C, self.period, N)
+        self._implied_rows = (encoding.implied_constraints(formula, self.C, self.period, self.N)
                               if implied_constraints else [])
         self.rebuilds = 0
         self._box0 = None if initial_set is None else _box_of(initial_set, self.n_z,
@@ -662,3 +628,52 @@ def milp_initialize(abstract: Any, formula: Formula, eps: float, **options: Any)
         Bad input (see :class:`StlMilp`).
     """
     return StlMilp(abstract, formula.tighten(eps), **options)
+
+
+def _checked_options(formula: Any, objective: Any, terminal: Any, norm_sides: Any,
+                     input_weight: Any, time_limit: Any, mip_rel_gap: Any, mip_abs_gap: Any,
+                     min_robustness: Any) -> float:
+    """The checks of :class:`StlMilp`'s options; returns the input weight (its default depends
+    on the objective)."""
+    if not isinstance(formula, Formula):
+        raise MilpError(f"argument formula: expected a hierstl.stl Formula, got {formula!r}")
+    if not formula.is_pnf:
+        raise MilpError(
+            f"argument formula: '{subformula_text(formula)}' is not in PNF; call to_pnf()"
+        )
+    if objective not in ("robustness", "feasibility"):
+        raise MilpError(
+            f"argument objective: expected 'robustness' or 'feasibility', got {objective!r}"
+        )
+    if terminal not in ("none", "hold"):
+        raise MilpError(f"argument terminal: expected 'none' or 'hold', got {terminal!r}")
+    if not (isinstance(norm_sides, int) and norm_sides >= 4):
+        raise MilpError(f"argument norm_sides: expected an int >= 4, got {norm_sides!r}")
+    if input_weight is None:
+        input_weight = 1.0 if objective == "feasibility" else 0.0
+    for name, val in (("input_weight", input_weight), ("time_limit", time_limit),
+                      ("mip_rel_gap", mip_rel_gap), ("mip_abs_gap", mip_abs_gap)):
+        if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 0):
+            raise MilpError(f"argument {name}: expected a finite number >= 0, got {val!r}")
+    if not (isinstance(min_robustness, (int, float)) and math.isfinite(min_robustness)):
+        raise MilpError(f"argument min_robustness: expected a finite number, got "
+                        f"{min_robustness!r}")
+    return input_weight
+
+
+def _horizon(formula: Formula, period: float, terminal: str, horizon_steps: Any) -> int:
+    """N: ``horizon_steps`` checked against the steps the formula's semantics reads, or those."""
+    needed = encoding.horizon_steps(formula, period, terminal == "hold")
+    if horizon_steps is None:
+        N = max(needed, 1)
+    else:
+        if not (isinstance(horizon_steps, int) and horizon_steps >= 1):
+            raise MilpError(f"argument horizon_steps: expected an int >= 1, got "
+                            f"{horizon_steps!r}")
+        if horizon_steps < needed and terminal != "hold":
+            raise MilpError(
+                f"argument horizon_steps: {horizon_steps} < {needed}, the number of steps "
+                f"the semantics of '{subformula_text(formula)}' reads"
+            )
+        N = horizon_steps
+    return N
