@@ -26,7 +26,7 @@ The paper's example systems are in :mod:`hierstl.examples` (``example41_systems`
 
 from .admissibility import check_admissibility, literal_admissibility_witness
 from .functions import KFunction, KLike, LinearK, NormSimulationFunction, as_kinf
-from .reports import TOL, CheckReport, CompositeReport, Verdict, Witness, combine
+from .reports import TOL, CheckReport, CompositeReport, Verdict, Witness, conjoin_verdicts
 from .simulation_function import check_simulation_function
 from .simulation_relation import check_relation
 from .supremum import N_CIRCLE, NormSup, Term, max_linear, max_norm
@@ -50,7 +50,7 @@ __all__ = [
     "check_relation",
     "check_simulation_function",
     "check_theorem31",
-    "combine",
+    "conjoin_verdicts",
     "literal_admissibility_witness",
     "max_linear",
     "max_norm",

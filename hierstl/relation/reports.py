@@ -25,7 +25,7 @@ __all__ = [
     "CompositeReport",
     "Verdict",
     "Witness",
-    "combine",
+    "conjoin_verdicts",
 ]
 
 
@@ -68,7 +68,7 @@ class Verdict(Enum):
         return self.value
 
 
-def combine(verdicts: list[Verdict]) -> Verdict:
+def conjoin_verdicts(verdicts: list[Verdict]) -> Verdict:
     """All certified → CERTIFIED; any falsified → FALSIFIED; else INCONCLUSIVE.
 
     Parameters
@@ -257,7 +257,7 @@ class CompositeReport:
     name : str
         Which property (with the paper's number).
     verdict : Verdict
-        :func:`combine` of the parts' verdicts.
+        :func:`conjoin_verdicts` of the parts' verdicts.
     parts : tuple of CheckReport or CompositeReport
         The checks of the conjunction.
     notes : tuple of str
@@ -330,4 +330,4 @@ def composite(name: str, parts: list, notes: tuple[str, ...] = ()) -> CompositeR
     -------
     CompositeReport
     """
-    return CompositeReport(name, combine([p.verdict for p in parts]), tuple(parts), notes)
+    return CompositeReport(name, conjoin_verdicts([p.verdict for p in parts]), tuple(parts), notes)

@@ -1,0 +1,63 @@
+"""``import hierstl``: the workflow in a few names, loaded lazily (issue 17 item 4)."""
+
+from __future__ import annotations
+
+import importlib
+import re
+import subprocess
+import sys
+
+import pytest
+
+import hierstl
+
+
+def test_every_name_of_the_face_is_the_object_of_its_module():
+    for name in hierstl.__all__:
+        module = importlib.import_module(hierstl._FACE[name])
+        assert getattr(hierstl, name) is getattr(module, name), name
+    assert set(hierstl.__all__) <= set(dir(hierstl))
+    assert hierstl.closed_loop is importlib.import_module("hierstl.hierarchy").closed_loop
+
+
+def test_the_face_holds_the_workflow():
+    assert {"parse", "ConcreteSystem", "AbstractSystem", "AffineDynamics", "Polytope",
+            "design_interface", "check_relation", "initialize", "HierarchicalController",
+            "closed_loop", "section5", "example41", "HierstlError"} <= set(hierstl.__all__)
+
+
+def test_subpackages_load_on_first_use():
+    assert hierstl.sets is importlib.import_module("hierstl.sets")
+    assert hierstl.ttlt.TTLT is importlib.import_module("hierstl.ttlt").TTLT
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'clossed_loop'"):
+        hierstl.clossed_loop  # noqa: B018
+    assert not hasattr(hierstl, "_private_thing")
+
+
+def test_import_hierstl_loads_no_module_of_the_library():
+    code = ("import sys, hierstl; "
+            "print(sorted(m for m in sys.modules if m.startswith('hierstl.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]"
+
+
+def test_the_docstring_workflow_runs():
+    """The literal block of ``hierstl.__doc__`` is the face's tutorial: run it as written."""
+    block = re.search(r"PEP 562\)::\n\n(.*?)\n\nThe public face", hierstl.__doc__, re.S)
+    assert block is not None
+    namespace: dict = {}
+    exec(compile("\n".join(line[4:] for line in block.group(1).splitlines()), "doc", "exec"),
+         namespace)
+    assert str(namespace["report"].verdict) == "CERTIFIED"
+    run = namespace["run"]
+    assert run.concrete.rho.min() >= 0 and run.abstract.rho_eps >= 0
+    assert run.concrete.max_error.max() <= 0.5
+    assert namespace["scenario"].name
+
+
+def test_all_lists_exactly_the_face():
+    assert sorted(hierstl.__all__) == sorted(hierstl._FACE)
