@@ -16,7 +16,6 @@ Rows (``run() -> list[dict]``, see ``benchmarks/run.py``), all measured in the s
 
 from __future__ import annotations
 
-import statistics
 import time
 
 import numpy as np
@@ -25,18 +24,18 @@ from hierstl.complexity import complexity_study
 from hierstl.examples import section5
 from hierstl.examples.double_integrator import double_integrator_scenario
 from hierstl.milp import milp_initialize
+from hierstl.report import median_seconds
 from hierstl.ttlt.online import OnlineSynthesizer
 
 CAP_S = 300.0
 
 
-def _median(fn, repeat: int) -> tuple[float, object]:
-    times, out = [], None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), out
+def _median(fn, repeats: int) -> tuple[float, object]:
+    """(seconds per call by the library's one timer, :func:`hierstl.report.median_seconds`; the
+    value of the last call)."""
+    last: list = [None]
+    seconds = median_seconds(lambda: last.__setitem__(0, fn()), repeat=repeats)
+    return seconds, last[0]
 
 
 def _ttlt(sc) -> tuple[float, float]:

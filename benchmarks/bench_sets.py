@@ -17,11 +17,11 @@ Rows (``run() -> list[dict]``, see ``benchmarks/run.py``):
 
 from __future__ import annotations
 
-import time
 import warnings
 
 import numpy as np
 
+from hierstl.report import median_seconds
 from hierstl.sets import Polytope, PolytopeUnion, Predecessor, backward_reachable_tube
 
 A = np.array([[1.0, 0.01], [0.0, 1.0]])
@@ -30,12 +30,11 @@ U = Polytope.box([-2.2, -2.2], [2.2, 2.2])
 
 
 def _median_time(fn, repeats: int) -> tuple[float, object]:
-    times, out = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times)), out
+    """(seconds per call by the library's one timer, :func:`hierstl.report.median_seconds`; the
+    value of the last call)."""
+    last: list = [None]
+    seconds = median_seconds(lambda: last.__setitem__(0, fn()), repeat=repeats)
+    return seconds, last[0]
 
 
 def _random_union(n: int, seed: int = 0) -> PolytopeUnion:

@@ -24,11 +24,9 @@ Times are medians over ``repeats`` runs.
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import numpy as np
 
+from hierstl.report import median_seconds
 from hierstl.stl import RegionFunction, parse
 
 PEER_BUDGET_S = 60.0
@@ -60,13 +58,11 @@ def _section_v_rtamt() -> str:
 
 
 def _median_time(fn, repeats: int) -> tuple[float, object]:
-    out = None
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+    """(seconds per call by the library's one timer, :func:`hierstl.report.median_seconds`; the
+    value of the last call)."""
+    last: list = [None]
+    seconds = median_seconds(lambda: last.__setitem__(0, fn()), repeat=repeats)
+    return seconds, last[0]
 
 
 def _rtamt_spec(text: str, variables: tuple[str, ...], period: float = 1.0):

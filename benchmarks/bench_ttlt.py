@@ -10,17 +10,16 @@ from __future__ import annotations
 
 import os
 import shutil
-import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 from hierstl.examples import example41, section5
 from hierstl.hierarchy import closed_loop, event_times, initialize
+from hierstl.report import median_seconds
 from hierstl.stl import parse
 from hierstl.ttlt import construct_abstract, construct_concrete
 from hierstl.ttlt.online import OnlineSynthesizer
@@ -30,12 +29,8 @@ PAPER_ONLINE_STEP_S = 0.322
 
 
 def _median(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+    """Seconds per call by the library's one timer, :func:`hierstl.report.median_seconds`."""
+    return median_seconds(fn, repeat=repeat)
 
 
 def _online_per_step(tree, rule: str, z0, n_steps: int, **kw) -> float:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["html_dataclass_table", "html_notes", "html_table", "html_title"]
+__all__ = ["html_cell", "html_dataclass_table", "html_notes", "html_table", "html_title"]
 
 _TABLE = ('<table style="border-collapse: collapse; margin: 0.3em 0; table-layout: auto; '
           'max-width: 100%;">')
@@ -21,34 +21,71 @@ _CELL = ('style="border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: left;
          'vertical-align: top; white-space: pre-wrap; overflow-wrap: anywhere;"')
 
 
-def _text(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    return str(value)
+def html_cell(value: Any, float_format: str | None = ".6g") -> str:
+    """One table cell's markup: an object with ``__html__()`` (e.g. a link) as it renders itself,
+    a float with ``float_format`` (``None``: ``str``), anything else by ``str``; all escaped.
+
+    Parameters
+    ----------
+    value : object
+        The cell.
+    float_format : str or None
+        Format spec of floats.
+
+    Returns
+    -------
+    str
+    """
+    render = getattr(value, "__html__", None)
+    if callable(render):
+        return str(render())
+    if isinstance(value, float) and float_format is not None:
+        return html.escape(format(value, float_format))
+    return html.escape(str(value))
 
 
-def html_table(headers: Sequence[str] | None, rows: Iterable[Sequence[Any]]) -> str:
-    """An HTML table with escaped, wrapping cells.
+def html_table(headers: Sequence[str] | None, rows: Iterable[Sequence[Any]], *,
+               caption: str = "", css_class: str | None = None,
+               float_format: str | None = ".6g") -> str:
+    """An HTML table with escaped cells — the one table renderer of the library.
+
+    Two looks: without ``css_class`` the table styles itself (inline CSS, cells that wrap long
+    text: reports shown in any notebook); with ``css_class`` it is a plain semantic table
+    (``<caption>``, ``<thead>``, ``<tbody>``) that the page's stylesheet styles (the book's
+    tables, :class:`hierstl.report.Table`).
 
     Parameters
     ----------
     headers : sequence of str or None
         Column titles (no header row if None).
     rows : iterable of sequences
-        Cell values; floats are shown with 6 significant digits, anything else by ``str``.
+        Cell values (see :func:`html_cell`).
+    caption : str
+        Shown above the table (semantic look only).
+    css_class : str, optional
+        The class of the semantic look.
+    float_format : str or None
+        Format spec of float cells (``None``: ``str``).
 
     Returns
     -------
     str
         The ``<table>`` element.
     """
+    if css_class is not None:
+        cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
+        head = "".join(f"<th>{html.escape(str(h))}</th>" for h in headers or ())
+        body = "".join("<tr>" + "".join(f"<td>{html_cell(c, float_format)}</td>" for c in r)
+                       + "</tr>" for r in rows)
+        thead = f"<thead><tr>{head}</tr></thead>" if headers else ""
+        return f'<table class="{html.escape(css_class)}">{cap}{thead}<tbody>{body}</tbody></table>'
     out = [_TABLE]
     if headers:
         out.append("<tr>" + "".join(f"<th {_CELL}>{html.escape(str(h))}</th>" for h in headers)
                    + "</tr>")
     for row in rows:
-        out.append("<tr>" + "".join(f"<td {_CELL}>{html.escape(_text(v))}</td>" for v in row)
-                   + "</tr>")
+        out.append("<tr>" + "".join(f"<td {_CELL}>{html_cell(v, float_format)}</td>"
+                                    for v in row) + "</tr>")
     out.append("</table>")
     return "".join(out)
 

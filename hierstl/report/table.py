@@ -6,6 +6,8 @@ import html
 from dataclasses import dataclass
 from typing import Any
 
+from hierstl._html import html_table
+
 # --------------------------------------------------------------------------------------------
 # tables
 # --------------------------------------------------------------------------------------------
@@ -29,15 +31,9 @@ class Link:
     def __str__(self) -> str:
         return self.text
 
-
-def _cell_text(value: Any) -> str:
-    return str(value)
-
-
-def _cell_html(value: Any) -> str:
-    if isinstance(value, Link):
-        return f'<a href="{html.escape(value.href)}">{html.escape(value.text)}</a>'
-    return html.escape(str(value))
+    def __html__(self) -> str:
+        """The cell's markup (escaped): ``<a href="…">text</a>``."""
+        return f'<a href="{html.escape(self.href)}">{html.escape(self.text)}</a>'
 
 
 @dataclass(frozen=True)
@@ -97,7 +93,7 @@ class Table:
         return tuple(r[i] for r in self.rows)
 
     def __str__(self) -> str:
-        cells = [list(self.columns)] + [[_cell_text(c) for c in r] for r in self.rows]
+        cells = [list(self.columns)] + [[str(c) for c in r] for r in self.rows]
         widths = [max(len(line) for row in cells for line in row[j].split("\n"))
                   for j in range(len(self.columns))]
         lines = [self.title] if self.title else []
@@ -111,9 +107,5 @@ class Table:
         return str(self)
 
     def _repr_html_(self) -> str:
-        head = "".join(f"<th>{html.escape(c)}</th>" for c in self.columns)
-        body = "".join("<tr>" + "".join(f"<td>{_cell_html(c)}</td>" for c in r) + "</tr>"
-                       for r in self.rows)
-        caption = f"<caption>{html.escape(self.title)}</caption>" if self.title else ""
-        return (f'<table class="hierstl-table">{caption}<thead><tr>{head}</tr></thead>'
-                f"<tbody>{body}</tbody></table>")
+        return html_table(self.columns, self.rows, caption=self.title, css_class="hierstl-table",
+                          float_format=None)
