@@ -4,7 +4,8 @@
 * every ``hierstl.…`` module named in docs/ARCHITECTURE.md exists;
 * each module of :mod:`hierstl.relation` that checks a definition names it in its docstring.
 
-Module size, private imports and the direction of imports: ``tests/test_architecture.py``.
+Function length, private names and attributes, import cycles and the direction of imports:
+``tests/test_architecture.py``.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ def test_every_module_named_in_the_architecture_exists():
     assert len(names) > 20
     for name in sorted(names):
         parts = name.split(".")
-        for cut in range(len(parts), 1, -1):  # a module, or an attribute of one
+        for cut in range(len(parts), 0, -1):  # a module, or an attribute of one (or of the root)
             try:
                 obj = importlib.import_module(".".join(parts[:cut]))
             except ModuleNotFoundError:
