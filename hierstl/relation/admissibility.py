@@ -25,7 +25,7 @@ from hierstl.sets.queries import (
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .affine_pair import affine_pair, unconstrained_note
-from .readings import check_triple
+from .readings import check_triple, document_parameters
 from .reports import TOL, CheckReport, Verdict, Witness, format_value, tolerance_of
 from .supremum import Term, max_linear, max_norm
 from .witness import (
@@ -49,6 +49,7 @@ __all__ = [
 ]
 
 
+@document_parameters
 def check_admissibility(
     concrete: ConcreteSystem,
     abstract: AbstractSystem,
@@ -68,18 +69,9 @@ def check_admissibility(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ.
-    abstract : AbstractSystem
-        Σ′ (its ``V`` is ``U′``).
-    interface : ControlInterface or AffineInterface
-        u_v.
-    eps : float
-        ε > 0.
-    n_starts : int
-        Local optimizations of the counterexample search.
-    seed : int
-        Seed of the search.
+    {triple}
+    {eps}
+    {search}
 
     Returns
     -------
@@ -219,6 +211,7 @@ def _admissibility_search(concrete, abstract, interface, eps, name, notes, n_sta
                           lambda x, z, v, w, u: input_violation(U, u), eps, Vs, None, notes)
 
 
+@document_parameters
 def literal_admissibility_witness(
     concrete: ConcreteSystem, abstract: AbstractSystem, interface: Interface, eps: float,
 ) -> Witness:
@@ -231,14 +224,8 @@ def literal_admissibility_witness(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ.
-    abstract : AbstractSystem
-        Σ′ (its ``V`` is ``U′``).
-    interface : ControlInterface or AffineInterface
-        u_v.
-    eps : float
-        ε > 0.
+    {triple}
+    {eps}
 
     Returns
     -------

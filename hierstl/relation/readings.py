@@ -7,7 +7,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -19,9 +20,69 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 from .reports import tolerance_of
 
 __all__ = [
+    "PARAMETER_DOCS",
     "disturbance_set",
+    "document_parameters",
     "resolve_w_bar",
 ]
+
+#: The numpydoc ``Parameters`` entries the checks share, by name: a line ``{name}`` in a check's
+#: docstring stands for them (see :func:`document_parameters`), so each is written once.
+PARAMETER_DOCS: dict[str, str] = {
+    "triple": """concrete : ConcreteSystem
+    Σ.
+abstract : AbstractSystem
+    Σ′ (its ``V`` is ``U′``).
+interface : ControlInterface or AffineInterface
+    u_v.""",
+    "eps": """eps : float
+    ε > 0.""",
+    "certificate": """V : NormSimulationFunction or callable
+    The candidate ``V(x, z)`` (batched).
+alpha_lower, alpha_upper, sigma : float, LinearK, KFunction or callable
+    ``α̲, ᾱ, σ`` of class K∞ (a number is a slope).
+gamma : float
+    ``γ > 0``.""",
+    "reading": """reading : {"as_written", "lumped"}
+    The reading of (6) (see :mod:`hierstl.relation.simulation_function`).""",
+    "disturbances": """disturbance : {"ball", "W"}
+    ``‖w‖ ≤ w̄`` (literal) or ``w ∈ W``.
+w_bar : float, optional
+    ``w̄`` (default ``max_{w∈W} ‖w‖``, Assumption 2.1).""",
+    "search": """n_starts : int
+    Local optimizations of the counterexample search.
+seed : int
+    Seed of the search.""",
+}
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def document_parameters(fn: _F) -> _F:
+    """Replace each line ``{name}`` of ``fn``'s docstring by the entries
+    ``PARAMETER_DOCS[name]``, indented as that line.
+
+    Parameters
+    ----------
+    fn : callable
+        A check whose docstring uses the shared entries.
+
+    Returns
+    -------
+    callable
+        ``fn`` itself, its docstring expanded.
+    """
+    if fn.__doc__:
+        lines = []
+        for line in fn.__doc__.split("\n"):
+            key = line.strip()
+            if key[:1] == "{" and key[-1:] == "}" and key[1:-1] in PARAMETER_DOCS:
+                indent = line[: len(line) - len(line.lstrip())]
+                lines += [indent + entry for entry in PARAMETER_DOCS[key[1:-1]].split("\n")]
+            else:
+                lines.append(line)
+        fn.__doc__ = "\n".join(lines)
+    return fn
 
 
 def check_triple(concrete: Any, abstract: Any, interface: Any) -> None:

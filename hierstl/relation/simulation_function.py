@@ -26,7 +26,13 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .affine_pair import AffinePair, affine_pair
 from .functions import KFunction, KLike, LinearK, NormSimulationFunction, as_kinf
-from .readings import check_triple, disturbance_set, reading_note, resolve_w_bar
+from .readings import (
+    check_triple,
+    disturbance_set,
+    document_parameters,
+    reading_note,
+    resolve_w_bar,
+)
 from .reports import TOL, CheckReport, CompositeReport, Verdict, Witness, composite, tolerance_of
 from .supremum import Term, max_norm
 from .witness import (
@@ -74,6 +80,7 @@ def _spectral_ratio(num: np.ndarray, den: np.ndarray) -> tuple[float, np.ndarray
     return float(s[0]), xi
 
 
+@document_parameters
 def check_simulation_function(
     concrete: ConcreteSystem,
     abstract: AbstractSystem,
@@ -104,28 +111,11 @@ def check_simulation_function(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ.
-    abstract : AbstractSystem
-        Σ′ (its ``V`` is ``U′``).
-    interface : ControlInterface or AffineInterface
-        u_v.
-    V : NormSimulationFunction or callable
-        The candidate ``V(x, z)`` (batched).
-    alpha_lower, alpha_upper, sigma : float, LinearK, KFunction or callable
-        ``α̲, ᾱ, σ`` of class K∞ (a number is a slope).
-    gamma : float
-        ``γ > 0``.
-    reading : {"as_written", "lumped"}
-        The reading of (6) (see the module docstring).
-    disturbance : {"ball", "W"}
-        ``‖w‖ ≤ w̄`` (literal) or ``w ∈ W``.
-    w_bar : float, optional
-        ``w̄`` (default ``max_{w∈W} ‖w‖``, Assumption 2.1).
-    n_starts : int
-        Local optimizations of the counterexample search.
-    seed : int
-        Seed of the search.
+    {triple}
+    {certificate}
+    {reading}
+    {disturbances}
+    {search}
 
     Returns
     -------

@@ -19,7 +19,13 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .admissibility import check_admissibility
 from .affine_pair import affine_pair, unconstrained_note
-from .readings import check_triple, disturbance_set, reading_note, resolve_w_bar
+from .readings import (
+    check_triple,
+    disturbance_set,
+    document_parameters,
+    reading_note,
+    resolve_w_bar,
+)
 from .reports import CheckReport, CompositeReport, Verdict, Witness, composite, tolerance_of
 from .supremum import Term, max_norm
 from .witness import (
@@ -37,6 +43,7 @@ from .witness import (
 __all__ = ["check_relation"]
 
 
+@document_parameters
 def check_relation(
     concrete: ConcreteSystem,
     abstract: AbstractSystem,
@@ -57,22 +64,10 @@ def check_relation(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ.
-    abstract : AbstractSystem
-        Σ′ (its ``V`` is ``U′``).
-    interface : ControlInterface or AffineInterface
-        u_v.
-    eps : float
-        ε > 0.
-    disturbance : {"ball", "W"}
-        ``‖w‖ ≤ w̄`` (literal) or ``w ∈ W``.
-    w_bar : float, optional
-        ``w̄`` (default ``max_{w∈W} ‖w‖``, Assumption 2.1).
-    n_starts : int
-        Local optimizations of the counterexample search.
-    seed : int
-        Seed of the search.
+    {triple}
+    {eps}
+    {disturbances}
+    {search}
 
     Returns
     -------

@@ -15,13 +15,14 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 from .admissibility import check_admissibility
 from .affine_pair import affine_pair
 from .functions import KLike, NormSimulationFunction, as_kinf
-from .readings import check_triple, resolve_w_bar
+from .readings import check_triple, document_parameters, resolve_w_bar
 from .reports import TOL, CheckReport, CompositeReport, Verdict, composite
 from .simulation_function import check_simulation_function, lumped_w_bar
 
 __all__ = ["check_theorem31"]
 
 
+@document_parameters
 def check_theorem31(
     concrete: ConcreteSystem,
     abstract: AbstractSystem,
@@ -47,30 +48,12 @@ def check_theorem31(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ.
-    abstract : AbstractSystem
-        Σ′ (its ``V`` is ``U′``).
-    interface : ControlInterface or AffineInterface
-        u_v.
-    V : NormSimulationFunction or callable
-        The candidate ``V(x, z)`` (batched).
-    alpha_lower, alpha_upper, sigma : float, LinearK, KFunction or callable
-        ``α̲, ᾱ, σ`` of class K∞ (a number is a slope).
-    gamma : float
-        ``γ > 0``.
-    eps : float
-        ε > 0.
-    reading : {"as_written", "lumped"}
-        The reading of (6) (see the module docstring).
-    disturbance : {"ball", "W"}
-        ``‖w‖ ≤ w̄`` (literal) or ``w ∈ W``.
-    w_bar : float, optional
-        ``w̄`` (default ``max_{w∈W} ‖w‖``, Assumption 2.1).
-    n_starts : int
-        Local optimizations of the counterexample search.
-    seed : int
-        Seed of the search.
+    {triple}
+    {certificate}
+    {eps}
+    {reading}
+    {disturbances}
+    {search}
 
     Returns
     -------
