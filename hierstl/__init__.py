@@ -24,7 +24,7 @@ use, PEP 562)::
 
     scenario = hs.section5()                                      # the paper's Section V
 
-The public face (:data:`__all__`): the formula (:func:`parse`, :class:`Formula`); the sets
+The public face (``dir(hierstl)``): the formula (:func:`parse`, :class:`Formula`); the sets
 (:class:`Polytope`, :class:`Ball`, :class:`PolytopeUnion`, :class:`Approximation`) and the affine
 record :class:`AffineDynamics`; the systems (:class:`ConcreteSystem`, :class:`AbstractSystem`) and
 interfaces (:class:`AffineInterface`, :class:`ControlInterface`); the relation checks
@@ -58,6 +58,8 @@ The package root sits outside the layers: it imports nothing of hierstl when it 
 in no import cycle and no module inside the package imports from it.
 """
 
+# ruff: noqa: F401 -- the TYPE_CHECKING imports below are re-exports for static tools
+
 from __future__ import annotations
 
 import importlib
@@ -65,7 +67,9 @@ from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
-#: Name of the public face → the module that defines it.
+#: Name of the public face → the module that defines it. (Deliberately no ``__all__``: Sphinx
+#: autodoc documents every name of a module's ``__all__`` on that module's page, so the API page
+#: of ``hierstl`` would describe each object a second time; ``dir(hierstl)`` lists the face.)
 _FACE: dict[str, str] = {
     "parse": "hierstl.stl",
     "Formula": "hierstl.stl",
@@ -101,35 +105,7 @@ _SUBMODULES: frozenset[str] = frozenset({
     "simulation", "stl", "systems", "treeplot", "ttlt",
 })
 
-__all__ = [
-    "AbstractSystem",
-    "AffineDynamics",
-    "AffineInterface",
-    "Approximation",
-    "Ball",
-    "ConcreteSystem",
-    "ControlInterface",
-    "Formula",
-    "HierarchicalController",
-    "HierstlError",
-    "Polytope",
-    "PolytopeUnion",
-    "Scenario",
-    "Verdict",
-    "check_admissibility",
-    "check_relation",
-    "check_simulation_function",
-    "check_theorem31",
-    "closed_loop",
-    "design_interface",
-    "design_min_epsilon",
-    "example41",
-    "initialize",
-    "parse",
-    "section5",
-]
-
-if TYPE_CHECKING:  # what static tools see; nothing of this runs
+if TYPE_CHECKING:  # what static tools see (re-exports); nothing of this runs
     from hierstl.design import design_interface, design_min_epsilon
     from hierstl.errors import HierstlError
     from hierstl.examples import Scenario, example41, section5

@@ -13,17 +13,17 @@ import hierstl
 
 
 def test_every_name_of_the_face_is_the_object_of_its_module():
-    for name in hierstl.__all__:
-        module = importlib.import_module(hierstl._FACE[name])
+    for name, module_name in hierstl._FACE.items():
+        module = importlib.import_module(module_name)
         assert getattr(hierstl, name) is getattr(module, name), name
-    assert set(hierstl.__all__) <= set(dir(hierstl))
+    assert set(hierstl._FACE) <= set(dir(hierstl))
     assert hierstl.closed_loop is importlib.import_module("hierstl.hierarchy").closed_loop
 
 
 def test_the_face_holds_the_workflow():
     assert {"parse", "ConcreteSystem", "AbstractSystem", "AffineDynamics", "Polytope",
             "design_interface", "check_relation", "initialize", "HierarchicalController",
-            "closed_loop", "section5", "example41", "HierstlError"} <= set(hierstl.__all__)
+            "closed_loop", "section5", "example41", "HierstlError"} <= set(hierstl._FACE)
 
 
 def test_subpackages_load_on_first_use():
@@ -59,5 +59,8 @@ def test_the_docstring_workflow_runs():
     assert namespace["scenario"].name
 
 
-def test_all_lists_exactly_the_face():
-    assert sorted(hierstl.__all__) == sorted(hierstl._FACE)
+def test_the_root_declares_no_all():
+    """Sphinx autodoc documents every name of a module's ``__all__`` on that module's page: with
+    one, the API page of ``hierstl`` would describe each object of the face a second time (and
+    warn of duplicate descriptions). ``dir(hierstl)`` lists the face instead."""
+    assert not hasattr(hierstl, "__all__")
