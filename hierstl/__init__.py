@@ -63,6 +63,7 @@ in no import cycle and no module inside the package imports from it.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
@@ -98,13 +99,6 @@ _FACE: dict[str, str] = {
     "HierstlError": "hierstl.errors",
 }
 
-#: The subpackages and public modules, loaded on first attribute access.
-_SUBMODULES: frozenset[str] = frozenset({
-    "animation", "campaign", "cli", "complexity", "design", "errors", "examples", "hierarchy",
-    "interface", "interop", "milp", "plotting", "recording", "relation", "report", "sets",
-    "simulation", "stl", "systems", "treeplot", "ttlt",
-})
-
 if TYPE_CHECKING:  # what static tools see (re-exports); nothing of this runs
     from hierstl.design import design_interface, design_min_epsilon
     from hierstl.errors import HierstlError
@@ -125,10 +119,10 @@ if TYPE_CHECKING:  # what static tools see (re-exports); nothing of this runs
 
 
 def __getattr__(name: str) -> Any:
-    """A name of the public face or a subpackage, imported on first use (PEP 562)."""
+    """A name of the public face or a public submodule, imported on first use (PEP 562)."""
     if name in _FACE:
         value = getattr(importlib.import_module(_FACE[name]), name)
-    elif name in _SUBMODULES:
+    elif not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
         value = importlib.import_module(f"{__name__}.{name}")
     else:
         raise AttributeError(f"module 'hierstl' has no attribute {name!r}")
@@ -137,4 +131,8 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *_FACE, *_SUBMODULES})
+    import pkgutil
+
+    modules = {m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_")}
+    dunders = {g for g in globals() if g.startswith("__")}
+    return sorted({*dunders, *_FACE, *modules})

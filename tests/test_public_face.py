@@ -64,3 +64,10 @@ def test_the_root_declares_no_all():
     one, the API page of ``hierstl`` would describe each object of the face a second time (and
     warn of duplicate descriptions). ``dir(hierstl)`` lists the face instead."""
     assert not hasattr(hierstl, "__all__")
+
+
+def test_dir_lists_the_face_and_the_public_submodules_only():
+    names = {n for n in dir(hierstl) if not n.startswith("_")}
+    assert set(hierstl._FACE) <= names
+    assert {"sets", "stl", "ttlt", "relation", "hierarchy", "examples"} <= names
+    assert not names & {"Any", "TYPE_CHECKING", "importlib", "annotations"}
