@@ -16,21 +16,9 @@ from typing import Any
 import highspy
 import numpy as np
 
+from hierstl import stl
 from hierstl.sets import Approximation, Polytope
-from hierstl.stl import (
-    AffineFunction,
-    Always,
-    And,
-    Atom,
-    Eventually,
-    FalseFormula,
-    Formula,
-    NormBallFunction,
-    RegionFunction,
-    Release,
-    TrueFormula,
-    Until,
-)
+from hierstl.stl import AffineFunction, Formula, NormBallFunction, RegionFunction
 
 from . import encoding
 from .encoding import (
@@ -478,14 +466,14 @@ class StlMilp:
         MIP dual bound is < 0 is named with the steps its window covers.
         """
         f = self.formula
-        conj = list(f.children) if isinstance(f, And) else [f]
+        conj = list(f.children) if isinstance(f, stl.And) else [f]
         if getattr(self, "_diagnosing", False):
             return ""
         found = []
         for c in conj:
-            if isinstance(c, (Atom, TrueFormula, FalseFormula)) and len(conj) > 1:
+            if isinstance(c, (stl.Atom, stl.TrueFormula, stl.FalseFormula)) and len(conj) > 1:
                 steps = "k = 0"
-            elif isinstance(c, (Eventually, Always, Until, Release)):
+            elif isinstance(c, (stl.Eventually, stl.Always, stl.Until, stl.Release)):
                 lo, hi = c.interval.steps(self.period)
                 steps = (f"k = {int(lo)}…{int(hi)}" if c.interval.bounded
                          else f"k >= {int(lo)}")
