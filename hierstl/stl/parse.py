@@ -67,7 +67,7 @@ from .syntax import (
     to_pnf,
 )
 
-__all__ = ["ParseError", "normalize_predicates", "parse"]
+__all__ = ["MAX_NESTING", "MAX_OUTPUT_INDEX", "ParseError", "normalize_predicates", "parse"]
 
 RESERVED = frozenset({"G", "F", "U", "R", "true", "false", "norm", "inf", "y"})
 _VAR = re.compile(r"y(\d+)\Z")
@@ -78,6 +78,11 @@ _TOKEN = re.compile(
     r"|(?P<op>->|<=|>=|==|!=|&&|\|\||[<>!~&|()\[\],+\-*/=])"
 )
 _CMP = ("<=", "<", ">=", ">")
+#: Deepest nesting :func:`parse` accepts: parentheses, ``!``, ``F``/``G`` and unary signs each
+#: open a level (deeper texts are refused with a ParseError, not a RecursionError).
+MAX_NESTING = 100
+#: Largest output index ``y<i>`` :func:`parse` accepts when no dimension ``n_y`` is given.
+MAX_OUTPUT_INDEX = 10_000
 
 
 
@@ -195,11 +200,27 @@ def _resolve(name: str, value: Any) -> Formula:
 
 
 class _Parser:
-    def __init__(self, text: str, predicates: dict[str, Formula]) -> None:
+    def __init__(self, text: str, predicates: dict[str, Formula], n_y: int | None = None) -> None:
         self.text = text
         self.toks = _tokenize(text)
         self.i = 0
         self.predicates = predicates
+        self.n_y = n_y
+        self.depth = 0
+
+    def nest(self, tok: _Tok) -> None:
+        """Open a nesting level at ``tok`` (closed by :meth:`unnest`); refuse beyond
+        :data:`MAX_NESTING`."""
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise ParseError(
+                f"formula nested more than MAX_NESTING = {MAX_NESTING} levels deep "
+                "(parentheses, '!', 'F', 'G' and signs each open one); split it into named "
+                "subformulas", self.text, tok.pos, "a shallower formula")
+
+    def unnest(self) -> None:
+        """Close the level opened by :meth:`nest`."""
+        self.depth -= 1
 
     # -- token helpers -------------------------------------------------------------------------
     @property
@@ -274,12 +295,16 @@ class _Parser:
 
     def unary(self) -> Formula:
         if self.is_op("!", "~"):
-            self.advance()
-            return Not(self.unary())
+            self.nest(self.advance())
+            child = self.unary()
+            self.unnest()
+            return Not(child)
         if self.is_id("G", "F"):
             op = self.advance()
+            self.nest(op)
             interval = self.interval()
             child = self.unary()
+            self.unnest()
             return (Always if op.text == "G" else Eventually)(child, interval)
         return self.primary()
 
@@ -310,12 +335,12 @@ class _Parser:
             # '(' opens arithmetic, as in (y1 + y2)/2 <= 3, or groups a formula; try the first
             # (it fails fast: arithmetic never contains a comparison), then the second
             # (if both fail, the error that got further is reported)
-            save = self.i
+            save, depth = self.i, self.depth
             try:
                 return self.comparison()
             except ParseError as exc:
                 arithmetic_error = exc
-            self.i = save
+            self.i, self.depth = save, depth
             try:
                 return self.group(tok)
             except ParseError as exc:
@@ -342,11 +367,12 @@ class _Parser:
 
     def group(self, tok: _Tok) -> Formula:
         """'(' formula ')' (``tok`` is the opening parenthesis)."""
-        self.advance()
+        self.nest(self.advance())
         f = self.formula()
         if not self.is_op(")"):
             raise self.fail(f"')' to close the '(' at column {tok.pos + 1}")
         self.advance()
+        self.unnest()
         return f
 
     # -- predicates ----------------------------------------------------------------------------
@@ -494,15 +520,17 @@ class _Parser:
     def factor(self) -> _Linear:
         tok = self.tok
         if self.is_op("("):
-            self.advance()
+            self.nest(self.advance())
             inner = self.linear()
             if not self.is_op(")"):
                 raise self.fail(f"')' to close the '(' at column {tok.pos + 1}")
             self.advance()
+            self.unnest()
             return _Linear(inner.coef, inner.const, tok.pos)
         if self.is_op("-", "+"):
-            self.advance()
+            self.nest(self.advance())
             inner = self.factor()
+            self.unnest()
             f = inner.scale(-1.0) if tok.text == "-" else inner
             return _Linear(f.coef, f.const, tok.pos)
         if tok.kind == "num":
@@ -517,7 +545,7 @@ class _Parser:
         if tok.kind == "id":
             m = _VAR.match(tok.text)
             if m:
-                index = int(m.group(1))
+                index = self.output_index(tok, m.group(1))
                 if index < 1:
                     raise ParseError(
                         "output components are numbered from 1 (y1, y2, ...)",
@@ -529,8 +557,21 @@ class _Parser:
                 return _Linear(((index - 1, 1.0),), 0.0, tok.pos)
         raise self.fail("a number or an output component y1, y2, ...")
 
+    def output_index(self, tok: _Tok, digits: str) -> int:
+        """The index i of ``y<i>``, refused beyond the dimension ``n_y`` (when given) or
+        :data:`MAX_OUTPUT_INDEX` (an affine atom stores one coefficient per component)."""
+        bound = MAX_OUTPUT_INDEX if self.n_y is None else self.n_y
+        index = int(digits) if len(digits) <= len(str(bound)) else bound + 1
+        if index > bound:
+            what = (f"the output dimension n_y = {self.n_y}" if self.n_y is not None else
+                    f"MAX_OUTPUT_INDEX = {MAX_OUTPUT_INDEX} (pass n_y= for larger outputs)")
+            raise ParseError(f"output component {tok.text[:20]}{'…' if len(tok.text) > 20 else ''}"
+                             f" is beyond {what}", self.text, tok.pos, f"y1 … y{bound}")
+        return index
 
-def parse(text: str, predicates: Mapping[str, Any] | None = None) -> Formula:
+
+def parse(text: str, predicates: Mapping[str, Any] | None = None, *,
+          n_y: int | None = None) -> Formula:
     """Parse an STL formula (syntax in the module docstring) and return it in PNF.
 
     Parameters
@@ -540,13 +581,25 @@ def parse(text: str, predicates: Mapping[str, Any] | None = None) -> Formula:
     predicates : mapping, optional
         ``{name: region}`` where a region is an H-polytope (``.A``, ``.b``), a pair ``(A, b)``,
         a predicate function, or a formula used as is.
+    n_y : int, optional
+        The output dimension: ``y<i>`` with i > n_y is refused (default: i up to
+        :data:`MAX_OUTPUT_INDEX`).
+
+    Returns
+    -------
+    Formula
+        The formula in PNF.
 
     Raises
     ------
     ParseError
-        On syntax errors and unknown names (message names the column and what was expected).
+        On syntax errors, unknown names, output indices beyond ``n_y`` (or
+        :data:`MAX_OUTPUT_INDEX`) and nesting deeper than :data:`MAX_NESTING` (the message names
+        the column and what was expected).
     """
     if not isinstance(text, str):
         raise TypeError(f"parse: text must be a str, got {type(text).__name__}")
+    if n_y is not None and (isinstance(n_y, bool) or not isinstance(n_y, int) or n_y < 1):
+        raise ValueError(f"parse: n_y must be a positive integer, got {n_y!r}")
     preds = normalize_predicates(predicates)
-    return to_pnf(_Parser(text, preds).parse())
+    return to_pnf(_Parser(text, preds, n_y).parse())

@@ -177,10 +177,14 @@ class _Ranges:
 def _window(interval: Interval, times: np.ndarray | None, T: int, tol: float):
     a, b = interval.a, interval.b
     if times is None:
-        lo = max(math.ceil(a - tol), 0)
+        # offsets clipped to the trace: a window reaching past the last sample from every k
+        # (hi ≥ T) is the unbounded one, so nothing is ever sized by the window
+        lo = min(max(math.ceil(a - tol), 0), T)
         if not interval.bounded:
             return _Offset(lo, None)
         hi = math.floor(b + tol) + 1 if interval.right_closed else math.ceil(b - tol)
+        if hi >= T:
+            return _Offset(lo, None)
         return _Offset(lo, max(hi, lo))
     lo = np.searchsorted(times, times + (a - tol), side="left")
     if interval.bounded:

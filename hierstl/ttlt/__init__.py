@@ -12,13 +12,18 @@
   other PNF formula in :mod:`~hierstl.ttlt.obligations` (tubes over modes of pending
   obligations) and :mod:`~hierstl.ttlt.general` (its tree and plan);
 * :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking
-  (compiled constraint sets in :mod:`hierstl.ttlt._compiled`).
+  (compiled constraint sets in :mod:`hierstl.ttlt._compiled`);
+* :mod:`hierstl.ttlt.options` — the options of one construction (one frozen record);
+  :mod:`hierstl.ttlt.size` — the horizon cap and tube estimates checked before building.
 """
 
 from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set
 from .construct import (
+    MAX_BRANCHES,
+    MAX_HORIZON,
     MAX_TUBES,
     BackwardModel,
+    ConstructionOptions,
     ConvergenceError,
     DisjunctionPlan,
     ModePlan,
@@ -39,7 +44,10 @@ from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
 
 __all__ = [
     "EMPTY",
+    "MAX_BRANCHES",
+    "MAX_HORIZON",
     "MAX_TUBES",
+    "ConstructionOptions",
     "ConvergenceError",
     "ModePlan",
     "NoGuaranteeWarning",

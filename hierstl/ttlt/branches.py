@@ -26,11 +26,11 @@ from .atoms import UnsupportedFormulaError, is_state_formula
 from .errors import OverlapError
 from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
+from .options import MAX_BRANCHES
 from .plan import DisjunctionPlan, task_span
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
 
-MAX_BRANCHES = 24
-
+__all__ = ["MAX_BRANCHES", "completion_orders", "disjunction_tree", "disjunctive_branches"]
 
 
 def _overlap_clusters(tasks: list[Task]) -> list[list[int]]:

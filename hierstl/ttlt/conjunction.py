@@ -96,11 +96,13 @@ from hierstl.stl import (
 from ._set_engine import SetBuilder
 from .analysis import Analysis, Task, check_bounded_leaves, default_domain
 from .atoms import lift
-from .branches import MAX_BRANCHES, completion_orders, disjunction_tree
+from .branches import completion_orders, disjunction_tree
 from .errors import ConvergenceError, OverlapError
 from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
+from .options import ConstructionOptions
 from .plan import Plan, TaskPlan, task_span
+from .size import check_sequenced
 from .tree import TTLT, Operator, OperatorKind, Tube
 
 
@@ -110,9 +112,7 @@ def planar_applicable(model: BackwardModel) -> bool:
             and abs(float(np.linalg.det(model.A))) > 1e-12)
 
 
-def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
-                           ball_facets: int, overlap: str, invariant_max_iter: int,
-                           engine: str, limit: int = MAX_BRANCHES,
+def construct_conjunction(model: BackwardModel, f: Formula, options: ConstructionOptions,
                            order: tuple[int, ...] | None = None,
                            shared: tuple[Any, Any, Any] | None = None) -> TTLT:
     """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF.
@@ -123,143 +123,25 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
     conjunction (same formula, so the builder's memos serve every branch: the safety tube and
     the invariant set are computed once).
     """
-    bd: Any
-    if shared is not None:
-        domain, an, bd = shared
-    else:
-        if domain is None:
-            domain = default_domain(f, model.n_y, ball_facets)
-        planar_ok = planar_applicable(model)
-        if engine == "planar" and not planar_ok:
-            raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
-                             "invertible A and a polytopic input set")
-        an = Analysis(f, model, domain, ball_facets)
-        if planar_ok and engine != "sets":
-            check_bounded_leaves(an, domain)
-            from ._planar_engine import PlanarEngine
-
-            bd = PlanarEngine(model)
-        else:
-            bd = SetBuilder(model, ball_facets)
-
-    # order and check the reach tasks
-    naive = False
+    domain, an, bd = shared if shared is not None else _setup(model, f, options)
     if order is not None:
-        tasks = [an.tasks[i] for i in order]
+        tasks, naive = [an.tasks[i] for i in order], False
     else:
-        tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))
-        ordered = completion_orders(an.tasks, limit) if overlap == "orders" else None
+        ordered = completion_orders(an.tasks, options.max_branches) \
+            if options.overlap == "orders" else None
+        n_branches = 1 if ordered is None else len(ordered[0])
+        names = [format_formula(t.formula) for t in an.tasks]
+        check_sequenced(_horizon(an, an.tasks), an.tasks, n_branches, options.max_tubes, names)
         if ordered is not None:
-            orders, exact = ordered
-            trees = [construct_conjunction(model, f, domain, ball_facets, overlap,
-                                            invariant_max_iter, engine, limit, o,
-                                            (domain, an, bd)) for o in orders]
-            labels = [" → ".join(format_formula(an.tasks[i].formula) for i in o) for o in orders]
-            return disjunction_tree(model, f, trees, labels, "orders", exact, limit)
-        for t1, t2 in zip(tasks, tasks[1:], strict=False):
-            s1 = task_span(t1.kind, t1.window, t1.inner_window)
-            s2 = task_span(t2.kind, t2.window, t2.inner_window)
-            if s1[1] >= s2[0]:
-                if overlap != "intersect":
-                    raise OverlapError(
-                        f"reach tasks {format_formula(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
-                        f"{format_formula(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in "
-                        f"time; the "
-                        "sequenced (leak-free) construction needs disjoint spans or, with "
-                        "overlap='orders' (default), tasks it can order. Pass "
-                        "overlap='intersect' for the naive intersection (no guarantee)."
-                    )
-                naive = True
-
-    # ---- state constraints over absolute time ---------------------------------------------
-    ends = [0]
-    for t in tasks:
-        ends.append(task_span(t.kind, t.window, t.inner_window)[1])
-    inf_constraints = []
-    for sc in an.state_constraints:
-        lo, hi = sc.window
-        if math.isfinite(hi):
-            ends.append(int(hi))
-        else:
-            ends.append(lo)
-            inf_constraints.append(sc)
-    T = max(ends)
-
-    tail: Any = None
-    inv_note = None
-    if inf_constraints:
-        S: Any = None
-        for sc in inf_constraints:
-            S = bd.inter(S, bd.wrap(sc.state_set))
-        if S is None:
-            tail = None
-        else:
-            if S.is_empty():
-                tail = bd.empty
-            else:
-                # Z ← S ∩ Pre(Z) from Z = S with the same (piecewise) Pre as every other
-                # recursion, so that the online synthesis finds inputs wherever C says so
-                Z = S
-                iters, converged = 0, False
-                while iters < invariant_max_iter and not converged:
-                    iters += 1
-                    Z, converged = bd.step(S, Z)
-                if not converged:
-                    raise ConvergenceError(
-                        "the maximal controlled invariant set of "
-                        + " ∧ ".join(format_formula(sc.formula) for sc in inf_constraints)
-                        + f" did not converge in {invariant_max_iter} iterations "
-                        "(raise invariant_max_iter, or the set shrinks forever)"
-                    )
-                tail = Z  # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
-                flag_c = combine(bd.flags)
-                inv_note = (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
-                            f"iteration(s), {len(tail.pieces)} piece(s), {flag_c.name}")
-
-    def constraint_key(t: int) -> tuple:
-        keys = []
-        for j, sc in enumerate(an.state_constraints):
-            lo, hi = sc.window
-            if lo <= t <= hi:
-                keys.append(j)
-        return tuple(keys)
-
-    safe_cache: dict[tuple, Any] = {}
-
-    def safe_at(t: int) -> Any:
-        key = constraint_key(t)
-        inf_all = bool(inf_constraints) and all(
-            t >= sc.window[0] for sc in inf_constraints)
-        key2 = (key, inf_all)
-        if key2 in safe_cache:
-            return safe_cache[key2]
-        s: Any = tail if inf_all else None
-        for j in key:
-            sc = an.state_constraints[j]
-            if inf_all and not math.isfinite(sc.window[1]):
-                continue  # already in C
-            s = bd.inter(s, bd.wrap(sc.state_set))
-        safe_cache[key2] = s
-        return s
-
-    safe = [safe_at(t) for t in range(T + 1)]
+            return _orders_tree(model, f, options, ordered, (domain, an, bd))
+        tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))
+        naive = _check_disjoint(tasks, options.overlap)
+    T = _horizon(an, tasks)
+    tail, inv_note = _invariant_tail(an, bd, options.invariant_max_iter)
+    safe, E = _safety_tube(an, bd, tail, T)
 
     def safe_t(t: int) -> Any:
         return safe[t] if t <= T else tail
-
-    # ---- safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail ------------------------------
-    E: list[Any] = [None] * (T + 1)
-    nxt = tail
-    for t in range(T, -1, -1):
-        prev_same = t < T and safe[t] is safe[t + 1] and E[t + 1] is (E[t + 2] if t + 2 <= T
-                                                                      else tail)
-        if prev_same:
-            E[t] = E[t + 1]
-        elif safe[t] is tail and nxt is tail and tail is not None:
-            E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
-        else:
-            E[t] = bd.step(safe[t], nxt)[0]
-        nxt = E[t]
 
     def safety_end(t: int) -> Any:
         return E[t] if t <= T else tail
@@ -279,28 +161,170 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
         end_fn = _after_window(Zeng, bd.empty)
     task_plans.reverse()
     task_Z.reverse()
+    root_sets = _root_sets(bd, E, task_plans, task_Z, naive)
+    return _assemble(model, f, an, bd, domain, tail, E, task_plans, root_sets, naive, inv_note)
 
-    # ---- root tube ------------------------------------------------------------------------
-    if not task_plans:
-        root_sets = tuple(bd.out(e) for e in E)
-    elif not naive:
-        root_sets = task_plans[0].tube.sets
+
+def _setup(model: BackwardModel, f: Formula, options: ConstructionOptions) -> tuple[Any, Any, Any]:
+    """(domain, analysis, engine) of a conjunction built on its own."""
+    domain = options.domain
+    if domain is None:
+        domain = default_domain(f, model.n_y, options.ball_facets)
+    planar_ok = planar_applicable(model)
+    if options.engine == "planar" and not planar_ok:
+        raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+                         "invertible A and a polytopic input set")
+    an = Analysis(f, model, domain, options.ball_facets)
+    bd: Any
+    if planar_ok and options.engine != "sets":
+        check_bounded_leaves(an, domain)
+        from ._planar_engine import PlanarEngine
+
+        bd = PlanarEngine(model)
     else:
-        b0 = min(p.window[1] for p in task_plans)
-        rs = []
-        for t in range(b0 + 1):
-            s = E[t]
-            for Zi in task_Z:
-                s = bd.inter(s, Zi[t])
-            rs.append(bd.out(s))
-        root_sets = tuple(rs)
+        bd = SetBuilder(model, options.ball_facets)
+    return domain, an, bd
+
+
+def _orders_tree(model: BackwardModel, f: Formula, options: ConstructionOptions,
+                 ordered: tuple[list[tuple[int, ...]], bool],
+                 shared: tuple[Any, Any, Any]) -> TTLT:
+    """One branch per completion order of overlapping tasks, as a disjunction tree."""
+    orders, exact = ordered
+    an = shared[1]
+    trees = [construct_conjunction(model, f, options, o, shared) for o in orders]
+    labels = [" → ".join(format_formula(an.tasks[i].formula) for i in o) for o in orders]
+    return disjunction_tree(model, f, trees, labels, "orders", exact, options.max_branches)
+
+
+def _check_disjoint(tasks: list[Task], overlap: str) -> bool:
+    """Whether the tasks (in span order) overlap and are to be intersected naively; an
+    :class:`OverlapError` when they overlap and ``overlap`` is not ``"intersect"``."""
+    naive = False
+    for t1, t2 in zip(tasks, tasks[1:], strict=False):
+        s1 = task_span(t1.kind, t1.window, t1.inner_window)
+        s2 = task_span(t2.kind, t2.window, t2.inner_window)
+        if s1[1] >= s2[0]:
+            if overlap != "intersect":
+                raise OverlapError(
+                    f"reach tasks {format_formula(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
+                    f"{format_formula(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in "
+                    f"time; the "
+                    "sequenced (leak-free) construction needs disjoint spans or, with "
+                    "overlap='orders' (default), tasks it can order. Pass "
+                    "overlap='intersect' for the naive intersection (no guarantee)."
+                )
+            naive = True
+    return naive
+
+
+def _horizon(an: Analysis, tasks: list[Task]) -> int:
+    """Last step of the absolute-time recursions: the end of every task span and of every
+    bounded state constraint (the start of an unbounded one)."""
+    ends = [0]
+    ends.extend(task_span(t.kind, t.window, t.inner_window)[1] for t in tasks)
+    for sc in an.state_constraints:
+        lo, hi = sc.window
+        ends.append(int(hi) if math.isfinite(hi) else lo)
+    return max(ends)
+
+
+def _invariant_tail(an: Analysis, bd: Any, max_iter: int) -> tuple[Any, str | None]:
+    """The maximal controlled invariant subset C of the G_[a,∞) conjuncts' sets (``None``
+    without one) and the note saying how it was found."""
+    inf_constraints = [sc for sc in an.state_constraints if not math.isfinite(sc.window[1])]
+    S: Any = None
+    for sc in inf_constraints:
+        S = bd.inter(S, bd.wrap(sc.state_set))
+    if S is None:
+        return None, None
+    if S.is_empty():
+        return bd.empty, None
+    # Z ← S ∩ Pre(Z) from Z = S with the same (piecewise) Pre as every other recursion, so
+    # that the online synthesis finds inputs wherever C says so
+    Z = S
+    iters, converged = 0, False
+    while iters < max_iter and not converged:
+        iters += 1
+        Z, converged = bd.step(S, Z)
+    if not converged:
+        raise ConvergenceError(
+            "the maximal controlled invariant set of "
+            + " ∧ ".join(format_formula(sc.formula) for sc in inf_constraints)
+            + f" did not converge in {max_iter} iterations "
+            "(raise invariant_max_iter, or the set shrinks forever)"
+        )
+    # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
+    flag_c = combine(bd.flags)
+    return Z, (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
+               f"iteration(s), {len(Z.pieces)} piece(s), {flag_c.name}")
+
+
+def _safety_tube(an: Analysis, bd: Any, tail: Any, T: int) -> tuple[list[Any], list[Any]]:
+    """Safe_t (the state constraints at step t, C once every G_[a,∞) applies) for t ≤ T, and
+    the safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail."""
+    inf_constraints = [sc for sc in an.state_constraints if not math.isfinite(sc.window[1])]
+    safe_cache: dict[tuple, Any] = {}
+
+    def safe_at(t: int) -> Any:
+        key = tuple(j for j, sc in enumerate(an.state_constraints)
+                    if sc.window[0] <= t <= sc.window[1])
+        inf_all = bool(inf_constraints) and all(t >= sc.window[0] for sc in inf_constraints)
+        if (key, inf_all) in safe_cache:
+            return safe_cache[(key, inf_all)]
+        s: Any = tail if inf_all else None
+        for j in key:
+            sc = an.state_constraints[j]
+            if inf_all and not math.isfinite(sc.window[1]):
+                continue  # already in C
+            s = bd.inter(s, bd.wrap(sc.state_set))
+        safe_cache[(key, inf_all)] = s
+        return s
+
+    safe = [safe_at(t) for t in range(T + 1)]
+    E: list[Any] = [None] * (T + 1)
+    nxt = tail
+    for t in range(T, -1, -1):
+        prev_same = t < T and safe[t] is safe[t + 1] and E[t + 1] is (E[t + 2] if t + 2 <= T
+                                                                      else tail)
+        if prev_same:
+            E[t] = E[t + 1]
+        elif safe[t] is tail and nxt is tail and tail is not None:
+            E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
+        else:
+            E[t] = bd.step(safe[t], nxt)[0]
+        nxt = E[t]
+    return safe, E
+
+
+def _root_sets(bd: Any, E: list[Any], task_plans: list[TaskPlan], task_Z: list[list[Any]],
+               naive: bool) -> tuple[Any, ...]:
+    """The root tube: the safety tube without tasks, the first task's tube, or (naive) the
+    intersection of every tube up to the first deadline."""
+    if not task_plans:
+        return tuple(bd.out(e) for e in E)
+    if not naive:
+        return task_plans[0].tube.sets
+    b0 = min(p.window[1] for p in task_plans)
+    rs = []
+    for t in range(b0 + 1):
+        s = E[t]
+        for Zi in task_Z:
+            s = bd.inter(s, Zi[t])
+        rs.append(bd.out(s))
+    return tuple(rs)
+
+
+def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: Any, domain: Any, tail: Any,
+              E: list[Any], task_plans: list[TaskPlan], root_sets: tuple[Any, ...],
+              naive: bool, inv_note: str | None) -> TTLT:
+    """The tree of the conjunction: flags, plan, conjunct tubes, root, guarantee and notes."""
     if getattr(bd, "dropped_degenerate", 0):
         bd.flags.append(Approximation.INNER)
         note = (f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
                 "(measure zero; flag INNER)")
         if note not in an.notes:  # (order branches share the analysis)
             an.notes.append(note)
-
     flag = combine(combine(an.flags), combine(bd.flags))
     if naive:
         flag = Approximation.UNKNOWN
@@ -309,7 +333,6 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
         meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
     )
     plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
-
     children = _conjunct_tubes(an, bd, tail, task_plans, flag)
     if len(children) == 1 and not task_plans:
         root_child = children[0].child
@@ -331,7 +354,6 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))
     return tree
-
 
 
 def _after_window(Z: list[Any], empty: Any) -> Any:

@@ -30,8 +30,6 @@ import warnings
 from dataclasses import replace
 from typing import Any
 
-import numpy as np
-
 from hierstl.sets import Approximation, Polytope, combine
 from hierstl.stl import (
     Formula,
@@ -42,7 +40,7 @@ from hierstl.stl.rewrite import simplify
 from ._set_engine import SetBuilder
 from .analysis import default_domain, workspace_domain
 from .atoms import UnsupportedFormulaError
-from .branches import MAX_BRANCHES, disjunction_tree, disjunctive_branches
+from .branches import disjunction_tree, disjunctive_branches
 from .conjunction import construct_conjunction, planar_applicable
 from .errors import (
     ConvergenceError,
@@ -54,13 +52,16 @@ from .errors import (
 from .explain import explain_unsatisfiable
 from .general import construct_general
 from .model import BackwardModel
-from .obligations import MAX_TUBES
+from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
 from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
+from .size import MAX_HORIZON, check_horizon, mode_estimate
 from .tree import TTLT
 
 __all__ = [
     "MAX_BRANCHES",
+    "MAX_HORIZON",
     "MAX_TUBES",
+    "ConstructionOptions",
     "ConvergenceError",
     "ModePlan",
     "NoGuaranteeWarning",
@@ -91,6 +92,7 @@ def construct(
     engine: str = "auto",
     max_branches: int = MAX_BRANCHES,
     max_tubes: int = MAX_TUBES,
+    max_horizon: int = MAX_HORIZON,
 ) -> TTLT:
     """Build the tTLT of ``formula`` for ``model`` (see the module docstring).
 
@@ -124,7 +126,12 @@ def construct(
         Most branches of the sequenced construction (disjuncts of a top-level ∨ times
         completion orders of overlapping tasks).
     max_tubes
-        Most (step, mode) tubes of the general construction.
+        Most tubes (step sets) of either construction: the (step, mode) tubes of the general
+        one, the safety, task and activation tubes over every branch of the sequenced one.
+        Estimated from the formula before any set is computed (:mod:`hierstl.ttlt.size`).
+    max_horizon
+        Most steps the construction looks ahead (default :data:`~hierstl.ttlt.size.MAX_HORIZON`),
+        checked first: a longer window is refused at once instead of built step by step.
 
     Returns
     -------
@@ -137,7 +144,8 @@ def construct(
         A formula neither construction settles (unbounded F/U nested under another operator,
         callable predicates), naming the subformula.
     TreeTooLargeError
-        More than ``max_tubes`` tubes (names the subformula and the count).
+        More than ``max_horizon`` steps or ``max_tubes`` tubes, refused before building (names
+        the subformula — for overlapping tasks, the tasks — and the count).
     ConvergenceError
         An invariant-set iteration did not converge within ``invariant_max_iter``.
     OverlapError
@@ -149,8 +157,9 @@ def construct(
         When the tree is neither EXACT nor INNER (``overlap="intersect"``, OUTER leaves):
         ``tree.guaranteed`` is then False and the online synthesis claims nothing.
     """
-    tree = _construct(model, formula, domain, ball_facets, overlap, invariant_max_iter, engine,
-                      max_branches, max_tubes)
+    options = ConstructionOptions(domain, ball_facets, overlap, invariant_max_iter, engine,
+                                  max_branches, max_tubes, max_horizon)
+    tree = _construct(model, formula, options)
     if not tree.guaranteed:
         warnings.warn(
             f"construct: the tree of {tree.root.label!r} is flagged {tree.approximation.name}: "
@@ -159,70 +168,47 @@ def construct(
     return tree
 
 
-def _construct(model: BackwardModel, formula: Formula, domain: Polytope | None,
-               ball_facets: int, overlap: str, invariant_max_iter: int, engine: str,
-               max_branches: int, max_tubes: int) -> TTLT:
+def _construct(model: BackwardModel, formula: Formula, options: ConstructionOptions) -> TTLT:
     if not isinstance(formula, Formula):
         raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
-    if overlap not in ("auto", "subsets", "orders", "refuse", "intersect"):
-        raise ValueError("construct: overlap must be 'auto', 'subsets', 'orders', 'refuse' or "
-                         f"'intersect', got {overlap!r}")
-    min_facets = max(3, 2 * model.n_y, 2 * model.n_u)
-    if (isinstance(ball_facets, bool) or not isinstance(ball_facets, int | np.integer)
-            or ball_facets < min_facets):
-        raise ValueError(f"construct: argument ball_facets must be an integer >= {min_facets} "
-                         f"(facets of the polygons replacing norm balls), got {ball_facets!r}")
-    ball_facets = int(ball_facets)
-    if domain is not None and (not isinstance(domain, Polytope) or domain.dim != model.n_y):
-        raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {model.n_y}")
-    if engine not in ("auto", "sets", "planar"):
-        raise ValueError(f"construct: engine must be 'auto', 'sets' or 'planar', got {engine!r}")
-    for name, val in (("max_branches", max_branches), ("max_tubes", max_tubes)):
-        if isinstance(val, bool) or not isinstance(val, int | np.integer) or val < 1:
-            raise ValueError(f"construct: {name} must be an integer >= 1, got {val!r}")
-    limit = int(max_branches)
+    options = options.checked(model.n_y, model.n_u)
     f = simplify(formula if formula.is_pnf else to_pnf(formula), model.sampling_period)
+    steps = check_horizon(f, model.sampling_period, options.max_horizon)
     dom_flag, dom_notes = Approximation.EXACT, ()
-    if domain is None:
-        domain, exact_dom, note = workspace_domain(f, model.n_y, ball_facets,
+    if options.domain is None:
+        domain, exact_dom, note = workspace_domain(f, model.n_y, options.ball_facets,
                                                    model.sampling_period)
+        options = replace(options, domain=domain)
         if not exact_dom:
             dom_flag = Approximation.INNER
         if note:
             dom_notes = (note,)
-    if overlap == "subsets":
-        return _general(model, f, domain, ball_facets, engine, max_tubes, invariant_max_iter,
-                        dom_flag, dom_notes)
-    seq_overlap = "orders" if overlap == "auto" else overlap
+    if options.overlap == "subsets":
+        return _general(model, f, options, steps, dom_flag, dom_notes)
+    seq = options if options.overlap != "auto" else replace(options, overlap="orders")
     try:
-        tree = _sequenced(model, f, domain, ball_facets, seq_overlap, invariant_max_iter, engine,
-                          limit)
+        tree = _sequenced(model, f, seq)
     except UnsupportedFormulaError as exc:
-        if overlap != "auto" or isinstance(exc, TreeTooLargeError):
+        if options.overlap != "auto" or isinstance(exc, TreeTooLargeError):
             raise
         why = f"sequenced construction does not apply ({exc}); general construction used"
-        return _general(model, f, domain, ball_facets, engine, max_tubes, invariant_max_iter,
-                        dom_flag, (*dom_notes, why))
-    if overlap == "auto" and not model.robust and tree.approximation is not Approximation.EXACT \
-            and _has_inexact_orders(tree):
+        return _general(model, f, options, steps, dom_flag, (*dom_notes, why))
+    if options.overlap == "auto" and not model.robust \
+            and tree.approximation is not Approximation.EXACT and _has_inexact_orders(tree):
         why = ("completion orders of overlapping tasks with an F G task are only INNER; the "
                "general construction (completion subsets) is exact")
-        return _general(model, f, domain, ball_facets, engine, max_tubes, invariant_max_iter,
-                        dom_flag, (*dom_notes, why))
+        return _general(model, f, options, steps, dom_flag, (*dom_notes, why))
     if dom_flag is not Approximation.EXACT or dom_notes:
         tree = _with_flag(tree, dom_flag, dom_notes)
     return tree
 
 
-def _sequenced(model: BackwardModel, f: Formula, domain: Polytope | None, ball_facets: int,
-               overlap: str, invariant_max_iter: int, engine: str, limit: int) -> TTLT:
-    branches = disjunctive_branches(f, limit)
+def _sequenced(model: BackwardModel, f: Formula, options: ConstructionOptions) -> TTLT:
+    branches = disjunctive_branches(f, options.max_branches)
     if len(branches) == 1:
-        return construct_conjunction(model, f, domain, ball_facets, overlap, invariant_max_iter,
-                                      engine, limit)
-    trees = [construct_conjunction(model, b, domain, ball_facets, overlap, invariant_max_iter,
-                                    engine, limit) for b in branches]
-    return disjunction_tree(model, f, trees, limit=limit)
+        return construct_conjunction(model, f, options)
+    trees = [construct_conjunction(model, b, options) for b in branches]
+    return disjunction_tree(model, f, trees, limit=options.max_branches)
 
 
 def _has_inexact_orders(tree: TTLT) -> bool:
@@ -239,25 +225,25 @@ def _with_flag(tree: TTLT, flag: Approximation, notes: tuple[str, ...]) -> TTLT:
     return replace(tree, root=root, guarantee=guarantee, notes=(*notes, *tree.notes))
 
 
-def _general(model: BackwardModel, f: Formula, domain: Polytope | None, ball_facets: int,
-             engine: str, max_tubes: int, invariant_max_iter: int, flag: Approximation,
-             notes: tuple[str, ...]) -> TTLT:
+def _general(model: BackwardModel, f: Formula, options: ConstructionOptions, steps: int,
+             flag: Approximation, notes: tuple[str, ...]) -> TTLT:
+    estimate = mode_estimate(f, model.sampling_period, steps)
     planar_ok = planar_applicable(model)
-    if engine == "planar" and not planar_ok:
+    if options.engine == "planar" and not planar_ok:
         raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
                          "invertible A and a polytopic input set")
-    if planar_ok and engine != "sets":
+    if planar_ok and options.engine != "sets":
         from ._planar_engine import PlanarEngine
 
         try:
-            return construct_general(model, f, domain, ball_facets, PlanarEngine(model),
-                                     int(max_tubes), invariant_max_iter, flag, notes)
+            return construct_general(model, f, PlanarEngine(model), options, flag, notes,
+                                     estimate)
         except ValueError as exc:
-            if engine == "planar" or "bounded" not in str(exc):
+            if options.engine == "planar" or "bounded" not in str(exc):
                 raise
             notes = (*notes, "an unbounded leaf set: set-layer engine used")
-    return construct_general(model, f, domain, ball_facets, SetBuilder(model, ball_facets),
-                             int(max_tubes), invariant_max_iter, flag, notes)
+    return construct_general(model, f, SetBuilder(model, options.ball_facets), options, flag,
+                             notes, estimate)
 
 
 def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:

@@ -20,8 +20,10 @@ from hierstl.stl import Formula, format_formula
 
 from .explain import is_empty_set
 from .model import BackwardModel
-from .obligations import MAX_TUBES, ModeTubes, build_modes
+from .obligations import ModeTubes, build_modes
+from .options import ConstructionOptions
 from .plan import ModePlan
+from .size import ModeEstimate
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
 
 __all__ = ["construct_general"]
@@ -30,12 +32,15 @@ _KIND = {"and": OperatorKind.AND, "or": OperatorKind.OR, "F": OperatorKind.EVENT
          "G": OperatorKind.ALWAYS, "U": OperatorKind.UNTIL, "R": OperatorKind.RELEASE}
 
 
-def construct_general(model: BackwardModel, f: Formula, domain: Any, ball_facets: int, bd: Any,
-                      max_tubes: int = MAX_TUBES, invariant_max_iter: int = 500,
+def construct_general(model: BackwardModel, f: Formula, bd: Any, options: ConstructionOptions,
                       extra_flag: Approximation = Approximation.EXACT,
-                      extra_notes: tuple[str, ...] = ()) -> TTLT:
-    """Build the tree of ``f`` (PNF) by the general construction (module docstring)."""
-    mt = build_modes(f, model, domain, ball_facets, bd, max_tubes, invariant_max_iter)
+                      extra_notes: tuple[str, ...] = (),
+                      estimate: ModeEstimate | None = None) -> TTLT:
+    """Build the tree of ``f`` (PNF) by the general construction (module docstring) with the
+    engine ``bd``; ``estimate`` (:func:`~hierstl.ttlt.size.mode_estimate`) bounds the work of
+    a refusal."""
+    domain = options.domain
+    mt = build_modes(f, model, bd, options, estimate)
     flag = combine(mt.flag, extra_flag)
     if model.robust:
         flag = combine(flag, Approximation.INNER)

@@ -64,11 +64,18 @@ from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, fo
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .errors import ConvergenceError, TreeTooLargeError
 from .model import BackwardModel
+from .options import MAX_TUBES
+from .size import ModeEstimate
 
 __all__ = ["MAX_TUBES", "FormulaNodes", "ModeTubes", "Node", "build_modes"]
 
-#: Default of ``construct(max_tubes=...)``: most (step, mode) tubes of the general construction.
-MAX_TUBES = 20000
+#: Work (alternatives generated and compared) allowed to the symbolic enumeration of the modes
+#: when the estimate exceeds ``max_tubes`` (a few tenths of a second).
+WORK_BUDGET = 60_000
+
+
+class _BudgetExceeded(Exception):
+    """The symbolic enumeration of the modes ran out of its work budget."""
 
 Obligation = tuple[int, int]  # (node index, activation step)
 Mode = frozenset  # of Obligation
@@ -215,6 +222,8 @@ class _Progression:
         self._memo: dict[tuple[int, Mode], list[_Alt]] = {}
         self._proc: dict[tuple[Obligation, int], list[_Alt]] = {}
         self._canon: dict[tuple[Mode, int], Mode] = {}
+        self.budget = math.inf  # work allowed (alternatives generated and compared)
+        self.work = 0
 
     def activate(self, i: int, t: int) -> list[_Alt]:
         """Alternatives of node i activated at t, processed at t."""
@@ -271,12 +280,16 @@ class _Progression:
         acc = [_Alt(frozenset(), frozenset())]
         for p in parts:
             nxt = []
+            self.work += len(acc) * len(p)
             for x in acc:
                 for y in p:
                     leaves = x.leaves | y.leaves
                     if len(leaves) > 1 and not self.leaf_meet(leaves):
                         continue
                     nxt.append(_Alt(leaves, x.residual | y.residual))
+            self.work += len(nxt) ** 2 // 8  # pruning
+            if self.work > self.budget:
+                raise _BudgetExceeded
             acc = _prune(nxt)
         return acc
 
@@ -317,10 +330,55 @@ class _Progression:
         return frozenset(o for o in q if o not in drop)
 
 
-def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets: int, bd: Any,
-                max_tubes: int = MAX_TUBES, invariant_max_iter: int = 500) -> ModeTubes:
+class _Leaves:
+    """The leaf sets of the formula's state subformulas (engine sets, lifted to the state
+    space) and their intersections, memoized by the set of leaf indices."""
+
+    def __init__(self, model: BackwardModel, domain: Any, ball_facets: int, bd: Any,
+                 notes: list[str]) -> None:
+        self.model, self.domain, self.ball_facets, self.bd = model, domain, ball_facets, bd
+        self.notes = notes
+        self.sets: list[LeafSet] = []
+        self._engine: list[Any] = []
+        self._idx: dict[int, tuple[Formula, int]] = {}
+        self._meet: dict[frozenset, Any] = {}
+
+    def leaf_of(self, f: Formula) -> int:
+        """Index of the leaf set of the state formula ``f`` (computed once per object)."""
+        hit = self._idx.get(id(f))
+        if hit is not None and hit[0] is f:
+            return hit[1]
+        ls = state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
+        self.notes.extend(x for x in ls.notes if x not in self.notes)
+        self.sets.append(ls)
+        self._engine.append(self.bd.wrap(lift(ls.set, self.model.C)))
+        self._idx[id(f)] = (f, len(self.sets) - 1)
+        return len(self.sets) - 1
+
+    def meet(self, leaves: frozenset) -> Any:
+        """The intersection of the leaf sets ``leaves`` (``None``: no constraint)."""
+        if leaves in self._meet:
+            return self._meet[leaves]
+        s: Any = None
+        for j in sorted(leaves):
+            s = self.bd.inter(s, self._engine[j])
+        self._meet[leaves] = s
+        return s
+
+    def nonempty(self, leaves: frozenset) -> bool:
+        """Whether the leaf sets ``leaves`` intersect."""
+        s = self.meet(leaves)
+        return s is None or not s.is_empty()
+
+
+def build_modes(formula: Formula, model: BackwardModel, bd: Any, options: Any,
+                estimate: ModeEstimate | None = None) -> ModeTubes:
     """The tubes Z(t, q) of ``formula`` (PNF) for every reachable (step, mode), see module
-    docstring.
+    docstring. ``options``: the :class:`~hierstl.ttlt.options.ConstructionOptions` (domain,
+    ball_facets, max_tubes, invariant_max_iter); ``estimate``: the upper bound of
+    :func:`~hierstl.ttlt.size.mode_estimate` — above ``max_tubes``, the symbolic enumeration of
+    the modes runs under a work budget and a formula it cannot settle within it is refused
+    with the estimate.
 
     Raises
     ------
@@ -331,41 +389,52 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
     ConvergenceError
         The invariant set of the G_[a,∞) conjuncts did not converge in ``invariant_max_iter``.
     """
-    leaf_sets: list[LeafSet] = []
-    leaf_engine: list[Any] = []
-    leaf_idx: dict[int, tuple[Formula, int]] = {}
     notes: list[str] = []
-
-    def leaf_of(f: Formula) -> int:
-        hit = leaf_idx.get(id(f))
-        if hit is not None and hit[0] is f:
-            return hit[1]
-        ls = state_formula_set(f, model.n_y, domain, ball_facets)
-        notes.extend(x for x in ls.notes if x not in notes)
-        leaf_sets.append(ls)
-        leaf_engine.append(bd.wrap(lift(ls.set, model.C)))
-        leaf_idx[id(f)] = (f, len(leaf_sets) - 1)
-        return len(leaf_sets) - 1
-
-    fn = FormulaNodes(formula, model.sampling_period, leaf_of)
-    meet: dict[frozenset, Any] = {}
-
-    def leaf_set(leaves: frozenset) -> Any:
-        hit = meet.get(leaves)
-        if hit is not None or leaves in meet:
-            return hit
-        s: Any = None
-        for j in sorted(leaves):
-            s = bd.inter(s, leaf_engine[j])
-        meet[leaves] = s
-        return s
-
-    def leaf_meet(leaves: frozenset) -> bool:
-        s = leaf_set(leaves)
-        return s is None or not s.is_empty()
-
-    prog = _Progression(fn, leaf_meet)
+    leaves = _Leaves(model, options.domain, options.ball_facets, bd, notes)
+    fn = FormulaNodes(formula, model.sampling_period, leaves.leaf_of)
+    prog = _Progression(fn, leaves.nonempty)
     T = fn.horizon()
+    cap = options.max_tubes
+    if estimate is not None and estimate.count > cap:
+        prog.budget = WORK_BUDGET
+    try:
+        modes, alts, count = _forward_modes(prog, T, cap)
+    except _BudgetExceeded:
+        assert estimate is not None
+        raise TreeTooLargeError(
+            f"{estimate.describe()}: the general construction needs up to "
+            f"{_number(estimate.count)} tubes (step, pending-obligation mode; an upper bound "
+            f"estimated from the formula, {_number(estimate.count_at_worst)} modes at step "
+            f"{estimate.worst_step}) over {T + 1} steps, more than max_tubes = {cap}, and "
+            "counting them exactly exceeds the work budget; raise max_tubes or split the "
+            "specification") from None
+    # steady state after T: only unbounded obligations (windows open) are pending; their
+    # activation steps no longer matter, so modes are normalized and time-invariant
+    steady, steady_alts = _steady_modes(prog, modes[T + 1], T + 1)
+    layers: dict[Mode, list[Any]] = {}
+    tails = _steady_tubes(fn, bd, steady, steady_alts, leaves.meet, notes,
+                          options.invariant_max_iter, layers)
+    for q in modes[T + 1]:
+        tails.setdefault(q, tails[_normal(fn, q)])
+    tubes, alt_sets = _backward_tubes(bd, leaves.meet, modes, alts, tails, T)
+    flag = combine([ls.approximation for ls in leaves.sets] + list(bd.flags))
+    if getattr(bd, "dropped_degenerate", 0):
+        flag = combine(flag, Approximation.INNER)
+        notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
+                     "(measure zero; flag INNER)")
+    notes.append(f"general construction: {count} tubes over {len(fn.nodes)} subformula nodes, "
+                 f"horizon {T} steps; {bd.n_pre} predecessor computations")
+    steady_sets = {q: [(leaves.meet(x.leaves), x.residual) for x in a]
+                   for q, a in steady_alts.items()}
+    return ModeTubes(fn, T, modes[0][0], modes, alt_sets, tubes, tails, leaves.sets, notes,
+                     flag, steady_sets, layers)
+
+
+def _forward_modes(prog: _Progression, T: int, cap: int
+                   ) -> tuple[list[list[Mode]], dict[tuple[int, Mode], list[_Alt]], int]:
+    """The modes reachable at each step 0 … T + 1 and the alternatives of each (symbolic);
+    :class:`TreeTooLargeError` with the exact count above ``cap``."""
+    fn = prog.fn
     root_mode: Mode = frozenset(((fn.root, 0),))
     modes: list[list[Mode]] = [[root_mode]]
     alts: dict[tuple[int, Mode], list[_Alt]] = {}
@@ -383,17 +452,16 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
                 nxt.setdefault(x.residual, None)
         modes.append(list(nxt))
         count += len(nxt)
-        if count > max_tubes:
-            _too_large(prog, modes, max_tubes, count, T, t)
-    # steady state after T: only unbounded obligations (windows open) are pending; their
-    # activation steps no longer matter, so modes are normalized and time-invariant
-    steady, steady_alts = _steady_modes(prog, modes[T + 1], T + 1)
-    layers: dict[Mode, list[Any]] = {}
-    tails = _steady_tubes(fn, bd, steady, steady_alts, leaf_set, notes, invariant_max_iter,
-                          layers)
-    for q in modes[T + 1]:
-        tails.setdefault(q, tails[_normal(fn, q)])
-    # backward recursion
+        if count > cap:
+            _too_large(prog, modes, cap, count, T, t)
+    return modes, alts, count
+
+
+def _backward_tubes(bd: Any, meet: Callable[[frozenset], Any], modes: list[list[Mode]],
+                    alts: dict[tuple[int, Mode], list[_Alt]], tails: dict[Mode, Any], T: int
+                    ) -> tuple[dict[tuple[int, Mode], Any],
+                               dict[tuple[int, Mode], list[tuple[Any, Mode]]]]:
+    """Z(t, q) = ⋃ Y ∩ Pre(Z(t + 1, q′)) from t = T down to 0, and the (Y, q′) pairs."""
     tubes: dict[tuple[int, Mode], Any] = {(T + 1, q): tails[q] for q in modes[T + 1]}
     alt_sets: dict[tuple[int, Mode], list[tuple[Any, Mode]]] = {}
     for t in range(T, -1, -1):
@@ -401,7 +469,7 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
             Zq: Any = bd.empty
             pairs = []
             for x in alts[(t, q)]:
-                Y = leaf_set(x.leaves)
+                Y = meet(x.leaves)
                 nxt_set = tubes[(t + 1, x.residual)]
                 pairs.append((Y, x.residual))
                 Zq = bd.step(Y, nxt_set, Zq, union=True)[0]
@@ -409,17 +477,7 @@ def build_modes(formula: Formula, model: BackwardModel, domain: Any, ball_facets
                     break
             tubes[(t, q)] = Zq
             alt_sets[(t, q)] = pairs
-    flag = combine([ls.approximation for ls in leaf_sets] + list(bd.flags))
-    if getattr(bd, "dropped_degenerate", 0):
-        flag = combine(flag, Approximation.INNER)
-        notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
-                     "(measure zero; flag INNER)")
-    notes.append(f"general construction: {count} tubes over {len(fn.nodes)} subformula nodes, "
-                 f"horizon {T} steps; {bd.n_pre} predecessor computations")
-    steady_sets = {q: [(leaf_set(x.leaves), x.residual) for x in a]
-                   for q, a in steady_alts.items()}
-    return ModeTubes(fn, T, root_mode, modes, alt_sets, tubes, tails, leaf_sets, notes, flag,
-                     steady_sets, layers)
+    return tubes, alt_sets
 
 
 def _too_large(prog: _Progression, modes: list[list[Mode]], cap: int, count: int, T: int,
@@ -438,16 +496,24 @@ def _too_large(prog: _Progression, modes: list[list[Mode]], cap: int, count: int
         modes.append(list(nxt))
         count += len(nxt)
     per: dict[int, int] = {}
+    n_modes = 0
     for ms in modes:
         for q in ms:
+            n_modes += 1
             for i, _ in q:
                 per[i] = per.get(i, 0) + 1
-    worst = max(per, key=per.get) if per else fn.root
+    # a node pending in every mode (a G_[0,∞) conjunct) multiplies nothing: name another
+    varying = {i: c for i, c in per.items() if c < n_modes} or per
+    worst = max(varying, key=varying.get) if varying else fn.root
     need = f"{count}" if count <= limit else f"more than {limit}"
     raise TreeTooLargeError(
         f"subformula {fn.nodes[worst].label}: the general construction needs {need} tubes "
         f"(step, pending-obligation mode) over {T + 1} steps, more than max_tubes = {cap}; "
         "raise max_tubes or split the specification")
+
+
+def _number(x: float) -> str:
+    return str(int(x)) if x < 1e15 else f"{x:.3g}"
 
 
 def _normal(fn: FormulaNodes, q: Mode) -> Mode:

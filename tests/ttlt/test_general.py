@@ -173,15 +173,22 @@ def pnf(draw, depth=3):
 X_ATOM = parse("X", predicates=SMALL_REGIONS)
 
 
-@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(pnf(), st.integers(0, 2**31 - 1))
-def test_random_pnf_formulas_match_the_oracle_and_run(small_model, f, seed):
+def general_tree(model, f):
+    """φ = G[0,H] X ∧ f (H its horizon) and its general construction (the example is
+    discarded when the tree is too large)."""
     H = max(int(f.horizon), 1)
     phi = And((Always(X_ATOM, Interval(0, H)), f))
     try:
-        tree = construct(small_model, phi, overlap="subsets", max_tubes=4000)
+        return phi, H, construct(model, phi, overlap="subsets", max_tubes=4000)
     except TreeTooLargeError:
         assume(False)
+        raise
+
+
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pnf(), st.integers(0, 2**31 - 1))
+def test_random_pnf_formulas_match_the_oracle_and_run(small_model, f, seed):
+    phi, H, tree = general_tree(small_model, f)
     assert tree.approximation in (Approximation.EXACT, Approximation.INNER)
     rng = np.random.default_rng(seed)
     inside, outside = _samples(tree, rng, 2, 2, (0.0, 0.0), (6.0, 4.0), 0.05)
