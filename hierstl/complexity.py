@@ -42,6 +42,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.ttlt.tree import is_whole_space
+
 __all__ = [
     "StudyRow",
     "TASKS",
@@ -131,7 +133,7 @@ def tree_size(tree: Any) -> TreeSize:
         seqs = [tube.sets] + [seq for _, seq in tube.by_activation]
         for seq in seqs:
             for s in seq:
-                if s is None or isinstance(s, str):
+                if is_whole_space(s):  # no constraint: no pieces, no facets
                     continue
                 seen.setdefault(id(s), s)
     pieces = facets = 0

@@ -29,6 +29,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
 from hierstl.plotting import DisplayFigure, plot_workspace, region_outlines
+from hierstl.ttlt.tree import is_whole_space
 
 __all__ = [
     "TreeLayout",
@@ -509,10 +510,10 @@ def plot_tubes(
                 plot_workspace(ax, regions, labels=False)
                 ax.set_aspect("equal", adjustable="box")
             region = tube.at(ks[c], act)
-            if region is None:
+            if region is None or is_whole_space(region):
                 title = "whole space"
                 ax.set_facecolor("#fbe3c8")
-            elif isinstance(region, str) or not hasattr(region, "contains"):
+            elif not getattr(region, "pieces", None):  # no set stored at this step
                 title = "empty"
             else:
                 n = draw_set(ax, region, f"tube {tube.label!r} at {base} = {ks[c]}",

@@ -20,7 +20,7 @@ from hierstl.treeplot import (
     tree_layout,
     varying_tubes,
 )
-from hierstl.ttlt import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
+from hierstl.ttlt import TTLT, Operator, OperatorKind, Tube, piece_count
 
 BOX = Polytope.box([0.0, 0.0], [1.0, 1.0])
 
@@ -207,7 +207,7 @@ def test_small_multiples_one_row_per_varying_tube_and_titles_count_pieces() -> N
         for c, k in enumerate([0, 1, 5]):
             title = axes[r, c].get_title()
             s = tube.at(k)
-            if s is EMPTY:
+            if not s.pieces:  # no set stored at this step
                 assert title.endswith("empty")
             else:
                 n = piece_count(s)

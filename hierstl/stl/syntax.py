@@ -549,8 +549,10 @@ class Until(Formula):
 
     Parameters
     ----------
-    left, right : Formula
-        φ₁ and φ₂.
+    left : Formula
+        φ₁, required on the closed range Ω(τ_k, τ_k′).
+    right : Formula
+        φ₂, required at the step k′ in the window.
     interval : Interval
         I = [a, b] (default [0, ∞)).
     """
@@ -575,8 +577,10 @@ class Release(Formula):
 
     Parameters
     ----------
-    left, right : Formula
-        φ₁ and φ₂.
+    left : Formula
+        φ₁, which releases φ₂ once it holds.
+    right : Formula
+        φ₂, required at every step of the window until φ₁ has held.
     interval : Interval
         I = [a, b] (default [0, ∞)).
     """

@@ -16,7 +16,7 @@ import numpy as np
 
 from hierstl.sets import Ball, Polytope, PolytopeUnion
 
-from .tree import EMPTY
+from .tree import is_whole_space
 
 TOL = 1e-9
 _MAX_MARGIN_SUBSETS = 20000
@@ -36,8 +36,6 @@ def membership_depth(s: Any, z: np.ndarray) -> float:
     (negative outside every piece; +inf for the whole space, −inf for no set)."""
     if s is None:
         return np.inf
-    if s is EMPTY:
-        return -np.inf
     best = -np.inf
     for p in set_pieces(s):
         if p.is_empty():
@@ -64,10 +62,8 @@ class MembershipTest:
 
     @classmethod
     def of(cls, s: Any) -> MembershipTest:
-        if s is None:
+        if s is None or is_whole_space(s):
             return cls(np.zeros((0, 0, 0)), np.zeros((0, 0)), False, True)
-        if s is EMPTY:
-            return cls(np.zeros((0, 0, 0)), np.zeros((0, 0)), True, False)
         ps = set_pieces(s)
         if not ps:
             return cls(np.zeros((0, 0, 0)), np.zeros((0, 0)), True, False)
@@ -183,16 +179,29 @@ def compile_input(
     target: Any, A: np.ndarray, B: np.ndarray, c: np.ndarray, Upoly: Polytope,
     erosion: Callable[[np.ndarray], np.ndarray] | None, want_margin: bool,
 ) -> InputConstraint:
-    nv = B.shape[1]
+    """The constraints on v that put A z + B v + c in ``target`` (pieces eroded by
+    ``erosion``) with v ∈ ``Upoly``, stacked per piece, with the projections onto every active
+    set and (``want_margin``) the Chebyshev systems of the margin rule."""
     nx = A.shape[0]
-    Gu, gu = np.asarray(Upoly.A), np.asarray(Upoly.b)
-    universe = target is None
+    universe = target is None or is_whole_space(target)
     if universe:
         ps: tuple[Polytope, ...] = (Polytope.full(nx),)
-    elif target is EMPTY:
-        ps = ()
     else:
         ps = tuple(p.remove_redundancy() for p in set_pieces(target))
+    G, HA, H, h, weight, valid = _stack_rows(ps, A, B, c, Upoly, erosion)
+    proj = _projections(G, valid)
+    margin = _margin_systems(G, weight, valid) if want_margin else None
+    Gt = np.ascontiguousarray(np.swapaxes(G, 1, 2))
+    return InputConstraint(G, Gt, HA, H, h, weight, valid, proj, margin, universe)
+
+
+def _stack_rows(ps: tuple[Polytope, ...], A: np.ndarray, B: np.ndarray, c: np.ndarray,
+                Upoly: Polytope, erosion: Callable[[np.ndarray], np.ndarray] | None
+                ) -> tuple[np.ndarray, ...]:
+    """Per piece: the rows G v ≤ h − HA z of the target (eroded) and of U, padded to one row
+    count (``valid`` marks the real rows, ``weight`` the target rows)."""
+    nv, nx = B.shape[1], A.shape[0]
+    Gu, gu = np.asarray(Upoly.A), np.asarray(Upoly.b)
     mt = max((p.A.shape[0] for p in ps), default=0)
     m = mt + Gu.shape[0]
     p_n = len(ps)
@@ -217,6 +226,13 @@ def compile_input(
         G[j, mt:] = Gu
         h[j, mt:] = gu
         valid[j, mt:] = True
+    return G, HA, H, h, weight, valid
+
+
+def _projections(G: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, ...]:
+    """For every active set of at most nv rows (per piece): the projector onto its null space,
+    the pseudo-inverse and whether the rows are independent."""
+    p_n, m, nv = G.shape
     # rows of G that vanish (target rows independent of v) cannot be active constraints
     gn = np.linalg.norm(G, axis=2)
     active_ok = valid & (gn > 1e-12)
@@ -246,22 +262,25 @@ def compile_input(
         P_all.append(P)
         Q_all.append(Q)
         ok_all.append(ok)
-    proj = (np.concatenate(idx_all, axis=0), np.concatenate(P_all, axis=1),
+    return (np.concatenate(idx_all, axis=0), np.concatenate(P_all, axis=1),
             np.concatenate(Q_all, axis=1), np.concatenate(ok_all, axis=1))
-    margin = None
-    if want_margin:
-        k = nv + 1
-        n_sub = 1
-        for i in range(k):
-            n_sub = n_sub * (m - i) // (i + 1)
-        if 0 < n_sub <= _MAX_MARGIN_SUBSETS and m >= k:
-            subsets = np.array(list(itertools.combinations(range(m), k)), dtype=int)
-            Aug = np.concatenate((G, weight[..., None]), axis=2)  # (p, m, nv+1)
-            AS = Aug[:, subsets]  # (p, T, k, k)
-            okT = np.all(valid[:, subsets], axis=2)
-            det = np.linalg.det(AS)
-            okT &= np.abs(det) > 1e-10
-            Asafe = np.where(okT[..., None, None], AS, np.eye(k))
-            margin = (subsets, np.linalg.inv(Asafe), okT)
-    Gt = np.ascontiguousarray(np.swapaxes(G, 1, 2))
-    return InputConstraint(G, Gt, HA, H, h, weight, valid, proj, margin, universe)
+
+
+def _margin_systems(G: np.ndarray, weight: np.ndarray, valid: np.ndarray) -> Any:
+    """The (nv + 1)-row systems whose solutions are the candidate Chebyshev centres of the
+    margin rule (``None`` above ``_MAX_MARGIN_SUBSETS`` of them)."""
+    _, m, nv = G.shape
+    k = nv + 1
+    n_sub = 1
+    for i in range(k):
+        n_sub = n_sub * (m - i) // (i + 1)
+    if not (0 < n_sub <= _MAX_MARGIN_SUBSETS and m >= k):
+        return None
+    subsets = np.array(list(itertools.combinations(range(m), k)), dtype=int)
+    Aug = np.concatenate((G, weight[..., None]), axis=2)  # (p, m, nv+1)
+    AS = Aug[:, subsets]  # (p, T, k, k)
+    okT = np.all(valid[:, subsets], axis=2)
+    det = np.linalg.det(AS)
+    okT &= np.abs(det) > 1e-10
+    Asafe = np.where(okT[..., None, None], AS, np.eye(k))
+    return (subsets, np.linalg.inv(Asafe), okT)

@@ -34,6 +34,7 @@ class SetBuilder:
             self.flags.append(Approximation.INNER)
         self.n_pre = 0
         self.n_equal_checks = 0
+        self.dropped_degenerate = 0  # (the planar engine drops pieces without interior)
 
     @staticmethod
     def wrap(s: Any) -> Any:

@@ -28,7 +28,7 @@ from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
 from .options import MAX_BRANCHES
 from .plan import DisjunctionPlan, task_span
-from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
+from .tree import TTLT, Operator, OperatorKind, Tube, is_whole_space
 
 __all__ = ["MAX_BRANCHES", "completion_orders", "disjunction_tree", "disjunctive_branches"]
 
@@ -159,9 +159,8 @@ def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     n = model.n_x
     sets: list[Any] = []
     for k in range(horizon + 1):
-        parts = [t.root.at(k) for t in trees]
-        parts = [p for p in parts if p is not EMPTY]  # beyond a branch's stored range
-        if any(p is None for p in parts):
+        parts = [t.root.at(k) for t in trees]  # (empty beyond a branch's stored range)
+        if any(is_whole_space(p) for p in parts):
             sets.append(None)
             continue
         pieces = [q for p in parts for q in (p.pieces if isinstance(p, PolytopeUnion) else (p,))]
@@ -172,7 +171,7 @@ def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
                      "branches (∧ distributed over the ∨ of temporal formulas)")
     root = Tube(format_formula(f), tuple(sets), flag, Operator(OperatorKind.OR, children),
                 meaning=f"states at k from which one of the {what_branches} (none of its tasks "
-                "satisfied yet) is satisfiable", formula=f)
+                "satisfied yet) is satisfiable", formula=f, dim=model.n_x)
     what = "exact" if flag is Approximation.EXACT else f"inner approximation, flag {flag.name}"
     why = ""
     if not exact:

@@ -97,6 +97,7 @@ from ._set_engine import SetBuilder
 from .analysis import Analysis, Task, check_bounded_leaves, default_domain
 from .atoms import lift
 from .branches import completion_orders, disjunction_tree
+from .engine import ConstructionEngine
 from .errors import ConvergenceError, OverlapError
 from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
@@ -175,7 +176,7 @@ def _setup(model: BackwardModel, f: Formula, options: ConstructionOptions) -> tu
         raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
                          "invertible A and a polytopic input set")
     an = Analysis(f, model, domain, options.ball_facets)
-    bd: Any
+    bd: ConstructionEngine
     if planar_ok and options.engine != "sets":
         check_bounded_leaves(an, domain)
         from ._planar_engine import PlanarEngine
@@ -229,7 +230,7 @@ def _horizon(an: Analysis, tasks: list[Task]) -> int:
     return max(ends)
 
 
-def _invariant_tail(an: Analysis, bd: Any, max_iter: int) -> tuple[Any, str | None]:
+def _invariant_tail(an: Analysis, bd: ConstructionEngine, max_iter: int) -> tuple[Any, str | None]:
     """The maximal controlled invariant subset C of the G_[a,∞) conjuncts' sets (``None``
     without one) and the note saying how it was found."""
     inf_constraints = [sc for sc in an.state_constraints if not math.isfinite(sc.window[1])]
@@ -260,7 +261,8 @@ def _invariant_tail(an: Analysis, bd: Any, max_iter: int) -> tuple[Any, str | No
                f"iteration(s), {len(Z.pieces)} piece(s), {flag_c.name}")
 
 
-def _safety_tube(an: Analysis, bd: Any, tail: Any, T: int) -> tuple[list[Any], list[Any]]:
+def _safety_tube(an: Analysis, bd: ConstructionEngine, tail: Any, T: int) -> tuple[list[Any],
+                 list[Any]]:
     """Safe_t (the state constraints at step t, C once every G_[a,∞) applies) for t ≤ T, and
     the safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail."""
     inf_constraints = [sc for sc in an.state_constraints if not math.isfinite(sc.window[1])]
@@ -297,7 +299,8 @@ def _safety_tube(an: Analysis, bd: Any, tail: Any, T: int) -> tuple[list[Any], l
     return safe, E
 
 
-def _root_sets(bd: Any, E: list[Any], task_plans: list[TaskPlan], task_Z: list[list[Any]],
+def _root_sets(bd: ConstructionEngine, E: list[Any], task_plans: list[TaskPlan],
+               task_Z: list[list[Any]],
                naive: bool) -> tuple[Any, ...]:
     """The root tube: the safety tube without tasks, the first task's tube, or (naive) the
     intersection of every tube up to the first deadline."""
@@ -315,11 +318,12 @@ def _root_sets(bd: Any, E: list[Any], task_plans: list[TaskPlan], task_Z: list[l
     return tuple(rs)
 
 
-def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: Any, domain: Any, tail: Any,
+def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: ConstructionEngine, domain: Any,
+              tail: Any,
               E: list[Any], task_plans: list[TaskPlan], root_sets: tuple[Any, ...],
               naive: bool, inv_note: str | None) -> TTLT:
     """The tree of the conjunction: flags, plan, conjunct tubes, root, guarantee and notes."""
-    if getattr(bd, "dropped_degenerate", 0):
+    if bd.dropped_degenerate:
         bd.flags.append(Approximation.INNER)
         note = (f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
                 "(measure zero; flag INNER)")
@@ -331,6 +335,7 @@ def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: Any, domain: A
     safety_tube = Tube(
         "safety", tuple(bd.out(e) for e in E), flag,
         meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
+        dim=model.n_x,
     )
     plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
     children = _conjunct_tubes(an, bd, tail, task_plans, flag)
@@ -342,7 +347,7 @@ def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: Any, domain: A
         format_formula(f), tuple(root_sets), flag, root_child,
         meaning="states at k from which the whole formula (no task satisfied yet) is "
         "satisfiable",
-        formula=f,
+        formula=f, dim=model.n_x,
     )
     notes = list(an.notes)
     if inv_note:
@@ -376,7 +381,7 @@ def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
             "every root state admits a satisfying input sequence/policy")
 
 
-def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
+def _build_task(task: Task, an: Analysis, bd: ConstructionEngine, safe_t: Any,
                 end_fn: Any) -> tuple[TaskPlan, list[Any]]:
     a, b = task.window
     Y = bd.wrap(an.lifted(task.leaf))
@@ -399,37 +404,19 @@ def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
         for t in range(a, b + 1):
             accept.append(bd.inter(goal, end_fn(t)))
     else:  # FG
-        c, d = task.inner_window
-        memo: dict[tuple, tuple[Any, ...]] = {}
-        by_act: list[tuple[int, tuple[Any, ...]]] = []
-        for ta in range(a, b + 1):
-            key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
-            hit = memo.get(key)
-            if hit is None:
-                W: list[Any] = [None] * (d + 1)
-                W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
-                restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
-                         for s in range(d + 1)]
-                for s in range(d - 1, -1, -1):
-                    if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
-                        W[s] = W[s + 1]  # same inputs as the step before: fixed point
-                        continue
-                    W[s] = bd.step(restr[s], W[s + 1])[0]
-                memo[key] = (tuple(bd.out(w) for w in W), W[0])
-            seq, w0 = memo[key]
-            by_act.append((ta, seq))
-            accept.append(w0)
+        by_act = _activation_tubes(task, bd, Y, safe_t, end_fn, accept)
         inner_label = format_formula(task.formula.child)
         leaf_tube = Tube(format_formula(task.leaf_formula), (bd.out(Y),), task.leaf.approximation,
                          None,
-                         constant=True, meaning="leaf set", formula=task.leaf_formula)
+                         constant=True, meaning="leaf set", formula=task.leaf_formula,
+                         dim=an.model.n_x)
         inner_tube = Tube(
             inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
             Operator(OperatorKind.ALWAYS, (leaf_tube,), task.inner_window,
                      (task.formula.child.interval.a, task.formula.child.interval.b)),
             time_base="relative", by_activation=tuple(by_act),
             meaning="after activation at k_a: states at k_a + s from which the G and all later "
-            "tasks are satisfiable", formula=task.formula.child,
+            "tasks are satisfiable", formula=task.formula.child, dim=an.model.n_x,
         )
 
     Z: list[Any] = [None] * (b + 1)
@@ -449,12 +436,40 @@ def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
     flag = combine(combine(an.flags), combine(bd.flags))
     tube = Tube(label, tuple(bd.out(z) for z in Z), flag, None, meaning="states at k from which "
                 "this task and the later ones are satisfiable (task not yet satisfied)",
-                formula=task.formula)
+                formula=task.formula, dim=an.model.n_x)
     leaf_out = task.leaf.set
     plan = TaskPlan(task.kind, label, (a, b), task.inner_window, tube,
                     tuple(bd.out(x) for x in accept), inner_tube, bd.out(Y), leaf_out,
                     task.formula)
     return plan, Z
+
+
+def _activation_tubes(task: Task, bd: ConstructionEngine, Y: Any, safe_t: Any, end_fn: Any,
+                      accept: list[Any]) -> list[tuple[int, tuple[Any, ...]]]:
+    """The G tube of an F G task for every activation step k_a ∈ [a, b] (equal ones shared):
+    W_d = Y ∩ Safe ∩ end, W_s = (Y ∩)Safe ∩ Pre(W_{s+1}); W_0 appended to ``accept``."""
+    a, b = task.window
+    c, d = task.inner_window
+    memo: dict[tuple, tuple[Any, ...]] = {}
+    by_act: list[tuple[int, tuple[Any, ...]]] = []
+    for ta in range(a, b + 1):
+        key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
+        hit = memo.get(key)
+        if hit is None:
+            W: list[Any] = [None] * (d + 1)
+            W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
+            restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
+                     for s in range(d + 1)]
+            for s in range(d - 1, -1, -1):
+                if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
+                    W[s] = W[s + 1]  # same inputs as the step before: fixed point
+                    continue
+                W[s] = bd.step(restr[s], W[s + 1])[0]
+            memo[key] = (tuple(bd.out(w) for w in W), W[0])
+        seq, w0 = memo[key]
+        by_act.append((ta, seq))
+        accept.append(w0)
+    return by_act
 
 
 def _state_tube(f: Formula, an: Analysis) -> Tube:
@@ -466,10 +481,11 @@ def _state_tube(f: Formula, an: Analysis) -> Tube:
         kind = OperatorKind.AND if isinstance(f, And) else OperatorKind.OR
         child = Operator(kind, tuple(_state_tube(c, an) for c in f.children))
     return Tube(format_formula(f), (s,), ls.approximation, child, constant=True,
-                meaning="states whose output satisfies the state formula", formula=f)
+                meaning="states whose output satisfies the state formula", formula=f,
+                dim=an.model.n_x)
 
 
-def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPlan],
+def _conjunct_tubes(an: Analysis, bd: ConstructionEngine, tail: Any, plans: list[TaskPlan],
                     flag: Approximation) -> list[Tube]:
     out: list[Tube] = []
     for sc in an.state_constraints:
@@ -495,7 +511,7 @@ def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPla
                 sets, const = tuple(bd.out(z) for z in Zs), False
                 meaning = "states from which this G conjunct alone is satisfiable"
             out.append(Tube(format_formula(f), sets, flag, op, constant=const, meaning=meaning,
-                            formula=f))
+                            formula=f, dim=an.model.n_x))
         else:
             out.append(_state_tube(f, an))
     for p in plans:
@@ -511,6 +527,6 @@ def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPla
                                                   _state_tube(f.right, an)), p.window,
                              (f.interval.a, f.interval.b))
         out.append(Tube(p.tube.label, p.tube.sets, p.tube.approximation, child,
-                        meaning=p.tube.meaning, formula=f))
+                        meaning=p.tube.meaning, formula=f, dim=an.model.n_x))
     return out
 

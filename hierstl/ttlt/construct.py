@@ -99,8 +99,7 @@ def construct(
     Parameters
     ----------
     model
-        Backward-reachability data (:meth:`BackwardModel.from_abstract` /
-        :meth:`BackwardModel.from_concrete`).
+        Backward-reachability data (:meth:`BackwardModel.from_abstract` / ``from_concrete``).
     formula
         STL formula (converted to PNF); for the hierarchical approach pass φ^ε.
     domain
@@ -118,17 +117,15 @@ def construct(
     invariant_max_iter
         Iteration cap of the maximal controlled invariant set of G_[a,∞) conjuncts.
     engine
-        ``"sets"``: every operation through :mod:`hierstl.sets`. ``"planar"``: the private fast
-        engine for deterministic 2-D models with invertible A and polytopic U
-        (:mod:`hierstl.ttlt._planar_engine`; same operations on raw arrays, tested against
-        ``"sets"``). ``"auto"`` (default): planar when applicable.
+        ``"sets"``: every operation through :mod:`hierstl.sets`; ``"planar"``: the fast engine
+        for deterministic 2-D models with invertible A and polytopic U (tested against
+        ``"sets"``); ``"auto"`` (default): planar when applicable.
     max_branches
         Most branches of the sequenced construction (disjuncts of a top-level ∨ times
         completion orders of overlapping tasks).
     max_tubes
-        Most tubes (step sets) of either construction: the (step, mode) tubes of the general
-        one, the safety, task and activation tubes over every branch of the sequenced one.
-        Estimated from the formula before any set is computed (:mod:`hierstl.ttlt.size`).
+        Most tubes (step sets) of either construction — the general one's (step, mode) tubes,
+        the sequenced one's tubes over all branches —, estimated before any set is computed.
     max_horizon
         Most steps the construction looks ahead (default :data:`~hierstl.ttlt.size.MAX_HORIZON`),
         checked first: a longer window is refused at once instead of built step by step.
@@ -161,11 +158,14 @@ def construct(
                                   max_branches, max_tubes, max_horizon)
     tree = _construct(model, formula, options)
     if not tree.guaranteed:
-        warnings.warn(
-            f"construct: the tree of {tree.root.label!r} is flagged {tree.approximation.name}: "
-            "its root set may contain states from which the formula is not satisfiable, so it "
-            "guarantees nothing (tree.guaranteed is False)", NoGuaranteeWarning, stacklevel=2)
+        warnings.warn(_no_guarantee(tree), NoGuaranteeWarning, stacklevel=2)
     return tree
+
+
+def _no_guarantee(tree: TTLT) -> str:
+    return (f"construct: the tree of {tree.root.label!r} is flagged {tree.approximation.name}: "
+            "its root set may contain states from which the formula is not satisfiable, so it "
+            "guarantees nothing (tree.guaranteed is False)")
 
 
 def _construct(model: BackwardModel, formula: Formula, options: ConstructionOptions) -> TTLT:

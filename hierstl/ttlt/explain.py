@@ -8,16 +8,17 @@ from typing import Any
 import numpy as np
 
 from .plan import DisjunctionPlan, ModePlan, Plan
-from .tree import EMPTY, TTLT
+from .tree import TTLT
 
 
 def is_empty_set(s: Any) -> bool:
-    """Emptiness of a stored tube set (``None``: whole space; the ``EMPTY`` sentinel).
+    """Emptiness of a tube set (a union without pieces is empty; ``None``, the whole space as
+    the construction's engines write it before a tube stores it, is not).
 
     Parameters
     ----------
-    s : object
-        A tube set: ``None`` (whole space), ``EMPTY`` or a set with ``is_empty()``.
+    s : PolytopeUnion or None
+        A tube set (or an engine's ``None``).
 
     Returns
     -------
@@ -25,7 +26,7 @@ def is_empty_set(s: Any) -> bool:
     """
     if s is None:
         return False
-    if s is EMPTY or isinstance(s, str):
+    if not getattr(s, "pieces", True):
         return True
     return bool(s.is_empty())
 
@@ -33,8 +34,6 @@ def is_empty_set(s: Any) -> bool:
 def _set_contains(s: Any, z: np.ndarray) -> bool:
     if s is None:
         return True
-    if s is EMPTY or isinstance(s, str):
-        return False
     return bool(np.all(s.contains(z)))
 
 

@@ -18,13 +18,14 @@ from typing import Any
 from hierstl.sets import Approximation, combine
 from hierstl.stl import Formula, format_formula
 
+from .engine import ConstructionEngine
 from .explain import is_empty_set
 from .model import BackwardModel
 from .obligations import ModeTubes, build_modes
 from .options import ConstructionOptions
 from .plan import ModePlan
 from .size import ModeEstimate
-from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube
+from .tree import TTLT, Operator, OperatorKind, Tube, empty_set
 
 __all__ = ["construct_general"]
 
@@ -32,7 +33,8 @@ _KIND = {"and": OperatorKind.AND, "or": OperatorKind.OR, "F": OperatorKind.EVENT
          "G": OperatorKind.ALWAYS, "U": OperatorKind.UNTIL, "R": OperatorKind.RELEASE}
 
 
-def construct_general(model: BackwardModel, f: Formula, bd: Any, options: ConstructionOptions,
+def construct_general(model: BackwardModel, f: Formula, bd: ConstructionEngine,
+                      options: ConstructionOptions,
                       extra_flag: Approximation = Approximation.EXACT,
                       extra_notes: tuple[str, ...] = (),
                       estimate: ModeEstimate | None = None) -> TTLT:
@@ -65,7 +67,8 @@ def construct_general(model: BackwardModel, f: Formula, bd: Any, options: Constr
     if root_child is None:  # a state formula: the root's child is the G_[0,0] of its leaf
         root_child = Operator(OperatorKind.AND, (root_node,))
     root = Tube(format_formula(f), (root_set,), flag, root_child,
-                meaning="states at k = 0 from which the formula is satisfiable", formula=f)
+                meaning="states at k = 0 from which the formula is satisfiable", formula=f,
+                dim=model.n_x)
     what = ("deterministic Σ′" if model.kind == "abstract" and not model.robust
             else "robust (∀w ∈ W) on Σ")
     if flag is Approximation.EXACT:
@@ -122,7 +125,7 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
         for q in mt.modes[t] if t < len(mt.modes) else ():
             s = tubes.get((t, q))
             for i, _ in q:
-                seq = pending_sets.setdefault(i, [EMPTY] * (T + 2))
+                seq = pending_sets.setdefault(i, [empty_set(model.n_x)] * (T + 2))
                 if best_len.get((i, t), 1 << 30) > len(q):
                     best_len[(i, t)] = len(q)
                     seq[t] = s
@@ -131,7 +134,7 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
         if n.kind == "state":
             ls = mt.leaf_sets[n.leaf]
             made[i] = Tube(n.label, (_lift(ls.set, model),), ls.approximation, None,
-                           constant=True, meaning="leaf set", formula=n.formula)
+                           constant=True, meaning="leaf set", formula=n.formula, dim=model.n_x)
             continue
         kids = tuple(made[c] for c in n.children)
         interval = None
@@ -149,8 +152,8 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
         made[i] = Tube(n.label, sets, flag, op,
                        meaning=("states at k from which the rest is satisfiable while this "
                                 "subformula is pending, in the mode with the fewest other "
-                                "pending obligations (EMPTY: never pending at k)"),
-                       formula=n.formula)
+                                "pending obligations (empty: never pending at k)"),
+                       formula=n.formula, dim=model.n_x)
     return made  # type: ignore[return-value]
 
 

@@ -62,6 +62,7 @@ from hierstl.sets import Approximation, combine
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
+from .engine import ConstructionEngine
 from .errors import ConvergenceError, TreeTooLargeError
 from .model import BackwardModel
 from .options import MAX_TUBES
@@ -334,7 +335,7 @@ class _Leaves:
     """The leaf sets of the formula's state subformulas (engine sets, lifted to the state
     space) and their intersections, memoized by the set of leaf indices."""
 
-    def __init__(self, model: BackwardModel, domain: Any, ball_facets: int, bd: Any,
+    def __init__(self, model: BackwardModel, domain: Any, ball_facets: int, bd: ConstructionEngine,
                  notes: list[str]) -> None:
         self.model, self.domain, self.ball_facets, self.bd = model, domain, ball_facets, bd
         self.notes = notes
@@ -371,7 +372,7 @@ class _Leaves:
         return s is None or not s.is_empty()
 
 
-def build_modes(formula: Formula, model: BackwardModel, bd: Any, options: Any,
+def build_modes(formula: Formula, model: BackwardModel, bd: ConstructionEngine, options: Any,
                 estimate: ModeEstimate | None = None) -> ModeTubes:
     """The tubes Z(t, q) of ``formula`` (PNF) for every reachable (step, mode), see module
     docstring. ``options``: the :class:`~hierstl.ttlt.options.ConstructionOptions` (domain,
@@ -418,7 +419,7 @@ def build_modes(formula: Formula, model: BackwardModel, bd: Any, options: Any,
         tails.setdefault(q, tails[_normal(fn, q)])
     tubes, alt_sets = _backward_tubes(bd, leaves.meet, modes, alts, tails, T)
     flag = combine([ls.approximation for ls in leaves.sets] + list(bd.flags))
-    if getattr(bd, "dropped_degenerate", 0):
+    if bd.dropped_degenerate:
         flag = combine(flag, Approximation.INNER)
         notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
                      "(measure zero; flag INNER)")
@@ -457,7 +458,8 @@ def _forward_modes(prog: _Progression, T: int, cap: int
     return modes, alts, count
 
 
-def _backward_tubes(bd: Any, meet: Callable[[frozenset], Any], modes: list[list[Mode]],
+def _backward_tubes(bd: ConstructionEngine, meet: Callable[[frozenset], Any],
+                    modes: list[list[Mode]],
                     alts: dict[tuple[int, Mode], list[_Alt]], tails: dict[Mode, Any], T: int
                     ) -> tuple[dict[tuple[int, Mode], Any],
                                dict[tuple[int, Mode], list[tuple[Any, Mode]]]]:
@@ -540,7 +542,8 @@ def _steady_modes(prog: _Progression, entry: list[Mode],
     return list(seen), seen
 
 
-def _steady_tubes(fn: FormulaNodes, bd: Any, steady: list[Mode], alts: dict[Mode, list[_Alt]],
+def _steady_tubes(fn: FormulaNodes, bd: ConstructionEngine, steady: list[Mode], alts: dict[Mode,
+                  list[_Alt]],
                   leaf_set: Callable[[frozenset], Any], notes: list[str],
                   max_iter: int, layers: dict[Mode, list[Any]] | None = None) -> dict[Mode, Any]:
     """Tubes after the horizon: the maximal controlled invariant set of the G_[a,∞) operands

@@ -19,15 +19,8 @@ commits to the branch whose root set z₀ lies deepest in (largest distance to t
 piece containing it: the branch with the most slack; among equally deep branches, the one whose
 first target's goal point is nearest), and every later step follows that branch's plan.
 
-Choice rules (any element of U(z_k, k) may be applied, Algorithm 2 line 2):
-
-* ``"least_norm"`` — the element of least Euclidean norm;
-* ``"margin"`` — the element maximizing the distance r of the next state to the boundary of its
-  piece of X_{k+1} (max r s.t. H_j(A z + B v + c) + r ≤ h_j, v ∈ U′), "pushed inward";
-* ``"goal"`` (default) — the element closest to the input that moves the state a fraction
-  ``gain`` of the way (at most ``max_step``) to the current target: the Chebyshev centre of the
-  current task's leaf set (after the last task: that task's target, i.e. hold position);
-* a callable ``rule(z, k, pieces) -> v`` receiving the feasible pieces as (G, g) arrays.
+Choice rules: any element of U(z_k, k) may be applied (Algorithm 2 line 2); which one is the
+``rule`` of :class:`OnlineSynthesizer` (documented there, with ``gain`` and ``max_step``).
 
 Speed: every distinct tube set is compiled once (stacked, padded H-representations mapped to input
 space, and for every subset S of at most n_v rows the affine map g ↦ argmin{‖v − c‖ : G_S v = g_S}
@@ -64,7 +57,7 @@ from ._compiled import (
 from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
 from .errors import NotSatisfiableError
 from .explain import is_empty_set
-from .tree import EMPTY, TTLT
+from .tree import TTLT, empty_set
 
 __all__ = [
     "DEFAULT_MARGIN_FRACTION",
@@ -132,12 +125,24 @@ class OnlineSynthesizer:
     tree
         A tree from :func:`hierstl.ttlt.construct` (it carries its :class:`Plan`).
     rule
-        ``"goal"``, ``"least_norm"``, ``"margin"`` or a callable (module docstring).
+        Which element of U(z_k, k) to apply:
+
+        * ``"goal"`` (default): the feasible input closest to the one that moves the state by
+          ``gain`` · (g − z_k), capped at length ``max_step``, where g is the current target's
+          goal point (the Chebyshev centre of the current task's leaf set; after the last task,
+          that task's target, i.e. hold position);
+        * ``"least_norm"``: the feasible input of least Euclidean norm (it hugs tube
+          boundaries; ``margin`` keeps it inside);
+        * ``"margin"``: the feasible input that maximizes the distance of the next state to the
+          boundary of its piece of X_{k+1} (pushed inward);
+        * a callable ``rule(z, k, pieces) -> v``, given the feasible pieces as (G, g) arrays
+          ({v : G v ≤ g} per piece), returning the input.
     gain
-        Fraction of the way to the target the ``"goal"`` rule asks for per step (0 < gain ≤ 1).
+        The fraction of the distance to the goal point that the ``"goal"`` rule asks to cover
+        in one step, 0 < gain ≤ 1 (1: go there at once; unused by the other rules).
     max_step
-        Optional cap on the length of the displacement the ``"goal"`` rule asks for per step
-        (a cruise speed, in output units per step).
+        The longest displacement of the state per step that the ``"goal"`` rule asks for, in
+        output units (a cruise speed; ``None``: no cap; unused by the other rules).
     drift
         Optional batched ``d(z)`` added to the next state and known at run time (the concrete
         system's nonlinearity p(x) in the direct approach); the tube was built treating it as a
@@ -444,7 +449,7 @@ class OnlineSynthesizer:
             v, _, label, npieces, nfeas = self._mode_choice(np.asarray(z, float), k, progress)
             return v, label, npieces, nfeas
         s, label = self.target_set(progress, k)
-        if s is EMPTY:
+        if s is not None and not s.pieces:  # outside the stored steps, or emptied
             raise InfeasibleStepError(
                 f"step {k}: subformula {label!r} can no longer be satisfied (its window has "
                 "closed)", k, label)
@@ -555,7 +560,7 @@ class OnlineSynthesizer:
             s = plan.tube_at(k + 1, q2)
             if k > plan.horizon and plan.normal(q2) == plan.normal(q) in plan.layers:
                 s = self._lower_layer(plan.layers[plan.normal(q)], z)
-            if s is EMPTY or is_empty_set(s):
+            if is_empty_set(s):
                 continue
             goal = self._mode_goal(q2) if self.rule == "goal" else None
             v, ic, nfeas = self._pick(s, z, k, goal)
@@ -569,11 +574,11 @@ class OnlineSynthesizer:
 
     def _lower_layer(self, layers: list[Any], z: np.ndarray) -> Any:
         """Waiting on an unbounded reach obligation: the fixpoint layer below z's (z ∈ Zʳ must
-        go to Zʳ⁻¹), so the obligation is met in finitely many steps; EMPTY in the first."""
+        go to Zʳ⁻¹), so the obligation is met in finitely many steps; empty in the first."""
         for r, L in enumerate(layers):
             if self.membership(L).contains(z):
-                return layers[r - 1] if r >= 1 else EMPTY
-        return EMPTY
+                return layers[r - 1] if r >= 1 else empty_set(len(z))
+        return empty_set(len(z))
 
 
 def _goal_point(s: Any) -> np.ndarray | None:

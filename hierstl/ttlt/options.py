@@ -65,8 +65,10 @@ class ConstructionOptions:
 
         Parameters
         ----------
-        n_y, n_u : int
-            Output and input dimensions of the model.
+        n_y : int
+            Output dimension of the model.
+        n_u : int
+            Input dimension of the model.
 
         Returns
         -------

@@ -15,7 +15,7 @@ from hierstl.stl import (
 )
 
 from .model import BackwardModel
-from .tree import EMPTY, TTLT, Tube
+from .tree import TTLT, Tube, empty_set
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,8 +116,8 @@ class Plan:
         Returns
         -------
         object
-            The safety set at ``t``: ``tail`` after the last stored step, ``EMPTY`` before the
-            first.
+            The safety set at ``t``: ``tail`` after the last stored step, the empty set before
+            the first.
         """
         if t > self.safety.steps[-1]:
             return self.tail
@@ -266,13 +266,13 @@ class ModePlan:
         Returns
         -------
         object
-            The set (``EMPTY`` for a mode with no stored set).
+            The set (the empty set for a mode with no stored set).
         """
         if t > self.horizon:
             hit = self.tails.get(q)
             return hit if hit is not None or q in self.tails else \
-                self.tails.get(self.normal(q), EMPTY)
-        return self.tubes.get((t, q), EMPTY)
+                self.tails.get(self.normal(q), empty_set(self.model.n_x))
+        return self.tubes.get((t, q), empty_set(self.model.n_x))
 
     def alternatives_at(self, t: int, q: frozenset) -> tuple[tuple[Any, frozenset], ...]:
         """(Y, q′) pairs of q at t (after the horizon: the steady-state alternatives).

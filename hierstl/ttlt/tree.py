@@ -17,21 +17,97 @@ Every tube says how its index is read (:attr:`Tube.time_base`):
   task at the absolute time it ends (see :mod:`hierstl.ttlt.construct`).
 * ``constant`` tubes (leaves, invariant sets) hold one set valid at every step.
 
-Sets are the set layer's objects (``Polytope``/``PolytopeUnion``); ``None`` stands for the whole
-space (no constraint). This module only needs their ``pieces`` (or nothing, for a single
-polytope) and ``plot(ax, **kw)``/``vertices()`` for plotting.
+Tube sets
+---------
+A tube's set is always one type, a :class:`~hierstl.sets.PolytopeUnion` of the state dimension,
+with no sentinels: the whole space (no constraint) is the union of the one polytope without rows
+(:func:`whole_space`, tested by :func:`is_whole_space`) and "no set stored at this step" is the
+empty union (:func:`empty_set`). :class:`Tube` converts what it is given (a ``Polytope``, or
+``None`` for the whole space) with :func:`tube_set` once, at construction.
 """
 
 from __future__ import annotations
 
 import enum
+import functools
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from hierstl.sets import Approximation
+from hierstl.sets import Approximation, Polytope, PolytopeUnion
 
-__all__ = ["EMPTY", "TTLT", "Operator", "OperatorKind", "Tube", "piece_count"]
+__all__ = ["EMPTY", "TTLT", "Operator", "OperatorKind", "Tube", "empty_set", "is_whole_space",
+           "piece_count", "tube_set", "whole_space"]
+
+
+@functools.lru_cache(maxsize=16)
+def whole_space(dim: int) -> PolytopeUnion:
+    """The whole space ℝ^dim as a tube set (one polytope without rows; one object per dim).
+
+    Parameters
+    ----------
+    dim : int
+        The state dimension.
+
+    Returns
+    -------
+    PolytopeUnion
+    """
+    return PolytopeUnion((Polytope.full(dim),), dim)
+
+
+@functools.lru_cache(maxsize=16)
+def empty_set(dim: int) -> PolytopeUnion:
+    """The empty set as a tube set: the union of no pieces in ``dim`` dimensions (one object
+    per ``dim``), what :meth:`Tube.at` returns outside the stored steps."""
+    return PolytopeUnion((), dim)
+
+
+def is_whole_space(s: Any) -> bool:
+    """Whether a tube set is the whole space (a piece without rows).
+
+    Parameters
+    ----------
+    s : PolytopeUnion
+        A tube set.
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(s, PolytopeUnion) and any(p.A.shape[0] == 0 for p in s.pieces)
+
+
+def tube_set(s: Any, dim: int) -> PolytopeUnion:
+    """``s`` as a tube set: a union unchanged, a polytope as a one-piece union, ``None`` (no
+    constraint) as :func:`whole_space`, :data:`EMPTY` as :func:`empty_set`.
+
+    Parameters
+    ----------
+    s : PolytopeUnion, Polytope or None
+        The set.
+    dim : int
+        The state dimension.
+
+    Returns
+    -------
+    PolytopeUnion
+
+    Raises
+    ------
+    TypeError
+        For anything else.
+    """
+    if isinstance(s, PolytopeUnion):
+        return s
+    if isinstance(s, Polytope):
+        return PolytopeUnion((s,), s.dim, s.approximation)
+    if s is None:
+        return whole_space(dim)
+    if s is EMPTY:
+        return empty_set(dim)
+    raise TypeError(f"a tube set is a PolytopeUnion (or a Polytope, or None for the whole "
+                    f"space), got {type(s).__name__}")
 
 
 class OperatorKind(enum.Enum):
@@ -51,13 +127,14 @@ def piece_count(s: Any) -> int | None:
     Parameters
     ----------
     s : object
-        A tube set: ``None`` (whole space), a union with ``pieces`` or one convex set.
+        A tube set (a union with ``pieces``; also one convex set, or ``None`` for the whole
+        space).
 
     Returns
     -------
     int or None
     """
-    if s is None:
+    if s is None or is_whole_space(s):
         return None
     pieces = getattr(s, "pieces", None)
     if pieces is None:
@@ -78,8 +155,9 @@ class Tube:
     label
         The subformula this tube stands for, as text.
     sets
-        X_{offset}, X_{offset+1}, … (one entry when ``constant``). ``None`` entries mean the
-        whole space. Steps outside the stored range are empty sets: :meth:`at` returns ``EMPTY``.
+        X_{offset}, X_{offset+1}, … (one entry when ``constant``), stored as tube sets
+        (:func:`tube_set`: ``None`` given becomes :func:`whole_space`). Steps outside the stored
+        range are empty: :meth:`at` returns :func:`empty_set`.
     approximation
         How every set of the tube relates to the exact set it stands for (sound trees use
         EXACT or INNER).
@@ -99,6 +177,8 @@ class Tube:
         tasks are satisfiable").
     formula
         The subformula object (``hierstl.stl`` node), if any.
+    dim
+        The state dimension (inferred from the sets; needed only when every set is ``None``).
     """
 
     label: str
@@ -111,16 +191,53 @@ class Tube:
     by_activation: tuple[tuple[int, tuple[Any, ...]], ...] = ()
     meaning: str = ""
     formula: Any = field(default=None, compare=False, repr=False)
+    dim: int | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if self.time_base not in ("absolute", "relative"):
             raise ValueError(f"Tube {self.label!r}: time_base must be 'absolute' or 'relative'")
         if not isinstance(self.sets, tuple) or len(self.sets) == 0:
             raise ValueError(f"Tube {self.label!r}: sets must be a non-empty tuple")
+        self._normalize_sets()
         if self.constant and len(self.sets) != 1:
             raise ValueError(f"Tube {self.label!r}: a constant tube holds exactly one set")
         if not isinstance(self.approximation, Approximation):
             raise TypeError(f"Tube {self.label!r}: approximation must be an Approximation flag")
+
+    def _normalize_sets(self) -> None:
+        """Store every set as a tube set (:func:`tube_set`) and fix ``dim``."""
+        seqs = [self.sets, *(seq for _, seq in self.by_activation)]
+        dims = {int(x.dim) for seq in seqs for x in seq if isinstance(x, Polytope | PolytopeUnion)}
+        if self.dim is not None:
+            dims.add(int(self.dim))
+        if len(dims) != 1:
+            raise ValueError(f"Tube {self.label!r}: "
+                             + ("sets of different dimensions " + str(sorted(dims)) if dims
+                                else "every set is None: pass dim"))
+        dim = dims.pop()
+        done: dict[int, tuple[Any, Any]] = {}  # by identity: shared sets stay shared
+
+        def conv(x: Any) -> Any:
+            hit = done.get(id(x))
+            if hit is None:
+                hit = done[id(x)] = (x, x if isinstance(x, PolytopeUnion) else tube_set(x, dim))
+            return hit[1]
+
+        def conv_seq(seq: tuple[Any, ...]) -> tuple[Any, ...]:
+            if all(isinstance(x, PolytopeUnion) for x in seq):
+                return seq
+            hit = done.get(id(seq))
+            if hit is None:
+                hit = done[id(seq)] = (seq, tuple(map(conv, seq)))
+            return hit[1]
+
+        try:
+            object.__setattr__(self, "sets", conv_seq(self.sets))
+            object.__setattr__(self, "by_activation", tuple(
+                (k, conv_seq(seq)) for k, seq in self.by_activation))
+        except TypeError as exc:
+            raise TypeError(f"Tube {self.label!r}: {exc}") from None
+        object.__setattr__(self, "dim", dim)
 
     # -- access ---------------------------------------------------------------------------
     @property
@@ -169,8 +286,8 @@ class Tube:
     def at(self, step: int, activation: int | None = None) -> Any:
         """The set at ``step`` (absolute or relative, see :attr:`time_base`).
 
-        Returns ``EMPTY`` (the string sentinel) for steps outside the stored range of a
-        non-constant tube, ``None`` for the whole space.
+        Returns the empty set (:func:`empty_set`) for steps outside the stored range of a
+        non-constant tube.
 
         Parameters
         ----------
@@ -181,8 +298,8 @@ class Tube:
 
         Returns
         -------
-        object
-            The set, ``EMPTY`` or ``None``.
+        PolytopeUnion
+            The tube set (:func:`whole_space` for no constraint).
 
         Raises
         ------
@@ -194,7 +311,7 @@ class Tube:
         seq = self.sequence(activation)
         i = int(step) - self.offset
         if i < 0 or i >= len(seq):
-            return EMPTY
+            return empty_set(self.dim)
         return seq[i]
 
     def pieces(self, step: int, activation: int | None = None) -> int | None:
@@ -211,10 +328,7 @@ class Tube:
         -------
         int or None
         """
-        s = self.at(step, activation)
-        if s is EMPTY:
-            return 0
-        return piece_count(s)
+        return piece_count(self.at(step, activation))
 
     def children(self) -> tuple[Tube, ...]:
         """The operator child's tubes (empty for a leaf)."""
@@ -271,9 +385,9 @@ class Tube:
         if ax is None:
             _, ax = plt.subplots()
         s = self.at(step, activation)
-        if s is EMPTY:
+        if not s.pieces:
             raise ValueError(f"Tube {self.label!r} stores no set at step {step}")
-        if s is None:
+        if is_whole_space(s):
             raise ValueError(f"Tube {self.label!r} is the whole space at step {step}")
         kw.setdefault("alpha", 0.4)
         pieces = getattr(s, "pieces", None) or (s,)
@@ -288,7 +402,8 @@ class Tube:
 
 
 class _Empty:
-    """Sentinel for "no set stored at this step" (the empty set)."""
+    """The former "no set stored" marker, kept so that old imports work: :meth:`Tube.at`
+    returns :func:`empty_set` instead, and :func:`tube_set` converts it to that."""
 
     def __repr__(self) -> str:
         return "EMPTY"

@@ -21,7 +21,6 @@ from hierstl.ttlt import (
 )
 from hierstl.ttlt.construct import MAX_BRANCHES, DisjunctionPlan, disjunctive_branches
 from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
-from hierstl.ttlt.tree import EMPTY
 
 from ._oracle import feasible
 from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, box
@@ -57,7 +56,7 @@ def test_root_is_the_union_of_the_branch_roots(trees):
     assert tree.root.child.kind is OperatorKind.OR and len(tree.root.child.children) == 2
     assert tree.approximation is Approximation.EXACT
     for k in range(tree.horizon + 1):
-        union = [t.root.at(k) for t in parts if t.root.at(k) is not EMPTY]
+        union = [t.root.at(k) for t in parts]  # (empty beyond a branch's horizon)
         got = tree.root.at(k)
         for s in union:
             assert s.is_subset(got)
