@@ -130,9 +130,8 @@ def construct_conjunction(model: BackwardModel, f: Formula, options: Constructio
     else:
         ordered = completion_orders(an.tasks, options.max_branches) \
             if options.overlap == "orders" else None
-        n_branches = 1 if ordered is None else len(ordered[0])
         names = [format_formula(t.formula) for t in an.tasks]
-        check_sequenced(_horizon(an, an.tasks), an.tasks, n_branches, options.max_tubes, names)
+        check_sequenced(_horizon(an, an.tasks), an.tasks, options.max_tubes, names)
         if ordered is not None:
             return _orders_tree(model, f, options, ordered, (domain, an, bd))
         tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))

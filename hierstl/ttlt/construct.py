@@ -125,7 +125,7 @@ def construct(
         completion orders of overlapping tasks).
     max_tubes
         Most tubes (step sets) of either construction — the general one's (step, mode) tubes,
-        the sequenced one's tubes over all branches —, estimated before any set is computed.
+        the tubes of one branch of the sequenced one —, estimated before any set is computed.
     max_horizon
         Most steps the construction looks ahead (default :data:`~hierstl.ttlt.size.MAX_HORIZON`),
         checked first: a longer window is refused at once instead of built step by step.

@@ -4,10 +4,10 @@ that :func:`hierstl.ttlt.construct` checks *before* it computes a single set.
 * :func:`check_horizon`: the horizon in steps (windows Ω(τ_k + a, τ_k + b) of Definition 2.1 at
   the sampling period; an unbounded window counts its lower end, after which the construction
   switches to a fixed point) against ``max_horizon`` (default :data:`MAX_HORIZON`).
-* :func:`sequenced_tube_count`: the tubes of the sequenced conjunction (one set per step of the
-  safety tube, of each task tube and its accept sets, of each F G activation tube) times its
-  branches (disjuncts × completion orders). Exact up to the memo that shares equal activation
-  tubes, so an upper bound.
+* :func:`sequenced_tube_count`: the tubes of one branch of the sequenced conjunction (one set per
+  step of the safety tube, of each task tube and its accept sets, of each F G activation tube),
+  exact up to the memo that shares equal activation tubes, so an upper bound; the branches
+  (disjuncts × completion orders) are capped by ``max_branches`` on their own.
 * :func:`mode_estimate`: an upper bound on the (step, mode) tubes of the general construction
   (:mod:`hierstl.ttlt.obligations`), by counting, for every subformula activated at a step, the
   sets of obligations it can leave pending s steps later (∧: product, ∨: sum, F: pending or
@@ -64,7 +64,8 @@ def check_horizon(f: Formula, period: float, max_horizon: int) -> int:
     steps, who = horizon_steps(f, period)
     if steps > max_horizon:
         raise TreeTooLargeError(
-            f"subformula {format_formula(who)}: the construction would look {steps} steps ahead "
+            f"subformula {format_formula(who)}: the construction would look "
+            f"{steps if steps < 10**12 else format(float(steps), '.3g')} steps ahead "
             f"(sampling period {period:g}), more than max_horizon = {max_horizon}; raise "
             "max_horizon (construct(..., max_horizon=...)) or shorten the window")
     return steps
@@ -84,16 +85,15 @@ def sequenced_tube_count(safety_steps: int,
     return per * branches
 
 
-def check_sequenced(safety_steps: int, tasks: list, branches: int, max_tubes: int,
-                    names: list[str]) -> None:
-    """:class:`TreeTooLargeError` when :func:`sequenced_tube_count` exceeds ``max_tubes``."""
-    count = sequenced_tube_count(safety_steps, [(t.window, t.inner_window) for t in tasks],
-                                 branches)
+def check_sequenced(safety_steps: int, tasks: list, max_tubes: int, names: list[str]) -> None:
+    """:class:`TreeTooLargeError` when a branch's :func:`sequenced_tube_count` exceeds
+    ``max_tubes``."""
+    count = sequenced_tube_count(safety_steps, [(t.window, t.inner_window) for t in tasks], 1)
     if count > max_tubes:
         what = ", ".join(names) if names else "the safety constraints"
         raise TreeTooLargeError(
-            f"reach tasks {what}: the sequenced construction needs {count} tubes (step sets, "
-            f"{branches} branch(es) over {safety_steps + 1} steps), more than max_tubes = "
+            f"reach tasks {what}: the sequenced construction needs {count} tubes (step sets "
+            f"of one branch over {safety_steps + 1} steps), more than max_tubes = "
             f"{max_tubes}; raise max_tubes or split the specification")
 
 
@@ -200,12 +200,16 @@ class _Counter:
         if isinstance(f, Until):  # left at every step so far × (pending or done via right)
             logs = [0.0, *accumulate(math.log(max(k, 1.0)) for k in left)]
             prefix = [0.0, *accumulate(right)]
+            # over state operands, done leaves nothing pending whenever it happened
+            state = all(is_state_formula(c) for c in f.children)
             return [min(_BIG, math.exp(min(cap, self._range_sum(logs, s, 0, s)))
-                        * (float(s <= hi) + self._range_sum(prefix, s, lo, hi)))
+                        * (float(s <= hi) + (float(s > lo) if state
+                                             else self._range_sum(prefix, s, lo, hi))))
                     for s in range(n)]
         prefix = [0.0, *accumulate(left)]
         logs = [0.0, *accumulate(math.log(max(k, 1.0)) for k in right)]
-        return [min(_BIG, (1.0 + self._range_sum(prefix, s, 0, hi))
+        state = all(is_state_formula(c) for c in f.children)  # released: nothing pending
+        return [min(_BIG, (1.0 + (float(s > 0) if state else self._range_sum(prefix, s, 0, hi)))
                     * math.exp(min(cap, self._range_sum(logs, s, lo, hi))))
                 for s in range(n)]
 

@@ -41,7 +41,8 @@ def test_a_long_window_is_refused_at_once_by_the_horizon_cap():
         from hierstl.stl import parse
         from hierstl.ttlt import TreeTooLargeError, construct_abstract
         sc = section5()
-        for text in ("F[0,1e7] S1", "G[0,1e9] S2", "G[0,inf)(X & !O) & F[0,1e9] S1"):
+        for text in ("F[0,1e7] S1", "G[0,1e9] S2", "G[0,inf)(X & !O) & F[0,1e9] S1",
+                     "G[0,1e300] S1"):
             try:
                 construct_abstract(sc.abstract, parse(text, predicates=sc.regions))
                 print("BUILT")
@@ -55,6 +56,8 @@ def test_a_long_window_is_refused_at_once_by_the_horizon_cap():
                                f"max_horizon = {MAX_HORIZON}")
     assert "G[0,1000000000] S2" in lines[1] and "2000000000 steps" in lines[1]
     assert lines[2].startswith("subformula F[0,1000000000] S1")
+    assert lines[3].startswith("subformula G[0,1e+300] S1: the construction would look 2e+300 "
+                               "steps ahead")
 
 
 def test_max_horizon_is_an_overridable_option(small_model):
@@ -80,18 +83,19 @@ def test_many_overlapping_tasks_are_refused_up_front_naming_them(n):
 
 def test_sequenced_estimate_refuses_before_building(small_model):
     phi = parse("F[0,30] S1 & F[0,30] S2", predicates=SMALL_REGIONS)
-    # two completion orders × (safety 31 + two tasks of 31 steps with 31 accept sets)
-    count = sequenced_tube_count(30, [((0, 30), None), ((0, 30), None)], 2)
-    assert count == 2 * (31 + 2 * 62)
+    # per branch (completion order): safety 31 + two tasks of 31 steps with 31 accept sets
+    count = sequenced_tube_count(30, [((0, 30), None), ((0, 30), None)], 1)
+    assert count == 31 + 2 * 62
+    assert sequenced_tube_count(30, [((0, 30), None), ((0, 30), None)], 2) == 2 * count
     with pytest.raises(TreeTooLargeError,
                        match=rf"reach tasks F\[0,30\] S1, F\[0,30\] S2: the sequenced "
                              rf"construction needs {count} tubes .* max_tubes = {count - 1};"):
         construct(small_model, phi, overlap="orders", max_tubes=count - 1)
     tree = construct(small_model, phi, overlap="orders", max_tubes=count)
-    stored = sum(len(b.plan.safety.sets) + sum(len(p.tube.sets) + len(p.accept)
-                                                for p in b.plan.tasks)
-                 for b in tree.plan.branches)
-    assert stored <= count
+    for b in tree.plan.branches:
+        stored = len(b.plan.safety.sets) + sum(len(p.tube.sets) + len(p.accept)
+                                               for p in b.plan.tasks)
+        assert stored <= count
 
 
 def test_horizon_names_the_longest_window():
@@ -100,7 +104,7 @@ def test_horizon_names_the_longest_window():
     assert steps == 10 and str(who).startswith("F[7,10]")
 
 
-@settings(deadline=None, max_examples=40, suppress_health_check=[HealthCheck.too_slow])
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pnf())
 def test_mode_estimate_bounds_the_general_construction(small_model, f):
     """The estimate is an upper bound of the (step, mode) tubes actually built."""
