@@ -96,11 +96,14 @@ from hierstl.stl import (
 from ._set_engine import SetBuilder
 from .analysis import Analysis, Task, check_bounded_leaves, default_domain
 from .atoms import lift
-from .branches import MAX_BRANCHES, completion_orders, disjunction_tree
+from .branches import completion_orders, disjunction_tree
+from .engine import ConstructionEngine
 from .errors import ConvergenceError, OverlapError
 from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
+from .options import ConstructionOptions
 from .plan import Plan, TaskPlan, task_span
+from .size import check_sequenced
 from .tree import TTLT, Operator, OperatorKind, Tube
 
 
@@ -110,9 +113,7 @@ def planar_applicable(model: BackwardModel) -> bool:
             and abs(float(np.linalg.det(model.A))) > 1e-12)
 
 
-def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | None,
-                           ball_facets: int, overlap: str, invariant_max_iter: int,
-                           engine: str, limit: int = MAX_BRANCHES,
+def construct_conjunction(model: BackwardModel, f: Formula, options: ConstructionOptions,
                            order: tuple[int, ...] | None = None,
                            shared: tuple[Any, Any, Any] | None = None) -> TTLT:
     """The tree of one conjunction of the fragment (module docstring); ``f`` in PNF.
@@ -123,143 +124,24 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
     conjunction (same formula, so the builder's memos serve every branch: the safety tube and
     the invariant set are computed once).
     """
-    bd: Any
-    if shared is not None:
-        domain, an, bd = shared
-    else:
-        if domain is None:
-            domain = default_domain(f, model.n_y, ball_facets)
-        planar_ok = planar_applicable(model)
-        if engine == "planar" and not planar_ok:
-            raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
-                             "invertible A and a polytopic input set")
-        an = Analysis(f, model, domain, ball_facets)
-        if planar_ok and engine != "sets":
-            check_bounded_leaves(an, domain)
-            from ._planar_engine import PlanarEngine
-
-            bd = PlanarEngine(model)
-        else:
-            bd = SetBuilder(model, ball_facets)
-
-    # order and check the reach tasks
-    naive = False
+    domain, an, bd = shared if shared is not None else _setup(model, f, options)
     if order is not None:
-        tasks = [an.tasks[i] for i in order]
+        tasks, naive = [an.tasks[i] for i in order], False
     else:
-        tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))
-        ordered = completion_orders(an.tasks, limit) if overlap == "orders" else None
+        ordered = completion_orders(an.tasks, options.max_branches) \
+            if options.overlap == "orders" else None
+        names = [format_formula(t.formula) for t in an.tasks]
+        check_sequenced(_horizon(an, an.tasks), an.tasks, options.max_tubes, names)
         if ordered is not None:
-            orders, exact = ordered
-            trees = [construct_conjunction(model, f, domain, ball_facets, overlap,
-                                            invariant_max_iter, engine, limit, o,
-                                            (domain, an, bd)) for o in orders]
-            labels = [" → ".join(format_formula(an.tasks[i].formula) for i in o) for o in orders]
-            return disjunction_tree(model, f, trees, labels, "orders", exact, limit)
-        for t1, t2 in zip(tasks, tasks[1:], strict=False):
-            s1 = task_span(t1.kind, t1.window, t1.inner_window)
-            s2 = task_span(t2.kind, t2.window, t2.inner_window)
-            if s1[1] >= s2[0]:
-                if overlap != "intersect":
-                    raise OverlapError(
-                        f"reach tasks {format_formula(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
-                        f"{format_formula(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in "
-                        f"time; the "
-                        "sequenced (leak-free) construction needs disjoint spans or, with "
-                        "overlap='orders' (default), tasks it can order. Pass "
-                        "overlap='intersect' for the naive intersection (no guarantee)."
-                    )
-                naive = True
-
-    # ---- state constraints over absolute time ---------------------------------------------
-    ends = [0]
-    for t in tasks:
-        ends.append(task_span(t.kind, t.window, t.inner_window)[1])
-    inf_constraints = []
-    for sc in an.state_constraints:
-        lo, hi = sc.window
-        if math.isfinite(hi):
-            ends.append(int(hi))
-        else:
-            ends.append(lo)
-            inf_constraints.append(sc)
-    T = max(ends)
-
-    tail: Any = None
-    inv_note = None
-    if inf_constraints:
-        S: Any = None
-        for sc in inf_constraints:
-            S = bd.inter(S, bd.wrap(sc.state_set))
-        if S is None:
-            tail = None
-        else:
-            if S.is_empty():
-                tail = bd.empty
-            else:
-                # Z ← S ∩ Pre(Z) from Z = S with the same (piecewise) Pre as every other
-                # recursion, so that the online synthesis finds inputs wherever C says so
-                Z = S
-                iters, converged = 0, False
-                while iters < invariant_max_iter and not converged:
-                    iters += 1
-                    Z, converged = bd.step(S, Z)
-                if not converged:
-                    raise ConvergenceError(
-                        "the maximal controlled invariant set of "
-                        + " ∧ ".join(format_formula(sc.formula) for sc in inf_constraints)
-                        + f" did not converge in {invariant_max_iter} iterations "
-                        "(raise invariant_max_iter, or the set shrinks forever)"
-                    )
-                tail = Z  # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
-                flag_c = combine(bd.flags)
-                inv_note = (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
-                            f"iteration(s), {len(tail.pieces)} piece(s), {flag_c.name}")
-
-    def constraint_key(t: int) -> tuple:
-        keys = []
-        for j, sc in enumerate(an.state_constraints):
-            lo, hi = sc.window
-            if lo <= t <= hi:
-                keys.append(j)
-        return tuple(keys)
-
-    safe_cache: dict[tuple, Any] = {}
-
-    def safe_at(t: int) -> Any:
-        key = constraint_key(t)
-        inf_all = bool(inf_constraints) and all(
-            t >= sc.window[0] for sc in inf_constraints)
-        key2 = (key, inf_all)
-        if key2 in safe_cache:
-            return safe_cache[key2]
-        s: Any = tail if inf_all else None
-        for j in key:
-            sc = an.state_constraints[j]
-            if inf_all and not math.isfinite(sc.window[1]):
-                continue  # already in C
-            s = bd.inter(s, bd.wrap(sc.state_set))
-        safe_cache[key2] = s
-        return s
-
-    safe = [safe_at(t) for t in range(T + 1)]
+            return _orders_tree(model, f, options, ordered, (domain, an, bd))
+        tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))
+        naive = _check_disjoint(tasks, options.overlap)
+    T = _horizon(an, tasks)
+    tail, inv_note = _invariant_tail(an, bd, options.invariant_max_iter)
+    safe, E = _safety_tube(an, bd, tail, T)
 
     def safe_t(t: int) -> Any:
         return safe[t] if t <= T else tail
-
-    # ---- safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail ------------------------------
-    E: list[Any] = [None] * (T + 1)
-    nxt = tail
-    for t in range(T, -1, -1):
-        prev_same = t < T and safe[t] is safe[t + 1] and E[t + 1] is (E[t + 2] if t + 2 <= T
-                                                                      else tail)
-        if prev_same:
-            E[t] = E[t + 1]
-        elif safe[t] is tail and nxt is tail and tail is not None:
-            E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
-        else:
-            E[t] = bd.step(safe[t], nxt)[0]
-        nxt = E[t]
 
     def safety_end(t: int) -> Any:
         return E[t] if t <= T else tail
@@ -279,37 +161,182 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
         end_fn = _after_window(Zeng, bd.empty)
     task_plans.reverse()
     task_Z.reverse()
+    root_sets = _root_sets(bd, E, task_plans, task_Z, naive)
+    return _assemble(model, f, an, bd, domain, tail, E, task_plans, root_sets, naive, inv_note)
 
-    # ---- root tube ------------------------------------------------------------------------
-    if not task_plans:
-        root_sets = tuple(bd.out(e) for e in E)
-    elif not naive:
-        root_sets = task_plans[0].tube.sets
+
+def _setup(model: BackwardModel, f: Formula, options: ConstructionOptions) -> tuple[Any, Any, Any]:
+    """(domain, analysis, engine) of a conjunction built on its own."""
+    domain = options.domain
+    if domain is None:
+        domain = default_domain(f, model.n_y, options.ball_facets)
+    planar_ok = planar_applicable(model)
+    if options.engine == "planar" and not planar_ok:
+        raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+                         "invertible A and a polytopic input set")
+    an = Analysis(f, model, domain, options.ball_facets)
+    bd: ConstructionEngine
+    if planar_ok and options.engine != "sets":
+        check_bounded_leaves(an, domain)
+        from ._planar_engine import PlanarEngine
+
+        bd = PlanarEngine(model)
     else:
-        b0 = min(p.window[1] for p in task_plans)
-        rs = []
-        for t in range(b0 + 1):
-            s = E[t]
-            for Zi in task_Z:
-                s = bd.inter(s, Zi[t])
-            rs.append(bd.out(s))
-        root_sets = tuple(rs)
-    if getattr(bd, "dropped_degenerate", 0):
+        bd = SetBuilder(model, options.ball_facets)
+    return domain, an, bd
+
+
+def _orders_tree(model: BackwardModel, f: Formula, options: ConstructionOptions,
+                 ordered: tuple[list[tuple[int, ...]], bool],
+                 shared: tuple[Any, Any, Any]) -> TTLT:
+    """One branch per completion order of overlapping tasks, as a disjunction tree."""
+    orders, exact = ordered
+    an = shared[1]
+    trees = [construct_conjunction(model, f, options, o, shared) for o in orders]
+    labels = [" → ".join(format_formula(an.tasks[i].formula) for i in o) for o in orders]
+    return disjunction_tree(model, f, trees, labels, "orders", exact, options.max_branches)
+
+
+def _check_disjoint(tasks: list[Task], overlap: str) -> bool:
+    """Whether the tasks (in span order) overlap and are to be intersected naively; an
+    :class:`OverlapError` when they overlap and ``overlap`` is not ``"intersect"``."""
+    naive = False
+    for t1, t2 in zip(tasks, tasks[1:], strict=False):
+        s1 = task_span(t1.kind, t1.window, t1.inner_window)
+        s2 = task_span(t2.kind, t2.window, t2.inner_window)
+        if s1[1] >= s2[0]:
+            if overlap != "intersect":
+                raise OverlapError(
+                    f"reach tasks {format_formula(t1.formula)} (steps {s1[0]}…{s1[1]}) and "
+                    f"{format_formula(t2.formula)} (steps {s2[0]}…{s2[1]}) overlap in "
+                    f"time; the "
+                    "sequenced (leak-free) construction needs disjoint spans or, with "
+                    "overlap='orders' (default), tasks it can order. Pass "
+                    "overlap='intersect' for the naive intersection (no guarantee)."
+                )
+            naive = True
+    return naive
+
+
+def _horizon(an: Analysis, tasks: list[Task]) -> int:
+    """Last step of the absolute-time recursions: the end of every task span and of every
+    bounded state constraint (the start of an unbounded one)."""
+    ends = [0]
+    ends.extend(task_span(t.kind, t.window, t.inner_window)[1] for t in tasks)
+    for sc in an.state_constraints:
+        lo, hi = sc.window
+        ends.append(int(hi) if math.isfinite(hi) else lo)
+    return max(ends)
+
+
+def _invariant_tail(an: Analysis, bd: ConstructionEngine, max_iter: int) -> tuple[Any, str | None]:
+    """The maximal controlled invariant subset C of the G_[a,∞) conjuncts' sets (``None``
+    without one) and the note saying how it was found."""
+    inf_constraints = [sc for sc in an.state_constraints if not math.isfinite(sc.window[1])]
+    S: Any = None
+    for sc in inf_constraints:
+        S = bd.inter(S, bd.wrap(sc.state_set))
+    if S is None:
+        return None, None
+    if S.is_empty():
+        return bd.empty, None
+    # Z ← S ∩ Pre(Z) from Z = S with the same (piecewise) Pre as every other recursion, so
+    # that the online synthesis finds inputs wherever C says so
+    Z = S
+    iters, converged = 0, False
+    while iters < max_iter and not converged:
+        iters += 1
+        Z, converged = bd.step(S, Z)
+    if not converged:
+        raise ConvergenceError(
+            "the maximal controlled invariant set of "
+            + " ∧ ".join(format_formula(sc.formula) for sc in inf_constraints)
+            + f" did not converge in {max_iter} iterations "
+            "(raise invariant_max_iter, or the set shrinks forever)"
+        )
+    # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
+    flag_c = combine(bd.flags)
+    return Z, (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
+               f"iteration(s), {len(Z.pieces)} piece(s), {flag_c.name}")
+
+
+def _safety_tube(an: Analysis, bd: ConstructionEngine, tail: Any, T: int) -> tuple[list[Any],
+                 list[Any]]:
+    """Safe_t (the state constraints at step t, C once every G_[a,∞) applies) for t ≤ T, and
+    the safety tube E_t = Safe_t ∩ Pre(E_{t+1}), E_{T+1} = tail."""
+    inf_constraints = [sc for sc in an.state_constraints if not math.isfinite(sc.window[1])]
+    safe_cache: dict[tuple, Any] = {}
+
+    def safe_at(t: int) -> Any:
+        key = tuple(j for j, sc in enumerate(an.state_constraints)
+                    if sc.window[0] <= t <= sc.window[1])
+        inf_all = bool(inf_constraints) and all(t >= sc.window[0] for sc in inf_constraints)
+        if (key, inf_all) in safe_cache:
+            return safe_cache[(key, inf_all)]
+        s: Any = tail if inf_all else None
+        for j in key:
+            sc = an.state_constraints[j]
+            if inf_all and not math.isfinite(sc.window[1]):
+                continue  # already in C
+            s = bd.inter(s, bd.wrap(sc.state_set))
+        safe_cache[(key, inf_all)] = s
+        return s
+
+    safe = [safe_at(t) for t in range(T + 1)]
+    E: list[Any] = [None] * (T + 1)
+    nxt = tail
+    for t in range(T, -1, -1):
+        prev_same = t < T and safe[t] is safe[t + 1] and E[t + 1] is (E[t + 2] if t + 2 <= T
+                                                                      else tail)
+        if prev_same:
+            E[t] = E[t + 1]
+        elif safe[t] is tail and nxt is tail and tail is not None:
+            E[t] = tail  # C ⊆ Pre(C) (controlled invariant)
+        else:
+            E[t] = bd.step(safe[t], nxt)[0]
+        nxt = E[t]
+    return safe, E
+
+
+def _root_sets(bd: ConstructionEngine, E: list[Any], task_plans: list[TaskPlan],
+               task_Z: list[list[Any]],
+               naive: bool) -> tuple[Any, ...]:
+    """The root tube: the safety tube without tasks, the first task's tube, or (naive) the
+    intersection of every tube up to the first deadline."""
+    if not task_plans:
+        return tuple(bd.out(e) for e in E)
+    if not naive:
+        return task_plans[0].tube.sets
+    b0 = min(p.window[1] for p in task_plans)
+    rs = []
+    for t in range(b0 + 1):
+        s = E[t]
+        for Zi in task_Z:
+            s = bd.inter(s, Zi[t])
+        rs.append(bd.out(s))
+    return tuple(rs)
+
+
+def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: ConstructionEngine, domain: Any,
+              tail: Any,
+              E: list[Any], task_plans: list[TaskPlan], root_sets: tuple[Any, ...],
+              naive: bool, inv_note: str | None) -> TTLT:
+    """The tree of the conjunction: flags, plan, conjunct tubes, root, guarantee and notes."""
+    if bd.dropped_degenerate:
         bd.flags.append(Approximation.INNER)
         note = (f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
                 "(measure zero; flag INNER)")
         if note not in an.notes:  # (order branches share the analysis)
             an.notes.append(note)
-
     flag = combine(combine(an.flags), combine(bd.flags))
     if naive:
         flag = Approximation.UNKNOWN
     safety_tube = Tube(
         "safety", tuple(bd.out(e) for e in E), flag,
         meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
+        dim=model.n_x,
     )
     plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
-
     children = _conjunct_tubes(an, bd, tail, task_plans, flag)
     if len(children) == 1 and not task_plans:
         root_child = children[0].child
@@ -319,7 +346,7 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
         format_formula(f), tuple(root_sets), flag, root_child,
         meaning="states at k from which the whole formula (no task satisfied yet) is "
         "satisfiable",
-        formula=f,
+        formula=f, dim=model.n_x,
     )
     notes = list(an.notes)
     if inv_note:
@@ -331,7 +358,6 @@ def construct_conjunction(model: BackwardModel, f: Formula, domain: Polytope | N
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
                                     + explain_unsatisfiable(tree)))
     return tree
-
 
 
 def _after_window(Z: list[Any], empty: Any) -> Any:
@@ -354,7 +380,7 @@ def _guarantee(model: BackwardModel, flag: Approximation, naive: bool) -> str:
             "every root state admits a satisfying input sequence/policy")
 
 
-def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
+def _build_task(task: Task, an: Analysis, bd: ConstructionEngine, safe_t: Any,
                 end_fn: Any) -> tuple[TaskPlan, list[Any]]:
     a, b = task.window
     Y = bd.wrap(an.lifted(task.leaf))
@@ -377,37 +403,19 @@ def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
         for t in range(a, b + 1):
             accept.append(bd.inter(goal, end_fn(t)))
     else:  # FG
-        c, d = task.inner_window
-        memo: dict[tuple, tuple[Any, ...]] = {}
-        by_act: list[tuple[int, tuple[Any, ...]]] = []
-        for ta in range(a, b + 1):
-            key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
-            hit = memo.get(key)
-            if hit is None:
-                W: list[Any] = [None] * (d + 1)
-                W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
-                restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
-                         for s in range(d + 1)]
-                for s in range(d - 1, -1, -1):
-                    if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
-                        W[s] = W[s + 1]  # same inputs as the step before: fixed point
-                        continue
-                    W[s] = bd.step(restr[s], W[s + 1])[0]
-                memo[key] = (tuple(bd.out(w) for w in W), W[0])
-            seq, w0 = memo[key]
-            by_act.append((ta, seq))
-            accept.append(w0)
+        by_act = _activation_tubes(task, bd, Y, safe_t, end_fn, accept)
         inner_label = format_formula(task.formula.child)
         leaf_tube = Tube(format_formula(task.leaf_formula), (bd.out(Y),), task.leaf.approximation,
                          None,
-                         constant=True, meaning="leaf set", formula=task.leaf_formula)
+                         constant=True, meaning="leaf set", formula=task.leaf_formula,
+                         dim=an.model.n_x)
         inner_tube = Tube(
             inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
             Operator(OperatorKind.ALWAYS, (leaf_tube,), task.inner_window,
                      (task.formula.child.interval.a, task.formula.child.interval.b)),
             time_base="relative", by_activation=tuple(by_act),
             meaning="after activation at k_a: states at k_a + s from which the G and all later "
-            "tasks are satisfiable", formula=task.formula.child,
+            "tasks are satisfiable", formula=task.formula.child, dim=an.model.n_x,
         )
 
     Z: list[Any] = [None] * (b + 1)
@@ -427,12 +435,40 @@ def _build_task(task: Task, an: Analysis, bd: Any, safe_t: Any,
     flag = combine(combine(an.flags), combine(bd.flags))
     tube = Tube(label, tuple(bd.out(z) for z in Z), flag, None, meaning="states at k from which "
                 "this task and the later ones are satisfiable (task not yet satisfied)",
-                formula=task.formula)
+                formula=task.formula, dim=an.model.n_x)
     leaf_out = task.leaf.set
     plan = TaskPlan(task.kind, label, (a, b), task.inner_window, tube,
                     tuple(bd.out(x) for x in accept), inner_tube, bd.out(Y), leaf_out,
                     task.formula)
     return plan, Z
+
+
+def _activation_tubes(task: Task, bd: ConstructionEngine, Y: Any, safe_t: Any, end_fn: Any,
+                      accept: list[Any]) -> list[tuple[int, tuple[Any, ...]]]:
+    """The G tube of an F G task for every activation step k_a ∈ [a, b] (equal ones shared):
+    W_d = Y ∩ Safe ∩ end, W_s = (Y ∩)Safe ∩ Pre(W_{s+1}); W_0 appended to ``accept``."""
+    a, b = task.window
+    c, d = task.inner_window
+    memo: dict[tuple, tuple[Any, ...]] = {}
+    by_act: list[tuple[int, tuple[Any, ...]]] = []
+    for ta in range(a, b + 1):
+        key = (id(end_fn(ta + d)),) + tuple(id(safe_t(ta + s)) for s in range(d + 1))
+        hit = memo.get(key)
+        if hit is None:
+            W: list[Any] = [None] * (d + 1)
+            W[d] = bd.inter(bd.inter(Y, safe_t(ta + d)), end_fn(ta + d))
+            restr = [bd.inter(Y, safe_t(ta + s)) if s >= c else safe_t(ta + s)
+                     for s in range(d + 1)]
+            for s in range(d - 1, -1, -1):
+                if s + 2 <= d and W[s + 1] is W[s + 2] and restr[s] is restr[s + 1]:
+                    W[s] = W[s + 1]  # same inputs as the step before: fixed point
+                    continue
+                W[s] = bd.step(restr[s], W[s + 1])[0]
+            memo[key] = (tuple(bd.out(w) for w in W), W[0])
+        seq, w0 = memo[key]
+        by_act.append((ta, seq))
+        accept.append(w0)
+    return by_act
 
 
 def _state_tube(f: Formula, an: Analysis) -> Tube:
@@ -444,10 +480,11 @@ def _state_tube(f: Formula, an: Analysis) -> Tube:
         kind = OperatorKind.AND if isinstance(f, And) else OperatorKind.OR
         child = Operator(kind, tuple(_state_tube(c, an) for c in f.children))
     return Tube(format_formula(f), (s,), ls.approximation, child, constant=True,
-                meaning="states whose output satisfies the state formula", formula=f)
+                meaning="states whose output satisfies the state formula", formula=f,
+                dim=an.model.n_x)
 
 
-def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPlan],
+def _conjunct_tubes(an: Analysis, bd: ConstructionEngine, tail: Any, plans: list[TaskPlan],
                     flag: Approximation) -> list[Tube]:
     out: list[Tube] = []
     for sc in an.state_constraints:
@@ -473,7 +510,7 @@ def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPla
                 sets, const = tuple(bd.out(z) for z in Zs), False
                 meaning = "states from which this G conjunct alone is satisfiable"
             out.append(Tube(format_formula(f), sets, flag, op, constant=const, meaning=meaning,
-                            formula=f))
+                            formula=f, dim=an.model.n_x))
         else:
             out.append(_state_tube(f, an))
     for p in plans:
@@ -489,6 +526,6 @@ def _conjunct_tubes(an: Analysis, bd: SetBuilder, tail: Any, plans: list[TaskPla
                                                   _state_tube(f.right, an)), p.window,
                              (f.interval.a, f.interval.b))
         out.append(Tube(p.tube.label, p.tube.sets, p.tube.approximation, child,
-                        meaning=p.tube.meaning, formula=f))
+                        meaning=p.tube.meaning, formula=f, dim=an.model.n_x))
     return out
 
