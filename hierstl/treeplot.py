@@ -28,7 +28,14 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon
 
-from hierstl.plotting import DisplayFigure, plot_workspace, region_outlines
+from hierstl.plotting import DisplayFigure, region_outlines
+from hierstl.plotting.base import FONT_PT, PAGE_WIDTH
+from hierstl.plotting.panels import (
+    draw_sets_panel,
+    pretty_label,
+    tube_set_at,
+    workspace_limits,
+)
 
 __all__ = [
     "TreeLayout",
@@ -47,41 +54,6 @@ __all__ = [
 APPROXIMATION_COLORS = {"EXACT": "#dcefd9", "INNER": "#fde9c8", "OUTER": "#f6d2d2"}
 _OPERATOR_COLOR = "#d9e4f5"
 _TUBE_FILL = "#f7b267"
-
-_REPLACEMENTS = (
-    (">=", "≥"),
-    ("<=", "≤"),
-    ("&", "∧"),
-    ("|", "∨"),
-    ("!", "¬"),
-    ("inf", "∞"),
-)
-
-
-def pretty_label(label: str) -> str:
-    """A subformula label with logical symbols (``&`` → ∧, ``>=`` → ≥, ``inf`` → ∞, …).
-
-    Parameters
-    ----------
-    label : str
-        A label in the parser's syntax (e.g. ``Tube.label``).
-
-    Returns
-    -------
-    str
-
-    Raises
-    ------
-    TypeError
-        If ``label`` is not a string.
-    """
-    if not isinstance(label, str):
-        raise TypeError(f"pretty_label: expected a str, got {type(label).__name__}")
-    out = label
-    for old, new in _REPLACEMENTS:
-        out = out.replace(old, new)
-    return out
-
 
 def _interval_text(a: Any, b: Any) -> str:
     if b is None or b == float("inf"):
@@ -435,11 +407,15 @@ def plot_tubes(
     tubes: Sequence[Any] | None = None,
     regions: Mapping[str, Any] | None = None,
     activation: int | None = None,
-    panel_size: float = 2.3,
+    panel_size: float | None = None,
     row_height: float = 0.7,
     color: str = _TUBE_FILL,
 ) -> Figure:
     """The tubes over time as small multiples: a row per tube, a panel per step.
+
+    Each row is titled with its tube's subformula; each set is drawn as one merged fill with
+    the outline of its union, and a panel whose set is small in the workspace (a tightened
+    target, say) gets a zoom inset on it.
 
     Parameters
     ----------
@@ -457,15 +433,17 @@ def plot_tubes(
     activation
         Activation step for tubes stored per activation (default: their first).
     panel_size, row_height
-        Inches per panel (width), and the height of a row as a fraction of it.
+        Inches per panel (width; default: the page width shared by the columns), and the
+        height of a row as a fraction of it.
     color
         Fill colour of the tube sets.
 
     Returns
     -------
     matplotlib.figure.Figure
-        ``axes`` of the figure are in row-major order; panel titles say the step and the
-        number of convex pieces (or "empty" outside the stored range).
+        ``axes`` of the figure are in row-major order (zoom insets are children of their
+        panel); panel titles say the step and the number of convex pieces (or "empty"
+        outside the stored range).
 
     Raises
     ------
@@ -475,12 +453,38 @@ def plot_tubes(
     TypeError
         Malformed ``steps``.
     """
+    for name, value in (("panel_size", panel_size), ("row_height", row_height)):
+        if value is None and name == "panel_size":
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ValueError(f"plot_tubes: {name} must be a number > 0, got {value!r}")
+    keep = _tube_rows(tree, steps, tubes)
+    ncols = max(len(s) for _, s in keep)
+    panel = panel_size or (PAGE_WIDTH - 0.5) / ncols
+    fig = DisplayFigure(figsize=(panel * ncols + 0.5, (panel * row_height + 0.5) * len(keep)),
+                        layout="constrained")
+    limits = workspace_limits(regions) if regions else None
+    rows = np.atleast_1d(fig.subfigures(len(keep), 1, squeeze=False)).reshape(-1)
+    for r, (subfig, (tube, ks)) in enumerate(zip(rows, keep, strict=True)):
+        act = activation
+        if act is None and getattr(tube, "by_activation", ()):
+            act = tube.activations[0]
+        subfig.suptitle(pretty_label(tube.label), fontsize=FONT_PT)
+        axes = subfig.subplots(1, ncols, squeeze=False)[0]
+        for c, ax in enumerate(axes):
+            if c >= len(ks):
+                ax.set_axis_off()
+                continue
+            _tube_panel(ax, tube, ks[c], act, regions or {}, limits, color)
+            ax.tick_params(labelsize=FONT_PT, labelleft=c == 0, labelbottom=r == len(keep) - 1)
+    return fig
+
+
+def _tube_rows(tree: Any, steps: Any, tubes: Sequence[Any] | None) -> list[tuple[Any, tuple]]:
+    """The ``(tube, steps)`` rows of :func:`plot_tubes` (its errors)."""
     rows = list(varying_tubes(tree) if tubes is None else tubes)
     if not rows:
         raise ValueError("plot_tubes: the tree has no time-varying tube to draw (all constant)")
-    for name, value in (("panel_size", panel_size), ("row_height", row_height)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-            raise ValueError(f"plot_tubes: {name} must be a number > 0, got {value!r}")
     if isinstance(steps, Mapping):
         unknown = sorted(set(steps) - {t.label for t in rows})
         if unknown:
@@ -490,36 +494,24 @@ def plot_tubes(
     keep = [(t, s) for t, s in zip(rows, per_row, strict=True) if s]
     if not keep:
         raise ValueError("plot_tubes: no step selected for any tube")
-    ncols = max(len(s) for _, s in keep)
-    fig = DisplayFigure(figsize=(panel_size * ncols + 1.0, panel_size * row_height * len(keep)
-                                 + 0.3), layout="constrained")
-    grid = fig.subplots(len(keep), ncols, squeeze=False, sharex=True, sharey=True)
-    for r, (tube, ks) in enumerate(keep):
-        act = activation
-        if act is None and getattr(tube, "by_activation", ()):
-            act = tube.activations[0]
-        base = "k" if tube.time_base == "absolute" else "s"
-        for c in range(ncols):
-            ax = grid[r, c]
-            ax.set_aspect("equal", adjustable="box")
-            if c >= len(ks):
-                ax.set_axis_off()
-                continue
-            if regions:
-                plot_workspace(ax, regions, labels=False)
-                ax.set_aspect("equal", adjustable="box")
-            region = tube.at(ks[c], act)
-            if region is None:
-                title = "whole space"
-                ax.set_facecolor("#fbe3c8")
-            elif isinstance(region, str) or not hasattr(region, "contains"):
-                title = "empty"
-            else:
-                n = draw_set(ax, region, f"tube {tube.label!r} at {base} = {ks[c]}",
-                             facecolor=color, edgecolor="#b8671a", lw=0.5)
-                title = f"{n} piece{'s' if n != 1 else ''}"
-            ax.set_title(f"{base} = {ks[c]}: {title}", fontsize=8)
-            ax.tick_params(labelsize=7)
-        grid[r, 0].set_ylabel("\n".join(textwrap.wrap(pretty_label(tube.label), 16)),
-                              fontsize=8, rotation=0, ha="right", va="center")
-    return fig
+    return keep
+
+
+def _tube_panel(ax: Axes, tube: Any, k: int, activation: int | None,
+                regions: Mapping[str, Any], limits: Any, color: str) -> None:
+    """One panel of :func:`plot_tubes`: the tube's set at ``k`` over the workspace."""
+    base = "k" if tube.time_base == "absolute" else "s"
+    region, kind = tube_set_at(tube, k, activation)
+    if kind == "set":
+        for outline in region_outlines(region, f"tube {tube.label!r} at {base} = {k}"):
+            if outline.shape[1] != 2:
+                raise ValueError(f"tube {tube.label!r} at {base} = {k}: only 2-D sets can be "
+                                 f"drawn, got dimension {outline.shape[1]}")
+        n = len(region_outlines(region))
+        title = f"{n} piece{'s' if n != 1 else ''}"
+    else:
+        title = kind
+        if kind == "whole space":
+            ax.set_facecolor("#fbe3c8")
+    draw_sets_panel(ax, regions, [(None, region, color)], limits=limits, labels=False)
+    ax.set_title(f"{base} = {k}: {title}", fontsize=FONT_PT)

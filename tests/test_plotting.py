@@ -78,7 +78,7 @@ def test_fig1_draws_every_realization_and_the_regions(data):
     segs = lines.get_segments()
     assert len(segs) == B
     np.testing.assert_allclose(np.stack(segs), y)
-    red = [line for line in ax.lines if line.get_label() == "q"]
+    red = [line for line in ax.lines if line.get_label() == r"$\mathbf{q}$"]
     np.testing.assert_allclose(red[0].get_xydata(), q)
     patches = [p for p in ax.patches if isinstance(p, Polygon)]
     # X, O, two pieces of S1 and the ball S2
@@ -136,13 +136,12 @@ def test_fig4_inputs_steps_and_bounds(data):
 def test_example41_circles_have_the_given_radii():
     fig = plotting.fig_example41({"S_phi": 10 / 3, "S'_phi_eps": 4.5}, {"S_phi": 3.3})
     ax, _zoom = fig.axes
-    radii = {line.get_label(): np.hypot(*line.get_xydata().T) for line in ax.lines}
-    assert len(radii) == 3
-    for label, r in radii.items():
-        expected = float(label.rsplit("r = ", 1)[1])
-        np.testing.assert_allclose(r, expected, rtol=1e-5)
-    dashed = [line for line in ax.lines if line.get_linestyle() == "--"]
-    assert len(dashed) == 1 and "paper:" in dashed[0].get_label()
+    drawn = sorted((line.get_linestyle(), float(np.hypot(*line.get_xydata().T).mean()))
+                   for line in ax.lines)
+    assert [d[0] for d in drawn] == ["-", "-", "--"]
+    assert [d[1] for d in drawn] == pytest.approx([10 / 3, 4.5, 3.3])
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "S_phi: r = 3.33333 here, r = 3.3 in the paper" in texts
     with pytest.raises(ValueError, match=r"paper\['x'\]: expected a radius >= 0"):
         plotting.fig_example41({"a": 1.0}, {"x": -1})
 
@@ -255,7 +254,7 @@ def test_fig1_draws_the_tube_and_the_tightened_regions(data):
     (ax,) = fig.axes
     labels = [h.get_label() for h in ax.get_legend().legend_handles]
     assert r"regions of $\varphi^\varepsilon$ (tightened)" in labels
-    assert any(lab.startswith("ε-tube around q (ε = 0.6)") for lab in labels)
+    assert r"$\varepsilon$-tube around $\mathbf{q}$ ($\varepsilon = 0.6$)" in labels
     dashed = [p for p in ax.patches if isinstance(p, Polygon) and p.get_linestyle() != "solid"]
     np.testing.assert_allclose(dashed[0].get_xy()[:-1].min(axis=0), [-9.4, -9.4])
     with pytest.raises(ValueError, match="eps"):
@@ -309,8 +308,8 @@ def test_fig_initial_sets_outlines_every_set(data):
     (ax,) = fig.axes
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels == ["direct", "hierarchical"]
-    hatched = [p for p in ax.patches if p.get_hatch()]
-    assert len(hatched) == 3
+    hatched = [p for p in ax.patches if p.get_hatch() and not p.get_label()]
+    assert len(hatched) == 1  # the second set: outline and hatch over the first one's fill
     with pytest.raises(ValueError, match="sets: expected a non-empty mapping"):
         plotting.fig_initial_sets({}, {})
 
@@ -326,26 +325,36 @@ def test_fig_path_robustness_draws_one_curve_per_formula(data):
 
     fig = plotting.fig_path_robustness(regions, q, times, {"near 0": Distance()})
     ax0, ax1 = fig.axes
-    (curve,) = [line for line in ax1.lines if line.get_label() == "near 0"]
+    (curve,) = [line for line in ax1.lines if line.get_label().startswith("near 0")]
     np.testing.assert_allclose(curve.get_ydata()[:-1], -np.linalg.norm(q, axis=1)[:-1])
     assert np.isnan(curve.get_ydata()[-1])  # -inf is not drawn
     with pytest.raises(TypeError, match=r"parts\['x'\]: expected a formula"):
         plotting.fig_path_robustness(regions, q, times, {"x": 3})
 
 
+@dataclass(frozen=True)
+class FakeTube:
+    """Stands in for hierstl.ttlt.Tube: a square of side ``size`` at every step."""
+
+    label: str = "F[0,5] S1"
+    size: float = 4.0
+    asked: list | None = None
+
+    def at(self, k, activation=None):
+        if self.asked is not None:
+            self.asked.append(k)
+        return FakePolytope(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) * self.size)
+
+
 def test_fig_tube_steps_draws_one_panel_per_step(data):
     regions = data[6]
-    drawn = []
-
-    class FakeTube:
-        def plot(self, k, ax, facecolor, alpha):
-            drawn.append((k, facecolor))
-            ax.set_title(f"k = {k}")
-
-    fig = plotting.fig_tube_steps(regions, [(FakeTube(), [0, 5, 9], "orange"),
-                                            (FakeTube(), [1], "purple")])
-    assert drawn == [(0, "orange"), (5, "orange"), (9, "orange"), (1, "purple")]
+    asked = []
+    fig = plotting.fig_tube_steps(regions, [(FakeTube(asked=asked), [0, 5, 9], "orange"),
+                                            (FakeTube(asked=asked), [1], "purple")])
+    assert asked == [0, 5, 9, 1]
     assert sum(ax.get_visible() for ax in fig.axes) == 4
+    assert [ax.get_title() for ax in fig.axes if ax.get_visible()] == [
+        "k = 0", "k = 5", "k = 9", "k = 1"]
     with pytest.raises(ValueError, match="rows"):
         plotting.fig_tube_steps(regions, [])
 
@@ -358,14 +367,11 @@ def test_fig_plans_and_branch_roots(data):
     with pytest.raises(ValueError, match="plans"):
         plotting.fig_plans(regions, {})
 
-    class FakeTube:
-        def plot(self, k, ax, facecolor, alpha):
-            ax.add_patch(Polygon(np.eye(3)[:, :2], closed=True, facecolor=facecolor))
-
     fig = plotting.fig_branch_roots(regions, {"one": FakeTube(), "two": FakeTube()},
                                     runs={"q": q})
     assert len(fig.axes) == 2 and fig.axes[0].get_title() == "one at k = 0"
-    np.testing.assert_allclose(fig.axes[1].lines[-1].get_xydata(), q)
+    (run,) = [line for line in fig.axes[1].lines if line.get_label() == "q"]
+    np.testing.assert_allclose(run.get_xydata(), q)
 
 
 def test_fig_workspace_and_error_checks_shapes(data):
@@ -406,7 +412,7 @@ def test_fig_input_set_tradeoff_and_timing_growth():
     curve = Curve(np.array([0.5, 1.0]), np.array([4.0, 3.0]), np.array([np.nan, 2.5]))
     fig = plotting.fig_input_set_tradeoff({"A": curve}, chosen={"A": (0.5, 3.95)})
     (ax,) = fig.axes
-    assert ax.get_ylabel() == "largest U′ radius" and len(ax.lines) == 3
+    assert ax.get_ylabel() == "largest $U'$ radius" and len(ax.lines) == 3
     with pytest.raises(ValueError, match="panels"):
         plotting.fig_input_set_tradeoff({}, chosen={})
 

@@ -23,14 +23,21 @@ Shapes (``B`` realizations, ``T`` samples):
 from .base import (
     ABSTRACT_COLOR,
     CONCRETE_COLOR,
+    FONT_PT,
+    PAGE_WIDTH,
     DisplayFigure,
+    blend,
+    fill_set,
     new_figure,
+    plot_runs,
     plot_tube,
     plot_workspace,
     region_outlines,
     region_style,
     save_figure,
     tightened_regions,
+    union_boundary,
+    zoom_inset,
 )
 from .chapters import (
     fig_branch_roots,
@@ -44,11 +51,15 @@ from .chapters import (
     fig_workspace_and_error,
 )
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
+from .readability import readability_problems, shown_texts
 
 __all__ = [
     "ABSTRACT_COLOR",
     "CONCRETE_COLOR",
     "DisplayFigure",
+    "FONT_PT",
+    "PAGE_WIDTH",
+    "blend",
     "fig1_workspace",
     "fig2_components",
     "fig3_error",
@@ -63,11 +74,17 @@ __all__ = [
     "fig_timing_growth",
     "fig_tube_steps",
     "fig_workspace_and_error",
+    "fill_set",
     "new_figure",
+    "plot_runs",
     "plot_tube",
     "plot_workspace",
+    "readability_problems",
     "region_outlines",
     "region_style",
     "save_figure",
+    "shown_texts",
     "tightened_regions",
+    "union_boundary",
+    "zoom_inset",
 ]

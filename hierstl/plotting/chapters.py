@@ -10,7 +10,6 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Polygon
 
 from hierstl._validation import (
     as_float_array,
@@ -21,19 +20,34 @@ from hierstl._validation import (
 from .base import (
     ABSTRACT_COLOR,
     CONCRETE_COLOR,
+    FONT_PT,
+    PAGE_WIDTH,
     as_outputs,
     as_path,
+    fill_set,
     line_collection,
     new_figure,
+    plot_runs,
     plot_workspace,
-    region_outlines,
+)
+from .panels import (
+    _grid_size,
+    draw_sets_panel,
+    pretty_label,
+    tube_set_at,
+    workspace_limits,
 )
 
 
 def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
                         parts: Mapping[str, Any], *,
-                        figsize: tuple[float, float] = (11.0, 4.2)) -> Figure:
+                        figsize: tuple[float, float] = (PAGE_WIDTH, 3.6)) -> Figure:
     """A path among the regions (left) and the robustness of formulas from every sample (right).
+
+    Samples where a robustness is ``−∞`` (an F-window past the end of the trace) or ``+∞`` are
+    not part of the curve; they are marked with ▼ at the bottom (▲ at the top) of the axes in
+    the curve's colour, and the legend says from when, so that the figure shows which formula
+    reaches ``±∞`` and which stays finite.
 
     Parameters
     ----------
@@ -45,7 +59,8 @@ def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
         ``(T,)`` sample times.
     parts
         ``label -> formula``; each needs ``robustness(q, times)`` returning ``(T,)`` values
-        (``±inf`` where a window runs past the end of the trace; those samples are not drawn).
+        (``±inf`` where a window runs past the end of the trace). Labels in the parser's syntax
+        are shown with logical symbols (:func:`pretty_label`).
     figsize
         Figure size in inches.
 
@@ -65,27 +80,44 @@ def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
     plot_workspace(ax0, regions)
-    ax0.plot(path[:, 0], path[:, 1], ".-", color=ABSTRACT_COLOR, markersize=3, zorder=5,
-             label="q")
-    ax0.set(xlabel="$y_1$", ylabel="$y_2$", title="path and regions")
-    ax0.legend(loc="best", fontsize=8)
-    for label, formula in parts.items():
+    ax0.plot(path[:, 0], path[:, 1], ".-", color=ABSTRACT_COLOR, markersize=3, zorder=5)
+    ax0.set(xlabel="$y_1$", ylabel="$y_2$")
+    ax0.set_title(r"path $\mathbf{q}$ (red) and regions", fontsize=FONT_PT)
+    for n, (label, formula) in enumerate(parts.items()):
         if not hasattr(formula, "robustness"):
             raise TypeError(f"parts[{label!r}]: expected a formula with robustness(), got "
                             f"{type(formula).__name__}")
         rho = np.asarray(formula.robustness(path, t), dtype=float)
-        ax1.plot(t, np.where(np.isfinite(rho), rho, np.nan), label=str(label))
+        _robustness_curve(ax1, t, rho, pretty_label(str(label)), f"C{n}")
     ax1.axhline(0, color="k", linewidth=0.5)
-    ax1.set(xlabel=r"$\tau_k$ (s)", ylabel=r"$\rho(\mathbf{q}, k)$",
-            title="robustness from each sample $k$")
+    ax1.set(xlabel=r"$\tau_k$ (s)", ylabel=r"$\rho(\mathbf{q}, k)$")
+    ax1.set_title("robustness from each sample $k$", fontsize=FONT_PT)
     ax1.grid(True, linewidth=0.3)
-    ax1.legend(fontsize=8)
+    fig.legend(*ax1.get_legend_handles_labels(), loc="outside lower center", ncols=1,
+               fontsize=FONT_PT, frameon=False)
     return fig
 
 
+def _robustness_curve(ax: Any, t: np.ndarray, rho: np.ndarray, label: str, colour: str) -> None:
+    """The finite part of a robustness signal, with ``±∞`` samples marked at the axes' edges."""
+    text = label
+    for value, marker, y in ((-np.inf, "v", 0.015), (np.inf, "^", 0.985)):
+        hit = rho == value
+        if hit.any():
+            ax.plot(t[hit], np.full(hit.sum(), y), marker, color=colour, markersize=4,
+                    linestyle="none", transform=ax.get_xaxis_transform(), clip_on=False)
+            sign = "−" if value < 0 else "+"
+            text += f"; {sign}∞ from {t[hit][0]:g} s ({'▼' if value < 0 else '▲'})"
+    ax.plot(t, np.where(np.isfinite(rho), rho, np.nan), color=colour, label=text)
+
+
 def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
-                     figsize: tuple[float, float] = (7.0, 4.6)) -> Figure:
-    """Initial sets of several approaches drawn over the workspace (outlined and tinted).
+                     figsize: tuple[float, float] = (PAGE_WIDTH, 4.6)) -> Figure:
+    """Initial sets of several approaches drawn over the workspace.
+
+    Each set is drawn as *one* set, whatever its number of convex pieces: the first as a merged
+    fill with the outline of its union, the others as the outline of their union with a hatch
+    (no translucent fills stacked over each other), each in its own colour.
 
     Parameters
     ----------
@@ -93,8 +125,8 @@ def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
         ``name -> region`` of the workspace (see :func:`plot_workspace`).
     sets
         ``label -> set`` (a union with ``pieces``, a polytope, …; see :func:`region_outlines`),
-        e.g. ``{"direct S^Σ_φ": …, "hierarchical S^Σ′ ⊕ B_ε": …}``. Each gets its own colour and
-        hatch, so overlapping sets stay distinguishable.
+        e.g. ``{"direct": …, "hierarchical": …}`` (mathtext such as
+        ``r"$\\mathbb{S}^{\\Sigma}_{\\varphi}$"`` is typeset).
     figsize
         Figure size in inches.
 
@@ -112,23 +144,26 @@ def fig_initial_sets(regions: Mapping[str, Any], sets: Mapping[str, Any], *,
     fig = new_figure(figsize)
     ax = fig.add_subplot()
     plot_workspace(ax, regions)
-    looks = [("#1f77b4", "////"), ("#ff7f0e", "\\\\"), ("#9467bd", ".."), ("#8c564b", "xx")]
+    looks = [("#1f77b4", None), ("#ff7f0e", "\\\\"), ("#9467bd", ".."), ("#8c564b", "xx")]
     for n, (label, region) in enumerate(sets.items()):
         colour, hatch = looks[n % len(looks)]
-        for m, outline in enumerate(region_outlines(region, f"sets[{label!r}]")):
-            ax.add_patch(Polygon(outline, closed=True, facecolor=colour, alpha=0.18,
-                                 edgecolor="none", zorder=3 + n))
-            ax.add_patch(Polygon(outline, closed=True, facecolor="none", edgecolor=colour,
-                                 hatch=hatch, linewidth=1.0, zorder=3 + n,
-                                 label=label if m == 0 else None))
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        fill_set(ax, region, color=colour, alpha=0.35, fill=n == 0, hatch=hatch,
+                 linewidth=1.0 if n == 0 else 1.8, zorder=3 + n, label=str(label),
+                 what=f"sets[{label!r}]")
+    limits = workspace_limits(regions)
+    if limits is not None:
+        ax.set_xlim(limits[0][0], limits[1][0])
+        ax.set_ylim(limits[0][1], limits[1][1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=FONT_PT, ncols=1,
+              frameon=False)
     ax.set_xlabel(r"$x_1$")
     ax.set_ylabel(r"$x_2$")
     return fig
 
 
 def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple[float, float]],
-                           *, figsize: tuple[float, float] = (10.0, 3.6)) -> Figure:
+                           *, figsize: tuple[float, float] = (PAGE_WIDTH, 3.4)) -> Figure:
     """Largest admissible ``U′`` against ε, one panel per example.
 
     Parameters
@@ -160,9 +195,10 @@ def fig_input_set_tradeoff(panels: Mapping[str, Any], chosen: Mapping[str, tuple
         ax.plot(eps, as_float_array(curve.fixed, "fixed"), "--", label="paper's K (exact)")
         if title in chosen:
             ax.plot(*chosen[title], "o", color=ABSTRACT_COLOR, label="paper's choice")
-        ax.set(xlabel="ε", ylabel=f"largest U′ {curve.size_name}", title=title)
+        ax.set(xlabel=r"$\varepsilon$", ylabel=f"largest $U'$ {curve.size_name}")
+        ax.set_title(title, fontsize=FONT_PT)
         ax.grid(True, linewidth=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=FONT_PT)
     return fig
 
 
@@ -170,15 +206,19 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
                    *, figsize: tuple[float, float] | None = None) -> Figure:
     """Tubes of a tTLT at a few steps: one row of panels per tube, one panel per step.
 
+    Each row is titled with its tube's subformula; each panel draws the set as one merged fill
+    with its outline (:func:`~hierstl.plotting.base.fill_set`) and gets a zoom inset where the
+    set is small in the workspace (near a deadline the tube is the tightened target).
+
     Parameters
     ----------
     regions
         ``name -> region`` drawn under every panel (see :func:`plot_workspace`).
     rows
-        ``(tube, steps, colour)``: a tube with ``plot(k, ax=…, facecolor=…, alpha=…)`` (e.g.
-        :class:`hierstl.ttlt.Tube`), the steps ``k`` to draw and the fill colour.
+        ``(tube, steps, colour)``: a tube with ``at(k)`` (e.g. :class:`hierstl.ttlt.Tube`), the
+        steps ``k`` to draw and the fill colour.
     figsize
-        Figure size in inches; default 3.25 × 2.6 inches per panel.
+        Figure size in inches; default the page width, the height from the workspace.
 
     Returns
     -------
@@ -192,21 +232,30 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
     if not rows:
         raise ValueError("rows: expected at least one (tube, steps, colour)")
     n_cols = max(len(steps) for _, steps, _ in rows)
-    fig = new_figure(figsize or (3.25 * n_cols, 2.6 * len(rows)))
-    axes = np.atleast_2d(fig.subplots(len(rows), n_cols, squeeze=False))
-    for r, (tube, steps, colour) in enumerate(rows):
-        for c in range(n_cols):
-            ax = axes[r, c]
+    limits = workspace_limits(regions)
+    fig = new_figure(figsize or _grid_size(limits, len(rows), n_cols, row_title=0.25))
+    for subfig, (tube, steps, colour) in zip(np.atleast_1d(fig.subfigures(len(rows), 1)), rows,
+                                              strict=True):
+        label = pretty_label(str(getattr(tube, "label", "")))
+        base = "s" if getattr(tube, "time_base", "absolute") == "relative" else "k"
+        subfig.suptitle(f"tube of {label}" if label else "tube", fontsize=FONT_PT)
+        axes = np.atleast_1d(subfig.subplots(1, n_cols, squeeze=False)).reshape(-1)
+        for c, ax in enumerate(axes):
             if c >= len(steps):
                 ax.set_visible(False)
                 continue
-            plot_workspace(ax, regions)
-            tube.plot(int(steps[c]), ax=ax, facecolor=colour, alpha=0.45)  # titles itself
+            region, kind = tube_set_at(tube, int(steps[c]))
+            if kind != "set":
+                what = "empty" if kind == "empty" else f"the {kind}"
+                raise ValueError(f"rows: tube {label!r} is {what} at step {steps[c]}, "
+                                 "nothing to draw")
+            draw_sets_panel(ax, regions, [(None, region, colour)], limits=limits)
+            ax.set_title(f"{base} = {int(steps[c])}", fontsize=FONT_PT)
     return fig
 
 
 def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float],
-                      growth: Any, *, figsize: tuple[float, float] = (9.5, 3.6)) -> Figure:
+                      growth: Any, *, figsize: tuple[float, float] = (PAGE_WIDTH, 3.4)) -> Figure:
     """Cost against the number of realizations (left) and against the window length (right).
 
     Parameters
@@ -237,7 +286,7 @@ def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float
     ax0, ax1 = fig.subplots(1, 2)
     ax0.loglog(n, t, "o-", color="#1f77b4")
     ax0.set(xlabel="realizations", ylabel="closed loop (s)")
-    ax0.set_title("abstract run once + batched realizations", fontsize=10)
+    ax0.set_title("abstract run once + batched realizations", fontsize=FONT_PT)
     ax0.grid(True, which="both", linewidth=0.3)
     windows = as_float_array(growth.windows, "growth.windows")
     ax1.plot(windows, 1e3 * as_float_array(growth.reach_seconds, "reach_seconds"), "o-",
@@ -245,14 +294,14 @@ def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float
     ax1.plot(windows, 1e3 * as_float_array(growth.reach_safe_seconds, "reach_safe_seconds"),
              "s-", label=r"$G_{[0,\infty)}(X \wedge \neg O) \wedge F_{[0,b]} S_1$")
     ax1.set(xlabel="window end b (s)", ylabel="construction (ms)")
-    ax1.set_title("Algorithm 1 against the window length", fontsize=10)
+    ax1.set_title("Algorithm 1 against the window length", fontsize=FONT_PT)
     ax1.grid(True, linewidth=0.3)
-    ax1.legend(fontsize=8)
+    ax1.legend(fontsize=FONT_PT)
     return fig
 
 
 def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: Any = None,
-              title: str = "", figsize: tuple[float, float] = (8.2, 4.4)) -> Figure:
+              title: str = "", figsize: tuple[float, float] = (PAGE_WIDTH, 3.9)) -> Figure:
     """Abstract paths ``q`` of several planners over the workspace (one colour each).
 
     Parameters
@@ -289,13 +338,16 @@ def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: An
                 zorder=5)
     if start is not None:
         ax.plot(*as_float_array(start, "start").reshape(2), "ko", zorder=6)
-    ax.set(xlabel="$q_1$", ylabel="$q_2$", title=title)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set(xlabel="$q_1$", ylabel="$q_2$")
+    ax.set_title(title, fontsize=FONT_PT)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=FONT_PT, ncols=2,
+              frameon=False)
     return fig
 
 
 def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: Any, err: Any,
-                            eps: float, *, figsize: tuple[float, float] = (11.0, 3.8)) -> Figure:
+                            eps: float, *,
+                            figsize: tuple[float, float] = (PAGE_WIDTH, 3.2)) -> Figure:
     """Outputs in the workspace (left, as Fig. 1) and their error against ε (right, as Fig. 3).
 
     Parameters
@@ -334,19 +386,20 @@ def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: A
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
     plot_workspace(ax0, regions)
-    line_collection(ax0, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR,
-                    linewidths=0.6, zorder=3, label=f"y ({y_arr.shape[0]} runs)")
-    ax0.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, zorder=4, label="q (abstract)")
-    ax0.legend(loc="upper right", fontsize=8)
+    plot_runs(ax0, y_arr, q_arr, q_label="q (abstract)", y_width=0.6)
+    ax0.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=FONT_PT, ncols=2,
+               frameon=False)
     line_collection(ax1, t, e, colors=CONCRETE_COLOR, linewidths=0.5, alpha=0.45)
     ax1.plot(t, e.max(axis=0), color="#08306b", linewidth=1.2, label="max over runs")
     ax1.axhline(eps, color="k", linestyle="--", label=f"certified ε = {eps:g}")
     ax1.set(xlabel="time (s)", ylabel=r"$\|y_k - q_k\|$", ylim=(0, 1.3 * max(eps, e.max())))
-    ax1.legend(loc="upper right", fontsize=8)
+    ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=FONT_PT, ncols=2,
+               frameon=False)
     return fig
 
 
-def fig_complexity(rows: Sequence[Any], *, figsize: tuple[float, float] = (11.0, 3.6)) -> Figure:
+def fig_complexity(rows: Sequence[Any], *,
+                   figsize: tuple[float, float] = (PAGE_WIDTH, 3.4)) -> Figure:
     """Construction time (left) and facets stored in the tree (right) against the dimension.
 
     ``rows`` have ``dims``, ``approach``, ``finished``, ``time_s``, ``cap_s`` and ``n_facets``
@@ -388,27 +441,28 @@ def fig_complexity(rows: Sequence[Any], *, figsize: tuple[float, float] = (11.0,
         ax.set_xticks(sorted({2 * r.dims for r in rows}))
         ax.grid(True, which="both", linewidth=0.3)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
+            ax.legend(fontsize=FONT_PT)
     return fig
 
 
 def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
                      runs: Mapping[str, Any] | None = None, *,
-                     figsize: tuple[float, float] = (13.0, 3.6)) -> Figure:
+                     figsize: tuple[float, float] | None = None) -> Figure:
     """The root set of each branch of a disjunction at ``k = 0`` (one panel each); the abstract
     runs ``label -> (T, 2) path`` are drawn on the last panel.
+
+    A root that is a union of pieces is drawn as one merged fill with the outline of the union.
 
     Parameters
     ----------
     regions
         ``name -> region`` drawn under every panel (see :func:`plot_workspace`).
     roots
-        ``title -> root tube`` of each branch (with ``plot(k, ax, **kw)``, e.g.
-        :class:`hierstl.ttlt.Tube`).
+        ``title -> root tube`` of each branch (with ``at(k)``, e.g. :class:`hierstl.ttlt.Tube`).
     runs
-        Optional ``label -> (T, 2) path``, drawn on the last panel.
+        Optional ``label -> (T, 2) path``, drawn on the last panel (legend below the figure).
     figsize
-        Figure size in inches.
+        Figure size in inches (default: the page width).
 
     Returns
     -------
@@ -421,16 +475,23 @@ def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
     """
     if not roots:
         raise ValueError("roots: expected at least one root tube")
-    fig = new_figure(figsize)
+    limits = workspace_limits(regions)
+    fig = new_figure(figsize or _grid_size(limits, 1, len(roots), legend=bool(runs)))
     axes = np.atleast_1d(fig.subplots(1, len(roots)))
     for ax, (title, tube) in zip(axes, roots.items(), strict=True):
-        plot_workspace(ax, regions)
-        tube.plot(0, ax, facecolor="tab:orange", alpha=0.35)
-        ax.set(title=f"{title} at k = 0", aspect="equal")
+        region, kind = tube_set_at(tube, 0)
+        if kind != "set":
+            what = "empty" if kind == "empty" else f"the {kind}"
+            raise ValueError(f"roots[{title!r}]: the root is {what} at k = 0")
+        draw_sets_panel(ax, regions, [(None, region, "tab:orange")], limits=limits)
+        ax.set_title(f"{title} at k = 0", fontsize=FONT_PT)
     colours = ["tab:red", "tab:blue", "tab:purple"]
     for n, (label, q) in enumerate((runs or {}).items()):
         path = as_path(q, f"runs[{label!r}]", None)
-        axes[-1].plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label))
+        axes[-1].plot(path[:, 0], path[:, 1], color=colours[n % len(colours)], label=str(label),
+                      linewidth=1.6, zorder=5)
+        axes[-1].plot(*path[0], "o", color=colours[n % len(colours)], markersize=4, zorder=6)
     if runs:
-        axes[-1].legend(loc="lower right", fontsize=8)
+        fig.legend(*axes[-1].get_legend_handles_labels(), loc="outside lower center",
+                   ncols=len(runs), fontsize=FONT_PT, frameon=False)
     return fig

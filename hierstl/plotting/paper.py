@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 
 from hierstl._validation import (
@@ -24,6 +25,8 @@ from hierstl._validation import (
 from .base import (
     ABSTRACT_COLOR,
     CONCRETE_COLOR,
+    FONT_PT,
+    PAGE_WIDTH,
     U_BOUND_COLOR,
     V_BOUND_COLOR,
     as_box_bounds,
@@ -31,6 +34,7 @@ from .base import (
     as_path,
     line_collection,
     new_figure,
+    plot_runs,
     plot_tube,
     plot_workspace,
     region_outlines,
@@ -45,9 +49,12 @@ def fig1_workspace(
     eps: float | None = None,
     tightened: Mapping[str, Any] | None = None,
     styles: Mapping[str, Mapping[str, Any]] | None = None,
-    figsize: tuple[float, float] = (8.6, 5.0),
+    figsize: tuple[float, float] = (PAGE_WIDTH, 5.0),
 ) -> Figure:
     """Fig. 1: output trajectories in the workspace.
+
+    The disturbed runs ``y`` are drawn above the abstract path ``q`` (a wide red line under
+    them, :func:`~hierstl.plotting.base.plot_runs`), so that neither hides the other.
 
     Parameters
     ----------
@@ -91,14 +98,14 @@ def fig1_workspace(
                                      if first else None))
                 first = False
     if eps is not None:
-        plot_tube(ax, q_arr, eps, label=f"ε-tube around q (ε = {positive_precision(eps):g})")
-    line_collection(ax, y_arr[..., 0], y_arr[..., 1], colors=CONCRETE_COLOR,
-                    linewidths=0.8, zorder=3, label=f"y ({y_arr.shape[0]} realizations)")
-    ax.plot(q_arr[:, 0], q_arr[:, 1], color=ABSTRACT_COLOR, linewidth=1.6, zorder=4, label="q")
-    ax.plot(*q_arr[0], marker="o", color=ABSTRACT_COLOR, markersize=5, zorder=5)
+        plot_tube(ax, q_arr, eps, label=r"$\varepsilon$-tube around $\mathbf{q}$ "
+                                         rf"($\varepsilon = {positive_precision(eps):g}$)")
+    plot_runs(ax, y_arr, q_arr, y_label=rf"$\mathbf{{y}}$ ({y_arr.shape[0]} realizations)",
+              q_label=r"$\mathbf{q}$", y_width=0.7, q_width=2.4)
     ax.set_xlabel(r"$y_{1,k}$, $q_{1,k}$")
     ax.set_ylabel(r"$y_{2,k}$, $q_{2,k}$")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=FONT_PT, ncols=2,
+              frameon=False)
     return fig
 
 
@@ -110,9 +117,11 @@ def fig2_components(
     *,
     bands: Mapping[str, Any] | None = None,
     events: Mapping[str, Sequence[float]] | None = None,
-    figsize: tuple[float, float] = (7.5, 5.6),
+    figsize: tuple[float, float] = (PAGE_WIDTH, 5.6),
 ) -> Figure:
     """Fig. 2: both output components over time, with the formula's time windows shaded.
+
+    The runs ``y`` are drawn above ``q`` (a wide red line under them).
 
     ``bands`` (e.g. the targets) are drawn as the coordinate band of each region on each axis
     (its bounding box), and ``events`` (``label -> times``, e.g. entering and leaving times) as
@@ -152,48 +161,69 @@ def fig2_components(
     t = sample_times(times)
     y_arr = as_outputs(y, "y", t.size)
     q_arr = as_path(q, "q", t.size)
-    windows = dict(windows or {})
-    for name, window in windows.items():
+    spans = _time_windows(windows)
+    band_bounds = {name: as_box_bounds(region, f"bands[{name!r}]", 2)
+                   for name, region in (bands or {}).items()}
+    event_times = _event_times(events)
+    fig = new_figure(figsize)
+    axes = fig.subplots(2, 1, sharex=True)
+    for i, ax in enumerate(axes):
+        _component_axis(ax, i, t, y_arr[..., i], q_arr[:, i], spans, band_bounds, event_times)
+    axes[-1].set_xlabel("time (s)")
+    if event_times:  # close times would overlap as labels on the lines: list them above
+        listed = "; ".join(f"{label} " + ", ".join(f"{v:g}" for v in values) + " s"
+                           for label, values in event_times.items())
+        axes[0].set_title(f"dotted lines: {listed}", fontsize=FONT_PT, wrap=True)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=FONT_PT)
+    return fig
+
+
+def _time_windows(windows: Mapping[str, Any] | None) -> dict[str, tuple[float, float]]:
+    """``name -> (t0, t1)`` with ``t0 ≤ t1`` (errors name the window)."""
+    out = {}
+    for name, window in (windows or {}).items():
         try:
             t0, t1 = (float(s) for s in window)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"windows[{name!r}]: expected (t0, t1), got {window!r}") from exc
         if not t0 <= t1:
             raise ValueError(f"windows[{name!r}]: t0 = {t0} > t1 = {t1}")
-        windows[name] = (t0, t1)
-    band_bounds = {name: as_box_bounds(region, f"bands[{name!r}]", 2)
-                   for name, region in (bands or {}).items()}
-    event_times = {}
+        out[name] = (t0, t1)
+    return out
+
+
+def _event_times(events: Mapping[str, Sequence[float]] | None) -> dict[str, list[float]]:
+    """``label -> sorted distinct finite times``."""
+    out = {}
     for label, values in (events or {}).items():
         arr = as_float_array(values, f"events[{label!r}]").reshape(-1)
-        event_times[label] = sorted({float(v) for v in arr[np.isfinite(arr)]})
-    fig = new_figure(figsize)
-    axes = fig.subplots(2, 1, sharex=True)
+        out[label] = sorted({float(v) for v in arr[np.isfinite(arr)]})
+    return out
+
+
+def _component_axis(ax: Any, i: int, t: np.ndarray, y_i: np.ndarray, q_i: np.ndarray,
+                    windows: Mapping[str, tuple[float, float]],
+                    bands: Mapping[str, tuple[np.ndarray, np.ndarray]],
+                    events: Mapping[str, list[float]]) -> None:
+    """Component ``i`` of Fig. 2: windows, bands, event lines, ``y`` above ``q``."""
     shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
     band_colors = ["#2ca02c", "#17becf", "#bcbd22", "#8c564b"]
-    for i, ax in enumerate(axes):
-        for j, (name, (t0, t1)) in enumerate(windows.items()):
-            ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
-                       label=name if i == 0 else None)
-        for j, (name, (lo, hi)) in enumerate(band_bounds.items()):
-            ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
-                       zorder=0.5, label=f"{name} band" if i == 0 else None)
-        for values in event_times.values():
-            for v in values:
-                ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
-        line_collection(ax, t, y_arr[..., i], colors=CONCRETE_COLOR, linewidths=0.8, zorder=2,
-                        label="y" if i == 0 else None)
-        ax.plot(t, q_arr[:, i], color=ABSTRACT_COLOR, linewidth=1.4, zorder=3,
-                label="q" if i == 0 else None)
-        ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
-        ax.grid(True, linewidth=0.3)
-    axes[-1].set_xlabel("time (s)")
-    if event_times:  # close times would overlap as labels on the lines: list them above
-        listed = "; ".join(f"{label} " + ", ".join(f"{v:g}" for v in values) + " s"
-                           for label, values in event_times.items())
-        axes[0].set_title(f"dotted lines: {listed}", fontsize=8)
-    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    return fig
+    first = i == 0
+    for j, (name, (t0, t1)) in enumerate(windows.items()):
+        ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
+                   label=name if first else None)
+    for j, (name, (lo, hi)) in enumerate(bands.items()):
+        ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
+                   zorder=0.5, label=f"{name} band" if first else None)
+    for values in events.values():
+        for v in values:
+            ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
+    ax.plot(t, q_i, color=ABSTRACT_COLOR, linewidth=2.4, zorder=2,
+            label=r"$\mathbf{q}$" if first else None)
+    line_collection(ax, t, y_i, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
+                    label=r"$\mathbf{y}$" if first else None)
+    ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
+    ax.grid(True, linewidth=0.3)
 
 
 def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
@@ -257,7 +287,7 @@ def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"$\|y_k - q_k\|$")
     ax.grid(True, linewidth=0.3)
-    ax.legend(loc="upper right", fontsize=8, ncols=2)
+    ax.legend(loc="upper right", fontsize=FONT_PT, ncols=2)
     return fig
 
 
@@ -268,7 +298,7 @@ def fig4_inputs(
     U_bounds: Any,
     V_bounds: Any,
     *,
-    figsize: tuple[float, float] = (8.4, 5.0),
+    figsize: tuple[float, float] = (PAGE_WIDTH, 5.0),
 ) -> Figure:
     """Fig. 4: input components of all realizations (u, light blue) and the abstract input (v, red).
 
@@ -313,10 +343,10 @@ def fig4_inputs(
     for i, ax in enumerate(axes):
         u_step = np.repeat(u_arr[..., i], 2, axis=1)
         v_step = np.repeat(v_arr[:, i], 2)
-        line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8, zorder=2,
-                        label=rf"$u_{{{i + 1},k}}$")
-        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=1.3, zorder=3,
+        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=2.2, zorder=2,
                 label=rf"$v_{{{i + 1},k}}$")
+        line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
+                        label=rf"$u_{{{i + 1},k}}$")
         for n, bound in enumerate((u_lo[i], u_hi[i])):
             ax.axhline(bound, color=U_BOUND_COLOR, linestyle="--", linewidth=1.0,
                        label=f"bounds of U: [{u_lo[i]:g}, {u_hi[i]:g}]" if n == 0 else None)
@@ -327,7 +357,7 @@ def fig4_inputs(
         ax.set_xlim(t[0], t[-1])
         ax.grid(True, linewidth=0.3)
         # outside the axes, so that the legend never covers the bounds it names
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=FONT_PT)
     axes[-1].set_xlabel("time (s)")
     return fig
 
@@ -336,7 +366,7 @@ def fig_example41(
     computed: Mapping[str, float],
     paper: Mapping[str, float] | None = None,
     *,
-    figsize: tuple[float, float] = (9.0, 5.4),
+    figsize: tuple[float, float] = (PAGE_WIDTH, 5.0),
 ) -> Figure:
     """Example 4.1: satisfiable sets (centred Euclidean balls) as circles, ours beside the paper's.
 
@@ -344,7 +374,9 @@ def fig_example41(
     ----------
     computed
         ``label -> radius`` of the sets we computed (solid circles), e.g.
-        ``{"S^Σ_φ": 3.33…, "S^Σ′_φε": 4.48…}``.
+        ``{r"$\\mathbb{S}^{\\Sigma}_{\\varphi}$": 2.500127…}`` (mathtext is typeset). The
+        legend says which lines are computed (exact) and which are the paper's; the labels
+        name the sets only.
     paper
         ``label -> radius`` stated in the paper (dashed circles, same colour as the computed set
         of the same label; labels without a computed twin get their own colour).
@@ -377,18 +409,17 @@ def fig_example41(
                                 "#8c564b"] * (len(labels) // 6 + 1), strict=False))
     theta = np.linspace(0.0, 2.0 * np.pi, 361)
     fig = new_figure(figsize)
-    ax, zoom = fig.subplots(1, 2, width_ratios=[1.25, 1])
+    ax, zoom = fig.subplots(1, 2, width_ratios=[1.1, 1])
     for kind, style in (("computed", "-"), ("paper", "--")):
         for label, r in radii[kind].items():
             ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
-                    linewidth=1.6, label=f"{label}, {'ours' if kind == 'computed' else 'paper'}:"
-                                         f" r = {r:.6g}")
+                    linewidth=1.6)
     ax.set_aspect("equal")
     ax.set_xlabel(r"$x_1$")
     ax.set_ylabel(r"$x_2$")
     ax.grid(True, linewidth=0.3)
-    ax.set_title("solid: computed here, dashed: stated in the paper", fontsize=9)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, ncols=1)
+    fig.legend(handles=_example41_legend(radii, colours), loc="outside lower center",
+               fontsize=FONT_PT, ncols=1, frameon=False)
     # the same circles cut along the x₁ axis, zoomed on the computed radii: close radii
     # (Example 4.1's 2.500127 and 2.475127) are apart here
     ours = radii["computed"]
@@ -396,13 +427,37 @@ def fig_example41(
     pad = max(0.02, 0.15 * (hi - lo))
     for row, (label, r) in enumerate(sorted(ours.items(), key=lambda kv: kv[1])):
         zoom.plot([r, r], [row - 0.35, row + 0.35], color=colours[label], linewidth=2.2)
-        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=8)
-        zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=8,
+        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=FONT_PT)
+        zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=FONT_PT,
                       color=colours[label])
     zoom.set_xlim(lo - pad, hi + pad)
     zoom.set_ylim(-0.7, len(ours) - 0.1)
     zoom.set_yticks([])
     zoom.set_xlabel("radius (computed sets)")
     zoom.grid(True, axis="x", linewidth=0.3)
-    zoom.set_title("zoom: where each circle meets the $x_1$ axis", fontsize=9)
+    zoom.set_title("zoom: where each circle meets the $x_1$ axis", fontsize=FONT_PT)
     return fig
+
+
+def _example41_legend(radii: Mapping[str, Mapping[str, float]],
+                      colours: Mapping[str, str]) -> list[Any]:
+    """One entry per set (its colour, both radii) and one per line style (what it shows).
+
+    Only the solid lines are computed here, exactly; the dashed ones are the paper's stated
+    radii, whatever the labels say.
+    """
+    handles: list[Any] = []
+    for label, colour in colours.items():
+        parts = []
+        if label in radii["computed"]:
+            parts.append(f"r = {radii['computed'][label]:.6g} here")
+        if label in radii["paper"]:
+            parts.append(f"r = {radii['paper'][label]:.6g} in the paper")
+        handles.append(Line2D([], [], color=colour, linewidth=2.0,
+                              label=f"{label}: " + ", ".join(parts)))
+    handles.append(Line2D([], [], color="0.2", linestyle="-",
+                          label="solid: computed here (exact)"))
+    if radii["paper"]:
+        handles.append(Line2D([], [], color="0.2", linestyle="--",
+                              label="dashed: stated in the paper"))
+    return handles
