@@ -31,6 +31,7 @@ __all__ = [
     "COLUMN_WIDTH",
     "DisplayFigure",
     "FONT_PT",
+    "LayerOpacity",
     "PAGE_WIDTH",
     "U_BOUND_COLOR",
     "V_BOUND_COLOR",
@@ -697,6 +698,25 @@ def zoom_inset(
     return inset
 
 
+class LayerOpacity:
+    """An ``agg_filter`` that makes a rendered artist translucent as one layer.
+
+    Parameters
+    ----------
+    alpha
+        Opacity in ``[0, 1]`` applied to the artist's rendered image.
+    """
+
+    def __init__(self, alpha: float) -> None:
+        blend("black", alpha)  # the same range check
+        self.alpha = float(alpha)
+
+    def __call__(self, image: np.ndarray, dpi: float) -> tuple[np.ndarray, int, int]:
+        out = np.array(image, copy=True)
+        out[..., 3] *= self.alpha
+        return out, 0, 0
+
+
 def plot_runs(
     ax: Axes,
     y: Any,
@@ -708,11 +728,15 @@ def plot_runs(
     q_color: Any = ABSTRACT_COLOR,
     y_width: float = 0.7,
     q_width: float = 2.6,
+    y_alpha: float = 0.6,
 ) -> tuple[LineCollection, Any]:
     """Disturbed runs ``y`` drawn **above** the nominal (abstract) path ``q`` in the plane.
 
-    ``q`` is a wide line under the runs, so that both stay visible where the runs follow it
-    closely: the runs are thin lines on top (higher ``zorder``), ``q``'s start a dot above all.
+    ``q`` is a wide line under the runs, and the runs are one translucent layer on top (higher
+    ``zorder``; the opacity ``y_alpha`` is applied to the layer as a whole, so a hundred
+    overlapping runs do not add up to an opaque band): where the runs follow ``q`` closely,
+    both stay visible. ``q``'s start is a dot above all. (In vector output the runs' layer is
+    rasterized.)
 
     Parameters
     ----------
@@ -728,6 +752,8 @@ def plot_runs(
         Colours of the runs and of the path.
     y_width, q_width
         Line widths.
+    y_alpha
+        Opacity of the runs' layer.
 
     Returns
     -------
@@ -741,6 +767,7 @@ def plot_runs(
     label = f"y ({y_arr.shape[0]} runs)" if y_label is None else y_label
     runs = line_collection(ax, y_arr[..., 0], y_arr[..., 1], colors=y_color,
                            linewidths=y_width, zorder=4, label=label)
+    runs.set_agg_filter(LayerOpacity(y_alpha))
     ax.plot(*q_arr[0], marker="o", color=q_color, markeredgecolor="black", markersize=5,
             zorder=5)
     return runs, path

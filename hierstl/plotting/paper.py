@@ -29,6 +29,7 @@ from .base import (
     PAGE_WIDTH,
     U_BOUND_COLOR,
     V_BOUND_COLOR,
+    LayerOpacity,
     as_box_bounds,
     as_outputs,
     as_path,
@@ -220,14 +221,15 @@ def _component_axis(ax: Any, i: int, t: np.ndarray, y_i: np.ndarray, q_i: np.nda
             ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
     ax.plot(t, q_i, color=ABSTRACT_COLOR, linewidth=2.4, zorder=2,
             label=r"$\mathbf{q}$" if first else None)
-    line_collection(ax, t, y_i, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
-                    label=r"$\mathbf{y}$" if first else None)
+    runs = line_collection(ax, t, y_i, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
+                           label=r"$\mathbf{y}$" if first else None)
+    runs.set_agg_filter(LayerOpacity(0.6))  # one translucent layer: q stays visible under it
     ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
     ax.grid(True, linewidth=0.3)
 
 
 def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
-               figsize: tuple[float, float] = (7.0, 3.6)) -> Figure:
+               figsize: tuple[float, float] = (PAGE_WIDTH, 3.6)) -> Figure:
     """Fig. 3: the output error ``‖y_k − q_k‖`` of every realization against the precision ε.
 
     The realizations are a light cloud; their envelope (the maximum over runs at each sample) is
@@ -345,8 +347,9 @@ def fig4_inputs(
         v_step = np.repeat(v_arr[:, i], 2)
         ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=2.2, zorder=2,
                 label=rf"$v_{{{i + 1},k}}$")
-        line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
-                        label=rf"$u_{{{i + 1},k}}$")
+        runs = line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8,
+                               zorder=3, label=rf"$u_{{{i + 1},k}}$")
+        runs.set_agg_filter(LayerOpacity(0.6))
         for n, bound in enumerate((u_lo[i], u_hi[i])):
             ax.axhline(bound, color=U_BOUND_COLOR, linestyle="--", linewidth=1.0,
                        label=f"bounds of U: [{u_lo[i]:g}, {u_hi[i]:g}]" if n == 0 else None)
