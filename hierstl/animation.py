@@ -11,7 +11,8 @@ icons, is removed by :func:`offline_html` and the icons replaced by text glyphs)
 :func:`animate_closed_loop` reads these arrays from a
 :class:`~hierstl.hierarchy.ClosedLoopResult`.
 
-Keep animations small: the page stores every frame; ~50 frames at 72 dpi are about 1–2 MB.
+Keep animations small: the page stores every frame; ~50 frames of 5.6 × 3.9 in at 100 dpi are
+about 2–3 MB.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from hierstl._validation import as_float_array, check_finite, sample_times
 from hierstl.plotting import (
     ABSTRACT_COLOR,
     CONCRETE_COLOR,
+    FONT_PT,
     plot_workspace,
 )
 from hierstl.treeplot import draw_set, pretty_label
@@ -187,11 +189,14 @@ def animate_run(
     regions: Mapping[str, Any] | None = None,
     eps: float | None = None,
     frames: Any = 48,
-    dpi: float = 72.0,
-    figsize: tuple[float, float] = (7.0, 4.6),
+    dpi: float = 100.0,
+    figsize: tuple[float, float] = (5.6, 3.9),
     interval_ms: int = 160,
 ) -> RunAnimation:
     """Render the run as a JavaScript HTML animation (module docstring).
+
+    The frames are shown at their pixel size (``figsize`` × ``dpi``), so the default keeps
+    every text at least 9 pt on the page.
 
     Parameters
     ----------
@@ -224,6 +229,26 @@ def animate_run(
     ValueError, TypeError
         Shapes that do not match, non-finite values, bad frame selections (named).
     """
+    t, q_arr, y_arr, eps = _run_arrays(times, q, y, tube_sets, labels, eps)
+    ks = _steps(frames, t.size)
+    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+    ax = fig.add_subplot()
+    _frame_axes(ax, q_arr, y_arr, regions)
+    frame = _Frame(ax, t, q_arr, y_arr, eps, tube_sets, labels)
+    anim = FuncAnimation(fig, lambda i: frame.show(ks[i]), frames=len(ks), interval=interval_ms,
+                         blit=False, repeat=True)
+    html = offline_html(anim.to_jshtml(fps=max(1, round(1000 / interval_ms)),
+                                       embed_frames=True, default_mode="loop"))
+    frame.show(ks[-1])
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    return RunAnimation(html, ks, float(dpi), buffer.getvalue())
+
+
+def _run_arrays(times: Any, q: Any, y: Any, tube_sets: Sequence[Any] | None,
+                labels: Sequence[str] | None,
+                eps: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float | None]:
+    """The checked ``times``, ``q``, ``y`` (as ``(B, T, 2)``) and ``eps`` of :func:`animate_run`."""
     t = sample_times(times)
     T = t.size
     q_arr = as_float_array(q, "q")
@@ -244,10 +269,12 @@ def animate_run(
         eps = float(eps)
         if not (math.isfinite(eps) and eps > 0):
             raise ValueError(f"eps: expected a finite number > 0, got {eps}")
-    ks = _steps(frames, T)
+    return t, q_arr, y_arr, eps
 
-    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
-    ax = fig.add_subplot()
+
+def _frame_axes(ax: Any, q_arr: np.ndarray, y_arr: np.ndarray,
+                regions: Mapping[str, Any] | None) -> None:
+    """The workspace and limits that hold every frame (the regions, q and all y)."""
     if regions:
         plot_workspace(ax, regions)
     everything = np.vstack([q_arr, y_arr.reshape(-1, 2)])
@@ -261,61 +288,63 @@ def animate_run(
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal", adjustable="box")
     ax.set(xlabel="output 1", ylabel="output 2")
-    (path,) = ax.plot([], [], color=ABSTRACT_COLOR, lw=1.4, zorder=6, label="q (so far)")
-    cloud = ax.scatter(y_arr[:, 0, 0], y_arr[:, 0, 1], s=7, color=CONCRETE_COLOR,
-                       edgecolors="#2b6f9e", linewidths=0.3, zorder=7,
-                       label=f"y_k of {y_arr.shape[0]} runs")
-    (head,) = ax.plot([], [], "o", color=ABSTRACT_COLOR, ms=4, zorder=8)
-    disc = None
-    if eps is not None:
-        from matplotlib.patches import Circle
 
-        disc = Circle((q_arr[0, 0], q_arr[0, 1]), eps, fill=False, ls="--", lw=0.9,
-                      color=ABSTRACT_COLOR, zorder=8, label="ε-disc around q_k")
-        ax.add_patch(disc)
-    from matplotlib.patches import Patch
 
-    handles = [path, cloud] + ([disc] if disc is not None else [])
-    if tube_sets is not None:
-        handles.append(Patch(facecolor="#f7b267", label="active tube at k"))
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
-              fontsize=8, frameon=False)
-    drawn: list[Any] = []
+class _Frame:
+    """The artists of one frame (q so far, y_k, q_k, its ε-disc, the active tube), moved to
+    step k by :meth:`show`."""
 
-    def label_at(k: int) -> str:
-        if labels is None:
-            return ""
-        return pretty_label(str(labels[min(k, len(labels) - 1)]))
+    def __init__(self, ax: Any, t: np.ndarray, q_arr: np.ndarray, y_arr: np.ndarray,
+                 eps: float | None, tube_sets: Sequence[Any] | None,
+                 labels: Sequence[str] | None) -> None:
+        from matplotlib.patches import Circle, Patch
 
-    def update(i: int) -> list[Any]:
-        k = ks[i]
-        for artist in drawn:
-            artist.remove()
-        drawn.clear()
+        self.ax, self.t, self.q, self.y = ax, t, q_arr, y_arr
+        self.tube_sets, self.labels = tube_sets, labels
+        (self.path,) = ax.plot([], [], color=ABSTRACT_COLOR, lw=1.4, zorder=6,
+                               label=r"$\mathbf{q}$ (so far)")
+        self.cloud = ax.scatter(y_arr[:, 0, 0], y_arr[:, 0, 1], s=7, color=CONCRETE_COLOR,
+                                edgecolors="#2b6f9e", linewidths=0.3, zorder=7,
+                                label=f"$y_k$ of {y_arr.shape[0]} runs")
+        (self.head,) = ax.plot([], [], "o", color=ABSTRACT_COLOR, ms=4, zorder=8)
+        self.disc = None
+        if eps is not None:
+            self.disc = Circle((q_arr[0, 0], q_arr[0, 1]), eps, fill=False, ls="--", lw=0.9,
+                               color=ABSTRACT_COLOR, zorder=8,
+                               label=r"$\varepsilon$-disc around $q_k$")
+            ax.add_patch(self.disc)
+        handles = [self.path, self.cloud] + ([self.disc] if self.disc is not None else [])
         if tube_sets is not None:
-            region = tube_sets[k]
-            if region is not None and hasattr(region, "contains"):
-                before = len(ax.patches)
-                draw_set(ax, region, f"tube_sets[{k}]")
-                drawn.extend(ax.patches[before:])
-        path.set_data(q_arr[: k + 1, 0], q_arr[: k + 1, 1])
-        head.set_data([q_arr[k, 0]], [q_arr[k, 1]])
-        cloud.set_offsets(y_arr[:, k])
-        if disc is not None:
-            disc.center = (q_arr[k, 0], q_arr[k, 1])
-        active = label_at(k)
-        ax.set_title(f"t = {t[k]:g} s (k = {k})" + (f" · active: {active}" if active else ""),
-                     fontsize=9)
-        return [path, head, cloud]
+            handles.append(Patch(facecolor="#f7b267", label="active tube at $k$"))
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
+                  fontsize=FONT_PT, frameon=False)
+        self.drawn: list[Any] = []
 
-    anim = FuncAnimation(fig, update, frames=len(ks), interval=interval_ms, blit=False,
-                         repeat=True)
-    html = offline_html(anim.to_jshtml(fps=max(1, round(1000 / interval_ms)),
-                                       embed_frames=True, default_mode="loop"))
-    update(len(ks) - 1)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
-    return RunAnimation(html, ks, float(dpi), buffer.getvalue())
+    def label_at(self, k: int) -> str:
+        if self.labels is None:
+            return ""
+        return pretty_label(str(self.labels[min(k, len(self.labels) - 1)]))
+
+    def show(self, k: int) -> list[Any]:
+        for artist in self.drawn:
+            artist.remove()
+        self.drawn.clear()
+        if self.tube_sets is not None:
+            region = self.tube_sets[k]
+            if region is not None and hasattr(region, "contains"):
+                before = len(self.ax.patches)
+                draw_set(self.ax, region, f"tube_sets[{k}]")
+                self.drawn.extend(self.ax.patches[before:])
+        q = self.q
+        self.path.set_data(q[: k + 1, 0], q[: k + 1, 1])
+        self.head.set_data([q[k, 0]], [q[k, 1]])
+        self.cloud.set_offsets(self.y[:, k])
+        if self.disc is not None:
+            self.disc.center = (q[k, 0], q[k, 1])
+        active = self.label_at(k)
+        self.ax.set_title(f"t = {self.t[k]:g} s (k = {k})"
+                          + (f" · active: {active}" if active else ""), fontsize=FONT_PT)
+        return [self.path, self.head, self.cloud]
 
 
 def active_tubes(result: Any) -> tuple[dict[str, Any] | None, ...]:

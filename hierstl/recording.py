@@ -189,6 +189,46 @@ def record_run(
     import rerun as rr
 
     t = sample_times(times)
+    arrays = _run_arrays(t, q, y, u, v, errors)
+    if not isinstance(regions, Mapping):
+        raise TypeError(f"regions: expected a mapping name -> region, got {type(regions).__name__}")
+    region_strips = {str(name): [_closed(o) for o in region_outlines(reg, f"regions[{name!r}]")]
+                     for name, reg in regions.items()}
+    tube_data = _tube_strips(tubes, t.size) if tubes is not None else None
+    if eps is not None:
+        eps = positive_precision(eps)
+
+    out = Path(path)
+    if out.is_dir():
+        raise IsADirectoryError(f"path: {str(out)!r} is a directory, expected an .rrd file name")
+    output_directory(out.parent, "path")
+    rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
+                             make_default=False, make_thread_default=False)
+    rec.save(out, default_blueprint=_blueprint(arrays.u.shape[2], arrays.v.shape[1]))
+    log = _Log(rec, t)
+    try:
+        _log_workspace(log, region_strips, arrays, tube_data)
+        _log_errors(log, arrays, eps)
+        _log_inputs(log, arrays)
+        rec.flush()
+    finally:
+        rec.disconnect()
+    return RecordingInfo(out, tuple(log.entities), t.size, arrays.y.shape[0])
+
+
+@dataclass(frozen=True)
+class _RunArrays:
+    """The checked arrays of one run: ``q (T, 2)``, ``y (B, T, 2)``, ``u (B, T-1, n_u)``,
+    ``v (T-1, n_v)``, ``err (B, T)``."""
+
+    q: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    err: np.ndarray
+
+
+def _run_arrays(t: np.ndarray, q: Any, y: Any, u: Any, v: Any, errors: Any) -> _RunArrays:
     n_steps = t.size
     y_arr = _array(y, "y", (None, n_steps, 2))
     n_real = y_arr.shape[0]
@@ -201,69 +241,89 @@ def record_run(
         err = np.linalg.norm(y_arr - q_arr[None], axis=-1)
     else:
         err = _array(errors, "errors", (n_real, n_steps))
-    if not isinstance(regions, Mapping):
-        raise TypeError(f"regions: expected a mapping name -> region, got {type(regions).__name__}")
-    region_strips = {str(name): [_closed(o) for o in region_outlines(reg, f"regions[{name!r}]")]
-                     for name, reg in regions.items()}
-    tube_data = _tube_strips(tubes, n_steps) if tubes is not None else None
-    if eps is not None:
-        eps = positive_precision(eps)
+    return _RunArrays(q_arr, y_arr, u_arr, v_arr, err)
 
-    out = Path(path)
-    if out.is_dir():
-        raise IsADirectoryError(f"path: {str(out)!r} is a directory, expected an .rrd file name")
-    output_directory(out.parent, "path")
-    rec = rr.RecordingStream(application_id, recording_id=recording_id or str(uuid.uuid4()),
-                             make_default=False, make_thread_default=False)
-    rec.save(out, default_blueprint=_blueprint(u_arr.shape[2], v_arr.shape[1]))
-    entities: list[str] = []
 
-    def static(entity: str, archetype: Any) -> None:
-        rec.log(entity, archetype, static=True)
-        entities.append(entity)
+class _Log:
+    """Logging into one recording stream: static archetypes and columns on the ``time``
+    (duration, seconds) and ``step`` timelines; remembers the entities in order."""
 
-    def columns(entity: str, n: int, cols: Any) -> None:
-        index = [rr.TimeColumn("time", duration=t[:n]),
+    def __init__(self, rec: Any, t: np.ndarray) -> None:
+        self.rec, self.t = rec, t
+        self.entities: list[str] = []
+
+    def static(self, entity: str, archetype: Any) -> None:
+        self.rec.log(entity, archetype, static=True)
+        self.entities.append(entity)
+
+    def columns(self, entity: str, n: int, cols: Any) -> None:
+        import rerun as rr
+
+        index = [rr.TimeColumn("time", duration=self.t[:n]),
                  rr.TimeColumn("step", sequence=np.arange(n))]
-        rec.send_columns(entity, indexes=index, columns=cols)
-        if entity not in entities:
-            entities.append(entity)
+        self.rec.send_columns(entity, indexes=index, columns=cols)
+        if entity not in self.entities:
+            self.entities.append(entity)
 
-    try:
-        for name, strips in region_strips.items():
-            static(f"workspace/{name}", rr.LineStrips2D(strips, colors=[_region_color(name)],
+
+def _log_workspace(log: _Log, region_strips: Mapping[str, list[np.ndarray]], arrays: _RunArrays,
+                   tube_data: tuple[list[np.ndarray], list[str], list[int]] | None) -> None:
+    """Regions and whole paths (static), q_k and the y_k per step, the active tubes."""
+    import rerun as rr
+
+    q_arr, y_arr = arrays.q, arrays.y
+    n_real, n_steps = y_arr.shape[0], y_arr.shape[1]
+    for name, strips in region_strips.items():
+        log.static(f"workspace/{name}", rr.LineStrips2D(strips, colors=[_region_color(name)],
                                                         labels=[name] * len(strips)))
-        static("workspace/q_path", rr.LineStrips2D([q_arr], colors=[_RED], radii=[0.04]))
-        static("workspace/y_paths", rr.LineStrips2D(list(y_arr), colors=[_LIGHT_BLUE],
+    log.static("workspace/q_path", rr.LineStrips2D([q_arr], colors=[_RED], radii=[0.04]))
+    log.static("workspace/y_paths", rr.LineStrips2D(list(y_arr), colors=[_LIGHT_BLUE],
                                                     radii=[0.01]))
-        columns("workspace/q", n_steps, rr.Points2D.columns(positions=q_arr, colors=[_RED] *
+    log.columns("workspace/q", n_steps, rr.Points2D.columns(positions=q_arr, colors=[_RED] *
                                                             n_steps, radii=[0.12] * n_steps))
-        y_steps = np.ascontiguousarray(y_arr.transpose(1, 0, 2)).reshape(-1, 2)
-        columns("workspace/y", n_steps,
+    y_steps = np.ascontiguousarray(y_arr.transpose(1, 0, 2)).reshape(-1, 2)
+    log.columns("workspace/y", n_steps,
                 rr.Points2D.columns(positions=y_steps).partition([n_real] * n_steps))
-        if tube_data is not None:
-            strips, labels, counts = tube_data
-            columns("workspace/tubes", n_steps,
+    if tube_data is not None:
+        strips, labels, counts = tube_data
+        log.columns("workspace/tubes", n_steps,
                     rr.LineStrips2D.columns(strips=strips, labels=labels).partition(counts))
-        names = [f"realization {b}" for b in range(n_real)]
-        static("error/norm", rr.SeriesLines(colors=[_LIGHT_BLUE] * n_real, names=names))
-        columns("error/norm", n_steps,
+
+
+def _realization_names(n_real: int) -> list[str]:
+    return [f"realization {b}" for b in range(n_real)]
+
+
+def _log_errors(log: _Log, arrays: _RunArrays, eps: float | None) -> None:
+    """``‖y_k − q_k‖`` of every realization, their maximum and ε."""
+    import rerun as rr
+
+    err = arrays.err
+    n_real, n_steps = err.shape
+    log.static("error/norm", rr.SeriesLines(colors=[_LIGHT_BLUE] * n_real,
+                                            names=_realization_names(n_real)))
+    log.columns("error/norm", n_steps,
                 rr.Scalars.columns(scalars=err.T.reshape(-1)).partition([n_real] * n_steps))
-        columns("error/max", n_steps, rr.Scalars.columns(scalars=err.max(axis=0)))
-        if eps is not None:
-            static("error/eps", rr.SeriesLines(colors=[_BLACK], names=["ε"]))
-            columns("error/eps", n_steps, rr.Scalars.columns(scalars=np.full(n_steps, eps)))
-        for i in range(u_arr.shape[2]):
-            entity = f"inputs/u{i + 1}"
-            static(entity, rr.SeriesLines(colors=[_LIGHT_BLUE] * n_real, names=names))
-            values = np.ascontiguousarray(u_arr[:, :, i].T).reshape(-1)
-            columns(entity, n_steps - 1,
-                    rr.Scalars.columns(scalars=values).partition([n_real] * (n_steps - 1)))
-        for i in range(v_arr.shape[1]):
-            entity = f"inputs/v{i + 1}"
-            static(entity, rr.SeriesLines(colors=[_RED], names=[f"v{i + 1}"]))
-            columns(entity, n_steps - 1, rr.Scalars.columns(scalars=v_arr[:, i]))
-        rec.flush()
-    finally:
-        rec.disconnect()
-    return RecordingInfo(out, tuple(entities), n_steps, n_real)
+    log.columns("error/max", n_steps, rr.Scalars.columns(scalars=err.max(axis=0)))
+    if eps is not None:
+        log.static("error/eps", rr.SeriesLines(colors=[_BLACK], names=["ε"]))
+        log.columns("error/eps", n_steps, rr.Scalars.columns(scalars=np.full(n_steps, eps)))
+
+
+def _log_inputs(log: _Log, arrays: _RunArrays) -> None:
+    """Each component of ``u_k`` (one series per realization) and of ``v_k``."""
+    import rerun as rr
+
+    u_arr, v_arr = arrays.u, arrays.v
+    n_real, n_inputs = u_arr.shape[0], u_arr.shape[1]
+    for i in range(u_arr.shape[2]):
+        entity = f"inputs/u{i + 1}"
+        log.static(entity, rr.SeriesLines(colors=[_LIGHT_BLUE] * n_real,
+                                          names=_realization_names(n_real)))
+        values = np.ascontiguousarray(u_arr[:, :, i].T).reshape(-1)
+        log.columns(entity, n_inputs,
+                    rr.Scalars.columns(scalars=values).partition([n_real] * n_inputs))
+    for i in range(v_arr.shape[1]):
+        entity = f"inputs/v{i + 1}"
+        log.static(entity, rr.SeriesLines(colors=[_RED], names=[f"v{i + 1}"]))
+        log.columns(entity, n_inputs, rr.Scalars.columns(scalars=v_arr[:, i]))
