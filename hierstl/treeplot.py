@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, FancyBboxPatch, Polygon
+from matplotlib.patches import Ellipse, FancyBboxPatch, Polygon
 
 from hierstl.plotting import DisplayFigure, region_outlines
 from hierstl.plotting.base import FONT_PT, PAGE_WIDTH
@@ -254,10 +254,10 @@ def draw_tree(
     tree: Any,
     ax: Axes | None = None,
     *,
-    wrap: int = 20,
-    fontsize: float = 7.5,
-    column_width: float = 1.7,
-    level_height: float = 0.8,
+    wrap: int | None = None,
+    fontsize: float = FONT_PT,
+    column_width: float | None = None,
+    level_height: float | None = None,
 ) -> Figure | Axes:
     """Draw a tTLT: tube nodes as boxes, operator nodes as circles, edges parent → child.
 
@@ -265,7 +265,9 @@ def draw_tree(
     stored (``constant``, ``k = a…b``, ``s = a…b per activation``) and their approximation flag;
     the box colour is that flag (:data:`APPROXIMATION_COLORS`). An operator circle shows the
     operator and its window in time units. Every artist carries ``gid = "node:<id>"`` or
-    ``"edge:<parent>-><child>"`` (ids of :func:`tree_layout`).
+    ``"edge:<parent>-><child>"`` (ids of :func:`tree_layout`). A new figure is at most the
+    page width: a wide tree gets narrower columns, labels wrapped to fit them and levels as
+    tall as the longest label, so that the text keeps ``fontsize`` on the page.
 
     Parameters
     ----------
@@ -274,47 +276,76 @@ def draw_tree(
     ax
         Axes to draw on; a new figure sized to the tree is made if ``None``.
     wrap, fontsize
-        Label wrapping (characters) and font size.
+        Label wrapping (characters; default: what fits a column) and font size.
     column_width, level_height
-        Figure inches per leaf column and per node level (used when ``ax`` is ``None``).
+        Figure inches per leaf column and per node level (used when ``ax`` is ``None``;
+        default: the page width shared by the columns, at most 1.7 in, and the height of the
+        tallest label).
 
     Returns
     -------
     matplotlib.figure.Figure or matplotlib.axes.Axes
         The new figure, or ``ax`` if it was given.
     """
-    layout = tree_layout(tree, wrap=wrap)
+    width = tree_layout(tree).width
+    column = column_width or min(1.7, PAGE_WIDTH / width)
+    chars = max(8, int(0.88 * column / (0.62 * fontsize / 72.0)))
+    layout = tree_layout(tree, wrap=wrap or chars)
+    texts = {n.id: _node_text(n, chars) for n in layout.nodes}
+    line = 1.3 * fontsize / 72.0  # inches per text line
+    # inches per level: an operator level fits its circle, a tube level its tallest label
+    heights = [level_height or max(0.55, 0.15 + line * max(texts[n.id].count("\n") + 1
+                                                          for n in layout.nodes if n.depth == d))
+               for d in range(layout.depth)]
     fig = None
     if ax is None:
-        fig = DisplayFigure(figsize=(max(4.0, column_width * layout.width),
-                              max(2.5, level_height * layout.depth + 0.6)), layout="constrained")
+        fig = DisplayFigure(figsize=(max(4.0, column * layout.width), max(2.5, sum(heights) + 0.3)),
+                            layout="constrained")
         ax = fig.add_subplot()
-    pos = {n.id: (n.x, n.y) for n in layout.nodes}
+    _draw_layout(ax, layout, texts, fontsize, heights)
+    return fig if fig is not None else ax
+
+
+def _node_text(node: TreeNode, chars: int) -> str:
+    """What a node shows: an operator its text, a tube its label and its storage (wrapped)."""
+    if node.kind != "tube":
+        return node.text
+    detail = node.detail
+    if len(detail) > chars:
+        detail = "\n".join(textwrap.wrap(detail, chars))
+    return f"{node.text}\n{detail}"
+
+
+def _draw_layout(ax: Axes, layout: TreeLayout, texts: Mapping[str, str], fontsize: float,
+                 heights: Sequence[float]) -> None:
+    """The nodes and edges of ``layout`` on ``ax``; level ``d`` is ``heights[d]`` inches tall
+    (y in inches from the top, so the boxes fit their labels)."""
+    centres = np.cumsum(heights) - 0.5 * np.asarray(heights)
+    pos = {n.id: (n.x, -float(centres[n.depth])) for n in layout.nodes}
     for parent, child in layout.edges:
         (x0, y0), (x1, y1) = pos[parent], pos[child]
         ax.plot([x0, x1], [y0, y1], color="0.45", lw=1.0, zorder=1, gid=f"edge:{parent}->{child}")
+    line = 1.3 * fontsize / 72.0
     for n in layout.nodes:
+        x, y = pos[n.id]
         if n.kind == "tube":
             face = APPROXIMATION_COLORS.get(_approximation_name(n.node), "white")
-            detail = n.detail if len(n.detail) <= wrap + 4 else n.detail.replace(" · ", "\n")
-            lines = n.text.count("\n") + detail.count("\n") + 2
-            # text height in inches over the inches per level: the box fits its label
-            h = min(0.9, lines * fontsize * 1.25 / 72.0 / level_height + 0.06)
-            ax.add_patch(FancyBboxPatch((n.x - 0.46, n.y - h / 2), 0.92, h,
+            h = (texts[n.id].count("\n") + 1) * line + 0.1
+            ax.add_patch(FancyBboxPatch((x - 0.46, y - h / 2), 0.92, h,
                                         boxstyle="round,pad=0.0,rounding_size=0.06",
                                         facecolor=face, edgecolor="0.3", lw=0.8, zorder=2,
                                         gid=f"node:{n.id}"))
-            ax.text(n.x, n.y, f"{n.text}\n{detail}", ha="center", va="center",
-                    fontsize=fontsize, zorder=3, gid=f"node:{n.id}", linespacing=1.15)
+            ax.text(x, y, texts[n.id], ha="center", va="center", fontsize=fontsize, zorder=3,
+                    gid=f"node:{n.id}", linespacing=1.15)
         else:
-            ax.add_patch(Circle((n.x, n.y), 0.2, facecolor=_OPERATOR_COLOR, edgecolor="0.3",
-                                lw=0.8, zorder=2, gid=f"node:{n.id}"))
-            ax.text(n.x, n.y, n.text, ha="center", va="center", fontsize=fontsize + 1,
+            ax.add_patch(Ellipse((x, y), 0.4, min(0.4, 0.8 * heights[n.depth]),
+                                 facecolor=_OPERATOR_COLOR, edgecolor="0.3", lw=0.8, zorder=2,
+                                 gid=f"node:{n.id}"))
+            ax.text(x, y, texts[n.id], ha="center", va="center", fontsize=fontsize,
                     zorder=3, gid=f"node:{n.id}", fontweight="bold")
     ax.set_xlim(-0.55, layout.width - 0.45)
-    ax.set_ylim(-(layout.depth - 1) - 0.5, 0.5)
+    ax.set_ylim(-float(np.sum(heights)), 0.0)
     ax.set_axis_off()
-    return fig if fig is not None else ax
 
 
 # --------------------------------------------------------------------------------------------
