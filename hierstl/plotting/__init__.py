@@ -50,6 +50,7 @@ from .chapters import (
     fig_tube_steps,
     fig_workspace_and_error,
 )
+from .panels import fig_set_panels, pretty_label
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
 from .readability import readability_problems, shown_texts
 
@@ -71,6 +72,7 @@ __all__ = [
     "fig_input_set_tradeoff",
     "fig_path_robustness",
     "fig_plans",
+    "fig_set_panels",
     "fig_timing_growth",
     "fig_tube_steps",
     "fig_workspace_and_error",
@@ -79,6 +81,7 @@ __all__ = [
     "plot_runs",
     "plot_tube",
     "plot_workspace",
+    "pretty_label",
     "readability_problems",
     "region_outlines",
     "region_style",
