@@ -426,3 +426,222 @@ def test_fig_input_set_tradeoff_and_timing_growth():
     np.testing.assert_allclose(fig.axes[1].lines[0].get_ydata(), [10.0, 20.0])
     with pytest.raises(ValueError, match="equal 1-D shapes"):
         plotting.fig_timing_growth([1, 10], [0.1], Growth())
+
+
+# --------------------------------------------------------------------------------------------
+# figures a reader can read (issue 20): width, fonts at the shown size, mathtext, runs above
+# the nominal path, unions as one set, zoom insets on small sets
+# --------------------------------------------------------------------------------------------
+
+
+def _square(lo, side):
+    lo = np.asarray(lo, float)
+    return FakePolytope(lo + side * np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))
+
+
+#: a union of two overlapping squares: stacked translucent fills would show a darker overlap
+OVERLAPPING = FakeUnion((_square([0, 0], 4.0), _square([2, 2], 4.0)))
+
+
+@dataclass(frozen=True)
+class FakeSetTube:
+    label: str
+    region: object
+
+    def at(self, k, activation=None):
+        return self.region
+
+
+def _figures(data):
+    """One figure of every builder of hierstl.plotting, from synthetic data."""
+    times, y, q, u, v, err, regions = data
+    box = ([-3.5, -3.5], [3.5, 3.5])
+
+    class Part:
+        def robustness(self, path, t):
+            out = -np.linalg.norm(path, axis=1)
+            out[-3:] = -np.inf
+            return out
+
+    @dataclass
+    class Curve:
+        eps: tuple = (0.5, 1.0)
+        designed: tuple = (4.0, 3.0)
+        fixed: tuple = (3.5, 2.5)
+        size_name: str = "radius"
+
+    @dataclass
+    class Growth:
+        windows: tuple = (5.0, 10.0)
+        reach_seconds: tuple = (0.01, 0.02)
+        reach_safe_seconds: tuple = (0.01, 0.015)
+
+    @dataclass
+    class Row:
+        dims: int
+        approach: str
+        finished: bool
+        time_s: float
+        cap_s: float = 10.0
+        n_facets: int | None = 10
+
+    tube = FakeSetTube("F[0,5] (S1 >= 0.6)", OVERLAPPING)
+    return {
+        "fig1": plotting.fig1_workspace(regions, y, q, eps=0.5),
+        "fig2": plotting.fig2_components(times, y, q, {"F[0,5] S1": (0.0, 4.0)},
+                                         bands={"S1": ([3, 3], [4, 4])},
+                                         events={"entering": [1.0, 1.5]}),
+        "fig3": plotting.fig3_error(times, err, 0.6, bound=0.4),
+        "fig4": plotting.fig4_inputs(times, u, v, box, ([-2.2, -2.2], [2.2, 2.2])),
+        "example41": plotting.fig_example41(
+            {r"$\mathbb{S}^{\Sigma}_{\varphi}$": 2.500127, r"$\mathbb{S}^{\Sigma'}$": 1.975127},
+            {r"$\mathbb{S}^{\Sigma}_{\varphi}$": 10 / 3}),
+        "path robustness": plotting.fig_path_robustness(regions, q, times, {"F[0,5] S1": Part()}),
+        "initial sets": plotting.fig_initial_sets(regions, {"direct": OVERLAPPING,
+                                                            "hierarchical": _square([1, 1], 2)}),
+        "tradeoff": plotting.fig_input_set_tradeoff({"A": Curve(), "B": Curve()},
+                                                    chosen={"A": (0.5, 3.95)}),
+        "tube steps": plotting.fig_tube_steps(regions, [(tube, [0, 1, 2, 3], "orange"),
+                                                        (tube, [4, 5], "purple")]),
+        "timing": plotting.fig_timing_growth([1, 10], [0.1, 0.2], Growth()),
+        "plans": plotting.fig_plans(regions, {"a": q, "b": q[::-1]}, start=q[0], title="plans"),
+        "workspace and error": plotting.fig_workspace_and_error(regions, y, q, times, err, 0.6),
+        "complexity": plotting.fig_complexity([Row(1, "direct", True, 0.1),
+                                               Row(2, "direct", False, 10.0),
+                                               Row(1, "hierarchical", True, 0.05)]),
+        "branch roots": plotting.fig_branch_roots(regions, {"one": tube, "two": tube,
+                                                            "union": tube}, runs={"q": q}),
+        "set panels": plotting.fig_set_panels(regions, {"a": {"big": OVERLAPPING},
+                                                        "b": {"big": OVERLAPPING,
+                                                              "small": _square([3, 3], 0.1)}}),
+    }
+
+
+def test_every_figure_is_readable_at_the_size_the_book_shows_it(data):
+    # at most the column width (or its text is scaled down), every text >= 9 pt at that size,
+    # and no TeX-like fragment outside $…$
+    for name, fig in _figures(data).items():
+        assert plotting.readability_problems(fig) == [], name
+
+
+def test_readability_problems_finds_small_text_wide_figures_and_raw_tex():
+    fig = plotting.new_figure((4.0, 3.0))
+    ax = fig.add_subplot()
+    ax.set_title("small", fontsize=7)
+    ax.set_xlabel(r"$\mathbb{S}^{\Sigma}_{\varphi}$ typeset")
+    ax.set_ylabel("S^Σ_φ (raw)")
+    problems = plotting.readability_problems(fig)
+    assert any(p.startswith("'small': 7.3 pt") for p in problems)
+    assert "'S^Σ_φ (raw)': TeX-like fragment outside $…$" in problems
+    assert not any("typeset" in p for p in problems)
+    wide = plotting.new_figure((14.0, 3.0))
+    wide.add_subplot().set_title("10 pt, but the figure is scaled to half", fontsize=10)
+    sizes = {t.text: t.points for t in plotting.shown_texts(wide)}
+    assert sizes["10 pt, but the figure is scaled to half"] < 5.5
+    assert plotting.readability_problems(plotting.new_figure((3, 2))) == []
+
+
+def test_disturbed_runs_are_drawn_above_the_nominal_path(data):
+    times, y, q, u, v, err, regions = data
+    figs = _figures(data)
+    for name in ("fig1", "workspace and error", "fig2", "fig4"):
+        checked = 0
+        for ax in figs[name].axes:
+            runs = [c for c in _collections(ax) if len(c.get_segments()) == B]
+            nominal = [line for line in ax.lines if line.get_color() == plotting.ABSTRACT_COLOR
+                       and len(line.get_xydata()) > 2]
+            if runs and nominal:
+                checked += 1
+                assert min(c.get_zorder() for c in runs) > max(n.get_zorder() for n in nominal)
+        assert checked >= 1, name
+
+
+def _set_patches(ax, region):
+    """The patches drawn for the pieces of ``region`` (same vertices)."""
+    pieces = [plotting.base.convex_order(p.vertices()) for p in region.pieces]
+    out = []
+    for patch in ax.patches:
+        xy = patch.get_xy()[:-1]
+        if any(xy.shape == p.shape and np.allclose(xy, p) for p in pieces):
+            out.append(patch)
+    return out
+
+
+def _outline_length(ax):
+    return sum(float(np.linalg.norm(s[1] - s[0])) for c in _collections(ax)
+               for s in c.get_segments() if len(s) == 2)
+
+
+def test_union_pieces_are_one_merged_fill_with_the_outline_of_the_union(data):
+    figs = _figures(data)
+    # the initial-sets figure also outlines its second set, a square of side 2
+    axes = {figs["initial sets"].axes[0]: 24.0 + 8.0, figs["branch roots"].axes[0]: 24.0,
+            figs["tube steps"].axes[0]: 24.0, figs["set panels"].axes[0]: 24.0}
+    for ax, perimeter in axes.items():
+        patches = _set_patches(ax, OVERLAPPING)
+        filled = [p for p in patches if p.get_fill() and p.get_facecolor()[3] > 0]
+        assert filled, ax.get_title()
+        # opaque pieces of one colour: the overlap does not show darker (no stacked alphas)
+        assert all(p.get_facecolor()[3] == 1.0 and p.get_alpha() in (None, 1.0)
+                   for p in filled), ax.get_title()
+        # the union's outline (perimeter 4·4·2 − 2·2 overlap sides = 24), no inner edges
+        assert _outline_length(ax) == pytest.approx(perimeter, abs=1e-5), ax.get_title()
+
+
+def test_union_boundary_leaves_out_shared_and_inner_edges():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+
+    def length(outlines):
+        return sum(np.linalg.norm(s[1] - s[0]) for s in plotting.union_boundary(outlines))
+
+    assert length([sq]) == pytest.approx(4.0)
+    assert length([sq, sq + [1, 0]]) == pytest.approx(6.0)  # touching: the shared edge goes
+    assert length([sq, sq + [3, 0]]) == pytest.approx(8.0)  # apart: both perimeters
+    assert length([sq * 3, sq + [1, 1]]) == pytest.approx(12.0)  # nested: the outer one
+    assert length([sq[::-1], (sq + [0.5, 0.5])]) == pytest.approx(6.0, abs=1e-6)  # clockwise
+
+
+def test_small_sets_get_a_zoom_inset_and_large_ones_do_not(data):
+    regions = {"X": _square([0, 0], 20.0)}
+    tiny = FakeSetTube("F[0,5] S1", _square([17, 2], 0.3))
+    large = FakeSetTube("F[0,5] S1", _square([2, 2], 10.0))
+    fig = plotting.fig_tube_steps(regions, [(tiny, [0], "orange"), (large, [0], "purple")])
+    small_ax, large_ax = fig.axes
+    (inset,) = small_ax.child_axes
+    assert not large_ax.child_axes
+    (x0, x1), (y0, y1) = inset.get_xlim(), inset.get_ylim()
+    assert x0 <= 17 and x1 >= 17.3 and y0 <= 2 and y1 >= 2.3  # the set is in the inset
+    assert x1 - x0 < 0.2 * 20  # and large in it
+    assert _set_patches(inset, FakeUnion((tiny.region,)))
+
+
+def test_fig_path_robustness_legend_says_which_part_goes_infinite(data):
+    times, y, q, u, v, err, regions = data
+
+    class Reach:
+        def robustness(self, path, t):
+            out = np.full(len(t), -1.0)
+            out[-4:] = -np.inf
+            return out
+
+    class Finite:
+        def robustness(self, path, t):
+            return np.full(len(t), -9.3)
+
+    fig = plotting.fig_path_robustness(regions, q, times, {"F[50,75] S2": Reach(),
+                                                           "F[0,35] G[0,5] S1": Finite()})
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert texts == [f"F[50,75] S2; −∞ from {times[-4]:g} s (▼)", "F[0,35] G[0,5] S1"]
+    ax1 = fig.axes[1]
+    markers = [line for line in ax1.lines if line.get_marker() == "v"]
+    assert len(markers) == 1 and len(markers[0].get_xdata()) == 4
+
+
+def test_example41_legend_calls_only_the_computed_circles_exact():
+    fig = plotting.fig_example41({"A": 2.5, "B": 1.9}, {"A": 10 / 3})
+    legend = fig.legends[0]
+    entries = dict(zip([t.get_text() for t in legend.get_texts()],
+                       [h.get_linestyle() for h in legend.legend_handles], strict=True))
+    assert entries["dashed: stated in the paper"] == "--"
+    assert entries["solid: computed here (exact)"] == "-"
+    assert [text for text in entries if "exact" in text] == ["solid: computed here (exact)"]
