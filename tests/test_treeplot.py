@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.figure import Figure
 
+from hierstl.plotting import PAGE_WIDTH, readability_problems
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
 from hierstl.treeplot import (
     draw_tree,
@@ -234,3 +235,51 @@ def test_small_multiples_bad_input() -> None:
     tree3 = _tree(Tube("t", (cube, cube), Approximation.EXACT))
     with pytest.raises(ValueError, match="2-D"):
         plot_tubes(tree3, steps=[0])
+
+
+# figures a reader can read (issue 20)
+
+
+def _wide_tree() -> TTLT:
+    """Six leaves under long labels: wider than the page at the old 1.7 in per column."""
+    leaves = [_leaf(f"G[0,5] (S{i} >= 0.6) & F[0,10] (T{i} >= 0.6)") for i in range(6)]
+    return _tree(Tube(" | ".join(t.label for t in leaves), (BOX,) * 3, Approximation.EXACT,
+                      child=Operator(OperatorKind.OR, tuple(leaves))))
+
+
+def test_trees_are_drawn_at_most_page_wide_with_readable_text() -> None:
+    for tree in (_wide_tree(), _tree(_leaf("a"))):
+        fig = draw_tree(tree)
+        assert fig.get_size_inches()[0] <= PAGE_WIDTH
+        assert readability_problems(fig) == []
+    with pytest.raises(ValueError, match="wrap"):
+        draw_tree(_wide_tree(), wrap=3)
+
+
+def test_tube_panels_are_readable_with_a_zoom_inset_on_a_small_set() -> None:
+    tiny = Polytope.box([17.0, 2.0], [17.3, 2.3])
+    overlapping = PolytopeUnion((Polytope.box([1.0, 1.0], [9.0, 9.0]),
+                                 Polytope.box([5.0, 5.0], [13.0, 11.0])), 2, Approximation.EXACT)
+    inner = Tube("G[0,5] (S1 >= 0.6)", (tiny,) * 3, Approximation.EXACT, time_base="relative",
+                 child=Operator(OperatorKind.ALWAYS, (_leaf("S1 >= 0.6"),), (0, 2), (0.0, 1.0)))
+    task = Tube("F[0,35] G[0,5] (S1 >= 0.6)", (overlapping,) * 3 + (tiny,), Approximation.EXACT,
+                child=Operator(OperatorKind.EVENTUALLY, (inner,), (0, 3), (0.0, 1.5)))
+    regions = {"X": Polytope.box([0.0, 0.0], [20.0, 12.0]),
+               "S1": Polytope.box([16.75, 1.25], [18.25, 2.75])}
+    fig = plot_tubes(_tree(task), steps={task.label: [0, 3], inner.label: [0, 2]},
+                     regions=regions)
+    assert readability_problems(fig) == []
+    (big, small), (s0, s2) = np.array(fig.axes).reshape(2, 2)
+    assert not big.child_axes
+    for ax in (small, s0, s2):
+        (inset,) = ax.child_axes  # the tightened target is shown large enough to see
+        (x0, x1), (y0, y1) = inset.get_xlim(), inset.get_ylim()
+        assert x0 <= 17.0 and x1 >= 17.3 and x1 - x0 < 2.0
+        assert y0 <= 2.0 and y1 >= 2.3
+    # the overlapping pieces: opaque fills (no darker overlap) and no inner edges drawn
+    fills = [p for p in big.patches if p.get_fill() and p.get_label() == ""
+             and p.get_facecolor()[3] > 0 and p.get_zorder() > 2]
+    assert len(fills) == 2 and all(p.get_facecolor()[3] == 1.0 for p in fills)
+    outline = [c for c in big.collections if len(c.get_segments()) and c.get_zorder() > 2]
+    length = sum(np.linalg.norm(s[1] - s[0]) for c in outline for s in c.get_segments())
+    assert length == pytest.approx(2 * (8 + 8) + 2 * (8 + 6) - 2 * (4 + 4), abs=1e-4)
