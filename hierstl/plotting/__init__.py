@@ -26,18 +26,13 @@ from .base import (
     FONT_PT,
     PAGE_WIDTH,
     DisplayFigure,
-    blend,
-    fill_set,
     new_figure,
-    plot_runs,
     plot_tube,
     plot_workspace,
     region_outlines,
     region_style,
     save_figure,
     tightened_regions,
-    union_boundary,
-    zoom_inset,
 )
 from .chapters import (
     fig_branch_roots,
@@ -50,6 +45,7 @@ from .chapters import (
     fig_tube_steps,
     fig_workspace_and_error,
 )
+from .overlays import LayerOpacity, blend, fill_set, plot_runs, union_boundary, zoom_inset
 from .panels import fig_set_panels, pretty_label
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
 from .readability import readability_problems, shown_texts
@@ -59,6 +55,7 @@ __all__ = [
     "CONCRETE_COLOR",
     "DisplayFigure",
     "FONT_PT",
+    "LayerOpacity",
     "PAGE_WIDTH",
     "blend",
     "fig1_workspace",

@@ -24,15 +24,14 @@ from .base import (
     PAGE_WIDTH,
     as_outputs,
     as_path,
-    fill_set,
     line_collection,
     new_figure,
-    plot_runs,
     plot_workspace,
 )
+from .overlays import fill_set, plot_runs
 from .panels import (
-    _grid_size,
     draw_sets_panel,
+    grid_size,
     pretty_label,
     tube_set_at,
     workspace_limits,
@@ -233,7 +232,7 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
         raise ValueError("rows: expected at least one (tube, steps, colour)")
     n_cols = max(len(steps) for _, steps, _ in rows)
     limits = workspace_limits(regions)
-    fig = new_figure(figsize or _grid_size(limits, len(rows), n_cols, row_title=0.25))
+    fig = new_figure(figsize or grid_size(limits, len(rows), n_cols, row_title=0.25))
     for subfig, (tube, steps, colour) in zip(np.atleast_1d(fig.subfigures(len(rows), 1)), rows,
                                               strict=True):
         label = pretty_label(str(getattr(tube, "label", "")))
@@ -476,7 +475,7 @@ def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
     if not roots:
         raise ValueError("roots: expected at least one root tube")
     limits = workspace_limits(regions)
-    fig = new_figure(figsize or _grid_size(limits, 1, len(roots), legend=bool(runs)))
+    fig = new_figure(figsize or grid_size(limits, 1, len(roots), legend=bool(runs)))
     axes = np.atleast_1d(fig.subplots(1, len(roots)))
     for ax, (title, tube) in zip(axes, roots.items(), strict=True):
         region, kind = tube_set_at(tube, 0)

@@ -16,20 +16,14 @@ from matplotlib.axes import Axes
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 
-from .base import (
-    FONT_PT,
-    PAGE_WIDTH,
-    fill_set,
-    new_figure,
-    plot_workspace,
-    region_outlines,
-    zoom_inset,
-)
+from .base import FONT_PT, PAGE_WIDTH, new_figure, plot_workspace, region_outlines
+from .overlays import fill_set, zoom_inset
 
 __all__ = [
     "SET_COLORS",
     "draw_sets_panel",
     "fig_set_panels",
+    "grid_size",
     "pretty_label",
     "tube_set_at",
     "workspace_limits",
@@ -235,7 +229,7 @@ def fig_set_panels(
     ncols = ncols or min(len(items), 4)
     nrows = -(-len(items) // ncols)
     limits = workspace_limits(regions)
-    fig = new_figure(figsize or _grid_size(limits, nrows, ncols, legend=True))
+    fig = new_figure(figsize or grid_size(limits, nrows, ncols, legend=True))
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).reshape(-1)
     seen: set[str] = set()
     for ax, (title, sets) in zip(axes, items.items(), strict=False):
@@ -254,9 +248,26 @@ def fig_set_panels(
     return fig
 
 
-def _grid_size(limits: tuple[np.ndarray, np.ndarray] | None, nrows: int, ncols: int, *,
+def grid_size(limits: tuple[np.ndarray, np.ndarray] | None, nrows: int, ncols: int, *,
                legend: bool = False, row_title: float = 0.0) -> tuple[float, float]:
-    """Page-wide figure size for ``nrows × ncols`` workspace panels of the workspace's aspect."""
+    """Page-wide figure size for ``nrows × ncols`` panels of the workspace's aspect.
+
+    Parameters
+    ----------
+    limits
+        ``(lo, hi)`` of the workspace (:func:`workspace_limits`), or ``None`` (aspect 0.6).
+    nrows, ncols
+        The grid.
+    legend
+        Leave room for a legend below.
+    row_title
+        Inches per row for a row title.
+
+    Returns
+    -------
+    tuple of float
+        Width and height in inches.
+    """
     aspect = 0.6 if limits is None else float((limits[1][1] - limits[0][1])
                                                 / (limits[1][0] - limits[0][0]))
     panel_w = (PAGE_WIDTH - 0.45) / ncols

@@ -29,17 +29,16 @@ from .base import (
     PAGE_WIDTH,
     U_BOUND_COLOR,
     V_BOUND_COLOR,
-    LayerOpacity,
     as_box_bounds,
     as_outputs,
     as_path,
     line_collection,
     new_figure,
-    plot_runs,
     plot_tube,
     plot_workspace,
     region_outlines,
 )
+from .overlays import LayerOpacity, plot_runs
 
 
 def fig1_workspace(
