@@ -11,8 +11,8 @@ icons, is removed by :func:`offline_html` and the icons replaced by text glyphs)
 :func:`animate_closed_loop` reads these arrays from a
 :class:`~hierstl.hierarchy.ClosedLoopResult`.
 
-Keep animations small: the page stores every frame; ~50 frames of 5.6 × 3.9 in at 100 dpi are
-about 2–3 MB.
+Keep animations small: the page stores every frame; 48 frames of the Section V run at the default
+5.6 × 3.9 in and 100 dpi are about 1.6 MB of HTML.
 """
 
 from __future__ import annotations

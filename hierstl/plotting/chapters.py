@@ -79,6 +79,7 @@ def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
     plot_workspace(ax0, regions)
+    _fit_workspace(ax0, regions)
     ax0.plot(path[:, 0], path[:, 1], ".-", color=ABSTRACT_COLOR, markersize=3, zorder=5)
     ax0.set(xlabel="$y_1$", ylabel="$y_2$")
     ax0.set_title(r"path $\mathbf{q}$ (red) and regions", fontsize=FONT_PT)
@@ -95,6 +96,16 @@ def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
     fig.legend(*ax1.get_legend_handles_labels(), loc="outside lower center", ncols=1,
                fontsize=FONT_PT, frameon=False)
     return fig
+
+
+def _fit_workspace(ax: Any, regions: Mapping[str, Any]) -> None:
+    """Limits of ``ax`` on the workspace (with equal aspect, the axes box shrinks, not the
+    data range grows)."""
+    limits = workspace_limits(regions)
+    if limits is not None:
+        ax.set_xlim(limits[0][0], limits[1][0])
+        ax.set_ylim(limits[0][1], limits[1][1])
+    ax.set_aspect("equal", adjustable="box")
 
 
 def _robustness_curve(ax: Any, t: np.ndarray, rho: np.ndarray, label: str, colour: str) -> None:
@@ -300,7 +311,7 @@ def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float
 
 
 def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: Any = None,
-              title: str = "", figsize: tuple[float, float] = (PAGE_WIDTH, 3.9)) -> Figure:
+              title: str = "", figsize: tuple[float, float] = (PAGE_WIDTH, 4.6)) -> Figure:
     """Abstract paths ``q`` of several planners over the workspace (one colour each).
 
     Parameters
@@ -330,6 +341,7 @@ def fig_plans(regions: Mapping[str, Any], plans: Mapping[str, Any], *, start: An
     fig = new_figure(figsize)
     ax = fig.add_subplot()
     plot_workspace(ax, regions)
+    _fit_workspace(ax, regions)
     colours = ["tab:red", "tab:blue", "tab:purple", "tab:orange", "tab:brown"]
     for n, (label, q) in enumerate(plans.items()):
         path = as_path(q, f"plans[{label!r}]", None)
@@ -385,6 +397,7 @@ def fig_workspace_and_error(regions: Mapping[str, Any], y: Any, q: Any, times: A
     fig = new_figure(figsize)
     ax0, ax1 = fig.subplots(1, 2)
     plot_workspace(ax0, regions)
+    _fit_workspace(ax0, regions)
     plot_runs(ax0, y_arr, q_arr, q_label="q (abstract)", y_width=0.6)
     ax0.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=FONT_PT, ncols=2,
                frameon=False)
