@@ -26,10 +26,16 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, FancyBboxPatch, Polygon
+from matplotlib.patches import Ellipse, FancyBboxPatch, Polygon
 
-from hierstl.plotting import DisplayFigure, plot_workspace, region_outlines
-from hierstl.ttlt.tree import is_whole_space
+from hierstl.plotting import DisplayFigure, region_outlines
+from hierstl.plotting.base import FONT_PT, PAGE_WIDTH
+from hierstl.plotting.panels import (
+    draw_sets_panel,
+    pretty_label,
+    tube_set_at,
+    workspace_limits,
+)
 
 __all__ = [
     "TreeLayout",
@@ -48,41 +54,6 @@ __all__ = [
 APPROXIMATION_COLORS = {"EXACT": "#dcefd9", "INNER": "#fde9c8", "OUTER": "#f6d2d2"}
 _OPERATOR_COLOR = "#d9e4f5"
 _TUBE_FILL = "#f7b267"
-
-_REPLACEMENTS = (
-    (">=", "≥"),
-    ("<=", "≤"),
-    ("&", "∧"),
-    ("|", "∨"),
-    ("!", "¬"),
-    ("inf", "∞"),
-)
-
-
-def pretty_label(label: str) -> str:
-    """A subformula label with logical symbols (``&`` → ∧, ``>=`` → ≥, ``inf`` → ∞, …).
-
-    Parameters
-    ----------
-    label : str
-        A label in the parser's syntax (e.g. ``Tube.label``).
-
-    Returns
-    -------
-    str
-
-    Raises
-    ------
-    TypeError
-        If ``label`` is not a string.
-    """
-    if not isinstance(label, str):
-        raise TypeError(f"pretty_label: expected a str, got {type(label).__name__}")
-    out = label
-    for old, new in _REPLACEMENTS:
-        out = out.replace(old, new)
-    return out
-
 
 def _interval_text(a: Any, b: Any) -> str:
     if b is None or b == float("inf"):
@@ -283,10 +254,10 @@ def draw_tree(
     tree: Any,
     ax: Axes | None = None,
     *,
-    wrap: int = 20,
-    fontsize: float = 7.5,
-    column_width: float = 1.7,
-    level_height: float = 0.8,
+    wrap: int | None = None,
+    fontsize: float = FONT_PT,
+    column_width: float | None = None,
+    level_height: float | None = None,
 ) -> Figure | Axes:
     """Draw a tTLT: tube nodes as boxes, operator nodes as circles, edges parent → child.
 
@@ -294,7 +265,9 @@ def draw_tree(
     stored (``constant``, ``k = a…b``, ``s = a…b per activation``) and their approximation flag;
     the box colour is that flag (:data:`APPROXIMATION_COLORS`). An operator circle shows the
     operator and its window in time units. Every artist carries ``gid = "node:<id>"`` or
-    ``"edge:<parent>-><child>"`` (ids of :func:`tree_layout`).
+    ``"edge:<parent>-><child>"`` (ids of :func:`tree_layout`). A new figure is at most the
+    page width: a wide tree gets narrower columns, labels wrapped to fit them and levels as
+    tall as the longest label, so that the text keeps ``fontsize`` on the page.
 
     Parameters
     ----------
@@ -303,47 +276,76 @@ def draw_tree(
     ax
         Axes to draw on; a new figure sized to the tree is made if ``None``.
     wrap, fontsize
-        Label wrapping (characters) and font size.
+        Label wrapping (characters; default: what fits a column) and font size.
     column_width, level_height
-        Figure inches per leaf column and per node level (used when ``ax`` is ``None``).
+        Figure inches per leaf column and per node level (used when ``ax`` is ``None``;
+        default: the page width shared by the columns, at most 1.7 in, and the height of the
+        tallest label).
 
     Returns
     -------
     matplotlib.figure.Figure or matplotlib.axes.Axes
         The new figure, or ``ax`` if it was given.
     """
-    layout = tree_layout(tree, wrap=wrap)
+    width = tree_layout(tree).width
+    column = column_width or min(1.7, PAGE_WIDTH / width)
+    chars = max(8, int(0.88 * column / (0.62 * fontsize / 72.0)))
+    layout = tree_layout(tree, wrap=wrap or chars)
+    texts = {n.id: _node_text(n, chars) for n in layout.nodes}
+    line = 1.3 * fontsize / 72.0  # inches per text line
+    # inches per level: an operator level fits its circle, a tube level its tallest label
+    heights = [level_height or max(0.55, 0.15 + line * max(texts[n.id].count("\n") + 1
+                                                          for n in layout.nodes if n.depth == d))
+               for d in range(layout.depth)]
     fig = None
     if ax is None:
-        fig = DisplayFigure(figsize=(max(4.0, column_width * layout.width),
-                              max(2.5, level_height * layout.depth + 0.6)), layout="constrained")
+        fig = DisplayFigure(figsize=(max(4.0, column * layout.width), max(2.5, sum(heights) + 0.3)),
+                            layout="constrained")
         ax = fig.add_subplot()
-    pos = {n.id: (n.x, n.y) for n in layout.nodes}
+    _draw_layout(ax, layout, texts, fontsize, heights)
+    return fig if fig is not None else ax
+
+
+def _node_text(node: TreeNode, chars: int) -> str:
+    """What a node shows: an operator its text, a tube its label and its storage (wrapped)."""
+    if node.kind != "tube":
+        return node.text
+    detail = node.detail
+    if len(detail) > chars:
+        detail = "\n".join(textwrap.wrap(detail, chars))
+    return f"{node.text}\n{detail}"
+
+
+def _draw_layout(ax: Axes, layout: TreeLayout, texts: Mapping[str, str], fontsize: float,
+                 heights: Sequence[float]) -> None:
+    """The nodes and edges of ``layout`` on ``ax``; level ``d`` is ``heights[d]`` inches tall
+    (y in inches from the top, so the boxes fit their labels)."""
+    centres = np.cumsum(heights) - 0.5 * np.asarray(heights)
+    pos = {n.id: (n.x, -float(centres[n.depth])) for n in layout.nodes}
     for parent, child in layout.edges:
         (x0, y0), (x1, y1) = pos[parent], pos[child]
         ax.plot([x0, x1], [y0, y1], color="0.45", lw=1.0, zorder=1, gid=f"edge:{parent}->{child}")
+    line = 1.3 * fontsize / 72.0
     for n in layout.nodes:
+        x, y = pos[n.id]
         if n.kind == "tube":
             face = APPROXIMATION_COLORS.get(_approximation_name(n.node), "white")
-            detail = n.detail if len(n.detail) <= wrap + 4 else n.detail.replace(" · ", "\n")
-            lines = n.text.count("\n") + detail.count("\n") + 2
-            # text height in inches over the inches per level: the box fits its label
-            h = min(0.9, lines * fontsize * 1.25 / 72.0 / level_height + 0.06)
-            ax.add_patch(FancyBboxPatch((n.x - 0.46, n.y - h / 2), 0.92, h,
+            h = (texts[n.id].count("\n") + 1) * line + 0.1
+            ax.add_patch(FancyBboxPatch((x - 0.46, y - h / 2), 0.92, h,
                                         boxstyle="round,pad=0.0,rounding_size=0.06",
                                         facecolor=face, edgecolor="0.3", lw=0.8, zorder=2,
                                         gid=f"node:{n.id}"))
-            ax.text(n.x, n.y, f"{n.text}\n{detail}", ha="center", va="center",
-                    fontsize=fontsize, zorder=3, gid=f"node:{n.id}", linespacing=1.15)
+            ax.text(x, y, texts[n.id], ha="center", va="center", fontsize=fontsize, zorder=3,
+                    gid=f"node:{n.id}", linespacing=1.15)
         else:
-            ax.add_patch(Circle((n.x, n.y), 0.2, facecolor=_OPERATOR_COLOR, edgecolor="0.3",
-                                lw=0.8, zorder=2, gid=f"node:{n.id}"))
-            ax.text(n.x, n.y, n.text, ha="center", va="center", fontsize=fontsize + 1,
+            ax.add_patch(Ellipse((x, y), 0.4, min(0.4, 0.8 * heights[n.depth]),
+                                 facecolor=_OPERATOR_COLOR, edgecolor="0.3", lw=0.8, zorder=2,
+                                 gid=f"node:{n.id}"))
+            ax.text(x, y, texts[n.id], ha="center", va="center", fontsize=fontsize,
                     zorder=3, gid=f"node:{n.id}", fontweight="bold")
     ax.set_xlim(-0.55, layout.width - 0.45)
-    ax.set_ylim(-(layout.depth - 1) - 0.5, 0.5)
+    ax.set_ylim(-float(np.sum(heights)), 0.0)
     ax.set_axis_off()
-    return fig if fig is not None else ax
 
 
 # --------------------------------------------------------------------------------------------
@@ -436,11 +438,15 @@ def plot_tubes(
     tubes: Sequence[Any] | None = None,
     regions: Mapping[str, Any] | None = None,
     activation: int | None = None,
-    panel_size: float = 2.3,
+    panel_size: float | None = None,
     row_height: float = 0.7,
     color: str = _TUBE_FILL,
 ) -> Figure:
     """The tubes over time as small multiples: a row per tube, a panel per step.
+
+    Each row is titled with its tube's subformula; each set is drawn as one merged fill with
+    the outline of its union, and a panel whose set is small in the workspace (a tightened
+    target, say) gets a zoom inset on it.
 
     Parameters
     ----------
@@ -458,15 +464,17 @@ def plot_tubes(
     activation
         Activation step for tubes stored per activation (default: their first).
     panel_size, row_height
-        Inches per panel (width), and the height of a row as a fraction of it.
+        Inches per panel (width; default: the page width shared by the columns), and the
+        height of a row as a fraction of it.
     color
         Fill colour of the tube sets.
 
     Returns
     -------
     matplotlib.figure.Figure
-        ``axes`` of the figure are in row-major order; panel titles say the step and the
-        number of convex pieces (or "empty" outside the stored range).
+        ``axes`` of the figure are in row-major order (zoom insets are children of their
+        panel); panel titles say the step and the number of convex pieces (or "empty"
+        outside the stored range).
 
     Raises
     ------
@@ -476,12 +484,38 @@ def plot_tubes(
     TypeError
         Malformed ``steps``.
     """
+    for name, value in (("panel_size", panel_size), ("row_height", row_height)):
+        if value is None and name == "panel_size":
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ValueError(f"plot_tubes: {name} must be a number > 0, got {value!r}")
+    keep = _tube_rows(tree, steps, tubes)
+    ncols = max(len(s) for _, s in keep)
+    panel = panel_size or (PAGE_WIDTH - 0.5) / ncols
+    fig = DisplayFigure(figsize=(panel * ncols + 0.5, (panel * row_height + 0.5) * len(keep)),
+                        layout="constrained")
+    limits = workspace_limits(regions) if regions else None
+    rows = np.atleast_1d(fig.subfigures(len(keep), 1, squeeze=False)).reshape(-1)
+    for r, (subfig, (tube, ks)) in enumerate(zip(rows, keep, strict=True)):
+        act = activation
+        if act is None and getattr(tube, "by_activation", ()):
+            act = tube.activations[0]
+        subfig.suptitle(pretty_label(tube.label), fontsize=FONT_PT)
+        axes = subfig.subplots(1, ncols, squeeze=False)[0]
+        for c, ax in enumerate(axes):
+            if c >= len(ks):
+                ax.set_axis_off()
+                continue
+            _tube_panel(ax, tube, ks[c], act, regions or {}, limits, color)
+            ax.tick_params(labelsize=FONT_PT, labelleft=c == 0, labelbottom=r == len(keep) - 1)
+    return fig
+
+
+def _tube_rows(tree: Any, steps: Any, tubes: Sequence[Any] | None) -> list[tuple[Any, tuple]]:
+    """The ``(tube, steps)`` rows of :func:`plot_tubes` (its errors)."""
     rows = list(varying_tubes(tree) if tubes is None else tubes)
     if not rows:
         raise ValueError("plot_tubes: the tree has no time-varying tube to draw (all constant)")
-    for name, value in (("panel_size", panel_size), ("row_height", row_height)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-            raise ValueError(f"plot_tubes: {name} must be a number > 0, got {value!r}")
     if isinstance(steps, Mapping):
         unknown = sorted(set(steps) - {t.label for t in rows})
         if unknown:
@@ -491,36 +525,24 @@ def plot_tubes(
     keep = [(t, s) for t, s in zip(rows, per_row, strict=True) if s]
     if not keep:
         raise ValueError("plot_tubes: no step selected for any tube")
-    ncols = max(len(s) for _, s in keep)
-    fig = DisplayFigure(figsize=(panel_size * ncols + 1.0, panel_size * row_height * len(keep)
-                                 + 0.3), layout="constrained")
-    grid = fig.subplots(len(keep), ncols, squeeze=False, sharex=True, sharey=True)
-    for r, (tube, ks) in enumerate(keep):
-        act = activation
-        if act is None and getattr(tube, "by_activation", ()):
-            act = tube.activations[0]
-        base = "k" if tube.time_base == "absolute" else "s"
-        for c in range(ncols):
-            ax = grid[r, c]
-            ax.set_aspect("equal", adjustable="box")
-            if c >= len(ks):
-                ax.set_axis_off()
-                continue
-            if regions:
-                plot_workspace(ax, regions, labels=False)
-                ax.set_aspect("equal", adjustable="box")
-            region = tube.at(ks[c], act)
-            if region is None or is_whole_space(region):
-                title = "whole space"
-                ax.set_facecolor("#fbe3c8")
-            elif not getattr(region, "pieces", None):  # no set stored at this step
-                title = "empty"
-            else:
-                n = draw_set(ax, region, f"tube {tube.label!r} at {base} = {ks[c]}",
-                             facecolor=color, edgecolor="#b8671a", lw=0.5)
-                title = f"{n} piece{'s' if n != 1 else ''}"
-            ax.set_title(f"{base} = {ks[c]}: {title}", fontsize=8)
-            ax.tick_params(labelsize=7)
-        grid[r, 0].set_ylabel("\n".join(textwrap.wrap(pretty_label(tube.label), 16)),
-                              fontsize=8, rotation=0, ha="right", va="center")
-    return fig
+    return keep
+
+
+def _tube_panel(ax: Axes, tube: Any, k: int, activation: int | None,
+                regions: Mapping[str, Any], limits: Any, color: str) -> None:
+    """One panel of :func:`plot_tubes`: the tube's set at ``k`` over the workspace."""
+    base = "k" if tube.time_base == "absolute" else "s"
+    region, kind = tube_set_at(tube, k, activation)
+    if kind == "set":
+        for outline in region_outlines(region, f"tube {tube.label!r} at {base} = {k}"):
+            if outline.shape[1] != 2:
+                raise ValueError(f"tube {tube.label!r} at {base} = {k}: only 2-D sets can be "
+                                 f"drawn, got dimension {outline.shape[1]}")
+        n = len(region_outlines(region))
+        title = f"{n} piece{'s' if n != 1 else ''}"
+    else:
+        title = kind
+        if kind == "whole space":
+            ax.set_facecolor("#fbe3c8")
+    draw_sets_panel(ax, regions, [(None, region, color)], limits=limits, labels=False)
+    ax.set_title(f"{base} = {k}: {title}", fontsize=FONT_PT)

@@ -41,19 +41,10 @@ PENDING_SPLIT: frozenset[str] = frozenset({
     "hierstl.sets._planar.clip_rows",
     "hierstl.sets.reach.backward_reachable_tube",
     "hierstl.sets.reach.maximal_controlled_invariant",
-    # ttlt
-    "hierstl.ttlt.conjunction.construct_conjunction",
-    "hierstl.ttlt.obligations.build_modes",
-    "hierstl.ttlt._compiled.compile_input",
     # campaign
     "hierstl.campaign.grid.parse_grid",
     "hierstl.campaign.run.run_campaign",
     "hierstl.campaign.kinds.closed_loop_job",
-    # figures
-    "hierstl.animation.animate_run",
-    "hierstl.recording.record_run",
-    "hierstl.treeplot.plot_tubes",
-    "hierstl.plotting.paper.fig2_components",
     # bookprose
     "hierstl.report.findings.findings",
     "hierstl.cli.cmd_figures",

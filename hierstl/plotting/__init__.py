@@ -23,6 +23,8 @@ Shapes (``B`` realizations, ``T`` samples):
 from .base import (
     ABSTRACT_COLOR,
     CONCRETE_COLOR,
+    FONT_PT,
+    PAGE_WIDTH,
     DisplayFigure,
     new_figure,
     plot_tube,
@@ -43,12 +45,19 @@ from .chapters import (
     fig_tube_steps,
     fig_workspace_and_error,
 )
+from .overlays import LayerOpacity, blend, fill_set, plot_runs, union_boundary, zoom_inset
+from .panels import fig_set_panels, pretty_label
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
+from .readability import readability_problems, shown_texts
 
 __all__ = [
     "ABSTRACT_COLOR",
     "CONCRETE_COLOR",
     "DisplayFigure",
+    "FONT_PT",
+    "LayerOpacity",
+    "PAGE_WIDTH",
+    "blend",
     "fig1_workspace",
     "fig2_components",
     "fig3_error",
@@ -60,14 +69,22 @@ __all__ = [
     "fig_input_set_tradeoff",
     "fig_path_robustness",
     "fig_plans",
+    "fig_set_panels",
     "fig_timing_growth",
     "fig_tube_steps",
     "fig_workspace_and_error",
+    "fill_set",
     "new_figure",
+    "plot_runs",
     "plot_tube",
     "plot_workspace",
+    "pretty_label",
+    "readability_problems",
     "region_outlines",
     "region_style",
     "save_figure",
+    "shown_texts",
     "tightened_regions",
+    "union_boundary",
+    "zoom_inset",
 ]

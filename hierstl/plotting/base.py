@@ -27,7 +27,10 @@ __all__ = [
     "ABSTRACT_COLOR",
     "CONCRETE_COLOR",
     "CIRCLE_POINTS",
+    "COLUMN_WIDTH",
     "DisplayFigure",
+    "FONT_PT",
+    "PAGE_WIDTH",
     "U_BOUND_COLOR",
     "V_BOUND_COLOR",
     "as_box_bounds",
@@ -52,6 +55,13 @@ ABSTRACT_COLOR = "#d62728"
 U_BOUND_COLOR = "#1f5fbf"
 V_BOUND_COLOR = "black"
 CIRCLE_POINTS = 128
+#: Width in inches of the book's content column (sphinx-book-theme, at 96 CSS pixels per inch).
+COLUMN_WIDTH = 7.0
+#: Width in inches of a page-wide figure: a little narrower than the column, so that with the
+#: tight bounding box it is shown at its own size (a wider figure is scaled down, and its fonts).
+PAGE_WIDTH = 6.8
+#: Font size in points of legends, panel titles and annotations (the smallest text of a figure).
+FONT_PT = 9.0
 
 
 class DisplayFigure(Figure):
@@ -96,18 +106,6 @@ def new_figure(figsize: tuple[float, float], **kwargs: Any) -> DisplayFigure:
 # --------------------------------------------------------------------------------------------
 # validation helpers
 # --------------------------------------------------------------------------------------------
-
-
-
-
-
-
-
-
-
-
-
-
 
 
 def as_outputs(y: Any, name: str, n_steps: int | None) -> np.ndarray:
@@ -463,3 +461,4 @@ def save_figure(
             fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata)
         paths.append(path)
     return paths
+
