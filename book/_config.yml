@@ -62,6 +62,7 @@ sphinx:
   # book/_ext/hierstl_assets.py: MathJax on every page (math in chapter titles shows in the nav)
   local_extensions:
     hierstl_assets: _ext
+    hierstl_api: _ext
   config:
     # Jupyter Book's default extension list without sphinx_thebe (it writes a script URL on
     # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for chapter 7
@@ -82,6 +83,7 @@ sphinx:
       - sphinx-mathjax-offline
       - sphinxcontrib.bibtex
       - hierstl_assets
+      - hierstl_api
     bibtex_bibfiles: [references.bib]
     bibtex_default_style: plain
     bibtex_reference_style: author_year

@@ -195,7 +195,19 @@ def test_findings_cover_the_claims_of_the_issue():
     for value in ("2.500127", "1.975127", "3.400015", "0.427264", "24.2", "10/3", "269/60"):
         assert value in text, value
     verdicts = dict(zip(table.column("claim"), table.column("verdict"), strict=True))
-    assert verdicts["Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set"].startswith("does not")
+    assert verdicts["Ex. 4.1: hierarchical set 𝕊(Σ′, φᵋ) ⊕ B(ε) ⊋ direct set"].startswith(
+        "does not")
+    # the relation claims come from the one claims table, hierstl.examples.paper_claims
+    from hierstl.examples.paper_claims import example41_report, section5_report
+
+    for claims in (example41_report().claims, section5_report().claims):
+        for c in claims:
+            assert any(row.endswith(c.claim) for row in verdicts), c.claim
+    chapters = {link.text: link.href for link in table.column("chapter")
+                if link.href.endswith(".html")}
+    assert len(chapters) >= 3
+    for text, href in chapters.items():
+        assert report.chapter(href.removesuffix(".html")).label == text
 
 
 @given(st.floats(0.01, 3.0), st.integers(0, 2**16))
@@ -218,3 +230,54 @@ def test_closed_loop_table_reads_each_result():
                 inputs_admissible=False)
     table = report.closed_loop_table({"run": result}, eps=0.6)
     assert table.rows == (("run", "3", "True", "0.200", "0.4000 ≤ 0.6: True", "False"),)
+
+
+def test_chapters_are_numbered_as_the_toc_lists_them(tmp_path):
+    (tmp_path / "_toc.yml").write_text(
+        "format: jb-book\nroot: intro\noptions:\n  numbered: true\nchapters:\n"
+        "  - file: first  # a comment\n  - file: second\n    sections:\n"
+        "      - file: api/a\n      - file: api/b\n  - file: third\n")
+    (tmp_path / "api").mkdir()
+    (tmp_path / "intro.md").write_text("# The book\n")
+    for slug in ("first", "third", "api/a", "api/b"):
+        (tmp_path / f"{slug}.md").write_text(f"Intro line\n\n# Title of {slug}\n\ntext\n")
+    (tmp_path / "second.ipynb").write_text(
+        '{"cells": [{"cell_type": "code", "source": ["# not a title"]},'
+        ' {"cell_type": "markdown", "source": ["# Second $\\\\varphi$\\n", "text"]}]}')
+    got = [(c.slug, c.number, c.label) for c in report.chapters(tmp_path)]
+    assert got == [("intro", "", "The book"), ("first", "1", "chapter 1"),
+                   ("second", "2", "chapter 2"), ("api/a", "2.1", "section 2.1"),
+                   ("api/b", "2.2", "section 2.2"), ("third", "3", "chapter 3")]
+    assert report.chapter("second", tmp_path).title == "Second $\\varphi$"
+    assert report.chapter("third", tmp_path).href == "third.html"
+    with pytest.raises(report.TocError, match="'missing' is not in _toc.yml; it lists intro"):
+        report.chapter("missing", tmp_path)
+    with pytest.raises(LookupError):
+        report.chapter("missing", tmp_path)
+
+
+def test_the_book_toc_numbers_the_chapters():
+    assert report.chapter("intro").number == ""
+    numbers = [c.number for c in report.chapters() if "." not in c.number and c.number]
+    assert numbers == [str(i) for i in range(1, len(numbers) + 1)]
+
+
+def test_build_timings_are_measured_once_and_read_back(tmp_path, monkeypatch):
+    from hierstl.report import timings
+
+    calls = []
+
+    def fake(repeat=5):
+        calls.append(repeat)
+        return report.Section5Timings(0.01 * len(calls), 1e-4, 0.1, 160, 100)
+
+    monkeypatch.setenv(timings.TIMINGS_ENV, str(tmp_path / "t.json"))
+    monkeypatch.setattr(timings, "section5_timings", fake)
+    first = report.build_timings()
+    assert report.build_timings() == first and len(calls) == 1
+    assert "160 steps" in report.includes(first)["online_step"]
+    report.clear_build_timings()
+    assert report.build_timings().construction == 0.02 and len(calls) == 2
+    (tmp_path / "t.json").write_text('{"key": "other", "timings": {}}')
+    report.build_timings()
+    assert len(calls) == 3  # a measurement of another source or machine is not reused

@@ -11,6 +11,9 @@
   The build therefore sets the inline backend for the kernels, for every chapter at once (not a
   ``%matplotlib inline`` in some notebooks). Figures of ``hierstl.plotting`` render under any
   backend (``DisplayFigure._repr_png_``).
+* Each build measures the Section V timings once (:func:`hierstl.report.build_timings`): the
+  previous build's measurement is deleted when the configuration is read, before any notebook
+  runs, so the first chapter that quotes a timing measures it and every later one reads it.
 """
 
 from __future__ import annotations
@@ -24,6 +27,9 @@ KERNEL_MPLBACKEND = "module://matplotlib_inline.backend_inline"
 
 def _kernel_environment(app: Any, config: Any) -> None:
     os.environ["MPLBACKEND"] = KERNEL_MPLBACKEND
+    from hierstl.report import clear_build_timings
+
+    clear_build_timings()
 
 
 def setup(app: Any) -> dict[str, Any]:

@@ -1,5 +1,9 @@
 """The paper's claims about Example 4.1 and Section V, each certified or refuted with numbers.
 
+This module is the one place these claims are made: :func:`hierstl.report.findings` (the
+book's findings table) takes its relation rows from :func:`example41_report` and
+:func:`section5_report` instead of restating them.
+
 Every claim is checked by :mod:`hierstl.relation` (Definitions 3.1–3.3, Theorem 3.1) and
 compared with the closed forms and designs of :mod:`hierstl.design`; the prose of each claim is
 generated from the computed numbers and the systems' data (nothing typed), so it follows any
@@ -197,10 +201,13 @@ def example41_report(seed: int = 0) -> PaperReport:
                    "holds",
                    f"worst-case next error {nxt.value:.9g} (closed form ρε + w̄ = {rate:.6g}·{eps:g}"
                    f" + {w_bar:.6g} = {rate * eps + w_bar:.9g}) ≤ ε = {eps:g}", rel.verdict),
-        PaperClaim("Def. 3.1, second bullet read literally (arbitrary past u ∈ U)",
+        PaperClaim("Def. 3.1, second bullet read literally (arbitrary past u ∈ U), for the "
+                   f"affine interface u_v = v − {gain:g}(x − z) of the paper",
                    "(implicitly claimed)",
                    f"{'fails' if lit.confirmed else 'no violation found'}: {lit.quantity} = "
-                   f"{lit.value:.6g} after one step ({lit.note})",
+                   f"{lit.value:.6g} after one step ({lit.note}); so does every affine gain "
+                   "that keeps the relation, while an interface that saturates u to U meets "
+                   "the literal bullet",
                    Verdict.FALSIFIED if lit.confirmed else Verdict.INCONCLUSIVE),
     )
     numbers = (

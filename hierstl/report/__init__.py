@@ -7,6 +7,9 @@ lines, lives here, where it is tested.
   (``_repr_html_``) and as aligned text elsewhere; cells may be :class:`Link` objects.
 * Timing helpers: :func:`median_seconds` (median of repeated wall-clock runs), and the machine:
   :func:`cpu_model`, :func:`memory_gib`, :func:`machine_table`.
+* The book's own structure and one measurement per build: :func:`chapter` / :func:`chapters`
+  (numbers and titles from ``book/_toc.yml``), :func:`build_timings` (the Section V timings,
+  measured once per book build and read back by every chapter) with :func:`includes`.
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
 * Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
   bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
@@ -54,15 +57,23 @@ from .table import (
     Link,
     Table,
 )
+from .timings import build_timings, clear_build_timings, includes
+from .toc import Chapter, TocError, chapter, chapters
 
 __all__ = [
+    "Chapter",
     "ConstructionGrowth",
     "InputSetTradeoff",
     "Link",
     "Section5Timings",
     "Table",
+    "TocError",
     "abstract_online_run",
     "build_table",
+    "build_timings",
+    "chapter",
+    "chapters",
+    "clear_build_timings",
     "closed_loop_table",
     "construction_growth",
     "cpu_model",
@@ -71,6 +82,7 @@ __all__ = [
     "entering_leaving",
     "findings",
     "git_commit",
+    "includes",
     "input_set_tradeoff",
     "inscribed_polygon_bounds",
     "inscribed_tube_check",

@@ -7,10 +7,9 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
-import numpy as np
-
 from .chapters import entering_leaving, open_loop_disturbance_spread
 from .table import Link, Table
+from .toc import chapter
 
 # --------------------------------------------------------------------------------------------
 # the findings: every claim of the paper checked in the book
@@ -21,129 +20,139 @@ def _f(value: float, digits: int = 6) -> str:
     return f"{float(value):.{digits}f}"
 
 
-def findings() -> Table:
-    """Every claim of the paper the book checks: paper's value, ours, verdict, chapter.
+def _chapter_link(slug: str) -> Link:
+    """``chapter N`` linked to its page, numbered as ``book/_toc.yml`` numbers it."""
+    page = chapter(slug)
+    return Link(page.label, page.href)
 
-    Computed from the public API when called (a few seconds: exact tubes, relation checks, the
-    Section V closed loop with 100 realizations).
-    """
-    from hierstl.design import max_input_set, min_epsilon_for_interface
-    from hierstl.examples import (
-        example41_epsilon_sweep,
-        example41_exact,
-        example41_systems,
-        section5,
-        section5_systems,
-    )
+
+#: our verdict on a claim of :mod:`hierstl.examples.paper_claims`, in the table's words
+_VERDICT_WORDS = {"CERTIFIED": "holds", "FALSIFIED": "fails", "INCONCLUSIVE": "not decided"}
+
+
+def _claim_rows(report: Any, where: Link) -> list[tuple[Any, ...]]:
+    """The rows of one :class:`~hierstl.examples.paper_claims.PaperReport` (the one source of
+    the relation claims), prefixed with the example's name."""
+    prefix = "Ex. 4.1" if report.title.startswith("Example") else "Sec. V"
+    return [(f"{prefix}: {c.claim}", c.paper, c.ours, _VERDICT_WORDS[c.verdict.name], where)
+            for c in report.claims]
+
+
+def _example41_rows() -> list[tuple[Any, ...]]:
+    """Example 4.1's radii and the inclusion the paper claims, from the exact tubes."""
+    from hierstl.examples import example41_epsilon_sweep, example41_exact
     from hierstl.examples.example41 import PAPER_ABSTRACT, PAPER_CONCRETE
-    from hierstl.relation import (
-        NormSimulationFunction,
-        check_relation,
-        check_simulation_function,
-        literal_admissibility_witness,
-    )
 
-    ch3, ch4 = Link("relation", "relation.html"), Link("Example 4.1", "example41.html")
-    ch5, ch6 = Link("Section V", "section5.html"), Link("computation", "computation.html")
-    fi = Link("below", "#definition-4-2-two-readings")
-    rows: list[tuple[Any, ...]] = []
-
+    here = _chapter_link("example41")
     ex = example41_exact()
     end = len(ex.concrete.radii) - 1
+    rows: list[tuple[Any, ...]] = []
     for label, paper, ours, step in (
-            ("Ex. 4.1: S^Σ_φ is the ball of radius", PAPER_CONCRETE, ex.direct_radius,
+            ("the direct set 𝕊(Σ, φ) is the ball of radius", PAPER_CONCRETE, ex.direct_radius,
              ex.paper_steps()[0]),
-            ("Ex. 4.1: S^Σ′_φ^ε is the ball of radius", PAPER_ABSTRACT, ex.abstract_radius,
-             ex.paper_steps()[1])):
+            ("the abstract set 𝕊(Σ′, φᵋ) is the ball of radius", PAPER_ABSTRACT,
+             ex.abstract_radius, ex.paper_steps()[1])):
         where = ("" if step is None else
                  f": the paper's value is our tube at s = {step}, {end - step} step(s) before "
                  f"the window's end")
-        rows.append((label, f"{paper} ≈ {_f(paper)}", f"{ours} ≈ {_f(ours)}",
-                     ("agrees" if ours == paper else "differs" + where), ch4))
+        rows.append((f"Ex. 4.1: {label}", f"{paper} ≈ {_f(paper)}", f"{ours} ≈ {_f(ours)}",
+                     ("agrees" if ours == paper else "differs" + where), here))
     best = example41_epsilon_sweep([0.5], gain=None)[0]
-    paper_hier = PAPER_ABSTRACT + ex.eps
     tie = best.hierarchical_radius == best.direct_radius
-    rows.append(("Ex. 4.1: hierarchical set S^Σ′ ⊕ B_ε ⊋ direct set",
-                 f"holds ({_f(paper_hier, 2)} > {_f(PAPER_CONCRETE, 2)})",
+    rows.append(("Ex. 4.1: hierarchical set 𝕊(Σ′, φᵋ) ⊕ B(ε) ⊋ direct set",
+                 f"holds ({_f(PAPER_ABSTRACT + ex.eps, 2)} > {_f(PAPER_CONCRETE, 2)})",
                  f"{_f(ex.hierarchical_radius)} vs {_f(ex.direct_radius)}; best gain "
                  f"K = {float(best.gain):g}: {_f(best.hierarchical_radius)} vs "
                  f"{_f(best.direct_radius)}",
                  "holds" if ex.hierarchical_larger else
-                 "does not hold (smaller" + ("; a tie at best)" if tie else ")"), ch4))
+                 "does not hold (smaller" + ("; a tie at best)" if tie else ")"), here))
+    return rows
 
+
+def _design_rows() -> list[tuple[Any, ...]]:
+    """The largest admissible U′ and the smallest ε for the paper's gains."""
+    from hierstl.design import max_input_set, min_epsilon_for_interface
+    from hierstl.examples import example41_systems, section5_systems
+
+    here = _chapter_link("relation")
     con, ab, itf = example41_systems()
-    rel = check_relation(con, ab, itf, epsilon=0.5)
-    adm = rel.part("admissibility")
-    margin = 5.2 - adm.upper
-    rows.append(("Ex. 4.1: U′ = B(3.95) is admissible (‖u‖ ≤ 5.2)", "yes",
-                 f"worst ‖u‖ = {_f(adm.upper)} ({adm.bound_kind}); relation {rel.verdict.name}",
-                 ("holds" + (", with zero margin" if abs(margin) < 1e-9 else
-                             f", margin {margin:.6f}")) if margin > -1e-9 else "fails", ch3))
-    lit = literal_admissibility_witness(con, ab, itf, epsilon=0.5)
-    rows.append(("Def. 3.1, second bullet read literally (any past u ∈ U)", "(implied)",
-                 f"u₁ = {np.round(lit.u, 6).tolist()} leaves U by {_f(lit.value)}",
-                 ("fails (confirmed witness); the book certifies the first bullet" if
-                  lit.confirmed else "no confirmed counterexample"), ch3))
-
     con5, ab5, itf5 = section5_systems()
-    rel5 = check_relation(con5, ab5, itf5, epsilon=0.6)
-    adm5, nxt5 = rel5.part("admissibility"), rel5.part("Def. 3.3 (ii)")
-    worst_u = max(adm5.detail("worst-case |u_1|"), adm5.detail("worst-case |u_2|"))
-    rows.append(("Sec. V: U′ = [−2.2, 2.2]² is admissible (|u_i| ≤ 3.5)", "yes",
-                 f"worst |u_i| = {_f(worst_u)}", "holds" if worst_u <= 3.5 else "fails", ch3))
     largest = max_input_set(con5, ab5, itf5, 0.6, kind="box").value
     largest41 = max_input_set(con, ab, itf, 0.5, kind="ball").value
-    rows.append(("largest admissible U′ for the paper's gain", "3.95 (Ex. 4.1), 2.2 (Sec. V)",
-                 f"radius {_f(largest41)} (Ex. 4.1), half-width {_f(largest)} (Sec. V)",
-                 ("the paper's choices are admissible" if largest41 >= 3.95 - 1e-9 and
-                  largest >= 2.2 else "a choice of the paper is not admissible")
-                 + ("; Sec. V's is not the largest" if largest > 2.2 + 1e-6 else ""), ch3))
     e41 = min_epsilon_for_interface(con, ab, itf)[0].value
     e5 = min_epsilon_for_interface(con5, ab5, itf5)[0].value
-    rows.append(("smallest ε for the paper's gain", "0.5 (Ex. 4.1), 0.6 (Sec. V) chosen",
-                 f"{_f(e41)} (Ex. 4.1), {_f(e5)} (Sec. V)",
-                 "the paper's ε are feasible" if e41 <= 0.5 and e5 <= 0.6 else
-                 "a paper ε is below the smallest", ch3))
-    rows.append(("Sec. V: relation at ε = 0.6 (next error ≤ ε)", "holds",
-                 f"sup next error ≤ {_f(nxt5.value)} ({nxt5.bound_kind}); attained "
-                 f"{_f(nxt5.lower)}", "holds" if nxt5.value <= 0.6 else "fails", ch3))
-    V = NormSimulationFunction.identity(2)
-    as_written = check_simulation_function(con5, ab5, itf5, V, alpha_lower=1.0, alpha_upper=1.0,
-                                           sigma=1.0, gamma=0.995)
-    wit = as_written.part("(6)").witness
-    rows.append(("Sec. V: V = ‖x − z‖ is a robust simulation function (ineq. (6))", "(implied)",
-                 f"at x = z, w = 0: V⁺ − (1 − γ)V − σ(0) = {_f(wit.value)} > 0 (confirmed: "
-                 f"{wit.confirmed})",
-                 ("fails for every V: (5) forces V(x, x) = 0, the next error is 0.1·sin x ≠ 0"
-                  if wit.confirmed and as_written.verdict.name == "FALSIFIED" else
-                  as_written.verdict.name), ch3))
-    spread = open_loop_disturbance_spread(Fraction(3), Fraction(1, 5), 5)
-    rows.append(("Def. 4.2 read literally (one input sequence for all w)", "(not discussed)",
-                 f"disturbance reach at k = 5: {float(spread):g} vs radius 10",
-                 "direct set empty" if spread > 10 else "not decided here", fi))
-    paper_row = lipschitz_counterexample(eps=0.5, lipschitz=2.0).rows[0]
-    rows.append(("Thm. 4.1: ρ^φ^ε(q) ≥ 0 and ‖y − q‖ ≤ ε give y ⊨ φ", "for any g_μ",
-                 f"g(y) = 2y₁, ε = 0.5: q₁ = {paper_row[1]} ⊨ μ^ε, y₁ = {paper_row[2]} gives "
-                 f"g(y) = {paper_row[3]}",
-                 "holds for 1-Lipschitz g_μ only" if paper_row[-1] == "y ⊭ μ" else "holds",
-                 Link("below", "#theorem-4-1-needs-1-lipschitz-predicate-functions")))
+    return [
+        ("largest admissible U′ for the paper's gain", "3.95 (Ex. 4.1), 2.2 (Sec. V)",
+         f"radius {_f(largest41)} (Ex. 4.1), half-width {_f(largest)} (Sec. V)",
+         ("the paper's choices are admissible" if largest41 >= 3.95 - 1e-9 and
+          largest >= 2.2 else "a choice of the paper is not admissible")
+         + ("; Sec. V's is not the largest" if largest > 2.2 + 1e-6 else ""), here),
+        ("smallest ε for the paper's gain", "0.5 (Ex. 4.1), 0.6 (Sec. V) chosen",
+         f"{_f(e41)} (Ex. 4.1), {_f(e5)} (Sec. V)",
+         "the paper's ε are feasible" if e41 <= 0.5 and e5 <= 0.6 else
+         "a paper ε is below the smallest", here),
+    ]
 
-    sc = section5()
-    res = sc.run(n_runs=100, disturbances="uniform", seed=0)
+
+def _section4_rows() -> list[tuple[Any, ...]]:
+    """Definition 4.2 read literally and Theorem 4.1 with a predicate that is not 1-Lipschitz."""
+    spread = open_loop_disturbance_spread(Fraction(3), Fraction(1, 5), 5)
+    paper_row = lipschitz_counterexample(eps=0.5, lipschitz=2.0).rows[0]
+    return [
+        ("Def. 4.2 read literally (one input sequence for all w)", "(not discussed)",
+         f"disturbance reach at k = 5: {float(spread):g} vs radius 10",
+         "direct set empty" if spread > 10 else "not decided here",
+         Link("below", "#definition-4-2-two-readings")),
+        ("Thm. 4.1: ρ(q; φᵋ) ≥ 0 and ‖y − q‖ ≤ ε give y ⊨ φ", "for any predicate function g",
+         f"g(y) = 2y₁, ε = 0.5: q₁ = {paper_row[1]} ⊨ μᵋ, y₁ = {paper_row[2]} gives "
+         f"g(y) = {paper_row[3]}",
+         "holds for 1-Lipschitz g only" if paper_row[-1] == "y ⊭ μ" else "holds",
+         Link("below", "#theorem-4-1-needs-1-lipschitz-predicate-functions")),
+    ]
+
+
+def _section5_rows() -> list[tuple[Any, ...]]:
+    """Fig. 2's event times and the 100 closed-loop runs of Section V; the paper's timings."""
+    from hierstl.examples import section5
+
+    here = _chapter_link("section5")
+    res = section5().run(n_runs=100, disturbances="uniform", seed=0)
     c = res.concrete
-    times = entering_leaving(c.enter, c.leave)
     paper_times = {"S1": ("29.5 or 30", "36.5 or 37.5"), "S2": ("68 or 68.5", "—")}
-    for name, entered, left in times.rows:
+    rows: list[tuple[Any, ...]] = []
+    for name, entered, left in entering_leaving(c.enter, c.leave).rows:
         pe, pl = paper_times.get(name, ("—", "—"))
         rows.append((f"Fig. 2: {name} entered / left at (s)", f"{pe} / {pl}",
-                     f"{entered} / {left}", "similar (our layout and rule)", ch5))
-    rows.append(("Sec. V: all 100 runs satisfy φ, ‖y − q‖ ≤ 0.6, u ∈ U", "yes",
+                     f"{entered} / {left}", "similar (our layout and rule)", here))
+    rows.append((f"Sec. V: all {c.n_runs} runs satisfy φ, ‖y − q‖ ≤ 0.6, u ∈ U", "yes",
                  f"{res.all_satisfied}, max ‖y − q‖ = {c.max_error.max():.3f}, "
                  f"{res.inputs_admissible}", "holds" if res.all_satisfied and
-                 res.precision_kept and res.inputs_admissible else "FAILS", ch5))
+                 res.precision_kept and res.inputs_admissible else "FAILS", here))
     rows.append(("timings: construction 2.4692 s, 0.322 s per online step", "Matlab, i7-6600U",
-                 "measured at build time (table below, not checked)", "not comparable 1:1",
-                 ch6))
+                 "measured once per build (table below, not checked)", "not comparable 1:1",
+                 _chapter_link("computation")))
+    return rows
+
+
+def findings() -> Table:
+    """Every claim of the paper the book checks: paper's value, ours, verdict, chapter.
+
+    Computed from the public API when called (a few seconds: exact tubes, the relation claims
+    of :mod:`hierstl.examples.paper_claims` — the one place those claims are made — and the
+    Section V closed loop with 100 realizations). The chapter column links each row to the
+    chapter with the details, numbered from ``book/_toc.yml`` (:func:`hierstl.report.chapter`).
+
+    Returns
+    -------
+    Table
+        Columns claim, paper, computed here, verdict, chapter.
+    """
+    from hierstl.examples.paper_claims import example41_report, section5_report
+
+    relation = _chapter_link("relation")
+    rows = (_example41_rows() + _claim_rows(example41_report(), relation)
+            + _claim_rows(section5_report(), relation) + _design_rows() + _section4_rows()
+            + _section5_rows())
     return Table(("claim", "paper", "computed here", "verdict", "chapter"), rows)
 
 
@@ -177,7 +186,7 @@ def definition42_readings() -> Table:
          f"gain K = {float(best.gain):g})",
          "never strict: the hierarchical controller is itself such a policy"),
     ]
-    return Table(("reading of Def. 4.2", "direct S^Σ_φ", "hierarchical S^Σ′_φ^ε ⊕ B_ε",
+    return Table(("reading of Def. 4.2", "direct 𝕊(Σ, φ)", "hierarchical 𝕊(Σ′, φᵋ) ⊕ B(ε)",
                   "hierarchical ⊇ direct"), rows)
 
 
