@@ -6,10 +6,11 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 # Agg for the tests and `make figures` (no display); the kernels that execute notebooks (nbval,
 # the book) use the inline backend so that figures are captured as outputs: book/_ext sets it
-# for the book build whatever the caller's environment, and nbval gets it here.
+# for the book build whatever the caller's environment (nbval executes nothing: it compares the
+# book build's executed copies).
 export MPLBACKEND := Agg
 KERNEL_MPLBACKEND := module://matplotlib_inline.backend_inline
-nbval book: export MPLBACKEND := $(KERNEL_MPLBACKEND)
+book: export MPLBACKEND := $(KERNEL_MPLBACKEND)
 export PYTHONHASHSEED := 0
 
 .PHONY: all venv test lint pytest nbval book browser-test chromium figures bench clean
@@ -26,8 +27,9 @@ $(STAMP): environment/requirements.txt pyproject.toml
 
 venv: $(STAMP)
 
-## test: ruff, the unit/property tests, nbval over the book, the offline HTML build and the browser test
-test: lint pytest nbval book browser-test
+## test: ruff, the unit/property tests, the offline HTML build (executes every notebook once),
+## nbval's check of that execution's tagged outputs, and the browser test
+test: lint pytest book nbval browser-test
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check hierstl tests benchmarks book
@@ -35,10 +37,11 @@ lint: $(STAMP)
 pytest: $(STAMP)
 	$(VENV)/bin/pytest tests -m "not browser"
 
-nbval: $(STAMP)
-	@nbs=$$(find book -name '*.ipynb' -not -path '*/_build/*' -not -path '*/.ipynb_checkpoints/*' | sort); \
-	if [ -n "$$nbs" ]; then $(VENV)/bin/pytest --nbval-lax -p no:cacheprovider $$nbs; \
-	else echo "nbval: no notebooks yet"; fi
+## nbval: nbval's comparison of the tagged outputs (cells tagged nbval-check-output) of the
+## notebooks that `book` has just executed, against the stored notebooks. Each notebook runs once
+## per `make test`: in the book build (execute_notebooks: force), never a second time here.
+nbval: book
+	$(VENV)/bin/pytest -p no:cacheprovider -m browser tests/book/test_stored_outputs.py
 
 ## book: HTML with warnings as errors, fully offline (MathJax from a local copy)
 book: $(STAMP)
@@ -49,7 +52,8 @@ chromium:
 	@command -v chromium >/dev/null 2>&1 || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null)
 
 browser-test: $(STAMP) chromium
-	@if [ -f book/_toc.yml ]; then $(VENV)/bin/pytest tests -m browser; \
+	@if [ -f book/_toc.yml ]; then $(VENV)/bin/pytest tests -m browser \
+	  --ignore=tests/book/test_stored_outputs.py; \
 	else echo "browser-test: no book yet"; fi
 
 ## figures: every figure of the book under figures/ and rerun recordings under logs/

@@ -6,11 +6,13 @@ logo: ""
 only_build_toc_files: true
 exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]
 
-# Every notebook is re-executed on each build (`force`), so the HTML always shows what the current
-# library computes, and a notebook that raises fails `make book`. `off` would save the execution
-# time but could show outputs older than the library. Stored outputs are checked separately by
-# nbval (`make nbval`, lax mode, cells tagged `nbval-check-output`). The executing kernels get
-# matplotlib's inline backend from book/_ext/hierstl_assets.py, so every figure is captured.
+# Every notebook is executed once per build (`force`), so the HTML always shows what the current
+# library computes, and a notebook that raises fails `make book`. `make nbval` then compares the
+# outputs of cells tagged `nbval-check-output` in these executed copies (written by myst-nb to
+# _build/jupyter_execute/) with the stored notebooks, by nbval's own comparison
+# (tests/book/test_stored_outputs.py): each notebook runs once per `make test`. The executing
+# kernels get matplotlib's inline backend from book/_ext/hierstl_assets.py, so every figure is
+# captured.
 execute:
   execute_notebooks: force
   timeout: 300
@@ -111,5 +113,8 @@ sphinx:
       search_bar_text: "Search the book"
       navigation_with_keys: false
     html_static_path: [_static]
+    # markdown a notebook prints (the headline box of the first page) is parsed as MyST, so its
+    # {doc} links and $math$ work
+    nb_render_markdown_format: myst
     html_show_sourcelink: false
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -288,6 +288,61 @@ def _print_run_report(name: str, view: RunView, eps: float | None, out: TextIO) 
     return ok
 
 
+def _section5_figures(scenario: Any, view: RunView, fig_dir: Path) -> list[Path]:
+    """Paper Figs. 1–4 from the closed loop, as the book's Section V chapter draws them.
+
+    Tightened regions and ε-tube, target bands and entering/leaving times, the certified
+    one-step error, the bounds of U and U′.
+    """
+    t, q, y, u, v = view.times, view.q, view.y, view.u, view.v
+    eps, c, regions = scenario.eps, view.result.concrete, scenario.regions
+    one_step = check_relation(scenario.concrete, scenario.abstract, scenario.interface,
+                              epsilon=eps).part("Def. 3.3 (ii)").value
+    enter = np.concatenate([np.asarray(c.enter[n], float) for n in scenario.target_regions])
+    leave = np.concatenate([np.asarray(c.leave[n], float) for n in scenario.target_regions])
+    enter, leave = enter[np.isfinite(enter)], leave[np.isfinite(leave)]  # NaN: never
+    figs = {
+        "fig1": plotting.fig1_workspace(
+            regions, y, q, eps=eps, tightened=plotting.tightened_regions(regions, eps=eps)),
+        "fig2": plotting.fig2_components(t, y, q, _task_windows(scenario.formula),
+                                         bands=scenario.target_regions,
+                                         events={"entering": enter, "leaving": leave}),
+        "fig3": plotting.fig3_error(t, view.errors, eps=eps, bound=one_step),
+        "fig4": plotting.fig4_inputs(t, u, v, U_bounds=scenario.concrete.U,
+                                     V_bounds=scenario.abstract.V),
+    }
+    written: list[Path] = []
+    for stem, fig in figs.items():
+        written.extend(plotting.save_figure(fig, stem, fig_dir))
+    return written
+
+
+def _example41_figure(fig_dir: Path) -> list[Path]:
+    """The exact satisfiable sets of Example 4.1 beside the paper's two radii."""
+    exact = example41_exact()
+    abstract_set = r"\mathbb{S}^{\Sigma'}_{\varphi^\varepsilon}"
+    labels = (r"$\mathbb{S}^{\Sigma}_{\varphi}$ (direct)", f"${abstract_set}$ (abstract)",
+              rf"${abstract_set} \oplus B_\varepsilon$ (hierarchical)")
+    computed = dict(zip(labels, (exact.direct_radius, exact.abstract_radius,
+                                 exact.hierarchical_radius), strict=True))
+    # the paper states the first two radii only
+    stated = dict(zip(labels[:2], (PAPER_CONCRETE, PAPER_ABSTRACT), strict=True))
+    fig = plotting.fig_example41({k: float(r) for k, r in computed.items()},
+                                 {k: float(r) for k, r in stated.items()})
+    return plotting.save_figure(fig, "example41", fig_dir)
+
+
+def _book_pages(slugs: Sequence[str]) -> str:
+    """``"chapter 6 (section5.html), chapter 5 (example41.html)"`` from ``book/_toc.yml``, or
+    ``""`` outside a source checkout (no book to point at)."""
+    from hierstl.report import TocError, chapter
+
+    try:
+        return ", ".join(f"{c.label} ({c.href})" for c in map(chapter, slugs))
+    except TocError:
+        return ""
+
+
 def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     """The ``figures`` command (``make figures``).
 
@@ -311,38 +366,13 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     view = progress(f"closed loop (Algorithm 2), {args.realizations} realizations",
                     lambda: _closed_loop(scenario, args.realizations, args.seed, False,
                                          controller))
-    t, q, y, u, v = view.times, view.q, view.y, view.u, view.v
-    regions = scenario.regions
-    written: list[Path] = []
-
-    def section5_figures() -> None:
-        # the same figures as book chapter 5: tightened regions and ε-tube, target bands and
-        # entering/leaving times, the certified one-step error, the bounds of U and U′
-        eps, c = scenario.eps, view.result.concrete
-        one_step = check_relation(scenario.concrete, scenario.abstract, scenario.interface,
-                                  epsilon=eps).part("Def. 3.3 (ii)").value
-        enter = np.concatenate([np.asarray(c.enter[n], float) for n in scenario.target_regions])
-        leave = np.concatenate([np.asarray(c.leave[n], float) for n in scenario.target_regions])
-        enter, leave = enter[np.isfinite(enter)], leave[np.isfinite(leave)]  # NaN: never
-        figs = {
-            "fig1": plotting.fig1_workspace(
-                regions, y, q, eps=eps, tightened=plotting.tightened_regions(regions, eps=eps)),
-            "fig2": plotting.fig2_components(t, y, q, _task_windows(scenario.formula),
-                                             bands=scenario.target_regions,
-                                             events={"entering": enter, "leaving": leave}),
-            "fig3": plotting.fig3_error(t, view.errors, eps=eps, bound=one_step),
-            "fig4": plotting.fig4_inputs(t, u, v, U_bounds=scenario.concrete.U,
-                                         V_bounds=scenario.abstract.V),
-        }
-        for stem, fig in figs.items():
-            written.extend(plotting.save_figure(fig, stem, fig_dir))
-
-    progress("Figs. 1-4", section5_figures)
+    written = list(progress("Figs. 1-4", lambda: _section5_figures(scenario, view, fig_dir)))
 
     def recording() -> None:
         tubes, mismatches = _active_tubes(view)
-        info = record_run(log_dir / "section5.rrd", t, regions, q, y, u, v, view.errors, tubes,
-                          eps=scenario.eps, recording_id="hierstl-section5")
+        info = record_run(log_dir / "section5.rrd", view.times, scenario.regions, view.q,
+                          view.y, view.u, view.v, view.errors, tubes, eps=scenario.eps,
+                          recording_id="hierstl-section5")
         written.append(info.path)
         shown = sum(tube is not None for tube in tubes)
         note = f"; {mismatches} lookups did not contain z_k, left out" if mismatches else ""
@@ -350,24 +380,13 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             print(f" (active tube at {shown}/{len(tubes)} steps{note})", end="", file=err)
 
     progress("rerun recording", recording)
-
-    def example41_figure() -> None:
-        exact = example41_exact()
-        abstract_set = r"\mathbb{S}^{\Sigma'}_{\varphi^\varepsilon}"
-        labels = (r"$\mathbb{S}^{\Sigma}_{\varphi}$ (direct)", f"${abstract_set}$ (abstract)",
-                  rf"${abstract_set} \oplus B_\varepsilon$ (hierarchical)")
-        computed = dict(zip(labels, (exact.direct_radius, exact.abstract_radius,
-                                     exact.hierarchical_radius), strict=True))
-        # the paper states the first two radii only
-        stated = dict(zip(labels[:2], (PAPER_CONCRETE, PAPER_ABSTRACT), strict=True))
-        fig = plotting.fig_example41({k: float(r) for k, r in computed.items()},
-                                     {k: float(r) for k, r in stated.items()})
-        written.extend(plotting.save_figure(fig, "example41", fig_dir))
-
-    progress("Example 4.1 figure", example41_figure)
+    written.extend(progress("Example 4.1 figure", lambda: _example41_figure(fig_dir)))
     ok = progress("report", lambda: _print_run_report("section5", view, scenario.eps, out))
     for path in written:
         print(f"wrote {path}", file=out)
+    pages = _book_pages(("section5", "example41"))
+    if pages:
+        print(f"the book shows these figures in {pages}", file=out)
     return 0 if ok else 1
 
 

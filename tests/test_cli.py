@@ -69,6 +69,12 @@ def test_figures_writes_every_file_and_records_the_library_run(tmp_path):
             assert f"wrote {path}" in out
     assert "verdict: all guarantees hold" in out
     assert "[2/7] tTLT construction (Algorithm 1)" in err
+    # the chapters are named as book/_toc.yml numbers them, not typed
+    from hierstl.report import chapter
+
+    ch5, ch41 = chapter("section5"), chapter("example41")
+    assert (f"the book shows these figures in {ch5.label} (section5.html), {ch41.label} "
+            "(example41.html)") in out
     # the recording holds exactly the concrete outputs of the library's own run
     expected = section5().run(n_runs=4, seed=3).concrete.y
     rows, tubes = {}, {}

@@ -281,3 +281,27 @@ def test_build_timings_are_measured_once_and_read_back(tmp_path, monkeypatch):
     (tmp_path / "t.json").write_text('{"key": "other", "timings": {}}')
     report.build_timings()
     assert len(calls) == 3  # a measurement of another source or machine is not reused
+
+
+def test_stlpy_verdict_is_read_from_a_results_file(tmp_path):
+    assert report.stlpy_verdict(tmp_path) is None
+    (tmp_path / "stlpy_other.json").write_text('{"rows": []}')
+    assert report.stlpy_verdict(tmp_path) is None
+    (tmp_path / "stlpy_map.json").write_text('{"verdict": "hierstl within 2x of stlpy"}')
+    assert report.stlpy_verdict(tmp_path) == "hierstl within 2x of stlpy (from `stlpy_map.json`)"
+
+
+def test_headline_box_is_computed(tmp_path, monkeypatch):
+    from hierstl.examples import example41_exact
+    from hierstl.report import headline
+
+    monkeypatch.setattr(headline, "build_timings",
+                        lambda: report.Section5Timings(0.02, 2e-4, 0.1, 160, 100))
+    monkeypatch.setattr(headline, "STLPY_RESULTS", tmp_path)
+    box = report.headline_results(n_runs=5)
+    ex = example41_exact()
+    assert f"{float(ex.direct_radius):.6f} (direct)" in box
+    assert "5 disturbance realizations" in box and "ratio 123" in box and "ratio 1610" in box
+    assert "placeholder" in box and box.startswith(":::{admonition}")
+    (tmp_path / "stlpy.json").write_text('{"verdict": "agrees"}')
+    assert "agrees (from `stlpy.json`)" in report.headline_results(n_runs=5)

@@ -10,6 +10,7 @@ lines, lives here, where it is tested.
 * The book's own structure and one measurement per build: :func:`chapter` / :func:`chapters`
   (numbers and titles from ``book/_toc.yml``), :func:`build_timings` (the Section V timings,
   measured once per book build and read back by every chapter) with :func:`includes`.
+* :func:`headline_results`: the computed box of the book's first page.
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
 * Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
   bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
@@ -26,6 +27,7 @@ from .chapters import (
     abstract_online_run,
     closed_loop_table,
     construction_growth,
+    construction_support,
     entering_leaving,
     inscribed_polygon_bounds,
     inscribed_tube_check,
@@ -53,6 +55,7 @@ from .findings import (
     findings,
     lipschitz_counterexample,
 )
+from .headline import headline_results, stlpy_verdict
 from .table import (
     Link,
     Table,
@@ -76,12 +79,14 @@ __all__ = [
     "clear_build_timings",
     "closed_loop_table",
     "construction_growth",
+    "construction_support",
     "cpu_model",
     "definition42_readings",
     "design_table",
     "entering_leaving",
     "findings",
     "git_commit",
+    "headline_results",
     "includes",
     "input_set_tradeoff",
     "inscribed_polygon_bounds",
@@ -98,6 +103,7 @@ __all__ = [
     "rtamt_robustness",
     "runs_from_starts",
     "section5_timings",
+    "stlpy_verdict",
     "sweep_table",
     "versions_table",
 ]

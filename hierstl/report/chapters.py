@@ -548,7 +548,7 @@ def runs_from_starts(scenario: Any, tree: Any, formula: Any, starts: Sequence[An
 def closed_loop_table(results: Mapping[str, Any], *, eps: float | None = None) -> Table:
     """One row per closed loop (``label -> result`` of ``Scenario.run`` / ``closed_loop``).
 
-    Columns: whether every run satisfies φ, the smallest robustness ``ρ^φ(y)``, the largest
+    Columns: whether every run satisfies φ, the smallest robustness ``ρ(y; φ)``, the largest
     ``‖y_k − q_k‖`` (against ``eps`` if given) and whether ``u_k ∈ U`` throughout.
 
     Parameters
@@ -569,5 +569,44 @@ def closed_loop_table(results: Mapping[str, Any], *, eps: float | None = None) -
         err = f"{c.max_error.max():.4f}" + (f" ≤ {eps:g}: {r.precision_kept}" if eps else "")
         rows.append((str(label), f"{c.n_runs}", str(r.all_satisfied), f"{c.rho.min():.3f}", err,
                      str(r.inputs_admissible)))
-    return Table(("closed loop", "runs", "all satisfy φ", "min ρ^φ(y)", "max ‖y − q‖",
+    return Table(("closed loop", "runs", "all satisfy φ", "min ρ(y; φ)", "max ‖y − q‖",
                   "u ∈ U"), rows)
+
+
+def construction_support(abstract: Any, eps: float, formulas: Sequence[str],
+                         predicates: Mapping[str, Any]) -> Table:
+    """Which formulas the tTLT construction builds and which it refuses, in its own words.
+
+    Each formula is parsed and handed to :func:`hierstl.hierarchy.initialize`; the row shows
+    the tree's guarantee (EXACT, INNER …) or the construction's refusal message, so a chapter
+    states what the construction supports by running it, not by describing it.
+
+    Parameters
+    ----------
+    abstract : AbstractSystem
+        The system the trees are built on.
+    eps : float
+        The precision ε the formulas are tightened by.
+    formulas : sequence of str
+        Formula texts (parsed with ``predicates``).
+    predicates : Mapping of str to Polytope
+        The named regions the formulas use.
+
+    Returns
+    -------
+    Table
+        Columns formula, built, what the construction says.
+    """
+    from hierstl.errors import HierstlError
+    from hierstl.hierarchy import initialize
+    from hierstl.stl import parse
+
+    rows = []
+    for text in formulas:
+        try:
+            tree = initialize(abstract, parse(text, predicates=predicates), eps)
+        except HierstlError as exc:
+            rows.append((text, "refused", f"{type(exc).__name__}: {exc}"))
+        else:
+            rows.append((text, "built", f"{tree.approximation.name}: {tree.guarantee}"))
+    return Table(("formula", "built", "what the construction says"), rows)

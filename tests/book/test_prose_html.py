@@ -7,9 +7,10 @@
 (c) no heading is numbered twice ("8.1. 1. …": a numbered book with a hand-numbered heading);
 (d) no table cell shows a bare ``nan``.
 
-Visible text is everything a reader sees: the body, the navigation, the page's ``<title>``,
-table cells and printed outputs. Excluded are scripts, styles, typeset math (Sphinx's ``math``
-elements, which MathJax renders) and source code (notebook input cells, literal blocks).
+Visible text is everything a reader sees as prose: the body, the navigation, the page's
+``<title>``, captions and table cells (also those a notebook prints as HTML). Excluded are
+scripts, styles, typeset math (Sphinx's ``math`` elements, which MathJax renders) and program
+text shown in monospace blocks (notebook input cells, literal blocks, printed text outputs).
 """
 
 from __future__ import annotations
@@ -30,8 +31,10 @@ needs_book = pytest.mark.browser
 REFERENCE = re.compile(r"\b(?:(?P<kind>[Cc]hapters?|[Ss]ections?)\s+(?P<number>\d+(?:\.\d+)*)|"
                        r"(?P<fkind>Figs?\.|Tables?)\s+(?P<fnumber>\d+\.\d+))")
 #: TeX source a reader should never see: braces after ^/_, control words, ^ or _ glued to a
-#: Unicode letter (plain-text math such as "S^Σ′_φ^ε", "ρ^φ")
-TEX = re.compile(r"\^\{|_\{|\\(?:[a-zA-Z]{2,})\b|[^\s\d]\^[^\s\d]|_[\u0370-\u03FF]")
+#: Greek letter (plain-text math such as "S^Σ′_φ^ε", "ρ^φ"; an identifier like phi^eps in a
+#: program's message is not flagged)
+GREEK = "\u0370-\u03FF"
+TEX = re.compile(rf"\^\{{|_\{{|\\(?:[a-zA-Z]{{2,}})\b|[{GREEK}]\^|\^[{GREEK}]|_[{GREEK}]")
 #: a heading's own number followed by a second, typed one: "8.1. 1. Title", "3. 2) Title"
 DOUBLE_NUMBER = re.compile(r"^\s*\d+(?:\.\d+)*\.\s+\(?\d+(?:\.\d+)*[.):]\s")
 NAN = re.compile(r"^\s*[-+]?nan\s*$", re.IGNORECASE)

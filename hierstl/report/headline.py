@@ -1,0 +1,107 @@
+"""The headline results of the book, computed: the box on its first page.
+
+:func:`headline_results` recomputes the four results a reader asks for first — Example 4.1's
+satisfiable sets, Section V's closed loop over 100 realizations, the timing ratio to the paper
+and the verdict of the stlpy comparison — and writes them as a MyST block with links to the
+chapters that show the details. Nothing in it is typed: every number comes from the library
+when the book is built (the timings from :func:`hierstl.report.build_timings`, the measurement
+every chapter quotes).
+
+The stlpy verdict is read from the stlpy chapter's results file (:data:`STLPY_RESULTS`, a JSON
+object with a ``"verdict"`` string) when that file exists; otherwise the box says so instead of
+inventing one.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from .timings import build_timings
+from .toc import BOOK_DIR
+
+__all__ = ["PAPER_CONSTRUCTION_S", "PAPER_ONLINE_STEP_S", "STLPY_RESULTS", "headline_results",
+           "stlpy_verdict"]
+
+#: The paper's Section V timings (Matlab R2018b, i7-6600U), quoted as the paper's.
+PAPER_CONSTRUCTION_S = 2.4692
+PAPER_ONLINE_STEP_S = 0.322
+#: Where the stlpy chapter's results are looked for (the first file that carries a verdict).
+STLPY_RESULTS = BOOK_DIR.parent / "benchmarks" / "results"
+
+
+def stlpy_verdict(results: Path | str | None = None) -> str | None:
+    """The verdict of the stlpy comparison, from its results file, or ``None`` if there is none.
+
+    Parameters
+    ----------
+    results : path, optional
+        A results JSON file, or a folder searched for ``stlpy*.json``; :data:`STLPY_RESULTS` by
+        default.
+
+    Returns
+    -------
+    str or None
+        The file's ``"verdict"`` string (with the file named), or ``None`` when no file carries one.
+    """
+    where = Path(results) if results is not None else STLPY_RESULTS
+    files = sorted(where.glob("stlpy*.json")) if where.is_dir() else [where]
+    for path in files:
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        verdict = data.get("verdict") if isinstance(data, dict) else None
+        if isinstance(verdict, str) and verdict.strip():
+            return f"{verdict.strip()} (from `{path.name}`)"
+    return None
+
+
+def headline_results(*, n_runs: int = 100, seed: int = 0) -> str:
+    """The headline box of the book's first page, as MyST markdown.
+
+    Parameters
+    ----------
+    n_runs : int, default 100
+        Realizations of the Section V closed loop (the paper's 100).
+    seed : int, default 0
+        Seed of the disturbances (the one the Section V chapter uses).
+
+    Returns
+    -------
+    str
+        A ``{admonition}`` block: one item per result, each linking to its chapter.
+    """
+    from hierstl.examples import example41_exact, section5
+    from hierstl.examples.example41 import PAPER_ABSTRACT, PAPER_CONCRETE
+
+    ex = example41_exact()
+    res = section5().run(n_runs=n_runs, disturbances="uniform", seed=seed)
+    c = res.concrete
+    timings = build_timings()
+    verdict = stlpy_verdict()
+    inclusion = ("holds" if ex.hierarchical_larger else
+                 "does not hold: the hierarchical set is smaller")
+    items = [
+        f"**Example 4.1** ({{doc}}`example41`): the exact satisfiable sets are balls of radius "
+        f"{float(ex.direct_radius):.6f} (direct) and {float(ex.abstract_radius):.6f} (abstract), "
+        f"not the paper's {PAPER_CONCRETE} and {PAPER_ABSTRACT}; the claimed inclusion "
+        f"{inclusion} (hierarchical radius {float(ex.hierarchical_radius):.6f}).",
+        f"**Section V** ({{doc}}`section5`): {c.n_runs} disturbance realizations — all satisfy "
+        f"$\\varphi$: {res.all_satisfied}; largest $\\|y_k - q_k\\|$ = {c.max_error.max():.3f} "
+        f"(ε = {res.eps:g}); $u_k \\in U$ throughout: {res.inputs_admissible}.",
+        f"**Cost** ({{doc}}`computation`, this build's one measurement): the tTLT construction "
+        f"takes {1e3 * timings.construction:.1f} ms here against the paper's "
+        f"{PAPER_CONSTRUCTION_S} s (ratio {PAPER_CONSTRUCTION_S / timings.construction:.0f}), "
+        f"one online step {1e3 * timings.online_step:.3f} ms against {PAPER_ONLINE_STEP_S} s "
+        f"(ratio {PAPER_ONLINE_STEP_S / timings.online_step:.0f}) — different machines and "
+        "implementations, not an algorithmic speed-up.",
+        "**stlpy comparison** ({doc}`stlpy_benchmarks`): "
+        + (verdict if verdict is not None else
+           "*placeholder — the verdict is read from the stlpy chapter's results file "
+           "(`benchmarks/results/stlpy*.json`, key `verdict`), which this build does not "
+           "have yet.*"),
+    ]
+    body = "\n".join(f"* {item}" for item in items)
+    return (":::{admonition} Headline results (computed when this book was built)\n"
+            ":class: tip\n\n" + body + "\n:::\n")
