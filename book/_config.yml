@@ -67,7 +67,7 @@ sphinx:
     hierstl_api: _ext
   config:
     # Jupyter Book's default extension list without sphinx_thebe (it writes a script URL on
-    # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for chapter 7
+    # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for the API pages
     # and sphinx-mathjax-offline, which serves MathJax 3 from _static/mathjax (a local copy).
     extensions:
       - sphinx_togglebutton
@@ -106,6 +106,9 @@ sphinx:
     napoleon_numpy_docstring: true
     napoleon_google_docstring: false
     napoleon_use_rtype: false
+    # parameters documented together ("out, err : text streams") keep one description instead of
+    # one copy per name
+    napoleon_use_param: false
     napoleon_use_ivar: true
     html_theme_options:
       use_download_button: true

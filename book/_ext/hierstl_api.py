@@ -4,7 +4,8 @@
   ``ρ^φ(y)``, ``max_{w∈W}``). On the API pages a reader would see that TeX-like source, so each
   whitespace-delimited word with a ``^``, a ``_{`` or a ``_`` before a Greek letter is turned
   into inline math (``:math:``), which MathJax typesets (it reads the Unicode letters as they
-  are). Literals (````…````), roles, doctest lines and literal blocks are left alone.
+  are); so is an inline literal that is such a formula (````max_{w∈W} ‖w‖````, no quotes).
+  Other literals, roles, doctest lines and literal blocks are left alone.
 * ``.. hierstl-glance::`` lists objects, one per line, as a two-column table: a link to the
   object and the first paragraph of its docstring (not autosummary's "first sentence", which
   cuts ``"Fig. 1: the workspace …"`` to ``"Fig."``).
@@ -62,7 +63,10 @@ def typeset_plain_math(text: str) -> str:
     """
     out = []
     for i, segment in enumerate(PROTECTED.split(text)):
-        if i % 2:  # a protected span
+        if i % 2:  # a protected span: only a literal that is a formula becomes math
+            formula = segment[2:-2] if segment.startswith("``") else ""
+            if formula and TRIGGER.search(formula) and not set(formula) & set("\"'`\\"):
+                segment = f":math:`{formula}`"
             out.append(segment)
             continue
         parts = re.split(r"(\s+)", segment)

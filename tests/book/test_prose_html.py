@@ -10,7 +10,8 @@
 Visible text is everything a reader sees as prose: the body, the navigation, the page's
 ``<title>``, captions and table cells (also those a notebook prints as HTML). Excluded are
 scripts, styles, typeset math (Sphinx's ``math`` elements, which MathJax renders) and program
-text shown in monospace blocks (notebook input cells, literal blocks, printed text outputs).
+text shown in monospace (notebook input cells, literal blocks, printed text outputs, inline
+literals such as ``"^ε"``).
 """
 
 from __future__ import annotations
@@ -46,9 +47,8 @@ VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "met
 
 
 def _skipped(tag: str, classes: set[str]) -> bool:
-    return (tag in SKIPPED_TAGS or tag == "mjx-container" or "math" in classes
-            or "cell_input" in classes or "highlight" in classes or tag == "pre"
-            and "cell_output" not in classes)
+    return (tag in SKIPPED_TAGS or tag in {"mjx-container", "pre", "code"} or "math" in classes
+            or "cell_input" in classes or "highlight" in classes)
 
 
 @dataclass
@@ -250,26 +250,13 @@ def test_the_scan_sees_the_book(pages):
 
 
 @needs_book
-def test_every_typed_reference_is_a_link_to_that_number(pages):
-    problems = reference_problems(pages)
-    assert not problems, _report(problems)
-
-
-@needs_book
-def test_no_tex_outside_typeset_math(pages):
-    problems = tex_problems(pages)
-    assert not problems, _report(problems)
-
-
-@needs_book
-def test_no_heading_is_numbered_twice(pages):
-    problems = heading_problems(pages)
-    assert not problems, _report(problems)
-
-
-@needs_book
-def test_no_table_cell_shows_nan(pages):
-    problems = nan_problems(pages)
+@pytest.mark.parametrize("check", [reference_problems, tex_problems, heading_problems,
+                                   nan_problems],
+                         ids=["(a) typed references are links to that number",
+                              "(b) no TeX outside typeset math",
+                              "(c) no heading numbered twice", "(d) no nan table cell"])
+def test_the_built_book(pages, check):
+    problems = check(pages)
     assert not problems, _report(problems)
 
 
@@ -307,6 +294,7 @@ def test_scan_finds_typed_references(tmp_path, body, bad):
     (r"ρ^{φ^ε}(q)", True), (r"T_{φ^ε}", True), (r"\(\varphi\)", True), ("S^Σ′_φ^ε", True),
     (r'<span class="math notranslate">\(\varphi^{\varepsilon}\)</span>', False),
     ('<div class="cell_input"><pre>x_{k} = r"\\varphi"</pre></div>', False),
+    ('a name + <code class="docutils literal">"^ε"</code>', False),
     ("x₁ ≤ 5, fig1_workspace, 2 ^ 3", False),
 ])
 def test_scan_finds_raw_tex(tmp_path, body, bad):

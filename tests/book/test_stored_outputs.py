@@ -8,7 +8,8 @@ comparison (:meth:`nbval.plugin.IPyNbCell.compare_outputs`, as ``pytest --nbval-
 streams coalesced, images, metadata and execution counts not compared). So the book shows this
 run's outputs, and a change of a checked number fails here as it failed under nbval.
 
-A notebook that raises fails the book build itself (``allow_errors: false``).
+A notebook that raises fails the book build itself (``allow_errors: false``); an executed copy
+whose code cells differ from the stored notebook's (a stale build) fails here.
 """
 
 from __future__ import annotations
@@ -45,8 +46,13 @@ class NbvalComparison:
         self.comparison_traceback: list[str] = []
 
     def format_output_compare(self, key: str, left: Any, right: Any) -> None:
-        self.comparison_traceback.append(f"mismatch {key!r}:\n  stored:     {left!r}\n"
-                                         f"  this build: {right!r}")
+        left, right = str(left), str(right)
+        first = next((i for i, (a, b) in enumerate(zip(left, right)) if a != b),
+                     min(len(left), len(right)))
+        start = max(0, first - 120)
+        self.comparison_traceback.append(
+            f"mismatch {key!r} from character {first}:\n  stored:     …{left[start:first + 200]!r}"
+            f"\n  this build: …{right[start:first + 200]!r}")
 
 
 def stored_notebooks() -> list[Path]:
@@ -88,8 +94,6 @@ def compare_notebook(stored: Path, executed: Path) -> list[str]:
 def test_tagged_outputs_match_this_build(stored: Path, built_html: Path) -> None:
     executed = EXECUTED / stored.relative_to(BOOK)
     assert executed.is_file(), f"{executed} missing: the book build did not execute {stored.name}"
-    assert executed.stat().st_mtime >= stored.stat().st_mtime, (
-        f"{executed} is older than {stored.name}: the build did not execute the stored notebook")
     problems = compare_notebook(stored, executed)
     assert not problems, "\n\n".join(problems)
 
