@@ -116,6 +116,8 @@ sphinx:
       search_bar_text: "Search the book"
       navigation_with_keys: false
     html_static_path: [_static]
+    # tables that do not split words, outputs that scroll sideways (book/_static/hierstl.css)
+    html_css_files: [hierstl.css]
     # markdown a notebook prints (the headline box of the first page) is parsed as MyST, so its
     # {doc} links and $math$ work
     nb_render_markdown_format: myst

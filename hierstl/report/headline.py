@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 
 from .timings import build_timings
-from .toc import BOOK_DIR
+from .toc import BOOK_DIR, chapter
 
 __all__ = ["PAPER_CONSTRUCTION_S", "PAPER_ONLINE_STEP_S", "STLPY_RESULTS", "headline_results",
            "stlpy_verdict"]
@@ -57,6 +57,11 @@ def stlpy_verdict(results: Path | str | None = None) -> str | None:
     return None
 
 
+def _ref(slug: str) -> str:
+    """``{doc}`chapter 5 <example41>``` — the chapter named by its number from ``_toc.yml``."""
+    return f"{{doc}}`{chapter(slug).label} <{slug}>`"
+
+
 def headline_results(*, n_runs: int = 100, seed: int = 0) -> str:
     """The headline box of the book's first page, as MyST markdown.
 
@@ -83,20 +88,20 @@ def headline_results(*, n_runs: int = 100, seed: int = 0) -> str:
     inclusion = ("holds" if ex.hierarchical_larger else
                  "does not hold: the hierarchical set is smaller")
     items = [
-        f"**Example 4.1** ({{doc}}`example41`): the exact satisfiable sets are balls of radius "
+        f"**Example 4.1** ({_ref('example41')}): the exact satisfiable sets are balls of radius "
         f"{float(ex.direct_radius):.6f} (direct) and {float(ex.abstract_radius):.6f} (abstract), "
         f"not the paper's {PAPER_CONCRETE} and {PAPER_ABSTRACT}; the claimed inclusion "
         f"{inclusion} (hierarchical radius {float(ex.hierarchical_radius):.6f}).",
-        f"**Section V** ({{doc}}`section5`): {c.n_runs} disturbance realizations — all satisfy "
+        f"**Section V** ({_ref('section5')}): {c.n_runs} disturbance realizations — all satisfy "
         f"$\\varphi$: {res.all_satisfied}; largest $\\|y_k - q_k\\|$ = {c.max_error.max():.3f} "
         f"(ε = {res.eps:g}); $u_k \\in U$ throughout: {res.inputs_admissible}.",
-        f"**Cost** ({{doc}}`computation`, this build's one measurement): the tTLT construction "
+        f"**Cost** ({_ref('computation')}, this build's one measurement): the tTLT construction "
         f"takes {1e3 * timings.construction:.1f} ms here against the paper's "
         f"{PAPER_CONSTRUCTION_S} s (ratio {PAPER_CONSTRUCTION_S / timings.construction:.0f}), "
         f"one online step {1e3 * timings.online_step:.3f} ms against {PAPER_ONLINE_STEP_S} s "
         f"(ratio {PAPER_ONLINE_STEP_S / timings.online_step:.0f}) — different machines and "
         "implementations, not an algorithmic speed-up.",
-        "**stlpy comparison** ({doc}`stlpy_benchmarks`): "
+        f"**stlpy comparison** ({_ref('stlpy_benchmarks')}): "
         + (verdict if verdict is not None else
            "*placeholder — the verdict is read from the stlpy chapter's results file "
            "(`benchmarks/results/stlpy*.json`, key `verdict`), which this build does not "

@@ -250,6 +250,15 @@ def test_the_scan_sees_the_book(pages):
 
 
 @needs_book
+def test_the_library_numbers_chapters_as_the_book_does(pages):
+    """hierstl.report.chapter (read from _toc.yml) agrees with the numbers the build printed."""
+    from hierstl.report import chapters
+
+    for page in chapters():
+        assert pages[page.href].number == page.number, page
+
+
+@needs_book
 @pytest.mark.parametrize("check", [reference_problems, tex_problems, heading_problems,
                                    nan_problems],
                          ids=["(a) typed references are links to that number",
