@@ -47,7 +47,8 @@ class NbvalComparison:
 
     def format_output_compare(self, key: str, left: Any, right: Any) -> None:
         left, right = str(left), str(right)
-        first = next((i for i, (a, b) in enumerate(zip(left, right)) if a != b),
+        first = next((i for i, (a, b) in enumerate(zip(left, right, strict=False))
+                      if a != b),
                      min(len(left), len(right)))
         start = max(0, first - 120)
         self.comparison_traceback.append(
