@@ -6,11 +6,13 @@ logo: ""
 only_build_toc_files: true
 exclude_patterns: [_build, Thumbs.db, .DS_Store, "**.ipynb_checkpoints"]
 
-# Every notebook is re-executed on each build (`force`), so the HTML always shows what the current
-# library computes, and a notebook that raises fails `make book`. `off` would save the execution
-# time but could show outputs older than the library. Stored outputs are checked separately by
-# nbval (`make nbval`, lax mode, cells tagged `nbval-check-output`). The executing kernels get
-# matplotlib's inline backend from book/_ext/hierstl_assets.py, so every figure is captured.
+# Every notebook is executed once per build (`force`), so the HTML always shows what the current
+# library computes, and a notebook that raises fails `make book`. `make nbval` then compares the
+# outputs of cells tagged `nbval-check-output` in these executed copies (written by myst-nb to
+# _build/jupyter_execute/) with the stored notebooks, by nbval's own comparison
+# (tests/book/test_stored_outputs.py): each notebook runs once per `make test`. The executing
+# kernels get matplotlib's inline backend from book/_ext/hierstl_assets.py, so every figure is
+# captured.
 execute:
   execute_notebooks: force
   timeout: 300
@@ -62,9 +64,10 @@ sphinx:
   # book/_ext/hierstl_assets.py: MathJax on every page (math in chapter titles shows in the nav)
   local_extensions:
     hierstl_assets: _ext
+    hierstl_api: _ext
   config:
     # Jupyter Book's default extension list without sphinx_thebe (it writes a script URL on
-    # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for chapter 7
+    # unpkg.com into every page; sphinx_comments stays: with comments off it adds nothing), plus autodoc/napoleon/autosummary for the API pages
     # and sphinx-mathjax-offline, which serves MathJax 3 from _static/mathjax (a local copy).
     extensions:
       - sphinx_togglebutton
@@ -82,6 +85,7 @@ sphinx:
       - sphinx-mathjax-offline
       - sphinxcontrib.bibtex
       - hierstl_assets
+      - hierstl_api
     bibtex_bibfiles: [references.bib]
     bibtex_default_style: plain
     bibtex_reference_style: author_year
@@ -102,6 +106,9 @@ sphinx:
     napoleon_numpy_docstring: true
     napoleon_google_docstring: false
     napoleon_use_rtype: false
+    # parameters documented together ("out, err : text streams") keep one description instead of
+    # one copy per name
+    napoleon_use_param: false
     napoleon_use_ivar: true
     html_theme_options:
       use_download_button: true
@@ -109,5 +116,10 @@ sphinx:
       search_bar_text: "Search the book"
       navigation_with_keys: false
     html_static_path: [_static]
+    # tables that do not split words, outputs that scroll sideways (book/_static/hierstl.css)
+    html_css_files: [hierstl.css]
+    # markdown a notebook prints (the headline box of the first page) is parsed as MyST, so its
+    # {doc} links and $math$ work
+    nb_render_markdown_format: myst
     html_show_sourcelink: false
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -45,9 +45,6 @@ PENDING_SPLIT: frozenset[str] = frozenset({
     "hierstl.campaign.grid.parse_grid",
     "hierstl.campaign.run.run_campaign",
     "hierstl.campaign.kinds.closed_loop_job",
-    # bookprose
-    "hierstl.report.findings.findings",
-    "hierstl.cli.cmd_figures",
 })
 
 #: TEMPORARY (issue 17): private attributes still read across a module border, as

@@ -7,6 +7,10 @@ lines, lives here, where it is tested.
   (``_repr_html_``) and as aligned text elsewhere; cells may be :class:`Link` objects.
 * Timing helpers: :func:`median_seconds` (median of repeated wall-clock runs), and the machine:
   :func:`cpu_model`, :func:`memory_gib`, :func:`machine_table`.
+* The book's own structure and one measurement per build: :func:`chapter` / :func:`chapters`
+  (numbers and titles from ``book/_toc.yml``), :func:`build_timings` (the Section V timings,
+  measured once per book build and read back by every chapter) with :func:`includes`.
+* :func:`headline_results`: the computed box of the book's first page.
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
 * Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
   bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
@@ -23,6 +27,7 @@ from .chapters import (
     abstract_online_run,
     closed_loop_table,
     construction_growth,
+    construction_support,
     entering_leaving,
     inscribed_polygon_bounds,
     inscribed_tube_check,
@@ -50,27 +55,39 @@ from .findings import (
     findings,
     lipschitz_counterexample,
 )
+from .headline import headline_results, stlpy_verdict
 from .table import (
     Link,
     Table,
 )
+from .timings import build_timings, clear_build_timings, includes
+from .toc import Chapter, TocError, chapter, chapters
 
 __all__ = [
+    "Chapter",
     "ConstructionGrowth",
     "InputSetTradeoff",
     "Link",
     "Section5Timings",
     "Table",
+    "TocError",
     "abstract_online_run",
     "build_table",
+    "build_timings",
+    "chapter",
+    "chapters",
+    "clear_build_timings",
     "closed_loop_table",
     "construction_growth",
+    "construction_support",
     "cpu_model",
     "definition42_readings",
     "design_table",
     "entering_leaving",
     "findings",
     "git_commit",
+    "headline_results",
+    "includes",
     "input_set_tradeoff",
     "inscribed_polygon_bounds",
     "inscribed_tube_check",
@@ -86,6 +103,7 @@ __all__ = [
     "rtamt_robustness",
     "runs_from_starts",
     "section5_timings",
+    "stlpy_verdict",
     "sweep_table",
     "versions_table",
 ]
