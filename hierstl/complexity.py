@@ -34,13 +34,14 @@ from __future__ import annotations
 
 import importlib
 import math
-import multiprocessing as mp
 import time
 import tracemalloc
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+
+from hierstl.isolation import run_in_child
 
 __all__ = [
     "StudyRow",
@@ -274,54 +275,31 @@ def _summarize(res: dict[str, Any]) -> dict[str, Any]:
 CHILD_MEMORY_CAP = 8 * 2**30
 
 
-def _cap_memory(limit: int) -> None:
-    try:
-        import resource
-    except ImportError:  # pragma: no cover - not on POSIX
-        return
-    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
-    if hard != resource.RLIM_INFINITY:
-        limit = min(limit, hard)
-    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
-
-
-def _child(conn: Any, dims: int, approach: str, task: str, traced: bool) -> None:
-    try:
-        _cap_memory(CHILD_MEMORY_CAP)
-        prep = _prepare(dims, task)
-        if traced:
-            tracemalloc.start()
-        res = _build(prep, approach)
-        peak = tracemalloc.get_traced_memory()[1] / 2**20 if traced else float("nan")
-        if traced:
-            tracemalloc.stop()
-        row = _summarize(res)
-        row["peak_mib"] = peak
-        conn.send(("ok", row))
-    except BaseException as exc:  # report any failure to the parent as text
-        conn.send(("error", f"{type(exc).__name__}: {exc}"))
-    finally:
-        conn.close()
+def _measure(dims: int, approach: str, task: str, traced: bool) -> dict[str, Any]:
+    """One measurement (runs in the child of :func:`_in_child`)."""
+    prep = _prepare(dims, task)
+    if traced:
+        tracemalloc.start()
+    res = _build(prep, approach)
+    peak = tracemalloc.get_traced_memory()[1] / 2**20 if traced else float("nan")
+    if traced:
+        tracemalloc.stop()
+    row = _summarize(res)
+    row["peak_mib"] = peak
+    return row
 
 
 def _in_child(dims: int, approach: str, task: str, traced: bool, cap_s: float):
-    ctx = mp.get_context("fork")
-    recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(send, dims, approach, task, traced), daemon=True)
-    t0 = time.perf_counter()
-    proc.start()
-    send.close()
-    got = recv.poll(cap_s)
-    msg = recv.recv() if got else None
-    wall = time.perf_counter() - t0
-    if proc.is_alive():
-        proc.terminate()  # our own child, by its handle
-    proc.join(5)
-    if proc.is_alive():  # pragma: no cover - terminate ignored
-        proc.kill()
-        proc.join()
-    recv.close()
-    return msg, wall
+    """``(("ok", row) | ("error", text) | None for over the cap, wall seconds)`` of one
+    measurement in a forked child (:func:`hierstl.isolation.run_in_child`)."""
+    outcome = run_in_child(_measure, (dims, approach, task, traced), timeout=cap_s,
+                           start_method="fork", memory_limit=CHILD_MEMORY_CAP,
+                           name=f"hierstl-complexity-{approach}-{dims}")
+    if outcome.status == "timeout":
+        return None, outcome.seconds
+    if outcome.ok:
+        return ("ok", outcome.value), outcome.seconds
+    return ("error", outcome.message), outcome.seconds
 
 
 def run_approach(

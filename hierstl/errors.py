@@ -18,6 +18,9 @@ The exceptions, each with the builtin it also subclasses:
 * :class:`MilpError` (``ValueError``), with :class:`UnboundedFormulaError` and
   :class:`MilpInfeasibleError` (also ``RuntimeError``): the MILP backend's refusals;
 * :class:`GridError` (``ValueError``): a campaign grid that cannot be turned into jobs;
+* :class:`TableError` (``ValueError``): a campaign table that cannot be read or written;
+* :class:`IsolationError` (``RuntimeError``): a child process cannot be started (the caller is
+  a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
@@ -33,6 +36,7 @@ __all__ = [
     "HierstlError",
     "HierstlWarning",
     "InfeasibleStepError",
+    "IsolationError",
     "MilpError",
     "MilpInfeasibleError",
     "NoGuaranteeWarning",
@@ -41,6 +45,7 @@ __all__ = [
     "ParseError",
     "SetTooLargeError",
     "StlpyConversionError",
+    "TableError",
     "TreeTooLargeError",
     "UnboundedFormulaError",
     "UnsupportedFormulaError",
@@ -213,6 +218,15 @@ class MilpInfeasibleError(MilpError, RuntimeError):
 
 class GridError(HierstlError, ValueError):
     """A campaign grid that cannot be turned into jobs (names the file, table and key)."""
+
+
+class TableError(HierstlError, ValueError):
+    """A campaign table that cannot be read (corrupt, not a campaign table) or written (names
+    the path)."""
+
+
+class IsolationError(HierstlError, RuntimeError):
+    """A function cannot be run in a child process: the caller is a daemonic process."""
 
 
 class StlpyConversionError(HierstlError, ValueError):

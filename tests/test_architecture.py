@@ -23,7 +23,7 @@ MAX_LINES = 700
 #: Top-level modules and subpackages of ``hierstl``, bottom layer first. The first layer holds
 #: the leaf helpers (NumPy only); ``stl`` and ``sets`` are each importable on their own.
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset({"_validation", "_html", "errors"}),
+    frozenset({"_validation", "_html", "errors", "isolation"}),
     frozenset({"stl", "sets"}),
     frozenset({"systems", "simulation", "relation", "interface", "design"}),
     frozenset({"ttlt"}),

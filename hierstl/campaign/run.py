@@ -4,17 +4,33 @@ Execution
 ---------
 :func:`run_campaign` sends the jobs to a ``dask.distributed`` cluster: a
 :class:`~distributed.LocalCluster` on this machine by default (``n_workers`` single-threaded
-worker processes), or any running scheduler (``scheduler="tcp://host:8786"``). On the worker,
-:func:`run_isolated` runs the job in a child process (``multiprocessing`` forkserver: the
-library is imported once per worker, each job is a fresh fork) and waits at most the time
-limit. An exception, a crash of the child (segmentation fault, ``os._exit``, out of memory) or
-a hang therefore ends only that job: its row has status ``"error"`` or ``"timeout"`` and a
-message saying why, the worker stays up and the campaign goes on.
+worker processes, :func:`local_cluster`), or any running scheduler
+(``scheduler="tcp://host:8786"``). On the worker, :func:`run_isolated` runs the job in a child
+process (:func:`hierstl.isolation.run_in_child`, ``multiprocessing`` forkserver: the library is
+imported once per worker, each job is a fresh fork) and waits at most the time limit. An
+exception, a crash of the child (segmentation fault, ``os._exit``, out of memory) or a hang
+therefore ends only that job: its row has status ``"error"`` or ``"timeout"`` and a message
+saying why, the worker stays up and the campaign goes on.
 
-Rows are written to the Parquet table as they arrive (rewritten atomically every few seconds
-and at the end, also when the campaign is interrupted). A restarted campaign reads the table
-and skips every job whose key is already there (``retry_failed=True`` reruns those that
-failed), so a long campaign can be stopped and resumed, or extended by a larger grid.
+What a campaign guarantees
+--------------------------
+* **No lost rows.** Each batch of finished jobs is added to the table as a new Parquet part
+  (atomic rename, :mod:`hierstl.campaign.table`) *before* its progress lines are printed; no
+  row is ever rewritten or removed. Two campaigns on one table, a retry with another grid, a
+  Ctrl-C or a SIGKILL of the campaign keep every row whose progress line was printed.
+* **Restart.** A restarted campaign skips every job whose key has a row (``retry_failed=True``
+  reruns those whose newest row failed: a newer row is added, the failed one stays in the
+  table's history), so a long campaign can be stopped and resumed, or extended by a larger
+  grid.
+* **Worker death.** If a worker process dies (killed, out of memory), Dask runs its job again
+  on another worker (up to ``distributed.scheduler.allowed-failures`` times, then the row says
+  that the worker running it died). The local cluster keeps Dask's daemon mode off for its
+  whole life, so the worker its nanny restarts can start job processes too.
+* **Bounded start-up.** Jobs are drawn from the grid lazily and at most ``max_pending`` are
+  submitted at a time: memory and start-up do not grow with the grid, and Ctrl-C is honoured
+  between two results (the jobs still queued are cancelled).
+* **Refusals first.** A table that cannot be read or written is refused before any cluster
+  starts (:class:`~hierstl.errors.TableError`).
 
 Progress is one line per finished job on stderr: ``[done/total] status seconds job``.
 
@@ -29,20 +45,18 @@ its dependencies importable on every worker, e.g. ``PYTHONPATH`` pointing at the
     python -m hierstl campaign grid.toml --scheduler tcp://head:8786 --out table.parquet
 
 Workers must not be daemonic processes (Python forbids daemonic processes to have children,
-and each job is a child): ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` (or ``--no-nanny``) does
-that; :func:`run_campaign` checks it before sending any job and says so. The local cluster is
-started that way.
+and each job is a child): ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` in the environment of
+``dask worker`` (its nannies read it again for every restart) or ``--no-nanny`` does that;
+:func:`run_campaign` checks it before sending any job and says so.
 """
 
 from __future__ import annotations
 
-import math
+import contextlib
 import multiprocessing
-import signal
 import sys
 import time
-import traceback
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -50,12 +64,23 @@ from typing import Any, TextIO
 
 import pandas as pd
 
+from hierstl.errors import IsolationError
+from hierstl.isolation import check_timeout, describe_exception, exit_text, run_in_child
+
 from .grid import Campaign, Job
 from .kinds import job_kind, scalar
-from .table import FAILED, RUN_COLUMNS, read_table, to_frame, write_table
+from .table import (
+    FAILED,
+    RUN_COLUMNS,
+    append_rows,
+    prepare_table,
+    read_table,
+    table_exists,
+    to_frame,
+)
 
-__all__ = ["CampaignReport", "execute", "run_campaign", "run_isolated", "run_serial",
-           "start_job_server"]
+__all__ = ["CampaignReport", "execute", "local_cluster", "run_campaign", "run_isolated",
+           "run_serial", "start_job_server"]
 
 #: Modules the job processes' forkserver imports once (missing ones are skipped): the main
 #: module (a script's children would import it again otherwise), the library, and a warm-up
@@ -63,6 +88,9 @@ __all__ = ["CampaignReport", "execute", "run_campaign", "run_isolated", "run_ser
 PRELOAD = ("__main__", "hierstl.campaign.run", "hierstl.examples", "hierstl.interop.stlpy",
            "hierstl.campaign._warmup")
 _RESERVED = ("key", "kind", *RUN_COLUMNS)
+#: Seconds past its time limit after which a job's process ends itself (SIGALRM, whose default
+#: action the kernel carries out even inside compiled code): no orphan outlives a lost worker.
+BACKSTOP_SECONDS = 10
 
 
 # ---------------------------------------------------------------------------------------------
@@ -92,7 +120,9 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
         The kind's ``message``, or the exception and where it was raised.
     """
     try:
-        raw = job_kind(job.kind).function()(**job.params)
+        kind = job_kind(job.kind)
+        kind.check_job(job.params)
+        raw = kind.function()(**job.params)
         if not isinstance(raw, Mapping):
             raise TypeError(f"the job kind {job.kind!r} returned {type(raw).__name__}, "
                             "not a dict of columns")
@@ -107,64 +137,17 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
                 if returned != given:
                     result[f"returned_{name}"] = returned
     except Exception as exc:
-        return None, "error", _describe(exc)
+        return None, "error", describe_exception(exc)
     status = result.pop("status", None)
     message = result.pop("message", None)
     return result, "ok" if status is None else str(status), "" if message is None else str(message)
-
-
-def _describe(exc: BaseException) -> str:
-    """``Type: message (at file:line in function)`` of the innermost frame."""
-    frames = traceback.extract_tb(exc.__traceback__)
-    where = ""
-    if frames:
-        last = frames[-1]
-        where = f" (at {Path(last.filename).name}:{last.lineno} in {last.name})"
-    return f"{type(exc).__name__}: {exc}{where}"
 
 
 def _row(job: Job, result: Mapping[str, Any] | None, status: str, message: str,
          seconds: float, worker: str) -> dict[str, Any]:
     return {"key": job.key, "kind": job.kind, **job.params, "status": status,
             "message": message, **(result or {}), "job_seconds": seconds, "worker": worker,
-            "finished_at": datetime.now(UTC).isoformat(timespec="seconds")}
-
-
-#: Seconds past its time limit after which a job's process ends itself (SIGALRM, whose default
-#: action the kernel carries out even inside compiled code): no orphan outlives a lost worker.
-BACKSTOP_SECONDS = 10
-
-
-def _child(job: Job, conn: Any, lifetime: int) -> None:  # pragma: no cover - job's process
-    """The job's process: sends ``execute(job)``; ends itself after ``lifetime`` seconds."""
-    if hasattr(signal, "alarm"):
-        signal.signal(signal.SIGALRM, signal.SIG_DFL)
-        signal.alarm(lifetime)
-    try:
-        conn.send(execute(job))
-    finally:
-        conn.close()
-
-
-def _context() -> Any:
-    """The forkserver context (library imported once in the server), or spawn without it."""
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(list(PRELOAD))
-        return ctx
-    return multiprocessing.get_context("spawn")  # pragma: no cover - Windows
-
-
-def _exit_text(code: int | None) -> str:
-    if code is None:
-        return "did not exit"
-    if code < 0:
-        try:
-            name = signal.Signals(-code).name
-        except ValueError:
-            name = f"signal {-code}"
-        return f"was killed by {name}"
-    return f"exited with status {code}"
+            "finished_at": datetime.now(UTC).isoformat(timespec="microseconds")}
 
 
 def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
@@ -187,42 +170,24 @@ def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
 
     Raises
     ------
-    RuntimeError
+    IsolationError
         This process is daemonic and may not start children (a Dask worker started without
-        ``DASK_DISTRIBUTED__WORKER__DAEMON=False``).
+        ``DASK_DISTRIBUTED__WORKER__DAEMON=False``); also a ``RuntimeError``.
     """
-    if multiprocessing.current_process().daemon:
-        raise RuntimeError(_DAEMON_TEXT)
+    if _is_daemonic():
+        raise IsolationError(_DAEMON_TEXT)
     worker = worker or _worker_address()
-    ctx = _context()
-    receive, send = ctx.Pipe(duplex=False)
-    process = ctx.Process(target=_child, args=(job, send, math.ceil(timeout) + BACKSTOP_SECONDS),
-                          name=f"hierstl-job-{job.key}")
-    start = time.perf_counter()
-    process.start()
-    send.close()
-    try:
-        if receive.poll(timeout):
-            try:
-                result, status, message = receive.recv()
-            except EOFError:  # the child ended without a result
-                process.join()
-                result, status = None, "error"
-                message = (f"the job's process {_exit_text(process.exitcode)} before returning "
-                           "a result")
-        else:
-            process.kill()
-            process.join()
-            result, status = None, "timeout"
-            message = f"exceeded the time limit of {timeout:g} s; its process was killed"
-        seconds = time.perf_counter() - start
-    finally:
-        receive.close()
-        process.join(timeout=5.0)
-        if process.is_alive():  # pragma: no cover - a child that hangs after sending
-            process.kill()
-            process.join()
-    return _row(job, result, status, message, seconds, worker)
+    outcome = run_in_child(execute, (job,), timeout=timeout, start_method="forkserver",
+                           preload=PRELOAD, backstop=BACKSTOP_SECONDS,
+                           name=f"hierstl-job-{job.key}")
+    if outcome.ok:
+        result, status, message = outcome.value
+    elif outcome.status == "crashed":
+        result, status = None, "error"
+        message = f"the job's process {exit_text(outcome.exitcode)} before returning a result"
+    else:  # timeout, or an error outside the kind (execute catches the kind's own)
+        result, status, message = None, outcome.status, outcome.message
+    return _row(job, result, status, message, outcome.seconds, worker)
 
 
 def _worker_address() -> str:
@@ -259,10 +224,76 @@ def start_job_server() -> bool:
     """
     if _is_daemonic():
         return False
-    process = _context().Process(target=_noop, name="hierstl-job-server-ready")
-    process.start()
-    process.join()
+    run_in_child(_noop, timeout=600.0, start_method="forkserver", preload=PRELOAD,
+                 name="hierstl-job-server-ready")
     return True
+
+
+# ---------------------------------------------------------------------------------------------
+# the cluster
+# ---------------------------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def local_cluster(n_workers: int = 2) -> Iterator[Any]:
+    """A client of a LocalCluster whose workers may start job processes, for its whole life.
+
+    Dask's nanny reads ``distributed.worker.daemon`` each time it starts a worker process,
+    also when it restarts one that died; the setting is therefore held off until the cluster
+    is closed (not only while it starts).
+
+    Parameters
+    ----------
+    n_workers : int
+        Single-threaded worker processes.
+
+    Yields
+    ------
+    distributed.Client
+        Closed, with its cluster, on exit.
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    with dask.config.set({"distributed.worker.daemon": False}):
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        try:
+            client = Client(cluster)
+            try:
+                yield client
+            finally:
+                client.close()
+        finally:
+            cluster.close()
+
+
+@contextlib.contextmanager
+def _connect(client: Any, scheduler: str | None, n_workers: int,
+             connect_seconds: float) -> Iterator[Any]:
+    """The given client, a client of a scheduler, or a LocalCluster; checked for daemonic
+    workers and with every worker's job server started."""
+    with contextlib.ExitStack() as stack:
+        if client is None and scheduler is not None:
+            from distributed import Client
+
+            try:
+                client = Client(scheduler, timeout=connect_seconds)
+            except (OSError, ValueError, TypeError) as exc:
+                raise ConnectionError(f"cannot reach the Dask scheduler at {scheduler!r} "
+                                      f"({exc})") from None
+            stack.callback(client.close)
+        elif client is None:
+            client = stack.enter_context(local_cluster(n_workers))
+        try:
+            daemonic = client.run(_is_daemonic)
+        except Exception:  # pragma: no cover - a scheduler without workers yet
+            daemonic = {}
+        if any(daemonic.values()):
+            bad = ", ".join(sorted(k for k, v in daemonic.items() if v))
+            raise IsolationError(f"{_DAEMON_TEXT} (daemonic: {bad})")
+        client.run(start_job_server)
+        yield client
 
 
 # ---------------------------------------------------------------------------------------------
@@ -277,7 +308,8 @@ class CampaignReport:
     Attributes
     ----------
     table : pandas.DataFrame
-        Every row of the table after the run (earlier rows included).
+        The table after the run: the newest row of every job in it (earlier rows and other
+        grids' included), or only this run's rows when there is no ``out``.
     ran : int
         Jobs run this time.
     skipped : int
@@ -285,7 +317,7 @@ class CampaignReport:
     statuses : dict
         status → number of rows, over the jobs run this time.
     out : pathlib.Path or None
-        The Parquet file written.
+        The table's directory.
     seconds : float
         Wall time of the run (cluster start included).
     """
@@ -312,7 +344,7 @@ def run_serial(jobs: Campaign | Iterable[Job]) -> pd.DataFrame:
     pandas.DataFrame
         One row per job, as :func:`run_campaign` writes them.
     """
-    jobs = list(jobs.jobs if isinstance(jobs, Campaign) else jobs)
+    jobs = list(jobs.iter_jobs() if isinstance(jobs, Campaign) else jobs)
     rows = []
     for job in jobs:
         start = time.perf_counter()
@@ -328,11 +360,21 @@ def _parameter_order(jobs: Iterable[Job]) -> list[str]:
     return list(order)
 
 
+def _done_keys(path: Path | None, retry_failed: bool) -> set[str]:
+    """Keys whose newest row counts as done (a failed one does not with ``retry_failed``)."""
+    if path is None or not table_exists(path):
+        return set()
+    newest = read_table(path)
+    if retry_failed:
+        newest = newest[~newest["status"].isin(FAILED)]
+    return set(newest["key"])
+
+
 def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
                  scheduler: str | None = None, client: Any = None, n_workers: int = 2,
                  timeout: float | None = None, retry_failed: bool = False,
-                 progress: TextIO | None = sys.stderr, flush_seconds: float = 5.0,
-                 connect_seconds: float = 30.0) -> CampaignReport:
+                 progress: TextIO | None = sys.stderr, connect_seconds: float = 30.0,
+                 max_pending: int | None = None) -> CampaignReport:
     """Run a campaign on Dask, one row per job in a Parquet table, skipping done jobs.
 
     Parameters
@@ -340,7 +382,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     campaign : Campaign
         From :func:`hierstl.campaign.grid.load_grid`.
     out : str or pathlib.Path, optional
-        The table (default: the grid's ``out``; neither: rows are only returned).
+        The table's directory (default: the grid's ``out``; neither: rows are only returned).
     scheduler : str, optional
         Address of a running scheduler (``tcp://host:8786``); default: a LocalCluster.
     client : distributed.Client, optional
@@ -350,13 +392,13 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     timeout : float, optional
         Seconds per job (default: the grid's).
     retry_failed : bool
-        Rerun jobs whose row says ``"error"`` or ``"timeout"`` (their rows are replaced).
+        Rerun jobs whose newest row says ``"error"`` or ``"timeout"`` (a newer row is added).
     progress : text stream or None
         Where the progress lines go (None: silent).
-    flush_seconds : float
-        The table is rewritten at most this often while rows arrive (and at the end).
     connect_seconds : float
         How long to try to reach ``scheduler``.
+    max_pending : int, optional
+        Jobs submitted to the cluster at a time (default: four per worker, at least 8).
 
     Returns
     -------
@@ -365,134 +407,151 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     Raises
     ------
     ValueError
-        ``n_workers`` < 1 or a timeout ≤ 0.
-    RuntimeError
-        The cluster's workers are daemonic (see the module docstring).
+        ``n_workers`` or ``max_pending`` < 1, or a timeout that is not a finite number of
+        seconds in (0, 2**31 ms).
+    TableError
+        The table cannot be read (a corrupt part) or written (named), before anything starts.
+    IsolationError
+        The cluster's workers are daemonic (see the module docstring); a ``RuntimeError``.
     ConnectionError
         The scheduler cannot be reached (its address in the message).
     """
     started = time.perf_counter()
-    if n_workers < 1:
-        raise ValueError(f"argument n_workers: expected an integer >= 1, got {n_workers}")
-    limit = campaign.timeout if timeout is None else float(timeout)
-    if not limit > 0:
-        raise ValueError(f"argument timeout: expected seconds > 0, got {timeout!r}")
+    for name, value in (("n_workers", n_workers), ("max_pending", max_pending or 1)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"argument {name}: expected an integer >= 1, got {value!r}")
+    limit = campaign.timeout if timeout is None else check_timeout(timeout)
     path = Path(out) if out is not None else campaign.out
-    previous = read_table(path) if path is not None and path.exists() else None
-    kept, todo = _split(campaign.jobs, previous, retry_failed)
-    skipped = len(campaign.jobs) - len(todo)
-    params = _parameter_order(campaign.jobs)
-    rows: list[dict[str, Any]] = []
-
-    def table() -> pd.DataFrame:
-        new = to_frame(rows, params)
-        if kept is None or kept.empty:
-            return new
-        return pd.concat([kept, new], ignore_index=True) if rows else kept
-
-    def say(text: str) -> None:
-        if progress is not None:
-            print(text, file=progress, flush=True)
-
-    labels = {job.key: job.label() for job in todo}
-    say(f"campaign {campaign.name}: {len(campaign.jobs)} jobs of kind {campaign.kind}, "
-        f"{skipped} already in {path} (skipped), {len(todo)} to run, time limit {limit:g} s")
-    last_flush = time.perf_counter()
+    done = _done_keys(path, retry_failed)
+    created = path is not None and not path.exists()
+    if path is not None:
+        prepare_table(path)
+    n_todo = sum(job.key not in done for job in campaign.iter_jobs())
+    n_jobs = campaign.n_jobs
+    say = _Say(progress, n_todo)
+    say(f"campaign {campaign.name}: {n_jobs} jobs of kind {campaign.kind}, "
+        f"{n_jobs - n_todo} already in {path} (skipped), {n_todo} to run, time limit "
+        f"{limit:g} s")
+    todo = (job for job in campaign.iter_jobs() if job.key not in done)
+    run = _Run(path, _parameter_order(_first_jobs(campaign)))
     try:
-        if todo:
+        if n_todo:
             with _connect(client, scheduler, n_workers, connect_seconds) as dask_client:
-                say(f"  on {dask_client.scheduler.address} "
-                    f"({len(dask_client.scheduler_info()['workers'])} workers)")
-                for row in _submit(dask_client, todo, limit):
-                    rows.append(row)
-                    say(f"[{len(rows):>{len(str(len(todo)))}}/{len(todo)}] {row['status']:<7} "
-                        f"{row['job_seconds']:7.2f} s  {labels[row['key']]}"
-                        + (f"  -- {row['message']}" if row["status"] in FAILED else ""))
-                    if path is not None and time.perf_counter() - last_flush >= flush_seconds:
-                        write_table(table(), path)
-                        last_flush = time.perf_counter()
+                workers = len(dask_client.scheduler_info()["workers"])
+                say(f"  on {dask_client.scheduler.address} ({workers} workers)")
+                pending = max_pending or max(8, 4 * workers)
+                with contextlib.closing(_submit(dask_client, todo, limit, pending)) as batches:
+                    for batch in batches:
+                        run.add(batch, say)
     finally:
-        final = table()
-        if path is not None and rows:
-            write_table(final, path)
-    statuses: dict[str, int] = {}
-    for row in rows:
-        statuses[row["status"]] = statuses.get(row["status"], 0) + 1
-    counts = ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())) or "none"
+        if created and path is not None:  # leave no empty table behind (e.g. no scheduler)
+            with contextlib.suppress(OSError):
+                path.rmdir()
+    table = run.table()
+    counts = ", ".join(f"{k} {v}" for k, v in sorted(run.statuses.items())) or "none"
     where = f"; table {path}" if path is not None else ""
-    say(f"campaign {campaign.name}: ran {len(rows)} ({counts}), skipped {skipped}{where}")
-    return CampaignReport(final, len(rows), skipped, statuses, path,
+    say(f"campaign {campaign.name}: ran {run.ran} ({counts}), skipped {n_jobs - n_todo}{where}")
+    return CampaignReport(table, run.ran, n_jobs - n_todo, run.statuses, path,
                           time.perf_counter() - started)
 
 
-def _split(jobs: tuple[Job, ...], previous: pd.DataFrame | None,
-           retry_failed: bool) -> tuple[pd.DataFrame | None, list[Job]]:
-    """(rows to keep, jobs to run): a job is done if its key has a row (a failed one unless
-    ``retry_failed``)."""
-    if previous is None:
-        return None, list(jobs)
-    if retry_failed:
-        previous = previous[~previous["status"].isin(FAILED)]
-    done = set(previous["key"])
-    return previous.reset_index(drop=True), [job for job in jobs if job.key not in done]
+def _first_jobs(campaign: Campaign) -> Iterator[Job]:
+    """One job per sweep block (their parameters give the column order)."""
+    for block in campaign.blocks:
+        yield Job(campaign.kind, block.params([axis.value(0) for axis in block.axes]))
 
 
-class _connect:
-    """Context manager: the given client, a client of a scheduler, or a LocalCluster."""
+class _Say:
+    """Progress lines (nothing without a stream)."""
 
-    def __init__(self, client: Any, scheduler: str | None, n_workers: int,
-                 connect_seconds: float = 30.0) -> None:
-        self.given, self.scheduler, self.n_workers = client, scheduler, n_workers
-        self.connect_seconds = connect_seconds
-        self.owned: list[Any] = []
+    def __init__(self, stream: TextIO | None, total: int) -> None:
+        self.stream, self.total, self.done = stream, total, 0
 
-    def __enter__(self) -> Any:
-        import dask
-        from distributed import Client, LocalCluster
+    def __call__(self, text: str) -> None:
+        if self.stream is not None:
+            print(text, file=self.stream, flush=True)
 
-        if self.given is not None:
-            client = self.given
-        elif self.scheduler is not None:
-            try:
-                client = Client(self.scheduler, timeout=self.connect_seconds)
-            except (OSError, ValueError, TypeError) as exc:
-                raise ConnectionError(f"cannot reach the Dask scheduler at {self.scheduler!r} "
-                                      f"({exc})") from None
-            self.owned.append(client)
+    def job(self, row: Mapping[str, Any], label: str) -> None:
+        self.done += 1
+        failed = f"  -- {row['message']}" if row["status"] in FAILED else ""
+        self(f"[{self.done:>{len(str(self.total))}}/{self.total}] {row['status']:<7} "
+             f"{row['job_seconds']:7.2f} s  {label}{failed}")
+
+
+class _Run:
+    """The rows of this run: each batch added to the table before it is reported."""
+
+    def __init__(self, path: Path | None, parameters: list[str]) -> None:
+        self.path, self.parameters = path, parameters
+        self.rows: list[dict[str, Any]] = []  # kept only without a table
+        self.ran = 0
+        self.statuses: dict[str, int] = {}
+
+    def add(self, batch: list[tuple[Job, dict[str, Any]]], say: _Say) -> None:
+        rows = [row for _, row in batch]
+        if self.path is not None:
+            append_rows(to_frame(rows, self.parameters), self.path)
         else:
-            with dask.config.set({"distributed.worker.daemon": False}):
-                cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=":0")
-            client = Client(cluster)
-            self.owned += [client, cluster]
-        try:
-            daemonic = client.run(_is_daemonic)
-        except Exception:  # pragma: no cover - a scheduler without workers yet
-            daemonic = {}
-        if any(daemonic.values()):
-            self.__exit__(None, None, None)
-            raise RuntimeError(f"{_DAEMON_TEXT} (daemonic: {', '.join(sorted(daemonic))})")
-        client.run(start_job_server)
-        return client
+            self.rows += rows
+        for job, row in batch:
+            self.ran += 1
+            self.statuses[row["status"]] = self.statuses.get(row["status"], 0) + 1
+            say.job(row, job.label())
 
-    def __exit__(self, *exc: object) -> None:
-        for thing in self.owned:
-            thing.close()
-        self.owned.clear()
+    def table(self) -> pd.DataFrame:
+        if self.path is not None:
+            return read_table(self.path) if table_exists(self.path) else to_frame([])
+        return to_frame(self.rows, self.parameters)
 
 
-def _submit(client: Any, jobs: list[Job], timeout: float) -> Iterable[dict[str, Any]]:
-    """Rows of the jobs as they finish (a job Dask itself lost becomes an error row)."""
+def _lost_row(job: Job, exc: BaseException) -> dict[str, Any]:
+    """The row of a job the cluster could not run (its worker died too often)."""
+    from distributed import KilledWorker
+
+    if isinstance(exc, KilledWorker):
+        text = ("the worker running the job died (killed or crashed) each time Dask ran it "
+                f"(distributed.scheduler.allowed-failures): {describe_exception(exc)}")
+    else:
+        text = f"the cluster lost the job: {describe_exception(exc)}"
+    return _row(job, None, "error", text, float("nan"), "")
+
+
+def _submit(client: Any, jobs: Iterator[Job], timeout: float,
+            max_pending: int) -> Iterator[list[tuple[Job, dict[str, Any]]]]:
+    """Batches of (job, row) as they finish, with at most ``max_pending`` jobs submitted at a
+    time (the rest drawn from ``jobs`` as results come back); on exit the jobs still pending
+    are cancelled."""
     from distributed import as_completed
 
-    futures = {client.submit(run_isolated, job, timeout, key=f"hierstl-job-{job.key}",
-                             pure=False, retries=0): job for job in jobs}
-    for future in as_completed(futures):
-        job = futures[future]
-        try:
-            row = future.result()
-        except Exception as exc:  # the worker died or the task could not run there
-            row = _row(job, None, "error", f"the cluster lost the job: {_describe(exc)}",
-                       float("nan"), "")
-        future.release()
-        yield row
+    pending: dict[Any, Job] = {}
+
+    def submit_next() -> bool:
+        job = next(jobs, None)
+        if job is None:
+            return False
+        future = client.submit(run_isolated, job, timeout, key=f"hierstl-job-{job.key}",
+                               pure=False, retries=0)
+        pending[future] = job
+        queue.add(future)
+        return True
+
+    queue = as_completed()
+    try:
+        while len(pending) < max_pending and submit_next():
+            pass
+        for futures in queue.batches():
+            batch = []
+            for future in futures:
+                job = pending.pop(future)
+                try:
+                    row = future.result()
+                except Exception as exc:  # the worker died, or the task could not run there
+                    row = _lost_row(job, exc)
+                future.release()
+                batch.append((job, row))
+            while len(pending) < max_pending and submit_next():
+                pass
+            yield batch
+    finally:
+        if pending:
+            client.cancel(list(pending), force=True)

@@ -1,19 +1,14 @@
 """A 2-worker Dask LocalCluster shared by the campaign tests (started once per session)."""
 
-import dask
 import pytest
 
 
 @pytest.fixture(scope="session")
 def dask_client():
-    """A client of a LocalCluster with 2 single-threaded, non-daemonic worker processes (as
-    :func:`hierstl.campaign.run.run_campaign` starts it)."""
-    from distributed import Client, LocalCluster
+    """A client of a LocalCluster with 2 single-threaded, non-daemonic worker processes
+    (:func:`hierstl.campaign.run.local_cluster`, as :func:`~hierstl.campaign.run.run_campaign`
+    starts it)."""
+    from hierstl.campaign.run import local_cluster
 
-    with dask.config.set({"distributed.worker.daemon": False}):
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
-    client = Client(cluster)
-    yield client
-    client.close()
-    cluster.close()
+    with local_cluster(2) as client:
+        yield client

@@ -1,8 +1,6 @@
 """Running campaigns: on a 2-worker LocalCluster the rows equal a serial run; a crash, an
 exit, an exception or a hang ends only its own job; a restart skips the jobs already done."""
 
-import multiprocessing
-import signal
 import types
 
 import numpy as np
@@ -149,20 +147,6 @@ def test_an_unsatisfiable_design_is_a_result_not_a_crash():
     assert result["success"] is False and result["eps"] > 1.0
     _, status, message = execute(Job("closed_loop", {"scenario": "section5", "speed": 1.0}))
     assert status == "error" and "parameter speed" in message
-
-
-def test_a_job_process_ends_itself_when_nobody_kills_it():
-    """The backstop for a worker lost while its job hangs: SIGALRM after the lifetime (a
-    spawned process: this test's process need not start the warmed-up job server)."""
-    ctx = multiprocessing.get_context("spawn")
-    receive, send = ctx.Pipe(duplex=False)
-    process = ctx.Process(target=run_module._child,
-                          args=(Job("probe", {"action": "hang"}), send, 1))
-    process.start()
-    send.close()
-    process.join(timeout=30)
-    assert not process.is_alive()
-    assert process.exitcode == -signal.SIGALRM
 
 
 def test_a_daemonic_worker_is_refused_with_the_fix(monkeypatch):

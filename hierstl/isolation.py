@@ -1,0 +1,280 @@
+"""Call a function in a child process with a time limit: the library's one runner for that.
+
+:func:`run_in_child` runs ``function(*args, **kwargs)`` in a fresh child process and waits at
+most ``timeout`` seconds. Whatever the function does, the caller gets an :class:`Outcome` and
+the child is gone when it returns:
+
+* it returned → ``status "ok"``, :attr:`Outcome.value` is the return value;
+* it raised (any exception, also ``SystemExit``, ``KeyboardInterrupt`` or a ``MemoryError``
+  under ``memory_limit``) or its return value cannot be sent back (not picklable) →
+  ``status "error"``, :attr:`Outcome.message` is ``Type: message (at file:line in function)``
+  of the innermost frame;
+* the process died without a result (segmentation fault, ``os._exit``, a signal such as the
+  kernel's out-of-memory kill) → ``status "crashed"``, the message says how
+  (``"was killed by SIGSEGV"``, ``"exited with status 3"``);
+* no result within ``timeout`` → ``status "timeout"``; the child is killed (SIGKILL) and
+  reaped before the call returns.
+
+In addition the child ends itself (``SIGALRM``, whose default action the kernel carries out
+even inside compiled code) ``backstop`` seconds after its time limit, so that no child outlives
+a caller that was itself killed while waiting.
+
+This module is at the bottom of the layers: it imports nothing of hierstl but
+:mod:`hierstl.errors`.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import signal
+import time
+import traceback
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from hierstl.errors import IsolationError
+
+__all__ = ["MAX_TIMEOUT", "Outcome", "Status", "check_timeout", "describe_exception",
+           "exit_text", "run_in_child"]
+
+#: The longest time limit (seconds) a child can be given: the operating system's timers and
+#: ``poll`` take milliseconds in a signed 32-bit integer (2**31 ms is about 24.8 days).
+MAX_TIMEOUT = (2**31 - 1) / 1000.0 - 3600.0
+
+Status = Literal["ok", "error", "crashed", "timeout"]
+
+StartMethod = Literal["fork", "forkserver", "spawn"]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What became of a call in a child process.
+
+    Attributes
+    ----------
+    status : {"ok", "error", "crashed", "timeout"}
+        Module docstring.
+    value : object
+        The function's return value (``None`` unless ``status == "ok"``).
+    message : str
+        Empty for ``"ok"``; else why, in one line.
+    seconds : float
+        Wall time from the child's start to its result (or to the kill).
+    exitcode : int or None
+        The child's exit code (negative: the signal that ended it).
+    """
+
+    status: Status
+    value: Any = None
+    message: str = ""
+    seconds: float = float("nan")
+    exitcode: int | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether the function returned."""
+        return self.status == "ok"
+
+
+def describe_exception(exc: BaseException) -> str:
+    """``Type: message (at file:line in function)`` of the innermost frame, on one line.
+
+    Parameters
+    ----------
+    exc : BaseException
+        A caught exception (with its traceback).
+
+    Returns
+    -------
+    str
+    """
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = ""
+    if frames:
+        last = frames[-1]
+        where = f" (at {Path(last.filename).name}:{last.lineno} in {last.name})"
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}{where}"
+
+
+def exit_text(code: int | None) -> str:
+    """How a process ended, from its exit code: ``"was killed by SIGSEGV"``, ``"exited with
+    status 3"`` or ``"did not exit"``.
+
+    Parameters
+    ----------
+    code : int or None
+        ``multiprocessing.Process.exitcode``.
+
+    Returns
+    -------
+    str
+    """
+    if code is None:
+        return "did not exit"
+    if code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return f"was killed by {name}"
+    return f"exited with status {code}"
+
+
+def _cap_memory(limit: int) -> None:  # pragma: no cover - runs in the child
+    try:
+        import resource
+    except ImportError:  # not on POSIX
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if hard != resource.RLIM_INFINITY:
+        limit = min(limit, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+
+
+def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],
+           kwargs: Mapping[str, Any], lifetime: int,
+           memory_limit: int | None) -> None:  # pragma: no cover - runs in the child
+    """The child: sends ``("ok", value)`` or ``("error", text)``; ends itself after
+    ``lifetime`` seconds."""
+    if hasattr(signal, "alarm"):
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        signal.alarm(lifetime)
+    try:
+        try:
+            if memory_limit is not None:
+                _cap_memory(memory_limit)
+            reply: tuple[str, Any] = ("ok", function(*args, **kwargs))
+        except BaseException as exc:  # report every failure to the parent as text
+            reply = ("error", describe_exception(exc))
+        try:
+            conn.send(reply)
+        except Exception as exc:  # e.g. a return value that cannot be pickled
+            conn.send(("error", f"the result could not be sent back: {describe_exception(exc)}"))
+    finally:
+        conn.close()
+
+
+def _context(start_method: StartMethod, preload: Sequence[str]) -> Any:
+    methods = multiprocessing.get_all_start_methods()
+    if start_method not in methods:  # pragma: no cover - Windows has spawn only
+        start_method = "spawn"
+    ctx = multiprocessing.get_context(start_method)
+    if start_method == "forkserver" and preload:
+        ctx.set_forkserver_preload(list(preload))
+    return ctx
+
+
+def check_timeout(timeout: Any, name: str = "timeout") -> float:
+    """``timeout`` as seconds, refused unless a finite number in (0, :data:`MAX_TIMEOUT`].
+
+    Parameters
+    ----------
+    timeout : object
+        What the caller gave.
+    name : str
+        The argument's name in the message.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Not a number, not finite, ≤ 0 or above :data:`MAX_TIMEOUT`.
+    """
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)):
+        raise ValueError(f"argument {name}: expected a number of seconds, got {timeout!r}")
+    if not (math.isfinite(timeout) and 0 < timeout <= MAX_TIMEOUT):
+        raise ValueError(f"argument {name}: expected a finite number of seconds in "
+                         f"(0, {MAX_TIMEOUT:.0f}] (the operating system's timers stop at "
+                         f"2**31 ms), got {timeout!r}")
+    return float(timeout)
+
+
+def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
+                 kwargs: Mapping[str, Any] | None = None, *, timeout: float,
+                 start_method: StartMethod = "forkserver", preload: Sequence[str] = (),
+                 memory_limit: int | None = None, backstop: float = 10.0,
+                 name: str = "hierstl-child") -> Outcome:
+    """Call ``function(*args, **kwargs)`` in a child process, waiting at most ``timeout`` s.
+
+    Parameters
+    ----------
+    function : callable
+        What to call. With ``"forkserver"`` or ``"spawn"`` it and its arguments are pickled
+        (a module-level function); with ``"fork"`` anything goes, but forking a process that
+        runs threads (e.g. a Dask worker) can deadlock the child.
+    args : sequence
+        Positional arguments.
+    kwargs : Mapping, optional
+        Keyword arguments.
+    timeout : float
+        Seconds to wait for the result (finite, at most :data:`MAX_TIMEOUT`).
+    start_method : {"forkserver", "fork", "spawn"}
+        How the child is started (``multiprocessing``'s start methods; spawn where the one
+        asked for does not exist).
+    preload : sequence of str
+        Modules the forkserver imports once (``"forkserver"`` only; set for the whole
+        process's forkserver, which starts on first use).
+    memory_limit : int, optional
+        Address-space cap of the child in bytes (``RLIMIT_AS``): a runaway allocation then
+        fails with ``MemoryError`` in the child (status ``"error"``) instead of waking the
+        kernel's out-of-memory killer.
+    backstop : float
+        Seconds past ``timeout`` after which the child ends itself (module docstring).
+    name : str
+        The child's process name.
+
+    Returns
+    -------
+    Outcome
+        Never raises for what the function does (module docstring).
+
+    Raises
+    ------
+    IsolationError
+        This process is daemonic (Python does not let daemonic processes have children).
+    ValueError
+        A timeout that is not a finite number in (0, :data:`MAX_TIMEOUT`].
+    """
+    timeout = check_timeout(timeout)
+    if multiprocessing.current_process().daemon:
+        raise IsolationError("this process is daemonic, and Python does not allow a daemonic "
+                             "process to start the child process")
+    ctx = _context(start_method, preload)
+    receive, send = ctx.Pipe(duplex=False)
+    lifetime = min(math.ceil(timeout + backstop), int(MAX_TIMEOUT))
+    process = ctx.Process(target=_child, name=name,
+                          args=(send, function, tuple(args), dict(kwargs or {}), lifetime,
+                                memory_limit))
+    start = time.perf_counter()
+    process.start()
+    send.close()
+    try:
+        if receive.poll(timeout):
+            try:
+                kind, payload = receive.recv()
+            except EOFError:  # the child ended without a result
+                process.join()
+                return Outcome("crashed", None, f"the process {exit_text(process.exitcode)} "
+                               "before returning a result", time.perf_counter() - start,
+                               process.exitcode)
+            seconds = time.perf_counter() - start
+            process.join(timeout=5.0)
+            if kind == "ok":
+                return Outcome("ok", payload, "", seconds, process.exitcode)
+            return Outcome("error", None, payload, seconds, process.exitcode)
+        process.kill()
+        process.join()
+        return Outcome("timeout", None, f"exceeded the time limit of {timeout:g} s; its "
+                       "process was killed", time.perf_counter() - start, process.exitcode)
+    finally:
+        receive.close()
+        if process.is_alive():  # a child that hangs after sending, or an interrupted wait
+            process.kill()
+        process.join()

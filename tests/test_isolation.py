@@ -1,0 +1,123 @@
+"""hierstl.isolation: a call in a child process ends as ok, error, crashed or timeout, and the
+child is gone when the call returns."""
+
+import math
+import multiprocessing
+import os
+import signal
+import time
+import types
+
+import pytest
+
+from hierstl import isolation
+from hierstl.errors import HierstlError, IsolationError
+from hierstl.isolation import MAX_TIMEOUT, check_timeout, run_in_child
+
+
+def _square(x):
+    return x * x
+
+
+def _raise():
+    raise KeyError("nope")
+
+
+def _exit():
+    os._exit(3)
+
+
+def _segfault():
+    import ctypes
+
+    ctypes.string_at(0)
+
+
+def _hang():
+    while True:
+        time.sleep(0.1)
+
+
+def _unpicklable():
+    return lambda: None
+
+
+def _allocate(n_bytes):
+    return len(bytearray(n_bytes))
+
+
+def _own_pid():
+    return os.getpid()
+
+
+@pytest.mark.parametrize("start_method", ["fork", "forkserver"])
+def test_each_ending_is_named(start_method):
+    ok = run_in_child(_square, (3,), timeout=30, start_method=start_method)
+    assert (ok.status, ok.value, ok.message, ok.exitcode) == ("ok", 9, "", 0) and ok.ok
+    error = run_in_child(_raise, timeout=30, start_method=start_method)
+    assert error.status == "error" and not error.ok
+    assert error.message.startswith("KeyError: 'nope' (at test_isolation.py:")
+    assert "in _raise" in error.message
+    exited = run_in_child(_exit, timeout=30, start_method=start_method)
+    assert exited.status == "crashed" and "exited with status 3" in exited.message
+    crashed = run_in_child(_segfault, timeout=30, start_method=start_method)
+    assert crashed.status == "crashed" and "killed by SIGSEGV" in crashed.message
+    assert crashed.exitcode == -signal.SIGSEGV
+
+
+def test_a_hang_is_killed_at_the_time_limit_and_reaped():
+    before = {p.pid for p in multiprocessing.active_children()}
+    start = time.perf_counter()
+    outcome = run_in_child(_hang, timeout=0.5, start_method="fork")
+    assert outcome.status == "timeout" and "time limit of 0.5 s" in outcome.message
+    assert 0.5 <= outcome.seconds < time.perf_counter() - start + 1e-9
+    assert outcome.exitcode == -signal.SIGKILL
+    assert {p.pid for p in multiprocessing.active_children()} <= before  # no child left
+
+
+def test_a_result_that_cannot_be_sent_is_an_error():
+    outcome = run_in_child(_unpicklable, timeout=30, start_method="fork")
+    assert outcome.status == "error" and "could not be sent back" in outcome.message
+
+
+def test_the_memory_limit_turns_a_runaway_allocation_into_an_error():
+    limit = 512 * 2**20
+    outcome = run_in_child(_allocate, (2 * limit,), timeout=30, start_method="fork",
+                           memory_limit=limit)
+    assert outcome.status == "error" and outcome.message.startswith("MemoryError")
+    assert run_in_child(_allocate, (2**20,), timeout=30, start_method="fork",
+                        memory_limit=limit).value == 2**20
+
+
+def test_the_child_ends_itself_after_the_backstop():
+    """The child's own SIGALRM: what ends it when the waiting parent was killed itself."""
+    ctx = multiprocessing.get_context("spawn")
+    receive, send = ctx.Pipe(duplex=False)
+    process = ctx.Process(target=isolation._child, args=(send, _hang, (), {}, 1, None))
+    process.start()
+    send.close()
+    process.join(timeout=30)
+    assert not process.is_alive()
+    assert process.exitcode == -signal.SIGALRM
+    receive.close()
+
+
+def test_a_daemonic_caller_is_refused(monkeypatch):
+    monkeypatch.setattr(isolation.multiprocessing, "current_process",
+                        lambda: types.SimpleNamespace(daemon=True))
+    with pytest.raises(IsolationError, match="daemonic") as info:
+        run_in_child(_square, (1,), timeout=1)
+    assert isinstance(info.value, HierstlError) and isinstance(info.value, RuntimeError)
+
+
+@pytest.mark.parametrize("bad", [0, -1, math.inf, math.nan, 2**31 / 1000, "10", True, None])
+def test_timeouts_the_timers_cannot_hold_are_refused(bad):
+    with pytest.raises(ValueError, match="argument timeout"):
+        check_timeout(bad)
+    with pytest.raises(ValueError, match="argument timeout"):
+        run_in_child(_square, (1,), timeout=bad)
+
+
+def test_the_longest_timeout_is_accepted():
+    assert check_timeout(MAX_TIMEOUT) == MAX_TIMEOUT
+    assert run_in_child(_own_pid, timeout=MAX_TIMEOUT, start_method="fork").value != os.getpid()
