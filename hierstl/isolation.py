@@ -256,25 +256,29 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     process.start()
     send.close()
     try:
-        if receive.poll(timeout):
-            try:
-                kind, payload = receive.recv()
-            except EOFError:  # the child ended without a result
-                process.join()
-                return Outcome("crashed", None, f"the process {exit_text(process.exitcode)} "
-                               "before returning a result", time.perf_counter() - start,
-                               process.exitcode)
-            seconds = time.perf_counter() - start
-            process.join(timeout=5.0)
-            if kind == "ok":
-                return Outcome("ok", payload, "", seconds, process.exitcode)
-            return Outcome("error", None, payload, seconds, process.exitcode)
-        process.kill()
-        process.join()
-        return Outcome("timeout", None, f"exceeded the time limit of {timeout:g} s; its "
-                       "process was killed", time.perf_counter() - start, process.exitcode)
+        return _wait(process, receive, timeout, start)
     finally:
         receive.close()
         if process.is_alive():  # a child that hangs after sending, or an interrupted wait
             process.kill()
         process.join()
+
+
+def _wait(process: Any, receive: Any, timeout: float, start: float) -> Outcome:
+    """The outcome of a started child: its reply, its death or the time limit."""
+    if not receive.poll(timeout):
+        process.kill()
+        process.join()
+        return Outcome("timeout", None, f"exceeded the time limit of {timeout:g} s; its "
+                       "process was killed", time.perf_counter() - start, process.exitcode)
+    try:
+        kind, payload = receive.recv()
+    except EOFError:  # the child ended without a result
+        process.join()
+        return Outcome("crashed", None, f"the process {exit_text(process.exitcode)} before "
+                       "returning a result", time.perf_counter() - start, process.exitcode)
+    seconds = time.perf_counter() - start
+    process.join(timeout=5.0)
+    if kind == "ok":
+        return Outcome("ok", payload, "", seconds, process.exitcode)
+    return Outcome("error", None, payload, seconds, process.exitcode)

@@ -22,7 +22,9 @@ Built-in kinds
     cluster isolates failures before a long campaign is sent to it.
 
 A function outside the registry can be named directly as ``"package.module:function"``; its
-signature is its parameter list.
+signature is its parameter list. Naming one runs arbitrary code (``"os:system"`` would run a
+shell command): a grid is as trusted as code, and :func:`hierstl.campaign.grid.parse_grid`
+refuses such a kind unless imports are allowed (``--allow-imported-kinds``).
 """
 
 from __future__ import annotations
@@ -210,17 +212,7 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
         Unknown scenario or disturbance mode, ``n_runs`` < 1, a speed for a scenario without
         one, or a speed the scenario cannot certify.
     """
-    if scenario not in CLOSED_LOOP_SCENARIOS:
-        raise ValueError(f"parameter scenario: expected one of {sorted(CLOSED_LOOP_SCENARIOS)}, "
-                         f"got {scenario!r}")
-    if disturbances not in ("uniform", "extreme"):
-        raise ValueError("parameter disturbances: expected 'uniform' or 'extreme', got "
-                         f"{disturbances!r}")
-    if n_runs < 1:
-        raise ValueError(f"parameter n_runs: expected an integer >= 1, got {n_runs}")
-    if speed is not None and scenario not in SPEED_SCENARIOS:
-        raise ValueError(f"parameter speed: the scenario {scenario!r} has the paper's fixed U'; "
-                         f"speed is a parameter of {', '.join(SPEED_SCENARIOS)} only")
+    _check_closed_loop(scenario, n_runs, disturbances, speed)
     from hierstl.ttlt.online import NotSatisfiableError
 
     start = time.perf_counter()
@@ -233,13 +225,7 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
         result = built.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
                            controller=controller)
     except NotSatisfiableError as exc:  # a result of the design (e.g. U' too small), not a crash
-        done = time.perf_counter()
-        nan = float("nan")
-        return {"status": "infeasible", "message": str(exc), "eps": float(base.eps),
-                "success": False, "success_rate": 0.0, "worst_robustness": nan,
-                "abstract_robustness": nan, "max_error": nan, "precision_kept": None,
-                "inputs_admissible": None, "construct_seconds": done - start,
-                "online_seconds": nan, "total_seconds": done - start}
+        return _infeasible_row(exc, float(base.eps), time.perf_counter() - start)
     done = time.perf_counter()
     rho = result.concrete.rho
     return {
@@ -255,6 +241,30 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
         "online_seconds": done - constructed,
         "total_seconds": done - start,
     }
+
+
+def _check_closed_loop(scenario: str, n_runs: int, disturbances: str,
+                       speed: float | None) -> None:
+    if scenario not in CLOSED_LOOP_SCENARIOS:
+        raise ValueError(f"parameter scenario: expected one of {sorted(CLOSED_LOOP_SCENARIOS)}, "
+                         f"got {scenario!r}")
+    if disturbances not in ("uniform", "extreme"):
+        raise ValueError("parameter disturbances: expected 'uniform' or 'extreme', got "
+                         f"{disturbances!r}")
+    if n_runs < 1:
+        raise ValueError(f"parameter n_runs: expected an integer >= 1, got {n_runs}")
+    if speed is not None and scenario not in SPEED_SCENARIOS:
+        raise ValueError(f"parameter speed: the scenario {scenario!r} has the paper's fixed U'; "
+                         f"speed is a parameter of {', '.join(SPEED_SCENARIOS)} only")
+
+
+def _infeasible_row(exc: Exception, eps: float, seconds: float) -> dict[str, Any]:
+    """The row of a design whose z₀ is outside the satisfiable set: no run was made."""
+    nan = float("nan")
+    return {"status": "infeasible", "message": str(exc), "eps": eps, "success": False,
+            "success_rate": 0.0, "worst_robustness": nan, "abstract_robustness": nan,
+            "max_error": nan, "precision_kept": None, "inputs_admissible": None,
+            "construct_seconds": seconds, "online_seconds": nan, "total_seconds": seconds}
 
 
 def stlpy_job(**parameters: Any) -> dict[str, Any]:
@@ -280,10 +290,26 @@ def stlpy_job(**parameters: Any) -> dict[str, Any]:
     return dict(run_scenario(**parameters).row())
 
 
+#: Options of the ``stlpy`` kind checked before a job runs: name → (test, what it must be).
+_STLPY_OPTION_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "disturbances": (lambda v: v in ("uniform", "extreme"), "'uniform' or 'extreme'"),
+    "T": (lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1,
+          "an integer >= 1"),
+    **{name: (lambda v: _is_number(v) and 0 < v < float("inf"), "a finite number of seconds > 0")
+       for name in ("milp_time_limit", "direct_cap", "gradient_cap")},
+}
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def check_stlpy_job(params: Mapping[str, Any]) -> None:
-    """Refuse an ``stlpy`` job before it runs: unknown scenario or backend (from the public
-    ``SCENARIOS`` and ``BACKENDS`` of :mod:`hierstl.interop.stlpy`) or an unknown option (when
-    the module exports the option names as ``OPTIONS``).
+    """Refuse an ``stlpy`` job before it runs: an unknown scenario or backend (the public
+    ``SCENARIOS`` and ``BACKENDS`` of :mod:`hierstl.interop.stlpy`), a key that is neither a
+    parameter of ``run_scenario`` nor one of its ``OPTIONS``, or a bad value of an option
+    (``disturbances``, ``T``, ``milp_time_limit``, ``direct_cap``, ``gradient_cap``), each
+    named as such.
 
     Parameters
     ----------
@@ -296,19 +322,20 @@ def check_stlpy_job(params: Mapping[str, Any]) -> None:
         Naming the parameter and the known values.
     """
     module = importlib.import_module("hierstl.interop.stlpy")
-    for name, known in (("scenario", getattr(module, "SCENARIOS", None)),
-                        ("backend", getattr(module, "BACKENDS", None))):
-        if known is not None and name in params and params[name] not in known:
+    for name, known in (("scenario", module.SCENARIOS), ("backend", module.BACKENDS)):
+        if name in params and params[name] not in known:
             raise ValueError(f"{name}: expected one of {', '.join(map(repr, known))}, got "
                              f"{params[name]!r}")
-    options = getattr(module, "OPTIONS", None)
-    if options is not None:
-        named = set(inspect.signature(module.run_scenario).parameters)
-        unknown = sorted(set(params) - named - set(options))
-        if unknown:
-            raise ValueError(f"unknown key {unknown[0]!r}: not a parameter of run_scenario "
-                             f"(parameters and options: {', '.join(sorted(named - {'options'}))}"
-                             f", {', '.join(sorted(options))})")
+    options = module.OPTIONS
+    named = set(inspect.signature(module.run_scenario).parameters)
+    unknown = sorted(set(params) - named - set(options))
+    if unknown:
+        raise ValueError(f"unknown key {unknown[0]!r}: not a parameter of run_scenario "
+                         f"(parameters and options: {', '.join(sorted(named - {'options'}))}"
+                         f", {', '.join(sorted(options))})")
+    for name, (test, expected) in _STLPY_OPTION_CHECKS.items():
+        if name in params and not test(params[name]):
+            raise ValueError(f"option {name}: expected {expected}, got {params[name]!r}")
 
 
 #: What the ``probe`` kind can be asked to do.

@@ -81,6 +81,7 @@ from ._stlpy_setup import StlpyTrackingDesign, design_stlpy_tracking, system_fro
 
 __all__ = [
     "BACKENDS",
+    "OPTIONS",
     "SCENARIOS",
     "SETUPS",
     "STRETCHED_T",
@@ -102,9 +103,10 @@ __all__ = [
 # ----------------------------------------------------------------------------------------------
 # run_scenario
 # ----------------------------------------------------------------------------------------------
-_OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step",
-            "lookahead", "milp_time_limit", "direct_cap", "gradient_cap", "disturbances",
-            "scenario_seed"}
+#: The names of run_scenario's ``**options``.
+OPTIONS = frozenset({"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain",
+                     "max_step", "lookahead", "milp_time_limit", "direct_cap", "gradient_cap",
+                     "disturbances", "scenario_seed"})
 
 
 def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
@@ -119,9 +121,9 @@ def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
         raise ValueError(f"run_scenario: n_runs must be an int >= 1, got {n_runs!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise ValueError(f"run_scenario: seed must be an int, got {seed!r}")
-    unknown = sorted(set(options) - _OPTIONS)
+    unknown = sorted(set(options) - OPTIONS)
     if unknown:
-        raise TypeError(f"run_scenario: unknown option(s) {unknown}; known: {sorted(_OPTIONS)}")
+        raise TypeError(f"run_scenario: unknown option(s) {unknown}; known: {sorted(OPTIONS)}")
     try:
         w = float(w_bar)
     except (TypeError, ValueError):

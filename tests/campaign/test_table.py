@@ -9,12 +9,16 @@ import pytest
 
 from hierstl.campaign.plots import campaign_figure, plot_success_rate, plot_times
 from hierstl.campaign.table import (
+    append_rows,
     deterministic_columns,
+    prepare_table,
     read_table,
     summarize,
+    table_exists,
     to_frame,
     write_table,
 )
+from hierstl.errors import TableError
 
 matplotlib.use("Agg")
 
@@ -50,12 +54,57 @@ def test_column_order_is_key_kind_parameters_status_results_run_columns():
 def test_parquet_round_trip(tmp_path):
     table = to_frame(ROWS, ["backend", "seed"])
     path = write_table(table, tmp_path / "sub" / "t.parquet")
+    assert path.is_dir() and len(list(path.glob("part-*.parquet"))) == 1
     back = read_table(path)
     assert list(back.columns) == list(table.columns)
     assert back["key"].tolist() == list("abcdef")
     assert back["total_seconds"].iloc[:2].tolist() == [0.5, 0.7]
     assert math.isnan(back["total_seconds"].iloc[2])
-    assert not list(tmp_path.glob("sub/.*tmp"))  # the temporary file was renamed
+    assert not list(path.glob(".*"))  # the temporary file was renamed
+
+
+def test_parts_only_add_rows_and_the_reader_takes_the_newest_row_per_key(tmp_path):
+    path = tmp_path / "t.parquet"
+    append_rows(to_frame(ROWS[:3], ["backend", "seed"]), path)  # c timed out
+    retried = _row("c", "ttlt", 2, seconds=0.9)
+    append_rows(to_frame([retried, _row("g", "direct", 0, extra_col=1.0)],
+                         ["backend", "seed"]), path)
+    table = read_table(path)
+    assert table["key"].tolist() == ["a", "b", "c", "g"]
+    assert table.set_index("key").loc["c", "status"] == "ok"
+    assert table.set_index("key").loc["c", "total_seconds"] == 0.9
+    # parameters first, results after status, run columns last, whatever the part
+    assert list(table.columns[:6]) == ["key", "kind", "backend", "seed", "status", "message"]
+    assert list(table.columns[-3:]) == ["job_seconds", "worker", "finished_at"]
+    history = read_table(path, history=True)
+    assert history["key"].tolist() == ["a", "b", "c", "c", "g"]
+    assert history["status"].tolist()[2:4] == ["timeout", "ok"]
+
+
+def test_a_single_file_table_of_an_earlier_release_is_read_and_moved_into_a_directory(tmp_path):
+    old = tmp_path / "old.parquet"
+    to_frame(ROWS[:2], ["backend", "seed"]).to_parquet(old, index=False)
+    assert table_exists(old) and read_table(old)["key"].tolist() == ["a", "b"]
+    append_rows(to_frame([_row("c", "ttlt", 2)], ["backend", "seed"]), old)
+    assert old.is_dir() and len(list(old.glob("part-*.parquet"))) == 2
+    assert read_table(old)["key"].tolist() == ["a", "b", "c"]
+
+
+def test_a_corrupt_part_is_refused_by_name(tmp_path):
+    path = write_table(to_frame(ROWS, ["backend", "seed"]), tmp_path / "t.parquet")
+    bad = path / "part-99999999999999999999-1-x.parquet"
+    bad.write_bytes(b"PAR1 this is not parquet")
+    with pytest.raises(TableError, match="part-9999.*not a readable Parquet file"):
+        read_table(path)
+
+
+def test_an_unwritable_table_is_refused_by_name(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    with pytest.raises(TableError, match="a_file/t.parquet: cannot write the campaign table"):
+        prepare_table(blocker / "t.parquet")
+    with pytest.raises(TableError, match="cannot write"):
+        append_rows(to_frame(ROWS), blocker / "t.parquet")
 
 
 def test_a_column_mixing_strings_and_numbers_is_written_as_strings(tmp_path):
@@ -66,7 +115,7 @@ def test_a_column_mixing_strings_and_numbers_is_written_as_strings(tmp_path):
 
 def test_a_parquet_file_that_is_not_a_campaign_table_is_refused(tmp_path):
     pd.DataFrame({"x": [1]}).to_parquet(tmp_path / "x.parquet")
-    with pytest.raises(ValueError, match="not a campaign table.*key"):
+    with pytest.raises(TableError, match="not a campaign table.*key"):
         read_table(tmp_path / "x.parquet")
 
 
