@@ -3,6 +3,8 @@ scheduler."""
 
 import io
 
+import pytest
+
 from hierstl.campaign.table import read_table
 from hierstl.cli import main
 
@@ -65,3 +67,58 @@ def test_an_unreachable_scheduler_is_named(tmp_path):
                            "--connect-timeout", "1", "--out", str(tmp_path / "t.parquet")])
     assert status == 2 and "cannot reach the Dask scheduler at 'tcp://127.0.0.1:1'" in err
     assert not (tmp_path / "t.parquet").exists()  # no empty table left to confuse a restart
+
+
+UNREACHABLE = ["--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", "1"]
+
+
+def _refused(argv, *names):
+    """Exit 2 with the names in the message, decided before any scheduler is contacted."""
+    status, _, err = _run(argv)
+    assert status == 2, err
+    assert "cannot reach the Dask scheduler" not in err  # refused before connecting
+    for name in names:
+        assert name in err, err
+    assert "Traceback" not in err
+
+
+def test_refusals_are_exit_2_before_any_cluster_starts(tmp_path):
+    grid = tmp_path / "grid.toml"
+    grid.write_text(GRID)
+    # a corrupt table
+    table = tmp_path / "t.parquet"
+    table.mkdir()
+    (table / "part-1-1-x.parquet").write_bytes(b"garbage")
+    _refused(["campaign", str(grid), "--out", str(table), *UNREACHABLE],
+             "part-1-1-x.parquet", "not a readable Parquet file")
+    _refused(["campaign", str(grid), "--out", str(table), "--dry-run"], "not a readable")
+    # an --out that cannot be written
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    _refused(["campaign", str(grid), "--out", str(blocker / "t.parquet"), *UNREACHABLE],
+             "cannot write the campaign table")
+    # a kind that is not a function, an imported kind without the flag, too many jobs
+    grid.write_text('[campaign]\nkind = "math:pi"\n')
+    _refused(["campaign", str(grid), "--allow-imported-kinds", *UNREACHABLE], "not a function")
+    grid.write_text('[campaign]\nkind = "os:system"\n[fixed]\ncommand = "true"\n')
+    _refused(["campaign", str(grid), "--dry-run"], "--allow-imported-kinds")
+    grid.write_text('[campaign]\nkind = "probe"\n[sweep]\nvalue = {start = 0, stop = 1000}\n')
+    _refused(["campaign", str(grid), "--max-jobs", "999", *UNREACHABLE], "1000 jobs",
+             "--max-jobs")
+
+
+def test_a_timeout_the_timers_cannot_hold_is_refused(tmp_path, capsys):
+    grid = tmp_path / "grid.toml"
+    grid.write_text(GRID)
+    for bad in ("inf", "2147484"):
+        with pytest.raises(SystemExit) as info:
+            _run(["campaign", str(grid), "--timeout", bad])
+        assert info.value.code == 2 and "--timeout" in capsys.readouterr().err
+
+
+def test_help_says_a_grid_is_as_trusted_as_code(capsys):
+    with pytest.raises(SystemExit):
+        main(["campaign", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "as trusted as code" in text and "--allow-imported-kinds" in text
+    assert "--max-jobs" in text and "Parquet dataset" in text

@@ -148,3 +148,60 @@ def test_random_multitarget_grid():
     assert {j.params["seed"] for j in campaign.jobs} == {0}
     assert {j.params["T"] for j in campaign.jobs} == {80}
     assert len({j.key for j in campaign.jobs}) == 600
+
+
+def test_a_huge_grid_is_not_expanded_and_is_refused_above_max_jobs():
+    text = ('[campaign]\nkind = "probe"\n[sweep]\nvalue = { start = 0, stop = 10000000000 }\n'
+            'action = ["return", "sleep"]\n')
+    with pytest.raises(GridError, match="20000000000 jobs, more than the limit of 100000.*"
+                                        "--max-jobs"):
+        parse_grid(text)
+    campaign = parse_grid(text, max_jobs=10**11)  # allowed: nothing is expanded
+    assert campaign.n_jobs == 2 * 10**10
+    first = [job.params for job, _ in zip(campaign.iter_jobs(), range(3), strict=False)]
+    assert first == [{"action": "return", "value": 0.0}, {"action": "sleep", "value": 0.0},
+                     {"action": "return", "value": 1.0}]
+
+
+def test_lazy_jobs_equal_the_product_without_duplicates_across_blocks():
+    campaign = parse_grid("""
+[campaign]
+kind = "probe"
+[[sweep]]
+action = ["return", "return"]
+value = { start = 0, stop = 3 }
+[[sweep]]
+action = ["return", "raise"]
+value = [1, 2.0, 7]
+""")
+    params = [(j.params["action"], j.params["value"]) for j in campaign.iter_jobs()]
+    assert params == [("return", 0.0), ("return", 1.0), ("return", 2.0), ("return", 7.0),
+                      ("raise", 1.0), ("raise", 2.0), ("raise", 7.0)]
+    assert campaign.n_jobs == 7 and campaign.size_bound == 9
+    assert len({j.key for j in campaign.jobs}) == 7
+
+
+@pytest.mark.parametrize("timeout", ["inf", "nan", "2147484", "1e300", "0"])
+def test_timeouts_the_timers_cannot_hold_are_refused(timeout):
+    with pytest.raises(GridError, match="timeout"):
+        parse_grid(f'[campaign]\nkind = "probe"\ntimeout = {timeout}\n')
+
+
+def test_an_imported_kind_needs_the_explicit_flag_and_nothing_is_imported_without_it(tmp_path,
+                                                                                     monkeypatch):
+    marker = tmp_path / "imported"
+    (tmp_path / "grid_payload.py").write_text(
+        f"open({str(marker)!r}, 'w').close()\n\ndef job(x: int = 0):\n    return {{'x2': 2 * x}}\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    text = '[campaign]\nkind = "grid_payload:job"\n[sweep]\nx = [1, 2]\n'
+    for kind in ("grid_payload:job", "os:system"):
+        with pytest.raises(GridError, match="as trusted as code.*--allow-imported-kinds"):
+            parse_grid(text.replace("grid_payload:job", kind))
+    assert not marker.exists()  # refused before the module was imported
+    campaign = parse_grid(text, allow_imports=True)
+    assert marker.exists() and campaign.n_jobs == 2
+
+
+def test_a_kind_that_is_not_a_function_is_refused():
+    with pytest.raises(GridError, match="kind.*'math:pi'.*not a function"):
+        parse_grid('[campaign]\nkind = "math:pi"\n', allow_imports=True)

@@ -1,6 +1,7 @@
-"""The ``stlpy`` kind against the contract of ``hierstl.interop.stlpy.run_scenario`` (a stand-in
-module with that contract, so that these tests do not depend on the interop layer; the
-benchmark grid itself is parsed in test_grid.py)."""
+"""The ``stlpy`` kind against the contract of ``hierstl.interop.stlpy.run_scenario``: the rows
+through a stand-in module with that contract (no stlpy run needed), the refusals of unknown
+options and bad option values through the real module, so that they fail if the names the
+campaign reads and the names interop defines disagree (issue 18, item 12)."""
 
 import sys
 import types
@@ -67,14 +68,33 @@ def test_grid_of_the_stlpy_kind(interop):
 
 
 @pytest.mark.parametrize(("extra", "names"), [
-    ("horizon = 12", ["unknown key 'horizon'", "T, speed"]),
+    ("horizon = 12", ["unknown key 'horizon'", "T, ball_facets", "scenario_seed, speed"]),
     ('backend_x = "a"', ["'backend_x'"]),
+    ('disturbances = "gaussian"', ["option disturbances", "'uniform' or 'extreme'",
+                                   "'gaussian'"]),
+    ("milp_time_limit = -5", ["option milp_time_limit", "> 0", "-5"]),
+    ("gradient_cap = inf", ["option gradient_cap", "inf"]),
+    ("T = 0", ["option T", "integer >= 1"]),
 ])
-def test_unknown_options_are_refused_by_name(interop, extra, names):
+def test_unknown_options_and_bad_option_values_are_refused_by_name(extra, names):
+    """The real hierstl.interop.stlpy (its OPTIONS)."""
     with pytest.raises(GridError) as info:
         parse_grid(GRID.format(extra=extra), source="g.toml")
     for name in names:
         assert name in str(info.value)
+
+
+def test_every_option_of_run_scenario_is_accepted():
+    from hierstl.interop.stlpy import OPTIONS
+
+    assert isinstance(OPTIONS, frozenset) and {"T", "milp_time_limit"} <= OPTIONS
+    values = {"disturbances": '"extreme"', "T": "12", "rule": '"nearest"', "overlap": "true"}
+    for name in sorted(OPTIONS):
+        extra = f"{name} = {values.get(name, '1.0')}"
+        try:
+            parse_grid(GRID.format(extra=extra))
+        except GridError as exc:  # a type or value check of that option, never "unknown key"
+            assert "unknown key" not in str(exc), (name, exc)
 
 
 def test_unknown_scenario_or_backend_is_refused(interop):
