@@ -53,6 +53,7 @@ and each job is a child): ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` in the envi
 from __future__ import annotations
 
 import contextlib
+import itertools
 import multiprocessing
 import sys
 import time
@@ -426,33 +427,73 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     created = path is not None and not path.exists()
     if path is not None:
         prepare_table(path)
-    n_todo = sum(job.key not in done for job in campaign.iter_jobs())
-    n_jobs = campaign.n_jobs
-    say = _Say(progress, n_todo)
-    say(f"campaign {campaign.name}: {n_jobs} jobs of kind {campaign.kind}, "
-        f"{n_jobs - n_todo} already in {path} (skipped), {n_todo} to run, time limit "
-        f"{limit:g} s")
-    todo = (job for job in campaign.iter_jobs() if job.key not in done)
+    todo = _Todo(campaign, done)
+    total = todo.count()
+    say = _Say(progress, total)
+    say(f"campaign {campaign.name}: {todo.describe()}; kind {campaign.kind}, time limit "
+        f"{limit:g} s, table {path}")
     run = _Run(path, _parameter_order(_first_jobs(campaign)))
     try:
-        if n_todo:
+        first = next(todo, None)
+        if first is not None:
             with _connect(client, scheduler, n_workers, connect_seconds) as dask_client:
                 workers = len(dask_client.scheduler_info()["workers"])
                 say(f"  on {dask_client.scheduler.address} ({workers} workers)")
                 pending = max_pending or max(8, 4 * workers)
-                with contextlib.closing(_submit(dask_client, todo, limit, pending)) as batches:
+                jobs = itertools.chain([first], todo)
+                with contextlib.closing(_submit(dask_client, jobs, limit, pending)) as batches:
                     for batch in batches:
                         run.add(batch, say)
     finally:
         if created and path is not None:  # leave no empty table behind (e.g. no scheduler)
             with contextlib.suppress(OSError):
                 path.rmdir()
-    table = run.table()
     counts = ", ".join(f"{k} {v}" for k, v in sorted(run.statuses.items())) or "none"
-    where = f"; table {path}" if path is not None else ""
-    say(f"campaign {campaign.name}: ran {run.ran} ({counts}), skipped {n_jobs - n_todo}{where}")
-    return CampaignReport(table, run.ran, n_jobs - n_todo, run.statuses, path,
+    say(f"campaign {campaign.name}: ran {run.ran} ({counts}), skipped {todo.skipped}"
+        + (f"; table {path}" if path is not None else ""))
+    return CampaignReport(run.table(), run.ran, todo.skipped, run.statuses, path,
                           time.perf_counter() - started)
+
+
+#: A grid of at most this many jobs is counted before it runs (exact totals in the progress
+#: lines, about a second per 100 000 jobs); a larger one starts at once, its progress lines
+#: counting against the grid's size.
+COUNT_LIMIT = 100_000
+
+
+class _Todo:
+    """The jobs of the grid without a done row, drawn lazily; counts those it skips."""
+
+    def __init__(self, campaign: Campaign, done: set[str]) -> None:
+        self.campaign, self.done = campaign, done
+        self.jobs = campaign.iter_jobs()
+        self.skipped = 0
+        self.n_jobs: int | None = None
+        self.n_todo: int | None = None
+
+    def count(self) -> int:
+        """The jobs to run (exact up to :data:`COUNT_LIMIT`, else the grid's size)."""
+        if self.campaign.size_bound > COUNT_LIMIT:
+            return self.campaign.size_bound
+        self.n_jobs = self.campaign.n_jobs
+        self.n_todo = sum(job.key not in self.done for job in self.campaign.iter_jobs())
+        return self.n_todo
+
+    def describe(self) -> str:
+        if self.n_jobs is None or self.n_todo is None:
+            return f"up to {self.campaign.size_bound} jobs (not counted ahead)"
+        return (f"{self.n_jobs} jobs, {self.n_jobs - self.n_todo} already in the table "
+                f"(skipped), {self.n_todo} to run")
+
+    def __iter__(self) -> Iterator[Job]:
+        return self
+
+    def __next__(self) -> Job:
+        for job in self.jobs:
+            if job.key not in self.done:
+                return job
+            self.skipped += 1
+        raise StopIteration
 
 
 def _first_jobs(campaign: Campaign) -> Iterator[Job]:

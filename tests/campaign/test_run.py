@@ -1,6 +1,7 @@
 """Running campaigns: on a 2-worker LocalCluster the rows equal a serial run; a crash, an
 exit, an exception or a hang ends only its own job; a restart skips the jobs already done."""
 
+import time
 import types
 
 import numpy as np
@@ -187,8 +188,27 @@ def test_an_interrupted_campaign_keeps_its_rows_and_resumes(dask_client, tmp_pat
                           'seconds = 0.2\n[sweep]\nvalue = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]\n')
     with pytest.raises(KeyboardInterrupt):
         run_campaign(campaign, out, client=dask_client, progress=_InterruptAfter(3))
-    kept = read_table(out)
-    assert len(kept) == 3 and set(kept["status"]) == {"ok"}
+    kept = read_table(out)  # the rows reported, and those of their batch
+    assert 3 <= len(kept) < 6 and set(kept["status"]) == {"ok"}
     resumed = run_campaign(campaign, out, client=dask_client, progress=None)
-    assert (resumed.ran, resumed.skipped) == (3, 3)
+    assert (resumed.ran, resumed.skipped) == (6 - len(kept), len(kept))
     assert sorted(read_table(out)["value"]) == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+
+
+def test_a_huge_grid_starts_at_once_and_ctrl_c_is_honoured(dask_client, tmp_path):
+    """10^9 jobs (max_jobs raised): nothing is expanded or counted ahead, at most max_pending
+    jobs are submitted, Ctrl-C stops it at the second result and cancels what is queued."""
+    out = tmp_path / "huge.parquet"
+    campaign = parse_grid('[campaign]\nkind = "probe"\n[sweep]\n'
+                          'value = { start = 0, stop = 1000000000 }\n', max_jobs=10**9)
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(campaign, out, client=dask_client, progress=_InterruptAfter(2),
+                     max_pending=4)
+    assert time.perf_counter() - start < 60  # seconds, not the grid's size
+    kept = read_table(out)
+    assert 2 <= len(kept) <= 8 and max(kept["value"]) < 8  # two batches of at most 4
+    deadline = time.monotonic() + 30
+    while dask_client.processing() and any(dask_client.processing().values()):
+        assert time.monotonic() < deadline, "jobs were left queued"
+        time.sleep(0.2)
