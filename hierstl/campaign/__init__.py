@@ -4,8 +4,11 @@ A campaign is a TOML grid (:mod:`~hierstl.campaign.grid`: a job kind, fixed para
 swept ones) expanded to jobs with stable keys, run on a ``dask.distributed`` cluster
 (:mod:`~hierstl.campaign.run`: a LocalCluster by default or any scheduler address; each job in
 its own process with a time limit, so that a crash or a hang ends only that job), written as a
-tidy table (:mod:`~hierstl.campaign.table`) and shown as success rate and time per group
-(:mod:`~hierstl.campaign.plots`). Job kinds are in :mod:`~hierstl.campaign.kinds`.
+tidy table (:mod:`~hierstl.campaign.table`: a directory of Parquet parts that only ever grows,
+read back by :func:`~hierstl.campaign.table.read_table` as the newest row per job) and shown as
+success rate and time per group (:mod:`~hierstl.campaign.plots`). Job kinds are in
+:mod:`~hierstl.campaign.kinds`; a grid is as trusted as code (only hierstl's kinds run unless
+imported kinds are allowed).
 
 From the command line::
 
@@ -14,10 +17,11 @@ From the command line::
 pandas and Dask are imported when they are used, not with this package.
 """
 
-from .grid import DEFAULT_TIMEOUT, Campaign, GridError, Job, load_grid, parse_grid
+from .grid import DEFAULT_MAX_JOBS, DEFAULT_TIMEOUT, Campaign, GridError, Job, load_grid, parse_grid
 from .kinds import JOB_KINDS, JobKind, job_kind
 
 __all__ = [
+    "DEFAULT_MAX_JOBS",
     "DEFAULT_TIMEOUT",
     "JOB_KINDS",
     "Campaign",

@@ -418,10 +418,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         The scheduler cannot be reached (its address in the message).
     """
     started = time.perf_counter()
-    for name, value in (("n_workers", n_workers), ("max_pending", max_pending or 1)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"argument {name}: expected an integer >= 1, got {value!r}")
-    limit = campaign.timeout if timeout is None else check_timeout(timeout)
+    limit = _check_arguments(campaign, n_workers, max_pending, timeout)
     path = Path(out) if out is not None else campaign.out
     done = _done_keys(path, retry_failed)
     created = path is not None and not path.exists()
@@ -437,13 +434,8 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         first = next(todo, None)
         if first is not None:
             with _connect(client, scheduler, n_workers, connect_seconds) as dask_client:
-                workers = len(dask_client.scheduler_info()["workers"])
-                say(f"  on {dask_client.scheduler.address} ({workers} workers)")
-                pending = max_pending or max(8, 4 * workers)
-                jobs = itertools.chain([first], todo)
-                with contextlib.closing(_submit(dask_client, jobs, limit, pending)) as batches:
-                    for batch in batches:
-                        run.add(batch, say)
+                _run_jobs(dask_client, itertools.chain([first], todo), limit, max_pending, run,
+                          say)
     finally:
         if created and path is not None:  # leave no empty table behind (e.g. no scheduler)
             with contextlib.suppress(OSError):
@@ -453,6 +445,25 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         + (f"; table {path}" if path is not None else ""))
     return CampaignReport(run.table(), run.ran, todo.skipped, run.statuses, path,
                           time.perf_counter() - started)
+
+
+def _check_arguments(campaign: Campaign, n_workers: int, max_pending: int | None,
+                     timeout: float | None) -> float:
+    """The time limit, after refusing bad arguments."""
+    for name, value in (("n_workers", n_workers), ("max_pending", max_pending or 1)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"argument {name}: expected an integer >= 1, got {value!r}")
+    return campaign.timeout if timeout is None else check_timeout(timeout)
+
+
+def _run_jobs(client: Any, jobs: Iterator[Job], limit: float, max_pending: int | None,
+              run: _Run, say: _Say) -> None:
+    workers = len(client.scheduler_info()["workers"])
+    say(f"  on {client.scheduler.address} ({workers} workers)")
+    pending = max_pending or max(8, 4 * workers)
+    with contextlib.closing(_submit(client, jobs, limit, pending)) as batches:
+        for batch in batches:
+            run.add(batch, say)
 
 
 #: A grid of at most this many jobs is counted before it runs (exact totals in the progress

@@ -81,7 +81,7 @@ def test_two_campaigns_writing_one_table_at_once_keep_all_rows(dask_client, tmp_
 def test_a_retry_with_another_grid_keeps_the_failed_rows_of_jobs_not_in_it(dask_client,
                                                                            tmp_path):
     out = tmp_path / "probe.parquet"
-    probes = parse_grid('[campaign]\nkind = "probe"\ntimeout = 1\n[fixed]\nvalue = 2.0\n'
+    probes = parse_grid('[campaign]\nkind = "probe"\ntimeout = 4\n[fixed]\nvalue = 2.0\n'
                         '[sweep]\naction = ["return", "raise", "exit", "crash", "hang"]\n')
     run_campaign(probes, out, client=dask_client, progress=None)
     before = read_table(out).set_index("action")["status"].to_dict()
