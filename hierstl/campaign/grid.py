@@ -127,7 +127,17 @@ class Axis:
         return len(self.values)
 
     def value(self, index: int) -> Any:
-        """The ``index``-th value (as the job's parameter)."""
+        """The ``index``-th value, as the job's parameter.
+
+        Parameters
+        ----------
+        index : int
+            Position in :attr:`values` (negative counts from the end).
+
+        Returns
+        -------
+        bool, int, float or str
+        """
         v = self.values[index]
         return float(v) if self.as_float else v
 
@@ -183,7 +193,18 @@ class SweepBlock:
         return math.prod(len(axis) for axis in self.axes)
 
     def params(self, combo: Sequence[Any]) -> dict[str, Any]:
-        """The job's parameters for one combination of axis values."""
+        """The job's parameters for one combination of axis values.
+
+        Parameters
+        ----------
+        combo : sequence
+            One value per axis, in the order of :attr:`axes`.
+
+        Returns
+        -------
+        dict
+            Parameter name → value, in :attr:`order`.
+        """
         values = {**self.fixed, **{a.name: v for a, v in zip(self.axes, combo, strict=True)}}
         return {k: values[k] for k in self.order}
 
@@ -193,7 +214,17 @@ class SweepBlock:
         return _product(self.axes)
 
     def contains(self, params: Mapping[str, Any]) -> bool:
-        """Whether a job with these parameters is one of this block's."""
+        """Whether a job with these parameters is one of this block's (without drawing them).
+
+        Parameters
+        ----------
+        params : Mapping
+            A job's parameters.
+
+        Returns
+        -------
+        bool
+        """
         if set(params) != set(self.order):
             return False
         if any(_token(params[k]) != _token(v) for k, v in self.fixed.items()):

@@ -450,7 +450,9 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
 def _check_arguments(campaign: Campaign, n_workers: int, max_pending: int | None,
                      timeout: float | None) -> float:
     """The time limit, after refusing bad arguments."""
-    for name, value in (("n_workers", n_workers), ("max_pending", max_pending or 1)):
+    for name, value in (("n_workers", n_workers), ("max_pending", max_pending)):
+        if name == "max_pending" and value is None:
+            continue
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"argument {name}: expected an integer >= 1, got {value!r}")
     return campaign.timeout if timeout is None else check_timeout(timeout)

@@ -163,6 +163,10 @@ def test_bad_arguments_are_refused():
         run_campaign(campaign, n_workers=0, progress=None)
     with pytest.raises(ValueError, match="timeout"):
         run_campaign(campaign, timeout=0, progress=None)
+    with pytest.raises(ValueError, match="timeout.*2\\*\\*31 ms"):
+        run_campaign(campaign, timeout=float("inf"), progress=None)
+    with pytest.raises(ValueError, match="max_pending"):
+        run_campaign(campaign, max_pending=0, progress=None)
 
 
 class _InterruptAfter:
