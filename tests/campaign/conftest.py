@@ -12,3 +12,23 @@ def dask_client():
 
     with local_cluster(2) as client:
         yield client
+
+
+@pytest.fixture
+def memory_headroom():
+    """Cap this process's address space at its current size plus 2 GiB while the test runs
+    (``RLIMIT_AS``): a regression that expands a huge grid fails with MemoryError instead of
+    waking the kernel's out-of-memory killer on a shared machine."""
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    with open("/proc/self/status") as status:
+        size = next(int(line.split()[1]) * 1024 for line in status if line.startswith("VmSize"))
+    cap = size + 2 * 2**30
+    if hard != resource.RLIM_INFINITY:
+        cap = min(cap, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+    try:
+        yield cap
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from hierstl.campaign import GridError, Job, load_grid, parse_grid
 from hierstl.campaign.kinds import CLOSED_LOOP_SCENARIOS, ClosedLoopScenario
+from hierstl.isolation import run_in_child
 
 CAMPAIGNS = Path(__file__).resolve().parents[2] / "benchmarks" / "campaigns"
 
@@ -156,11 +157,20 @@ def test_a_huge_grid_is_not_expanded_and_is_refused_above_max_jobs():
     with pytest.raises(GridError, match="20000000000 jobs, more than the limit of 100000.*"
                                         "--max-jobs"):
         parse_grid(text)
-    campaign = parse_grid(text, max_jobs=10**11)  # allowed: nothing is expanded
-    assert campaign.n_jobs == 2 * 10**10
+    # allowed when the limit is raised: nothing is expanded (checked in a child capped at
+    # 1 GiB, so that a regression cannot take the machine's memory)
+    outcome = run_in_child(_first_jobs_of_a_huge_grid, (text,), timeout=120,
+                           start_method="fork", memory_limit=2**30)
+    assert outcome.ok, outcome.message
+    assert outcome.value == (2 * 10**10, [{"action": "return", "value": 0.0},
+                                          {"action": "sleep", "value": 0.0},
+                                          {"action": "return", "value": 1.0}])
+
+
+def _first_jobs_of_a_huge_grid(text):
+    campaign = parse_grid(text, max_jobs=10**11)
     first = [job.params for job, _ in zip(campaign.iter_jobs(), range(3), strict=False)]
-    assert first == [{"action": "return", "value": 0.0}, {"action": "sleep", "value": 0.0},
-                     {"action": "return", "value": 1.0}]
+    return campaign.n_jobs, first
 
 
 def test_lazy_jobs_equal_the_product_without_duplicates_across_blocks():

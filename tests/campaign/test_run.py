@@ -199,7 +199,8 @@ def test_an_interrupted_campaign_keeps_its_rows_and_resumes(dask_client, tmp_pat
     assert sorted(read_table(out)["value"]) == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
 
 
-def test_a_huge_grid_starts_at_once_and_ctrl_c_is_honoured(dask_client, tmp_path):
+def test_a_huge_grid_starts_at_once_and_ctrl_c_is_honoured(dask_client, tmp_path,
+                                                           memory_headroom):
     """10^9 jobs (max_jobs raised): nothing is expanded or counted ahead, at most max_pending
     jobs are submitted, Ctrl-C stops it at the second result and cancels what is queued."""
     out = tmp_path / "huge.parquet"
