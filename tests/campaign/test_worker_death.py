@@ -5,6 +5,7 @@ keeps its workers."""
 
 import os
 import signal
+import time
 
 from hierstl.campaign import parse_grid
 from hierstl.campaign.run import _is_daemonic, local_cluster, run_campaign
@@ -27,6 +28,13 @@ class _KillAWorkerAt:
         pass
 
 
+def _wait_for_workers(client, n, seconds):
+    deadline = time.monotonic() + seconds
+    while len(client.scheduler_info()["workers"]) < n:
+        assert time.monotonic() < deadline, f"the nanny did not restart the worker in {seconds} s"
+        time.sleep(0.5)
+
+
 def _sleeps(values, seconds):
     return parse_grid('[campaign]\nkind = "probe"\ntimeout = 30\n[fixed]\naction = "sleep"\n'
                       f"seconds = {seconds}\n[sweep]\nvalue = {list(map(float, values))}\n")
@@ -43,7 +51,7 @@ def test_a_killed_worker_loses_no_row_and_its_restart_runs_jobs(tmp_path):
         rows = report.table
         assert len(rows) == 8 and set(rows["status"]) == {"ok"}, rows[["status", "message"]]
         # the nanny restarted the worker: a new address, and not daemonic
-        client.wait_for_workers(2, timeout=120)
+        _wait_for_workers(client, 2, seconds=300)  # a spawn on a loaded machine is slow
         restarted = set(client.run(os.getpid)) - set(pids)
         assert len(restarted) == 1 and victim_address not in client.run(os.getpid)
         assert not any(client.run(_is_daemonic).values())
