@@ -96,7 +96,10 @@ def describe_exception(exc: BaseException) -> str:
     if frames:
         last = frames[-1]
         where = f" (at {Path(last.filename).name}:{last.lineno} in {last.name})"
-    text = " ".join(str(exc).split())
+    try:
+        text = " ".join(str(exc).split())
+    except Exception:  # an exception whose __str__ fails still gets named
+        text = "<its message cannot be printed>"
     return f"{type(exc).__name__}: {text}{where}"
 
 

@@ -121,3 +121,18 @@ def test_timeouts_the_timers_cannot_hold_are_refused(bad):
 def test_the_longest_timeout_is_accepted():
     assert check_timeout(MAX_TIMEOUT) == MAX_TIMEOUT
     assert run_in_child(_own_pid, timeout=MAX_TIMEOUT, start_method="fork").value != os.getpid()
+
+
+class _Unprintable(Exception):
+    def __str__(self):
+        raise AttributeError("no message")
+
+
+def _raise_unprintable():
+    raise _Unprintable
+
+
+def test_an_exception_that_cannot_be_printed_is_still_named():
+    outcome = run_in_child(_raise_unprintable, timeout=30, start_method="fork")
+    assert outcome.status == "error"
+    assert outcome.message.startswith("_Unprintable: <its message cannot be printed>")

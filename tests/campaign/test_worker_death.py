@@ -6,6 +6,7 @@ keeps its workers."""
 import os
 import signal
 import time
+import types
 
 from hierstl.campaign import parse_grid
 from hierstl.campaign.run import _is_daemonic, local_cluster, run_campaign
@@ -58,3 +59,18 @@ def test_a_killed_worker_loses_no_row_and_its_restart_runs_jobs(tmp_path):
         later = run_campaign(_sleeps(range(10, 16), 0.3), out, client=client, progress=None)
         assert later.statuses == {"ok": 6}
         assert set(later.table["worker"]) >= restarted  # jobs sent to it ran
+
+
+def test_a_job_whose_worker_dies_every_time_has_a_row_saying_so():
+    from distributed import KilledWorker
+
+    from hierstl.campaign import Job
+    from hierstl.campaign.run import _lost_row
+
+    try:
+        raise KilledWorker("hierstl-job-x", types.SimpleNamespace(address="tcp://w:1"), 3)
+    except KilledWorker as exc:
+        row = _lost_row(Job("probe", {"value": 1.0}), exc)
+    assert row["status"] == "error" and row["value"] == 1.0
+    assert "the worker running the job died" in row["message"]
+    assert "allowed-failures" in row["message"] and "tcp://w:1" in row["message"]
