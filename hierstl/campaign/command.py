@@ -19,7 +19,8 @@ imports that module and calls that function, also to check a ``--dry-run``).
 Exit status: 0 when every job of this run finished, 1 when some ended in error or timeout
 (their rows say why), 2 when something is refused before any job runs: the grid (also above
 ``--max-jobs``), a table that cannot be read or written, an unreachable scheduler or workers
-that cannot start job processes.
+that cannot start job processes, 130 when interrupted (Ctrl-C: the rows reported so far are in
+the table, and the same command resumes).
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ _TRUST = ("A grid is as trusted as code: it names the function every job calls. 
           "is given. --out is a directory (a Parquet dataset, one file per batch of finished "
           "jobs); rows are only ever added, a retry adds a newer row per job and readers "
           "(hierstl.campaign.table.read_table) take the newest. Exit status: 0 all jobs "
-          "finished, 1 some failed (their rows say why), 2 refused before any job ran.")
+          "finished, 1 some failed (their rows say why), 2 refused before any job ran, 130 "
+          "interrupted (the same command resumes).")
 
 
 def _positive(kind: type) -> Any:
@@ -124,7 +126,8 @@ def cmd_campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     -------
     int
         0 when every job run finished, 1 when some ended in error or timeout, 2 when something
-        was refused before any job ran (grid, table, scheduler, daemonic workers).
+        was refused before any job ran (grid, table, scheduler, daemonic workers), 130 when
+        interrupted.
     """
     from hierstl.errors import HierstlError
 
@@ -133,6 +136,10 @@ def cmd_campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     except (HierstlError, ConnectionError) as exc:  # refused before any job ran
         print(f"error: {exc}", file=err)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: the batches reported so far are in the table
+        print("interrupted: the rows of the jobs reported as finished are in the table; run "
+              "the same command again to resume", file=err)
+        return 130
 
 
 def _campaign(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:

@@ -134,3 +134,16 @@ def test_sigkill_of_a_retry_keeps_the_old_failed_rows_and_the_new_ones(dask_clie
     assert (table.loc[[3.0, 4.0], "status"] == "error").all()  # not in the retried grid
     assert (table.loc[[1.0, 2.0], "status"] == "error").all()  # retried or not: still there
     assert len(table) < 14
+
+
+def test_ctrl_c_stops_a_campaign_at_once_and_keeps_its_rows(dask_client, tmp_path):
+    """A real SIGINT while the campaign waits inside Dask for results (issue 18, item 7)."""
+    grid, out = tmp_path / "g.toml", tmp_path / "c.parquet"
+    grid.write_text(_sleeps(range(1, 41), seconds=0.5))
+    process = _start(grid, out, dask_client.scheduler.address)
+    printed = _printed_values(_progress_lines(process, 3))
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130 and "interrupted" in err
+    table = read_table(out)
+    assert printed <= set(table["value"]) and len(table) < 40
