@@ -41,10 +41,6 @@ PENDING_SPLIT: frozenset[str] = frozenset({
     "hierstl.sets._planar.clip_rows",
     "hierstl.sets.reach.backward_reachable_tube",
     "hierstl.sets.reach.maximal_controlled_invariant",
-    # campaign
-    "hierstl.campaign.grid.parse_grid",
-    "hierstl.campaign.run.run_campaign",
-    "hierstl.campaign.kinds.closed_loop_job",
 })
 
 #: TEMPORARY (issue 17): private attributes still read across a module border, as
@@ -83,7 +79,7 @@ PENDING_CYCLE: frozenset[str] = frozenset({
 #: Top-level modules and subpackages of ``hierstl``, bottom layer first. The first layer holds
 #: the leaf helpers (NumPy only); ``stl`` and ``sets`` are each importable on their own.
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset({"_validation", "_html", "errors"}),
+    frozenset({"_validation", "_html", "errors", "isolation"}),
     frozenset({"stl", "sets"}),
     frozenset({"systems", "simulation", "relation", "interface", "design"}),
     frozenset({"ttlt"}),
