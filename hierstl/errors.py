@@ -19,6 +19,7 @@ The exceptions, each with the builtin it also subclasses:
   :class:`MilpInfeasibleError` (also ``RuntimeError``): the MILP backend's refusals;
 * :class:`GridError` (``ValueError``): a campaign grid that cannot be turned into jobs;
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
+* :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -41,6 +42,7 @@ __all__ = [
     "ParseError",
     "SetTooLargeError",
     "StlpyConversionError",
+    "StlpySolverError",
     "TreeTooLargeError",
     "UnboundedFormulaError",
     "UnsupportedFormulaError",
@@ -217,3 +219,8 @@ class GridError(HierstlError, ValueError):
 
 class StlpyConversionError(HierstlError, ValueError):
     """An stlpy object that cannot be converted (names the object and why)."""
+
+
+class StlpySolverError(HierstlError, ValueError):
+    """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
+    names the argument and what would work."""

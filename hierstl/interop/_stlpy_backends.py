@@ -15,13 +15,14 @@ from hierstl.sets import Polytope
 from hierstl.stl import Always, And, Atom, Eventually, Formula, Interval, Or, RegionFunction, Until
 
 from ._stlpy_formula import from_stlpy
-from ._stlpy_scenarios import SETUPS, ScenarioResult, ScenarioSetup, stlpy_robustness
+from ._stlpy_scenarios import ScenarioResult, ScenarioSetup, stlpy_robustness
 from ._stlpy_setup import design_stlpy_tracking, system_from_stlpy
 
 
 def _workspace_formula(lo: np.ndarray, hi: np.ndarray) -> Formula:
     """p ∈ [lo, hi] (the example's position bounds) as one region atom."""
-    A = np.vstack([np.eye(2), -np.eye(2)])
+    d = lo.size
+    A = np.vstack([np.eye(d), -np.eye(d)])
     b = np.concatenate([hi, -lo])
     return Atom(RegionFunction(tuple(map(tuple, A)), tuple(b), name="workspace"),
                 name="workspace")
@@ -72,26 +73,88 @@ class _Problem:
     ball_facets: int = 64
 
 
-def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, float]:
-    """The problem of scenario ``name`` at w̄ = ``w``, or ``(status, message, seconds)`` when no
+def problem(setup: ScenarioSetup, w: float, options: dict) -> _Problem | tuple[str, str, float]:
+    """The problem of ``setup`` at w̄ = ``w``, or ``(status, message, seconds)`` when no
     certified interface exists at the requested speed."""
-    from hierstl.examples.double_integrator import single_integrator
-
-    setup = SETUPS[name]
     T = int(options.get("T") or setup.T)
     bench = setup.make(T, options.get("scenario_seed"))
-    spec, sys = bench.GetSpecification(), bench.GetSystem()
+    return build_problem(setup, bench.GetSpecification(), bench.GetSystem(), T, w, options)
+
+
+def double_integrator_dimension(sys: Any) -> int | None:
+    """d if ``sys`` is stlpy's ``DoubleIntegrator(d)`` dynamics (A = [[I, I], [0, I]],
+    B = [[0], [I]]), else None."""
+    A, B = np.asarray(sys.A, float), np.asarray(sys.B, float)
+    n, m = B.shape
+    if n != 2 * m:
+        return None
+    I, Z = np.eye(m), np.zeros((m, m))
+    ok = A.shape == (n, n) and np.allclose(A, np.block([[I, I], [Z, I]])) and np.allclose(
+        B, np.vstack([Z, I]))
+    return m if ok else None
+
+
+def position_rows(sys: Any, d: int) -> tuple[int, ...] | None:
+    """The rows of stlpy's y = C x + D u that read the positions x_0 … x_{d−1} (D = 0), or
+    None when some position is not an output."""
+    C, D = np.asarray(sys.C, float), np.asarray(sys.D, float)
+    rows = []
+    for i in range(d):
+        e = np.zeros(C.shape[1])
+        e[i] = 1.0
+        hit = [r for r in range(C.shape[0]) if np.array_equal(C[r], e) and not np.any(D[r])]
+        if not hit:
+            return None
+        rows.append(hit[0])
+    return tuple(rows)
+
+
+def check_supported_system(sys: Any, who: str) -> int:
+    """d of stlpy's ``DoubleIntegrator(d)`` whose outputs contain the positions (a Unicycle: 2);
+    otherwise :class:`~hierstl.errors.StlpySolverError` saying what is needed."""
+    from stlpy.systems import LinearSystem
+    from stlpy.systems import Unicycle as StlpyUnicycle
+
+    from hierstl.errors import StlpySolverError
+
+    if isinstance(sys, StlpyUnicycle):
+        return 2
+    need = ("the hierarchy has a certified interface for stlpy's DoubleIntegrator(d) (A = [[I, "
+            "I], [0, I]], B = [[0], [I]]) whose outputs contain the positions, and for stlpy's "
+            "Unicycle; for another system design an interface with hierstl.design and run "
+            "hierstl.hierarchy directly, or use HighsMICPSolver (any LinearSystem)")
+    if not isinstance(sys, LinearSystem):
+        raise StlpySolverError(f"{who}: argument sys is a {type(sys).__name__}; {need}")
+    d = double_integrator_dimension(sys)
+    if d is None:
+        raise StlpySolverError(f"{who}: argument sys is a LinearSystem but not a double "
+                               f"integrator; {need}")
+    if position_rows(sys, d) is None:
+        raise StlpySolverError(
+            f"{who}: argument sys: its output y = C x + D u does not contain every position "
+            f"x_0 … x_{d - 1} (a row of C equal to e_i with D = 0); the interface tracks the "
+            "positions, so they must be outputs (stlpy's DoubleIntegrator(d) has y = [x; u])")
+    return d
+
+
+def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, options: dict
+                  ) -> _Problem | tuple[str, str, float]:
+    """Σ, Σ′, the interface, ε and φ_syn for stlpy's (spec, sys) with the bounds of ``setup``
+    (stlpy's Unicycle or DoubleIntegrator(d) whose outputs contain the positions)."""
+    from stlpy.systems import Unicycle as StlpyUnicycle
+
+    from hierstl.examples.double_integrator import single_integrator
+
     speed = float(options.get("speed", setup.speed))
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
-    lo, hi = np.array(setup.x_min[:2]), np.array(setup.x_max[:2])
-    workspace = Polytope.box(lo, hi)
     t0 = time.perf_counter()
     rule_kw = {"rule": options.get("rule", "goal"), "gain": options.get("gain", 1.0),
                "max_step": options.get("max_step")}
-    if name == "nonlinear_reach_avoid":
+    x0 = np.array(setup.x0, float)
+    if isinstance(sys, StlpyUnicycle):
         from hierstl.examples.unicycle import certify_unicycle, unicycle_interface
 
-        ell = float(options.get("lookahead", 0.35))
+        d, ell = 2, float(options.get("lookahead", 0.35))
         concrete = system_from_stlpy(sys, U, w, lookahead=ell)
         dt = float(sys.dt)
         abstract = single_integrator(2, dt, speed)
@@ -105,16 +168,14 @@ def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, fl
             return ("no design", f"unicycle certificate fails at speed {speed:g}, l = {ell:g}: "
                     f"{cert}", time.perf_counter() - t0)
         phi = from_stlpy(spec, outputs=(0, 1), exact_robustness=False, sampling_period=dt)
-        th0 = float(setup.x0[2])
-        z0 = np.array(setup.x0[:2]) + ell * np.array([math.cos(th0), math.sin(th0)])
-        x0 = np.array(setup.x0, float)
-        workspace = Polytope.box(np.zeros(2), 10.0 * np.ones(2))  # ours: plan in [0, 10]²
-        lo, hi = np.zeros(2), 10.0 * np.ones(2)
+        z0 = x0[:2] + ell * np.array([math.cos(x0[2]), math.sin(x0[2])])
         facets = 16
     else:
+        d = check_supported_system(sys, "HierarchicalSolver")
+        rows = position_rows(sys, d)
         facets = 64
-        concrete = system_from_stlpy(sys, U, w, outputs=(0, 1))
-        abstract = single_integrator(2, 1.0, speed)
+        concrete = system_from_stlpy(sys, U, w, outputs=rows)
+        abstract = single_integrator(d, 1.0, speed)
         try:
             design = design_stlpy_tracking(concrete, abstract)
         except ValueError as exc:
@@ -122,9 +183,10 @@ def problem(name: str, w: float, options: dict) -> _Problem | tuple[str, str, fl
         cert = design.certificate
         eps = math.ceil(cert.eps * 1e4) / 1e4
         interface = design.interface
-        phi = from_stlpy(spec, outputs=(0, 1))
-        z0 = np.array(setup.x0[:2], float)
-        x0 = np.array(setup.x0, float)
+        phi = from_stlpy(spec, outputs=rows)
+        z0 = x0[:d].copy()
+    lo, hi = (np.array(b[:d], float) for b in (setup.workspace or (setup.x_min, setup.x_max)))
+    workspace = Polytope.box(lo, hi)
     ws = _workspace_formula(lo, hi)
     phi_syn = And((_split_eventually_or(phi),
                    Always(ws, Interval(0, T * float(concrete.sampling_period)))))
@@ -258,70 +320,94 @@ def _child(conn: Any, job: Any, args: tuple) -> None:
         conn.close()
 
 
-def _gradient_job(scenario: str, T: int, scenario_seed: Any) -> tuple[np.ndarray | None, float]:
+def _gradient_job(setup: ScenarioSetup, T: int, scenario_seed: Any, cost: bool
+                  ) -> tuple[np.ndarray | None, float]:
     import contextlib
     import io
 
-    setup = SETUPS[scenario]
     bench = setup.make(T, scenario_seed)
     spec, sys = bench.GetSpecification(), bench.GetSystem()
     with contextlib.redirect_stdout(io.StringIO()):  # stlpy prints warnings about Drake/Gurobi
         from stlpy.solvers import ScipyGradientSolver
 
         t0 = time.perf_counter()
-        solver = ScipyGradientSolver(spec, sys, np.array(setup.x0, float), T + 1, verbose=False)
+        solver = ScipyGradientSolver(spec, sys, np.array(setup.x0, float), T, verbose=False)
+        if cost and setup.cost is not None:
+            solver.AddQuadraticCost(np.diag(setup.cost[0]), setup.cost[1] * np.eye(sys.m))
         _, u, _, _ = solver.Solve()
     return (None if u is None else np.asarray(u, float)), time.perf_counter() - t0
 
 
-def run_gradient(scenario: str, n_runs: int, seed: int, w: float, options: dict,
-                 disturbances: str) -> ScenarioResult:
+def run_gradient(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options: dict,
+                 disturbances: str, stlpy_setting: bool = False) -> ScenarioResult:
     """stlpy's ScipyGradientSolver on the deterministic Σ (in a child, ``gradient_cap`` s),
-    its open-loop inputs applied to ``n_runs`` disturbed runs."""
-    from hierstl.systems import sample_disturbances, set_contains
-
-    setup = SETUPS[scenario]
+    its open-loop inputs applied to ``n_runs`` disturbed runs. ``stlpy_setting``: the example
+    script's quadratic cost, and the verdict by stlpy's robustness alone (stlpy's setting has
+    no input bounds: the message says whether u leaves U)."""
+    scenario = setup.name
+    backend = "gradient_stlpy" if stlpy_setting else "gradient"
     T = int(options.get("T") or setup.T)
     n_x, n_u = len(setup.x0), len(setup.u_min)
     cap = float(options.get("gradient_cap", 120.0))
     t0 = time.perf_counter()
     scenario_seed = options.get("scenario_seed")
-    setup.make(T, scenario_seed)  # bad scenario seeds raise here, not in the child
-    out = _capped(_gradient_job, (scenario, T, scenario_seed), cap)
+    bench = setup.make(T, scenario_seed)  # bad scenario seeds raise here, not in the child
+    out = _capped(_gradient_job, (setup, T, scenario_seed, stlpy_setting), cap)
     if out is None:
-        return empty_result(scenario, "gradient", seed, w, math.nan, T, "timeout",
+        return empty_result(scenario, backend, seed, w, math.nan, T, "timeout",
                             f"ScipyGradientSolver not finished within the cap of {cap:g} s",
                             construct_seconds=time.perf_counter() - t0, n_x=n_x, n_u=n_u)
     if out[0] == "error":
-        return empty_result(scenario, "gradient", seed, w, math.nan, T, "solver failed", out[1],
+        return empty_result(scenario, backend, seed, w, math.nan, T, "solver failed", out[1],
                             construct_seconds=time.perf_counter() - t0, n_x=n_x, n_u=n_u)
     u, solve_seconds = out[1]
     if u is None:
-        return empty_result(scenario, "gradient", seed, w, math.nan, T, "solver failed",
+        return empty_result(scenario, backend, seed, w, math.nan, T, "solver failed",
                             "scipy.optimize.minimize (SLSQP) did not converge",
                             construct_seconds=solve_seconds, n_x=n_x, n_u=n_u)
-    bench = setup.make(T, scenario_seed)
-    spec, sys = bench.GetSpecification(), bench.GetSystem()
-    t1 = time.perf_counter()
+    res = open_loop_runs(setup, bench, u.T[:T], n_runs, seed, w, disturbances, T)
+    x, uu, rho, u_ok, online = res
+    if stlpy_setting:
+        status = "ok" if np.all(rho >= 0) else "violated"
+        msg = (f"{int(np.sum(rho >= 0))} of {rho.size} runs have stlpy robustness >= 0 "
+               f"(stlpy's setting: no input bounds; max |u| = {np.abs(uu).max():.3g}, u in U "
+               f"in {int(np.sum(u_ok))} of {u_ok.size} runs)")
+    else:
+        status, msg = _verdict(rho, u_ok)
+        msg += f"; worst stlpy robustness {rho.min():.4g} (ignoring U)"
+        if not np.all(u_ok):
+            msg += f" (max |u| = {np.abs(uu).max():.3g}; ScipyGradientSolver supports no bounds)"
+    return ScenarioResult(scenario, backend, seed, w, math.nan, T, x, uu, rho, u_ok,
+                          solve_seconds, online, status, msg)
+
+
+def open_loop_runs(setup: ScenarioSetup, bench: Any, useq: np.ndarray, n_runs: int, seed: int,
+                   w: float, disturbances: str, T: int
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """Inputs ``useq`` (T, n_u) applied open loop to ``n_runs`` disturbed runs of stlpy's
+    system: (x, u, stlpy robustness, u ∈ U per run, seconds of the simulation)."""
+    from hierstl.systems import sample_disturbances, set_contains
+
+    sys = bench.GetSystem()
+    n_x, n_u = len(setup.x0), len(setup.u_min)
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
     W = Polytope.box(-w * np.ones(n_x), w * np.ones(n_x))
-    useq = u.T[:T]  # (T, n_u)
+    t1 = time.perf_counter()
     wseq = sample_disturbances(W, n_runs, T, disturbances, seed)
     x = np.empty((n_runs, T + 1, n_x))
     x[:, 0] = np.array(setup.x0, float)
+    linear = hasattr(sys, "A")
     for k in range(T):
-        x[:, k + 1] = np.array([np.asarray(sys.f(x[b, k], useq[k]), float)
-                                for b in range(n_runs)]) + wseq[:, k]
+        if linear:
+            nxt = x[:, k] @ np.asarray(sys.A, float).T + useq[k] @ np.asarray(sys.B, float).T
+        else:
+            nxt = np.array([np.asarray(sys.f(x[b, k], useq[k]), float) for b in range(n_runs)])
+        x[:, k + 1] = nxt + wseq[:, k]
     uu = np.broadcast_to(useq, (n_runs, T, n_u)).copy()
-    t2 = time.perf_counter()
+    online = time.perf_counter() - t1
     u_ok = np.all(set_contains(U, uu, 1e-9), axis=1)
-    rho = stlpy_robustness(spec, sys, x, uu)
-    status, msg = _verdict(rho, u_ok)
-    msg += f"; worst stlpy robustness {rho.min():.4g} (ignoring U)"
-    if not np.all(u_ok):
-        msg += f" (max |u| = {np.abs(useq).max():.3g}; ScipyGradientSolver supports no bounds)"
-    return ScenarioResult(scenario, "gradient", seed, w, math.nan, T, x, uu, rho, u_ok,
-                          solve_seconds, t2 - t1, status, msg)
+    rho = stlpy_robustness(bench.GetSpecification(), sys, x, uu)
+    return x, uu, rho, u_ok, online
 
 
 def _direct_job(prob: _Problem, n_runs: int, seed: int, disturbances: str) -> dict:
@@ -369,3 +455,110 @@ def run_direct(prob: _Problem, scenario: str, n_runs: int, seed: int, w: float,
     status, msg = _verdict(rho, job["u_ok"])
     return ScenarioResult(scenario, "direct", seed, w, 0.0, prob.T, job["x"], job["u"], rho,
                           job["u_ok"], job["construct"], job["online"], status, msg)
+
+
+def _micp_solver(setup: ScenarioSetup, bench: Any, T: int, limit: float) -> Any:
+    from ._stlpy_micp import HighsMICPSolver
+
+    solver = HighsMICPSolver(bench.GetSpecification(), bench.GetSystem(),
+                             np.array(setup.x0, float), T, time_limit=limit)
+    solver.AddControlBounds(np.array(setup.u_min), np.array(setup.u_max))
+    solver.AddStateBounds(np.array(setup.x_min), np.array(setup.x_max))
+    return solver
+
+
+def run_micp(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options: dict,
+             disturbances: str, replan: bool) -> ScenarioResult:
+    """stlpy's MICP on the full system (:class:`HighsMICPSolver`, robustness cost, the
+    example's u and x bounds) planned once, then applied open loop (``replan=False``) or
+    re-planned at every step over the remaining horizon (shrinking-horizon MPC)."""
+    from hierstl.errors import StlpySolverError
+
+    scenario = setup.name
+    backend = "micp_mpc" if replan else "micp"
+    T = int(options.get("T") or setup.T)
+    n_x, n_u = len(setup.x0), len(setup.u_min)
+    limit = float(options.get("micp_time_limit", 60.0))
+    bench = setup.make(T, options.get("scenario_seed"))
+    t0 = time.perf_counter()
+    try:
+        solver = _micp_solver(setup, bench, T, limit)
+    except StlpySolverError as exc:
+        return empty_result(scenario, backend, seed, w, math.nan, T, "not supported",
+                            _one_line(exc), n_x=n_x, n_u=n_u)
+    x, u, _, _ = solver.Solve()
+    plan_seconds = time.perf_counter() - t0
+    if x is None:
+        kind = "infeasible" if solver.status == "Infeasible" else "timeout"
+        return empty_result(scenario, backend, seed, w, math.nan, T, kind,
+                            f"HiGHS: {solver.status} (time limit {limit:g} s)",
+                            construct_seconds=plan_seconds, n_x=n_x, n_u=n_u)
+    note = f"; plan: HiGHS {solver.status}, MICP rho {solver.micp_rho:.4g}"
+    if not replan:
+        xs, uu, rho, u_ok, online = open_loop_runs(setup, bench, u.T[:T], n_runs, seed, w,
+                                                   disturbances, T)
+        status, msg = _verdict(rho, u_ok)
+        return ScenarioResult(scenario, backend, seed, w, math.nan, T, xs, uu, rho, u_ok,
+                              plan_seconds, online, status, msg + note)
+    return _mpc_runs(setup, bench, solver, u, n_runs, seed, w, options, disturbances,
+                     plan_seconds, note)
+
+
+def _mpc_runs(setup: ScenarioSetup, bench: Any, solver: Any, u_plan: np.ndarray, n_runs: int,
+              seed: int, w: float, options: dict, disturbances: str, plan_seconds: float,
+              note: str) -> ScenarioResult:
+    """Shrinking-horizon MPC: at step k the realized x_0 … x_k and u_0 … u_{k−1} are fixed and
+    the MICP re-solved (warm start: the previous solution); when a re-plan finds nothing the
+    previous plan's input is applied (counted). w̄ = 0: all runs are the same realization, so
+    one is computed and repeated."""
+    from hierstl.systems import sample_disturbances, set_contains
+
+    T = solver.T - 1
+    sys = bench.GetSystem()
+    A, B = np.asarray(sys.A, float), np.asarray(sys.B, float)
+    n_x, n_u = A.shape[0], B.shape[1]
+    solver.time_limit = float(options.get("micp_step_limit", solver.time_limit))
+    cap = float(options.get("mpc_cap", 1800.0))
+    W = Polytope.box(-w * np.ones(n_x), w * np.ones(n_x))
+    wseq = sample_disturbances(W, n_runs, T, disturbances, seed)
+    distinct = 1 if w == 0 else n_runs
+    x = np.empty((n_runs, T + 1, n_x))
+    u = np.empty((n_runs, T, n_u))
+    failures = 0
+    t0 = time.perf_counter()
+    done = 0
+    for b in range(distinct):
+        if time.perf_counter() - t0 > cap:
+            break
+        x[b, 0] = np.array(setup.x0, float)
+        plan = u_plan
+        for k in range(T):
+            if k:
+                xr, ur, _, _ = solver.replan(x[b, :k + 1].T, u[b, :k].T)
+                if ur is None:
+                    failures += 1
+                else:
+                    plan = ur
+            u[b, k] = plan[:, k]
+            x[b, k + 1] = A @ x[b, k] + B @ u[b, k] + wseq[b, k]
+        done += 1
+    online = time.perf_counter() - t0
+    if distinct == 1 and done:
+        x[:] = x[0]
+        u[:] = u[0]
+        done = n_runs
+    x, u = x[:done], u[:done]
+    U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
+    u_ok = np.all(set_contains(U, u, 1e-9), axis=1)
+    rho = stlpy_robustness(bench.GetSpecification(), sys, x, u)
+    status, msg = _verdict(rho, u_ok) if done else ("timeout", "no run finished")
+    if done < n_runs:
+        status = "timeout"
+        msg = f"{done} of {n_runs} runs within the cap of {cap:g} s; " + msg
+    msg += f"{note}; {failures} re-plans found nothing (previous plan kept)"
+    if distinct == 1:
+        msg += "; w_bar = 0: one realization, repeated"
+    return ScenarioResult(setup.name, "micp_mpc", seed, w, math.nan, T, x, u, rho, u_ok,
+                          plan_seconds, online, status, msg,
+                          extra={"replan_failures": failures, "online_steps": done * T
+                                 if distinct > 1 else T})

@@ -101,7 +101,7 @@ def _known_codes() -> dict[str, Any]:
     return _CODES
 
 
-def _circle_of(g: Any) -> tuple[tuple[float, float], float, int, int, float] | None:
+def circle_of(g: Any) -> tuple[tuple[float, float], float, int, int, float] | None:
     """(center, radius, i1, i2, sign) if g is stlpy's circle function or its negation."""
     codes = _known_codes()
     sign = 1.0
@@ -150,7 +150,7 @@ class _Converter:
         return Atom(AffineFunction(tuple(a.tolist()), -b), name=p.name)
 
     def nonlinear(self, p: Any) -> Formula:
-        circle = _circle_of(p.g)
+        circle = circle_of(p.g)
         if circle is not None:
             (cx, cy), r, i1, i2, sign = circle
             if self.outputs is not None:

@@ -15,7 +15,7 @@ __all__ = ["BACKENDS", "SCENARIOS", "SETUPS", "STRETCHED_T", "ScenarioResult", "
 
 SCENARIOS = ("reach_avoid", "either_or", "narrow_passage", "random_multitarget", "door_puzzle",
              "stepping_stones", "nonlinear_reach_avoid")
-BACKENDS = ("ttlt", "milp", "gradient", "direct")
+BACKENDS = ("ttlt", "milp", "micp", "micp_mpc", "gradient", "gradient_stlpy", "direct")
 
 
 @dataclass(frozen=True)
@@ -39,6 +39,14 @@ class ScenarioSetup:
         Our default half-width s of U′ = [−s, s]² (chosen, documented in the book).
     example : str
         Which stlpy example script the numbers come from, and what we changed.
+    defaults : tuple of (name, value)
+        Options of :func:`~hierstl.interop.stlpy.run_scenario` this scenario runs with unless
+        given.
+    workspace : (lo, hi), optional
+        The position box the hierarchy plans in (default: the position part of x_min, x_max).
+    cost : (Q diagonal, r), optional
+        The example script's ``AddQuadraticCost(Q, R)`` with Q = diag(Q diagonal), R = r·I
+        (used by the MICP and by the gradient solver in stlpy's setting).
     """
 
     name: str
@@ -52,6 +60,8 @@ class ScenarioSetup:
     speed: float
     example: str
     defaults: tuple[tuple[str, Any], ...] = ()
+    workspace: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    cost: tuple[tuple[float, ...], float] | None = None
 
 
 def _no_seed(name: str, seed: Any) -> None:
@@ -121,29 +131,35 @@ _X10 = ((0.0, 0.0, -1.0, -1.0), (10.0, 10.0, 1.0, 1.0))
 SETUPS: dict[str, ScenarioSetup] = {
     "reach_avoid": ScenarioSetup(
         "reach_avoid", _make_reach_avoid, 10, (1.0, 2.0, 0.0, 0.0), *_U5, *_X10, 0.2,
-        "examples/reach_avoid.py (it defines u and x bounds but does not add them; we use them)"),
+        "examples/reach_avoid.py (it defines u and x bounds but does not add them; we use them)",
+        cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
     "either_or": ScenarioSetup(
         "either_or", _make_either_or, 20, (2.0, 2.0, 0.0, 0.0), *_U5, *_X10, 0.2,
-        "examples/either_or.py (T = 20, dwell 5)"),
+        "examples/either_or.py (T = 20, dwell 5)", cost=((0.0, 0.0, 0.1, 0.1), 1.0)),
     "narrow_passage": ScenarioSetup(
         "narrow_passage", _make_narrow_passage, 25, (3.0, 3.6, 0.0, 0.0), *_U5, *_X10, 0.1,
-        "examples/narrow_passage.py"),
+        "examples/narrow_passage.py", cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
     "random_multitarget": ScenarioSetup(
         "random_multitarget", _make_random_multitarget, 25, (5.0, 2.0, 0.0, 0.0), *_U5, *_X10,
         0.2, "examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
-        (("max_branches", 120), ("overlap", "orders"))),
+        (("max_branches", 120), ("overlap", "orders")),
+        cost=((0.0, 0.0, 0.001, 0.001), 0.001)),
     "door_puzzle": ScenarioSetup(
         "door_puzzle", _make_door_puzzle, 25, (6.0, 1.0, 0.0, 0.0), *_U5,
         (0.0, 0.0, -2.0, -2.0), (15.0, 10.0, 2.0, 2.0), 0.2,
-        "examples/door_puzzle.py (N = 2 key-door pairs)"),
+        "examples/door_puzzle.py (N = 2 key-door pairs)",
+        cost=((0.0, 0.0, 0.001, 0.001), 0.001)),
     "stepping_stones": ScenarioSetup(
         "stepping_stones", _make_stepping_stones, 15, (2.0, 1.3, 0.0, 0.0), *_U5, *_X10, 0.1,
-        "examples/stepping_stones.py (15 stones, seed 1)"),
+        "examples/stepping_stones.py (15 stones, seed 1)",
+        cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
     "nonlinear_reach_avoid": ScenarioSetup(
         "nonlinear_reach_avoid", _make_nonlinear_reach_avoid, 15, (1.0, 2.0, 0.0),
         (-10.0, -5.0), (10.0, 5.0), (-10.0, -10.0, -2 * math.pi), (10.0, 10.0, 2 * math.pi),
         1.0, "examples/nonlinear_reach_avoid.py (Unicycle dt = 0.1; we allow reverse speed, "
-        "u_min = (-10, -5) instead of (0, -5): the look-ahead interface needs it)"),
+        "u_min = (-10, -5) instead of (0, -5): the look-ahead interface needs it; we plan in "
+        "[0, 10]², inside the example's position bounds)", workspace=((0.0, 0.0), (10.0, 10.0)),
+        cost=((0.0, 0.0, 0.0), 0.001)),
 }
 
 #: Longer horizons at which the hierarchy can meet the default speeds (ours; see the book).
@@ -269,3 +285,78 @@ def stlpy_robustness(spec: Any, sys: Any, x: Any, u: Any) -> np.ndarray:
                      for b in range(x.shape[0])])
 
 
+
+
+# ----------------------------------------------------------------------------------------------
+# a user's own problem
+# ----------------------------------------------------------------------------------------------
+class _Given:
+    """A fixed (spec, sys) pair with stlpy's benchmark interface."""
+
+    def __init__(self, spec: Any, sys: Any) -> None:
+        self.spec, self.sys = spec, sys
+
+    def GetSpecification(self) -> Any:
+        return self.spec
+
+    def GetSystem(self) -> Any:
+        return self.sys
+
+
+def custom_setup(spec: Any, sys: Any, x0: Any, T: Any, bounds: dict, name: str = "custom",
+                 who: str = "run_scenario") -> ScenarioSetup:
+    """A :class:`ScenarioSetup` for a user's own stlpy (spec, sys, x0, T) and bounds
+    ``{"u_min", "u_max", "x_min", "x_max"}`` (each required; names the missing one).
+
+    Parameters
+    ----------
+    spec : stlpy.STL.STLFormula
+        The specification.
+    sys : stlpy system
+        The system.
+    x0 : array
+        Initial state.
+    T : int
+        Horizon.
+    bounds : dict
+        ``u_min``, ``u_max``, ``x_min``, ``x_max``.
+    name : str
+        Name shown in results.
+    who : str
+        Caller's name for messages.
+
+    Returns
+    -------
+    ScenarioSetup
+    """
+    from stlpy.systems import Unicycle as StlpyUnicycle
+
+    from ._stlpy_checks import check_bounds, check_horizon, check_x0
+
+    T = check_horizon(T, who)
+    n, m = int(sys.n), int(sys.m)
+    x0 = check_x0(x0, n, who)
+    missing = [k for k in ("u_min", "u_max", "x_min", "x_max") if bounds.get(k) is None]
+    if missing:
+        from hierstl.errors import StlpySolverError
+
+        raise StlpySolverError(
+            f"{who}: {', '.join(missing)} required for a problem of your own (stlpy systems carry "
+            "no bounds); stlpy's example scripts use u_min=(-0.5, -0.5), u_max=(0.5, 0.5), "
+            "x_min=(0, 0, -1, -1), x_max=(10, 10, 1, 1)")
+    u_lo, u_hi = check_bounds(bounds["u_min"], bounds["u_max"], m, "u", who)
+    x_lo, x_hi = check_bounds(bounds["x_min"], bounds["x_max"], n, "x", who, x0=x0)
+    given = _Given(spec, sys)
+
+    def make(T_: int, seed: Any = None) -> Any:
+        _no_seed(name, seed)
+        if int(T_) != T:
+            from hierstl.errors import StlpySolverError
+
+            raise StlpySolverError(f"{who}: T = {T_} differs from your problem's T = {T} (a "
+                                   "given spec has a fixed horizon: build it again for another T)")
+        return given
+
+    speed = 1.0 if isinstance(sys, StlpyUnicycle) else 0.2
+    return ScenarioSetup(name, make, T, tuple(x0), tuple(u_lo), tuple(u_hi), tuple(x_lo),
+                         tuple(x_hi), speed, "given by the user")

@@ -60,14 +60,18 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import StlpySolverError
+
 from ._stlpy_backends import (
     empty_result,
     problem,
     run_direct,
     run_gradient,
     run_hierarchical,
+    run_micp,
 )
 from ._stlpy_formula import StlpyConversionError, from_stlpy
+from ._stlpy_micp import HighsMICPSolver
 from ._stlpy_scenarios import (
     BACKENDS,
     SCENARIOS,
@@ -75,18 +79,24 @@ from ._stlpy_scenarios import (
     STRETCHED_T,
     ScenarioResult,
     ScenarioSetup,
+    custom_setup,
     stlpy_robustness,
 )
 from ._stlpy_setup import StlpyTrackingDesign, design_stlpy_tracking, system_from_stlpy
+from ._stlpy_solver import HierarchicalSolver
 
 __all__ = [
     "BACKENDS",
+    "HierarchicalSolver",
+    "HighsMICPSolver",
+    "OPTIONS",
     "SCENARIOS",
     "SETUPS",
     "STRETCHED_T",
     "ScenarioResult",
     "ScenarioSetup",
     "StlpyConversionError",
+    "StlpySolverError",
     "StlpyTrackingDesign",
     "design_stlpy_tracking",
     "epsilon_for_speed",
@@ -102,16 +112,19 @@ __all__ = [
 # ----------------------------------------------------------------------------------------------
 # run_scenario
 # ----------------------------------------------------------------------------------------------
-_OPTIONS = {"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain", "max_step",
-            "lookahead", "milp_time_limit", "direct_cap", "gradient_cap", "disturbances",
-            "scenario_seed"}
+OPTIONS = frozenset({"T", "speed", "max_branches", "ball_facets", "overlap", "rule", "gain",
+                     "max_step", "lookahead", "milp_time_limit", "direct_cap", "gradient_cap",
+                     "disturbances", "scenario_seed", "micp_time_limit", "micp_step_limit",
+                     "mpc_cap", "spec", "sys", "x0", "u_min", "u_max", "x_min", "x_max"})
+_GIVEN = ("spec", "sys", "x0", "u_min", "u_max", "x_min", "x_max")
 
 
 def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
                 options: dict) -> float:
-    if scenario not in SCENARIOS:
+    if isinstance(scenario, str) and scenario not in SCENARIOS:
         raise ValueError(f"run_scenario: unknown scenario {scenario!r}; known: "
-                         f"{', '.join(SCENARIOS)}")
+                         f"{', '.join(SCENARIOS)}, or an stlpy benchmark object, or None with "
+                         "spec=, sys=, x0=, T=")
     if backend not in BACKENDS:
         raise ValueError(f"run_scenario: unknown backend {backend!r}; known: "
                          f"{', '.join(BACKENDS)}")
@@ -119,9 +132,9 @@ def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
         raise ValueError(f"run_scenario: n_runs must be an int >= 1, got {n_runs!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise ValueError(f"run_scenario: seed must be an int, got {seed!r}")
-    unknown = sorted(set(options) - _OPTIONS)
+    unknown = sorted(set(options) - OPTIONS)
     if unknown:
-        raise TypeError(f"run_scenario: unknown option(s) {unknown}; known: {sorted(_OPTIONS)}")
+        raise TypeError(f"run_scenario: unknown option(s) {unknown}; known: {sorted(OPTIONS)}")
     try:
         w = float(w_bar)
     except (TypeError, ValueError):
@@ -131,17 +144,56 @@ def _check_args(scenario: Any, backend: Any, n_runs: Any, seed: Any, w_bar: Any,
     T = options.get("T")
     if T is not None and (isinstance(T, bool) or not isinstance(T, int | np.integer) or T < 1):
         raise ValueError(f"run_scenario: T must be an int >= 1, got {T!r}")
+    if backend == "gradient_stlpy" and w != 0:
+        raise ValueError("run_scenario: backend 'gradient_stlpy' is stlpy's own setting, w_bar "
+                         f"= 0 (got {w_bar!r}); use backend 'gradient' with a disturbance")
     return w
 
 
-def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str = "ttlt",
+def _setup_of(scenario: Any, options: dict) -> ScenarioSetup:
+    """The :class:`ScenarioSetup` of a name, of an stlpy benchmark object (with ``x0=`` and the
+    bounds as options) or of ``spec=``/``sys=`` options (scenario None)."""
+    if isinstance(scenario, str):
+        given = sorted(k for k in _GIVEN if k in options)
+        if given:
+            raise ValueError(f"run_scenario: {given} apply to a problem of your own; the named "
+                             f"scenario {scenario!r} keeps its example script's values")
+        return SETUPS[scenario]
+    if scenario is None:
+        if options.get("spec") is None or options.get("sys") is None:
+            raise StlpySolverError("run_scenario: scenario=None needs spec= and sys= (stlpy "
+                                   "objects) plus x0=, T= and the bounds")
+        spec, sys, name = options["spec"], options["sys"], "custom"
+    elif hasattr(scenario, "GetSpecification") and hasattr(scenario, "GetSystem"):
+        spec, sys, name = scenario.GetSpecification(), scenario.GetSystem(), \
+            type(scenario).__name__
+        for k in ("spec", "sys"):
+            if k in options:
+                raise ValueError(f"run_scenario: {k}= given together with the benchmark object "
+                                 f"{name} (which has its own)")
+    else:
+        raise StlpySolverError(f"run_scenario: scenario must be a name ({', '.join(SCENARIOS)}),"
+                               f" an stlpy benchmark object (GetSpecification, GetSystem) or "
+                               f"None with spec=/sys=; got {type(scenario).__name__}")
+    T = options.get("T", getattr(scenario, "T", None))
+    if T is None:
+        raise StlpySolverError("run_scenario: T= is required (the horizon of your spec)")
+    if options.get("x0") is None:
+        raise StlpySolverError("run_scenario: x0= is required for a problem of your own (stlpy "
+                               "benchmarks carry no initial state)")
+    return custom_setup(spec, sys, options["x0"], T, options, name)
+
+
+def run_scenario(scenario: Any, n_runs: int = 100, seed: int = 0, backend: str = "ttlt",
                  w_bar: float = 0.01, **options: Any) -> ScenarioResult:
     """Run one stlpy scenario with one backend (module docstring).
 
     Parameters
     ----------
-    scenario : str
-        One of :data:`SCENARIOS`.
+    scenario : str, stlpy benchmark object or None
+        One of :data:`SCENARIOS` (the example script's parameters), an stlpy benchmark object
+        of your own (``GetSpecification``/``GetSystem``; pass ``x0``, the bounds and, unless
+        the object has ``T``, ``T`` as options), or None with ``spec=`` and ``sys=``.
     n_runs : int
         Disturbance realizations (closed-loop runs).
     seed : int
@@ -158,7 +210,11 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
         status "timeout" past it), ``max_branches``, ``ball_facets``, ``overlap`` (passed to the
         tTLT construction), ``disturbances`` ("uniform" default, "extreme"),
         ``scenario_seed`` (RandomMultitarget/SteppingStones: the seed stlpy generates the
-        regions with; default the example's 0 resp. 1 — ``seed`` is the disturbance seed).
+        regions with; default the example's 0 resp. 1 — ``seed`` is the disturbance seed),
+        ``micp_time_limit`` (s per MICP solve, default 60), ``micp_step_limit`` (s per MPC
+        re-plan, default ``micp_time_limit``), ``mpc_cap`` (s for all MPC runs, default 1800),
+        and for a problem of your own ``spec``, ``sys``, ``x0``, ``u_min``, ``u_max``,
+        ``x_min``, ``x_max`` (all of :data:`OPTIONS`).
 
     Returns
     -------
@@ -168,24 +224,28 @@ def run_scenario(scenario: str, n_runs: int = 100, seed: int = 0, backend: str =
     ------
     ValueError, TypeError
         Unknown scenario/backend/option names (the known ones are listed), bad numbers.
+    StlpySolverError
+        A problem of your own that lacks x0, T or bounds, or that the backend cannot take.
     """
     w = _check_args(scenario, backend, n_runs, seed, w_bar, options)
-    options = {**dict(SETUPS[scenario].defaults), **options}
+    setup = _setup_of(scenario, options)
+    options = {**dict(setup.defaults), **{k: v for k, v in options.items() if k not in _GIVEN}}
     n_runs, seed = int(n_runs), int(seed)
     disturbances = options.get("disturbances", "uniform")
-    if backend == "gradient":
-        return run_gradient(scenario, n_runs, seed, w, options, disturbances)
-    prob = problem(scenario, w, options)
-    T = int(options.get("T") or SETUPS[scenario].T)
-    speed = float(options.get("speed", SETUPS[scenario].speed))
+    if backend in ("gradient", "gradient_stlpy"):
+        return run_gradient(setup, n_runs, seed, w, options, disturbances,
+                            stlpy_setting=backend == "gradient_stlpy")
+    if backend in ("micp", "micp_mpc"):
+        return run_micp(setup, n_runs, seed, w, options, disturbances, backend == "micp_mpc")
+    prob = problem(setup, w, options)
+    T = int(options.get("T") or setup.T)
+    speed = float(options.get("speed", setup.speed))
     if isinstance(prob, tuple):
         status, msg, dsec = prob
-        return empty_result(scenario, backend, seed, w, math.nan, T, status, msg, dsec, speed)
+        return empty_result(setup.name, backend, seed, w, math.nan, T, status, msg, dsec, speed)
     if backend == "direct":
-        return run_direct(prob, scenario, n_runs, seed, w, options, disturbances)
-    return run_hierarchical(prob, scenario, backend, n_runs, seed, w, options, disturbances)
-
-
+        return run_direct(prob, setup.name, n_runs, seed, w, options, disturbances)
+    return run_hierarchical(prob, setup.name, backend, n_runs, seed, w, options, disturbances)
 
 
 # ----------------------------------------------------------------------------------------------
