@@ -1,77 +1,149 @@
 """stlpy's seven benchmark scenarios: the hierarchy against its peers, measured in the same run.
 
-For each scenario (:data:`hierstl.interop.stlpy.SCENARIOS`, parameters of stlpy's example
-scripts) and horizon — stlpy's own T and the stretched T of
-:data:`~hierstl.interop.stlpy.STRETCHED_T` — ``ours`` is the hierarchical tTLT (Algorithm 1
-construction + 100 closed-loop runs with W = [−0.01, 0.01]⁴, Algorithm 2), and each ``peer`` is
-run on the same scenario, horizon, seed and disturbance:
+Two entry points.
 
-* ``milp`` — the hierarchy with the MILP backend (HiGHS) instead of the tTLT (time limit 30 s);
-* ``gradient`` — stlpy's ``ScipyGradientSolver`` (stlpy's T only: its finite-difference
-  gradients scale badly with T; cap 60 s), its open-loop inputs on the 100 disturbed runs;
-* ``direct`` — the robust tTLT on the 4-D Σ itself (stlpy's T only; cap 30 s).
+``run()`` (``make bench``): the speed targets of issue 19, as ratios measured in this run
+(100 closed-loop runs, W = [−0.01, 0.01]^n, at the stretched horizons of
+:data:`~hierstl.interop.stlpy.STRETCHED_T`; stlpy's robustness evaluation is excluded from
+every time, the interface design is cached and excluded):
 
-Columns: success (every run has stlpy robustness ≥ 0 and u_k ∈ U), success rate, worst stlpy
-robustness over the runs, status, seconds (construction + online; the interface design is
-cached and excluded; stlpy's oracle is excluded), ``ratio`` = peer seconds / ours.
-A warm-up run compiles the planar kernels first.
+* ``ttlt vs milp <scenario>`` — ours = hierarchy (tTLT) construction + runs, peer = hierarchy
+  (MILP, HiGHS) construction + runs; ``ratio`` = peer / ours (> 1: the tTLT is faster);
+* ``construction+100 runs <scenario>`` — ours = tTLT construction + 100 runs, against the 1 s
+  target (``ratio`` = ours / 1 s: ≤ 1 meets it);
+* ``random_multitarget subsets vs orders`` — the construction with ``overlap="subsets"``
+  against ``overlap="orders"`` (120 completion orders, the scenario's default), and against
+  the 1 s target.
 
-Then, per scenario (RandomMultitarget at its stretched T excepted: each probe rebuilds 120
-completion orders), the largest w̄ at which the hierarchy still succeeds
-(:func:`~hierstl.interop.stlpy.largest_w_bar`, bisection to 0.0025 on [0, 0.1]) at stlpy's T
-(``None``: even w̄ = 0 fails) and at the stretched T.
+``python benchmarks/bench_stlpy.py --table`` computes the full table once and writes
+``benchmarks/results/stlpy_table.json`` with its provenance (command, date, ``uname -a``,
+``nproc``, the library's git commit): every scenario at stlpy's T and the stretched T,
+w̄ = 0 and 0.01, 100 runs, the columns hierarchy (tTLT), hierarchy (MILP), full MICP open
+loop, full MICP re-planned (shrinking-horizon MPC), stlpy's gradient solver in stlpy's setting
+(w̄ = 0 only) and with |u| ≤ 0.5 judged, direct robust tTLT. Each solve has a time limit
+(:data:`LIMITS`); a cell past it is reported as ``timeout``. The file is rewritten after every
+cell, so an interrupted run leaves what finished (``complete: false``).
 """
 
 from __future__ import annotations
 
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
 import time
+from pathlib import Path
 
-from hierstl.interop.stlpy import SCENARIOS, SETUPS, STRETCHED_T, largest_w_bar, run_scenario
+from hierstl.interop.stlpy import SCENARIOS, SETUPS, STRETCHED_T, run_scenario
 
 N_RUNS = 100
 W_BAR = 0.01
-PEER_OPTIONS = {"milp": {"milp_time_limit": 30.0}, "gradient": {"gradient_cap": 60.0},
-                "direct": {"direct_cap": 30.0}}
+HERE = Path(__file__).resolve().parent
+TABLE = HERE / "results" / "stlpy_table.json"
+#: Columns of the table, in order.
+COLUMNS = ("ttlt", "milp", "micp", "micp_mpc", "gradient_stlpy", "gradient", "direct")
+#: Time limits per cell (seconds).
+LIMITS = {"milp_time_limit": 20.0, "micp_time_limit": 20.0, "micp_step_limit": 5.0,
+          "mpc_cap": 60.0, "gradient_cap": 30.0, "direct_cap": 20.0}
 
 
-def _row(name: str, T: int, ours, peer) -> dict:
-    row = {
-        "name": f"{name} T={T}", "eps": ours.eps, "ours_success": ours.success,
-        "ours_worst_rho": ours.worst_robustness, "ours_status": ours.status,
-        "ours_s": ours.total_seconds,
-    }
-    if peer is not None:
-        row.update({
-            "peer": peer.backend, "peer_success": peer.success,
-            "peer_rate": peer.success_rate, "peer_worst_rho": peer.worst_robustness,
-            "peer_status": peer.status, "peer_s": peer.total_seconds,
-            "ratio": peer.total_seconds / max(ours.total_seconds, 1e-9),
-        })
-    return row
+def _timed(name: str, backend: str, **kw) -> tuple[float, object]:
+    t0 = time.perf_counter()
+    res = run_scenario(name, n_runs=N_RUNS, seed=0, backend=backend, w_bar=W_BAR, **kw)
+    return time.perf_counter() - t0, res
 
 
 def run() -> list[dict]:
+    """The speed targets (module docstring), one row each."""
     run_scenario("reach_avoid", n_runs=2, T=STRETCHED_T["reach_avoid"])  # warm-up (kernels)
     rows = []
     for name in SCENARIOS:
-        for T, peers in ((SETUPS[name].T, ("milp", "gradient", "direct")),
-                         (STRETCHED_T[name], ("milp",))):
-            ours = run_scenario(name, n_runs=N_RUNS, seed=0, w_bar=W_BAR, T=T)
-            for be in peers:
-                peer = run_scenario(name, n_runs=N_RUNS, seed=0, backend=be, w_bar=W_BAR, T=T,
-                                    **PEER_OPTIONS[be])
-                rows.append(_row(name, T, ours, peer))
-    for name in SCENARIOS:
-        for T in (SETUPS[name].T, STRETCHED_T[name]):
-            if name == "random_multitarget" and T == STRETCHED_T[name]:
-                continue
-            t0 = time.perf_counter()
-            w, why = largest_w_bar(name, T=T)
-            rows.append({"name": f"largest w_bar {name} T={T}", "largest_w_bar": w,
-                         "ours_s": time.perf_counter() - t0, "why": why[:160]})
+        T = STRETCHED_T[name]
+        ours = run_scenario(name, n_runs=N_RUNS, seed=0, w_bar=W_BAR, T=T)
+        peer = run_scenario(name, n_runs=N_RUNS, seed=0, backend="milp", w_bar=W_BAR, T=T,
+                            milp_time_limit=60.0)
+        rows.append({"name": f"ttlt vs milp {name} T={T}", "ours_s": ours.total_seconds,
+                     "ours_status": ours.status, "peer": "milp", "peer_s": peer.total_seconds,
+                     "peer_status": peer.status,
+                     "ratio": peer.total_seconds / max(ours.total_seconds, 1e-9)})
+        rows.append({"name": f"construction+100 runs {name} T={T}", "ours_s": ours.total_seconds,
+                     "ours_status": ours.status, "peer": "target 1 s", "peer_s": 1.0,
+                     "ratio": ours.total_seconds / 1.0})
+    T = STRETCHED_T["random_multitarget"]
+    sub = run_scenario("random_multitarget", n_runs=N_RUNS, seed=0, w_bar=W_BAR, T=T,
+                       overlap="subsets", max_branches=64)
+    orders = run_scenario("random_multitarget", n_runs=N_RUNS, seed=0, w_bar=W_BAR, T=T)
+    rows.append({"name": f"random_multitarget subsets vs orders T={T}",
+                 "ours_s": sub.construct_seconds, "ours_status": sub.status, "peer": "orders",
+                 "peer_s": orders.construct_seconds, "peer_status": orders.status,
+                 "ratio": orders.construct_seconds / max(sub.construct_seconds, 1e-9)})
+    rows.append({"name": f"random_multitarget subsets construction T={T}",
+                 "ours_s": sub.construct_seconds, "ours_status": sub.status,
+                 "peer": "target 1 s", "peer_s": 1.0, "ratio": sub.construct_seconds / 1.0})
     return rows
 
 
+# ----------------------------------------------------------------------------------------------
+# the full table (computed once, checked in)
+# ----------------------------------------------------------------------------------------------
+def _provenance(command: str) -> dict:
+    def sh(*cmd: str) -> str:
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True, check=False,
+                                  cwd=HERE.parent).stdout.strip()
+        except OSError:
+            return ""
+
+    return {"command": command, "date": datetime.datetime.now(datetime.UTC).isoformat(
+        timespec="seconds"), "machine": sh("uname", "-a"), "nproc": sh("nproc"),
+        "commit": sh("git", "rev-parse", "HEAD"), "python": platform.python_version(),
+        "n_runs": N_RUNS, "limits": LIMITS}
+
+
+def _cell(name: str, T: int, horizon: str, w: float, backend: str) -> dict:
+    row = {"scenario": name, "T": T, "horizon": horizon, "w_bar": w, "backend": backend}
+    if backend == "gradient_stlpy" and w != 0:
+        row.update(status="not applicable", message="stlpy's setting is w_bar = 0")
+        return row
+    t0 = time.perf_counter()
+    res = run_scenario(name, n_runs=N_RUNS, seed=0, backend=backend, w_bar=w, T=T, **LIMITS)
+    out = res.row()
+    out.pop("scenario")
+    out.pop("backend")
+    row.update(out, wall_seconds=time.perf_counter() - t0)
+    return row
+
+
+def table(scenarios=SCENARIOS, columns=COLUMNS, w_bars=(0.0, W_BAR), path: Path = TABLE,
+          command: str = "") -> dict:
+    """Compute the table cell by cell, rewriting ``path`` after each (module docstring)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"provenance": _provenance(command), "columns": list(columns), "complete": False,
+           "rows": []}
+    run_scenario("reach_avoid", n_runs=2, T=STRETCHED_T["reach_avoid"])  # warm-up (kernels)
+    for name in scenarios:
+        for horizon, T in (("stlpy", SETUPS[name].T), ("stretched", STRETCHED_T[name])):
+            for w in w_bars:
+                for backend in columns:
+                    row = _cell(name, T, horizon, w, backend)
+                    doc["rows"].append(row)
+                    print(name, T, w, backend, row.get("status"), row.get("success_rate"),
+                          round(row.get("wall_seconds", 0.0), 2), flush=True)
+                    path.write_text(json.dumps(doc, indent=1, default=float))
+    doc["complete"] = True
+    doc["provenance"]["finished"] = datetime.datetime.now(datetime.UTC).isoformat(
+        timespec="seconds")
+    path.write_text(json.dumps(doc, indent=1, default=float))
+    return doc
+
+
 if __name__ == "__main__":
-    for r in run():
-        print(r)
+    if "--table" in sys.argv:
+        os.environ.setdefault("PYTHONHASHSEED", "0")
+        table(command="PYTHONPATH=$PWD PYTHONHASHSEED=0 .venv/bin/python "
+                      "benchmarks/bench_stlpy.py --table")
+    else:
+        for r in run():
+            print(r)

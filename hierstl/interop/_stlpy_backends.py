@@ -320,6 +320,17 @@ def _child(conn: Any, job: Any, args: tuple) -> None:
         conn.close()
 
 
+#: Open-loop plans of the named scenarios (they do not depend on w̄): computed once per process,
+#: reported with the seconds they took when computed.
+_PLANS: dict[tuple, Any] = {}
+
+
+def _plan_key(setup: ScenarioSetup, *rest: Any) -> tuple | None:
+    from ._stlpy_scenarios import SETUPS
+
+    return (setup.name, *rest) if SETUPS.get(setup.name) is setup else None
+
+
 def _gradient_job(setup: ScenarioSetup, T: int, scenario_seed: Any, cost: bool
                   ) -> tuple[np.ndarray | None, float]:
     import contextlib
@@ -352,7 +363,12 @@ def run_gradient(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options
     t0 = time.perf_counter()
     scenario_seed = options.get("scenario_seed")
     bench = setup.make(T, scenario_seed)  # bad scenario seeds raise here, not in the child
-    out = _capped(_gradient_job, (setup, T, scenario_seed, stlpy_setting), cap)
+    key = _plan_key(setup, T, scenario_seed, stlpy_setting, cap)
+    out = _PLANS.get(key) if key else None
+    if out is None:
+        out = _capped(_gradient_job, (setup, T, scenario_seed, stlpy_setting), cap)
+        if key and out is not None and out[0] == "ok":
+            _PLANS[key] = out
     if out is None:
         return empty_result(scenario, backend, seed, w, math.nan, T, "timeout",
                             f"ScipyGradientSolver not finished within the cap of {cap:g} s",
@@ -486,8 +502,14 @@ def run_micp(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options: di
     except StlpySolverError as exc:
         return empty_result(scenario, backend, seed, w, math.nan, T, "not supported",
                             _one_line(exc), n_x=n_x, n_u=n_u)
-    x, u, _, _ = solver.Solve()
-    plan_seconds = time.perf_counter() - t0
+    key = None if replan else _plan_key(setup, T, options.get("scenario_seed"), limit, "micp")
+    if key in _PLANS:
+        x, u, solver.status, solver.micp_rho, plan_seconds = _PLANS[key]
+    else:
+        x, u, _, _ = solver.Solve()
+        plan_seconds = time.perf_counter() - t0
+        if key:
+            _PLANS[key] = (x, u, solver.status, solver.micp_rho, plan_seconds)
     if x is None:
         kind = "infeasible" if solver.status == "Infeasible" else "timeout"
         return empty_result(scenario, backend, seed, w, math.nan, T, kind,

@@ -247,6 +247,18 @@ class ScenarioResult:
     def total_seconds(self) -> float:
         return float(self.construct_seconds + self.online_seconds)
 
+    @property
+    def robustness_rate(self) -> float:
+        """Fraction of runs with stlpy robustness ≥ 0, inputs ignored (0 when nothing ran)."""
+        return float(np.mean(self.robustness >= 0)) if self.n_runs else 0.0
+
+    @property
+    def seconds_per_step(self) -> float:
+        """Online seconds per closed-loop step and run (NaN when nothing ran); runs computed
+        once and repeated (``extra["online_steps"]``) count once."""
+        steps = self.extra.get("online_steps", self.n_runs * self.T)
+        return float(self.online_seconds / steps) if self.n_runs and steps else math.nan
+
     def row(self) -> dict[str, Any]:
         """Plain scalars for a tidy table (the campaign's row)."""
         return {
@@ -256,6 +268,7 @@ class ScenarioResult:
             "worst_robustness": self.worst_robustness,
             "construct_seconds": float(self.construct_seconds),
             "online_seconds": float(self.online_seconds), "total_seconds": self.total_seconds,
+            "robustness_rate": self.robustness_rate, "seconds_per_step": self.seconds_per_step,
             "status": self.status, "message": self.message,
         }
 
