@@ -83,6 +83,10 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]
         Algorithm 1 by the tTLT (default) or by the MILP (HiGHS).
     verbose : bool
         Print the status after ``Solve`` (default False).
+    robustness_cost : bool
+        Accepted so that ``GurobiMICPSolver(spec, sys, x0, T, robustness_cost=True)`` becomes
+        ``HierarchicalSolver(...)`` by its name alone; ignored like ``AddRobustnessCost``
+        (recorded in ``ignored``).
     **options
         Passed to :func:`~hierstl.interop.stlpy.run_scenario`'s hierarchical backends
         (``rule``, ``gain``, ``max_step``, ``lookahead``, ``overlap``, ``max_branches``,
@@ -100,7 +104,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]
 
     def __init__(self, spec: Any, sys: Any, x0: Any, T: int, w_bar: float = 0.0,
                  speed: float | None = None, backend: str = "ttlt", verbose: bool = False,
-                 **options: Any) -> None:
+                 robustness_cost: bool = False, **options: Any) -> None:
         from stlpy.systems import Unicycle as StlpyUnicycle
 
         who = "HierarchicalSolver"
@@ -124,7 +128,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]
         self.backend = backend
         self.options = dict(options)
         self.bounds: dict[str, np.ndarray] = {}
-        self.ignored: list[str] = []
+        self.ignored: list[str] = ["robustness_cost=True"] if robustness_cost else []
         self.status = "not solved"
         self.result: ScenarioResult | None = None
 

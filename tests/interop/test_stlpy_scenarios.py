@@ -79,7 +79,8 @@ def _check_result(res: ScenarioResult, spec_T: int):
     row = res.row()
     assert set(row) == {"scenario", "backend", "seed", "w_bar", "eps", "n_runs", "success",
                         "success_rate", "worst_robustness", "construct_seconds",
-                        "online_seconds", "total_seconds", "status", "message"}
+                        "online_seconds", "total_seconds", "robustness_rate",
+                        "seconds_per_step", "status", "message"}
     assert all(isinstance(v, str | int | float | bool) for v in row.values())
 
 

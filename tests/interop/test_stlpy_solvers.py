@@ -1,0 +1,250 @@
+"""HierarchicalSolver and HighsMICPSolver: stlpy's solver interface, a user's own instances,
+stlpy's robustness as the verdict, bad input refused by name."""
+
+import textwrap
+
+import numpy as np
+import pytest
+from stlpy.benchmarks import RandomMultitarget, ReachAvoid
+from stlpy.STL import LinearPredicate, NonlinearPredicate
+from stlpy.systems import DoubleIntegrator, LinearSystem, Unicycle
+
+from hierstl.errors import HierstlError, StlpySolverError
+from hierstl.interop import stlpy as interop
+from hierstl.interop.stlpy import (
+    OPTIONS,
+    HierarchicalSolver,
+    HighsMICPSolver,
+    run_scenario,
+    stlpy_robustness,
+)
+
+U_MIN, U_MAX = np.array([-0.5, -0.5]), np.array([0.5, 0.5])
+X_MIN, X_MAX = np.array([0.0, 0.0, -1.0, -1.0]), np.array([10.0, 10.0, 1.0, 1.0])
+
+# stlpy's examples/multitarget.py with GurobiMICPSolver, on an instance of the user's own
+SCRIPT = textwrap.dedent("""
+    import numpy as np
+    from stlpy.benchmarks import RandomMultitarget
+    from stlpy.solvers import *
+    {import_line}
+
+    T = {T}
+    scenario = RandomMultitarget(1, 2, 2, T, seed={seed})
+    spec = scenario.GetSpecification()
+    sys = scenario.GetSystem()
+    Q = 1e-1*np.diag([0,0,1,1])   # just penalize high velocities
+    R = 1e-1*np.eye(2)
+    x0 = np.array([5.0,2.0,0,0])
+    solver = GurobiMICPSolver(spec, sys, x0, T, robustness_cost=True)
+    u_min = np.array([-0.5,-0.5])
+    u_max = np.array([0.5, 0.5])
+    x_min = np.array([0.0, 0.0, -1.0, -1.0])
+    x_max = np.array([10.0, 10.0, 1.0, 1.0])
+    solver.AddControlBounds(u_min, u_max)
+    solver.AddStateBounds(x_min, x_max)
+    solver.AddQuadraticCost(0.01*Q,0.01*R)
+    x, u, rho, solve_time = solver.Solve()
+""")
+
+
+def _script(solver_line: str, import_line: str, T: int, seed: int) -> dict:
+    src = SCRIPT.format(T=T, seed=seed, import_line=import_line)
+    old = "solver = GurobiMICPSolver(spec, sys, x0, T, robustness_cost=True)"
+    assert old in src
+    ns: dict = {}
+    exec(src.replace(old, solver_line), ns)  # the user's script, one line changed
+    return ns
+
+
+def _check_trajectory(ns: dict):
+    """stlpy's shapes, stlpy's dynamics, stlpy's robustness, u within the bounds."""
+    x, u, rho, sys, spec, T = ns["x"], ns["u"], ns["rho"], ns["sys"], ns["spec"], ns["T"]
+    assert x.shape == (4, T + 1) and u.shape == (2, T + 1)
+    np.testing.assert_allclose(x[:, 1:], sys.A @ x[:, :-1] + sys.B @ u[:, :-1], atol=1e-7)
+    np.testing.assert_allclose(x[:, 0], ns["x0"])
+    assert np.all(u >= ns["u_min"][:, None] - 1e-7) and np.all(u <= ns["u_max"][:, None] + 1e-7)
+    y = sys.C @ x + sys.D @ u
+    assert rho == pytest.approx(float(spec.robustness(y, 0)[0]), abs=1e-9)
+    assert rho >= -1e-7
+
+
+@pytest.mark.parametrize("seed", [1, 3])
+def test_gurobi_script_runs_with_the_hierarchy(seed):
+    ns = _script("solver = HierarchicalSolver(spec, sys, x0, T, robustness_cost=True)",
+                 "from hierstl.interop.stlpy import HierarchicalSolver", 40, seed)
+    assert ns["x"] is not None, ns["solver"].status
+    _check_trajectory(ns)
+    assert "AddQuadraticCost" in ns["solver"].ignored
+    runs = ns["solver"].run_closed_loop(n_runs=5, w_bar=0.01, seed=seed)
+    assert runs.x.shape == (5, 41, 4) and runs.success, runs.message
+    bench = RandomMultitarget(1, 2, 2, 40, seed=seed)
+    np.testing.assert_array_equal(runs.robustness, stlpy_robustness(
+        bench.GetSpecification(), bench.GetSystem(), runs.x, runs.u))
+
+
+@pytest.mark.parametrize("seed", [1, 3])
+def test_gurobi_script_runs_with_highs(seed):
+    ns = _script("solver = HighsMICPSolver(spec, sys, x0, T, robustness_cost=True, "
+                 "time_limit=3)", "from hierstl.interop.stlpy import HighsMICPSolver", 25, seed)
+    assert ns["x"] is not None, ns["solver"].status
+    _check_trajectory(ns)
+    assert ns["solver"].quadratic_stage.startswith("QP with the MILP's binaries fixed")
+
+
+def test_an_instance_both_refuse_is_refused_by_both():
+    """Seed 2 puts x0 where the spec cannot hold: HiGHS proves it, the tree's root excludes z0."""
+    hier = _script("solver = HierarchicalSolver(spec, sys, x0, T)",
+                   "from hierstl.interop.stlpy import HierarchicalSolver", 40, 2)
+    micp = _script("solver = HighsMICPSolver(spec, sys, x0, T, time_limit=3)",
+                   "from hierstl.interop.stlpy import HighsMICPSolver", 40, 2)
+    assert hier["x"] is None and hier["rho"] == -np.inf and "infeasible" in hier["solver"].status
+    assert micp["x"] is None and micp["solver"].status == "Infeasible"
+
+
+def _custom_reach_avoid(T=40):
+    return ReachAvoid((2, 3, 7, 8), (3, 6, 2, 6), T)  # a geometry of the user's own
+
+
+def test_custom_reach_avoid_micp_is_optimal():
+    """The goal box has half-width 0.5, so the maximal robustness is 0.5 (reached at T = 10)."""
+    sc = ReachAvoid((2, 3, 7, 8), (3, 6, 2, 6), 14)
+    s = HighsMICPSolver(sc.GetSpecification(), sc.GetSystem(), np.array([1.0, 1, 0, 0]), 14,
+                        time_limit=20)
+    s.AddControlBounds(U_MIN, U_MAX)
+    s.AddStateBounds(X_MIN, X_MAX)
+    x, u, rho, t = s.Solve()
+    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=1e-6)
+    assert rho == pytest.approx(0.5, abs=1e-6) and t > 0
+
+
+def test_custom_reach_avoid_hierarchy_closed_loop():
+    sc = _custom_reach_avoid()
+    s = HierarchicalSolver(sc.GetSpecification(), sc.GetSystem(), np.array([1.0, 1, 0, 0]), 40,
+                           w_bar=0.01)
+    s.AddControlBounds(U_MIN, U_MAX)
+    s.AddStateBounds(X_MIN, X_MAX)
+    x, u, rho, _ = s.Solve()
+    assert x is not None and rho > 0, s.status
+    runs = s.run_closed_loop(n_runs=8, seed=4, disturbances="extreme")
+    assert runs.success and runs.n_runs == 8 and np.all(runs.inputs_in_U)
+    # the same through run_scenario with the benchmark object itself
+    res = run_scenario(sc, n_runs=8, seed=4, disturbances="extreme", x0=(1.0, 1, 0, 0),
+                       u_min=U_MIN, u_max=U_MAX, x_min=X_MIN, x_max=X_MAX)
+    np.testing.assert_array_equal(res.x, runs.x)
+    assert res.scenario == "ReachAvoid"
+
+
+def test_replan_changes_only_bounds_and_keeps_the_past():
+    sc = ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 10)
+    s = HighsMICPSolver(sc.GetSpecification(), sc.GetSystem(), np.array([1.0, 2, 0, 0]), 10)
+    s.AddControlBounds(U_MIN, U_MAX)
+    x, u, rho, _ = s.Solve()
+    model = s._highs()
+    past = x[:, :4] + np.array([[0.0], [0.0], [0.01], [-0.01]])
+    past[:, 0] = x[:, 0]
+    xr, ur, rr, _ = s.replan(past, u[:, :3])
+    assert s._highs() is model  # never rebuilt
+    np.testing.assert_allclose(xr[:, :4], past, atol=1e-9)
+    np.testing.assert_allclose(ur[:, :3], u[:, :3], atol=1e-9)
+    # the future obeys the dynamics from the realized state
+    np.testing.assert_allclose(xr[:, 4:], (sc.GetSystem().A @ xr[:, 3:-1]
+                                           + sc.GetSystem().B @ ur[:, 3:-1]), atol=1e-7)
+    assert rr >= 0
+    s.replan(x[:, :1], u[:, :0])  # back to the start: the past fixings are undone
+    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=1e-6)
+
+
+@pytest.mark.parametrize("backend", ["micp", "micp_mpc"])
+def test_micp_backends_score_by_stlpy(backend):
+    res = run_scenario("reach_avoid", n_runs=4, seed=1, backend=backend, w_bar=0.01)
+    assert res.x.shape == (4, 11, 4) and res.status in ("ok", "violated"), res.message
+    bench = interop.SETUPS["reach_avoid"].make(10)
+    np.testing.assert_array_equal(res.robustness, stlpy_robustness(
+        bench.GetSpecification(), bench.GetSystem(), res.x, res.u))
+    assert (res.status == "ok") == res.success
+    if backend == "micp_mpc":
+        assert np.isfinite(res.seconds_per_step) and "re-plans" in res.message
+
+
+def test_micp_refuses_the_unicycle_by_name():
+    res = run_scenario("nonlinear_reach_avoid", n_runs=2, backend="micp")
+    assert res.status == "not supported" and "LinearSystem" in res.message
+
+
+def test_gradient_in_stlpys_setting_needs_w_bar_zero():
+    with pytest.raises(ValueError, match="stlpy's own setting, w_bar = 0"):
+        run_scenario("reach_avoid", n_runs=2, backend="gradient_stlpy", w_bar=0.01)
+
+
+def test_options_are_public_and_complete():
+    assert isinstance(OPTIONS, frozenset)
+    assert {"T", "speed", "micp_time_limit", "mpc_cap", "x0", "spec"} <= OPTIONS
+    with pytest.raises(TypeError, match="unknown option"):
+        run_scenario("reach_avoid", n_runs=1, nope=1)
+
+
+# ----------------------------------------------------------------------------------------------
+# bad input
+# ----------------------------------------------------------------------------------------------
+def _ra(T=10):
+    sc = ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), T)
+    return sc.GetSpecification(), sc.GetSystem()
+
+
+@pytest.mark.parametrize("cls", [HierarchicalSolver, HighsMICPSolver])
+def test_bad_arguments_are_named(cls):
+    spec, sys = _ra()
+    x0 = np.array([1.0, 2, 0, 0])
+    with pytest.raises(StlpySolverError, match="argument T must be an int >= 1"):
+        cls(spec, sys, x0, 0)
+    with pytest.raises(StlpySolverError, match=r"argument x0 must be a finite array of shape "
+                                               r"\(4,\)"):
+        cls(spec, sys, np.zeros(3), 10)
+    nl = NonlinearPredicate(lambda y: 1.0 - y[0] ** 2, 6, name="parabola").eventually(0, 10)
+    with pytest.raises(StlpySolverError, match="non-linear predicate parabola"):
+        cls(nl, sys, x0, 10)
+    s = cls(spec, sys, x0, 10)
+    with pytest.raises(StlpySolverError, match=r"the bounds exclude x0: x0\[0\] = 1"):
+        s.AddStateBounds(np.array([2.0, 0, -1, -1]), X_MAX)
+    with pytest.raises(StlpySolverError, match=r"u_min\[1\] = 1 > u_max\[1\]"):
+        s.AddControlBounds(np.array([0.0, 1.0]), np.array([0.5, 0.5]))
+    with pytest.raises(StlpySolverError, match="Q must be a finite symmetric"):
+        s.AddQuadraticCost(np.eye(3), np.eye(2))
+    assert issubclass(StlpySolverError, HierstlError) and issubclass(StlpySolverError, ValueError)
+
+
+def test_hierarchy_says_which_systems_it_takes():
+    spec, _ = _ra()
+    x0 = np.array([1.0, 2, 0, 0])
+    other = LinearSystem(np.eye(4), np.eye(4)[:, :2], np.eye(6)[:, :4], np.zeros((6, 2)))
+    with pytest.raises(StlpySolverError, match="not a double integrator.*HighsMICPSolver"):
+        HierarchicalSolver(spec, other, x0, 10)
+    di = DoubleIntegrator(2)
+    no_pos = LinearSystem(di.A, di.B, di.C[2:], di.D[2:])  # y = [velocity; u]
+    spec4 = LinearPredicate(np.array([1.0, 0, 0, 0]), 0.5).eventually(0, 10)
+    with pytest.raises(StlpySolverError, match="does not contain every position"):
+        HierarchicalSolver(spec4, no_pos, x0, 10)
+    with pytest.raises(StlpySolverError, match="argument sys must be an stlpy LinearSystem"):
+        HighsMICPSolver(spec, Unicycle(0.1), np.zeros(3), 10)
+    s = HierarchicalSolver(spec, DoubleIntegrator(2), x0, 10)
+    with pytest.raises(StlpySolverError, match=r"call AddControlBounds\(u_min, u_max\) and "
+                                               r"AddStateBounds"):
+        s.Solve()
+    with pytest.raises(StlpySolverError, match="rho_min = 0.1 > 0 is not supported"):
+        s.AddRobustnessConstraint(0.1)
+
+
+def test_run_scenario_with_an_object_names_what_is_missing():
+    sc = _custom_reach_avoid()
+    with pytest.raises(StlpySolverError, match="x0= is required"):
+        run_scenario(sc, n_runs=1)
+    with pytest.raises(StlpySolverError, match="u_min, u_max, x_min, x_max required"):
+        run_scenario(sc, n_runs=1, x0=(1.0, 1, 0, 0))
+    with pytest.raises(ValueError, match="keeps its example script's values"):
+        run_scenario("reach_avoid", n_runs=1, x0=(1.0, 1, 0, 0))
+    with pytest.raises(StlpySolverError, match="scenario=None needs spec= and sys="):
+        run_scenario(None, n_runs=1)
+    with pytest.raises(StlpySolverError, match="the bounds exclude x0"):
+        run_scenario(sc, n_runs=1, x0=(1.0, 1, 0, 0), u_min=U_MIN, u_max=U_MAX,
+                     x_min=(2, 0, -1, -1), x_max=X_MAX)
