@@ -550,20 +550,23 @@ def _mpc_runs(setup: ScenarioSetup, bench: Any, solver: Any, u_plan: np.ndarray,
     t0 = time.perf_counter()
     done = 0
     for b in range(distinct):
-        if time.perf_counter() - t0 > cap:
-            break
         x[b, 0] = np.array(setup.x0, float)
         plan = u_plan
         for k in range(T):
+            if time.perf_counter() - t0 > cap:  # an unfinished run is dropped
+                break
             if k:
-                xr, ur, _, _ = solver.replan(x[b, :k + 1].T, u[b, :k].T)
+                _, ur, _, _ = solver.replan(x[b, :k + 1].T, u[b, :k].T)
                 if ur is None:
                     failures += 1
                 else:
                     plan = ur
             u[b, k] = plan[:, k]
             x[b, k + 1] = A @ x[b, k] + B @ u[b, k] + wseq[b, k]
-        done += 1
+        else:
+            done += 1
+            continue
+        break
     online = time.perf_counter() - t0
     if distinct == 1 and done:
         x[:] = x[0]

@@ -84,9 +84,11 @@ from ._stlpy_scenarios import (
 )
 from ._stlpy_setup import StlpyTrackingDesign, design_stlpy_tracking, system_from_stlpy
 from ._stlpy_solver import HierarchicalSolver
+from ._stlpy_table import COLUMN_TITLES, table_frames, table_summary
 
 __all__ = [
     "BACKENDS",
+    "COLUMN_TITLES",
     "HierarchicalSolver",
     "HighsMICPSolver",
     "OPTIONS",
@@ -107,6 +109,8 @@ __all__ = [
     "speed_lower_bound",
     "stlpy_robustness",
     "system_from_stlpy",
+    "table_frames",
+    "table_summary",
 ]
 
 # ----------------------------------------------------------------------------------------------
