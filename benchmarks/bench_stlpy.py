@@ -22,7 +22,10 @@ w̄ = 0 and 0.01, 100 runs, the columns hierarchy (tTLT), hierarchy (MILP), full
 loop, full MICP re-planned (shrinking-horizon MPC), stlpy's gradient solver in stlpy's setting
 (w̄ = 0 only) and with |u| ≤ 0.5 judged, direct robust tTLT. Each solve has a time limit
 (:data:`LIMITS`); a cell past it is reported as ``timeout``. The file is rewritten after every
-cell, so an interrupted run leaves what finished (``complete: false``).
+cell, so an interrupted run leaves what finished (``complete: false``); ``--table --resume``
+continues it.
+``--speed`` writes :func:`run`'s rows with the same provenance to
+``benchmarks/results/stlpy_speed.json`` (what the book shows next to the table).
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ N_RUNS = 100
 W_BAR = 0.01
 HERE = Path(__file__).resolve().parent
 TABLE = HERE / "results" / "stlpy_table.json"
+SPEED = HERE / "results" / "stlpy_speed.json"
 #: Columns of the table, in order.
 COLUMNS = ("ttlt", "milp", "micp", "micp_mpc", "gradient_stlpy", "gradient", "direct")
 #: Time limits per cell (seconds).
@@ -117,16 +121,26 @@ def _cell(name: str, T: int, horizon: str, w: float, backend: str) -> dict:
 
 
 def table(scenarios=SCENARIOS, columns=COLUMNS, w_bars=(0.0, W_BAR), path: Path = TABLE,
-          command: str = "") -> dict:
-    """Compute the table cell by cell, rewriting ``path`` after each (module docstring)."""
+          command: str = "", resume: bool = False) -> dict:
+    """Compute the table cell by cell, rewriting ``path`` after each (module docstring);
+    ``resume`` keeps the cells an interrupted run finished (their provenance is kept under
+    ``resumed_from``)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     doc = {"provenance": _provenance(command), "columns": list(columns), "complete": False,
            "rows": []}
+    done: set = set()
+    if resume and path.exists():  # keep the finished cells, say so in the provenance
+        old = json.loads(path.read_text())
+        doc["rows"] = old["rows"]
+        doc["provenance"]["resumed_from"] = old["provenance"]
+        done = {(r["scenario"], r["T"], r["w_bar"], r["backend"]) for r in old["rows"]}
     run_scenario("reach_avoid", n_runs=2, T=STRETCHED_T["reach_avoid"])  # warm-up (kernels)
     for name in scenarios:
         for horizon, T in (("stlpy", SETUPS[name].T), ("stretched", STRETCHED_T[name])):
             for w in w_bars:
                 for backend in columns:
+                    if (name, T, w, backend) in done:
+                        continue
                     row = _cell(name, T, horizon, w, backend)
                     doc["rows"].append(row)
                     print(name, T, w, backend, row.get("status"), row.get("success_rate"),
@@ -139,11 +153,22 @@ def table(scenarios=SCENARIOS, columns=COLUMNS, w_bars=(0.0, W_BAR), path: Path 
     return doc
 
 
+def speed(path: Path = SPEED, command: str = "") -> dict:
+    """:func:`run`'s rows with provenance, written to ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"provenance": _provenance(command), "rows": run()}
+    path.write_text(json.dumps(doc, indent=1, default=float))
+    return doc
+
+
 if __name__ == "__main__":
+    cmd = "PYTHONPATH=$PWD PYTHONHASHSEED=0 .venv/bin/python benchmarks/bench_stlpy.py "
     if "--table" in sys.argv:
         os.environ.setdefault("PYTHONHASHSEED", "0")
-        table(command="PYTHONPATH=$PWD PYTHONHASHSEED=0 .venv/bin/python "
-                      "benchmarks/bench_stlpy.py --table")
+        resume = "--resume" in sys.argv
+        table(command=cmd + "--table" + (" --resume" if resume else ""), resume=resume)
+    elif "--speed" in sys.argv:
+        speed(command=cmd + "--speed")
     else:
         for r in run():
             print(r)
