@@ -1,13 +1,24 @@
-"""stlpy 0.3.0's benchmark scenarios through the hierarchy, side by side with stlpy's solver.
+"""stlpy 0.3.0's benchmark scenarios through the hierarchy, side by side with stlpy's solvers.
 
-Public API (the contract of issue 13)::
+Public API::
 
-    from hierstl.interop.stlpy import (from_stlpy, system_from_stlpy, run_scenario, SCENARIOS,
-                                       ScenarioResult)
+    from hierstl.interop.stlpy import (HierarchicalSolver, HighsMICPSolver, run_scenario,
+                                       side_by_side, SCENARIOS, BACKENDS, OPTIONS)
+    # drop-in stlpy solvers (stlpy.solvers.base.STLSolver): one line of a stlpy script changes
+    solver = HierarchicalSolver(spec, sys, x0, T)      # or HighsMICPSolver(spec, sys, x0, T)
+    solver.AddControlBounds(u_min, u_max); solver.AddStateBounds(x_min, x_max)
+    x, u, rho, solve_time = solver.Solve()             # (n, T+1), (m, T+1), stlpy's rho, s
+    runs = solver.run_closed_loop(n_runs=100, w_bar=0.01, seed=0)   # HierarchicalSolver
+    # scenarios by name (the example scripts' parameters), or a benchmark object of your own
     res = run_scenario("reach_avoid", n_runs=100, seed=0, backend="ttlt", w_bar=0.01)
+    res = run_scenario(my_benchmark, x0=x0, u_min=..., u_max=..., x_min=..., x_max=..., T=T)
     res.x, res.u            # (B, T+1, n_x), (B, T, n_u): stlpy's state and input conventions
     res.robustness          # (B,) stlpy's own spec.robustness(y, 0) per run
     res.success, res.row()  # every run has robustness >= 0 (and u_k in U); a tidy-table row
+
+:class:`HierarchicalSolver` (module ``_stlpy_solver``) and :class:`HighsMICPSolver` (module
+``_stlpy_micp``: stlpy's ``GurobiMICPSolver`` program solved with HiGHS) document how each of
+stlpy's ``Add…`` calls is used or ignored.
 
 Each scenario (:data:`SETUPS`) is stlpy's benchmark class with the parameters of stlpy's own
 example script (``examples/*.py`` of github.com/vincekurtz/stlpy: regions, T, x₀, u and x bounds).
@@ -32,7 +43,20 @@ Backends (``backend=``)
   it supports none), its open-loop inputs then applied to the disturbed Σ; a run whose inputs
   leave U counts as a failure (the example scripts bound u);
 * ``"direct"`` — the robust tTLT of φ_syn on the 4-D Σ (no abstraction), with the online
-  synthesis on Σ itself, in a child process killed after ``direct_cap`` seconds.
+  synthesis on Σ itself, in a child process killed after ``direct_cap`` seconds;
+* ``"micp"`` — stlpy's MICP (:class:`HighsMICPSolver`, robustness cost, the example's u and x
+  bounds, no quadratic cost) on the full system, planned once with w = 0 (``micp_time_limit``),
+  its inputs applied open loop to the disturbed runs (refused for the unicycle: "not
+  supported");
+* ``"micp_mpc"`` — the same MICP re-planned at every step over the remaining horizon with the
+  realized past fixed (shrinking-horizon MPC: model built once, only bounds change, warm start
+  from the previous solution, ``micp_step_limit`` s per re-plan, ``mpc_cap`` s for all runs);
+* ``"gradient_stlpy"`` — ``ScipyGradientSolver`` in stlpy's own setting: the example's
+  quadratic cost, w̄ = 0 (other w̄ refused), verdict by stlpy's robustness alone (the message
+  says whether u leaves U).
+
+Plans that do not depend on w̄ (``micp``, the gradient solvers) are computed once per process
+for a named scenario and reported with the seconds they took then.
 
 ``gradient`` and ``direct`` run in a forked child process with a cap; inside a daemonic process
 (e.g. a Dask worker, which may not have children) they run in-process without it — the caller's

@@ -248,3 +248,35 @@ def test_run_scenario_with_an_object_names_what_is_missing():
     with pytest.raises(StlpySolverError, match="the bounds exclude x0"):
         run_scenario(sc, n_runs=1, x0=(1.0, 1, 0, 0), u_min=U_MIN, u_max=U_MAX,
                      x_min=(2, 0, -1, -1), x_max=X_MAX)
+
+
+# ----------------------------------------------------------------------------------------------
+# the chapter's table
+# ----------------------------------------------------------------------------------------------
+def _row(backend, **kw):
+    base = {"scenario": "reach_avoid", "T": 10, "w_bar": 0.01, "backend": backend, "n_runs": 100,
+            "success": True, "success_rate": 1.0, "robustness_rate": 1.0,
+            "worst_robustness": 0.25, "construct_seconds": 0.5, "seconds_per_step": 1e-4,
+            "status": "ok", "message": ""}
+    return {**base, **kw}
+
+
+def test_table_frames_never_show_nan():
+    doc = {"columns": ["ttlt", "micp", "micp_mpc", "gradient_stlpy"], "rows": [
+        _row("ttlt", n_runs=0, success=False, success_rate=0.0, worst_robustness=float("nan"),
+             seconds_per_step=float("nan"), status="infeasible"),
+        _row("micp"),
+        _row("micp_mpc", n_runs=3, status="timeout"),
+        _row("gradient_stlpy", status="not applicable", n_runs=None),
+    ]}
+    frames = interop.table_frames(doc)
+    cells = [str(v) for f in frames.values() for v in f.to_numpy().ravel()]
+    assert not any("nan" in c.lower() for c in cells)
+    s = frames["success"].iloc[0]
+    assert s["hierarchy (tTLT)"] == "— (infeasible)" and s["full MICP open loop"] == "1.00"
+    assert s["full MICP re-planned"] == "1.00 (3 runs‡)"
+    assert s["gradient (stlpy's setting)"] == "— (n/a)"
+    assert frames["seconds"].iloc[0]["full MICP open loop"] == "0.5 / 0.1"
+    summary = interop.table_summary(doc)
+    assert summary["cells"] == 1 and summary["solved"]["micp"] == 1
+    assert summary["solved"]["ttlt"] == 0 and summary["solved"]["micp_mpc"] == 0
