@@ -49,8 +49,8 @@ SPEED = HERE / "results" / "stlpy_speed.json"
 #: Columns of the table, in order.
 COLUMNS = ("ttlt", "milp", "micp", "micp_mpc", "gradient_stlpy", "gradient", "direct")
 #: Time limits per cell (seconds).
-LIMITS = {"milp_time_limit": 20.0, "micp_time_limit": 20.0, "micp_step_limit": 5.0,
-          "mpc_cap": 60.0, "gradient_cap": 30.0, "direct_cap": 20.0}
+LIMITS = {"milp_time_limit": 20.0, "micp_time_limit": 20.0, "micp_step_limit": 1.0,
+          "mpc_cap": 120.0, "gradient_cap": 30.0, "direct_cap": 20.0}
 
 
 def _timed(name: str, backend: str, **kw) -> tuple[float, object]:
@@ -116,7 +116,7 @@ def _cell(name: str, T: int, horizon: str, w: float, backend: str) -> dict:
     out = res.row()
     out.pop("scenario")
     out.pop("backend")
-    row.update(out, wall_seconds=time.perf_counter() - t0)
+    row.update(out, wall_seconds=time.perf_counter() - t0, limits=LIMITS)
     return row
 
 
