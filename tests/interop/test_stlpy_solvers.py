@@ -280,3 +280,37 @@ def test_table_frames_never_show_nan():
     summary = interop.table_summary(doc)
     assert summary["cells"] == 1 and summary["solved"]["micp"] == 1
     assert summary["solved"]["ttlt"] == 0 and summary["solved"]["micp_mpc"] == 0
+
+
+@pytest.mark.parametrize("d", [1, 3])
+def test_double_integrators_of_any_dimension(d):
+    sys = DoubleIntegrator(d)
+    spec = None
+    for i in range(d):  # the box [3, 4]^d of the positions, reached within 30 steps
+        a = np.zeros(sys.p)
+        a[i] = 1.0
+        side = LinearPredicate(a, 3.0) & LinearPredicate(-a, -4.0)
+        spec = side if spec is None else spec & side
+    spec = spec.eventually(0, 30)
+    x0 = np.r_[np.ones(d), np.zeros(d)]
+    s = HierarchicalSolver(spec, sys, x0, 30, w_bar=0.01)
+    s.AddControlBounds(-0.5 * np.ones(d), 0.5 * np.ones(d))
+    s.AddStateBounds(np.r_[np.zeros(d), -np.ones(d)], np.r_[10 * np.ones(d), np.ones(d)])
+    x, u, rho, _ = s.Solve()
+    assert x.shape == (2 * d, 31) and u.shape == (d, 31) and rho > 0, s.status
+    runs = s.run_closed_loop(n_runs=5, seed=2, disturbances="extreme")
+    assert runs.success, runs.message
+
+
+def test_unicycle_through_the_hierarchical_solver():
+    from stlpy.benchmarks import NonlinearReachAvoid
+
+    sc = NonlinearReachAvoid((7.5, 8.5), 0.75, (3.5, 5), 1.5, 90)
+    s = HierarchicalSolver(sc.GetSpecification(), sc.GetSystem(), np.array([1.0, 2, 0]), 90,
+                           w_bar=0.01)
+    s.AddControlBounds(np.array([-10.0, -5]), np.array([10.0, 5]))
+    s.AddStateBounds(np.array([0.0, 0, -2 * np.pi]), np.array([10.0, 10, 2 * np.pi]))
+    x, u, rho, _ = s.Solve()
+    assert x.shape == (3, 91) and rho > 0, s.status
+    y = np.asarray([sc.GetSystem().g(x[:, t], u[:, t]) for t in range(91)]).T
+    assert rho == pytest.approx(float(sc.GetSpecification().robustness(y, 0)[0]))
