@@ -24,8 +24,9 @@ loop, full MICP re-planned (shrinking-horizon MPC), stlpy's gradient solver in s
 (:data:`LIMITS`); a cell past it is reported as ``timeout``. The file is rewritten after every
 cell, so an interrupted run leaves what finished (``complete: false``); ``--table --resume``
 continues it.
-``--speed`` writes :func:`run`'s rows with the same provenance to
-``benchmarks/results/stlpy_speed.json`` (what the book shows next to the table).
+``--speed`` writes the RandomMultitarget ``subsets`` rows (``--speed --full``: all of
+:func:`run`'s rows) with the same provenance to ``benchmarks/results/stlpy_speed.json``; the
+book reads the other targets from the table's cells.
 """
 
 from __future__ import annotations
@@ -75,6 +76,13 @@ def run() -> list[dict]:
         rows.append({"name": f"construction+100 runs {name} T={T}", "ours_s": ours.total_seconds,
                      "ours_status": ours.status, "peer": "target 1 s", "peer_s": 1.0,
                      "ratio": ours.total_seconds / 1.0})
+    return rows + subsets_rows()
+
+
+def subsets_rows() -> list[dict]:
+    """RandomMultitarget at its stretched T: ``overlap="subsets"`` against the completion
+    orders, and against the 1 s target."""
+    rows = []
     T = STRETCHED_T["random_multitarget"]
     sub = run_scenario("random_multitarget", n_runs=N_RUNS, seed=0, w_bar=W_BAR, T=T,
                        overlap="subsets", max_branches=64)
@@ -153,10 +161,12 @@ def table(scenarios=SCENARIOS, columns=COLUMNS, w_bars=(0.0, W_BAR), path: Path 
     return doc
 
 
-def speed(path: Path = SPEED, command: str = "") -> dict:
-    """:func:`run`'s rows with provenance, written to ``path``."""
+def speed(path: Path = SPEED, command: str = "", full: bool = False) -> dict:
+    """:func:`subsets_rows` (or, with ``full``, all of :func:`run`'s rows) with provenance,
+    written to ``path``. The other targets are read from the table (its w̄ = 0.01 cells at the
+    stretched T: tTLT and MILP measured in the same run)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"provenance": _provenance(command), "rows": run()}
+    doc = {"provenance": _provenance(command), "rows": run() if full else subsets_rows()}
     path.write_text(json.dumps(doc, indent=1, default=float))
     return doc
 
@@ -168,7 +178,8 @@ if __name__ == "__main__":
         resume = "--resume" in sys.argv
         table(command=cmd + "--table" + (" --resume" if resume else ""), resume=resume)
     elif "--speed" in sys.argv:
-        speed(command=cmd + "--speed")
+        full = "--full" in sys.argv
+        speed(command=cmd + "--speed" + (" --full" if full else ""), full=full)
     else:
         for r in run():
             print(r)
