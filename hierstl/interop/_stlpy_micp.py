@@ -28,7 +28,11 @@ Differences from ``GurobiMICPSolver`` (all explicit):
   MICP's own ρ variable (a lower bound, equal to it at the optimum with the robustness cost) is
   ``micp_rho``.
 * :meth:`HighsMICPSolver.replan`: the same model re-solved with the realized past fixed by
-  column bounds (shrinking-horizon MPC); the model is never rebuilt.
+  column bounds (shrinking-horizon MPC); the model is never rebuilt. The previous solution is
+  passed to HiGHS as a start (``setSolution``); HiGHS uses a start only if it is feasible, and
+  after a disturbance the previous solution's past no longer matches the realized one, so the
+  warm start helps little in practice (measured: many re-plans within a 1 s limit find nothing
+  and the previous plan's input is applied — the backends count them).
 """
 
 from __future__ import annotations
