@@ -22,6 +22,7 @@ The exceptions, each with the builtin it also subclasses:
 * :class:`IsolationError` (``RuntimeError``): a child process cannot be started (the caller is
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
+* :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -45,6 +46,7 @@ __all__ = [
     "ParseError",
     "SetTooLargeError",
     "StlpyConversionError",
+    "StlpySolverError",
     "TableError",
     "TreeTooLargeError",
     "UnboundedFormulaError",
@@ -231,3 +233,8 @@ class IsolationError(HierstlError, RuntimeError):
 
 class StlpyConversionError(HierstlError, ValueError):
     """An stlpy object that cannot be converted (names the object and why)."""
+
+
+class StlpySolverError(HierstlError, ValueError):
+    """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
+    names the argument and what would work."""

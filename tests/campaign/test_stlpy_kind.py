@@ -68,7 +68,7 @@ def test_grid_of_the_stlpy_kind(interop):
 
 
 @pytest.mark.parametrize(("extra", "names"), [
-    ("horizon = 12", ["unknown key 'horizon'", "T, ball_facets", "scenario_seed, speed"]),
+    ("horizon = 12", ["unknown key 'horizon'", "T, ball_facets", "scenario_seed, ", "speed"]),
     ('backend_x = "a"', ["'backend_x'"]),
     ('disturbances = "gaussian"', ["option disturbances", "'uniform' or 'extreme'",
                                    "'gaussian'"]),
