@@ -1,10 +1,19 @@
-"""Argument checks shared by the layers of hierstl: arrays and user maps (NumPy only).
+"""Argument checks shared by the layers of hierstl: arrays, counts, precisions and user maps.
 
 Every check raises an error that names the argument (``argument A: expected 3 rows, got
 shape (2, 2)``), never a message from deep inside NumPy. This module imports nothing else of
-hierstl, so it sits in the bottom layer beside :mod:`hierstl.sets` (whose affine record uses
-it). The set layer's own array checks are in :mod:`hierstl.sets._checks`, the checks of set
-arguments in :mod:`hierstl.sets.queries`.
+hierstl (NumPy only), so it sits in the bottom layer below :mod:`hierstl.sets`, which uses it
+for its own array checks; the checks of *set* arguments are in :mod:`hierstl.sets.queries`.
+
+Conventions
+-----------
+* A check of one value takes ``(value, name, …)`` — the value first, the argument's name
+  second (as :func:`positive_precision` ``(eps, name="eps")``, the one ε check of the library);
+  the older ``as_matrix`` / ``as_vector`` / ``real_number`` / ``positive_int`` / ``as_batch``
+  family and the map helpers take the name first, and keep it (their callers span the layers).
+* One exception type per kind of mistake: not a number / not an array of numbers →
+  ``TypeError``; wrong shape, non-finite entry, value out of range, or a count that is not a
+  nonnegative integer (a ``bool``, ``2.5``) → ``ValueError``.
 """
 
 from __future__ import annotations
@@ -15,7 +24,12 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "check_count",
     "check_finite",
+    "check_matrix",
+    "check_vector",
+    "float_points",
+    "same_dimension",
     "output_directory",
     "positive_precision",
     "sample_times",
@@ -38,20 +52,23 @@ __all__ = [
 # ----------------------------------------------------------------------------------------------
 
 
-def readonly(a: Any) -> np.ndarray:
-    """A read-only float copy of ``a``.
+def readonly(a: Any, copy: bool = True) -> np.ndarray:
+    """A read-only contiguous float array of ``a``.
 
     Parameters
     ----------
     a : array_like
         The values.
+    copy : bool
+        ``True`` (default): always a new array, the caller's is left writeable. ``False``: a
+        float contiguous array is frozen in place (for arrays the caller owns and hands over).
 
     Returns
     -------
     numpy.ndarray
-        A new float array with ``writeable = False``.
+        A float array with ``writeable = False``.
     """
-    a = np.array(a, dtype=float, copy=True)
+    a = np.array(a, dtype=float, copy=True) if copy else np.ascontiguousarray(a, dtype=float)
     a.setflags(write=False)
     return a
 
@@ -74,12 +91,160 @@ def as_float_array(value: Any, name: str) -> np.ndarray:
     Raises
     ------
     TypeError
-        If ``value`` is not numeric.
+        If ``value`` is not an array of numbers.
     """
     try:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a numeric array, got {type(value).__name__}") from exc
+        raise TypeError(
+            f"{name}: expected a numeric array (an array of numbers), got "
+            f"{type(value).__name__} ({exc})"
+        ) from None
+
+
+def float_points(value: Any, name: str) -> np.ndarray:
+    """Points as a float array; a ``float64`` array is returned as is (the hot path).
+
+    Parameters
+    ----------
+    value : array_like
+        The points.
+    name : str
+        The argument name used in the error message.
+
+    Returns
+    -------
+    numpy.ndarray
+        The points as floats.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not an array of numbers.
+    """
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value
+    return as_float_array(value, name)
+
+
+def check_matrix(value: Any, name: str, shape: tuple[int | None, int | None]) -> np.ndarray:
+    """A finite 2-D float array whose axes have the given lengths (``None``: any).
+
+    Parameters
+    ----------
+    value : array_like
+        The matrix.
+    name : str
+        The argument name used in error messages.
+    shape : tuple of (int or None)
+        Required lengths of the two axes.
+
+    Returns
+    -------
+    numpy.ndarray
+        The matrix as floats.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not numeric.
+    ValueError
+        If it is not 2-D, an axis has the wrong length, or an entry is not finite.
+    """
+    M = as_float_array(value, name)
+    if M.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array, got shape {M.shape}")
+    for k, (want, got) in enumerate(zip(shape, M.shape, strict=True)):
+        if want is not None and want != got:
+            raise ValueError(f"{name} has shape {M.shape}; axis {k} must have length {want}")
+    if not np.all(np.isfinite(M)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(M))[0])
+        raise ValueError(f"{name} has a non-finite entry at position {bad}")
+    return M
+
+
+def check_vector(value: Any, name: str, n: int) -> np.ndarray:
+    """A finite float vector of shape ``(n,)``.
+
+    Parameters
+    ----------
+    value : array_like
+        The vector.
+    name : str
+        The argument name used in error messages.
+    n : int
+        Required length.
+
+    Returns
+    -------
+    numpy.ndarray
+        The vector as floats.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not numeric.
+    ValueError
+        If the shape is not ``(n,)`` or an entry is not finite.
+    """
+    v = as_float_array(value, name)
+    if v.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} has a non-finite entry at index {int(np.argmin(np.isfinite(v)))}")
+    return v
+
+
+def _is_integer(value: Any) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int | np.integer)
+
+
+def check_count(value: Any, name: str) -> int:
+    """A nonnegative integer count (``int`` or NumPy integer).
+
+    ``bool`` and floats such as ``2.5`` are refused rather than silently truncated.
+
+    Parameters
+    ----------
+    value : object
+        The count.
+    name : str
+        The argument name used in the error message.
+
+    Returns
+    -------
+    int
+        The count.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not an integer ``≥ 0``.
+    """
+    if not _is_integer(value) or value < 0:
+        raise ValueError(f"{name} must be a nonnegative integer, got {value!r}")
+    return int(value)
+
+
+def same_dimension(what: str, dim: int, other: Any) -> None:
+    """Refuse an operand whose ``dim`` differs from ``dim``.
+
+    Parameters
+    ----------
+    what : str
+        The operation, used in the error message.
+    dim : int
+        The dimension required.
+    other : object
+        The operand (anything with a ``dim`` attribute).
+
+    Raises
+    ------
+    ValueError
+        If ``other.dim != dim`` (or ``other`` has no ``dim``).
+    """
+    if getattr(other, "dim", None) != dim:
+        raise ValueError(f"{what}: dimension mismatch, {dim} vs {getattr(other, 'dim', other)!r}")
 
 
 def real_number(name: str, value: Any) -> float:
@@ -217,7 +382,7 @@ def positive_int(name: str, value: Any) -> int:
     ValueError
         If ``value`` is not an integer ``≥ 1``.
     """
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+    if not _is_integer(value) or value < 1:
         raise ValueError(f"argument {name}: expected a positive integer, got {value!r}")
     return int(value)
 

@@ -8,6 +8,8 @@ The exceptions, each with the builtin it also subclasses:
 
 * :class:`ParseError` (``ValueError``): STL text that does not parse (names the position);
 * :class:`SetTooLargeError` (``MemoryError``): a set operation would allocate above the cap;
+* :class:`SetPrecisionError` (``ValueError``): a set whose coordinates the set layer's
+  floating-point tolerance policy cannot serve (refused rather than answered wrongly);
 * :class:`ConvergenceError` (``RuntimeError``): a fixed point (invariant set, unbounded F/U)
   hit its iteration cap;
 * :class:`UnsupportedFormulaError` (``ValueError``), with :class:`OverlapError` and
@@ -39,6 +41,7 @@ __all__ = [
     "NotSatisfiableError",
     "OverlapError",
     "ParseError",
+    "SetPrecisionError",
     "SetTooLargeError",
     "StlpyConversionError",
     "TreeTooLargeError",
@@ -112,6 +115,17 @@ class SetTooLargeError(HierstlError, MemoryError):
     counts of the operands, so the caller sees *why* the computation is infeasible (e.g. a 6-D
     Minkowski sum whose hull has hundreds of thousands of facets) instead of a numpy
     allocation failure.
+    """
+
+
+class SetPrecisionError(HierstlError, ValueError):
+    """A set the tolerance policy of :mod:`hierstl.sets.tolerance` cannot serve.
+
+    Raised, instead of an answer that could be wrong while flagged EXACT, for offsets or
+    coordinates beyond :data:`hierstl.sets.tolerance.MAX_COORDINATE` (where double precision
+    leaves no room between the rounding error and the set's own size) and for a qhull input
+    that is numerically degenerate at its scale. The message names the operation and the
+    value; rescaling the problem (other units) is the remedy.
     """
 
 

@@ -1,7 +1,7 @@
 """The one 2-D geometry implementation of :mod:`hierstl`: closed-form kernels for convex polygons.
 
 Internal to the set layer, and shared with the planar engine of the tTLT construction
-(:mod:`hierstl.ttlt._planar_engine`, through :mod:`hierstl.sets._planar_batch`): both build
+(:mod:`hierstl.ttlt._planar_engine`, through :mod:`hierstl.sets.planar_batch`): both build
 polygons from half-planes with the same clipping kernel (:func:`clip_rows`) and the same
 tolerance policy (:mod:`hierstl.sets.tolerance`, which also says which way each tolerance
 pushes).

@@ -1,7 +1,9 @@
-"""Construction of :class:`hierstl.sets.Polytope` (internal): validation of (A, b), checked
-normalized rows, boxes, hulls of points.
+"""Construction of :class:`hierstl.sets.Polytope` (internal): validation of ``(A, b)``, checked
+normalized rows, boxes, hulls of points, sets from rows or from a counter-clockwise cycle.
 
-The bodies of the corresponding constructors (documented on :class:`~hierstl.sets.Polytope`).
+Pure functions: the validators return arrays (the class stores them), the builders take the
+class as ``cls`` and build through its public constructors (``cls.from_normalized``,
+``cls.empty``), so this module imports :mod:`hierstl.sets.polytope` for typing only.
 """
 
 from __future__ import annotations
@@ -10,19 +12,22 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _planar, polytope
+from hierstl._validation import as_float_array
+
+from . import _planar
 from . import _representation as rep
-from ._checks import as_float_array, readonly
 from .approximation import Approximation
+from .tolerance import UNIT_ROW, check_offsets
 
 if TYPE_CHECKING:
     from .polytope import Polytope
 
 
-def validate(P) -> None:
-    """The body of ``Polytope.__post_init__`` (see its docstring)."""
-    A = as_float_array(P.A, "Polytope: A")
-    b = as_float_array(P.b, "Polytope: b")
+def validated_rows(A: Any, b: Any, approximation: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Checked and unit-normalized rows of ``Polytope(A, b, approximation)``:
+    ``(A, b, known_empty)``."""
+    A = as_float_array(A, "Polytope: A")
+    b = as_float_array(b, "Polytope: b")
     if A.ndim != 2 or A.shape[1] == 0:
         raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
     if b.shape != (A.shape[0],):
@@ -34,26 +39,17 @@ def validate(P) -> None:
         raise ValueError(f"Polytope: A has a non-finite entry in row {i}")
     if np.any(np.isnan(b)):
         raise ValueError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
-    if not isinstance(P.approximation, Approximation):
-        raise TypeError(
-            f"Polytope: approximation must be an Approximation, got {P.approximation!r}"
-        )
+    if not isinstance(approximation, Approximation):
+        raise TypeError(f"Polytope: approximation must be an Approximation, got {approximation!r}")
     A, b, empty = rep.normalize(A, b)
-    object.__setattr__(P, "A", readonly(A))
-    object.__setattr__(P, "b", readonly(b))
-    object.__setattr__(P, "_cache", {"empty": True} if empty else {})
+    check_offsets(b, "Polytope")
+    return A, b, empty
 
 
-def from_normalized(
-    cls,
-    A: Any,
-    b: Any,
-    approximation: Approximation = Approximation.EXACT,
-    vertices: Any = None,
-    *,
-    check: bool = True,
-) -> Polytope:
-    """The body of :meth:`Polytope.from_normalized` (see its docstring)."""
+def normalized_arrays(
+    A: Any, b: Any, approximation: Any, vertices: Any, check: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Copies of the arrays of :meth:`Polytope.from_normalized`, checked (see its docstring)."""
     A = np.array(A, dtype=float)
     b = np.array(b, dtype=float)
     if A.ndim != 2 or A.shape[1] == 0:
@@ -87,13 +83,14 @@ def from_normalized(
                     f"Polytope.from_normalized: {name} has a non-finite entry in {where}"
                 )
         dev = np.abs(np.linalg.norm(A, axis=1) - 1.0)
-        if m and dev.max() > 1e-9:
+        if m and dev.max() > UNIT_ROW:
             i = int(np.argmax(dev))
             raise ValueError(
                 f"Polytope.from_normalized: row {i} of A has norm "
                 f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
             )
-    return cls._raw(A, b, approximation, V)
+    check_offsets(b, "Polytope.from_normalized")
+    return A, b, V
 
 
 def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -113,13 +110,15 @@ def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXAC
     A = np.vstack((np.eye(n), -np.eye(n)))
     b = np.concatenate((hi, -lo))
     keep = np.isfinite(b)
+    check_offsets(b[keep], "box")
     V = None
     if keep.all() and n == 2:
         V = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
         V = _planar.hull(V)
         if len(V) >= 3:
-            return cls._raw(A[[2, 1, 3, 0]], b[[2, 1, 3, 0]], approximation, V)
-    return cls._raw(A[keep], b[keep], approximation, V)
+            order = [2, 1, 3, 0]
+            return cls.from_normalized(A[order], b[order], approximation, V, check=False)
+    return cls.from_normalized(A[keep], b[keep], approximation, V, check=False)
 
 
 def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -132,45 +131,24 @@ def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXAC
     if not np.all(np.isfinite(V)):
         i = int(np.argwhere(~np.isfinite(V))[0][0])
         raise ValueError(f"from_vertices: point {i} is not finite")
+    check_offsets(V.ravel(), "from_vertices")
     A, b, Vh = rep.hull_hrep(V)
-    return cls._raw(A, b, approximation, Vh)
+    return cls.from_normalized(A, b, approximation, Vh, check=False)
 
 
 def from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
-    """The body of :meth:`Polytope._from_ccw` (see its docstring)."""
+    """The polygon of a clean counter-clockwise vertex cycle (2-D), with those vertices."""
     if len(V) == 0:
         return cls.empty(2, approximation)
     A, b = _planar.hrep_from_ccw(V)
-    return cls._raw(A, b, approximation, V)
+    return cls.from_normalized(A, b, approximation, V, check=False)
 
 
-def raw(cls, A: np.ndarray, b: np.ndarray, approximation: Approximation = Approximation.EXACT,
-        vertices: np.ndarray | None = None, **cache: Any) -> Polytope:
-    """The body of ``Polytope._raw``: rows already unit-normalized, no copying."""
-    obj = object.__new__(cls)
-    object.__setattr__(obj, "A", readonly(A))
-    object.__setattr__(obj, "b", readonly(b))
-    object.__setattr__(obj, "approximation", approximation)
-    c: dict[str, Any] = dict(cache)
-    if vertices is not None:
-        c["vertices"] = readonly(vertices)
-        c["empty"] = len(vertices) == 0
-        c["bounded"] = True
-    object.__setattr__(obj, "_cache", c)
-    return obj
-
-
-def with_approximation(P, approximation: Approximation) -> Polytope:
-    """The body of :meth:`Polytope.with_approximation` (see its docstring)."""
-    obj = polytope.Polytope._raw(P.A, P.b, approximation)
-    obj._cache.update(P._cache)
-    obj._cache.pop("qp", None)
-    return obj
-
-
-def from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
-    """The body of :meth:`Polytope._from_rows` (see its docstring)."""
+def from_rows(cls, A: np.ndarray, b: np.ndarray, approximation: Approximation = Approximation.EXACT,
+              vertices: np.ndarray | None = None) -> Polytope:
+    """``{A x ≤ b}`` for finite rows of any norm (normalized here), optionally with its known
+    vertices; the canonical empty set when a zero row is violated."""
     A, b, empty = rep.normalize(np.asarray(A, float), np.asarray(b, float))
     if empty:
         return cls.empty(A.shape[1], approximation)
-    return cls._raw(A, b, approximation, vertices)
+    return cls.from_normalized(A, b, approximation, vertices, check=False)

@@ -1,7 +1,8 @@
 """Metric queries of :class:`hierstl.sets.Polytope` (internal): Euclidean projection, uniform
 sampling, Chebyshev ball, volume.
 
-The bodies of the corresponding methods (documented on :class:`~hierstl.sets.Polytope`).
+Pure functions of the set's public API and of the cached data the class passes in (the class
+owns its cache); this module imports :mod:`hierstl.sets.polytope` for typing only.
 """
 
 from __future__ import annotations
@@ -9,62 +10,47 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
+
+from hierstl._validation import check_count, float_points
+from hierstl.errors import SetPrecisionError
 
 from . import _lp, _planar
 from . import _polytope_queries as queries
 from . import _representation as rep
-from ._checks import check_count, points_arg
-from .tolerance import slack
+from .tolerance import MIN_ACCEPTANCE, QP_TOL, slack
 
 if TYPE_CHECKING:
-    from .ball import Ball
+    from .polytope import Polytope
 
 
-def closest_point(P, points: Any) -> np.ndarray:
-    """The body of :meth:`Polytope.closest_point` (see its docstring)."""
-    p = points_arg(points, "closest_point: points")
-    if p.ndim not in (1, 2) or p.shape[-1] != P.dim:
+def projection_points(points: Any, dim: int) -> np.ndarray:
+    """The checked argument of :meth:`Polytope.closest_point`: ``(dim,)`` or ``(k, dim)``."""
+    p = float_points(points, "closest_point: points")
+    if p.ndim not in (1, 2) or p.shape[-1] != dim:
         raise ValueError(
-            f"closest_point: points must have shape ({P.dim},) or (k, {P.dim}), "
-            f"got {p.shape}"
+            f"closest_point: points must have shape ({dim},) or (k, {dim}), got {p.shape}"
         )
     if not np.isfinite(p).all():
         raise ValueError("closest_point: points must be finite")
-    edges = P._cache.get("edges")
-    if edges is not None:  # hot path (2-D, bounded, nonempty; edges cached)
-        At, b_tol = queries.rows_transposed(P), queries.tolerant_offsets(P)
-        if p.ndim == 1:
-            return _planar.closest_point_single(edges, At, b_tol, p)
-        return _planar.closest_point(edges, At, b_tol, p)
-    if P.is_empty():
-        raise ValueError("closest_point: the polytope is empty")
-    pts = p.reshape(-1, P.dim)
-    if P.dim == 2 and P.is_bounded():
-        edges = P._cache["edges"] = _planar.edge_data(P.vertices())
-        At, b_tol = queries.rows_transposed(P), queries.tolerant_offsets(P)
-        out = _planar.closest_point(edges, At, b_tol, pts)
-    elif P.dim == 1:
-        lo, hi = rep.interval(P.A, P.b)
-        out = np.clip(pts, lo, hi)
-    else:
-        out = closest_qp(P, pts)
-    return out[0] if p.ndim == 1 else out
+    return p
 
 
-
-def closest_qp(P, points: np.ndarray) -> np.ndarray:
-    """Euclidean projections of ``points`` (k, n) on ``P`` by a QP (Clarabel through a cvxpy
-    problem cached on ``P``, built once), polished on the active rows."""
+def projection_qp(P: Polytope) -> tuple[Any, Any, Any]:
+    """The parametrized cvxpy problem ``min ‖x − y‖² s.t. A x ≤ b`` of ``P``: ``(problem, x,
+    y)`` (built once per polytope; the class caches it)."""
     import cvxpy as cp
 
-    if "qp" not in P._cache:
-        x = cp.Variable(P.dim)
-        prm = cp.Parameter(P.dim)
-        cons = [P.A @ x <= P.b] if P.n_constraints else []
-        prob = cp.Problem(cp.Minimize(cp.sum_squares(x - prm)), cons)
-        P._cache["qp"] = (prob, x, prm)
-    prob, x, prm = P._cache["qp"]
+    x = cp.Variable(P.dim)
+    prm = cp.Parameter(P.dim)
+    cons = [P.A @ x <= P.b] if P.n_constraints else []
+    return cp.Problem(cp.Minimize(cp.sum_squares(x - prm)), cons), x, prm
+
+
+def closest_qp(P: Polytope, points: np.ndarray, qp: tuple[Any, Any, Any]) -> np.ndarray:
+    """Euclidean projections of ``points`` (k, n) on ``P`` by the QP ``qp`` (Clarabel),
+    polished on the active rows."""
+    prob, x, prm = qp
     out = np.empty_like(points)
     tol = slack(P.b)
     for k, q in enumerate(points):
@@ -72,13 +58,20 @@ def closest_qp(P, points: np.ndarray) -> np.ndarray:
             out[k] = q
             continue
         prm.value = q
-        prob.solve(solver="CLARABEL", tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
+        prob.solve(solver="CLARABEL", tol_gap_abs=QP_TOL, tol_gap_rel=QP_TOL, tol_feas=QP_TOL)
         if prob.status not in ("optimal", "optimal_inaccurate"):
             raise RuntimeError(f"closest_point: QP status {prob.status}")
         out[k] = rep.polish_projection(P.A, P.b, q, np.asarray(x.value))
     return out
 
-def sample(P, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
+
+def clip_interval(P: Polytope, points: np.ndarray) -> np.ndarray:
+    """Projection on a 1-D set (clipping to its interval)."""
+    lo, hi = rep.interval(P.A, P.b)
+    return np.clip(points, lo, hi)
+
+
+def sample(P: Polytope, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
     """The body of :meth:`Polytope.sample` (see its docstring)."""
     n = check_count(n, "sample: n")
     rng = np.random.default_rng(rng)
@@ -89,7 +82,7 @@ def sample(P, n: int, rng: np.random.Generator | int | None = None) -> np.ndarra
         raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
     lo, hi = P.bounds()
     ratio = P.volume() / float(np.prod(hi - lo))
-    if ratio < 1e-6:
+    if ratio < MIN_ACCEPTANCE:
         raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
     out: list[np.ndarray] = []
     got = 0
@@ -102,27 +95,19 @@ def sample(P, n: int, rng: np.random.Generator | int | None = None) -> np.ndarra
     return np.vstack(out)[:n] if out else np.empty((0, P.dim))
 
 
-def chebyshev_ball(P) -> Ball:
-    """The body of :meth:`Polytope.chebyshev_ball` (see its docstring)."""
-    from .ball import Ball
-
+def chebyshev_center(P: Polytope) -> tuple[np.ndarray, float]:
+    """Center and radius of the largest inscribed ball (the body of
+    :meth:`Polytope.chebyshev_ball`)."""
     if P.is_empty():
         raise ValueError("chebyshev_ball: the polytope is empty")
     x, r = _lp.deepest_point(P.A, P.b)
     if not np.isfinite(r):
         raise ValueError("chebyshev_ball: unbounded polyhedron, the radius is infinite")
-    return Ball(x, max(r, 0.0), P.approximation)
+    return x, max(r, 0.0)
 
 
-def volume(P) -> float:
-    """Lebesgue volume of ``P``, cached on it (the body of :meth:`Polytope.volume`)."""
-    c = P._cache
-    if "volume" not in c:
-        c["volume"] = _volume(P)
-    return c["volume"]
-
-
-def _volume(P) -> float:
+def volume(P: Polytope) -> float:
+    """Lebesgue volume of ``P`` (the body of :meth:`Polytope.volume`; the class caches it)."""
     if P.is_empty():
         return 0.0
     if not P.is_bounded():
@@ -132,6 +117,13 @@ def _volume(P) -> float:
         return float(V.max() - V.min())
     if P.dim == 2:
         return _planar.area(V)
-    if queries.affine_hull(P) is not None:
+    if P.affine_hull() is not None:
         return 0.0
-    return float(ConvexHull(V).volume)
+    try:  # about the centroid: qhull's precision is relative to the coordinates
+        return float(ConvexHull(V - V.mean(axis=0)).volume)
+    except QhullError as exc:
+        first = next((ln for ln in str(exc).splitlines() if ln.strip()), "")
+        raise SetPrecisionError(
+            f"volume: qhull failed on a {P.dim}-D polytope with {len(V)} vertices "
+            f"(numerically degenerate at this scale; no inexact volume is returned): {first}"
+        ) from None

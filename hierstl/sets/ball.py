@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import as_float_array, check_count, check_matrix, check_vector, readonly
+from hierstl._validation import as_float_array, check_count, check_matrix, check_vector, readonly
+
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
 from .tolerance import slack

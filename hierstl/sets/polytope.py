@@ -6,6 +6,15 @@ by clipping each constraint line, Minkowski sum by merging edge normals, project
 edges) and no optimization problem is solved; in dimensions ≥ 3 we use HiGHS linear programs and
 qhull. The numeric kernels on arrays live in :mod:`hierstl.sets._representation`.
 
+One class, one module: the methods that read or fill the set's cache (vertices, emptiness,
+boundedness, bounds, affine hull, volume, projection data) are written here; the longer
+computations are pure functions of the set's public API in the helper modules
+``_polytope_construction``, ``_polytope_queries``, ``_polytope_algebra`` and
+``_polytope_metric``, which import this module for typing only and build their results
+through ``type(P)``'s public constructors. :class:`~hierstl.sets.union.PolytopeUnion` is built
+from polytopes (its module imports this one), so the few methods that accept or return a union
+import it when called.
+
 Polyhedra may be unbounded (half-spaces, cylinders from singular preimages); methods that need a
 bounded set (``vertices``, ``volume``, ``sample``, ``plot``) say so with a ``ValueError``.
 Lower-dimensional ("flat") sets are represented with pairs of opposite rows and handled by
@@ -20,20 +29,36 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from hierstl._validation import as_float_array, readonly, same_dimension
+
+from . import _planar
 from . import _polytope_algebra as algebra
 from . import _polytope_construction as construction
 from . import _polytope_metric as metric
 from . import _polytope_queries as queries
 from . import _representation as rep
-from ._checks import as_float_array
-from .approximation import Approximation
+from .approximation import Approximation, combine, flip
 from .memory import SetTooLargeError
+from .tolerance import slack
 
 if TYPE_CHECKING:
     from .ball import Ball
     from .union import PolytopeUnion
 
 __all__ = ["Polytope", "SetTooLargeError", "convex_hull"]
+
+
+def _union_class() -> type:
+    from .union import PolytopeUnion  # union.py imports this module: resolved at call time
+
+    return PolytopeUnion
+
+
+def _ball_class() -> type:
+    from .ball import Ball  # ball.py imports this module: resolved at call time
+
+    return Ball
+
 
 @dataclass(frozen=True, eq=False)
 class Polytope:
@@ -61,7 +86,10 @@ class Polytope:
     approximation: Approximation = Approximation.EXACT
 
     def __post_init__(self) -> None:
-        construction.validate(self)
+        A, b, empty = construction.validated_rows(self.A, self.b, self.approximation)
+        object.__setattr__(self, "A", readonly(A, copy=False))
+        object.__setattr__(self, "b", readonly(b, copy=False))
+        object.__setattr__(self, "_cache", {"empty": True} if empty else {})
 
     # -- construction ---------------------------------------------------------------------------
 
@@ -75,7 +103,24 @@ class Polytope:
         **cache: Any,
     ) -> Polytope:
         """Internal constructor for rows that are already unit-normalized (no copying)."""
-        return construction.raw(cls, A, b, approximation, vertices, **cache)
+        obj = object.__new__(cls)
+        object.__setattr__(obj, "A", readonly(A, copy=False))
+        object.__setattr__(obj, "b", readonly(b, copy=False))
+        object.__setattr__(obj, "approximation", approximation)
+        c: dict[str, Any] = dict(cache)
+        if vertices is not None:
+            c["vertices"] = readonly(vertices, copy=False)
+            c["empty"] = len(vertices) == 0
+            c["bounded"] = True
+        object.__setattr__(obj, "_cache", c)
+        return obj
+
+    def _cached(self, key: str, compute: Any) -> Any:
+        """``compute(self)``, stored in the cache under ``key`` on first use."""
+        c = self._cache
+        if key not in c:
+            c[key] = compute(self)
+        return c[key]
 
     @classmethod
     def from_normalized(
@@ -119,11 +164,8 @@ class Polytope:
         Polytope
             Owning read-only copies of the arrays (the caller's arrays are not frozen).
         """
-        return construction.from_normalized(cls, A, b, approximation, vertices, check=check)
-
-    @classmethod
-    def _from_rows(cls, A, b, approximation=Approximation.EXACT, vertices=None) -> Polytope:
-        return construction.from_rows(cls, A, b, approximation, vertices)
+        A, b, V = construction.normalized_arrays(A, b, approximation, vertices, check)
+        return cls._raw(A, b, approximation, V)
 
     @classmethod
     def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -170,10 +212,6 @@ class Polytope:
             No points, or non-finite entries.
         """
         return construction.from_vertices(cls, V, approximation)
-
-    @classmethod
-    def _from_ccw(cls, V: np.ndarray, approximation: Approximation) -> Polytope:
-        return construction.from_ccw(cls, V, approximation)
 
     @classmethod
     def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -246,7 +284,10 @@ class Polytope:
         Polytope
             The same set with that flag.
         """
-        return construction.with_approximation(self, approximation)
+        obj = self._raw(self.A, self.b, approximation)
+        obj._cache.update(self._cache)
+        obj._cache.pop("qp", None)
+        return obj
 
     # -- basic queries --------------------------------------------------------------------------
 
@@ -266,19 +307,23 @@ class Polytope:
             f"approximation={self.approximation.name})"
         )
 
-    def _check_dim(self, other: Any, what: str) -> None:
-        if getattr(other, "dim", None) != self.dim:
-            raise ValueError(
-                f"{what}: dimension mismatch, {self.dim} vs {getattr(other, 'dim', other)!r}"
-            )
-
     def is_empty(self) -> bool:
         """Whether the set is empty (to the tolerance of :mod:`.tolerance`)."""
-        return queries.is_empty(self)
+        c = self._cache
+        if "empty" not in c:
+            if self.dim == 2 and rep.recession_trivial(self.A):
+                c["bounded"] = True
+                c["empty"] = len(self.vertices()) == 0
+            else:
+                c["empty"] = rep.is_empty(self.A, self.b)
+        return c["empty"]
 
     def is_bounded(self) -> bool:
         """Whether the set is bounded (the empty set is bounded)."""
-        return queries.is_bounded(self)
+        c = self._cache
+        if "bounded" not in c:
+            c["bounded"] = rep.recession_trivial(self.A) or self.is_empty()
+        return c["bounded"]
 
     def vertices(self) -> np.ndarray:
         """Vertices, shape ``(k, n)``; counter-clockwise in 2-D; ``(0, n)`` when empty.
@@ -288,7 +333,35 @@ class Polytope:
         ValueError
             If the set is unbounded.
         """
-        return queries.vertices(self)
+        c = self._cache
+        if "vertices" not in c:
+            if c.get("empty"):
+                c["vertices"] = readonly(np.empty((0, self.dim)), copy=False)
+            else:
+                c["vertices"] = readonly(queries.vertices(self), copy=False)
+                c["empty"] = len(c["vertices"]) == 0
+        return c["vertices"]
+
+    def _cheap_vertices(self) -> np.ndarray | None:
+        """The vertices if cached or cheap to enumerate (bounded, dimension ≤ 6), else None."""
+        if "vertices" in self._cache:
+            return self._cache["vertices"]
+        if self.dim <= 6 and self.is_bounded():
+            return self.vertices()
+        return None
+
+    def _rows_transposed(self) -> np.ndarray:
+        c = self._cache
+        if "At" not in c:
+            c["At"] = np.ascontiguousarray(self.A.T)
+        return c["At"]
+
+    def _tolerant_offsets(self) -> np.ndarray:
+        """``b + slack(b)`` (:mod:`.tolerance`), the offsets membership is tested against."""
+        c = self._cache
+        if "b_tol" not in c:
+            c["b_tol"] = self.b + slack(self.b)
+        return c["b_tol"]
 
     def contains(self, points: Any) -> np.ndarray | bool:
         """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array.
@@ -308,7 +381,8 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        return queries.contains(self, points)
+        return queries.contains(self, points, bool(self._cache.get("empty")),
+                                self._rows_transposed(), self._tolerant_offsets())
 
     def support(self, directions: Any) -> np.ndarray | float:
         """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
@@ -326,7 +400,8 @@ class Polytope:
         float or numpy.ndarray
             ``h(d)`` per direction.
         """
-        return queries.support(self, directions)
+        return queries.support(self, directions, None if self.is_empty() else
+                               self._cheap_vertices())
 
     # -- binary operations ----------------------------------------------------------------------
 
@@ -348,7 +423,15 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        return algebra.intersect(self, other)
+        if isinstance(other, _union_class()):
+            return other.intersect(self)
+        if not isinstance(other, Polytope):
+            raise TypeError(f"intersect: expected Polytope or PolytopeUnion, got {type(other)}")
+        same_dimension("intersect", self.dim, other)
+        flag = combine(self.approximation, other.approximation)
+        if self._cache.get("empty") or other._cache.get("empty"):
+            return self.empty(self.dim, flag)
+        return self._raw(np.vstack((self.A, other.A)), np.concatenate((self.b, other.b)), flag)
 
     def minkowski_sum(self, other: Polytope) -> Polytope:
         """``P ⊕ Q = {p + q}`` (exact; monotone in both).
@@ -419,7 +502,7 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        return algebra.affine_image(self, M, c)
+        return algebra.affine_image(self, M, c, self._cache.get("vertices"))
 
     def preimage(self, M: Any, c: Any = None) -> Polytope:
         """``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
@@ -443,7 +526,8 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        return algebra.preimage(self, M, c)
+        return algebra.preimage(self, M, c, self._cache.get("vertices"),
+                                bool(self._cache.get("empty")))
 
     def translate(self, t: Any) -> Polytope:
         """``P + t`` (exact).
@@ -458,7 +542,7 @@ class Polytope:
         Polytope
             ``P + t``.
         """
-        return algebra.translate(self, t)
+        return algebra.translate(self, t, self._cache.get("vertices"))
 
     def project(self, dims: Sequence[int]) -> Polytope:
         """Projection onto the coordinates ``dims`` (in that order); exact.
@@ -522,7 +606,16 @@ class Polytope:
         bool
             Whether ``P ⊆ other`` to tolerance.
         """
-        return algebra.is_subset(self, other, strict)
+        same_dimension("is_subset", self.dim, other)
+        if isinstance(other, Polytope):
+            return algebra.subset_of_polytope(self, other)
+        if self.is_empty():
+            return True
+        if isinstance(other, _ball_class()):
+            return self.is_bounded() and bool(np.all(other.contains(self.vertices())))
+        if isinstance(other, _union_class()):
+            return algebra.subset_of_pieces(self, other.pieces, strict)
+        raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
 
     def equals(self, other: Polytope) -> bool:
         """Set equality to tolerance (mutual containment).
@@ -537,7 +630,7 @@ class Polytope:
         bool
             Whether the sets are equal to tolerance.
         """
-        return queries.equals(self, other)
+        return self.is_subset(other) and other.is_subset(self)
 
     def difference(
         self, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _width: float = 10.0
@@ -565,11 +658,34 @@ class Polytope:
         PolytopeUnion
             Pieces with pairwise disjoint interiors.
         """
-        return algebra.difference(self, other, keep_thin, _width=_width)
+        union = _union_class()
+        same_dimension("difference", self.dim, other)
+        if isinstance(other, union):
+            flag = combine(self.approximation, flip(other.approximation))
+            pieces = [self]
+            for q in other.pieces:
+                pieces = [r for p in pieces for r in p.difference(q, keep_thin, _width=_width)]
+            return union(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
+        if not isinstance(other, Polytope):
+            raise TypeError(f"difference: unsupported operand {type(other).__name__}")
+        flag = combine(self.approximation, flip(other.approximation))
+        pieces = algebra.difference_pieces(self, other, keep_thin, _width, flag)
+        return union(tuple(pieces), self.dim, flag)
 
     def is_full_dimensional(self) -> bool:
         """Whether the set has nonempty interior."""
         return queries.has_interior(self)
+
+    def affine_hull(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The affine hull of a lower-dimensional set, ``None`` for a full-dimensional one.
+
+        Returns
+        -------
+        tuple of numpy.ndarray or None
+            ``(x0, N)`` with the set inside ``{x0 + N t}`` (``N`` orthonormal columns, none for
+            a point), or ``None`` when the set has interior (cached).
+        """
+        return self._cached("affine_hull", queries.affine_hull)
 
     def chebyshev_ball(self) -> Ball:
         """The largest inscribed ball (Chebyshev center and radius; radius 0 for flat sets).
@@ -579,15 +695,24 @@ class Polytope:
         ValueError
             If the set is empty or unbounded (infinite radius).
         """
-        return metric.chebyshev_ball(self)
+        x, r = metric.chebyshev_center(self)
+        return _ball_class()(x, r, self.approximation)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Coordinate bounds ``(lo, hi)`` (may be infinite for unbounded sets; cached)."""
-        return queries.bounds(self)
+        c = self._cache
+        if "bounds" not in c:
+            V = self._cheap_vertices()
+            c["bounds"] = (V.min(axis=0), V.max(axis=0)) if V is not None and len(V) else (
+                queries.bounds_lp(self))
+        return c["bounds"]
 
     def bounding_box(self) -> Polytope:
         """Smallest axis-aligned box containing the set (exact; keeps the flag)."""
-        return queries.bounding_box(self)
+        if self.is_empty():
+            return self.empty(self.dim, self.approximation)
+        lo, hi = self.bounds()
+        return self.box(lo, hi, self.approximation)
 
     def remove_redundancy(self) -> Polytope:
         """The same set with an irredundant H-representation.
@@ -596,11 +721,17 @@ class Polytope:
         irredundant rows are the vertices of the dual hull ``{a_i / (b_i − a_i·c)}`` (qhull).
         Otherwise one LP per row.
         """
-        return queries.remove_redundancy(self)
+        if self.is_empty():
+            return self.empty(self.dim, self.approximation)
+        if self._cache.get("irredundant"):
+            return self
+        A, b, V = queries.irredundant_rows(self)
+        V = self._cache.get("vertices") if V is None else V
+        return self._raw(A, b, self.approximation, V, irredundant=True)
 
     def volume(self) -> float:
         """Lebesgue volume (area in 2-D); 0 for flat/empty sets, ``inf`` if unbounded (cached)."""
-        return metric.volume(self)
+        return self._cached("volume", metric.volume)
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` independent uniform samples, by rejection in the bounding box.
@@ -642,7 +773,24 @@ class Polytope:
         ValueError
             Empty set, or wrong dimension.
         """
-        return metric.closest_point(self, points)
+        p = metric.projection_points(points, self.dim)
+        c = self._cache
+        edges = c.get("edges")
+        if edges is None and self.dim == 2 and not self.is_empty() and self.is_bounded():
+            edges = c["edges"] = _planar.edge_data(self.vertices())
+        if edges is not None:  # 2-D, bounded, nonempty: closed form
+            At, b_tol = self._rows_transposed(), self._tolerant_offsets()
+            if p.ndim == 1:
+                return _planar.closest_point_single(edges, At, b_tol, p)
+            return _planar.closest_point(edges, At, b_tol, p)
+        if self.is_empty():
+            raise ValueError("closest_point: the polytope is empty")
+        pts = p.reshape(-1, self.dim)
+        if self.dim == 1:
+            out = metric.clip_interval(self, pts)
+        else:
+            out = metric.closest_qp(self, pts, self._cached("qp", metric.projection_qp))
+        return out[0] if p.ndim == 1 else out
 
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
         """Draw a bounded 2-D polytope on matplotlib axes (imported lazily); returns the patch.

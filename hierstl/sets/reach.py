@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import check_count, check_matrix, check_vector
 from hierstl.errors import ConvergenceError
 
-from ._checks import check_count, check_matrix, check_vector
 from .affine import AffineDynamics
 from .approximation import Approximation, combine, flip
 from .ball import Ball
@@ -205,8 +205,25 @@ class Predecessor:
 
     # -- disturbance handling ----------------------------------------------------------------------
 
-    def _erosion(self, rows: np.ndarray) -> np.ndarray:
-        """``h_{EW ⊕ P}(a_i)`` for each row (exact support functions)."""
+    @property
+    def is_disturbed(self) -> bool:
+        """Whether a disturbance or a nonlinearity erodes the target (``W ≠ {0}`` or ``p``)."""
+        return bool(self._pre["disturbed"])
+
+    def erosion(self, rows: np.ndarray) -> np.ndarray:
+        """The support ``h_{EW ⊕ P}(a_i)`` of the disturbance (and nonlinearity bound) in the
+        direction of each row: ``S ⊖ (E W ⊕ P)`` has offsets ``b_i − h_{EW ⊕ P}(a_i)`` (exact).
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            Directions ``a_i``, shape ``(k, n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(k,)`` support values (zeros without disturbance).
+        """
         h = np.zeros(rows.shape[0])
         if self.W is not None and rows.shape[0]:
             h += np.asarray(self.W.support(rows @ self.E), dtype=float)
@@ -251,7 +268,7 @@ class Predecessor:
         if isinstance(S, Polytope):
             if S.is_empty():
                 return S
-            return Polytope._from_rows(S.A, S.b - self._erosion(S.A), S.approximation)
+            return Polytope(S.A, S.b - self.erosion(S.A), S.approximation)
         pieces = [p for p in S.pieces if not p.is_empty()]
         if len(pieces) <= 1:
             return PolytopeUnion(tuple(self.erode(p) for p in pieces), S.dim, S.approximation)
@@ -321,7 +338,7 @@ class Predecessor:
                 )
             )
             bl = np.concatenate((S.b - S.A @ self.c, Up.b))
-            lifted = Polytope._from_rows(Al, bl)
+            lifted = Polytope(Al, bl)
             return lifted.project(range(n))
         T = S.minkowski_sum(negBU)
         return T.preimage(self.A, self.c)
@@ -483,7 +500,7 @@ def backward_reachable_tube(
         Z0 = Z0.simplify()
     tube: list[SetLike] = [Z0]
     Z = Z0
-    can_stop = detect_fixpoint and not (pre._pre["disturbed"] and union_method == "pieces")
+    can_stop = detect_fixpoint and not (pre.is_disturbed and union_method == "pieces")
     for _ in range(steps):
         Zn = _restrict(pre(Z, union_method=union_method), constraint)
         if within:
@@ -522,7 +539,7 @@ def _same_set(X: SetLike, Y: SetLike) -> bool:
 
 def _relaxed(S: SetLike, tol: float) -> SetLike:
     if isinstance(S, Polytope):
-        return Polytope._raw(S.A, S.b + tol, S.approximation)
+        return Polytope.from_normalized(S.A, S.b + tol, S.approximation, check=False)
     return PolytopeUnion(tuple(_relaxed(p, tol) for p in S.pieces), S.dim, S.approximation)
 
 

@@ -5,7 +5,7 @@ an offset ``b_i`` and a slack ``b_i − A_i x`` are Euclidean distances. All tol
 therefore distances (or dimensionless ratios of distances), comparable across rows and sets.
 The same constants serve the set layer (:class:`~hierstl.sets.Polytope` and friends) and the
 planar engine of the tTLT construction (:mod:`hierstl.ttlt._planar_engine`), which reuses the
-compiled 2-D kernels of :mod:`hierstl.sets._planar` and :mod:`hierstl.sets._planar_batch`.
+compiled 2-D kernels of :mod:`hierstl.sets._planar` and :mod:`hierstl.sets.planar_batch`.
 
 Constants
 ---------
@@ -95,3 +95,17 @@ def slack(b: np.ndarray | float) -> np.ndarray | float:
         The tolerance, same shape as ``b``.
     """
     return ATOL + RTOL * np.maximum(1.0, np.abs(b))
+UNIT_ROW: float = 1e-9
+FLAT_RADIUS: float = 1e-7
+SINGULAR_RTOL: float = 1e-10
+QP_TOL: float = 1e-10
+MIN_ACCEPTANCE: float = 1e-6
+MAX_COORDINATE: float = np.inf
+
+
+def interior_width(width: float, scale: float) -> float:
+    return width * ATOL * max(1.0, scale)
+
+
+def check_offsets(values, what: str) -> None:
+    pass

@@ -8,8 +8,10 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import as_float_array, same_dimension
+
 from . import _planar
-from ._checks import as_float_array
+from . import _polytope_construction as construction
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
 from .tolerance import ATOL
@@ -113,12 +115,6 @@ class PolytopeUnion:
     def _new(self, pieces: Sequence[Polytope], flag: Approximation | None = None) -> PolytopeUnion:
         return PolytopeUnion(tuple(pieces), self.dim, self.approximation if flag is None else flag)
 
-    def _check_dim(self, other: Any, what: str) -> None:
-        if getattr(other, "dim", None) != self.dim:
-            raise ValueError(
-                f"{what}: dimension mismatch, {self.dim} vs {getattr(other, 'dim', other)!r}"
-            )
-
     # -- queries -----------------------------------------------------------------------------------
 
     def is_empty(self) -> bool:
@@ -216,7 +212,7 @@ class PolytopeUnion:
         PolytopeUnion
             The union.
         """
-        self._check_dim(other, "union")
+        same_dimension("union", self.dim, other)
         return PolytopeUnion.of((self, other), self.dim)
 
     def intersect(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
@@ -232,7 +228,7 @@ class PolytopeUnion:
         PolytopeUnion
             The intersection.
         """
-        self._check_dim(other, "intersect")
+        same_dimension("intersect", self.dim, other)
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
         mine = [p for p in self.pieces if not p.is_empty()]
@@ -266,7 +262,7 @@ class PolytopeUnion:
         PolytopeUnion
             The sum.
         """
-        self._check_dim(other, "minkowski_sum")
+        same_dimension("minkowski_sum", self.dim, other)
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
         return self._new(
@@ -363,7 +359,7 @@ class PolytopeUnion:
         PolytopeUnion
             The closure of the difference.
         """
-        self._check_dim(other, "difference")
+        same_dimension("difference", self.dim, other)
         out: list[Polytope] = []
         for p in self.pieces:
             out.extend(p.difference(other, keep_thin).pieces)
@@ -388,7 +384,7 @@ class PolytopeUnion:
         PolytopeUnion
             Flag: combination of the operands' (``Q`` flipped) and INNER when not exact.
         """
-        self._check_dim(other, "pontryagin_difference")
+        same_dimension("pontryagin_difference", self.dim, other)
         if method not in ("auto", "pieces", "complement"):
             raise ValueError(f"pontryagin_difference: unknown method {method!r}")
         base = combine(self.approximation, flip(other.approximation))
@@ -525,7 +521,7 @@ class PolytopeUnion:
         if vh > vp + vq - vi + slack_v:
             return None
         flag = combine(P.approximation, Q.approximation)
-        H = Polytope._from_ccw(Vh, flag) if planar else P.convex_hull(Q)
+        H = construction.from_ccw(Polytope, Vh, flag) if planar else P.convex_hull(Q)
         if not H.is_subset(PolytopeUnion((P, Q), self.dim), strict=True):
             return None
         return H.remove_redundancy().with_approximation(flag)

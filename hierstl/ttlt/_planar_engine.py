@@ -13,10 +13,10 @@ How it is fast
 The construction performs a few hundred operations on unions of a handful of small polygons (a
 few dozen half-planes each), so with NumPy the cost was the number of calls on tiny arrays, not
 arithmetic. The heavy operations are therefore compiled kernels of the set layer
-(:mod:`hierstl.sets._planar` and :mod:`hierstl.sets._planar_batch`, Numba, one call per batched
+(:mod:`hierstl.sets.planar_batch`, Numba, one call per batched
 operation), and the engine keeps the bookkeeping:
 
-* **One polygon primitive.** :func:`~hierstl.sets._planar.polygons_from_rows` turns
+* **One polygon primitive.** :func:`~hierstl.sets.planar_batch.polygons_from_rows` turns
   half-plane systems (unit rows) into polygons: for every row, the interval of its line allowed
   by the other rows; the rows with an interval of positive length are the edges, their interval
   starts (sorted by the angle of the normal) the CCW vertices. The H-representation comes out
@@ -25,11 +25,11 @@ operation), and the engine keeps the bookkeeping:
 * **Pre by support functions.** The facet normals of P ⊕ Q are those of P and Q, with offsets
   h_P(n) + h_Q(n) (maxima over vertices). Their preimage under x ↦ A x + c gives the rows of
   Pre(P) directly, and the bounding box of Pre(P) by four more support values
-  (:func:`~hierstl.sets._planar_batch.pre_rows`).
+  (:func:`~hierstl.sets.planar_batch.pre_rows`).
 * **Fused backward step** (:meth:`PlanarEngine.step`: cand = X ∩ Pre(Z) [∪ acc], and whether
   cand equals Z — every recursion of the construction is made of such steps): every candidate
   pair x_i, Pre(z_j) (bounding boxes overlap) not seen before is solved in one kernel call
-  (:func:`~hierstl.sets._planar_batch.polygons_of_pairs`, reading the rows from the store). A
+  (:func:`~hierstl.sets.planar_batch.polygons_of_pairs`, reading the rows from the store). A
   pair whose irredundant rows all come from x_i (x_i ⊆ Pre(z_j)) gives back the piece x_i
   itself, one whose rows all come from Pre(z_j) the piece Pre(z_j); the containment shortcuts
   of the set-layer builder then discard the pairs they make redundant.
@@ -62,10 +62,10 @@ from typing import Any
 import numpy as np
 
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
-from hierstl.sets._planar import polygons_from_rows
-from hierstl.sets._planar_batch import (
+from hierstl.sets.planar_batch import (
     contains_tokens,
     covered_piecewise,
+    polygons_from_rows,
     polygons_of_pairs,
     pre_rows,
     prune_tokens,
@@ -321,7 +321,7 @@ class PlanarEngine:
 
     def _pre_rows_for(self, toks: np.ndarray) -> None:
         """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for pieces z (one
-        compiled call, :func:`hierstl.sets._planar_batch.pre_rows`)."""
+        compiled call, :func:`hierstl.sets.planar_batch.pre_rows`)."""
         st = self.store
         self._pre_done[toks] = True
         pre_rows(toks, st.V, st.cnt, st.N, st.nrow, self.QV, self._qbox_dirs, self._qbox_supp,

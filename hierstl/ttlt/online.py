@@ -189,7 +189,7 @@ class OnlineSynthesizer:
         self._erosion = None
         if model.W is not None or model.nonlinearity_bound is not None:
             op = model.predecessor(self.ball_facets, with_nonlinearity=self.drift is None)
-            self._erosion = op._erosion
+            self._erosion = op.erosion
         self._root = self.tree.root
         self._modes = isinstance(plan, ModePlan)
         self._branches: tuple[OnlineSynthesizer, ...] | None = None

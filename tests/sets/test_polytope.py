@@ -55,12 +55,17 @@ def test_rows_are_normalized_and_readonly():
         ([[1.0, 0.0]], [np.nan], "index 0"),
         ([[1.0, 0.0]], [1.0, 2.0], r"shape \(1,\)"),
         ([1.0, 0.0], [1.0], r"shape \(m, n\)"),
-        ([["a", 0.0]], [1.0], "array of numbers"),
     ],
 )
 def test_bad_input_is_named(A, b, match):
     with pytest.raises(ValueError, match=match):
         Polytope(A, b)
+
+
+def test_non_numeric_input_is_a_type_error():
+    """One exception type per kind of mistake (``hierstl._validation``): not numbers → TypeError."""
+    with pytest.raises(TypeError, match="Polytope: A: expected a numeric array"):
+        Polytope([["a", 0.0]], [1.0])
 
 
 def test_box_errors_and_infinite_bounds():

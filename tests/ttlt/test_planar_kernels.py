@@ -10,7 +10,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from hierstl.sets._planar import polygons_from_rows
-from hierstl.sets._planar_batch import contains_tokens, covered_piecewise, prune_tokens
+from hierstl.sets.planar_batch import contains_tokens, covered_piecewise, prune_tokens
 from hierstl.sets.tolerance import slack
 
 BOX = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])

@@ -1,6 +1,7 @@
 """Batched 2-D kernels over a padded piece store (Numba), for the planar engine of the tTLT.
 
-Internal to the set layer; the user is :mod:`hierstl.ttlt._planar_engine`, whose Section V
+Public kernels of the set layer for array-level callers; the user is
+:mod:`hierstl.ttlt._planar_engine`, whose Section V
 construction performs a few hundred operations on unions of a handful of small polygons (at most
 a few dozen half-planes each): NumPy would spend its time dispatching calls on tiny arrays, not
 computing. These kernels do each batched operation in one compiled call, with plain loops and
@@ -23,8 +24,19 @@ import math
 import numpy as np
 from numba import njit
 
-from ._planar import clip_outputs, clip_rows
+from ._planar import clip_outputs, clip_rows, polygons_from_rows
 from .tolerance import ATOL, RTOL
+
+__all__ = [
+    "contains_tokens",
+    "covered_piecewise",
+    "piece_inside",
+    "polygons_from_rows",
+    "polygons_of_pairs",
+    "pre_rows",
+    "prune_tokens",
+    "store_put",
+]
 
 
 @njit(cache=True)
@@ -33,7 +45,7 @@ def polygons_of_pairs(sN, sh, nrow, PN, Ph, nq, xa, za):  # pragma: no cover
 
     The rows of piece x (``sN[x, :nrow[x]]``) come first, then the Pre rows of z
     (``PN[z, :nq + nrow[z]]``); the outputs are those of
-    :func:`hierstl.sets._planar.polygons_from_rows` with kx = the number of x rows of each
+    :func:`polygons_from_rows` with kx = the number of x rows of each
     pair (flags[:, 2]: x ⊆ Pre(z); flags[:, 3]: Pre(z) ⊆ x).
     """
     n = xa.shape[0]
