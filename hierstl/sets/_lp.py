@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linprog
 
-_OPTIONS = {"primal_feasibility_tolerance": 1e-9, "dual_feasibility_tolerance": 1e-9}
+from .tolerance import HIGHS_FEASIBILITY
+
+_OPTIONS = {"primal_feasibility_tolerance": HIGHS_FEASIBILITY,
+            "dual_feasibility_tolerance": HIGHS_FEASIBILITY}
 
 
 def solve(c, A_ub=None, b_ub=None, A_eq=None, b_eq=None, bounds=None):

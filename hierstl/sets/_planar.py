@@ -15,8 +15,8 @@ machine compiles, the others load the machine code).
 Soundness of each operation (tolerances: :mod:`hierstl.sets.tolerance`):
 
 * :func:`clip_rows`, :func:`polygons_from_rows`, :func:`vertices_from_hrep` — EXACT (line
-  intersections), up to dropping edges shorter than ``ATOL·scale`` and accepting a
-  lower-dimensional set infeasible by at most ``ATOL·scale`` (OUTER by that much at most).
+  intersections), up to dropping edges shorter than ``slack(scale)`` and accepting a
+  lower-dimensional set infeasible by at most ``slack(scale)`` (OUTER by that much at most).
 * :func:`hull`, :func:`cleanup`, :func:`minkowski` — EXACT up to merging points within the
   slack (a dropped point lies within the slack of the result: INNER by that much at most).
 * :func:`hrep_from_ccw`, :func:`area`, :func:`perimeter`, :func:`closest_point` — EXACT.
@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .tolerance import ATOL, DUPLICATE_RTOL, FLAT_AREA_RTOL, PARALLEL, RTOL
+from .tolerance import ANGLE_TOL, ATOL, DUPLICATE_RTOL, PARALLEL, RTOL, slack, slack_scalar
 
 
 def _next(V: np.ndarray) -> np.ndarray:
@@ -107,7 +107,7 @@ def _hull_indices(pts, tol):  # pragma: no cover
 def hull(points: np.ndarray) -> np.ndarray:
     """Convex hull (CCW, lowest-then-leftmost vertex first) of a ``(p, 2)`` point array.
 
-    Points closer than ``ATOL·scale`` are merged; if all points lie within that distance of a
+    Points closer than ``slack(scale)`` are merged; if all points lie within that distance of a
     line the hull is a segment (2 rows) or a point (1 row). Otherwise Andrew's monotone chain runs
     in principal-axis coordinates (so near-vertical point sets sort robustly), dropping a point
     only when it lies within the tolerance of the segment joining its neighbours (compiled,
@@ -116,7 +116,7 @@ def hull(points: np.ndarray) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
     if pts.shape[0] == 0:
         return np.empty((0, 2))
-    tol = ATOL * _scale(pts)
+    tol = float(slack(_scale(pts)))
     if len(pts) == 2:
         if np.max(np.abs(pts[0] - pts[1])) <= tol:
             return pts[:1].copy()
@@ -136,7 +136,7 @@ def cleanup(V: np.ndarray) -> np.ndarray:
     """Drop repeated, collinear and (numerically) reflex vertices of a CCW cycle.
 
     A vertex is dropped when it is reflex or lies within the containment slack of the chord
-    joining its neighbours: distance ≤ ``ATOL + RTOL·max(1, |b|)``, b the offset of the chord's
+    joining its neighbours: distance ≤ ``slack(b) = ATOL + RTOL·|b|``, b the offset of the chord's
     (unit) row — the tolerance :mod:`hierstl.sets.tolerance` allows that row everywhere else,
     so the cleaned polygon contains every dropped vertex to within the slack ``contains`` and
     ``equals`` use.
@@ -152,7 +152,7 @@ def cleanup(V: np.ndarray) -> np.ndarray:
         dx, dy = nxt[:, 0] - prev[:, 0], nxt[:, 1] - prev[:, 1]
         length = np.hypot(dx, dy)
         offset = np.abs(dx * prev[:, 1] - dy * prev[:, 0])  # |b|·‖next − prev‖ of the chord
-        bad = cr <= ATOL * length + RTOL * np.maximum(length, offset)
+        bad = cr <= ATOL * length + RTOL * offset
         if not bad.any():
             return start_lowest(V)
         # drop one bad vertex per sweep among non-adjacent ones: safe and usually one pass
@@ -189,12 +189,13 @@ def hrep_from_ccw(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def is_bounded(A: np.ndarray) -> bool:
-    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π."""
+    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π
+    (by more than ``ANGLE_TOL``, the rounding level of unit normals)."""
     if A.shape[0] < 3:
         return False
     ang = np.sort(np.arctan2(A[:, 1], A[:, 0]))
     gaps = np.diff(np.concatenate((ang, [ang[0] + 2 * np.pi])))
-    return bool(gaps.max() < np.pi - 1e-12)
+    return bool(gaps.max() < np.pi - ANGLE_TOL)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -203,75 +204,45 @@ def is_bounded(A: np.ndarray) -> bool:
 
 
 @njit(cache=True)
-def clip_rows(Nr, hr, m, kx, r, V, Ns, hs, src, lo, hi, cnt, flags):  # pragma: no cover
-    """The convex polygon {x : Nr[i] x ≤ hr[i], i < m} (unit rows, bounded) into row r.
+def _line_interval(Nr, hr, m, i, scale):  # pragma: no cover
+    """``(lo, hi)``: the interval of line i (``n_i·x = h_i``, parameter along t_i = (−n_iy,
+    n_ix) from the foot point ``h_i n_i``) allowed by the other rows (compiled).
 
-    Row i is an edge iff its line meets every other half-plane in a segment of length
-    > ATOL·scale; its vertex is the segment's start (CCW, t_i = (−n_iy, n_ix)). Parallel rows of
-    the same direction (``|n_i × n_j| ≤ PARALLEL``): the smaller offset wins (the earlier row
-    within DUPLICATE_RTOL·scale: duplicates and padding); a parallel row of the opposite
-    direction that excludes the line (beyond its slack) empties it. Writes the edges sorted by
-    the angle of their normal: vertices V[r, :c + 1] (closed), rows Ns[r, :c], hs[r, :c] and
-    their input rows src[r, :c], padding columns repeating the first edge; lo/hi[r, :m] the
-    interval of each input row's line; cnt[r] = c; flags[r] = (ok: interior, nonempty, every
-    edge from rows < kx, every edge from rows ≥ kx). Compiled; EXACT up to the tolerances.
-
-    Parameters
-    ----------
-    Nr, hr : numpy.ndarray
-        Unit rows ``(≥ m, 2)`` and offsets ``(≥ m,)``; the first ``m`` are read.
-    m : int
-        Number of rows.
-    kx : int
-        Rows ``< kx`` form the first block (for the flags).
-    r : int
-        Row of the output arrays to write.
-    V, Ns, hs, src, lo, hi, cnt, flags : numpy.ndarray
-        Output arrays, as allocated by :func:`clip_outputs`.
+    Same-direction parallel rows (``|n_i × n_j| ≤ PARALLEL``): the smaller offset wins, the
+    earlier row within ``DUPLICATE_RTOL·scale``; an opposite-direction row
+    (``|n_i × n_j| ≤ ANGLE_TOL``) that excludes the line beyond its slack empties it.
     """
-    scale = 1.0
-    for i in range(m):
-        a = abs(hr[i])
-        if a > scale:
-            scale = a
-    ne = 0
-    area2 = 0.0
-    ang = np.empty(m)
-    for i in range(m):
-        nix, niy = Nr[i, 0], Nr[i, 1]
-        hi_i = math.inf
-        lo_i = -math.inf
-        for j in range(m):
-            if j == i:
-                continue
-            njx, njy = Nr[j, 0], Nr[j, 1]
-            g = nix * njx + niy * njy
-            ta = nix * njy - niy * njx  # t_i · n_j
-            b = hr[j] - hr[i] * g  # slack of row j on the foot point of line i
-            if abs(ta) <= PARALLEL:
-                if g > 0.0:
-                    thr = (DUPLICATE_RTOL if j < i else -DUPLICATE_RTOL) * scale
-                else:
-                    thr = -(ATOL + RTOL * max(1.0, abs(hr[j])))
-                if b < thr:
-                    hi_i = -math.inf
-            elif ta > PARALLEL:
-                q = b / ta
-                if q < hi_i:
-                    hi_i = q
+    nix, niy = Nr[i, 0], Nr[i, 1]
+    hi_i = math.inf
+    lo_i = -math.inf
+    for j in range(m):
+        if j == i:
+            continue
+        njx, njy = Nr[j, 0], Nr[j, 1]
+        g = nix * njx + niy * njy
+        ta = nix * njy - niy * njx  # t_i · n_j
+        b = hr[j] - hr[i] * g  # slack of row j on the foot point of line i
+        if abs(ta) <= (PARALLEL if g > 0.0 else ANGLE_TOL):
+            if g > 0.0:
+                thr = (DUPLICATE_RTOL if j < i else -DUPLICATE_RTOL) * scale
             else:
-                q = b / ta
-                if q > lo_i:
-                    lo_i = q
-        lo[r, i] = lo_i
-        hi[r, i] = hi_i
-        length = hi_i - lo_i
-        if length > ATOL * scale:
-            src[r, ne] = i
-            ang[ne] = math.atan2(niy, nix)
-            ne += 1
-            area2 += hr[i] * length
-    # insertion sort of the edges by angle (a few dozen at most)
+                thr = -slack_scalar(hr[j])
+            if b < thr:
+                hi_i = -math.inf
+        elif ta > 0.0:
+            q = b / ta
+            if q < hi_i:
+                hi_i = q
+        else:
+            q = b / ta
+            if q > lo_i:
+                lo_i = q
+    return lo_i, hi_i
+
+
+@njit(cache=True)
+def _sort_by_angle(ang, src, r, ne):  # pragma: no cover
+    """Insertion sort of ``src[r, :ne]`` by ``ang[:ne]`` (a few dozen edges at most)."""
     for a in range(1, ne):
         key, s = ang[a], src[r, a]
         b = a - 1
@@ -281,7 +252,13 @@ def clip_rows(Nr, hr, m, kx, r, V, Ns, hs, src, lo, hi, cnt, flags):  # pragma: 
             b -= 1
         ang[b + 1] = key
         src[r, b + 1] = s
-    cnt[r] = ne
+
+
+@njit(cache=True)
+def _write_edges(Nr, hr, kx, r, ne, V, Ns, hs, src, lo):  # pragma: no cover
+    """Vertices, rows and offsets of the ``ne`` sorted edges of row r (padding columns repeat
+    the first edge; the cycle is closed); returns (every edge from rows < kx, every edge from
+    rows ≥ kx)."""
     width = src.shape[1]
     first = src[r, 0] if ne > 0 else 0
     for a in range(ne, width):
@@ -303,11 +280,61 @@ def clip_rows(Nr, hr, m, kx, r, V, Ns, hs, src, lo, hi, cnt, flags):  # pragma: 
                 allz = False
     V[r, width, 0] = V[r, 0, 0]
     V[r, width, 1] = V[r, 0, 1]
-    ok = ne >= 3 and area2 > 2.0 * FLAT_AREA_RTOL * scale * scale
+    return allx, allz
+
+
+@njit(cache=True)
+def clip_rows(Nr, hr, m, kx, r, V, Ns, hs, src, lo, hi, cnt, flags):  # pragma: no cover
+    """The convex polygon {x : Nr[i] x ≤ hr[i], i < m} (unit rows, bounded) into row r.
+
+    Row i is an edge iff its line meets every other half-plane in a segment longer than
+    ``slack(scale)`` (:func:`_line_interval`); its vertex is the segment's start (CCW). Writes
+    the edges sorted by the angle of their normal: vertices V[r, :c + 1] (closed), rows
+    Ns[r, :c], hs[r, :c] and their input rows src[r, :c], padding columns repeating the first
+    edge; lo/hi[r, :m] the interval of each input row's line; cnt[r] = c; flags[r] = (ok:
+    interior — width 2·area/perimeter above the slack —, nonempty, every edge from rows < kx,
+    every edge from rows ≥ kx). Compiled; EXACT up to the tolerances.
+
+    Parameters
+    ----------
+    Nr, hr : numpy.ndarray
+        Unit rows ``(≥ m, 2)`` and offsets ``(≥ m,)``; the first ``m`` are read.
+    m : int
+        Number of rows.
+    kx : int
+        Rows ``< kx`` form the first block (for the flags).
+    r : int
+        Row of the output arrays to write.
+    V, Ns, hs, src, lo, hi, cnt, flags : numpy.ndarray
+        Output arrays, as allocated by :func:`clip_outputs`.
+    """
+    scale = 1.0
+    for i in range(m):
+        scale = max(scale, abs(hr[i]))
+    tol = slack_scalar(scale)
+    ne = 0
+    area2 = 0.0
+    perimeter = 0.0
+    ang = np.empty(m)
+    for i in range(m):
+        lo_i, hi_i = _line_interval(Nr, hr, m, i, scale)
+        lo[r, i] = lo_i
+        hi[r, i] = hi_i
+        length = hi_i - lo_i
+        if length > tol:
+            src[r, ne] = i
+            ang[ne] = math.atan2(Nr[i, 1], Nr[i, 0])
+            ne += 1
+            area2 += hr[i] * length
+            perimeter += length
+    _sort_by_angle(ang, src, r, ne)
+    cnt[r] = ne
+    allx, allz = _write_edges(Nr, hr, kx, r, ne, V, Ns, hs, src, lo)
+    ok = ne >= 3 and area2 > tol * perimeter
     nonempty = ok
     if not ok:
         for i in range(m):
-            if hi[r, i] - lo[r, i] >= -ATOL * scale:
+            if hi[r, i] - lo[r, i] >= -tol:
                 nonempty = True
                 break
     flags[r, 0] = ok
@@ -374,11 +401,11 @@ def interval_points(N: np.ndarray, h: np.ndarray, lo: np.ndarray, hi: np.ndarray
     Returns
     -------
     numpy.ndarray
-        ``(2 k, 2)`` points, k the number of rows whose interval is nonempty to ``ATOL·scale``.
+        ``(2 k, 2)`` points, k the number of rows whose interval is nonempty to ``slack(scale)``.
     """
     m = h.shape[0]
     scale = max(float(np.abs(h).max(initial=0.0)), 1.0)
-    f = hi[:m] - lo[:m] >= -ATOL * scale
+    f = hi[:m] - lo[:m] >= -slack(scale)
     x0 = N[f] * h[f][:, None]
     T = np.stack((-N[f, 1], N[f, 0]), axis=1)
     return np.concatenate((x0 + lo[:m][f][:, None] * T, x0 + hi[:m][f][:, None] * T))
@@ -391,7 +418,7 @@ def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     too): a polygon with interior has the interval starts of its edges as vertices; a set
     without interior (a segment or a point) is spanned by the endpoints of the nonempty line
     intervals. Either way the result goes through :func:`hull` (lowest vertex first, points
-    within ``ATOL·scale`` merged). EXACT up to the tolerances (module docstring).
+    within ``slack(scale)`` merged). EXACT up to the tolerances (module docstring).
 
     Parameters
     ----------
@@ -437,10 +464,11 @@ def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
 
 
 def area(V: np.ndarray) -> float:
-    """Area of a CCW polygon (shoelace); 0 for points and segments."""
+    """Area of a CCW polygon (shoelace about the first vertex, free of the cancellation of
+    large coordinates); 0 for points and segments."""
     if len(V) < 3:
         return 0.0
-    x, y = V[:, 0], V[:, 1]
+    x, y = V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]
     return 0.5 * float(np.dot(x, _next(y)) - np.dot(y, _next(x)))
 
 
@@ -458,6 +486,16 @@ def edge_data(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     L2 = (E * E).sum(axis=1)
     inv = np.divide(1.0, L2, out=np.zeros_like(L2), where=L2 > 0)
     return V, E, inv
+
+
+def distance(edges, pts: np.ndarray) -> np.ndarray:
+    """Euclidean distance of points *outside* a polygon (or on a segment or point) to it: the
+    nearest of the edge segments (``edge_data`` precomputed; ``(k, 2)`` → ``(k,)``). Exact."""
+    V, E, inv = edges
+    D = pts[:, None, :] - V[None, :, :]  # (k, e, 2)
+    t = np.clip((D * E[None]).sum(axis=2) * inv, 0.0, 1.0)
+    R = D - t[..., None] * E[None]
+    return np.sqrt((R * R).sum(axis=2).min(axis=1))
 
 
 def closest_point_single(edges, At: np.ndarray, b_tol: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -89,7 +89,7 @@ def normalized_arrays(
                 f"Polytope.from_normalized: row {i} of A has norm "
                 f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
             )
-    check_offsets(b, "Polytope.from_normalized")
+        check_offsets(b, "Polytope.from_normalized")
     return A, b, V
 
 

@@ -18,16 +18,17 @@ from hierstl._validation import as_float_array, float_points
 from . import _lp, _planar
 from . import _representation as rep
 from .memory import chunk_rows
-from .tolerance import FLAT_RADIUS, interior_width
+from .tolerance import FLAT_RADIUS, interior_width, lp_margin, slack
 
 if TYPE_CHECKING:
     from .polytope import Polytope
 
 
 def contains(P: Polytope, points: Any, known_empty: bool, At: np.ndarray,
-             b_tol: np.ndarray) -> np.ndarray | bool:
+             b_tol: np.ndarray, edges: Any = None) -> np.ndarray | bool:
     """The body of :meth:`Polytope.contains`: points against the rows ``At`` (``Aᵀ``) relaxed
-    to the tolerant offsets ``b_tol``."""
+    to the tolerant offsets ``b_tol``; in 2-D (``edges`` of the polygon given) a point that
+    passes only the relaxed rows is inside when it lies within the slack of the polygon."""
     p = float_points(points, "contains: points")
     if p.ndim == 0 or p.shape[-1] != P.dim:
         raise ValueError(f"contains: points must have shape (..., {P.dim}), got {p.shape}")
@@ -42,13 +43,17 @@ def contains(P: Polytope, points: Any, known_empty: bool, At: np.ndarray,
             m, "contains (points × facets)", (X.shape[0], m),
             f"{X.shape[0]} points against {m} facets in {P.dim}-D",
         )
-        if X.shape[0] <= rows:
-            out = (p @ At <= b_tol).all(axis=-1)
-        else:  # chunked over points below MAX_DENSE_ENTRIES (exact)
-            flat = np.empty(X.shape[0], dtype=bool)
-            for s in range(0, X.shape[0], rows):
-                flat[s : s + rows] = (X[s : s + rows] @ At <= b_tol).all(axis=1)
-            out = flat.reshape(p.shape[:-1])
+        flat = np.empty(X.shape[0], dtype=bool)
+        for s in range(0, X.shape[0], rows):  # chunked below MAX_DENSE_ENTRIES (exact)
+            Y = X[s : s + rows] @ At
+            ok = (Y <= b_tol).all(axis=1)
+            if edges is not None:
+                band = np.flatnonzero(ok & ~(Y <= P.b).all(axis=1))
+                if band.size:
+                    reach = float(slack(np.max(np.abs(P.b))))
+                    ok[band] = _planar.distance(edges, X[s + band]) <= reach
+            flat[s : s + rows] = ok
+        out = flat.reshape(p.shape[:-1])
     return bool(out) if p.ndim == 1 else out
 
 
@@ -88,7 +93,7 @@ def irredundant_rows(P: Polytope) -> tuple[np.ndarray, np.ndarray, np.ndarray | 
         return rep.hull_hrep(P.vertices())
     if P.is_bounded():
         c, r = _lp.deepest_point(P.A, P.b)
-        if r > rep.FLAT:
+        if r > FLAT_RADIUS:
             D = P.A / (P.b - P.A @ c)[:, None]
             try:
                 idx = np.sort(ConvexHull(D).vertices)
@@ -133,7 +138,7 @@ def has_interior(P: Polytope, width: float = 10.0) -> bool:
         scale = float(np.max(np.abs(V)))
         return 2 * _planar.area(V) / _planar.perimeter(V) > interior_width(width, scale)
     _, r = _lp.deepest_point(P.A, P.b, r_max=1.0)
-    return r > interior_width(width, float(np.max(np.abs(P.b))) if P.b.size else 1.0)
+    return r > width * lp_margin(float(np.max(np.abs(P.b))) if P.b.size else 1.0)
 
 
 def vertices(P: Polytope) -> np.ndarray:

@@ -14,11 +14,23 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
+from hierstl.errors import SetPrecisionError
+
 from . import _lp, _planar
 from .memory import chunk_rows
-from .tolerance import ATOL, LP_TOL, ZERO_ROW, slack
-
-FLAT = 1e-7  # Chebyshev radius below which a set is checked for being lower-dimensional
+from .tolerance import (
+    ACTIVE_RTOL,
+    FLAT_RADIUS,
+    LP_TOL,
+    MULTIPLIER_TOL,
+    RANK_RTOL,
+    ROW_DECIMALS,
+    SINGULAR_RTOL,
+    VERTEX_RANK,
+    ZERO_ROW,
+    lp_margin,
+    slack,
+)
 
 
 def empty_rows(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -46,7 +58,7 @@ def unique_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if A.shape[0] <= 1:
         return A, b
     scale = max(1.0, float(np.max(np.abs(b))))
-    key = np.round(np.column_stack((A, b / scale)), 10)
+    key = np.round(np.column_stack((A, b / scale)), ROW_DECIMALS)
     _, idx = np.unique(key, axis=0, return_index=True)
     idx = np.sort(idx)
     return A[idx], b[idx]
@@ -55,8 +67,7 @@ def unique_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def dedupe_points(V: np.ndarray) -> np.ndarray:
     if len(V) <= 1:
         return V
-    scale = max(1.0, float(np.max(np.abs(V))))
-    tol = 1e-9 * scale
+    tol = float(slack(float(np.max(np.abs(V)))))
     order = np.lexsort(V.T[::-1])
     V = V[order]
     kept: list[np.ndarray] = []
@@ -85,9 +96,9 @@ def is_empty(A: np.ndarray, b: np.ndarray) -> bool:
         return False
     if n == 1:
         lo, hi = interval(A, b)
-        return lo > hi + ATOL * max(1.0, abs(lo), abs(hi))
+        return lo > hi + slack(max(abs(lo), abs(hi)))
     _, r = _lp.deepest_point(A, b, r_max=1.0)
-    return r < -ATOL * max(1.0, float(np.max(np.abs(b))))
+    return r < -lp_margin(float(np.max(np.abs(b))))
 
 
 def interval(A: np.ndarray, b: np.ndarray) -> tuple[float, float]:
@@ -108,7 +119,7 @@ def recession_trivial(A: np.ndarray) -> bool:
         return bool(np.any(A[:, 0] > 0) and np.any(A[:, 0] < 0))
     if n == 2:
         return _planar.is_bounded(A)
-    if np.linalg.matrix_rank(A, tol=1e-10) < n:
+    if np.linalg.matrix_rank(A, tol=SINGULAR_RTOL) < n:
         return False
     status, _, _ = _lp.solve(np.zeros(m), A_eq=A.T, b_eq=np.zeros(n), bounds=[(1.0, None)] * m)
     return status == 0
@@ -142,7 +153,7 @@ def affine_param(AE: np.ndarray, bE: np.ndarray) -> tuple[np.ndarray, np.ndarray
     """Solutions of ``AE x = bE`` as ``x0 + N t``, and an orthonormal basis ``M`` of the normals."""
     x0 = np.linalg.lstsq(AE, bE, rcond=None)[0]
     _, s, Vt = np.linalg.svd(AE)
-    r = int(np.sum(s > 1e-10 * max(1.0, s[0] if s.size else 1.0)))
+    r = int(np.sum(s > SINGULAR_RTOL * max(1.0, s[0] if s.size else 1.0)))
     return x0, Vt[r:].T, Vt[:r]
 
 
@@ -151,17 +162,17 @@ def vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     n = A.shape[1]
     if n == 1:
         lo, hi = interval(A, b)
-        if lo > hi + ATOL * max(1.0, abs(lo), abs(hi)):
+        if lo > hi + slack(max(abs(lo), abs(hi))):
             return np.empty((0, 1))
-        if hi - lo <= ATOL * max(1.0, abs(lo), abs(hi)):
+        if hi - lo <= slack(max(abs(lo), abs(hi))):
             return np.array([[0.5 * (lo + hi)]])
         return np.array([[lo], [hi]])
     if n == 2:
         return _planar.vertices_from_hrep(A, b)
     c, r = _lp.deepest_point(A, b)
-    if r < -ATOL * max(1.0, float(np.max(np.abs(b)))):
+    if r < -lp_margin(float(np.max(np.abs(b)))):
         return np.empty((0, n))
-    if r > FLAT:
+    if r > FLAT_RADIUS:
         return qhull_vertices(A, b, c)
     eq = implicit_equalities(A, b)
     if not eq.any():
@@ -182,7 +193,7 @@ def qhull_vertices(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     except QhullError as exc:  # no joggling: that would return inexact vertices
         m, n = A.shape
         first = next((ln for ln in str(exc).splitlines() if ln.strip()), "")
-        raise ValueError(
+        raise SetPrecisionError(
             f"vertex enumeration: qhull failed on a {n}-D polytope with {m} facets "
             f"(numerically degenerate; no inexact vertices are returned): {first}"
         ) from exc
@@ -194,7 +205,7 @@ def hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p, n = V.shape
     if n == 1:
         lo, hi = float(V.min()), float(V.max())
-        Vh = np.array([[lo], [hi]]) if hi - lo > ATOL * max(1.0, abs(lo)) else np.array([[lo]])
+        Vh = np.array([[lo], [hi]]) if hi - lo > slack(abs(lo)) else np.array([[lo]])
         return np.array([[1.0], [-1.0]]), np.array([hi, -lo]), Vh
     if n == 2:
         Vh = _planar.hull(V)
@@ -202,15 +213,14 @@ def hull_hrep(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return A, b, Vh
     x0 = V.mean(axis=0)
     _, s, Vt = np.linalg.svd(V - x0)
-    scale = max(1.0, float(np.max(np.abs(V))))
-    r = int(np.sum(s > 1e-9 * scale))
+    r = int(np.sum(s > slack(float(np.max(np.abs(V))))))
     if r == n:
-        try:
-            h = ConvexHull(V)
+        try:  # about the centroid: qhull's precision is relative to the coordinates
+            h = ConvexHull(V - x0)
         except QhullError:
-            h = ConvexHull(V, qhull_options="QJ")
+            h = ConvexHull(V - x0, qhull_options="QJ")
         A = h.equations[:, :n]
-        b = -h.equations[:, n]
+        b = -h.equations[:, n] + A @ x0
         A, b = unique_rows(A, b)
         return A, b, true_vertices(A, b, V[np.unique(h.vertices)])
     N, M = Vt[:r].T, Vt[r:]
@@ -228,7 +238,7 @@ def true_vertices(A: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
     report input points lying on edges as hull vertices)."""
     m, n = A.shape
     p = V.shape[0]
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(V)))) if p else 0.0
+    tol = float(slack(float(np.max(np.abs(V))))) if p else 0.0
     # the p × m activity array is formed in row chunks below MAX_DENSE_ENTRIES (exact)
     rows = chunk_rows(
         m, "vertex check of a convex hull (true_vertices)", (p, m),
@@ -237,7 +247,7 @@ def true_vertices(A: np.ndarray, b: np.ndarray, V: np.ndarray) -> np.ndarray:
     keep = np.zeros(p, dtype=bool)
     for s in range(0, p, rows):
         act = np.abs(V[s : s + rows] @ A.T - b) <= tol
-        keep[s : s + rows] = [np.linalg.matrix_rank(A[a], tol=1e-9) == n for a in act]
+        keep[s : s + rows] = [np.linalg.matrix_rank(A[a], tol=VERTEX_RANK) == n for a in act]
     return V[keep]
 
 
@@ -286,7 +296,7 @@ def project_rows(A: np.ndarray, b: np.ndarray, M: np.ndarray, c: np.ndarray):
     """H-representation of the image ``{M x + c : A x ≤ b}`` for a possibly unbounded set."""
     k, n = M.shape
     U, s, Vt = np.linalg.svd(M)
-    r = int(np.sum(s > 1e-12 * max(1.0, s[0] if s.size else 1.0)))
+    r = int(np.sum(s > RANK_RTOL * max(1.0, s[0] if s.size else 1.0)))
     # coordinates z = Vt x: the image only depends on z[:r]
     Az = A @ Vt.T
     Ar, br = fourier_motzkin(Az, b, r) if r < n else (Az, b)
@@ -304,12 +314,12 @@ def project_rows(A: np.ndarray, b: np.ndarray, M: np.ndarray, c: np.ndarray):
 def polish_projection(A: np.ndarray, b: np.ndarray, y: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Refine an interior-point projection of ``y``: re-solve on the (near-)active rows exactly
     (``min ‖x − y‖ s.t. A_act x = b_act``) and keep the result if it is feasible."""
-    act = b - A @ x <= 1e-6 * max(1.0, float(np.max(np.abs(b))))
+    act = b - A @ x <= ACTIVE_RTOL * max(1.0, float(np.max(np.abs(b))))
     if not act.any():
         return x
     Aa, ba = A[act], b[act]
     lam = np.linalg.lstsq(Aa @ Aa.T, Aa @ y - ba, rcond=None)[0]
     z = y - Aa.T @ lam
-    if np.all(A @ z <= b + slack(b)) and np.all(lam >= -1e-9):
+    if np.all(A @ z <= b + slack(b)) and np.all(lam >= -MULTIPLIER_TOL):
         return z
     return x

@@ -17,7 +17,7 @@ from hierstl._validation import as_float_array, check_count, check_matrix, check
 
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
-from .tolerance import slack
+from .tolerance import ORTHOGONAL_RTOL, slack
 
 
 @dataclass(frozen=True, eq=False)
@@ -232,7 +232,7 @@ class Ball:
         M = check_matrix(M, "affine_image: M", (self.dim, self.dim))
         c = np.zeros(self.dim) if c is None else check_vector(c, "affine_image: c", self.dim)
         s = np.linalg.svd(M, compute_uv=False)
-        if s[0] - s[-1] > 1e-12 * max(1.0, s[0]):
+        if s[0] - s[-1] > ORTHOGONAL_RTOL * max(1.0, s[0]):
             raise ValueError(
                 "affine_image: the image of a ball under a map that is not a scaled orthogonal "
                 "matrix is an ellipsoid; approximate the ball by a polytope first"

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from ._planar import clip_outputs, clip_rows, polygons_from_rows
-from .tolerance import ATOL, RTOL
+from .tolerance import slack_scalar
 
 __all__ = [
     "contains_tokens",
@@ -210,7 +210,7 @@ def store_put(SV, SN, Sh, Sht, Scnt, Snrow, Slo, Shi, a, V, N, h, cnt, nrow, row
             SN[s, k, 0] = N[r, w, 0]
             SN[s, k, 1] = N[r, w, 1]
             Sh[s, k] = h[r, w]
-            Sht[s, k] = h[r, w] + ATOL + RTOL * max(1.0, abs(h[r, w]))
+            Sht[s, k] = h[r, w] + slack_scalar(h[r, w])
         Scnt[s] = c
         Snrow[s] = nr
         x0, y0 = V[r, 0, 0], V[r, 0, 1]

@@ -350,6 +350,14 @@ class Polytope:
             return self.vertices()
         return None
 
+    def _planar_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Edge data of a bounded nonempty 2-D set (cached), else ``None``."""
+        c = self._cache
+        if "edges" not in c:
+            planar = self.dim == 2 and self.is_bounded() and not self.is_empty()
+            c["edges"] = _planar.edge_data(self.vertices()) if planar else None
+        return c["edges"]
+
     def _rows_transposed(self) -> np.ndarray:
         c = self._cache
         if "At" not in c:
@@ -381,8 +389,10 @@ class Polytope:
         ValueError
             Wrong dimension or non-finite entries.
         """
-        return queries.contains(self, points, bool(self._cache.get("empty")),
-                                self._rows_transposed(), self._tolerant_offsets())
+        known_empty = bool(self._cache.get("empty"))
+        return queries.contains(self, points, known_empty, self._rows_transposed(),
+                                self._tolerant_offsets(),
+                                None if known_empty else self._planar_edges())
 
     def support(self, directions: Any) -> np.ndarray | float:
         """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
@@ -774,10 +784,9 @@ class Polytope:
             Empty set, or wrong dimension.
         """
         p = metric.projection_points(points, self.dim)
-        c = self._cache
-        edges = c.get("edges")
-        if edges is None and self.dim == 2 and not self.is_empty() and self.is_bounded():
-            edges = c["edges"] = _planar.edge_data(self.vertices())
+        edges = self._cache.get("edges", False)
+        if edges is False:
+            edges = self._planar_edges() if self.dim == 2 else None
         if edges is not None:  # 2-D, bounded, nonempty: closed form
             At, b_tol = self._rows_transposed(), self._tolerant_offsets()
             if p.ndim == 1:

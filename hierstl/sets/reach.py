@@ -38,11 +38,12 @@ import numpy as np
 from hierstl._validation import check_count, check_matrix, check_vector
 from hierstl.errors import ConvergenceError
 
+from . import _polytope_construction as construction
 from .affine import AffineDynamics
 from .approximation import Approximation, combine, flip
 from .ball import Ball
 from .polytope import Polytope
-from .tolerance import ATOL
+from .tolerance import ORTHOGONAL_RTOL, slack
 from .union import PolytopeUnion
 
 SetLike = Polytope | PolytopeUnion
@@ -53,7 +54,7 @@ def _scaled_orthogonal(M: np.ndarray) -> float | None:
     if M.shape[0] != M.shape[1]:
         return None
     s = np.linalg.svd(M, compute_uv=False)
-    if s[0] - s[-1] <= 1e-12 * max(1.0, s[0]):
+    if s[0] - s[-1] <= ORTHOGONAL_RTOL * max(1.0, s[0]):
         return float(s[0])
     return None
 
@@ -268,7 +269,7 @@ class Predecessor:
         if isinstance(S, Polytope):
             if S.is_empty():
                 return S
-            return Polytope(S.A, S.b - self.erosion(S.A), S.approximation)
+            return construction.from_rows(Polytope, S.A, S.b - self.erosion(S.A), S.approximation)
         pieces = [p for p in S.pieces if not p.is_empty()]
         if len(pieces) <= 1:
             return PolytopeUnion(tuple(self.erode(p) for p in pieces), S.dim, S.approximation)
@@ -338,7 +339,7 @@ class Predecessor:
                 )
             )
             bl = np.concatenate((S.b - S.A @ self.c, Up.b))
-            lifted = Polytope(Al, bl)
+            lifted = construction.from_rows(Polytope, Al, bl)
             return lifted.project(range(n))
         T = S.minkowski_sum(negBU)
         return T.preimage(self.A, self.c)
@@ -368,7 +369,7 @@ class Predecessor:
             r -= e * self.W.radius
             shift = shift + self.E @ self.W.center
             flag = combine(flag, flip(self.W.approximation))
-        if r < -ATOL:
+        if r < -slack(target.radius):
             return Polytope.empty(self.dim, flag)
         R = (max(r, 0.0) + b * self.U.radius) / a
         center = np.linalg.solve(self.A, target.center - shift)
@@ -531,8 +532,8 @@ def _same_set(X: SetLike, Y: SetLike) -> bool:
     if not (X.is_bounded() and Y.is_bounded()):
         return False
     (lx, hx), (ly, hy) = X.bounds(), Y.bounds()
-    scale = max(1.0, float(np.max(np.abs(np.concatenate((lx, hx, ly, hy))))))
-    if np.max(np.abs(lx - ly)) > 1e-9 * scale or np.max(np.abs(hx - hy)) > 1e-9 * scale:
+    tol = slack(float(np.max(np.abs(np.concatenate((lx, hx, ly, hy))))))
+    if np.max(np.abs(lx - ly)) > tol or np.max(np.abs(hx - hy)) > tol:
         return False
     return X.is_subset(Y) and Y.is_subset(X)
 

@@ -2,110 +2,230 @@
 
 Every polytope is stored with **unit-norm rows** (``‖A_i‖₂ = 1``, normalized on construction), so
 an offset ``b_i`` and a slack ``b_i − A_i x`` are Euclidean distances. All tolerances below are
-therefore distances (or dimensionless ratios of distances), comparable across rows and sets.
-The same constants serve the set layer (:class:`~hierstl.sets.Polytope` and friends) and the
-planar engine of the tTLT construction (:mod:`hierstl.ttlt._planar_engine`), which reuses the
-compiled 2-D kernels of :mod:`hierstl.sets._planar` and :mod:`hierstl.sets.planar_batch`.
+therefore distances (or dimensionless ratios), comparable across rows and sets. The same
+constants serve the set layer (:class:`~hierstl.sets.Polytope` and friends) and the planar
+engine of the tTLT construction (:mod:`hierstl.ttlt._planar_engine`), which reuses the compiled
+2-D kernels of :mod:`hierstl.sets._planar` through :mod:`hierstl.sets.planar_batch`.
 
-Constants
----------
-``ATOL``
-    Absolute tolerance on normalized offsets: a point ``x`` satisfies row ``i`` when
-    ``A_i x ≤ b_i + slack(b_i)``, ``slack(b) = ATOL + RTOL·max(1, |b|)`` (see :func:`slack`).
-    The same slack decides containment ``P ⊆ Q`` (support of ``P`` — in 2-D: every vertex —
-    against the offsets of ``Q``), equality of vertices, emptiness in closed-form 2-D code, and
-    whether a Chebyshev radius counts as zero (flat set). In 2-D closed-form code, two points
-    closer than ``ATOL·scale`` coincide (``scale = max(1, max |coordinate or offset|)``): the hull
-    merges them, and an edge shorter than that is no edge.
-``RTOL``
-    Relative part of the slack, scaled by ``max(1, |b_i|)`` so that large workspaces do not break
-    comparisons made at unit scale.
+Scale: the slack is absolute, not relative to the coordinates
+--------------------------------------------------------------
+:func:`slack` ``(s) = ATOL + RTOL·|s|`` is a *distance*: ``ATOL`` (1e-9) is the resolution of the
+set layer, ``RTOL·|s|`` (1e-12 relative) only covers the floating-point rounding of evaluating a
+unit row at coordinates of size ``|s|`` (about 4500 units in the last place). A set's features
+(edges, widths) are therefore resolved to about ``ATOL`` whatever its position, as long as its
+coordinates stay below :data:`MAX_COORDINATE`; beyond it the rounding of double precision
+(and HiGHS's and qhull's absolute tolerances) leave no room, and the set is refused with
+:class:`~hierstl.errors.SetPrecisionError` rather than answered wrongly.
+
+Constants and their direction
+-----------------------------
+Each entry says which way the tolerance errs and why that keeps INNER/OUTER results sound.
+
+``ATOL``, ``RTOL`` (:func:`slack`)
+    Membership ``A_i x ≤ b_i + slack(b_i)``, containment ``h_P(a_j) ≤ b_j + slack(b_j)``,
+    equality of points and vertices, emptiness in closed-form code. *Generous* (a test answered
+    ``True`` may hold only to the slack): used only where accepting a point that far outside
+    keeps the guarantee — every guarantee of the library is stated with margins far above it.
+    In 2-D, membership is Euclidean: a point that passes the relaxed rows but not the exact ones
+    is in the set when its distance to the polygon is at most the slack (so a thin polygon, whose
+    relaxed rows reach far beyond its vertices, does not accept points far away).
 ``ZERO_ROW``
-    A row whose norm is below this before normalization is treated as the constraint ``0 ≤ b_i``
-    (dropped when it holds to ``ATOL``, the set is empty otherwise).
+    A row of norm below it (before normalization) is the constraint ``0 ≤ b_i``: dropped when
+    it holds to the slack, the set is empty otherwise (exact for such rows).
 ``PARALLEL``
-    Two unit normals with ``|n_i × n_j| ≤ PARALLEL`` are parallel: their lines are not
-    intersected (2-D vertex enumeration and clipping).
+    Two unit normals of the *same* direction with ``|n_i × n_j| ≤ PARALLEL`` are parallel
+    (duplicates, 2-D clipping): the smaller offset wins — the set is unchanged up to the angle.
+``ANGLE_TOL``
+    Two normals of *opposite* direction with ``|n_i × n_j| ≤ ANGLE_TOL`` are antiparallel, and a
+    gap ``≥ π − ANGLE_TOL`` between consecutive normal angles makes a 2-D set unbounded. The
+    margin sits at the rounding level of unit normals (about 50 ulp of π), so nearly
+    antiparallel rows that bound a thin set are intersected, not mistaken for parallel ones.
 ``DUPLICATE_RTOL``
-    Two parallel rows of the same direction whose offsets differ by at most
-    ``DUPLICATE_RTOL·scale`` are duplicates; the earlier one is kept (2-D clipping).
-``FLAT_AREA_RTOL``
-    A 2-D polygon of area ``≤ FLAT_AREA_RTOL·scale²`` has no interior: the clipping kernel
-    reports it as lower-dimensional and its vertices come from the rows' intervals (a segment
-    or a point, kept as such).
-``LP_TOL``
-    Results that come out of a linear program (HiGHS primal feasibility ``1e-9`` with our
-    settings) are compared with this looser tolerance.
-``VOLUME_RTOL``
-    Relative tolerance used when two volumes are compared (union merging).
+    Tie-break of parallel rows: offsets within ``DUPLICATE_RTOL·scale`` are the same row, the
+    earlier is kept (representation only).
+``LP_TOL``, ``HIGHS_FEASIBILITY``
+    HiGHS runs with primal/dual feasibility ``HIGHS_FEASIBILITY``; results that come out of a
+    linear program are compared with the looser ``LP_TOL`` (generous, as the slack). LP-based
+    decisions (emptiness, flatness in n-D) use margins relative to ``max(1, |b|)``
+    (:func:`lp_margin`), since HiGHS's absolute tolerances act on the scaled problem.
+``FLAT_RADIUS``
+    A Chebyshev radius below it triggers the (exact) search for implicit equalities: decides
+    only the representation of an n-D set (reduced to its affine hull), not membership.
+``UNIT_ROW``
+    ``Polytope.from_normalized`` accepts rows whose norm differs from 1 by at most this.
+``SINGULAR_RTOL``, ``RANK_RTOL``, ``ORTHOGONAL_RTOL``, ``VERTEX_RANK``
+    Relative singular-value thresholds: a map is inverted only when ``σ_min > SINGULAR_RTOL·σ_max``
+    (else the exact hull/elimination path runs); ``RANK_RTOL`` counts the rank of an image map;
+    a matrix is scaled orthogonal when ``σ_max − σ_min ≤ ORTHOGONAL_RTOL·σ_max`` (closed forms of
+    balls; otherwise the general path or a clear refusal); ``VERTEX_RANK`` is the rank test of
+    the active rows at a candidate vertex. These choose an algorithm, never the answer's flag.
+``ROW_DECIMALS``
+    Rows are deduplicated after rounding to this many decimals (representation only).
+``BOX_RTOL``
+    Bounding-box prefilters (overlap, nesting) are widened by ``BOX_RTOL·scale``: generous, so a
+    prefilter never skips a pair the exact test would accept.
+``VOLUME_RTOL``, ``VOLUME_ATOL``
+    Two pieces merge when ``vol(hull) ≤ vol P + vol Q − vol(P ∩ Q)`` to ``max(VOLUME_RTOL·vol,
+    VOLUME_ATOL)``; the merge is then *confirmed* by exact containment of the hull in the pair,
+    so the tolerance only decides what is tried.
+``ACTIVE_RTOL``, ``MULTIPLIER_TOL``, ``QP_TOL``
+    Projection: Clarabel runs at ``QP_TOL``; its answer is polished on the rows active to
+    ``ACTIVE_RTOL·max(1, |b|)`` and the polish is kept only if feasible to the slack with
+    multipliers ``≥ −MULTIPLIER_TOL`` (otherwise the solver's point stays).
+``MIN_ACCEPTANCE``
+    Not a tolerance: rejection sampling refuses sets whose volume is below this fraction of
+    their bounding box (a clear error instead of a near-endless loop).
+``MAX_COORDINATE``
+    Largest finite offset or coordinate a set may have (:func:`check_offsets`); refuses rather
+    than answers (see above).
 
-Soundness: which way the tolerances push
-----------------------------------------
+Soundness of the kernels that use them
+--------------------------------------
 Sets themselves are never inflated or shrunk on purpose; a result flagged
-:attr:`~hierstl.sets.Approximation.EXACT` is exact up to floating point *and* the slacks below.
+:attr:`~hierstl.sets.Approximation.EXACT` is exact up to floating point *and* the slack.
 
-* **Membership and containment tests** (``contains``, ``is_subset``, ``equals``, the engine's
-  piece containment and pruning): *generous* — they accept points and vertices up to
-  ``slack(b)`` outside a facet. A containment answered ``True`` may hold only to the slack; the
-  pruning it drives removes a piece that lies inside another up to the slack, so a union can
-  lose a sliver of width ``≤ slack``.
 * **Vertex enumeration / clipping** (2-D: :func:`hierstl.sets._planar.vertices_from_hrep` and
   the batched kernels, one clipping kernel): each row's line is clipped exactly by the other
-  rows; an edge shorter than ``ATOL·scale`` is dropped (the polygon changes by at most that
-  length), parallel rows within ``PARALLEL`` are not intersected (a parallel row of the
-  opposite direction empties the line only beyond its slack), and a set whose line intervals
-  are empty by at most ``ATOL·scale`` is kept as a point or segment: ``OUTER`` by at most
-  the tolerance, never inner.
+  rows; an edge shorter than ``slack(scale)`` is dropped (the polygon changes by at most that
+  length); a polygon whose width ``2·area/perimeter`` is at most ``slack(scale)`` has no
+  interior and is kept as a point or segment, as is a set whose line intervals are empty by at
+  most ``slack(scale)``: ``OUTER`` by at most the slack, never inner.
 * **Hull and cleanup** (:func:`~hierstl.sets._planar.hull`, :func:`~hierstl.sets._planar.cleanup`):
   a dropped point lies within the slack of the result (``INNER`` by at most the slack).
+* **Differences** (``Polytope.difference``): a row of ``Q`` cuts ``P`` when ``P`` crosses it by
+  more than the slack; with ``keep_thin=True`` (the over-cover of the complement used by the
+  union ``⊖``) every row that crosses ``P`` at all cuts, so the cover loses nothing to the slack.
 * **Emptiness** (closed-form and LP): a set is empty only when it is infeasible by more than the
   slack — an almost-empty set is kept as a flat (lower-dimensional) one, never dropped silently.
-* **Flatness** (``FLAT_AREA_RTOL``, Chebyshev radius ≤ ``ATOL``): decides only the
-  representation (a segment/point instead of a polygon), not membership.
-
-Since the slack is ``1e-9`` relative to the offsets, these directions matter for certificates
-only at that scale; every guarantee of the library is stated with margins far above it.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numba import njit
+
+from hierstl.errors import SetPrecisionError
 
 ATOL: float = 1e-9
-RTOL: float = 1e-9
+RTOL: float = 1e-12
 ZERO_ROW: float = 1e-12
 PARALLEL: float = 1e-12
+ANGLE_TOL: float = 1e-14
 DUPLICATE_RTOL: float = 1e-12
-FLAT_AREA_RTOL: float = 1e-10
 LP_TOL: float = 1e-7
+HIGHS_FEASIBILITY: float = 1e-9
+FLAT_RADIUS: float = 1e-7
+UNIT_ROW: float = 1e-9
+SINGULAR_RTOL: float = 1e-10
+RANK_RTOL: float = 1e-12
+ORTHOGONAL_RTOL: float = 1e-12
+VERTEX_RANK: float = 1e-9
+ROW_DECIMALS: int = 10
+BOX_RTOL: float = 1e-7
 VOLUME_RTOL: float = 1e-9
+VOLUME_ATOL: float = 1e-12
+ACTIVE_RTOL: float = 1e-6
+MULTIPLIER_TOL: float = 1e-9
+QP_TOL: float = 1e-10
+MIN_ACCEPTANCE: float = 1e-6
+MAX_COORDINATE: float = 1e7
 
 
 def slack(b: np.ndarray | float) -> np.ndarray | float:
-    """Allowed violation of normalized constraints with offsets ``b`` (``ATOL + RTOL·max(1,|b|)``).
+    """Allowed violation of normalized constraints with offsets ``b``: ``ATOL + RTOL·|b|``.
+
+    Also the coincidence distance of points at coordinates of magnitude ``b`` (2-D kernels).
 
     Parameters
     ----------
     b : numpy.ndarray or float
-        Normalized offsets (distances), any shape.
+        Normalized offsets (distances) or a coordinate scale, any shape.
 
     Returns
     -------
     numpy.ndarray or float
         The tolerance, same shape as ``b``.
     """
-    return ATOL + RTOL * np.maximum(1.0, np.abs(b))
-UNIT_ROW: float = 1e-9
-FLAT_RADIUS: float = 1e-7
-SINGULAR_RTOL: float = 1e-10
-QP_TOL: float = 1e-10
-MIN_ACCEPTANCE: float = 1e-6
-MAX_COORDINATE: float = np.inf
+    return ATOL + RTOL * np.abs(b)
+
+
+@njit(cache=True)
+def slack_scalar(b: float) -> float:  # pragma: no cover
+    """:func:`slack` of one offset, for compiled kernels.
+
+    Parameters
+    ----------
+    b : float
+        The offset.
+
+    Returns
+    -------
+    float
+        ``ATOL + RTOL·|b|``.
+    """
+    return ATOL + RTOL * abs(b)
+
+
+def lp_margin(scale: float) -> float:
+    """Margin of LP-based decisions (emptiness, interior) for offsets of magnitude ``scale``.
+
+    Parameters
+    ----------
+    scale : float
+        The largest offset magnitude.
+
+    Returns
+    -------
+    float
+        ``ATOL·max(1, scale)`` (HiGHS's tolerances act on the scaled problem).
+    """
+    return ATOL * max(1.0, scale)
 
 
 def interior_width(width: float, scale: float) -> float:
-    return width * ATOL * max(1.0, scale)
+    """Width a set must exceed to have interior: ``width·slack(scale)``.
+
+    Parameters
+    ----------
+    width : float
+        Multiple of the slack (``10`` drops slivers, ``1`` for strict tests).
+    scale : float
+        Coordinate magnitude of the set.
+
+    Returns
+    -------
+    float
+        The threshold.
+    """
+    return width * float(slack(scale))
 
 
-def check_offsets(values, what: str) -> None:
-    pass
+def check_offsets(values: Any, what: str) -> None:
+    """Refuse finite offsets or coordinates beyond :data:`MAX_COORDINATE`.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Offsets or coordinates (infinite entries are ignored).
+    what : str
+        The operation, used in the error message.
+
+    Raises
+    ------
+    SetPrecisionError
+        If some finite ``|value| > MAX_COORDINATE``.
+    """
+    v = np.abs(np.asarray(values, dtype=float)).ravel()
+    if v.size == 0:
+        return
+    big = np.isfinite(v) & (v > MAX_COORDINATE)
+    if big.any():
+        i = int(np.flatnonzero(big)[0])
+        raise SetPrecisionError(
+            f"{what}: offset or coordinate {v[i]:.6g} (entry {i}) is beyond MAX_COORDINATE = "
+            f"{MAX_COORDINATE:g} (hierstl.sets.tolerance): at that scale double precision "
+            f"cannot resolve the set to its tolerance ATOL = {ATOL:g}; rescale the problem "
+            "(other units)"
+        )

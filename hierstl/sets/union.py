@@ -14,7 +14,7 @@ from . import _planar
 from . import _polytope_construction as construction
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
-from .tolerance import ATOL
+from .tolerance import BOX_RTOL, MIN_ACCEPTANCE, VOLUME_ATOL, VOLUME_RTOL, slack
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,7 +239,7 @@ class PolytopeUnion:
             L2, H2 = _bounds_arrays(theirs)
             fin = np.concatenate((L1, H1, L2, H2)).ravel()
             fin = fin[np.isfinite(fin)]
-            tol = 1e-7 * max(1.0, float(np.max(np.abs(fin))) if fin.size else 1.0)
+            tol = _box_tol(fin)
             overlap = np.all(L1[:, None, :] <= H2[None, :, :] + tol, axis=2) & np.all(
                 L2[None, :, :] <= H1[:, None, :] + tol, axis=2
             )
@@ -475,7 +475,7 @@ class PolytopeUnion:
             c = queue.pop()
             vc = c.volume()
             lo, hi = c.bounds()
-            tol = _box_tol(lo, hi)
+            tol = _box_tol(np.concatenate((lo, hi)))
             overlap = np.flatnonzero(
                 np.all(d_lo <= hi + tol, axis=1) & np.all(lo <= d_hi + tol, axis=1)
             )
@@ -513,7 +513,7 @@ class PolytopeUnion:
             vh = _planar.area(Vh)
         else:
             vh = P.convex_hull(Q).volume()
-        slack_v = max(1e-9 * vh, 1e-12)
+        slack_v = max(VOLUME_RTOL * vh, VOLUME_ATOL)
         if vh > vp + vq + slack_v:
             return None  # vol(P ∪ Q) <= vol P + vol Q < vol H
         inter = P.intersect(Q)
@@ -566,7 +566,7 @@ class PolytopeUnion:
             raise ValueError("sample: the union is unbounded")
         box_vol = float(np.prod(hi - lo))
         ratio = self.volume() / box_vol if box_vol > 0 else 0.0
-        if ratio < 1e-6:
+        if ratio < MIN_ACCEPTANCE:
             raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
         out: list[np.ndarray] = []
         got = 0
@@ -647,36 +647,28 @@ class PolytopeUnion:
         return [p.plot(ax, **kwargs) for p in self.pieces if not p.is_empty()]
 
 
+def _box_tol(values: np.ndarray) -> float:
+    """``BOX_RTOL·scale`` for the finite entries of bounding-box arrays (generous prefilters)."""
+    vals = np.asarray(values, dtype=float).ravel()
+    vals = vals[np.isfinite(vals)]
+    return BOX_RTOL * max(1.0, float(np.max(np.abs(vals))) if vals.size else 1.0)
+
+
 def _boxes_disjoint(P: Polytope, Q: Polytope) -> bool:
-    """Cheap sufficient test for ``P ∩ Q = ∅`` (separated bounding boxes)."""
+    """Cheap sufficient test for ``P ∩ Q = ∅`` (bounding boxes separated by more than the
+    slack)."""
     (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
-    tol = ATOL * max(
-        1.0,
-        float(
-            np.max(np.abs(np.concatenate((hi1, hi2))))
-            if np.all(np.isfinite(hi1)) and np.all(np.isfinite(hi2))
-            else 1.0
-        ),
-    )
+    vals = np.concatenate((hi1, hi2))
+    tol = float(slack(float(np.max(np.abs(vals))))) if np.all(np.isfinite(vals)) else float(
+        slack(1.0))
     return bool(np.any(lo1 > hi2 + tol) or np.any(lo2 > hi1 + tol))
 
 
 def _box_inside(P: Polytope, Q: Polytope) -> bool:
-    """Cheap necessary condition for ``P ⊆ Q`` (bounding boxes nested, to tolerance)."""
+    """Cheap necessary condition for ``P ⊆ Q`` (bounding boxes nested, to ``BOX_RTOL·scale``)."""
     (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
-    tol = 1e-7 * max(
-        1.0,
-        float(np.max(np.abs(np.concatenate((lo1, hi1)))))
-        if np.all(np.isfinite(lo1)) and np.all(np.isfinite(hi1))
-        else 1e-7,
-    )
+    tol = _box_tol(np.concatenate((lo1, hi1)))
     return bool(np.all(lo1 >= lo2 - tol) and np.all(hi1 <= hi2 + tol))
-
-
-def _box_tol(lo: np.ndarray, hi: np.ndarray) -> float:
-    vals = np.concatenate((lo, hi))
-    vals = vals[np.isfinite(vals)]
-    return 1e-7 * max(1.0, float(np.max(np.abs(vals))) if vals.size else 1.0)
 
 
 def _bounds_arrays(ps: Sequence[Polytope]) -> tuple[np.ndarray, np.ndarray]:
@@ -685,10 +677,9 @@ def _bounds_arrays(ps: Sequence[Polytope]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _box_inside_matrix(LO1, HI1, LO2, HI2) -> np.ndarray:
-    """``[i, j]``: box i of the first family lies inside box j of the second (to 1e-7·scale)."""
-    finite = np.concatenate((LO1, HI1, LO2, HI2)).ravel()
-    finite = finite[np.isfinite(finite)]
-    tol = 1e-7 * max(1.0, float(np.max(np.abs(finite))) if finite.size else 1.0)
+    """``[i, j]``: box i of the first family lies inside box j of the second (to
+    ``BOX_RTOL·scale``)."""
+    tol = _box_tol(np.concatenate((LO1, HI1, LO2, HI2)))
     return np.all(LO1[:, None, :] >= LO2[None, :, :] - tol, axis=2) & np.all(
         HI1[:, None, :] <= HI2[None, :, :] + tol, axis=2
     )

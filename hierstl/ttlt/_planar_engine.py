@@ -46,8 +46,8 @@ the edge rows, edge k from vertex k to k + 1), padding columns repeating row 0; 
 h + slack(h) the tolerant offsets of containment tests; ``lo``/``hi`` bounding boxes;
 ``PN``/``Ph``/``Plo``/``Phi`` the rows and bounding box of Pre(piece).
 
-Lower-dimensional pieces. An intersection without interior (a segment or a point: area
-≤ ``FLAT_AREA_RTOL``·scale²) is kept as a *flat* piece (two opposite rows and two caps), as
+Lower-dimensional pieces. An intersection without interior (a segment or a point: width
+2·area/perimeter ≤ ``slack(scale)``) is kept as a *flat* piece (two opposite rows and two caps), as
 the set layer keeps it: its predecessor is full-dimensional, and dropping it would lose a
 full-dimensional part of the next tube entry. Flat pieces of the *input* sets (``wrap``, e.g.
 the segment of ¬O left inside X by an obstacle touching the workspace boundary) are dropped;
@@ -71,7 +71,7 @@ from hierstl.sets.planar_batch import (
     prune_tokens,
     store_put,
 )
-from hierstl.sets.tolerance import ATOL
+from hierstl.sets.tolerance import ATOL, slack
 
 __all__ = ["PlanarEngine"]
 
@@ -112,7 +112,7 @@ class _Polys:
                 N, h = rows_of(i)
                 m = h.shape[0]
                 scale = max(float(np.abs(h).max(initial=0.0)), 1.0)
-                f = hi[i, :m] - lo[i, :m] >= -ATOL * scale
+                f = hi[i, :m] - lo[i, :m] >= -slack(scale)
                 x0 = N[f] * h[f][:, None]
                 T = np.stack((-N[f, 1], N[f, 0]), axis=1)
                 self.seg[i] = np.concatenate((x0 + lo[i, :m][f][:, None] * T,
@@ -146,7 +146,7 @@ def _flat_piece(D: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np
     p0 = D[int(np.argmax(np.abs(D - p1).sum(axis=1)))]
     d = p1 - p0
     length = float(np.hypot(d[0], d[1]))
-    if length <= ATOL * scale:
+    if length <= slack(scale):
         N = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
         V = np.array([p0, p0])
         p1 = p0
