@@ -24,7 +24,7 @@ from . import _polytope_queries as queries
 from . import _representation as rep
 from .approximation import Approximation, combine, flip
 from .memory import guard_entries
-from .tolerance import LP_TOL, SINGULAR_RTOL, slack
+from .tolerance import LP_TOL, SINGULAR_RTOL, rounding, slack
 
 if TYPE_CHECKING:
     from .polytope import Polytope
@@ -48,16 +48,20 @@ def difference_pieces(P: Polytope, other: Polytope, keep_thin: bool, width: floa
         red = construction.from_rows(cls, P.A @ N, P.b - P.A @ x0)
         parts = red.difference(other.preimage(N, x0), keep_thin, _width=width)
         return [p.affine_image(N, x0).with_approximation(flag) for p in parts.pieces]
-    # rows of Q that actually cut P
+    # rows of Q that actually cut P: by more than the slack, or (keep_thin: a cover that loses
+    # nothing) by more than the rounding
+    margin = rounding if keep_thin else slack
     h = np.asarray(P.support(other.A))
-    if not np.any(h > other.b + slack(other.b)):
+    if not np.any(h > other.b + margin(other.b)):
         return []  # P ⊆ Q
     Q = other.remove_redundancy() if other.n_constraints > 2 * other.dim + 4 else other
     h = np.asarray(P.support(Q.A))
-    cut = np.flatnonzero(h > Q.b + slack(Q.b))
+    cut = np.flatnonzero(h > Q.b + margin(Q.b))
     inter = P.intersect(Q)
-    if inter.is_empty() or not (keep_thin or queries.has_interior(inter, width)):
+    if inter.is_empty():
         return [me]
+    if not keep_thin and queries.has_interior(P, width) and not queries.has_interior(inter, width):
+        return [me]  # P and Q only touch (a thin P is cut, its pieces dropped below)
     pieces: list[Polytope] = []
     A_acc, b_acc = P.A, P.b
     for j in cut:

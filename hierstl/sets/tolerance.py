@@ -151,6 +151,23 @@ def slack(b: np.ndarray | float) -> np.ndarray | float:
     return ATOL + RTOL * np.abs(b)
 
 
+def rounding(b: np.ndarray | float) -> np.ndarray | float:
+    """The rounding part of the slack, ``RTOL·|b|`` (what a cover that must lose nothing to the
+    tolerance allows: ``Polytope.difference(keep_thin=True)``).
+
+    Parameters
+    ----------
+    b : numpy.ndarray or float
+        Offsets, any shape.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        ``RTOL·|b|``, same shape.
+    """
+    return RTOL * np.abs(b)
+
+
 @njit(cache=True)
 def slack_scalar(b: float) -> float:  # pragma: no cover
     """:func:`slack` of one offset, for compiled kernels.

@@ -407,7 +407,10 @@ class PolytopeUnion:
         C = H.difference(U, keep_thin=True)  # over-cover the complement: the sound side
         negQ = other.affine_image(-np.eye(self.dim))
         grown = PolytopeUnion(tuple(c.minkowski_sum(negQ) for c in C.pieces), self.dim)
-        res = HQ.difference(grown).simplify()
+        # every piece of (H ⊖ Q) \ grown, cut without slack, then the thin ones dropped: dropping
+        # only shrinks the result, so it stays inside (U ⊖ Q) up to rounding
+        rest = HQ.difference(grown, keep_thin=True).pieces
+        res = self._new([p for p in rest if p.is_full_dimensional()]).simplify()
         return self._new(res.pieces, inner)
 
     def is_subset(self, other: Polytope | PolytopeUnion, strict: bool = False) -> bool:

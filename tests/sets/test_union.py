@@ -6,6 +6,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from hierstl.sets import Approximation, Ball, Polytope, PolytopeUnion
+from hierstl.sets.tolerance import slack
 
 from .strategies import polygons, rng_of, seeds
 
@@ -108,11 +109,10 @@ def test_union_pontryagin_is_sound(pieces, r, seed):
     R = U.pontryagin_difference(Q)
     assert R.approximation.is_inner
     assume(not R.is_empty())
-    # (U ⊖ Q) ⊕ Q ⊆ U, checked by union containment and by sampling. Hypothesis builds
-    # float32 polygons with 1e-7-wide slivers between pieces; containment holds up to such
-    # tolerance-thin strips (see the tolerance policy), so U is relaxed by 1e-6 here
-    U_relaxed = PolytopeUnion(tuple(Polytope(p.A, p.b + 1e-6) for p in U.pieces), 2)
-    assert R.minkowski_sum(Q).is_subset(U_relaxed)
+    # (U ⊖ Q) ⊕ Q ⊆ U, checked by union containment and by sampling; INNER means inside, up to
+    # the documented slack of the tolerance policy (U relaxed by slack(b), no more)
+    U_relaxed = PolytopeUnion(tuple(Polytope(p.A, p.b + slack(p.b)) for p in U.pieces), 2)
+    assert R.minkowski_sum(Q).is_subset(U_relaxed, strict=True)
     X = R.sample(30, rng_of(seed))
     Y = (X[:, None, :] + Q.sample(20, rng_of(seed + 1))[None]).reshape(-1, 2)
     assert np.all(U.contains(Y))
@@ -120,6 +120,38 @@ def test_union_pontryagin_is_sound(pieces, r, seed):
     # are kept, which can shave a tolerance-thin strip)
     lo = U.pontryagin_difference(Q, method="pieces")
     assert lo.is_subset(PolytopeUnion(tuple(Polytope(p.A, p.b + 1e-6) for p in R.pieces), 2))
+
+
+# A union of float32 pieces (a polygon split in two, a notch cut out): the complement method
+# kept a sliver of H ⊖ Q that lay inside the grown complement (its intersection with it was
+# thinner than the interior test), and (U ⊖ Q) ⊕ Q left U by 0.06.
+NOTCHED = [
+    [[-1.8387413024902344, -2.376136541366577], [-0.6394860744476318, -1.503880262374878],
+     [-0.6394860744476318, 0.1932404637336731], [-2.2837510108947754, -0.7548903822898865]],
+    [[-0.6394860744476318, -0.591751217842102], [0.6145898699760437, -0.591751217842102],
+     [2.837932586669922, 1.0253562927246094], [1.200779676437378, 1.254391074180603],
+     [-0.6394860744476318, 0.1932404637336731]],
+    [[-0.6394860744476318, -1.503880262374878], [-0.21034333109855652, -1.19175124168396],
+     [-0.6394860744476318, -1.19175124168396]],
+    [[-0.039486076682806015, -1.067481279373169], [0.6145898699760437, -0.591751217842102],
+     [-0.039486076682806015, -0.591751217842102]],
+    [[-2.2837510108947754, -0.7548903822898865], [1.200779676437378, 1.254391074180603],
+     [-0.6854137182235718, 1.518266201019287], [-2.7673254013061523, 1.006852626800537]],
+]
+
+
+def test_union_pontryagin_complement_is_inside_on_a_notched_union():
+    U = PolytopeUnion(tuple(Polytope.from_vertices(v) for v in NOTCHED))
+    Q = Ball([0.0, 0.0], 0.28964044927082055).inner_polytope(6).with_approximation(
+        Approximation.EXACT)
+    R = U.pontryagin_difference(Q, method="complement")
+    assert R.approximation is Approximation.INNER and not R.is_empty()
+    U_relaxed = PolytopeUnion(tuple(Polytope(p.A, p.b + slack(p.b)) for p in U.pieces), 2)
+    assert R.minkowski_sum(Q).is_subset(U_relaxed, strict=True)
+    rng = rng_of(0)
+    for piece in R.pieces:  # and by sampling each piece's sum with Q
+        S = piece.minkowski_sum(Q)
+        assert np.all(U.contains(S.sample(500, rng)))
 
 
 @given(st.lists(polygons(), min_size=1, max_size=3), seeds())
