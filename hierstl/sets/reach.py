@@ -487,15 +487,7 @@ def backward_reachable_tube(
     ValueError
         If ``steps < 0`` or dimensions differ.
     """
-    steps = check_count(steps, "backward_reachable_tube: steps")
-    if not isinstance(target, Polytope | PolytopeUnion):
-        raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
-    if constraint is not None and constraint.dim != target.dim:
-        raise ValueError("backward_reachable_tube: constraint and target dimensions differ")
-    pre = _operator(pre, "backward_reachable_tube")
-    if pre.dim != target.dim:
-        raise ValueError(f"backward_reachable_tube: target has dimension {target.dim}, the "
-                         f"state has {pre.dim}")
+    steps, pre = _tube_arguments(target, steps, pre, constraint)
     Z0 = _restrict(target, constraint)
     if isinstance(Z0, PolytopeUnion) and simplify:
         Z0 = Z0.simplify()
@@ -506,16 +498,36 @@ def backward_reachable_tube(
         Zn = _restrict(pre(Z, union_method=union_method), constraint)
         if within:
             Zn = _as_union(Z0).union(Zn)
-        if isinstance(Zn, PolytopeUnion) and simplify:
-            Zn = Zn.simplify()
-        if max_pieces is not None and isinstance(Zn, PolytopeUnion) and len(Zn) > max_pieces:
-            Zn = _truncate(Zn, int(max_pieces))
+        Zn = _tidy(Zn, simplify, max_pieces)
         if can_stop and _same_set(Zn, Z):
             tube.extend([Zn] * (steps + 1 - len(tube)))
             break
         tube.append(Zn)
         Z = Zn
     return tuple(tube)
+
+
+def _tube_arguments(target: Any, steps: Any, pre: Any, constraint: Any) -> tuple[int, Predecessor]:
+    """The checked ``steps`` and operator of :func:`backward_reachable_tube`."""
+    steps = check_count(steps, "backward_reachable_tube: steps")
+    if not isinstance(target, Polytope | PolytopeUnion):
+        raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
+    if constraint is not None and constraint.dim != target.dim:
+        raise ValueError("backward_reachable_tube: constraint and target dimensions differ")
+    pre = _operator(pre, "backward_reachable_tube")
+    if pre.dim != target.dim:
+        raise ValueError(f"backward_reachable_tube: target has dimension {target.dim}, the "
+                         f"state has {pre.dim}")
+    return steps, pre
+
+
+def _tidy(Z: SetLike, simplify: bool, max_pieces: int | None) -> SetLike:
+    """A tube entry after the step: simplified, and truncated to ``max_pieces`` (INNER)."""
+    if isinstance(Z, PolytopeUnion) and simplify:
+        Z = Z.simplify()
+    if max_pieces is not None and isinstance(Z, PolytopeUnion) and len(Z) > max_pieces:
+        Z = _truncate(Z, int(max_pieces))
+    return Z
 
 
 def _truncate(Z: PolytopeUnion, k: int) -> PolytopeUnion:
@@ -553,6 +565,18 @@ def _gap(Z: SetLike, Zn: SetLike) -> float:
             return np.inf
         return float(max(0.0, np.max(np.asarray(Z.support(Zn.A)) - Zn.b)))
     return np.nan
+
+
+def _invariant_result(S: SetLike, Zn: SetLike, pre: Predecessor) -> SetLike:
+    """The converged iterate with its flag (see :func:`maximal_controlled_invariant`)."""
+    if Zn.is_empty():
+        return Zn.with_approximation(combine(S.approximation, pre.approximation))
+    exact_op = pre.approximation is Approximation.EXACT
+    if Zn.is_subset(pre(Zn)):
+        own = Approximation.EXACT if exact_op else Approximation.INNER
+    else:
+        own = Approximation.OUTER if exact_op else Approximation.UNKNOWN
+    return Zn.with_approximation(combine(S.approximation, own))
 
 
 def maximal_controlled_invariant(
@@ -617,18 +641,8 @@ def maximal_controlled_invariant(
             Zn = Zn.simplify()
         elif not Zn.is_empty():
             Zn = Zn.remove_redundancy()
-        if Zn.is_empty():
-            out = Zn.with_approximation(combine(S.approximation, pre.approximation))
-            return (out, k) if return_iterations else out
-        if Z.is_subset(_relaxed(Zn, tol)):
-            invariant = Zn.is_subset(pre(Zn))
-            exact_op = pre.approximation is Approximation.EXACT
-            if invariant:
-                own = Approximation.EXACT if exact_op else Approximation.INNER
-            else:
-                own = Approximation.OUTER if exact_op else Approximation.UNKNOWN
-            flag = combine(S.approximation, own)
-            out = Zn.with_approximation(flag)
+        if Zn.is_empty() or Z.is_subset(_relaxed(Zn, tol)):
+            out = _invariant_result(S, Zn, pre)
             return (out, k) if return_iterations else out
         gap = _gap(Z, Zn)
         Z = Zn
