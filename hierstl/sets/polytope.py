@@ -155,9 +155,11 @@ class Polytope:
             answers from every method that uses the V-representation.
         check
             When ``True`` (default), cheap ``O(m n)`` checks run: shapes, finiteness, and unit
-            row norms (``| ‖a_i‖ − 1 | ≤ 1e-9``); each failure is a ``ValueError`` naming the
-            argument and row. ``False`` skips them (for hot loops whose rows are unit by
-            construction); the shapes of ``A``, ``b`` and ``vertices`` are still checked.
+            row norms (``| ‖a_i‖ − 1 | ≤ UNIT_ROW``, :mod:`.tolerance`); each failure is a
+            ``ValueError`` naming the argument and row; offsets beyond ``MAX_COORDINATE`` are a
+            :class:`~hierstl.errors.SetPrecisionError`. ``False`` skips them (for hot loops
+            whose rows are unit by construction); the shapes of ``A``, ``b`` and
+            ``vertices`` are still checked.
 
         Returns
         -------
@@ -382,7 +384,8 @@ class Polytope:
         Returns
         -------
         bool or numpy.ndarray
-            Membership (to the slack of the tolerance policy), shape ``(...)``.
+            Membership (to the slack of the tolerance policy; in 2-D: Euclidean distance to
+            the polygon at most the slack), shape ``(...)``.
 
         Raises
         ------
@@ -597,8 +600,8 @@ class Polytope:
     def is_subset(self, other: Polytope | PolytopeUnion | Ball, strict: bool = False) -> bool:
         """``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
 
-        For a union, parts of ``P`` outside ``Q`` thinner than ``10·ATOL·scale`` are ignored
-        (``strict=True``: thinner than ``ATOL·scale``), see :meth:`difference`.
+        For a union, parts of ``P`` outside ``Q`` thinner than ``10·slack(scale)`` are ignored
+        (``strict=True``: thinner than ``slack(scale)``), see :meth:`difference`.
 
         Polytope: ``h_P(a_j) ≤ b_j`` for every row of ``Q``. Union: ``P`` minus the pieces is
         empty (exact for full-dimensional ``P``; lower-dimensional ``P`` is reduced to its
@@ -609,7 +612,7 @@ class Polytope:
         other : Polytope, PolytopeUnion or Ball
             The candidate superset.
         strict : bool
-            For a union: ignore only slivers thinner than ``ATOL·scale``.
+            For a union: ignore only slivers thinner than ``slack(scale)``.
 
         Returns
         -------
@@ -649,12 +652,14 @@ class Polytope:
 
         Pieces ``P ∩ {a_j x ≥ b_j} ∩ {a_i x ≤ b_i, i < j}`` over the irredundant rows of ``Q``
         that cut ``P``; pieces without interior (inradius-like width ``2·area/perimeter`` in 2-D,
-        Chebyshev radius otherwise, below ``10·ATOL·scale``) are dropped. For full-dimensional
+        Chebyshev radius otherwise, below ``10·slack(scale)``) are dropped. For full-dimensional
         ``P`` the result is the closure of ``P \\ Q`` up to such slivers (flag: ``P``'s, combined
         with ``Q``'s flipped); for lower-dimensional ``P`` it is computed in ``P``'s affine hull.
-        With ``keep_thin=True`` every nonempty piece is kept: the result then covers
-        ``P \\ Q`` with no tolerance loss (possibly plus lower-dimensional pieces on ``∂Q``), the
-        sound side when the difference is subtracted again (union ⊖).
+        A row of ``Q`` cuts ``P`` when ``P`` crosses it by more than the slack. With
+        ``keep_thin=True`` every row that ``P`` crosses by more than the rounding cuts and every
+        nonempty piece is kept: the result then covers ``P \\ Q`` with no tolerance loss
+        (possibly plus lower-dimensional pieces on ``∂Q``), the sound side when the difference
+        is subtracted again (union ⊖).
 
         Parameters
         ----------
@@ -757,7 +762,7 @@ class Polytope:
         ------
         ValueError
             For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
-            acceptance rate is below 1e-6.
+            acceptance rate is below ``MIN_ACCEPTANCE`` (:mod:`.tolerance`).
         """
         return metric.sample(self, n, rng)
 

@@ -410,5 +410,5 @@ def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "unifor
     if Polytope.box(lo, hi).is_subset(S):  # S is the box [lo, hi]
         return lo + (hi - lo) * rng.random((n, dim))
     # the set layer sizes its rejection batches by the acceptance ratio (volume / box volume),
-    # so thin polytopes are sampled too; it refuses ratios below 1e-6 with a clear error
+    # so thin polytopes are sampled too; it refuses ratios below MIN_ACCEPTANCE with a clear error
     return S.sample(n, rng)
