@@ -43,18 +43,27 @@ def contains(P: Polytope, points: Any, known_empty: bool, At: np.ndarray,
             m, "contains (points × facets)", (X.shape[0], m),
             f"{X.shape[0]} points against {m} facets in {P.dim}-D",
         )
-        flat = np.empty(X.shape[0], dtype=bool)
-        for s in range(0, X.shape[0], rows):  # chunked below MAX_DENSE_ENTRIES (exact)
-            Y = X[s : s + rows] @ At
-            ok = (Y <= b_tol).all(axis=1)
-            if edges is not None:
-                band = np.flatnonzero(ok & ~(Y <= P.b).all(axis=1))
-                if band.size:
-                    reach = float(slack(np.max(np.abs(P.b))))
-                    ok[band] = _planar.distance(edges, X[s + band]) <= reach
-            flat[s : s + rows] = ok
+        if X.shape[0] <= rows:
+            flat = _inside(P, X, At, b_tol, edges)
+        else:
+            flat = np.concatenate([_inside(P, X[s : s + rows], At, b_tol, edges)
+                                   for s in range(0, X.shape[0], rows)])  # chunked, exact
         out = flat.reshape(p.shape[:-1])
     return bool(out) if p.ndim == 1 else out
+
+
+def _inside(P: Polytope, X: np.ndarray, At: np.ndarray, b_tol: np.ndarray,
+            edges: Any) -> np.ndarray:
+    """Membership of the points ``X`` (k, n): relaxed rows, then (2-D) the Euclidean test of the
+    points that pass only the relaxed rows."""
+    Y = X @ At
+    ok = (Y <= b_tol).all(axis=1)
+    if edges is not None and ok.any():
+        band = np.flatnonzero(ok & (Y > P.b).any(axis=1))
+        if band.size:
+            reach = float(slack(np.max(np.abs(P.b))))
+            ok[band] = _planar.distance(edges, X[band]) <= reach
+    return ok
 
 
 def support(P: Polytope, directions: Any, V: np.ndarray | None) -> np.ndarray | float:
