@@ -47,7 +47,7 @@ class Ball:
         try:
             r = float(self.radius)
         except (TypeError, ValueError):
-            raise ValueError(f"Ball: radius must be a number, got {self.radius!r}") from None
+            raise TypeError(f"Ball: radius must be a number, got {self.radius!r}") from None
         if not np.isfinite(r) or r < 0:
             raise ValueError(f"Ball: radius must be finite and >= 0, got {r}")
         if not isinstance(self.approximation, Approximation):
