@@ -13,10 +13,11 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import as_float_array, check_count, check_matrix, check_vector, readonly
+from hierstl._validation import as_float_array, check_count, check_matrix, check_vector, readonly
+
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
-from .tolerance import slack
+from .tolerance import ORTHOGONAL_RTOL, slack
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +47,7 @@ class Ball:
         try:
             r = float(self.radius)
         except (TypeError, ValueError):
-            raise ValueError(f"Ball: radius must be a number, got {self.radius!r}") from None
+            raise TypeError(f"Ball: radius must be a number, got {self.radius!r}") from None
         if not np.isfinite(r) or r < 0:
             raise ValueError(f"Ball: radius must be finite and >= 0, got {r}")
         if not isinstance(self.approximation, Approximation):
@@ -231,7 +232,7 @@ class Ball:
         M = check_matrix(M, "affine_image: M", (self.dim, self.dim))
         c = np.zeros(self.dim) if c is None else check_vector(c, "affine_image: c", self.dim)
         s = np.linalg.svd(M, compute_uv=False)
-        if s[0] - s[-1] > 1e-12 * max(1.0, s[0]):
+        if s[0] - s[-1] > ORTHOGONAL_RTOL * max(1.0, s[0]):
             raise ValueError(
                 "affine_image: the image of a ball under a map that is not a scaled orthogonal "
                 "matrix is an ellipsoid; approximate the ball by a polytope first"

@@ -35,14 +35,15 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import check_count, check_matrix, check_vector
 from hierstl.errors import ConvergenceError
 
-from ._checks import check_count, check_matrix, check_vector
+from . import _polytope_construction as construction
 from .affine import AffineDynamics
 from .approximation import Approximation, combine, flip
 from .ball import Ball
 from .polytope import Polytope
-from .tolerance import ATOL
+from .tolerance import ORTHOGONAL_RTOL, slack
 from .union import PolytopeUnion
 
 SetLike = Polytope | PolytopeUnion
@@ -53,7 +54,7 @@ def _scaled_orthogonal(M: np.ndarray) -> float | None:
     if M.shape[0] != M.shape[1]:
         return None
     s = np.linalg.svd(M, compute_uv=False)
-    if s[0] - s[-1] <= 1e-12 * max(1.0, s[0]):
+    if s[0] - s[-1] <= ORTHOGONAL_RTOL * max(1.0, s[0]):
         return float(s[0])
     return None
 
@@ -205,8 +206,25 @@ class Predecessor:
 
     # -- disturbance handling ----------------------------------------------------------------------
 
-    def _erosion(self, rows: np.ndarray) -> np.ndarray:
-        """``h_{EW ⊕ P}(a_i)`` for each row (exact support functions)."""
+    @property
+    def is_disturbed(self) -> bool:
+        """Whether a disturbance or a nonlinearity erodes the target (``W ≠ {0}`` or ``p``)."""
+        return bool(self._pre["disturbed"])
+
+    def erosion(self, rows: np.ndarray) -> np.ndarray:
+        """The support ``h_{EW ⊕ P}(a_i)`` of the disturbance (and nonlinearity bound) in the
+        direction of each row: ``S ⊖ (E W ⊕ P)`` has offsets ``b_i − h_{EW ⊕ P}(a_i)`` (exact).
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            Directions ``a_i``, shape ``(k, n)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(k,)`` support values (zeros without disturbance).
+        """
         h = np.zeros(rows.shape[0])
         if self.W is not None and rows.shape[0]:
             h += np.asarray(self.W.support(rows @ self.E), dtype=float)
@@ -251,7 +269,7 @@ class Predecessor:
         if isinstance(S, Polytope):
             if S.is_empty():
                 return S
-            return Polytope._from_rows(S.A, S.b - self._erosion(S.A), S.approximation)
+            return construction.from_rows(Polytope, S.A, S.b - self.erosion(S.A), S.approximation)
         pieces = [p for p in S.pieces if not p.is_empty()]
         if len(pieces) <= 1:
             return PolytopeUnion(tuple(self.erode(p) for p in pieces), S.dim, S.approximation)
@@ -321,7 +339,7 @@ class Predecessor:
                 )
             )
             bl = np.concatenate((S.b - S.A @ self.c, Up.b))
-            lifted = Polytope._from_rows(Al, bl)
+            lifted = construction.from_rows(Polytope, Al, bl)
             return lifted.project(range(n))
         T = S.minkowski_sum(negBU)
         return T.preimage(self.A, self.c)
@@ -351,7 +369,7 @@ class Predecessor:
             r -= e * self.W.radius
             shift = shift + self.E @ self.W.center
             flag = combine(flag, flip(self.W.approximation))
-        if r < -ATOL:
+        if r < -slack(target.radius):
             return Polytope.empty(self.dim, flag)
         R = (max(r, 0.0) + b * self.U.radius) / a
         center = np.linalg.solve(self.A, target.center - shift)
@@ -469,6 +487,28 @@ def backward_reachable_tube(
     ValueError
         If ``steps < 0`` or dimensions differ.
     """
+    steps, pre = _tube_arguments(target, steps, pre, constraint)
+    Z0 = _restrict(target, constraint)
+    if isinstance(Z0, PolytopeUnion) and simplify:
+        Z0 = Z0.simplify()
+    tube: list[SetLike] = [Z0]
+    Z = Z0
+    can_stop = detect_fixpoint and not (pre.is_disturbed and union_method == "pieces")
+    for _ in range(steps):
+        Zn = _restrict(pre(Z, union_method=union_method), constraint)
+        if within:
+            Zn = _as_union(Z0).union(Zn)
+        Zn = _tidy(Zn, simplify, max_pieces)
+        if can_stop and _same_set(Zn, Z):
+            tube.extend([Zn] * (steps + 1 - len(tube)))
+            break
+        tube.append(Zn)
+        Z = Zn
+    return tuple(tube)
+
+
+def _tube_arguments(target: Any, steps: Any, pre: Any, constraint: Any) -> tuple[int, Predecessor]:
+    """The checked ``steps`` and operator of :func:`backward_reachable_tube`."""
     steps = check_count(steps, "backward_reachable_tube: steps")
     if not isinstance(target, Polytope | PolytopeUnion):
         raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
@@ -478,26 +518,16 @@ def backward_reachable_tube(
     if pre.dim != target.dim:
         raise ValueError(f"backward_reachable_tube: target has dimension {target.dim}, the "
                          f"state has {pre.dim}")
-    Z0 = _restrict(target, constraint)
-    if isinstance(Z0, PolytopeUnion) and simplify:
-        Z0 = Z0.simplify()
-    tube: list[SetLike] = [Z0]
-    Z = Z0
-    can_stop = detect_fixpoint and not (pre._pre["disturbed"] and union_method == "pieces")
-    for _ in range(steps):
-        Zn = _restrict(pre(Z, union_method=union_method), constraint)
-        if within:
-            Zn = _as_union(Z0).union(Zn)
-        if isinstance(Zn, PolytopeUnion) and simplify:
-            Zn = Zn.simplify()
-        if max_pieces is not None and isinstance(Zn, PolytopeUnion) and len(Zn) > max_pieces:
-            Zn = _truncate(Zn, int(max_pieces))
-        if can_stop and _same_set(Zn, Z):
-            tube.extend([Zn] * (steps + 1 - len(tube)))
-            break
-        tube.append(Zn)
-        Z = Zn
-    return tuple(tube)
+    return steps, pre
+
+
+def _tidy(Z: SetLike, simplify: bool, max_pieces: int | None) -> SetLike:
+    """A tube entry after the step: simplified, and truncated to ``max_pieces`` (INNER)."""
+    if isinstance(Z, PolytopeUnion) and simplify:
+        Z = Z.simplify()
+    if max_pieces is not None and isinstance(Z, PolytopeUnion) and len(Z) > max_pieces:
+        Z = _truncate(Z, int(max_pieces))
+    return Z
 
 
 def _truncate(Z: PolytopeUnion, k: int) -> PolytopeUnion:
@@ -514,15 +544,15 @@ def _same_set(X: SetLike, Y: SetLike) -> bool:
     if not (X.is_bounded() and Y.is_bounded()):
         return False
     (lx, hx), (ly, hy) = X.bounds(), Y.bounds()
-    scale = max(1.0, float(np.max(np.abs(np.concatenate((lx, hx, ly, hy))))))
-    if np.max(np.abs(lx - ly)) > 1e-9 * scale or np.max(np.abs(hx - hy)) > 1e-9 * scale:
+    tol = slack(float(np.max(np.abs(np.concatenate((lx, hx, ly, hy))))))
+    if np.max(np.abs(lx - ly)) > tol or np.max(np.abs(hx - hy)) > tol:
         return False
     return X.is_subset(Y) and Y.is_subset(X)
 
 
 def _relaxed(S: SetLike, tol: float) -> SetLike:
     if isinstance(S, Polytope):
-        return Polytope._raw(S.A, S.b + tol, S.approximation)
+        return Polytope.from_normalized(S.A, S.b + tol, S.approximation, check=False)
     return PolytopeUnion(tuple(_relaxed(p, tol) for p in S.pieces), S.dim, S.approximation)
 
 
@@ -535,6 +565,18 @@ def _gap(Z: SetLike, Zn: SetLike) -> float:
             return np.inf
         return float(max(0.0, np.max(np.asarray(Z.support(Zn.A)) - Zn.b)))
     return np.nan
+
+
+def _invariant_result(S: SetLike, Zn: SetLike, pre: Predecessor) -> SetLike:
+    """The converged iterate with its flag (see :func:`maximal_controlled_invariant`)."""
+    if Zn.is_empty():
+        return Zn.with_approximation(combine(S.approximation, pre.approximation))
+    exact_op = pre.approximation is Approximation.EXACT
+    if Zn.is_subset(pre(Zn)):
+        own = Approximation.EXACT if exact_op else Approximation.INNER
+    else:
+        own = Approximation.OUTER if exact_op else Approximation.UNKNOWN
+    return Zn.with_approximation(combine(S.approximation, own))
 
 
 def maximal_controlled_invariant(
@@ -599,18 +641,8 @@ def maximal_controlled_invariant(
             Zn = Zn.simplify()
         elif not Zn.is_empty():
             Zn = Zn.remove_redundancy()
-        if Zn.is_empty():
-            out = Zn.with_approximation(combine(S.approximation, pre.approximation))
-            return (out, k) if return_iterations else out
-        if Z.is_subset(_relaxed(Zn, tol)):
-            invariant = Zn.is_subset(pre(Zn))
-            exact_op = pre.approximation is Approximation.EXACT
-            if invariant:
-                own = Approximation.EXACT if exact_op else Approximation.INNER
-            else:
-                own = Approximation.OUTER if exact_op else Approximation.UNKNOWN
-            flag = combine(S.approximation, own)
-            out = Zn.with_approximation(flag)
+        if Zn.is_empty() or Z.is_subset(_relaxed(Zn, tol)):
+            out = _invariant_result(S, Zn, pre)
             return (out, k) if return_iterations else out
         gap = _gap(Z, Zn)
         Z = Zn

@@ -8,11 +8,13 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import as_float_array, same_dimension
+
 from . import _planar
-from ._checks import as_float_array
+from . import _polytope_construction as construction
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
-from .tolerance import ATOL
+from .tolerance import BOX_RTOL, MIN_ACCEPTANCE, VOLUME_ATOL, VOLUME_RTOL, slack
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,12 +115,6 @@ class PolytopeUnion:
     def _new(self, pieces: Sequence[Polytope], flag: Approximation | None = None) -> PolytopeUnion:
         return PolytopeUnion(tuple(pieces), self.dim, self.approximation if flag is None else flag)
 
-    def _check_dim(self, other: Any, what: str) -> None:
-        if getattr(other, "dim", None) != self.dim:
-            raise ValueError(
-                f"{what}: dimension mismatch, {self.dim} vs {getattr(other, 'dim', other)!r}"
-            )
-
     # -- queries -----------------------------------------------------------------------------------
 
     def is_empty(self) -> bool:
@@ -216,7 +212,7 @@ class PolytopeUnion:
         PolytopeUnion
             The union.
         """
-        self._check_dim(other, "union")
+        same_dimension("union", self.dim, other)
         return PolytopeUnion.of((self, other), self.dim)
 
     def intersect(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
@@ -232,7 +228,7 @@ class PolytopeUnion:
         PolytopeUnion
             The intersection.
         """
-        self._check_dim(other, "intersect")
+        same_dimension("intersect", self.dim, other)
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
         mine = [p for p in self.pieces if not p.is_empty()]
@@ -243,7 +239,7 @@ class PolytopeUnion:
             L2, H2 = _bounds_arrays(theirs)
             fin = np.concatenate((L1, H1, L2, H2)).ravel()
             fin = fin[np.isfinite(fin)]
-            tol = 1e-7 * max(1.0, float(np.max(np.abs(fin))) if fin.size else 1.0)
+            tol = _box_tol(fin)
             overlap = np.all(L1[:, None, :] <= H2[None, :, :] + tol, axis=2) & np.all(
                 L2[None, :, :] <= H1[:, None, :] + tol, axis=2
             )
@@ -266,7 +262,7 @@ class PolytopeUnion:
         PolytopeUnion
             The sum.
         """
-        self._check_dim(other, "minkowski_sum")
+        same_dimension("minkowski_sum", self.dim, other)
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
         return self._new(
@@ -363,7 +359,7 @@ class PolytopeUnion:
         PolytopeUnion
             The closure of the difference.
         """
-        self._check_dim(other, "difference")
+        same_dimension("difference", self.dim, other)
         out: list[Polytope] = []
         for p in self.pieces:
             out.extend(p.difference(other, keep_thin).pieces)
@@ -388,7 +384,7 @@ class PolytopeUnion:
         PolytopeUnion
             Flag: combination of the operands' (``Q`` flipped) and INNER when not exact.
         """
-        self._check_dim(other, "pontryagin_difference")
+        same_dimension("pontryagin_difference", self.dim, other)
         if method not in ("auto", "pieces", "complement"):
             raise ValueError(f"pontryagin_difference: unknown method {method!r}")
         base = combine(self.approximation, flip(other.approximation))
@@ -411,7 +407,10 @@ class PolytopeUnion:
         C = H.difference(U, keep_thin=True)  # over-cover the complement: the sound side
         negQ = other.affine_image(-np.eye(self.dim))
         grown = PolytopeUnion(tuple(c.minkowski_sum(negQ) for c in C.pieces), self.dim)
-        res = HQ.difference(grown).simplify()
+        # every piece of (H ⊖ Q) \ grown, cut without slack, then the thin ones dropped: dropping
+        # only shrinks the result, so it stays inside (U ⊖ Q) up to rounding
+        rest = HQ.difference(grown, keep_thin=True).pieces
+        res = self._new([p for p in rest if p.is_full_dimensional()]).simplify()
         return self._new(res.pieces, inner)
 
     def is_subset(self, other: Polytope | PolytopeUnion, strict: bool = False) -> bool:
@@ -479,7 +478,7 @@ class PolytopeUnion:
             c = queue.pop()
             vc = c.volume()
             lo, hi = c.bounds()
-            tol = _box_tol(lo, hi)
+            tol = _box_tol(np.concatenate((lo, hi)))
             overlap = np.flatnonzero(
                 np.all(d_lo <= hi + tol, axis=1) & np.all(lo <= d_hi + tol, axis=1)
             )
@@ -517,7 +516,7 @@ class PolytopeUnion:
             vh = _planar.area(Vh)
         else:
             vh = P.convex_hull(Q).volume()
-        slack_v = max(1e-9 * vh, 1e-12)
+        slack_v = max(VOLUME_RTOL * vh, VOLUME_ATOL)
         if vh > vp + vq + slack_v:
             return None  # vol(P ∪ Q) <= vol P + vol Q < vol H
         inter = P.intersect(Q)
@@ -525,7 +524,7 @@ class PolytopeUnion:
         if vh > vp + vq - vi + slack_v:
             return None
         flag = combine(P.approximation, Q.approximation)
-        H = Polytope._from_ccw(Vh, flag) if planar else P.convex_hull(Q)
+        H = construction.from_ccw(Polytope, Vh, flag) if planar else P.convex_hull(Q)
         if not H.is_subset(PolytopeUnion((P, Q), self.dim), strict=True):
             return None
         return H.remove_redundancy().with_approximation(flag)
@@ -570,7 +569,7 @@ class PolytopeUnion:
             raise ValueError("sample: the union is unbounded")
         box_vol = float(np.prod(hi - lo))
         ratio = self.volume() / box_vol if box_vol > 0 else 0.0
-        if ratio < 1e-6:
+        if ratio < MIN_ACCEPTANCE:
             raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
         out: list[np.ndarray] = []
         got = 0
@@ -651,36 +650,28 @@ class PolytopeUnion:
         return [p.plot(ax, **kwargs) for p in self.pieces if not p.is_empty()]
 
 
+def _box_tol(values: np.ndarray) -> float:
+    """``BOX_RTOL·scale`` for the finite entries of bounding-box arrays (generous prefilters)."""
+    vals = np.asarray(values, dtype=float).ravel()
+    vals = vals[np.isfinite(vals)]
+    return BOX_RTOL * max(1.0, float(np.max(np.abs(vals))) if vals.size else 1.0)
+
+
 def _boxes_disjoint(P: Polytope, Q: Polytope) -> bool:
-    """Cheap sufficient test for ``P ∩ Q = ∅`` (separated bounding boxes)."""
+    """Cheap sufficient test for ``P ∩ Q = ∅`` (bounding boxes separated by more than the
+    slack)."""
     (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
-    tol = ATOL * max(
-        1.0,
-        float(
-            np.max(np.abs(np.concatenate((hi1, hi2))))
-            if np.all(np.isfinite(hi1)) and np.all(np.isfinite(hi2))
-            else 1.0
-        ),
-    )
+    vals = np.concatenate((hi1, hi2))
+    tol = float(slack(float(np.max(np.abs(vals))))) if np.all(np.isfinite(vals)) else float(
+        slack(1.0))
     return bool(np.any(lo1 > hi2 + tol) or np.any(lo2 > hi1 + tol))
 
 
 def _box_inside(P: Polytope, Q: Polytope) -> bool:
-    """Cheap necessary condition for ``P ⊆ Q`` (bounding boxes nested, to tolerance)."""
+    """Cheap necessary condition for ``P ⊆ Q`` (bounding boxes nested, to ``BOX_RTOL·scale``)."""
     (lo1, hi1), (lo2, hi2) = P.bounds(), Q.bounds()
-    tol = 1e-7 * max(
-        1.0,
-        float(np.max(np.abs(np.concatenate((lo1, hi1)))))
-        if np.all(np.isfinite(lo1)) and np.all(np.isfinite(hi1))
-        else 1e-7,
-    )
+    tol = _box_tol(np.concatenate((lo1, hi1)))
     return bool(np.all(lo1 >= lo2 - tol) and np.all(hi1 <= hi2 + tol))
-
-
-def _box_tol(lo: np.ndarray, hi: np.ndarray) -> float:
-    vals = np.concatenate((lo, hi))
-    vals = vals[np.isfinite(vals)]
-    return 1e-7 * max(1.0, float(np.max(np.abs(vals))) if vals.size else 1.0)
 
 
 def _bounds_arrays(ps: Sequence[Polytope]) -> tuple[np.ndarray, np.ndarray]:
@@ -689,10 +680,9 @@ def _bounds_arrays(ps: Sequence[Polytope]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _box_inside_matrix(LO1, HI1, LO2, HI2) -> np.ndarray:
-    """``[i, j]``: box i of the first family lies inside box j of the second (to 1e-7·scale)."""
-    finite = np.concatenate((LO1, HI1, LO2, HI2)).ravel()
-    finite = finite[np.isfinite(finite)]
-    tol = 1e-7 * max(1.0, float(np.max(np.abs(finite))) if finite.size else 1.0)
+    """``[i, j]``: box i of the first family lies inside box j of the second (to
+    ``BOX_RTOL·scale``)."""
+    tol = _box_tol(np.concatenate((LO1, HI1, LO2, HI2)))
     return np.all(LO1[:, None, :] >= LO2[None, :, :] - tol, axis=2) & np.all(
         HI1[:, None, :] <= HI2[None, :, :] + tol, axis=2
     )

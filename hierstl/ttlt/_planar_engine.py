@@ -13,10 +13,10 @@ How it is fast
 The construction performs a few hundred operations on unions of a handful of small polygons (a
 few dozen half-planes each), so with NumPy the cost was the number of calls on tiny arrays, not
 arithmetic. The heavy operations are therefore compiled kernels of the set layer
-(:mod:`hierstl.sets._planar` and :mod:`hierstl.sets._planar_batch`, Numba, one call per batched
+(:mod:`hierstl.sets.planar_batch`, Numba, one call per batched
 operation), and the engine keeps the bookkeeping:
 
-* **One polygon primitive.** :func:`~hierstl.sets._planar.polygons_from_rows` turns
+* **One polygon primitive.** :func:`~hierstl.sets.planar_batch.polygons_from_rows` turns
   half-plane systems (unit rows) into polygons: for every row, the interval of its line allowed
   by the other rows; the rows with an interval of positive length are the edges, their interval
   starts (sorted by the angle of the normal) the CCW vertices. The H-representation comes out
@@ -25,11 +25,11 @@ operation), and the engine keeps the bookkeeping:
 * **Pre by support functions.** The facet normals of P ⊕ Q are those of P and Q, with offsets
   h_P(n) + h_Q(n) (maxima over vertices). Their preimage under x ↦ A x + c gives the rows of
   Pre(P) directly, and the bounding box of Pre(P) by four more support values
-  (:func:`~hierstl.sets._planar_batch.pre_rows`).
+  (:func:`~hierstl.sets.planar_batch.pre_rows`).
 * **Fused backward step** (:meth:`PlanarEngine.step`: cand = X ∩ Pre(Z) [∪ acc], and whether
   cand equals Z — every recursion of the construction is made of such steps): every candidate
   pair x_i, Pre(z_j) (bounding boxes overlap) not seen before is solved in one kernel call
-  (:func:`~hierstl.sets._planar_batch.polygons_of_pairs`, reading the rows from the store). A
+  (:func:`~hierstl.sets.planar_batch.polygons_of_pairs`, reading the rows from the store). A
   pair whose irredundant rows all come from x_i (x_i ⊆ Pre(z_j)) gives back the piece x_i
   itself, one whose rows all come from Pre(z_j) the piece Pre(z_j); the containment shortcuts
   of the set-layer builder then discard the pairs they make redundant.
@@ -46,8 +46,8 @@ the edge rows, edge k from vertex k to k + 1), padding columns repeating row 0; 
 h + slack(h) the tolerant offsets of containment tests; ``lo``/``hi`` bounding boxes;
 ``PN``/``Ph``/``Plo``/``Phi`` the rows and bounding box of Pre(piece).
 
-Lower-dimensional pieces. An intersection without interior (a segment or a point: area
-≤ ``FLAT_AREA_RTOL``·scale²) is kept as a *flat* piece (two opposite rows and two caps), as
+Lower-dimensional pieces. An intersection without interior (a segment or a point: width
+2·area/perimeter ≤ ``slack(scale)``) is kept as a *flat* piece (two opposite rows and two caps), as
 the set layer keeps it: its predecessor is full-dimensional, and dropping it would lose a
 full-dimensional part of the next tube entry. Flat pieces of the *input* sets (``wrap``, e.g.
 the segment of ¬O left inside X by an obstacle touching the workspace boundary) are dropped;
@@ -62,16 +62,16 @@ from typing import Any
 import numpy as np
 
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
-from hierstl.sets._planar import polygons_from_rows
-from hierstl.sets._planar_batch import (
+from hierstl.sets.planar_batch import (
     contains_tokens,
     covered_piecewise,
+    polygons_from_rows,
     polygons_of_pairs,
     pre_rows,
     prune_tokens,
     store_put,
 )
-from hierstl.sets.tolerance import ATOL
+from hierstl.sets.tolerance import ATOL, slack
 
 __all__ = ["PlanarEngine"]
 
@@ -112,7 +112,7 @@ class _Polys:
                 N, h = rows_of(i)
                 m = h.shape[0]
                 scale = max(float(np.abs(h).max(initial=0.0)), 1.0)
-                f = hi[i, :m] - lo[i, :m] >= -ATOL * scale
+                f = hi[i, :m] - lo[i, :m] >= -slack(scale)
                 x0 = N[f] * h[f][:, None]
                 T = np.stack((-N[f, 1], N[f, 0]), axis=1)
                 self.seg[i] = np.concatenate((x0 + lo[i, :m][f][:, None] * T,
@@ -146,7 +146,7 @@ def _flat_piece(D: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray, np
     p0 = D[int(np.argmax(np.abs(D - p1).sum(axis=1)))]
     d = p1 - p0
     length = float(np.hypot(d[0], d[1]))
-    if length <= ATOL * scale:
+    if length <= slack(scale):
         N = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
         V = np.array([p0, p0])
         p1 = p0
@@ -321,7 +321,7 @@ class PlanarEngine:
 
     def _pre_rows_for(self, toks: np.ndarray) -> None:
         """Rows of Pre(z) = A⁻¹(z ⊕ (−B U) − c) and its bounding box, for pieces z (one
-        compiled call, :func:`hierstl.sets._planar_batch.pre_rows`)."""
+        compiled call, :func:`hierstl.sets.planar_batch.pre_rows`)."""
         st = self.store
         self._pre_done[toks] = True
         pre_rows(toks, st.V, st.cnt, st.N, st.nrow, self.QV, self._qbox_dirs, self._qbox_supp,
