@@ -15,10 +15,6 @@
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
 error), and relative imports are resolved against the importing module.
-
-:data:`PENDING_SPLIT` and :data:`PENDING_PRIVATE_ATTRIBUTES` are temporary: they name what other
-changes of issue 17 are removing and are emptied when those land. Each entry must still be a
-violation (a stale entry fails), so the lists can only shrink.
 """
 
 from __future__ import annotations
@@ -33,48 +29,6 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "hierstl"
 #: The longest a function or method may be, ``def`` line to last line, docstring included.
 MAX_FUNCTION_LINES = 80
-
-#: TEMPORARY (issue 17): functions still over :data:`MAX_FUNCTION_LINES`, each being split by the
-#: owner of its file (sets, ttlt, campaign, figures, bookprose). The lead empties this at merge.
-PENDING_SPLIT: frozenset[str] = frozenset({
-    # sets
-    "hierstl.sets._planar.clip_rows",
-    "hierstl.sets.reach.backward_reachable_tube",
-    "hierstl.sets.reach.maximal_controlled_invariant",
-})
-
-#: TEMPORARY (issue 17): private attributes still read across a module border, as
-#: ``(reading module, attribute)``; the sets helper gives them public names (or binds the
-#: ``Polytope`` method bodies in the class). The lead empties this at merge.
-PENDING_PRIVATE_ATTRIBUTES: frozenset[tuple[str, str]] = frozenset({
-    # Predecessor._erosion read by the online synthesis
-    ("hierstl.ttlt.online", "_erosion"),
-    # the Polytope helpers outside sets/polytope.py: _cache, _raw and the other private methods
-    *{(f"hierstl.sets._polytope_{part}", name)
-      for part, names in {"algebra": ("_cache", "_raw", "_check_dim", "_from_rows", "_from_ccw"),
-                          "construction": ("_cache", "_raw"),
-                          "metric": ("_cache",),
-                          "queries": ("_cache", "_raw")}.items()
-      for name in names},
-    ("hierstl.sets.reach", "_raw"),
-    ("hierstl.sets.reach", "_from_rows"),
-    ("hierstl.sets.union", "_from_ccw"),
-})
-#: TEMPORARY (issue 17): internal modules imported from outside their package, as
-#: ``(importing module, internal module)``; the sets helper makes them public.
-PENDING_PRIVATE_MODULES: frozenset[tuple[str, str]] = frozenset({
-    ("hierstl.ttlt._planar_engine", "hierstl.sets._planar_batch"),
-    ("hierstl.ttlt._planar_engine", "hierstl.sets._planar"),
-})
-
-#: TEMPORARY (issue 17): the one module-level import cycle left, ``sets/polytope.py`` ↔ its
-#: ``sets/_polytope_*.py`` helpers; the sets helper binds the method bodies in the class. A cycle
-#: is tolerated only if every module of it is in this set.
-PENDING_CYCLE: frozenset[str] = frozenset({
-    "hierstl.sets.polytope", "hierstl.sets._polytope_algebra",
-    "hierstl.sets._polytope_construction", "hierstl.sets._polytope_metric",
-    "hierstl.sets._polytope_queries",
-})
 
 #: Top-level modules and subpackages of ``hierstl``, bottom layer first. The first layer holds
 #: the leaf helpers (NumPy only); ``stl`` and ``sets`` are each importable on their own.
@@ -187,17 +141,10 @@ def _long_functions(path: Path) -> dict[str, int]:
 
 @pytest.mark.parametrize("path", MODULES, ids=IDS)
 def test_functions_are_short(path):
-    long = {name: n for name, n in _long_functions(path).items() if name not in PENDING_SPLIT}
+    long = _long_functions(path)
     assert not long, (f"{path.relative_to(PACKAGE.parent)}: functions over {MAX_FUNCTION_LINES} "
                       "lines (split them by idea): "
                       + "; ".join(f"{name} ({n} lines)" for name, n in long.items()))
-
-
-def test_pending_split_is_still_pending():
-    """Every :data:`PENDING_SPLIT` entry names a function that exists and is still too long."""
-    long = {name for path in MODULES for name in _long_functions(path)}
-    stale = sorted(PENDING_SPLIT - long)
-    assert not stale, f"remove from PENDING_SPLIT (split or gone): {stale}"
 
 
 def test_the_length_rule_sees_long_functions():
@@ -240,9 +187,7 @@ def _private_module_imports(path: Path) -> list[tuple[int, str]]:
 
 @pytest.mark.parametrize("path", MODULES, ids=IDS)
 def test_internal_modules_stay_in_their_package(path):
-    me = _dotted(path)
-    bad = [f"line {line}: imports {target}" for line, target in _private_module_imports(path)
-           if (me, target) not in PENDING_PRIVATE_MODULES]
+    bad = [f"line {line}: imports {target}" for line, target in _private_module_imports(path)]
     assert not bad, (f"{path.relative_to(PACKAGE.parent)} imports another package's internal "
                      "module (give what it shares a public name): " + "; ".join(bad))
 
@@ -291,8 +236,8 @@ def _foreign_names(tree: ast.Module) -> set[str]:
 
 def _own_receivers(func: ast.AST, classes: set[str]) -> set[str]:
     """Names in ``func`` that provably hold an object of a class of this module: a parameter
-    annotated with one, or a variable assigned ``C(…)``, ``C.make(…)``, ``type(self)(…)``,
-    ``cls(…)`` or annotated ``C``."""
+    annotated with one, a variable assigned ``C(…)``, ``C.make(…)``, ``type(self)(…)``,
+    ``cls(…)`` or annotated ``C``, or a name checked by ``isinstance(name, C)``."""
     def of_here(expr: ast.AST | None) -> bool:
         if expr is None:
             return False
@@ -319,6 +264,10 @@ def _own_receivers(func: ast.AST, classes: set[str]) -> set[str]:
         elif (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
               and (of_here(node.annotation) or of_here(node.value))):
             own.add(node.target.id)
+        elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+              and node.func.id == "isinstance" and len(node.args) == 2
+              and isinstance(node.args[0], ast.Name) and of_here(node.args[1])):
+            own.add(node.args[0].id)  # narrowed by isinstance(name, C)
     return own
 
 
@@ -366,21 +315,9 @@ def test_no_private_attribute_crosses_a_module_border(path):
     definers = _definers()
     bad = [f"line {line}: {expr} ({attr} is defined in "
            f"{', '.join(sorted(definers[attr] - {me}))})"
-           for line, expr, attr in _private_attribute_reads(path)
-           if (me, attr) not in PENDING_PRIVATE_ATTRIBUTES]
+           for line, expr, attr in _private_attribute_reads(path)]
     assert not bad, (f"{path.relative_to(PACKAGE.parent)} reads private attributes of other "
                      "modules (give them a public name): " + "; ".join(bad))
-
-
-def test_pending_private_crossings_are_still_pending():
-    """Every entry of the pending allowlists is still a crossing (else remove it)."""
-    attrs = {(_dotted(p), attr) for p in MODULES for _, _, attr in _private_attribute_reads(p)}
-    modules = {(_dotted(p), t) for p in MODULES for _, t in _private_module_imports(p)}
-    stale = sorted(PENDING_PRIVATE_ATTRIBUTES - attrs) + sorted(PENDING_PRIVATE_MODULES - modules)
-    cycles = _cycles(_import_graph())
-    if not any(set(c) <= PENDING_CYCLE for c in cycles):
-        stale.append("PENDING_CYCLE (the Polytope cycle is gone)")
-    assert not stale, f"remove from the pending allowlists (no longer crossing): {stale}"
 
 
 def test_the_attribute_rule_sees_crossings(tmp_path, monkeypatch):
@@ -505,7 +442,7 @@ def _cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
 
 def test_no_import_cycle():
     graph = _import_graph()
-    cycles = [c for c in _cycles(graph) if not set(c) <= PENDING_CYCLE]
+    cycles = _cycles(graph)
     described = ["  " + c[0] + "".join(f" →(its line {graph[a][b]}) {b}"
                                        for a, b in zip(c, c[1:], strict=False)) for c in cycles]
     assert not cycles, "module-level import cycles in hierstl:\n" + "\n".join(described)

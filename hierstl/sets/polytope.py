@@ -286,7 +286,7 @@ class Polytope:
         Polytope
             The same set with that flag.
         """
-        obj = self._raw(self.A, self.b, approximation)
+        obj: Polytope = self._raw(self.A, self.b, approximation)
         obj._cache.update(self._cache)
         obj._cache.pop("qp", None)
         return obj
