@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from fractions import Fraction
 
@@ -283,12 +284,22 @@ def test_build_timings_are_measured_once_and_read_back(tmp_path, monkeypatch):
     assert len(calls) == 3  # a measurement of another source or machine is not reused
 
 
-def test_stlpy_verdict_is_read_from_a_results_file(tmp_path):
+def test_stlpy_verdict_is_counted_from_the_table(tmp_path):
     assert report.stlpy_verdict(tmp_path) is None
-    (tmp_path / "stlpy_other.json").write_text('{"rows": []}')
-    assert report.stlpy_verdict(tmp_path) is None
-    (tmp_path / "stlpy_map.json").write_text('{"verdict": "hierstl within 2x of stlpy"}')
-    assert report.stlpy_verdict(tmp_path) == "hierstl within 2x of stlpy (from `stlpy_map.json`)"
+    (tmp_path / "stlpy_table.json").write_text('{"rows": []}')
+    assert report.stlpy_verdict(tmp_path) is None  # not a table document
+    row = {"scenario": "reach_avoid", "T": 10, "horizon": "stlpy", "status": "ok"}
+    rows = [{**row, "w_bar": 0.0, "backend": "ttlt", "success": True},
+            {**row, "w_bar": 0.0, "backend": "micp", "success": False},
+            {**row, "w_bar": 0.01, "backend": "ttlt", "success": False},
+            {**row, "w_bar": 0.01, "backend": "micp", "status": "not applicable"}]
+    (tmp_path / "stlpy_table.json").write_text(json.dumps({"columns": ["ttlt", "micp"],
+                                                           "rows": rows}))
+    verdict = report.stlpy_verdict(tmp_path)
+    assert "1 in all" in verdict and verdict.endswith("(from `stlpy_table.json`)")
+    at_w, at_0 = verdict.split(" — ")[1].split("; ")
+    assert "hierarchy (tTLT) 0" in at_w and "MICP" not in at_w  # not applicable: left out
+    assert "hierarchy (tTLT) 1" in at_0 and "full MICP open loop 0" in at_0
 
 
 def test_headline_box_is_computed(tmp_path, monkeypatch):
@@ -303,5 +314,8 @@ def test_headline_box_is_computed(tmp_path, monkeypatch):
     assert f"{float(ex.direct_radius):.6f} (direct)" in box
     assert "5 disturbance realizations" in box and "ratio 123" in box and "ratio 1610" in box
     assert "placeholder" in box and box.startswith(":::{admonition}")
-    (tmp_path / "stlpy.json").write_text('{"verdict": "agrees"}')
-    assert "agrees (from `stlpy.json`)" in report.headline_results(n_runs=5)
+    rows = [{"scenario": "reach_avoid", "T": 10, "horizon": "stlpy", "status": "ok",
+             "w_bar": 0.0, "backend": "ttlt", "success": True}]
+    (tmp_path / "stlpy_table.json").write_text(json.dumps({"columns": ["ttlt"], "rows": rows}))
+    box = report.headline_results(n_runs=5)
+    assert "hierarchy (tTLT) 1 (from `stlpy_table.json`)" in box and "placeholder" not in box
