@@ -1,19 +1,22 @@
 """Argument checks shared by the layers of hierstl: arrays, counts, precisions and user maps.
 
-Every check raises an error that names the argument (``argument A: expected 3 rows, got
-shape (2, 2)``), never a message from deep inside NumPy. This module imports nothing else of
+Every check raises an error that names the argument (``argument A must have 3 rows,
+got shape (2, 2)``), never a message from deep inside NumPy. This module imports nothing else of
 hierstl (NumPy only), so it sits in the bottom layer below :mod:`hierstl.sets`, which uses it
 for its own array checks; the checks of *set* arguments are in :mod:`hierstl.sets.queries`.
 
 Conventions
 -----------
-* A check of one value takes ``(value, name, …)`` — the value first, the argument's name
-  second (as :func:`positive_precision` ``(eps, name="eps")``, the one ε check of the library);
-  the older ``as_matrix`` / ``as_vector`` / ``real_number`` / ``positive_int`` / ``as_batch``
-  family and the map helpers take the name first, and keep it (their callers span the layers).
-* One exception type per kind of mistake: not a number / not an array of numbers →
-  ``TypeError``; wrong shape, non-finite entry, value out of range, or a count that is not a
-  nonnegative integer (a ``bool``, ``2.5``) → ``ValueError``.
+* Every check takes ``(value, name, …)``: the value first, the name it is reported under second
+  (``"argument P"`` for a bare argument, ``"Pre: E"`` for an argument of a named operation),
+  then what the value must satisfy. The one exception is :func:`broadcast_batch`, whose arrays
+  are variadic.
+* One wording per kind of mistake: a value of the wrong type is ``"<name>: expected a number,
+  got …"`` (``TypeError``); a value out of range is ``"<name>: expected a positive integer, got
+  0"`` (``ValueError``; a count that is a ``bool`` or ``2.5`` is out of range too); an array of
+  the wrong shape is ``"<name> must have shape (2,), got shape (3,)"`` (``ValueError``); a NaN or
+  infinite entry is ``"<name>: non-finite value (NaN or infinite) at index (i, j)"``
+  (``ValueError``).
 """
 
 from __future__ import annotations
@@ -24,26 +27,24 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "check_count",
-    "check_finite",
-    "check_matrix",
-    "check_vector",
-    "float_points",
-    "same_dimension",
-    "output_directory",
-    "positive_precision",
-    "sample_times",
     "as_batch",
     "as_float_array",
     "as_matrix",
     "as_vector",
     "broadcast_batch",
     "call_map",
+    "check_finite",
     "check_map_output",
+    "first_nonfinite",
+    "float_points",
+    "integer_at_least",
     "make_rng",
-    "positive_int",
+    "output_directory",
+    "positive_precision",
     "readonly",
     "real_number",
+    "same_dimension",
+    "sample_times",
 ]
 
 
@@ -127,170 +128,61 @@ def float_points(value: Any, name: str) -> np.ndarray:
     return as_float_array(value, name)
 
 
-def check_matrix(value: Any, name: str, shape: tuple[int | None, int | None]) -> np.ndarray:
-    """A finite 2-D float array whose axes have the given lengths (``None``: any).
+def first_nonfinite(arr: np.ndarray) -> tuple[int, ...] | None:
+    """The index of the first NaN or infinite entry of ``arr``, or ``None`` when all are finite.
 
     Parameters
     ----------
-    value : array_like
-        The matrix.
-    name : str
-        The argument name used in error messages.
-    shape : tuple of (int or None)
-        Required lengths of the two axes.
+    arr : numpy.ndarray
+        The values.
 
     Returns
     -------
-    numpy.ndarray
-        The matrix as floats.
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is not numeric.
-    ValueError
-        If it is not 2-D, an axis has the wrong length, or an entry is not finite.
+    tuple of int or None
+        The index (one entry per axis), or ``None``.
     """
-    M = as_float_array(value, name)
-    if M.ndim != 2:
-        raise ValueError(f"{name} must be a 2-D array, got shape {M.shape}")
-    for k, (want, got) in enumerate(zip(shape, M.shape, strict=True)):
-        if want is not None and want != got:
-            raise ValueError(f"{name} has shape {M.shape}; axis {k} must have length {want}")
-    if not np.all(np.isfinite(M)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(M))[0])
-        raise ValueError(f"{name} has a non-finite entry at position {bad}")
-    return M
+    bad = ~np.isfinite(arr)
+    if not bad.any():
+        return None
+    return tuple(int(i) for i in np.argwhere(bad)[0])
 
 
-def check_vector(value: Any, name: str, n: int) -> np.ndarray:
-    """A finite float vector of shape ``(n,)``.
+def check_finite(arr: np.ndarray, name: str) -> None:
+    """Refuse NaN and infinity, naming the first bad index.
 
     Parameters
     ----------
-    value : array_like
-        The vector.
-    name : str
-        The argument name used in error messages.
-    n : int
-        Required length.
-
-    Returns
-    -------
-    numpy.ndarray
-        The vector as floats.
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is not numeric.
-    ValueError
-        If the shape is not ``(n,)`` or an entry is not finite.
-    """
-    v = as_float_array(value, name)
-    if v.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} has a non-finite entry at index {int(np.argmin(np.isfinite(v)))}")
-    return v
-
-
-def _is_integer(value: Any) -> bool:
-    return not isinstance(value, bool) and isinstance(value, int | np.integer)
-
-
-def check_count(value: Any, name: str) -> int:
-    """A nonnegative integer count (``int`` or NumPy integer).
-
-    ``bool`` and floats such as ``2.5`` are refused rather than silently truncated.
-
-    Parameters
-    ----------
-    value : object
-        The count.
+    arr : numpy.ndarray
+        The values.
     name : str
         The argument name used in the error message.
 
-    Returns
-    -------
-    int
-        The count.
-
     Raises
     ------
     ValueError
-        If ``value`` is not an integer ``≥ 0``.
+        If an entry is not finite.
     """
-    if not _is_integer(value) or value < 0:
-        raise ValueError(f"{name} must be a nonnegative integer, got {value!r}")
-    return int(value)
-
-
-def same_dimension(what: str, dim: int, other: Any) -> None:
-    """Refuse an operand whose ``dim`` differs from ``dim``.
-
-    Parameters
-    ----------
-    what : str
-        The operation, used in the error message.
-    dim : int
-        The dimension required.
-    other : object
-        The operand (anything with a ``dim`` attribute).
-
-    Raises
-    ------
-    ValueError
-        If ``other.dim != dim`` (or ``other`` has no ``dim``).
-    """
-    if getattr(other, "dim", None) != dim:
-        raise ValueError(f"{what}: dimension mismatch, {dim} vs {getattr(other, 'dim', other)!r}")
-
-
-def real_number(name: str, value: Any) -> float:
-    """``float(value)`` with an error naming the argument (booleans are refused).
-
-    Parameters
-    ----------
-    name : str
-        The argument name used in the error message.
-    value : object
-        The number.
-
-    Returns
-    -------
-    float
-        The value.
-
-    Raises
-    ------
-    TypeError
-        If ``value`` is a boolean or not a number.
-    """
-    if isinstance(value, bool):
-        raise TypeError(f"argument {name}: expected a number, got {value!r}")
-    try:
-        return float(value)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"argument {name}: expected a number, got {value!r}") from exc
+    index = first_nonfinite(arr)
+    if index is not None:
+        raise ValueError(f"{name}: non-finite value (NaN or infinite) at index {index}")
 
 
 def as_matrix(
-    name: str, value: Any, rows: int | None = None, cols: int | None = None
+    value: Any, name: str, rows: int | None = None, cols: int | None = None
 ) -> np.ndarray:
-    """A finite, read-only 2-D float matrix of the expected shape.
+    """A finite, read-only 2-D float matrix with the given numbers of rows and columns.
 
     A scalar is read as ``value·I`` when ``rows == cols`` is given; a vector as a column when
     ``cols == 1``.
 
     Parameters
     ----------
-    name : str
-        The argument name used in error messages.
     value : array_like
         The matrix.
+    name : str
+        The argument name used in error messages (``"argument P"``, ``"Pre: E"``).
     rows, cols : int, optional
-        Required numbers of rows and columns.
+        Required numbers of rows and columns (``None``: any).
 
     Returns
     -------
@@ -302,38 +194,38 @@ def as_matrix(
     TypeError
         If ``value`` is not numeric.
     ValueError
-        If the shape is wrong or an entry is NaN or infinite.
+        If the shape is wrong or an entry is NaN or infinite (its position is named).
     """
-    try:
-        m = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"argument {name}: expected a numeric matrix, got {value!r}") from exc
-    if m.ndim == 0 and rows is not None and cols is not None and rows == cols:
+    m = as_float_array(value, name)
+    if m.ndim == 0 and rows is not None and rows == cols:
         m = float(m) * np.eye(rows)
     if m.ndim == 1 and cols == 1:
         m = m[:, None]
     if m.ndim != 2:
-        raise ValueError(f"argument {name}: expected a 2-D matrix, got shape {m.shape}")
+        raise ValueError(f"{name} must be a 2-D array, got shape {m.shape}")
     if rows is not None and m.shape[0] != rows:
-        raise ValueError(f"argument {name}: expected {rows} rows, got shape {m.shape}")
+        raise ValueError(f"{name} must have {rows} rows, got shape {m.shape}")
     if cols is not None and m.shape[1] != cols:
-        raise ValueError(f"argument {name}: expected {cols} columns, got shape {m.shape}")
-    if not np.all(np.isfinite(m)):
-        raise ValueError(f"argument {name}: contains NaN or infinite entries")
+        raise ValueError(f"{name} must have {cols} columns, got shape {m.shape}")
+    check_finite(m, name)
     return readonly(m)
 
 
-def as_vector(name: str, value: Any, dim: int | None = None) -> np.ndarray:
-    """A finite, read-only 1-D float vector (a scalar is repeated ``dim`` times).
+def as_vector(
+    value: Any, name: str, dim: int | None = None, *, repeat_scalar: bool = False
+) -> np.ndarray:
+    """A finite, read-only 1-D float vector of length ``dim``.
 
     Parameters
     ----------
-    name : str
-        The argument name used in error messages.
     value : array_like
         The vector.
+    name : str
+        The argument name used in error messages.
     dim : int, optional
-        Required length.
+        Required length (``None``: any).
+    repeat_scalar : bool, optional
+        Read a scalar as ``dim`` copies of it (``False``, the default, refuses a scalar).
 
     Returns
     -------
@@ -345,57 +237,27 @@ def as_vector(name: str, value: Any, dim: int | None = None) -> np.ndarray:
     TypeError
         If ``value`` is not numeric.
     ValueError
-        If the shape is wrong or an entry is NaN or infinite.
+        If the shape is wrong or an entry is NaN or infinite (its index is named).
     """
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"argument {name}: expected a numeric vector, got {value!r}") from exc
-    if v.ndim == 0 and dim is not None:
+    v = as_float_array(value, name)
+    if v.ndim == 0 and dim is not None and repeat_scalar:
         v = np.full(dim, float(v))
-    if v.ndim != 1:
-        raise ValueError(f"argument {name}: expected a 1-D vector, got shape {v.shape}")
-    if dim is not None and v.shape[0] != dim:
-        raise ValueError(f"argument {name}: expected length {dim}, got {v.shape[0]}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"argument {name}: contains NaN or infinite entries")
+    if v.ndim != 1 or (dim is not None and v.shape[0] != dim):
+        want = "a 1-D array" if dim is None else f"shape ({dim},)"
+        raise ValueError(f"{name} must have {want}, got shape {v.shape}")
+    check_finite(v, name)
     return readonly(v)
 
 
-def positive_int(name: str, value: Any) -> int:
-    """A positive integer (``bool`` refused).
-
-    Parameters
-    ----------
-    name : str
-        The argument name used in the error message.
-    value : object
-        The number.
-
-    Returns
-    -------
-    int
-        The value.
-
-    Raises
-    ------
-    ValueError
-        If ``value`` is not an integer ``≥ 1``.
-    """
-    if not _is_integer(value) or value < 1:
-        raise ValueError(f"argument {name}: expected a positive integer, got {value!r}")
-    return int(value)
-
-
-def as_batch(name: str, value: Any, dim: int) -> np.ndarray:
+def as_batch(value: Any, name: str, dim: int) -> np.ndarray:
     """A finite batched float array whose last axis has length ``dim``.
 
     Parameters
     ----------
-    name : str
-        The argument name used in error messages.
     value : array_like
         Shape ``(…, dim)``.
+    name : str
+        The argument name used in error messages.
     dim : int
         Length of the last axis.
 
@@ -411,22 +273,103 @@ def as_batch(name: str, value: Any, dim: int) -> np.ndarray:
     ValueError
         If the last axis has the wrong length or an entry is not finite (the index is named).
     """
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"argument {name}: expected a numeric array, got {type(value)}") from exc
+    a = as_float_array(value, name)
     if a.ndim == 0 or a.shape[-1] != dim:
-        raise ValueError(
-            f"argument {name}: expected last axis of length {dim}, got shape {a.shape}"
-        )
-    if not np.all(np.isfinite(a)):
-        bad = np.argwhere(~np.isfinite(a))[0]
-        raise ValueError(f"argument {name}: non-finite entry at index {tuple(int(i) for i in bad)}")
+        raise ValueError(f"{name} must have a last axis of length {dim}, got shape {a.shape}")
+    check_finite(a, name)
     return a
+
+
+def _is_integer(value: Any) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int | np.integer)
+
+
+def integer_at_least(value: Any, name: str, minimum: int) -> int:
+    """An integer ``≥ minimum`` (``int`` or NumPy integer): a count, a dimension, a step number.
+
+    ``bool`` and floats such as ``2.5`` are refused rather than silently truncated.
+
+    Parameters
+    ----------
+    value : object
+        The number.
+    name : str
+        The argument name used in the error message.
+    minimum : int
+        The least value allowed (``0`` for a count, ``1`` for a dimension).
+
+    Returns
+    -------
+    int
+        The value.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not an integer ``≥ minimum``.
+    """
+    if not _is_integer(value) or value < minimum:
+        what = {0: "a nonnegative integer", 1: "a positive integer"}.get(
+            minimum, f"an integer >= {minimum}"
+        )
+        raise ValueError(f"{name}: expected {what}, got {value!r}")
+    return int(value)
+
+
+def real_number(value: Any, name: str) -> float:
+    """``float(value)`` with an error naming the argument (booleans are refused).
+
+    Parameters
+    ----------
+    value : object
+        The number.
+    name : str
+        The argument name used in the error message.
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is a boolean or not a number.
+    """
+    if isinstance(value, bool):
+        raise TypeError(f"{name}: expected a number, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected a number, got {value!r}") from exc
+
+
+def same_dimension(other: Any, dim: int, what: str) -> None:
+    """Refuse an operand whose ``dim`` differs from ``dim``.
+
+    Parameters
+    ----------
+    other : object
+        The operand (anything with a ``dim`` attribute).
+    dim : int
+        The dimension required.
+    what : str
+        The operation, used in the error message.
+
+    Raises
+    ------
+    ValueError
+        If ``other.dim != dim`` (or ``other`` has no ``dim``).
+    """
+    if getattr(other, "dim", None) != dim:
+        raise ValueError(f"{what}: dimension mismatch, {dim} vs {getattr(other, 'dim', other)!r}")
 
 
 def broadcast_batch(names: str, *arrays: np.ndarray) -> tuple[int, ...]:
     """Common batch shape of ``arrays`` (last axis excluded).
+
+    The one check of several values at once: the names come first because the arrays are
+    variadic.
 
     Parameters
     ----------
@@ -484,15 +427,15 @@ def make_rng(seed: Any) -> np.random.Generator:
 # ----------------------------------------------------------------------------------------------
 
 
-def call_map(name: str, fn: Callable[..., Any], *args: np.ndarray) -> Any:
+def call_map(fn: Callable[..., Any], name: str, *args: np.ndarray) -> Any:
     """``fn(*args)``; an exception inside the user's map is re-raised naming the map.
 
     Parameters
     ----------
-    name : str
-        The map's name (``"f"``, ``"interface u_v"``).
     fn : callable
         The user's batched map.
+    name : str
+        The map's name (``"f"``, ``"interface u_v"``).
     *args : numpy.ndarray
         Its arguments.
 
@@ -514,16 +457,16 @@ def call_map(name: str, fn: Callable[..., Any], *args: np.ndarray) -> Any:
 
 
 def check_map_output(
-    name: str, out: Any, shape: tuple[int, ...], finite: bool = True
+    out: Any, name: str, shape: tuple[int, ...], finite: bool = True
 ) -> np.ndarray:
     """What a user's map returned, as a float array of the expected shape.
 
     Parameters
     ----------
-    name : str
-        The map's name used in error messages.
     out : array_like
         The map's value.
+    name : str
+        The map's name used in error messages.
     shape : tuple of int
         The expected shape.
     finite : bool
@@ -547,8 +490,8 @@ def check_map_output(
         raise TypeError(f"{name} returned {type(out).__name__}, not a numeric array") from exc
     if out.shape != shape:
         raise ValueError(f"{name} returned an array of shape {out.shape}, expected {shape}")
-    if finite and not np.all(np.isfinite(out)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(out))[0])
+    bad = first_nonfinite(out) if finite else None
+    if bad is not None:
         raise ValueError(f"{name} returned a non-finite value at index {bad}")
     return out
 
@@ -556,27 +499,6 @@ def check_map_output(
 # ----------------------------------------------------------------------------------------------
 # figures and recordings: finiteness, precisions, sample times, output folders
 # ----------------------------------------------------------------------------------------------
-
-
-def check_finite(arr: np.ndarray, name: str) -> None:
-    """Refuse NaN and infinity, naming the first bad index.
-
-    Parameters
-    ----------
-    arr : numpy.ndarray
-        The values.
-    name : str
-        The argument name used in the error message.
-
-    Raises
-    ------
-    ValueError
-        If an entry is not finite.
-    """
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(f"{name}: non-finite value at index {index}")
 
 
 def positive_precision(eps: Any, name: str = "eps") -> float:
@@ -601,7 +523,7 @@ def positive_precision(eps: Any, name: str = "eps") -> float:
     ValueError
         If it is not finite and positive.
     """
-    value = real_number(name, eps)
+    value = real_number(eps, f"argument {name}")
     if not np.isfinite(value) or value <= 0:
         raise ValueError(f"argument {name}: expected a positive precision, got {eps!r}")
     return value

@@ -99,10 +99,10 @@ def _error_model(
         if nx != nz:
             raise ValueError(f"argument P: required when n_x = {nx} ≠ n_z = {nz}")
         P = np.eye(nx)
-    P = as_matrix("P", P, rows=nx, cols=nz)
+    P = as_matrix(P, "argument P", rows=nx, cols=nz)
     if R is None:
         R = np.linalg.lstsq(con.B, P @ ab.B, rcond=None)[0]
-    R = as_matrix("R", R, rows=con.n_u, cols=ab.n_u)
+    R = as_matrix(R, "argument R", rows=con.n_u, cols=ab.n_u)
     scale = max(1.0, float(np.linalg.norm(con.A)), float(np.linalg.norm(con.B)))
     for label, lhs, rhs in (
         ("A P = P F", con.A @ P, P @ ab.A),
@@ -159,7 +159,9 @@ def _input_set(center: np.ndarray, s: float, kind: str) -> Any:
 
 def _center(center: Any, n_v: int) -> np.ndarray:
     """The centre ``c_v`` of ``U′`` (default 0), validated: finite, shape ``(n_v,)``."""
-    return np.zeros(n_v) if center is None else as_vector("center", center, n_v)
+    if center is None:
+        return np.zeros(n_v)
+    return as_vector(center, "argument center", n_v, repeat_scalar=True)
 
 
 def _check_kind(kind: str) -> str:

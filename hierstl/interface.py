@@ -24,7 +24,7 @@ from hierstl._validation import (
     as_matrix,
     broadcast_batch,
     call_map,
-    positive_int,
+    integer_at_least,
     readonly,
 )
 from hierstl.simulation import AbstractTrajectory, Trajectory, initial_batch
@@ -42,9 +42,9 @@ __all__ = [
 
 
 def _check_args(n_v: int, n_x: int, n_z: int, v: Any, x: Any, z: Any) -> tuple[np.ndarray, ...]:
-    v = as_batch("v", v, n_v)
-    x = as_batch("x", x, n_x)
-    z = as_batch("z", z, n_z)
+    v = as_batch(v, "argument v", n_v)
+    x = as_batch(x, "argument x", n_x)
+    z = as_batch(z, "argument z", n_z)
     return v, x, z, broadcast_batch("v, x, z", v, x, z)
 
 
@@ -79,11 +79,11 @@ class ControlInterface:
         if not callable(self.fn):
             raise TypeError("argument fn: expected a callable u_v(v, x, z)")
         for nm in ("n_v", "n_x", "n_z", "n_u"):
-            object.__setattr__(self, nm, positive_int(nm, getattr(self, nm)))
+            object.__setattr__(self, nm, integer_at_least(getattr(self, nm), f"argument {nm}", 1))
 
     def __call__(self, v: Any, x: Any, z: Any) -> np.ndarray:
         v, x, z, shape = _check_args(self.n_v, self.n_x, self.n_z, v, x, z)
-        raw = call_map(f"interface {self.name}", self.fn, v, x, z)
+        raw = call_map(self.fn, f"interface {self.name}", v, x, z)
         try:
             out = np.asarray(raw, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -130,12 +130,12 @@ class AffineInterface:
     name: str = "u_v"
 
     def __post_init__(self) -> None:
-        K = as_matrix("K", self.K)
+        K = as_matrix(self.K, "argument K")
         n_u, n_x = K.shape
-        P = as_matrix("P", self.P, rows=n_x)
+        P = as_matrix(self.P, "argument P", rows=n_x)
         n_z = P.shape[1]
-        R = as_matrix("R", self.R, rows=n_u)
-        Q = as_matrix("Q", self.Q, rows=n_u, cols=n_z)
+        R = as_matrix(self.R, "argument R", rows=n_u)
+        Q = as_matrix(self.Q, "argument Q", rows=n_u, cols=n_z)
         for nm, val in (("R", R), ("Q", Q), ("K", K), ("P", P)):
             object.__setattr__(self, nm, val)
 
@@ -205,8 +205,8 @@ def paper_interface(K: Any, dim: int | None = None) -> AffineInterface:
     if Karr.ndim == 0:
         if dim is None:
             raise ValueError("argument dim: required when K is a scalar (K·I of which size?)")
-        Karr = float(Karr) * np.eye(positive_int("dim", dim))
-    Km = as_matrix("K", Karr)
+        Karr = float(Karr) * np.eye(integer_at_least(dim, "argument dim", 1))
+    Km = as_matrix(Karr, "argument K")
     n = Km.shape[1]
     if Km.shape != (n, n):
         raise ValueError(
@@ -346,7 +346,7 @@ def simulate_closed_loop(
             "argument v: give the abstract inputs as an array; for feedback laws on z run "
             "AbstractSystem.simulate first and pass its v"
         )
-    v_arr = as_batch("v", v, abstract.n_v)
+    v_arr = as_batch(v, "argument v", abstract.n_v)
     if v_arr.ndim not in (2, 3) or v_arr.shape[-2] == 0:
         raise ValueError(
             f"argument v: expected shape (T, {abstract.n_v}) or (runs, T, {abstract.n_v}) with "

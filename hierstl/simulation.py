@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import as_batch, call_map, make_rng, positive_int
+from hierstl._validation import as_batch, call_map, integer_at_least, make_rng
 from hierstl.sets.queries import SetLike, sample_set, set_contains, set_dimension
 
 __all__ = [
@@ -62,8 +62,8 @@ def sample_disturbances(
     ValueError
         For a bad count, an unknown model, ``w = 0 ∉ W`` with ``"zero"``, or a bad seed.
     """
-    n_runs = positive_int("n_runs", n_runs)
-    n_steps = positive_int("n_steps", n_steps)
+    n_runs = integer_at_least(n_runs, "argument n_runs", 1)
+    n_steps = integer_at_least(n_steps, "argument n_steps", 1)
     dim = set_dimension(W, "W")
     if kind == "zero":
         if not bool(set_contains(W, np.zeros(dim))):
@@ -105,7 +105,7 @@ def validate_disturbances(
         For a bad shape or a point outside ``W`` (run and step named).
     """
     dim = set_dimension(W, "W")
-    a = as_batch("disturbances", w, dim)
+    a = as_batch(w, "argument disturbances", dim)
     if a.ndim == 2:
         a = np.broadcast_to(a, (n_runs or 1, *a.shape))
     if a.ndim != 3:
@@ -213,7 +213,7 @@ def initial_batch(name: str, x0: Any, dim: int, n_runs: int | None) -> np.ndarra
     ValueError
         For a bad shape or a run count that disagrees with ``n_runs``.
     """
-    x0 = as_batch(name, x0, dim)
+    x0 = as_batch(x0, f"argument {name}", dim)
     if x0.ndim == 1:
         x0 = np.broadcast_to(x0, (n_runs or 1, dim))
     if x0.ndim != 2:
@@ -255,7 +255,7 @@ def input_provider(
     """
     if callable(inputs):
         def law(k: int, s: np.ndarray) -> np.ndarray:
-            raw = call_map(f"input law (step {k})", lambda st: inputs(k, st), s)
+            raw = call_map(lambda st: inputs(k, st), f"input law (step {k})", s)
             try:
                 out = np.asarray(raw, dtype=float)
             except (TypeError, ValueError) as exc:
@@ -273,7 +273,7 @@ def input_provider(
             return out
 
         return law
-    a = as_batch(name, inputs, dim)
+    a = as_batch(inputs, f"argument {name}", dim)
     if a.ndim == 2:
         a = np.broadcast_to(a, (n_runs, *a.shape))
     if a.ndim != 3 or a.shape[0] != n_runs or a.shape[1] < n_steps:

@@ -30,7 +30,7 @@ from hierstl._validation import (
     broadcast_batch,
     call_map,
     check_map_output,
-    positive_int,
+    integer_at_least,
     readonly,
 )
 from hierstl.sets.affine import AffineDynamics
@@ -118,8 +118,8 @@ def _times(sampling: float | np.ndarray, n_steps: int) -> np.ndarray:
 
 
 def _probe_map(name: str, fn: BatchMap, args: tuple[np.ndarray, ...], out_dim: int) -> None:
-    out = call_map(name, fn, *args)
-    check_map_output(name, out, (*args[0].shape[:-1], out_dim), finite=False)
+    out = call_map(fn, name, *args)
+    check_map_output(out, name, (*args[0].shape[:-1], out_dim), finite=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +154,7 @@ class ConcreteSystem:
 
     def __post_init__(self) -> None:
         for nm in ("n_x", "n_u", "n_w", "n_y"):
-            object.__setattr__(self, nm, positive_int(nm, getattr(self, nm)))
+            object.__setattr__(self, nm, integer_at_least(getattr(self, nm), f"argument {nm}", 1))
         if not callable(self.f) or not callable(self.h):
             raise TypeError("arguments f and h: expected batched callables")
         for nm, dim in (("U", self.n_u), ("W", self.n_w)):
@@ -226,7 +226,7 @@ class ConcreteSystem:
         ValueError
             If ``n_steps`` is not positive or exceeds an explicit times array.
         """
-        return _times(self.sampling_period, positive_int("n_steps", n_steps))
+        return _times(self.sampling_period, integer_at_least(n_steps, "argument n_steps", 1))
 
     def step(self, x: Any, u: Any, w: Any) -> np.ndarray:
         """One batched step ``f(x, u, w)`` with validated shapes.
@@ -246,11 +246,11 @@ class ConcreteSystem:
         ValueError
             For bad shapes or non-finite values (named), or a failing ``f``.
         """
-        x = as_batch("x", x, self.n_x)
-        u = as_batch("u", u, self.n_u)
-        w = as_batch("w", w, self.n_w)
+        x = as_batch(x, "argument x", self.n_x)
+        u = as_batch(u, "argument u", self.n_u)
+        w = as_batch(w, "argument w", self.n_w)
         shape = broadcast_batch("x, u, w", x, u, w)
-        return check_map_output("f", call_map("f", self.f, x, u, w), (*shape, self.n_x))
+        return check_map_output(call_map(self.f, "f", x, u, w), "f", (*shape, self.n_x))
 
     def output(self, x: Any) -> np.ndarray:
         """Batched ``h(x)``.
@@ -270,8 +270,8 @@ class ConcreteSystem:
         ValueError
             For a bad shape or a failing ``h``.
         """
-        x = as_batch("x", x, self.n_x)
-        return check_map_output("h", call_map("h", self.h, x), (*x.shape[:-1], self.n_y))
+        x = as_batch(x, "argument x", self.n_x)
+        return check_map_output(call_map(self.h, "h", x), "h", (*x.shape[:-1], self.n_y))
 
     def simulate(
         self,
@@ -313,7 +313,7 @@ class ConcreteSystem:
             For bad shapes, a disturbance outside ``W`` or (policy ``"raise"``) an input
             outside ``U``.
         """
-        n_steps = positive_int("n_steps", n_steps)
+        n_steps = integer_at_least(n_steps, "argument n_steps", 1)
         check_input_policy(on_input_violation)
         runs = n_runs or runs_of(x0, inputs, disturbances, batched_ndim=(2, 3, 3)) or 1
         x = initial_batch("x0", x0, self.n_x, runs)
@@ -359,7 +359,7 @@ class AbstractSystem:
 
     def __post_init__(self) -> None:
         for nm in ("n_z", "n_v", "n_y"):
-            object.__setattr__(self, nm, positive_int(nm, getattr(self, nm)))
+            object.__setattr__(self, nm, integer_at_least(getattr(self, nm), f"argument {nm}", 1))
         if not callable(self.g) or not callable(self.kappa):
             raise TypeError("arguments g and kappa: expected batched callables")
         object.__setattr__(self, "V", as_set(self.V, "V (the abstract input set U')"))
@@ -432,7 +432,7 @@ class AbstractSystem:
         numpy.ndarray
             ``(n_steps + 1,)``.
         """
-        return _times(self.sampling_period, positive_int("n_steps", n_steps))
+        return _times(self.sampling_period, integer_at_least(n_steps, "argument n_steps", 1))
 
     def step(self, z: Any, v: Any) -> np.ndarray:
         """One batched step ``g(z, v)`` with validated shapes.
@@ -452,10 +452,10 @@ class AbstractSystem:
         ValueError
             For bad shapes or a failing ``g``.
         """
-        z = as_batch("z", z, self.n_z)
-        v = as_batch("v", v, self.n_v)
+        z = as_batch(z, "argument z", self.n_z)
+        v = as_batch(v, "argument v", self.n_v)
         shape = broadcast_batch("z, v", z, v)
-        return check_map_output("g", call_map("g", self.g, z, v), (*shape, self.n_z))
+        return check_map_output(call_map(self.g, "g", z, v), "g", (*shape, self.n_z))
 
     def output(self, z: Any) -> np.ndarray:
         """Batched ``κ(z)``.
@@ -470,9 +470,9 @@ class AbstractSystem:
         numpy.ndarray
             ``(…, n_y)``.
         """
-        z = as_batch("z", z, self.n_z)
+        z = as_batch(z, "argument z", self.n_z)
         return check_map_output(
-            "kappa", call_map("kappa", self.kappa, z), (*z.shape[:-1], self.n_y)
+            call_map(self.kappa, "kappa", z), "kappa", (*z.shape[:-1], self.n_y)
         )
 
     def simulate(
@@ -503,7 +503,7 @@ class AbstractSystem:
         ValueError
             For bad shapes or (policy ``"raise"``) an input outside ``U′``.
         """
-        n_steps = positive_int("n_steps", n_steps)
+        n_steps = integer_at_least(n_steps, "argument n_steps", 1)
         check_input_policy(on_input_violation)
         runs = n_runs or runs_of(z0, inputs, batched_ndim=(2, 3)) or 1
         z = initial_batch("z0", z0, self.n_z, runs)

@@ -102,7 +102,7 @@ def test_bad_input_is_named() -> None:
         animate_run(TIMES, Q, Y, eps=-1.0)
     bad = Y.copy()
     bad[2, 4, 1] = np.nan
-    with pytest.raises(ValueError, match="y: non-finite value at index"):
+    with pytest.raises(ValueError, match=r"y: non-finite value \(NaN or infinite\) at index"):
         animate_run(TIMES, Q, bad)
 
 

@@ -27,7 +27,7 @@ from hierstl import plotting
         (lambda: plotting.fig2_components(TIMES, YS, QS, {"a": (3, 1)}), ValueError,
          ("windows['a']",)),
         (lambda: plotting.fig3_error(TIMES, np.full((3, T_), np.nan), 0.6), ValueError,
-         ("err: non-finite value at index (0, 0)",)),
+         ("err: non-finite value (NaN or infinite) at index (0, 0)",)),
         (lambda: plotting.fig3_error(TIMES, ERR, "a"), TypeError, ("eps: expected a number",)),
         (lambda: plotting.fig3_error(TIMES, ERR, -0.6), ValueError, ("eps: expected a positive",)),
         (lambda: plotting.fig4_inputs(TIMES, np.zeros((3, T_, 2)), VS, BOUNDS, BOUNDS),

@@ -27,7 +27,11 @@ from hierstl.recording import record_run
         ({"times": np.array([0, 1, 1, 2, 3.0])}, ValueError, ("times: not strictly increasing",)),
         ({"eps": -1}, ValueError, ("eps: expected a positive precision",)),
         ({"eps": "a"}, TypeError, ("eps: expected a number",)),
-        ({"y": np.full((3, T_, 2), np.nan)}, ValueError, ("y: non-finite value at index",)),
+        (
+            {"y": np.full((3, T_, 2), np.nan)},
+            ValueError,
+            ("y: non-finite value (NaN or infinite) at index",),
+        ),
     ],
 )
 def test_record_run_mismatched_arrays(tmp_path, change, exc, fragments):

@@ -37,7 +37,7 @@ def test_paper_interface():
         paper_interface(2.5)
     with pytest.raises(ValueError, match="square gain"):
         paper_interface(np.ones((2, 3)))
-    with pytest.raises(ValueError, match="argument x: expected last axis of length 2"):
+    with pytest.raises(ValueError, match="argument x must have a last axis of length 2"):
         itf(np.zeros(2), np.zeros(3), np.zeros(2))
 
 

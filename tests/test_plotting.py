@@ -199,7 +199,8 @@ def test_non_finite_values_are_reported_with_their_index(data):
     times, y, q, u, v, err, regions = data
     y = y.copy()
     y[3, 5, 1] = np.nan
-    with pytest.raises(ValueError, match=r"y: non-finite value at index \(3, 5, 1\)"):
+    message = r"y: non-finite value \(NaN or infinite\) at index \(3, 5, 1\)"
+    with pytest.raises(ValueError, match=message):
         plotting.fig1_workspace(regions, y, q)
 
 

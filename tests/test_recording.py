@@ -152,5 +152,6 @@ def test_nan_is_reported_with_its_index(tmp_path, run):
     _, times, regions, q, y, u, v, err, _ = run
     y = y.copy()
     y[2, 7, 0] = np.inf
-    with pytest.raises(ValueError, match=r"y: non-finite value at index \(2, 7, 0\)"):
+    message = r"y: non-finite value \(NaN or infinite\) at index \(2, 7, 0\)"
+    with pytest.raises(ValueError, match=message):
         record_run(tmp_path / "nan.rrd", times, regions, q, y, u, v)

@@ -271,7 +271,7 @@ def fig3_error(times: Any, err: Any, eps: float, *, bound: float | None = None,
         raise ValueError(f"err: a norm cannot be negative (index {index})")
     eps = positive_precision(eps)
     if bound is not None:
-        bound = real_number("bound", bound)
+        bound = real_number(bound, "argument bound")
         if not np.isfinite(bound) or bound < 0:
             raise ValueError(f"bound: expected a finite number >= 0, got {bound!r}")
     fig = new_figure(figsize)
@@ -402,7 +402,7 @@ def fig_example41(
     radii: dict[str, dict[str, float]] = {"computed": {}, "paper": {}}
     for kind, mapping in (("computed", computed), ("paper", paper)):
         for label, r in mapping.items():
-            value = real_number(f"{kind}[{label!r}]", r)
+            value = real_number(r, f"argument {kind}[{label!r}]")
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{kind}[{label!r}]: expected a radius >= 0, got {r!r}")
             radii[kind][str(label)] = value

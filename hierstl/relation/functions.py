@@ -44,7 +44,7 @@ class LinearK:
     slope: float
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(real_number("slope", self.slope)) and self.slope > 0):
+        if not (math.isfinite(real_number(self.slope, "argument slope")) and self.slope > 0):
             raise ValueError(f"LinearK: slope must be finite and > 0, got {self.slope!r}")
 
     def __call__(self, s: Any) -> Any:
@@ -142,8 +142,8 @@ class NormSimulationFunction:
     P: np.ndarray
 
     def __post_init__(self) -> None:
-        S = as_matrix("S", self.S)
-        P = as_matrix("P", self.P, rows=S.shape[1])
+        S = as_matrix(self.S, "argument S")
+        P = as_matrix(self.P, "argument P", rows=S.shape[1])
         object.__setattr__(self, "S", S)
         object.__setattr__(self, "P", P)
 
@@ -183,7 +183,7 @@ class NormSimulationFunction:
         ValueError
             If ``M`` is not symmetric positive semidefinite.
         """
-        M = as_matrix("M", M)
+        M = as_matrix(M, "argument M")
         if not np.allclose(M, M.T, atol=1e-10):
             raise ValueError("argument M: must be symmetric")
         lam, U = np.linalg.eigh(M)
@@ -200,6 +200,6 @@ class NormSimulationFunction:
         return self.P.shape[1]
 
     def __call__(self, x: Any, z: Any) -> np.ndarray:
-        x = as_batch("x", x, self.n_x)
-        z = as_batch("z", z, self.n_z)
+        x = as_batch(x, "argument x", self.n_x)
+        z = as_batch(z, "argument z", self.n_z)
         return np.linalg.norm((x - z @ self.P.T) @ self.S.T, axis=-1)

@@ -135,7 +135,7 @@ def resolve_w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
     exact = concrete.w_bar
     if w_bar is None:
         return exact
-    wb = real_number("w_bar", w_bar)
+    wb = real_number(w_bar, "argument w_bar")
     if not (math.isfinite(wb) and wb > 0):
         raise ValueError(f"argument w_bar: must be finite and > 0, got {w_bar!r}")
     if wb < exact - tolerance_of(exact):

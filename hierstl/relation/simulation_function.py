@@ -150,7 +150,7 @@ def _check_arguments(concrete: ConcreteSystem, abstract: AbstractSystem, V: Any,
                      reading: Any, disturbance: Any) -> float:
     """The checks of :func:`check_simulation_function`'s ``V``, ``gamma``, ``reading`` and
     ``disturbance``; returns γ."""
-    g = real_number("gamma", gamma)
+    g = real_number(gamma, "argument gamma")
     if not (math.isfinite(g) and g > 0):
         raise ValueError(f"argument gamma: Def. 3.2 needs a constant γ > 0, got {gamma!r}")
     if reading not in ("as_written", "lumped"):

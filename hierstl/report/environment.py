@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import integer_at_least
+
 from .table import Table
 
 # --------------------------------------------------------------------------------------------
@@ -48,9 +50,8 @@ def median_seconds(fn: Callable[[], Any], *, repeat: int = 5, number: int = 1) -
     """
     if not callable(fn):
         raise TypeError(f"fn: expected a callable, got {type(fn).__name__}")
-    for name, value in (("repeat", repeat), ("number", number)):
-        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-            raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    integer_at_least(repeat, "repeat", 1)
+    integer_at_least(number, "number", 1)
     samples = timeit.repeat(fn, repeat=repeat, number=number)
     return float(np.median(samples)) / number
 

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hierstl._validation import check_matrix, check_vector, same_dimension
+from hierstl._validation import as_matrix, as_vector, same_dimension
 
 from . import _planar
 from . import _polytope_construction as construction
@@ -83,7 +83,7 @@ def minkowski_sum(P: Polytope, other: Polytope) -> Polytope:
             f"minkowski_sum: expected a Polytope, got {type(other).__name__}; "
             "approximate a Ball with inner_polytope(n)/outer_polytope(n) first"
         )
-    same_dimension("minkowski_sum", P.dim, other)
+    same_dimension(other, P.dim, "minkowski_sum")
     flag = combine(P.approximation, other.approximation)
     if P.is_empty() or other.is_empty():
         return cls.empty(P.dim, flag)
@@ -125,9 +125,9 @@ def _mapped_cycle(V: np.ndarray, M: np.ndarray) -> np.ndarray:
 def affine_image(P: Polytope, M: Any, c: Any, V: np.ndarray | None) -> Polytope:
     """The body of :meth:`Polytope.affine_image` (see its docstring)."""
     cls = type(P)
-    M = check_matrix(M, "affine_image: M", (None, P.dim))
+    M = as_matrix(M, "affine_image: M", cols=P.dim)
     k = M.shape[0]
-    c = np.zeros(k) if c is None else check_vector(c, "affine_image: c", k)
+    c = np.zeros(k) if c is None else as_vector(c, "affine_image: c", k)
     flag = P.approximation
     if P.is_empty():
         return cls.empty(k, flag)
@@ -147,8 +147,8 @@ def affine_image(P: Polytope, M: Any, c: Any, V: np.ndarray | None) -> Polytope:
 def preimage(P: Polytope, M: Any, c: Any, V: np.ndarray | None, known_empty: bool) -> Polytope:
     """The body of :meth:`Polytope.preimage` (see its docstring)."""
     cls = type(P)
-    M = check_matrix(M, "preimage: M", (P.dim, None))
-    c = np.zeros(P.dim) if c is None else check_vector(c, "preimage: c", P.dim)
+    M = as_matrix(M, "preimage: M", rows=P.dim)
+    c = np.zeros(P.dim) if c is None else as_vector(c, "preimage: c", P.dim)
     k = M.shape[1]
     flag = P.approximation
     if known_empty:
@@ -165,7 +165,7 @@ def pontryagin_difference(P: Polytope, other: Any) -> Polytope:
     cls = type(P)
     if not hasattr(other, "support") or not hasattr(other, "approximation"):
         raise TypeError(f"pontryagin_difference: unsupported operand {type(other).__name__}")
-    same_dimension("pontryagin_difference", P.dim, other)
+    same_dimension(other, P.dim, "pontryagin_difference")
     flag = combine(P.approximation, flip(other.approximation))
     if isinstance(other, cls) and other.is_empty():
         return cls.full(P.dim, flag)
@@ -195,7 +195,7 @@ def convex_hull(P: Polytope, *others: Polytope) -> Polytope:
     """The body of :meth:`Polytope.convex_hull` (see its docstring)."""
     sets = (P, *others)
     for s in sets:
-        same_dimension("convex_hull", P.dim, s)
+        same_dimension(s, P.dim, "convex_hull")
         queries.require_bounded(s, "convex_hull")
     flag = combine(s.approximation for s in sets)
     pts = [s.vertices() for s in sets if not s.is_empty()]
@@ -238,7 +238,7 @@ def subset_of_pieces(P: Polytope, pieces: Sequence[Polytope], strict: bool) -> b
 
 def translate(P: Polytope, t: Any, V: np.ndarray | None) -> Polytope:
     """The body of :meth:`Polytope.translate` (see its docstring)."""
-    t = check_vector(t, "translate: t", P.dim)
+    t = as_vector(t, "translate: t", P.dim)
     return type(P).from_normalized(
         P.A, P.b + P.A @ t, P.approximation, None if V is None else V + t, check=False
     )

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from hierstl._validation import check_count, float_points
+from hierstl._validation import float_points, integer_at_least
 from hierstl.errors import SetPrecisionError
 
 from . import _lp, _planar
@@ -73,7 +73,7 @@ def clip_interval(P: Polytope, points: np.ndarray) -> np.ndarray:
 
 def sample(P: Polytope, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
     """The body of :meth:`Polytope.sample` (see its docstring)."""
-    n = check_count(n, "sample: n")
+    n = integer_at_least(n, "sample: n", 0)
     rng = np.random.default_rng(rng)
     if P.is_empty():
         raise ValueError("sample: the polytope is empty")

@@ -63,14 +63,18 @@ class AffineDynamics:
     nonlinearity_bound: SetLike | None = None
 
     def __post_init__(self) -> None:
-        A = as_matrix("A", self.A)
+        A = as_matrix(self.A, "argument A")
         n = A.shape[0]
         if A.shape != (n, n):
             raise ValueError(f"argument A: expected a square matrix, got shape {A.shape}")
-        B = as_matrix("B", self.B, rows=n)
-        E = readonly(np.eye(n)) if self.E is None else as_matrix("E", self.E, rows=n)
-        c = readonly(np.zeros(n)) if self.c is None else as_vector("c", self.c, n)
-        C = readonly(np.eye(n)) if self.C is None else as_matrix("C", self.C, cols=n)
+        B = as_matrix(self.B, "argument B", rows=n)
+        E = readonly(np.eye(n)) if self.E is None else as_matrix(self.E, "argument E", rows=n)
+        c = (
+            readonly(np.zeros(n))
+            if self.c is None
+            else as_vector(self.c, "argument c", n, repeat_scalar=True)
+        )
+        C = readonly(np.eye(n)) if self.C is None else as_matrix(self.C, "argument C", cols=n)
         object.__setattr__(self, "A", A)
         object.__setattr__(self, "B", B)
         object.__setattr__(self, "E", E)
@@ -91,7 +95,7 @@ class AffineDynamics:
             probe = rng.standard_normal((256, n)) * np.array([1.0, 10.0, 100.0, 1000.0]).repeat(
                 64
             )[:, None]
-            out = check_map_output("nonlinearity p(x)", self.nonlinearity(probe), probe.shape)
+            out = check_map_output(self.nonlinearity(probe), "nonlinearity p(x)", probe.shape)
             inside = np.asarray(self.nonlinearity_bound.contains(out))
             if not np.all(inside):
                 i = int(np.argmin(inside))

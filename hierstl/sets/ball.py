@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import as_float_array, check_count, check_matrix, check_vector, readonly
+from hierstl._validation import as_float_array, as_matrix, as_vector, integer_at_least, readonly
 
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
@@ -156,7 +156,7 @@ class Ball:
             The translated ball.
         """
         return Ball(
-            self.center + check_vector(t, "translate: t", self.dim),
+            self.center + as_vector(t, "translate: t", self.dim),
             self.radius,
             self.approximation,
         )
@@ -229,8 +229,8 @@ class Ball:
         ValueError
             For other maps (the image is an ellipsoid, not a ball).
         """
-        M = check_matrix(M, "affine_image: M", (self.dim, self.dim))
-        c = np.zeros(self.dim) if c is None else check_vector(c, "affine_image: c", self.dim)
+        M = as_matrix(M, "affine_image: M", rows=self.dim, cols=self.dim)
+        c = np.zeros(self.dim) if c is None else as_vector(c, "affine_image: c", self.dim)
         s = np.linalg.svd(M, compute_uv=False)
         if s[0] - s[-1] > ORTHOGONAL_RTOL * max(1.0, s[0]):
             raise ValueError(
@@ -267,7 +267,7 @@ class Ball:
         numpy.ndarray
             ``(n, dim)`` samples.
         """
-        n = check_count(n, "sample: n")
+        n = integer_at_least(n, "sample: n", 0)
         rng = np.random.default_rng(rng)
         g = rng.standard_normal((n, self.dim))
         g /= np.linalg.norm(g, axis=1, keepdims=True)
@@ -428,7 +428,7 @@ class Ball:
         return float(dv.max() - self.radius)
 
     def _check_n(self, n: int) -> int:
-        n = check_count(n, "polytope approximation of a ball: n")
+        n = integer_at_least(n, "polytope approximation of a ball: n", 0)
         if n < max(3, 2 * self.dim):
             raise ValueError(f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}")
         return n

@@ -440,7 +440,7 @@ class Polytope:
             return other.intersect(self)
         if not isinstance(other, Polytope):
             raise TypeError(f"intersect: expected Polytope or PolytopeUnion, got {type(other)}")
-        same_dimension("intersect", self.dim, other)
+        same_dimension(other, self.dim, "intersect")
         flag = combine(self.approximation, other.approximation)
         if self._cache.get("empty") or other._cache.get("empty"):
             return self.empty(self.dim, flag)
@@ -619,7 +619,7 @@ class Polytope:
         bool
             Whether ``P ⊆ other`` to tolerance.
         """
-        same_dimension("is_subset", self.dim, other)
+        same_dimension(other, self.dim, "is_subset")
         if isinstance(other, Polytope):
             return algebra.subset_of_polytope(self, other)
         if self.is_empty():
@@ -674,7 +674,7 @@ class Polytope:
             Pieces with pairwise disjoint interiors.
         """
         union = _union_class()
-        same_dimension("difference", self.dim, other)
+        same_dimension(other, self.dim, "difference")
         if isinstance(other, union):
             flag = combine(self.approximation, flip(other.approximation))
             pieces = [self]

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import check_count, check_matrix, check_vector
+from hierstl._validation import as_matrix, as_vector, integer_at_least
 from hierstl.errors import ConvergenceError
 
 from . import _polytope_construction as construction
@@ -100,19 +100,19 @@ class Predecessor:
     _pre: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        A = check_matrix(self.A, "Pre: A", (None, None))
+        A = as_matrix(self.A, "Pre: A")
         n = A.shape[0]
         if A.shape != (n, n):
             raise ValueError(f"Pre: A must be square, got shape {A.shape}")
         if not isinstance(self.U, Polytope | Ball):
             raise TypeError(f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}")
         m = self.U.dim
-        B = check_matrix(self.B, "Pre: B", (n, None))
+        B = as_matrix(self.B, "Pre: B", rows=n)
         if B.shape[1] != m:
             raise ValueError(
                 f"Pre: U has dimension {m} but B has shape {B.shape} ({B.shape[1]} inputs)"
             )
-        c = np.zeros(n) if self.c is None else check_vector(self.c, "Pre: c", n)
+        c = np.zeros(n) if self.c is None else as_vector(self.c, "Pre: c", n)
         E = None
         if self.W is not None:
             if not isinstance(self.W, Polytope | Ball):
@@ -120,11 +120,11 @@ class Predecessor:
                     f"Pre: W must be a Polytope, Ball or None, got {type(self.W).__name__}"
                 )
             q = self.W.dim
-            E = np.eye(n) if self.E is None else check_matrix(self.E, "Pre: E", (n, q))
+            E = np.eye(n) if self.E is None else as_matrix(self.E, "Pre: E", rows=n, cols=q)
             if self.E is None and q != n:
                 raise ValueError(f"Pre: W has dimension {q} but the state has {n}; give E")
         elif self.E is not None:
-            E = check_matrix(self.E, "Pre: E", (n, None))
+            E = as_matrix(self.E, "Pre: E", rows=n)
         P = self.nonlinearity_bound
         if P is not None:
             if not isinstance(P, Polytope) or P.dim != n:
@@ -509,7 +509,7 @@ def backward_reachable_tube(
 
 def _tube_arguments(target: Any, steps: Any, pre: Any, constraint: Any) -> tuple[int, Predecessor]:
     """The checked ``steps`` and operator of :func:`backward_reachable_tube`."""
-    steps = check_count(steps, "backward_reachable_tube: steps")
+    steps = integer_at_least(steps, "backward_reachable_tube: steps", 0)
     if not isinstance(target, Polytope | PolytopeUnion):
         raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
     if constraint is not None and constraint.dim != target.dim:

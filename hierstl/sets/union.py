@@ -212,7 +212,7 @@ class PolytopeUnion:
         PolytopeUnion
             The union.
         """
-        same_dimension("union", self.dim, other)
+        same_dimension(other, self.dim, "union")
         return PolytopeUnion.of((self, other), self.dim)
 
     def intersect(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
@@ -228,7 +228,7 @@ class PolytopeUnion:
         PolytopeUnion
             The intersection.
         """
-        same_dimension("intersect", self.dim, other)
+        same_dimension(other, self.dim, "intersect")
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
         mine = [p for p in self.pieces if not p.is_empty()]
@@ -262,7 +262,7 @@ class PolytopeUnion:
         PolytopeUnion
             The sum.
         """
-        same_dimension("minkowski_sum", self.dim, other)
+        same_dimension(other, self.dim, "minkowski_sum")
         others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
         flag = combine(self.approximation, other.approximation)
         return self._new(
@@ -359,7 +359,7 @@ class PolytopeUnion:
         PolytopeUnion
             The closure of the difference.
         """
-        same_dimension("difference", self.dim, other)
+        same_dimension(other, self.dim, "difference")
         out: list[Polytope] = []
         for p in self.pieces:
             out.extend(p.difference(other, keep_thin).pieces)
@@ -384,7 +384,7 @@ class PolytopeUnion:
         PolytopeUnion
             Flag: combination of the operands' (``Q`` flipped) and INNER when not exact.
         """
-        same_dimension("pontryagin_difference", self.dim, other)
+        same_dimension(other, self.dim, "pontryagin_difference")
         if method not in ("auto", "pieces", "complement"):
             raise ValueError(f"pontryagin_difference: unknown method {method!r}")
         base = combine(self.approximation, flip(other.approximation))
