@@ -463,40 +463,75 @@ def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
     return tuple(out)
 
 
+# The three shapes of operator node; each public class below is one of them and differs from
+# its dual only in its semantics (and its docstring).
 @dataclass(frozen=True)
-class And(Formula):
+class _Junction(Formula):
+    """An n-ary Boolean operator (∧, ∨): nested nodes of the same class are flattened."""
+
+    children: tuple[Formula, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "children", _flatten(type(self), self.children))
+
+
+@dataclass(frozen=True)
+class _UnaryTemporal(Formula):
+    """A temporal operator with one operand φ and a window I (F_I, G_I)."""
+
+    child: Formula
+    interval: Interval = field(default_factory=Interval)
+
+    def __post_init__(self) -> None:
+        who = type(self).__name__
+        _as_formula(self.child, f"{who}: child")
+        object.__setattr__(self, "interval", _as_interval(self.interval, who))
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return (self.child,)
+
+
+@dataclass(frozen=True)
+class _BinaryTemporal(Formula):
+    """A temporal operator with operands φ₁, φ₂ and a window I (U_I, R_I)."""
+
+    left: Formula
+    right: Formula
+    interval: Interval = field(default_factory=Interval)
+
+    def __post_init__(self) -> None:
+        who = type(self).__name__
+        _as_formula(self.left, f"{who}: left")
+        _as_formula(self.right, f"{who}: right")
+        object.__setattr__(self, "interval", _as_interval(self.interval, who))
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return (self.left, self.right)
+
+
+class And(_Junction):
     """Conjunction (robustness: minimum). Nested ``And`` children are flattened.
 
     Parameters
     ----------
     children : tuple of Formula
-        The conjuncts (at least one).
+        The conjuncts (at least two, after flattening).
     """
 
-    children: tuple[Formula, ...]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "children", _flatten(And, self.children))
-
-
-@dataclass(frozen=True)
-class Or(Formula):
+class Or(_Junction):
     """Disjunction (robustness: maximum). Nested ``Or`` children are flattened.
 
     Parameters
     ----------
     children : tuple of Formula
-        The disjuncts (at least one).
+        The disjuncts (at least two, after flattening).
     """
 
-    children: tuple[Formula, ...]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "children", _flatten(Or, self.children))
-
-
-@dataclass(frozen=True)
-class Eventually(Formula):
+class Eventually(_UnaryTemporal):
     """F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).
 
     Parameters
@@ -507,20 +542,8 @@ class Eventually(Formula):
         I = [a, b] (default [0, ∞)).
     """
 
-    child: Formula
-    interval: Interval = field(default_factory=Interval)
 
-    def __post_init__(self) -> None:
-        _as_formula(self.child, "Eventually: child")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Eventually"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.child,)
-
-
-@dataclass(frozen=True)
-class Always(Formula):
+class Always(_UnaryTemporal):
     """G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).
 
     Parameters
@@ -531,20 +554,8 @@ class Always(Formula):
         I = [a, b] (default [0, ∞)).
     """
 
-    child: Formula
-    interval: Interval = field(default_factory=Interval)
 
-    def __post_init__(self) -> None:
-        _as_formula(self.child, "Always: child")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Always"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.child,)
-
-
-@dataclass(frozen=True)
-class Until(Formula):
+class Until(_BinaryTemporal):
     """φ₁ U_I φ₂ (Definitions 2.1/2.2): φ₁ on the *closed* range Ω(τ_k, τ_k′), k′ included.
 
     Parameters
@@ -557,22 +568,8 @@ class Until(Formula):
         I = [a, b] (default [0, ∞)).
     """
 
-    left: Formula
-    right: Formula
-    interval: Interval = field(default_factory=Interval)
 
-    def __post_init__(self) -> None:
-        _as_formula(self.left, "Until: left")
-        _as_formula(self.right, "Until: right")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Until"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.left, self.right)
-
-
-@dataclass(frozen=True)
-class Release(Formula):
+class Release(_BinaryTemporal):
     """φ₁ R_I φ₂ = ¬(¬φ₁ U_I ¬φ₂) (introduced by :func:`to_pnf`; see the module docstring).
 
     Parameters
@@ -584,19 +581,6 @@ class Release(Formula):
     interval : Interval
         I = [a, b] (default [0, ∞)).
     """
-
-    left: Formula
-    right: Formula
-    interval: Interval = field(default_factory=Interval)
-
-    def __post_init__(self) -> None:
-        _as_formula(self.left, "Release: left")
-        _as_formula(self.right, "Release: right")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Release"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.left, self.right)
 
 
 # -- transformations ---------------------------------------------------------------------------
@@ -662,11 +646,11 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
         return f
     if isinstance(f, Not):
         return Not(_map_atoms(f.child, fn))
-    if isinstance(f, (And, Or)):
+    if isinstance(f, _Junction):
         return type(f)(tuple(_map_atoms(c, fn) for c in f.children))
-    if isinstance(f, (Eventually, Always)):
+    if isinstance(f, _UnaryTemporal):
         return type(f)(_map_atoms(f.child, fn), f.interval)
-    if isinstance(f, (Until, Release)):
+    if isinstance(f, _BinaryTemporal):
         return type(f)(_map_atoms(f.left, fn), _map_atoms(f.right, fn), f.interval)
     raise TypeError(f"unknown formula node {type(f).__name__}")
 
@@ -674,8 +658,8 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
 def _horizon(f: Formula) -> float:
     if isinstance(f, (Atom, TrueFormula, FalseFormula)):
         return 0.0
-    if isinstance(f, (Not, And, Or)):
+    if isinstance(f, (Not, _Junction)):
         return max(_horizon(c) for c in f.children)
-    if isinstance(f, (Eventually, Always, Until, Release)):
+    if isinstance(f, (_UnaryTemporal, _BinaryTemporal)):
         return f.interval.b + max(_horizon(c) for c in f.children)
     raise TypeError(f"unknown formula node {type(f).__name__}")
