@@ -38,34 +38,14 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from hierstl.errors import ParseError
 
-from .predicates import (
-    AffineFunction,
-    CallableFunction,
-    NormBallFunction,
-    PredicateFunction,
-    RegionFunction,
-)
-from .syntax import (
-    Always,
-    And,
-    Atom,
-    Eventually,
-    FalseFormula,
-    Formula,
-    Interval,
-    Not,
-    Or,
-    Release,
-    TrueFormula,
-    Until,
-    to_pnf,
-)
+from . import syntax
+from .predicates import AffineFunction, NormBallFunction, PredicateFunction, RegionFunction
 
 __all__ = ["MAX_NESTING", "MAX_OUTPUT_INDEX", "ParseError", "normalize_predicates", "parse"]
 
@@ -144,7 +124,7 @@ def _tokenize(text: str) -> list[_Tok]:
     return toks
 
 
-def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, Formula]:
+def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, syntax.Formula]:
     """Turn a ``predicates`` mapping (see :func:`parse`) into ``{name: Formula}``.
 
     Parameters
@@ -169,7 +149,7 @@ def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, Form
         raise TypeError(
             f"predicates must be a mapping name -> region, got {type(predicates).__name__}"
         )
-    out: dict[str, Formula] = {}
+    out: dict[str, syntax.Formula] = {}
     for name, value in predicates.items():
         if not isinstance(name, str) or not name.isidentifier() or not name.isascii():
             raise ValueError(f"predicates: name {name!r} is not an identifier")
@@ -182,17 +162,17 @@ def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, Form
     return out
 
 
-def _resolve(name: str, value: Any) -> Formula:
-    if isinstance(value, Formula):
+def _resolve(name: str, value: Any) -> syntax.Formula:
+    if isinstance(value, syntax.Formula):
         return value
     if isinstance(value, PredicateFunction):
-        return Atom(value, name=name)
+        return syntax.Atom(value, name=name)
     if hasattr(value, "A") and hasattr(value, "b"):
-        return Atom(RegionFunction(value.A, value.b, name=name), name=name)
+        return syntax.Atom(RegionFunction(value.A, value.b, name=name), name=name)
     if isinstance(value, (tuple, list)) and len(value) == 2:
-        return Atom(RegionFunction(value[0], value[1], name=name), name=name)
-    if callable(value):
-        return Atom(CallableFunction(value, name=name), name=name)
+        return syntax.Atom(RegionFunction(value[0], value[1], name=name), name=name)
+    if callable(value):  # the atom wraps it in a CallableFunction of the same name
+        return syntax.Atom(value, name=name)
     raise TypeError(
         "expected an H-polytope (object with .A and .b), a pair (A, b), a predicate function "
         f"or a Formula, got {type(value).__name__}"
@@ -200,7 +180,9 @@ def _resolve(name: str, value: Any) -> Formula:
 
 
 class _Parser:
-    def __init__(self, text: str, predicates: dict[str, Formula], n_y: int | None = None) -> None:
+    def __init__(
+        self, text: str, predicates: dict[str, syntax.Formula], n_y: int | None = None
+    ) -> None:
         self.text = text
         self.toks = _tokenize(text)
         self.i = 0
@@ -250,34 +232,39 @@ class _Parser:
         return self.advance()
 
     # -- formulas ------------------------------------------------------------------------------
-    def parse(self) -> Formula:
+    def parse(self) -> syntax.Formula:
         f = self.formula()
         if self.tok.kind != "end":
             raise self.fail("'&', '|', '->', 'U', 'R' or end of input")
         return f
 
-    def formula(self) -> Formula:
+    def formula(self) -> syntax.Formula:
         left = self.disjunction()
         if self.is_op("->"):
             self.advance()
-            return Or((Not(left), self.formula()))
+            return syntax.Or((syntax.Not(left), self.formula()))
         return left
 
-    def disjunction(self) -> Formula:
-        items = [self.conjunction()]
-        while self.is_op("|", "||"):
-            self.advance()
-            items.append(self.conjunction())
-        return items[0] if len(items) == 1 else Or(tuple(items))
+    def disjunction(self) -> syntax.Formula:
+        return self.junction(syntax.Or, self.conjunction, "|", "||")
 
-    def conjunction(self) -> Formula:
-        items = [self.binary()]
-        while self.is_op("&", "&&"):
-            self.advance()
-            items.append(self.binary())
-        return items[0] if len(items) == 1 else And(tuple(items))
+    def conjunction(self) -> syntax.Formula:
+        return self.junction(syntax.And, self.binary, "&", "&&")
 
-    def binary(self) -> Formula:
+    def junction(
+        self,
+        node: Callable[[tuple[syntax.Formula, ...]], syntax.Formula],
+        operand: Callable[[], syntax.Formula],
+        *ops: str,
+    ) -> syntax.Formula:
+        """``operand (op operand)*`` as one n-ary ``node`` (the operand alone without an op)."""
+        items = [operand()]
+        while self.is_op(*ops):
+            self.advance()
+            items.append(operand())
+        return items[0] if len(items) == 1 else node(tuple(items))
+
+    def binary(self) -> syntax.Formula:
         left = self.unary()
         if self.is_id("U", "R"):
             op = self.advance()
@@ -290,27 +277,27 @@ class _Parser:
                     self.tok.pos,
                     "parentheses",
                 )
-            return (Until if op.text == "U" else Release)(left, right, interval)
+            return (syntax.Until if op.text == "U" else syntax.Release)(left, right, interval)
         return left
 
-    def unary(self) -> Formula:
+    def unary(self) -> syntax.Formula:
         if self.is_op("!", "~"):
             self.nest(self.advance())
             child = self.unary()
             self.unnest()
-            return Not(child)
+            return syntax.Not(child)
         if self.is_id("G", "F"):
             op = self.advance()
             self.nest(op)
             interval = self.interval()
             child = self.unary()
             self.unnest()
-            return (Always if op.text == "G" else Eventually)(child, interval)
+            return (syntax.Always if op.text == "G" else syntax.Eventually)(child, interval)
         return self.primary()
 
-    def interval(self) -> Interval:
+    def interval(self) -> syntax.Interval:
         if not self.is_op("["):
-            return Interval()
+            return syntax.Interval()
         start = self.advance()
         a = self.constant("the interval's left end (a number)")
         self.expect_op(",", "',' between the interval ends")
@@ -323,13 +310,13 @@ class _Parser:
             raise self.fail("']' or ')' to close the interval")
         closed = self.advance().text == "]"
         try:
-            return Interval(a, b, closed)
+            return syntax.Interval(a, b, closed)
         except (TypeError, ValueError) as exc:
             raise ParseError(
                 f"invalid interval: {exc}", self.text, start.pos, "an interval"
             ) from exc
 
-    def primary(self) -> Formula:
+    def primary(self) -> syntax.Formula:
         tok = self.tok
         if self.is_op("("):
             # '(' opens arithmetic, as in (y1 + y2)/2 <= 3, or groups a formula; try the first
@@ -350,10 +337,10 @@ class _Parser:
         if tok.kind == "id":
             if tok.text == "true":
                 self.advance()
-                return TrueFormula()
+                return syntax.TrueFormula()
             if tok.text == "false":
                 self.advance()
-                return FalseFormula()
+                return syntax.FalseFormula()
             if tok.text == "norm":
                 return self.norm_comparison(None)
             if _VAR.match(tok.text):
@@ -365,7 +352,7 @@ class _Parser:
             return self.comparison()
         raise self.fail("a formula")
 
-    def group(self, tok: _Tok) -> Formula:
+    def group(self, tok: _Tok) -> syntax.Formula:
         """'(' formula ')' (``tok`` is the opening parenthesis)."""
         self.nest(self.advance())
         f = self.formula()
@@ -376,7 +363,7 @@ class _Parser:
         return f
 
     # -- predicates ----------------------------------------------------------------------------
-    def lookup(self, tok: _Tok) -> Formula:
+    def lookup(self, tok: _Tok) -> syntax.Formula:
         value = self.predicates.get(tok.text)
         if value is None:
             known = ", ".join(sorted(self.predicates)) or "none given"
@@ -400,7 +387,7 @@ class _Parser:
             raise self.fail("a comparison operator (<=, <, >=, >)")
         return self.advance()
 
-    def named(self, flipped: tuple[float, str] | None) -> Formula:
+    def named(self, flipped: tuple[float, str] | None) -> syntax.Formula:
         """NAME, NAME cmp c, or (with ``flipped`` = (c, op)) c op NAME."""
         tok = self.advance()
         base = self.lookup(tok)
@@ -412,7 +399,7 @@ class _Parser:
         else:
             c, op = flipped
             op = {"<=": ">=", "<": ">", ">=": "<=", ">": "<"}[op]
-        if not isinstance(base, Atom):
+        if not isinstance(base, syntax.Atom):
             raise ParseError(
                 f"{tok.text!r} is a formula, not a predicate: it cannot be compared with a number",
                 self.text,
@@ -421,10 +408,10 @@ class _Parser:
             )
         strict = op in ("<", ">")
         if op in (">=", ">"):  # v0 - c
-            return Atom(base.function, base.negated, base.margin + c, base.name, strict)
-        return Atom(base.function, not base.negated, -(base.margin + c), base.name, strict)
+            return syntax.Atom(base.function, base.negated, base.margin + c, base.name, strict)
+        return syntax.Atom(base.function, not base.negated, -(base.margin + c), base.name, strict)
 
-    def norm_comparison(self, flipped: tuple[float, str] | None) -> Formula:
+    def norm_comparison(self, flipped: tuple[float, str] | None) -> syntax.Formula:
         self.advance()  # 'norm'
         self.expect_op("(", "'(' after norm")
         if not self.is_id("y"):
@@ -448,9 +435,10 @@ class _Parser:
             r, op = flipped
             op = {"<=": ">=", "<": ">", ">=": "<=", ">": "<"}[op]
         strict = op in ("<", ">")
-        return Atom(NormBallFunction(center, r), negated=op in (">=", ">"), strict=strict)
+        negated = op in (">=", ">")
+        return syntax.Atom(NormBallFunction(center, r), negated=negated, strict=strict)
 
-    def comparison(self) -> Formula:
+    def comparison(self) -> syntax.Formula:
         lhs = self.linear()
         op_tok = self.cmp()
         op = op_tok.text
@@ -471,7 +459,7 @@ class _Parser:
             return self.named((lhs.const, op))
         rhs = self.linear()
         g = rhs.combine(lhs, -1.0) if op in ("<=", "<") else lhs.combine(rhs, -1.0)
-        return Atom(AffineFunction(g.vector(), g.const), strict=op in ("<", ">"))
+        return syntax.Atom(AffineFunction(g.vector(), g.const), strict=op in ("<", ">"))
 
     # -- arithmetic ----------------------------------------------------------------------------
     def constant(self, expected: str) -> float:
@@ -571,7 +559,7 @@ class _Parser:
 
 
 def parse(text: str, predicates: Mapping[str, Any] | None = None, *,
-          n_y: int | None = None) -> Formula:
+          n_y: int | None = None) -> syntax.Formula:
     """Parse an STL formula (syntax in the module docstring) and return it in PNF.
 
     Parameters
@@ -602,4 +590,4 @@ def parse(text: str, predicates: Mapping[str, Any] | None = None, *,
     if n_y is not None and (isinstance(n_y, bool) or not isinstance(n_y, int) or n_y < 1):
         raise ValueError(f"parse: n_y must be a positive integer, got {n_y!r}")
     preds = normalize_predicates(predicates)
-    return to_pnf(_Parser(text, preds, n_y).parse())
+    return syntax.to_pnf(_Parser(text, preds, n_y).parse())

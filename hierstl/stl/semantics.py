@@ -53,20 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from .syntax import (
-    Always,
-    And,
-    Atom,
-    Eventually,
-    FalseFormula,
-    Formula,
-    Interval,
-    Not,
-    Or,
-    Release,
-    TrueFormula,
-    Until,
-)
+from . import syntax
 
 __all__ = ["robustness", "satisfied", "time_tolerance", "window_indices"]
 
@@ -174,7 +161,7 @@ class _Ranges:
     hi: np.ndarray
 
 
-def _window(interval: Interval, times: np.ndarray | None, T: int, tol: float):
+def _window(interval: syntax.Interval, times: np.ndarray | None, T: int, tol: float):
     a, b = interval.a, interval.b
     if times is None:
         # offsets clipped to the trace: a window reaching past the last sample from every k
@@ -206,7 +193,7 @@ def _window(interval: Interval, times: np.ndarray | None, T: int, tol: float):
     return _Ranges(lo, hi)
 
 
-def window_indices(interval: Interval, times: Any = None, T: int | None = None):
+def window_indices(interval: syntax.Interval, times: Any = None, T: int | None = None):
     """Index ranges of Ω(τ_k + a, τ_k + b): arrays ``(lo, hi)`` with the window of sample k
     being ``lo[k] <= k' < hi[k]`` (empty if ``hi[k] <= lo[k]``).
 
@@ -446,10 +433,10 @@ class _Evaluator:
         self.top = True if boolean else math.inf
         self.bottom = False if boolean else -math.inf
         self.dtype = bool if boolean else float
-        self.windows: dict[Interval, Any] = {}
-        self.cache: dict[int, tuple[Formula, np.ndarray]] = {}
+        self.windows: dict[syntax.Interval, Any] = {}
+        self.cache: dict[int, tuple[syntax.Formula, np.ndarray]] = {}
 
-    def window(self, interval: Interval):
+    def window(self, interval: syntax.Interval):
         win = self.windows.get(interval)
         if win is None:
             win = _window(interval, self.times, self.T, self.tol)
@@ -459,7 +446,7 @@ class _Evaluator:
     def neg(self, x: np.ndarray) -> np.ndarray:
         return np.logical_not(x) if self.boolean else -x
 
-    def eval(self, f: Formula) -> np.ndarray:
+    def eval(self, f: syntax.Formula) -> np.ndarray:
         hit = self.cache.get(id(f))
         if hit is not None and hit[0] is f:
             return hit[1]
@@ -467,13 +454,13 @@ class _Evaluator:
         self.cache[id(f)] = (f, out)
         return out
 
-    def _eval(self, f: Formula) -> np.ndarray:
+    def _eval(self, f: syntax.Formula) -> np.ndarray:
         shape = (self.B, self.T)
-        if isinstance(f, TrueFormula):
+        if isinstance(f, syntax.TrueFormula):
             return np.full(shape, self.top, dtype=self.dtype)
-        if isinstance(f, FalseFormula):
+        if isinstance(f, syntax.FalseFormula):
             return np.full(shape, self.bottom, dtype=self.dtype)
-        if isinstance(f, Atom):
+        if isinstance(f, syntax.Atom):
             try:
                 v = np.asarray(f.value(self.y), dtype=float)
             except ValueError as exc:
@@ -483,20 +470,20 @@ class _Evaluator:
             if self.boolean:
                 return v > 0 if f.strict else v >= 0
             return v
-        if isinstance(f, Not):
+        if isinstance(f, syntax.Not):
             return self.neg(self.eval(f.child))
-        if isinstance(f, And):
+        if isinstance(f, syntax.And):
             return _fold(np.minimum, [self.eval(c) for c in f.children])
-        if isinstance(f, Or):
+        if isinstance(f, syntax.Or):
             return _fold(np.maximum, [self.eval(c) for c in f.children])
-        if isinstance(f, Eventually):
+        if isinstance(f, syntax.Eventually):
             return _reduce(self.eval(f.child), self.window(f.interval), np.maximum, self.bottom)
-        if isinstance(f, Always):
+        if isinstance(f, syntax.Always):
             return _reduce(self.eval(f.child), self.window(f.interval), np.minimum, self.top)
-        if isinstance(f, Until):
+        if isinstance(f, syntax.Until):
             r1, r2 = self.eval(f.left), self.eval(f.right)
             return _until(r1, r2, self.window(f.interval), self.top, self.bottom)
-        if isinstance(f, Release):
+        if isinstance(f, syntax.Release):
             r1, r2 = self.neg(self.eval(f.left)), self.neg(self.eval(f.right))
             return self.neg(_until(r1, r2, self.window(f.interval), self.top, self.bottom))
         raise TypeError(f"unknown formula node {type(f).__name__}")
@@ -509,8 +496,8 @@ def _fold(op, arrays: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _run(formula: Formula, signal: Any, times: Any, boolean: bool) -> np.ndarray:
-    if not isinstance(formula, Formula):
+def _run(formula: syntax.Formula, signal: Any, times: Any, boolean: bool) -> np.ndarray:
+    if not isinstance(formula, syntax.Formula):
         raise TypeError(f"expected a Formula, got {type(formula).__name__}")
     y, batched = _as_signal(signal)
     t = _as_times(times, y.shape[1])
@@ -525,7 +512,7 @@ def _run(formula: Formula, signal: Any, times: Any, boolean: bool) -> np.ndarray
     return out if batched else out[0]
 
 
-def robustness(formula: Formula, signal: Any, times: Any = None) -> np.ndarray:
+def robustness(formula: syntax.Formula, signal: Any, times: Any = None) -> np.ndarray:
     """Robustness ρ^φ(y, k) of Definition 2.2 at every sample k.
 
     Parameters
@@ -545,7 +532,7 @@ def robustness(formula: Formula, signal: Any, times: Any = None) -> np.ndarray:
     return _run(formula, signal, times, boolean=False)
 
 
-def satisfied(formula: Formula, signal: Any, times: Any = None) -> np.ndarray:
+def satisfied(formula: syntax.Formula, signal: Any, times: Any = None) -> np.ndarray:
     """Boolean semantics (y, k) ⊨ φ of Definition 2.1 at every k, by Boolean operations.
 
     Same arguments and shapes as :func:`robustness`; returns a ``bool`` array.
