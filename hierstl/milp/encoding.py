@@ -18,22 +18,8 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
+from hierstl import stl
 from hierstl.sets import Polytope
-from hierstl.stl import (
-    AffineFunction,
-    Always,
-    And,
-    Atom,
-    Eventually,
-    FalseFormula,
-    Formula,
-    Or,
-    RegionFunction,
-    Release,
-    TrueFormula,
-    Until,
-    format_formula,
-)
 
 from .results import MilpError, MilpInfeasibleError, UnboundedFormulaError
 
@@ -57,7 +43,7 @@ _TINY = 1e-12
 ImpliedConstraint = tuple[int, int, np.ndarray, np.ndarray, str]
 
 
-def subformula_text(f: Formula) -> str:
+def subformula_text(f: stl.Formula) -> str:
     """The text of a subformula for messages (its ``repr`` if it cannot be printed).
 
     Parameters
@@ -71,7 +57,7 @@ def subformula_text(f: Formula) -> str:
         ``format_formula(f)``, or ``repr(f)``.
     """
     try:
-        return format_formula(f)
+        return stl.format_formula(f)
     except Exception:  # pragma: no cover - printing must never hide the real error
         return repr(f)
 
@@ -93,7 +79,7 @@ def polygon_directions(n: int) -> np.ndarray:
     return np.stack([np.cos(ang), np.sin(ang)], axis=1)
 
 
-def horizon_steps(f: Formula, period: float, hold: bool) -> int:
+def horizon_steps(f: stl.Formula, period: float, hold: bool) -> int:
     """Largest step offset the robust semantics of ``f`` reads (unbounded b → a under hold).
 
     Parameters
@@ -117,11 +103,11 @@ def horizon_steps(f: Formula, period: float, hold: bool) -> int:
     MilpError
         A node is not PNF.
     """
-    if isinstance(f, (Atom, TrueFormula, FalseFormula)):
+    if isinstance(f, (stl.Atom, stl.TrueFormula, stl.FalseFormula)):
         return 0
-    if isinstance(f, (And, Or)):
+    if isinstance(f, (stl.And, stl.Or)):
         return max(horizon_steps(c, period, hold) for c in f.children)
-    if isinstance(f, (Eventually, Always, Until, Release)):
+    if isinstance(f, (stl.Eventually, stl.Always, stl.Until, stl.Release)):
         lo, hi = f.interval.steps(period)
         if not f.interval.bounded:
             if not hold:
@@ -203,7 +189,7 @@ class ModelBuilder:
         return sparse.csc_matrix((v, (i, j)), shape=(self.n_rows, self.n_cols))
 
 
-def implied_constraints(formula: Formula, C: np.ndarray, period: float,
+def implied_constraints(formula: stl.Formula, C: np.ndarray, period: float,
                         horizon: int) -> list[ImpliedConstraint]:
     """Polyhedral state constraints every satisfying plan meets (package docstring).
 
@@ -228,27 +214,27 @@ def implied_constraints(formula: Formula, C: np.ndarray, period: float,
     """
     n_y = C.shape[0]
     f = formula
-    conj = list(f.children) if isinstance(f, And) else [f]
+    conj = list(f.children) if isinstance(f, stl.And) else [f]
     out = []
     for c in conj:
-        if isinstance(c, Always):
+        if isinstance(c, stl.Always):
             lo, hi = c.interval.steps(period)
             k0, k1 = int(lo), (horizon if not c.interval.bounded else min(int(hi), horizon))
             body = c.child
         else:
             k0, k1, body = 0, 0, c
-        atoms = list(body.children) if isinstance(body, And) else [body]
+        atoms = list(body.children) if isinstance(body, stl.And) else [body]
         rows, rhs = [], []
         for a in atoms:
-            if not isinstance(a, Atom):
+            if not isinstance(a, stl.Atom):
                 continue
             fn, sgn, m = a.function, (-1.0 if a.negated else 1.0), a.margin
-            if isinstance(fn, AffineFunction):
+            if isinstance(fn, stl.AffineFunction):
                 vec = np.zeros(n_y)
                 vec[: len(fn.a)] = fn.a
                 rows.append(-sgn * (C.T @ vec))
                 rhs.append(sgn * fn.b - m)
-            elif isinstance(fn, RegionFunction) and not a.negated:
+            elif isinstance(fn, stl.RegionFunction) and not a.negated:
                 An, bn = fn.normalized
                 rows.extend(An @ C)
                 rhs.extend(bn - m)
@@ -260,7 +246,7 @@ def implied_constraints(formula: Formula, C: np.ndarray, period: float,
 def state_bounds(dynamics: tuple[np.ndarray, np.ndarray, np.ndarray], U: Polytope,
                  implied: list[ImpliedConstraint],
                  anchors: list[tuple[int, np.ndarray, np.ndarray]], horizon: int,
-                 formula: Formula) -> tuple[np.ndarray, np.ndarray]:
+                 formula: stl.Formula) -> tuple[np.ndarray, np.ndarray]:
     """Boxes containing every reachable z_k, k = 0 … N, that meets the implied constraints
     (interval arithmetic, clipped by the constraints' bounding boxes).
 
@@ -384,7 +370,7 @@ class RobustnessEncoding:
             raise AssertionError("step past the horizon in a bounded encoding")  # pragma: no cover
         return k
 
-    def encode(self, f: Formula, k: int) -> Any:
+    def encode(self, f: stl.Formula, k: int) -> Any:
         """The robustness of ``f`` at step k: a column index (a lower bound of ρ^f(q, τ_k)),
         ``inf`` (always true) or ``-inf`` (no sample satisfies it); memoized.
 
@@ -424,33 +410,33 @@ class RobustnessEncoding:
             return []
         return sorted({self._t(j) for j in range(k + lo, top + 1)})
 
-    def _enc_raw(self, f: Formula, k: int) -> Any:
-        if isinstance(f, TrueFormula):
+    def _enc_raw(self, f: stl.Formula, k: int) -> Any:
+        if isinstance(f, stl.TrueFormula):
             return _INF
-        if isinstance(f, FalseFormula):
+        if isinstance(f, stl.FalseFormula):
             return -_INF
-        if isinstance(f, Atom):
+        if isinstance(f, stl.Atom):
             return self._atom(f, k)
-        if isinstance(f, And):
+        if isinstance(f, stl.And):
             return self._and([self.encode(c, k) for c in f.children])
-        if isinstance(f, Or):
+        if isinstance(f, stl.Or):
             return self._or([self.encode(c, k) for c in f.children])
-        if isinstance(f, Eventually):
+        if isinstance(f, stl.Eventually):
             return self._or([self.encode(f.child, j) for j in self._window(f, k)])
-        if isinstance(f, Always):
+        if isinstance(f, stl.Always):
             return self._and([self.encode(f.child, j) for j in self._window(f, k)])
-        if isinstance(f, (Until, Release)):
+        if isinstance(f, (stl.Until, stl.Release)):
             win = self._window(f, k)
             terms = []
             for j in win:
                 steps = sorted({self._t(i) for i in range(k, j + 1)})
                 left = [self.encode(f.left, i) for i in steps]
                 right = self.encode(f.right, j)
-                if isinstance(f, Until):
+                if isinstance(f, stl.Until):
                     terms.append(self._and([right, *left]))
                 else:
                     terms.append(self._or([right, *left]))
-            return self._or(terms) if isinstance(f, Until) else self._and(terms)
+            return self._or(terms) if isinstance(f, stl.Until) else self._and(terms)
         raise MilpError(f"unsupported node {type(f).__name__} in '{subformula_text(f)}'")
 
     def _bounds_of(self, col: int) -> tuple[float, float]:
@@ -504,18 +490,18 @@ class RobustnessEncoding:
         self._b.row(cols, np.concatenate([[1.0], -coef_z]), -np.inf, const)
         return r
 
-    def _atom(self, atom: Atom, k: int) -> Any:
+    def _atom(self, atom: stl.Atom, k: int) -> Any:
         key = (atom.key, k)
         hit = self._atom_cache.get(key)
         if hit is not None:
             return hit
         fn, s, m = atom.function, (-1.0 if atom.negated else 1.0), atom.margin
         C = self.C
-        if isinstance(fn, AffineFunction):
+        if isinstance(fn, stl.AffineFunction):
             a = np.zeros(self.n_y)
             a[: len(fn.a)] = fn.a
             out = self._affine_var(s * (C.T @ a), s * fn.b - m, k)
-        elif isinstance(fn, RegionFunction):
+        elif isinstance(fn, stl.RegionFunction):
             An, bn = fn.normalized
             # value_i = b̂_i − Â_i q (min over i); negated: Â_i q − b̂_i (max over i)
             facets = [self._affine_var(-s * (C.T @ An[i]), s * bn[i] - m, k)
@@ -546,7 +532,7 @@ class RobustnessEncoding:
         self._atom_cache[key] = out
         return out
 
-    def _chebyshev(self, fn: RegionFunction) -> float:
+    def _chebyshev(self, fn: stl.RegionFunction) -> float:
         """Chebyshev radius of the region {q : A q ≤ b} (−inf if empty, inf if unbounded)."""
         key = id(fn)
         cache = self._cheb_cache
