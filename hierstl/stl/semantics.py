@@ -512,6 +512,7 @@ def _run(formula: syntax.Formula, signal: Any, times: Any, boolean: bool) -> np.
     return out if batched else out[0]
 
 
+@syntax.trace_documented
 def robustness(formula: syntax.Formula, signal: Any, times: Any = None) -> np.ndarray:
     """Robustness ρ^φ(y, k) of Definition 2.2 at every sample k.
 
@@ -519,41 +520,39 @@ def robustness(formula: syntax.Formula, signal: Any, times: Any = None) -> np.nd
     ----------
     formula : Formula
         Any formula (PNF or with ``Not``).
-    signal : array_like
-        Shape (T, n_y), (B, T, n_y) for a batch, or (T,) when n_y = 1; finite values.
-    times : array_like, optional
-        Sample times τ_k, shape (T,), strictly increasing; default τ_k = k.
+    {trace}
 
     Returns
     -------
     numpy.ndarray
-        Shape (T,) (or (B, T) for a batch); entries may be ±∞ (see the module docstring).
-    """
-    return _run(formula, signal, times, boolean=False)
-
-
-def satisfied(formula: syntax.Formula, signal: Any, times: Any = None) -> np.ndarray:
-    """Boolean semantics (y, k) ⊨ φ of Definition 2.1 at every k, by Boolean operations.
-
-    Same arguments and shapes as :func:`robustness`; returns a ``bool`` array.
-
-    Parameters
-    ----------
-    formula : Formula
-        The formula φ.
-    signal : array_like
-        The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
-    times : array_like, optional
-        Strictly increasing sample times τ_k (default τ_k = k).
-
-    Returns
-    -------
-    numpy.ndarray
-        ``bool`` array of shape ``(..., T)``.
+        Shape ``(T,)`` (``(B, T)`` for a batch); entries may be ±∞ (see the module docstring).
 
     Raises
     ------
     ValueError
-        Bad signal or times (see :func:`robustness`).
+        Bad signal or times, or an atom that cannot be evaluated on the signal.
+    """
+    return _run(formula, signal, times, boolean=False)
+
+
+@syntax.trace_documented
+def satisfied(formula: syntax.Formula, signal: Any, times: Any = None) -> np.ndarray:
+    """Boolean semantics (y, k) ⊨ φ of Definition 2.1 at every k, by Boolean operations.
+
+    Parameters
+    ----------
+    formula : Formula
+        Any formula (PNF or with ``Not``).
+    {trace}
+
+    Returns
+    -------
+    numpy.ndarray
+        ``bool``, shape ``(T,)`` (``(B, T)`` for a batch).
+
+    Raises
+    ------
+    ValueError
+        As :func:`robustness`.
     """
     return _run(formula, signal, times, boolean=True)

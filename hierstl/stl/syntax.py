@@ -165,6 +165,36 @@ class Interval:
         return lo, math.ceil(self.b / period - STEP_TOLERANCE) - 1
 
 
+#: The numpydoc entries of a sampled trace, written once for the semantics' functions
+#: (:func:`hierstl.stl.robustness`, :func:`hierstl.stl.satisfied`) and the ``Formula`` methods
+#: that call them; a docstring says ``{trace}`` where they go (:func:`trace_documented`).
+TRACE_PARAMETERS = """signal : array_like
+    Shape ``(T, n_y)``, ``(B, T, n_y)`` for a batch, or ``(T,)`` when n_y = 1; finite values.
+times : array_like, optional
+    Sample times τ_k, shape ``(T,)``, strictly increasing; default τ_k = k."""
+
+
+def trace_documented(fn: Callable) -> Callable:
+    """``fn`` with the ``{trace}`` line of its docstring replaced by :data:`TRACE_PARAMETERS`.
+
+    Parameters
+    ----------
+    fn : callable
+        A function whose numpydoc ``Parameters`` section has the line ``{trace}``.
+
+    Returns
+    -------
+    callable
+        ``fn`` itself, its ``__doc__`` completed (indented like the ``{trace}`` line).
+    """
+    if fn.__doc__ is None:  # python -OO strips docstrings
+        return fn
+    head, tail = fn.__doc__.split("{trace}")
+    indent = head[head.rfind("\n") + 1 :]
+    fn.__doc__ = head + TRACE_PARAMETERS.replace("\n", "\n" + indent) + tail
+    return fn
+
+
 def _as_interval(value: Any, who: str) -> Interval:
     if isinstance(value, Interval):
         return value
@@ -266,49 +296,25 @@ class Formula:
         return _map_atoms(to_pnf(self), tight)
 
     # -- semantics (implemented in hierstl.stl.semantics) ------------------------------------
+    @trace_documented
     def robustness(self, signal: Any, times: Any = None) -> np.ndarray:
-        """ρ^φ(y, k) for every k (Definition 2.2); see :func:`hierstl.stl.robustness`.
+        """ρ^φ(y, k) for every k (Definition 2.2): :func:`hierstl.stl.robustness` of this formula.
 
         Parameters
         ----------
-        signal : array_like
-            The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
-        times : array_like, optional
-            Strictly increasing sample times τ_k (default τ_k = k).
-
-        Returns
-        -------
-        numpy.ndarray
-            Shape ``(..., T)``.
-
-        Raises
-        ------
-        ValueError
-            Bad signal or times.
+        {trace}
         """
         from .semantics import robustness
 
         return robustness(self, signal, times)
 
+    @trace_documented
     def satisfied(self, signal: Any, times: Any = None) -> np.ndarray:
-        """(y, k) ⊨ φ for every k (Definition 2.1); see :func:`hierstl.stl.satisfied`.
+        """(y, k) ⊨ φ for every k (Definition 2.1): :func:`hierstl.stl.satisfied` of this formula.
 
         Parameters
         ----------
-        signal : array_like
-            The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
-        times : array_like, optional
-            Strictly increasing sample times τ_k (default τ_k = k).
-
-        Returns
-        -------
-        numpy.ndarray
-            ``bool``, shape ``(..., T)``.
-
-        Raises
-        ------
-        ValueError
-            Bad signal or times.
+        {trace}
         """
         from .semantics import satisfied
 
@@ -531,9 +537,8 @@ class Or(_Junction):
     """
 
 
-class Eventually(_UnaryTemporal):
-    """F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).
-
+#: The constructor parameters of F_I and G_I, shared by their docstrings.
+_UNARY_TEMPORAL_PARAMETERS = """
     Parameters
     ----------
     child : Formula
@@ -541,18 +546,20 @@ class Eventually(_UnaryTemporal):
     interval : Interval
         I = [a, b] (default [0, ∞)).
     """
+
+
+class Eventually(_UnaryTemporal):
+    __doc__ = (
+        "F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).\n"
+        + _UNARY_TEMPORAL_PARAMETERS
+    )
 
 
 class Always(_UnaryTemporal):
-    """G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).
-
-    Parameters
-    ----------
-    child : Formula
-        φ.
-    interval : Interval
-        I = [a, b] (default [0, ∞)).
-    """
+    __doc__ = (
+        "G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).\n"
+        + _UNARY_TEMPORAL_PARAMETERS
+    )
 
 
 class Until(_BinaryTemporal):
