@@ -40,7 +40,7 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from hierstl.errors import ParseError
 
@@ -48,6 +48,8 @@ from . import syntax
 from .predicates import AffineFunction, NormBallFunction, PredicateFunction, RegionFunction
 
 __all__ = ["MAX_NESTING", "MAX_OUTPUT_INDEX", "ParseError", "normalize_predicates", "parse"]
+
+_T = TypeVar("_T")
 
 RESERVED = frozenset({"G", "F", "U", "R", "true", "false", "norm", "inf", "y"})
 _VAR = re.compile(r"y(\d+)\Z")
@@ -329,7 +331,7 @@ class _Parser:
                 arithmetic_error = exc
             self.i, self.depth = save, depth
             try:
-                return self.group(tok)
+                return self.parenthesized(self.formula)
             except ParseError as exc:
                 if arithmetic_error.position > exc.position:
                     raise arithmetic_error from None
@@ -352,15 +354,16 @@ class _Parser:
             return self.comparison()
         raise self.fail("a formula")
 
-    def group(self, tok: _Tok) -> syntax.Formula:
-        """'(' formula ')' (``tok`` is the opening parenthesis)."""
-        self.nest(self.advance())
-        f = self.formula()
+    def parenthesized(self, inside: Callable[[], _T]) -> _T:
+        """``'(' inside ')'``, the current token being the opening parenthesis."""
+        tok = self.advance()
+        self.nest(tok)
+        out = inside()
         if not self.is_op(")"):
             raise self.fail(f"')' to close the '(' at column {tok.pos + 1}")
         self.advance()
         self.unnest()
-        return f
+        return out
 
     # -- predicates ----------------------------------------------------------------------------
     def lookup(self, tok: _Tok) -> syntax.Formula:
@@ -508,12 +511,7 @@ class _Parser:
     def factor(self) -> _Linear:
         tok = self.tok
         if self.is_op("("):
-            self.nest(self.advance())
-            inner = self.linear()
-            if not self.is_op(")"):
-                raise self.fail(f"')' to close the '(' at column {tok.pos + 1}")
-            self.advance()
-            self.unnest()
+            inner = self.parenthesized(self.linear)
             return _Linear(inner.coef, inner.const, tok.pos)
         if self.is_op("-", "+"):
             self.nest(self.advance())
