@@ -542,7 +542,7 @@ def satisfied(formula: syntax.Formula, signal: Any, times: Any = None) -> np.nda
     Parameters
     ----------
     formula : Formula
-        Any formula (PNF or with ``Not``).
+        Any formula (PNF or with ``Not``); an atom holds where v ≥ 0 (v > 0 if ``strict``).
     {trace}
 
     Returns
