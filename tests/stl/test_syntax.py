@@ -93,6 +93,24 @@ def test_and_or_flatten_and_validate():
         Until(a, 3)
 
 
+@pytest.mark.parametrize("pair", [(And, Or), (Eventually, Always), (Until, Release)])
+def test_dual_operators_share_a_body_but_stay_distinct(pair):
+    """Each pair is built on one shared dataclass; the two are still different formulas."""
+    a, b = (Atom(AffineFunction((1.0,), float(i))) for i in range(2))
+    args = {And: ((a, b),), Eventually: (a, (0, 2)), Until: (a, b, (0, 2))}[pair[0]]
+    first, second = (cls(*args) for cls in pair)
+    assert first != second and first == pair[0](*args)
+    assert hash(first) == hash(pair[0](*args))
+    assert repr(first).startswith(f"{pair[0].__name__}(")
+    assert {first, second} == {second, first} and len({first, second}) == 2
+    assert not isinstance(first, pair[1]) and not isinstance(second, pair[0])
+    if pair[0] is And:  # flattening joins nested nodes of the same class only
+        assert And((a, Or((a, b)))).children == (a, Or((a, b)))
+    else:
+        with pytest.raises(TypeError, match=f"{pair[1].__name__}: .* must be a Formula"):
+            pair[1](*(3 for _ in args[:-1]), args[-1])
+
+
 def test_atom_equality_is_semantic():
     assert parse("y1 <= 3") == parse("!(y1 > 3)") == parse("-y1 >= -3") == parse("3 >= y1")
     assert parse("2*y1 - y2 <= 3") == Atom(AffineFunction((-2.0, 1.0), 3.0))
