@@ -1,6 +1,6 @@
 """Signal temporal logic: syntax (PNF grammar (2)), predicates, parser, semantics, φ^ε.
 
-Bottom layer: imports nothing from the rest of :mod:`hierstl`. See
+Bottom layer: imports nothing from the rest of :mod:`hierstl` but :mod:`hierstl.errors`. See
 
 * :mod:`hierstl.stl.syntax` — formula nodes, PNF conversion (with ``Release``), tightening;
 * :mod:`hierstl.stl.predicates` — predicate functions g_μ with Lipschitz constants;
