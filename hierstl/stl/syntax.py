@@ -165,6 +165,36 @@ class Interval:
         return lo, math.ceil(self.b / period - STEP_TOLERANCE) - 1
 
 
+#: The numpydoc entries of a sampled trace, written once for the semantics' functions
+#: (:func:`hierstl.stl.robustness`, :func:`hierstl.stl.satisfied`) and the ``Formula`` methods
+#: that call them; a docstring says ``{trace}`` where they go (:func:`trace_documented`).
+TRACE_PARAMETERS = """signal : array_like
+    Shape ``(T, n_y)``, ``(B, T, n_y)`` for a batch, or ``(T,)`` when n_y = 1; finite values.
+times : array_like, optional
+    Sample times τ_k, shape ``(T,)``, strictly increasing; default τ_k = k."""
+
+
+def trace_documented(fn: Callable) -> Callable:
+    """``fn`` with the ``{trace}`` line of its docstring replaced by :data:`TRACE_PARAMETERS`.
+
+    Parameters
+    ----------
+    fn : callable
+        A function whose numpydoc ``Parameters`` section has the line ``{trace}``.
+
+    Returns
+    -------
+    callable
+        ``fn`` itself, its ``__doc__`` completed (indented like the ``{trace}`` line).
+    """
+    if fn.__doc__ is None:  # python -OO strips docstrings
+        return fn
+    head, tail = fn.__doc__.split("{trace}")
+    indent = head[head.rfind("\n") + 1 :]
+    fn.__doc__ = head + TRACE_PARAMETERS.replace("\n", "\n" + indent) + tail
+    return fn
+
+
 def _as_interval(value: Any, who: str) -> Interval:
     if isinstance(value, Interval):
         return value
@@ -266,49 +296,25 @@ class Formula:
         return _map_atoms(to_pnf(self), tight)
 
     # -- semantics (implemented in hierstl.stl.semantics) ------------------------------------
+    @trace_documented
     def robustness(self, signal: Any, times: Any = None) -> np.ndarray:
-        """ρ^φ(y, k) for every k (Definition 2.2); see :func:`hierstl.stl.robustness`.
+        """ρ^φ(y, k) for every k (Definition 2.2): :func:`hierstl.stl.robustness` of this formula.
 
         Parameters
         ----------
-        signal : array_like
-            The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
-        times : array_like, optional
-            Strictly increasing sample times τ_k (default τ_k = k).
-
-        Returns
-        -------
-        numpy.ndarray
-            Shape ``(..., T)``.
-
-        Raises
-        ------
-        ValueError
-            Bad signal or times.
+        {trace}
         """
         from .semantics import robustness
 
         return robustness(self, signal, times)
 
+    @trace_documented
     def satisfied(self, signal: Any, times: Any = None) -> np.ndarray:
-        """(y, k) ⊨ φ for every k (Definition 2.1); see :func:`hierstl.stl.satisfied`.
+        """(y, k) ⊨ φ for every k (Definition 2.1): :func:`hierstl.stl.satisfied` of this formula.
 
         Parameters
         ----------
-        signal : array_like
-            The output signal, ``(T, n_y)`` or batched ``(..., T, n_y)``.
-        times : array_like, optional
-            Strictly increasing sample times τ_k (default τ_k = k).
-
-        Returns
-        -------
-        numpy.ndarray
-            ``bool``, shape ``(..., T)``.
-
-        Raises
-        ------
-        ValueError
-            Bad signal or times.
+        {trace}
         """
         from .semantics import satisfied
 
@@ -463,42 +469,76 @@ def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
     return tuple(out)
 
 
+# The three shapes of operator node; each public class below is one of them and differs from
+# its dual only in its semantics (and its docstring).
 @dataclass(frozen=True)
-class And(Formula):
+class _Junction(Formula):
+    """An n-ary Boolean operator (∧, ∨): nested nodes of the same class are flattened."""
+
+    children: tuple[Formula, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "children", _flatten(type(self), self.children))
+
+
+@dataclass(frozen=True)
+class _UnaryTemporal(Formula):
+    """A temporal operator with one operand φ and a window I (F_I, G_I)."""
+
+    child: Formula
+    interval: Interval = field(default_factory=Interval)
+
+    def __post_init__(self) -> None:
+        who = type(self).__name__
+        _as_formula(self.child, f"{who}: child")
+        object.__setattr__(self, "interval", _as_interval(self.interval, who))
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return (self.child,)
+
+
+@dataclass(frozen=True)
+class _BinaryTemporal(Formula):
+    """A temporal operator with operands φ₁, φ₂ and a window I (U_I, R_I)."""
+
+    left: Formula
+    right: Formula
+    interval: Interval = field(default_factory=Interval)
+
+    def __post_init__(self) -> None:
+        who = type(self).__name__
+        _as_formula(self.left, f"{who}: left")
+        _as_formula(self.right, f"{who}: right")
+        object.__setattr__(self, "interval", _as_interval(self.interval, who))
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return (self.left, self.right)
+
+
+class And(_Junction):
     """Conjunction (robustness: minimum). Nested ``And`` children are flattened.
 
     Parameters
     ----------
     children : tuple of Formula
-        The conjuncts (at least one).
+        The conjuncts (at least two, after flattening).
     """
 
-    children: tuple[Formula, ...]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "children", _flatten(And, self.children))
-
-
-@dataclass(frozen=True)
-class Or(Formula):
+class Or(_Junction):
     """Disjunction (robustness: maximum). Nested ``Or`` children are flattened.
 
     Parameters
     ----------
     children : tuple of Formula
-        The disjuncts (at least one).
+        The disjuncts (at least two, after flattening).
     """
 
-    children: tuple[Formula, ...]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "children", _flatten(Or, self.children))
-
-
-@dataclass(frozen=True)
-class Eventually(Formula):
-    """F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).
-
+#: The constructor parameters of F_I and G_I, shared by their docstrings.
+_UNARY_TEMPORAL_PARAMETERS = """
     Parameters
     ----------
     child : Formula
@@ -507,44 +547,22 @@ class Eventually(Formula):
         I = [a, b] (default [0, ∞)).
     """
 
-    child: Formula
-    interval: Interval = field(default_factory=Interval)
 
-    def __post_init__(self) -> None:
-        _as_formula(self.child, "Eventually: child")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Eventually"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.child,)
+class Eventually(_UnaryTemporal):
+    __doc__ = (
+        "F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).\n"
+        + _UNARY_TEMPORAL_PARAMETERS
+    )
 
 
-@dataclass(frozen=True)
-class Always(Formula):
-    """G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).
-
-    Parameters
-    ----------
-    child : Formula
-        φ.
-    interval : Interval
-        I = [a, b] (default [0, ∞)).
-    """
-
-    child: Formula
-    interval: Interval = field(default_factory=Interval)
-
-    def __post_init__(self) -> None:
-        _as_formula(self.child, "Always: child")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Always"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.child,)
+class Always(_UnaryTemporal):
+    __doc__ = (
+        "G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).\n"
+        + _UNARY_TEMPORAL_PARAMETERS
+    )
 
 
-@dataclass(frozen=True)
-class Until(Formula):
+class Until(_BinaryTemporal):
     """φ₁ U_I φ₂ (Definitions 2.1/2.2): φ₁ on the *closed* range Ω(τ_k, τ_k′), k′ included.
 
     Parameters
@@ -557,22 +575,8 @@ class Until(Formula):
         I = [a, b] (default [0, ∞)).
     """
 
-    left: Formula
-    right: Formula
-    interval: Interval = field(default_factory=Interval)
 
-    def __post_init__(self) -> None:
-        _as_formula(self.left, "Until: left")
-        _as_formula(self.right, "Until: right")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Until"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.left, self.right)
-
-
-@dataclass(frozen=True)
-class Release(Formula):
+class Release(_BinaryTemporal):
     """φ₁ R_I φ₂ = ¬(¬φ₁ U_I ¬φ₂) (introduced by :func:`to_pnf`; see the module docstring).
 
     Parameters
@@ -584,19 +588,6 @@ class Release(Formula):
     interval : Interval
         I = [a, b] (default [0, ∞)).
     """
-
-    left: Formula
-    right: Formula
-    interval: Interval = field(default_factory=Interval)
-
-    def __post_init__(self) -> None:
-        _as_formula(self.left, "Release: left")
-        _as_formula(self.right, "Release: right")
-        object.__setattr__(self, "interval", _as_interval(self.interval, "Release"))
-
-    @property
-    def children(self) -> tuple[Formula, ...]:
-        return (self.left, self.right)
 
 
 # -- transformations ---------------------------------------------------------------------------
@@ -662,11 +653,11 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
         return f
     if isinstance(f, Not):
         return Not(_map_atoms(f.child, fn))
-    if isinstance(f, (And, Or)):
+    if isinstance(f, _Junction):
         return type(f)(tuple(_map_atoms(c, fn) for c in f.children))
-    if isinstance(f, (Eventually, Always)):
+    if isinstance(f, _UnaryTemporal):
         return type(f)(_map_atoms(f.child, fn), f.interval)
-    if isinstance(f, (Until, Release)):
+    if isinstance(f, _BinaryTemporal):
         return type(f)(_map_atoms(f.left, fn), _map_atoms(f.right, fn), f.interval)
     raise TypeError(f"unknown formula node {type(f).__name__}")
 
@@ -674,8 +665,8 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
 def _horizon(f: Formula) -> float:
     if isinstance(f, (Atom, TrueFormula, FalseFormula)):
         return 0.0
-    if isinstance(f, (Not, And, Or)):
+    if isinstance(f, (Not, _Junction)):
         return max(_horizon(c) for c in f.children)
-    if isinstance(f, (Eventually, Always, Until, Release)):
+    if isinstance(f, (_UnaryTemporal, _BinaryTemporal)):
         return f.interval.b + max(_horizon(c) for c in f.children)
     raise TypeError(f"unknown formula node {type(f).__name__}")
