@@ -226,17 +226,8 @@ class OnlineSynthesizer:
     # -- helpers ---------------------------------------------------------------------------
     @staticmethod
     def _goal_of(task: TaskPlan) -> np.ndarray | None:
-        best, best_r = None, -np.inf
-        leaf = task.accept[0] if task.kind == "U" else task.leaf
-        if leaf is None:
-            return None
-        for p in set_pieces(leaf):
-            if not p.is_bounded():
-                continue
-            ball = p.chebyshev_ball()
-            if ball.radius > best_r:
-                best, best_r = np.asarray(ball.center, float), ball.radius
-        return best
+        """The goal point of a reach task: that of its accept set (U) or its leaf."""
+        return _goal_point(task.accept[0] if task.kind == "U" else task.leaf)
 
     def compiled(self, s: Any, margin: float = 0.0) -> InputConstraint:
         """The compiled input constraint of a target set, each piece shrunk by ``margin``
