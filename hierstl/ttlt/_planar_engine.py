@@ -73,6 +73,8 @@ from hierstl.sets.planar_batch import (
 )
 from hierstl.sets.tolerance import ATOL, slack
 
+from ._memo import IdentityMemo
+
 __all__ = ["PlanarEngine"]
 
 
@@ -301,7 +303,7 @@ class PlanarEngine:
         self.n_equal_checks = 0
         self._memo: dict[tuple, tuple] = {}  # by identity of the operands (kept alive)
         self._out: dict[int, tuple[Any, Any]] = {}
-        self._in: dict[int, tuple[Any, Any]] = {}
+        self._in: IdentityMemo[Any, _Set2] = IdentityMemo()
         self._poly: dict[int, Polytope] = {}
         # per piece pair: token of x ∩ Pre(z) (−1 empty); per piece: token of Pre(z) alone
         # (−1 empty, −2 not computed yet)
@@ -356,9 +358,9 @@ class PlanarEngine:
         """Set-layer union/polytope → engine set (memoized by identity)."""
         if s is None or isinstance(s, _Set2):
             return s
-        hit = self._in.get(id(s))
-        if hit is not None and hit[0] is s:
-            return hit[1]
+        return self._in.get(s, self._wrapped)
+
+    def _wrapped(self, s: Any) -> _Set2:
         pieces = s.pieces if isinstance(s, PolytopeUnion) else (s,)
         rows = []
         for p in pieces:
@@ -376,7 +378,6 @@ class PlanarEngine:
             self.dropped_degenerate += int(np.count_nonzero(P.nonempty & ~P.ok))
             if P.ok.any():
                 out = self._set(self._add(P, np.flatnonzero(P.ok)))
-        self._in[id(s)] = (s, out)
         self._out[id(out)] = (out, s if isinstance(s, PolytopeUnion) else None)
         return out
 

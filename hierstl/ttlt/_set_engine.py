@@ -15,6 +15,7 @@ from hierstl.sets import (
     PolytopeUnion,
 )
 
+from ._memo import IdentityMemo
 from .model import BackwardModel
 
 
@@ -26,7 +27,7 @@ class SetBuilder:
         self.n = model.n_x
         self.pre_op = model.predecessor(ball_facets)
         self.empty = PolytopeUnion((), self.n)
-        self._pre: dict[int, tuple[Any, Any]] = {}
+        self._pre: IdentityMemo[Any, Any] = IdentityMemo()
         self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
         self.flags: list[Approximation] = [self.pre_op.approximation]
         if model.robust:
@@ -71,20 +72,16 @@ class SetBuilder:
     def pre(self, Z: Any) -> Any:
         if Z is None:
             return None  # every state has an input keeping it in ℝⁿ
-        hit = self._pre.get(id(Z))
-        if hit is not None and hit[0] is Z:
-            return hit[1]
+        return self._pre.get(Z, self._predecessor)
+
+    def _predecessor(self, Z: Any) -> Any:
         if Z.is_empty():
-            R = self.empty
-        else:
-            self.n_pre += 1
-            # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
-            # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
-            R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)
-            if len(R.pieces) > 1:
-                R = R.simplify()
-        self._pre[id(Z)] = (Z, R)
-        return R
+            return self.empty
+        self.n_pre += 1
+        # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
+        # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
+        R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)
+        return R.simplify() if len(R.pieces) > 1 else R
 
     def pre_inter(self, X: Any, Z: Any) -> Any:
         """X ∩ Pre(Z) (``None``: the whole space)."""

@@ -28,6 +28,7 @@ from hierstl.stl import (
     to_pnf,
 )
 
+from ._memo import IdentityMemo
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .model import BackwardModel
 
@@ -195,18 +196,16 @@ class Analysis:
         self.tasks: list[Task] = []
         self.notes: list[str] = []
         self.flags: list[Approximation] = []
-        self._leaf_sets: dict[int, tuple[Formula, LeafSet]] = {}
+        self._leaf_sets: IdentityMemo[Formula, LeafSet] = IdentityMemo()
         for c in _conjuncts(formula):
             self._classify(c)
 
     def leaf_set(self, f: Formula) -> LeafSet:
         """:func:`state_formula_set` of ``f``, computed once per subformula object."""
-        hit = self._leaf_sets.get(id(f))
-        if hit is not None and hit[0] is f:
-            return hit[1]
-        ls = state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
-        self._leaf_sets[id(f)] = (f, ls)
-        return ls
+        return self._leaf_sets.get(f, self._state_formula_set)
+
+    def _state_formula_set(self, f: Formula) -> LeafSet:
+        return state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
 
     def leaf(self, f: Formula) -> LeafSet:
         ls = self.leaf_set(f)

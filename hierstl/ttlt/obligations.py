@@ -61,6 +61,7 @@ from typing import Any
 from hierstl.sets import Approximation, combine
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
+from ._memo import IdentityMemo
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .engine import ConstructionEngine
 from .errors import ConvergenceError, TreeTooLargeError
@@ -102,7 +103,7 @@ class FormulaNodes:
     def __init__(self, formula: Formula, period: float,
                  leaf_of: Callable[[Formula], int]) -> None:
         self.nodes: list[Node] = []
-        self._ids: dict[int, tuple[Formula, int]] = {}
+        self._ids: IdentityMemo[Formula, int] = IdentityMemo()
         self.period = period
         self.leaf_of = leaf_of
         self.root = self._node(formula)
@@ -117,9 +118,10 @@ class FormulaNodes:
         return int(lo), (None if not math.isfinite(hi) else int(hi))
 
     def _node(self, f: Formula) -> int:
-        hit = self._ids.get(id(f))
-        if hit is not None and hit[0] is f:
-            return hit[1]
+        """The index of the node of ``f`` (built once per subformula object)."""
+        return self._ids.get(f, self._new_node)
+
+    def _new_node(self, f: Formula) -> int:
         if is_state_formula(f):
             node = Node("state", f, format_formula(f), leaf=self.leaf_of(f))
         elif isinstance(f, And | Or):
@@ -158,9 +160,7 @@ class FormulaNodes:
                 f"subformula {format_formula(f)} ({type(f).__name__}) is not a PNF formula of "
                 f"grammar (2)")
         self.nodes.append(node)
-        i = len(self.nodes) - 1
-        self._ids[id(f)] = (f, i)
-        return i
+        return len(self.nodes) - 1
 
     def horizon(self, i: int | None = None) -> int:
         """Last step (relative to activation) at which node i constrains the state (F, G, U over
@@ -341,19 +341,18 @@ class _Leaves:
         self.notes = notes
         self.sets: list[LeafSet] = []
         self._engine: list[Any] = []
-        self._idx: dict[int, tuple[Formula, int]] = {}
+        self._idx: IdentityMemo[Formula, int] = IdentityMemo()
         self._meet: dict[frozenset, Any] = {}
 
     def leaf_of(self, f: Formula) -> int:
         """Index of the leaf set of the state formula ``f`` (computed once per object)."""
-        hit = self._idx.get(id(f))
-        if hit is not None and hit[0] is f:
-            return hit[1]
+        return self._idx.get(f, self._new_leaf)
+
+    def _new_leaf(self, f: Formula) -> int:
         ls = state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
         self.notes.extend(x for x in ls.notes if x not in self.notes)
         self.sets.append(ls)
         self._engine.append(self.bd.wrap(lift(ls.set, self.model.C)))
-        self._idx[id(f)] = (f, len(self.sets) - 1)
         return len(self.sets) - 1
 
     def meet(self, leaves: frozenset) -> Any:

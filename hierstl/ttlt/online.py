@@ -54,6 +54,7 @@ from ._compiled import (
     membership_depth,
     set_pieces,
 )
+from ._memo import IdentityMemo
 from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
 from .errors import NotSatisfiableError
 from .explain import is_empty_set
@@ -165,7 +166,7 @@ class OnlineSynthesizer:
     ball_facets: int = 64
     margin: float | None = None
     _cache: dict = field(default_factory=dict, repr=False)
-    _member: dict = field(default_factory=dict, repr=False)
+    _member: IdentityMemo = field(default_factory=IdentityMemo, repr=False)
 
     def __post_init__(self) -> None:
         plan = getattr(self.tree, "plan", None)
@@ -250,12 +251,7 @@ class OnlineSynthesizer:
 
     def membership(self, s: Any) -> MembershipTest:
         """Compiled membership test of a set (cached by identity)."""
-        hit = self._member.get(id(s))
-        if hit is not None and hit[0] is s:
-            return hit[1]
-        mb = MembershipTest.of(s)
-        self._member[id(s)] = (s, mb)
-        return mb
+        return self._member.get(s, MembershipTest.of)
 
     def precompile(self, horizon: int | None = None) -> int:
         """Compile every set the online synthesis may read; returns the number compiled."""

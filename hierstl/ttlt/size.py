@@ -28,6 +28,7 @@ from itertools import accumulate
 
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
+from ._memo import IdentityMemo
 from .atoms import is_state_formula
 from .errors import TreeTooLargeError
 
@@ -134,15 +135,10 @@ class _Counter:
     def __init__(self, period: float, steps: int) -> None:
         self.period = period
         self.n = steps + 2
-        self._memo: dict[int, tuple[Formula, list[float]]] = {}
+        self._memo: IdentityMemo[Formula, list[float]] = IdentityMemo()
 
     def counts(self, f: Formula) -> list[float]:
-        hit = self._memo.get(id(f))
-        if hit is not None and hit[0] is f:
-            return hit[1]
-        out = self._counts(f)
-        self._memo[id(f)] = (f, out)
-        return out
+        return self._memo.get(f, self._counts)
 
     def _counts(self, f: Formula) -> list[float]:
         n = self.n
