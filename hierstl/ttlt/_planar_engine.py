@@ -74,6 +74,7 @@ from hierstl.sets.planar_batch import (
 from hierstl.sets.tolerance import ATOL, slack
 
 from ._memo import IdentityMemo
+from .engine import EngineBase
 
 __all__ = ["PlanarEngine"]
 
@@ -268,7 +269,7 @@ def _overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray,
 # ---------------------------------------------------------------------------------------------
 
 
-class PlanarEngine:
+class PlanarEngine(EngineBase):
     """Drop-in replacement of the set-layer builder for deterministic 2-D models."""
 
     def __init__(self, model: Any) -> None:
@@ -542,10 +543,7 @@ class PlanarEngine:
         plain = (Z is None or not isinstance(Z, _Set2) or (X is not None and X.is_empty())
                  or (union and (acc is None or acc.is_empty())) or Z.is_empty())
         if plain:
-            cand = self.pre_inter(X, Z)
-            if union:
-                cand = self.union(acc, cand)
-            r = (Z, True) if (Z is not None and self.same(cand, Z)) else (cand, False)
+            r = super().step(X, Z, acc, union)
         else:
             self.n_pre += 1
             toks = self._candidates(X, Z)
@@ -577,11 +575,7 @@ class PlanarEngine:
         self._memo[key] = ((X, Z), R)
         return R
 
-    def inter(self, a: Any, b: Any) -> Any:
-        if a is None:
-            return b
-        if b is None or a is b:
-            return a
+    def _meet(self, a: _Set2, b: _Set2) -> _Set2:
         key = ("inter", id(a), id(b))
         hit = self._hit(key, (a, b))
         if hit is not None:
@@ -616,23 +610,8 @@ class PlanarEngine:
         toks = np.concatenate(out)
         return self._prune_same(toks, None)[0] if toks.size else self.empty
 
-    def union(self, a: Any, b: Any) -> Any:
-        if a is None or b is None:
-            return None
-        if a.is_empty():
-            return b
-        if b.is_empty():
-            return a
+    def _join(self, a: _Set2, b: _Set2) -> _Set2:
         return self._prune_same(np.concatenate((a.ids, b.ids)), None)[0]
 
-    def same(self, a: Any, b: Any) -> bool:
-        if a is b:
-            return True
-        if a is None or b is None:
-            return False
-        self.n_equal_checks += 1
-        if a.is_empty() or b.is_empty():
-            return a.is_empty() and b.is_empty()
-        if a.key() == b.key():
-            return True
-        return _equal_piecewise(a, b)
+    def _equal(self, a: _Set2, b: _Set2) -> bool:
+        return a.key() == b.key() or _equal_piecewise(a, b)

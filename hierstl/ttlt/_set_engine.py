@@ -16,10 +16,11 @@ from hierstl.sets import (
 )
 
 from ._memo import IdentityMemo
+from .engine import EngineBase
 from .model import BackwardModel
 
 
-class SetBuilder:
+class SetBuilder(EngineBase):
     """Set operations with memoization by object identity (no rebuild of equal inputs)."""
 
     def __init__(self, model: BackwardModel, ball_facets: int) -> None:
@@ -87,22 +88,7 @@ class SetBuilder:
         """X ∩ Pre(Z) (``None``: the whole space)."""
         return self.inter(X, self.pre(Z))
 
-    def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
-        """One backward step of every recursion: cand = X ∩ Pre(Z), ∪ acc if ``union``;
-        (Z, True) if cand equals Z (fixed point: the earlier object is reused), else
-        (cand, False)."""
-        cand = self.pre_inter(X, Z)
-        if union:
-            cand = self.union(acc, cand)
-        if Z is not None and self.same(cand, Z):
-            return Z, True
-        return cand, False
-
-    def inter(self, a: Any, b: Any) -> Any:
-        if a is None:
-            return b
-        if b is None or a is b:
-            return a
+    def _meet(self, a: Any, b: Any) -> Any:
         key = (id(a), id(b))
         hit = self._int.get(key)
         if hit is not None and hit[0] is a and hit[1] is b:
@@ -116,24 +102,10 @@ class SetBuilder:
         self._int[key] = (a, b, r)
         return r
 
-    def union(self, a: Any, b: Any) -> Any:
-        if a is None or b is None:
-            return None
-        if a.is_empty():
-            return b
-        if b.is_empty():
-            return a
+    def _join(self, a: Any, b: Any) -> Any:
         return PolytopeUnion.of((a, b), self.n).simplify()
 
-    def same(self, a: Any, b: Any) -> bool:
-        if a is b:
-            return True
-        if a is None or b is None:
-            return False
-        self.n_equal_checks += 1
-        ea, eb = a.is_empty(), b.is_empty()
-        if ea or eb:
-            return ea and eb
+    def _equal(self, a: Any, b: Any) -> bool:
         return self.covers(a, b) and self.covers(b, a)
 
     @staticmethod

@@ -5,16 +5,19 @@ the set-layer one (:class:`~hierstl.ttlt._set_engine.SetBuilder`, every operatio
 :mod:`hierstl.sets`) or the planar one (:class:`~hierstl.ttlt._planar_engine.PlanarEngine`,
 compiled kernels on raw arrays for deterministic 2-D models). Engine sets are opaque: they enter
 through :meth:`~ConstructionEngine.wrap` and leave, as set-layer objects, through
-:meth:`~ConstructionEngine.out`; ``None`` stands for "no constraint".
+:meth:`~ConstructionEngine.out`; ``None`` stands for "no constraint". What the two engines do
+alike — the rules of ``None`` and of the empty set, and a backward step as X ∩ Pre(Z) ∪ acc
+compared with Z — is :class:`EngineBase`, which both derive from.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import Any, Protocol, runtime_checkable
 
 from hierstl.sets import Approximation
 
-__all__ = ["ConstructionEngine"]
+__all__ = ["ConstructionEngine", "EngineBase"]
 
 
 @runtime_checkable
@@ -64,3 +67,70 @@ class ConstructionEngine(Protocol):
     def same(self, a: Any, b: Any) -> bool:
         """Whether two engine sets are the same point set."""
         ...
+
+
+class EngineBase(ABC):
+    """The operations both engines share: ``None`` (no constraint) and the empty set are
+    handled here, once; an engine supplies the work on two proper sets (``_meet``, ``_join``,
+    ``_equal``) and :meth:`pre_inter`."""
+
+    empty: Any
+    n_equal_checks: int
+
+    @abstractmethod
+    def pre_inter(self, X: Any, Z: Any) -> Any:
+        """X ∩ Pre(Z) (``None``: the whole space)."""
+
+    @abstractmethod
+    def _meet(self, a: Any, b: Any) -> Any:
+        """a ∩ b for two distinct engine sets (neither ``None``)."""
+
+    @abstractmethod
+    def _join(self, a: Any, b: Any) -> Any:
+        """a ∪ b for two nonempty engine sets."""
+
+    @abstractmethod
+    def _equal(self, a: Any, b: Any) -> bool:
+        """Whether two nonempty engine sets are the same point set (sufficient test)."""
+
+    def inter(self, a: Any, b: Any) -> Any:
+        """a ∩ b (``None`` is the identity)."""
+        if a is None:
+            return b
+        if b is None or a is b:
+            return a
+        return self._meet(a, b)
+
+    def union(self, a: Any, b: Any) -> Any:
+        """a ∪ b (``None``, the whole space, absorbs; the empty set is the identity)."""
+        if a is None or b is None:
+            return None
+        if a.is_empty():
+            return b
+        if b.is_empty():
+            return a
+        return self._join(a, b)
+
+    def same(self, a: Any, b: Any) -> bool:
+        """Whether two engine sets are the same point set (a sufficient test when both are
+        nonempty: a False answer for equal sets costs time, never correctness)."""
+        if a is b:
+            return True
+        if a is None or b is None:
+            return False
+        self.n_equal_checks += 1
+        empty_a, empty_b = a.is_empty(), b.is_empty()
+        if empty_a or empty_b:
+            return empty_a and empty_b
+        return self._equal(a, b)
+
+    def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
+        """One backward step of every recursion: cand = X ∩ Pre(Z), ∪ acc if ``union``;
+        (Z, True) if cand equals Z (fixed point: the earlier object is reused), else
+        (cand, False)."""
+        cand = self.pre_inter(X, Z)
+        if union:
+            cand = self.union(acc, cand)
+        if Z is not None and self.same(cand, Z):
+            return Z, True
+        return cand, False
