@@ -17,29 +17,21 @@
   :mod:`hierstl.ttlt.size` — the horizon cap and tube estimates checked before building.
 """
 
+from .analysis import default_domain
 from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set
-from .construct import (
-    MAX_BRANCHES,
-    MAX_HORIZON,
-    MAX_TUBES,
-    BackwardModel,
-    ConstructionOptions,
+from .construct import construct, construct_abstract, construct_concrete
+from .errors import (
     ConvergenceError,
-    DisjunctionPlan,
-    ModePlan,
     NoGuaranteeWarning,
     NotSatisfiableError,
     OverlapError,
-    Plan,
-    TaskPlan,
     TreeTooLargeError,
-    construct,
-    construct_abstract,
-    construct_concrete,
-    default_domain,
-    explain_unsatisfiable,
 )
-from .explain import contains_point, is_empty_set
+from .explain import contains_point, explain_unsatisfiable, is_empty_set
+from .model import BackwardModel
+from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
+from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
+from .size import MAX_HORIZON
 from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
 
 __all__ = [

@@ -38,47 +38,19 @@ from hierstl.stl import (
 from hierstl.stl.rewrite import simplify
 
 from ._set_engine import SetBuilder
-from .analysis import default_domain, workspace_domain
+from .analysis import workspace_domain
 from .atoms import UnsupportedFormulaError
 from .branches import disjunction_tree, disjunctive_branches
 from .conjunction import construct_conjunction, planar_applicable
-from .errors import (
-    ConvergenceError,
-    NoGuaranteeWarning,
-    NotSatisfiableError,
-    OverlapError,
-    TreeTooLargeError,
-)
-from .explain import explain_unsatisfiable
+from .errors import NoGuaranteeWarning, TreeTooLargeError
 from .general import construct_general
 from .model import BackwardModel
 from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
-from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
+from .plan import DisjunctionPlan
 from .size import MAX_HORIZON, check_horizon, mode_estimate
 from .tree import TTLT
 
-__all__ = [
-    "MAX_BRANCHES",
-    "MAX_HORIZON",
-    "MAX_TUBES",
-    "ConstructionOptions",
-    "ConvergenceError",
-    "ModePlan",
-    "NoGuaranteeWarning",
-    "NotSatisfiableError",
-    "TreeTooLargeError",
-    "BackwardModel",
-    "DisjunctionPlan",
-    "OverlapError",
-    "Plan",
-    "TaskPlan",
-    "UnsupportedFormulaError",
-    "construct",
-    "construct_abstract",
-    "construct_concrete",
-    "default_domain",
-    "explain_unsatisfiable",
-]
+__all__ = ["construct", "construct_abstract", "construct_concrete"]
 
 
 def construct(

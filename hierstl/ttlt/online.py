@@ -1,7 +1,7 @@
 """Online synthesis on a tTLT (onlineControlSynthesis of [27]; Algorithm 2 lines 1–2).
 
 At step k with state z_k the controller keeps a *progress state* (:class:`Progress`): the index of
-the current reach task of the plan (:class:`~hierstl.ttlt.construct.Plan`), and the activation
+the current reach task of the plan (:class:`~hierstl.ttlt.plan.Plan`), and the activation
 step k_a of its inner G if it is an F G task that has been activated. Observing z_k it first
 updates the progress (an F/U task whose accept set contains z_k inside its window is satisfied and
 dropped; an F G task is *activated* on entry and satisfied d steps later), then computes
@@ -13,7 +13,7 @@ inner G tube (activated), or the safety tube E (all tasks done). X_{k+1} is a un
 so U(z_k, k) is a union of polytopes in input space, one per piece: {v : H_j B v ≤ h_j − H_j A z_k
 − H_j c − h_{EW}(H_j)} ∩ U′ (exact per piece; the robust tightening uses support functions).
 
-For the tree of a disjunction or of overlapping tasks (:class:`~hierstl.ttlt.construct.
+For the tree of a disjunction or of overlapping tasks (:class:`~hierstl.ttlt.plan.
 DisjunctionPlan`) the progress also records the branch: :meth:`OnlineSynthesizer.initial_progress`
 commits to the branch whose root set z₀ lies deepest in (largest distance to the boundary of a
 piece containing it: the branch with the most slack; among equally deep branches, the one whose
@@ -55,9 +55,9 @@ from ._compiled import (
     set_pieces,
 )
 from ._memo import IdentityMemo
-from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
 from .errors import NotSatisfiableError
-from .explain import is_empty_set
+from .explain import explain_unsatisfiable, is_empty_set
+from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
 from .tree import TTLT, empty_set
 
 __all__ = [

@@ -19,8 +19,10 @@ from hierstl.ttlt import (
     construct,
     explain_unsatisfiable,
 )
-from hierstl.ttlt.construct import MAX_BRANCHES, DisjunctionPlan, disjunctive_branches
+from hierstl.ttlt.branches import disjunctive_branches
 from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
+from hierstl.ttlt.options import MAX_BRANCHES
+from hierstl.ttlt.plan import DisjunctionPlan
 
 from ._oracle import feasible
 from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, box
