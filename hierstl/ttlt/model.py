@@ -139,12 +139,7 @@ class BackwardModel:
         ValueError
             If its sampling is not uniform.
         """
-        dyn = getattr(abstract, "affine", None)
-        if dyn is None:
-            raise TypeError(
-                "construct: the abstract system has no affine dynamics (AbstractSystem."
-                "from_affine); the set-based construction needs z⁺ = A z + B v + c"
-            )
+        dyn = _affine_of(abstract, "abstract", "AbstractSystem", "z⁺ = A z + B v + c")
         if dyn.nonlinearity is not None:
             raise TypeError("construct: an abstract system must be deterministic and affine")
         period = _uniform_period(abstract.sampling_period)
@@ -170,18 +165,24 @@ class BackwardModel:
         ValueError
             If its sampling is not uniform.
         """
-        dyn = getattr(concrete, "affine", None)
-        if dyn is None:
-            raise TypeError(
-                "construct: the concrete system has no affine dynamics (ConcreteSystem."
-                "from_affine); the set-based construction needs x⁺ = A x + B u + E w + c + p(x)"
-            )
+        dyn = _affine_of(concrete, "concrete", "ConcreteSystem",
+                         "x⁺ = A x + B u + E w + c + p(x)")
         bound = dyn.nonlinearity_bound
         if bound is not None and not isinstance(bound, Polytope):
             raise TypeError("construct: the nonlinearity bound must be a Polytope")
         period = _uniform_period(concrete.sampling_period)
         return cls(dyn.A, dyn.B, concrete.U, concrete.W, dyn.E, dyn.c, dyn.C, bound, period,
                    "concrete")
+
+
+def _affine_of(system: Any, kind: str, class_name: str, equation: str) -> Any:
+    """The affine dynamics record of an abstract/concrete system, or the refusal naming how to
+    give it one."""
+    dyn = getattr(system, "affine", None)
+    if dyn is None:
+        raise TypeError(f"construct: the {kind} system has no affine dynamics ({class_name}."
+                        f"from_affine); the set-based construction needs {equation}")
+    return dyn
 
 
 def _uniform_period(sampling: Any) -> float:

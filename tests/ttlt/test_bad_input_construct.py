@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from bad_input_support import BOX, BOX3, culprit_named, expect
+from bad_input_support import BOX, BOX3, W, culprit_named, expect
 
 from hierstl.sets import Polytope
 from hierstl.stl import (
@@ -86,3 +86,26 @@ def test_unsatisfiable_specification_names_subformula_and_step(model):
         tree = construct(model, parse(text, predicates=REGIONS))
         OnlineSynthesizer(tree).initial_progress(np.array([1.5, 1.5]))
     assert culprit_named(str(info.value), text, ("F[4,6] S", "F[0,3] T")), str(info.value)
+
+
+def test_a_system_without_affine_dynamics_is_refused_with_the_way_to_give_it_one():
+    from hierstl.systems import AbstractSystem, ConcreteSystem
+    from hierstl.ttlt import BackwardModel, construct_abstract, construct_concrete
+
+    def step(x, u, *w):
+        return x + u
+
+    def output(x):
+        return x
+
+    abstract = AbstractSystem(step, output, BOX, 2, 2, 2)
+    concrete = ConcreteSystem(step, output, BOX, W, 2, 2, 2, 2)
+    phi = parse("F[0,3] S", predicates=REGIONS)
+    with expect(TypeError, "the abstract system has no affine dynamics",
+                "AbstractSystem.from_affine", "z⁺ = A z + B v + c"):
+        BackwardModel.from_abstract(abstract)
+    with expect(TypeError, "the concrete system has no affine dynamics",
+                "ConcreteSystem.from_affine", "x⁺ = A x + B u + E w + c + p(x)"):
+        construct_concrete(concrete, phi)
+    with expect(TypeError, "AbstractSystem.from_affine"):
+        construct_abstract(abstract, phi)
