@@ -15,10 +15,12 @@ from hierstl.sets import (
     PolytopeUnion,
 )
 
+from ._memo import IdentityMemo
+from .engine import EngineBase
 from .model import BackwardModel
 
 
-class SetBuilder:
+class SetBuilder(EngineBase):
     """Set operations with memoization by object identity (no rebuild of equal inputs)."""
 
     def __init__(self, model: BackwardModel, ball_facets: int) -> None:
@@ -26,7 +28,7 @@ class SetBuilder:
         self.n = model.n_x
         self.pre_op = model.predecessor(ball_facets)
         self.empty = PolytopeUnion((), self.n)
-        self._pre: dict[int, tuple[Any, Any]] = {}
+        self._pre: IdentityMemo[Any, Any] = IdentityMemo()
         self._int: dict[tuple[int, int], tuple[Any, Any, Any]] = {}
         self.flags: list[Approximation] = [self.pre_op.approximation]
         if model.robust:
@@ -71,41 +73,22 @@ class SetBuilder:
     def pre(self, Z: Any) -> Any:
         if Z is None:
             return None  # every state has an input keeping it in ℝⁿ
-        hit = self._pre.get(id(Z))
-        if hit is not None and hit[0] is Z:
-            return hit[1]
+        return self._pre.get(Z, self._predecessor)
+
+    def _predecessor(self, Z: Any) -> Any:
         if Z.is_empty():
-            R = self.empty
-        else:
-            self.n_pre += 1
-            # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
-            # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
-            R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)
-            if len(R.pieces) > 1:
-                R = R.simplify()
-        self._pre[id(Z)] = (Z, R)
-        return R
+            return self.empty
+        self.n_pre += 1
+        # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
+        # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
+        R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)
+        return R.simplify() if len(R.pieces) > 1 else R
 
     def pre_inter(self, X: Any, Z: Any) -> Any:
         """X ∩ Pre(Z) (``None``: the whole space)."""
         return self.inter(X, self.pre(Z))
 
-    def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
-        """One backward step of every recursion: cand = X ∩ Pre(Z), ∪ acc if ``union``;
-        (Z, True) if cand equals Z (fixed point: the earlier object is reused), else
-        (cand, False)."""
-        cand = self.pre_inter(X, Z)
-        if union:
-            cand = self.union(acc, cand)
-        if Z is not None and self.same(cand, Z):
-            return Z, True
-        return cand, False
-
-    def inter(self, a: Any, b: Any) -> Any:
-        if a is None:
-            return b
-        if b is None or a is b:
-            return a
+    def _meet(self, a: Any, b: Any) -> Any:
         key = (id(a), id(b))
         hit = self._int.get(key)
         if hit is not None and hit[0] is a and hit[1] is b:
@@ -119,24 +102,10 @@ class SetBuilder:
         self._int[key] = (a, b, r)
         return r
 
-    def union(self, a: Any, b: Any) -> Any:
-        if a is None or b is None:
-            return None
-        if a.is_empty():
-            return b
-        if b.is_empty():
-            return a
+    def _join(self, a: Any, b: Any) -> Any:
         return PolytopeUnion.of((a, b), self.n).simplify()
 
-    def same(self, a: Any, b: Any) -> bool:
-        if a is b:
-            return True
-        if a is None or b is None:
-            return False
-        self.n_equal_checks += 1
-        ea, eb = a.is_empty(), b.is_empty()
-        if ea or eb:
-            return ea and eb
+    def _equal(self, a: Any, b: Any) -> bool:
         return self.covers(a, b) and self.covers(b, a)
 
     @staticmethod

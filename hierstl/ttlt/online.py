@@ -1,7 +1,7 @@
 """Online synthesis on a tTLT (onlineControlSynthesis of [27]; Algorithm 2 lines 1–2).
 
 At step k with state z_k the controller keeps a *progress state* (:class:`Progress`): the index of
-the current reach task of the plan (:class:`~hierstl.ttlt.construct.Plan`), and the activation
+the current reach task of the plan (:class:`~hierstl.ttlt.plan.Plan`), and the activation
 step k_a of its inner G if it is an F G task that has been activated. Observing z_k it first
 updates the progress (an F/U task whose accept set contains z_k inside its window is satisfied and
 dropped; an F G task is *activated* on entry and satisfied d steps later), then computes
@@ -13,7 +13,7 @@ inner G tube (activated), or the safety tube E (all tasks done). X_{k+1} is a un
 so U(z_k, k) is a union of polytopes in input space, one per piece: {v : H_j B v ≤ h_j − H_j A z_k
 − H_j c − h_{EW}(H_j)} ∩ U′ (exact per piece; the robust tightening uses support functions).
 
-For the tree of a disjunction or of overlapping tasks (:class:`~hierstl.ttlt.construct.
+For the tree of a disjunction or of overlapping tasks (:class:`~hierstl.ttlt.plan.
 DisjunctionPlan`) the progress also records the branch: :meth:`OnlineSynthesizer.initial_progress`
 commits to the branch whose root set z₀ lies deepest in (largest distance to the boundary of a
 piece containing it: the branch with the most slack; among equally deep branches, the one whose
@@ -54,9 +54,10 @@ from ._compiled import (
     membership_depth,
     set_pieces,
 )
-from .construct import DisjunctionPlan, ModePlan, Plan, TaskPlan, explain_unsatisfiable
+from ._memo import IdentityMemo
 from .errors import NotSatisfiableError
-from .explain import is_empty_set
+from .explain import explain_unsatisfiable, is_empty_set
+from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
 from .tree import TTLT, empty_set
 
 __all__ = [
@@ -165,7 +166,7 @@ class OnlineSynthesizer:
     ball_facets: int = 64
     margin: float | None = None
     _cache: dict = field(default_factory=dict, repr=False)
-    _member: dict = field(default_factory=dict, repr=False)
+    _member: IdentityMemo = field(default_factory=IdentityMemo, repr=False)
 
     def __post_init__(self) -> None:
         plan = getattr(self.tree, "plan", None)
@@ -226,17 +227,8 @@ class OnlineSynthesizer:
     # -- helpers ---------------------------------------------------------------------------
     @staticmethod
     def _goal_of(task: TaskPlan) -> np.ndarray | None:
-        best, best_r = None, -np.inf
-        leaf = task.accept[0] if task.kind == "U" else task.leaf
-        if leaf is None:
-            return None
-        for p in set_pieces(leaf):
-            if not p.is_bounded():
-                continue
-            ball = p.chebyshev_ball()
-            if ball.radius > best_r:
-                best, best_r = np.asarray(ball.center, float), ball.radius
-        return best
+        """The goal point of a reach task: that of its accept set (U) or its leaf."""
+        return _goal_point(task.accept[0] if task.kind == "U" else task.leaf)
 
     def compiled(self, s: Any, margin: float = 0.0) -> InputConstraint:
         """The compiled input constraint of a target set, each piece shrunk by ``margin``
@@ -259,12 +251,7 @@ class OnlineSynthesizer:
 
     def membership(self, s: Any) -> MembershipTest:
         """Compiled membership test of a set (cached by identity)."""
-        hit = self._member.get(id(s))
-        if hit is not None and hit[0] is s:
-            return hit[1]
-        mb = MembershipTest.of(s)
-        self._member[id(s)] = (s, mb)
-        return mb
+        return self._member.get(s, MembershipTest.of)
 
     def precompile(self, horizon: int | None = None) -> int:
         """Compile every set the online synthesis may read; returns the number compiled."""
