@@ -53,6 +53,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._memo import IdentityMemo
+
 from . import syntax
 
 __all__ = ["robustness", "satisfied", "time_tolerance", "window_indices"]
@@ -434,7 +436,7 @@ class _Evaluator:
         self.bottom = False if boolean else -math.inf
         self.dtype = bool if boolean else float
         self.windows: dict[syntax.Interval, Any] = {}
-        self.cache: dict[int, tuple[syntax.Formula, np.ndarray]] = {}
+        self.cache: IdentityMemo[syntax.Formula, np.ndarray] = IdentityMemo()
 
     def window(self, interval: syntax.Interval):
         win = self.windows.get(interval)
@@ -447,12 +449,7 @@ class _Evaluator:
         return np.logical_not(x) if self.boolean else -x
 
     def eval(self, f: syntax.Formula) -> np.ndarray:
-        hit = self.cache.get(id(f))
-        if hit is not None and hit[0] is f:
-            return hit[1]
-        out = self._eval(f)
-        self.cache[id(f)] = (f, out)
-        return out
+        return self.cache.get(f, self._eval)
 
     def _eval(self, f: syntax.Formula) -> np.ndarray:
         shape = (self.B, self.T)

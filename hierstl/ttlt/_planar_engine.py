@@ -61,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._memo import IdentityMemo
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
 from hierstl.sets.planar_batch import (
     contains_tokens,
@@ -73,7 +74,6 @@ from hierstl.sets.planar_batch import (
 )
 from hierstl.sets.tolerance import ATOL, slack
 
-from ._memo import IdentityMemo
 from .engine import EngineBase
 
 __all__ = ["PlanarEngine"]

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from hierstl._memo import IdentityMemo
 from hierstl.sets import (
     Approximation,
     Polytope,
     PolytopeUnion,
 )
 
-from ._memo import IdentityMemo
 from .engine import EngineBase
 from .model import BackwardModel
 

@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from hierstl._memo import IdentityMemo
 from hierstl.sets import (
     Approximation,
     Polytope,
@@ -28,7 +29,6 @@ from hierstl.stl import (
     to_pnf,
 )
 
-from ._memo import IdentityMemo
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .model import BackwardModel
 

@@ -58,10 +58,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from hierstl._memo import IdentityMemo
 from hierstl.sets import Approximation, combine
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
-from ._memo import IdentityMemo
 from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
 from .engine import ConstructionEngine
 from .errors import ConvergenceError, TreeTooLargeError

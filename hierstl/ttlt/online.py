@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._memo import IdentityMemo
 from hierstl.errors import InfeasibleStepError
 from hierstl.sets import PolytopeUnion
 
@@ -54,7 +55,6 @@ from ._compiled import (
     membership_depth,
     set_pieces,
 )
-from ._memo import IdentityMemo
 from .errors import NotSatisfiableError
 from .explain import explain_unsatisfiable, is_empty_set
 from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan

@@ -26,9 +26,9 @@ import math
 from dataclasses import dataclass
 from itertools import accumulate
 
+from hierstl._memo import IdentityMemo
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
-from ._memo import IdentityMemo
 from .atoms import is_state_formula
 from .errors import TreeTooLargeError
 

@@ -1,10 +1,10 @@
-"""The identity memo of the construction's caches (:mod:`hierstl.ttlt._memo`)."""
+"""The identity memo of the construction's caches (:mod:`hierstl._memo`)."""
 
 from __future__ import annotations
 
 import gc
 
-from hierstl.ttlt._memo import IdentityMemo
+from hierstl._memo import IdentityMemo
 
 
 def test_a_value_is_computed_once_per_object():

@@ -1,4 +1,4 @@
-"""A memo keyed by object identity: the construction's caches of subformulas and sets.
+"""A memo keyed by object identity: the caches of subformulas and sets (STL evaluation, tTLT).
 
 Formulas and sets are compared by identity, not by value (equal-by-value sets are expensive to
 recognise, and a subformula object stands for one place in the tree). Each entry keeps its key
