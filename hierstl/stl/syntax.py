@@ -61,14 +61,17 @@ __all__ = [
     "Always",
     "And",
     "Atom",
+    "BinaryTemporal",
     "Eventually",
     "FalseFormula",
     "Formula",
     "Interval",
+    "Junction",
     "Not",
     "Or",
     "Release",
     "TrueFormula",
+    "UnaryTemporal",
     "Until",
     "to_pnf",
 ]
@@ -469,11 +472,20 @@ def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
     return tuple(out)
 
 
-# The three shapes of operator node; each public class below is one of them and differs from
-# its dual only in its semantics (and its docstring).
+# The three shapes of operator node; each operator class below is one of them and differs from
+# its dual only in its semantics (and its docstring). ``isinstance(f, UnaryTemporal)`` asks for
+# the shape, ``isinstance(f, Eventually)`` for the operator.
 @dataclass(frozen=True)
-class _Junction(Formula):
-    """An n-ary Boolean operator (∧, ∨): nested nodes of the same class are flattened."""
+class Junction(Formula):
+    """The shape of an n-ary Boolean operator (:class:`And`, :class:`Or`).
+
+    Nested nodes of the same class are flattened; build :class:`And` or :class:`Or`, not this.
+
+    Parameters
+    ----------
+    children : tuple of Formula
+        The operands (at least two, after flattening).
+    """
 
     children: tuple[Formula, ...]
 
@@ -482,8 +494,18 @@ class _Junction(Formula):
 
 
 @dataclass(frozen=True)
-class _UnaryTemporal(Formula):
-    """A temporal operator with one operand φ and a window I (F_I, G_I)."""
+class UnaryTemporal(Formula):
+    """The shape of a temporal operator with one operand φ and a window I (F_I, G_I).
+
+    Build :class:`Eventually` or :class:`Always`, not this.
+
+    Parameters
+    ----------
+    child : Formula
+        The operand φ.
+    interval : Interval, optional
+        The window I (default ``[0, ∞)``).
+    """
 
     child: Formula
     interval: Interval = field(default_factory=Interval)
@@ -499,8 +521,20 @@ class _UnaryTemporal(Formula):
 
 
 @dataclass(frozen=True)
-class _BinaryTemporal(Formula):
-    """A temporal operator with operands φ₁, φ₂ and a window I (U_I, R_I)."""
+class BinaryTemporal(Formula):
+    """The shape of a temporal operator with operands φ₁, φ₂ and a window I (U_I, R_I).
+
+    Build :class:`Until` or :class:`Release`, not this.
+
+    Parameters
+    ----------
+    left : Formula
+        The operand φ₁.
+    right : Formula
+        The operand φ₂.
+    interval : Interval, optional
+        The window I (default ``[0, ∞)``).
+    """
 
     left: Formula
     right: Formula
@@ -517,7 +551,7 @@ class _BinaryTemporal(Formula):
         return (self.left, self.right)
 
 
-class And(_Junction):
+class And(Junction):
     """Conjunction (robustness: minimum). Nested ``And`` children are flattened.
 
     Parameters
@@ -527,7 +561,7 @@ class And(_Junction):
     """
 
 
-class Or(_Junction):
+class Or(Junction):
     """Disjunction (robustness: maximum). Nested ``Or`` children are flattened.
 
     Parameters
@@ -548,21 +582,21 @@ _UNARY_TEMPORAL_PARAMETERS = """
     """
 
 
-class Eventually(_UnaryTemporal):
+class Eventually(UnaryTemporal):
     __doc__ = (
         "F_I φ: max of ρ^φ over Ω(τ_k + a, τ_k + b) (−∞ if the window has no sample).\n"
         + _UNARY_TEMPORAL_PARAMETERS
     )
 
 
-class Always(_UnaryTemporal):
+class Always(UnaryTemporal):
     __doc__ = (
         "G_I φ: min of ρ^φ over Ω(τ_k + a, τ_k + b) (+∞ if the window has no sample).\n"
         + _UNARY_TEMPORAL_PARAMETERS
     )
 
 
-class Until(_BinaryTemporal):
+class Until(BinaryTemporal):
     """φ₁ U_I φ₂ (Definitions 2.1/2.2): φ₁ on the *closed* range Ω(τ_k, τ_k′), k′ included.
 
     Parameters
@@ -576,7 +610,7 @@ class Until(_BinaryTemporal):
     """
 
 
-class Release(_BinaryTemporal):
+class Release(BinaryTemporal):
     """φ₁ R_I φ₂ = ¬(¬φ₁ U_I ¬φ₂) (introduced by :func:`to_pnf`; see the module docstring).
 
     Parameters
@@ -653,11 +687,11 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
         return f
     if isinstance(f, Not):
         return Not(_map_atoms(f.child, fn))
-    if isinstance(f, _Junction):
+    if isinstance(f, Junction):
         return type(f)(tuple(_map_atoms(c, fn) for c in f.children))
-    if isinstance(f, _UnaryTemporal):
+    if isinstance(f, UnaryTemporal):
         return type(f)(_map_atoms(f.child, fn), f.interval)
-    if isinstance(f, _BinaryTemporal):
+    if isinstance(f, BinaryTemporal):
         return type(f)(_map_atoms(f.left, fn), _map_atoms(f.right, fn), f.interval)
     raise TypeError(f"unknown formula node {type(f).__name__}")
 
@@ -665,8 +699,8 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
 def _horizon(f: Formula) -> float:
     if isinstance(f, (Atom, TrueFormula, FalseFormula)):
         return 0.0
-    if isinstance(f, (Not, _Junction)):
+    if isinstance(f, (Not, Junction)):
         return max(_horizon(c) for c in f.children)
-    if isinstance(f, (_UnaryTemporal, _BinaryTemporal)):
+    if isinstance(f, (UnaryTemporal, BinaryTemporal)):
         return f.interval.b + max(_horizon(c) for c in f.children)
     raise TypeError(f"unknown formula node {type(f).__name__}")
