@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 
-from hierstl._validation import positive_precision
 from hierstl.interface import Interface
 from hierstl.sets.queries import (
     is_ball,
@@ -25,7 +24,7 @@ from hierstl.sets.queries import (
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .affine_pair import affine_pair, unconstrained_note
-from .readings import check_triple, document_parameters
+from .readings import check_triple_and_eps, document_parameters
 from .reports import TOL, CheckReport, Verdict, Witness, format_value, tolerance_of
 from .supremum import Term, max_linear, max_norm
 from .witness import (
@@ -77,13 +76,9 @@ def check_admissibility(
     -------
     CheckReport
 
-    Raises
-    ------
-    TypeError, ValueError
-        If the triple does not fit together or ε is not positive.
+    {raises}
     """
-    check_triple(concrete, abstract, interface)
-    eps = positive_precision(eps)
+    eps = check_triple_and_eps(concrete, abstract, interface, eps)
     U, Vs = concrete.U, abstract.V
     name = "admissibility (Def. 3.1)"
     notes = [
@@ -231,13 +226,9 @@ def literal_admissibility_witness(
     -------
     Witness
 
-    Raises
-    ------
-    TypeError, ValueError
-        If the triple does not fit together or ε is not positive.
+    {raises}
     """
-    check_triple(concrete, abstract, interface)
-    eps = positive_precision(eps)
+    eps = check_triple_and_eps(concrete, abstract, interface, eps)
     U = concrete.U
     n_u = concrete.n_u
     if is_ball(U):

@@ -21,6 +21,7 @@ __all__ = [
     "LinearK",
     "NormSimulationFunction",
     "as_kinf",
+    "certificate_functions",
 ]
 
 
@@ -116,6 +117,29 @@ def as_kinf(obj: Any, name: str) -> LinearK | KFunction:
         if abs(vals[0]) > 1e-12 or np.any(np.diff(vals[np.isfinite(vals)]) <= 0):
             raise ValueError(f"argument {name}: not of class K∞ (needs f(0) = 0, increasing)")
     return k
+
+
+def certificate_functions(alpha_lower: KLike, alpha_upper: KLike, sigma: KLike
+                          ) -> tuple[LinearK | KFunction, LinearK | KFunction, LinearK | KFunction]:
+    """``α̲, ᾱ, σ`` of Def. 3.2 as class-K∞ functions (:func:`as_kinf`, named as the arguments).
+
+    Parameters
+    ----------
+    alpha_lower, alpha_upper, sigma : float, LinearK, KFunction or callable
+        ``α̲, ᾱ, σ`` (a number is a slope).
+
+    Returns
+    -------
+    tuple of LinearK or KFunction
+        ``(α̲, ᾱ, σ)``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`as_kinf`, naming the argument.
+    """
+    return (as_kinf(alpha_lower, "alpha_lower"), as_kinf(alpha_upper, "alpha_upper"),
+            as_kinf(sigma, "sigma"))
 
 
 @dataclass(frozen=True, eq=False)

@@ -6,13 +6,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
 
-from hierstl._validation import real_number
+from hierstl._validation import positive_precision
 from hierstl.interface import check_interface_dims
 from hierstl.sets import Ball
 from hierstl.systems import AbstractSystem, ConcreteSystem
@@ -21,12 +20,15 @@ from .reports import tolerance_of
 
 __all__ = [
     "PARAMETER_DOCS",
+    "check_triple",
+    "check_triple_and_eps",
     "disturbance_set",
     "document_parameters",
     "resolve_w_bar",
 ]
 
-#: The numpydoc ``Parameters`` entries the checks share, by name: a line ``{name}`` in a check's
+#: The numpydoc entries the checks share, by name (``Parameters`` entries, and the ``Raises``
+#: section of a check whose only refusals are bad arguments): a line ``{name}`` in a check's
 #: docstring stands for them (see :func:`document_parameters`), so each is written once.
 PARAMETER_DOCS: dict[str, str] = {
     "triple": """concrete : ConcreteSystem
@@ -53,6 +55,11 @@ w_bar : float, optional
     Local optimizations of the counterexample search.
 seed : int
     Seed of the search.""",
+    "raises": """Raises
+------
+TypeError, ValueError
+    For a bad argument: the triple does not fit together, ε is not positive … (the message
+    names the argument).""",
 }
 
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -85,17 +92,13 @@ def document_parameters(fn: _F) -> _F:
     return fn
 
 
+@document_parameters
 def check_triple(concrete: Any, abstract: Any, interface: Any) -> None:
     """Check the types and dimensions of (Σ, Σ′, u_v).
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ.
-    abstract : AbstractSystem
-        Σ′.
-    interface : ControlInterface or AffineInterface
-        u_v.
+    {triple}
 
     Raises
     ------
@@ -109,6 +112,28 @@ def check_triple(concrete: Any, abstract: Any, interface: Any) -> None:
     if not isinstance(abstract, AbstractSystem):
         raise TypeError(f"argument abstract: expected an AbstractSystem, got {type(abstract)}")
     check_interface_dims(interface, concrete, abstract)
+
+
+@document_parameters
+def check_triple_and_eps(concrete: Any, abstract: Any, interface: Any, eps: Any) -> float:
+    """:func:`check_triple`, then ``ε > 0``: the arguments every check of Defs. 3.1, 3.3 and
+    Theorem 3.1 starts with.
+
+    Parameters
+    ----------
+    {triple}
+    eps : object
+        The check's ε as given, refused unless a finite real number > 0.
+
+    Returns
+    -------
+    float
+        ε.
+
+    {raises}
+    """
+    check_triple(concrete, abstract, interface)
+    return positive_precision(eps)
 
 
 def resolve_w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
@@ -127,17 +152,13 @@ def resolve_w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
 
     Raises
     ------
-    TypeError
-        If ``w_bar`` is not a number.
-    ValueError
-        If it is not finite and positive or smaller than ``max_{w∈W} ‖w‖``.
+    TypeError, ValueError
+        If ``w_bar`` is not a finite number > 0, or is one below ``max_{w∈W} ‖w‖``.
     """
     exact = concrete.w_bar
     if w_bar is None:
         return exact
-    wb = real_number(w_bar, "argument w_bar")
-    if not (math.isfinite(wb) and wb > 0):
-        raise ValueError(f"argument w_bar: must be finite and > 0, got {w_bar!r}")
+    wb = positive_precision(w_bar, "w_bar")
     if wb < exact - tolerance_of(exact):
         raise ValueError(
             f"argument w_bar: {wb} violates Assumption 2.1, since max_(w∈W) ‖w‖ = {exact:.6g}"

@@ -25,7 +25,7 @@ from hierstl.sets.queries import (
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .affine_pair import AffinePair, affine_pair
-from .functions import KFunction, KLike, LinearK, NormSimulationFunction, as_kinf
+from .functions import KFunction, KLike, LinearK, NormSimulationFunction, certificate_functions
 from .readings import (
     check_triple,
     disturbance_set,
@@ -128,8 +128,7 @@ def check_simulation_function(
         For a bad argument (the message names it), or the lumped reading without affine data.
     """
     check_triple(concrete, abstract, interface)
-    al, au, sg = (as_kinf(alpha_lower, "alpha_lower"), as_kinf(alpha_upper, "alpha_upper"),
-                  as_kinf(sigma, "sigma"))
+    al, au, sg = certificate_functions(alpha_lower, alpha_upper, sigma)
     g = _check_arguments(concrete, abstract, V, gamma, reading, disturbance)
     wb = resolve_w_bar(concrete, w_bar)
     pair, lump = affine_pair(concrete, abstract, interface), reading == "lumped"

@@ -13,14 +13,13 @@ import math
 
 import numpy as np
 
-from hierstl._validation import positive_precision
 from hierstl.interface import Interface
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .admissibility import check_admissibility
 from .affine_pair import affine_pair, unconstrained_note
 from .readings import (
-    check_triple,
+    check_triple_and_eps,
     disturbance_set,
     document_parameters,
     reading_note,
@@ -74,13 +73,9 @@ def check_relation(
     CompositeReport
         Parts (i), (ii-a) and (ii-b).
 
-    Raises
-    ------
-    TypeError, ValueError
-        For a bad argument (the message names it).
+    {raises}
     """
-    check_triple(concrete, abstract, interface)
-    eps = positive_precision(eps)
+    eps = check_triple_and_eps(concrete, abstract, interface, eps)
     wb = resolve_w_bar(concrete, w_bar)
     Ws = disturbance_set(concrete, disturbance, wb)
     notes = (reading_note(disturbance, wb),)

@@ -8,14 +8,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from hierstl._validation import positive_precision
 from hierstl.interface import Interface
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .admissibility import check_admissibility
 from .affine_pair import affine_pair
-from .functions import KLike, NormSimulationFunction, as_kinf
-from .readings import check_triple, document_parameters, resolve_w_bar
+from .functions import KLike, NormSimulationFunction, certificate_functions
+from .readings import check_triple_and_eps, document_parameters, resolve_w_bar
 from .reports import TOL, CheckReport, CompositeReport, Verdict, composite
 from .simulation_function import check_simulation_function, lumped_w_bar
 
@@ -60,18 +59,13 @@ def check_theorem31(
     CompositeReport
         Def. 3.2, (i), (ii) and (iii).
 
-    Raises
-    ------
-    TypeError, ValueError
-        For a bad argument (the message names it).
+    {raises}
     """
-    check_triple(concrete, abstract, interface)
-    eps = positive_precision(eps)
+    eps = check_triple_and_eps(concrete, abstract, interface, eps)
     rsf = check_simulation_function(concrete, abstract, interface, V, alpha_lower, alpha_upper,
                                     sigma, gamma, reading=reading, disturbance=disturbance,
                                     w_bar=w_bar, n_starts=n_starts, seed=seed)
-    al, au, sg = (as_kinf(alpha_lower, "alpha_lower"), as_kinf(alpha_upper, "alpha_upper"),
-                  as_kinf(sigma, "sigma"))
+    al, au, sg = certificate_functions(alpha_lower, alpha_upper, sigma)
     wb = resolve_w_bar(concrete, w_bar)
     if reading == "lumped":
         wb = lumped_w_bar(affine_pair(concrete, abstract, interface), wb)
