@@ -34,6 +34,7 @@ from hierstl.relation import (
     check_theorem31,
     literal_admissibility_witness,
 )
+from hierstl.relation.reports import labelled_number
 from hierstl.sets.queries import sample_set, set_max_norm
 
 from .example41 import example41_systems
@@ -102,10 +103,7 @@ class PaperReport:
         KeyError
             If no number has this label.
         """
-        for k, v in self.numbers:
-            if k == label:
-                return v
-        raise KeyError(label)
+        return labelled_number(self.numbers, label, label)
 
     def __str__(self) -> str:
         lines = [self.title, "=" * len(self.title)]
@@ -153,6 +151,30 @@ def _theorem_numbers(thm: CompositeReport) -> str:
             f"γ = {iii.threshold:.6g} ≤ 1")
 
 
+def _design_numbers(con, ab, itf, eps: float, kind: str, size: str):
+    """What the designs of :mod:`hierstl.design` say about an example, as labelled numbers,
+    and the relation check of the designed interface (with the designed ``U′``).
+
+    ``kind`` is the shape of ``U′`` (``"ball"``, ``"box"``) and ``size`` what its size is
+    (``"radius"``, ``"half-width"``); the labels are the same for every example.
+    """
+    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
+    s_max = max_input_set(con, ab, itf, eps, kind=kind)
+    des = design_interface(con, ab, eps, kind=kind)
+    ab_des = ab.__class__.from_affine(ab.affine, des.U_prime, ab.sampling_period)
+    des_rel = check_relation(con, ab_des, des.interface, eps)
+    des_min = design_min_epsilon(con, ab, kind=kind)
+    numbers = (
+        ("smallest ε for the paper's K (exact)", e_min.value),
+        ("smallest ε for the paper's K (triangle)", e_tri.value),
+        (f"largest U′ {size} for the paper's K at ε = {eps:g}", s_max.value),
+        (f"designed: largest U′ {size} at ε = {eps:g}", des.size),
+        (f"designed: K_11 at ε = {eps:g}", float(des.K[0, 0])),
+        ("designed: smallest ε (any K)", des_min.epsilon),
+    )
+    return numbers, des_rel
+
+
 def example41_report(seed: int = 0) -> PaperReport:
     """Example 4.1: every claim about (Σ, Σ′, u_v, V, ε, U′) certified or refuted, with numbers.
 
@@ -175,12 +197,7 @@ def example41_report(seed: int = 0) -> PaperReport:
     adm = rel.part("admissibility")
     nxt = rel.part("Def. 3.3 (ii)")
     lit = literal_admissibility_witness(con, ab, itf, eps)
-    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
-    s_max = max_input_set(con, ab, itf, eps, kind="ball")
-    des = design_interface(con, ab, eps, kind="ball")
-    des_rel = check_relation(con, ab.__class__.from_affine(ab.affine, des.U_prime, 1.0),
-                             des.interface, eps)
-    des_min = design_min_epsilon(con, ab, kind="ball")
+    designs, des_rel = _design_numbers(con, ab, itf, eps, "ball", "radius")
     cl = _monte_carlo(con, ab, itf, eps, 100, 20, seed)
     worst_u = adm.detail("worst-case ‖u − c_U‖ (attained)")
     ineq6 = rsf.part("(6)")
@@ -214,12 +231,7 @@ def example41_report(seed: int = 0) -> PaperReport:
         ("w̄", w_bar),
         ("worst-case ‖u‖", worst_u),
         ("worst-case next error", nxt.value),
-        (f"smallest ε for K = {gain:g} (exact)", e_min.value),
-        (f"smallest ε for K = {gain:g} (triangle)", e_tri.value),
-        (f"largest U′ radius for K = {gain:g} at ε = {eps:g}", s_max.value),
-        (f"designed: largest U′ radius at ε = {eps:g}", des.size),
-        (f"designed: K_11 at ε = {eps:g}", float(des.K[0, 0])),
-        ("designed: smallest ε (any K)", des_min.epsilon),
+        *designs,
         ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 20 steps)",
          float(np.max(cl.output_error[:, 1:]))),
         ("Monte Carlo: max ‖u‖", float(np.max(np.linalg.norm(cl.concrete.u, axis=-1)))),
@@ -252,12 +264,7 @@ def section5_report(seed: int = 0) -> PaperReport:
     rsf_l = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, gamma, reading="lumped")
     thm_l = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, gamma, eps, reading="lumped")
     gamma_lo = thm_l.part("(iii)").value
-    e_min, e_tri = min_epsilon_for_interface(con, ab, itf)
-    s_max = max_input_set(con, ab, itf, eps, kind="box")
-    des = design_interface(con, ab, eps, kind="box")
-    ab_des = ab.__class__.from_affine(ab.affine, des.U_prime, 0.5)
-    des_rel = check_relation(con, ab_des, des.interface, eps)
-    des_min = design_min_epsilon(con, ab, kind="box")
+    designs, des_rel = _design_numbers(con, ab, itf, eps, "box", "half-width")
     cl = _monte_carlo(con, ab, itf, eps, 100, 40, seed)
     comp = [adm.detail(f"worst-case |u_{i + 1}|") for i in range(con.n_u)]
     row = float(np.max(np.linalg.norm(itf.K, axis=1)))
@@ -296,11 +303,7 @@ def section5_report(seed: int = 0) -> PaperReport:
         ("worst-case next error (‖w‖ ≤ w̄)", nxt.value),
         ("worst-case next error (w ∈ W)", rel_W.part("Def. 3.3 (ii)").value),
         ("smallest γ allowed by (7), lumped", gamma_lo),
-        ("smallest ε for the paper's K (exact)", e_min.value),
-        ("smallest ε for the paper's K (triangle)", e_tri.value),
-        (f"largest U′ half-width for the paper's K at ε = {eps:g}", s_max.value),
-        (f"designed: largest U′ half-width at ε = {eps:g}", des.size),
-        ("designed: smallest ε (any K)", des_min.epsilon),
+        *designs,
         ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 40 steps)",
          float(np.max(cl.output_error[:, 1:]))),
         ("Monte Carlo: max |u_i|", float(np.max(np.abs(cl.concrete.u)))),

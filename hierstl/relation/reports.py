@@ -26,6 +26,7 @@ __all__ = [
     "Verdict",
     "Witness",
     "conjoin_verdicts",
+    "labelled_number",
 ]
 
 
@@ -103,6 +104,25 @@ def format_value(a: Any) -> str:
     if a.ndim == 0:
         return f"{float(a):.6g}"
     return "[" + ", ".join(f"{float(t):.6g}" for t in a.reshape(-1)) + "]"
+
+
+def labelled_number(pairs: tuple[tuple[str, float], ...], label: str, missing: str) -> float:
+    """The number labelled ``label`` among ``(label, number)`` pairs (a report's details, a
+    paper report's numbers); ``KeyError(missing)`` if no pair has this label.
+
+    Parameters
+    ----------
+    pairs : tuple of (str, float)
+        The labelled numbers.
+    label : str
+        The label looked for.
+    missing : str
+        The message of the ``KeyError``.
+    """
+    for k, v in pairs:
+        if k == label:
+            return v
+    raise KeyError(missing)
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,10 +230,7 @@ class CheckReport:
         KeyError
             If the report has no such detail.
         """
-        for k, v in self.details:
-            if k == label:
-                return v
-        raise KeyError(f"no detail {label!r} in report {self.name!r}")
+        return labelled_number(self.details, label, f"no detail {label!r} in report {self.name!r}")
 
     def __str__(self) -> str:
         lines = [

@@ -69,18 +69,14 @@ def _example41_rows() -> list[tuple[Any, ...]]:
     return rows
 
 
-def _design_rows() -> list[tuple[Any, ...]]:
-    """The largest admissible U′ and the smallest ε for the paper's gains."""
-    from hierstl.design import max_input_set, min_epsilon_for_interface
-    from hierstl.examples import example41_systems, section5_systems
-
+def _design_rows(r41: Any, r5: Any) -> list[tuple[Any, ...]]:
+    """The largest admissible U′ and the smallest ε for the paper's gains, read from the numbers
+    of the two :class:`~hierstl.examples.paper_claims.PaperReport` (computed there, once)."""
     here = _chapter_link("relation")
-    con, ab, itf = example41_systems()
-    con5, ab5, itf5 = section5_systems()
-    largest = max_input_set(con5, ab5, itf5, 0.6, kind="box").value
-    largest41 = max_input_set(con, ab, itf, 0.5, kind="ball").value
-    e41 = min_epsilon_for_interface(con, ab, itf)[0].value
-    e5 = min_epsilon_for_interface(con5, ab5, itf5)[0].value
+    largest41 = r41.number("largest U′ radius for the paper's K at ε = 0.5")
+    largest = r5.number("largest U′ half-width for the paper's K at ε = 0.6")
+    e41 = r41.number("smallest ε for the paper's K (exact)")
+    e5 = r5.number("smallest ε for the paper's K (exact)")
     return [
         ("largest admissible U′ for the paper's gain", "3.95 (Ex. 4.1), 2.2 (Sec. V)",
          f"radius {_f(largest41)} (Ex. 4.1), half-width {_f(largest)} (Sec. V)",
@@ -138,9 +134,10 @@ def findings() -> Table:
     """Every claim of the paper the book checks: paper's value, ours, verdict, chapter.
 
     Computed from the public API when called (a few seconds: exact tubes, the relation claims
-    of :mod:`hierstl.examples.paper_claims` — the one place those claims are made — and the
-    Section V closed loop with 100 realizations). The chapter column links each row to the
-    chapter with the details, numbered from ``book/_toc.yml`` (:func:`hierstl.report.chapter`).
+    and design numbers of :mod:`hierstl.examples.paper_claims` — the one place those are
+    computed — and the Section V closed loop with 100 realizations). The chapter column links
+    each row to the chapter with the details, numbered from ``book/_toc.yml``
+    (:func:`hierstl.report.chapter`).
 
     Returns
     -------
@@ -150,9 +147,9 @@ def findings() -> Table:
     from hierstl.examples.paper_claims import example41_report, section5_report
 
     relation = _chapter_link("relation")
-    rows = (_example41_rows() + _claim_rows(example41_report(), relation)
-            + _claim_rows(section5_report(), relation) + _design_rows() + _section4_rows()
-            + _section5_rows())
+    r41, r5 = example41_report(), section5_report()
+    rows = (_example41_rows() + _claim_rows(r41, relation) + _claim_rows(r5, relation)
+            + _design_rows(r41, r5) + _section4_rows() + _section5_rows())
     return Table(("claim", "paper", "computed here", "verdict", "chapter"), rows)
 
 
