@@ -33,7 +33,7 @@ MAX_FUNCTION_LINES = 80
 #: Top-level modules and subpackages of ``hierstl``, bottom layer first. The first layer holds
 #: the leaf helpers (NumPy only); ``stl`` and ``sets`` are each importable on their own.
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset({"_validation", "_html", "_memo", "errors", "isolation"}),
+    frozenset({"_validation", "_html", "_memo", "_docstrings", "errors", "isolation"}),
     frozenset({"stl", "sets"}),
     frozenset({"systems", "simulation", "relation", "interface", "design"}),
     frozenset({"ttlt"}),

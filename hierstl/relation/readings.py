@@ -6,11 +6,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 
+from hierstl._docstrings import docstring_entries
 from hierstl._validation import positive_precision
 from hierstl.interface import check_interface_dims
 from hierstl.sets import Ball
@@ -62,34 +62,8 @@ TypeError, ValueError
     names the argument).""",
 }
 
-_F = TypeVar("_F", bound=Callable[..., Any])
-
-
-def document_parameters(fn: _F) -> _F:
-    """Replace each line ``{name}`` of ``fn``'s docstring by the entries
-    ``PARAMETER_DOCS[name]``, indented as that line.
-
-    Parameters
-    ----------
-    fn : callable
-        A check whose docstring uses the shared entries.
-
-    Returns
-    -------
-    callable
-        ``fn`` itself, its docstring expanded.
-    """
-    if fn.__doc__:
-        lines = []
-        for line in fn.__doc__.split("\n"):
-            key = line.strip()
-            if key[:1] == "{" and key[-1:] == "}" and key[1:-1] in PARAMETER_DOCS:
-                indent = line[: len(line) - len(line.lstrip())]
-                lines += [indent + entry for entry in PARAMETER_DOCS[key[1:-1]].split("\n")]
-            else:
-                lines.append(line)
-        fn.__doc__ = "\n".join(lines)
-    return fn
+#: Decorator filling each docstring line ``{name}`` with ``PARAMETER_DOCS[name]``.
+document_parameters = docstring_entries(PARAMETER_DOCS)
 
 
 @document_parameters

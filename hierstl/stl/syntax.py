@@ -55,6 +55,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._docstrings import docstring_entries
+
 from .predicates import CallableFunction, PredicateFunction, format_number
 
 __all__ = [
@@ -177,25 +179,8 @@ times : array_like, optional
     Sample times τ_k, shape ``(T,)``, strictly increasing; default τ_k = k."""
 
 
-def trace_documented(fn: Callable) -> Callable:
-    """``fn`` with the ``{trace}`` line of its docstring replaced by :data:`TRACE_PARAMETERS`.
-
-    Parameters
-    ----------
-    fn : callable
-        A function whose numpydoc ``Parameters`` section has the line ``{trace}``.
-
-    Returns
-    -------
-    callable
-        ``fn`` itself, its ``__doc__`` completed (indented like the ``{trace}`` line).
-    """
-    if fn.__doc__ is None:  # python -OO strips docstrings
-        return fn
-    head, tail = fn.__doc__.split("{trace}")
-    indent = head[head.rfind("\n") + 1 :]
-    fn.__doc__ = head + TRACE_PARAMETERS.replace("\n", "\n" + indent) + tail
-    return fn
+#: Decorator filling the ``{trace}`` line of a docstring with :data:`TRACE_PARAMETERS`.
+trace_documented = docstring_entries({"trace": TRACE_PARAMETERS})
 
 
 def _as_interval(value: Any, who: str) -> Interval:
