@@ -19,6 +19,15 @@ In addition the child ends itself (``SIGALRM``, whose default action the kernel 
 even inside compiled code) ``backstop`` seconds after its time limit, so that no child outlives
 a caller that was itself killed while waiting.
 
+A daemonic process (a ``multiprocessing`` pool worker, a Dask worker started in daemon mode) may
+not start children, so :func:`run_in_child` refuses it with :class:`~hierstl.errors.IsolationError`
+unless the caller asks for ``inline_when_daemonic=True``. The call then runs *in this process*,
+with weaker isolation: a crash takes the caller with it, ``memory_limit`` and ``backstop`` do not
+apply, and the time limit is checked when the call returns, since code running in this
+process cannot be stopped safely part-way (an asynchronous exception could leave a solver's
+state broken): a call that returns late is a ``"timeout"`` and its value is dropped, a call that
+hangs hangs the caller. :attr:`Outcome.in_child` says which of the two ran.
+
 This module is at the bottom of the layers: it imports nothing of hierstl but
 :mod:`hierstl.errors`.
 """
@@ -64,7 +73,11 @@ class Outcome:
     seconds : float
         Wall time from the child's start to its result (or to the kill).
     exitcode : int or None
-        The child's exit code (negative: the signal that ended it).
+        The child's exit code (negative: the signal that ended it); ``None`` for a call run in
+        this process.
+    in_child : bool
+        ``False`` when the call ran in this process (``inline_when_daemonic``, module
+        docstring).
     """
 
     status: Status
@@ -72,6 +85,7 @@ class Outcome:
     message: str = ""
     seconds: float = float("nan")
     exitcode: int | None = None
+    in_child: bool = True
 
     @property
     def ok(self) -> bool:
@@ -203,7 +217,7 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
                  kwargs: Mapping[str, Any] | None = None, *, timeout: float,
                  start_method: StartMethod = "forkserver", preload: Sequence[str] = (),
                  memory_limit: int | None = None, backstop: float = 10.0,
-                 name: str = "hierstl-child") -> Outcome:
+                 name: str = "hierstl-child", inline_when_daemonic: bool = False) -> Outcome:
     """Call ``function(*args, **kwargs)`` in a child process, waiting at most ``timeout`` s.
 
     Parameters
@@ -232,23 +246,32 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
         Seconds past ``timeout`` after which the child ends itself (module docstring).
     name : str
         The child's process name.
+    inline_when_daemonic : bool
+        In a daemonic process, run the call in this process instead of refusing it: weaker
+        isolation, the time limit checked when the call returns (module docstring).
 
     Returns
     -------
     Outcome
-        Never raises for what the function does (module docstring).
+        Never raises for what the function does (module docstring; inline, a
+        ``BaseException`` that is not an ``Exception``, such as ``KeyboardInterrupt``,
+        propagates).
 
     Raises
     ------
     IsolationError
-        This process is daemonic (Python does not let daemonic processes have children).
+        This process is daemonic (Python does not let daemonic processes have children) and
+        ``inline_when_daemonic`` is false.
     ValueError
         A timeout that is not a finite number in (0, :data:`MAX_TIMEOUT`].
     """
     timeout = check_timeout(timeout)
     if multiprocessing.current_process().daemon:
+        if inline_when_daemonic:
+            return _run_inline(function, args, kwargs or {}, timeout)
         raise IsolationError("this process is daemonic, and Python does not allow a daemonic "
-                             "process to start the child process")
+                             "process to start the child process (inline_when_daemonic=True "
+                             "runs the call in this process, with weaker isolation)")
     ctx = _context(start_method, preload)
     receive, send = ctx.Pipe(duplex=False)
     lifetime = min(math.ceil(timeout + backstop), int(MAX_TIMEOUT))
@@ -265,6 +288,23 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
         if process.is_alive():  # a child that hangs after sending, or an interrupted wait
             process.kill()
         process.join()
+
+
+def _run_inline(function: Callable[..., Any], args: Sequence[Any], kwargs: Mapping[str, Any],
+                timeout: float) -> Outcome:
+    """``function(*args, **kwargs)`` in this process, the time limit checked on return."""
+    start = time.perf_counter()
+    try:
+        value = function(*args, **kwargs)
+    except Exception as exc:  # reported as in a child; KeyboardInterrupt & co. propagate
+        return Outcome("error", None, describe_exception(exc), time.perf_counter() - start,
+                       None, in_child=False)
+    seconds = time.perf_counter() - start
+    if seconds > timeout:
+        return Outcome("timeout", None, f"exceeded the time limit of {timeout:g} s (took "
+                       f"{seconds:.3g} s in this daemonic process, where it could not be "
+                       "stopped earlier)", seconds, None, in_child=False)
+    return Outcome("ok", value, "", seconds, None, in_child=False)
 
 
 def _wait(process: Any, receive: Any, timeout: float, start: float) -> Outcome:

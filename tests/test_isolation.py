@@ -118,6 +118,50 @@ def test_a_daemonic_caller_is_refused(monkeypatch):
     with pytest.raises(IsolationError, match="daemonic") as info:
         run_in_child(_square, (1,), timeout=1)
     assert isinstance(info.value, HierstlError) and isinstance(info.value, RuntimeError)
+    assert "inline_when_daemonic" in str(info.value)
+
+
+def _pretend_daemonic(monkeypatch):
+    monkeypatch.setattr(isolation.multiprocessing, "current_process",
+                        lambda: types.SimpleNamespace(daemon=True))
+
+
+def _sleep_then_return(seconds, value):
+    time.sleep(seconds)
+    return value
+
+
+def test_a_daemonic_caller_may_run_the_call_inline(monkeypatch):
+    """``inline_when_daemonic``: the call runs in this process (its pid, a lambda that could not
+    be pickled is fine), exceptions are reported as from a child, and ``in_child`` says so."""
+    _pretend_daemonic(monkeypatch)
+    ok = run_in_child(_own_pid, timeout=30, inline_when_daemonic=True)
+    assert (ok.status, ok.value, ok.message, ok.exitcode, ok.in_child) == (
+        "ok", os.getpid(), "", None, False)
+    assert run_in_child(lambda x: x + 1, (1,), timeout=30, inline_when_daemonic=True).value == 2
+    error = run_in_child(_raise, timeout=30, inline_when_daemonic=True)
+    assert error.status == "error" and not error.in_child
+    assert error.message.startswith("KeyError: 'nope' (at test_isolation.py:")
+    kw = run_in_child(_sleep_then_return, kwargs={"seconds": 0, "value": "v"}, timeout=30,
+                      inline_when_daemonic=True)
+    assert kw.value == "v"
+
+
+def test_an_inline_call_over_the_time_limit_is_a_timeout(monkeypatch):
+    """Inline, the time limit is checked when the call returns: a late value is dropped."""
+    _pretend_daemonic(monkeypatch)
+    late = run_in_child(_sleep_then_return, (0.3, "late"), timeout=0.05,
+                        inline_when_daemonic=True)
+    assert (late.status, late.value, late.in_child) == ("timeout", None, False)
+    assert late.seconds >= 0.3
+    assert late.message.startswith("exceeded the time limit of 0.05 s")
+    assert "daemonic" in late.message
+
+
+def test_inline_is_only_for_daemonic_callers():
+    """A caller that may have children gets a child even when inline is allowed."""
+    outcome = run_in_child(_own_pid, timeout=30, start_method="fork", inline_when_daemonic=True)
+    assert outcome.in_child and outcome.value != os.getpid()
 
 
 @pytest.mark.parametrize("bad", [0, -1, math.inf, math.nan, 2**31 / 1000, "10", True, None])

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import math
-import multiprocessing
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -294,13 +293,9 @@ def _capped(job: Any, args: tuple, cap: float) -> tuple[str, Any] | None:
     """``job(*args)`` in a forked child killed after ``cap`` seconds (the one runner,
     :func:`hierstl.isolation.run_in_child`): ("ok", result), ("error", "Type: message") — also
     for a child that crashed — or None (timeout). In a daemonic process (e.g. a Dask worker,
-    which may not fork children) the job runs in-process, without the cap."""
-    if multiprocessing.current_process().daemon:
-        try:
-            return "ok", job(*args)
-        except Exception as exc:
-            return "error", f"{type(exc).__name__}: {_one_line(exc)}"
-    outcome = run_in_child(job, args, timeout=cap, start_method="fork")
+    which may not fork children) the runner calls the job in-process and checks the cap when it
+    returns (``inline_when_daemonic``)."""
+    outcome = run_in_child(job, args, timeout=cap, start_method="fork", inline_when_daemonic=True)
     if outcome.status == "timeout":
         return None
     if outcome.ok:

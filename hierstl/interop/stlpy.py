@@ -59,9 +59,10 @@ Plans that do not depend on w̄ (``micp``, the gradient solvers) are computed on
 for a named scenario and reported with the seconds they took then.
 
 ``gradient`` and ``direct`` run in a forked child process with a cap; inside a daemonic process
-(e.g. a Dask worker, which may not have children) they run in-process without it — the caller's
-own time limit applies. Times exclude the interface design (cached per (U, W, U′); in
-``design_seconds``) and stlpy's oracle.
+(e.g. a Dask worker, which may not have children) they run in-process and the cap is checked
+when they return (:func:`hierstl.isolation.run_in_child` with ``inline_when_daemonic``; a hang is
+then bounded only by the caller's own time limit). Times exclude the interface design (cached
+per (U, W, U′); in ``design_seconds``) and stlpy's oracle.
 
 A result is never a silent failure: ``status`` is ``"ok"``, ``"violated"`` (some run has stlpy
 robustness < 0), ``"infeasible"`` (the tree's root excludes z₀: ``message`` names the tube that
