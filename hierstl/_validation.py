@@ -39,6 +39,7 @@ __all__ = [
     "float_points",
     "integer_at_least",
     "make_rng",
+    "number_at_least",
     "output_directory",
     "positive_precision",
     "readonly",
@@ -317,7 +318,7 @@ def integer_at_least(value: Any, name: str, minimum: int) -> int:
 
 
 def real_number(value: Any, name: str) -> float:
-    """``float(value)`` with an error naming the argument (booleans are refused).
+    """``float(value)`` with an error naming the argument (booleans and strings are refused).
 
     Parameters
     ----------
@@ -334,14 +335,48 @@ def real_number(value: Any, name: str) -> float:
     Raises
     ------
     TypeError
-        If ``value`` is a boolean or not a number.
+        If ``value`` is a boolean, a string or not a number.
     """
-    if isinstance(value, bool):
+    if isinstance(value, bool | str | bytes):
         raise TypeError(f"{name}: expected a number, got {value!r}")
     try:
         return float(value)
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name}: expected a number, got {value!r}") from exc
+
+
+def number_at_least(value: Any, name: str, minimum: float, *, strict: bool = False) -> float:
+    """A finite real number ``≥ minimum`` (``> minimum`` with ``strict``): a gain, a speed, a
+    bound on a disturbance, a time limit.
+
+    Parameters
+    ----------
+    value : object
+        The number.
+    name : str
+        The argument name used in the error message.
+    minimum : float
+        The least value allowed (excluded itself with ``strict``).
+    strict : bool, optional
+        Whether ``minimum`` itself is refused (``0`` with ``strict``: a positive number).
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is a boolean or not a number.
+    ValueError
+        If it is NaN, infinite or below the limit.
+    """
+    x = real_number(value, name)
+    if not np.isfinite(x) or x < minimum or (strict and x == minimum):
+        raise ValueError(f"{name}: expected a finite number {'>' if strict else '>='} "
+                         f"{minimum:g}, got {value!r}")
+    return x
 
 
 def same_dimension(other: Any, dim: int, what: str) -> None:

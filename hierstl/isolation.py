@@ -29,7 +29,7 @@ state broken): a call that returns late is a ``"timeout"`` and its value is drop
 hangs hangs the caller. :attr:`Outcome.in_child` says which of the two ran.
 
 This module is at the bottom of the layers: it imports nothing of hierstl but
-:mod:`hierstl.errors`.
+:mod:`hierstl.errors` and :mod:`hierstl._validation`.
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from hierstl._validation import number_at_least
 from hierstl.errors import IsolationError
 
 __all__ = ["MAX_TIMEOUT", "Outcome", "Status", "check_timeout", "describe_exception",
@@ -186,7 +187,8 @@ def _context(start_method: StartMethod, preload: Sequence[str]) -> Any:
 
 
 def check_timeout(timeout: Any, name: str = "timeout") -> float:
-    """``timeout`` as seconds, refused unless a finite number in (0, :data:`MAX_TIMEOUT`].
+    """``timeout`` as seconds, refused unless a finite number in (0, :data:`MAX_TIMEOUT`]
+    (:func:`hierstl._validation.number_at_least` and the operating system's upper limit).
 
     Parameters
     ----------
@@ -204,13 +206,17 @@ def check_timeout(timeout: Any, name: str = "timeout") -> float:
     ValueError
         Not a number, not finite, ≤ 0 or above :data:`MAX_TIMEOUT`.
     """
-    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)):
-        raise ValueError(f"argument {name}: expected a number of seconds, got {timeout!r}")
-    if not (math.isfinite(timeout) and 0 < timeout <= MAX_TIMEOUT):
-        raise ValueError(f"argument {name}: expected a finite number of seconds in "
-                         f"(0, {MAX_TIMEOUT:.0f}] (the operating system's timers stop at "
-                         f"2**31 ms), got {timeout!r}")
-    return float(timeout)
+    what = f"argument {name}"
+    limits = (f" (seconds in (0, {MAX_TIMEOUT:.0f}]: the operating system's timers stop at "
+              "2**31 ms)")
+    try:
+        seconds = number_at_least(timeout, what, 0.0, strict=True)
+    except (TypeError, ValueError) as exc:  # not a number is a bad value too, here
+        raise ValueError(f"{exc}{limits}") from None
+    if seconds > MAX_TIMEOUT:
+        raise ValueError(f"{what}: expected a number of seconds <= {MAX_TIMEOUT:.0f}, got "
+                         f"{timeout!r}{limits}")
+    return seconds
 
 
 def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),

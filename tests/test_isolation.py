@@ -8,6 +8,7 @@ import signal
 import time
 import types
 
+import numpy as np
 import pytest
 
 from hierstl import isolation
@@ -174,6 +175,7 @@ def test_timeouts_the_timers_cannot_hold_are_refused(bad):
 
 def test_the_longest_timeout_is_accepted():
     assert check_timeout(MAX_TIMEOUT) == MAX_TIMEOUT
+    assert check_timeout(np.int64(5)) == 5.0 and check_timeout(np.float32(0.5)) == 0.5
     assert run_in_child(_own_pid, timeout=MAX_TIMEOUT, start_method="fork").value != os.getpid()
 
 

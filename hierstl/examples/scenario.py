@@ -3,12 +3,12 @@ paper share (a scenario with its own concrete initial state, number validation).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from hierstl._validation import number_at_least
 from hierstl.hierarchy import ClosedLoopResult, HierarchicalController, closed_loop, initialize
 
 
@@ -174,28 +174,18 @@ class ScenarioWithInitialState:
 
 
 def positive_number(name: str, value: Any) -> float:
-    """``value`` as a finite float > 0, or a ValueError naming the argument.
+    """``value`` as a finite float > 0: :func:`hierstl._validation.number_at_least` for the
+    example builders' ``(name, value)`` calls (the message names ``argument <name>``).
 
     Parameters
     ----------
     name : str
-        The argument name used in the error message.
+        The argument name.
     value : object
         The number.
 
     Returns
     -------
     float
-
-    Raises
-    ------
-    ValueError
-        If ``value`` is not a finite number > 0.
     """
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"argument {name}: expected a positive number, got {value!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise ValueError(f"argument {name}: expected a finite number > 0, got {value!r}")
-    return x
+    return number_at_least(value, f"argument {name}", 0.0, strict=True)

@@ -6,11 +6,18 @@ from __future__ import annotations
 import contextlib
 import functools
 import io
-import math
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
+from hierstl._validation import (
+    as_float_array,
+    as_matrix,
+    as_vector,
+    integer_at_least,
+    number_at_least,
+)
 from hierstl.errors import StlpySolverError
 
 
@@ -28,31 +35,37 @@ def stlpy_solver_base() -> type:
     return STLSolver
 
 
-def check_horizon(T: Any, who: str) -> int:
-    """T as an int ≥ 1.
+@contextlib.contextmanager
+def refused_as_solver_error(hint: str = "") -> Iterator[None]:
+    """Re-raise a ``ValueError`` of :mod:`hierstl._validation` as :class:`StlpySolverError`, the
+    library's wording kept and ``hint`` appended (a ``TypeError``, a value that is not a number,
+    stays a ``TypeError``).
+
+    Parameters
+    ----------
+    hint : str
+        Appended to the message (``" (the number of steps)"``).
+
+    Yields
+    ------
+    None
+    """
+    try:
+        yield
+    except StlpySolverError:
+        raise
+    except ValueError as exc:
+        raise StlpySolverError(f"{exc}{hint}") from None
+
+
+def check_horizon_and_x0(T: Any, x0: Any, n: int, who: str) -> tuple[int, np.ndarray]:
+    """The problem's horizon ``T`` (an integer ≥ 1) and initial state ``x0`` (finite, shape
+    ``(n,)``, or stlpy's ``(n, 1)`` column).
 
     Parameters
     ----------
     T : Any
-        The horizon.
-    who : str
-        The caller's name (for the message).
-
-    Returns
-    -------
-    int
-    """
-    if isinstance(T, bool) or not isinstance(T, int | np.integer) or T < 1:
-        raise StlpySolverError(f"{who}: argument T must be an int >= 1 (the number of steps), "
-                               f"got {T!r}")
-    return int(T)
-
-
-def check_x0(x0: Any, n: int, who: str) -> np.ndarray:
-    """x0 as a finite (n,) array (stlpy also accepts (n, 1)).
-
-    Parameters
-    ----------
+        The horizon in steps.
     x0 : Any
         The initial state.
     n : int
@@ -62,17 +75,17 @@ def check_x0(x0: Any, n: int, who: str) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray
+    T : int
+    x0 : numpy.ndarray
+        Read-only, shape ``(n,)``.
     """
-    try:
-        a = np.asarray(x0, float)
-    except (TypeError, ValueError):
-        a = None
-    if a is None or a.shape not in ((n,), (n, 1)) or not np.all(np.isfinite(a)):
-        raise StlpySolverError(f"{who}: argument x0 must be a finite array of shape ({n},) or "
-                               f"({n}, 1) (the system has n = {n} states), got "
-                               f"{np.shape(x0) if a is not None else type(x0).__name__}")
-    return a.reshape(n).copy()
+    with refused_as_solver_error(" (the number of steps)"):
+        T = integer_at_least(T, f"{who}: argument T", 1)
+    name = f"{who}: argument x0"
+    x = as_float_array(x0, name)
+    with refused_as_solver_error(f" (the system has n = {n} states; stlpy's ({n}, 1) column is "
+                                 "taken too)"):
+        return T, as_vector(x[:, 0] if x.shape == (n, 1) else x, name, n)
 
 
 def check_spec_linear(spec: Any, p: int, who: str, allow_circles: bool = False) -> None:
@@ -163,7 +176,7 @@ def check_bounds(lo: Any, hi: Any, dim: int, what: str, who: str,
 
 
 def check_psd(W: Any, dim: int, what: str, who: str) -> np.ndarray:
-    """A symmetric positive semidefinite (dim, dim) weight.
+    """A finite symmetric positive semidefinite (dim, dim) weight of ``AddQuadraticCost``.
 
     Parameters
     ----------
@@ -179,22 +192,21 @@ def check_psd(W: Any, dim: int, what: str, who: str) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
+        Read-only.
     """
-    try:
-        W = np.asarray(W, float)
-    except (TypeError, ValueError):
-        W = np.zeros(0)
-    if W.shape != (dim, dim) or not np.all(np.isfinite(W)) or not np.allclose(W, W.T):
-        raise StlpySolverError(f"{who}.AddQuadraticCost: {what} must be a finite symmetric "
-                               f"({dim}, {dim}) matrix, got shape {W.shape}")
+    name = f"{who}.AddQuadraticCost: {what}"
+    with refused_as_solver_error(" (a symmetric positive semidefinite weight)"):
+        W = as_matrix(W, name, dim, dim)
+    if not np.allclose(W, W.T):
+        raise StlpySolverError(f"{name} must be symmetric, got {W.tolist()}")
     if np.linalg.eigvalsh(W).min() < -1e-10 * max(1.0, float(np.abs(W).max())):
-        raise StlpySolverError(f"{who}.AddQuadraticCost: {what} must be positive semidefinite")
+        raise StlpySolverError(f"{name} must be positive semidefinite")
     return W
 
 
 def check_number(value: Any, what: str, who: str, minimum: float = 0.0,
                  strict: bool = False) -> float:
-    """A finite number ≥ ``minimum`` (> with ``strict``).
+    """:func:`hierstl._validation.number_at_least`, refused as :class:`StlpySolverError`.
 
     Parameters
     ----------
@@ -213,11 +225,5 @@ def check_number(value: Any, what: str, who: str, minimum: float = 0.0,
     -------
     float
     """
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    if isinstance(value, bool) or not math.isfinite(v) or v < minimum or (strict and v == minimum):
-        raise StlpySolverError(f"{who}: argument {what} must be a finite number "
-                               f"{'>' if strict else '>='} {minimum:g}, got {value!r}")
-    return v
+    with refused_as_solver_error():
+        return number_at_least(value, f"{who}: argument {what}", minimum, strict=strict)

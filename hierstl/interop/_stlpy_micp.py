@@ -48,7 +48,7 @@ from hierstl.errors import StlpySolverError
 from hierstl.milp.encoding import ModelBuilder
 from hierstl.milp.program import new_highs
 
-from ._stlpy_checks import check_horizon, check_spec_linear, check_x0, stlpy_solver_base
+from ._stlpy_checks import check_horizon_and_x0, check_spec_linear, stlpy_solver_base
 
 __all__ = ["HighsMICPSolver"]
 
@@ -96,8 +96,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
                 f"HighsMICPSolver: argument sys must be an stlpy LinearSystem (x+ = A x + B u, "
                 f"y = C x + D u), got {type(sys).__name__}; for nonlinear systems use "
                 "HierarchicalSolver (stlpy's Unicycle) or stlpy's ScipyGradientSolver")
-        T = check_horizon(T, "HighsMICPSolver")
-        x0 = check_x0(x0, sys.n, "HighsMICPSolver")
+        T, x0 = check_horizon_and_x0(T, x0, sys.n, "HighsMICPSolver")
         check_spec_linear(spec, sys.p, "HighsMICPSolver")
         if not (isinstance(M, int | float) and math.isfinite(M) and M > 0):
             raise StlpySolverError(f"HighsMICPSolver: argument M must be a finite number > 0 "

@@ -344,11 +344,10 @@ def custom_setup(spec: Any, sys: Any, x0: Any, T: Any, bounds: dict, name: str =
     """
     from stlpy.systems import Unicycle as StlpyUnicycle
 
-    from ._stlpy_checks import check_bounds, check_horizon, check_x0
+    from ._stlpy_checks import check_bounds, check_horizon_and_x0
 
-    T = check_horizon(T, who)
     n, m = int(sys.n), int(sys.m)
-    x0 = check_x0(x0, n, who)
+    T, x0 = check_horizon_and_x0(T, x0, n, who)
     missing = [k for k in ("u_min", "u_max", "x_min", "x_max") if bounds.get(k) is None]
     if missing:
         from hierstl.errors import StlpySolverError

@@ -48,11 +48,10 @@ from hierstl.errors import StlpySolverError
 from ._stlpy_backends import check_supported_system, problem, run_hierarchical
 from ._stlpy_checks import (
     check_bounds,
-    check_horizon,
+    check_horizon_and_x0,
     check_number,
     check_psd,
     check_spec_linear,
-    check_x0,
     stlpy_solver_base,
 )
 from ._stlpy_scenarios import ScenarioResult, custom_setup
@@ -109,8 +108,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]
 
         who = "HierarchicalSolver"
         check_supported_system(sys, who)
-        T = check_horizon(T, who)
-        x0 = check_x0(x0, int(sys.n), who)
+        T, x0 = check_horizon_and_x0(T, x0, int(sys.n), who)
         check_spec_linear(spec, int(sys.p), who, allow_circles=isinstance(sys, StlpyUnicycle))
         self.w_bar = check_number(w_bar, "w_bar", who)
         if speed is not None:

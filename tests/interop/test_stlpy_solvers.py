@@ -196,11 +196,17 @@ def _ra(T=10):
 def test_bad_arguments_are_named(cls):
     spec, sys = _ra()
     x0 = np.array([1.0, 2, 0, 0])
-    with pytest.raises(StlpySolverError, match="argument T must be an int >= 1"):
+    with pytest.raises(StlpySolverError, match=r"argument T: expected a positive integer, got 0 "
+                                               r"\(the number of steps\)"):
         cls(spec, sys, x0, 0)
-    with pytest.raises(StlpySolverError, match=r"argument x0 must be a finite array of shape "
-                                               r"\(4,\)"):
+    with pytest.raises(StlpySolverError, match=r"argument x0 must have shape \(4,\), got shape "
+                                               r"\(3,\) \(the system has n = 4 states"):
         cls(spec, sys, np.zeros(3), 10)
+    with pytest.raises(StlpySolverError, match=r"argument x0: non-finite value .* at index \(1,\)"):
+        cls(spec, sys, np.array([1.0, np.nan, 0, 0]), 10)
+    with pytest.raises(TypeError, match="argument x0: expected a numeric array"):
+        cls(spec, sys, "origin", 10)
+    assert cls(spec, sys, x0[:, None], 10).x0.shape == (4,)  # stlpy's (n, 1) column
     nl = NonlinearPredicate(lambda y: 1.0 - y[0] ** 2, 6, name="parabola").eventually(0, 10)
     with pytest.raises(StlpySolverError, match="non-linear predicate parabola"):
         cls(nl, sys, x0, 10)
@@ -209,8 +215,13 @@ def test_bad_arguments_are_named(cls):
         s.AddStateBounds(np.array([2.0, 0, -1, -1]), X_MAX)
     with pytest.raises(StlpySolverError, match=r"u_min\[1\] = 1 > u_max\[1\]"):
         s.AddControlBounds(np.array([0.0, 1.0]), np.array([0.5, 0.5]))
-    with pytest.raises(StlpySolverError, match="Q must be a finite symmetric"):
+    with pytest.raises(StlpySolverError, match=r"AddQuadraticCost: Q must have 4 rows, got shape "
+                                               r"\(3, 3\)"):
         s.AddQuadraticCost(np.eye(3), np.eye(2))
+    with pytest.raises(StlpySolverError, match="AddQuadraticCost: R must be symmetric"):
+        s.AddQuadraticCost(np.eye(4), np.array([[1.0, 1.0], [0.0, 1.0]]))
+    with pytest.raises(StlpySolverError, match="AddQuadraticCost: R must be positive semidef"):
+        s.AddQuadraticCost(np.eye(4), -np.eye(2))
     assert issubclass(StlpySolverError, HierstlError) and issubclass(StlpySolverError, ValueError)
 
 
