@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from hierstl._validation import float_points, integer_at_least
+from hierstl._validation import integer_at_least
 from hierstl.errors import SetPrecisionError
 
 from . import _lp, _planar
@@ -22,18 +22,6 @@ from .tolerance import MIN_ACCEPTANCE, QP_TOL, slack
 
 if TYPE_CHECKING:
     from .polytope import Polytope
-
-
-def projection_points(points: Any, dim: int) -> np.ndarray:
-    """The checked argument of :meth:`Polytope.closest_point`: ``(dim,)`` or ``(k, dim)``."""
-    p = float_points(points, "closest_point: points")
-    if p.ndim not in (1, 2) or p.shape[-1] != dim:
-        raise ValueError(
-            f"closest_point: points must have shape ({dim},) or (k, {dim}), got {p.shape}"
-        )
-    if not np.isfinite(p).all():
-        raise ValueError("closest_point: points must be finite")
-    return p
 
 
 def projection_qp(P: Polytope) -> tuple[Any, Any, Any]:
@@ -82,17 +70,28 @@ def sample(P: Polytope, n: int, rng: np.random.Generator | int | None = None) ->
         raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
     lo, hi = P.bounds()
     ratio = P.volume() / float(np.prod(hi - lo))
+    return rejection_sample(lambda X: np.all(X @ P.A.T <= P.b, axis=1), lo, hi, ratio, n, rng)
+
+
+def rejection_sample(inside: Any, lo: np.ndarray, hi: np.ndarray, ratio: float, n: int,
+                     rng: np.random.Generator) -> np.ndarray:
+    """``n`` uniform samples of a set inside the finite box ``[lo, hi]``, by rejection.
+
+    ``inside(X)`` says which rows of ``X`` (box points) lie in the set; ``ratio`` is the set's
+    volume over the box's: it sizes the batches, and a ratio below ``MIN_ACCEPTANCE``
+    (:mod:`.tolerance`) is refused with a ``ValueError`` (the loop would not end in time).
+    """
     if ratio < MIN_ACCEPTANCE:
         raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
     out: list[np.ndarray] = []
     got = 0
     while got < n:
         k = int(1.2 * (n - got) / ratio) + 16
-        X = rng.uniform(lo, hi, size=(k, P.dim))
-        X = X[np.all(X @ P.A.T <= P.b, axis=1)]
+        X = rng.uniform(lo, hi, size=(k, len(lo)))
+        X = X[inside(X)]
         out.append(X)
         got += len(X)
-    return np.vstack(out)[:n] if out else np.empty((0, P.dim))
+    return np.vstack(out)[:n] if out else np.empty((0, len(lo)))
 
 
 def chebyshev_center(P: Polytope) -> tuple[np.ndarray, float]:

@@ -13,10 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from hierstl._validation import as_float_array, float_points
-
 from . import _lp, _planar
 from . import _representation as rep
+from ._set_interface import directions_argument, points_argument
 from .memory import chunk_rows
 from .tolerance import FLAT_RADIUS, interior_width, lp_margin, slack
 
@@ -29,11 +28,7 @@ def contains(P: Polytope, points: Any, known_empty: bool, At: np.ndarray,
     """The body of :meth:`Polytope.contains`: points against the rows ``At`` (``Aᵀ``) relaxed
     to the tolerant offsets ``b_tol``; in 2-D (``edges`` of the polygon given) a point that
     passes only the relaxed rows is inside when it lies within the slack of the polygon."""
-    p = float_points(points, "contains: points")
-    if p.ndim == 0 or p.shape[-1] != P.dim:
-        raise ValueError(f"contains: points must have shape (..., {P.dim}), got {p.shape}")
-    if np.isnan(p).any():
-        raise ValueError("contains: points contain NaN")
+    p = points_argument(points, "contains: points", P.dim)
     if known_empty:
         out = np.zeros(p.shape[:-1], dtype=bool)
     else:
@@ -68,16 +63,9 @@ def _inside(P: Polytope, X: np.ndarray, At: np.ndarray, b_tol: np.ndarray,
 
 def support(P: Polytope, directions: Any, V: np.ndarray | None) -> np.ndarray | float:
     """The body of :meth:`Polytope.support`; ``V`` the vertices when cheap, else ``None``."""
-    d = as_float_array(directions, "support: directions")
+    d = directions_argument(directions, "support: directions", P.dim)
     single = d.ndim == 1
-    D = d.reshape(-1, d.shape[-1]) if d.ndim else d
-    if d.ndim not in (1, 2) or D.shape[1] != P.dim:
-        raise ValueError(
-            f"support: directions must have shape ({P.dim},) or (k, {P.dim}), "
-            f"got {d.shape}"
-        )
-    if not np.all(np.isfinite(D)):
-        raise ValueError("support: directions must be finite")
+    D = d.reshape(-1, P.dim)
     if P.is_empty():
         out = np.full(D.shape[0], -np.inf)
     elif V is None:

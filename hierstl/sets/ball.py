@@ -15,6 +15,7 @@ import numpy as np
 
 from hierstl._validation import as_float_array, as_matrix, as_vector, integer_at_least, readonly
 
+from ._set_interface import directions_argument, interface_doc, points_argument
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
 from .tolerance import ORTHOGONAL_RTOL, slack
@@ -94,67 +95,22 @@ class Ball:
         """Balls are bounded."""
         return True
 
+    @interface_doc("Ball", "``h(d) = c·d + r‖d‖`` (exact), batched over rows.")
     def support(self, directions: Any) -> np.ndarray | float:
-        """``h(d) = c·d + r‖d‖`` (exact), batched over rows.
-
-        Parameters
-        ----------
-        directions : array_like
-            One direction ``(n,)`` or a batch ``(k, n)``.
-
-        Returns
-        -------
-        float or numpy.ndarray
-            ``h(d)`` per direction.
-        """
-        d = as_float_array(directions, "support: directions")
-        if d.ndim not in (1, 2) or d.shape[-1] != self.dim:
-            raise ValueError(
-                f"support: directions must have shape ({self.dim},) or (k, {self.dim}), "
-                f"got {d.shape}"
-            )
+        d = directions_argument(directions, "support: directions", self.dim)
         out = d @ self.center + self.radius * np.linalg.norm(d, axis=-1)
         return float(out) if d.ndim == 1 else out
 
+    @interface_doc(
+        "Ball", "Membership ``‖x − c‖ ≤ r`` (to ``slack(r)``), batched over leading dimensions."
+    )
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership ``‖x − c‖ ≤ r`` (to ``slack(r)``), batched over leading dimensions.
-
-        Parameters
-        ----------
-        points : array_like
-            One point ``(n,)`` or a batch ``(..., n)``.
-
-        Returns
-        -------
-        bool or numpy.ndarray
-            Membership, shape ``(...)``.
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
-        p = as_float_array(points, "contains: points")
-        if p.ndim == 0 or p.shape[-1] != self.dim:
-            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
-        if np.isnan(p).any():
-            raise ValueError("contains: points contain NaN")
+        p = points_argument(points, "contains: points", self.dim)
         out = np.linalg.norm(p - self.center, axis=-1) <= self.radius + slack(self.radius)
         return bool(out) if p.ndim == 1 else out
 
+    @interface_doc("Ball", "``B + t`` (exact).")
     def translate(self, t: Any) -> Ball:
-        """``B + t``.
-
-        Parameters
-        ----------
-        t : array_like
-            The translation ``(n,)``.
-
-        Returns
-        -------
-        Ball
-            The translated ball.
-        """
         return Ball(
             self.center + as_vector(t, "translate: t", self.dim),
             self.radius,
@@ -209,26 +165,17 @@ class Ball:
             return Polytope.empty(self.dim, flag)
         return Ball(self.center - other.center, max(r, 0.0), flag)
 
-    def affine_image(self, M: Any, c: Any = None) -> Ball:
-        """Image under ``x ↦ M x + c`` when ``M = s·Q`` with ``Q`` orthogonal (exact).
-
-        Parameters
-        ----------
-        M : array_like
-            A scaled orthogonal ``(n, n)`` matrix ``s·Q``.
-        c : array_like, optional
-            Offset (default 0).
-
-        Returns
-        -------
-        Ball
-            The image ball.
-
+    @interface_doc(
+        "Ball",
+        "Image under ``x ↦ M x + c`` when ``M = s·Q`` with ``Q`` orthogonal ``(n, n)`` (exact).",
+        """
         Raises
         ------
         ValueError
             For other maps (the image is an ellipsoid, not a ball).
-        """
+        """,
+    )
+    def affine_image(self, M: Any, c: Any = None) -> Ball:
         M = as_matrix(M, "affine_image: M", rows=self.dim, cols=self.dim)
         c = np.zeros(self.dim) if c is None else as_vector(c, "affine_image: c", self.dim)
         s = np.linalg.svd(M, compute_uv=False)
@@ -252,21 +199,8 @@ class Ball:
             self.center - self.radius, self.center + self.radius, self.approximation
         )
 
+    @interface_doc("Ball", "``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``).")
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """``n`` uniform samples (Gaussian direction, radius ``r·U^{1/n}``).
-
-        Parameters
-        ----------
-        n : int
-            Number of samples.
-        rng : numpy.random.Generator, int or None
-            Random generator or seed (default: fresh entropy).
-
-        Returns
-        -------
-        numpy.ndarray
-            ``(n, dim)`` samples.
-        """
         n = integer_at_least(n, "sample: n", 0)
         rng = np.random.default_rng(rng)
         g = rng.standard_normal((n, self.dim))
@@ -274,27 +208,9 @@ class Ball:
         rad = self.radius * rng.uniform(size=(n, 1)) ** (1.0 / self.dim)
         return self.center + rad * g
 
+    @interface_doc("Ball", "Euclidean projection on the ball (exact), batched.")
     def closest_point(self, points: Any) -> np.ndarray:
-        """Euclidean projection on the ball, batched.
-
-        Parameters
-        ----------
-        points : array_like
-            One point ``(n,)`` or a batch ``(..., n)``.
-
-        Returns
-        -------
-        numpy.ndarray
-            The projections, same shape as ``points``.
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
-        p = as_float_array(points, "closest_point: points")
-        if p.shape[-1] != self.dim:
-            raise ValueError(f"closest_point: points must have shape (..., {self.dim})")
+        p = points_argument(points, "closest_point: points", self.dim, finite=True)
         d = p - self.center
         nrm = np.linalg.norm(d, axis=-1, keepdims=True)
         f = np.where(nrm > self.radius, self.radius / np.where(nrm > 0, nrm, 1.0), 1.0)
@@ -340,8 +256,13 @@ class Ball:
         """
         return float(radius) * (1.0 / np.cos(np.pi / n) - 1.0)
 
-    def _directions(self, n: int) -> np.ndarray:
+    def _normals(self, n: int) -> np.ndarray:
+        """Unit directions: angles ``2πk/n`` in 2-D; ``±eᵢ`` and ``n − 2d`` fixed pseudo-random
+        ones in ≥ 3-D."""
         d = self.dim
+        if d == 2:
+            t = 2 * np.pi * np.arange(n) / n
+            return np.column_stack((np.cos(t), np.sin(t)))
         base = np.vstack((np.eye(d), -np.eye(d)))
         extra = max(0, n - 2 * d)
         if extra:
@@ -367,16 +288,10 @@ class Ball:
             Inscribed polytope, flag INNER.
         """
         n = self._check_n(n)
-        flag = combine(self.approximation, Approximation.INNER)
         if self.dim == 1:
-            return Polytope.box(
-                self.center - self.radius, self.center + self.radius, self.approximation
-            )
-        if self.dim == 2:
-            t = 2 * np.pi * np.arange(n) / n
-            V = self.center + self.radius * np.column_stack((np.cos(t), np.sin(t)))
-            return Polytope.from_vertices(V, flag)
-        return Polytope.from_vertices(self.center + self.radius * self._directions(n), flag)
+            return self.bounding_box()  # the interval itself: exact
+        flag = combine(self.approximation, Approximation.INNER)
+        return Polytope.from_vertices(self.center + self.radius * self._normals(n), flag)
 
     def outer_polytope(self, n: int = 64) -> Polytope:
         """Circumscribed polytope (flag OUTER): ``n`` tangent facets with normals at angles
@@ -394,17 +309,11 @@ class Ball:
             Circumscribed polytope, flag OUTER.
         """
         n = self._check_n(n)
-        flag = combine(self.approximation, Approximation.OUTER)
         if self.dim == 1:
-            return Polytope.box(
-                self.center - self.radius, self.center + self.radius, self.approximation
-            )
-        if self.dim == 2:
-            t = 2 * np.pi * np.arange(n) / n
-            N = np.column_stack((np.cos(t), np.sin(t)))
-        else:
-            N = self._directions(n)
-        return Polytope(N, N @ self.center + self.radius, flag)
+            return self.bounding_box()  # the interval itself: exact
+        N = self._normals(n)
+        return Polytope(N, N @ self.center + self.radius, combine(self.approximation,
+                                                                 Approximation.OUTER))
 
     def polytope_error(self, P: Polytope) -> float:
         """Hausdorff distance between the ball and a polytope that is inscribed in it
@@ -433,21 +342,17 @@ class Ball:
             raise ValueError(f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}")
         return n
 
-    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
-        """Draw a 2-D ball as a circle patch (matplotlib imported lazily).
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: the current axes).
-        **kwargs
-            Passed to matplotlib.
-
+    @interface_doc(
+        "Ball",
+        "Draw a 2-D ball as a circle patch (matplotlib imported lazily).",
+        """
         Returns
         -------
         matplotlib.patches.Circle
             The patch.
-        """
+        """,
+    )
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
         from .plotting import plot_ball
 
         return plot_ball(self, ax, **kwargs)

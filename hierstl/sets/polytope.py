@@ -37,6 +37,7 @@ from . import _polytope_construction as construction
 from . import _polytope_metric as metric
 from . import _polytope_queries as queries
 from . import _representation as rep
+from ._set_interface import interface_doc, points_argument
 from .approximation import Approximation, combine, flip
 from .memory import SetTooLargeError
 from .tolerance import slack
@@ -52,6 +53,14 @@ def _union_class() -> type:
     from .union import PolytopeUnion  # union.py imports this module: resolved at call time
 
     return PolytopeUnion
+
+
+_SHAPE_ERRORS = """
+    Raises
+    ------
+    ValueError
+        Wrong dimension or non-finite entries.
+    """
 
 
 def _ball_class() -> type:
@@ -273,19 +282,11 @@ class Polytope:
         x = as_float_array(x, "point: x").reshape(-1)
         return cls.from_vertices(x.reshape(1, -1), approximation)
 
+    @interface_doc(
+        "Polytope",
+        "The same set carrying another flag (shares arrays and cached data).",
+    )
     def with_approximation(self, approximation: Approximation) -> Polytope:
-        """The same set carrying another flag (shares arrays and cached data).
-
-        Parameters
-        ----------
-        approximation : Approximation
-            The new flag.
-
-        Returns
-        -------
-        Polytope
-            The same set with that flag.
-        """
         obj: Polytope = self._raw(self.A, self.b, approximation)
         obj._cache.update(self._cache)
         obj._cache.pop("qp", None)
@@ -373,46 +374,23 @@ class Polytope:
             c["b_tol"] = self.b + slack(self.b)
         return c["b_tol"]
 
+    @interface_doc("Polytope", """
+        Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array.
+
+        To the slack of the tolerance policy (:mod:`.tolerance`); in 2-D: Euclidean distance to
+        the polygon at most the slack.""")
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership of points, batched: shape ``(n,)`` → bool, ``(..., n)`` → bool array.
-
-        Parameters
-        ----------
-        points : array_like
-            One point ``(n,)`` or a batch ``(..., n)``.
-
-        Returns
-        -------
-        bool or numpy.ndarray
-            Membership (to the slack of the tolerance policy; in 2-D: Euclidean distance to
-            the polygon at most the slack), shape ``(...)``.
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
         known_empty = bool(self._cache.get("empty"))
         return queries.contains(self, points, known_empty, self._rows_transposed(),
                                 self._tolerant_offsets(),
                                 None if known_empty else self._planar_edges())
 
-    def support(self, directions: Any) -> np.ndarray | float:
-        """Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
+    @interface_doc("Polytope", """
+        Support function ``h(d) = sup_{x∈P} d·x``, batched over rows of ``directions``.
 
         ``-inf`` for the empty set, ``+inf`` in unbounded directions. Exact (vertices in 2-D
-        and for cached vertex sets, HiGHS otherwise).
-
-        Parameters
-        ----------
-        directions : array_like
-            One direction ``(n,)`` or a batch ``(k, n)``.
-
-        Returns
-        -------
-        float or numpy.ndarray
-            ``h(d)`` per direction.
-        """
+        and for cached vertex sets, HiGHS otherwise).""")
+    def support(self, directions: Any) -> np.ndarray | float:
         return queries.support(self, directions, None if self.is_empty() else
                                self._cheap_vertices())
 
@@ -491,90 +469,38 @@ class Polytope:
         """
         return algebra.pontryagin_difference(self, other)
 
-    def affine_image(self, M: Any, c: Any = None) -> Polytope:
-        """``{M x + c : x ∈ P}`` for ``M`` of shape ``(k, n)`` (exact, singular maps included).
+    @interface_doc("Polytope", """
+        ``{M x + c : x ∈ P}`` for ``M`` of shape ``(k, n)`` (exact, singular maps included).
 
         Invertible square ``M``: rows ``A M⁻¹``. Bounded sets: hull of mapped vertices (a singular
         map gives a lower-dimensional image, stored with opposite row pairs). Unbounded sets:
-        Fourier–Motzkin elimination of the kernel directions.
-
-        Parameters
-        ----------
-        M : array_like
-            ``(k, n)`` matrix.
-        c : array_like, optional
-            Offset (default 0).
-
-        Returns
-        -------
-        Polytope
-            The image.
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
+        Fourier–Motzkin elimination of the kernel directions.""", _SHAPE_ERRORS)
+    def affine_image(self, M: Any, c: Any = None) -> Polytope:
         return algebra.affine_image(self, M, c, self._cache.get("vertices"))
 
+    @interface_doc("Polytope", """
+        ``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
+
+        Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.""",
+                   _SHAPE_ERRORS)
     def preimage(self, M: Any, c: Any = None) -> Polytope:
-        """``{x : M x + c ∈ P}`` for ``M`` of shape ``(n, k)``: rows ``A M``, offsets ``b − A c``.
-
-        Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.
-
-        Parameters
-        ----------
-        M : array_like
-            ``(n, k)`` matrix.
-        c : array_like, optional
-            Offset (default 0).
-
-        Returns
-        -------
-        Polytope
-            The preimage (in ``ℝᵏ``).
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
         return algebra.preimage(self, M, c, self._cache.get("vertices"),
                                 bool(self._cache.get("empty")))
 
+    @interface_doc("Polytope", "``P + t`` (exact).")
     def translate(self, t: Any) -> Polytope:
-        """``P + t`` (exact).
-
-        Parameters
-        ----------
-        t : array_like
-            The translation ``(n,)``.
-
-        Returns
-        -------
-        Polytope
-            ``P + t``.
-        """
         return algebra.translate(self, t, self._cache.get("vertices"))
 
-    def project(self, dims: Sequence[int]) -> Polytope:
-        """Projection onto the coordinates ``dims`` (in that order); exact.
-
-        Parameters
-        ----------
-        dims : sequence of int
-            The coordinates kept, in that order.
-
-        Returns
-        -------
-        Polytope
-            The projection.
-
+    @interface_doc(
+        "Polytope",
+        "Projection onto the coordinates ``dims`` (in that order); exact.",
+        """
         Raises
         ------
         ValueError
             An index out of range or repeated.
-        """
+        """)
+    def project(self, dims: Sequence[int]) -> Polytope:
         return algebra.project(self, dims)
 
     def convex_hull(self, *others: Polytope) -> Polytope:
@@ -748,77 +674,51 @@ class Polytope:
         """Lebesgue volume (area in 2-D); 0 for flat/empty sets, ``inf`` if unbounded (cached)."""
         return self._cached("volume", metric.volume)
 
-    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """``n`` independent uniform samples, by rejection in the bounding box.
-
-        Parameters
-        ----------
-        n
-            Number of points.
-        rng
-            A ``numpy.random.Generator`` or a seed.
-
+    @interface_doc(
+        "Polytope",
+        "``n`` independent uniform samples, by rejection in the bounding box.",
+        """
         Raises
         ------
         ValueError
             For empty, unbounded or lower-dimensional sets (uniform measure undefined), or if the
             acceptance rate is below ``MIN_ACCEPTANCE`` (:mod:`.tolerance`).
-        """
+        """)
+    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         return metric.sample(self, n, rng)
 
-    def closest_point(self, points: Any) -> np.ndarray:
-        """Euclidean projection onto the set, batched: ``(n,)`` → ``(n,)``, ``(k, n)`` → ``(k, n)``.
+    @interface_doc("Polytope", """
+        Euclidean projection onto the set, batched: ``(n,)`` → ``(n,)``, ``(…, n)`` → ``(…, n)``.
 
         2-D bounded: exact closed form (points inside are returned; otherwise the nearest of the
         projections on the edge segments). 1-D: clipping. Otherwise a QP (Clarabel through a
-        cached parametrized cvxpy problem, built once per polytope).
-
-        Parameters
-        ----------
-        points : array_like
-            One point ``(n,)`` or a batch ``(..., n)``.
-
-        Returns
-        -------
-        numpy.ndarray
-            The projections, same shape as ``points``.
-
-        Raises
-        ------
-        ValueError
-            Empty set, or wrong dimension.
-        """
-        p = metric.projection_points(points, self.dim)
+        cached parametrized cvxpy problem, built once per polytope).""")
+    def closest_point(self, points: Any) -> np.ndarray:
+        p = points_argument(points, "closest_point: points", self.dim, finite=True)
         edges = self._cache.get("edges", False)
         if edges is False:
             edges = self._planar_edges() if self.dim == 2 else None
-        if edges is not None:  # 2-D, bounded, nonempty: closed form
-            At, b_tol = self._rows_transposed(), self._tolerant_offsets()
-            if p.ndim == 1:
-                return _planar.closest_point_single(edges, At, b_tol, p)
-            return _planar.closest_point(edges, At, b_tol, p)
-        if self.is_empty():
-            raise ValueError("closest_point: the polytope is empty")
+        if edges is not None and p.ndim == 1:  # 2-D, bounded, nonempty: closed form
+            return _planar.closest_point_single(
+                edges, self._rows_transposed(), self._tolerant_offsets(), p
+            )
         pts = p.reshape(-1, self.dim)
-        if self.dim == 1:
+        if edges is not None:
+            out = _planar.closest_point(edges, self._rows_transposed(), self._tolerant_offsets(),
+                                        pts)
+        elif self.is_empty():
+            raise ValueError("closest_point: the polytope is empty")
+        elif self.dim == 1:
             out = metric.clip_interval(self, pts)
         else:
             out = metric.closest_qp(self, pts, self._cached("qp", metric.projection_qp))
-        return out[0] if p.ndim == 1 else out
+        return out.reshape(p.shape)
 
-    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
-        """Draw a bounded 2-D polytope on matplotlib axes (imported lazily); returns the patch.
+    @interface_doc("Polytope", """
+        Draw a bounded 2-D polytope on matplotlib axes (imported lazily); returns the patch.
 
         Keyword arguments go to :class:`matplotlib.patches.Polygon` (defaults: translucent face,
-        edge drawn). Segments and points are drawn as lines/markers.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: the current axes).
-        **kwargs
-            Passed to matplotlib.
-
+        edge drawn). Segments and points are drawn as lines/markers.""", """
         Returns
         -------
         matplotlib.artist.Artist
@@ -828,7 +728,8 @@ class Polytope:
         ------
         ValueError
             Not 2-D or unbounded.
-        """
+        """)
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
         from .plotting import plot_polytope
 
         return plot_polytope(self, ax, **kwargs)

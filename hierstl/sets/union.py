@@ -8,13 +8,15 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import as_float_array, same_dimension
+from hierstl._validation import integer_at_least, same_dimension
 
 from . import _planar
 from . import _polytope_construction as construction
+from . import _polytope_metric as metric
+from ._set_interface import directions_argument, interface_doc, points_argument
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
-from .tolerance import BOX_RTOL, MIN_ACCEPTANCE, VOLUME_ATOL, VOLUME_RTOL, slack
+from .tolerance import BOX_RTOL, VOLUME_ATOL, VOLUME_RTOL, slack
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,46 +127,23 @@ class PolytopeUnion:
         """Whether every piece is bounded."""
         return all(p.is_bounded() for p in self.pieces)
 
+    @interface_doc(
+        "PolytopeUnion",
+        "Membership in some piece, batched like :meth:`Polytope.contains`.",
+    )
     def contains(self, points: Any) -> np.ndarray | bool:
-        """Membership in some piece, batched like :meth:`Polytope.contains`.
-
-        Parameters
-        ----------
-        points : array_like
-            One point ``(n,)`` or a batch ``(..., n)``.
-
-        Returns
-        -------
-        bool or numpy.ndarray
-            Membership, shape ``(...)``.
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
-        p = as_float_array(points, "contains: points")
-        if p.ndim == 0 or p.shape[-1] != self.dim:
-            raise ValueError(f"contains: points must have shape (..., {self.dim}), got {p.shape}")
+        p = points_argument(points, "contains: points", self.dim)
         out = np.zeros(p.shape[:-1], dtype=bool)
         for q in self.pieces:
             out |= q.contains(p)
         return bool(out) if p.ndim == 1 else out
 
+    @interface_doc(
+        "PolytopeUnion",
+        "Support function (max over pieces; equals that of the convex hull).",
+    )
     def support(self, directions: Any) -> np.ndarray | float:
-        """Support function (max over pieces; equals that of the convex hull).
-
-        Parameters
-        ----------
-        directions : array_like
-            One direction ``(n,)`` or a batch ``(k, n)``.
-
-        Returns
-        -------
-        float or numpy.ndarray
-            ``h(d)`` per direction.
-        """
-        d = as_float_array(directions, "support: directions")
+        d = directions_argument(directions, "support: directions", self.dim)
         if not self.pieces:
             return -np.inf if d.ndim == 1 else np.full(d.shape[0], -np.inf)
         vals = [np.asarray(p.support(d), dtype=float) for p in self.pieces]
@@ -275,74 +254,27 @@ class PolytopeUnion:
             flag,
         )
 
+    def _piecewise(self, method: str, dim: int, *args: Any) -> PolytopeUnion:
+        """The union of ``piece.method(*args)`` over the pieces (exact when the method is), in
+        dimension ``dim`` (the result's, needed when there is no piece)."""
+        out = tuple(getattr(p, method)(*args) for p in self.pieces)
+        return PolytopeUnion(out, out[0].dim if out else dim, self.approximation)
+
+    @interface_doc("PolytopeUnion", "Piecewise affine image (exact).")
     def affine_image(self, M: Any, c: Any = None) -> PolytopeUnion:
-        """Piecewise affine image (exact).
+        return self._piecewise("affine_image", np.shape(M)[0], M, c)
 
-        Parameters
-        ----------
-        M : array_like
-            The matrix.
-        c : array_like, optional
-            Offset (default 0).
-
-        Returns
-        -------
-        PolytopeUnion
-            The image.
-        """
-        out = [p.affine_image(M, c) for p in self.pieces]
-        dim = out[0].dim if out else np.asarray(M).shape[0]
-        return PolytopeUnion(tuple(out), dim, self.approximation)
-
+    @interface_doc("PolytopeUnion", "Piecewise preimage (exact).")
     def preimage(self, M: Any, c: Any = None) -> PolytopeUnion:
-        """Piecewise preimage (exact).
+        return self._piecewise("preimage", np.shape(M)[1], M, c)
 
-        Parameters
-        ----------
-        M : array_like
-            The matrix.
-        c : array_like, optional
-            Offset (default 0).
-
-        Returns
-        -------
-        PolytopeUnion
-            The preimage.
-        """
-        out = [p.preimage(M, c) for p in self.pieces]
-        dim = out[0].dim if out else np.asarray(M).shape[1]
-        return PolytopeUnion(tuple(out), dim, self.approximation)
-
+    @interface_doc("PolytopeUnion", "Piecewise translation (exact).")
     def translate(self, t: Any) -> PolytopeUnion:
-        """Piecewise translation (exact).
+        return self._piecewise("translate", self.dim, t)
 
-        Parameters
-        ----------
-        t : array_like
-            The translation ``(n,)``.
-
-        Returns
-        -------
-        PolytopeUnion
-            The translated union.
-        """
-        return self._new([p.translate(t) for p in self.pieces])
-
+    @interface_doc("PolytopeUnion", "Piecewise projection (exact).")
     def project(self, dims: Sequence[int]) -> PolytopeUnion:
-        """Piecewise projection (exact).
-
-        Parameters
-        ----------
-        dims : sequence of int
-            The coordinates kept, in that order.
-
-        Returns
-        -------
-        PolytopeUnion
-            The projection.
-        """
-        out = [p.project(dims) for p in self.pieces]
-        return PolytopeUnion(tuple(out), len(list(dims)), self.approximation)
+        return self._piecewise("project", len(list(dims)), dims)
 
     def difference(self, other: Polytope | PolytopeUnion, keep_thin: bool = False) -> PolytopeUnion:
         """Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`).
@@ -541,26 +473,17 @@ class PolytopeUnion:
             done.append(p)
         return float(total)
 
-    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """Uniform samples on the union (rejection in the bounding box).
-
-        Parameters
-        ----------
-        n : int
-            Number of samples.
-        rng : numpy.random.Generator, int or None
-            Random generator or seed (default: fresh entropy).
-
-        Returns
-        -------
-        numpy.ndarray
-            ``(n, dim)`` samples.
-
+    @interface_doc(
+        "PolytopeUnion",
+        "Uniform samples on the union (rejection in the bounding box).",
+        """
         Raises
         ------
         ValueError
             Empty or unbounded union, or too low an acceptance rate.
-        """
+        """)
+    def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        n = integer_at_least(n, "sample: n", 0)
         rng = np.random.default_rng(rng)
         if self.is_empty():
             raise ValueError("sample: the union is empty")
@@ -569,37 +492,14 @@ class PolytopeUnion:
             raise ValueError("sample: the union is unbounded")
         box_vol = float(np.prod(hi - lo))
         ratio = self.volume() / box_vol if box_vol > 0 else 0.0
-        if ratio < MIN_ACCEPTANCE:
-            raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
-        out: list[np.ndarray] = []
-        got = 0
-        while got < n:
-            k = int(1.2 * (n - got) / ratio) + 16
-            X = rng.uniform(lo, hi, size=(k, self.dim))
-            X = X[self.contains(X)]
-            out.append(X)
-            got += len(X)
-        return np.vstack(out)[:n] if out else np.empty((0, self.dim))
+        return metric.rejection_sample(self.contains, lo, hi, ratio, n, rng)
 
+    @interface_doc(
+        "PolytopeUnion",
+        "Euclidean projection on the union (nearest of the pieces' projections), batched.",
+    )
     def closest_point(self, points: Any) -> np.ndarray:
-        """Euclidean projection on the union (nearest of the pieces' projections), batched.
-
-        Parameters
-        ----------
-        points : array_like
-            One point ``(n,)`` or a batch ``(..., n)``.
-
-        Returns
-        -------
-        numpy.ndarray
-            The projections, same shape as ``points``.
-
-        Raises
-        ------
-        ValueError
-            Empty union, or wrong dimension.
-        """
-        p = as_float_array(points, "closest_point: points")
+        p = points_argument(points, "closest_point: points", self.dim, finite=True)
         pieces = [q for q in self.pieces if not q.is_empty()]
         if not pieces:
             raise ValueError("closest_point: the union is empty")
@@ -607,46 +507,30 @@ class PolytopeUnion:
         cands = np.stack([q.closest_point(P) for q in pieces])  # (k, m, n)
         d = np.linalg.norm(cands - P[None], axis=2)
         out = cands[np.argmin(d, axis=0), np.arange(len(P))]
-        return out[0] if p.ndim == 1 else out
+        return out.reshape(p.shape)
 
     def remove_redundancy(self) -> PolytopeUnion:
         """Each piece with an irredundant H-representation."""
         return self._new([p.remove_redundancy() for p in self.pieces])
 
+    @interface_doc("PolytopeUnion", "The same pieces with another flag.")
     def with_approximation(self, approximation: Approximation) -> PolytopeUnion:
-        """The same union with another flag.
-
-        Parameters
-        ----------
-        approximation : Approximation
-            The new flag.
-
-        Returns
-        -------
-        PolytopeUnion
-            The same pieces with that flag.
-        """
         return PolytopeUnion(
             tuple(p.with_approximation(approximation) for p in self.pieces),
             self.dim,
             approximation,
         )
 
-    def plot(self, ax: Any = None, **kwargs: Any) -> list[Any]:
-        """Draw every piece (2-D) with the same style; returns the patches.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on (default: the current axes).
-        **kwargs
-            Passed to matplotlib.
-
+    @interface_doc(
+        "PolytopeUnion",
+        "Draw every piece (2-D) with the same style; returns the patches.",
+        """
         Returns
         -------
         list
             The patches.
-        """
+        """)
+    def plot(self, ax: Any = None, **kwargs: Any) -> list[Any]:
         return [p.plot(ax, **kwargs) for p in self.pieces if not p.is_empty()]
 
 
