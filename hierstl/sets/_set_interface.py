@@ -94,7 +94,34 @@ def directions_argument(directions: Any, name: str, dim: int) -> np.ndarray:
     return d
 
 
-#: The numpydoc sections of the shared methods, by method name; ``{kind}`` is the class name.
+_MAP = """
+    Parameters
+    ----------
+    M : array_like
+        ``{shape}`` matrix.
+    c : array_like, optional
+        Offset ``({rows},)`` (default 0).
+
+    Returns
+    -------
+    {{kind}}
+        The {what}.
+    """
+
+_BINARY = """
+    Parameters
+    ----------
+    other : {{other}}
+        {role}
+
+    Returns
+    -------
+    {{kind}}
+        The {what}.
+    """
+
+#: The numpydoc sections of the shared methods, by method name; ``{kind}`` is the type of the
+#: result (by default the class name), ``{other}`` the type of a second operand.
 SECTIONS: dict[str, str] = {
     "contains": """
     Parameters
@@ -155,31 +182,48 @@ SECTIONS: dict[str, str] = {
     {kind}
         The translated set.
     """,
-    "affine_image": """
+    "affine_image": _MAP.format(shape="(k, n)", rows="k", what="image"),
+    "preimage": _MAP.format(shape="(n, k)", rows="n", what="preimage (in ``ℝᵏ``)"),
+    "intersect": _BINARY.format(role="The second set.", what="intersection"),
+    "union": _BINARY.format(role="The second set.", what="union"),
+    "minkowski_sum": _BINARY.format(role="The second summand.", what="sum"),
+    "difference": """
     Parameters
     ----------
-    M : array_like
-        ``(k, n)`` matrix.
-    c : array_like, optional
-        Offset ``(k,)`` (default 0).
+    other : {other}
+        The set removed.
+    keep_thin : bool
+        Keep pieces without interior (default: drop them).
 
     Returns
     -------
-    {kind}
-        The image.
+    PolytopeUnion
+        The closure of the difference, pieces with pairwise disjoint interiors.
     """,
-    "preimage": """
+    "is_subset": """
     Parameters
     ----------
-    M : array_like
-        ``(n, k)`` matrix.
-    c : array_like, optional
-        Offset ``(n,)`` (default 0).
+    other : {other}
+        The candidate superset.
+    strict : bool
+        For a union ``other``: ignore only slivers thinner than ``slack(scale)`` (default:
+        thinner than ``10·slack(scale)``), see :meth:`Polytope.is_subset`.
 
     Returns
     -------
-    {kind}
-        The preimage (in ``ℝᵏ``).
+    bool
+        Whether ``self ⊆ other`` to tolerance.
+    """,
+    "equals": """
+    Parameters
+    ----------
+    other : {other}
+        The second set.
+
+    Returns
+    -------
+    bool
+        Whether the sets are equal to tolerance (mutual containment).
     """,
     "project": """
     Parameters
@@ -227,18 +271,22 @@ SECTIONS: dict[str, str] = {
 }
 
 
-def interface_doc(kind: str, summary: str, more: str = "") -> Callable[[F], F]:
+def interface_doc(kind: str, summary: str, more: str = "",
+                  other: str = "Polytope or PolytopeUnion") -> Callable[[F], F]:
     """Decorator: the method's docstring is ``summary``, the shared sections of its name
-    (:data:`SECTIONS`, with ``{kind}`` filled in) and ``more`` (e.g. its own Raises section).
+    (:data:`SECTIONS`, with ``{kind}`` and ``{other}`` filled in) and ``more`` (e.g. its own
+    Raises section).
 
     Parameters
     ----------
     kind : str
-        The class name, the type of a set-valued result.
+        The type of a set-valued result (usually the class name).
     summary : str
         What the method computes for this class (first line, then details).
     more : str
         Further numpydoc sections of this class's method (default none).
+    other : str
+        The type of the second operand of a binary operation.
 
     Returns
     -------
@@ -247,7 +295,7 @@ def interface_doc(kind: str, summary: str, more: str = "") -> Callable[[F], F]:
     """
 
     def apply(fn: F) -> F:
-        parts = [cleandoc(summary), cleandoc(SECTIONS[fn.__name__].format(kind=kind))]
+        parts = [cleandoc(summary), cleandoc(SECTIONS[fn.__name__].format(kind=kind, other=other))]
         if more:
             parts.append(cleandoc(more))
         fn.__doc__ = "\n\n".join(parts)

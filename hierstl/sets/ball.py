@@ -117,19 +117,8 @@ class Ball:
             self.approximation,
         )
 
+    @interface_doc("Ball", "``B(c₁,r₁) ⊕ B(c₂,r₂) = B(c₁+c₂, r₁+r₂)`` (exact).", other="Ball")
     def minkowski_sum(self, other: Ball) -> Ball:
-        """``B(c₁,r₁) ⊕ B(c₂,r₂) = B(c₁+c₂, r₁+r₂)`` (exact).
-
-        Parameters
-        ----------
-        other : Ball
-            The second ball.
-
-        Returns
-        -------
-        Ball
-            The sum.
-        """
         if not isinstance(other, Ball):
             raise TypeError("Ball.minkowski_sum: only Ball ⊕ Ball is a ball; approximate first")
         if other.dim != self.dim:

@@ -396,24 +396,10 @@ class Polytope:
 
     # -- binary operations ----------------------------------------------------------------------
 
+    @interface_doc("Polytope or PolytopeUnion",
+                   "``P ∩ Q`` (exact; monotone in both). With a union, returns a union.",
+                   _SHAPE_ERRORS)
     def intersect(self, other: Polytope | PolytopeUnion) -> Polytope | PolytopeUnion:
-        """``P ∩ Q`` (exact; monotone in both). With a union, returns a union.
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-
-        Returns
-        -------
-        Polytope or PolytopeUnion
-            The intersection (a union if ``other`` is one).
-
-        Raises
-        ------
-        ValueError
-            Wrong dimension or non-finite entries.
-        """
         if isinstance(other, _union_class()):
             return other.intersect(self)
         if not isinstance(other, Polytope):
@@ -424,30 +410,20 @@ class Polytope:
             return self.empty(self.dim, flag)
         return self._raw(np.vstack((self.A, other.A)), np.concatenate((self.b, other.b)), flag)
 
-    def minkowski_sum(self, other: Polytope) -> Polytope:
-        """``P ⊕ Q = {p + q}`` (exact; monotone in both).
+    @interface_doc("Polytope", """
+        ``P ⊕ Q = {p + q}`` (exact; monotone in both).
 
         2-D: merge of edge sequences. Bounded n-D: hull of vertex sums (qhull). Unbounded:
         Fourier–Motzkin projection of the lifted set. A :class:`Ball` is not a polytope: use
-        ``ball.outer_polytope(n)`` or ``ball.inner_polytope(n)`` explicitly.
-
-        Parameters
-        ----------
-        other : Polytope
-            The second summand.
-
-        Returns
-        -------
-        Polytope
-            The sum.
-
+        ``ball.outer_polytope(n)`` or ``ball.inner_polytope(n)`` explicitly.""", """
         Raises
         ------
         TypeError
             ``other`` is not a polytope.
         SetTooLargeError
             The n-D candidate points would exceed the dense-array cap.
-        """
+        """, other="Polytope")
+    def minkowski_sum(self, other: Polytope) -> Polytope:
         return algebra.minkowski_sum(self, other)
 
     def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
@@ -523,28 +499,17 @@ class Polytope:
         """
         return algebra.convex_hull(self, *others)
 
-    def is_subset(self, other: Polytope | PolytopeUnion | Ball, strict: bool = False) -> bool:
-        """``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
+    @interface_doc("bool", """
+        ``P ⊆ Q`` to tolerance; ``Q`` a :class:`Polytope`, :class:`PolytopeUnion` or Ball.
 
         For a union, parts of ``P`` outside ``Q`` thinner than ``10·slack(scale)`` are ignored
         (``strict=True``: thinner than ``slack(scale)``), see :meth:`difference`.
 
         Polytope: ``h_P(a_j) ≤ b_j`` for every row of ``Q``. Union: ``P`` minus the pieces is
         empty (exact for full-dimensional ``P``; lower-dimensional ``P`` is reduced to its
-        affine hull first). Ball: every vertex of ``P`` is in the ball.
-
-        Parameters
-        ----------
-        other : Polytope, PolytopeUnion or Ball
-            The candidate superset.
-        strict : bool
-            For a union: ignore only slivers thinner than ``slack(scale)``.
-
-        Returns
-        -------
-        bool
-            Whether ``P ⊆ other`` to tolerance.
-        """
+        affine hull first). Ball: every vertex of ``P`` is in the ball.""",
+                   other="Polytope, PolytopeUnion or Ball")
+    def is_subset(self, other: Polytope | PolytopeUnion | Ball, strict: bool = False) -> bool:
         same_dimension(other, self.dim, "is_subset")
         if isinstance(other, Polytope):
             return algebra.subset_of_polytope(self, other)
@@ -556,25 +521,12 @@ class Polytope:
             return algebra.subset_of_pieces(self, other.pieces, strict)
         raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
 
+    @interface_doc("bool", "Set equality to tolerance (mutual containment).", other="Polytope")
     def equals(self, other: Polytope) -> bool:
-        """Set equality to tolerance (mutual containment).
-
-        Parameters
-        ----------
-        other : Polytope
-            The second set.
-
-        Returns
-        -------
-        bool
-            Whether the sets are equal to tolerance.
-        """
         return self.is_subset(other) and other.is_subset(self)
 
-    def difference(
-        self, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _width: float = 10.0
-    ) -> PolytopeUnion:
-        """``cl(P \\ Q)`` as a union of polytopes with pairwise disjoint interiors.
+    @interface_doc("PolytopeUnion", """
+        ``cl(P \\ Q)`` as a union of polytopes with pairwise disjoint interiors.
 
         Pieces ``P ∩ {a_j x ≥ b_j} ∩ {a_i x ≤ b_i, i < j}`` over the irredundant rows of ``Q``
         that cut ``P``; pieces without interior (inradius-like width ``2·area/perimeter`` in 2-D,
@@ -585,20 +537,10 @@ class Polytope:
         ``keep_thin=True`` every row that ``P`` crosses by more than the rounding cuts and every
         nonempty piece is kept: the result then covers ``P \\ Q`` with no tolerance loss
         (possibly plus lower-dimensional pieces on ``∂Q``), the sound side when the difference
-        is subtracted again (union ⊖).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The set removed.
-        keep_thin : bool
-            Keep pieces without interior (default: drop them).
-
-        Returns
-        -------
-        PolytopeUnion
-            Pieces with pairwise disjoint interiors.
-        """
+        is subtracted again (union ⊖).""")
+    def difference(
+        self, other: Polytope | PolytopeUnion, keep_thin: bool = False, *, _width: float = 10.0
+    ) -> PolytopeUnion:
         union = _union_class()
         same_dimension(other, self.dim, "difference")
         if isinstance(other, union):

@@ -178,38 +178,27 @@ class PolytopeUnion:
 
     # -- set operations ----------------------------------------------------------------------------
 
+    def _operand(self, other: Polytope | PolytopeUnion,
+                 what: str) -> tuple[tuple[Polytope, ...], Approximation]:
+        """The pieces of a second operand of ``what`` (checked to be of this dimension) and the
+        flag of a result monotone in both operands."""
+        same_dimension(other, self.dim, what)
+        others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
+        return others, combine(self.approximation, other.approximation)
+
+    @interface_doc(
+        "PolytopeUnion", "``self ∪ other`` (exact; pieces concatenated, no simplification)."
+    )
     def union(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
-        """``self ∪ other`` (exact; pieces concatenated, no simplification).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-
-        Returns
-        -------
-        PolytopeUnion
-            The union.
-        """
         same_dimension(other, self.dim, "union")
         return PolytopeUnion.of((self, other), self.dim)
 
+    @interface_doc(
+        "PolytopeUnion",
+        "Intersection with a polytope or a union (pairwise; empty pieces dropped; exact).",
+    )
     def intersect(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
-        """Intersection with a polytope or a union (pairwise; empty pieces dropped; exact).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-
-        Returns
-        -------
-        PolytopeUnion
-            The intersection.
-        """
-        same_dimension(other, self.dim, "intersect")
-        others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
-        flag = combine(self.approximation, other.approximation)
+        others, flag = self._operand(other, "intersect")
         mine = [p for p in self.pieces if not p.is_empty()]
         theirs = [q for q in others if not q.is_empty()]
         out = []
@@ -228,22 +217,9 @@ class PolytopeUnion:
                     out.append(r)
         return self._new(out, flag)
 
+    @interface_doc("PolytopeUnion", "``(⋃Pᵢ) ⊕ (⋃Qⱼ) = ⋃ᵢⱼ Pᵢ ⊕ Qⱼ`` (exact).")
     def minkowski_sum(self, other: Polytope | PolytopeUnion) -> PolytopeUnion:
-        """``(⋃Pᵢ) ⊕ (⋃Qⱼ) = ⋃ᵢⱼ Pᵢ ⊕ Qⱼ`` (exact).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-
-        Returns
-        -------
-        PolytopeUnion
-            The sum.
-        """
-        same_dimension(other, self.dim, "minkowski_sum")
-        others = other.pieces if isinstance(other, PolytopeUnion) else (other,)
-        flag = combine(self.approximation, other.approximation)
+        others, flag = self._operand(other, "minkowski_sum")
         return self._new(
             [
                 p.minkowski_sum(q)
@@ -276,21 +252,11 @@ class PolytopeUnion:
     def project(self, dims: Sequence[int]) -> PolytopeUnion:
         return self._piecewise("project", len(list(dims)), dims)
 
+    @interface_doc(
+        "PolytopeUnion",
+        "Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`).",
+    )
     def difference(self, other: Polytope | PolytopeUnion, keep_thin: bool = False) -> PolytopeUnion:
-        """Closure of ``self \\ other`` as a union (see :meth:`Polytope.difference`).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-        keep_thin : bool
-            Keep pieces without interior (default: drop them).
-
-        Returns
-        -------
-        PolytopeUnion
-            The closure of the difference.
-        """
         same_dimension(other, self.dim, "difference")
         out: list[Polytope] = []
         for p in self.pieces:
@@ -345,38 +311,14 @@ class PolytopeUnion:
         res = self._new([p for p in rest if p.is_full_dimensional()]).simplify()
         return self._new(res.pieces, inner)
 
+    @interface_doc(
+        "bool", "Whether every piece is contained in ``other`` (see :meth:`Polytope.is_subset`)."
+    )
     def is_subset(self, other: Polytope | PolytopeUnion, strict: bool = False) -> bool:
-        """Whether every piece is contained in ``other`` (see :meth:`Polytope.is_subset`).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-        strict : bool
-            Ignore only thinner slivers (see :meth:`Polytope.is_subset`).
-
-        Returns
-        -------
-        bool
-            Whether ``self ⊆ other`` to tolerance.
-        """
         return all(p.is_subset(other, strict) for p in self.pieces)
 
+    @interface_doc("bool", "Set equality (mutual containment, to tolerance).")
     def equals(self, other: Polytope | PolytopeUnion) -> bool:
-        """Set equality (mutual containment, to tolerance).
-
-        Parameters
-        ----------
-        other : Polytope or PolytopeUnion
-            The second set.
-
-        Returns
-        -------
-        bool
-            Whether the sets are equal to tolerance.
-        """
-        if isinstance(other, Polytope):
-            return self.is_subset(other) and other.is_subset(self)
         return self.is_subset(other) and other.is_subset(self)
 
     def simplify(self) -> PolytopeUnion:
