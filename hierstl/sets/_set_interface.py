@@ -120,10 +120,7 @@ _BINARY = """
         The {what}.
     """
 
-#: The numpydoc sections of the shared methods, by method name; ``{kind}`` is the type of the
-#: result (by default the class name), ``{other}`` the type of a second operand.
-SECTIONS: dict[str, str] = {
-    "contains": """
+_POINT_QUERY = """
     Parameters
     ----------
     points : array_like
@@ -131,14 +128,22 @@ SECTIONS: dict[str, str] = {
 
     Returns
     -------
-    bool or numpy.ndarray
-        Membership, shape ``(...)``.
+    {returns}
+        {what}
 
     Raises
     ------
     ValueError
-        Wrong dimension or NaN entries.
-    """,
+        {refused}
+    """
+
+#: The numpydoc sections of the shared methods, by method name; ``{kind}`` is the type of the
+#: result (by default the class name), ``{other}`` the type of a second operand.
+SECTIONS: dict[str, str] = {
+    "contains": _POINT_QUERY.format(
+        returns="bool or numpy.ndarray", what="Membership, shape ``(...)``.",
+        refused="Wrong dimension or NaN entries.",
+    ),
     "support": """
     Parameters
     ----------
@@ -155,22 +160,10 @@ SECTIONS: dict[str, str] = {
     ValueError
         Wrong dimension or non-finite entries.
     """,
-    "closest_point": """
-    Parameters
-    ----------
-    points : array_like
-        One point ``(n,)`` or a batch ``(..., n)``.
-
-    Returns
-    -------
-    numpy.ndarray
-        The projections, same shape as ``points``.
-
-    Raises
-    ------
-    ValueError
-        Wrong dimension, non-finite entries, or an empty set.
-    """,
+    "closest_point": _POINT_QUERY.format(
+        returns="numpy.ndarray", what="The projections, same shape as ``points``.",
+        refused="Wrong dimension, non-finite entries, or an empty set.",
+    ),
     "translate": """
     Parameters
     ----------

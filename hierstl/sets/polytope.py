@@ -63,6 +63,29 @@ _SHAPE_ERRORS = """
     """
 
 
+def _in_dimension(summary: str, result: str) -> Any:
+    """The docstring of a constructor ``(dim, approximation)`` of one set of ``ℝ^dim``."""
+
+    def apply(fn: Any) -> Any:
+        fn.__doc__ = f"""{summary}
+
+        Parameters
+        ----------
+        dim : int
+            The dimension.
+        approximation : Approximation
+            The flag of the result (default EXACT).
+
+        Returns
+        -------
+        Polytope
+            {result}
+        """
+        return fn
+
+    return apply
+
+
 def _ball_class() -> type:
     from .ball import Ball  # ball.py imports this module: resolved at call time
 
@@ -225,41 +248,16 @@ class Polytope:
         return construction.from_vertices(cls, V, approximation)
 
     @classmethod
+    @_in_dimension("The whole space ``ℝ^dim`` (no rows).", "The whole space.")
     def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The whole space ``ℝ^dim`` (no rows).
-
-        Parameters
-        ----------
-        dim : int
-            The dimension.
-        approximation : Approximation
-            The flag of the result (default EXACT).
-
-        Returns
-        -------
-        Polytope
-            The whole space.
-        """
         return cls._raw(
             np.zeros((0, int(dim))), np.zeros(0), approximation, empty=False, bounded=False
         )
 
     @classmethod
+    @_in_dimension("The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``).",
+                   "The empty set.")
     def empty(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        """The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``).
-
-        Parameters
-        ----------
-        dim : int
-            The dimension.
-        approximation : Approximation
-            The flag of the result (default EXACT).
-
-        Returns
-        -------
-        Polytope
-            The empty set.
-        """
         A, b = rep.empty_rows(int(dim))
         return cls._raw(A, b, approximation, np.empty((0, int(dim))))
 
