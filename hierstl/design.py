@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -182,7 +183,8 @@ class InterfaceDesign:
     Parameters
     ----------
     interface : AffineInterface
-    epsilon : float
+    eps : float
+        The precision ε the design certifies (the output error stays in ``{‖C e‖ ≤ ε}``).
     U_prime : Polytope or Ball
         ``c_v + size·(unit box or ball)``.
     size : float
@@ -199,7 +201,7 @@ class InterfaceDesign:
     """
 
     interface: AffineInterface
-    epsilon: float
+    eps: float
     U_prime: Any
     size: float
     V: NormSimulationFunction
@@ -214,8 +216,15 @@ class InterfaceDesign:
         """The error-feedback gain of the designed interface."""
         return self.interface.K
 
+    @property
+    def epsilon(self) -> float:
+        """Deprecated spelling of :attr:`eps` (read-only; to be removed in the next release)."""
+        warnings.warn("InterfaceDesign.epsilon is deprecated; use InterfaceDesign.eps",
+                      DeprecationWarning, stacklevel=2)
+        return self.eps
+
     def _repr_html_(self) -> str:
-        rows = [("ε", self.epsilon), ("U′ size", self.size), ("U′", type(self.U_prime).__name__),
+        rows = [("ε", self.eps), ("U′ size", self.size), ("U′", type(self.U_prime).__name__),
                 ("K", np.array2string(self.K, precision=5)), ("γ", self.gamma),
                 ("d̄", self.dbar), ("status", self.status),
                 ("solve time (ms, this machine)", self.solve_seconds * 1e3)]
@@ -224,7 +233,7 @@ class InterfaceDesign:
 
     def __str__(self) -> str:
         return (
-            f"design ({self.objective}): ε = {self.epsilon:.6g}, U′ size = {self.size:.6g}, "
+            f"design ({self.objective}): ε = {self.eps:.6g}, U′ size = {self.size:.6g}, "
             f"K = {np.array2string(self.K, precision=5)}, γ = {self.gamma:.6g}, "
             f"d̄ = {self.dbar:.6g} [{self.status}, {self.solve_seconds * 1e3:.1f} ms]"
         )

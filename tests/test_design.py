@@ -63,9 +63,19 @@ def test_example41_design_is_optimal_and_certified():
     thm = check_theorem31(con, ab_d, d.interface, d.V, 1.0, 1.0, 1.0, d.gamma, 0.5)
     assert thm.verdict is Verdict.CERTIFIED
     m = design_min_epsilon(con, ab, kind="ball")
-    assert m.epsilon == pytest.approx(0.2, abs=1e-6)  # deadbeat K = 3I: e⁺ = w
+    assert m.eps == pytest.approx(0.2, abs=1e-6)  # deadbeat K = 3I: e⁺ = w
     np.testing.assert_allclose(m.K, 3 * np.eye(2), atol=1e-3)
     assert "design" in str(d)
+
+
+def test_epsilon_is_a_deprecated_read_only_alias_of_eps():
+    con, ab, _ = example41_systems()
+    d = design_min_epsilon(con, ab, kind="ball")
+    with pytest.warns(DeprecationWarning, match=r"epsilon is deprecated; use InterfaceDesign\.eps"):
+        old = d.epsilon
+    assert old == d.eps
+    with pytest.raises(AttributeError):
+        d.epsilon = 1.0
 
 
 @settings(max_examples=15)
@@ -91,7 +101,7 @@ def test_section5_design_beats_paper_and_is_certified():
     ab_d = _with_input_set(ab, d.U_prime)
     assert check_relation(con, ab_d, d.interface, 0.6).verdict is Verdict.CERTIFIED
     m = design_min_epsilon(con, ab)
-    assert m.epsilon == pytest.approx(0.3 * SQ2, abs=1e-5)
+    assert m.eps == pytest.approx(0.3 * SQ2, abs=1e-5)
     # closed loop under the designed interface: extreme v and w, error ≤ ε, u ∈ U
     rng = np.random.default_rng(1)
     v = rng.choice([-d.size, d.size], size=(40, 25, 2))

@@ -112,7 +112,7 @@ def design_table(cases: Mapping[str, tuple[Any, Any, Any, float, str]]) -> Table
                                    des.interface, eps)
         dmin = design_min_epsilon(c, a, kind=kind)
         rows.append((name, f"{eps:g}", f"{e_exact:.6f}", f"{s_paper:.6f}", f"{des.size:.4f}",
-                     certified.verdict.name, f"{dmin.epsilon:.4f}"))
+                     certified.verdict.name, f"{dmin.eps:.4f}"))
     return Table(("", "ε", "paper's K: smallest ε", "paper's K: largest U′ at ε",
                   "designed K: largest U′ (SDP, 4 dec.)", "designed: relation",
                   "smallest ε over all K"), rows)
