@@ -171,6 +171,33 @@ def _check_kind(kind: str) -> str:
     return kind
 
 
+def _gain_constraints(m: _ErrorModel, U: Any, center: np.ndarray, gain: cp.Variable,
+                      gain_scale: Any = 1.0, s: Any = 0.0, kind: str = "box") -> list:
+    """The constraints both SDPs share, with ``εK = gain_scale·gain``: ``K N = 0`` on ``ker C``
+    and ``u_v ∈ U`` over the ε-set and ``U′ = c_v + s·(unit box or ball)`` (exact support
+    functions for a polytope ``U``, the triangle inequality for a ball)."""
+    cons = [gain @ m.N == 0] if m.N.shape[1] else []
+    Rc = m.R @ center
+    if is_polytope(U):
+        for a, b in zip(*unit_facets(U), strict=True):
+            cons.append(a @ Rc + s * _unit_support(m.R, a, kind)
+                        + gain_scale * cp.norm((gain @ m.Cp).T @ a) <= b)
+    else:
+        cU = np.asarray(U.center, dtype=float)
+        cons.append(float(np.linalg.norm(Rc - cU)) + s * _unit_shape_norm(m.R, kind)
+                    + gain_scale * cp.sigma_max(gain @ m.Cp) <= float(U.radius))
+    return cons
+
+
+def _timed_solve(problem: cp.Problem, variable: cp.Variable) -> float | None:
+    """Solve ``problem``; the seconds it took, or None if it found no value of ``variable``."""
+    t0 = time.perf_counter()
+    problem.solve(solver=_SOLVER)
+    dt = time.perf_counter() - t0
+    solved = problem.status in ("optimal", "optimal_inaccurate") and variable.value is not None
+    return dt if solved else None
+
+
 # ----------------------------------------------------------------------------------------------
 # results
 # ----------------------------------------------------------------------------------------------
@@ -244,7 +271,10 @@ class DesignProblem:
 
     Parameters
     ----------
-    concrete, abstract : affine systems
+    concrete : ConcreteSystem
+        Σ, built ``from_affine``.
+    abstract : AbstractSystem
+        Σ′, built ``from_affine``.
     kind : {"box", "ball"}
         Shape of ``U′`` (``c_v + s·[−1, 1]^{n_v}`` or ``c_v + s·B``).
     center : array, optional
@@ -252,7 +282,9 @@ class DesignProblem:
     R, P : arrays, optional
         Interface matrices (defaults: ``P = I``, ``R`` from ``B R = P G``).
     disturbance : {"ball", "W"}
+        The disturbance reading.
     w_bar : float, optional
+        ``w̄`` (default ``max_{w∈W} ‖w‖``).
 
     Notes
     -----
@@ -281,20 +313,8 @@ class DesignProblem:
         self.s = cp.Variable(name="s")
         self.eps = cp.Parameter(nonneg=True, name="epsilon")
         self.theta = cp.Parameter(name="1 - dbar/epsilon")
-        C, Cp = m.C, m.Cp
-        cons = [cp.sigma_max(C @ (m.A - m.B @ self.K) @ Cp) <= self.theta, self.s >= 0]
-        if m.N.shape[1]:
-            cons.append(self.K @ m.N == 0)
-        U = concrete.U
-        Rc = m.R @ self.center
-        if is_polytope(U):
-            for a, b in zip(*unit_facets(U), strict=True):
-                cons.append(a @ Rc + self.s * _unit_support(m.R, a, self.kind)
-                            + self.eps * cp.norm((self.K @ Cp).T @ a) <= b)
-        else:
-            cU = np.asarray(U.center, dtype=float)
-            cons.append(float(np.linalg.norm(Rc - cU)) + self.s * _unit_shape_norm(m.R, self.kind)
-                        + self.eps * cp.sigma_max(self.K @ Cp) <= float(U.radius))
+        cons = [cp.sigma_max(m.C @ (m.A - m.B @ self.K) @ m.Cp) <= self.theta, self.s >= 0,
+                *_gain_constraints(m, concrete.U, self.center, self.K, self.eps, self.s, self.kind)]
         self.problem = cp.Problem(cp.Maximize(self.s), cons)
         assert self.problem.is_dpp()
 
@@ -326,10 +346,8 @@ class DesignProblem:
         # tightened by a relative 1e-6 so that the returned K keeps strict slack despite the
         # solver's feasibility tolerance (the exact checker must certify the design)
         self.eps.value, self.theta.value = eps, theta * (1 - 1e-6)
-        t0 = time.perf_counter()
-        self.problem.solve(solver=_SOLVER)
-        dt = time.perf_counter() - t0
-        if self.problem.status not in ("optimal", "optimal_inaccurate") or self.s.value is None:
+        dt = _timed_solve(self.problem, self.s)
+        if dt is None:
             raise ValueError(
                 f"argument eps: no interface achieves ε = {eps:.6g} with a non-empty U′ "
                 f"(solver status {self.problem.status})"
@@ -358,22 +376,10 @@ def design_interface(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ, built ``from_affine``.
-    abstract : AbstractSystem
-        Σ′, built ``from_affine``.
     eps : float
         ε > 0.
-    kind : {"box", "ball"}
-        Shape of ``U′``.
-    center : array, optional
-        ``c_v`` (default 0).
-    R, P : arrays, optional
-        Interface matrices (defaults: ``P = I``, ``R`` from ``B R = P G``).
-    disturbance : {"ball", "W"}
-        The disturbance reading.
-    w_bar : float, optional
-        ``w̄`` (default ``max_{w∈W} ‖w‖``).
+    concrete, abstract, kind, center, R, P, disturbance, w_bar
+        The pair and the design options, as for :class:`DesignProblem`.
 
     Returns
     -------
@@ -398,20 +404,9 @@ def design_min_epsilon(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ, built ``from_affine``.
-    abstract : AbstractSystem
-        Σ′, built ``from_affine``.
-    kind : {"box", "ball"}
-        Shape of ``U′``.
-    center : array, optional
-        ``c_v`` (default 0).
-    R, P : arrays, optional
-        Interface matrices (defaults: ``P = I``, ``R`` from ``B R = P G``).
-    disturbance : {"ball", "W"}
-        The disturbance reading.
-    w_bar : float, optional
-        ``w̄`` (default ``max_{w∈W} ‖w‖``).
+    concrete, abstract, center, R, P, disturbance, w_bar, kind
+        The pair and the design options, as for :class:`DesignProblem` (``kind`` only names
+        the shape of a later, larger ``U′``; the returned one is a point).
 
     Returns
     -------
@@ -429,23 +424,11 @@ def design_min_epsilon(
     n_u, n_x = m.B.shape[1], m.A.shape[0]
     Kt = cp.Variable((n_u, n_x))
     eps = cp.Variable()
-    C, Cp = m.C, m.Cp
-    cons = [cp.sigma_max(C @ (eps * m.A - m.B @ Kt) @ Cp) + m.dbar * (1 + 1e-6) <= eps]
-    if m.N.shape[1]:
-        cons.append(Kt @ m.N == 0)
-    U = concrete.U
-    Rc = m.R @ c
-    if is_polytope(U):
-        for a, b in zip(*unit_facets(U), strict=True):
-            cons.append(a @ Rc + cp.norm((Kt @ Cp).T @ a) <= b)
-    else:
-        cons.append(float(np.linalg.norm(Rc - np.asarray(U.center, dtype=float)))
-                    + cp.sigma_max(Kt @ Cp) <= float(U.radius))
+    cons = [cp.sigma_max(m.C @ (eps * m.A - m.B @ Kt) @ m.Cp) + m.dbar * (1 + 1e-6) <= eps,
+            *_gain_constraints(m, concrete.U, c, Kt)]
     prob = cp.Problem(cp.Minimize(eps), cons)
-    t0 = time.perf_counter()
-    prob.solve(solver=_SOLVER)
-    dt = time.perf_counter() - t0
-    if prob.status not in ("optimal", "optimal_inaccurate") or eps.value is None:
+    dt = _timed_solve(prob, eps)
+    if dt is None:
         raise ValueError(f"no interface keeps any ε-set invariant with u_v ∈ U (solver status "
                          f"{prob.status}); the pair cannot be related")
     e = float(eps.value) * (1 + 1e-7) + 1e-12
