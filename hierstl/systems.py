@@ -107,7 +107,26 @@ def _check_sampling(value: Any) -> float | np.ndarray:
     return readonly(a)
 
 
-def _times(sampling: float | np.ndarray, n_steps: int) -> np.ndarray:
+def _sampling_times(self: Any, n_steps: int) -> np.ndarray:
+    """Sampling instants ``τ_0, …, τ_{n_steps}``.
+
+    Parameters
+    ----------
+    n_steps : int
+        Number of steps.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_steps + 1,)``.
+
+    Raises
+    ------
+    ValueError
+        If ``n_steps`` is not positive or exceeds an explicit times array.
+    """
+    n_steps = integer_at_least(n_steps, "argument n_steps", 1)
+    sampling = self.sampling_period
     if isinstance(sampling, float):
         return sampling * np.arange(n_steps + 1, dtype=float)
     if n_steps + 1 > sampling.shape[0]:
@@ -208,25 +227,7 @@ class ConcreteSystem:
         """
         return set_max_norm(self.W)
 
-    def times(self, n_steps: int) -> np.ndarray:
-        """Sampling instants ``τ_0, …, τ_{n_steps}``.
-
-        Parameters
-        ----------
-        n_steps : int
-            Number of steps.
-
-        Returns
-        -------
-        numpy.ndarray
-            ``(n_steps + 1,)``.
-
-        Raises
-        ------
-        ValueError
-            If ``n_steps`` is not positive or exceeds an explicit times array.
-        """
-        return _times(self.sampling_period, integer_at_least(n_steps, "argument n_steps", 1))
+    times = _sampling_times
 
     def step(self, x: Any, u: Any, w: Any) -> np.ndarray:
         """One batched step ``f(x, u, w)`` with validated shapes.
@@ -419,20 +420,7 @@ class AbstractSystem:
         """``U′`` (same object as :attr:`V`)."""
         return self.V
 
-    def times(self, n_steps: int) -> np.ndarray:
-        """Sampling instants ``τ_0, …, τ_{n_steps}``.
-
-        Parameters
-        ----------
-        n_steps : int
-            Number of steps.
-
-        Returns
-        -------
-        numpy.ndarray
-            ``(n_steps + 1,)``.
-        """
-        return _times(self.sampling_period, integer_at_least(n_steps, "argument n_steps", 1))
+    times = _sampling_times
 
     def step(self, z: Any, v: Any) -> np.ndarray:
         """One batched step ``g(z, v)`` with validated shapes.
