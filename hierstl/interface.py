@@ -27,7 +27,7 @@ from hierstl._validation import (
     integer_at_least,
     readonly,
 )
-from hierstl.simulation import AbstractTrajectory, Trajectory, initial_batch
+from hierstl.simulation import AbstractTrajectory, Trajectory, checked_input, initial_batch
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
 __all__ = [
@@ -84,20 +84,8 @@ class ControlInterface:
     def __call__(self, v: Any, x: Any, z: Any) -> np.ndarray:
         v, x, z, shape = _check_args(self.n_v, self.n_x, self.n_z, v, x, z)
         raw = call_map(self.fn, f"interface {self.name}", v, x, z)
-        try:
-            out = np.asarray(raw, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise TypeError(
-                f"interface {self.name} returned {type(raw).__name__}, not a numeric array"
-            ) from exc
-        if out.shape != (*shape, self.n_u):
-            raise ValueError(
-                f"interface {self.name} returned shape {out.shape}, expected {(*shape, self.n_u)} "
-                f"(batch {shape}, n_u = {self.n_u})"
-            )
-        if not np.all(np.isfinite(out)):
-            raise ValueError(f"interface {self.name} returned a non-finite input")
-        return out
+        return checked_input(raw, f"interface {self.name}", (*shape, self.n_u),
+                             hint=f" (batch {shape}, n_u = {self.n_u})")
 
 
 @dataclass(frozen=True, eq=False)

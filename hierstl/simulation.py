@@ -23,6 +23,7 @@ __all__ = [
     "AbstractTrajectory",
     "Trajectory",
     "check_input_policy",
+    "checked_input",
     "initial_batch",
     "input_provider",
     "runs_of",
@@ -225,6 +226,52 @@ def initial_batch(name: str, x0: Any, dim: int, n_runs: int | None) -> np.ndarra
     return np.array(x0)
 
 
+def checked_input(raw: Any, who: str, shape: tuple[int, ...], *, where: str = "",
+                  hint: str = "", shared: bool = False) -> np.ndarray:
+    """What a user's input map (an interface ``u_v``, an input law) returned, as a finite float
+    array of ``shape``; the errors name the map, where it was called and what was expected.
+
+    Parameters
+    ----------
+    raw : object
+        The map's value.
+    who : str
+        The map, as error messages name it (``"input law"``, ``"interface u_v"``).
+    shape : tuple of int
+        The expected shape ``(*batch, dim)``.
+    where : str
+        Appended to the map's name in messages (e.g. ``" at step 3"``).
+    hint : str
+        Appended to a shape error (e.g. how the expected shape comes about).
+    shared : bool
+        Accept one input ``(dim,)`` for the whole batch (broadcast, read-only).
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Raises
+    ------
+    TypeError
+        If the value is not numeric.
+    ValueError
+        If its shape is wrong or a value is not finite.
+    """
+    try:
+        out = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(
+            f"{who} returned {type(raw).__name__}{where}, not a numeric array"
+        ) from exc
+    if shared and out.shape == shape[-1:]:
+        out = np.broadcast_to(out, shape)
+    if out.shape != shape:
+        raise ValueError(f"{who} returned shape {out.shape}{where}, expected {shape}{hint}")
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{who} returned a non-finite input{where}")
+    return out
+
+
 def input_provider(
     name: str, inputs: Any, dim: int, n_runs: int, n_steps: int
 ) -> Callable[[int, np.ndarray], np.ndarray]:
@@ -256,21 +303,8 @@ def input_provider(
     if callable(inputs):
         def law(k: int, s: np.ndarray) -> np.ndarray:
             raw = call_map(lambda st: inputs(k, st), f"input law (step {k})", s)
-            try:
-                out = np.asarray(raw, dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise TypeError(
-                    f"input law returned {type(raw).__name__} at step {k}, not a numeric array"
-                ) from exc
-            if out.shape == (dim,):
-                out = np.broadcast_to(out, (n_runs, dim))
-            if out.shape != (n_runs, dim):
-                raise ValueError(
-                    f"input law returned shape {out.shape} at step {k}, expected ({n_runs}, {dim})"
-                )
-            if not np.all(np.isfinite(out)):
-                raise ValueError(f"input law returned a non-finite input at step {k}")
-            return out
+            return checked_input(raw, "input law", (n_runs, dim), where=f" at step {k}",
+                                 shared=True)
 
         return law
     a = as_batch(inputs, f"argument {name}", dim)
