@@ -344,20 +344,7 @@ def _book_pages(slugs: Sequence[str]) -> str:
 
 
 def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    """The ``figures`` command (``make figures``).
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command line.
-    out, err : text streams
-        Where the report and the progress lines go.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """The ``figures`` command (``make figures``); a handler as described in :func:`main`."""
     fig_dir, log_dir = Path(args.figures), Path(args.logs)
     progress = _Progress(7, err, args.quiet)
     scenario = progress("Section V scenario", lambda: _scenario("section5"))
@@ -391,20 +378,7 @@ def cmd_figures(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    """The ``run`` command: a closed-loop report.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command line.
-    out, err : text streams
-        Where the report and the progress lines go.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """The ``run`` command: a closed-loop report; a handler as described in :func:`main`."""
     progress = _Progress(2, err, args.quiet)
     scenario = progress(f"scenario {args.scenario}", lambda: _scenario(args.scenario))
     result = progress(f"closed loop, {args.realizations} realizations",
@@ -415,20 +389,8 @@ def cmd_run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 def cmd_check(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    """The ``check`` command: the relation checks or certificates.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The parsed command line.
-    out, err : text streams
-        Where the report and the progress lines go.
-
-    Returns
-    -------
-    int
-        The exit status.
-    """
+    """The ``check`` command: the relation checks or certificates; a handler as described in
+    :func:`main`."""
     progress = _Progress(1, err, args.quiet)
     if args.scenario in SCENARIOS:
         reports, second = progress(f"relation checks, {args.scenario}",
@@ -555,6 +517,13 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None,
     int
         0 when every guarantee holds / every verdict is CERTIFIED, 1 otherwise (2: usage error,
         raised by argparse as SystemExit).
+
+    Notes
+    -----
+    Each command's handler (``cmd_figures``, ``cmd_run``, ``cmd_check``,
+    ``hierstl.campaign.command.cmd_campaign``) is called as ``handler(args, out, err)``:
+    the parsed command line, the stream for the report and the one for progress lines; what it
+    returns is the exit status.
     """
     out = out or sys.stdout
     err = err or sys.stderr
