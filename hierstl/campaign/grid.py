@@ -301,11 +301,8 @@ def load_grid(path: str | Path, *, max_jobs: int = DEFAULT_MAX_JOBS,
     ----------
     path : str or pathlib.Path
         A TOML file (module docstring).
-    max_jobs : int
-        Refuse a grid with more jobs than this (default :data:`DEFAULT_MAX_JOBS`).
-    allow_imports : bool
-        Accept a kind named ``"package.module:function"`` (the module is imported to read its
-        signature).
+    max_jobs, allow_imports
+        As for :func:`parse_grid`, which reads the file's text.
 
     Returns
     -------

@@ -29,6 +29,12 @@ def _axes(ax: Axes | None, figsize: tuple[float, float]) -> Axes:
     return DisplayFigure(figsize=figsize, layout="constrained").add_subplot()
 
 
+def _group_axis(ax: Axes, by: str | Sequence[str]) -> None:
+    """Name the grouping column(s) on the x axis, with small tick labels."""
+    ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
+    ax.tick_params(axis="x", labelsize=8)
+
+
 def _labels(index: pd.Index) -> list[str]:
     """One tick label per group; the parts of a multi-column group on separate lines."""
     return ["\n".join(map(str, k)) if isinstance(k, tuple) else str(k) for k in index]
@@ -69,8 +75,7 @@ def plot_success_rate(table: pd.DataFrame, by: str | Sequence[str] = "backend", 
                     textcoords="offset points")
     ax.set_ylim(0.0, 1.1)
     ax.set_ylabel("success rate (jobs)")
-    ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
-    ax.tick_params(axis="x", labelsize=8)
+    _group_axis(ax, by)
     return ax
 
 
@@ -83,14 +88,10 @@ def plot_times(table: pd.DataFrame, by: str | Sequence[str] = "backend",
     ----------
     table : pandas.DataFrame
         A campaign table.
-    by : str or sequence of str
-        Grouping column(s).
     time_column : str
         Seconds to show (default ``total_seconds``).
-    ax : matplotlib.axes.Axes, optional
-        Draw here (default: a new figure).
-    figsize : (float, float)
-        Size of a new figure.
+    by, ax, figsize
+        As for :func:`plot_success_rate`.
 
     Returns
     -------
@@ -112,8 +113,7 @@ def plot_times(table: pd.DataFrame, by: str | Sequence[str] = "backend",
     ax.boxplot(data, tick_labels=_labels(summary.index))
     ax.set_yscale("log")
     ax.set_ylabel(f"{time_column} (s)")
-    ax.set_xlabel(by if isinstance(by, str) else " / ".join(by))
-    ax.tick_params(axis="x", labelsize=8)
+    _group_axis(ax, by)
     return ax
 
 
