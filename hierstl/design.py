@@ -559,12 +559,8 @@ def min_epsilon_for_interface(
 
     Parameters
     ----------
-    concrete : ConcreteSystem
-        Σ, built ``from_affine``.
-    abstract : AbstractSystem
-        Σ′, built ``from_affine``.
-    interface : AffineInterface
-        The fixed u_v.
+    concrete, abstract, interface
+        The affine triple with the fixed u_v, as for :func:`max_input_set`.
     disturbance : {"ball", "W"}
         The disturbance reading.
     w_bar : float, optional
