@@ -170,7 +170,7 @@ def _design_numbers(con, ab, itf, eps: float, kind: str, size: str):
         (f"largest U′ {size} for the paper's K at ε = {eps:g}", s_max.value),
         (f"designed: largest U′ {size} at ε = {eps:g}", des.size),
         (f"designed: K_11 at ε = {eps:g}", float(des.K[0, 0])),
-        ("designed: smallest ε (any K)", des_min.epsilon),
+        ("designed: smallest ε (any K)", des_min.eps),
     )
     return numbers, des_rel
 
