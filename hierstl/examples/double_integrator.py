@@ -60,6 +60,7 @@ from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
 from .scenario import ScenarioWithInitialState, positive_number
 
 __all__ = [
+    "AxisDesign",
     "DoubleIntegratorScenario",
     "TrackingCertificate",
     "TrackingDesign",
@@ -67,6 +68,7 @@ __all__ = [
     "design_tracking_interface",
     "double_integrator",
     "double_integrator_scenario",
+    "screen_axis_designs",
     "single_integrator",
 ]
 
@@ -400,11 +402,75 @@ class TrackingDesign:
     candidates: int
 
 
-def _axis_lqr(tau: float, qp: float, qv: float) -> np.ndarray:
-    A1 = np.array([[1.0, tau], [0.0, 1.0]])
-    B1 = np.array([[0.5 * tau**2], [tau]])
+def _axis_lqr(A1: np.ndarray, B1: np.ndarray, qp: float, qv: float) -> np.ndarray:
     X = solve_discrete_are(A1, B1, np.diag([qp, qv]), np.array([[1.0]]))
     return np.linalg.solve(1.0 + B1.T @ X @ B1, B1.T @ X @ A1)[0]
+
+
+@dataclass(frozen=True)
+class AxisDesign:
+    """The best one-axis tracking design of a grid screen (:func:`screen_axis_designs`).
+
+    Parameters
+    ----------
+    eps : float
+        Its certified ε on the one-axis pair.
+    k : tuple of float
+        The feedback gain ``(k_p, k_v)`` of the axis (LQR with weights ``(q_p, q_v)``, R = 1).
+    r : float
+        The feedforward gain.
+    weights : tuple of float
+        The LQR weights ``(q_p, q_v)`` that gave ``k``.
+    candidates : int
+        How many candidates the screen certified.
+    """
+
+    eps: float
+    k: tuple[float, float]
+    r: float
+    weights: tuple[float, float]
+    candidates: int
+
+
+def screen_axis_designs(
+    concrete: ConcreteSystem, abstract: AbstractSystem, weights: tuple[float, ...],
+    feedforward: tuple[float, ...],
+) -> AxisDesign | None:
+    """The admissible one-axis design with the smallest certified ε, over a grid.
+
+    For every pair of LQR weights ``(q_p, q_v)`` (the LQR of the axis's own ``A``, ``B``, with
+    R = 1) and every feedforward gain ``r``, the interface ``u = r v − k (x − (z, 0))`` is
+    certified on the one-axis pair (:func:`certify_tracking`). Per-axis screening is how both
+    :func:`design_tracking_interface` and the stlpy solver's design choose K and R.
+
+    Parameters
+    ----------
+    concrete : ConcreteSystem
+        One axis of the double integrator (2 states, 1 input; affine).
+    abstract : AbstractSystem
+        One axis of the single integrator.
+    weights : tuple of float
+        LQR weight candidates (each of q_p and q_v ranges over them).
+    feedforward : tuple of float
+        Feedforward candidates ``r``.
+
+    Returns
+    -------
+    AxisDesign or None
+        The best admissible candidate (ties: the first in grid order), or ``None``.
+    """
+    A1, B1 = concrete.affine.A, concrete.affine.B
+    best = None
+    for qp, qv in itertools.product(weights, weights):
+        k = _axis_lqr(A1, B1, qp, qv)
+        for r in feedforward:
+            itf = AffineInterface(np.array([[r]]), np.zeros((1, 1)), k[None, :],
+                                  np.array([[1.0], [0.0]]))
+            cert = certify_tracking(concrete, abstract, itf, n_terms=60)
+            if cert.admissible and (best is None or cert.eps < best[0]):
+                best = (cert.eps, (float(k[0]), float(k[1])), float(r), (qp, qv))
+    count = len(weights) ** 2 * len(feedforward)
+    return None if best is None else AxisDesign(*best, count)
 
 
 def design_tracking_interface(
@@ -451,31 +517,20 @@ def design_tracking_interface(
     tau = float(concrete.sampling_period)
     I, Z = np.eye(d), np.zeros((d, d))
     P = np.vstack([I, Z])
-    best = None
-    count = 0
     # per-axis screening with the 1-axis systems (same τ, same bounds on that axis)
     lo_u, hi_u = concrete.U.bounds()
     lo_w, hi_w = concrete.W.bounds()
     lo_v, hi_v = abstract.V.bounds()
     c1 = double_integrator(1, tau, float(hi_u[0]), float(hi_w[0]), float(hi_w[d]))
     a1 = single_integrator(1, tau, float(hi_v[0]))
-    for qp, qv in itertools.product(weights, weights):
-        k = _axis_lqr(tau, qp, qv)
-        for r in feedforward:
-            count += 1
-            itf1 = AffineInterface(np.array([[r]]), np.zeros((1, 1)), k[None, :],
-                                   np.array([[1.0], [0.0]]))
-            cert = certify_tracking(c1, a1, itf1, n_terms=60)
-            if cert.admissible and (best is None or cert.eps < best[0]):
-                best = (cert.eps, k, r, qp, qv)
+    best = screen_axis_designs(c1, a1, tuple(weights), tuple(feedforward))
     if best is None:
         raise ValueError("design_tracking_interface: no admissible design in the grid; reduce "
                          "U' (speed) or W, or enlarge U")
-    _, k, r, qp, qv = best
-    K = np.kron(k[None, :], I)
-    itf = AffineInterface(r * I, np.zeros((d, d)), K, P, name="double-integrator tracking")
+    K = np.kron(np.asarray(best.k)[None, :], I)
+    itf = AffineInterface(best.r * I, np.zeros((d, d)), K, P, name="double-integrator tracking")
     cert = certify_tracking(concrete, abstract, itf, initial_error=initial_error)
-    return TrackingDesign(itf, cert, (qp, qv), float(r), count)
+    return TrackingDesign(itf, cert, best.weights, best.r, best.candidates)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -28,15 +28,18 @@ Euclidean ε over two axes is √2 times the per-axis bound (the error set is a 
 from __future__ import annotations
 
 import functools
-import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.linalg import solve_discrete_are
 
-from hierstl.examples.double_integrator import TrackingCertificate, certify_tracking
+from hierstl.examples.double_integrator import (
+    AxisDesign,
+    TrackingCertificate,
+    certify_tracking,
+    screen_axis_designs,
+)
 from hierstl.examples.unicycle import Unicycle
 from hierstl.interface import AffineInterface
 from hierstl.sets import Polytope
@@ -153,20 +156,13 @@ class StlpyTrackingDesign:
     candidates: int
 
 
-def _axis_lqr(qp: float, qv: float) -> np.ndarray:
-    A1 = np.array([[1.0, 1.0], [0.0, 1.0]])
-    B1 = np.array([[0.0], [1.0]])
-    X = solve_discrete_are(A1, B1, np.diag([qp, qv]), np.array([[1.0]]))
-    return np.linalg.solve(1.0 + B1.T @ X @ B1, B1.T @ X @ A1)[0]
-
-
 WEIGHTS = (0.01, 1.0, 100.0)
 FEEDFORWARD = tuple(np.round(np.linspace(0.0, 1.2, 13), 10))
 
 
 @functools.lru_cache(maxsize=64)
 def _axis_design(a_lo: float, a_hi: float, w: tuple[float, float], speed: float
-                 ) -> tuple[float, tuple[float, float], float, tuple[float, float], int] | None:
+                 ) -> AxisDesign | None:
     A1 = np.array([[1.0, 1.0], [0.0, 1.0]])
     B1 = np.array([[0.0], [1.0]])
     c1 = ConcreteSystem.from_affine(
@@ -174,18 +170,7 @@ def _axis_design(a_lo: float, a_hi: float, w: tuple[float, float], speed: float
         Polytope.box([-w[0], -w[1]], [w[0], w[1]]), 1.0)
     a1 = AbstractSystem.from_affine(AffineDynamics(np.eye(1), np.eye(1)),
                                     Polytope.box([-speed], [speed]), 1.0)
-    best = None
-    count = 0
-    for qp, qv in itertools.product(WEIGHTS, WEIGHTS):
-        k = _axis_lqr(qp, qv)
-        for r in FEEDFORWARD:
-            count += 1
-            itf = AffineInterface(np.array([[r]]), np.zeros((1, 1)), k[None, :],
-                                  np.array([[1.0], [0.0]]))
-            cert = certify_tracking(c1, a1, itf, n_terms=60)
-            if cert.admissible and (best is None or cert.eps < best[0]):
-                best = (cert.eps, (float(k[0]), float(k[1])), float(r), (qp, qv))
-    return None if best is None else (*best, count)
+    return screen_axis_designs(c1, a1, WEIGHTS, FEEDFORWARD)
 
 
 def design_stlpy_tracking(concrete: ConcreteSystem, abstract: AbstractSystem
@@ -218,9 +203,8 @@ def design_stlpy_tracking(concrete: ConcreteSystem, abstract: AbstractSystem
         raise ValueError(
             f"design_stlpy_tracking: no admissible design: U' = [-{hi_v[0]:g}, {hi_v[0]:g}]^{d} "
             f"is too fast for |u| <= {hi_u[0]:g} (reduce the speed of the abstraction)")
-    _, k, r, weights, count = found
-    K = np.kron(np.asarray(k)[None, :], I)
-    itf = AffineInterface(r * I, np.zeros((d, d)), K, np.vstack([I, Z]),
+    K = np.kron(np.asarray(found.k)[None, :], I)
+    itf = AffineInterface(found.r * I, np.zeros((d, d)), K, np.vstack([I, Z]),
                           name="stlpy double-integrator tracking")
     cert = certify_tracking(concrete, abstract, itf)
-    return StlpyTrackingDesign(itf, cert, weights, r, count)
+    return StlpyTrackingDesign(itf, cert, found.weights, found.r, found.candidates)
