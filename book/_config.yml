@@ -96,7 +96,8 @@ sphinx:
       options:
         # the accessibility explorer would fetch the speech-rule engine from a CDN
         enableMenu: false
-    autodoc_typehints: description
+    # the numpydoc sections carry the types; "description" would add a second Parameters list
+    autodoc_typehints: none
     autodoc_member_order: bysource
     autodoc_default_options:
       members: true
