@@ -542,6 +542,40 @@ def test_readability_problems_finds_small_text_wide_figures_and_raw_tex():
     assert plotting.readability_problems(plotting.new_figure((3, 2))) == []
 
 
+def _door_puzzle_regions():
+    from hierstl.sets import Polytope
+
+    boxes = {"X": ((0, 0), (20, 12)), "Goal": ((16, 1), (18, 3)),
+             "D1": ((12.5, 0), (13.5, 4)), "D2": ((14.5, 0), (15.5, 4))}
+    return {k: Polytope.box(lo, hi) for k, (lo, hi) in boxes.items()}
+
+
+def test_readability_problems_finds_labels_that_hide_each_other():
+    fig = plotting.new_figure((3.0, 2.0))
+    ax = fig.add_subplot()
+    ax.set_xlim(0, 20)
+    ax.set_ylim(0, 12)
+    ax.annotate("D1", (13, 2), ha="center", va="center", fontsize=10)
+    ax.annotate("D2", (14, 2), ha="center", va="center", fontsize=10)
+    ax.annotate("far", (3, 10), ha="center", va="center", fontsize=10)
+    assert plotting.readability_problems(fig) == ["'D1' and 'D2': labels overlap"]
+
+
+def test_workspace_labels_of_close_regions_do_not_overlap():
+    # the DoorPuzzle layout: two thin doors 2 apart next to the goal; at the centres their
+    # labels overlapped (D2 with D1 and with Goal)
+    fig = plotting.new_figure((2.6, 1.6))
+    ax = fig.add_subplot()
+    plotting.plot_workspace(ax, _door_puzzle_regions())
+    ax.set_xlim(0, 20)
+    ax.set_ylim(0, 12)
+    assert [p for p in plotting.readability_problems(fig) if "overlap" in p] == []
+    texts = {t.get_text(): t for t in ax.texts}
+    assert set(texts) == {"Goal", "D1", "D2"}
+    assert texts["D2"].get_va() == "bottom"  # moved above its door
+    assert texts["Goal"].get_va() == "center" and texts["D1"].get_va() == "center"
+
+
 def test_disturbed_runs_are_drawn_above_the_nominal_path(data):
     times, y, q, u, v, err, regions = data
     figs = _figures(data)

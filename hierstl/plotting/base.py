@@ -266,7 +266,8 @@ def plot_workspace(
     styles
         Optional ``name -> patch keyword arguments`` overriding :func:`region_style`.
     labels
-        Write each name at the centre of its first piece.
+        Write each name at the centre of its first piece (above or below it where the centre
+        would hide another label, :func:`place_labels`).
 
     Returns
     -------
@@ -276,6 +277,7 @@ def plot_workspace(
     if not isinstance(regions, Mapping):
         raise TypeError(f"regions: expected a mapping name -> region, got {type(regions).__name__}")
     styles = styles or {}
+    named: list[tuple[str, np.ndarray]] = []
     for name, region in regions.items():
         style = {**region_style(str(name)), **styles.get(name, {})}
         try:
@@ -288,11 +290,54 @@ def plot_workspace(
         for outline in outlines:
             ax.add_patch(Polygon(outline, closed=True, **style))
         if labels and outlines and not str(name).upper().startswith("X"):
-            centre = outlines[0].mean(axis=0)
-            ax.annotate(str(name), centre, ha="center", va="center", fontsize=10, zorder=6)
+            named.append((str(name), outlines[0]))
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
+    place_labels(ax, named)
     return ax
+
+
+def _text_renderer(fig: Any) -> Any:
+    get_renderer = getattr(fig.canvas, "get_renderer", None)
+    if get_renderer is not None:
+        return get_renderer()
+    from matplotlib.backends.backend_agg import RendererAgg
+
+    return RendererAgg(int(fig.bbox.width), int(fig.bbox.height), fig.dpi)
+
+
+def place_labels(ax: Axes, named: Sequence[tuple[str, np.ndarray]]) -> None:
+    """Write each name at the centre of its outline, or above / below it if that hides a label.
+
+    Labels are placed in order; a label whose box at the centre would overlap one already
+    placed goes above the outline's top edge, else below its bottom edge, else back to the
+    centre. The boxes are measured at the current axes limits, with the figure's renderer (an
+    Agg renderer of the figure's size for a figure without a canvas).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    named : sequence of (str, numpy.ndarray)
+        Names and their outlines, ``(k, 2)`` vertex arrays.
+    """
+    renderer = _text_renderer(ax.figure)
+    placed: list[Any] = []
+    for name, outline in named:
+        y0, y1 = outline[:, 1].min(), outline[:, 1].max()
+        cx, cy = outline.mean(axis=0)
+        spots = [((cx, cy), "center", 0), ((cx, y1), "bottom", 2), ((cx, y0), "top", -2)]
+        for xy, va, lift in spots:
+            text = ax.annotate(name, xy, xytext=(0, lift), textcoords="offset points",
+                               ha="center", va=va, fontsize=10, zorder=6)
+            box = text.get_window_extent(renderer)
+            if not any(box.overlaps(other) for other in placed):
+                break
+            text.remove()
+        else:  # nowhere free: the centre, as before
+            text = ax.annotate(name, (cx, cy), ha="center", va="center", fontsize=10, zorder=6)
+            box = text.get_window_extent(renderer)
+        placed.append(box)
 
 
 # --------------------------------------------------------------------------------------------
