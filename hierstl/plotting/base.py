@@ -11,10 +11,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
+from matplotlib.text import Annotation
 
 from hierstl._validation import (
     as_float_array,
@@ -267,7 +269,7 @@ def plot_workspace(
         Optional ``name -> patch keyword arguments`` overriding :func:`region_style`.
     labels
         Write each name at the centre of its first piece (above or below it where the centre
-        would hide another label, :func:`place_labels`).
+        would hide another label, decided when the figure is drawn: :class:`RegionLabels`).
 
     Returns
     -------
@@ -291,53 +293,87 @@ def plot_workspace(
             ax.add_patch(Polygon(outline, closed=True, **style))
         if labels and outlines and not str(name).upper().startswith("X"):
             named.append((str(name), outlines[0]))
+    if named:
+        texts = [ax.annotate(name, outline.mean(axis=0), xytext=(0.0, 0.0),
+                             textcoords="offset points", ha="center", va="center", fontsize=10,
+                             zorder=6) for name, outline in named]
+        ax.add_artist(RegionLabels([(t, o) for t, (_, o) in zip(texts, named, strict=True)]))
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
-    place_labels(ax, named)
     return ax
 
 
-def _text_renderer(fig: Any) -> Any:
-    get_renderer = getattr(fig.canvas, "get_renderer", None)
-    if get_renderer is not None:
-        return get_renderer()
-    from matplotlib.backends.backend_agg import RendererAgg
+class RegionLabels(Artist):
+    """Places the region labels of one axes when the axes are drawn (:func:`place_labels`).
 
-    return RendererAgg(int(fig.bbox.width), int(fig.bbox.height), fig.dpi)
+    Added by :func:`plot_workspace` below the labels' z-order, so that it runs in the same draw
+    as the labels, with the final axes limits, layout and renderer: a label is moved only where,
+    as drawn, it would hide another.
+
+    Parameters
+    ----------
+    labels : sequence of (matplotlib.text.Annotation, numpy.ndarray)
+        The labels (``ax.annotate`` texts) and the outlines, ``(k, 2)`` vertex arrays, they name.
+    """
+
+    def __init__(self, labels: Sequence[tuple[Annotation, np.ndarray]]) -> None:
+        super().__init__()
+        self.labels = list(labels)
+        self.set_zorder(min((t.get_zorder() for t, _ in self.labels), default=6) - 0.01)
+
+    def draw(self, renderer: Any) -> None:
+        if self.axes is not None and self.get_visible():
+            place_labels(self.axes, self.labels, renderer)
 
 
-def place_labels(ax: Axes, named: Sequence[tuple[str, np.ndarray]]) -> None:
-    """Write each name at the centre of its outline, or above / below it if that hides a label.
+def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
+                 renderer: Any) -> None:
+    """Put each label at the centre of its outline, or above / below it if that hides a label.
 
-    Labels are placed in order; a label whose box at the centre would overlap one already
-    placed goes above the outline's top edge, else below its bottom edge, else back to the
-    centre. The boxes are measured at the current axes limits, with the figure's renderer (an
-    Agg renderer of the figure's size for a figure without a canvas).
+    Labels are placed in order, each at the first of centre, above the outline's top edge and
+    below its bottom edge (the last two only if the label stays inside the axes) where its box
+    overlaps no label already placed; where every spot overlaps, at the one that overlaps
+    least.
 
     Parameters
     ----------
     ax : matplotlib.axes.Axes
         The axes.
-    named : sequence of (str, numpy.ndarray)
-        Names and their outlines, ``(k, 2)`` vertex arrays.
+    labels : sequence of (matplotlib.text.Annotation, numpy.ndarray)
+        The labels and their outlines.
+    renderer : matplotlib.backend_bases.RendererBase
+        The renderer of the draw in progress (boxes are measured with it).
     """
-    renderer = _text_renderer(ax.figure)
+    frame = ax.bbox
     placed: list[Any] = []
-    for name, outline in named:
+    for text, outline in labels:
         y0, y1 = outline[:, 1].min(), outline[:, 1].max()
         cx, cy = outline.mean(axis=0)
-        spots = [((cx, cy), "center", 0), ((cx, y1), "bottom", 2), ((cx, y0), "top", -2)]
-        for xy, va, lift in spots:
-            text = ax.annotate(name, xy, xytext=(0, lift), textcoords="offset points",
-                               ha="center", va=va, fontsize=10, zorder=6)
+        best = None
+        for xy, va, lift in [((cx, cy), "center", 0.0), ((cx, y1), "bottom", 2.0),
+                             ((cx, y0), "top", -2.0)]:
+            text.xy, text.xyann = xy, (0.0, lift)
+            text.set_va(va)
             box = text.get_window_extent(renderer)
-            if not any(box.overlaps(other) for other in placed):
+            inside = (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0
+                      and box.y1 <= frame.y1)
+            if not inside and lift != 0.0:
+                continue
+            hidden = sum(_overlap_area(box, other) for other in placed)
+            if best is None or hidden < best[0]:
+                best = (hidden, xy, va, lift, box)
+            if hidden == 0.0:
                 break
-            text.remove()
-        else:  # nowhere free: the centre, as before
-            text = ax.annotate(name, (cx, cy), ha="center", va="center", fontsize=10, zorder=6)
-            box = text.get_window_extent(renderer)
+        _, xy, va, lift, box = best
+        text.xy, text.xyann = xy, (0.0, lift)
+        text.set_va(va)
         placed.append(box)
+
+
+def _overlap_area(a: Any, b: Any) -> float:
+    width = min(a.x1, b.x1) - max(a.x0, b.x0)
+    height = min(a.y1, b.y1) - max(a.y0, b.y0)
+    return max(width, 0.0) * max(height, 0.0)
 
 
 # --------------------------------------------------------------------------------------------

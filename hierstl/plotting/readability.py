@@ -106,12 +106,20 @@ def shown_texts(fig: Figure, *, column_inches: float = COLUMN_WIDTH) -> list[Sho
             for t, axes, box in drawn.values()]
 
 
+#: Boxes that share less than this (display pixels, in either direction) do not hide each
+#: other's glyphs: a text box includes the font's ascent and descent above and below them.
+OVERLAP_PIXELS = 2.0
+
+
 def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
-    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+    width = min(a[2], b[2]) - max(a[0], b[0])
+    height = min(a[3], b[3]) - max(a[1], b[1])
+    return width > OVERLAP_PIXELS and height > OVERLAP_PIXELS
 
 
 def overlapping_labels(shown: list[ShownText]) -> list[tuple[str, str]]:
-    """The pairs of labels of one axes whose drawn boxes overlap.
+    """The pairs of labels of one axes whose drawn boxes overlap (by more than
+    :data:`OVERLAP_PIXELS` both ways).
 
     Parameters
     ----------
