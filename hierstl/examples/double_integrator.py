@@ -53,11 +53,12 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from hierstl._html import html_dataclass_table, html_title
+from hierstl._validation import number_at_least
 from hierstl.interface import AffineInterface
 from hierstl.sets import Polytope
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
 
-from .scenario import ScenarioWithInitialState, positive_number
+from .scenario import ScenarioWithInitialState
 
 __all__ = [
     "AxisDesign",
@@ -104,9 +105,10 @@ def double_integrator(
     ConcreteSystem
     """
     d = _dims(dims)
-    tau = positive_number("tau", tau)
-    a_max = positive_number("a_max", a_max)
-    w_pos, w_vel = positive_number("w_pos", w_pos), positive_number("w_vel", w_vel)
+    tau = number_at_least(tau, "argument tau", 0.0, strict=True)
+    a_max = number_at_least(a_max, "argument a_max", 0.0, strict=True)
+    w_pos = number_at_least(w_pos, "argument w_pos", 0.0, strict=True)
+    w_vel = number_at_least(w_vel, "argument w_vel", 0.0, strict=True)
     I, Z = np.eye(d), np.zeros((d, d))
     A = np.block([[I, tau * I], [Z, I]])
     B = np.vstack([0.5 * tau**2 * I, tau * I])
@@ -139,8 +141,8 @@ def single_integrator(dims: int = 2, tau: float = 0.5, speed: float = 1.0) -> Ab
         If a parameter is not a positive number.
     """
     d = _dims(dims)
-    tau = positive_number("tau", tau)
-    speed = positive_number("speed", speed)
+    tau = number_at_least(tau, "argument tau", 0.0, strict=True)
+    speed = number_at_least(speed, "argument speed", 0.0, strict=True)
     dyn = AffineDynamics(np.eye(d), tau * np.eye(d))
     return AbstractSystem.from_affine(dyn, Polytope.box(-speed * np.ones(d),
                                                         speed * np.ones(d)), tau)

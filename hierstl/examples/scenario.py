@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import number_at_least
 from hierstl.hierarchy import ClosedLoopResult, HierarchicalController, closed_loop, initialize
 
 
@@ -171,21 +170,3 @@ class ScenarioWithInitialState:
         """
         return self.scenario.run(n_runs=n_runs, disturbances=disturbances, seed=seed,
                                  controller=controller, x0=self.x0)
-
-
-def positive_number(name: str, value: Any) -> float:
-    """``value`` as a finite float > 0: :func:`hierstl._validation.number_at_least` for the
-    example builders' ``(name, value)`` calls (the message names ``argument <name>``).
-
-    Parameters
-    ----------
-    name : str
-        The argument name.
-    value : object
-        The number.
-
-    Returns
-    -------
-    float
-    """
-    return number_at_least(value, f"argument {name}", 0.0, strict=True)

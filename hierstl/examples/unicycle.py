@@ -52,13 +52,13 @@ from typing import Any
 import numpy as np
 
 from hierstl._html import html_dataclass_table, html_title
-from hierstl._validation import positive_precision
+from hierstl._validation import number_at_least, positive_precision
 from hierstl.interface import ControlInterface
 from hierstl.sets import Polytope
 from hierstl.systems import ConcreteSystem
 
 from .double_integrator import single_integrator
-from .scenario import ScenarioWithInitialState, positive_number
+from .scenario import ScenarioWithInitialState
 
 __all__ = [
     "Unicycle",
@@ -133,10 +133,12 @@ def unicycle(
     ValueError
         If a parameter is not a positive number.
     """
-    tau = positive_number("tau", tau)
-    ell = positive_number("lookahead", lookahead)
-    s_max, omega_max = positive_number("s_max", s_max), positive_number("omega_max", omega_max)
-    w_pos, w_heading = positive_number("w_pos", w_pos), positive_number("w_heading", w_heading)
+    tau = number_at_least(tau, "argument tau", 0.0, strict=True)
+    ell = number_at_least(lookahead, "argument lookahead", 0.0, strict=True)
+    s_max = number_at_least(s_max, "argument s_max", 0.0, strict=True)
+    omega_max = number_at_least(omega_max, "argument omega_max", 0.0, strict=True)
+    w_pos = number_at_least(w_pos, "argument w_pos", 0.0, strict=True)
+    w_heading = number_at_least(w_heading, "argument w_heading", 0.0, strict=True)
     if w_heading >= math.pi:
         raise ValueError(f"argument w_heading: expected < π, got {w_heading!r}")
 
@@ -190,7 +192,7 @@ def unicycle_interface(concrete: ConcreteSystem, gain: float = UNI_GAIN) -> Cont
         If ``concrete`` is not a unicycle or ``gain`` is not a positive number.
     """
     pr = _check_unicycle(concrete, "unicycle_interface")
-    k = positive_number("gain", gain)
+    k = number_at_least(gain, "argument gain", 0.0, strict=True)
     if k >= 2:
         raise ValueError(f"argument gain: expected 0 < k < 2 (|1 − k| < 1), got {gain!r}")
     tau, ell = pr.tau, pr.lookahead
@@ -308,7 +310,7 @@ def certify_unicycle(concrete: ConcreteSystem, abstract: Any, eps: float,
     """
     pr = _check_unicycle(concrete, "certify_unicycle")
     eps = positive_precision(eps)
-    k = positive_number("gain", gain)
+    k = number_at_least(gain, "argument gain", 0.0, strict=True)
     if k >= 2:
         raise ValueError(f"argument gain: expected 0 < k < 2, got {gain!r}")
     ab = getattr(abstract, "affine", None)

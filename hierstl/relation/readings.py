@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._docstrings import docstring_entries
-from hierstl._validation import positive_precision
+from hierstl._validation import number_at_least, positive_precision
 from hierstl.interface import check_interface_dims
 from hierstl.sets import Ball
 from hierstl.systems import AbstractSystem, ConcreteSystem
@@ -132,7 +132,7 @@ def resolve_w_bar(concrete: ConcreteSystem, w_bar: Any) -> float:
     exact = concrete.w_bar
     if w_bar is None:
         return exact
-    wb = positive_precision(w_bar, "w_bar")
+    wb = number_at_least(w_bar, "argument w_bar", 0.0, strict=True)
     if wb < exact - tolerance_of(exact):
         raise ValueError(
             f"argument w_bar: {wb} violates Assumption 2.1, since max_(w∈W) ‖w‖ = {exact:.6g}"
