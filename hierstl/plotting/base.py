@@ -6,6 +6,7 @@ dashed, workspace outlined, obstacles grey, targets green)."""
 from __future__ import annotations
 
 import io
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,7 @@ __all__ = [
     "CIRCLE_POINTS",
     "COLUMN_WIDTH",
     "DisplayFigure",
+    "RegionLabels",
     "FONT_PT",
     "PAGE_WIDTH",
     "U_BOUND_COLOR",
@@ -38,10 +40,12 @@ __all__ = [
     "as_box_bounds",
     "as_outputs",
     "as_path",
+    "box_overlap",
     "convex_order",
     "distance_to_path",
     "line_collection",
     "new_figure",
+    "place_labels",
     "plot_tube",
     "plot_workspace",
     "region_outlines",
@@ -359,7 +363,7 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
                       and box.y1 <= frame.y1)
             if not inside and lift != 0.0:
                 continue
-            hidden = sum(_overlap_area(box, other) for other in placed)
+            hidden = sum(math.prod(box_overlap(box.extents, other.extents)) for other in placed)
             if best is None or hidden < best[0]:
                 best = (hidden, xy, va, lift, box)
             if hidden == 0.0:
@@ -370,10 +374,22 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
         placed.append(box)
 
 
-def _overlap_area(a: Any, b: Any) -> float:
-    width = min(a.x1, b.x1) - max(a.x0, b.x0)
-    height = min(a.y1, b.y1) - max(a.y0, b.y0)
-    return max(width, 0.0) * max(height, 0.0)
+def box_overlap(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
+    """Width and height of the intersection of two boxes ``(x0, y0, x1, y1)`` (0 if apart).
+
+    Parameters
+    ----------
+    a, b : sequence of float
+        The boxes, as ``Bbox.extents``.
+
+    Returns
+    -------
+    tuple of float
+        ``(width, height)`` of the common part, each ``≥ 0``.
+    """
+    width = min(a[2], b[2]) - max(a[0], b[0])
+    height = min(a[3], b[3]) - max(a[1], b[1])
+    return max(width, 0.0), max(height, 0.0)
 
 
 # --------------------------------------------------------------------------------------------

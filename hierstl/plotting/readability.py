@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from matplotlib.figure import Figure
 from matplotlib.text import Text
 
-from .base import COLUMN_WIDTH
+from .base import COLUMN_WIDTH, box_overlap
 
 __all__ = ["ShownText", "overlapping_labels", "readability_problems", "shown_texts"]
 
@@ -111,12 +111,6 @@ def shown_texts(fig: Figure, *, column_inches: float = COLUMN_WIDTH) -> list[Sho
 OVERLAP_PIXELS = 2.0
 
 
-def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
-    width = min(a[2], b[2]) - max(a[0], b[0])
-    height = min(a[3], b[3]) - max(a[1], b[1])
-    return width > OVERLAP_PIXELS and height > OVERLAP_PIXELS
-
-
 def overlapping_labels(shown: list[ShownText]) -> list[tuple[str, str]]:
     """The pairs of labels of one axes whose drawn boxes overlap (by more than
     :data:`OVERLAP_PIXELS` both ways).
@@ -133,7 +127,8 @@ def overlapping_labels(shown: list[ShownText]) -> list[tuple[str, str]]:
     """
     labels = [t for t in shown if t.label_of is not None and t.box is not None]
     return [(a.text, b.text) for i, a in enumerate(labels) for b in labels[i + 1:]
-            if a.label_of == b.label_of and _overlap(a.box, b.box)]
+            if a.label_of == b.label_of
+            and min(box_overlap(a.box, b.box)) > OVERLAP_PIXELS]
 
 
 def readability_problems(fig: Figure, *, min_points: float = 9.0,
