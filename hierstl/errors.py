@@ -28,7 +28,7 @@ The exceptions, each with the builtin it also subclasses:
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
-The modules that raise them re-export them under their old import paths.
+Every module of hierstl imports them from here; none re-exports them.
 """
 
 from __future__ import annotations

@@ -23,6 +23,7 @@ import numpy as np
 
 from hierstl._html import html_notes, html_table, html_title
 from hierstl._validation import positive_precision
+from hierstl.errors import NotSatisfiableError
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
 from hierstl.sets.queries import set_contains
@@ -33,7 +34,7 @@ from hierstl.simulation import (
     validate_disturbances,
 )
 from hierstl.stl import Formula
-from hierstl.ttlt import TTLT, NotSatisfiableError, construct_abstract, explain_unsatisfiable
+from hierstl.ttlt import TTLT, construct_abstract, explain_unsatisfiable
 from hierstl.ttlt.explain import contains_point, is_empty_set
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
 
@@ -56,7 +57,7 @@ def initialize(abstract: Any, formula: Any, eps: float, *, z0: Any = None,
     """Algorithm 1: obtain φ^ε from φ (``formula.tighten(eps)``), build T_{φ^ε} on Σ′.
 
     Algorithm 1 says "infeasible" when the initial state is outside the root set: an empty root
-    set, or ``z0`` (if given) outside it, raises :class:`~hierstl.ttlt.NotSatisfiableError`
+    set, or ``z0`` (if given) outside it, raises :class:`~hierstl.errors.NotSatisfiableError`
     naming the subformula and the step.
 
     Parameters

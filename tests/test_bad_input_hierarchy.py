@@ -19,8 +19,8 @@ def scenario():
 
 
 def test_initial_state_outside_the_satisfiable_set(scenario):
+    from hierstl.errors import NotSatisfiableError
     from hierstl.hierarchy import closed_loop
-    from hierstl.ttlt.online import NotSatisfiableError
 
     sc, ctrl = scenario
     with expect(NotSatisfiableError, "z0 = [10.0, 6.0]", "outside the satisfiable set",

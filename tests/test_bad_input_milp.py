@@ -20,7 +20,8 @@ from hierstl.systems import (
 
 
 def test_milp_unsatisfiable_specification_names_subformula_and_step():
-    from hierstl.milp import MilpInfeasibleError, StlMilp
+    from hierstl.errors import MilpInfeasibleError
+    from hierstl.milp import StlMilp
 
     system = AbstractSystem.from_affine(AffineDynamics(np.eye(2), 0.5 * np.eye(2)), BOX, 0.5)
     text = "F[0,2] S & G[0,2] y1 >= -5"
@@ -31,7 +32,8 @@ def test_milp_unsatisfiable_specification_names_subformula_and_step():
 
 
 def test_milp_bad_arguments():
-    from hierstl.milp import MilpError, StlMilp
+    from hierstl.errors import MilpError
+    from hierstl.milp import StlMilp
 
     system = AbstractSystem.from_affine(AffineDynamics(np.eye(2), 0.5 * np.eye(2)), BOX, 0.5)
     phi = parse("F[0,2] S", predicates={"S": Polytope.box([0.5, 0.5], [1, 1])})

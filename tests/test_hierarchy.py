@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from hierstl.errors import NotSatisfiableError
 from hierstl.examples import section5
 from hierstl.hierarchy import (
     HierarchicalController,
@@ -23,7 +24,6 @@ from hierstl.hierarchy import (
 )
 from hierstl.sets import Approximation, Ball, Polytope, PolytopeUnion
 from hierstl.systems import set_contains
-from hierstl.ttlt.online import NotSatisfiableError
 
 
 @pytest.fixture(scope="module")

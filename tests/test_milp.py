@@ -9,14 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hierstl.milp import (
-    MilpController,
-    MilpError,
-    MilpInfeasibleError,
-    StlMilp,
-    UnboundedFormulaError,
-    milp_initialize,
-)
+from hierstl.errors import MilpError, MilpInfeasibleError, UnboundedFormulaError
+from hierstl.milp import MilpController, StlMilp, milp_initialize
 from hierstl.sets import Approximation, Ball, Polytope
 from hierstl.stl import (
     AffineFunction,

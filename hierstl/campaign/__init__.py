@@ -17,7 +17,7 @@ From the command line::
 pandas and Dask are imported when they are used, not with this package.
 """
 
-from .grid import DEFAULT_MAX_JOBS, DEFAULT_TIMEOUT, Campaign, GridError, Job, load_grid, parse_grid
+from .grid import DEFAULT_MAX_JOBS, DEFAULT_TIMEOUT, Campaign, Job, load_grid, parse_grid
 from .kinds import JOB_KINDS, JobKind, job_kind
 
 __all__ = [
@@ -25,7 +25,6 @@ __all__ = [
     "DEFAULT_TIMEOUT",
     "JOB_KINDS",
     "Campaign",
-    "GridError",
     "Job",
     "JobKind",
     "job_kind",

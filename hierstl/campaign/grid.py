@@ -64,7 +64,7 @@ from hierstl.isolation import check_timeout
 
 from .kinds import JOB_KINDS, JobKind, job_kind
 
-__all__ = ["DEFAULT_MAX_JOBS", "DEFAULT_TIMEOUT", "Axis", "Campaign", "GridError", "Job",
+__all__ = ["DEFAULT_MAX_JOBS", "DEFAULT_TIMEOUT", "Axis", "Campaign", "Job",
            "SweepBlock", "load_grid", "parse_grid"]
 
 #: Seconds a job may run unless the grid says otherwise.

@@ -213,7 +213,7 @@ def closed_loop_job(scenario: ClosedLoopScenario, seed: int = 0, n_runs: int = 1
         one, or a speed the scenario cannot certify.
     """
     _check_closed_loop(scenario, n_runs, disturbances, speed)
-    from hierstl.ttlt.online import NotSatisfiableError
+    from hierstl.errors import NotSatisfiableError
 
     start = time.perf_counter()
     factory = _import(CLOSED_LOOP_SCENARIOS[scenario], f"scenario {scenario!r}")

@@ -215,15 +215,15 @@ def _verdict(rho: np.ndarray, u_ok: np.ndarray) -> tuple[str, str]:
 
 def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, seed: int,
                       w: float, options: dict, disturbances: str) -> ScenarioResult:
-    from hierstl.hierarchy import closed_loop
-    from hierstl.milp import (
+    from hierstl.errors import (
+        InfeasibleStepError,
         MilpError,
-        MilpHierarchicalController,
         MilpInfeasibleError,
-        milp_initialize,
+        NotSatisfiableError,
+        UnsupportedFormulaError,
     )
-    from hierstl.ttlt import UnsupportedFormulaError
-    from hierstl.ttlt.online import InfeasibleStepError, NotSatisfiableError
+    from hierstl.hierarchy import closed_loop
+    from hierstl.milp import MilpHierarchicalController, milp_initialize
 
     note = ""
     common = dict(design_seconds=prob.design_seconds, speed=float(prob.abstract.V.bounds()[1][0]),

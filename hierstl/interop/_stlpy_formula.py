@@ -68,7 +68,7 @@ from hierstl.stl import (
     Until,
 )
 
-__all__ = ["StlpyConversionError", "from_stlpy"]
+__all__ = ["from_stlpy"]
 
 
 

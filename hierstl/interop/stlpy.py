@@ -95,7 +95,7 @@ from ._stlpy_backends import (
     run_hierarchical,
     run_micp,
 )
-from ._stlpy_formula import StlpyConversionError, from_stlpy
+from ._stlpy_formula import from_stlpy
 from ._stlpy_micp import HighsMICPSolver
 from ._stlpy_scenarios import (
     BACKENDS,
@@ -122,8 +122,6 @@ __all__ = [
     "STRETCHED_T",
     "ScenarioResult",
     "ScenarioSetup",
-    "StlpyConversionError",
-    "StlpySolverError",
     "StlpyTrackingDesign",
     "design_stlpy_tracking",
     "epsilon_for_speed",

@@ -95,7 +95,7 @@ from .controllers import (
     MilpSynthesizer,
 )
 from .program import StlMilp, milp_initialize
-from .results import MilpError, MilpInfeasibleError, MilpPlan, MilpStats, UnboundedFormulaError
+from .results import MilpPlan, MilpStats
 
 __all__ = [
     "MilpController",
@@ -103,11 +103,8 @@ __all__ = [
     "MilpProgress",
     "MilpStepInfo",
     "MilpSynthesizer",
-    "MilpError",
-    "MilpInfeasibleError",
     "MilpPlan",
     "MilpStats",
     "StlMilp",
-    "UnboundedFormulaError",
     "milp_initialize",
 ]

@@ -12,8 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import MilpError
+
 from .program import StlMilp
-from .results import MilpError, MilpPlan
+from .results import MilpPlan
 
 __all__ = ["MilpController", "MilpHierarchicalController", "MilpProgress", "MilpStepInfo",
            "MilpSynthesizer"]

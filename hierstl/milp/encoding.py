@@ -19,9 +19,8 @@ import numpy as np
 from scipy import sparse
 
 from hierstl import stl
+from hierstl.errors import MilpError, MilpInfeasibleError, UnboundedFormulaError
 from hierstl.sets import Polytope
-
-from .results import MilpError, MilpInfeasibleError, UnboundedFormulaError
 
 __all__ = [
     "ImpliedConstraint",

@@ -17,6 +17,7 @@ import highspy
 import numpy as np
 
 from hierstl import stl
+from hierstl.errors import MilpError, MilpInfeasibleError
 from hierstl.sets import Approximation, Polytope
 from hierstl.stl import AffineFunction, Formula, NormBallFunction, RegionFunction
 
@@ -27,7 +28,7 @@ from .encoding import (
     state_bounds,
     subformula_text,
 )
-from .results import MilpError, MilpInfeasibleError, MilpPlan, MilpStats
+from .results import MilpPlan, MilpStats
 
 __all__ = ["StlMilp", "is_box", "milp_initialize", "new_highs"]
 

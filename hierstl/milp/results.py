@@ -6,10 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hierstl.errors import MilpError, MilpInfeasibleError, UnboundedFormulaError
+from hierstl.errors import MilpError
 from hierstl.sets import Approximation
 
-__all__ = ["MilpError", "MilpInfeasibleError", "MilpPlan", "MilpStats", "UnboundedFormulaError"]
+__all__ = ["MilpPlan", "MilpStats"]
 
 
 @dataclass(frozen=True, eq=False)

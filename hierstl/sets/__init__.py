@@ -8,9 +8,8 @@ carries an :class:`Approximation` flag (EXACT / INNER / OUTER / UNKNOWN, rules i
 
 from .approximation import Approximation, combine, flip, require
 from .ball import Ball
-from .polytope import Polytope, SetTooLargeError, convex_hull
+from .polytope import Polytope, convex_hull
 from .reach import (
-    ConvergenceError,
     Predecessor,
     backward_reachable_tube,
     controlled_predecessor,
@@ -21,10 +20,8 @@ from .union import PolytopeUnion
 __all__ = [
     "Approximation",
     "Ball",
-    "ConvergenceError",
     "Polytope",
     "PolytopeUnion",
-    "SetTooLargeError",
     "Predecessor",
     "backward_reachable_tube",
     "combine",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from hierstl.errors import SetTooLargeError
 
-__all__ = ["MAX_DENSE_ENTRIES", "SetTooLargeError", "chunk_rows", "guard_entries"]
+__all__ = ["MAX_DENSE_ENTRIES", "chunk_rows", "guard_entries"]
 
 #: Largest number of entries of one dense intermediate array that an n-D set operation may
 #: allocate at once (2**25 entries = 256 MiB of float64). Operations that can work in chunks

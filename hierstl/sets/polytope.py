@@ -39,14 +39,13 @@ from . import _polytope_queries as queries
 from . import _representation as rep
 from ._set_interface import interface_doc, points_argument
 from .approximation import Approximation, combine, flip
-from .memory import SetTooLargeError
 from .tolerance import slack
 
 if TYPE_CHECKING:
     from .ball import Ball
     from .union import PolytopeUnion
 
-__all__ = ["Polytope", "SetTooLargeError", "convex_hull"]
+__all__ = ["Polytope", "convex_hull"]
 
 
 def _union_class() -> type:

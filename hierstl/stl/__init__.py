@@ -8,7 +8,7 @@ Bottom layer: imports nothing from the rest of :mod:`hierstl` but :mod:`hierstl.
 * :mod:`hierstl.stl.semantics` — Definitions 2.1 and 2.2 on sampled finite traces.
 """
 
-from .parse import ParseError, normalize_predicates, parse
+from .parse import normalize_predicates, parse
 from .predicates import (
     AffineFunction,
     CallableFunction,
@@ -53,7 +53,6 @@ __all__ = [
     "NormBallFunction",
     "Not",
     "Or",
-    "ParseError",
     "PredicateFunction",
     "RegionFunction",
     "Release",

@@ -47,7 +47,7 @@ from hierstl.errors import ParseError
 from . import syntax
 from .predicates import AffineFunction, NormBallFunction, PredicateFunction, RegionFunction
 
-__all__ = ["MAX_NESTING", "MAX_OUTPUT_INDEX", "ParseError", "normalize_predicates", "parse"]
+__all__ = ["MAX_NESTING", "MAX_OUTPUT_INDEX", "normalize_predicates", "parse"]
 
 _T = TypeVar("_T")
 

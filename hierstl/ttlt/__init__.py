@@ -8,8 +8,8 @@
   analysis), :mod:`~hierstl.ttlt.conjunction` (the leak-free sequenced conjunction, ours),
   :mod:`~hierstl.ttlt.branches` (orders and disjunctions as branches),
   :mod:`~hierstl.ttlt.plan` (what the online synthesis reads), :mod:`~hierstl.ttlt.explain`
-  (why a root set is empty) and :mod:`~hierstl.ttlt.errors`; the general construction for every
-  other PNF formula in :mod:`~hierstl.ttlt.obligations` (tubes over modes of pending
+  (why a root set is empty; the errors are in :mod:`hierstl.errors`); the general construction
+  for every other PNF formula in :mod:`~hierstl.ttlt.obligations` (tubes over modes of pending
   obligations) and :mod:`~hierstl.ttlt.general` (its tree and plan);
 * :mod:`hierstl.ttlt.online` — feasible input sets U(z_k, k), choice rules, task tracking
   (compiled constraint sets in :mod:`hierstl.ttlt._compiled`);
@@ -18,15 +18,8 @@
 """
 
 from .analysis import default_domain
-from .atoms import LeafSet, UnsupportedFormulaError, atom_set, lift, state_formula_set
+from .atoms import LeafSet, atom_set, lift, state_formula_set
 from .construct import construct, construct_abstract, construct_concrete
-from .errors import (
-    ConvergenceError,
-    NoGuaranteeWarning,
-    NotSatisfiableError,
-    OverlapError,
-    TreeTooLargeError,
-)
 from .explain import contains_point, explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
 from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
@@ -40,22 +33,16 @@ __all__ = [
     "MAX_HORIZON",
     "MAX_TUBES",
     "ConstructionOptions",
-    "ConvergenceError",
     "ModePlan",
-    "NoGuaranteeWarning",
-    "NotSatisfiableError",
-    "TreeTooLargeError",
     "TTLT",
     "BackwardModel",
     "DisjunctionPlan",
     "LeafSet",
     "Operator",
     "OperatorKind",
-    "OverlapError",
     "Plan",
     "TaskPlan",
     "Tube",
-    "UnsupportedFormulaError",
     "atom_set",
     "construct",
     "construct_abstract",

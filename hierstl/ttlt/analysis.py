@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hierstl._memo import IdentityMemo
+from hierstl.errors import UnsupportedFormulaError
 from hierstl.sets import (
     Approximation,
     Polytope,
@@ -29,7 +30,7 @@ from hierstl.stl import (
     to_pnf,
 )
 
-from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
+from .atoms import LeafSet, is_state_formula, lift, state_formula_set
 from .model import BackwardModel
 
 

@@ -52,7 +52,6 @@ from hierstl.stl import (
 
 __all__ = [
     "LeafSet",
-    "UnsupportedFormulaError",
     "atom_set",
     "is_state_formula",
     "lift",

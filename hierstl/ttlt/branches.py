@@ -9,6 +9,7 @@ import math
 from dataclasses import replace
 from typing import Any
 
+from hierstl.errors import OverlapError, UnsupportedFormulaError
 from hierstl.sets import (
     Approximation,
     PolytopeUnion,
@@ -22,8 +23,7 @@ from hierstl.stl import (
 )
 
 from .analysis import Task
-from .atoms import UnsupportedFormulaError, is_state_formula
-from .errors import OverlapError
+from .atoms import is_state_formula
 from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
 from .options import MAX_BRANCHES

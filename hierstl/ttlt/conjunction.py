@@ -67,7 +67,7 @@ roots (exact for the deterministic Σ′; an inner approximation for the robust 
 policy could postpone the choice), and the online synthesis commits at k = 0 to the branch whose
 root z₀ lies deepest in (:class:`DisjunctionPlan`).
 
-Anything else raises :class:`~hierstl.ttlt.atoms.UnsupportedFormulaError` naming the
+Anything else raises :class:`~hierstl.errors.UnsupportedFormulaError` naming the
 subformula; :func:`hierstl.ttlt.construct` then uses the general construction
 (:mod:`hierstl.ttlt.obligations`).
 """
@@ -80,6 +80,7 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ConvergenceError, OverlapError
 from hierstl.sets import (
     Approximation,
     Polytope,
@@ -98,7 +99,6 @@ from .analysis import Analysis, Task, check_bounded_leaves, default_domain
 from .atoms import lift
 from .branches import completion_orders, disjunction_tree
 from .engine import ConstructionEngine
-from .errors import ConvergenceError, OverlapError
 from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
 from .options import ConstructionOptions

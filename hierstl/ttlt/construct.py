@@ -30,6 +30,7 @@ import warnings
 from dataclasses import replace
 from typing import Any
 
+from hierstl.errors import NoGuaranteeWarning, TreeTooLargeError, UnsupportedFormulaError
 from hierstl.sets import Approximation, Polytope, combine
 from hierstl.stl import (
     Formula,
@@ -39,10 +40,8 @@ from hierstl.stl.rewrite import simplify
 
 from ._set_engine import SetBuilder
 from .analysis import workspace_domain
-from .atoms import UnsupportedFormulaError
 from .branches import disjunction_tree, disjunctive_branches
 from .conjunction import construct_conjunction, planar_applicable
-from .errors import NoGuaranteeWarning, TreeTooLargeError
 from .general import construct_general
 from .model import BackwardModel
 from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions

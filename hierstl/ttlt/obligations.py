@@ -59,12 +59,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from hierstl._memo import IdentityMemo
+from hierstl.errors import ConvergenceError, TreeTooLargeError, UnsupportedFormulaError
 from hierstl.sets import Approximation, combine
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
-from .atoms import LeafSet, UnsupportedFormulaError, is_state_formula, lift, state_formula_set
+from .atoms import LeafSet, is_state_formula, lift, state_formula_set
 from .engine import ConstructionEngine
-from .errors import ConvergenceError, TreeTooLargeError
 from .model import BackwardModel
 from .options import MAX_TUBES
 from .size import ModeEstimate

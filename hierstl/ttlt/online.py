@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._memo import IdentityMemo
-from hierstl.errors import InfeasibleStepError
+from hierstl.errors import InfeasibleStepError, NotSatisfiableError
 from hierstl.sets import PolytopeUnion
 
 from ._compiled import (
@@ -55,15 +55,12 @@ from ._compiled import (
     membership_depth,
     set_pieces,
 )
-from .errors import NotSatisfiableError
 from .explain import explain_unsatisfiable, is_empty_set
 from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
 from .tree import TTLT, empty_set
 
 __all__ = [
     "DEFAULT_MARGIN_FRACTION",
-    "InfeasibleStepError",
-    "NotSatisfiableError",
     "OnlineSynthesizer",
     "Progress",
     "StepInfo",

@@ -27,10 +27,10 @@ from dataclasses import dataclass
 from itertools import accumulate
 
 from hierstl._memo import IdentityMemo
+from hierstl.errors import TreeTooLargeError
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
 from .atoms import is_state_formula
-from .errors import TreeTooLargeError
 
 __all__ = ["MAX_HORIZON", "ModeEstimate", "check_horizon", "mode_estimate",
            "sequenced_tube_count"]

@@ -7,8 +7,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hierstl.campaign import GridError, Job, load_grid, parse_grid
+from hierstl.campaign import Job, load_grid, parse_grid
 from hierstl.campaign.kinds import CLOSED_LOOP_SCENARIOS, ClosedLoopScenario
+from hierstl.errors import GridError
 from hierstl.isolation import run_in_child
 
 CAMPAIGNS = Path(__file__).resolve().parents[2] / "benchmarks" / "campaigns"

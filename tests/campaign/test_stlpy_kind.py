@@ -8,8 +8,9 @@ import types
 
 import pytest
 
-from hierstl.campaign import GridError, Job, parse_grid
+from hierstl.campaign import Job, parse_grid
 from hierstl.campaign.run import execute
+from hierstl.errors import GridError
 
 
 class _Result:

@@ -14,7 +14,8 @@ from stlpy.benchmarks.common import (
 )
 from stlpy.STL import LinearPredicate, NonlinearPredicate
 
-from hierstl.interop.stlpy import SCENARIOS, SETUPS, StlpyConversionError, from_stlpy
+from hierstl.errors import StlpyConversionError
+from hierstl.interop.stlpy import SCENARIOS, SETUPS, from_stlpy
 from hierstl.stl import Always, Atom, Eventually, RegionFunction, Until
 
 D = 3

@@ -11,7 +11,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from hierstl.sets import Polytope, SetTooLargeError
+from hierstl.errors import SetTooLargeError
+from hierstl.sets import Polytope
 from hierstl.sets import _representation as representation_module
 from hierstl.sets import memory as memory_module
 

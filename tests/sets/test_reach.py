@@ -6,10 +6,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 
+from hierstl.errors import ConvergenceError
 from hierstl.sets import (
     Approximation,
     Ball,
-    ConvergenceError,
     Polytope,
     PolytopeUnion,
     Predecessor,

@@ -9,10 +9,8 @@ import numpy as np
 import pytest
 from bad_input_support import expect
 
-from hierstl.stl import (
-    ParseError,
-    parse,
-)
+from hierstl.errors import ParseError
+from hierstl.stl import parse
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hierstl.stl import Always, Eventually, Interval, ParseError, parse, robustness, satisfied
+from hierstl.errors import ParseError
+from hierstl.stl import Always, Eventually, Interval, parse, robustness, satisfied
 from hierstl.stl.parse import MAX_NESTING, MAX_OUTPUT_INDEX
 
 from ._limits import memory_cap

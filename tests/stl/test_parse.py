@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hierstl.errors import ParseError
 from hierstl.stl import (
     AffineFunction,
     Always,
@@ -21,7 +22,6 @@ from hierstl.stl import (
     Interval,
     NormBallFunction,
     Or,
-    ParseError,
     RegionFunction,
     TrueFormula,
     Until,

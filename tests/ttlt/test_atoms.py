@@ -7,9 +7,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hierstl.errors import UnsupportedFormulaError
 from hierstl.sets import Approximation, Ball, Polytope
 from hierstl.stl import AffineFunction, Atom, CallableFunction, NormBallFunction, parse
-from hierstl.ttlt import UnsupportedFormulaError, atom_set, lift, state_formula_set
+from hierstl.ttlt import atom_set, lift, state_formula_set
 
 DOMAIN = Polytope.box([-5, -5], [5, 5])
 O = Polytope.box([-1, -2], [2, 1])

@@ -37,7 +37,8 @@ def model():
     ],
 )
 def test_construct_refuses_formulas_outside_the_fragment(model, text, fragments):
-    from hierstl.ttlt import UnsupportedFormulaError, construct
+    from hierstl.errors import UnsupportedFormulaError
+    from hierstl.ttlt import construct
 
     with expect(UnsupportedFormulaError, *fragments):
         construct(model, parse(text, predicates=REGIONS))

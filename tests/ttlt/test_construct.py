@@ -6,14 +6,10 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from hierstl.errors import OverlapError, UnsupportedFormulaError
 from hierstl.sets import Approximation, Polytope
 from hierstl.stl import parse
-from hierstl.ttlt import (
-    BackwardModel,
-    OverlapError,
-    UnsupportedFormulaError,
-    construct,
-)
+from hierstl.ttlt import BackwardModel, construct
 
 from ._oracle import feasible
 from .conftest import A_PAPER, B_PAPER, SMALL_REGIONS, SMALL_TEXT, box
@@ -77,7 +73,7 @@ def test_overlapping_tasks_refused_and_naive_flagged(small_model):
     phi = parse("F[0,5] S1 & F[3,8] S2", predicates=regions)
     with pytest.raises(OverlapError, match=r"F\[0,5\] S1.*F\[3,8\] S2"):
         construct(small_model, phi, overlap="refuse")
-    from hierstl.ttlt import NoGuaranteeWarning
+    from hierstl.errors import NoGuaranteeWarning
     from hierstl.ttlt.online import OnlineSynthesizer
 
     with pytest.warns(NoGuaranteeWarning, match="guarantees nothing"):
@@ -265,7 +261,8 @@ def test_empty_root_names_the_deepest_empty_tube():
 
 
 def test_initial_state_outside_a_nonempty_root_names_the_task():
-    from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
+    from hierstl.errors import NotSatisfiableError
+    from hierstl.ttlt.online import OnlineSynthesizer
 
     tree = _tree("G[0,inf) X & F[0,2] A & F[20,24] C")
     z0 = np.array([10.0, 0.5])  # can reach C in time, not A within 2 steps

@@ -8,19 +8,14 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from hierstl.errors import NotSatisfiableError, UnsupportedFormulaError
 from hierstl.hierarchy import HierarchicalController, closed_loop
 from hierstl.sets import Approximation, PolytopeUnion
 from hierstl.stl import parse
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
-from hierstl.ttlt import (
-    BackwardModel,
-    OperatorKind,
-    UnsupportedFormulaError,
-    construct,
-    explain_unsatisfiable,
-)
+from hierstl.ttlt import BackwardModel, OperatorKind, construct, explain_unsatisfiable
 from hierstl.ttlt.branches import disjunctive_branches
-from hierstl.ttlt.online import NotSatisfiableError, OnlineSynthesizer
+from hierstl.ttlt.online import OnlineSynthesizer
 from hierstl.ttlt.options import MAX_BRANCHES
 from hierstl.ttlt.plan import DisjunctionPlan
 
@@ -228,7 +223,7 @@ def test_overlap_with_fg_is_sound_and_flagged_inner(small_model):
 
 
 def test_overlaps_that_cannot_be_ordered_are_refused(small_model):
-    from hierstl.ttlt import OverlapError
+    from hierstl.errors import OverlapError
 
     R = ORDER_REGIONS
     with pytest.raises(OverlapError, match="an until"):

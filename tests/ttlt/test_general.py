@@ -9,12 +9,13 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from hierstl.errors import NotSatisfiableError, TreeTooLargeError
 from hierstl.examples.section5 import EPS, K, section5_systems
 from hierstl.hierarchy import HierarchicalController, closed_loop, initialize
 from hierstl.interface import paper_interface
 from hierstl.sets import Approximation
 from hierstl.stl import Always, And, Atom, Eventually, Interval, Or, Release, Until, parse
-from hierstl.ttlt import ModePlan, NotSatisfiableError, TreeTooLargeError, construct
+from hierstl.ttlt import ModePlan, construct
 from hierstl.ttlt.online import OnlineSynthesizer, membership_depth
 
 from ._shapes import SHAPES, Z0, regions
@@ -259,8 +260,9 @@ def test_unbounded_reach_is_the_fixpoint(small_model, text, bounded):
 
 
 def test_unbounded_reach_that_never_settles_raises(small_model):
+    from hierstl.errors import ConvergenceError
     from hierstl.sets import Polytope
-    from hierstl.ttlt import BackwardModel, ConvergenceError
+    from hierstl.ttlt import BackwardModel
 
     contracting = BackwardModel(0.5 * np.eye(2), B_PAPER, Polytope.box(V_LO, V_HI))
     with pytest.raises(ConvergenceError, match=r"subformula F\[0,inf\) S1.*30 iterations"):

@@ -6,12 +6,8 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog, minimize
 
-from hierstl.ttlt.online import (
-    InfeasibleStepError,
-    NotSatisfiableError,
-    OnlineSynthesizer,
-    Progress,
-)
+from hierstl.errors import InfeasibleStepError, NotSatisfiableError
+from hierstl.ttlt.online import OnlineSynthesizer, Progress
 
 from .conftest import A_PAPER, B_PAPER
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+from hierstl.errors import TreeTooLargeError
 from hierstl.stl import parse
-from hierstl.ttlt import MAX_HORIZON, TreeTooLargeError, construct
+from hierstl.ttlt import MAX_HORIZON, construct
 from hierstl.ttlt.size import horizon_steps, mode_estimate, sequenced_tube_count
 
 from ._limited import run_limited
