@@ -12,34 +12,28 @@ lines, lives here, where it is tested.
   measured once per book build and read back by every chapter) with :func:`includes`.
 * :func:`headline_results`: the computed box of the book's first page.
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
-* Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
-  bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
-  :func:`rtamt_robustness` (the rtamt cross-check of the STL chapter), :func:`entering_leaving`
-  (the times of the paper's Fig. 2), :func:`open_loop_disturbance_spread` (Definition 4.2 read
-  literally) and :func:`findings` (every claim of the paper checked in the book, in one table).
+* Recomputations the chapters show, one module per concern: the rtamt cross-check of the STL
+  chapter (``report.rtamt_peer``: :func:`rtamt_box_formula`, :func:`rtamt_robustness`); the
+  polygon tubes of Example 4.1 against the exact balls (``report.polygon_bounds``:
+  :func:`inscribed_polygon_bounds`, :func:`inscribed_tube_check`); perturbed signals and the
+  disturbance's open-loop spread (``report.perturbations``: :func:`perturbations_within`,
+  :func:`open_loop_disturbance_spread`, Definition 4.2 read literally); closed loops run and
+  tabulated (``report.closed_loops``: :func:`runs_from_starts`, :func:`closed_loop_table`,
+  :func:`entering_leaving` — the times of the paper's Fig. 2 —, :func:`sweep_table`); what the
+  tTLT construction builds and what it costs (``report.construction``:
+  :func:`construction_support`, :func:`construction_growth`); the Section V timings
+  (``report.timings``: :func:`section5_timings`, :func:`abstract_online_run`); and
+  :func:`findings` (every claim of the paper checked in the book, in one table).
 
 Nothing here is a typed-in result: every number is computed from the public API when called.
 """
 
-from .chapters import (
-    ConstructionGrowth,
-    Section5Timings,
-    abstract_online_run,
-    closed_loop_table,
-    construction_growth,
-    construction_support,
-    entering_leaving,
-    inscribed_polygon_bounds,
-    inscribed_tube_check,
-    open_loop_disturbance_spread,
-    perturbations_within,
-    rtamt_box_formula,
-    rtamt_robustness,
-    runs_from_starts,
-    section5_timings,
-    sweep_table,
+from .book_table import (
+    Link,
+    Table,
 )
-from .design import InputSetTradeoff, design_table, input_set_tradeoff, relation_monte_carlo
+from .closed_loops import closed_loop_table, entering_leaving, runs_from_starts, sweep_table
+from .construction import ConstructionGrowth, construction_growth, construction_support
 from .environment import (
     build_table,
     cpu_model,
@@ -56,11 +50,23 @@ from .findings import (
     lipschitz_counterexample,
 )
 from .headline import headline_results, stlpy_verdict
-from .table import (
-    Link,
-    Table,
+from .interface_design import (
+    InputSetTradeoff,
+    design_table,
+    input_set_tradeoff,
+    relation_monte_carlo,
 )
-from .timings import build_timings, clear_build_timings, includes
+from .perturbations import open_loop_disturbance_spread, perturbations_within
+from .polygon_bounds import inscribed_polygon_bounds, inscribed_tube_check
+from .rtamt_peer import rtamt_box_formula, rtamt_robustness
+from .timings import (
+    Section5Timings,
+    abstract_online_run,
+    build_timings,
+    clear_build_timings,
+    includes,
+    section5_timings,
+)
 from .toc import Chapter, TocError, chapter, chapters
 
 __all__ = [

@@ -17,7 +17,7 @@ import numpy as np
 
 from hierstl._validation import integer_at_least
 
-from .table import Table
+from .book_table import Table
 
 # --------------------------------------------------------------------------------------------
 # timings and the machine

@@ -7,8 +7,9 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
-from .chapters import entering_leaving, open_loop_disturbance_spread
-from .table import Link, Table
+from .book_table import Link, Table
+from .closed_loops import entering_leaving
+from .perturbations import open_loop_disturbance_spread
 from .toc import chapter
 
 # --------------------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .table import Table
+from .book_table import Table
 
 # --------------------------------------------------------------------------------------------
 # recomputations of the chapters
