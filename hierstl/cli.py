@@ -335,7 +335,8 @@ def _example41_figure(fig_dir: Path) -> list[Path]:
 def _book_pages(slugs: Sequence[str]) -> str:
     """``"chapter 6 (section5.html), chapter 5 (example41.html)"`` from ``book/_toc.yml``, or
     ``""`` outside a source checkout (no book to point at)."""
-    from hierstl.report import TocError, chapter
+    from hierstl.errors import TocError
+    from hierstl.report import chapter
 
     try:
         return ", ".join(f"{c.label} ({c.href})" for c in map(chapter, slugs))

@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -242,13 +241,6 @@ class InterfaceDesign:
     def K(self) -> np.ndarray:
         """The error-feedback gain of the designed interface."""
         return self.interface.K
-
-    @property
-    def epsilon(self) -> float:
-        """Deprecated spelling of :attr:`eps` (read-only; to be removed in the next release)."""
-        warnings.warn("InterfaceDesign.epsilon is deprecated; use InterfaceDesign.eps",
-                      DeprecationWarning, stacklevel=2)
-        return self.eps
 
     def _repr_html_(self) -> str:
         rows = [("ε", self.eps), ("U′ size", self.size), ("U′", type(self.U_prime).__name__),

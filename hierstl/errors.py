@@ -25,6 +25,10 @@ The exceptions, each with the builtin it also subclasses:
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
+* :class:`TocError` (``LookupError``): a chapter the book's table of contents does not list, or
+  a ``_toc.yml`` that cannot be read;
+* :class:`WorkBudgetError` (``RuntimeError``): an enumeration ran out of its work budget (the
+  general tTLT construction's count of modes; it turns it into :class:`TreeTooLargeError`);
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -51,9 +55,11 @@ __all__ = [
     "StlpyConversionError",
     "StlpySolverError",
     "TableError",
+    "TocError",
     "TreeTooLargeError",
     "UnboundedFormulaError",
     "UnsupportedFormulaError",
+    "WorkBudgetError",
 ]
 
 
@@ -252,3 +258,13 @@ class StlpyConversionError(HierstlError, ValueError):
 class StlpySolverError(HierstlError, ValueError):
     """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
     names the argument and what would work."""
+
+
+class TocError(HierstlError, LookupError):
+    """A chapter is not in the table of contents, or ``_toc.yml`` cannot be read."""
+
+
+class WorkBudgetError(HierstlError, RuntimeError):
+    """An enumeration ran out of its work budget. The general tTLT construction raises it while
+    counting the modes of pending obligations and turns it into :class:`TreeTooLargeError`
+    naming the subformula; it does not reach a caller of the public API."""

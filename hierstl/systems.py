@@ -12,14 +12,13 @@ All maps are *batched*: they act on arrays whose last axis is the state/input/di
 whose leading axes are arbitrary. Simulation (:mod:`hierstl.simulation`) is vectorized over runs
 (many disturbance realizations at once) and loops over time only.
 
-For convenience this module re-exports the names its users need with the systems: the affine
-record, the trajectory types and disturbance models of :mod:`hierstl.simulation`, the set
-queries of :mod:`hierstl.sets.queries` and the set checks of :mod:`hierstl._validation`.
+The affine record, the trajectory types and disturbance models and the set queries these
+systems use are imported from where they are defined (:mod:`hierstl.sets.affine`,
+:mod:`hierstl.simulation`, :mod:`hierstl.sets.queries`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,23 +32,14 @@ from hierstl._validation import (
     integer_at_least,
     readonly,
 )
-from hierstl.sets.affine import AffineDynamics
+from hierstl.sets.affine import AffineDynamics, BatchMap
 from hierstl.sets.queries import (
     SetLike,
     as_set,
     check_compact_set,
-    is_ball,
-    is_polytope,
-    sample_set,
-    set_contains,
-    set_dimension,
-    set_extreme_points,
     set_max_norm,
-    set_support,
-    set_support_points,
 )
 from hierstl.simulation import (
-    DISTURBANCE_KINDS,
     AbstractTrajectory,
     Trajectory,
     check_input_policy,
@@ -61,29 +51,7 @@ from hierstl.simulation import (
     validate_disturbances,
 )
 
-__all__ = [
-    "AbstractSystem",
-    "AbstractTrajectory",
-    "AffineDynamics",
-    "ConcreteSystem",
-    "DISTURBANCE_KINDS",
-    "Trajectory",
-    "as_set",
-    "check_compact_set",
-    "is_ball",
-    "is_polytope",
-    "sample_disturbances",
-    "sample_set",
-    "set_contains",
-    "set_dimension",
-    "set_extreme_points",
-    "set_max_norm",
-    "set_support",
-    "set_support_points",
-    "validate_disturbances",
-]
-
-BatchMap = Callable[..., np.ndarray]
+__all__ = ["AbstractSystem", "ConcreteSystem"]
 
 
 # ----------------------------------------------------------------------------------------------

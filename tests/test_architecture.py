@@ -11,7 +11,9 @@
 * no module-level import cycle anywhere in ``hierstl``;
 * imports go only downwards through the layers (:data:`LAYERS`); within a layer modules may
   import each other, except ``stl`` and ``sets``, which are each importable on their own; no
-  module inside the package imports the public face (``from hierstl import <not a module>``).
+  module inside the package imports the public face (``from hierstl import <not a module>``);
+* every exception and warning class is defined in ``hierstl/errors.py`` (:data:`ERRORS`), and no
+  other module lists one in its ``__all__`` (no re-export).
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
 error), and relative imports are resolved against the importing module.
@@ -20,6 +22,7 @@ error), and relative imports are resolved against the importing module.
 from __future__ import annotations
 
 import ast
+import builtins
 from collections.abc import Iterator
 from functools import cache
 from pathlib import Path
@@ -45,6 +48,8 @@ LAYERS: tuple[frozenset[str], ...] = (
 )
 #: The layer whose units may not import each other.
 SEPARATE_LAYER = 1
+#: The one module that defines exceptions and warnings.
+ERRORS = PACKAGE / "errors.py"
 
 
 def _modules() -> list[Path]:
@@ -496,3 +501,88 @@ def test_layers_cover_the_package():
     placed = [u for layer in LAYERS for u in layer]
     assert len(placed) == len(set(placed))
     assert not units - set(placed), f"modules in no layer: {sorted(units - set(placed))}"
+
+
+# --- exceptions ------------------------------------------------------------------------------
+
+#: The builtin exception and warning classes, by name.
+BUILTIN_EXCEPTIONS = frozenset(name for name, obj in vars(builtins).items()
+                               if isinstance(obj, type) and issubclass(obj, BaseException))
+
+
+def _base_name(node: ast.expr) -> str | None:
+    """``Name`` of a base class written ``Name`` or ``module.Name``."""
+    if isinstance(node, ast.Name):
+        return node.id
+    if isinstance(node, ast.Attribute):
+        return node.attr
+    return None
+
+
+def _exception_classes(trees: dict[str, ast.Module]) -> dict[str, list[tuple[int, str]]]:
+    """``file -> [(line, class)]`` of every class that derives, directly or through other classes
+    of ``trees``, from a builtin exception or warning (bases compared by name)."""
+    classes = [(file, node) for file, tree in trees.items() for node in ast.walk(tree)
+               if isinstance(node, ast.ClassDef)]
+    known = set(BUILTIN_EXCEPTIONS)
+    grew = True
+    while grew:  # a class deriving from an exception class found so far is one too
+        grew = False
+        for _, node in classes:
+            if node.name not in known and any(_base_name(b) in known for b in node.bases):
+                known.add(node.name)
+                grew = True
+    found: dict[str, list[tuple[int, str]]] = {}
+    for file, node in classes:
+        if any(_base_name(b) in known for b in node.bases):
+            found.setdefault(file, []).append((node.lineno, node.name))
+    return found
+
+
+def _reexported_errors(tree: ast.Module) -> list[str]:
+    """Names a module imports from ``hierstl.errors`` and lists in its ``__all__``."""
+    imported = {alias.asname or alias.name for node in ast.walk(tree)
+                if isinstance(node, ast.ImportFrom) and node.module == "hierstl.errors"
+                for alias in node.names}
+    listed: set[str] = set()
+    for node in tree.body:
+        if (isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "__all__"
+                                                 for t in node.targets)
+                and isinstance(node.value, (ast.List, ast.Tuple))):
+            listed |= {e.value for e in node.value.elts if isinstance(e, ast.Constant)}
+    return sorted(imported & listed)
+
+
+def test_every_exception_is_defined_in_errors():
+    trees = {str(p.relative_to(PACKAGE.parent)): _tree(p) for p in MODULES}
+    found = _exception_classes(trees)
+    assert found.get(str(ERRORS.relative_to(PACKAGE.parent))), "hierstl/errors.py defines none"
+    outside = [f"{file}:{line} class {name}" for file, classes in sorted(found.items())
+               if file != str(ERRORS.relative_to(PACKAGE.parent)) for line, name in classes]
+    assert not outside, ("exception classes outside hierstl/errors.py (define them there, at "
+                         "the end): " + "; ".join(outside))
+
+
+@pytest.mark.parametrize("path", MODULES, ids=IDS)
+def test_no_module_reexports_an_error(path):
+    again = _reexported_errors(_tree(path))
+    assert not again, (f"{path.relative_to(PACKAGE.parent)} lists error classes of hierstl.errors "
+                       f"in its __all__ (import them from hierstl.errors instead): {again}")
+
+
+def test_the_exception_rules_see_violations():
+    """The rules themselves: a class deriving from a builtin exception, from ``module.Error``
+    or, through another class, from an exception is found; a plain class is not; a re-export
+    in ``__all__`` is found, a mere import is not."""
+    trees = {"a.py": ast.parse("class A(ValueError):\n    pass\n"
+                               "class B(A, object):\n    pass\n"
+                               "class Plain:\n    pass\n"),
+             "b.py": ast.parse("import a\nclass C(a.B):\n    pass\n"
+                               "class W(UserWarning):\n    pass\n"
+                               "class D(Plain):\n    pass\n")}
+    assert _exception_classes(trees) == {"a.py": [(1, "A"), (3, "B")],
+                                         "b.py": [(2, "C"), (4, "W")]}
+    tree = ast.parse("from hierstl.errors import GridError, ParseError\n"
+                     "__all__ = ['GridError', 'run']\n")
+    assert _reexported_errors(tree) == ["GridError"]
+    assert _reexported_errors(ast.parse("from hierstl.errors import GridError\n")) == []

@@ -10,13 +10,11 @@ import pytest
 from bad_input_support import BOX, culprit_named, expect
 
 from hierstl.sets import Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import (
     parse,
 )
-from hierstl.systems import (
-    AbstractSystem,
-    AffineDynamics,
-)
+from hierstl.systems import AbstractSystem
 
 
 def test_milp_unsatisfiable_specification_names_subformula_and_step():

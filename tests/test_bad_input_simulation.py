@@ -10,13 +10,9 @@ import pytest
 from bad_input_support import BOX, W, expect, f_sum, h_identity
 
 from hierstl.sets import PolytopeUnion
-from hierstl.systems import (
-    ConcreteSystem,
-    sample_disturbances,
-    set_contains,
-    set_support,
-    validate_disturbances,
-)
+from hierstl.sets.queries import set_contains, set_support
+from hierstl.simulation import sample_disturbances, validate_disturbances
+from hierstl.systems import ConcreteSystem
 
 
 @pytest.fixture(scope="module")

@@ -10,11 +10,8 @@ import pytest
 from bad_input_support import BOX, BOX3, FAILED, HALF_PLANE, W, expect, f_sum, h_identity
 
 from hierstl.sets import Polytope, PolytopeUnion
-from hierstl.systems import (
-    AbstractSystem,
-    AffineDynamics,
-    ConcreteSystem,
-)
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 
 @pytest.fixture(scope="module")

@@ -27,7 +27,8 @@ from hierstl.relation import (
     check_theorem31,
 )
 from hierstl.sets import Polytope
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 SQ2 = math.sqrt(2)
 
@@ -66,16 +67,6 @@ def test_example41_design_is_optimal_and_certified():
     assert m.eps == pytest.approx(0.2, abs=1e-6)  # deadbeat K = 3I: e⁺ = w
     np.testing.assert_allclose(m.K, 3 * np.eye(2), atol=1e-3)
     assert "design" in str(d)
-
-
-def test_epsilon_is_a_deprecated_read_only_alias_of_eps():
-    con, ab, _ = example41_systems()
-    d = design_min_epsilon(con, ab, kind="ball")
-    with pytest.warns(DeprecationWarning, match=r"epsilon is deprecated; use InterfaceDesign\.eps"):
-        old = d.epsilon
-    assert old == d.eps
-    with pytest.raises(AttributeError):
-        d.epsilon = 1.0
 
 
 @settings(max_examples=15)

@@ -23,7 +23,7 @@ from hierstl.hierarchy import (
     initialize,
 )
 from hierstl.sets import Approximation, Ball, Polytope, PolytopeUnion
-from hierstl.systems import set_contains
+from hierstl.sets.queries import set_contains
 
 
 @pytest.fixture(scope="module")

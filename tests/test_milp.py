@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from hierstl.errors import MilpError, MilpInfeasibleError, UnboundedFormulaError
 from hierstl.milp import MilpController, StlMilp, milp_initialize
 from hierstl.sets import Approximation, Ball, Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import (
     AffineFunction,
     Always,
@@ -26,7 +27,7 @@ from hierstl.stl import (
     Release,
     Until,
 )
-from hierstl.systems import AbstractSystem, AffineDynamics
+from hierstl.systems import AbstractSystem
 
 BOX = np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]])
 

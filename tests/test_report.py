@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hierstl import report
+from hierstl.errors import TocError
 from hierstl.report import Link, Table
 
 cells = st.text(alphabet=st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")),
@@ -251,7 +252,7 @@ def test_chapters_are_numbered_as_the_toc_lists_them(tmp_path):
                    ("api/b", "2.2", "section 2.2"), ("third", "3", "chapter 3")]
     assert report.chapter("second", tmp_path).title == "Second $\\varphi$"
     assert report.chapter("third", tmp_path).href == "third.html"
-    with pytest.raises(report.TocError, match="'missing' is not in _toc.yml; it lists intro"):
+    with pytest.raises(TocError, match="'missing' is not in _toc.yml; it lists intro"):
         report.chapter("missing", tmp_path)
     with pytest.raises(LookupError):
         report.chapter("missing", tmp_path)

@@ -6,14 +6,10 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from hierstl.sets import Ball, Polytope
-from hierstl.systems import (
-    AbstractSystem,
-    AffineDynamics,
-    ConcreteSystem,
-    sample_disturbances,
-    set_max_norm,
-    validate_disturbances,
-)
+from hierstl.sets.affine import AffineDynamics
+from hierstl.sets.queries import set_max_norm
+from hierstl.simulation import sample_disturbances, validate_disturbances
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 BOX_U = Polytope.box([-3.5, -3.5], [3.5, 3.5])
 BOX_W = Polytope.box([-0.2, -0.2], [0.2, 0.2])
@@ -199,7 +195,7 @@ def test_abstract_simulation():
 def test_set_helpers_match_vertex_oracles(points, seed):
     from scipy.spatial import ConvexHull, QhullError
 
-    from hierstl.systems import as_set, set_contains, set_support, set_support_points
+    from hierstl.sets.queries import as_set, set_contains, set_support, set_support_points
 
     P = np.array(points)
     try:
@@ -249,7 +245,7 @@ def test_set_contains_columnwise_is_the_matrix_formula(n, m, tol, seed):
     """The columnwise membership (n ≤ 8) and the matrix branch (n > 8) agree with the
     facet test A p ≤ b + tol written as a matrix product, off the rounding boundary."""
     from hierstl.sets import PolytopeUnion
-    from hierstl.systems import set_contains
+    from hierstl.sets.queries import set_contains
 
     rng = np.random.default_rng(seed)
     P1 = Polytope.box(-rng.uniform(0.5, 2, n), rng.uniform(0.5, 2, n))

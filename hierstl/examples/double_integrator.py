@@ -56,7 +56,8 @@ from hierstl._html import html_dataclass_table, html_title
 from hierstl._validation import number_at_least
 from hierstl.interface import AffineInterface
 from hierstl.sets import Polytope
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .scenario import ScenarioWithInitialState
 

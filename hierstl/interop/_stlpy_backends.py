@@ -385,7 +385,8 @@ def open_loop_runs(setup: ScenarioSetup, bench: Any, useq: np.ndarray, n_runs: i
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
     """Inputs ``useq`` (T, n_u) applied open loop to ``n_runs`` disturbed runs of stlpy's
     system: (x, u, stlpy robustness, u ∈ U per run, seconds of the simulation)."""
-    from hierstl.systems import sample_disturbances, set_contains
+    from hierstl.sets.queries import set_contains
+    from hierstl.simulation import sample_disturbances
 
     sys = bench.GetSystem()
     n_x, n_u = len(setup.x0), len(setup.u_min)
@@ -410,7 +411,8 @@ def open_loop_runs(setup: ScenarioSetup, bench: Any, useq: np.ndarray, n_runs: i
 
 
 def _direct_job(prob: _Problem, n_runs: int, seed: int, disturbances: str) -> dict:
-    from hierstl.systems import sample_disturbances, set_contains
+    from hierstl.sets.queries import set_contains
+    from hierstl.simulation import sample_disturbances
     from hierstl.ttlt import construct_concrete
     from hierstl.ttlt.online import OnlineSynthesizer
 
@@ -516,7 +518,8 @@ def _mpc_runs(setup: ScenarioSetup, bench: Any, solver: Any, u_plan: np.ndarray,
     the MICP re-solved (warm start: the previous solution); when a re-plan finds nothing the
     previous plan's input is applied (counted). w̄ = 0: all runs are the same realization, so
     one is computed and repeated."""
-    from hierstl.systems import sample_disturbances, set_contains
+    from hierstl.sets.queries import set_contains
+    from hierstl.simulation import sample_disturbances
 
     T = solver.T - 1
     sys = bench.GetSystem()

@@ -43,7 +43,8 @@ from hierstl.examples.double_integrator import (
 from hierstl.examples.unicycle import Unicycle
 from hierstl.interface import AffineInterface
 from hierstl.sets import Polytope
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 __all__ = ["StlpyTrackingDesign", "design_stlpy_tracking", "system_from_stlpy"]
 

@@ -67,7 +67,7 @@ from .timings import (
     includes,
     section5_timings,
 )
-from .toc import Chapter, TocError, chapter, chapters
+from .toc import Chapter, chapter, chapters
 
 __all__ = [
     "Chapter",
@@ -76,7 +76,6 @@ __all__ = [
     "Link",
     "Section5Timings",
     "Table",
-    "TocError",
     "abstract_online_run",
     "build_table",
     "build_timings",

@@ -20,16 +20,12 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from hierstl.errors import HierstlError
+from hierstl.errors import TocError
 
-__all__ = ["BOOK_DIR", "Chapter", "TocError", "chapter", "chapters"]
+__all__ = ["BOOK_DIR", "Chapter", "chapter", "chapters"]
 
 #: The book's source folder (``book/`` next to the package in a source checkout).
 BOOK_DIR = Path(__file__).resolve().parents[2] / "book"
-
-
-class TocError(HierstlError, LookupError):
-    """A chapter is not in the table of contents, or ``_toc.yml`` cannot be read."""
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from hierstl._validation import as_matrix, as_vector, check_map_output, readonly
 
 from .queries import as_set, check_compact_set
 
-__all__ = ["AffineDynamics"]
+__all__ = ["AffineDynamics", "BatchMap"]
 
 BatchMap = Callable[..., np.ndarray]
 SetLike = Any

@@ -25,10 +25,9 @@ from .model import BackwardModel
 from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
 from .plan import DisjunctionPlan, ModePlan, Plan, TaskPlan
 from .size import MAX_HORIZON
-from .tree import EMPTY, TTLT, Operator, OperatorKind, Tube, piece_count
+from .tree import TTLT, Operator, OperatorKind, Tube, piece_count
 
 __all__ = [
-    "EMPTY",
     "MAX_BRANCHES",
     "MAX_HORIZON",
     "MAX_TUBES",

@@ -59,7 +59,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from hierstl._memo import IdentityMemo
-from hierstl.errors import ConvergenceError, TreeTooLargeError, UnsupportedFormulaError
+from hierstl.errors import (
+    ConvergenceError,
+    TreeTooLargeError,
+    UnsupportedFormulaError,
+    WorkBudgetError,
+)
 from hierstl.sets import Approximation, combine
 from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, format_formula
 
@@ -75,9 +80,6 @@ __all__ = ["MAX_TUBES", "FormulaNodes", "ModeTubes", "Node", "build_modes"]
 #: when the estimate exceeds ``max_tubes`` (a few tenths of a second).
 WORK_BUDGET = 60_000
 
-
-class _BudgetExceeded(Exception):
-    """The symbolic enumeration of the modes ran out of its work budget."""
 
 Obligation = tuple[int, int]  # (node index, activation step)
 Mode = frozenset  # of Obligation
@@ -290,7 +292,7 @@ class _Progression:
                     nxt.append(_Alt(leaves, x.residual | y.residual))
             self.work += len(nxt) ** 2 // 8  # pruning
             if self.work > self.budget:
-                raise _BudgetExceeded
+                raise WorkBudgetError
             acc = _prune(nxt)
         return acc
 
@@ -399,7 +401,7 @@ def build_modes(formula: Formula, model: BackwardModel, bd: ConstructionEngine, 
         prog.budget = WORK_BUDGET
     try:
         modes, alts, count = _forward_modes(prog, T, cap)
-    except _BudgetExceeded:
+    except WorkBudgetError:
         assert estimate is not None
         raise TreeTooLargeError(
             f"{estimate.describe()}: the general construction needs up to "

@@ -36,7 +36,7 @@ from typing import Any
 
 from hierstl.sets import Approximation, Polytope, PolytopeUnion
 
-__all__ = ["EMPTY", "TTLT", "Operator", "OperatorKind", "Tube", "empty_set", "is_whole_space",
+__all__ = ["TTLT", "Operator", "OperatorKind", "Tube", "empty_set", "is_whole_space",
            "piece_count", "tube_set", "whole_space"]
 
 
@@ -80,7 +80,7 @@ def is_whole_space(s: Any) -> bool:
 
 def tube_set(s: Any, dim: int) -> PolytopeUnion:
     """``s`` as a tube set: a union unchanged, a polytope as a one-piece union, ``None`` (no
-    constraint) as :func:`whole_space`, :data:`EMPTY` as :func:`empty_set`.
+    constraint) as :func:`whole_space`.
 
     Parameters
     ----------
@@ -104,8 +104,6 @@ def tube_set(s: Any, dim: int) -> PolytopeUnion:
         return PolytopeUnion((s,), s.dim, s.approximation)
     if s is None:
         return whole_space(dim)
-    if s is EMPTY:
-        return empty_set(dim)
     raise TypeError(f"a tube set is a PolytopeUnion (or a Polytope, or None for the whole "
                     f"space), got {type(s).__name__}")
 
@@ -399,17 +397,6 @@ class Tube:
                 ax.fill(v[:, 0], v[:, 1], **kw)
         ax.set_title(f"{self.label} at {'k' if self.time_base == 'absolute' else 's'}={step}")
         return ax
-
-
-class _Empty:
-    """The former "no set stored" marker, kept so that old imports work: :meth:`Tube.at`
-    returns :func:`empty_set` instead, and :func:`tube_set` converts it to that."""
-
-    def __repr__(self) -> str:
-        return "EMPTY"
-
-
-EMPTY = _Empty()
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,8 @@ from hierstl.relation import (
     literal_admissibility_witness,
 )
 from hierstl.sets import Polytope
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from ._support import resim_u
 

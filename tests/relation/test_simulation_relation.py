@@ -19,7 +19,8 @@ from hierstl.relation import (
     check_relation,
 )
 from hierstl.sets import Ball, Polytope
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from ._support import SQ2
 

@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 from hierstl.errors import NotSatisfiableError, UnsupportedFormulaError
 from hierstl.hierarchy import HierarchicalController, closed_loop
 from hierstl.sets import Approximation, PolytopeUnion
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import parse
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.systems import AbstractSystem, ConcreteSystem
 from hierstl.ttlt import BackwardModel, OperatorKind, construct, explain_unsatisfiable
 from hierstl.ttlt.branches import disjunctive_branches
 from hierstl.ttlt.online import OnlineSynthesizer

@@ -19,7 +19,8 @@ OVERLAPPING = """
 from hierstl.examples.section5 import section5
 from hierstl.sets import Polytope
 from hierstl.stl import parse
-from hierstl.ttlt import TreeTooLargeError, construct_abstract
+from hierstl.errors import TreeTooLargeError
+from hierstl.ttlt import construct_abstract
 sc = section5()
 R = dict(sc.regions)
 n = {n}
@@ -40,7 +41,8 @@ def test_a_long_window_is_refused_at_once_by_the_horizon_cap():
     out = run_limited("""
         from hierstl.examples.section5 import section5
         from hierstl.stl import parse
-        from hierstl.ttlt import TreeTooLargeError, construct_abstract
+        from hierstl.errors import TreeTooLargeError
+        from hierstl.ttlt import construct_abstract
         sc = section5()
         for text in ("F[0,1e7] S1", "G[0,1e9] S2", "G[0,inf)(X & !O) & F[0,1e9] S1",
                      "G[0,1e300] S1"):
