@@ -23,6 +23,7 @@ import numpy as np
 
 from hierstl.report import median_seconds
 from hierstl.sets import Polytope, PolytopeUnion, Predecessor, backward_reachable_tube
+from hierstl.sets.affine import AffineDynamics
 
 A = np.array([[1.0, 0.01], [0.0, 1.0]])
 B = 0.5 * np.eye(2)
@@ -69,7 +70,7 @@ def run() -> list[dict]:
 
     # 1. one-step Pre of a union of 20 polygons
     union = _random_union(20)
-    pre = Predecessor(A, B, U)
+    pre = Predecessor(AffineDynamics(A, B), U)
     ours_s, ours = _median_time(lambda: pre(union), 21)
     peer_s, peer = _median_time(lambda: [_peer_pre(pc, p) for p in union.pieces], 3)
     diff = max(

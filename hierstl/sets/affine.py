@@ -1,10 +1,11 @@
 """The affine model ``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x`` (Eqs. (1) and (3)).
 
 One record of the structured dynamics, shared by the systems (:mod:`hierstl.systems`), the
-controlled predecessor of the set layer (:meth:`hierstl.sets.reach.Predecessor.from_dynamics`)
-and the tTLT. ``p`` is an optional nonlinearity with a compact set ``nonlinearity_bound`` that
-contains ``p(x)`` for every ``x`` (Section V: ``p(x) = 0.1 sin(x) ∈ [−0.1, 0.1]²``). It lives in
-the set layer so that the set layer stays importable on its own.
+controlled predecessor of the set layer (:class:`hierstl.sets.reach.Predecessor` holds it) and
+the tTLT (:class:`hierstl.ttlt.model.BackwardModel` holds its affine part). ``p`` is an optional
+nonlinearity with a compact set ``nonlinearity_bound`` that contains ``p(x)`` for every ``x``
+(Section V: ``p(x) = 0.1 sin(x) ∈ [−0.1, 0.1]²``). It lives in the set layer so that the set
+layer stays importable on its own.
 """
 
 from __future__ import annotations
@@ -105,6 +106,18 @@ class AffineDynamics:
                 )
         elif self.nonlinearity_bound is not None:
             raise ValueError("argument nonlinearity_bound: given without a nonlinearity")
+
+    def without_nonlinearity(self) -> AffineDynamics:
+        """The affine part ``x⁺ = A x + B u + E w + c``, ``y = C x`` (this record if it has no
+        ``p``).
+
+        Returns
+        -------
+        AffineDynamics
+        """
+        if self.nonlinearity is None:
+            return self
+        return AffineDynamics(self.A, self.B, self.E, self.c, self.C)
 
     @property
     def n_x(self) -> int:

@@ -4,7 +4,7 @@ Dynamics ``x⁺ = A x + B u + E w + c (+ p(x))`` (the record
 :class:`~hierstl.sets.affine.AffineDynamics`) with ``u ∈ U`` (polytope or ball), ``w ∈ W``
 (polytope or ball, ``None`` meaning ``W = {0}``) and an optional bounded nonlinearity
 ``p(x) ∈ P`` for all ``x`` (Section V: ``0.1·sin(x) ∈ [−0.1, 0.1]²``). The operator
-:class:`Predecessor` holds the dynamics and the sets once (``Predecessor.from_dynamics(dyn, U,
+:class:`Predecessor` holds the dynamics and the sets once (``Predecessor(dyn, U,
 W)``); :func:`backward_reachable_tube` and :func:`maximal_controlled_invariant` take it.
 
 The robust controlled predecessor is
@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import as_matrix, as_vector, integer_at_least
+from hierstl._validation import integer_at_least
 from hierstl.errors import ConvergenceError
 
 from . import _polytope_construction as construction
@@ -63,76 +63,72 @@ def _scaled_orthogonal(M: np.ndarray) -> float | None:
 class Predecessor:
     """The operator ``S ↦ Pre(S)`` for fixed dynamics and sets (precomputes ``−B U``, ``E W``).
 
+    The dynamics are the one affine record (:class:`~hierstl.sets.affine.AffineDynamics`,
+    validated there); the operator adds the sets.
+
     Parameters
     ----------
-    A, B
-        State matrix ``(n, n)`` and input matrix ``(n, m)``.
-    U
-        Input set (:class:`Polytope` or :class:`Ball` of dimension ``m``).
-    W
-        Disturbance set (Polytope or Ball of dimension ``q``) or ``None`` for ``W = {0}``.
-    E
-        Disturbance matrix ``(n, q)``; identity by default (then ``q = n``).
-    c
-        Constant drift ``(n,)``.
-    nonlinearity_bound
-        A polytope ``P ⊂ ℝⁿ`` with ``p(x) ∈ P`` for every ``x``, or ``None``.
-    ball_facets
+    dynamics : AffineDynamics
+        ``x⁺ = A x + B u + E w + c + p(x)``: ``A, B, E, c`` and, if the record has a
+        nonlinearity ``p``, its bound (its output map ``C`` plays no part).
+    U : Polytope or Ball
+        Input set of dimension ``m``.
+    W : Polytope, Ball or None
+        Disturbance set of dimension ``l`` (the columns of ``E``), or ``None`` for ``W = {0}``.
+    nonlinearity_bound : Polytope or None
+        A polytope ``P ⊂ ℝⁿ`` with ``p(x) ∈ P`` for every ``x``, for dynamics whose ``p`` is known
+        only by this bound; default: the record's own bound (giving both is refused).
+    ball_facets : int
         Number of facets of the inscribed polygon replacing a ball ``U``.
 
     Raises
     ------
     TypeError
-        If ``U`` or ``W`` is not a Polytope or Ball.
+        If ``dynamics`` is not an :class:`~hierstl.sets.affine.AffineDynamics`, or ``U`` or
+        ``W`` is not a Polytope or Ball.
     ValueError
-        If a shape disagrees, an entry is not finite, ``W`` is empty, or the nonlinearity
-        bound is not a nonempty bounded polytope of the state dimension.
+        If a dimension disagrees, ``W`` is empty, or the nonlinearity bound is given twice or is
+        not a nonempty bounded polytope of the state dimension.
     """
 
-    A: Any
-    B: Any
+    dynamics: AffineDynamics
     U: Polytope | Ball
     W: Polytope | Ball | None = None
-    E: Any = None
-    c: Any = None
     nonlinearity_bound: Polytope | None = None
     ball_facets: int = 64
     _pre: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        A = as_matrix(self.A, "Pre: A")
-        n = A.shape[0]
-        if A.shape != (n, n):
-            raise ValueError(f"Pre: A must be square, got shape {A.shape}")
+        dyn = self.dynamics
+        if not isinstance(dyn, AffineDynamics):
+            raise TypeError(f"Pre: dynamics must be an AffineDynamics, got {type(dyn).__name__}")
+        n = dyn.n_x
         if not isinstance(self.U, Polytope | Ball):
             raise TypeError(f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}")
         m = self.U.dim
-        B = as_matrix(self.B, "Pre: B", rows=n)
-        if B.shape[1] != m:
+        if dyn.n_u != m:
             raise ValueError(
-                f"Pre: U has dimension {m} but B has shape {B.shape} ({B.shape[1]} inputs)"
+                f"Pre: U has dimension {m} but B has shape {dyn.B.shape} ({dyn.n_u} inputs)"
             )
-        c = np.zeros(n) if self.c is None else as_vector(self.c, "Pre: c", n)
-        E = None
         if self.W is not None:
             if not isinstance(self.W, Polytope | Ball):
                 raise TypeError(
                     f"Pre: W must be a Polytope, Ball or None, got {type(self.W).__name__}"
                 )
-            q = self.W.dim
-            E = np.eye(n) if self.E is None else as_matrix(self.E, "Pre: E", rows=n, cols=q)
-            if self.E is None and q != n:
-                raise ValueError(f"Pre: W has dimension {q} but the state has {n}; give E")
-        elif self.E is not None:
-            E = as_matrix(self.E, "Pre: E", rows=n)
+            if self.W.dim != dyn.n_w:
+                raise ValueError(f"Pre: W has dimension {self.W.dim} but E has {dyn.n_w} columns "
+                                 f"(the state has {n}); give E")
         P = self.nonlinearity_bound
+        if dyn.nonlinearity_bound is not None:
+            if P is not None:
+                raise ValueError("Pre: nonlinearity_bound given twice (the dynamics carry one)")
+            P = dyn.nonlinearity_bound
+            object.__setattr__(self, "nonlinearity_bound", P)
         if P is not None:
             if not isinstance(P, Polytope) or P.dim != n:
                 raise ValueError(f"Pre: nonlinearity_bound must be a Polytope of dimension {n}")
             if not P.is_bounded() or P.is_empty():
                 raise ValueError("Pre: nonlinearity_bound must be a nonempty bounded polytope")
-        for name, val in (("A", A), ("B", B), ("E", E), ("c", c)):
-            object.__setattr__(self, name, val)
 
         # input set as a polytope, and its image −B U
         flags: list[Approximation] = []
@@ -141,7 +137,7 @@ class Predecessor:
         else:
             Upoly = self.U
         flags.append(Upoly.approximation)
-        negBU = Upoly.affine_image(-B) if not Upoly.is_empty() else None
+        negBU = Upoly.affine_image(-dyn.B) if not Upoly.is_empty() else None
         # disturbance: flipped flags, plus INNER for the nonlinearity treatment
         disturbed = False
         if self.W is not None:
@@ -159,40 +155,25 @@ class Predecessor:
             flags.append(combine(flip(P.approximation), Approximation.INNER))
         self._pre.update(n=n, negBU=negBU, flag=combine(flags), disturbed=disturbed)
 
-    @classmethod
-    def from_dynamics(
-        cls, dynamics: AffineDynamics, U: Polytope | Ball, W: Polytope | Ball | None = None, *,
-        ball_facets: int = 64,
-    ) -> Predecessor:
-        """The operator for the affine record ``x⁺ = A x + B u + E w + c + p(x)``.
+    @property
+    def A(self) -> np.ndarray:
+        """State matrix ``A`` of the record."""
+        return self.dynamics.A
 
-        Parameters
-        ----------
-        dynamics : AffineDynamics
-            ``A, B, E, c`` and the bound of ``p`` (its output map ``C`` plays no part).
-        U : Polytope or Ball
-            Input set.
-        W : Polytope, Ball or None
-            Disturbance set (``None``: ``W = {0}``).
-        ball_facets : int
-            Facets of the inscribed polygon replacing a ball ``U``.
+    @property
+    def B(self) -> np.ndarray:
+        """Input matrix ``B`` of the record."""
+        return self.dynamics.B
 
-        Returns
-        -------
-        Predecessor
+    @property
+    def E(self) -> np.ndarray:
+        """Disturbance matrix ``E`` of the record."""
+        return self.dynamics.E
 
-        Raises
-        ------
-        TypeError
-            If ``dynamics`` is not an :class:`~hierstl.sets.affine.AffineDynamics`.
-        ValueError
-            As the constructor (e.g. a ball-shaped nonlinearity bound).
-        """
-        if not isinstance(dynamics, AffineDynamics):
-            raise TypeError(f"Pre: dynamics must be an AffineDynamics, got "
-                            f"{type(dynamics).__name__}")
-        return cls(dynamics.A, dynamics.B, U, W, dynamics.E if W is not None else None,
-                   dynamics.c, dynamics.nonlinearity_bound, ball_facets)
+    @property
+    def c(self) -> np.ndarray:
+        """Constant drift ``c`` of the record."""
+        return self.dynamics.c
 
     @property
     def dim(self) -> int:
@@ -396,7 +377,10 @@ def controlled_predecessor(
     ----------
     target
         A :class:`Polytope`, :class:`PolytopeUnion` or (closed form) :class:`Ball`.
-    A, B, U, W, E, c, nonlinearity_bound, ball_facets
+    A, B, E, c
+        The matrices of :class:`~hierstl.sets.affine.AffineDynamics` (``E`` default identity,
+        ``c`` default 0), validated by that record.
+    U, W, nonlinearity_bound, ball_facets
         See :class:`Predecessor`.
     method, union_method
         See :meth:`Predecessor.__call__`.
@@ -406,7 +390,11 @@ def controlled_predecessor(
     Polytope, PolytopeUnion or Ball
         The predecessor, with its :class:`Approximation` flag.
     """
-    op = Predecessor(A, B, U, W, E, c, nonlinearity_bound, ball_facets)
+    try:
+        dynamics = AffineDynamics(A, B, E, c)
+    except (TypeError, ValueError) as exc:
+        raise type(exc)(f"Pre: {exc}") from None
+    op = Predecessor(dynamics, U, W, nonlinearity_bound, ball_facets)
     return op(target, method=method, union_method=union_method)
 
 
@@ -424,7 +412,7 @@ def _operator(pre: Any, who: str) -> Predecessor:
     if isinstance(pre, Predecessor):
         return pre
     if isinstance(pre, AffineDynamics):
-        raise TypeError(f"{who}: give the operator, Predecessor.from_dynamics(dynamics, U, W), "
+        raise TypeError(f"{who}: give the operator, Predecessor(dynamics, U, W), "
                         "not the bare dynamics (the sets U and W belong to it)")
     raise TypeError(f"{who}: pre must be a Predecessor, got {type(pre).__name__}")
 
@@ -455,8 +443,8 @@ def backward_reachable_tube(
     steps
         Number of backward steps (≥ 0).
     pre
-        The operator (dynamics, ``U``, ``W``): :class:`Predecessor` or
-        :meth:`Predecessor.from_dynamics`.
+        The operator (dynamics, ``U``, ``W``): :class:`Predecessor`
+        (``Predecessor(dynamics, U, W)``).
     constraint
         State constraint (polytope or union), or ``None``.
     within
@@ -605,8 +593,8 @@ def maximal_controlled_invariant(
     S
         The constraint set (Polytope or union).
     pre
-        The operator (dynamics, ``U``, ``W``): :class:`Predecessor` or
-        :meth:`Predecessor.from_dynamics`.
+        The operator (dynamics, ``U``, ``W``): :class:`Predecessor`
+        (``Predecessor(dynamics, U, W)``).
     max_iter
         Iteration cap.
     tol

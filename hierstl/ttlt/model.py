@@ -1,7 +1,7 @@
 """The model of backward reachability (data of Pre, used by every tTLT construction).
 
 x⁺ = A x + B u + E w + c + p(x), y = C x; the predecessor operator of :mod:`hierstl.sets`
-(Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : f(x, u, w) ∈ Ω}, ``/work/shared/notes/ttlt.md``) is built from it.
+(Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : f(x, u, w) ∈ Ω}, ``docs/ttlt.md``) is built from it.
 For the abstract system Σ′ of (3) W = {0} and p = 0; for the concrete Σ of (1) p(x) is bounded
 and treated as an extra disturbance.
 """
@@ -9,7 +9,7 @@ and treated as an extra disturbance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,57 +25,87 @@ from hierstl.sets.affine import AffineDynamics
 class BackwardModel:
     """The data of backward reachability: x⁺ = A x + B u + E w + c + p(x), y = C x.
 
+    The matrices are the one affine record (:class:`hierstl.sets.affine.AffineDynamics`,
+    validated there); the model adds the sets, the sampling and the kind.
+
     Parameters
     ----------
-    A, B, C, E, c
-        Matrices (E, c optional; C default identity).
-    U
-        Input set (Polytope or Ball).
-    W
+    dynamics : AffineDynamics
+        ``A, B, E, c, C``. A record with a nonlinearity ``p`` is kept as its affine part
+        (:meth:`~hierstl.sets.affine.AffineDynamics.without_nonlinearity`) and its bound as
+        ``nonlinearity_bound``.
+    U : Polytope or Ball
+        Input set.
+    W : Polytope, Ball or None
         Disturbance set or ``None`` (deterministic).
-    nonlinearity_bound
-        Polytope containing p(x) for every x, or ``None``.
-    sampling_period
+    nonlinearity_bound : Polytope or None
+        Polytope containing p(x) for every x, or ``None`` (default: the record's own bound).
+    sampling_period : float
         τ_{k+1} − τ_k (windows are converted to steps with it).
-    kind
+    kind : str
         ``"abstract"`` or ``"concrete"`` (for display and the guarantee text).
+
+    Raises
+    ------
+    TypeError
+        If ``dynamics`` is not an :class:`~hierstl.sets.affine.AffineDynamics`.
+    ValueError
+        If ``U`` does not match ``B``, the bound is given twice, the sampling period is not
+        positive or ``kind`` is unknown.
     """
 
-    A: Any
-    B: Any
+    dynamics: AffineDynamics
     U: Polytope | Ball
     W: Polytope | Ball | None = None
-    E: Any = None
-    c: Any = None
-    C: Any = None
     nonlinearity_bound: Polytope | None = None
     sampling_period: float = 1.0
     kind: str = "abstract"
-    #: The one record of the affine model (:class:`hierstl.sets.affine.AffineDynamics`, without
-    #: p, whose bound enters as ``nonlinearity_bound``); ``A, B, C, c`` are its arrays.
-    dynamics: AffineDynamics = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        try:
-            dyn = AffineDynamics(self.A, self.B, self.E, self.c, self.C)
-        except (TypeError, ValueError) as exc:
-            raise type(exc)(f"BackwardModel: {exc}") from None
-        object.__setattr__(self, "dynamics", dyn)
-        A, B, C, c = dyn.A, dyn.B, dyn.C, dyn.c  # validated once, by the record
-        E = None if self.E is None else np.array(dyn.E)
+        dyn = self.dynamics
+        if not isinstance(dyn, AffineDynamics):
+            raise TypeError(f"BackwardModel: dynamics must be an AffineDynamics, got "
+                            f"{type(dyn).__name__}")
+        if dyn.nonlinearity is not None:
+            if self.nonlinearity_bound is not None:
+                raise ValueError("BackwardModel: nonlinearity_bound given twice (the dynamics "
+                                 "carry one)")
+            object.__setattr__(self, "nonlinearity_bound", dyn.nonlinearity_bound)
+            object.__setattr__(self, "dynamics", dyn.without_nonlinearity())
         period = float(self.sampling_period)
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"BackwardModel: sampling_period must be > 0, got {period}")
         if self.kind not in ("abstract", "concrete"):
             raise ValueError("BackwardModel: kind must be 'abstract' or 'concrete'")
-        if self.U.dim != B.shape[1]:
-            raise ValueError(f"BackwardModel: U has dimension {self.U.dim}, B has {B.shape[1]} "
+        if self.U.dim != dyn.n_u:
+            raise ValueError(f"BackwardModel: U has dimension {self.U.dim}, B has {dyn.n_u} "
                              "columns")
-        for name, val in (("A", A), ("B", B), ("C", C), ("c", c), ("E", E)):
-            if val is not None:
-                val.setflags(write=False)
-            object.__setattr__(self, name, val)
         object.__setattr__(self, "sampling_period", period)
+
+    @property
+    def A(self) -> np.ndarray:
+        """State matrix ``A`` of the record."""
+        return self.dynamics.A
+
+    @property
+    def B(self) -> np.ndarray:
+        """Input matrix ``B`` of the record."""
+        return self.dynamics.B
+
+    @property
+    def C(self) -> np.ndarray:
+        """Output matrix ``C`` of the record."""
+        return self.dynamics.C
+
+    @property
+    def E(self) -> np.ndarray:
+        """Disturbance matrix ``E`` of the record (identity unless given)."""
+        return self.dynamics.E
+
+    @property
+    def c(self) -> np.ndarray:
+        """Constant drift ``c`` of the record."""
+        return self.dynamics.c
 
     @property
     def n_x(self) -> int:
@@ -110,8 +140,7 @@ class BackwardModel:
         """
         from hierstl.sets import Predecessor
 
-        dyn = self.dynamics
-        return Predecessor(dyn.A, dyn.B, self.U, self.W, self.E, dyn.c,
+        return Predecessor(self.dynamics, self.U, self.W,
                            self.nonlinearity_bound if with_nonlinearity else None, ball_facets)
 
     @property
@@ -143,7 +172,7 @@ class BackwardModel:
         if dyn.nonlinearity is not None:
             raise TypeError("construct: an abstract system must be deterministic and affine")
         period = _uniform_period(abstract.sampling_period)
-        return cls(dyn.A, dyn.B, abstract.V, None, None, dyn.c, dyn.C, None, period, "abstract")
+        return cls(dyn, abstract.V, None, None, period, "abstract")
 
     @classmethod
     def from_concrete(cls, concrete: Any) -> BackwardModel:
@@ -171,8 +200,7 @@ class BackwardModel:
         if bound is not None and not isinstance(bound, Polytope):
             raise TypeError("construct: the nonlinearity bound must be a Polytope")
         period = _uniform_period(concrete.sampling_period)
-        return cls(dyn.A, dyn.B, concrete.U, concrete.W, dyn.E, dyn.c, dyn.C, bound, period,
-                   "concrete")
+        return cls(dyn, concrete.U, concrete.W, None, period, "concrete")
 
 
 def _affine_of(system: Any, kind: str, class_name: str, equation: str) -> Any:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from bad_input_support import BOX, BOX3, W, expect
 
+from hierstl.sets.affine import AffineDynamics
 from hierstl.sets.reach import Predecessor, backward_reachable_tube, controlled_predecessor
 
 
@@ -39,4 +40,4 @@ def test_controlled_predecessor_names_a_mismatched_input_set():
 
 def test_backward_reachable_tube_rejects_fractional_steps():
     with expect((ValueError, TypeError), "backward_reachable_tube", "steps"):
-        backward_reachable_tube(BOX, 1.5, Predecessor(np.eye(2), np.eye(2), BOX))
+        backward_reachable_tube(BOX, 1.5, Predecessor(AffineDynamics(np.eye(2), np.eye(2)), BOX))

@@ -17,12 +17,14 @@ from hierstl.sets import (
     controlled_predecessor,
     maximal_controlled_invariant,
 )
+from hierstl.sets.affine import AffineDynamics
 
 from .strategies import polygons, rng_of, seeds
 
 A5 = np.array([[1.0, 0.01], [0.0, 1.0]])  # Section V
 B5 = 0.5 * np.eye(2)
 U5 = Polytope.box([-2.2, -2.2], [2.2, 2.2])
+PRE5 = Predecessor(AffineDynamics(A5, B5), U5)
 
 
 def input_margin(x, S, A, B, U, Wv, E, c):
@@ -192,10 +194,8 @@ def test_tube_recursions_and_fixpoint_detection():
     X = Polytope.box([0, 0], [10, 10])
     C = X.difference(Polytope.box([4, 3], [6, 7]))
     T = Polytope.box([8, 8], [9, 9])
-    fast = backward_reachable_tube(T, 40, Predecessor(A5, B5, U5), constraint=C, within=True)
-    slow = backward_reachable_tube(
-        T, 40, Predecessor(A5, B5, U5), constraint=C, within=True, detect_fixpoint=False
-    )
+    fast = backward_reachable_tube(T, 40, PRE5, constraint=C, within=True)
+    slow = backward_reachable_tube(T, 40, PRE5, constraint=C, within=True, detect_fixpoint=False)
     assert len(fast) == len(slow) == 41
     for a, b in zip(fast, slow, strict=True):
         assert a.equals(b)
@@ -204,10 +204,10 @@ def test_tube_recursions_and_fixpoint_detection():
     # each entry is the constraint ∩ Pre of the previous one (∪ the target)
     nxt = controlled_predecessor(fast[3], A5, B5, U5).intersect(C)
     assert fast[4].equals(PolytopeUnion.of((T, nxt)))
-    exact = backward_reachable_tube(T, 5, Predecessor(A5, B5, U5))
+    exact = backward_reachable_tube(T, 5, PRE5)
     assert exact[0].equals(T) and not exact[2].is_subset(exact[1])
     with pytest.raises(ValueError, match="steps"):
-        backward_reachable_tube(T, -1, Predecessor(A5, B5, U5))
+        backward_reachable_tube(T, -1, PRE5)
 
 
 def test_invariant_finite_convergence_is_exact():
@@ -215,7 +215,8 @@ def test_invariant_finite_convergence_is_exact():
     A = np.array([[1.0, 1.0], [0.0, 1.0]])
     B = np.array([[0.0], [1.0]])
     U = Polytope.box([-0.5], [0.5])
-    C, k = maximal_controlled_invariant(S, Predecessor(A, B, U), return_iterations=True)
+    C, k = maximal_controlled_invariant(S, Predecessor(AffineDynamics(A, B), U),
+                                        return_iterations=True)
     assert C.approximation is Approximation.EXACT and k < 50
     # invariance at the vertices (enough by convexity): some u keeps A v + B u in C
     for v in np.asarray(C.vertices()):
@@ -230,23 +231,20 @@ def test_invariant_asymptotic_convergence_is_outer_unless_verified():
     # x⁺ = 2x + u, |u| ≤ 1: the largest invariant subset of [-10, 10]² is [-1, 1]², reached only
     # asymptotically; stopping at a tolerance leaves a slightly larger, non-invariant set
     S = Polytope.box([-10, -10], [10, 10])
-    C = maximal_controlled_invariant(
-        S, Predecessor(2 * np.eye(2), np.eye(2), Polytope.box([-1, -1], [1, 1])), tol=1e-6
-    )
+    doubling = Predecessor(AffineDynamics(2 * np.eye(2), np.eye(2)), Polytope.box([-1, -1], [1, 1]))
+    C = maximal_controlled_invariant(S, doubling, tol=1e-6)
     assert C.approximation is Approximation.OUTER
     assert Polytope.box([-1, -1], [1, 1]).is_subset(C)
     assert C.is_subset(Polytope.box([-1 - 1e-5] * 2, [1 + 1e-5] * 2))
     with pytest.raises(ConvergenceError, match="5 iterations"):
-        maximal_controlled_invariant(
-            S, Predecessor(2 * np.eye(2), np.eye(2), Polytope.box([-1, -1], [1, 1])), max_iter=5
-        )
+        maximal_controlled_invariant(S, doubling, max_iter=5)
 
 
 def test_robust_invariant_with_disturbance():
     S = Polytope.box([-1, -1], [1, 1])
     A = np.array([[1.0, 0.1], [0.0, 1.0]])
     W = Polytope.box([-0.05, -0.05], [0.05, 0.05])
-    pre = Predecessor(A, np.eye(2) * 0.1, Polytope.box([-1, -1], [1, 1]), W)
+    pre = Predecessor(AffineDynamics(A, np.eye(2) * 0.1), Polytope.box([-1, -1], [1, 1]), W)
     C = maximal_controlled_invariant(S, pre)
     assert C.approximation is Approximation.EXACT and not C.is_empty()
     for v in np.asarray(C.vertices()):
@@ -265,7 +263,7 @@ def test_robust_invariant_with_disturbance():
 
 def test_argument_errors_are_named():
     S = Polytope.box([0, 0], [1, 1])
-    with pytest.raises(ValueError, match="Pre: B"):
+    with pytest.raises(ValueError, match="Pre: argument B"):
         controlled_predecessor(S, A5, np.ones((3, 2)), U5)
     with pytest.raises(ValueError, match="square"):
         controlled_predecessor(S, np.ones((2, 3)), B5, U5)
@@ -279,20 +277,24 @@ def test_argument_errors_are_named():
         controlled_predecessor(S, [[np.nan, 0], [0, 1]], B5, U5)
 
 
-def test_predecessor_from_the_affine_record_equals_the_matrix_form():
-    """One record of the dynamics: the operator built from AffineDynamics is the operator
-    built from its matrices (same Pre, same flag), and the tube takes it directly."""
-    from hierstl.sets.affine import AffineDynamics
-
+def test_predecessor_holds_the_affine_record():
+    """One record of the dynamics: the operator reads A, B, E, c and the bound of p from the
+    AffineDynamics it holds; the same record without p and with the bound given to the operator
+    is the same Pre; the bound given twice is refused; the tube takes the operator only."""
     P = Polytope.box([-0.1, -0.1], [0.1, 0.1])
     dyn = AffineDynamics(A=A5, B=B5, c=[0.01, 0.0], nonlinearity=lambda x: 0.1 * np.sin(x),
                          nonlinearity_bound=P)
     W = Polytope.box([-0.2, -0.2], [0.2, 0.2])
-    pre = Predecessor.from_dynamics(dyn, U5, W)
-    ref = Predecessor(A5, B5, U5, W, np.eye(2), [0.01, 0.0], P)
+    pre = Predecessor(dyn, U5, W)
+    assert pre.A is dyn.A and pre.E is dyn.E and pre.nonlinearity_bound is P
+    ref = Predecessor(dyn.without_nonlinearity(), U5, W, P)
     T = Polytope.box([-1, -1], [1, 1])
     assert pre(T).equals(ref(T)) and pre(T).approximation is ref(T).approximation
     tube = backward_reachable_tube(T, 3, pre)
     assert all(a.equals(b) for a, b in zip(tube, backward_reachable_tube(T, 3, ref), strict=True))
-    with pytest.raises(TypeError, match="Predecessor.from_dynamics"):
+    with pytest.raises(ValueError, match="nonlinearity_bound given twice"):
+        Predecessor(dyn, U5, W, P)
+    with pytest.raises(TypeError, match=r"Predecessor\(dynamics, U, W\)"):
         backward_reachable_tube(T, 3, dyn)
+    with pytest.raises(TypeError, match="dynamics must be an AffineDynamics"):
+        Predecessor(A5, U5)

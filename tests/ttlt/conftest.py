@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from hierstl.sets import Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import parse
 from hierstl.ttlt import BackwardModel, construct
 
@@ -29,7 +30,8 @@ SMALL_TEXT = "G[0,inf)(X & !O) & F[0,4] G[0,2] S1 & F[7,10] S2"
 @pytest.fixture(scope="session")
 def small_model() -> BackwardModel:
     """The paper's abstract dynamics with τ = 1 (windows in steps)."""
-    return BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]), sampling_period=1.0)
+    return BackwardModel(AffineDynamics(A_PAPER, B_PAPER), box([-2.2, -2.2], [2.2, 2.2]),
+                         sampling_period=1.0)
 
 
 @pytest.fixture(scope="session")

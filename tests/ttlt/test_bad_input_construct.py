@@ -10,6 +10,7 @@ import pytest
 from bad_input_support import BOX, BOX3, W, culprit_named, expect
 
 from hierstl.sets import Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import (
     parse,
 )
@@ -24,7 +25,7 @@ REGIONS = {"X": Polytope.box([0, 0], [30, 4]), "S": Polytope.box([25, 1], [26, 2
 def model():
     from hierstl.ttlt import BackwardModel
 
-    return BackwardModel(A_PAPER, B_PAPER, Polytope.box([-2.2, -2.2], [2.2, 2.2]),
+    return BackwardModel(AffineDynamics(A_PAPER, B_PAPER), Polytope.box([-2.2, -2.2], [2.2, 2.2]),
                          sampling_period=1.0)
 
 
@@ -57,11 +58,13 @@ def test_construct_bad_arguments(model):
         construct(model, parse("F[0,3] S", predicates=REGIONS), engine="x")
 
 
-def test_backward_model_rejects_nan():
+def test_backward_model_rejects_nan_and_bare_matrices():
     from hierstl.ttlt import BackwardModel
 
-    with expect(ValueError, "BackwardModel", "A"):
-        BackwardModel(A_PAPER * np.nan, B_PAPER, BOX)
+    with expect(ValueError, "argument A", "non-finite"):
+        BackwardModel(AffineDynamics(A_PAPER * np.nan, B_PAPER), BOX)
+    with expect(TypeError, "BackwardModel", "dynamics must be an AffineDynamics"):
+        BackwardModel(A_PAPER, BOX)
 
 
 def test_construct_names_an_unbounded_atom(model):

@@ -8,6 +8,7 @@ from scipy.optimize import linprog
 
 from hierstl.errors import OverlapError, UnsupportedFormulaError
 from hierstl.sets import Approximation, Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import parse
 from hierstl.ttlt import BackwardModel, construct
 
@@ -28,7 +29,7 @@ def test_small_tree_structure_and_flags(small_tree):
 
 
 def _integrator():
-    return BackwardModel(np.eye(2), np.eye(2), box([-1, -1], [1, 1]))
+    return BackwardModel(AffineDynamics(np.eye(2), np.eye(2)), box([-1, -1], [1, 1]))
 
 
 def test_leak_case_is_excluded_by_the_sequenced_construction():
@@ -103,7 +104,8 @@ def test_outside_fragment_refused_naming_subformula(small_model, text, fragment)
 
 
 def test_window_without_samples_refused():
-    model = BackwardModel(np.eye(2), np.eye(2), box([-1, -1], [1, 1]), sampling_period=1.0)
+    model = BackwardModel(AffineDynamics(np.eye(2), np.eye(2)), box([-1, -1], [1, 1]),
+                          sampling_period=1.0)
     phi = parse("F[0.2,0.7] S", predicates={"S": box([0, 0], [1, 1])})
     with pytest.raises(UnsupportedFormulaError, match="selects no sample"):
         construct(model, phi)
@@ -165,7 +167,7 @@ def test_domain_must_match_output_dimension(small_model):
 
 def test_invariant_iteration_cap_raises():
     """A set that shrinks forever under z⁺ = 2z + v, |v| ≤ 0.5 (no finite fixed point)."""
-    model = BackwardModel(2 * np.eye(2), np.eye(2), box([-0.5, -0.5], [0.5, 0.5]))
+    model = BackwardModel(AffineDynamics(2 * np.eye(2), np.eye(2)), box([-0.5, -0.5], [0.5, 0.5]))
     phi = parse("G[0,inf) X", predicates={"X": box([-1, -1], [1, 1])})
     with pytest.raises(RuntimeError, match="did not converge in 5 iterations"):
         construct(model, phi, invariant_max_iter=5)
@@ -174,7 +176,7 @@ def test_invariant_iteration_cap_raises():
 def _robust_model():
     from hierstl.sets import Polytope as P
 
-    return BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]),
+    return BackwardModel(AffineDynamics(A_PAPER, B_PAPER), box([-2.2, -2.2], [2.2, 2.2]),
                          W=box([-0.1, -0.1], [0.1, 0.1]),
                          nonlinearity_bound=P.box([-0.05, -0.05], [0.05, 0.05]),
                          sampling_period=1.0, kind="concrete")

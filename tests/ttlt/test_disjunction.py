@@ -132,7 +132,7 @@ def test_closed_loop_satisfies_the_disjunction(small_model):
 
 
 def test_robust_disjunction_is_flagged_inner():
-    model = BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]),
+    model = BackwardModel(AffineDynamics(A_PAPER, B_PAPER), box([-2.2, -2.2], [2.2, 2.2]),
                           W=box([-0.05, -0.05], [0.05, 0.05]), sampling_period=1.0)
     t = construct(model, parse(TEXT, predicates=SMALL_REGIONS))
     assert t.approximation is Approximation.INNER and "inner approximation" in t.guarantee

@@ -14,6 +14,7 @@ from hierstl.examples.section5 import EPS, K, section5_systems
 from hierstl.hierarchy import HierarchicalController, closed_loop, initialize
 from hierstl.interface import paper_interface
 from hierstl.sets import Approximation
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import Always, And, Atom, Eventually, Interval, Or, Release, Until, parse
 from hierstl.ttlt import ModePlan, construct
 from hierstl.ttlt.online import OnlineSynthesizer, membership_depth
@@ -264,7 +265,7 @@ def test_unbounded_reach_that_never_settles_raises(small_model):
     from hierstl.sets import Polytope
     from hierstl.ttlt import BackwardModel
 
-    contracting = BackwardModel(0.5 * np.eye(2), B_PAPER, Polytope.box(V_LO, V_HI))
+    contracting = BackwardModel(AffineDynamics(0.5 * np.eye(2), B_PAPER), Polytope.box(V_LO, V_HI))
     with pytest.raises(ConvergenceError, match=r"subformula F\[0,inf\) S1.*30 iterations"):
         construct(contracting, parse("F S1", predicates=SMALL_REGIONS), invariant_max_iter=30,
                   engine="sets")
@@ -306,7 +307,7 @@ def test_random_pnf_formulas_robust_closed_loop(f, seed):
     from hierstl.ttlt import BackwardModel
 
     W = Polytope.box([-0.05, -0.05], [0.05, 0.05])
-    model = BackwardModel(A_PAPER, B_PAPER, Polytope.box(V_LO, V_HI), W, np.eye(2),
+    model = BackwardModel(AffineDynamics(A_PAPER, B_PAPER, np.eye(2)), Polytope.box(V_LO, V_HI), W,
                           sampling_period=1.0, kind="concrete")
     H = max(int(f.horizon), 1)
     phi = And((Always(X_ATOM, Interval(0, H)), f))

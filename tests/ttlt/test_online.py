@@ -7,6 +7,7 @@ import pytest
 from scipy.optimize import linprog, minimize
 
 from hierstl.errors import InfeasibleStepError, NotSatisfiableError
+from hierstl.sets.affine import AffineDynamics
 from hierstl.ttlt.online import OnlineSynthesizer, Progress
 
 from .conftest import A_PAPER, B_PAPER
@@ -132,7 +133,7 @@ def test_direct_robust_online_synthesis_satisfies_phi_for_extreme_disturbances()
     from .conftest import SMALL_REGIONS, SMALL_TEXT, box
 
     W = box([-0.1, -0.1], [0.1, 0.1])
-    model = BackwardModel(A_PAPER, B_PAPER, box([-2.2, -2.2], [2.2, 2.2]), W=W,
+    model = BackwardModel(AffineDynamics(A_PAPER, B_PAPER), box([-2.2, -2.2], [2.2, 2.2]), W=W,
                           sampling_period=1.0, kind="concrete")
     phi = parse(SMALL_TEXT, predicates=SMALL_REGIONS)
     tree = construct(model, phi)

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hierstl.sets import Approximation
+from hierstl.sets.affine import AffineDynamics
 from hierstl.stl import parse
 from hierstl.ttlt import BackwardModel, construct
 
@@ -66,7 +67,7 @@ ENGINE_EXAMPLES = max(10, settings.default.max_examples // 2)
 def test_engines_agree_on_random_layouts(ox, oy, deadline):
     regions = {"X": box([0, 0], [6, 4]), "O": box([ox, oy], [ox + 1.2, oy + 1.0]),
                "S": box([4.8, 0.4], [5.6, 1.2])}
-    model = BackwardModel(A_PAPER, B_PAPER, box([-1, -1], [1, 1]))
+    model = BackwardModel(AffineDynamics(A_PAPER, B_PAPER), box([-1, -1], [1, 1]))
     phi = parse(f"G[0,inf)(X & !O) & F[0,{deadline}] G[0,1] S", predicates=regions)
     _compare(construct(model, phi, engine="sets"), construct(model, phi, engine="planar"))
 
@@ -75,7 +76,7 @@ def test_engine_argument_checked(small_model):
     phi = parse("F[0,2] S1", predicates=SMALL_REGIONS)
     with pytest.raises(ValueError, match="engine must be"):
         construct(small_model, phi, engine="gpu")
-    robust = BackwardModel(np.eye(2), np.eye(2), box([-1, -1], [1, 1]),
+    robust = BackwardModel(AffineDynamics(np.eye(2), np.eye(2)), box([-1, -1], [1, 1]),
                            W=box([-0.1, -0.1], [0.1, 0.1]), kind="concrete")
     with pytest.raises(ValueError, match="planar engine needs"):
         construct(robust, phi, engine="planar")
@@ -140,7 +141,7 @@ def test_lower_dimensional_intersections_are_kept():
     (the example hypothesis found for test_engines_agree_on_random_layouts)."""
     regions = {"X": box([0, 0], [6, 4]), "O": box([2.0, 2.2], [3.2, 3.2]),
                "S": box([4.8, 0.4], [5.6, 1.2])}
-    model = BackwardModel(A_PAPER, B_PAPER, box([-1, -1], [1, 1]))
+    model = BackwardModel(AffineDynamics(A_PAPER, B_PAPER), box([-1, -1], [1, 1]))
     phi = parse("G[0,inf)(X & !O) & F[0,5] G[0,1] S", predicates=regions)
     ref, fast = construct(model, phi, engine="sets"), construct(model, phi, engine="planar")
     assert fast.approximation is ref.approximation is Approximation.EXACT
