@@ -68,9 +68,10 @@ from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
-#: Name of the public face → the module that defines it. (Deliberately no ``__all__``: Sphinx
-#: autodoc documents every name of a module's ``__all__`` on that module's page, so the API page
-#: of ``hierstl`` would describe each object a second time; ``dir(hierstl)`` lists the face.)
+#: Name of the public face → the module that defines it. ``__all__`` (below) is built from it, and
+#: the ``TYPE_CHECKING`` block imports exactly these names from exactly these modules (a test
+#: compares the two). The API page documents the face on each defining module's page only
+#: (``book/api/hierstl.md`` ignores ``__all__``).
 _FACE: dict[str, str] = {
     "parse": "hierstl.stl",
     "Formula": "hierstl.stl",
@@ -98,6 +99,9 @@ _FACE: dict[str, str] = {
     "Scenario": "hierstl.examples",
     "HierstlError": "hierstl.errors",
 }
+
+#: ``from hierstl import *`` gives the workflow: the names of the face, in the table's order.
+__all__ = list(_FACE)
 
 if TYPE_CHECKING:  # what static tools see (re-exports); nothing of this runs
     from hierstl.design import design_interface, design_min_epsilon

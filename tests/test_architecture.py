@@ -13,7 +13,8 @@
   import each other, except ``stl`` and ``sets``, which are each importable on their own; no
   module inside the package imports the public face (``from hierstl import <not a module>``);
 * every exception and warning class is defined in ``hierstl/errors.py`` (:data:`ERRORS`), and no
-  other module lists one in its ``__all__`` (no re-export).
+  other module lists one in its ``__all__`` (no re-export);
+* every public module declares ``__all__``, a literal list of names the module defines or imports.
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
 error), and relative imports are resolved against the importing module.
@@ -586,3 +587,65 @@ def test_the_exception_rules_see_violations():
                      "__all__ = ['GridError', 'run']\n")
     assert _reexported_errors(tree) == ["GridError"]
     assert _reexported_errors(ast.parse("from hierstl.errors import GridError\n")) == []
+
+
+# --- __all__ ---------------------------------------------------------------------------------
+
+#: Public modules whose owners add their ``__all__`` in the same round of work (each is another
+#: maintainer's file); strict, so the entry must go as soon as the module declares one.
+ALL_PENDING = frozenset({"hierstl/interop/__init__.py", "hierstl/plotting/chapters.py",
+                         "hierstl/plotting/paper.py", "hierstl/sets/tolerance.py"})
+PUBLIC = [p for p in MODULES
+          if not any(part.startswith("_") for part in p.relative_to(PACKAGE).parts[:-1])
+          and (p.name == "__init__.py" or not p.name.startswith("_"))]
+
+
+def _all_problems(tree: ast.Module) -> list[str]:
+    """What is wrong with a module's ``__all__``: missing, not a literal list of strings, or
+    naming something the module neither defines nor imports."""
+    known: set[str] = set()
+    declared: list[str] | None = None
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            known.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            known |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            known.add(node.id)
+    for node in tree.body:
+        target = node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 \
+            else None
+        if isinstance(target, ast.Name) and target.id == "__all__":
+            value = node.value
+            if not (isinstance(value, ast.List | ast.Tuple)
+                    and all(isinstance(e, ast.Constant) and isinstance(e.value, str)
+                            for e in value.elts)):
+                if ast.unparse(value) == "list(_FACE)":  # the root: built from its face table
+                    return []
+                return ["__all__ is not a literal list of names"]
+            declared = [e.value for e in value.elts]
+    if declared is None:
+        return ["no __all__"]
+    return [f"__all__ names {n!r}, which the module neither defines nor imports"
+            for n in declared if n not in known]
+
+
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="its owner adds __all__"))
+    if str(p.relative_to(PACKAGE.parent)) in ALL_PENDING else p for p in PUBLIC],
+    ids=[str(p.relative_to(PACKAGE.parent)) for p in PUBLIC])
+def test_every_public_module_declares_all(path):
+    problems = _all_problems(_tree(path))
+    assert not problems, f"{path.relative_to(PACKAGE.parent)}: " + "; ".join(problems)
+
+
+def test_the_all_rule_sees_violations():
+    """The rule itself: a module without ``__all__``, with a computed one, or naming what it does
+    not have is refused; one listing its own and imported names passes."""
+    assert _all_problems(ast.parse("def f():\n    pass\n")) == ["no __all__"]
+    assert _all_problems(ast.parse("__all__ = names()\n")) == [
+        "__all__ is not a literal list of names"]
+    assert _all_problems(ast.parse("from m import g\n__all__ = ['f', 'g']\n")) == [
+        "__all__ names 'f', which the module neither defines nor imports"]
+    ok = "from m import g\nX = 1\nclass C:\n    pass\n__all__ = ['C', 'X', 'g']\n"
+    assert _all_problems(ast.parse(ok)) == []

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import ast
 import importlib
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -59,11 +61,42 @@ def test_the_docstring_workflow_runs():
     assert namespace["scenario"].name
 
 
-def test_the_root_declares_no_all():
-    """Sphinx autodoc documents every name of a module's ``__all__`` on that module's page: with
-    one, the API page of ``hierstl`` would describe each object of the face a second time (and
-    warn of duplicate descriptions). ``dir(hierstl)`` lists the face instead."""
-    assert not hasattr(hierstl, "__all__")
+def test_star_import_gives_the_workflow():
+    """``__all__`` is the face table's names, so ``from hierstl import *`` gives the workflow
+    objects themselves and nothing of the root's own plumbing."""
+    assert hierstl.__all__ == list(hierstl._FACE)
+    namespace: dict = {}
+    exec("from hierstl import *", namespace)
+    names = {n for n in namespace if n != "__builtins__"}
+    assert names == set(hierstl._FACE)
+    assert namespace["closed_loop"] is importlib.import_module("hierstl.hierarchy").closed_loop
+
+
+def _type_checking_imports(tree: ast.Module) -> dict[str, str]:
+    """``name -> module`` of the ``from m import name`` statements under ``if TYPE_CHECKING:``."""
+    out: dict[str, str] = {}
+    for node in tree.body:
+        if isinstance(node, ast.If) and ast.unparse(node.test) == "TYPE_CHECKING":
+            for stmt in ast.walk(node):
+                if isinstance(stmt, ast.ImportFrom):
+                    for alias in stmt.names:
+                        out[alias.asname or alias.name] = stmt.module or ""
+    return out
+
+
+def test_the_type_checking_block_and_the_face_table_agree():
+    """What static tools see (the ``TYPE_CHECKING`` imports) is what runs (the face table): the
+    same names from the same modules."""
+    tree = ast.parse(Path(hierstl.__file__).read_text(encoding="utf-8"))
+    assert _type_checking_imports(tree) == hierstl._FACE
+
+
+def test_the_agreement_rule_sees_a_difference():
+    """The comparison itself, on a synthetic root: a missing name and a wrong module are seen."""
+    tree = ast.parse("if TYPE_CHECKING:\n    from a import x\n    from b import y, z\n")
+    assert _type_checking_imports(tree) == {"x": "a", "y": "b", "z": "b"}
+    assert _type_checking_imports(tree) != {"x": "a", "y": "b"}
+    assert _type_checking_imports(tree) != {"x": "a", "y": "b", "z": "c"}
 
 
 def test_dir_lists_the_face_and_the_public_submodules_only():

@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
+__all__ = ["BallTube", "always_ball_tube", "ball_predecessor_radius"]
+
 Number = int | float | Fraction | str
 
 

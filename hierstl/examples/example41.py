@@ -26,6 +26,19 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 from .ball_recursion import BallTube, Number, always_ball_tube
 from .scenario import Scenario
 
+__all__ = [
+    "EPS",
+    "EpsilonSweepRow",
+    "Example41Exact",
+    "PAPER_ABSTRACT",
+    "PAPER_CONCRETE",
+    "TEXT",
+    "example41",
+    "example41_epsilon_sweep",
+    "example41_exact",
+    "example41_systems",
+]
+
 TEXT = "G[5,10] (norm(y) <= 10)"
 EPS = 0.5
 U_BAR, W_BAR, V_BAR, GAIN, RADIUS = "5.2", "0.2", "3.95", 3, 10

@@ -10,6 +10,8 @@ import numpy as np
 
 from hierstl.hierarchy import ClosedLoopResult, HierarchicalController, closed_loop, initialize
 
+__all__ = ["Scenario", "ScenarioWithInitialState"]
+
 
 @dataclass(frozen=True, eq=False)
 class Scenario:

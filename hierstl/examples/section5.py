@@ -28,6 +28,21 @@ from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from .scenario import Scenario
 
+__all__ = [
+    "CRUISE",
+    "EPS",
+    "K",
+    "LAYOUT",
+    "SECTION5_A",
+    "SECTION5_K",
+    "TEXT",
+    "Z0",
+    "on_section5_task",
+    "section5",
+    "section5_regions",
+    "section5_systems",
+]
+
 #: Section V's drift matrix and the paper's interface gain.
 SECTION5_A = readonly(np.array([[1.0, 0.01], [0.0, 1.0]]))
 SECTION5_K = readonly(np.array([[2.0, 0.01], [0.01, 2.0]]))

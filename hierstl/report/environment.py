@@ -19,6 +19,18 @@ from hierstl._validation import integer_at_least
 
 from .book_table import Table
 
+__all__ = [
+    "PAPER_MACHINE",
+    "build_table",
+    "cpu_model",
+    "git_commit",
+    "machine_table",
+    "median_seconds",
+    "memory_gib",
+    "package_versions",
+    "versions_table",
+]
+
 # --------------------------------------------------------------------------------------------
 # timings and the machine
 # --------------------------------------------------------------------------------------------

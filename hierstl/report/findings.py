@@ -12,6 +12,8 @@ from .closed_loops import entering_leaving
 from .perturbations import open_loop_disturbance_spread
 from .toc import chapter
 
+__all__ = ["definition42_readings", "findings", "lipschitz_counterexample"]
+
 # --------------------------------------------------------------------------------------------
 # the findings: every claim of the paper checked in the book
 # --------------------------------------------------------------------------------------------

@@ -11,6 +11,8 @@ import numpy as np
 
 from .book_table import Table
 
+__all__ = ["InputSetTradeoff", "design_table", "input_set_tradeoff", "relation_monte_carlo"]
+
 # --------------------------------------------------------------------------------------------
 # recomputations of the chapters
 # --------------------------------------------------------------------------------------------

@@ -29,6 +29,8 @@ from __future__ import annotations
 import enum
 from collections.abc import Iterable
 
+__all__ = ["Approximation", "combine", "flip", "require"]
+
 
 class Approximation(enum.Enum):
     """How a computed set relates to the set it stands for (see module docstring)."""

@@ -20,6 +20,8 @@ from .approximation import Approximation, combine, flip
 from .polytope import Polytope
 from .tolerance import ORTHOGONAL_RTOL, slack
 
+__all__ = ["Ball"]
+
 
 @dataclass(frozen=True, eq=False)
 class Ball:

@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+__all__ = ["plot_ball", "plot_polytope"]
+
 
 def _axes(ax: Any) -> Any:
     if ax is None:

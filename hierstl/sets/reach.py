@@ -46,6 +46,13 @@ from .polytope import Polytope
 from .tolerance import ORTHOGONAL_RTOL, slack
 from .union import PolytopeUnion
 
+__all__ = [
+    "Predecessor",
+    "backward_reachable_tube",
+    "controlled_predecessor",
+    "maximal_controlled_invariant",
+]
+
 SetLike = Polytope | PolytopeUnion
 
 

@@ -18,6 +18,8 @@ from .approximation import Approximation, combine, flip
 from .polytope import Polytope
 from .tolerance import BOX_RTOL, VOLUME_ATOL, VOLUME_RTOL, slack
 
+__all__ = ["PolytopeUnion"]
+
 
 @dataclass(frozen=True, eq=False)
 class PolytopeUnion:

@@ -33,6 +33,8 @@ from hierstl.stl import (
 from .atoms import LeafSet, is_state_formula, lift, state_formula_set
 from .model import BackwardModel
 
+__all__ = ["Analysis", "Task", "check_bounded_leaves", "default_domain", "workspace_domain"]
+
 
 @dataclass(frozen=True)
 class _StateConstraint:

@@ -106,6 +106,8 @@ from .plan import Plan, TaskPlan, task_span
 from .size import check_sequenced
 from .tree import TTLT, Operator, OperatorKind, Tube
 
+__all__ = ["construct_conjunction", "planar_applicable"]
+
 
 def planar_applicable(model: BackwardModel) -> bool:
     """Whether the planar engine applies: deterministic 2-D, invertible A, polytopic U."""

@@ -10,6 +10,8 @@ import numpy as np
 from .plan import DisjunctionPlan, ModePlan, Plan
 from .tree import TTLT
 
+__all__ = ["contains_point", "explain_unsatisfiable", "is_empty_set"]
+
 
 def is_empty_set(s: Any) -> bool:
     """Emptiness of a tube set (a union without pieces is empty; ``None``, the whole space as

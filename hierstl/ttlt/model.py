@@ -20,6 +20,8 @@ from hierstl.sets import (
 )
 from hierstl.sets.affine import AffineDynamics
 
+__all__ = ["BackwardModel"]
+
 
 @dataclass(frozen=True, eq=False)
 class BackwardModel:

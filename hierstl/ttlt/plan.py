@@ -17,6 +17,8 @@ from hierstl.stl import (
 from .model import BackwardModel
 from .tree import TTLT, Tube, empty_set
 
+__all__ = ["DisjunctionPlan", "ModePlan", "Plan", "TaskPlan", "task_span"]
+
 
 @dataclass(frozen=True, eq=False)
 class TaskPlan:
