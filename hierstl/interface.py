@@ -156,15 +156,6 @@ class AffineInterface:
         """
         return self.R, np.hstack([-self.K, self.Q + self.K @ self.P])
 
-    def as_control_interface(self) -> ControlInterface:
-        """The same map as a general :class:`ControlInterface`.
-
-        Returns
-        -------
-        ControlInterface
-        """
-        return ControlInterface(self.__call__, self.n_v, self.n_x, self.n_z, self.n_u, self.name)
-
 
 #: Either kind of interface.
 Interface = ControlInterface | AffineInterface

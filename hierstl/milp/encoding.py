@@ -438,9 +438,6 @@ class RobustnessEncoding:
             return self._or(terms) if isinstance(f, stl.Until) else self._and(terms)
         raise MilpError(f"unsupported node {type(f).__name__} in '{subformula_text(f)}'")
 
-    def _bounds_of(self, col: int) -> tuple[float, float]:
-        return self._b.lb[col], self._b.ub[col]
-
     def _and(self, vals: list[Any]) -> Any:
         if any(v == -_INF for v in vals if isinstance(v, float)):
             return -_INF

@@ -20,7 +20,7 @@ from hierstl._validation import as_matrix, as_vector, same_dimension
 
 from . import _planar
 from . import _polytope_construction as construction
-from . import _polytope_queries as queries
+from . import _polytope_queries as polytope_queries
 from . import _representation as rep
 from .approximation import Approximation, combine, flip
 from .memory import guard_entries
@@ -60,7 +60,8 @@ def difference_pieces(P: Polytope, other: Polytope, keep_thin: bool, width: floa
     inter = P.intersect(Q)
     if inter.is_empty():
         return [me]
-    if not keep_thin and queries.has_interior(P, width) and not queries.has_interior(inter, width):
+    if (not keep_thin and polytope_queries.has_interior(P, width)
+            and not polytope_queries.has_interior(inter, width)):
         return [me]  # P and Q only touch (a thin P is cut, its pieces dropped below)
     pieces: list[Polytope] = []
     A_acc, b_acc = P.A, P.b
@@ -68,7 +69,7 @@ def difference_pieces(P: Polytope, other: Polytope, keep_thin: bool, width: floa
         A = np.vstack((A_acc, -Q.A[j : j + 1]))
         b = np.concatenate((b_acc, -Q.b[j : j + 1]))
         piece = cls.from_normalized(A, b, flag, check=False)
-        if not piece.is_empty() and (keep_thin or queries.has_interior(piece, width)):
+        if not piece.is_empty() and (keep_thin or polytope_queries.has_interior(piece, width)):
             pieces.append(piece.remove_redundancy())
         A_acc = np.vstack((A_acc, Q.A[j : j + 1]))
         b_acc = np.concatenate((b_acc, Q.b[j : j + 1]))
@@ -196,7 +197,7 @@ def convex_hull(P: Polytope, *others: Polytope) -> Polytope:
     sets = (P, *others)
     for s in sets:
         same_dimension(s, P.dim, "convex_hull")
-        queries.require_bounded(s, "convex_hull")
+        polytope_queries.require_bounded(s, "convex_hull")
     flag = combine(s.approximation for s in sets)
     pts = [s.vertices() for s in sets if not s.is_empty()]
     if not pts:

@@ -16,7 +16,7 @@ from hierstl._validation import integer_at_least
 from hierstl.errors import SetPrecisionError
 
 from . import _lp, _planar
-from . import _polytope_queries as queries
+from . import _polytope_queries as polytope_queries
 from . import _representation as rep
 from .tolerance import MIN_ACCEPTANCE, QP_TOL, slack
 
@@ -65,8 +65,8 @@ def sample(P: Polytope, n: int, rng: np.random.Generator | int | None = None) ->
     rng = np.random.default_rng(rng)
     if P.is_empty():
         raise ValueError("sample: the polytope is empty")
-    queries.require_bounded(P, "sample")
-    if not queries.has_interior(P):
+    polytope_queries.require_bounded(P, "sample")
+    if not polytope_queries.has_interior(P):
         raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
     lo, hi = P.bounds()
     ratio = P.volume() / float(np.prod(hi - lo))

@@ -35,7 +35,7 @@ from . import _planar
 from . import _polytope_algebra as algebra
 from . import _polytope_construction as construction
 from . import _polytope_metric as metric
-from . import _polytope_queries as queries
+from . import _polytope_queries as polytope_queries
 from . import _representation as rep
 from ._set_interface import interface_doc, points_argument
 from .approximation import Approximation, combine, flip
@@ -338,7 +338,7 @@ class Polytope:
             if c.get("empty"):
                 c["vertices"] = readonly(np.empty((0, self.dim)), copy=False)
             else:
-                c["vertices"] = readonly(queries.vertices(self), copy=False)
+                c["vertices"] = readonly(polytope_queries.vertices(self), copy=False)
                 c["empty"] = len(c["vertices"]) == 0
         return c["vertices"]
 
@@ -378,7 +378,7 @@ class Polytope:
         the polygon at most the slack.""")
     def contains(self, points: Any) -> np.ndarray | bool:
         known_empty = bool(self._cache.get("empty"))
-        return queries.contains(self, points, known_empty, self._rows_transposed(),
+        return polytope_queries.contains(self, points, known_empty, self._rows_transposed(),
                                 self._tolerant_offsets(),
                                 None if known_empty else self._planar_edges())
 
@@ -388,7 +388,7 @@ class Polytope:
         ``-inf`` for the empty set, ``+inf`` in unbounded directions. Exact (vertices in 2-D
         and for cached vertex sets, HiGHS otherwise).""")
     def support(self, directions: Any) -> np.ndarray | float:
-        return queries.support(self, directions, None if self.is_empty() else
+        return polytope_queries.support(self, directions, None if self.is_empty() else
                                self._cheap_vertices())
 
     # -- binary operations ----------------------------------------------------------------------
@@ -554,7 +554,7 @@ class Polytope:
 
     def is_full_dimensional(self) -> bool:
         """Whether the set has nonempty interior."""
-        return queries.has_interior(self)
+        return polytope_queries.has_interior(self)
 
     def affine_hull(self) -> tuple[np.ndarray, np.ndarray] | None:
         """The affine hull of a lower-dimensional set, ``None`` for a full-dimensional one.
@@ -565,7 +565,7 @@ class Polytope:
             ``(x0, N)`` with the set inside ``{x0 + N t}`` (``N`` orthonormal columns, none for
             a point), or ``None`` when the set has interior (cached).
         """
-        return self._cached("affine_hull", queries.affine_hull)
+        return self._cached("affine_hull", polytope_queries.affine_hull)
 
     def chebyshev_ball(self) -> Ball:
         """The largest inscribed ball (Chebyshev center and radius; radius 0 for flat sets).
@@ -584,7 +584,7 @@ class Polytope:
         if "bounds" not in c:
             V = self._cheap_vertices()
             c["bounds"] = (V.min(axis=0), V.max(axis=0)) if V is not None and len(V) else (
-                queries.bounds_lp(self))
+                polytope_queries.bounds_lp(self))
         return c["bounds"]
 
     def bounding_box(self) -> Polytope:
@@ -605,7 +605,7 @@ class Polytope:
             return self.empty(self.dim, self.approximation)
         if self._cache.get("irredundant"):
             return self
-        A, b, V = queries.irredundant_rows(self)
+        A, b, V = polytope_queries.irredundant_rows(self)
         V = self._cache.get("vertices") if V is None else V
         return self._raw(A, b, self.approximation, V, irredundant=True)
 

@@ -235,21 +235,6 @@ class Formula:
         """Equivalent PNF formula with exactly the same robustness; see :func:`to_pnf`."""
         return to_pnf(self)
 
-    def map_atoms(self, fn: Callable[[Atom], Formula]) -> Formula:
-        """Copy of the formula with every atom replaced by ``fn(atom)``.
-
-        Parameters
-        ----------
-        fn : callable
-            ``Atom -> Formula``.
-
-        Returns
-        -------
-        Formula
-            The formula with the same operators and the replaced atoms.
-        """
-        return _map_atoms(self, fn)
-
     def tighten(self, eps: float) -> Formula:
         """φ^ε of Section IV (see the module docstring): PNF, then ``margin += L·eps``.
 

@@ -85,15 +85,6 @@ class MembershipTest:
         val = self.H @ z - self.h
         return bool(np.any(np.all(val <= tol * (1.0 + np.abs(self.h)), axis=1)))
 
-    def contains_batch(self, Z: np.ndarray, tol: float = TOL) -> np.ndarray:
-        Z = np.asarray(Z, float)
-        if self.universe:
-            return np.ones(Z.shape[0], bool)
-        if self.empty:
-            return np.zeros(Z.shape[0], bool)
-        val = np.einsum("pmn,bn->bpm", self.H, Z) - self.h
-        return np.any(np.all(val <= tol * (1.0 + np.abs(self.h)), axis=2), axis=1)
-
 
 @dataclass(frozen=True, eq=False)
 class InputConstraint:

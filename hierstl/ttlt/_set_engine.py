@@ -49,22 +49,6 @@ class SetBuilder(EngineBase):
         return s
 
     @staticmethod
-    def prune(u: PolytopeUnion) -> PolytopeUnion:
-        """Drop empty pieces and pieces contained in another piece (same point set)."""
-        ps = [p for p in u.pieces if not p.is_empty()]
-        if len(ps) <= 1:
-            return u if len(ps) == len(u.pieces) else PolytopeUnion(tuple(ps), u.dim,
-                                                                      u.approximation)
-        kept: list[Polytope] = []
-        for i, p in enumerate(ps):
-            if any(p.is_subset(q) for q in kept):
-                continue
-            if any(p.is_subset(q) for q in ps[i + 1:]):
-                continue
-            kept.append(p)
-        return PolytopeUnion(tuple(kept), u.dim, u.approximation)
-
-    @staticmethod
     def as_union(s: Any, n: int) -> PolytopeUnion:
         if isinstance(s, Polytope):
             return PolytopeUnion((s,) if not s.is_empty() else (), n, s.approximation)

@@ -7,7 +7,6 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import replace
-from typing import Any
 
 from hierstl.errors import OverlapError, UnsupportedFormulaError
 from hierstl.sets import (
@@ -28,7 +27,7 @@ from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
 from .options import MAX_BRANCHES
 from .plan import DisjunctionPlan, task_span
-from .tree import TTLT, Operator, OperatorKind, Tube, is_whole_space
+from .tree import TTLT, Operator, OperatorKind, Tube, is_whole_space, whole_space
 
 __all__ = ["MAX_BRANCHES", "completion_orders", "disjunction_tree", "disjunctive_branches"]
 
@@ -121,10 +120,9 @@ def disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula]
     return out
 
 
-
 def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
-                      labels: list[str] | None = None, kind: str = "disjunction",
-                      exact: bool = True, limit: int = MAX_BRANCHES) -> TTLT:
+                     labels: list[str] | None = None, kind: str = "disjunction",
+                     exact: bool = True, limit: int = MAX_BRANCHES) -> TTLT:
     """The tree of a disjunction of branch trees: root set = union of the branch roots.
 
     Exact for the deterministic Σ′ (a state admits an input sequence satisfying φ₁ ∨ φ₂ iff it
@@ -133,11 +131,66 @@ def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     ``kind="orders"``: the branches are completion orders of overlapping tasks (``exact``:
     whether every interleaving is an order, i.e. only F tasks overlap). Branch trees that are
     themselves disjunctions are spliced in (at most ``limit`` in all).
+
+    Parameters
+    ----------
+    model : BackwardModel
+        The model the branches were built on.
+    f : Formula
+        The disjunction (or the conjunction whose completion orders are the branches).
+    trees : list of TTLT
+        The branch trees.
+    labels : list of str, optional
+        One label per branch (default: each branch root's label).
+    kind : str, default "disjunction"
+        ``"disjunction"`` or ``"orders"``.
+    exact : bool, default True
+        Whether the branches cover every way of satisfying ``f`` (see above).
+    limit : int, default MAX_BRANCHES
+        Most branches allowed after splicing.
+
+    Returns
+    -------
+    TTLT
+
+    Raises
+    ------
+    UnsupportedFormulaError
+        With more than ``limit`` branches, naming the subformula.
     """
     flag = combine([t.approximation for t in trees])
     if model.robust or not exact:
         flag = combine(flag, Approximation.INNER)
-    labels = list(labels) if labels is not None else [t.root.label for t in trees]
+    given = list(labels) if labels is not None else [t.root.label for t in trees]
+    branches, names, exact = _spliced(trees, given, exact)
+    if len(branches) > limit:
+        raise UnsupportedFormulaError(
+            f"subformula {format_formula(f)}: {len(branches)} branches (disjuncts × orders of "
+            f"overlapping "
+            f"tasks), more than max_branches = {limit}; raise max_branches or split the "
+            "specification")
+    horizon = max(t.horizon for t in branches)
+    children = tuple(replace(t.root, label=lab) for t, lab in zip(branches, names, strict=True))
+    what_branches = ("completion orders of overlapping reach tasks" if kind == "orders" else
+                     "branches (∧ distributed over the ∨ of temporal formulas)")
+    root = Tube(format_formula(f), _union_of_roots(branches, horizon, model.n_x, flag), flag,
+                Operator(OperatorKind.OR, children),
+                meaning=f"states at k from which one of the {what_branches} (none of its tasks "
+                "satisfied yet) is satisfiable", formula=f, dim=model.n_x)
+    tree = TTLT(root, model.kind, _guarantee(branches, what_branches, flag, exact),
+                model.sampling_period, horizon,
+                DisjunctionPlan(tuple(branches), model, kind, tuple(names), exact),
+                _branch_notes(branches, names), f)
+    if is_empty_set(root.at(0)):
+        tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
+                                    + explain_unsatisfiable(tree)))
+    return tree
+
+
+def _spliced(trees: list[TTLT], labels: list[str], exact: bool
+             ) -> tuple[list[TTLT], list[str], bool]:
+    """The branches with every branch that is itself a disjunction replaced by its branches
+    (labelled ``outer: inner``), and whether the orders stay exact."""
     flat: list[TTLT] = []
     flat_labels: list[str] = []
     for t, lab in zip(trees, labels, strict=True):
@@ -148,45 +201,40 @@ def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
         else:
             flat.append(t)
             flat_labels.append(lab)
-    if len(flat) > limit:
-        raise UnsupportedFormulaError(
-            f"subformula {format_formula(f)}: {len(flat)} branches (disjuncts × orders of "
-            f"overlapping "
-            f"tasks), more than max_branches = {limit}; raise max_branches or split the "
-            "specification")
-    trees, labels = flat, flat_labels
-    horizon = max(t.horizon for t in trees)
-    n = model.n_x
-    sets: list[Any] = []
+    return flat, flat_labels, exact
+
+
+def _union_of_roots(trees: list[TTLT], horizon: int, n: int, flag: Approximation
+                    ) -> tuple[PolytopeUnion, ...]:
+    """The union of the branch roots at every step ``0 … horizon`` (a branch is empty beyond
+    its stored range; one whole-space branch makes the union the whole space)."""
+    sets: list[PolytopeUnion] = []
     for k in range(horizon + 1):
-        parts = [t.root.at(k) for t in trees]  # (empty beyond a branch's stored range)
+        parts = [t.root.at(k) for t in trees]
         if any(is_whole_space(p) for p in parts):
-            sets.append(None)
+            sets.append(whole_space(n))
             continue
-        pieces = [q for p in parts for q in (p.pieces if isinstance(p, PolytopeUnion) else (p,))]
+        pieces = [q for p in parts for q in p.pieces]
         k_flag = combine([p.approximation for p in parts]) if parts else Approximation.EXACT
         sets.append(PolytopeUnion(tuple(pieces), n, combine(k_flag, flag)))
-    children = tuple(replace(t.root, label=lab) for t, lab in zip(trees, labels, strict=True))
-    what_branches = ("completion orders of overlapping reach tasks" if kind == "orders" else
-                     "branches (∧ distributed over the ∨ of temporal formulas)")
-    root = Tube(format_formula(f), tuple(sets), flag, Operator(OperatorKind.OR, children),
-                meaning=f"states at k from which one of the {what_branches} (none of its tasks "
-                "satisfied yet) is satisfiable", formula=f, dim=model.n_x)
+    return tuple(sets)
+
+
+def _guarantee(trees: list[TTLT], what_branches: str, flag: Approximation, exact: bool) -> str:
+    """What the disjunction's root set guarantees, and each branch's own guarantee."""
     what = "exact" if flag is Approximation.EXACT else f"inner approximation, flag {flag.name}"
     why = ""
     if not exact:
         why = (" — an F G task overlaps another task, and completing the other one during the "
                "G window is an interleaving no order covers")
-    guarantee = (f"{len(trees)} {what_branches}: the root set is the union of the branch roots "
-                 f"({what}{why}); the online synthesis commits at k = 0 to the branch whose root "
-                 "z0 lies deepest in. Branches: " + " | ".join(t.guarantee for t in trees))
+    return (f"{len(trees)} {what_branches}: the root set is the union of the branch roots "
+            f"({what}{why}); the online synthesis commits at k = 0 to the branch whose root "
+            "z0 lies deepest in. Branches: " + " | ".join(t.guarantee for t in trees))
+
+
+def _branch_notes(trees: list[TTLT], labels: list[str]) -> tuple[str, ...]:
+    """One note per branch label, then every branch's own notes."""
     notes = [f"branch {i + 1}: {lab}" for i, lab in enumerate(labels)]
     for i, t in enumerate(trees):
         notes.extend(f"branch {i + 1}: {x}" for x in t.notes)
-    tree = TTLT(root, model.kind, guarantee, model.sampling_period, horizon,
-                DisjunctionPlan(tuple(trees), model, kind, tuple(labels), exact), tuple(notes), f)
-    if is_empty_set(root.at(0)):
-        tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
-                                    + explain_unsatisfiable(tree)))
-    return tree
-
+    return tuple(notes)

@@ -71,11 +71,6 @@ class TaskPlan:
         """Steps at which the task constrains the state."""
         return task_span(self.kind, self.window, self.inner_window)
 
-    @property
-    def completion_bound(self) -> int:
-        """Last step at which the task can be completed."""
-        return self.span[1]
-
 
 @dataclass(frozen=True, eq=False)
 class Plan:
