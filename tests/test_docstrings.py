@@ -125,3 +125,88 @@ def test_the_check_sees_the_package():
         """
 
     assert _documented(FunctionDoc(f), "Parameters") == {"a"}
+
+
+# --- coverage of numpydoc Parameters sections over every public module ------------------------
+
+#: The share of public callables (with parameters) whose docstring has a Parameters section.
+PARAMETERS_COVERAGE = 0.97
+
+
+def _public_modules() -> list:
+    return [importlib.import_module(info.name)
+            for info in pkgutil.walk_packages(hierstl.__path__, "hierstl.")
+            if not any(part.startswith("_") for part in info.name.split(".")[1:])]
+
+
+def _module_callables(module) -> list[tuple[str, object]]:
+    """The functions and classes a module defines and lists in ``__all__``, and the public
+    methods those classes define (enumerations, exceptions and protocols have no constructor of
+    their own)."""
+    out: list[tuple[str, object]] = []
+    for name in getattr(module, "__all__", ()):
+        obj = getattr(module, name, None)
+        if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            continue
+        if getattr(obj, "__module__", None) != module.__name__:
+            continue
+        qual = f"{module.__name__}.{name}"
+        if not (inspect.isclass(obj) and (issubclass(obj, (enum.Enum, BaseException))
+                                          or getattr(obj, "_is_protocol", False))):
+            out.append((qual, obj))
+        if inspect.isclass(obj):
+            for attr, member in vars(obj).items():
+                if isinstance(member, (staticmethod, classmethod)):
+                    member = member.__func__
+                if (not attr.startswith("_") and inspect.isfunction(member)
+                        and member.__module__.startswith("hierstl")):
+                    out.append((f"{qual}.{attr}", member))
+    return out
+
+
+def _has_parameters_section(obj) -> bool:
+    doc = _parse(obj)
+    if inspect.isclass(obj) and dataclasses.is_dataclass(obj) and doc["Attributes"]:
+        return True
+    return bool(doc["Parameters"])
+
+
+def _coverage(callables: list[tuple[str, object]]) -> tuple[float, list[str]]:
+    """The share of the callables with public parameters whose docstring has a Parameters
+    section, and the names of those without one."""
+    counted = [(q, obj) for q, obj in callables if _public_parameters(obj)]
+    missing = [q for q, obj in counted if not _has_parameters_section(obj)]
+    return 1 - len(missing) / max(1, len(counted)), missing
+
+
+def test_parameters_sections_cover_the_public_callables():
+    callables = [c for m in _public_modules() for c in _module_callables(m)]
+    share, missing = _coverage(callables)
+    assert len(callables) > 400
+    assert share >= PARAMETERS_COVERAGE, (
+        f"{share:.1%} of the public callables with parameters have a numpydoc Parameters "
+        f"section (at least {PARAMETERS_COVERAGE:.0%} wanted); without one: {missing}")
+
+
+def test_the_coverage_counts_what_it_should():
+    """The measure itself: a function with parameters and no section counts against, one with
+    a section for, one without parameters not at all."""
+
+    def bare(a):
+        """Summary."""
+
+    def documented(a):
+        """Summary.
+
+        Parameters
+        ----------
+        a : int
+            The value.
+        """
+
+    def nothing():
+        """Summary."""
+
+    share, missing = _coverage([("bare", bare), ("documented", documented),
+                                ("nothing", nothing)])
+    assert (share, missing) == (0.5, ["bare"])

@@ -149,6 +149,22 @@ class ModelBuilder:
         return len(self.row_lo)
 
     def cols(self, n: int, lb: Any, ub: Any, integer: bool = False) -> np.ndarray:
+        """``n`` new columns (variables) with bounds ``lb ≤ x ≤ ub``; their indices.
+
+        Parameters
+        ----------
+        n : int
+            Number of columns.
+        lb, ub : float or array_like
+            Lower and upper bounds (a scalar for all ``n``, or one per column).
+        integer : bool, default False
+            Whether the columns are integer.
+
+        Returns
+        -------
+        numpy.ndarray
+            The indices of the new columns.
+        """
         start = self.n_cols
         self.lb.extend(np.broadcast_to(np.asarray(lb, float), (n,)).tolist())
         self.ub.extend(np.broadcast_to(np.asarray(ub, float), (n,)).tolist())
@@ -157,6 +173,22 @@ class ModelBuilder:
         return np.arange(start, start + n)
 
     def row(self, cols: Any, vals: Any, lo: float, hi: float) -> int:
+        """One row ``lo ≤ Σ vals·x[cols] ≤ hi`` (negligible entries left out); its index.
+
+        Parameters
+        ----------
+        cols : array_like of int
+            Column indices.
+        vals : array_like of float
+            The coefficients, one per column.
+        lo, hi : float
+            The row's bounds (``±inf`` for a one-sided row).
+
+        Returns
+        -------
+        int
+            The index of the row.
+        """
         r = self.n_rows
         cols = np.asarray(cols, dtype=np.int64).reshape(-1)
         vals = np.asarray(vals, dtype=float).reshape(-1)
@@ -169,7 +201,22 @@ class ModelBuilder:
         return r
 
     def rows(self, A: np.ndarray, cols: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """Rows ``lo ≤ A x[cols] ≤ hi`` (dense A, one row per line)."""
+        """Rows ``lo ≤ A x[cols] ≤ hi`` (dense A, one row per line).
+
+        Parameters
+        ----------
+        A : numpy.ndarray
+            ``(m, len(cols))`` coefficients.
+        cols : numpy.ndarray
+            The columns the rows read.
+        lo, hi : numpy.ndarray or float
+            The bounds of each row.
+
+        Returns
+        -------
+        numpy.ndarray
+            The indices of the ``m`` new rows.
+        """
         A = np.asarray(A, dtype=float)
         first = self.n_rows
         m = A.shape[0]

@@ -20,7 +20,22 @@ MAX_DENSE_ENTRIES = 2**25
 
 
 def guard_entries(what: str, shape: tuple[int, ...], detail: str) -> None:
-    """Raise :class:`SetTooLargeError` if an array of ``shape`` would exceed the cap."""
+    """Raise :class:`SetTooLargeError` if an array of ``shape`` would exceed the cap.
+
+    Parameters
+    ----------
+    what : str
+        The operation, named in the message.
+    shape : tuple of int
+        The shape of the array that would be allocated.
+    detail : str
+        What the caller can do instead (ends the message).
+
+    Raises
+    ------
+    SetTooLargeError
+        If the array would hold more than :data:`MAX_DENSE_ENTRIES` entries.
+    """
     entries = 1
     for k in shape:
         entries *= int(k)
@@ -34,6 +49,28 @@ def guard_entries(what: str, shape: tuple[int, ...], detail: str) -> None:
 
 
 def chunk_rows(row_entries: int, what: str, shape: tuple[int, ...], detail: str) -> int:
-    """Rows per chunk so that a chunk of ``row_entries``-entry rows stays below the cap."""
+    """Rows per chunk so that a chunk of ``row_entries``-entry rows stays below the cap.
+
+    Parameters
+    ----------
+    row_entries : int
+        Entries of one row.
+    what : str
+        The operation, named in the message if a single row is too large.
+    shape : tuple of int
+        The whole array's shape (its trailing axes make one row).
+    detail : str
+        What the caller can do instead.
+
+    Returns
+    -------
+    int
+        The number of rows per chunk (at least 1).
+
+    Raises
+    ------
+    SetTooLargeError
+        If a single row already exceeds the cap.
+    """
     guard_entries(what, (1, *shape[1:]), detail)  # a single row must fit
     return max(1, MAX_DENSE_ENTRIES // max(1, int(row_entries)))

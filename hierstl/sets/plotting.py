@@ -22,6 +22,25 @@ def plot_polytope(P: Any, ax: Any = None, **kwargs: Any) -> Any:
 
     Defaults: ``facecolor="C0"``, ``alpha=0.3``, ``edgecolor="k"``, ``linewidth=1``; any keyword
     of :class:`matplotlib.patches.Polygon` overrides them.
+
+    Parameters
+    ----------
+    P : Polytope
+        A bounded 2-D polytope.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: the current axes).
+    **kwargs
+        Keywords of :class:`matplotlib.patches.Polygon`.
+
+    Returns
+    -------
+    matplotlib.artist.Artist or None
+        The patch (a line for a point or a segment), ``None`` for the empty set.
+
+    Raises
+    ------
+    ValueError
+        If ``P`` is not 2-D or unbounded.
     """
     if P.dim != 2:
         raise ValueError(
@@ -52,7 +71,26 @@ def plot_polytope(P: Any, ax: Any = None, **kwargs: Any) -> Any:
 
 
 def plot_ball(B: Any, ax: Any = None, **kwargs: Any) -> Any:
-    """Draw a 2-D :class:`~hierstl.sets.Ball` as a circle patch."""
+    """Draw a 2-D :class:`~hierstl.sets.Ball` as a circle patch.
+
+    Parameters
+    ----------
+    B : Ball
+        A 2-D ball.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: the current axes).
+    **kwargs
+        Keywords of :class:`matplotlib.patches.Circle`.
+
+    Returns
+    -------
+    matplotlib.patches.Circle
+
+    Raises
+    ------
+    ValueError
+        If ``B`` is not 2-D.
+    """
     if B.dim != 2:
         raise ValueError(f"plot: only 2-D balls can be drawn (dim {B.dim})")
     ax = _axes(ax)

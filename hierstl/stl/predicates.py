@@ -50,7 +50,17 @@ _SMALL_DIM = 8
 
 
 def format_number(x: float) -> str:
-    """Shortest text that parses back to exactly ``x`` (integers without a decimal point)."""
+    """Shortest text that parses back to exactly ``x`` (integers without a decimal point).
+
+    Parameters
+    ----------
+    x : float
+        The number.
+
+    Returns
+    -------
+    str
+    """
     x = float(x)
     if math.isinf(x):
         return "inf" if x > 0 else "-inf"

@@ -46,6 +46,27 @@ class _StateConstraint:
 
 @dataclass(frozen=True)
 class Task:
+    """A reach task of the formula: ``F_I ψ``, ``F_I G_J ψ`` or ``φ U_I ψ`` at the top level.
+
+    Attributes
+    ----------
+    kind : str
+        ``"F"``, ``"FG"`` or ``"U"``.
+    formula : Formula
+        The task's conjunct.
+    window : tuple of int
+        Its window in steps.
+    inner_window : tuple of int or None
+        The window of the inner G (``"FG"`` only).
+    leaf : LeafSet
+        The set of ψ.
+    left : LeafSet or None
+        The set of the U task's left operand φ.
+    leaf_formula : Formula
+        ψ.
+    left_formula : Formula or None
+        φ of a U task.
+    """
     kind: str
     formula: Formula
     window: tuple[int, int]
@@ -144,6 +165,22 @@ def workspace_domain(formula: Formula, n_y: int, ball_facets: int = 64,
     in stlpy's benchmarks): exact when every complemented atom is evaluated only at steps
     inside those windows (``period`` converts them to steps), else an inner approximation
     (states outside the workspace are not used there).
+
+    Parameters
+    ----------
+    formula : Formula
+        The formula.
+    n_y : int
+        The output dimension.
+    ball_facets : int, default 64
+        Facets of the polygons replacing balls.
+    period : float, default 1.0
+        The sampling period (windows to steps).
+
+    Returns
+    -------
+    (Polytope or None, bool, str or None)
+        The domain, whether cutting the complements to it is exact, and the note.
     """
     f = formula if formula.is_pnf else to_pnf(formula)
     conj = _conjuncts(f)
@@ -189,6 +226,24 @@ def default_domain(formula: Formula, n_y: int, ball_facets: int = 64) -> Polytop
 
 
 class Analysis:
+    """The conjuncts of a formula classified: state constraints, reach tasks, their leaf sets.
+
+    Parameters
+    ----------
+    formula : Formula
+        The formula (PNF, a conjunction at the top level).
+    model : BackwardModel
+        The model (its output map lifts the leaf sets, its period converts the windows).
+    domain : Polytope or None
+        The output-space domain that bounds complements of regions.
+    ball_facets : int
+        Facets of the polygons replacing balls.
+
+    Raises
+    ------
+    UnsupportedFormulaError
+        For a conjunct outside the fragment, naming it.
+    """
     def __init__(self, formula: Formula, model: BackwardModel, domain: Polytope | None,
                  ball_facets: int) -> None:
         self.model = model
@@ -204,19 +259,52 @@ class Analysis:
             self._classify(c)
 
     def leaf_set(self, f: Formula) -> LeafSet:
-        """:func:`state_formula_set` of ``f``, computed once per subformula object."""
+        """:func:`state_formula_set` of ``f``, computed once per subformula object.
+
+        Parameters
+        ----------
+        f : Formula
+            A state formula.
+
+        Returns
+        -------
+        LeafSet
+        """
         return self._leaf_sets.get(f, self._state_formula_set)
 
     def _state_formula_set(self, f: Formula) -> LeafSet:
         return state_formula_set(f, self.model.n_y, self.domain, self.ball_facets)
 
     def leaf(self, f: Formula) -> LeafSet:
+        """The leaf set of ``f``, its notes and flag recorded for the tree.
+
+        Parameters
+        ----------
+        f : Formula
+            A state formula.
+
+        Returns
+        -------
+        LeafSet
+        """
         ls = self.leaf_set(f)
         self.notes.extend(n for n in ls.notes if n not in self.notes)
         self.flags.append(ls.approximation)
         return ls
 
     def lifted(self, ls: LeafSet) -> Any:
+        """The leaf set in the state space (preimage through the output map ``C``).
+
+        Parameters
+        ----------
+        ls : LeafSet
+            A leaf set in the output space.
+
+        Returns
+        -------
+        PolytopeUnion, Polytope or None
+            ``{x : C x ∈ ls.set}`` (``None``: the whole space).
+        """
         return lift(ls.set, self.model.C)
 
     def _classify(self, f: Formula) -> None:
@@ -307,7 +395,20 @@ def _atoms(f: Formula) -> list[Atom]:
 
 
 def check_bounded_leaves(an: Analysis, domain: Polytope | None) -> None:
-    """The planar engine needs bounded leaf sets: name the atom whose set is unbounded."""
+    """The planar engine needs bounded leaf sets: name the atom whose set is unbounded.
+
+    Parameters
+    ----------
+    an : Analysis
+        The analysed formula.
+    domain : Polytope or None
+        The domain the complements were cut to (named in the message when missing).
+
+    Raises
+    ------
+    ValueError
+        If a leaf set is unbounded.
+    """
     leaves = [(sc.formula if is_state_formula(sc.formula) else sc.formula.child, sc.state_set)
               for sc in an.state_constraints]
     for t in an.tasks:

@@ -92,7 +92,17 @@ def _text(f: Formula) -> str:
 
 
 def is_state_formula(f: Formula) -> bool:
-    """True for ⊤, ⊥, atoms and ∧/∨ of state formulas (no temporal operator)."""
+    """True for ⊤, ⊥, atoms and ∧/∨ of state formulas (no temporal operator).
+
+    Parameters
+    ----------
+    f : Formula
+        The formula.
+
+    Returns
+    -------
+    bool
+    """
     if isinstance(f, Atom | TrueFormula | FalseFormula):
         return True
     if isinstance(f, And | Or):

@@ -58,6 +58,23 @@ def completion_orders(tasks: list[Task],
     Tasks of different clusters keep their span order; inside a cluster every permutation is a
     branch. A U task cannot be ordered after another (its left operand must hold from step 0),
     so a cluster with one refuses, as do more than ``limit`` orders.
+
+    Parameters
+    ----------
+    tasks : list of Task
+        The analysed reach tasks.
+    limit : int
+        Most orders allowed (``max_branches``).
+
+    Returns
+    -------
+    (list of tuple of int, bool) or None
+        The orders (indices into ``tasks``) and whether their union is exact.
+
+    Raises
+    ------
+    OverlapError
+        If a U task overlaps another task or there are more than ``limit`` orders.
     """
     clusters = _overlap_clusters(tasks)
     if all(len(c) == 1 for c in clusters):
@@ -94,7 +111,24 @@ def completion_orders(tasks: list[Task],
 def disjunctive_branches(f: Formula, limit: int = MAX_BRANCHES) -> list[Formula]:
     """The conjunctions whose disjunction is ``f`` (PNF): ∧ distributed over every ∨ of
     temporal formulas at the top level (the ∨ of state formulas stays a set union). One item
-    when there is no such ∨."""
+    when there is no such ∨.
+
+    Parameters
+    ----------
+    f : Formula
+        The formula (PNF).
+    limit : int, default MAX_BRANCHES
+        Most branches allowed.
+
+    Returns
+    -------
+    list of Formula
+
+    Raises
+    ------
+    UnsupportedFormulaError
+        With more than ``limit`` branches, naming the subformula.
+    """
     if isinstance(f, Or) and not is_state_formula(f):
         out = [b for c in f.children for b in disjunctive_branches(c, limit)]
     elif isinstance(f, And):

@@ -110,7 +110,17 @@ __all__ = ["construct_conjunction", "planar_applicable"]
 
 
 def planar_applicable(model: BackwardModel) -> bool:
-    """Whether the planar engine applies: deterministic 2-D, invertible A, polytopic U."""
+    """Whether the planar engine applies: deterministic 2-D, invertible A, polytopic U.
+
+    Parameters
+    ----------
+    model : BackwardModel
+        The model.
+
+    Returns
+    -------
+    bool
+    """
     return (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
             and abs(float(np.linalg.det(model.A))) > 1e-12)
 
@@ -125,6 +135,23 @@ def construct_conjunction(model: BackwardModel, f: Formula, options: Constructio
     ``shared``: (domain, analysis, builder) of the caller, reused by the order branches of one
     conjunction (same formula, so the builder's memos serve every branch: the safety tube and
     the invariant set are computed once).
+
+    Parameters
+    ----------
+    model : BackwardModel
+        The model.
+    f : Formula
+        The conjunction (PNF).
+    options : ConstructionOptions
+        The construction's options.
+    order : tuple of int, optional
+        The completion order of the reach tasks (see above).
+    shared : tuple, optional
+        (domain, analysis, builder) of the caller (see above).
+
+    Returns
+    -------
+    TTLT
     """
     domain, an, bd = shared if shared is not None else _setup(model, f, options)
     if order is not None:

@@ -15,9 +15,22 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import Any, Protocol, runtime_checkable
 
+from hierstl._docstrings import docstring_entries
 from hierstl.sets import Approximation
 
 __all__ = ["ConstructionEngine", "EngineBase"]
+
+#: The parameter entries the protocol and the shared implementation document alike.
+_ENTRIES = {
+    "pair": "a, b : object\n    Engine sets (``None``: the whole space).",
+    "pre": "X : object\n    The constraint (``None``: the whole space).\n"
+           "Z : object\n    The target of the predecessor.",
+    "step": "X : object\n    The constraint (``None``: the whole space).\n"
+            "Z : object\n    The previous set of the recursion.\n"
+            "acc : object, optional\n    What the step accumulates with ``union``.\n"
+            "union : bool, default False\n    Join ``acc`` (the recursion of an eventually).",
+}
+_shared_entries = docstring_entries(_ENTRIES)
 
 
 @runtime_checkable
@@ -45,27 +58,88 @@ class ConstructionEngine(Protocol):
     dropped_degenerate: int
 
     def wrap(self, s: Any) -> Any:
-        """A set-layer set (or ``None``) as an engine set."""
+        """A set-layer set (or ``None``) as an engine set.
+
+        Parameters
+        ----------
+        s : PolytopeUnion, Polytope or None
+            The set (``None``: the whole space).
+
+        Returns
+        -------
+        object
+            The engine's set.
+        """
         ...
 
     def out(self, s: Any) -> Any:
-        """An engine set as a set-layer set (``None`` stays ``None``)."""
+        """An engine set as a set-layer set (``None`` stays ``None``).
+
+        Parameters
+        ----------
+        s : object
+            An engine set.
+
+        Returns
+        -------
+        PolytopeUnion or None
+        """
         ...
 
+    @_shared_entries
     def inter(self, a: Any, b: Any) -> Any:
-        """a ∩ b (``None`` is the identity)."""
+        """a ∩ b (``None`` is the identity).
+
+        Parameters
+        ----------
+        {pair}
+
+        Returns
+        -------
+        object
+        """
         ...
 
+    @_shared_entries
     def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
-        """One backward step X ∩ Pre(Z) (∪ ``acc`` when ``union``) and whether it equals Z."""
+        """One backward step X ∩ Pre(Z) (∪ ``acc`` when ``union``) and whether it equals Z.
+
+        Parameters
+        ----------
+        {step}
+
+        Returns
+        -------
+        (object, bool)
+        """
         ...
 
+    @_shared_entries
     def pre_inter(self, X: Any, Z: Any) -> Any:
-        """X ∩ Pre(Z)."""
+        """X ∩ Pre(Z).
+
+        Parameters
+        ----------
+        {pre}
+
+        Returns
+        -------
+        object
+        """
         ...
 
+    @_shared_entries
     def same(self, a: Any, b: Any) -> bool:
-        """Whether two engine sets are the same point set."""
+        """Whether two engine sets are the same point set.
+
+        Parameters
+        ----------
+        {pair}
+
+        Returns
+        -------
+        bool
+        """
         ...
 
 
@@ -77,9 +151,19 @@ class EngineBase(ABC):
     empty: Any
     n_equal_checks: int
 
+    @_shared_entries
     @abstractmethod
     def pre_inter(self, X: Any, Z: Any) -> Any:
-        """X ∩ Pre(Z) (``None``: the whole space)."""
+        """X ∩ Pre(Z) (``None``: the whole space).
+
+        Parameters
+        ----------
+        {pre}
+
+        Returns
+        -------
+        object
+        """
 
     @abstractmethod
     def _meet(self, a: Any, b: Any) -> Any:
@@ -93,16 +177,36 @@ class EngineBase(ABC):
     def _equal(self, a: Any, b: Any) -> bool:
         """Whether two nonempty engine sets are the same point set (sufficient test)."""
 
+    @_shared_entries
     def inter(self, a: Any, b: Any) -> Any:
-        """a ∩ b (``None`` is the identity)."""
+        """a ∩ b (``None`` is the identity).
+
+        Parameters
+        ----------
+        {pair}
+
+        Returns
+        -------
+        object
+        """
         if a is None:
             return b
         if b is None or a is b:
             return a
         return self._meet(a, b)
 
+    @_shared_entries
     def union(self, a: Any, b: Any) -> Any:
-        """a ∪ b (``None``, the whole space, absorbs; the empty set is the identity)."""
+        """a ∪ b (``None``, the whole space, absorbs; the empty set is the identity).
+
+        Parameters
+        ----------
+        {pair}
+
+        Returns
+        -------
+        object
+        """
         if a is None or b is None:
             return None
         if a.is_empty():
@@ -111,9 +215,19 @@ class EngineBase(ABC):
             return a
         return self._join(a, b)
 
+    @_shared_entries
     def same(self, a: Any, b: Any) -> bool:
         """Whether two engine sets are the same point set (a sufficient test when both are
-        nonempty: a False answer for equal sets costs time, never correctness)."""
+        nonempty: a False answer for equal sets costs time, never correctness).
+
+        Parameters
+        ----------
+        {pair}
+
+        Returns
+        -------
+        bool
+        """
         if a is b:
             return True
         if a is None or b is None:
@@ -124,10 +238,20 @@ class EngineBase(ABC):
             return empty_a and empty_b
         return self._equal(a, b)
 
+    @_shared_entries
     def step(self, X: Any, Z: Any, acc: Any = None, union: bool = False) -> tuple[Any, bool]:
         """One backward step of every recursion: cand = X ∩ Pre(Z), ∪ acc if ``union``;
         (Z, True) if cand equals Z (fixed point: the earlier object is reused), else
-        (cand, False)."""
+        (cand, False).
+
+        Parameters
+        ----------
+        {step}
+
+        Returns
+        -------
+        (object, bool)
+        """
         cand = self.pre_inter(X, Z)
         if union:
             cand = self.union(acc, cand)

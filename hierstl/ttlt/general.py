@@ -40,7 +40,29 @@ def construct_general(model: BackwardModel, f: Formula, bd: ConstructionEngine,
                       estimate: ModeEstimate | None = None) -> TTLT:
     """Build the tree of ``f`` (PNF) by the general construction (module docstring) with the
     engine ``bd``; ``estimate`` (:func:`~hierstl.ttlt.size.mode_estimate`) bounds the work of
-    a refusal."""
+    a refusal.
+
+    Parameters
+    ----------
+    model : BackwardModel
+        The model.
+    f : Formula
+        The formula (PNF).
+    bd : ConstructionEngine
+        The engine the tubes are computed with.
+    options : ConstructionOptions
+        The construction's options.
+    extra_flag : Approximation, default EXACT
+        A flag the caller's rewrites contribute (combined into the tree's).
+    extra_notes : tuple of str, default ()
+        Notes of the caller, prepended to the tree's.
+    estimate : ModeEstimate, optional
+        The upper bound of the number of tubes.
+
+    Returns
+    -------
+    TTLT
+    """
     domain = options.domain
     mt = build_modes(f, model, bd, options, estimate)
     flag = combine(mt.flag, extra_flag)

@@ -87,9 +87,23 @@ Mode = frozenset  # of Obligation
 
 @dataclass(frozen=True)
 class Node:
-    """A compiled subformula: ``kind`` ∈ state, and, or, F, G, U, R; ``window`` in steps
-    (``hi`` is ``None`` for an unbounded window); ``children`` node indices (U, R: left, right);
-    ``leaf`` the index of its leaf set (state formulas)."""
+    """A compiled subformula.
+
+    Attributes
+    ----------
+    kind : str
+        ``"state"``, ``"and"``, ``"or"``, ``"F"``, ``"G"``, ``"U"`` or ``"R"``.
+    formula : Formula
+        The subformula.
+    label : str
+        Its text.
+    children : tuple of int
+        Indices of the child nodes (U, R: left, right).
+    window : tuple or None
+        The window ``(lo, hi)`` in steps (``hi`` is ``None`` for an unbounded window).
+    leaf : int or None
+        The index of its leaf set (state formulas).
+    """
 
     kind: str
     formula: Formula
@@ -100,7 +114,22 @@ class Node:
 
 
 class FormulaNodes:
-    """The nodes of a PNF formula (state subformulas become leaves) and its horizon in steps."""
+    """The nodes of a PNF formula (state subformulas become leaves) and its horizon in steps.
+
+    Parameters
+    ----------
+    formula : Formula
+        The formula (PNF).
+    period : float
+        The sampling period (windows to steps).
+    leaf_of : callable
+        ``state formula -> index`` of its leaf set.
+
+    Raises
+    ------
+    UnsupportedFormulaError
+        If a window selects no sample, naming the subformula.
+    """
 
     def __init__(self, formula: Formula, period: float,
                  leaf_of: Callable[[Formula], int]) -> None:
@@ -166,7 +195,17 @@ class FormulaNodes:
 
     def horizon(self, i: int | None = None) -> int:
         """Last step (relative to activation) at which node i constrains the state (F, G, U over
-        [a,∞): a, after which the steady state of :func:`build_modes` takes over)."""
+        [a,∞): a, after which the steady state of :func:`build_modes` takes over).
+
+        Parameters
+        ----------
+        i : int, optional
+            The node (default: the root).
+
+        Returns
+        -------
+        int
+        """
         n = self.nodes[self.root if i is None else i]
         if n.kind == "state":
             return 0
@@ -198,7 +237,35 @@ def _prune(alts: list[_Alt]) -> list[_Alt]:
 
 @dataclass
 class ModeTubes:
-    """Result of :func:`build_modes` (engine sets; converted by the caller)."""
+    """Result of :func:`build_modes` (engine sets; converted by the caller).
+
+    Attributes
+    ----------
+    nodes : FormulaNodes
+        The compiled formula.
+    horizon : int
+        The last step of the tubes.
+    root_mode : Mode
+        The pending obligations at k = 0.
+    modes : list of list of Mode
+        The reachable modes at each step.
+    alternatives : dict
+        ``(t, q) -> [(Y_t, q′)]``: the state sets and next modes of each mode.
+    tubes : dict
+        ``(t, q) -> Z(t, q)``.
+    tails : dict
+        ``q -> `` the set after the horizon.
+    leaf_sets : list of LeafSet
+        The leaf sets by index.
+    notes : list of str
+        Notes for the tree.
+    flag : Approximation
+        The flag of the tubes.
+    steady_alternatives : dict
+        The alternatives after the horizon (normalized modes).
+    layers : dict
+        The fixpoint layers of modes with unbounded reach obligations.
+    """
 
     nodes: FormulaNodes
     horizon: int
@@ -375,12 +442,27 @@ class _Leaves:
 
 def build_modes(formula: Formula, model: BackwardModel, bd: ConstructionEngine, options: Any,
                 estimate: ModeEstimate | None = None) -> ModeTubes:
-    """The tubes Z(t, q) of ``formula`` (PNF) for every reachable (step, mode), see module
-    docstring. ``options``: the :class:`~hierstl.ttlt.options.ConstructionOptions` (domain,
-    ball_facets, max_tubes, invariant_max_iter); ``estimate``: the upper bound of
-    :func:`~hierstl.ttlt.size.mode_estimate` — above ``max_tubes``, the symbolic enumeration of
-    the modes runs under a work budget and a formula it cannot settle within it is refused
-    with the estimate.
+    """The tubes Z(t, q) of ``formula`` (PNF) for every reachable (step, mode) (module docstring).
+
+    Above ``max_tubes`` (by ``estimate``), the symbolic enumeration of the modes runs under a work
+    budget and a formula it cannot settle within it is refused with the estimate.
+
+    Parameters
+    ----------
+    formula : Formula
+        The formula (PNF).
+    model : BackwardModel
+        The model.
+    bd : ConstructionEngine
+        The engine the tubes are computed with.
+    options : ConstructionOptions
+        Domain, ball_facets, max_tubes, invariant_max_iter.
+    estimate : ModeEstimate, optional
+        The upper bound of :func:`~hierstl.ttlt.size.mode_estimate`.
+
+    Returns
+    -------
+    ModeTubes
 
     Raises
     ------

@@ -80,6 +80,23 @@ class Progress:
     committed to at k = 0 (the task indices are that branch's). ``mode``/``next_mode``: for the
     tree of the general construction, the pending obligations (node, activation step) at the
     current step and the ones the last choice committed to for the next step.
+
+    Attributes
+    ----------
+    task : int
+        The current task's index.
+    activation : int or None
+        The step at which its inner G was activated.
+    satisfied : tuple of int or None
+        The step at which each task was satisfied.
+    activated : tuple of int or None
+        The step at which each task's inner G was activated.
+    branch : int, optional
+        The branch committed to (tree of a disjunction).
+    mode : frozenset, optional
+        The pending obligations at the current step (general construction).
+    next_mode : frozenset, optional
+        The pending obligations the last choice committed to.
     """
 
     task: int
@@ -98,7 +115,23 @@ class Progress:
 
 @dataclass(frozen=True)
 class StepInfo:
-    """What one online step did."""
+    """What one online step did.
+
+    Attributes
+    ----------
+    k : int
+        The step.
+    v : numpy.ndarray
+        The chosen abstract input.
+    active : str
+        The label of the tube that supplied X_{k+1}.
+    pieces : int
+        Its number of convex pieces.
+    feasible_pieces : int
+        The pieces with a feasible input.
+    events : tuple of str
+        What happened (tasks satisfied, activated, branch committed).
+    """
 
     k: int
     v: np.ndarray
@@ -229,7 +262,19 @@ class OnlineSynthesizer:
 
     def compiled(self, s: Any, margin: float = 0.0) -> InputConstraint:
         """The compiled input constraint of a target set, each piece shrunk by ``margin``
-        (cached by identity)."""
+        (cached by identity).
+
+        Parameters
+        ----------
+        s : PolytopeUnion
+            A tube set.
+        margin : float, default 0.0
+            How far each piece is shrunk (the ``"margin"`` rule's inner sets).
+
+        Returns
+        -------
+        InputConstraint
+        """
         key = (id(s), margin)
         hit = self._cache.get(key)
         if hit is not None and hit[0] is s:
@@ -247,14 +292,24 @@ class OnlineSynthesizer:
         return ic
 
     def membership(self, s: Any) -> MembershipTest:
-        """Compiled membership test of a set (cached by identity)."""
+        """Compiled membership test of a set (cached by identity).
+
+        Parameters
+        ----------
+        s : PolytopeUnion
+            A tube set.
+
+        Returns
+        -------
+        MembershipTest
+        """
         return self._member.get(s, MembershipTest.of)
 
-    def precompile(self, horizon: int | None = None) -> int:
+    def precompile(self) -> int:
         """Compile every set the online synthesis may read; returns the number compiled."""
         if self._branches is not None:
             self.membership(self._root.at(0))
-            return sum(b.precompile(horizon) for b in self._branches)
+            return sum(b.precompile() for b in self._branches)
         if self._modes:
             n0 = len(self._cache)
             for s in self.plan.tubes.values():
@@ -282,7 +337,24 @@ class OnlineSynthesizer:
 
     # -- progress ---------------------------------------------------------------------------
     def initial_progress(self, z0: Any) -> Progress:
-        """Progress at k = 0 after checking z₀ ∈ root set (raises NotSatisfiableError)."""
+        """Progress at k = 0 after checking z₀ ∈ root set.
+
+        Parameters
+        ----------
+        z0 : array_like
+            The initial abstract state.
+
+        Returns
+        -------
+        Progress
+
+        Raises
+        ------
+        ValueError
+            If ``z0`` has the wrong shape or a non-finite entry.
+        NotSatisfiableError
+            If ``z0`` is outside the root set (says why).
+        """
         z0 = np.asarray(z0, float).reshape(-1)
         if z0.shape != (self.A.shape[0],):
             raise ValueError(f"initial state must have shape ({self.A.shape[0]},), got "
@@ -317,7 +389,22 @@ class OnlineSynthesizer:
         return Progress(0, None, (None,) * m, (None,) * m)
 
     def update(self, progress: Progress, z: np.ndarray, k: int) -> tuple[Progress, tuple[str, ...]]:
-        """Task progress after observing z_k (satisfy/activate/drop; see module docstring)."""
+        """Task progress after observing z_k (satisfy/activate/drop; see module docstring).
+
+        Parameters
+        ----------
+        progress : Progress
+            The progress before step ``k``.
+        z : numpy.ndarray
+            The state ``z_k``.
+        k : int
+            The step.
+
+        Returns
+        -------
+        (Progress, tuple of str)
+            The new progress and what happened (events).
+        """
         sub = self._branch_of(progress)
         if sub is not None:
             progress, events = sub.update(progress, z, k)
@@ -362,7 +449,17 @@ class OnlineSynthesizer:
         return progress, tuple(events)
 
     def active(self, progress: Progress) -> tuple[Any, str]:
-        """(the tube object supplying X_{k+1}, its label) for this progress."""
+        """(the tube object supplying X_{k+1}, its label) for this progress.
+
+        Parameters
+        ----------
+        progress : Progress
+            The current progress.
+
+        Returns
+        -------
+        (object, str)
+        """
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.active(progress)
@@ -377,7 +474,19 @@ class OnlineSynthesizer:
         return t.inner, t.inner.label
 
     def target_set(self, progress: Progress, k: int) -> tuple[Any, str]:
-        """X_{k+1} for the given progress (after the update at k) and its label."""
+        """X_{k+1} for the given progress (after the update at k) and its label.
+
+        Parameters
+        ----------
+        progress : Progress
+            The progress after the update at ``k``.
+        k : int
+            The step.
+
+        Returns
+        -------
+        (PolytopeUnion, str)
+        """
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.target_set(progress, k)
@@ -393,7 +502,19 @@ class OnlineSynthesizer:
         return t.inner.at(k + 1 - progress.activation, progress.activation), t.inner.label
 
     def current_set(self, progress: Progress, k: int) -> Any:
-        """The set of the active tube at step k itself (z_k lies in it on a correct run)."""
+        """The set of the active tube at step k itself (z_k lies in it on a correct run).
+
+        Parameters
+        ----------
+        progress : Progress
+            The current progress.
+        k : int
+            The step.
+
+        Returns
+        -------
+        PolytopeUnion
+        """
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.current_set(progress, k)
@@ -408,7 +529,21 @@ class OnlineSynthesizer:
         return t.inner.at(k - progress.activation, progress.activation)
 
     def feasible_inputs(self, z: Any, k: int, progress: Progress) -> PolytopeUnion:
-        """U(z_k, k) as a union of polytopes in input space (for inspection; not the fast path)."""
+        """U(z_k, k) as a union of polytopes in input space (for inspection; not the fast path).
+
+        Parameters
+        ----------
+        z : array_like
+            The state ``z_k``.
+        k : int
+            The step.
+        progress : Progress
+            The progress after the update at ``k``.
+
+        Returns
+        -------
+        PolytopeUnion
+        """
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.feasible_inputs(z, k, progress)
@@ -425,7 +560,27 @@ class OnlineSynthesizer:
         return np.asarray(self.drift(z), float)
 
     def choose(self, z: np.ndarray, k: int, progress: Progress) -> tuple[np.ndarray, str, int, int]:
-        """v_k ∈ U(z_k, k) by the rule; raises InfeasibleStepError if U(z_k, k) is empty."""
+        """v_k ∈ U(z_k, k) by the rule.
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The state ``z_k``.
+        k : int
+            The step.
+        progress : Progress
+            The progress after the update at ``k``.
+
+        Returns
+        -------
+        (numpy.ndarray, str, int, int)
+            ``v_k``, the label of the active tube, its number of pieces and of feasible pieces.
+
+        Raises
+        ------
+        InfeasibleStepError
+            If U(z_k, k) is empty.
+        """
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.choose(z, k, progress)
@@ -484,7 +639,22 @@ class OnlineSynthesizer:
         return v, ic, nfeas
 
     def step(self, z: Any, k: int, progress: Progress) -> tuple[np.ndarray, Progress, StepInfo]:
-        """One online step: update progress with z_k, then choose v_k."""
+        """One online step: update progress with z_k, then choose v_k.
+
+        Parameters
+        ----------
+        z : array_like
+            The state ``z_k``.
+        k : int
+            The step.
+        progress : Progress
+            The progress before step ``k``.
+
+        Returns
+        -------
+        (numpy.ndarray, Progress, StepInfo)
+            ``v_k``, the new progress and what the step did.
+        """
         z = np.asarray(z, float)
         progress, events = self.update(progress, z, k)
         if self._modes:

@@ -122,6 +122,21 @@ class Plan:
 
 
 def task_span(kind: str, window: tuple[int, int], inner: tuple[int, int] | None) -> tuple[int, int]:
+    """The steps ``(first, last)`` at which a task constrains the state.
+
+    Parameters
+    ----------
+    kind : str
+        ``"F"``, ``"FG"`` or ``"U"``.
+    window : tuple of int
+        The task's window in steps.
+    inner : tuple of int or None
+        The inner G's window (``"FG"``).
+
+    Returns
+    -------
+    tuple of int
+    """
     a, b = window
     if kind == "F":
         return a, b
