@@ -135,8 +135,10 @@ def test_lipschitz_counterexample_breaks_the_paper_tightening_only():
     assert ours[-1] == "y ⊨ μ" and float(ours[3]) >= 0
     one = report.lipschitz_counterexample(eps=0.5, lipschitz=1.0)
     assert all(row[-1] == "y ⊨ μ" for row in one.rows)  # 1-Lipschitz: the paper's theorem holds
-    with pytest.raises(ValueError):
-        report.lipschitz_counterexample(eps=0.0)
+    with pytest.raises(ValueError, match="argument eps: expected a positive precision"):
+        report.lipschitz_counterexample(eps=np.inf)
+    with pytest.raises(ValueError, match="argument lipschitz"):
+        report.lipschitz_counterexample(lipschitz=0.0)
 
 
 def test_definition42_readings_of_example41():
@@ -220,8 +222,9 @@ def test_perturbations_stay_within_eps_and_reach_it(eps, seed):
     assert y.shape == (50, 20, 2)
     assert (dist <= eps * (1 + 1e-12)).all()
     assert np.isclose(dist, eps).mean() > 0.3  # about half exactly on the sphere
-    with pytest.raises(ValueError, match="eps"):
-        report.perturbations_within(q, 0.0)
+    for bad in (0.0, np.inf):  # the one check of a precision ε, as everywhere
+        with pytest.raises(ValueError, match="argument eps: expected a positive precision"):
+            report.perturbations_within(q, bad)
 
 
 def test_closed_loop_table_reads_each_result():

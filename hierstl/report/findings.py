@@ -7,6 +7,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
+from hierstl._validation import number_at_least, positive_precision
+
 from .book_table import Link, Table
 from .closed_loops import entering_leaving
 from .perturbations import open_loop_disturbance_spread
@@ -212,10 +214,11 @@ def lipschitz_counterexample(eps: float = 0.5, lipschitz: float = 2.0) -> Table:
     Raises
     ------
     ValueError
-        If ``eps`` or ``lipschitz`` is not positive.
+        If ``eps`` (:func:`hierstl._validation.positive_precision`) or ``lipschitz`` is not a
+        finite positive number.
     """
-    if eps <= 0 or lipschitz <= 0:
-        raise ValueError(f"eps, lipschitz: expected > 0, got {eps!r}, {lipschitz!r}")
+    eps = positive_precision(eps)
+    lipschitz = number_at_least(lipschitz, "argument lipschitz", 0.0, strict=True)
     rows = []
     for name, margin in (("paper: g(q) ≥ ε", eps), ("hierstl: g(q) ≥ Lε", lipschitz * eps)):
         q1 = margin / lipschitz

@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import positive_precision
+
 from .book_table import Table
 
 __all__ = ["InputSetTradeoff", "design_table", "input_set_tradeoff", "relation_monte_carlo"]
@@ -153,9 +155,15 @@ def relation_monte_carlo(concrete: Any, abstract: Any, interface: Any, eps: floa
     -------
     object
         The result of :func:`hierstl.interface.simulate_closed_loop`.
+
+    Raises
+    ------
+    ValueError
+        If ``eps`` is not a finite positive precision.
     """
     from hierstl.interface import simulate_closed_loop
 
+    eps = positive_precision(eps)
     rng = np.random.default_rng(seed)
     v = rng.choice([-v_bar, v_bar], size=(n_runs, n_steps, 2))
     z0 = rng.uniform(-1, 1, (n_runs, 2))

@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl._validation import positive_precision
+
 __all__ = ["open_loop_disturbance_spread", "perturbations_within"]
 
 
@@ -34,13 +36,13 @@ def perturbations_within(q: Any, eps: float, *, n: int = 2000, seed: int = 0) ->
     Raises
     ------
     ValueError
-        If ``q`` is not two-dimensional or ``eps`` is not positive.
+        If ``q`` is not two-dimensional or ``eps`` is not a finite positive precision
+        (:func:`hierstl._validation.positive_precision`, as everywhere).
     """
     base = np.asarray(q, dtype=float)
     if base.ndim != 2:
         raise ValueError(f"q: expected shape (T, d), got {base.shape}")
-    if not eps > 0:
-        raise ValueError(f"eps: expected > 0, got {eps!r}")
+    eps = positive_precision(eps)
     rng = np.random.default_rng(seed)
     direction = rng.normal(size=(n, *base.shape))
     direction /= np.linalg.norm(direction, axis=-1, keepdims=True)

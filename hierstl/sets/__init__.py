@@ -1,6 +1,7 @@
 """Set layer: polytopes, unions, balls, controlled predecessors and invariant sets.
 
-Bottom layer of :mod:`hierstl` (imports nothing else from the package). Every set-valued result
+Bottom layer of :mod:`hierstl`: of the rest of the package it imports only the bottom helpers
+:mod:`hierstl._validation` and :mod:`hierstl.errors`, nothing above. Every set-valued result
 carries an :class:`Approximation` flag (EXACT / INNER / OUTER / UNKNOWN, rules in
 :mod:`hierstl.sets.approximation`); one tolerance policy applies throughout
 (:mod:`hierstl.sets.tolerance`).

@@ -1,6 +1,8 @@
 """Signal temporal logic: syntax (PNF grammar (2)), predicates, parser, semantics, φ^ε.
 
-Bottom layer: imports nothing from the rest of :mod:`hierstl` but :mod:`hierstl.errors`. See
+Bottom layer: of the rest of :mod:`hierstl` it imports only the bottom helpers
+(:mod:`hierstl.errors`, :mod:`hierstl._validation`, :mod:`hierstl._memo`,
+:mod:`hierstl._docstrings`). See
 
 * :mod:`hierstl.stl.syntax` — formula nodes, PNF conversion (with ``Release``), tightening;
 * :mod:`hierstl.stl.predicates` — predicate functions g_μ with Lipschitz constants;

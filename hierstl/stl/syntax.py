@@ -41,9 +41,11 @@ v ≥ L·ε (``margin += L·ε``), L the Euclidean Lipschitz constant of its pre
 L = 1 (norm balls, polytope regions) this is exactly the paper's μ^ε (g ≥ ε). Soundness: since
 |v(y) − v(q)| ≤ L‖y − q‖ and PNF robustness is monotone in the atoms,
 ‖y_k − q_k‖ ≤ ε ∀k ⇒ ρ^φ(y, k) ≥ ρ^{φ^ε}(q, k) ∀k; in particular ρ^{φ^ε}(q) ≥ 0 ⇒ ρ^φ(y) ≥ 0.
-Atoms with unknown L are refused, as are ε < 0 and non-finite ε.
+Atoms with unknown L are refused, as are ε < 0 and non-finite ε
+(:func:`hierstl._validation.number_at_least`: a tightening by ε = 0 is allowed).
 
-This module imports nothing from the rest of :mod:`hierstl`.
+Of the rest of :mod:`hierstl` this module imports only the bottom helpers
+:mod:`hierstl._validation` (the check of ε) and :mod:`hierstl._docstrings`.
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._docstrings import docstring_entries
+from hierstl._validation import number_at_least
 
 from .predicates import CallableFunction, PredicateFunction, format_number
 
@@ -253,9 +256,7 @@ class Formula:
         ValueError
             If ``eps`` is negative or not finite, or an atom's Lipschitz constant is unknown.
         """
-        e = _real(eps, "tighten: eps")
-        if not math.isfinite(e) or e < 0:
-            raise ValueError(f"tighten: eps must be finite and >= 0, got {e}")
+        e = number_at_least(eps, "tighten: eps", 0.0)  # ε = 0 is allowed: φ⁰ is φ in PNF
 
         def tight(atom: Atom) -> Atom:
             lip = atom.lipschitz

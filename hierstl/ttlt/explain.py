@@ -216,7 +216,8 @@ def contains_point(s: Any, z: Any) -> bool:
     Parameters
     ----------
     s : object
-        A tube set: ``None`` (whole space), ``EMPTY`` or a set with ``contains``.
+        A tube set (a :class:`~hierstl.sets.PolytopeUnion`, or any set with ``contains``), or
+        ``None``: the whole space, as a plan's tail writes it.
     z : array_like
         The point.
 

@@ -25,9 +25,10 @@ Y = np.zeros((6, 2))
 
 @pytest.mark.parametrize(
     ("eps", "exc", "fragment"),
-    [(-1.0, ValueError, "eps must be finite and >= 0"), (np.nan, ValueError, "eps is NaN"),
-     (np.inf, ValueError, "finite"), ("a", TypeError, "eps must be a real number"),
-     (None, TypeError, "eps must be a real number")],
+    [(-1.0, ValueError, "eps: expected a finite number >= 0"),
+     (np.nan, ValueError, "eps: expected a finite number >= 0, got nan"),
+     (np.inf, ValueError, "finite"), ("a", TypeError, "eps: expected a number"),
+     (None, TypeError, "eps: expected a number")],
 )
 def test_tighten_rejects_bad_eps(eps, exc, fragment):
     with expect(exc, "tighten", fragment):

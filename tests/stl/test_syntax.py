@@ -212,7 +212,7 @@ def test_tightening_refusals():
     for bad in (-0.1, math.inf, math.nan):
         with pytest.raises(ValueError, match="eps"):
             g.tighten(bad)
-    with pytest.raises(TypeError, match="eps must be a real number"):
+    with pytest.raises(TypeError, match="eps: expected a number"):
         g.tighten("0.1")
     ok = Atom(CallableFunction(lambda y: y[..., 0], lipschitz=2.0)).tighten(0.5)
     assert ok.margin == 1.0
