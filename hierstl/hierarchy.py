@@ -495,7 +495,7 @@ def event_times(
     times
         Sample times (T,).
     regions
-        name → set accepted by :func:`hierstl.systems.set_contains` (membership with
+        name → set accepted by :func:`hierstl.sets.queries.set_contains` (membership with
         tolerance 0).
 
     Returns
