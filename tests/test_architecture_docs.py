@@ -59,3 +59,18 @@ def test_every_module_named_in_the_architecture_exists():
 def test_each_relation_module_cites_its_definition(module, cites):
     doc = importlib.import_module(f"hierstl.relation.{module}").__doc__
     assert doc.lstrip().startswith(cites)
+
+
+def _outside_paths(text: str) -> list[str]:
+    """Absolute paths of this machine a text cites (``/work/…``, ``/home/…``, ``/tmp/…``)."""
+    return re.findall(r"(?<![\w.])/(?:work|home|tmp|Users)/[\w./-]+", text)
+
+
+def test_the_source_cites_only_paths_of_the_repository():
+    """A docstring that cites a file outside the repository points a reader at nothing: the
+    tTLT's construction is told in ``docs/ttlt.md``, cited by its path in the repository."""
+    cited = {str(p.relative_to(ROOT)): _outside_paths(p.read_text(encoding="utf-8"))
+             for p in sorted((ROOT / "hierstl").rglob("*.py"))}
+    assert not {k: v for k, v in cited.items() if v}
+    assert _outside_paths("see ``/work/shared/notes/ttlt.md``") == ["/work/shared/notes/ttlt.md"]
+    assert _outside_paths("see ``docs/ttlt.md`` and a/work/b") == []
