@@ -104,7 +104,7 @@ from .model import BackwardModel
 from .options import ConstructionOptions
 from .plan import Plan, TaskPlan, task_span
 from .size import check_sequenced
-from .tree import TTLT, Operator, OperatorKind, Tube
+from .tree import TTLT, Operator, OperatorKind, Tube, tube_set
 
 __all__ = ["construct_conjunction", "planar_applicable"]
 
@@ -365,7 +365,8 @@ def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: ConstructionEn
         meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
         dim=model.n_x,
     )
-    plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
+    plan = Plan(tuple(task_plans), safety_tube, tube_set(bd.out(tail), model.n_x), model, domain,
+                naive)
     children = _conjunct_tubes(an, bd, tail, task_plans, flag)
     if len(children) == 1 and not task_plans:
         root_child = children[0].child

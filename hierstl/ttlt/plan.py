@@ -77,7 +77,7 @@ class Plan:
     """Compiled tTLT data for :mod:`hierstl.ttlt.online`.
 
     ``tasks`` in execution order; ``safety``: the safety tube E (absolute steps 0…T) and
-    ``tail`` (the set for every step after T: C, or ``None`` for the whole space).
+    ``tail`` (the set for every step after T: C, or :func:`~hierstl.ttlt.tree.whole_space`).
 
     Attributes
     ----------
@@ -85,8 +85,8 @@ class Plan:
         The reach tasks in execution order.
     safety : Tube
         The safety tube E over the absolute steps 0…T.
-    tail : object
-        The set for every step after T (C, or ``None`` for the whole space).
+    tail : PolytopeUnion
+        The set for every step after T (C, or the whole space), a tube set.
     model : BackwardModel
         The one-step backward model (Pre) the tubes were computed with.
     domain : Polytope or None
