@@ -344,6 +344,6 @@ class Ball:
         """,
     )
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
-        from .plotting import plot_ball
+        from .drawing import plot_ball
 
         return plot_ball(self, ax, **kwargs)

@@ -669,7 +669,7 @@ class Polytope:
             Not 2-D or unbounded.
         """)
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
-        from .plotting import plot_polytope
+        from .drawing import plot_polytope
 
         return plot_polytope(self, ax, **kwargs)
 
