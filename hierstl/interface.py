@@ -281,9 +281,8 @@ def simulate_closed_loop(
     seed: Any = None,
     on_input_violation: str = "raise",
 ) -> ClosedLoopTrajectory:
-    """Run Σ′ with inputs ``v`` (an array ``(T, n_v)`` / ``(R, T, n_v)``; a feedback law on z is
-    refused: simulate Σ′ first and pass its ``v``) and Σ with ``u_k = u_v(v_k, x_k, z_k)``, for
-    many disturbance realizations at once.
+    """Run Σ′ with inputs ``v`` (an array ``(T, n_v)`` / ``(R, T, n_v)``, not a law) and Σ with
+    ``u_k = u_v(v_k, x_k, z_k)``, for many disturbance realizations at once.
 
     Inputs outside ``U`` (or ``U′``) raise an error naming run and step unless
     ``on_input_violation="record"``.
