@@ -12,8 +12,9 @@
 * imports go only downwards through the layers (:data:`LAYERS`); within a layer modules may
   import each other, except ``stl`` and ``sets``, which are each importable on their own; no
   module inside the package imports the public face (``from hierstl import <not a module>``);
-* every exception and warning class is defined in ``hierstl/errors.py`` (:data:`ERRORS`), and no
-  other module lists one in its ``__all__`` (no re-export);
+* every exception and warning class is defined in ``hierstl/errors.py`` (:data:`ERRORS`), no
+  other module lists one in its ``__all__`` (no re-export), and every file of the package, its
+  tests and benchmarks imports them from ``hierstl.errors`` itself;
 * every public module declares ``__all__``, a literal list of names the module defines or imports.
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
@@ -571,6 +572,49 @@ def test_no_module_reexports_an_error(path):
                        f"in its __all__ (import them from hierstl.errors instead): {again}")
 
 
+def _error_names() -> frozenset[str]:
+    """The classes ``hierstl/errors.py`` defines."""
+    return frozenset(name for _, name in _exception_classes({"errors": _tree(ERRORS)})["errors"])
+
+
+def _errors_imported_elsewhere(tree: ast.Module, errors: frozenset[str],
+                               package: str = "hierstl") -> list[str]:
+    """``from m import E`` of an error class ``E`` from a hierstl module ``m`` other than
+    ``hierstl.errors`` (a relative import resolved against ``package``, the importing file's)."""
+    bad = []
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        module = node.module or ""
+        if node.level:
+            parts = package.split(".")
+            base = ".".join(parts[: len(parts) - node.level + 1])
+            module = f"{base}.{module}" if module else base
+        if module.split(".")[0] != "hierstl" or module == "hierstl.errors":
+            continue
+        bad += [f"line {node.lineno}: from {'.' * node.level}{node.module or ''} import {a.name}"
+                for a in node.names if a.name in errors]
+    return bad
+
+
+SOURCES = sorted({*MODULES, *(PACKAGE.parent / "tests").rglob("*.py"),
+                  *(PACKAGE.parent / "benchmarks").rglob("*.py")})
+
+
+def test_errors_are_imported_from_errors():
+    errors = _error_names()
+    assert {"HierstlError", "ParseError", "TreeTooLargeError"} <= errors
+    bad = {}
+    for p in SOURCES:
+        inside = PACKAGE in p.parents
+        package = (_dotted(p) if p.name == "__init__.py" else _dotted(p).rpartition(".")[0]) \
+            if inside else "tests"
+        found = _errors_imported_elsewhere(_tree(p), errors, package)
+        if found:
+            bad[str(p.relative_to(PACKAGE.parent))] = found
+    assert not bad, f"error classes imported through another module (use hierstl.errors): {bad}"
+
+
 def test_the_exception_rules_see_violations():
     """The rules themselves: a class deriving from a builtin exception, from ``module.Error``
     or, through another class, from an exception is found; a plain class is not; a re-export
@@ -587,6 +631,12 @@ def test_the_exception_rules_see_violations():
                      "__all__ = ['GridError', 'run']\n")
     assert _reexported_errors(tree) == ["GridError"]
     assert _reexported_errors(ast.parse("from hierstl.errors import GridError\n")) == []
+    errors = frozenset({"GridError"})
+    source = ast.parse("from hierstl.ttlt import GridError\nfrom .x import GridError\n"
+                       "from hierstl.errors import GridError\nfrom ..errors import GridError\n"
+                       "from other import GridError\n")
+    assert _errors_imported_elsewhere(source, errors, "hierstl.ttlt") == [
+        "line 1: from hierstl.ttlt import GridError", "line 2: from .x import GridError"]
 
 
 # --- __all__ ---------------------------------------------------------------------------------
