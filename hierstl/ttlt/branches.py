@@ -196,7 +196,7 @@ def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
     if model.robust or not exact:
         flag = combine(flag, Approximation.INNER)
     given = list(labels) if labels is not None else [t.root.label for t in trees]
-    branches, names, exact = _spliced(trees, given, exact)
+    branches, names, exact_orders = _spliced(trees, given, exact)
     if len(branches) > limit:
         raise UnsupportedFormulaError(
             f"subformula {format_formula(f)}: {len(branches)} branches (disjuncts × orders of "
@@ -211,9 +211,9 @@ def disjunction_tree(model: BackwardModel, f: Formula, trees: list[TTLT],
                 Operator(OperatorKind.OR, children),
                 meaning=f"states at k from which one of the {what_branches} (none of its tasks "
                 "satisfied yet) is satisfiable", formula=f, dim=model.n_x)
-    tree = TTLT(root, model.kind, _guarantee(branches, what_branches, flag, exact),
+    tree = TTLT(root, model.kind, _guarantee(branches, what_branches, flag, exact_orders),
                 model.sampling_period, horizon,
-                DisjunctionPlan(tuple(branches), model, kind, tuple(names), exact),
+                DisjunctionPlan(tuple(branches), model, kind, tuple(names), exact_orders),
                 _branch_notes(branches, names), f)
     if is_empty_set(root.at(0)):
         tree = replace(tree, notes=(*tree.notes, "empty satisfiable set: "
@@ -225,17 +225,18 @@ def _spliced(trees: list[TTLT], labels: list[str], exact: bool
              ) -> tuple[list[TTLT], list[str], bool]:
     """The branches with every branch that is itself a disjunction replaced by its branches
     (labelled ``outer: inner``), and whether the orders stay exact."""
+    exact_orders = exact
     flat: list[TTLT] = []
     flat_labels: list[str] = []
     for t, lab in zip(trees, labels, strict=True):
         if isinstance(t.plan, DisjunctionPlan):
-            exact = exact and t.plan.exact_orders
+            exact_orders = exact_orders and t.plan.exact_orders
             flat.extend(t.plan.branches)
             flat_labels.extend(f"{lab}: {x}" for x in t.plan.labels)
         else:
             flat.append(t)
             flat_labels.append(lab)
-    return flat, flat_labels, exact
+    return flat, flat_labels, exact_orders
 
 
 def _union_of_roots(trees: list[TTLT], horizon: int, n: int, flag: Approximation
