@@ -156,15 +156,6 @@ class AffineInterface:
         """
         return self.R, np.hstack([-self.K, self.Q + self.K @ self.P])
 
-    def as_control_interface(self) -> ControlInterface:
-        """The same map as a general :class:`ControlInterface`.
-
-        Returns
-        -------
-        ControlInterface
-        """
-        return ControlInterface(self.__call__, self.n_v, self.n_x, self.n_z, self.n_u, self.name)
-
 
 #: Either kind of interface.
 Interface = ControlInterface | AffineInterface
@@ -290,8 +281,8 @@ def simulate_closed_loop(
     seed: Any = None,
     on_input_violation: str = "raise",
 ) -> ClosedLoopTrajectory:
-    """Run Σ′ with inputs ``v`` (array ``(T, n_v)`` / ``(R, T, n_v)`` or law ``v(k, z_k)``) and Σ
-    with ``u_k = u_v(v_k, x_k, z_k)``, for many disturbance realizations at once.
+    """Run Σ′ with inputs ``v`` (an array ``(T, n_v)`` / ``(R, T, n_v)``, not a law) and Σ with
+    ``u_k = u_v(v_k, x_k, z_k)``, for many disturbance realizations at once.
 
     Inputs outside ``U`` (or ``U′``) raise an error naming run and step unless
     ``on_input_violation="record"``.

@@ -11,7 +11,11 @@
 * no module-level import cycle anywhere in ``hierstl``;
 * imports go only downwards through the layers (:data:`LAYERS`); within a layer modules may
   import each other, except ``stl`` and ``sets``, which are each importable on their own; no
-  module inside the package imports the public face (``from hierstl import <not a module>``).
+  module inside the package imports the public face (``from hierstl import <not a module>``);
+* every exception and warning class is defined in ``hierstl/errors.py`` (:data:`ERRORS`), no
+  other module lists one in its ``__all__`` (no re-export), and every file of the package, its
+  tests and benchmarks imports them from ``hierstl.errors`` itself;
+* every public module declares ``__all__``, a literal list of names the module defines or imports.
 
 The rules read the files, they do not import them (a violation cannot hide behind an import
 error), and relative imports are resolved against the importing module.
@@ -20,6 +24,7 @@ error), and relative imports are resolved against the importing module.
 from __future__ import annotations
 
 import ast
+import builtins
 from collections.abc import Iterator
 from functools import cache
 from pathlib import Path
@@ -45,6 +50,8 @@ LAYERS: tuple[frozenset[str], ...] = (
 )
 #: The layer whose units may not import each other.
 SEPARATE_LAYER = 1
+#: The one module that defines exceptions and warnings.
+ERRORS = PACKAGE / "errors.py"
 
 
 def _modules() -> list[Path]:
@@ -496,3 +503,199 @@ def test_layers_cover_the_package():
     placed = [u for layer in LAYERS for u in layer]
     assert len(placed) == len(set(placed))
     assert not units - set(placed), f"modules in no layer: {sorted(units - set(placed))}"
+
+
+# --- exceptions ------------------------------------------------------------------------------
+
+#: The builtin exception and warning classes, by name.
+BUILTIN_EXCEPTIONS = frozenset(name for name, obj in vars(builtins).items()
+                               if isinstance(obj, type) and issubclass(obj, BaseException))
+
+
+def _base_name(node: ast.expr) -> str | None:
+    """``Name`` of a base class written ``Name`` or ``module.Name``."""
+    if isinstance(node, ast.Name):
+        return node.id
+    if isinstance(node, ast.Attribute):
+        return node.attr
+    return None
+
+
+def _exception_classes(trees: dict[str, ast.Module]) -> dict[str, list[tuple[int, str]]]:
+    """``file -> [(line, class)]`` of every class that derives, directly or through other classes
+    of ``trees``, from a builtin exception or warning (bases compared by name)."""
+    classes = [(file, node) for file, tree in trees.items() for node in ast.walk(tree)
+               if isinstance(node, ast.ClassDef)]
+    known = set(BUILTIN_EXCEPTIONS)
+    grew = True
+    while grew:  # a class deriving from an exception class found so far is one too
+        grew = False
+        for _, node in classes:
+            if node.name not in known and any(_base_name(b) in known for b in node.bases):
+                known.add(node.name)
+                grew = True
+    found: dict[str, list[tuple[int, str]]] = {}
+    for file, node in classes:
+        if any(_base_name(b) in known for b in node.bases):
+            found.setdefault(file, []).append((node.lineno, node.name))
+    return found
+
+
+def _reexported_errors(tree: ast.Module) -> list[str]:
+    """Names a module imports from ``hierstl.errors`` and lists in its ``__all__``."""
+    imported = {alias.asname or alias.name for node in ast.walk(tree)
+                if isinstance(node, ast.ImportFrom) and node.module == "hierstl.errors"
+                for alias in node.names}
+    listed: set[str] = set()
+    for node in tree.body:
+        if (isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "__all__"
+                                                 for t in node.targets)
+                and isinstance(node.value, (ast.List, ast.Tuple))):
+            listed |= {e.value for e in node.value.elts if isinstance(e, ast.Constant)}
+    return sorted(imported & listed)
+
+
+def test_every_exception_is_defined_in_errors():
+    trees = {str(p.relative_to(PACKAGE.parent)): _tree(p) for p in MODULES}
+    found = _exception_classes(trees)
+    assert found.get(str(ERRORS.relative_to(PACKAGE.parent))), "hierstl/errors.py defines none"
+    outside = [f"{file}:{line} class {name}" for file, classes in sorted(found.items())
+               if file != str(ERRORS.relative_to(PACKAGE.parent)) for line, name in classes]
+    assert not outside, ("exception classes outside hierstl/errors.py (define them there, at "
+                         "the end): " + "; ".join(outside))
+
+
+@pytest.mark.parametrize("path", MODULES, ids=IDS)
+def test_no_module_reexports_an_error(path):
+    again = _reexported_errors(_tree(path))
+    assert not again, (f"{path.relative_to(PACKAGE.parent)} lists error classes of hierstl.errors "
+                       f"in its __all__ (import them from hierstl.errors instead): {again}")
+
+
+def _error_names() -> frozenset[str]:
+    """The classes ``hierstl/errors.py`` defines."""
+    return frozenset(name for _, name in _exception_classes({"errors": _tree(ERRORS)})["errors"])
+
+
+def _errors_imported_elsewhere(tree: ast.Module, errors: frozenset[str],
+                               package: str = "hierstl") -> list[str]:
+    """``from m import E`` of an error class ``E`` from a hierstl module ``m`` other than
+    ``hierstl.errors`` (a relative import resolved against ``package``, the importing file's)."""
+    bad = []
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        module = node.module or ""
+        if node.level:
+            parts = package.split(".")
+            base = ".".join(parts[: len(parts) - node.level + 1])
+            module = f"{base}.{module}" if module else base
+        if module.split(".")[0] != "hierstl" or module == "hierstl.errors":
+            continue
+        bad += [f"line {node.lineno}: from {'.' * node.level}{node.module or ''} import {a.name}"
+                for a in node.names if a.name in errors]
+    return bad
+
+
+SOURCES = sorted({*MODULES, *(PACKAGE.parent / "tests").rglob("*.py"),
+                  *(PACKAGE.parent / "benchmarks").rglob("*.py")})
+
+
+def test_errors_are_imported_from_errors():
+    errors = _error_names()
+    assert {"HierstlError", "ParseError", "TreeTooLargeError"} <= errors
+    bad = {}
+    for p in SOURCES:
+        inside = PACKAGE in p.parents
+        package = (_dotted(p) if p.name == "__init__.py" else _dotted(p).rpartition(".")[0]) \
+            if inside else "tests"
+        found = _errors_imported_elsewhere(_tree(p), errors, package)
+        if found:
+            bad[str(p.relative_to(PACKAGE.parent))] = found
+    assert not bad, f"error classes imported through another module (use hierstl.errors): {bad}"
+
+
+def test_the_exception_rules_see_violations():
+    """The rules themselves: a class deriving from a builtin exception, from ``module.Error``
+    or, through another class, from an exception is found; a plain class is not; a re-export
+    in ``__all__`` is found, a mere import is not."""
+    trees = {"a.py": ast.parse("class A(ValueError):\n    pass\n"
+                               "class B(A, object):\n    pass\n"
+                               "class Plain:\n    pass\n"),
+             "b.py": ast.parse("import a\nclass C(a.B):\n    pass\n"
+                               "class W(UserWarning):\n    pass\n"
+                               "class D(Plain):\n    pass\n")}
+    assert _exception_classes(trees) == {"a.py": [(1, "A"), (3, "B")],
+                                         "b.py": [(2, "C"), (4, "W")]}
+    tree = ast.parse("from hierstl.errors import GridError, ParseError\n"
+                     "__all__ = ['GridError', 'run']\n")
+    assert _reexported_errors(tree) == ["GridError"]
+    assert _reexported_errors(ast.parse("from hierstl.errors import GridError\n")) == []
+    errors = frozenset({"GridError"})
+    source = ast.parse("from hierstl.ttlt import GridError\nfrom .x import GridError\n"
+                       "from hierstl.errors import GridError\nfrom ..errors import GridError\n"
+                       "from other import GridError\n")
+    assert _errors_imported_elsewhere(source, errors, "hierstl.ttlt") == [
+        "line 1: from hierstl.ttlt import GridError", "line 2: from .x import GridError"]
+
+
+# --- __all__ ---------------------------------------------------------------------------------
+
+#: Public modules whose owners add their ``__all__`` in the same round of work (each is another
+#: maintainer's file); strict, so the entry must go as soon as the module declares one.
+ALL_PENDING = frozenset({"hierstl/interop/__init__.py", "hierstl/plotting/chapters.py",
+                         "hierstl/plotting/paper.py", "hierstl/sets/tolerance.py"})
+PUBLIC = [p for p in MODULES
+          if not any(part.startswith("_") for part in p.relative_to(PACKAGE).parts[:-1])
+          and (p.name == "__init__.py" or not p.name.startswith("_"))]
+
+
+def _all_problems(tree: ast.Module) -> list[str]:
+    """What is wrong with a module's ``__all__``: missing, not a literal list of strings, or
+    naming something the module neither defines nor imports."""
+    known: set[str] = set()
+    declared: list[str] | None = None
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            known.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            known |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            known.add(node.id)
+    for node in tree.body:
+        target = node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 \
+            else None
+        if isinstance(target, ast.Name) and target.id == "__all__":
+            value = node.value
+            if not (isinstance(value, ast.List | ast.Tuple)
+                    and all(isinstance(e, ast.Constant) and isinstance(e.value, str)
+                            for e in value.elts)):
+                if ast.unparse(value) == "list(_FACE)":  # the root: built from its face table
+                    return []
+                return ["__all__ is not a literal list of names"]
+            declared = [e.value for e in value.elts]
+    if declared is None:
+        return ["no __all__"]
+    return [f"__all__ names {n!r}, which the module neither defines nor imports"
+            for n in declared if n not in known]
+
+
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="its owner adds __all__"))
+    if str(p.relative_to(PACKAGE.parent)) in ALL_PENDING else p for p in PUBLIC],
+    ids=[str(p.relative_to(PACKAGE.parent)) for p in PUBLIC])
+def test_every_public_module_declares_all(path):
+    problems = _all_problems(_tree(path))
+    assert not problems, f"{path.relative_to(PACKAGE.parent)}: " + "; ".join(problems)
+
+
+def test_the_all_rule_sees_violations():
+    """The rule itself: a module without ``__all__``, with a computed one, or naming what it does
+    not have is refused; one listing its own and imported names passes."""
+    assert _all_problems(ast.parse("def f():\n    pass\n")) == ["no __all__"]
+    assert _all_problems(ast.parse("__all__ = names()\n")) == [
+        "__all__ is not a literal list of names"]
+    assert _all_problems(ast.parse("from m import g\n__all__ = ['f', 'g']\n")) == [
+        "__all__ names 'f', which the module neither defines nor imports"]
+    ok = "from m import g\nX = 1\nclass C:\n    pass\n__all__ = ['C', 'X', 'g']\n"
+    assert _all_problems(ast.parse(ok)) == []

@@ -20,6 +20,8 @@ from .approximation import Approximation, combine, flip
 from .polytope import Polytope
 from .tolerance import ORTHOGONAL_RTOL, slack
 
+__all__ = ["Ball"]
+
 
 @dataclass(frozen=True, eq=False)
 class Ball:
@@ -342,6 +344,6 @@ class Ball:
         """,
     )
     def plot(self, ax: Any = None, **kwargs: Any) -> Any:
-        from .plotting import plot_ball
+        from .drawing import plot_ball
 
         return plot_ball(self, ax, **kwargs)

@@ -6,7 +6,7 @@ What is implemented (a reconstruction: the text of [27] is not available)
 Discrete time, windows converted to steps with the sampling period (Ω(τ_k + a, τ_k + b)), and
 Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : A x + B u + E w + c + p(x) ∈ Ω} from :mod:`hierstl.sets`
 (W = {0}, p = 0 for the abstract system Σ′; the bounded nonlinearity of Σ is an extra
-disturbance). Node recursions, as in ``/work/shared/notes/ttlt.md``:
+disturbance). Node recursions, as in ``docs/ttlt.md``:
 
 * state formula ψ (∧/∨ of atoms): its set, every step (:mod:`hierstl.ttlt.atoms`);
 * F_[a,b] ψ:  Z_b = Y,  Z_t = Y ∪ Pre(Z_{t+1}) (a ≤ t < b),  Z_t = Pre(Z_{t+1}) (t < a);
@@ -104,11 +104,23 @@ from .model import BackwardModel
 from .options import ConstructionOptions
 from .plan import Plan, TaskPlan, task_span
 from .size import check_sequenced
-from .tree import TTLT, Operator, OperatorKind, Tube
+from .tree import TTLT, Operator, OperatorKind, Tube, tube_set
+
+__all__ = ["construct_conjunction", "planar_applicable"]
 
 
 def planar_applicable(model: BackwardModel) -> bool:
-    """Whether the planar engine applies: deterministic 2-D, invertible A, polytopic U."""
+    """Whether the planar engine applies: deterministic 2-D, invertible A, polytopic U.
+
+    Parameters
+    ----------
+    model : BackwardModel
+        The model.
+
+    Returns
+    -------
+    bool
+    """
     return (model.n_x == 2 and not model.robust and isinstance(model.U, Polytope)
             and abs(float(np.linalg.det(model.A))) > 1e-12)
 
@@ -123,6 +135,23 @@ def construct_conjunction(model: BackwardModel, f: Formula, options: Constructio
     ``shared``: (domain, analysis, builder) of the caller, reused by the order branches of one
     conjunction (same formula, so the builder's memos serve every branch: the safety tube and
     the invariant set are computed once).
+
+    Parameters
+    ----------
+    model : BackwardModel
+        The model.
+    f : Formula
+        The conjunction (PNF).
+    options : ConstructionOptions
+        The construction's options.
+    order : tuple of int, optional
+        The completion order of the reach tasks (see above).
+    shared : tuple, optional
+        (domain, analysis, builder) of the caller (see above).
+
+    Returns
+    -------
+    TTLT
     """
     domain, an, bd = shared if shared is not None else _setup(model, f, options)
     if order is not None:
@@ -336,7 +365,8 @@ def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: ConstructionEn
         meaning="states satisfying every state constraint from k on (E_k = Safe_k ∩ Pre(E_{k+1}))",
         dim=model.n_x,
     )
-    plan = Plan(tuple(task_plans), safety_tube, bd.out(tail), model, domain, naive)
+    plan = Plan(tuple(task_plans), safety_tube, tube_set(bd.out(tail), model.n_x), model, domain,
+                naive)
     children = _conjunct_tubes(an, bd, tail, task_plans, flag)
     if len(children) == 1 and not task_plans:
         root_child = children[0].child

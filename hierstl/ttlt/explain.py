@@ -10,6 +10,8 @@ import numpy as np
 from .plan import DisjunctionPlan, ModePlan, Plan
 from .tree import TTLT
 
+__all__ = ["contains_point", "explain_unsatisfiable", "is_empty_set"]
+
 
 def is_empty_set(s: Any) -> bool:
     """Emptiness of a tube set (a union without pieces is empty; ``None``, the whole space as
@@ -214,7 +216,8 @@ def contains_point(s: Any, z: Any) -> bool:
     Parameters
     ----------
     s : object
-        A tube set: ``None`` (whole space), ``EMPTY`` or a set with ``contains``.
+        A tube set (a :class:`~hierstl.sets.PolytopeUnion`, or any set with ``contains``), or
+        ``None``: the whole space, as a plan's tail writes it.
     z : array_like
         The point.
 

@@ -17,6 +17,8 @@ from hierstl.stl import (
 from .model import BackwardModel
 from .tree import TTLT, Tube, empty_set
 
+__all__ = ["DisjunctionPlan", "ModePlan", "Plan", "TaskPlan", "task_span"]
+
 
 @dataclass(frozen=True, eq=False)
 class TaskPlan:
@@ -69,18 +71,13 @@ class TaskPlan:
         """Steps at which the task constrains the state."""
         return task_span(self.kind, self.window, self.inner_window)
 
-    @property
-    def completion_bound(self) -> int:
-        """Last step at which the task can be completed."""
-        return self.span[1]
-
 
 @dataclass(frozen=True, eq=False)
 class Plan:
     """Compiled tTLT data for :mod:`hierstl.ttlt.online`.
 
     ``tasks`` in execution order; ``safety``: the safety tube E (absolute steps 0…T) and
-    ``tail`` (the set for every step after T: C, or ``None`` for the whole space).
+    ``tail`` (the set for every step after T: C, or :func:`~hierstl.ttlt.tree.whole_space`).
 
     Attributes
     ----------
@@ -88,8 +85,8 @@ class Plan:
         The reach tasks in execution order.
     safety : Tube
         The safety tube E over the absolute steps 0…T.
-    tail : object
-        The set for every step after T (C, or ``None`` for the whole space).
+    tail : PolytopeUnion
+        The set for every step after T (C, or the whole space), a tube set.
     model : BackwardModel
         The one-step backward model (Pre) the tubes were computed with.
     domain : Polytope or None
@@ -125,6 +122,21 @@ class Plan:
 
 
 def task_span(kind: str, window: tuple[int, int], inner: tuple[int, int] | None) -> tuple[int, int]:
+    """The steps ``(first, last)`` at which a task constrains the state.
+
+    Parameters
+    ----------
+    kind : str
+        ``"F"``, ``"FG"`` or ``"U"``.
+    window : tuple of int
+        The task's window in steps.
+    inner : tuple of int or None
+        The inner G's window (``"FG"``).
+
+    Returns
+    -------
+    tuple of int
+    """
     a, b = window
     if kind == "F":
         return a, b
