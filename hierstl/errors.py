@@ -25,6 +25,8 @@ The exceptions, each with the builtin it also subclasses:
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
+* :class:`CampaignAbortedError` (``RuntimeError``): a campaign that stopped after its jobs
+  had started;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -34,6 +36,7 @@ Every module of hierstl imports them from here; none re-exports them.
 from __future__ import annotations
 
 __all__ = [
+    "CampaignAbortedError",
     "ConvergenceError",
     "GridError",
     "HierstlError",
@@ -252,3 +255,8 @@ class StlpyConversionError(HierstlError, ValueError):
 class StlpySolverError(HierstlError, ValueError):
     """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
     names the argument and what would work."""
+
+
+class CampaignAbortedError(HierstlError, RuntimeError):
+    """A campaign that stopped after its jobs had started (its table cannot be written any
+    more, the cluster was lost); the rows reported so far are in the table."""

@@ -16,8 +16,14 @@ the child is gone when it returns:
   reaped before the call returns.
 
 In addition the child ends itself (``SIGALRM``, whose default action the kernel carries out
-even inside compiled code) ``backstop`` seconds after its time limit, so that no child outlives
-a caller that was itself killed while waiting.
+even inside compiled code) ``backstop`` seconds after its time limit, and on Linux it is
+killed (SIGKILL, ``PR_SET_PDEATHSIG``) as soon as the process that started it dies, so that no
+child outlives a caller that was itself killed while waiting.
+
+With ``capture=True`` the child's standard output and error (file descriptors 1 and 2, so also
+what compiled code and its own children print) go to temporary files instead of the caller's
+streams; :attr:`Outcome.stdout` and :attr:`Outcome.stderr` hold their last ``tail``
+characters, also when the child crashed or was killed, and the files are removed.
 
 A daemonic process (a ``multiprocessing`` pool worker, a Dask worker started in daemon mode) may
 not start children, so :func:`run_in_child` refuses it with :class:`~hierstl.errors.IsolationError`
@@ -34,9 +40,14 @@ This module is at the bottom of the layers: it imports nothing of hierstl but
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import math
 import multiprocessing
+import os
 import signal
+import sys
+import tempfile
 import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
@@ -79,6 +90,8 @@ class Outcome:
     in_child : bool
         ``False`` when the call ran in this process (``inline_when_daemonic``, module
         docstring).
+    stdout, stderr : str
+        The last characters the child printed (``capture=True``; else empty).
     """
 
     status: Status
@@ -87,6 +100,8 @@ class Outcome:
     seconds: float = float("nan")
     exitcode: int | None = None
     in_child: bool = True
+    stdout: str = ""
+    stderr: str = ""
 
     @property
     def ok(self) -> bool:
@@ -153,11 +168,42 @@ def _cap_memory(limit: int) -> None:  # pragma: no cover - runs in the child
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
 
 
+def _die_with_parent() -> None:  # pragma: no cover - runs in the child
+    """Linux: SIGKILL this process when its parent dies (``prctl(PR_SET_PDEATHSIG)``)."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    parent = os.getppid()
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # no prctl: the backstop alarm still applies
+        return
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
+
+def _redirect(paths: tuple[str, str] | None) -> None:  # pragma: no cover - runs in the child
+    """File descriptors 1 and 2 onto the capture files."""
+    if paths is None:
+        return
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:
+            stream.flush()
+    for fd, path in zip((1, 2), paths, strict=True):
+        target = os.open(path, os.O_WRONLY | os.O_TRUNC)
+        os.dup2(target, fd)
+        os.close(target)
+
+
 def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],
-           kwargs: Mapping[str, Any], lifetime: int,
-           memory_limit: int | None) -> None:  # pragma: no cover - runs in the child
+           kwargs: Mapping[str, Any], lifetime: int, memory_limit: int | None,
+           capture: tuple[str, str] | None = None) -> None:  # pragma: no cover - in the child
     """The child: sends ``("ok", value)`` or ``("error", text)``; ends itself after
-    ``lifetime`` seconds."""
+    ``lifetime`` seconds or when its parent dies."""
+    _die_with_parent()
+    _redirect(capture)
     if hasattr(signal, "alarm"):
         signal.signal(signal.SIGALRM, signal.SIG_DFL)
         signal.alarm(lifetime)
@@ -173,6 +219,12 @@ def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],
         except Exception as exc:  # e.g. a return value that cannot be pickled
             conn.send(("error", f"the result could not be sent back: {describe_exception(exc)}"))
     finally:
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:
+                try:
+                    stream.flush()
+                except Exception:  # a stream the function closed or broke
+                    pass
         conn.close()
 
 
@@ -223,7 +275,8 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
                  kwargs: Mapping[str, Any] | None = None, *, timeout: float,
                  start_method: StartMethod = "forkserver", preload: Sequence[str] = (),
                  memory_limit: int | None = None, backstop: float = 10.0,
-                 name: str = "hierstl-child", inline_when_daemonic: bool = False) -> Outcome:
+                 name: str = "hierstl-child", inline_when_daemonic: bool = False,
+                 capture: bool = False, tail: int = 4000) -> Outcome:
     """Call ``function(*args, **kwargs)`` in a child process, waiting at most ``timeout`` s.
 
     Parameters
@@ -255,6 +308,11 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     inline_when_daemonic : bool
         In a daemonic process, run the call in this process instead of refusing it: weaker
         isolation, the time limit checked when the call returns (module docstring).
+    capture : bool
+        Send the child's standard output and error to temporary files, not to this process's
+        streams (module docstring); not for a call run inline.
+    tail : int
+        Characters of each stream kept in the outcome (the last ones).
 
     Returns
     -------
@@ -281,19 +339,49 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     ctx = _context(start_method, preload)
     receive, send = ctx.Pipe(duplex=False)
     lifetime = min(math.ceil(timeout + backstop), int(MAX_TIMEOUT))
+    files = _capture_files() if capture else None
     process = ctx.Process(target=_child, name=name,
                           args=(send, function, tuple(args), dict(kwargs or {}), lifetime,
-                                memory_limit))
-    start = time.perf_counter()
-    process.start()
-    send.close()
+                                memory_limit, files))
     try:
-        return _wait(process, receive, timeout, start)
+        start = time.perf_counter()
+        process.start()
+        send.close()
+        try:
+            outcome = _wait(process, receive, timeout, start)
+        finally:
+            receive.close()
+            if process.is_alive():  # a child that hangs after sending, or an interrupted wait
+                process.kill()
+            process.join()
+        if files is None:
+            return outcome
+        stdout, stderr = (_tail(path, tail) for path in files)
+        return dataclasses.replace(outcome, stdout=stdout, stderr=stderr)
     finally:
-        receive.close()
-        if process.is_alive():  # a child that hangs after sending, or an interrupted wait
-            process.kill()
-        process.join()
+        for path in files or ():
+            with contextlib.suppress(OSError):
+                os.unlink(path)
+
+
+def _capture_files() -> tuple[str, str]:
+    paths = []
+    for stream in ("stdout", "stderr"):
+        fd, path = tempfile.mkstemp(prefix=f"hierstl-{stream}-", suffix=".txt")
+        os.close(fd)
+        paths.append(path)
+    return paths[0], paths[1]
+
+
+def _tail(path: str, characters: int) -> str:
+    """The last ``characters`` of a capture file (read from its end: the file may be huge)."""
+    with open(path, "rb") as handle:
+        size = handle.seek(0, os.SEEK_END)
+        handle.seek(max(0, size - 4 * characters))
+        text = handle.read().decode("utf-8", errors="replace")
+    if len(text) <= characters and size <= 4 * characters:
+        return text
+    return f"[... {size} bytes in all, the last {characters} characters:]\n{text[-characters:]}"
 
 
 def _run_inline(function: Callable[..., Any], args: Sequence[Any], kwargs: Mapping[str, Any],

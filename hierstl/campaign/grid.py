@@ -63,6 +63,7 @@ from hierstl.errors import GridError
 from hierstl.isolation import check_timeout
 
 from .kinds import JOB_KINDS, JobKind, job_kind
+from .table import RESERVED
 
 __all__ = ["DEFAULT_MAX_JOBS", "DEFAULT_TIMEOUT", "Axis", "Campaign", "Job",
            "SweepBlock", "load_grid", "parse_grid"]
@@ -122,6 +123,11 @@ class Axis:
     name: str
     values: Sequence[Any]
     as_float: bool = False
+    _tokens: frozenset[str] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        tokens = frozenset() if isinstance(self.values, range) else frozenset(map(_token, self))
+        object.__setattr__(self, "_tokens", tokens)  # a set: membership in O(1)
 
     def __len__(self) -> int:
         return len(self.values)
@@ -151,8 +157,7 @@ class Axis:
             if self.as_float and isinstance(value, float) and value.is_integer():
                 value = int(value)
             return isinstance(value, int) and value in self.values
-        token = _token(value)
-        return any(_token(v) == token for v in self)
+        return _token(value) in self._tokens
 
 
 def _product(axes: Sequence[Axis]) -> Iterator[tuple[Any, ...]]:
@@ -499,9 +504,9 @@ def _check_representatives(kind: JobKind, block: SweepBlock, where: str) -> None
             combo = list(first)
             combo[i] = axis.value(j)
             combos.append(tuple(combo))
-    for combo in dict.fromkeys(combos):
+    for representative in dict.fromkeys(combos):
         try:
-            kind.check_job(block.params(combo))
+            kind.check_job(block.params(representative))
         except (ValueError, TypeError, ImportError) as exc:
             raise GridError(f"{where}: {exc}") from None
 
@@ -545,6 +550,10 @@ class _ParameterChecker:
         self.hints = kind.type_hints()
 
     def value(self, where: str, key: str, value: Any) -> Any:
+        if key in RESERVED:
+            raise GridError(f"{self.source}: {where} key {key!r}: a parameter may not be "
+                            "called like a column the campaign writes itself "
+                            f"({', '.join(RESERVED)})")
         if key not in self.signature and not self.open_ended:
             raise GridError(f"{self.source}: {where} unknown key {key!r}: not a parameter of "
                             f"the job kind {self.kind.name!r} (its parameters: "

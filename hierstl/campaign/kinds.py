@@ -38,7 +38,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-__all__ = ["CLOSED_LOOP_SCENARIOS", "JOB_KINDS", "PROBE_ACTIONS", "JobKind", "check_stlpy_job",
+__all__ = ["CLOSED_LOOP_SCENARIOS", "JOB_KINDS", "PROBE_ACTIONS", "JobKind",
+           "check_closed_loop_job", "check_probe_job", "check_stlpy_job",
            "closed_loop_job", "job_kind", "probe_job", "scalar", "stlpy_job"]
 
 
@@ -256,6 +257,27 @@ def _check_closed_loop(scenario: str, n_runs: int, disturbances: str,
     if speed is not None and scenario not in SPEED_SCENARIOS:
         raise ValueError(f"parameter speed: the scenario {scenario!r} has the paper's fixed U'; "
                          f"speed is a parameter of {', '.join(SPEED_SCENARIOS)} only")
+    if speed is not None and not 0 < speed < float("inf"):
+        raise ValueError(f"parameter speed: expected a finite number > 0, got {speed}")
+
+
+def check_closed_loop_job(params: Mapping[str, Any]) -> None:
+    """Refuse a ``closed_loop`` job before it runs: what :func:`closed_loop_job` would refuse
+    (an unknown scenario or disturbance mode, ``n_runs`` < 1, a speed that is not a positive
+    number or for a scenario without one).
+
+    Parameters
+    ----------
+    params : Mapping
+        The job's parameters.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter.
+    """
+    _check_closed_loop(params.get("scenario", ""), params.get("n_runs", 100),
+                       params.get("disturbances", "uniform"), params.get("speed"))
 
 
 def _infeasible_row(exc: Exception, eps: float, seconds: float) -> dict[str, Any]:
@@ -339,7 +361,8 @@ def check_stlpy_job(params: Mapping[str, Any]) -> None:
 
 
 #: What the ``probe`` kind can be asked to do.
-ProbeAction = Literal["return", "sleep", "raise", "exit", "crash", "hang"]
+ProbeAction = Literal["return", "sleep", "raise", "exit", "crash", "hang", "allocate", "print",
+                      "large", "huge"]
 PROBE_ACTIONS: tuple[str, ...] = typing.get_args(ProbeAction)
 
 
@@ -349,10 +372,15 @@ def probe_job(action: ProbeAction = "return", value: float = 0.0,
 
     Parameters
     ----------
-    action : {"return", "sleep", "raise", "exit", "crash", "hang"}
+    action : {"return", "sleep", "raise", "exit", "crash", "hang", "allocate", "print", \
+"large", "huge"}
         ``return`` the value; ``sleep`` for ``seconds`` and return it; ``raise`` a RuntimeError;
         ``exit`` the process with status 3 (no result); ``crash`` the process with a
-        segmentation fault; ``hang`` forever (until the time limit kills it).
+        segmentation fault; ``hang`` forever (until the time limit kills it); ``allocate``
+        ``value`` MiB and hold them; ``print`` ``value`` lines on stdout and on stderr;
+        return a ``large`` string of ``value`` MiB (column ``blob``); return a ``huge``
+        integer, 2**70 + value (column ``big``), and a column ``mixed`` that is an integer for
+        an even value and a string for an odd one.
     value : float
         Echoed in the row (``value`` and ``value_squared``).
     seconds : float
@@ -388,7 +416,54 @@ def probe_job(action: ProbeAction = "return", value: float = 0.0,
     elif action == "hang":
         while True:
             time.sleep(1.0)
-    return {"value": value, "value_squared": value * value, "slept_seconds": slept}
+    row: dict[str, Any] = {"value": value, "value_squared": value * value,
+                           "slept_seconds": slept}
+    return {**row, **_probe_extra(action, value)}
+
+
+def _probe_extra(action: str, value: float) -> dict[str, Any]:
+    """The columns and side effects of the probe's resource actions."""
+    if action == "allocate":
+        held = bytearray(int(value * 2**20))
+        held[::4096] = b"x" * len(held[::4096])  # touch every page
+        return {"allocated_bytes": len(held)}
+    if action == "print":
+        import sys
+
+        for i in range(int(value)):
+            print(f"stdout line {i}")
+            print(f"stderr line {i}", file=sys.stderr)
+        return {}
+    if action == "large":
+        return {"blob": "x" * int(value * 2**20)}
+    if action == "huge":
+        number = int(value)
+        return {"big": 2**70 + number, "mixed": number if number % 2 == 0 else str(number)}
+    return {}
+
+
+def check_probe_job(params: Mapping[str, Any]) -> None:
+    """Refuse a ``probe`` job before it runs: an unknown action, a negative or infinite sleep,
+    a value that is not finite.
+
+    Parameters
+    ----------
+    params : Mapping
+        The job's parameters.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter.
+    """
+    action = params.get("action", "return")
+    if action not in PROBE_ACTIONS:
+        raise ValueError(f"parameter action: expected one of {PROBE_ACTIONS}, got {action!r}")
+    seconds, value = params.get("seconds", 0.0), params.get("value", 0.0)
+    if not 0 <= seconds < float("inf"):
+        raise ValueError(f"parameter seconds: expected a finite number >= 0, got {seconds}")
+    if not abs(value) < float("inf"):
+        raise ValueError(f"parameter value: expected a finite number, got {value}")
 
 
 #: The registry: kind name → :class:`JobKind`.
@@ -396,13 +471,16 @@ JOB_KINDS: dict[str, JobKind] = {
     kind.name: kind
     for kind in (
         JobKind("closed_loop", "hierstl.campaign.kinds:closed_loop_job",
+                check="hierstl.campaign.kinds:check_closed_loop_job",
                 description="Algorithm 2 on a scenario of hierstl.examples"),
         JobKind("stlpy", "hierstl.campaign.kinds:stlpy_job",
                 signature_of="hierstl.interop.stlpy:run_scenario",
                 check="hierstl.campaign.kinds:check_stlpy_job",
                 description="an stlpy benchmark scenario (hierstl.interop.stlpy.run_scenario)"),
         JobKind("probe", "hierstl.campaign.kinds:probe_job",
-                description="returns, sleeps, raises, exits, crashes or hangs on request"),
+                check="hierstl.campaign.kinds:check_probe_job",
+                description="returns, sleeps, raises, exits, crashes, hangs, allocates, "
+                            "prints or returns large values on request"),
     )
 }
 

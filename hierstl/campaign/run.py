@@ -8,16 +8,24 @@ worker processes, :func:`local_cluster`), or any running scheduler
 (``scheduler="tcp://host:8786"``). On the worker, :func:`run_isolated` runs the job in a child
 process (:func:`hierstl.isolation.run_in_child`, ``multiprocessing`` forkserver: the library is
 imported once per worker, each job is a fresh fork) and waits at most the time limit. An
-exception, a crash of the child (segmentation fault, ``os._exit``, out of memory) or a hang
-therefore ends only that job: its row has status ``"error"`` or ``"timeout"`` and a message
-saying why, the worker stays up and the campaign goes on.
+exception, a crash of the child (segmentation fault, ``os._exit``), a hang, an allocation above
+the memory limit (``memory_limit``, default :data:`DEFAULT_MEMORY_LIMIT`: the row's message
+starts with ``memory:``) or a result above ``max_result_bytes`` (default
+:data:`DEFAULT_MAX_RESULT_BYTES` of JSON) therefore ends only that job: its row has status
+``"error"`` or ``"timeout"`` and a message saying why, the worker stays up and the campaign
+goes on. What the job prints goes to files, never to the campaign's or the worker's streams;
+the row keeps the last :data:`OUTPUT_TAIL` characters of each (``stdout``, ``stderr``). A job
+process is killed when its worker dies (Linux: ``PR_SET_PDEATHSIG``), so a killed campaign
+leaves no job running.
 
 What a campaign guarantees
 --------------------------
-* **No lost rows.** Each batch of finished jobs is added to the table as a new Parquet part
-  (atomic rename, :mod:`hierstl.campaign.table`) *before* its progress lines are printed; no
-  row is ever rewritten or removed. Two campaigns on one table, a retry with another grid, a
-  Ctrl-C or a SIGKILL of the campaign keep every row whose progress line was printed.
+* **No lost rows.** Each batch of finished jobs is added to the table in one Delta commit
+  (:mod:`hierstl.campaign.table`) *before* its progress lines are printed; no row is ever
+  rewritten or removed. The table is compacted when the campaign ends and whenever it holds
+  more than :data:`~hierstl.campaign.table.COMPACT_FILES` files. Two campaigns on one table,
+  a retry with another grid, a Ctrl-C or a SIGKILL of the campaign keep every row whose
+  progress line was printed.
 * **Restart.** A restarted campaign skips every job whose key has a row (``retry_failed=True``
   reruns those whose newest row failed: a newer row is added, the failed one stays in the
   table's history), so a long campaign can be stopped and resumed, or extended by a larger
@@ -30,7 +38,8 @@ What a campaign guarantees
   submitted at a time: memory and start-up do not grow with the grid, and Ctrl-C is honoured
   between two results (the jobs still queued are cancelled).
 * **Refusals first.** A table that cannot be read or written is refused before any cluster
-  starts (:class:`~hierstl.errors.TableError`).
+  starts (:class:`~hierstl.errors.TableError`); a failure after the jobs started is a
+  :class:`~hierstl.errors.CampaignAbortedError`.
 
 Progress is one line per finished job on stderr: ``[done/total] status seconds job``.
 
@@ -53,11 +62,13 @@ and each job is a child): ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` in the envi
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import itertools
+import json
 import multiprocessing
 import sys
 import time
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Generator, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -65,22 +76,27 @@ from typing import Any, TextIO
 
 import pandas as pd
 
-from hierstl.errors import IsolationError
+from hierstl.errors import CampaignAbortedError, IsolationError
 from hierstl.isolation import check_timeout, describe_exception, exit_text, run_in_child
 
 from .grid import Campaign, Job
 from .kinds import job_kind, scalar
 from .table import (
+    COMPACT_FILES,
     FAILED,
-    RUN_COLUMNS,
+    RESERVED,
     append_rows,
+    compact_table,
+    file_count,
     prepare_table,
     read_table,
+    remove_if_empty,
     table_exists,
     to_frame,
 )
 
-__all__ = ["CampaignReport", "execute", "local_cluster", "run_campaign", "run_isolated",
+__all__ = ["DEFAULT_MAX_RESULT_BYTES", "DEFAULT_MEMORY_LIMIT", "OUTPUT_TAIL", "CampaignReport",
+           "JobLimits", "done_keys", "execute", "local_cluster", "run_campaign", "run_isolated",
            "run_serial", "start_job_server"]
 
 #: Modules the job processes' forkserver imports once (missing ones are skipped): the main
@@ -88,7 +104,15 @@ __all__ = ["CampaignReport", "execute", "local_cluster", "run_campaign", "run_is
 #: that runs a tiny closed loop to load the compiled kernels before any job is forked.
 PRELOAD = ("__main__", "hierstl.campaign.run", "hierstl.examples", "hierstl.interop.stlpy",
            "hierstl.campaign._warmup")
-_RESERVED = ("key", "kind", *RUN_COLUMNS)
+_RESERVED = tuple(c for c in RESERVED if c not in ("status", "message"))
+#: Bytes of address space a job's process may use unless the campaign says otherwise.
+DEFAULT_MEMORY_LIMIT = 4 * 2**30
+#: The largest result (bytes of its JSON) a job may return unless the campaign says otherwise.
+DEFAULT_MAX_RESULT_BYTES = 1_000_000
+#: Characters of a job's standard output and of its error kept in its row (the last ones).
+OUTPUT_TAIL = 2000
+#: Characters of a failed job's message kept in its row (the first ones and the last ones).
+MESSAGE_LIMIT = 4000
 #: Seconds past its time limit after which a job's process ends itself (SIGALRM, whose default
 #: action the kernel carries out even inside compiled code): no orphan outlives a lost worker.
 BACKSTOP_SECONDS = 10
@@ -99,13 +123,17 @@ BACKSTOP_SECONDS = 10
 # ---------------------------------------------------------------------------------------------
 
 
-def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
+def execute(job: Job, max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES
+            ) -> tuple[dict[str, Any] | None, str, str]:
     """Run a job in this process.
 
     Parameters
     ----------
     job : Job
         The kind and parameters.
+    max_result_bytes : int
+        The largest result, in bytes of its JSON; a larger one is an error (its columns are
+        dropped).
 
     Returns
     -------
@@ -115,8 +143,8 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
         kept as ``returned_<name>`` when it differs (e.g. the number of runs a failed solve
         actually made).
     status : str
-        The kind's ``status`` if it returns one, else ``"ok"``; ``"error"`` if the job raised
-        or returned something that is not a row.
+        The kind's ``status`` if it returns one, else ``"ok"``; ``"error"`` if the job raised,
+        returned something that is not a row or a result above ``max_result_bytes``.
     message : str
         The kind's ``message``, or the exception and where it was raised.
     """
@@ -137,6 +165,11 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
                 returned = result.pop(name)
                 if returned != given:
                     result[f"returned_{name}"] = returned
+        size = len(json.dumps(result, allow_nan=True, ensure_ascii=False).encode())
+        if size > max_result_bytes:
+            raise ValueError(f"the job returned {size} bytes of results (as JSON), more than "
+                             f"the limit of {max_result_bytes} (max_result_bytes, "
+                             "--max-result-bytes); its columns are dropped")
     except Exception as exc:
         return None, "error", describe_exception(exc)
     status = result.pop("status", None)
@@ -145,14 +178,22 @@ def execute(job: Job) -> tuple[dict[str, Any] | None, str, str]:
 
 
 def _row(job: Job, result: Mapping[str, Any] | None, status: str, message: str,
-         seconds: float, worker: str) -> dict[str, Any]:
-    return {"key": job.key, "kind": job.kind, **job.params, "status": status,
-            "message": message, **(result or {}), "job_seconds": seconds, "worker": worker,
+         seconds: float, worker: str, stdout: str = "", stderr: str = "") -> dict[str, Any]:
+    if len(message) > MESSAGE_LIMIT:
+        half = MESSAGE_LIMIT // 2
+        message = f"{message[:half]} [... {len(message) - MESSAGE_LIMIT} characters ...] " \
+                  f"{message[-half:]}"
+    return {"key": job.key, "kind": job.kind, "params": dict(job.params), "status": status,
+            "message": message, "result": None if result is None else dict(result),
+            "stdout": stdout, "stderr": stderr, "job_seconds": seconds, "worker": worker,
             "finished_at": datetime.now(UTC).isoformat(timespec="microseconds")}
 
 
-def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
-    """Run a job in a child process with a time limit; always returns its row.
+def run_isolated(job: Job, timeout: float, worker: str = "", *,
+                 memory_limit: int | None = DEFAULT_MEMORY_LIMIT,
+                 max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES) -> dict[str, Any]:
+    """Run a job in a child process with a time limit; always returns its record (the row,
+    its parameters and results as dicts: :func:`hierstl.campaign.table.to_frame`).
 
     Parameters
     ----------
@@ -163,11 +204,16 @@ def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
     worker : str
         Recorded in the row's ``worker`` column (default: the Dask worker's address if this
         runs on one, else ``"local"``).
+    memory_limit : int or None
+        Bytes of address space the job's process may use (None: no limit); above it the row
+        says ``memory: ...``.
+    max_result_bytes : int
+        The largest result (:func:`execute`).
 
     Returns
     -------
     dict
-        The table row (:mod:`hierstl.campaign.table`).
+        The record of the table row (:mod:`hierstl.campaign.table`).
 
     Raises
     ------
@@ -178,9 +224,10 @@ def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
     if _is_daemonic():
         raise IsolationError(_DAEMON_TEXT)
     worker = worker or _worker_address()
-    outcome = run_in_child(execute, (job,), timeout=timeout, start_method="forkserver",
-                           preload=PRELOAD, backstop=BACKSTOP_SECONDS,
-                           name=f"hierstl-job-{job.key}")
+    outcome = run_in_child(execute, (job, max_result_bytes), timeout=timeout,
+                           start_method="forkserver", preload=PRELOAD,
+                           backstop=BACKSTOP_SECONDS, memory_limit=memory_limit,
+                           name=f"hierstl-job-{job.key}", capture=True, tail=OUTPUT_TAIL)
     if outcome.ok:
         result, status, message = outcome.value
     elif outcome.status == "crashed":
@@ -188,7 +235,11 @@ def run_isolated(job: Job, timeout: float, worker: str = "") -> dict[str, Any]:
         message = f"the job's process {exit_text(outcome.exitcode)} before returning a result"
     else:  # timeout, or an error outside the kind (execute catches the kind's own)
         result, status, message = None, outcome.status, outcome.message
-    return _row(job, result, status, message, outcome.seconds, worker)
+    if memory_limit is not None and status == "error" and "MemoryError" in message:
+        message = (f"memory: the job needed more than its memory limit of "
+                   f"{memory_limit / 2**20:.0f} MiB (memory_limit, --memory-limit): {message}")
+    return _row(job, result, status, message, outcome.seconds, worker, outcome.stdout,
+                outcome.stderr)
 
 
 def _worker_address() -> str:
@@ -361,8 +412,20 @@ def _parameter_order(jobs: Iterable[Job]) -> list[str]:
     return list(order)
 
 
-def _done_keys(path: Path | None, retry_failed: bool) -> set[str]:
-    """Keys whose newest row counts as done (a failed one does not with ``retry_failed``)."""
+def done_keys(path: Path | None, retry_failed: bool) -> set[str]:
+    """The keys whose newest row counts as done (a failed one does not with ``retry_failed``).
+
+    Parameters
+    ----------
+    path : pathlib.Path or None
+        The table (None or no table there: none).
+    retry_failed : bool
+        Whether a failed row counts as not done.
+
+    Returns
+    -------
+    set of str
+    """
     if path is None or not table_exists(path):
         return set()
     newest = read_table(path)
@@ -371,12 +434,33 @@ def _done_keys(path: Path | None, retry_failed: bool) -> set[str]:
     return set(newest["key"])
 
 
+@dataclass(frozen=True)
+class JobLimits:
+    """What each job of a campaign may take.
+
+    Attributes
+    ----------
+    timeout : float
+        Seconds (:func:`hierstl.isolation.check_timeout`).
+    memory_limit : int or None
+        Bytes of address space of the job's process (None: no limit).
+    max_result_bytes : int
+        The largest result, in bytes of its JSON.
+    """
+
+    timeout: float
+    memory_limit: int | None = DEFAULT_MEMORY_LIMIT
+    max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES
+
+
 def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
                  scheduler: str | None = None, client: Any = None, n_workers: int = 2,
                  timeout: float | None = None, retry_failed: bool = False,
                  progress: TextIO | None = sys.stderr, connect_seconds: float = 30.0,
-                 max_pending: int | None = None) -> CampaignReport:
-    """Run a campaign on Dask, one row per job in a Parquet table, skipping done jobs.
+                 max_pending: int | None = None,
+                 memory_limit: int | None = DEFAULT_MEMORY_LIMIT,
+                 max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES) -> CampaignReport:
+    """Run a campaign on Dask, one row per job in a Delta table, skipping done jobs.
 
     Parameters
     ----------
@@ -395,11 +479,18 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     retry_failed : bool
         Rerun jobs whose newest row says ``"error"`` or ``"timeout"`` (a newer row is added).
     progress : text stream or None
-        Where the progress lines go (None: silent).
+        Where the progress lines go (None: silent; a stream that breaks, e.g. a closed pipe,
+        is dropped and the campaign goes on).
     connect_seconds : float
         How long to try to reach ``scheduler``.
     max_pending : int, optional
         Jobs submitted to the cluster at a time (default: four per worker, at least 8).
+    memory_limit : int or None
+        Bytes of address space each job's process may use (default
+        :data:`DEFAULT_MEMORY_LIMIT`; None: no limit).
+    max_result_bytes : int
+        The largest result a job may return, in bytes of JSON (default
+        :data:`DEFAULT_MAX_RESULT_BYTES`); a larger one is an error row.
 
     Returns
     -------
@@ -408,38 +499,42 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     Raises
     ------
     ValueError
-        ``n_workers`` or ``max_pending`` < 1, or a timeout that is not a finite number of
-        seconds in (0, 2**31 ms).
+        ``n_workers``, ``max_pending``, ``memory_limit`` or ``max_result_bytes`` < 1, or a
+        timeout that is not a finite number of seconds in (0, 2**31 ms).
     TableError
-        The table cannot be read (a corrupt part) or written (named), before anything starts.
+        The table cannot be read (a damaged file) or written (named), before anything starts.
     IsolationError
         The cluster's workers are daemonic (see the module docstring); a ``RuntimeError``.
     ConnectionError
         The scheduler cannot be reached (its address in the message).
+    CampaignAbortedError
+        Something failed after the jobs had started (the table cannot be written any more,
+        the cluster was lost); the rows reported before are in the table.
     """
     started = time.perf_counter()
-    limit = _check_arguments(campaign, n_workers, max_pending, timeout)
+    limits = _check_arguments(campaign, n_workers, max_pending,
+                              JobLimits(campaign.timeout if timeout is None else timeout,
+                                        memory_limit,
+                                        max_result_bytes))
     path = Path(out) if out is not None else campaign.out
-    done = _done_keys(path, retry_failed)
+    done = done_keys(path, retry_failed)
     created = path is not None and not path.exists()
     if path is not None:
         prepare_table(path)
     todo = _Todo(campaign, done)
-    total = todo.count()
-    say = _Say(progress, total)
+    say = _Say(progress, todo.count())
     say(f"campaign {campaign.name}: {todo.describe()}; kind {campaign.kind}, time limit "
-        f"{limit:g} s, table {path}")
+        f"{limits.timeout:g} s, table {path}")
     run = _Run(path, _parameter_order(_first_jobs(campaign)))
     try:
         first = next(todo, None)
         if first is not None:
             with _connect(client, scheduler, n_workers, connect_seconds) as dask_client:
-                _run_jobs(dask_client, itertools.chain([first], todo), limit, max_pending, run,
-                          say)
+                _run_jobs(dask_client, itertools.chain([first], todo), limits, max_pending,
+                          run, say)
     finally:
-        if created and path is not None:  # leave no empty table behind (e.g. no scheduler)
-            with contextlib.suppress(OSError):
-                path.rmdir()
+        if created and path is not None and run.ran == 0:  # leave no empty table behind
+            remove_if_empty(path)
     counts = ", ".join(f"{k} {v}" for k, v in sorted(run.statuses.items())) or "none"
     say(f"campaign {campaign.name}: ran {run.ran} ({counts}), skipped {todo.skipped}"
         + (f"; table {path}" if path is not None else ""))
@@ -448,24 +543,34 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
 
 
 def _check_arguments(campaign: Campaign, n_workers: int, max_pending: int | None,
-                     timeout: float | None) -> float:
-    """The time limit, after refusing bad arguments."""
-    for name, value in (("n_workers", n_workers), ("max_pending", max_pending)):
-        if name == "max_pending" and value is None:
+                     limits: JobLimits) -> JobLimits:
+    """The limits, after refusing bad arguments."""
+    for name, value in (("n_workers", n_workers), ("max_pending", max_pending),
+                        ("memory_limit", limits.memory_limit),
+                        ("max_result_bytes", limits.max_result_bytes)):
+        if name in ("max_pending", "memory_limit") and value is None:
             continue
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"argument {name}: expected an integer >= 1, got {value!r}")
-    return campaign.timeout if timeout is None else check_timeout(timeout)
+    return dataclasses.replace(limits, timeout=check_timeout(limits.timeout))
 
 
-def _run_jobs(client: Any, jobs: Iterator[Job], limit: float, max_pending: int | None,
+def _run_jobs(client: Any, jobs: Iterator[Job], limits: JobLimits, max_pending: int | None,
               run: _Run, say: _Say) -> None:
+    """The jobs on the cluster; anything but Ctrl-C that fails once they started is a
+    :class:`~hierstl.errors.CampaignAbortedError`."""
     workers = len(client.scheduler_info()["workers"])
     say(f"  on {client.scheduler.address} ({workers} workers)")
     pending = max_pending or max(8, 4 * workers)
-    with contextlib.closing(_submit(client, jobs, limit, pending)) as batches:
-        for batch in batches:
-            run.add(batch, say)
+    try:
+        with contextlib.closing(_submit(client, jobs, limits, pending)) as batches:
+            for batch in batches:
+                run.add(batch, say)
+    except Exception as exc:
+        raise CampaignAbortedError(f"the campaign stopped after {run.ran} jobs had finished "
+                                   f"(their rows are in the table): {exc}") from exc
+    finally:
+        run.close()
 
 
 #: A grid of at most this many jobs is counted before it runs (exact totals in the progress
@@ -516,14 +621,17 @@ def _first_jobs(campaign: Campaign) -> Iterator[Job]:
 
 
 class _Say:
-    """Progress lines (nothing without a stream)."""
+    """Progress lines (nothing without a stream; a stream that breaks is dropped)."""
 
     def __init__(self, stream: TextIO | None, total: int) -> None:
         self.stream, self.total, self.done = stream, total, 0
 
     def __call__(self, text: str) -> None:
         if self.stream is not None:
-            print(text, file=self.stream, flush=True)
+            try:
+                print(text, file=self.stream, flush=True)
+            except (OSError, ValueError):  # a closed pipe or stream: the campaign goes on
+                self.stream = None
 
     def job(self, row: Mapping[str, Any], label: str) -> None:
         self.done += 1
@@ -533,24 +641,39 @@ class _Say:
 
 
 class _Run:
-    """The rows of this run: each batch added to the table before it is reported."""
+    """The rows of this run: each batch added to the table (one commit) before it is
+    reported; the table compacted above :data:`~hierstl.campaign.table.COMPACT_FILES` files
+    and at the end."""
 
     def __init__(self, path: Path | None, parameters: list[str]) -> None:
         self.path, self.parameters = path, parameters
         self.rows: list[dict[str, Any]] = []  # kept only without a table
         self.ran = 0
         self.statuses: dict[str, int] = {}
+        self.files = file_count(path) if path is not None and table_exists(path) else 0
+        self.commits = 0
 
     def add(self, batch: list[tuple[Job, dict[str, Any]]], say: _Say) -> None:
         rows = [row for _, row in batch]
         if self.path is not None:
-            append_rows(to_frame(rows, self.parameters), self.path)
+            append_rows(rows, self.path)
+            self.commits += 1
+            self.files += 1
+            if self.files > COMPACT_FILES:
+                compact_table(self.path)
+                self.files = file_count(self.path)
         else:
             self.rows += rows
         for job, row in batch:
             self.ran += 1
             self.statuses[row["status"]] = self.statuses.get(row["status"], 0) + 1
             say.job(row, job.label())
+
+    def close(self) -> None:
+        """Compact the table if this run added to it (also when interrupted)."""
+        if self.path is not None and self.commits:
+            with contextlib.suppress(Exception):  # a failed compaction loses nothing
+                compact_table(self.path)
 
     def table(self) -> pd.DataFrame:
         if self.path is not None:
@@ -570,8 +693,8 @@ def _lost_row(job: Job, exc: BaseException) -> dict[str, Any]:
     return _row(job, None, "error", text, float("nan"), "")
 
 
-def _submit(client: Any, jobs: Iterator[Job], timeout: float,
-            max_pending: int) -> Iterator[list[tuple[Job, dict[str, Any]]]]:
+def _submit(client: Any, jobs: Iterator[Job], limits: JobLimits,
+            max_pending: int) -> Generator[list[tuple[Job, dict[str, Any]]], None, None]:
     """Batches of (job, row) as they finish, with at most ``max_pending`` jobs submitted at a
     time (the rest drawn from ``jobs`` as results come back); on exit the jobs still pending
     are cancelled."""
@@ -583,8 +706,10 @@ def _submit(client: Any, jobs: Iterator[Job], timeout: float,
         job = next(jobs, None)
         if job is None:
             return False
-        future = client.submit(run_isolated, job, timeout, key=f"hierstl-job-{job.key}",
-                               pure=False, retries=0)
+        future = client.submit(run_isolated, job, limits.timeout,
+                               memory_limit=limits.memory_limit,
+                               max_result_bytes=limits.max_result_bytes,
+                               key=f"hierstl-job-{job.key}", pure=False, retries=0)
         pending[future] = job
         queue.add(future)
         return True
