@@ -2,10 +2,12 @@
 scheduler."""
 
 import io
+from pathlib import Path
 
 import pytest
+from deltalake import DeltaTable
 
-from hierstl.campaign.table import read_table
+from hierstl.campaign.table import append_rows, read_table
 from hierstl.cli import main
 
 GRID = """
@@ -42,7 +44,7 @@ def test_campaign_on_a_local_cluster_then_restart_on_the_scheduler(tmp_path, das
     assert "1 jobs run (ok 1), 3 skipped, 4 rows" in out
 
     status, out, _ = _run(["campaign", str(grid), "--out", str(table), "--dry-run"])
-    assert status == 0 and out.count("  done  ") == 4 and "4 jobs, 4 in" in out
+    assert status == 0 and out.count("  done  ") == 4 and "4 jobs: 4 done in" in out
 
 
 def test_failed_jobs_give_exit_status_1(tmp_path, dask_client):
@@ -85,13 +87,18 @@ def _refused(argv, *names):
 def test_refusals_are_exit_2_before_any_cluster_starts(tmp_path):
     grid = tmp_path / "grid.toml"
     grid.write_text(GRID)
-    # a corrupt table
+    # a table with a damaged file, and one of an earlier release
     table = tmp_path / "t.parquet"
-    table.mkdir()
-    (table / "part-1-1-x.parquet").write_bytes(b"garbage")
+    append_rows([{"key": "k", "kind": "probe", "params": {}, "status": "ok"}], table)
+    (damaged,) = DeltaTable(str(table)).file_uris()
+    Path(damaged).write_bytes(b"garbage")
     _refused(["campaign", str(grid), "--out", str(table), *UNREACHABLE],
-             "part-1-1-x.parquet", "not a readable Parquet file")
-    _refused(["campaign", str(grid), "--out", str(table), "--dry-run"], "not a readable")
+             Path(damaged).name, "is damaged", "--repair")
+    _refused(["campaign", str(grid), "--out", str(table), "--dry-run"], "--repair")
+    old = tmp_path / "old.parquet"
+    old.mkdir()
+    (old / "part-1-1-x.parquet").write_bytes(b"garbage")
+    _refused(["campaign", str(grid), "--out", str(old), *UNREACHABLE], "earlier release")
     # an --out that cannot be written
     blocker = tmp_path / "a_file"
     blocker.write_text("")
@@ -121,4 +128,4 @@ def test_help_says_a_grid_is_as_trusted_as_code(capsys):
         main(["campaign", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "as trusted as code" in text and "--allow-imported-kinds" in text
-    assert "--max-jobs" in text and "Parquet dataset" in text
+    assert "--max-jobs" in text and "Delta Lake table" in text

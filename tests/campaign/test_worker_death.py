@@ -71,6 +71,6 @@ def test_a_job_whose_worker_dies_every_time_has_a_row_saying_so():
         raise KilledWorker("hierstl-job-x", types.SimpleNamespace(address="tcp://w:1"), 3)
     except KilledWorker as exc:
         row = _lost_row(Job("probe", {"value": 1.0}), exc)
-    assert row["status"] == "error" and row["value"] == 1.0
+    assert row["status"] == "error" and row["params"] == {"value": 1.0}
     assert "the worker running the job died" in row["message"]
     assert "allowed-failures" in row["message"] and "tcp://w:1" in row["message"]
