@@ -13,7 +13,9 @@ the child is gone when it returns:
   kernel's out-of-memory kill) → ``status "crashed"``, the message says how
   (``"was killed by SIGSEGV"``, ``"exited with status 3"``);
 * no result within ``timeout`` → ``status "timeout"``; the child is killed (SIGKILL) and
-  reaped before the call returns.
+  reaped before the call returns;
+* the caller's ``cancelled()`` (asked about once a second while waiting) says yes →
+  ``status "cancelled"``; the child is killed and reaped likewise.
 
 In addition the child ends itself (``SIGALRM``, whose default action the kernel carries out
 even inside compiled code) ``backstop`` seconds after its time limit, and on Linux it is
@@ -59,13 +61,13 @@ from hierstl._validation import number_at_least
 from hierstl.errors import IsolationError
 
 __all__ = ["MAX_TIMEOUT", "Outcome", "Status", "check_timeout", "describe_exception",
-           "exit_text", "run_in_child"]
+           "die_with_parent", "exit_text", "run_in_child"]
 
 #: The longest time limit (seconds) a child can be given: the operating system's timers and
 #: ``poll`` take milliseconds in a signed 32-bit integer (2**31 ms is about 24.8 days).
 MAX_TIMEOUT = (2**31 - 1) / 1000.0 - 3600.0
 
-Status = Literal["ok", "error", "crashed", "timeout"]
+Status = Literal["ok", "error", "crashed", "timeout", "cancelled"]
 
 StartMethod = Literal["fork", "forkserver", "spawn"]
 
@@ -76,7 +78,7 @@ class Outcome:
 
     Attributes
     ----------
-    status : {"ok", "error", "crashed", "timeout"}
+    status : {"ok", "error", "crashed", "timeout", "cancelled"}
         Module docstring.
     value : object
         The function's return value (``None`` unless ``status == "ok"``).
@@ -168,10 +170,22 @@ def _cap_memory(limit: int) -> None:  # pragma: no cover - runs in the child
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
 
 
-def _die_with_parent() -> None:  # pragma: no cover - runs in the child
-    """Linux: SIGKILL this process when its parent dies (``prctl(PR_SET_PDEATHSIG)``)."""
+def die_with_parent() -> bool:
+    """Have this process killed (SIGKILL) when its parent dies: ``prctl(PR_SET_PDEATHSIG)``
+    on Linux; nothing elsewhere.
+
+    Every child of :func:`run_in_child` calls it. A forkserver should call it too (from a
+    module it preloads): its children keep it alive otherwise (each holds its "alive" pipe),
+    after the process that started it has died. The parent is the *thread* that started the
+    process, so call it only where that thread lives as long as the process should.
+
+    Returns
+    -------
+    bool
+        Whether the request was made (False: not Linux, or no ``prctl``).
+    """
     if not sys.platform.startswith("linux"):
-        return
+        return False
     import ctypes
 
     parent = os.getppid()
@@ -179,9 +193,10 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
     except (OSError, AttributeError):  # no prctl: the backstop alarm still applies
-        return
-    if os.getppid() != parent:  # the parent died before the request took effect
+        return False
+    if os.getppid() != parent:  # pragma: no cover - the parent died before the request
         os._exit(1)
+    return True
 
 
 def _redirect(paths: tuple[str, str] | None) -> None:  # pragma: no cover - runs in the child
@@ -202,7 +217,7 @@ def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],
            capture: tuple[str, str] | None = None) -> None:  # pragma: no cover - in the child
     """The child: sends ``("ok", value)`` or ``("error", text)``; ends itself after
     ``lifetime`` seconds or when its parent dies."""
-    _die_with_parent()
+    die_with_parent()
     _redirect(capture)
     if hasattr(signal, "alarm"):
         signal.signal(signal.SIGALRM, signal.SIG_DFL)
@@ -276,7 +291,8 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
                  start_method: StartMethod = "forkserver", preload: Sequence[str] = (),
                  memory_limit: int | None = None, backstop: float = 10.0,
                  name: str = "hierstl-child", inline_when_daemonic: bool = False,
-                 capture: bool = False, tail: int = 4000) -> Outcome:
+                 capture: bool = False, tail: int = 4000,
+                 cancelled: Callable[[], bool] | None = None) -> Outcome:
     """Call ``function(*args, **kwargs)`` in a child process, waiting at most ``timeout`` s.
 
     Parameters
@@ -313,6 +329,9 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
         streams (module docstring); not for a call run inline.
     tail : int
         Characters of each stream kept in the outcome (the last ones).
+    cancelled : callable, optional
+        Asked about once a second while the child runs; True stops the child (e.g. nobody
+        waits for the result any more).
 
     Returns
     -------
@@ -348,7 +367,7 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
         process.start()
         send.close()
         try:
-            outcome = _wait(process, receive, timeout, start)
+            outcome = _wait(process, receive, timeout, start, cancelled)
         finally:
             receive.close()
             if process.is_alive():  # a child that hangs after sending, or an interrupted wait
@@ -401,13 +420,33 @@ def _run_inline(function: Callable[..., Any], args: Sequence[Any], kwargs: Mappi
     return Outcome("ok", value, "", seconds, None, in_child=False)
 
 
-def _wait(process: Any, receive: Any, timeout: float, start: float) -> Outcome:
-    """The outcome of a started child: its reply, its death or the time limit."""
-    if not receive.poll(timeout):
+def _poll(receive: Any, timeout: float, start: float,
+          cancelled: Callable[[], bool] | None) -> Status | None:
+    """Wait for the child's reply: None when it came, else why not."""
+    if cancelled is None:
+        return None if receive.poll(timeout) else "timeout"
+    while True:
+        left = timeout - (time.perf_counter() - start)
+        if left <= 0:
+            return "timeout"
+        if receive.poll(min(left, 1.0)):
+            return None
+        if cancelled():
+            return "cancelled"
+
+
+def _wait(process: Any, receive: Any, timeout: float, start: float,
+          cancelled: Callable[[], bool] | None = None) -> Outcome:
+    """The outcome of a started child: its reply, its death, the time limit or the caller's
+    cancellation."""
+    stopped = _poll(receive, timeout, start, cancelled)
+    if stopped is not None:
         process.kill()
         process.join()
-        return Outcome("timeout", None, f"exceeded the time limit of {timeout:g} s; its "
-                       "process was killed", time.perf_counter() - start, process.exitcode)
+        why = (f"exceeded the time limit of {timeout:g} s" if stopped == "timeout" else
+               "was cancelled by the caller")
+        return Outcome(stopped, None, f"{why}; its process was killed",
+                       time.perf_counter() - start, process.exitcode)
     try:
         kind, payload = receive.recv()
     except EOFError:  # the child ended without a result

@@ -68,7 +68,7 @@ import json
 import multiprocessing
 import sys
 import time
-from collections.abc import Generator, Iterable, Iterator, Mapping
+from collections.abc import Callable, Generator, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -227,7 +227,8 @@ def run_isolated(job: Job, timeout: float, worker: str = "", *,
     outcome = run_in_child(execute, (job, max_result_bytes), timeout=timeout,
                            start_method="forkserver", preload=PRELOAD,
                            backstop=BACKSTOP_SECONDS, memory_limit=memory_limit,
-                           name=f"hierstl-job-{job.key}", capture=True, tail=OUTPUT_TAIL)
+                           name=f"hierstl-job-{job.key}", capture=True, tail=OUTPUT_TAIL,
+                           cancelled=_task_released())
     if outcome.ok:
         result, status, message = outcome.value
     elif outcome.status == "crashed":
@@ -240,6 +241,24 @@ def run_isolated(job: Job, timeout: float, worker: str = "", *,
                    f"{memory_limit / 2**20:.0f} MiB (memory_limit, --memory-limit): {message}")
     return _row(job, result, status, message, outcome.seconds, worker, outcome.stdout,
                 outcome.stderr)
+
+
+def _task_released() -> Callable[[], bool] | None:
+    """On a Dask worker: whether the task running this call was released (its campaign is
+    gone: nobody waits for the row), asked while the job runs. None elsewhere."""
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+        key = worker.get_current_task()
+    except (ImportError, ValueError, AttributeError, KeyError):
+        return None
+
+    def released() -> bool:
+        task = worker.state.tasks.get(key)
+        return task is None or task.state in ("cancelled", "released", "forgotten")
+
+    return released
 
 
 def _worker_address() -> str:
