@@ -1,24 +1,12 @@
-"""Imported by the forkserver of the job processes (:data:`hierstl.campaign.run.PRELOAD`):
-in a forkserver, has it killed when its worker dies (:func:`hierstl.isolation.die_with_parent`;
-its job processes then die with it); then runs one tiny closed loop so that the compiled
-kernels (Numba's on-disk cache) and the lazily imported modules are loaded once per worker, in
-the server every job is forked from, instead of once per job (measured: about 0.4 s of every
-unicycle job on a loaded 2-core machine).
+"""Imported by the forkserver of the job processes (:data:`hierstl.campaign.run.KIND_PRELOAD`):
+runs one tiny closed loop so that the compiled kernels (Numba's on-disk cache) and the lazily
+imported modules are loaded once per worker, in the server every job is forked from, instead of
+once per job (measured: about 0.4 s of every unicycle job on a loaded 2-core machine).
 
 A failure here only costs that time again in every job; it is never raised.
 """
 
 from __future__ import annotations
-
-import traceback
-from pathlib import Path
-
-from hierstl.isolation import die_with_parent
-
-if any(frame.name == "main" and Path(frame.filename).parts[-2:] == ("multiprocessing",
-                                                                   "forkserver.py")
-       for frame in traceback.extract_stack()):
-    die_with_parent()  # only when a forkserver preloads this module
 
 try:
     from hierstl.campaign.kinds import closed_loop_job

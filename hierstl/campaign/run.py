@@ -95,15 +95,39 @@ from .table import (
     to_frame,
 )
 
-__all__ = ["DEFAULT_MAX_RESULT_BYTES", "DEFAULT_MEMORY_LIMIT", "OUTPUT_TAIL", "CampaignReport",
-           "JobLimits", "done_keys", "execute", "local_cluster", "run_campaign", "run_isolated",
-           "run_serial", "start_job_server"]
+__all__ = ["DEFAULT_MAX_RESULT_BYTES", "DEFAULT_MEMORY_LIMIT", "KIND_PRELOAD", "OUTPUT_TAIL",
+           "PRELOAD", "CampaignReport", "JobLimits", "done_keys", "execute", "local_cluster",
+           "preload_for", "run_campaign", "run_isolated", "run_serial", "start_job_server"]
 
 #: Modules the job processes' forkserver imports once (missing ones are skipped): the main
-#: module (a script's children would import it again otherwise), the library, and a warm-up
-#: that runs a tiny closed loop to load the compiled kernels before any job is forked.
-PRELOAD = ("__main__", "hierstl.campaign.run", "hierstl.examples", "hierstl.interop.stlpy",
-           "hierstl.campaign._warmup")
+#: module (a script's children would import it again otherwise), the campaign, and
+#: :mod:`hierstl.campaign._server` (the forkserver dies with its worker).
+PRELOAD = ("__main__", "hierstl.campaign.run", "hierstl.campaign._server")
+#: What the forkserver imports in addition for a kind's jobs: the modules they use, and a
+#: warm-up that runs a tiny closed loop to load the compiled kernels before any job is forked.
+KIND_PRELOAD = {
+    "closed_loop": ("hierstl.examples", "hierstl.campaign._warmup"),
+    "stlpy": ("hierstl.examples", "hierstl.interop.stlpy", "hierstl.campaign._warmup"),
+}
+
+
+def preload_for(kind: str) -> tuple[str, ...]:
+    """The modules the job forkserver preloads for jobs of ``kind``: :data:`PRELOAD`, then
+    :data:`KIND_PRELOAD` (an imported kind ``package.module:function``: its module).
+
+    Parameters
+    ----------
+    kind : str
+        A job kind's name.
+
+    Returns
+    -------
+    tuple of str
+    """
+    extra = KIND_PRELOAD.get(kind, (kind.partition(":")[0],) if ":" in kind else ())
+    return PRELOAD + tuple(extra)
+
+
 _RESERVED = tuple(c for c in RESERVED if c not in ("status", "message"))
 #: Bytes of address space a job's process may use unless the campaign says otherwise.
 DEFAULT_MEMORY_LIMIT = 4 * 2**30
@@ -225,7 +249,7 @@ def run_isolated(job: Job, timeout: float, worker: str = "", *,
         raise IsolationError(_DAEMON_TEXT)
     worker = worker or _worker_address()
     outcome = run_in_child(execute, (job, max_result_bytes), timeout=timeout,
-                           start_method="forkserver", preload=PRELOAD,
+                           start_method="forkserver", preload=preload_for(job.kind),
                            backstop=BACKSTOP_SECONDS, memory_limit=memory_limit,
                            name=f"hierstl-job-{job.key}", capture=True, tail=OUTPUT_TAIL,
                            cancelled=_task_released())
@@ -283,10 +307,16 @@ def _noop() -> None:  # pragma: no cover - runs in a job process
     pass
 
 
-def start_job_server() -> bool:
-    """Start this process's job forkserver (imports and warm-up of :data:`PRELOAD`) and wait
-    until it serves; run on every worker before the first job so that no job's time includes
-    it.
+def start_job_server(kind: str = "closed_loop") -> bool:
+    """Start this process's job forkserver (imports and warm-up of :func:`preload_for` the
+    kind) and wait until it serves; run on every worker before the first job so that no job's
+    time includes it. A forkserver already running stays as it is (its preloads too: they
+    only save time).
+
+    Parameters
+    ----------
+    kind : str
+        The kind of the jobs to come.
 
     Returns
     -------
@@ -295,7 +325,7 @@ def start_job_server() -> bool:
     """
     if _is_daemonic():
         return False
-    run_in_child(_noop, timeout=600.0, start_method="forkserver", preload=PRELOAD,
+    run_in_child(_noop, timeout=600.0, start_method="forkserver", preload=preload_for(kind),
                  name="hierstl-job-server-ready")
     return True
 
@@ -340,8 +370,8 @@ def local_cluster(n_workers: int = 2) -> Iterator[Any]:
 
 
 @contextlib.contextmanager
-def _connect(client: Any, scheduler: str | None, n_workers: int,
-             connect_seconds: float) -> Iterator[Any]:
+def _connect(client: Any, scheduler: str | None, n_workers: int, connect_seconds: float,
+             kind: str) -> Iterator[Any]:
     """The given client, a client of a scheduler, or a LocalCluster; checked for daemonic
     workers and with every worker's job server started."""
     with contextlib.ExitStack() as stack:
@@ -363,7 +393,7 @@ def _connect(client: Any, scheduler: str | None, n_workers: int,
         if any(daemonic.values()):
             bad = ", ".join(sorted(k for k, v in daemonic.items() if v))
             raise IsolationError(f"{_DAEMON_TEXT} (daemonic: {bad})")
-        client.run(start_job_server)
+        client.run(start_job_server, kind)
         yield client
 
 
@@ -548,7 +578,8 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     try:
         first = next(todo, None)
         if first is not None:
-            with _connect(client, scheduler, n_workers, connect_seconds) as dask_client:
+            with _connect(client, scheduler, n_workers, connect_seconds,
+                          campaign.kind) as dask_client:
                 _run_jobs(dask_client, itertools.chain([first], todo), limits, max_pending,
                           run, say)
     finally:
