@@ -105,25 +105,12 @@ def _schema() -> Any:
 # ---------------------------------------------------------------------------------------------
 
 
-def _tidy(record: Mapping[str, Any]) -> dict[str, Any]:
-    """One record (parameters and result as dicts) as one tidy row; a parameter or result
-    named like a column of the table's own is kept as ``param.<name>`` / ``result.<name>``."""
-    row: dict[str, Any] = {"key": record["key"], "kind": record["kind"]}
-    for name, value in (record.get("params") or {}).items():
-        row[f"param.{name}" if name in RESERVED else name] = value
-    row["status"], row["message"] = record["status"], record.get("message", "")
-    for name, value in (record.get("result") or {}).items():
-        row[f"result.{name}" if name in RESERVED or name in row else name] = value
-    for name in RUN_COLUMNS:
-        if name in record:
-            row[name] = record[name]
-    return row
-
-
 def to_frame(records: Iterable[Mapping[str, Any]], parameters: Sequence[str] = ()) -> pd.DataFrame:
     """Records (one dict per job, its ``params`` and ``result`` as dicts, as
     :func:`hierstl.campaign.run.run_isolated` builds them) as the tidy table of the module
-    docstring.
+    docstring. A parameter or result named like a column of the table's own is kept as
+    ``param.<name>`` / ``result.<name>`` (and a result named like a parameter as
+    ``result.<name>``).
 
     Parameters
     ----------
@@ -136,18 +123,34 @@ def to_frame(records: Iterable[Mapping[str, Any]], parameters: Sequence[str] = (
     -------
     pandas.DataFrame
     """
+    records = list(records)
+    base = {name: [r.get(name) for r in records] for name in (*_LEADING, *_STATUS)}
+    base["message"] = [m or "" for m in base["message"]]
+    run = {name: [r.get(name) for r in records] for name in RUN_COLUMNS
+           if any(name in r for r in records)}
+    return _frame(base, [r.get("params") or {} for r in records],
+                  [r.get("result") for r in records], run, parameters)
+
+
+def _frame(base: Mapping[str, list[Any]], params: list[Mapping[str, Any]],
+           results: list[Mapping[str, Any] | None], run: Mapping[str, list[Any]],
+           parameters: Sequence[str] = ()) -> pd.DataFrame:
+    """The tidy frame from its parts, column by column."""
     import pandas as pd
 
-    records = list(records)
-    rows = [_tidy(r) for r in records]
-    names: dict[str, None] = dict.fromkeys(parameters)
-    for record in records:
-        names.update(dict.fromkeys(f"param.{n}" if n in RESERVED else n
-                                   for n in record.get("params") or {}))
-    seen: dict[str, None] = {}
-    for row in rows:
-        seen.update(dict.fromkeys(row))
-    return pd.DataFrame(rows, columns=_ordered(seen, list(names)))
+    n = len(params)
+    given = pd.DataFrame.from_records([p or {} for p in params], nrows=n) if n else \
+        pd.DataFrame()
+    given = given.rename(columns={c: f"param.{c}" for c in given.columns if c in RESERVED})
+    found = pd.DataFrame.from_records([r or {} for r in results], nrows=n) if n else \
+        pd.DataFrame()
+    found = found.rename(columns={c: f"result.{c}" for c in found.columns
+                                  if c in RESERVED or c in given.columns})
+    parts = [pd.DataFrame({k: base[k] for k in _LEADING}), given,
+             pd.DataFrame({k: base[k] for k in _STATUS}), found, pd.DataFrame(dict(run))]
+    frame = pd.concat([p.reset_index(drop=True) for p in parts if len(p.columns)], axis=1)
+    order = [*(p for p in parameters if p in given.columns), *given.columns]
+    return frame[_ordered(frame.columns, order)]
 
 
 def _ordered(columns: Iterable[str], parameters: Sequence[str]) -> list[str]:
@@ -491,22 +494,22 @@ def read_table(path: str | Path, *, history: bool = False) -> pd.DataFrame:
         raise FileNotFoundError(f"{path}: no campaign table there")
     data = _load(path)
     versions = _commits(path)
-    columns = data.to_pydict()
-    order = sorted(range(data.num_rows),
-                   key=lambda i: versions.get(columns["batch"][i], -1))
-    records = [{"key": columns["key"][i], "kind": columns["kind"][i],
-                "params": json.loads(columns["params"][i] or "{}"),
-                "status": columns["status"][i], "message": columns["message"][i] or "",
-                "result": json.loads(columns["result"][i] or "{}"),
-                **{name: columns[name][i] for name in RUN_COLUMNS}} for i in order]
-    if not history:
-        newest = {r["key"]: n for n, r in enumerate(records)}
-        records = [r for n, r in enumerate(records) if newest[r["key"]] == n]
-    if not records:
-        import pandas as pd
+    batches = data.column("batch").to_pylist()
+    order = sorted(range(data.num_rows), key=lambda i: versions.get(batches[i], -1))
+    columns = {name: data.column(name).to_pylist() for name in _STORED if name != "batch"}
+    if not history:  # the last row of each key in commit order
+        newest = {columns["key"][i]: i for i in order}
+        order = [i for i in order if newest[columns["key"][i]] == i]
+    picked = {name: [values[i] for i in order] for name, values in columns.items()}
+    base = {name: picked[name] for name in (*_LEADING, *_STATUS)}
+    base["message"] = [m or "" for m in base["message"]]
+    return _frame(base, _json_column(picked["params"]), _json_column(picked["result"]),
+                  {name: picked[name] for name in RUN_COLUMNS})
 
-        return pd.DataFrame(columns=[*_LEADING, *_STATUS])
-    return to_frame(records)
+
+def _json_column(texts: list[str | None]) -> list[Any]:
+    """A column of JSON objects (or nulls) parsed in one call."""
+    return list(json.loads(f"[{','.join(t or 'null' for t in texts)}]"))
 
 
 def repair_table(path: str | Path) -> list[str]:
