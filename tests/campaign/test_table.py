@@ -225,15 +225,16 @@ def test_sigkill_in_the_middle_of_commits_keeps_every_committed_row(tmp_path):
     path = tmp_path / "t.parquet"
     prepare_table(path)
     committed: set[str] = set()
-    for attempt, delay in enumerate((0.9, 1.3, 1.7)):
+    for attempt, delay in enumerate((0.05, 0.13, 0.21)):
         writer = _writer(path, f"w{attempt}", 1000)
+        committed.add(writer.stdout.readline().strip())  # it is committing by now
         time.sleep(delay)  # part-way through some commit: a file, the log, or in between
         writer.send_signal(signal.SIGKILL)
         out, _ = writer.communicate(timeout=30)
         committed |= set(out.split())
         keys = set(read_table(path, history=True)["key"])
         assert committed <= keys  # every commit that returned is there
-    assert len(committed) > 0
+    assert len(committed) >= 3
     append_rows(ROWS, path)  # and the table takes commits as before
     assert set(read_table(path)["key"]) >= committed | set("abcdef")
 
