@@ -217,3 +217,20 @@ def test_a_huge_grid_starts_at_once_and_ctrl_c_is_honoured(dask_client, tmp_path
     while dask_client.processing() and any(dask_client.processing().values()):
         assert time.monotonic() < deadline, "jobs were left queued"
         time.sleep(0.2)
+
+
+def test_the_table_is_compacted_above_the_file_threshold_and_at_the_end(dask_client, tmp_path,
+                                                                        monkeypatch):
+    from deltalake import DeltaTable
+
+    from hierstl.campaign.table import file_count
+
+    monkeypatch.setattr(run_module, "COMPACT_FILES", 2)
+    out = tmp_path / "c.parquet"
+    grid = parse_grid('[campaign]\nkind = "probe"\n[sweep]\nvalue = [1.0, 2.0, 3.0, 4.0, 5.0]\n')
+    report = run_campaign(grid, out, client=dask_client, progress=None, max_pending=1)
+    assert report.ran == 5 and len(read_table(out)) == 5
+    operations = [entry["operation"] for entry in DeltaTable(str(out)).history()]
+    assert operations.count("WRITE") == 5  # one commit per batch (one job at a time here)
+    assert operations.count("OPTIMIZE") >= 2  # above 2 files during the run, and at the end
+    assert file_count(out) == 1
