@@ -330,8 +330,7 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     tail : int
         Characters of each stream kept in the outcome (the last ones).
     cancelled : callable, optional
-        Asked about once a second while the child runs; True stops the child (e.g. nobody
-        waits for the result any more).
+        Asked about once a second while the child runs; True stops it (``"cancelled"``).
 
     Returns
     -------
@@ -350,29 +349,15 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     """
     timeout = check_timeout(timeout)
     if multiprocessing.current_process().daemon:
-        if inline_when_daemonic:
-            return _run_inline(function, args, kwargs or {}, timeout)
-        raise IsolationError("this process is daemonic, and Python does not allow a daemonic "
-                             "process to start the child process (inline_when_daemonic=True "
-                             "runs the call in this process, with weaker isolation)")
+        return _in_daemon(function, args, kwargs or {}, timeout, inline_when_daemonic)
     ctx = _context(start_method, preload)
     receive, send = ctx.Pipe(duplex=False)
-    lifetime = min(math.ceil(timeout + backstop), int(MAX_TIMEOUT))
     files = _capture_files() if capture else None
-    process = ctx.Process(target=_child, name=name,
-                          args=(send, function, tuple(args), dict(kwargs or {}), lifetime,
-                                memory_limit, files))
+    process = ctx.Process(target=_child, name=name, args=(
+        send, function, tuple(args), dict(kwargs or {}),
+        min(math.ceil(timeout + backstop), int(MAX_TIMEOUT)), memory_limit, files))
     try:
-        start = time.perf_counter()
-        process.start()
-        send.close()
-        try:
-            outcome = _wait(process, receive, timeout, start, cancelled)
-        finally:
-            receive.close()
-            if process.is_alive():  # a child that hangs after sending, or an interrupted wait
-                process.kill()
-            process.join()
+        outcome = _start_and_wait(process, receive, send, timeout, cancelled)
         if files is None:
             return outcome
         stdout, stderr = (_tail(path, tail) for path in files)
@@ -381,6 +366,21 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
         for path in files or ():
             with contextlib.suppress(OSError):
                 os.unlink(path)
+
+
+def _start_and_wait(process: Any, receive: Any, send: Any, timeout: float,
+                    cancelled: Callable[[], bool] | None) -> Outcome:
+    """Start the child and wait for its outcome; it is gone when this returns."""
+    start = time.perf_counter()
+    process.start()
+    send.close()
+    try:
+        return _wait(process, receive, timeout, start, cancelled)
+    finally:
+        receive.close()
+        if process.is_alive():  # a child that hangs after sending, or an interrupted wait
+            process.kill()
+        process.join()
 
 
 def _capture_files() -> tuple[str, str]:
@@ -401,6 +401,16 @@ def _tail(path: str, characters: int) -> str:
     if len(text) <= characters and size <= 4 * characters:
         return text
     return f"[... {size} bytes in all, the last {characters} characters:]\n{text[-characters:]}"
+
+
+def _in_daemon(function: Callable[..., Any], args: Sequence[Any], kwargs: Mapping[str, Any],
+               timeout: float, inline: bool) -> Outcome:
+    """A call from a daemonic process: inline if asked, else refused."""
+    if inline:
+        return _run_inline(function, args, kwargs, timeout)
+    raise IsolationError("this process is daemonic, and Python does not allow a daemonic "
+                         "process to start the child process (inline_when_daemonic=True "
+                         "runs the call in this process, with weaker isolation)")
 
 
 def _run_inline(function: Callable[..., Any], args: Sequence[Any], kwargs: Mapping[str, Any],

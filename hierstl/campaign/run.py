@@ -506,8 +506,7 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
                  scheduler: str | None = None, client: Any = None, n_workers: int = 2,
                  timeout: float | None = None, retry_failed: bool = False,
                  progress: TextIO | None = sys.stderr, connect_seconds: float = 30.0,
-                 max_pending: int | None = None,
-                 memory_limit: int | None = DEFAULT_MEMORY_LIMIT,
+                 max_pending: int | None = None, memory_limit: int | None = DEFAULT_MEMORY_LIMIT,
                  max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES) -> CampaignReport:
     """Run a campaign on Dask, one row per job in a Delta table, skipping done jobs.
 
@@ -561,16 +560,10 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
         the cluster was lost); the rows reported before are in the table.
     """
     started = time.perf_counter()
-    limits = _check_arguments(campaign, n_workers, max_pending,
-                              JobLimits(campaign.timeout if timeout is None else timeout,
-                                        memory_limit,
-                                        max_result_bytes))
+    limits = _check_arguments(campaign, n_workers, max_pending, JobLimits(
+        campaign.timeout if timeout is None else timeout, memory_limit, max_result_bytes))
     path = Path(out) if out is not None else campaign.out
-    done = done_keys(path, retry_failed)
-    created = path is not None and not path.exists()
-    if path is not None:
-        prepare_table(path)
-    todo = _Todo(campaign, done)
+    todo, created = _Todo(campaign, done_keys(path, retry_failed)), _prepare(path)
     say = _Say(progress, todo.count())
     say(f"campaign {campaign.name}: {todo.describe()}; kind {campaign.kind}, time limit "
         f"{limits.timeout:g} s, table {path}")
@@ -585,11 +578,20 @@ def run_campaign(campaign: Campaign, out: str | Path | None = None, *,
     finally:
         if created and path is not None and run.ran == 0:  # leave no empty table behind
             remove_if_empty(path)
-    counts = ", ".join(f"{k} {v}" for k, v in sorted(run.statuses.items())) or "none"
-    say(f"campaign {campaign.name}: ran {run.ran} ({counts}), skipped {todo.skipped}"
+    say(f"campaign {campaign.name}: ran {run.ran} ({run.counts()}), skipped {todo.skipped}"
         + (f"; table {path}" if path is not None else ""))
     return CampaignReport(run.table(), run.ran, todo.skipped, run.statuses, path,
                           time.perf_counter() - started)
+
+
+def _prepare(path: Path | None) -> bool:
+    """Create the table unless there is one (refusing what cannot be written); whether this
+    created it."""
+    if path is None:
+        return False
+    created = not path.exists()
+    prepare_table(path)
+    return created
 
 
 def _check_arguments(campaign: Campaign, n_workers: int, max_pending: int | None,
@@ -718,6 +720,10 @@ class _Run:
             self.ran += 1
             self.statuses[row["status"]] = self.statuses.get(row["status"], 0) + 1
             say.job(row, job.label())
+
+    def counts(self) -> str:
+        """``"error 1, ok 3"``: the statuses of this run's rows."""
+        return ", ".join(f"{k} {v}" for k, v in sorted(self.statuses.items())) or "none"
 
     def close(self) -> None:
         """Compact the table if this run added to it (also when interrupted)."""
