@@ -210,6 +210,10 @@ def _redirect(paths: tuple[str, str] | None) -> None:  # pragma: no cover - runs
         target = os.open(path, os.O_WRONLY | os.O_TRUNC)
         os.dup2(target, fd)
         os.close(target)
+    # Python's own streams onto those descriptors too (a forked child may have inherited
+    # streams that write elsewhere, e.g. a test runner's capture)
+    sys.stdout = open(1, "w", encoding="utf-8", errors="backslashreplace", closefd=False)
+    sys.stderr = open(2, "w", encoding="utf-8", errors="backslashreplace", closefd=False)
 
 
 def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],

@@ -192,3 +192,102 @@ def test_an_exception_that_cannot_be_printed_is_still_named():
     outcome = run_in_child(_raise_unprintable, timeout=30, start_method="fork")
     assert outcome.status == "error"
     assert outcome.message.startswith("_Unprintable: <its message cannot be printed>")
+
+
+def _prints(n):
+    import subprocess
+    import sys
+
+    for i in range(n):
+        print(f"out {i}")
+        print(f"err {i}", file=sys.stderr)
+    sys.stdout.flush()
+    os.write(1, b"raw fd 1\n")  # what compiled code writes
+    subprocess.run(["echo", "from a grandchild"], check=True)  # and the child's own children
+    return n
+
+
+def _prints_then_exits():
+    print("last words", flush=True)
+    os._exit(4)
+
+
+@pytest.mark.parametrize("start_method", ["fork", "forkserver"])
+def test_capture_keeps_the_childs_output_out_of_the_callers_streams(start_method, capfd):
+    outcome = run_in_child(_prints, (3,), timeout=30, start_method=start_method, capture=True)
+    assert outcome.ok and outcome.value == 3
+    assert outcome.stdout == "out 0\nout 1\nout 2\nraw fd 1\nfrom a grandchild\n"
+    assert outcome.stderr == "err 0\nerr 1\nerr 2\n"
+    crashed = run_in_child(_prints_then_exits, timeout=30, start_method=start_method,
+                           capture=True)
+    assert crashed.status == "crashed" and crashed.stdout == "last words\n"
+    captured = capfd.readouterr()
+    assert "out 0" not in captured.out and "err 0" not in captured.err
+    assert "last words" not in captured.out
+
+
+def test_capture_keeps_a_bounded_tail():
+    outcome = run_in_child(_prints, (20_000,), timeout=60, start_method="fork", capture=True,
+                           tail=500)
+    assert outcome.stdout.endswith("out 19999\nraw fd 1\nfrom a grandchild\n")
+    assert "bytes in all" in outcome.stdout and len(outcome.stdout) < 600
+
+def test_the_capture_files_are_removed(tmp_path, monkeypatch):
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    monkeypatch.setattr(isolation.tempfile, "tempdir", None)  # read TMPDIR again
+    during = run_in_child(os.listdir, (str(tmp_path),), timeout=30, start_method="fork",
+                          capture=True)
+    assert sorted(name.split("-")[1] for name in during.value) == ["stderr", "stdout"]
+    for function in (_prints_then_exits, _hang):
+        run_in_child(function, timeout=1, start_method="fork", capture=True)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_cancelled_call_is_stopped_and_reaped():
+    start = time.perf_counter()
+    asked = []
+
+    def cancelled():
+        asked.append(time.perf_counter())
+        return len(asked) >= 2
+
+    outcome = run_in_child(_hang, timeout=60, start_method="fork", cancelled=cancelled)
+    assert outcome.status == "cancelled" and "cancelled by the caller" in outcome.message
+    assert time.perf_counter() - start < 30 and outcome.exitcode == -signal.SIGKILL
+
+
+def _middle(path):
+    """A process that runs a hanging child and tells its pid."""
+    def tell():
+        with open(path, "w") as handle:
+            handle.write(str(os.getpid()))
+        _hang()
+
+    run_in_child(tell, timeout=300, start_method="fork")
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_the_child_dies_with_the_process_that_started_it(tmp_path):
+    path = tmp_path / "pid"
+    middle = multiprocessing.get_context("fork").Process(target=_middle, args=(str(path),))
+    middle.start()
+    deadline = time.monotonic() + 30
+    while not (path.exists() and path.read_text()):
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    child = int(path.read_text())
+    assert _alive(child)
+    os.kill(middle.pid, signal.SIGKILL)  # the caller dies while waiting: no backstop for 300 s
+    middle.join()
+    deadline = time.monotonic() + 10
+    while _alive(child) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(child)
