@@ -89,9 +89,9 @@ def add_campaign_command(subparsers: Any) -> argparse.ArgumentParser:
     from .grid import DEFAULT_MAX_JOBS
 
     parser = subparsers.add_parser(
-        "campaign", help="run a grid of jobs on Dask into a Parquet table",
+        "campaign", help="run a grid of jobs on Dask into a Delta Lake table",
         description="Run the jobs of a TOML grid on a Dask LocalCluster (or a scheduler), one "
-                    "process per job with a time limit, one row per job in a Parquet table; "
+                    "process per job with a time limit, one row per job in a Delta Lake table; "
                     "jobs already in the table are skipped.", epilog=_TRUST)
     from .run import DEFAULT_MAX_RESULT_BYTES, DEFAULT_MEMORY_LIMIT
 
