@@ -251,3 +251,31 @@ def test_sweep_blocks_are_linear_in_their_value_lists(monkeypatch):
                           f'[[sweep]]\nvalue = {values[n // 2:] + [-v - 1 for v in values]}\n')
     assert sum(1 for _ in campaign.iter_jobs()) == 2 * n
     assert calls < 20 * n
+
+
+def test_the_command_line_limits_and_a_failure_after_jobs_ran_is_exit_1(dask_client, tmp_path,
+                                                                        monkeypatch):
+    from hierstl.campaign import run as run_module
+    from hierstl.errors import TableError
+
+    grid = tmp_path / "g.toml"
+    grid.write_text(_probes("", 'action = ["large", "allocate"]\nvalue = [1.0]'))
+    address = dask_client.scheduler.address
+    out, err = io.StringIO(), io.StringIO()
+    status = main(["-q", "campaign", str(grid), "--scheduler", address, "--out",
+                   str(tmp_path / "t.parquet"), "--max-result-bytes", "1000",
+                   "--memory-limit", "3072"], out=out, err=err)
+    assert status == 1 and "(error 1, ok 1)" in out.getvalue(), err.getvalue()
+    rows = read_table(tmp_path / "t.parquet").set_index("action")
+    assert "more than the limit of 1000" in rows.loc["large", "message"]
+
+    def full(*args, **kwargs):
+        raise TableError("disk full")
+
+    monkeypatch.setattr(run_module, "append_rows", full)  # the table breaks once jobs ran
+    grid.write_text(_probes("", "value = [7.0]"))
+    out, err = io.StringIO(), io.StringIO()
+    status = main(["-q", "campaign", str(grid), "--scheduler", address, "--out",
+                   str(tmp_path / "t.parquet")], out=out, err=err)
+    assert status == 1 and "stopped after 0 jobs had finished" in err.getvalue()
+    assert "disk full" in err.getvalue()
