@@ -84,7 +84,6 @@ from .kinds import job_kind, scalar
 from .table import (
     COMPACT_FILES,
     FAILED,
-    RESERVED,
     append_rows,
     compact_table,
     file_count,
@@ -128,7 +127,6 @@ def preload_for(kind: str) -> tuple[str, ...]:
     return PRELOAD + tuple(extra)
 
 
-_RESERVED = tuple(c for c in RESERVED if c not in ("status", "message"))
 #: Bytes of address space a job's process may use unless the campaign says otherwise.
 DEFAULT_MEMORY_LIMIT = 4 * 2**30
 #: The largest result (bytes of its JSON) a job may return unless the campaign says otherwise.
@@ -165,7 +163,8 @@ def execute(job: Job, max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES
         The kind's result columns (plain scalars), ``None`` if the job raised.
         A returned column named like a parameter is dropped when it equals the parameter and
         kept as ``returned_<name>`` when it differs (e.g. the number of runs a failed solve
-        actually made).
+        actually made); one named like a column the campaign writes (``key``, ``worker``, …)
+        is kept, and shown as ``result.<name>`` (:func:`hierstl.campaign.table.to_frame`).
     status : str
         The kind's ``status`` if it returns one, else ``"ok"``; ``"error"`` if the job raised,
         returned something that is not a row or a result above ``max_result_bytes``.
@@ -180,10 +179,6 @@ def execute(job: Job, max_result_bytes: int = DEFAULT_MAX_RESULT_BYTES
             raise TypeError(f"the job kind {job.kind!r} returned {type(raw).__name__}, "
                             "not a dict of columns")
         result = {str(k): scalar(str(k), v) for k, v in raw.items()}
-        for column in _RESERVED:
-            if column in result:
-                raise ValueError(f"the job kind {job.kind!r} returned the column {column!r}, "
-                                 "which the campaign writes itself")
         for name, given in job.params.items():  # the parameter's column stays the job's
             if name in result:
                 returned = result.pop(name)

@@ -11,7 +11,7 @@ import pytest
 from hierstl.campaign import Job, parse_grid
 from hierstl.campaign import run as run_module
 from hierstl.campaign.run import execute, run_campaign, run_serial
-from hierstl.campaign.table import deterministic_columns, read_table
+from hierstl.campaign.table import deterministic_columns, read_table, to_frame
 
 CLOSED_LOOP = """
 [campaign]
@@ -118,8 +118,11 @@ def test_execute_checks_what_a_kind_returns():
     assert status == "ok" and result == {"returned_seed": 2, "echo": 1}
     result, status, _ = execute(Job(f"{__name__}:_returns_other_seed", {"seed": 1, "same": 0}))
     assert result == {"returned_seed": 2, "echo": 1}
-    _, status, message = execute(Job(f"{__name__}:_returns_worker", {}))
-    assert status == "error" and "'worker'" in message
+    # a column named like one the campaign writes is kept, under another name in the table
+    row = run_module.run_isolated(Job(f"{__name__}:_returns_worker", {}), 30.0)
+    assert row["status"] == "ok" and row["result"] == {"worker": "me"}
+    table = to_frame([row])
+    assert table["result.worker"].tolist() == ["me"] and table["worker"].tolist() == ["local"]
     result, status, message = execute(Job(f"{__name__}:_returns_own_status", {}))
     assert (status, message, result) == ("infeasible", "tube empties at k=3", {"n": 1})
 
