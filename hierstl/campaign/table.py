@@ -27,7 +27,9 @@ campaign relies on:
 * **Compaction.** :func:`compact_table` (``optimize``) rewrites many small files into few, in
   one commit that removes them from the table state (their rows are kept, in the new files);
   the campaign runs it when it ends and whenever the table holds more than
-  :data:`COMPACT_FILES` files, so reading stays fast however many batches were written.
+  :data:`COMPACT_FILES` files, so reading stays fast however many batches were written. The
+  replaced files stay on disk (older versions remain readable) until Delta's ``vacuum``
+  removes them.
 * **Damage.** A damaged or missing file that a commit references makes :func:`read_table`
   raise :class:`~hierstl.errors.TableError` naming the file and the command that repairs the
   table (``python -m hierstl campaign --repair TABLE``: :func:`repair_table` moves the damaged
