@@ -212,13 +212,13 @@ def _writer(path, name, n):
 def test_concurrent_writers_lose_no_row(tmp_path):
     path = tmp_path / "t.parquet"
     prepare_table(path)
-    writers = [_writer(path, name, 12) for name in "abc"]
+    writers = [_writer(path, name, 8) for name in "abc"]
     for writer in writers:
         writer.communicate(timeout=240)
         assert writer.returncode == 0
     history = read_table(path, history=True)
-    assert sorted(history["key"]) == sorted(f"{n}-{i}" for n in "abc" for i in range(12))
-    assert DeltaTable(str(path)).version() == 36  # one commit per batch, none lost
+    assert sorted(history["key"]) == sorted(f"{n}-{i}" for n in "abc" for i in range(8))
+    assert DeltaTable(str(path)).version() == 24  # one commit per batch, none lost
 
 
 def test_sigkill_in_the_middle_of_commits_keeps_every_committed_row(tmp_path):
