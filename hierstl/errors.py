@@ -29,6 +29,8 @@ The exceptions, each with the builtin it also subclasses:
   a ``_toc.yml`` that cannot be read;
 * :class:`WorkBudgetError` (``RuntimeError``): an enumeration ran out of its work budget (the
   general tTLT construction's count of modes; it turns it into :class:`TreeTooLargeError`);
+* :class:`CampaignAbortedError` (``RuntimeError``): a campaign that stopped after its jobs
+  had started;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -38,6 +40,7 @@ Every module of hierstl imports them from here; none re-exports them.
 from __future__ import annotations
 
 __all__ = [
+    "CampaignAbortedError",
     "ConvergenceError",
     "GridError",
     "HierstlError",
@@ -268,3 +271,8 @@ class WorkBudgetError(HierstlError, RuntimeError):
     """An enumeration ran out of its work budget. The general tTLT construction raises it while
     counting the modes of pending obligations and turns it into :class:`TreeTooLargeError`
     naming the subformula; it does not reach a caller of the public API."""
+
+
+class CampaignAbortedError(HierstlError, RuntimeError):
+    """A campaign that stopped after its jobs had started (its table cannot be written any
+    more, the cluster was lost); the rows reported so far are in the table."""

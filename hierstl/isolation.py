@@ -13,11 +13,19 @@ the child is gone when it returns:
   kernel's out-of-memory kill) → ``status "crashed"``, the message says how
   (``"was killed by SIGSEGV"``, ``"exited with status 3"``);
 * no result within ``timeout`` → ``status "timeout"``; the child is killed (SIGKILL) and
-  reaped before the call returns.
+  reaped before the call returns;
+* the caller's ``cancelled()`` (asked about once a second while waiting) says yes →
+  ``status "cancelled"``; the child is killed and reaped likewise.
 
 In addition the child ends itself (``SIGALRM``, whose default action the kernel carries out
-even inside compiled code) ``backstop`` seconds after its time limit, so that no child outlives
-a caller that was itself killed while waiting.
+even inside compiled code) ``backstop`` seconds after its time limit, and on Linux it is
+killed (SIGKILL, ``PR_SET_PDEATHSIG``) as soon as the process that started it dies, so that no
+child outlives a caller that was itself killed while waiting.
+
+With ``capture=True`` the child's standard output and error (file descriptors 1 and 2, so also
+what compiled code and its own children print) go to temporary files instead of the caller's
+streams; :attr:`Outcome.stdout` and :attr:`Outcome.stderr` hold their last ``tail``
+characters, also when the child crashed or was killed, and the files are removed.
 
 A daemonic process (a ``multiprocessing`` pool worker, a Dask worker started in daemon mode) may
 not start children, so :func:`run_in_child` refuses it with :class:`~hierstl.errors.IsolationError`
@@ -34,9 +42,14 @@ This module is at the bottom of the layers: it imports nothing of hierstl but
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import math
 import multiprocessing
+import os
 import signal
+import sys
+import tempfile
 import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
@@ -48,13 +61,13 @@ from hierstl._validation import number_at_least
 from hierstl.errors import IsolationError
 
 __all__ = ["MAX_TIMEOUT", "Outcome", "Status", "check_timeout", "describe_exception",
-           "exit_text", "run_in_child"]
+           "die_with_parent", "exit_text", "run_in_child"]
 
 #: The longest time limit (seconds) a child can be given: the operating system's timers and
 #: ``poll`` take milliseconds in a signed 32-bit integer (2**31 ms is about 24.8 days).
 MAX_TIMEOUT = (2**31 - 1) / 1000.0 - 3600.0
 
-Status = Literal["ok", "error", "crashed", "timeout"]
+Status = Literal["ok", "error", "crashed", "timeout", "cancelled"]
 
 StartMethod = Literal["fork", "forkserver", "spawn"]
 
@@ -65,7 +78,7 @@ class Outcome:
 
     Attributes
     ----------
-    status : {"ok", "error", "crashed", "timeout"}
+    status : {"ok", "error", "crashed", "timeout", "cancelled"}
         Module docstring.
     value : object
         The function's return value (``None`` unless ``status == "ok"``).
@@ -79,6 +92,8 @@ class Outcome:
     in_child : bool
         ``False`` when the call ran in this process (``inline_when_daemonic``, module
         docstring).
+    stdout, stderr : str
+        The last characters the child printed (``capture=True``; else empty).
     """
 
     status: Status
@@ -87,6 +102,8 @@ class Outcome:
     seconds: float = float("nan")
     exitcode: int | None = None
     in_child: bool = True
+    stdout: str = ""
+    stderr: str = ""
 
     @property
     def ok(self) -> bool:
@@ -153,11 +170,59 @@ def _cap_memory(limit: int) -> None:  # pragma: no cover - runs in the child
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
 
 
+def die_with_parent() -> bool:
+    """Have this process killed (SIGKILL) when its parent dies: ``prctl(PR_SET_PDEATHSIG)``
+    on Linux; nothing elsewhere.
+
+    Every child of :func:`run_in_child` calls it. A forkserver should call it too (from a
+    module it preloads): its children keep it alive otherwise (each holds its "alive" pipe),
+    after the process that started it has died. The parent is the *thread* that started the
+    process, so call it only where that thread lives as long as the process should.
+
+    Returns
+    -------
+    bool
+        Whether the request was made (False: not Linux, or no ``prctl``).
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    parent = os.getppid()
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # no prctl: the backstop alarm still applies
+        return False
+    if os.getppid() != parent:  # pragma: no cover - the parent died before the request
+        os._exit(1)
+    return True
+
+
+def _redirect(paths: tuple[str, str] | None) -> None:  # pragma: no cover - runs in the child
+    """File descriptors 1 and 2 onto the capture files."""
+    if paths is None:
+        return
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:
+            stream.flush()
+    for fd, path in zip((1, 2), paths, strict=True):
+        target = os.open(path, os.O_WRONLY | os.O_TRUNC)
+        os.dup2(target, fd)
+        os.close(target)
+    # Python's own streams onto those descriptors too (a forked child may have inherited
+    # streams that write elsewhere, e.g. a test runner's capture)
+    sys.stdout = open(1, "w", encoding="utf-8", errors="backslashreplace", closefd=False)
+    sys.stderr = open(2, "w", encoding="utf-8", errors="backslashreplace", closefd=False)
+
+
 def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],
-           kwargs: Mapping[str, Any], lifetime: int,
-           memory_limit: int | None) -> None:  # pragma: no cover - runs in the child
+           kwargs: Mapping[str, Any], lifetime: int, memory_limit: int | None,
+           capture: tuple[str, str] | None = None) -> None:  # pragma: no cover - in the child
     """The child: sends ``("ok", value)`` or ``("error", text)``; ends itself after
-    ``lifetime`` seconds."""
+    ``lifetime`` seconds or when its parent dies."""
+    die_with_parent()
+    _redirect(capture)
     if hasattr(signal, "alarm"):
         signal.signal(signal.SIGALRM, signal.SIG_DFL)
         signal.alarm(lifetime)
@@ -173,6 +238,12 @@ def _child(conn: Any, function: Callable[..., Any], args: Sequence[Any],
         except Exception as exc:  # e.g. a return value that cannot be pickled
             conn.send(("error", f"the result could not be sent back: {describe_exception(exc)}"))
     finally:
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:
+                try:
+                    stream.flush()
+                except Exception:  # a stream the function closed or broke
+                    pass
         conn.close()
 
 
@@ -223,7 +294,9 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
                  kwargs: Mapping[str, Any] | None = None, *, timeout: float,
                  start_method: StartMethod = "forkserver", preload: Sequence[str] = (),
                  memory_limit: int | None = None, backstop: float = 10.0,
-                 name: str = "hierstl-child", inline_when_daemonic: bool = False) -> Outcome:
+                 name: str = "hierstl-child", inline_when_daemonic: bool = False,
+                 capture: bool = False, tail: int = 4000,
+                 cancelled: Callable[[], bool] | None = None) -> Outcome:
     """Call ``function(*args, **kwargs)`` in a child process, waiting at most ``timeout`` s.
 
     Parameters
@@ -255,6 +328,13 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     inline_when_daemonic : bool
         In a daemonic process, run the call in this process instead of refusing it: weaker
         isolation, the time limit checked when the call returns (module docstring).
+    capture : bool
+        Send the child's standard output and error to temporary files, not to this process's
+        streams (module docstring); not for a call run inline.
+    tail : int
+        Characters of each stream kept in the outcome (the last ones).
+    cancelled : callable, optional
+        Asked about once a second while the child runs; True stops it (``"cancelled"``).
 
     Returns
     -------
@@ -273,27 +353,68 @@ def run_in_child(function: Callable[..., Any], args: Sequence[Any] = (),
     """
     timeout = check_timeout(timeout)
     if multiprocessing.current_process().daemon:
-        if inline_when_daemonic:
-            return _run_inline(function, args, kwargs or {}, timeout)
-        raise IsolationError("this process is daemonic, and Python does not allow a daemonic "
-                             "process to start the child process (inline_when_daemonic=True "
-                             "runs the call in this process, with weaker isolation)")
+        return _in_daemon(function, args, kwargs or {}, timeout, inline_when_daemonic)
     ctx = _context(start_method, preload)
     receive, send = ctx.Pipe(duplex=False)
-    lifetime = min(math.ceil(timeout + backstop), int(MAX_TIMEOUT))
-    process = ctx.Process(target=_child, name=name,
-                          args=(send, function, tuple(args), dict(kwargs or {}), lifetime,
-                                memory_limit))
+    files = _capture_files() if capture else None
+    process = ctx.Process(target=_child, name=name, args=(
+        send, function, tuple(args), dict(kwargs or {}),
+        min(math.ceil(timeout + backstop), int(MAX_TIMEOUT)), memory_limit, files))
+    try:
+        outcome = _start_and_wait(process, receive, send, timeout, cancelled)
+        if files is None:
+            return outcome
+        stdout, stderr = (_tail(path, tail) for path in files)
+        return dataclasses.replace(outcome, stdout=stdout, stderr=stderr)
+    finally:
+        for path in files or ():
+            with contextlib.suppress(OSError):
+                os.unlink(path)
+
+
+def _start_and_wait(process: Any, receive: Any, send: Any, timeout: float,
+                    cancelled: Callable[[], bool] | None) -> Outcome:
+    """Start the child and wait for its outcome; it is gone when this returns."""
     start = time.perf_counter()
     process.start()
     send.close()
     try:
-        return _wait(process, receive, timeout, start)
+        return _wait(process, receive, timeout, start, cancelled)
     finally:
         receive.close()
         if process.is_alive():  # a child that hangs after sending, or an interrupted wait
             process.kill()
         process.join()
+
+
+def _capture_files() -> tuple[str, str]:
+    paths = []
+    for stream in ("stdout", "stderr"):
+        fd, path = tempfile.mkstemp(prefix=f"hierstl-{stream}-", suffix=".txt")
+        os.close(fd)
+        paths.append(path)
+    return paths[0], paths[1]
+
+
+def _tail(path: str, characters: int) -> str:
+    """The last ``characters`` of a capture file (read from its end: the file may be huge)."""
+    with open(path, "rb") as handle:
+        size = handle.seek(0, os.SEEK_END)
+        handle.seek(max(0, size - 4 * characters))
+        text = handle.read().decode("utf-8", errors="replace")
+    if len(text) <= characters and size <= 4 * characters:
+        return text
+    return f"[... {size} bytes in all, the last {characters} characters:]\n{text[-characters:]}"
+
+
+def _in_daemon(function: Callable[..., Any], args: Sequence[Any], kwargs: Mapping[str, Any],
+               timeout: float, inline: bool) -> Outcome:
+    """A call from a daemonic process: inline if asked, else refused."""
+    if inline:
+        return _run_inline(function, args, kwargs, timeout)
+    raise IsolationError("this process is daemonic, and Python does not allow a daemonic "
+                         "process to start the child process (inline_when_daemonic=True "
+                         "runs the call in this process, with weaker isolation)")
 
 
 def _run_inline(function: Callable[..., Any], args: Sequence[Any], kwargs: Mapping[str, Any],
@@ -313,13 +434,33 @@ def _run_inline(function: Callable[..., Any], args: Sequence[Any], kwargs: Mappi
     return Outcome("ok", value, "", seconds, None, in_child=False)
 
 
-def _wait(process: Any, receive: Any, timeout: float, start: float) -> Outcome:
-    """The outcome of a started child: its reply, its death or the time limit."""
-    if not receive.poll(timeout):
+def _poll(receive: Any, timeout: float, start: float,
+          cancelled: Callable[[], bool] | None) -> Status | None:
+    """Wait for the child's reply: None when it came, else why not."""
+    if cancelled is None:
+        return None if receive.poll(timeout) else "timeout"
+    while True:
+        left = timeout - (time.perf_counter() - start)
+        if left <= 0:
+            return "timeout"
+        if receive.poll(min(left, 1.0)):
+            return None
+        if cancelled():
+            return "cancelled"
+
+
+def _wait(process: Any, receive: Any, timeout: float, start: float,
+          cancelled: Callable[[], bool] | None = None) -> Outcome:
+    """The outcome of a started child: its reply, its death, the time limit or the caller's
+    cancellation."""
+    stopped = _poll(receive, timeout, start, cancelled)
+    if stopped is not None:
         process.kill()
         process.join()
-        return Outcome("timeout", None, f"exceeded the time limit of {timeout:g} s; its "
-                       "process was killed", time.perf_counter() - start, process.exitcode)
+        why = (f"exceeded the time limit of {timeout:g} s" if stopped == "timeout" else
+               "was cancelled by the caller")
+        return Outcome(stopped, None, f"{why}; its process was killed",
+                       time.perf_counter() - start, process.exitcode)
     try:
         kind, payload = receive.recv()
     except EOFError:  # the child ended without a result

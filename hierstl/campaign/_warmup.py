@@ -1,4 +1,4 @@
-"""Imported by the forkserver of the job processes (:data:`hierstl.campaign.run.PRELOAD`):
+"""Imported by the forkserver of the job processes (:data:`hierstl.campaign.run.KIND_PRELOAD`):
 runs one tiny closed loop so that the compiled kernels (Numba's on-disk cache) and the lazily
 imported modules are loaded once per worker, in the server every job is forked from, instead of
 once per job (measured: about 0.4 s of every unicycle job on a loaded 2-core machine).
