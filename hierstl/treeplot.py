@@ -32,6 +32,7 @@ from hierstl.plotting import DisplayFigure, region_outlines
 from hierstl.plotting.base import FONT_PT, PAGE_WIDTH
 from hierstl.plotting.panels import (
     draw_sets_panel,
+    label_plane_axes,
     pretty_label,
     tube_set_at,
     workspace_limits,
@@ -508,7 +509,7 @@ def plot_tubes(
                 continue
             _tube_panel(ax, tube, ks[c], act, regions or {}, limits, color)
             ax.tick_params(labelsize=FONT_PT, labelleft=c == 0, labelbottom=r == len(keep) - 1)
-    return fig
+    return label_plane_axes(fig)
 
 
 def _tube_rows(tree: Any, steps: Any, tubes: Sequence[Any] | None) -> list[tuple[Any, tuple]]:

@@ -26,6 +26,8 @@ from hierstl._validation import (
     positive_precision,
 )
 
+from .marks import drawn_points, points_in_box
+
 __all__ = [
     "ABSTRACT_COLOR",
     "CONCRETE_COLOR",
@@ -332,12 +334,14 @@ class RegionLabels(Artist):
 
 def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
                  renderer: Any) -> None:
-    """Put each label at the centre of its outline, or above / below it if that hides a label.
+    """Put each label where it hides neither a label nor a line, an outline or a marker.
 
-    Labels are placed in order, each at the first of centre, above the outline's top edge and
-    below its bottom edge (the last two only if the label stays inside the axes) where its box
-    overlaps no label already placed; where every spot overlaps, at the one that overlaps
-    least.
+    Labels are placed in order, each at the first of: the centre of its outline, above its top
+    edge, below its bottom edge, right of it and left of it (all but the centre only if the
+    label stays inside the axes) where its box overlaps no label already placed and covers no
+    mark of the axes (:func:`~hierstl.plotting.marks.drawn_points`: its own outline too, when
+    the label does not fit inside it). Where every spot hides something, at the one that
+    overlaps the placed labels least, then covers the fewest marks.
 
     Parameters
     ----------
@@ -349,27 +353,35 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
         The renderer of the draw in progress (boxes are measured with it).
     """
     frame = ax.bbox
+    marks = drawn_points(ax)
     placed: list[Any] = []
     for text, outline in labels:
-        y0, y1 = outline[:, 1].min(), outline[:, 1].max()
+        (x0, y0), (x1, y1) = outline.min(axis=0), outline.max(axis=0)
         cx, cy = outline.mean(axis=0)
         best = None
-        for xy, va, lift in [((cx, cy), "center", 0.0), ((cx, y1), "bottom", 2.0),
-                             ((cx, y0), "top", -2.0)]:
-            text.xy, text.xyann = xy, (0.0, lift)
+        for xy, ha, va, lift in [((cx, cy), "center", "center", (0.0, 0.0)),
+                                 ((cx, y1), "center", "bottom", (0.0, 2.0)),
+                                 ((cx, y0), "center", "top", (0.0, -2.0)),
+                                 ((x1, cy), "left", "center", (2.0, 0.0)),
+                                 ((x0, cy), "right", "center", (-2.0, 0.0))]:
+            text.xy, text.xyann = xy, lift
+            text.set_ha(ha)
             text.set_va(va)
             box = text.get_window_extent(renderer)
             inside = (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0
                       and box.y1 <= frame.y1)
-            if not inside and lift != 0.0:
+            if not inside and lift != (0.0, 0.0):
                 continue
             hidden = sum(math.prod(box_overlap(box.extents, other.extents)) for other in placed)
-            if best is None or hidden < best[0]:
-                best = (hidden, xy, va, lift, box)
-            if hidden == 0.0:
+            score = (hidden, points_in_box(marks, box.extents, 1.0))
+            if best is None or score < best[0]:
+                best = (score, xy, ha, va, lift, box)
+            if score == (0.0, 0):
                 break
-        _, xy, va, lift, box = best
-        text.xy, text.xyann = xy, (0.0, lift)
+        assert best is not None  # the centre is always a candidate
+        _, xy, ha, va, lift, box = best
+        text.xy, text.xyann = xy, lift
+        text.set_ha(ha)
         text.set_va(va)
         placed.append(box)
 

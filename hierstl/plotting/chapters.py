@@ -32,6 +32,7 @@ from .overlays import fill_set, plot_runs
 from .panels import (
     draw_sets_panel,
     grid_size,
+    label_plane_axes,
     pretty_label,
     tube_set_at,
     workspace_limits,
@@ -261,7 +262,7 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
                                  "nothing to draw")
             draw_sets_panel(ax, regions, [(None, region, colour)], limits=limits)
             ax.set_title(f"{base} = {int(steps[c])}", fontsize=FONT_PT)
-    return fig
+    return label_plane_axes(fig)
 
 
 def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float],

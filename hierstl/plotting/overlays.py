@@ -21,6 +21,7 @@ from .base import (
     line_collection,
     region_outlines,
 )
+from .marks import drawn_points, points_in_box
 
 __all__ = [
     "LayerOpacity",
@@ -28,6 +29,7 @@ __all__ = [
     "fill_set",
     "plot_runs",
     "union_boundary",
+    "inset_spot",
     "zoom_inset",
 ]
 
@@ -211,7 +213,8 @@ def zoom_inset(
     Call it after the limits of ``ax`` are final. If the region's bounding box spans less than
     ``threshold`` of the axes' data range (in both directions), an inset of ``size`` (fraction
     of the axes) is placed in the corner away from the region, ``draw(inset)`` draws into it,
-    its limits are set around the region and the zoomed rectangle is marked on ``ax``.
+    its limits are set around the region and the zoomed rectangle is marked on ``ax``. The
+    inset goes where it hides no line, outline or marker of ``ax`` (:func:`inset_spot`).
 
     Parameters
     ----------
@@ -224,7 +227,8 @@ def zoom_inset(
     threshold
         Largest relative size that still counts as small.
     size
-        Side of the inset as a fraction of the axes.
+        Largest side of the inset as a fraction of the axes (smaller if no spot of this
+        size is free).
 
     Returns
     -------
@@ -241,8 +245,7 @@ def zoom_inset(
     if np.any((hi - lo) >= threshold * ranges):
         return None
     centre = 0.5 * (lo + hi)
-    fx, fy = (centre - [min(x0, x1), min(y0, y1)]) / ranges
-    corner = (0.02 if fx > 0.5 else 0.98 - size, 0.02 if fy > 0.5 else 0.98 - size)
+    corner, size = inset_spot(ax, lo, hi, size)
     inset = ax.inset_axes([*corner, size, size])
     draw(inset)
     half = max(0.8 * float((hi - lo).max()), 0.015 * float(ranges.max()))
@@ -254,6 +257,55 @@ def zoom_inset(
     inset.set_zorder(10)
     ax.indicate_inset_zoom(inset, edgecolor="0.25", linewidth=0.8)
     return inset
+
+
+def inset_spot(ax: Axes, lo: np.ndarray, hi: np.ndarray,
+               size: float) -> tuple[tuple[float, float], float]:
+    """Where an inset on the data box ``[lo, hi]`` hides nothing drawn in ``ax``.
+
+    Squares of side ``size``, then ``0.8·size`` and ``0.65·size`` (fractions of the axes) on
+    a 9 × 9 grid of positions are tried; the first size with a spot that holds no mark of the
+    axes (:func:`~hierstl.plotting.marks.drawn_points`) and not the zoomed box wins, the spot
+    farthest from the zoomed box among the free ones. If no spot is free, the smallest square
+    that hides the fewest marks.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes, with final limits.
+    lo, hi : numpy.ndarray
+        Corners of the zoomed box, in data coordinates.
+    size : float
+        Largest side, as a fraction of the axes.
+
+    Returns
+    -------
+    tuple
+        Lower-left corner ``(x, y)`` and side, in axes fractions.
+    """
+    ax.apply_aspect()
+    to_axes = ax.transData + ax.transAxes.inverted()
+    marks = ax.transAxes.inverted().transform(drawn_points(ax, step=1.5))
+    (bx0, by0), (bx1, by1) = to_axes.transform(np.array([lo, hi]))
+    target = np.array([0.5 * (bx0 + bx1), 0.5 * (by0 + by1)])
+    best: tuple[int, float, tuple[float, float], float] | None = None
+    for side in (size, 0.8 * size, 0.65 * size):
+        free = []
+        for x in np.linspace(0.015, 0.985 - side, 9):
+            for y in np.linspace(0.015, 0.985 - side, 9):
+                box = (x - 0.01, y - 0.01, x + side + 0.01, y + side + 0.01)
+                if box[0] < bx1 and bx0 < box[2] and box[1] < by1 and by0 < box[3]:
+                    continue  # hides what it zooms on
+                hidden = points_in_box(marks, box)
+                far = float(np.linalg.norm(np.array([x, y]) + side / 2 - target))
+                if hidden == 0:
+                    free.append((far, (float(x), float(y))))
+                if best is None or (hidden, -far) < best[:2]:
+                    best = (hidden, -far, (float(x), float(y)), side)
+        if free:
+            return max(free)[1], side
+    assert best is not None  # the grid is never empty
+    return best[2], best[3]
 
 
 class LayerOpacity:

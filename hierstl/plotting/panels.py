@@ -27,6 +27,7 @@ __all__ = [
     "draw_sets_panel",
     "fig_set_panels",
     "grid_size",
+    "label_plane_axes",
     "pretty_label",
     "tube_set_at",
     "workspace_limits",
@@ -188,6 +189,35 @@ def draw_sets_panel(
     return zoom_inset(ax, box, lambda inset: draw(inset, False))
 
 
+def label_plane_axes(fig: Figure, names: tuple[str, str] = ("$q_1$", "$q_2$")) -> Figure:
+    """Name the two coordinates of a grid of planar panels: below the bottom row (of the last
+    subfigure, when the grid is made of a column of them), left of the first column.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure of the panels.
+    names : tuple of str
+        Horizontal and vertical coordinate (default: the abstract output ``q``, in whose
+        plane the workspace and the tubes are drawn).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``.
+    """
+    bottom = fig.subfigs[-1] if fig.subfigs else fig
+    for ax in fig.axes:
+        spec = ax.get_subplotspec()
+        if spec is None or not ax.get_visible() or not ax.axison:
+            continue
+        if spec.is_last_row() and ax in bottom.axes:
+            ax.set_xlabel(names[0], fontsize=FONT_PT + 1, labelpad=1.0)
+        if spec.is_first_col():
+            ax.set_ylabel(names[1], fontsize=FONT_PT + 1, labelpad=1.0)
+    return fig
+
+
 def fig_set_panels(
     regions: Mapping[str, Any],
     panels: Mapping[str, Sequence[tuple[str | None, Any]] | Mapping[str, Any]],
@@ -248,7 +278,7 @@ def fig_set_panels(
     if handles:
         fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 3),
                    fontsize=FONT_PT, frameon=False)
-    return fig
+    return label_plane_axes(fig)
 
 
 def grid_size(limits: tuple[np.ndarray, np.ndarray] | None, nrows: int, ncols: int, *,
