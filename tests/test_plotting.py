@@ -101,7 +101,8 @@ def test_fig2_components_and_windows(data):
         np.testing.assert_allclose(segs[..., 1], y[..., i])
         assert f"y_{{{i + 1},k}}" in ax.get_ylabel()
     assert fig.axes[1].get_xlabel() == "time (s)"
-    assert any(t.get_text() == "F[0,35] G[0,5] S1" for t in fig.axes[0].get_legend().get_texts())
+    legend = fig.axes[0].get_legend()
+    assert any(t.get_text() == "window of F[0,35] G[0,5] S1" for t in legend.get_texts())
 
 
 def test_fig3_error_with_precision_line(data):
@@ -505,7 +506,8 @@ def _figures(data):
         "tube steps": plotting.fig_tube_steps(regions, [(tube, [0, 1, 2, 3], "orange"),
                                                         (tube, [4, 5], "purple")]),
         "timing": plotting.fig_timing_growth([1, 10], [0.1, 0.2], Growth()),
-        "plans": plotting.fig_plans(regions, {"a": q, "b": q[::-1]}, start=q[0], title="plans"),
+        "plans": plotting.fig_plans(regions, {"a": q, "b": q[::-1] + 1.0}, start=q[0],
+                                    title="plans"),
         "workspace and error": plotting.fig_workspace_and_error(regions, y, q, times, err, 0.6),
         "complexity": plotting.fig_complexity([Row(1, "direct", True, 0.1),
                                                Row(2, "direct", False, 10.0),
@@ -558,6 +560,7 @@ def test_readability_problems_finds_labels_that_hide_each_other():
     ax.annotate("D1", (13, 2), ha="center", va="center", fontsize=10)
     ax.annotate("D2", (14, 2), ha="center", va="center", fontsize=10)
     ax.annotate("far", (3, 10), ha="center", va="center", fontsize=10)
+    ax.set(xlabel="$x$", ylabel="$y$")
     assert plotting.readability_problems(fig) == ["'D1' and 'D2': labels overlap"]
 
 
@@ -569,14 +572,14 @@ def test_workspace_labels_of_close_regions_do_not_overlap():
     plotting.plot_workspace(ax, _door_puzzle_regions())
     ax.set_xlim(0, 20)
     ax.set_ylim(0, 12)
-    assert [p for p in plotting.readability_problems(fig) if "overlap" in p] == []
+    assert [p for p in plotting.readability_problems(fig) if "label '" in p or "overlap" in p] == []
     texts = {t.get_text(): t for t in ax.texts}
     assert set(texts) == {"Goal", "D1", "D2"}
-    assert texts["D2"].get_va() == "bottom"  # moved above its door
-    assert texts["Goal"].get_va() == "center" and texts["D1"].get_va() == "center"
+    assert texts["D2"].xyann != (0.0, 0.0)  # moved off its door's centre
 
 
-def test_disturbed_runs_are_drawn_above_the_nominal_path(data):
+def test_the_nominal_path_is_drawn_over_the_disturbed_runs(data):
+    # q under a translucent layer of runs showed mauve where its legend showed red
     times, y, q, u, v, err, regions = data
     figs = _figures(data)
     for name in ("fig1", "workspace and error", "fig2", "fig4"):
@@ -587,8 +590,9 @@ def test_disturbed_runs_are_drawn_above_the_nominal_path(data):
                        and len(line.get_xydata()) > 2]
             if runs and nominal:
                 checked += 1
-                assert min(c.get_zorder() for c in runs) > max(n.get_zorder() for n in nominal)
+                assert max(c.get_zorder() for c in runs) < min(n.get_zorder() for n in nominal)
         assert checked >= 1, name
+        assert not [p for p in plotting.readability_problems(figs[name]) if "shows as" in p]
 
 
 def _set_patches(ax, region):
@@ -680,3 +684,87 @@ def test_example41_legend_calls_only_the_computed_circles_exact():
     assert entries["dashed: stated in the paper"] == "--"
     assert entries["solid: computed here (exact)"] == "-"
     assert [text for text in entries if "exact" in text] == ["solid: computed here (exact)"]
+
+
+# --------------------------------------------------------------------------------------------
+# what hides data or misleads (readability.layout_problems), each on the figure it was seen in
+# --------------------------------------------------------------------------------------------
+
+
+def _section5_layout():
+    from hierstl.sets import Polytope
+
+    boxes = {"X": ((0, 0), (20, 12)), "O": ((8, 4), (12, 8)), "S1": ((16.75, 1.25), (18.25, 2.75)),
+             "S2": ((6.5, 9), (8.5, 11))}
+    return {k: Polytope.box(lo, hi) for k, (lo, hi) in boxes.items()}
+
+
+def test_zoom_insets_do_not_cover_the_workspace():
+    # Section V at the deadline: the tube is the small tightened S1 (lower right); the inset
+    # went to the opposite corner, over S2 and the obstacle
+    from hierstl.sets import Polytope
+
+    regions = _section5_layout()
+    small = FakeSetTube("F[0,35] (S1 >= 0.6)", Polytope.box((17.35, 1.85), (17.65, 2.15)))
+    fig = plotting.fig_tube_steps(regions, [(small, [0, 1], "orange")])
+    assert all(ax.child_axes for ax in fig.axes if ax.get_visible())
+    problems = plotting.readability_problems(fig)
+    assert not [p for p in problems if "inset" in p], problems
+    assert not [p for p in problems if "axis label" in p], problems
+
+
+def test_layout_problems_finds_an_inset_over_lines():
+    fig = plotting.new_figure((4.0, 3.0))
+    ax = fig.add_subplot(xlabel="$x$", ylabel="$y$")
+    ax.plot([0, 10], [0, 10], color="k")
+    ax.inset_axes([0.3, 0.3, 0.4, 0.4])
+    assert [p for p in plotting.layout_problems(fig) if "zoom inset" in p]
+
+
+def test_region_labels_do_not_hide_the_tightened_regions(data):
+    # Fig. 1 with the regions of phi^eps: "S1" at the centre of S1 hid the dashed S1^eps
+    regions = _section5_layout()
+    times, y, q, *_ = data
+    path = np.linspace([2, 2], [17.5, 2], T)
+    fig = plotting.fig1_workspace(regions, path + 0.05 * (y - q), path,
+                                  tightened=plotting.tightened_regions(regions, 0.6))
+    assert not [p for p in plotting.readability_problems(fig) if "label" in p]
+
+
+def test_layout_problems_finds_a_label_on_a_path_and_a_legend_on_a_point():
+    fig = plotting.new_figure((4.0, 3.0))
+    ax = fig.add_subplot(xlabel="$x$", ylabel="$y$")
+    ax.plot([0, 10], [5, 5], color="k")
+    ax.plot([9.5], [9.5], "o", color="k", label="point")
+    ax.text(5, 5, "on the path", ha="center", va="center")
+    ax.text(2, 8, "free", ha="center", va="center")
+    ax.set(xlim=(0, 10), ylim=(0, 10))
+    ax.legend(loc="upper right")
+    problems = plotting.layout_problems(fig)
+    assert any(p.startswith("label 'on the path'") for p in problems), problems
+    assert not any("'free'" in p for p in problems)
+    assert any(p.startswith("legend of") for p in problems), problems
+
+
+def test_layout_problems_finds_a_line_drawn_over_by_others():
+    fig = plotting.new_figure((4.0, 3.0))
+    ax = fig.add_subplot(xlabel="$x$", ylabel="$y$")
+    x = np.linspace(0, 1, 50)
+    ax.plot(x, x, color=plotting.ABSTRACT_COLOR, linewidth=2.4, zorder=2, label="q")
+    ax.plot(x, x, color=plotting.CONCRETE_COLOR, linewidth=6, alpha=0.6, zorder=3)
+    problems = plotting.layout_problems(fig)
+    assert len(problems) == 1 and problems[0].startswith("line 'q' shows as #")
+
+
+def test_layout_problems_finds_identifiers_as_labels_and_unlabelled_axes():
+    fig = plotting.new_figure((4.0, 3.0))
+    ax = fig.add_subplot()
+    ax.bar(["reach_avoid", "narrow passage"], [1, 2])
+    ax.set_ylabel("total_seconds (s)")
+    problems = plotting.layout_problems(fig)
+    assert "'total_seconds (s)': identifier 'total_seconds' as a label (write words)" in problems
+    assert "'reach_avoid': identifier 'reach_avoid' as a label (write words)" in problems
+    assert "numbered x axes without an axis label" in problems
+    assert not any("narrow passage" in p or "numbered y" in p for p in problems)
+    math = plotting.new_figure((3.0, 2.0)).add_subplot(xlabel=r"$y_{1,k}$", ylabel="$q_2$")
+    assert plotting.layout_problems(math.figure) == []

@@ -48,7 +48,7 @@ from .chapters import (
 from .overlays import LayerOpacity, blend, fill_set, plot_runs, union_boundary, zoom_inset
 from .panels import fig_set_panels, pretty_label
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
-from .readability import readability_problems, shown_texts
+from .readability import layout_problems, readability_problems, shown_texts
 
 __all__ = [
     "ABSTRACT_COLOR",
@@ -74,6 +74,7 @@ __all__ = [
     "fig_tube_steps",
     "fig_workspace_and_error",
     "fill_set",
+    "layout_problems",
     "new_figure",
     "plot_runs",
     "plot_tube",

@@ -274,8 +274,9 @@ def plot_workspace(
     styles
         Optional ``name -> patch keyword arguments`` overriding :func:`region_style`.
     labels
-        Write each name at the centre of its first piece (above or below it where the centre
-        would hide another label, decided when the figure is drawn: :class:`RegionLabels`).
+        Write each name at the centre of its pieces (above, below or beside them where the centre
+        would hide another label or a line, decided when the figure is drawn:
+        :class:`RegionLabels`).
 
     Returns
     -------
@@ -298,7 +299,7 @@ def plot_workspace(
         for outline in outlines:
             ax.add_patch(Polygon(outline, closed=True, **style))
         if labels and outlines and not str(name).upper().startswith("X"):
-            named.append((str(name), outlines[0]))
+            named.append((str(name), np.vstack(outlines)))
     if named:
         texts = [ax.annotate(name, outline.mean(axis=0), xytext=(0.0, 0.0),
                              textcoords="offset points", ha="center", va="center", fontsize=10,
@@ -356,6 +357,8 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
     marks = drawn_points(ax)
     placed: list[Any] = []
     for text, outline in labels:
+        if not text.get_visible():
+            continue  # hidden labels have no extent: they keep their place
         (x0, y0), (x1, y1) = outline.min(axis=0), outline.max(axis=0)
         cx, cy = outline.mean(axis=0)
         best = None
@@ -373,7 +376,7 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
             if not inside and lift != (0.0, 0.0):
                 continue
             hidden = sum(math.prod(box_overlap(box.extents, other.extents)) for other in placed)
-            score = (hidden, points_in_box(marks, box.extents, 1.0))
+            score = (hidden, points_in_box(marks, box.extents, -1.5))
             if best is None or score < best[0]:
                 best = (score, xy, ha, va, lift, box)
             if score == (0.0, 0):

@@ -441,9 +441,11 @@ def fig_complexity(rows: Sequence[Any], *,
                      label=approach)
         for r in mine:
             if not r.finished:
-                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10)
-                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s),
-                             textcoords="offset points", xytext=(5, 5))
+                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10,
+                             label=f"{approach}: stopped at its cap")
+                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s), color=col,
+                             textcoords="offset points", xytext=(-8, 0), ha="right",
+                             va="center", fontsize=FONT_PT)
         with_facets = [r for r in done if r.n_facets is not None]
         if with_facets:
             ax1.semilogy([2 * r.dims for r in with_facets], [r.n_facets for r in with_facets],
@@ -453,8 +455,12 @@ def fig_complexity(rows: Sequence[Any], *,
     for ax in (ax0, ax1):
         ax.set_xticks(sorted({2 * r.dims for r in rows}))
         ax.grid(True, which="both", linewidth=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=FONT_PT)
+        ax.margins(x=0.08, y=0.12)  # the crosses at the cap and the end points off the frame
+    # one legend for both panels, below them: inside, it covered a data point
+    handles, labels = ax0.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(handles), 4),
+                   fontsize=FONT_PT, frameon=False)
     return fig
 
 
@@ -507,4 +513,4 @@ def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
     if runs:
         fig.legend(*axes[-1].get_legend_handles_labels(), loc="outside lower center",
                    ncols=len(runs), fontsize=FONT_PT, frameon=False)
-    return fig
+    return label_plane_axes(fig)

@@ -1,6 +1,6 @@
 """Drawing so that a reader can read it: a set (a union of convex pieces) as one merged fill
 with the outline of the union, a zoom inset on a set that is small in its axes, and disturbed
-runs drawn above the nominal path as one translucent layer."""
+runs drawn as one translucent layer under the nominal path."""
 
 from __future__ import annotations
 
@@ -337,16 +337,16 @@ def plot_runs(
     y_color: Any = CONCRETE_COLOR,
     q_color: Any = ABSTRACT_COLOR,
     y_width: float = 0.7,
-    q_width: float = 2.6,
+    q_width: float = 1.6,
     y_alpha: float = 0.6,
 ) -> tuple[LineCollection, Any]:
-    """Disturbed runs ``y`` drawn **above** the nominal (abstract) path ``q`` in the plane.
+    """Disturbed runs ``y`` drawn **under** the nominal (abstract) path ``q`` in the plane.
 
-    ``q`` is a wide line under the runs, and the runs are one translucent layer on top (higher
-    ``zorder``; the opacity ``y_alpha`` is applied to the layer as a whole, so a hundred
-    overlapping runs do not add up to an opaque band): where the runs follow ``q`` closely,
-    both stay visible. ``q``'s start is a dot above all. (In vector output the runs' layer is
-    rasterized.)
+    The runs are one translucent layer (the opacity ``y_alpha`` is applied to the layer as a
+    whole, so a hundred overlapping runs do not add up to an opaque band) and ``q`` a line of
+    its own colour on top (higher ``zorder``), narrower than the band of runs around it: ``q``
+    shows the colour its legend shows, and the runs' spread stays visible on both sides of it.
+    ``q``'s start is a dot above all. (In vector output the runs' layer is rasterized.)
 
     Parameters
     ----------
@@ -372,11 +372,11 @@ def plot_runs(
     """
     y_arr = as_outputs(y, "y", None)
     q_arr = as_path(q, "q", None)
-    (path,) = ax.plot(q_arr[:, 0], q_arr[:, 1], color=q_color, linewidth=q_width, zorder=3,
+    (path,) = ax.plot(q_arr[:, 0], q_arr[:, 1], color=q_color, linewidth=q_width, zorder=4,
                       solid_capstyle="round", label=q_label)
     label = f"y ({y_arr.shape[0]} runs)" if y_label is None else y_label
     runs = line_collection(ax, y_arr[..., 0], y_arr[..., 1], colors=y_color,
-                           linewidths=y_width, zorder=4, label=label)
+                           linewidths=y_width, zorder=3, label=label)
     runs.set_agg_filter(LayerOpacity(y_alpha))
     ax.plot(*q_arr[0], marker="o", color=q_color, markeredgecolor="black", markersize=5,
             zorder=5)

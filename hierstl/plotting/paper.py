@@ -6,6 +6,7 @@ Each function validates its arrays (errors name the argument) and returns a
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -53,8 +54,9 @@ def fig1_workspace(
 ) -> Figure:
     """Fig. 1: output trajectories in the workspace.
 
-    The disturbed runs ``y`` are drawn above the abstract path ``q`` (a wide red line under
-    them, :func:`~hierstl.plotting.base.plot_runs`), so that neither hides the other.
+    The abstract path ``q`` (red) is drawn over the disturbed runs ``y`` (one translucent
+    layer, :func:`~hierstl.plotting.overlays.plot_runs`), so that it shows red and the runs'
+    spread shows on both sides of it.
 
     Parameters
     ----------
@@ -101,7 +103,7 @@ def fig1_workspace(
         plot_tube(ax, q_arr, eps, label=r"$\varepsilon$-tube around $\mathbf{q}$ "
                                          rf"($\varepsilon = {positive_precision(eps):g}$)")
     plot_runs(ax, y_arr, q_arr, y_label=rf"$\mathbf{{y}}$ ({y_arr.shape[0]} realizations)",
-              q_label=r"$\mathbf{q}$", y_width=0.7, q_width=2.4)
+              q_label=r"$\mathbf{q}$", y_width=0.7)
     ax.set_xlabel(r"$y_{1,k}$, $q_{1,k}$")
     ax.set_ylabel(r"$y_{2,k}$, $q_{2,k}$")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=FONT_PT, ncols=2,
@@ -121,7 +123,7 @@ def fig2_components(
 ) -> Figure:
     """Fig. 2: both output components over time, with the formula's time windows shaded.
 
-    The runs ``y`` are drawn above ``q`` (a wide red line under them).
+    ``q`` (red) is drawn over the runs ``y`` (one translucent layer).
 
     ``bands`` (e.g. the targets) are drawn as the coordinate band of each region on each axis
     (its bounding box), and ``events`` (``label -> times``, e.g. entering and leaving times) as
@@ -205,24 +207,28 @@ def _component_axis(ax: Any, i: int, t: np.ndarray, y_i: np.ndarray, q_i: np.nda
                     windows: Mapping[str, tuple[float, float]],
                     bands: Mapping[str, tuple[np.ndarray, np.ndarray]],
                     events: Mapping[str, list[float]]) -> None:
-    """Component ``i`` of Fig. 2: windows, bands, event lines, ``y`` above ``q``."""
+    """Component ``i`` of Fig. 2: windows, bands, event lines, ``q`` over ``y``."""
     shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
     band_colors = ["#2ca02c", "#17becf", "#bcbd22", "#8c564b"]
     first = i == 0
+    colour_of = {name: band_colors[j % len(band_colors)] for j, name in enumerate(bands)}
     for j, (name, (t0, t1)) in enumerate(windows.items()):
-        ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
-                   label=name if first else None)
-    for j, (name, (lo, hi)) in enumerate(bands.items()):
-        ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
-                   zorder=0.5, label=f"{name} band" if first else None)
+        # a window of a task on a target takes the target's colour (lighter, and vertical)
+        named = [b for b in bands if re.search(rf"(?<!\w){re.escape(b)}(?!\w)", name)]
+        colour = colour_of[named[-1]] if named else shades[j % len(shades)]
+        ax.axvspan(t0, t1, facecolor=colour, alpha=0.12, edgecolor="none", zorder=0,
+                   label=f"window of {name}" if first else None)
+    for name, (lo, hi) in bands.items():
+        ax.axhspan(lo[i], hi[i], facecolor=colour_of[name], alpha=0.35, edgecolor="none",
+                   zorder=0.5, label=f"{name} (its coordinate band)" if first else None)
     for values in events.values():
         for v in values:
             ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
-    ax.plot(t, q_i, color=ABSTRACT_COLOR, linewidth=2.4, zorder=2,
+    ax.plot(t, q_i, color=ABSTRACT_COLOR, linewidth=1.6, zorder=4,
             label=r"$\mathbf{q}$" if first else None)
     runs = line_collection(ax, t, y_i, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
                            label=r"$\mathbf{y}$" if first else None)
-    runs.set_agg_filter(LayerOpacity(0.6))  # one translucent layer: q stays visible under it
+    runs.set_agg_filter(LayerOpacity(0.6))  # one translucent layer under q
     ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
     ax.grid(True, linewidth=0.3)
 
@@ -344,7 +350,7 @@ def fig4_inputs(
     for i, ax in enumerate(axes):
         u_step = np.repeat(u_arr[..., i], 2, axis=1)
         v_step = np.repeat(v_arr[:, i], 2)
-        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=2.2, zorder=2,
+        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=1.6, zorder=4,
                 label=rf"$v_{{{i + 1},k}}$")
         runs = line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8,
                                zorder=3, label=rf"$u_{{{i + 1},k}}$")

@@ -338,8 +338,8 @@ def _missing_axis_labels(fig: Figure) -> list[str]:
     """Numbered axes in a figure that labels none of them."""
     problems = []
     for axis in ("x", "y"):
-        numbered = any(t.get_visible() and t.get_text()
-                       for ax in fig.axes for t in getattr(ax, f"get_{axis}ticklabels")())
+        numbered = any(t.get_visible() and t.get_text() for ax in fig.axes if ax.axison
+                       and ax.get_visible() for t in getattr(ax, f"get_{axis}ticklabels")())
         labelled = any(getattr(ax, f"get_{axis}label")() for ax in fig.axes) or any(
             t.get_text() and (t.get_rotation() == 90) == (axis == "y") for t in fig.texts)
         if numbered and not labelled:
