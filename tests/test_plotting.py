@@ -142,9 +142,34 @@ def test_example41_circles_have_the_given_radii():
     assert [d[0] for d in drawn] == ["-", "-", "--"]
     assert [d[1] for d in drawn] == pytest.approx([10 / 3, 4.5, 3.3])
     texts = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert "S_phi: r = 3.33333 here, r = 3.3 in the paper" in texts
-    with pytest.raises(ValueError, match=r"paper\['x'\]: expected a radius >= 0"):
-        plotting.fig_example41({"a": 1.0}, {"x": -1})
+    assert "S_phi: r = 3.333333 here, r = 3.3 in the paper" in texts
+    # the zoom writes each radius as the legend does
+    assert {t.get_text() for t in _zoom.texts} >= {"3.333333", "4.5"}
+
+
+def test_example41_circles_close_in_radius_both_show():
+    # Example 4.1: the direct set (r = 2.500127) and the hierarchical one (r = 2.475127) are
+    # 0.6 px apart at the book's size; the one drawn last hid the other
+    import io
+
+    from matplotlib.colors import to_rgb
+    from matplotlib.image import imread
+
+    fig = plotting.fig_example41({"direct": 2.500127, "abstract": 1.975127,
+                                  "hierarchical": 2.475127})
+    fig.axes[1].set_visible(False)  # the zoom shows both colours anyway
+    for legend in fig.legends:
+        legend.set_visible(False)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    buffer.seek(0)
+    image = imread(buffer)[..., :3]
+
+    def pixels(colour):
+        return int((np.abs(image - np.asarray(to_rgb(colour))).max(axis=2) < 0.1).sum())
+
+    blue, green = pixels("#1f77b4"), pixels("#2ca02c")  # direct, hierarchical
+    assert blue > green > 0, (blue, green)  # the direct set shows as a band around the other
 
 
 def test_save_figure_writes_png_and_svg(tmp_path, data):

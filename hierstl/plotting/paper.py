@@ -418,10 +418,11 @@ def fig_example41(
     theta = np.linspace(0.0, 2.0 * np.pi, 361)
     fig = new_figure(figsize)
     ax, zoom = fig.subplots(1, 2, width_ratios=[1.1, 1])
+    widths = _nested_widths(radii["computed"])
     for kind, style in (("computed", "-"), ("paper", "--")):
-        for label, r in radii[kind].items():
+        for label, r in sorted(radii[kind].items(), key=lambda kv: -kv[1]):
             ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
-                    linewidth=1.6)
+                    linewidth=widths.get(label, 1.6) if kind == "computed" else 1.6)
     ax.set_aspect("equal")
     ax.set_xlabel(r"$x_1$")
     ax.set_ylabel(r"$x_2$")
@@ -435,7 +436,8 @@ def fig_example41(
     pad = max(0.02, 0.15 * (hi - lo))
     for row, (label, r) in enumerate(sorted(ours.items(), key=lambda kv: kv[1])):
         zoom.plot([r, r], [row - 0.35, row + 0.35], color=colours[label], linewidth=2.2)
-        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=FONT_PT)
+        zoom.annotate(_radius_text(r), (r, row + 0.4), ha="center", va="bottom",
+                      fontsize=FONT_PT)
         zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=FONT_PT,
                       color=colours[label])
     zoom.set_xlim(lo - pad, hi + pad)
@@ -447,6 +449,25 @@ def fig_example41(
     return fig
 
 
+def _radius_text(r: float) -> str:
+    """A radius as the figure writes it, in the legend and on the zoom alike (six decimals,
+    trailing zeros dropped)."""
+    return f"{r:.6f}".rstrip("0").rstrip(".")
+
+
+def _nested_widths(radii: Mapping[str, float], close: float = 0.02) -> dict[str, float]:
+    """Line widths of circles so that near-coincident ones all show.
+
+    Circles are drawn from the largest down; one whose radius is within ``close`` (relative)
+    of smaller ones is drawn wider by 2.4 pt for each of them, so that it shows as a band on
+    both sides of the narrower circles drawn over it (Example 4.1: the direct set's circle,
+    r = 2.500127, and the hierarchical one, r = 2.475127, are 0.6 px apart at the book's size).
+    """
+    return {label: 1.6 + 2.4 * sum(1 for other in radii.values()
+                                   if other < r and r - other <= close * max(r, 1e-12))
+            for label, r in radii.items()}
+
+
 def _example41_legend(radii: Mapping[str, Mapping[str, float]],
                       colours: Mapping[str, str]) -> list[Any]:
     """One entry per set (its colour, both radii) and one per line style (what it shows).
@@ -455,13 +476,14 @@ def _example41_legend(radii: Mapping[str, Mapping[str, float]],
     radii, whatever the labels say.
     """
     handles: list[Any] = []
+    widths = _nested_widths(radii["computed"])
     for label, colour in colours.items():
         parts = []
         if label in radii["computed"]:
-            parts.append(f"r = {radii['computed'][label]:.6g} here")
+            parts.append(f"r = {_radius_text(radii['computed'][label])} here")
         if label in radii["paper"]:
-            parts.append(f"r = {radii['paper'][label]:.6g} in the paper")
-        handles.append(Line2D([], [], color=colour, linewidth=2.0,
+            parts.append(f"r = {_radius_text(radii['paper'][label])} in the paper")
+        handles.append(Line2D([], [], color=colour, linewidth=widths.get(label, 1.6),
                               label=f"{label}: " + ", ".join(parts)))
     handles.append(Line2D([], [], color="0.2", linestyle="-",
                           label="solid: computed here (exact)"))

@@ -189,9 +189,9 @@ def readability_problems(fig: Figure, *, min_points: float = 9.0,
 MARK_CONTRAST = 0.35
 #: Fewest mark pixels under a box that count as hiding something.
 MARK_PIXELS = 4
-#: A labelled line shows its own colour when a channel differs by less than this.
-COLOUR_TOLERANCE = 0.2
-_AROUND = np.array([(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)])
+#: A line shows its own colour where no channel of the pixel at its centre differs by this
+#: much (antialiasing lightens the centre of a 1.5 pt line by up to about 0.21).
+COLOUR_TOLERANCE = 0.25
 _SNAKE = re.compile(r"(?<![\\\w])[A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)+(?!\w)")
 
 
@@ -311,13 +311,9 @@ def _covered_lines(fig: Figure, image: np.ndarray) -> list[str]:
             if len(points) < 5:
                 continue
             own = np.asarray(to_rgb(line.get_color()))
-            # the pixel nearest in colour among the 3 × 3 around each point: antialiasing
-            # lightens a thin line's pixels, but one of them keeps its colour if it is on top
-            cols = np.round(points[:, 0]).astype(int)[:, None] + _AROUND[:, 0]
-            rows = np.round(height - points[:, 1]).astype(int)[:, None] + _AROUND[:, 1]
-            near = image[np.clip(rows, 0, height - 1), np.clip(cols, 0, width - 1)]
-            nearest = np.abs(near - own).max(axis=2).argmin(axis=1)
-            seen = near[np.arange(len(near)), nearest]
+            cols = np.clip(np.round(points[:, 0]).astype(int), 0, width - 1)
+            rows = np.clip(np.round(height - points[:, 1]).astype(int), 0, height - 1)
+            seen = image[rows, cols]
             close = np.abs(seen - own).max(axis=1) < COLOUR_TOLERANCE
             if close.mean() < 0.5:
                 shows = to_hex(np.median(seen[~close], axis=0))
