@@ -263,8 +263,8 @@ def inset_spot(ax: Axes, lo: np.ndarray, hi: np.ndarray,
                size: float) -> tuple[tuple[float, float], float]:
     """Where an inset on the data box ``[lo, hi]`` hides nothing drawn in ``ax``.
 
-    Squares of side ``size``, then ``0.8·size`` and ``0.65·size`` (fractions of the axes) on
-    a 9 × 9 grid of positions are tried; the first size with a spot that holds no mark of the
+    Squares of side ``size``, then ``0.8·size``, ``0.65·size`` and ``0.5·size`` (fractions of
+    the axes) on an 11 × 11 grid of positions are tried; the first size with a spot that holds no mark of the
     axes (:func:`~hierstl.plotting.marks.drawn_points`) and not the zoomed box wins, the spot
     farthest from the zoomed box among the free ones. If no spot is free, the smallest square
     that hides the fewest marks.
@@ -289,10 +289,10 @@ def inset_spot(ax: Axes, lo: np.ndarray, hi: np.ndarray,
     (bx0, by0), (bx1, by1) = to_axes.transform(np.array([lo, hi]))
     target = np.array([0.5 * (bx0 + bx1), 0.5 * (by0 + by1)])
     best: tuple[int, float, tuple[float, float], float] | None = None
-    for side in (size, 0.8 * size, 0.65 * size):
+    for side in (size, 0.8 * size, 0.65 * size, 0.5 * size):
         free = []
-        for x in np.linspace(0.015, 0.985 - side, 9):
-            for y in np.linspace(0.015, 0.985 - side, 9):
+        for x in np.linspace(0.015, 0.985 - side, 11):
+            for y in np.linspace(0.015, 0.985 - side, 11):
                 box = (x - 0.01, y - 0.01, x + side + 0.01, y + side + 0.01)
                 if box[0] < bx1 and bx0 < box[2] and box[1] < by1 and by0 < box[3]:
                     continue  # hides what it zooms on
