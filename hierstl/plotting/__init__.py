@@ -46,7 +46,7 @@ from .chapters import (
     fig_workspace_and_error,
 )
 from .overlays import LayerOpacity, blend, fill_set, plot_runs, union_boundary, zoom_inset
-from .panels import fig_set_panels, pretty_label
+from .panels import fig_set_panels, label_plane_axes, pretty_label
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
 from .readability import layout_problems, readability_problems, shown_texts
 
@@ -74,6 +74,7 @@ __all__ = [
     "fig_tube_steps",
     "fig_workspace_and_error",
     "fill_set",
+    "label_plane_axes",
     "layout_problems",
     "new_figure",
     "plot_runs",

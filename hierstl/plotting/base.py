@@ -302,8 +302,8 @@ def plot_workspace(
             named.append((str(name), np.vstack(outlines)))
     if named:
         texts = [ax.annotate(name, outline.mean(axis=0), xytext=(0.0, 0.0),
-                             textcoords="offset points", ha="center", va="center", fontsize=10,
-                             zorder=6) for name, outline in named]
+                             textcoords="offset points", ha="center", va="center",
+                             fontsize=FONT_PT, zorder=6) for name, outline in named]
         ax.add_artist(RegionLabels([(t, o) for t, (_, o) in zip(texts, named, strict=True)]))
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
@@ -338,11 +338,12 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
     """Put each label where it hides neither a label nor a line, an outline or a marker.
 
     Labels are placed in order, each at the first of: the centre of its outline, above its top
-    edge, below its bottom edge, right of it and left of it (all but the centre only if the
-    label stays inside the axes) where its box overlaps no label already placed and covers no
-    mark of the axes (:func:`~hierstl.plotting.marks.drawn_points`: its own outline too, when
-    the label does not fit inside it). Where every spot hides something, at the one that
-    overlaps the placed labels least, then covers the fewest marks.
+    edge, below its bottom edge, right of it, left of it and at its four corners, outside (all
+    but the centre only if the label stays inside the axes) where its box overlaps no label
+    already placed and covers no mark of the axes
+    (:func:`~hierstl.plotting.marks.drawn_points`: its own outline too, when the label does not
+    fit inside it). Where every spot hides something, at the one that overlaps the placed
+    labels least, then covers the fewest marks.
 
     Parameters
     ----------
@@ -366,7 +367,11 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
                                  ((cx, y1), "center", "bottom", (0.0, 2.0)),
                                  ((cx, y0), "center", "top", (0.0, -2.0)),
                                  ((x1, cy), "left", "center", (2.0, 0.0)),
-                                 ((x0, cy), "right", "center", (-2.0, 0.0))]:
+                                 ((x0, cy), "right", "center", (-2.0, 0.0)),
+                                 ((x1, y1), "left", "bottom", (1.0, 1.0)),
+                                 ((x0, y1), "right", "bottom", (-1.0, 1.0)),
+                                 ((x1, y0), "left", "top", (1.0, -1.0)),
+                                 ((x0, y0), "right", "top", (-1.0, -1.0))]:
             text.xy, text.xyann = xy, lift
             text.set_ha(ha)
             text.set_va(va)

@@ -264,10 +264,10 @@ def inset_spot(ax: Axes, lo: np.ndarray, hi: np.ndarray,
     """Where an inset on the data box ``[lo, hi]`` hides nothing drawn in ``ax``.
 
     Squares of side ``size``, then ``0.8·size``, ``0.65·size`` and ``0.5·size`` (fractions of
-    the axes) on an 11 × 11 grid of positions are tried; the first size with a spot that holds no mark of the
-    axes (:func:`~hierstl.plotting.marks.drawn_points`) and not the zoomed box wins, the spot
-    farthest from the zoomed box among the free ones. If no spot is free, the smallest square
-    that hides the fewest marks.
+    the axes) on an 11 × 11 grid of positions are tried; the first size with a spot that holds
+    no mark of the axes (:func:`~hierstl.plotting.marks.drawn_points`) and not the zoomed box
+    wins, the spot farthest from the zoomed box among the free ones. If no spot is free, the
+    smallest square that hides the fewest marks.
 
     Parameters
     ----------
