@@ -140,11 +140,12 @@ def test_plots_show_the_summary():
     ax = plot_success_rate(table)
     heights = [bar.get_height() for bar in ax.patches]
     np.testing.assert_allclose(heights, [0.0, 0.5, 2 / 3])
-    assert [t.get_text() for t in ax.get_xticklabels()] == ["gradient", "milp", "ttlt"]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["gradient", "MILP", "tTLT"]
     assert [t.get_text() for t in ax.texts] == ["1 jobs, 1 failed", "2 jobs", "3 jobs, 1 failed"]
     ax = plot_times(table)
     assert ax.get_yscale() == "log"
-    assert [t.get_text() for t in ax.get_xticklabels()] == ["gradient", "milp", "ttlt"]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["gradient", "MILP", "tTLT"]
+    assert ax.get_ylabel() == "time per job (s)"  # not the column's name, total_seconds
     # per box: 2 whiskers, 2 caps, the box, the median, the outliers
     medians = [line.get_ydata()[0] for line in ax.lines[5::7]]
     assert medians[1:] == [4.0, 0.6]
@@ -162,3 +163,20 @@ def test_campaign_figure_has_both_panels():
     left, right = fig.axes
     np.testing.assert_allclose([bar.get_height() for bar in left.patches], [0.0, 0.5, 2 / 3])
     assert right.get_yscale() == "log"
+
+
+def test_campaign_figure_shows_robustness_when_every_job_succeeded():
+    # a panel of bars all at 1.0 said nothing; the worst robustness of each job does
+    from hierstl.plotting import readability_problems
+
+    rows = [_row(k, b, seed, seconds=0.5) for k, (b, seed) in
+            zip("abcd", [("reach_avoid_ttlt", 0), ("reach_avoid_ttlt", 1), ("milp", 0),
+                         ("milp", 1)], strict=True)]
+    table = to_frame(rows, ["backend", "seed"])
+    table["worst_robustness"] = [0.1, 0.2, 0.3, 0.25]
+    fig = campaign_figure(table)
+    left, right = fig.axes
+    assert left.get_ylabel() == "worst robustness of a job's runs"
+    assert sorted(float(y) for line in left.lines for y in line.get_ydata()
+                  if line.get_marker() == "o") == [0.1, 0.2, 0.25, 0.3]
+    assert readability_problems(fig) == []
