@@ -793,3 +793,12 @@ def test_layout_problems_finds_identifiers_as_labels_and_unlabelled_axes():
     assert not any("narrow passage" in p or "numbered y" in p for p in problems)
     math = plotting.new_figure((3.0, 2.0)).add_subplot(xlabel=r"$y_{1,k}$", ylabel="$q_2$")
     assert plotting.layout_problems(math.figure) == []
+
+
+def test_duration_text_fits_a_small_cell():
+    # the stlpy map wrote 1.7e+02 and 0.0078 (ms) in cells a quarter of a panel wide
+    cases = {7.8e-6: "7.8 µs", 8.6e-5: "86 µs", 0.0028: "2.8 ms", 0.17: "170 ms", 2.5: "2.5 s"}
+    assert {s: plotting.duration_text(s, sep=" ") for s in cases} == cases
+    assert plotting.duration_text(0.17) == "170\nms"
+    with pytest.raises(ValueError, match="seconds: expected a finite duration"):
+        plotting.duration_text(-1.0)

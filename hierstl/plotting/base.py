@@ -45,6 +45,7 @@ __all__ = [
     "box_overlap",
     "convex_order",
     "distance_to_path",
+    "duration_text",
     "line_collection",
     "new_figure",
     "place_labels",
@@ -534,6 +535,34 @@ def plot_tube(ax: Axes, q: Any, eps: float, *, resolution: int = 400, **style: A
         ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=color, alpha=alpha,
                              edgecolor="none", label=label))
     return ax
+
+
+def duration_text(seconds: float, *, sep: str = "\n") -> str:
+    """A duration in at most three digits and its unit (µs, ms or s), for a small cell.
+
+    ``0.0000078`` → ``"7.8␤µs"``, ``0.17`` → ``"170␤ms"``, ``2.5`` → ``"2.5␤s"`` (``sep``
+    between number and unit: a line break by default, so that a cell is three digits wide).
+
+    Parameters
+    ----------
+    seconds : float
+        The duration (≥ 0, finite).
+    sep : str
+        Between the number and the unit.
+
+    Returns
+    -------
+    str
+    """
+    value = float(seconds)
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"seconds: expected a finite duration >= 0, got {seconds!r}")
+    for scale, unit in ((1e-3, "µs"), (1.0, "ms"), (1e3, "s")):
+        shown = value * 1e3 / scale
+        if shown < 999.5 or unit == "s":
+            number = f"{shown:.1f}" if shown < 9.95 else f"{shown:.0f}"
+            return f"{number}{sep}{unit}"
+    raise AssertionError("unreachable")  # the loop returns at "s"
 
 
 def save_figure(
