@@ -499,7 +499,7 @@ def plot_tubes(
     rows = np.atleast_1d(fig.subfigures(len(keep), 1, squeeze=False)).reshape(-1)
     for r, (subfig, (tube, ks)) in enumerate(zip(rows, keep, strict=True)):
         act = activation
-        if act is None and getattr(tube, "by_activation", ()):
+        if act is None and getattr(tube, "by_activation", None):
             act = tube.activations[0]
         subfig.suptitle(pretty_label(tube.label), fontsize=FONT_PT)
         axes = subfig.subplots(1, ncols, squeeze=False)[0]

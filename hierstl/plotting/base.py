@@ -9,7 +9,7 @@ import io
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -56,6 +56,9 @@ __all__ = [
     "save_figure",
     "tightened_regions",
 ]
+
+HAlign = Literal["left", "center", "right"]
+VAlign = Literal["bottom", "center", "top"]
 
 #: Light blue of the paper's concrete output lines **y** and inputs **u**.
 CONCRETE_COLOR = "#7fbfea"
@@ -330,7 +333,7 @@ class RegionLabels(Artist):
         self.set_zorder(min((t.get_zorder() for t, _ in self.labels), default=6) - 0.01)
 
     def draw(self, renderer: Any) -> None:
-        if self.axes is not None and self.get_visible():
+        if isinstance(self.axes, Axes) and self.get_visible():
             place_labels(self.axes, self.labels, renderer)
 
 
@@ -364,18 +367,21 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
         (x0, y0), (x1, y1) = outline.min(axis=0), outline.max(axis=0)
         cx, cy = outline.mean(axis=0)
         best = None
-        for xy, ha, va, lift in [((cx, cy), "center", "center", (0.0, 0.0)),
-                                 ((cx, y1), "center", "bottom", (0.0, 2.0)),
-                                 ((cx, y0), "center", "top", (0.0, -2.0)),
-                                 ((x1, cy), "left", "center", (2.0, 0.0)),
-                                 ((x0, cy), "right", "center", (-2.0, 0.0)),
-                                 ((x1, y1), "left", "bottom", (1.0, 1.0)),
-                                 ((x0, y1), "right", "bottom", (-1.0, 1.0)),
-                                 ((x1, y0), "left", "top", (1.0, -1.0)),
-                                 ((x0, y0), "right", "top", (-1.0, -1.0))]:
+        spots: list[tuple[tuple[float, float], HAlign, VAlign, tuple[float, float]]] = [
+            ((cx, cy), "center", "center", (0.0, 0.0)),
+            ((cx, y1), "center", "bottom", (0.0, 2.0)),
+            ((cx, y0), "center", "top", (0.0, -2.0)),
+            ((x1, cy), "left", "center", (2.0, 0.0)),
+            ((x0, cy), "right", "center", (-2.0, 0.0)),
+            ((x1, y1), "left", "bottom", (1.0, 1.0)),
+            ((x0, y1), "right", "bottom", (-1.0, 1.0)),
+            ((x1, y0), "left", "top", (1.0, -1.0)),
+            ((x0, y0), "right", "top", (-1.0, -1.0))
+        ]
+        for xy, ha, va, lift in spots:
             text.xy, text.xyann = xy, lift
-            text.set_ha(ha)
-            text.set_va(va)
+            text.set_horizontalalignment(ha)
+            text.set_verticalalignment(va)
             box = text.get_window_extent(renderer)
             inside = (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0
                       and box.y1 <= frame.y1)
@@ -390,8 +396,8 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
         assert best is not None  # the centre is always a candidate
         _, xy, ha, va, lift, box = best
         text.xy, text.xyann = xy, lift
-        text.set_ha(ha)
-        text.set_va(va)
+        text.set_horizontalalignment(ha)
+        text.set_verticalalignment(va)
         placed.append(box)
 
 

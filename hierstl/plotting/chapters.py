@@ -245,8 +245,8 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
     n_cols = max(len(steps) for _, steps, _ in rows)
     limits = workspace_limits(regions)
     fig = new_figure(figsize or grid_size(limits, len(rows), n_cols, row_title=0.25))
-    for subfig, (tube, steps, colour) in zip(np.atleast_1d(fig.subfigures(len(rows), 1)), rows,
-                                              strict=True):
+    subfigs: Any = fig.subfigures(len(rows), 1, squeeze=False)  # an array of SubFigure
+    for subfig, (tube, steps, colour) in zip(np.ravel(subfigs), rows, strict=True):
         label = pretty_label(str(getattr(tube, "label", "")))
         base = "s" if getattr(tube, "time_base", "absolute") == "relative" else "k"
         subfig.suptitle(f"tube of {label}" if label else "tube", fontsize=FONT_PT)

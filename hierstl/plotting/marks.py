@@ -68,12 +68,11 @@ def _artist_polylines(artist: Artist) -> list[np.ndarray]:
         if not _edge_visible(artist):
             return []
         path = artist.get_transform().transform_path(artist.get_path())
-        return list(path.to_polygons(closed_only=False))
+        return [np.asarray(p) for p in path.to_polygons(closed_only=False)]
     if hasattr(artist, "get_paths") and hasattr(artist, "get_transform"):
         transform = artist.get_transform()
-        lines = [transform.transform_path(p).to_polygons(closed_only=False)
-                 for p in artist.get_paths()]
-        return [poly for polys in lines for poly in polys]
+        return [np.asarray(poly) for p in artist.get_paths()
+                for poly in transform.transform_path(p).to_polygons(closed_only=False)]
     return []
 
 

@@ -12,6 +12,7 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.colors import to_rgb
 from matplotlib.patches import Polygon
+from numpy.typing import ArrayLike
 
 from .base import (
     ABSTRACT_COLOR,
@@ -56,8 +57,8 @@ def blend(color: Any, alpha: float) -> tuple[float, float, float]:
     alpha = float(alpha)
     if not 0.0 <= alpha <= 1.0:
         raise ValueError(f"alpha: expected a number in [0, 1], got {alpha!r}")
-    rgb = np.asarray(to_rgb(color))
-    return tuple(float(c) for c in alpha * rgb + (1.0 - alpha))
+    r, g, b = (float(alpha * c + (1.0 - alpha)) for c in to_rgb(color))
+    return r, g, b
 
 
 def _halfspaces(outline: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -246,7 +247,7 @@ def zoom_inset(
         return None
     centre = 0.5 * (lo + hi)
     corner, size = inset_spot(ax, lo, hi, size)
-    inset = ax.inset_axes([*corner, size, size])
+    inset = ax.inset_axes((corner[0], corner[1], size, size))
     draw(inset)
     half = max(0.8 * float((hi - lo).max()), 0.015 * float(ranges.max()))
     inset.set_xlim(centre[0] - half, centre[0] + half)
@@ -321,7 +322,7 @@ class LayerOpacity:
         blend("black", alpha)  # the same range check
         self.alpha = float(alpha)
 
-    def __call__(self, image: np.ndarray, dpi: float) -> tuple[np.ndarray, int, int]:
+    def __call__(self, image: ArrayLike, dpi: float) -> tuple[np.ndarray, float, float]:
         out = np.array(image, copy=True)
         out[..., 3] *= self.alpha
         return out, 0, 0

@@ -111,7 +111,8 @@ def workspace_limits(regions: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray
 
 
 def _darker(colour: Any) -> tuple[float, float, float]:
-    return tuple(float(0.6 * c) for c in to_rgb(colour))
+    r, g, b = (float(0.6 * c) for c in to_rgb(colour))
+    return r, g, b
 
 
 def draw_sets_panel(
@@ -269,7 +270,8 @@ def fig_set_panels(
         drawn = []
         for label, region in sets:
             drawn.append((label if label not in seen else None, region, colours[label]))
-            seen.add(label)
+            if label is not None:
+                seen.add(label)
         draw_sets_panel(ax, regions, drawn, limits=limits)
         ax.set_title(str(title), fontsize=FONT_PT)
     for ax in axes[len(items):]:

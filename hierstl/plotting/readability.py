@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.backend_bases import RendererBase
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_hex, to_rgb
 from matplotlib.figure import Figure
@@ -106,9 +107,9 @@ def shown_texts(fig: Figure, *, column_inches: float = COLUMN_WIDTH) -> list[Sho
     drawn: dict[int, tuple[Text, int | None, tuple[float, float, float, float] | None]] = {}
     original = Text.draw
 
-    def recording_draw(self: Text, renderer: object) -> None:
+    def recording_draw(self: Artist, renderer: RendererBase) -> None:
         original(self, renderer)
-        if self.get_visible() and self.get_text().strip():
+        if isinstance(self, Text) and self.get_visible() and self.get_text().strip():
             ax = self.axes
             if ax is not None and self in ax.texts:
                 extent = self.get_window_extent(renderer)
@@ -147,10 +148,11 @@ def overlapping_labels(shown: list[ShownText]) -> list[tuple[str, str]]:
     list of tuple of str
         ``(first, second)`` label strings, in drawing order.
     """
-    labels = [t for t in shown if t.label_of is not None and t.box is not None]
-    return [(a.text, b.text) for i, a in enumerate(labels) for b in labels[i + 1:]
-            if a.label_of == b.label_of
-            and min(box_overlap(a.box, b.box)) > OVERLAP_PIXELS]
+    labels = [(t.text, t.label_of, t.box) for t in shown
+              if t.label_of is not None and t.box is not None]
+    return [(a, b) for i, (a, axes_a, box_a) in enumerate(labels)
+            for b, axes_b, box_b in labels[i + 1:]
+            if axes_a == axes_b and min(box_overlap(box_a, box_b)) > OVERLAP_PIXELS]
 
 
 def readability_problems(fig: Figure, *, min_points: float = 9.0,
@@ -316,10 +318,14 @@ def _covered_lines(fig: Figure, image: np.ndarray) -> list[str]:
             seen = image[rows, cols]
             close = np.abs(seen - own).max(axis=1) < COLOUR_TOLERANCE
             if close.mean() < 0.5:
-                shows = to_hex(np.median(seen[~close], axis=0))
+                shows = to_hex(_rgb(np.median(seen[~close], axis=0)))
                 problems.append(f"line {label!r} shows as {shows}, not its colour "
-                                f"{to_hex(own)}: other artists are drawn over it")
+                                f"{to_hex(_rgb(own))}: other artists are drawn over it")
     return problems
+
+
+def _rgb(values: np.ndarray) -> tuple[float, float, float]:
+    return float(values[0]), float(values[1]), float(values[2])
 
 
 def _label_words(fig: Figure) -> list[str]:
