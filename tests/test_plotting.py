@@ -802,3 +802,13 @@ def test_duration_text_fits_a_small_cell():
     assert plotting.duration_text(0.17) == "170\nms"
     with pytest.raises(ValueError, match="seconds: expected a finite duration"):
         plotting.duration_text(-1.0)
+
+
+def test_a_backdrop_path_under_the_runs_is_not_reported(data):
+    # a wide grey reference under the runs is drawn so on purpose (stlpy's chapter)
+    times, y, q, *_ = data
+    fig = plotting.new_figure((4.0, 3.0))
+    ax = fig.add_subplot(xlabel="$x$", ylabel="$y$")
+    runs, path = plotting.plot_runs(ax, y, q, q_color="0.6", q_width=3.0, q_on_top=False)
+    assert path.get_zorder() < runs.get_zorder()
+    assert not [p for p in plotting.layout_problems(fig) if "shows as" in p]

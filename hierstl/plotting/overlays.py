@@ -25,6 +25,7 @@ from .base import (
 from .marks import drawn_points, points_in_box
 
 __all__ = [
+    "BACKDROP",
     "LayerOpacity",
     "blend",
     "fill_set",
@@ -34,6 +35,10 @@ __all__ = [
     "zoom_inset",
 ]
 
+
+
+#: ``gid`` of a line drawn under others on purpose (:func:`plot_runs` with ``q_on_top=False``).
+BACKDROP = "backdrop"
 
 
 def blend(color: Any, alpha: float) -> tuple[float, float, float]:
@@ -340,6 +345,7 @@ def plot_runs(
     y_width: float = 0.7,
     q_width: float = 1.6,
     y_alpha: float = 0.6,
+    q_on_top: bool = True,
 ) -> tuple[LineCollection, Any]:
     """Disturbed runs ``y`` drawn **under** the nominal (abstract) path ``q`` in the plane.
 
@@ -365,6 +371,10 @@ def plot_runs(
         Line widths.
     y_alpha
         Opacity of the runs' layer.
+    q_on_top
+        Draw ``q`` over the runs (default). ``False`` draws it under them, as a wide backdrop
+        (a grey reference the runs follow), marked ``gid="backdrop"`` so that the readability
+        check does not take it for a line hidden by mistake.
 
     Returns
     -------
@@ -373,8 +383,10 @@ def plot_runs(
     """
     y_arr = as_outputs(y, "y", None)
     q_arr = as_path(q, "q", None)
-    (path,) = ax.plot(q_arr[:, 0], q_arr[:, 1], color=q_color, linewidth=q_width, zorder=4,
-                      solid_capstyle="round", label=q_label)
+    (path,) = ax.plot(q_arr[:, 0], q_arr[:, 1], color=q_color, linewidth=q_width,
+                      zorder=4 if q_on_top else 2.9,
+                      solid_capstyle="round", label=q_label,
+                      gid=None if q_on_top else BACKDROP)
     label = f"y ({y_arr.shape[0]} runs)" if y_label is None else y_label
     runs = line_collection(ax, y_arr[..., 0], y_arr[..., 1], colors=y_color,
                            linewidths=y_width, zorder=3, label=label)

@@ -16,7 +16,8 @@ whose drawn boxes overlap, so that one hides the other.
   a second time without them, with the same layout, and the pixels under each are checked for
   marks: a uniform fill under a label is fine, an edge or a line is not);
 * a labelled line (the reference signal **q**, say) that shows in another colour than its own
-  (and its legend's) because other artists are drawn over it;
+  (and its legend's) because other artists are drawn over it (unless it is marked as a
+  backdrop, :data:`~hierstl.plotting.overlays.BACKDROP`);
 * identifiers in snake_case as axis labels or tick labels (``total_seconds``, ``reach_avoid``);
 * a figure whose panels have numbered axes but no axis label at all.
 """
@@ -44,6 +45,7 @@ from matplotlib.text import Text
 
 from .base import COLUMN_WIDTH, box_overlap
 from .marks import densify
+from .overlays import BACKDROP
 
 __all__ = ["ShownText", "layout_problems", "overlapping_labels", "readability_problems",
            "shown_texts"]
@@ -306,7 +308,8 @@ def _covered_lines(fig: Figure, image: np.ndarray) -> list[str]:
     for ax in fig.axes:
         for line in ax.lines:
             label = str(line.get_label())
-            if (label.startswith("_") or not line.get_visible() or line.get_linestyle() != "-"
+            if (label.startswith("_") or line.get_gid() == BACKDROP or not line.get_visible()
+                    or line.get_linestyle() != "-"
                     or line.get_linewidth() < 1.5 or (line.get_alpha() or 1.0) < 1.0):
                 continue
             points = _line_samples(line, ax)
