@@ -493,7 +493,9 @@ def plot_tubes(
     keep = _tube_rows(tree, steps, tubes)
     ncols = max(len(s) for _, s in keep)
     panel = panel_size or (PAGE_WIDTH - 0.5) / ncols
-    fig = DisplayFigure(figsize=(panel * ncols + 0.5, (panel * row_height + 0.5) * len(keep)),
+    # 0.25 in for the coordinate names under the last row (label_plane_axes)
+    fig = DisplayFigure(figsize=(panel * ncols + 0.5,
+                                 (panel * row_height + 0.5) * len(keep) + 0.25),
                         layout="constrained")
     limits = workspace_limits(regions) if regions else None
     rows = np.atleast_1d(fig.subfigures(len(keep), 1, squeeze=False)).reshape(-1)
