@@ -32,6 +32,7 @@ from hierstl.plotting import DisplayFigure, region_outlines
 from hierstl.plotting.base import FONT_PT, PAGE_WIDTH
 from hierstl.plotting.panels import (
     draw_sets_panel,
+    label_plane_axes,
     pretty_label,
     tube_set_at,
     workspace_limits,
@@ -492,13 +493,15 @@ def plot_tubes(
     keep = _tube_rows(tree, steps, tubes)
     ncols = max(len(s) for _, s in keep)
     panel = panel_size or (PAGE_WIDTH - 0.5) / ncols
-    fig = DisplayFigure(figsize=(panel * ncols + 0.5, (panel * row_height + 0.5) * len(keep)),
+    # 0.25 in for the coordinate names under the last row (label_plane_axes)
+    fig = DisplayFigure(figsize=(panel * ncols + 0.5,
+                                 (panel * row_height + 0.5) * len(keep) + 0.25),
                         layout="constrained")
     limits = workspace_limits(regions) if regions else None
     rows = np.atleast_1d(fig.subfigures(len(keep), 1, squeeze=False)).reshape(-1)
     for r, (subfig, (tube, ks)) in enumerate(zip(rows, keep, strict=True)):
         act = activation
-        if act is None and getattr(tube, "by_activation", ()):
+        if act is None and getattr(tube, "by_activation", None):
             act = tube.activations[0]
         subfig.suptitle(pretty_label(tube.label), fontsize=FONT_PT)
         axes = subfig.subplots(1, ncols, squeeze=False)[0]
@@ -508,7 +511,7 @@ def plot_tubes(
                 continue
             _tube_panel(ax, tube, ks[c], act, regions or {}, limits, color)
             ax.tick_params(labelsize=FONT_PT, labelleft=c == 0, labelbottom=r == len(keep) - 1)
-    return fig
+    return label_plane_axes(fig)
 
 
 def _tube_rows(tree: Any, steps: Any, tubes: Sequence[Any] | None) -> list[tuple[Any, tuple]]:

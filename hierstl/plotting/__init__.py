@@ -26,6 +26,7 @@ from .base import (
     FONT_PT,
     PAGE_WIDTH,
     DisplayFigure,
+    duration_text,
     new_figure,
     plot_tube,
     plot_workspace,
@@ -46,9 +47,9 @@ from .chapters import (
     fig_workspace_and_error,
 )
 from .overlays import LayerOpacity, blend, fill_set, plot_runs, union_boundary, zoom_inset
-from .panels import fig_set_panels, pretty_label
+from .panels import fig_set_panels, label_plane_axes, pretty_label
 from .paper import fig1_workspace, fig2_components, fig3_error, fig4_inputs, fig_example41
-from .readability import readability_problems, shown_texts
+from .readability import layout_problems, readability_problems, shown_texts
 
 __all__ = [
     "ABSTRACT_COLOR",
@@ -58,6 +59,7 @@ __all__ = [
     "LayerOpacity",
     "PAGE_WIDTH",
     "blend",
+    "duration_text",
     "fig1_workspace",
     "fig2_components",
     "fig3_error",
@@ -74,6 +76,8 @@ __all__ = [
     "fig_tube_steps",
     "fig_workspace_and_error",
     "fill_set",
+    "label_plane_axes",
+    "layout_problems",
     "new_figure",
     "plot_runs",
     "plot_tube",

@@ -9,7 +9,7 @@ import io
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -25,6 +25,8 @@ from hierstl._validation import (
     output_directory,
     positive_precision,
 )
+
+from .marks import drawn_points, points_in_box
 
 __all__ = [
     "ABSTRACT_COLOR",
@@ -43,6 +45,7 @@ __all__ = [
     "box_overlap",
     "convex_order",
     "distance_to_path",
+    "duration_text",
     "line_collection",
     "new_figure",
     "place_labels",
@@ -53,6 +56,9 @@ __all__ = [
     "save_figure",
     "tightened_regions",
 ]
+
+HAlign = Literal["left", "center", "right"]
+VAlign = Literal["bottom", "center", "top"]
 
 #: Light blue of the paper's concrete output lines **y** and inputs **u**.
 CONCRETE_COLOR = "#7fbfea"
@@ -272,8 +278,9 @@ def plot_workspace(
     styles
         Optional ``name -> patch keyword arguments`` overriding :func:`region_style`.
     labels
-        Write each name at the centre of its first piece (above or below it where the centre
-        would hide another label, decided when the figure is drawn: :class:`RegionLabels`).
+        Write each name at the centre of its pieces (above, below or beside them where the centre
+        would hide another label or a line, decided when the figure is drawn:
+        :class:`RegionLabels`).
 
     Returns
     -------
@@ -296,11 +303,11 @@ def plot_workspace(
         for outline in outlines:
             ax.add_patch(Polygon(outline, closed=True, **style))
         if labels and outlines and not str(name).upper().startswith("X"):
-            named.append((str(name), outlines[0]))
+            named.append((str(name), np.vstack(outlines)))
     if named:
         texts = [ax.annotate(name, outline.mean(axis=0), xytext=(0.0, 0.0),
-                             textcoords="offset points", ha="center", va="center", fontsize=10,
-                             zorder=6) for name, outline in named]
+                             textcoords="offset points", ha="center", va="center",
+                             fontsize=FONT_PT, zorder=6) for name, outline in named]
         ax.add_artist(RegionLabels([(t, o) for t, (_, o) in zip(texts, named, strict=True)]))
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
@@ -326,18 +333,21 @@ class RegionLabels(Artist):
         self.set_zorder(min((t.get_zorder() for t, _ in self.labels), default=6) - 0.01)
 
     def draw(self, renderer: Any) -> None:
-        if self.axes is not None and self.get_visible():
+        if isinstance(self.axes, Axes) and self.get_visible():
             place_labels(self.axes, self.labels, renderer)
 
 
 def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
                  renderer: Any) -> None:
-    """Put each label at the centre of its outline, or above / below it if that hides a label.
+    """Put each label where it hides neither a label nor a line, an outline or a marker.
 
-    Labels are placed in order, each at the first of centre, above the outline's top edge and
-    below its bottom edge (the last two only if the label stays inside the axes) where its box
-    overlaps no label already placed; where every spot overlaps, at the one that overlaps
-    least.
+    Labels are placed in order, each at the first of: the centre of its outline, above its top
+    edge, below its bottom edge, right of it, left of it and at its four corners, outside (all
+    but the centre only if the label stays inside the axes) where its box overlaps no label
+    already placed and covers no mark of the axes
+    (:func:`~hierstl.plotting.marks.drawn_points`: its own outline too, when the label does not
+    fit inside it). Where every spot hides something, at the one that overlaps the placed
+    labels least, then covers the fewest marks.
 
     Parameters
     ----------
@@ -349,28 +359,45 @@ def place_labels(ax: Axes, labels: Sequence[tuple[Annotation, np.ndarray]],
         The renderer of the draw in progress (boxes are measured with it).
     """
     frame = ax.bbox
+    marks = drawn_points(ax)
     placed: list[Any] = []
     for text, outline in labels:
-        y0, y1 = outline[:, 1].min(), outline[:, 1].max()
+        if not text.get_visible():
+            continue  # hidden labels have no extent: they keep their place
+        (x0, y0), (x1, y1) = outline.min(axis=0), outline.max(axis=0)
         cx, cy = outline.mean(axis=0)
         best = None
-        for xy, va, lift in [((cx, cy), "center", 0.0), ((cx, y1), "bottom", 2.0),
-                             ((cx, y0), "top", -2.0)]:
-            text.xy, text.xyann = xy, (0.0, lift)
-            text.set_va(va)
+        spots: list[tuple[tuple[float, float], HAlign, VAlign, tuple[float, float]]] = [
+            ((cx, cy), "center", "center", (0.0, 0.0)),
+            ((cx, y1), "center", "bottom", (0.0, 2.0)),
+            ((cx, y0), "center", "top", (0.0, -2.0)),
+            ((x1, cy), "left", "center", (2.0, 0.0)),
+            ((x0, cy), "right", "center", (-2.0, 0.0)),
+            ((x1, y1), "left", "bottom", (1.0, 1.0)),
+            ((x0, y1), "right", "bottom", (-1.0, 1.0)),
+            ((x1, y0), "left", "top", (1.0, -1.0)),
+            ((x0, y0), "right", "top", (-1.0, -1.0))
+        ]
+        for xy, ha, va, lift in spots:
+            text.xy, text.xyann = xy, lift
+            text.set_horizontalalignment(ha)
+            text.set_verticalalignment(va)
             box = text.get_window_extent(renderer)
             inside = (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0
                       and box.y1 <= frame.y1)
-            if not inside and lift != 0.0:
+            if not inside and lift != (0.0, 0.0):
                 continue
             hidden = sum(math.prod(box_overlap(box.extents, other.extents)) for other in placed)
-            if best is None or hidden < best[0]:
-                best = (hidden, xy, va, lift, box)
-            if hidden == 0.0:
+            score = (hidden, points_in_box(marks, box.extents, -1.5))
+            if best is None or score < best[0]:
+                best = (score, xy, ha, va, lift, box)
+            if score == (0.0, 0):
                 break
-        _, xy, va, lift, box = best
-        text.xy, text.xyann = xy, (0.0, lift)
-        text.set_va(va)
+        assert best is not None  # the centre is always a candidate
+        _, xy, ha, va, lift, box = best
+        text.xy, text.xyann = xy, lift
+        text.set_horizontalalignment(ha)
+        text.set_verticalalignment(va)
         placed.append(box)
 
 
@@ -514,6 +541,34 @@ def plot_tube(ax: Axes, q: Any, eps: float, *, resolution: int = 400, **style: A
         ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=color, alpha=alpha,
                              edgecolor="none", label=label))
     return ax
+
+
+def duration_text(seconds: float, *, sep: str = "\n") -> str:
+    """A duration in at most three digits and its unit (µs, ms or s), for a small cell.
+
+    ``0.0000078`` → ``"7.8␤µs"``, ``0.17`` → ``"170␤ms"``, ``2.5`` → ``"2.5␤s"`` (``sep``
+    between number and unit: a line break by default, so that a cell is three digits wide).
+
+    Parameters
+    ----------
+    seconds : float
+        The duration (≥ 0, finite).
+    sep : str
+        Between the number and the unit.
+
+    Returns
+    -------
+    str
+    """
+    value = float(seconds)
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"seconds: expected a finite duration >= 0, got {seconds!r}")
+    for scale, unit in ((1e-3, "µs"), (1.0, "ms"), (1e3, "s")):
+        shown = value * 1e3 / scale
+        if shown < 999.5 or unit == "s":
+            number = f"{shown:.1f}" if shown < 9.95 else f"{shown:.0f}"
+            return f"{number}{sep}{unit}"
+    raise AssertionError("unreachable")  # the loop returns at "s"
 
 
 def save_figure(

@@ -32,6 +32,7 @@ from .overlays import fill_set, plot_runs
 from .panels import (
     draw_sets_panel,
     grid_size,
+    label_plane_axes,
     pretty_label,
     tube_set_at,
     workspace_limits,
@@ -244,8 +245,8 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
     n_cols = max(len(steps) for _, steps, _ in rows)
     limits = workspace_limits(regions)
     fig = new_figure(figsize or grid_size(limits, len(rows), n_cols, row_title=0.25))
-    for subfig, (tube, steps, colour) in zip(np.atleast_1d(fig.subfigures(len(rows), 1)), rows,
-                                              strict=True):
+    subfigs: Any = fig.subfigures(len(rows), 1, squeeze=False)  # an array of SubFigure
+    for subfig, (tube, steps, colour) in zip(np.ravel(subfigs), rows, strict=True):
         label = pretty_label(str(getattr(tube, "label", "")))
         base = "s" if getattr(tube, "time_base", "absolute") == "relative" else "k"
         subfig.suptitle(f"tube of {label}" if label else "tube", fontsize=FONT_PT)
@@ -261,7 +262,7 @@ def fig_tube_steps(regions: Mapping[str, Any], rows: Sequence[tuple[Any, Sequenc
                                  "nothing to draw")
             draw_sets_panel(ax, regions, [(None, region, colour)], limits=limits)
             ax.set_title(f"{base} = {int(steps[c])}", fontsize=FONT_PT)
-    return fig
+    return label_plane_axes(fig)
 
 
 def fig_timing_growth(counts: Sequence[int], closed_loop_seconds: Sequence[float],
@@ -440,9 +441,11 @@ def fig_complexity(rows: Sequence[Any], *,
                      label=approach)
         for r in mine:
             if not r.finished:
-                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10)
-                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s),
-                             textcoords="offset points", xytext=(5, 5))
+                ax0.semilogy([2 * r.dims], [r.cap_s], "x", color=col, ms=10,
+                             label=f"{approach}: stopped at its cap")
+                ax0.annotate(f"> {r.cap_s:g} s", (2 * r.dims, r.cap_s), color=col,
+                             textcoords="offset points", xytext=(-8, 0), ha="right",
+                             va="center", fontsize=FONT_PT)
         with_facets = [r for r in done if r.n_facets is not None]
         if with_facets:
             ax1.semilogy([2 * r.dims for r in with_facets], [r.n_facets for r in with_facets],
@@ -452,8 +455,12 @@ def fig_complexity(rows: Sequence[Any], *,
     for ax in (ax0, ax1):
         ax.set_xticks(sorted({2 * r.dims for r in rows}))
         ax.grid(True, which="both", linewidth=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=FONT_PT)
+        ax.margins(x=0.08, y=0.12)  # the crosses at the cap and the end points off the frame
+    # one legend for both panels, below them: inside, it covered a data point
+    handles, labels = ax0.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(handles), 4),
+                   fontsize=FONT_PT, frameon=False)
     return fig
 
 
@@ -506,4 +513,4 @@ def fig_branch_roots(regions: Mapping[str, Any], roots: Mapping[str, Any],
     if runs:
         fig.legend(*axes[-1].get_legend_handles_labels(), loc="outside lower center",
                    ncols=len(runs), fontsize=FONT_PT, frameon=False)
-    return fig
+    return label_plane_axes(fig)

@@ -1,6 +1,6 @@
 """Drawing so that a reader can read it: a set (a union of convex pieces) as one merged fill
 with the outline of the union, a zoom inset on a set that is small in its axes, and disturbed
-runs drawn above the nominal path as one translucent layer."""
+runs drawn as one translucent layer under the nominal path."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.colors import to_rgb
 from matplotlib.patches import Polygon
+from numpy.typing import ArrayLike
 
 from .base import (
     ABSTRACT_COLOR,
@@ -21,16 +22,23 @@ from .base import (
     line_collection,
     region_outlines,
 )
+from .marks import drawn_points, points_in_box
 
 __all__ = [
+    "BACKDROP",
     "LayerOpacity",
     "blend",
     "fill_set",
     "plot_runs",
     "union_boundary",
+    "inset_spot",
     "zoom_inset",
 ]
 
+
+
+#: ``gid`` of a line drawn under others on purpose (:func:`plot_runs` with ``q_on_top=False``).
+BACKDROP = "backdrop"
 
 
 def blend(color: Any, alpha: float) -> tuple[float, float, float]:
@@ -54,8 +62,8 @@ def blend(color: Any, alpha: float) -> tuple[float, float, float]:
     alpha = float(alpha)
     if not 0.0 <= alpha <= 1.0:
         raise ValueError(f"alpha: expected a number in [0, 1], got {alpha!r}")
-    rgb = np.asarray(to_rgb(color))
-    return tuple(float(c) for c in alpha * rgb + (1.0 - alpha))
+    r, g, b = (float(alpha * c + (1.0 - alpha)) for c in to_rgb(color))
+    return r, g, b
 
 
 def _halfspaces(outline: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -211,7 +219,8 @@ def zoom_inset(
     Call it after the limits of ``ax`` are final. If the region's bounding box spans less than
     ``threshold`` of the axes' data range (in both directions), an inset of ``size`` (fraction
     of the axes) is placed in the corner away from the region, ``draw(inset)`` draws into it,
-    its limits are set around the region and the zoomed rectangle is marked on ``ax``.
+    its limits are set around the region and the zoomed rectangle is marked on ``ax``. The
+    inset goes where it hides no line, outline or marker of ``ax`` (:func:`inset_spot`).
 
     Parameters
     ----------
@@ -224,7 +233,8 @@ def zoom_inset(
     threshold
         Largest relative size that still counts as small.
     size
-        Side of the inset as a fraction of the axes.
+        Largest side of the inset as a fraction of the axes (smaller if no spot of this
+        size is free).
 
     Returns
     -------
@@ -241,9 +251,8 @@ def zoom_inset(
     if np.any((hi - lo) >= threshold * ranges):
         return None
     centre = 0.5 * (lo + hi)
-    fx, fy = (centre - [min(x0, x1), min(y0, y1)]) / ranges
-    corner = (0.02 if fx > 0.5 else 0.98 - size, 0.02 if fy > 0.5 else 0.98 - size)
-    inset = ax.inset_axes([*corner, size, size])
+    corner, size = inset_spot(ax, lo, hi, size)
+    inset = ax.inset_axes((corner[0], corner[1], size, size))
     draw(inset)
     half = max(0.8 * float((hi - lo).max()), 0.015 * float(ranges.max()))
     inset.set_xlim(centre[0] - half, centre[0] + half)
@@ -254,6 +263,55 @@ def zoom_inset(
     inset.set_zorder(10)
     ax.indicate_inset_zoom(inset, edgecolor="0.25", linewidth=0.8)
     return inset
+
+
+def inset_spot(ax: Axes, lo: np.ndarray, hi: np.ndarray,
+               size: float) -> tuple[tuple[float, float], float]:
+    """Where an inset on the data box ``[lo, hi]`` hides nothing drawn in ``ax``.
+
+    Squares of side ``size``, then ``0.8·size``, ``0.65·size`` and ``0.5·size`` (fractions of
+    the axes) on an 11 × 11 grid of positions are tried; the first size with a spot that holds
+    no mark of the axes (:func:`~hierstl.plotting.marks.drawn_points`) and not the zoomed box
+    wins, the spot farthest from the zoomed box among the free ones. If no spot is free, the
+    smallest square that hides the fewest marks.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes, with final limits.
+    lo, hi : numpy.ndarray
+        Corners of the zoomed box, in data coordinates.
+    size : float
+        Largest side, as a fraction of the axes.
+
+    Returns
+    -------
+    tuple
+        Lower-left corner ``(x, y)`` and side, in axes fractions.
+    """
+    ax.apply_aspect()
+    to_axes = ax.transData + ax.transAxes.inverted()
+    marks = ax.transAxes.inverted().transform(drawn_points(ax, step=1.5))
+    (bx0, by0), (bx1, by1) = to_axes.transform(np.array([lo, hi]))
+    target = np.array([0.5 * (bx0 + bx1), 0.5 * (by0 + by1)])
+    best: tuple[int, float, tuple[float, float], float] | None = None
+    for side in (size, 0.8 * size, 0.65 * size, 0.5 * size):
+        free = []
+        for x in np.linspace(0.015, 0.985 - side, 11):
+            for y in np.linspace(0.015, 0.985 - side, 11):
+                box = (x - 0.01, y - 0.01, x + side + 0.01, y + side + 0.01)
+                if box[0] < bx1 and bx0 < box[2] and box[1] < by1 and by0 < box[3]:
+                    continue  # hides what it zooms on
+                hidden = points_in_box(marks, box)
+                far = float(np.linalg.norm(np.array([x, y]) + side / 2 - target))
+                if hidden == 0:
+                    free.append((far, (float(x), float(y))))
+                if best is None or (hidden, -far) < best[:2]:
+                    best = (hidden, -far, (float(x), float(y)), side)
+        if free:
+            return max(free)[1], side
+    assert best is not None  # the grid is never empty
+    return best[2], best[3]
 
 
 class LayerOpacity:
@@ -269,7 +327,7 @@ class LayerOpacity:
         blend("black", alpha)  # the same range check
         self.alpha = float(alpha)
 
-    def __call__(self, image: np.ndarray, dpi: float) -> tuple[np.ndarray, int, int]:
+    def __call__(self, image: ArrayLike, dpi: float) -> tuple[np.ndarray, float, float]:
         out = np.array(image, copy=True)
         out[..., 3] *= self.alpha
         return out, 0, 0
@@ -285,16 +343,17 @@ def plot_runs(
     y_color: Any = CONCRETE_COLOR,
     q_color: Any = ABSTRACT_COLOR,
     y_width: float = 0.7,
-    q_width: float = 2.6,
+    q_width: float = 1.6,
     y_alpha: float = 0.6,
+    q_on_top: bool = True,
 ) -> tuple[LineCollection, Any]:
-    """Disturbed runs ``y`` drawn **above** the nominal (abstract) path ``q`` in the plane.
+    """Disturbed runs ``y`` drawn **under** the nominal (abstract) path ``q`` in the plane.
 
-    ``q`` is a wide line under the runs, and the runs are one translucent layer on top (higher
-    ``zorder``; the opacity ``y_alpha`` is applied to the layer as a whole, so a hundred
-    overlapping runs do not add up to an opaque band): where the runs follow ``q`` closely,
-    both stay visible. ``q``'s start is a dot above all. (In vector output the runs' layer is
-    rasterized.)
+    The runs are one translucent layer (the opacity ``y_alpha`` is applied to the layer as a
+    whole, so a hundred overlapping runs do not add up to an opaque band) and ``q`` a line of
+    its own colour on top (higher ``zorder``), narrower than the band of runs around it: ``q``
+    shows the colour its legend shows, and the runs' spread stays visible on both sides of it.
+    ``q``'s start is a dot above all. (In vector output the runs' layer is rasterized.)
 
     Parameters
     ----------
@@ -312,6 +371,10 @@ def plot_runs(
         Line widths.
     y_alpha
         Opacity of the runs' layer.
+    q_on_top
+        Draw ``q`` over the runs (default). ``False`` draws it under them, as a wide backdrop
+        (a grey reference the runs follow), marked ``gid="backdrop"`` so that the readability
+        check does not take it for a line hidden by mistake.
 
     Returns
     -------
@@ -320,11 +383,13 @@ def plot_runs(
     """
     y_arr = as_outputs(y, "y", None)
     q_arr = as_path(q, "q", None)
-    (path,) = ax.plot(q_arr[:, 0], q_arr[:, 1], color=q_color, linewidth=q_width, zorder=3,
-                      solid_capstyle="round", label=q_label)
+    (path,) = ax.plot(q_arr[:, 0], q_arr[:, 1], color=q_color, linewidth=q_width,
+                      zorder=4 if q_on_top else 2.9,
+                      solid_capstyle="round", label=q_label,
+                      gid=None if q_on_top else BACKDROP)
     label = f"y ({y_arr.shape[0]} runs)" if y_label is None else y_label
     runs = line_collection(ax, y_arr[..., 0], y_arr[..., 1], colors=y_color,
-                           linewidths=y_width, zorder=4, label=label)
+                           linewidths=y_width, zorder=3, label=label)
     runs.set_agg_filter(LayerOpacity(y_alpha))
     ax.plot(*q_arr[0], marker="o", color=q_color, markeredgecolor="black", markersize=5,
             zorder=5)

@@ -6,6 +6,7 @@ Each function validates its arrays (errors name the argument) and returns a
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -53,8 +54,9 @@ def fig1_workspace(
 ) -> Figure:
     """Fig. 1: output trajectories in the workspace.
 
-    The disturbed runs ``y`` are drawn above the abstract path ``q`` (a wide red line under
-    them, :func:`~hierstl.plotting.base.plot_runs`), so that neither hides the other.
+    The abstract path ``q`` (red) is drawn over the disturbed runs ``y`` (one translucent
+    layer, :func:`~hierstl.plotting.overlays.plot_runs`), so that it shows red and the runs'
+    spread shows on both sides of it.
 
     Parameters
     ----------
@@ -101,7 +103,7 @@ def fig1_workspace(
         plot_tube(ax, q_arr, eps, label=r"$\varepsilon$-tube around $\mathbf{q}$ "
                                          rf"($\varepsilon = {positive_precision(eps):g}$)")
     plot_runs(ax, y_arr, q_arr, y_label=rf"$\mathbf{{y}}$ ({y_arr.shape[0]} realizations)",
-              q_label=r"$\mathbf{q}$", y_width=0.7, q_width=2.4)
+              q_label=r"$\mathbf{q}$", y_width=0.7)
     ax.set_xlabel(r"$y_{1,k}$, $q_{1,k}$")
     ax.set_ylabel(r"$y_{2,k}$, $q_{2,k}$")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=FONT_PT, ncols=2,
@@ -121,7 +123,7 @@ def fig2_components(
 ) -> Figure:
     """Fig. 2: both output components over time, with the formula's time windows shaded.
 
-    The runs ``y`` are drawn above ``q`` (a wide red line under them).
+    ``q`` (red) is drawn over the runs ``y`` (one translucent layer).
 
     ``bands`` (e.g. the targets) are drawn as the coordinate band of each region on each axis
     (its bounding box), and ``events`` (``label -> times``, e.g. entering and leaving times) as
@@ -205,24 +207,28 @@ def _component_axis(ax: Any, i: int, t: np.ndarray, y_i: np.ndarray, q_i: np.nda
                     windows: Mapping[str, tuple[float, float]],
                     bands: Mapping[str, tuple[np.ndarray, np.ndarray]],
                     events: Mapping[str, list[float]]) -> None:
-    """Component ``i`` of Fig. 2: windows, bands, event lines, ``y`` above ``q``."""
+    """Component ``i`` of Fig. 2: windows, bands, event lines, ``q`` over ``y``."""
     shades = ["#f2d7a6", "#cde6c8", "#d9d2f0", "#f5c6cb"]
     band_colors = ["#2ca02c", "#17becf", "#bcbd22", "#8c564b"]
     first = i == 0
+    colour_of = {name: band_colors[j % len(band_colors)] for j, name in enumerate(bands)}
     for j, (name, (t0, t1)) in enumerate(windows.items()):
-        ax.axvspan(t0, t1, color=shades[j % len(shades)], alpha=0.5, zorder=0,
-                   label=name if first else None)
-    for j, (name, (lo, hi)) in enumerate(bands.items()):
-        ax.axhspan(lo[i], hi[i], color=band_colors[j % len(band_colors)], alpha=0.22,
-                   zorder=0.5, label=f"{name} band" if first else None)
+        # a window of a task on a target takes the target's colour (lighter, and vertical)
+        named = [b for b in bands if re.search(rf"(?<!\w){re.escape(b)}(?!\w)", name)]
+        colour = colour_of[named[-1]] if named else shades[j % len(shades)]
+        ax.axvspan(t0, t1, facecolor=colour, alpha=0.12, edgecolor="none", zorder=0,
+                   label=f"window of {name}" if first else None)
+    for name, (lo, hi) in bands.items():
+        ax.axhspan(lo[i], hi[i], facecolor=colour_of[name], alpha=0.35, edgecolor="none",
+                   zorder=0.5, label=f"{name} (its coordinate band)" if first else None)
     for values in events.values():
         for v in values:
             ax.axvline(v, color="0.25", linestyle=":", linewidth=0.9, zorder=1)
-    ax.plot(t, q_i, color=ABSTRACT_COLOR, linewidth=2.4, zorder=2,
+    ax.plot(t, q_i, color=ABSTRACT_COLOR, linewidth=1.6, zorder=4,
             label=r"$\mathbf{q}$" if first else None)
     runs = line_collection(ax, t, y_i, colors=CONCRETE_COLOR, linewidths=0.8, zorder=3,
                            label=r"$\mathbf{y}$" if first else None)
-    runs.set_agg_filter(LayerOpacity(0.6))  # one translucent layer: q stays visible under it
+    runs.set_agg_filter(LayerOpacity(0.6))  # one translucent layer under q
     ax.set_ylabel(rf"$y_{{{i + 1},k}}$, $q_{{{i + 1},k}}$")
     ax.grid(True, linewidth=0.3)
 
@@ -344,7 +350,7 @@ def fig4_inputs(
     for i, ax in enumerate(axes):
         u_step = np.repeat(u_arr[..., i], 2, axis=1)
         v_step = np.repeat(v_arr[:, i], 2)
-        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=2.2, zorder=2,
+        ax.plot(t_step, v_step, color=ABSTRACT_COLOR, linewidth=1.6, zorder=4,
                 label=rf"$v_{{{i + 1},k}}$")
         runs = line_collection(ax, t_step, u_step, colors=CONCRETE_COLOR, linewidths=0.8,
                                zorder=3, label=rf"$u_{{{i + 1},k}}$")
@@ -412,10 +418,11 @@ def fig_example41(
     theta = np.linspace(0.0, 2.0 * np.pi, 361)
     fig = new_figure(figsize)
     ax, zoom = fig.subplots(1, 2, width_ratios=[1.1, 1])
+    widths = _nested_widths(radii["computed"])
     for kind, style in (("computed", "-"), ("paper", "--")):
-        for label, r in radii[kind].items():
+        for label, r in sorted(radii[kind].items(), key=lambda kv: -kv[1]):
             ax.plot(r * np.cos(theta), r * np.sin(theta), linestyle=style, color=colours[label],
-                    linewidth=1.6)
+                    linewidth=widths.get(label, 1.6) if kind == "computed" else 1.6)
     ax.set_aspect("equal")
     ax.set_xlabel(r"$x_1$")
     ax.set_ylabel(r"$x_2$")
@@ -429,7 +436,8 @@ def fig_example41(
     pad = max(0.02, 0.15 * (hi - lo))
     for row, (label, r) in enumerate(sorted(ours.items(), key=lambda kv: kv[1])):
         zoom.plot([r, r], [row - 0.35, row + 0.35], color=colours[label], linewidth=2.2)
-        zoom.annotate(f"{r:.6f}", (r, row + 0.4), ha="center", va="bottom", fontsize=FONT_PT)
+        zoom.annotate(_radius_text(r), (r, row + 0.4), ha="center", va="bottom",
+                      fontsize=FONT_PT)
         zoom.annotate(label, (lo - pad * 0.9, row), ha="left", va="center", fontsize=FONT_PT,
                       color=colours[label])
     zoom.set_xlim(lo - pad, hi + pad)
@@ -441,6 +449,25 @@ def fig_example41(
     return fig
 
 
+def _radius_text(r: float) -> str:
+    """A radius as the figure writes it, in the legend and on the zoom alike (six decimals,
+    trailing zeros dropped)."""
+    return f"{r:.6f}".rstrip("0").rstrip(".")
+
+
+def _nested_widths(radii: Mapping[str, float], close: float = 0.02) -> dict[str, float]:
+    """Line widths of circles so that near-coincident ones all show.
+
+    Circles are drawn from the largest down; one whose radius is within ``close`` (relative)
+    of smaller ones is drawn wider by 2.4 pt for each of them, so that it shows as a band on
+    both sides of the narrower circles drawn over it (Example 4.1: the direct set's circle,
+    r = 2.500127, and the hierarchical one, r = 2.475127, are 0.6 px apart at the book's size).
+    """
+    return {label: 1.6 + 2.4 * sum(1 for other in radii.values()
+                                   if other < r and r - other <= close * max(r, 1e-12))
+            for label, r in radii.items()}
+
+
 def _example41_legend(radii: Mapping[str, Mapping[str, float]],
                       colours: Mapping[str, str]) -> list[Any]:
     """One entry per set (its colour, both radii) and one per line style (what it shows).
@@ -449,13 +476,14 @@ def _example41_legend(radii: Mapping[str, Mapping[str, float]],
     radii, whatever the labels say.
     """
     handles: list[Any] = []
+    widths = _nested_widths(radii["computed"])
     for label, colour in colours.items():
         parts = []
         if label in radii["computed"]:
-            parts.append(f"r = {radii['computed'][label]:.6g} here")
+            parts.append(f"r = {_radius_text(radii['computed'][label])} here")
         if label in radii["paper"]:
-            parts.append(f"r = {radii['paper'][label]:.6g} in the paper")
-        handles.append(Line2D([], [], color=colour, linewidth=2.0,
+            parts.append(f"r = {_radius_text(radii['paper'][label])} in the paper")
+        handles.append(Line2D([], [], color=colour, linewidth=widths.get(label, 1.6),
                               label=f"{label}: " + ", ".join(parts)))
     handles.append(Line2D([], [], color="0.2", linestyle="-",
                           label="solid: computed here (exact)"))
