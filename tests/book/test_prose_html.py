@@ -330,3 +330,341 @@ def test_scan_finds_double_numbers(tmp_path, heading, bad):
                                        ("1.5", False)])
 def test_scan_finds_nan_cells(tmp_path, cell, bad):
     assert bool(nan_problems(_pages(tmp_path, "", cell=cell))) is bad
+
+
+# -- written for readers: the blocks a reader sees, and what may not be in them -----------------
+#
+# A second scan keeps every visible block of a page with the kind of thing it is: ``input`` (a
+# notebook's code cell as shown), ``output`` (what a cell printed), ``caption`` (a figure's or
+# table's caption), ``cell`` (a table cell) or ``prose`` (everything else: paragraphs, list
+# items, headings, admonitions, the navigation). Unlike the scan above it keeps monospace text
+# (a code cell, an inline literal is as visible as a paragraph).
+
+#: the longest code cell a page may show (longer ones belong in the library)
+MAX_CELL_LINES = 25
+#: words of how the book is made, not of what it says (outside the reproducibility chapter)
+INTERNAL = [
+    (re.compile(r"\bthe issue'?s?\b|\bissue \d+\b", re.IGNORECASE), "an issue of the tracker"),
+    (re.compile(r"Targets missed", re.IGNORECASE), "a to-do list"),
+    (re.compile(r"\bnbval\b"), "the stored-output check"),
+    (re.compile(r"module added\s+later", re.IGNORECASE), "a note to contributors"),
+    (re.compile(r"\bplaceholder —", re.IGNORECASE), "a placeholder"),
+    (re.compile(r"\bfor this edition\b", re.IGNORECASE), "a note about this edition"),
+]
+INTERNAL_ALLOWED = {"reproducibility.html"}
+#: capability statements that the construction itself contradicts (its refusals are shown by
+#: running it, report.construction_support)
+STALE = [
+    re.compile(r"refuses?\s+`?Release`?\s+explicitly", re.IGNORECASE),
+    re.compile(r"refuses?\s+formulas\s+outside\s+its\s+fragment", re.IGNORECASE),
+    re.compile(r"\(same order\)"),
+]
+#: generated phrasing that does not read as English
+SLIPS = [
+    (re.compile(r"\w\(s\)"), "a plural written “(s)”"),
+    (re.compile(r"\b1 (?:runs|steps|cells|realizations|seconds)\b"), "“1” with a plural"),
+    (re.compile(r"\b(\d+ [a-z]+) with \1\b"), "a phrase repeated (“100 runs with 100 runs”)"),
+    (re.compile(r"between 0\.0+ and 1\.0+ over"), "a range that says nothing"),
+    (re.compile(r"(?<![\w.])-0\.0+(?![\d]*[1-9])(?!\d)"), "a negative zero"),
+    (re.compile(r"\bn\.d\."), "a citation without its year"),
+    (re.compile(r"\[\d+\]\s*\[[A-Z][a-z]+(?: et al\.| and [A-Z])"), "a doubled citation"),
+    (re.compile(r"\b0 / —"), "a count of an unsupported cell"),
+]
+#: a caption that repeats its own kind of label ("Fig. 6.2 Paper Fig. 1: …")
+CAPTION_LABEL = re.compile(r"^Fig\.\s*\d+(?:\.\d+)*\s+(?:Paper\s+)?Fig(?:ure|\.)\s*\d+\s*:")
+#: a commit hash (the provenance of a stored run)
+COMMIT = re.compile(r"\bcommit\s+`?[0-9a-f]{7,40}\b")
+#: a file of stored results that a page reads
+STORED = re.compile(r"benchmarks/results(?:/[\w.]+|\.json)")
+
+
+@dataclass
+class Blocks:
+    """A page's visible blocks, each as (kind, text), and its code cells as shown."""
+
+    rel: str
+    blocks: list[tuple[str, str]] = field(default_factory=list)
+    inputs: list[str] = field(default_factory=list)
+    headings: list[str] = field(default_factory=list)
+    links: set[str] = field(default_factory=set)  # targets of the body's links, as page paths
+
+
+class _BlockScanner(HTMLParser):
+    def __init__(self, page: Blocks) -> None:
+        super().__init__(convert_charrefs=True)
+        self.page = page
+        self.stack: list[tuple[str, set[str]]] = []
+        self.buffers: list[list[str]] = [[]]
+        self.heading: list[str] | None = None
+        self.skip = 0
+        self.nav = 0
+        self.code: list[str] | None = None  # the text of the open code cell's input
+
+    def _kind(self) -> str:
+        for _, classes in reversed(self.stack):
+            if "cell_input" in classes:
+                return "input"
+            if "cell_output" in classes or "output" in classes:
+                return "output"
+        tags = {t for t, _ in self.stack}
+        if "figcaption" in tags or "caption" in tags:
+            return "caption"
+        if tags & {"td", "th"}:
+            return "cell"
+        return "prose"
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = {k: v or "" for k, v in attrs}
+        if tag == "a" and not self.nav and a.get("href"):
+            self.page.links.add(a["href"])
+        if tag in VOID:
+            return
+        classes = set(a.get("class", "").split())
+        self.stack.append((tag, classes))
+        if tag in SKIPPED_TAGS or tag == "head":
+            self.skip += 1
+        if tag == "nav" or "bd-sidebar-primary" in classes or "bd-header" in classes:
+            self.nav += 1
+        if "cell_input" in classes and self.code is None:
+            self.code = []
+        if tag in BLOCK or tag == "figcaption":
+            self.buffers.append([])
+        if tag in {"h1", "h2", "h3", "h4", "h5", "h6"}:
+            self.heading = []
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag in VOID:
+            return
+        while self.stack:
+            open_tag, classes = self.stack[-1]
+            kind = self._kind()
+            self.stack.pop()
+            if open_tag in SKIPPED_TAGS or open_tag == "head":
+                self.skip -= 1
+            if open_tag == "nav" or "bd-sidebar-primary" in classes or "bd-header" in classes:
+                self.nav -= 1
+            if "cell_input" in classes and self.code is not None:
+                self.page.inputs.append("".join(self.code).strip("\n"))
+                self.code = None
+            if open_tag in BLOCK or open_tag == "figcaption":
+                text = "".join(self.buffers.pop())
+                if text.strip():
+                    self.page.blocks.append((kind, text))
+            if open_tag in {"h1", "h2", "h3", "h4", "h5", "h6"} and self.heading is not None:
+                self.page.headings.append(" ".join("".join(self.heading).split()))
+                self.heading = None
+            if open_tag == tag:
+                break
+
+    def handle_data(self, data: str) -> None:
+        if self.skip:
+            return
+        if self.code is not None:
+            self.code.append(data)
+            return
+        self.buffers[-1].append(data)
+        if self.heading is not None:
+            self.heading.append(data)
+
+
+def scan_blocks(path: Path, root: Path) -> Blocks:
+    page = Blocks(path.relative_to(root).as_posix())
+    scanner = _BlockScanner(page)
+    scanner.feed(path.read_text(encoding="utf-8"))
+    scanner.close()
+    return page
+
+
+@pytest.fixture(scope="module")
+def blocks(built_html: Path) -> dict[str, Blocks]:
+    return {p.relative_to(built_html).as_posix(): scan_blocks(p, built_html)
+            for p in book_pages(built_html) if not p.relative_to(built_html).parts[0] == "api"
+            and p.name not in {"genindex.html", "search.html", "py-modindex.html"}}
+
+
+def _context(text: str, m: re.Match[str]) -> str:
+    return " ".join(text[max(0, m.start() - 40):m.end() + 30].split())
+
+
+def internal_word_problems(pages: dict[str, Blocks]) -> list[str]:
+    return [f"{p.rel}: {why} ({kind}): “…{_context(text, m)}…”"
+            for p in pages.values() if p.rel not in INTERNAL_ALLOWED
+            for kind, text in p.blocks + [("input", i) for i in p.inputs]
+            for rx, why in INTERNAL for m in rx.finditer(text)]
+
+
+def stale_capability_problems(pages: dict[str, Blocks]) -> list[str]:
+    return [f"{p.rel}: stale statement “…{_context(text, m)}…”"
+            for p in pages.values() for _, text in p.blocks for rx in STALE
+            for m in rx.finditer(text)]
+
+
+def glue_cell_problems(pages: dict[str, Blocks]) -> list[str]:
+    return [f"{p.rel}: a visible cell computes a glued value: “{i.splitlines()[0][:70]}…”"
+            for p in pages.values() for i in p.inputs if re.search(r"\bglue\(", i)]
+
+
+def long_cell_problems(pages: dict[str, Blocks]) -> list[str]:
+    return [f"{p.rel}: a visible cell of {len(i.splitlines())} lines (at most {MAX_CELL_LINES}): "
+            f"“{i.splitlines()[0][:60]}…”"
+            for p in pages.values() for i in p.inputs if len(i.splitlines()) > MAX_CELL_LINES]
+
+
+def slip_problems(pages: dict[str, Blocks]) -> list[str]:
+    problems = [f"{p.rel}: {why} ({kind}): “…{_context(text, m)}…”"
+                for p in pages.values() for kind, text in p.blocks if kind != "input"
+                for rx, why in SLIPS for m in rx.finditer(text)]
+    problems += [f"{p.rel}: caption “{' '.join(text.split())[:70]}”"
+                 for p in pages.values() for kind, text in p.blocks
+                 if kind == "caption" and CAPTION_LABEL.match(" ".join(text.split()))]
+    return problems
+
+
+def cut_message_problems(pages: dict[str, Blocks]) -> list[str]:
+    """A message shortened to a fixed number of characters ends inside a word, or with "…"
+    glued to a word fragment; a table cell or printed line that stops mid-word is flagged."""
+    cut = re.compile(r"[A-Za-z]{2,}(?:…|\.\.\.)\s*$|\b[a-z]+[A-Za-z]*[^\s.,;:!?)\]…'\"’”0-9]$")
+    problems = []
+    for p in pages.values():
+        for kind, text in p.blocks:
+            if kind not in {"cell", "output"}:
+                continue
+            for line in text.splitlines():
+                if len(line) >= 60 and cut.search(line.rstrip()) and not line.rstrip().endswith(
+                        (":", ".")) and re.search(r"(?:Error|refused|infeasible|empty|excludes)",
+                                                  line):
+                    problems.append(f"{p.rel}: a message cut short ({kind}): “…{line[-60:]}”")
+    return problems
+
+
+def stored_run_problems(pages: dict[str, Blocks]) -> list[str]:
+    """Every block that names a file of stored results also gives its provenance (a commit)."""
+    return [f"{p.rel}: reads {m.group(0)} without saying when it was computed (commit, date): "
+            f"“…{_context(text, m)}…”"
+            for p in pages.values() for kind, text in p.blocks if kind != "input"
+            for m in STORED.finditer(text) if not COMMIT.search(text)]
+
+
+@needs_book
+@pytest.mark.parametrize("check", [internal_word_problems, stale_capability_problems,
+                                   glue_cell_problems, long_cell_problems, slip_problems,
+                                   cut_message_problems, stored_run_problems],
+                         ids=["(e) no word of how the book is made",
+                              "(f) no stale capability statement",
+                              "(g) no visible glue( cell",
+                              f"(h) no visible code cell over {MAX_CELL_LINES} lines",
+                              "(i) generated phrasing reads as English",
+                              "(j) no message cut mid-word",
+                              "(k) a stored run says where it comes from"])
+def test_written_for_readers(blocks, check):
+    problems = check(blocks)
+    assert not problems, _report(problems)
+
+
+@needs_book
+def test_the_block_scan_sees_the_book(blocks):
+    """The second scan is not vacuous: it sees code cells, outputs, captions and table cells."""
+    kinds = {kind for p in blocks.values() for kind, _ in p.blocks}
+    assert {"prose", "output", "caption", "cell"} <= kinds
+    assert sum(len(p.inputs) for p in blocks.values()) >= 50
+
+
+@needs_book
+def test_start_here(blocks):
+    """The overview tells a new reader how to install, what the library cannot do, and where
+    every chapter is: an install section with ``pip install -e``, one Limitations section (on
+    the overview, nowhere else), a glossary, and a link to every chapter of the book."""
+    from hierstl.report import chapters
+
+    overview = blocks["overview.html"]
+    headings = [h.lower() for h in overview.headings]
+    assert any("install" in h for h in headings), overview.headings
+    text = "\n".join(t for _, t in overview.blocks) + "\n".join(overview.inputs)
+    assert "pip install -e" in text and "make figures" in text
+    assert any(h.rstrip("#").strip().endswith("limitations") for h in headings)
+    elsewhere = [p.rel for p in blocks.values() if p.rel != "overview.html"
+                 and any(h.lower().rstrip("#").strip().endswith("limitations")
+                         for h in p.headings)]
+    assert not elsewhere, f"a second Limitations section: {elsewhere}"
+    assert any("glossary" in h for h in headings)
+    linked = {posixpath.normpath(href.partition("#")[0]) for href in overview.links}
+    missing = [c.href for c in chapters() if c.href != "overview.html"
+               and not c.href.startswith("api/") and c.href not in linked]
+    assert not missing, f"the overview does not link to {missing}"
+
+
+@needs_book
+def test_the_stlpy_verdict_has_one_source(blocks):
+    """The first page's stlpy sentence and the stlpy chapter's are the same text (one function
+    writes both), and it names the horizons, the timeouts and the run's limits."""
+    def verdict(page: Blocks) -> str:
+        found = [" ".join(t.split()) for _, t in page.blocks if "stlpy comparison" in t
+                 or "scenario × horizon" in t]
+        return next((t for t in found if "cells" in t), "")
+
+    first = verdict(blocks["intro.html"])
+    chapter = "\n".join(" ".join(t.split()) for _, t in blocks["stlpy_benchmarks.html"].blocks)
+    assert first, "the first page has no stlpy verdict"
+    core = first.split(":", 1)[1].strip() if first.startswith("stlpy comparison") else first
+    assert core[:200] in chapter, core[:200]
+    for needed in ("timeout", "horizon", "cap"):
+        assert needed in first.lower(), f"the verdict does not mention {needed}: {first}"
+
+
+# -- the second scan, on hand-made pages ------------------------------------------------------
+
+_NOTEBOOK = ('<html><head><title>T — hierstl</title></head><body><nav><a href="x.html">x</a>'
+             '</nav><main><h1>Overview</h1><p>{body}</p>'
+             '<div class="cell docutils container"><div class="cell_input docutils container">'
+             '<div class="highlight"><pre>{code}</pre></div></div>'
+             '<div class="cell_output docutils container"><div class="output stream">'
+             '<pre>{out}</pre></div></div></div>'
+             '<figure><figcaption><p><span class="caption-number">Fig. 6.2 </span>'
+             '<span class="caption-text">{caption}</span></p></figcaption></figure>'
+             '<table><tr><td>{cell}</td></tr></table></main></body></html>')
+
+
+def _blocks(tmp_path: Path, body: str = "", code: str = "x = 1", out: str = "",
+            caption: str = "A figure.", cell: str = "1.0") -> dict[str, Blocks]:
+    (tmp_path / "page.html").write_text(_NOTEBOOK.format(body=body, code=code, out=out,
+                                                         caption=caption, cell=cell))
+    return {"page.html": scan_blocks(tmp_path / "page.html", tmp_path)}
+
+
+@pytest.mark.parametrize("kw, check, bad", [
+    ({"body": "The issue's targets, measured"}, internal_word_problems, True),
+    ({"out": "Targets missed: none"}, internal_word_problems, True),
+    ({"code": "# not checked by nbval"}, internal_word_problems, True),
+    ({"body": "the tissue of the matter"}, internal_word_problems, False),
+    ({"body": "layers like the tTLT refuse Release explicitly"}, stale_capability_problems,
+     True),
+    ({"body": "the construction refuses formulas outside its fragment"},
+     stale_capability_problems, True),
+    ({"code": "glue('a', 1, display=False)"}, glue_cell_problems, True),
+    ({"code": "glued = 1"}, glue_cell_problems, False),
+    ({"code": "\n".join(["x = 1"] * 26)}, long_cell_problems, True),
+    ({"code": "\n".join(["x = 1"] * 25)}, long_cell_problems, False),
+    ({"out": "took 2 step(s)"}, slip_problems, True),
+    ({"cell": "0.50 (1 runs‡)"}, slip_problems, True),
+    ({"cell": "0.50 (1 run‡)"}, slip_problems, False),
+    ({"body": "100 realizations with 100 realizations"}, slip_problems, True),
+    ({"body": "its success rate lies between 0.00 and 1.00 over the 10 cells"}, slip_problems,
+     True),
+    ({"out": "rho = -0.0000 and -0.000"}, slip_problems, True),
+    ({"out": "rho = -0.0060, 10.000"}, slip_problems, False),
+    ({"body": "Yu and Dimarogonas, n.d."}, slip_problems, True),
+    ({"body": "[27] [Yu et al., 2021]"}, slip_problems, True),
+    ({"body": "[27] (Yu et al., 2021)"}, slip_problems, False),
+    ({"cell": "0 / —"}, slip_problems, True),
+    ({"caption": "Paper Fig. 1: the workspace"}, slip_problems, True),
+    ({"caption": "The workspace (the paper's Fig. 1)."}, slip_problems, False),
+    ({"out": "door_puzzle (T = 25): InfeasibleSpecificationError: the tube of F[0,25] K1 excl"},
+     cut_message_problems, True),
+    ({"out": "door_puzzle (T = 25): InfeasibleSpecificationError: the tube excludes z0."},
+     cut_message_problems, False),
+    ({"body": "read from benchmarks/results/stlpy_table.json"}, stored_run_problems, True),
+    ({"body": "read from benchmarks/results/stlpy_table.json (commit cc048df, 2026-12-18)"},
+     stored_run_problems, False),
+])
+def test_block_scan_finds(tmp_path, kw, check, bad):
+    assert bool(check(_blocks(tmp_path, **kw))) is bad
