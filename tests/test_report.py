@@ -284,22 +284,68 @@ def test_build_timings_are_measured_once_and_read_back(tmp_path, monkeypatch):
     assert len(calls) == 3  # a measurement of another source or machine is not reused
 
 
+def _stlpy_doc(rows, **provenance):
+    prov = {"command": "PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_stlpy.py --table",
+            "commit": "0123456789abcdef", "date": "2026-12-18T14:07:50+00:00", "nproc": "2",
+            "machine": "Linux vm 6.1 #1 SMP x86_64 GNU/Linux", "n_runs": 100,
+            "limits": {"micp_time_limit": 20.0, "mpc_cap": 120.0}, **provenance}
+    return {"columns": ["ttlt", "micp"], "rows": rows, "provenance": prov, "complete": True}
+
+
+_ROW = {"scenario": "reach_avoid", "T": 10, "horizon": "stlpy", "status": "ok"}
+_ROWS = [{**_ROW, "w_bar": 0.0, "backend": "ttlt", "success": True},
+         {**_ROW, "w_bar": 0.0, "backend": "micp", "success": False},
+         {**_ROW, "w_bar": 0.01, "backend": "ttlt", "success": False},
+         {**_ROW, "w_bar": 0.01, "backend": "micp", "status": "not applicable"}]
+
+
 def test_stlpy_verdict_is_counted_from_the_table(tmp_path):
-    assert report.stlpy_verdict(tmp_path) is None
-    (tmp_path / "stlpy_table.json").write_text('{"rows": []}')
-    assert report.stlpy_verdict(tmp_path) is None  # not a table document
-    row = {"scenario": "reach_avoid", "T": 10, "horizon": "stlpy", "status": "ok"}
-    rows = [{**row, "w_bar": 0.0, "backend": "ttlt", "success": True},
-            {**row, "w_bar": 0.0, "backend": "micp", "success": False},
-            {**row, "w_bar": 0.01, "backend": "ttlt", "success": False},
-            {**row, "w_bar": 0.01, "backend": "micp", "status": "not applicable"}]
-    (tmp_path / "stlpy_table.json").write_text(json.dumps({"columns": ["ttlt", "micp"],
-                                                           "rows": rows}))
-    verdict = report.stlpy_verdict(tmp_path)
-    assert "1 in all" in verdict and verdict.endswith("(from `stlpy_table.json`)")
-    at_w, at_0 = verdict.split(" — ")[1].split("; ")
-    assert "hierarchy (tTLT) 0" in at_w and "MICP" not in at_w  # not applicable: left out
-    assert "hierarchy (tTLT) 1" in at_0 and "full MICP open loop 0" in at_0
+    assert report.stlpy_table(tmp_path) is None
+    (tmp_path / "stlpy_table.json").write_text('{"cells": []}')
+    assert report.stlpy_table(tmp_path) is None  # not a table document
+    assert report.stlpy_verdict({"rows": []}) is None
+    (tmp_path / "stlpy_table.json").write_text(json.dumps(_stlpy_doc(_ROWS)))
+    verdict = report.stlpy_verdict(report.stlpy_table(tmp_path))
+    at_0, at_w = verdict.split(" — ")[1].split(". ")[0].split("; ")
+    assert "hierarchy (tTLT) **0**" in at_w and "MICP" not in at_w  # not applicable: left out
+    assert "hierarchy (tTLT) **1**" in at_0 and "full MICP open loop **0**" in at_0
+    # what changes the numbers' meaning is in the same sentence
+    assert "1 scenarios" not in verdict and "= 1 cell," in verdict
+    assert "1 horizon (stlpy's own horizon T)" in verdict
+    assert "timeout and counts as a failure" in verdict and "20 s for each MICP solve" in verdict
+    assert "cap of 120 s per cell" in verdict and "100 runs per cell" in verdict
+    assert "commit `0123456`" in verdict and "18 Dec 2026" in verdict
+    assert report.stlpy_counts(report.stlpy_table(tmp_path)) == {
+        "cells_w0": 1, "solved_ttlt_w0": 1, "solved_micp_w0": 0, "cells_w1": 1,
+        "solved_ttlt_w1": 0}
+
+
+def test_stored_run_names_every_part_of_a_resumed_run():
+    first = _stlpy_doc([])["provenance"]
+    last = {**first, "commit": "fedcba9876543210", "date": "2026-12-19T10:00:00+00:00",
+            "limits": {"mpc_cap": 60.0}, "resumed_from": first}
+    text = report.stored_run(last, "benchmarks/results/x.json")
+    assert "in 2 parts at commits `0123456`, `fedcba9`, 18 Dec 2026 to 19 Dec 2026" in text
+    assert "`python benchmarks/bench_stlpy.py --table`" in text  # no environment prefix
+    assert "with 2 cores shared" in text and "`benchmarks/results/x.json`" in text
+    assert "not in this checkout" in report.stored_run(None, "benchmarks/results/x.json")
+    verdict = report.stlpy_verdict(_stlpy_doc(_ROWS, resumed_from=last))
+    assert "cap of 60–120 s per cell" in verdict
+
+
+def test_open_loop_drift_and_speed_table():
+    rows = [{**_ROW, "w_bar": 0.01, "backend": "micp", "n_runs": 100, "success_rate": r}
+            for r in (1.0, 0.5, 0.2)] + [
+        {**_ROW, "horizon": "stretched", "scenario": "reach_avoid", "w_bar": 0.01,
+         "backend": "ttlt", "n_runs": 100, "construct_seconds": 0.5, "online_seconds": 1.5,
+         "total_seconds": 2.0},
+        {**_ROW, "horizon": "stretched", "scenario": "reach_avoid", "w_bar": 0.01,
+         "backend": "milp", "n_runs": 100, "total_seconds": 4.0}]
+    drift = report.open_loop_drift({"rows": rows})
+    assert drift == {"w_bar": 0.01, "cells": 3, "all_runs": 1, "half_or_fewer": 2,
+                     "median": 0.5}
+    table = report.stlpy_speed_table(_stlpy_doc(rows))
+    assert table.rows == (("reach_avoid", 10, "0.500", "1.500", "2.000", "4.000", "2.00"),)
 
 
 def test_headline_box_is_computed(tmp_path, monkeypatch):
@@ -308,14 +354,12 @@ def test_headline_box_is_computed(tmp_path, monkeypatch):
 
     monkeypatch.setattr(headline, "build_timings",
                         lambda: report.Section5Timings(0.02, 2e-4, 0.1, 160, 100))
-    monkeypatch.setattr(headline, "STLPY_RESULTS", tmp_path)
+    monkeypatch.setattr(headline, "stlpy_verdict", lambda: None)
     box = report.headline_results(n_runs=5)
     ex = example41_exact()
     assert f"{float(ex.direct_radius):.6f} (direct)" in box
     assert "5 disturbance realizations" in box and "ratio 123" in box and "ratio 1610" in box
-    assert "placeholder" in box and box.startswith(":::{admonition}")
-    rows = [{"scenario": "reach_avoid", "T": 10, "horizon": "stlpy", "status": "ok",
-             "w_bar": 0.0, "backend": "ttlt", "success": True}]
-    (tmp_path / "stlpy_table.json").write_text(json.dumps({"columns": ["ttlt"], "rows": rows}))
+    assert "this checkout has none" in box and box.startswith(":::{admonition}")
+    monkeypatch.setattr(headline, "stlpy_verdict", lambda: report.stlpy_verdict(_stlpy_doc(_ROWS)))
     box = report.headline_results(n_runs=5)
-    assert "hierarchy (tTLT) 1 (from `stlpy_table.json`)" in box and "placeholder" not in box
+    assert "hierarchy (tTLT) **1**" in box and "checkout has none" not in box

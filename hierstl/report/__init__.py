@@ -11,6 +11,10 @@ lines, lives here, where it is tested.
   (numbers and titles from ``book/_toc.yml``), :func:`build_timings` (the Section V timings,
   measured once per book build and read back by every chapter) with :func:`includes`.
 * :func:`headline_results`: the computed box of the book's first page.
+* The stlpy comparison, read from its stored run: :func:`stlpy_table`, :func:`stlpy_verdict`
+  (the one sentence the first page and the chapter show), :func:`stlpy_counts`,
+  :func:`open_loop_drift`, :func:`stlpy_speed_table`, and :func:`stored_run` (the provenance
+  sentence wherever a page reads a stored run).
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
 * Recomputations the chapters used to do inline: :func:`inscribed_polygon_bounds` (the error
   bound of the inscribed-polygon tubes of Example 4.1), :func:`rtamt_box_formula` /
@@ -18,7 +22,8 @@ lines, lives here, where it is tested.
   (the times of the paper's Fig. 2), :func:`open_loop_disturbance_spread` (Definition 4.2 read
   literally) and :func:`findings` (every claim of the paper checked in the book, in one table).
 
-Nothing here is a typed-in result: every number is computed from the public API when called.
+Nothing here is a typed-in result: every number is computed from the public API when called, or
+read from a stored run that says where it comes from (:func:`stored_run`).
 """
 
 from .chapters import (
@@ -39,6 +44,14 @@ from .chapters import (
     section5_timings,
     sweep_table,
 )
+from .comparison import (
+    open_loop_drift,
+    stlpy_counts,
+    stlpy_speed_table,
+    stlpy_table,
+    stlpy_verdict,
+    stored_run,
+)
 from .design import InputSetTradeoff, design_table, input_set_tradeoff, relation_monte_carlo
 from .environment import (
     build_table,
@@ -55,7 +68,7 @@ from .findings import (
     findings,
     lipschitz_counterexample,
 )
-from .headline import headline_results, stlpy_verdict
+from .headline import headline_results
 from .table import (
     Link,
     Table,
@@ -95,6 +108,7 @@ __all__ = [
     "machine_table",
     "median_seconds",
     "memory_gib",
+    "open_loop_drift",
     "open_loop_disturbance_spread",
     "package_versions",
     "perturbations_within",
@@ -104,6 +118,10 @@ __all__ = [
     "runs_from_starts",
     "section5_timings",
     "stlpy_verdict",
+    "stlpy_counts",
+    "stlpy_speed_table",
+    "stlpy_table",
+    "stored_run",
     "sweep_table",
     "versions_table",
 ]

@@ -7,67 +7,22 @@ chapters that show the details. Nothing in it is typed: every number comes from 
 when the book is built (the timings from :func:`hierstl.report.build_timings`, the measurement
 every chapter quotes).
 
-The stlpy verdict is counted from the stlpy chapter's checked-in table (:data:`STLPY_RESULTS`)
-when that file exists; otherwise the box says so instead of inventing one.
+The stlpy verdict is the one sentence :func:`hierstl.report.comparison.stlpy_verdict` writes from
+the stlpy chapter's checked-in table (the chapter shows the same sentence); without that file the
+box says so instead of inventing one.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
+from .comparison import stlpy_verdict
 from .timings import build_timings
-from .toc import BOOK_DIR, chapter
+from .toc import chapter
 
-__all__ = ["PAPER_CONSTRUCTION_S", "PAPER_ONLINE_STEP_S", "STLPY_RESULTS", "headline_results",
-           "stlpy_verdict"]
+__all__ = ["PAPER_CONSTRUCTION_S", "PAPER_ONLINE_STEP_S", "headline_results"]
 
 #: The paper's Section V timings (Matlab R2018b, i7-6600U), quoted as the paper's.
 PAPER_CONSTRUCTION_S = 2.4692
 PAPER_ONLINE_STEP_S = 0.322
-#: Where the stlpy chapter's table is looked for (``stlpy_table.json``).
-STLPY_RESULTS = BOOK_DIR.parent / "benchmarks" / "results"
-
-
-def stlpy_verdict(results: Path | str | None = None) -> str | None:
-    """The verdict of the stlpy comparison, computed from its checked-in table.
-
-    For each method and disturbance bound w̄ of the table, the number of (scenario, horizon)
-    cells in which every run satisfied the specification by stlpy's own robustness with u ∈ U.
-
-    Parameters
-    ----------
-    results : path, optional
-        The table (``stlpy_table.json``, written by ``benchmarks/bench_stlpy.py --table``) or a
-        folder holding it; :data:`STLPY_RESULTS` by default.
-
-    Returns
-    -------
-    str or None
-        One sentence with the counts and the file named, or ``None`` when there is no table.
-    """
-    from hierstl.interop.stlpy import COLUMN_TITLES, table_summary
-
-    where = Path(results) if results is not None else STLPY_RESULTS
-    path = where / "stlpy_table.json" if where.is_dir() else where
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-        rows, columns = doc["rows"], doc["columns"]
-        levels = sorted({float(r["w_bar"]) for r in rows}, reverse=True)
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    parts, cells = [], 0
-    for w_bar in levels:
-        summary = table_summary(doc, w_bar)
-        cells = summary["cells"]
-        applicable = {r["backend"] for r in rows
-                      if float(r["w_bar"]) == w_bar and r.get("status") != "not applicable"}
-        counts = ", ".join(f"{COLUMN_TITLES.get(c, c)} {summary['solved'].get(c, 0)}"
-                           for c in columns if c in applicable)
-        parts.append(f"at $\\bar w = {w_bar:g}$: {counts}")
-    return (f"cells (scenario × horizon, {cells} in all) in which every run satisfies the "
-            f"specification by stlpy's robustness with $u \\in U$ — " + "; ".join(parts)
-            + f" (from `{path.name}`)")
 
 
 def _ref(slug: str) -> str:
@@ -116,8 +71,9 @@ def headline_results(*, n_runs: int = 100, seed: int = 0) -> str:
         "implementations, not an algorithmic speed-up.",
         f"**stlpy comparison** ({_ref('stlpy_benchmarks')}): "
         + (verdict if verdict is not None else
-           "*placeholder — the verdict is counted from the stlpy chapter's table "
-           "(`benchmarks/results/stlpy_table.json`), which this checkout does not have.*"),
+           "not shown: the comparison is read from a stored run "
+           "(`benchmarks/results/stlpy_table.json`, written by `make bench`), and this checkout "
+           "has none."),
     ]
     body = "\n".join(f"* {item}" for item in items)
     return (":::{admonition} Headline results (computed when this book was built)\n"

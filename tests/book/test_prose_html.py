@@ -373,7 +373,7 @@ SLIPS = [
 #: a caption that repeats its own kind of label ("Fig. 6.2 Paper Fig. 1: …")
 CAPTION_LABEL = re.compile(r"^Fig\.\s*\d+(?:\.\d+)*\s+(?:Paper\s+)?Fig(?:ure|\.)\s*\d+\s*:")
 #: a commit hash (the provenance of a stored run)
-COMMIT = re.compile(r"\bcommit\s+`?[0-9a-f]{7,40}\b")
+COMMIT = re.compile(r"\bcommits?\s+`?[0-9a-f]{7,40}\b")
 #: a file of stored results that a page reads
 STORED = re.compile(r"benchmarks/results(?:/[\w.]+|\.json)")
 
