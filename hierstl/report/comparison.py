@@ -26,7 +26,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from .table import Table
+from .book_table import Table
 from .toc import BOOK_DIR
 
 __all__ = ["STLPY_RESULTS", "open_loop_drift", "stlpy_counts", "stlpy_speed_table",
