@@ -10,16 +10,16 @@ options:
 chapters:
   - file: overview
   - file: findings
+  - file: your_system
   - file: stl
   - file: relation
   - file: example41
   - file: section5
+  - file: ttlt_pictures
   - file: computation
   - file: beyond
   - file: every_formula
   - file: stlpy_benchmarks
-  - file: ttlt_pictures
-  - file: your_system
   - file: reproducibility
   - file: api_reference
     sections:
