@@ -40,7 +40,8 @@ from hierstl.sets.queries import sample_set, set_max_norm
 from .example41 import example41_systems
 from .section5 import section5_systems
 
-__all__ = ["PaperClaim", "PaperReport", "example41_report", "section5_report"]
+__all__ = ["PaperClaim", "PaperReport", "example41_report", "monte_carlo_closed_loop",
+           "section5_report"]
 
 
 @dataclass(frozen=True)
@@ -122,8 +123,26 @@ class PaperReport:
         return html_title(self.title) + claims + numbers
 
 
-def _monte_carlo(con, ab, itf, eps, n_runs: int, n_steps: int, seed: int):
-    """Closed loop from x₀ = z₀ + (ε-boundary offset) with extreme v ∈ U′ and extreme w ∈ W."""
+def monte_carlo_closed_loop(con, ab, itf, eps, n_runs: int, n_steps: int, seed: int):
+    """The claims' Monte Carlo: closed loops from x₀ = z₀ + (ε-boundary offset) with extreme
+    v ∈ U′ and extreme w ∈ W (the run behind the reports' "Monte Carlo" numbers).
+
+    Parameters
+    ----------
+    con, ab, itf
+        The concrete system, the abstract system and the interface.
+    eps : float
+        The precision ε: every x₀ lies on the boundary of the ε-set around its z₀.
+    n_runs, n_steps : int
+        Number of closed loops and steps of each.
+    seed : int
+        Seed of the draws (abstract inputs, initial states, disturbances).
+
+    Returns
+    -------
+    object
+        The result of :func:`hierstl.interface.simulate_closed_loop`.
+    """
     rng = np.random.default_rng(seed)
     v = sample_set(ab.V, n_runs * n_steps, rng, "extreme").reshape(n_runs, n_steps, ab.n_v)
     z0 = rng.standard_normal((n_runs, ab.n_z))
@@ -198,7 +217,7 @@ def example41_report(seed: int = 0) -> PaperReport:
     nxt = rel.part("Def. 3.3 (ii)")
     lit = literal_admissibility_witness(con, ab, itf, eps)
     designs, des_rel = _design_numbers(con, ab, itf, eps, "ball", "radius")
-    cl = _monte_carlo(con, ab, itf, eps, 100, 20, seed)
+    cl = monte_carlo_closed_loop(con, ab, itf, eps, 100, 20, seed)
     worst_u = adm.detail("worst-case ‖u − c_U‖ (attained)")
     ineq6 = rsf.part("(6)")
     rate = ineq6.detail("rate sup ‖S(x⁺ − P z⁺)‖_lin / V")
@@ -265,7 +284,7 @@ def section5_report(seed: int = 0) -> PaperReport:
     thm_l = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, gamma, eps, reading="lumped")
     gamma_lo = thm_l.part("(iii)").value
     designs, des_rel = _design_numbers(con, ab, itf, eps, "box", "half-width")
-    cl = _monte_carlo(con, ab, itf, eps, 100, 40, seed)
+    cl = monte_carlo_closed_loop(con, ab, itf, eps, 100, 40, seed)
     comp = [adm.detail(f"worst-case |u_{i + 1}|") for i in range(con.n_u)]
     row = float(np.max(np.linalg.norm(itf.K, axis=1)))
     dyn = con.affine

@@ -67,7 +67,6 @@ from .interface_design import (
     InputSetTradeoff,
     design_table,
     input_set_tradeoff,
-    relation_monte_carlo,
 )
 from .perturbations import open_loop_disturbance_spread, perturbations_within
 from .polygon_bounds import inscribed_polygon_bounds, inscribed_tube_check
@@ -118,7 +117,6 @@ __all__ = [
     "open_loop_disturbance_spread",
     "package_versions",
     "perturbations_within",
-    "relation_monte_carlo",
     "rtamt_box_formula",
     "rtamt_robustness",
     "runs_from_starts",
