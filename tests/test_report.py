@@ -198,6 +198,14 @@ def test_findings_cover_the_claims_of_the_issue():
     verdicts = dict(zip(table.column("claim"), table.column("verdict"), strict=True))
     assert verdicts["Ex. 4.1: hierarchical set 𝕊(Σ′, φᵋ) ⊕ B(ε) ⊋ direct set"].startswith(
         "does not")
+    # the abstract's two claims and Theorem 4.2 have rows of their own, computed
+    assert verdicts["Abstract: the hierarchy reduces the computational complexity of the "
+                    "synthesis"] == "holds"
+    assert verdicts["Abstract: the hierarchy is in some cases applicable to a larger set of "
+                    "initial states"].startswith("fails here")
+    theorem42 = next(claim for claim in verdicts if claim.startswith("Thm. 4.2"))
+    assert verdicts[theorem42] == "holds in every run"
+    assert "step(s)" not in text and "1 steps" not in text and "1 step before" in text
     # the relation claims come from the one claims table, hierstl.examples.paper_claims
     from hierstl.examples.paper_claims import example41_report, section5_report
 

@@ -21,6 +21,11 @@ def _f(value: float, digits: int = 6) -> str:
     return f"{float(value):.{digits}f}"
 
 
+def _steps(n: int) -> str:
+    """``"1 step"``, ``"2 steps"``."""
+    return f"{n} step{'' if n == 1 else 's'}"
+
+
 def _chapter_link(slug: str) -> Link:
     """``chapter N`` linked to its page, numbered as ``book/_toc.yml`` numbers it."""
     page = chapter(slug)
@@ -54,7 +59,7 @@ def _example41_rows() -> list[tuple[Any, ...]]:
             ("the abstract set 𝕊(Σ′, φᵋ) is the ball of radius", PAPER_ABSTRACT,
              ex.abstract_radius, ex.paper_steps()[1])):
         where = ("" if step is None else
-                 f": the paper's value is our tube at s = {step}, {end - step} step(s) before "
+                 f": the paper's value is our tube at s = {step}, {_steps(end - step)} before "
                  f"the window's end")
         rows.append((f"Ex. 4.1: {label}", f"{paper} ≈ {_f(paper)}", f"{ours} ≈ {_f(ours)}",
                      ("agrees" if ours == paper else "differs" + where), here))
@@ -125,20 +130,58 @@ def _section5_rows() -> list[tuple[Any, ...]]:
                  f"{res.all_satisfied}, max ‖y − q‖ = {c.max_error.max():.3f}, "
                  f"{res.inputs_admissible}", "holds" if res.all_satisfied and
                  res.precision_kept and res.inputs_admissible else "FAILS", here))
+    abstract_ok = res.abstract.rho_eps >= -1e-9
+    rows.append(("Thm. 4.2: z₀ ∈ 𝕊(Σ′, φᵋ) and q ⊨ φᵋ, with the interface u_v, give "
+                 "y ⊨ φ for every disturbance", "proved",
+                 f"Sec. V: ρ(q; φᵋ) ≥ 0: {abstract_ok}; all {c.n_runs} runs satisfy φ: "
+                 f"{res.all_satisfied} (min ρ(y; φ) = {c.rho.min():.3f})",
+                 "holds in every run" if abstract_ok and res.all_satisfied else "FAILS", here))
     rows.append(("timings: construction 2.4692 s, 0.322 s per online step", "Matlab, i7-6600U",
-                 "measured once per build (table below, not checked)", "not comparable 1:1",
+                 "measured once per build, on another machine", "not comparable 1:1",
                  _chapter_link("computation")))
     return rows
+
+
+def _complexity_rows() -> list[tuple[Any, ...]]:
+    """The abstract's main claim, measured on the smallest member of the family the complexity
+    study grows (:mod:`hierstl.complexity`: the d-axis double integrator under the d-axis single
+    integrator, here d = 1, both trees in a child process with a time cap)."""
+    from hierstl.complexity import run_approach
+
+    here = Link(chapter("beyond").label, chapter("beyond").href + "#beyond-complexity")
+    hier, direct = (run_approach(1, a, "small", cap_s=60.0, measure_memory=False)
+                    for a in ("hierarchical", "direct"))
+    if not (hier.finished and direct.finished) or None in (
+            hier.n_facets, direct.n_facets, hier.initial_volume, direct.initial_volume):
+        note = hier.note if not hier.finished else direct.note
+        return [("Abstract: the hierarchy reduces the computational complexity", "claimed",
+                 f"not measured in this build ({note})", "not decided here", here)]
+    smaller = int(hier.n_facets or 0) < int(direct.n_facets or 0)
+    larger_set = float(hier.initial_volume or 0.0) > float(direct.initial_volume or 0.0)
+    return [
+        ("Abstract: the hierarchy reduces the computational complexity of the synthesis",
+         "claimed (not measured)",
+         f"d = 1 (n_x = 2 → n_z = 1): tree of {hier.n_facets} facets against {direct.n_facets} "
+         "for the direct robust tree; d ≤ 3 in the chapter",
+         "holds" if smaller else "fails", here),
+        ("Abstract: the hierarchy is in some cases applicable to a larger set of initial states",
+         "claimed (Example 4.1)",
+         f"d = 1: initial positions of length {hier.initial_volume:.3f} (hierarchical) against "
+         f"{direct.initial_volume:.3f} (direct)",
+         "holds here" if larger_set else "fails here (the direct set is larger; under "
+         "Def. 4.2's feedback reading a tie is the best possible, see below)", here),
+    ]
 
 
 def findings() -> Table:
     """Every claim of the paper the book checks: paper's value, ours, verdict, chapter.
 
-    Computed from the public API when called (a few seconds: exact tubes, the relation claims
-    and design numbers of :mod:`hierstl.examples.paper_claims` — the one place those are
-    computed — and the Section V closed loop with 100 realizations). The chapter column links
-    each row to the chapter with the details, numbered from ``book/_toc.yml``
-    (:func:`hierstl.report.chapter`).
+    Computed from the public API when called (a few seconds: the complexity claim on the
+    smallest member of :mod:`hierstl.complexity`'s family, exact tubes, the relation claims and
+    design numbers of :mod:`hierstl.examples.paper_claims` — the one place those are computed —
+    and the Section V closed loop with 100 realizations, which also checks Theorem 4.2). The
+    chapter column links each row to the chapter with the details, numbered from
+    ``book/_toc.yml`` (:func:`hierstl.report.chapter`).
 
     Returns
     -------
@@ -149,8 +192,9 @@ def findings() -> Table:
 
     relation = _chapter_link("relation")
     r41, r5 = example41_report(), section5_report()
-    rows = (_example41_rows() + _claim_rows(r41, relation) + _claim_rows(r5, relation)
-            + _design_rows(r41, r5) + _section4_rows() + _section5_rows())
+    rows = (_complexity_rows() + _example41_rows() + _claim_rows(r41, relation)
+            + _claim_rows(r5, relation) + _design_rows(r41, r5) + _section4_rows()
+            + _section5_rows())
     return Table(("claim", "paper", "computed here", "verdict", "chapter"), rows)
 
 
