@@ -156,7 +156,7 @@ def workspace_domain(formula: Formula, n_y: int, ball_facets: int = 64,
                and any(a in atoms for a in _conjuncts(c.child)))
     exact = _complements_within(f, period, last)
     names = ", ".join(format_formula(a) for a in atoms)
-    note = (f"domain: the workspace {names} of the bounded G conjunct(s) bounds the complements "
+    note = (f"domain: the workspace {names}, from the bounded G conjuncts, bounds the complements "
             + (f"(exact: every complement is evaluated within steps 0…{last}, where it holds)"
                if exact else f"(INNER: a complement evaluated after step {last} is cut to it)"))
     return dom, exact, note

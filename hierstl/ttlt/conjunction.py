@@ -256,8 +256,10 @@ def _invariant_tail(an: Analysis, bd: ConstructionEngine, max_iter: int) -> tupl
         )
     # Z ⊆ S ∩ Pre(Z): controlled invariant; maximal for an exact Pre
     flag_c = combine(bd.flags)
+    n = len(Z.pieces)
     return Z, (f"G_[a,∞) conjuncts: maximal controlled invariant set after {iters} "
-               f"iteration(s), {len(Z.pieces)} piece(s), {flag_c.name}")
+               f"iteration{'' if iters == 1 else 's'}, {n} piece{'' if n == 1 else 's'}, "
+               f"{flag_c.name}")
 
 
 def _safety_tube(an: Analysis, bd: ConstructionEngine, tail: Any, T: int) -> tuple[list[Any],
@@ -324,7 +326,8 @@ def _assemble(model: BackwardModel, f: Formula, an: Analysis, bd: ConstructionEn
     """The tree of the conjunction: flags, plan, conjunct tubes, root, guarantee and notes."""
     if bd.dropped_degenerate:
         bd.flags.append(Approximation.INNER)
-        note = (f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
+        note = (f"planar engine: {bd.dropped_degenerate} "
+                f"piece{'' if bd.dropped_degenerate == 1 else 's'} without interior dropped "
                 "(measure zero; flag INNER)")
         if note not in an.notes:  # (order branches share the analysis)
             an.notes.append(note)

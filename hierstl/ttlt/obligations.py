@@ -420,8 +420,9 @@ def build_modes(formula: Formula, model: BackwardModel, bd: ConstructionEngine, 
     flag = combine([ls.approximation for ls in leaves.sets] + list(bd.flags))
     if bd.dropped_degenerate:
         flag = combine(flag, Approximation.INNER)
-        notes.append(f"planar engine: {bd.dropped_degenerate} piece(s) without interior dropped "
-                     "(measure zero; flag INNER)")
+        notes.append(f"planar engine: {bd.dropped_degenerate} "
+                     f"piece{'' if bd.dropped_degenerate == 1 else 's'} without interior "
+                     "dropped (measure zero; flag INNER)")
     notes.append(f"general construction: {count} tubes over {len(fn.nodes)} subformula nodes, "
                  f"horizon {T} steps; {bd.n_pre} predecessor computations")
     steady_sets = {q: [(leaves.meet(x.leaves), x.residual) for x in a]
@@ -574,7 +575,7 @@ def _steady_tubes(fn: FormulaNodes, bd: ConstructionEngine, steady: list[Mode], 
                     "forever)")
             inv_memo[leaves] = Z
             notes.append(f"G_[a,∞) over {names}: maximal controlled invariant set after {it} "
-                         "iteration(s)")
+                         f"iteration{'' if it == 1 else 's'}")
         out[q] = inv_memo[leaves]
     if not live:
         return out
@@ -600,7 +601,7 @@ def _steady_tubes(fn: FormulaNodes, bd: ConstructionEngine, steady: list[Mode], 
             names = ", ".join(sorted({fn.nodes[i].label for q in live for i, _ in q
                                       if fn.nodes[i].kind in ("F", "U")}))
             notes.append(f"unbounded {names}: backward-reachability fixpoint after {it} "
-                         "iteration(s)")
+                         f"iteration{'' if it == 1 else 's'}")
             return out
     names = ", ".join(sorted({fn.nodes[i].label for q in live for i, _ in q
                               if fn.nodes[i].kind in ("F", "U")}))
