@@ -13,7 +13,8 @@ lines, lives here, where it is tested.
 * :func:`headline_results`: the computed box of the book's first page.
 * The stlpy comparison, read from its stored run: :func:`stlpy_table`, :func:`stlpy_verdict`
   (the one sentence the first page and the chapter show), :func:`stlpy_counts`,
-  :func:`open_loop_drift`, :func:`stlpy_speed_table`, and :func:`stored_run` (the provenance
+  :func:`open_loop_drift`, :func:`stlpy_speed_table`, :func:`solved_cells`,
+  :func:`stlpy_map_figure` and :func:`stored_run` (the provenance
   sentence wherever a page reads a stored run).
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
 * Recomputations the chapters show, one module per concern: the rtamt cross-check of the STL
@@ -40,7 +41,9 @@ from .book_table import (
 from .closed_loops import closed_loop_table, entering_leaving, runs_from_starts, sweep_table
 from .comparison import (
     open_loop_drift,
+    solved_cells,
     stlpy_counts,
+    stlpy_map_figure,
     stlpy_speed_table,
     stlpy_table,
     stlpy_verdict,
@@ -122,7 +125,9 @@ __all__ = [
     "runs_from_starts",
     "section5_timings",
     "stlpy_verdict",
+    "solved_cells",
     "stlpy_counts",
+    "stlpy_map_figure",
     "stlpy_speed_table",
     "stlpy_table",
     "stored_run",

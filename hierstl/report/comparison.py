@@ -13,7 +13,9 @@ checked in:
   number of runs, that a solve past its time limit counts as a failure, the re-planned MICP's
   cap per cell and the time limits of the run;
 * :func:`stlpy_counts` and :func:`open_loop_drift` give the numbers the chapter's prose quotes;
-* :func:`stlpy_speed_table` sets the hierarchy's seconds beside the MILP backend's, per cell.
+* :func:`stlpy_speed_table` sets the hierarchy's seconds beside the MILP backend's, per cell;
+  :func:`solved_cells` names the cells a method solves;
+* :func:`stlpy_map_figure` draws the map of the horizon × disturbance campaign.
 """
 
 from __future__ import annotations
@@ -29,8 +31,8 @@ from typing import Any
 from .book_table import Table
 from .toc import BOOK_DIR
 
-__all__ = ["STLPY_RESULTS", "open_loop_drift", "stlpy_counts", "stlpy_speed_table",
-           "stlpy_table", "stlpy_verdict", "stored_run"]
+__all__ = ["STLPY_RESULTS", "open_loop_drift", "solved_cells", "stlpy_counts",
+           "stlpy_map_figure", "stlpy_speed_table", "stlpy_table", "stlpy_verdict", "stored_run"]
 
 #: The folder of the stored runs the book reads (``stlpy_table.json``, ``stlpy_speed.json``,
 #: ``stlpy_map.parquet`` and its provenance).
@@ -315,3 +317,92 @@ def stlpy_speed_table(doc: Mapping[str, Any], w_bar: float | None = None) -> Tab
     return Table(("scenario", "T", "tTLT construction (s)", runs, "tTLT total (s)",
                   "MILP total (s)", "MILP / tTLT"), tuple(rows),
                  title=f"The hierarchy's cost per cell (w̄ = {level:g}, the stretched horizons)")
+
+
+def solved_cells(doc: Mapping[str, Any], backend: str, w_bar: float) -> str:
+    """The cells in which every run of ``backend`` satisfied φ at ``w_bar``, as text.
+
+    Parameters
+    ----------
+    doc : Mapping
+        The table document.
+    backend : str
+        A column of the table (``"ttlt"``, ``"gradient"`` …).
+    w_bar : float
+        The disturbance level.
+
+    Returns
+    -------
+    str
+        ``"reach_avoid (T = 60) and either_or (T = 80)"``, or ``"no cell"``.
+    """
+    from hierstl.interop.stlpy import table_summary
+
+    where = table_summary(dict(doc), w_bar)["solved_where"].get(backend, [])
+    named = [w.replace(" T=", " (T = ") + ")" for w in where]
+    if not named:
+        return "no cell"
+    return named[0] if len(named) == 1 else ", ".join(named[:-1]) + " and " + named[-1]
+
+
+def _milliseconds(value: float) -> str:
+    """A per-step time in milliseconds, short and without exponents (0.04, 1.3, 17, 170)."""
+    ms = 1e3 * value
+    return f"{ms:.0f}" if ms >= 10 else f"{ms:.1f}" if ms >= 0.1 else f"{ms:.2f}"
+
+
+def stlpy_map_figure(grid: Any, methods: tuple[str, ...] = ("ttlt", "micp", "micp_mpc")) -> Any:
+    """The map of a horizon × disturbance campaign: one panel per scenario and method.
+
+    Each panel's colour is the success rate over the jobs' runs; the number in a cell is the
+    online milliseconds per step and run; a hatched cell is a job that produced no runs.
+
+    Parameters
+    ----------
+    grid : pandas.DataFrame
+        The campaign's table (columns scenario, backend, T, w_bar, success_rate,
+        worst_robustness, seconds_per_step).
+    methods : tuple of str
+        The methods drawn, in this order (those absent from the table are left out).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from hierstl.interop.stlpy import COLUMN_TITLES
+
+    shown = [b for b in methods if b in set(grid["backend"])]
+    names = list(dict.fromkeys(grid["scenario"]))
+    fig, axes = plt.subplots(len(names), len(shown), squeeze=False, constrained_layout=True,
+                             figsize=(3.3 * len(shown), 2.9 * len(names)))
+    image = None
+    for i, name in enumerate(names):
+        sub = grid[grid["scenario"] == name]
+        horizons, levels = sorted(set(sub["T"])), sorted(set(sub["w_bar"]))
+        for j, backend in enumerate(shown):
+            ax = axes[i, j]
+            rate = np.full((len(levels), len(horizons)), np.nan)
+            for _, r in sub[sub["backend"] == backend].iterrows():
+                a, c = levels.index(r["w_bar"]), horizons.index(r["T"])
+                if math.isfinite(r["worst_robustness"]):
+                    rate[a, c] = r["success_rate"]
+                    step = r.get("seconds_per_step")
+                    if _finite(step):
+                        ax.text(c, a, _milliseconds(step), ha="center", va="center", fontsize=9)
+                else:  # the job ran no runs
+                    ax.add_patch(plt.Rectangle((c - 0.5, a - 0.5), 1, 1, fill=False,
+                                               hatch="//", color="0.5"))
+            image = ax.imshow(rate, vmin=0, vmax=1, cmap="RdYlGn", origin="lower",
+                              aspect="auto")
+            ax.set_xticks(range(len(horizons)), [str(t) for t in horizons])
+            ax.set_yticks(range(len(levels)), [f"{w:g}" for w in levels])
+            ax.set_xlabel("horizon T")
+            ax.set_ylabel("w̄")
+            ax.set_title(f"{name.replace('_', ' ')}: {COLUMN_TITLES.get(backend, backend)}",
+                         fontsize=10)
+    if image is not None:
+        fig.colorbar(image, ax=axes, shrink=0.6, label="success rate")
+    return fig
