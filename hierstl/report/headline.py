@@ -76,5 +76,5 @@ def headline_results(*, n_runs: int = 100, seed: int = 0) -> str:
            "has none."),
     ]
     body = "\n".join(f"* {item}" for item in items)
-    return (":::{admonition} Headline results (computed when this book was built)\n"
+    return (":::{admonition} Headline results\n"
             ":class: tip\n\n" + body + "\n:::\n")
