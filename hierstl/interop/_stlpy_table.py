@@ -33,24 +33,26 @@ def _rate(row: dict | None) -> str:
         return f"{row['robustness_rate']:.2f}†"
     txt = f"{row['success_rate']:.2f}"
     if row["status"] == "timeout":  # MPC past its cap: the runs that finished
-        txt += f" ({row['n_runs']} runs‡)"
+        txt += f" ({row['n_runs']} run{'' if row['n_runs'] == 1 else 's'}‡)"
     return txt
 
 
 def _num(row: dict | None, key: str, fmt: str) -> str:
     if row is None or not row.get("n_runs") or not _finite(row.get(key)):
         return "—"
-    return format(row[key], fmt)
+    text = format(row[key], fmt)
+    # a negative value that rounds to zero keeps its sign visibly: -8.9e-16, not "-0.000"
+    return f"{row[key]:.1e}" if row[key] < 0 and float(text) == 0 else text
 
 
 def _seconds(row: dict | None) -> str:
     if row is None or row.get("status") == "not applicable":
         return "—"
     plan = row.get("construct_seconds")
-    plan_txt = format(plan, ".3g") if _finite(plan) else "—"
+    plan_txt = format(plan, ".3g") if _finite(plan) and plan > 0 else "—"
     step = row.get("seconds_per_step")
     step_txt = f"{1e3 * step:.3g}" if _finite(step) and row.get("n_runs") else "—"
-    return f"{plan_txt} / {step_txt}"
+    return "—" if plan_txt == step_txt == "—" else f"{plan_txt} / {step_txt}"
 
 
 def table_frames(doc: dict) -> dict[str, Any]:
