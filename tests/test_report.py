@@ -371,3 +371,32 @@ def test_headline_box_is_computed(tmp_path, monkeypatch):
     monkeypatch.setattr(headline, "stlpy_verdict", lambda: report.stlpy_verdict(_stlpy_doc(_ROWS)))
     box = report.headline_results(n_runs=5)
     assert "hierarchy (tTLT) **1**" in box and "checkout has none" not in box
+
+
+def test_solved_cells_names_the_cells_in_english():
+    rows = [{**_ROW, "w_bar": 0.0, "backend": "ttlt", "success": True},
+            {**_ROW, "T": 60, "horizon": "stretched", "w_bar": 0.0, "backend": "ttlt",
+             "success": True},
+            {**_ROW, "w_bar": 0.0, "backend": "micp", "success": False}]
+    doc = _stlpy_doc(rows)
+    assert report.solved_cells(doc, "ttlt", 0.0) == "reach_avoid (T = 10) and reach_avoid (T = 60)"
+    assert report.solved_cells(doc, "micp", 0.0) == "no cell"
+
+
+def test_stlpy_map_figure_draws_one_panel_per_scenario_and_method():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import pandas as pd
+
+    grid = pd.DataFrame([
+        {"scenario": s, "backend": b, "T": t, "w_bar": w, "success_rate": 1.0,
+         "worst_robustness": float("nan") if b == "micp" else 0.1, "seconds_per_step": 0.17,
+         "status": "ok"}
+        for s in ("reach_avoid", "narrow_passage") for b in ("ttlt", "micp")
+        for t in (20, 40) for w in (0.0, 0.01)])
+    fig = report.stlpy_map_figure(grid)
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert len(panels) == 4
+    texts = [t.get_text() for ax in panels for t in ax.texts]
+    assert texts and set(texts) == {"170"}  # milliseconds, no exponent
