@@ -1,7 +1,7 @@
 # Table of contents: list only chapters whose files exist (missing ones are Sphinx warnings,
-# and the build treats warnings as errors). The lead adds chapters as they land.
+# and the build treats warnings as errors).
 # Chapters are numbered, so figures are "Fig. <chapter>.<n>" and never look like the paper's
-# Figs. 1–4 (those are captioned "Paper Fig. n: …"). Text refers to chapters by {doc} link, not
+# Figs. 1–4 (whose recomputations say "(The paper's Fig. n, recomputed.)" in their captions). Text refers to chapters by {doc} link, not
 # by number. The API reference has one page per module (book/api/).
 format: jb-book
 root: intro

@@ -401,14 +401,14 @@ class _BlockScanner(HTMLParser):
         self.code: list[str] | None = None  # the text of the open code cell's input
 
     def _kind(self) -> str:
+        tags = {t for t, _ in self.stack}
+        if "figcaption" in tags or "caption" in tags:  # a notebook's figure sits in its output
+            return "caption"
         for _, classes in reversed(self.stack):
             if "cell_input" in classes:
                 return "input"
             if "cell_output" in classes or "output" in classes:
                 return "output"
-        tags = {t for t, _ in self.stack}
-        if "figcaption" in tags or "caption" in tags:
-            return "caption"
         if tags & {"td", "th"}:
             return "cell"
         return "prose"
