@@ -162,7 +162,7 @@ def test_every_figure_is_captioned(chapters):
 
 
 def test_figure_numbers_are_not_mistaken_for_the_papers():
-    """The book numbers its figures by chapter (Fig. 6.2), so they never read like the paper's Figs. 1–4."""
+    """Figures are numbered by chapter (Fig. 6.2): none reads like the paper's Figs. 1–4."""
     overview = (BUILD_HTML / "overview.html").read_text(encoding="utf-8")
     caption = re.search(r"<figcaption>(.*?)</figcaption>", overview, re.S)
     assert caption, "the overview's block diagram has no caption"
