@@ -521,19 +521,23 @@ def slip_problems(pages: dict[str, Blocks]) -> list[str]:
 
 
 def cut_message_problems(pages: dict[str, Blocks]) -> list[str]:
-    """A message shortened to a fixed number of characters ends inside a word, or with "…"
-    glued to a word fragment; a table cell or printed line that stops mid-word is flagged."""
-    cut = re.compile(r"[A-Za-z]{2,}(?:…|\.\.\.)\s*$|\b[a-z]+[A-Za-z]*[^\s.,;:!?)\]…'\"’”0-9]$")
-    problems = []
+    """A message shortened to a number of characters stops wherever that number falls, often
+    inside a word: a shown code cell that slices a message or a guarantee (``message[:400]``,
+    ``str(x)[:80]``), and a printed paragraph or table cell that ends in a word glued to "…"
+    or "...", are flagged. (Wrapping is fine: ``textwrap`` breaks between words.)"""
+    sliced = re.compile(r"(?:(?:message|guarantee|note|status)['\"]?\]?|str\([^)]*\))"
+                        r"\s*\[\s*:\s*\d+\s*\]")
+    glued = re.compile(r"[A-Za-z]{2,}(?:…|\.\.\.)\s*$")
+    problems = [f"{p.rel}: a shown cell cuts a message to a length: “…{_context(i, m)}…”"
+                for p in pages.values() for i in p.inputs for m in sliced.finditer(i)]
     for p in pages.values():
         for kind, text in p.blocks:
             if kind not in {"cell", "output"}:
                 continue
-            for line in text.splitlines():
-                if len(line) >= 60 and cut.search(line.rstrip()) and not line.rstrip().endswith(
-                        (":", ".")) and re.search(r"(?:Error|refused|infeasible|empty|excludes)",
-                                                  line):
-                    problems.append(f"{p.rel}: a message cut short ({kind}): “…{line[-60:]}”")
+            for paragraph in re.split(r"\n\s*\n", text):
+                if glued.search(paragraph.rstrip()):
+                    problems.append(f"{p.rel}: a message cut short ({kind}): "
+                                    f"“…{paragraph.rstrip()[-60:]}”")
     return problems
 
 
@@ -658,9 +662,15 @@ def _blocks(tmp_path: Path, body: str = "", code: str = "x = 1", out: str = "",
     ({"cell": "0 / —"}, slip_problems, True),
     ({"caption": "Paper Fig. 1: the workspace"}, slip_problems, True),
     ({"caption": "The workspace (the paper's Fig. 1)."}, slip_problems, False),
-    ({"out": "door_puzzle (T = 25): InfeasibleSpecificationError: the tube of F[0,25] K1 excl"},
+    ({"code": "print(f\"{r['scenario']}: {r['message'][:400]}\")"}, cut_message_problems, True),
+    ({"code": "print(name, tree.guarantee[:110])"}, cut_message_problems, True),
+    ({"code": "print(rows[:3], x[:, 1:])"}, cut_message_problems, False),
+    ({"out": "door_puzzle (T = 25): InfeasibleSpecificationError: the tube of F[0,25] K1 excl…"},
      cut_message_problems, True),
-    ({"out": "door_puzzle (T = 25): InfeasibleSpecificationError: the tube excludes z0."},
+    ({"cell": "the construction says: the tube of F[0,25] K1 excludes z0 at st..."},
+     cut_message_problems, True),
+    ({"out": "door_puzzle (T = 25): InfeasibleSpecificationError: the tube of\nF[0,25] K1 "
+             "excludes z0 at step 0\n\nreach_avoid (T = 10): the root is\nempty"},
      cut_message_problems, False),
     ({"body": "read from benchmarks/results/stlpy_table.json"}, stored_run_problems, True),
     ({"body": "read from benchmarks/results/stlpy_table.json (commit cc048df, 2026-12-18)"},
