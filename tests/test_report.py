@@ -320,7 +320,7 @@ def test_stlpy_verdict_is_counted_from_the_table(tmp_path):
     # what changes the numbers' meaning is in the same sentence
     assert "1 scenarios" not in verdict and "= 1 cell," in verdict
     assert "1 horizon (stlpy's own horizon T)" in verdict
-    assert "timeout and counts as a failure" in verdict and "20 s for each MICP solve" in verdict
+    assert "timeout and counts as a failure" in verdict and "20 s for an MICP solve" in verdict
     assert "cap of 120 s per cell" in verdict and "100 runs per cell" in verdict
     assert "commit `0123456`" in verdict and "18 Dec 2026" in verdict
     assert report.stlpy_counts(report.stlpy_table(tmp_path)) == {

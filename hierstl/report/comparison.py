@@ -38,9 +38,9 @@ __all__ = ["STLPY_RESULTS", "open_loop_drift", "solved_cells", "stlpy_counts",
 #: ``stlpy_map.parquet`` and its provenance).
 STLPY_RESULTS = BOOK_DIR.parent / "benchmarks" / "results"
 #: The time limits of a run, in the words of the verdict (key of the provenance's ``limits``).
-_LIMITS = {"milp_time_limit": "each MILP solve", "micp_time_limit": "each MICP solve",
-           "micp_step_limit": "each re-plan of the re-planned MICP",
-           "gradient_cap": "each gradient solve", "direct_cap": "each direct tTLT"}
+_LIMITS = {"milp_time_limit": "a MILP solve", "micp_time_limit": "an MICP solve",
+           "micp_step_limit": "a re-plan", "gradient_cap": "a gradient solve",
+           "direct_cap": "a direct tTLT"}
 
 
 def _path(name: str, results: Path | str | None) -> Path:
@@ -178,7 +178,7 @@ def _limits(doc: Mapping[str, Any]) -> tuple[str, str]:
         got = sorted(values[key])
         return f"{got[0]:g}–{got[-1]:g}" if len(got) > 1 else f"{got[0]:g}"
 
-    per_solve = "; ".join(f"{span(k)} s for {what}" for k, what in _LIMITS.items()
+    per_solve = ", ".join(f"{span(k)} s for {what}" for k, what in _LIMITS.items()
                           if k in values)
     cap = span("mpc_cap") if "mpc_cap" in values else ""
     return per_solve, cap
@@ -238,8 +238,8 @@ def stlpy_verdict(doc: Mapping[str, Any] | None = None) -> str | None:
     return (f"{_count(scenarios, 'scenario')} × {_horizons(doc)} = {cells}, "
             f"{n_runs or 'several'} runs per cell; a cell counts for a method when "
             "every run satisfies the specification by stlpy's robustness with $u \\in U$ — "
-            + "; ".join(parts) + ". A solve past its time limit "
-            f"({per_solve}) is a timeout and counts as a failure.{cap_text}{incomplete} "
+            + "; ".join(parts) + f". A solve past its time limit ({per_solve}) is a "
+            f"timeout and counts as a failure.{cap_text}{incomplete} "
             + stored_run(doc.get("provenance"), "benchmarks/results/stlpy_table.json"))
 
 
