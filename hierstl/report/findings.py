@@ -5,7 +5,7 @@ Theorem 4.1 as stated."""
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Any
+from typing import Any, SupportsFloat
 
 from .book_table import Link, Table
 from .closed_loops import entering_leaving
@@ -17,13 +17,9 @@ from .toc import chapter
 # --------------------------------------------------------------------------------------------
 
 
-def _f(value: float, digits: int = 6) -> str:
-    return f"{float(value):.{digits}f}"
-
-
-def _steps(n: int) -> str:
-    """``"1 step"``, ``"2 steps"``."""
-    return f"{n} step{'' if n == 1 else 's'}"
+def _f(value: SupportsFloat | None, digits: int = 6) -> str:
+    """``value`` with ``digits`` decimals; ``None`` (a radius of an empty set) as "empty"."""
+    return "empty" if value is None else f"{float(value):.{digits}f}"
 
 
 def _chapter_link(slug: str) -> Link:
@@ -42,6 +38,11 @@ def _claim_rows(report: Any, where: Link) -> list[tuple[Any, ...]]:
     prefix = "Ex. 4.1" if report.title.startswith("Example") else "Sec. V"
     return [(f"{prefix}: {c.claim}", c.paper, c.ours, _VERDICT_WORDS[c.verdict.name], where)
             for c in report.claims]
+
+
+def _steps(n: int) -> str:
+    """``"1 step"``, ``"2 steps"``."""
+    return f"{n} step{'' if n == 1 else 's'}"
 
 
 def _example41_rows() -> list[tuple[Any, ...]]:
