@@ -169,8 +169,8 @@ def _complexity_rows() -> list[tuple[Any, ...]]:
          "claimed (Example 4.1)",
          f"d = 1: initial positions of length {hier.initial_volume:.3f} (hierarchical) against "
          f"{direct.initial_volume:.3f} (direct)",
-         "holds here" if larger_set else "fails here (the direct set is larger; under "
-         "Def. 4.2's feedback reading a tie is the best possible, see below)", here),
+         "holds here" if larger_set else "fails here: the direct set is larger (a tie at "
+         "best, see Def. 4.2 below)", here),
     ]
 
 
