@@ -11,6 +11,11 @@ lines, lives here, where it is tested.
   (numbers and titles from ``book/_toc.yml``), :func:`build_timings` (the Section V timings,
   measured once per book build and read back by every chapter) with :func:`includes`.
 * :func:`headline_results`: the computed box of the book's first page.
+* The stlpy comparison, read from its stored run: :func:`stlpy_table`, :func:`stlpy_verdict`
+  (the one sentence the first page and the chapter show), :func:`stlpy_counts`,
+  :func:`open_loop_drift`, :func:`stlpy_speed_table`, :func:`solved_cells`,
+  :func:`stlpy_map_figure` and :func:`stored_run` (the provenance
+  sentence wherever a page reads a stored run).
 * Build information: :func:`package_versions`, :func:`git_commit`, :func:`versions_table`.
 * Recomputations the chapters show, one module per concern: the rtamt cross-check of the STL
   chapter (``report.rtamt_peer``: :func:`rtamt_box_formula`, :func:`rtamt_robustness`); the
@@ -25,7 +30,8 @@ lines, lives here, where it is tested.
   (``report.timings``: :func:`section5_timings`, :func:`abstract_online_run`); and
   :func:`findings` (every claim of the paper checked in the book, in one table).
 
-Nothing here is a typed-in result: every number is computed from the public API when called.
+Nothing here is a typed-in result: every number is computed from the public API when called, or
+read from a stored run that says where it comes from (:func:`stored_run`).
 """
 
 from .book_table import (
@@ -33,6 +39,16 @@ from .book_table import (
     Table,
 )
 from .closed_loops import closed_loop_table, entering_leaving, runs_from_starts, sweep_table
+from .comparison import (
+    open_loop_drift,
+    solved_cells,
+    stlpy_counts,
+    stlpy_map_figure,
+    stlpy_speed_table,
+    stlpy_table,
+    stlpy_verdict,
+    stored_run,
+)
 from .construction import ConstructionGrowth, construction_growth, construction_support
 from .environment import (
     build_table,
@@ -49,12 +65,11 @@ from .findings import (
     findings,
     lipschitz_counterexample,
 )
-from .headline import headline_results, stlpy_verdict
+from .headline import headline_results
 from .interface_design import (
     InputSetTradeoff,
     design_table,
     input_set_tradeoff,
-    relation_monte_carlo,
 )
 from .perturbations import open_loop_disturbance_spread, perturbations_within
 from .polygon_bounds import inscribed_polygon_bounds, inscribed_tube_check
@@ -100,15 +115,21 @@ __all__ = [
     "machine_table",
     "median_seconds",
     "memory_gib",
+    "open_loop_drift",
     "open_loop_disturbance_spread",
     "package_versions",
     "perturbations_within",
-    "relation_monte_carlo",
     "rtamt_box_formula",
     "rtamt_robustness",
     "runs_from_starts",
     "section5_timings",
     "stlpy_verdict",
+    "solved_cells",
+    "stlpy_counts",
+    "stlpy_map_figure",
+    "stlpy_speed_table",
+    "stlpy_table",
+    "stored_run",
     "sweep_table",
     "versions_table",
 ]

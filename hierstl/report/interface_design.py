@@ -9,11 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from hierstl._validation import positive_precision
-
 from .book_table import Table
 
-__all__ = ["InputSetTradeoff", "design_table", "input_set_tradeoff", "relation_monte_carlo"]
+__all__ = ["InputSetTradeoff", "design_table", "input_set_tradeoff"]
 
 # --------------------------------------------------------------------------------------------
 # recomputations of the chapters
@@ -121,53 +119,3 @@ def design_table(cases: Mapping[str, tuple[Any, Any, Any, float, str]]) -> Table
                   "designed K: largest U′ (SDP, 4 dec.)", "designed: relation",
                   "smallest ε over all K"), rows)
 
-
-def relation_monte_carlo(concrete: Any, abstract: Any, interface: Any, eps: float, *,
-                         v_bar: float, n_runs: int = 100, n_steps: int = 60, seed: int = 0
-                         ) -> Any:
-    """Closed loops of the interface with inputs and disturbances at extreme points (not a proof).
-
-    Abstract inputs are random vertices of the box ``[−v̄, v̄]²``, initial abstract states
-    uniform in ``[−1, 1]²`` and initial errors on the boundary of the ε-set; disturbances are
-    random vertices of ``W``. Returns the closed loop of
-    :func:`hierstl.interface.simulate_closed_loop`.
-
-    Parameters
-    ----------
-    concrete : ConcreteSystem
-        The concrete system Σ.
-    abstract : AbstractSystem
-        The abstract system Σ′.
-    interface : AffineInterface
-        The interface to simulate.
-    eps : float
-        The precision ε (distance of the initial errors).
-    v_bar : float
-        Half-width of the box of abstract inputs.
-    n_runs : int, default 100
-        Number of closed loops.
-    n_steps : int, default 60
-        Steps of each closed loop.
-    seed : int, default 0
-        Seed of the random inputs, initial states and disturbances.
-
-    Returns
-    -------
-    object
-        The result of :func:`hierstl.interface.simulate_closed_loop`.
-
-    Raises
-    ------
-    ValueError
-        If ``eps`` is not a finite positive precision.
-    """
-    from hierstl.interface import simulate_closed_loop
-
-    eps = positive_precision(eps)
-    rng = np.random.default_rng(seed)
-    v = rng.choice([-v_bar, v_bar], size=(n_runs, n_steps, 2))
-    z0 = rng.uniform(-1, 1, (n_runs, 2))
-    d = rng.standard_normal((n_runs, 2))
-    x0 = z0 + eps * d / np.linalg.norm(d, axis=1, keepdims=True)
-    return simulate_closed_loop(concrete, abstract, interface, x0, z0, v,
-                                disturbances="extreme", seed=seed)
