@@ -1,8 +1,12 @@
 """Argument checks shared by the layers of hierstl: arrays, counts, precisions and user maps.
 
 Every check raises an error that names the argument (``argument A must have 3 rows,
-got shape (2, 2)``), never a message from deep inside NumPy. This module imports nothing else of
-hierstl (NumPy only), so it sits in the bottom layer below :mod:`hierstl.sets`, which uses it
+got shape (2, 2)``), never a message from deep inside NumPy: an
+:class:`~hierstl.errors.ArgumentError` (a ``ValueError``), an
+:class:`~hierstl.errors.ArgumentTypeError` (a ``TypeError``) or, for a size whose arrays would
+not fit in memory, an :class:`~hierstl.errors.ArgumentTooLargeError` (a ``MemoryError``).
+Complex arrays are refused (never truncated to their real parts). This module imports nothing
+else of hierstl but :mod:`hierstl.errors` (and NumPy), so it sits in the bottom layer below :mod:`hierstl.sets`, which uses it
 for its own array checks; the checks of *set* arguments are in :mod:`hierstl.sets.queries`.
 
 Conventions
@@ -12,11 +16,12 @@ Conventions
   then what the value must satisfy. The one exception is :func:`broadcast_batch`, whose arrays
   are variadic.
 * One wording per kind of mistake: a value of the wrong type is ``"<name>: expected a number,
-  got …"`` (``TypeError``); a value out of range is ``"<name>: expected a positive integer, got
-  0"`` (``ValueError``; a count that is a ``bool`` or ``2.5`` is out of range too); an array of
-  the wrong shape is ``"<name> must have shape (2,), got shape (3,)"`` (``ValueError``); a NaN or
-  infinite entry is ``"<name>: non-finite value (NaN or infinite) at index (i, j)"``
-  (``ValueError``).
+  got …"`` (``ArgumentTypeError``); a value out of range is ``"<name>: expected a positive
+  integer, got 0"`` (``ArgumentError``; a count that is a ``bool`` or ``2.5`` is out of range
+  too); an array of the wrong shape is ``"<name> must have shape (2,), got shape (3,)"``
+  (``ArgumentError``); a NaN or infinite entry is ``"<name>: non-finite value (NaN or infinite)
+  at index (i, j)"`` (``ArgumentError``); a size too large is ``"<name>: … would need 2.3 TiB"``
+  (``ArgumentTooLargeError``).
 """
 
 from __future__ import annotations
@@ -26,11 +31,14 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ArgumentError, ArgumentTooLargeError, ArgumentTypeError
+
 __all__ = [
     "as_batch",
     "as_float_array",
     "as_matrix",
     "as_vector",
+    "check_memory",
     "broadcast_batch",
     "call_map",
     "check_finite",
@@ -92,16 +100,39 @@ def as_float_array(value: Any, name: str) -> np.ndarray:
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is not an array of numbers.
     """
+    if value is None:
+        raise ArgumentTypeError(f"{name}: expected a numeric array, got None")
+    if _is_complex(value):
+        raise ArgumentTypeError(f"{name}: expected a real array, got a complex one (complex "
+                                "entries are refused, not truncated to their real parts)")
     try:
         return np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(
-            f"{name}: expected a numeric array (an array of numbers), got "
-            f"{type(value).__name__} ({exc})"
+    except (TypeError, ValueError):
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise ArgumentTypeError(
+            f"{name}: expected a numeric array (an array of numbers, rows of one length), got "
+            f"{type(value).__name__} {shown}"
         ) from None
+
+
+def _is_complex(value: Any) -> bool:
+    """Whether ``value`` holds complex numbers (an array of complex dtype, a complex scalar, or a
+    sequence with one)."""
+    if isinstance(value, complex | np.complexfloating):
+        return True
+    if isinstance(value, np.ndarray):
+        return bool(np.iscomplexobj(value)) or (
+            value.dtype == object and any(isinstance(v, complex) for v in value.flat))
+    if isinstance(value, list | tuple):
+        try:
+            return bool(np.iscomplexobj(np.asarray(value)))
+        except (TypeError, ValueError):  # ragged: the float conversion names the argument
+            return False
+    return False
 
 
 def float_points(value: Any, name: str) -> np.ndarray:
@@ -121,7 +152,7 @@ def float_points(value: Any, name: str) -> np.ndarray:
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is not an array of numbers.
     """
     if isinstance(value, np.ndarray) and value.dtype == np.float64:
@@ -160,12 +191,12 @@ def check_finite(arr: np.ndarray, name: str) -> None:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If an entry is not finite.
     """
     index = first_nonfinite(arr)
     if index is not None:
-        raise ValueError(f"{name}: non-finite value (NaN or infinite) at index {index}")
+        raise ArgumentError(f"{name}: non-finite value (NaN or infinite) at index {index}")
 
 
 def as_matrix(
@@ -192,9 +223,9 @@ def as_matrix(
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is not numeric.
-    ValueError
+    ArgumentError
         If the shape is wrong or an entry is NaN or infinite (its position is named).
     """
     m = as_float_array(value, name)
@@ -203,11 +234,11 @@ def as_matrix(
     if m.ndim == 1 and cols == 1:
         m = m[:, None]
     if m.ndim != 2:
-        raise ValueError(f"{name} must be a 2-D array, got shape {m.shape}")
+        raise ArgumentError(f"{name} must be a 2-D array, got shape {m.shape}")
     if rows is not None and m.shape[0] != rows:
-        raise ValueError(f"{name} must have {rows} rows, got shape {m.shape}")
+        raise ArgumentError(f"{name} must have {rows} rows, got shape {m.shape}")
     if cols is not None and m.shape[1] != cols:
-        raise ValueError(f"{name} must have {cols} columns, got shape {m.shape}")
+        raise ArgumentError(f"{name} must have {cols} columns, got shape {m.shape}")
     check_finite(m, name)
     return readonly(m)
 
@@ -235,9 +266,9 @@ def as_vector(
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is not numeric.
-    ValueError
+    ArgumentError
         If the shape is wrong or an entry is NaN or infinite (its index is named).
     """
     v = as_float_array(value, name)
@@ -245,7 +276,7 @@ def as_vector(
         v = np.full(dim, float(v))
     if v.ndim != 1 or (dim is not None and v.shape[0] != dim):
         want = "a 1-D array" if dim is None else f"shape ({dim},)"
-        raise ValueError(f"{name} must have {want}, got shape {v.shape}")
+        raise ArgumentError(f"{name} must have {want}, got shape {v.shape}")
     check_finite(v, name)
     return readonly(v)
 
@@ -269,16 +300,49 @@ def as_batch(value: Any, name: str, dim: int) -> np.ndarray:
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is not numeric.
-    ValueError
+    ArgumentError
         If the last axis has the wrong length or an entry is not finite (the index is named).
     """
     a = as_float_array(value, name)
     if a.ndim == 0 or a.shape[-1] != dim:
-        raise ValueError(f"{name} must have a last axis of length {dim}, got shape {a.shape}")
+        raise ArgumentError(f"{name} must have a last axis of length {dim}, got shape {a.shape}")
     check_finite(a, name)
     return a
+
+
+#: The most bytes one argument may ask the library to allocate (4 GiB): above it a call is
+#: refused up front by :func:`check_memory` instead of failing inside NumPy (or the OS killing the
+#: process) after minutes of work.
+MAX_ARGUMENT_BYTES = 4 * 2**30
+
+
+def check_memory(n_bytes: float, name: str, what: str) -> None:
+    """Refuse an argument whose arrays would need more than :data:`MAX_ARGUMENT_BYTES`.
+
+    Parameters
+    ----------
+    n_bytes : float
+        The estimate of the bytes the call would allocate (a float: it may exceed int64).
+    name : str
+        The argument name used in the error message (``"closed_loop: argument n_runs"``).
+    what : str
+        What would be allocated (``"10**9 runs of 26 samples of 2 states"``).
+
+    Raises
+    ------
+    ArgumentTooLargeError
+        If the estimate exceeds the limit.
+    """
+    if n_bytes > MAX_ARGUMENT_BYTES:
+        size = n_bytes / 2**30
+        unit = "GiB"
+        if size >= 1024:
+            size, unit = size / 1024, "TiB"
+        raise ArgumentTooLargeError(
+            f"{name}: {what} would need about {size:.3g} {unit} "
+            f"(limit {MAX_ARGUMENT_BYTES / 2**30:g} GiB); ask for less")
 
 
 def _is_integer(value: Any) -> bool:
@@ -306,14 +370,14 @@ def integer_at_least(value: Any, name: str, minimum: int) -> int:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If ``value`` is not an integer ``≥ minimum``.
     """
     if not _is_integer(value) or value < minimum:
         what = {0: "a nonnegative integer", 1: "a positive integer"}.get(
             minimum, f"an integer >= {minimum}"
         )
-        raise ValueError(f"{name}: expected {what}, got {value!r}")
+        raise ArgumentError(f"{name}: expected {what}, got {value!r}")
     return int(value)
 
 
@@ -334,15 +398,15 @@ def real_number(value: Any, name: str) -> float:
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is a boolean, a string or not a number.
     """
     if isinstance(value, bool | str | bytes):
-        raise TypeError(f"{name}: expected a number, got {value!r}")
+        raise ArgumentTypeError(f"{name}: expected a number, got {value!r}")
     try:
         return float(value)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected a number, got {value!r}") from exc
+        raise ArgumentTypeError(f"{name}: expected a number, got {value!r}") from exc
 
 
 def number_at_least(value: Any, name: str, minimum: float, *, strict: bool = False) -> float:
@@ -367,14 +431,14 @@ def number_at_least(value: Any, name: str, minimum: float, *, strict: bool = Fal
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``value`` is a boolean or not a number.
-    ValueError
+    ArgumentError
         If it is NaN, infinite or below the limit.
     """
     x = real_number(value, name)
     if not np.isfinite(x) or x < minimum or (strict and x == minimum):
-        raise ValueError(f"{name}: expected a finite number {'>' if strict else '>='} "
+        raise ArgumentError(f"{name}: expected a finite number {'>' if strict else '>='} "
                          f"{minimum:g}, got {value!r}")
     return x
 
@@ -393,11 +457,11 @@ def same_dimension(other: Any, dim: int, what: str) -> None:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If ``other.dim != dim`` (or ``other`` has no ``dim``).
     """
     if getattr(other, "dim", None) != dim:
-        raise ValueError(f"{what}: dimension mismatch, {dim} vs {getattr(other, 'dim', other)!r}")
+        raise ArgumentError(f"{what}: dimension mismatch, {dim} vs {getattr(other, 'dim', other)!r}")
 
 
 def broadcast_batch(names: str, *arrays: np.ndarray) -> tuple[int, ...]:
@@ -420,14 +484,14 @@ def broadcast_batch(names: str, *arrays: np.ndarray) -> tuple[int, ...]:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If the batch shapes do not broadcast.
     """
     try:
         return np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
     except ValueError:
         shapes = ", ".join(str(a.shape[:-1]) for a in arrays)
-        raise ValueError(f"arguments {names}: batch shapes {shapes} do not broadcast") from None
+        raise ArgumentError(f"arguments {names}: batch shapes {shapes} do not broadcast") from None
 
 
 def make_rng(seed: Any) -> np.random.Generator:
@@ -445,13 +509,13 @@ def make_rng(seed: Any) -> np.random.Generator:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If NumPy refuses the seed.
     """
     try:
         return np.random.default_rng(seed)
     except (TypeError, ValueError) as exc:
-        raise ValueError(
+        raise ArgumentError(
             f"argument seed: expected None, a non-negative integer or a numpy Generator, got "
             f"{seed!r}"
         ) from exc
@@ -481,14 +545,14 @@ def call_map(fn: Callable[..., Any], name: str, *args: np.ndarray) -> Any:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If ``fn`` raised (the message names the map and the input shapes).
     """
     try:
         return fn(*args)
     except Exception as exc:  # re-raised with the name of the map
         shapes = ", ".join(str(a.shape) for a in args)
-        raise ValueError(f"{name} failed on inputs of shape {shapes}: {exc}") from exc
+        raise ArgumentError(f"{name} failed on inputs of shape {shapes}: {exc}") from exc
 
 
 def check_map_output(
@@ -514,20 +578,20 @@ def check_map_output(
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If the value is not numeric.
-    ValueError
+    ArgumentError
         If the shape is wrong or (with ``finite``) a value is not finite.
     """
     try:
         out = np.asarray(out, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} returned {type(out).__name__}, not a numeric array") from exc
+        raise ArgumentTypeError(f"{name} returned {type(out).__name__}, not a numeric array") from exc
     if out.shape != shape:
-        raise ValueError(f"{name} returned an array of shape {out.shape}, expected {shape}")
+        raise ArgumentError(f"{name} returned an array of shape {out.shape}, expected {shape}")
     bad = first_nonfinite(out) if finite else None
     if bad is not None:
-        raise ValueError(f"{name} returned a non-finite value at index {bad}")
+        raise ArgumentError(f"{name} returned a non-finite value at index {bad}")
     return out
 
 
@@ -553,14 +617,14 @@ def positive_precision(eps: Any, name: str = "eps") -> float:
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If ``eps`` is not a number (a boolean is refused too).
-    ValueError
+    ArgumentError
         If it is not finite and positive.
     """
     value = real_number(eps, f"argument {name}")
     if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"argument {name}: expected a positive precision, got {eps!r}")
+        raise ArgumentError(f"argument {name}: expected a positive precision, got {eps!r}")
     return value
 
 
@@ -609,17 +673,17 @@ def sample_times(times: Any) -> np.ndarray:
 
     Raises
     ------
-    TypeError
+    ArgumentTypeError
         If they are not numeric.
-    ValueError
+    ArgumentError
         If the shape is wrong, an entry is not finite, or they do not increase strictly.
     """
     t = as_float_array(times, "times")
     if t.ndim != 1 or t.size < 2:
-        raise ValueError(f"times: expected shape (T,) with T >= 2, got {t.shape}")
+        raise ArgumentError(f"times: expected shape (T,) with T >= 2, got {t.shape}")
     check_finite(t, "times")
     steps = np.diff(t)
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0))
-        raise ValueError(f"times: not strictly increasing at step {k + 1} ({t[k]} -> {t[k + 1]})")
+        raise ArgumentError(f"times: not strictly increasing at step {k + 1} ({t[k]} -> {t[k + 1]})")
     return t

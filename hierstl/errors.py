@@ -25,6 +25,9 @@ The exceptions, each with the builtin it also subclasses:
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
+* :class:`ArgumentError` (``ValueError``), :class:`ArgumentTypeError` (``TypeError``) and
+  :class:`ArgumentTooLargeError` (``MemoryError``): a bad argument of a public function (names
+  the argument), refused by the checks of :mod:`hierstl._validation`;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -34,6 +37,9 @@ Every module of hierstl imports them from here; none re-exports them.
 from __future__ import annotations
 
 __all__ = [
+    "ArgumentError",
+    "ArgumentTooLargeError",
+    "ArgumentTypeError",
     "ConvergenceError",
     "GridError",
     "HierstlError",
@@ -252,3 +258,21 @@ class StlpyConversionError(HierstlError, ValueError):
 class StlpySolverError(HierstlError, ValueError):
     """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
     names the argument and what would work."""
+
+
+# --- arguments ------------------------------------------------------------------------------
+
+
+class ArgumentError(HierstlError, ValueError):
+    """An argument of a public function with a wrong value: a shape, a NaN or infinite entry, a
+    count out of range, an option not among those offered (names the argument)."""
+
+
+class ArgumentTypeError(HierstlError, TypeError):
+    """An argument of a public function of the wrong type: ``None`` where an object is needed, a
+    string or a complex array where real numbers are (names the argument and the type)."""
+
+
+class ArgumentTooLargeError(HierstlError, MemoryError):
+    """An argument asking for more memory than the machine could give (``n_runs=10**9``): refused
+    up front from an estimate of the arrays it would need (names the argument and the size)."""
