@@ -6,8 +6,9 @@ got shape (2, 2)``), never a message from deep inside NumPy: an
 :class:`~hierstl.errors.ArgumentTypeError` (a ``TypeError``) or, for a size whose arrays would
 not fit in memory, an :class:`~hierstl.errors.ArgumentTooLargeError` (a ``MemoryError``).
 Complex arrays are refused (never truncated to their real parts). This module imports nothing
-else of hierstl but :mod:`hierstl.errors` (and NumPy), so it sits in the bottom layer below :mod:`hierstl.sets`, which uses it
-for its own array checks; the checks of *set* arguments are in :mod:`hierstl.sets.queries`.
+else of hierstl but :mod:`hierstl.errors` (and NumPy), so it sits in the bottom layer below
+:mod:`hierstl.sets`, which uses it for its own array checks; the checks of *set* arguments
+are in :mod:`hierstl.sets.queries`.
 
 Conventions
 -----------
@@ -457,11 +458,16 @@ def same_dimension(other: Any, dim: int, what: str) -> None:
 
     Raises
     ------
+    ArgumentTypeError
+        If ``other`` has no integer ``dim`` (not a set).
     ArgumentError
-        If ``other.dim != dim`` (or ``other`` has no ``dim``).
+        If ``other.dim != dim``.
     """
-    if getattr(other, "dim", None) != dim:
-        raise ArgumentError(f"{what}: dimension mismatch, {dim} vs {getattr(other, 'dim', other)!r}")
+    if not isinstance(getattr(other, "dim", None), int | np.integer):
+        raise ArgumentTypeError(f"{what}: expected a set of dimension {dim}, got "
+                                f"{type(other).__name__}")
+    if other.dim != dim:
+        raise ArgumentError(f"{what}: dimension mismatch, {dim} vs {other.dim!r}")
 
 
 def broadcast_batch(names: str, *arrays: np.ndarray) -> tuple[int, ...]:
@@ -586,7 +592,8 @@ def check_map_output(
     try:
         out = np.asarray(out, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ArgumentTypeError(f"{name} returned {type(out).__name__}, not a numeric array") from exc
+        raise ArgumentTypeError(
+            f"{name} returned {type(out).__name__}, not a numeric array") from exc
     if out.shape != shape:
         raise ArgumentError(f"{name} returned an array of shape {out.shape}, expected {shape}")
     bad = first_nonfinite(out) if finite else None
@@ -685,5 +692,6 @@ def sample_times(times: Any) -> np.ndarray:
     steps = np.diff(t)
     if (steps <= 0).any():
         k = int(np.argmax(steps <= 0))
-        raise ArgumentError(f"times: not strictly increasing at step {k + 1} ({t[k]} -> {t[k + 1]})")
+        raise ArgumentError(
+            f"times: not strictly increasing at step {k + 1} ({t[k]} -> {t[k + 1]})")
     return t

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hierstl._validation import as_matrix, as_vector, same_dimension
+from hierstl._validation import as_matrix, as_vector, integer_at_least, same_dimension
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from . import _planar
 from . import _polytope_construction as construction
@@ -79,7 +80,7 @@ def minkowski_sum(P: Polytope, other: Polytope) -> Polytope:
     """The body of :meth:`Polytope.minkowski_sum` (see its docstring)."""
     cls = type(P)
     if not isinstance(other, cls):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"minkowski_sum: expected a Polytope, got {type(other).__name__}; "
             "approximate a Ball with inner_polytope(n)/outer_polytope(n) first"
         )
@@ -164,7 +165,9 @@ def pontryagin_difference(P: Polytope, other: Any) -> Polytope:
     """The body of :meth:`Polytope.pontryagin_difference` (see its docstring)."""
     cls = type(P)
     if not hasattr(other, "support") or not hasattr(other, "approximation"):
-        raise TypeError(f"pontryagin_difference: unsupported operand {type(other).__name__}")
+        raise ArgumentTypeError(
+            f"pontryagin_difference: unsupported operand {type(other).__name__}"
+        )
     same_dimension(other, P.dim, "pontryagin_difference")
     flag = combine(P.approximation, flip(other.approximation))
     if isinstance(other, cls) and other.is_empty():
@@ -179,13 +182,11 @@ def pontryagin_difference(P: Polytope, other: Any) -> Polytope:
 
 def project(P: Polytope, dims: Sequence[int]) -> Polytope:
     """The body of :meth:`Polytope.project` (see its docstring)."""
-    dims = list(dims)
-    if (
-        not dims
-        or any(not (0 <= int(d) < P.dim) for d in dims)
-        or len(set(dims)) != len(dims)
-    ):
-        raise ValueError(
+    if isinstance(dims, str | bytes) or not isinstance(dims, Sequence | np.ndarray):
+        raise ArgumentTypeError(f"project: dims must be a sequence of indices, got {dims!r}")
+    dims = [integer_at_least(d, "project: dims entry", 0) for d in dims]
+    if not dims or any(d >= P.dim for d in dims) or len(set(dims)) != len(dims):
+        raise ArgumentError(
             f"project: dims must be distinct indices in [0, {P.dim}), got {dims}"
         )
     return P.affine_image(np.eye(P.dim)[dims])

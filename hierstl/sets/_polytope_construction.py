@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hierstl._validation import as_float_array
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from . import _planar
 from . import _representation as rep
@@ -29,18 +30,20 @@ def validated_rows(A: Any, b: Any, approximation: Any) -> tuple[np.ndarray, np.n
     A = as_float_array(A, "Polytope: A")
     b = as_float_array(b, "Polytope: b")
     if A.ndim != 2 or A.shape[1] == 0:
-        raise ValueError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
+        raise ArgumentError(f"Polytope: A must have shape (m, n) with n >= 1, got {A.shape}")
     if b.shape != (A.shape[0],):
-        raise ValueError(
+        raise ArgumentError(
             f"Polytope: b must have shape ({A.shape[0]},) to match A {A.shape}, got {b.shape}"
         )
     if not np.all(np.isfinite(A)):
         i = int(np.argwhere(~np.isfinite(A))[0][0])
-        raise ValueError(f"Polytope: A has a non-finite entry in row {i}")
+        raise ArgumentError(f"Polytope: A has a non-finite entry in row {i}")
     if np.any(np.isnan(b)):
-        raise ValueError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
+        raise ArgumentError(f"Polytope: b is NaN at index {int(np.flatnonzero(np.isnan(b))[0])}")
     if not isinstance(approximation, Approximation):
-        raise TypeError(f"Polytope: approximation must be an Approximation, got {approximation!r}")
+        raise ArgumentTypeError(
+            f"Polytope: approximation must be an Approximation, got {approximation!r}"
+        )
     A, b, empty = rep.normalize(A, b)
     check_offsets(b, "Polytope")
     return A, b, empty
@@ -53,12 +56,12 @@ def normalized_arrays(
     A = np.array(A, dtype=float)
     b = np.array(b, dtype=float)
     if A.ndim != 2 or A.shape[1] == 0:
-        raise ValueError(
+        raise ArgumentError(
             f"Polytope.from_normalized: A must have shape (m, n) with n >= 1, got {A.shape}"
         )
     m, n = A.shape
     if b.shape != (m,):
-        raise ValueError(
+        raise ArgumentError(
             f"Polytope.from_normalized: b must have shape ({m},) to match A {A.shape}, "
             f"got {b.shape}"
         )
@@ -66,11 +69,11 @@ def normalized_arrays(
     if vertices is not None:
         V = np.array(vertices, dtype=float)
         if V.ndim != 2 or V.shape[1] != n:
-            raise ValueError(
+            raise ArgumentError(
                 f"Polytope.from_normalized: vertices must have shape (k, {n}), got {V.shape}"
             )
     if not isinstance(approximation, Approximation):
-        raise TypeError(
+        raise ArgumentTypeError(
             "Polytope.from_normalized: approximation must be an Approximation, "
             f"got {approximation!r}"
         )
@@ -79,13 +82,13 @@ def normalized_arrays(
             if arr is not None and not np.all(np.isfinite(arr)):
                 pos = np.argwhere(~np.isfinite(arr))[0]
                 where = f"row {int(pos[0])}" if arr.ndim == 2 else f"index {int(pos[0])}"
-                raise ValueError(
+                raise ArgumentError(
                     f"Polytope.from_normalized: {name} has a non-finite entry in {where}"
                 )
         dev = np.abs(np.linalg.norm(A, axis=1) - 1.0)
         if m and dev.max() > UNIT_ROW:
             i = int(np.argmax(dev))
-            raise ValueError(
+            raise ArgumentError(
                 f"Polytope.from_normalized: row {i} of A has norm "
                 f"{np.linalg.norm(A[i]):.12g}, not 1; use Polytope(A, b) to normalize"
             )
@@ -98,14 +101,14 @@ def box(cls, lo: Any, hi: Any, approximation: Approximation = Approximation.EXAC
     lo = as_float_array(lo, "box: lo").reshape(-1)
     hi = as_float_array(hi, "box: hi").reshape(-1)
     if lo.shape != hi.shape or lo.size == 0:
-        raise ValueError(
+        raise ArgumentError(
             f"box: lo and hi must be equal-length vectors, got {lo.shape}, {hi.shape}"
         )
     if np.any(np.isnan(lo)) or np.any(np.isnan(hi)):
-        raise ValueError("box: bounds contain NaN")
+        raise ArgumentError("box: bounds contain NaN")
     if np.any(lo > hi):
         i = int(np.flatnonzero(lo > hi)[0])
-        raise ValueError(f"box: lo[{i}] = {lo[i]} > hi[{i}] = {hi[i]}")
+        raise ArgumentError(f"box: lo[{i}] = {lo[i]} > hi[{i}] = {hi[i]}")
     n = lo.size
     A = np.vstack((np.eye(n), -np.eye(n)))
     b = np.concatenate((hi, -lo))
@@ -125,12 +128,12 @@ def from_vertices(cls, V: Any, approximation: Approximation = Approximation.EXAC
     """The body of :meth:`Polytope.from_vertices` (see its docstring)."""
     V = as_float_array(V, "from_vertices: V")
     if V.ndim != 2 or V.shape[0] == 0 or V.shape[1] == 0:
-        raise ValueError(
+        raise ArgumentError(
             f"from_vertices: V must have shape (p, n) with p, n >= 1, got {V.shape}"
         )
     if not np.all(np.isfinite(V)):
         i = int(np.argwhere(~np.isfinite(V))[0][0])
-        raise ValueError(f"from_vertices: point {i} is not finite")
+        raise ArgumentError(f"from_vertices: point {i} is not finite")
     check_offsets(V.ravel(), "from_vertices")
     A, b, Vh = rep.hull_hrep(V)
     return cls.from_normalized(A, b, approximation, Vh, check=False)

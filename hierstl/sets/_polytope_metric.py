@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from hierstl._validation import integer_at_least
-from hierstl.errors import SetPrecisionError
+from hierstl._validation import check_memory, integer_at_least, make_rng
+from hierstl.errors import ArgumentError, SetPrecisionError
 
 from . import _lp, _planar
 from . import _polytope_queries as queries
@@ -62,12 +62,13 @@ def clip_interval(P: Polytope, points: np.ndarray) -> np.ndarray:
 def sample(P: Polytope, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
     """The body of :meth:`Polytope.sample` (see its docstring)."""
     n = integer_at_least(n, "sample: n", 0)
-    rng = np.random.default_rng(rng)
+    check_memory(8.0 * n * P.dim, "sample: argument n", f"{n} points in {P.dim} dimensions")
+    rng = make_rng(rng)
     if P.is_empty():
-        raise ValueError("sample: the polytope is empty")
+        raise ArgumentError("sample: the polytope is empty")
     queries.require_bounded(P, "sample")
     if not queries.has_interior(P):
-        raise ValueError("sample: the polytope is lower-dimensional (no uniform measure)")
+        raise ArgumentError("sample: the polytope is lower-dimensional (no uniform measure)")
     lo, hi = P.bounds()
     ratio = P.volume() / float(np.prod(hi - lo))
     return rejection_sample(lambda X: np.all(X @ P.A.T <= P.b, axis=1), lo, hi, ratio, n, rng)
@@ -82,7 +83,7 @@ def rejection_sample(inside: Any, lo: np.ndarray, hi: np.ndarray, ratio: float, 
     (:mod:`.tolerance`) is refused with a ``ValueError`` (the loop would not end in time).
     """
     if ratio < MIN_ACCEPTANCE:
-        raise ValueError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
+        raise ArgumentError(f"sample: rejection acceptance rate too small ({ratio:.2e})")
     out: list[np.ndarray] = []
     got = 0
     while got < n:
@@ -98,10 +99,10 @@ def chebyshev_center(P: Polytope) -> tuple[np.ndarray, float]:
     """Center and radius of the largest inscribed ball (the body of
     :meth:`Polytope.chebyshev_ball`)."""
     if P.is_empty():
-        raise ValueError("chebyshev_ball: the polytope is empty")
+        raise ArgumentError("chebyshev_ball: the polytope is empty")
     x, r = _lp.deepest_point(P.A, P.b)
     if not np.isfinite(r):
-        raise ValueError("chebyshev_ball: unbounded polyhedron, the radius is infinite")
+        raise ArgumentError("chebyshev_ball: unbounded polyhedron, the radius is infinite")
     return x, max(r, 0.0)
 
 

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from hierstl.errors import ArgumentError
+
 from . import _lp, _planar
 from . import _representation as rep
 from ._set_interface import directions_argument, points_argument
@@ -155,4 +157,4 @@ def bounds_lp(P: Polytope) -> tuple[np.ndarray, np.ndarray]:
 def require_bounded(P: Polytope, what: str) -> None:
     """Raise ``ValueError`` naming ``what`` if ``P`` is unbounded."""
     if not P.is_bounded():
-        raise ValueError(f"{what}: the polyhedron is unbounded ({P!r})")
+        raise ArgumentError(f"{what}: the polyhedron is unbounded ({P!r})")

@@ -21,6 +21,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from hierstl._validation import float_points
+from hierstl.errors import ArgumentError
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -53,12 +54,12 @@ def points_argument(points: Any, name: str, dim: int, *, finite: bool = False) -
     """
     p = float_points(points, name)
     if p.ndim == 0 or p.shape[-1] != dim:
-        raise ValueError(f"{name} must have shape (..., {dim}), got {p.shape}")
+        raise ArgumentError(f"{name} must have shape (..., {dim}), got {p.shape}")
     if finite:
         if not np.isfinite(p).all():
-            raise ValueError(f"{name} must be finite")
+            raise ArgumentError(f"{name} must be finite")
     elif np.isnan(p).any():
-        raise ValueError(f"{name} contain NaN")
+        raise ArgumentError(f"{name} contain NaN")
     return p
 
 
@@ -88,9 +89,9 @@ def directions_argument(directions: Any, name: str, dim: int) -> np.ndarray:
     """
     d = float_points(directions, name)
     if d.ndim not in (1, 2) or d.shape[-1] != dim:
-        raise ValueError(f"{name} must have shape ({dim},) or (k, {dim}), got {d.shape}")
+        raise ArgumentError(f"{name} must have shape ({dim},) or (k, {dim}), got {d.shape}")
     if not np.isfinite(d).all():
-        raise ValueError(f"{name} must be finite")
+        raise ArgumentError(f"{name} must be finite")
     return d
 
 

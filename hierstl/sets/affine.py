@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._validation import as_matrix, as_vector, check_map_output, readonly
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from .queries import as_set, check_compact_set
 
@@ -66,7 +67,7 @@ class AffineDynamics:
         A = as_matrix(self.A, "argument A")
         n = A.shape[0]
         if A.shape != (n, n):
-            raise ValueError(f"argument A: expected a square matrix, got shape {A.shape}")
+            raise ArgumentError(f"argument A: expected a square matrix, got shape {A.shape}")
         B = as_matrix(self.B, "argument B", rows=n)
         E = readonly(np.eye(n)) if self.E is None else as_matrix(self.E, "argument E", rows=n)
         c = (
@@ -82,9 +83,9 @@ class AffineDynamics:
         object.__setattr__(self, "C", C)
         if self.nonlinearity is not None:
             if not callable(self.nonlinearity):
-                raise TypeError("argument nonlinearity: expected a callable p(x)")
+                raise ArgumentTypeError("argument nonlinearity: expected a callable p(x)")
             if self.nonlinearity_bound is None:
-                raise ValueError(
+                raise ArgumentError(
                     "argument nonlinearity_bound: required with a nonlinearity (a compact set "
                     "containing p(x) for all x)"
                 )
@@ -99,12 +100,12 @@ class AffineDynamics:
             inside = np.asarray(self.nonlinearity_bound.contains(out))
             if not np.all(inside):
                 i = int(np.argmin(inside))
-                raise ValueError(
+                raise ArgumentError(
                     f"argument nonlinearity_bound: p(x) = {out[i].tolist()} at probe x = "
                     f"{probe[i].tolist()} lies outside the bound"
                 )
         elif self.nonlinearity_bound is not None:
-            raise ValueError("argument nonlinearity_bound: given without a nonlinearity")
+            raise ArgumentError("argument nonlinearity_bound: given without a nonlinearity")
 
     @property
     def n_x(self) -> int:

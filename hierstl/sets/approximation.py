@@ -29,6 +29,8 @@ from __future__ import annotations
 import enum
 from collections.abc import Iterable
 
+from hierstl.errors import ArgumentError, ArgumentTypeError
+
 
 class Approximation(enum.Enum):
     """How a computed set relates to the set it stands for (see module docstring)."""
@@ -94,7 +96,7 @@ def combine(*flags: Approximation | Iterable[Approximation]) -> Approximation:
         else:
             for g in f:
                 if not isinstance(g, Approximation):
-                    raise TypeError(f"combine: expected Approximation flags, got {g!r}")
+                    raise ArgumentTypeError(f"combine: expected Approximation flags, got {g!r}")
                 seen.add(g)
     seen.discard(Approximation.EXACT)
     if not seen:
@@ -122,6 +124,6 @@ def require(flag: Approximation, needed: Approximation, what: str = "set") -> No
         Approximation.OUTER: flag.is_outer,
     }.get(needed)
     if ok is None:
-        raise ValueError(f"require: cannot require {needed.name}")
+        raise ArgumentError(f"require: cannot require {needed.name}")
     if not ok:
-        raise ValueError(f"{what} is flagged {flag.name}, but a {needed.name} set is required")
+        raise ArgumentError(f"{what} is flagged {flag.name}, but a {needed.name} set is required")

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._validation import as_float_array, as_matrix, as_vector, integer_at_least, readonly
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from ._set_interface import directions_argument, interface_doc, points_argument
 from .approximation import Approximation, combine, flip
@@ -42,17 +43,21 @@ class Ball:
     def __post_init__(self) -> None:
         c = as_float_array(self.center, "Ball: center")
         if c.ndim != 1 or c.size == 0:
-            raise ValueError(f"Ball: center must have shape (n,) with n >= 1, got shape {c.shape}")
+            raise ArgumentError(
+                f"Ball: center must have shape (n,) with n >= 1, got shape {c.shape}"
+            )
         if not np.all(np.isfinite(c)):
-            raise ValueError(f"Ball: center must be a nonempty finite vector, got {self.center!r}")
+            raise ArgumentError(
+                f"Ball: center must be a nonempty finite vector, got {self.center!r}"
+            )
         try:
             r = float(self.radius)
         except (TypeError, ValueError):
-            raise TypeError(f"Ball: radius must be a number, got {self.radius!r}") from None
+            raise ArgumentTypeError(f"Ball: radius must be a number, got {self.radius!r}") from None
         if not np.isfinite(r) or r < 0:
-            raise ValueError(f"Ball: radius must be finite and >= 0, got {r}")
+            raise ArgumentError(f"Ball: radius must be finite and >= 0, got {r}")
         if not isinstance(self.approximation, Approximation):
-            raise TypeError(
+            raise ArgumentTypeError(
                 f"Ball: approximation must be an Approximation, got {self.approximation!r}"
             )
         object.__setattr__(self, "center", readonly(c))
@@ -120,9 +125,11 @@ class Ball:
     @interface_doc("Ball", "``B(c₁,r₁) ⊕ B(c₂,r₂) = B(c₁+c₂, r₁+r₂)`` (exact).", other="Ball")
     def minkowski_sum(self, other: Ball) -> Ball:
         if not isinstance(other, Ball):
-            raise TypeError("Ball.minkowski_sum: only Ball ⊕ Ball is a ball; approximate first")
+            raise ArgumentTypeError(
+                "Ball.minkowski_sum: only Ball ⊕ Ball is a ball; approximate first"
+            )
         if other.dim != self.dim:
-            raise ValueError(f"minkowski_sum: dimension mismatch, {self.dim} vs {other.dim}")
+            raise ArgumentError(f"minkowski_sum: dimension mismatch, {self.dim} vs {other.dim}")
         return Ball(
             self.center + other.center,
             self.radius + other.radius,
@@ -143,9 +150,9 @@ class Ball:
             The difference (an empty polytope if ``r₂ > r₁``).
         """
         if not isinstance(other, Ball):
-            raise TypeError("Ball.pontryagin_difference: only Ball ⊖ Ball is supported")
+            raise ArgumentTypeError("Ball.pontryagin_difference: only Ball ⊖ Ball is supported")
         if other.dim != self.dim:
-            raise ValueError(
+            raise ArgumentError(
                 f"pontryagin_difference: dimension mismatch, {self.dim} vs {other.dim}"
             )
         flag = combine(self.approximation, flip(other.approximation))
@@ -169,7 +176,7 @@ class Ball:
         c = np.zeros(self.dim) if c is None else as_vector(c, "affine_image: c", self.dim)
         s = np.linalg.svd(M, compute_uv=False)
         if s[0] - s[-1] > ORTHOGONAL_RTOL * max(1.0, s[0]):
-            raise ValueError(
+            raise ArgumentError(
                 "affine_image: the image of a ball under a map that is not a scaled orthogonal "
                 "matrix is an ellipsoid; approximate the ball by a polytope first"
             )
@@ -328,7 +335,9 @@ class Ball:
     def _check_n(self, n: int) -> int:
         n = integer_at_least(n, "polytope approximation of a ball: n", 0)
         if n < max(3, 2 * self.dim):
-            raise ValueError(f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}")
+            raise ArgumentError(
+                f"polytope approximation of a ball needs n >= {max(3, 2 * self.dim)}"
+            )
         return n
 
     @interface_doc(

@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ArgumentError
+
 
 def _axes(ax: Any) -> Any:
     if ax is None:
@@ -22,11 +24,11 @@ def plot_polytope(P: Any, ax: Any = None, **kwargs: Any) -> Any:
     of :class:`matplotlib.patches.Polygon` overrides them.
     """
     if P.dim != 2:
-        raise ValueError(
+        raise ArgumentError(
             f"plot: only 2-D sets can be drawn (this one has dim {P.dim}); project first"
         )
     if not P.is_bounded():
-        raise ValueError("plot: cannot draw an unbounded polyhedron; intersect it with a box")
+        raise ArgumentError("plot: cannot draw an unbounded polyhedron; intersect it with a box")
     ax = _axes(ax)
     V = np.asarray(P.vertices())
     if len(V) == 0:
@@ -52,7 +54,7 @@ def plot_polytope(P: Any, ax: Any = None, **kwargs: Any) -> Any:
 def plot_ball(B: Any, ax: Any = None, **kwargs: Any) -> Any:
     """Draw a 2-D :class:`~hierstl.sets.Ball` as a circle patch."""
     if B.dim != 2:
-        raise ValueError(f"plot: only 2-D balls can be drawn (dim {B.dim})")
+        raise ArgumentError(f"plot: only 2-D balls can be drawn (dim {B.dim})")
     ax = _axes(ax)
     from matplotlib.patches import Circle
 

@@ -29,7 +29,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hierstl._validation import as_float_array, readonly, same_dimension
+from hierstl._validation import as_float_array, integer_at_least, readonly, same_dimension
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from . import _planar
 from . import _polytope_algebra as algebra
@@ -83,6 +84,14 @@ def _in_dimension(summary: str, result: str) -> Any:
         return fn
 
     return apply
+
+
+def _dimension(dim: Any, approximation: Any, where: str) -> int:
+    """The checked arguments ``dim`` (an integer ≥ 1) and ``approximation`` of ``where``."""
+    if not isinstance(approximation, Approximation):
+        raise ArgumentTypeError(
+            f"{where}: argument approximation must be an Approximation, got {approximation!r}")
+    return integer_at_least(dim, f"{where}: argument dim", 1)
 
 
 def _ball_class() -> type:
@@ -249,16 +258,16 @@ class Polytope:
     @classmethod
     @_in_dimension("The whole space ``ℝ^dim`` (no rows).", "The whole space.")
     def full(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        return cls._raw(
-            np.zeros((0, int(dim))), np.zeros(0), approximation, empty=False, bounded=False
-        )
+        dim = _dimension(dim, approximation, "Polytope.full")
+        return cls._raw(np.zeros((0, dim)), np.zeros(0), approximation, empty=False, bounded=False)
 
     @classmethod
     @_in_dimension("The empty set in ``ℝ^dim`` (canonical rows ``x₁ ≤ −1, −x₁ ≤ −1``).",
                    "The empty set.")
     def empty(cls, dim: int, approximation: Approximation = Approximation.EXACT) -> Polytope:
-        A, b = rep.empty_rows(int(dim))
-        return cls._raw(A, b, approximation, np.empty((0, int(dim))))
+        dim = _dimension(dim, approximation, "Polytope.empty")
+        A, b = rep.empty_rows(dim)
+        return cls._raw(A, b, approximation, np.empty((0, dim)))
 
     @classmethod
     def point(cls, x: Any, approximation: Approximation = Approximation.EXACT) -> Polytope:
@@ -276,7 +285,10 @@ class Polytope:
         Polytope
             ``{x}``.
         """
-        x = as_float_array(x, "point: x").reshape(-1)
+        x = as_float_array(x, "point: x")
+        if x.ndim > 1 or x.size == 0:
+            raise ArgumentError(f"point: x must have shape (n,) with n >= 1, got {x.shape}")
+        x = x.reshape(-1)
         return cls.from_vertices(x.reshape(1, -1), approximation)
 
     @interface_doc(
@@ -284,6 +296,7 @@ class Polytope:
         "The same set carrying another flag (shares arrays and cached data).",
     )
     def with_approximation(self, approximation: Approximation) -> Polytope:
+        _dimension(self.dim, approximation, "with_approximation")
         obj: Polytope = self._raw(self.A, self.b, approximation)
         obj._cache.update(self._cache)
         obj._cache.pop("qp", None)
@@ -400,7 +413,9 @@ class Polytope:
         if isinstance(other, _union_class()):
             return other.intersect(self)
         if not isinstance(other, Polytope):
-            raise TypeError(f"intersect: expected Polytope or PolytopeUnion, got {type(other)}")
+            raise ArgumentTypeError(
+                f"intersect: expected Polytope or PolytopeUnion, got {type(other)}"
+            )
         same_dimension(other, self.dim, "intersect")
         flag = combine(self.approximation, other.approximation)
         if self._cache.get("empty") or other._cache.get("empty"):
@@ -516,7 +531,7 @@ class Polytope:
             return self.is_bounded() and bool(np.all(other.contains(self.vertices())))
         if isinstance(other, _union_class()):
             return algebra.subset_of_pieces(self, other.pieces, strict)
-        raise TypeError(f"is_subset: unsupported operand {type(other).__name__}")
+        raise ArgumentTypeError(f"is_subset: unsupported operand {type(other).__name__}")
 
     @interface_doc("bool", "Set equality to tolerance (mutual containment).", other="Polytope")
     def equals(self, other: Polytope) -> bool:
@@ -547,7 +562,7 @@ class Polytope:
                 pieces = [r for p in pieces for r in p.difference(q, keep_thin, _width=_width)]
             return union(tuple(p.with_approximation(flag) for p in pieces), self.dim, flag)
         if not isinstance(other, Polytope):
-            raise TypeError(f"difference: unsupported operand {type(other).__name__}")
+            raise ArgumentTypeError(f"difference: unsupported operand {type(other).__name__}")
         flag = combine(self.approximation, flip(other.approximation))
         pieces = algebra.difference_pieces(self, other, keep_thin, _width, flag)
         return union(tuple(pieces), self.dim, flag)
@@ -646,7 +661,7 @@ class Polytope:
             out = _planar.closest_point(edges, self._rows_transposed(), self._tolerant_offsets(),
                                         pts)
         elif self.is_empty():
-            raise ValueError("closest_point: the polytope is empty")
+            raise ArgumentError("closest_point: the polytope is empty")
         elif self.dim == 1:
             out = metric.clip_interval(self, pts)
         else:
@@ -693,5 +708,5 @@ def convex_hull(*sets: Polytope) -> Polytope:
         No set given.
     """
     if not sets:
-        raise ValueError("convex_hull: need at least one set")
+        raise ArgumentError("convex_hull: need at least one set")
     return sets[0].convex_hull(*sets[1:])

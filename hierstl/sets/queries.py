@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ArgumentError, ArgumentTypeError
+
 from .ball import Ball
 from .polytope import Polytope
 from .union import PolytopeUnion
@@ -102,9 +104,11 @@ def as_set(S: SetLike, name: str = "set", unions: bool = False) -> Polytope | Ba
         if is_polytope(S):
             return Polytope(S.A, S.b)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"argument {name}: {exc}") from exc
+        raise ArgumentError(f"argument {name}: {exc}") from exc
     kinds = "Polytope, Ball or PolytopeUnion" if unions else "Polytope or Ball"
-    raise TypeError(f"argument {name}: expected a hierstl.sets {kinds}, got {type(S).__name__}")
+    raise ArgumentTypeError(
+        f"argument {name}: expected a hierstl.sets {kinds}, got {type(S).__name__}"
+    )
 
 
 def set_dimension(S: SetLike, name: str = "set") -> int:
@@ -153,17 +157,17 @@ def check_compact_set(S: SetLike, name: str, dim: int | None = None) -> None:
     """
     S = as_set(S, name)
     if dim is not None and S.dim != dim:
-        raise ValueError(f"argument {name}: set has dimension {S.dim}, expected {dim}")
+        raise ArgumentError(f"argument {name}: set has dimension {S.dim}, expected {dim}")
     if isinstance(S, Ball):  # the Ball constructor guarantees a finite centre and radius >= 0
         return
     if S.is_empty():
-        raise ValueError(f"argument {name}: polytope is empty (not compact non-empty)")
+        raise ArgumentError(f"argument {name}: polytope is empty (not compact non-empty)")
     if not S.is_bounded():
         lo, hi = S.bounds()
         where = [f"{sign}e_{i}" for i in range(S.dim)
                  for sign, bound in (("+", hi[i]), ("-", -lo[i])) if not np.isfinite(bound)]
         direction = f" in direction(s) {', '.join(where)}" if where else ""
-        raise ValueError(
+        raise ArgumentError(
             f"argument {name}: polytope is unbounded{direction} (U and W must be compact, Eq. (1))"
         )
 
@@ -195,13 +199,13 @@ def set_extreme_points(S: SetLike) -> np.ndarray:
     S = as_set(S)
     if isinstance(S, Polytope):
         return np.asarray(S.vertices(), dtype=float)
-    raise TypeError("a ball has no finite set of extreme points; use set_support_points")
+    raise ArgumentTypeError("a ball has no finite set of extreme points; use set_support_points")
 
 
 def _directions(S: Polytope | Ball, dirs: Any) -> np.ndarray:
     D = np.atleast_2d(np.asarray(dirs, dtype=float))
     if D.ndim != 2 or D.shape[1] != S.dim:
-        raise ValueError(
+        raise ArgumentError(
             f"argument dirs: expected directions of shape (k, {S.dim}), got {np.shape(dirs)}"
         )
     return D
@@ -310,7 +314,7 @@ def set_contains(S: SetLike, points: Any, tol: float | None = None) -> np.ndarra
     S = as_set(S, "S", unions=True)
     P = np.asarray(points, dtype=float)
     if P.ndim == 0 or P.shape[-1] != S.dim:
-        raise ValueError(f"argument points: expected shape (..., {S.dim}), got {P.shape}")
+        raise ArgumentError(f"argument points: expected shape (..., {S.dim}), got {P.shape}")
     if tol is None:
         return np.asarray(S.contains(P))
     pieces = S.pieces if isinstance(S, PolytopeUnion) else (S,)
@@ -403,7 +407,7 @@ def sample_set(S: SetLike, n: int, rng: np.random.Generator, kind: str = "unifor
         V = S.vertices()
         return V[rng.integers(0, V.shape[0], size=n)]
     if kind != "uniform":
-        raise ValueError(f"argument kind: expected 'uniform' or 'extreme', got {kind!r}")
+        raise ArgumentError(f"argument kind: expected 'uniform' or 'extreme', got {kind!r}")
     if isinstance(S, Ball):
         return S.sample(n, rng)
     lo, hi = S.bounds()

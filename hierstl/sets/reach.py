@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._validation import as_matrix, as_vector, integer_at_least
-from hierstl.errors import ConvergenceError
+from hierstl.errors import ArgumentError, ArgumentTypeError, ConvergenceError
 
 from . import _polytope_construction as construction
 from .affine import AffineDynamics
@@ -103,34 +103,36 @@ class Predecessor:
         A = as_matrix(self.A, "Pre: A")
         n = A.shape[0]
         if A.shape != (n, n):
-            raise ValueError(f"Pre: A must be square, got shape {A.shape}")
+            raise ArgumentError(f"Pre: A must be square, got shape {A.shape}")
         if not isinstance(self.U, Polytope | Ball):
-            raise TypeError(f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}")
+            raise ArgumentTypeError(
+                f"Pre: U must be a Polytope or Ball, got {type(self.U).__name__}"
+            )
         m = self.U.dim
         B = as_matrix(self.B, "Pre: B", rows=n)
         if B.shape[1] != m:
-            raise ValueError(
+            raise ArgumentError(
                 f"Pre: U has dimension {m} but B has shape {B.shape} ({B.shape[1]} inputs)"
             )
         c = np.zeros(n) if self.c is None else as_vector(self.c, "Pre: c", n)
         E = None
         if self.W is not None:
             if not isinstance(self.W, Polytope | Ball):
-                raise TypeError(
+                raise ArgumentTypeError(
                     f"Pre: W must be a Polytope, Ball or None, got {type(self.W).__name__}"
                 )
             q = self.W.dim
             E = np.eye(n) if self.E is None else as_matrix(self.E, "Pre: E", rows=n, cols=q)
             if self.E is None and q != n:
-                raise ValueError(f"Pre: W has dimension {q} but the state has {n}; give E")
+                raise ArgumentError(f"Pre: W has dimension {q} but the state has {n}; give E")
         elif self.E is not None:
             E = as_matrix(self.E, "Pre: E", rows=n)
         P = self.nonlinearity_bound
         if P is not None:
             if not isinstance(P, Polytope) or P.dim != n:
-                raise ValueError(f"Pre: nonlinearity_bound must be a Polytope of dimension {n}")
+                raise ArgumentError(f"Pre: nonlinearity_bound must be a Polytope of dimension {n}")
             if not P.is_bounded() or P.is_empty():
-                raise ValueError("Pre: nonlinearity_bound must be a nonempty bounded polytope")
+                raise ArgumentError("Pre: nonlinearity_bound must be a nonempty bounded polytope")
         for name, val in (("A", A), ("B", B), ("E", E), ("c", c)):
             object.__setattr__(self, name, val)
 
@@ -153,7 +155,7 @@ class Predecessor:
             disturbed = not wz
             flags.append(flip(self.W.approximation))
             if isinstance(self.W, Polytope) and self.W.is_empty():
-                raise ValueError("Pre: W is empty (then ∀w is vacuous); use W=None for W = {0}")
+                raise ArgumentError("Pre: W is empty (then ∀w is vacuous); use W=None for W = {0}")
         if P is not None:
             disturbed = True
             flags.append(combine(flip(P.approximation), Approximation.INNER))
@@ -189,7 +191,7 @@ class Predecessor:
             As the constructor (e.g. a ball-shaped nonlinearity bound).
         """
         if not isinstance(dynamics, AffineDynamics):
-            raise TypeError(f"Pre: dynamics must be an AffineDynamics, got "
+            raise ArgumentTypeError(f"Pre: dynamics must be an AffineDynamics, got "
                             f"{type(dynamics).__name__}")
         return cls(dynamics.A, dynamics.B, U, W, dynamics.E if W is not None else None,
                    dynamics.c, dynamics.nonlinearity_bound, ball_facets)
@@ -310,13 +312,13 @@ class Predecessor:
             If the target is of an unsupported type (or a Ball without the closed form).
         """
         if method not in ("auto", "lifted"):
-            raise ValueError(f"Pre: unknown method {method!r}")
+            raise ArgumentError(f"Pre: unknown method {method!r}")
         if target.dim != self.dim:
-            raise ValueError(f"Pre: target has dimension {target.dim}, the state has {self.dim}")
+            raise ArgumentError(f"Pre: target has dimension {target.dim}, the state has {self.dim}")
         if isinstance(target, Ball):
             return self._ball_pre(target)
         if not isinstance(target, Polytope | PolytopeUnion):
-            raise TypeError(f"Pre: unsupported target {type(target).__name__}")
+            raise ArgumentTypeError(f"Pre: unsupported target {type(target).__name__}")
         eroded = self.erode(target, union_method)
         base = combine(eroded.approximation, self.approximation)
         if isinstance(eroded, PolytopeUnion):
@@ -346,14 +348,14 @@ class Predecessor:
 
     def _ball_pre(self, target: Ball) -> Ball | Polytope:
         if self.nonlinearity_bound is not None or not isinstance(self.U, Ball):
-            raise TypeError(
+            raise ArgumentTypeError(
                 "Pre: a Ball target needs a Ball U and no nonlinearity; "
                 "approximate the target by a polytope otherwise"
             )
         a = _scaled_orthogonal(self.A)
         b = _scaled_orthogonal(self.B)
         if a is None or b is None or a == 0.0:
-            raise TypeError(
+            raise ArgumentTypeError(
                 "Pre: a Ball target needs A and B to be invertible scaled orthogonal "
                 "matrices (then Pre of a ball is a ball)"
             )
@@ -362,10 +364,12 @@ class Predecessor:
         flag = combine(target.approximation, self.U.approximation)
         if self.W is not None:
             if not isinstance(self.W, Ball):
-                raise TypeError("Pre: a Ball target needs W to be a Ball or None")
+                raise ArgumentTypeError("Pre: a Ball target needs W to be a Ball or None")
             e = _scaled_orthogonal(self.E)
             if e is None:
-                raise TypeError("Pre: a Ball target needs E to be a scaled orthogonal matrix")
+                raise ArgumentTypeError(
+                    "Pre: a Ball target needs E to be a scaled orthogonal matrix"
+                )
             r -= e * self.W.radius
             shift = shift + self.E @ self.W.center
             flag = combine(flag, flip(self.W.approximation))
@@ -424,9 +428,10 @@ def _operator(pre: Any, who: str) -> Predecessor:
     if isinstance(pre, Predecessor):
         return pre
     if isinstance(pre, AffineDynamics):
-        raise TypeError(f"{who}: give the operator, Predecessor.from_dynamics(dynamics, U, W), "
-                        "not the bare dynamics (the sets U and W belong to it)")
-    raise TypeError(f"{who}: pre must be a Predecessor, got {type(pre).__name__}")
+        raise ArgumentTypeError(
+            f"{who}: give the operator, Predecessor.from_dynamics(dynamics, U, W), "
+            "not the bare dynamics (the sets U and W belong to it)")
+    raise ArgumentTypeError(f"{who}: pre must be a Predecessor, got {type(pre).__name__}")
 
 
 def backward_reachable_tube(
@@ -511,12 +516,14 @@ def _tube_arguments(target: Any, steps: Any, pre: Any, constraint: Any) -> tuple
     """The checked ``steps`` and operator of :func:`backward_reachable_tube`."""
     steps = integer_at_least(steps, "backward_reachable_tube: steps", 0)
     if not isinstance(target, Polytope | PolytopeUnion):
-        raise TypeError("backward_reachable_tube: target must be a Polytope or PolytopeUnion")
+        raise ArgumentTypeError(
+            "backward_reachable_tube: target must be a Polytope or PolytopeUnion"
+        )
     if constraint is not None and constraint.dim != target.dim:
-        raise ValueError("backward_reachable_tube: constraint and target dimensions differ")
+        raise ArgumentError("backward_reachable_tube: constraint and target dimensions differ")
     pre = _operator(pre, "backward_reachable_tube")
     if pre.dim != target.dim:
-        raise ValueError(f"backward_reachable_tube: target has dimension {target.dim}, the "
+        raise ArgumentError(f"backward_reachable_tube: target has dimension {target.dim}, the "
                          f"state has {pre.dim}")
     return steps, pre
 
@@ -629,9 +636,11 @@ def maximal_controlled_invariant(
         After ``max_iter`` iterations without convergence (the message gives the last gap).
     """
     if not isinstance(S, Polytope | PolytopeUnion):
-        raise TypeError("maximal_controlled_invariant: S must be a Polytope or PolytopeUnion")
+        raise ArgumentTypeError(
+            "maximal_controlled_invariant: S must be a Polytope or PolytopeUnion"
+        )
     if tol < 0:
-        raise ValueError(f"maximal_controlled_invariant: tol must be >= 0, got {tol}")
+        raise ArgumentError(f"maximal_controlled_invariant: tol must be >= 0, got {tol}")
     pre = _operator(pre, "maximal_controlled_invariant")
     Z: SetLike = S
     gap = np.nan

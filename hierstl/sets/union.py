@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._validation import integer_at_least, same_dimension
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from . import _planar
 from . import _polytope_construction as construction
@@ -46,22 +47,24 @@ class PolytopeUnion:
         pieces = tuple(self.pieces) if not isinstance(self.pieces, Polytope) else (self.pieces,)
         for i, p in enumerate(pieces):
             if not isinstance(p, Polytope):
-                raise TypeError(f"PolytopeUnion: piece {i} is a {type(p).__name__}, not a Polytope")
+                raise ArgumentTypeError(
+                    f"PolytopeUnion: piece {i} is a {type(p).__name__}, not a Polytope"
+                )
         dims = {p.dim for p in pieces}
         if self.dim is not None:
             dims.add(int(self.dim))
         if not dims:
-            raise ValueError("PolytopeUnion: an empty union needs dim")
+            raise ArgumentError("PolytopeUnion: an empty union needs dim")
         if len(dims) > 1:
             bad = next(i for i, p in enumerate(pieces) if p.dim != pieces[0].dim)
-            raise ValueError(
+            raise ArgumentError(
                 f"PolytopeUnion: piece {bad} has dimension {pieces[bad].dim}, "
                 f"piece 0 has {pieces[0].dim}"
             )
         flag = combine(p.approximation for p in pieces)
         if self.approximation is not None:
             if not isinstance(self.approximation, Approximation):
-                raise TypeError("PolytopeUnion: approximation must be an Approximation")
+                raise ArgumentTypeError("PolytopeUnion: approximation must be an Approximation")
             flag = combine(flag, self.approximation)
         object.__setattr__(self, "pieces", pieces)
         object.__setattr__(self, "dim", dims.pop())
@@ -99,7 +102,7 @@ class PolytopeUnion:
                 pieces.append(s)
                 flags.append(s.approximation)
             else:
-                raise TypeError(f"PolytopeUnion.of: unsupported {type(s).__name__}")
+                raise ArgumentTypeError(f"PolytopeUnion.of: unsupported {type(s).__name__}")
         return cls(tuple(pieces), dim, combine(flags))
 
     def __repr__(self) -> str:
@@ -284,7 +287,7 @@ class PolytopeUnion:
         """
         same_dimension(other, self.dim, "pontryagin_difference")
         if method not in ("auto", "pieces", "complement"):
-            raise ValueError(f"pontryagin_difference: unknown method {method!r}")
+            raise ArgumentError(f"pontryagin_difference: unknown method {method!r}")
         base = combine(self.approximation, flip(other.approximation))
         U = self.simplify()
         pieces = [p for p in U.pieces if not p.is_empty()]
@@ -428,10 +431,10 @@ class PolytopeUnion:
         n = integer_at_least(n, "sample: n", 0)
         rng = np.random.default_rng(rng)
         if self.is_empty():
-            raise ValueError("sample: the union is empty")
+            raise ArgumentError("sample: the union is empty")
         lo, hi = self.bounds()
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-            raise ValueError("sample: the union is unbounded")
+            raise ArgumentError("sample: the union is unbounded")
         box_vol = float(np.prod(hi - lo))
         ratio = self.volume() / box_vol if box_vol > 0 else 0.0
         return metric.rejection_sample(self.contains, lo, hi, ratio, n, rng)
@@ -444,7 +447,7 @@ class PolytopeUnion:
         p = points_argument(points, "closest_point: points", self.dim, finite=True)
         pieces = [q for q in self.pieces if not q.is_empty()]
         if not pieces:
-            raise ValueError("closest_point: the union is empty")
+            raise ArgumentError("closest_point: the union is empty")
         P = p.reshape(-1, self.dim)
         cands = np.stack([q.closest_point(P) for q in pieces])  # (k, m, n)
         d = np.linalg.norm(cands - P[None], axis=2)
