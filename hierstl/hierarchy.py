@@ -22,8 +22,15 @@ from typing import Any
 import numpy as np
 
 from hierstl._html import html_notes, html_table, html_title
-from hierstl._validation import positive_precision
-from hierstl.errors import NotSatisfiableError
+from hierstl._validation import (
+    as_float_array,
+    as_vector,
+    check_finite,
+    check_memory,
+    integer_at_least,
+    positive_precision,
+)
+from hierstl.errors import ArgumentError, ArgumentTypeError, NotSatisfiableError
 from hierstl.interface import AffineInterface
 from hierstl.sets import Approximation, Ball, PolytopeUnion, combine
 from hierstl.sets.queries import set_contains
@@ -34,6 +41,7 @@ from hierstl.simulation import (
     validate_disturbances,
 )
 from hierstl.stl import Formula
+from hierstl.systems import AbstractSystem
 from hierstl.ttlt import TTLT, construct_abstract, explain_unsatisfiable
 from hierstl.ttlt.explain import contains_point, is_empty_set
 from hierstl.ttlt.online import OnlineSynthesizer, Progress, StepInfo
@@ -85,8 +93,12 @@ def initialize(abstract: Any, formula: Any, eps: float, *, z0: Any = None,
         The root set is empty, or ``z0`` lies outside it.
     """
     eps = _checked_eps(eps, "initialize")
+    if not isinstance(abstract, AbstractSystem):
+        raise ArgumentTypeError(f"initialize: argument abstract must be an AbstractSystem, got "
+                                f"{type(abstract).__name__}")
     if not isinstance(formula, Formula):
-        raise TypeError(f"initialize: argument formula must be an STL Formula (hierstl.stl.parse "
+        raise ArgumentTypeError(
+            f"initialize: argument formula must be an STL Formula (hierstl.stl.parse "
                         f"a text first), got {type(formula).__name__} {formula!r}")
     tree = replace(construct_abstract(abstract, formula.tighten(eps), **construct_kw), eps=eps)
     root = tree.root.at(0)
@@ -95,10 +107,7 @@ def initialize(abstract: Any, formula: Any, eps: float, *, z0: Any = None,
             f"initialize: infeasible (Algorithm 1): the satisfiable set of {tree.root.label!r} "
             f"is empty: {explain_unsatisfiable(tree)}")
     if z0 is not None:
-        z = np.asarray(z0, float).reshape(-1)
-        if z.shape != (tree.plan.model.n_x,) or not np.all(np.isfinite(z)):
-            raise ValueError(f"initialize: argument z0 must be a finite vector of length "
-                             f"{tree.plan.model.n_x}, got {np.asarray(z0).tolist()}")
+        z = as_vector(z0, "initialize: argument z0", tree.plan.model.n_x)
         if not contains_point(root, z):
             raise NotSatisfiableError(
                 f"initialize: infeasible (Algorithm 1): z0 = {z.tolist()} is outside the "
@@ -135,7 +144,7 @@ def hierarchical_initial_set(tree: TTLT, eps: float, ball_facets: int = 64) -> P
     plan = tree.plan
     C = np.asarray(plan.model.C)
     if tree.system != "abstract" or C.shape[0] != C.shape[1] or not np.allclose(C, np.eye(len(C))):
-        raise ValueError("hierarchical_initial_set: needs the tree of Σ′ with κ = identity "
+        raise ArgumentError("hierarchical_initial_set: needs the tree of Σ′ with κ = identity "
                          "(then h = identity is assumed for Σ as well)")
     eps = _checked_eps(eps, "hierarchical_initial_set")
     S = tree.satisfiable_set()
@@ -173,7 +182,7 @@ class HierarchicalController:
 
     def __post_init__(self) -> None:
         if self.tree.system != "abstract":
-            raise ValueError("HierarchicalController: the tree must be built on the abstract "
+            raise ArgumentError("HierarchicalController: the tree must be built on the abstract "
                              "system (initialize)")
         self.synthesizer = OnlineSynthesizer(self.tree, rule=self.rule, gain=self.gain,
                                              max_step=self.max_step)
@@ -510,11 +519,11 @@ def event_times(
     """
     y = np.asarray(y, dtype=float)
     if y.ndim != 3:
-        raise ValueError(f"event_times: y must have shape (B, T, n_y), got {y.shape}")
+        raise ArgumentError(f"event_times: y must have shape (B, T, n_y), got {y.shape}")
     B, T, _ = y.shape
     times = np.asarray(times, dtype=float).reshape(-1)
     if times.shape != (T,):
-        raise ValueError(f"event_times: times must have shape ({T},) to match y, got "
+        raise ArgumentError(f"event_times: times must have shape ({T},) to match y, got "
                          f"{times.shape}")
     padded = np.append(times, np.nan)  # index T: the trace ends inside
     enter: dict[str, np.ndarray] = {}
@@ -585,6 +594,7 @@ def closed_loop(
     """
     eps, n_steps, z0 = _closed_loop_arguments(ctrl, z0, n_steps, eps, formula,
                                               check_disturbances)
+    _check_runs(ctrl, x0, n_runs, n_steps, disturbances, regions)
     conc = ctrl.concrete
     arun, f_eps = _abstract_run(ctrl, z0, n_steps, eps, formula)
     w, w_ok = _closed_loop_disturbances(conc, disturbances, check_disturbances, n_runs, n_steps,
@@ -605,25 +615,46 @@ def _checked_eps(eps: Any, where: str) -> float:
 def _closed_loop_arguments(ctrl: HierarchicalController, z0: Any, n_steps: Any, eps: Any,
                            formula: Any, check_disturbances: Any) -> tuple[float, int, np.ndarray]:
     """The checked ``eps``, ``n_steps`` and ``z0`` of :func:`closed_loop`."""
-    if check_disturbances not in ("raise", "flag"):
-        raise ValueError("closed_loop: check_disturbances must be 'raise' or 'flag'")
+    if not isinstance(ctrl, HierarchicalController):
+        raise ArgumentTypeError(f"closed_loop: argument ctrl must be a HierarchicalController, "
+                                f"got {type(ctrl).__name__}")
+    if not isinstance(check_disturbances, str) or check_disturbances not in ("raise", "flag"):
+        raise ArgumentError(f"closed_loop: argument check_disturbances must be 'raise' or "
+                            f"'flag', got {check_disturbances!r}")
     eps = _checked_eps(eps, "closed_loop")
     if not isinstance(formula, Formula):
-        raise TypeError(f"closed_loop: argument formula must be an STL Formula, got "
-                        f"{type(formula).__name__}")
-    if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer):
-        raise TypeError(f"closed_loop: argument n_steps must be an integer, got {n_steps!r}")
-    n_steps = int(n_steps)
-    if n_steps < 1:
-        raise ValueError(f"closed_loop: n_steps must be >= 1, got {n_steps}")
-    n_z = ctrl.abstract.n_z
-    z0 = np.asarray(z0, float).reshape(-1)
-    if z0.shape != (n_z,):
-        raise ValueError(f"closed_loop: z0 must have shape ({n_z},), got {z0.shape}")
-    if not np.all(np.isfinite(z0)):
-        raise ValueError(f"closed_loop: argument z0 = {z0.tolist()} has a non-finite entry at "
-                         f"position {int(np.argmin(np.isfinite(z0)))}")
+        raise ArgumentTypeError(f"closed_loop: argument formula must be an STL Formula, got "
+                                f"{type(formula).__name__}")
+    n_steps = integer_at_least(n_steps, "closed_loop: argument n_steps", 1)
+    z0 = as_vector(z0, "closed_loop: argument z0", ctrl.abstract.n_z)
     return eps, n_steps, z0
+
+
+def _check_runs(ctrl: HierarchicalController, x0: Any, n_runs: Any, n_steps: int,
+                disturbances: Any, regions: Any) -> None:
+    """Refuse bad ``x0``, ``n_runs``, ``disturbances`` and ``regions`` of :func:`closed_loop`,
+    and a number of runs whose arrays would not fit in memory, before anything runs."""
+    conc = ctrl.concrete
+    if x0 is not None:
+        x = as_float_array(x0, "closed_loop: argument x0")
+        if x.ndim not in (1, 2) or x.shape[-1] != conc.n_x:
+            raise ArgumentError(f"closed_loop: argument x0 must have shape ({conc.n_x},) or "
+                                f"(B, {conc.n_x}), got {x.shape}")
+        check_finite(x, "closed_loop: argument x0")
+    if isinstance(disturbances, str):
+        runs = integer_at_least(n_runs, "closed_loop: argument n_runs", 1)
+    else:
+        w = as_float_array(disturbances, "closed_loop: argument disturbances")
+        if w.ndim not in (2, 3):
+            raise ArgumentError(f"closed_loop: argument disturbances must have shape "
+                                f"(n_steps, n_w) or (B, n_steps, n_w), got {w.shape}")
+        runs = w.shape[0] if w.ndim == 3 else 1
+    per_run = (n_steps + 1) * (2 * conc.n_x + conc.n_u + conc.n_w + 2 * conc.n_y + 4)
+    check_memory(8.0 * runs * per_run, "closed_loop: argument n_runs",
+                 f"{runs} runs of {n_steps} steps")
+    if regions is not None and not isinstance(regions, dict):
+        raise ArgumentTypeError(f"closed_loop: argument regions must be a dict name -> set, got "
+                                f"{type(regions).__name__}")
 
 
 def _abstract_run(ctrl: HierarchicalController, z0: np.ndarray, n_steps: int, eps: float,
@@ -669,7 +700,7 @@ def _closed_loop_disturbances(conc: Any, disturbances: Any, check_disturbances: 
         w = validate_disturbances(conc.W, w_raw, w_raw.shape[0], n_steps)[:, :n_steps]
         return w, np.ones(w.shape[:2], bool)
     if w_raw.ndim != 3 or w_raw.shape[1] < n_steps or w_raw.shape[2] != conc.n_w:
-        raise ValueError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
+        raise ArgumentError(f"closed_loop: disturbances must have shape (B, {n_steps}, "
                          f"{conc.n_w}), got {w_raw.shape}")
     w = w_raw[:, :n_steps]
     return w, set_contains(conc.W, w, 1e-9)
@@ -681,18 +712,18 @@ def _initial_states(ctrl: HierarchicalController, x0: Any, z0: np.ndarray, B: in
     conc, abst = ctrl.concrete, ctrl.abstract
     if x0 is None:
         if conc.n_x != abst.n_z:
-            raise ValueError("closed_loop: x0 is required when n_x != n_z")
+            raise ArgumentError("closed_loop: x0 is required when n_x != n_z")
         x0a = np.broadcast_to(z0, (B, conc.n_x)).copy()
     else:
         x0a = np.asarray(x0, float)
         x0a = np.broadcast_to(x0a, (B, conc.n_x)).copy() if x0a.ndim == 1 else x0a
         if x0a.shape != (B, conc.n_x):
-            raise ValueError(f"closed_loop: x0 must have shape ({conc.n_x},) or ({B}, "
+            raise ArgumentError(f"closed_loop: x0 must have shape ({conc.n_x},) or ({B}, "
                              f"{conc.n_x}), got {x0a.shape}")
     e0 = np.linalg.norm(conc.h(x0a) - abst.kappa(z0), axis=-1)
     if np.any(e0 > eps + 1e-12):
         r = int(np.argmax(e0 > eps + 1e-12))
-        raise ValueError(f"closed_loop: (x0, z0) not in X0 for run {r}: ||h(x0) - kappa(z0)|| = "
+        raise ArgumentError(f"closed_loop: (x0, z0) not in X0 for run {r}: ||h(x0) - kappa(z0)|| = "
                          f"{e0[r]:.4g} > eps = {eps:g}")
     return x0a
 

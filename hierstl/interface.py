@@ -27,6 +27,7 @@ from hierstl._validation import (
     integer_at_least,
     readonly,
 )
+from hierstl.errors import ArgumentError, ArgumentTypeError
 from hierstl.simulation import AbstractTrajectory, Trajectory, checked_input, initial_batch
 from hierstl.systems import AbstractSystem, ConcreteSystem
 
@@ -77,7 +78,7 @@ class ControlInterface:
 
     def __post_init__(self) -> None:
         if not callable(self.fn):
-            raise TypeError("argument fn: expected a callable u_v(v, x, z)")
+            raise ArgumentTypeError("argument fn: expected a callable u_v(v, x, z)")
         for nm in ("n_v", "n_x", "n_z", "n_u"):
             object.__setattr__(self, nm, integer_at_least(getattr(self, nm), f"argument {nm}", 1))
 
@@ -192,12 +193,12 @@ def paper_interface(K: Any, dim: int | None = None) -> AffineInterface:
     Karr = np.asarray(K, dtype=float)
     if Karr.ndim == 0:
         if dim is None:
-            raise ValueError("argument dim: required when K is a scalar (K·I of which size?)")
+            raise ArgumentError("argument dim: required when K is a scalar (K·I of which size?)")
         Karr = float(Karr) * np.eye(integer_at_least(dim, "argument dim", 1))
     Km = as_matrix(Karr, "argument K")
     n = Km.shape[1]
     if Km.shape != (n, n):
-        raise ValueError(
+        raise ArgumentError(
             f"argument K: u = v − K(x − z) needs a square gain (n_u = n_v = n_x = n_z), got "
             f"shape {Km.shape}"
         )
@@ -226,19 +227,19 @@ def check_interface_dims(
         If a dimension disagrees (named) or Σ and Σ′ have different output spaces.
     """
     if not isinstance(interface, ControlInterface | AffineInterface):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"argument interface: expected a ControlInterface or AffineInterface, got "
             f"{type(interface).__name__}"
         )
     want = {"n_v": abstract.n_v, "n_x": concrete.n_x, "n_z": abstract.n_z, "n_u": concrete.n_u}
     for nm, val in want.items():
         if getattr(interface, nm) != val:
-            raise ValueError(
+            raise ArgumentError(
                 f"argument interface: {nm} = {getattr(interface, nm)} but the system pair needs "
                 f"{nm} = {val}"
             )
     if concrete.n_y != abstract.n_y:
-        raise ValueError(
+        raise ArgumentError(
             f"arguments concrete/abstract: output dimensions differ ({concrete.n_y} vs "
             f"{abstract.n_y}); Σ and Σ′ must share the output space"
         )
@@ -330,13 +331,13 @@ def simulate_closed_loop(
     """
     check_interface_dims(interface, concrete, abstract)
     if callable(v):
-        raise TypeError(
+        raise ArgumentTypeError(
             "argument v: give the abstract inputs as an array; for feedback laws on z run "
             "AbstractSystem.simulate first and pass its v"
         )
     v_arr = as_batch(v, "argument v", abstract.n_v)
     if v_arr.ndim not in (2, 3) or v_arr.shape[-2] == 0:
-        raise ValueError(
+        raise ArgumentError(
             f"argument v: expected shape (T, {abstract.n_v}) or (runs, T, {abstract.n_v}) with "
             f"T >= 1 steps, got {v_arr.shape}"
         )

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._validation import as_batch, call_map, integer_at_least, make_rng
+from hierstl.errors import ArgumentError, ArgumentTypeError
 from hierstl.sets.queries import SetLike, sample_set, set_contains, set_dimension
 
 __all__ = [
@@ -68,10 +69,10 @@ def sample_disturbances(
     dim = set_dimension(W, "W")
     if kind == "zero":
         if not bool(set_contains(W, np.zeros(dim))):
-            raise ValueError("disturbance model 'zero': w = 0 is not in W")
+            raise ArgumentError("disturbance model 'zero': w = 0 is not in W")
         return np.zeros((n_runs, n_steps, dim))
     if kind not in DISTURBANCE_KINDS:
-        raise ValueError(f"argument kind: expected one of {DISTURBANCE_KINDS}, got {kind!r}")
+        raise ArgumentError(f"argument kind: expected one of {DISTURBANCE_KINDS}, got {kind!r}")
     return sample_set(W, n_runs * n_steps, make_rng(seed), kind).reshape(n_runs, n_steps, dim)
 
 
@@ -110,20 +111,20 @@ def validate_disturbances(
     if a.ndim == 2:
         a = np.broadcast_to(a, (n_runs or 1, *a.shape))
     if a.ndim != 3:
-        raise ValueError(
+        raise ArgumentError(
             f"argument disturbances: expected shape (steps, {dim}) or (runs, steps, {dim}), "
             f"got {a.shape}"
         )
     if n_steps is not None and a.shape[1] < n_steps:
-        raise ValueError(
+        raise ArgumentError(
             f"argument disturbances: {a.shape[1]} steps supplied, {n_steps} needed"
         )
     if n_runs is not None and a.shape[0] != n_runs:
-        raise ValueError(f"argument disturbances: {a.shape[0]} runs supplied, {n_runs} needed")
+        raise ArgumentError(f"argument disturbances: {a.shape[0]} runs supplied, {n_runs} needed")
     inside = set_contains(W, a, tol)
     if not np.all(inside):
         r, k = (int(i) for i in np.argwhere(~inside)[0])
-        raise ValueError(
+        raise ArgumentError(
             f"argument disturbances: w at run {r}, step {k} = {a[r, k].tolist()} is not in W"
         )
     return a
@@ -218,11 +219,11 @@ def initial_batch(name: str, x0: Any, dim: int, n_runs: int | None) -> np.ndarra
     if x0.ndim == 1:
         x0 = np.broadcast_to(x0, (n_runs or 1, dim))
     if x0.ndim != 2:
-        raise ValueError(
+        raise ArgumentError(
             f"argument {name}: expected shape ({dim},) or (runs, {dim}), got {x0.shape}"
         )
     if n_runs is not None and x0.shape[0] != n_runs:
-        raise ValueError(f"argument {name}: {x0.shape[0]} runs given, n_runs = {n_runs}")
+        raise ArgumentError(f"argument {name}: {x0.shape[0]} runs given, n_runs = {n_runs}")
     return np.array(x0)
 
 
@@ -260,15 +261,15 @@ def checked_input(raw: Any, who: str, shape: tuple[int, ...], *, where: str = ""
     try:
         out = np.asarray(raw, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise TypeError(
+        raise ArgumentTypeError(
             f"{who} returned {type(raw).__name__}{where}, not a numeric array"
         ) from exc
     if shared and out.shape == shape[-1:]:
         out = np.broadcast_to(out, shape)
     if out.shape != shape:
-        raise ValueError(f"{who} returned shape {out.shape}{where}, expected {shape}{hint}")
+        raise ArgumentError(f"{who} returned shape {out.shape}{where}, expected {shape}{hint}")
     if not np.all(np.isfinite(out)):
-        raise ValueError(f"{who} returned a non-finite input{where}")
+        raise ArgumentError(f"{who} returned a non-finite input{where}")
     return out
 
 
@@ -311,7 +312,7 @@ def input_provider(
     if a.ndim == 2:
         a = np.broadcast_to(a, (n_runs, *a.shape))
     if a.ndim != 3 or a.shape[0] != n_runs or a.shape[1] < n_steps:
-        raise ValueError(
+        raise ArgumentError(
             f"argument {name}: expected shape ({n_steps}, {dim}) or ({n_runs}, {n_steps}, {dim}), "
             f"got {np.shape(inputs)}"
         )
@@ -355,7 +356,7 @@ def check_input_policy(on_input_violation: str) -> None:
         For any other value.
     """
     if on_input_violation not in ("raise", "record"):
-        raise ValueError(
+        raise ArgumentError(
             f"argument on_input_violation: expected 'raise' or 'record', got {on_input_violation!r}"
         )
 
@@ -418,7 +419,7 @@ def simulate_steps(
         ok[:, k] = set_contains(input_set, u)
         if policy == "raise" and not np.all(ok[:, k]):
             r = int(np.argmin(ok[:, k]))
-            raise ValueError(
+            raise ArgumentError(
                 f"{what} at run {r}, step {k} = {u[r].tolist()} is not in {set_name} "
                 "(pass on_input_violation='record' to keep simulating and record it)"
             )
@@ -455,4 +456,4 @@ def step_at(k: int, step: Callable[..., np.ndarray], *args: np.ndarray) -> np.nd
     try:
         return step(*args)
     except ValueError as exc:
-        raise ValueError(f"simulation step {k}: {exc}") from exc
+        raise ArgumentError(f"simulation step {k}: {exc}") from exc

@@ -33,6 +33,7 @@ from hierstl._validation import (
     integer_at_least,
     readonly,
 )
+from hierstl.errors import ArgumentError, ArgumentTypeError
 from hierstl.sets.affine import AffineDynamics
 from hierstl.sets.queries import (
     SetLike,
@@ -95,12 +96,14 @@ def _check_sampling(value: Any) -> float | np.ndarray:
     a = np.asarray(value, dtype=float)
     if a.ndim == 0:
         if not np.isfinite(a) or a <= 0:
-            raise ValueError(f"argument sampling_period: expected a positive number, got {value!r}")
+            raise ArgumentError(
+                f"argument sampling_period: expected a positive number, got {value!r}"
+            )
         return float(a)
     if a.ndim != 1 or a.size < 2 or a[0] != 0.0 or np.any(np.diff(a) <= 0) or not np.all(
         np.isfinite(a)
     ):
-        raise ValueError(
+        raise ArgumentError(
             "argument sampling_period: a times array must be 1-D, start at τ_0 = 0 and be strictly "
             "increasing (τ(k) < τ(k+1))"
         )
@@ -130,7 +133,7 @@ def _sampling_times(self: Any, n_steps: int) -> np.ndarray:
     if isinstance(sampling, float):
         return sampling * np.arange(n_steps + 1, dtype=float)
     if n_steps + 1 > sampling.shape[0]:
-        raise ValueError(
+        raise ArgumentError(
             f"times array has {sampling.shape[0]} samples, {n_steps + 1} needed for {n_steps} steps"
         )
     return np.array(sampling[: n_steps + 1])
@@ -175,7 +178,7 @@ class ConcreteSystem:
         for nm in ("n_x", "n_u", "n_w", "n_y"):
             object.__setattr__(self, nm, integer_at_least(getattr(self, nm), f"argument {nm}", 1))
         if not callable(self.f) or not callable(self.h):
-            raise TypeError("arguments f and h: expected batched callables")
+            raise ArgumentTypeError("arguments f and h: expected batched callables")
         for nm, dim in (("U", self.n_u), ("W", self.n_w)):
             object.__setattr__(self, nm, as_set(getattr(self, nm), nm))
             check_compact_set(getattr(self, nm), nm, dim)
@@ -183,7 +186,7 @@ class ConcreteSystem:
         if self.affine is not None:
             a = self.affine
             if (a.n_x, a.n_u, a.n_w, a.n_y) != (self.n_x, self.n_u, self.n_w, self.n_y):
-                raise ValueError("argument affine: dimensions disagree with n_x, n_u, n_w, n_y")
+                raise ArgumentError("argument affine: dimensions disagree with n_x, n_u, n_w, n_y")
         probe = (np.zeros((2, self.n_x)), np.zeros((2, self.n_u)), np.zeros((2, self.n_w)))
         _probe_map("f", self.f, probe, self.n_x)
         _probe_map("h", self.h, probe[:1], self.n_y)
@@ -213,7 +216,7 @@ class ConcreteSystem:
             If ``dyn`` is not an AffineDynamics.
         """
         if not isinstance(dyn, AffineDynamics):
-            raise TypeError("argument dyn: expected an AffineDynamics")
+            raise ArgumentTypeError("argument dyn: expected an AffineDynamics")
         return cls(
             f=dyn.step, h=dyn.output, U=U, W=W, n_x=dyn.n_x, n_u=dyn.n_u, n_w=dyn.n_w,
             n_y=dyn.n_y, sampling_period=sampling_period, affine=dyn,
@@ -362,16 +365,16 @@ class AbstractSystem:
         for nm in ("n_z", "n_v", "n_y"):
             object.__setattr__(self, nm, integer_at_least(getattr(self, nm), f"argument {nm}", 1))
         if not callable(self.g) or not callable(self.kappa):
-            raise TypeError("arguments g and kappa: expected batched callables")
+            raise ArgumentTypeError("arguments g and kappa: expected batched callables")
         object.__setattr__(self, "V", as_set(self.V, "V (the abstract input set U')"))
         check_compact_set(self.V, "V (the abstract input set U')", self.n_v)
         object.__setattr__(self, "sampling_period", _check_sampling(self.sampling_period))
         if self.affine is not None:
             a = self.affine
             if (a.n_x, a.n_u, a.n_y) != (self.n_z, self.n_v, self.n_y):
-                raise ValueError("argument affine: dimensions disagree with n_z, n_v, n_y")
+                raise ArgumentError("argument affine: dimensions disagree with n_z, n_v, n_y")
             if a.nonlinearity is not None:
-                raise ValueError("argument affine: an abstract system has no nonlinearity here")
+                raise ArgumentError("argument affine: an abstract system has no nonlinearity here")
         probe = (np.zeros((2, self.n_z)), np.zeros((2, self.n_v)))
         _probe_map("g", self.g, probe, self.n_z)
         _probe_map("kappa", self.kappa, probe[:1], self.n_y)
@@ -403,9 +406,11 @@ class AbstractSystem:
             If it has a nonlinearity.
         """
         if not isinstance(dyn, AffineDynamics):
-            raise TypeError("argument dyn: expected an AffineDynamics")
+            raise ArgumentTypeError("argument dyn: expected an AffineDynamics")
         if dyn.nonlinearity is not None:
-            raise ValueError("argument dyn: the abstract system must be deterministic and affine")
+            raise ArgumentError(
+                "argument dyn: the abstract system must be deterministic and affine"
+            )
 
         def g(z: np.ndarray, v: np.ndarray) -> np.ndarray:
             return dyn.step(z, v)

@@ -42,7 +42,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from hierstl.errors import ParseError
+from hierstl.errors import ArgumentError, ArgumentTypeError, ParseError
 
 from . import syntax
 from .predicates import AffineFunction, NormBallFunction, PredicateFunction, RegionFunction
@@ -148,15 +148,15 @@ def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, synt
     if predicates is None:
         return {}
     if not isinstance(predicates, Mapping):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"predicates must be a mapping name -> region, got {type(predicates).__name__}"
         )
     out: dict[str, syntax.Formula] = {}
     for name, value in predicates.items():
         if not isinstance(name, str) or not name.isidentifier() or not name.isascii():
-            raise ValueError(f"predicates: name {name!r} is not an identifier")
+            raise ArgumentError(f"predicates: name {name!r} is not an identifier")
         if name in RESERVED or _VAR.match(name):
-            raise ValueError(f"predicates: name {name!r} is reserved in the formula syntax")
+            raise ArgumentError(f"predicates: name {name!r} is reserved in the formula syntax")
         try:
             out[name] = _resolve(name, value)
         except (TypeError, ValueError) as exc:
@@ -175,7 +175,7 @@ def _resolve(name: str, value: Any) -> syntax.Formula:
         return syntax.Atom(RegionFunction(value[0], value[1], name=name), name=name)
     if callable(value):  # the atom wraps it in a CallableFunction of the same name
         return syntax.Atom(value, name=name)
-    raise TypeError(
+    raise ArgumentTypeError(
         "expected an H-polytope (object with .A and .b), a pair (A, b), a predicate function "
         f"or a Formula, got {type(value).__name__}"
     )
@@ -584,8 +584,8 @@ def parse(text: str, predicates: Mapping[str, Any] | None = None, *,
         the column and what was expected).
     """
     if not isinstance(text, str):
-        raise TypeError(f"parse: text must be a str, got {type(text).__name__}")
+        raise ArgumentTypeError(f"parse: text must be a str, got {type(text).__name__}")
     if n_y is not None and (isinstance(n_y, bool) or not isinstance(n_y, int) or n_y < 1):
-        raise ValueError(f"parse: n_y must be a positive integer, got {n_y!r}")
+        raise ArgumentError(f"parse: n_y must be a positive integer, got {n_y!r}")
     preds = normalize_predicates(predicates)
     return syntax.to_pnf(_Parser(text, preds, n_y).parse())

@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ArgumentError, ArgumentTypeError
+
 __all__ = [
     "AffineFunction",
     "CallableFunction",
@@ -63,26 +65,26 @@ def _finite_vector(values: Any, what: str) -> tuple[float, ...]:
     try:
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be a real vector, got {values!r}") from exc
+        raise ArgumentError(f"{what} must be a real vector, got {values!r}") from exc
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:
-        raise ValueError(f"{what} must be a 1-D vector, got shape {arr.shape}")
+        raise ArgumentError(f"{what} must be a 1-D vector, got shape {arr.shape}")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
-        raise ValueError(f"{what} has a non-finite entry {arr[bad[0]]} at position {bad[0]}")
+        raise ArgumentError(f"{what} has a non-finite entry {arr[bad[0]]} at position {bad[0]}")
     return tuple(float(v) for v in arr)
 
 
 def _finite_scalar(value: Any, what: str) -> float:
     if isinstance(value, bool):
-        raise ValueError(f"{what} must be a real number, got {value!r}")
+        raise ArgumentError(f"{what} must be a real number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be a real number, got {value!r}") from exc
+        raise ArgumentError(f"{what} must be a real number, got {value!r}") from exc
     if not math.isfinite(x):
-        raise ValueError(f"{what} must be finite, got {x}")
+        raise ArgumentError(f"{what} must be finite, got {x}")
     return x
 
 
@@ -96,12 +98,14 @@ def _trim(coefficients: tuple[float, ...]) -> tuple[float, ...]:
 def _last_axis(y: np.ndarray, need: int | None, exact: bool, who: str) -> np.ndarray:
     y = np.asarray(y, dtype=float)
     if y.ndim == 0:
-        raise ValueError(f"{who}: expected an array of outputs with shape (..., n_y), got a scalar")
+        raise ArgumentError(
+            f"{who}: expected an array of outputs with shape (..., n_y), got a scalar"
+        )
     if need is not None:
         n = y.shape[-1]
         if (exact and n != need) or n < need:
             rel = "exactly" if exact else "at least"
-            raise ValueError(
+            raise ArgumentError(
                 f"{who} needs {rel} {need} output components, got arrays with n_y = {n}"
             )
     return y
@@ -142,7 +146,7 @@ class PredicateFunction:
             return
         if (self.exact_dimension and n_y != need) or n_y < need:
             rel = "exactly" if self.exact_dimension else "at least"
-            raise ValueError(
+            raise ArgumentError(
                 f"{self.describe()} needs {rel} {need} output components, the signal has {n_y}"
             )
 
@@ -367,22 +371,26 @@ class RegionFunction(PredicateFunction):
             A = np.asarray(self.A, dtype=float)
             b = np.asarray(self.b, dtype=float)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"{who}: A and b must be real arrays") from exc
+            raise ArgumentError(f"{who}: A and b must be real arrays") from exc
         if A.ndim == 1 and b.ndim == 0:
             A, b = A.reshape(1, -1), b.reshape(1)
         if A.ndim != 2 or A.shape[0] == 0 or A.shape[1] == 0:
-            raise ValueError(f"{who}: A must have shape (m, n_y) with m, n_y >= 1, got {A.shape}")
+            raise ArgumentError(
+                f"{who}: A must have shape (m, n_y) with m, n_y >= 1, got {A.shape}"
+            )
         b = b.reshape(-1) if b.ndim == 2 and 1 in b.shape else b
         if b.shape != (A.shape[0],):
-            raise ValueError(f"{who}: b must have shape ({A.shape[0]},) to match A, got {b.shape}")
+            raise ArgumentError(
+                f"{who}: b must have shape ({A.shape[0]},) to match A, got {b.shape}"
+            )
         for arr, nm in ((A, "A"), (b, "b")):
             bad = np.argwhere(~np.isfinite(arr))
             if bad.size:
-                raise ValueError(f"{who}: {nm} has a non-finite entry at {tuple(bad[0])}")
+                raise ArgumentError(f"{who}: {nm} has a non-finite entry at {tuple(bad[0])}")
         norms = np.linalg.norm(A, axis=1)
         zero = np.flatnonzero(norms == 0.0)
         if zero.size:
-            raise ValueError(f"{who}: row {zero[0]} of A is zero (no facet normal)")
+            raise ArgumentError(f"{who}: row {zero[0]} of A is zero (no facet normal)")
         object.__setattr__(self, "A", tuple(tuple(float(v) for v in row) for row in A))
         object.__setattr__(self, "b", tuple(float(v) for v in b))
         object.__setattr__(self, "_An", A / norms[:, None])
@@ -463,13 +471,15 @@ class CallableFunction(PredicateFunction):
         dimension: int | None = None,
     ) -> None:
         if not callable(fn):
-            raise TypeError(f"CallableFunction: fn must be callable, got {type(fn).__name__}")
+            raise ArgumentTypeError(
+                f"CallableFunction: fn must be callable, got {type(fn).__name__}"
+            )
         if lipschitz is not None:
             lipschitz = _finite_scalar(lipschitz, "CallableFunction lipschitz")
             if lipschitz < 0:
-                raise ValueError(f"CallableFunction lipschitz must be >= 0, got {lipschitz}")
+                raise ArgumentError(f"CallableFunction lipschitz must be >= 0, got {lipschitz}")
         if dimension is not None and (not isinstance(dimension, int) or dimension < 1):
-            raise ValueError(
+            raise ArgumentError(
                 f"CallableFunction dimension must be a positive int, got {dimension!r}"
             )
         object.__setattr__(self, "fn", fn)
@@ -489,12 +499,12 @@ class CallableFunction(PredicateFunction):
         y = _last_axis(y, self.n_y, True, self.describe())
         out = np.asarray(self.fn(y), dtype=float)
         if out.shape != y.shape[:-1]:
-            raise ValueError(
+            raise ArgumentError(
                 f"{self.describe()} returned shape {out.shape} for inputs of shape {y.shape};"
                 f" expected {y.shape[:-1]}"
             )
         if not np.all(np.isfinite(out)):
-            raise ValueError(f"{self.describe()} returned a non-finite value")
+            raise ArgumentError(f"{self.describe()} returned a non-finite value")
         return out
 
     def describe(self) -> str:

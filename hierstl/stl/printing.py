@@ -8,6 +8,8 @@ named in ``predicates``.
 
 from __future__ import annotations
 
+from hierstl.errors import ArgumentTypeError
+
 from . import syntax
 
 __all__ = ["format_formula"]
@@ -63,4 +65,4 @@ def _fmt_raw(f: syntax.Formula) -> tuple[str, int]:
             return f"!{inner}", _UNARY
         op = "F" if isinstance(f, syntax.Eventually) else "G"
         return f"{op}{f.interval} {inner}", _UNARY
-    raise TypeError(f"unknown formula node {type(f).__name__}")
+    raise ArgumentTypeError(f"unknown formula node {type(f).__name__}")

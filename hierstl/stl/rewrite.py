@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import math
 
+from hierstl.errors import ArgumentError
+
 from .syntax import Always, And, Eventually, Formula, Interval, Not, Or, Release, Until
 
 __all__ = ["simplify"]
@@ -61,7 +63,7 @@ def simplify(f: Formula, period: float | None = 1.0) -> Formula:
         applies.
     """
     if period is not None and not (isinstance(period, int | float) and period > 0):
-        raise ValueError(f"simplify: period must be a number > 0 or None, got {period!r}")
+        raise ArgumentError(f"simplify: period must be a number > 0 or None, got {period!r}")
     return _simp(f, period)
 
 

@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._memo import IdentityMemo
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from . import syntax
 
@@ -64,13 +65,13 @@ __all__ = ["robustness", "satisfied", "time_tolerance", "window_indices"]
 def _as_signal(signal: Any) -> tuple[np.ndarray, bool]:
     """Return (y of shape (B, T, n_y), batched?)."""
     if isinstance(signal, np.ndarray) and signal.dtype == object:
-        raise ValueError("signal must be a real numeric array, got dtype object")
+        raise ArgumentError("signal must be a real numeric array, got dtype object")
     try:
         y = np.asarray(signal)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"signal must be a real numeric array: {exc}") from exc
+        raise ArgumentError(f"signal must be a real numeric array: {exc}") from exc
     if y.dtype.kind not in "biuf":
-        raise ValueError(f"signal must be a real numeric array, got dtype {y.dtype}")
+        raise ArgumentError(f"signal must be a real numeric array, got dtype {y.dtype}")
     y = y.astype(float, copy=False)
     if y.ndim == 1:
         y3, batched = y[None, :, None], False
@@ -79,18 +80,18 @@ def _as_signal(signal: Any) -> tuple[np.ndarray, bool]:
     elif y.ndim == 3:
         y3, batched = y, True
     else:
-        raise ValueError(
+        raise ArgumentError(
             f"signal must have shape (T,), (T, n_y) or (B, T, n_y), got shape {y.shape}"
         )
     if y3.shape[1] == 0:
-        raise ValueError("signal has no samples (T = 0)")
+        raise ArgumentError("signal has no samples (T = 0)")
     if y3.shape[2] == 0:
-        raise ValueError("signal has no output components (n_y = 0)")
+        raise ArgumentError("signal has no output components (n_y = 0)")
     finite = np.isfinite(y3)
     if not finite.all():
         b, k, i = (int(v) for v in np.argwhere(~finite)[0])
         where = f"trajectory {b}, " if batched else ""
-        raise ValueError(
+        raise ArgumentError(
             f"signal has a non-finite value {y3[b, k, i]} at {where}time step {k}, component "
             f"y{i + 1}"
         )
@@ -103,17 +104,17 @@ def _as_times(times: Any, T: int) -> np.ndarray | None:
     try:
         t = np.asarray(times, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"times must be a real 1-D array: {exc}") from exc
+        raise ArgumentError(f"times must be a real 1-D array: {exc}") from exc
     if t.shape != (T,):
-        raise ValueError(f"times must have shape ({T},) to match the signal, got {t.shape}")
+        raise ArgumentError(f"times must have shape ({T},) to match the signal, got {t.shape}")
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
-        raise ValueError(f"times has a non-finite value {t[bad[0]]} at time step {bad[0]}")
+        raise ArgumentError(f"times has a non-finite value {t[bad[0]]} at time step {bad[0]}")
     step = np.diff(t)
     bad = np.flatnonzero(step <= 0)
     if bad.size:
         k = int(bad[0])
-        raise ValueError(
+        raise ArgumentError(
             f"times must be strictly increasing: times[{k}] = {t[k]} >= times[{k + 1}] = {t[k + 1]}"
         )
     return t
@@ -217,14 +218,14 @@ def window_indices(interval: syntax.Interval, times: Any = None, T: int | None =
     """
     if times is None:
         if T is None:
-            raise ValueError("window_indices: give times or the trace length T")
+            raise ArgumentError("window_indices: give times or the trace length T")
         if isinstance(T, bool) or not isinstance(T, int | np.integer) or T < 1:
-            raise ValueError(f"window_indices: T must be a positive integer, got {T!r}")
+            raise ArgumentError(f"window_indices: T must be a positive integer, got {T!r}")
         T = int(T)
         t = None
     else:
         if np.ndim(times) != 1:
-            raise ValueError(f"times must be a 1-D array, got shape {np.shape(times)}")
+            raise ArgumentError(f"times must be a 1-D array, got shape {np.shape(times)}")
         t = _as_times(times, len(times))
         T = t.shape[0]
     win = _window(interval, t, T, time_tolerance(t, T))
@@ -461,9 +462,11 @@ class _Evaluator:
             try:
                 v = np.asarray(f.value(self.y), dtype=float)
             except ValueError as exc:
-                raise ValueError(f"atom {f}: {exc}") from exc
+                raise ArgumentError(f"atom {f}: {exc}") from exc
             if v.shape != shape:
-                raise ValueError(f"atom {f}: predicate returned shape {v.shape}, expected {shape}")
+                raise ArgumentError(
+                    f"atom {f}: predicate returned shape {v.shape}, expected {shape}"
+                )
             if self.boolean:
                 return v > 0 if f.strict else v >= 0
             return v
@@ -483,7 +486,7 @@ class _Evaluator:
         if isinstance(f, syntax.Release):
             r1, r2 = self.neg(self.eval(f.left)), self.neg(self.eval(f.right))
             return self.neg(_until(r1, r2, self.window(f.interval), self.top, self.bottom))
-        raise TypeError(f"unknown formula node {type(f).__name__}")
+        raise ArgumentTypeError(f"unknown formula node {type(f).__name__}")
 
 
 def _fold(op, arrays: list[np.ndarray]) -> np.ndarray:
@@ -495,7 +498,7 @@ def _fold(op, arrays: list[np.ndarray]) -> np.ndarray:
 
 def _run(formula: syntax.Formula, signal: Any, times: Any, boolean: bool) -> np.ndarray:
     if not isinstance(formula, syntax.Formula):
-        raise TypeError(f"expected a Formula, got {type(formula).__name__}")
+        raise ArgumentTypeError(f"expected a Formula, got {type(formula).__name__}")
     y, batched = _as_signal(signal)
     t = _as_times(times, y.shape[1])
     n_y = y.shape[2]
@@ -503,7 +506,7 @@ def _run(formula: syntax.Formula, signal: Any, times: Any, boolean: bool) -> np.
         try:
             atom.function.check_dimension(n_y)
         except ValueError as exc:
-            raise ValueError(f"atom {atom}: {exc}") from exc
+            raise ArgumentError(f"atom {atom}: {exc}") from exc
     out = _Evaluator(y, t, boolean).eval(formula)
     out = np.array(out, dtype=bool if boolean else float, copy=True)
     return out if batched else out[0]

@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 
 from hierstl._docstrings import docstring_entries
+from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from .predicates import CallableFunction, PredicateFunction, format_number
 
@@ -85,10 +86,10 @@ STEP_TOLERANCE = 1e-9
 
 def _real(value: Any, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{what} must be a real number, got {value!r}")
+        raise ArgumentTypeError(f"{what} must be a real number, got {value!r}")
     x = float(value)
     if math.isnan(x):
-        raise ValueError(f"{what} is NaN")
+        raise ArgumentError(f"{what} is NaN")
     return x
 
 
@@ -114,12 +115,12 @@ class Interval:
         a = _real(self.a, "interval left end a")
         b = _real(self.b, "interval right end b")
         if not math.isfinite(a) or a < 0:
-            raise ValueError(f"interval left end must be finite and >= 0, got a = {a}")
+            raise ArgumentError(f"interval left end must be finite and >= 0, got a = {a}")
         if b < a:
-            raise ValueError(f"interval right end must be >= left end, got [{a}, {b}]")
+            raise ArgumentError(f"interval right end must be >= left end, got [{a}, {b}]")
         closed = bool(self.right_closed) and math.isfinite(b)
         if a == b and not closed:
-            raise ValueError(f"interval [{format_number(a)},{format_number(b)}) is empty")
+            raise ArgumentError(f"interval [{format_number(a)},{format_number(b)}) is empty")
         object.__setattr__(self, "a", a)
         object.__setattr__(self, "b", b)
         object.__setattr__(self, "right_closed", closed)
@@ -151,15 +152,15 @@ class Interval:
         if np.ndim(times_or_period) == 0:
             period = _real(times_or_period, "sampling period")
             if not (math.isfinite(period) and period > 0):
-                raise ValueError(f"sampling period must be finite and > 0, got {period}")
+                raise ArgumentError(f"sampling period must be finite and > 0, got {period}")
         else:
             times = np.asarray(times_or_period, dtype=float)
             if times.ndim != 1 or times.size < 2:
-                raise ValueError("times must be a 1-D array with at least two samples")
+                raise ArgumentError("times must be a 1-D array with at least two samples")
             diffs = np.diff(times)
             period = float((times[-1] - times[0]) / (times.size - 1))
             if not (period > 0) or np.max(np.abs(diffs - period)) > 1e-9 * period:
-                raise ValueError(
+                raise ArgumentError(
                     "times are not uniformly spaced; Interval.steps needs a sampling period"
                 )
         lo = math.ceil(self.a / period - STEP_TOLERANCE)
@@ -190,12 +191,12 @@ def _as_interval(value: Any, who: str) -> Interval:
         return Interval()
     if isinstance(value, (tuple, list)) and len(value) in (2, 3):
         return Interval(*value)
-    raise TypeError(f"{who}: interval must be an Interval or a pair (a, b), got {value!r}")
+    raise ArgumentTypeError(f"{who}: interval must be an Interval or a pair (a, b), got {value!r}")
 
 
 def _as_formula(value: Any, who: str) -> Formula:
     if not isinstance(value, Formula):
-        raise TypeError(f"{who} must be a Formula, got {type(value).__name__}: {value!r}")
+        raise ArgumentTypeError(f"{who} must be a Formula, got {type(value).__name__}: {value!r}")
     return value
 
 
@@ -270,12 +271,12 @@ class Formula:
         """
         e = _real(eps, "tighten: eps")
         if not math.isfinite(e) or e < 0:
-            raise ValueError(f"tighten: eps must be finite and >= 0, got {e}")
+            raise ArgumentError(f"tighten: eps must be finite and >= 0, got {e}")
 
         def tight(atom: Atom) -> Atom:
             lip = atom.lipschitz
             if lip is None:
-                raise ValueError(
+                raise ArgumentError(
                     f"tighten: atom {atom} has a predicate function with unknown Lipschitz "
                     "constant; give CallableFunction(..., lipschitz=L)"
                 )
@@ -372,10 +373,10 @@ class Atom(Formula):
             if callable(fn):
                 fn = CallableFunction(fn, name=self.name)
             else:
-                raise TypeError(f"Atom: function must be a predicate function, got {fn!r}")
+                raise ArgumentTypeError(f"Atom: function must be a predicate function, got {fn!r}")
         margin = _real(self.margin, "Atom margin")
         if not math.isfinite(margin):
-            raise ValueError(f"Atom margin must be finite, got {margin}")
+            raise ArgumentError(f"Atom margin must be finite, got {margin}")
         object.__setattr__(self, "function", fn)
         object.__setattr__(self, "negated", bool(self.negated))
         object.__setattr__(self, "margin", margin)
@@ -447,13 +448,13 @@ class Not(Formula):
 
 def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
     if isinstance(items, Formula):
-        raise TypeError(f"{cls.__name__}: children must be an iterable of formulas")
+        raise ArgumentTypeError(f"{cls.__name__}: children must be an iterable of formulas")
     out: list[Formula] = []
     for i, child in enumerate(items):
         _as_formula(child, f"{cls.__name__}: child {i}")
         out.extend(child.children if isinstance(child, cls) else (child,))
     if len(out) < 2:
-        raise ValueError(f"{cls.__name__} needs at least two children, got {len(out)}")
+        raise ArgumentError(f"{cls.__name__} needs at least two children, got {len(out)}")
     return tuple(out)
 
 
@@ -662,7 +663,7 @@ def _pnf(f: Formula, neg: bool) -> Formula:
         return (Release if neg else Until)(_pnf(f.left, neg), _pnf(f.right, neg), f.interval)
     if isinstance(f, Release):
         return (Until if neg else Release)(_pnf(f.left, neg), _pnf(f.right, neg), f.interval)
-    raise TypeError(f"unknown formula node {type(f).__name__}")
+    raise ArgumentTypeError(f"unknown formula node {type(f).__name__}")
 
 
 def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
@@ -678,7 +679,7 @@ def _map_atoms(f: Formula, fn: Callable[[Atom], Formula]) -> Formula:
         return type(f)(_map_atoms(f.child, fn), f.interval)
     if isinstance(f, BinaryTemporal):
         return type(f)(_map_atoms(f.left, fn), _map_atoms(f.right, fn), f.interval)
-    raise TypeError(f"unknown formula node {type(f).__name__}")
+    raise ArgumentTypeError(f"unknown formula node {type(f).__name__}")
 
 
 def _horizon(f: Formula) -> float:
@@ -688,4 +689,4 @@ def _horizon(f: Formula) -> float:
         return max(_horizon(c) for c in f.children)
     if isinstance(f, (UnaryTemporal, BinaryTemporal)):
         return f.interval.b + max(_horizon(c) for c in f.children)
-    raise TypeError(f"unknown formula node {type(f).__name__}")
+    raise ArgumentTypeError(f"unknown formula node {type(f).__name__}")

@@ -26,11 +26,18 @@ else those of the bounded G_[0,b] conjuncts (:func:`~hierstl.ttlt.analysis.works
 
 from __future__ import annotations
 
+import inspect
 import warnings
 from dataclasses import replace
 from typing import Any
 
-from hierstl.errors import NoGuaranteeWarning, TreeTooLargeError, UnsupportedFormulaError
+from hierstl.errors import (
+    ArgumentError,
+    ArgumentTypeError,
+    NoGuaranteeWarning,
+    TreeTooLargeError,
+    UnsupportedFormulaError,
+)
 from hierstl.sets import Approximation, Polytope, combine
 from hierstl.stl import (
     Formula,
@@ -141,7 +148,9 @@ def _no_guarantee(tree: TTLT) -> str:
 
 def _construct(model: BackwardModel, formula: Formula, options: ConstructionOptions) -> TTLT:
     if not isinstance(formula, Formula):
-        raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
+        raise ArgumentTypeError(
+            f"construct: formula must be an STL Formula, got {type(formula).__name__}"
+        )
     options = options.checked(model.n_y, model.n_u)
     f = simplify(formula if formula.is_pnf else to_pnf(formula), model.sampling_period)
     steps = check_horizon(f, model.sampling_period, options.max_horizon)
@@ -201,7 +210,7 @@ def _general(model: BackwardModel, f: Formula, options: ConstructionOptions, ste
     estimate = mode_estimate(f, model.sampling_period, steps)
     planar_ok = planar_applicable(model)
     if options.engine == "planar" and not planar_ok:
-        raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+        raise ArgumentError("construct: the planar engine needs a deterministic 2-D model with "
                          "invertible A and a polytopic input set")
     if planar_ok and options.engine != "sets":
         from ._planar_engine import PlanarEngine
@@ -215,6 +224,15 @@ def _general(model: BackwardModel, f: Formula, options: ConstructionOptions, ste
             notes = (*notes, "an unbounded leaf set: set-layer engine used")
     return construct_general(model, f, SetBuilder(model, options.ball_facets), options, flag,
                              notes, estimate)
+
+
+def _known_options(kw: dict[str, Any], who: str) -> None:
+    """Refuse a keyword that :func:`construct` does not take, naming it and those it takes."""
+    known = [n for n in inspect.signature(construct).parameters if n not in ("model", "formula")]
+    unknown = sorted(set(kw) - set(known))
+    if unknown:
+        raise ArgumentTypeError(f"{who}: unknown option {unknown[0]!r} (the options of "
+                                f"construct: {', '.join(known)})")
 
 
 def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
@@ -240,6 +258,7 @@ def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
     UnsupportedFormulaError, TreeTooLargeError, ConvergenceError, OverlapError
         As :func:`construct`.
     """
+    _known_options(kw, "construct_abstract")
     return construct(BackwardModel.from_abstract(abstract), formula_eps, **kw)
 
 
@@ -266,5 +285,6 @@ def construct_concrete(concrete: Any, formula: Formula, **kw: Any) -> TTLT:
     UnsupportedFormulaError, TreeTooLargeError, ConvergenceError, OverlapError
         As :func:`construct`.
     """
+    _known_options(kw, "construct_concrete")
     return construct(BackwardModel.from_concrete(concrete), formula, **kw)
 

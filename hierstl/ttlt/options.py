@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from hierstl.errors import ArgumentError
 from hierstl.sets import Polytope
 
 from .size import MAX_HORIZON
@@ -75,23 +76,23 @@ class ConstructionOptions:
         ConstructionOptions
         """
         if self.overlap not in OVERLAP_MODES:
-            raise ValueError("construct: overlap must be 'auto', 'subsets', 'orders', 'refuse' "
+            raise ArgumentError("construct: overlap must be 'auto', 'subsets', 'orders', 'refuse' "
                              f"or 'intersect', got {self.overlap!r}")
         min_facets = max(3, 2 * n_y, 2 * n_u)
         if not _is_int(self.ball_facets) or self.ball_facets < min_facets:
-            raise ValueError(f"construct: argument ball_facets must be an integer >= "
+            raise ArgumentError(f"construct: argument ball_facets must be an integer >= "
                              f"{min_facets} (facets of the polygons replacing norm balls), got "
                              f"{self.ball_facets!r}")
         if self.domain is not None and (not isinstance(self.domain, Polytope)
                                         or self.domain.dim != n_y):
-            raise ValueError(f"construct: domain must be a Polytope of dimension n_y = {n_y}")
+            raise ArgumentError(f"construct: domain must be a Polytope of dimension n_y = {n_y}")
         if self.engine not in _ENGINES:
-            raise ValueError("construct: engine must be 'auto', 'sets' or 'planar', got "
+            raise ArgumentError("construct: engine must be 'auto', 'sets' or 'planar', got "
                              f"{self.engine!r}")
         for name in ("max_branches", "max_tubes", "max_horizon"):
             val = getattr(self, name)
             if not _is_int(val) or val < 1:
-                raise ValueError(f"construct: {name} must be an integer >= 1, got {val!r}")
+                raise ArgumentError(f"construct: {name} must be an integer >= 1, got {val!r}")
         return replace(self, ball_facets=int(self.ball_facets),
                        max_branches=int(self.max_branches), max_tubes=int(self.max_tubes),
                        max_horizon=int(self.max_horizon))
