@@ -718,8 +718,8 @@ def _initial_states(ctrl: HierarchicalController, x0: Any, z0: np.ndarray, B: in
         x0a = np.asarray(x0, float)
         x0a = np.broadcast_to(x0a, (B, conc.n_x)).copy() if x0a.ndim == 1 else x0a
         if x0a.shape != (B, conc.n_x):
-            raise ArgumentError(f"closed_loop: x0 must have shape ({conc.n_x},) or ({B}, "
-                             f"{conc.n_x}), got {x0a.shape}")
+            raise ArgumentError(f"closed_loop: argument x0 must have shape ({conc.n_x},) or "
+                                f"({B}, {conc.n_x}), got {x0a.shape}")
     e0 = np.linalg.norm(conc.h(x0a) - abst.kappa(z0), axis=-1)
     if np.any(e0 > eps + 1e-12):
         r = int(np.argmax(e0 > eps + 1e-12))
