@@ -60,8 +60,9 @@ _TOKEN = re.compile(
     r"|(?P<op>->|<=|>=|==|!=|&&|\|\||[<>!~&|()\[\],+\-*/=])"
 )
 _CMP = ("<=", "<", ">=", ">")
-#: Deepest nesting :func:`parse` accepts: parentheses, ``!``, ``F``/``G`` and unary signs each
-#: open a level (deeper texts are refused with a ParseError, not a RecursionError).
+#: Deepest nesting :func:`parse` accepts: parentheses, ``!``, ``F``/``G``, unary signs and
+#: ``->`` (right-associative: ``a -> b -> c`` is ``a -> (b -> c)``) each open a level (deeper
+#: texts are refused with a ParseError, not a RecursionError).
 MAX_NESTING = 100
 #: Largest output index ``y<i>`` :func:`parse` accepts when no dimension ``n_y`` is given.
 MAX_OUTPUT_INDEX = 10_000
@@ -199,7 +200,8 @@ class _Parser:
         if self.depth > MAX_NESTING:
             raise ParseError(
                 f"formula nested more than MAX_NESTING = {MAX_NESTING} levels deep "
-                "(parentheses, '!', 'F', 'G' and signs each open one); split it into named "
+                "(parentheses, '!', 'F', 'G', '->' and signs each open one); split it into "
+                "named "
                 "subformulas", self.text, tok.pos, "a shallower formula")
 
     def unnest(self) -> None:
@@ -243,8 +245,10 @@ class _Parser:
     def formula(self) -> syntax.Formula:
         left = self.disjunction()
         if self.is_op("->"):
-            self.advance()
-            return syntax.Or((syntax.Not(left), self.formula()))
+            self.nest(self.advance())  # right-associative: each arrow nests its right side
+            right = self.formula()
+            self.unnest()
+            return syntax.Or((syntax.Not(left), right))
         return left
 
     def disjunction(self) -> syntax.Formula:
@@ -461,7 +465,8 @@ class _Parser:
                 return self.norm_comparison((lhs.const, op))
             return self.named((lhs.const, op))
         rhs = self.linear()
-        g = rhs.combine(lhs, -1.0) if op in ("<=", "<") else lhs.combine(rhs, -1.0)
+        g = self.finite(rhs.combine(lhs, -1.0) if op in ("<=", "<") else lhs.combine(rhs, -1.0),
+                        op_tok)
         return syntax.Atom(AffineFunction(g.vector(), g.const), strict=op in ("<", ">"))
 
     # -- arithmetic ----------------------------------------------------------------------------
@@ -481,8 +486,16 @@ class _Parser:
     def linear(self) -> _Linear:
         expr = self.term()
         while self.is_op("+", "-"):
-            sign = 1.0 if self.advance().text == "+" else -1.0
-            expr = expr.combine(self.term(), sign)
+            op = self.advance()
+            expr = self.finite(expr.combine(self.term(), 1.0 if op.text == "+" else -1.0), op)
+        return expr
+
+    def finite(self, expr: _Linear, op: _Tok) -> _Linear:
+        """``expr``, refused at ``op`` when its arithmetic overflowed the float range."""
+        if not (math.isfinite(expr.const) and all(math.isfinite(c) for _, c in expr.coef)):
+            raise ParseError(
+                f"arithmetic overflow at {op.text!r}: the value exceeds the float range "
+                f"(about 1.8e308)", self.text, op.pos, "a result of finite size")
         return expr
 
     def term(self) -> _Linear:
@@ -506,6 +519,7 @@ class _Parser:
                 raise ParseError(
                     "nonlinear term: product of two expressions in y", self.text, op.pos, "a number"
                 )
+            expr = self.finite(expr, op)
         return expr
 
     def factor(self) -> _Linear:
@@ -588,4 +602,11 @@ def parse(text: str, predicates: Mapping[str, Any] | None = None, *,
     if n_y is not None and (isinstance(n_y, bool) or not isinstance(n_y, int) or n_y < 1):
         raise ArgumentError(f"parse: n_y must be a positive integer, got {n_y!r}")
     preds = normalize_predicates(predicates)
-    return syntax.to_pnf(_Parser(text, preds, n_y).parse())
+    parser = _Parser(text, preds, n_y)
+    try:
+        return syntax.to_pnf(parser.parse())
+    except ParseError:
+        raise
+    except (ArithmeticError, ValueError, TypeError) as exc:  # a node refused what was read
+        raise ParseError(f"invalid formula: {exc}", text, parser.tok.pos, "a valid formula") \
+            from exc

@@ -3,6 +3,8 @@ an output index) or the interpreter (recursion) get a result or a ParseError nam
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -71,6 +73,8 @@ def test_a_huge_output_index_is_refused_without_allocating():
     ("F " * 1000 + "y1 <= 1", 2 * MAX_NESTING),
     ("-" * 2000 + "y1 <= 1", MAX_NESTING),
     ("(" * 300 + "y1 + 1" + ")" * 300 + " <= 2", MAX_NESTING),
+    ("y1 <= 1 -> " * 981 + "y1 <= 1", 11 * MAX_NESTING + 8),  # the 101st arrow
+    ("(y1 <= 1 -> " * 60 + "y1 <= 1" + ")" * 60, 50 * 12),  # the 51st '(' after 50 arrows
 ])
 def test_deep_nesting_is_a_parse_error_not_a_recursion_error(text, position):
     with pytest.raises(ParseError, match=f"nested more than MAX_NESTING = {MAX_NESTING}") as e:
@@ -84,3 +88,18 @@ def test_nesting_up_to_the_limit_parses():
     assert parse("!" * n + "y1 <= 1") == parse("y1 <= 1")
     f = parse("F " * n + "y1 <= 1")
     assert robustness(f, Y).shape == (3,)
+
+
+@pytest.mark.parametrize(("text", "position", "op"), [
+    ("y3 <= 1e308*2", 11, "*"),
+    ("1e308 + 1e308 <= y1", 6, "+"),
+    ("y1*1e308*10 <= 1", 8, "*"),
+    ("y1 <= 1/1e-310", 7, "/"),
+    ("y1 <= 1e308 - -1e308", 12, "-"),
+    ("y1 - 1e308 <= 1e308", 11, "<="),
+    ("F[0, 1e308*10] y1 <= 1", 10, "*"),
+])
+def test_arithmetic_overflow_is_a_parse_error_at_its_operator(text, position, op):
+    with pytest.raises(ParseError, match=re.escape(f"arithmetic overflow at {op!r}")) as err:
+        parse(text)
+    assert err.value.position == position
