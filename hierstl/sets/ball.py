@@ -19,7 +19,7 @@ from hierstl.errors import ArgumentError, ArgumentTypeError
 from ._set_interface import directions_argument, interface_doc, points_argument
 from .approximation import Approximation, combine, flip
 from .polytope import Polytope
-from .tolerance import ORTHOGONAL_RTOL, slack
+from .tolerance import ORTHOGONAL_RTOL, check_offsets, slack
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,6 +56,7 @@ class Ball:
             raise ArgumentTypeError(f"Ball: radius must be a number, got {self.radius!r}") from None
         if not np.isfinite(r) or r < 0:
             raise ArgumentError(f"Ball: radius must be finite and >= 0, got {r}")
+        check_offsets(np.abs(c) + r, "Ball")
         if not isinstance(self.approximation, Approximation):
             raise ArgumentTypeError(
                 f"Ball: approximation must be an Approximation, got {self.approximation!r}"

@@ -40,7 +40,7 @@ from . import _polytope_queries as queries
 from . import _representation as rep
 from ._set_interface import interface_doc, points_argument
 from .approximation import Approximation, combine, flip
-from .tolerance import slack
+from .tolerance import slack, within_range
 
 if TYPE_CHECKING:
     from .ball import Ball
@@ -435,9 +435,11 @@ class Polytope:
         SetTooLargeError
             The n-D candidate points would exceed the dense-array cap.
         """, other="Polytope")
+    @within_range("minkowski_sum")
     def minkowski_sum(self, other: Polytope) -> Polytope:
         return algebra.minkowski_sum(self, other)
 
+    @within_range("pontryagin_difference")
     def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
         """``P ⊖ Q = {x : x + Q ⊆ P}`` with rows ``b_i − h_Q(a_i)`` (exact for any H-rep of P).
 
@@ -463,6 +465,7 @@ class Polytope:
         Invertible square ``M``: rows ``A M⁻¹``. Bounded sets: hull of mapped vertices (a singular
         map gives a lower-dimensional image, stored with opposite row pairs). Unbounded sets:
         Fourier–Motzkin elimination of the kernel directions.""", _SHAPE_ERRORS)
+    @within_range("affine_image")
     def affine_image(self, M: Any, c: Any = None) -> Polytope:
         return algebra.affine_image(self, M, c, self._cache.get("vertices"))
 
@@ -471,11 +474,13 @@ class Polytope:
 
         Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.""",
                    _SHAPE_ERRORS)
+    @within_range("preimage")
     def preimage(self, M: Any, c: Any = None) -> Polytope:
         return algebra.preimage(self, M, c, self._cache.get("vertices"),
                                 bool(self._cache.get("empty")))
 
     @interface_doc("Polytope", "``P + t`` (exact).")
+    @within_range("translate")
     def translate(self, t: Any) -> Polytope:
         return algebra.translate(self, t, self._cache.get("vertices"))
 
@@ -488,9 +493,11 @@ class Polytope:
         ValueError
             An index out of range or repeated.
         """)
+    @within_range("project")
     def project(self, dims: Sequence[int]) -> Polytope:
         return algebra.project(self, dims)
 
+    @within_range("convex_hull")
     def convex_hull(self, *others: Polytope) -> Polytope:
         """Convex hull of this and other bounded polytopes (exact, monotone).
 

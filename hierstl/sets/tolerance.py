@@ -77,7 +77,10 @@ Each entry says which way the tolerance errs and why that keeps INNER/OUTER resu
     their bounding box (a clear error instead of a near-endless loop).
 ``MAX_COORDINATE``
     Largest finite offset or coordinate a set may have (:func:`check_offsets`); refuses rather
-    than answers (see above).
+    than answers (see above). Checked on construction and on the result of every set-valued
+    method of :class:`~hierstl.sets.Polytope` that can move or grow a set (:func:`within_range`:
+    ``translate``, ``affine_image``, ``preimage``, ``minkowski_sum``, ``pontryagin_difference``,
+    ``convex_hull``, ``project``) and on a :class:`~hierstl.sets.Ball`'s center and radius.
 
 Soundness of the kernels that use them
 --------------------------------------
@@ -101,7 +104,9 @@ Sets themselves are never inflated or shrunk on purpose; a result flagged
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from functools import wraps
+from typing import Any, TypeVar, cast
 
 import numpy as np
 from numba import njit
@@ -246,3 +251,35 @@ def check_offsets(values: Any, what: str) -> None:
             f"cannot resolve the set to its tolerance ATOL = {ATOL:g}; rescale the problem "
             "(other units)"
         )
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def within_range(what: str) -> Callable[[_F], _F]:
+    """Decorate a set-valued method so that its result is refused (:func:`check_offsets`) when
+    an offset lies beyond :data:`MAX_COORDINATE`: ``box.translate([1e12, 0])`` raises
+    :class:`~hierstl.errors.SetPrecisionError` naming ``what`` instead of returning a set whose
+    membership tests would be answered wrongly.
+
+    Parameters
+    ----------
+    what : str
+        The operation, used in the error message (``"translate"``).
+
+    Returns
+    -------
+    callable
+        The decorator (the method's result must have offsets ``b``).
+    """
+
+    def decorate(method: _F) -> _F:
+        @wraps(method)
+        def checked(*args: Any, **kwargs: Any) -> Any:
+            out = method(*args, **kwargs)
+            check_offsets(out.b, f"{what} (result)")
+            return out
+
+        return cast(_F, checked)
+
+    return decorate
