@@ -18,7 +18,7 @@ from hierstl.errors import ArgumentError
 from . import _lp, _planar
 from . import _representation as rep
 from ._set_interface import directions_argument, points_argument
-from .memory import chunk_rows
+from .memory import chunk_rows, guard_vertices
 from .tolerance import FLAT_RADIUS, interior_width, lp_margin, slack
 
 if TYPE_CHECKING:
@@ -143,6 +143,7 @@ def has_interior(P: Polytope, width: float = 10.0) -> bool:
 def vertices(P: Polytope) -> np.ndarray:
     """The vertices of a bounded (or known empty) ``P`` (the body of :meth:`Polytope.vertices`)."""
     require_bounded(P, "vertices")
+    guard_vertices("vertices", P.A.shape[0], P.dim)
     return rep.vertices(P.A, P.b)
 
 

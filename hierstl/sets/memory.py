@@ -6,9 +6,19 @@ assignment to ``hierstl.sets.memory.MAX_DENSE_ENTRIES``.
 
 from __future__ import annotations
 
+from math import comb
+
 from hierstl.errors import SetTooLargeError
 
-__all__ = ["MAX_DENSE_ENTRIES", "chunk_rows", "guard_entries"]
+__all__ = [
+    "CHEAP_VERTEX_DIMENSION",
+    "MAX_DENSE_ENTRIES",
+    "MAX_VERTEX_BOUND",
+    "chunk_rows",
+    "guard_entries",
+    "guard_vertices",
+    "vertex_bound",
+]
 
 #: Largest number of entries of one dense intermediate array that an n-D set operation may
 #: allocate at once (2**25 entries = 256 MiB of float64). Operations that can work in chunks
@@ -37,3 +47,60 @@ def chunk_rows(row_entries: int, what: str, shape: tuple[int, ...], detail: str)
     """Rows per chunk so that a chunk of ``row_entries``-entry rows stays below the cap."""
     guard_entries(what, (1, *shape[1:]), detail)  # a single row must fit
     return max(1, MAX_DENSE_ENTRIES // max(1, int(row_entries)))
+
+
+#: Up to this dimension vertex enumeration (qhull) is cheap for any number of facets the set layer
+#: builds, and :func:`guard_vertices` refuses nothing.
+CHEAP_VERTEX_DIMENSION = 6
+#: Above :data:`CHEAP_VERTEX_DIMENSION`, the largest bound of the upper bound theorem
+#: (:func:`vertex_bound`) on the vertex count that :func:`guard_vertices` lets qhull enumerate.
+#: Measured on a 2-core machine: a 12-D box (bound 24,752, 4,096 vertices) takes 9 s and the
+#: time doubles with each dimension; a 16-D box (bound 980,628) would take minutes.
+MAX_VERTEX_BOUND = 60_000
+
+
+def vertex_bound(m: int, n: int) -> int:
+    """McMullen's upper bound on the vertices of an ``n``-D polytope with ``m`` facets.
+
+    Parameters
+    ----------
+    m, n : int
+        Facet count and dimension.
+
+    Returns
+    -------
+    int
+        ``C(m − ⌈n/2⌉, ⌊n/2⌋) + C(m − ⌊n/2⌋ − 1, ⌈n/2⌉ − 1)`` (0 when ``m ≤ n``: not bounded).
+    """
+    if m <= n:
+        return 0
+    lo, hi = n // 2, (n + 1) // 2
+    return comb(m - hi, lo) + comb(m - lo - 1, hi - 1)
+
+
+def guard_vertices(what: str, m: int, n: int) -> None:
+    """Refuse the vertex enumeration of an ``n``-D polytope with ``m`` rows above the estimate.
+
+    Parameters
+    ----------
+    what : str
+        The operation, used in the message.
+    m, n : int
+        Row count and dimension.
+
+    Raises
+    ------
+    SetTooLargeError
+        If ``n > CHEAP_VERTEX_DIMENSION`` and ``vertex_bound(m, n) > MAX_VERTEX_BOUND``.
+    """
+    if n <= CHEAP_VERTEX_DIMENSION:
+        return
+    bound = vertex_bound(m, n)
+    if bound > MAX_VERTEX_BOUND:
+        raise SetTooLargeError(
+            f"{what}: a {n}-D polytope with {m} facets may have up to {bound:,} vertices (upper "
+            f"bound theorem), above MAX_VERTEX_BOUND = {MAX_VERTEX_BOUND:,} "
+            f"(hierstl.sets.memory.MAX_VERTEX_BOUND): qhull would run for minutes in {n} "
+            "dimensions without a way to stop it; use support() or the H-representation, or "
+            "remove_redundancy() first"
+        )

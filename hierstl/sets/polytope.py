@@ -439,7 +439,6 @@ class Polytope:
     def minkowski_sum(self, other: Polytope) -> Polytope:
         return algebra.minkowski_sum(self, other)
 
-    @within_range("pontryagin_difference")
     def pontryagin_difference(self, other: Polytope | Ball) -> Polytope:
         """``P ⊖ Q = {x : x + Q ⊆ P}`` with rows ``b_i − h_Q(a_i)`` (exact for any H-rep of P).
 
@@ -474,7 +473,7 @@ class Polytope:
 
         Exact for any ``M``; a singular ``M`` gives an unbounded (cylindrical) set.""",
                    _SHAPE_ERRORS)
-    @within_range("preimage")
+    @within_range("preimage", by_offsets=False)
     def preimage(self, M: Any, c: Any = None) -> Polytope:
         return algebra.preimage(self, M, c, self._cache.get("vertices"),
                                 bool(self._cache.get("empty")))

@@ -79,8 +79,9 @@ Each entry says which way the tolerance errs and why that keeps INNER/OUTER resu
     Largest finite offset or coordinate a set may have (:func:`check_offsets`); refuses rather
     than answers (see above). Checked on construction and on the result of every set-valued
     method of :class:`~hierstl.sets.Polytope` that can move or grow a set (:func:`within_range`:
-    ``translate``, ``affine_image``, ``preimage``, ``minkowski_sum``, ``pontryagin_difference``,
-    ``convex_hull``, ``project``) and on a :class:`~hierstl.sets.Ball`'s center and radius.
+    ``translate``, ``affine_image``, ``preimage``, ``minkowski_sum``, ``convex_hull``,
+    ``project``; ``pontryagin_difference`` and ``intersect`` return subsets of an operand) and on
+    a :class:`~hierstl.sets.Ball`'s center and radius.
 
 Soundness of the kernels that use them
 --------------------------------------
@@ -256,9 +257,9 @@ def check_offsets(values: Any, what: str) -> None:
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
-def within_range(what: str) -> Callable[[_F], _F]:
+def within_range(what: str, *, by_offsets: bool = True) -> Callable[[_F], _F]:
     """Decorate a set-valued method so that its result is refused (:func:`check_offsets`) when
-    an offset lies beyond :data:`MAX_COORDINATE`: ``box.translate([1e12, 0])`` raises
+    it reaches beyond :data:`MAX_COORDINATE`: ``box.translate([1e12, 0])`` raises
     :class:`~hierstl.errors.SetPrecisionError` naming ``what`` instead of returning a set whose
     membership tests would be answered wrongly.
 
@@ -266,18 +267,29 @@ def within_range(what: str) -> Callable[[_F], _F]:
     ----------
     what : str
         The operation, used in the error message (``"translate"``).
+    by_offsets : bool, optional
+        ``True`` (default): the result's offsets ``b`` are checked — right for results whose rows
+        are images of the operands' facets (a translate, an image, a sum, a hull: a far facet
+        is a far point of the set). ``False``: a bounded result of dimension ≤ 2 is checked by
+        its coordinate bounds (its vertices) and anything else by its offsets — for preimages,
+        whose normalized rows may put a redundant facet far away while the set stays near.
 
     Returns
     -------
     callable
-        The decorator (the method's result must have offsets ``b``).
+        The decorator (the method's result must have offsets ``b``, ``dim``, ``is_bounded``
+        and ``bounds``).
     """
 
     def decorate(method: _F) -> _F:
         @wraps(method)
         def checked(*args: Any, **kwargs: Any) -> Any:
             out = method(*args, **kwargs)
-            check_offsets(out.b, f"{what} (result)")
+            if not by_offsets and out.dim <= 2 and out.is_bounded():
+                if not out.is_empty():
+                    check_offsets(np.concatenate(out.bounds()), f"{what} (result)")
+            else:
+                check_offsets(out.b, f"{what} (result)")
             return out
 
         return cast(_F, checked)
