@@ -75,6 +75,7 @@ from hierstl.sets.planar_batch import (
 from hierstl.sets.tolerance import ATOL, slack
 
 from .engine import EngineBase
+from .size import charge_tube
 
 __all__ = ["PlanarEngine"]
 
@@ -546,6 +547,7 @@ class PlanarEngine(EngineBase):
             r = super().step(X, Z, acc, union)
         else:
             self.n_pre += 1
+            charge_tube()
             toks = self._candidates(X, Z)
             if union:
                 toks = np.concatenate((acc.ids, toks))
@@ -571,6 +573,7 @@ class PlanarEngine(EngineBase):
             R = self.empty
         else:
             self.n_pre += 1
+            charge_tube()
             R = self._prune_same(self._candidates(X, Z), None)[0]
         self._memo[key] = ((X, Z), R)
         return R

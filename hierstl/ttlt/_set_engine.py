@@ -18,6 +18,7 @@ from hierstl.sets import (
 
 from .engine import EngineBase
 from .model import BackwardModel
+from .size import charge_tube
 
 
 class SetBuilder(EngineBase):
@@ -79,6 +80,7 @@ class SetBuilder(EngineBase):
         if Z.is_empty():
             return self.empty
         self.n_pre += 1
+        charge_tube()
         # piecewise for unions under disturbance: ⋃ Pre(P_i) (inner), the same rule the
         # online synthesis uses, so that U(x, k) is nonempty wherever the tube says so
         R = self.as_union(self.pre_op(Z, union_method="pieces"), self.n)

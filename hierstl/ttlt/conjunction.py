@@ -103,7 +103,6 @@ from .explain import explain_unsatisfiable, is_empty_set
 from .model import BackwardModel
 from .options import ConstructionOptions
 from .plan import Plan, TaskPlan, task_span
-from .size import check_sequenced
 from .tree import TTLT, Operator, OperatorKind, Tube
 
 
@@ -130,8 +129,6 @@ def construct_conjunction(model: BackwardModel, f: Formula, options: Constructio
     else:
         ordered = completion_orders(an.tasks, options.max_branches) \
             if options.overlap == "orders" else None
-        names = [format_formula(t.formula) for t in an.tasks]
-        check_sequenced(_horizon(an, an.tasks), an.tasks, options.max_tubes, names)
         if ordered is not None:
             return _orders_tree(model, f, options, ordered, (domain, an, bd))
         tasks = sorted(an.tasks, key=lambda t: task_span(t.kind, t.window, t.inner_window))

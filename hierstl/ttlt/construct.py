@@ -41,6 +41,7 @@ from hierstl.errors import (
 from hierstl.sets import Approximation, Polytope, combine
 from hierstl.stl import (
     Formula,
+    format_formula,
     to_pnf,
 )
 from hierstl.stl.rewrite import simplify
@@ -53,7 +54,7 @@ from .general import construct_general
 from .model import BackwardModel
 from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
 from .plan import DisjunctionPlan
-from .size import MAX_HORIZON, check_horizon, mode_estimate
+from .size import MAX_HORIZON, building, check_horizon, mode_estimate, tube_budget
 from .tree import TTLT
 
 __all__ = ["construct", "construct_abstract", "construct_concrete"]
@@ -102,8 +103,9 @@ def construct(
         Most branches of the sequenced construction (disjuncts of a top-level ∨ times
         completion orders of overlapping tasks).
     max_tubes
-        Most tubes (step sets) of either construction — the general one's (step, mode) tubes,
-        the tubes of one branch of the sequenced one —, estimated before any set is computed.
+        Most tubes (step sets) of the whole tree — the general construction's (step, mode)
+        tubes, the step sets of every branch of the sequenced one together —, counted while
+        they are built (:mod:`hierstl.ttlt.size`): the construction stops at the cap.
     max_horizon
         Most steps the construction looks ahead (default :data:`~hierstl.ttlt.size.MAX_HORIZON`),
         checked first: a longer window is refused at once instead of built step by step.
@@ -119,8 +121,9 @@ def construct(
         A formula neither construction settles (unbounded F/U nested under another operator,
         callable predicates), naming the subformula.
     TreeTooLargeError
-        More than ``max_horizon`` steps or ``max_tubes`` tubes, refused before building (names
-        the subformula — for overlapping tasks, the tasks — and the count).
+        More than ``max_horizon`` steps (refused before building) or ``max_tubes`` tubes
+        (stopped while building; names the subformula — for overlapping tasks, the tasks — and
+        the count).
     ConvergenceError
         An invariant-set iteration did not converge within ``invariant_max_iter``.
     OverlapError
@@ -185,9 +188,13 @@ def _construct(model: BackwardModel, formula: Formula, options: ConstructionOpti
 
 def _sequenced(model: BackwardModel, f: Formula, options: ConstructionOptions) -> TTLT:
     branches = disjunctive_branches(f, options.max_branches)
-    if len(branches) == 1:
-        return construct_conjunction(model, f, options)
-    trees = [construct_conjunction(model, b, options) for b in branches]
+    with tube_budget(options.max_tubes, format_formula(f)):
+        if len(branches) == 1:
+            return construct_conjunction(model, f, options)
+        trees = []
+        for b in branches:
+            with building(format_formula(b)):
+                trees.append(construct_conjunction(model, b, options))
     return disjunction_tree(model, f, trees, limit=options.max_branches)
 
 
@@ -207,6 +214,12 @@ def _with_flag(tree: TTLT, flag: Approximation, notes: tuple[str, ...]) -> TTLT:
 
 def _general(model: BackwardModel, f: Formula, options: ConstructionOptions, steps: int,
              flag: Approximation, notes: tuple[str, ...]) -> TTLT:
+    with tube_budget(options.max_tubes, format_formula(f)):
+        return _general_engine(model, f, options, steps, flag, notes)
+
+
+def _general_engine(model: BackwardModel, f: Formula, options: ConstructionOptions, steps: int,
+                    flag: Approximation, notes: tuple[str, ...]) -> TTLT:
     estimate = mode_estimate(f, model.sampling_period, steps)
     planar_ok = planar_applicable(model)
     if options.engine == "planar" and not planar_ok:

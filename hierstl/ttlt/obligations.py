@@ -67,13 +67,14 @@ from .atoms import LeafSet, is_state_formula, lift, state_formula_set
 from .engine import ConstructionEngine
 from .model import BackwardModel
 from .options import MAX_TUBES
-from .size import ModeEstimate
+from .size import ModeEstimate, remaining_tubes
 
 __all__ = ["MAX_TUBES", "FormulaNodes", "ModeTubes", "Node", "build_modes"]
 
-#: Work (alternatives generated and compared) allowed to the symbolic enumeration of the modes
-#: when the estimate exceeds ``max_tubes`` (a few tenths of a second).
-WORK_BUDGET = 60_000
+#: Work (alternatives generated and compared) allowed to the symbolic enumeration of the modes,
+#: per tube allowed by ``max_tubes``, when the estimate exceeds ``max_tubes`` (at the default
+#: cap, 10⁶: a few seconds at most).
+WORK_PER_TUBE = 50
 
 
 class _BudgetExceeded(Exception):
@@ -394,9 +395,9 @@ def build_modes(formula: Formula, model: BackwardModel, bd: ConstructionEngine, 
     fn = FormulaNodes(formula, model.sampling_period, leaves.leaf_of)
     prog = _Progression(fn, leaves.nonempty)
     T = fn.horizon()
-    cap = options.max_tubes
+    cap = remaining_tubes(options.max_tubes)
     if estimate is not None and estimate.count > cap:
-        prog.budget = WORK_BUDGET
+        prog.budget = WORK_PER_TUBE * options.max_tubes
     try:
         modes, alts, count = _forward_modes(prog, T, cap)
     except _BudgetExceeded:

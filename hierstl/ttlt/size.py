@@ -1,28 +1,32 @@
-"""How large a tTLT would be, from the formula alone: the horizon cap and the tube-count estimates
-that :func:`hierstl.ttlt.construct` checks *before* it computes a single set.
+"""How large a tTLT may be: the horizon cap checked before anything is built, and the tube
+count kept while it is built.
 
 * :func:`check_horizon`: the horizon in steps (windows Ω(τ_k + a, τ_k + b) of Definition 2.1 at
   the sampling period; an unbounded window counts its lower end, after which the construction
-  switches to a fixed point) against ``max_horizon`` (default :data:`MAX_HORIZON`).
-* :func:`sequenced_tube_count`: the tubes of one branch of the sequenced conjunction (one set per
-  step of the safety tube, of each task tube and its accept sets, of each F G activation tube),
-  exact up to the memo that shares equal activation tubes, so an upper bound; the branches
-  (disjuncts × completion orders) are capped by ``max_branches`` on their own.
+  switches to a fixed point) against ``max_horizon`` (default :data:`MAX_HORIZON`) — cheap and
+  certain, the one refusal made before building.
+* :func:`tube_budget`, :func:`charge_tube`: the step sets built, counted while they are built
+  (one per predecessor computation of an engine, :mod:`hierstl.ttlt.engine`) over the whole
+  tree — every branch of a disjunction, every completion order — and the construction stopped
+  at ``max_tubes`` with :class:`~hierstl.errors.TreeTooLargeError` naming the subformula being
+  built (:func:`building`). A formula that builds within the cap is never refused by a count.
 * :func:`mode_estimate`: an upper bound on the (step, mode) tubes of the general construction
   (:mod:`hierstl.ttlt.obligations`), by counting, for every subformula activated at a step, the
   sets of obligations it can leave pending s steps later (∧: product, ∨: sum, F: pending or
   discharged at one of the steps so far, G: the product over its activations, …, with the
   reduction of repeated F/U instances over state formulas that the construction applies). It
   ignores the pruning by empty leaf intersections and by dominance, so it can exceed the count
-  the construction reaches; it never falls below it.
-
-All three refuse with :class:`~hierstl.errors.TreeTooLargeError` naming the subformula (for
-overlapping tasks: the tasks) and the number.
+  the construction reaches; it never falls below it. It refuses nothing: the general
+  construction counts its modes exactly (symbolically) against what is left of the cap
+  (:func:`remaining_tubes`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 from itertools import accumulate
 
@@ -32,8 +36,8 @@ from hierstl.stl import Always, And, Eventually, Formula, Or, Release, Until, fo
 
 from .atoms import is_state_formula
 
-__all__ = ["MAX_HORIZON", "ModeEstimate", "check_horizon", "mode_estimate",
-           "sequenced_tube_count"]
+__all__ = ["MAX_HORIZON", "ModeEstimate", "TubeBudget", "building", "charge_tube",
+           "check_horizon", "mode_estimate", "remaining_tubes", "tube_budget"]
 
 #: Default of ``construct(max_horizon=...)``: most steps the construction looks ahead.
 MAX_HORIZON = 1000
@@ -42,7 +46,7 @@ _BIG = 1e100  # counts saturate here (an estimate only needs to exceed the cap)
 _TEMPORAL = (Eventually, Always, Until, Release)
 
 
-def _window(f: Formula, period: float) -> tuple[int, int | None]:
+def _window(f: Eventually | Always | Until | Release, period: float) -> tuple[int, int | None]:
     lo, hi = f.interval.steps(period)
     return int(lo), (None if not math.isfinite(hi) else int(hi))
 
@@ -54,6 +58,7 @@ def horizon_steps(f: Formula, period: float) -> tuple[int, Formula]:
         return 0, f
     if isinstance(f, And | Or):
         return max((horizon_steps(c, period) for c in f.children), key=lambda x: x[0])
+    assert isinstance(f, _TEMPORAL)  # PNF: the rest are state formulas
     lo, hi = _window(f, period)
     sub, who = max((horizon_steps(c, period) for c in f.children), key=lambda x: x[0])
     own = lo if hi is None else hi
@@ -72,30 +77,109 @@ def check_horizon(f: Formula, period: float, max_horizon: int) -> int:
     return steps
 
 
-def sequenced_tube_count(safety_steps: int,
-                         task_windows: list[tuple[tuple[int, int], tuple[int, int] | None]],
-                         branches: int) -> int:
-    """Sets the sequenced construction stores for ``branches`` branches of one conjunction:
-    the safety tube (``safety_steps`` + 1), each task tube (b + 1) with its accept sets
-    (b − a + 1) and, for F G, an activation tube (d + 1 steps) per activation step."""
-    per = safety_steps + 1
-    for (a, b), inner in task_windows:
-        per += (b + 1) + (b - a + 1)
-        if inner is not None:
-            per += (b - a + 1) * (inner[1] + 1)
-    return per * branches
+@dataclass
+class TubeBudget:
+    """The tubes (step sets) one construction has built so far, against its cap.
+
+    Attributes
+    ----------
+    cap : int
+        ``max_tubes``: the most step sets the whole tree may hold (all branches together).
+    count : int
+        Step sets built so far (one per predecessor computation ``X ∩ Pre(Z)`` of an engine:
+        memoized, so a set shared by several tubes or branches counts once).
+    label : str
+        The subformula being built (named when the cap is reached).
+    """
+
+    cap: int
+    count: int = 0
+    label: str = ""
 
 
-def check_sequenced(safety_steps: int, tasks: list, max_tubes: int, names: list[str]) -> None:
-    """:class:`TreeTooLargeError` when a branch's :func:`sequenced_tube_count` exceeds
-    ``max_tubes``."""
-    count = sequenced_tube_count(safety_steps, [(t.window, t.inner_window) for t in tasks], 1)
-    if count > max_tubes:
-        what = ", ".join(names) if names else "the safety constraints"
+_BUDGET: ContextVar[TubeBudget | None] = ContextVar("hierstl_tube_budget", default=None)
+
+
+@contextmanager
+def tube_budget(cap: int, label: str) -> Iterator[TubeBudget]:
+    """Count the tubes built inside the block against ``cap`` (:func:`charge_tube`).
+
+    Parameters
+    ----------
+    cap : int
+        ``max_tubes``.
+    label : str
+        The formula being built.
+
+    Yields
+    ------
+    TubeBudget
+        The budget (its ``count`` after the block: the step sets built).
+    """
+    budget = TubeBudget(cap, 0, label)
+    token = _BUDGET.set(budget)
+    try:
+        yield budget
+    finally:
+        _BUDGET.reset(token)
+
+
+@contextmanager
+def building(label: str) -> Iterator[None]:
+    """Name ``label`` as the subformula being built inside the block (a branch of a
+    disjunction, a completion order), for the refusal of :func:`charge_tube`.
+
+    Parameters
+    ----------
+    label : str
+        The subformula.
+    """
+    budget = _BUDGET.get()
+    if budget is None:
+        yield
+        return
+    outer, budget.label = budget.label, label
+    try:
+        yield
+    finally:
+        budget.label = outer
+
+
+def charge_tube() -> None:
+    """Count one step set built; :class:`TreeTooLargeError` when the tree would hold more than
+    ``max_tubes`` (naming the subformula being built). Outside :func:`tube_budget`: nothing.
+
+    Raises
+    ------
+    TreeTooLargeError
+        The budget's count passes its cap.
+    """
+    budget = _BUDGET.get()
+    if budget is None:
+        return
+    budget.count += 1
+    if budget.count > budget.cap:
         raise TreeTooLargeError(
-            f"reach tasks {what}: the sequenced construction needs {count} tubes (step sets "
-            f"of one branch over {safety_steps + 1} steps), more than max_tubes = "
-            f"{max_tubes}; raise max_tubes or split the specification")
+            f"subformula {budget.label}: the construction has built max_tubes = {budget.cap} "
+            f"tubes (step sets, counted over all branches of the tree together) and needs "
+            "more; raise max_tubes (construct(..., max_tubes=...)) or split the specification")
+
+
+def remaining_tubes(cap: int) -> int:
+    """The step sets the active :func:`tube_budget` still allows (``cap`` outside one).
+
+    Parameters
+    ----------
+    cap : int
+        ``max_tubes``.
+
+    Returns
+    -------
+    int
+        What is left of the cap.
+    """
+    budget = _BUDGET.get()
+    return cap if budget is None else max(0, budget.cap - budget.count)
 
 
 @dataclass(frozen=True)
@@ -149,6 +233,7 @@ class _Counter:
             if isinstance(f, And):
                 return [min(_BIG, math.prod(k[s] for k in kids)) for s in range(n)]
             return [min(_BIG, sum(k[s] for k in kids)) for s in range(n)]
+        assert isinstance(f, _TEMPORAL)  # PNF: the rest are state formulas
         lo, hi = _window(f, self.period)
         hi_ = n if hi is None else hi
         if isinstance(f, Eventually):
@@ -189,7 +274,7 @@ class _Counter:
         cap = math.log(_BIG)
         return [math.exp(min(cap, self._range_sum(logs, s, lo, hi))) for s in range(n)]
 
-    def _until_release(self, f: Formula, lo: int, hi: int) -> list[float]:
+    def _until_release(self, f: Until | Release, lo: int, hi: int) -> list[float]:
         n = self.n
         left, right = self.counts(f.children[0]), self.counts(f.children[1])
         cap = math.log(_BIG)

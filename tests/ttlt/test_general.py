@@ -265,8 +265,10 @@ def test_unbounded_reach_that_never_settles_raises(small_model):
     from hierstl.ttlt import BackwardModel
 
     contracting = BackwardModel(0.5 * np.eye(2), B_PAPER, Polytope.box(V_LO, V_HI))
-    with pytest.raises(ConvergenceError, match=r"subformula F\[0,inf\) S1.*30 iterations"):
-        construct(contracting, parse("F S1", predicates=SMALL_REGIONS), invariant_max_iter=30,
+    # Pre doubles the set at each iteration: 15 iterations stay below MAX_COORDINATE (beyond it
+    # the sets are refused with a SetPrecisionError)
+    with pytest.raises(ConvergenceError, match=r"subformula F\[0,inf\) S1.*15 iterations"):
+        construct(contracting, parse("F S1", predicates=SMALL_REGIONS), invariant_max_iter=15,
                   engine="sets")
 
 

@@ -9,7 +9,14 @@ from hypothesis import HealthCheck, given, settings
 from hierstl.errors import TreeTooLargeError
 from hierstl.stl import parse
 from hierstl.ttlt import MAX_HORIZON, construct
-from hierstl.ttlt.size import horizon_steps, mode_estimate, sequenced_tube_count
+from hierstl.ttlt.size import (
+    building,
+    charge_tube,
+    horizon_steps,
+    mode_estimate,
+    remaining_tubes,
+    tube_budget,
+)
 
 from ._limited import run_limited
 from .conftest import SMALL_REGIONS
@@ -19,7 +26,8 @@ OVERLAPPING = """
 from hierstl.examples.section5 import section5
 from hierstl.sets import Polytope
 from hierstl.stl import parse
-from hierstl.ttlt import TreeTooLargeError, construct_abstract
+from hierstl.errors import TreeTooLargeError
+from hierstl.ttlt import construct_abstract
 sc = section5()
 R = dict(sc.regions)
 n = {n}
@@ -40,7 +48,8 @@ def test_a_long_window_is_refused_at_once_by_the_horizon_cap():
     out = run_limited("""
         from hierstl.examples.section5 import section5
         from hierstl.stl import parse
-        from hierstl.ttlt import TreeTooLargeError, construct_abstract
+        from hierstl.errors import TreeTooLargeError
+        from hierstl.ttlt import construct_abstract
         sc = section5()
         for text in ("F[0,1e7] S1", "G[0,1e9] S2", "G[0,inf)(X & !O) & F[0,1e9] S1",
                      "G[0,1e300] S1"):
@@ -82,21 +91,40 @@ def test_many_overlapping_tasks_are_refused_up_front_naming_them(n):
     assert "more than max_tubes = 20000" in out
 
 
-def test_sequenced_estimate_refuses_before_building(small_model):
+DISJUNCTION = " | ".join(f"(F[0,{10 + i}] S1 & G[0,{10 + i}] X)" for i in range(6))
+
+
+def test_the_cap_counts_every_branch_together(small_model):
+    """The cap was per branch: each disjunct below it built, whatever their number (a 24-way
+    disjunction built 477,000 tubes under max_tubes = 20000)."""
+    phi = parse(DISJUNCTION, predicates=SMALL_REGIONS)
+    with pytest.raises(TreeTooLargeError, match=r"subformula F\[0,1\d\] S1 & G\[0,1\d\] X: the "
+                       r"construction has built max_tubes = 100 tubes \(step sets, counted "
+                       r"over all branches of the tree together\)"):
+        construct(small_model, phi, max_tubes=100)
+    assert len(construct(small_model, phi, max_tubes=1000).plan.branches) == 6
+
+
+def test_the_count_is_what_is_built(small_model):
+    """The two completion orders share their safety tube (one builder): counted once. The
+    up-front estimate (155 step sets per branch) refused max_tubes = 154."""
     phi = parse("F[0,30] S1 & F[0,30] S2", predicates=SMALL_REGIONS)
-    # per branch (completion order): safety 31 + two tasks of 31 steps with 31 accept sets
-    count = sequenced_tube_count(30, [((0, 30), None), ((0, 30), None)], 1)
-    assert count == 31 + 2 * 62
-    assert sequenced_tube_count(30, [((0, 30), None), ((0, 30), None)], 2) == 2 * count
-    with pytest.raises(TreeTooLargeError,
-                       match=rf"reach tasks F\[0,30\] S1, F\[0,30\] S2: the sequenced "
-                             rf"construction needs {count} tubes .* max_tubes = {count - 1};"):
-        construct(small_model, phi, overlap="orders", max_tubes=count - 1)
-    tree = construct(small_model, phi, overlap="orders", max_tubes=count)
-    for b in tree.plan.branches:
-        stored = len(b.plan.safety.sets) + sum(len(p.tube.sets) + len(p.accept)
-                                               for p in b.plan.tasks)
-        assert stored <= count
+    tree = construct(small_model, phi, overlap="orders", max_tubes=154)
+    assert len(tree.plan.branches) == 2
+    with pytest.raises(TreeTooLargeError, match=r"max_tubes = 60 tubes"):
+        construct(small_model, phi, overlap="orders", max_tubes=60)
+
+
+def test_no_budget_outside_a_construction():
+    assert remaining_tubes(7) == 7
+    charge_tube()  # counts nothing, refuses nothing
+    with tube_budget(2, "f") as b:
+        charge_tube()
+        charge_tube()
+        assert remaining_tubes(2) == 0
+        with building("g"), pytest.raises(TreeTooLargeError, match="subformula g"):
+            charge_tube()
+    assert b.count == 3 and b.label == "f"
 
 
 def test_horizon_names_the_longest_window():
