@@ -29,7 +29,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hierstl._validation import as_float_array, integer_at_least, readonly, same_dimension
+from hierstl._validation import (
+    as_float_array,
+    check_finite,
+    integer_at_least,
+    readonly,
+    same_dimension,
+)
 from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from . import _planar
@@ -40,7 +46,7 @@ from . import _polytope_queries as queries
 from . import _representation as rep
 from ._set_interface import interface_doc, points_argument
 from .approximation import Approximation, combine, flip
-from .tolerance import slack, within_range
+from .tolerance import check_offsets, slack, within_range
 
 if TYPE_CHECKING:
     from .ball import Ball
@@ -289,6 +295,8 @@ class Polytope:
         if x.ndim > 1 or x.size == 0:
             raise ArgumentError(f"point: x must have shape (n,) with n >= 1, got {x.shape}")
         x = x.reshape(-1)
+        check_finite(x, "point: x")
+        check_offsets(x, "point: x")
         return cls.from_vertices(x.reshape(1, -1), approximation)
 
     @interface_doc(

@@ -247,7 +247,7 @@ def check_offsets(values: Any, what: str) -> None:
     if big.any():
         i = int(np.flatnonzero(big)[0])
         raise SetPrecisionError(
-            f"{what}: offset or coordinate {v[i]:.6g} (entry {i}) is beyond MAX_COORDINATE = "
+            f"{what}: offset or coordinate {v[i]:.9g} (entry {i}) is beyond MAX_COORDINATE = "
             f"{MAX_COORDINATE:g} (hierstl.sets.tolerance): at that scale double precision "
             f"cannot resolve the set to its tolerance ATOL = {ATOL:g}; rescale the problem "
             "(other units)"
