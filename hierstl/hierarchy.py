@@ -615,9 +615,10 @@ def _checked_eps(eps: Any, where: str) -> float:
 def _closed_loop_arguments(ctrl: HierarchicalController, z0: Any, n_steps: Any, eps: Any,
                            formula: Any, check_disturbances: Any) -> tuple[float, int, np.ndarray]:
     """The checked ``eps``, ``n_steps`` and ``z0`` of :func:`closed_loop`."""
-    if not isinstance(ctrl, HierarchicalController):
-        raise ArgumentTypeError(f"closed_loop: argument ctrl must be a HierarchicalController, "
-                                f"got {type(ctrl).__name__}")
+    if not all(hasattr(ctrl, a) for a in ("abstract", "concrete", "synthesizer", "u_v")):
+        raise ArgumentTypeError(f"closed_loop: argument ctrl must be a HierarchicalController "
+                                f"(or a controller with its attributes), got "
+                                f"{type(ctrl).__name__}")
     if not isinstance(check_disturbances, str) or check_disturbances not in ("raise", "flag"):
         raise ArgumentError(f"closed_loop: argument check_disturbances must be 'raise' or "
                             f"'flag', got {check_disturbances!r}")

@@ -75,6 +75,8 @@ __all__ = ["MAX_TUBES", "FormulaNodes", "ModeTubes", "Node", "build_modes"]
 #: per tube allowed by ``max_tubes``, when the estimate exceeds ``max_tubes`` (at the default
 #: cap, 10⁶: a few seconds at most).
 WORK_PER_TUBE = 50
+#: The least work budget, whatever ``max_tubes`` (a few tenths of a second).
+MIN_WORK = 60_000
 
 
 class _BudgetExceeded(Exception):
@@ -397,7 +399,7 @@ def build_modes(formula: Formula, model: BackwardModel, bd: ConstructionEngine, 
     T = fn.horizon()
     cap = remaining_tubes(options.max_tubes)
     if estimate is not None and estimate.count > cap:
-        prog.budget = WORK_PER_TUBE * options.max_tubes
+        prog.budget = max(MIN_WORK, WORK_PER_TUBE * options.max_tubes)
     try:
         modes, alts, count = _forward_modes(prog, T, cap)
     except _BudgetExceeded:
