@@ -29,7 +29,27 @@ import math
 import numpy as np
 from numba import njit
 
-from .tolerance import ANGLE_TOL, ATOL, DUPLICATE_RTOL, PARALLEL, RTOL, slack, slack_scalar
+from hierstl.errors import SetTooLargeError
+
+from . import _lp
+from .tolerance import (
+    ANGLE_TOL,
+    ATOL,
+    DUPLICATE_RTOL,
+    PARALLEL,
+    RTOL,
+    lp_margin,
+    slack,
+    slack_scalar,
+)
+
+#: Rows up to which :func:`vertices_from_hrep` clips all rows at once (the kernel compares every
+#: pair of rows: O(m²)); above it the rows that can be edges are found first in O(m log m).
+DIRECT_ROWS = 64
+#: Candidate edges up to which the O(k²) kernel runs on them (a few tens of milliseconds); more
+#: candidates are all edges (vertices of the dual hull), their vertices consecutive line
+#: intersections in O(k log k).
+KERNEL_ROWS = 2048
 
 
 def _next(V: np.ndarray) -> np.ndarray:
@@ -414,11 +434,15 @@ def interval_points(N: np.ndarray, h: np.ndarray, lo: np.ndarray, hi: np.ndarray
 def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Vertices (clean CCW) of a *bounded* ``{x : A x ≤ b}`` (unit rows); ``(0, 2)`` if empty.
 
-    One call of the clipping kernel (:func:`clip_rows`, the primitive the planar engine uses
-    too): a polygon with interior has the interval starts of its edges as vertices; a set
-    without interior (a segment or a point) is spanned by the endpoints of the nonempty line
-    intervals. Either way the result goes through :func:`hull` (lowest vertex first, points
-    within ``slack(scale)`` merged). EXACT up to the tolerances (module docstring).
+    Up to :data:`DIRECT_ROWS` rows, one call of the clipping kernel (:func:`clip_rows`, the
+    primitive the planar engine uses too): a polygon with interior has the interval starts of
+    its edges as vertices; a set without interior (a segment or a point) is spanned by the
+    endpoints of the nonempty line intervals. Either way the result goes through :func:`hull`
+    (lowest vertex first, points within ``slack(scale)`` merged). EXACT up to the tolerances
+    (module docstring). More rows: :func:`_edge_candidates` keeps the rows that can be edges in
+    O(m log m) (a Chebyshev LP and a 2-D hull), so the work stays O(m log m) and no compiled
+    loop runs long (a 100,000-row polygon takes a fraction of a second, and an interrupt is
+    delivered between its steps).
 
     Parameters
     ----------
@@ -431,17 +455,76 @@ def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray
         ``(k, 2)`` vertices: ``k = 0`` empty, ``1`` a point, ``2`` a segment, else a polygon.
+
+    Raises
+    ------
+    SetTooLargeError
+        More than ``KERNEL_ROWS`` rows that describe a set without interior (a segment or a
+        point cut out by many rows: the O(m²) kernel is the only exact method for it here).
     """
     A = np.ascontiguousarray(A, float)
     b = np.ascontiguousarray(b, float)
     if b.shape[0] == 0:
         return np.empty((0, 2))
+    if b.shape[0] > DIRECT_ROWS:
+        keep = _edge_candidates(A, b)
+        if keep is None:
+            return np.empty((0, 2))
+        if keep.shape[0] > KERNEL_ROWS:
+            return _consecutive_vertices(A[keep], b[keep])
+        A, b = A[keep], b[keep]
     V, _N, _h, _src, lo, hi, cnt, flags = polygons_from_rows(A[None], b[None])
     if flags[0, 0]:
         return hull(V[0, :cnt[0]])
     if not flags[0, 1]:
         return np.empty((0, 2))
     return hull(interval_points(A, b, lo[0], hi[0]))
+
+
+def _edge_candidates(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """Indices of the rows of a bounded ``{A x ≤ b}`` that can be edges, in O(m log m);
+    ``None`` when the set is empty.
+
+    With ``c`` the Chebyshev center (radius ``r``), row i is an edge iff its dual point
+    ``a_i / (b_i − a_i·c)`` is on the boundary of the dual points' hull (qhull, keeping the
+    points within its precision of a facet: ``Qc``), so every row the kernel could keep is kept.
+    A set without interior (``r`` within the LP's margin) keeps every row: up to
+    :data:`KERNEL_ROWS` of them, beyond that it is refused (``SetTooLargeError``).
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    c, r = _lp.deepest_point(A, b)
+    margin = lp_margin(float(np.max(np.abs(b))))
+    if r < -margin:
+        return None
+    m = b.shape[0]
+    if r > margin:
+        D = A / (b - A @ c)[:, None]
+        try:
+            hull_ = ConvexHull(D, qhull_options="Qc")
+        except QhullError:  # degenerate dual: let the kernel decide
+            hull_ = None
+        if hull_ is not None:
+            return np.unique(np.concatenate((hull_.vertices, hull_.coplanar[:, 0])))
+    if m > KERNEL_ROWS:
+        raise SetTooLargeError(
+            f"vertices: a 2-D set without interior (Chebyshev radius {r:.3g}) cut out by {m} "
+            f"rows, more than KERNEL_ROWS = {KERNEL_ROWS} (hierstl.sets._planar): its exact "
+            "vertex enumeration compares every pair of rows; remove redundant rows first")
+    return np.arange(m)
+
+
+def _consecutive_vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Vertices of a polygon each of whose rows is an edge: the intersections of consecutive
+    lines in the order of their normals' angles, through :func:`hull` (O(k log k))."""
+    order = np.argsort(np.arctan2(A[:, 1], A[:, 0]), kind="stable")
+    A1, b1 = A[order], b[order]
+    A2, b2 = np.roll(A1, -1, axis=0), np.roll(b1, -1)
+    det = A1[:, 0] * A2[:, 1] - A1[:, 1] * A2[:, 0]
+    ok = np.abs(det) > PARALLEL
+    x = (b1[ok] * A2[ok, 1] - b2[ok] * A1[ok, 1]) / det[ok]
+    y = (A1[ok, 0] * b2[ok] - A2[ok, 0] * b1[ok]) / det[ok]
+    return hull(np.column_stack((x, y)))
 
 
 def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
