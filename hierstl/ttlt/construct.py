@@ -103,9 +103,8 @@ def construct(
         Most branches of the sequenced construction (disjuncts of a top-level ∨ times
         completion orders of overlapping tasks).
     max_tubes
-        Most tubes (step sets) of the whole tree — the general construction's (step, mode)
-        tubes, the step sets of every branch of the sequenced one together —, counted while
-        they are built (:mod:`hierstl.ttlt.size`): the construction stops at the cap.
+        Most tubes (step sets) of the whole tree, all branches together, counted while they
+        are built (:mod:`hierstl.ttlt.size`): the construction stops at the cap.
     max_horizon
         Most steps the construction looks ahead (default :data:`~hierstl.ttlt.size.MAX_HORIZON`),
         checked first: a longer window is refused at once instead of built step by step.
