@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from hierstl.errors import SetTooLargeError
+from hierstl.errors import SetPrecisionError, SetTooLargeError
 
 from . import _lp
 from .tolerance import (
@@ -209,13 +209,42 @@ def hrep_from_ccw(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def is_bounded(A: np.ndarray) -> bool:
-    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π
-    (by more than ``ANGLE_TOL``, the rounding level of unit normals)."""
+    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π.
+
+    A largest gap within ``ANGLE_TOL`` of π is decided by the cross product of the two normals
+    that bound it, the quantity the clipping kernel compares with ``ANGLE_TOL`` too: bounded
+    when it exceeds ``ANGLE_TOL`` (a wedge of angle 1e-13: the kernel finds its apex),
+    unbounded when it is zero (exactly opposite rows: a strip) or below ``−ANGLE_TOL``; in
+    between the kernel cannot place the apex where the two rows meet, and the set is refused
+    (before, a wedge of angle 1e-14 read as unbounded).
+
+    Raises
+    ------
+    SetPrecisionError
+        Two rows bounding the largest gap are opposite to within rounding but not exactly.
+    """
     if A.shape[0] < 3:
         return False
-    ang = np.sort(np.arctan2(A[:, 1], A[:, 0]))
+    ang = np.arctan2(A[:, 1], A[:, 0])
+    order = np.argsort(ang)
+    ang = ang[order]
     gaps = np.diff(np.concatenate((ang, [ang[0] + 2 * np.pi])))
-    return bool(gaps.max() < np.pi - ANGLE_TOL)
+    k = int(np.argmax(gaps))
+    if gaps[k] < np.pi - ANGLE_TOL:
+        return True
+    if gaps[k] > np.pi + ANGLE_TOL:
+        return False
+    ni, nj = A[order[k]], A[order[(k + 1) % len(order)]]
+    cross = float(ni[0] * nj[1] - ni[1] * nj[0])
+    if cross > ANGLE_TOL:
+        return True
+    if cross == 0.0 or cross < -ANGLE_TOL:
+        return False
+    raise SetPrecisionError(
+        f"boundedness of a 2-D set: rows {int(order[k])} and {int(order[(k + 1) % len(order)])} "
+        f"are opposite to within ANGLE_TOL = {ANGLE_TOL:g} (hierstl.sets.tolerance) but not "
+        f"exactly (cross product {cross:.2g}): where they meet is not determined; make them "
+        "exactly opposite or turn one by more than ANGLE_TOL")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -478,6 +507,11 @@ def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return hull(V[0, :cnt[0]])
     if not flags[0, 1]:
         return np.empty((0, 2))
+    if not np.isfinite(lo[0][hi[0] - lo[0] >= 0]).all():  # a line unbounded on one side
+        raise SetPrecisionError(
+            "vertices: two rows are opposite to within ANGLE_TOL (hierstl.sets.tolerance) and "
+            "meet at a point the clipping cannot place; make them exactly opposite or turn one "
+            "by more than ANGLE_TOL")
     return hull(interval_points(A, b, lo[0], hi[0]))
 
 
