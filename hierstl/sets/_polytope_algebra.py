@@ -182,7 +182,8 @@ def pontryagin_difference(P: Polytope, other: Any) -> Polytope:
 
 def project(P: Polytope, dims: Sequence[int]) -> Polytope:
     """The body of :meth:`Polytope.project` (see its docstring)."""
-    if isinstance(dims, str | bytes) or not isinstance(dims, Sequence | np.ndarray):
+    if isinstance(dims, str | bytes) or not isinstance(dims, Sequence | np.ndarray) or (
+            isinstance(dims, np.ndarray) and dims.ndim != 1):
         raise ArgumentTypeError(f"project: dims must be a sequence of indices, got {dims!r}")
     dims = [integer_at_least(d, "project: dims entry", 0) for d in dims]
     if not dims or any(d >= P.dim for d in dims) or len(set(dims)) != len(dims):

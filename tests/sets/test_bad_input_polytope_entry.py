@@ -93,6 +93,8 @@ CASES = [
     ("convex_hull(None)", lambda: BOX.convex_hull(None), ArgumentTypeError, ("convex_hull",)),
     ("project(None)", lambda: BOX.project(None), ArgumentTypeError, ("project: dims",)),
     ("project('ab')", lambda: BOX.project("ab"), ArgumentTypeError, ("project: dims",)),
+    ("project(0-d array)", lambda: BOX.project(np.array(0.0)), ArgumentTypeError,
+     ("project: dims",)),
     ("project([5])", lambda: BOX.project([5]), ArgumentError, ("project: dims",)),
     ("project([0, 0])", lambda: BOX.project([0, 0]), ArgumentError, ("project: dims",)),
     ("project([nan])", lambda: BOX.project([np.nan]), ArgumentError, ("project: dims",)),
