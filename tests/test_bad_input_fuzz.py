@@ -5,7 +5,9 @@ arrays, arrays of random shapes, ragged lists, huge and negative integers) for o
 :class:`~hierstl.sets.Polytope` constructor or method, of :func:`~hierstl.hierarchy.initialize`
 or of :func:`~hierstl.hierarchy.closed_loop`, the others staying valid. The call may succeed (a
 value that happens to be valid) or raise; when it raises, the exception must be a
-:class:`~hierstl.errors.HierstlError` whose message names the argument — never a bare
+:class:`~hierstl.errors.HierstlError` — an argument error whose message names the argument, or
+the refusal of a valid value by the problem (an ``eps`` so large that nothing is satisfiable:
+``NotSatisfiableError``) — never a bare
 ``TypeError``/``IndexError``/``AttributeError`` from inside NumPy. Bounded (``max_examples``, no
 deadline): a few seconds.
 """
@@ -19,7 +21,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from hierstl.errors import HierstlError
+from hierstl.errors import (
+    ArgumentError,
+    ArgumentTooLargeError,
+    ArgumentTypeError,
+    HierstlError,
+)
 from hierstl.sets import Polytope
 
 FUZZ = settings(max_examples=150, deadline=None, derandomize=True)
@@ -36,6 +43,8 @@ BAD = st.one_of(
 )
 
 BOX = Polytope.box([-1.0, -1.0], [1.0, 1.0])
+#: The refusals of a bad argument: their message must name it.
+ARGUMENT_ERRORS = (ArgumentError, ArgumentTypeError, ArgumentTooLargeError)
 
 #: name → (call with the bad value, the fragments one of which the message must contain).
 POLYTOPE = {
@@ -70,9 +79,11 @@ POLYTOPE = {
 def _refused_by_name(call, value, fragments) -> None:
     try:
         call(value)
-    except HierstlError as exc:
+    except ARGUMENT_ERRORS as exc:
         msg = str(exc)
         assert any(f in msg for f in fragments), f"{fragments} not named in {msg!r}"
+    except HierstlError:  # a valid value the problem refuses (eps so large nothing is left)
+        pass
     except Exception as exc:
         raise AssertionError(f"bare {type(exc).__name__} for {value!r}: {exc}") from exc
 

@@ -128,6 +128,8 @@ def affine_image(P: Polytope, M: Any, c: Any, V: np.ndarray | None) -> Polytope:
     cls = type(P)
     M = as_matrix(M, "affine_image: M", cols=P.dim)
     k = M.shape[0]
+    if k == 0:
+        raise ArgumentError(f"affine_image: M must have at least one row, got shape {M.shape}")
     c = np.zeros(k) if c is None else as_vector(c, "affine_image: c", k)
     flag = P.approximation
     if P.is_empty():
@@ -151,6 +153,8 @@ def preimage(P: Polytope, M: Any, c: Any, V: np.ndarray | None, known_empty: boo
     M = as_matrix(M, "preimage: M", rows=P.dim)
     c = np.zeros(P.dim) if c is None else as_vector(c, "preimage: c", P.dim)
     k = M.shape[1]
+    if k == 0:
+        raise ArgumentError(f"preimage: M must have at least one column, got shape {M.shape}")
     flag = P.approximation
     if known_empty:
         return cls.empty(k, flag)
