@@ -651,7 +651,7 @@ def _check_runs(ctrl: HierarchicalController, x0: Any, n_runs: Any, n_steps: int
                                 f"(n_steps, n_w) or (B, n_steps, n_w), got {w.shape}")
         runs = w.shape[0] if w.ndim == 3 else 1
     per_run = (n_steps + 1) * (2 * conc.n_x + conc.n_u + conc.n_w + 2 * conc.n_y + 4)
-    check_memory(8.0 * runs * per_run, "closed_loop: argument n_runs",
+    check_memory(8.0 * runs * per_run, "closed_loop: arguments n_runs and n_steps",
                  f"{runs} runs of {n_steps} steps")
     if regions is not None and not isinstance(regions, dict):
         raise ArgumentTypeError(f"closed_loop: argument regions must be a dict name -> set, got "

@@ -1,7 +1,8 @@
 """Fuzzing the public API with bad arguments: every refusal is a HierstlError naming the argument.
 
 Hypothesis draws a bad value (``None``, strings, booleans, objects, complex, NaN or infinite
-arrays, arrays of random shapes, ragged lists, huge and negative integers) for one argument of a
+arrays, arrays of random shapes, ragged lists, huge and negative integers — huge ones above the
+memory estimates, not valid sizes that merely take long) for one argument of a
 :class:`~hierstl.sets.Polytope` constructor or method, of :func:`~hierstl.hierarchy.initialize`
 or of :func:`~hierstl.hierarchy.closed_loop`, the others staying valid. The call may succeed (a
 value that happens to be valid) or raise; when it raises, the exception must be a
@@ -34,7 +35,8 @@ FUZZ = settings(max_examples=150, deadline=None, derandomize=True)
 SHAPES = hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4)
 BAD = st.one_of(
     st.none(), st.booleans(), st.text(max_size=5), st.just(object()), st.complex_numbers(),
-    st.integers(-(10**12), 10**12), st.floats(),
+    st.integers(-3, 40), st.sampled_from([-(10**12), 10**9, 10**12, 2**63, 2**200]),
+    st.floats(),
     hnp.arrays(np.float64, SHAPES, elements=st.floats(allow_nan=True, allow_infinity=True)),
     hnp.arrays(np.complex128, SHAPES),
     hnp.arrays(np.int64, SHAPES, elements=st.integers(-5, 5)),

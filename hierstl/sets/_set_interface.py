@@ -90,6 +90,8 @@ def directions_argument(directions: Any, name: str, dim: int) -> np.ndarray:
     d = float_points(directions, name)
     if d.ndim not in (1, 2) or d.shape[-1] != dim:
         raise ArgumentError(f"{name} must have shape ({dim},) or (k, {dim}), got {d.shape}")
+    if d.size == 0:
+        raise ArgumentError(f"{name} must have at least one direction, got shape {d.shape}")
     if not np.isfinite(d).all():
         raise ArgumentError(f"{name} must be finite")
     return d

@@ -32,6 +32,7 @@ import numpy as np
 from hierstl._validation import (
     as_float_array,
     check_finite,
+    check_memory,
     integer_at_least,
     readonly,
     same_dimension,
@@ -97,7 +98,9 @@ def _dimension(dim: Any, approximation: Any, where: str) -> int:
     if not isinstance(approximation, Approximation):
         raise ArgumentTypeError(
             f"{where}: argument approximation must be an Approximation, got {approximation!r}")
-    return integer_at_least(dim, f"{where}: argument dim", 1)
+    dim = integer_at_least(dim, f"{where}: argument dim", 1)
+    check_memory(16.0 * dim, f"{where}: argument dim", f"a set in {dim} dimensions")
+    return dim
 
 
 def _ball_class() -> type:
