@@ -31,6 +31,9 @@ The exceptions, each with the builtin it also subclasses:
   general tTLT construction's count of modes; it turns it into :class:`TreeTooLargeError`);
 * :class:`CampaignAbortedError` (``RuntimeError``): a campaign that stopped after its jobs
   had started;
+* :class:`ArgumentError` (``ValueError``), :class:`ArgumentTypeError` (``TypeError``) and
+  :class:`ArgumentTooLargeError` (``MemoryError``): a bad argument of a public function (names
+  the argument), refused by the checks of :mod:`hierstl._validation`;
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -41,6 +44,9 @@ from __future__ import annotations
 
 __all__ = [
     "CampaignAbortedError",
+    "ArgumentError",
+    "ArgumentTooLargeError",
+    "ArgumentTypeError",
     "ConvergenceError",
     "GridError",
     "HierstlError",
@@ -276,3 +282,19 @@ class WorkBudgetError(HierstlError, RuntimeError):
 class CampaignAbortedError(HierstlError, RuntimeError):
     """A campaign that stopped after its jobs had started (its table cannot be written any
     more, the cluster was lost); the rows reported so far are in the table."""
+# --- arguments ------------------------------------------------------------------------------
+
+
+class ArgumentError(HierstlError, ValueError):
+    """An argument of a public function with a wrong value: a shape, a NaN or infinite entry, a
+    count out of range, an option not among those offered (names the argument)."""
+
+
+class ArgumentTypeError(HierstlError, TypeError):
+    """An argument of a public function of the wrong type: ``None`` where an object is needed, a
+    string or a complex array where real numbers are (names the argument and the type)."""
+
+
+class ArgumentTooLargeError(HierstlError, MemoryError):
+    """An argument asking for more memory than the machine could give (``n_runs=10**9``): refused
+    up front from an estimate of the arrays it would need (names the argument and the size)."""

@@ -29,7 +29,27 @@ import math
 import numpy as np
 from numba import njit
 
-from .tolerance import ANGLE_TOL, ATOL, DUPLICATE_RTOL, PARALLEL, RTOL, slack, slack_scalar
+from hierstl.errors import SetPrecisionError, SetTooLargeError
+
+from . import _lp
+from .tolerance import (
+    ANGLE_TOL,
+    ATOL,
+    DUPLICATE_RTOL,
+    PARALLEL,
+    RTOL,
+    lp_margin,
+    slack,
+    slack_scalar,
+)
+
+#: Rows up to which :func:`vertices_from_hrep` clips all rows at once (the kernel compares every
+#: pair of rows: O(m²)); above it the rows that can be edges are found first in O(m log m).
+DIRECT_ROWS = 64
+#: Candidate edges up to which the O(k²) kernel runs on them (a few tens of milliseconds); more
+#: candidates are all edges (vertices of the dual hull), their vertices consecutive line
+#: intersections in O(k log k).
+KERNEL_ROWS = 2048
 
 
 def _next(V: np.ndarray) -> np.ndarray:
@@ -189,13 +209,42 @@ def hrep_from_ccw(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def is_bounded(A: np.ndarray) -> bool:
-    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π
-    (by more than ``ANGLE_TOL``, the rounding level of unit normals)."""
+    """Nonempty ``{x : A x ≤ b}`` in 2-D is bounded iff consecutive normal angles differ by < π.
+
+    A largest gap within ``ANGLE_TOL`` of π is decided by the cross product of the two normals
+    that bound it, the quantity the clipping kernel compares with ``ANGLE_TOL`` too: bounded
+    when it exceeds ``ANGLE_TOL`` (a wedge of angle 1e-13: the kernel finds its apex),
+    unbounded when it is zero (exactly opposite rows: a strip) or below ``−ANGLE_TOL``; in
+    between the kernel cannot place the apex where the two rows meet, and the set is refused
+    (before, a wedge of angle 1e-14 read as unbounded).
+
+    Raises
+    ------
+    SetPrecisionError
+        Two rows bounding the largest gap are opposite to within rounding but not exactly.
+    """
     if A.shape[0] < 3:
         return False
-    ang = np.sort(np.arctan2(A[:, 1], A[:, 0]))
+    ang = np.arctan2(A[:, 1], A[:, 0])
+    order = np.argsort(ang)
+    ang = ang[order]
     gaps = np.diff(np.concatenate((ang, [ang[0] + 2 * np.pi])))
-    return bool(gaps.max() < np.pi - ANGLE_TOL)
+    k = int(np.argmax(gaps))
+    if gaps[k] < np.pi - ANGLE_TOL:
+        return True
+    if gaps[k] > np.pi + ANGLE_TOL:
+        return False
+    ni, nj = A[order[k]], A[order[(k + 1) % len(order)]]
+    cross = float(ni[0] * nj[1] - ni[1] * nj[0])
+    if cross > ANGLE_TOL:
+        return True
+    if cross == 0.0 or cross < -ANGLE_TOL:
+        return False
+    raise SetPrecisionError(
+        f"boundedness of a 2-D set: rows {int(order[k])} and {int(order[(k + 1) % len(order)])} "
+        f"are opposite to within ANGLE_TOL = {ANGLE_TOL:g} (hierstl.sets.tolerance) but not "
+        f"exactly (cross product {cross:.2g}): where they meet is not determined; make them "
+        "exactly opposite or turn one by more than ANGLE_TOL")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -414,11 +463,15 @@ def interval_points(N: np.ndarray, h: np.ndarray, lo: np.ndarray, hi: np.ndarray
 def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Vertices (clean CCW) of a *bounded* ``{x : A x ≤ b}`` (unit rows); ``(0, 2)`` if empty.
 
-    One call of the clipping kernel (:func:`clip_rows`, the primitive the planar engine uses
-    too): a polygon with interior has the interval starts of its edges as vertices; a set
-    without interior (a segment or a point) is spanned by the endpoints of the nonempty line
-    intervals. Either way the result goes through :func:`hull` (lowest vertex first, points
-    within ``slack(scale)`` merged). EXACT up to the tolerances (module docstring).
+    Up to :data:`DIRECT_ROWS` rows, one call of the clipping kernel (:func:`clip_rows`, the
+    primitive the planar engine uses too): a polygon with interior has the interval starts of
+    its edges as vertices; a set without interior (a segment or a point) is spanned by the
+    endpoints of the nonempty line intervals. Either way the result goes through :func:`hull`
+    (lowest vertex first, points within ``slack(scale)`` merged). EXACT up to the tolerances
+    (module docstring). More rows: :func:`_edge_candidates` keeps the rows that can be edges in
+    O(m log m) (a Chebyshev LP and a 2-D hull), so the work stays O(m log m) and no compiled
+    loop runs long (a 100,000-row polygon takes a fraction of a second, and an interrupt is
+    delivered between its steps).
 
     Parameters
     ----------
@@ -431,17 +484,81 @@ def vertices_from_hrep(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray
         ``(k, 2)`` vertices: ``k = 0`` empty, ``1`` a point, ``2`` a segment, else a polygon.
+
+    Raises
+    ------
+    SetTooLargeError
+        More than ``KERNEL_ROWS`` rows that describe a set without interior (a segment or a
+        point cut out by many rows: the O(m²) kernel is the only exact method for it here).
     """
     A = np.ascontiguousarray(A, float)
     b = np.ascontiguousarray(b, float)
     if b.shape[0] == 0:
         return np.empty((0, 2))
+    if b.shape[0] > DIRECT_ROWS:
+        keep = _edge_candidates(A, b)
+        if keep is None:
+            return np.empty((0, 2))
+        if keep.shape[0] > KERNEL_ROWS:
+            return _consecutive_vertices(A[keep], b[keep])
+        A, b = A[keep], b[keep]
     V, _N, _h, _src, lo, hi, cnt, flags = polygons_from_rows(A[None], b[None])
     if flags[0, 0]:
         return hull(V[0, :cnt[0]])
     if not flags[0, 1]:
         return np.empty((0, 2))
+    if not np.isfinite(lo[0][hi[0] - lo[0] >= 0]).all():  # a line unbounded on one side
+        raise SetPrecisionError(
+            "vertices: two rows are opposite to within ANGLE_TOL (hierstl.sets.tolerance) and "
+            "meet at a point the clipping cannot place; make them exactly opposite or turn one "
+            "by more than ANGLE_TOL")
     return hull(interval_points(A, b, lo[0], hi[0]))
+
+
+def _edge_candidates(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """Indices of the rows of a bounded ``{A x ≤ b}`` that can be edges, in O(m log m);
+    ``None`` when the set is empty.
+
+    With ``c`` the Chebyshev center (radius ``r``), row i is an edge iff its dual point
+    ``a_i / (b_i − a_i·c)`` is on the boundary of the dual points' hull (qhull, keeping the
+    points within its precision of a facet: ``Qc``), so every row the kernel could keep is kept.
+    A set without interior (``r`` within the LP's margin) keeps every row: up to
+    :data:`KERNEL_ROWS` of them, beyond that it is refused (``SetTooLargeError``).
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    c, r = _lp.deepest_point(A, b)
+    margin = lp_margin(float(np.max(np.abs(b))))
+    if r < -margin:
+        return None
+    m = b.shape[0]
+    if r > margin:
+        D = A / (b - A @ c)[:, None]
+        try:
+            hull_ = ConvexHull(D, qhull_options="Qc")
+        except QhullError:  # degenerate dual: let the kernel decide
+            hull_ = None
+        if hull_ is not None:
+            return np.unique(np.concatenate((hull_.vertices, hull_.coplanar[:, 0])))
+    if m > KERNEL_ROWS:
+        raise SetTooLargeError(
+            f"vertices: a 2-D set without interior (Chebyshev radius {r:.3g}) cut out by {m} "
+            f"rows, more than KERNEL_ROWS = {KERNEL_ROWS} (hierstl.sets._planar): its exact "
+            "vertex enumeration compares every pair of rows; remove redundant rows first")
+    return np.arange(m)
+
+
+def _consecutive_vertices(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Vertices of a polygon each of whose rows is an edge: the intersections of consecutive
+    lines in the order of their normals' angles, through :func:`hull` (O(k log k))."""
+    order = np.argsort(np.arctan2(A[:, 1], A[:, 0]), kind="stable")
+    A1, b1 = A[order], b[order]
+    A2, b2 = np.roll(A1, -1, axis=0), np.roll(b1, -1)
+    det = A1[:, 0] * A2[:, 1] - A1[:, 1] * A2[:, 0]
+    ok = np.abs(det) > PARALLEL
+    x = (b1[ok] * A2[ok, 1] - b2[ok] * A1[ok, 1]) / det[ok]
+    y = (A1[ok, 0] * b2[ok] - A2[ok, 0] * b1[ok]) / det[ok]
+    return hull(np.column_stack((x, y)))
 
 
 def minkowski(P: np.ndarray, Q: np.ndarray) -> np.ndarray:

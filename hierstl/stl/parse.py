@@ -42,7 +42,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from hierstl.errors import ParseError
+from hierstl.errors import ArgumentError, ArgumentTypeError, ParseError
 
 from . import syntax
 from .predicates import AffineFunction, NormBallFunction, PredicateFunction, RegionFunction
@@ -60,8 +60,9 @@ _TOKEN = re.compile(
     r"|(?P<op>->|<=|>=|==|!=|&&|\|\||[<>!~&|()\[\],+\-*/=])"
 )
 _CMP = ("<=", "<", ">=", ">")
-#: Deepest nesting :func:`parse` accepts: parentheses, ``!``, ``F``/``G`` and unary signs each
-#: open a level (deeper texts are refused with a ParseError, not a RecursionError).
+#: Deepest nesting :func:`parse` accepts: parentheses, ``!``, ``F``/``G``, unary signs and
+#: ``->`` (right-associative: ``a -> b -> c`` is ``a -> (b -> c)``) each open a level (deeper
+#: texts are refused with a ParseError, not a RecursionError).
 MAX_NESTING = 100
 #: Largest output index ``y<i>`` :func:`parse` accepts when no dimension ``n_y`` is given.
 MAX_OUTPUT_INDEX = 10_000
@@ -148,15 +149,15 @@ def normalize_predicates(predicates: Mapping[str, Any] | None) -> dict[str, synt
     if predicates is None:
         return {}
     if not isinstance(predicates, Mapping):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"predicates must be a mapping name -> region, got {type(predicates).__name__}"
         )
     out: dict[str, syntax.Formula] = {}
     for name, value in predicates.items():
         if not isinstance(name, str) or not name.isidentifier() or not name.isascii():
-            raise ValueError(f"predicates: name {name!r} is not an identifier")
+            raise ArgumentError(f"predicates: name {name!r} is not an identifier")
         if name in RESERVED or _VAR.match(name):
-            raise ValueError(f"predicates: name {name!r} is reserved in the formula syntax")
+            raise ArgumentError(f"predicates: name {name!r} is reserved in the formula syntax")
         try:
             out[name] = _resolve(name, value)
         except (TypeError, ValueError) as exc:
@@ -175,7 +176,7 @@ def _resolve(name: str, value: Any) -> syntax.Formula:
         return syntax.Atom(RegionFunction(value[0], value[1], name=name), name=name)
     if callable(value):  # the atom wraps it in a CallableFunction of the same name
         return syntax.Atom(value, name=name)
-    raise TypeError(
+    raise ArgumentTypeError(
         "expected an H-polytope (object with .A and .b), a pair (A, b), a predicate function "
         f"or a Formula, got {type(value).__name__}"
     )
@@ -199,7 +200,8 @@ class _Parser:
         if self.depth > MAX_NESTING:
             raise ParseError(
                 f"formula nested more than MAX_NESTING = {MAX_NESTING} levels deep "
-                "(parentheses, '!', 'F', 'G' and signs each open one); split it into named "
+                "(parentheses, '!', 'F', 'G', '->' and signs each open one); split it into "
+                "named "
                 "subformulas", self.text, tok.pos, "a shallower formula")
 
     def unnest(self) -> None:
@@ -243,8 +245,10 @@ class _Parser:
     def formula(self) -> syntax.Formula:
         left = self.disjunction()
         if self.is_op("->"):
-            self.advance()
-            return syntax.Or((syntax.Not(left), self.formula()))
+            self.nest(self.advance())  # right-associative: each arrow nests its right side
+            right = self.formula()
+            self.unnest()
+            return syntax.Or((syntax.Not(left), right))
         return left
 
     def disjunction(self) -> syntax.Formula:
@@ -461,7 +465,8 @@ class _Parser:
                 return self.norm_comparison((lhs.const, op))
             return self.named((lhs.const, op))
         rhs = self.linear()
-        g = rhs.combine(lhs, -1.0) if op in ("<=", "<") else lhs.combine(rhs, -1.0)
+        g = self.finite(rhs.combine(lhs, -1.0) if op in ("<=", "<") else lhs.combine(rhs, -1.0),
+                        op_tok)
         return syntax.Atom(AffineFunction(g.vector(), g.const), strict=op in ("<", ">"))
 
     # -- arithmetic ----------------------------------------------------------------------------
@@ -481,8 +486,16 @@ class _Parser:
     def linear(self) -> _Linear:
         expr = self.term()
         while self.is_op("+", "-"):
-            sign = 1.0 if self.advance().text == "+" else -1.0
-            expr = expr.combine(self.term(), sign)
+            op = self.advance()
+            expr = self.finite(expr.combine(self.term(), 1.0 if op.text == "+" else -1.0), op)
+        return expr
+
+    def finite(self, expr: _Linear, op: _Tok) -> _Linear:
+        """``expr``, refused at ``op`` when its arithmetic overflowed the float range."""
+        if not (math.isfinite(expr.const) and all(math.isfinite(c) for _, c in expr.coef)):
+            raise ParseError(
+                f"arithmetic overflow at {op.text!r}: the value exceeds the float range "
+                f"(about 1.8e308)", self.text, op.pos, "a result of finite size")
         return expr
 
     def term(self) -> _Linear:
@@ -506,6 +519,7 @@ class _Parser:
                 raise ParseError(
                     "nonlinear term: product of two expressions in y", self.text, op.pos, "a number"
                 )
+            expr = self.finite(expr, op)
         return expr
 
     def factor(self) -> _Linear:
@@ -584,8 +598,15 @@ def parse(text: str, predicates: Mapping[str, Any] | None = None, *,
         the column and what was expected).
     """
     if not isinstance(text, str):
-        raise TypeError(f"parse: text must be a str, got {type(text).__name__}")
+        raise ArgumentTypeError(f"parse: text must be a str, got {type(text).__name__}")
     if n_y is not None and (isinstance(n_y, bool) or not isinstance(n_y, int) or n_y < 1):
-        raise ValueError(f"parse: n_y must be a positive integer, got {n_y!r}")
+        raise ArgumentError(f"parse: n_y must be a positive integer, got {n_y!r}")
     preds = normalize_predicates(predicates)
-    return syntax.to_pnf(_Parser(text, preds, n_y).parse())
+    parser = _Parser(text, preds, n_y)
+    try:
+        return syntax.to_pnf(parser.parse())
+    except ParseError:
+        raise
+    except (ArithmeticError, ValueError, TypeError) as exc:  # a node refused what was read
+        raise ParseError(f"invalid formula: {exc}", text, parser.tok.pos, "a valid formula") \
+            from exc

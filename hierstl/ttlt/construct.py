@@ -26,14 +26,22 @@ else those of the bounded G_[0,b] conjuncts (:func:`~hierstl.ttlt.analysis.works
 
 from __future__ import annotations
 
+import inspect
 import warnings
 from dataclasses import replace
 from typing import Any
 
-from hierstl.errors import NoGuaranteeWarning, TreeTooLargeError, UnsupportedFormulaError
+from hierstl.errors import (
+    ArgumentError,
+    ArgumentTypeError,
+    NoGuaranteeWarning,
+    TreeTooLargeError,
+    UnsupportedFormulaError,
+)
 from hierstl.sets import Approximation, Polytope, combine
 from hierstl.stl import (
     Formula,
+    format_formula,
     to_pnf,
 )
 from hierstl.stl.rewrite import simplify
@@ -46,7 +54,7 @@ from .general import construct_general
 from .model import BackwardModel
 from .options import MAX_BRANCHES, MAX_TUBES, ConstructionOptions
 from .plan import DisjunctionPlan
-from .size import MAX_HORIZON, check_horizon, mode_estimate
+from .size import MAX_HORIZON, building, check_horizon, mode_estimate, tube_budget
 from .tree import TTLT
 
 __all__ = ["construct", "construct_abstract", "construct_concrete"]
@@ -95,8 +103,8 @@ def construct(
         Most branches of the sequenced construction (disjuncts of a top-level ∨ times
         completion orders of overlapping tasks).
     max_tubes
-        Most tubes (step sets) of either construction — the general one's (step, mode) tubes,
-        the tubes of one branch of the sequenced one —, estimated before any set is computed.
+        Most tubes (step sets) of the whole tree, all branches together, counted while they
+        are built (:mod:`hierstl.ttlt.size`): the construction stops at the cap.
     max_horizon
         Most steps the construction looks ahead (default :data:`~hierstl.ttlt.size.MAX_HORIZON`),
         checked first: a longer window is refused at once instead of built step by step.
@@ -112,8 +120,9 @@ def construct(
         A formula neither construction settles (unbounded F/U nested under another operator,
         callable predicates), naming the subformula.
     TreeTooLargeError
-        More than ``max_horizon`` steps or ``max_tubes`` tubes, refused before building (names
-        the subformula — for overlapping tasks, the tasks — and the count).
+        More than ``max_horizon`` steps (refused before building) or ``max_tubes`` tubes
+        (stopped while building; names the subformula — for overlapping tasks, the tasks — and
+        the count).
     ConvergenceError
         An invariant-set iteration did not converge within ``invariant_max_iter``.
     OverlapError
@@ -141,7 +150,9 @@ def _no_guarantee(tree: TTLT) -> str:
 
 def _construct(model: BackwardModel, formula: Formula, options: ConstructionOptions) -> TTLT:
     if not isinstance(formula, Formula):
-        raise TypeError(f"construct: formula must be an STL Formula, got {type(formula).__name__}")
+        raise ArgumentTypeError(
+            f"construct: formula must be an STL Formula, got {type(formula).__name__}"
+        )
     options = options.checked(model.n_y, model.n_u)
     f = simplify(formula if formula.is_pnf else to_pnf(formula), model.sampling_period)
     steps = check_horizon(f, model.sampling_period, options.max_horizon)
@@ -176,9 +187,13 @@ def _construct(model: BackwardModel, formula: Formula, options: ConstructionOpti
 
 def _sequenced(model: BackwardModel, f: Formula, options: ConstructionOptions) -> TTLT:
     branches = disjunctive_branches(f, options.max_branches)
-    if len(branches) == 1:
-        return construct_conjunction(model, f, options)
-    trees = [construct_conjunction(model, b, options) for b in branches]
+    with tube_budget(options.max_tubes, format_formula(f)):
+        if len(branches) == 1:
+            return construct_conjunction(model, f, options)
+        trees = []
+        for b in branches:
+            with building(format_formula(b)):
+                trees.append(construct_conjunction(model, b, options))
     return disjunction_tree(model, f, trees, limit=options.max_branches)
 
 
@@ -198,10 +213,16 @@ def _with_flag(tree: TTLT, flag: Approximation, notes: tuple[str, ...]) -> TTLT:
 
 def _general(model: BackwardModel, f: Formula, options: ConstructionOptions, steps: int,
              flag: Approximation, notes: tuple[str, ...]) -> TTLT:
+    with tube_budget(options.max_tubes, format_formula(f)):
+        return _general_engine(model, f, options, steps, flag, notes)
+
+
+def _general_engine(model: BackwardModel, f: Formula, options: ConstructionOptions, steps: int,
+                    flag: Approximation, notes: tuple[str, ...]) -> TTLT:
     estimate = mode_estimate(f, model.sampling_period, steps)
     planar_ok = planar_applicable(model)
     if options.engine == "planar" and not planar_ok:
-        raise ValueError("construct: the planar engine needs a deterministic 2-D model with "
+        raise ArgumentError("construct: the planar engine needs a deterministic 2-D model with "
                          "invertible A and a polytopic input set")
     if planar_ok and options.engine != "sets":
         from ._planar_engine import PlanarEngine
@@ -215,6 +236,15 @@ def _general(model: BackwardModel, f: Formula, options: ConstructionOptions, ste
             notes = (*notes, "an unbounded leaf set: set-layer engine used")
     return construct_general(model, f, SetBuilder(model, options.ball_facets), options, flag,
                              notes, estimate)
+
+
+def _known_options(kw: dict[str, Any], who: str) -> None:
+    """Refuse a keyword that :func:`construct` does not take, naming it and those it takes."""
+    known = [n for n in inspect.signature(construct).parameters if n not in ("model", "formula")]
+    unknown = sorted(set(kw) - set(known))
+    if unknown:
+        raise ArgumentTypeError(f"{who}: unknown option {unknown[0]!r} (the options of "
+                                f"construct: {', '.join(known)})")
 
 
 def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
@@ -240,6 +270,7 @@ def construct_abstract(abstract: Any, formula_eps: Formula, **kw: Any) -> TTLT:
     UnsupportedFormulaError, TreeTooLargeError, ConvergenceError, OverlapError
         As :func:`construct`.
     """
+    _known_options(kw, "construct_abstract")
     return construct(BackwardModel.from_abstract(abstract), formula_eps, **kw)
 
 
@@ -266,5 +297,6 @@ def construct_concrete(concrete: Any, formula: Formula, **kw: Any) -> TTLT:
     UnsupportedFormulaError, TreeTooLargeError, ConvergenceError, OverlapError
         As :func:`construct`.
     """
+    _known_options(kw, "construct_concrete")
     return construct(BackwardModel.from_concrete(concrete), formula, **kw)
 
