@@ -460,7 +460,7 @@ def _micp_solver(setup: ScenarioSetup, bench: Any, T: int, limit: float) -> Any:
     from ._stlpy_micp import HighsMICPSolver
 
     solver = HighsMICPSolver(bench.GetSpecification(), bench.GetSystem(),
-                             np.array(setup.x0, float), T, time_limit=limit)
+                             np.array(setup.x0, float), T, time_limit=limit, verbose=False)
     solver.AddControlBounds(np.array(setup.u_min), np.array(setup.u_max))
     solver.AddStateBounds(np.array(setup.x_min), np.array(setup.x_max))
     return solver

@@ -48,7 +48,18 @@ from hierstl.errors import StlpySolverError
 from hierstl.milp.encoding import ModelBuilder
 from hierstl.milp.program import new_highs
 
-from ._stlpy_checks import check_horizon_and_x0, check_spec_linear, stlpy_solver_base
+from ._stlpy_checks import (
+    check_horizon_and_x0,
+    check_psd,
+    check_rho_min,
+    check_spec_horizon,
+    check_spec_linear,
+    check_stlpy_options,
+    intersect_bounds,
+    no_solution,
+    print_outcome,
+    stlpy_solver_base,
+)
 
 __all__ = ["HighsMICPSolver"]
 
@@ -75,21 +86,36 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
     presolve : bool
         HiGHS presolve on (default) or off.
     verbose : bool
-        HiGHS log on the console (default False; stlpy's default is True).
+        stlpy's default True: HiGHS's log on the console and, after ``Solve``, one line with
+        the status, the seconds and stlpy's robustness (or why there is no trajectory).
     time_limit : float
         Seconds per solve (default 60).
+    **options
+        Options of stlpy's other solvers (``solver``, ``k``, ``method``) are refused saying
+        what to use instead; any other name is refused.
 
     Raises
     ------
     StlpySolverError
-        A system other than a ``LinearSystem``, a non-linear predicate, T ≤ 0, x0 of the wrong
-        shape, M ≤ 0 or a bad time limit (the message names the argument).
+        A system other than a ``LinearSystem``, a non-linear predicate, T ≤ 0 or shorter than
+        the spec's horizon, x0 of the wrong shape, M ≤ 0, a bad time limit, an option of
+        another stlpy solver (the message names the argument).
     """
 
+    #: What to use instead of the stlpy options this solver does not take.
+    _INSTEAD = {
+        "solver": "it always solves with HiGHS (for Gurobi or Mosek use stlpy's own solver)",
+        "k": "it solves the exact MICP, nothing is smoothed (drop k)",
+        "method": "it solves the MICP with HiGHS, not with scipy.optimize (drop method)",
+    }
+
     def __init__(self, spec: Any, sys: Any, x0: Any, T: int, M: float = 1000.0,
-                 robustness_cost: bool = True, presolve: bool = True, verbose: bool = False,
-                 time_limit: float = 60.0) -> None:
+                 robustness_cost: bool = True, presolve: bool = True, verbose: bool = True,
+                 time_limit: float = 60.0, **options: Any) -> None:
         from stlpy.systems import LinearSystem
+
+        check_stlpy_options(options, "HighsMICPSolver", self._INSTEAD,
+                            ("M", "robustness_cost", "presolve", "verbose", "time_limit"))
 
         if not isinstance(sys, LinearSystem):
             raise StlpySolverError(
@@ -98,6 +124,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
                 "HierarchicalSolver (stlpy's Unicycle) or stlpy's ScipyGradientSolver")
         T, x0 = check_horizon_and_x0(T, x0, sys.n, "HighsMICPSolver")
         check_spec_linear(spec, sys.p, "HighsMICPSolver")
+        check_spec_horizon(spec, T, "HighsMICPSolver")
         if not (isinstance(M, int | float) and math.isfinite(M) and M > 0):
             raise StlpySolverError(f"HighsMICPSolver: argument M must be a finite number > 0 "
                                    f"(stlpy's default 1000), got {M!r}")
@@ -115,6 +142,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         self._Q: np.ndarray | None = None
         self._R: np.ndarray | None = None
         self._model: highspy.Highs | None = None
+        self.bounds: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._last: np.ndarray | None = None
         n, m, p, N = sys.n, sys.m, sys.p, self.T  # self.T = T + 1 columns (stlpy's convention)
         b = ModelBuilder()
@@ -186,14 +214,16 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         Parameters
         ----------
         rho_min : float
-            Minimum robustness (0: satisfaction).
+            Minimum robustness (0: satisfaction); finite (NaN and ±inf are refused).
         """
+        rho_min = check_rho_min(rho_min, "HighsMICPSolver")
         b = self._b
-        b.lb[self.rho_col] = max(b.lb[self.rho_col], float(rho_min))
+        b.lb[self.rho_col] = max(b.lb[self.rho_col], rho_min)
         self._model = None
 
     def AddControlBounds(self, u_min: Any, u_max: Any) -> None:
-        """u_min ≤ u_t ≤ u_max for every t = 0 … T (column bounds).
+        """u_min ≤ u_t ≤ u_max for every t = 0 … T (column bounds); a second call intersects,
+        as stlpy's solvers (which add the constraints again) do.
 
         Parameters
         ----------
@@ -203,7 +233,8 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         self._bounds(self.u_cols, u_min, u_max, "u", self.sys.m)
 
     def AddStateBounds(self, x_min: Any, x_max: Any) -> None:
-        """x_min ≤ x_t ≤ x_max for every t = 0 … T (column bounds; x0 must satisfy them).
+        """x_min ≤ x_t ≤ x_max for every t = 0 … T (column bounds; x0 must satisfy them); a
+        second call intersects.
 
         Parameters
         ----------
@@ -213,10 +244,9 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         self._bounds(self.x_cols, x_min, x_max, "x", self.sys.n)
 
     def _bounds(self, cols: np.ndarray, lo: Any, hi: Any, what: str, dim: int) -> None:
-        from ._stlpy_checks import check_bounds
-
-        lo, hi = check_bounds(lo, hi, dim, what, "HighsMICPSolver",
-                              x0=self.x0 if what == "x" else None)
+        lo, hi = intersect_bounds(self.bounds.get(what), lo, hi, dim, what, "HighsMICPSolver",
+                                  x0=self.x0 if what == "x" else None)
+        self.bounds[what] = (lo, hi)
         b = self._b
         for row in cols:
             for i, c in enumerate(row):
@@ -234,8 +264,6 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         R : (m, m) array
             Input weight (symmetric positive semidefinite).
         """
-        from ._stlpy_checks import check_psd
-
         Q = check_psd(Q, self.sys.n, "Q", "HighsMICPSolver")
         R = check_psd(R, self.sys.m, "R", "HighsMICPSolver")
         self._Q = Q if self._Q is None else self._Q + Q
@@ -290,7 +318,17 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
             HiGHS seconds (both stages).
         """
         self._highs()
-        return self._solve()
+        x, u, rho, seconds = self._solve()
+        if self.verbose:
+            print_outcome("HighsMICPSolver", self.status, seconds, rho,
+                          "" if x is not None else self._reason())
+        return x, u, rho, seconds
+
+    def _reason(self) -> str:
+        if self.status == "Infeasible":
+            return ("HiGHS proves that no trajectory within the bounds satisfies the spec "
+                    f"with robustness >= {self._b.lb[self.rho_col]:g}")
+        return f"no feasible trajectory found within time_limit = {self.time_limit:g} s"
 
     def _solve(self) -> tuple[np.ndarray | None, np.ndarray | None, float, float]:
         h = self._model
@@ -309,7 +347,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         self.status = h.modelStatusToString(status)
         if info.primal_solution_status != 2:
             self.micp_rho = -math.inf
-            return None, None, -math.inf, elapsed
+            return no_solution(elapsed)
         col = np.asarray(h.getSolution().col_value, float)
         self._last = col.copy()
         self.quadratic_stage = "none"
