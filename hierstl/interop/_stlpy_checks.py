@@ -131,8 +131,12 @@ def check_spec_linear(spec: Any, p: int, who: str, allow_circles: bool = False) 
         raise StlpySolverError(f"{who}: argument spec is over signals of dimension {spec.d}, the "
                                f"system's output y has p = {p}")
     stack = [spec]
+    seen: set[int] = set()  # stlpy repeats one subformula object at every step of F/G
     while stack:
         f = stack.pop()
+        if id(f) in seen:
+            continue
+        seen.add(id(f))
         if isinstance(f, NonlinearPredicate):
             if allow_circles and circle_of(f.g) is not None:
                 continue
@@ -388,9 +392,12 @@ def spec_horizon(spec: Any) -> int:
     def visit(f: Any) -> int:
         key = id(f)
         if key not in memo:
-            memo[key] = 0 if not isinstance(f, STLTree) else max(
-                (int(t) + visit(g) for g, t in zip(f.subformula_list, f.timesteps, strict=True)),
-                default=0)
+            last: dict[int, tuple[Any, int]] = {}  # each distinct subformula, its last step
+            if isinstance(f, STLTree):
+                for g, t in zip(f.subformula_list, f.timesteps, strict=True):
+                    if id(g) not in last or t > last[id(g)][1]:
+                        last[id(g)] = (g, t)
+            memo[key] = max((int(t) + visit(g) for g, t in last.values()), default=0)
         return memo[key]
 
     return visit(spec)

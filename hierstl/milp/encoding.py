@@ -181,6 +181,37 @@ class ModelBuilder:
         self.row_hi.extend(np.broadcast_to(np.asarray(hi, float), (m,)).tolist())
         return np.arange(first, first + m)
 
+    def sparse_rows(self, i: np.ndarray, j: np.ndarray, v: np.ndarray, lo: np.ndarray,
+                    hi: np.ndarray) -> np.ndarray:
+        """A block of rows ``lo[r] ≤ Σ_k v_k x[j_k] (over i_k = r) ≤ hi[r]`` from triplets.
+
+        Parameters
+        ----------
+        i : (K,) int array
+            Row of each entry within the block, 0 … len(lo) − 1.
+        j : (K,) int array
+            Column of each entry.
+        v : (K,) array
+            Value of each entry.
+        lo, hi : (R,) arrays
+            Row bounds.
+
+        Returns
+        -------
+        numpy.ndarray
+            The rows' indices.
+        """
+        first = self.n_rows
+        v = np.asarray(v, dtype=float)
+        keep = np.abs(v) > _TINY
+        self.rows_i.append(first + np.asarray(i, dtype=np.int64)[keep])
+        self.rows_j.append(np.asarray(j, dtype=np.int64)[keep])
+        self.rows_v.append(v[keep])
+        lo, hi = np.asarray(lo, float).reshape(-1), np.asarray(hi, float).reshape(-1)
+        self.row_lo.extend(lo.tolist())
+        self.row_hi.extend(hi.tolist())
+        return np.arange(first, first + lo.size)
+
     def matrix(self) -> sparse.csc_matrix:
         i = np.concatenate(self.rows_i) if self.rows_i else np.zeros(0, np.int64)
         j = np.concatenate(self.rows_j) if self.rows_j else np.zeros(0, np.int64)

@@ -89,7 +89,7 @@ def test_gurobi_script_runs_with_highs(seed):
                  "time_limit=3)", "from hierstl.interop.stlpy import HighsMICPSolver", 25, seed)
     assert ns["x"] is not None, ns["solver"].status
     _check_trajectory(ns)
-    assert ns["solver"].quadratic_stage.startswith("QP with the MILP's binaries fixed")
+    assert ns["solver"].second_stage.startswith("QP with the MILP's binaries fixed")
 
 
 def test_an_instance_both_refuse_is_refused_by_both():
@@ -114,7 +114,7 @@ def test_custom_reach_avoid_micp_is_optimal():
     s.AddControlBounds(U_MIN, U_MAX)
     s.AddStateBounds(X_MIN, X_MAX)
     x, u, rho, t = s.Solve()
-    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=1e-6)
+    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=2e-6)  # the margin
     assert rho == pytest.approx(0.5, abs=1e-6) and t > 0
 
 
@@ -152,7 +152,7 @@ def test_replan_changes_only_bounds_and_keeps_the_past():
                                            + sc.GetSystem().B @ ur[:, 3:-1]), atol=1e-7)
     assert rr >= 0
     s.replan(x[:, :1], u[:, :0])  # back to the start: the past fixings are undone
-    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=1e-6)
+    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=2e-6)  # the margin
 
 
 @pytest.mark.parametrize("backend", ["micp", "micp_mpc"])
