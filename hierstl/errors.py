@@ -25,6 +25,8 @@ The exceptions, each with the builtin it also subclasses:
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
+* :class:`NoDesignError` (``ValueError``, through :class:`StlpySolverError`): no certified
+  interface for an stlpy problem at the requested abstraction (says why);
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -42,6 +44,7 @@ __all__ = [
     "IsolationError",
     "MilpError",
     "MilpInfeasibleError",
+    "NoDesignError",
     "NoGuaranteeWarning",
     "NotSatisfiableError",
     "OverlapError",
@@ -252,3 +255,20 @@ class StlpyConversionError(HierstlError, ValueError):
 class StlpySolverError(HierstlError, ValueError):
     """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
     names the argument and what would work."""
+
+
+class NoDesignError(StlpySolverError):
+    """No certified interface for an stlpy problem at the requested abstraction (e.g. U′ too
+    fast for U); the message says why.
+
+    Parameters
+    ----------
+    message : str
+        Why.
+    seconds : float
+        Seconds the design took before it failed.
+    """
+
+    def __init__(self, message: str, seconds: float = 0.0) -> None:
+        super().__init__(message)
+        self.seconds = float(seconds)

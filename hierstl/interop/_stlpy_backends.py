@@ -3,19 +3,40 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import time
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from stlpy.systems import LinearSystem
+from stlpy.systems import Unicycle as StlpyUnicycle
 
+from hierstl.errors import (
+    InfeasibleStepError,
+    MilpError,
+    MilpInfeasibleError,
+    NoDesignError,
+    NotSatisfiableError,
+    StlpySolverError,
+    UnsupportedFormulaError,
+)
+from hierstl.examples.double_integrator import single_integrator
+from hierstl.examples.unicycle import certify_unicycle, unicycle_interface
+from hierstl.hierarchy import HierarchicalController, closed_loop, initialize
 from hierstl.isolation import check_timeout, run_in_child
+from hierstl.milp import MilpHierarchicalController, milp_initialize
 from hierstl.sets import Polytope
 from hierstl.stl import Always, And, Atom, Eventually, Formula, Interval, Or, RegionFunction, Until
+from hierstl.systems import sample_disturbances, set_contains
+from hierstl.ttlt import construct_concrete
+from hierstl.ttlt.online import OnlineSynthesizer
 
 from ._stlpy_formula import from_stlpy
-from ._stlpy_scenarios import ScenarioResult, ScenarioSetup, stlpy_robustness
+from ._stlpy_micp import HighsMICPSolver
+from ._stlpy_scenarios import SETUPS, ScenarioResult, ScenarioSetup, stlpy_robustness
 from ._stlpy_setup import design_stlpy_tracking, system_from_stlpy
 
 
@@ -73,12 +94,17 @@ class _Problem:
     ball_facets: int = 64
 
 
-def problem(setup: ScenarioSetup, w: float, options: dict) -> _Problem | tuple[str, str, float]:
-    """The problem of ``setup`` at w̄ = ``w``, or ``(status, message, seconds)`` when no
-    certified interface exists at the requested speed."""
+def problem(setup: ScenarioSetup, w: float, options: dict) -> _Problem:
+    """The problem of ``setup`` at w̄ = ``w``.
+
+    Raises
+    ------
+    NoDesignError
+        No certified interface exists at the requested speed (with the seconds it took).
+    """
     T = int(options.get("T") or setup.T)
-    bench = setup.make(T, options.get("scenario_seed"))
-    return build_problem(setup, bench.GetSpecification(), bench.GetSystem(), T, w, options)
+    spec, sys = setup.instance(T, options.get("scenario_seed"))
+    return build_problem(setup, spec, sys, T, w, options)
 
 
 def double_integrator_dimension(sys: Any) -> int | None:
@@ -112,11 +138,6 @@ def position_rows(sys: Any, d: int) -> tuple[int, ...] | None:
 def check_supported_system(sys: Any, who: str) -> int:
     """d of stlpy's ``DoubleIntegrator(d)`` whose outputs contain the positions (a Unicycle: 2);
     otherwise :class:`~hierstl.errors.StlpySolverError` saying what is needed."""
-    from stlpy.systems import LinearSystem
-    from stlpy.systems import Unicycle as StlpyUnicycle
-
-    from hierstl.errors import StlpySolverError
-
     if isinstance(sys, StlpyUnicycle):
         return 2
     need = ("the hierarchy has a certified interface for stlpy's DoubleIntegrator(d) (A = [[I, "
@@ -138,13 +159,15 @@ def check_supported_system(sys: Any, who: str) -> int:
 
 
 def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, options: dict
-                  ) -> _Problem | tuple[str, str, float]:
+                  ) -> _Problem:
     """Σ, Σ′, the interface, ε and φ_syn for stlpy's (spec, sys) with the bounds of ``setup``
-    (stlpy's Unicycle or DoubleIntegrator(d) whose outputs contain the positions)."""
-    from stlpy.systems import Unicycle as StlpyUnicycle
+    (stlpy's Unicycle or DoubleIntegrator(d) whose outputs contain the positions).
 
-    from hierstl.examples.double_integrator import single_integrator
-
+    Raises
+    ------
+    NoDesignError
+        No certified interface at the requested speed.
+    """
     speed = float(options.get("speed", setup.speed))
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
     t0 = time.perf_counter()
@@ -152,8 +175,6 @@ def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, o
                "max_step": options.get("max_step")}
     x0 = np.array(setup.x0, float)
     if isinstance(sys, StlpyUnicycle):
-        from hierstl.examples.unicycle import certify_unicycle, unicycle_interface
-
         d, ell = 2, float(options.get("lookahead", 0.35))
         concrete = system_from_stlpy(sys, U, w, lookahead=ell)
         dt = float(sys.dt)
@@ -165,8 +186,8 @@ def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, o
         eps = eps_h + ell
         interface = unicycle_interface(concrete, gain)
         if not cert.certified:
-            return ("no design", f"unicycle certificate fails at speed {speed:g}, l = {ell:g}: "
-                    f"{cert}", time.perf_counter() - t0)
+            raise NoDesignError(f"unicycle certificate fails at speed {speed:g}, l = {ell:g}: "
+                                f"{cert}", time.perf_counter() - t0)
         phi = from_stlpy(spec, outputs=(0, 1), exact_robustness=False, sampling_period=dt)
         z0 = x0[:2] + ell * np.array([math.cos(x0[2]), math.sin(x0[2])])
         facets = 16
@@ -179,7 +200,7 @@ def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, o
         try:
             design = design_stlpy_tracking(concrete, abstract)
         except ValueError as exc:
-            return ("no design", str(exc), time.perf_counter() - t0)
+            raise NoDesignError(str(exc), time.perf_counter() - t0) from None
         cert = design.certificate
         eps = math.ceil(cert.eps * 1e4) / 1e4
         interface = design.interface
@@ -190,8 +211,10 @@ def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, o
     ws = _workspace_formula(lo, hi)
     phi_syn = And((_split_eventually_or(phi),
                    Always(ws, Interval(0, T * float(concrete.sampling_period)))))
-    return _Problem(setup, T, spec, sys, concrete, abstract, interface, float(eps), phi,
-                    phi_syn, workspace, z0, x0, time.perf_counter() - t0, rule_kw, cert, facets)
+    return _Problem(setup=setup, T=T, spec=spec, sys=sys, concrete=concrete, abstract=abstract,
+                    interface=interface, eps=float(eps), phi=phi, phi_syn=phi_syn,
+                    workspace=workspace, z0=z0, x0=x0, design_seconds=time.perf_counter() - t0,
+                    rule_kw=rule_kw, certificate=cert, ball_facets=facets)
 
 
 def empty_result(scenario: str, backend: str, seed: int, w: float, eps: float, T: int,
@@ -215,16 +238,6 @@ def _verdict(rho: np.ndarray, u_ok: np.ndarray) -> tuple[str, str]:
 
 def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, seed: int,
                       w: float, options: dict, disturbances: str) -> ScenarioResult:
-    from hierstl.errors import (
-        InfeasibleStepError,
-        MilpError,
-        MilpInfeasibleError,
-        NotSatisfiableError,
-        UnsupportedFormulaError,
-    )
-    from hierstl.hierarchy import closed_loop
-    from hierstl.milp import MilpHierarchicalController, milp_initialize
-
     note = ""
     common = dict(design_seconds=prob.design_seconds, speed=float(prob.abstract.V.bounds()[1][0]),
                   n_x=prob.concrete.n_x, n_u=prob.concrete.n_u)
@@ -274,8 +287,6 @@ def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, s
 
 def _ttlt_controller(prob: _Problem, options: dict) -> tuple[Any, str]:
     """Algorithm 1 (the tTLT of φ_syn^ε on Σ′) and the hierarchical controller."""
-    from hierstl.hierarchy import HierarchicalController, initialize
-
     kw: dict[str, Any] = {k: int(options[k]) for k in ("max_branches", "ball_facets")
                           if k in options}
     kw.setdefault("ball_facets", prob.ball_facets)
@@ -289,18 +300,13 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split())
 
 
-def _capped(job: Any, args: tuple, cap: float) -> tuple[str, Any] | None:
-    """``job(*args)`` in a forked child killed after ``cap`` seconds (the one runner,
-    :func:`hierstl.isolation.run_in_child`): ("ok", result), ("error", "Type: message") — also
-    for a child that crashed — or None (timeout). In a daemonic process (e.g. a Dask worker,
-    which may not fork children) the runner calls the job in-process and checks the cap when it
-    returns (``inline_when_daemonic``)."""
-    outcome = run_in_child(job, args, timeout=cap, start_method="fork", inline_when_daemonic=True)
-    if outcome.status == "timeout":
-        return None
-    if outcome.ok:
-        return "ok", outcome.value
-    return "error", outcome.message
+def _capped(job: Any, args: tuple, cap: float) -> Any:
+    """``job(*args)`` in a forked child killed after ``cap`` seconds: the outcome of
+    :func:`hierstl.isolation.run_in_child` (``status`` "timeout", ``ok`` and ``value``, or
+    ``message`` "Type: message" — also for a child that crashed). In a daemonic process (e.g.
+    a Dask worker, which may not fork children) the job runs in-process and the cap is checked
+    when it returns (``inline_when_daemonic``)."""
+    return run_in_child(job, args, timeout=cap, start_method="fork", inline_when_daemonic=True)
 
 
 #: Open-loop plans of the named scenarios (they do not depend on w̄): computed once per process,
@@ -309,18 +315,12 @@ _PLANS: dict[tuple, Any] = {}
 
 
 def _plan_key(setup: ScenarioSetup, *rest: Any) -> tuple | None:
-    from ._stlpy_scenarios import SETUPS
-
     return (setup.name, *rest) if SETUPS.get(setup.name) is setup else None
 
 
 def _gradient_job(setup: ScenarioSetup, T: int, scenario_seed: Any, cost: bool
                   ) -> tuple[np.ndarray | None, float]:
-    import contextlib
-    import io
-
-    bench = setup.make(T, scenario_seed)
-    spec, sys = bench.GetSpecification(), bench.GetSystem()
+    spec, sys = setup.instance(T, scenario_seed)
     with contextlib.redirect_stdout(io.StringIO()):  # stlpy prints warnings about Drake/Gurobi
         from stlpy.solvers import ScipyGradientSolver
 
@@ -345,26 +345,27 @@ def run_gradient(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options
     cap = check_timeout(options.get("gradient_cap", 120.0), "gradient_cap")
     t0 = time.perf_counter()
     scenario_seed = options.get("scenario_seed")
-    bench = setup.make(T, scenario_seed)  # bad scenario seeds raise here, not in the child
+    spec, sys = setup.instance(T, scenario_seed)  # bad scenario seeds raise here
     key = _plan_key(setup, T, scenario_seed, stlpy_setting, cap)
     out = _PLANS.get(key) if key else None
     if out is None:
         out = _capped(_gradient_job, (setup, T, scenario_seed, stlpy_setting), cap)
-        if key and out is not None and out[0] == "ok":
+        if key and out.ok:
             _PLANS[key] = out
-    if out is None:
+    if out.status == "timeout":
         return empty_result(scenario, backend, seed, w, math.nan, T, "timeout",
                             f"ScipyGradientSolver not finished within the cap of {cap:g} s",
                             construct_seconds=time.perf_counter() - t0, n_x=n_x, n_u=n_u)
-    if out[0] == "error":
-        return empty_result(scenario, backend, seed, w, math.nan, T, "solver failed", out[1],
-                            construct_seconds=time.perf_counter() - t0, n_x=n_x, n_u=n_u)
-    u, solve_seconds = out[1]
+    if not out.ok:
+        return empty_result(scenario, backend, seed, w, math.nan, T, "solver failed",
+                            out.message, construct_seconds=time.perf_counter() - t0, n_x=n_x,
+                            n_u=n_u)
+    u, solve_seconds = out.value
     if u is None:
         return empty_result(scenario, backend, seed, w, math.nan, T, "solver failed",
                             "scipy.optimize.minimize (SLSQP) did not converge",
                             construct_seconds=solve_seconds, n_x=n_x, n_u=n_u)
-    res = open_loop_runs(setup, bench, u.T[:T], n_runs, seed, w, disturbances, T)
+    res = open_loop_runs(setup, spec, sys, u.T[:T], n_runs, seed, w, disturbances, T)
     x, uu, rho, u_ok, online = res
     if stlpy_setting:
         status = "ok" if np.all(rho >= 0) else "violated"
@@ -380,14 +381,12 @@ def run_gradient(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options
                           solve_seconds, online, status, msg)
 
 
-def open_loop_runs(setup: ScenarioSetup, bench: Any, useq: np.ndarray, n_runs: int, seed: int,
-                   w: float, disturbances: str, T: int
+def open_loop_runs(setup: ScenarioSetup, spec: Any, sys: Any, useq: np.ndarray, n_runs: int,
+                   seed: int, w: float, disturbances: str, T: int
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
     """Inputs ``useq`` (T, n_u) applied open loop to ``n_runs`` disturbed runs of stlpy's
     system: (x, u, stlpy robustness, u ∈ U per run, seconds of the simulation)."""
-    from hierstl.systems import sample_disturbances, set_contains
 
-    sys = bench.GetSystem()
     n_x, n_u = len(setup.x0), len(setup.u_min)
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
     W = Polytope.box(-w * np.ones(n_x), w * np.ones(n_x))
@@ -405,14 +404,11 @@ def open_loop_runs(setup: ScenarioSetup, bench: Any, useq: np.ndarray, n_runs: i
     uu = np.broadcast_to(useq, (n_runs, T, n_u)).copy()
     online = time.perf_counter() - t1
     u_ok = np.all(set_contains(U, uu, 1e-9), axis=1)
-    rho = stlpy_robustness(bench.GetSpecification(), sys, x, uu)
+    rho = stlpy_robustness(spec, sys, x, uu)
     return x, uu, rho, u_ok, online
 
 
 def _direct_job(prob: _Problem, n_runs: int, seed: int, disturbances: str) -> dict:
-    from hierstl.systems import sample_disturbances, set_contains
-    from hierstl.ttlt import construct_concrete
-    from hierstl.ttlt.online import OnlineSynthesizer
 
     t0 = time.perf_counter()
     tree = construct_concrete(prob.concrete, prob.phi_syn, domain=prob.workspace)
@@ -440,27 +436,25 @@ def run_direct(prob: _Problem, scenario: str, n_runs: int, seed: int, w: float,
     n_x, n_u = prob.concrete.n_x, prob.concrete.n_u
     t0 = time.perf_counter()
     out = _capped(_direct_job, (prob, n_runs, seed, disturbances), cap)
-    if out is None:
+    if out.status == "timeout":
         return empty_result(scenario, "direct", seed, w, 0.0, prob.T, "timeout",
                             f"robust tTLT on the {n_x}-D system not finished within the cap of "
                             f"{cap:g} s", construct_seconds=time.perf_counter() - t0, n_x=n_x,
                             n_u=n_u)
-    if out[0] == "error":
-        kind = "infeasible" if "NotSatisfiable" in out[1] else "not supported"
-        return empty_result(scenario, "direct", seed, w, 0.0, prob.T, kind, out[1],
+    if not out.ok:
+        kind = "infeasible" if "NotSatisfiable" in out.message else "not supported"
+        return empty_result(scenario, "direct", seed, w, 0.0, prob.T, kind, out.message,
                             construct_seconds=time.perf_counter() - t0, n_x=n_x, n_u=n_u)
-    job = out[1]
+    job = out.value
     rho = stlpy_robustness(prob.spec, prob.sys, job["x"], job["u"])
     status, msg = _verdict(rho, job["u_ok"])
     return ScenarioResult(scenario, "direct", seed, w, 0.0, prob.T, job["x"], job["u"], rho,
                           job["u_ok"], job["construct"], job["online"], status, msg)
 
 
-def _micp_solver(setup: ScenarioSetup, bench: Any, T: int, limit: float) -> Any:
-    from ._stlpy_micp import HighsMICPSolver
-
-    solver = HighsMICPSolver(bench.GetSpecification(), bench.GetSystem(),
-                             np.array(setup.x0, float), T, time_limit=limit, verbose=False)
+def _micp_solver(setup: ScenarioSetup, spec: Any, sys: Any, T: int, limit: float) -> Any:
+    solver = HighsMICPSolver(spec, sys, np.array(setup.x0, float), T, time_limit=limit,
+                             verbose=False)
     solver.AddControlBounds(np.array(setup.u_min), np.array(setup.u_max))
     solver.AddStateBounds(np.array(setup.x_min), np.array(setup.x_max))
     return solver
@@ -471,17 +465,15 @@ def run_micp(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options: di
     """stlpy's MICP on the full system (:class:`HighsMICPSolver`, robustness cost, the
     example's u and x bounds) planned once, then applied open loop (``replan=False``) or
     re-planned at every step over the remaining horizon (shrinking-horizon MPC)."""
-    from hierstl.errors import StlpySolverError
-
     scenario = setup.name
     backend = "micp_mpc" if replan else "micp"
     T = int(options.get("T") or setup.T)
     n_x, n_u = len(setup.x0), len(setup.u_min)
     limit = float(options.get("micp_time_limit", 60.0))
-    bench = setup.make(T, options.get("scenario_seed"))
+    spec, sys = setup.instance(T, options.get("scenario_seed"))
     t0 = time.perf_counter()
     try:
-        solver = _micp_solver(setup, bench, T, limit)
+        solver = _micp_solver(setup, spec, sys, T, limit)
     except StlpySolverError as exc:
         return empty_result(scenario, backend, seed, w, math.nan, T, "not supported",
                             _one_line(exc), n_x=n_x, n_u=n_u)
@@ -500,26 +492,24 @@ def run_micp(setup: ScenarioSetup, n_runs: int, seed: int, w: float, options: di
                             construct_seconds=plan_seconds, n_x=n_x, n_u=n_u)
     note = f"; plan: HiGHS {solver.status}, MICP rho {solver.micp_rho:.4g}"
     if not replan:
-        xs, uu, rho, u_ok, online = open_loop_runs(setup, bench, u.T[:T], n_runs, seed, w,
+        xs, uu, rho, u_ok, online = open_loop_runs(setup, spec, sys, u.T[:T], n_runs, seed, w,
                                                    disturbances, T)
         status, msg = _verdict(rho, u_ok)
         return ScenarioResult(scenario, backend, seed, w, math.nan, T, xs, uu, rho, u_ok,
                               plan_seconds, online, status, msg + note)
-    return _mpc_runs(setup, bench, solver, u, n_runs, seed, w, options, disturbances,
+    return _mpc_runs(setup, spec, solver, u, n_runs, seed, w, options, disturbances,
                      plan_seconds, note)
 
 
-def _mpc_runs(setup: ScenarioSetup, bench: Any, solver: Any, u_plan: np.ndarray, n_runs: int,
+def _mpc_runs(setup: ScenarioSetup, spec: Any, solver: Any, u_plan: np.ndarray, n_runs: int,
               seed: int, w: float, options: dict, disturbances: str, plan_seconds: float,
               note: str) -> ScenarioResult:
     """Shrinking-horizon MPC: at step k the realized x_0 … x_k and u_0 … u_{k−1} are fixed and
     the MICP re-solved (warm start: the previous solution); when a re-plan finds nothing the
     previous plan's input is applied (counted). w̄ = 0: all runs are the same realization, so
     one is computed and repeated."""
-    from hierstl.systems import sample_disturbances, set_contains
-
     T = solver.T - 1
-    sys = bench.GetSystem()
+    sys = solver.sys
     A, B = np.asarray(sys.A, float), np.asarray(sys.B, float)
     n_x, n_u = A.shape[0], B.shape[1]
     solver.time_limit = float(options.get("micp_step_limit", solver.time_limit))
@@ -558,7 +548,7 @@ def _mpc_runs(setup: ScenarioSetup, bench: Any, solver: Any, u_plan: np.ndarray,
     x, u = x[:done], u[:done]
     U = Polytope.box(np.array(setup.u_min), np.array(setup.u_max))
     u_ok = np.all(set_contains(U, u, 1e-9), axis=1)
-    rho = stlpy_robustness(bench.GetSpecification(), sys, x, u)
+    rho = stlpy_robustness(spec, sys, x, u)
     status, msg = _verdict(rho, u_ok) if done else ("timeout", "no run finished")
     if done < n_runs:
         status = "timeout"

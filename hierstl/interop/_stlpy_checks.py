@@ -27,6 +27,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
+from stlpy.STL import LinearPredicate, NonlinearPredicate, STLFormula, STLTree
 
 from hierstl._validation import (
     as_float_array,
@@ -36,6 +37,8 @@ from hierstl._validation import (
     number_at_least,
 )
 from hierstl.errors import StlpySolverError
+
+from ._stlpy_formula import circle_of
 
 
 @functools.lru_cache(maxsize=1)
@@ -120,10 +123,6 @@ def check_spec_linear(spec: Any, p: int, who: str, allow_circles: bool = False) 
     allow_circles : bool
         Accept stlpy's ``inside_circle_formula`` predicates and their negations.
     """
-    from stlpy.STL import LinearPredicate, NonlinearPredicate, STLFormula, STLTree
-
-    from ._stlpy_formula import circle_of
-
     if not isinstance(spec, STLFormula):
         raise StlpySolverError(f"{who}: argument spec must be an stlpy STLFormula, got "
                                f"{type(spec).__name__}")
@@ -385,8 +384,6 @@ def spec_horizon(spec: Any) -> int:
     -------
     int
     """
-    from stlpy.STL import STLTree
-
     memo: dict[int, int] = {}
 
     def visit(f: Any) -> int:

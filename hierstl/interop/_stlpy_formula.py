@@ -190,6 +190,7 @@ class _Converter:
         if key in self.memo:
             return self.memo[key]
         stl_mod = _stlpy()
+        out: Formula | None
         if isinstance(node, stl_mod.LinearPredicate):
             out = self.linear(node)
         elif isinstance(node, stl_mod.NonlinearPredicate):
@@ -270,7 +271,7 @@ class _Converter:
                     timed.setdefault((a, b), []).append(f)
         terms = list(plain)
         for (a, b), fs in timed.items():
-            inner = fs[0] if len(fs) == 1 else (And(fs) if conj else Or(fs))
+            inner = fs[0] if len(fs) == 1 else (And(tuple(fs)) if conj else Or(tuple(fs)))
             if a == b:
                 terms.append(Always(inner, self.interval(a, a)))
             elif conj:
@@ -279,7 +280,7 @@ class _Converter:
                 terms.append(Eventually(inner, self.interval(a, b)))
         if len(terms) == 1:
             return terms[0]
-        return And(terms) if conj else Or(terms)
+        return And(tuple(terms)) if conj else Or(tuple(terms))
 
 
 def _box_name(A: np.ndarray, b: np.ndarray) -> str | None:

@@ -9,9 +9,24 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from stlpy.benchmarks import (
+    DoorPuzzle,
+    EitherOr,
+    NarrowPassage,
+    NonlinearReachAvoid,
+    RandomMultitarget,
+    ReachAvoid,
+    SteppingStones,
+)
+from stlpy.systems import LinearSystem
+from stlpy.systems import Unicycle as StlpyUnicycle
+
+from hierstl.errors import StlpySolverError
+
+from ._stlpy_checks import check_bounds, check_horizon_and_x0
 
 __all__ = ["BACKENDS", "SCENARIOS", "SETUPS", "STRETCHED_T", "ScenarioResult", "ScenarioSetup",
-           "stlpy_robustness"]
+           "custom_setup", "stlpy_robustness"]
 
 SCENARIOS = ("reach_avoid", "either_or", "narrow_passage", "random_multitarget", "door_puzzle",
              "stepping_stones", "nonlinear_reach_avoid")
@@ -20,17 +35,14 @@ BACKENDS = ("ttlt", "milp", "micp", "micp_mpc", "gradient", "gradient_stlpy", "d
 
 @dataclass(frozen=True)
 class ScenarioSetup:
-    """One stlpy benchmark with the parameters of its example script.
+    """One stlpy problem: a benchmark with the parameters of its example script, or a user's
+    own (spec, sys) with bounds (:func:`custom_setup`).
 
     Attributes
     ----------
     name : str
-    make : callable
-        ``make(T, seed=None)`` → the stlpy benchmark object (``GetSpecification``,
-        ``GetSystem``); ``seed`` is the scenario seed of the randomly generated benchmarks
-        (RandomMultitarget, SteppingStones; None: the example's), refused by the others.
     T : int
-        Horizon of the example script.
+        Horizon of the example script (or of the user's spec).
     x0 : tuple
         Initial state of the example script.
     u_min, u_max, x_min, x_max : tuple
@@ -39,6 +51,13 @@ class ScenarioSetup:
         Our default half-width s of U′ = [−s, s]² (chosen, documented in the book).
     example : str
         Which stlpy example script the numbers come from, and what we changed.
+    make : callable, optional
+        A named scenario: ``make(T, seed=None)`` → the stlpy benchmark object
+        (``GetSpecification``, ``GetSystem``, ``add_to_plot``); ``seed`` is the scenario seed
+        of the randomly generated benchmarks (RandomMultitarget, SteppingStones; None: the
+        example's), refused by the others.
+    spec, sys : stlpy objects, optional
+        A user's own problem (``make`` is then None): its fixed spec and system.
     defaults : tuple of (name, value)
         Options of :func:`~hierstl.interop.stlpy.run_scenario` this scenario runs with unless
         given.
@@ -50,7 +69,6 @@ class ScenarioSetup:
     """
 
     name: str
-    make: Callable[..., Any]
     T: int
     x0: tuple[float, ...]
     u_min: tuple[float, ...]
@@ -59,9 +77,43 @@ class ScenarioSetup:
     x_max: tuple[float, ...]
     speed: float
     example: str
+    make: Callable[..., Any] | None = None
+    spec: Any = None
+    sys: Any = None
     defaults: tuple[tuple[str, Any], ...] = ()
     workspace: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     cost: tuple[tuple[float, ...], float] | None = None
+
+    def instance(self, T: int, seed: Any = None) -> tuple[Any, Any]:
+        """stlpy's (spec, sys) of this problem at horizon ``T``.
+
+        Parameters
+        ----------
+        T : int
+            The horizon (a user's own problem: its own T only).
+        seed : int, optional
+            The scenario seed (named random benchmarks only).
+
+        Returns
+        -------
+        (spec, sys)
+
+        Raises
+        ------
+        StlpySolverError
+            A user's own problem at another T (its spec has a fixed horizon).
+        ValueError
+            A scenario seed for a benchmark that is not random.
+        """
+        if self.make is not None:
+            bench = self.make(T, seed)
+            return bench.GetSpecification(), bench.GetSystem()
+        _no_seed(self.name, seed)
+        if int(T) != self.T:
+            raise StlpySolverError(f"{self.name}: T = {T} differs from your problem's T = "
+                                   f"{self.T} (a given spec has a fixed horizon: build it again "
+                                   "for another T)")
+        return self.spec, self.sys
 
 
 def _no_seed(name: str, seed: Any) -> None:
@@ -78,24 +130,20 @@ def _seed(seed: Any) -> int:
 
 def _make_reach_avoid(T: int, seed: Any = None) -> Any:
     _no_seed("reach_avoid", seed)
-    from stlpy.benchmarks import ReachAvoid
     return ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), T)
 
 
 def _make_either_or(T: int, seed: Any = None) -> Any:
     _no_seed("either_or", seed)
-    from stlpy.benchmarks import EitherOr
     return EitherOr((7, 8, 8, 9), (1, 2, 6, 7), (7, 8, 4.5, 5.5), (3, 5, 4, 6), T, 5)
 
 
 def _make_narrow_passage(T: int, seed: Any = None) -> Any:
     _no_seed("narrow_passage", seed)
-    from stlpy.benchmarks import NarrowPassage
     return NarrowPassage(T)
 
 
 def _make_random_multitarget(T: int, seed: Any = None) -> Any:
-    from stlpy.benchmarks import RandomMultitarget
     state = np.random.get_state()  # noqa: NPY002 - stlpy seeds numpy's global generator
     try:
         return RandomMultitarget(1, 5, 2, T, seed=0 if seed is None else _seed(seed))
@@ -105,12 +153,10 @@ def _make_random_multitarget(T: int, seed: Any = None) -> Any:
 
 def _make_door_puzzle(T: int, seed: Any = None) -> Any:
     _no_seed("door_puzzle", seed)
-    from stlpy.benchmarks import DoorPuzzle
     return DoorPuzzle(T, 2)
 
 
 def _make_stepping_stones(T: int, seed: Any = None) -> Any:
-    from stlpy.benchmarks import SteppingStones
     state = np.random.get_state()  # noqa: NPY002 - stlpy seeds the legacy global
     try:
         return SteppingStones(15, T, seed=1 if seed is None else _seed(seed))
@@ -120,7 +166,6 @@ def _make_stepping_stones(T: int, seed: Any = None) -> Any:
 
 def _make_nonlinear_reach_avoid(T: int, seed: Any = None) -> Any:
     _no_seed("nonlinear_reach_avoid", seed)
-    from stlpy.benchmarks import NonlinearReachAvoid
     return NonlinearReachAvoid((7.5, 8.5), 0.75, (3.5, 5), 1.5, T)
 
 
@@ -130,36 +175,42 @@ _X10 = ((0.0, 0.0, -1.0, -1.0), (10.0, 10.0, 1.0, 1.0))
 #: The seven scenarios with the parameters of stlpy's example scripts.
 SETUPS: dict[str, ScenarioSetup] = {
     "reach_avoid": ScenarioSetup(
-        "reach_avoid", _make_reach_avoid, 10, (1.0, 2.0, 0.0, 0.0), *_U5, *_X10, 0.2,
-        "examples/reach_avoid.py (it defines u and x bounds but does not add them; we use them)",
-        cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
+        name="reach_avoid", make=_make_reach_avoid, T=10, x0=(1.0, 2.0, 0.0, 0.0), u_min=_U5[0],
+        u_max=_U5[1], x_min=_X10[0], x_max=_X10[1], speed=0.2,
+        example="examples/reach_avoid.py (it defines u and x bounds but does not add them; we "
+                "use them)", cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
     "either_or": ScenarioSetup(
-        "either_or", _make_either_or, 20, (2.0, 2.0, 0.0, 0.0), *_U5, *_X10, 0.2,
-        "examples/either_or.py (T = 20, dwell 5)", cost=((0.0, 0.0, 0.1, 0.1), 1.0)),
+        name="either_or", make=_make_either_or, T=20, x0=(2.0, 2.0, 0.0, 0.0), u_min=_U5[0],
+        u_max=_U5[1], x_min=_X10[0], x_max=_X10[1], speed=0.2,
+        example="examples/either_or.py (T = 20, dwell 5)", cost=((0.0, 0.0, 0.1, 0.1), 1.0)),
     "narrow_passage": ScenarioSetup(
-        "narrow_passage", _make_narrow_passage, 25, (3.0, 3.6, 0.0, 0.0), *_U5, *_X10, 0.1,
-        "examples/narrow_passage.py", cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
+        name="narrow_passage", make=_make_narrow_passage, T=25, x0=(3.0, 3.6, 0.0, 0.0),
+        u_min=_U5[0], u_max=_U5[1], x_min=_X10[0], x_max=_X10[1], speed=0.1,
+        example="examples/narrow_passage.py", cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
     "random_multitarget": ScenarioSetup(
-        "random_multitarget", _make_random_multitarget, 25, (5.0, 2.0, 0.0, 0.0), *_U5, *_X10,
-        0.2, "examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
-        (("max_branches", 120), ("overlap", "orders")),
+        name="random_multitarget", make=_make_random_multitarget, T=25,
+        x0=(5.0, 2.0, 0.0, 0.0), u_min=_U5[0], u_max=_U5[1], x_min=_X10[0], x_max=_X10[1],
+        speed=0.2, example="examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
+        defaults=(("max_branches", 120), ("overlap", "orders")),
         cost=((0.0, 0.0, 0.001, 0.001), 0.001)),
     "door_puzzle": ScenarioSetup(
-        "door_puzzle", _make_door_puzzle, 25, (6.0, 1.0, 0.0, 0.0), *_U5,
-        (0.0, 0.0, -2.0, -2.0), (15.0, 10.0, 2.0, 2.0), 0.2,
-        "examples/door_puzzle.py (N = 2 key-door pairs)",
+        name="door_puzzle", make=_make_door_puzzle, T=25, x0=(6.0, 1.0, 0.0, 0.0), u_min=_U5[0],
+        u_max=_U5[1], x_min=(0.0, 0.0, -2.0, -2.0), x_max=(15.0, 10.0, 2.0, 2.0), speed=0.2,
+        example="examples/door_puzzle.py (N = 2 key-door pairs)",
         cost=((0.0, 0.0, 0.001, 0.001), 0.001)),
     "stepping_stones": ScenarioSetup(
-        "stepping_stones", _make_stepping_stones, 15, (2.0, 1.3, 0.0, 0.0), *_U5, *_X10, 0.1,
-        "examples/stepping_stones.py (15 stones, seed 1)",
+        name="stepping_stones", make=_make_stepping_stones, T=15, x0=(2.0, 1.3, 0.0, 0.0),
+        u_min=_U5[0], u_max=_U5[1], x_min=_X10[0], x_max=_X10[1], speed=0.1,
+        example="examples/stepping_stones.py (15 stones, seed 1)",
         cost=((0.0, 0.0, 0.1, 0.1), 0.1)),
     "nonlinear_reach_avoid": ScenarioSetup(
-        "nonlinear_reach_avoid", _make_nonlinear_reach_avoid, 15, (1.0, 2.0, 0.0),
-        (-10.0, -5.0), (10.0, 5.0), (-10.0, -10.0, -2 * math.pi), (10.0, 10.0, 2 * math.pi),
-        1.0, "examples/nonlinear_reach_avoid.py (Unicycle dt = 0.1; we allow reverse speed, "
-        "u_min = (-10, -5) instead of (0, -5): the look-ahead interface needs it; we plan in "
-        "[0, 10]², inside the example's position bounds)", workspace=((0.0, 0.0), (10.0, 10.0)),
-        cost=((0.0, 0.0, 0.0), 0.001)),
+        name="nonlinear_reach_avoid", make=_make_nonlinear_reach_avoid, T=15,
+        x0=(1.0, 2.0, 0.0), u_min=(-10.0, -5.0), u_max=(10.0, 5.0),
+        x_min=(-10.0, -10.0, -2 * math.pi), x_max=(10.0, 10.0, 2 * math.pi), speed=1.0,
+        example="examples/nonlinear_reach_avoid.py (Unicycle dt = 0.1; we allow reverse speed, "
+                "u_min = (-10, -5) instead of (0, -5): the look-ahead interface needs it; we "
+                "plan in [0, 10]², inside the example's position bounds)",
+        workspace=((0.0, 0.0), (10.0, 10.0)), cost=((0.0, 0.0, 0.0), 0.001)),
 }
 
 #: Longer horizons at which the hierarchy can meet the default speeds (ours; see the book).
@@ -281,8 +332,6 @@ def stlpy_robustness(spec: Any, sys: Any, x: Any, u: Any) -> np.ndarray:
 
     y_t = stlpy's ``sys.g(x_t, u_t)`` (vectorized for linear systems: C x + D u), u_T := u_{T−1}.
     """
-    from stlpy.systems import LinearSystem
-
     x = np.asarray(x, float)
     u = np.asarray(u, float)
     if x.ndim != 3 or u.ndim != 3 or u.shape[:2] != (x.shape[0], x.shape[1] - 1):
@@ -303,19 +352,6 @@ def stlpy_robustness(spec: Any, sys: Any, x: Any, u: Any) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 # a user's own problem
 # ----------------------------------------------------------------------------------------------
-class _Given:
-    """A fixed (spec, sys) pair with stlpy's benchmark interface."""
-
-    def __init__(self, spec: Any, sys: Any) -> None:
-        self.spec, self.sys = spec, sys
-
-    def GetSpecification(self) -> Any:
-        return self.spec
-
-    def GetSystem(self) -> Any:
-        return self.sys
-
-
 def custom_setup(spec: Any, sys: Any, x0: Any, T: Any, bounds: dict, name: str = "custom",
                  who: str = "run_scenario") -> ScenarioSetup:
     """A :class:`ScenarioSetup` for a user's own stlpy (spec, sys, x0, T) and bounds
@@ -341,34 +377,20 @@ def custom_setup(spec: Any, sys: Any, x0: Any, T: Any, bounds: dict, name: str =
     Returns
     -------
     ScenarioSetup
+        With ``spec`` and ``sys`` set and no ``make`` (:meth:`ScenarioSetup.instance` returns
+        them at this T).
     """
-    from stlpy.systems import Unicycle as StlpyUnicycle
-
-    from ._stlpy_checks import check_bounds, check_horizon_and_x0
-
     n, m = int(sys.n), int(sys.m)
     T, x0 = check_horizon_and_x0(T, x0, n, who)
     missing = [k for k in ("u_min", "u_max", "x_min", "x_max") if bounds.get(k) is None]
     if missing:
-        from hierstl.errors import StlpySolverError
-
         raise StlpySolverError(
             f"{who}: {', '.join(missing)} required for a problem of your own (stlpy systems carry "
             "no bounds); stlpy's example scripts use u_min=(-0.5, -0.5), u_max=(0.5, 0.5), "
             "x_min=(0, 0, -1, -1), x_max=(10, 10, 1, 1)")
     u_lo, u_hi = check_bounds(bounds["u_min"], bounds["u_max"], m, "u", who)
     x_lo, x_hi = check_bounds(bounds["x_min"], bounds["x_max"], n, "x", who, x0=x0)
-    given = _Given(spec, sys)
-
-    def make(T_: int, seed: Any = None) -> Any:
-        _no_seed(name, seed)
-        if int(T_) != T:
-            from hierstl.errors import StlpySolverError
-
-            raise StlpySolverError(f"{who}: T = {T_} differs from your problem's T = {T} (a "
-                                   "given spec has a fixed horizon: build it again for another T)")
-        return given
-
-    speed = 1.0 if isinstance(sys, StlpyUnicycle) else 0.2
-    return ScenarioSetup(name, make, T, tuple(x0), tuple(u_lo), tuple(u_hi), tuple(x_lo),
-                         tuple(x_hi), speed, "given by the user")
+    return ScenarioSetup(name=name, T=T, x0=tuple(x0), u_min=tuple(u_lo), u_max=tuple(u_hi),
+                         x_min=tuple(x_lo), x_max=tuple(x_hi),
+                         speed=1.0 if isinstance(sys, StlpyUnicycle) else 0.2,
+                         example="given by the user", spec=spec, sys=sys)

@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from hierstl.errors import StlpySolverError
+from hierstl.errors import NoDesignError, StlpySolverError
 
 from ._stlpy_backends import check_supported_system, problem, run_hierarchical
 from ._stlpy_checks import (
@@ -245,12 +245,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]
         from ._stlpy_backends import empty_result
 
         setup = self._setup()
-        prob = problem(setup, w, self.options)
-        if isinstance(prob, tuple):
-            status, msg, dsec = prob
+        try:
+            prob = problem(setup, w, self.options)
+        except NoDesignError as exc:
             return empty_result(setup.name, self.backend, seed, w, math.nan, self.horizon,
-                                status, msg, dsec, setup.speed, n_x=int(self.sys.n),
-                                n_u=int(self.sys.m))
+                                "no design", str(exc), exc.seconds, setup.speed,
+                                n_x=int(self.sys.n), n_u=int(self.sys.m))
         return run_hierarchical(prob, setup.name, self.backend, n_runs, seed, w, self.options,
                                 disturbances)
 

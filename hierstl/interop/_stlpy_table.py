@@ -4,7 +4,7 @@ counts behind the chapter's verdict; see :mod:`hierstl.interop.stlpy`."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, TypeGuard
 
 __all__ = ["COLUMN_TITLES", "table_frames", "table_summary"]
 
@@ -20,7 +20,7 @@ _SHORT = {"infeasible": "infeasible", "timeout": "timeout", "not supported": "no
           "infeasible step": "infeasible step"}
 
 
-def _finite(v: Any) -> bool:
+def _finite(v: Any) -> TypeGuard[float]:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 

@@ -193,3 +193,40 @@ def test_scenario_seed_regenerates_the_random_benchmarks():
         run_scenario("reach_avoid", n_runs=2, scenario_seed=1)
     with pytest.raises(ValueError, match="scenario_seed must be an int >= 0"):
         run_scenario("random_multitarget", n_runs=2, backend="gradient", scenario_seed=-1)
+
+
+# ----------------------------------------------------------------------------------------------
+# the interop's own structure
+# ----------------------------------------------------------------------------------------------
+def test_the_public_namespace_is_all():
+    """``from hierstl.interop.stlpy import *`` and ``dir()`` show the same names (no ``np``)."""
+    from hierstl.interop import stlpy as mod
+
+    public = {n for n in dir(mod) if not n.startswith("_")}
+    assert public == set(mod.__all__)
+
+
+def test_a_users_problem_carries_its_spec_and_system():
+    """No stand-in benchmark object: the setup holds stlpy's own spec and system."""
+    from hierstl.errors import StlpySolverError
+    from hierstl.interop._stlpy_scenarios import custom_setup
+
+    bench = SETUPS["reach_avoid"].make(12)
+    spec, sys = bench.GetSpecification(), bench.GetSystem()
+    setup = custom_setup(spec, sys, (1.0, 2, 0, 0), 12, {
+        "u_min": (-0.5, -0.5), "u_max": (0.5, 0.5), "x_min": (0, 0, -1, -1),
+        "x_max": (10, 10, 1, 1)})
+    assert setup.make is None and setup.instance(12) == (spec, sys)
+    with pytest.raises(StlpySolverError, match="T = 13 differs from your problem's T = 12"):
+        setup.instance(13)
+    with pytest.raises(ValueError, match="scenario_seed"):
+        setup.instance(12, 3)
+
+
+def test_no_design_is_raised_not_returned():
+    from hierstl.errors import NoDesignError, StlpySolverError
+    from hierstl.interop._stlpy_backends import problem
+
+    with pytest.raises(NoDesignError, match="reduce the speed") as info:
+        problem(SETUPS["reach_avoid"], 0.01, {"speed": 5.0})
+    assert isinstance(info.value, StlpySolverError) and info.value.seconds >= 0
