@@ -59,7 +59,8 @@ Differences from ``GurobiMICPSolver`` (all explicit):
   ``AddSTLConstraints`` are called by the constructor; a repeated call adds nothing (stlpy's
   would add an identical copy).
 * ``Solve()`` returns stlpy's ``spec.robustness`` of the returned trajectory (y = C x + D u of
-  the returned x, u) as ``rho``; the MICP's own ρ variable is ``micp_rho``.
+  the returned x, u) as ``rho``; the MICP's own ρ variable is ``micp_rho``, HiGHS's relative
+  MIP gap ``mip_gap``.
 * **Size.** The model's columns, rows and nonzeros are counted from the formula tree before
   anything is built (:func:`micp_size`); above :data:`MAX_NONZEROS` the constructor refuses.
 * **Infeasible.** ``Solve()`` returns stlpy's ``(None, None, -inf, seconds)``; ``reason`` says
@@ -345,6 +346,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         self.status = "not solved"
         self.reason = ""
         self.micp_rho = math.nan
+        self.mip_gap = math.nan
         self.second_stage = "none"
         self.big_m: np.ndarray = np.zeros(0)
         self.big_m_source = ""
@@ -665,6 +667,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
         h.run()
         self.stage_seconds["milp"] = time.perf_counter() - t1
         self.status = h.modelStatusToString(h.getModelStatus())
+        self.mip_gap = float(h.getInfo().mip_gap)
         self.second_stage = "none"
         if h.getInfo().primal_solution_status != 2:
             self.micp_rho = -math.inf

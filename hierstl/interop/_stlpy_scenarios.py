@@ -191,7 +191,7 @@ SETUPS: dict[str, ScenarioSetup] = {
         name="random_multitarget", make=_make_random_multitarget, T=25,
         x0=(5.0, 2.0, 0.0, 0.0), u_min=_U5[0], u_max=_U5[1], x_min=_X10[0], x_max=_X10[1],
         speed=0.2, example="examples/multitarget.py (1 obstacle, 5 groups of 2 targets, seed 0)",
-        defaults=(("max_branches", 120), ("overlap", "orders")),
+        defaults=(("overlap", "subsets"),),
         cost=((0.0, 0.0, 0.001, 0.001), 0.001)),
     "door_puzzle": ScenarioSetup(
         name="door_puzzle", make=_make_door_puzzle, T=25, x0=(6.0, 1.0, 0.0, 0.0), u_min=_U5[0],
