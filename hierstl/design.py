@@ -42,6 +42,7 @@ import numpy as np
 
 from hierstl._html import html_table, html_title
 from hierstl._validation import as_matrix, as_vector, positive_precision
+from hierstl.errors import NotStabilizableError
 from hierstl.interface import AffineInterface
 from hierstl.relation.affine_pair import AffinePair
 from hierstl.relation.functions import NormSimulationFunction
@@ -58,8 +59,11 @@ __all__ = [
     "InterfaceDesign",
     "design_interface",
     "design_min_epsilon",
+    "lqr_gain",
     "max_input_set",
     "min_epsilon_for_interface",
+    "placed_gain",
+    "unreachable_unstable_mode",
 ]
 
 _SOLVER = cp.CLARABEL
@@ -610,3 +614,123 @@ def min_epsilon_for_interface(
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if g(mid) <= 0 else (mid, hi)
     return FixedInterfaceBound(hi, "bisection on the sound upper bound (60 steps)"), tri
+
+
+# ----------------------------------------------------------------------------------------------
+# error feedback for an abstraction of the same dimension (z⁺ = A z + B v)
+# ----------------------------------------------------------------------------------------------
+
+
+def unreachable_unstable_mode(A: Any, B: Any) -> tuple[complex, np.ndarray] | None:
+    """An eigenvalue λ of A with |λ| ≥ 1 that no input reaches (the PBH test), or None.
+
+    ``(A, B)`` is stabilizable exactly when ``rank [A − λI, B] = n`` for every eigenvalue with
+    ``|λ| ≥ 1``; a failing λ is returned with a left eigenvector ``p`` (``pᴴ A = λ pᴴ``,
+    ``pᴴ B = 0``) naming the mode.
+
+    Parameters
+    ----------
+    A : (n, n) array
+        State matrix.
+    B : (n, m) array
+        Input matrix.
+
+    Returns
+    -------
+    tuple or None
+        ``(λ, p)`` of an unstable mode the input cannot move, or None when (A, B) is
+        stabilizable.
+    """
+    A = as_matrix(A, "argument A")
+    n = A.shape[0]
+    B = as_matrix(B, "argument B", n)
+    lam, left = np.linalg.eig(A.T)
+    scale = max(1.0, float(np.abs(A).max()), float(np.abs(B).max()))
+    for i in np.flatnonzero(np.abs(lam) >= 1 - 1e-12):
+        M = np.hstack([A - lam[i] * np.eye(n), B])
+        if np.linalg.matrix_rank(M, tol=1e-9 * scale) < n:
+            return complex(lam[i]), left[:, i]
+    return None
+
+
+def lqr_gain(A: Any, B: Any, state_weight: float = 1.0, input_weight: float = 1.0
+             ) -> np.ndarray:
+    """The discrete LQR gain K (u = −K x) of ``x⁺ = A x + B u`` with ``Q = q I``, ``R = r I``.
+
+    Parameters
+    ----------
+    A : (n, n) array
+        State matrix.
+    B : (n, m) array
+        Input matrix.
+    state_weight : float
+        q > 0.
+    input_weight : float
+        r > 0.
+
+    Returns
+    -------
+    (m, n) array
+        K with ``A − B K`` Schur stable (spectral radius < 1).
+
+    Raises
+    ------
+    NotStabilizableError
+        (A, B) is not stabilizable (names the unstable mode no input reaches).
+    """
+    from scipy.linalg import solve_discrete_are
+
+    A = as_matrix(A, "argument A")
+    n = A.shape[0]
+    B = as_matrix(B, "argument B", n)
+    q = positive_precision(state_weight, "state_weight")
+    r = positive_precision(input_weight, "input_weight")
+    mode = unreachable_unstable_mode(A, B)
+    if mode is not None:
+        lam, p = mode
+        raise NotStabilizableError(
+            f"(A, B) is not stabilizable: the mode with eigenvalue {lam:.6g} (|λ| = "
+            f"{abs(lam):.6g} >= 1, left eigenvector {np.round(p, 6).tolist()}) is not moved by "
+            "any input (rank [A − λI, B] < n), so no feedback keeps the error bounded")
+    m = B.shape[1]
+    X = solve_discrete_are(A, B, q * np.eye(n), r * np.eye(m))
+    K = np.linalg.solve(r * np.eye(m) + B.T @ X @ B, B.T @ X @ A)
+    radius = float(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
+    if not radius < 1:
+        raise NotStabilizableError(f"the LQR gain leaves A − B K with spectral radius "
+                                   f"{radius:.6g} >= 1 (numerically not stabilizable)")
+    return K
+
+
+def placed_gain(A: Any, B: Any, radius: float = 0.01) -> np.ndarray | None:
+    """A gain K placing the eigenvalues of ``A − B K`` at distinct reals near ``radius``
+    (close to dead-beat: small error sets, larger gains), or None when (A, B) is not
+    controllable enough for :func:`scipy.signal.place_poles`.
+
+    Parameters
+    ----------
+    A : (n, n) array
+        State matrix.
+    B : (n, m) array
+        Input matrix.
+    radius : float
+        The placed eigenvalues are ``radius·(1 + i/n)``, i = 0 … n−1 (in (0, 1)).
+
+    Returns
+    -------
+    (m, n) array or None
+    """
+    from scipy.signal import place_poles
+
+    A = as_matrix(A, "argument A")
+    n = A.shape[0]
+    B = as_matrix(B, "argument B", n)
+    r = positive_precision(radius, "radius")
+    poles = r * (1 + np.arange(n) / n)
+    try:
+        K = np.asarray(place_poles(A, B, poles).gain_matrix, float)
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    if not float(np.max(np.abs(np.linalg.eigvals(A - B @ K)))) < 1:
+        return None
+    return K

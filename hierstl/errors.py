@@ -25,6 +25,8 @@ The exceptions, each with the builtin it also subclasses:
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
+* :class:`NotStabilizableError` (``ValueError``): a linear system no state feedback
+  stabilizes (names the unreachable unstable mode);
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -44,6 +46,7 @@ __all__ = [
     "MilpInfeasibleError",
     "NoGuaranteeWarning",
     "NotSatisfiableError",
+    "NotStabilizableError",
     "OverlapError",
     "ParseError",
     "SetPrecisionError",
@@ -252,3 +255,8 @@ class StlpyConversionError(HierstlError, ValueError):
 class StlpySolverError(HierstlError, ValueError):
     """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
     names the argument and what would work."""
+
+
+class NotStabilizableError(HierstlError, ValueError):
+    """A linear system that no state feedback u = −K x stabilizes (names the mode that no
+    input reaches), so no error feedback keeps an abstraction's error bounded."""
