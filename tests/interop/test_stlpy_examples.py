@@ -1,0 +1,274 @@
+"""stlpy's eight example scripts through :class:`HierarchicalSolver`, at the scripts' own horizons.
+
+Each problem is built from the facts of stlpy's ``examples/*.py`` (scenario, T, x0, bounds,
+costs) and solved with the call sequence of stlpy's MICP solvers (constructor with
+``robustness_cost=True``, ``AddControlBounds``, ``AddStateBounds``, ``AddQuadraticCost``,
+``Solve``), only the class changed. The oracle is stlpy's own ``spec.robustness``.
+
+The default suite runs a quick variant of each (the same-dimension abstraction asked for, the
+nominal ``Solve`` only); ``-m slow`` with ``HIERSTL_SLOW=1`` runs the full ones (``"auto"``,
+then ``run_closed_loop(n_runs=100, w_bar=0.01)``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import itertools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pytest
+
+with contextlib.redirect_stdout(io.StringIO()):  # stlpy prints that Drake/Gurobi are missing
+    from stlpy import benchmarks as bm
+    from stlpy.STL import LinearPredicate
+    from stlpy.systems import LinearSystem
+
+from hierstl.errors import NotStabilizableError, StlpySolverError
+from hierstl.interop.stlpy import HierarchicalSolver
+
+
+@dataclass(frozen=True)
+class Example:
+    """One example script's facts: its problem, x0, T, bounds and quadratic cost."""
+
+    spec: Any
+    sys: Any
+    x0: np.ndarray
+    T: int
+    u_min: np.ndarray
+    u_max: np.ndarray
+    x_min: np.ndarray
+    x_max: np.ndarray
+    cost: tuple[np.ndarray, np.ndarray] | None
+
+
+_U = (np.array([-0.5, -0.5]), np.array([0.5, 0.5]))
+_X = (np.array([0.0, 0.0, -1.0, -1.0]), np.array([10.0, 10.0, 1.0, 1.0]))
+_Q = 0.1 * np.diag([0.0, 0.0, 1.0, 1.0])
+
+
+def _planar(scenario: Any, x0: tuple, T: int, x_bounds: tuple = _X, q: float = 1.0,
+            r: float = 0.1, simplify: bool = True) -> Example:
+    spec = scenario.GetSpecification()
+    if simplify:
+        spec.simplify()
+    return Example(spec, scenario.GetSystem(), np.array(x0), T, *_U, *x_bounds,
+                   (q * _Q, q * r * np.eye(2)))
+
+
+def _hanoi(N: int = 2, T: int = 30) -> Example:
+    """Towers of Hanoi with N rings: x = (p_x, p_y) per ring, u their velocities (A = B = I),
+    y = (x, u); the predicates read positions and velocities (inputs)."""
+    n = 2 * N
+    sys = LinearSystem(np.eye(n), np.eye(n), np.vstack([np.eye(n), np.zeros((n, n))]),
+                       np.vstack([np.zeros((n, n)), np.eye(n)]))
+    rh, gap = 0.1, 0.1
+
+    def unit(i: int, axis: int, velocity: bool) -> np.ndarray:
+        e = np.zeros(2 * n)
+        e[(n if velocity else 0) + 2 * i + axis] = 1.0
+        return e
+
+    def equal(a: np.ndarray, b: float) -> Any:  # a·y = b
+        return LinearPredicate(a, b) & LinearPredicate(-a, -b)
+
+    still_x = [equal(unit(i, 0, True), 0.0) for i in range(N)]
+    still_y = [equal(unit(i, 1, True), 0.0) for i in range(N)]
+    still = [still_x[i] & still_y[i] for i in range(N)]
+    moving = [LinearPredicate(unit(i, ax, True), gap) | LinearPredicate(-unit(i, ax, True), gap)
+              for i in range(N) for ax in (0, 1)]
+    on_pole = [[equal(unit(i, 0, False), float(p)) for p in range(3)] for i in range(N)]
+    high = [LinearPredicate(unit(i, 1, False), 1.2) for i in range(N)]
+    grounded = [LinearPredicate(-unit(i, 1, False), -N * rh + rh / 2) for i in range(N)]
+    goal = on_pole[0][2] & still[0]
+    for i in range(1, N):
+        goal = goal & on_pole[i][2] & still[i]
+    spec = goal.eventually(T, T)
+    for i in range(N):
+        spec = spec & (still_x[i] | high[i]).always(0, T)
+        spec = spec & (on_pole[i][0] | on_pole[i][1] | on_pole[i][2] | high[i]).always(0, T)
+        spec = spec & (still_x[i] | still_y[i]).always(0, T)
+        spec = spec & (moving[2 * i] | moving[2 * i + 1] | grounded[i]).always(0, T)
+    for i, j in itertools.combinations(range(N), 2):
+        spec = spec & (still[i] | still[j]).always(0, T)
+        apart = (LinearPredicate(unit(i, 0, False) - unit(j, 0, False), gap)
+                 | LinearPredicate(unit(j, 0, False) - unit(i, 0, False), gap)
+                 | high[i] | high[j])
+        spec = spec & (apart | LinearPredicate(unit(j, 1, False) - unit(i, 1, False), rh)
+                       ).always(0, T)
+    spec.simplify()
+    x0 = np.array([0.0 if k % 2 == 0 else rh / 2 + (k - 1) / 2 * rh for k in range(n)])
+    return Example(spec, sys, x0, T, -np.ones(n), np.ones(n), np.tile([0.0, rh / 2], N),
+                   np.tile([2.5, 2.0], N), None)
+
+
+def _example(name: str) -> Example:
+    if name == "reach_avoid":
+        return _planar(bm.ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 10), (1.0, 2.0, 0, 0), 10,
+                       simplify=False)
+    if name == "either_or":
+        return _planar(bm.EitherOr((7, 8, 8, 9), (1, 2, 6, 7), (7, 8, 4.5, 5.5), (3, 5, 4, 6),
+                                   20, 5), (2.0, 2.0, 0, 0), 20, r=1.0)
+    if name == "narrow_passage":
+        return _planar(bm.NarrowPassage(25), (3.0, 3.6, 0, 0), 25)
+    if name == "random_multitarget":
+        with _kept_global_seed():
+            sc = bm.RandomMultitarget(1, 5, 2, 25, seed=0)
+        return _planar(sc, (5.0, 2.0, 0, 0), 25, q=0.01, simplify=False)
+    if name == "door_puzzle":
+        return _planar(bm.DoorPuzzle(25, 2), (6.0, 1.0, 0, 0), 25,
+                       (np.array([0.0, 0, -2, -2]), np.array([15.0, 10, 2, 2])), q=0.01)
+    if name == "stepping_stones":
+        with _kept_global_seed():
+            sc = bm.SteppingStones(15, 15, seed=1)
+        return _planar(sc, (2.0, 1.3, 0, 0), 15)
+    if name == "nonlinear_reach_avoid":
+        sc = bm.NonlinearReachAvoid((7.5, 8.5), 0.75, (3.5, 5), 1.5, 15)
+        return Example(sc.GetSpecification(), sc.GetSystem(), np.array([1.0, 2.0, 0.0]), 15,
+                       np.array([0.0, -5.0]), np.array([10.0, 5.0]),
+                       np.array([-10.0, -10.0, -2 * np.pi]), np.array([10.0, 10.0, 2 * np.pi]),
+                       (np.zeros((3, 3)), 1e-3 * np.eye(2)))
+    assert name == "towers_of_hanoi"
+    return _hanoi()
+
+
+@contextlib.contextmanager
+def _kept_global_seed() -> Any:
+    state = np.random.get_state()  # noqa: NPY002 - stlpy seeds numpy's global generator
+    try:
+        yield
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
+LINEAR = ("reach_avoid", "either_or", "narrow_passage", "random_multitarget", "door_puzzle",
+          "stepping_stones", "towers_of_hanoi")
+ALL = (*LINEAR, "nonlinear_reach_avoid")
+
+
+def _solve(ex: Example, **kw: Any) -> tuple[HierarchicalSolver, tuple]:
+    """The MICP scripts' call sequence, the class changed."""
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, robustness_cost=True, **kw)
+    solver.AddControlBounds(ex.u_min, ex.u_max)
+    solver.AddStateBounds(ex.x_min, ex.x_max)
+    if ex.cost is not None:
+        solver.AddQuadraticCost(*ex.cost)
+    return solver, solver.Solve()
+
+
+def _check_trajectory(ex: Example, x: np.ndarray, u: np.ndarray, rho: float) -> None:
+    assert x is not None and u is not None
+    assert x.shape == (ex.sys.n, ex.T + 1) and u.shape == (ex.sys.m, ex.T + 1)
+    y = np.stack([np.asarray(ex.sys.g(x[:, t], u[:, t]), float).reshape(-1)
+                  for t in range(ex.T + 1)], axis=1)
+    assert float(ex.spec.robustness(y, 0)[0]) >= 0
+    assert rho == pytest.approx(float(ex.spec.robustness(y, 0)[0]))
+    tol = 1e-9
+    assert np.all(u >= ex.u_min[:, None] - tol) and np.all(u <= ex.u_max[:, None] + tol)
+    assert np.all(x >= ex.x_min[:, None] - tol) and np.all(x <= ex.x_max[:, None] + tol)
+
+
+_HANOI_ROUNDING = pytest.mark.xfail(
+    strict=True, reason="towers_of_hanoi: its equality atoms (robustness at most 0) evaluate to "
+    "about -3e-17 on the planned trajectory in floating point; not solved yet")
+
+
+@pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
+                                  pytest.param(n, marks=_HANOI_ROUNDING) for n in LINEAR])
+def test_quick_same_dimension_at_the_scripts_horizon(name: str) -> None:
+    ex = _example(name)
+    solver, (x, u, rho, seconds) = _solve(ex, abstraction="same_dimension", verbose=False)
+    _check_trajectory(ex, x, u, rho)
+    assert seconds > 0
+    assert solver.design is not None and solver.design.abstraction == "same dimension"
+    assert solver.design.certified and solver.design.eps == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
+                                  pytest.param(n, marks=_HANOI_ROUNDING) for n in ALL])
+def test_example_auto_and_closed_loop(name: str, capsys: pytest.CaptureFixture) -> None:
+    ex = _example(name)
+    solver, (x, u, rho, _) = _solve(ex)
+    _check_trajectory(ex, x, u, rho)
+    assert "abstraction:" in capsys.readouterr().out  # verbose by default: the design
+    runs = solver.run_closed_loop(n_runs=100, w_bar=0.01)
+    if runs.n_runs:
+        assert runs.status == "ok" and runs.success, runs.message
+        assert np.all(runs.extra.get("states_in_X", True))
+    else:  # no certificate: the reason is printed, and it is no success
+        assert not runs.success
+        assert "no guarantee at w_bar = 0.01" in capsys.readouterr().out
+
+
+def test_design_is_reported_and_certified_under_disturbance() -> None:
+    ex = _example("reach_avoid")
+    solver, _ = _solve(ex, abstraction="same_dimension", verbose=False, w_bar=0.01)
+    d = solver.design
+    assert d.certified and d.eps > 0 and d.K.shape == (2, 4)
+    # the tightened bounds: X ⊖ E and U ⊖ K E, strictly inside the user's bounds
+    assert np.all(d.x_min > ex.x_min) and np.all(d.x_max < ex.x_max)
+    assert np.all(d.v_min > ex.u_min) and np.all(d.v_max < ex.u_max)
+    assert "eps" in repr(d) and "X'" in str(d)
+    runs = solver.run_closed_loop(n_runs=20, w_bar=0.01, disturbances="extreme")
+    assert runs.success and runs.status == "ok", runs.message
+
+
+def test_towers_of_hanoi_has_no_certificate_under_disturbance(
+        capsys: pytest.CaptureFixture) -> None:
+    ex = _example("towers_of_hanoi")
+    solver, _ = _solve(ex, abstraction="same_dimension", verbose=False)
+    runs = solver.run_closed_loop(n_runs=5, w_bar=0.01)
+    # its predicates are equalities (a ring on a pole, at rest): no margin ε > 0 fits them
+    assert runs.n_runs == 0 and not runs.success
+    assert "no guarantee at w_bar = 0.01" in capsys.readouterr().out
+
+
+def test_a_system_that_is_not_stabilizable_is_refused() -> None:
+    A = np.diag([2.0, 0.5])
+    sys = LinearSystem(A, np.array([[0.0], [1.0]]), np.eye(2), np.zeros((2, 1)))
+    spec = LinearPredicate(np.array([1.0, 0.0]), 0.0).eventually(0, 3)
+    with pytest.raises(NotStabilizableError, match="eigenvalue 2"):
+        HierarchicalSolver(spec, sys, np.zeros(2), 3)
+
+
+def test_options_of_other_stlpy_solvers_are_refused_naming_what_instead() -> None:
+    ex = _example("reach_avoid")
+    with pytest.raises(StlpySolverError, match="option k=2.0 .*DrakeSmoothSolver.*drop k"):
+        HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, k=2.0)
+
+
+def test_second_bounds_call_intersects() -> None:
+    ex = _example("reach_avoid")
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, verbose=False,
+                                abstraction="same_dimension")
+    solver.AddControlBounds(ex.u_min, ex.u_max)
+    solver.AddControlBounds(np.array([-0.3, -1.0]), np.array([1.0, 0.3]))
+    solver.AddStateBounds(ex.x_min, ex.x_max)
+    x, u, rho, _ = solver.Solve()
+    assert x is not None and rho >= 0
+    assert np.all(u[0] >= -0.3 - 1e-9) and np.all(u[1] <= 0.3 + 1e-9)
+
+
+def test_infeasible_returns_stlpys_answer_and_names_the_subformula(
+        capsys: pytest.CaptureFixture) -> None:
+    ex = _example("reach_avoid")
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, abstraction="same_dimension")
+    solver.AddControlBounds(0.05 * ex.u_min, 0.05 * ex.u_max)  # too slow to reach the goal
+    solver.AddStateBounds(ex.x_min, ex.x_max)
+    x, u, rho, seconds = solver.Solve()
+    assert x is None and u is None and rho == -np.inf and seconds > 0
+    out = capsys.readouterr().out
+    assert "infeasible" in out and "F[0,10]" in out
+
+
+def test_nan_robustness_constraint_and_short_horizon_are_refused() -> None:
+    ex = _example("reach_avoid")
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, verbose=False)
+    with pytest.raises(StlpySolverError, match="finite"):
+        solver.AddRobustnessConstraint(float("nan"))
+    with pytest.raises(StlpySolverError, match="T = 5 .*horizon of 10"):
+        HierarchicalSolver(ex.spec, ex.sys, ex.x0, 5)
