@@ -226,24 +226,20 @@ def test_bad_arguments_are_named(cls):
 
 
 def test_hierarchy_says_which_systems_it_takes():
+    from hierstl.errors import NotStabilizableError
+
     spec, _ = _ra()
     x0 = np.array([1.0, 2, 0, 0])
     other = LinearSystem(np.eye(4), np.eye(4)[:, :2], np.eye(6)[:, :4], np.zeros((6, 2)))
-    with pytest.raises(StlpySolverError, match="not a double integrator.*HighsMICPSolver"):
+    with pytest.raises(NotStabilizableError, match="not stabilizable.*HighsMICPSolver"):
         HierarchicalSolver(spec, other, x0, 10)
-    di = DoubleIntegrator(2)
-    no_pos = LinearSystem(di.A, di.B, di.C[2:], di.D[2:])  # y = [velocity; u]
-    spec4 = LinearPredicate(np.array([1.0, 0, 0, 0]), 0.5).eventually(0, 10)
-    with pytest.raises(StlpySolverError, match="does not contain every position"):
-        HierarchicalSolver(spec4, no_pos, x0, 10)
     with pytest.raises(StlpySolverError, match="argument sys must be an stlpy LinearSystem"):
         HighsMICPSolver(spec, Unicycle(0.1), np.zeros(3), 10)
-    s = HierarchicalSolver(spec, DoubleIntegrator(2), x0, 10)
-    with pytest.raises(StlpySolverError, match=r"call AddControlBounds\(u_min, u_max\) and "
-                                               r"AddStateBounds"):
-        s.Solve()
+    s = HierarchicalSolver(spec, DoubleIntegrator(2), x0, 10, verbose=False)
     with pytest.raises(StlpySolverError, match="rho_min = 0.1 > 0 is not supported"):
         s.AddRobustnessConstraint(0.1)
+    x, _, rho, _ = s.Solve()  # no bounds: stlpy's solvers plan without them too
+    assert x is not None and rho >= 0 and s.design.abstraction == "same dimension"
 
 
 def test_run_scenario_with_an_object_names_what_is_missing():
