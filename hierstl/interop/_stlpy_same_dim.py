@@ -366,9 +366,8 @@ def _diagnose(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula,
 
 
 def _snap(v: np.ndarray) -> np.ndarray:
-    """Inputs within 1e-8 of a multiple of 2⁻²⁰ moved onto it (HiGHS' tolerance noise). The
-    plan keeps the best of the solver's inputs, these, and (B invertible) the inputs that put
-    the states on that grid: equality atoms (robustness at most 0) then hold exactly."""
+    """Inputs within 1e-8 of a multiple of 2⁻²⁰ moved onto it (HiGHS' tolerance noise); the
+    plan keeps whichever of these and the solver's own inputs scores better."""
     grid = np.round(v * 2.0**20) / 2.0**20
     return np.where(np.abs(grid - v) < 1e-8, grid, v)
 
@@ -422,12 +421,6 @@ def plan_same_dimension(sys: Any, spec: Any, x0: np.ndarray, T: int, design: Des
             + why, text, reason, -math.inf, math.nan)
     v_raw = np.clip(xi[:, n:], design.v_min, design.v_max)
     options = [v_raw, _snap(v_raw)]
-    if B.shape[0] == B.shape[1] and np.linalg.matrix_rank(B) == n:  # states on the grid
-        zg = np.round(xi[:, :n] * 2.0**20) / 2.0**20
-        zg[0] = x0
-        vg = _snap(v_raw.copy())
-        vg[:T] = np.linalg.solve(B, (zg[1:] - zg[:-1] @ A.T).T).T
-        options.append(np.clip(vg, design.v_min, design.v_max))
     candidates = [_simulated(A, B, G, phi_eps, x0, v, design) for v in options]
     quality, z, v = max(candidates, key=lambda c: c[0])
     return SameDimensionPlan(z, v, r, time.perf_counter() - t0, status)

@@ -14,7 +14,8 @@ Which abstraction (``abstraction="auto"``, recorded with the reason in ``solver.
 
 1. stlpy's ``DoubleIntegrator(d)`` (both bounds set): first the 2-D single integrator
    z⁺ = z + v, v ∈ [−s, s]^d (``speed`` s, default 0.2), its certified tracking interface and the
-   tTLT (or the MILP, ``backend="milp"``) of φ_syn^ε, φ_syn = φ ∧ G(positions in the bounds).
+   tTLT (or the MILP, ``backend="milp"``) of φ_syn^ε, φ_syn = φ ∧ G(positions in the bounds);
+   with the tTLT, the MILP first decides whether a plan exists (the tree is built only then).
    It is kept only when every run satisfies the spec with u ∈ U and **every** state component
    (velocities too) within the bounds.
 2. Otherwise — it was infeasible, left a bound, or the system is another ``LinearSystem`` —
@@ -314,6 +315,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
             return empty_result(setup.name, self.backend, seed, w, math.nan, self.horizon,
                                 status, msg, dsec, setup.speed, n_x=int(self.sys.n),
                                 n_u=int(self.sys.m))
+        if self.backend == "ttlt" and self.abstraction == "auto":
+            # the MILP of φ_syn^ε on the 2-D Σ′ decides whether a plan exists, in seconds;
+            # the tTLT (whose construction may take much longer) is built only if one does
+            check = run_hierarchical(prob, setup.name, "milp", 1, seed, w, self.options, "zero")
+            if check.status != "ok":
+                return check
         return run_hierarchical(prob, setup.name, self.backend, n_runs, seed, w, self.options,
                                 disturbances)
 

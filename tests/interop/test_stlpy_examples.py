@@ -272,3 +272,23 @@ def test_nan_robustness_constraint_and_short_horizon_are_refused() -> None:
         solver.AddRobustnessConstraint(float("nan"))
     with pytest.raises(StlpySolverError, match="T = 5 .*horizon of 10"):
         HierarchicalSolver(ex.spec, ex.sys, ex.x0, 5)
+
+
+def test_a_run_that_leaves_a_velocity_bound_is_no_success() -> None:
+    """The 2-D abstraction plans positions only: a run whose velocity leaves the user's bound
+    is not returned as a success (it was "ok" with a note before)."""
+    ex = _example("reach_avoid")
+    spec = bm.ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 60).GetSpecification()  # time for 2-D
+    solver = HierarchicalSolver(spec, ex.sys, ex.x0, 60, verbose=False,
+                                abstraction="single_integrator")
+    solver.AddControlBounds(ex.u_min, ex.u_max)
+    solver.AddStateBounds(ex.x_min, ex.x_max)
+    solver.AddStateBounds(np.array([0.0, 0.0, -0.05, -0.05]), np.array([10.0, 10.0, 0.05, 0.05]))
+    x, u, rho, _ = solver.Solve()
+    assert x is None and rho == -np.inf
+    assert "leaves the state bounds" in solver.status
+    auto = HierarchicalSolver(spec, ex.sys, ex.x0, 60, verbose=False)
+    auto.AddControlBounds(ex.u_min, ex.u_max)
+    auto.AddStateBounds(np.array([0.0, 0.0, -0.3, -0.3]), np.array([10.0, 10.0, 0.3, 0.3]))
+    x, u, rho, _ = auto.Solve()  # then the same-dimension abstraction keeps every bound
+    assert x is not None and rho >= 0 and np.all(np.abs(x[2:]) <= 0.3 + 1e-9)
