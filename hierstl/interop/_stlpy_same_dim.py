@@ -52,7 +52,7 @@ from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
 from ._stlpy_formula import from_stlpy
 
 __all__ = ["DesignChoice", "SameDimensionPlan", "design_same_dimension", "plan_same_dimension",
-           "run_same_dimension"]
+           "run_same_dimension", "solve_model", "trajectory_model"]
 
 #: Half-width of U′ when the user set no control bounds (a restriction of Σ′: sound).
 DEFAULT_INPUT_BOX = 100.0
@@ -310,32 +310,84 @@ def _model(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0
     zlo, zhi = state_bounds((A, B, np.zeros(n)), V, implied, [(0, x0, x0)], T, formula)
     zlo[1:] = np.maximum(zlo[1:], design.x_min + shrink)
     zhi[1:] = np.minimum(zhi[1:], design.x_max - shrink)
+    steps = [(A, B, np.zeros(n))] * T
+    vlo, vhi = np.tile(design.v_min, (T + 1, 1)), np.tile(design.v_max, (T + 1, 1))
+    return trajectory_model(steps, G, formula, (zlo, zhi), (vlo, vhi), margin)
+
+
+def trajectory_model(steps: list[tuple[np.ndarray, np.ndarray, np.ndarray]], G: np.ndarray,
+                     formula: stl.Formula, z_box: tuple[np.ndarray, np.ndarray],
+                     v_box: tuple[np.ndarray, np.ndarray], margin: float | None
+                     ) -> tuple[ModelBuilder, np.ndarray, Any]:
+    """The MILP "z_{k+1} = A_k z_k + B_k v_k + c_k, (z, v) in their boxes, ρ^φ(G ξ) ≥ margin"
+    over ξ_k = (z_k, v_k), k = 0 … T (``margin=None``: maximize ρ instead).
+
+    Parameters
+    ----------
+    steps : list of (A_k, B_k, c_k)
+        The T steps' dynamics (time-varying allowed).
+    G : (p, n + m) array
+        Output map ŷ_k = G ξ_k.
+    formula : Formula
+        PNF formula over ŷ (steps as times).
+    z_box, v_box : (lo, hi) of (T+1, n) and (T+1, m) arrays
+        Column bounds (finite: they give the big-M constants); z_0 fixed by lo = hi.
+    margin : float or None
+        Required robustness, or None to maximize it.
+
+    Returns
+    -------
+    (builder, ξ columns (T+1, n+m), root column or ±inf)
+
+    Raises
+    ------
+    MilpInfeasibleError
+        A window selects no sample.
+    """
+    T = len(steps)
+    n, m = z_box[0].shape[1], v_box[0].shape[1]
     bld = ModelBuilder()
-    z = bld.cols((T + 1) * n, zlo.reshape(-1), zhi.reshape(-1)).reshape(T + 1, n)
-    v = bld.cols((T + 1) * m, np.tile(design.v_min, T + 1),
-                 np.tile(design.v_max, T + 1)).reshape(T + 1, m)
-    Dk = np.hstack([np.eye(n), -A, -B])
-    for k in range(T):
-        bld.rows(Dk, np.concatenate([z[k + 1], z[k], v[k]]), np.zeros(n), np.zeros(n))
+    z = bld.cols((T + 1) * n, z_box[0].reshape(-1), z_box[1].reshape(-1)).reshape(T + 1, n)
+    v = bld.cols((T + 1) * m, v_box[0].reshape(-1), v_box[1].reshape(-1)).reshape(T + 1, m)
+    for k, (Ak, Bk, ck) in enumerate(steps):
+        bld.rows(np.hstack([np.eye(n), -Ak, -Bk]), np.concatenate([z[k + 1], z[k], v[k]]), ck,
+                 ck)
     xi = np.hstack([z, v])
-    xi_bounds = (np.hstack([zlo, np.tile(design.v_min, (T + 1, 1))]),
-                 np.hstack([zhi, np.tile(design.v_max, (T + 1, 1))]))
-    enc = RobustnessEncoding(bld, xi, xi_bounds, G, period=1.0, horizon=T, hold=False,
-                             norm_sides=32)
+    enc = RobustnessEncoding(bld, xi, (np.hstack(z_box[:1] + v_box[:1]),
+                                       np.hstack(z_box[1:] + v_box[1:])), G, period=1.0,
+                             horizon=T, hold=False, norm_sides=32)
     root = enc.encode(formula, 0)
     if root == -math.inf:
         text = subformula_text(formula)
         raise MilpInfeasibleError(f"'{text}' is unsatisfiable on any trajectory (a window "
                                   "selects no sample)", text, "certified", -math.inf, -math.inf)
     if root != math.inf:
-        bld.row([int(root)], [1.0], margin, np.inf)
+        if margin is None:
+            bld.cost[int(root)] = -1.0
+        else:
+            bld.row([int(root)], [1.0], margin, np.inf)
     return bld, xi, root
 
 
-def _solve(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0: np.ndarray,
-           T: int, design: DesignChoice, margin: float, time_limit: float
-           ) -> tuple[str, np.ndarray | None, float]:
-    bld, xi, root = _model(A, B, G, formula, x0, T, design, margin)
+def solve_model(bld: ModelBuilder, xi: np.ndarray, root: Any, time_limit: float
+                ) -> tuple[str, np.ndarray | None, float]:
+    """HiGHS on the model of :func:`trajectory_model`.
+
+    Parameters
+    ----------
+    bld : ModelBuilder
+        The model.
+    xi : (T+1, n+m) array
+        Its ξ columns.
+    root : int or float
+        The root robustness column (or ±inf).
+    time_limit : float
+        Seconds.
+
+    Returns
+    -------
+    (HiGHS status, ξ values or None when no feasible point, root robustness)
+    """
     h = _highs_of(bld, time_limit)
     h.run()
     status = h.modelStatusToString(h.getModelStatus())
@@ -344,6 +396,12 @@ def _solve(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0
     sol = np.asarray(h.getSolution().col_value)
     r = math.inf if root == math.inf else float(sol[int(root)])
     return status, sol[xi], r
+
+
+def _solve(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0: np.ndarray,
+           T: int, design: DesignChoice, margin: float, time_limit: float
+           ) -> tuple[str, np.ndarray | None, float]:
+    return solve_model(*_model(A, B, G, formula, x0, T, design, margin), time_limit)
 
 
 def _diagnose(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula,

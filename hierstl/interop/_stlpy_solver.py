@@ -23,7 +23,10 @@ Which abstraction (``abstraction="auto"``, recorded with the reason in ``solver.
    :mod:`hierstl.interop._stlpy_same_dim`: K, the error set, ε, U′ = U ⊖ K E, X′ = X ⊖ E, φ^ε
    by the MILP; predicates on inputs tightened through K). A system (A, B) that is not
    stabilizable is refused (:class:`~hierstl.errors.NotStabilizableError`).
-3. stlpy's ``Unicycle``: the look-ahead interface and the 2-D single integrator (speed 1.0).
+3. stlpy's ``Unicycle``: first the look-ahead interface and the 2-D single integrator (speed
+   1.0); when that fails, the deterministic unicycle itself as Σ′, planned by sequential MILPs
+   and verified on the nonlinear model (:mod:`hierstl.interop._stlpy_unicycle`; nominal only:
+   under disturbances it certifies nothing, which ``run_closed_loop`` prints).
 
 How stlpy's interface maps (the shared semantics of :mod:`hierstl.interop._stlpy_checks`):
 
@@ -81,6 +84,7 @@ from ._stlpy_same_dim import (
     run_same_dimension,
 )
 from ._stlpy_scenarios import ScenarioResult, custom_setup
+from ._stlpy_unicycle import plan_unicycle
 
 __all__ = ["HierarchicalSolver"]
 
@@ -376,6 +380,8 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
                                          note=res.message)
             left = "" if x_ok is None or np.all(x_ok) else "; a run leaves the state bounds"
             why_not = f"the 2-D abstraction failed ({res.status}: {res.message}{left})"
+            if isinstance(self.sys, StlpyUnicycle) and self.abstraction == "auto":
+                return self._unicycle(w, n_runs, seed, why_not)
             if isinstance(self.sys, StlpyUnicycle) or self.abstraction == "single_integrator":
                 if res.status == "ok":  # a bound left: not a success
                     res = dataclasses.replace(res, status="violated",
@@ -383,6 +389,40 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
                 return res, DesignChoice("single integrator", why_not, w, res.eps, False,
                                          note=res.message)
         return self._same_dim(w, n_runs, seed, disturbances, why_not)
+
+    def _unicycle(self, w: float, n_runs: int, seed: int, reason: str
+                  ) -> tuple[ScenarioResult, DesignChoice]:
+        """The deterministic unicycle as Σ′, planned by sequential MILPs (nominal only)."""
+        T, name = self.horizon, "HierarchicalSolver"
+        missing = [k for k in ("u_min", "u_max", "x_min", "x_max") if k not in self.bounds
+                   or not np.all(np.isfinite(self.bounds[k]))]
+        if missing:
+            note = f"the unicycle's same-dimension plan needs finite bounds ({missing} missing)"
+            return empty_result(name, "same_dimension", seed, w, math.nan, T, "no design",
+                                note, n_x=3, n_u=2), DesignChoice(
+                "same dimension (nonlinear unicycle)", reason, w, math.nan, False, note=note)
+        t0 = time.perf_counter()
+        plan, msg = plan_unicycle(self.sys, self.spec, np.asarray(self.x0, float), T,
+                                  self.bounds, self.time_limit)
+        design = DesignChoice("same dimension (nonlinear unicycle)", reason, w, 0.0, w == 0,
+                              note=msg)
+        if plan is None or w > 0:
+            status = "infeasible" if plan is None else "no certificate"
+            if plan is not None:
+                msg += ("; no certified error bound for the nonlinear unicycle under "
+                        f"disturbances (w_bar = {w:g}): only w_bar = 0 is planned")
+                design = dataclasses.replace(design, note=msg)
+            return empty_result(name, "same_dimension", seed, w, math.nan, T, status, msg,
+                                construct_seconds=time.perf_counter() - t0, n_x=3,
+                                n_u=2), design
+        x = np.repeat(plan.x[None], n_runs, axis=0)
+        u = np.repeat(plan.u[None], n_runs, axis=0)
+        rho = np.full(n_runs, plan.robustness)
+        res = ScenarioResult(name, "same_dimension", seed, w, 0.0, T, x, u[:, :T], rho,
+                             np.ones(n_runs, bool), plan.seconds, 0.0, "ok",
+                             f"{msg}; stlpy robustness {plan.robustness:.4g}, every bound kept",
+                             extra={"u_full": u})
+        return res, design
 
     # -- solving ---------------------------------------------------------------------------
     def run_closed_loop(self, n_runs: int = 100, w_bar: float | None = None, seed: int = 0,

@@ -187,6 +187,15 @@ def test_quick_same_dimension_at_the_scripts_horizon(name: str) -> None:
     assert solver.design.certified and solver.design.eps == 0
 
 
+def test_quick_nonlinear_reach_avoid_through_the_unicycle(capsys: pytest.CaptureFixture) -> None:
+    ex = _example("nonlinear_reach_avoid")  # u in [0, 10] x [-5, 5]: forward only
+    solver, (x, u, rho, _) = _solve(ex, verbose=False)
+    _check_trajectory(ex, x, u, rho)
+    assert solver.design.abstraction == "same dimension (nonlinear unicycle)"
+    runs = solver.run_closed_loop(n_runs=3, w_bar=0.01)  # nothing certified: said, not run
+    assert runs.n_runs == 0 and "no certified error bound" in capsys.readouterr().out
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
                                   pytest.param(n, marks=_HANOI_ROUNDING) for n in ALL])
