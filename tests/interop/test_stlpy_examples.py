@@ -229,7 +229,9 @@ def test_design_is_reported_and_certified_under_disturbance() -> None:
 def test_towers_of_hanoi_has_no_certificate_under_disturbance(
         capsys: pytest.CaptureFixture) -> None:
     ex = _example("towers_of_hanoi")
-    solver, _ = _solve(ex, abstraction="same_dimension", verbose=False)
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, verbose=False)
+    solver.AddControlBounds(ex.u_min, ex.u_max)
+    solver.AddStateBounds(ex.x_min, ex.x_max)
     runs = solver.run_closed_loop(n_runs=5, w_bar=0.01)
     # its predicates are equalities (a ring on a pole, at rest): no margin ε > 0 fits them
     assert runs.n_runs == 0 and not runs.success
