@@ -24,6 +24,14 @@ The plan: φ^ε on Σ′ by the MILP encoding of :mod:`hierstl.milp` (Remark 4.1
 ŷ_k = [C D] ξ_k, the robustness of φ^ε required ≥ 1e-6 (≥ 0 if that is infeasible), no
 objective (any such plan). With w̄ = 0, E = {0}, ε = 0 and no tightening: Σ′ is Σ.
 
+Why certify_tracking and not the one-step checks of :mod:`hierstl.relation` (Def. 3.3 with the
+ε-ball, Thm 3.1 with V = ‖S e‖): those need an ε-set that the error map maps into itself in one
+step, i.e. a norm in which A − B K contracts with the output ball inside it; for stlpy's double
+integrator the first block row of A − B K is [I I] whatever K, so ‖A − B K‖₂ ≥ √2 and (as the
+module docstring of :mod:`hierstl.design` shows for weighted norms) no ε passes. The error set
+here is reached over several steps; certify_tracking bounds it over all of them (exact up to
+the stated tail), with the input check u ∈ U of Def. 3.1 done over the same set.
+
 Why this is a guarantee: x_k = z_k + e_k with e_k in the error set, so x_k ∈ X, u_k ∈ U and
 ‖y_k − ŷ_k‖ ≤ ε for every disturbance in W; ρ^{φ^ε}(ŷ) ≥ 0 then gives ρ^φ(y) ≥ 0 (Section IV).
 """
