@@ -27,6 +27,7 @@ with contextlib.redirect_stdout(io.StringIO()):  # stlpy prints that Drake/Gurob
     from stlpy.systems import LinearSystem
 
 from hierstl.errors import NotStabilizableError, StlpySolverError
+from hierstl.interop._stlpy_same_dim import DesignChoice
 from hierstl.interop.stlpy import HierarchicalSolver
 
 
@@ -55,8 +56,8 @@ def _planar(scenario: Any, x0: tuple, T: int, x_bounds: tuple = _X, q: float = 1
     spec = scenario.GetSpecification()
     if simplify:
         spec.simplify()
-    return Example(spec, scenario.GetSystem(), np.array(x0), T, *_U, *x_bounds,
-                   (q * _Q, q * r * np.eye(2)))
+    return Example(spec, scenario.GetSystem(), np.array(x0), T, _U[0], _U[1], x_bounds[0],
+                   x_bounds[1], (q * _Q, q * r * np.eye(2)))
 
 
 def _hanoi(N: int = 2, T: int = 30) -> Example:
@@ -159,6 +160,11 @@ def _solve(ex: Example, **kw: Any) -> tuple[HierarchicalSolver, tuple]:
     return solver, solver.Solve()
 
 
+def _design(solver: HierarchicalSolver) -> DesignChoice:
+    assert solver.design is not None, "no design recorded"
+    return solver.design
+
+
 def _check_trajectory(ex: Example, x: np.ndarray, u: np.ndarray, rho: float) -> None:
     assert x is not None and u is not None
     assert x.shape == (ex.sys.n, ex.T + 1) and u.shape == (ex.sys.m, ex.T + 1)
@@ -183,15 +189,15 @@ def test_quick_same_dimension_at_the_scripts_horizon(name: str) -> None:
     solver, (x, u, rho, seconds) = _solve(ex, abstraction="same_dimension", verbose=False)
     _check_trajectory(ex, x, u, rho)
     assert seconds > 0
-    assert solver.design is not None and solver.design.abstraction == "same dimension"
-    assert solver.design.certified and solver.design.eps == 0
+    assert _design(solver).abstraction == "same dimension"
+    assert _design(solver).certified and _design(solver).eps == 0
 
 
 def test_quick_nonlinear_reach_avoid_through_the_unicycle(capsys: pytest.CaptureFixture) -> None:
     ex = _example("nonlinear_reach_avoid")  # u in [0, 10] x [-5, 5]: forward only
     solver, (x, u, rho, _) = _solve(ex, verbose=False)
     _check_trajectory(ex, x, u, rho)
-    assert solver.design.abstraction == "same dimension (nonlinear unicycle)"
+    assert _design(solver).abstraction == "same dimension (nonlinear unicycle)"
     runs = solver.run_closed_loop(n_runs=3, w_bar=0.01)  # nothing certified: said, not run
     assert runs.n_runs == 0 and "no certified error bound" in capsys.readouterr().out
 
@@ -216,7 +222,7 @@ def test_example_auto_and_closed_loop(name: str, capsys: pytest.CaptureFixture) 
 def test_design_is_reported_and_certified_under_disturbance() -> None:
     ex = _example("reach_avoid")
     solver, _ = _solve(ex, abstraction="same_dimension", verbose=False, w_bar=0.01)
-    d = solver.design
+    d = _design(solver)
     assert d.certified and d.eps > 0 and d.K.shape == (2, 4)
     # the tightened bounds: X ⊖ E and U ⊖ K E, strictly inside the user's bounds
     assert np.all(d.x_min > ex.x_min) and np.all(d.x_max < ex.x_max)
@@ -260,7 +266,7 @@ def test_second_bounds_call_intersects() -> None:
     solver.AddControlBounds(np.array([-0.3, -1.0]), np.array([1.0, 0.3]))
     solver.AddStateBounds(ex.x_min, ex.x_max)
     x, u, rho, _ = solver.Solve()
-    assert x is not None and rho >= 0
+    assert x is not None and u is not None and rho >= 0
     assert np.all(u[0] >= -0.3 - 1e-9) and np.all(u[1] <= 0.3 + 1e-9)
 
 
