@@ -25,6 +25,8 @@ The exceptions, each with the builtin it also subclasses:
   a daemonic process);
 * :class:`StlpyConversionError` (``ValueError``): an stlpy object that cannot be converted;
 * :class:`StlpySolverError` (``ValueError``): an stlpy problem an interop solver cannot take;
+* :class:`NotStabilizableError` (``ValueError``): a linear system no state feedback
+  stabilizes (names the unreachable unstable mode);
 * :class:`NoDesignError` (``ValueError``, through :class:`StlpySolverError`): no certified
   interface for an stlpy problem at the requested abstraction (says why);
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
@@ -47,6 +49,7 @@ __all__ = [
     "NoDesignError",
     "NoGuaranteeWarning",
     "NotSatisfiableError",
+    "NotStabilizableError",
     "OverlapError",
     "ParseError",
     "SetPrecisionError",
@@ -255,6 +258,11 @@ class StlpyConversionError(HierstlError, ValueError):
 class StlpySolverError(HierstlError, ValueError):
     """An stlpy problem (spec, system, x0, T, bounds or option) an interop solver cannot take;
     names the argument and what would work."""
+
+
+class NotStabilizableError(HierstlError, ValueError):
+    """A linear system that no state feedback u = −K x stabilizes (names the mode that no
+    input reaches), so no error feedback keeps an abstraction's error bounded."""
 
 
 class NoDesignError(StlpySolverError):
