@@ -10,6 +10,7 @@ __all__ = ["COLUMN_TITLES", "table_frames", "table_summary"]
 
 #: Display titles of the table's backends, in the table's order.
 COLUMN_TITLES = {
+    "hierarchy": "HierarchicalSolver (abstraction chosen)",
     "ttlt": "hierarchy (tTLT)", "milp": "hierarchy (MILP)", "micp": "full MICP open loop",
     "micp_mpc": "full MICP re-planned", "gradient_stlpy": "gradient (stlpy's setting)",
     "gradient": "gradient, |u| ≤ 0.5", "direct": "direct robust tTLT",

@@ -269,7 +269,8 @@ def _row(backend, **kw):
 
 
 def test_table_frames_never_show_nan():
-    doc = {"columns": ["ttlt", "micp", "micp_mpc", "gradient_stlpy"], "rows": [
+    doc = {"columns": ["hierarchy", "ttlt", "micp", "micp_mpc", "gradient_stlpy"], "rows": [
+        _row("hierarchy"),
         _row("ttlt", n_runs=0, success=False, success_rate=0.0, worst_robustness=float("nan"),
              seconds_per_step=float("nan"), status="infeasible"),
         _row("micp"),
@@ -281,6 +282,7 @@ def test_table_frames_never_show_nan():
     assert not any("nan" in c.lower() for c in cells)
     s = frames["success"].iloc[0]
     assert s["hierarchy (tTLT)"] == "— (infeasible)" and s["full MICP open loop"] == "1.00"
+    assert s["HierarchicalSolver (abstraction chosen)"] == "1.00"
     assert s["full MICP re-planned"] == "1.00 (3 runs‡)"
     assert s["gradient (stlpy's setting)"] == "— (n/a)"
     assert frames["seconds"].iloc[0]["full MICP open loop"] == "0.5 / 0.1"
