@@ -173,7 +173,9 @@ def _provenance(command: str) -> dict:
         except OSError:
             return ""
 
-    dirty = bool(sh("git", "status", "--porcelain", "--untracked-files=no"))
+    # the code at HEAD, or not (the results files themselves do not count)
+    dirty = bool(sh("git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                    ":(exclude)benchmarks/results"))
     return {"command": command, "date": datetime.datetime.now(datetime.UTC).isoformat(
         timespec="seconds"), "machine": sh("uname", "-a"), "nproc": sh("nproc"),
         "commit": sh("git", "rev-parse", "HEAD") + (" (with uncommitted changes)" if dirty
