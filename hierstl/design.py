@@ -40,6 +40,7 @@ from typing import Any
 import cvxpy as cp
 import numpy as np
 
+from hierstl._docstrings import docstring_entries
 from hierstl._html import html_table, html_title
 from hierstl._validation import as_matrix, as_vector, positive_precision
 from hierstl.errors import NotStabilizableError
@@ -621,6 +622,20 @@ def min_epsilon_for_interface(
 # ----------------------------------------------------------------------------------------------
 
 
+#: The numpydoc entry of the pair (A, B) of x⁺ = A x + B u (the three functions below).
+_pair_documented = docstring_entries({"pair": "A : (n, n) array\n    State matrix.\n"
+                                               "B : (n, m) array\n    Input matrix."})
+
+
+def _state_pair(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) checked: A square (n, n), B with n rows."""
+    A = as_matrix(A, "argument A")
+    if A.shape[0] != A.shape[1]:
+        raise ValueError(f"argument A: expected a square matrix, got shape {A.shape}")
+    return A, as_matrix(B, "argument B", A.shape[0])
+
+
+@_pair_documented
 def unreachable_unstable_mode(A: Any, B: Any) -> tuple[complex, np.ndarray] | None:
     """An eigenvalue λ of A with |λ| ≥ 1 that no input reaches (the PBH test), or None.
 
@@ -630,10 +645,7 @@ def unreachable_unstable_mode(A: Any, B: Any) -> tuple[complex, np.ndarray] | No
 
     Parameters
     ----------
-    A : (n, n) array
-        State matrix.
-    B : (n, m) array
-        Input matrix.
+    {pair}
 
     Returns
     -------
@@ -641,9 +653,8 @@ def unreachable_unstable_mode(A: Any, B: Any) -> tuple[complex, np.ndarray] | No
         ``(λ, p)`` of an unstable mode the input cannot move, or None when (A, B) is
         stabilizable.
     """
-    A = as_matrix(A, "argument A")
+    A, B = _state_pair(A, B)
     n = A.shape[0]
-    B = as_matrix(B, "argument B", n)
     lam, left = np.linalg.eig(A.T)
     scale = max(1.0, float(np.abs(A).max()), float(np.abs(B).max()))
     for i in np.flatnonzero(np.abs(lam) >= 1 - 1e-12):
@@ -653,16 +664,14 @@ def unreachable_unstable_mode(A: Any, B: Any) -> tuple[complex, np.ndarray] | No
     return None
 
 
+@_pair_documented
 def lqr_gain(A: Any, B: Any, state_weight: float = 1.0, input_weight: float = 1.0
              ) -> np.ndarray:
     """The discrete LQR gain K (u = −K x) of ``x⁺ = A x + B u`` with ``Q = q I``, ``R = r I``.
 
     Parameters
     ----------
-    A : (n, n) array
-        State matrix.
-    B : (n, m) array
-        Input matrix.
+    {pair}
     state_weight : float
         q > 0.
     input_weight : float
@@ -680,9 +689,8 @@ def lqr_gain(A: Any, B: Any, state_weight: float = 1.0, input_weight: float = 1.
     """
     from scipy.linalg import solve_discrete_are
 
-    A = as_matrix(A, "argument A")
+    A, B = _state_pair(A, B)
     n = A.shape[0]
-    B = as_matrix(B, "argument B", n)
     q = positive_precision(state_weight, "state_weight")
     r = positive_precision(input_weight, "input_weight")
     mode = unreachable_unstable_mode(A, B)
@@ -702,6 +710,7 @@ def lqr_gain(A: Any, B: Any, state_weight: float = 1.0, input_weight: float = 1.
     return K
 
 
+@_pair_documented
 def placed_gain(A: Any, B: Any, radius: float = 0.01) -> np.ndarray | None:
     """A gain K placing the eigenvalues of ``A − B K`` at distinct reals near ``radius``
     (close to dead-beat: small error sets, larger gains), or None when (A, B) is not
@@ -709,10 +718,7 @@ def placed_gain(A: Any, B: Any, radius: float = 0.01) -> np.ndarray | None:
 
     Parameters
     ----------
-    A : (n, n) array
-        State matrix.
-    B : (n, m) array
-        Input matrix.
+    {pair}
     radius : float
         The placed eigenvalues are ``radius·(1 + i/n)``, i = 0 … n−1 (in (0, 1)).
 
@@ -722,9 +728,8 @@ def placed_gain(A: Any, B: Any, radius: float = 0.01) -> np.ndarray | None:
     """
     from scipy.signal import place_poles
 
-    A = as_matrix(A, "argument A")
+    A, B = _state_pair(A, B)
     n = A.shape[0]
-    B = as_matrix(B, "argument B", n)
     r = positive_precision(radius, "radius")
     poles = r * (1 + np.arange(n) / n)
     try:
