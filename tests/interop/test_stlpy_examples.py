@@ -309,3 +309,27 @@ def test_a_run_that_leaves_a_velocity_bound_is_no_success() -> None:
     auto.AddStateBounds(np.array([0.0, 0.0, -0.3, -0.3]), np.array([10.0, 10.0, 0.3, 0.3]))
     x, u, rho, _ = auto.Solve()  # then the same-dimension abstraction keeps every bound
     assert x is not None and rho >= 0 and np.all(np.abs(x[2:]) <= 0.3 + 1e-9)
+
+
+def test_any_stabilizable_linear_system_with_a_certificate() -> None:
+    """An unstable 2-state system (not a double integrator), output y = (x, u): reach a box
+    by step 15 and keep |u| <= 1 by predicate as well as by bound."""
+    A = np.array([[1.1, 0.2], [0.0, 0.9]])
+    B = np.array([[0.0], [1.0]])
+    sys = LinearSystem(A, B, np.vstack([np.eye(2), np.zeros((1, 2))]),
+                       np.vstack([np.zeros((2, 1)), np.ones((1, 1))]))
+    goal = (LinearPredicate(np.array([1.0, 0, 0]), 2.0)
+            & LinearPredicate(np.array([-1.0, 0, 0]), -3.0))
+    slow = LinearPredicate(np.array([0, 0, -1.0]), -0.8)  # u <= 0.8: a predicate on the input
+    spec = goal.eventually(0, 15) & slow.always(0, 15)
+    solver = HierarchicalSolver(spec, sys, np.zeros(2), 15, verbose=False)
+    solver.AddControlBounds(np.array([-1.0]), np.array([1.0]))
+    solver.AddStateBounds(np.array([-5.0, -5.0]), np.array([5.0, 5.0]))
+    x, u, rho, _ = solver.Solve()
+    assert x is not None and rho >= 0
+    runs = solver.run_closed_loop(n_runs=50, w_bar=0.01, disturbances="extreme")
+    assert runs.success and runs.status == "ok", runs.message
+    d = _design(solver)
+    assert d.abstraction == "same dimension" and "not stlpy's double integrator" in d.reason
+    up = runs.extra["u_full"]
+    assert np.all(up <= 0.8 + 1e-9)  # the input predicate, tightened through K, holds
