@@ -38,7 +38,9 @@ def test_placed_gain_puts_the_eigenvalues_near_the_radius() -> None:
 
 def test_an_unreachable_unstable_mode_is_named() -> None:
     A, B = np.diag([2.0, 0.5]), np.array([[0.0], [1.0]])
-    lam, p = unreachable_unstable_mode(A, B)
+    mode = unreachable_unstable_mode(A, B)
+    assert mode is not None
+    lam, p = mode
     assert lam == pytest.approx(2.0) and abs(p[1]) < 1e-12
     assert unreachable_unstable_mode(DI_A, DI_B) is None
     assert unreachable_unstable_mode(np.diag([2.0, 0.5]), np.array([[0.0], [1.0]])) is not None
