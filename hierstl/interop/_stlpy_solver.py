@@ -42,7 +42,10 @@ How stlpy's interface maps (the shared semantics of :mod:`hierstl.interop._stlpy
 * ``Solve()`` — the closed loop with zero disturbance at the design's w̄ (default 0): ``x``
   (n, T+1), ``u`` (m, T+1), ``rho`` = stlpy's ``spec.robustness``, ``solve_time`` = the seconds
   of the whole call; stlpy's ``(None, None, -inf, t)`` when there is no plan (``status`` and,
-  when ``verbose``, the printed line say why, naming the subformula).
+  when ``verbose``, the printed line say why, naming the subformula). A nominal plan whose
+  exact ρ is 0 but whose floating-point ρ is in [−1e-9, 0) (equality chains) is moved by single
+  ulps to stlpy's ρ ≥ 0, dynamics kept to 1e-12 (:mod:`hierstl.interop._stlpy_exact`; said in
+  ``design``); no tolerance enters the verdict.
 """
 
 from __future__ import annotations
@@ -77,6 +80,7 @@ from ._stlpy_checks import (
     print_outcome,
     stlpy_solver_base,
 )
+from ._stlpy_exact import MAX_DEFICIT, exact_nominal
 from ._stlpy_same_dim import (
     DesignChoice,
     design_same_dimension,
@@ -349,8 +353,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
                                 n_u=m), design
         t2 = time.perf_counter()
         x, u = run_same_dimension(self.sys, plan, design, n_runs, w, seed, disturbances)
-        online = time.perf_counter() - t2
         rho = _robustness(self.spec, self.sys, x, u)
+        repaired = ""
+        if disturbances == "zero" and -MAX_DEFICIT <= rho[0] < 0:  # the nominal run: rounding
+            x, u, rho, repaired = self._exact_nominal(x, u)
+            design = dataclasses.replace(design, note=design.note + repaired)
+        online = time.perf_counter() - t2
         u_ok = ~_outside(u, self.bounds, "u_min", "u_max")
         x_ok = ~_outside(x, self.bounds, "x_min", "x_max")
         bad = [f"{int(np.sum(~ok))} of {n_runs} runs {what}" for ok, what in (
@@ -359,11 +367,21 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         status = "violated" if bad else "ok"
         msg = ("; ".join(bad) if bad else f"all {n_runs} runs satisfy the spec within every "
                f"bound (stlpy robustness >= {rho.min():.4g})")
-        msg += f"; eps = {design.eps:g}, plan rho^(phi^eps) >= {plan.milp_robustness:.3g}"
+        msg += (f"; eps = {design.eps:g}, plan rho^(phi^eps) >= {plan.milp_robustness:.3g}"
+                + repaired)
         res = ScenarioResult("HierarchicalSolver", "same_dimension", seed, w, design.eps, T, x,
                              u[:, :T], rho, u_ok & x_ok, plan.seconds, online, status, msg,
                              t1 - t0, extra={"u_full": u, "states_in_X": x_ok})
         return res, design
+
+    def _exact_nominal(self, x: np.ndarray, u: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, str]:
+        """The zero-disturbance runs (all alike) moved by ulps to stlpy's ρ ≥ 0
+        (:func:`~hierstl.interop._stlpy_exact.exact_nominal`), and the sentence saying so."""
+        exact = exact_nominal(self.spec, self.sys, x[0], u[0], self.bounds)
+        b = x.shape[0]
+        return (np.repeat(exact.x[None], b, 0), np.repeat(exact.u[None], b, 0),
+                np.full(b, exact.rho), f"; {exact.describe()}" if exact.moves else "")
 
     def _attempt(self, w: float, n_runs: int, seed: int, disturbances: str
                  ) -> tuple[ScenarioResult, DesignChoice]:
@@ -472,7 +490,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
             The same-dimension abstraction's last column is its u_T (read by y_T when D ≠ 0);
             the 2-D abstraction repeats u_{T−1}.
         rho : float
-            stlpy's ``spec.robustness`` at step 0 (−inf when nothing ran).
+            stlpy's ``spec.robustness`` at step 0 (−inf when nothing ran), exact: of the
+            returned arrays. Where a plan of ρ = 0 in exact arithmetic (equality atoms,
+            towers_of_hanoi's stacked rings) evaluates to ρ ∈ [−1e-9, 0) in floating point, the
+            same-dimension abstraction's nominal arrays are moved by single ulps until it is
+            ≥ 0 (:mod:`hierstl.interop._stlpy_exact`); the dynamics then hold to ≤ 1e-12,
+            and ``design`` and the message say how many moves and the residual.
         solve_time : float
             Seconds of the whole call (design, plan and run).
         """

@@ -177,13 +177,7 @@ def _check_trajectory(ex: Example, x: np.ndarray, u: np.ndarray, rho: float) -> 
     assert np.all(x >= ex.x_min[:, None] - tol) and np.all(x <= ex.x_max[:, None] + tol)
 
 
-_HANOI_ROUNDING = pytest.mark.xfail(
-    strict=True, reason="towers_of_hanoi: its equality atoms (robustness at most 0) evaluate to "
-    "about -3e-17 on the planned trajectory in floating point; not solved yet")
-
-
-@pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
-                                  pytest.param(n, marks=_HANOI_ROUNDING) for n in LINEAR])
+@pytest.mark.parametrize("name", LINEAR)
 def test_quick_same_dimension_at_the_scripts_horizon(name: str) -> None:
     ex = _example(name)
     solver, (x, u, rho, seconds) = _solve(ex, abstraction="same_dimension", verbose=False)
@@ -203,8 +197,7 @@ def test_quick_nonlinear_reach_avoid_through_the_unicycle(capsys: pytest.Capture
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
-                                  pytest.param(n, marks=_HANOI_ROUNDING) for n in ALL])
+@pytest.mark.parametrize("name", ALL)
 def test_example_auto_and_closed_loop(name: str, capsys: pytest.CaptureFixture) -> None:
     ex = _example(name)
     solver, (x, u, rho, _) = _solve(ex)
@@ -242,6 +235,18 @@ def test_towers_of_hanoi_has_no_certificate_under_disturbance(
     # its predicates are equalities (a ring on a pole, at rest): no margin ε > 0 fits them
     assert runs.n_runs == 0 and not runs.success
     assert "no guarantee at w_bar = 0.01" in capsys.readouterr().out
+
+
+def test_towers_of_hanoi_equality_chain_is_evaluated_exactly() -> None:
+    """Its rings stack at 0.05 and 0.15 with gap 0.1: ρ = 0 in exact arithmetic, −2.8e-17 in
+    stlpy's floating point on the simulated plan. The returned arrays are the plan moved by
+    single ulps: stlpy's ρ of them is ≥ 0, the dynamics hold to 1e-12, and the design says so."""
+    ex = _example("towers_of_hanoi")
+    solver, (x, u, rho, _) = _solve(ex, abstraction="same_dimension", verbose=False)
+    _check_trajectory(ex, x, u, rho)
+    assert np.max(np.abs(x[:, 1:] - ex.sys.A @ x[:, :-1] - ex.sys.B @ u[:, :-1])) <= 1e-12
+    note = _design(solver).note
+    assert "single-ulp moves" in note and "was -2.78e-17" in note
 
 
 def test_a_system_that_is_not_stabilizable_is_refused() -> None:
