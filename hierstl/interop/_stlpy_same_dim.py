@@ -305,13 +305,14 @@ def _highs_of(bld: ModelBuilder, time_limit: float) -> highspy.Highs:
 
 
 def _model(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0: np.ndarray,
-           T: int, design: DesignChoice, margin: float) -> tuple[ModelBuilder, np.ndarray, Any]:
+           T: int, design: DesignChoice, margin: float | None
+           ) -> tuple[ModelBuilder, np.ndarray, Any]:
     """The MILP over ξ_k = (z_k, v_k): dynamics, U′, X′ (k ≥ 1, shrunk by
-    :data:`STATE_MARGIN` when ``margin`` > 0) and ρ^{φ^ε} ≥ ``margin``."""
+    :data:`STATE_MARGIN` when ``margin`` > 0) and ρ^{φ^ε} ≥ ``margin`` (None: maximize ρ)."""
     n, m = B.shape
     V = Polytope.box(design.v_min, design.v_max)
     H = np.vstack([np.eye(n), -np.eye(n)])
-    shrink = STATE_MARGIN if margin > 0 else 0.0
+    shrink = STATE_MARGIN if margin is not None and margin > 0 else 0.0
     h = np.concatenate([design.x_max, -design.x_min]) - shrink
     keep = np.isfinite(h)
     implied = [(1, T, H[keep], h[keep], "state bounds X ⊖ E")] if keep.any() else []
@@ -412,23 +413,73 @@ def _solve(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0
     return solve_model(*_model(A, B, G, formula, x0, T, design, margin), time_limit)
 
 
-def _diagnose(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula,
-              x0: np.ndarray, T: int, design: DesignChoice, time_limit: float) -> str:
-    """Which top-level conjuncts of φ^ε have no plan on their own (error path only)."""
+def _diagnose(A: np.ndarray, B: np.ndarray, G: np.ndarray, phi: stl.Formula,
+              formula: stl.Formula, x0: np.ndarray, T: int, design: DesignChoice,
+              time_limit: float) -> str:
+    """Which top-level conjuncts of φ^ε have no plan on their own, and why no margin: the
+    largest robustness of φ (and of each such conjunct of φ) on Σ′ within U′ and X′, an upper
+    bound from HiGHS, against the ε the disturbance needs (error path only)."""
     conj = list(formula.children) if isinstance(formula, stl.And) else [formula]
-    if len(conj) == 1:
-        return ""
-    found = []
-    for c in conj:
+    plain = list(phi.children) if isinstance(phi, stl.And) else [phi]
+    found, least = [], math.inf
+    for i, c in enumerate(conj if len(conj) > 1 else []):
         try:
             status, sol, _ = _solve(A, B, G, c, x0, T, design, 0.0, time_limit)
         except MilpInfeasibleError:
             sol, status = None, "Infeasible"
         if sol is None and status == "Infeasible":
-            found.append(f"'{subformula_text(c)}'")
+            alone = ""
+            if len(plain) == len(conj):
+                r = _best_robustness(A, B, G, plain[i], x0, T, design,
+                                     min(time_limit, BOUND_TIME_LIMITS[1]))
+                least = min(least, r)
+                alone = f" (its robustness on Σ′ is at most {_at_most(r)})"
+            found.append(f"'{subformula_text(c)}'{alone}")
+    if least < design.eps:
+        why = (f"; why no margin: φ^ε asks {design.eps:g} at every atom, more than the "
+               f"robustness {least + 0.0:.4g} that conjunct of φ can reach on Σ′ within U′, X′")
+    else:
+        bound = _best_robustness(A, B, G, phi, x0, T, design,
+                                 min(time_limit, BOUND_TIME_LIMITS[0]))
+        why = (f"; why no margin: the robustness of φ itself on Σ′ within U′, X′ and T = {T} is "
+               f"at most {_at_most(bound)} (HiGHS' bound), and φ^ε asks {design.eps:g} at "
+               "every atom")
+    if len(conj) == 1:
+        return why
     if not found:
-        return "; every top-level conjunct has a plan on its own, only their conjunction has not"
-    return "; no plan even for the conjunct(s) " + ", ".join(found) + " alone"
+        return ("; every top-level conjunct has a plan on its own, only their conjunction has "
+                "not" + why)
+    return "; no plan even for the conjunct(s) " + ", ".join(found) + " alone" + why
+
+
+def _at_most(bound: float) -> str:
+    text = f"{bound + 0.0:.4g}"
+    if abs(bound) <= 1e-9:
+        text += (" — no margin at all (as with equality atoms, regions of zero width, whose "
+                 "robustness is at most 0), so no ε > 0 fits")
+    return text
+
+
+#: Seconds of the maximizations in the diagnosis, of φ and of each conjunct (a bound cut by
+#: the limit stays an upper bound, only looser).
+BOUND_TIME_LIMITS = (15.0, 2.0)
+
+
+def _best_robustness(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula,
+                     x0: np.ndarray, T: int, design: DesignChoice, time_limit: float) -> float:
+    """An upper bound on ρ^formula over the plans on Σ′ within U′ and X′ (HiGHS' dual bound
+    of the maximization; −inf when there is no plan at all)."""
+    try:
+        bld, _, root = _model(A, B, G, formula, x0, T, design, None)
+    except MilpInfeasibleError:
+        return -math.inf
+    if root in (math.inf, -math.inf):
+        return float(root)
+    h = _highs_of(bld, time_limit)
+    h.run()
+    if h.modelStatusToString(h.getModelStatus()) == "Infeasible":
+        return -math.inf
+    return -float(h.getInfo().mip_dual_bound)
 
 
 def _snap(v: np.ndarray) -> np.ndarray:
@@ -479,7 +530,7 @@ def plan_same_dimension(sys: Any, spec: Any, x0: np.ndarray, T: int, design: Des
         status, xi, r = _solve(A, B, G, phi_eps, x0, T, design, 0.0, time_limit)
     if xi is None:
         reason = "certified" if status == "Infeasible" else "inconclusive"
-        why = (_diagnose(A, B, G, phi_eps, x0, T, design, time_limit)
+        why = (_diagnose(A, B, G, phi.to_pnf(), phi_eps, x0, T, design, time_limit)
                if reason == "certified" else "")
         raise MilpInfeasibleError(
             f"no plan of φ^ε (ε = {design.eps:g}) on Σ′ = (A, B) from x0 = "

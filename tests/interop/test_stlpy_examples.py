@@ -234,7 +234,26 @@ def test_towers_of_hanoi_has_no_certificate_under_disturbance(
     runs = solver.run_closed_loop(n_runs=5, w_bar=0.01)
     # its predicates are equalities (a ring on a pole, at rest): no margin ε > 0 fits them
     assert runs.n_runs == 0 and not runs.success
-    assert "no guarantee at w_bar = 0.01" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "no guarantee at w_bar = 0.01" in out
+    # precise: the goal conjunct (rings on pole 2, at rest) has robustness at most 0 on Σ′
+    assert "'G[30,30] ([2,2]x[2,2]x[0,0]" in out and "at most 0 — no margin at all" in out
+    assert "why no margin: φ^ε asks 0.028425 at every atom, more than the robustness" in out
+
+
+@pytest.mark.slow
+def test_stepping_stones_says_why_no_margin_under_disturbance(
+        capsys: pytest.CaptureFixture) -> None:
+    ex = _example("stepping_stones")
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, verbose=False,
+                                abstraction="same_dimension")
+    solver.AddControlBounds(ex.u_min, ex.u_max)
+    solver.AddStateBounds(ex.x_min, ex.x_max)
+    runs = solver.run_closed_loop(n_runs=5, w_bar=0.01)
+    out = capsys.readouterr().out
+    assert runs.n_runs == 0 and "only their conjunction has not" in out
+    bound = float(out.split("T = 15 is at most ")[1].split(" ")[0])
+    assert bound < runs.eps  # the margin φ allows is below the ε the disturbance needs
 
 
 def test_towers_of_hanoi_equality_chain_is_evaluated_exactly() -> None:
