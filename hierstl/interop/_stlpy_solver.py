@@ -81,6 +81,7 @@ from ._stlpy_checks import (
     stlpy_solver_base,
 )
 from ._stlpy_exact import MAX_DEFICIT, exact_nominal
+from ._stlpy_prescreen import single_integrator_bound
 from ._stlpy_same_dim import (
     DesignChoice,
     design_same_dimension,
@@ -312,6 +313,28 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
             return "the 2-D abstraction needs finite control bounds"
         return ""
 
+    def _two_d_hopeless(self) -> str:
+        """Why the 2-D abstraction certainly has no plan ("" when this cheap test cannot
+        tell): an interval upper bound of ρ^φ over its reachable boxes is < 0
+        (:mod:`hierstl.interop._stlpy_prescreen`). Only with ``abstraction="auto"`` and stlpy's
+        double integrator (the unicycle's 2-D Σ′ is another one)."""
+        d = double_integrator_dimension(self.sys)
+        rows = position_rows(self.sys, d) if d is not None else None
+        if self.abstraction != "auto" or rows is None:
+            return ""
+        setup = custom_setup(self.spec, self.sys, self.x0, self.horizon, self.bounds,
+                             "HierarchicalSolver", "HierarchicalSolver")
+        speed = setup.speed if self.speed is None else self.speed
+        bound = single_integrator_bound(self.spec, rows, np.asarray(self.x0, float),
+                                        self.horizon, speed, self.bounds["x_min"],
+                                        self.bounds["x_max"])
+        if bound >= 0:
+            return ""
+        return (f"the 2-D abstraction z+ = z + v, |v_i| <= {speed:g}, certainly has no plan: "
+                f"over its reachable boxes within the position bounds, rho of the spec is at "
+                f"most {bound:.4g} < 0 even at eps = 0 (interval bound), so its design and "
+                "MILP were skipped")
+
     def _two_d(self, w: float, n_runs: int, seed: int, disturbances: str) -> ScenarioResult:
         setup = custom_setup(self.spec, self.sys, self.x0, self.horizon, self.bounds,
                              "HierarchicalSolver", "HierarchicalSolver")
@@ -388,7 +411,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         """The 2-D abstraction where it applies and succeeds, else the same-dimension one."""
         from stlpy.systems import Unicycle as StlpyUnicycle
 
-        why_not = self._two_d_reason()
+        why_not = self._two_d_reason() or self._two_d_hopeless()
         if not why_not:
             res = self._two_d(w, n_runs, seed, disturbances)
             x_ok = ~_outside(res.x, self.bounds, "x_min", "x_max") if res.n_runs else None

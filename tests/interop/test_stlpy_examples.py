@@ -357,3 +357,24 @@ def test_any_stabilizable_linear_system_with_a_certificate() -> None:
     assert d.abstraction == "same dimension" and "not stlpy's double integrator" in d.reason
     up = runs.extra["u_full"]
     assert np.all(up <= 0.8 + 1e-9)  # the input predicate, tightened through K, holds
+
+
+def test_auto_skips_the_2d_attempt_when_a_cheap_bound_rules_it_out() -> None:
+    """reach_avoid at T = 10: the 2-D Σ′ (|v| <= 0.2) reaches x <= 3 < 7, the goal's edge; the
+    interval bound says so before any interface design or MILP, and the 2-D solve agrees."""
+    ex = _example("reach_avoid")
+    solver, (x, u, rho, _) = _solve(ex, verbose=False)
+    _check_trajectory(ex, x, u, rho)
+    reason = _design(solver).reason
+    assert "certainly has no plan" in reason and "at most -4" in reason
+    two_d, (x2, _, rho2, _) = _solve(ex, verbose=False, abstraction="single_integrator")
+    assert x2 is None and rho2 == -np.inf  # the oracle: the 2-D attempt itself finds no plan
+
+
+def test_the_2d_bound_decides_nothing_where_the_2d_abstraction_can_reach() -> None:
+    from hierstl.interop._stlpy_prescreen import single_integrator_bound
+
+    ex = _example("reach_avoid")
+    spec = bm.ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 60).GetSpecification()
+    assert single_integrator_bound(spec, (0, 1), ex.x0, 60, 0.2, ex.x_min, ex.x_max) >= 0
+    assert single_integrator_bound(ex.spec, (0, 1), ex.x0, 10, 0.2, ex.x_min, ex.x_max) < 0
