@@ -318,9 +318,13 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         tell): an interval upper bound of ρ^φ over its reachable boxes is < 0
         (:mod:`hierstl.interop._stlpy_prescreen`). Only with ``abstraction="auto"`` and stlpy's
         double integrator (the unicycle's 2-D Σ′ is another one)."""
+        from stlpy.systems import Unicycle as StlpyUnicycle
+
+        if self.abstraction != "auto" or isinstance(self.sys, StlpyUnicycle):
+            return ""
         d = double_integrator_dimension(self.sys)
         rows = position_rows(self.sys, d) if d is not None else None
-        if self.abstraction != "auto" or rows is None:
+        if rows is None:
             return ""
         setup = custom_setup(self.spec, self.sys, self.x0, self.horizon, self.bounds,
                              "HierarchicalSolver", "HierarchicalSolver")
