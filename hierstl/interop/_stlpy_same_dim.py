@@ -101,6 +101,9 @@ class DesignChoice:
         The state bounds the plan keeps for k ≥ 1 (X ⊖ E).
     note : str
         The certificate's details or why there is none.
+    planner : str
+        Who planned φ^ε on the same-dimension Σ′ (the tTLT where n_z ≤ 3, else the MILP) and
+        why; empty before a plan.
     """
 
     abstraction: str
@@ -115,6 +118,7 @@ class DesignChoice:
     x_min: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_max: np.ndarray = field(default_factory=lambda: np.zeros(0))
     note: str = ""
+    planner: str = ""
 
     def __str__(self) -> str:
         lines = [f"abstraction: {self.abstraction} ({self.reason})",
@@ -125,6 +129,8 @@ class DesignChoice:
                       f"  error bound |e| <= {_vec(self.error_bound)}",
                       f"  U' = [{_vec(self.v_min)}, {_vec(self.v_max)}]",
                       f"  X' = [{_vec(self.x_min)}, {_vec(self.x_max)}] (k >= 1)"]
+        if self.planner:
+            lines.append(f"  planned by {self.planner}")
         if self.note:
             lines.append(f"  {self.note}")
         return "\n".join(lines)

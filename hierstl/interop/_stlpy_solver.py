@@ -88,6 +88,7 @@ from ._stlpy_same_dim import (
     plan_same_dimension,
     run_same_dimension,
 )
+from ._stlpy_same_dim_ttlt import ttlt_plan
 from ._stlpy_scenarios import ScenarioResult, custom_setup
 from ._stlpy_unicycle import plan_unicycle
 
@@ -136,7 +137,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         Half-width s of the 2-D abstraction's U′ = [−s, s]^d (default 0.2; unicycle 1.0).
     backend : {"ttlt", "milp"}
         Algorithm 1 of the 2-D abstraction by the tTLT (default) or by the MILP (HiGHS); the
-        same-dimension abstraction always plans with the MILP.
+        same-dimension abstraction plans with the MILP (``same_dimension_planner`` below).
     abstraction : {"auto", "single_integrator", "same_dimension"}
         Which Σ′ (module docstring; default "auto").
     verbose : bool
@@ -148,7 +149,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         HiGHS time limit (seconds) of each plan (default 60).
     **options
         The 2-D abstraction's options (``rule``, ``gain``, ``max_step``, ``lookahead``,
-        ``overlap``, ``max_branches``, ``ball_facets``, ``milp_time_limit``). Options of stlpy's
+        ``overlap``, ``max_branches``, ``ball_facets``, ``milp_time_limit``), and
+        ``same_dimension_planner``: ``"milp"`` (default) or ``"ttlt"`` — the tTLT of φ^ε on the
+        same-dimension Σ′ where n_z ≤ 3, every state is an output and no predicate reads an
+        input (:mod:`hierstl.interop._stlpy_same_dim_ttlt`; else the MILP, the reason in
+        ``design.planner``). Not the default: on a 2-state example it took 18 s where the MILP
+        took 0.9 s. Options of stlpy's
         other solvers (``M``, ``presolve``, ``k``, ``solver``, ``method``) are refused saying
         what to use instead.
 
@@ -162,7 +168,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
     """
 
     _OPTIONS = frozenset({"rule", "gain", "max_step", "lookahead", "overlap", "max_branches",
-                          "ball_facets", "milp_time_limit"})
+                          "ball_facets", "milp_time_limit", "same_dimension_planner"})
     _INSTEAD = {
         "M": "its MILP takes big-M constants from interval bounds of the states (drop M)",
         "presolve": "HiGHS presolves as it decides (drop presolve)",
@@ -195,6 +201,9 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         self.time_limit = check_number(time_limit, "time_limit", who, strict=True)
         if speed is not None:
             speed = check_number(speed, "speed", who, strict=True)
+        if own.get("same_dimension_planner", "milp") not in ("milp", "ttlt"):
+            raise StlpySolverError(f"{who}: option same_dimension_planner must be 'milp' or "
+                                   f"'ttlt', got {own['same_dimension_planner']!r}")
         if backend not in ("ttlt", "milp"):
             raise StlpySolverError(f"{who}: argument backend must be 'ttlt' or 'milp', got "
                                    f"{backend!r}")
@@ -370,8 +379,16 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
                                 n_x=n, n_u=m), design
         t1 = time.perf_counter()
         try:
-            plan = plan_same_dimension(self.sys, self.spec, np.asarray(self.x0, float), T,
-                                       design, self.time_limit)
+            if self.options.get("same_dimension_planner", "milp") == "ttlt":
+                plan, planner = ttlt_plan(self.sys, self.spec, np.asarray(self.x0, float), T,
+                                          design)
+            else:
+                plan, planner = None, ("the MILP (default; same_dimension_planner='ttlt' asks "
+                                       "for the tTLT where n_z <= 3)")
+            design = dataclasses.replace(design, planner=planner)
+            if plan is None:
+                plan = plan_same_dimension(self.sys, self.spec, np.asarray(self.x0, float), T,
+                                           design, self.time_limit)
         except MilpInfeasibleError as exc:
             kind = "infeasible" if exc.reason == "certified" else "timeout"
             return empty_result("HierarchicalSolver", "same_dimension", seed, w, design.eps, T,

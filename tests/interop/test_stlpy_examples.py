@@ -357,6 +357,35 @@ def test_any_stabilizable_linear_system_with_a_certificate() -> None:
     assert d.abstraction == "same dimension" and "not stlpy's double integrator" in d.reason
     up = runs.extra["u_full"]
     assert np.all(up <= 0.8 + 1e-9)  # the input predicate, tightened through K, holds
+    assert "the MILP (default" in d.planner and "planned by the MILP" in str(d)
+
+
+def _unstable_reach(**kw: Any) -> HierarchicalSolver:
+    A = np.array([[1.1, 0.2], [0.0, 0.9]])
+    sys = LinearSystem(A, np.array([[0.0], [1.0]]), np.eye(2), np.zeros((2, 1)))
+    goal = LinearPredicate(np.array([1.0, 0]), 2.0) & LinearPredicate(np.array([-1.0, 0]), -3.0)
+    solver = HierarchicalSolver(goal.eventually(0, 15), sys, np.zeros(2), 15, verbose=False,
+                                **kw)
+    solver.AddControlBounds(np.array([-1.0]), np.array([1.0]))
+    solver.AddStateBounds(np.array([-5.0, -5.0]), np.array([5.0, 5.0]))
+    return solver
+
+
+def test_same_dimension_planner_option_is_checked() -> None:
+    with pytest.raises(StlpySolverError, match="same_dimension_planner must be 'milp' or"):
+        _unstable_reach(same_dimension_planner="tree")
+
+
+@pytest.mark.slow
+def test_same_dimension_ttlt_plans_where_n_z_is_small() -> None:
+    """n_z = 2, every state an output, no predicate on inputs: the tTLT of φ^ε on Σ′ plans,
+    and the closed loop under extreme disturbances is certified as with the MILP."""
+    solver = _unstable_reach(same_dimension_planner="ttlt", w_bar=0.01)
+    x, u, rho, _ = solver.Solve()
+    assert x is not None and rho >= 0
+    assert "the tTLT (n_z = 2 <= 3" in _design(solver).planner
+    runs = solver.run_closed_loop(n_runs=50, w_bar=0.01, disturbances="extreme")
+    assert runs.success and runs.status == "ok", runs.message
 
 
 def test_auto_skips_the_2d_attempt_when_a_cheap_bound_rules_it_out() -> None:
