@@ -52,7 +52,7 @@ from hierstl.errors import MilpInfeasibleError
 from hierstl.examples.double_integrator import certify_tracking
 from hierstl.interface import AffineInterface
 from hierstl.milp.encoding import ModelBuilder, RobustnessEncoding, state_bounds, subformula_text
-from hierstl.milp.program import new_highs
+from hierstl.milp.highs_model import highs_model
 from hierstl.sets import Polytope
 from hierstl.simulation import sample_disturbances
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
@@ -283,31 +283,9 @@ class SameDimensionPlan:
 
 
 def _highs_of(bld: ModelBuilder, time_limit: float) -> highspy.Highs:
-    A = bld.matrix()
-    inf = highspy.kHighsInf
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = bld.n_cols, bld.n_rows
-    lp.col_cost_ = np.asarray(bld.cost)
-
-    def fin(v: list[float]) -> np.ndarray:
-        return np.clip(np.asarray(v, float), -inf, inf)
-
-    lp.col_lower_, lp.col_upper_ = fin(bld.lb), fin(bld.ub)
-    lp.row_lower_, lp.row_upper_ = fin(bld.row_lo), fin(bld.row_hi)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = A.indices.astype(np.int32)
-    lp.a_matrix_.value_ = A.data
-    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = bld.n_cols, bld.n_rows
-    lp.integrality_ = [highspy.HighsVarType.kInteger if i else highspy.HighsVarType.kContinuous
-                       for i in bld.integer]
-    h = new_highs()
-    for key, val in (("time_limit", float(time_limit)), ("random_seed", 0), ("threads", 1),
-                     ("mip_feasibility_tolerance", 1e-9),
-                     ("primal_feasibility_tolerance", 1e-9)):
-        h.setOptionValue(key, val)
-    h.passModel(lp)
-    return h
+    return highs_model(bld, {"time_limit": float(time_limit), "random_seed": 0, "threads": 1,
+                             "mip_feasibility_tolerance": 1e-9,
+                             "primal_feasibility_tolerance": 1e-9})
 
 
 def _model(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0: np.ndarray,
