@@ -151,6 +151,8 @@ def build_problem(setup: ScenarioSetup, spec: Any, sys: Any, T: int, w: float, o
     rule_kw = {"rule": options.get("rule", "goal"), "gain": options.get("gain", 1.0),
                "max_step": options.get("max_step")}
     x0 = np.array(setup.x0, float)
+    cert: Any  # a UnicycleCertificate or a TrackingCertificate
+    interface: Any  # the look-ahead ControlInterface or an AffineInterface
     if isinstance(sys, StlpyUnicycle):
         from hierstl.examples.unicycle import certify_unicycle, unicycle_interface
 
