@@ -16,6 +16,8 @@ Which abstraction (``abstraction="auto"``, recorded with the reason in ``solver.
    z⁺ = z + v, v ∈ [−s, s]^d (``speed`` s, default 0.2), its certified tracking interface and the
    tTLT (or the MILP, ``backend="milp"``) of φ_syn^ε, φ_syn = φ ∧ G(positions in the bounds);
    with the tTLT, the MILP first decides whether a plan exists (the tree is built only then).
+   Before any of that, a cheap certain test (:mod:`hierstl.interop._stlpy_prescreen`: an
+   interval upper bound of ρ^φ over the 2-D Σ′'s reachable boxes < 0) skips the attempt.
    It is kept only when every run satisfies the spec with u ∈ U and **every** state component
    (velocities too) within the bounds.
 2. Otherwise — it was infeasible, left a bound, or the system is another ``LinearSystem`` —
