@@ -52,7 +52,7 @@ from hierstl.errors import MilpInfeasibleError
 from hierstl.examples.double_integrator import certify_tracking
 from hierstl.interface import AffineInterface
 from hierstl.milp.encoding import ModelBuilder, RobustnessEncoding, state_bounds, subformula_text
-from hierstl.milp.program import new_highs
+from hierstl.milp.highs_model import highs_model
 from hierstl.sets import Polytope
 from hierstl.simulation import sample_disturbances
 from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
@@ -101,6 +101,9 @@ class DesignChoice:
         The state bounds the plan keeps for k ≥ 1 (X ⊖ E).
     note : str
         The certificate's details or why there is none.
+    planner : str
+        Who planned φ^ε on the same-dimension Σ′ (the tTLT where n_z ≤ 3, else the MILP) and
+        why; empty before a plan.
     """
 
     abstraction: str
@@ -115,6 +118,7 @@ class DesignChoice:
     x_min: np.ndarray = field(default_factory=lambda: np.zeros(0))
     x_max: np.ndarray = field(default_factory=lambda: np.zeros(0))
     note: str = ""
+    planner: str = ""
 
     def __str__(self) -> str:
         lines = [f"abstraction: {self.abstraction} ({self.reason})",
@@ -125,6 +129,8 @@ class DesignChoice:
                       f"  error bound |e| <= {_vec(self.error_bound)}",
                       f"  U' = [{_vec(self.v_min)}, {_vec(self.v_max)}]",
                       f"  X' = [{_vec(self.x_min)}, {_vec(self.x_max)}] (k >= 1)"]
+        if self.planner:
+            lines.append(f"  planned by {self.planner}")
         if self.note:
             lines.append(f"  {self.note}")
         return "\n".join(lines)
@@ -277,41 +283,20 @@ class SameDimensionPlan:
 
 
 def _highs_of(bld: ModelBuilder, time_limit: float) -> highspy.Highs:
-    A = bld.matrix()
-    inf = highspy.kHighsInf
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = bld.n_cols, bld.n_rows
-    lp.col_cost_ = np.asarray(bld.cost)
-
-    def fin(v: list[float]) -> np.ndarray:
-        return np.clip(np.asarray(v, float), -inf, inf)
-
-    lp.col_lower_, lp.col_upper_ = fin(bld.lb), fin(bld.ub)
-    lp.row_lower_, lp.row_upper_ = fin(bld.row_lo), fin(bld.row_hi)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = A.indices.astype(np.int32)
-    lp.a_matrix_.value_ = A.data
-    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = bld.n_cols, bld.n_rows
-    lp.integrality_ = [highspy.HighsVarType.kInteger if i else highspy.HighsVarType.kContinuous
-                       for i in bld.integer]
-    h = new_highs()
-    for key, val in (("time_limit", float(time_limit)), ("random_seed", 0), ("threads", 1),
-                     ("mip_feasibility_tolerance", 1e-9),
-                     ("primal_feasibility_tolerance", 1e-9)):
-        h.setOptionValue(key, val)
-    h.passModel(lp)
-    return h
+    return highs_model(bld, {"time_limit": float(time_limit), "random_seed": 0, "threads": 1,
+                             "mip_feasibility_tolerance": 1e-9,
+                             "primal_feasibility_tolerance": 1e-9})
 
 
 def _model(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0: np.ndarray,
-           T: int, design: DesignChoice, margin: float) -> tuple[ModelBuilder, np.ndarray, Any]:
+           T: int, design: DesignChoice, margin: float | None
+           ) -> tuple[ModelBuilder, np.ndarray, Any]:
     """The MILP over ξ_k = (z_k, v_k): dynamics, U′, X′ (k ≥ 1, shrunk by
-    :data:`STATE_MARGIN` when ``margin`` > 0) and ρ^{φ^ε} ≥ ``margin``."""
+    :data:`STATE_MARGIN` when ``margin`` > 0) and ρ^{φ^ε} ≥ ``margin`` (None: maximize ρ)."""
     n, m = B.shape
     V = Polytope.box(design.v_min, design.v_max)
     H = np.vstack([np.eye(n), -np.eye(n)])
-    shrink = STATE_MARGIN if margin > 0 else 0.0
+    shrink = STATE_MARGIN if margin is not None and margin > 0 else 0.0
     h = np.concatenate([design.x_max, -design.x_min]) - shrink
     keep = np.isfinite(h)
     implied = [(1, T, H[keep], h[keep], "state bounds X ⊖ E")] if keep.any() else []
@@ -412,23 +397,73 @@ def _solve(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula, x0
     return solve_model(*_model(A, B, G, formula, x0, T, design, margin), time_limit)
 
 
-def _diagnose(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula,
-              x0: np.ndarray, T: int, design: DesignChoice, time_limit: float) -> str:
-    """Which top-level conjuncts of φ^ε have no plan on their own (error path only)."""
+def _diagnose(A: np.ndarray, B: np.ndarray, G: np.ndarray, phi: stl.Formula,
+              formula: stl.Formula, x0: np.ndarray, T: int, design: DesignChoice,
+              time_limit: float) -> str:
+    """Which top-level conjuncts of φ^ε have no plan on their own, and why no margin: the
+    largest robustness of φ (and of each such conjunct of φ) on Σ′ within U′ and X′, an upper
+    bound from HiGHS, against the ε the disturbance needs (error path only)."""
     conj = list(formula.children) if isinstance(formula, stl.And) else [formula]
-    if len(conj) == 1:
-        return ""
-    found = []
-    for c in conj:
+    plain = list(phi.children) if isinstance(phi, stl.And) else [phi]
+    found, least = [], math.inf
+    for i, c in enumerate(conj if len(conj) > 1 else []):
         try:
             status, sol, _ = _solve(A, B, G, c, x0, T, design, 0.0, time_limit)
         except MilpInfeasibleError:
             sol, status = None, "Infeasible"
         if sol is None and status == "Infeasible":
-            found.append(f"'{subformula_text(c)}'")
+            alone = ""
+            if len(plain) == len(conj):
+                r = _best_robustness(A, B, G, plain[i], x0, T, design,
+                                     min(time_limit, BOUND_TIME_LIMITS[1]))
+                least = min(least, r)
+                alone = f" (its robustness on Σ′ is at most {_at_most(r)})"
+            found.append(f"'{subformula_text(c)}'{alone}")
+    if least < design.eps:
+        why = (f"; why no margin: φ^ε asks {design.eps:g} at every atom, more than the "
+               f"robustness {least + 0.0:.4g} that conjunct of φ can reach on Σ′ within U′, X′")
+    else:
+        bound = _best_robustness(A, B, G, phi, x0, T, design,
+                                 min(time_limit, BOUND_TIME_LIMITS[0]))
+        why = (f"; why no margin: the robustness of φ itself on Σ′ within U′, X′ and T = {T} is "
+               f"at most {_at_most(bound)} (HiGHS' bound), and φ^ε asks {design.eps:g} at "
+               "every atom")
+    if len(conj) == 1:
+        return why
     if not found:
-        return "; every top-level conjunct has a plan on its own, only their conjunction has not"
-    return "; no plan even for the conjunct(s) " + ", ".join(found) + " alone"
+        return ("; every top-level conjunct has a plan on its own, only their conjunction has "
+                "not" + why)
+    return "; no plan even for the conjunct(s) " + ", ".join(found) + " alone" + why
+
+
+def _at_most(bound: float) -> str:
+    text = f"{bound + 0.0:.4g}"
+    if abs(bound) <= 1e-9:
+        text += (" — no margin at all (as with equality atoms, regions of zero width, whose "
+                 "robustness is at most 0), so no ε > 0 fits")
+    return text
+
+
+#: Seconds of the maximizations in the diagnosis, of φ and of each conjunct (a bound cut by
+#: the limit stays an upper bound, only looser).
+BOUND_TIME_LIMITS = (15.0, 2.0)
+
+
+def _best_robustness(A: np.ndarray, B: np.ndarray, G: np.ndarray, formula: stl.Formula,
+                     x0: np.ndarray, T: int, design: DesignChoice, time_limit: float) -> float:
+    """An upper bound on ρ^formula over the plans on Σ′ within U′ and X′ (HiGHS' dual bound
+    of the maximization; −inf when there is no plan at all)."""
+    try:
+        bld, _, root = _model(A, B, G, formula, x0, T, design, None)
+    except MilpInfeasibleError:
+        return -math.inf
+    if root in (math.inf, -math.inf):
+        return float(root)
+    h = _highs_of(bld, time_limit)
+    h.run()
+    if h.modelStatusToString(h.getModelStatus()) == "Infeasible":
+        return -math.inf
+    return -float(h.getInfo().mip_dual_bound)
 
 
 def _snap(v: np.ndarray) -> np.ndarray:
@@ -479,7 +514,7 @@ def plan_same_dimension(sys: Any, spec: Any, x0: np.ndarray, T: int, design: Des
         status, xi, r = _solve(A, B, G, phi_eps, x0, T, design, 0.0, time_limit)
     if xi is None:
         reason = "certified" if status == "Infeasible" else "inconclusive"
-        why = (_diagnose(A, B, G, phi_eps, x0, T, design, time_limit)
+        why = (_diagnose(A, B, G, phi.to_pnf(), phi_eps, x0, T, design, time_limit)
                if reason == "certified" else "")
         raise MilpInfeasibleError(
             f"no plan of φ^ε (ε = {design.eps:g}) on Σ′ = (A, B) from x0 = "

@@ -16,6 +16,8 @@ Which abstraction (``abstraction="auto"``, recorded with the reason in ``solver.
    z⁺ = z + v, v ∈ [−s, s]^d (``speed`` s, default 0.2), its certified tracking interface and the
    tTLT (or the MILP, ``backend="milp"``) of φ_syn^ε, φ_syn = φ ∧ G(positions in the bounds);
    with the tTLT, the MILP first decides whether a plan exists (the tree is built only then).
+   Before any of that, a cheap certain test (:mod:`hierstl.interop._stlpy_prescreen`: an
+   interval upper bound of ρ^φ over the 2-D Σ′'s reachable boxes < 0) skips the attempt.
    It is kept only when every run satisfies the spec with u ∈ U and **every** state component
    (velocities too) within the bounds.
 2. Otherwise — it was infeasible, left a bound, or the system is another ``LinearSystem`` —
@@ -42,7 +44,10 @@ How stlpy's interface maps (the shared semantics of :mod:`hierstl.interop._stlpy
 * ``Solve()`` — the closed loop with zero disturbance at the design's w̄ (default 0): ``x``
   (n, T+1), ``u`` (m, T+1), ``rho`` = stlpy's ``spec.robustness``, ``solve_time`` = the seconds
   of the whole call; stlpy's ``(None, None, -inf, t)`` when there is no plan (``status`` and,
-  when ``verbose``, the printed line say why, naming the subformula).
+  when ``verbose``, the printed line say why, naming the subformula). A nominal plan whose
+  exact ρ is 0 but whose floating-point ρ is in [−1e-9, 0) (equality chains) is moved by single
+  ulps to stlpy's ρ ≥ 0, dynamics kept to 1e-12 (:mod:`hierstl.interop._stlpy_exact`; said in
+  ``design``); no tolerance enters the verdict.
 """
 
 from __future__ import annotations
@@ -82,12 +87,15 @@ from ._stlpy_checks import (
     print_outcome,
     stlpy_solver_base,
 )
+from ._stlpy_exact import MAX_DEFICIT, exact_nominal
+from ._stlpy_prescreen import single_integrator_bound
 from ._stlpy_same_dim import (
     DesignChoice,
     design_same_dimension,
     plan_same_dimension,
     run_same_dimension,
 )
+from ._stlpy_same_dim_ttlt import ttlt_plan
 from ._stlpy_scenarios import ScenarioResult, custom_setup
 from ._stlpy_unicycle import plan_unicycle
 
@@ -136,7 +144,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         Half-width s of the 2-D abstraction's U′ = [−s, s]^d (default 0.2; unicycle 1.0).
     backend : {"ttlt", "milp"}
         Algorithm 1 of the 2-D abstraction by the tTLT (default) or by the MILP (HiGHS); the
-        same-dimension abstraction always plans with the MILP.
+        same-dimension abstraction plans with the MILP (``same_dimension_planner`` below).
     abstraction : {"auto", "single_integrator", "same_dimension"}
         Which Σ′ (module docstring; default "auto").
     verbose : bool
@@ -148,7 +156,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         HiGHS time limit (seconds) of each plan (default 60).
     **options
         The 2-D abstraction's options (``rule``, ``gain``, ``max_step``, ``lookahead``,
-        ``overlap``, ``max_branches``, ``ball_facets``, ``milp_time_limit``). Options of stlpy's
+        ``overlap``, ``max_branches``, ``ball_facets``, ``milp_time_limit``), and
+        ``same_dimension_planner``: ``"milp"`` (default) or ``"ttlt"`` — the tTLT of φ^ε on the
+        same-dimension Σ′ where n_z ≤ 3, every state is an output and no predicate reads an
+        input (:mod:`hierstl.interop._stlpy_same_dim_ttlt`; else the MILP, the reason in
+        ``design.planner``). Not the default: on a 2-state example it took 18 s where the MILP
+        took 0.9 s. Options of stlpy's
         other solvers (``M``, ``presolve``, ``k``, ``solver``, ``method``) are refused saying
         what to use instead.
 
@@ -162,7 +175,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
     """
 
     _OPTIONS = frozenset({"rule", "gain", "max_step", "lookahead", "overlap", "max_branches",
-                          "ball_facets", "milp_time_limit"})
+                          "ball_facets", "milp_time_limit", "same_dimension_planner"})
     _INSTEAD = {
         "M": "its MILP takes big-M constants from interval bounds of the states (drop M)",
         "presolve": "HiGHS presolves as it decides (drop presolve)",
@@ -195,6 +208,9 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         self.time_limit = check_number(time_limit, "time_limit", who, strict=True)
         if speed is not None:
             speed = check_number(speed, "speed", who, strict=True)
+        if own.get("same_dimension_planner", "milp") not in ("milp", "ttlt"):
+            raise StlpySolverError(f"{who}: option same_dimension_planner must be 'milp' or "
+                                   f"'ttlt', got {own['same_dimension_planner']!r}")
         if backend not in ("ttlt", "milp"):
             raise StlpySolverError(f"{who}: argument backend must be 'ttlt' or 'milp', got "
                                    f"{backend!r}")
@@ -313,6 +329,32 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
             return "the 2-D abstraction needs finite control bounds"
         return ""
 
+    def _two_d_hopeless(self) -> str:
+        """Why the 2-D abstraction certainly has no plan ("" when this cheap test cannot
+        tell): an interval upper bound of ρ^φ over its reachable boxes is < 0
+        (:mod:`hierstl.interop._stlpy_prescreen`). Only with ``abstraction="auto"`` and stlpy's
+        double integrator (the unicycle's 2-D Σ′ is another one)."""
+        from stlpy.systems import Unicycle as StlpyUnicycle
+
+        if self.abstraction != "auto" or isinstance(self.sys, StlpyUnicycle):
+            return ""
+        d = double_integrator_dimension(self.sys)
+        rows = position_rows(self.sys, d) if d is not None else None
+        if rows is None:
+            return ""
+        setup = custom_setup(self.spec, self.sys, self.x0, self.horizon, self.bounds,
+                             "HierarchicalSolver", "HierarchicalSolver")
+        speed = setup.speed if self.speed is None else self.speed
+        bound = single_integrator_bound(self.spec, rows, np.asarray(self.x0, float),
+                                        self.horizon, speed, self.bounds["x_min"],
+                                        self.bounds["x_max"])
+        if bound >= 0:
+            return ""
+        return (f"the 2-D abstraction z+ = z + v, |v_i| <= {speed:g}, certainly has no plan: "
+                f"over its reachable boxes within the position bounds, rho of the spec is at "
+                f"most {bound:.4g} < 0 even at eps = 0 (interval bound), so its design and "
+                "MILP were skipped")
+
     def _two_d(self, w: float, n_runs: int, seed: int, disturbances: str) -> ScenarioResult:
         setup = custom_setup(self.spec, self.sys, self.x0, self.horizon, self.bounds,
                              "HierarchicalSolver", "HierarchicalSolver")
@@ -344,8 +386,16 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
                                 n_x=n, n_u=m), design
         t1 = time.perf_counter()
         try:
-            plan = plan_same_dimension(self.sys, self.spec, np.asarray(self.x0, float), T,
-                                       design, self.time_limit)
+            if self.options.get("same_dimension_planner", "milp") == "ttlt":
+                plan, planner = ttlt_plan(self.sys, self.spec, np.asarray(self.x0, float), T,
+                                          design)
+            else:
+                plan, planner = None, ("the MILP (default; same_dimension_planner='ttlt' asks "
+                                       "for the tTLT where n_z <= 3)")
+            design = dataclasses.replace(design, planner=planner)
+            if plan is None:
+                plan = plan_same_dimension(self.sys, self.spec, np.asarray(self.x0, float), T,
+                                           design, self.time_limit)
         except MilpInfeasibleError as exc:
             kind = "infeasible" if exc.reason == "certified" else "timeout"
             return empty_result("HierarchicalSolver", "same_dimension", seed, w, design.eps, T,
@@ -354,8 +404,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
                                 n_u=m), design
         t2 = time.perf_counter()
         x, u = run_same_dimension(self.sys, plan, design, n_runs, w, seed, disturbances)
-        online = time.perf_counter() - t2
         rho = _robustness(self.spec, self.sys, x, u)
+        repaired = ""
+        if disturbances == "zero" and -MAX_DEFICIT <= rho[0] < 0:  # the nominal run: rounding
+            x, u, rho, repaired = self._exact_nominal(x, u)
+            design = dataclasses.replace(design, note=design.note + repaired)
+        online = time.perf_counter() - t2
         u_ok = ~_outside(u, self.bounds, "u_min", "u_max")
         x_ok = ~_outside(x, self.bounds, "x_min", "x_max")
         bad = [f"{int(np.sum(~ok))} of {n_runs} runs {what}" for ok, what in (
@@ -364,18 +418,28 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
         status = "violated" if bad else "ok"
         msg = ("; ".join(bad) if bad else f"all {n_runs} runs satisfy the spec within every "
                f"bound (stlpy robustness >= {rho.min():.4g})")
-        msg += f"; eps = {design.eps:g}, plan rho^(phi^eps) >= {plan.milp_robustness:.3g}"
+        msg += (f"; eps = {design.eps:g}, plan rho^(phi^eps) >= {plan.milp_robustness:.3g}"
+                + repaired)
         res = ScenarioResult("HierarchicalSolver", "same_dimension", seed, w, design.eps, T, x,
                              u[:, :T], rho, u_ok & x_ok, plan.seconds, online, status, msg,
                              t1 - t0, extra={"u_full": u, "states_in_X": x_ok})
         return res, design
+
+    def _exact_nominal(self, x: np.ndarray, u: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, str]:
+        """The zero-disturbance runs (all alike) moved by ulps to stlpy's ρ ≥ 0
+        (:func:`~hierstl.interop._stlpy_exact.exact_nominal`), and the sentence saying so."""
+        exact = exact_nominal(self.spec, self.sys, x[0], u[0], self.bounds)
+        b = x.shape[0]
+        return (np.repeat(exact.x[None], b, 0), np.repeat(exact.u[None], b, 0),
+                np.full(b, exact.rho), f"; {exact.describe()}" if exact.moves else "")
 
     def _attempt(self, w: float, n_runs: int, seed: int, disturbances: str
                  ) -> tuple[ScenarioResult, DesignChoice]:
         """The 2-D abstraction where it applies and succeeds, else the same-dimension one."""
         from stlpy.systems import Unicycle as StlpyUnicycle
 
-        why_not = self._two_d_reason()
+        why_not = self._two_d_reason() or self._two_d_hopeless()
         if not why_not:
             res = self._two_d(w, n_runs, seed, disturbances)
             x_ok = ~_outside(res.x, self.bounds, "x_min", "x_max") if res.n_runs else None
@@ -477,7 +541,12 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
             The same-dimension abstraction's last column is its u_T (read by y_T when D ≠ 0);
             the 2-D abstraction repeats u_{T−1}.
         rho : float
-            stlpy's ``spec.robustness`` at step 0 (−inf when nothing ran).
+            stlpy's ``spec.robustness`` at step 0 (−inf when nothing ran), exact: of the
+            returned arrays. Where a plan of ρ = 0 in exact arithmetic (equality atoms,
+            towers_of_hanoi's stacked rings) evaluates to ρ ∈ [−1e-9, 0) in floating point, the
+            same-dimension abstraction's nominal arrays are moved by single ulps until it is
+            ≥ 0 (:mod:`hierstl.interop._stlpy_exact`); the dynamics then hold to ≤ 1e-12,
+            and ``design`` and the message say how many moves and the residual.
         solve_time : float
             Seconds of the whole call (design, plan and run).
         """

@@ -177,13 +177,7 @@ def _check_trajectory(ex: Example, x: np.ndarray, u: np.ndarray, rho: float) -> 
     assert np.all(x >= ex.x_min[:, None] - tol) and np.all(x <= ex.x_max[:, None] + tol)
 
 
-_HANOI_ROUNDING = pytest.mark.xfail(
-    strict=True, reason="towers_of_hanoi: its equality atoms (robustness at most 0) evaluate to "
-    "about -3e-17 on the planned trajectory in floating point; not solved yet")
-
-
-@pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
-                                  pytest.param(n, marks=_HANOI_ROUNDING) for n in LINEAR])
+@pytest.mark.parametrize("name", LINEAR)
 def test_quick_same_dimension_at_the_scripts_horizon(name: str) -> None:
     ex = _example(name)
     solver, (x, u, rho, seconds) = _solve(ex, abstraction="same_dimension", verbose=False)
@@ -203,8 +197,7 @@ def test_quick_nonlinear_reach_avoid_through_the_unicycle(capsys: pytest.Capture
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [n if n != "towers_of_hanoi" else
-                                  pytest.param(n, marks=_HANOI_ROUNDING) for n in ALL])
+@pytest.mark.parametrize("name", ALL)
 def test_example_auto_and_closed_loop(name: str, capsys: pytest.CaptureFixture) -> None:
     ex = _example(name)
     solver, (x, u, rho, _) = _solve(ex)
@@ -241,7 +234,38 @@ def test_towers_of_hanoi_has_no_certificate_under_disturbance(
     runs = solver.run_closed_loop(n_runs=5, w_bar=0.01)
     # its predicates are equalities (a ring on a pole, at rest): no margin ε > 0 fits them
     assert runs.n_runs == 0 and not runs.success
-    assert "no guarantee at w_bar = 0.01" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "no guarantee at w_bar = 0.01" in out
+    # precise: the goal conjunct (rings on pole 2, at rest) has robustness at most 0 on Σ′
+    assert "'G[30,30] ([2,2]x[2,2]x[0,0]" in out and "at most 0 — no margin at all" in out
+    assert "why no margin: φ^ε asks 0.028425 at every atom, more than the robustness" in out
+
+
+@pytest.mark.slow
+def test_stepping_stones_says_why_no_margin_under_disturbance(
+        capsys: pytest.CaptureFixture) -> None:
+    ex = _example("stepping_stones")
+    solver = HierarchicalSolver(ex.spec, ex.sys, ex.x0, ex.T, verbose=False,
+                                abstraction="same_dimension")
+    solver.AddControlBounds(ex.u_min, ex.u_max)
+    solver.AddStateBounds(ex.x_min, ex.x_max)
+    runs = solver.run_closed_loop(n_runs=5, w_bar=0.01)
+    out = capsys.readouterr().out
+    assert runs.n_runs == 0 and "only their conjunction has not" in out
+    bound = float(out.split("T = 15 is at most ")[1].split(" ")[0])
+    assert bound < runs.eps  # the margin φ allows is below the ε the disturbance needs
+
+
+def test_towers_of_hanoi_equality_chain_is_evaluated_exactly() -> None:
+    """Its rings stack at 0.05 and 0.15 with gap 0.1: ρ = 0 in exact arithmetic, −2.8e-17 in
+    stlpy's floating point on the simulated plan. The returned arrays are the plan moved by
+    single ulps: stlpy's ρ of them is ≥ 0, the dynamics hold to 1e-12, and the design says so."""
+    ex = _example("towers_of_hanoi")
+    solver, (x, u, rho, _) = _solve(ex, abstraction="same_dimension", verbose=False)
+    _check_trajectory(ex, x, u, rho)
+    assert np.max(np.abs(x[:, 1:] - ex.sys.A @ x[:, :-1] - ex.sys.B @ u[:, :-1])) <= 1e-12
+    note = _design(solver).note
+    assert "single-ulp moves" in note and "was -2.78e-17" in note
 
 
 def test_a_system_that_is_not_stabilizable_is_refused() -> None:
@@ -309,3 +333,77 @@ def test_a_run_that_leaves_a_velocity_bound_is_no_success() -> None:
     auto.AddStateBounds(np.array([0.0, 0.0, -0.3, -0.3]), np.array([10.0, 10.0, 0.3, 0.3]))
     x, u, rho, _ = auto.Solve()  # then the same-dimension abstraction keeps every bound
     assert x is not None and rho >= 0 and np.all(np.abs(x[2:]) <= 0.3 + 1e-9)
+
+
+def test_any_stabilizable_linear_system_with_a_certificate() -> None:
+    """An unstable 2-state system (not a double integrator), output y = (x, u): reach a box
+    by step 15 and keep |u| <= 1 by predicate as well as by bound."""
+    A = np.array([[1.1, 0.2], [0.0, 0.9]])
+    B = np.array([[0.0], [1.0]])
+    sys = LinearSystem(A, B, np.vstack([np.eye(2), np.zeros((1, 2))]),
+                       np.vstack([np.zeros((2, 1)), np.ones((1, 1))]))
+    goal = (LinearPredicate(np.array([1.0, 0, 0]), 2.0)
+            & LinearPredicate(np.array([-1.0, 0, 0]), -3.0))
+    slow = LinearPredicate(np.array([0, 0, -1.0]), -0.8)  # u <= 0.8: a predicate on the input
+    spec = goal.eventually(0, 15) & slow.always(0, 15)
+    solver = HierarchicalSolver(spec, sys, np.zeros(2), 15, verbose=False)
+    solver.AddControlBounds(np.array([-1.0]), np.array([1.0]))
+    solver.AddStateBounds(np.array([-5.0, -5.0]), np.array([5.0, 5.0]))
+    x, u, rho, _ = solver.Solve()
+    assert x is not None and rho >= 0
+    runs = solver.run_closed_loop(n_runs=50, w_bar=0.01, disturbances="extreme")
+    assert runs.success and runs.status == "ok", runs.message
+    d = _design(solver)
+    assert d.abstraction == "same dimension" and "not stlpy's double integrator" in d.reason
+    up = runs.extra["u_full"]
+    assert np.all(up <= 0.8 + 1e-9)  # the input predicate, tightened through K, holds
+    assert "the MILP (default" in d.planner and "planned by the MILP" in str(d)
+
+
+def _unstable_reach(**kw: Any) -> HierarchicalSolver:
+    A = np.array([[1.1, 0.2], [0.0, 0.9]])
+    sys = LinearSystem(A, np.array([[0.0], [1.0]]), np.eye(2), np.zeros((2, 1)))
+    goal = LinearPredicate(np.array([1.0, 0]), 2.0) & LinearPredicate(np.array([-1.0, 0]), -3.0)
+    solver = HierarchicalSolver(goal.eventually(0, 15), sys, np.zeros(2), 15, verbose=False,
+                                **kw)
+    solver.AddControlBounds(np.array([-1.0]), np.array([1.0]))
+    solver.AddStateBounds(np.array([-5.0, -5.0]), np.array([5.0, 5.0]))
+    return solver
+
+
+def test_same_dimension_planner_option_is_checked() -> None:
+    with pytest.raises(StlpySolverError, match="same_dimension_planner must be 'milp' or"):
+        _unstable_reach(same_dimension_planner="tree")
+
+
+@pytest.mark.slow
+def test_same_dimension_ttlt_plans_where_n_z_is_small() -> None:
+    """n_z = 2, every state an output, no predicate on inputs: the tTLT of φ^ε on Σ′ plans,
+    and the closed loop under extreme disturbances is certified as with the MILP."""
+    solver = _unstable_reach(same_dimension_planner="ttlt", w_bar=0.01)
+    x, u, rho, _ = solver.Solve()
+    assert x is not None and rho >= 0
+    assert "the tTLT (n_z = 2 <= 3" in _design(solver).planner
+    runs = solver.run_closed_loop(n_runs=50, w_bar=0.01, disturbances="extreme")
+    assert runs.success and runs.status == "ok", runs.message
+
+
+def test_auto_skips_the_2d_attempt_when_a_cheap_bound_rules_it_out() -> None:
+    """reach_avoid at T = 10: the 2-D Σ′ (|v| <= 0.2) reaches x <= 3 < 7, the goal's edge; the
+    interval bound says so before any interface design or MILP, and the 2-D solve agrees."""
+    ex = _example("reach_avoid")
+    solver, (x, u, rho, _) = _solve(ex, verbose=False)
+    _check_trajectory(ex, x, u, rho)
+    reason = _design(solver).reason
+    assert "certainly has no plan" in reason and "at most -4" in reason
+    two_d, (x2, _, rho2, _) = _solve(ex, verbose=False, abstraction="single_integrator")
+    assert x2 is None and rho2 == -np.inf  # the oracle: the 2-D attempt itself finds no plan
+
+
+def test_the_2d_bound_decides_nothing_where_the_2d_abstraction_can_reach() -> None:
+    from hierstl.interop._stlpy_prescreen import single_integrator_bound
+
+    ex = _example("reach_avoid")
+    spec = bm.ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 60).GetSpecification()
+    assert single_integrator_bound(spec, (0, 1), ex.x0, 60, 0.2, ex.x_min, ex.x_max) >= 0
+    assert single_integrator_bound(ex.spec, (0, 1), ex.x0, 10, 0.2, ex.x_min, ex.x_max) < 0
