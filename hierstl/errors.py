@@ -34,6 +34,10 @@ The exceptions, each with the builtin it also subclasses:
 * :class:`ArgumentError` (``ValueError``), :class:`ArgumentTypeError` (``TypeError``) and
   :class:`ArgumentTooLargeError` (``MemoryError``): a bad argument of a public function (names
   the argument), refused by the checks of :mod:`hierstl._validation`;
+* :class:`NotStabilizableError` (``ValueError``): a linear system no state feedback
+  stabilizes (names the unreachable unstable mode);
+* :class:`NoDesignError` (``ValueError``, through :class:`StlpySolverError`): no certified
+  interface for an stlpy problem at the requested abstraction (says why);
 * :class:`NoGuaranteeWarning` (``UserWarning``, through :class:`HierstlWarning`): a tTLT whose
   root set guarantees nothing.
 
@@ -55,8 +59,10 @@ __all__ = [
     "IsolationError",
     "MilpError",
     "MilpInfeasibleError",
+    "NoDesignError",
     "NoGuaranteeWarning",
     "NotSatisfiableError",
+    "NotStabilizableError",
     "OverlapError",
     "ParseError",
     "SetPrecisionError",
@@ -282,6 +288,8 @@ class WorkBudgetError(HierstlError, RuntimeError):
 class CampaignAbortedError(HierstlError, RuntimeError):
     """A campaign that stopped after its jobs had started (its table cannot be written any
     more, the cluster was lost); the rows reported so far are in the table."""
+
+
 # --- arguments ------------------------------------------------------------------------------
 
 
@@ -298,3 +306,25 @@ class ArgumentTypeError(HierstlError, TypeError):
 class ArgumentTooLargeError(HierstlError, MemoryError):
     """An argument asking for more memory than the machine could give (``n_runs=10**9``): refused
     up front from an estimate of the arrays it would need (names the argument and the size)."""
+
+
+class NotStabilizableError(HierstlError, ValueError):
+    """A linear system that no state feedback u = −K x stabilizes (names the mode that no
+    input reaches), so no error feedback keeps an abstraction's error bounded."""
+
+
+class NoDesignError(StlpySolverError):
+    """No certified interface for an stlpy problem at the requested abstraction (e.g. U′ too
+    fast for U); the message says why.
+
+    Parameters
+    ----------
+    message : str
+        Why.
+    seconds : float
+        Seconds the design took before it failed.
+    """
+
+    def __init__(self, message: str, seconds: float = 0.0) -> None:
+        super().__init__(message)
+        self.seconds = float(seconds)

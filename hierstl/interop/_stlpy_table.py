@@ -4,12 +4,13 @@ counts behind the chapter's verdict; see :mod:`hierstl.interop.stlpy`."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, TypeGuard
 
 __all__ = ["COLUMN_TITLES", "table_frames", "table_summary"]
 
 #: Display titles of the table's backends, in the table's order.
 COLUMN_TITLES = {
+    "hierarchy": "HierarchicalSolver (abstraction chosen)",
     "ttlt": "hierarchy (tTLT)", "milp": "hierarchy (MILP)", "micp": "full MICP open loop",
     "micp_mpc": "full MICP re-planned", "gradient_stlpy": "gradient (stlpy's setting)",
     "gradient": "gradient, |u| ≤ 0.5", "direct": "direct robust tTLT",
@@ -20,7 +21,7 @@ _SHORT = {"infeasible": "infeasible", "timeout": "timeout", "not supported": "no
           "infeasible step": "infeasible step"}
 
 
-def _finite(v: Any) -> bool:
+def _finite(v: Any) -> TypeGuard[float]:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 

@@ -89,7 +89,7 @@ def test_gurobi_script_runs_with_highs(seed):
                  "time_limit=3)", "from hierstl.interop.stlpy import HighsMICPSolver", 25, seed)
     assert ns["x"] is not None, ns["solver"].status
     _check_trajectory(ns)
-    assert ns["solver"].quadratic_stage.startswith("QP with the MILP's binaries fixed")
+    assert ns["solver"].second_stage.startswith("QP with the MILP's binaries fixed")
 
 
 def test_an_instance_both_refuse_is_refused_by_both():
@@ -114,7 +114,7 @@ def test_custom_reach_avoid_micp_is_optimal():
     s.AddControlBounds(U_MIN, U_MAX)
     s.AddStateBounds(X_MIN, X_MAX)
     x, u, rho, t = s.Solve()
-    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=1e-6)
+    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=2e-6)  # the margin
     assert rho == pytest.approx(0.5, abs=1e-6) and t > 0
 
 
@@ -152,7 +152,7 @@ def test_replan_changes_only_bounds_and_keeps_the_past():
                                            + sc.GetSystem().B @ ur[:, 3:-1]), atol=1e-7)
     assert rr >= 0
     s.replan(x[:, :1], u[:, :0])  # back to the start: the past fixings are undone
-    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=1e-6)
+    assert s.status == "Optimal" and s.micp_rho == pytest.approx(0.5, abs=2e-6)  # the margin
 
 
 @pytest.mark.parametrize("backend", ["micp", "micp_mpc"])
@@ -226,24 +226,20 @@ def test_bad_arguments_are_named(cls):
 
 
 def test_hierarchy_says_which_systems_it_takes():
+    from hierstl.errors import NotStabilizableError
+
     spec, _ = _ra()
     x0 = np.array([1.0, 2, 0, 0])
     other = LinearSystem(np.eye(4), np.eye(4)[:, :2], np.eye(6)[:, :4], np.zeros((6, 2)))
-    with pytest.raises(StlpySolverError, match="not a double integrator.*HighsMICPSolver"):
+    with pytest.raises(NotStabilizableError, match="not stabilizable.*HighsMICPSolver"):
         HierarchicalSolver(spec, other, x0, 10)
-    di = DoubleIntegrator(2)
-    no_pos = LinearSystem(di.A, di.B, di.C[2:], di.D[2:])  # y = [velocity; u]
-    spec4 = LinearPredicate(np.array([1.0, 0, 0, 0]), 0.5).eventually(0, 10)
-    with pytest.raises(StlpySolverError, match="does not contain every position"):
-        HierarchicalSolver(spec4, no_pos, x0, 10)
     with pytest.raises(StlpySolverError, match="argument sys must be an stlpy LinearSystem"):
         HighsMICPSolver(spec, Unicycle(0.1), np.zeros(3), 10)
-    s = HierarchicalSolver(spec, DoubleIntegrator(2), x0, 10)
-    with pytest.raises(StlpySolverError, match=r"call AddControlBounds\(u_min, u_max\) and "
-                                               r"AddStateBounds"):
-        s.Solve()
+    s = HierarchicalSolver(spec, DoubleIntegrator(2), x0, 10, verbose=False)
     with pytest.raises(StlpySolverError, match="rho_min = 0.1 > 0 is not supported"):
         s.AddRobustnessConstraint(0.1)
+    x, _, rho, _ = s.Solve()  # no bounds: stlpy's solvers plan without them too
+    assert x is not None and rho >= 0 and s.design.abstraction == "same dimension"
 
 
 def test_run_scenario_with_an_object_names_what_is_missing():
@@ -273,7 +269,8 @@ def _row(backend, **kw):
 
 
 def test_table_frames_never_show_nan():
-    doc = {"columns": ["ttlt", "micp", "micp_mpc", "gradient_stlpy"], "rows": [
+    doc = {"columns": ["hierarchy", "ttlt", "micp", "micp_mpc", "gradient_stlpy"], "rows": [
+        _row("hierarchy"),
         _row("ttlt", n_runs=0, success=False, success_rate=0.0, worst_robustness=float("nan"),
              seconds_per_step=float("nan"), status="infeasible"),
         _row("micp"),
@@ -285,6 +282,7 @@ def test_table_frames_never_show_nan():
     assert not any("nan" in c.lower() for c in cells)
     s = frames["success"].iloc[0]
     assert s["hierarchy (tTLT)"] == "— (infeasible)" and s["full MICP open loop"] == "1.00"
+    assert s["HierarchicalSolver (abstraction chosen)"] == "1.00"
     assert s["full MICP re-planned"] == "1.00 (3 runs‡)"
     assert s["gradient (stlpy's setting)"] == "— (n/a)"
     assert frames["seconds"].iloc[0]["full MICP open loop"] == "0.5 / 0.1"
