@@ -29,8 +29,9 @@ from hierstl.hierarchy import HierarchicalController, closed_loop, initialize
 from hierstl.isolation import check_timeout, run_in_child
 from hierstl.milp import MilpHierarchicalController, milp_initialize
 from hierstl.sets import Polytope
+from hierstl.sets.queries import set_contains
+from hierstl.simulation import sample_disturbances
 from hierstl.stl import Always, And, Atom, Eventually, Formula, Interval, Or, RegionFunction, Until
-from hierstl.systems import sample_disturbances, set_contains
 from hierstl.ttlt import construct_concrete
 from hierstl.ttlt.online import OnlineSynthesizer
 

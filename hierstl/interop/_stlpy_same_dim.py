@@ -54,8 +54,9 @@ from hierstl.interface import AffineInterface
 from hierstl.milp.encoding import ModelBuilder, RobustnessEncoding, state_bounds, subformula_text
 from hierstl.milp.highs_model import highs_model
 from hierstl.sets import Polytope
+from hierstl.sets.affine import AffineDynamics
 from hierstl.simulation import sample_disturbances
-from hierstl.systems import AbstractSystem, AffineDynamics, ConcreteSystem
+from hierstl.systems import AbstractSystem, ConcreteSystem
 
 from ._stlpy_formula import from_stlpy
 

@@ -22,7 +22,8 @@ import numpy as np
 from hierstl.errors import HierstlError
 from hierstl.hierarchy import initialize
 from hierstl.sets import Polytope
-from hierstl.systems import AbstractSystem, AffineDynamics
+from hierstl.sets.affine import AffineDynamics
+from hierstl.systems import AbstractSystem
 from hierstl.ttlt.online import OnlineSynthesizer
 
 from ._stlpy_backends import position_rows

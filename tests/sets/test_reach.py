@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 
-from hierstl.errors import ConvergenceError
+from hierstl.errors import ConvergenceError, SetPrecisionError
 from hierstl.sets import (
     Approximation,
     Ball,
@@ -64,7 +64,14 @@ def test_pre_matches_lp_oracle(S, A, one_input, disturbed, seed):
     W = Polytope.box([-0.1, -0.05], [0.1, 0.05]) if disturbed else None
     E = np.array([[1.0, 0.0], [0.3, 1.0]])
     c = np.array([0.2, -0.1])
-    pre = controlled_predecessor(S, A, B, U, W, E if disturbed else None, c)
+    try:
+        pre = controlled_predecessor(S, A, B, U, W, E if disturbed else None, c)
+    except SetPrecisionError:
+        # a (nearly) singular A stretches Pre along its near-null direction, beyond
+        # MAX_COORDINATE, or maps rows onto one line (parallel to rounding): refused rather than
+        # answered wrongly; a well-conditioned A never is
+        assert np.linalg.cond(A) > 1e5
+        return
     assert pre.approximation is Approximation.EXACT
     Wv = np.asarray(W.vertices()) if disturbed else np.zeros((1, 2))
     Ed = E if disturbed else np.eye(2)
