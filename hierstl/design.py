@@ -629,7 +629,7 @@ def _state_pair(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
 
 @_pair_documented
 def unreachable_unstable_mode(A: Any, B: Any) -> tuple[complex, np.ndarray] | None:
-    """An eigenvalue λ of A with |λ| ≥ 1 that no input reaches (the PBH test), or None.
+    """An eigenvalue λ of A with ``|λ| ≥ 1`` that no input reaches (the PBH test), or None.
 
     ``(A, B)`` is stabilizable exactly when ``rank [A − λI, B] = n`` for every eigenvalue with
     ``|λ| ≥ 1``; a failing λ is returned with a left eigenvector ``p`` (``pᴴ A = λ pᴴ``,
