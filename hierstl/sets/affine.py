@@ -25,7 +25,7 @@ BatchMap = Callable[..., np.ndarray]
 SetLike = Any
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class AffineDynamics:
     """``x⁺ = A x + B u + E w + c + p(x)``, ``y = C x`` (the structured case of Eq. (1)/(3)).
 
@@ -52,29 +52,40 @@ class AffineDynamics:
     ValueError
         If shapes disagree, an entry is not finite, or the bound is missing, not compact or
         does not contain a probed value of ``p(x)``.
+
+    Notes
+    -----
+    The defaults are resolved at construction: ``E``, ``c`` and ``C`` are always arrays.
     """
 
     A: np.ndarray
     B: np.ndarray
-    E: np.ndarray | None = None
-    c: np.ndarray | None = None
-    C: np.ndarray | None = None
-    nonlinearity: BatchMap | None = None
-    nonlinearity_bound: SetLike | None = None
+    E: np.ndarray
+    c: np.ndarray
+    C: np.ndarray
+    nonlinearity: BatchMap | None
+    nonlinearity_bound: SetLike | None
 
-    def __post_init__(self) -> None:
-        A = as_matrix(self.A, "argument A")
+    def __init__(self, A: Any, B: Any, E: Any = None, c: Any = None, C: Any = None,
+                 nonlinearity: BatchMap | None = None,
+                 nonlinearity_bound: SetLike | None = None) -> None:
+        object.__setattr__(self, "nonlinearity", nonlinearity)
+        object.__setattr__(self, "nonlinearity_bound", nonlinearity_bound)
+        self._resolve(A, B, E, c, C)
+
+    def _resolve(self, A: Any, B: Any, E: Any, c: Any, C: Any) -> None:
+        A = as_matrix(A, "argument A")
         n = A.shape[0]
         if A.shape != (n, n):
             raise ValueError(f"argument A: expected a square matrix, got shape {A.shape}")
-        B = as_matrix(self.B, "argument B", rows=n)
-        E = readonly(np.eye(n)) if self.E is None else as_matrix(self.E, "argument E", rows=n)
+        B = as_matrix(B, "argument B", rows=n)
+        E = readonly(np.eye(n)) if E is None else as_matrix(E, "argument E", rows=n)
         c = (
             readonly(np.zeros(n))
-            if self.c is None
-            else as_vector(self.c, "argument c", n, repeat_scalar=True)
+            if c is None
+            else as_vector(c, "argument c", n, repeat_scalar=True)
         )
-        C = readonly(np.eye(n)) if self.C is None else as_matrix(self.C, "argument C", cols=n)
+        C = readonly(np.eye(n)) if C is None else as_matrix(C, "argument C", cols=n)
         object.__setattr__(self, "A", A)
         object.__setattr__(self, "B", B)
         object.__setattr__(self, "E", E)

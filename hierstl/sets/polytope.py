@@ -24,8 +24,8 @@ reducing to their affine hull.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 
@@ -48,7 +48,7 @@ if TYPE_CHECKING:
 __all__ = ["Polytope", "convex_hull"]
 
 
-def _union_class() -> type:
+def _union_class() -> type[PolytopeUnion]:
     from .union import PolytopeUnion  # union.py imports this module: resolved at call time
 
     return PolytopeUnion
@@ -85,7 +85,7 @@ def _in_dimension(summary: str, result: str) -> Any:
     return apply
 
 
-def _ball_class() -> type:
+def _ball_class() -> type[Ball]:
     from .ball import Ball  # ball.py imports this module: resolved at call time
 
     return Ball
@@ -115,6 +115,8 @@ class Polytope:
     A: np.ndarray
     b: np.ndarray
     approximation: Approximation = Approximation.EXACT
+    #: Derived facts (vertices, emptiness, boundedness, …) computed once; set by the constructors.
+    _cache: dict[str, Any] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         A, b, empty = construction.validated_rows(self.A, self.b, self.approximation)
@@ -392,6 +394,15 @@ class Polytope:
                                self._cheap_vertices())
 
     # -- binary operations ----------------------------------------------------------------------
+
+    @overload
+    def intersect(self, other: Polytope) -> Polytope: ...
+
+    @overload
+    def intersect(self, other: PolytopeUnion) -> PolytopeUnion: ...
+
+    @overload
+    def intersect(self, other: Polytope | PolytopeUnion) -> Polytope | PolytopeUnion: ...
 
     @interface_doc("Polytope or PolytopeUnion",
                    "``P ∩ Q`` (exact; monotone in both). With a union, returns a union.",

@@ -31,7 +31,7 @@ Soundness flags (see :mod:`.approximation`):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
@@ -250,6 +250,15 @@ class Predecessor:
             D = D.minkowski_sum(self.nonlinearity_bound)
         return D
 
+    @overload
+    def erode(self, S: Polytope, union_method: str = "auto") -> Polytope: ...
+
+    @overload
+    def erode(self, S: PolytopeUnion, union_method: str = "auto") -> PolytopeUnion: ...
+
+    @overload
+    def erode(self, S: SetLike, union_method: str = "auto") -> SetLike: ...
+
     def erode(self, S: SetLike, union_method: str = "auto") -> SetLike:
         """``{y : y + E w + p ∈ S ∀w ∈ W, p ∈ P}`` (exact for polytopes; unions see module doc).
 
@@ -280,6 +289,26 @@ class Predecessor:
         return res
 
     # -- the operator ------------------------------------------------------------------------------
+
+    @overload
+    def __call__(self, target: Polytope, method: str = "auto",
+                 union_method: str = "auto") -> Polytope: ...
+
+    @overload
+    def __call__(self, target: PolytopeUnion, method: str = "auto",
+                 union_method: str = "auto") -> PolytopeUnion: ...
+
+    @overload
+    def __call__(self, target: Ball, method: str = "auto",
+                 union_method: str = "auto") -> Ball | Polytope: ...
+
+    @overload
+    def __call__(self, target: SetLike, method: str = "auto",
+                 union_method: str = "auto") -> SetLike: ...
+
+    @overload
+    def __call__(self, target: SetLike | Ball, method: str = "auto",
+                 union_method: str = "auto") -> SetLike | Ball: ...
 
     def __call__(
         self, target: SetLike | Ball, method: str = "auto", union_method: str = "auto"
@@ -551,9 +580,12 @@ def _same_set(X: SetLike, Y: SetLike) -> bool:
 
 
 def _relaxed(S: SetLike, tol: float) -> SetLike:
+    def relax(P: Polytope) -> Polytope:
+        return Polytope.from_normalized(P.A, P.b + tol, P.approximation, check=False)
+
     if isinstance(S, Polytope):
-        return Polytope.from_normalized(S.A, S.b + tol, S.approximation, check=False)
-    return PolytopeUnion(tuple(_relaxed(p, tol) for p in S.pieces), S.dim, S.approximation)
+        return relax(S)
+    return PolytopeUnion(tuple(relax(p) for p in S.pieces), S.dim, S.approximation)
 
 
 def _gap(Z: SetLike, Zn: SetLike) -> float:

@@ -19,7 +19,7 @@ from .polytope import Polytope
 from .tolerance import BOX_RTOL, VOLUME_ATOL, VOLUME_RTOL, slack
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class PolytopeUnion:
     """A finite union of :class:`Polytope` pieces of one dimension.
 
@@ -35,21 +35,23 @@ class PolytopeUnion:
 
     Notes
     -----
-    Pieces may overlap. ``==`` is identity; use :meth:`equals`.
+    Pieces may overlap. ``==`` is identity; use :meth:`equals`. The attributes ``dim`` and
+    ``approximation`` are always resolved (never ``None``).
     """
 
     pieces: tuple[Polytope, ...]
-    dim: int | None = None
-    approximation: Approximation | None = None
+    dim: int
+    approximation: Approximation
 
-    def __post_init__(self) -> None:
-        pieces = tuple(self.pieces) if not isinstance(self.pieces, Polytope) else (self.pieces,)
+    def __init__(self, pieces: Iterable[Polytope] | Polytope, dim: int | None = None,
+                 approximation: Approximation | None = None) -> None:
+        pieces = tuple(pieces) if not isinstance(pieces, Polytope) else (pieces,)
         for i, p in enumerate(pieces):
             if not isinstance(p, Polytope):
                 raise TypeError(f"PolytopeUnion: piece {i} is a {type(p).__name__}, not a Polytope")
         dims = {p.dim for p in pieces}
-        if self.dim is not None:
-            dims.add(int(self.dim))
+        if dim is not None:
+            dims.add(int(dim))
         if not dims:
             raise ValueError("PolytopeUnion: an empty union needs dim")
         if len(dims) > 1:
@@ -59,10 +61,10 @@ class PolytopeUnion:
                 f"piece 0 has {pieces[0].dim}"
             )
         flag = combine(p.approximation for p in pieces)
-        if self.approximation is not None:
-            if not isinstance(self.approximation, Approximation):
+        if approximation is not None:
+            if not isinstance(approximation, Approximation):
                 raise TypeError("PolytopeUnion: approximation must be an Approximation")
-            flag = combine(flag, self.approximation)
+            flag = combine(flag, approximation)
         object.__setattr__(self, "pieces", pieces)
         object.__setattr__(self, "dim", dims.pop())
         object.__setattr__(self, "approximation", flag)
@@ -357,10 +359,10 @@ class PolytopeUnion:
                 np.all(d_lo <= hi + tol, axis=1) & np.all(lo <= d_hi + tol, axis=1)
             )
             merged = None
-            for k in overlap:
-                H = self._merge_pair(c, done[k], vc, planar)
+            for j in overlap:
+                H = self._merge_pair(c, done[j], vc, planar)
                 if H is not None:
-                    merged = (int(k), H)
+                    merged = (int(j), H)
                     break
             if merged is None:
                 done.append(c)
