@@ -182,6 +182,7 @@ class OnlineSynthesizer:
         if not (np.isfinite(float(self.margin)) and float(self.margin) >= 0):
             raise ValueError(f"OnlineSynthesizer: margin must be >= 0, got {self.margin}")
         self.margin = float(self.margin)
+        self._margin = self.margin
         model = plan.model
         self.plan = plan
         self.A = np.asarray(model.A, float)
@@ -194,7 +195,6 @@ class OnlineSynthesizer:
             op = model.predecessor(self.ball_facets, with_nonlinearity=self.drift is None)
             self._erosion = op.erosion
         self._root = self.tree.root
-        self._modes = isinstance(plan, ModePlan)
         self._branches: tuple[OnlineSynthesizer, ...] | None = None
         if isinstance(plan, DisjunctionPlan):  # one synthesizer per branch, same rule
             self._branches = tuple(
@@ -255,7 +255,7 @@ class OnlineSynthesizer:
         if self._branches is not None:
             self.membership(self._root.at(0))
             return sum(b.precompile(horizon) for b in self._branches)
-        if self._modes:
+        if isinstance(self.plan, ModePlan):
             n0 = len(self._cache)
             for s in self.plan.tubes.values():
                 self.compiled(s)
@@ -264,7 +264,7 @@ class OnlineSynthesizer:
                     self.membership(Y)
             self.membership(self._root.at(0))
             return len(self._cache) - n0
-        plan = self.plan
+        plan = self._task_plan()
         sets: list[Any] = list(plan.safety.sets) + [plan.tail]
         for t in plan.tasks:
             sets.extend(t.tube.sets)
@@ -311,9 +311,9 @@ class OnlineSynthesizer:
                 raise NotSatisfiableError(  # pragma: no cover - the root is the branches' union
                     f"z0 = {z0.tolist()} is in the union of the branch roots but in none of them")
             return replace(self._branches[i].initial_progress(z0), branch=i)
-        if self._modes:
+        if isinstance(self.plan, ModePlan):
             return Progress(0, None, (), (), mode=self.plan.root_mode)
-        m = len(self.plan.tasks)
+        m = len(self._task_plan().tasks)
         return Progress(0, None, (None,) * m, (None,) * m)
 
     def update(self, progress: Progress, z: np.ndarray, k: int) -> tuple[Progress, tuple[str, ...]]:
@@ -321,18 +321,17 @@ class OnlineSynthesizer:
         sub = self._branch_of(progress)
         if sub is not None:
             progress, events = sub.update(progress, z, k)
-            if k == 0:
-                plan = self.plan
+            if k == 0 and isinstance(self.plan, DisjunctionPlan) and progress.branch is not None:
+                plan, i = self.plan, progress.branch
                 what = ("order of the overlapping tasks" if plan.kind == "orders"
                         else "of the disjunction")
-                label = (plan.labels[progress.branch] if plan.labels else sub._root.label)
-                events = (f"k=0: committed to branch {progress.branch + 1} ({what}), "
-                          f"{label!r}", *events)
+                label = (plan.labels[i] if plan.labels else sub._root.label)
+                events = (f"k=0: committed to branch {i + 1} ({what}), {label!r}", *events)
             return progress, events
-        if self._modes:
+        if isinstance(self.plan, ModePlan):
             return self._mode_update(progress, k)
-        events: list[str] = []
-        tasks = self.plan.tasks
+        log: list[str] = []
+        tasks = self._task_plan().tasks
         while progress.task < len(tasks):
             i = progress.task
             t = tasks[i]
@@ -341,71 +340,73 @@ class OnlineSynthesizer:
                 if not (a <= k <= b) or not self.membership(t.accept[k - a]).contains(z):
                     break
                 if t.kind == "FG":
+                    inner, d = t.inner_g()
                     act = list(progress.activated)
                     act[i] = k
                     progress = replace(progress, activation=k, activated=tuple(act))
-                    events.append(f"k={k}: activated {t.inner.label!r} of {t.label!r}")
-                    if t.inner_window[1] != 0:
+                    log.append(f"k={k}: activated {inner.label!r} of {t.label!r}")
+                    if d != 0:
                         break
                 sat = list(progress.satisfied)
                 sat[i] = k
                 progress = replace(progress, task=i + 1, activation=None, satisfied=tuple(sat))
-                events.append(f"k={k}: satisfied {t.label!r}")
+                log.append(f"k={k}: satisfied {t.label!r}")
             else:
-                d = t.inner_window[1]
-                if k - progress.activation < d:
+                if k - progress.activation < t.inner_g()[1]:
                     break
                 sat = list(progress.satisfied)
                 sat[i] = k
                 progress = replace(progress, task=i + 1, activation=None, satisfied=tuple(sat))
-                events.append(f"k={k}: satisfied {t.label!r}")
-        return progress, tuple(events)
+                log.append(f"k={k}: satisfied {t.label!r}")
+        return progress, tuple(log)
 
     def active(self, progress: Progress) -> tuple[Any, str]:
         """(the tube object supplying X_{k+1}, its label) for this progress."""
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.active(progress)
-        if self._modes:
+        if isinstance(self.plan, ModePlan):
             return None, self._mode_label(progress.mode)
-        tasks = self.plan.tasks
+        tasks = self._task_plan().tasks
         if progress.task >= len(tasks):
             return None, "safety"
         t = tasks[progress.task]
         if progress.activation is None:
             return t.tube, t.label
-        return t.inner, t.inner.label
+        inner = t.inner_g()[0]
+        return inner, inner.label
 
     def target_set(self, progress: Progress, k: int) -> tuple[Any, str]:
         """X_{k+1} for the given progress (after the update at k) and its label."""
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.target_set(progress, k)
-        if self._modes:
-            q = progress.next_mode if progress.next_mode is not None else progress.mode
+        if isinstance(self.plan, ModePlan):
+            q = progress.next_mode if progress.next_mode is not None else self._mode_of(progress)
             return self.plan.tube_at(k + 1, q), self._mode_label(q)
-        tasks = self.plan.tasks
-        if progress.task >= len(tasks):
-            return self.plan.safety_at(k + 1), "safety"
-        t = tasks[progress.task]
+        plan = self._task_plan()
+        if progress.task >= len(plan.tasks):
+            return plan.safety_at(k + 1), "safety"
+        t = plan.tasks[progress.task]
         if progress.activation is None:
             return t.tube.at(k + 1), t.label
-        return t.inner.at(k + 1 - progress.activation, progress.activation), t.inner.label
+        inner = t.inner_g()[0]
+        return inner.at(k + 1 - progress.activation, progress.activation), inner.label
 
     def current_set(self, progress: Progress, k: int) -> Any:
         """The set of the active tube at step k itself (z_k lies in it on a correct run)."""
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.current_set(progress, k)
-        if self._modes:
-            return self.plan.tube_at(k, progress.mode)
-        tasks = self.plan.tasks
-        if progress.task >= len(tasks):
-            return self.plan.safety_at(k)
-        t = tasks[progress.task]
+        if isinstance(self.plan, ModePlan):
+            return self.plan.tube_at(k, self._mode_of(progress))
+        plan = self._task_plan()
+        if progress.task >= len(plan.tasks):
+            return plan.safety_at(k)
+        t = plan.tasks[progress.task]
         if progress.activation is None:
             return t.tube.at(k)
-        return t.inner.at(k - progress.activation, progress.activation)
+        return t.inner_g()[0].at(k - progress.activation, progress.activation)
 
     def feasible_inputs(self, z: Any, k: int, progress: Progress) -> PolytopeUnion:
         """U(z_k, k) as a union of polytopes in input space (for inspection; not the fast path)."""
@@ -413,7 +414,7 @@ class OnlineSynthesizer:
         if sub is not None:
             return sub.feasible_inputs(z, k, progress)
         z = np.asarray(z, float)
-        if self._modes and progress.next_mode is None:
+        if isinstance(self.plan, ModePlan) and progress.next_mode is None:
             progress = replace(progress, next_mode=self._mode_choice(z, k, progress)[1])
         s, _ = self.target_set(progress, k)
         ic = self.compiled(s)
@@ -429,9 +430,9 @@ class OnlineSynthesizer:
         sub = self._branch_of(progress)
         if sub is not None:
             return sub.choose(z, k, progress)
-        if self._modes:
-            v, _, label, npieces, nfeas = self._mode_choice(np.asarray(z, float), k, progress)
-            return v, label, npieces, nfeas
+        if isinstance(self.plan, ModePlan):
+            vm, _, label, npieces, nfeas = self._mode_choice(np.asarray(z, float), k, progress)
+            return vm, label, npieces, nfeas
         s, label = self.target_set(progress, k)
         if s is not None and not s.pieces:  # outside the stored steps, or emptied
             raise InfeasibleStepError(
@@ -475,8 +476,8 @@ class OnlineSynthesizer:
             v, _, nfeas = ic.max_margin(ic.rhs(z, dr))
             return v, ic, nfeas
         c = self._desired(z, goal, dr)
-        if self.margin > 0 and not ic.universe:
-            icm = self.compiled(s, self.margin)
+        if self._margin > 0 and not ic.universe:
+            icm = self.compiled(s, self._margin)
             v, nfeas = icm.closest(c, icm.rhs(z, dr))
             if v is not None:
                 return v, ic, nfeas
@@ -487,7 +488,7 @@ class OnlineSynthesizer:
         """One online step: update progress with z_k, then choose v_k."""
         z = np.asarray(z, float)
         progress, events = self.update(progress, z, k)
-        if self._modes:
+        if isinstance(self.plan, ModePlan):
             v, q2, label, npieces, nfeas = self._mode_choice(z, k, progress)
             progress = replace(progress, next_mode=q2)
             return v, progress, StepInfo(k, v, label, npieces, nfeas, events)
@@ -496,16 +497,34 @@ class OnlineSynthesizer:
 
 
     # -- the general construction's plan (modes of pending obligations) --------------------
+    def _mode_plan(self) -> ModePlan:
+        """The plan of the general construction (this synthesizer's tree was built by it)."""
+        if not isinstance(self.plan, ModePlan):
+            raise TypeError(f"OnlineSynthesizer: the plan is a {type(self.plan).__name__}, "
+                            "not the general construction's")
+        return self.plan
+
+    def _task_plan(self) -> Plan:
+        """The plan of reach tasks (this synthesizer's tree is a sequenced conjunction)."""
+        if not isinstance(self.plan, Plan):
+            raise TypeError(f"OnlineSynthesizer: the plan is a {type(self.plan).__name__}, "
+                            "not a sequence of reach tasks")
+        return self.plan
+
+    def _mode_of(self, progress: Progress) -> frozenset:
+        """The pending obligations of ``progress`` (the root mode before the first step)."""
+        return progress.mode if progress.mode is not None else self._mode_plan().root_mode
+
     def _mode_label(self, q: frozenset | None) -> str:
         if not q:
             return "nothing pending"
-        return " ∧ ".join(self.plan.labels[i] for i, _ in sorted(q))
+        return " ∧ ".join(self._mode_plan().labels[i] for i, _ in sorted(q))
 
     def _mode_goal(self, q: frozenset) -> np.ndarray | None:
         """Goal point: the target of the pending F/U/R obligation with the earliest deadline (else
         of a pending G over a temporal formula: G F T keeps heading for T)."""
         best, best_key = None, None
-        plan = self.plan
+        plan = self._mode_plan()
         for i, ta in q:
             if self._goals[i] is None or plan.kinds[i] not in ("F", "U", "R", "G"):
                 continue
@@ -522,9 +541,9 @@ class OnlineSynthesizer:
         if q2 is None:
             return progress, ()
         q = progress.mode or frozenset()
-        labels = self.plan.labels
-        events = tuple(f"k={k}: satisfied {labels[i]!r} (activated at step {ta})"
-                       for i, ta in sorted(q - q2) if self.plan.kinds[i] in ("F", "U", "R"))
+        plan = self._mode_plan()
+        events = tuple(f"k={k}: satisfied {plan.labels[i]!r} (activated at step {ta})"
+                       for i, ta in sorted(q - q2) if plan.kinds[i] in ("F", "U", "R"))
         return replace(progress, mode=q2, next_mode=None), events
 
     def _mode_choice(self, z: np.ndarray, k: int,
@@ -533,12 +552,12 @@ class OnlineSynthesizer:
         Z(k + 1, q′) — those z meets with the margin first, then fewest obligations left pending
         (so a target is not discharged on its boundary while there is time to go deeper) — and
         v_k in it."""
-        plan = self.plan
-        q = progress.mode if progress.mode is not None else plan.root_mode
+        plan = self._mode_plan()
+        q = self._mode_of(progress)
         alts = sorted(enumerate(plan.alternatives_at(k, q)), key=lambda x: (len(x[1][1]), x[0]))
         admissible = [(Y, q2) for _, (Y, q2) in alts if self.membership(Y).contains(z)]
-        if self.margin > 0:  # first the alternatives z meets with the margin (go deeper first)
-            deep = [a for a in admissible if membership_depth(a[0], z) >= self.margin]
+        if self._margin > 0:  # first the alternatives z meets with the margin (go deeper first)
+            deep = [a for a in admissible if membership_depth(a[0], z) >= self._margin]
             admissible = deep + [a for a in admissible if a not in deep]
         for _, q2 in admissible:
             s = plan.tube_at(k + 1, q2)

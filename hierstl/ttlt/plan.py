@@ -64,6 +64,23 @@ class TaskPlan:
     leaf_output: Any
     formula: Formula = field(repr=False)
 
+    def inner_g(self) -> tuple[Tube, int]:
+        """The activated G tube of an F G task and the length of its window in steps.
+
+        Returns
+        -------
+        tuple of (Tube, int)
+            ``inner`` and ``inner_window[1]``.
+
+        Raises
+        ------
+        ValueError
+            For an F or U task (it has no inner G).
+        """
+        if self.inner is None or self.inner_window is None:
+            raise ValueError(f"task {self.label!r} ({self.kind}) has no inner G")
+        return self.inner, self.inner_window[1]
+
     @property
     def span(self) -> tuple[int, int]:
         """Steps at which the task constrains the state."""
@@ -149,7 +166,8 @@ class DisjunctionPlan:
     model : BackwardModel
         The one-step backward model (Pre) shared by the branches.
     kind : str
-        Always ``"disjunction"`` (how the online synthesis dispatches on the plan).
+        ``"disjunction"`` (the branches of a disjunction) or ``"orders"`` (the completion
+        orders of overlapping reach tasks); the online synthesis names it in its events.
     labels : tuple of str
         The disjuncts as text.
     exact_orders : bool
