@@ -149,6 +149,10 @@ class PredicateFunction:
     def describe(self) -> str:  # pragma: no cover - overridden
         raise NotImplementedError
 
+    def __call__(self, y: np.ndarray) -> np.ndarray:  # pragma: no cover - overridden
+        """g(y) for outputs ``y`` of shape ``(..., n_y)`` (every function class defines it)."""
+        raise NotImplementedError
+
     def atom_key(self, negated: bool, margin: float, strict: bool) -> tuple:
         """Canonical key of the atom robustness (±g) − margin, used for atom equality.
 
@@ -337,8 +341,8 @@ class NormBallFunction(PredicateFunction):
             bound = format_number(self.radius - margin)
             return f"norm({self._arg()}) {'<' if strict else '<='} {bound}"
         # |y - c| - (r + m)
-        bound = -(-self.radius - margin)
-        return f"norm({self._arg()}) {'>' if strict else '>='} {format_number(bound)}"
+        level = -(-self.radius - margin)
+        return f"norm({self._arg()}) {'>' if strict else '>='} {format_number(level)}"
 
 
 @dataclass(frozen=True)

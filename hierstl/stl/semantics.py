@@ -171,10 +171,10 @@ def _window(interval: syntax.Interval, times: np.ndarray | None, T: int, tol: fl
         lo = min(max(math.ceil(a - tol), 0), T)
         if not interval.bounded:
             return _Offset(lo, None)
-        hi = math.floor(b + tol) + 1 if interval.right_closed else math.ceil(b - tol)
-        if hi >= T:
+        last = math.floor(b + tol) + 1 if interval.right_closed else math.ceil(b - tol)
+        if last >= T:
             return _Offset(lo, None)
-        return _Offset(lo, max(hi, lo))
+        return _Offset(lo, max(last, lo))
     lo = np.searchsorted(times, times + (a - tol), side="left")
     if interval.bounded:
         if interval.right_closed:
@@ -225,8 +225,8 @@ def window_indices(interval: syntax.Interval, times: Any = None, T: int | None =
     else:
         if np.ndim(times) != 1:
             raise ValueError(f"times must be a 1-D array, got shape {np.shape(times)}")
-        t = _as_times(times, len(times))
-        T = t.shape[0]
+        T = len(times)
+        t = _as_times(times, T)
     win = _window(interval, t, T, time_tolerance(t, T))
     return _bounds(win, T)
 
@@ -407,7 +407,7 @@ def _until(r1: np.ndarray, r2: np.ndarray, win, top, bottom) -> np.ndarray:
     unbounded = (isinstance(win, _Offset) and win.hi is None) or np.all(hi == T)
     if unbounded:
         inside = _gather(_clamp_suffix(r1, r2, top, bottom), lo, bottom)
-    elif isinstance(win, _Offset):
+    elif isinstance(win, _Offset) and win.hi is not None:  # hi None: unbounded above
         w = win.hi - win.lo
         if w <= 0:
             return np.full((B, T), bottom, dtype=r1.dtype)

@@ -51,9 +51,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from hierstl._docstrings import docstring_entries
 
@@ -133,7 +134,7 @@ class Interval:
         close = "]" if self.right_closed else ")"
         return f"[{format_number(self.a)},{format_number(self.b)}{close}"
 
-    def steps(self, times_or_period: float | Iterable[float]) -> tuple[int, int | float]:
+    def steps(self, times_or_period: npt.ArrayLike) -> tuple[int, int | float]:
         """Step offsets (lo, hi), inclusive, selected from a sample k under uniform sampling.
 
         Parameters
@@ -205,6 +206,11 @@ class Formula:
     __slots__ = ()
 
     # -- structure (every node class defines ``children``) ------------------------------------
+    if TYPE_CHECKING:  # declared for the checker: each node class defines it (field or property)
+
+        @property
+        def children(self) -> tuple[Formula, ...]: ...
+
     def atoms(self) -> tuple[Atom, ...]:
         """Distinct atoms (by equality) in depth-first, left-to-right order."""
         seen: dict[Atom, None] = {}
@@ -445,7 +451,7 @@ class Not(Formula):
         return (self.child,)
 
 
-def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
+def _flatten(cls: type[Junction], items: Any) -> tuple[Formula, ...]:
     if isinstance(items, Formula):
         raise TypeError(f"{cls.__name__}: children must be an iterable of formulas")
     out: list[Formula] = []

@@ -229,7 +229,8 @@ def _stack_rows(ps: tuple[Polytope, ...], A: np.ndarray, B: np.ndarray, c: np.nd
     return G, HA, H, h, weight, valid
 
 
-def _projections(G: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, ...]:
+def _projections(G: np.ndarray,
+                 valid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For every active set of at most nv rows (per piece): the projector onto its null space,
     the pseudo-inverse and whether the rows are independent."""
     p_n, m, nv = G.shape

@@ -226,7 +226,8 @@ class _Set2:
     __slots__ = ("ids", "store", "_key")
 
     def __init__(self, ids: np.ndarray, store: _Store) -> None:
-        self.ids, self.store, self._key = ids, store, None
+        self.ids, self.store = ids, store
+        self._key: frozenset[int] | None = None
 
     def key(self) -> frozenset[int]:
         if self._key is None:
@@ -589,8 +590,8 @@ class PlanarEngine(EngineBase):
         # (and symmetrically), so no polygon is rebuilt for them
         ab = _contains_matrix(a, b)
         ba = _contains_matrix(b, a)
-        skip_a = ab.any(axis=1)
-        skip_b = ba.any(axis=1) & ~np.any(ba & skip_a[None, :], axis=1)
+        skip_a = np.asarray(ab.any(axis=1))
+        skip_b = np.asarray(ba.any(axis=1) & ~np.any(ba & skip_a[None, :], axis=1))
         out = [a.ids[skip_a], b.ids[skip_b]]
         st = self.store
         pair = ((~skip_a)[:, None] & (~skip_b)[None, :]

@@ -20,11 +20,13 @@ from hierstl.stl import (
     Always,
     And,
     Atom,
+    BinaryTemporal,
     Eventually,
     Formula,
     Or,
     Release,
     TrueFormula,
+    UnaryTemporal,
     Until,
     format_formula,
     to_pnf,
@@ -45,7 +47,7 @@ class _StateConstraint:
 @dataclass(frozen=True)
 class Task:
     kind: str
-    formula: Formula
+    formula: Eventually | Until  # F and F G tasks: Eventually; U tasks: Until
     window: tuple[int, int]
     inner_window: tuple[int, int] | None
     leaf: LeafSet
@@ -116,11 +118,14 @@ def _complements_within(f: Formula, period: float, last: int, lo: int = 0,
         return not _complemented(f) or hi <= last
     if isinstance(f, And | Or):
         return all(_complements_within(c, period, last, lo, hi) for c in f.children)
+    if not isinstance(f, UnaryTemporal | BinaryTemporal):
+        raise UnsupportedFormulaError(f"subformula {format_formula(f)} ({type(f).__name__}) is "
+                                      "outside the implemented fragment")
     a, b = f.interval.steps(period)
     if not math.isfinite(b):
         return not _complemented_any(f)
     a, b = int(a), int(b)
-    if isinstance(f, Eventually | Always):
+    if isinstance(f, UnaryTemporal):
         return _complements_within(f.child, period, last, lo + a, hi + b)
     return (_complements_within(f.left, period, last, lo, hi + b)
             and _complements_within(f.right, period, last, lo + a, hi + b))
@@ -306,16 +311,16 @@ def _atoms(f: Formula) -> list[Atom]:
 
 def check_bounded_leaves(an: Analysis, domain: Polytope | None) -> None:
     """The planar engine needs bounded leaf sets: name the atom whose set is unbounded."""
-    leaves = [(sc.formula if is_state_formula(sc.formula) else sc.formula.child, sc.state_set)
+    leaves = [(sc.formula.child if isinstance(sc.formula, Always) else sc.formula, sc.state_set)
               for sc in an.state_constraints]
     for t in an.tasks:
         leaves.append((t.leaf_formula, an.lifted(t.leaf)))
-        if t.left is not None:
+        if t.left is not None and t.left_formula is not None:
             leaves.append((t.left_formula, an.lifted(t.left)))
     for leaf_formula, s in leaves:
         if s is None or all(p.is_empty() or p.is_bounded() for p in s.pieces):
             continue
-        culprits = [a for a in _atoms(leaf_formula)
+        culprits: list[Formula] = [a for a in _atoms(leaf_formula)
                     if not _bounded(an.leaf_set(a).set)] or [leaf_formula]
         where = "" if domain is None else " even within the given domain"
         raise ValueError(

@@ -71,7 +71,7 @@ class LeafSet:
 
     Attributes
     ----------
-    set : PolytopeUnion or Polytope or None
+    set : PolytopeUnion or None
         The set in the output space (``None``: the whole space).
     approximation : Approximation
         How ``set`` relates to the exact set of the formula (EXACT, INNER or OUTER).
@@ -79,7 +79,7 @@ class LeafSet:
         One remark per approximated atom.
     """
 
-    set: SetLike | None
+    set: PolytopeUnion | None
     approximation: Approximation
     notes: tuple[str, ...] = ()
 
@@ -257,10 +257,11 @@ def state_formula_set(
             for p in parts:
                 s = _intersect(s, p.set)
         else:
-            if any(p.set is None for p in parts):
+            given = [p.set for p in parts if p.set is not None]
+            if len(given) < len(parts):  # a disjunct is the whole space
                 s = None
             else:
-                s = PolytopeUnion.of([p.set for p in parts], n_y).simplify()
+                s = PolytopeUnion.of(given, n_y).simplify()
         if isinstance(s, Polytope):
             s = PolytopeUnion((s,), n_y, s.approximation)
         return LeafSet(s, flag, notes)

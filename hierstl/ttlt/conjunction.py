@@ -89,8 +89,10 @@ from hierstl.sets import (
 from hierstl.stl import (
     Always,
     And,
+    Eventually,
     Formula,
     Or,
+    Until,
     format_formula,
 )
 
@@ -386,7 +388,7 @@ def _build_task(task: Task, an: Analysis, bd: ConstructionEngine, safe_t: Any,
     Y = bd.wrap(an.lifted(task.leaf))
     label = format_formula(task.formula)
     inner_tube = None
-    if task.kind == "U":
+    if task.left is not None:  # U: the left operand holds until the right one
         Y1 = bd.wrap(an.lifted(task.left))
         goal = bd.inter(Y1, Y)
 
@@ -404,7 +406,8 @@ def _build_task(task: Task, an: Analysis, bd: ConstructionEngine, safe_t: Any,
             accept.append(bd.inter(goal, end_fn(t)))
     else:  # FG
         by_act = _activation_tubes(task, bd, Y, safe_t, end_fn, accept)
-        inner_label = format_formula(task.formula.child)
+        inner_g = _inner_always(task.formula)
+        inner_label = format_formula(inner_g)
         leaf_tube = Tube(format_formula(task.leaf_formula), (bd.out(Y),), task.leaf.approximation,
                          None,
                          constant=True, meaning="leaf set", formula=task.leaf_formula,
@@ -412,10 +415,10 @@ def _build_task(task: Task, an: Analysis, bd: ConstructionEngine, safe_t: Any,
         inner_tube = Tube(
             inner_label, by_act[0][1], combine(combine(an.flags), combine(bd.flags)),
             Operator(OperatorKind.ALWAYS, (leaf_tube,), task.inner_window,
-                     (task.formula.child.interval.a, task.formula.child.interval.b)),
+                     (inner_g.interval.a, inner_g.interval.b)),
             time_base="relative", by_activation=tuple(by_act),
             meaning="after activation at k_a: states at k_a + s from which the G and all later "
-            "tasks are satisfiable", formula=task.formula.child, dim=an.model.n_x,
+            "tasks are satisfiable", formula=inner_g, dim=an.model.n_x,
         )
 
     Z: list[Any] = [None] * (b + 1)
@@ -443,11 +446,20 @@ def _build_task(task: Task, an: Analysis, bd: ConstructionEngine, safe_t: Any,
     return plan, Z
 
 
+def _inner_always(f: Eventually | Until) -> Always:
+    """The G of an F G task's formula F_[a,b] G_[c,d] ψ."""
+    if not (isinstance(f, Eventually) and isinstance(f.child, Always)):
+        raise TypeError(f"{format_formula(f)} is not of the form F G")
+    return f.child
+
+
 def _activation_tubes(task: Task, bd: ConstructionEngine, Y: Any, safe_t: Any, end_fn: Any,
                       accept: list[Any]) -> list[tuple[int, tuple[Any, ...]]]:
     """The G tube of an F G task for every activation step k_a ∈ [a, b] (equal ones shared):
     W_d = Y ∩ Safe ∩ end, W_s = (Y ∩)Safe ∩ Pre(W_{s+1}); W_0 appended to ``accept``."""
     a, b = task.window
+    if task.inner_window is None:
+        raise ValueError(f"task {format_formula(task.formula)} is not of the form F G")
     c, d = task.inner_window
     memo: dict[tuple, tuple[Any, ...]] = {}
     by_act: list[tuple[int, tuple[Any, ...]]] = []
@@ -515,16 +527,15 @@ def _conjunct_tubes(an: Analysis, bd: ConstructionEngine, tail: Any, plans: list
             out.append(_state_tube(f, an))
     for p in plans:
         f = p.formula
-        if p.kind == "F":
-            child = Operator(OperatorKind.EVENTUALLY, (_state_tube(f.child, an),), p.window,
-                             (f.interval.a, f.interval.b))
-        elif p.kind == "FG":
-            child = Operator(OperatorKind.EVENTUALLY, (p.inner,), p.window,
-                             (f.interval.a, f.interval.b))
-        else:
+        window = (f.interval.a, f.interval.b)
+        if isinstance(f, Until):
             child = Operator(OperatorKind.UNTIL, (_state_tube(f.left, an),
-                                                  _state_tube(f.right, an)), p.window,
-                             (f.interval.a, f.interval.b))
+                                                  _state_tube(f.right, an)), p.window, window)
+        elif p.kind == "FG":
+            child = Operator(OperatorKind.EVENTUALLY, (p.inner_g()[0],), p.window, window)
+        else:
+            child = Operator(OperatorKind.EVENTUALLY, (_state_tube(f.child, an),), p.window,
+                             window)
         out.append(Tube(p.tube.label, p.tube.sets, p.tube.approximation, child,
                         meaning=p.tube.meaning, formula=f, dim=an.model.n_x))
     return out

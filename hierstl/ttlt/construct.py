@@ -145,7 +145,8 @@ def _construct(model: BackwardModel, formula: Formula, options: ConstructionOpti
     options = options.checked(model.n_y, model.n_u)
     f = simplify(formula if formula.is_pnf else to_pnf(formula), model.sampling_period)
     steps = check_horizon(f, model.sampling_period, options.max_horizon)
-    dom_flag, dom_notes = Approximation.EXACT, ()
+    dom_flag = Approximation.EXACT
+    dom_notes: tuple[str, ...] = ()
     if options.domain is None:
         domain, exact_dom, note = workspace_domain(f, model.n_y, options.ball_facets,
                                                    model.sampling_period)

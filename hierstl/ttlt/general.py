@@ -16,7 +16,7 @@ import math
 from typing import Any
 
 from hierstl.sets import Approximation, combine
-from hierstl.stl import Formula, format_formula
+from hierstl.stl import BinaryTemporal, Formula, UnaryTemporal, format_formula
 
 from .engine import ConstructionEngine
 from .explain import is_empty_set
@@ -103,7 +103,7 @@ def _goal_set(i: int, mt: ModeTubes) -> Any:
     order = {"F": (0,), "G": (0,), "U": (1,), "R": (0,), "and": None, "or": None,
              "state": ()}[n.kind]
     if n.kind == "state":
-        return mt.leaf_sets[n.leaf].set
+        return mt.leaf_sets[n.leaf_index()].set
     kids = n.children if order is None else tuple(n.children[j] for j in order)
     for c in kids:
         g = _goal_set(c, mt)
@@ -129,17 +129,17 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
                 if best_len.get((i, t), 1 << 30) > len(q):
                     best_len[(i, t)] = len(q)
                     seq[t] = s
-    made: list[Tube | None] = [None] * len(nodes)
+    made: dict[int, Tube] = {}
     for i, n in enumerate(nodes):  # children come before parents (post-order)
         if n.kind == "state":
-            ls = mt.leaf_sets[n.leaf]
+            ls = mt.leaf_sets[n.leaf_index()]
             made[i] = Tube(n.label, (_lift(ls.set, model),), ls.approximation, None,
                            constant=True, meaning="leaf set", formula=n.formula, dim=model.n_x)
             continue
         kids = tuple(made[c] for c in n.children)
         interval = None
         time_interval = None
-        if n.window is not None:
+        if n.window is not None and isinstance(n.formula, UnaryTemporal | BinaryTemporal):
             interval = n.window
             iv = n.formula.interval
             time_interval = (iv.a, iv.b if math.isfinite(iv.b) else math.inf)
@@ -154,7 +154,7 @@ def _node_tubes(mt: ModeTubes, tubes: dict, flag: Approximation,
                                 "subformula is pending, in the mode with the fewest other "
                                 "pending obligations (empty: never pending at k)"),
                        formula=n.formula, dim=model.n_x)
-    return made  # type: ignore[return-value]
+    return [made[i] for i in range(len(nodes))]
 
 
 def _lift(s: Any, model: BackwardModel) -> Any:

@@ -96,6 +96,18 @@ class Node:
     window: tuple[int, int | None] | None = None
     leaf: int | None = None
 
+    def steps(self) -> tuple[int, int | None]:
+        """The window of a temporal node in steps (``ValueError`` for state, and, or)."""
+        if self.window is None:
+            raise ValueError(f"node {self.label!r} ({self.kind}) has no window")
+        return self.window
+
+    def leaf_index(self) -> int:
+        """The index of the leaf set of a state node (``ValueError`` for the others)."""
+        if self.leaf is None:
+            raise ValueError(f"node {self.label!r} ({self.kind}) is not a state formula")
+        return self.leaf
+
 
 class FormulaNodes:
     """The nodes of a PNF formula (state subformulas become leaves) and its horizon in steps."""
@@ -171,7 +183,7 @@ class FormulaNodes:
         sub = max(self.horizon(c) for c in n.children)
         if n.kind in ("and", "or"):
             return sub
-        lo, hi = n.window
+        lo, hi = n.steps()
         return lo if hi is None else hi + sub
 
 
@@ -248,7 +260,7 @@ class _Progression:
     def _process(self, ob: Obligation, t: int) -> list[_Alt]:
         i, ta = ob
         n = self.nodes[i]
-        lo, hi = n.window
+        lo, hi = n.steps()
         a, b = ta + lo, (None if hi is None else ta + hi)
         stay = [_Alt(frozenset(), frozenset((ob,)))]
         inside = a <= t and (b is None or t <= b)
@@ -323,7 +335,7 @@ class _Progression:
         for i, ta in q:
             n = self.nodes[i]
             if n.kind in ("F", "U") and all(self.nodes[c].kind == "state" for c in n.children):
-                if ta + n.window[0] <= t:
+                if ta + n.steps()[0] <= t:
                     groups.setdefault(i, []).append(ta)
         if not any(len(v) > 1 for v in groups.values()):
             return q
@@ -505,7 +517,7 @@ def _too_large(prog: _Progression, modes: list[list[Mode]], cap: int, count: int
                 per[i] = per.get(i, 0) + 1
     # a node pending in every mode (a G_[0,∞) conjunct) multiplies nothing: name another
     varying = {i: c for i, c in per.items() if c < n_modes} or per
-    worst = max(varying, key=varying.get) if varying else fn.root
+    worst = max(varying, key=lambda i: varying[i]) if varying else fn.root
     need = f"{count}" if count <= limit else f"more than {limit}"
     raise TreeTooLargeError(
         f"subformula {fn.nodes[worst].label}: the general construction needs {need} tubes "

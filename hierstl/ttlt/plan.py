@@ -11,7 +11,8 @@ from hierstl.sets import (
     Polytope,
 )
 from hierstl.stl import (
-    Formula,
+    Eventually,
+    Until,
 )
 
 from .model import BackwardModel
@@ -49,7 +50,7 @@ class TaskPlan:
         The task's target set in the state space.
     leaf_output : object
         The task's target set in the output space.
-    formula : Formula
+    formula : Eventually or Until
         The task's subformula.
     """
 
@@ -62,7 +63,7 @@ class TaskPlan:
     inner: Tube | None
     leaf: Any
     leaf_output: Any
-    formula: Formula = field(repr=False)
+    formula: Eventually | Until = field(repr=False)
 
     def inner_g(self) -> tuple[Tube, int]:
         """The activated G tube of an F G task and the length of its window in steps.
