@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -458,7 +459,7 @@ def construction_growth(scenario: Any, windows: Sequence[float], *, repeat: int 
         for key, text in (("1", f"F[0,{b:g}] S1"), ("2", f"G[0,inf)(X & !O) & F[0,{b:g}] S1")):
             formula = parse(text, predicates=scenario.regions)
             out["t" + key].append(median_seconds(
-                lambda f=formula: initialize(scenario.abstract, f, scenario.eps), repeat=repeat))
+                partial(initialize, scenario.abstract, formula, scenario.eps), repeat=repeat))
             out["f" + key].append(_root_facets(initialize(scenario.abstract, formula,
                                                           scenario.eps)))
     return ConstructionGrowth(tuple(float(b) for b in windows), tuple(out["t1"]),

@@ -5,7 +5,7 @@ Theorem 4.1 as stated."""
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Any
+from typing import Any, SupportsFloat
 
 from .chapters import entering_leaving, open_loop_disturbance_spread
 from .table import Link, Table
@@ -16,8 +16,9 @@ from .toc import chapter
 # --------------------------------------------------------------------------------------------
 
 
-def _f(value: float, digits: int = 6) -> str:
-    return f"{float(value):.{digits}f}"
+def _f(value: SupportsFloat | None, digits: int = 6) -> str:
+    """``value`` with ``digits`` decimals; ``None`` (a radius of an empty set) as "empty"."""
+    return "empty" if value is None else f"{float(value):.{digits}f}"
 
 
 def _chapter_link(slug: str) -> Link:

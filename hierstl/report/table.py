@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,7 +37,7 @@ class Link:
         return f'<a href="{html.escape(self.href)}">{html.escape(self.text)}</a>'
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Table:
     """An immutable table: column names and rows of cells (strings, numbers or :class:`Link`).
 
@@ -57,11 +58,13 @@ class Table:
 
     columns: tuple[str, ...]
     rows: tuple[tuple[Any, ...], ...]
-    title: str = ""
+    title: str
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "columns", tuple(str(c) for c in self.columns))
-        object.__setattr__(self, "rows", tuple(tuple(r) for r in self.rows))
+    def __init__(self, columns: Iterable[Any], rows: Iterable[Iterable[Any]],
+                 title: str = "") -> None:
+        object.__setattr__(self, "columns", tuple(str(c) for c in columns))
+        object.__setattr__(self, "rows", tuple(tuple(r) for r in rows))
+        object.__setattr__(self, "title", title)
         if not self.columns:
             raise ValueError("columns: a table needs at least one column")
         for i, row in enumerate(self.rows):
