@@ -297,7 +297,7 @@ def _section5_figures(scenario: Any, view: RunView, fig_dir: Path) -> list[Path]
     t, q, y, u, v = view.times, view.q, view.y, view.u, view.v
     eps, c, regions = scenario.eps, view.result.concrete, scenario.regions
     one_step = check_relation(scenario.concrete, scenario.abstract, scenario.interface,
-                              eps=eps).part("Def. 3.3 (ii)").value
+                              eps=eps).check("Def. 3.3 (ii)").value
     enter = np.concatenate([np.asarray(c.enter[n], float) for n in scenario.target_regions])
     leave = np.concatenate([np.asarray(c.leave[n], float) for n in scenario.target_regions])
     enter, leave = enter[np.isfinite(enter)], leave[np.isfinite(leave)]  # NaN: never

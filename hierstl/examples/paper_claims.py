@@ -146,7 +146,7 @@ def _vec(a) -> str:
 
 
 def _theorem_numbers(thm: CompositeReport) -> str:
-    i, iii = thm.part("(i)"), thm.part("(iii)")
+    i, iii = thm.check("(i)"), thm.check("(iii)")
     return (f"(i) σ(w̄) = {i.value:.6g} < α̲(ε) = {i.threshold:.6g}; (7): {iii.value:.6g} ≤ "
             f"γ = {iii.threshold:.6g} ≤ 1")
 
@@ -194,13 +194,13 @@ def example41_report(seed: int = 0) -> PaperReport:
     rsf = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, gamma)
     thm = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, gamma, eps)
     rel = check_relation(con, ab, itf, eps)
-    adm = rel.part("admissibility")
-    nxt = rel.part("Def. 3.3 (ii)")
+    adm = rel.check("admissibility")
+    nxt = rel.check("Def. 3.3 (ii)")
     lit = literal_admissibility_witness(con, ab, itf, eps)
     designs, des_rel = _design_numbers(con, ab, itf, eps, "ball", "radius")
     cl = _monte_carlo(con, ab, itf, eps, 100, 20, seed)
     worst_u = adm.detail("worst-case ‖u − c_U‖ (attained)")
-    ineq6 = rsf.part("(6)")
+    ineq6 = rsf.check("(6)")
     rate = ineq6.detail("rate sup ‖S(x⁺ − P z⁺)‖_lin / V")
     dist_gain = ineq6.detail("disturbance gain ‖S E‖")
     w_bar = con.w_bar
@@ -258,12 +258,12 @@ def section5_report(seed: int = 0) -> PaperReport:
     h_u = float(con.U.bounds()[1][0])
     rel = check_relation(con, ab, itf, eps)
     rel_W = check_relation(con, ab, itf, eps, disturbance="W")
-    adm = rel.part("admissibility")
-    nxt = rel.part("Def. 3.3 (ii)")
+    adm = rel.check("admissibility")
+    nxt = rel.check("Def. 3.3 (ii)")
     rsf_w = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, gamma)
     rsf_l = check_simulation_function(con, ab, itf, V, 1.0, 1.0, 1.0, gamma, reading="lumped")
     thm_l = check_theorem31(con, ab, itf, V, 1.0, 1.0, 1.0, gamma, eps, reading="lumped")
-    gamma_lo = thm_l.part("(iii)").value
+    gamma_lo = thm_l.check("(iii)").value
     designs, des_rel = _design_numbers(con, ab, itf, eps, "box", "half-width")
     cl = _monte_carlo(con, ab, itf, eps, 100, 40, seed)
     comp = [adm.detail(f"worst-case |u_{i + 1}|") for i in range(con.n_u)]
@@ -272,7 +272,7 @@ def section5_report(seed: int = 0) -> PaperReport:
     rate = float(np.linalg.norm(dyn.A - dyn.B @ itf.K, 2))
     w_bar = con.w_bar
     sup_p = set_max_norm(dyn.nonlinearity_bound)
-    wit = rsf_w.part("(6)").witness
+    wit = rsf_w.check("(6)").witness
     pitfall = (f"fails for every γ, σ: {wit.quantity} = {wit.value:.6g} > 0 at x = z = "
                f"{_vec(wit.x)}, w = {_vec(wit.w)}" if wit is not None else "fails")
     claims = (
@@ -290,8 +290,8 @@ def section5_report(seed: int = 0) -> PaperReport:
                    pitfall, rsf_w.verdict),
         PaperClaim(f"(6) with p(x) lumped into the disturbance (w̄′ = w̄ + sup‖p‖ = "
                    f"{_surd(w_bar + sup_p)})", "(implicit)",
-                   f"checked for σ = id and γ = {gamma:g}: {rsf_l.part('(6)').verdict} "
-                   f"({rsf_l.part('(6)').bound_kind})", rsf_l.verdict),
+                   f"checked for σ = id and γ = {gamma:g}: {rsf_l.check('(6)').verdict} "
+                   f"({rsf_l.check('(6)').bound_kind})", rsf_l.verdict),
         PaperClaim(f"Theorem 3.1, lumped reading (σ = id, α̲ = ᾱ = id, γ = {gamma:g})",
                    "(implicit)", f"{_theorem_numbers(thm_l)}: γ ∈ [{gamma_lo:.6g}, {gamma:g}] "
                    "works", thm_l.verdict),
@@ -301,7 +301,7 @@ def section5_report(seed: int = 0) -> PaperReport:
         ("worst-case |u_i|", max(comp)),
         ("worst-case ‖u‖", adm.detail("worst-case ‖u‖ (attained)")),
         ("worst-case next error (‖w‖ ≤ w̄)", nxt.value),
-        ("worst-case next error (w ∈ W)", rel_W.part("Def. 3.3 (ii)").value),
+        ("worst-case next error (w ∈ W)", rel_W.check("Def. 3.3 (ii)").value),
         ("smallest γ allowed by (7), lumped", gamma_lo),
         *designs,
         ("Monte Carlo: max ‖y_k − q_k‖, k ≥ 1 (100 runs × 40 steps)",

@@ -308,6 +308,33 @@ class CompositeReport:
                 return p
         raise KeyError(f"no part starting with {prefix!r} in {self.name!r}")
 
+    def check(self, prefix: str) -> CheckReport:
+        """The first part whose name starts with ``prefix``, which must be a single check.
+
+        Parameters
+        ----------
+        prefix : str
+            The start of the part's name (e.g. ``"Def. 3.3 (ii)"``).
+
+        Returns
+        -------
+        CheckReport
+            The check, with its worst-case ``value``, ``threshold`` and ``witness``.
+
+        Raises
+        ------
+        KeyError
+            If no part's name starts with ``prefix``.
+        TypeError
+            If that part is a conjunction (a :class:`CompositeReport`: read it with
+            :meth:`part`).
+        """
+        p = self.part(prefix)
+        if not isinstance(p, CheckReport):
+            raise TypeError(f"part {p.name!r} of {self.name!r} is a conjunction of "
+                            f"{len(p.parts)} checks, not a single check (read it with part())")
+        return p
+
     def __str__(self) -> str:
         lines = [f"{self.name}: {self.verdict}"]
         for p in self.parts:
@@ -317,7 +344,7 @@ class CompositeReport:
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
-        summary = []
+        summary: list[tuple[Any, ...]] = []
         for p in self.parts:
             if isinstance(p, CheckReport):
                 summary.append((p.name, p.verdict, p.value, p.threshold, p.margin, p.bound_kind))
