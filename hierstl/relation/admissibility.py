@@ -96,7 +96,7 @@ def check_admissibility(
     un = unconstrained_note(pair)
     if un:
         notes.append(un)
-    R, L = interface.stacked()
+    R, L = pair.itf.stacked()
     terms = [Term("xi", L, "cyl", M=pair.out_err(), eps=eps), Term("v", R, "set", S=Vs)]
     details: list[tuple[str, float]] = []
     for i in range(concrete.n_u):
@@ -115,7 +115,8 @@ def _admissibility_polytope(concrete, abstract, interface, pair, terms, details,
     """Def. 3.1 for a polytope ``U``: the supremum of every facet functional, exactly."""
     U, Vs = concrete.U, abstract.V
     A, b = unit_facets(U)
-    worst, worst_pts, worst_i = -math.inf, None, 0
+    worst, worst_i = -math.inf, 0
+    worst_pts: dict[str, np.ndarray] = {}
     for i, (a, b_i) in enumerate(zip(A, b, strict=True)):
         val, pts = max_linear(terms, a)
         details.append((f"sup a_{i}·u (a_{i} = {format_value(a)}, b = {b_i:.6g})", val))

@@ -63,8 +63,9 @@ def _k_ratio_check(k: LinearK | KFunction, ratio: float, upper: bool) -> tuple[b
     return bool(gap[i] >= -tolerance_of(ratio * s[i])), float(s[i]), "checked on 2001 values of s"
 
 
-def _spectral_ratio(num: np.ndarray, den: np.ndarray) -> tuple[float, np.ndarray | None]:
-    """``sup ‖num ξ‖ / ‖den ξ‖`` (∞ with a kernel witness when ker den ⊄ ker num)."""
+def _spectral_ratio(num: np.ndarray, den: np.ndarray) -> tuple[float, np.ndarray]:
+    """``sup ‖num ξ‖ / ‖den ξ‖`` and a ξ attaining it (∞ with a kernel witness when
+    ker den ⊄ ker num; for ``num den⁺ = 0`` every ξ attains 0)."""
     denp = np.linalg.pinv(den)
     null = np.eye(den.shape[1]) - denp @ den
     leak = num @ null
@@ -73,11 +74,9 @@ def _spectral_ratio(num: np.ndarray, den: np.ndarray) -> tuple[float, np.ndarray
         xi = null @ vt[0]
         return math.inf, xi / np.linalg.norm(xi)
     G = num @ denp
-    if not np.any(G):
-        return 0.0, None
     _, s, vt = np.linalg.svd(G)
     xi = denp @ vt[0]
-    return float(s[0]), xi
+    return (float(s[0]) if np.any(G) else 0.0), xi
 
 
 @document_parameters
@@ -136,7 +135,7 @@ def check_simulation_function(
         raise ValueError("argument reading: 'lumped' needs affine dynamics (AffineDynamics) for "
                          "Σ and Σ′ and an AffineInterface")
     notes = [reading_note(disturbance, wb), f"reading of (6): {reading}",
-             *([_lumped_note(pair, wb)] if lump else [])]
+             *([_lumped_note(pair, wb)] if lump and pair is not None else [])]
     parts = [
         _check_ineq5(concrete, abstract, V, al, au, pair, n_starts, seed),
         _check_ineq6(concrete, abstract, interface, V, sg, g, pair, disturbance, wb, lump,

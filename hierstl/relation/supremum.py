@@ -75,10 +75,23 @@ class Term:
     c: np.ndarray | None = None
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
+    def _matrix(self) -> np.ndarray:
+        """M of a cylinder term."""
+        if self.M is None:
+            raise ValueError(f"Term {self.slot!r}: kind {self.kind!r} has no cylinder matrix M")
+        return self.M
+
+    def _point(self) -> np.ndarray:
+        """c of a point term."""
+        if self.c is None:
+            raise ValueError(f"Term {self.slot!r}: kind {self.kind!r} has no point c")
+        return self.c
+
     def _cyl(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if "Mp" not in self._cache:
-            Mp = np.linalg.pinv(self.M)
-            null = np.eye(self.M.shape[1]) - Mp @ self.M
+            M = self._matrix()
+            Mp = np.linalg.pinv(M)
+            null = np.eye(M.shape[1]) - Mp @ M
             self._cache["Mp"] = Mp
             self._cache["leak"] = self.G @ null
             self._cache["null"] = null
@@ -119,7 +132,7 @@ class Term:
         """
         Dt = D @ self.G  # rows: Gᵀ d
         if self.kind == "point":
-            return Dt @ self.c
+            return Dt @ self._point()
         if self.kind == "set":
             return set_support(self.S, Dt)
         Mp, _, _ = self._cyl()
@@ -140,7 +153,8 @@ class Term:
         """
         Dt = D @ self.G
         if self.kind == "point":
-            return np.broadcast_to(self.c, (D.shape[0], self.c.shape[0])).copy()
+            c = self._point()
+            return np.broadcast_to(c, (D.shape[0], c.shape[0])).copy()
         if self.kind == "set":
             return set_support_points(self.S, Dt)
         Mp, _, _ = self._cyl()
@@ -157,7 +171,7 @@ class Term:
         float
         """
         if self.kind == "point":
-            return float(np.linalg.norm(self.G @ self.c))
+            return float(np.linalg.norm(self.G @ self._point()))
         if self.kind == "cyl":
             Mp, _, _ = self._cyl()
             return self.eps * float(np.linalg.norm(self.G @ Mp, 2))
@@ -205,13 +219,19 @@ def _sum_points(terms: list[Term], d: np.ndarray) -> tuple[np.ndarray, dict]:
     total = np.zeros(terms[0].G.shape[0])
     for t in terms:
         s = t.argmax(d[None, :])[0]
-        pts[t.slot] = pts.get(t.slot, 0.0) + s if t.kind != "point" else pts.get(t.slot, s)
+        if t.kind != "point":
+            pts[t.slot] = pts[t.slot] + s if t.slot in pts else s
+        else:
+            pts.setdefault(t.slot, s)
         total = total + t.G @ s
     return total, pts
 
 
 def _h(terms: list[Term], D: np.ndarray) -> np.ndarray:
-    return sum(t.support(D) for t in terms)
+    total = terms[0].support(D)
+    for t in terms[1:]:
+        total = total + t.support(D)
+    return total
 
 
 def max_linear(terms: list[Term], a: np.ndarray) -> tuple[float, dict]:
@@ -231,9 +251,10 @@ def max_linear(terms: list[Term], a: np.ndarray) -> tuple[float, dict]:
     points : dict
         Slot → attaining element (or the unbounded direction).
     """
+    scale = max(1.0, float(np.linalg.norm(a)))
     for t in terms:
         xi = t.unbounded_direction()
-        if xi is not None and abs(float(a @ (t.G @ xi))) > 1e-12 * max(1.0, np.linalg.norm(a)):
+        if xi is not None and abs(float(a @ (t.G @ xi))) > 1e-12 * scale:
             return math.inf, {t.slot: xi * np.sign(a @ (t.G @ xi))}
     val = float(_h(terms, a[None, :])[0])
     _, pts = _sum_points(terms, a)

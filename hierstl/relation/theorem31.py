@@ -67,8 +67,9 @@ def check_theorem31(
                                     w_bar=w_bar, n_starts=n_starts, seed=seed)
     al, au, sg = certificate_functions(alpha_lower, alpha_upper, sigma)
     wb = resolve_w_bar(concrete, w_bar)
-    if reading == "lumped":
-        wb = lumped_w_bar(affine_pair(concrete, abstract, interface), wb)
+    pair = affine_pair(concrete, abstract, interface)
+    if reading == "lumped" and pair is not None:  # without it, check_simulation_function refused
+        wb = lumped_w_bar(pair, wb)
     cond_i, cond_iii = _scalar_conditions(al, au, sg, eps, wb, gamma)
     adm = check_admissibility(concrete, abstract, interface, eps, n_starts=n_starts, seed=seed)
     notes = (f"w̄ used: {wb:.6g} ({reading} reading)",)
