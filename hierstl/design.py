@@ -198,6 +198,14 @@ def _timed_solve(problem: cp.Problem, variable: cp.Variable) -> float | None:
     return dt if solved else None
 
 
+def _solved(variable: cp.Variable) -> np.ndarray:
+    """The value the last solve gave ``variable`` (after :func:`_timed_solve` succeeded)."""
+    value = variable.value
+    if value is None:
+        raise RuntimeError(f"the solver left variable {variable.name()} without a value")
+    return np.asarray(value)
+
+
 # ----------------------------------------------------------------------------------------------
 # results
 # ----------------------------------------------------------------------------------------------
@@ -353,8 +361,8 @@ class DesignProblem:
                 f"(solver status {self.problem.status})"
             )
         # shrink by a relative 1e-6 so the exact checker sees a strict solution
-        s = max(0.0, float(self.s.value) * (1 - 1e-6) - 1e-8)
-        return _make_design(self.abstract, m, np.array(self.K.value), eps, self.center, s,
+        s = max(0.0, float(_solved(self.s)) * (1 - 1e-6) - 1e-8)
+        return _make_design(self.abstract, m, np.array(_solved(self.K)), eps, self.center, s,
                             self.kind, "max U′ at given ε", self.problem.status, dt)
 
 
@@ -431,8 +439,8 @@ def design_min_epsilon(
     if dt is None:
         raise ValueError(f"no interface keeps any ε-set invariant with u_v ∈ U (solver status "
                          f"{prob.status}); the pair cannot be related")
-    e = float(eps.value) * (1 + 1e-7) + 1e-12
-    K = np.array(Kt.value) / float(eps.value)
+    e = float(_solved(eps)) * (1 + 1e-7) + 1e-12
+    K = np.array(_solved(Kt)) / float(_solved(eps))
     return _make_design(abstract, m, K, e, c, 0.0, kind, "min ε", prob.status, dt)
 
 

@@ -177,11 +177,8 @@ class HierarchicalController:
                              "system (initialize)")
         self.synthesizer = OnlineSynthesizer(self.tree, rule=self.rule, gain=self.gain,
                                              max_step=self.max_step)
-        if isinstance(self.interface, AffineInterface):
-            R, L = self.interface.stacked()
-            self._R, self._L = R, L
-        else:
-            self._R = self._L = None
+        self._stacked: tuple[np.ndarray, np.ndarray] | None = (
+            self.interface.stacked() if isinstance(self.interface, AffineInterface) else None)
 
     def u_v(self, v: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
         """Batched interface; the affine case is evaluated as u = R v + L [x; z].
@@ -200,9 +197,10 @@ class HierarchicalController:
         numpy.ndarray
             ``(B, n_u)``.
         """
-        if self._R is not None:
+        if self._stacked is not None:
+            R, L = self._stacked
             nx = x.shape[-1]
-            return v @ self._R.T + x @ self._L[:, :nx].T + z @ self._L[:, nx:].T
+            return v @ R.T + x @ L[:, :nx].T + z @ L[:, nx:].T
         return np.asarray(self.interface(np.broadcast_to(v, x.shape[:-1] + v.shape[-1:]), x,
                                          np.broadcast_to(z, x.shape[:-1] + z.shape[-1:])))
 
@@ -718,5 +716,5 @@ def _concrete_runs(ctrl: HierarchicalController, arun: AbstractRun, x0a: np.ndar
     first_u = np.where(u_ok.all(axis=1), -1, np.argmax(~u_ok, axis=1))
     first_w = np.where(w_ok.all(axis=1), -1, np.argmax(~w_ok, axis=1))
     enter, leave = event_times(y, times, regions or {})
-    return ConcreteRuns(x, y, u, w, rho, err.max(axis=1), err, u_ok.all(axis=1), first_u,
-                        w_ok.all(axis=1), first_w, enter, leave)
+    return ConcreteRuns(x, y, u, w, rho, err.max(axis=1), err, np.all(u_ok, axis=1), first_u,
+                        np.all(w_ok, axis=1), first_w, enter, leave)

@@ -41,7 +41,8 @@ __all__ = [
 ]
 
 
-def _check_args(n_v: int, n_x: int, n_z: int, v: Any, x: Any, z: Any) -> tuple[np.ndarray, ...]:
+def _check_args(n_v: int, n_x: int, n_z: int, v: Any, x: Any,
+                z: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
     v = as_batch(v, "argument v", n_v)
     x = as_batch(x, "argument x", n_x)
     z = as_batch(z, "argument z", n_z)

@@ -313,3 +313,14 @@ def test_infeasibility_names_the_culprit_conjunct_and_its_steps():
     g = And((Eventually(Atom(left), Interval(0, 2)), Eventually(Atom(right), Interval(0, 2))))
     with pytest.raises(MilpInfeasibleError, match="only their conjunction is not"):
         StlMilp(sys, g).solve([0.0, 0.0])
+
+
+def test_a_system_without_a_sampling_period_is_refused_by_name():
+    from types import SimpleNamespace
+
+    from hierstl.stl import parse
+
+    phi = parse("F[0,2] S", predicates={"S": Polytope.box([0.5, 0.5], [1, 1])})
+    system = SimpleNamespace(affine=AffineDynamics(np.eye(2), 0.5 * np.eye(2)))
+    with pytest.raises(MilpError, match="needs a uniform sampling period"):
+        StlMilp(system, phi)

@@ -94,7 +94,7 @@ class Scenario:
         HierarchicalController
         """
         tree = self.initialize() if tree is None else tree
-        kw = {"rule": self.rule, "gain": self.gain, "max_step": self.max_step}
+        kw: dict[str, Any] = {"rule": self.rule, "gain": self.gain, "max_step": self.max_step}
         kw.update(rule_kw)
         return HierarchicalController(tree, self.concrete, self.abstract, self.interface, **kw)
 

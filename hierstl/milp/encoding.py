@@ -16,6 +16,7 @@ import math
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import sparse
 
 from hierstl import stl
@@ -168,8 +169,9 @@ class ModelBuilder:
         self.row_hi.append(hi)
         return r
 
-    def rows(self, A: np.ndarray, cols: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """Rows ``lo ≤ A x[cols] ≤ hi`` (dense A, one row per line)."""
+    def rows(self, A: np.ndarray, cols: np.ndarray, lo: npt.ArrayLike,
+             hi: npt.ArrayLike) -> np.ndarray:
+        """Rows ``lo ≤ A x[cols] ≤ hi`` (dense A, one row per line; a scalar bound repeats)."""
         A = np.asarray(A, dtype=float)
         first = self.n_rows
         m = A.shape[0]
@@ -514,7 +516,10 @@ class RobustnessEncoding:
                 cap = self._chebyshev(fn) - m
                 if isinstance(out, int) and cap < self._b.ub[out]:
                     self._b.ub[out] = max(cap, self._b.lb[out])
-        else:  # NormBallFunction, n_y ≤ 2
+        else:  # NormBallFunction, n_y ≤ 2 (_check_atoms refused every other function)
+            if not isinstance(fn, stl.NormBallFunction):
+                raise MilpError(f"atom {stl.format_formula(atom)}: unsupported predicate "
+                                f"{type(fn).__name__}")
             c = np.zeros(self.n_y) if fn.center is None else np.asarray(fn.center, float)
             D = np.array([[1.0], [-1.0]]) if self.n_y == 1 else polygon_directions(self.norm_sides)
             sec = 1.0 if self.n_y == 1 else 1.0 / math.cos(math.pi / self.norm_sides)

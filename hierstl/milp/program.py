@@ -137,7 +137,7 @@ class StlMilp:
                 "(AbstractSystem.from_affine(AffineDynamics(A, B, c=..., C=...), U', period))"
             )
         period = getattr(system, "sampling_period", None)
-        if np.ndim(period) != 0:
+        if period is None or np.ndim(period) != 0:
             raise MilpError("argument system: the MILP backend needs a uniform sampling period")
         self.system = system
         self.formula = formula
@@ -163,8 +163,9 @@ class StlMilp:
         self._implied_rows = (encoding.implied_constraints(formula, self.C, self.period, self.N)
                               if implied_constraints else [])
         self.rebuilds = 0
-        self._box0 = None if initial_set is None else _box_of(initial_set, self.n_z,
-                                                               "argument initial_set")
+        self._box0: tuple[np.ndarray, np.ndarray] | None = (
+            None if initial_set is None else _box_of(initial_set, self.n_z, "argument initial_set"))
+        self._diagnosing = False  # True in the per-conjunct problems of a diagnosis
         self._anchors: list[tuple[int, np.ndarray, np.ndarray]] = []
         self._model: highspy.Highs | None = None
         self.stats: MilpStats | None = None
@@ -205,8 +206,11 @@ class StlMilp:
     def _build(self) -> None:
         t0 = time.perf_counter()
         N, nz, nv = self.N, self.n_z, self.n_v
+        if self._box0 is None:
+            raise MilpError("the MILP is built once the initial state (or set) is known")
+        lo0, hi0 = self._box0
         zlo, zhi = state_bounds((self.A, self.B, self.c), self.U, self._implied_rows,
-                                [(0, *self._box0), *self._anchors], N, self.formula)
+                                [(0, lo0, hi0), *self._anchors], N, self.formula)
         self._zlo, self._zhi = zlo, zhi
         ulo, uhi = self.U.bounds()
         bld = ModelBuilder()
@@ -468,7 +472,7 @@ class StlMilp:
         """
         f = self.formula
         conj = list(f.children) if isinstance(f, stl.And) else [f]
-        if getattr(self, "_diagnosing", False):
+        if self._diagnosing:
             return ""
         found = []
         for c in conj:
