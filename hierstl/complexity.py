@@ -330,8 +330,8 @@ def run_approach(
         raise ValueError(f"run_approach: approach must be one of {APPROACHES}, got {approach!r}")
     if not (isinstance(cap_s, (int, float)) and cap_s > 0 and math.isfinite(cap_s)):
         raise ValueError(f"run_approach: cap_s must be a finite number > 0, got {cap_s!r}")
-    base = dict(dims=int(dims), n_x=2 * int(dims), n_z=int(dims), approach=approach, task=task,
-                cap_s=float(cap_s))
+    base: dict[str, Any] = dict(dims=int(dims), n_x=2 * int(dims), n_z=int(dims),
+                                approach=approach, task=task, cap_s=float(cap_s))
     msg, wall = _in_child(dims, approach, task, False, cap_s)
     if msg is None:
         return StudyRow(**base, finished=False, time_s=wall, peak_mib=float("nan"),

@@ -247,8 +247,7 @@ def certify_tracking(
     -------
     TrackingCertificate
     """
-    _check_tracking_inputs(concrete, abstract, interface, n_terms)
-    con, ab = concrete.affine, abstract.affine
+    con, ab = _check_tracking_inputs(concrete, abstract, interface, n_terms)
     A, B, E, c, C = con.A, con.B, con.E, con.c, con.C
     P, R, K, G, c2 = interface.P, interface.R, interface.K, ab.B, ab.c
     n = A.shape[0]
@@ -300,9 +299,10 @@ def certify_tracking(
 
 
 def _check_tracking_inputs(concrete: ConcreteSystem, abstract: AbstractSystem, interface: Any,
-                           n_terms: Any) -> None:
+                           n_terms: Any) -> tuple[AffineDynamics, AffineDynamics]:
     """The structure :func:`certify_tracking` needs: affine Σ and Σ′ without nonlinearity, an
-    affine interface with Q = 0 and the matching conditions, enough terms."""
+    affine interface with Q = 0 and the matching conditions, enough terms; the two affine
+    records."""
     con, ab = concrete.affine, abstract.affine
     if con is None or ab is None:
         raise ValueError("certify_tracking: concrete and abstract must be affine (from_affine)")
@@ -321,6 +321,7 @@ def _check_tracking_inputs(concrete: ConcreteSystem, abstract: AbstractSystem, i
         raise ValueError("certify_tracking: C P != H — the output error is not C e")
     if not (isinstance(n_terms, int) and n_terms >= 10):
         raise ValueError(f"certify_tracking: n_terms must be an int >= 10, got {n_terms!r}")
+    return con, ab
 
 
 def _schur_radius(AK: np.ndarray) -> float:
@@ -368,7 +369,7 @@ def _is_product(AK: np.ndarray, G: np.ndarray, E: np.ndarray, C: np.ndarray) -> 
             for j in np.flatnonzero(adj[i]):
                 if comp[j] < 0:
                     comp[j] = s
-                    stack.append(j)
+                    stack.append(int(j))
     owners = [set(comp[np.flatnonzero(np.abs(row) > 0)]) for row in C]
     if any(len(o) != 1 for o in owners):
         return False
@@ -461,6 +462,8 @@ def screen_axis_designs(
     AxisDesign or None
         The best admissible candidate (ties: the first in grid order), or ``None``.
     """
+    if concrete.affine is None:
+        raise ValueError("screen_axis_designs: concrete must be affine (from_affine)")
     A1, B1 = concrete.affine.A, concrete.affine.B
     best = None
     for qp, qv in itertools.product(weights, weights):

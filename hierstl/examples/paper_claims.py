@@ -269,6 +269,7 @@ def section5_report(seed: int = 0) -> PaperReport:
     comp = [adm.detail(f"worst-case |u_{i + 1}|") for i in range(con.n_u)]
     row = float(np.max(np.linalg.norm(itf.K, axis=1)))
     dyn = con.affine
+    assert dyn is not None  # section5_systems builds Σ from its AffineDynamics
     rate = float(np.linalg.norm(dyn.A - dyn.B @ itf.K, 2))
     w_bar = con.w_bar
     sup_p = set_max_norm(dyn.nonlinearity_bound)
