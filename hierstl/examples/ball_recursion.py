@@ -6,7 +6,7 @@ controlled predecessor of a centred ball is again a centred ball:
     Pre(B_r) = {x : ∃u ∈ B_ū ∀w ∈ B_w̄ : a x + u + w ∈ B_r} = B_{(r − w̄ + ū)/a}   (r ≥ w̄),
 
 and it is empty for r < w̄. For φ = G_[a_s, b_s] (R − ‖y‖ ≥ 0) with τ_k = k the tube of the
-tTLT construction (reconstruction in ``/work/shared/notes/ttlt.md``) is, with r_{b_s} = R,
+tTLT construction (reconstruction in ``docs/ttlt.md``) is, with r_{b_s} = R,
 
     r_s = min(R, pre(r_{s+1}))   for a_s ≤ s < b_s,        r_s = pre(r_{s+1})   for s < a_s,
 

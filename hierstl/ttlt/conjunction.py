@@ -6,7 +6,7 @@ What is implemented (a reconstruction: the text of [27] is not available)
 Discrete time, windows converted to steps with the sampling period (Ω(τ_k + a, τ_k + b)), and
 Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : A x + B u + E w + c + p(x) ∈ Ω} from :mod:`hierstl.sets`
 (W = {0}, p = 0 for the abstract system Σ′; the bounded nonlinearity of Σ is an extra
-disturbance). Node recursions, as in ``/work/shared/notes/ttlt.md``:
+disturbance). Node recursions, as in ``docs/ttlt.md``:
 
 * state formula ψ (∧/∨ of atoms): its set, every step (:mod:`hierstl.ttlt.atoms`);
 * F_[a,b] ψ:  Z_b = Y,  Z_t = Y ∪ Pre(Z_{t+1}) (a ≤ t < b),  Z_t = Pre(Z_{t+1}) (t < a);

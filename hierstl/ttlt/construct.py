@@ -3,7 +3,7 @@
 :func:`construct` builds the tree of a formula of grammar (2) (converted to PNF, then rewritten
 exactly by :func:`hierstl.stl.rewrite.simplify`) by backward reachability on a
 :class:`BackwardModel`. Two constructions, both reconstructions (the text of [27] is not
-available; see ``/work/shared/notes/ttlt.md``):
+available; see ``docs/ttlt.md``):
 
 * the **sequenced conjunction** (:mod:`hierstl.ttlt.conjunction`, with disjunctions and
   completion orders as branches, :mod:`hierstl.ttlt.branches`): state constraints plus reach

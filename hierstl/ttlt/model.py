@@ -1,7 +1,7 @@
 """The model of backward reachability (data of Pre, used by every tTLT construction).
 
 x⁺ = A x + B u + E w + c + p(x), y = C x; the predecessor operator of :mod:`hierstl.sets`
-(Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : f(x, u, w) ∈ Ω}, ``/work/shared/notes/ttlt.md``) is built from it.
+(Pre(Ω) = {x : ∃u ∈ U ∀w ∈ W : f(x, u, w) ∈ Ω}, ``docs/ttlt.md``) is built from it.
 For the abstract system Σ′ of (3) W = {0} and p = 0; for the concrete Σ of (1) p(x) is bounded
 and treated as an extra disturbance.
 """
