@@ -13,7 +13,7 @@ KERNEL_MPLBACKEND := module://matplotlib_inline.backend_inline
 book: export MPLBACKEND := $(KERNEL_MPLBACKEND)
 export PYTHONHASHSEED := 0
 
-.PHONY: all venv test lint pytest nbval book browser-test chromium figures bench clean
+.PHONY: all venv test lint typecheck pytest nbval book browser-test chromium figures bench clean
 
 all: figures
 
@@ -33,6 +33,10 @@ test: lint pytest book nbval browser-test
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check hierstl tests benchmarks book
+
+## typecheck: mypy on hierstl/ (configuration and strictness: pyproject.toml [tool.mypy], README)
+typecheck: $(STAMP)
+	$(VENV)/bin/mypy
 
 pytest: $(STAMP)
 	$(VENV)/bin/pytest tests -m "not browser"
