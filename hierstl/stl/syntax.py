@@ -466,7 +466,7 @@ def _flatten(cls: type[Junction], items: Any) -> tuple[Formula, ...]:
 # The three shapes of operator node; each operator class below is one of them and differs from
 # its dual only in its semantics (and its docstring). ``isinstance(f, UnaryTemporal)`` asks for
 # the shape, ``isinstance(f, Eventually)`` for the operator.
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Junction(Formula):
     """The shape of an n-ary Boolean operator (:class:`And`, :class:`Or`).
 
@@ -474,14 +474,14 @@ class Junction(Formula):
 
     Parameters
     ----------
-    children : tuple of Formula
-        The operands (at least two, after flattening).
+    children : iterable of Formula
+        The operands (at least two, after flattening; stored as a tuple).
     """
 
     children: tuple[Formula, ...]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "children", _flatten(type(self), self.children))
+    def __init__(self, children: Iterable[Formula]) -> None:
+        object.__setattr__(self, "children", _flatten(type(self), children))
 
 
 @dataclass(frozen=True)
@@ -547,7 +547,7 @@ class And(Junction):
 
     Parameters
     ----------
-    children : tuple of Formula
+    children : iterable of Formula
         The conjuncts (at least two, after flattening).
     """
 
@@ -557,7 +557,7 @@ class Or(Junction):
 
     Parameters
     ----------
-    children : tuple of Formula
+    children : iterable of Formula
         The disjuncts (at least two, after flattening).
     """
 
