@@ -17,7 +17,19 @@ import numpy as np
 
 from hierstl._validation import integer_at_least
 
-from .table import Table
+from .book_table import Table
+
+__all__ = [
+    "PAPER_MACHINE",
+    "build_table",
+    "cpu_model",
+    "git_commit",
+    "machine_table",
+    "median_seconds",
+    "memory_gib",
+    "package_versions",
+    "versions_table",
+]
 
 # --------------------------------------------------------------------------------------------
 # timings and the machine

@@ -9,7 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from .table import Table
+from .book_table import Table
+
+__all__ = ["InputSetTradeoff", "design_table", "input_set_tradeoff", "relation_monte_carlo"]
 
 # --------------------------------------------------------------------------------------------
 # recomputations of the chapters
