@@ -53,9 +53,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from hierstl._docstrings import docstring_entries
 from hierstl._validation import number_at_least
@@ -137,7 +138,7 @@ class Interval:
         close = "]" if self.right_closed else ")"
         return f"[{format_number(self.a)},{format_number(self.b)}{close}"
 
-    def steps(self, times_or_period: float | Iterable[float]) -> tuple[int, int | float]:
+    def steps(self, times_or_period: npt.ArrayLike) -> tuple[int, int | float]:
         """Step offsets (lo, hi), inclusive, selected from a sample k under uniform sampling.
 
         Parameters
@@ -209,6 +210,11 @@ class Formula:
     __slots__ = ()
 
     # -- structure (every node class defines ``children``) ------------------------------------
+    if TYPE_CHECKING:  # declared for the checker: each node class defines it (field or property)
+
+        @property
+        def children(self) -> tuple[Formula, ...]: ...
+
     def atoms(self) -> tuple[Atom, ...]:
         """Distinct atoms (by equality) in depth-first, left-to-right order."""
         seen: dict[Atom, None] = {}
@@ -432,7 +438,7 @@ class Not(Formula):
         return (self.child,)
 
 
-def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
+def _flatten(cls: type[Junction], items: Any) -> tuple[Formula, ...]:
     if isinstance(items, Formula):
         raise ArgumentTypeError(f"{cls.__name__}: children must be an iterable of formulas")
     out: list[Formula] = []
@@ -447,7 +453,7 @@ def _flatten(cls: type, items: Any) -> tuple[Formula, ...]:
 # The three shapes of operator node; each operator class below is one of them and differs from
 # its dual only in its semantics (and its docstring). ``isinstance(f, UnaryTemporal)`` asks for
 # the shape, ``isinstance(f, Eventually)`` for the operator.
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Junction(Formula):
     """The shape of an n-ary Boolean operator (:class:`And`, :class:`Or`).
 
@@ -455,14 +461,14 @@ class Junction(Formula):
 
     Parameters
     ----------
-    children : tuple of Formula
-        The operands (at least two, after flattening).
+    children : iterable of Formula
+        The operands (at least two, after flattening; stored as a tuple).
     """
 
     children: tuple[Formula, ...]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "children", _flatten(type(self), self.children))
+    def __init__(self, children: Iterable[Formula]) -> None:
+        object.__setattr__(self, "children", _flatten(type(self), children))
 
 
 @dataclass(frozen=True)
@@ -528,7 +534,7 @@ class And(Junction):
 
     Parameters
     ----------
-    children : tuple of Formula
+    children : iterable of Formula
         The conjuncts (at least two, after flattening).
     """
 
@@ -538,7 +544,7 @@ class Or(Junction):
 
     Parameters
     ----------
-    children : tuple of Formula
+    children : iterable of Formula
         The disjuncts (at least two, after flattening).
     """
 
