@@ -31,7 +31,8 @@ venv: $(STAMP)
 ## nbval's check of that execution's tagged outputs, and the browser test
 test: lint pytest book nbval browser-test
 
-lint: $(STAMP)
+## lint: ruff on the code, tests, benchmarks and notebooks, then mypy on hierstl/ (typecheck)
+lint: $(STAMP) typecheck
 	$(VENV)/bin/ruff check hierstl tests benchmarks book
 
 ## typecheck: mypy on hierstl/ (configuration and strictness: pyproject.toml [tool.mypy], README)

@@ -641,10 +641,6 @@ def test_the_exception_rules_see_violations():
 
 # --- __all__ ---------------------------------------------------------------------------------
 
-#: Public modules whose owners add their ``__all__`` in the same round of work (each is another
-#: maintainer's file); strict, so the entry must go as soon as the module declares one.
-ALL_PENDING = frozenset({"hierstl/interop/__init__.py", "hierstl/plotting/chapters.py",
-                         "hierstl/plotting/paper.py", "hierstl/sets/tolerance.py"})
 PUBLIC = [p for p in MODULES
           if not any(part.startswith("_") for part in p.relative_to(PACKAGE).parts[:-1])
           and (p.name == "__init__.py" or not p.name.startswith("_"))]
@@ -680,10 +676,7 @@ def _all_problems(tree: ast.Module) -> list[str]:
             for n in declared if n not in known]
 
 
-@pytest.mark.parametrize("path", [
-    pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="its owner adds __all__"))
-    if str(p.relative_to(PACKAGE.parent)) in ALL_PENDING else p for p in PUBLIC],
-    ids=[str(p.relative_to(PACKAGE.parent)) for p in PUBLIC])
+@pytest.mark.parametrize("path", PUBLIC, ids=[str(p.relative_to(PACKAGE.parent)) for p in PUBLIC])
 def test_every_public_module_declares_all(path):
     problems = _all_problems(_tree(path))
     assert not problems, f"{path.relative_to(PACKAGE.parent)}: " + "; ".join(problems)

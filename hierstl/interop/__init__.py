@@ -9,3 +9,5 @@
 stlpy is imported lazily (only when one of these functions is called), so ``import
 hierstl.interop`` works without it.
 """
+
+__all__: list[str] = []  # the tools live in their submodules (hierstl.interop.stlpy)

@@ -268,7 +268,7 @@ def _interval(g: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray
     return np.minimum(a, b).sum(axis=1), np.maximum(a, b).sum(axis=1)
 
 
-class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]
+class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is untyped
     """stlpy's MICP (``GurobiMICPSolver``) solved with HiGHS (module docstring).
 
     Parameters

@@ -38,6 +38,18 @@ from .panels import (
     workspace_limits,
 )
 
+__all__ = [
+    "fig_branch_roots",
+    "fig_complexity",
+    "fig_initial_sets",
+    "fig_input_set_tradeoff",
+    "fig_path_robustness",
+    "fig_plans",
+    "fig_timing_growth",
+    "fig_tube_steps",
+    "fig_workspace_and_error",
+]
+
 
 def fig_path_robustness(regions: Mapping[str, Any], q: Any, times: Any,
                         parts: Mapping[str, Any], *,

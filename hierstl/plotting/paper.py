@@ -41,6 +41,8 @@ from .base import (
 )
 from .overlays import LayerOpacity, plot_runs
 
+__all__ = ["fig1_workspace", "fig2_components", "fig3_error", "fig4_inputs", "fig_example41"]
+
 
 def fig1_workspace(
     regions: Mapping[str, Any],

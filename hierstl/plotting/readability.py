@@ -120,11 +120,11 @@ def shown_texts(fig: Figure, *, column_inches: float = COLUMN_WIDTH) -> list[Sho
                 drawn[id(self)] = (self, None, None)
 
     buffer = io.BytesIO()
-    Text.draw = recording_draw  # type: ignore[method-assign]
+    Text.draw = recording_draw  # type: ignore[method-assign]  # patched while drawing
     try:
         fig.savefig(buffer, format="png", dpi=DISPLAY_DPI, bbox_inches="tight")
     finally:
-        Text.draw = original  # type: ignore[method-assign]
+        Text.draw = original  # type: ignore[method-assign]  # restored
     scale = min(1.0, column_inches * CSS_DPI / _png_width(buffer.getvalue()))
     factor = DISPLAY_DPI / CSS_DPI * scale
     return [ShownText(t.get_text(), float(t.get_fontsize()) * factor, axes, box)

@@ -114,6 +114,39 @@ from numba import njit
 
 from hierstl.errors import SetPrecisionError
 
+__all__ = [
+    "ATOL",
+    "RTOL",
+    "ZERO_ROW",
+    "PARALLEL",
+    "ANGLE_TOL",
+    "DUPLICATE_RTOL",
+    "LP_TOL",
+    "HIGHS_FEASIBILITY",
+    "FLAT_RADIUS",
+    "UNIT_ROW",
+    "SINGULAR_RTOL",
+    "RANK_RTOL",
+    "ORTHOGONAL_RTOL",
+    "VERTEX_RANK",
+    "ROW_DECIMALS",
+    "BOX_RTOL",
+    "VOLUME_RTOL",
+    "VOLUME_ATOL",
+    "ACTIVE_RTOL",
+    "MULTIPLIER_TOL",
+    "QP_TOL",
+    "MIN_ACCEPTANCE",
+    "MAX_COORDINATE",
+    "slack",
+    "rounding",
+    "slack_scalar",
+    "lp_margin",
+    "interior_width",
+    "check_offsets",
+    "within_range",
+]
+
 ATOL: float = 1e-9
 RTOL: float = 1e-12
 ZERO_ROW: float = 1e-12
