@@ -10,4 +10,5 @@ stlpy is imported lazily (only when one of these functions is called), so ``impo
 hierstl.interop`` works without it.
 """
 
-__all__: list[str] = []  # the tools live in their submodules (hierstl.interop.stlpy)
+# the tools live in their submodules (hierstl.interop.stlpy): nothing to import from here
+__all__ = []
