@@ -35,6 +35,7 @@ from hierstl.stl import Always, And, Atom, Eventually, Formula, Interval, Or, Re
 from hierstl.ttlt import construct_concrete
 from hierstl.ttlt.online import OnlineSynthesizer
 
+from ._stlpy_checks import every_run_satisfies
 from ._stlpy_formula import from_stlpy
 from ._stlpy_micp import HighsMICPSolver
 from ._stlpy_scenarios import SETUPS, ScenarioResult, ScenarioSetup, stlpy_robustness
@@ -236,7 +237,7 @@ def _verdict(rho: np.ndarray, u_ok: np.ndarray) -> tuple[str, str]:
         return "inputs outside U", f"{int(np.sum(~u_ok))} of {u_ok.size} runs leave U"
     if bad:
         return "violated", f"{bad} of {rho.size} runs have stlpy robustness < 0"
-    return "ok", f"all {rho.size} runs satisfy the spec (stlpy robustness >= {rho.min():.4g})"
+    return "ok", f"{every_run_satisfies(rho.size)} the spec (stlpy robustness >= {rho.min():.4g})"
 
 
 def run_hierarchical(prob: _Problem, scenario: str, backend: str, n_runs: int, seed: int,

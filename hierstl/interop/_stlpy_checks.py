@@ -439,6 +439,21 @@ def no_solution(seconds: float) -> tuple[None, None, float, float]:
     return None, None, -math.inf, float(seconds)
 
 
+def every_run_satisfies(n_runs: int) -> str:
+    """``"the run satisfies"`` or ``"all 7 runs satisfy"``: the subject of a success message.
+
+    Parameters
+    ----------
+    n_runs : int
+        How many runs the message speaks of.
+
+    Returns
+    -------
+    str
+    """
+    return "the run satisfies" if n_runs == 1 else f"all {n_runs} runs satisfy"
+
+
 def print_outcome(who: str, status: str, seconds: float, rho: float, reason: str = "") -> None:
     """The one summary line of a verbose ``Solve()``: status, seconds, and stlpy's robustness
     of the returned trajectory or, without one, the reason.

@@ -82,6 +82,7 @@ from ._stlpy_checks import (
     check_spec_horizon,
     check_spec_linear,
     check_stlpy_options,
+    every_run_satisfies,
     intersect_bounds,
     no_solution,
     print_outcome,
@@ -416,7 +417,7 @@ class HierarchicalSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is
             (rho >= 0, "have stlpy robustness < 0"), (u_ok, "leave the control bounds"),
             (x_ok, "leave the state bounds")) if not np.all(ok)]
         status = "violated" if bad else "ok"
-        msg = ("; ".join(bad) if bad else f"all {n_runs} runs satisfy the spec within every "
+        msg = ("; ".join(bad) if bad else f"{every_run_satisfies(n_runs)} the spec within every "
                f"bound (stlpy robustness >= {rho.min():.4g})")
         msg += (f"; eps = {design.eps:g}, plan rho^(phi^eps) >= {plan.milp_robustness:.3g}"
                 + repaired)
