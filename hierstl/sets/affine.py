@@ -21,7 +21,7 @@ from hierstl.errors import ArgumentError, ArgumentTypeError
 
 from .queries import as_set, check_compact_set
 
-__all__ = ["AffineDynamics", "BatchMap"]
+__all__ = ["AffineDynamics", "AffineRecordView", "BatchMap"]
 
 BatchMap = Callable[..., np.ndarray]
 SetLike = Any
@@ -202,3 +202,53 @@ class AffineDynamics:
             Outputs ``(…, n_y)``.
         """
         return x @ self.C.T
+
+
+class AffineRecordView:
+    """Read access to the :class:`AffineDynamics` record an object holds as ``dynamics``.
+
+    :class:`hierstl.sets.Predecessor` and :class:`hierstl.ttlt.BackwardModel` hold the one record
+    and read ``A, B, C, E, c`` and the dimensions from it through these properties (no copy).
+    """
+
+    dynamics: AffineDynamics
+
+    @property
+    def A(self) -> np.ndarray:
+        """State matrix ``A`` of the record."""
+        return self.dynamics.A
+
+    @property
+    def B(self) -> np.ndarray:
+        """Input matrix ``B`` of the record."""
+        return self.dynamics.B
+
+    @property
+    def C(self) -> np.ndarray:
+        """Output matrix ``C`` of the record."""
+        return self.dynamics.C
+
+    @property
+    def E(self) -> np.ndarray:
+        """Disturbance matrix ``E`` of the record (identity unless given)."""
+        return self.dynamics.E
+
+    @property
+    def c(self) -> np.ndarray:
+        """Constant drift ``c`` of the record."""
+        return self.dynamics.c
+
+    @property
+    def n_x(self) -> int:
+        """State dimension."""
+        return int(self.dynamics.A.shape[0])
+
+    @property
+    def n_u(self) -> int:
+        """Input dimension."""
+        return int(self.dynamics.B.shape[1])
+
+    @property
+    def n_y(self) -> int:
+        """Output dimension."""
+        return int(self.dynamics.C.shape[0])

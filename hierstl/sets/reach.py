@@ -39,7 +39,7 @@ from hierstl._validation import integer_at_least
 from hierstl.errors import ArgumentError, ArgumentTypeError, ConvergenceError
 
 from . import _polytope_construction as construction
-from .affine import AffineDynamics
+from .affine import AffineDynamics, AffineRecordView
 from .approximation import Approximation, combine, flip
 from .ball import Ball
 from .polytope import Polytope
@@ -67,7 +67,7 @@ def _scaled_orthogonal(M: np.ndarray) -> float | None:
 
 
 @dataclass(frozen=True, eq=False)
-class Predecessor:
+class Predecessor(AffineRecordView):
     """The operator ``S ↦ Pre(S)`` for fixed dynamics and sets (precomputes ``−B U``, ``E W``).
 
     The dynamics are the one affine record (:class:`~hierstl.sets.affine.AffineDynamics`,
@@ -164,26 +164,6 @@ class Predecessor:
             disturbed = True
             flags.append(combine(flip(P.approximation), Approximation.INNER))
         self._pre.update(n=n, negBU=negBU, flag=combine(flags), disturbed=disturbed)
-
-    @property
-    def A(self) -> np.ndarray:
-        """State matrix ``A`` of the record."""
-        return self.dynamics.A
-
-    @property
-    def B(self) -> np.ndarray:
-        """Input matrix ``B`` of the record."""
-        return self.dynamics.B
-
-    @property
-    def E(self) -> np.ndarray:
-        """Disturbance matrix ``E`` of the record."""
-        return self.dynamics.E
-
-    @property
-    def c(self) -> np.ndarray:
-        """Constant drift ``c`` of the record."""
-        return self.dynamics.c
 
     @property
     def dim(self) -> int:

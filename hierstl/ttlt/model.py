@@ -14,17 +14,18 @@ from typing import Any
 
 import numpy as np
 
+from hierstl.errors import ArgumentError, ArgumentTypeError
 from hierstl.sets import (
     Ball,
     Polytope,
 )
-from hierstl.sets.affine import AffineDynamics
+from hierstl.sets.affine import AffineDynamics, AffineRecordView
 
 __all__ = ["BackwardModel"]
 
 
 @dataclass(frozen=True, eq=False)
-class BackwardModel:
+class BackwardModel(AffineRecordView):
     """The data of backward reachability: x⁺ = A x + B u + E w + c + p(x), y = C x.
 
     The matrices are the one affine record (:class:`hierstl.sets.affine.AffineDynamics`,
@@ -66,63 +67,23 @@ class BackwardModel:
     def __post_init__(self) -> None:
         dyn = self.dynamics
         if not isinstance(dyn, AffineDynamics):
-            raise TypeError(f"BackwardModel: dynamics must be an AffineDynamics, got "
-                            f"{type(dyn).__name__}")
+            raise ArgumentTypeError(f"BackwardModel: dynamics must be an AffineDynamics, got "
+                                    f"{type(dyn).__name__}")
         if dyn.nonlinearity is not None:
             if self.nonlinearity_bound is not None:
-                raise ValueError("BackwardModel: nonlinearity_bound given twice (the dynamics "
-                                 "carry one)")
+                raise ArgumentError("BackwardModel: nonlinearity_bound given twice (the "
+                                    "dynamics carry one)")
             object.__setattr__(self, "nonlinearity_bound", dyn.nonlinearity_bound)
             object.__setattr__(self, "dynamics", dyn.without_nonlinearity())
         period = float(self.sampling_period)
         if not (math.isfinite(period) and period > 0):
-            raise ValueError(f"BackwardModel: sampling_period must be > 0, got {period}")
+            raise ArgumentError(f"BackwardModel: sampling_period must be > 0, got {period}")
         if self.kind not in ("abstract", "concrete"):
-            raise ValueError("BackwardModel: kind must be 'abstract' or 'concrete'")
+            raise ArgumentError("BackwardModel: kind must be 'abstract' or 'concrete'")
         if self.U.dim != dyn.n_u:
-            raise ValueError(f"BackwardModel: U has dimension {self.U.dim}, B has {dyn.n_u} "
-                             "columns")
+            raise ArgumentError(f"BackwardModel: U has dimension {self.U.dim}, B has {dyn.n_u} "
+                                "columns")
         object.__setattr__(self, "sampling_period", period)
-
-    @property
-    def A(self) -> np.ndarray:
-        """State matrix ``A`` of the record."""
-        return self.dynamics.A
-
-    @property
-    def B(self) -> np.ndarray:
-        """Input matrix ``B`` of the record."""
-        return self.dynamics.B
-
-    @property
-    def C(self) -> np.ndarray:
-        """Output matrix ``C`` of the record."""
-        return self.dynamics.C
-
-    @property
-    def E(self) -> np.ndarray:
-        """Disturbance matrix ``E`` of the record (identity unless given)."""
-        return self.dynamics.E
-
-    @property
-    def c(self) -> np.ndarray:
-        """Constant drift ``c`` of the record."""
-        return self.dynamics.c
-
-    @property
-    def n_x(self) -> int:
-        """State dimension."""
-        return self.dynamics.A.shape[0]
-
-    @property
-    def n_u(self) -> int:
-        """Input dimension."""
-        return self.dynamics.B.shape[1]
-
-    @property
-    def n_y(self) -> int:
-        """Output dimension."""
-        return self.dynamics.C.shape[0]
 
     def predecessor(self, ball_facets: int = 64, *, with_nonlinearity: bool = True) -> Any:
         """The set layer's Pre for this model (:class:`hierstl.sets.Predecessor`).
