@@ -89,7 +89,7 @@ from stlpy.STL import LinearPredicate
 
 from hierstl.errors import StlpySolverError
 from hierstl.milp.encoding import ModelBuilder
-from hierstl.milp.program import new_highs
+from hierstl.milp.program import highs_lp, new_highs
 
 from ._stlpy_checks import (
     check_horizon_and_x0,
@@ -181,27 +181,6 @@ def micp_size(spec: Any, sys: Any, T: int) -> MicpSize:
     out = N * (p + int(np.count_nonzero(sys.C)) + int(np.count_nonzero(sys.D)))
     return MicpSize((p + n + m) * N + 2 + below, (N - 1) * n + N * p + rows, dyn + out + nnz,
                     binaries)
-
-
-def _highs_lp(A: sparse.csc_matrix, cost: np.ndarray, lb: np.ndarray, ub: np.ndarray,
-              row_lo: np.ndarray, row_hi: np.ndarray, integer: np.ndarray) -> highspy.HighsLp:
-    """A HighsLp of column-wise A, bounds (clipped to HiGHS's infinity) and integrality."""
-    A = A.tocsc()
-    A.sort_indices()
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
-    lp.col_cost_ = cost
-    lp.col_lower_, lp.col_upper_ = lb, ub
-    lp.row_lower_, lp.row_upper_ = row_lo, row_hi
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = A.indices.astype(np.int32)
-    lp.a_matrix_.value_ = A.data
-    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = A.shape[1], A.shape[0]
-    if integer.any():
-        lp.integrality_ = [highspy.HighsVarType.kInteger if i else
-                           highspy.HighsVarType.kContinuous for i in integer]
-    return lp
 
 
 def _highs_lp_solve(lp: highspy.HighsLp, left: float) -> tuple[np.ndarray | None, str]:
@@ -607,7 +586,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is un
         self._col_lb, self._col_ub = np.clip(lb, -inf, inf), np.clip(ub, -inf, inf)
         self._row_lb, self._row_ub = np.clip(row_lo, -inf, inf), np.clip(row_hi, -inf, inf)
         self._matrix = A
-        return _highs_lp(A, cost, self._col_lb, self._col_ub, self._row_lb, self._row_ub,
+        return highs_lp(A, cost, self._col_lb, self._col_ub, self._row_lb, self._row_ub,
                          np.asarray(b.integer, bool))
 
     def _highs(self) -> highspy.Highs:
@@ -731,7 +710,7 @@ class HighsMICPSolver(stlpy_solver_base()):  # type: ignore[misc]  # stlpy is un
         if quadratic:
             x, outcome = _clarabel_qp(self._hessian(nc), cost, A, lb, ub, lo, hi, left)
         else:
-            x, outcome = _highs_lp_solve(_highs_lp(A, cost, lb, ub, lo, hi, np.zeros(nc, bool)),
+            x, outcome = _highs_lp_solve(highs_lp(A, cost, lb, ub, lo, hi, np.zeros(nc, bool)),
                                          left)
         if x is None:
             return None, outcome

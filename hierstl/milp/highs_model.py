@@ -13,7 +13,7 @@ import highspy
 import numpy as np
 
 from .encoding import ModelBuilder
-from .program import new_highs
+from .program import highs_lp, new_highs
 
 __all__ = ["highs_model"]
 
@@ -38,24 +38,9 @@ def highs_model(builder: ModelBuilder, options: dict[str, Any]) -> highspy.Highs
     RuntimeError
         HiGHS refused an option or the model.
     """
-    A = builder.matrix()
-    inf = highspy.kHighsInf
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = builder.n_cols, builder.n_rows
-    lp.col_cost_ = np.asarray(builder.cost, float)
-
-    def finite(v: list[float]) -> np.ndarray:
-        return np.clip(np.asarray(v, float), -inf, inf)
-
-    lp.col_lower_, lp.col_upper_ = finite(builder.lb), finite(builder.ub)
-    lp.row_lower_, lp.row_upper_ = finite(builder.row_lo), finite(builder.row_hi)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = A.indices.astype(np.int32)
-    lp.a_matrix_.value_ = A.data
-    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = builder.n_cols, builder.n_rows
-    lp.integrality_ = [highspy.HighsVarType.kInteger if i else highspy.HighsVarType.kContinuous
-                       for i in builder.integer]
+    lp = highs_lp(builder.matrix(), np.asarray(builder.cost, float), np.asarray(builder.lb),
+                  np.asarray(builder.ub), np.asarray(builder.row_lo),
+                  np.asarray(builder.row_hi), np.asarray(builder.integer, bool))
     h = new_highs()
     for key, val in options.items():
         if h.setOptionValue(key, val) == highspy.HighsStatus.kError:

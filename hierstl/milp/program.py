@@ -30,7 +30,7 @@ from .encoding import (
 )
 from .results import MilpPlan, MilpStats
 
-__all__ = ["StlMilp", "is_box", "milp_initialize", "new_highs"]
+__all__ = ["StlMilp", "highs_lp", "is_box", "milp_initialize", "new_highs"]
 
 _INF = math.inf
 #: HiGHS primal and MIP feasibility tolerance (the MIP default 1e-6 would let r_root exceed the
@@ -279,30 +279,12 @@ class StlMilp:
 
     def _push_model(self) -> None:
         bld = self._b
-        A = bld.matrix()
-        lp = highspy.HighsLp()
-        lp.num_col_ = bld.n_cols
-        lp.num_row_ = bld.n_rows
-        lp.col_cost_ = np.asarray(bld.cost)
         self._col_lb = np.asarray(bld.lb)
         self._col_ub = np.asarray(bld.ub)
         self._row_lb = np.asarray(bld.row_lo)
         self._row_ub = np.asarray(bld.row_hi)
-        inf = highspy.kHighsInf
-        lp.col_lower_ = np.where(np.isinf(self._col_lb), -inf, self._col_lb)
-        lp.col_upper_ = np.where(np.isinf(self._col_ub), inf, self._col_ub)
-        lp.row_lower_ = np.where(np.isinf(self._row_lb), -inf, self._row_lb)
-        lp.row_upper_ = np.where(np.isinf(self._row_ub), inf, self._row_ub)
-        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-        lp.a_matrix_.start_ = A.indptr.astype(np.int32)
-        lp.a_matrix_.index_ = A.indices.astype(np.int32)
-        lp.a_matrix_.value_ = A.data
-        lp.a_matrix_.num_col_ = bld.n_cols
-        lp.a_matrix_.num_row_ = bld.n_rows
-        lp.integrality_ = [
-            highspy.HighsVarType.kInteger if i else highspy.HighsVarType.kContinuous
-            for i in bld.integer
-        ]
+        lp = highs_lp(bld.matrix(), np.asarray(bld.cost), self._col_lb, self._col_ub,
+                      self._row_lb, self._row_ub, np.asarray(bld.integer, bool))
         h = new_highs()
         h.setOptionValue("time_limit", self.time_limit)
         h.setOptionValue("mip_rel_gap", self.mip_rel_gap)
@@ -547,6 +529,49 @@ class StlMilp:
 
 
 _BANNER_SHOWN = False
+
+
+def highs_lp(A: Any, cost: np.ndarray, col_lower: np.ndarray, col_upper: np.ndarray,
+             row_lower: np.ndarray, row_upper: np.ndarray, integer: np.ndarray
+             ) -> highspy.HighsLp:
+    """A HiGHS model: column-wise ``A``, bounds clipped to HiGHS's infinity, integrality.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix
+        The row coefficients, shape (rows, columns).
+    cost : (columns,) array
+        The linear cost.
+    col_lower, col_upper : (columns,) arrays
+        Column bounds (±inf allowed).
+    row_lower, row_upper : (rows,) arrays
+        Row bounds (±inf allowed).
+    integer : (columns,) bool array
+        Which columns are integer.
+
+    Returns
+    -------
+    highspy.HighsLp
+    """
+    A = A.tocsc()
+    A.sort_indices()
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
+    lp.col_cost_ = np.asarray(cost, float)
+    lp.col_lower_ = np.clip(np.asarray(col_lower, float), -inf, inf)
+    lp.col_upper_ = np.clip(np.asarray(col_upper, float), -inf, inf)
+    lp.row_lower_ = np.clip(np.asarray(row_lower, float), -inf, inf)
+    lp.row_upper_ = np.clip(np.asarray(row_upper, float), -inf, inf)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = A.indices.astype(np.int32)
+    lp.a_matrix_.value_ = A.data
+    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = A.shape[1], A.shape[0]
+    if np.any(integer):
+        lp.integrality_ = [highspy.HighsVarType.kInteger if i else
+                           highspy.HighsVarType.kContinuous for i in integer]
+    return lp
 
 
 def new_highs() -> highspy.Highs:
